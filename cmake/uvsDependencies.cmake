@@ -1,0 +1,29 @@
+# All find_package calls of uvs. ViSP's config rewrites CMAKE_CXX_STANDARD and
+# appends -fopenmp -fPIC to CMAKE_CXX_FLAGS; we save and restore the global
+# state around it and set the standard per target instead (uvs_add_library).
+foreach(v CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_DEBUG CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_STANDARD
+          CMAKE_CXX_STANDARD_REQUIRED CMAKE_CXX_EXTENSIONS)
+  set(_uvs_saved_${v} "${${v}}")
+endforeach()
+find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_visual_features visp_vs visp_robot)
+foreach(v CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_DEBUG CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_STANDARD
+          CMAKE_CXX_STANDARD_REQUIRED CMAKE_CXX_EXTENSIONS)
+  set(${v} "${_uvs_saved_${v}}")
+endforeach()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(MathGL2 REQUIRED)
+if(UVS_BUILD_APPS)
+  find_package(CLI11 2.1 REQUIRED)
+endif()
+if(UVS_BUILD_TESTS OR UVS_BUILD_BENCHMARKS)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d ccalib)
+endif()
+if(UVS_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(UVS_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()

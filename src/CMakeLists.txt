@@ -1,0 +1,26 @@
+# One library per layer (see README, "Library targets").
+uvs_add_library(camera
+  SOURCES camera/UnifiedCamera.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS visp_core)
+
+uvs_add_library(servo
+  SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp
+  PUBLIC_DEPS uvs::camera visp_core visp_visual_features visp_vs)
+
+uvs_add_library(report
+  SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp
+  PUBLIC_DEPS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS mgl)
+
+uvs_add_library(sim
+  SOURCES sim/ScenarioReader.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
+  PUBLIC_DEPS uvs::servo uvs::report nlohmann_json::nlohmann_json visp_robot
+  PRIVATE_DEPS yaml-cpp)
+
+# uvs::uvs brings every layer.
+add_library(uvs_all INTERFACE)
+add_library(uvs::uvs ALIAS uvs_all)
+set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
+target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::report uvs::sim)
+install(TARGETS uvs_all EXPORT uvsTargets)

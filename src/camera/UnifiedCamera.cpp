@@ -1,0 +1,149 @@
+#include "uvs/camera/UnifiedCamera.h"
+
+#include <visp3/core/vpCameraParameters.h>
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace uvs {
+
+namespace {
+
+[[noreturn]] void badParameter(const char* name, double value, const char* requirement) {
+  std::ostringstream os;
+  os << "UnifiedCamera: parameter '" << name << "' " << requirement << " (got " << value << ")";
+  throw std::invalid_argument(os.str());
+}
+
+void requireFinite(const char* name, double value) {
+  if (!std::isfinite(value)) badParameter(name, value, "must be finite");
+}
+
+}  // namespace
+
+UnifiedCamera::UnifiedCamera(double px, double py, double u0, double v0, double xi, int width, int height)
+    : px_(px), py_(py), u0_(u0), v0_(v0), xi_(xi), width_(width), height_(height) {
+  requireFinite("px", px);
+  requireFinite("py", py);
+  requireFinite("u0", u0);
+  requireFinite("v0", v0);
+  requireFinite("xi", xi);
+  if (!(px > 0.0)) badParameter("px", px, "must be > 0");
+  if (!(py > 0.0)) badParameter("py", py, "must be > 0");
+  if (!(xi >= 0.0)) badParameter("xi", xi, "must be >= 0");
+  if (width <= 0) badParameter("width", width, "must be > 0");
+  if (height <= 0) badParameter("height", height, "must be > 0");
+}
+
+UnifiedCamera UnifiedCamera::fromVisp(const vpCameraParameters& cam, double xi, int width, int height) {
+  return {cam.get_px(), cam.get_py(), cam.get_u0(), cam.get_v0(), xi, width, height};
+}
+
+vpCameraParameters UnifiedCamera::toVisp() const { return vpCameraParameters(px_, py_, u0_, v0_); }
+
+Eigen::Matrix3d UnifiedCamera::K() const {
+  Eigen::Matrix3d K;
+  K << px_, 0.0, u0_, 0.0, py_, v0_, 0.0, 0.0, 1.0;
+  return K;
+}
+
+bool UnifiedCamera::project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X) const {
+  Vector2 m;
+  if (!unified::project(xi_, c_X, m, d_p_d_X)) return false;
+  p = normalizedToPixel(m);
+  if (d_p_d_X) {
+    d_p_d_X->row(0) *= px_;
+    d_p_d_X->row(1) *= py_;
+  }
+  return true;
+}
+
+bool UnifiedCamera::isLiftableNormalized(const Vector2& m) const {
+  double gamma;
+  return unified::liftGamma(xi_, m.squaredNorm(), gamma);
+}
+
+bool UnifiedCamera::pixelToVirtualPixel(const Vector2& p_bar, Vector2& p) const {
+  Vector2 m;
+  if (!normalizedToVirtualPlane(pixelToNormalized(p_bar), m)) return false;
+  p = normalizedToPixel(m);
+  return true;
+}
+
+UnifiedCamera::Vector2 UnifiedCamera::virtualPixelToPixel(const Vector2& p) const {
+  return normalizedToPixel(virtualPlaneToNormalized(pixelToNormalized(p)));
+}
+
+bool UnifiedCamera::interactionMatrix(const Vector2& mbar, double rho, Matrix26& L) const {
+  const double x = mbar.x(), y = mbar.y();
+  const double xx = x * x, yy = y * y, xy = x * y;
+  double gamma;
+  if (!(rho > 0.0) || !std::isfinite(rho) || !unified::liftGamma(xi_, xx + yy, gamma)) return false;
+  const double gx = gamma + xi_;  // > 0 on the liftable domain
+  const double inv_rho = 1.0 / rho;
+  const double a = 1.0 - xi_ * gx;
+  L(0, 0) = -(1.0 + xx * a + yy) / (rho * gx);
+  L(0, 1) = xi_ * xy * inv_rho;
+  L(0, 2) = x * gamma * inv_rho;
+  L(0, 3) = xy;
+  L(0, 4) = -((1.0 + xx) * gamma - xi_ * yy) / gx;
+  L(0, 5) = y;
+  L(1, 0) = xi_ * xy * inv_rho;
+  L(1, 1) = -(1.0 + yy * a + xx) / (rho * gx);
+  L(1, 2) = y * gamma * inv_rho;
+  L(1, 3) = ((1.0 + yy) * gamma - xi_ * xx) / gx;
+  L(1, 4) = -xy;
+  L(1, 5) = -x;
+  return true;
+}
+
+double UnifiedCamera::imageMargin(const Vector2& p) const {
+  return std::min({p.x(), width_ - p.x(), p.y(), height_ - p.y()});
+}
+
+bool UnifiedCamera::isVisible(const Vector3& c_X, double margin) const {
+  Vector2 p;
+  return project(c_X, p) && isInsideImage(p, margin);
+}
+
+int UnifiedCamera::projectBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& c_X, Eigen::Matrix2Xd& pixels,
+                                Eigen::Array<bool, 1, Eigen::Dynamic>& valid) const {
+  const Eigen::Index n = c_X.cols();
+  if (pixels.cols() != n) pixels.resize(2, n);
+  if (valid.size() != n) valid.resize(n);
+  const double c = unified::coneCoefficient(xi_);
+  int count = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double X = c_X(0, i), Y = c_X(1, i), Z = c_X(2, i);
+    const double rho = std::sqrt(X * X + Y * Y + Z * Z);
+    const bool ok = rho > 0.0 && Z > -c * rho;
+    valid(i) = ok;
+    if (!ok) continue;
+    const double D = Z + xi_ * rho;
+    pixels(0, i) = px_ * (X / D) + u0_;
+    pixels(1, i) = py_ * (Y / D) + v0_;
+    ++count;
+  }
+  return count;
+}
+
+int UnifiedCamera::liftBatch(const Eigen::Ref<const Eigen::Matrix2Xd>& pixels, Eigen::Matrix3Xd& Xs,
+                             Eigen::Array<bool, 1, Eigen::Dynamic>& valid) const {
+  const Eigen::Index n = pixels.cols();
+  if (Xs.cols() != n) Xs.resize(3, n);
+  if (valid.size() != n) valid.resize(n);
+  int count = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Vector3 s;
+    const bool ok = unified::lift(xi_, pixelToNormalized(pixels.col(i)), s);
+    valid(i) = ok;
+    if (!ok) continue;
+    Xs.col(i) = s;
+    ++count;
+  }
+  return count;
+}
+
+}  // namespace uvs

@@ -1,0 +1,30 @@
+include(GoogleTest)
+
+# uvs_add_test(<name> SOURCES ... DEPS ...): one GoogleTest executable, tests discovered by ctest.
+function(uvs_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  uvs_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endfunction()
+
+uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
+  DEPS uvs::camera visp_core opencv_core opencv_ccalib)
+uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp
+  DEPS uvs::servo visp_robot)
+uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp
+  DEPS uvs::sim)
+if(UVS_BUILD_APPS)
+  uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_app PRIVATE UVS_EXE="$<TARGET_FILE:uvs_app>"
+                                              UVS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_dependencies(test_app uvs_app)
+endif()
+
+# find_package(uvs) from an installed tree, in a downstream project.
+add_test(NAME downstream_find_package
+  COMMAND ${CMAKE_COMMAND} -DUVS_BUILD_DIR=${PROJECT_BINARY_DIR} -DUVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work -DGENERATOR=${CMAKE_GENERATOR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
+set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
