@@ -3,12 +3,20 @@
 # state around it and set the standard per target instead (uvs_add_library).
 foreach(v CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_DEBUG CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_STANDARD
           CMAKE_CXX_STANDARD_REQUIRED CMAKE_CXX_EXTENSIONS)
+  set(_uvs_defined_${v} FALSE)
+  if(DEFINED ${v})
+    set(_uvs_defined_${v} TRUE)
+  endif()
   set(_uvs_saved_${v} "${${v}}")
 endforeach()
 find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_visual_features visp_vs visp_robot)
 foreach(v CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_DEBUG CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_STANDARD
           CMAKE_CXX_STANDARD_REQUIRED CMAKE_CXX_EXTENSIONS)
-  set(${v} "${_uvs_saved_${v}}")
+  if(_uvs_defined_${v})
+    set(${v} "${_uvs_saved_${v}}")
+  else()
+    unset(${v})
+  endif()
 endforeach()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -14,7 +14,7 @@ uvs_add_library(report
   PRIVATE_DEPS mgl)
 
 uvs_add_library(sim
-  SOURCES sim/ScenarioReader.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
+  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
   PUBLIC_DEPS uvs::servo uvs::report nlohmann_json::nlohmann_json visp_robot
   PRIVATE_DEPS yaml-cpp)
 

@@ -1,0 +1,25 @@
+// uvs: one program, a subcommand per simulation.
+// Exit codes: 0 success, 1 the simulation ran but missed its goal,
+// 2 bad usage or bad input, 3 internal error.
+#include <CLI/CLI.hpp>
+
+#include "Command.h"
+#include "IbvsCommand.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"uvs: visual servoing for unified-model (perspective, fisheye, catadioptric) cameras"};
+  app.set_version_flag("--version", "uvs " UVS_VERSION);
+  app.require_subcommand(1);
+
+  uvs::app::IbvsOptions ibvs;
+  CLI::App* ibvs_cmd = uvs::app::setupIbvs(app, ibvs);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? uvs::app::kSuccess : uvs::app::kBadInput;
+  }
+  if (ibvs_cmd->parsed()) return uvs::app::runIbvs(ibvs);
+  return uvs::app::kBadInput;
+}

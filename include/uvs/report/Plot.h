@@ -1,0 +1,45 @@
+#pragma once
+/// \file Plot.h
+/// Headless PNG figures (MathGL): line plots in panels, image-plane plots
+/// with the image border, log scales, marker lines.
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace uvs::report {
+
+struct Curve {
+  std::vector<double> x, y;
+  std::string label;  ///< legend entry; empty for none
+  /// MathGL style: colour letter, line ('-' solid, '|' dashed, ':' dotted, ' ' none),
+  /// width digit, marker ('o', '+', 'x', 's', 'd', '#o' filled). Empty: automatic.
+  std::string style;
+};
+
+/// One set of axes.
+struct Axes {
+  std::string title, xlabel, ylabel;
+  std::vector<Curve> curves;
+  bool log_y = false;
+  /// Image plane: v grows downwards and the rectangle [0, image_width] x
+  /// [0, image_height] is drawn; the range covers it and the data.
+  bool image_frame = false;
+  double image_width = 0.0, image_height = 0.0;
+  std::optional<std::array<double, 4>> range;  ///< xmin, xmax, ymin, ymax; automatic if absent
+  std::vector<double> vertical_lines;          ///< e.g. an event iteration
+  bool legend = true;
+};
+
+struct Figure {
+  int width_px = 1100, height_px = 800;
+  int columns = 1;  ///< panels are laid out row-major in this many columns
+  std::vector<Axes> panels;
+};
+
+/// Renders the figure to a PNG file. \throws std::runtime_error if it cannot be written.
+void savePng(const Figure& figure, const std::filesystem::path& file);
+
+}  // namespace uvs::report

@@ -1,0 +1,66 @@
+#pragma once
+/// \file ScenarioReader.h
+/// Loading scenario files (JSON or YAML) and reading them key by key with
+/// type and range checks. Every failure throws uvs::InputError with one line
+/// "<file>: <key.path>: <problem>".
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <initializer_list>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "uvs/common/Error.h"
+
+namespace uvs::sim {
+
+/// Parses a JSON (.json) or YAML (.yaml, .yml) file into a JSON document.
+/// Other extensions are read as JSON. \throws InputError (missing file, syntax error).
+nlohmann::json loadDocument(const std::filesystem::path& file);
+/// Parses YAML text into JSON (plain scalars become numbers or booleans where
+/// they read as such; quoted scalars stay strings). \throws InputError.
+nlohmann::json parseYaml(const std::string& text, const std::string& source);
+
+/// Reads the keys of one JSON object. Each reader method leaves `value`
+/// unchanged when the key is absent (the caller's default), and throws
+/// InputError when it has the wrong type or range. finish() rejects any key
+/// that no reader asked for.
+class ObjectReader {
+ public:
+  /// \throws InputError if `object` is not a JSON object.
+  ObjectReader(const nlohmann::json& object, std::string source, std::string prefix = "");
+
+  bool has(const char* key) const { return object_->contains(key); }
+  /// value must lie in [lo, hi]; with open_lo, in (lo, hi].
+  void number(const char* key, double& value, double lo, double hi, bool open_lo = false);
+  void integer(const char* key, int& value, int lo, int hi);
+  void seed(const char* key, std::uint64_t& value);
+  void boolean(const char* key, bool& value);
+  void text(const char* key, std::string& value);
+  void choice(const char* key, std::string& value, std::initializer_list<const char*> allowed);
+  void vector3(const char* key, Eigen::Vector3d& value);
+  void vector3List(const char* key, std::vector<Eigen::Vector3d>& value, std::size_t min_count);
+  /// The nested object under key (an empty one if absent).
+  ObjectReader child(const char* key);
+  /// \throws InputError naming the first unknown key and the known ones.
+  void finish() const;
+
+  /// Full dotted name of a key, e.g. "camera.xi".
+  std::string name(const char* key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+  [[noreturn]] void fail(const char* key, const std::string& problem) const;
+  const std::string& source() const { return source_; }
+
+ private:
+  const nlohmann::json& get(const char* key);
+
+  const nlohmann::json* object_;
+  std::string source_, prefix_;
+  std::set<std::string> known_;
+  static const nlohmann::json kEmpty;
+};
+
+}  // namespace uvs::sim

@@ -1,0 +1,134 @@
+#include "uvs/report/Plot.h"
+
+#include <mgl2/mgl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+namespace uvs::report {
+
+namespace {
+
+const char* const kAutoColours[] = {"b", "r", "G", "m", "c", "q", "k", "n", "p", "h", "e", "u"};
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool valid() const { return lo <= hi; }
+};
+
+// Expands [lo, hi] by a margin, and a degenerate range to a unit one.
+void pad(Range& r, bool log) {
+  if (!r.valid()) {
+    r.lo = log ? 1e-3 : 0.0;
+    r.hi = 1.0;
+    return;
+  }
+  if (log) {
+    r.lo /= 2.0;
+    r.hi *= 2.0;
+    return;
+  }
+  const double span = r.hi - r.lo;
+  const double m = span > 0.0 ? 0.05 * span : std::max(1e-9, 0.1 * std::abs(r.hi));
+  r.lo -= m;
+  r.hi += m;
+}
+
+mglData toData(const std::vector<double>& v) {
+  mglData d(static_cast<long>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) d.a[i] = v[i];
+  return d;
+}
+
+void drawAxes(mglGraph& gr, const Axes& ax) {
+  Range rx, ry;
+  for (const Curve& c : ax.curves) {
+    for (double x : c.x) rx.add(x);
+    for (double y : c.y)
+      if (!ax.log_y || y > 0.0) ry.add(y);
+  }
+  if (ax.image_frame) {
+    rx.add(0.0);
+    rx.add(ax.image_width);
+    ry.add(0.0);
+    ry.add(ax.image_height);
+  }
+  pad(rx, false);
+  pad(ry, ax.log_y);
+  if (ax.range) {
+    rx.lo = (*ax.range)[0];
+    rx.hi = (*ax.range)[1];
+    ry.lo = (*ax.range)[2];
+    ry.hi = (*ax.range)[3];
+  }
+  gr.SetTuneTicks(0);  // plain tick labels, no common factor
+  if (ax.image_frame) {
+    gr.Aspect((rx.hi - rx.lo) / (ry.hi - ry.lo), 1.0);  // square pixels
+    gr.SetRanges(rx.lo, rx.hi, ry.hi, ry.lo);  // v downwards, as in an image
+  }
+  else
+    gr.SetRanges(rx.lo, rx.hi, ry.lo, ry.hi);
+  if (ax.log_y) gr.SetFunc("", "lg(y)");
+  if (!ax.title.empty()) gr.Title(ax.title.c_str(), "", -1.4);
+  gr.Axis();
+  gr.Grid("xy", "h:");
+  gr.Box();
+  if (!ax.xlabel.empty()) gr.Label('x', ax.xlabel.c_str(), 0);
+  if (!ax.ylabel.empty()) gr.Label('y', ax.ylabel.c_str(), 0);
+
+  if (ax.image_frame) {
+    const double w = ax.image_width, h = ax.image_height;
+    gr.Line(mglPoint(0, 0), mglPoint(w, 0), "k-2");
+    gr.Line(mglPoint(w, 0), mglPoint(w, h), "k-2");
+    gr.Line(mglPoint(w, h), mglPoint(0, h), "k-2");
+    gr.Line(mglPoint(0, h), mglPoint(0, 0), "k-2");
+  }
+  for (double x : ax.vertical_lines) gr.Line(mglPoint(x, ry.lo), mglPoint(x, ry.hi), "k|2");
+
+  bool any_label = false;
+  std::size_t index = 0;
+  for (const Curve& c : ax.curves) {
+    if (c.x.size() != c.y.size() || c.x.empty()) continue;
+    std::string style = c.style.empty() ? std::string(kAutoColours[index % 12]) + "-2" : c.style;
+    ++index;
+    const mglData x = toData(c.x), y = toData(c.y);
+    if (c.label.empty()) {
+      gr.Plot(x, y, style.c_str());
+    } else {
+      gr.Plot(x, y, style.c_str());
+      gr.AddLegend(c.label.c_str(), style.c_str());
+      any_label = true;
+    }
+  }
+  if (ax.legend && any_label) gr.Legend(1, "#");
+  if (ax.log_y) gr.SetFunc("", "");
+}
+
+}  // namespace
+
+void savePng(const Figure& figure, const std::filesystem::path& file) {
+  mglGraph gr(0, figure.width_px, figure.height_px);
+  gr.SetFontSize(figure.panels.size() > 1 ? 2.6 : 3.0);
+  const int cols = std::max(1, figure.columns);
+  const int rows = static_cast<int>((figure.panels.size() + static_cast<std::size_t>(cols) - 1) /
+                                    static_cast<std::size_t>(cols));
+  for (std::size_t i = 0; i < figure.panels.size(); ++i) {
+    gr.SubPlot(cols, std::max(1, rows), static_cast<int>(i), "<_");
+    gr.ClearLegend();
+    drawAxes(gr, figure.panels[i]);
+  }
+  gr.WritePNG(file.string().c_str(), "", false);
+  std::ifstream check(file);
+  if (!check) throw std::runtime_error("cannot write figure " + file.string());
+}
+
+}  // namespace uvs::report
