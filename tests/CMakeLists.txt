@@ -14,11 +14,11 @@ uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp
   DEPS uvs::servo visp_robot)
 uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp
-  DEPS uvs::sim)
+  DEPS uvs::sim yaml-cpp)
 if(UVS_BUILD_APPS)
   uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json)
   target_compile_definitions(test_app PRIVATE UVS_EXE="$<TARGET_FILE:uvs_app>"
-                                              UVS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+                                             )
   add_dependencies(test_app uvs_app)
 endif()
 
