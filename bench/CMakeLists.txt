@@ -1,1 +1,13 @@
+# Google Benchmark programs (not run by ctest). Each pits uvs against its peer
+# in the same binary and prints peer/uvs time ratios at the end.
+add_library(uvs_bench_main STATIC bench_main.cpp)
+uvs_target_defaults(uvs_bench_main)
+target_link_libraries(uvs_bench_main PUBLIC benchmark::benchmark)
 
+add_executable(bench_camera bench_camera.cpp)
+uvs_target_defaults(bench_camera)
+target_link_libraries(bench_camera PRIVATE uvs::camera uvs_bench_main opencv_core opencv_ccalib)
+
+add_executable(bench_ibvs bench_ibvs.cpp)
+uvs_target_defaults(bench_ibvs)
+target_link_libraries(bench_ibvs PRIVATE uvs::servo uvs_bench_main visp_core visp_visual_features visp_vs)

@@ -18,7 +18,7 @@ uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp
 if(UVS_BUILD_APPS)
   uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json)
   target_compile_definitions(test_app PRIVATE UVS_EXE="$<TARGET_FILE:uvs_app>"
-                                             )
+                                              UVS_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
   add_dependencies(test_app uvs_app)
 endif()
 

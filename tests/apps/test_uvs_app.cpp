@@ -147,6 +147,19 @@ TEST_F(App, EachBadInputGivesOneLineExitTwoAndNoRunFolder) {
   }
 }
 
+TEST_F(App, ShippedExampleScenariosRun) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("ibvs_", 0) != 0) continue;
+    ++count;
+    const Result r = run("ibvs '" + entry.path().string() + "' --out run -q");
+    EXPECT_EQ(r.code, 0) << name << ": " << r.err;
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"))["converged"], true) << name;
+  }
+  EXPECT_GE(count, 2);
+}
+
 TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {
   fs::create_directories(dir_ / "mine");
   write("mine/notes.txt", "keep me");

@@ -1,0 +1,110 @@
+// One IBVS iteration (features from camera-frame points, interaction matrix,
+// control law) with 4 and 25 points: uvs (unified features, IbvsLaw) vs ViSP
+// (vpFeaturePoint in a vpServo), and uvs's feature inside a vpServo.
+#include <benchmark/benchmark.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+
+#include <random>
+#include <vector>
+
+#include "uvs/control/IbvsLaw.h"
+#include "uvs/features/FeaturePointUnified.h"
+
+namespace {
+
+const uvs::UnifiedCamera kCam(400, 400, 400, 300, 1.0, 800, 600);
+
+struct Scene {
+  std::vector<Eigen::Vector3d> current, desired;
+};
+
+Scene scene(int n) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> xy(-0.3, 0.3), z(0.8, 1.2);
+  Scene s;
+  for (int i = 0; i < n; ++i) {
+    s.desired.emplace_back(xy(rng), xy(rng), z(rng));
+    s.current.push_back(s.desired.back() + Eigen::Vector3d(0.05, -0.03, 0.1));
+  }
+  return s;
+}
+
+void iterationUvs(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene sc = scene(n);
+  Eigen::Matrix2Xd sd(2, n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector2d m;
+    kCam.projectNormalized(sc.desired[i], m);
+    sd.col(i) = m;
+  }
+  const uvs::IbvsLaw law;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * n, 6);
+  Eigen::VectorXd e(2 * n);
+  uvs::UnifiedCamera::Matrix26 Li;
+  uvs::Vector6d v;
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d m;
+      kCam.projectNormalized(sc.current[i], m);
+      kCam.interactionMatrix(m, sc.current[i].norm(), Li);
+      L.middleRows<2>(2 * i) = Li;
+      e.segment<2>(2 * i) = m - sd.col(i);
+    }
+    law.compute(L, e, nullptr, v);
+    benchmark::DoNotOptimize(v.data());
+  }
+}
+
+void iterationVisp(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene sc = scene(n);
+  std::vector<vpFeaturePoint> s(n), sd(n);
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(0.5);
+  for (int i = 0; i < n; ++i) {
+    const auto& X = sc.desired[i];
+    sd[i].buildFrom(X.x() / X.z(), X.y() / X.z(), X.z());
+    task.addFeature(s[i], sd[i]);
+  }
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i) {
+      const auto& X = sc.current[i];
+      s[i].buildFrom(X.x() / X.z(), X.y() / X.z(), X.z());
+    }
+    vpColVector v = task.computeControlLaw();
+    benchmark::DoNotOptimize(v.data);
+  }
+}
+
+void iterationUvsFeatureInVpServo(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene sc = scene(n);
+  std::vector<uvs::FeaturePointUnified> s(n, uvs::FeaturePointUnified(1.0)), sd(n, uvs::FeaturePointUnified(1.0));
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(0.5);
+  for (int i = 0; i < n; ++i) {
+    sd[i].buildFrom(kCam, sc.desired[i]);
+    task.addFeature(s[i], sd[i]);
+  }
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i) s[i].buildFrom(kCam, sc.current[i]);
+    vpColVector v = task.computeControlLaw();
+    benchmark::DoNotOptimize(v.data);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(iterationUvs)->Name("ibvs_iteration/uvs")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
+BENCHMARK(iterationVisp)->Name("ibvs_iteration/visp_vpFeaturePoint")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
+BENCHMARK(iterationUvsFeatureInVpServo)
+    ->Name("ibvs_iteration/visp_vpServo_with_uvs_feature")
+    ->Arg(4)
+    ->Arg(25)
+    ->Unit(benchmark::kMicrosecond);
