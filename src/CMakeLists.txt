@@ -8,6 +8,16 @@ uvs_add_library(servo
   SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp
   PUBLIC_DEPS uvs::camera visp_core visp_visual_features visp_vs)
 
+uvs_add_library(geometry
+  SOURCES geometry/TwoView.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS opencv_core opencv_calib3d)
+
+uvs_add_library(planning
+  SOURCES planning/Polynomial.cpp planning/PolynomialPath.cpp planning/Planner.cpp
+  PUBLIC_DEPS uvs::camera Eigen3::Eigen
+  PRIVATE_DEPS NLopt::nlopt)
+
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json
@@ -22,5 +32,5 @@ uvs_add_library(sim
 add_library(uvs_all INTERFACE)
 add_library(uvs::uvs ALIAS uvs_all)
 set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
-target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::report uvs::sim)
+target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::report uvs::sim)
 install(TARGETS uvs_all EXPORT uvsTargets)

@@ -28,3 +28,7 @@ add_test(NAME downstream_find_package
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work -DGENERATOR=${CMAKE_GENERATOR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
 set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
+
+uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp
+  DEPS uvs::planning)
+uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp DEPS uvs::geometry)

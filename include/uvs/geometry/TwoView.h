@@ -1,0 +1,56 @@
+#pragma once
+/// \file TwoView.h
+/// Relative pose and reconstruction from two perspective views, as the seed
+/// paper does on the virtual plane (Shen, Chesi, Hung, eq. 9).
+///
+/// Inputs are normalised perspective coordinates m = (X/Z, Y/Z) of the same
+/// points in view 0 and view 1 (e.g. unified pixels re-projected onto the
+/// virtual plane). Output, in the paper's convention: R = c0Rc1 (orientation
+/// of camera 1 in frame 0) and d = centre of camera 1 in frame 0, so that
+/// a point b in frame 0 is seen at Rᵀ(b - d) in view 1. d has unit norm: two
+/// views fix the scene only up to scale.
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+
+namespace uvs::geometry {
+
+enum class PoseMethod { automatic, essential, homography };
+
+struct TwoViewOptions {
+  PoseMethod method = PoseMethod::automatic;
+  /// automatic: the scene is taken as planar when one homography transfers
+  /// every point to within this RMS distance (pixels, with `focal_px`).
+  double planar_threshold_px = 1.5;
+  double focal_px = 400.0;          ///< converts normalised residuals to pixels
+  double ransac_threshold_px = 3.0; ///< inlier threshold of the essential-matrix RANSAC
+  /// A plane seen in two views has two valid decompositions (Malis-Vargas):
+  /// of those that put every point in front of both cameras, the one whose
+  /// plane normal (view 0, pointing away from the camera) is closest to this
+  /// prior is kept. Default: a plane facing camera 0.
+  Eigen::Vector3d plane_normal_prior = Eigen::Vector3d::UnitZ();
+};
+
+struct RelativePose {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d d;                 ///< unit norm
+  std::string method;                ///< "essential" or "homography"
+  double homography_rms_px = 0.0;    ///< RMS transfer error of the least-squares homography
+  int inliers = 0;
+};
+
+/// Relative pose from n >= 5 (essential; 8 or more recommended) or n >= 4
+/// (homography) correspondences. Returns nullopt and sets *why for
+/// degenerate input (too few points, non-finite values, all points collinear
+/// in an image, no solution with the points in front of both cameras).
+std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+                                                 const TwoViewOptions& options = {}, std::string* why = nullptr);
+
+/// Linear least-squares triangulation of eq. 9: b_i with m0_i ∝ b_i and
+/// m1_i ∝ Rᵀ(b_i - d) (cross-product form, 4 equations, 3 unknowns).
+Eigen::Matrix3Xd triangulate(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const Eigen::Matrix3d& R,
+                             const Eigen::Vector3d& d);
+
+}  // namespace uvs::geometry

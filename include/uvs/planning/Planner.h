@@ -1,0 +1,151 @@
+#pragma once
+/// \file Planner.h
+/// Constrained path planning for unified-model cameras (Shen, Chesi, Hung,
+/// CCA 2010, eq. 18-30): polynomial paths that keep the points in front of
+/// the camera and inside its (unified) image, outside a catadioptric dead
+/// zone, and the camera centre away from spherical obstacles, found by
+/// maximising the smallest margin G(Q) = min_k g_k (eq. 29-30).
+///
+/// All geometry is in the initial camera frame c0, in "planning units"
+/// (metres when the object size is known, units of |d| = 1 otherwise).
+///
+/// ## Margins (each positive when satisfied), normalised to be comparable
+/// | kind | raw margin | unit |
+/// |---|---|---|
+/// | depth | Z_i(w) - min_depth | length_scale |
+/// | image | distance of p̄_i(w) (eq. 31, with the noise terms of eq. 12) to the border of the image shrunk by image_margin_px | pixel_scale |
+/// | dead_zone | \|p̄_i(w) - centre\| - radius (eq. 21, as a distance) | pixel_scale |
+/// | obstacle | \|d(w) - o_j\| - a_j (eq. 24) | length_scale |
+/// G(Q) is the smallest normalised margin over points, constraints and w.
+///
+/// ## Method
+/// The max-min problem is solved in its smooth epigraph form, maximise s
+/// subject to g_k(w_j, Q) >= s on a grid of w_j, with analytic gradients
+/// (NLopt SLSQP by default, MMA or derivative-free COBYLA on request, and
+/// MMA as fallback when SLSQP fails), from the straight path and from
+/// deterministic side-stepping starts, raising the degrees (sigma, tau)
+/// from low to high until the certified G is positive. A plan is
+/// certified on a grid `certify_factor` times finer than the optimiser's,
+/// plus the exact minima of the polynomial margins (depth as a ratio of
+/// polynomials, obstacle distance) from the real roots of their
+/// derivatives: the reported margins are the certified ones.
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/UnifiedCamera.h"
+#include "uvs/planning/PolynomialPath.h"
+
+namespace uvs::planning {
+
+struct Obstacle {
+  Eigen::Vector3d centre;  ///< in c0, planning units
+  double radius;           ///< the safe distance a of eq. 24 (sphere radius plus clearance)
+};
+
+struct DeadZone {
+  Eigen::Vector2d centre_px;
+  double radius_px;
+};
+
+struct PlanningProblem {
+  /// The planner's camera: estimated intrinsics, xi, image size.
+  UnifiedCamera camera{400, 400, 400, 300, 1.0, 800, 600};
+  Eigen::Matrix3Xd points;  ///< reconstructed b_i in c0
+  Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d d_goal = Eigen::Vector3d::Zero();
+  std::vector<Obstacle> obstacles;
+  std::optional<DeadZone> dead_zone;
+  bool image_constraint = true;
+  double image_margin_px = 0.0;
+  double min_depth = 0.0;
+  /// Noise terms of eq. 13 (pixels, 2 x n): model image minus measured image
+  /// at the start and at the goal. The planned image is p̄(w) - (1-w) eps_start - w eps_goal.
+  Eigen::Matrix2Xd eps_start, eps_goal;
+  /// The same on the virtual plane (perspective pixels K̃ m), for the planned virtual-plane image.
+  Eigen::Matrix2Xd eps_virtual_start, eps_virtual_goal;
+  double length_scale = 1.0;  ///< depth and obstacle margins are divided by this
+  double pixel_scale = 300.0; ///< image and dead-zone margins are divided by this
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+struct PlannerOptions {
+  int sigma = 2, tau = 2;          ///< first degrees tried (>= 1)
+  int max_sigma = 5, max_tau = 5;  ///< degrees are raised together up to these
+  int samples = 24;                ///< interior grid points of w seen by the optimiser
+  int certify_factor = 20;         ///< certification grid is this many times finer (>= 10)
+  std::string algorithm = "slsqp"; ///< slsqp | mma | cobyla
+  int max_evaluations = 400;       ///< per start
+  double xtol_rel = 1e-7;
+  int starts = 5;                  ///< straight path plus up to 4 side-stepping starts
+  bool feasibility_only = false;   ///< stop as soon as every margin is positive
+  double max_time_s = 10.0;        ///< overall budget
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// Smallest certified margin of one kind.
+struct Margin {
+  std::string kind;          ///< depth | image | dead_zone | obstacle
+  double raw = 0.0;          ///< in its own unit (planning length or pixels)
+  double normalised = 0.0;   ///< raw / scale
+  double w = 0.0;            ///< where it occurs
+  int index = -1;            ///< point or obstacle (0-based)
+};
+
+struct Certificate {
+  std::vector<Margin> margins;  ///< one per active kind
+  double G = 0.0;               ///< min normalised margin
+  int samples = 0;              ///< grid size used
+  bool feasible() const { return G > 0.0; }
+  /// The kind with the smallest margin.
+  const Margin& worst() const;
+};
+
+struct DegreeAttempt {
+  int sigma, tau;
+  double G;  ///< certified
+  int evaluations;
+};
+
+struct PlanResult {
+  PolynomialPath path{1, 1, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
+  Certificate certificate;
+  bool feasible = false;
+  double G_optimiser = 0.0;  ///< s at the optimum (on the optimiser grid)
+  std::string algorithm;     ///< the algorithm that produced the plan
+  std::string status;        ///< NLopt's result of the kept run
+  int evaluations = 0;       ///< constraint evaluations, all starts and degrees
+  double time_ms = 0.0;
+  std::vector<DegreeAttempt> attempts;
+};
+
+/// Normalised margins g_k(w_j, Q) on a grid (rows: for each w, for each point
+/// depth, 4 image sides, dead zone; then for each obstacle), with their
+/// gradients with respect to Q if G is non-null: what the optimiser sees.
+void marginsOnGrid(const PlanningProblem& problem, const PolynomialPath& path, const std::vector<double>& grid,
+                   Eigen::VectorXd& g, Eigen::MatrixXd* G);
+
+/// Margins of a path on a uniform grid of `samples` + 1 points of [0, 1]
+/// plus the exact minima of the polynomial margins.
+Certificate certify(const PlanningProblem& problem, const PolynomialPath& path, int samples);
+
+/// Plans: see the file comment. Never throws for an infeasible problem: the
+/// result then has feasible = false and the certificate names the worst margin.
+/// \throws std::invalid_argument for invalid problems or options.
+PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options = {});
+
+/// The planned unified pixel of point i at w (eq. 31 with the rotation
+/// normalised, i.e. the xi-term carrying |phi|², and the noise terms of eq. 12).
+/// False if the point is not projectable there.
+bool plannedPixel(const PlanningProblem& problem, const PolynomialPath& path, int i, double w, Eigen::Vector2d& p);
+/// The planned virtual-plane pixel K̃ (X/Z) of point i at w, with the noise
+/// terms carried to the virtual plane. False if the point is not in front.
+bool plannedVirtualPixel(const PlanningProblem& problem, const PolynomialPath& path, int i, double w,
+                         Eigen::Vector2d& p);
+
+}  // namespace uvs::planning

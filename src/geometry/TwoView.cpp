@@ -1,0 +1,189 @@
+#include "uvs/geometry/TwoView.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <vector>
+
+namespace uvs::geometry {
+
+namespace {
+
+std::vector<cv::Point2d> toCv(const Eigen::Matrix2Xd& m) {
+  std::vector<cv::Point2d> v;
+  v.reserve(static_cast<std::size_t>(m.cols()));
+  for (Eigen::Index i = 0; i < m.cols(); ++i) v.emplace_back(m(0, i), m(1, i));
+  return v;
+}
+
+Eigen::Matrix3d toEigen(const cv::Mat& M) {
+  Eigen::Matrix3d E;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) E(r, c) = M.at<double>(r, c);
+  return E;
+}
+
+// Smallest singular value ratio of the centred points: ~0 when collinear.
+bool collinear(const Eigen::Matrix2Xd& m) {
+  const Eigen::Matrix2Xd c = m.colwise() - m.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix2Xd> svd(c);
+  const auto s = svd.singularValues();
+  return !(s(1) > 1e-9 * std::max(1.0, s(0)));
+}
+
+// Points in front of both cameras, for a candidate (R, d) in the paper's convention.
+int cheirality(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const Eigen::Matrix3d& R, const Eigen::Vector3d& d) {
+  const Eigen::Matrix3Xd b = triangulate(m0, m1, R, d);
+  int count = 0;
+  for (Eigen::Index i = 0; i < b.cols(); ++i)
+    if (b(2, i) > 0 && (R.transpose() * (b.col(i) - d)).z() > 0) ++count;
+  return count;
+}
+
+double homographyRms(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const cv::Mat& Hcv) {
+  const Eigen::Matrix3d H = toEigen(Hcv);
+  double sq = 0.0;
+  for (Eigen::Index i = 0; i < m0.cols(); ++i) {
+    const Eigen::Vector3d q = H * m0.col(i).homogeneous();
+    sq += (q.hnormalized() - m1.col(i)).squaredNorm();
+  }
+  return std::sqrt(sq / m0.cols());
+}
+
+// Linear 8-point estimate of E (x1ᵀ E x0 = 0) on normalised coordinates, by the
+// SVD of the design matrix (Hartley scaling), projected onto the essential manifold.
+Eigen::Matrix3d eightPointEssential(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b) {
+  auto normaliser = [](const std::vector<cv::Point2d>& p) {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (const auto& q : p) c += Eigen::Vector2d(q.x, q.y);
+    c /= static_cast<double>(p.size());
+    double r = 0.0;
+    for (const auto& q : p) r += (Eigen::Vector2d(q.x, q.y) - c).norm();
+    const double s = std::sqrt(2.0) * static_cast<double>(p.size()) / r;
+    Eigen::Matrix3d T;
+    T << s, 0, -s * c.x(), 0, s, -s * c.y(), 0, 0, 1;
+    return T;
+  };
+  const Eigen::Matrix3d Ta = normaliser(a), Tb = normaliser(b);
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(a.size()), 9);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d x = Ta * Eigen::Vector3d(a[i].x, a[i].y, 1.0), y = Tb * Eigen::Vector3d(b[i].x, b[i].y, 1.0);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) A(static_cast<Eigen::Index>(i), 3 * r + c) = y(r) * x(c);
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::VectorXd e = svd.matrixV().col(8);
+  Eigen::Matrix3d F;
+  F << e(0), e(1), e(2), e(3), e(4), e(5), e(6), e(7), e(8);
+  const Eigen::Matrix3d E = Tb.transpose() * F * Ta;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> s2(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return s2.matrixU() * Eigen::Vector3d(1, 1, 0).asDiagonal() * s2.matrixV().transpose();
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd triangulate(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const Eigen::Matrix3d& R,
+                             const Eigen::Vector3d& d) {
+  Eigen::Matrix3Xd b(3, m0.cols());
+  const Eigen::Matrix3d Rt = R.transpose();
+  for (Eigen::Index i = 0; i < m0.cols(); ++i) {
+    // x × (A b + c) = 0 gives rows [x_y A_3 - A_2; A_1 - x_x A_3] per view; view 0: A = I, c = 0;
+    // view 1: A = Rᵀ, c = -Rᵀ d.
+    Eigen::Matrix<double, 4, 3> A;
+    Eigen::Vector4d rhs;
+    const double x0 = m0(0, i), y0 = m0(1, i), x1 = m1(0, i), y1 = m1(1, i);
+    A.row(0) << 1.0, 0.0, -x0;
+    A.row(1) << 0.0, 1.0, -y0;
+    rhs(0) = rhs(1) = 0.0;
+    const Eigen::Vector3d c = -Rt * d;
+    A.row(2) = Rt.row(0) - x1 * Rt.row(2);
+    A.row(3) = Rt.row(1) - y1 * Rt.row(2);
+    rhs(2) = -(c(0) - x1 * c(2));
+    rhs(3) = -(c(1) - y1 * c(2));
+    b.col(i) = A.colPivHouseholderQr().solve(rhs);
+  }
+  return b;
+}
+
+std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+                                                 const TwoViewOptions& o, std::string* why) {
+  auto fail = [&](const std::string& reason) -> std::optional<RelativePose> {
+    if (why) *why = reason;
+    return std::nullopt;
+  };
+  const Eigen::Index n = m0.cols();
+  if (m1.cols() != n) return fail("the two views have different numbers of points");
+  if (!m0.allFinite() || !m1.allFinite()) return fail("non-finite image coordinates");
+  if (n < 4) return fail("needs at least 4 points (got " + std::to_string(n) + ")");
+  if (collinear(m0) || collinear(m1)) return fail("the points are collinear in an image");
+
+  const std::vector<cv::Point2d> p0 = toCv(m0), p1 = toCv(m1);
+  const cv::Mat H = cv::findHomography(p0, p1, 0);
+  if (H.empty()) return fail("no homography fits the points");
+  const double h_rms_px = homographyRms(m0, m1, H) * o.focal_px;
+  const bool planar = o.method == PoseMethod::homography ||
+                      (o.method == PoseMethod::automatic && h_rms_px < o.planar_threshold_px);
+
+  RelativePose pose;
+  pose.homography_rms_px = h_rms_px;
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  if (planar) {
+    std::vector<cv::Mat> Rs, ts, ns;
+    cv::decomposeHomographyMat(H, K, Rs, ts, ns);
+    int best = -1, best_count = -1;
+    double best_alignment = -2.0;
+    for (std::size_t k = 0; k < Rs.size(); ++k) {
+      // OpenCV: X1 = R_cv X0 + t, i.e. R = R_cvᵀ, d = -R t.
+      const Eigen::Matrix3d R = toEigen(Rs[k]).transpose();
+      Eigen::Vector3d t(ts[k].at<double>(0), ts[k].at<double>(1), ts[k].at<double>(2));
+      if (!(t.norm() > 1e-12)) continue;  // pure rotation: no baseline to reconstruct from
+      const Eigen::Vector3d d = -(R * t).normalized();
+      const int count = cheirality(m0, m1, R, d);
+      const Eigen::Vector3d nk(ns[k].at<double>(0), ns[k].at<double>(1), ns[k].at<double>(2));
+      const double alignment = nk.normalized().dot(o.plane_normal_prior.normalized());
+      if (count > best_count || (count == best_count && alignment > best_alignment)) {
+        best_count = count;
+        best_alignment = alignment;
+        best = static_cast<int>(k);
+        pose.R = R;
+        pose.d = d;
+      }
+    }
+    if (best < 0) return fail("the homography is a pure rotation: no baseline to reconstruct from");
+    if (best_count < n) return fail("no homography decomposition puts every point in front of both cameras");
+    pose.method = "homography";
+    pose.inliers = best_count;
+    return pose;
+  }
+
+  if (n < 5) return fail("the essential matrix needs at least 5 points (got " + std::to_string(n) + ")");
+  cv::Mat mask;
+  const cv::Mat E0 = cv::findEssentialMat(p0, p1, K, cv::RANSAC, 0.999, o.ransac_threshold_px / o.focal_px, mask);
+  if (E0.empty()) return fail("no essential matrix fits the points");
+  // Least-squares refit on the inliers (8-point on normalised coordinates), projected onto the essential manifold.
+  std::vector<cv::Point2d> q0, q1;
+  for (int i = 0; i < static_cast<int>(n); ++i)
+    if (mask.at<unsigned char>(i)) {
+      q0.push_back(p0[static_cast<std::size_t>(i)]);
+      q1.push_back(p1[static_cast<std::size_t>(i)]);
+    }
+  cv::Mat E = E0.rowRange(0, 3).clone();
+  if (q0.size() >= 8) {
+    const Eigen::Matrix3d Ep = eightPointEssential(q0, q1);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) E.at<double>(r, c) = Ep(r, c);
+  }
+  cv::Mat Rcv, tcv, pose_mask = mask.clone();
+  const int good = cv::recoverPose(E, p0, p1, K, Rcv, tcv, pose_mask);
+  if (good < 5) return fail("no essential-matrix solution puts the points in front of both cameras");
+  pose.R = toEigen(Rcv).transpose();
+  pose.d = -(pose.R * Eigen::Vector3d(tcv.at<double>(0), tcv.at<double>(1), tcv.at<double>(2))).normalized();
+  pose.method = "essential";
+  pose.inliers = good;
+  return pose;
+}
+
+}  // namespace uvs::geometry
