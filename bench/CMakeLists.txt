@@ -11,3 +11,7 @@ target_link_libraries(bench_camera PRIVATE uvs::camera uvs_bench_main opencv_cor
 add_executable(bench_ibvs bench_ibvs.cpp)
 uvs_target_defaults(bench_ibvs)
 target_link_libraries(bench_ibvs PRIVATE uvs::servo uvs_bench_main visp_core visp_visual_features visp_vs)
+
+add_executable(bench_planning bench_planning.cpp)
+uvs_target_defaults(bench_planning)
+target_link_libraries(bench_planning PRIVATE uvs::sim uvs_bench_main)

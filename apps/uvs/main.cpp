@@ -5,6 +5,7 @@
 
 #include "Command.h"
 #include "IbvsCommand.h"
+#include "PlanCommand.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"uvs: visual servoing for unified-model (perspective, fisheye, catadioptric) cameras"};
@@ -13,6 +14,8 @@ int main(int argc, char** argv) {
 
   uvs::app::IbvsOptions ibvs;
   CLI::App* ibvs_cmd = uvs::app::setupIbvs(app, ibvs);
+  uvs::app::PlanOptions plan;
+  CLI::App* plan_cmd = uvs::app::setupPlan(app, plan);
 
   try {
     app.parse(argc, argv);
@@ -21,5 +24,6 @@ int main(int argc, char** argv) {
     return code == 0 ? uvs::app::kSuccess : uvs::app::kBadInput;
   }
   if (ibvs_cmd->parsed()) return uvs::app::runIbvs(ibvs);
+  if (plan_cmd->parsed()) return uvs::app::runPlan(plan);
   return uvs::app::kBadInput;
 }

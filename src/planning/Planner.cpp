@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iterator>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -62,10 +63,11 @@ class MarginEvaluator {
       ++r;
     };
     for (double w : grid_) {
+      path.frame(w, frame_);
       for (int i = 0; i < n; ++i) {
         Eigen::Vector3d X;
         Eigen::Ref<Eigen::MatrixXd> JXr(JX_);
-        if (!path.pointInCamera(pb_.points.col(i), w, X, G ? &JXr : nullptr)) {
+        if (!path.pointInCamera(frame_, pb_.points.col(i), X, G ? &JXr : nullptr)) {
           X = Eigen::Vector3d(0, 0, -1e3 * L);  // degenerate rotation: report as badly violated
           JX_.setZero();
         }
@@ -101,9 +103,13 @@ class MarginEvaluator {
           }
         }
       }
+      if (G && !pb_.obstacles.empty()) {
+        Jd_.setZero();
+        const int off = 4 * (path.sigma() - 1);
+        for (int k = 1; k < path.tau(); ++k) Jd_.block<3, 3>(0, off + 3 * (k - 1)).diagonal().setConstant(frame_.cv(k - 1));
+      }
       for (const Obstacle& o : pb_.obstacles) {
-        Eigen::Ref<Eigen::MatrixXd> Jdr(Jd_);
-        const Eigen::Vector3d c = path.centre(w, G ? &Jdr : nullptr) - o.centre;
+        const Eigen::Vector3d c = frame_.d - o.centre;
         const double dist = c.norm();
         const Eigen::Vector3d u = dist > 0 ? Eigen::Vector3d(c / dist) : Eigen::Vector3d(1, 0, 0);
         put(dist - o.radius, L, u.transpose() * Jd_);
@@ -121,6 +127,7 @@ class MarginEvaluator {
   std::vector<double> grid_;
   std::vector<int> kind_, index_;  // the same pattern repeats for every grid point
   Eigen::MatrixXd JX_, Jd_, Jp_;
+  PolynomialPath::Frame frame_;
 };
 
 const char* const kKindNames[] = {"depth", "image", "dead_zone", "obstacle"};
@@ -130,15 +137,25 @@ struct EpigraphData {
   MarginEvaluator* evaluator;
   std::vector<double> g;
   Eigen::MatrixXd G;
+  std::vector<std::size_t> active;  // rows handed to the optimiser
   int evaluations = 0;
 };
 
-double objective(unsigned n, const double* x, double* grad, void*) {
-  if (grad) {
-    std::fill(grad, grad + n, 0.0);
-    grad[n - 1] = -1.0;
+// Objective -s + mu sum_k (Q_k / scale_k)²: scale 1 for quaternion coefficients, length_scale for translations.
+struct ObjectiveData {
+  double mu;
+  std::vector<double> inv_scale2;
+};
+
+double objective(unsigned n, const double* x, double* grad, void* data) {
+  const auto* d = static_cast<const ObjectiveData*>(data);
+  double f = -x[n - 1];
+  for (unsigned k = 0; k + 1 < n; ++k) {
+    f += d->mu * d->inv_scale2[k] * x[k] * x[k];
+    if (grad) grad[k] = 2.0 * d->mu * d->inv_scale2[k] * x[k];
   }
-  return -x[n - 1];
+  if (grad) grad[n - 1] = -1.0;
+  return f;
 }
 
 // s - g_k(Q) <= 0 for every row k.
@@ -150,12 +167,22 @@ void constraints(unsigned m, double* result, unsigned n, const double* x, double
   ++d->evaluations;
   const double s = x[nq];
   for (unsigned k = 0; k < m; ++k) {
-    result[k] = s - d->g[k];
+    const std::size_t r = d->active[k];
+    result[k] = s - d->g[r];
     if (grad) {
-      for (unsigned j = 0; j < nq; ++j) grad[k * n + j] = -d->G(k, j);
+      for (unsigned j = 0; j < nq; ++j) grad[k * n + j] = -d->G(static_cast<Eigen::Index>(r), j);
       grad[k * n + nq] = 1.0;
     }
   }
+}
+
+// Rows whose margin is within `band` of the level s: the only ones that can become active nearby.
+std::vector<std::size_t> screen(const std::vector<double>& g, double level, double band) {
+  std::vector<std::size_t> rows;
+  for (std::size_t r = 0; r < g.size(); ++r)
+    if (g[r] < level + band) rows.push_back(r);
+  if (rows.empty()) rows.push_back(static_cast<std::size_t>(std::min_element(g.begin(), g.end()) - g.begin()));
+  return rows;
 }
 
 nlopt::algorithm algorithmOf(const std::string& name) {
@@ -180,7 +207,8 @@ const char* resultName(nlopt::result r) {
 
 struct RunOutcome {
   Eigen::VectorXd Q;
-  double s = -std::numeric_limits<double>::infinity();
+  double s = -std::numeric_limits<double>::infinity();      // min margin at Q (optimiser grid)
+  double score = -std::numeric_limits<double>::infinity();  // min(s, target) - regularisation: what is maximised
   std::string status;
   bool ok = false;
 };
@@ -190,12 +218,7 @@ RunOutcome runOnce(const PlanningProblem& pb, const PlannerOptions& opt, const s
                    int& evaluations) {
   const int nq = path.parameterCount();
   const unsigned n = static_cast<unsigned>(nq + 1);
-  EpigraphData data{&path, &ev, std::vector<double>(ev.rows()), Eigen::MatrixXd(ev.rows(), nq)};
-  path.setParameters(Q0);
-  ev.evaluate(path, data.g.data(), nullptr, nullptr);
-  const double s0 = *std::min_element(data.g.begin(), data.g.end());
-
-  nlopt::opt o(algorithmOf(algorithm), n);
+  EpigraphData data{&path, &ev, std::vector<double>(ev.rows()), Eigen::MatrixXd(ev.rows(), nq), {}};
   std::vector<double> lb(n), ub(n);
   const double bu = 3.0, bv = 10.0 * std::max(pb.length_scale, pb.d_goal.norm());
   for (int k = 0; k < nq; ++k) {
@@ -204,37 +227,67 @@ RunOutcome runOnce(const PlanningProblem& pb, const PlannerOptions& opt, const s
     ub[static_cast<std::size_t>(k)] = is_u ? bu : bv;
   }
   lb[n - 1] = -1e3;
-  ub[n - 1] = 10.0;
-  o.set_lower_bounds(lb);
-  o.set_upper_bounds(ub);
-  o.set_min_objective(objective, nullptr);
-  o.add_inequality_mconstraint(constraints, &data, std::vector<double>(ev.rows(), 1e-9));
-  o.set_xtol_rel(opt.xtol_rel);
-  o.set_maxeval(opt.max_evaluations);
-  o.set_maxtime(std::max(1e-3, time_left_s));
-  if (opt.feasibility_only) o.set_stopval(-1e-3);
+  ub[n - 1] = std::isfinite(opt.margin_target) ? opt.margin_target : 1e3;
+  ObjectiveData od{opt.regularisation, std::vector<double>(static_cast<std::size_t>(nq))};
+  for (int k = 0; k < nq; ++k) {
+    const bool is_u = k < 4 * (path.sigma() - 1);
+    od.inv_scale2[static_cast<std::size_t>(k)] = is_u ? 1.0 : 1.0 / (pb.length_scale * pb.length_scale);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
 
   std::vector<double> x(n);
   for (int k = 0; k < nq; ++k) x[static_cast<std::size_t>(k)] = std::clamp(Q0(k), lb[k], ub[k]);
-  x[n - 1] = std::clamp(s0, lb[n - 1], ub[n - 1]);
+  path.setParameters(Eigen::Map<const Eigen::VectorXd>(x.data(), nq));
+  ev.evaluate(path, data.g.data(), nullptr, nullptr);
+  x[n - 1] = std::clamp(*std::min_element(data.g.begin(), data.g.end()), lb[n - 1], ub[n - 1]);
+
+  // Active-set screening: only rows within `band` of the level enter the NLP (SLSQP's cost grows fast with
+  // the number of constraints); after each solve every row is checked, and rows that came close are added.
+  const double band = 0.25;
   RunOutcome out;
-  double f = 0.0;
-  try {
-    const nlopt::result r = o.optimize(x, f);
-    out.status = resultName(r);
-    out.ok = r > 0;
-  } catch (const nlopt::roundoff_limited&) {
-    out.status = "roundoff_limited";
-    out.ok = true;  // x holds the best point found
-  } catch (const std::exception& e) {
-    out.status = std::string("failure: ") + e.what();
+  for (int round = 0; round < 6; ++round) {
+    const double level = std::min(x[n - 1], ub[n - 1]);
+    std::vector<std::size_t> rows = screen(data.g, level, band);
+    if (round > 0) {
+      // keep the previous active rows too, so the set only grows
+      std::vector<std::size_t> merged;
+      std::set_union(rows.begin(), rows.end(), data.active.begin(), data.active.end(), std::back_inserter(merged));
+      if (merged.size() == data.active.size()) break;  // no new row came close: done
+      rows = std::move(merged);
+    }
+    data.active = std::move(rows);
+    nlopt::opt o(algorithmOf(algorithm), n);
+    o.set_lower_bounds(lb);
+    o.set_upper_bounds(ub);
+    o.set_min_objective(objective, &od);
+    o.add_inequality_mconstraint(constraints, &data, std::vector<double>(data.active.size(), 1e-9));
+    o.set_xtol_rel(opt.xtol_rel);
+    o.set_maxeval(opt.max_evaluations);
+    const double left = time_left_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    o.set_maxtime(std::max(1e-3, left));
+    if (opt.feasibility_only) o.set_stopval(-1e-3);  // objective <= -1e-3: every margin positive
+    double f = 0.0;
+    try {
+      const nlopt::result r = o.optimize(x, f);
+      out.status = resultName(r);
+      out.ok = r > 0;
+    } catch (const nlopt::roundoff_limited&) {
+      out.status = "roundoff_limited";
+      out.ok = true;  // x holds the best point found
+    } catch (const std::exception& e) {
+      out.status = std::string("failure: ") + e.what();
+      out.ok = false;
+    }
+    path.setParameters(Eigen::Map<const Eigen::VectorXd>(x.data(), nq));
+    ev.evaluate(path, data.g.data(), nullptr, nullptr);  // every row, for the next screening
+    if (!out.ok) break;
   }
   evaluations += data.evaluations;
-  // The true min of the margins at the returned Q (s itself may be slightly infeasible).
   out.Q = Eigen::Map<const Eigen::VectorXd>(x.data(), nq);
-  path.setParameters(out.Q);
-  ev.evaluate(path, data.g.data(), nullptr, nullptr);
   out.s = *std::min_element(data.g.begin(), data.g.end());
+  double reg = 0.0;
+  for (int k = 0; k < nq; ++k) reg += od.inv_scale2[static_cast<std::size_t>(k)] * out.Q(k) * out.Q(k);
+  out.score = std::min(out.s, ub[n - 1]) - opt.regularisation * reg;
   return out;
 }
 
@@ -266,6 +319,8 @@ void PlannerOptions::validate() const {
   if (max_evaluations < 1) bad("PlannerOptions: 'max_evaluations' must be >= 1");
   if (starts < 1 || starts > 5) bad("PlannerOptions: 'starts' must be in [1, 5]");
   if (!(max_time_s > 0)) bad("PlannerOptions: 'max_time_s' must be > 0");
+  if (!(margin_target > 0)) bad("PlannerOptions: 'margin_target' must be > 0 (infinity for the pure max-min)");
+  if (!(regularisation >= 0) || !std::isfinite(regularisation)) bad("PlannerOptions: 'regularisation' must be >= 0");
 }
 
 const Margin& Certificate::worst() const {
@@ -366,21 +421,26 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
     if (path.parameterCount() > 0) {
       for (int s = 0; s < opt.starts; ++s) {
         Eigen::VectorXd Q0 = warm;
-        if (s > 0) {
-          if (tau < 2) break;
-          Q0.segment<3>(4 * (sigma - 1)) += offsets[s];  // V_1: the w coefficient of d(w)
+        if (tau >= 2) {
+          // V_1 (the w coefficient of d(w)) side-steps; the first start is the warm (e.g. straight) path nudged by
+          // 1 % of a side step, which breaks the symmetry of an obstacle centred on the straight segment.
+          Q0.segment<3>(4 * (sigma - 1)) += s == 0 ? Eigen::Vector3d(0.01 * offsets[1]) : offsets[s];
+        } else if (s > 0) {
+          break;
         }
         RunOutcome r = runOnce(pb, opt, opt.algorithm, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
         if (!r.ok && opt.algorithm == "slsqp") {
           RunOutcome f = runOnce(pb, opt, "mma", path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
-          if (f.s > r.s) {
+          if (f.score > r.score) {
             r = f;
             r.status = "slsqp failed (" + r.status + "); mma: " + f.status;
             kept_algorithm = "mma";
           }
         }
-        if (r.s > kept.s) kept = r;
+        if (r.score > kept.score) kept = r;
         if (opt.feasibility_only && kept.s > 0) break;
+        // The side-stepping starts are for when the straight start misses the target margin.
+        if (s == 0 && kept.s >= (std::isfinite(opt.margin_target) ? opt.margin_target : 1e300) - 1e-6) break;
         if (elapsed() > opt.max_time_s) break;
       }
       path.setParameters(kept.Q);

@@ -128,36 +128,50 @@ Vector3d PolynomialPath::centre(double w, Eigen::Ref<Eigen::MatrixXd>* d_d_d_Q) 
   return d(w);
 }
 
+void PolynomialPath::frame(double w, Frame& f) const {
+  f.w = w;
+  f.phi = phi(w);
+  f.phi_norm2 = f.phi.squaredNorm();
+  f.Lambda = lambda(f.phi);
+  f.d = d(w);
+  double ws = 1.0, wt = 1.0;
+  for (int k = 0; k < sigma_; ++k) ws *= w;
+  for (int k = 0; k < tau_; ++k) wt *= w;
+  f.cu.resize(sigma_ - 1);
+  f.cv.resize(tau_ - 1);
+  double wk = 1.0;
+  for (int k = 1; k < std::max(sigma_, tau_); ++k) {
+    wk *= w;
+    if (k < sigma_) f.cu(k - 1) = wk - ws;
+    if (k < tau_) f.cv(k - 1) = wk - wt;
+  }
+}
+
 bool PolynomialPath::pointInCamera(const Vector3d& b, double w, Vector3d& X, Eigen::Ref<Eigen::MatrixXd>* J) const {
-  const Vector4d p = phi(w);
-  const double n = p.squaredNorm();
+  Frame f;
+  frame(w, f);
+  return pointInCamera(f, b, X, J);
+}
+
+bool PolynomialPath::pointInCamera(const Frame& f, const Vector3d& b, Vector3d& X, Eigen::Ref<Eigen::MatrixXd>* J) const {
+  const double n = f.phi_norm2;
   if (!(n > 1e-12)) return false;
-  const Vector3d a = b - d(w);
-  const Matrix3d L = lambda(p);
-  const Vector3d Y = L.transpose() * a;
+  const Vector3d a = b - f.d;
+  const Vector3d Y = f.Lambda.transpose() * a;
   X = Y / n;
   if (!J) return true;
   // dY/dphi for Y = Lambda(phi)ᵀ a = (phi4² - |v|²) a + 2 v (vᵀa) - 2 phi4 v x a.
-  const Vector3d v = p.head<3>();
-  const double s = p(3);
+  const Vector3d v = f.phi.head<3>();
+  const double s = f.phi(3);
   Eigen::Matrix<double, 3, 4> dY;
   dY.leftCols<3>() = -2.0 * a * v.transpose() + 2.0 * v.dot(a) * Matrix3d::Identity() + 2.0 * v * a.transpose() +
                      2.0 * s * skew(a);
   dY.col(3) = 2.0 * s * a - 2.0 * v.cross(a);
-  const Eigen::Matrix<double, 3, 4> dX_dphi = dY / n - Y * (2.0 / (n * n)) * p.transpose();
-  const Matrix3d dX_dd = -L.transpose() / n;
-  const double ws = std::pow(w, sigma_), wt = std::pow(w, tau_);
-  double wk = 1.0;
-  for (int k = 1; k < sigma_; ++k) {
-    wk *= w;
-    J->block<3, 4>(0, 4 * (k - 1)) = dX_dphi * (wk - ws);
-  }
-  wk = 1.0;
+  const Eigen::Matrix<double, 3, 4> dX_dphi = dY / n - Y * (2.0 / (n * n)) * f.phi.transpose();
+  const Matrix3d dX_dd = -f.Lambda.transpose() / n;
+  for (int k = 1; k < sigma_; ++k) J->block<3, 4>(0, 4 * (k - 1)) = dX_dphi * f.cu(k - 1);
   const int off = 4 * (sigma_ - 1);
-  for (int k = 1; k < tau_; ++k) {
-    wk *= w;
-    J->block<3, 3>(0, off + 3 * (k - 1)) = dX_dd * (wk - wt);
-  }
+  for (int k = 1; k < tau_; ++k) J->block<3, 3>(0, off + 3 * (k - 1)) = dX_dd * f.cv(k - 1);
   return true;
 }
 

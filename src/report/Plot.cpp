@@ -132,3 +132,56 @@ void savePng(const Figure& figure, const std::filesystem::path& file) {
 }
 
 }  // namespace uvs::report
+
+namespace uvs::report {
+
+void savePng(const Scene3& sc, const std::filesystem::path& file) {
+  mglGraph gr(0, sc.width_px, sc.height_px);
+  gr.SetFontSize(2.6);
+  Range rx, ry, rz;
+  for (const Curve3& c : sc.curves) {
+    for (double v : c.x) rx.add(v);
+    for (double v : c.y) ry.add(v);
+    for (double v : c.z) rz.add(v);
+  }
+  for (const Sphere& s : sc.spheres) {
+    rx.add(s.x - s.radius), rx.add(s.x + s.radius);
+    ry.add(s.y - s.radius), ry.add(s.y + s.radius);
+    rz.add(s.z - s.radius), rz.add(s.z + s.radius);
+  }
+  // Equal scales on the three axes: one cube around the data.
+  const double span = std::max({rx.hi - rx.lo, ry.hi - ry.lo, rz.hi - rz.lo, 1e-9}) * 0.55;
+  const double cx = 0.5 * (rx.lo + rx.hi), cy = 0.5 * (ry.lo + ry.hi), cz = 0.5 * (rz.lo + rz.hi);
+  gr.SetTuneTicks(0);
+  if (!sc.title.empty()) gr.Title(sc.title.c_str(), "", -1.4);
+  gr.Rotate(sc.elevation_deg, sc.azimuth_deg);
+  gr.SetRanges(cx - span, cx + span, cy - span, cy + span, cz - span, cz + span);
+  gr.Axis();
+  gr.Grid("xyz", "h:");
+  gr.Box();
+  gr.Label('x', sc.xlabel.c_str(), 0);
+  gr.Label('y', sc.ylabel.c_str(), 0);
+  gr.Label('z', sc.zlabel.c_str(), 0);
+  gr.Alpha(true);
+  gr.SetAlphaDef(0.35);
+  for (const Sphere& s : sc.spheres) gr.Sphere(mglPoint(s.x, s.y, s.z), s.radius, s.colour.c_str());
+  gr.Alpha(false);
+  bool any_label = false;
+  std::size_t index = 0;
+  for (const Curve3& c : sc.curves) {
+    if (c.x.empty() || c.x.size() != c.y.size() || c.x.size() != c.z.size()) continue;
+    const std::string style = c.style.empty() ? std::string(kAutoColours[index % 12]) + "-2" : c.style;
+    ++index;
+    gr.Plot(toData(c.x), toData(c.y), toData(c.z), style.c_str());
+    if (!c.label.empty()) {
+      gr.AddLegend(c.label.c_str(), style.c_str());
+      any_label = true;
+    }
+  }
+  if (any_label) gr.Legend(0, "#");
+  gr.WritePNG(file.string().c_str(), "", false);
+  std::ifstream check(file);
+  if (!check) throw std::runtime_error("cannot write figure " + file.string());
+}
+
+}  // namespace uvs::report

@@ -19,8 +19,9 @@
 /// G(Q) is the smallest normalised margin over points, constraints and w.
 ///
 /// ## Method
-/// The max-min problem is solved in its smooth epigraph form, maximise s
-/// subject to g_k(w_j, Q) >= s on a grid of w_j, with analytic gradients
+/// The max-min problem is solved in its smooth epigraph form, maximise
+/// s - regularisation ||Q||² subject to g_k(w_j, Q) >= s, s <= margin_target,
+/// on a grid of w_j, with analytic gradients
 /// (NLopt SLSQP by default, MMA or derivative-free COBYLA on request, and
 /// MMA as fallback when SLSQP fails), from the straight path and from
 /// deterministic side-stepping starts, raising the degrees (sigma, tau)
@@ -84,6 +85,15 @@ struct PlannerOptions {
   int starts = 5;                  ///< straight path plus up to 4 side-stepping starts
   bool feasibility_only = false;   ///< stop as soon as every margin is positive
   double max_time_s = 10.0;        ///< overall budget
+  /// Margins count only up to this normalised level: the optimiser maximises
+  /// min(G(Q), margin_target). The pure max-min of eq. 30 (margin_target =
+  /// infinity) rewards moving the camera ever farther from the obstacles and
+  /// the points, since those margins grow without bound; saturating them
+  /// asks for a comfortable clearance and no more.
+  double margin_target = 0.15;
+  /// Weight of the least-detour term ||U||² + ||V / length_scale||² subtracted
+  /// from the objective (0: the paper's pure max-min).
+  double regularisation = 1e-3;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };

@@ -60,6 +60,19 @@ class PolynomialPath {
   poly::Poly phiPolynomial(int r) const;
   poly::Poly dPolynomial(int r) const;
 
+  /// Quantities of the path at one w, shared by every point (see pointInCamera).
+  struct Frame {
+    double w = 0.0;
+    Vector4d phi;
+    double phi_norm2 = 1.0;
+    Matrix3d Lambda;
+    Vector3d d;
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> cu, cv;  ///< w^k - w^sigma, w^k - w^tau
+  };
+  void frame(double w, Frame& f) const;
+  /// pointInCamera with the per-w work already done in `f`.
+  bool pointInCamera(const Frame& f, const Vector3d& b, Vector3d& X, Eigen::Ref<Eigen::MatrixXd>* d_X_d_Q) const;
+
   /// Point b (in c0) in the camera frame at w, with optional Jacobian with
   /// respect to Q (3 x parameterCount()). Returns false if |phi(w)|² is ~ 0.
   bool pointInCamera(const Vector3d& b, double w, Vector3d& X, Eigen::Ref<Eigen::MatrixXd>* d_X_d_Q = nullptr) const;

@@ -39,6 +39,25 @@ struct Figure {
   std::vector<Axes> panels;
 };
 
+/// A 3D scene: curves (paths, point sets) and spheres (obstacles).
+struct Curve3 {
+  std::vector<double> x, y, z;
+  std::string label;
+  std::string style;  ///< as Curve::style
+};
+struct Sphere {
+  double x, y, z, radius;
+  std::string colour = "r";
+};
+struct Scene3 {
+  std::string title, xlabel = "x", ylabel = "y", zlabel = "z";
+  std::vector<Curve3> curves;
+  std::vector<Sphere> spheres;
+  double elevation_deg = 25.0, azimuth_deg = 35.0;  ///< view direction
+  int width_px = 1000, height_px = 850;
+};
+void savePng(const Scene3& scene, const std::filesystem::path& file);
+
 /// Renders the figure to a PNG file. \throws std::runtime_error if it cannot be written.
 void savePng(const Figure& figure, const std::filesystem::path& file);
 

@@ -44,6 +44,9 @@ class ObjectReader {
   void choice(const char* key, std::string& value, std::initializer_list<const char*> allowed);
   void vector3(const char* key, Eigen::Vector3d& value);
   void vector3List(const char* key, std::vector<Eigen::Vector3d>& value, std::size_t min_count);
+  /// The value under key as it is (null if absent), marking the key as known;
+  /// for structures the typed readers do not cover (lists of objects).
+  const nlohmann::json& raw(const char* key) { return get(key); }
   /// The nested object under key (an empty one if absent).
   ObjectReader child(const char* key);
   /// \throws InputError naming the first unknown key and the known ones.

@@ -1,0 +1,55 @@
+// Planning time of the default `uvs plan` scenario (ideal and real problems),
+// and with the degrees forced to sigma = tau = 5. The seed paper reports
+// 5.61 s in MATLAB on a 2.1 GHz Core 2 Duo.
+#include <benchmark/benchmark.h>
+
+#include "uvs/planning/Planner.h"
+#include "uvs/sim/PlanSimulation.h"
+
+namespace {
+
+const uvs::sim::PlanRun& prepared(bool real) {
+  static const uvs::sim::PlanScenario sc = uvs::sim::PlanScenario::defaults();
+  static const uvs::sim::PlanRun ideal = uvs::sim::preparePlanRun(sc, false, sc.seed);
+  static const uvs::sim::PlanRun noisy = uvs::sim::preparePlanRun(sc, true, sc.seed);
+  return real ? noisy : ideal;
+}
+
+void planDefault(benchmark::State& state) {
+  const uvs::sim::PlanRun& run = prepared(state.range(0) != 0);
+  const uvs::planning::PlannerOptions options = uvs::sim::PlanScenario::defaults().planner;
+  double g = 0.0;
+  for (auto _ : state) {
+    const auto r = uvs::planning::plan(run.problem, options);
+    g = r.certificate.G;
+    benchmark::DoNotOptimize(g);
+  }
+}
+
+void planDegree5(benchmark::State& state) {
+  const uvs::sim::PlanRun& run = prepared(false);
+  uvs::planning::PlannerOptions options = uvs::sim::PlanScenario::defaults().planner;
+  options.sigma = options.tau = options.max_sigma = options.max_tau = 5;
+  double g = 0.0;
+  for (auto _ : state) {
+    const auto r = uvs::planning::plan(run.problem, options);
+    g = r.certificate.G;
+    benchmark::DoNotOptimize(g);
+  }
+}
+
+void certifyDefault(benchmark::State& state) {
+  const uvs::sim::PlanRun& run = prepared(false);
+  const auto options = uvs::sim::PlanScenario::defaults().planner;
+  const auto r = uvs::planning::plan(run.problem, options);
+  for (auto _ : state) {
+    const auto c = uvs::planning::certify(run.problem, r.path, options.certify_factor * (options.samples + 1));
+    benchmark::DoNotOptimize(c.G);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(planDefault)->Name("plan_default")->ArgName("real")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(planDegree5)->Name("plan_sigma5_tau5")->Unit(benchmark::kMillisecond);
+BENCHMARK(certifyDefault)->Name("certify_default")->Unit(benchmark::kMillisecond);
