@@ -39,7 +39,7 @@ PlanScenario PlanScenario::defaults() {
       "The object size is unknown: the plan is normalised to |d| = 1.";
   s.camera = CameraConfig{};  // K of eq. 32, xi = 1, 800x600
   const double half = 0.014;  // pip offset from the face centre (5 cm die)
-  const Eigen::Vector3d centres[5] = {{-0.10, 0.06, 0.36}, {0.09, 0.07, 0.34}, {0.0, -0.03, 0.42},
+  const Eigen::Vector3d centres[5] = {{-0.10, 0.06, 0.36}, {0.09, 0.07, 0.34}, {0.03, -0.045, 0.42},
                                       {-0.08, -0.09, 0.48}, {0.10, -0.06, 0.45}};
   for (int k = 0; k < 5; ++k) {
     const Eigen::Matrix3d R = Eigen::AngleAxisd(EIGEN_PI / 9.0 * k, Eigen::Vector3d::UnitY()).toRotationMatrix();

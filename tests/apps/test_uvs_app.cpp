@@ -151,13 +151,68 @@ TEST_F(App, ShippedExampleScenariosRun) {
   int count = 0;
   for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("ibvs_", 0) != 0) continue;
+    const std::string command = name.substr(0, name.find('_'));
+    if (command != "ibvs" && command != "plan") continue;
     ++count;
-    const Result r = run("ibvs '" + entry.path().string() + "' --out run -q");
+    const Result r = run(command + " '" + entry.path().string() + "' --out run -q");
     EXPECT_EQ(r.code, 0) << name << ": " << r.err;
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"))["converged"], true) << name;
+    const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+    EXPECT_EQ(command == "ibvs" ? s["converged"] : s["success"], true) << name;
   }
-  EXPECT_GE(count, 2);
+  EXPECT_GE(count, 4);
+}
+
+TEST_F(App, DefaultPlanIsFeasibleTracksAndWritesTheRunFolder) {
+  const Result r = run("plan --out run");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["feasible"], true);
+  EXPECT_EQ(s["unified_image_inside"], true);
+  EXPECT_EQ(s["ideal"]["feasible"], true);
+  EXPECT_EQ(s["tracking"]["converged"], true);
+  EXPECT_LT(s["ideal"]["tracking"]["final_image_error_px"].get<double>(), 1.0);
+  EXPECT_LT(s["tracking"]["final_image_error_px"].get<double>(), 2.0);
+  EXPECT_EQ(s["baselines"]["straight_path"]["feasible"], false);
+  EXPECT_TRUE(fs::exists(dir_ / "run" / "camera_path.png"));
+}
+
+TEST_F(App, InfeasiblePlanExitsWithOneAndSaysWhy) {
+  write("enclosed.json", R"({"obstacles": [{"centre": [0, 0.01, 0], "radius": 0.05}], "baselines": {"ibvs": false}})");
+  const Result r = run("plan enclosed.json --out run");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.out.find("obstacle constraint of obstacle 1 is violated at w = 0"), std::string::npos) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["feasible"], false);
+  EXPECT_EQ(s["violated"][0], "obstacle");
+}
+
+TEST_F(App, PlanBadInputGivesOneLineExitTwoAndNoRunFolder) {
+  struct Case {
+    const char* file;
+    const char* text;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"missing.yaml", nullptr, "missing.yaml: no such file"},
+      {"key.json", R"({"planer": {}})", "key.json: planer: unknown key"},
+      {"obstacle.json", R"({"obstacles": [{"centre": [0, 0], "radius": 0.1}]})",
+       "obstacle.json: obstacles[1].centre: must be a list of 3 numbers"},
+      {"algorithm.yaml", "planner: {algorithm: newton}\n", "algorithm.yaml: planner.algorithm: must be one of slsqp, mma, cobyla"},
+      {"three.json", R"({"points": [[0,0,0.4],[0.1,0,0.4],[0,0.1,0.4]]})", "three.json: points: needs at least 4 points"},
+  };
+  for (const Case& c : cases) {
+    if (c.text) {
+      std::string text = c.text;
+      for (std::size_t p; (p = text.find("\\n")) != std::string::npos;) text.replace(p, 2, "\n");
+      write(c.file, text);
+    }
+    const std::size_t before = entries();
+    const Result r = run(std::string("plan ") + c.file + " --out run");
+    EXPECT_EQ(r.code, 2) << c.file;
+    EXPECT_EQ(r.err.rfind(std::string("uvs plan: ") + c.expected, 0), 0u) << c.file << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(entries(), before) << c.file;
+  }
 }
 
 TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {

@@ -23,7 +23,7 @@ struct TwoViewOptions {
   PoseMethod method = PoseMethod::automatic;
   /// automatic: the scene is taken as planar when one homography transfers
   /// every point to within this RMS distance (pixels, with `focal_px`).
-  double planar_threshold_px = 1.5;
+  double planar_threshold_px = 4.0;
   double focal_px = 400.0;          ///< converts normalised residuals to pixels
   double ransac_threshold_px = 3.0; ///< inlier threshold of the essential-matrix RANSAC
   /// A plane seen in two views has two valid decompositions (Malis-Vargas):
