@@ -58,6 +58,21 @@ void NoiseConfig::read(ObjectReader r) {
 
 nlohmann::json NoiseConfig::toJson() const { return {{"model", model}, {"amplitude_px", amplitude_px}}; }
 
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& cam,
+                        const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc, double margin_px) {
+  const vpHomogeneousMatrix cMw = wMc.inverse();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const vpColVector X = cMw * vpColVector({points[i].x(), points[i].y(), points[i].z(), 1.0});
+    Eigen::Vector2d p;
+    const std::string which = source + ": " + pose_name + ": point " + std::to_string(i + 1);
+    if (!cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p))
+      throw InputError(which + " is not projectable by the camera (xi = " + std::to_string(cam.xi()) + ") from this pose");
+    if (!cam.isInsideImage(p, margin_px))
+      throw InputError(which + " projects to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
+                       "), outside the " + std::to_string(cam.width()) + "x" + std::to_string(cam.height()) + " image");
+  }
+}
+
 double rotationErrorDeg(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc) {
   const vpThetaUVector tu((aMb.inverse() * aMc).getRotationMatrix());
   return vpMath::deg(std::sqrt(tu.sumSquare()));

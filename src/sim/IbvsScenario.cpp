@@ -89,26 +89,11 @@ nlohmann::json IbvsScenario::toJson() const {
 }
 
 void IbvsScenario::checkGeometry(const std::string& source) const {
-  const UnifiedCamera cam = camera.make();
   if (points.size() < 4)
     throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
-  for (const auto* pose : {&initial, &desired}) {
-    const char* key = pose == &initial ? "initial" : "desired";
-    const vpHomogeneousMatrix cMw = pose->wMc().inverse();
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const vpColVector X = cMw * vpColVector({points[i].x(), points[i].y(), points[i].z(), 1.0});
-      const Eigen::Vector3d c_X(X[0], X[1], X[2]);
-      Eigen::Vector2d p;
-      const std::string which = "point " + std::to_string(i + 1);
-      if (!cam.project(c_X, p))
-        throw InputError(source + ": " + key + ": " + which + " is not projectable by the camera (xi = " +
-                         std::to_string(camera.xi) + ") from this pose");
-      if (!cam.isInsideImage(p, simulation.image_margin_px))
-        throw InputError(source + ": " + key + ": " + which + " projects to (" + std::to_string(p.x()) + ", " +
-                         std::to_string(p.y()) + "), outside the " + std::to_string(camera.width) + "x" +
-                         std::to_string(camera.height) + " image");
-    }
-  }
+  const UnifiedCamera cam = camera.make();
+  checkPointsVisible(source, "initial", cam, points, initial.wMc(), simulation.image_margin_px);
+  checkPointsVisible(source, "desired", cam, points, desired.wMc(), simulation.image_margin_px);
 }
 
 }  // namespace uvs::sim

@@ -180,26 +180,11 @@ nlohmann::json PlanScenario::toJson() const {
 }
 
 void PlanScenario::checkGeometry(const std::string& source) const {
-  const UnifiedCamera cam = camera.make();
   if (points.size() < 4)
     throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
-  const vpHomogeneousMatrix wMcd = desired.wMc();
-  for (int pose = 0; pose < 2; ++pose) {
-    const char* key = pose == 0 ? "initial pose (the origin)" : "desired";
-    const vpHomogeneousMatrix cMw = pose == 0 ? vpHomogeneousMatrix() : wMcd.inverse();
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const vpColVector X = cMw * vpColVector({points[i].x(), points[i].y(), points[i].z(), 1.0});
-      Eigen::Vector2d p;
-      const std::string which = "point " + std::to_string(i + 1);
-      if (!cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p))
-        throw InputError(source + ": " + key + ": " + which + " is not projectable by the camera (xi = " +
-                         std::to_string(camera.xi) + ")");
-      if (!cam.isInsideImage(p))
-        throw InputError(source + ": " + key + ": " + which + " projects to (" + std::to_string(p.x()) + ", " +
-                         std::to_string(p.y()) + "), outside the " + std::to_string(camera.width) + "x" +
-                         std::to_string(camera.height) + " image");
-    }
-  }
+  const UnifiedCamera cam = camera.make();
+  checkPointsVisible(source, "initial pose (the origin)", cam, points, vpHomogeneousMatrix());
+  checkPointsVisible(source, "desired", cam, points, desired.wMc());
 }
 
 }  // namespace uvs::sim

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/sim/ScenarioReader.h"
@@ -44,6 +45,13 @@ struct NoiseConfig {
   void read(ObjectReader r);
   nlohmann::json toJson() const;
 };
+
+/// Checks that every point (world frame) is projectable by `camera` and
+/// inside its image shrunk by margin_px, seen from the camera pose wMc.
+/// \throws InputError "<source>: <pose_name>: point <i> ..." on the first failure.
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& camera,
+                        const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc,
+                        double margin_px = 0.0);
 
 /// Angle of the relative rotation between two poses, in degrees, and the
 /// distance between their origins, in metres.
