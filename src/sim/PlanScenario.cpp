@@ -108,6 +108,8 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     p.integer("max_evaluations", s.planner.max_evaluations, 1, 1000000);
     p.integer("starts", s.planner.starts, 1, 5);
     p.boolean("feasibility_only", s.planner.feasibility_only);
+    p.number("margin_target", s.planner.margin_target, 0.0, 1e9, true);
+    p.number("regularisation", s.planner.regularisation, 0.0, 1e6);
     p.finish();
     if (s.planner.max_sigma < s.planner.sigma) p.fail("max_sigma", "must be >= sigma");
     if (s.planner.max_tau < s.planner.tau) p.fail("max_tau", "must be >= tau");
@@ -167,7 +169,9 @@ nlohmann::json PlanScenario::toJson() const {
             {"algorithm", planner.algorithm},
             {"max_evaluations", planner.max_evaluations},
             {"starts", planner.starts},
-            {"feasibility_only", planner.feasibility_only}}},
+            {"feasibility_only", planner.feasibility_only},
+            {"margin_target", planner.margin_target},
+            {"regularisation", planner.regularisation}}},
           {"tracking",
            {{"duration_s", tracking.duration_s},
             {"dt", tracking.dt},

@@ -18,7 +18,8 @@
 /// pose_estimation: auto | essential | homography
 /// constraints: {image_margin_px, min_depth}               min_depth in planning units
 /// planner:  {sigma, tau, max_sigma, max_tau, samples, certify_factor, algorithm, max_evaluations, starts,
-///            feasibility_only}
+///            feasibility_only, margin_target, regularisation}   (margin_target: 1e9 and
+///            regularisation: 0 give the paper's pure max-min)
 /// tracking: {duration_s, dt, gain, settle_s, convergence_px}
 /// noise:    {model, amplitude_px}                         the real run's pixel noise
 /// runs:     {ideal, real}                                 booleans
