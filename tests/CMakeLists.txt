@@ -32,3 +32,5 @@ set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp
   DEPS uvs::planning)
 uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp DEPS uvs::geometry)
+uvs_add_test(test_homography SOURCES homography/test_homography.cpp
+  DEPS uvs::homography visp_vs opencv_core opencv_calib3d)
