@@ -28,8 +28,8 @@ uvs_add_library(report
   PRIVATE_DEPS mgl)
 
 uvs_add_library(sim
-  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
-  PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::report nlohmann_json::nlohmann_json visp_robot
+  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
+  PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::homography uvs::report nlohmann_json::nlohmann_json visp_robot
   PRIVATE_DEPS yaml-cpp)
 
 # uvs::uvs brings every layer.

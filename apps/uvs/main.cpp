@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "Command.h"
+#include "HomographyCommand.h"
 #include "IbvsCommand.h"
 #include "PlanCommand.h"
 
@@ -16,6 +17,8 @@ int main(int argc, char** argv) {
   CLI::App* ibvs_cmd = uvs::app::setupIbvs(app, ibvs);
   uvs::app::PlanOptions plan;
   CLI::App* plan_cmd = uvs::app::setupPlan(app, plan);
+  uvs::app::HomographyOptions homography;
+  CLI::App* homography_cmd = uvs::app::setupHomography(app, homography);
 
   try {
     app.parse(argc, argv);
@@ -25,5 +28,6 @@ int main(int argc, char** argv) {
   }
   if (ibvs_cmd->parsed()) return uvs::app::runIbvs(ibvs);
   if (plan_cmd->parsed()) return uvs::app::runPlan(plan);
+  if (homography_cmd->parsed()) return uvs::app::runHomography(homography);
   return uvs::app::kBadInput;
 }

@@ -58,12 +58,26 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
     out.a_visible = out.b_visible = true;
   } else if (!has_previous_) {
     const std::vector<Solution> vis = visibleSolutions(all, m_star, m);
-    if (vis.size() != 2) {
-      out.failure = std::to_string(vis.size()) + " decompositions pass the visibility constraint (expected 2)";
+    if (vis.empty() || vis.size() > 2) {
+      out.failure = std::to_string(vis.size()) + " decompositions pass the visibility constraint (expected 1 or 2)";
       return out;
     }
     out.a = vis[0];
-    out.b = vis[1];
+    if (vis.size() == 2) {
+      out.b = vis[1];
+    } else {
+      // The false solution already fails visibility: its partner by relations (9)-(11), with the signs
+      // the decomposition gives it.
+      const Solution pred = otherSolution(vis[0]);
+      double best = std::numeric_limits<double>::infinity();
+      for (const Solution& c : all) {
+        const double d = distance(c, pred);
+        if (d < best && distance(c, vis[0]) > 1e-12) {
+          best = d;
+          out.b = c;
+        }
+      }
+    }
   } else {
     // Continuity: the decomposition's order is arbitrary; label by nearness to the previous pair.
     std::size_t ia = 0, ib = 1;

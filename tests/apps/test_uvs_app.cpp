@@ -215,6 +215,27 @@ TEST_F(App, PlanBadInputGivesOneLineExitTwoAndNoRunFolder) {
   }
 }
 
+TEST_F(App, HomographyModesRunAndReport) {
+  const Result r = run("homography --out sw");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "sw" / "summary.json"));
+  EXPECT_EQ(s["mode"], "switching");
+  EXPECT_EQ(s["converged"], true);
+  EXPECT_EQ(s["true_solution_identified"], true);
+  EXPECT_GT(s["detection_iteration"].get<int>(), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "sw" / "task.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "sw" / "log.csv"));
+  const Result m = run("homography --mode mean --out mean -q");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_GT(nlohmann::json::parse(slurp(dir_ / "mean" / "summary.json"))["final_translation_error_m"].get<double>(), 1e-3);
+  EXPECT_EQ(run("homography --mode best").code, 2);
+  write("grid.json", R"({"points": [[-0.1,-0.1,1],[0,-0.1,1],[0.1,-0.1,1],[0,0.1,1]]})");
+  const Result g = run("homography grid.json --out g");
+  EXPECT_EQ(g.code, 2);
+  EXPECT_EQ(g.err.rfind("uvs homography: grid.json: points: degenerate target: points 1, 2 and 3 are collinear", 0), 0u) << g.err;
+  EXPECT_FALSE(fs::exists(dir_ / "g"));
+}
+
 TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {
   fs::create_directories(dir_ / "mine");
   write("mine/notes.txt", "keep me");
