@@ -15,3 +15,7 @@ target_link_libraries(bench_ibvs PRIVATE uvs::servo uvs_bench_main visp_core vis
 add_executable(bench_planning bench_planning.cpp)
 uvs_target_defaults(bench_planning)
 target_link_libraries(bench_planning PRIVATE uvs::sim uvs_bench_main)
+
+add_executable(bench_homography bench_homography.cpp)
+uvs_target_defaults(bench_homography)
+target_link_libraries(bench_homography PRIVATE uvs::homography uvs_bench_main opencv_core opencv_calib3d)

@@ -152,14 +152,14 @@ TEST_F(App, ShippedExampleScenariosRun) {
   for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {
     const std::string name = entry.path().filename().string();
     const std::string command = name.substr(0, name.find('_'));
-    if (command != "ibvs" && command != "plan") continue;
+    if (command != "ibvs" && command != "plan" && command != "homography") continue;
     ++count;
     const Result r = run(command + " '" + entry.path().string() + "' --out run -q");
     EXPECT_EQ(r.code, 0) << name << ": " << r.err;
     const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
-    EXPECT_EQ(command == "ibvs" ? s["converged"] : s["success"], true) << name;
+    EXPECT_EQ(command == "plan" ? s["success"] : s["converged"], true) << name;
   }
-  EXPECT_GE(count, 4);
+  EXPECT_GE(count, 5);
 }
 
 TEST_F(App, DefaultPlanIsFeasibleTracksAndWritesTheRunFolder) {

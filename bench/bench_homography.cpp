@@ -1,0 +1,70 @@
+// One homography-servo iteration (estimate H, decompose, visibility, track by
+// continuity, weighted mean, law) with 4, 10 and 50 points, against OpenCV's
+// findHomography + decomposeHomographyMat + filterHomographyDecompByVisibleRefpoints alone.
+#include <benchmark/benchmark.h>
+#include <opencv2/calib3d.hpp>
+
+#include <Eigen/Geometry>
+
+#include <random>
+#include <vector>
+
+#include "uvs/homography/HomographyServo.h"
+
+namespace {
+
+using namespace uvs::homography;
+
+struct Images {
+  Matrix2Xd m_star, m;
+};
+
+Images images(int n) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  const Matrix3d R = Eigen::AngleAxisd(0.5, Vector3d(0.3, 0.2, 1.0).normalized()).toRotationMatrix();
+  const Vector3d t(0.1, -0.05, 0.2);
+  Images im{Matrix2Xd(2, n), Matrix2Xd(2, n)};
+  for (int i = 0; i < n; ++i) {
+    const Vector3d X(u(rng), u(rng), 1.0);
+    im.m_star.col(i) = X.hnormalized();
+    im.m.col(i) = (R * X + t).hnormalized();
+  }
+  return im;
+}
+
+void iterationUvs(benchmark::State& state) {
+  const Images im = images(static_cast<int>(state.range(0)));
+  HomographyServo servo;
+  servo.step(im.m_star, im.m);  // the first iteration labels the candidates
+  for (auto _ : state) {
+    const ServoStep s = servo.step(im.m_star, im.m);
+    benchmark::DoNotOptimize(s.v.data());
+  }
+}
+
+void opencvCalls(benchmark::State& state) {
+  const Images im = images(static_cast<int>(state.range(0)));
+  std::vector<cv::Point2d> a, b;
+  std::vector<cv::Point2f> af, bf;
+  for (Eigen::Index i = 0; i < im.m.cols(); ++i) {
+    a.emplace_back(im.m_star(0, i), im.m_star(1, i));
+    b.emplace_back(im.m(0, i), im.m(1, i));
+    af.emplace_back(static_cast<float>(im.m_star(0, i)), static_cast<float>(im.m_star(1, i)));
+    bf.emplace_back(static_cast<float>(im.m(0, i)), static_cast<float>(im.m(1, i)));
+  }
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  for (auto _ : state) {
+    const cv::Mat H = cv::findHomography(a, b, 0);
+    std::vector<cv::Mat> Rs, ts, ns;
+    cv::decomposeHomographyMat(H, K, Rs, ts, ns);
+    std::vector<int> possible;
+    cv::filterHomographyDecompByVisibleRefpoints(Rs, ns, af, bf, possible);
+    benchmark::DoNotOptimize(possible.data());
+  }
+}
+
+}  // namespace
+
+BENCHMARK(iterationUvs)->Name("homography_iteration/uvs")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(opencvCalls)->Name("homography_iteration/opencv_find_decompose_filter")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
