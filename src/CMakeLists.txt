@@ -20,7 +20,8 @@ uvs_add_library(planning
 
 uvs_add_library(homography
   SOURCES homography/Homography.cpp homography/HomographyServo.cpp
-  PUBLIC_DEPS Eigen3::Eigen visp_core visp_visual_features)
+  PUBLIC_DEPS Eigen3::Eigen visp_core visp_visual_features
+  PRIVATE_DEPS opencv_core opencv_calib3d)
 
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp

@@ -1,5 +1,7 @@
 #include "uvs/homography/Homography.h"
 
+#include <opencv2/calib3d.hpp>
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
@@ -149,6 +151,37 @@ std::optional<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix
   Matrix3d Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
   return Matrix3d(T.inverse() * Hn * Ts);
+}
+
+std::optional<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
+                                                 std::vector<bool>* inliers, std::string* why) {
+  const Eigen::Index n = m_star.cols();
+  if (m.cols() != n || n < 4) {
+    if (why) *why = "needs at least 4 point pairs";
+    return std::nullopt;
+  }
+  std::vector<cv::Point2d> a, b;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    a.emplace_back(m_star(0, i), m_star(1, i));
+    b.emplace_back(m(0, i), m(1, i));
+  }
+  cv::Mat mask;
+  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold, mask);
+  if (H.empty()) {
+    if (why) *why = "RANSAC found no homography";
+    return std::nullopt;
+  }
+  Matrix2Xd ia(2, n), ib(2, n);
+  Eigen::Index k = 0;
+  if (inliers) inliers->assign(static_cast<std::size_t>(n), false);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!mask.at<unsigned char>(static_cast<int>(i))) continue;
+    if (inliers) (*inliers)[static_cast<std::size_t>(i)] = true;
+    ia.col(k) = m_star.col(i);
+    ib.col(k) = m.col(i);
+    ++k;
+  }
+  return estimateHomography(ia.leftCols(k), ib.leftCols(k), why);
 }
 
 Matrix3d normalise(const Matrix3d& H) {

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 namespace uvs::homography {
 
@@ -36,6 +37,23 @@ double distance(const Solution& x, const Solution& y) {
   return (x.R - y.R).norm() + (x.t - y.t).norm() + (x.n - y.n).norm();
 }
 }  // namespace
+
+std::pair<Solution, Solution> labelByContinuity(const std::vector<Solution>& all, const Solution& prev_a,
+                                                const Solution& prev_b) {
+  std::size_t ia = 0, ib = all.size() > 1 ? 1 : 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < all.size(); ++i)
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      if (i == j) continue;
+      const double c = distance(all[i], prev_a) + distance(all[j], prev_b);
+      if (c < best) {
+        best = c;
+        ia = i;
+        ib = j;
+      }
+    }
+  return {all[ia], all[ib]};
+}
 
 ServoStep HomographyServo::step(const Matrix2Xd& m_star, const Matrix2Xd& m) {
   std::string why;
@@ -80,20 +98,7 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
     }
   } else {
     // Continuity: the decomposition's order is arbitrary; label by nearness to the previous pair.
-    std::size_t ia = 0, ib = 1;
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < all.size(); ++i)
-      for (std::size_t j = 0; j < all.size(); ++j) {
-        if (i == j) continue;
-        const double c = distance(all[i], prev_a_) + distance(all[j], prev_b_);
-        if (c < best) {
-          best = c;
-          ia = i;
-          ib = j;
-        }
-      }
-    out.a = all[ia];
-    out.b = all[ib];
+    std::tie(out.a, out.b) = labelByContinuity(all, prev_a_, prev_b_);
   }
   if (all.size() > 1) {
     out.a_visible = isVisible(out.a, m_star, m);

@@ -384,6 +384,40 @@ TEST(Servo, LabelsFollowThePhysicalSolutionsAcrossIterations) {
   }
 }
 
+TEST(Servo, LabellingIsStableUnderReordering) {
+  std::mt19937_64 rng(10);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Scene sc = randomScene(rng);
+    std::vector<Solution> all = decompose(normalise(homographyOf(sc.truth)));
+    const Solution prev_a = sc.truth, prev_b = otherSolution(sc.truth);
+    const auto ref = labelByContinuity(all, prev_a, prev_b);
+    std::sort(all.begin(), all.end(), [](const Solution& x, const Solution& y) { return x.n.x() < y.n.x(); });
+    do {
+      const auto got = labelByContinuity(all, prev_a, prev_b);
+      EXPECT_LT(solutionError(got.first, ref.first), 1e-15);
+      EXPECT_LT(solutionError(got.second, ref.second), 1e-15);
+    } while (std::next_permutation(all.begin(), all.end(),
+                                   [](const Solution& x, const Solution& y) { return x.n.x() < y.n.x(); }));
+    EXPECT_LT(solutionError(ref.first, sc.truth), 1e-9);
+  }
+}
+
+TEST(Estimation, RobustEstimateIgnoresOutliers) {
+  std::mt19937_64 rng(11);
+  Scene sc = randomScene(rng);
+  sc = makeScene(sc.truth.R, sc.truth.t, sc.truth.n, 30, 4);
+  Matrix2Xd m = sc.m;
+  for (int i = 0; i < 6; ++i) m.col(5 * i) += Eigen::Vector2d(0.05, -0.04);  // 20 % outliers
+  std::vector<bool> inliers;
+  const auto H = estimateHomographyRobust(sc.m_star, m, 1e-3, &inliers);
+  ASSERT_TRUE(H);
+  EXPECT_LT((normalise(*H) - normalise(homographyOf(sc.truth))).norm(), 1e-8);
+  EXPECT_EQ(std::count(inliers.begin(), inliers.end(), true), 24);
+  const auto plain = estimateHomography(sc.m_star, m);
+  ASSERT_TRUE(plain);
+  EXPECT_GT((normalise(*plain) - normalise(homographyOf(sc.truth))).norm(), 1e-3);
+}
+
 TEST(Estimation, DltEqualsOpenCvAndRejectsDegenerateInput) {
   std::mt19937_64 rng(8);
   const Scene sc = randomScene(rng);
@@ -391,6 +425,17 @@ TEST(Estimation, DltEqualsOpenCvAndRejectsDegenerateInput) {
   const auto H = estimateHomography(sc.m_star, sc.m, &why);
   ASSERT_TRUE(H) << why;
   EXPECT_LT((normalise(*H) - normalise(homographyOf(sc.truth))).norm(), 1e-8);
+  std::vector<cv::Point2d> a, b;
+  for (Eigen::Index i = 0; i < sc.m.cols(); ++i) {
+    a.emplace_back(sc.m_star(0, i), sc.m_star(1, i));
+    b.emplace_back(sc.m(0, i), sc.m(1, i));
+  }
+  const cv::Mat Hcv = cv::findHomography(a, b, 0);
+  Matrix3d He;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) He(r, c) = Hcv.at<double>(r, c);
+  // OpenCV's least squares is itself only ~1e-7 from the truth here, ours 1e-8.
+  EXPECT_LT((normalise(*H) - normalise(He)).norm(), 1e-6);
   EXPECT_NE(degeneracy(sc.m_star.leftCols(3), sc.m.leftCols(3)).find("at least 4"), std::string::npos);
   Matrix2Xd line = sc.m_star, line1 = sc.m;
   line.col(2) = 0.5 * (line.col(0) + line.col(1));

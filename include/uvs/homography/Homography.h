@@ -42,9 +42,16 @@ struct Solution {
 /// non-finite values, three or more (nearly) collinear points.
 std::string degeneracy(const Matrix2Xd& m_star, const Matrix2Xd& m);
 
-/// Normalised DLT (Hartley scaling, SVD of the 2n x 9 system): H with m ∝ H m*.
-/// Returns nullopt (and *why) for degenerate input.
+/// Normalised DLT (Hartley scaling; the 9x9 normal equations of the 2n x 9
+/// system, accumulated without allocation, and their smallest eigenvector):
+/// H with m ∝ H m*. Returns nullopt (and *why) for degenerate input.
 std::optional<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix2Xd& m, std::string* why = nullptr);
+
+/// Robust estimation for data with outliers: OpenCV's RANSAC (findHomography)
+/// with the given threshold in normalised units, then the DLT above on its
+/// inliers. `inliers` (optional) receives the inlier mask.
+std::optional<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
+                                                 std::vector<bool>* inliers = nullptr, std::string* why = nullptr);
 
 /// H divided by its middle singular value, with the sign that makes det > 0:
 /// the scale of R + t nᵀ (its middle singular value is 1; det = 1 + nᵀRᵀt > 0).

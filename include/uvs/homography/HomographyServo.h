@@ -9,6 +9,8 @@
 #include <visp3/visual_features/vpBasicFeature.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "uvs/homography/Homography.h"
 
@@ -38,6 +40,13 @@ struct ServoStep {
   Vector6d e = Vector6d::Zero();        ///< task (t_m, r_m)
   Vector6d v = Vector6d::Zero();        ///< camera twist, camera frame (ViSP): +lambda e
 };
+
+/// Labels two of the decomposition's solutions as (a, b) by continuity: the
+/// pair (i != j) nearest to the previous (a, b) in |R - R'| + |t - t'| + |n - n'|.
+/// The decomposition's order is arbitrary; this makes the labels follow the
+/// physical solutions.
+std::pair<Solution, Solution> labelByContinuity(const std::vector<Solution>& all, const Solution& prev_a,
+                                                const Solution& prev_b);
 
 class HomographyServo {
  public:
