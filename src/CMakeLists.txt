@@ -23,6 +23,10 @@ uvs_add_library(homography
   PUBLIC_DEPS Eigen3::Eigen visp_core visp_visual_features
   PRIVATE_DEPS opencv_core opencv_calib3d)
 
+uvs_add_library(projective
+  SOURCES projective/ProjectiveGeometry.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json
@@ -37,5 +41,5 @@ uvs_add_library(sim
 add_library(uvs_all INTERFACE)
 add_library(uvs::uvs ALIAS uvs_all)
 set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
-target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::report uvs::sim)
+target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::report uvs::sim)
 install(TARGETS uvs_all EXPORT uvsTargets)
