@@ -24,7 +24,7 @@ uvs_add_library(homography
   PRIVATE_DEPS opencv_core opencv_calib3d)
 
 uvs_add_library(projective
-  SOURCES projective/ProjectiveGeometry.cpp
+  SOURCES projective/ProjectiveGeometry.cpp projective/ProjectiveKinematics.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 uvs_add_library(report
@@ -33,8 +33,8 @@ uvs_add_library(report
   PRIVATE_DEPS mgl)
 
 uvs_add_library(sim
-  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
-  PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::homography uvs::report nlohmann_json::nlohmann_json visp_robot
+  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/ArmSimulation.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
+  PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::homography uvs::projective uvs::report nlohmann_json::nlohmann_json visp_robot
   PRIVATE_DEPS yaml-cpp)
 
 # uvs::uvs brings every layer.

@@ -1,0 +1,48 @@
+#pragma once
+/// \file ArmSimulation.h
+/// Ground truth for the projective-kinematics experiments (never visible to
+/// the estimator): a six-axis arm given by a standard Denavit-Hartenberg
+/// table, a plate of markers on its end effector, and a rigid stereo rig of
+/// two perspective cameras with different intrinsics (eye-to-hand).
+
+#include <Eigen/Core>
+
+#include <array>
+#include <vector>
+
+namespace uvs::sim {
+
+/// Standard DH: T_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); world_T_base places the base.
+struct DhArm {
+  std::array<double, 6> a{}, d{}, alpha{}, theta_offset{};
+  Eigen::Matrix4d world_T_base = Eigen::Matrix4d::Identity();
+  /// PUMA 560 (METHODS.md §4), metres.
+  static DhArm puma560();
+  /// World pose of the end-effector frame at q.
+  Eigen::Matrix4d forward(const Eigen::Matrix<double, 6, 1>& q) const;
+  /// Joint twists at q = 0 in the world frame, T̂_i = [[ [w]x, -[w]x c ], [0, 0]]
+  /// (the sign of METHODS.md, not the seed's eq. 6), with w, c the z axis and
+  /// origin of DH frame i-1, so that forward(q) = prod exp(q_i T̂_i) forward(0).
+  std::vector<Eigen::Matrix4d> twistsAtZero() const { return twistsAt(Eigen::Matrix<double, 6, 1>::Zero()); }
+  /// The same at configuration q (the axes moved by the joints before them).
+  std::vector<Eigen::Matrix4d> twistsAt(const Eigen::Matrix<double, 6, 1>& q) const;
+};
+
+struct PinholeCamera {
+  Eigen::Matrix3d K;
+  Eigen::Matrix4d cam_T_world;  ///< world to camera
+  Eigen::Matrix<double, 3, 4> projection() const;
+  /// False if the point is behind the camera.
+  bool project(const Eigen::Vector3d& world_X, Eigen::Vector2d& pixel) const;
+};
+
+struct StereoRig {
+  PinholeCamera left, right;
+  /// Two cameras 1.6 m in front of the PUMA's workspace, 0.5 m apart, converging, different intrinsics.
+  static StereoRig looking_at(const Eigen::Vector3d& target);
+};
+
+/// Four coplanar markers on a plate 6 cm beyond the end-effector frame (its z axis), 10 cm apart.
+std::vector<Eigen::Vector3d> plateMarkers();
+
+}  // namespace uvs::sim

@@ -1,0 +1,89 @@
+#include "uvs/sim/ArmSimulation.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+namespace uvs::sim {
+
+namespace {
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d S;
+  S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return S;
+}
+Eigen::Matrix4d dh(double theta, double d, double a, double alpha) {
+  const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+  Eigen::Matrix4d T;
+  T << ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st, 0, sa, ca, d, 0, 0, 0, 1;
+  return T;
+}
+}  // namespace
+
+DhArm DhArm::puma560() {
+  DhArm arm;
+  arm.d = {0.0, 0.0, 0.15005, 0.4318, 0.0, 0.0};
+  arm.a = {0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0};
+  arm.alpha = {EIGEN_PI / 2, 0.0, -EIGEN_PI / 2, EIGEN_PI / 2, -EIGEN_PI / 2, 0.0};
+  arm.theta_offset = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  return arm;
+}
+
+Eigen::Matrix4d DhArm::forward(const Eigen::Matrix<double, 6, 1>& q) const {
+  Eigen::Matrix4d T = world_T_base;
+  for (int i = 0; i < 6; ++i) T = T * dh(theta_offset[i] + q(i), d[i], a[i], alpha[i]);
+  return T;
+}
+
+std::vector<Eigen::Matrix4d> DhArm::twistsAt(const Eigen::Matrix<double, 6, 1>& q) const {
+  std::vector<Eigen::Matrix4d> out;
+  Eigen::Matrix4d T = world_T_base;
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d w = T.block<3, 1>(0, 2), c = T.block<3, 1>(0, 3);
+    Eigen::Matrix4d tw = Eigen::Matrix4d::Zero();
+    tw.topLeftCorner<3, 3>() = skew(w);
+    tw.topRightCorner<3, 1>() = -skew(w) * c;
+    out.push_back(tw);
+    T = T * dh(theta_offset[i] + q(i), d[i], a[i], alpha[i]);
+  }
+  return out;
+}
+
+Eigen::Matrix<double, 3, 4> PinholeCamera::projection() const { return K * cam_T_world.topRows<3>(); }
+
+bool PinholeCamera::project(const Eigen::Vector3d& X, Eigen::Vector2d& pixel) const {
+  const Eigen::Vector3d c = (cam_T_world * X.homogeneous()).head<3>();
+  if (!(c.z() > 0)) return false;
+  pixel = (K * c).hnormalized();
+  return true;
+}
+
+StereoRig StereoRig::looking_at(const Eigen::Vector3d& target) {
+  auto look = [&](const Eigen::Vector3d& eye) {
+    const Eigen::Vector3d z = (target - eye).normalized();
+    Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
+    if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
+    x.normalize();
+    const Eigen::Vector3d y = z.cross(x);
+    Eigen::Matrix3d R;  // rows: camera axes in the world
+    R.row(0) = x;
+    R.row(1) = y;
+    R.row(2) = z;
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.topLeftCorner<3, 3>() = R;
+    T.topRightCorner<3, 1>() = -R * eye;
+    return T;
+  };
+  StereoRig rig;
+  rig.left.K << 900, 0, 330, 0, 880, 250, 0, 0, 1;
+  rig.right.K << 780, 0, 310, 0, 790, 235, 0, 0, 1;
+  rig.left.cam_T_world = look(target + Eigen::Vector3d(1.6, -0.25, 0.3));
+  rig.right.cam_T_world = look(target + Eigen::Vector3d(1.6, 0.25, 0.3));
+  return rig;
+}
+
+std::vector<Eigen::Vector3d> plateMarkers() {
+  return {{-0.05, -0.05, 0.06}, {0.05, -0.05, 0.06}, {0.05, 0.05, 0.06}, {-0.05, 0.05, 0.06}};
+}
+
+}  // namespace uvs::sim
