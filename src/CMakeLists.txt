@@ -24,8 +24,9 @@ uvs_add_library(homography
   PRIVATE_DEPS opencv_core opencv_calib3d)
 
 uvs_add_library(projective
-  SOURCES projective/ProjectiveGeometry.cpp projective/ProjectiveKinematics.cpp
-  PUBLIC_DEPS Eigen3::Eigen)
+  SOURCES projective/ProjectiveGeometry.cpp projective/ProjectiveKinematics.cpp projective/JointFrameManifold.cpp
+          projective/Calibration.cpp
+  PUBLIC_DEPS Eigen3::Eigen Ceres::ceres)
 
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp

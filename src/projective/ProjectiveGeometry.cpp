@@ -24,18 +24,15 @@ Eigen::Matrix3d hartley2D(const Eigen::Matrix2Xd& p) {
   return T;
 }
 
-// Normalising transform of 4-vectors: 3D Hartley scaling when every point is finite, identity otherwise.
-Matrix4d hartley3D(const Eigen::Matrix4Xd& P) {
-  Matrix4d T = Matrix4d::Identity();
-  for (Eigen::Index i = 0; i < P.cols(); ++i)
-    if (!(std::abs(P(3, i)) > 1e-9 * P.col(i).norm())) return T;
-  Eigen::Matrix3Xd X = P.topRows<3>().array().rowwise() / P.row(3).array();
-  const Eigen::Vector3d c = X.rowwise().mean();
-  const double d = (X.colwise() - c).colwise().norm().mean();
-  const double s = d > 0 ? std::sqrt(3.0) / d : 1.0;
-  T.topLeftCorner<3, 3>() *= s;
-  T.topRightCorner<3, 1>() = -s * c;
-  return T;
+// Normalising transform of 4-vectors: whitening of the unit-norm points (T = S⁻¹ Uᵀ from their SVD),
+// which works for finite and infinite points alike and spreads them evenly in every direction.
+Matrix4d whitening(const Eigen::Matrix4Xd& P) {
+  Eigen::Matrix4Xd Q = P;
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) Q.col(i).normalize();
+  const Eigen::JacobiSVD<Eigen::Matrix4Xd> svd(Q, Eigen::ComputeFullU);
+  const Vector4d s = svd.singularValues();
+  if (!(s(3) > 1e-12 * s(0))) return Matrix4d::Identity();  // degenerate: let the caller detect it
+  return s.cwiseInverse().asDiagonal() * svd.matrixU().transpose();
 }
 
 }  // namespace
@@ -122,7 +119,7 @@ Vector4d triangulate(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2
 std::optional<Matrix4d> spaceHomography(const Eigen::Matrix4Xd& A0, const Eigen::Matrix4Xd& B0) {
   const Eigen::Index n = A0.cols();
   if (B0.cols() != n || n < 5) return std::nullopt;
-  const Matrix4d TA = hartley3D(A0), TB = hartley3D(B0);
+  const Matrix4d TA = whitening(A0), TB = whitening(B0);
   const Eigen::Matrix4Xd A = TA * A0, B = TB * B0;
   Eigen::MatrixXd E(6 * n, 16);
   E.setZero();

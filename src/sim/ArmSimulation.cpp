@@ -83,7 +83,57 @@ StereoRig StereoRig::looking_at(const Eigen::Vector3d& target) {
 }
 
 std::vector<Eigen::Vector3d> plateMarkers() {
-  return {{-0.05, -0.05, 0.06}, {0.05, -0.05, 0.06}, {0.05, 0.05, 0.06}, {-0.05, 0.05, 0.06}};
+  // Tilted 45 deg about the flange's x axis: a plate perpendicular to joint 6 would only turn in its own
+  // plane, leaving joint 6's operator unobservable off that plane.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(EIGEN_PI / 4, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : {Eigen::Vector3d(-0.05, -0.05, 0), Eigen::Vector3d(0.05, -0.05, 0), Eigen::Vector3d(0.05, 0.05, 0),
+                        Eigen::Vector3d(-0.05, 0.05, 0)})
+    out.push_back(R * p + Eigen::Vector3d(0, 0, 0.08));
+  return out;
+}
+
+void markerPixels(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                  const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
+  const Eigen::Matrix4d T = arm.forward(q);
+  const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
+  left.resize(2, m);
+  right.resize(2, m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::Vector3d X = (T * markers[static_cast<std::size_t>(k)].homogeneous()).head<3>();
+    Eigen::Vector2d a, b;
+    rig.left.project(X, a);
+    rig.right.project(X, b);
+    left.col(k) = a;
+    right.col(k) = b;
+  }
+}
+
+projective::CalibrationData simulateTrials(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                                           const TrialSpec& spec, Random& rng) {
+  projective::CalibrationData data;
+  for (int j = 0; j < 6; ++j) {
+    projective::TrialMotion t;
+    t.joint = j;
+    Eigen::Matrix<double, 6, 1> q = spec.base_q;
+    for (int i = 0; i < j; ++i) q(i) = 0.0;
+    t.q_start = q;
+    for (int k = 0; k < spec.positions; ++k) {
+      Eigen::Matrix<double, 6, 1> qk = q;
+      qk(j) = q(j) + k * spec.step;
+      t.angles.push_back(qk(j));
+      Eigen::Matrix2Xd l, r;
+      markerPixels(arm, rig, markers, qk, l, r);
+      for (Eigen::Index c = 0; c < l.cols(); ++c) {
+        l.col(c) += spec.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+        r.col(c) += spec.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+      }
+      t.left.push_back(l);
+      t.right.push_back(r);
+    }
+    data.trials.push_back(std::move(t));
+  }
+  return data;
 }
 
 }  // namespace uvs::sim

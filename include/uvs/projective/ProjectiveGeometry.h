@@ -39,7 +39,7 @@ Vector4d triangulate(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2
 
 /// 4x4 space homography H with A_p ∝ H B_p from n >= 5 pairs (columns,
 /// homogeneous), by the SVD null vector of the stacked equations
-/// A_i (H B)_j - A_j (H B)_i = 0 after normalising both sets. nullopt if degenerate.
+/// A_i (H B)_j - A_j (H B)_i = 0 after whitening both sets. nullopt if degenerate.
 std::optional<Matrix4d> spaceHomography(const Eigen::Matrix4Xd& A, const Eigen::Matrix4Xd& B);
 /// The exact form from exactly five pairs in general position:
 /// lambda = (A⁻¹A5) ./ (B⁻¹B5), H = A diag(lambda) B⁻¹ with A = [A1..A4], B = [B1..B4].

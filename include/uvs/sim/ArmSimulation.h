@@ -10,6 +10,9 @@
 #include <array>
 #include <vector>
 
+#include "uvs/projective/Calibration.h"
+#include "uvs/sim/Random.h"
+
 namespace uvs::sim {
 
 /// Standard DH: T_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); world_T_base places the base.
@@ -42,7 +45,23 @@ struct StereoRig {
   static StereoRig looking_at(const Eigen::Vector3d& target);
 };
 
-/// Four coplanar markers on a plate 6 cm beyond the end-effector frame (its z axis), 10 cm apart.
+/// Four coplanar markers, 10 cm apart, on a plate 8 cm beyond the flange along its z axis and tilted
+/// 45 deg about its x axis.
 std::vector<Eigen::Vector3d> plateMarkers();
+
+/// Trial motions as in the paper's Fig. 2: joint j moves alone through `positions`
+/// equally spaced angles `step` apart, from base_q with the joints before j at 0.
+/// Marker pixels get Gaussian noise of standard deviation sigma_px.
+struct TrialSpec {
+  Eigen::Matrix<double, 6, 1> base_q = (Eigen::Matrix<double, 6, 1>() << 0.0, -0.4, 0.6, 0.3, 0.5, 0.4).finished();
+  int positions = 8;
+  double step = 0.15;  ///< rad
+  double sigma_px = 0.1;
+};
+projective::CalibrationData simulateTrials(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                                           const TrialSpec& spec, Random& rng);
+/// Noise-free pixels of every marker at q, in both cameras (2 x m each).
+void markerPixels(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                  const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 
 }  // namespace uvs::sim

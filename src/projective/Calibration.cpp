@@ -1,0 +1,377 @@
+#include "uvs/projective/Calibration.h"
+
+#include <ceres/ceres.h>
+#include <ceres/sphere_manifold.h>
+
+#include <Eigen/Dense>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "uvs/projective/JointFrameManifold.h"
+
+namespace uvs::projective {
+
+namespace {
+
+using RowMajor4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+
+template <typename T>
+Eigen::Matrix<T, 4, 4> operatorOf(const T* a) {
+  const Eigen::Matrix<T, 4, 4> A = Eigen::Map<const Eigen::Matrix<T, 4, 4, Eigen::RowMajor>>(a);
+  return A * jordanGenerator().cast<T>() * A.inverse();
+}
+
+template <typename T>
+Eigen::Matrix<T, 4, 4> rodrigues(const Eigen::Matrix<T, 4, 4>& Hh, double theta) {
+  return Eigen::Matrix<T, 4, 4>::Identity() + T(std::sin(theta)) * Hh + T(1.0 - std::cos(theta)) * Hh * Hh;
+}
+
+template <typename T>
+bool pixelResiduals(const Matrix34& P, const Matrix34& Pp, const Eigen::Matrix<T, 4, 1>& X, const Eigen::Vector2d& s,
+                    const Eigen::Vector2d& sp, T* r) {
+  const Eigen::Matrix<T, 3, 1> m = P.cast<T>() * X, mp = Pp.cast<T>() * X;
+  using std::abs;
+  if (!(abs(m(2)) > T(1e-12) * m.norm()) || !(abs(mp(2)) > T(1e-12) * mp.norm())) return false;  // at infinity
+  r[0] = T(s.x()) - m(0) / m(2);
+  r[1] = T(s.y()) - m(1) / m(2);
+  r[2] = T(sp.x()) - mp(0) / mp(2);
+  r[3] = T(sp.y()) - mp(1) / mp(2);
+  return true;
+}
+
+// Reprojection error of a general 4x4 homography between two reconstructions (initial guess).
+struct HomographyResidual {
+  HomographyResidual(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s, const Eigen::Vector2d& sp,
+                     const Vector4d& M)
+      : P_(P), Pp_(Pp), s_(s), sp_(sp), M_(M) {}
+  template <typename T>
+  bool operator()(const T* h, T* r) const {
+    const Eigen::Matrix<T, 4, 4> H = Eigen::Map<const Eigen::Matrix<T, 4, 4, Eigen::RowMajor>>(h);
+    return pixelResiduals(P_, Pp_, Eigen::Matrix<T, 4, 1>(H * M_.cast<T>()), s_, sp_, r);
+  }
+  const Matrix34 P_, Pp_;
+  const Eigen::Vector2d s_, sp_;
+  const Vector4d M_;
+};
+
+// Eq. 26: one joint, marker fixed at its first-position reconstruction.
+struct SingleJointResidual {
+  SingleJointResidual(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s, const Eigen::Vector2d& sp,
+                      double dtheta, const Vector4d& M)
+      : P_(P), Pp_(Pp), s_(s), sp_(sp), dtheta_(dtheta), M_(M) {}
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    const Eigen::Matrix<T, 4, 1> X = rodrigues(operatorOf(a), dtheta_) * M_.cast<T>();
+    return pixelResiduals(P_, Pp_, X, s_, sp_, r);
+  }
+  static ceres::CostFunction* Create(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s,
+                                     const Eigen::Vector2d& sp, double dtheta, const Vector4d& M) {
+    return new ceres::AutoDiffCostFunction<SingleJointResidual, 4, 16>(new SingleJointResidual(P, Pp, s, sp, dtheta, M));
+  }
+  const Matrix34 P_, Pp_;
+  const Eigen::Vector2d s_, sp_;
+  const double dtheta_;
+  const Vector4d M_;
+};
+
+// Eq. 27/28: the whole chain at q, markers at zero fixed (block count 6) or free (7th block).
+struct ChainResidual {
+  ChainResidual(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s, const Eigen::Vector2d& sp,
+                const Eigen::VectorXd& q, const Vector4d* fixed_marker)
+      : P_(P), Pp_(Pp), s_(s), sp_(sp), q_(q), fixed_(fixed_marker != nullptr),
+        M_(fixed_marker ? *fixed_marker : Vector4d::Zero()) {}
+  bool operator()(double const* const* params, double* r) const {
+    Matrix4d H = Matrix4d::Identity();
+    for (int i = 0; i < q_.size(); ++i) H = H * rodrigues<double>(operatorOf(params[i]), q_(i));
+    const Vector4d M = fixed_ ? M_ : Vector4d(Eigen::Map<const Vector4d>(params[q_.size()]));
+    return pixelResiduals<double>(P_, Pp_, H * M, s_, sp_, r);
+  }
+  const Matrix34 P_, Pp_;
+  const Eigen::Vector2d s_, sp_;
+  const Eigen::VectorXd q_;
+  const bool fixed_;
+  const Vector4d M_;
+};
+
+std::vector<double> frameToVector(const Matrix4d& A) {
+  const RowMajor4 R = A;
+  return std::vector<double>(R.data(), R.data() + 16);
+}
+
+Matrix4d vectorToFrame(const std::vector<double>& a) { return Matrix4d(Eigen::Map<const RowMajor4>(a.data())); }
+
+double rmsOf(const ceres::Problem& problem) {
+  double cost = 0.0;
+  ceres::Problem::EvaluateOptions eo;
+  const_cast<ceres::Problem&>(problem).Evaluate(eo, &cost, nullptr, nullptr, nullptr);
+  return std::sqrt(2.0 * cost / std::max(1, problem.NumResiduals()));
+}
+
+ceres::Solver::Options solverOptions(const CalibrationOptions& o) {
+  ceres::Solver::Options s;
+  s.linear_solver_type = ceres::DENSE_QR;
+  s.max_num_iterations = o.max_iterations;
+  s.function_tolerance = o.function_tolerance;
+  s.parameter_tolerance = o.parameter_tolerance;
+  s.gradient_tolerance = 1e-14;
+  s.logging_type = ceres::SILENT;
+  s.num_threads = 1;
+  return s;
+}
+
+}  // namespace
+
+void CalibrationOptions::validate() const {
+  if (max_iterations < 1) throw std::invalid_argument("CalibrationOptions: 'max_iterations' must be >= 1");
+  if (!(function_tolerance > 0) || !(parameter_tolerance > 0))
+    throw std::invalid_argument("CalibrationOptions: tolerances must be > 0");
+}
+
+void validate(const CalibrationData& data) {
+  const std::size_t joints = data.trials.size();
+  if (joints == 0) throw std::invalid_argument("calibration data: no trial motion");
+  Eigen::Index markers = -1;
+  for (std::size_t j = 0; j < joints; ++j) {
+    const TrialMotion& t = data.trials[j];
+    const std::string name = "trial " + std::to_string(j + 1);
+    if (t.joint != static_cast<int>(j)) throw std::invalid_argument(name + ": trials must be given in joint order");
+    if (t.q_start.size() != static_cast<Eigen::Index>(joints))
+      throw std::invalid_argument(name + ": q_start has " + std::to_string(t.q_start.size()) + " joints, expected " +
+                                  std::to_string(joints));
+    for (std::size_t i = 0; i < j; ++i)
+      if (t.q_start(static_cast<Eigen::Index>(i)) != 0.0)
+        throw std::invalid_argument(name + ": the joints before the moving one must be at 0");
+    if (t.angles.size() < 3 || t.left.size() != t.angles.size() || t.right.size() != t.angles.size())
+      throw std::invalid_argument(name + ": needs at least 3 positions, with images in both cameras");
+    const double step = t.angles[1] - t.angles[0];
+    for (std::size_t k = 1; k < t.angles.size(); ++k)
+      if (std::abs((t.angles[k] - t.angles[k - 1]) - step) > 1e-9 * std::max(1.0, std::abs(step)))
+        throw std::invalid_argument(name + ": the trial angles must be equally spaced");
+    if (t.angles[0] != t.q_start(static_cast<Eigen::Index>(j)))
+      throw std::invalid_argument(name + ": the first angle must equal q_start of the moving joint");
+    for (std::size_t k = 0; k < t.angles.size(); ++k) {
+      if (markers < 0) markers = t.left[k].cols();
+      if (t.left[k].cols() != markers || t.right[k].cols() != markers)
+        throw std::invalid_argument(name + ": every position must see the same markers");
+    }
+  }
+  if (markers < 3) throw std::invalid_argument("calibration data: needs at least 3 markers");
+}
+
+double modelRms(const ProjectiveModel& model, const CalibrationData& data, std::vector<double>* per_trial) {
+  ProjectiveData ws(model);
+  double sum = 0.0;
+  long count = 0;
+  if (per_trial) per_trial->clear();
+  for (const TrialMotion& t : data.trials) {
+    double s = 0.0;
+    long c = 0;
+    for (std::size_t k = 0; k < t.angles.size(); ++k) {
+      Eigen::VectorXd q = t.q_start;
+      q(t.joint) = t.angles[k];
+      forwardKinematics(model, ws, q);
+      for (Eigen::Index m = 0; m < model.markers.cols(); ++m) {
+        Eigen::Vector2d l, r;
+        if (!predictMarker(model, ws, static_cast<int>(m), l, r)) continue;
+        s += (l - t.left[k].col(m)).squaredNorm() + (r - t.right[k].col(m)).squaredNorm();
+        c += 4;
+      }
+    }
+    if (per_trial) per_trial->push_back(std::sqrt(s / std::max(1L, c)));
+    sum += s;
+    count += c;
+  }
+  return std::sqrt(sum / std::max(1L, count));
+}
+
+CalibrationResult calibrate(const CalibrationData& data, const CalibrationOptions& options) {
+  validate(data);
+  options.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  auto since = [](auto t0) { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
+  CalibrationResult res;
+  const int joints = static_cast<int>(data.trials.size());
+  const Eigen::Index markers = data.trials[0].left[0].cols();
+
+  // Step 0: the rig and the reconstructions.
+  std::vector<Eigen::Vector2d> xl, xr;
+  for (const TrialMotion& t : data.trials)
+    for (std::size_t k = 0; k < t.angles.size(); ++k)
+      for (Eigen::Index m = 0; m < markers; ++m) {
+        xl.push_back(t.left[k].col(m));
+        xr.push_back(t.right[k].col(m));
+      }
+  Eigen::Matrix2Xd XL(2, static_cast<Eigen::Index>(xl.size())), XR = XL;
+  for (std::size_t i = 0; i < xl.size(); ++i) {
+    XL.col(static_cast<Eigen::Index>(i)) = xl[i];
+    XR.col(static_cast<Eigen::Index>(i)) = xr[i];
+  }
+  std::string why;
+  const auto F = fundamentalMatrix(XL, XR, &why);
+  if (!F) {
+    res.failure = "step 0 (stereo rig): " + why;
+    return res;
+  }
+  ProjectiveModel& model = res.model;
+  canonicalCameras(*F, model.P, model.Pp);
+  std::vector<std::vector<Eigen::Matrix4Xd>> M(static_cast<std::size_t>(joints));  // [trial][position] 4 x m
+  for (int j = 0; j < joints; ++j) {
+    const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
+    for (std::size_t k = 0; k < t.angles.size(); ++k) {
+      Eigen::Matrix4Xd Mk(4, markers);
+      for (Eigen::Index m = 0; m < markers; ++m) Mk.col(m) = triangulate(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m));
+      M[static_cast<std::size_t>(j)].push_back(Mk);
+    }
+  }
+  // Initial operators: positions `stride` apart are related by one homography exp(stride delta Ĥ_j) (equal
+  // spacing). The largest stride that still gives two position pairs (non-coplanar point sets) makes the
+  // angle large, which eq. 15 needs to be well conditioned.
+  std::vector<std::vector<double>> frames(static_cast<std::size_t>(joints));
+  for (int j = 0; j < joints; ++j) {
+    const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
+    const auto& Mj = M[static_cast<std::size_t>(j)];
+    const std::size_t stride = Mj.size() - 2;
+    const std::size_t pair_count = Mj.size() - stride;
+    const Eigen::Index pairs = static_cast<Eigen::Index>(pair_count) * markers;
+    Eigen::Matrix4Xd A(4, pairs), B(4, pairs);
+    for (std::size_t k = 0; k < pair_count; ++k) {
+      A.middleCols(static_cast<Eigen::Index>(k) * markers, markers) = Mj[k + stride];
+      B.middleCols(static_cast<Eigen::Index>(k) * markers, markers) = Mj[k];
+    }
+    const auto H = spaceHomography(A, B);
+    if (!H) {
+      res.failure = "initial guess of joint " + std::to_string(j + 1) +
+                    ": its marker positions do not determine a space homography (coplanar?)";
+      return res;
+    }
+    // Refine H on the reprojection error (the algebraic fit on projective points has no metric meaning).
+    std::vector<double> h(16);
+    {
+      const Matrix4d Hn = *H / H->norm();
+      const RowMajor4 R = Hn;
+      std::copy(R.data(), R.data() + 16, h.begin());
+      ceres::Problem hp;
+      for (std::size_t k = 0; k < pair_count; ++k)
+        for (Eigen::Index m = 0; m < markers; ++m)
+          hp.AddResidualBlock(new ceres::AutoDiffCostFunction<HomographyResidual, 4, 16>(new HomographyResidual(
+                                  model.P, model.Pp, t.left[k + stride].col(m), t.right[k + stride].col(m), Mj[k].col(m))),
+                              nullptr, h.data());
+      hp.SetManifold(h.data(), new ceres::SphereManifold<16>);
+      ceres::Solver::Summary summary;
+      ceres::Solve(solverOptions(options), &hp, &summary);
+    }
+    const double delta = static_cast<double>(stride) * (t.angles[1] - t.angles[0]);
+    const auto est = logRotation(Matrix4d(Eigen::Map<const RowMajor4>(h.data())), delta, &why);
+    if (!est) {
+      res.failure = "initial guess of joint " + std::to_string(j + 1) + ": " + why;
+      return res;
+    }
+    frames[static_cast<std::size_t>(j)] = frameToVector(est->frame);
+  }
+
+  // Step 1 (eq. 26).
+  StepReport s1{"step 1: joints separately, markers fixed", 0, 0, {}, 0, 0, true, ""};
+  const auto t1 = std::chrono::steady_clock::now();
+  double sum1_init = 0, sum1 = 0;
+  long n1 = 0;
+  for (int j = 0; j < joints; ++j) {
+    const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
+    ceres::Problem problem;
+    double* a = frames[static_cast<std::size_t>(j)].data();
+    for (std::size_t k = 0; k < t.angles.size(); ++k)
+      for (Eigen::Index m = 0; m < markers; ++m)
+        problem.AddResidualBlock(SingleJointResidual::Create(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m),
+                                                             t.angles[k] - t.angles[0], M[static_cast<std::size_t>(j)][0].col(m)),
+                                 nullptr, a);
+    problem.SetManifold(a, new JointFrameManifold);
+    const double before = rmsOf(problem);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solverOptions(options), &problem, &summary);
+    const double after = rmsOf(problem);
+    sum1_init += before * before * problem.NumResiduals();
+    sum1 += after * after * problem.NumResiduals();
+    n1 += problem.NumResiduals();
+    s1.rms_px_per_axis.push_back(after);
+    s1.iterations += static_cast<int>(summary.iterations.size());
+    s1.converged = s1.converged && summary.IsSolutionUsable();
+    s1.message = summary.message;
+  }
+  s1.initial_rms_px = std::sqrt(sum1_init / n1);
+  s1.final_rms_px = std::sqrt(sum1 / n1);
+  s1.time_ms = since(t1);
+  res.steps.push_back(s1);
+
+  // Markers at zero from joint 1's first position and the step-1 operators.
+  model.operators.clear();
+  for (const auto& f : frames) model.operators.push_back(operatorFromFrame(vectorToFrame(f)));
+  {
+    ProjectiveData ws(model);
+    forwardKinematics(model, ws, data.trials[0].q_start);
+    const Matrix4d Hinv = displacement(ws).inverse();
+    model.markers.resize(4, markers);
+    for (Eigen::Index m = 0; m < markers; ++m) model.markers.col(m) = (Hinv * M[0][0].col(m)).normalized();
+  }
+
+  // Steps 2 (eq. 27) and 3 (eq. 28).
+  for (int step = 2; step <= 3; ++step) {
+    StepReport sr{step == 2 ? "step 2: all joints, markers fixed" : "step 3: all joints and markers", 0, 0, {}, 0, 0, true, ""};
+    const auto t2 = std::chrono::steady_clock::now();
+    ceres::Problem problem;
+    std::vector<std::vector<double>> marker_blocks(static_cast<std::size_t>(markers));
+    for (Eigen::Index m = 0; m < markers; ++m)
+      marker_blocks[static_cast<std::size_t>(m)] = std::vector<double>(model.markers.col(m).data(), model.markers.col(m).data() + 4);
+    for (const TrialMotion& t : data.trials)
+      for (std::size_t k = 0; k < t.angles.size(); ++k) {
+        Eigen::VectorXd q = t.q_start;
+        q(t.joint) = t.angles[k];
+        for (Eigen::Index m = 0; m < markers; ++m) {
+          const Vector4d fixed = model.markers.col(m);
+          auto* functor = new ChainResidual(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m), q,
+                                            step == 2 ? &fixed : nullptr);
+          auto* cost = new ceres::DynamicNumericDiffCostFunction<ChainResidual, ceres::CENTRAL>(functor);
+          std::vector<double*> blocks;
+          for (int j = 0; j < joints; ++j) {
+            cost->AddParameterBlock(16);
+            blocks.push_back(frames[static_cast<std::size_t>(j)].data());
+          }
+          if (step == 3) {
+            cost->AddParameterBlock(4);
+            blocks.push_back(marker_blocks[static_cast<std::size_t>(m)].data());
+          }
+          cost->SetNumResiduals(4);
+          problem.AddResidualBlock(cost, nullptr, blocks);
+        }
+      }
+    for (auto& f : frames) problem.SetManifold(f.data(), new JointFrameManifold);
+    if (step == 3)
+      for (auto& b : marker_blocks) problem.SetManifold(b.data(), new ceres::SphereManifold<4>);
+    sr.initial_rms_px = rmsOf(problem);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solverOptions(options), &problem, &summary);
+    sr.final_rms_px = rmsOf(problem);
+    sr.iterations = static_cast<int>(summary.iterations.size());
+    sr.converged = summary.IsSolutionUsable();
+    sr.message = summary.message;
+    sr.time_ms = since(t2);
+    model.operators.clear();
+    for (const auto& f : frames) model.operators.push_back(operatorFromFrame(vectorToFrame(f)));
+    if (step == 3)
+      for (Eigen::Index m = 0; m < markers; ++m)
+        model.markers.col(m) = Eigen::Map<const Vector4d>(marker_blocks[static_cast<std::size_t>(m)].data());
+    modelRms(model, data, &sr.rms_px_per_axis);
+    res.residual_coordinates = problem.NumResiduals();
+    if (step == 3) res.free_parameters = 10 * joints + 3 * static_cast<int>(markers);
+    res.steps.push_back(sr);
+    if (!sr.converged) {
+      res.failure = sr.name + " did not converge: " + summary.message;
+      return res;
+    }
+  }
+  res.ok = true;
+  res.total_time_ms = since(t_start);
+  return res;
+}
+
+}  // namespace uvs::projective

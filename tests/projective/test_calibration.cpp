@@ -1,0 +1,138 @@
+// The three-step projective calibration on a simulated PUMA 560 seen by an
+// uncalibrated stereo rig: every step lowers the residual, the last reaches
+// the noise floor, held-out configurations are predicted within the noise,
+// and the estimator sees nothing but images and joint readings.
+#include "uvs/projective/Calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "uvs/projective/JointFrameManifold.h"
+#include "uvs/sim/ArmSimulation.h"
+
+namespace {
+
+using namespace uvs::projective;
+using namespace uvs::sim;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+struct World {
+  DhArm arm = DhArm::puma560();
+  StereoRig rig;
+  std::vector<Eigen::Vector3d> markers = plateMarkers();
+  World() { rig = StereoRig::looking_at((arm.forward(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>()); }
+};
+
+double heldOutRms(const World& w, const ProjectiveModel& model, std::uint64_t seed, double* max_px) {
+  Random rng(seed);
+  ProjectiveData ws(model);
+  double sum = 0.0, worst = 0.0;
+  int count = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    Vector6 q;
+    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.5, 0.5);
+    Eigen::Matrix2Xd l, r;
+    markerPixels(w.arm, w.rig, w.markers, q, l, r);
+    forwardKinematics(model, ws, q);
+    for (int k = 0; k < 4; ++k) {
+      Eigen::Vector2d pl, pr;
+      EXPECT_TRUE(predictMarker(model, ws, k, pl, pr));
+      for (const double e : {(pl - l.col(k)).norm(), (pr - r.col(k)).norm()}) {
+        sum += e * e / 2.0;  // per coordinate
+        worst = std::max(worst, e);
+        count += 1;
+      }
+    }
+  }
+  *max_px = worst;
+  return std::sqrt(sum / count);
+}
+
+TEST(Calibration, ThreeStepsReachTheNoiseFloorAndPredictHeldOutConfigurations) {
+  const World w;
+  Random rng(1);
+  TrialSpec spec;
+  const CalibrationData data = simulateTrials(w.arm, w.rig, w.markers, spec, rng);
+  const CalibrationResult res = calibrate(data);
+  ASSERT_TRUE(res.ok) << res.failure;
+  ASSERT_EQ(res.steps.size(), 3u);
+  for (const StepReport& s : res.steps) {
+    EXPECT_LE(s.final_rms_px, s.initial_rms_px + 1e-12) << s.name;
+    EXPECT_TRUE(s.converged) << s.name << ": " << s.message;
+  }
+  EXPECT_LE(res.steps[2].final_rms_px, res.steps[1].final_rms_px + 1e-12);
+  // Noise floor: sigma sqrt(1 - p/N) per residual coordinate.
+  const double floor = spec.sigma_px * std::sqrt(1.0 - static_cast<double>(res.free_parameters) / res.residual_coordinates);
+  EXPECT_NEAR(res.steps[2].final_rms_px, floor, 0.2 * floor);
+  double worst = 0.0;
+  const double held = heldOutRms(w, res.model, 99, &worst);
+  EXPECT_LT(held, 3.0 * spec.sigma_px) << "max " << worst;
+}
+
+TEST(Calibration, AnotherSeedAndMarkerLayoutAlsoConverge) {
+  World w;
+  w.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
+  Random rng(7);
+  TrialSpec spec;
+  spec.positions = 6;
+  spec.step = 0.2;
+  const CalibrationResult res = calibrate(simulateTrials(w.arm, w.rig, w.markers, spec, rng));
+  ASSERT_TRUE(res.ok) << res.failure;
+  const double floor = spec.sigma_px * std::sqrt(1.0 - static_cast<double>(res.free_parameters) / res.residual_coordinates);
+  EXPECT_NEAR(res.steps[2].final_rms_px, floor, 0.2 * floor);
+}
+
+TEST(Calibration, BadDataIsRejectedWithTheReason) {
+  const World w;
+  Random rng(2);
+  CalibrationData data = simulateTrials(w.arm, w.rig, w.markers, TrialSpec{}, rng);
+  CalibrationData uneven = data;
+  uneven.trials[2].angles[3] += 0.01;
+  EXPECT_THROW(calibrate(uneven), std::invalid_argument);
+  CalibrationData moved = data;
+  moved.trials[3].q_start(1) = 0.2;  // a joint before the moving one is not at zero
+  EXPECT_THROW(calibrate(moved), std::invalid_argument);
+  CalibrationData none;
+  EXPECT_THROW(calibrate(none), std::invalid_argument);
+  CalibrationOptions o;
+  o.max_iterations = 0;
+  EXPECT_THROW(calibrate(data, o), std::invalid_argument);
+}
+
+TEST(JointFrameManifold, PlusMinusRoundTripsAndPlusJacobianMatchesFiniteDifferences) {
+  const JointFrameManifold manifold;
+  Eigen::Matrix<double, 16, 1> x;
+  Random rng(3);
+  for (int i = 0; i < 16; ++i) x(i) = (i % 5 == 0 ? 1.0 : 0.0) + 0.3 * rng.gaussian();
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::Matrix<double, 10, 1> d;
+    for (int k = 0; k < 10; ++k) d(k) = 0.1 * rng.gaussian();
+    Eigen::Matrix<double, 16, 1> y;
+    manifold.Plus(x.data(), d.data(), y.data());
+    Eigen::Matrix<double, 10, 1> back;
+    manifold.Minus(y.data(), x.data(), back.data());
+    EXPECT_LT((back - d).norm(), 1e-9) << trial;
+    // Ĥ changes along every tangent direction (the commutant is excluded).
+    const Eigen::Matrix4d Hx = operatorFromFrame(Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(x.data()));
+    const Eigen::Matrix4d Hy = operatorFromFrame(Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(y.data()));
+    EXPECT_GT((Hx - Hy).norm(), 1e-4);
+  }
+  Eigen::Matrix<double, 16, 10, Eigen::RowMajor> J;
+  manifold.PlusJacobian(x.data(), J.data());
+  const double h = 1e-6;
+  for (int k = 0; k < 10; ++k) {
+    Eigen::Matrix<double, 10, 1> dp = Eigen::Matrix<double, 10, 1>::Zero(), dm = dp;
+    dp(k) = h;
+    dm(k) = -h;
+    Eigen::Matrix<double, 16, 1> yp, ym;
+    manifold.Plus(x.data(), dp.data(), yp.data());
+    manifold.Plus(x.data(), dm.data(), ym.data());
+    EXPECT_LT(((yp - ym) / (2 * h) - J.col(k)).norm(), 1e-8);
+  }
+  Eigen::Matrix<double, 10, 16, Eigen::RowMajor> Jm;
+  manifold.MinusJacobian(x.data(), Jm.data());
+  EXPECT_LT((Jm * J - Eigen::Matrix<double, 10, 10>::Identity()).norm(), 1e-9);
+}
+
+}  // namespace
