@@ -19,3 +19,7 @@ target_link_libraries(bench_planning PRIVATE uvs::sim uvs_bench_main)
 add_executable(bench_homography bench_homography.cpp)
 uvs_target_defaults(bench_homography)
 target_link_libraries(bench_homography PRIVATE uvs::homography uvs_bench_main opencv_core opencv_calib3d)
+
+add_executable(bench_projective bench_projective.cpp)
+uvs_target_defaults(bench_projective)
+target_link_libraries(bench_projective PRIVATE uvs::sim uvs_bench_main)

@@ -13,7 +13,7 @@ uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
   DEPS uvs::camera visp_core opencv_core opencv_ccalib)
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp
   DEPS uvs::servo visp_robot)
-uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp sim/test_plan_simulation.cpp sim/test_homography_simulation.cpp
+uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp sim/test_plan_simulation.cpp sim/test_homography_simulation.cpp sim/test_projective_model_file.cpp
   DEPS uvs::sim yaml-cpp)
 if(UVS_BUILD_APPS)
   uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json)

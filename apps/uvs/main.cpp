@@ -7,6 +7,7 @@
 #include "HomographyCommand.h"
 #include "IbvsCommand.h"
 #include "PlanCommand.h"
+#include "ProjectiveCommand.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"uvs: visual servoing for unified-model (perspective, fisheye, catadioptric) cameras"};
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
   CLI::App* plan_cmd = uvs::app::setupPlan(app, plan);
   uvs::app::HomographyOptions homography;
   CLI::App* homography_cmd = uvs::app::setupHomography(app, homography);
+  uvs::app::ProjectiveCalibrateOptions calibrate;
+  CLI::App* calibrate_cmd = nullptr;
+  uvs::app::setupProjective(app, calibrate, calibrate_cmd);
 
   try {
     app.parse(argc, argv);
@@ -29,5 +33,6 @@ int main(int argc, char** argv) {
   if (ibvs_cmd->parsed()) return uvs::app::runIbvs(ibvs);
   if (plan_cmd->parsed()) return uvs::app::runPlan(plan);
   if (homography_cmd->parsed()) return uvs::app::runHomography(homography);
+  if (calibrate_cmd->parsed()) return uvs::app::runProjectiveCalibrate(calibrate);
   return uvs::app::kBadInput;
 }

@@ -109,7 +109,7 @@ void drawAxes(mglGraph& gr, const Axes& ax) {
       any_label = true;
     }
   }
-  if (ax.legend && any_label) gr.Legend(1, "#");
+  if (ax.legend && any_label) gr.Legend(ax.legend_corner, "#");
   if (ax.log_y) gr.SetFunc("", "");
 }
 

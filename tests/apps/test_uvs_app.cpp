@@ -236,6 +236,27 @@ TEST_F(App, HomographyModesRunAndReport) {
   EXPECT_FALSE(fs::exists(dir_ / "g"));
 }
 
+TEST_F(App, ProjectiveCalibrateReachesTheNoiseFloorAndWritesTheModel) {
+  const Result r = run("projective calibrate --out cal");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "cal" / "summary.json"));
+  EXPECT_EQ(s["ok"], true);
+  const double floor = s["noise_floor_px"].get<double>();
+  EXPECT_NEAR(s["total_rms_px"].get<double>(), floor, 0.2 * floor);
+  EXPECT_LT(s["heldout_rms_px"].get<double>(), 3.0 * s["noise_sigma_px"].get<double>());
+  EXPECT_EQ(s["table1"].size(), 6u);
+  EXPECT_TRUE(s["table1"][0].contains("fixed_3d_points_px"));
+  EXPECT_TRUE(s["table1"][0].contains("free_3d_points_px"));
+  for (const char* f : {"model.json", "observations.csv", "trial_motions.png", "residuals_per_axis.png", "scenario.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "cal" / f)) << f;
+  EXPECT_EQ(run("projective").code, 2);  // a subcommand is required
+  write("bad.yaml", "trials: {positions: 2}\n");
+  const Result b = run("projective calibrate bad.yaml --out bad");
+  EXPECT_EQ(b.code, 2);
+  EXPECT_EQ(b.err.rfind("uvs projective calibrate: bad.yaml: trials.positions: must be in [3,", 0), 0u) << b.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {
   fs::create_directories(dir_ / "mine");
   write("mine/notes.txt", "keep me");

@@ -31,6 +31,7 @@ struct Axes {
   std::optional<std::array<double, 4>> range;  ///< xmin, xmax, ymin, ymax; automatic if absent
   std::vector<double> vertical_lines;          ///< e.g. an event iteration
   bool legend = true;
+  int legend_corner = 1;  ///< MathGL corner: 0 bottom left, 1 bottom right, 2 top left, 3 top right
 };
 
 struct Figure {

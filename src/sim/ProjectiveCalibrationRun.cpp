@@ -1,0 +1,294 @@
+#include "uvs/sim/ProjectiveCalibrationRun.h"
+
+#include <cmath>
+
+#include "uvs/report/Csv.h"
+#include "uvs/report/Plot.h"
+#include "uvs/report/RunFolder.h"
+
+namespace uvs::sim {
+
+namespace {
+constexpr double kDeg = EIGEN_PI / 180.0;
+// The paper's Table 1 (pixels per axis), for comparison in the summary.
+const double kPaperFixed[6] = {0.55, 0.14, 0.15, 0.16, 0.16, 0.24};
+const double kPaperFree[6] = {0.13, 0.10, 0.09, 0.12, 0.10, 0.16};
+
+Eigen::Matrix<double, 6, 1> toVector6(const nlohmann::json& j) {
+  Eigen::Matrix<double, 6, 1> v;
+  for (int i = 0; i < 6; ++i) v(i) = j[static_cast<std::size_t>(i)].get<double>();
+  return v;
+}
+}  // namespace
+
+ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
+  ProjectiveCalibrationScenario s;
+  ObjectReader r(doc, source);
+  r.text("name", s.name);
+  r.text("description", s.description);
+  r.seed("seed", s.seed);
+  r.vector3List("markers", s.markers, 3);
+  {
+    ObjectReader t = r.child("trials");
+    if (t.has("base_q_deg")) {
+      const nlohmann::json& q = t.raw("base_q_deg");
+      bool ok = q.is_array() && q.size() == 6;
+      for (std::size_t i = 0; ok && i < 6; ++i) ok = q[i].is_number();
+      if (!ok) t.fail("base_q_deg", "must be a list of 6 numbers (degrees)");
+      s.trials.base_q = toVector6(q) * kDeg;
+    }
+    t.integer("positions", s.trials.positions, 3, 1000);
+    double step_deg = s.trials.step / kDeg;
+    t.number("step_deg", step_deg, 0.0, 60.0, true);
+    s.trials.step = step_deg * kDeg;
+    t.finish();
+  }
+  {
+    ObjectReader n = r.child("noise");
+    n.number("sigma_px", s.trials.sigma_px, 0.0, 100.0);
+    n.finish();
+  }
+  {
+    ObjectReader v = r.child("validation");
+    v.integer("configurations", s.validation_configurations, 1, 100000);
+    v.number("range_deg", s.validation_range_deg, 0.0, 180.0, true);
+    v.finish();
+  }
+  {
+    ObjectReader c = r.child("calibration");
+    c.integer("max_iterations", s.calibration.max_iterations, 1, 100000);
+    c.finish();
+  }
+  r.finish();
+  return s;
+}
+
+nlohmann::json ProjectiveCalibrationScenario::toJson() const {
+  nlohmann::json m = nlohmann::json::array();
+  for (const auto& p : markers) m.push_back({p.x(), p.y(), p.z()});
+  nlohmann::json q = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) q.push_back(trials.base_q(i) / kDeg);
+  return {{"name", name},
+          {"description", description},
+          {"seed", seed},
+          {"markers", m},
+          {"trials", {{"base_q_deg", q}, {"positions", trials.positions}, {"step_deg", trials.step / kDeg}}},
+          {"noise", {{"sigma_px", trials.sigma_px}}},
+          {"validation", {{"configurations", validation_configurations}, {"range_deg", validation_range_deg}}},
+          {"calibration", {{"max_iterations", calibration.max_iterations}}}};
+}
+
+ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
+  const DhArm arm = DhArm::puma560();
+  const StereoRig rig = StereoRig::looking_at((arm.forward(Eigen::Matrix<double, 6, 1>::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
+  Random rng(seed);
+  ProjectiveCalibrationRun run;
+  run.data = simulateTrials(arm, rig, sc.markers, sc.trials, rng);
+  run.result = projective::calibrate(run.data, sc.calibration);
+  if (run.result.residual_coordinates > 0)
+    run.noise_floor_px = sc.trials.sigma_px * std::sqrt(1.0 - static_cast<double>(run.result.free_parameters) /
+                                                                   run.result.residual_coordinates);
+  if (!run.result.ok) return run;
+  // Held-out configurations: noise-free truth against the calibrated model's prediction.
+  projective::ProjectiveData ws(run.result.model);
+  double sum = 0.0;
+  int count = 0;
+  for (int c = 0; c < sc.validation_configurations; ++c) {
+    Eigen::Matrix<double, 6, 1> q;
+    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-1.0, 1.0) * sc.validation_range_deg * kDeg;
+    Eigen::Matrix2Xd l, r;
+    markerPixels(arm, rig, sc.markers, q, l, r);
+    projective::forwardKinematics(run.result.model, ws, q);
+    for (Eigen::Index k = 0; k < l.cols(); ++k) {
+      Eigen::Vector2d pl, pr;
+      if (!projective::predictMarker(run.result.model, ws, static_cast<int>(k), pl, pr)) continue;
+      for (const double e : {(pl - l.col(k)).norm(), (pr - r.col(k)).norm()}) {
+        sum += e * e / 2.0;
+        run.heldout_max_px = std::max(run.heldout_max_px, e);
+        ++count;
+      }
+    }
+  }
+  run.heldout_rms_px = std::sqrt(sum / std::max(1, count));
+  return run;
+}
+
+nlohmann::json projectiveModelToJson(const projective::ProjectiveModel& m) {
+  auto flat = [](const auto& M) {
+    nlohmann::json a = nlohmann::json::array();
+    for (Eigen::Index r = 0; r < M.rows(); ++r)
+      for (Eigen::Index c = 0; c < M.cols(); ++c) a.push_back(M(r, c));
+    return a;
+  };
+  nlohmann::json ops = nlohmann::json::array();
+  for (const auto& H : m.operators) ops.push_back(flat(H));
+  nlohmann::json mk = nlohmann::json::array();
+  for (Eigen::Index k = 0; k < m.markers.cols(); ++k) mk.push_back(flat(Eigen::Vector4d(m.markers.col(k)).transpose()));
+  return {{"format", "uvs-projective-model-1"},
+          {"joints", m.joints()},
+          {"operators_at_zero", ops},
+          {"P", flat(m.P)},
+          {"P_right", flat(m.Pp)},
+          {"markers_at_zero", mk}};
+}
+
+projective::ProjectiveModel projectiveModelFromJson(const nlohmann::json& doc, const std::string& source) {
+  ObjectReader r(doc, source);
+  std::string format;
+  r.text("format", format);
+  if (format != "uvs-projective-model-1") r.fail("format", "must be \"uvs-projective-model-1\"");
+  int joints = 0;
+  r.integer("joints", joints, 1, 32);
+  auto numbers = [&](const char* key, const nlohmann::json& a, std::size_t count) {
+    if (!a.is_array() || a.size() != count) r.fail(key, "must be a list of " + std::to_string(count) + " numbers");
+    std::vector<double> v;
+    for (const auto& x : a) {
+      if (!x.is_number()) r.fail(key, "must contain numbers only");
+      v.push_back(x.get<double>());
+    }
+    return v;
+  };
+  projective::ProjectiveModel m;
+  const nlohmann::json& ops = r.raw("operators_at_zero");
+  if (!ops.is_array() || static_cast<int>(ops.size()) != joints)
+    r.fail("operators_at_zero", "must hold one 16-number operator per joint (" + std::to_string(joints) + ")");
+  for (const auto& o : ops) {
+    const auto v = numbers("operators_at_zero", o, 16);
+    m.operators.push_back(Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data()));
+  }
+  const auto p = numbers("P", r.raw("P"), 12), pr = numbers("P_right", r.raw("P_right"), 12);
+  m.P = Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>>(p.data());
+  m.Pp = Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>>(pr.data());
+  const nlohmann::json& mk = r.raw("markers_at_zero");
+  if (!mk.is_array() || mk.size() < 3) r.fail("markers_at_zero", "must hold at least 3 markers of 4 numbers");
+  m.markers.resize(4, static_cast<Eigen::Index>(mk.size()));
+  for (std::size_t k = 0; k < mk.size(); ++k) {
+    const auto v = numbers("markers_at_zero", mk[k], 4);
+    m.markers.col(static_cast<Eigen::Index>(k)) = Eigen::Map<const Eigen::Vector4d>(v.data());
+  }
+  r.finish();
+  return m;
+}
+
+nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario& sc, const ProjectiveCalibrationRun& run) {
+  const auto& res = run.result;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : res.steps)
+    steps.push_back({{"name", s.name},
+                     {"initial_rms_px", s.initial_rms_px},
+                     {"final_rms_px", s.final_rms_px},
+                     {"rms_px_per_axis", s.rms_px_per_axis},
+                     {"iterations", s.iterations},
+                     {"time_ms", s.time_ms},
+                     {"converged", s.converged},
+                     {"message", s.message}});
+  nlohmann::json table = nlohmann::json::array();
+  for (int j = 0; j < 6; ++j) {
+    nlohmann::json row = {{"axis", j + 1}, {"paper_fixed_3d_points_px", kPaperFixed[j]}, {"paper_free_3d_points_px", kPaperFree[j]}};
+    if (res.steps.size() >= 1 && res.steps[0].rms_px_per_axis.size() > static_cast<std::size_t>(j))
+      row["fixed_3d_points_px"] = res.steps[0].rms_px_per_axis[static_cast<std::size_t>(j)];
+    if (res.steps.size() >= 3 && res.steps[2].rms_px_per_axis.size() > static_cast<std::size_t>(j))
+      row["free_3d_points_px"] = res.steps[2].rms_px_per_axis[static_cast<std::size_t>(j)];
+    table.push_back(row);
+  }
+  return {{"scenario", sc.name},
+          {"seed", sc.seed},
+          {"ok", res.ok},
+          {"failure", res.failure},
+          {"table1", table},
+          {"steps", steps},
+          {"total_rms_px", res.steps.empty() ? 0.0 : res.steps.back().final_rms_px},
+          {"noise_sigma_px", sc.trials.sigma_px},
+          {"noise_floor_px", run.noise_floor_px},
+          {"residual_coordinates", res.residual_coordinates},
+          {"free_parameters", res.free_parameters},
+          {"heldout_rms_px", run.heldout_rms_px},
+          {"heldout_max_px", run.heldout_max_px},
+          {"heldout_configurations", sc.validation_configurations},
+          {"total_time_ms", res.total_time_ms}};
+}
+
+void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const ProjectiveCalibrationScenario& sc,
+                                         const ProjectiveCalibrationRun& run) {
+  report::RunFolder folder(out);
+  folder.writeJson("summary.json", projectiveCalibrationSummary(sc, run));
+  folder.writeJson("scenario.json", sc.toJson());
+  if (run.result.ok) folder.writeJson("model.json", projectiveModelToJson(run.result.model));
+  // Observations and final residuals.
+  report::CsvTable csv({"joint", "position", "marker", "angle_rad", "u", "v", "u_right", "v_right", "res_u", "res_v",
+                        "res_u_right", "res_v_right"});
+  projective::ProjectiveData ws(run.result.model);
+  for (const auto& t : run.data.trials)
+    for (std::size_t k = 0; k < t.angles.size(); ++k) {
+      Eigen::VectorXd q = t.q_start;
+      q(t.joint) = t.angles[k];
+      if (run.result.ok) projective::forwardKinematics(run.result.model, ws, q);
+      for (Eigen::Index m = 0; m < t.left[k].cols(); ++m) {
+        Eigen::Vector2d pl = Eigen::Vector2d::Constant(NAN), pr = pl;
+        if (run.result.ok) projective::predictMarker(run.result.model, ws, static_cast<int>(m), pl, pr);
+        csv.addRow({static_cast<double>(t.joint + 1), static_cast<double>(k), static_cast<double>(m + 1), t.angles[k],
+                    t.left[k](0, m), t.left[k](1, m), t.right[k](0, m), t.right[k](1, m), t.left[k](0, m) - pl.x(),
+                    t.left[k](1, m) - pl.y(), t.right[k](0, m) - pr.x(), t.right[k](1, m) - pr.y()});
+      }
+    }
+  folder.writeText("observations.csv", csv.text());
+  // Fig. 2: the trial-motion image trajectories in both cameras.
+  report::Figure f;
+  f.columns = 2;
+  f.width_px = 1600;
+  f.height_px = 700;
+  for (int cam = 0; cam < 2; ++cam) {
+    report::Axes a;
+    a.title = cam == 0 ? "left camera: trial motions" : "right camera: trial motions";
+    a.xlabel = "u (px)";
+    a.ylabel = "v (px)";
+    a.image_frame = true;
+    a.image_width = 640;
+    a.image_height = 480;
+    a.legend = false;
+    for (const auto& t : run.data.trials)
+      for (Eigen::Index m = 0; m < t.left[0].cols(); ++m) {
+        report::Curve c;
+        for (std::size_t k = 0; k < t.angles.size(); ++k) {
+          const auto& img = cam == 0 ? t.left[k] : t.right[k];
+          c.x.push_back(img(0, m));
+          c.y.push_back(img(1, m));
+        }
+        const char* colours[6] = {"b", "r", "G", "m", "c", "q"};
+        c.style = std::string(colours[t.joint % 6]) + "-o2";
+        a.curves.push_back(std::move(c));
+      }
+    f.panels.push_back(std::move(a));
+  }
+  report::savePng(f, folder.path("trial_motions.png"));
+  // Residuals per axis after steps 1 and 3, beside the paper's Table 1.
+  report::Figure g;
+  g.width_px = 900;
+  g.height_px = 600;
+  report::Axes a;
+  a.title = "RMS residual per axis (px)";
+  a.xlabel = "axis";
+  a.ylabel = "px";
+  auto series = [&](const char* label, const char* style, const std::vector<double>& y) {
+    report::Curve c{{}, {}, label, style};
+    for (std::size_t j = 0; j < y.size(); ++j) {
+      c.x.push_back(static_cast<double>(j + 1));
+      c.y.push_back(y[j]);
+    }
+    a.curves.push_back(c);
+  };
+  if (run.result.steps.size() >= 3) {
+    series("step 1 (fixed 3D points)", "b-o2", run.result.steps[0].rms_px_per_axis);
+    series("step 3 (free 3D points)", "r-s2", run.result.steps[2].rms_px_per_axis);
+  }
+  series("paper, fixed", "b|d1", std::vector<double>(kPaperFixed, kPaperFixed + 6));
+  series("paper, free", "r|d1", std::vector<double>(kPaperFree, kPaperFree + 6));
+  series("noise floor", "k;1", std::vector<double>(6, run.noise_floor_px));
+  a.range = std::array<double, 4>{0.5, 6.5, 0.0, 0.8};
+  a.legend_corner = 3;
+  g.panels.push_back(a);
+  report::savePng(g, folder.path("residuals_per_axis.png"));
+  folder.commit();
+}
+
+}  // namespace uvs::sim
