@@ -41,6 +41,25 @@ bool pixelResiduals(const Matrix34& P, const Matrix34& Pp, const Eigen::Matrix<T
   return true;
 }
 
+// Reprojection error of one point in both cameras, P = [I|0] fixed, P' free (gold standard).
+struct RigResidual {
+  RigResidual(const Eigen::Vector2d& s, const Eigen::Vector2d& sp) : s_(s), sp_(sp) {}
+  template <typename T>
+  bool operator()(const T* pp, const T* M, T* r) const {
+    using std::abs;
+    if (!(abs(M[2]) > T(1e-12)) ) return false;
+    r[0] = T(s_.x()) - M[0] / M[2];
+    r[1] = T(s_.y()) - M[1] / M[2];
+    T m[3];
+    for (int i = 0; i < 3; ++i) m[i] = pp[4 * i] * M[0] + pp[4 * i + 1] * M[1] + pp[4 * i + 2] * M[2] + pp[4 * i + 3] * M[3];
+    if (!(abs(m[2]) > T(1e-12))) return false;
+    r[2] = T(sp_.x()) - m[0] / m[2];
+    r[3] = T(sp_.y()) - m[1] / m[2];
+    return true;
+  }
+  const Eigen::Vector2d s_, sp_;
+};
+
 // Reprojection error of a general 4x4 homography between two reconstructions (initial guess).
 struct HomographyResidual {
   HomographyResidual(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s, const Eigen::Vector2d& sp,
@@ -122,6 +141,32 @@ ceres::Solver::Options solverOptions(const CalibrationOptions& o) {
 }
 
 }  // namespace
+
+double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Matrix34& P, Matrix34& Pp, int max_iterations) {
+  const Eigen::Index n = left.cols();
+  std::vector<double> pp(12);
+  const Eigen::Matrix<double, 3, 4, Eigen::RowMajor> R = Pp / Pp.norm();
+  std::copy(R.data(), R.data() + 12, pp.begin());
+  std::vector<Vector4d> M(static_cast<std::size_t>(n));
+  ceres::Problem problem;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    M[static_cast<std::size_t>(i)] = triangulate(P, Pp, left.col(i), right.col(i));
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigResidual, 4, 12, 4>(new RigResidual(left.col(i), right.col(i))),
+                             nullptr, pp.data(), M[static_cast<std::size_t>(i)].data());
+    problem.SetManifold(M[static_cast<std::size_t>(i)].data(), new ceres::SphereManifold<4>);
+  }
+  problem.SetManifold(pp.data(), new ceres::SphereManifold<12>);
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_SCHUR;  // points eliminated first
+  o.max_num_iterations = max_iterations;
+  o.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+  Pp = Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>>(pp.data());
+  P.setZero();
+  P.leftCols<3>().setIdentity();
+  return std::sqrt(2.0 * summary.final_cost / std::max(1, problem.NumResiduals()));
+}
 
 void CalibrationOptions::validate() const {
   if (max_iterations < 1) throw std::invalid_argument("CalibrationOptions: 'max_iterations' must be >= 1");
@@ -216,6 +261,7 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
   }
   ProjectiveModel& model = res.model;
   canonicalCameras(*F, model.P, model.Pp);
+  res.rig_rms_px = refineRig(XL, XR, model.P, model.Pp);
   std::vector<std::vector<Eigen::Matrix4Xd>> M(static_cast<std::size_t>(joints));  // [trial][position] 4 x m
   for (int j = 0; j < joints; ++j) {
     const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];

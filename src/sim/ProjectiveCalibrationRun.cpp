@@ -196,6 +196,7 @@ nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario&
           {"ok", res.ok},
           {"failure", res.failure},
           {"table1", table},
+          {"rig_reprojection_rms_px", res.rig_rms_px},
           {"steps", steps},
           {"total_rms_px", res.steps.empty() ? 0.0 : res.steps.back().final_rms_px},
           {"noise_sigma_px", sc.trials.sigma_px},

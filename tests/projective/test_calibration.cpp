@@ -70,6 +70,39 @@ TEST(Calibration, ThreeStepsReachTheNoiseFloorAndPredictHeldOutConfigurations) {
   EXPECT_LT(held, 3.0 * spec.sigma_px) << "max " << worst;
 }
 
+TEST(Calibration, RigRefinementLowersTheReprojectionErrorOfTheEightPointRig) {
+  const World w;
+  Random rng(5);
+  const CalibrationData data = simulateTrials(w.arm, w.rig, w.markers, TrialSpec{}, rng);
+  std::vector<Eigen::Vector2d> a, b;
+  for (const auto& t : data.trials)
+    for (std::size_t k = 0; k < t.angles.size(); ++k)
+      for (Eigen::Index m = 0; m < t.left[k].cols(); ++m) {
+        a.push_back(t.left[k].col(m));
+        b.push_back(t.right[k].col(m));
+      }
+  Eigen::Matrix2Xd L(2, static_cast<Eigen::Index>(a.size())), R = L;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    L.col(static_cast<Eigen::Index>(i)) = a[i];
+    R.col(static_cast<Eigen::Index>(i)) = b[i];
+  }
+  Matrix34 P, Pp;
+  canonicalCameras(*fundamentalMatrix(L, R), P, Pp);
+  double before = 0.0;
+  for (Eigen::Index i = 0; i < L.cols(); ++i) {
+    const Vector4d M = triangulate(P, Pp, L.col(i), R.col(i));
+    Eigen::Vector2d x, y;
+    projectPoint(P, M, x);
+    projectPoint(Pp, M, y);
+    before += ((x - L.col(i)).squaredNorm() + (y - R.col(i)).squaredNorm()) / 4.0;
+  }
+  before = std::sqrt(before / L.cols());
+  const double after = refineRig(L, R, P, Pp);
+  EXPECT_LE(after, before + 1e-12);
+  // Each point has 3 free coordinates against 4 measured ones: the floor is sigma sqrt(1 - 3/4).
+  EXPECT_NEAR(after, 0.1 * std::sqrt(0.25), 0.3 * 0.05);
+}
+
 TEST(Calibration, AnotherSeedAndMarkerLayoutAlsoConverge) {
   World w;
   w.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};

@@ -11,7 +11,8 @@
 ///
 /// Steps:
 ///  0. the rig: F from every correspondence (normalised 8-point), P = [I|0],
-///     P' = [[e']x F | e'], and the markers triangulated at every position;
+///     P' = [[e']x F | e'], refined by the gold standard (refineRig), and the
+///     markers triangulated at every position;
 ///     initial operators from the data alone: consecutive positions of a trial
 ///     are related by one homography exp(delta Ĥ_j) (equal spacing), fitted
 ///     to all its marker pairs and turned into Ĥ_j by eq. 15;
@@ -50,6 +51,13 @@ struct CalibrationOptions {
   void validate() const;
 };
 
+/// Gold-standard refinement of the rig: P = [I | 0] fixed, P' (12) and every
+/// point (4, on the unit sphere) minimise the reprojection error in both
+/// images, starting from the canonical pair of the 8-point F and its
+/// triangulations. Returns the RMS reprojection error (pixels) after.
+double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Matrix34& P, Matrix34& Pp,
+                 int max_iterations = 50);
+
 struct StepReport {
   std::string name;
   double initial_rms_px = 0, final_rms_px = 0;  ///< over every residual coordinate of the step
@@ -64,6 +72,7 @@ struct CalibrationResult {
   bool ok = false;
   std::string failure;  ///< which step failed and why
   ProjectiveModel model;  ///< operators at zero, cameras, markers at zero
+  double rig_rms_px = 0.0;  ///< reprojection RMS of the refined rig (step 0)
   std::vector<StepReport> steps;
   int residual_coordinates = 0;  ///< of steps 2-3
   int free_parameters = 0;       ///< of step 3 (manifold dimensions)
