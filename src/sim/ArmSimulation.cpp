@@ -2,7 +2,10 @@
 
 #include <Eigen/Geometry>
 
+#include <visp3/robot/vpViper850.h>
+
 #include <cmath>
+#include <stdexcept>
 
 namespace uvs::sim {
 
@@ -93,9 +96,27 @@ std::vector<Eigen::Vector3d> plateMarkers() {
   return out;
 }
 
-void markerPixels(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+ArmForward armByName(const std::string& name) {
+  if (name == "puma560") return forwardOf(DhArm::puma560());
+  if (name == "viper850") {
+    return [](const Eigen::Matrix<double, 6, 1>& q) {
+      const vpViper850 robot;
+      vpColVector qv(6);
+      for (unsigned i = 0; i < 6; ++i) qv[i] = q(static_cast<Eigen::Index>(i));
+      vpHomogeneousMatrix fMe;
+      robot.get_fMe(qv, fMe);
+      Eigen::Matrix4d T;
+      for (unsigned r = 0; r < 4; ++r)
+        for (unsigned c = 0; c < 4; ++c) T(r, c) = fMe[r][c];
+      return T;
+    };
+  }
+  throw std::invalid_argument("arm must be puma560 or viper850 (got \"" + name + "\")");
+}
+
+void markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
-  const Eigen::Matrix4d T = arm.forward(q);
+  const Eigen::Matrix4d T = arm(q);
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
   left.resize(2, m);
   right.resize(2, m);
@@ -109,7 +130,7 @@ void markerPixels(const DhArm& arm, const StereoRig& rig, const std::vector<Eige
   }
 }
 
-projective::CalibrationData simulateTrials(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                            const TrialSpec& spec, Random& rng) {
   projective::CalibrationData data;
   for (int j = 0; j < 6; ++j) {

@@ -27,6 +27,7 @@ ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nloh
   r.text("name", s.name);
   r.text("description", s.description);
   r.seed("seed", s.seed);
+  r.choice("arm", s.arm, {"puma560", "viper850"});
   r.vector3List("markers", s.markers, 3);
   {
     ObjectReader t = r.child("trials");
@@ -71,6 +72,7 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
   return {{"name", name},
           {"description", description},
           {"seed", seed},
+          {"arm", arm},
           {"markers", m},
           {"trials", {{"base_q_deg", q}, {"positions", trials.positions}, {"step_deg", trials.step / kDeg}}},
           {"noise", {{"sigma_px", trials.sigma_px}}},
@@ -79,8 +81,8 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
 }
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
-  const DhArm arm = DhArm::puma560();
-  const StereoRig rig = StereoRig::looking_at((arm.forward(Eigen::Matrix<double, 6, 1>::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
+  const ArmForward arm = armByName(sc.arm);
+  const StereoRig rig = StereoRig::looking_at((arm(Eigen::Matrix<double, 6, 1>::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
   Random rng(seed);
   ProjectiveCalibrationRun run;
   run.data = simulateTrials(arm, rig, sc.markers, sc.trials, rng);

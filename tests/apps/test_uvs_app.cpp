@@ -152,14 +152,16 @@ TEST_F(App, ShippedExampleScenariosRun) {
   for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {
     const std::string name = entry.path().filename().string();
     const std::string command = name.substr(0, name.find('_'));
-    if (command != "ibvs" && command != "plan" && command != "homography") continue;
+    if (command != "ibvs" && command != "plan" && command != "homography" && command != "projective") continue;
     ++count;
-    const Result r = run(command + " '" + entry.path().string() + "' --out run -q");
+    const std::string sub = command == "projective" ? "projective calibrate" : command;
+    const Result r = run(sub + " '" + entry.path().string() + "' --out run -q");
     EXPECT_EQ(r.code, 0) << name << ": " << r.err;
     const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
-    EXPECT_EQ(command == "plan" ? s["success"] : s["converged"], true) << name;
+    const char* key = command == "plan" ? "success" : command == "projective" ? "ok" : "converged";
+    EXPECT_EQ(s[key], true) << name;
   }
-  EXPECT_GE(count, 5);
+  EXPECT_GE(count, 6);
 }
 
 TEST_F(App, DefaultPlanIsFeasibleTracksAndWritesTheRunFolder) {

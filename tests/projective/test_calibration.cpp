@@ -33,7 +33,7 @@ double heldOutRms(const World& w, const ProjectiveModel& model, std::uint64_t se
     Vector6 q;
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.5, 0.5);
     Eigen::Matrix2Xd l, r;
-    markerPixels(w.arm, w.rig, w.markers, q, l, r);
+    markerPixels(forwardOf(w.arm), w.rig, w.markers, q, l, r);
     forwardKinematics(model, ws, q);
     for (int k = 0; k < 4; ++k) {
       Eigen::Vector2d pl, pr;
@@ -53,7 +53,7 @@ TEST(Calibration, ThreeStepsReachTheNoiseFloorAndPredictHeldOutConfigurations) {
   const World w;
   Random rng(1);
   TrialSpec spec;
-  const CalibrationData data = simulateTrials(w.arm, w.rig, w.markers, spec, rng);
+  const CalibrationData data = simulateTrials(forwardOf(w.arm), w.rig, w.markers, spec, rng);
   const CalibrationResult res = calibrate(data);
   ASSERT_TRUE(res.ok) << res.failure;
   ASSERT_EQ(res.steps.size(), 3u);
@@ -73,7 +73,7 @@ TEST(Calibration, ThreeStepsReachTheNoiseFloorAndPredictHeldOutConfigurations) {
 TEST(Calibration, RigRefinementLowersTheReprojectionErrorOfTheEightPointRig) {
   const World w;
   Random rng(5);
-  const CalibrationData data = simulateTrials(w.arm, w.rig, w.markers, TrialSpec{}, rng);
+  const CalibrationData data = simulateTrials(forwardOf(w.arm), w.rig, w.markers, TrialSpec{}, rng);
   std::vector<Eigen::Vector2d> a, b;
   for (const auto& t : data.trials)
     for (std::size_t k = 0; k < t.angles.size(); ++k)
@@ -110,7 +110,7 @@ TEST(Calibration, AnotherSeedAndMarkerLayoutAlsoConverge) {
   TrialSpec spec;
   spec.positions = 6;
   spec.step = 0.2;
-  const CalibrationResult res = calibrate(simulateTrials(w.arm, w.rig, w.markers, spec, rng));
+  const CalibrationResult res = calibrate(simulateTrials(forwardOf(w.arm), w.rig, w.markers, spec, rng));
   ASSERT_TRUE(res.ok) << res.failure;
   const double floor = spec.sigma_px * std::sqrt(1.0 - static_cast<double>(res.free_parameters) / res.residual_coordinates);
   EXPECT_NEAR(res.steps[2].final_rms_px, floor, 0.2 * floor);
@@ -119,7 +119,7 @@ TEST(Calibration, AnotherSeedAndMarkerLayoutAlsoConverge) {
 TEST(Calibration, BadDataIsRejectedWithTheReason) {
   const World w;
   Random rng(2);
-  CalibrationData data = simulateTrials(w.arm, w.rig, w.markers, TrialSpec{}, rng);
+  CalibrationData data = simulateTrials(forwardOf(w.arm), w.rig, w.markers, TrialSpec{}, rng);
   CalibrationData uneven = data;
   uneven.trials[2].angles[3] += 0.01;
   EXPECT_THROW(calibrate(uneven), std::invalid_argument);

@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "uvs/projective/Calibration.h"
@@ -30,6 +32,12 @@ struct DhArm {
   /// The same at configuration q (the axes moved by the joints before them).
   std::vector<Eigen::Matrix4d> twistsAt(const Eigen::Matrix<double, 6, 1>& q) const;
 };
+
+/// The forward kinematics of a simulated arm: world pose of the flange at q.
+using ArmForward = std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 1>&)>;
+/// "puma560" (DhArm::puma560) or "viper850" (ViSP's vpViper850 kinematics, fMe).
+/// \throws std::invalid_argument for another name.
+ArmForward armByName(const std::string& name);
 
 struct PinholeCamera {
   Eigen::Matrix3d K;
@@ -58,10 +66,13 @@ struct TrialSpec {
   double step = 0.15;  ///< rad
   double sigma_px = 0.1;
 };
-projective::CalibrationData simulateTrials(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
-                                           const TrialSpec& spec, Random& rng);
+projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRig& rig,
+                                           const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
 /// Noise-free pixels of every marker at q, in both cameras (2 x m each).
-void markerPixels(const DhArm& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+void markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
+inline ArmForward forwardOf(const DhArm& arm) {
+  return [arm](const Eigen::Matrix<double, 6, 1>& q) { return arm.forward(q); };
+}
 
 }  // namespace uvs::sim
