@@ -35,5 +35,5 @@ uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp DEPS uvs::geometry
 uvs_add_test(test_homography SOURCES homography/test_homography.cpp
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)
 uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp projective/test_projective_kinematics.cpp
-  projective/test_calibration.cpp
+  projective/test_calibration.cpp projective/test_projective_servo.cpp
   DEPS uvs::projective uvs::sim)

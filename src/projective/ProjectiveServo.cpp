@@ -1,0 +1,74 @@
+#include "uvs/projective/ProjectiveServo.h"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace uvs::projective {
+
+bool motorImageJacobian(const ProjectiveModel& model, const ProjectiveData& data, const Vector4d& M,
+                        Eigen::Matrix<double, 2, Eigen::Dynamic>& J, Eigen::Matrix<double, 2, Eigen::Dynamic>& Jp) {
+  const int n = model.joints();
+  Eigen::Matrix<double, 4, Eigen::Dynamic> JH(4, n);
+  for (int i = 0; i < n; ++i) JH.col(i) = data.operators_at_q[static_cast<std::size_t>(i)] * M;
+  Eigen::Vector2d x;
+  Eigen::Matrix<double, 2, 4> JP, JPp;
+  if (!projectPoint(model.P, M, x, &JP) || !projectPoint(model.Pp, M, x, &JPp)) return false;
+  J = JP * JH;
+  Jp = JPp * JH;
+  return true;
+}
+
+void ProjectiveServoOptions::validate() const {
+  auto bad = [](const char* f) { throw std::invalid_argument(std::string("ProjectiveServoOptions: '") + f + "' is out of range"); };
+  if (!(lambda > 0)) bad("lambda");
+  if (adaptive && !(lambda_inf > 0 && lambda_inf <= lambda)) bad("lambda_inf");
+  if (adaptive && !(slope > 0)) bad("slope");
+  if (!(damping >= 0)) bad("damping");
+  if (!(max_joint_speed >= 0)) bad("max_joint_speed");
+}
+
+ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,
+                                const Eigen::VectorXd& q, double dt, const Eigen::VectorXd& q_min,
+                                const Eigen::VectorXd& q_max) {
+  ServoCommand c;
+  const double x = e.lpNorm<Eigen::Infinity>();
+  c.gain = o.lambda;
+  if (o.adaptive) {
+    const double d = o.lambda - o.lambda_inf;
+    c.gain = d > 0 ? d * std::exp(-o.slope * x / d) + o.lambda_inf : o.lambda;
+  }
+  const Eigen::Index n = J.cols();
+  const Eigen::MatrixXd A = J.transpose() * J + o.damping * o.damping * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+  const auto& sv = svd.singularValues();
+  c.condition = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
+  if (o.damping > 0)
+    c.dq = -c.gain * A.ldlt().solve(J.transpose() * e);
+  else
+    c.dq = -c.gain * Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(J).solve(e);
+  double scale = 1.0;
+  if (o.max_joint_speed > 0) {
+    const double m = c.dq.lpNorm<Eigen::Infinity>();
+    if (m > o.max_joint_speed) scale = o.max_joint_speed / m;
+  }
+  if (q_min.size() == n && q_max.size() == n) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double step = scale * c.dq(i) * dt;
+      if (step > 0 && q(i) + step > q_max(i)) {
+        scale *= std::max(0.0, (q_max(i) - q(i)) / step);
+        c.limited_by_joint = true;
+      } else if (step < 0 && q(i) + step < q_min(i)) {
+        scale *= std::max(0.0, (q_min(i) - q(i)) / step);
+        c.limited_by_joint = true;
+      }
+    }
+  }
+  c.dq *= scale;
+  c.scale = scale;
+  return c;
+}
+
+}  // namespace uvs::projective
