@@ -98,7 +98,7 @@ Vector4d triangulate(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2
   const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
   Vector4d M = svd.matrixV().col(3);
   // Gauss-Newton on the reprojection error, in the 3-dimensional complement of M.
-  for (int it = 0; it < 10; ++it) {
+  for (int it = 0; it < 5; ++it) {
     Eigen::Vector2d a, b;
     Eigen::Matrix<double, 2, 4> Ja, Jb;
     if (!projectPoint(P, M, a, &Ja) || !projectPoint(Pp, M, b, &Jb)) break;
@@ -106,8 +106,9 @@ Vector4d triangulate(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2
     r << a - x, b - xp;
     Eigen::Matrix4d J;
     J << Ja, Jb;
-    const Eigen::JacobiSVD<Eigen::Matrix<double, 1, 4>> basis(M.transpose(), Eigen::ComputeFullV);
-    const Eigen::Matrix<double, 4, 3> U = basis.matrixV().rightCols<3>();
+    // Orthonormal basis of M's complement: the last three columns of the Householder Q of M.
+    const Eigen::HouseholderQR<Vector4d> qr(M);
+    const Eigen::Matrix<double, 4, 3> U = Matrix4d(qr.householderQ()).rightCols<3>();
     const Eigen::Matrix<double, 4, 3> JU = J * U;
     const Eigen::Vector3d delta = JU.colPivHouseholderQr().solve(-r);
     M = (M + U * delta).normalized();

@@ -41,14 +41,15 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
     c.gain = d > 0 ? d * std::exp(-o.slope * x / d) + o.lambda_inf : o.lambda;
   }
   const Eigen::Index n = J.cols();
-  const Eigen::MatrixXd A = J.transpose() * J + o.damping * o.damping * Eigen::MatrixXd::Identity(n, n);
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
-  const auto& sv = svd.singularValues();
-  c.condition = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
-  if (o.damping > 0)
-    c.dq = -c.gain * A.ldlt().solve(J.transpose() * e);
-  else
-    c.dq = -c.gain * Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(J).solve(e);
+  // Normal equations: J⁺e = V diag(1/(sigma_i² + mu²)) Vᵀ Jᵀe over the directions with sigma_i > 1e-9 sigma_max.
+  const Eigen::MatrixXd A = J.transpose() * J;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+  const Eigen::VectorXd& s2 = eig.eigenvalues();  // ascending
+  const double s2_max = std::max(s2(n - 1), 0.0), mu2 = o.damping * o.damping;
+  c.condition = s2(0) > 0 ? std::sqrt(s2_max / s2(0)) : std::numeric_limits<double>::infinity();
+  Eigen::VectorXd y = eig.eigenvectors().transpose() * (J.transpose() * e);
+  for (Eigen::Index i = 0; i < n; ++i) y(i) = s2(i) > 1e-18 * s2_max && s2(i) > 0 ? y(i) / (s2(i) + mu2) : 0.0;
+  c.dq = -c.gain * (eig.eigenvectors() * y);
   double scale = 1.0;
   if (o.max_joint_speed > 0) {
     const double m = c.dq.lpNorm<Eigen::Infinity>();
