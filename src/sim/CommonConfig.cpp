@@ -30,6 +30,16 @@ nlohmann::json CameraConfig::toJson() const {
   return {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}, {"xi", xi}, {"width", width}, {"height", height}};
 }
 
+void IntrinsicsConfig::read(ObjectReader r) {
+  r.number("px", px, 0.0, kInf, true);
+  r.number("py", py, 0.0, kInf, true);
+  r.number("u0", u0, -kInf, kInf);
+  r.number("v0", v0, -kInf, kInf);
+  r.finish();
+}
+
+nlohmann::json IntrinsicsConfig::toJson() const { return {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}}; }
+
 void PoseConfig::read(ObjectReader r) {
   r.vector3("position", position);
   r.vector3("axis", axis);

@@ -47,15 +47,8 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
   r.seed("seed", s.seed);
   s.camera.read(r.child("camera"));
   if (s.camera.xi != 0.0) r.fail("camera", "homography servoing needs a perspective camera: xi must be 0");
-  {
-    ObjectReader e = r.child("estimated_camera");
-    s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};
-    e.number("px", s.estimated.px, 0.0, kInf, true);
-    e.number("py", s.estimated.py, 0.0, kInf, true);
-    e.number("u0", s.estimated.u0, -kInf, kInf);
-    e.number("v0", s.estimated.v0, -kInf, kInf);
-    e.finish();
-  }
+  s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};  // default: the true intrinsics
+  s.estimated.read(r.child("estimated_camera"));
   r.vector3List("points", s.points, 4);
   s.initial.read(r.child("initial"));
   {
@@ -84,7 +77,7 @@ nlohmann::json HomographyScenario::toJson() const {
           {"description", description},
           {"seed", seed},
           {"camera", camera.toJson()},
-          {"estimated_camera", {{"px", estimated.px}, {"py", estimated.py}, {"u0", estimated.u0}, {"v0", estimated.v0}}},
+          {"estimated_camera", estimated.toJson()},
           {"points", pts},
           {"initial", initial.toJson()},
           {"control", {{"mode", mode}, {"gain", gain}, {"lambda_f", lambda_f}, {"dt", dt}}},

@@ -63,14 +63,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   r.text("description", s.description);
   r.seed("seed", s.seed);
   s.camera.read(r.child("camera"));
-  {
-    ObjectReader e = r.child("estimated_camera");
-    e.number("px", s.estimated.px, 0.0, kInf, true);
-    e.number("py", s.estimated.py, 0.0, kInf, true);
-    e.number("u0", s.estimated.u0, -kInf, kInf);
-    e.number("v0", s.estimated.v0, -kInf, kInf);
-    e.finish();
-  }
+  s.estimated.read(r.child("estimated_camera"));
   r.vector3List("points", s.points, 4);
   s.desired.read(r.child("desired"));
   if (r.has("obstacles")) {
@@ -151,7 +144,7 @@ nlohmann::json PlanScenario::toJson() const {
           {"description", description},
           {"seed", seed},
           {"camera", camera.toJson()},
-          {"estimated_camera", {{"px", estimated.px}, {"py", estimated.py}, {"u0", estimated.u0}, {"v0", estimated.v0}}},
+          {"estimated_camera", estimated.toJson()},
           {"points", pts},
           {"desired", desired.toJson()},
           {"obstacles", obs},

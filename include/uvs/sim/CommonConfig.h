@@ -24,6 +24,13 @@ struct CameraConfig {
   UnifiedCamera make() const { return {px, py, u0, v0, xi, width, height}; }
 };
 
+/// Intrinsics alone (px, py, u0, v0), e.g. the controller's estimate of a camera.
+struct IntrinsicsConfig {
+  double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0;
+  void read(ObjectReader r);
+  nlohmann::json toJson() const;
+};
+
 /// Pose of a camera in the world frame, wMc. Keys: position [x, y, z] (m),
 /// axis [x, y, z] (any non-zero length; normalised), angle_deg.
 /// The rotation is wRc = exp(angle [axis]x).

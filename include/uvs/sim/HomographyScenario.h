@@ -31,7 +31,7 @@ struct HomographyScenario {
   std::string name, description;
   std::uint64_t seed = 1;
   CameraConfig camera;
-  struct { double px = 400, py = 400, u0 = 320, v0 = 240; } estimated;
+  IntrinsicsConfig estimated{400, 400, 320, 240};
   std::vector<Eigen::Vector3d> points;
   PoseConfig initial;
   std::string mode = "switching";

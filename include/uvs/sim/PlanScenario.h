@@ -57,7 +57,7 @@ struct PlanScenario {
   std::string name, description;
   std::uint64_t seed = 1;
   CameraConfig camera;
-  struct { double px = 412, py = 390, u0 = 405, v0 = 302; } estimated;  ///< seed eq. 33
+  IntrinsicsConfig estimated{412, 390, 405, 302};  ///< seed eq. 33
   std::vector<Eigen::Vector3d> points;
   PoseConfig desired;
   std::vector<ObstacleConfig> obstacles;
