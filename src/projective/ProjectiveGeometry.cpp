@@ -95,8 +95,9 @@ Vector4d triangulate(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2
   A.row(2) = s * xp.x() * Pp.row(2) - s * Pp.row(0);
   A.row(3) = s * xp.y() * Pp.row(2) - s * Pp.row(1);
   for (int r = 0; r < 4; ++r) A.row(r).normalize();
-  const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
-  Vector4d M = svd.matrixV().col(3);
+  // Smallest eigenvector of AᵀA (the DLT null vector; the refinement below restores full accuracy).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(A.transpose() * A);
+  Vector4d M = eig.eigenvectors().col(0);
   // Gauss-Newton on the reprojection error, in the 3-dimensional complement of M.
   for (int it = 0; it < 5; ++it) {
     Eigen::Vector2d a, b;
@@ -110,9 +111,9 @@ Vector4d triangulate(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2
     const Eigen::HouseholderQR<Vector4d> qr(M);
     const Eigen::Matrix<double, 4, 3> U = Matrix4d(qr.householderQ()).rightCols<3>();
     const Eigen::Matrix<double, 4, 3> JU = J * U;
-    const Eigen::Vector3d delta = JU.colPivHouseholderQr().solve(-r);
+    const Eigen::Vector3d delta = (JU.transpose() * JU).ldlt().solve(-(JU.transpose() * r));
     M = (M + U * delta).normalized();
-    if (delta.norm() < 1e-15) break;
+    if (delta.norm() < 1e-12) break;  // M has unit norm: a relative step; quadratic convergence gets here in 2-3
   }
   return M;
 }
