@@ -5,10 +5,12 @@
 
 #include "Command.h"
 #include "uvs/sim/ProjectiveCalibrationRun.h"
+#include "uvs/sim/ProjectiveServoRun.h"
 
 namespace uvs::app {
 
-CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& o, CLI::App*& calibrate_cmd) {
+CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& o, CLI::App*& calibrate_cmd,
+                          ProjectiveServoOptions& so, CLI::App*& servo_cmd) {
   CLI::App* cmd = parent.add_subcommand("projective", "Projective kinematics of an arm seen by an uncalibrated stereo rig");
   cmd->require_subcommand(1);
   CLI::App* cal = cmd->add_subcommand("calibrate", "Three-step projective calibration from trial motions (Ruf et al. 1999)");
@@ -18,6 +20,15 @@ CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& o, CLI::
   cal->add_flag("--dump-scenario", o.dump_scenario, "Print the resolved scenario as JSON and exit");
   cal->add_flag("--quiet,-q", o.quiet, "Print nothing on success");
   calibrate_cmd = cal;
+  CLI::App* sv = cmd->add_subcommand("servo", "Joint-velocity servoing with the projective model (Ruf et al. 1999)");
+  sv->add_option("scenario", so.scenario, "Scenario file (.json, .yaml); default: the embedded one");
+  sv->add_option("--model", so.model, "Calibrated model (model.json of `uvs projective calibrate`); default: calibrate first");
+  sv->add_option("--gain", so.gains, "One closed loop per gain (overrides the scenario's gains)")->expected(1, 32);
+  sv->add_option("--out", so.out, "Run folder to write (replaced if it holds an earlier run)")->capture_default_str();
+  sv->add_option("--seed", so.seed, "Seed of the pixel noise (overrides the scenario's)");
+  sv->add_flag("--dump-scenario", so.dump_scenario, "Print the resolved scenario as JSON and exit");
+  sv->add_flag("--quiet,-q", so.quiet, "Print nothing on success");
+  servo_cmd = sv;
   return cmd;
 }
 
@@ -46,6 +57,54 @@ int runProjectiveCalibrate(const ProjectiveCalibrateOptions& o) {
       std::printf("uvs projective calibrate: run folder %s\n", o.out.c_str());
     }
     return int(run.result.ok ? kSuccess : kGoalFailed);
+  });
+}
+
+int runProjectiveServo(const ProjectiveServoOptions& o) {
+  return guarded("projective servo", [&]() {
+    sim::ProjectiveServoScenario sc = o.scenario.empty()
+                                          ? sim::ProjectiveServoScenario{}
+                                          : sim::ProjectiveServoScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    if (o.seed) sc.seed = *o.seed;
+    for (double g : o.gains)
+      if (!(g > 0)) throw InputError("--gain: every gain must be > 0 (got " + std::to_string(g) + ")");
+    if (!o.gains.empty()) sc.gains = o.gains;
+    if (o.dump_scenario) {
+      std::cout << sc.toJson().dump(2) << '\n';
+      return int(kSuccess);
+    }
+    projective::ProjectiveModel model;
+    std::string source;
+    if (!o.model.empty()) {
+      model = sim::projectiveModelFromJson(sim::loadDocument(o.model), o.model);
+      source = o.model;
+    } else {
+      sim::ProjectiveCalibrationScenario cal;
+      cal.arm = sc.arm;
+      cal.markers = sc.markers;
+      const auto run = sim::runProjectiveCalibration(cal, sc.seed);
+      if (!run.result.ok) throw std::runtime_error("the default calibration failed: " + run.result.failure);
+      model = run.result.model;
+      source = "default calibration (seed " + std::to_string(sc.seed) + ")";
+    }
+    if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()) || model.joints() != 6)
+      throw InputError((o.model.empty() ? std::string("model") : o.model) + ": has " + std::to_string(model.joints()) +
+                       " joints and " + std::to_string(model.markers.cols()) + " markers; the scenario needs 6 and " +
+                       std::to_string(sc.markers.size()));
+    const auto loops = sim::runProjectiveServo(sc, model, sc.seed);
+    sim::writeProjectiveServoRunFolder(o.out, sc, loops, model, source);
+    bool all = true;
+    for (const auto& l : loops) {
+      all = all && l.converged;
+      if (!o.quiet)
+        std::printf("uvs projective servo: gain %g: %s after %.2f s; image error %.3g / %.3g px, joint error %.3g rad, "
+                    "tool error %.3g m %.3g deg, fitted rate %.3g /s\n",
+                    l.gain, l.converged ? "converged" : "NOT converged", l.samples.back().t, l.final_error_left_px,
+                    l.final_error_right_px, l.final_joint_error_rad, l.final_tool_error_m, l.final_tool_error_deg,
+                    l.fitted_rate);
+    }
+    if (!o.quiet) std::printf("uvs projective servo: run folder %s\n", o.out.c_str());
+    return int(all ? kSuccess : kGoalFailed);
   });
 }
 

@@ -21,8 +21,10 @@ int main(int argc, char** argv) {
   uvs::app::HomographyOptions homography;
   CLI::App* homography_cmd = uvs::app::setupHomography(app, homography);
   uvs::app::ProjectiveCalibrateOptions calibrate;
+  uvs::app::ProjectiveServoOptions projective_servo;
   CLI::App* calibrate_cmd = nullptr;
-  uvs::app::setupProjective(app, calibrate, calibrate_cmd);
+  CLI::App* servo_cmd = nullptr;
+  uvs::app::setupProjective(app, calibrate, calibrate_cmd, projective_servo, servo_cmd);
 
   try {
     app.parse(argc, argv);
@@ -34,5 +36,6 @@ int main(int argc, char** argv) {
   if (plan_cmd->parsed()) return uvs::app::runPlan(plan);
   if (homography_cmd->parsed()) return uvs::app::runHomography(homography);
   if (calibrate_cmd->parsed()) return uvs::app::runProjectiveCalibrate(calibrate);
+  if (servo_cmd->parsed()) return uvs::app::runProjectiveServo(projective_servo);
   return uvs::app::kBadInput;
 }

@@ -259,6 +259,34 @@ TEST_F(App, ProjectiveCalibrateReachesTheNoiseFloorAndWritesTheModel) {
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
+TEST_F(App, ProjectiveServoConvergesAtTheCommandedRateAndChecksItsModel) {
+  ASSERT_EQ(run("projective calibrate --out cal -q").code, 0);
+  const Result r = run("projective servo --model cal/model.json --gain 0.5 1.0 --out servo");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "servo" / "summary.json"));
+  EXPECT_EQ(s["converged"], true);
+  ASSERT_EQ(s["runs"].size(), 2u);
+  for (const auto& run_ : s["runs"]) {
+    EXPECT_NEAR(run_["fitted_rate_over_gain"].get<double>(), 1.0, 0.1);
+    EXPECT_LT(run_["final_tool_error_m"].get<double>(), 1e-3);
+  }
+  for (const char* f : {"marker_trajectories.png", "joints.png", "error.png", "log_gain_0.5.csv", "model.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "servo" / f)) << f;
+  // A model that does not match the scenario (five markers expected, four calibrated).
+  write("five.yaml", "markers: [[0, 0, 0.1], [0.05, 0, 0.1], [0, 0.05, 0.1], [0.05, 0.05, 0.12], [0.02, 0.01, 0.15]]\n");
+  const Result m = run("projective servo five.yaml --model cal/model.json --out bad");
+  EXPECT_EQ(m.code, 2);
+  EXPECT_EQ(m.err.rfind("uvs projective servo: cal/model.json: has 6 joints and 4 markers; the scenario needs 6 and 5", 0), 0u)
+      << m.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+  write("broken.json", R"({"format": "uvs-projective-model-1", "joints": 6})");
+  const Result b = run("projective servo --model broken.json --out bad");
+  EXPECT_EQ(b.code, 2);
+  EXPECT_EQ(b.err.rfind("uvs projective servo: broken.json: operators_at_zero: must hold one 16-number operator per joint", 0), 0u)
+      << b.err;
+  EXPECT_EQ(run("projective servo --gain -1").code, 2);
+}
+
 TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {
   fs::create_directories(dir_ / "mine");
   write("mine/notes.txt", "keep me");
