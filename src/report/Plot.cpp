@@ -115,6 +115,32 @@ void drawAxes(mglGraph& gr, const Axes& ax) {
 
 }  // namespace
 
+Axes lineAxes(std::string title, std::string xlabel, std::string ylabel, bool log_y) {
+  Axes a;
+  a.title = std::move(title);
+  a.xlabel = std::move(xlabel);
+  a.ylabel = std::move(ylabel);
+  a.log_y = log_y;
+  return a;
+}
+
+Axes imageAxes(std::string title, double width, double height) {
+  Axes a = lineAxes(std::move(title), "u (px)", "v (px)");
+  a.image_frame = true;
+  a.image_width = width;
+  a.image_height = height;
+  a.legend = false;
+  return a;
+}
+
+void savePng(const Axes& single, const std::filesystem::path& file, int width_px, int height_px) {
+  Figure f;
+  f.width_px = width_px;
+  f.height_px = height_px;
+  f.panels.push_back(single);
+  savePng(f, file);
+}
+
 void savePng(const Figure& figure, const std::filesystem::path& file) {
   mglGraph gr(0, figure.width_px, figure.height_px);
   gr.SetFontSize(figure.panels.size() > 1 ? 2.6 : 3.0);

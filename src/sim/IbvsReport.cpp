@@ -25,14 +25,7 @@ nlohmann::json outcomeJson(const IbvsOutcome& o) {
 }
 
 report::Axes imageAxes(const IbvsScenario& sc, const IbvsOutcome& o, const std::string& title) {
-  report::Axes ax;
-  ax.title = title;
-  ax.xlabel = "u (px)";
-  ax.ylabel = "v (px)";
-  ax.image_frame = true;
-  ax.image_width = sc.camera.width;
-  ax.image_height = sc.camera.height;
-  ax.legend = false;
+  report::Axes ax = report::imageAxes(title, sc.camera.width, sc.camera.height);
   const int n = static_cast<int>(sc.points.size());
   for (int i = 0; i < n; ++i) {
     report::Curve c;
@@ -123,14 +116,7 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
   }
   report::savePng(image, folder.path("image_trajectories.png"));
 
-  report::Figure err;
-  err.width_px = 900;
-  err.height_px = 600;
-  report::Axes ea;
-  ea.title = "image error";
-  ea.xlabel = "t (s)";
-  ea.ylabel = "RMS error (px)";
-  ea.log_y = true;
+  report::Axes ea = report::lineAxes("image error", "t (s)", "RMS error (px)", true);
   report::Curve ec;
   ec.label = "xi = " + std::to_string(sc.camera.xi).substr(0, 4);
   for (const IbvsSample& s : o.samples) {
@@ -138,8 +124,7 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
     ec.y.push_back(std::max(s.error_px, 1e-6));
   }
   ea.curves.push_back(ec);
-  err.panels.push_back(ea);
-  report::savePng(err, folder.path("error.png"));
+  report::savePng(ea, folder.path("error.png"));
 
   report::Figure vel;
   vel.width_px = 900;

@@ -82,14 +82,7 @@ std::string fmt(const char* f, double v) {
 
 report::Axes imagePanel(const std::vector<PlannedSample>& planned, bool virtual_plane, const PlanScenario& sc,
                         const std::string& title, const TrackingOutcome* executed) {
-  report::Axes ax;
-  ax.title = title;
-  ax.xlabel = "u (px)";
-  ax.ylabel = "v (px)";
-  ax.image_frame = true;
-  ax.image_width = sc.camera.width;
-  ax.image_height = sc.camera.height;
-  ax.legend = false;
+  report::Axes ax = report::imageAxes(title, sc.camera.width, sc.camera.height);
   if (planned.empty()) return ax;
   const Eigen::Index n = planned.front().unified.cols();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -279,14 +272,7 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
   report::savePng(scene, folder.path("camera_path.png"));
 
   // Tracking error against time.
-  report::Figure fe;
-  fe.width_px = 900;
-  fe.height_px = 600;
-  report::Axes ea;
-  ea.title = "image error against the planned trajectory";
-  ea.xlabel = "t (s)";
-  ea.ylabel = "RMS error (px)";
-  ea.log_y = true;
+  report::Axes ea = report::lineAxes("image error against the planned trajectory", "t (s)", "RMS error (px)", true);
   ea.vertical_lines.push_back(sc.tracking.duration_s);
   for (const PlanRun* r : runs) {
     if (!r->ok || !r->plan.feasible) continue;
@@ -298,8 +284,7 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
     }
     ea.curves.push_back(c);
   }
-  fe.panels.push_back(ea);
-  report::savePng(fe, folder.path("tracking_error.png"));
+  report::savePng(ea, folder.path("tracking_error.png"));
   folder.commit();
 }
 

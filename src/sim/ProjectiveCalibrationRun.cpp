@@ -241,14 +241,7 @@ void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const
   f.width_px = 1600;
   f.height_px = 700;
   for (int cam = 0; cam < 2; ++cam) {
-    report::Axes a;
-    a.title = cam == 0 ? "left camera: trial motions" : "right camera: trial motions";
-    a.xlabel = "u (px)";
-    a.ylabel = "v (px)";
-    a.image_frame = true;
-    a.image_width = 640;
-    a.image_height = 480;
-    a.legend = false;
+    report::Axes a = report::imageAxes(cam == 0 ? "left camera: trial motions" : "right camera: trial motions", 640, 480);
     for (const auto& t : run.data.trials)
       for (Eigen::Index m = 0; m < t.left[0].cols(); ++m) {
         report::Curve c;
@@ -265,13 +258,7 @@ void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const
   }
   report::savePng(f, folder.path("trial_motions.png"));
   // Residuals per axis after steps 1 and 3, beside the paper's Table 1.
-  report::Figure g;
-  g.width_px = 900;
-  g.height_px = 600;
-  report::Axes a;
-  a.title = "RMS residual per axis (px)";
-  a.xlabel = "axis";
-  a.ylabel = "px";
+  report::Axes a = report::lineAxes("RMS residual per axis (px)", "axis", "px");
   auto series = [&](const char* label, const char* style, const std::vector<double>& y) {
     report::Curve c{{}, {}, label, style};
     for (std::size_t j = 0; j < y.size(); ++j) {
@@ -289,8 +276,7 @@ void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const
   series("noise floor", "k;1", std::vector<double>(6, run.noise_floor_px));
   a.range = std::array<double, 4>{0.5, 6.5, 0.0, 0.8};
   a.legend_corner = 3;
-  g.panels.push_back(a);
-  report::savePng(g, folder.path("residuals_per_axis.png"));
+  report::savePng(a, folder.path("residuals_per_axis.png"));
   folder.commit();
 }
 

@@ -189,7 +189,7 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const s
                     {"joint_limit_events", l.joint_limit_events}});
   }
   return {{"scenario", sc.name}, {"seed", sc.seed}, {"model", model_source}, {"converged", all}, {"runs", runs},
-          {"baselines", "not implemented yet (see the issue's closing note)"}};
+          {"baselines", nullptr}};  // the metric-IBVS and Broyden baselines are issue 6's remaining part
 }
 
 void writeProjectiveServoRunFolder(const std::filesystem::path& out, const ProjectiveServoScenario& sc,
@@ -228,14 +228,8 @@ void writeProjectiveServoRunFolder(const std::filesystem::path& out, const Proje
   fi.width_px = 1600;
   fi.height_px = 700;
   for (int cam = 0; cam < 2; ++cam) {
-    report::Axes a;
-    a.title = std::string(cam == 0 ? "left" : "right") + " image, gain " + std::to_string(ref.gain).substr(0, 4);
-    a.xlabel = "u (px)";
-    a.ylabel = "v (px)";
-    a.image_frame = true;
-    a.image_width = 640;
-    a.image_height = 480;
-    a.legend = false;
+    report::Axes a = report::imageAxes(
+        std::string(cam == 0 ? "left" : "right") + " image, gain " + std::to_string(ref.gain).substr(0, 4), 640, 480);
     for (std::size_t k = 0; k < sc.markers.size(); ++k) {
       report::Curve c;
       for (const auto& s : ref.samples) {
@@ -250,13 +244,7 @@ void writeProjectiveServoRunFolder(const std::filesystem::path& out, const Proje
     fi.panels.push_back(std::move(a));
   }
   report::savePng(fi, folder.path("marker_trajectories.png"));
-  report::Figure fj;
-  fj.width_px = 900;
-  fj.height_px = 600;
-  report::Axes aj;
-  aj.title = "joint angles, gain " + std::to_string(ref.gain).substr(0, 4);
-  aj.xlabel = "t (s)";
-  aj.ylabel = "rad";
+  report::Axes aj = report::lineAxes("joint angles, gain " + std::to_string(ref.gain).substr(0, 4), "t (s)", "rad");
   for (int i = 0; i < 6; ++i) {
     report::Curve c;
     c.label = "q" + std::to_string(i + 1);
@@ -266,16 +254,8 @@ void writeProjectiveServoRunFolder(const std::filesystem::path& out, const Proje
     }
     aj.curves.push_back(std::move(c));
   }
-  fj.panels.push_back(std::move(aj));
-  report::savePng(fj, folder.path("joints.png"));
-  report::Figure fe;
-  fe.width_px = 900;
-  fe.height_px = 600;
-  report::Axes ae;
-  ae.title = "image error for several gains";
-  ae.xlabel = "t (s)";
-  ae.ylabel = "RMS error (px)";
-  ae.log_y = true;
+  report::savePng(aj, folder.path("joints.png"));
+  report::Axes ae = report::lineAxes("image error for several gains", "t (s)", "RMS error (px)", true);
   ae.legend_corner = 3;
   for (const auto& l : loops) {
     report::Curve c;
@@ -286,8 +266,7 @@ void writeProjectiveServoRunFolder(const std::filesystem::path& out, const Proje
     }
     ae.curves.push_back(std::move(c));
   }
-  fe.panels.push_back(std::move(ae));
-  report::savePng(fe, folder.path("error.png"));
+  report::savePng(ae, folder.path("error.png"));
   folder.commit();
 }
 

@@ -59,6 +59,13 @@ struct Scene3 {
 };
 void savePng(const Scene3& scene, const std::filesystem::path& file);
 
+/// Axes for curves against one variable.
+Axes lineAxes(std::string title, std::string xlabel, std::string ylabel, bool log_y = false);
+/// Axes of an image plane: u, v in pixels, v downwards, the width x height border drawn, no legend.
+Axes imageAxes(std::string title, double width, double height);
+/// A figure of one panel, as a PNG (900 x 600 unless told).
+void savePng(const Axes& single, const std::filesystem::path& file, int width_px = 900, int height_px = 600);
+
 /// Renders the figure to a PNG file. \throws std::runtime_error if it cannot be written.
 void savePng(const Figure& figure, const std::filesystem::path& file);
 
