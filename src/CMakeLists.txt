@@ -5,7 +5,7 @@ uvs_add_library(camera
   PRIVATE_DEPS visp_core)
 
 uvs_add_library(servo
-  SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp
+  SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp servo/BroydenJacobian.cpp
   PUBLIC_DEPS uvs::camera visp_core visp_visual_features visp_vs)
 
 uvs_add_library(geometry
@@ -34,7 +34,7 @@ uvs_add_library(report
   PRIVATE_DEPS mgl)
 
 uvs_add_library(sim
-  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/ArmSimulation.cpp sim/ProjectiveCalibrationRun.cpp sim/ProjectiveServoRun.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
+  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/ArmSimulation.cpp sim/ProjectiveCalibrationRun.cpp sim/ArmServo.cpp sim/ProjectiveServoRun.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
   PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::homography uvs::projective uvs::report nlohmann_json::nlohmann_json visp_robot
   PRIVATE_DEPS yaml-cpp)
 

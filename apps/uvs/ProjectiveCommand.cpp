@@ -91,18 +91,27 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
       throw InputError((o.model.empty() ? std::string("model") : o.model) + ": has " + std::to_string(model.joints()) +
                        " joints and " + std::to_string(model.markers.cols()) + " markers; the scenario needs 6 and " +
                        std::to_string(sc.markers.size()));
-    const auto loops = sim::runProjectiveServo(sc, model, sc.seed);
-    sim::writeProjectiveServoRunFolder(o.out, sc, loops, model, source);
+    const sim::ProjectiveServoResult res = sim::runProjectiveServo(sc, model);
+    sim::writeProjectiveServoRunFolder(o.out, sc, res, model, source);
     bool all = true;
-    for (const auto& l : loops) {
+    auto print = [&](const sim::ServoLoop& l) {
+      const std::string gain = l.adaptive ? std::string("adaptive") : "gain " + std::to_string(l.gain).substr(0, 4);
+      std::printf("uvs projective servo: %s, %s: %s after %.2f s; image error %.3g / %.3g px, joint error %.3g rad, "
+                  "tool error %.3g m %.3g deg, fitted rate %.3g /s, path deviation %.3g px\n",
+                  l.controller.c_str(), gain.c_str(), l.converged ? "converged" : l.stop_reason.c_str(),
+                  l.samples.back().t, l.final_error_left_px, l.final_error_right_px, l.final_joint_error_rad,
+                  l.final_tool_error_m, l.final_tool_error_deg, l.fitted_rate, l.max_path_deviation_px);
+    };
+    if (!o.quiet)
+      std::printf("uvs projective servo: start %.3g px from the goal images, tool %.3g m and %.3g deg from its goal pose\n",
+                  res.start_error_px, res.start_tool_offset_m, res.start_tool_offset_deg);
+    for (const auto& l : res.loops) {
       all = all && l.converged;
-      if (!o.quiet)
-        std::printf("uvs projective servo: gain %g: %s after %.2f s; image error %.3g / %.3g px, joint error %.3g rad, "
-                    "tool error %.3g m %.3g deg, fitted rate %.3g /s\n",
-                    l.gain, l.converged ? "converged" : "NOT converged", l.samples.back().t, l.final_error_left_px,
-                    l.final_error_right_px, l.final_joint_error_rad, l.final_tool_error_m, l.final_tool_error_deg,
-                    l.fitted_rate);
+      if (!o.quiet) print(l);
     }
+    if (!o.quiet)
+      for (const auto* set : {&res.baselines, &res.sweep})
+        for (const auto& l : *set) print(l);
     if (!o.quiet) std::printf("uvs projective servo: run folder %s\n", o.out.c_str());
     return int(all ? kSuccess : kGoalFailed);
   });

@@ -28,6 +28,7 @@ void ProjectiveServoOptions::validate() const {
   if (adaptive && !(slope > 0)) bad("slope");
   if (!(damping >= 0)) bad("damping");
   if (!(max_joint_speed >= 0)) bad("max_joint_speed");
+  if (!(limit_avoidance >= 0)) bad("limit_avoidance");
 }
 
 ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,
@@ -48,14 +49,25 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
   const double s2_max = std::max(s2(n - 1), 0.0), mu2 = o.damping * o.damping;
   c.condition = s2(0) > 0 ? std::sqrt(s2_max / s2(0)) : std::numeric_limits<double>::infinity();
   Eigen::VectorXd y = eig.eigenvectors().transpose() * (J.transpose() * e);
-  for (Eigen::Index i = 0; i < n; ++i) y(i) = s2(i) > 1e-18 * s2_max && s2(i) > 0 ? y(i) / (s2(i) + mu2) : 0.0;
-  c.dq = -c.gain * (eig.eigenvectors() * y);
+  const bool limits = q_min.size() == n && q_max.size() == n;
+  Eigen::VectorXd g;  // -k ∇h in the eigenbasis, kept only along the null directions
+  if (limits && o.limit_avoidance > 0) {
+    const Eigen::ArrayXd range = (q_max - q_min).array();
+    g = eig.eigenvectors().transpose() *
+        (-o.limit_avoidance * ((q.array() - 0.5 * (q_max + q_min).array()) / (range * range))).matrix();
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool kept = s2(i) > 1e-18 * s2_max && s2(i) > 0;
+    c.rank += kept;
+    y(i) = kept ? -c.gain * y(i) / (s2(i) + mu2) : (g.size() ? g(i) : 0.0);
+  }
+  c.dq = eig.eigenvectors() * y;
   double scale = 1.0;
   if (o.max_joint_speed > 0) {
     const double m = c.dq.lpNorm<Eigen::Infinity>();
     if (m > o.max_joint_speed) scale = o.max_joint_speed / m;
   }
-  if (q_min.size() == n && q_max.size() == n) {
+  if (limits) {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double step = scale * c.dq(i) * dt;
       if (step > 0 && q(i) + step > q_max(i)) {

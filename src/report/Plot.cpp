@@ -86,11 +86,19 @@ void drawAxes(mglGraph& gr, const Axes& ax) {
   if (!ax.ylabel.empty()) gr.Label('y', ax.ylabel.c_str(), 0);
 
   if (ax.image_frame) {
+    // The border, clipped to the shown range (MathGL does not cut primitives).
     const double w = ax.image_width, h = ax.image_height;
-    gr.Line(mglPoint(0, 0), mglPoint(w, 0), "k-2");
-    gr.Line(mglPoint(w, 0), mglPoint(w, h), "k-2");
-    gr.Line(mglPoint(w, h), mglPoint(0, h), "k-2");
-    gr.Line(mglPoint(0, h), mglPoint(0, 0), "k-2");
+    const double x0 = std::max(0.0, rx.lo), x1 = std::min(w, rx.hi), y0 = std::max(0.0, ry.lo), y1 = std::min(h, ry.hi);
+    auto inX = [&](double x) { return x >= rx.lo && x <= rx.hi; };
+    auto inY = [&](double y) { return y >= ry.lo && y <= ry.hi; };
+    if (x0 < x1) {
+      if (inY(0)) gr.Line(mglPoint(x0, 0), mglPoint(x1, 0), "k-2");
+      if (inY(h)) gr.Line(mglPoint(x0, h), mglPoint(x1, h), "k-2");
+    }
+    if (y0 < y1) {
+      if (inX(0)) gr.Line(mglPoint(0, y0), mglPoint(0, y1), "k-2");
+      if (inX(w)) gr.Line(mglPoint(w, y0), mglPoint(w, y1), "k-2");
+    }
   }
   for (double x : ax.vertical_lines) gr.Line(mglPoint(x, ry.lo), mglPoint(x, ry.hi), "k|2");
 

@@ -5,6 +5,7 @@
 #include <visp3/robot/vpViper850.h>
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 namespace uvs::sim {
@@ -96,22 +97,72 @@ std::vector<Eigen::Vector3d> plateMarkers() {
   return out;
 }
 
-ArmForward armByName(const std::string& name) {
-  if (name == "puma560") return forwardOf(DhArm::puma560());
-  if (name == "viper850") {
-    return [](const Eigen::Matrix<double, 6, 1>& q) {
-      const vpViper850 robot;
+namespace {
+// vpViper850 with its Denavit-Hartenberg lengths scaled (they are protected members of vpViper).
+class ScaledViper850 : public vpViper850 {
+ public:
+  explicit ScaledViper850(const std::array<double, 6>& e) {
+    a1 *= 1 + e[0];
+    d1 *= 1 + e[1];
+    a2 *= 1 + e[2];
+    a3 *= 1 + e[3];
+    d4 *= 1 + e[4];
+    d6 *= 1 + e[5];
+  }
+};
+
+ArmForward viperForward(const std::array<double, 6>& errors) {
+  return [robot = std::make_shared<const ScaledViper850>(errors)](const Eigen::Matrix<double, 6, 1>& q) {
       vpColVector qv(6);
       for (unsigned i = 0; i < 6; ++i) qv[i] = q(static_cast<Eigen::Index>(i));
       vpHomogeneousMatrix fMe;
-      robot.get_fMe(qv, fMe);
+      robot->get_fMe(qv, fMe);
       Eigen::Matrix4d T;
       for (unsigned r = 0; r < 4; ++r)
         for (unsigned c = 0; c < 4; ++c) T(r, c) = fMe[r][c];
       return T;
-    };
-  }
+  };
+}
+
+[[noreturn]] void unknownArm(const std::string& name) {
   throw std::invalid_argument("arm must be puma560 or viper850 (got \"" + name + "\")");
+}
+}  // namespace
+
+ArmForward armByName(const std::string& name) { return armWithLengthErrors(name, {}); }
+
+ArmForward armWithLengthErrors(const std::string& name, const std::array<double, 6>& e) {
+  if (name == "puma560") {
+    DhArm arm = DhArm::puma560();
+    arm.a[1] *= 1 + e[0];
+    arm.a[2] *= 1 + e[1];
+    arm.d[2] *= 1 + e[2];
+    arm.d[3] *= 1 + e[3];
+    return forwardOf(arm);
+  }
+  if (name == "viper850") return viperForward(e);
+  unknownArm(name);
+}
+
+JointLimits jointLimitsByName(const std::string& name) {
+  JointLimits l;
+  if (name == "puma560") {
+    l.min << -160, -45, -225, -110, -100, -266;
+    l.max << 160, 225, 45, 170, 100, 266;
+    l.min *= EIGEN_PI / 180;
+    l.max *= EIGEN_PI / 180;
+    return l;
+  }
+  if (name == "viper850") {
+    const vpViper850 robot;
+    const vpColVector lo = robot.getJointMin(), hi = robot.getJointMax();
+    for (unsigned i = 0; i < 6; ++i) {
+      l.min(i) = lo[i];
+      l.max(i) = hi[i];
+    }
+    return l;
+  }
+  unknownArm(name);
 }
 
 void markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,

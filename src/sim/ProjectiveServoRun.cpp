@@ -2,8 +2,11 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include "uvs/common/Error.h"
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
@@ -14,18 +17,25 @@ namespace uvs::sim {
 namespace {
 constexpr double kDeg = EIGEN_PI / 180.0;
 
-Eigen::Matrix<double, 6, 1> readAngles(ObjectReader& r, const char* key, const Eigen::Matrix<double, 6, 1>& fallback) {
-  if (!r.has(key)) {
-    r.raw(key);
-    return fallback;
-  }
-  const nlohmann::json& j = r.raw(key);
-  bool ok = j.is_array() && j.size() == 6;
-  for (std::size_t i = 0; ok && i < 6; ++i) ok = j[i].is_number();
-  if (!ok) r.fail(key, "must be a list of 6 numbers (degrees)");
-  Eigen::Matrix<double, 6, 1> v;
-  for (int i = 0; i < 6; ++i) v(i) = j[static_cast<std::size_t>(i)].get<double>() * kDeg;
-  return v;
+Vector6 readAngles(ObjectReader& r, const char* key, const Vector6& fallback) {
+  std::vector<double> v;
+  r.numbers(key, v, 6, -720.0, 720.0);
+  if (v.empty()) return fallback;
+  Vector6 q;
+  for (int i = 0; i < 6; ++i) q(i) = v[static_cast<std::size_t>(i)] * kDeg;
+  return q;
+}
+
+nlohmann::json degrees(const Vector6& q) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) a.push_back(q(i) / kDeg);
+  return a;
+}
+
+std::string gainText(double g) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", g);
+  return b;
 }
 }  // namespace
 
@@ -39,16 +49,26 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   r.vector3List("markers", s.markers, 3);
   s.start = readAngles(r, "start_deg", s.start);
   s.goal = readAngles(r, "goal_deg", s.goal);
-  if (r.has("gains")) {
-    const nlohmann::json& g = r.raw("gains");
-    if (!g.is_array() || g.empty()) r.fail("gains", "must be a non-empty list of positive numbers");
-    s.gains.clear();
-    for (const auto& x : g) {
-      if (!x.is_number() || !(x.get<double>() > 0)) r.fail("gains", "must be a non-empty list of positive numbers");
-      s.gains.push_back(x.get<double>());
-    }
+  if (r.has("joint_limits_deg")) {
+    ObjectReader l = r.child("joint_limits_deg");
+    JointLimits lim = jointLimitsByName(s.arm);
+    lim.min = readAngles(l, "min", lim.min);
+    lim.max = readAngles(l, "max", lim.max);
+    l.finish();
+    if (!(lim.min.array() < lim.max.array()).all()) r.fail("joint_limits_deg", "every min must be below its max");
+    s.joint_limits = lim;
   } else {
-    r.raw("gains");
+    r.raw("joint_limits_deg");
+  }
+  r.numbers("gains", s.gains, 0, 1e-6, 1e3);
+  {
+    ObjectReader a = r.child("adaptive_gain");
+    a.boolean("enabled", s.adaptive);
+    a.number("at_zero", s.adaptive_at_zero, 0.0, 1e3, true);
+    a.number("at_infinity", s.adaptive_at_infinity, 0.0, 1e3, true);
+    a.number("slope_at_zero", s.adaptive_slope, 0.0, 1e3, true);
+    a.finish();
+    if (s.adaptive_at_infinity > s.adaptive_at_zero) r.fail("adaptive_gain", "at_infinity must not exceed at_zero");
   }
   {
     ObjectReader c = r.child("control");
@@ -57,6 +77,8 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     c.number("convergence_px", s.convergence_px, 0.0, 1e6, true);
     c.number("max_joint_speed", s.max_joint_speed, 0.0, 1e6);
     c.number("damping", s.damping, 0.0, 1e6);
+    c.number("limit_avoidance", s.limit_avoidance, 0.0, 1e6);
+    c.number("singular_condition", s.singular_condition, 1.0, 1e16);
     c.finish();
   }
   {
@@ -64,209 +86,436 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     n.number("sigma_px", s.sigma_px, 0.0, 100.0);
     n.finish();
   }
+  {
+    ObjectReader b = r.child("baselines");
+    b.number("gain", s.baseline_gain, 0.0, 1e3, true);
+    {
+      ObjectReader m = b.child("metric_ibvs");
+      m.boolean("enabled", s.metric_baseline);
+      m.number("intrinsics_error", s.miscalibration.intrinsics, 0.0, 0.5);
+      m.number("link_length_error", s.miscalibration.link_lengths, 0.0, 0.5);
+      m.number("rig_rotation_error_deg", s.miscalibration.rig_rotation_deg, 0.0, 45.0);
+      m.number("rig_translation_error_m", s.miscalibration.rig_translation_m, 0.0, 1.0);
+      if (m.has("sweep") && m.raw("sweep").is_array() && m.raw("sweep").empty()) {
+        s.sweep.clear();
+      } else {
+        m.numbers("sweep", s.sweep, 0, 0.0, 100.0);
+      }
+      m.finish();
+      for (double level : s.sweep)
+        if (level * s.miscalibration.intrinsics > 0.5 || level * s.miscalibration.link_lengths > 0.5 ||
+            level * s.miscalibration.rig_rotation_deg > 45 || level * s.miscalibration.rig_translation_m > 1)
+          b.fail("metric_ibvs", "sweep level " + gainText(level) +
+                                    " takes an error beyond its range (0.5 relative, 45 deg, 1 m)");
+    }
+    {
+      ObjectReader g = b.child("broyden");
+      g.boolean("enabled", s.broyden_baseline);
+      double probe = s.probe_step / kDeg, min_step = s.broyden_min_step / kDeg;
+      g.number("probe_step_deg", probe, 0.0, 30.0, true);
+      g.number("min_step_deg", min_step, 0.0, 30.0);
+      g.number("weight", s.broyden_weight, 0.0, 1.0, true);
+      g.finish();
+      s.probe_step = probe * kDeg;
+      s.broyden_min_step = min_step * kDeg;
+    }
+    b.finish();
+  }
   r.finish();
+  const JointLimits lim = s.limits();
+  if (!lim.contains(s.start)) r.fail("start_deg", "is outside the joint limits");
+  if (!lim.contains(s.goal)) r.fail("goal_deg", "is outside the joint limits");
   return s;
 }
 
 nlohmann::json ProjectiveServoScenario::toJson() const {
   nlohmann::json m = nlohmann::json::array();
   for (const auto& p : markers) m.push_back({p.x(), p.y(), p.z()});
-  auto deg = [](const Eigen::Matrix<double, 6, 1>& q) {
-    nlohmann::json a = nlohmann::json::array();
-    for (int i = 0; i < 6; ++i) a.push_back(q(i) / kDeg);
-    return a;
-  };
-  return {{"name", name},         {"description", description}, {"seed", seed},   {"arm", arm},
-          {"markers", m},         {"start_deg", deg(start)},    {"goal_deg", deg(goal)},
+  const JointLimits lim = limits();
+  return {{"name", name},
+          {"description", description},
+          {"seed", seed},
+          {"arm", arm},
+          {"markers", m},
+          {"start_deg", degrees(start)},
+          {"goal_deg", degrees(goal)},
+          {"joint_limits_deg", {{"min", degrees(lim.min)}, {"max", degrees(lim.max)}}},
           {"gains", gains},
+          {"adaptive_gain",
+           {{"enabled", adaptive}, {"at_zero", adaptive_at_zero}, {"at_infinity", adaptive_at_infinity},
+            {"slope_at_zero", adaptive_slope}}},
           {"control",
            {{"dt", dt}, {"max_time_s", max_time_s}, {"convergence_px", convergence_px},
-            {"max_joint_speed", max_joint_speed}, {"damping", damping}}},
-          {"noise", {{"sigma_px", sigma_px}}}};
+            {"max_joint_speed", max_joint_speed}, {"damping", damping}, {"limit_avoidance", limit_avoidance},
+            {"singular_condition", singular_condition}}},
+          {"noise", {{"sigma_px", sigma_px}}},
+          {"baselines",
+           {{"gain", baseline_gain},
+            {"metric_ibvs",
+             {{"enabled", metric_baseline},
+              {"intrinsics_error", miscalibration.intrinsics},
+              {"link_length_error", miscalibration.link_lengths},
+              {"rig_rotation_error_deg", miscalibration.rig_rotation_deg},
+              {"rig_translation_error_m", miscalibration.rig_translation_m},
+              {"sweep", sweep}}},
+            {"broyden",
+             {{"enabled", broyden_baseline},
+              {"probe_step_deg", probe_step / kDeg},
+              {"min_step_deg", broyden_min_step / kDeg},
+              {"weight", broyden_weight}}}}}};
 }
 
-std::vector<ServoLoop> runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
-                                          std::uint64_t seed) {
+ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model) {
   if (model.joints() != 6)
     throw InputError("model: has " + std::to_string(model.joints()) + " joints, the arm has 6");
   if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()))
     throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
                      std::to_string(sc.markers.size()));
-  const ArmForward arm = armByName(sc.arm);
-  const StereoRig rig = StereoRig::looking_at((arm(Eigen::Matrix<double, 6, 1>::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
-  const int m = static_cast<int>(sc.markers.size());
-  Eigen::Matrix2Xd gl, gr;
-  markerPixels(arm, rig, sc.markers, sc.goal, gl, gr);
-  const Eigen::Matrix4d T_goal = arm(sc.goal);
-  std::vector<ServoLoop> loops;
-  Random rng(seed);
-  for (double gain : sc.gains) {
-    ServoLoop loop;
-    loop.gain = gain;
-    projective::ProjectiveServoOptions o;
-    o.lambda = gain;
-    o.max_joint_speed = sc.max_joint_speed;
-    o.damping = sc.damping;
-    projective::ProjectiveData ws(model);
-    Eigen::MatrixXd J(4 * m, 6);
-    Eigen::VectorXd e(4 * m), q = sc.start;
-    Eigen::Matrix<double, 2, Eigen::Dynamic> Jl, Jr;
-    for (int k = 0;; ++k) {
-      ServoSample s;
-      s.t = k * sc.dt;
-      s.q = q;
-      markerPixels(arm, rig, sc.markers, q, s.left, s.right);
-      Eigen::Matrix2Xd l = s.left, r = s.right;
-      for (int i = 0; i < m; ++i) {
-        l.col(i) += sc.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
-        r.col(i) += sc.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
-      }
-      projective::forwardKinematics(model, ws, q);
-      for (int i = 0; i < m; ++i) {
-        const Eigen::Vector4d M = projective::triangulate(model.P, model.Pp, l.col(i), r.col(i));
-        projective::motorImageJacobian(model, ws, M, Jl, Jr);
-        J.middleRows(4 * i, 2) = Jl;
-        J.middleRows(4 * i + 2, 2) = Jr;
-        e.segment<2>(4 * i) = l.col(i) - gl.col(i);
-        e.segment<2>(4 * i + 2) = r.col(i) - gr.col(i);
-      }
-      s.error_px = std::sqrt(e.squaredNorm() / (2 * m));
-      const bool done = s.error_px < sc.convergence_px + 1.5 * sc.sigma_px;
-      const bool timeout = s.t >= sc.max_time_s;
-      if (!done && !timeout) {
-        const auto c = projective::projectiveServoLaw(o, J, e, q, sc.dt, {}, {});
-        s.dq = c.dq;
-        loop.joint_limit_events += c.limited_by_joint;
-      } else {
-        s.dq.setZero();
-      }
-      loop.samples.push_back(s);
-      if (done || timeout) {
-        loop.converged = done;
-        break;
-      }
-      q += s.dq * sc.dt;
-    }
-    const ServoSample& last = loop.samples.back();
-    loop.final_error_left_px = std::sqrt((last.left - gl).colwise().squaredNorm().mean());
-    loop.final_error_right_px = std::sqrt((last.right - gr).colwise().squaredNorm().mean());
-    loop.final_joint_error_rad = (last.q - sc.goal).norm();
-    const Eigen::Matrix4d T = arm(last.q);
-    loop.final_tool_error_m = (T.block<3, 1>(0, 3) - T_goal.block<3, 1>(0, 3)).norm();
-    loop.final_tool_error_deg =
-        Eigen::AngleAxisd(Eigen::Matrix3d(T.topLeftCorner<3, 3>().transpose() * T_goal.topLeftCorner<3, 3>())).angle() / kDeg;
-    // Rate fitted on the decay between 50 % and 1 % of the initial error (least squares on log error).
-    const double e0 = loop.samples.front().error_px;
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int n = 0;
-    for (const auto& smp : loop.samples)
-      if (smp.error_px < 0.5 * e0 && smp.error_px > 0.01 * e0) {
-        const double y = std::log(smp.error_px);
-        sx += smp.t, sy += y, sxx += smp.t * smp.t, sxy += smp.t * y, ++n;
-      }
-    if (n > 2) loop.fitted_rate = -(n * sxy - sx * sy) / (n * sxx - sx * sx);
-    loops.push_back(std::move(loop));
+  ArmWorld world;
+  world.arm = armByName(sc.arm);
+  world.rig = StereoRig::looking_at((world.arm(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
+  world.markers = sc.markers;
+  world.sigma_px = sc.sigma_px;
+
+  // Teach by showing: the goal images, measured once with the run's noise.
+  Random goal_rng(sc.seed);
+  Eigen::Matrix2Xd tl, tr, gl, gr;
+  world.observe(sc.goal, goal_rng, tl, tr, gl, gr);
+
+  LoopSettings st;
+  st.dt = sc.dt;
+  st.max_time_s = sc.max_time_s;
+  st.stop_px = sc.convergence_px + 2.0 * sc.sigma_px;
+  st.singular_condition = sc.singular_condition;
+  st.limits = sc.limits();
+  st.law.max_joint_speed = sc.max_joint_speed;
+  st.law.damping = sc.damping;
+  st.law.limit_avoidance = sc.limit_avoidance;
+
+  ProjectiveServoResult res;
+  {
+    Eigen::Matrix2Xd l, r;
+    markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
+    Eigen::VectorXd s, s_goal;
+    stackFeatures(l, r, s);
+    stackFeatures(tl, tr, s_goal);
+    res.start_error_px = std::sqrt((s - s_goal).squaredNorm() / double(2 * sc.markers.size()));
+    const Eigen::Matrix4d T0 = world.arm(sc.start), Tg = world.arm(sc.goal);
+    res.start_tool_offset_m = (T0.block<3, 1>(0, 3) - Tg.block<3, 1>(0, 3)).norm();
+    res.start_tool_offset_deg =
+        Eigen::AngleAxisd(Eigen::Matrix3d(T0.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
   }
-  return loops;
+  // Every loop draws its noise from its own stream, seed + 7919 (k + 1), so that loops do not depend on each other.
+  int stream = 0;
+  auto loopRng = [&]() { return Random(sc.seed + 7919ULL * static_cast<std::uint64_t>(++stream)); };
+  auto projectiveLoop = [&](projective::ProjectiveServoOptions law) {
+    LoopSettings s = st;
+    s.law.lambda = law.lambda;
+    s.law.adaptive = law.adaptive;
+    s.law.lambda_inf = law.lambda_inf;
+    s.law.slope = law.slope;
+    ProjectiveImageJacobian jac(model);
+    Random rng = loopRng();
+    ServoLoop l = closeArmLoop(world, jac, s, sc.start, sc.goal, gl, gr, rng);
+    l.controller = "projective";
+    return l;
+  };
+  for (double g : sc.gains) {
+    projective::ProjectiveServoOptions o;
+    o.lambda = g;
+    res.loops.push_back(projectiveLoop(o));
+  }
+  if (sc.adaptive) {
+    projective::ProjectiveServoOptions o;
+    o.adaptive = true;
+    o.lambda = sc.adaptive_at_zero;
+    o.lambda_inf = sc.adaptive_at_infinity;
+    o.slope = sc.adaptive_slope;
+    res.loops.push_back(projectiveLoop(o));
+  }
+  if (!sc.metric_baseline && !sc.broyden_baseline) return res;
+
+  projective::ProjectiveServoOptions base;
+  base.lambda = sc.baseline_gain;
+  stream = 100;
+  res.baselines.push_back(projectiveLoop(base));
+  LoopSettings sb = st;
+  sb.law.lambda = sc.baseline_gain;
+  // The miscalibration's signs and directions come from the seed; every level scales the same pattern.
+  const std::uint64_t pattern = sc.seed + 104729ULL;
+  if (sc.metric_baseline) {
+    MetricImageJacobian jac(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, 1.0, pattern));
+    Random rng = loopRng();
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, sc.goal, gl, gr, rng));
+    res.baselines.back().controller = "metric-ibvs";
+    for (double level : sc.sweep) {
+      MetricImageJacobian js(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, level, pattern));
+      Random rs = loopRng();
+      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, sc.goal, gl, gr, rs));
+      res.sweep.back().controller = "metric-ibvs x" + gainText(level);
+    }
+  }
+  if (sc.broyden_baseline) {
+    Random rng = loopRng();
+    BroydenOptions bo;
+    bo.min_step = sc.broyden_min_step;
+    bo.weight = sc.broyden_weight;
+    BroydenImageJacobian jac(probeJacobian(world, sc.start, sc.probe_step, rng), bo,
+                             [&](const Vector6& q) { return probeJacobian(world, q, sc.probe_step, rng); });
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, sc.goal, gl, gr, rng));
+    res.baselines.back().controller = "broyden";
+  }
+  return res;
 }
 
-nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const std::vector<ServoLoop>& loops,
+namespace {
+nlohmann::json loopJson(const ServoLoop& l) {
+  return {{"controller", l.controller},
+          {"gain", l.adaptive ? nlohmann::json("adaptive") : nlohmann::json(l.gain)},
+          {"converged", l.converged},
+          {"diverged", l.diverged},
+          {"stop_reason", l.stop_reason},
+          {"iterations", static_cast<int>(l.samples.size()) - 1},
+          {"time_s", l.samples.back().t},
+          {"final_image_error_left_px", l.final_error_left_px},
+          {"final_image_error_right_px", l.final_error_right_px},
+          {"final_joint_error_rad", l.final_joint_error_rad},
+          {"final_tool_error_m", l.final_tool_error_m},
+          {"final_tool_error_deg", l.final_tool_error_deg},
+          {"fitted_rate_per_s", l.fitted_rate},
+          {"fitted_rate_over_gain", l.adaptive || l.gain <= 0 ? nlohmann::json(nullptr) : nlohmann::json(l.fitted_rate / l.gain)},
+          {"max_path_deviation_px", l.max_path_deviation_px},
+          {"joint_limit_events", l.joint_limit_events},
+          {"jacobian_renewals", l.renewals},
+          {"singular_events", l.singular_events},
+          {"max_condition", l.max_condition}};
+}
+}  // namespace
+
+nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const ProjectiveServoResult& res,
                                       const std::string& model_source) {
   nlohmann::json runs = nlohmann::json::array();
-  bool all = !loops.empty();
-  for (const auto& l : loops) {
+  bool all = !res.loops.empty();
+  int limit_events = 0, singular_events = 0;
+  for (const auto& l : res.loops) {
     all = all && l.converged;
-    runs.push_back({{"gain", l.gain},
-                    {"converged", l.converged},
-                    {"iterations", static_cast<int>(l.samples.size()) - 1},
-                    {"final_image_error_left_px", l.final_error_left_px},
-                    {"final_image_error_right_px", l.final_error_right_px},
-                    {"final_joint_error_rad", l.final_joint_error_rad},
-                    {"final_tool_error_m", l.final_tool_error_m},
-                    {"final_tool_error_deg", l.final_tool_error_deg},
-                    {"fitted_rate_per_s", l.fitted_rate},
-                    {"fitted_rate_over_gain", l.gain > 0 ? l.fitted_rate / l.gain : 0.0},
-                    {"joint_limit_events", l.joint_limit_events}});
+    limit_events += l.joint_limit_events;
+    singular_events += l.singular_events;
+    runs.push_back(loopJson(l));
   }
-  return {{"scenario", sc.name}, {"seed", sc.seed}, {"model", model_source}, {"converged", all}, {"runs", runs},
-          {"baselines", nullptr}};  // the metric-IBVS and Broyden baselines are issue 6's remaining part
+  nlohmann::json baselines = nullptr;
+  if (!res.baselines.empty()) {
+    baselines = {{"gain", sc.baseline_gain}};
+    for (const auto& b : res.baselines) baselines[b.controller] = loopJson(b);
+    if (sc.metric_baseline) {
+      baselines["metric-ibvs"]["miscalibration"] = {{"intrinsics_error", sc.miscalibration.intrinsics},
+                                                    {"link_length_error", sc.miscalibration.link_lengths},
+                                                    {"rig_rotation_error_deg", sc.miscalibration.rig_rotation_deg},
+                                                    {"rig_translation_error_m", sc.miscalibration.rig_translation_m}};
+      nlohmann::json sweep = nlohmann::json::array();
+      for (std::size_t i = 0; i < res.sweep.size(); ++i) {
+        nlohmann::json j = loopJson(res.sweep[i]);
+        j["level"] = sc.sweep[i];
+        sweep.push_back(j);
+      }
+      baselines["metric-ibvs"]["sweep"] = sweep;
+    }
+    if (sc.broyden_baseline) {
+      baselines["broyden"]["probe_moves"] = 6;
+      baselines["broyden"]["probe_step_deg"] = sc.probe_step / kDeg;
+    }
+  }
+  return {{"scenario", sc.name},
+          {"seed", sc.seed},
+          {"model", model_source},
+          {"noise_sigma_px", sc.sigma_px},
+          {"convergence_threshold_px", sc.convergence_px + 2.0 * sc.sigma_px},
+          {"start",
+           {{"image_error_px", res.start_error_px},
+            {"tool_offset_m", res.start_tool_offset_m},
+            {"tool_offset_deg", res.start_tool_offset_deg}}},
+          {"converged", all},
+          {"joint_limit_events", limit_events},
+          {"singular_events", singular_events},
+          {"runs", runs},
+          {"baselines", baselines}};
 }
 
+namespace {
+std::string loopFile(const ServoLoop& l) {
+  if (l.controller == "projective") return l.adaptive ? "log_adaptive.csv" : "log_gain_" + gainText(l.gain) + ".csv";
+  std::string name = l.controller;
+  for (char& c : name)
+    if (c == ' ') c = '_';
+  return "baseline_" + name + ".csv";
+}
+
+std::string loopLabel(const ServoLoop& l) {
+  if (l.controller == "projective") return l.adaptive ? "adaptive" : "lambda = " + gainText(l.gain);
+  return l.controller;
+}
+
+std::string loopCsv(const ServoLoop& l, std::size_t markers) {
+  std::vector<std::string> h = {"t", "error_px", "condition"};
+  for (int i = 1; i <= 6; ++i) h.push_back("q" + std::to_string(i));
+  for (int i = 1; i <= 6; ++i) h.push_back("dq" + std::to_string(i));
+  for (std::size_t k = 1; k <= markers; ++k)
+    for (const char* f : {"u", "v", "u_right", "v_right"}) h.push_back(std::string(f) + std::to_string(k));
+  report::CsvTable csv(h);
+  for (const auto& s : l.samples) {
+    std::vector<double> row = {s.t, s.error_px, s.condition};
+    for (int i = 0; i < 6; ++i) row.push_back(s.q(i));
+    for (int i = 0; i < 6; ++i) row.push_back(s.dq(i));
+    for (Eigen::Index k = 0; k < s.left.cols(); ++k) row.insert(row.end(), {s.left(0, k), s.left(1, k), s.right(0, k), s.right(1, k)});
+    csv.addRow(row);
+  }
+  return csv.text();
+}
+
+report::Axes imagePanel(const ServoLoop& l, int cam, const std::string& title, bool zoom = false) {
+  report::Axes a = report::imageAxes(title, 640, 480);
+  if (zoom) {  // the data's bounding box with a margin, at the image's aspect ratio
+    Eigen::Array2d lo = Eigen::Array2d::Constant(1e300), hi = -lo;
+    for (const auto& s : l.samples) {
+      const auto& img = cam == 0 ? s.left : s.right;
+      lo = lo.min(img.rowwise().minCoeff().array());
+      hi = hi.max(img.rowwise().maxCoeff().array());
+    }
+    const Eigen::Array2d c = 0.5 * (lo + hi);
+    const double half = std::max(0.5 * (hi - lo).maxCoeff(), 10.0) * 1.15;
+    a.range = std::array<double, 4>{c.x() - half * 4 / 3, c.x() + half * 4 / 3, c.y() - half, c.y() + half};
+  }
+  const Eigen::Index m = l.samples.front().left.cols();
+  for (Eigen::Index k = 0; k < m; ++k) {
+    report::Curve c;
+    for (const auto& s : l.samples) {
+      const auto& img = cam == 0 ? s.left : s.right;
+      c.x.push_back(img(0, k));
+      c.y.push_back(img(1, k));
+    }
+    a.curves.push_back({{c.x.front()}, {c.y.front()}, "", "ko "});
+    a.curves.push_back({{c.x.back()}, {c.y.back()}, "", "r+ "});
+    a.curves.push_back(std::move(c));
+  }
+  return a;
+}
+
+report::Curve errorCurve(const ServoLoop& l, std::string label, std::string style = "") {
+  report::Curve c;
+  c.label = std::move(label);
+  c.style = std::move(style);
+  for (const auto& s : l.samples) {
+    c.x.push_back(s.t);
+    c.y.push_back(std::max(s.error_px, 1e-6));
+  }
+  return c;
+}
+}  // namespace
+
 void writeProjectiveServoRunFolder(const std::filesystem::path& out, const ProjectiveServoScenario& sc,
-                                   const std::vector<ServoLoop>& loops, const projective::ProjectiveModel& model,
+                                   const ProjectiveServoResult& res, const projective::ProjectiveModel& model,
                                    const std::string& model_source) {
   report::RunFolder folder(out);
-  folder.writeJson("summary.json", projectiveServoSummary(sc, loops, model_source));
+  folder.writeJson("summary.json", projectiveServoSummary(sc, res, model_source));
   folder.writeJson("scenario.json", sc.toJson());
   folder.writeJson("model.json", projectiveModelToJson(model));
-  for (const auto& l : loops) {
-    std::vector<std::string> h = {"t", "error_px"};
-    for (int i = 1; i <= 6; ++i) h.push_back("q" + std::to_string(i));
-    for (int i = 1; i <= 6; ++i) h.push_back("dq" + std::to_string(i));
-    for (std::size_t k = 1; k <= sc.markers.size(); ++k)
-      for (const char* f : {"u", "v", "u_right", "v_right"}) h.push_back(std::string(f) + std::to_string(k));
-    report::CsvTable csv(h);
-    for (const auto& s : l.samples) {
-      std::vector<double> row = {s.t, s.error_px};
-      for (int i = 0; i < 6; ++i) row.push_back(s.q(i));
-      for (int i = 0; i < 6; ++i) row.push_back(s.dq(i));
-      for (Eigen::Index k = 0; k < s.left.cols(); ++k) row.insert(row.end(), {s.left(0, k), s.left(1, k), s.right(0, k), s.right(1, k)});
-      csv.addRow(row);
-    }
-    char name[64];
-    std::snprintf(name, sizeof name, "log_gain_%g.csv", l.gain);
-    folder.writeText(name, csv.text());
-  }
-  if (loops.empty()) {
+  for (const auto* set : {&res.loops, &res.baselines, &res.sweep})
+    for (const auto& l : *set)
+      if (!(set == &res.baselines && l.controller == "projective")) folder.writeText(loopFile(l), loopCsv(l, sc.markers.size()));
+  if (res.loops.empty()) {
     folder.commit();
     return;
   }
-  const ServoLoop& ref = loops.back();
-  // Fig. 4: marker trajectories in both images (the last gain), Fig. 5: joints, Fig. 6: error per gain.
+  // Fig. 4: marker trajectories in both images, Fig. 5: joints (the largest constant gain), Fig. 6: error per gain.
+  const ServoLoop* ref = &res.loops.front();
+  for (const auto& l : res.loops)
+    if (!l.adaptive && l.gain >= ref->gain) ref = &l;
   report::Figure fi;
   fi.columns = 2;
   fi.width_px = 1600;
   fi.height_px = 700;
-  for (int cam = 0; cam < 2; ++cam) {
-    report::Axes a = report::imageAxes(
-        std::string(cam == 0 ? "left" : "right") + " image, gain " + std::to_string(ref.gain).substr(0, 4), 640, 480);
-    for (std::size_t k = 0; k < sc.markers.size(); ++k) {
-      report::Curve c;
-      for (const auto& s : ref.samples) {
-        const auto& img = cam == 0 ? s.left : s.right;
-        c.x.push_back(img(0, static_cast<Eigen::Index>(k)));
-        c.y.push_back(img(1, static_cast<Eigen::Index>(k)));
-      }
-      a.curves.push_back({{c.x.front()}, {c.y.front()}, "", "ko "});
-      a.curves.push_back({{c.x.back()}, {c.y.back()}, "", "r+ "});
-      a.curves.push_back(std::move(c));
-    }
-    fi.panels.push_back(std::move(a));
-  }
+  for (int cam = 0; cam < 2; ++cam)
+    fi.panels.push_back(imagePanel(*ref, cam, std::string(cam == 0 ? "left" : "right") + " image, " + loopLabel(*ref)));
   report::savePng(fi, folder.path("marker_trajectories.png"));
-  report::Axes aj = report::lineAxes("joint angles, gain " + std::to_string(ref.gain).substr(0, 4), "t (s)", "rad");
+  report::Axes aj = report::lineAxes("joint angles, " + loopLabel(*ref), "t (s)", "rad");
   for (int i = 0; i < 6; ++i) {
     report::Curve c;
     c.label = "q" + std::to_string(i + 1);
-    for (const auto& s : ref.samples) {
+    for (const auto& s : ref->samples) {
       c.x.push_back(s.t);
       c.y.push_back(s.q(i));
     }
     aj.curves.push_back(std::move(c));
   }
   report::savePng(aj, folder.path("joints.png"));
-  report::Axes ae = report::lineAxes("image error for several gains", "t (s)", "RMS error (px)", true);
+  report::Axes ae = report::lineAxes("projective law: image error for several gains", "t (s)", "RMS error (px)", true);
   ae.legend_corner = 3;
-  for (const auto& l : loops) {
-    report::Curve c;
-    c.label = "lambda = " + std::to_string(l.gain).substr(0, 4);
-    for (const auto& s : l.samples) {
-      c.x.push_back(s.t);
-      c.y.push_back(std::max(s.error_px, 1e-6));
-    }
-    ae.curves.push_back(std::move(c));
-  }
+  for (const auto& l : res.loops) ae.curves.push_back(errorCurve(l, loopLabel(l)));
   report::savePng(ae, folder.path("error.png"));
+  if (res.baselines.empty()) {
+    folder.commit();
+    return;
+  }
+  // Baselines: their image trajectories (left camera, the right one is in the CSVs) and error decays.
+  report::Figure fb;
+  fb.columns = static_cast<int>(res.baselines.size());
+  fb.width_px = 700 * fb.columns;
+  fb.height_px = 1100;
+  for (int cam = 0; cam < 2; ++cam)
+    for (const auto& b : res.baselines)
+      fb.panels.push_back(imagePanel(b, cam,
+                                     b.controller + (cam == 0 ? ", left" : ", right") + " (gain " +
+                                         gainText(sc.baseline_gain) + (b.converged ? ")" : ", not converged)"),
+                                     true));
+  report::savePng(fb, folder.path("baselines_trajectories.png"));
+  report::Axes ab = report::lineAxes("image error at gain " + gainText(sc.baseline_gain) + ": projective law and baselines",
+                                     "t (s)", "RMS error (px)", true);
+  ab.legend_corner = 3;
+  const char* styles[] = {"b-2", "r-2", "g-2"};
+  for (std::size_t i = 0; i < res.baselines.size(); ++i)
+    ab.curves.push_back(errorCurve(res.baselines[i], loopLabel(res.baselines[i]), styles[i % 3]));
+  const char* sweep_styles[] = {"c|1", "m|1", "h|1", "k|1", "p|1", "q|1"};
+  for (std::size_t i = 0; i < res.sweep.size(); ++i)
+    ab.curves.push_back(errorCurve(res.sweep[i], res.sweep[i].controller, sweep_styles[i % 6]));
+  report::savePng(ab, folder.path("baselines_error.png"), 1100, 700);
+  if (!res.sweep.empty()) {
+    // Against the miscalibration level: the rate (over the gain) and the image-path deviation of the metric
+    // baseline, converged (o) or not (x), with the projective law's values as horizontal lines.
+    const ServoLoop& proj = res.baselines.front();
+    const double lo = 0.0, hi = *std::max_element(sc.sweep.begin(), sc.sweep.end()) * 1.05 + 1e-9;
+    report::Figure fs;
+    fs.columns = 2;
+    fs.width_px = 1500;
+    fs.height_px = 600;
+    report::Axes ar = report::lineAxes("convergence rate / gain", "miscalibration level (x the scenario's errors)", "rate / gain");
+    report::Axes ad = report::lineAxes("max image-path deviation from the straight line", "miscalibration level", "px", true);
+    report::Curve rc{{}, {}, "metric IBVS", "r-2"}, dc{{}, {}, "metric IBVS", "r-2"};
+    report::Curve rx{{}, {}, "not converged", "kx "}, dx{{}, {}, "not converged", "kx "};
+    for (std::size_t i = 0; i < res.sweep.size(); ++i) {
+      const ServoLoop& l = res.sweep[i];
+      rc.x.push_back(sc.sweep[i]);
+      rc.y.push_back(l.fitted_rate / sc.baseline_gain);
+      dc.x.push_back(sc.sweep[i]);
+      dc.y.push_back(std::max(l.max_path_deviation_px, 1e-3));
+      if (!l.converged) {
+        rx.x.push_back(sc.sweep[i]);
+        rx.y.push_back(rc.y.back());
+        dx.x.push_back(sc.sweep[i]);
+        dx.y.push_back(dc.y.back());
+      }
+    }
+    rc.style = dc.style = "r-2o";
+    ar.curves = {rc, {{lo, hi}, {proj.fitted_rate / sc.baseline_gain, proj.fitted_rate / sc.baseline_gain}, "projective", "b|2"}};
+    ad.curves = {dc, {{lo, hi}, {proj.max_path_deviation_px, proj.max_path_deviation_px}, "projective", "b|2"}};
+    if (!rx.x.empty()) {
+      ar.curves.push_back(rx);
+      ad.curves.push_back(dx);
+    }
+    ar.legend_corner = 0;
+    ad.legend_corner = 2;
+    fs.panels = {ar, ad};
+    report::savePng(fs, folder.path("miscalibration_sweep.png"));
+  }
   folder.commit();
 }
 

@@ -201,6 +201,23 @@ void ObjectReader::vector3List(const char* key, std::vector<Eigen::Vector3d>& va
   value = std::move(out);
 }
 
+void ObjectReader::numbers(const char* key, std::vector<double>& value, std::size_t count, double lo, double hi) {
+  if (!has(key)) { known_.insert(key); return; }
+  const nlohmann::json& j = get(key);
+  const std::string what = (count ? "a list of " + std::to_string(count) : std::string("a non-empty list of")) +
+                           " numbers in [" + formatNumber(lo) + ", " + formatNumber(hi) + "]";
+  if (!j.is_array() || (count ? j.size() != count : j.empty())) fail(key, "must be " + what);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const auto& e = j[i];
+    if (!e.is_number()) fail(key, "must be " + what + " (item " + std::to_string(i + 1) + " is " + typeName(e) + ")");
+    const double v = e.get<double>();
+    if (!(v >= lo && v <= hi)) fail(key, "must be " + what + " (item " + std::to_string(i + 1) + " is " + formatNumber(v) + ")");
+    out.push_back(v);
+  }
+  value = std::move(out);
+}
+
 ObjectReader ObjectReader::child(const char* key) {
   const nlohmann::json& j = get(key);
   return ObjectReader(j, source_, name(key));

@@ -265,12 +265,22 @@ TEST_F(App, ProjectiveServoConvergesAtTheCommandedRateAndChecksItsModel) {
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "servo" / "summary.json"));
   EXPECT_EQ(s["converged"], true);
-  ASSERT_EQ(s["runs"].size(), 2u);
+  ASSERT_EQ(s["runs"].size(), 3u);  // the two gains and the adaptive gain
+  EXPECT_GT(s["start"]["tool_offset_m"].get<double>(), 0.2);
+  EXPECT_GT(s["start"]["tool_offset_deg"].get<double>(), 20.0);
   for (const auto& run_ : s["runs"]) {
-    EXPECT_NEAR(run_["fitted_rate_over_gain"].get<double>(), 1.0, 0.1);
-    EXPECT_LT(run_["final_tool_error_m"].get<double>(), 1e-3);
+    EXPECT_EQ(run_["converged"], true);
+    if (run_["gain"].is_number()) EXPECT_NEAR(run_["fitted_rate_over_gain"].get<double>(), 1.0, 0.1);
+    // With 0.1 px noise on the current and the recorded goal images.
+    EXPECT_LT(run_["final_tool_error_m"].get<double>(), 5e-3);
+    EXPECT_LT(run_["final_image_error_left_px"].get<double>(), 0.6);
   }
-  for (const char* f : {"marker_trajectories.png", "joints.png", "error.png", "log_gain_0.5.csv", "model.json"})
+  const nlohmann::json& base = s["baselines"];
+  for (const char* c : {"projective", "metric-ibvs", "broyden"}) EXPECT_TRUE(base.contains(c)) << c;
+  EXPECT_EQ(base["metric-ibvs"]["sweep"].size(), 5u);
+  for (const char* f : {"marker_trajectories.png", "joints.png", "error.png", "baselines_trajectories.png",
+                        "baselines_error.png", "miscalibration_sweep.png", "log_gain_0.5.csv", "log_adaptive.csv",
+                        "baseline_metric-ibvs.csv", "baseline_broyden.csv", "model.json"})
     EXPECT_TRUE(fs::exists(dir_ / "servo" / f)) << f;
   // A model that does not match the scenario (five markers expected, four calibrated).
   write("five.yaml", "markers: [[0, 0, 0.1], [0.05, 0, 0.1], [0, 0.05, 0.1], [0.05, 0.05, 0.12], [0.02, 0.01, 0.15]]\n");

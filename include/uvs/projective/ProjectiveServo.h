@@ -25,16 +25,24 @@ struct ProjectiveServoOptions {
   double slope = 5.0;            ///< adaptive: slope of the gain at zero error
   double damping = 0.0;          ///< mu: (JᵀJ + mu² I)⁻¹ Jᵀ near singularities
   double max_joint_speed = 0.0;  ///< rad/s, 0 = none: the whole dq is scaled to respect it
+  /// Secondary task when J has spare directions (rank < joints: fewer markers, a redundant arm):
+  /// dq += -k P ∇h with h = ½ Σ ((q_i - c_i) / (q_max_i - q_min_i))², c the middle of the range and
+  /// P the projector onto J's null space, so that it moves the joints away from their limits
+  /// without changing the image velocities to first order. 0 = off; needs q_min, q_max.
+  double limit_avoidance = 0.0;
   void validate() const;         ///< throws std::invalid_argument naming the field
 };
 
-/// dq = -lambda(|e|) J⁺ e, then scaled to the speed limit and so that q + dq dt stays inside
-/// [q_min, q_max] (pass empty vectors for no limits).
+/// dq = -lambda(|e|) J⁺ e (plus the optional null-space task), then scaled to the speed limit and so
+/// that q + dq dt stays inside [q_min, q_max] (pass empty vectors for no limits). The law only needs an
+/// image Jacobian: the metric and Broyden baselines of `uvs projective servo` call it with theirs.
+/// Units: e in pixels, J in pixels per radian, dq in rad/s, |e| of the adaptive gain = max |e_i| (px).
 struct ServoCommand {
   Eigen::VectorXd dq;
   double gain = 0.0;
   double scale = 1.0;          ///< <1 when a speed or joint limit scaled the command
-  double condition = 0.0;      ///< of J
+  double condition = 0.0;      ///< of J (infinite when rank deficient)
+  int rank = 0;                ///< directions of J kept (singular value > 1e-9 of the largest)
   bool limited_by_joint = false;
 };
 ServoCommand projectiveServoLaw(const ProjectiveServoOptions& options, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,

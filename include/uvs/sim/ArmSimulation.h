@@ -39,6 +39,21 @@ using ArmForward = std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 
 /// \throws std::invalid_argument for another name.
 ArmForward armByName(const std::string& name);
 
+/// The same arm with relative errors on its link lengths, as a classical controller would believe it:
+/// puma560 scales (a2, a3, d3, d4) by 1 + errors[0..3] (errors[4], [5] unused), viper850 scales
+/// (a1, d1, a2, a3, d4, d6) by 1 + errors[0..5]. \throws std::invalid_argument for another name.
+ArmForward armWithLengthErrors(const std::string& name, const std::array<double, 6>& errors);
+
+/// Mechanical joint ranges (rad): puma560 as in Corke's Robotics Toolbox (mdl_puma560), viper850 from
+/// vpViper850. \throws std::invalid_argument for another name.
+struct JointLimits {
+  Eigen::Matrix<double, 6, 1> min, max;
+  bool contains(const Eigen::Matrix<double, 6, 1>& q) const {
+    return (q.array() >= min.array()).all() && (q.array() <= max.array()).all();
+  }
+};
+JointLimits jointLimitsByName(const std::string& name);
+
 struct PinholeCamera {
   Eigen::Matrix3d K;
   Eigen::Matrix4d cam_T_world;  ///< world to camera

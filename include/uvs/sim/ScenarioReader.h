@@ -43,6 +43,8 @@ class ObjectReader {
   void text(const char* key, std::string& value);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> allowed);
   void vector3(const char* key, Eigen::Vector3d& value);
+  /// A list of numbers, each in [lo, hi]: exactly `count` of them, or (count = 0) at least one.
+  void numbers(const char* key, std::vector<double>& value, std::size_t count, double lo, double hi);
   void vector3List(const char* key, std::vector<Eigen::Vector3d>& value, std::size_t min_count);
   /// The value under key as it is (null if absent), marking the key as known;
   /// for structures the typed readers do not cover (lists of objects).
