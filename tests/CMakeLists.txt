@@ -11,7 +11,7 @@ endfunction()
 
 uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
   DEPS uvs::camera visp_core opencv_core opencv_ccalib)
-uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp
+uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp servo/test_broyden_jacobian.cpp
   DEPS uvs::servo visp_robot)
 uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp sim/test_plan_simulation.cpp sim/test_homography_simulation.cpp sim/test_projective_model_file.cpp
   DEPS uvs::sim yaml-cpp)
@@ -35,5 +35,5 @@ uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp DEPS uvs::geometry
 uvs_add_test(test_homography SOURCES homography/test_homography.cpp
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)
 uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp projective/test_projective_kinematics.cpp
-  projective/test_calibration.cpp projective/test_projective_servo.cpp
+  projective/test_calibration.cpp projective/test_projective_servo.cpp projective/test_servo_baselines.cpp
   DEPS uvs::projective uvs::sim)

@@ -42,7 +42,8 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
     c.gain = d > 0 ? d * std::exp(-o.slope * x / d) + o.lambda_inf : o.lambda;
   }
   const Eigen::Index n = J.cols();
-  // Normal equations: J⁺e = V diag(1/(sigma_i² + mu²)) Vᵀ Jᵀe over the directions with sigma_i > 1e-9 sigma_max.
+  // Normal equations: J⁺e = V diag(1/(sigma_i² + mu²)) Vᵀ Jᵀe over the directions with sigma_i > 1e-7 sigma_max
+  // (the eigenvalues of JᵀJ are accurate to about 1e-16 of the largest, so sigma to about 1e-8).
   const Eigen::MatrixXd A = J.transpose() * J;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
   const Eigen::VectorXd& s2 = eig.eigenvalues();  // ascending
@@ -57,7 +58,7 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
         (-o.limit_avoidance * ((q.array() - 0.5 * (q_max + q_min).array()) / (range * range))).matrix();
   }
   for (Eigen::Index i = 0; i < n; ++i) {
-    const bool kept = s2(i) > 1e-18 * s2_max && s2(i) > 0;
+    const bool kept = s2(i) > 1e-14 * s2_max && s2(i) > 0;
     c.rank += kept;
     y(i) = kept ? -c.gain * y(i) / (s2(i) + mu2) : (g.size() ? g(i) : 0.0);
   }
@@ -70,12 +71,13 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
   if (limits) {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double step = scale * c.dq(i) * dt;
-      if (step > 0 && q(i) + step > q_max(i)) {
-        scale *= std::max(0.0, (q_max(i) - q(i)) / step);
+      double f = 1.0;
+      if (step > 0 && q(i) + step > q_max(i)) f = std::max(0.0, (q_max(i) - q(i)) / step);
+      if (step < 0 && q(i) + step < q_min(i)) f = std::max(0.0, (q_min(i) - q(i)) / step);
+      if (f < 1.0) {
+        scale *= f;
         c.limited_by_joint = true;
-      } else if (step < 0 && q(i) + step < q_min(i)) {
-        scale *= std::max(0.0, (q_min(i) - q(i)) / step);
-        c.limited_by_joint = true;
+        c.limiting_joint = static_cast<int>(i);  // later joints only scale what is left: the last one binds
       }
     }
   }

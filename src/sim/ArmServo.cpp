@@ -220,7 +220,10 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
     } else if (smp.t >= st.max_time_s) {
       loop.stop_reason = "time limit";
     } else if (stalled && !renewed) {
-      loop.stop_reason = "stalled away from the goal (a local minimum of the image error: J+ e = 0 with e != 0)";
+      const bool at_limit = loop.last_limiting_joint >= 0 && loop.samples.back().limited;
+      loop.stop_reason = at_limit ? "stalled against the limit of joint " + std::to_string(loop.last_limiting_joint + 1) +
+                                        " (the command pushes it beyond)"
+                                  : "stalled away from the goal (a local minimum of the image error: J+ e = 0 with e != 0)";
     } else if (!jac.jacobian(q, lm, rm, J)) {
       ++loop.jacobian_failures;
       loop.diverged = true;
@@ -231,6 +234,8 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
       smp.dq = c.dq;
       smp.condition = c.condition;
       loop.joint_limit_events += c.limited_by_joint;
+      smp.limited = c.limited_by_joint;
+      if (c.limited_by_joint) loop.last_limiting_joint = c.limiting_joint;
       loop.singular_events += c.rank < 6 || c.condition > st.singular_condition;
       loop.max_condition = std::max(loop.max_condition, c.condition);
     }

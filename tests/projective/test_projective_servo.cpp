@@ -8,35 +8,15 @@
 
 #include <random>
 
-#include "uvs/projective/Calibration.h"
-#include "uvs/sim/ArmSimulation.h"
+#include "ServoBench.h"
 
 namespace {
 
 using namespace uvs::projective;
 using namespace uvs::sim;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
-
-struct Bench {
-  DhArm arm = DhArm::puma560();
-  StereoRig rig;
-  std::vector<Eigen::Vector3d> markers = plateMarkers();
-  ProjectiveModel model;
-  Bench() {
-    rig = StereoRig::looking_at((arm.forward(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
-    Random rng(1);
-    TrialSpec spec;
-    spec.sigma_px = 0.0;  // an exact model, from images and joint readings only
-    const CalibrationResult res = calibrate(simulateTrials(forwardOf(arm), rig, markers, spec, rng));
-    EXPECT_TRUE(res.ok) << res.failure;
-    model = res.model;
-  }
-};
-
-const Bench& bench() {
-  static const Bench b;
-  return b;
-}
+using uvs::test::Bench;
+using uvs::test::bench;
 
 TEST(MotorImageJacobian, MatchesFiniteDifferencesAndIgnoresTheScaleOfM) {
   const Bench& b = bench();
@@ -186,6 +166,38 @@ TEST(ProjectiveServo, AdaptiveGainAndOptionChecks) {
   EXPECT_NEAR(large.gain, 0.2, 1e-6);
   o.lambda_inf = 2.0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+TEST(ProjectiveServo, NullSpaceTaskCentresTheJointsWithoutMovingTheImage) {
+  // One marker: 4 rows of rank 3, so three joint directions leave its images still.
+  const Bench& b = bench();
+  ProjectiveData ws(b.model);
+  Eigen::VectorXd q(6), qmin(6), qmax(6);
+  q << 0.3, -0.5, 0.4, 0.6, -0.4, 0.5;
+  qmin << -1, -1, -1, -1, -1, -1;
+  qmax << 0.5, 0.5, 0.5, 0.7, 0.5, 0.6;  // q sits near several upper limits
+  forwardKinematics(b.model, ws, q);
+  const Vector4d M = displacement(ws) * b.model.markers.col(0);
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Jl, Jr;
+  ASSERT_TRUE(motorImageJacobian(b.model, ws, M, Jl, Jr));
+  Eigen::MatrixXd J(4, 6);
+  J << Jl, Jr;
+  ProjectiveServoOptions o;
+  o.limit_avoidance = 1.0;
+  const Eigen::VectorXd e = Eigen::Vector4d(3.0, -2.0, 2.5, -1.0);
+  const ServoCommand with = projectiveServoLaw(o, J, e, q, 0.02, qmin, qmax);
+  o.limit_avoidance = 0.0;
+  const ServoCommand without = projectiveServoLaw(o, J, e, q, 0.02, qmin, qmax);
+  EXPECT_EQ(with.rank, 3);
+  const Eigen::VectorXd extra = with.dq - without.dq;
+  EXPECT_GT(extra.norm(), 1e-3);
+  EXPECT_LT((J * extra).norm(), 1e-9 * J.norm() * extra.norm());  // no image motion, to first order
+  const Eigen::ArrayXd range = (qmax - qmin).array();
+  const Eigen::VectorXd grad = ((q - 0.5 * (qmin + qmax)).array() / (range * range)).matrix();
+  EXPECT_LT(grad.dot(extra), 0.0);  // h decreases: the joints move toward the middle of their ranges
+  // Without limits there is no secondary task.
+  o.limit_avoidance = 1.0;
+  EXPECT_LT((projectiveServoLaw(o, J, e, q, 0.02, {}, {}).dq - without.dq).norm(), 1e-12);
 }
 
 }  // namespace

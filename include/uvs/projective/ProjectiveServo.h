@@ -42,8 +42,9 @@ struct ServoCommand {
   double gain = 0.0;
   double scale = 1.0;          ///< <1 when a speed or joint limit scaled the command
   double condition = 0.0;      ///< of J (infinite when rank deficient)
-  int rank = 0;                ///< directions of J kept (singular value > 1e-9 of the largest)
+  int rank = 0;                ///< directions of J kept (singular value > 1e-7 of the largest)
   bool limited_by_joint = false;
+  int limiting_joint = -1;     ///< the joint whose limit scaled the command most (0-based), -1 if none
 };
 ServoCommand projectiveServoLaw(const ProjectiveServoOptions& options, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,
                                 const Eigen::VectorXd& q, double dt, const Eigen::VectorXd& q_min,

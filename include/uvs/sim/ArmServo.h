@@ -133,6 +133,7 @@ struct ServoSample {
   Eigen::Matrix2Xd left, right;  ///< noise-free marker pixels
   double error_px = 0;           ///< RMS over the markers of the measured 2D error, both cameras
   double condition = 0;          ///< of the Jacobian used
+  bool limited = false;          ///< a joint limit scaled this period's command
 };
 
 struct LoopSettings {
@@ -158,6 +159,7 @@ struct ServoLoop {
   double fitted_rate = 0;       ///< -d log(error)/dt fitted on the decay between 50 % and 1 % of the start, 1/s
   double max_path_deviation_px = 0;  ///< of the noise-free marker images from their straight start-goal segments
   int joint_limit_events = 0;   ///< periods whose command a joint limit scaled
+  int last_limiting_joint = -1; ///< 0-based, of the last such period
   int singular_events = 0;      ///< periods with cond(J) above the settings' threshold or a rank-deficient J
   double max_condition = 0;
   int jacobian_failures = 0;

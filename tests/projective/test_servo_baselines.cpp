@@ -1,0 +1,186 @@
+// The closed loops of `uvs projective servo` and their baselines: the metric IBVS Jacobian against finite
+// differences of the images, the projective law against the miscalibrated metric baseline (it converges at
+// the commanded rate where the baseline's rate, path and finally convergence degrade), the Broyden servo,
+// and the servo scenario's checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ServoBench.h"
+#include "uvs/common/Error.h"
+#include "uvs/sim/ArmServo.h"
+#include "uvs/sim/ProjectiveServoRun.h"
+
+namespace {
+
+using namespace uvs::sim;
+using uvs::test::bench;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
+  const auto& b = bench();
+  // Level 0: the believed model is the truth, so the IBVS Jacobian is d(pixels)/dq exactly.
+  const MetricArmModel truth = miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 0.0, 7);
+  MetricImageJacobian jac(truth);
+  const ArmForward arm = armByName("puma560");
+  Random rng(8);
+  for (int trial = 0; trial < 10; ++trial) {
+    Vector6 q;
+    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.5, 0.5);
+    Eigen::Matrix2Xd l, r;
+    markerPixels(arm, b.rig, b.markers, q, l, r);
+    Eigen::MatrixXd J;
+    ASSERT_TRUE(jac.jacobian(q, l, r, J));
+    const double h = 1e-6;
+    for (int j = 0; j < 6; ++j) {
+      Vector6 qp = q, qm = q;
+      qp(j) += h;
+      qm(j) -= h;
+      Eigen::Matrix2Xd lp, rp, lm, rm;
+      markerPixels(arm, b.rig, b.markers, qp, lp, rp);
+      markerPixels(arm, b.rig, b.markers, qm, lm, rm);
+      Eigen::VectorXd sp, sm;
+      stackFeatures(lp, rp, sp);
+      stackFeatures(lm, rm, sm);
+      const Eigen::VectorXd fd = (sp - sm) / (2 * h);
+      EXPECT_LT((fd - J.col(j)).norm(), 1e-4 * (1 + fd.norm())) << trial << " " << j;
+    }
+  }
+  // A miscalibrated model gives another Jacobian, by about the size of its errors.
+  MetricImageJacobian wrong(miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 1.0, 7));
+  Vector6 q = Vector6::Constant(0.2);
+  Eigen::Matrix2Xd l, r;
+  markerPixels(arm, b.rig, b.markers, q, l, r);
+  Eigen::MatrixXd J0, J1;
+  ASSERT_TRUE(jac.jacobian(q, l, r, J0));
+  ASSERT_TRUE(wrong.jacobian(q, l, r, J1));
+  const double rel = (J1 - J0).norm() / J0.norm();
+  EXPECT_GT(rel, 0.01);
+  EXPECT_LT(rel, 0.5);
+}
+
+TEST(MiscalibratedModel, ScalesOnePatternAndChecksItsInput) {
+  const auto& b = bench();
+  const MetricArmModel a = miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 1.0, 3);
+  const MetricArmModel c = miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 2.0, 3);
+  const double e1 = a.rig.left.K(0, 0) / b.rig.left.K(0, 0) - 1, e2 = c.rig.left.K(0, 0) / b.rig.left.K(0, 0) - 1;
+  EXPECT_NEAR(std::abs(e1), 0.05, 1e-12);
+  EXPECT_NEAR(e2, 2 * e1, 1e-12);  // the same sign, twice the size
+  Miscalibration bad;
+  bad.intrinsics = -0.1;
+  EXPECT_THROW(miscalibratedModel("puma560", b.rig, b.markers, bad, 1.0, 3), std::invalid_argument);
+  EXPECT_THROW(miscalibratedModel("kuka", b.rig, b.markers, Miscalibration{}, 1.0, 3), std::invalid_argument);
+}
+
+ProjectiveServoScenario comparison() {
+  ProjectiveServoScenario sc;  // the default 0.36 m / 37 deg alignment
+  sc.gains = {0.5};
+  sc.adaptive = false;
+  sc.sigma_px = 0.0;
+  sc.convergence_px = 0.01;
+  sc.sweep = {1.0, 2.0, 4.0};
+  return sc;
+}
+
+TEST(ServoBaselines, ProjectiveLawConvergesWhereTheMiscalibratedBaselineDegrades) {
+  const ProjectiveServoScenario sc = comparison();
+  const ProjectiveServoResult res = runProjectiveServo(sc, bench().model);
+  ASSERT_EQ(res.loops.size(), 1u);
+  ASSERT_EQ(res.sweep.size(), 3u);
+  const ServoLoop& p = res.loops[0];
+  EXPECT_GT(res.start_tool_offset_m, 0.3);
+  EXPECT_GT(res.start_tool_offset_deg, 30.0);
+  ASSERT_TRUE(p.converged) << p.stop_reason;
+  EXPECT_NEAR(p.fitted_rate / sc.baseline_gain, 1.0, 0.1);
+  EXPECT_LT(p.final_joint_error_rad, 1e-3);
+  auto show = [&](const ServoLoop& l) {
+    return l.controller + ": " + (l.converged ? "converged" : l.stop_reason) + ", rate/gain " +
+           std::to_string(l.fitted_rate / sc.baseline_gain) + ", path deviation " + std::to_string(l.max_path_deviation_px) +
+           " px, final image error " + std::to_string(l.final_error_left_px) + " px";
+  };
+  RecordProperty("projective", show(p));
+  for (const auto& l : res.sweep) RecordProperty(l.controller, show(l));
+  // The rate falls away from the gain and the image paths bend more as the miscalibration grows ...
+  const ServoLoop &m1 = res.sweep[0], &m2 = res.sweep[1], &m4 = res.sweep[2];
+  EXPECT_TRUE(m1.converged) << show(m1);
+  EXPECT_TRUE(m2.converged) << show(m2);
+  EXPECT_GT(std::abs(m2.fitted_rate / sc.baseline_gain - 1.0), 3 * std::abs(p.fitted_rate / sc.baseline_gain - 1.0)) << show(m2);
+  EXPECT_GT(m1.max_path_deviation_px, 1.3 * p.max_path_deviation_px) << show(m1) << " / " << show(p);
+  EXPECT_GT(m2.max_path_deviation_px, 2.5 * p.max_path_deviation_px) << show(m2) << " / " << show(p);
+  EXPECT_GT(m2.max_path_deviation_px, m1.max_path_deviation_px);
+  // ... until, at 4x (20 % intrinsics, 12 % link lengths, 8 deg and 8 cm on the rig), its bent joint path runs
+  // into joint 3's upper limit (45 deg, the goal is at 40) and it stalls there, far from the goal.
+  EXPECT_FALSE(m4.converged) << show(m4);
+  EXPECT_NE(m4.stop_reason.find("limit of joint 3"), std::string::npos) << show(m4);
+  EXPECT_GT(m4.final_error_left_px, 10.0) << show(m4);
+  // Without joint limits it gets there, but slowly and along bent image paths.
+  ProjectiveServoScenario wide = comparison();
+  wide.joint_limits = JointLimits{Vector6::Constant(-5.0), Vector6::Constant(5.0)};
+  wide.sweep = {4.0};
+  const ProjectiveServoResult free = runProjectiveServo(wide, bench().model);
+  const ServoLoop& f4 = free.sweep[0];
+  RecordProperty("metric-ibvs x4 without joint limits", show(f4));
+  EXPECT_TRUE(f4.converged) << show(f4);
+  EXPECT_LT(f4.fitted_rate / sc.baseline_gain, 0.9) << show(f4);
+  EXPECT_GT(f4.max_path_deviation_px, 5 * p.max_path_deviation_px) << show(f4);
+  EXPECT_TRUE(free.loops[0].converged);
+}
+
+TEST(ServoBaselines, BroydenConvergesWithoutAModelAndRenewsItsJacobianWhenStalled) {
+  ProjectiveServoScenario sc = comparison();
+  sc.gains = {};
+  sc.metric_baseline = false;
+  const ProjectiveServoResult res = runProjectiveServo(sc, bench().model);
+  ASSERT_EQ(res.baselines.size(), 2u);
+  const ServoLoop& b = res.baselines[1];
+  EXPECT_EQ(b.controller, "broyden");
+  EXPECT_TRUE(b.converged) << b.stop_reason;
+  EXPECT_LT(b.final_error_left_px, 0.02);
+  EXPECT_LT(b.final_joint_error_rad, 1e-2);
+  // Noise-free, the first Jacobian from the probes is good enough to start exponentially.
+  EXPECT_GT(b.fitted_rate / sc.baseline_gain, 0.3);
+}
+
+TEST(ServoBaselines, SameSeedSameRun) {
+  ProjectiveServoScenario sc;
+  sc.gains = {1.0};
+  sc.sweep = {2.0};
+  const auto a = runProjectiveServo(sc, bench().model), b = runProjectiveServo(sc, bench().model);
+  ASSERT_EQ(a.baselines.size(), b.baselines.size());
+  for (std::size_t i = 0; i < a.baselines.size(); ++i) {
+    ASSERT_EQ(a.baselines[i].samples.size(), b.baselines[i].samples.size());
+    EXPECT_EQ(a.baselines[i].samples.back().q, b.baselines[i].samples.back().q);
+  }
+  EXPECT_EQ(a.loops[0].samples.back().q, b.loops[0].samples.back().q);
+}
+
+std::string errorOf(const std::string& text) {
+  try {
+    ProjectiveServoScenario::fromJson(nlohmann::json::parse(text), "s.json");
+  } catch (const uvs::InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ProjectiveServoScenario, RoundTripsAndNamesEachBadKey) {
+  const ProjectiveServoScenario d;
+  EXPECT_EQ(ProjectiveServoScenario::fromJson(d.toJson(), "d").toJson(), d.toJson());
+  EXPECT_EQ(errorOf(R"({"baselines": {"metric_ibvs": {"intrinsic_error": 0.1}}})").rfind("s.json: baselines.metric_ibvs.intrinsic_error: unknown key", 0), 0u)
+      << errorOf(R"({"baselines": {"metric_ibvs": {"intrinsic_error": 0.1}}})");
+  EXPECT_NE(errorOf(R"({"baselines": {"broyden": {"weight": 2}}})").find("baselines.broyden.weight"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"baselines": {"metric_ibvs": {"sweep": [1, 20]}}})").find("sweep level 20"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"start_deg": [0, -60, 0, 0, 0, 0]})").find("start_deg: is outside the joint limits"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"goal_deg": [0, 0, 0]})").find("goal_deg: must be a list of 6 numbers"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"adaptive_gain": {"at_zero": 0.5, "at_infinity": 1}})").find("adaptive_gain"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"joint_limits_deg": {"min": [0, 0, 0, 0, 0, 0], "max": [1, 1, 1, 1, 1, -1]}})").find("every min must be below its max"),
+            std::string::npos);
+  EXPECT_NE(errorOf(R"({"gains": []})").find("gains: must be a non-empty list"), std::string::npos);
+  // The Viper's limits come from ViSP and are applied when the arm changes.
+  const auto v = ProjectiveServoScenario::fromJson(nlohmann::json::parse(R"({"arm": "viper850", "start_deg": [0, 0, 0, 0, 10, 0], "goal_deg": [5, 5, 5, 5, 20, 5]})"), "v");
+  EXPECT_NEAR(v.limits().max(0), jointLimitsByName("viper850").max(0), 1e-12);
+  EXPECT_EQ(errorOf(R"({"sweep": []})").rfind("s.json: sweep: unknown key", 0), 0u);
+  EXPECT_EQ(errorOf(R"({"baselines": {"metric_ibvs": {"sweep": []}}})"), "no error");
+}
+
+}  // namespace
