@@ -22,4 +22,4 @@ target_link_libraries(bench_homography PRIVATE uvs::homography uvs_bench_main op
 
 add_executable(bench_projective bench_projective.cpp)
 uvs_target_defaults(bench_projective)
-target_link_libraries(bench_projective PRIVATE uvs::sim uvs_bench_main)
+target_link_libraries(bench_projective PRIVATE uvs::sim uvs_bench_main visp_core visp_robot visp_visual_features visp_vs)

@@ -1,8 +1,16 @@
-// The three-step projective calibration of the default scenario, and one
-// forward-kinematics-plus-projection evaluation of the calibrated model.
+// The three-step projective calibration of the default scenario, one
+// forward-kinematics-plus-projection evaluation of the calibrated model, and
+// one control iteration of each arm-servo controller of `uvs projective servo`
+// beside ViSP's eye-to-hand IBVS (vpServo EYETOHAND_L_cVf_fJe on vpViper850).
 #include <benchmark/benchmark.h>
 
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/robot/vpViper850.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+
 #include "uvs/projective/ProjectiveServo.h"
+#include "uvs/sim/ArmServo.h"
 #include "uvs/sim/ProjectiveCalibrationRun.h"
 
 namespace {
@@ -63,8 +71,103 @@ void controlIteration(benchmark::State& state) {
   }
 }
 
+// The same iteration through the simulation's controllers (ArmImageJacobian + the law), at the default
+// servo scenario's start; the Jacobian sources differ, the law is shared.
+struct ArmState {
+  uvs::sim::ArmWorld world;
+  uvs::sim::Vector6 q;
+  Eigen::Matrix2Xd l, r, gl, gr;
+  ArmState() {
+    world.arm = uvs::sim::armByName("puma560");
+    world.rig = uvs::sim::StereoRig::looking_at((world.arm(uvs::sim::Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
+    world.markers = uvs::sim::plateMarkers();
+    q << 0.3, -0.5, 0.4, 0.6, -0.4, 0.5;
+    uvs::sim::markerPixels(world.arm, world.rig, world.markers, q, l, r);
+    uvs::sim::markerPixels(world.arm, world.rig, world.markers, q + uvs::sim::Vector6::Constant(0.2), gl, gr);
+  }
+};
+
+void armIteration(benchmark::State& state, uvs::sim::ArmImageJacobian& jac) {
+  static const ArmState a;
+  Eigen::MatrixXd J(16, 6);
+  Eigen::VectorXd s, sg, e;
+  uvs::sim::stackFeatures(a.gl, a.gr, sg);
+  const uvs::projective::ProjectiveServoOptions o;
+  for (auto _ : state) {
+    jac.jacobian(a.q, a.l, a.r, J);
+    uvs::sim::stackFeatures(a.l, a.r, s);
+    e = s - sg;
+    const auto c = uvs::projective::projectiveServoLaw(o, J, e, a.q, 0.02, {}, {});
+    benchmark::DoNotOptimize(c.dq.data());
+  }
+}
+
+void armProjective(benchmark::State& state) {
+  uvs::sim::ProjectiveImageJacobian jac(defaultRun().result.model);
+  armIteration(state, jac);
+}
+
+void armMetric(benchmark::State& state) {
+  const ArmState a;
+  uvs::sim::MetricImageJacobian jac(
+      uvs::sim::miscalibratedModel("puma560", a.world.rig, a.world.markers, uvs::sim::Miscalibration{}, 1.0, 1));
+  armIteration(state, jac);
+}
+
+void armBroyden(benchmark::State& state) {
+  const ArmState a;
+  uvs::sim::Random rng(1);
+  uvs::sim::BroydenImageJacobian jac(uvs::sim::probeJacobian(a.world, a.q, 0.02, rng), {});
+  armIteration(state, jac);
+}
+
+// ViSP's eye-to-hand IBVS of one camera and 4 points on vpViper850: features from pixels, fJe, the law
+// (8 rows; the uvs controllers above stack two cameras, 16 rows).
+void armVisp(benchmark::State& state) {
+  const vpViper850 robot;
+  vpColVector q(6);
+  for (unsigned i = 0; i < 6; ++i) q[i] = 0.1 * (i + 1);
+  vpHomogeneousMatrix fMe;
+  robot.get_fMe(q, fMe);
+  const vpHomogeneousMatrix cMf(1.5, 0.1, 0.2, 0.1, -0.2, 0.3);
+  const vpCameraParameters cam(900, 880, 330, 250);
+  std::vector<vpFeaturePoint> s(4), sd(4);
+  vpServo task;
+  task.setServo(vpServo::EYETOHAND_L_cVf_fJe);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(0.5);
+  task.set_cVf(vpVelocityTwistMatrix(cMf));
+  std::vector<vpColVector> pts;
+  for (int i = 0; i < 4; ++i) {
+    vpColVector X(4);
+    X[0] = 0.05 * ((i & 1) ? 1 : -1);
+    X[1] = 0.05 * ((i & 2) ? 1 : -1);
+    X[2] = 0.08;
+    X[3] = 1;
+    const vpColVector c = cMf * fMe * X;
+    pts.push_back(c);
+    sd[i].buildFrom(c[0] / c[2] + 0.01, c[1] / c[2] - 0.01, c[2]);
+    task.addFeature(s[i], sd[i]);
+  }
+  vpMatrix fJe;
+  for (auto _ : state) {
+    for (int i = 0; i < 4; ++i) {
+      const double u = cam.get_u0() + cam.get_px() * pts[i][0] / pts[i][2], v = cam.get_v0() + cam.get_py() * pts[i][1] / pts[i][2];
+      s[i].buildFrom((u - cam.get_u0()) / cam.get_px(), (v - cam.get_v0()) / cam.get_py(), pts[i][2]);
+    }
+    robot.get_fJe(q, fJe);
+    task.set_fJe(fJe);
+    vpColVector dq = task.computeControlLaw();
+    benchmark::DoNotOptimize(dq.data);
+  }
+}
+
 }  // namespace
 
+BENCHMARK(armProjective)->Name("arm_servo_iteration/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(armMetric)->Name("arm_servo_iteration/uvs_metric_ibvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(armBroyden)->Name("arm_servo_iteration/uvs_broyden")->Unit(benchmark::kMicrosecond);
+BENCHMARK(armVisp)->Name("arm_servo_iteration/visp_eye_to_hand_1_camera")->Unit(benchmark::kMicrosecond);
 BENCHMARK(controlIteration)->Name("projective_servo_iteration_4_markers_2_cameras")->Unit(benchmark::kMicrosecond);
 BENCHMARK(calibrateDefault)->Name("projective_calibration/default")->Unit(benchmark::kMillisecond);
 BENCHMARK(forwardAndProject)->Name("projective_forward_kinematics_4_markers_2_cameras")->Unit(benchmark::kMicrosecond);

@@ -152,16 +152,20 @@ TEST_F(App, ShippedExampleScenariosRun) {
   for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {
     const std::string name = entry.path().filename().string();
     const std::string command = name.substr(0, name.find('_'));
-    if (command != "ibvs" && command != "plan" && command != "homography" && command != "projective") continue;
+    if (command != "ibvs" && command != "plan" && command != "homography" && command != "projective" &&
+        command != "projective-servo")
+      continue;
     ++count;
-    const std::string sub = command == "projective" ? "projective calibrate" : command;
+    const std::string sub = command == "projective"         ? "projective calibrate"
+                            : command == "projective-servo" ? "projective servo"
+                                                            : command;
     const Result r = run(sub + " '" + entry.path().string() + "' --out run -q");
     EXPECT_EQ(r.code, 0) << name << ": " << r.err;
     const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
     const char* key = command == "plan" ? "success" : command == "projective" ? "ok" : "converged";
     EXPECT_EQ(s[key], true) << name;
   }
-  EXPECT_GE(count, 6);
+  EXPECT_GE(count, 7);
 }
 
 TEST_F(App, DefaultPlanIsFeasibleTracksAndWritesTheRunFolder) {
