@@ -113,14 +113,14 @@ class ScaledViper850 : public vpViper850 {
 
 ArmForward viperForward(const std::array<double, 6>& errors) {
   return [robot = std::make_shared<const ScaledViper850>(errors)](const Eigen::Matrix<double, 6, 1>& q) {
-      vpColVector qv(6);
-      for (unsigned i = 0; i < 6; ++i) qv[i] = q(static_cast<Eigen::Index>(i));
-      vpHomogeneousMatrix fMe;
-      robot->get_fMe(qv, fMe);
-      Eigen::Matrix4d T;
-      for (unsigned r = 0; r < 4; ++r)
-        for (unsigned c = 0; c < 4; ++c) T(r, c) = fMe[r][c];
-      return T;
+    vpColVector qv(6);
+    for (unsigned i = 0; i < 6; ++i) qv[i] = q(static_cast<Eigen::Index>(i));
+    vpHomogeneousMatrix fMe;
+    robot->get_fMe(qv, fMe);
+    Eigen::Matrix4d T;
+    for (unsigned r = 0; r < 4; ++r)
+      for (unsigned c = 0; c < 4; ++c) T(r, c) = fMe[r][c];
+    return T;
   };
 }
 

@@ -274,7 +274,9 @@ TEST_F(App, ProjectiveServoConvergesAtTheCommandedRateAndChecksItsModel) {
   EXPECT_GT(s["start"]["tool_offset_deg"].get<double>(), 20.0);
   for (const auto& run_ : s["runs"]) {
     EXPECT_EQ(run_["converged"], true);
-    if (run_["gain"].is_number()) EXPECT_NEAR(run_["fitted_rate_over_gain"].get<double>(), 1.0, 0.1);
+    if (run_["gain"].is_number()) {
+      EXPECT_NEAR(run_["fitted_rate_over_gain"].get<double>(), 1.0, 0.1);
+    }
     // With 0.1 px noise on the current and the recorded goal images.
     EXPECT_LT(run_["final_tool_error_m"].get<double>(), 5e-3);
     EXPECT_LT(run_["final_image_error_left_px"].get<double>(), 0.6);

@@ -72,6 +72,21 @@ TEST(MiscalibratedModel, ScalesOnePatternAndChecksItsInput) {
   EXPECT_THROW(miscalibratedModel("kuka", b.rig, b.markers, Miscalibration{}, 1.0, 3), std::invalid_argument);
 }
 
+TEST(ArmWithLengthErrors, ScalesTheLinksOfBothArms) {
+  Vector6 q;
+  q << 0.2, -0.4, 0.3, 0.5, 0.6, -0.2;
+  for (const char* name : {"puma560", "viper850"}) {
+    const Eigen::Matrix4d T = armByName(name)(q), T0 = armWithLengthErrors(name, {})(q);
+    EXPECT_LT((T - T0).norm(), 1e-15) << name;
+    const Eigen::Matrix4d T1 = armWithLengthErrors(name, {0.05, 0.05, 0.05, 0.05, 0.05, 0.05})(q);
+    // Longer links put the flange farther out, by a few percent of its reach; the joints' rotations stay.
+    const double reach = T.block<3, 1>(0, 3).norm(), moved = (T1.block<3, 1>(0, 3) - T.block<3, 1>(0, 3)).norm();
+    EXPECT_GT(moved, 0.01 * reach) << name;
+    EXPECT_LT(moved, 0.1 * reach) << name;
+    EXPECT_LT((T1.topLeftCorner<3, 3>() - T.topLeftCorner<3, 3>()).norm(), 1e-12) << name;
+  }
+}
+
 ProjectiveServoScenario comparison() {
   ProjectiveServoScenario sc;  // the default 0.36 m / 37 deg alignment
   sc.gains = {0.5};
