@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace uvs::projective {
 
@@ -33,7 +36,7 @@ void ProjectiveServoOptions::validate() const {
 
 ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,
                                 const Eigen::VectorXd& q, double dt, const Eigen::VectorXd& q_min,
-                                const Eigen::VectorXd& q_max) {
+                                const Eigen::VectorXd& q_max, const Eigen::VectorXd& dq_ff) {
   ServoCommand c;
   const double x = e.lpNorm<Eigen::Infinity>();
   c.gain = o.lambda;
@@ -63,6 +66,7 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
     y(i) = kept ? -c.gain * y(i) / (s2(i) + mu2) : (g.size() ? g(i) : 0.0);
   }
   c.dq = eig.eigenvectors() * y;
+  if (dq_ff.size() == n) c.dq += dq_ff;
   double scale = 1.0;
   if (o.max_joint_speed > 0) {
     const double m = c.dq.lpNorm<Eigen::Infinity>();
@@ -84,6 +88,128 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
   c.dq *= scale;
   c.scale = scale;
   return c;
+}
+
+void ImageInverseOptions::validate() const {
+  auto bad = [](const char* f) { throw std::invalid_argument(std::string("ImageInverseOptions: '") + f + "' is out of range"); };
+  if (random_starts < 0) bad("random_starts");
+  if (max_iterations < 1) bad("max_iterations");
+  if (!(ambiguity_px >= 0)) bad("ambiguity_px");
+  if (!(max_rms_px > 0)) bad("max_rms_px");
+}
+
+namespace {
+// Residuals (predicted - measured) and their Jacobian at q; false if a marker projects to infinity.
+bool imageResiduals(const ProjectiveModel& model, ProjectiveData& ws, const Eigen::Matrix2Xd& left,
+                    const Eigen::Matrix2Xd& right, const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
+  const Eigen::Index m = left.cols();
+  forwardKinematics(model, ws, q);
+  Eigen::Vector2d l, rr;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Jl, Jr;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    if (!predictMarker(model, ws, static_cast<int>(k), l, rr)) return false;
+    r.segment<2>(4 * k) = l - left.col(k);
+    r.segment<2>(4 * k + 2) = rr - right.col(k);
+    if (J) {
+      const Vector4d M = displacement(ws) * model.markers.col(k);
+      if (!motorImageJacobian(model, ws, M, Jl, Jr)) return false;
+      J->middleRows(4 * k, 2) = Jl;
+      J->middleRows(4 * k + 2, 2) = Jr;
+    }
+  }
+  return r.allFinite();
+}
+}  // namespace
+
+ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Eigen::Matrix2Xd& left,
+                                          const Eigen::Matrix2Xd& right, const Eigen::VectorXd& q0,
+                                          const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
+                                          const ImageInverseOptions& o) {
+  o.validate();
+  const int n = model.joints();
+  const Eigen::Index m = model.markers.cols();
+  if (left.cols() != m || right.cols() != m)
+    throw std::invalid_argument("imageInverseKinematics: " + std::to_string(left.cols()) + " and " +
+                                std::to_string(right.cols()) + " image points for a model of " + std::to_string(m) +
+                                " markers");
+  if (q0.size() != n || q_min.size() != n || q_max.size() != n)
+    throw std::invalid_argument("imageInverseKinematics: q0 and the limits need " + std::to_string(n) + " joints");
+  if (!(q_min.array() < q_max.array()).all())
+    throw std::invalid_argument("imageInverseKinematics: every q_min must be below its q_max");
+  ProjectiveData ws(model);
+  Eigen::VectorXd r(4 * m), r_try(4 * m);
+  Eigen::MatrixXd J(4 * m, n);
+  auto clamp = [&](Eigen::VectorXd q) { return Eigen::VectorXd(q.cwiseMax(q_min).cwiseMin(q_max)); };
+  // Levenberg-Marquardt from one start; returns the RMS (px) reached, or infinity.
+  auto solve = [&](Eigen::VectorXd& q) {
+    if (!imageResiduals(model, ws, left, right, q, r, &J)) return std::numeric_limits<double>::infinity();
+    double cost = r.squaredNorm(), mu = 1e-3;
+    for (int it = 0; it < o.max_iterations; ++it) {
+      const Eigen::MatrixXd A = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * r;
+      bool improved = false;
+      for (int tries = 0; tries < 10 && !improved; ++tries) {
+        Eigen::MatrixXd Ad = A;
+        Ad.diagonal() += mu * (A.diagonal().array() + 1e-9).matrix();
+        const Eigen::VectorXd q_try = clamp(q - Ad.ldlt().solve(g));
+        if (imageResiduals(model, ws, left, right, q_try, r_try, nullptr) && r_try.squaredNorm() < cost) {
+          const double gain = cost - r_try.squaredNorm();
+          q = q_try;
+          cost = r_try.squaredNorm();
+          mu = std::max(mu / 3, 1e-12);
+          improved = true;
+          if (gain < 1e-14 * (1 + cost)) it = o.max_iterations;  // converged
+        } else {
+          mu *= 4;
+        }
+      }
+      if (!improved || !imageResiduals(model, ws, left, right, q, r, &J)) break;
+    }
+    return std::sqrt(cost / double(2 * m));
+  };
+  std::vector<std::pair<double, Eigen::VectorXd>> minima;
+  std::uint64_t state = o.seed;
+  auto uniform = [&]() {  // splitmix64: a fixed sequence on every platform
+    state += 0x9e3779b97f4a7c15ULL;
+    std::uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  for (int start = 0; start <= o.random_starts; ++start) {
+    Eigen::VectorXd q = clamp(q0);
+    if (start > 0 && start % 2 == 1) {  // near the reading: the goal is usually within a radian or so per joint
+      for (int i = 0; i < n; ++i) q(i) += 2.0 * uniform() - 1.0;
+      q = clamp(q);
+    } else if (start > 0) {  // anywhere in the ranges: the other branches of the arm
+      for (int i = 0; i < n; ++i) q(i) = q_min(i) + (q_max(i) - q_min(i)) * uniform();
+    }
+    const double rms = solve(q);
+    if (std::isfinite(rms)) minima.emplace_back(rms, q);
+  }
+  ImageInverseResult res;
+  if (minima.empty()) {
+    res.failure = "no start gave finite predictions of the markers";
+    return res;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& mn : minima) best = std::min(best, mn.first);
+  std::vector<Eigen::VectorXd> good;
+  for (const auto& mn : minima) {
+    if (mn.first > best + o.ambiguity_px) continue;
+    bool known = false;
+    for (const auto& g : good) known = known || (g - mn.second).norm() < 1e-3;
+    if (!known) good.push_back(mn.second);
+  }
+  res.solutions = static_cast<int>(good.size());
+  res.q = good.front();
+  for (const auto& g : good)
+    if ((g - q0).norm() < (res.q - q0).norm()) res.q = g;
+  imageResiduals(model, ws, left, right, res.q, r, nullptr);
+  res.rms_px = std::sqrt(r.squaredNorm() / double(2 * m));
+  res.ok = res.rms_px <= o.max_rms_px;
+  if (!res.ok) res.failure = "the images are not reachable by the model: best RMS " + std::to_string(res.rms_px) + " px";
+  return res;
 }
 
 }  // namespace uvs::projective

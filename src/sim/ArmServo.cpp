@@ -185,7 +185,8 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
   Eigen::Matrix2Xd tl, tr;  // noise-free goal pixels, for the reported errors and the straight segments
   markerPixels(world.arm, world.rig, world.markers, goal_q, tl, tr);
   Eigen::MatrixXd J(4 * m, 6);
-  Eigen::VectorXd e(4 * m), s, s_goal;
+  Eigen::VectorXd e(4 * m), s, s_goal, s_ref(4 * m), e_law(4 * m);
+  Eigen::VectorXd dq_ff = Eigen::VectorXd::Zero(6);
   stackFeatures(gl, gr, s_goal);
   Eigen::Matrix2Xd lm, rm;
   const Eigen::VectorXd q_min = st.use_limits ? Eigen::VectorXd(st.limits.min) : Eigen::VectorXd();
@@ -203,7 +204,13 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
     stackFeatures(lm, rm, s);
     e = s - s_goal;
     smp.error_px = std::sqrt(e.squaredNorm() / double(2 * m));
-    const bool stalled = k - window >= window_start &&
+    const bool on_reference = st.reference && st.reference(smp.t, s_ref, dq_ff);
+    if (on_reference) {
+      e_law = s - s_ref;
+      window_start = k;
+      loop.planned = true;
+    }
+    const bool stalled = !on_reference && k - window >= window_start &&
                          smp.error_px > (1.0 - st.stall_decrease) * loop.samples[static_cast<std::size_t>(k - window)].error_px;
     bool renewed = false;
     if (stalled && smp.error_px >= st.stop_px && smp.t < st.max_time_s && (renewed = jac.renew(q))) {
@@ -214,7 +221,7 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
     if (!std::isfinite(smp.error_px) || smp.error_px > st.diverged_px) {
       loop.diverged = true;
       loop.stop_reason = "diverged: image error above " + std::to_string(st.diverged_px) + " px";
-    } else if (smp.error_px < st.stop_px) {
+    } else if (!on_reference && smp.error_px < st.stop_px) {
       loop.converged = true;
       loop.stop_reason = "converged";
     } else if (smp.t >= st.max_time_s) {
@@ -230,7 +237,9 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
       loop.stop_reason = "no Jacobian: a marker is at infinity or behind a camera of the controller's model";
     } else {
       stop = false;
-      const projective::ServoCommand c = projective::projectiveServoLaw(st.law, J, e, q, st.dt, q_min, q_max);
+      const projective::ServoCommand c =
+          on_reference ? projective::projectiveServoLaw(st.law, J, e_law, q, st.dt, q_min, q_max, dq_ff)
+                       : projective::projectiveServoLaw(st.law, J, e, q, st.dt, q_min, q_max);
       smp.dq = c.dq;
       smp.condition = c.condition;
       loop.joint_limit_events += c.limited_by_joint;
@@ -259,7 +268,7 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
       const double y = std::log(p.error_px);
       sx += p.t, sy += y, sxx += p.t * p.t, sxy += p.t * y, ++n;
     }
-  if (n > 2) loop.fitted_rate = -(n * sxy - sx * sy) / (n * sxx - sx * sx);
+  if (n > 2 && !loop.planned) loop.fitted_rate = -(n * sxy - sx * sy) / (n * sxx - sx * sx);
   const ServoSample& first = loop.samples.front();
   for (const auto& p : loop.samples)
     for (Eigen::Index i = 0; i < m; ++i) {

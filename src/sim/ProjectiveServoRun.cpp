@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 
 #include "uvs/common/Error.h"
 #include "uvs/report/Csv.h"
@@ -79,6 +81,8 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     c.number("damping", s.damping, 0.0, 1e6);
     c.number("limit_avoidance", s.limit_avoidance, 0.0, 1e6);
     c.number("singular_condition", s.singular_condition, 1.0, 1e16);
+    c.choice("goal_path", s.goal_path, {"direct", "planned"});
+    c.number("path_duration_s", s.path_duration_s, 0.0, 1e4);
     c.finish();
   }
   {
@@ -147,7 +151,8 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
           {"control",
            {{"dt", dt}, {"max_time_s", max_time_s}, {"convergence_px", convergence_px},
             {"max_joint_speed", max_joint_speed}, {"damping", damping}, {"limit_avoidance", limit_avoidance},
-            {"singular_condition", singular_condition}}},
+            {"singular_condition", singular_condition}, {"goal_path", goal_path},
+            {"path_duration_s", path_duration_s}}},
           {"noise", {{"sigma_px", sigma_px}}},
           {"baselines",
            {{"gain", baseline_gain},
@@ -205,6 +210,33 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     res.start_tool_offset_deg =
         Eigen::AngleAxisd(Eigen::Matrix3d(T0.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
   }
+  // goal_path planned: the goal configuration from the goal images by the model alone, and a joint quintic to it.
+  std::function<bool(double, Eigen::VectorXd&, Eigen::VectorXd&)> reference;
+  if (sc.goal_path == "planned") {
+    projective::ImageInverseOptions io;
+    io.seed = sc.seed;
+    res.planned_goal = projective::imageInverseKinematics(model, gl, gr, sc.start, st.limits.min, st.limits.max, io);
+    if (!res.planned_goal.ok) throw InputError("control.goal_path: planned: " + res.planned_goal.failure);
+    const Vector6 delta = res.planned_goal.q - sc.start;
+    const double v = sc.max_joint_speed > 0 ? 0.5 * sc.max_joint_speed : 0.5;  // room left for the feedback
+    res.path_duration_s = sc.path_duration_s > 0 ? sc.path_duration_s : std::max(2.0, 1.875 * delta.lpNorm<Eigen::Infinity>() / v);
+    auto ws = std::make_shared<projective::ProjectiveData>(model);
+    const double T = res.path_duration_s;
+    const Vector6 q0 = sc.start;
+    reference = [ws, &model, q0, delta, T](double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff) {
+      if (t >= T) return false;
+      const double u = t / T, p = u * u * u * (10 - 15 * u + 6 * u * u), dp = 30 * u * u * (1 - u) * (1 - u) / T;
+      projective::forwardKinematics(model, *ws, Eigen::VectorXd(q0 + p * delta));
+      Eigen::Vector2d l, r;
+      for (Eigen::Index k = 0; k < model.markers.cols(); ++k) {
+        if (!projective::predictMarker(model, *ws, static_cast<int>(k), l, r)) return false;
+        s_ref.segment<2>(4 * k) = l;
+        s_ref.segment<2>(4 * k + 2) = r;
+      }
+      dq_ff = dp * delta;
+      return true;
+    };
+  }
   // Every loop draws its noise from its own stream, seed + 7919 (k + 1), so that loops do not depend on each other.
   int stream = 0;
   auto loopRng = [&]() { return Random(sc.seed + 7919ULL * static_cast<std::uint64_t>(++stream)); };
@@ -214,6 +246,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     s.law.adaptive = law.adaptive;
     s.law.lambda_inf = law.lambda_inf;
     s.law.slope = law.slope;
+    s.reference = reference;
     ProjectiveImageJacobian jac(model);
     Random rng = loopRng();
     ServoLoop l = closeArmLoop(world, jac, s, sc.start, sc.goal, gl, gr, rng);
@@ -283,7 +316,9 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"final_tool_error_m", l.final_tool_error_m},
           {"final_tool_error_deg", l.final_tool_error_deg},
           {"fitted_rate_per_s", l.fitted_rate},
-          {"fitted_rate_over_gain", l.adaptive || l.gain <= 0 ? nlohmann::json(nullptr) : nlohmann::json(l.fitted_rate / l.gain)},
+          {"goal_path", l.planned ? "planned" : "direct"},
+          {"fitted_rate_over_gain",
+           l.adaptive || l.planned || l.gain <= 0 ? nlohmann::json(nullptr) : nlohmann::json(l.fitted_rate / l.gain)},
           {"max_path_deviation_px", l.max_path_deviation_px},
           {"joint_limit_events", l.joint_limit_events},
           {"jacobian_renewals", l.renewals},
@@ -325,8 +360,18 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
       baselines["broyden"]["probe_step_deg"] = sc.probe_step / kDeg;
     }
   }
+  nlohmann::json planned = nullptr;
+  if (sc.goal_path == "planned") {
+    planned = {{"goal_estimate_deg", degrees(Vector6(res.planned_goal.q))},
+               {"goal_estimate_error_rad", (Vector6(res.planned_goal.q) - sc.goal).norm()},
+               {"image_rms_px", res.planned_goal.rms_px},
+               {"equally_good_configurations", res.planned_goal.solutions},
+               {"path_duration_s", res.path_duration_s}};
+  }
   return {{"scenario", sc.name},
           {"seed", sc.seed},
+          {"goal_path", sc.goal_path},
+          {"planned_path", planned},
           {"model", model_source},
           {"noise_sigma_px", sc.sigma_px},
           {"convergence_threshold_px", sc.convergence_px + 2.0 * sc.sigma_px},

@@ -200,4 +200,49 @@ TEST(ProjectiveServo, NullSpaceTaskCentresTheJointsWithoutMovingTheImage) {
   EXPECT_LT((projectiveServoLaw(o, J, e, q, 0.02, {}, {}).dq - without.dq).norm(), 1e-12);
 }
 
+TEST(ImageInverseKinematics, RecoversTheConfigurationNearestTheReadingFromImagesAlone) {
+  const Bench& b = bench();
+  const uvs::sim::JointLimits lim = uvs::sim::jointLimitsByName("puma560");
+  const Eigen::VectorXd qmin = lim.min, qmax = lim.max;
+  Random rng(21);
+  for (int trial = 0; trial < 5; ++trial) {
+    Vector6 q;
+    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.6, 0.6);
+    q(1) = rng.uniform(-0.6, 0.2);
+    Eigen::Matrix2Xd l, r;
+    markerPixels(forwardOf(b.arm), b.rig, b.markers, q, l, r);
+    // The reading is far from the goal: only the random starts can find it.
+    Vector6 q0 = q;
+    q0(0) += 0.5;
+    q0(4) -= 0.5;
+    q0(5) += 0.9;
+    ImageInverseOptions o;
+    o.seed = 5 + trial;
+    const ImageInverseResult res = imageInverseKinematics(b.model, l, r, q0, qmin, qmax, o);
+    ASSERT_TRUE(res.ok) << res.failure;
+    EXPECT_LT(res.rms_px, 1e-5) << trial;
+    EXPECT_GE(res.solutions, 1);
+    // Every configuration it calls equally good gives the same images; the true one is the nearest to q0.
+    EXPECT_LT((res.q - q).norm(), 1e-5) << trial << ": " << res.q.transpose() << " vs " << q.transpose();
+  }
+}
+
+TEST(ImageInverseKinematics, ReportsImagesNoConfigurationExplainsAndBadInput) {
+  const Bench& b = bench();
+  const uvs::sim::JointLimits lim = uvs::sim::jointLimitsByName("puma560");
+  Vector6 q = Vector6::Constant(0.2);
+  Eigen::Matrix2Xd l, r;
+  markerPixels(forwardOf(b.arm), b.rig, b.markers, q, l, r);
+  r.row(1).array() += 40.0;  // no 3D points project there in both cameras
+  r(0, 0) += 25.0;
+  const ImageInverseResult res = imageInverseKinematics(b.model, l, r, q, lim.min, lim.max);
+  EXPECT_FALSE(res.ok);
+  EXPECT_NE(res.failure.find("not reachable by the model"), std::string::npos) << res.failure;
+  EXPECT_THROW(imageInverseKinematics(b.model, l.leftCols(3), r, q, lim.min, lim.max), std::invalid_argument);
+  EXPECT_THROW(imageInverseKinematics(b.model, l, r, q, lim.max, lim.min), std::invalid_argument);
+  ImageInverseOptions bad;
+  bad.max_iterations = 0;
+  EXPECT_THROW(imageInverseKinematics(b.model, l, r, q, lim.min, lim.max, bad), std::invalid_argument);
+}
+
 }  // namespace

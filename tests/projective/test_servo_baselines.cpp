@@ -169,6 +169,30 @@ TEST(ServoBaselines, SameSeedSameRun) {
   EXPECT_EQ(a.loops[0].samples.back().q, b.loops[0].samples.back().q);
 }
 
+TEST(ServoBaselines, PlannedGoalPathAvoidsTheDirectLawsLocalMinimum) {
+  // A 0.38 m, 38 deg alignment with joint 6 turning 51 deg: the direct law stops with the plate turned the
+  // wrong way; through the model's inverse kinematics and a joint-space path it gets there.
+  ProjectiveServoScenario sc = comparison();
+  sc.goal << -15, -5, 40, -10, -60, 80;
+  sc.goal *= EIGEN_PI / 180;
+  sc.metric_baseline = sc.broyden_baseline = false;
+  const ProjectiveServoResult direct = runProjectiveServo(sc, bench().model);
+  ASSERT_EQ(direct.loops.size(), 1u);
+  EXPECT_FALSE(direct.loops[0].converged);
+  EXPECT_NE(direct.loops[0].stop_reason.find("stalled"), std::string::npos) << direct.loops[0].stop_reason;
+  EXPECT_GT(direct.loops[0].final_tool_error_deg, 30.0);
+  sc.goal_path = "planned";
+  const ProjectiveServoResult planned = runProjectiveServo(sc, bench().model);
+  ASSERT_TRUE(planned.planned_goal.ok) << planned.planned_goal.failure;
+  EXPECT_LT((planned.planned_goal.q - sc.goal).norm(), 1e-4);
+  const ServoLoop& l = planned.loops[0];
+  EXPECT_TRUE(l.converged) << l.stop_reason;
+  EXPECT_TRUE(l.planned);
+  EXPECT_LT(l.final_joint_error_rad, 1e-3);
+  EXPECT_LT(l.final_tool_error_deg, 0.1);
+  EXPECT_EQ(l.joint_limit_events, 0);
+}
+
 std::string errorOf(const std::string& text) {
   try {
     ProjectiveServoScenario::fromJson(nlohmann::json::parse(text), "s.json");
@@ -191,6 +215,8 @@ TEST(ProjectiveServoScenario, RoundTripsAndNamesEachBadKey) {
   EXPECT_NE(errorOf(R"({"joint_limits_deg": {"min": [0, 0, 0, 0, 0, 0], "max": [1, 1, 1, 1, 1, -1]}})").find("every min must be below its max"),
             std::string::npos);
   EXPECT_NE(errorOf(R"({"gains": []})").find("gains: must be a non-empty list"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"control": {"goal_path": "straight"}})").find("control.goal_path: must be one of direct, planned"),
+            std::string::npos);
   // The Viper's limits come from ViSP and are applied when the arm changes.
   const auto v = ProjectiveServoScenario::fromJson(nlohmann::json::parse(R"({"arm": "viper850", "start_deg": [0, 0, 0, 0, 10, 0], "goal_deg": [5, 5, 5, 5, 20, 5]})"), "v");
   EXPECT_NEAR(v.limits().max(0), jointLimitsByName("viper850").max(0), 1e-12);

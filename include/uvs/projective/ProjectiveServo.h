@@ -7,6 +7,9 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+#include <string>
+
 #include "uvs/projective/ProjectiveKinematics.h"
 
 namespace uvs::projective {
@@ -46,8 +49,36 @@ struct ServoCommand {
   bool limited_by_joint = false;
   int limiting_joint = -1;     ///< the joint whose limit scaled the command most (0-based), -1 if none
 };
+/// dq_ff (optional, joint velocities) is added before the limits: the feed-forward of a moving target
+/// s*(t) = s(q*(t)), where J⁺ ds*/dt = dq*/dt.
 ServoCommand projectiveServoLaw(const ProjectiveServoOptions& options, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,
                                 const Eigen::VectorXd& q, double dt, const Eigen::VectorXd& q_min,
-                                const Eigen::VectorXd& q_max);
+                                const Eigen::VectorXd& q_max, const Eigen::VectorXd& dq_ff = Eigen::VectorXd());
+
+/// Inverse kinematics from images: the configuration whose predicted marker images (the model's forward
+/// kinematics, eq. 18 and 2) best match `left`, `right` (2 x markers each) in least squares over both
+/// cameras. Levenberg-Marquardt from q0 and from `random_starts` seeded draws (alternately within 1 rad
+/// per joint of q0 and anywhere in [q_min, q_max]), each clamped to the limits. An arm reaches one tool pose with several configurations (the same images): of
+/// the minima within `ambiguity_px` RMS of the best, the one closest to q0 is returned.
+struct ImageInverseOptions {
+  int random_starts = 48;
+  int max_iterations = 100;
+  double ambiguity_px = 0.5;
+  double max_rms_px = 2.0;     ///< above this the images are called unreachable by the model
+  std::uint64_t seed = 1;
+  void validate() const;       ///< throws std::invalid_argument naming the field
+};
+struct ImageInverseResult {
+  bool ok = false;
+  Eigen::VectorXd q;
+  double rms_px = 0.0;         ///< RMS over the markers of the 2D reprojection error, both cameras
+  int solutions = 0;           ///< distinct minima within ambiguity_px of the best
+  std::string failure;
+};
+/// \throws std::invalid_argument on sizes that do not match the model or limits with min >= max.
+ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Eigen::Matrix2Xd& left,
+                                          const Eigen::Matrix2Xd& right, const Eigen::VectorXd& q0,
+                                          const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
+                                          const ImageInverseOptions& options = {});
 
 }  // namespace uvs::projective

@@ -146,6 +146,11 @@ struct LoopSettings {
   double stall_decrease = 0.1;
   JointLimits limits;
   bool use_limits = true;
+  /// Optional moving target: for t before its end, reference(t, s_ref, dq_ff) gives the image target
+  /// (stacked as the features) and the joint feed-forward, and returns true; the loop servos on
+  /// s - s_ref(t) and adds dq_ff. After it, the target is the goal images. Stalls are only looked for
+  /// after the reference has ended.
+  std::function<bool(double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff)> reference;
 };
 
 struct ServoLoop {
@@ -153,6 +158,7 @@ struct ServoLoop {
   double gain = 0;
   bool adaptive = false;
   bool converged = false, diverged = false;
+  bool planned = false;         ///< servoed along a reference before the goal
   std::string stop_reason;
   double final_error_left_px = 0, final_error_right_px = 0, final_joint_error_rad = 0;
   double final_tool_error_m = 0, final_tool_error_deg = 0;

@@ -10,6 +10,12 @@
 /// with a miscalibrated metric model (also swept over miscalibration levels)
 /// and the model-free Broyden servo.
 ///
+/// goal_path planned (the projective loops only; the baselines stay direct): the goal configuration is
+/// estimated from the goal images by the model's inverse kinematics (imageInverseKinematics, from the
+/// start reading), the joints follow a quintic from the start to it in path_duration_s (0: from the
+/// speed limit), and the loop tracks the model's predicted images along it with joint feed-forward,
+/// then regulates to the goal images. It avoids the local minima of the direct law for large motions.
+///
 /// Convergence: the measured RMS image error falls below convergence_px + 2 sigma_px
 /// (2 sigma: the floor of the measured error at the goal, where both the
 /// current and the recorded goal images carry noise of sigma per coordinate).
@@ -22,7 +28,8 @@
 /// joint_limits_deg: {min: [6], max: [6]}        (default: the arm's mechanical ranges)
 /// gains: [numbers]                               one closed loop per gain (1/s)
 /// adaptive_gain: {enabled, at_zero, at_infinity, slope_at_zero}   one more loop (vpAdaptiveGain's lambda(|e|∞))
-/// control: {dt, max_time_s, convergence_px, max_joint_speed, damping, limit_avoidance, singular_condition}
+/// control: {dt, max_time_s, convergence_px, max_joint_speed, damping, limit_avoidance, singular_condition,
+///           goal_path: direct | planned, path_duration_s}
 /// noise: {sigma_px}
 /// baselines: {gain,
 ///             metric_ibvs: {enabled, intrinsics_error, link_length_error, rig_rotation_error_deg,
@@ -59,6 +66,8 @@ struct ProjectiveServoScenario {
   double adaptive_at_zero = 2.0, adaptive_at_infinity = 0.25, adaptive_slope = 0.2;
   double dt = 0.02, max_time_s = 120.0, convergence_px = 0.05, max_joint_speed = 1.0, damping = 0.0;
   double limit_avoidance = 0.0, singular_condition = 1e3;
+  std::string goal_path = "direct";
+  double path_duration_s = 0.0;
   double sigma_px = 0.1;
   double baseline_gain = 0.5;
   bool metric_baseline = true;
@@ -78,6 +87,8 @@ struct ProjectiveServoResult {
   std::vector<ServoLoop> baselines; ///< at baseline_gain: projective, metric-ibvs (level 1), broyden
   std::vector<ServoLoop> sweep;     ///< metric-ibvs at each sweep level
   double start_error_px = 0, start_tool_offset_m = 0, start_tool_offset_deg = 0;
+  projective::ImageInverseResult planned_goal;  ///< goal_path planned: the estimated goal configuration
+  double path_duration_s = 0;
 };
 
 /// \throws InputError when the model does not match the scenario (joints, markers).
