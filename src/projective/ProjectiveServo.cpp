@@ -11,6 +11,10 @@
 
 namespace uvs::projective {
 
+namespace {
+constexpr int kMaxJoints = 12;
+}  // namespace
+
 bool motorImageJacobian(const ProjectiveModel& model, const ProjectiveData& data, const Vector4d& M,
                         Eigen::Matrix<double, 2, Eigen::Dynamic>& J, Eigen::Matrix<double, 2, Eigen::Dynamic>& Jp) {
   const int n = model.joints();
@@ -45,25 +49,39 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
     c.gain = d > 0 ? d * std::exp(-o.slope * x / d) + o.lambda_inf : o.lambda;
   }
   const Eigen::Index n = J.cols();
+  if (n < 1 || n > kMaxJoints || e.size() != J.rows() || q.size() != n)
+    throw std::invalid_argument("projectiveServoLaw: J is " + std::to_string(J.rows()) + " x " + std::to_string(n) +
+                                ", e has " + std::to_string(e.size()) + " rows and q " + std::to_string(q.size()) +
+                                " (at most " + std::to_string(kMaxJoints) + " joints)");
   // Normal equations: J⁺e = V diag(1/(sigma_i² + mu²)) Vᵀ Jᵀe over the directions with sigma_i > 1e-7 sigma_max
   // (the eigenvalues of JᵀJ are accurate to about 1e-16 of the largest, so sigma to about 1e-8).
-  const Eigen::MatrixXd A = J.transpose() * J;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
-  const Eigen::VectorXd& s2 = eig.eigenvalues();  // ascending
+  // Fixed-capacity storage: no heap allocation here.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+  Small A(n, n);
+  A.noalias() = J.transpose() * J;
+  const Eigen::SelfAdjointEigenSolver<Small> eig(A);
+  const SmallVector& s2 = eig.eigenvalues();  // ascending
   const double s2_max = std::max(s2(n - 1), 0.0), mu2 = o.damping * o.damping;
   c.condition = s2(0) > 0 ? std::sqrt(s2_max / s2(0)) : std::numeric_limits<double>::infinity();
-  Eigen::VectorXd y = eig.eigenvectors().transpose() * (J.transpose() * e);
+  SmallVector jte(n);
+  jte.noalias() = J.transpose() * e;
+  SmallVector y(n);
+  y.noalias() = eig.eigenvectors().transpose() * jte;
   const bool limits = q_min.size() == n && q_max.size() == n;
-  Eigen::VectorXd g;  // -k ∇h in the eigenbasis, kept only along the null directions
+  SmallVector g = SmallVector::Zero(n);  // -k ∇h in the eigenbasis, kept only along the null directions
   if (limits && o.limit_avoidance > 0) {
-    const Eigen::ArrayXd range = (q_max - q_min).array();
-    g = eig.eigenvectors().transpose() *
-        (-o.limit_avoidance * ((q.array() - 0.5 * (q_max + q_min).array()) / (range * range))).matrix();
+    SmallVector grad(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double range = q_max(i) - q_min(i);
+      grad(i) = -o.limit_avoidance * (q(i) - 0.5 * (q_max(i) + q_min(i))) / (range * range);
+    }
+    g.noalias() = eig.eigenvectors().transpose() * grad;
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     const bool kept = s2(i) > 1e-14 * s2_max && s2(i) > 0;
     c.rank += kept;
-    y(i) = kept ? -c.gain * y(i) / (s2(i) + mu2) : (g.size() ? g(i) : 0.0);
+    y(i) = kept ? -c.gain * y(i) / (s2(i) + mu2) : g(i);
   }
   c.dq = eig.eigenvectors() * y;
   if (dq_ff.size() == n) c.dq += dq_ff;

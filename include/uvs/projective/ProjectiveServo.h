@@ -40,6 +40,8 @@ struct ProjectiveServoOptions {
 /// that q + dq dt stays inside [q_min, q_max] (pass empty vectors for no limits). The law only needs an
 /// image Jacobian: the metric and Broyden baselines of `uvs projective servo` call it with theirs.
 /// Units: e in pixels, J in pixels per radian, dq in rad/s, |e| of the adaptive gain = max |e_i| (px).
+/// Up to 12 joints; the only heap allocation is the returned dq. \throws std::invalid_argument on sizes
+/// that do not match (e and J's rows, q and J's columns).
 struct ServoCommand {
   Eigen::VectorXd dq;
   double gain = 0.0;
