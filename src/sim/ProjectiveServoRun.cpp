@@ -127,8 +127,17 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   }
   r.finish();
   const JointLimits lim = s.limits();
-  if (!lim.contains(s.start)) r.fail("start_deg", "is outside the joint limits");
-  if (!lim.contains(s.goal)) r.fail("goal_deg", "is outside the joint limits");
+  auto inside = [&](const char* key, const Vector6& q) {
+    for (int i = 0; i < 6; ++i)
+      if (q(i) < lim.min(i) || q(i) > lim.max(i)) {
+        char b[160];
+        std::snprintf(b, sizeof b, "is outside the joint limits (joint %d: %g deg, range [%g, %g] deg)", i + 1,
+                      q(i) / kDeg, lim.min(i) / kDeg, lim.max(i) / kDeg);
+        r.fail(key, b);
+      }
+  };
+  inside("start_deg", s.start);
+  inside("goal_deg", s.goal);
   return s;
 }
 
