@@ -1,5 +1,6 @@
 # Projective calibration of ViSP's Viper 850 (instead of the PUMA 560 table),
-# with five markers, not coplanar, and 0.2 px of noise.
+# with five markers, not coplanar, and 0.2 px of noise. Its trial motions (the Viper's defaults:
+# sweeps of 60 deg centred near q = 0, 10 deg steps) keep every marker inside both 640 x 480 images.
 name: projective-calibration-viper850
 description: vpViper850 kinematics, five non-coplanar markers on the flange, sigma 0.2 px.
 seed: 4

@@ -82,6 +82,7 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
       sim::ProjectiveCalibrationScenario cal;
       cal.arm = sc.arm;
       cal.markers = sc.markers;
+      cal.trials = sim::defaultTrials(sc.arm);
       const auto run = sim::runProjectiveCalibration(cal, sc.seed);
       if (!run.result.ok) throw std::runtime_error("the default calibration failed: " + run.result.failure);
       model = run.result.model;

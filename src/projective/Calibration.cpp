@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "uvs/projective/JointFrameManifold.h"
@@ -272,13 +273,12 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
     }
   }
   // Initial operators: positions `stride` apart are related by one homography exp(stride delta Ĥ_j) (equal
-  // spacing). The largest stride that still gives two position pairs (non-coplanar point sets) makes the
-  // angle large, which eq. 15 needs to be well conditioned.
-  std::vector<std::vector<double>> frames(static_cast<std::size_t>(joints));
-  for (int j = 0; j < joints; ++j) {
+  // spacing). Large strides make the angle large, which eq. 15 needs to be well conditioned, but a single
+  // stride can land in a wrong basin; so every stride from the largest (two position pairs, non-coplanar
+  // point sets) down to 2 gives a candidate, each is refined by step 1, and the lowest residual wins.
+  auto initialFrame = [&](int j, std::size_t stride, std::vector<double>& frame, std::string& error) {
     const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
     const auto& Mj = M[static_cast<std::size_t>(j)];
-    const std::size_t stride = Mj.size() - 2;
     const std::size_t pair_count = Mj.size() - stride;
     const Eigen::Index pairs = static_cast<Eigen::Index>(pair_count) * markers;
     Eigen::Matrix4Xd A(4, pairs), B(4, pairs);
@@ -288,61 +288,74 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
     }
     const auto H = spaceHomography(A, B);
     if (!H) {
-      res.failure = "initial guess of joint " + std::to_string(j + 1) +
-                    ": its marker positions do not determine a space homography (coplanar?)";
-      return res;
+      error = "its marker positions do not determine a space homography (coplanar?)";
+      return false;
     }
     // Refine H on the reprojection error (the algebraic fit on projective points has no metric meaning).
     std::vector<double> h(16);
-    {
-      const Matrix4d Hn = *H / H->norm();
-      const RowMajor4 R = Hn;
-      std::copy(R.data(), R.data() + 16, h.begin());
-      ceres::Problem hp;
-      for (std::size_t k = 0; k < pair_count; ++k)
-        for (Eigen::Index m = 0; m < markers; ++m)
-          hp.AddResidualBlock(new ceres::AutoDiffCostFunction<HomographyResidual, 4, 16>(new HomographyResidual(
-                                  model.P, model.Pp, t.left[k + stride].col(m), t.right[k + stride].col(m), Mj[k].col(m))),
-                              nullptr, h.data());
-      hp.SetManifold(h.data(), new ceres::SphereManifold<16>);
-      ceres::Solver::Summary summary;
-      ceres::Solve(solverOptions(options), &hp, &summary);
-    }
+    const Matrix4d Hn = *H / H->norm();
+    const RowMajor4 R = Hn;
+    std::copy(R.data(), R.data() + 16, h.begin());
+    ceres::Problem hp;
+    for (std::size_t k = 0; k < pair_count; ++k)
+      for (Eigen::Index m = 0; m < markers; ++m)
+        hp.AddResidualBlock(new ceres::AutoDiffCostFunction<HomographyResidual, 4, 16>(new HomographyResidual(
+                                model.P, model.Pp, t.left[k + stride].col(m), t.right[k + stride].col(m), Mj[k].col(m))),
+                            nullptr, h.data());
+    hp.SetManifold(h.data(), new ceres::SphereManifold<16>);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solverOptions(options), &hp, &summary);
     const double delta = static_cast<double>(stride) * (t.angles[1] - t.angles[0]);
-    const auto est = logRotation(Matrix4d(Eigen::Map<const RowMajor4>(h.data())), delta, &why);
-    if (!est) {
-      res.failure = "initial guess of joint " + std::to_string(j + 1) + ": " + why;
-      return res;
-    }
-    frames[static_cast<std::size_t>(j)] = frameToVector(est->frame);
-  }
+    const auto est = logRotation(Matrix4d(Eigen::Map<const RowMajor4>(h.data())), delta, &error);
+    if (!est) return false;
+    frame = frameToVector(est->frame);
+    return true;
+  };
 
-  // Step 1 (eq. 26).
+  // Step 1 (eq. 26), from each candidate.
   StepReport s1{"step 1: joints separately, markers fixed", 0, 0, {}, 0, 0, true, ""};
   const auto t1 = std::chrono::steady_clock::now();
   double sum1_init = 0, sum1 = 0;
   long n1 = 0;
+  std::vector<std::vector<double>> frames(static_cast<std::size_t>(joints));
   for (int j = 0; j < joints; ++j) {
     const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
-    ceres::Problem problem;
-    double* a = frames[static_cast<std::size_t>(j)].data();
-    for (std::size_t k = 0; k < t.angles.size(); ++k)
-      for (Eigen::Index m = 0; m < markers; ++m)
-        problem.AddResidualBlock(SingleJointResidual::Create(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m),
-                                                             t.angles[k] - t.angles[0], M[static_cast<std::size_t>(j)][0].col(m)),
-                                 nullptr, a);
-    problem.SetManifold(a, new JointFrameManifold);
-    const double before = rmsOf(problem);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solverOptions(options), &problem, &summary);
-    const double after = rmsOf(problem);
-    sum1_init += before * before * problem.NumResiduals();
-    sum1 += after * after * problem.NumResiduals();
-    n1 += problem.NumResiduals();
-    s1.rms_px_per_axis.push_back(after);
-    s1.iterations += static_cast<int>(summary.iterations.size());
-    s1.converged = s1.converged && summary.IsSolutionUsable();
-    s1.message = summary.message;
+    const std::size_t positions = M[static_cast<std::size_t>(j)].size();
+    double best = std::numeric_limits<double>::infinity(), best_before = 0;
+    int best_residuals = 0;
+    std::string error;
+    const std::size_t largest = std::max<std::size_t>(positions - 2, 1), smallest = std::min<std::size_t>(2, largest);
+    for (std::size_t stride = largest; stride >= smallest; --stride) {
+      std::vector<double> frame;
+      if (!initialFrame(j, stride, frame, error)) continue;
+      ceres::Problem problem;
+      for (std::size_t k = 0; k < t.angles.size(); ++k)
+        for (Eigen::Index m = 0; m < markers; ++m)
+          problem.AddResidualBlock(SingleJointResidual::Create(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m),
+                                                               t.angles[k] - t.angles[0], M[static_cast<std::size_t>(j)][0].col(m)),
+                                   nullptr, frame.data());
+      problem.SetManifold(frame.data(), new JointFrameManifold);
+      const double before = rmsOf(problem);
+      ceres::Solver::Summary summary;
+      ceres::Solve(solverOptions(options), &problem, &summary);
+      const double after = rmsOf(problem);
+      s1.iterations += static_cast<int>(summary.iterations.size());
+      if (summary.IsSolutionUsable() && after < best) {
+        best = after;
+        best_before = before;
+        best_residuals = problem.NumResiduals();
+        frames[static_cast<std::size_t>(j)] = frame;
+        s1.message = summary.message;
+      }
+    }
+    if (!std::isfinite(best)) {
+      res.failure = "initial guess of joint " + std::to_string(j + 1) + ": " + (error.empty() ? "step 1 failed" : error);
+      return res;
+    }
+    sum1_init += best_before * best_before * best_residuals;
+    sum1 += best * best * best_residuals;
+    n1 += best_residuals;
+    s1.rms_px_per_axis.push_back(best);
   }
   s1.initial_rms_px = std::sqrt(sum1_init / n1);
   s1.final_rms_px = std::sqrt(sum1 / n1);

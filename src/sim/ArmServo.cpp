@@ -148,15 +148,17 @@ bool BroydenImageJacobian::renew(const Vector6& q) {
   return true;
 }
 
-void ArmWorld::observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r, Eigen::Matrix2Xd& lm,
+bool ArmWorld::observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r, Eigen::Matrix2Xd& lm,
                        Eigen::Matrix2Xd& rm) const {
-  markerPixels(arm, rig, markers, q, l, r);
+  bool visible = markerPixels(arm, rig, markers, q, l, r);
   lm = l;
   rm = r;
   for (Eigen::Index i = 0; i < l.cols(); ++i) {
     lm.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
     rm.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+    visible = visible && rig.left.inImage(l.col(i)) && rig.right.inImage(r.col(i));
   }
+  return visible;
 }
 
 Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng) {
@@ -200,7 +202,7 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
     smp.t = k * st.dt;
     smp.q = q;
     smp.dq.setZero();
-    world.observe(q, rng, smp.left, smp.right, lm, rm);
+    const bool visible = world.observe(q, rng, smp.left, smp.right, lm, rm);
     stackFeatures(lm, rm, s);
     e = s - s_goal;
     smp.error_px = std::sqrt(e.squaredNorm() / double(2 * m));
@@ -218,7 +220,10 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
       ++loop.renewals;
     }
     bool stop = true;
-    if (!std::isfinite(smp.error_px) || smp.error_px > st.diverged_px) {
+    if (!visible) {
+      loop.features_lost = true;
+      loop.stop_reason = "features lost: a marker left a camera's image";
+    } else if (!std::isfinite(smp.error_px) || smp.error_px > st.diverged_px) {
       loop.diverged = true;
       loop.stop_reason = "diverged: image error above " + std::to_string(st.diverged_px) + " px";
     } else if (!on_reference && smp.error_px < st.stop_px) {

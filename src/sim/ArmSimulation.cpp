@@ -5,6 +5,7 @@
 #include <visp3/robot/vpViper850.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -144,6 +145,18 @@ ArmForward armWithLengthErrors(const std::string& name, const std::array<double,
   unknownArm(name);
 }
 
+TrialSpec defaultTrials(const std::string& arm) {
+  TrialSpec t;
+  if (arm == "puma560") return t;
+  if (arm == "viper850") {
+    t.base_q << -30, -30, -25, -30, -30, -30;
+    t.base_q *= EIGEN_PI / 180;
+    t.step = 10 * EIGEN_PI / 180;
+    return t;
+  }
+  unknownArm(arm);
+}
+
 JointLimits jointLimitsByName(const std::string& name) {
   JointLimits l;
   if (name == "puma560") {
@@ -165,20 +178,23 @@ JointLimits jointLimitsByName(const std::string& name) {
   unknownArm(name);
 }
 
-void markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+bool markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
   const Eigen::Matrix4d T = arm(q);
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
   left.resize(2, m);
   right.resize(2, m);
+  bool all = true;
+  const Eigen::Vector2d nan = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   for (Eigen::Index k = 0; k < m; ++k) {
     const Eigen::Vector3d X = (T * markers[static_cast<std::size_t>(k)].homogeneous()).head<3>();
     Eigen::Vector2d a, b;
-    rig.left.project(X, a);
-    rig.right.project(X, b);
-    left.col(k) = a;
-    right.col(k) = b;
+    const bool in_left = rig.left.project(X, a), in_right = rig.right.project(X, b);
+    left.col(k) = in_left ? a : nan;
+    right.col(k) = in_right ? b : nan;
+    all = all && in_left && in_right;
   }
+  return all;
 }
 
 projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,

@@ -1,7 +1,9 @@
 #include "uvs/sim/ProjectiveCalibrationRun.h"
 
 #include <cmath>
+#include <cstdio>
 
+#include "uvs/common/Error.h"
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
@@ -30,6 +32,9 @@ ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nloh
   r.choice("arm", s.arm, {"puma560", "viper850"});
   r.vector3List("markers", s.markers, 3);
   {
+    const double sigma = s.trials.sigma_px;
+    s.trials = defaultTrials(s.arm);  // the arm's own trial motions unless the file gives them
+    s.trials.sigma_px = sigma;
     ObjectReader t = r.child("trials");
     if (t.has("base_q_deg")) {
       const nlohmann::json& q = t.raw("base_q_deg");
@@ -86,20 +91,50 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
   Random rng(seed);
   ProjectiveCalibrationRun run;
   run.data = simulateTrials(arm, rig, sc.markers, sc.trials, rng);
+  // A camera measures only what it sees: every trial observation must be in front of and inside both images.
+  for (const auto& t : run.data.trials)
+    for (std::size_t k = 0; k < t.left.size(); ++k)
+      for (Eigen::Index m = 0; m < t.left[k].cols(); ++m) {
+        const Eigen::Vector2d a = t.left[k].col(m), b = t.right[k].col(m);
+        if (a.allFinite() && b.allFinite() && rig.left.inImage(a) && rig.right.inImage(b)) continue;
+        char msg[200];
+        std::snprintf(msg, sizeof msg,
+                      "trials: joint %d, position %zu: marker %ld is outside a camera's image (left %.0f %.0f, right "
+                      "%.0f %.0f px of 640 x 480); change trials.base_q_deg or step_deg",
+                      t.joint + 1, k + 1, static_cast<long>(m + 1), a.x(), a.y(), b.x(), b.y());
+        throw InputError(msg);
+      }
   run.result = projective::calibrate(run.data, sc.calibration);
   if (run.result.residual_coordinates > 0)
     run.noise_floor_px = sc.trials.sigma_px * std::sqrt(1.0 - static_cast<double>(run.result.free_parameters) /
                                                                    run.result.residual_coordinates);
+  // The simulation knows its noise: a final RMS far above the floor is a failed calibration (a local minimum
+  // of the bundle adjustment), not a model.
+  if (run.result.ok && !run.result.steps.empty() &&
+      run.result.steps.back().final_rms_px > 3.0 * run.noise_floor_px + 0.1) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "the final RMS %.3g px is far above the noise floor %.3g px: the bundle adjustment stopped in a "
+                  "local minimum (try other trial motions)",
+                  run.result.steps.back().final_rms_px, run.noise_floor_px);
+    run.result.ok = false;
+    run.result.failure = msg;
+  }
   if (!run.result.ok) return run;
   // Held-out configurations: noise-free truth against the calibrated model's prediction.
   projective::ProjectiveData ws(run.result.model);
   double sum = 0.0;
   int count = 0;
-  for (int c = 0; c < sc.validation_configurations; ++c) {
+  // Held-out configurations where every marker is in view (drawn until enough are, at most 100 tries each).
+  for (int c = 0, tries = 0; c < sc.validation_configurations && tries < 100 * sc.validation_configurations; ++tries) {
     Eigen::Matrix<double, 6, 1> q;
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-1.0, 1.0) * sc.validation_range_deg * kDeg;
     Eigen::Matrix2Xd l, r;
-    markerPixels(arm, rig, sc.markers, q, l, r);
+    bool visible = markerPixels(arm, rig, sc.markers, q, l, r);
+    for (Eigen::Index k = 0; visible && k < l.cols(); ++k) visible = rig.left.inImage(l.col(k)) && rig.right.inImage(r.col(k));
+    if (!visible) continue;
+    ++c;
+    ++run.heldout_configurations;
     projective::forwardKinematics(run.result.model, ws, q);
     for (Eigen::Index k = 0; k < l.cols(); ++k) {
       Eigen::Vector2d pl, pr;
@@ -207,6 +242,7 @@ nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario&
           {"free_parameters", res.free_parameters},
           {"heldout_rms_px", run.heldout_rms_px},
           {"heldout_max_px", run.heldout_max_px},
+          {"heldout_configurations", run.heldout_configurations},
           {"heldout_configurations", sc.validation_configurations},
           {"total_time_ms", res.total_time_ms}};
 }

@@ -194,7 +194,8 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   // Teach by showing: the goal images, measured once with the run's noise.
   Random goal_rng(sc.seed);
   Eigen::Matrix2Xd tl, tr, gl, gr;
-  world.observe(sc.goal, goal_rng, tl, tr, gl, gr);
+  if (!world.observe(sc.goal, goal_rng, tl, tr, gl, gr))
+    throw InputError("goal_deg: a marker is behind a camera or outside its image at the goal configuration");
 
   LoopSettings st;
   st.dt = sc.dt;
@@ -209,7 +210,10 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   ProjectiveServoResult res;
   {
     Eigen::Matrix2Xd l, r;
-    markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
+    Random unused(0);
+    Eigen::Matrix2Xd lm, rm;
+    if (!world.observe(sc.start, unused, l, r, lm, rm))
+      throw InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
     Eigen::VectorXd s, s_goal;
     stackFeatures(l, r, s);
     stackFeatures(tl, tr, s_goal);
@@ -316,6 +320,7 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"gain", l.adaptive ? nlohmann::json("adaptive") : nlohmann::json(l.gain)},
           {"converged", l.converged},
           {"diverged", l.diverged},
+          {"features_lost", l.features_lost},
           {"stop_reason", l.stop_reason},
           {"iterations", static_cast<int>(l.samples.size()) - 1},
           {"time_s", l.samples.back().t},

@@ -122,8 +122,9 @@ struct ArmWorld {
   StereoRig rig;
   std::vector<Eigen::Vector3d> markers;
   double sigma_px = 0.0;
-  /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate).
-  void observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right, Eigen::Matrix2Xd& left_meas,
+  /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate). False when
+  /// a marker is behind a camera or outside its image (the features are lost).
+  bool observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right, Eigen::Matrix2Xd& left_meas,
                Eigen::Matrix2Xd& right_meas) const;
 };
 
@@ -159,6 +160,7 @@ struct ServoLoop {
   bool adaptive = false;
   bool converged = false, diverged = false;
   bool planned = false;         ///< servoed along a reference before the goal
+  bool features_lost = false;   ///< a marker left a camera's image (or went behind it)
   std::string stop_reason;
   double final_error_left_px = 0, final_error_right_px = 0, final_joint_error_rad = 0;
   double final_tool_error_m = 0, final_tool_error_deg = 0;

@@ -57,9 +57,13 @@ JointLimits jointLimitsByName(const std::string& name);
 struct PinholeCamera {
   Eigen::Matrix3d K;
   Eigen::Matrix4d cam_T_world;  ///< world to camera
+  double width = 640, height = 480;  ///< image size, pixels
   Eigen::Matrix<double, 3, 4> projection() const;
   /// False if the point is behind the camera.
   bool project(const Eigen::Vector3d& world_X, Eigen::Vector2d& pixel) const;
+  bool inImage(const Eigen::Vector2d& pixel) const {
+    return pixel.x() >= 0 && pixel.y() >= 0 && pixel.x() <= width && pixel.y() <= height;
+  }
 };
 
 struct StereoRig {
@@ -81,10 +85,16 @@ struct TrialSpec {
   double step = 0.15;  ///< rad
   double sigma_px = 0.1;
 };
+/// Trial motions that keep the markers of plateMarkers() (PUMA) or of the Viper example in view of
+/// StereoRig::looking_at(the flange at q = 0): the PUMA's base_q above, the Viper's sweeps centred on
+/// q = 0 (-30 deg, 10 deg steps; joint 3 starts at -25 deg, inside its -29 deg limit).
+/// \throws std::invalid_argument for another arm.
+TrialSpec defaultTrials(const std::string& arm);
 projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRig& rig,
                                            const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
-/// Noise-free pixels of every marker at q, in both cameras (2 x m each).
-void markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+/// Noise-free pixels of every marker at q, in both cameras (2 x m each). A marker behind a camera gets
+/// NaN pixels there and the result is false; true when every marker is in front of both cameras.
+bool markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 inline ArmForward forwardOf(const DhArm& arm) {
   return [arm](const Eigen::Matrix<double, 6, 1>& q) { return arm.forward(q); };

@@ -49,6 +49,7 @@ struct ProjectiveCalibrationRun {
   projective::CalibrationResult result;
   double noise_floor_px = 0.0;
   double heldout_rms_px = 0.0, heldout_max_px = 0.0;
+  int heldout_configurations = 0;  ///< drawn until every marker is in view of both cameras
 };
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& scenario, std::uint64_t seed);
