@@ -34,7 +34,7 @@ uvs_add_library(report
   PRIVATE_DEPS mgl)
 
 uvs_add_library(sim
-  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/ArmSimulation.cpp sim/ProjectiveCalibrationRun.cpp sim/ArmServo.cpp sim/ProjectiveServoRun.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
+  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/ArmSimulation.cpp sim/ProjectiveCalibrationRun.cpp sim/ArmServo.cpp sim/ProjectiveServoRun.cpp sim/ProjectiveServoStudy.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp
   PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::homography uvs::projective uvs::report nlohmann_json::nlohmann_json visp_robot
   PRIVATE_DEPS yaml-cpp)
 

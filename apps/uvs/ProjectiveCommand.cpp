@@ -6,11 +6,14 @@
 #include "Command.h"
 #include "uvs/sim/ProjectiveCalibrationRun.h"
 #include "uvs/sim/ProjectiveServoRun.h"
+#include "uvs/sim/ProjectiveServoStudy.h"
 
 namespace uvs::app {
 
-CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& o, CLI::App*& calibrate_cmd,
-                          ProjectiveServoOptions& so, CLI::App*& servo_cmd) {
+CLI::App* setupProjective(CLI::App& parent, ProjectiveCommands& commands) {
+  ProjectiveCalibrateOptions& o = commands.calibrate;
+  ProjectiveServoOptions& so = commands.servo;
+  ProjectiveStudyOptions& st = commands.study;
   CLI::App* cmd = parent.add_subcommand("projective", "Projective kinematics of an arm seen by an uncalibrated stereo rig");
   cmd->require_subcommand(1);
   CLI::App* cal = cmd->add_subcommand("calibrate", "Three-step projective calibration from trial motions (Ruf et al. 1999)");
@@ -19,7 +22,7 @@ CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& o, CLI::
   cal->add_option("--seed", o.seed, "Seed of the pixel noise (overrides the scenario's)");
   cal->add_flag("--dump-scenario", o.dump_scenario, "Print the resolved scenario as JSON and exit");
   cal->add_flag("--quiet,-q", o.quiet, "Print nothing on success");
-  calibrate_cmd = cal;
+  commands.calibrate_cmd = cal;
   CLI::App* sv = cmd->add_subcommand("servo", "Joint-velocity servoing with the projective model (Ruf et al. 1999)");
   sv->add_option("scenario", so.scenario, "Scenario file (.json, .yaml); default: the embedded one");
   sv->add_option("--model", so.model, "Calibrated model (model.json of `uvs projective calibrate`); default: calibrate first");
@@ -28,7 +31,17 @@ CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& o, CLI::
   sv->add_option("--seed", so.seed, "Seed of the pixel noise (overrides the scenario's)");
   sv->add_flag("--dump-scenario", so.dump_scenario, "Print the resolved scenario as JSON and exit");
   sv->add_flag("--quiet,-q", so.quiet, "Print nothing on success");
-  servo_cmd = sv;
+  commands.servo_cmd = sv;
+  CLI::App* sd = cmd->add_subcommand("study", "Monte Carlo study of the servo: random starts and goals, four controllers");
+  sd->add_option("scenario", st.scenario, "Servo scenario file (.json, .yaml); default: the embedded one");
+  sd->add_option("--model", st.model, "Calibrated model (model.json of `uvs projective calibrate`); default: calibrate first");
+  sd->add_option("--trials", st.trials, "Number of random start/goal pairs")->capture_default_str();
+  sd->add_option("--spread-deg", st.spread_deg, "Start: scenario start +- spread/2 per joint; goal: start +- spread")
+      ->capture_default_str();
+  sd->add_option("--out", st.out, "Run folder to write (replaced if it holds an earlier run)")->capture_default_str();
+  sd->add_option("--seed", st.seed, "Seed of the draws and the noise (overrides the scenario's)");
+  sd->add_flag("--quiet,-q", st.quiet, "Print nothing on success");
+  commands.study_cmd = sd;
   return cmd;
 }
 
@@ -60,6 +73,32 @@ int runProjectiveCalibrate(const ProjectiveCalibrateOptions& o) {
   });
 }
 
+namespace {
+// The model of --model, or the default calibration of the scenario's arm and markers; checked against the scenario.
+projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const sim::ProjectiveServoScenario& sc,
+                                            std::string& source) {
+  projective::ProjectiveModel model;
+  if (!model_file.empty()) {
+    model = sim::projectiveModelFromJson(sim::loadDocument(model_file), model_file);
+    source = model_file;
+  } else {
+    sim::ProjectiveCalibrationScenario cal;
+    cal.arm = sc.arm;
+    cal.markers = sc.markers;
+    cal.trials = sim::defaultTrials(sc.arm);
+    const auto run = sim::runProjectiveCalibration(cal, sc.seed);
+    if (!run.result.ok) throw std::runtime_error("the default calibration failed: " + run.result.failure);
+    model = run.result.model;
+    source = "default calibration (seed " + std::to_string(sc.seed) + ")";
+  }
+  if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()) || model.joints() != 6)
+    throw InputError((model_file.empty() ? std::string("model") : model_file) + ": has " + std::to_string(model.joints()) +
+                     " joints and " + std::to_string(model.markers.cols()) + " markers; the scenario needs 6 and " +
+                     std::to_string(sc.markers.size()));
+  return model;
+}
+}  // namespace
+
 int runProjectiveServo(const ProjectiveServoOptions& o) {
   return guarded("projective servo", [&]() {
     sim::ProjectiveServoScenario sc = o.scenario.empty()
@@ -73,25 +112,8 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
       std::cout << sc.toJson().dump(2) << '\n';
       return int(kSuccess);
     }
-    projective::ProjectiveModel model;
     std::string source;
-    if (!o.model.empty()) {
-      model = sim::projectiveModelFromJson(sim::loadDocument(o.model), o.model);
-      source = o.model;
-    } else {
-      sim::ProjectiveCalibrationScenario cal;
-      cal.arm = sc.arm;
-      cal.markers = sc.markers;
-      cal.trials = sim::defaultTrials(sc.arm);
-      const auto run = sim::runProjectiveCalibration(cal, sc.seed);
-      if (!run.result.ok) throw std::runtime_error("the default calibration failed: " + run.result.failure);
-      model = run.result.model;
-      source = "default calibration (seed " + std::to_string(sc.seed) + ")";
-    }
-    if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()) || model.joints() != 6)
-      throw InputError((o.model.empty() ? std::string("model") : o.model) + ": has " + std::to_string(model.joints()) +
-                       " joints and " + std::to_string(model.markers.cols()) + " markers; the scenario needs 6 and " +
-                       std::to_string(sc.markers.size()));
+    const projective::ProjectiveModel model = loadOrCalibrate(o.model, sc, source);
     const sim::ProjectiveServoResult res = sim::runProjectiveServo(sc, model);
     sim::writeProjectiveServoRunFolder(o.out, sc, res, model, source);
     bool all = true;
@@ -120,6 +142,39 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
         for (const auto& l : *set) print(l);
     if (!o.quiet) std::printf("uvs projective servo: run folder %s\n", o.out.c_str());
     return int(all ? kSuccess : kGoalFailed);
+  });
+}
+
+int runProjectiveStudy(const ProjectiveStudyOptions& o) {
+  return guarded("projective study", [&]() {
+    sim::ProjectiveServoScenario sc = o.scenario.empty()
+                                          ? sim::ProjectiveServoScenario{}
+                                          : sim::ProjectiveServoScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    if (o.seed) sc.seed = *o.seed;
+    sim::ServoStudyOptions so;
+    so.trials = o.trials;
+    so.spread = o.spread_deg * EIGEN_PI / 180;
+    so.validate();
+    std::string source;
+    const projective::ProjectiveModel model = loadOrCalibrate(o.model, sc, source);
+    const sim::ServoStudy study = sim::runServoStudy(sc, model, so);
+    sim::writeServoStudyRunFolder(o.out, sc, so, study, source);
+    if (!o.quiet) {
+      const nlohmann::json s = sim::servoStudySummary(sc, so, study, source);
+      std::printf("uvs projective study: %d trials, median tool offset %.3g m and %.3g deg, gain %g, noise %g px\n",
+                  so.trials, s["median_tool_offset_m"].get<double>(), s["median_tool_offset_deg"].get<double>(),
+                  sc.baseline_gain, sc.sigma_px);
+      for (const auto& c : study.controllers) {
+        const auto& r = s["controllers"][c];
+        std::printf("uvs projective study: %-19s %3d/%d converged (%.0f %%), median time %.3g s, median tool error "
+                    "%.3g mm %.3g deg, failures %s\n",
+                    c.c_str(), r["converged"].get<int>(), so.trials, 100 * r["success_rate"].get<double>(),
+                    r["median_time_s"].get<double>(), r["median_final_tool_error_mm"].get<double>(),
+                    r["median_final_tool_error_deg"].get<double>(), r["failures"].dump().c_str());
+      }
+      std::printf("uvs projective study: run folder %s\n", o.out.c_str());
+    }
+    return int(kSuccess);
   });
 }
 

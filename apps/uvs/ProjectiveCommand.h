@@ -26,10 +26,27 @@ struct ProjectiveServoOptions {
   bool quiet = false;
 };
 
-/// Registers `uvs projective` with its subcommands `calibrate` and `servo`.
-CLI::App* setupProjective(CLI::App& parent, ProjectiveCalibrateOptions& calibrate, CLI::App*& calibrate_cmd,
-                          ProjectiveServoOptions& servo, CLI::App*& servo_cmd);
+struct ProjectiveStudyOptions {
+  std::string scenario;
+  std::string model;  // empty: run the default calibration first
+  int trials = 40;
+  double spread_deg = 40.0;
+  std::string out = "runs/projective-study";
+  std::optional<std::uint64_t> seed;
+  bool quiet = false;
+};
+
+struct ProjectiveCommands {
+  ProjectiveCalibrateOptions calibrate;
+  ProjectiveServoOptions servo;
+  ProjectiveStudyOptions study;
+  CLI::App *calibrate_cmd = nullptr, *servo_cmd = nullptr, *study_cmd = nullptr;
+};
+
+/// Registers `uvs projective` with its subcommands `calibrate`, `servo` and `study`.
+CLI::App* setupProjective(CLI::App& parent, ProjectiveCommands& commands);
 int runProjectiveCalibrate(const ProjectiveCalibrateOptions& options);
 int runProjectiveServo(const ProjectiveServoOptions& options);
+int runProjectiveStudy(const ProjectiveStudyOptions& options);
 
 }  // namespace uvs::app

@@ -20,11 +20,8 @@ int main(int argc, char** argv) {
   CLI::App* plan_cmd = uvs::app::setupPlan(app, plan);
   uvs::app::HomographyOptions homography;
   CLI::App* homography_cmd = uvs::app::setupHomography(app, homography);
-  uvs::app::ProjectiveCalibrateOptions calibrate;
-  uvs::app::ProjectiveServoOptions projective_servo;
-  CLI::App* calibrate_cmd = nullptr;
-  CLI::App* servo_cmd = nullptr;
-  uvs::app::setupProjective(app, calibrate, calibrate_cmd, projective_servo, servo_cmd);
+  uvs::app::ProjectiveCommands projective;
+  uvs::app::setupProjective(app, projective);
 
   try {
     app.parse(argc, argv);
@@ -35,7 +32,8 @@ int main(int argc, char** argv) {
   if (ibvs_cmd->parsed()) return uvs::app::runIbvs(ibvs);
   if (plan_cmd->parsed()) return uvs::app::runPlan(plan);
   if (homography_cmd->parsed()) return uvs::app::runHomography(homography);
-  if (calibrate_cmd->parsed()) return uvs::app::runProjectiveCalibrate(calibrate);
-  if (servo_cmd->parsed()) return uvs::app::runProjectiveServo(projective_servo);
+  if (projective.calibrate_cmd->parsed()) return uvs::app::runProjectiveCalibrate(projective.calibrate);
+  if (projective.servo_cmd->parsed()) return uvs::app::runProjectiveServo(projective.servo);
+  if (projective.study_cmd->parsed()) return uvs::app::runProjectiveStudy(projective.study);
   return uvs::app::kBadInput;
 }

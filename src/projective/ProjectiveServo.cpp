@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -38,6 +39,48 @@ void ProjectiveServoOptions::validate() const {
   if (!(limit_avoidance >= 0)) bad("limit_avoidance");
 }
 
+namespace {
+using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
+using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+
+// x = J⁺ r through the normal equations, over the directions with sigma_i > 1e-7 sigma_max (the eigenvalues
+// of JᵀJ are accurate to about 1e-16 of the largest, so sigma to about 1e-8), damped by mu²; the dropped
+// directions take `null_task` (in joint space, projected onto them). Columns in `locked` are left out.
+// Fixed-capacity storage: no heap allocation here.
+template <class R>
+SmallVector solveNormal(const Eigen::MatrixXd& J, const R& r, double mu2, const SmallVector& null_task,
+                        const std::array<bool, kMaxJoints>& locked, int* rank, double* condition) {
+  const Eigen::Index n = J.cols();
+  Small A(n, n);
+  A.noalias() = J.transpose() * J;
+  SmallVector jtr(n);
+  jtr.noalias() = J.transpose() * r;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (locked[static_cast<std::size_t>(i)]) {
+      A.row(i).setZero();
+      A.col(i).setZero();
+      jtr(i) = 0.0;
+    }
+  const Eigen::SelfAdjointEigenSolver<Small> eig(A);
+  const SmallVector& s2 = eig.eigenvalues();  // ascending
+  const double s2_max = std::max(s2(n - 1), 0.0);
+  if (condition) *condition = s2(0) > 0 ? std::sqrt(s2_max / s2(0)) : std::numeric_limits<double>::infinity();
+  SmallVector y(n), g(n);
+  y.noalias() = eig.eigenvectors().transpose() * jtr;
+  g.noalias() = eig.eigenvectors().transpose() * null_task;
+  int kept_count = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool kept = s2(i) > 1e-14 * s2_max && s2(i) > 0;
+    kept_count += kept;
+    y(i) = kept ? y(i) / (s2(i) + mu2) : g(i);
+  }
+  if (rank) *rank = kept_count;
+  SmallVector x(n);
+  x.noalias() = eig.eigenvectors() * y;
+  return x;
+}
+}  // namespace
+
 ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::MatrixXd& J, const Eigen::VectorXd& e,
                                 const Eigen::VectorXd& q, double dt, const Eigen::VectorXd& q_min,
                                 const Eigen::VectorXd& q_max, const Eigen::VectorXd& dq_ff) {
@@ -53,46 +96,52 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
     throw std::invalid_argument("projectiveServoLaw: J is " + std::to_string(J.rows()) + " x " + std::to_string(n) +
                                 ", e has " + std::to_string(e.size()) + " rows and q " + std::to_string(q.size()) +
                                 " (at most " + std::to_string(kMaxJoints) + " joints)");
-  // Normal equations: J⁺e = V diag(1/(sigma_i² + mu²)) Vᵀ Jᵀe over the directions with sigma_i > 1e-7 sigma_max
-  // (the eigenvalues of JᵀJ are accurate to about 1e-16 of the largest, so sigma to about 1e-8).
-  // Fixed-capacity storage: no heap allocation here.
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
-  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
-  Small A(n, n);
-  A.noalias() = J.transpose() * J;
-  const Eigen::SelfAdjointEigenSolver<Small> eig(A);
-  const SmallVector& s2 = eig.eigenvalues();  // ascending
-  const double s2_max = std::max(s2(n - 1), 0.0), mu2 = o.damping * o.damping;
-  c.condition = s2(0) > 0 ? std::sqrt(s2_max / s2(0)) : std::numeric_limits<double>::infinity();
-  SmallVector jte(n);
-  jte.noalias() = J.transpose() * e;
-  SmallVector y(n);
-  y.noalias() = eig.eigenvectors().transpose() * jte;
+  const double mu2 = o.damping * o.damping;
   const bool limits = q_min.size() == n && q_max.size() == n;
-  SmallVector g = SmallVector::Zero(n);  // -k ∇h in the eigenbasis, kept only along the null directions
-  if (limits && o.limit_avoidance > 0) {
-    SmallVector grad(n);
+  const bool ff = dq_ff.size() == n;
+  SmallVector task = SmallVector::Zero(n);  // -k ∇h, used along J's null directions
+  if (limits && o.limit_avoidance > 0)
     for (Eigen::Index i = 0; i < n; ++i) {
       const double range = q_max(i) - q_min(i);
-      grad(i) = -o.limit_avoidance * (q(i) - 0.5 * (q_max(i) + q_min(i))) / (range * range);
+      task(i) = -o.limit_avoidance * (q(i) - 0.5 * (q_max(i) + q_min(i))) / (range * range);
     }
-    g.noalias() = eig.eigenvectors().transpose() * grad;
+  std::array<bool, kMaxJoints> locked{};
+  SmallVector dq = solveNormal(J, -c.gain * e, mu2, task, locked, &c.rank, &c.condition);
+  if (ff) dq += dq_ff;
+  if (limits && o.joint_limits == ProjectiveServoOptions::JointLimitMode::clamp) {
+    // Clamp: a joint that would cross its limit is driven exactly onto it, and the others are solved again for
+    // what it no longer does: J_free dq_free = -lambda e + J dq_ff - J_locked dq_locked.
+    SmallVector fixed = SmallVector::Zero(n);
+    for (int round = 0; round < n; ++round) {
+      bool any = false;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (locked[static_cast<std::size_t>(i)]) continue;
+        const double next = q(i) + dq(i) * dt;
+        if (next > q_max(i) || next < q_min(i)) {
+          locked[static_cast<std::size_t>(i)] = true;
+          fixed(i) = ((next > q_max(i) ? q_max(i) : q_min(i)) - q(i)) / dt;
+          if (c.limiting_joint < 0) c.limiting_joint = static_cast<int>(i);
+          any = true;
+        }
+      }
+      if (!any) break;
+      c.limited_by_joint = true;
+      Eigen::VectorXd r = -c.gain * e;
+      if (ff) r.noalias() += J * dq_ff;
+      r.noalias() -= J * fixed;
+      dq = solveNormal(J, r, mu2, SmallVector::Zero(n), locked, nullptr, nullptr);
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (locked[static_cast<std::size_t>(i)]) dq(i) = fixed(i);
+    }
   }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const bool kept = s2(i) > 1e-14 * s2_max && s2(i) > 0;
-    c.rank += kept;
-    y(i) = kept ? -c.gain * y(i) / (s2(i) + mu2) : g(i);
-  }
-  c.dq = eig.eigenvectors() * y;
-  if (dq_ff.size() == n) c.dq += dq_ff;
   double scale = 1.0;
   if (o.max_joint_speed > 0) {
-    const double m = c.dq.lpNorm<Eigen::Infinity>();
+    const double m = dq.lpNorm<Eigen::Infinity>();
     if (m > o.max_joint_speed) scale = o.max_joint_speed / m;
   }
-  if (limits) {
+  if (limits && o.joint_limits == ProjectiveServoOptions::JointLimitMode::scale) {
     for (Eigen::Index i = 0; i < n; ++i) {
-      const double step = scale * c.dq(i) * dt;
+      const double step = scale * dq(i) * dt;
       double f = 1.0;
       if (step > 0 && q(i) + step > q_max(i)) f = std::max(0.0, (q_max(i) - q(i)) / step);
       if (step < 0 && q(i) + step < q_min(i)) f = std::max(0.0, (q_min(i) - q(i)) / step);
@@ -103,7 +152,7 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
       }
     }
   }
-  c.dq *= scale;
+  c.dq = scale * dq;
   c.scale = scale;
   return c;
 }

@@ -83,6 +83,7 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     c.number("singular_condition", s.singular_condition, 1.0, 1e16);
     c.choice("goal_path", s.goal_path, {"direct", "planned"});
     c.number("path_duration_s", s.path_duration_s, 0.0, 1e4);
+    c.choice("joint_limits", s.joint_limit_mode, {"clamp", "scale"});
     c.finish();
   }
   {
@@ -161,7 +162,7 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
            {{"dt", dt}, {"max_time_s", max_time_s}, {"convergence_px", convergence_px},
             {"max_joint_speed", max_joint_speed}, {"damping", damping}, {"limit_avoidance", limit_avoidance},
             {"singular_condition", singular_condition}, {"goal_path", goal_path},
-            {"path_duration_s", path_duration_s}}},
+            {"path_duration_s", path_duration_s}, {"joint_limits", joint_limit_mode}}},
           {"noise", {{"sigma_px", sigma_px}}},
           {"baselines",
            {{"gain", baseline_gain},
@@ -206,6 +207,8 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   st.law.max_joint_speed = sc.max_joint_speed;
   st.law.damping = sc.damping;
   st.law.limit_avoidance = sc.limit_avoidance;
+  st.law.joint_limits = sc.joint_limit_mode == "scale" ? projective::ProjectiveServoOptions::JointLimitMode::scale
+                                                       : projective::ProjectiveServoOptions::JointLimitMode::clamp;
 
   ProjectiveServoResult res;
   {

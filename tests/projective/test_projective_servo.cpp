@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <random>
 
 #include "ServoBench.h"
@@ -243,6 +245,47 @@ TEST(ImageInverseKinematics, ReportsImagesNoConfigurationExplainsAndBadInput) {
   ImageInverseOptions bad;
   bad.max_iterations = 0;
   EXPECT_THROW(imageInverseKinematics(b.model, l, r, q, lim.min, lim.max, bad), std::invalid_argument);
+}
+
+TEST(ProjectiveServo, ClampHoldsAJointOnItsLimitAndLetsTheOthersWork) {
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::MatrixXd J(16, 6);
+  Eigen::VectorXd e(16);
+  for (int i = 0; i < 16; ++i) {
+    e(i) = 20 * nd(rng);
+    for (int j = 0; j < 6; ++j) J(i, j) = 500 * nd(rng);
+  }
+  ProjectiveServoOptions o;
+  o.lambda = 1.0;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6), qmin = Eigen::VectorXd::Constant(6, -1.0), qmax = Eigen::VectorXd::Constant(6, 1.0);
+  const ServoCommand free = projectiveServoLaw(o, J, e, q, 0.02, {}, {});
+  // Put the joint that moves most just short of the limit it moves toward.
+  Eigen::Index k;
+  free.dq.cwiseAbs().maxCoeff(&k);
+  const double dt = 0.02;
+  if (free.dq(k) > 0) q(k) = qmax(k) - 0.3 * free.dq(k) * dt;
+  else q(k) = qmin(k) - 0.3 * free.dq(k) * dt;
+  const ServoCommand clamp = projectiveServoLaw(o, J, e, q, dt, qmin, qmax);
+  o.joint_limits = ProjectiveServoOptions::JointLimitMode::scale;
+  const ServoCommand scale = projectiveServoLaw(o, J, e, q, dt, qmin, qmax);
+  for (const ServoCommand* c : {&clamp, &scale}) {
+    EXPECT_TRUE(c->limited_by_joint);
+    EXPECT_EQ(c->limiting_joint, static_cast<int>(k));
+    const Eigen::VectorXd next = q + c->dq * dt;
+    EXPECT_TRUE((next.array() >= qmin.array() - 1e-12).all() && (next.array() <= qmax.array() + 1e-12).all());
+  }
+  EXPECT_NEAR(q(k) + clamp.dq(k) * dt, free.dq(k) > 0 ? qmax(k) : qmin(k), 1e-12);  // onto the limit
+  // The clamped command is the least-squares best with that joint held: better than shrinking everything.
+  const double r_clamp = (J * clamp.dq + e).norm(), r_scale = (J * scale.dq + e).norm();
+  EXPECT_LT(r_clamp, r_scale);
+  Eigen::MatrixXd Jf = J;
+  Jf.col(k).setZero();
+  const Eigen::VectorXd rhs = -e - J.col(k) * clamp.dq(k);
+  const Eigen::VectorXd best = Jf.completeOrthogonalDecomposition().solve(rhs);
+  Eigen::VectorXd expect = best;
+  expect(k) = clamp.dq(k);
+  EXPECT_LT((clamp.dq - expect).norm(), 1e-9 * expect.norm());
 }
 
 }  // namespace

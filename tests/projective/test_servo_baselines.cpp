@@ -1,7 +1,7 @@
 // The closed loops of `uvs projective servo` and their baselines: the metric IBVS Jacobian against finite
 // differences of the images, the projective law against the miscalibrated metric baseline (it converges at
 // the commanded rate where the baseline's rate, path and finally convergence degrade), the Broyden servo,
-// and the servo scenario's checks.
+// the planned goal path, joint limits by clamping against scaling, and the servo scenario's checks.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -93,7 +93,7 @@ ProjectiveServoScenario comparison() {
   sc.adaptive = false;
   sc.sigma_px = 0.0;
   sc.convergence_px = 0.01;
-  sc.sweep = {1.0, 2.0, 4.0};
+  sc.sweep = {1.0, 2.0, 4.0, 8.0};
   return sc;
 }
 
@@ -101,7 +101,7 @@ TEST(ServoBaselines, ProjectiveLawConvergesWhereTheMiscalibratedBaselineDegrades
   const ProjectiveServoScenario sc = comparison();
   const ProjectiveServoResult res = runProjectiveServo(sc, bench().model);
   ASSERT_EQ(res.loops.size(), 1u);
-  ASSERT_EQ(res.sweep.size(), 3u);
+  ASSERT_EQ(res.sweep.size(), 4u);
   const ServoLoop& p = res.loops[0];
   EXPECT_GT(res.start_tool_offset_m, 0.3);
   EXPECT_GT(res.start_tool_offset_deg, 30.0);
@@ -123,22 +123,27 @@ TEST(ServoBaselines, ProjectiveLawConvergesWhereTheMiscalibratedBaselineDegrades
   EXPECT_GT(m1.max_path_deviation_px, 1.3 * p.max_path_deviation_px) << show(m1) << " / " << show(p);
   EXPECT_GT(m2.max_path_deviation_px, 2.5 * p.max_path_deviation_px) << show(m2) << " / " << show(p);
   EXPECT_GT(m2.max_path_deviation_px, m1.max_path_deviation_px);
-  // ... until, at 4x (20 % intrinsics, 12 % link lengths, 8 deg and 8 cm on the rig), its bent joint path runs
-  // into joint 3's upper limit (45 deg, the goal is at 40) and it stalls there, far from the goal.
-  EXPECT_FALSE(m4.converged) << show(m4);
-  EXPECT_NE(m4.stop_reason.find("limit of joint 3"), std::string::npos) << show(m4);
-  EXPECT_GT(m4.final_error_left_px, 10.0) << show(m4);
-  // Without joint limits it gets there, but slowly and along bent image paths.
-  ProjectiveServoScenario wide = comparison();
-  wide.joint_limits = JointLimits{Vector6::Constant(-5.0), Vector6::Constant(5.0)};
-  wide.sweep = {4.0};
-  const ProjectiveServoResult free = runProjectiveServo(wide, bench().model);
-  const ServoLoop& f4 = free.sweep[0];
-  RecordProperty("metric-ibvs x4 without joint limits", show(f4));
-  EXPECT_TRUE(f4.converged) << show(f4);
-  EXPECT_LT(f4.fitted_rate / sc.baseline_gain, 0.9) << show(f4);
-  EXPECT_GT(f4.max_path_deviation_px, 5 * p.max_path_deviation_px) << show(f4);
-  EXPECT_TRUE(free.loops[0].converged);
+  // ... at 4x (20 % intrinsics, 12 % link lengths, 8 deg and 8 cm on the rig) it still gets there, slowly and
+  // along bent paths that run into joint 3's upper limit (45 deg, the goal is at 40), which the clamp slides along;
+  EXPECT_TRUE(m4.converged) << show(m4);
+  EXPECT_LT(m4.fitted_rate / sc.baseline_gain, 0.9) << show(m4);
+  EXPECT_GT(m4.max_path_deviation_px, 5 * p.max_path_deviation_px) << show(m4);
+  EXPECT_GT(m4.joint_limit_events, 0) << show(m4);
+  // ... and at 8x it stops in a wrong local minimum, the tool far from its goal.
+  const ServoLoop& m8 = res.sweep[3];
+  EXPECT_FALSE(m8.converged) << show(m8);
+  EXPECT_GT(m8.final_tool_error_deg, 10.0) << show(m8);
+  EXPECT_EQ(p.joint_limit_events, 0);
+  // Scaling the whole command at a limit instead of clamping the joint: the 4x baseline stops there.
+  ProjectiveServoScenario scaled = comparison();
+  scaled.joint_limit_mode = "scale";
+  scaled.sweep = {4.0};
+  const ProjectiveServoResult stopped = runProjectiveServo(scaled, bench().model);
+  const ServoLoop& s4 = stopped.sweep[0];
+  RecordProperty("metric-ibvs x4, joint limits by scaling", show(s4));
+  EXPECT_FALSE(s4.converged) << show(s4);
+  EXPECT_NE(s4.stop_reason.find("limit of joint 3"), std::string::npos) << show(s4);
+  EXPECT_TRUE(stopped.loops[0].converged);
 }
 
 TEST(ServoBaselines, BroydenConvergesWithoutAModelAndRenewsItsJacobianWhenStalled) {

@@ -33,11 +33,16 @@ struct ProjectiveServoOptions {
   /// P the projector onto J's null space, so that it moves the joints away from their limits
   /// without changing the image velocities to first order. 0 = off; needs q_min, q_max.
   double limit_avoidance = 0.0;
+  /// With q_min, q_max: clamp drives a joint that would cross its limit onto it and solves the other joints
+  /// again for the image motion it no longer gives (the error keeps decreasing through them); scale shrinks
+  /// the whole command instead (the direction is kept, and the loop stops at the limit).
+  enum class JointLimitMode { clamp, scale } joint_limits = JointLimitMode::clamp;
   void validate() const;         ///< throws std::invalid_argument naming the field
 };
 
-/// dq = -lambda(|e|) J⁺ e (plus the optional null-space task), then scaled to the speed limit and so
-/// that q + dq dt stays inside [q_min, q_max] (pass empty vectors for no limits). The law only needs an
+/// dq = -lambda(|e|) J⁺ e (plus the optional null-space task and feed-forward), with the joint limits
+/// handled as options.joint_limits says so that q + dq dt stays inside [q_min, q_max] (pass empty vectors
+/// for no limits), then scaled to the speed limit. The law only needs an
 /// image Jacobian: the metric and Broyden baselines of `uvs projective servo` call it with theirs.
 /// Units: e in pixels, J in pixels per radian, dq in rad/s, |e| of the adaptive gain = max |e_i| (px).
 /// Up to 12 joints; the only heap allocation is the returned dq. \throws std::invalid_argument on sizes
@@ -45,11 +50,11 @@ struct ProjectiveServoOptions {
 struct ServoCommand {
   Eigen::VectorXd dq;
   double gain = 0.0;
-  double scale = 1.0;          ///< <1 when a speed or joint limit scaled the command
+  double scale = 1.0;          ///< <1 when the speed limit (or, in scale mode, a joint limit) scaled the command
   double condition = 0.0;      ///< of J (infinite when rank deficient)
   int rank = 0;                ///< directions of J kept (singular value > 1e-7 of the largest)
   bool limited_by_joint = false;
-  int limiting_joint = -1;     ///< the joint whose limit scaled the command most (0-based), -1 if none
+  int limiting_joint = -1;     ///< a joint held at its limit this period (0-based; the first), -1 if none
 };
 /// dq_ff (optional, joint velocities) is added before the limits: the feed-forward of a moving target
 /// s*(t) = s(q*(t)), where J⁺ ds*/dt = dq*/dt.

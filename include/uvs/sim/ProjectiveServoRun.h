@@ -29,7 +29,7 @@
 /// gains: [numbers]                               one closed loop per gain (1/s)
 /// adaptive_gain: {enabled, at_zero, at_infinity, slope_at_zero}   one more loop (vpAdaptiveGain's lambda(|e|∞))
 /// control: {dt, max_time_s, convergence_px, max_joint_speed, damping, limit_avoidance, singular_condition,
-///           goal_path: direct | planned, path_duration_s}
+///           goal_path: direct | planned, path_duration_s, joint_limits: clamp | scale}
 /// noise: {sigma_px}
 /// baselines: {gain,
 ///             metric_ibvs: {enabled, intrinsics_error, link_length_error, rig_rotation_error_deg,
@@ -67,6 +67,7 @@ struct ProjectiveServoScenario {
   double dt = 0.02, max_time_s = 120.0, convergence_px = 0.05, max_joint_speed = 1.0, damping = 0.0;
   double limit_avoidance = 0.0, singular_condition = 1e3;
   std::string goal_path = "direct";
+  std::string joint_limit_mode = "clamp";  ///< see ProjectiveServoOptions::joint_limits
   double path_duration_s = 0.0;
   double sigma_px = 0.1;
   double baseline_gain = 0.5;
