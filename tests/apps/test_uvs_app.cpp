@@ -301,6 +301,18 @@ TEST_F(App, ProjectiveServoConvergesAtTheCommandedRateAndChecksItsModel) {
   EXPECT_EQ(b.err.rfind("uvs projective servo: broken.json: operators_at_zero: must hold one 16-number operator per joint", 0), 0u)
       << b.err;
   EXPECT_EQ(run("projective servo --gain -1").code, 2);
+  // The Monte Carlo study on the same model.
+  const Result st = run("projective study --model cal/model.json --trials 3 --out study");
+  ASSERT_EQ(st.code, 0) << st.err << st.out;
+  const nlohmann::json ss = nlohmann::json::parse(slurp(dir_ / "study" / "summary.json"));
+  EXPECT_EQ(ss["trials"], 3);
+  for (const char* c : {"projective", "projective-planned", "metric-ibvs", "broyden"}) EXPECT_TRUE(ss["controllers"].contains(c)) << c;
+  for (const char* f : {"trials.csv", "failures.csv", "study.png"}) EXPECT_TRUE(fs::exists(dir_ / "study" / f)) << f;
+  const Result zero = run("projective study --model cal/model.json --trials 0 --out bad");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_EQ(zero.err.rfind("uvs projective study: --trials: must be in [1, 100000] (got 0)", 0), 0u) << zero.err;
+  EXPECT_EQ(run("projective study --model cal/model.json --spread-deg 500 --out bad").code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
 TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {

@@ -10,6 +10,7 @@
 #include "uvs/common/Error.h"
 #include "uvs/sim/ArmServo.h"
 #include "uvs/sim/ProjectiveServoRun.h"
+#include "uvs/sim/ProjectiveServoStudy.h"
 
 namespace {
 
@@ -196,6 +197,30 @@ TEST(ServoBaselines, PlannedGoalPathAvoidsTheDirectLawsLocalMinimum) {
   EXPECT_LT(l.final_joint_error_rad, 1e-3);
   EXPECT_LT(l.final_tool_error_deg, 0.1);
   EXPECT_EQ(l.joint_limit_events, 0);
+}
+
+TEST(ServoStudy, DrawsValidTrialsReproduciblyAndThePlannedPathReachesEveryGoal) {
+  ProjectiveServoScenario sc;
+  ServoStudyOptions o;
+  o.trials = 4;
+  const ServoStudy a = runServoStudy(sc, bench().model, o), b = runServoStudy(sc, bench().model, o);
+  ASSERT_EQ(a.trials.size(), 4u);
+  const JointLimits lim = sc.limits();
+  for (std::size_t t = 0; t < a.trials.size(); ++t) {
+    const auto& tr = a.trials[t];
+    EXPECT_TRUE(lim.contains(tr.start) && lim.contains(tr.goal));
+    EXPECT_GT(tr.start_error_px, 1.0);
+    ASSERT_EQ(tr.outcomes.size(), a.controllers.size());
+    EXPECT_EQ(tr.outcomes[1].controller, "projective-planned");
+    EXPECT_TRUE(tr.outcomes[1].converged) << t << ": " << tr.outcomes[1].failure;
+    for (const auto& out : tr.outcomes) EXPECT_EQ(out.converged, out.failure.empty()) << out.controller;
+    EXPECT_EQ(tr.goal, b.trials[t].goal);
+    for (std::size_t c = 0; c < tr.outcomes.size(); ++c) EXPECT_EQ(tr.outcomes[c].time_s, b.trials[t].outcomes[c].time_s);
+  }
+  const nlohmann::json s = servoStudySummary(sc, o, a, "test");
+  EXPECT_EQ(s["controllers"]["projective-planned"]["success_rate"], 1.0);
+  o.trials = 0;
+  EXPECT_THROW(runServoStudy(sc, bench().model, o), uvs::InputError);
 }
 
 std::string errorOf(const std::string& text) {
