@@ -119,19 +119,25 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
     bool all = true;
     auto print = [&](const sim::ServoLoop& l) {
       const std::string gain = l.adaptive ? std::string("adaptive") : "gain " + std::to_string(l.gain).substr(0, 4);
-      std::printf("uvs projective servo: %s, %s: %s after %.2f s; image error %.3g / %.3g px, joint error %.3g rad, "
+      char joint[48] = "";
+      if (l.final_joint_error_rad) std::snprintf(joint, sizeof joint, ", joint error %.3g rad", *l.final_joint_error_rad);
+      std::printf("uvs projective servo: %s, %s: %s after %.2f s; image error %.3g / %.3g px%s, "
                   "tool error %.3g m %.3g deg, fitted rate %.3g /s, path deviation %.3g px\n",
                   l.controller.c_str(), gain.c_str(), l.converged ? "converged" : l.stop_reason.c_str(),
-                  l.samples.back().t, l.final_error_left_px, l.final_error_right_px, l.final_joint_error_rad,
-                  l.final_tool_error_m, l.final_tool_error_deg, l.fitted_rate, l.max_path_deviation_px);
+                  l.samples.back().t, l.final_error_left_px, l.final_error_right_px, joint, l.final_tool_error_m,
+                  l.final_tool_error_deg, l.fitted_rate, l.max_path_deviation_px);
     };
     if (!o.quiet)
       std::printf("uvs projective servo: start %.3g px from the goal images, tool %.3g m and %.3g deg from its goal pose\n",
                   res.start_error_px, res.start_tool_offset_m, res.start_tool_offset_deg);
     if (!o.quiet && sc.goal_path == "planned")
       std::printf("uvs projective servo: planned path: goal configuration from the goal images at %.3g px RMS (%d "
-                  "equally good, the nearest taken), %.3g rad from the truth; %.3g s quintic in joint space\n",
-                  res.planned_goal.rms_px, res.planned_goal.solutions, (res.planned_goal.q - sc.goal).norm(),
+                  "equally good, the nearest taken)%s; %.3g s quintic in joint space\n",
+                  res.planned_goal.rms_px, res.planned_goal.solutions,
+                  sc.goal_pose ? ""
+                               : (", " + std::to_string((res.planned_goal.q - sc.goal).norm()).substr(0, 7) +
+                                  " rad from the truth")
+                                     .c_str(),
                   res.path_duration_s);
     for (const auto& l : res.loops) {
       all = all && l.converged;

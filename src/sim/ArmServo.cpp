@@ -178,14 +178,13 @@ Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double s
 }
 
 ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopSettings& st, const Vector6& q0,
-                       const Vector6& goal_q, const Eigen::Matrix2Xd& gl, const Eigen::Matrix2Xd& gr, Random& rng) {
+                       const ArmGoal& goal, Random& rng) {
+  const Eigen::Matrix2Xd &gl = goal.measured_left, &gr = goal.measured_right, &tl = goal.left, &tr = goal.right;
   st.law.validate();
   ServoLoop loop;
   loop.gain = st.law.lambda;
   loop.adaptive = st.law.adaptive;
   const Eigen::Index m = static_cast<Eigen::Index>(world.markers.size());
-  Eigen::Matrix2Xd tl, tr;  // noise-free goal pixels, for the reported errors and the straight segments
-  markerPixels(world.arm, world.rig, world.markers, goal_q, tl, tr);
   Eigen::MatrixXd J(4 * m, 6);
   Eigen::VectorXd e(4 * m), s, s_goal, s_ref(4 * m), e_law(4 * m);
   Eigen::VectorXd dq_ff = Eigen::VectorXd::Zero(6);
@@ -260,8 +259,8 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
   const ServoSample& last = loop.samples.back();
   loop.final_error_left_px = std::sqrt((last.left - tl).colwise().squaredNorm().mean());
   loop.final_error_right_px = std::sqrt((last.right - tr).colwise().squaredNorm().mean());
-  loop.final_joint_error_rad = (last.q - goal_q).norm();
-  const Eigen::Matrix4d T = world.arm(last.q), Tg = world.arm(goal_q);
+  if (goal.q) loop.final_joint_error_rad = (last.q - *goal.q).norm();
+  const Eigen::Matrix4d T = world.arm(last.q), &Tg = goal.tool_pose;
   loop.final_tool_error_m = (T.block<3, 1>(0, 3) - Tg.block<3, 1>(0, 3)).norm();
   loop.final_tool_error_deg =
       Eigen::AngleAxisd(Eigen::Matrix3d(T.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;

@@ -180,7 +180,11 @@ JointLimits jointLimitsByName(const std::string& name) {
 
 bool markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
-  const Eigen::Matrix4d T = arm(q);
+  return markerPixelsAtPose(arm(q), rig, markers, left, right);
+}
+
+bool markerPixelsAtPose(const Eigen::Matrix4d& T, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                        Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
   left.resize(2, m);
   right.resize(2, m);

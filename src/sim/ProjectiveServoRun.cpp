@@ -51,6 +51,19 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   r.vector3List("markers", s.markers, 3);
   s.start = readAngles(r, "start_deg", s.start);
   s.goal = readAngles(r, "goal_deg", s.goal);
+  if (r.has("goal_pose")) {
+    if (r.has("goal_deg")) r.fail("goal_pose", "give the goal as goal_deg or as goal_pose, not both");
+    ObjectReader g = r.child("goal_pose");
+    std::vector<double> t = {0, 0, 0}, w = {0, 0, 0};
+    g.numbers("translation_m", t, 3, -10.0, 10.0);
+    g.numbers("rotation_deg", w, 3, -360.0, 360.0);
+    g.finish();
+    Vector6 pose;
+    pose << t[0], t[1], t[2], w[0] * kDeg, w[1] * kDeg, w[2] * kDeg;
+    s.goal_pose = pose;
+  } else {
+    r.raw("goal_pose");
+  }
   if (r.has("joint_limits_deg")) {
     ObjectReader l = r.child("joint_limits_deg");
     JointLimits lim = jointLimitsByName(s.arm);
@@ -138,7 +151,7 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
       }
   };
   inside("start_deg", s.start);
-  inside("goal_deg", s.goal);
+  if (!s.goal_pose) inside("goal_deg", s.goal);
   return s;
 }
 
@@ -152,7 +165,10 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
           {"arm", arm},
           {"markers", m},
           {"start_deg", degrees(start)},
-          {"goal_deg", degrees(goal)},
+          {goal_pose ? "goal_pose" : "goal_deg",
+           goal_pose ? nlohmann::json{{"translation_m", {(*goal_pose)(0), (*goal_pose)(1), (*goal_pose)(2)}},
+                                      {"rotation_deg", {(*goal_pose)(3) / kDeg, (*goal_pose)(4) / kDeg, (*goal_pose)(5) / kDeg}}}
+                     : degrees(goal)},
           {"joint_limits_deg", {{"min", degrees(lim.min)}, {"max", degrees(lim.max)}}},
           {"gains", gains},
           {"adaptive_gain",
@@ -192,11 +208,32 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   world.markers = sc.markers;
   world.sigma_px = sc.sigma_px;
 
-  // Teach by showing: the goal images, measured once with the run's noise.
+  // Teach by showing: the goal images, measured once with the run's noise, at the goal configuration or
+  // reprojected from the goal pose.
   Random goal_rng(sc.seed);
-  Eigen::Matrix2Xd tl, tr, gl, gr;
-  if (!world.observe(sc.goal, goal_rng, tl, tr, gl, gr))
-    throw InputError("goal_deg: a marker is behind a camera or outside its image at the goal configuration");
+  ArmGoal goal;
+  if (sc.goal_pose) {
+    Eigen::Matrix4d dT = Eigen::Matrix4d::Identity();
+    const Eigen::Vector3d w = sc.goal_pose->tail<3>();
+    if (w.norm() > 0) dT.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    dT.topRightCorner<3, 1>() = sc.goal_pose->head<3>();
+    goal.tool_pose = world.arm(sc.start) * dT;
+    bool visible = markerPixelsAtPose(goal.tool_pose, world.rig, world.markers, goal.left, goal.right);
+    goal.measured_left = goal.left;
+    goal.measured_right = goal.right;
+    for (Eigen::Index i = 0; i < goal.left.cols(); ++i) {
+      goal.measured_left.col(i) += sc.sigma_px * Eigen::Vector2d(goal_rng.gaussian(), goal_rng.gaussian());
+      goal.measured_right.col(i) += sc.sigma_px * Eigen::Vector2d(goal_rng.gaussian(), goal_rng.gaussian());
+      visible = visible && world.rig.left.inImage(goal.left.col(i)) && world.rig.right.inImage(goal.right.col(i));
+    }
+    if (!visible) throw InputError("goal_pose: a marker is behind a camera or outside its image at the goal pose");
+  } else {
+    goal.q = sc.goal;
+    goal.tool_pose = world.arm(sc.goal);
+    if (!world.observe(sc.goal, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
+      throw InputError("goal_deg: a marker is behind a camera or outside its image at the goal configuration");
+  }
+  const Eigen::Matrix2Xd &gl = goal.measured_left, &gr = goal.measured_right;
 
   LoopSettings st;
   st.dt = sc.dt;
@@ -219,9 +256,9 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
       throw InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
     Eigen::VectorXd s, s_goal;
     stackFeatures(l, r, s);
-    stackFeatures(tl, tr, s_goal);
+    stackFeatures(goal.left, goal.right, s_goal);
     res.start_error_px = std::sqrt((s - s_goal).squaredNorm() / double(2 * sc.markers.size()));
-    const Eigen::Matrix4d T0 = world.arm(sc.start), Tg = world.arm(sc.goal);
+    const Eigen::Matrix4d T0 = world.arm(sc.start), &Tg = goal.tool_pose;
     res.start_tool_offset_m = (T0.block<3, 1>(0, 3) - Tg.block<3, 1>(0, 3)).norm();
     res.start_tool_offset_deg =
         Eigen::AngleAxisd(Eigen::Matrix3d(T0.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
@@ -265,7 +302,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     s.reference = reference;
     ProjectiveImageJacobian jac(model);
     Random rng = loopRng();
-    ServoLoop l = closeArmLoop(world, jac, s, sc.start, sc.goal, gl, gr, rng);
+    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng);
     l.controller = "projective";
     return l;
   };
@@ -295,12 +332,12 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   if (sc.metric_baseline) {
     MetricImageJacobian jac(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, 1.0, pattern));
     Random rng = loopRng();
-    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, sc.goal, gl, gr, rng));
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng));
     res.baselines.back().controller = "metric-ibvs";
     for (double level : sc.sweep) {
       MetricImageJacobian js(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, level, pattern));
       Random rs = loopRng();
-      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, sc.goal, gl, gr, rs));
+      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, goal, rs));
       res.sweep.back().controller = "metric-ibvs x" + gainText(level);
     }
   }
@@ -311,7 +348,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     bo.weight = sc.broyden_weight;
     BroydenImageJacobian jac(probeJacobian(world, sc.start, sc.probe_step, rng), bo,
                              [&](const Vector6& q) { return probeJacobian(world, q, sc.probe_step, rng); });
-    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, sc.goal, gl, gr, rng));
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng));
     res.baselines.back().controller = "broyden";
   }
   return res;
@@ -329,7 +366,7 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"time_s", l.samples.back().t},
           {"final_image_error_left_px", l.final_error_left_px},
           {"final_image_error_right_px", l.final_error_right_px},
-          {"final_joint_error_rad", l.final_joint_error_rad},
+          {"final_joint_error_rad", l.final_joint_error_rad ? nlohmann::json(*l.final_joint_error_rad) : nlohmann::json(nullptr)},
           {"final_tool_error_m", l.final_tool_error_m},
           {"final_tool_error_deg", l.final_tool_error_deg},
           {"fitted_rate_per_s", l.fitted_rate},
@@ -380,7 +417,8 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
   nlohmann::json planned = nullptr;
   if (sc.goal_path == "planned") {
     planned = {{"goal_estimate_deg", degrees(Vector6(res.planned_goal.q))},
-               {"goal_estimate_error_rad", (Vector6(res.planned_goal.q) - sc.goal).norm()},
+               {"goal_estimate_error_rad", sc.goal_pose ? nlohmann::json(nullptr)
+                                                        : nlohmann::json((Vector6(res.planned_goal.q) - sc.goal).norm())},
                {"image_rms_px", res.planned_goal.rms_px},
                {"equally_good_configurations", res.planned_goal.solutions},
                {"path_duration_s", res.path_duration_s}};

@@ -78,6 +78,7 @@ ServoStudy runServoStudy(const ProjectiveServoScenario& sc, const projective::Pr
     ProjectiveServoScenario s = sc;
     s.start = trial.start;
     s.goal = trial.goal;
+    s.goal_pose.reset();
     s.seed = sc.seed + 1009ULL * static_cast<std::uint64_t>(t + 1);
     s.gains.clear();
     s.adaptive = false;

@@ -108,7 +108,7 @@ TEST(ServoBaselines, ProjectiveLawConvergesWhereTheMiscalibratedBaselineDegrades
   EXPECT_GT(res.start_tool_offset_deg, 30.0);
   ASSERT_TRUE(p.converged) << p.stop_reason;
   EXPECT_NEAR(p.fitted_rate / sc.baseline_gain, 1.0, 0.1);
-  EXPECT_LT(p.final_joint_error_rad, 1e-3);
+  EXPECT_LT(p.final_joint_error_rad.value(), 1e-3);
   auto show = [&](const ServoLoop& l) {
     return l.controller + ": " + (l.converged ? "converged" : l.stop_reason) + ", rate/gain " +
            std::to_string(l.fitted_rate / sc.baseline_gain) + ", path deviation " + std::to_string(l.max_path_deviation_px) +
@@ -157,7 +157,7 @@ TEST(ServoBaselines, BroydenConvergesWithoutAModelAndRenewsItsJacobianWhenStalle
   EXPECT_EQ(b.controller, "broyden");
   EXPECT_TRUE(b.converged) << b.stop_reason;
   EXPECT_LT(b.final_error_left_px, 0.02);
-  EXPECT_LT(b.final_joint_error_rad, 1e-2);
+  EXPECT_LT(b.final_joint_error_rad.value(), 1e-2);
   // Noise-free, the first Jacobian from the probes is good enough to start exponentially.
   EXPECT_GT(b.fitted_rate / sc.baseline_gain, 0.3);
 }
@@ -194,9 +194,32 @@ TEST(ServoBaselines, PlannedGoalPathAvoidsTheDirectLawsLocalMinimum) {
   const ServoLoop& l = planned.loops[0];
   EXPECT_TRUE(l.converged) << l.stop_reason;
   EXPECT_TRUE(l.planned);
-  EXPECT_LT(l.final_joint_error_rad, 1e-3);
+  EXPECT_LT(l.final_joint_error_rad.value(), 1e-3);
   EXPECT_LT(l.final_tool_error_deg, 0.1);
   EXPECT_EQ(l.joint_limit_events, 0);
+}
+
+TEST(ServoBaselines, AGoalGivenAsAPoseIsReachedThroughItsReprojectedImages) {
+  ProjectiveServoScenario sc = comparison();
+  sc.metric_baseline = sc.broyden_baseline = false;
+  Vector6 pose;
+  pose << 0.10, -0.05, 0.08, 0.0, 15 * EIGEN_PI / 180, 20 * EIGEN_PI / 180;
+  sc.goal_pose = pose;
+  for (const char* path : {"direct", "planned"}) {
+    sc.goal_path = path;
+    const ProjectiveServoResult res = runProjectiveServo(sc, bench().model);
+    const ServoLoop& l = res.loops[0];
+    EXPECT_TRUE(l.converged) << path << ": " << l.stop_reason;
+    EXPECT_FALSE(l.final_joint_error_rad.has_value());  // no goal configuration to compare with
+    EXPECT_NEAR(res.start_tool_offset_m, pose.head<3>().norm(), 1e-9);
+    EXPECT_NEAR(res.start_tool_offset_deg, 25.0, 1e-6);
+    EXPECT_LT(l.final_tool_error_m, 1e-4) << path;
+    EXPECT_LT(l.final_tool_error_deg, 0.05) << path;
+  }
+  // The scenario file form round trips, and refuses both goals at once.
+  const ProjectiveServoScenario back = ProjectiveServoScenario::fromJson(sc.toJson(), "p");
+  ASSERT_TRUE(back.goal_pose.has_value());
+  EXPECT_LT((*back.goal_pose - pose).norm(), 1e-12);
 }
 
 TEST(ServoStudy, DrawsValidTrialsReproduciblyAndThePlannedPathReachesEveryGoal) {
@@ -245,6 +268,10 @@ TEST(ProjectiveServoScenario, RoundTripsAndNamesEachBadKey) {
   EXPECT_NE(errorOf(R"({"joint_limits_deg": {"min": [0, 0, 0, 0, 0, 0], "max": [1, 1, 1, 1, 1, -1]}})").find("every min must be below its max"),
             std::string::npos);
   EXPECT_NE(errorOf(R"({"gains": []})").find("gains: must be a non-empty list"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"goal_deg": [0, 0, 0, 0, 0, 0], "goal_pose": {"translation_m": [0, 0, 0.1]}})").find("not both"),
+            std::string::npos);
+  EXPECT_NE(errorOf(R"({"goal_pose": {"translation_m": [0, 0]}})").find("goal_pose.translation_m: must be a list of 3"),
+            std::string::npos);
   EXPECT_NE(errorOf(R"({"control": {"goal_path": "straight"}})").find("control.goal_path: must be one of direct, planned"),
             std::string::npos);
   // The Viper's limits come from ViSP and are applied when the arm changes.

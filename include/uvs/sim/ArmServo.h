@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -162,7 +163,8 @@ struct ServoLoop {
   bool planned = false;         ///< servoed along a reference before the goal
   bool features_lost = false;   ///< a marker left a camera's image (or went behind it)
   std::string stop_reason;
-  double final_error_left_px = 0, final_error_right_px = 0, final_joint_error_rad = 0;
+  double final_error_left_px = 0, final_error_right_px = 0;
+  std::optional<double> final_joint_error_rad;  ///< absent for a goal given as a pose
   double final_tool_error_m = 0, final_tool_error_deg = 0;
   double fitted_rate = 0;       ///< -d log(error)/dt fitted on the decay between 50 % and 1 % of the start, 1/s
   double max_path_deviation_px = 0;  ///< of the noise-free marker images from their straight start-goal segments
@@ -175,10 +177,19 @@ struct ServoLoop {
   std::vector<ServoSample> samples;
 };
 
-/// Runs one loop from q0 to the goal images (gl, gr: measured at the goal), with `jac` as the controller's
-/// Jacobian; goal_q is ground truth, used only for the reported errors.
+/// The goal of a loop: the images the controller servos to (measured once, teach-by-showing) and the ground
+/// truth used only for the reported errors: the flange pose, its noise-free images, and the configuration
+/// when the goal was shown at one (absent for a goal given as a pose).
+struct ArmGoal {
+  Eigen::Matrix4d tool_pose = Eigen::Matrix4d::Identity();
+  std::optional<Vector6> q;
+  Eigen::Matrix2Xd left, right;                    ///< noise-free
+  Eigen::Matrix2Xd measured_left, measured_right;  ///< what the controller has
+};
+
+/// Runs one loop from q0 to the goal images, with `jac` as the controller's Jacobian.
 ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopSettings& settings, const Vector6& q0,
-                       const Vector6& goal_q, const Eigen::Matrix2Xd& gl, const Eigen::Matrix2Xd& gr, Random& rng);
+                       const ArmGoal& goal, Random& rng);
 
 /// Six probe moves of `step` rad, one joint at a time from q0 (and back), measured with the world's noise;
 /// the initial Broyden Jacobian.

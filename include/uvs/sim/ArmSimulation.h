@@ -94,6 +94,8 @@ projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRi
                                            const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
 /// Noise-free pixels of every marker at q, in both cameras (2 x m each). A marker behind a camera gets
 /// NaN pixels there and the result is false; true when every marker is in front of both cameras.
+bool markerPixelsAtPose(const Eigen::Matrix4d& world_T_flange, const StereoRig& rig,
+                        const std::vector<Eigen::Vector3d>& markers, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 bool markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 inline ArmForward forwardOf(const DhArm& arm) {

@@ -25,6 +25,9 @@
 /// name, description: string     seed: integer >= 0
 /// arm: puma560 | viper850        markers: [[x, y, z], ...]   (flange frame, m; as for calibrate)
 /// start_deg, goal_deg: [6 numbers]
+/// goal_pose: {translation_m: [3], rotation_deg: [3]}   instead of goal_deg: the flange displaced from its
+///            start pose (in the start flange frame; rotation vector theta u), the goal images reprojected
+///            from it (a goal from CAD data); there is then no goal configuration and no joint error
 /// joint_limits_deg: {min: [6], max: [6]}        (default: the arm's mechanical ranges)
 /// gains: [numbers]                               one closed loop per gain (1/s)
 /// adaptive_gain: {enabled, at_zero, at_infinity, slope_at_zero}   one more loop (vpAdaptiveGain's lambda(|e|∞))
@@ -60,6 +63,7 @@ struct ProjectiveServoScenario {
   /// A 0.36 m, 37 deg alignment of the tool (degrees: start 17 -29 23 34 -23 29, goal -15 -10 40 50 -65 30).
   Vector6 start = (Vector6() << 17, -29, 23, 34, -23, 29).finished() * (EIGEN_PI / 180);
   Vector6 goal = (Vector6() << -15, -10, 40, 50, -65, 30).finished() * (EIGEN_PI / 180);
+  std::optional<Vector6> goal_pose;         ///< (t, theta u) in the start flange frame, m and rad; replaces goal
   std::optional<JointLimits> joint_limits;  ///< unset: jointLimitsByName(arm)
   std::vector<double> gains = {0.1, 0.25, 0.5, 1.0};
   bool adaptive = true;
