@@ -77,10 +77,7 @@ struct ArmState {
   uvs::sim::ArmWorld world;
   uvs::sim::Vector6 q;
   Eigen::Matrix2Xd l, r, gl, gr;
-  ArmState() {
-    world.arm = uvs::sim::armByName("puma560");
-    world.rig = uvs::sim::StereoRig::looking_at((world.arm(uvs::sim::Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
-    world.markers = uvs::sim::plateMarkers();
+  ArmState() : world(uvs::sim::ArmWorld::of("puma560", uvs::sim::plateMarkers(), 0.0)) {
     q << 0.3, -0.5, 0.4, 0.6, -0.4, 0.5;
     uvs::sim::markerPixels(world.arm, world.rig, world.markers, q, l, r);
     uvs::sim::markerPixels(world.arm, world.rig, world.markers, q + uvs::sim::Vector6::Constant(0.2), gl, gr);

@@ -148,9 +148,30 @@ bool BroydenImageJacobian::renew(const Vector6& q) {
   return true;
 }
 
+ArmWorld ArmWorld::of(const std::string& name, std::vector<Eigen::Vector3d> markers, double sigma_px) {
+  ArmWorld w;
+  w.arm = armByName(name);
+  w.rig = StereoRig::facingFlange(w.arm);
+  w.markers = std::move(markers);
+  w.sigma_px = sigma_px;
+  return w;
+}
+
 bool ArmWorld::observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r, Eigen::Matrix2Xd& lm,
                        Eigen::Matrix2Xd& rm) const {
+  return observeAtPose(arm(q), rng, l, r, lm, rm);
+}
+
+bool ArmWorld::sees(const Vector6& q) const {
+  Eigen::Matrix2Xd l, r;
   bool visible = markerPixels(arm, rig, markers, q, l, r);
+  for (Eigen::Index i = 0; visible && i < l.cols(); ++i) visible = rig.left.inImage(l.col(i)) && rig.right.inImage(r.col(i));
+  return visible;
+}
+
+bool ArmWorld::observeAtPose(const Eigen::Matrix4d& T, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r,
+                             Eigen::Matrix2Xd& lm, Eigen::Matrix2Xd& rm) const {
+  bool visible = markerPixelsAtPose(T, rig, markers, l, r);
   lm = l;
   rm = r;
   for (Eigen::Index i = 0; i < l.cols(); ++i) {
@@ -190,8 +211,7 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
   Eigen::VectorXd dq_ff = Eigen::VectorXd::Zero(6);
   stackFeatures(gl, gr, s_goal);
   Eigen::Matrix2Xd lm, rm;
-  const Eigen::VectorXd q_min = st.use_limits ? Eigen::VectorXd(st.limits.min) : Eigen::VectorXd();
-  const Eigen::VectorXd q_max = st.use_limits ? Eigen::VectorXd(st.limits.max) : Eigen::VectorXd();
+  const Eigen::VectorXd q_min = st.limits.min, q_max = st.limits.max;
   Vector6 q = q0;
   const double slowest = st.law.adaptive ? st.law.lambda_inf : st.law.lambda;
   const int window = std::max(1, static_cast<int>(std::ceil(3.0 / (slowest * st.dt))));
@@ -236,7 +256,6 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopS
                                         " (the command pushes it beyond)"
                                   : "stalled away from the goal (a local minimum of the image error: J+ e = 0 with e != 0)";
     } else if (!jac.jacobian(q, lm, rm, J)) {
-      ++loop.jacobian_failures;
       loop.diverged = true;
       loop.stop_reason = "no Jacobian: a marker is at infinity or behind a camera of the controller's model";
     } else {

@@ -87,6 +87,10 @@ StereoRig StereoRig::looking_at(const Eigen::Vector3d& target) {
   return rig;
 }
 
+StereoRig StereoRig::facingFlange(const std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 1>&)>& arm) {
+  return looking_at(arm(Eigen::Matrix<double, 6, 1>::Zero()).block<3, 1>(0, 3));
+}
+
 std::vector<Eigen::Vector3d> plateMarkers() {
   // Tilted 45 deg about the flange's x axis: a plate perpendicular to joint 6 would only turn in its own
   // plane, leaving joint 6's operator unobservable off that plane.

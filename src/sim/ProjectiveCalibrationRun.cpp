@@ -15,12 +15,6 @@ constexpr double kDeg = EIGEN_PI / 180.0;
 // The paper's Table 1 (pixels per axis), for comparison in the summary.
 const double kPaperFixed[6] = {0.55, 0.14, 0.15, 0.16, 0.16, 0.24};
 const double kPaperFree[6] = {0.13, 0.10, 0.09, 0.12, 0.10, 0.16};
-
-Eigen::Matrix<double, 6, 1> toVector6(const nlohmann::json& j) {
-  Eigen::Matrix<double, 6, 1> v;
-  for (int i = 0; i < 6; ++i) v(i) = j[static_cast<std::size_t>(i)].get<double>();
-  return v;
-}
 }  // namespace
 
 ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
@@ -36,13 +30,7 @@ ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nloh
     s.trials = defaultTrials(s.arm);  // the arm's own trial motions unless the file gives them
     s.trials.sigma_px = sigma;
     ObjectReader t = r.child("trials");
-    if (t.has("base_q_deg")) {
-      const nlohmann::json& q = t.raw("base_q_deg");
-      bool ok = q.is_array() && q.size() == 6;
-      for (std::size_t i = 0; ok && i < 6; ++i) ok = q[i].is_number();
-      if (!ok) t.fail("base_q_deg", "must be a list of 6 numbers (degrees)");
-      s.trials.base_q = toVector6(q) * kDeg;
-    }
+    t.jointAnglesDeg("base_q_deg", s.trials.base_q);
     t.integer("positions", s.trials.positions, 3, 1000);
     double step_deg = s.trials.step / kDeg;
     t.number("step_deg", step_deg, 0.0, 60.0, true);
@@ -87,7 +75,7 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
   const ArmForward arm = armByName(sc.arm);
-  const StereoRig rig = StereoRig::looking_at((arm(Eigen::Matrix<double, 6, 1>::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
+  const StereoRig rig = StereoRig::facingFlange(arm);
   Random rng(seed);
   ProjectiveCalibrationRun run;
   run.data = simulateTrials(arm, rig, sc.markers, sc.trials, rng);

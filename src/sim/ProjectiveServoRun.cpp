@@ -19,15 +19,6 @@ namespace uvs::sim {
 namespace {
 constexpr double kDeg = EIGEN_PI / 180.0;
 
-Vector6 readAngles(ObjectReader& r, const char* key, const Vector6& fallback) {
-  std::vector<double> v;
-  r.numbers(key, v, 6, -720.0, 720.0);
-  if (v.empty()) return fallback;
-  Vector6 q;
-  for (int i = 0; i < 6; ++i) q(i) = v[static_cast<std::size_t>(i)] * kDeg;
-  return q;
-}
-
 nlohmann::json degrees(const Vector6& q) {
   nlohmann::json a = nlohmann::json::array();
   for (int i = 0; i < 6; ++i) a.push_back(q(i) / kDeg);
@@ -49,8 +40,8 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   r.seed("seed", s.seed);
   r.choice("arm", s.arm, {"puma560", "viper850"});
   r.vector3List("markers", s.markers, 3);
-  s.start = readAngles(r, "start_deg", s.start);
-  s.goal = readAngles(r, "goal_deg", s.goal);
+  r.jointAnglesDeg("start_deg", s.start);
+  r.jointAnglesDeg("goal_deg", s.goal);
   if (r.has("goal_pose")) {
     if (r.has("goal_deg")) r.fail("goal_pose", "give the goal as goal_deg or as goal_pose, not both");
     ObjectReader g = r.child("goal_pose");
@@ -67,8 +58,8 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   if (r.has("joint_limits_deg")) {
     ObjectReader l = r.child("joint_limits_deg");
     JointLimits lim = jointLimitsByName(s.arm);
-    lim.min = readAngles(l, "min", lim.min);
-    lim.max = readAngles(l, "max", lim.max);
+    l.jointAnglesDeg("min", lim.min);
+    l.jointAnglesDeg("max", lim.max);
     l.finish();
     if (!(lim.min.array() < lim.max.array()).all()) r.fail("joint_limits_deg", "every min must be below its max");
     s.joint_limits = lim;
@@ -202,11 +193,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()))
     throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
                      std::to_string(sc.markers.size()));
-  ArmWorld world;
-  world.arm = armByName(sc.arm);
-  world.rig = StereoRig::looking_at((world.arm(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
-  world.markers = sc.markers;
-  world.sigma_px = sc.sigma_px;
+  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, sc.sigma_px);
 
   // Teach by showing: the goal images, measured once with the run's noise, at the goal configuration or
   // reprojected from the goal pose.
@@ -218,21 +205,13 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     if (w.norm() > 0) dT.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
     dT.topRightCorner<3, 1>() = sc.goal_pose->head<3>();
     goal.tool_pose = world.arm(sc.start) * dT;
-    bool visible = markerPixelsAtPose(goal.tool_pose, world.rig, world.markers, goal.left, goal.right);
-    goal.measured_left = goal.left;
-    goal.measured_right = goal.right;
-    for (Eigen::Index i = 0; i < goal.left.cols(); ++i) {
-      goal.measured_left.col(i) += sc.sigma_px * Eigen::Vector2d(goal_rng.gaussian(), goal_rng.gaussian());
-      goal.measured_right.col(i) += sc.sigma_px * Eigen::Vector2d(goal_rng.gaussian(), goal_rng.gaussian());
-      visible = visible && world.rig.left.inImage(goal.left.col(i)) && world.rig.right.inImage(goal.right.col(i));
-    }
-    if (!visible) throw InputError("goal_pose: a marker is behind a camera or outside its image at the goal pose");
   } else {
     goal.q = sc.goal;
     goal.tool_pose = world.arm(sc.goal);
-    if (!world.observe(sc.goal, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
-      throw InputError("goal_deg: a marker is behind a camera or outside its image at the goal configuration");
   }
+  if (!world.observeAtPose(goal.tool_pose, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
+    throw InputError(sc.goal_pose ? "goal_pose: a marker is behind a camera or outside its image at the goal pose"
+                                  : "goal_deg: a marker is behind a camera or outside its image at the goal configuration");
   const Eigen::Matrix2Xd &gl = goal.measured_left, &gr = goal.measured_right;
 
   LoopSettings st;
@@ -249,11 +228,10 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
 
   ProjectiveServoResult res;
   {
-    Eigen::Matrix2Xd l, r;
-    Random unused(0);
-    Eigen::Matrix2Xd lm, rm;
-    if (!world.observe(sc.start, unused, l, r, lm, rm))
+    if (!world.sees(sc.start))
       throw InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
+    Eigen::Matrix2Xd l, r;
+    markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
     Eigen::VectorXd s, s_goal;
     stackFeatures(l, r, s);
     stackFeatures(goal.left, goal.right, s_goal);

@@ -32,12 +32,6 @@ ServoStudyOutcome outcomeOf(const ServoLoop& l, const std::string& controller) {
   return o;
 }
 
-bool inView(const ArmWorld& w, const Vector6& q) {
-  Random unused(0);
-  Eigen::Matrix2Xd l, r, lm, rm;
-  return w.observe(q, unused, l, r, lm, rm);
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -55,10 +49,7 @@ void ServoStudyOptions::validate() const {
 ServoStudy runServoStudy(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
                          const ServoStudyOptions& options) {
   options.validate();
-  ArmWorld world;
-  world.arm = armByName(sc.arm);
-  world.rig = StereoRig::looking_at((world.arm(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
-  world.markers = sc.markers;
+  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, 0.0);
   const JointLimits lim = sc.limits();
   Random draws(sc.seed);
   ServoStudy study;
@@ -72,7 +63,7 @@ ServoStudy runServoStudy(const ProjectiveServoScenario& sc, const projective::Pr
                          "(reduce --spread-deg or move start_deg)");
       for (int i = 0; i < 6; ++i) trial.start(i) = sc.start(i) + options.spread * (draws.uniform() - 0.5);
       for (int i = 0; i < 6; ++i) trial.goal(i) = trial.start(i) + options.spread * (2 * draws.uniform() - 1);
-      if (lim.contains(trial.start) && lim.contains(trial.goal) && inView(world, trial.start) && inView(world, trial.goal)) break;
+      if (lim.contains(trial.start) && lim.contains(trial.goal) && world.sees(trial.start) && world.sees(trial.goal)) break;
     }
     study.rejected_draws += tries;
     ProjectiveServoScenario s = sc;

@@ -218,6 +218,12 @@ void ObjectReader::numbers(const char* key, std::vector<double>& value, std::siz
   value = std::move(out);
 }
 
+void ObjectReader::jointAnglesDeg(const char* key, Eigen::Matrix<double, 6, 1>& radians) {
+  std::vector<double> v;
+  numbers(key, v, 6, -720.0, 720.0);
+  for (std::size_t i = 0; i < v.size(); ++i) radians(static_cast<Eigen::Index>(i)) = v[i] * EIGEN_PI / 180.0;
+}
+
 ObjectReader ObjectReader::child(const char* key) {
   const nlohmann::json& j = get(key);
   return ObjectReader(j, source_, name(key));

@@ -16,7 +16,7 @@ struct Bench {
   std::vector<Eigen::Vector3d> markers = sim::plateMarkers();
   projective::ProjectiveModel model;
   Bench() {
-    rig = sim::StereoRig::looking_at((arm.forward(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>());
+    rig = sim::StereoRig::facingFlange(sim::forwardOf(arm));
     sim::Random rng(1);
     sim::TrialSpec spec;
     spec.sigma_px = 0.0;  // an exact model, from images and joint readings only

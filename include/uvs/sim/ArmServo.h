@@ -101,8 +101,6 @@ class BroydenImageJacobian final : public ArmImageJacobian {
       : broyden_(std::move(J0), options), options_(options), probe_(std::move(probe)), max_renewals_(max_renewals) {}
   bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
   bool renew(const Vector6& q) override;
-  int updates() const { return broyden_.updates(); }
-  int renewals() const { return renewals_; }
 
  private:
   BroydenJacobian broyden_;
@@ -123,10 +121,17 @@ struct ArmWorld {
   StereoRig rig;
   std::vector<Eigen::Vector3d> markers;
   double sigma_px = 0.0;
+  /// armByName(arm), its StereoRig::facingFlange, the markers and the noise. \throws for an unknown arm.
+  static ArmWorld of(const std::string& arm, std::vector<Eigen::Vector3d> markers, double sigma_px);
   /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate). False when
   /// a marker is behind a camera or outside its image (the features are lost).
   bool observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right, Eigen::Matrix2Xd& left_meas,
                Eigen::Matrix2Xd& right_meas) const;
+  /// The same with the flange at a given world pose.
+  bool observeAtPose(const Eigen::Matrix4d& world_T_flange, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
+                     Eigen::Matrix2Xd& left_meas, Eigen::Matrix2Xd& right_meas) const;
+  /// Every marker in front of both cameras and inside both images at q.
+  bool sees(const Vector6& q) const;
 };
 
 struct ServoSample {
@@ -147,7 +152,6 @@ struct LoopSettings {
   /// Stalled: the error fell by less than 10 % over 3 time constants (3 / the smallest gain) while above stop_px.
   double stall_decrease = 0.1;
   JointLimits limits;
-  bool use_limits = true;
   /// Optional moving target: for t before its end, reference(t, s_ref, dq_ff) gives the image target
   /// (stacked as the features) and the joint feed-forward, and returns true; the loop servos on
   /// s - s_ref(t) and adds dq_ff. After it, the target is the goal images. Stalls are only looked for
@@ -172,7 +176,6 @@ struct ServoLoop {
   int last_limiting_joint = -1; ///< 0-based, of the last such period
   int singular_events = 0;      ///< periods with cond(J) above the settings' threshold or a rank-deficient J
   double max_condition = 0;
-  int jacobian_failures = 0;
   int renewals = 0;             ///< Jacobians renewed after a stall (Broyden: probe rounds after the first)
   std::vector<ServoSample> samples;
 };

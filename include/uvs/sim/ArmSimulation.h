@@ -70,6 +70,8 @@ struct StereoRig {
   PinholeCamera left, right;
   /// Two cameras 1.6 m in front of the PUMA's workspace, 0.5 m apart, converging, different intrinsics.
   static StereoRig looking_at(const Eigen::Vector3d& target);
+  /// looking_at the flange of `arm` at q = 0: the rig of every arm experiment.
+  static StereoRig facingFlange(const std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 1>&)>& arm);
 };
 
 /// Four coplanar markers, 10 cm apart, on a plate 8 cm beyond the flange along its z axis and tilted

@@ -45,6 +45,8 @@ class ObjectReader {
   void vector3(const char* key, Eigen::Vector3d& value);
   /// A list of numbers, each in [lo, hi]: exactly `count` of them, or (count = 0) at least one.
   void numbers(const char* key, std::vector<double>& value, std::size_t count, double lo, double hi);
+  /// Six joint angles in degrees, each in [-720, 720], stored in radians (left as it is when the key is absent).
+  void jointAnglesDeg(const char* key, Eigen::Matrix<double, 6, 1>& radians);
   void vector3List(const char* key, std::vector<Eigen::Vector3d>& value, std::size_t min_count);
   /// The value under key as it is (null if absent), marking the key as known;
   /// for structures the typed readers do not cover (lists of objects).
