@@ -28,18 +28,18 @@ int runHomography(const HomographyOptions& o) {
                                      ? sim::HomographyScenario::defaults()
                                      : sim::HomographyScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
-    if (!o.mode.empty()) sc.mode = o.mode;
+    if (!o.mode.empty()) sc.mode = homography::modeFromString(o.mode);  // checked by CLI11
     if (o.dump_scenario) {
       std::cout << sc.toJson().dump(2) << '\n';
       return int(kSuccess);
     }
     sc.checkGeometry(o.scenario.empty() ? "default scenario" : o.scenario);
-    const auto outcome = sim::simulateHomography(sc, homography::modeFromString(sc.mode), sc.seed);
+    const auto outcome = sim::simulateHomography(sc, sc.mode, sc.seed);
     sim::writeHomographyRunFolder(o.out, sc, outcome);
     if (!o.quiet) {
       std::printf("uvs homography: %s mode: %s after %d iterations; false solution detected at iteration %d (%s); "
                   "final pose error %.3g m, %.3g deg\n",
-                  sc.mode.c_str(), outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
+                  homography::toString(sc.mode), outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
                   outcome.detection_iteration, outcome.true_solution_identified ? "true one kept" : "not identified",
                   outcome.final_translation_error_m, outcome.final_rotation_error_deg);
       std::printf("uvs homography: run folder %s\n", o.out.c_str());

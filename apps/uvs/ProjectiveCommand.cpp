@@ -130,7 +130,7 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
     if (!o.quiet)
       std::printf("uvs projective servo: start %.3g px from the goal images, tool %.3g m and %.3g deg from its goal pose\n",
                   res.start_error_px, res.start_tool_offset_m, res.start_tool_offset_deg);
-    if (!o.quiet && sc.goal_path == "planned")
+    if (!o.quiet && sc.goal_path == sim::ProjectiveServoScenario::GoalPath::planned)
       std::printf("uvs projective servo: planned path: goal configuration from the goal images at %.3g px RMS (%d "
                   "equally good, the nearest taken)%s; %.3g s quintic in joint space\n",
                   res.planned_goal.rms_px, res.planned_goal.solutions,

@@ -185,11 +185,27 @@ std::vector<std::size_t> screen(const std::vector<double>& g, double level, doub
   return rows;
 }
 
-nlopt::algorithm algorithmOf(const std::string& name) {
-  if (name == "slsqp") return nlopt::LD_SLSQP;
-  if (name == "mma") return nlopt::LD_MMA;
+nlopt::algorithm algorithmOf(PlannerAlgorithm a) {
+  switch (a) {
+    case PlannerAlgorithm::slsqp: return nlopt::LD_SLSQP;
+    case PlannerAlgorithm::mma: return nlopt::LD_MMA;
+    case PlannerAlgorithm::cobyla: return nlopt::LN_COBYLA;
+  }
   return nlopt::LN_COBYLA;
 }
+
+}  // namespace
+
+const char* toString(PlannerAlgorithm a) {
+  switch (a) {
+    case PlannerAlgorithm::slsqp: return "slsqp";
+    case PlannerAlgorithm::mma: return "mma";
+    case PlannerAlgorithm::cobyla: return "cobyla";
+  }
+  return "unknown";
+}
+
+namespace {
 
 const char* resultName(nlopt::result r) {
   switch (r) {
@@ -213,7 +229,7 @@ struct RunOutcome {
   bool ok = false;
 };
 
-RunOutcome runOnce(const PlanningProblem& pb, const PlannerOptions& opt, const std::string& algorithm,
+RunOutcome runOnce(const PlanningProblem& pb, const PlannerOptions& opt, PlannerAlgorithm algorithm,
                    PolynomialPath& path, MarginEvaluator& ev, const Eigen::VectorXd& Q0, double time_left_s,
                    int& evaluations) {
   const int nq = path.parameterCount();
@@ -314,8 +330,8 @@ void PlannerOptions::validate() const {
   if (max_sigma > 12 || max_tau > 12) bad("PlannerOptions: degrees above 12 are not supported");
   if (samples < 4) bad("PlannerOptions: 'samples' must be >= 4");
   if (certify_factor < 10) bad("PlannerOptions: 'certify_factor' must be >= 10");
-  if (algorithm != "slsqp" && algorithm != "mma" && algorithm != "cobyla")
-    bad("PlannerOptions: 'algorithm' must be slsqp, mma or cobyla (got \"" + algorithm + "\")");
+  if (algorithm != PlannerAlgorithm::slsqp && algorithm != PlannerAlgorithm::mma && algorithm != PlannerAlgorithm::cobyla)
+    bad("PlannerOptions: 'algorithm' must be slsqp, mma or cobyla");
   if (max_evaluations < 1) bad("PlannerOptions: 'max_evaluations' must be >= 1");
   if (starts < 1 || starts > 5) bad("PlannerOptions: 'starts' must be in [1, 5]");
   if (!(max_time_s > 0)) bad("PlannerOptions: 'max_time_s' must be > 0");
@@ -416,7 +432,7 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
     warm = path.parameters();
     MarginEvaluator ev(pb, grid);
     RunOutcome kept;
-    std::string kept_algorithm = opt.algorithm;
+    std::string kept_algorithm = toString(opt.algorithm);
     int evaluations = 0;
     if (path.parameterCount() > 0) {
       for (int s = 0; s < opt.starts; ++s) {
@@ -429,8 +445,8 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
           break;
         }
         RunOutcome r = runOnce(pb, opt, opt.algorithm, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
-        if (!r.ok && opt.algorithm == "slsqp") {
-          RunOutcome f = runOnce(pb, opt, "mma", path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
+        if (!r.ok && opt.algorithm == PlannerAlgorithm::slsqp) {
+          RunOutcome f = runOnce(pb, opt, PlannerAlgorithm::mma, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
           if (f.score > r.score) {
             r = f;
             r.status = "slsqp failed (" + r.status + "); mma: " + f.status;

@@ -54,16 +54,7 @@ std::vector<Eigen::Matrix4d> DhArm::twistsAt(const Eigen::Matrix<double, 6, 1>& 
   return out;
 }
 
-Eigen::Matrix<double, 3, 4> PinholeCamera::projection() const { return K * cam_T_world.topRows<3>(); }
-
-bool PinholeCamera::project(const Eigen::Vector3d& X, Eigen::Vector2d& pixel) const {
-  const Eigen::Vector3d c = (cam_T_world * X.homogeneous()).head<3>();
-  if (!(c.z() > 0)) return false;
-  pixel = (K * c).hnormalized();
-  return true;
-}
-
-StereoRig StereoRig::looking_at(const Eigen::Vector3d& target) {
+StereoRig rigLookingAt(const Eigen::Vector3d& target) {
   auto look = [&](const Eigen::Vector3d& eye) {
     const Eigen::Vector3d z = (target - eye).normalized();
     Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
@@ -87,8 +78,8 @@ StereoRig StereoRig::looking_at(const Eigen::Vector3d& target) {
   return rig;
 }
 
-StereoRig StereoRig::facingFlange(const std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 1>&)>& arm) {
-  return looking_at(arm(Eigen::Matrix<double, 6, 1>::Zero()).block<3, 1>(0, 3));
+StereoRig rigFacingFlange(const ArmForward& arm) {
+  return rigLookingAt(arm(Eigen::Matrix<double, 6, 1>::Zero()).block<3, 1>(0, 3));
 }
 
 std::vector<Eigen::Vector3d> plateMarkers() {

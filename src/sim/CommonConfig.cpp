@@ -60,13 +60,18 @@ vpHomogeneousMatrix PoseConfig::wMc() const {
                              vpThetaUVector(a * u.x(), a * u.y(), a * u.z()));
 }
 
+namespace {
+constexpr NamedValue<PixelNoise::Model> kNoiseModels[] = {{"uniform", PixelNoise::Model::uniform},
+                                                         {"gaussian", PixelNoise::Model::gaussian}};
+}  // namespace
+
 void NoiseConfig::read(ObjectReader r) {
-  r.choice("model", model, {"uniform", "gaussian"});
+  r.choice("model", model, kNoiseModels);
   r.number("amplitude_px", amplitude_px, 0.0, 1000.0);
   r.finish();
 }
 
-nlohmann::json NoiseConfig::toJson() const { return {{"model", model}, {"amplitude_px", amplitude_px}}; }
+nlohmann::json NoiseConfig::toJson() const { return {{"model", nameOf(model, kNoiseModels)}, {"amplitude_px", amplitude_px}}; }
 
 void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& cam,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc, double margin_px) {

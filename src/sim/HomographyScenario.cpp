@@ -10,6 +10,11 @@
 namespace uvs::sim {
 
 namespace {
+constexpr NamedValue<homography::Mode> kModes[] = {
+    {"mean", homography::Mode::mean}, {"switching", homography::Mode::switching}, {"oracle", homography::Mode::oracle}};
+}  // namespace
+
+namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
@@ -53,7 +58,7 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
   s.initial.read(r.child("initial"));
   {
     ObjectReader c = r.child("control");
-    c.choice("mode", s.mode, {"mean", "switching", "oracle"});
+    c.choice("mode", s.mode, kModes);
     c.number("gain", s.gain, 0.0, 1000.0, true);
     c.number("lambda_f", s.lambda_f, 0.0, 1000.0, true);
     c.number("dt", s.dt, 0.0, 10.0, true);
@@ -80,7 +85,7 @@ nlohmann::json HomographyScenario::toJson() const {
           {"estimated_camera", estimated.toJson()},
           {"points", pts},
           {"initial", initial.toJson()},
-          {"control", {{"mode", mode}, {"gain", gain}, {"lambda_f", lambda_f}, {"dt", dt}}},
+          {"control", {{"mode", homography::toString(mode)}, {"gain", gain}, {"lambda_f", lambda_f}, {"dt", dt}}},
           {"simulation", {{"max_iterations", max_iterations}, {"convergence", convergence}}},
           {"noise", noise.toJson()}};
 }

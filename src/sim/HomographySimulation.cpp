@@ -9,11 +9,42 @@
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
+#include "uvs/homography/HomographyController.h"
 #include "uvs/sim/Random.h"
+#include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::sim {
 
 using homography::Solution;
+
+namespace {
+
+// The truth of one period: cMc* (t in units of d*), which candidate is the truth, the pose errors.
+void recordHomography(const vpSimulatorCamera& robot, const homography::HomographyController& controller,
+                      const Eigen::Vector3d& n_star, double d_star, const EyeInHandPeriod& period,
+                      HomographyOutcome& out) {
+  const vpHomogeneousMatrix wMc = robot.getPosition();
+  const vpHomogeneousMatrix cMw = wMc.inverse();  // = cMc*
+  HomographySample smp;
+  smp.k = period.k;
+  for (unsigned r = 0; r < 3; ++r) {
+    for (unsigned c = 0; c < 3; ++c) smp.truth.R(r, c) = cMw[r][c];
+    smp.truth.t(r) = cMw[r][3] / d_star;
+  }
+  smp.truth.n = n_star;
+  smp.translation_error_m = translationError(wMc, vpHomogeneousMatrix());
+  smp.rotation_error_deg = rotationErrorDeg(wMc, vpHomogeneousMatrix());
+  out.final_translation_error_m = smp.translation_error_m;
+  out.final_rotation_error_deg = smp.rotation_error_deg;
+  if (period.last && (period.stop == LoopStop::features_lost || period.stop == LoopStop::controller_failed)) return;
+  smp.step = controller.lastStep();
+  auto err = [&](const Solution& s) { return (s.n - n_star).norm() + (s.t - smp.truth.t).norm(); };
+  smp.true_candidate = err(smp.step.a) <= err(smp.step.b) ? 0 : 1;
+  out.final_task_norm = smp.step.e.norm();
+  out.samples.push_back(smp);
+}
+
+}  // namespace
 
 HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::Mode mode, std::uint64_t seed) {
   const int n = static_cast<int>(sc.points.size());
@@ -24,81 +55,45 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   double d_star = 1.0;
   sc.plane(n_star, d_star);
   Random rng(seed);
-  auto noise = [&]() {
-    const double a = sc.noise.amplitude_px;
-    if (a == 0.0) return 0.0;
-    return sc.noise.model == "gaussian" ? a * rng.gaussian() : rng.uniform(-a, a);
-  };
+  const PixelNoise noise = sc.noise.pixelNoise();
+  Eigen::Matrix3Xd points(3, n);
   // The reference image, measured once.
-  Eigen::Matrix2Xd m_star(2, n), m(2, n);
+  Eigen::Matrix2Xd m_star(2, n);
   for (int i = 0; i < n; ++i) {
+    points.col(i) = sc.points[static_cast<std::size_t>(i)];
     Eigen::Vector2d p;
-    cam.project(sc.points[static_cast<std::size_t>(i)], p);
-    m_star.col(i) = est.pixelToNormalized(p + Eigen::Vector2d(noise(), noise()));
+    cam.project(points.col(i), p);
+    m_star.col(i) = est.pixelToNormalized(p + noise.draw2(rng));
   }
-  homography::HomographyServoOptions o;
-  o.mode = mode;
-  o.lambda = sc.gain;
-  o.lambda_f = sc.lambda_f;
-  o.normal_prior = n_star;
-  homography::HomographyServo servo(o);
+  homography::HomographyControllerOptions o;
+  o.servo.mode = mode;
+  o.servo.lambda = sc.gain;
+  o.servo.lambda_f = sc.lambda_f;
+  o.servo.normal_prior = n_star;
+  o.convergence = sc.convergence;
+  homography::HomographyController controller(est, m_star, o);
 
   vpSimulatorCamera robot;
-  robot.setSamplingTime(sc.dt);
-  robot.setMaxTranslationVelocity(1e6);
-  robot.setMaxRotationVelocity(1e6);
-  robot.setPosition(sc.initial.wMc());
+  configureSimulatedCamera(robot, sc.dt, sc.initial.wMc());
+  ProjectedPointSource source(cam, points, robot, noise, rng);
+  EyeInHandLoopLimits limits;
+  limits.dt = sc.dt;
+  limits.max_iterations = sc.max_iterations;
   HomographyOutcome out;
   out.mode = mode;
-  vpColVector v(6);
-  for (int k = 0;; ++k) {
-    const vpHomogeneousMatrix wMc = robot.getPosition();
-    const vpHomogeneousMatrix cMw = wMc.inverse();  // = cMc*
-    HomographySample smp;
-    smp.k = k;
-    for (unsigned r = 0; r < 3; ++r) {
-      for (unsigned c = 0; c < 3; ++c) smp.truth.R(r, c) = cMw[r][c];
-      smp.truth.t(r) = cMw[r][3] / d_star;
-    }
-    smp.truth.n = n_star;
-    smp.translation_error_m = translationError(wMc, vpHomogeneousMatrix());
-    smp.rotation_error_deg = rotationErrorDeg(wMc, vpHomogeneousMatrix());
-    bool visible = true;
-    for (int i = 0; i < n; ++i) {
-      const vpColVector X = cMw * vpColVector({sc.points[static_cast<std::size_t>(i)].x(), sc.points[static_cast<std::size_t>(i)].y(),
-                                               sc.points[static_cast<std::size_t>(i)].z(), 1.0});
-      Eigen::Vector2d p;
-      if (!cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p) || !cam.isInsideImage(p)) visible = false;
-      m.col(i) = est.pixelToNormalized(p + Eigen::Vector2d(noise(), noise()));
-    }
-    out.final_translation_error_m = smp.translation_error_m;
-    out.final_rotation_error_deg = smp.rotation_error_deg;
-    if (!visible) {
-      out.failure = "a point left the image at iteration " + std::to_string(k);
-      break;
-    }
-    smp.step = servo.step(m_star, m);
-    if (!smp.step.ok) {
-      out.failure = "iteration " + std::to_string(k) + ": " + smp.step.failure;
-      break;
-    }
-    auto err = [&](const Solution& s) { return (s.n - n_star).norm() + (s.t - smp.truth.t).norm(); };
-    smp.true_candidate = err(smp.step.a) <= err(smp.step.b) ? 0 : 1;
-    out.final_task_norm = smp.step.e.norm();
-    out.samples.push_back(smp);
-    if (smp.step.e.norm() < sc.convergence) {
-      out.converged = true;
-      break;
-    }
-    if (k >= sc.max_iterations) {
-      out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
-      break;
-    }
-    for (unsigned j = 0; j < 6; ++j) v[j] = smp.step.v(static_cast<Eigen::Index>(j));
-    robot.setVelocity(vpRobot::CAMERA_FRAME, v);
-    out.iterations = k + 1;
-  }
-  out.detection_iteration = servo.detectionIteration();
+  const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
+    recordHomography(robot, controller, n_star, d_star, p, out);
+  });
+  out.iterations = end.iterations;
+  out.converged = end.stop == LoopStop::converged;
+  const int k = end.last_period;
+  if (end.stop == LoopStop::features_lost)
+    out.failure = "a point left the image at iteration " + std::to_string(k);
+  else if (end.stop == LoopStop::controller_failed)
+    out.failure = "iteration " + std::to_string(k) + ": " + controller.failure();
+  else if (!out.converged)
+    out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
+  out.detection_iteration = controller.servo().detectionIteration();
   if (!out.samples.empty()) {
     const auto& last = out.samples.back();
     out.true_solution_identified = last.step.believed_true >= 0 && last.step.believed_true == last.true_candidate;

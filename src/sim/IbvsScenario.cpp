@@ -5,6 +5,8 @@
 namespace uvs::sim {
 
 namespace {
+constexpr NamedValue<Interaction> kInteractions[] = {
+    {"current", Interaction::current}, {"desired", Interaction::desired}, {"mean", Interaction::mean}};
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
@@ -43,7 +45,7 @@ IbvsScenario IbvsScenario::fromJson(const nlohmann::json& doc, const std::string
   {
     ObjectReader c = r.child("control");
     c.number("gain", s.control.gain, 0.0, 1000.0, true);
-    c.choice("interaction", s.control.interaction, {"current", "desired", "mean"});
+    c.choice("interaction", s.control.interaction, kInteractions);
     c.number("max_linear_speed", s.control.max_linear_speed, 0.0, kInf);
     c.number("max_angular_speed", s.control.max_angular_speed, 0.0, kInf);
     c.finish();
@@ -76,7 +78,7 @@ nlohmann::json IbvsScenario::toJson() const {
           {"desired", desired.toJson()},
           {"control",
            {{"gain", control.gain},
-            {"interaction", control.interaction},
+            {"interaction", nameOf(control.interaction, kInteractions)},
             {"max_linear_speed", control.max_linear_speed},
             {"max_angular_speed", control.max_angular_speed}}},
           {"simulation",

@@ -7,6 +7,17 @@
 namespace uvs::sim {
 
 namespace {
+constexpr NamedValue<PlanScenario::Scale> kScales[] = {{"known", PlanScenario::Scale::known},
+                                                       {"unknown", PlanScenario::Scale::unknown}};
+constexpr NamedValue<geometry::PoseMethod> kPoseMethods[] = {{"auto", geometry::PoseMethod::automatic},
+                                                             {"essential", geometry::PoseMethod::essential},
+                                                             {"homography", geometry::PoseMethod::homography}};
+constexpr NamedValue<planning::PlannerAlgorithm> kAlgorithms[] = {{"slsqp", planning::PlannerAlgorithm::slsqp},
+                                                                  {"mma", planning::PlannerAlgorithm::mma},
+                                                                  {"cobyla", planning::PlannerAlgorithm::cobyla}};
+}  // namespace
+
+namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -81,8 +92,8 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     s.obstacles = obs;
   }
   r.number("dead_zone_px", s.dead_zone_px, 0.0, kInf);
-  r.choice("scale", s.scale, {"known", "unknown"});
-  r.choice("pose_estimation", s.pose_estimation, {"auto", "essential", "homography"});
+  r.choice("scale", s.scale, kScales);
+  r.choice("pose_estimation", s.pose_estimation, kPoseMethods);
   {
     ObjectReader c = r.child("constraints");
     c.number("image_margin_px", s.image_margin_px, 0.0, kInf);
@@ -97,7 +108,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     p.integer("max_tau", s.planner.max_tau, 1, 12);
     p.integer("samples", s.planner.samples, 4, 1000);
     p.integer("certify_factor", s.planner.certify_factor, 10, 1000);
-    p.choice("algorithm", s.planner.algorithm, {"slsqp", "mma", "cobyla"});
+    p.choice("algorithm", s.planner.algorithm, kAlgorithms);
     p.integer("max_evaluations", s.planner.max_evaluations, 1, 1000000);
     p.integer("starts", s.planner.starts, 1, 5);
     p.boolean("feasibility_only", s.planner.feasibility_only);
@@ -149,8 +160,8 @@ nlohmann::json PlanScenario::toJson() const {
           {"desired", desired.toJson()},
           {"obstacles", obs},
           {"dead_zone_px", dead_zone_px},
-          {"scale", scale},
-          {"pose_estimation", pose_estimation},
+          {"scale", nameOf(scale, kScales)},
+          {"pose_estimation", nameOf(pose_estimation, kPoseMethods)},
           {"constraints", {{"image_margin_px", image_margin_px}, {"min_depth", min_depth}}},
           {"planner",
            {{"sigma", planner.sigma},
@@ -159,7 +170,7 @@ nlohmann::json PlanScenario::toJson() const {
             {"max_tau", planner.max_tau},
             {"samples", planner.samples},
             {"certify_factor", planner.certify_factor},
-            {"algorithm", planner.algorithm},
+            {"algorithm", nameOf(planner.algorithm, kAlgorithms)},
             {"max_evaluations", planner.max_evaluations},
             {"starts", planner.starts},
             {"feasibility_only", planner.feasibility_only},

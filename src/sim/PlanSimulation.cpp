@@ -8,7 +8,10 @@
 #include <cmath>
 #include <limits>
 
+#include "uvs/control/IbvsController.h"
+#include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/sim/Random.h"
+#include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::sim {
 
@@ -32,22 +35,6 @@ Eigen::Matrix3d rotationOf(const vpHomogeneousMatrix& M) {
 
 Eigen::Vector3d translationOf(const vpHomogeneousMatrix& M) { return {M[0][3], M[1][3], M[2][3]}; }
 
-Eigen::Vector3d transform(const vpHomogeneousMatrix& aMb, const Eigen::Vector3d& b_X) {
-  return rotationOf(aMb) * b_X + translationOf(aMb);
-}
-
-// Quintic time law w(t) = 10 tau³ - 15 tau⁴ + 6 tau⁵ with zero velocity and acceleration at both ends.
-void timeLaw(double t, double T, double& w, double& w_dot) {
-  if (t >= T) {
-    w = 1.0;
-    w_dot = 0.0;
-    return;
-  }
-  const double s = std::max(0.0, t / T);
-  w = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-  w_dot = 30.0 * s * s * (1.0 - s) * (1.0 - s) / T;
-}
-
 struct Truth {
   UnifiedCamera camera;
   Eigen::Matrix3Xd points;  // c0, metres
@@ -62,7 +49,7 @@ bool imageAt(const Truth& truth, const vpHomogeneousMatrix& wMc, Eigen::Matrix2X
   bool ok = true;
   for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
     Eigen::Vector2d q;
-    if (truth.camera.project(transform(cMw, truth.points.col(i)), q)) {
+    if (truth.camera.project(transformPoint(cMw, truth.points.col(i)), q)) {
       p.col(i) = q;
     } else {
       p.col(i).setConstant(kNaN);
@@ -78,102 +65,69 @@ double clearance(const Truth& truth, const Eigen::Vector3d& c) {
   return m;
 }
 
-// Closed loop on vpSimulatorCamera. reference(t, s*, s*_dot, rho) gives the desired normalised features,
-// their derivative and the ranges used by the interaction matrix; the loop ends when t >= t_track and the
-// RMS measured error is below tol, when a point is lost, or at t_max.
-template <typename Reference>
+// The truth of one period of a tracking loop.
+void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const ProjectedPointSource& source,
+                    const IbvsController& controller, const Eigen::Matrix2Xd& desired_true, double t_track,
+                    const EyeInHandPeriod& period, TrackingOutcome& out) {
+  const vpHomogeneousMatrix wMc = robot.getPosition();
+  TrackingSample smp;
+  smp.t = period.t;
+  smp.position = translationOf(wMc);
+  smp.theta_u = thetaU(rotationOf(wMc));
+  out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, smp.position));
+  smp.pixels = source.truth();
+  const bool measured = !(period.last && period.stop == LoopStop::features_lost);
+  smp.w = measured ? controller.reference().w : kNaN;
+  smp.reference = controller.reference().pixels;
+  if (!measured) smp.reference.setConstant(kNaN);
+  smp.error_px = measured ? controller.errorPx() : kNaN;
+  smp.velocity = period.command;
+  double sq_true = 0.0, dev = 0.0;
+  for (Eigen::Index i = 0; i < smp.pixels.cols(); ++i) {
+    sq_true += (smp.pixels.col(i) - desired_true.col(i)).squaredNorm();
+    if (measured && period.t <= t_track) dev = std::max(dev, (smp.pixels.col(i) - smp.reference.col(i)).norm());
+  }
+  out.max_deviation_px = std::max(out.max_deviation_px, dev);
+  out.final_image_error_px = std::sqrt(sq_true / double(smp.pixels.cols()));
+  out.final_translation_error_m = translationError(wMc, truth.wMcd);
+  out.final_rotation_error_deg = rotationErrorDeg(wMc, truth.wMcd);
+  out.samples.push_back(std::move(smp));
+}
+
+// Closed loop on vpSimulatorCamera with the unified IBVS controller: tracking of `reference` until its end,
+// then regulation to its last image. Stops when converged after the reference's end, when a point is lost,
+// or at t_max.
 TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const PlanScenario& sc, double gain,
-                           double t_track, double t_max, bool noisy, Random& rng, Reference reference) {
-  const int n = static_cast<int>(truth.points.cols());
+                           double t_max, bool noisy, Random& rng, const ImageReference& reference) {
   TrackingOutcome out;
   vpSimulatorCamera robot;
-  robot.setSamplingTime(sc.tracking.dt);
-  robot.setMaxTranslationVelocity(1e6);
-  robot.setMaxRotationVelocity(1e6);
-  robot.setPosition(vpHomogeneousMatrix());
-  IbvsLawOptions lo;
-  lo.lambda = gain;
-  const IbvsLaw law(lo);
+  configureSimulatedCamera(robot, sc.tracking.dt, vpHomogeneousMatrix());
+  const PixelNoise noise = noisy ? sc.noise.pixelNoise() : PixelNoise{};
+  ProjectedPointSource source(truth.camera, truth.points, robot, noise, rng);
+  IbvsControllerOptions options;
+  options.law.lambda = gain;
+  // The measured error cannot fall below the noise.
+  options.convergence_px = sc.tracking.convergence_px + 1.25 * noise.pointRms();
+  IbvsController controller(model, reference, options);
   Eigen::Matrix2Xd desired_true;
   imageAt(truth, truth.wMcd, desired_true);
-
-  Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * n, 6);
-  Eigen::VectorXd e(2 * n), sdot(2 * n), s_star(2 * n), rho(n);
-  Eigen::Matrix2Xd pixels(2, n), measured(2, n);
-  UnifiedCamera::Matrix26 Li;
-  vpColVector vv(6);
   out.min_obstacle_clearance_m = std::numeric_limits<double>::infinity();
-  // The measured error cannot fall below the noise: RMS of a point's noise is a sqrt(2/3) (uniform in
-  // [-a, a] per coordinate) or sigma sqrt(2) (Gaussian).
-  const double noise_rms = !noisy ? 0.0
-                           : sc.noise.model == "gaussian" ? sc.noise.amplitude_px * std::sqrt(2.0)
-                                                          : sc.noise.amplitude_px * std::sqrt(2.0 / 3.0);
-  const double threshold = sc.tracking.convergence_px + 1.25 * noise_rms;
-  auto noise = [&]() {
-    if (!noisy || sc.noise.amplitude_px == 0.0) return 0.0;
-    return sc.noise.model == "gaussian" ? sc.noise.amplitude_px * rng.gaussian()
-                                        : rng.uniform(-sc.noise.amplitude_px, sc.noise.amplitude_px);
-  };
-  for (int k = 0;; ++k) {
-    const double t = k * sc.tracking.dt;
-    const vpHomogeneousMatrix wMc = robot.getPosition();
-    TrackingSample smp;
-    smp.t = t;
-    smp.position = translationOf(wMc);
-    smp.theta_u = thetaU(rotationOf(wMc));
-    out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, smp.position));
-    const bool projectable = imageAt(truth, wMc, pixels);
-    smp.pixels = pixels;
-    double w = 1.0;
-    reference(t, s_star, sdot, rho, w);
-    smp.w = w;
-    smp.reference.resize(2, n);
-    double sq = 0.0, sq_true = 0.0, dev = 0.0;
-    bool lost = !projectable;
-    for (int i = 0; i < n; ++i) {
-      smp.reference.col(i) = model.normalizedToPixel(s_star.segment<2>(2 * i));
-      if (!projectable) continue;
-      if (!truth.camera.isInsideImage(pixels.col(i))) lost = true;
-      measured.col(i) = pixels.col(i) + Eigen::Vector2d(noise(), noise());
-      sq += (measured.col(i) - smp.reference.col(i)).squaredNorm();
-      sq_true += (pixels.col(i) - desired_true.col(i)).squaredNorm();
-      if (t <= t_track) dev = std::max(dev, (pixels.col(i) - smp.reference.col(i)).norm());
-    }
-    smp.error_px = std::sqrt(sq / n);
-    out.max_deviation_px = std::max(out.max_deviation_px, dev);
-    out.final_image_error_px = std::sqrt(sq_true / n);
-    out.final_translation_error_m = translationError(wMc, truth.wMcd);
-    out.final_rotation_error_deg = rotationErrorDeg(wMc, truth.wMcd);
-    if (lost) {
-      out.features_lost = true;
-      out.failure = "a point left the image at t = " + std::to_string(t) + " s";
-      out.samples.push_back(std::move(smp));
-      break;
-    }
-    if (t >= t_track && smp.error_px < threshold) {
-      out.converged = true;
-      out.samples.push_back(std::move(smp));
-      break;
-    }
-    if (t >= t_max) {
-      out.failure = "no convergence by t = " + std::to_string(t_max) + " s";
-      out.samples.push_back(std::move(smp));
-      break;
-    }
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector2d m = model.pixelToNormalized(measured.col(i));
-      e.segment<2>(2 * i) = m - s_star.segment<2>(2 * i);
-      if (!model.interactionMatrix(m, rho(i), Li)) Li.setZero();
-      L.middleRows<2>(2 * i) = Li;
-    }
-    Vector6d v;
-    law.compute(L, e, &sdot, v);
-    smp.velocity = v;
-    out.samples.push_back(std::move(smp));
-    for (unsigned j = 0; j < 6; ++j) vv[j] = v(static_cast<Eigen::Index>(j));
-    robot.setVelocity(vpRobot::CAMERA_FRAME, vv);
-    out.iterations = k + 1;
-  }
+  EyeInHandLoopLimits limits;
+  limits.dt = sc.tracking.dt;
+  limits.max_time_s = t_max;
+  const double t_track = reference.endTime();
+  const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
+    recordTracking(truth, robot, source, controller, desired_true, t_track, p, out);
+  });
+  out.iterations = end.iterations;
+  out.converged = end.stop == LoopStop::converged;
+  out.features_lost = end.stop == LoopStop::features_lost || end.stop == LoopStop::controller_failed;
+  if (end.stop == LoopStop::features_lost)
+    out.failure = "a point left the image at t = " + std::to_string(end.t) + " s";
+  else if (end.stop == LoopStop::controller_failed)
+    out.failure = controller.failure() + " at t = " + std::to_string(end.t) + " s";
+  else if (!out.converged)
+    out.failure = "no convergence by t = " + std::to_string(t_max) + " s";
   return out;
 }
 
@@ -193,18 +147,14 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   const UnifiedCamera model = real ? UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0,
                                                    cam.xi(), cam.width(), cam.height())
                                    : cam;
-  auto noise = [&]() {
-    if (!real || sc.noise.amplitude_px == 0.0) return 0.0;
-    return sc.noise.model == "gaussian" ? sc.noise.amplitude_px * rng.gaussian()
-                                        : rng.uniform(-sc.noise.amplitude_px, sc.noise.amplitude_px);
-  };
+  const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
   // 1. The two measured unified images.
   Eigen::Matrix2Xd p0, p1;
   imageAt(truth, vpHomogeneousMatrix(), p0);
   imageAt(truth, truth.wMcd, p1);
   for (int i = 0; i < n; ++i) {
-    p0.col(i) += Eigen::Vector2d(noise(), noise());
-    p1.col(i) += Eigen::Vector2d(noise(), noise());
+    p0.col(i) += noise.draw2(rng);
+    p1.col(i) += noise.draw2(rng);
   }
   run.measured_start = p0;
   run.measured_goal = p1;
@@ -223,9 +173,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   }
   // 3. Relative pose and reconstruction.
   geometry::TwoViewOptions to;
-  to.method = sc.pose_estimation == "essential"    ? geometry::PoseMethod::essential
-              : sc.pose_estimation == "homography" ? geometry::PoseMethod::homography
-                                                   : geometry::PoseMethod::automatic;
+  to.method = sc.pose_estimation;
   to.focal_px = model.px();
   std::string why;
   const auto pose = geometry::estimateRelativePose(m0, m1, to, &why);
@@ -240,13 +188,13 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   run.translation_direction_error_deg = std::acos(std::clamp(pose->d.dot(d_true.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
   Eigen::Matrix3Xd b = geometry::triangulate(m0, m1, pose->R, pose->d);
   double scale = 1.0;  // planning units -> metres is unknown; obstacles are given relative to |d| = 1
-  if (sc.scale == "known") {
+  if (sc.scale == PlanScenario::Scale::known) {
     const Eigen::Matrix3Xd bc = b.colwise() - b.rowwise().mean();
     const Eigen::Matrix3Xd tc = truth.points.colwise() - truth.points.rowwise().mean();
     scale = std::sqrt(tc.squaredNorm() / bc.squaredNorm());
   }
-  const double to_planning = sc.scale == "known" ? 1.0 : 1.0 / d_true.norm();
-  run.planning_scale = sc.scale == "known" ? 1.0 : d_true.norm();
+  const double to_planning = sc.scale == PlanScenario::Scale::known ? 1.0 : 1.0 / d_true.norm();
+  run.planning_scale = sc.scale == PlanScenario::Scale::known ? 1.0 : d_true.norm();
   b *= scale;
 
   // 4. The planning problem.
@@ -302,24 +250,9 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
   if (!run.plan.feasible) return run;
 
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
-  const double T = sc.tracking.duration_s;
-  auto reference = [&](double t, Eigen::VectorXd& s, Eigen::VectorXd& sdot, Eigen::VectorXd& rho, double& w_out) {
-    double w, w_dot;
-    timeLaw(t, T, w, w_dot);
-    w_out = w;
-    const double h = 1e-5;
-    for (int i = 0; i < n; ++i) {
-      Eigen::Vector2d p, pp, pm;
-      planning::plannedPixel(pb, run.plan.path, i, w, p);
-      s.segment<2>(2 * i) = model.pixelToNormalized(p);
-      const double wp = std::min(1.0, w + h), wm = std::max(0.0, w - h);
-      planning::plannedPixel(pb, run.plan.path, i, wp, pp);
-      planning::plannedPixel(pb, run.plan.path, i, wm, pm);
-      sdot.segment<2>(2 * i) = (model.pixelToNormalized(pp) - model.pixelToNormalized(pm)) / (wp - wm) * w_dot;
-      rho(i) = (pb.points.col(i) - run.plan.path.d(w)).norm();
-    }
-  };
-  run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, T, T + sc.tracking.settle_s, real, rng, reference);
+  const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s);
+  run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
+                            rng, reference);
   return run;
 }
 
@@ -391,14 +324,11 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed) {
         s_goal.segment<2>(2 * i) = model.pixelToNormalized(base->measured_goal.col(i));
         rho_goal(i) = (pb.points.col(i) - pb.d_goal).norm();
       }
-      auto reference = [&](double, Eigen::VectorXd& s, Eigen::VectorXd& sdot, Eigen::VectorXd& rho, double& w) {
-        s = s_goal;
-        sdot.setZero();
-        rho = rho_goal;
-        w = 1.0;
-      };
+      Eigen::Matrix2Xd p_goal(2, n);
+      for (int i = 0; i < n; ++i) p_goal.col(i) = model.normalizedToPixel(s_goal.segment<2>(2 * i));
+      const FixedImageReference reference(s_goal, p_goal, rho_goal);
       Random quiet(seed);
-      out.baselines.ibvs = closedLoop(truth, model, sc, 0.25 * sc.tracking.gain, 0.0,
+      out.baselines.ibvs = closedLoop(truth, model, sc, 0.25 * sc.tracking.gain,
                                       sc.tracking.duration_s + sc.tracking.settle_s, false, quiet, reference);
     }
   }

@@ -75,7 +75,7 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
   const ArmForward arm = armByName(sc.arm);
-  const StereoRig rig = StereoRig::facingFlange(arm);
+  const StereoRig rig = rigFacingFlange(arm);
   Random rng(seed);
   ProjectiveCalibrationRun run;
   run.data = simulateTrials(arm, rig, sc.markers, sc.trials, rng);

@@ -25,11 +25,95 @@ nlohmann::json degrees(const Vector6& q) {
   return a;
 }
 
+using GoalPath = ProjectiveServoScenario::GoalPath;
+using JointLimitMode = projective::ProjectiveServoOptions::JointLimitMode;
+constexpr NamedValue<GoalPath> kGoalPaths[] = {{"direct", GoalPath::direct}, {"planned", GoalPath::planned}};
+constexpr NamedValue<JointLimitMode> kLimitModes[] = {{"clamp", JointLimitMode::clamp}, {"scale", JointLimitMode::scale}};
+
 std::string gainText(double g) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", g);
   return b;
 }
+}  // namespace
+
+namespace {
+
+void readControl(ObjectReader c, ProjectiveServoScenario& s) {
+  c.number("dt", s.dt, 0.0, 10.0, true);
+  c.number("max_time_s", s.max_time_s, 0.0, 1e5, true);
+  c.number("convergence_px", s.convergence_px, 0.0, 1e6, true);
+  c.number("max_joint_speed", s.max_joint_speed, 0.0, 1e6);
+  c.number("damping", s.damping, 0.0, 1e6);
+  c.number("limit_avoidance", s.limit_avoidance, 0.0, 1e6);
+  c.number("singular_condition", s.singular_condition, 1.0, 1e16);
+  c.choice("goal_path", s.goal_path, kGoalPaths);
+  c.number("path_duration_s", s.path_duration_s, 0.0, 1e4);
+  c.choice("joint_limits", s.joint_limit_mode, kLimitModes);
+  c.finish();
+}
+
+void readAdaptiveGain(ObjectReader& r, ProjectiveServoScenario& s) {
+  ObjectReader a = r.child("adaptive_gain");
+  a.boolean("enabled", s.adaptive);
+  a.number("at_zero", s.adaptive_at_zero, 0.0, 1e3, true);
+  a.number("at_infinity", s.adaptive_at_infinity, 0.0, 1e3, true);
+  a.number("slope_at_zero", s.adaptive_slope, 0.0, 1e3, true);
+  a.finish();
+  if (s.adaptive_at_infinity > s.adaptive_at_zero) r.fail("adaptive_gain", "at_infinity must not exceed at_zero");
+}
+
+void readBaselines(ObjectReader b, ProjectiveServoScenario& s) {
+  b.number("gain", s.baseline_gain, 0.0, 1e3, true);
+  {
+    ObjectReader m = b.child("metric_ibvs");
+    m.boolean("enabled", s.metric_baseline);
+    m.number("intrinsics_error", s.miscalibration.intrinsics, 0.0, 0.5);
+    m.number("link_length_error", s.miscalibration.link_lengths, 0.0, 0.5);
+    m.number("rig_rotation_error_deg", s.miscalibration.rig_rotation_deg, 0.0, 45.0);
+    m.number("rig_translation_error_m", s.miscalibration.rig_translation_m, 0.0, 1.0);
+    if (m.has("sweep") && m.raw("sweep").is_array() && m.raw("sweep").empty()) {
+      s.sweep.clear();
+    } else {
+      m.numbers("sweep", s.sweep, 0, 0.0, 100.0);
+    }
+    m.finish();
+    for (double level : s.sweep)
+      if (level * s.miscalibration.intrinsics > 0.5 || level * s.miscalibration.link_lengths > 0.5 ||
+          level * s.miscalibration.rig_rotation_deg > 45 || level * s.miscalibration.rig_translation_m > 1)
+        b.fail("metric_ibvs", "sweep level " + gainText(level) +
+                                  " takes an error beyond its range (0.5 relative, 45 deg, 1 m)");
+  }
+  {
+    ObjectReader g = b.child("broyden");
+    g.boolean("enabled", s.broyden_baseline);
+    double probe = s.probe_step / kDeg, min_step = s.broyden_min_step / kDeg;
+    g.number("probe_step_deg", probe, 0.0, 30.0, true);
+    g.number("min_step_deg", min_step, 0.0, 30.0);
+    g.number("weight", s.broyden_weight, 0.0, 1.0, true);
+    g.finish();
+    s.probe_step = probe * kDeg;
+    s.broyden_min_step = min_step * kDeg;
+  }
+  b.finish();
+}
+
+// A start or goal outside the joint limits names the joint, its angle and its range.
+void checkInsideLimits(const ObjectReader& r, const ProjectiveServoScenario& s) {
+  const JointLimits lim = s.limits();
+  auto inside = [&](const char* key, const Vector6& q) {
+    for (int i = 0; i < 6; ++i)
+      if (q(i) < lim.min(i) || q(i) > lim.max(i)) {
+        char b[160];
+        std::snprintf(b, sizeof b, "is outside the joint limits (joint %d: %g deg, range [%g, %g] deg)", i + 1,
+                      q(i) / kDeg, lim.min(i) / kDeg, lim.max(i) / kDeg);
+        r.fail(key, b);
+      }
+  };
+  inside("start_deg", s.start);
+  if (!s.goal_pose) inside("goal_deg", s.goal);
+}
+
 }  // namespace
 
 ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
@@ -67,82 +151,16 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     r.raw("joint_limits_deg");
   }
   r.numbers("gains", s.gains, 0, 1e-6, 1e3);
-  {
-    ObjectReader a = r.child("adaptive_gain");
-    a.boolean("enabled", s.adaptive);
-    a.number("at_zero", s.adaptive_at_zero, 0.0, 1e3, true);
-    a.number("at_infinity", s.adaptive_at_infinity, 0.0, 1e3, true);
-    a.number("slope_at_zero", s.adaptive_slope, 0.0, 1e3, true);
-    a.finish();
-    if (s.adaptive_at_infinity > s.adaptive_at_zero) r.fail("adaptive_gain", "at_infinity must not exceed at_zero");
-  }
-  {
-    ObjectReader c = r.child("control");
-    c.number("dt", s.dt, 0.0, 10.0, true);
-    c.number("max_time_s", s.max_time_s, 0.0, 1e5, true);
-    c.number("convergence_px", s.convergence_px, 0.0, 1e6, true);
-    c.number("max_joint_speed", s.max_joint_speed, 0.0, 1e6);
-    c.number("damping", s.damping, 0.0, 1e6);
-    c.number("limit_avoidance", s.limit_avoidance, 0.0, 1e6);
-    c.number("singular_condition", s.singular_condition, 1.0, 1e16);
-    c.choice("goal_path", s.goal_path, {"direct", "planned"});
-    c.number("path_duration_s", s.path_duration_s, 0.0, 1e4);
-    c.choice("joint_limits", s.joint_limit_mode, {"clamp", "scale"});
-    c.finish();
-  }
+  readAdaptiveGain(r, s);
+  readControl(r.child("control"), s);
   {
     ObjectReader n = r.child("noise");
     n.number("sigma_px", s.sigma_px, 0.0, 100.0);
     n.finish();
   }
-  {
-    ObjectReader b = r.child("baselines");
-    b.number("gain", s.baseline_gain, 0.0, 1e3, true);
-    {
-      ObjectReader m = b.child("metric_ibvs");
-      m.boolean("enabled", s.metric_baseline);
-      m.number("intrinsics_error", s.miscalibration.intrinsics, 0.0, 0.5);
-      m.number("link_length_error", s.miscalibration.link_lengths, 0.0, 0.5);
-      m.number("rig_rotation_error_deg", s.miscalibration.rig_rotation_deg, 0.0, 45.0);
-      m.number("rig_translation_error_m", s.miscalibration.rig_translation_m, 0.0, 1.0);
-      if (m.has("sweep") && m.raw("sweep").is_array() && m.raw("sweep").empty()) {
-        s.sweep.clear();
-      } else {
-        m.numbers("sweep", s.sweep, 0, 0.0, 100.0);
-      }
-      m.finish();
-      for (double level : s.sweep)
-        if (level * s.miscalibration.intrinsics > 0.5 || level * s.miscalibration.link_lengths > 0.5 ||
-            level * s.miscalibration.rig_rotation_deg > 45 || level * s.miscalibration.rig_translation_m > 1)
-          b.fail("metric_ibvs", "sweep level " + gainText(level) +
-                                    " takes an error beyond its range (0.5 relative, 45 deg, 1 m)");
-    }
-    {
-      ObjectReader g = b.child("broyden");
-      g.boolean("enabled", s.broyden_baseline);
-      double probe = s.probe_step / kDeg, min_step = s.broyden_min_step / kDeg;
-      g.number("probe_step_deg", probe, 0.0, 30.0, true);
-      g.number("min_step_deg", min_step, 0.0, 30.0);
-      g.number("weight", s.broyden_weight, 0.0, 1.0, true);
-      g.finish();
-      s.probe_step = probe * kDeg;
-      s.broyden_min_step = min_step * kDeg;
-    }
-    b.finish();
-  }
+  readBaselines(r.child("baselines"), s);
   r.finish();
-  const JointLimits lim = s.limits();
-  auto inside = [&](const char* key, const Vector6& q) {
-    for (int i = 0; i < 6; ++i)
-      if (q(i) < lim.min(i) || q(i) > lim.max(i)) {
-        char b[160];
-        std::snprintf(b, sizeof b, "is outside the joint limits (joint %d: %g deg, range [%g, %g] deg)", i + 1,
-                      q(i) / kDeg, lim.min(i) / kDeg, lim.max(i) / kDeg);
-        r.fail(key, b);
-      }
-  };
-  inside("start_deg", s.start);
-  if (!s.goal_pose) inside("goal_deg", s.goal);
+  checkInsideLimits(r, s);
   return s;
 }
 
@@ -168,8 +186,8 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
           {"control",
            {{"dt", dt}, {"max_time_s", max_time_s}, {"convergence_px", convergence_px},
             {"max_joint_speed", max_joint_speed}, {"damping", damping}, {"limit_avoidance", limit_avoidance},
-            {"singular_condition", singular_condition}, {"goal_path", goal_path},
-            {"path_duration_s", path_duration_s}, {"joint_limits", joint_limit_mode}}},
+            {"singular_condition", singular_condition}, {"goal_path", nameOf(goal_path, kGoalPaths)},
+            {"path_duration_s", path_duration_s}, {"joint_limits", nameOf(joint_limit_mode, kLimitModes)}}},
           {"noise", {{"sigma_px", sigma_px}}},
           {"baselines",
            {{"gain", baseline_gain},
@@ -187,16 +205,11 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
               {"weight", broyden_weight}}}}}};
 }
 
-ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model) {
-  if (model.joints() != 6)
-    throw InputError("model: has " + std::to_string(model.joints()) + " joints, the arm has 6");
-  if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()))
-    throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
-                     std::to_string(sc.markers.size()));
-  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, sc.sigma_px);
+namespace {
 
-  // Teach by showing: the goal images, measured once with the run's noise, at the goal configuration or
-  // reprojected from the goal pose.
+// Teach by showing: the goal images, measured once with the run's noise, at the goal configuration or
+// reprojected from the goal pose.
+ArmGoal showGoal(const ProjectiveServoScenario& sc, const ArmWorld& world) {
   Random goal_rng(sc.seed);
   ArmGoal goal;
   if (sc.goal_pose) {
@@ -212,9 +225,11 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   if (!world.observeAtPose(goal.tool_pose, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
     throw InputError(sc.goal_pose ? "goal_pose: a marker is behind a camera or outside its image at the goal pose"
                                   : "goal_deg: a marker is behind a camera or outside its image at the goal configuration");
-  const Eigen::Matrix2Xd &gl = goal.measured_left, &gr = goal.measured_right;
+  return goal;
+}
 
-  LoopSettings st;
+arm::ArmServoSettings servoSettings(const ProjectiveServoScenario& sc) {
+  arm::ArmServoSettings st;
   st.dt = sc.dt;
   st.max_time_s = sc.max_time_s;
   st.stop_px = sc.convergence_px + 2.0 * sc.sigma_px;
@@ -223,87 +238,47 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   st.law.max_joint_speed = sc.max_joint_speed;
   st.law.damping = sc.damping;
   st.law.limit_avoidance = sc.limit_avoidance;
-  st.law.joint_limits = sc.joint_limit_mode == "scale" ? projective::ProjectiveServoOptions::JointLimitMode::scale
-                                                       : projective::ProjectiveServoOptions::JointLimitMode::clamp;
+  st.law.joint_limits = sc.joint_limit_mode;
+  return st;
+}
 
-  ProjectiveServoResult res;
-  {
-    if (!world.sees(sc.start))
-      throw InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
-    Eigen::Matrix2Xd l, r;
-    markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
-    Eigen::VectorXd s, s_goal;
-    stackFeatures(l, r, s);
-    stackFeatures(goal.left, goal.right, s_goal);
-    res.start_error_px = std::sqrt((s - s_goal).squaredNorm() / double(2 * sc.markers.size()));
-    const Eigen::Matrix4d T0 = world.arm(sc.start), &Tg = goal.tool_pose;
-    res.start_tool_offset_m = (T0.block<3, 1>(0, 3) - Tg.block<3, 1>(0, 3)).norm();
-    res.start_tool_offset_deg =
-        Eigen::AngleAxisd(Eigen::Matrix3d(T0.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
-  }
-  // goal_path planned: the goal configuration from the goal images by the model alone, and a joint quintic to it.
-  std::function<bool(double, Eigen::VectorXd&, Eigen::VectorXd&)> reference;
-  if (sc.goal_path == "planned") {
-    projective::ImageInverseOptions io;
-    io.seed = sc.seed;
-    res.planned_goal = projective::imageInverseKinematics(model, gl, gr, sc.start, st.limits.min, st.limits.max, io);
-    if (!res.planned_goal.ok) throw InputError("control.goal_path: planned: " + res.planned_goal.failure);
-    const Vector6 delta = res.planned_goal.q - sc.start;
-    const double v = sc.max_joint_speed > 0 ? 0.5 * sc.max_joint_speed : 0.5;  // room left for the feedback
-    res.path_duration_s = sc.path_duration_s > 0 ? sc.path_duration_s : std::max(2.0, 1.875 * delta.lpNorm<Eigen::Infinity>() / v);
-    auto ws = std::make_shared<projective::ProjectiveData>(model);
-    const double T = res.path_duration_s;
-    const Vector6 q0 = sc.start;
-    reference = [ws, &model, q0, delta, T](double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff) {
-      if (t >= T) return false;
-      const double u = t / T, p = u * u * u * (10 - 15 * u + 6 * u * u), dp = 30 * u * u * (1 - u) * (1 - u) / T;
-      projective::forwardKinematics(model, *ws, Eigen::VectorXd(q0 + p * delta));
-      Eigen::Vector2d l, r;
-      for (Eigen::Index k = 0; k < model.markers.cols(); ++k) {
-        if (!projective::predictMarker(model, *ws, static_cast<int>(k), l, r)) return false;
-        s_ref.segment<2>(4 * k) = l;
-        s_ref.segment<2>(4 * k + 2) = r;
-      }
-      dq_ff = dp * delta;
-      return true;
-    };
-  }
-  // Every loop draws its noise from its own stream, seed + 7919 (k + 1), so that loops do not depend on each other.
-  int stream = 0;
-  auto loopRng = [&]() { return Random(sc.seed + 7919ULL * static_cast<std::uint64_t>(++stream)); };
-  auto projectiveLoop = [&](projective::ProjectiveServoOptions law) {
-    LoopSettings s = st;
-    s.law.lambda = law.lambda;
-    s.law.adaptive = law.adaptive;
-    s.law.lambda_inf = law.lambda_inf;
-    s.law.slope = law.slope;
-    s.reference = reference;
-    ProjectiveImageJacobian jac(model);
-    Random rng = loopRng();
-    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng);
-    l.controller = "projective";
-    return l;
-  };
-  for (double g : sc.gains) {
-    projective::ProjectiveServoOptions o;
-    o.lambda = g;
-    res.loops.push_back(projectiveLoop(o));
-  }
-  if (sc.adaptive) {
-    projective::ProjectiveServoOptions o;
-    o.adaptive = true;
-    o.lambda = sc.adaptive_at_zero;
-    o.lambda_inf = sc.adaptive_at_infinity;
-    o.slope = sc.adaptive_slope;
-    res.loops.push_back(projectiveLoop(o));
-  }
-  if (!sc.metric_baseline && !sc.broyden_baseline) return res;
+// The start's image error and tool offset from the goal (noise-free).
+void startOffsets(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal,
+                  ProjectiveServoResult& res) {
+  if (!world.sees(sc.start))
+    throw InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
+  Eigen::Matrix2Xd l, r;
+  markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
+  Eigen::VectorXd s, s_goal;
+  stackFeatures(l, r, s);
+  stackFeatures(goal.left, goal.right, s_goal);
+  res.start_error_px = std::sqrt((s - s_goal).squaredNorm() / double(2 * sc.markers.size()));
+  const Eigen::Matrix4d T0 = world.arm(sc.start), &Tg = goal.tool_pose;
+  res.start_tool_offset_m = (T0.block<3, 1>(0, 3) - Tg.block<3, 1>(0, 3)).norm();
+  res.start_tool_offset_deg =
+      Eigen::AngleAxisd(Eigen::Matrix3d(T0.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
+}
 
-  projective::ProjectiveServoOptions base;
-  base.lambda = sc.baseline_gain;
-  stream = 100;
-  res.baselines.push_back(projectiveLoop(base));
-  LoopSettings sb = st;
+// goal_path planned: the goal configuration from the goal images by the model alone, and a joint quintic to it.
+std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario& sc,
+                                                   const projective::ProjectiveModel& model, const ArmGoal& goal,
+                                                   const arm::ArmServoSettings& st, ProjectiveServoResult& res) {
+  if (sc.goal_path != GoalPath::planned) return nullptr;
+  projective::ImageInverseOptions io;
+  io.seed = sc.seed;
+  res.planned_goal = projective::imageInverseKinematics(model, goal.measured_left, goal.measured_right, sc.start,
+                                                        st.limits.min, st.limits.max, io);
+  if (!res.planned_goal.ok) throw InputError("control.goal_path: planned: " + res.planned_goal.failure);
+  const Vector6 q_goal = res.planned_goal.q;
+  res.path_duration_s = arm::plannedPathDuration(sc.start, q_goal, sc.max_joint_speed, sc.path_duration_s);
+  return std::make_unique<arm::PlannedGoalPath>(model, sc.start, q_goal, res.path_duration_s);
+}
+
+// The baselines at one gain: the projective law again, the miscalibrated metric IBVS (and its sweep), Broyden.
+void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal,
+                  const arm::ArmServoSettings& st, const std::function<Random()>& loopRng,
+                  ProjectiveServoResult& res) {
+  arm::ArmServoSettings sb = st;
   sb.law.lambda = sc.baseline_gain;
   // The miscalibration's signs and directions come from the seed; every level scales the same pattern.
   const std::uint64_t pattern = sc.seed + 104729ULL;
@@ -329,6 +304,57 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng));
     res.baselines.back().controller = "broyden";
   }
+}
+
+}  // namespace
+
+ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model) {
+  if (model.joints() != 6)
+    throw InputError("model: has " + std::to_string(model.joints()) + " joints, the arm has 6");
+  if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()))
+    throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
+                     std::to_string(sc.markers.size()));
+  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, sc.sigma_px);
+  const ArmGoal goal = showGoal(sc, world);
+  const arm::ArmServoSettings st = servoSettings(sc);
+  ProjectiveServoResult res;
+  startOffsets(sc, world, goal, res);
+  const std::unique_ptr<arm::PlannedGoalPath> path = planGoalPath(sc, model, goal, st, res);
+
+  // Every loop draws its noise from its own stream, seed + 7919 (k + 1), so that loops do not depend on each other.
+  int stream = 0;
+  auto loopRng = [&]() { return Random(sc.seed + 7919ULL * static_cast<std::uint64_t>(++stream)); };
+  auto projectiveLoop = [&](const projective::ProjectiveServoOptions& law) {
+    arm::ArmServoSettings s = st;
+    s.law.lambda = law.lambda;
+    s.law.adaptive = law.adaptive;
+    s.law.lambda_inf = law.lambda_inf;
+    s.law.slope = law.slope;
+    ProjectiveImageJacobian jac(model);
+    Random rng = loopRng();
+    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path.get());
+    l.controller = "projective";
+    return l;
+  };
+  for (double g : sc.gains) {
+    projective::ProjectiveServoOptions o;
+    o.lambda = g;
+    res.loops.push_back(projectiveLoop(o));
+  }
+  if (sc.adaptive) {
+    projective::ProjectiveServoOptions o;
+    o.adaptive = true;
+    o.lambda = sc.adaptive_at_zero;
+    o.lambda_inf = sc.adaptive_at_infinity;
+    o.slope = sc.adaptive_slope;
+    res.loops.push_back(projectiveLoop(o));
+  }
+  if (!sc.metric_baseline && !sc.broyden_baseline) return res;
+  projective::ProjectiveServoOptions base;
+  base.lambda = sc.baseline_gain;
+  stream = 100;
+  res.baselines.push_back(projectiveLoop(base));
+  runBaselines(sc, world, goal, st, loopRng, res);
   return res;
 }
 
@@ -393,7 +419,7 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
     }
   }
   nlohmann::json planned = nullptr;
-  if (sc.goal_path == "planned") {
+  if (sc.goal_path == GoalPath::planned) {
     planned = {{"goal_estimate_deg", degrees(Vector6(res.planned_goal.q))},
                {"goal_estimate_error_rad", sc.goal_pose ? nlohmann::json(nullptr)
                                                         : nlohmann::json((Vector6(res.planned_goal.q) - sc.goal).norm())},
@@ -403,7 +429,7 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
   }
   return {{"scenario", sc.name},
           {"seed", sc.seed},
-          {"goal_path", sc.goal_path},
+          {"goal_path", nameOf(sc.goal_path, kGoalPaths)},
           {"planned_path", planned},
           {"model", model_source},
           {"noise_sigma_px", sc.sigma_px},

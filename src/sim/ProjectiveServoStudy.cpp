@@ -75,7 +75,7 @@ ServoStudy runServoStudy(const ProjectiveServoScenario& sc, const projective::Pr
     s.adaptive = false;
     s.sweep.clear();
     s.metric_baseline = s.broyden_baseline = true;
-    s.goal_path = "direct";
+    s.goal_path = ProjectiveServoScenario::GoalPath::direct;
     const ProjectiveServoResult direct = runProjectiveServo(s, model);
     trial.start_error_px = direct.start_error_px;
     trial.tool_offset_m = direct.start_tool_offset_m;
@@ -84,7 +84,7 @@ ServoStudy runServoStudy(const ProjectiveServoScenario& sc, const projective::Pr
     trial.outcomes.push_back(outcomeOf(direct.baselines[0], "projective"));
     s.gains = {sc.baseline_gain};
     s.metric_baseline = s.broyden_baseline = false;
-    s.goal_path = "planned";
+    s.goal_path = ProjectiveServoScenario::GoalPath::planned;
     try {
       const ProjectiveServoResult planned = runProjectiveServo(s, model);
       trial.outcomes.push_back(outcomeOf(planned.loops[0], "projective-planned"));

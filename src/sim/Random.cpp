@@ -10,4 +10,8 @@ double Random::gaussian() {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+double PixelNoise::pointRms() const {
+  return model == Model::gaussian ? amplitude_px * std::sqrt(2.0) : amplitude_px * std::sqrt(2.0 / 3.0);
+}
+
 }  // namespace uvs::sim

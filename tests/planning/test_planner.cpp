@@ -192,7 +192,7 @@ TEST(Planner, InvalidOptionsAndProblemsThrow) {
   o.certify_factor = 5;
   EXPECT_THROW(plan(paperLikeProblem(), o), std::invalid_argument);
   o = {};
-  o.algorithm = "newton";
+  o.algorithm = static_cast<PlannerAlgorithm>(42);  // not a named algorithm
   EXPECT_THROW(plan(paperLikeProblem(), o), std::invalid_argument);
   PlanningProblem pb = paperLikeProblem();
   pb.R_goal(0, 0) = 3.0;

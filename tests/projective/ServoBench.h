@@ -12,11 +12,11 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 
 struct Bench {
   sim::DhArm arm = sim::DhArm::puma560();
-  sim::StereoRig rig;
+  StereoRig rig;
   std::vector<Eigen::Vector3d> markers = sim::plateMarkers();
   projective::ProjectiveModel model;
   Bench() {
-    rig = sim::StereoRig::facingFlange(sim::forwardOf(arm));
+    rig = sim::rigFacingFlange(sim::forwardOf(arm));
     sim::Random rng(1);
     sim::TrialSpec spec;
     spec.sigma_px = 0.0;  // an exact model, from images and joint readings only

@@ -18,12 +18,13 @@ namespace {
 using namespace uvs::projective;
 using namespace uvs::sim;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
+using uvs::StereoRig;
 
 struct World {
   DhArm arm = DhArm::puma560();
   StereoRig rig;
   std::vector<Eigen::Vector3d> markers = plateMarkers();
-  World() { rig = StereoRig::looking_at((arm.forward(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>()); }
+  World() { rig = rigLookingAt((arm.forward(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>()); }
 };
 
 double heldOutRms(const World& w, const ProjectiveModel& model, std::uint64_t seed, double* max_px) {

@@ -14,7 +14,8 @@ namespace {
 
 using namespace uvs::projective;
 using uvs::sim::DhArm;
-using uvs::sim::StereoRig;
+using uvs::StereoRig;
+using uvs::sim::rigLookingAt;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
 Vector6 randomQ(std::mt19937_64& rng, double range) {
@@ -50,7 +51,7 @@ ArmRig makeArmRig() {
   ArmRig s;
   s.arm.world_T_base.block<3, 1>(0, 3) = Eigen::Vector3d(0.0, 0.0, 0.0);
   const Eigen::Vector3d target = apply(s.arm.forward(Vector6::Zero()), Eigen::Vector3d::Zero());
-  s.rig = StereoRig::looking_at(target);
+  s.rig = rigLookingAt(target);
   // Correspondences: markers at many random configurations.
   std::mt19937_64 rng(2);
   const auto markers = uvs::sim::plateMarkers();

@@ -137,7 +137,7 @@ TEST(ServoBaselines, ProjectiveLawConvergesWhereTheMiscalibratedBaselineDegrades
   EXPECT_EQ(p.joint_limit_events, 0);
   // Scaling the whole command at a limit instead of clamping the joint: the 4x baseline stops there.
   ProjectiveServoScenario scaled = comparison();
-  scaled.joint_limit_mode = "scale";
+  scaled.joint_limit_mode = uvs::projective::ProjectiveServoOptions::JointLimitMode::scale;
   scaled.sweep = {4.0};
   const ProjectiveServoResult stopped = runProjectiveServo(scaled, bench().model);
   const ServoLoop& s4 = stopped.sweep[0];
@@ -187,7 +187,7 @@ TEST(ServoBaselines, PlannedGoalPathAvoidsTheDirectLawsLocalMinimum) {
   EXPECT_FALSE(direct.loops[0].converged);
   EXPECT_NE(direct.loops[0].stop_reason.find("stalled"), std::string::npos) << direct.loops[0].stop_reason;
   EXPECT_GT(direct.loops[0].final_tool_error_deg, 30.0);
-  sc.goal_path = "planned";
+  sc.goal_path = ProjectiveServoScenario::GoalPath::planned;
   const ProjectiveServoResult planned = runProjectiveServo(sc, bench().model);
   ASSERT_TRUE(planned.planned_goal.ok) << planned.planned_goal.failure;
   EXPECT_LT((planned.planned_goal.q - sc.goal).norm(), 1e-4);
@@ -205,16 +205,16 @@ TEST(ServoBaselines, AGoalGivenAsAPoseIsReachedThroughItsReprojectedImages) {
   Vector6 pose;
   pose << 0.10, -0.05, 0.08, 0.0, 15 * EIGEN_PI / 180, 20 * EIGEN_PI / 180;
   sc.goal_pose = pose;
-  for (const char* path : {"direct", "planned"}) {
+  for (const auto path : {ProjectiveServoScenario::GoalPath::direct, ProjectiveServoScenario::GoalPath::planned}) {
     sc.goal_path = path;
     const ProjectiveServoResult res = runProjectiveServo(sc, bench().model);
     const ServoLoop& l = res.loops[0];
-    EXPECT_TRUE(l.converged) << path << ": " << l.stop_reason;
+    EXPECT_TRUE(l.converged) << int(path) << ": " << l.stop_reason;
     EXPECT_FALSE(l.final_joint_error_rad.has_value());  // no goal configuration to compare with
     EXPECT_NEAR(res.start_tool_offset_m, pose.head<3>().norm(), 1e-9);
     EXPECT_NEAR(res.start_tool_offset_deg, 25.0, 1e-6);
-    EXPECT_LT(l.final_tool_error_m, 1e-4) << path;
-    EXPECT_LT(l.final_tool_error_deg, 0.05) << path;
+    EXPECT_LT(l.final_tool_error_m, 1e-4) << int(path);
+    EXPECT_LT(l.final_tool_error_deg, 0.05) << int(path);
   }
   // The scenario file form round trips, and refuses both goals at once.
   const ProjectiveServoScenario back = ProjectiveServoScenario::fromJson(sc.toJson(), "p");

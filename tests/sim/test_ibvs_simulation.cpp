@@ -52,7 +52,7 @@ TEST(IbvsSimulation, NoiseIsReproducibleFromTheSeed) {
 }
 
 TEST(IbvsSimulation, EveryInteractionModeAndModelConverges) {
-  for (const char* mode : {"current", "desired", "mean"}) {
+  for (const uvs::Interaction mode : {uvs::Interaction::current, uvs::Interaction::desired, uvs::Interaction::mean}) {
     for (double xi : {0.0, 0.6, 1.0, 1.4}) {
       IbvsScenario sc = IbvsScenario::defaults();
       sc.control.interaction = mode;
@@ -61,8 +61,8 @@ TEST(IbvsSimulation, EveryInteractionModeAndModelConverges) {
       sc.initial.position = {0.05, -0.03, -0.6};
       ASSERT_NO_THROW(sc.checkGeometry("test"));
       const auto o = simulateIbvs(sc, sc.camera.make(), 1);
-      EXPECT_TRUE(o.converged) << mode << " xi " << xi << ": " << o.failure;
-      EXPECT_LT(o.final_translation_error_m, 1e-3) << mode << " xi " << xi;
+      EXPECT_TRUE(o.converged) << int(mode) << " xi " << xi << ": " << o.failure;
+      EXPECT_LT(o.final_translation_error_m, 1e-3) << int(mode) << " xi " << xi;
     }
   }
 }

@@ -74,12 +74,17 @@ struct PlanningProblem {
   void validate() const;
 };
 
+/// The NLopt algorithm of the max-min: SLSQP and MMA on the smooth epigraph form (gradients), COBYLA
+/// derivative-free.
+enum class PlannerAlgorithm { slsqp, mma, cobyla };
+const char* toString(PlannerAlgorithm algorithm);
+
 struct PlannerOptions {
   int sigma = 2, tau = 2;          ///< first degrees tried (>= 1)
   int max_sigma = 5, max_tau = 5;  ///< degrees are raised together up to these
   int samples = 24;                ///< interior grid points of w seen by the optimiser
   int certify_factor = 20;         ///< certification grid is this many times finer (>= 10)
-  std::string algorithm = "slsqp"; ///< slsqp | mma | cobyla
+  PlannerAlgorithm algorithm = PlannerAlgorithm::slsqp;
   int max_evaluations = 400;       ///< per start
   double xtol_rel = 1e-7;
   int starts = 5;                  ///< straight path plus up to 4 side-stepping starts

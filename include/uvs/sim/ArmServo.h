@@ -1,23 +1,10 @@
 #pragma once
 /// \file ArmServo.h
-/// The closed loops of `uvs projective servo` and the image Jacobians they
-/// servo with. One loop, three Jacobians, so that a reader sees what the
-/// projective model buys:
-/// - ProjectiveImageJacobian: the motor-image Jacobian of the calibrated
-///   projective model at the joint reading and the current triangulation
-///   (Ruf et al., eq. 19-24); no metric knowledge at all.
-/// - MetricImageJacobian: classical eye-to-hand IBVS. The point Jacobian
-///   of a metric arm model (finite differences of its forward kinematics)
-///   mapped to the image by the pinhole interaction matrix
-///   K₂ [[1/Z, 0, −x/Z], [0, 1/Z, −y/Z]] R_cw, with x, y from the measured
-///   pixels and the believed intrinsics and Z from the believed model.
-///   Built from a *miscalibrated* camera and arm (miscalibratedModel).
-/// - BroydenImageJacobian: no model; six exploratory joint moves give the
-///   initial Jacobian, which the Broyden rank-one update then corrects after
-///   every executed step.
-///
-/// Rows of every Jacobian and of the error: (u_i, v_i, u'_i, v'_i) per marker
-/// i, left then right camera, pixels; columns: joints, radians.
+/// The simulated side of `uvs projective servo`: the true arm, rig and markers (ArmWorld), the simulated
+/// plant (SimulatedArm: integrates the joint velocities at a fixed period) and measurement
+/// (GeometricStereoSource: projection with noise), a believed miscalibrated metric model for the classical
+/// baseline, and closeArmLoop, which wires a controller of uvs::arm to them and scores the run against the
+/// truth. The controllers themselves are library code (uvs/arm/ArmServoController.h).
 
 #include <Eigen/Core>
 
@@ -29,42 +16,19 @@
 #include <string>
 #include <vector>
 
-#include "uvs/control/BroydenJacobian.h"
-#include "uvs/projective/ProjectiveServo.h"
+#include "uvs/arm/ArmServoController.h"
+#include "uvs/arm/ImageJacobians.h"
 #include "uvs/sim/ArmSimulation.h"
 
 namespace uvs::sim {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
-
-/// What a controller builds each period from the joint reading and the measured marker pixels.
-class ArmImageJacobian {
- public:
-  virtual ~ArmImageJacobian() = default;
-  /// J (4m x 6). False when this model gives no Jacobian here (a point at infinity or behind a camera).
-  virtual bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right,
-                        Eigen::MatrixXd& J) = 0;
-  /// Called when the error has stalled away from the goal; true if the Jacobian was renewed (the loop goes on).
-  virtual bool renew(const Vector6& /*q*/) { return false; }
-};
-
-class ProjectiveImageJacobian final : public ArmImageJacobian {
- public:
-  explicit ProjectiveImageJacobian(const projective::ProjectiveModel& model) : model_(model), ws_(model) {}
-  bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
-
- private:
-  const projective::ProjectiveModel& model_;
-  projective::ProjectiveData ws_;
-  Eigen::Matrix<double, 2, Eigen::Dynamic> Jl_, Jr_;
-};
-
-/// What a classical controller believes about the arm, the rig and the markers.
-struct MetricArmModel {
-  ArmForward arm;
-  StereoRig rig;
-  std::vector<Eigen::Vector3d> markers;  ///< in the flange frame
-};
+using arm::ArmImageJacobian;
+using arm::BroydenImageJacobian;
+using arm::MetricArmModel;
+using arm::MetricImageJacobian;
+using arm::ProjectiveImageJacobian;
+using arm::stackFeatures;
 
 /// Relative or absolute errors of a believed model (fractions, degrees, metres).
 struct Miscalibration {
@@ -80,48 +44,13 @@ struct Miscalibration {
 MetricArmModel miscalibratedModel(const std::string& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                   const Miscalibration& m, double level, std::uint64_t pattern_seed);
 
-class MetricImageJacobian final : public ArmImageJacobian {
- public:
-  explicit MetricImageJacobian(MetricArmModel model) : model_(std::move(model)) {}
-  bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
-
- private:
-  MetricArmModel model_;
-};
-
-/// The secants span the path since the last update, once it is options.min_step long.
-/// With redundant features (4m > 6) a wrong estimate has false equilibria, e ⊥ range(Ĵ) with e ≠ 0, where the
-/// steps, and with them the updates, die out; the usual remedy is to probe again, which renew() does (at most
-/// max_renewals times) when a probe function is given.
-class BroydenImageJacobian final : public ArmImageJacobian {
- public:
-  using Probe = std::function<Eigen::MatrixXd(const Vector6& q)>;
-  /// J0 from the probe moves (see probeJacobian); the first call's q and pixels start the secants.
-  BroydenImageJacobian(Eigen::MatrixXd J0, BroydenOptions options, Probe probe = {}, int max_renewals = 5)
-      : broyden_(std::move(J0), options), options_(options), probe_(std::move(probe)), max_renewals_(max_renewals) {}
-  bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
-  bool renew(const Vector6& q) override;
-
- private:
-  BroydenJacobian broyden_;
-  BroydenOptions options_;
-  Probe probe_;
-  int max_renewals_ = 0, renewals_ = 0;
-  Eigen::VectorXd s_prev_, s_;
-  Vector6 q_prev_;
-  bool has_prev_ = false;
-};
-
-/// Stacks (u_i, v_i, u'_i, v'_i) per marker.
-void stackFeatures(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::VectorXd& s);
-
 /// The simulated world of one closed loop: the true arm and rig, the markers, and the noise.
 struct ArmWorld {
   ArmForward arm;
   StereoRig rig;
   std::vector<Eigen::Vector3d> markers;
   double sigma_px = 0.0;
-  /// armByName(arm), its StereoRig::facingFlange, the markers and the noise. \throws for an unknown arm.
+  /// armByName(arm), its rigFacingFlange, the markers and the noise. \throws for an unknown arm.
   static ArmWorld of(const std::string& arm, std::vector<Eigen::Vector3d> markers, double sigma_px);
   /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate). False when
   /// a marker is behind a camera or outside its image (the features are lost).
@@ -134,6 +63,39 @@ struct ArmWorld {
   bool sees(const Vector6& q) const;
 };
 
+/// The simulated plant: q += dq dt at every command.
+class SimulatedArm final : public arm::JointVelocityArm {
+ public:
+  SimulatedArm(const Vector6& q0, double dt) : q_(q0), dt_(dt) {}
+  Vector6 joints() override { return q_; }
+  void setJointVelocity(const Vector6& dq) override { q_ += dq * dt_; }
+
+ private:
+  Vector6 q_;
+  double dt_;
+};
+
+/// The simulated measurement: the world's projection of the markers at the arm's configuration, with the
+/// world's noise. Lost when a marker is behind a camera or outside its image.
+class GeometricStereoSource final : public arm::StereoPointSource {
+ public:
+  /// `world`, `arm` and `rng` must outlive the source.
+  GeometricStereoSource(const ArmWorld& world, arm::JointVelocityArm& arm, Random& rng)
+      : world_(world), arm_(arm), rng_(rng) {}
+  bool measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) override {
+    return world_.observe(arm_.joints(), rng_, truth_left_, truth_right_, left, right);
+  }
+  /// Noise-free pixels of the last measurement.
+  const Eigen::Matrix2Xd& truthLeft() const { return truth_left_; }
+  const Eigen::Matrix2Xd& truthRight() const { return truth_right_; }
+
+ private:
+  const ArmWorld& world_;
+  arm::JointVelocityArm& arm_;
+  Random& rng_;
+  Eigen::Matrix2Xd truth_left_, truth_right_;
+};
+
 struct ServoSample {
   double t = 0;
   Vector6 q, dq;
@@ -141,22 +103,6 @@ struct ServoSample {
   double error_px = 0;           ///< RMS over the markers of the measured 2D error, both cameras
   double condition = 0;          ///< of the Jacobian used
   bool limited = false;          ///< a joint limit scaled this period's command
-};
-
-struct LoopSettings {
-  projective::ProjectiveServoOptions law;
-  double dt = 0.02, max_time_s = 120.0;
-  double stop_px = 0.05;  ///< converged when the measured RMS error falls below this
-  double diverged_px = 1e4;     ///< stopped as diverged above this (or when a marker leaves a camera's front)
-  double singular_condition = 1e3;
-  /// Stalled: the error fell by less than 10 % over 3 time constants (3 / the smallest gain) while above stop_px.
-  double stall_decrease = 0.1;
-  JointLimits limits;
-  /// Optional moving target: for t before its end, reference(t, s_ref, dq_ff) gives the image target
-  /// (stacked as the features) and the joint feed-forward, and returns true; the loop servos on
-  /// s - s_ref(t) and adds dq_ff. After it, the target is the goal images. Stalls are only looked for
-  /// after the reference has ended.
-  std::function<bool(double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff)> reference;
 };
 
 struct ServoLoop {
@@ -190,9 +136,10 @@ struct ArmGoal {
   Eigen::Matrix2Xd measured_left, measured_right;  ///< what the controller has
 };
 
-/// Runs one loop from q0 to the goal images, with `jac` as the controller's Jacobian.
-ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const LoopSettings& settings, const Vector6& q0,
-                       const ArmGoal& goal, Random& rng);
+/// Runs one loop from q0 to the goal images with the controller of uvs::arm (Jacobian `jac`, an optional
+/// moving reference) on the simulated arm, and scores it against the truth.
+ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::ArmServoSettings& settings,
+                       const Vector6& q0, const ArmGoal& goal, Random& rng, arm::ArmReference* reference = nullptr);
 
 /// Six probe moves of `step` rad, one joint at a time from q0 (and back), measured with the world's noise;
 /// the initial Broyden Jacobian.

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "uvs/arm/ArmInterfaces.h"
+#include "uvs/camera/PinholeCamera.h"
 #include "uvs/projective/Calibration.h"
 #include "uvs/sim/Random.h"
 
@@ -33,8 +35,9 @@ struct DhArm {
   std::vector<Eigen::Matrix4d> twistsAt(const Eigen::Matrix<double, 6, 1>& q) const;
 };
 
-/// The forward kinematics of a simulated arm: world pose of the flange at q.
-using ArmForward = std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 1>&)>;
+using arm::ArmForward;
+using arm::JointLimits;
+
 /// "puma560" (DhArm::puma560) or "viper850" (ViSP's vpViper850 kinematics, fMe).
 /// \throws std::invalid_argument for another name.
 ArmForward armByName(const std::string& name);
@@ -46,33 +49,13 @@ ArmForward armWithLengthErrors(const std::string& name, const std::array<double,
 
 /// Mechanical joint ranges (rad): puma560 as in Corke's Robotics Toolbox (mdl_puma560), viper850 from
 /// vpViper850. \throws std::invalid_argument for another name.
-struct JointLimits {
-  Eigen::Matrix<double, 6, 1> min, max;
-  bool contains(const Eigen::Matrix<double, 6, 1>& q) const {
-    return (q.array() >= min.array()).all() && (q.array() <= max.array()).all();
-  }
-};
 JointLimits jointLimitsByName(const std::string& name);
 
-struct PinholeCamera {
-  Eigen::Matrix3d K;
-  Eigen::Matrix4d cam_T_world;  ///< world to camera
-  double width = 640, height = 480;  ///< image size, pixels
-  Eigen::Matrix<double, 3, 4> projection() const;
-  /// False if the point is behind the camera.
-  bool project(const Eigen::Vector3d& world_X, Eigen::Vector2d& pixel) const;
-  bool inImage(const Eigen::Vector2d& pixel) const {
-    return pixel.x() >= 0 && pixel.y() >= 0 && pixel.x() <= width && pixel.y() <= height;
-  }
-};
-
-struct StereoRig {
-  PinholeCamera left, right;
-  /// Two cameras 1.6 m in front of the PUMA's workspace, 0.5 m apart, converging, different intrinsics.
-  static StereoRig looking_at(const Eigen::Vector3d& target);
-  /// looking_at the flange of `arm` at q = 0: the rig of every arm experiment.
-  static StereoRig facingFlange(const std::function<Eigen::Matrix4d(const Eigen::Matrix<double, 6, 1>&)>& arm);
-};
+/// Two cameras 1.6 m in front of the PUMA's workspace, 0.5 m apart, converging on `target`, different
+/// intrinsics.
+StereoRig rigLookingAt(const Eigen::Vector3d& target);
+/// rigLookingAt the flange of `arm` at q = 0: the rig of every arm experiment.
+StereoRig rigFacingFlange(const ArmForward& arm);
 
 /// Four coplanar markers, 10 cm apart, on a plate 8 cm beyond the flange along its z axis and tilted
 /// 45 deg about its x axis.
@@ -88,7 +71,7 @@ struct TrialSpec {
   double sigma_px = 0.1;
 };
 /// Trial motions that keep the markers of plateMarkers() (PUMA) or of the Viper example in view of
-/// StereoRig::looking_at(the flange at q = 0): the PUMA's base_q above, the Viper's sweeps centred on
+/// rigLookingAt(the flange at q = 0): the PUMA's base_q above, the Viper's sweeps centred on
 /// q = 0 (-30 deg, 10 deg steps; joint 3 starts at -25 deg, inside its -29 deg limit).
 /// \throws std::invalid_argument for another arm.
 TrialSpec defaultTrials(const std::string& arm);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
+#include "uvs/sim/Random.h"
 #include "uvs/sim/ScenarioReader.h"
 
 namespace uvs::sim {
@@ -47,8 +48,9 @@ struct PoseConfig {
 /// ("uniform": each coordinate uniform in [-amplitude_px, amplitude_px];
 /// "gaussian": standard deviation amplitude_px), amplitude_px.
 struct NoiseConfig {
-  std::string model = "uniform";
+  PixelNoise::Model model = PixelNoise::Model::uniform;
   double amplitude_px = 0.0;
+  PixelNoise pixelNoise() const { return {model, amplitude_px}; }
   void read(ObjectReader r);
   nlohmann::json toJson() const;
 };

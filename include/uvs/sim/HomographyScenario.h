@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "uvs/homography/HomographyServo.h"
 #include "uvs/sim/CommonConfig.h"
 
 namespace uvs::sim {
@@ -34,11 +35,11 @@ struct HomographyScenario {
   IntrinsicsConfig estimated{400, 400, 320, 240};
   std::vector<Eigen::Vector3d> points;
   PoseConfig initial;
-  std::string mode = "switching";
+  homography::Mode mode = homography::Mode::switching;
   double gain = 1.0, lambda_f = 0.25, dt = 0.1;
   int max_iterations = 400;
   double convergence = 1e-6;
-  NoiseConfig noise{"uniform", 0.0};
+  NoiseConfig noise{PixelNoise::Model::uniform, 0.0};
 
   /// The paper's simulations: a 3x3 grid on the plane z = 1 of F* (n* = e3,
   /// d* = 1), initial orientation error 36 deg, lambda = 1, lambda_f = 0.25.

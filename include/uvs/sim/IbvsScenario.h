@@ -24,13 +24,14 @@
 #include <string>
 #include <vector>
 
+#include "uvs/control/IbvsController.h"
 #include "uvs/sim/CommonConfig.h"
 
 namespace uvs::sim {
 
 struct IbvsControlConfig {
   double gain = 0.5;                   ///< lambda (1/s)
-  std::string interaction = "current"; ///< L at the current features (true range), the desired ones, or their mean
+  Interaction interaction = Interaction::current; ///< L at the current features (true range), the desired ones, or their mean
   double max_linear_speed = 0.0;       ///< m/s, 0 = no limit
   double max_angular_speed = 0.0;      ///< rad/s, 0 = no limit
 };

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "uvs/geometry/TwoView.h"
 #include "uvs/planning/Planner.h"
 #include "uvs/sim/CommonConfig.h"
 
@@ -62,13 +63,15 @@ struct PlanScenario {
   PoseConfig desired;
   std::vector<ObstacleConfig> obstacles;
   double dead_zone_px = 0.0;
-  std::string scale = "unknown";
-  std::string pose_estimation = "auto";
+  /// known: the reconstruction is scaled to metres by the true points (a known object size); unknown: the
+  /// planning unit is |d| and the obstacles are converted to it.
+  enum class Scale { known, unknown } scale = Scale::unknown;
+  geometry::PoseMethod pose_estimation = geometry::PoseMethod::automatic;
   double image_margin_px = 5.0;
   double min_depth = 0.0;
   planning::PlannerOptions planner;
   TrackingConfig tracking;
-  NoiseConfig noise{"uniform", 1.0};
+  NoiseConfig noise{PixelNoise::Model::uniform, 1.0};
   bool run_ideal = true, run_real = true;
   bool baseline_straight = true, baseline_ibvs = true, baseline_perspective = true;
 

@@ -70,8 +70,9 @@ struct ProjectiveServoScenario {
   double adaptive_at_zero = 2.0, adaptive_at_infinity = 0.25, adaptive_slope = 0.2;
   double dt = 0.02, max_time_s = 120.0, convergence_px = 0.05, max_joint_speed = 1.0, damping = 0.0;
   double limit_avoidance = 0.0, singular_condition = 1e3;
-  std::string goal_path = "direct";
-  std::string joint_limit_mode = "clamp";  ///< see ProjectiveServoOptions::joint_limits
+  enum class GoalPath { direct, planned } goal_path = GoalPath::direct;
+  projective::ProjectiveServoOptions::JointLimitMode joint_limit_mode =
+      projective::ProjectiveServoOptions::JointLimitMode::clamp;
   double path_duration_s = 0.0;
   double sigma_px = 0.1;
   double baseline_gain = 0.5;

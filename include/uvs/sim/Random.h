@@ -4,6 +4,8 @@
 /// C++ standard) with distributions written here, so that a seed gives the
 /// same numbers with every standard library.
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <random>
 
@@ -21,6 +23,22 @@ class Random {
 
  private:
   std::mt19937_64 engine_;
+};
+
+/// The pixel noise of a simulated measurement: each coordinate uniform in [-amplitude, amplitude] or Gaussian
+/// with standard deviation amplitude. Amplitude 0 draws nothing.
+struct PixelNoise {
+  enum class Model { uniform, gaussian };
+  Model model = Model::uniform;
+  double amplitude_px = 0.0;
+  double draw(Random& rng) const {
+    if (amplitude_px == 0.0) return 0.0;
+    return model == Model::gaussian ? amplitude_px * rng.gaussian() : rng.uniform(-amplitude_px, amplitude_px);
+  }
+  /// A 2D pixel offset: two draws.
+  Eigen::Vector2d draw2(Random& rng) const { return Eigen::Vector2d(draw(rng), draw(rng)); }
+  /// RMS of a point's 2D noise: amplitude sqrt(2/3) (uniform) or amplitude sqrt(2) (Gaussian).
+  double pointRms() const;
 };
 
 }  // namespace uvs::sim

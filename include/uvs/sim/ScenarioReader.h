@@ -11,12 +11,29 @@
 #include <filesystem>
 #include <initializer_list>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "uvs/common/Error.h"
 
 namespace uvs::sim {
+
+/// The names of an enum's values in scenario files, e.g.
+/// `constexpr NamedValue<Interaction> kInteractions[] = {{"current", Interaction::current}, ...};`.
+template <typename E>
+struct NamedValue {
+  const char* name;
+  E value;
+};
+
+/// The file name of an enum value. \throws std::logic_error when the table lacks it (a programming error).
+template <typename E, std::size_t N>
+const char* nameOf(E value, const NamedValue<E> (&table)[N]) {
+  for (const auto& nv : table)
+    if (nv.value == value) return nv.name;
+  throw std::logic_error("nameOf: an enum value without a name");
+}
 
 /// Parses a JSON (.json) or YAML (.yaml, .yml) file into a JSON document.
 /// Other extensions are read as JSON. \throws InputError (missing file, syntax error).
@@ -42,6 +59,20 @@ class ObjectReader {
   void boolean(const char* key, bool& value);
   void text(const char* key, std::string& value);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> allowed);
+  /// The enum value named by the key's string (one of the table's names).
+  template <typename E, std::size_t N>
+  void choice(const char* key, E& value, const NamedValue<E> (&table)[N]) {
+    std::string v = nameOf(value, table);
+    text(key, v);
+    for (const auto& nv : table)
+      if (v == nv.name) {
+        value = nv.value;
+        return;
+      }
+    std::string list;
+    for (const auto& nv : table) list += std::string(list.empty() ? "" : ", ") + nv.name;
+    fail(key, "must be one of " + list + " (got \"" + v + "\")");
+  }
   void vector3(const char* key, Eigen::Vector3d& value);
   /// A list of numbers, each in [lo, hi]: exactly `count` of them, or (count = 0) at least one.
   void numbers(const char* key, std::vector<double>& value, std::size_t count, double lo, double hi);

@@ -1,0 +1,142 @@
+#pragma once
+/// \file ArmServoController.h
+/// The controller of an eye-to-hand arm servo, the reference trajectory of the planned goal path, and the
+/// one loop that drives a JointVelocityArm from a StereoPointSource (ArmInterfaces.h).
+///
+/// Each period the controller takes the joint reading q and the measured marker pixels of both cameras,
+/// and returns joint velocities dq = law(J, e) (projective::projectiveServoLaw: gain, damping, joint and
+/// speed limits, optional feed-forward) with J from an ArmImageJacobian and e = s − s* the stacked image
+/// error against the goal images (or against a moving reference while one is given). It stops:
+/// - converged: the RMS measured image error (per 2D point) is below settings.stop_px;
+/// - diverged: the error is not finite or above settings.diverged_px;
+/// - time limit: t >= settings.max_time_s;
+/// - stalled: the error fell by less than stall_decrease over 3 time constants (3 / the smallest gain)
+///   while above stop_px and the Jacobian could not be renewed; named after the joint limit that blocks
+///   the command when there is one;
+/// - no Jacobian: the image Jacobian's model has a marker at infinity or behind a camera.
+///
+/// \code
+/// uvs::arm::ProjectiveImageJacobian jac(model);   // a calibrated projective model (model file)
+/// uvs::arm::ArmServoController controller(jac, settings, goal_left, goal_right);
+/// MyArm arm;  MyStereoTracker source;              // : JointVelocityArm, : StereoPointSource
+/// const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, settings.dt);
+/// \endcode
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "uvs/arm/ArmInterfaces.h"
+#include "uvs/arm/ImageJacobians.h"
+#include "uvs/projective/ProjectiveServo.h"
+
+namespace uvs::arm {
+
+/// A moving image target: the servo follows it, with a joint feed-forward, until it ends.
+class ArmReference {
+ public:
+  virtual ~ArmReference() = default;
+  /// For t before its end: the target s_ref(t) (stacked as the features) and the joint feed-forward dq_ff
+  /// (rad/s), and true. False from its end on (the target is then the goal images).
+  virtual bool at(double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff) = 0;
+};
+
+/// The planned goal path of the projective servo: the joints follow the quintic
+/// q(t) = q0 + (10u³ − 15u⁴ + 6u⁵)(q_goal − q0), u = t/T, and the target is the model's predicted marker
+/// images along it (eq. 18 and 2), with dq/dt as feed-forward.
+class PlannedGoalPath final : public ArmReference {
+ public:
+  /// `model` must outlive the path; duration_s > 0.
+  PlannedGoalPath(const projective::ProjectiveModel& model, const Vector6& q0, const Vector6& q_goal, double duration_s);
+  bool at(double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff) override;
+  double duration() const { return T_; }
+
+ private:
+  const projective::ProjectiveModel& model_;
+  projective::ProjectiveData ws_;
+  Vector6 q0_, delta_;
+  double T_;
+};
+
+/// The duration of a planned goal path from q0 to q_goal: 1.875 |Δq|∞ / v with v half the speed limit (room
+/// left for the feedback; 0.5 rad/s without a limit), at least 2 s; or `requested_s` when it is > 0.
+double plannedPathDuration(const Vector6& q0, const Vector6& q_goal, double max_joint_speed, double requested_s);
+
+struct ArmServoSettings {
+  projective::ProjectiveServoOptions law;
+  double dt = 0.02;            ///< control period (s)
+  double max_time_s = 120.0;
+  double stop_px = 0.05;       ///< converged when the measured RMS error falls below this
+  double diverged_px = 1e4;    ///< stopped as diverged above this
+  double singular_condition = 1e3;  ///< periods with cond(J) above this (or rank < 6) count as singular
+  double stall_decrease = 0.1;
+  JointLimits limits;
+};
+
+/// Why an arm loop stopped (none: it goes on).
+enum class ArmStop { none, converged, diverged, time_limit, stalled, stalled_at_limit, no_jacobian, features_lost };
+
+/// One period's result.
+struct ArmStep {
+  ArmStop stop = ArmStop::none;
+  std::string message;         ///< the stop reason in words
+  Vector6 dq = Vector6::Zero();  ///< the command (zero when stopping)
+  double error_px = 0;         ///< RMS over the markers of the measured 2D error to the goal, both cameras
+  double condition = 0;        ///< of the Jacobian used
+  bool limited = false;        ///< a joint limit shaped this period's command
+  bool on_reference = false;   ///< servoed on the moving reference
+};
+
+class ArmServoController {
+ public:
+  /// `jacobian` and `reference` (optional) must outlive the controller. Goal images: 2 x m each.
+  ArmServoController(ArmImageJacobian& jacobian, const ArmServoSettings& settings, const Eigen::Matrix2Xd& goal_left,
+                     const Eigen::Matrix2Xd& goal_right, ArmReference* reference = nullptr);
+  /// One period at time t with the joint reading q and the measured pixels.
+  ArmStep update(double t, const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right);
+
+  int jointLimitEvents() const { return joint_limit_events_; }
+  int lastLimitingJoint() const { return last_limiting_joint_; }  ///< 0-based, -1 if none
+  int singularEvents() const { return singular_events_; }
+  double maxCondition() const { return max_condition_; }
+  int renewals() const { return renewals_; }
+  bool followedReference() const { return planned_; }
+
+ private:
+  bool stalled(int k, double error_px) const;
+  void applyLaw(const Vector6& q, ArmStep& step);
+
+  ArmImageJacobian& jac_;
+  ArmServoSettings st_;
+  ArmReference* reference_;
+  Eigen::VectorXd s_goal_, s_, e_, s_ref_, e_law_, dq_ff_, q_min_, q_max_;
+  Eigen::MatrixXd J_;
+  std::vector<double> errors_;  ///< measured error of every period so far
+  int window_ = 1, window_start_ = 0;
+  bool last_limited_ = false, planned_ = false;
+  int joint_limit_events_ = 0, last_limiting_joint_ = -1, singular_events_ = 0, renewals_ = 0;
+  double max_condition_ = 0;
+};
+
+/// One period as the observer sees it, after the controller and before the command is sent.
+struct ArmPeriod {
+  int k = 0;
+  double t = 0;
+  Vector6 q;
+  ArmStep step;
+};
+
+struct ArmLoopEnd {
+  ArmStop stop = ArmStop::none;
+  std::string message;
+  int periods = 0;
+};
+
+/// Runs the loop at period dt: reads the joints, measures, asks the controller, sends dq; a failed
+/// measurement stops it as features_lost. The arm is sent zero velocities when it ends.
+ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServoController& controller, double dt,
+                      const std::function<void(const ArmPeriod&)>& observer = {});
+
+}  // namespace uvs::arm

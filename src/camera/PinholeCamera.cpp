@@ -1,0 +1,16 @@
+#include "uvs/camera/PinholeCamera.h"
+
+#include <Eigen/Geometry>
+
+namespace uvs {
+
+Eigen::Matrix<double, 3, 4> PinholeCamera::projection() const { return K * cam_T_world.topRows<3>(); }
+
+bool PinholeCamera::project(const Eigen::Vector3d& X, Eigen::Vector2d& pixel) const {
+  const Eigen::Vector3d c = (cam_T_world * X.homogeneous()).head<3>();
+  if (!(c.z() > 0)) return false;
+  pixel = (K * c).hnormalized();
+  return true;
+}
+
+}  // namespace uvs

@@ -1,0 +1,103 @@
+#include "uvs/control/IbvsController.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace uvs {
+
+FixedImageReference::FixedImageReference(const UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels,
+                                         const Eigen::VectorXd& rho)
+    : s_(2 * desired_pixels.cols()), rho_(rho), pixels_(desired_pixels) {
+  if (rho.size() != desired_pixels.cols())
+    throw std::invalid_argument("FixedImageReference: " + std::to_string(rho.size()) + " ranges for " +
+                                std::to_string(desired_pixels.cols()) + " points");
+  for (Eigen::Index i = 0; i < desired_pixels.cols(); ++i) {
+    if (!model.isLiftableNormalized(model.pixelToNormalized(desired_pixels.col(i))))
+      throw std::invalid_argument("FixedImageReference: desired point " + std::to_string(i + 1) +
+                                  " is outside the model's liftable domain");
+    s_.segment<2>(2 * i) = model.pixelToNormalized(desired_pixels.col(i));
+  }
+}
+
+FixedImageReference::FixedImageReference(const Eigen::VectorXd& s_star, const Eigen::Matrix2Xd& desired_pixels,
+                                         const Eigen::VectorXd& rho)
+    : s_(s_star), rho_(rho), pixels_(desired_pixels) {
+  if (s_star.size() != 2 * desired_pixels.cols() || rho.size() != desired_pixels.cols())
+    throw std::invalid_argument("FixedImageReference: sizes of s*, pixels and ranges disagree");
+}
+
+void FixedImageReference::at(double /*t*/, ImageReferenceSample& out) const {
+  out.s = s_;
+  out.s_dot.setZero();
+  out.rho = rho_;
+  out.pixels = pixels_;
+  out.w = 1.0;
+}
+
+void IbvsControllerOptions::validate() const {
+  law.validate();
+  if (!(convergence_px > 0.0) || !std::isfinite(convergence_px))
+    throw std::invalid_argument("IbvsControllerOptions: 'convergence_px' must be finite and > 0 (got " +
+                                std::to_string(convergence_px) + ")");
+}
+
+IbvsController::IbvsController(const UnifiedCamera& model, const ImageReference& reference,
+                               const IbvsControllerOptions& options)
+    : model_(model), reference_(reference), options_(options), law_(options.law), n_(reference.points()) {
+  options_.validate();
+  const Eigen::Index n = n_;
+  ref_.s.setZero(2 * n);
+  ref_.s_dot.setZero(2 * n);
+  ref_.rho.setZero(n);
+  ref_.pixels.setZero(2, n);
+  L_.setZero(2 * n, 6);
+  Ld_.setZero(2 * n, 6);
+  e_.setZero(2 * n);
+}
+
+ControlStatus IbvsController::update(double t, const PointMeasurement& meas, Vector6d& v) {
+  v.setZero();
+  failure_.clear();
+  failed_point_ = -1;
+  if (meas.pixels.cols() != n_)
+    throw std::invalid_argument("IbvsController::update: " + std::to_string(meas.pixels.cols()) +
+                                " measured points for " + std::to_string(n_));
+  reference_.at(t, ref_);
+  double sq = 0.0;
+  for (int i = 0; i < n_; ++i) sq += (meas.pixels.col(i) - ref_.pixels.col(i)).squaredNorm();
+  error_px_ = std::sqrt(sq / n_);
+  if (t >= reference_.endTime() && error_px_ < options_.convergence_px) return ControlStatus::converged;
+
+  const bool has_ranges = meas.ranges.size() == n_;
+  UnifiedCamera::Matrix26 Li;
+  for (int i = 0; i < n_; ++i) {
+    const Eigen::Vector2d m = model_.pixelToNormalized(meas.pixels.col(i));
+    e_.segment<2>(2 * i) = m - ref_.s.segment<2>(2 * i);
+    if (options_.interaction != Interaction::current) {
+      if (!model_.interactionMatrix(ref_.s.segment<2>(2 * i), ref_.rho(i), Li)) {
+        failed_point_ = i;
+        failure_ = "desired point " + std::to_string(i + 1) + " is outside the model's liftable domain";
+        return ControlStatus::failed;
+      }
+      Ld_.middleRows<2>(2 * i) = Li;
+      if (options_.interaction == Interaction::desired) continue;
+    }
+    if (!model_.interactionMatrix(m, has_ranges ? meas.ranges(i) : ref_.rho(i), Li)) {
+      failed_point_ = i;
+      failure_ = "measured point " + std::to_string(i + 1) + " left the model's liftable domain";
+      return ControlStatus::failed;
+    }
+    L_.middleRows<2>(2 * i) = Li;
+  }
+  if (options_.interaction == Interaction::desired)
+    L_ = Ld_;
+  else if (options_.interaction == Interaction::mean)
+    L_ = 0.5 * (L_ + Ld_);
+  status_ = law_.compute(L_, e_, &ref_.s_dot, v);
+  min_rank_ = std::min(min_rank_, status_.rank);
+  max_condition_ = std::max(max_condition_, status_.condition);
+  return ControlStatus::running;
+}
+
+}  // namespace uvs
