@@ -2,5 +2,5 @@ add_executable(uvs_app uvs/main.cpp uvs/IbvsCommand.cpp uvs/PlanCommand.cpp uvs/
 uvs_target_defaults(uvs_app)
 set_target_properties(uvs_app PROPERTIES OUTPUT_NAME uvs)
 target_compile_definitions(uvs_app PRIVATE UVS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(uvs_app PRIVATE uvs::sim CLI11::CLI11)
+target_link_libraries(uvs_app PRIVATE uvs::experiments CLI11::CLI11)
 install(TARGETS uvs_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,7 +14,7 @@ target_link_libraries(bench_ibvs PRIVATE uvs::servo uvs_bench_main visp_core vis
 
 add_executable(bench_planning bench_planning.cpp)
 uvs_target_defaults(bench_planning)
-target_link_libraries(bench_planning PRIVATE uvs::sim uvs_bench_main)
+target_link_libraries(bench_planning PRIVATE uvs::experiments uvs_bench_main)
 
 add_executable(bench_homography bench_homography.cpp)
 uvs_target_defaults(bench_homography)
@@ -22,4 +22,4 @@ target_link_libraries(bench_homography PRIVATE uvs::homography uvs_bench_main op
 
 add_executable(bench_projective bench_projective.cpp)
 uvs_target_defaults(bench_projective)
-target_link_libraries(bench_projective PRIVATE uvs::sim uvs_bench_main visp_core visp_robot visp_visual_features visp_vs)
+target_link_libraries(bench_projective PRIVATE uvs::experiments uvs_bench_main visp_core visp_robot visp_visual_features visp_vs)

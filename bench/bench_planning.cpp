@@ -4,20 +4,20 @@
 #include <benchmark/benchmark.h>
 
 #include "uvs/planning/Planner.h"
-#include "uvs/sim/PlanSimulation.h"
+#include "experiments/plan/PlanRun.h"
 
 namespace {
 
-const uvs::sim::PlanRun& prepared(bool real) {
-  static const uvs::sim::PlanScenario sc = uvs::sim::PlanScenario::defaults();
-  static const uvs::sim::PlanRun ideal = uvs::sim::preparePlanRun(sc, false, sc.seed);
-  static const uvs::sim::PlanRun noisy = uvs::sim::preparePlanRun(sc, true, sc.seed);
+const uvs::exp::PlanRun& prepared(bool real) {
+  static const uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
+  static const uvs::exp::PlanRun ideal = uvs::exp::preparePlanRun(sc, false, sc.seed);
+  static const uvs::exp::PlanRun noisy = uvs::exp::preparePlanRun(sc, true, sc.seed);
   return real ? noisy : ideal;
 }
 
 void planDefault(benchmark::State& state) {
-  const uvs::sim::PlanRun& run = prepared(state.range(0) != 0);
-  const uvs::planning::PlannerOptions options = uvs::sim::PlanScenario::defaults().planner;
+  const uvs::exp::PlanRun& run = prepared(state.range(0) != 0);
+  const uvs::planning::PlannerOptions options = uvs::exp::PlanScenario::defaults().planner;
   double g = 0.0;
   for (auto _ : state) {
     const auto r = uvs::planning::plan(run.problem, options);
@@ -27,8 +27,8 @@ void planDefault(benchmark::State& state) {
 }
 
 void planDegree5(benchmark::State& state) {
-  const uvs::sim::PlanRun& run = prepared(false);
-  uvs::planning::PlannerOptions options = uvs::sim::PlanScenario::defaults().planner;
+  const uvs::exp::PlanRun& run = prepared(false);
+  uvs::planning::PlannerOptions options = uvs::exp::PlanScenario::defaults().planner;
   options.sigma = options.tau = options.max_sigma = options.max_tau = 5;
   double g = 0.0;
   for (auto _ : state) {
@@ -39,8 +39,8 @@ void planDegree5(benchmark::State& state) {
 }
 
 void certifyDefault(benchmark::State& state) {
-  const uvs::sim::PlanRun& run = prepared(false);
-  const auto options = uvs::sim::PlanScenario::defaults().planner;
+  const uvs::exp::PlanRun& run = prepared(false);
+  const auto options = uvs::exp::PlanScenario::defaults().planner;
   const auto r = uvs::planning::plan(run.problem, options);
   for (auto _ : state) {
     const auto c = uvs::planning::certify(run.problem, r.path, options.certify_factor * (options.samples + 1));

@@ -10,13 +10,13 @@
 #include <visp3/vs/vpServo.h>
 
 #include "uvs/projective/ProjectiveServo.h"
-#include "uvs/sim/ArmServo.h"
-#include "uvs/sim/ProjectiveCalibrationRun.h"
+#include "uvs/sim/ArmWorld.h"
+#include "experiments/projective/CalibrationRun.h"
 
 namespace {
 
-const uvs::sim::ProjectiveCalibrationRun& defaultRun() {
-  static const uvs::sim::ProjectiveCalibrationRun run = uvs::sim::runProjectiveCalibration({}, 1);
+const uvs::exp::ProjectiveCalibrationRun& defaultRun() {
+  static const uvs::exp::ProjectiveCalibrationRun run = uvs::exp::runProjectiveCalibration({}, 1);
   return run;
 }
 

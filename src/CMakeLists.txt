@@ -37,14 +37,31 @@ uvs_add_library(report
   PUBLIC_DEPS nlohmann_json::nlohmann_json
   PRIVATE_DEPS mgl)
 
-uvs_add_library(sim
-  SOURCES sim/ScenarioReader.cpp sim/CommonConfig.cpp sim/PlanScenario.cpp sim/PlanSimulation.cpp sim/PlanReport.cpp sim/HomographyScenario.cpp sim/HomographySimulation.cpp sim/ArmSimulation.cpp sim/ProjectiveCalibrationRun.cpp sim/ArmServo.cpp sim/ProjectiveServoRun.cpp sim/ProjectiveServoStudy.cpp sim/IbvsScenario.cpp sim/IbvsSimulation.cpp sim/IbvsReport.cpp sim/Random.cpp sim/SimulatedCamera.cpp
-  PUBLIC_DEPS uvs::servo uvs::planning uvs::geometry uvs::homography uvs::projective uvs::arm uvs::report nlohmann_json::nlohmann_json visp_robot
+uvs_add_library(io
+  SOURCES io/ScenarioReader.cpp io/ProjectiveModelFile.cpp
+  PUBLIC_DEPS uvs::projective Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp)
+
+uvs_add_library(sim
+  SOURCES sim/Random.cpp sim/SimulatedCamera.cpp sim/ArmSimulation.cpp sim/ArmWorld.cpp
+  PUBLIC_DEPS uvs::arm uvs::servo uvs::projective uvs::camera visp_core visp_robot)
+
+# What only the command-line program needs (scenario, run, report of each experiment): not installed.
+add_library(uvs_experiments STATIC
+  experiments/common/Config.cpp
+  experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp
+  experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
+  experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp
+  experiments/projective/CalibrationRun.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoRun.cpp
+  experiments/projective/ServoStudy.cpp)
+add_library(uvs::experiments ALIAS uvs_experiments)
+uvs_target_defaults(uvs_experiments)
+target_include_directories(uvs_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uvs_experiments PUBLIC uvs::sim uvs::io uvs::planning uvs::geometry uvs::homography uvs::report)
 
 # uvs::uvs brings every layer.
 add_library(uvs_all INTERFACE)
 add_library(uvs::uvs ALIAS uvs_all)
 set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
-target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::report uvs::sim)
+target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::io uvs::report uvs::sim)
 install(TARGETS uvs_all EXPORT uvsTargets)

@@ -13,8 +13,9 @@ uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
   DEPS uvs::camera visp_core opencv_core opencv_ccalib)
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp servo/test_broyden_jacobian.cpp
   DEPS uvs::servo visp_robot)
-uvs_add_test(test_sim SOURCES sim/test_scenario.cpp sim/test_ibvs_simulation.cpp sim/test_plan_simulation.cpp sim/test_homography_simulation.cpp sim/test_projective_model_file.cpp
-  DEPS uvs::sim yaml-cpp)
+uvs_add_test(test_experiments SOURCES experiments/test_scenario.cpp experiments/test_ibvs_simulation.cpp
+  experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp
+  DEPS uvs::experiments yaml-cpp)
 if(UVS_BUILD_APPS)
   uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json)
   target_compile_definitions(test_app PRIVATE UVS_EXE="$<TARGET_FILE:uvs_app>"
@@ -29,6 +30,8 @@ add_test(NAME downstream_find_package
           -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
 set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
 
+uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs::experiments)
+
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp
   DEPS uvs::planning)
 uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp DEPS uvs::geometry)
@@ -36,4 +39,4 @@ uvs_add_test(test_homography SOURCES homography/test_homography.cpp
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)
 uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp projective/test_projective_kinematics.cpp
   projective/test_calibration.cpp projective/test_projective_servo.cpp projective/test_servo_baselines.cpp
-  DEPS uvs::projective uvs::sim)
+  DEPS uvs::projective uvs::experiments)

@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "Command.h"
-#include "uvs/sim/HomographySimulation.h"
-#include "uvs/sim/ScenarioReader.h"
+#include "experiments/homography/HomographyRun.h"
+#include "uvs/io/ScenarioReader.h"
 
 namespace uvs::app {
 
@@ -24,9 +24,9 @@ CLI::App* setupHomography(CLI::App& parent, HomographyOptions& o) {
 
 int runHomography(const HomographyOptions& o) {
   return guarded("homography", [&]() {
-    sim::HomographyScenario sc = o.scenario.empty()
-                                     ? sim::HomographyScenario::defaults()
-                                     : sim::HomographyScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    exp::HomographyScenario sc = o.scenario.empty()
+                                     ? exp::HomographyScenario::defaults()
+                                     : exp::HomographyScenario::fromJson(io::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
     if (!o.mode.empty()) sc.mode = homography::modeFromString(o.mode);  // checked by CLI11
     if (o.dump_scenario) {
@@ -34,8 +34,8 @@ int runHomography(const HomographyOptions& o) {
       return int(kSuccess);
     }
     sc.checkGeometry(o.scenario.empty() ? "default scenario" : o.scenario);
-    const auto outcome = sim::simulateHomography(sc, sc.mode, sc.seed);
-    sim::writeHomographyRunFolder(o.out, sc, outcome);
+    const auto outcome = exp::simulateHomography(sc, sc.mode, sc.seed);
+    exp::writeHomographyRunFolder(o.out, sc, outcome);
     if (!o.quiet) {
       std::printf("uvs homography: %s mode: %s after %d iterations; false solution detected at iteration %d (%s); "
                   "final pose error %.3g m, %.3g deg\n",

@@ -4,10 +4,10 @@
 #include <iostream>
 
 #include "Command.h"
-#include "uvs/sim/IbvsReport.h"
-#include "uvs/sim/IbvsScenario.h"
-#include "uvs/sim/IbvsSimulation.h"
-#include "uvs/sim/ScenarioReader.h"
+#include "experiments/ibvs/IbvsReport.h"
+#include "experiments/ibvs/IbvsScenario.h"
+#include "experiments/ibvs/IbvsRun.h"
+#include "uvs/io/ScenarioReader.h"
 
 namespace uvs::app {
 
@@ -24,8 +24,8 @@ CLI::App* setupIbvs(CLI::App& parent, IbvsOptions& o) {
 
 int runIbvs(const IbvsOptions& o) {
   return guarded("ibvs", [&]() {
-    sim::IbvsScenario sc = o.scenario.empty() ? sim::IbvsScenario::defaults()
-                                              : sim::IbvsScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    exp::IbvsScenario sc = o.scenario.empty() ? exp::IbvsScenario::defaults()
+                                              : exp::IbvsScenario::fromJson(io::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
     if (o.dump_scenario) {
       std::cout << sc.toJson().dump(2) << '\n';
@@ -34,10 +34,10 @@ int runIbvs(const IbvsOptions& o) {
     const std::string source = o.scenario.empty() ? "default scenario" : o.scenario;
     sc.checkGeometry(source);
     const UnifiedCamera camera = sc.camera.make();
-    const sim::IbvsOutcome outcome = sim::simulateIbvs(sc, camera, sc.seed);
-    std::optional<sim::IbvsOutcome> perspective;
-    if (sc.perspective_baseline && sc.camera.xi != 0.0) perspective = sim::simulateIbvs(sc, camera.withXi(0.0), sc.seed);
-    sim::writeIbvsRunFolder(o.out, sc, outcome, perspective ? &*perspective : nullptr);
+    const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, camera, sc.seed);
+    std::optional<exp::IbvsOutcome> perspective;
+    if (sc.perspective_baseline && sc.camera.xi != 0.0) perspective = exp::simulateIbvs(sc, camera.withXi(0.0), sc.seed);
+    exp::writeIbvsRunFolder(o.out, sc, outcome, perspective ? &*perspective : nullptr);
     if (!o.quiet) {
       std::printf("uvs ibvs: %s (xi = %g): %s after %d iterations; image error %.3g px, pose error %.3g m, %.3g deg\n",
                   sc.name.c_str(), sc.camera.xi, outcome.converged ? "converged" : outcome.failure.c_str(),

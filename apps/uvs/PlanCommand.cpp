@@ -4,10 +4,10 @@
 #include <iostream>
 
 #include "Command.h"
-#include "uvs/sim/PlanReport.h"
-#include "uvs/sim/PlanScenario.h"
-#include "uvs/sim/PlanSimulation.h"
-#include "uvs/sim/ScenarioReader.h"
+#include "experiments/plan/PlanReport.h"
+#include "experiments/plan/PlanScenario.h"
+#include "experiments/plan/PlanRun.h"
+#include "uvs/io/ScenarioReader.h"
 
 namespace uvs::app {
 
@@ -25,7 +25,7 @@ CLI::App* setupPlan(CLI::App& parent, PlanOptions& o) {
 }
 
 namespace {
-void printRun(const sim::PlanRun& r) {
+void printRun(const exp::PlanRun& r) {
   if (!r.ok) {
     std::printf("uvs plan: %s run: %s\n", r.label.c_str(), r.failure.c_str());
     return;
@@ -47,16 +47,16 @@ void printRun(const sim::PlanRun& r) {
 
 int runPlan(const PlanOptions& o) {
   return guarded("plan", [&]() {
-    sim::PlanScenario sc = o.scenario.empty() ? sim::PlanScenario::defaults()
-                                              : sim::PlanScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    exp::PlanScenario sc = o.scenario.empty() ? exp::PlanScenario::defaults()
+                                              : exp::PlanScenario::fromJson(io::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
     if (o.dump_scenario) {
       std::cout << sc.toJson().dump(2) << '\n';
       return int(kSuccess);
     }
     sc.checkGeometry(o.scenario.empty() ? "default scenario" : o.scenario);
-    const sim::PlanOutcome outcome = sim::simulatePlan(sc, sc.seed);
-    sim::writePlanRunFolder(o.out, sc, outcome);
+    const exp::PlanOutcome outcome = exp::simulatePlan(sc, sc.seed);
+    exp::writePlanRunFolder(o.out, sc, outcome);
     if (!o.quiet) {
       if (outcome.ideal) printRun(*outcome.ideal);
       if (outcome.real) printRun(*outcome.real);

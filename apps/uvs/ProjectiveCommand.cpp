@@ -4,9 +4,10 @@
 #include <iostream>
 
 #include "Command.h"
-#include "uvs/sim/ProjectiveCalibrationRun.h"
-#include "uvs/sim/ProjectiveServoRun.h"
-#include "uvs/sim/ProjectiveServoStudy.h"
+#include "uvs/io/ProjectiveModelFile.h"
+#include "experiments/projective/CalibrationRun.h"
+#include "experiments/projective/ServoRun.h"
+#include "experiments/projective/ServoStudy.h"
 
 namespace uvs::app {
 
@@ -47,16 +48,16 @@ CLI::App* setupProjective(CLI::App& parent, ProjectiveCommands& commands) {
 
 int runProjectiveCalibrate(const ProjectiveCalibrateOptions& o) {
   return guarded("projective calibrate", [&]() {
-    sim::ProjectiveCalibrationScenario sc =
-        o.scenario.empty() ? sim::ProjectiveCalibrationScenario{}
-                           : sim::ProjectiveCalibrationScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    exp::ProjectiveCalibrationScenario sc =
+        o.scenario.empty() ? exp::ProjectiveCalibrationScenario{}
+                           : exp::ProjectiveCalibrationScenario::fromJson(io::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
     if (o.dump_scenario) {
       std::cout << sc.toJson().dump(2) << '\n';
       return int(kSuccess);
     }
-    const auto run = sim::runProjectiveCalibration(sc, sc.seed);
-    sim::writeProjectiveCalibrationRunFolder(o.out, sc, run);
+    const auto run = exp::runProjectiveCalibration(sc, sc.seed);
+    exp::writeProjectiveCalibrationRunFolder(o.out, sc, run);
     if (!o.quiet) {
       if (!run.result.ok) {
         std::printf("uvs projective calibrate: FAILED: %s\n", run.result.failure.c_str());
@@ -75,18 +76,18 @@ int runProjectiveCalibrate(const ProjectiveCalibrateOptions& o) {
 
 namespace {
 // The model of --model, or the default calibration of the scenario's arm and markers; checked against the scenario.
-projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const sim::ProjectiveServoScenario& sc,
+projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const exp::ProjectiveServoScenario& sc,
                                             std::string& source) {
   projective::ProjectiveModel model;
   if (!model_file.empty()) {
-    model = sim::projectiveModelFromJson(sim::loadDocument(model_file), model_file);
+    model = io::projectiveModelFromJson(io::loadDocument(model_file), model_file);
     source = model_file;
   } else {
-    sim::ProjectiveCalibrationScenario cal;
+    exp::ProjectiveCalibrationScenario cal;
     cal.arm = sc.arm;
     cal.markers = sc.markers;
     cal.trials = sim::defaultTrials(sc.arm);
-    const auto run = sim::runProjectiveCalibration(cal, sc.seed);
+    const auto run = exp::runProjectiveCalibration(cal, sc.seed);
     if (!run.result.ok) throw std::runtime_error("the default calibration failed: " + run.result.failure);
     model = run.result.model;
     source = "default calibration (seed " + std::to_string(sc.seed) + ")";
@@ -101,9 +102,9 @@ projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const
 
 int runProjectiveServo(const ProjectiveServoOptions& o) {
   return guarded("projective servo", [&]() {
-    sim::ProjectiveServoScenario sc = o.scenario.empty()
-                                          ? sim::ProjectiveServoScenario{}
-                                          : sim::ProjectiveServoScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    exp::ProjectiveServoScenario sc = o.scenario.empty()
+                                          ? exp::ProjectiveServoScenario{}
+                                          : exp::ProjectiveServoScenario::fromJson(io::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
     for (double g : o.gains)
       if (!(g > 0)) throw InputError("--gain: every gain must be > 0 (got " + std::to_string(g) + ")");
@@ -114,10 +115,10 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
     }
     std::string source;
     const projective::ProjectiveModel model = loadOrCalibrate(o.model, sc, source);
-    const sim::ProjectiveServoResult res = sim::runProjectiveServo(sc, model);
-    sim::writeProjectiveServoRunFolder(o.out, sc, res, model, source);
+    const exp::ProjectiveServoResult res = exp::runProjectiveServo(sc, model);
+    exp::writeProjectiveServoRunFolder(o.out, sc, res, model, source);
     bool all = true;
-    auto print = [&](const sim::ServoLoop& l) {
+    auto print = [&](const exp::ServoLoop& l) {
       const std::string gain = l.adaptive ? std::string("adaptive") : "gain " + std::to_string(l.gain).substr(0, 4);
       char joint[48] = "";
       if (l.final_joint_error_rad) std::snprintf(joint, sizeof joint, ", joint error %.3g rad", *l.final_joint_error_rad);
@@ -130,7 +131,7 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
     if (!o.quiet)
       std::printf("uvs projective servo: start %.3g px from the goal images, tool %.3g m and %.3g deg from its goal pose\n",
                   res.start_error_px, res.start_tool_offset_m, res.start_tool_offset_deg);
-    if (!o.quiet && sc.goal_path == sim::ProjectiveServoScenario::GoalPath::planned)
+    if (!o.quiet && sc.goal_path == exp::ProjectiveServoScenario::GoalPath::planned)
       std::printf("uvs projective servo: planned path: goal configuration from the goal images at %.3g px RMS (%d "
                   "equally good, the nearest taken)%s; %.3g s quintic in joint space\n",
                   res.planned_goal.rms_px, res.planned_goal.solutions,
@@ -153,20 +154,20 @@ int runProjectiveServo(const ProjectiveServoOptions& o) {
 
 int runProjectiveStudy(const ProjectiveStudyOptions& o) {
   return guarded("projective study", [&]() {
-    sim::ProjectiveServoScenario sc = o.scenario.empty()
-                                          ? sim::ProjectiveServoScenario{}
-                                          : sim::ProjectiveServoScenario::fromJson(sim::loadDocument(o.scenario), o.scenario);
+    exp::ProjectiveServoScenario sc = o.scenario.empty()
+                                          ? exp::ProjectiveServoScenario{}
+                                          : exp::ProjectiveServoScenario::fromJson(io::loadDocument(o.scenario), o.scenario);
     if (o.seed) sc.seed = *o.seed;
-    sim::ServoStudyOptions so;
+    exp::ServoStudyOptions so;
     so.trials = o.trials;
     so.spread = o.spread_deg * EIGEN_PI / 180;
     so.validate();
     std::string source;
     const projective::ProjectiveModel model = loadOrCalibrate(o.model, sc, source);
-    const sim::ServoStudy study = sim::runServoStudy(sc, model, so);
-    sim::writeServoStudyRunFolder(o.out, sc, so, study, source);
+    const exp::ServoStudy study = exp::runServoStudy(sc, model, so);
+    exp::writeServoStudyRunFolder(o.out, sc, so, study, source);
     if (!o.quiet) {
-      const nlohmann::json s = sim::servoStudySummary(sc, so, study, source);
+      const nlohmann::json s = exp::servoStudySummary(sc, so, study, source);
       std::printf("uvs projective study: %d trials, median tool offset %.3g m and %.3g deg, gain %g, noise %g px\n",
                   so.trials, s["median_tool_offset_m"].get<double>(), s["median_tool_offset_deg"].get<double>(),
                   sc.baseline_gain, sc.sigma_px);

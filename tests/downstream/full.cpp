@@ -1,10 +1,20 @@
-#include <uvs/sim/IbvsSimulation.h>
+// Every installed layer links: a unified IBVS controller regulating to one image, one period.
+#include <uvs/control/IbvsController.h>
+#include <uvs/io/ScenarioReader.h>
+#include <uvs/sim/Random.h>
 
 #include <cstdio>
 
 int main() {
-  const uvs::sim::IbvsScenario sc = uvs::sim::IbvsScenario::defaults();
-  const uvs::sim::IbvsOutcome o = uvs::sim::simulateIbvs(sc, sc.camera.make(), sc.seed);
-  std::printf("converged %d after %d iterations\n", int(o.converged), o.iterations);
-  return o.converged ? 0 : 1;
+  const uvs::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  Eigen::Matrix2Xd desired(2, 4);
+  desired << 300, 500, 500, 300, 200, 200, 400, 400;
+  const uvs::FixedImageReference reference(cam, desired, Eigen::Vector4d::Constant(1.0));
+  uvs::IbvsController controller(cam, reference, {});
+  uvs::PointMeasurement m;
+  m.pixels = desired.array() + 3.0;
+  uvs::Vector6d v;
+  const uvs::ControlStatus status = controller.update(0.0, m, v);
+  std::printf("status %d, |v| = %g\n", int(status), v.norm());
+  return status == uvs::ControlStatus::running && v.norm() > 0 ? 0 : 1;
 }

@@ -11,11 +11,13 @@
 #include "uvs/projective/JointFrameManifold.h"
 #include "uvs/common/Error.h"
 #include "uvs/sim/ArmSimulation.h"
-#include "uvs/sim/ProjectiveCalibrationRun.h"
+#include "experiments/projective/CalibrationRun.h"
 
 namespace {
 
 using namespace uvs::projective;
+using namespace uvs::exp;
+using namespace uvs::io;
 using namespace uvs::sim;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using uvs::StereoRig;
@@ -178,28 +180,28 @@ namespace {
 // The Viper 850 with five non-coplanar markers: before the initial operators were tried at every stride, two
 // of these seeds ended step 1 in a wrong basin (joint 3 at 138 px) and the run reported a model anyway.
 TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
-  uvs::sim::ProjectiveCalibrationScenario sc;
+  uvs::exp::ProjectiveCalibrationScenario sc;
   sc.arm = "viper850";
   sc.trials = uvs::sim::defaultTrials("viper850");
   sc.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
   for (std::uint64_t seed : {1u, 5u}) {
-    const auto run = uvs::sim::runProjectiveCalibration(sc, seed);
+    const auto run = uvs::exp::runProjectiveCalibration(sc, seed);
     ASSERT_TRUE(run.result.ok) << seed << ": " << run.result.failure;
     EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << seed;
     EXPECT_LT(run.heldout_rms_px, 1.0) << seed;
     EXPECT_EQ(run.heldout_configurations, sc.validation_configurations);
   }
   // Too few iterations to get there: reported as a failure, not as a model.
-  uvs::sim::ProjectiveCalibrationScenario few = sc;
+  uvs::exp::ProjectiveCalibrationScenario few = sc;
   few.calibration.max_iterations = 1;
-  const auto bad = uvs::sim::runProjectiveCalibration(few, 1);
+  const auto bad = uvs::exp::runProjectiveCalibration(few, 1);
   EXPECT_FALSE(bad.result.ok);
   EXPECT_NE(bad.result.failure.find("far above the noise floor"), std::string::npos) << bad.result.failure;
   // The PUMA's trial motions would take the Viper's markers out of the images.
-  uvs::sim::ProjectiveCalibrationScenario out = sc;
+  uvs::exp::ProjectiveCalibrationScenario out = sc;
   out.trials = uvs::sim::TrialSpec{};
   try {
-    uvs::sim::runProjectiveCalibration(out, 1);
+    uvs::exp::runProjectiveCalibration(out, 1);
     ADD_FAILURE() << "trials out of view were accepted";
   } catch (const uvs::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("outside a camera's image"), std::string::npos) << e.what();

@@ -8,12 +8,14 @@
 
 #include "ServoBench.h"
 #include "uvs/common/Error.h"
-#include "uvs/sim/ArmServo.h"
-#include "uvs/sim/ProjectiveServoRun.h"
-#include "uvs/sim/ProjectiveServoStudy.h"
+#include "uvs/sim/ArmWorld.h"
+#include "experiments/projective/ServoRun.h"
+#include "experiments/projective/ServoStudy.h"
 
 namespace {
 
+using namespace uvs::exp;
+using namespace uvs::io;
 using namespace uvs::sim;
 using uvs::test::bench;
 using Vector6 = Eigen::Matrix<double, 6, 1>;

@@ -1,0 +1,103 @@
+#include "experiments/common/Config.h"
+
+#include <visp3/core/vpMath.h>
+#include <visp3/core/vpRotationMatrix.h>
+#include <visp3/core/vpThetaUVector.h>
+#include <visp3/core/vpTranslationVector.h>
+
+#include <cmath>
+#include <limits>
+
+namespace uvs::exp {
+
+using namespace uvs::io;
+using namespace uvs::sim;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+void CameraConfig::read(ObjectReader r) {
+  r.number("px", px, 0.0, kInf, true);
+  r.number("py", py, 0.0, kInf, true);
+  r.number("u0", u0, -kInf, kInf);
+  r.number("v0", v0, -kInf, kInf);
+  r.number("xi", xi, 0.0, 10.0);
+  r.integer("width", width, 1, 100000);
+  r.integer("height", height, 1, 100000);
+  r.finish();
+}
+
+nlohmann::json CameraConfig::toJson() const {
+  return {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}, {"xi", xi}, {"width", width}, {"height", height}};
+}
+
+void IntrinsicsConfig::read(ObjectReader r) {
+  r.number("px", px, 0.0, kInf, true);
+  r.number("py", py, 0.0, kInf, true);
+  r.number("u0", u0, -kInf, kInf);
+  r.number("v0", v0, -kInf, kInf);
+  r.finish();
+}
+
+nlohmann::json IntrinsicsConfig::toJson() const { return {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}}; }
+
+void PoseConfig::read(ObjectReader r) {
+  r.vector3("position", position);
+  r.vector3("axis", axis);
+  r.number("angle_deg", angle_deg, -360.0, 360.0);
+  if (!(axis.norm() > 0.0) && angle_deg != 0.0) r.fail("axis", "must be non-zero when angle_deg is not 0");
+  if (!position.allFinite()) r.fail("position", "must be finite");
+  r.finish();
+}
+
+nlohmann::json PoseConfig::toJson() const {
+  return {{"position", vec(position)}, {"axis", vec(axis)}, {"angle_deg", angle_deg}};
+}
+
+vpHomogeneousMatrix PoseConfig::wMc() const {
+  const Eigen::Vector3d u = axis.norm() > 0.0 ? axis.normalized() : Eigen::Vector3d::UnitZ();
+  const double a = vpMath::rad(angle_deg);
+  return vpHomogeneousMatrix(vpTranslationVector(position.x(), position.y(), position.z()),
+                             vpThetaUVector(a * u.x(), a * u.y(), a * u.z()));
+}
+
+namespace {
+constexpr NamedValue<PixelNoise::Model> kNoiseModels[] = {{"uniform", PixelNoise::Model::uniform},
+                                                         {"gaussian", PixelNoise::Model::gaussian}};
+}  // namespace
+
+void NoiseConfig::read(ObjectReader r) {
+  r.choice("model", model, kNoiseModels);
+  r.number("amplitude_px", amplitude_px, 0.0, 1000.0);
+  r.finish();
+}
+
+nlohmann::json NoiseConfig::toJson() const { return {{"model", nameOf(model, kNoiseModels)}, {"amplitude_px", amplitude_px}}; }
+
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& cam,
+                        const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc, double margin_px) {
+  const vpHomogeneousMatrix cMw = wMc.inverse();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const vpColVector X = cMw * vpColVector({points[i].x(), points[i].y(), points[i].z(), 1.0});
+    Eigen::Vector2d p;
+    const std::string which = source + ": " + pose_name + ": point " + std::to_string(i + 1);
+    if (!cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p))
+      throw InputError(which + " is not projectable by the camera (xi = " + std::to_string(cam.xi()) + ") from this pose");
+    if (!cam.isInsideImage(p, margin_px))
+      throw InputError(which + " projects to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
+                       "), outside the " + std::to_string(cam.width()) + "x" + std::to_string(cam.height()) + " image");
+  }
+}
+
+double rotationErrorDeg(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc) {
+  const vpThetaUVector tu((aMb.inverse() * aMc).getRotationMatrix());
+  return vpMath::deg(std::sqrt(tu.sumSquare()));
+}
+
+double translationError(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc) {
+  return (aMb.getTranslationVector() - aMc.getTranslationVector()).frobeniusNorm();
+}
+
+}  // namespace uvs::exp

@@ -1,0 +1,70 @@
+#pragma once
+/// \file CommonConfig.h
+/// Scenario pieces shared by the simulations: camera, camera poses, noise.
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "uvs/camera/UnifiedCamera.h"
+#include "uvs/sim/Random.h"
+#include "uvs/io/ScenarioReader.h"
+
+namespace uvs::exp {
+
+/// Keys: px, py, u0, v0 (pixels), xi, width, height (pixels).
+struct CameraConfig {
+  double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0, xi = 1.0;
+  int width = 800, height = 600;
+  void read(io::ObjectReader r);
+  nlohmann::json toJson() const;
+  UnifiedCamera make() const { return {px, py, u0, v0, xi, width, height}; }
+};
+
+/// Intrinsics alone (px, py, u0, v0), e.g. the controller's estimate of a camera.
+struct IntrinsicsConfig {
+  double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0;
+  void read(io::ObjectReader r);
+  nlohmann::json toJson() const;
+};
+
+/// Pose of a camera in the world frame, wMc. Keys: position [x, y, z] (m),
+/// axis [x, y, z] (any non-zero length; normalised), angle_deg.
+/// The rotation is wRc = exp(angle [axis]x).
+struct PoseConfig {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double angle_deg = 0.0;
+  void read(io::ObjectReader r);
+  nlohmann::json toJson() const;
+  vpHomogeneousMatrix wMc() const;
+};
+
+/// Pixel noise added to every measured image point. Keys: model
+/// ("uniform": each coordinate uniform in [-amplitude_px, amplitude_px];
+/// "gaussian": standard deviation amplitude_px), amplitude_px.
+struct NoiseConfig {
+  sim::PixelNoise::Model model = sim::PixelNoise::Model::uniform;
+  double amplitude_px = 0.0;
+  sim::PixelNoise pixelNoise() const { return {model, amplitude_px}; }
+  void read(io::ObjectReader r);
+  nlohmann::json toJson() const;
+};
+
+/// Checks that every point (world frame) is projectable by `camera` and
+/// inside its image shrunk by margin_px, seen from the camera pose wMc.
+/// \throws InputError "<source>: <pose_name>: point <i> ..." on the first failure.
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& camera,
+                        const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc,
+                        double margin_px = 0.0);
+
+/// Angle of the relative rotation between two poses, in degrees, and the
+/// distance between their origins, in metres.
+double rotationErrorDeg(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc);
+double translationError(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc);
+
+}  // namespace uvs::exp

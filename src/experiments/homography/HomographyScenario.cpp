@@ -1,0 +1,138 @@
+#include "experiments/homography/HomographyScenario.h"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <limits>
+
+#include "uvs/homography/Homography.h"
+
+namespace uvs::exp {
+
+using namespace uvs::io;
+using namespace uvs::sim;
+
+namespace {
+constexpr NamedValue<homography::Mode> kModes[] = {
+    {"mean", homography::Mode::mean}, {"switching", homography::Mode::switching}, {"oracle", homography::Mode::oracle}};
+}  // namespace
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+HomographyScenario HomographyScenario::defaults() {
+  HomographyScenario s;
+  s.name = "vargas-malis-2005";
+  s.description =
+      "The simulations of Vargas and Malis (CDC-ECC 2005): a planar target of 7 points (no three collinear, "
+      "within 0.2 m of the axis) on the plane z = 1 m of the reference camera frame (n* = [0, 0, 1], d* = 1); "
+      "a 640x480 camera with 400 px focal length starts 36 deg off in orientation and 0.3 m away; lambda = 1, "
+      "lambda_f = 0.25, one iteration every 0.1 s.";
+  s.camera.px = s.camera.py = 400.0;
+  s.camera.u0 = 320.0;
+  s.camera.v0 = 240.0;
+  s.camera.xi = 0.0;
+  s.camera.width = 640;
+  s.camera.height = 480;
+  // Seven points near a circle of radius 0.15-0.2 m: no three collinear (a grid would be degenerate).
+  for (int k = 0; k < 7; ++k) {
+    const double a = 2.0 * EIGEN_PI * k / 7.0 + 0.3, r = 0.15 + 0.025 * (k % 3);
+    s.points.emplace_back(r * std::cos(a), r * std::sin(a), 1.0);
+  }
+  s.initial.position = {0.15, -0.1, -0.23};
+  s.initial.axis = {0.3, 0.2, 1.0};
+  s.initial.angle_deg = 36.0;
+  return s;
+}
+
+HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
+  HomographyScenario s = defaults();
+  ObjectReader r(doc, source);
+  r.text("name", s.name);
+  r.text("description", s.description);
+  r.seed("seed", s.seed);
+  s.camera.read(r.child("camera"));
+  if (s.camera.xi != 0.0) r.fail("camera", "homography servoing needs a perspective camera: xi must be 0");
+  s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};  // default: the true intrinsics
+  s.estimated.read(r.child("estimated_camera"));
+  r.vector3List("points", s.points, 4);
+  s.initial.read(r.child("initial"));
+  {
+    ObjectReader c = r.child("control");
+    c.choice("mode", s.mode, kModes);
+    c.number("gain", s.gain, 0.0, 1000.0, true);
+    c.number("lambda_f", s.lambda_f, 0.0, 1000.0, true);
+    c.number("dt", s.dt, 0.0, 10.0, true);
+    c.finish();
+  }
+  {
+    ObjectReader c = r.child("simulation");
+    c.integer("max_iterations", s.max_iterations, 1, 10000000);
+    c.number("convergence", s.convergence, 0.0, kInf, true);
+    c.finish();
+  }
+  s.noise.read(r.child("noise"));
+  r.finish();
+  return s;
+}
+
+nlohmann::json HomographyScenario::toJson() const {
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& p : points) pts.push_back(vec(p));
+  return {{"name", name},
+          {"description", description},
+          {"seed", seed},
+          {"camera", camera.toJson()},
+          {"estimated_camera", estimated.toJson()},
+          {"points", pts},
+          {"initial", initial.toJson()},
+          {"control", {{"mode", homography::toString(mode)}, {"gain", gain}, {"lambda_f", lambda_f}, {"dt", dt}}},
+          {"simulation", {{"max_iterations", max_iterations}, {"convergence", convergence}}},
+          {"noise", noise.toJson()}};
+}
+
+void HomographyScenario::plane(Eigen::Vector3d& n, double& d) const {
+  Eigen::Matrix3Xd P(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = points[i];
+  const Eigen::Vector3d c = P.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(P.colwise() - c, Eigen::ComputeFullU);
+  n = svd.matrixU().col(2);
+  d = n.dot(c);
+  if (d < 0) {
+    n = -n;
+    d = -d;
+  }
+}
+
+void HomographyScenario::checkGeometry(const std::string& source) const {
+  if (points.size() < 4)
+    throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
+  Eigen::Vector3d n;
+  double d = 0.0;
+  plane(n, d);
+  double size = 0.0, off = 0.0;
+  for (const auto& p : points) {
+    size = std::max(size, (p - points.front()).norm());
+    off = std::max(off, std::abs(n.dot(p) - d));
+  }
+  if (off > 1e-6 * std::max(size, 1e-9))
+    throw InputError(source + ": points: the target is not planar (a point is " + std::to_string(off) +
+                     " m off the best plane)");
+  if (!(d > 0)) throw InputError(source + ": points: the target's plane passes through the reference camera");
+  const UnifiedCamera cam = camera.make();
+  checkPointsVisible(source, "reference pose (the origin)", cam, points, vpHomogeneousMatrix());
+  checkPointsVisible(source, "initial", cam, points, initial.wMc());
+  Eigen::Matrix2Xd a(2, static_cast<Eigen::Index>(points.size())), b = a;
+  const vpHomogeneousMatrix cMw = initial.wMc().inverse();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const vpColVector X = cMw * vpColVector({points[i].x(), points[i].y(), points[i].z(), 1.0});
+    a.col(static_cast<Eigen::Index>(i)) = points[i].hnormalized();
+    b.col(static_cast<Eigen::Index>(i)) = Eigen::Vector2d(X[0] / X[2], X[1] / X[2]);
+  }
+  const std::string why = homography::degeneracy(a, b);
+  if (!why.empty()) throw InputError(source + ": points: degenerate target: " + why);
+}
+
+}  // namespace uvs::exp

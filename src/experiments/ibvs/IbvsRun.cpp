@@ -1,0 +1,127 @@
+#include "experiments/ibvs/IbvsRun.h"
+
+#include <visp3/core/vpThetaUVector.h>
+#include <visp3/robot/vpSimulatorCamera.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "uvs/control/IbvsController.h"
+#include "uvs/sim/Random.h"
+#include "uvs/sim/SimulatedCamera.h"
+
+namespace uvs::exp {
+
+using namespace uvs::io;
+using namespace uvs::sim;
+
+namespace {
+
+// The desired image, taken once at the desired pose (noise-free teach-by-showing), with its ranges.
+bool desiredImage(const IbvsScenario& sc, const UnifiedCamera& cam, const Eigen::Matrix3Xd& points, IbvsOutcome& out,
+                  Eigen::VectorXd& rho_d) {
+  const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
+  const Eigen::Index n = points.cols();
+  out.desired_pixels.setConstant(2, n, std::numeric_limits<double>::quiet_NaN());
+  rho_d.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d cd_X = transformPoint(cdMw, points.col(i));
+    Eigen::Vector2d p;
+    if (!cam.project(cd_X, p) || !cam.isInsideImage(p, sc.simulation.image_margin_px)) {
+      out.lost_points.push_back(static_cast<int>(i));
+      continue;
+    }
+    out.desired_pixels.col(i) = p;
+    rho_d(i) = cd_X.norm();
+  }
+  if (out.lost_points.empty()) return true;
+  out.features_lost = true;
+  out.lost_iteration = 0;
+  out.failure = "points outside the image at the desired pose";
+  return false;
+}
+
+// The truth of one period: the camera pose and the noise-free image against the desired one.
+void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& source, const IbvsController& controller,
+                  const vpHomogeneousMatrix& wMcd, const EyeInHandPeriod& period, IbvsOutcome& out) {
+  const vpHomogeneousMatrix wMc = robot.getPosition();
+  IbvsSample sample;
+  sample.t = period.t;
+  const vpThetaUVector tu(wMc.getRotationMatrix());
+  sample.position = Eigen::Vector3d(wMc[0][3], wMc[1][3], wMc[2][3]);
+  sample.theta_u = Eigen::Vector3d(tu[0], tu[1], tu[2]);
+  sample.pixels = source.truth();
+  const bool measured = !(period.last && period.stop == LoopStop::features_lost);
+  sample.error_px = measured ? controller.errorPx() : std::numeric_limits<double>::quiet_NaN();
+  sample.velocity = period.command;
+  double sq_true = 0.0;
+  for (Eigen::Index i = 0; i < sample.pixels.cols(); ++i)
+    sq_true += (sample.pixels.col(i) - out.desired_pixels.col(i)).squaredNorm();
+  out.final_image_error_px = std::sqrt(sq_true / double(sample.pixels.cols()));
+  out.final_translation_error_m = translationError(wMc, wMcd);
+  out.final_rotation_error_deg = rotationErrorDeg(wMc, wMcd);
+  out.samples.push_back(std::move(sample));
+}
+
+}  // namespace
+
+IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::uint64_t seed) {
+  const int n = static_cast<int>(sc.points.size());
+  Eigen::Matrix3Xd points(3, n);
+  for (int i = 0; i < n; ++i) points.col(i) = sc.points[static_cast<std::size_t>(i)];
+  IbvsOutcome out;
+  Eigen::VectorXd rho_d;
+  if (!desiredImage(sc, cam, points, out, rho_d)) return out;
+
+  Random rng(seed);
+  vpSimulatorCamera robot;
+  configureSimulatedCamera(robot, sc.simulation.dt, sc.initial.wMc());
+  ProjectedPointSource source(cam, points, robot, sc.noise.pixelNoise(), rng, sc.simulation.image_margin_px, true);
+  const FixedImageReference reference(cam, out.desired_pixels, rho_d);
+  IbvsControllerOptions options;
+  options.law.lambda = sc.control.gain;
+  options.law.max_linear_speed = sc.control.max_linear_speed;
+  options.law.max_angular_speed = sc.control.max_angular_speed;
+  options.interaction = sc.control.interaction;
+  options.convergence_px = sc.simulation.convergence_px;
+  IbvsController controller(cam, reference, options);
+
+  EyeInHandLoopLimits limits;
+  limits.dt = sc.simulation.dt;
+  limits.max_iterations = sc.simulation.max_iterations;
+  out.samples.reserve(static_cast<std::size_t>(sc.simulation.max_iterations) + 1);
+  const vpHomogeneousMatrix wMcd = sc.desired.wMc();
+  // Wall-clock cost of the controller side of a period: measurement, features, interaction matrix, law.
+  double busy_us = 0.0;
+  auto t0 = std::chrono::steady_clock::now();
+  const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
+    busy_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    recordPeriod(robot, source, controller, wMcd, p, out);
+    t0 = std::chrono::steady_clock::now();
+  });
+  out.iterations = end.iterations;
+  out.converged = end.stop == LoopStop::converged;
+  switch (end.stop) {
+    case LoopStop::converged: break;
+    case LoopStop::features_lost:
+      out.features_lost = true;
+      out.lost_iteration = end.last_period;
+      out.lost_points = end.lost;
+      out.failure = "features lost at iteration " + std::to_string(end.last_period);
+      break;
+    case LoopStop::controller_failed:
+      out.features_lost = true;
+      out.lost_iteration = end.last_period;
+      out.lost_points = {controller.failedPoint()};
+      out.failure = controller.failure();
+      break;
+    default: out.failure = "no convergence within " + std::to_string(sc.simulation.max_iterations) + " iterations";
+  }
+  out.min_rank = controller.minRank();
+  out.max_condition = controller.maxCondition();
+  out.time_per_iteration_us = end.last_period > 0 ? busy_us / (end.last_period + 1) : 0.0;
+  return out;
+}
+
+}  // namespace uvs::exp

@@ -1,0 +1,51 @@
+#pragma once
+/// \file IbvsSimulation.h
+/// Closed-loop eye-in-hand IBVS of a unified-model camera on vpSimulatorCamera.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/UnifiedCamera.h"
+#include "uvs/control/IbvsLaw.h"
+#include "experiments/ibvs/IbvsScenario.h"
+
+namespace uvs::exp {
+
+/// One control iteration, logged before the twist is applied.
+struct IbvsSample {
+  double t = 0.0;
+  Eigen::Vector3d position, theta_u;  ///< wMc: translation (m) and rotation theta-u (rad)
+  Vector6d velocity = Vector6d::Zero();  ///< commanded camera twist (camera frame); zero on the last sample
+  Eigen::Matrix2Xd pixels;            ///< noise-free pixels of every point (NaN where not projectable)
+  double error_px = 0.0;              ///< RMS over points of |measured - desired| (px)
+};
+
+struct IbvsOutcome {
+  bool converged = false;
+  bool features_lost = false;
+  int iterations = 0;           ///< control steps applied
+  int lost_iteration = -1;      ///< first iteration with a lost point, -1 if none
+  std::vector<int> lost_points; ///< 0-based indices of the points lost then
+  double final_image_error_px = 0.0;  ///< RMS noise-free |p - p*| at the end
+  double final_translation_error_m = 0.0;
+  double final_rotation_error_deg = 0.0;
+  double time_per_iteration_us = 0.0; ///< measure, features, interaction, law (wall clock; not reproducible)
+  int min_rank = 6;                   ///< smallest numerical rank of L seen
+  double max_condition = 0.0;         ///< largest condition number of L seen
+  std::string failure;                ///< why it did not converge, empty if it did
+  Eigen::Matrix2Xd desired_pixels;
+  std::vector<IbvsSample> samples;
+};
+
+/// Runs the loop of the scenario with `camera` (the scenario's camera, or a
+/// variant such as its xi = 0 baseline) and the seed for the pixel noise.
+/// The controller sees only the measured pixels (with noise), the camera's
+/// intrinsics and the ranges the interaction option asks for; the loop stops
+/// on convergence, on a lost point (not projectable or outside the image
+/// margin) or at max_iterations.
+IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const UnifiedCamera& camera, std::uint64_t seed);
+
+}  // namespace uvs::exp

@@ -1,0 +1,294 @@
+#include "experiments/plan/PlanReport.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+#include "uvs/report/Csv.h"
+#include "uvs/report/Plot.h"
+#include "uvs/report/RunFolder.h"
+
+namespace uvs::exp {
+
+using namespace uvs::io;
+using namespace uvs::sim;
+
+namespace {
+
+nlohmann::json marginsJson(const planning::Certificate& c) {
+  nlohmann::json m = nlohmann::json::object();
+  for (const auto& x : c.margins)
+    m[x.kind] = {{"raw", x.raw}, {"normalised", x.normalised}, {"w", x.w}, {"index", x.index + 1}};
+  return m;
+}
+
+nlohmann::json violated(const planning::Certificate& c) {
+  nlohmann::json v = nlohmann::json::array();
+  for (const auto& x : c.margins)
+    if (x.raw <= 0.0) v.push_back(x.kind);
+  return v;
+}
+
+nlohmann::json trackingJson(const TrackingOutcome& t) {
+  return {{"converged", t.converged},
+          {"features_lost", t.features_lost},
+          {"iterations", t.iterations},
+          {"final_image_error_px", t.final_image_error_px},
+          {"final_translation_error_m", t.final_translation_error_m},
+          {"final_rotation_error_deg", t.final_rotation_error_deg},
+          {"max_deviation_px", t.max_deviation_px},
+          {"min_obstacle_clearance_m", t.min_obstacle_clearance_m},
+          {"collision", t.min_obstacle_clearance_m < 0.0},
+          {"failure", t.failure}};
+}
+
+nlohmann::json runJson(const PlanRun& r) {
+  nlohmann::json j;
+  j["ok"] = r.ok;
+  j["failure"] = r.failure;
+  if (!r.ok) {
+    j["feasible"] = false;
+    return j;
+  }
+  const auto& p = r.plan;
+  j["feasible"] = p.feasible;
+  j["planning_time_ms"] = p.time_ms;
+  j["degrees"] = {{"sigma", p.path.sigma()}, {"tau", p.path.tau()}};
+  j["G_star"] = p.certificate.G;
+  j["G_optimiser"] = p.G_optimiser;
+  j["margins"] = marginsJson(p.certificate);
+  j["violated"] = violated(p.certificate);
+  j["certification_samples"] = p.certificate.samples;
+  j["algorithm"] = p.algorithm;
+  j["optimiser_status"] = p.status;
+  j["evaluations"] = p.evaluations;
+  nlohmann::json attempts = nlohmann::json::array();
+  for (const auto& a : p.attempts) attempts.push_back({{"sigma", a.sigma}, {"tau", a.tau}, {"G", a.G}, {"evaluations", a.evaluations}});
+  j["attempts"] = attempts;
+  j["unified_image_inside"] = r.unified_image_inside;
+  j["virtual_plane_inside"] = r.virtual_plane_inside;
+  j["pose_estimation"] = {{"method", r.pose.method},
+                          {"rotation_error_deg", r.rotation_error_deg},
+                          {"translation_direction_error_deg", r.translation_direction_error_deg},
+                          {"homography_rms_px", r.pose.homography_rms_px}};
+  j["length_scale"] = r.problem.length_scale;
+  j["pixel_scale"] = r.problem.pixel_scale;
+  j["tracking"] = p.feasible ? trackingJson(r.tracking) : nlohmann::json(nullptr);
+  return j;
+}
+
+std::string fmt(const char* f, double v) {
+  char b[96];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+report::Axes imagePanel(const std::vector<PlannedSample>& planned, bool virtual_plane, const PlanScenario& sc,
+                        const std::string& title, const TrackingOutcome* executed) {
+  report::Axes ax = report::imageAxes(title, sc.camera.width, sc.camera.height);
+  if (planned.empty()) return ax;
+  const Eigen::Index n = planned.front().unified.cols();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    report::Curve c;
+    for (const auto& s : planned) {
+      const auto& m = virtual_plane ? s.virtual_px : s.unified;
+      if (!std::isfinite(m(0, i))) continue;
+      c.x.push_back(m(0, i));
+      c.y.push_back(m(1, i));
+    }
+    if (c.x.empty()) continue;
+    ax.curves.push_back({{c.x.front()}, {c.y.front()}, "", "ko "});
+    ax.curves.push_back({{c.x.back()}, {c.y.back()}, "", "r+ "});
+    ax.curves.push_back(std::move(c));
+  }
+  if (executed && !virtual_plane) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      report::Curve c;
+      c.style = "k:1";
+      for (const auto& s : executed->samples) {
+        if (!std::isfinite(s.pixels(0, i))) continue;
+        c.x.push_back(s.pixels(0, i));
+        c.y.push_back(s.pixels(1, i));
+      }
+      ax.curves.push_back(std::move(c));
+    }
+  }
+  return ax;
+}
+
+void addFrustum(report::Scene3& sc, const Eigen::Vector3d& c, const Eigen::Matrix3d& R, double size, const char* style) {
+  const Eigen::Vector3d corners[4] = {R * Eigen::Vector3d(-0.5, -0.4, 1.0) * size, R * Eigen::Vector3d(0.5, -0.4, 1.0) * size,
+                                      R * Eigen::Vector3d(0.5, 0.4, 1.0) * size, R * Eigen::Vector3d(-0.5, 0.4, 1.0) * size};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d a = c + corners[k], b = c + corners[(k + 1) % 4];
+    sc.curves.push_back({{c.x(), a.x(), b.x()}, {c.y(), a.y(), b.y()}, {c.z(), a.z(), b.z()}, "", style});
+  }
+}
+
+}  // namespace
+
+nlohmann::json planSummary(const PlanScenario& sc, const PlanOutcome& o) {
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["seed"] = sc.seed;
+  j["success"] = o.success();
+  const PlanRun* main = o.real ? &*o.real : &*o.ideal;
+  // The main (real, else ideal) run's figures at top level, as a script reads them.
+  const nlohmann::json m = runJson(*main);
+  for (auto it = m.begin(); it != m.end(); ++it) j[it.key()] = it.value();
+  j["main_run"] = main->label;
+  if (o.ideal) j["ideal"] = runJson(*o.ideal);
+  if (o.real) j["real"] = runJson(*o.real);
+  nlohmann::json b = nlohmann::json::object();
+  if (o.baselines.straight)
+    b["straight_path"] = {{"feasible", o.baselines.straight->feasible()},
+                          {"G", o.baselines.straight->G},
+                          {"margins", marginsJson(*o.baselines.straight)},
+                          {"violated", violated(*o.baselines.straight)}};
+  if (o.baselines.ibvs) b["plain_ibvs"] = trackingJson(*o.baselines.ibvs);
+  if (o.baselines.perspective) {
+    const auto& p = *o.baselines.perspective;
+    bool inside = true;
+    for (const auto& s : o.baselines.perspective_planned)
+      for (Eigen::Index i = 0; i < s.unified.cols(); ++i)
+        if (!(std::isfinite(s.unified(0, i)) && s.unified(0, i) >= 0 && s.unified(0, i) <= sc.camera.width &&
+              s.unified(1, i) >= 0 && s.unified(1, i) <= sc.camera.height))
+          inside = false;
+    b["perspective_camera"] = {{"xi", 0.0},
+                               {"feasible", p.feasible},
+                               {"G_star", p.certificate.G},
+                               {"margins", marginsJson(p.certificate)},
+                               {"violated", violated(p.certificate)},
+                               {"image_inside", inside},
+                               {"status", p.status}};
+  }
+  j["baselines"] = b;
+  return j;
+}
+
+void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc, const PlanOutcome& o) {
+  report::RunFolder folder(out);
+  folder.writeJson("summary.json", planSummary(sc, o));
+  folder.writeJson("scenario.json", sc.toJson());
+  const int n = static_cast<int>(sc.points.size());
+
+  std::vector<const PlanRun*> runs;
+  if (o.ideal) runs.push_back(&*o.ideal);
+  if (o.real) runs.push_back(&*o.real);
+  for (const PlanRun* r : runs) {
+    if (!r->ok) continue;
+    std::vector<std::string> h = {"w", "x", "y", "z", "tux", "tuy", "tuz"};
+    for (int i = 1; i <= n; ++i)
+      for (const char* f : {"u", "v", "vp_u", "vp_v"}) h.push_back(std::string(f) + std::to_string(i));
+    report::CsvTable planned(h);
+    for (const auto& s : r->planned) {
+      std::vector<double> row = {s.w, s.d.x(), s.d.y(), s.d.z(), s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
+      for (int i = 0; i < n; ++i)
+        row.insert(row.end(), {s.unified(0, i), s.unified(1, i), s.virtual_px(0, i), s.virtual_px(1, i)});
+      planned.addRow(row);
+    }
+    folder.writeText("planned_path_" + r->label + ".csv", planned.text());
+    if (!r->plan.feasible) continue;
+    std::vector<std::string> he = {"t", "w", "x", "y", "z", "tux", "tuy", "tuz", "vx", "vy", "vz", "wx", "wy", "wz", "error_px"};
+    for (int i = 1; i <= n; ++i)
+      for (const char* f : {"u", "v", "ref_u", "ref_v"}) he.push_back(std::string(f) + std::to_string(i));
+    report::CsvTable exec(he);
+    for (const auto& s : r->tracking.samples) {
+      std::vector<double> row = {s.t, s.w, s.position.x(), s.position.y(), s.position.z(), s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
+      for (int k = 0; k < 6; ++k) row.push_back(s.velocity(k));
+      row.push_back(s.error_px);
+      for (int i = 0; i < n; ++i) row.insert(row.end(), {s.pixels(0, i), s.pixels(1, i), s.reference(0, i), s.reference(1, i)});
+      exec.addRow(row);
+    }
+    folder.writeText("executed_" + r->label + ".csv", exec.text());
+  }
+
+  // Fig. 3/5 and 4/6: unified and virtual-plane image trajectories, ideal and real.
+  for (int vp = 0; vp < 2; ++vp) {
+    report::Figure f;
+    f.columns = static_cast<int>(runs.size());
+    f.width_px = 820 * f.columns;
+    f.height_px = 700;
+    for (const PlanRun* r : runs) {
+      std::string title = std::string(vp ? "virtual plane, " : "unified image (xi = ") +
+                          (vp ? "" : fmt("%g), ", sc.camera.xi)) + r->label;
+      if (r->ok) title += vp ? (r->virtual_plane_inside ? ": inside" : ": leaves the image") : (r->unified_image_inside ? ": inside" : ": leaves the image");
+      f.panels.push_back(imagePanel(r->ok ? r->planned : std::vector<PlannedSample>{}, vp == 1, sc, title,
+                                    r->ok && r->plan.feasible && vp == 0 ? &r->tracking : nullptr));
+    }
+    report::savePng(f, folder.path(vp ? "virtual_plane_trajectories.png" : "unified_image_trajectories.png"));
+  }
+
+  // Fig. 7: the camera path in 3D, metres, frame c0.
+  const PlanRun* main = o.real ? &*o.real : &*o.ideal;
+  report::Scene3 scene;
+  scene.title = "camera path (" + main->label + "), metres, initial camera frame";
+  scene.xlabel = "x";
+  scene.ylabel = "y";
+  scene.zlabel = "z";
+  report::Curve3 pts{{}, {}, {}, "points", "k. "};
+  for (const auto& p : sc.points) {
+    pts.x.push_back(p.x());
+    pts.y.push_back(p.y());
+    pts.z.push_back(p.z());
+  }
+  scene.curves.push_back(pts);
+  for (const auto& ob : sc.obstacles) scene.spheres.push_back({ob.centre.x(), ob.centre.y(), ob.centre.z(), ob.radius, "r"});
+  const Eigen::Vector3d d_true = sc.desired.position;
+  const vpHomogeneousMatrix wMcd = sc.desired.wMc();
+  Eigen::Matrix3d R_true;
+  for (unsigned r = 0; r < 3; ++r)
+    for (unsigned c = 0; c < 3; ++c) R_true(r, c) = wMcd[r][c];
+  scene.curves.push_back({{0.0, d_true.x()}, {0.0, d_true.y()}, {0.0, d_true.z()}, "straight path", "h|1"});
+  if (main->ok) {
+    report::Curve3 planned{{}, {}, {}, "planned", "b-3"};
+    for (const auto& s : main->planned) {
+      const Eigen::Vector3d c = s.d * main->planning_scale;
+      planned.x.push_back(c.x());
+      planned.y.push_back(c.y());
+      planned.z.push_back(c.z());
+    }
+    scene.curves.push_back(planned);
+    if (main->plan.feasible) {
+      report::Curve3 exec{{}, {}, {}, "executed", "G-1"};
+      for (const auto& s : main->tracking.samples) {
+        exec.x.push_back(s.position.x());
+        exec.y.push_back(s.position.y());
+        exec.z.push_back(s.position.z());
+      }
+      scene.curves.push_back(exec);
+    }
+    const double size = 0.06;
+    addFrustum(scene, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), size, "k-2");
+    addFrustum(scene, main->plan.path.d(0.5) * main->planning_scale, main->plan.path.R(0.5), size, "b-2");
+    addFrustum(scene, d_true, R_true, size, "k-2");
+  }
+  if (o.baselines.ibvs) {
+    report::Curve3 ib{{}, {}, {}, "plain IBVS (no plan)", "m-1"};
+    for (const auto& s : o.baselines.ibvs->samples) {
+      ib.x.push_back(s.position.x());
+      ib.y.push_back(s.position.y());
+      ib.z.push_back(s.position.z());
+    }
+    scene.curves.push_back(ib);
+  }
+  report::savePng(scene, folder.path("camera_path.png"));
+
+  // Tracking error against time.
+  report::Axes ea = report::lineAxes("image error against the planned trajectory", "t (s)", "RMS error (px)", true);
+  ea.vertical_lines.push_back(sc.tracking.duration_s);
+  for (const PlanRun* r : runs) {
+    if (!r->ok || !r->plan.feasible) continue;
+    report::Curve c;
+    c.label = r->label;
+    for (const auto& s : r->tracking.samples) {
+      c.x.push_back(s.t);
+      c.y.push_back(std::max(s.error_px, 1e-4));
+    }
+    ea.curves.push_back(c);
+  }
+  report::savePng(ea, folder.path("tracking_error.png"));
+  folder.commit();
+}
+
+}  // namespace uvs::exp

@@ -1,0 +1,201 @@
+#include "experiments/plan/PlanScenario.h"
+
+#include <Eigen/Geometry>
+
+#include <limits>
+
+namespace uvs::exp {
+
+using namespace uvs::io;
+using namespace uvs::sim;
+
+namespace {
+constexpr NamedValue<PlanScenario::Scale> kScales[] = {{"known", PlanScenario::Scale::known},
+                                                       {"unknown", PlanScenario::Scale::unknown}};
+constexpr NamedValue<geometry::PoseMethod> kPoseMethods[] = {{"auto", geometry::PoseMethod::automatic},
+                                                             {"essential", geometry::PoseMethod::essential},
+                                                             {"homography", geometry::PoseMethod::homography}};
+constexpr NamedValue<planning::PlannerAlgorithm> kAlgorithms[] = {{"slsqp", planning::PlannerAlgorithm::slsqp},
+                                                                  {"mma", planning::PlannerAlgorithm::mma},
+                                                                  {"cobyla", planning::PlannerAlgorithm::cobyla}};
+}  // namespace
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Pip positions of a die face showing `n` (1..5), in face coordinates (units of the pip offset).
+std::vector<Eigen::Vector2d> pips(int n) {
+  switch (n) {
+    case 1: return {{0, 0}};
+    case 2: return {{-1, -1}, {1, 1}};
+    case 3: return {{-1, -1}, {0, 0}, {1, 1}};
+    case 4: return {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+    default: return {{-1, -1}, {1, -1}, {0, 0}, {-1, 1}, {1, 1}};
+  }
+}
+
+}  // namespace
+
+PlanScenario PlanScenario::defaults() {
+  PlanScenario s;
+  s.name = "shen-chesi-hung-2010-fisheye";
+  s.description =
+      "The seed paper's example (CCA 2010, section IV), in metres: a fisheye camera (xi = 1) with K of eq. 32 "
+      "and an 800x600 image; estimated K of eq. 33 and pixel noise uniform in [-1, 1] px in the real run. The "
+      "initial camera is at the origin with the identity rotation, the desired one at [-0.22, 0, 0.60] rotated "
+      "2.1991 rad about y. The scene: the pips of five 5 cm dice showing 1 to 5 on the face towards the "
+      "initial camera, turned by 0, 20, 40, 60 and 80 deg about the vertical, centred 0.34-0.48 m in front of "
+      "the initial camera and up to 13 cm off its axis (15 points, not coplanar). One spherical obstacle of "
+      "radius 6 cm (safe distance) sits on the midpoint of the straight segment between the camera centres. "
+      "The object size is unknown: the plan is normalised to |d| = 1.";
+  s.camera = CameraConfig{};  // K of eq. 32, xi = 1, 800x600
+  const double half = 0.014;  // pip offset from the face centre (5 cm die)
+  const Eigen::Vector3d centres[5] = {{-0.10, 0.06, 0.36}, {0.09, 0.07, 0.34}, {0.03, -0.045, 0.42},
+                                      {-0.08, -0.09, 0.48}, {0.10, -0.06, 0.45}};
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(EIGEN_PI / 9.0 * k, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    for (const Eigen::Vector2d& q : pips(k + 1)) {
+      // The face towards -z (the initial camera), 2 cm in front of the die centre.
+      const Eigen::Vector3d local(half * q.x(), half * q.y(), -0.025);
+      s.points.push_back(centres[k] + R * local);
+    }
+  }
+  s.desired.position = {-0.22, 0.0, 0.60};
+  s.desired.axis = {0.0, 1.0, 0.0};
+  s.desired.angle_deg = 2.1991 * 180.0 / EIGEN_PI;
+  s.obstacles = {{Eigen::Vector3d(-0.11, 0.0, 0.30), 0.06}};
+  return s;
+}
+
+PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
+  PlanScenario s = defaults();
+  ObjectReader r(doc, source);
+  r.text("name", s.name);
+  r.text("description", s.description);
+  r.seed("seed", s.seed);
+  s.camera.read(r.child("camera"));
+  s.estimated.read(r.child("estimated_camera"));
+  r.vector3List("points", s.points, 4);
+  s.desired.read(r.child("desired"));
+  if (r.has("obstacles")) {
+    const nlohmann::json& list = r.raw("obstacles");
+    if (!list.is_array()) r.fail("obstacles", "must be a list of {centre, radius}");
+    std::vector<ObstacleConfig> obs;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      ObjectReader o(list[i], source, "obstacles[" + std::to_string(i + 1) + "]");
+      ObstacleConfig c;
+      o.vector3("centre", c.centre);
+      o.number("radius", c.radius, 0.0, kInf, true);
+      o.finish();
+      obs.push_back(c);
+    }
+    s.obstacles = obs;
+  }
+  r.number("dead_zone_px", s.dead_zone_px, 0.0, kInf);
+  r.choice("scale", s.scale, kScales);
+  r.choice("pose_estimation", s.pose_estimation, kPoseMethods);
+  {
+    ObjectReader c = r.child("constraints");
+    c.number("image_margin_px", s.image_margin_px, 0.0, kInf);
+    c.number("min_depth", s.min_depth, 0.0, kInf);
+    c.finish();
+  }
+  {
+    ObjectReader p = r.child("planner");
+    p.integer("sigma", s.planner.sigma, 1, 12);
+    p.integer("tau", s.planner.tau, 1, 12);
+    p.integer("max_sigma", s.planner.max_sigma, 1, 12);
+    p.integer("max_tau", s.planner.max_tau, 1, 12);
+    p.integer("samples", s.planner.samples, 4, 1000);
+    p.integer("certify_factor", s.planner.certify_factor, 10, 1000);
+    p.choice("algorithm", s.planner.algorithm, kAlgorithms);
+    p.integer("max_evaluations", s.planner.max_evaluations, 1, 1000000);
+    p.integer("starts", s.planner.starts, 1, 5);
+    p.boolean("feasibility_only", s.planner.feasibility_only);
+    p.number("margin_target", s.planner.margin_target, 0.0, 1e9, true);
+    p.number("regularisation", s.planner.regularisation, 0.0, 1e6);
+    p.finish();
+    if (s.planner.max_sigma < s.planner.sigma) p.fail("max_sigma", "must be >= sigma");
+    if (s.planner.max_tau < s.planner.tau) p.fail("max_tau", "must be >= tau");
+  }
+  {
+    ObjectReader t = r.child("tracking");
+    t.number("duration_s", s.tracking.duration_s, 0.0, 1e4, true);
+    t.number("dt", s.tracking.dt, 0.0, 10.0, true);
+    t.number("gain", s.tracking.gain, 0.0, 1000.0, true);
+    t.number("settle_s", s.tracking.settle_s, 0.0, 1e4);
+    t.number("convergence_px", s.tracking.convergence_px, 0.0, kInf, true);
+    t.finish();
+  }
+  s.noise.read(r.child("noise"));
+  {
+    ObjectReader u = r.child("runs");
+    u.boolean("ideal", s.run_ideal);
+    u.boolean("real", s.run_real);
+    u.finish();
+    if (!s.run_ideal && !s.run_real) u.fail("real", "at least one of runs.ideal and runs.real must be true");
+  }
+  {
+    ObjectReader b = r.child("baselines");
+    b.boolean("straight", s.baseline_straight);
+    b.boolean("ibvs", s.baseline_ibvs);
+    b.boolean("perspective", s.baseline_perspective);
+    b.finish();
+  }
+  r.finish();
+  return s;
+}
+
+nlohmann::json PlanScenario::toJson() const {
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& p : points) pts.push_back(vec(p));
+  nlohmann::json obs = nlohmann::json::array();
+  for (const auto& o : obstacles) obs.push_back({{"centre", vec(o.centre)}, {"radius", o.radius}});
+  return {{"name", name},
+          {"description", description},
+          {"seed", seed},
+          {"camera", camera.toJson()},
+          {"estimated_camera", estimated.toJson()},
+          {"points", pts},
+          {"desired", desired.toJson()},
+          {"obstacles", obs},
+          {"dead_zone_px", dead_zone_px},
+          {"scale", nameOf(scale, kScales)},
+          {"pose_estimation", nameOf(pose_estimation, kPoseMethods)},
+          {"constraints", {{"image_margin_px", image_margin_px}, {"min_depth", min_depth}}},
+          {"planner",
+           {{"sigma", planner.sigma},
+            {"tau", planner.tau},
+            {"max_sigma", planner.max_sigma},
+            {"max_tau", planner.max_tau},
+            {"samples", planner.samples},
+            {"certify_factor", planner.certify_factor},
+            {"algorithm", nameOf(planner.algorithm, kAlgorithms)},
+            {"max_evaluations", planner.max_evaluations},
+            {"starts", planner.starts},
+            {"feasibility_only", planner.feasibility_only},
+            {"margin_target", planner.margin_target},
+            {"regularisation", planner.regularisation}}},
+          {"tracking",
+           {{"duration_s", tracking.duration_s},
+            {"dt", tracking.dt},
+            {"gain", tracking.gain},
+            {"settle_s", tracking.settle_s},
+            {"convergence_px", tracking.convergence_px}}},
+          {"noise", noise.toJson()},
+          {"runs", {{"ideal", run_ideal}, {"real", run_real}}},
+          {"baselines", {{"straight", baseline_straight}, {"ibvs", baseline_ibvs}, {"perspective", baseline_perspective}}}};
+}
+
+void PlanScenario::checkGeometry(const std::string& source) const {
+  if (points.size() < 4)
+    throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
+  const UnifiedCamera cam = camera.make();
+  checkPointsVisible(source, "initial pose (the origin)", cam, points, vpHomogeneousMatrix());
+  checkPointsVisible(source, "desired", cam, points, desired.wMc());
+}
+
+}  // namespace uvs::exp

@@ -1,0 +1,89 @@
+#pragma once
+/// \file PlanScenario.h
+/// Scenario of `uvs plan`: the path-planning strategy of Shen, Chesi and Hung
+/// (CCA 2010) from two measured unified images to a tracked closed loop.
+///
+/// The world frame is the initial camera frame c0 (the initial camera is at
+/// the origin with the identity rotation, as in the paper). File schema
+/// (JSON or YAML; every key optional, defaults from PlanScenario::defaults()):
+/// \code
+/// name, description: string       seed: integer >= 0
+/// camera:           {px, py, u0, v0, xi, width, height}   true camera (simulation)
+/// estimated_camera: {px, py, u0, v0}                      K̃ used by planner and controller in the real run
+/// points:    [[x, y, z], ...]    scene points in c0 (metres), at least 5 (non-planar) or 4 (planar)
+/// desired:   {position, axis, angle_deg}                  desired camera pose in c0
+/// obstacles: [{centre: [x, y, z], radius}]                spheres in c0 (metres); radius = safe distance
+/// dead_zone_px: number                                    radius of the catadioptric blind spot around (u0, v0); 0 = none
+/// scale: known | unknown           known: the object's size fixes the scale; unknown: |d| = 1
+/// pose_estimation: auto | essential | homography
+/// constraints: {image_margin_px, min_depth}               min_depth in planning units
+/// planner:  {sigma, tau, max_sigma, max_tau, samples, certify_factor, algorithm, max_evaluations, starts,
+///            feasibility_only, margin_target, regularisation}   (margin_target: 1e9 and
+///            regularisation: 0 give the paper's pure max-min)
+/// tracking: {duration_s, dt, gain, settle_s, convergence_px}
+/// noise:    {model, amplitude_px}                         the real run's pixel noise
+/// runs:     {ideal, real}                                 booleans
+/// baselines: {straight, ibvs, perspective}                booleans
+/// \endcode
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "uvs/geometry/TwoView.h"
+#include "uvs/planning/Planner.h"
+#include "experiments/common/Config.h"
+
+namespace uvs::exp {
+
+struct ObstacleConfig {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0.05;
+};
+
+struct TrackingConfig {
+  double duration_s = 8.0;     ///< time to run along the planned path, w(t) quintic
+  double dt = 0.02;            ///< control period
+  double gain = 5.0;           ///< lambda of the tracking law
+  double settle_s = 6.0;       ///< regulation to the desired image after the path
+  /// The regulation ends when the RMS measured image error is below this plus
+  /// 1.25 times the RMS of the pixel noise (the measured error's floor).
+  double convergence_px = 0.5;
+};
+
+struct PlanScenario {
+  std::string name, description;
+  std::uint64_t seed = 1;
+  CameraConfig camera;
+  IntrinsicsConfig estimated{412, 390, 405, 302};  ///< seed eq. 33
+  std::vector<Eigen::Vector3d> points;
+  PoseConfig desired;
+  std::vector<ObstacleConfig> obstacles;
+  double dead_zone_px = 0.0;
+  /// known: the reconstruction is scaled to metres by the true points (a known object size); unknown: the
+  /// planning unit is |d| and the obstacles are converted to it.
+  enum class Scale { known, unknown } scale = Scale::unknown;
+  geometry::PoseMethod pose_estimation = geometry::PoseMethod::automatic;
+  double image_margin_px = 5.0;
+  double min_depth = 0.0;
+  planning::PlannerOptions planner;
+  TrackingConfig tracking;
+  NoiseConfig noise{sim::PixelNoise::Model::uniform, 1.0};
+  bool run_ideal = true, run_real = true;
+  bool baseline_straight = true, baseline_ibvs = true, baseline_perspective = true;
+
+  /// The seed paper's example (§IV): K (eq. 32), K̃ (eq. 33), xi = 1, 800x600,
+  /// desired camera at [-22, 0, 60] cm rotated 2.1991 rad about y, the pips
+  /// of five dice, one obstacle on the straight path, noise in [-1, 1] px.
+  static PlanScenario defaults();
+  static PlanScenario fromJson(const nlohmann::json& doc, const std::string& source);
+  nlohmann::json toJson() const;
+  /// Every point projectable and inside the image at the initial and desired
+  /// poses (noise-free), enough points. \throws InputError.
+  void checkGeometry(const std::string& source) const;
+};
+
+}  // namespace uvs::exp

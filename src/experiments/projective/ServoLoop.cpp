@@ -1,0 +1,95 @@
+#include "experiments/projective/ServoLoop.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace uvs::exp {
+
+using namespace uvs::sim;
+
+namespace {
+constexpr double kDeg = EIGEN_PI / 180.0;
+
+double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+}  // namespace
+
+namespace {
+
+// The truth of one period.
+ServoSample sampleOf(const arm::ArmPeriod& p, const GeometricStereoSource& source) {
+  ServoSample smp;
+  smp.t = p.t;
+  smp.q = p.q;
+  smp.dq = p.step.dq;
+  smp.left = source.truthLeft();
+  smp.right = source.truthRight();
+  smp.error_px = p.step.error_px;
+  smp.condition = p.step.condition;
+  smp.limited = p.step.limited;
+  return smp;
+}
+
+// Final errors against the truth, the fitted rate and the straightness of the image paths.
+void scoreLoop(const ArmWorld& world, const ArmGoal& goal, ServoLoop& loop) {
+  const Eigen::Matrix2Xd &tl = goal.left, &tr = goal.right;
+  const ServoSample& last = loop.samples.back();
+  loop.final_error_left_px = std::sqrt((last.left - tl).colwise().squaredNorm().mean());
+  loop.final_error_right_px = std::sqrt((last.right - tr).colwise().squaredNorm().mean());
+  if (goal.q) loop.final_joint_error_rad = (last.q - *goal.q).norm();
+  const Eigen::Matrix4d T = world.arm(last.q), &Tg = goal.tool_pose;
+  loop.final_tool_error_m = (T.block<3, 1>(0, 3) - Tg.block<3, 1>(0, 3)).norm();
+  loop.final_tool_error_deg =
+      Eigen::AngleAxisd(Eigen::Matrix3d(T.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
+  const double e0 = loop.samples.front().error_px;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (const auto& p : loop.samples)
+    if (p.error_px < 0.5 * e0 && p.error_px > 0.01 * e0) {
+      const double y = std::log(p.error_px);
+      sx += p.t, sy += y, sxx += p.t * p.t, sxy += p.t * y, ++n;
+    }
+  if (n > 2 && !loop.planned) loop.fitted_rate = -(n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const ServoSample& first = loop.samples.front();
+  for (const auto& p : loop.samples)
+    for (Eigen::Index i = 0; i < tl.cols(); ++i) {
+      loop.max_path_deviation_px =
+          std::max({loop.max_path_deviation_px, segmentDistance(p.left.col(i), first.left.col(i), tl.col(i)),
+                    segmentDistance(p.right.col(i), first.right.col(i), tr.col(i))});
+    }
+}
+
+}  // namespace
+
+ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::ArmServoSettings& st, const Vector6& q0,
+                       const ArmGoal& goal, Random& rng, arm::ArmReference* reference) {
+  ServoLoop loop;
+  loop.gain = st.law.lambda;
+  loop.adaptive = st.law.adaptive;
+  arm::ArmServoController controller(jac, st, goal.measured_left, goal.measured_right, reference);
+  SimulatedArm plant(q0, st.dt);
+  GeometricStereoSource source(world, plant, rng);
+  const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, st.dt, [&](const arm::ArmPeriod& p) {
+    loop.samples.push_back(sampleOf(p, source));
+  });
+  loop.stop_reason = end.message;
+  loop.converged = end.stop == arm::ArmStop::converged;
+  loop.diverged = end.stop == arm::ArmStop::diverged || end.stop == arm::ArmStop::no_jacobian;
+  loop.features_lost = end.stop == arm::ArmStop::features_lost;
+  loop.planned = controller.followedReference();
+  loop.joint_limit_events = controller.jointLimitEvents();
+  loop.last_limiting_joint = controller.lastLimitingJoint();
+  loop.singular_events = controller.singularEvents();
+  loop.max_condition = controller.maxCondition();
+  loop.renewals = controller.renewals();
+  scoreLoop(world, goal, loop);
+  return loop;
+}
+
+}  // namespace uvs::exp

@@ -1,0 +1,112 @@
+#include "uvs/sim/ArmWorld.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "uvs/projective/ProjectiveGeometry.h"
+
+namespace uvs::sim {
+
+namespace {
+constexpr double kDeg = EIGEN_PI / 180.0;
+
+Eigen::Vector3d randomUnit(Random& rng) {
+  Eigen::Vector3d v(rng.gaussian(), rng.gaussian(), rng.gaussian());
+  return v.normalized();
+}
+double randomSign(Random& rng) { return rng.uniform() < 0.5 ? -1.0 : 1.0; }
+
+}  // namespace
+
+void Miscalibration::validate() const {
+  auto check = [](double v, double hi, const char* f) {
+    if (!(v >= 0 && v <= hi)) throw std::invalid_argument(std::string("Miscalibration: '") + f + "' is out of range");
+  };
+  check(intrinsics, 0.5, "intrinsics");
+  check(link_lengths, 0.5, "link_lengths");
+  check(rig_rotation_deg, 45, "rig_rotation_deg");
+  check(rig_translation_m, 1, "rig_translation_m");
+}
+
+MetricArmModel miscalibratedModel(const std::string& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                                  const Miscalibration& mc, double level, std::uint64_t pattern_seed) {
+  mc.validate();
+  if (!(level >= 0)) throw std::invalid_argument("miscalibratedModel: the level must be >= 0");
+  Random rng(pattern_seed);
+  MetricArmModel out;
+  std::array<double, 6> lengths{};
+  for (double& e : lengths) e = level * mc.link_lengths * randomSign(rng);
+  out.arm = armWithLengthErrors(arm, lengths);
+  out.rig = rig;
+  for (PinholeCamera* c : {&out.rig.left, &out.rig.right}) {
+    const double e = level * mc.intrinsics;
+    c->K(0, 0) *= 1 + e * randomSign(rng);
+    c->K(1, 1) *= 1 + e * randomSign(rng);
+    c->K(0, 2) *= 1 + e * randomSign(rng);
+    c->K(1, 2) *= 1 + e * randomSign(rng);
+  }
+  // The rig's pose w.r.t. the base (the eye-to-hand calibration): cam_T_world · δT with δT a rotation about
+  // the base origin and a translation.
+  const Eigen::Vector3d axis = randomUnit(rng), dir = randomUnit(rng);
+  Eigen::Matrix4d dT = Eigen::Matrix4d::Identity();
+  dT.topLeftCorner<3, 3>() = Eigen::AngleAxisd(level * mc.rig_rotation_deg * kDeg, axis).toRotationMatrix();
+  dT.topRightCorner<3, 1>() = level * mc.rig_translation_m * dir;
+  out.rig.left.cam_T_world = out.rig.left.cam_T_world * dT;
+  out.rig.right.cam_T_world = out.rig.right.cam_T_world * dT;
+  out.markers = markers;
+  return out;
+}
+
+ArmWorld ArmWorld::of(const std::string& name, std::vector<Eigen::Vector3d> markers, double sigma_px) {
+  ArmWorld w;
+  w.arm = armByName(name);
+  w.rig = rigFacingFlange(w.arm);
+  w.markers = std::move(markers);
+  w.sigma_px = sigma_px;
+  return w;
+}
+
+bool ArmWorld::observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r, Eigen::Matrix2Xd& lm,
+                       Eigen::Matrix2Xd& rm) const {
+  return observeAtPose(arm(q), rng, l, r, lm, rm);
+}
+
+bool ArmWorld::sees(const Vector6& q) const {
+  Eigen::Matrix2Xd l, r;
+  bool visible = markerPixels(arm, rig, markers, q, l, r);
+  for (Eigen::Index i = 0; visible && i < l.cols(); ++i) visible = rig.left.inImage(l.col(i)) && rig.right.inImage(r.col(i));
+  return visible;
+}
+
+bool ArmWorld::observeAtPose(const Eigen::Matrix4d& T, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r,
+                             Eigen::Matrix2Xd& lm, Eigen::Matrix2Xd& rm) const {
+  bool visible = markerPixelsAtPose(T, rig, markers, l, r);
+  lm = l;
+  rm = r;
+  for (Eigen::Index i = 0; i < l.cols(); ++i) {
+    lm.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+    rm.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+    visible = visible && rig.left.inImage(l.col(i)) && rig.right.inImage(r.col(i));
+  }
+  return visible;
+}
+
+Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng) {
+  Eigen::Matrix2Xd l, r, lm, rm;
+  world.observe(q0, rng, l, r, lm, rm);
+  Eigen::VectorXd s0, s;
+  stackFeatures(lm, rm, s0);
+  Eigen::MatrixXd probes(s0.size(), 6);
+  for (int j = 0; j < 6; ++j) {
+    Vector6 q = q0;
+    q(j) += step;
+    world.observe(q, rng, l, r, lm, rm);
+    stackFeatures(lm, rm, s);
+    probes.col(j) = s;
+  }
+  return initialFromProbes(s0, probes, Eigen::VectorXd::Constant(6, step));
+}
+
+}  // namespace uvs::sim

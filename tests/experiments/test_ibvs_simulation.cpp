@@ -1,0 +1,107 @@
+// Closed loops of uvs ibvs: the default converges, the perspective baseline
+// loses its points, noise and seeds are reproducible, every interaction mode
+// converges, the run folder holds what it promises.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "experiments/ibvs/IbvsReport.h"
+#include "experiments/ibvs/IbvsRun.h"
+
+namespace {
+
+using uvs::exp::IbvsOutcome;
+using uvs::exp::IbvsScenario;
+using uvs::exp::simulateIbvs;
+
+TEST(IbvsSimulation, DefaultScenarioConvergesWhereAPerspectiveCameraCannotStart) {
+  const IbvsScenario sc = IbvsScenario::defaults();
+  const IbvsOutcome o = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  EXPECT_TRUE(o.converged) << o.failure;
+  EXPECT_FALSE(o.features_lost);
+  EXPECT_LT(o.final_image_error_px, sc.simulation.convergence_px);
+  EXPECT_LT(o.final_translation_error_m, 1e-3);
+  EXPECT_LT(o.final_rotation_error_deg, 0.1);
+  EXPECT_EQ(o.min_rank, 6);
+  // The initial rotation is large: the loop really travels.
+  EXPECT_GT(o.samples.front().error_px, 100.0);
+
+  const IbvsOutcome p = simulateIbvs(sc, sc.camera.make().withXi(0.0), sc.seed);
+  EXPECT_FALSE(p.converged);
+  EXPECT_TRUE(p.features_lost);
+  EXPECT_EQ(p.lost_iteration, 0);
+  EXPECT_GE(p.lost_points.size(), sc.points.size() / 2);
+}
+
+TEST(IbvsSimulation, NoiseIsReproducibleFromTheSeed) {
+  IbvsScenario sc = IbvsScenario::defaults();
+  sc.noise.amplitude_px = 0.5;
+  sc.simulation.convergence_px = 0.6;
+  const auto a = simulateIbvs(sc, sc.camera.make(), 17);
+  const auto b = simulateIbvs(sc, sc.camera.make(), 17);
+  const auto c = simulateIbvs(sc, sc.camera.make(), 18);
+  ASSERT_TRUE(a.converged) << a.failure;
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (std::size_t k = 0; k < a.samples.size(); ++k) {
+    EXPECT_EQ(a.samples[k].velocity, b.samples[k].velocity);
+    EXPECT_EQ(a.samples[k].error_px, b.samples[k].error_px);
+  }
+  EXPECT_NE(a.samples[1].velocity, c.samples[1].velocity);
+  EXPECT_LT(a.final_image_error_px, 1.0);
+}
+
+TEST(IbvsSimulation, EveryInteractionModeAndModelConverges) {
+  for (const uvs::Interaction mode : {uvs::Interaction::current, uvs::Interaction::desired, uvs::Interaction::mean}) {
+    for (double xi : {0.0, 0.6, 1.0, 1.4}) {
+      IbvsScenario sc = IbvsScenario::defaults();
+      sc.control.interaction = mode;
+      sc.camera.xi = xi;
+      sc.initial.angle_deg = 25.0;  // a start every model sees
+      sc.initial.position = {0.05, -0.03, -0.6};
+      ASSERT_NO_THROW(sc.checkGeometry("test"));
+      const auto o = simulateIbvs(sc, sc.camera.make(), 1);
+      EXPECT_TRUE(o.converged) << int(mode) << " xi " << xi << ": " << o.failure;
+      EXPECT_LT(o.final_translation_error_m, 1e-3) << int(mode) << " xi " << xi;
+    }
+  }
+}
+
+TEST(IbvsSimulation, IterationBudgetExhaustedIsAFailure) {
+  IbvsScenario sc = IbvsScenario::defaults();
+  sc.simulation.max_iterations = 5;
+  const auto o = simulateIbvs(sc, sc.camera.make(), 1);
+  EXPECT_FALSE(o.converged);
+  EXPECT_FALSE(o.features_lost);
+  EXPECT_EQ(o.iterations, 5);
+  EXPECT_NE(o.failure.find("no convergence"), std::string::npos);
+}
+
+TEST(IbvsReport, RunFolderHoldsSummaryLogScenarioAndFigures) {
+  const IbvsScenario sc = IbvsScenario::defaults();
+  const auto o = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  const auto p = simulateIbvs(sc, sc.camera.make().withXi(0.0), sc.seed);
+  const auto dir = std::filesystem::temp_directory_path() / "uvs-test-ibvs-run";
+  std::filesystem::remove_all(dir);
+  uvs::exp::writeIbvsRunFolder(dir, sc, o, &p);
+  for (const char* f : {"summary.json", "log.csv", "scenario.json", "image_trajectories.png", "error.png", "velocity.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  for (const char* key : {"converged", "iterations", "final_image_error_px", "final_translation_error_m",
+                          "final_rotation_error_deg", "features_lost", "time_per_iteration_us", "seed"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["converged"], true);
+  EXPECT_EQ(s["iterations"], o.iterations);
+  EXPECT_EQ(s["perspective_baseline"]["features_lost"], true);
+  std::ifstream csv(dir / "log.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("iteration,t,x,y,z,tux,tuy,tuz,vx,vy,vz,wx,wy,wz,error_px,u1,v1", 0), 0u);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, o.samples.size());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,159 @@
+// The whole `uvs plan` pipeline on the seed paper's example: feasible plans
+// in ideal and real conditions, exact pose without noise, noise compensation,
+// tracking convergence, baselines, infeasibility, reproducibility.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "experiments/plan/PlanReport.h"
+#include "experiments/plan/PlanRun.h"
+
+namespace {
+
+using namespace uvs::exp;
+using namespace uvs::io;
+using namespace uvs::sim;
+
+const PlanOutcome& defaultOutcome() {
+  static const PlanScenario sc = PlanScenario::defaults();
+  static const PlanOutcome o = simulatePlan(sc, sc.seed);
+  return o;
+}
+
+TEST(PlanSimulation, DefaultScenarioIsFeasibleAndInsideTheImageInBothRuns) {
+  const PlanOutcome& o = defaultOutcome();
+  ASSERT_TRUE(o.ideal && o.real);
+  for (const PlanRun* r : {&*o.ideal, &*o.real}) {
+    ASSERT_TRUE(r->ok) << r->label << ": " << r->failure;
+    EXPECT_TRUE(r->plan.feasible) << r->label << ": " << r->plan.status;
+    EXPECT_TRUE(r->unified_image_inside) << r->label;
+    EXPECT_GT(r->plan.certificate.G, 0.0);
+    for (const auto& m : r->plan.certificate.margins) EXPECT_GT(m.raw, 0.0) << r->label << " " << m.kind;
+  }
+  EXPECT_TRUE(o.success());
+}
+
+TEST(PlanSimulation, NoiseFreePoseIsExactAndTrackingConvergesBelowOnePixel) {
+  const PlanRun& r = *defaultOutcome().ideal;
+  EXPECT_EQ(r.pose.method, "essential");  // the dice are not coplanar
+  EXPECT_LT(r.rotation_error_deg, 1e-6);
+  EXPECT_LT(r.translation_direction_error_deg, 1e-6);
+  EXPECT_TRUE(r.tracking.converged) << r.tracking.failure;
+  EXPECT_LT(r.tracking.final_image_error_px, 1.0);
+  EXPECT_LT(r.tracking.final_translation_error_m, 1e-3);
+  EXPECT_GT(r.tracking.min_obstacle_clearance_m, 0.0);
+}
+
+TEST(PlanSimulation, RealRunTracksWithinTwoPixels) {
+  const PlanRun& r = *defaultOutcome().real;
+  EXPECT_TRUE(r.tracking.converged) << r.tracking.failure;
+  EXPECT_LT(r.tracking.final_image_error_px, 2.0);
+  EXPECT_FALSE(r.tracking.features_lost);
+  EXPECT_GT(r.tracking.min_obstacle_clearance_m, 0.0);
+}
+
+TEST(PlanSimulation, PlannedImageStartsAndEndsAtTheMeasuredImages) {
+  const PlanRun& r = *defaultOutcome().real;  // noisy images and the estimated K
+  const auto& first = r.planned.front().unified;
+  const auto& last = r.planned.back().unified;
+  EXPECT_LT((first - r.measured_start).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((last - r.measured_goal).cwiseAbs().maxCoeff(), 1e-9);
+  // Without the noise terms (eq. 12-13) the model image would miss them by about the noise.
+  EXPECT_GT(r.problem.eps_start.cwiseAbs().maxCoeff(), 0.1);
+}
+
+TEST(PlanSimulation, BaselinesShowWhatThePlanBuys) {
+  const PlanBaselines& b = defaultOutcome().baselines;
+  ASSERT_TRUE(b.straight && b.ibvs && b.perspective);
+  EXPECT_FALSE(b.straight->feasible());
+  bool collides = false;
+  for (const auto& m : b.straight->margins) collides |= m.kind == "obstacle" && m.raw < 0.0;
+  EXPECT_TRUE(collides);
+}
+
+TEST(PlanSimulation, SameSeedSameRunDifferentSeedDifferentNoise) {
+  PlanScenario sc = PlanScenario::defaults();
+  sc.run_ideal = false;
+  sc.baseline_ibvs = sc.baseline_perspective = sc.baseline_straight = false;
+  const PlanOutcome a = simulatePlan(sc, 3), b = simulatePlan(sc, 3), c = simulatePlan(sc, 4);
+  ASSERT_EQ(a.real->tracking.samples.size(), b.real->tracking.samples.size());
+  EXPECT_EQ(a.real->measured_start, b.real->measured_start);
+  EXPECT_EQ(a.real->plan.path.parameters(), b.real->plan.path.parameters());
+  EXPECT_EQ(a.real->tracking.samples.back().velocity, b.real->tracking.samples.back().velocity);
+  EXPECT_NE(a.real->measured_start, c.real->measured_start);
+}
+
+TEST(PlanSimulation, InfeasibleProblemsEndWithTheConstraintNamed) {
+  PlanScenario sc = PlanScenario::defaults();
+  sc.baseline_ibvs = sc.baseline_perspective = false;
+  sc.obstacles = {{Eigen::Vector3d(0.0, 0.0, 0.02), 0.05}};  // encloses the initial camera centre
+  const PlanOutcome o = simulatePlan(sc, 1);
+  EXPECT_FALSE(o.success());
+  ASSERT_TRUE(o.ideal);
+  EXPECT_FALSE(o.ideal->plan.feasible);
+  EXPECT_NE(o.ideal->plan.status.find("obstacle constraint of obstacle 1 is violated at w = 0"), std::string::npos)
+      << o.ideal->plan.status;
+  const nlohmann::json s = planSummary(sc, o);
+  EXPECT_EQ(s["feasible"], false);
+  EXPECT_EQ(s["violated"][0], "obstacle");
+}
+
+TEST(PlanSimulation, PointsBehindTheDesiredCameraAreReported) {
+  // A wide fisheye (xi = 1, focal 200 px: 126 deg from the axis at the image border) still sees points
+  // behind its image plane, but they have no virtual-plane image: the views cannot be related.
+  PlanScenario sc = PlanScenario::defaults();
+  sc.camera.px = sc.camera.py = 200.0;
+  sc.points.push_back({-0.436, 0.0, 0.392});  // 100 deg off the desired camera's axis
+  ASSERT_NO_THROW(sc.checkGeometry("test"));
+  const PlanOutcome o = simulatePlan(sc, 1);
+  EXPECT_FALSE(o.success());
+  EXPECT_FALSE(o.ideal->ok);
+  EXPECT_NE(o.ideal->failure.find("point 16 is behind a camera"), std::string::npos) << o.ideal->failure;
+}
+
+TEST(PlanReport, RunFolderHoldsTheFiguresAndLogs) {
+  const PlanScenario sc = PlanScenario::defaults();
+  const auto dir = std::filesystem::temp_directory_path() / "uvs-test-plan-run";
+  std::filesystem::remove_all(dir);
+  writePlanRunFolder(dir, sc, defaultOutcome());
+  for (const char* f : {"summary.json", "scenario.json", "planned_path_ideal.csv", "planned_path_real.csv",
+                        "executed_ideal.csv", "executed_real.csv", "unified_image_trajectories.png",
+                        "virtual_plane_trajectories.png", "camera_path.png", "tracking_error.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  for (const char* k : {"feasible", "planning_time_ms", "degrees", "G_star", "margins", "unified_image_inside",
+                        "virtual_plane_inside", "tracking", "baselines", "seed", "ideal", "real"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  for (const char* k : {"converged", "final_image_error_px", "final_translation_error_m", "final_rotation_error_deg",
+                        "max_deviation_px"})
+    EXPECT_TRUE(s["tracking"].contains(k)) << k;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PlanScenario, BadInputNamesTheKey) {
+  auto error = [](const char* doc) -> std::string {
+    try {
+      PlanScenario::fromJson(nlohmann::json::parse(doc), "p.json").checkGeometry("p.json");
+    } catch (const uvs::InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(error(R"({"obstacles": [{"centre": [0, 0, 1], "radius": -1}]})").rfind("p.json: obstacles[1].radius: must be > 0", 0), 0u);
+  EXPECT_EQ(error(R"({"obstacles": [{"center": [0, 0, 1]}]})").rfind("p.json: obstacles[1].center: unknown key", 0), 0u);
+  EXPECT_EQ(error(R"({"obstacles": 3})").rfind("p.json: obstacles: must be a list", 0), 0u);
+  EXPECT_EQ(error(R"({"scale": "huge"})").rfind("p.json: scale: must be one of known, unknown", 0), 0u);
+  EXPECT_EQ(error(R"({"planner": {"certify_factor": 5}})").rfind("p.json: planner.certify_factor: must be in [10,", 0), 0u);
+  EXPECT_EQ(error(R"({"planner": {"sigma": 4, "max_sigma": 3}})").rfind("p.json: planner.max_sigma: must be >= sigma", 0), 0u);
+  EXPECT_EQ(error(R"({"runs": {"ideal": false, "real": false}})").rfind("p.json: runs.real: at least one", 0), 0u);
+  EXPECT_EQ(error(R"({"camera": {"xi": 0}, "desired": {"position": [0, 0, 0.6], "angle_deg": 0}})")
+                .rfind("p.json: desired: point 1 is not projectable", 0),
+            0u);
+  EXPECT_EQ(error(R"({"desired": {"position": [0, 0, 0.6], "angle_deg": 0}})").rfind("p.json: desired: point 1 projects to", 0), 0u);
+  const PlanScenario d = PlanScenario::defaults();
+  EXPECT_EQ(PlanScenario::fromJson(d.toJson(), "d").toJson(), d.toJson());
+}
+
+}  // namespace
