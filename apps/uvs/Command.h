@@ -1,28 +1,81 @@
 #pragma once
-// Shared pieces of the uvs subcommands: exit codes and the error wrapper.
+// The subcommands of `uvs`: one class each, registered in main.cpp. The options every subcommand shares
+// (scenario file, --out, --seed, --dump-scenario, --quiet) are declared once here; a subcommand adds its
+// own in addOptions() and does its work in run(), which holds no mathematics: it reads the scenario,
+// calls the experiment (src/experiments/<name>/), writes the run folder and prints a summary.
 
-#include <exception>
-#include <functional>
-#include <iostream>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
-#include "uvs/common/Error.h"
+#include "uvs/io/ScenarioReader.h"
 
 namespace uvs::app {
 
 enum ExitCode : int { kSuccess = 0, kGoalFailed = 1, kBadInput = 2, kInternalError = 3 };
 
-/// Runs a subcommand body; bad input prints one line "uvs <cmd>: <message>" and gives 2.
-inline int guarded(const std::string& command, const std::function<int()>& body) {
-  try {
-    return body();
-  } catch (const InputError& e) {
-    std::cerr << "uvs " << command << ": " << e.what() << '\n';
-    return kBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "uvs " << command << ": internal error: " << e.what() << '\n';
-    return kInternalError;
+struct CommandSpec {
+  std::vector<std::string> path;  ///< e.g. {"projective", "servo"}
+  std::string description;
+  std::string scenario_help;      ///< what the embedded default is
+  std::string default_out;        ///< run folder
+  std::string seed_help = "Seed of the pixel noise (overrides the scenario's)";
+  bool dump_scenario = true;      ///< offers --dump-scenario
+};
+
+/// The options every subcommand has.
+struct CommonOptions {
+  std::string scenario;  ///< empty: the embedded default
+  std::string out;
+  std::optional<std::uint64_t> seed;
+  bool dump_scenario = false;
+  bool quiet = false;
+  /// The name of the scenario in messages: the file, or "default scenario".
+  std::string source() const { return scenario.empty() ? "default scenario" : scenario; }
+};
+
+class Command {
+ public:
+  explicit Command(CommandSpec spec) : spec_(std::move(spec)) { options_.out = spec_.default_out; }
+  virtual ~Command() = default;
+  const CommandSpec& spec() const { return spec_; }
+  /// "uvs projective servo" without "uvs ".
+  std::string name() const;
+  /// Declares the common options on `cmd`, then the subcommand's own.
+  void setup(CLI::App& cmd);
+  /// Runs the body; bad input prints one line "uvs <name>: <message>" and gives 2, other errors 3.
+  int execute();
+
+ protected:
+  virtual void addOptions(CLI::App& /*cmd*/) {}
+  virtual int run() = 0;
+  const CommonOptions& options() const { return options_; }
+  /// The scenario of the file, or `defaults` without one, with --seed applied.
+  template <typename Scenario, typename FromJson>
+  Scenario scenario(Scenario defaults, FromJson fromJson) const {
+    Scenario sc = options_.scenario.empty() ? std::move(defaults)
+                                            : fromJson(io::loadDocument(options_.scenario), options_.scenario);
+    if (options_.seed) sc.seed = *options_.seed;
+    return sc;
   }
-}
+  /// With --dump-scenario, prints the resolved scenario and returns true (the command then exits 0).
+  bool dumped(const nlohmann::json& resolved) const;
+  /// printf to stdout unless --quiet.
+  void say(const char* format, ...) const __attribute__((format(printf, 2, 3)));
+
+ private:
+  CommandSpec spec_;
+  CommonOptions options_;
+};
+
+std::unique_ptr<Command> makeIbvsCommand();
+std::unique_ptr<Command> makePlanCommand();
+std::unique_ptr<Command> makeHomographyCommand();
+std::vector<std::unique_ptr<Command>> makeProjectiveCommands();  ///< calibrate, servo, study
 
 }  // namespace uvs::app

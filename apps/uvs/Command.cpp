@@ -1,0 +1,54 @@
+#include "Command.h"
+
+#include <cstdarg>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "uvs/common/Error.h"
+
+namespace uvs::app {
+
+std::string Command::name() const {
+  std::string n;
+  for (const auto& p : spec_.path) n += (n.empty() ? "" : " ") + p;
+  return n;
+}
+
+void Command::setup(CLI::App& cmd) {
+  cmd.add_option("scenario", options_.scenario, "Scenario file (.json, .yaml); default: " + spec_.scenario_help);
+  cmd.add_option("--out", options_.out, "Run folder to write (replaced if it holds an earlier run)")->capture_default_str();
+  cmd.add_option("--seed", options_.seed, spec_.seed_help);
+  if (spec_.dump_scenario)
+    cmd.add_flag("--dump-scenario", options_.dump_scenario, "Print the resolved scenario as JSON and exit");
+  cmd.add_flag("--quiet,-q", options_.quiet, "Print nothing on success");
+  addOptions(cmd);
+}
+
+int Command::execute() {
+  try {
+    return run();
+  } catch (const InputError& e) {
+    std::cerr << "uvs " << name() << ": " << e.what() << '\n';
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "uvs " << name() << ": internal error: " << e.what() << '\n';
+    return kInternalError;
+  }
+}
+
+bool Command::dumped(const nlohmann::json& resolved) const {
+  if (!options_.dump_scenario) return false;
+  std::cout << resolved.dump(2) << '\n';
+  return true;
+}
+
+void Command::say(const char* format, ...) const {
+  if (options_.quiet) return;
+  std::va_list args;
+  va_start(args, format);
+  std::vprintf(format, args);
+  va_end(args);
+}
+
+}  // namespace uvs::app
