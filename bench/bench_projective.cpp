@@ -11,7 +11,7 @@
 
 #include "uvs/projective/ProjectiveServo.h"
 #include "uvs/sim/ArmWorld.h"
-#include "experiments/projective/CalibrationRun.h"
+#include "experiments/projective/CalibrationReport.h"
 
 namespace {
 

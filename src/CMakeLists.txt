@@ -51,8 +51,8 @@ add_library(uvs_experiments STATIC
   experiments/common/Config.cpp
   experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp
   experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
-  experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp
-  experiments/projective/CalibrationRun.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoRun.cpp
+  experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp
+  experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
   experiments/projective/ServoStudy.cpp)
 add_library(uvs::experiments ALIAS uvs_experiments)
 uvs_target_defaults(uvs_experiments)

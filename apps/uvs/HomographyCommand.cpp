@@ -1,6 +1,6 @@
 // uvs homography: homography-based servoing with respect to an unknown plane.
 #include "Command.h"
-#include "experiments/homography/HomographyRun.h"
+#include "experiments/homography/HomographyReport.h"
 
 namespace uvs::app {
 

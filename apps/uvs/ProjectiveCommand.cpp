@@ -5,8 +5,8 @@
 #include <stdexcept>
 
 #include "Command.h"
-#include "experiments/projective/CalibrationRun.h"
-#include "experiments/projective/ServoRun.h"
+#include "experiments/projective/CalibrationReport.h"
+#include "experiments/projective/ServoReport.h"
 #include "experiments/projective/ServoStudy.h"
 #include "uvs/common/Error.h"
 #include "uvs/io/ProjectiveModelFile.h"

@@ -232,51 +232,56 @@ double modelRms(const ProjectiveModel& model, const CalibrationData& data, std::
   return std::sqrt(sum / std::max(1L, count));
 }
 
-CalibrationResult calibrate(const CalibrationData& data, const CalibrationOptions& options) {
-  validate(data);
-  options.validate();
-  const auto t_start = std::chrono::steady_clock::now();
-  auto since = [](auto t0) { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
-  CalibrationResult res;
-  const int joints = static_cast<int>(data.trials.size());
-  const Eigen::Index markers = data.trials[0].left[0].cols();
+namespace {
 
-  // Step 0: the rig and the reconstructions.
-  std::vector<Eigen::Vector2d> xl, xr;
-  for (const TrialMotion& t : data.trials)
-    for (std::size_t k = 0; k < t.angles.size(); ++k)
-      for (Eigen::Index m = 0; m < markers; ++m) {
-        xl.push_back(t.left[k].col(m));
-        xr.push_back(t.right[k].col(m));
-      }
-  Eigen::Matrix2Xd XL(2, static_cast<Eigen::Index>(xl.size())), XR = XL;
-  for (std::size_t i = 0; i < xl.size(); ++i) {
-    XL.col(static_cast<Eigen::Index>(i)) = xl[i];
-    XR.col(static_cast<Eigen::Index>(i)) = xr[i];
-  }
-  std::string why;
-  const auto F = fundamentalMatrix(XL, XR, &why);
-  if (!F) {
-    res.failure = "step 0 (stereo rig): " + why;
-    return res;
-  }
-  ProjectiveModel& model = res.model;
-  canonicalCameras(*F, model.P, model.Pp);
-  res.rig_rms_px = refineRig(XL, XR, model.P, model.Pp);
-  std::vector<std::vector<Eigen::Matrix4Xd>> M(static_cast<std::size_t>(joints));  // [trial][position] 4 x m
-  for (int j = 0; j < joints; ++j) {
-    const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
-    for (std::size_t k = 0; k < t.angles.size(); ++k) {
-      Eigen::Matrix4Xd Mk(4, markers);
-      for (Eigen::Index m = 0; m < markers; ++m) Mk.col(m) = triangulate(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m));
-      M[static_cast<std::size_t>(j)].push_back(Mk);
+// What the steps of calibrate() share: the data, the options and the reconstructions of every position.
+struct Calibrator {
+  const CalibrationData& data;
+  const CalibrationOptions& options;
+  int joints;
+  Eigen::Index markers;
+  std::vector<std::vector<Eigen::Matrix4Xd>> M;  // [trial][position] 4 x m
+
+  // Step 0: the rig from every observation, and the reconstructions.
+  bool rig(ProjectiveModel& model, CalibrationResult& res) {
+    std::vector<Eigen::Vector2d> xl, xr;
+    for (const TrialMotion& t : data.trials)
+      for (std::size_t k = 0; k < t.angles.size(); ++k)
+        for (Eigen::Index m = 0; m < markers; ++m) {
+          xl.push_back(t.left[k].col(m));
+          xr.push_back(t.right[k].col(m));
+        }
+    Eigen::Matrix2Xd XL(2, static_cast<Eigen::Index>(xl.size())), XR = XL;
+    for (std::size_t i = 0; i < xl.size(); ++i) {
+      XL.col(static_cast<Eigen::Index>(i)) = xl[i];
+      XR.col(static_cast<Eigen::Index>(i)) = xr[i];
     }
+    std::string why;
+    const auto F = fundamentalMatrix(XL, XR, &why);
+    if (!F) {
+      res.failure = "step 0 (stereo rig): " + why;
+      return false;
+    }
+    canonicalCameras(*F, model.P, model.Pp);
+    res.rig_rms_px = refineRig(XL, XR, model.P, model.Pp);
+    M.assign(static_cast<std::size_t>(joints), {});
+    for (int j = 0; j < joints; ++j) {
+      const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
+      for (std::size_t k = 0; k < t.angles.size(); ++k) {
+        Eigen::Matrix4Xd Mk(4, markers);
+        for (Eigen::Index m = 0; m < markers; ++m)
+          Mk.col(m) = triangulate(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m));
+        M[static_cast<std::size_t>(j)].push_back(Mk);
+      }
+    }
+    return true;
   }
-  // Initial operators: positions `stride` apart are related by one homography exp(stride delta Ĥ_j) (equal
-  // spacing). Large strides make the angle large, which eq. 15 needs to be well conditioned, but a single
-  // stride can land in a wrong basin; so every stride from the largest (two position pairs, non-coplanar
-  // point sets) down to 2 gives a candidate, each is refined by step 1, and the lowest residual wins.
-  auto initialFrame = [&](int j, std::size_t stride, std::vector<double>& frame, std::string& error) {
+
+  // Initial operator of joint j: positions `stride` apart are related by one homography exp(stride delta Ĥ_j)
+  // (equal spacing), refined on the reprojection error (the algebraic fit on projective points has no metric
+  // meaning), then its logarithm (eq. 15).
+  bool initialFrame(const ProjectiveModel& model, int j, std::size_t stride, std::vector<double>& frame,
+                    std::string& error) const {
     const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
     const auto& Mj = M[static_cast<std::size_t>(j)];
     const std::size_t pair_count = Mj.size() - stride;
@@ -291,7 +296,6 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
       error = "its marker positions do not determine a space homography (coplanar?)";
       return false;
     }
-    // Refine H on the reprojection error (the algebraic fit on projective points has no metric meaning).
     std::vector<double> h(16);
     const Matrix4d Hn = *H / H->norm();
     const RowMajor4 R = Hn;
@@ -310,62 +314,76 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
     if (!est) return false;
     frame = frameToVector(est->frame);
     return true;
-  };
-
-  // Step 1 (eq. 26), from each candidate.
-  StepReport s1{"step 1: joints separately, markers fixed", 0, 0, {}, 0, 0, true, ""};
-  const auto t1 = std::chrono::steady_clock::now();
-  double sum1_init = 0, sum1 = 0;
-  long n1 = 0;
-  std::vector<std::vector<double>> frames(static_cast<std::size_t>(joints));
-  for (int j = 0; j < joints; ++j) {
-    const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
-    const std::size_t positions = M[static_cast<std::size_t>(j)].size();
-    double best = std::numeric_limits<double>::infinity(), best_before = 0;
-    int best_residuals = 0;
-    std::string error;
-    const std::size_t largest = std::max<std::size_t>(positions - 2, 1), smallest = std::min<std::size_t>(2, largest);
-    for (std::size_t stride = largest; stride >= smallest; --stride) {
-      std::vector<double> frame;
-      if (!initialFrame(j, stride, frame, error)) continue;
-      ceres::Problem problem;
-      for (std::size_t k = 0; k < t.angles.size(); ++k)
-        for (Eigen::Index m = 0; m < markers; ++m)
-          problem.AddResidualBlock(SingleJointResidual::Create(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m),
-                                                               t.angles[k] - t.angles[0], M[static_cast<std::size_t>(j)][0].col(m)),
-                                   nullptr, frame.data());
-      problem.SetManifold(frame.data(), new JointFrameManifold);
-      const double before = rmsOf(problem);
-      ceres::Solver::Summary summary;
-      ceres::Solve(solverOptions(options), &problem, &summary);
-      const double after = rmsOf(problem);
-      s1.iterations += static_cast<int>(summary.iterations.size());
-      if (summary.IsSolutionUsable() && after < best) {
-        best = after;
-        best_before = before;
-        best_residuals = problem.NumResiduals();
-        frames[static_cast<std::size_t>(j)] = frame;
-        s1.message = summary.message;
-      }
-    }
-    if (!std::isfinite(best)) {
-      res.failure = "initial guess of joint " + std::to_string(j + 1) + ": " + (error.empty() ? "step 1 failed" : error);
-      return res;
-    }
-    sum1_init += best_before * best_before * best_residuals;
-    sum1 += best * best * best_residuals;
-    n1 += best_residuals;
-    s1.rms_px_per_axis.push_back(best);
   }
-  s1.initial_rms_px = std::sqrt(sum1_init / n1);
-  s1.final_rms_px = std::sqrt(sum1 / n1);
-  s1.time_ms = since(t1);
-  res.steps.push_back(s1);
+
+  // Step 1 (eq. 26) of joint j from one initial frame; the RMS before and after, the residual count.
+  bool singleJoint(const ProjectiveModel& model, int j, std::vector<double>& frame, double& before, double& after,
+                   int& residuals, ceres::Solver::Summary& summary) const {
+    const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
+    ceres::Problem problem;
+    for (std::size_t k = 0; k < t.angles.size(); ++k)
+      for (Eigen::Index m = 0; m < markers; ++m)
+        problem.AddResidualBlock(SingleJointResidual::Create(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m),
+                                                             t.angles[k] - t.angles[0],
+                                                             M[static_cast<std::size_t>(j)][0].col(m)),
+                                 nullptr, frame.data());
+    problem.SetManifold(frame.data(), new JointFrameManifold);
+    before = rmsOf(problem);
+    ceres::Solve(solverOptions(options), &problem, &summary);
+    after = rmsOf(problem);
+    residuals = problem.NumResiduals();
+    return summary.IsSolutionUsable();
+  }
+
+  // Step 1 for every joint: every stride from the largest (two position pairs, non-coplanar point sets) down
+  // to 2 gives a candidate (large strides condition eq. 15 well, but one stride can land in a wrong basin),
+  // each is refined, and the lowest residual wins.
+  bool stepOne(const ProjectiveModel& model, std::vector<std::vector<double>>& frames, CalibrationResult& res) const {
+    StepReport s1{"step 1: joints separately, markers fixed", 0, 0, {}, 0, 0, true, ""};
+    const auto t1 = std::chrono::steady_clock::now();
+    double sum1_init = 0, sum1 = 0;
+    long n1 = 0;
+    frames.assign(static_cast<std::size_t>(joints), {});
+    for (int j = 0; j < joints; ++j) {
+      const std::size_t positions = M[static_cast<std::size_t>(j)].size();
+      double best = std::numeric_limits<double>::infinity(), best_before = 0;
+      int best_residuals = 0;
+      std::string error;
+      const std::size_t largest = std::max<std::size_t>(positions - 2, 1), smallest = std::min<std::size_t>(2, largest);
+      for (std::size_t stride = largest; stride >= smallest; --stride) {
+        std::vector<double> frame;
+        if (!initialFrame(model, j, stride, frame, error)) continue;
+        double before = 0, after = 0;
+        int residuals = 0;
+        ceres::Solver::Summary summary;
+        const bool usable = singleJoint(model, j, frame, before, after, residuals, summary);
+        s1.iterations += static_cast<int>(summary.iterations.size());
+        if (usable && after < best) {
+          best = after;
+          best_before = before;
+          best_residuals = residuals;
+          frames[static_cast<std::size_t>(j)] = frame;
+          s1.message = summary.message;
+        }
+      }
+      if (!std::isfinite(best)) {
+        res.failure = "initial guess of joint " + std::to_string(j + 1) + ": " + (error.empty() ? "step 1 failed" : error);
+        return false;
+      }
+      sum1_init += best_before * best_before * best_residuals;
+      sum1 += best * best * best_residuals;
+      n1 += best_residuals;
+      s1.rms_px_per_axis.push_back(best);
+    }
+    s1.initial_rms_px = std::sqrt(sum1_init / n1);
+    s1.final_rms_px = std::sqrt(sum1 / n1);
+    s1.time_ms = msSince(t1);
+    res.steps.push_back(s1);
+    return true;
+  }
 
   // Markers at zero from joint 1's first position and the step-1 operators.
-  model.operators.clear();
-  for (const auto& f : frames) model.operators.push_back(operatorFromFrame(vectorToFrame(f)));
-  {
+  void markersAtZero(ProjectiveModel& model) const {
     ProjectiveData ws(model);
     forwardKinematics(model, ws, data.trials[0].q_start);
     const Matrix4d Hinv = displacement(ws).inverse();
@@ -373,8 +391,9 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
     for (Eigen::Index m = 0; m < markers; ++m) model.markers.col(m) = (Hinv * M[0][0].col(m)).normalized();
   }
 
-  // Steps 2 (eq. 27) and 3 (eq. 28).
-  for (int step = 2; step <= 3; ++step) {
+  // Step 2 (eq. 27: all joints, markers fixed) or 3 (eq. 28: all joints and markers).
+  bool chainStep(int step, ProjectiveModel& model, std::vector<std::vector<double>>& frames,
+                 CalibrationResult& res) const {
     StepReport sr{step == 2 ? "step 2: all joints, markers fixed" : "step 3: all joints and markers", 0, 0, {}, 0, 0, true, ""};
     const auto t2 = std::chrono::steady_clock::now();
     ceres::Problem problem;
@@ -413,7 +432,7 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
     sr.iterations = static_cast<int>(summary.iterations.size());
     sr.converged = summary.IsSolutionUsable();
     sr.message = summary.message;
-    sr.time_ms = since(t2);
+    sr.time_ms = msSince(t2);
     model.operators.clear();
     for (const auto& f : frames) model.operators.push_back(operatorFromFrame(vectorToFrame(f)));
     if (step == 3)
@@ -423,13 +442,35 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
     res.residual_coordinates = problem.NumResiduals();
     if (step == 3) res.free_parameters = 10 * joints + 3 * static_cast<int>(markers);
     res.steps.push_back(sr);
-    if (!sr.converged) {
-      res.failure = sr.name + " did not converge: " + summary.message;
-      return res;
-    }
+    if (sr.converged) return true;
+    res.failure = sr.name + " did not converge: " + summary.message;
+    return false;
   }
+
+  static double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
+
+}  // namespace
+
+CalibrationResult calibrate(const CalibrationData& data, const CalibrationOptions& options) {
+  validate(data);
+  options.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  CalibrationResult res;
+  Calibrator c{data, options, static_cast<int>(data.trials.size()), data.trials[0].left[0].cols(), {}};
+  ProjectiveModel& model = res.model;
+  if (!c.rig(model, res)) return res;
+  std::vector<std::vector<double>> frames;
+  if (!c.stepOne(model, frames, res)) return res;
+  model.operators.clear();
+  for (const auto& f : frames) model.operators.push_back(operatorFromFrame(vectorToFrame(f)));
+  c.markersAtZero(model);
+  for (int step = 2; step <= 3; ++step)
+    if (!c.chainStep(step, model, frames, res)) return res;
   res.ok = true;
-  res.total_time_ms = since(t_start);
+  res.total_time_ms = Calibrator::msSince(t_start);
   return res;
 }
 

@@ -2,7 +2,7 @@
 // and calibration error, reproducibility, bad input.
 #include <gtest/gtest.h>
 
-#include "experiments/homography/HomographyRun.h"
+#include "experiments/homography/HomographyReport.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // The calibrated model file round trips, and a malformed one is rejected naming the key.
 #include <gtest/gtest.h>
 
-#include "experiments/projective/CalibrationRun.h"
+#include "experiments/projective/CalibrationReport.h"
 #include "uvs/io/ProjectiveModelFile.h"
 
 namespace {

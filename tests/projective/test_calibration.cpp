@@ -11,7 +11,7 @@
 #include "uvs/projective/JointFrameManifold.h"
 #include "uvs/common/Error.h"
 #include "uvs/sim/ArmSimulation.h"
-#include "experiments/projective/CalibrationRun.h"
+#include "experiments/projective/CalibrationReport.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include "ServoBench.h"
 #include "uvs/common/Error.h"
 #include "uvs/sim/ArmWorld.h"
-#include "experiments/projective/ServoRun.h"
+#include "experiments/projective/ServoReport.h"
 #include "experiments/projective/ServoStudy.h"
 
 namespace {

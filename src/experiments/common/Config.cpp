@@ -6,6 +6,7 @@
 #include <visp3/core/vpTranslationVector.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace uvs::exp {
@@ -75,6 +76,18 @@ void NoiseConfig::read(ObjectReader r) {
 }
 
 nlohmann::json NoiseConfig::toJson() const { return {{"model", nameOf(model, kNoiseModels)}, {"amplitude_px", amplitude_px}}; }
+
+nlohmann::json degreesJson(const Eigen::Matrix<double, 6, 1>& q) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) a.push_back(q(i) / kDeg);
+  return a;
+}
+
+std::string numberText(double value) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", value);
+  return b;
+}
 
 void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& cam,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc, double margin_px) {

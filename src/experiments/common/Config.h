@@ -62,6 +62,13 @@ void checkPointsVisible(const std::string& source, const std::string& pose_name,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc,
                         double margin_px = 0.0);
 
+/// Degrees per radian, for the keys and columns that say _deg.
+constexpr double kDeg = EIGEN_PI / 180.0;
+/// Six joint angles (rad) as a JSON list of degrees.
+nlohmann::json degreesJson(const Eigen::Matrix<double, 6, 1>& q);
+/// A number as printf's %g writes it (gains and levels in file names and labels).
+std::string numberText(double value);
+
 /// Angle of the relative rotation between two poses, in degrees, and the
 /// distance between their origins, in metres.
 double rotationErrorDeg(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc);

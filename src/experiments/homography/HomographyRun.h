@@ -1,6 +1,6 @@
 #pragma once
 /// \file HomographySimulation.h
-/// Closed loop of `uvs homography` on vpSimulatorCamera, and its run folder.
+/// Closed loop of `uvs homography`: the HomographyController on vpSimulatorCamera, scored against the truth.
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -34,8 +34,5 @@ struct HomographyOutcome {
 };
 
 HomographyOutcome simulateHomography(const HomographyScenario& scenario, homography::Mode mode, std::uint64_t seed);
-nlohmann::json homographySummary(const HomographyScenario& scenario, const HomographyOutcome& outcome);
-void writeHomographyRunFolder(const std::filesystem::path& out, const HomographyScenario& scenario,
-                              const HomographyOutcome& outcome);
 
 }  // namespace uvs::exp

@@ -166,44 +166,38 @@ nlohmann::json planSummary(const PlanScenario& sc, const PlanOutcome& o) {
   return j;
 }
 
-void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc, const PlanOutcome& o) {
-  report::RunFolder folder(out);
-  folder.writeJson("summary.json", planSummary(sc, o));
-  folder.writeJson("scenario.json", sc.toJson());
-  const int n = static_cast<int>(sc.points.size());
+namespace {
 
-  std::vector<const PlanRun*> runs;
-  if (o.ideal) runs.push_back(&*o.ideal);
-  if (o.real) runs.push_back(&*o.real);
-  for (const PlanRun* r : runs) {
-    if (!r->ok) continue;
-    std::vector<std::string> h = {"w", "x", "y", "z", "tux", "tuy", "tuz"};
-    for (int i = 1; i <= n; ++i)
-      for (const char* f : {"u", "v", "vp_u", "vp_v"}) h.push_back(std::string(f) + std::to_string(i));
-    report::CsvTable planned(h);
-    for (const auto& s : r->planned) {
-      std::vector<double> row = {s.w, s.d.x(), s.d.y(), s.d.z(), s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
-      for (int i = 0; i < n; ++i)
-        row.insert(row.end(), {s.unified(0, i), s.unified(1, i), s.virtual_px(0, i), s.virtual_px(1, i)});
-      planned.addRow(row);
-    }
-    folder.writeText("planned_path_" + r->label + ".csv", planned.text());
-    if (!r->plan.feasible) continue;
-    std::vector<std::string> he = {"t", "w", "x", "y", "z", "tux", "tuy", "tuz", "vx", "vy", "vz", "wx", "wy", "wz", "error_px"};
-    for (int i = 1; i <= n; ++i)
-      for (const char* f : {"u", "v", "ref_u", "ref_v"}) he.push_back(std::string(f) + std::to_string(i));
-    report::CsvTable exec(he);
-    for (const auto& s : r->tracking.samples) {
-      std::vector<double> row = {s.t, s.w, s.position.x(), s.position.y(), s.position.z(), s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
-      for (int k = 0; k < 6; ++k) row.push_back(s.velocity(k));
-      row.push_back(s.error_px);
-      for (int i = 0; i < n; ++i) row.insert(row.end(), {s.pixels(0, i), s.pixels(1, i), s.reference(0, i), s.reference(1, i)});
-      exec.addRow(row);
-    }
-    folder.writeText("executed_" + r->label + ".csv", exec.text());
+// planned_path_<run>.csv and executed_<run>.csv.
+void writeRunCsvs(report::RunFolder& folder, const PlanRun& r, int n) {
+  std::vector<std::string> h = {"w", "x", "y", "z", "tux", "tuy", "tuz"};
+  for (int i = 1; i <= n; ++i)
+    for (const char* f : {"u", "v", "vp_u", "vp_v"}) h.push_back(std::string(f) + std::to_string(i));
+  report::CsvTable planned(h);
+  for (const auto& s : r.planned) {
+    std::vector<double> row = {s.w, s.d.x(), s.d.y(), s.d.z(), s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
+    for (int i = 0; i < n; ++i)
+      row.insert(row.end(), {s.unified(0, i), s.unified(1, i), s.virtual_px(0, i), s.virtual_px(1, i)});
+    planned.addRow(row);
   }
+  folder.writeText("planned_path_" + r.label + ".csv", planned.text());
+  if (!r.plan.feasible) return;
+  std::vector<std::string> he = {"t", "w", "x", "y", "z", "tux", "tuy", "tuz", "vx", "vy", "vz", "wx", "wy", "wz", "error_px"};
+  for (int i = 1; i <= n; ++i)
+    for (const char* f : {"u", "v", "ref_u", "ref_v"}) he.push_back(std::string(f) + std::to_string(i));
+  report::CsvTable exec(he);
+  for (const auto& s : r.tracking.samples) {
+    std::vector<double> row = {s.t, s.w, s.position.x(), s.position.y(), s.position.z(), s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
+    for (int k = 0; k < 6; ++k) row.push_back(s.velocity(k));
+    row.push_back(s.error_px);
+    for (int i = 0; i < n; ++i) row.insert(row.end(), {s.pixels(0, i), s.pixels(1, i), s.reference(0, i), s.reference(1, i)});
+    exec.addRow(row);
+  }
+  folder.writeText("executed_" + r.label + ".csv", exec.text());
+}
 
-  // Fig. 3/5 and 4/6: unified and virtual-plane image trajectories, ideal and real.
+// Fig. 3/5 and 4/6: unified and virtual-plane image trajectories, ideal and real.
+void writeImageFigures(report::RunFolder& folder, const PlanScenario& sc, const std::vector<const PlanRun*>& runs) {
   for (int vp = 0; vp < 2; ++vp) {
     report::Figure f;
     f.columns = static_cast<int>(runs.size());
@@ -218,8 +212,20 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
     }
     report::savePng(f, folder.path(vp ? "virtual_plane_trajectories.png" : "unified_image_trajectories.png"));
   }
+}
 
-  // Fig. 7: the camera path in 3D, metres, frame c0.
+report::Curve3 positionsCurve(const std::vector<TrackingSample>& samples, const char* label, const char* style) {
+  report::Curve3 c{{}, {}, {}, label, style};
+  for (const auto& s : samples) {
+    c.x.push_back(s.position.x());
+    c.y.push_back(s.position.y());
+    c.z.push_back(s.position.z());
+  }
+  return c;
+}
+
+// Fig. 7: the camera path in 3D, metres, frame c0.
+void writeCameraPath(report::RunFolder& folder, const PlanScenario& sc, const PlanOutcome& o) {
   const PlanRun* main = o.real ? &*o.real : &*o.ideal;
   report::Scene3 scene;
   scene.title = "camera path (" + main->label + "), metres, initial camera frame";
@@ -249,32 +255,18 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
       planned.z.push_back(c.z());
     }
     scene.curves.push_back(planned);
-    if (main->plan.feasible) {
-      report::Curve3 exec{{}, {}, {}, "executed", "G-1"};
-      for (const auto& s : main->tracking.samples) {
-        exec.x.push_back(s.position.x());
-        exec.y.push_back(s.position.y());
-        exec.z.push_back(s.position.z());
-      }
-      scene.curves.push_back(exec);
-    }
+    if (main->plan.feasible) scene.curves.push_back(positionsCurve(main->tracking.samples, "executed", "G-1"));
     const double size = 0.06;
     addFrustum(scene, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), size, "k-2");
     addFrustum(scene, main->plan.path.d(0.5) * main->planning_scale, main->plan.path.R(0.5), size, "b-2");
     addFrustum(scene, d_true, R_true, size, "k-2");
   }
-  if (o.baselines.ibvs) {
-    report::Curve3 ib{{}, {}, {}, "plain IBVS (no plan)", "m-1"};
-    for (const auto& s : o.baselines.ibvs->samples) {
-      ib.x.push_back(s.position.x());
-      ib.y.push_back(s.position.y());
-      ib.z.push_back(s.position.z());
-    }
-    scene.curves.push_back(ib);
-  }
+  if (o.baselines.ibvs) scene.curves.push_back(positionsCurve(o.baselines.ibvs->samples, "plain IBVS (no plan)", "m-1"));
   report::savePng(scene, folder.path("camera_path.png"));
+}
 
-  // Tracking error against time.
+// Tracking error against time.
+void writeTrackingError(report::RunFolder& folder, const PlanScenario& sc, const std::vector<const PlanRun*>& runs) {
   report::Axes ea = report::lineAxes("image error against the planned trajectory", "t (s)", "RMS error (px)", true);
   ea.vertical_lines.push_back(sc.tracking.duration_s);
   for (const PlanRun* r : runs) {
@@ -288,6 +280,22 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
     ea.curves.push_back(c);
   }
   report::savePng(ea, folder.path("tracking_error.png"));
+}
+
+}  // namespace
+
+void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc, const PlanOutcome& o) {
+  report::RunFolder folder(out);
+  folder.writeJson("summary.json", planSummary(sc, o));
+  folder.writeJson("scenario.json", sc.toJson());
+  std::vector<const PlanRun*> runs;
+  if (o.ideal) runs.push_back(&*o.ideal);
+  if (o.real) runs.push_back(&*o.real);
+  for (const PlanRun* r : runs)
+    if (r->ok) writeRunCsvs(folder, *r, static_cast<int>(sc.points.size()));
+  writeImageFigures(folder, sc, runs);
+  writeCameraPath(folder, sc, o);
+  writeTrackingError(folder, sc, runs);
   folder.commit();
 }
 

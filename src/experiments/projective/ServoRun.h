@@ -1,93 +1,15 @@
 #pragma once
-/// \file ProjectiveServoRun.h
-/// `uvs projective servo`: the simulated arm integrates the commanded joint
-/// velocities at a fixed period, the stereo rig observes the markers with
-/// noise, and the controller sees only the images, the joint readings and the
-/// calibrated projective model. The goal is given only by images
-/// (teach-by-showing: the markers measured once, with the same noise, at the
-/// goal configuration). One loop per gain, an optional adaptive-gain loop, and
-/// the baselines at one gain in the same run (see ArmServo.h): classical IBVS
-/// with a miscalibrated metric model (also swept over miscalibration levels)
-/// and the model-free Broyden servo.
-///
-/// goal_path planned (the projective loops only; the baselines stay direct): the goal configuration is
-/// estimated from the goal images by the model's inverse kinematics (imageInverseKinematics, from the
-/// start reading), the joints follow a quintic from the start to it in path_duration_s (0: from the
-/// speed limit), and the loop tracks the model's predicted images along it with joint feed-forward,
-/// then regulates to the goal images. It avoids the local minima of the direct law for large motions.
-///
-/// Convergence: the measured RMS image error falls below convergence_px + 2 sigma_px
-/// (2 sigma: the floor of the measured error at the goal, where both the
-/// current and the recorded goal images carry noise of sigma per coordinate).
-///
-/// Schema (JSON or YAML, every key optional):
-/// \code
-/// name, description: string     seed: integer >= 0
-/// arm: puma560 | viper850        markers: [[x, y, z], ...]   (flange frame, m; as for calibrate)
-/// start_deg, goal_deg: [6 numbers]
-/// goal_pose: {translation_m: [3], rotation_deg: [3]}   instead of goal_deg: the flange displaced from its
-///            start pose (in the start flange frame; rotation vector theta u), the goal images reprojected
-///            from it (a goal from CAD data); there is then no goal configuration and no joint error
-/// joint_limits_deg: {min: [6], max: [6]}        (default: the arm's mechanical ranges)
-/// gains: [numbers]                               one closed loop per gain (1/s)
-/// adaptive_gain: {enabled, at_zero, at_infinity, slope_at_zero}   one more loop (vpAdaptiveGain's lambda(|e|∞))
-/// control: {dt, max_time_s, convergence_px, max_joint_speed, damping, limit_avoidance, singular_condition,
-///           goal_path: direct | planned, path_duration_s, joint_limits: clamp | scale}
-/// noise: {sigma_px}
-/// baselines: {gain,
-///             metric_ibvs: {enabled, intrinsics_error, link_length_error, rig_rotation_error_deg,
-///                           rig_translation_error_m, sweep: [levels]},
-///             broyden: {enabled, probe_step_deg, min_step_deg, weight}}
-/// \endcode
+/// \file ServoRun.h
+/// The run of `uvs projective servo` (see ServoScenario.h): one loop per gain, an adaptive-gain loop, and the
+/// baselines at one gain in the same run, each a controller of uvs::arm on the simulated arm (ServoLoop.h).
 
-#include <nlohmann/json.hpp>
-
-#include <filesystem>
-#include <optional>
-#include <string>
 #include <vector>
 
 #include "experiments/projective/ServoLoop.h"
-#include "uvs/io/ScenarioReader.h"
-#include "uvs/sim/ArmWorld.h"
+#include "experiments/projective/ServoScenario.h"
+#include "uvs/projective/ProjectiveServo.h"
 
 namespace uvs::exp {
-
-struct ProjectiveServoScenario {
-  std::string name = "ruf-martin-lamiroy-horaud-1999-servo";
-  std::string description =
-      "Joint-velocity servoing of the PUMA 560 from an uncalibrated stereo rig with the calibrated projective "
-      "model: a 6-dof alignment of the tool given only by the markers' images at the goal.";
-  std::uint64_t seed = 1;
-  std::string arm = "puma560";
-  std::vector<Eigen::Vector3d> markers = sim::plateMarkers();
-  /// A 0.36 m, 37 deg alignment of the tool (degrees: start 17 -29 23 34 -23 29, goal -15 -10 40 50 -65 30).
-  Vector6 start = (Vector6() << 17, -29, 23, 34, -23, 29).finished() * (EIGEN_PI / 180);
-  Vector6 goal = (Vector6() << -15, -10, 40, 50, -65, 30).finished() * (EIGEN_PI / 180);
-  std::optional<Vector6> goal_pose;         ///< (t, theta u) in the start flange frame, m and rad; replaces goal
-  std::optional<sim::JointLimits> joint_limits;  ///< unset: sim::jointLimitsByName(arm)
-  std::vector<double> gains = {0.1, 0.25, 0.5, 1.0};
-  bool adaptive = true;
-  double adaptive_at_zero = 2.0, adaptive_at_infinity = 0.25, adaptive_slope = 0.2;
-  double dt = 0.02, max_time_s = 120.0, convergence_px = 0.05, max_joint_speed = 1.0, damping = 0.0;
-  double limit_avoidance = 0.0, singular_condition = 1e3;
-  enum class GoalPath { direct, planned } goal_path = GoalPath::direct;
-  projective::ProjectiveServoOptions::JointLimitMode joint_limit_mode =
-      projective::ProjectiveServoOptions::JointLimitMode::clamp;
-  double path_duration_s = 0.0;
-  double sigma_px = 0.1;
-  double baseline_gain = 0.5;
-  bool metric_baseline = true;
-  sim::Miscalibration miscalibration;
-  std::vector<double> sweep = {0.5, 1, 2, 4, 8};
-  bool broyden_baseline = true;
-  double probe_step = 1.0 * EIGEN_PI / 180, broyden_min_step = 1.0 * EIGEN_PI / 180, broyden_weight = 1.0;
-
-  sim::JointLimits limits() const { return joint_limits ? *joint_limits : sim::jointLimitsByName(arm); }
-  /// \throws InputError naming the file, key and problem (also a start or goal outside the joint limits).
-  static ProjectiveServoScenario fromJson(const nlohmann::json& doc, const std::string& source);
-  nlohmann::json toJson() const;
-};
 
 struct ProjectiveServoResult {
   std::vector<ServoLoop> loops;     ///< projective: one per gain, then the adaptive loop
@@ -100,10 +22,4 @@ struct ProjectiveServoResult {
 
 /// \throws InputError when the model does not match the scenario (joints, markers).
 ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model);
-nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const ProjectiveServoResult& result,
-                                      const std::string& model_source);
-void writeProjectiveServoRunFolder(const std::filesystem::path& out, const ProjectiveServoScenario& sc,
-                                   const ProjectiveServoResult& result, const projective::ProjectiveModel& model,
-                                   const std::string& model_source);
-
 }  // namespace uvs::exp

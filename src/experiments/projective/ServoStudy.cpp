@@ -15,7 +15,6 @@ using namespace uvs::io;
 using namespace uvs::sim;
 
 namespace {
-constexpr double kDeg = EIGEN_PI / 180.0;
 
 ServoStudyOutcome outcomeOf(const ServoLoop& l, const std::string& controller) {
   ServoStudyOutcome o;

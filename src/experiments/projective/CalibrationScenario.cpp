@@ -1,0 +1,63 @@
+#include "experiments/projective/CalibrationScenario.h"
+
+namespace uvs::exp {
+
+using namespace uvs::io;
+using namespace uvs::sim;
+
+ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
+  ProjectiveCalibrationScenario s;
+  ObjectReader r(doc, source);
+  r.text("name", s.name);
+  r.text("description", s.description);
+  r.seed("seed", s.seed);
+  r.choice("arm", s.arm, {"puma560", "viper850"});
+  r.vector3List("markers", s.markers, 3);
+  {
+    const double sigma = s.trials.sigma_px;
+    s.trials = defaultTrials(s.arm);  // the arm's own trial motions unless the file gives them
+    s.trials.sigma_px = sigma;
+    ObjectReader t = r.child("trials");
+    t.jointAnglesDeg("base_q_deg", s.trials.base_q);
+    t.integer("positions", s.trials.positions, 3, 1000);
+    double step_deg = s.trials.step / kDeg;
+    t.number("step_deg", step_deg, 0.0, 60.0, true);
+    s.trials.step = step_deg * kDeg;
+    t.finish();
+  }
+  {
+    ObjectReader n = r.child("noise");
+    n.number("sigma_px", s.trials.sigma_px, 0.0, 100.0);
+    n.finish();
+  }
+  {
+    ObjectReader v = r.child("validation");
+    v.integer("configurations", s.validation_configurations, 1, 100000);
+    v.number("range_deg", s.validation_range_deg, 0.0, 180.0, true);
+    v.finish();
+  }
+  {
+    ObjectReader c = r.child("calibration");
+    c.integer("max_iterations", s.calibration.max_iterations, 1, 100000);
+    c.finish();
+  }
+  r.finish();
+  return s;
+}
+
+nlohmann::json ProjectiveCalibrationScenario::toJson() const {
+  nlohmann::json m = nlohmann::json::array();
+  for (const auto& p : markers) m.push_back({p.x(), p.y(), p.z()});
+  nlohmann::json q = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) q.push_back(trials.base_q(i) / kDeg);
+  return {{"name", name},
+          {"description", description},
+          {"seed", seed},
+          {"arm", arm},
+          {"markers", m},
+          {"trials", {{"base_q_deg", q}, {"positions", trials.positions}, {"step_deg", trials.step / kDeg}}},
+          {"noise", {{"sigma_px", trials.sigma_px}}},
+          {"validation", {{"configurations", validation_configurations}, {"range_deg", validation_range_deg}}},
+          {"calibration", {{"max_iterations", calibration.max_iterations}}}};
+}
+}  // namespace uvs::exp
