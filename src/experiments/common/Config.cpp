@@ -77,6 +77,12 @@ void NoiseConfig::read(ObjectReader r) {
 
 nlohmann::json NoiseConfig::toJson() const { return {{"model", nameOf(model, kNoiseModels)}, {"amplitude_px", amplitude_px}}; }
 
+void readScenarioHeader(ObjectReader& r, std::string& name, std::string& description, std::uint64_t& seed) {
+  r.text("name", name);
+  r.text("description", description);
+  r.seed("seed", seed);
+}
+
 nlohmann::json degreesJson(const Eigen::Matrix<double, 6, 1>& q) {
   nlohmann::json a = nlohmann::json::array();
   for (int i = 0; i < 6; ++i) a.push_back(q(i) / kDeg);

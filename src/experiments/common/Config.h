@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct NoiseConfig {
 void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& camera,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc,
                         double margin_px = 0.0);
+
+/// The keys every scenario starts with: name, description (strings) and seed (integer >= 0).
+void readScenarioHeader(io::ObjectReader& r, std::string& name, std::string& description, std::uint64_t& seed);
 
 /// Degrees per radian, for the keys and columns that say _deg.
 constexpr double kDeg = EIGEN_PI / 180.0;

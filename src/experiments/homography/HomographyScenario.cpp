@@ -50,9 +50,7 @@ HomographyScenario HomographyScenario::defaults() {
 HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
   HomographyScenario s = defaults();
   ObjectReader r(doc, source);
-  r.text("name", s.name);
-  r.text("description", s.description);
-  r.seed("seed", s.seed);
+  readScenarioHeader(r, s.name, s.description, s.seed);
   s.camera.read(r.child("camera"));
   if (s.camera.xi != 0.0) r.fail("camera", "homography servoing needs a perspective camera: xi must be 0");
   s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};  // default: the true intrinsics

@@ -38,9 +38,7 @@ IbvsScenario IbvsScenario::defaults() {
 IbvsScenario IbvsScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
   IbvsScenario s = defaults();
   ObjectReader r(doc, source);
-  r.text("name", s.name);
-  r.text("description", s.description);
-  r.seed("seed", s.seed);
+  readScenarioHeader(r, s.name, s.description, s.seed);
   s.camera.read(r.child("camera"));
   r.vector3List("points", s.points, 4);
   s.initial.read(r.child("initial"));

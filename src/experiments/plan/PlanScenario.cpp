@@ -73,9 +73,7 @@ PlanScenario PlanScenario::defaults() {
 PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
   PlanScenario s = defaults();
   ObjectReader r(doc, source);
-  r.text("name", s.name);
-  r.text("description", s.description);
-  r.seed("seed", s.seed);
+  readScenarioHeader(r, s.name, s.description, s.seed);
   s.camera.read(r.child("camera"));
   s.estimated.read(r.child("estimated_camera"));
   r.vector3List("points", s.points, 4);

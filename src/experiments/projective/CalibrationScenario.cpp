@@ -8,9 +8,7 @@ using namespace uvs::sim;
 ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
   ProjectiveCalibrationScenario s;
   ObjectReader r(doc, source);
-  r.text("name", s.name);
-  r.text("description", s.description);
-  r.seed("seed", s.seed);
+  readScenarioHeader(r, s.name, s.description, s.seed);
   r.choice("arm", s.arm, {"puma560", "viper850"});
   r.vector3List("markers", s.markers, 3);
   {

@@ -100,9 +100,7 @@ void checkInsideLimits(const ObjectReader& r, const ProjectiveServoScenario& s) 
 ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& doc, const std::string& source) {
   ProjectiveServoScenario s;
   ObjectReader r(doc, source);
-  r.text("name", s.name);
-  r.text("description", s.description);
-  r.seed("seed", s.seed);
+  readScenarioHeader(r, s.name, s.description, s.seed);
   r.choice("arm", s.arm, {"puma560", "viper850"});
   r.vector3List("markers", s.markers, 3);
   r.jointAnglesDeg("start_deg", s.start);
