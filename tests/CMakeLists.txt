@@ -12,6 +12,7 @@ endfunction()
 uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
   DEPS uvs::camera visp_core opencv_core opencv_ccalib)
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp servo/test_broyden_jacobian.cpp
+  servo/test_ibvs_controller.cpp
   DEPS uvs::servo visp_robot)
 uvs_add_test(test_experiments SOURCES experiments/test_scenario.cpp experiments/test_ibvs_simulation.cpp
   experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp
@@ -29,6 +30,8 @@ add_test(NAME downstream_find_package
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work -DGENERATOR=${CMAKE_GENERATOR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
 set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
+
+uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uvs::sim)
 
 uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs::experiments)
 
