@@ -24,12 +24,17 @@ if(UVS_BUILD_APPS)
   add_dependencies(test_app uvs_app)
 endif()
 
-# find_package(uvs) from an installed tree, in a downstream project.
-add_test(NAME downstream_find_package
-  COMMAND ${CMAKE_COMMAND} -DUVS_BUILD_DIR=${PROJECT_BINARY_DIR} -DUVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work -DGENERATOR=${CMAKE_GENERATOR}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
-set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
+# find_package(uvs) from an installed tree, in a downstream project that builds the example programs of
+# examples/cpp. A sanitizer build skips it: the downstream project would need the same instrumentation.
+if(UVS_SANITIZE)
+  message(STATUS "uvs: downstream_find_package skipped (sanitizer build; the installed package is tested without)")
+else()
+  add_test(NAME downstream_find_package
+    COMMAND ${CMAKE_COMMAND} -DUVS_BUILD_DIR=${PROJECT_BINARY_DIR} -DUVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work -DGENERATOR=${CMAKE_GENERATOR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
+  set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
+endif()
 
 uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uvs::sim)
 

@@ -1,28 +1,44 @@
-# Installs the uvs build tree into a scratch prefix, then configures, builds
-# and runs a tiny downstream project that does find_package(uvs).
+# Installs the uvs build tree into a scratch prefix, then configures, builds and runs
+# - a tiny downstream project (tests/downstream) that links one layer alone and every layer, and
+# - the example programs of examples/cpp, as a user's project would build them: the IBVS controller on a
+#   user-defined vpRobot, and the projective servo on a user-defined arm with a model file written by the
+#   installed `uvs projective calibrate`.
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${UVS_BUILD_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE rc OUTPUT_QUIET)
 if(rc)
   message(FATAL_ERROR "cmake --install failed (${rc})")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${UVS_SOURCE_DIR}/tests/downstream -B ${WORK_DIR}/build -G ${GENERATOR}
-                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                RESULT_VARIABLE rc)
-if(rc)
-  message(FATAL_ERROR "configuring the downstream project failed (${rc})")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE rc)
-if(rc)
-  message(FATAL_ERROR "building the downstream project failed (${rc})")
-endif()
-foreach(exe camera_only full)
-  execute_process(COMMAND ${WORK_DIR}/build/${exe} RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-  if(rc)
-    message(FATAL_ERROR "downstream program ${exe} failed (${rc}): ${out}")
-  endif()
-  message(STATUS "${exe}: ${out}")
-endforeach()
 if(NOT EXISTS ${WORK_DIR}/prefix/bin/uvs)
   message(FATAL_ERROR "the uvs program was not installed")
 endif()
+
+function(build_project name source_dir)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${source_dir} -B ${WORK_DIR}/${name} -G ${GENERATOR}
+                          -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                  RESULT_VARIABLE rc OUTPUT_QUIET)
+  if(rc)
+    message(FATAL_ERROR "configuring ${name} failed (${rc})")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/${name} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc)
+    message(FATAL_ERROR "building ${name} failed (${rc}): ${out} ${err}")
+  endif()
+endfunction()
+
+function(run_program)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err WORKING_DIRECTORY ${WORK_DIR})
+  if(rc)
+    message(FATAL_ERROR "${ARGN} failed (${rc}): ${out} ${err}")
+  endif()
+  message(STATUS "${out}")
+endfunction()
+
+build_project(downstream ${UVS_SOURCE_DIR}/tests/downstream)
+run_program(${WORK_DIR}/downstream/camera_only)
+run_program(${WORK_DIR}/downstream/full)
+
+build_project(examples ${UVS_SOURCE_DIR}/examples/cpp)
+run_program(${WORK_DIR}/examples/ibvs_my_robot)
+run_program(${WORK_DIR}/prefix/bin/uvs projective calibrate --out ${WORK_DIR}/calibration -q)
+run_program(${WORK_DIR}/examples/projective_servo_my_arm ${WORK_DIR}/calibration/model.json)

@@ -1,0 +1,98 @@
+// A user's program: the unified IBVS controller of uvs driving a robot that the program defines.
+//
+// MyRobot stands for the driver of your cell: any vpRobot works (vpRobotViper850, vpRobotAfma6, a
+// vpRobotTemplate subclass); here it is a free-flying camera integrated by the exponential map. MyTracker
+// stands for your feature tracker: it returns the pixels of the points in a fixed order (here, their
+// projection by a fisheye camera, xi = 1). Nothing else is needed: the controller sees pixels and returns a
+// camera twist (v, w) in the camera frame, which the loop sends with vpRobot::setVelocity(CAMERA_FRAME, .).
+//
+// Usage: ibvs_my_robot            exit 0 when the camera reached the desired image.
+#include <uvs/camera/UnifiedCamera.h>
+#include <uvs/control/EyeInHandLoop.h>
+#include <uvs/control/IbvsController.h>
+#include <visp3/core/vpExponentialMap.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/robot/vpRobot.h>
+
+#include <cstdio>
+#include <vector>
+
+namespace {
+
+// Your robot: a camera on a six-axis cell, commanded by a twist in its own frame.
+class MyRobot final : public vpRobot {
+ public:
+  MyRobot(const vpHomogeneousMatrix& wMc, double dt) : wMc_(wMc), dt_(dt) {}
+  void init() override {}
+  void get_eJe(vpMatrix& J) override { J.eye(6); }
+  void get_fJe(vpMatrix& J) override { J.eye(6); }
+  void getDisplacement(const vpRobot::vpControlFrameType, vpColVector& d) override { d.resize(6, true); }
+  void getPosition(const vpRobot::vpControlFrameType, vpColVector& p) override {
+    p.resize(6);
+    for (unsigned i = 0; i < 3; ++i) p[i] = wMc_[i][3];
+  }
+  void setPosition(const vpRobot::vpControlFrameType, const vpColVector&) override {}
+  void setVelocity(const vpRobot::vpControlFrameType, const vpColVector& v) override {
+    wMc_ = wMc_ * vpExponentialMap::direct(v, dt_);  // a real driver sends v and returns
+  }
+  const vpHomogeneousMatrix& pose() const { return wMc_; }
+
+ private:
+  vpHomogeneousMatrix wMc_;
+  double dt_;
+};
+
+// Your tracker: the pixels of the target's points in the current image.
+class MyTracker final : public uvs::PointSource {
+ public:
+  MyTracker(const uvs::UnifiedCamera& camera, std::vector<Eigen::Vector3d> points, const MyRobot& robot)
+      : camera_(camera), points_(std::move(points)), robot_(robot) {}
+  bool measure(uvs::PointMeasurement& out) override {
+    const vpHomogeneousMatrix cMw = robot_.pose().inverse();
+    out.pixels.resize(2, static_cast<Eigen::Index>(points_.size()));
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const vpColVector X = cMw * vpColVector({points_[i].x(), points_[i].y(), points_[i].z(), 1.0});
+      Eigen::Vector2d p;
+      if (!camera_.project(Eigen::Vector3d(X[0], X[1], X[2]), p) || !camera_.isInsideImage(p))
+        out.lost.push_back(static_cast<int>(i));  // not seen: the loop stops, naming the point
+      out.pixels.col(static_cast<Eigen::Index>(i)) = p;
+    }
+    return out.lost.empty();
+  }
+
+ private:
+  const uvs::UnifiedCamera& camera_;
+  std::vector<Eigen::Vector3d> points_;
+  const MyRobot& robot_;
+};
+
+}  // namespace
+
+int main() {
+  // Your camera's calibration (unified model: px, py, u0, v0, xi, image size).
+  const uvs::UnifiedCamera camera(400, 400, 400, 300, 1.0, 800, 600);
+  const std::vector<Eigen::Vector3d> target = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}};
+
+  // Teach by showing: the desired image, and the ranges |X| at the desired pose (an estimate is enough).
+  MyRobot at_goal(vpHomogeneousMatrix(0, 0, -0.5, 0, 0, 0), 0.04);
+  MyTracker show(camera, target, at_goal);
+  uvs::PointMeasurement desired;
+  if (!show.measure(desired)) return 2;
+  const uvs::FixedImageReference reference(camera, desired.pixels, Eigen::VectorXd::Constant(4, 0.51));
+
+  uvs::IbvsControllerOptions options;
+  options.law.lambda = 0.8;             // 1/s
+  options.law.max_linear_speed = 0.1;   // m/s: the whole twist is scaled down above it
+  options.convergence_px = 0.05;
+  uvs::IbvsController controller(camera, reference, options);
+
+  MyRobot robot(vpHomogeneousMatrix(0.08, -0.05, -0.7, 0.15, -0.2, 0.5), 0.04);
+  MyTracker tracker(camera, target, robot);
+  uvs::EyeInHandLoopLimits limits;
+  limits.dt = 0.04;
+  limits.max_time_s = 60;
+  const uvs::EyeInHandLoopEnd end = uvs::runEyeInHandLoop(robot, tracker, controller, limits);
+  std::printf("ibvs_my_robot: %s after %d commands (%.2f s); image error %.3g px; camera at z = %.4f m\n",
+              uvs::toString(end.stop), end.iterations, end.t, controller.errorPx(), robot.pose()[2][3]);
+  return end.stop == uvs::LoopStop::converged ? 0 : 1;
+}

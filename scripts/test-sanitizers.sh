@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Builds the test suite with AddressSanitizer and UndefinedBehaviorSanitizer in ./build-sanitize (no
+# benchmarks) and runs it. Any sanitizer report fails the test that triggered it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+werror=OFF
+if [ "${CI:-}" = "true" ]; then werror=ON; fi
+cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUVS_SANITIZE=ON -DUVS_BUILD_BENCHMARKS=OFF \
+  -DUVS_WARNINGS_AS_ERRORS=$werror >/dev/null
+cmake --build build-sanitize -j "${UVS_JOBS:-2}"
+export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --test-dir build-sanitize -j 2 --output-on-failure --timeout 900
