@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 werror=OFF
 if [ "${CI:-}" = "true" ]; then werror=ON; fi
-cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUVS_SANITIZE=ON -DUVS_BUILD_BENCHMARKS=OFF \
+cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" -DUVS_SANITIZE=ON \
+  -DUVS_BUILD_BENCHMARKS=OFF \
   -DUVS_WARNINGS_AS_ERRORS=$werror >/dev/null
 cmake --build build-sanitize -j "${UVS_JOBS:-2}"
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"

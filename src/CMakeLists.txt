@@ -9,9 +9,9 @@ uvs_add_library(servo
   PUBLIC_DEPS uvs::camera visp_core visp_visual_features visp_vs visp_robot)
 
 uvs_add_library(geometry
-  SOURCES geometry/TwoView.cpp
+  SOURCES geometry/TwoView.cpp geometry/TwoViewBundleAdjustment.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS opencv_core opencv_calib3d)
+  PRIVATE_DEPS opencv_core opencv_calib3d Ceres::ceres)
 
 uvs_add_library(planning
   SOURCES planning/Polynomial.cpp planning/PolynomialPath.cpp planning/Planner.cpp planning/PlannedTrajectory.cpp
@@ -42,6 +42,13 @@ uvs_add_library(io
   PUBLIC_DEPS uvs::projective Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp)
 
+uvs_add_library(study
+  SOURCES study/Study.cpp
+  PUBLIC_DEPS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS uvs::report)
+find_package(Threads REQUIRED)
+target_link_libraries(uvs_study PUBLIC Threads::Threads)
+
 uvs_add_library(sim
   SOURCES sim/Random.cpp sim/SimulatedCamera.cpp sim/ArmSimulation.cpp sim/ArmWorld.cpp
   PUBLIC_DEPS uvs::arm uvs::servo uvs::projective uvs::camera visp_core visp_robot)
@@ -51,17 +58,18 @@ add_library(uvs_experiments STATIC
   experiments/common/Config.cpp
   experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp
   experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
+  experiments/plan/PlanStudy.cpp
   experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp
   experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
   experiments/projective/ServoStudy.cpp)
 add_library(uvs::experiments ALIAS uvs_experiments)
 uvs_target_defaults(uvs_experiments)
 target_include_directories(uvs_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uvs_experiments PUBLIC uvs::sim uvs::io uvs::planning uvs::geometry uvs::homography uvs::report)
+target_link_libraries(uvs_experiments PUBLIC uvs::sim uvs::io uvs::study uvs::planning uvs::geometry uvs::homography uvs::report)
 
 # uvs::uvs brings every layer.
 add_library(uvs_all INTERFACE)
 add_library(uvs::uvs ALIAS uvs_all)
 set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
-target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::io uvs::report uvs::sim)
+target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::io uvs::report uvs::sim uvs::study)
 install(TARGETS uvs_all EXPORT uvsTargets)

@@ -26,6 +26,7 @@ struct CommandSpec {
   std::string default_out;        ///< run folder
   std::string seed_help = "Seed of the pixel noise (overrides the scenario's)";
   bool dump_scenario = true;      ///< offers --dump-scenario
+  bool scenario_file = true;      ///< takes a scenario file and --seed (not a merge of run folders)
 };
 
 /// The options every subcommand has.
@@ -76,6 +77,8 @@ class Command {
 std::unique_ptr<Command> makeIbvsCommand();
 std::unique_ptr<Command> makePlanCommand();
 std::unique_ptr<Command> makeHomographyCommand();
+std::unique_ptr<Command> makePlanStudyCommand();
+std::unique_ptr<Command> makeStudyMergeCommand();
 std::vector<std::unique_ptr<Command>> makeProjectiveCommands();  ///< calibrate, servo, study
 
 }  // namespace uvs::app

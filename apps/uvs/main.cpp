@@ -18,19 +18,25 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<Command>> commands;
   commands.push_back(makeIbvsCommand());
   commands.push_back(makePlanCommand());
+  commands.push_back(makePlanStudyCommand());
   commands.push_back(makeHomographyCommand());
   for (auto& c : makeProjectiveCommands()) commands.push_back(std::move(c));
+  commands.push_back(makeStudyMergeCommand());
 
-  // Groups ("projective") are created on first use and need one of their subcommands.
-  std::map<std::string, CLI::App*> groups;
+  // A command's path names its parents: a parent that is not a command itself ("projective", "study") is a
+  // group that needs one of its subcommands; "plan" is both a command and the parent of "plan study".
+  std::map<std::string, CLI::App*> apps;
   const std::map<std::string, std::string> group_help = {
-      {"projective", "Projective kinematics of an arm seen by an uncalibrated stereo rig"}};
+      {"projective", "Projective kinematics of an arm seen by an uncalibrated stereo rig"},
+      {"study", "Studies over many drawn scenarios: merge the shards of one study"}};
   std::vector<std::pair<CLI::App*, Command*>> parsed;
   for (auto& c : commands) {
     CLI::App* parent = &app;
     const auto& path = c->spec().path;
+    std::string key;
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      CLI::App*& g = groups[path[i]];
+      key += "/" + path[i];
+      CLI::App*& g = apps[key];
       if (!g) {
         g = parent->add_subcommand(path[i], group_help.count(path[i]) ? group_help.at(path[i]) : "");
         g->require_subcommand(1);
@@ -38,6 +44,7 @@ int main(int argc, char** argv) {
       parent = g;
     }
     CLI::App* cmd = parent->add_subcommand(path.back(), c->spec().description);
+    apps[key + "/" + path.back()] = cmd;
     c->setup(*cmd);
     parsed.emplace_back(cmd, c.get());
   }
@@ -48,7 +55,14 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kSuccess : kBadInput;
   }
+  // The deepest parsed command runs ("plan study", not "plan").
+  Command* chosen = nullptr;
+  std::size_t depth = 0;
   for (auto& [cmd, command] : parsed)
-    if (cmd->parsed()) return command->execute();
+    if (cmd->parsed() && command->spec().path.size() > depth) {
+      chosen = command;
+      depth = command->spec().path.size();
+    }
+  if (chosen) return chosen->execute();
   return kBadInput;
 }

@@ -186,4 +186,42 @@ std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, con
   return pose;
 }
 
+std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+                                              const TwoViewOptions& o) {
+  std::vector<RelativePose> out;
+  const Eigen::Index n = m0.cols();
+  if (n < 5 || m1.cols() != n || !m0.allFinite() || !m1.allFinite()) return out;
+  const std::vector<cv::Point2d> p0 = toCv(m0), p1 = toCv(m1);
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  cv::Mat mask;
+  const cv::Mat Es = cv::findEssentialMat(p0, p1, K, cv::RANSAC, 0.999, o.ransac_threshold_px / o.focal_px, mask);
+  std::vector<cv::Mat> candidates;
+  for (int k = 0; k + 3 <= Es.rows; k += 3) candidates.push_back(Es.rowRange(k, k + 3).clone());
+  std::vector<cv::Point2d> q0, q1;
+  for (int i = 0; !mask.empty() && i < static_cast<int>(n); ++i)
+    if (mask.at<unsigned char>(i)) {
+      q0.push_back(p0[static_cast<std::size_t>(i)]);
+      q1.push_back(p1[static_cast<std::size_t>(i)]);
+    }
+  if (q0.size() >= 8) {
+    const Eigen::Matrix3d Ep = eightPointEssential(q0, q1);
+    cv::Mat E(3, 3, CV_64F);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) E.at<double>(r, c) = Ep(r, c);
+    candidates.push_back(E);
+  }
+  for (const cv::Mat& E : candidates) {
+    cv::Mat Rcv, tcv, pose_mask = mask.clone();
+    const int good = cv::recoverPose(E, p0, p1, K, Rcv, tcv, pose_mask);
+    if (good < 5) continue;
+    RelativePose pose;
+    pose.R = toEigen(Rcv).transpose();
+    pose.d = -(pose.R * Eigen::Vector3d(tcv.at<double>(0), tcv.at<double>(1), tcv.at<double>(2))).normalized();
+    pose.method = "essential";
+    pose.inliers = good;
+    out.push_back(pose);
+  }
+  return out;
+}
+
 }  // namespace uvs::geometry

@@ -17,9 +17,10 @@ void quinticTimeLaw(double t, double T, double& w, double& w_dot) {
 }
 
 PlannedImageReference::PlannedImageReference(const PlanningProblem& problem, const PolynomialPath& path,
-                                             double duration_s)
-    : problem_(problem), path_(path), duration_(duration_s) {
+                                             double duration_s, double metres_per_unit)
+    : problem_(problem), path_(path), duration_(duration_s), metres_per_unit_(metres_per_unit) {
   if (!(duration_s > 0.0)) throw std::invalid_argument("PlannedImageReference: the duration must be > 0");
+  if (!(metres_per_unit > 0.0)) throw std::invalid_argument("PlannedImageReference: metres_per_unit must be > 0");
 }
 
 void PlannedImageReference::at(double t, ImageReferenceSample& out) const {
@@ -37,7 +38,7 @@ void PlannedImageReference::at(double t, ImageReferenceSample& out) const {
     plannedPixel(problem_, path_, k, wp, pp);
     plannedPixel(problem_, path_, k, wm, pm);
     out.s_dot.segment<2>(2 * i) = (model.pixelToNormalized(pp) - model.pixelToNormalized(pm)) / (wp - wm) * w_dot;
-    out.rho(i) = (problem_.points.col(i) - path_.d(w)).norm();
+    out.rho(i) = metres_per_unit_ * (problem_.points.col(i) - path_.d(w)).norm();
     out.pixels.col(i) = model.normalizedToPixel(out.s.segment<2>(2 * i));
   }
 }

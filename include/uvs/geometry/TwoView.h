@@ -14,6 +14,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace uvs::geometry {
 
@@ -47,6 +48,12 @@ struct RelativePose {
 /// in an image, no solution with the points in front of both cameras).
 std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
                                                  const TwoViewOptions& options = {}, std::string* why = nullptr);
+
+/// Every pose the essential-matrix route proposes, as starts for a nonlinear refinement: each solution of
+/// OpenCV's 5-point RANSAC (findEssentialMat may return several), decomposed with the points in front
+/// (recoverPose), and the linear refit on the inliers. Empty when none puts 5 points in front.
+std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+                                              const TwoViewOptions& options = {});
 
 /// Linear least-squares triangulation of eq. 9: b_i with m0_i ∝ b_i and
 /// m1_i ∝ Rᵀ(b_i - d) (cross-product form, 4 equations, 3 unknowns).

@@ -16,8 +16,11 @@ void quinticTimeLaw(double t, double T, double& w, double& w_dot);
 
 class PlannedImageReference final : public ImageReference {
  public:
-  /// `problem` and `path` must outlive the reference; duration_s > 0.
-  PlannedImageReference(const PlanningProblem& problem, const PolynomialPath& path, double duration_s);
+  /// `problem` and `path` must outlive the reference; duration_s > 0. metres_per_unit converts the plan's
+  /// ranges to the metres the robot moves in (1 when the plan is metric), so that the feed-forward
+  /// L⁺ ds*/dt commands the velocity the plan assumes.
+  PlannedImageReference(const PlanningProblem& problem, const PolynomialPath& path, double duration_s,
+                        double metres_per_unit = 1.0);
   int points() const override { return static_cast<int>(problem_.points.cols()); }
   void at(double t, ImageReferenceSample& out) const override;
   double endTime() const override { return duration_; }
@@ -25,7 +28,7 @@ class PlannedImageReference final : public ImageReference {
  private:
   const PlanningProblem& problem_;
   const PolynomialPath& path_;
-  double duration_;
+  double duration_, metres_per_unit_;
 };
 
 }  // namespace uvs::planning

@@ -29,15 +29,34 @@ nlohmann::json violated(const planning::Certificate& c) {
   return v;
 }
 
+nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
 nlohmann::json trackingJson(const TrackingOutcome& t) {
+  nlohmann::json violations = nlohmann::json::array();
+  for (const auto& v : t.violations)
+    violations.push_back({{"kind", toString(v.kind)},
+                          {"index", v.index + 1},
+                          {"first_t_s", v.first_t},
+                          {"worst_t_s", v.worst_t},
+                          {"amount", finiteOrNull(v.amount)},
+                          {"unit", v.kind == ConstraintViolation::Kind::behind_camera ||
+                                           v.kind == ConstraintViolation::Kind::obstacle
+                                       ? "m"
+                                       : "px"},
+                          {"message", v.describe()}});
   return {{"converged", t.converged},
+          {"safe", t.violations.empty()},
+          {"violations", violations},
+          {"min_image_margin_px", finiteOrNull(t.min_image_margin_px)},
+          {"min_depth_m", finiteOrNull(t.min_depth_m)},
+          {"min_dead_zone_margin_px", finiteOrNull(t.min_dead_zone_margin_px)},
           {"features_lost", t.features_lost},
           {"iterations", t.iterations},
           {"final_image_error_px", t.final_image_error_px},
           {"final_translation_error_m", t.final_translation_error_m},
           {"final_rotation_error_deg", t.final_rotation_error_deg},
           {"max_deviation_px", t.max_deviation_px},
-          {"min_obstacle_clearance_m", t.min_obstacle_clearance_m},
+          {"min_obstacle_clearance_m", finiteOrNull(t.min_obstacle_clearance_m)},
           {"collision", t.min_obstacle_clearance_m < 0.0},
           {"failure", t.failure}};
 }
@@ -67,10 +86,25 @@ nlohmann::json runJson(const PlanRun& r) {
   j["attempts"] = attempts;
   j["unified_image_inside"] = r.unified_image_inside;
   j["virtual_plane_inside"] = r.virtual_plane_inside;
-  j["pose_estimation"] = {{"method", r.pose.method},
-                          {"rotation_error_deg", r.rotation_error_deg},
-                          {"translation_direction_error_deg", r.translation_direction_error_deg},
-                          {"homography_rms_px", r.pose.homography_rms_px}};
+  const auto& ba = r.bundle;
+  j["pose_estimation"] = {
+      {"method", r.pose.method},
+      {"rotation_error_deg", r.rotation_error_deg},
+      {"translation_direction_error_deg", r.translation_direction_error_deg},
+      {"linear_rotation_error_deg", r.linear_rotation_error_deg},
+      {"linear_translation_direction_error_deg", r.linear_translation_direction_error_deg},
+      {"homography_rms_px", r.pose.homography_rms_px},
+      {"bundle_adjustment",
+       ba.ok ? nlohmann::json{{"initial_cost", ba.initial_cost},
+                              {"final_cost", ba.final_cost},
+                              {"residuals", ba.residuals},
+                              {"covariance_ok", ba.covariance_ok},
+                              {"rotation_sigma_deg", ba.rotationSigma() * 180.0 / EIGEN_PI},
+                              {"direction_sigma_deg", ba.directionSigma() * 180.0 / EIGEN_PI}}
+             : nlohmann::json(nullptr)}};
+  j["metric_scale"] = {{"measured_baseline_m", r.measured_baseline_m > 0 ? nlohmann::json(r.measured_baseline_m)
+                                                                       : nlohmann::json(nullptr)},
+                        {"controller_metres_per_unit", r.metres_per_unit}};
   j["length_scale"] = r.problem.length_scale;
   j["pixel_scale"] = r.problem.pixel_scale;
   j["tracking"] = p.feasible ? trackingJson(r.tracking) : nlohmann::json(nullptr);

@@ -5,10 +5,13 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "uvs/control/IbvsController.h"
+#include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/sim/Random.h"
 #include "uvs/sim/SimulatedCamera.h"
@@ -43,7 +46,50 @@ struct Truth {
   Eigen::Matrix3Xd points;  // c0, metres
   vpHomogeneousMatrix wMcd;
   std::vector<ObstacleConfig> obstacles;
+  double dead_zone_px = 0.0;  // radius about the true principal point, 0: none
 };
+
+// Records a margin of one constraint; a negative one is a violation (first time, worst amount).
+void checkMargin(ConstraintViolation::Kind kind, int index, double margin, double t, TrackingOutcome& out) {
+  if (!(margin <= 0.0) && !(kind != ConstraintViolation::Kind::obstacle && std::isnan(margin))) return;
+  const double amount = std::isnan(margin) ? std::numeric_limits<double>::infinity() : -margin;
+  for (auto& v : out.violations)
+    if (v.kind == kind && v.index == index) {
+      if (amount > v.amount) {
+        v.amount = amount;
+        v.worst_t = t;
+      }
+      return;
+    }
+  out.violations.push_back({kind, index, t, t, amount});
+}
+
+// Every constraint of the plan against the truth at one instant: each point in front of the true camera,
+// inside its image and outside the dead zone; the camera centre outside every obstacle's safe sphere.
+void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, TrackingOutcome& out) {
+  using Kind = ConstraintViolation::Kind;
+  const vpHomogeneousMatrix cMw = wMc.inverse();
+  const Eigen::Vector2d centre(truth.camera.u0(), truth.camera.v0());
+  for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
+    const int k = static_cast<int>(i);
+    const Eigen::Vector3d c_X = transformPoint(cMw, truth.points.col(i));
+    out.min_depth_m = std::min(out.min_depth_m, c_X.z());
+    checkMargin(Kind::behind_camera, k, c_X.z(), t, out);
+    Eigen::Vector2d p;
+    const double margin = truth.camera.project(c_X, p) ? truth.camera.imageMargin(p) : kNaN;
+    out.min_image_margin_px = std::min(out.min_image_margin_px, margin);
+    checkMargin(Kind::outside_image, k, margin, t, out);
+    if (truth.dead_zone_px > 0 && std::isfinite(margin)) {
+      const double dz = (p - centre).norm() - truth.dead_zone_px;
+      out.min_dead_zone_margin_px = std::min(out.min_dead_zone_margin_px, dz);
+      checkMargin(Kind::dead_zone, k, dz, t, out);
+    }
+  }
+  const Eigen::Vector3d c(wMc[0][3], wMc[1][3], wMc[2][3]);
+  for (std::size_t j = 0; j < truth.obstacles.size(); ++j)
+    checkMargin(Kind::obstacle, static_cast<int>(j), (c - truth.obstacles[j].centre).norm() - truth.obstacles[j].radius,
+                t, out);
+}
 
 // Noise-free pixels of every point from camera pose wMc; false if one is not projectable.
 bool imageAt(const Truth& truth, const vpHomogeneousMatrix& wMc, Eigen::Matrix2Xd& p) {
@@ -78,6 +124,7 @@ void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const Pr
   smp.position = translationOf(wMc);
   smp.theta_u = thetaU(rotationOf(wMc));
   out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, smp.position));
+  checkTruth(truth, wMc, period.t, out);
   smp.pixels = source.truth();
   const bool measured = !(period.last && period.stop == LoopStop::features_lost);
   smp.w = measured ? controller.reference().w : kNaN;
@@ -114,7 +161,8 @@ TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const
   IbvsController controller(model, reference, options);
   Eigen::Matrix2Xd desired_true;
   imageAt(truth, truth.wMcd, desired_true);
-  out.min_obstacle_clearance_m = std::numeric_limits<double>::infinity();
+  out.min_obstacle_clearance_m = out.min_image_margin_px = out.min_depth_m = out.min_dead_zone_margin_px =
+      std::numeric_limits<double>::infinity();
   EyeInHandLoopLimits limits;
   limits.dt = sc.tracking.dt;
   limits.max_time_s = t_max;
@@ -136,9 +184,71 @@ TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const
 
 Truth truthOf(const PlanScenario& sc) {
   Truth truth{sc.camera.make(), Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(sc.points.size())), sc.desired.wMc(),
-              sc.obstacles};
+              sc.obstacles, sc.dead_zone_px};
   for (std::size_t i = 0; i < sc.points.size(); ++i) truth.points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
   return truth;
+}
+
+// Bearings of the measured pixels through the model, each tangent residual whitened by the pixel noise carried
+// through the lifting (its Jacobian by central differences), so that the adjustment's covariance is the pose's.
+bool bearingsOf(const UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+                const PixelNoise& noise, geometry::BearingObservations& obs, std::string& why) {
+  // The pixel noise's standard deviation; a nominal 0.5 px when there is none (it then only weights).
+  const double sigma = noise.amplitude_px == 0.0 ? 0.5
+                       : noise.model == PixelNoise::Model::gaussian ? noise.amplitude_px
+                                                                    : noise.amplitude_px / std::sqrt(3.0);
+  const Eigen::Index n = p0.cols();
+  obs.s0.resize(3, n);
+  obs.s1.resize(3, n);
+  for (int view = 0; view < 2; ++view) {
+    const Eigen::Matrix2Xd& p = view == 0 ? p0 : p1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector3d s, sp, sm;
+      Eigen::Matrix<double, 3, 2> J;
+      why = "point " + std::to_string(i + 1) + " cannot be lifted (at the edge of the model's domain)";
+      if (!model.lift(p.col(i), s)) return false;
+      for (int k = 0; k < 2; ++k) {
+        const double h = 1e-3;
+        const Eigen::Vector2d dp = Eigen::Vector2d::Unit(k) * h;
+        if (!model.lift(p.col(i) + dp, sp) || !model.lift(p.col(i) - dp, sm)) return false;
+        J.col(k) = (sp - sm) / (2 * h);
+      }
+      const Eigen::Matrix2d A = geometry::tangentBasis(s).transpose() * J;  // d r / d p
+      (view == 0 ? obs.s0 : obs.s1).col(i) = s;
+      (view == 0 ? obs.W0 : obs.W1).push_back(A.inverse() / sigma);
+    }
+  }
+  return true;
+}
+
+// Two-view bundle adjustment on the unit sphere from every candidate pose (the RANSAC solutions and the
+// linear refits); the lowest cost wins. Points that a candidate cannot triangulate start on their bearing
+// at the median range of the others.
+geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations& obs,
+                                             const std::vector<geometry::RelativePose>& candidates) {
+  geometry::TwoViewBundleResult best;
+  best.failure = "no candidate pose";
+  const Eigen::Index n = obs.s0.cols();
+  for (const auto& c : candidates) {
+    const Eigen::Vector3d d = c.d.normalized();
+    Eigen::Matrix3Xd b0(3, n);
+    std::vector<double> ranges;
+    std::vector<bool> good(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector3d bi;
+      good[static_cast<std::size_t>(i)] = geometry::triangulateBearings(obs.s0.col(i), obs.s1.col(i), c.R, d, bi);
+      if (good[static_cast<std::size_t>(i)]) ranges.push_back(bi.norm());
+      b0.col(i) = bi;
+    }
+    std::sort(ranges.begin(), ranges.end());
+    const double r = ranges.empty() ? 1.0 : ranges[ranges.size() / 2];
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!good[static_cast<std::size_t>(i)]) b0.col(i) = r * obs.s0.col(i);
+    geometry::TwoViewBundleResult res = geometry::refineTwoView(obs, c.R, d, b0);
+    if (res.ok && (!best.ok || res.final_cost < best.final_cost)) best = res;
+    if (!best.ok && !res.ok) best.failure = res.failure;
+  }
+  return best;
 }
 
 // Steps 1-4: measured images, virtual plane, pose, reconstruction, the planning problem.
@@ -187,26 +297,51 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   run.pose = *pose;
   const Eigen::Matrix3d R_true = rotationOf(truth.wMcd);
   const Eigen::Vector3d d_true = translationOf(truth.wMcd);
-  run.rotation_error_deg = angleDeg(pose->R.transpose() * R_true);
-  run.translation_direction_error_deg = std::acos(std::clamp(pose->d.dot(d_true.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+  auto errors = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& d, double& rot, double& dir) {
+    rot = angleDeg(R.transpose() * R_true);
+    dir = std::acos(std::clamp(d.normalized().dot(d_true.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+  };
+  errors(pose->R, pose->d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
   Eigen::Matrix3Xd b = geometry::triangulate(m0, m1, pose->R, pose->d);
-  double scale = 1.0;  // planning units -> metres is unknown; obstacles are given relative to |d| = 1
+  if (sc.pose_refinement == PlanScenario::PoseRefinement::bundle) {
+    geometry::BearingObservations obs;
+    if (!bearingsOf(model, p0, p1, real ? sc.noise.pixelNoise() : PixelNoise{}, obs, why)) {
+      run.failure = "pose refinement failed: " + why;
+      return run;
+    }
+    std::vector<geometry::RelativePose> starts = {*pose};
+    if (pose->method == "essential")
+      for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
+    run.bundle = refineOnSphere(obs, starts);
+    if (!run.bundle.ok) {
+      run.failure = "pose refinement failed: " + run.bundle.failure;
+      return run;
+    }
+    run.pose.R = run.bundle.R;
+    run.pose.d = run.bundle.d;
+    b = run.bundle.points;
+  }
+  errors(run.pose.R, run.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
+  // The metric scale (the estimate has |d| = 1): from the robot's measured motion, a known object, or none.
+  double scale = 1.0;
   if (sc.scale == PlanScenario::Scale::known) {
     const Eigen::Matrix3Xd bc = b.colwise() - b.rowwise().mean();
     const Eigen::Matrix3Xd tc = truth.points.colwise() - truth.points.rowwise().mean();
     scale = std::sqrt(tc.squaredNorm() / bc.squaredNorm());
+  } else if (sc.scale == PlanScenario::Scale::robot) {
+    run.measured_baseline_m = d_true.norm() * (1.0 + (real ? rng.uniform(-sc.scale_error, sc.scale_error) : 0.0));
+    scale = run.measured_baseline_m;
   }
-  const double to_planning = sc.scale == PlanScenario::Scale::known ? 1.0 : 1.0 / d_true.norm();
-  run.planning_scale = sc.scale == PlanScenario::Scale::known ? 1.0 : d_true.norm();
+  run.planning_scale = sc.scale == PlanScenario::Scale::unknown ? d_true.norm() : 1.0;
   b *= scale;
 
   // 4. The planning problem.
   planning::PlanningProblem& pb = run.problem;
   pb.camera = model;
   pb.points = b;
-  pb.R_goal = pose->R;
-  pb.d_goal = pose->d * scale;
-  for (const auto& o : truth.obstacles) pb.obstacles.push_back({o.centre * to_planning, o.radius * to_planning});
+  pb.R_goal = run.pose.R;
+  pb.d_goal = run.pose.d * scale;
+  for (const auto& o : truth.obstacles) pb.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
   if (sc.dead_zone_px > 0) pb.dead_zone = planning::DeadZone{Eigen::Vector2d(model.u0(), model.v0()), sc.dead_zone_px};
   pb.image_margin_px = sc.image_margin_px;
   pb.min_depth = sc.min_depth;
@@ -218,7 +353,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   pb.eps_virtual_start.resize(2, n);
   pb.eps_virtual_goal.resize(2, n);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d X0 = b.col(i), X1 = pose->R.transpose() * (b.col(i) - pb.d_goal);
+    const Eigen::Vector3d X0 = b.col(i), X1 = run.pose.R.transpose() * (b.col(i) - pb.d_goal);
     Eigen::Vector2d q0, q1;
     if (!model.project(X0, q0) || !model.project(X1, q1) || !(X0.z() > 0) || !(X1.z() > 0)) {
       run.failure = "reconstructed point " + std::to_string(i + 1) + " is not in front of both cameras";
@@ -253,7 +388,7 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
   if (!run.plan.feasible) return run;
 
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
-  const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s);
+  const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s, run.metres_per_unit);
   run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
                             rng, reference);
   return run;
@@ -261,9 +396,35 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
 
 }  // namespace
 
+const char* toString(ConstraintViolation::Kind kind) {
+  switch (kind) {
+    case ConstraintViolation::Kind::behind_camera: return "behind_camera";
+    case ConstraintViolation::Kind::outside_image: return "outside_image";
+    case ConstraintViolation::Kind::dead_zone: return "dead_zone";
+    case ConstraintViolation::Kind::obstacle: return "obstacle";
+  }
+  return "unknown";
+}
+
+std::string ConstraintViolation::describe() const {
+  char b[200];
+  const char* what = kind == Kind::behind_camera   ? "went behind the camera"
+                     : kind == Kind::outside_image ? "left the image"
+                     : kind == Kind::dead_zone     ? "entered the dead zone"
+                                                   : "safe sphere was entered by the camera";
+  const char* unit = kind == Kind::behind_camera || kind == Kind::obstacle ? "m" : "px";
+  if (std::isinf(amount))
+    std::snprintf(b, sizeof b, "point %d %s at t = %.3g s (not projectable)", index + 1, what, first_t);
+  else
+    std::snprintf(b, sizeof b, "%s %d %s at t = %.3g s (by up to %.3g %s at t = %.3g s)",
+                  kind == Kind::obstacle ? "obstacle" : "point", index + 1, what, first_t, amount, unit, worst_t);
+  return b;
+}
+
 bool PlanOutcome::success() const {
   for (const auto* r : {&ideal, &real})
-    if (*r && !((*r)->ok && (*r)->plan.feasible && (*r)->tracking.converged)) return false;
+    if (*r && !((*r)->ok && (*r)->plan.feasible && (*r)->tracking.converged && (*r)->tracking.violations.empty()))
+      return false;
   return ideal.has_value() || real.has_value();
 }
 
@@ -325,7 +486,7 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed) {
       Eigen::VectorXd s_goal(2 * n), rho_goal(n);
       for (int i = 0; i < n; ++i) {
         s_goal.segment<2>(2 * i) = model.pixelToNormalized(base->measured_goal.col(i));
-        rho_goal(i) = (pb.points.col(i) - pb.d_goal).norm();
+        rho_goal(i) = base->metres_per_unit * (pb.points.col(i) - pb.d_goal).norm();
       }
       Eigen::Matrix2Xd p_goal(2, n);
       for (int i = 0; i < n; ++i) p_goal.col(i) = model.normalizedToPixel(s_goal.segment<2>(2 * i));

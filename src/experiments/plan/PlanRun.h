@@ -16,6 +16,7 @@
 
 #include "uvs/control/IbvsLaw.h"
 #include "uvs/geometry/TwoView.h"
+#include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/Planner.h"
 #include "experiments/plan/PlanScenario.h"
 
@@ -37,6 +38,25 @@ struct TrackingSample {
   double error_px = 0.0;                ///< RMS |measured - reference|
 };
 
+/// A constraint that the executed motion violated, as the simulation's truth saw it (never the controller's
+/// estimate): the first time and the worst amount over the whole run.
+struct ConstraintViolation {
+  enum class Kind {
+    behind_camera,  ///< a point's depth Z in the true camera frame fell to 0 or below (amount: m)
+    outside_image,  ///< a point's true pixel left the image (amount: px beyond the border)
+    dead_zone,      ///< a point's true pixel entered the mirror's dead zone (amount: px inside it)
+    obstacle,       ///< the camera centre entered an obstacle's safe sphere (amount: m inside it)
+  };
+  Kind kind = Kind::outside_image;
+  int index = 0;         ///< the point or obstacle, 0-based
+  double first_t = 0.0;  ///< s
+  double worst_t = 0.0;  ///< s
+  double amount = 0.0;   ///< worst depth of the violation, > 0, in the unit of the kind
+  /// One line: "point 3 left the image at t = 4.12 s (by up to 3.1 px at t = 4.3 s)".
+  std::string describe() const;
+};
+const char* toString(ConstraintViolation::Kind kind);
+
 struct TrackingOutcome {
   bool converged = false;
   bool features_lost = false;
@@ -46,6 +66,10 @@ struct TrackingOutcome {
   double final_rotation_error_deg = 0.0;
   double max_deviation_px = 0.0;           ///< max over t <= T and points of |p(t) - p*(w(t))|
   double min_obstacle_clearance_m = 0.0;   ///< min over t of |c(t) - o_j| - a_j (negative: collision)
+  double min_image_margin_px = 0.0;        ///< min over t and points of the true pixel's distance inside the image
+  double min_depth_m = 0.0;                ///< min over t and points of the true depth Z
+  double min_dead_zone_margin_px = 0.0;    ///< min over t and points of |p - centre| - radius (infinite: no dead zone)
+  std::vector<ConstraintViolation> violations;  ///< every constraint the executed motion broke (empty: safe)
   std::string failure;
   std::vector<TrackingSample> samples;
 };
@@ -56,9 +80,14 @@ struct PlanRun {
   bool ok = false;            ///< pose estimation and reconstruction succeeded
   std::string failure;        ///< why not
   geometry::RelativePose pose{};
-  double rotation_error_deg = 0.0;            ///< estimated vs true relative rotation
+  double rotation_error_deg = 0.0;            ///< estimated vs true relative rotation (after the refinement)
   double translation_direction_error_deg = 0.0;
-  double planning_scale = 1.0;                ///< metres per planning unit (known: ~1; unknown: |d_true| for figures)
+  double linear_rotation_error_deg = 0.0;     ///< the same before the refinement (RANSAC and linear refit)
+  double linear_translation_direction_error_deg = 0.0;
+  geometry::TwoViewBundleResult bundle;       ///< the bundle adjustment on the sphere, with the pose covariance
+  double planning_scale = 1.0;                ///< metres per planning unit, for the figures (unknown scale: |d_true|)
+  double metres_per_unit = 1.0;               ///< what the controller takes a planning unit to be (its ranges)
+  double measured_baseline_m = 0.0;           ///< scale robot: the robot's measured |d|
   planning::PlanningProblem problem;
   planning::PlanResult plan;
   std::vector<PlannedSample> planned;
@@ -78,7 +107,8 @@ struct PlanBaselines {
 struct PlanOutcome {
   std::optional<PlanRun> ideal, real;
   PlanBaselines baselines;
-  bool success() const;  ///< every run feasible and its tracking converged
+  /// Every run feasible, its tracking converged, and the executed motion violated no constraint.
+  bool success() const;
 };
 
 /// Runs the scenario with the given seed (the real run's noise).

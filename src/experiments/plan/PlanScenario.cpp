@@ -10,11 +10,15 @@ using namespace uvs::io;
 using namespace uvs::sim;
 
 namespace {
-constexpr NamedValue<PlanScenario::Scale> kScales[] = {{"known", PlanScenario::Scale::known},
+using Scale = PlanScenario::Scale;
+constexpr NamedValue<PlanScenario::Scale> kScales[] = {{"robot", PlanScenario::Scale::robot},
+                                                       {"known", PlanScenario::Scale::known},
                                                        {"unknown", PlanScenario::Scale::unknown}};
 constexpr NamedValue<geometry::PoseMethod> kPoseMethods[] = {{"auto", geometry::PoseMethod::automatic},
                                                              {"essential", geometry::PoseMethod::essential},
                                                              {"homography", geometry::PoseMethod::homography}};
+constexpr NamedValue<PlanScenario::PoseRefinement> kRefinements[] = {{"bundle", PlanScenario::PoseRefinement::bundle},
+                                                                     {"none", PlanScenario::PoseRefinement::none}};
 constexpr NamedValue<planning::PlannerAlgorithm> kAlgorithms[] = {{"slsqp", planning::PlannerAlgorithm::slsqp},
                                                                   {"mma", planning::PlannerAlgorithm::mma},
                                                                   {"cobyla", planning::PlannerAlgorithm::cobyla}};
@@ -37,6 +41,29 @@ std::vector<Eigen::Vector2d> pips(int n) {
   }
 }
 
+void readRange(ObjectReader& r, const char* key, std::array<double, 2>& range, double lo, double hi) {
+  std::vector<double> v(range.begin(), range.end());
+  r.numbers(key, v, 2, lo, hi);
+  if (v[0] > v[1]) r.fail(key, "must be [min, max] with min <= max");
+  range = {v[0], v[1]};
+}
+
+void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
+  readRange(r, "distance_factor", s.distance_factor, 0.2, 5.0);
+  readRange(r, "angle_deg", s.angle_deg, 0.0, 180.0);
+  readRange(r, "roll_deg", s.roll_deg, -180.0, 180.0);
+  readRange(r, "obstacle_fraction", s.obstacle_fraction, 0.05, 0.95);
+  readRange(r, "obstacle_radius_m", s.obstacle_radius_m, 0.001, 10.0);
+  r.number("obstacle_offset_m", s.obstacle_offset_m, 0.0, 10.0);
+  r.finish();
+}
+
+nlohmann::json rangesJson(const PlanStudyRanges& s) {
+  return {{"distance_factor", s.distance_factor}, {"angle_deg", s.angle_deg}, {"roll_deg", s.roll_deg},
+          {"obstacle_fraction", s.obstacle_fraction}, {"obstacle_radius_m", s.obstacle_radius_m},
+          {"obstacle_offset_m", s.obstacle_offset_m}};
+}
+
 }  // namespace
 
 PlanScenario PlanScenario::defaults() {
@@ -50,7 +77,8 @@ PlanScenario PlanScenario::defaults() {
       "initial camera, turned by 0, 20, 40, 60 and 80 deg about the vertical, centred 0.34-0.48 m in front of "
       "the initial camera and up to 13 cm off its axis (15 points, not coplanar). One spherical obstacle of "
       "radius 6 cm (safe distance) sits on the midpoint of the straight segment between the camera centres. "
-      "The object size is unknown: the plan is normalised to |d| = 1.";
+      "The metric scale of the two-view reconstruction comes from the robot's measured motion between the two "
+      "views (|d| within 1 %).";
   s.camera = CameraConfig{};  // K of eq. 32, xi = 1, 800x600
   const double half = 0.014;  // pip offset from the face centre (5 cm die)
   const Eigen::Vector3d centres[5] = {{-0.10, 0.06, 0.36}, {0.09, 0.07, 0.34}, {0.03, -0.045, 0.42},
@@ -93,8 +121,14 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     s.obstacles = obs;
   }
   r.number("dead_zone_px", s.dead_zone_px, 0.0, kInf);
+  readStudyRanges(r.child("study"), s.study);
   r.choice("scale", s.scale, kScales);
+  r.number("scale_error", s.scale_error, 0.0, 0.5);
+  if (s.scale == Scale::unknown && !s.obstacles.empty())
+    r.fail("scale", "unknown: the obstacles are in metres and the planner has no metric scale; give scale: robot "
+                    "(|d| from the robot's measured motion) or known (a known object size), or no obstacles");
   r.choice("pose_estimation", s.pose_estimation, kPoseMethods);
+  r.choice("pose_refinement", s.pose_refinement, kRefinements);
   {
     ObjectReader c = r.child("constraints");
     c.number("image_margin_px", s.image_margin_px, 0.0, kInf);
@@ -161,8 +195,11 @@ nlohmann::json PlanScenario::toJson() const {
           {"desired", desired.toJson()},
           {"obstacles", obs},
           {"dead_zone_px", dead_zone_px},
+          {"study", rangesJson(study)},
           {"scale", nameOf(scale, kScales)},
+          {"scale_error", scale_error},
           {"pose_estimation", nameOf(pose_estimation, kPoseMethods)},
+          {"pose_refinement", nameOf(pose_refinement, kRefinements)},
           {"constraints", {{"image_margin_px", image_margin_px}, {"min_depth", min_depth}}},
           {"planner",
            {{"sigma", planner.sigma},

@@ -14,8 +14,10 @@
 /// desired:   {position, axis, angle_deg}                  desired camera pose in c0
 /// obstacles: [{centre: [x, y, z], radius}]                spheres in c0 (metres); radius = safe distance
 /// dead_zone_px: number                                    radius of the catadioptric blind spot around (u0, v0); 0 = none
-/// scale: known | unknown           known: the object's size fixes the scale; unknown: |d| = 1
+/// scale: robot | known | unknown   where the planner's metric scale comes from (see PlanScenario::Scale)
+/// scale_error: number              robot: relative error of the measured |d| (drawn per run), default 0.01
 /// pose_estimation: auto | essential | homography
+/// pose_refinement: bundle | none   two-view bundle adjustment on the unit sphere (default) or the linear estimate
 /// constraints: {image_margin_px, min_depth}               min_depth in planning units
 /// planner:  {sigma, tau, max_sigma, max_tau, samples, certify_factor, algorithm, max_evaluations, starts,
 ///            feasibility_only, margin_target, regularisation}   (margin_target: 1e9 and
@@ -24,11 +26,14 @@
 /// noise:    {model, amplitude_px}                         the real run's pixel noise
 /// runs:     {ideal, real}                                 booleans
 /// baselines: {straight, ibvs, perspective}                booleans
+/// study:    {distance_factor, angle_deg, roll_deg, obstacle_fraction, obstacle_radius_m: [min, max],
+///            obstacle_offset_m}                           the set-ups of `uvs plan study` (PlanStudyRanges)
 /// \endcode
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -38,6 +43,20 @@
 #include "experiments/common/Config.h"
 
 namespace uvs::exp {
+
+/// The ranges `uvs plan study` draws its set-ups from (key `study`): the desired camera looks at the
+/// points' centroid g from distance_factor x the start's distance |g|, its viewing direction angle_deg away
+/// from the start's (about a random axis), rolled by roll_deg about its optical axis; one obstacle on the
+/// straight segment between the camera centres at obstacle_fraction of it, moved sideways by up to
+/// obstacle_offset_m, of radius obstacle_radius_m.
+struct PlanStudyRanges {
+  std::array<double, 2> distance_factor{0.85, 1.15};
+  std::array<double, 2> angle_deg{20.0, 130.0};
+  std::array<double, 2> roll_deg{-30.0, 30.0};
+  std::array<double, 2> obstacle_fraction{0.35, 0.65};
+  std::array<double, 2> obstacle_radius_m{0.03, 0.07};
+  double obstacle_offset_m = 0.02;
+};
 
 struct ObstacleConfig {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -63,10 +82,19 @@ struct PlanScenario {
   PoseConfig desired;
   std::vector<ObstacleConfig> obstacles;
   double dead_zone_px = 0.0;
-  /// known: the reconstruction is scaled to metres by the true points (a known object size); unknown: the
-  /// planning unit is |d| and the obstacles are converted to it.
-  enum class Scale { known, unknown } scale = Scale::unknown;
+  /// Where the metric scale of the two-view reconstruction comes from (two views fix it only up to |d|):
+  /// - robot: |d| from the robot's own measured motion between the two views (it was at the desired pose
+  ///   to take the desired image), with a relative error drawn in [-scale_error, scale_error];
+  /// - known: from a known object size (the reconstruction fitted to the points' true geometry);
+  /// - unknown: none; the plan is in units of |d|, which cannot place obstacles given in metres (refused),
+  ///   and the controller takes |d| = 1 m for its ranges (its feed-forward is then off by the factor |d|).
+  enum class Scale { robot, known, unknown } scale = Scale::robot;
+  double scale_error = 0.01;
+  PlanStudyRanges study;
   geometry::PoseMethod pose_estimation = geometry::PoseMethod::automatic;
+  /// bundle: the two-view bundle adjustment on the unit sphere after the linear estimate (its covariance is
+  /// the pose's uncertainty); none: the linear estimate alone.
+  enum class PoseRefinement { bundle, none } pose_refinement = PoseRefinement::bundle;
   double image_margin_px = 5.0;
   double min_depth = 0.0;
   planning::PlannerOptions planner;

@@ -1,0 +1,88 @@
+#pragma once
+/// \file Study.h
+/// Monte Carlo studies over drawn scenarios, for every method: the trial runner (threads, shards), the
+/// table of trial outcomes, the summary with 95 % intervals, the run folder, and the merge of shards.
+///
+/// Reproducibility: trial t draws everything from trialSeed(seed, t) (splitmix64 of the study seed and t),
+/// so a trial's row does not depend on the number of threads, on the shard that ran it, or on the other
+/// trials. A shard I/K runs the trials t with t mod K = I; merging the K run folders gives the outputs of one
+/// run of all trials, byte for byte.
+///
+/// Every trial ends in one outcome:
+/// - reached: the executed motion reached the goal and the truth saw no constraint violated;
+/// - declined: the method refused to move, before moving, with a reason (e.g. no plan is safe);
+/// - failed: it moved and did not succeed (a violated constraint, lost features, no convergence), with a reason.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace uvs::study {
+
+/// Which trials this process runs, and how.
+struct StudyPlan {
+  int trials = 100;
+  int jobs = 0;  ///< worker threads; 0: every core
+  int shard_index = 0, shard_count = 1;
+  std::uint64_t seed = 1;
+  /// \throws InputError naming the option (--trials, --jobs, --shard).
+  void validate() const;
+  /// "I/K" -> shard_index, shard_count. \throws InputError for a malformed value.
+  void parseShard(const std::string& text);
+};
+
+std::uint64_t trialSeed(std::uint64_t study_seed, int trial);
+/// The trials of the plan's shard, ascending.
+std::vector<int> shardTrials(const StudyPlan& plan);
+
+/// Runs body(slot, trial, seed) for every trial of the shard (slot: its index in shardTrials) on the plan's
+/// threads. The first exception thrown by a trial is rethrown after every worker has stopped.
+/// progress(done, total), if given, is called from the workers (serialised).
+void forEachTrial(const StudyPlan& plan, const std::function<void(std::size_t, int, std::uint64_t)>& body,
+                  const std::function<void(int, int)>& progress = {});
+
+/// Wilson score interval of k successes in n trials (95 % by default).
+struct Rate {
+  int k = 0, n = 0;
+  double rate = 0, lo = 0, hi = 0;
+};
+Rate wilson(int k, int n, double z = 1.959963984540054);
+
+enum class Outcome { reached, declined, failed };
+const char* toString(Outcome outcome);
+
+/// One trial's row: its outcome, a short reason (a category, e.g. "obstacle"), a message, and named values.
+/// Values are written at full precision; NaN is written as "nan".
+struct TrialRow {
+  int trial = 0;
+  std::uint64_t seed = 0;
+  Outcome outcome = Outcome::reached;
+  std::string reason;   ///< empty for reached
+  std::string message;  ///< one line, for failures.csv
+  std::vector<double> values;  ///< in the order of StudyTable::value_columns
+};
+
+/// The rows of a study and what they mean. `x_column` names the value the figure plots the outcome against.
+struct StudyTable {
+  std::string experiment;  ///< e.g. "plan"
+  std::vector<std::string> value_columns;
+  std::string x_column, x_label;
+  nlohmann::json metadata;  ///< scenario, ranges, seed, trials: written to study.json, carried by merges
+  std::vector<TrialRow> rows;
+};
+
+/// summary.json: counts and rates with 95 % intervals per outcome, the declined and failed ones by reason,
+/// the number of trials that moved and violated a constraint (failed with a reason "violated: ..."),
+/// medians of the values over the reached trials.
+nlohmann::json summarise(const StudyTable& table);
+/// Writes trials.csv, failures.csv, summary.json, study.json and study.png into `out` (all or nothing).
+void writeStudyFolder(const std::filesystem::path& out, const StudyTable& table);
+/// Reads the run folders of the shards of one study and joins them (rows sorted by trial).
+/// \throws InputError for a missing folder, a folder of another study, or a trial present twice.
+StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders);
+
+}  // namespace uvs::study

@@ -1,0 +1,170 @@
+#include "experiments/plan/PlanStudy.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <limits>
+
+#include "experiments/plan/PlanRun.h"
+#include "uvs/common/Error.h"
+#include "uvs/sim/Random.h"
+
+namespace uvs::exp {
+
+using namespace uvs::sim;
+
+namespace {
+
+double draw(Random& rng, const std::array<double, 2>& r) { return rng.uniform(r[0], r[1]); }
+
+Eigen::Vector3d unitOrthogonalTo(const Eigen::Vector3d& u, Random& rng) {
+  Eigen::Vector3d a(rng.gaussian(), rng.gaussian(), rng.gaussian());
+  a -= a.dot(u) * u;
+  return a.normalized();
+}
+
+// The desired camera: looking at the centroid g from direction u1 at distance r, rolled about its axis.
+PoseConfig lookingAt(const Eigen::Vector3d& g, const Eigen::Vector3d& u1, double r, double roll) {
+  const Eigen::Vector3d c = g - r * u1, z = u1;
+  Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z);
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d R;  // c0Rc: the camera's axes in c0
+  R << x, y, z;
+  R = R * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::AngleAxisd aa(R);
+  PoseConfig p;
+  p.position = c;
+  p.axis = aa.axis();
+  p.angle_deg = aa.angle() * 180.0 / EIGEN_PI;
+  return p;
+}
+
+bool geometryOk(const PlanScenario& s) {
+  try {
+    s.checkGeometry("trial");
+  } catch (const InputError&) {
+    return false;
+  }
+  // Visible with the planner's margin too, so that the plan's start and goal are admissible.
+  const UnifiedCamera cam = s.camera.make();
+  for (const vpHomogeneousMatrix& wMc : {vpHomogeneousMatrix(), s.desired.wMc()})
+    for (const auto& b : s.points) {
+      const vpColVector X = wMc.inverse() * vpColVector({b.x(), b.y(), b.z(), 1.0});
+      Eigen::Vector2d p;
+      if (!(X[2] > 0) || !cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p) || !cam.isInsideImage(p, s.image_margin_px + 5))
+        return false;
+    }
+  const Eigen::Vector3d c1 = s.desired.position;
+  for (const auto& o : s.obstacles) {
+    if (o.centre.norm() < o.radius + 0.05 || (o.centre - c1).norm() < o.radius + 0.05) return false;
+    for (const auto& b : s.points)
+      if ((b - o.centre).norm() < o.radius + 0.02) return false;
+  }
+  return true;
+}
+
+// The truth's verdict on one run.
+study::TrialRow classify(const PlanRun& r) {
+  study::TrialRow row;
+  if (!r.ok) {
+    row.outcome = study::Outcome::declined;
+    row.reason = "pose estimation";
+    row.message = r.failure;
+  } else if (!r.plan.feasible) {
+    row.outcome = study::Outcome::declined;
+    row.reason = "no feasible plan";
+    row.message = r.plan.status + "; worst margin " + r.plan.certificate.worst().kind;
+  } else if (!r.tracking.violations.empty()) {
+    row.outcome = study::Outcome::failed;
+    row.reason = std::string("violated: ") + toString(r.tracking.violations.front().kind);
+    row.message = r.tracking.violations.front().describe();
+  } else if (!r.tracking.converged) {
+    row.outcome = study::Outcome::failed;
+    row.reason = "not converged";
+    row.message = r.tracking.failure;
+  }
+  return row;
+}
+
+const std::vector<std::string> kColumns = {
+    "desired_angle_deg",  "distance_factor",     "obstacle_radius_m",          "rotation_error_deg",
+    "translation_direction_error_deg", "G_star", "min_obstacle_clearance_m", "min_image_margin_px",
+    "max_deviation_px",   "final_image_error_px", "final_translation_error_m"};
+
+}  // namespace
+
+PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
+  Random rng(seed);
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (const auto& b : base.points) g += b;
+  g /= double(base.points.size());
+  const Eigen::Vector3d u0 = g.normalized();
+  const PlanStudyRanges& R = base.study;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    PlanScenario s = base;
+    const double angle = draw(rng, R.angle_deg) * EIGEN_PI / 180.0;
+    const Eigen::Vector3d axis = unitOrthogonalTo(u0, rng);
+    const Eigen::Vector3d u1 = Eigen::AngleAxisd(angle, axis) * u0;
+    s.desired = lookingAt(g, u1, draw(rng, R.distance_factor) * g.norm(), draw(rng, R.roll_deg) * EIGEN_PI / 180.0);
+    const Eigen::Vector3d c1 = s.desired.position;
+    ObstacleConfig o;
+    o.radius = draw(rng, R.obstacle_radius_m);
+    const Eigen::Vector3d side = unitOrthogonalTo(c1.normalized(), rng);
+    o.centre = draw(rng, R.obstacle_fraction) * c1 + rng.uniform(0.0, R.obstacle_offset_m) * side;
+    s.obstacles = {o};
+    s.seed = seed;
+    s.run_ideal = false;
+    s.run_real = true;
+    s.baseline_straight = s.baseline_ibvs = s.baseline_perspective = false;
+    if (geometryOk(s)) return s;
+  }
+  throw InputError("study: no valid set-up in 1000 draws around the scenario (check the study ranges)");
+}
+
+study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan& plan,
+                               const std::function<void(int, int)>& progress) {
+  study::StudyTable table;
+  table.experiment = "plan";
+  table.value_columns = kColumns;
+  table.x_column = "desired_angle_deg";
+  table.x_label = "angle between the start and desired viewing directions (deg)";
+  table.metadata = {{"scenario", base.toJson()}, {"seed", plan.seed}, {"trials", plan.trials}};
+  table.rows.resize(study::shardTrials(plan).size());
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  study::forEachTrial(
+      plan,
+      [&](std::size_t slot, int trial, std::uint64_t seed) {
+        const PlanScenario s = drawPlanTrial(base, seed);
+        const PlanOutcome out = simulatePlan(s, seed);
+        const PlanRun& r = *out.real;
+        study::TrialRow row = classify(r);
+        row.trial = trial;
+        row.seed = seed;
+        const Eigen::Vector3d g0 = Eigen::Vector3d::Zero();
+        Eigen::Vector3d g = g0;
+        for (const auto& b : s.points) g += b;
+        g /= double(s.points.size());
+        const Eigen::Vector3d c1 = s.desired.position;
+        const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+        const bool moved = r.ok && r.plan.feasible;
+        const auto& t = r.tracking;
+        row.values = {angle,
+                      (g - c1).norm() / g.norm(),
+                      s.obstacles.front().radius,
+                      r.ok ? r.rotation_error_deg : kNaN,
+                      r.ok ? r.translation_direction_error_deg : kNaN,
+                      r.ok ? r.plan.certificate.G : kNaN,
+                      moved ? t.min_obstacle_clearance_m : kNaN,
+                      moved ? t.min_image_margin_px : kNaN,
+                      moved ? t.max_deviation_px : kNaN,
+                      moved ? t.final_image_error_px : kNaN,
+                      moved ? t.final_translation_error_m : kNaN};
+        table.rows[slot] = std::move(row);
+      },
+      progress);
+  return table;
+}
+
+}  // namespace uvs::exp

@@ -1,0 +1,210 @@
+#include "uvs/geometry/TwoViewBundleAdjustment.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace uvs::geometry {
+
+namespace {
+
+using Matrix32 = Eigen::Matrix<double, 3, 2>;
+
+// The pose as corrections of a fixed linearisation point: R = exp([δθ]×) R̂, d = normalise(d̂ + B δd).
+struct PoseLinearisation {
+  Eigen::Matrix3d R_hat;
+  Eigen::Vector3d d_hat;
+  Matrix32 B;
+};
+
+template <typename T>
+void poseOf(const PoseLinearisation& L, const T* dtheta, const T* dd, Eigen::Matrix<T, 3, 3>& R, Eigen::Matrix<T, 3, 1>& d) {
+  T dR[9];
+  ceres::AngleAxisToRotationMatrix(dtheta, dR);  // column-major
+  const Eigen::Map<const Eigen::Matrix<T, 3, 3>> E(dR);
+  R = E * L.R_hat.cast<T>();
+  d = L.d_hat.cast<T>() + L.B.cast<T>() * Eigen::Matrix<T, 2, 1>(dd[0], dd[1]);
+  d /= d.norm();
+}
+
+// r = W Bᵀ X/|X| for the bearing s observed of the point X (camera frame).
+template <typename T>
+void tangentResidual(const Matrix32& Bs, const Eigen::Matrix2d& W, const Eigen::Matrix<T, 3, 1>& X, T* r) {
+  const Eigen::Matrix<T, 3, 1> u = X / X.norm();
+  const Eigen::Matrix<T, 2, 1> e = W.cast<T>() * (Bs.transpose().cast<T>() * u);
+  r[0] = e(0);
+  r[1] = e(1);
+}
+
+struct ViewZeroResidual {
+  ViewZeroResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info) : B(tangentBasis(s)), W(sqrt_info) {}
+  template <typename T>
+  bool operator()(const T* b, T* r) const {
+    tangentResidual(B, W, Eigen::Matrix<T, 3, 1>(b[0], b[1], b[2]), r);
+    return true;
+  }
+  const Matrix32 B;
+  const Eigen::Matrix2d W;
+};
+
+struct ViewOneResidual {
+  ViewOneResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info, const PoseLinearisation& lin)
+      : B(tangentBasis(s)), W(sqrt_info), L(lin) {}
+  template <typename T>
+  bool operator()(const T* dtheta, const T* dd, const T* b, T* r) const {
+    Eigen::Matrix<T, 3, 3> R;
+    Eigen::Matrix<T, 3, 1> d;
+    poseOf(L, dtheta, dd, R, d);
+    tangentResidual(B, W, Eigen::Matrix<T, 3, 1>(R.transpose() * (Eigen::Matrix<T, 3, 1>(b[0], b[1], b[2]) - d)), r);
+    return true;
+  }
+  const Matrix32 B;
+  const Eigen::Matrix2d W;
+  const PoseLinearisation L;
+};
+
+struct Problem {
+  ceres::Problem problem;
+  double dtheta[3] = {0, 0, 0}, dd[2] = {0, 0};
+  std::vector<double> b;
+};
+
+void build(Problem& p, const BearingObservations& obs, const PoseLinearisation& L, const Eigen::Matrix3Xd& points) {
+  const Eigen::Index n = obs.s0.cols();
+  p.b.assign(points.data(), points.data() + 3 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Matrix2d W0 = obs.W0.empty() ? Eigen::Matrix2d::Identity() : obs.W0[static_cast<std::size_t>(i)];
+    const Eigen::Matrix2d W1 = obs.W1.empty() ? Eigen::Matrix2d::Identity() : obs.W1[static_cast<std::size_t>(i)];
+    double* bi = p.b.data() + 3 * i;
+    p.problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ViewZeroResidual, 2, 3>(new ViewZeroResidual(obs.s0.col(i), W0)), nullptr, bi);
+    p.problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ViewOneResidual, 2, 3, 2, 3>(new ViewOneResidual(obs.s1.col(i), W1, L)), nullptr,
+        p.dtheta, p.dd, bi);
+  }
+}
+
+double cost(ceres::Problem& problem) {
+  double c = 0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &c, nullptr, nullptr, nullptr);
+  return c;
+}
+
+}  // namespace
+
+Matrix32 tangentBasis(const Eigen::Vector3d& s) {
+  // The axis least aligned with s, made orthogonal: a deterministic, well-conditioned choice.
+  Eigen::Index k;
+  s.cwiseAbs().minCoeff(&k);
+  Eigen::Vector3d a = Eigen::Vector3d::Unit(k);
+  const Eigen::Vector3d e1 = (a - a.dot(s) * s).normalized();
+  Matrix32 B;
+  B.col(0) = e1;
+  B.col(1) = s.cross(e1);
+  return B;
+}
+
+double TwoViewBundleResult::rotationSigma() const {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance.topLeftCorner<3, 3>());
+  return std::sqrt(std::max(0.0, eig.eigenvalues()(2)));
+}
+
+double TwoViewBundleResult::directionSigma() const {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(covariance.bottomRightCorner<2, 2>());
+  return std::sqrt(std::max(0.0, eig.eigenvalues()(1)));
+}
+
+bool triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, const Eigen::Matrix3d& R,
+                         const Eigen::Vector3d& d, Eigen::Vector3d& b) {
+  // b = λ0 s0 = d + λ1 R s1 in least squares: [s0, −R s1] (λ0, λ1)ᵀ = d.
+  const Eigen::Vector3d r1 = R * s1;
+  Eigen::Matrix<double, 3, 2> A;
+  A << s0, -r1;
+  const Eigen::Matrix2d N = A.transpose() * A;
+  if (!(std::abs(N.determinant()) > 1e-12)) return false;
+  const Eigen::Vector2d l = N.ldlt().solve(A.transpose() * d);
+  if (!(l(0) > 0) || !(l(1) > 0)) return false;
+  b = 0.5 * (l(0) * s0 + d + l(1) * r1);
+  return true;
+}
+
+TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R0, const Eigen::Vector3d& d0,
+                                  const Eigen::Matrix3Xd& points0, const TwoViewBundleOptions& options) {
+  const Eigen::Index n = obs.s0.cols();
+  if (obs.s1.cols() != n || points0.cols() != n || (!obs.W0.empty() && static_cast<Eigen::Index>(obs.W0.size()) != n) ||
+      (!obs.W1.empty() && static_cast<Eigen::Index>(obs.W1.size()) != n))
+    throw std::invalid_argument("refineTwoView: the bearings, weights and points disagree in number");
+  TwoViewBundleResult res;
+  if (n < 5) {
+    res.failure = "needs at least 5 points (got " + std::to_string(n) + ")";
+    return res;
+  }
+  PoseLinearisation L{R0, d0.normalized(), tangentBasis(d0.normalized())};
+  Problem p;
+  build(p, obs, L, points0);
+  res.initial_cost = cost(p.problem);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = options.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &p.problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    res.failure = "the bundle adjustment failed: " + summary.message;
+    return res;
+  }
+  Eigen::Matrix3d R;
+  Eigen::Vector3d d;
+  poseOf(L, p.dtheta, p.dd, R, d);
+  res.R = R;
+  res.d = d;
+  res.points = Eigen::Map<const Eigen::Matrix3Xd>(p.b.data(), 3, n);
+  res.final_cost = summary.final_cost;
+  res.residuals = static_cast<int>(4 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d b = res.points.col(i), X1 = R.transpose() * (b - d);
+    if (!(obs.s0.col(i).dot(b) > options.min_range) || !(obs.s1.col(i).dot(X1) > options.min_range)) {
+      res.failure = "point " + std::to_string(i + 1) + " ends behind a camera or on its centre";
+      return res;
+    }
+  }
+  res.ok = true;
+  if (!options.compute_covariance) return res;
+  // The covariance at the solution: the Gauss-Newton information JᵀJ of the problem linearised there (δ = 0),
+  // the points marginalised (Schur complement of their 3 x 3 blocks), inverted when well conditioned.
+  Problem q;
+  build(q, obs, PoseLinearisation{R, d, tangentBasis(d)}, res.points);
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {q.dtheta, q.dd};
+  for (Eigen::Index i = 0; i < n; ++i) eo.parameter_blocks.push_back(q.b.data() + 3 * i);
+  ceres::CRSMatrix crs;
+  q.problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[static_cast<std::size_t>(r)]; k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k)
+      J(r, crs.cols[static_cast<std::size_t>(k)]) = crs.values[static_cast<std::size_t>(k)];
+  const Eigen::MatrixXd H = J.transpose() * J;
+  Eigen::Matrix<double, 5, 5> S = H.topLeftCorner<5, 5>();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Matrix3d Hbb = H.block<3, 3>(5 + 3 * i, 5 + 3 * i);
+    const Eigen::Matrix<double, 5, 3> Hpb = H.block<5, 3>(0, 5 + 3 * i);
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(Hbb);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) return res;  // a point not determined
+    S -= Hpb * ldlt.solve(Hpb.transpose());
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(0.5 * (S + S.transpose()));
+  const auto& ev = eig.eigenvalues();
+  if (ev(0) > 1e-12 * ev(4) && ev(0) > 0) {
+    res.covariance = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+    res.covariance_ok = res.covariance.allFinite();
+  }
+  res.d_basis = tangentBasis(d);
+  return res;
+}
+
+}  // namespace uvs::geometry

@@ -1,0 +1,318 @@
+#include "uvs/study/Study.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "uvs/common/Error.h"
+#include "uvs/report/Plot.h"
+#include "uvs/report/RunFolder.h"
+
+namespace uvs::study {
+
+void StudyPlan::validate() const {
+  if (trials < 1 || trials > 10000000) throw InputError("--trials: must be in [1, 10000000] (got " + std::to_string(trials) + ")");
+  if (jobs < 0 || jobs > 1024) throw InputError("--jobs: must be in [0, 1024] (0: every core; got " + std::to_string(jobs) + ")");
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
+    throw InputError("--shard: must be I/K with 0 <= I < K (got " + std::to_string(shard_index) + "/" +
+                     std::to_string(shard_count) + ")");
+}
+
+void StudyPlan::parseShard(const std::string& text) {
+  int i = -1, k = -1;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d %c %d %c", &i, &slash, &k, &extra) != 3 || slash != '/')
+    throw InputError("--shard: must be I/K, e.g. 0/4 (got \"" + text + "\")");
+  shard_index = i;
+  shard_count = k;
+  validate();
+}
+
+std::uint64_t trialSeed(std::uint64_t study_seed, int trial) {
+  // splitmix64 of the study seed advanced by the trial index: independent, well-mixed streams.
+  std::uint64_t z = study_seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(trial) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+std::vector<int> shardTrials(const StudyPlan& plan) {
+  std::vector<int> t;
+  for (int i = plan.shard_index; i < plan.trials; i += plan.shard_count) t.push_back(i);
+  return t;
+}
+
+void forEachTrial(const StudyPlan& plan, const std::function<void(std::size_t, int, std::uint64_t)>& body,
+                  const std::function<void(int, int)>& progress) {
+  plan.validate();
+  const std::vector<int> trials = shardTrials(plan);
+  const int cores = std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = std::max(1, std::min<int>(plan.jobs > 0 ? plan.jobs : cores, static_cast<int>(trials.size())));
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::exception_ptr error;
+  int done = 0;
+  auto work = [&]() {
+    for (std::size_t slot; !stop && (slot = next++) < trials.size();) {
+      try {
+        body(slot, trials[slot], trialSeed(plan.seed, trials[slot]));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        stop = true;
+      }
+      if (progress) {
+        std::lock_guard<std::mutex> lock(mutex);
+        progress(++done, static_cast<int>(trials.size()));
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < jobs; ++j) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+Rate wilson(int k, int n, double z) {
+  Rate r;
+  r.k = k;
+  r.n = n;
+  if (n <= 0) return r;
+  const double p = double(k) / n, z2 = z * z, denom = 1 + z2 / n;
+  const double centre = (p + z2 / (2 * n)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / denom;
+  r.rate = p;
+  r.lo = std::max(0.0, centre - half);
+  r.hi = std::min(1.0, centre + half);
+  return r;
+}
+
+const char* toString(Outcome o) {
+  switch (o) {
+    case Outcome::reached: return "reached";
+    case Outcome::declined: return "declined";
+    case Outcome::failed: return "failed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+std::string number(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+// A CSV cell: no commas or line breaks.
+std::string cell(std::string s) {
+  for (char& c : s)
+    if (c == ',' || c == '\n' || c == '\r') c = ';';
+  return s;
+}
+
+nlohmann::json rateJson(const Rate& r) { return {{"count", r.k}, {"of", r.n}, {"rate", r.rate}, {"ci95", {r.lo, r.hi}}}; }
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+std::string trialsCsv(const StudyTable& t) {
+  std::string s = "trial,seed,outcome,reason";
+  for (const auto& c : t.value_columns) s += "," + c;
+  s += "\n";
+  for (const auto& r : t.rows) {
+    s += std::to_string(r.trial) + "," + std::to_string(r.seed) + "," + toString(r.outcome) + "," + cell(r.reason);
+    for (double v : r.values) s += "," + number(v);
+    s += "\n";
+  }
+  return s;
+}
+
+std::string failuresCsv(const StudyTable& t) {
+  std::string s = "trial,seed,outcome,reason,message\n";
+  for (const auto& r : t.rows)
+    if (r.outcome != Outcome::reached)
+      s += std::to_string(r.trial) + "," + std::to_string(r.seed) + "," + toString(r.outcome) + "," + cell(r.reason) +
+           "," + cell(r.message) + "\n";
+  return s;
+}
+
+// Outcome rates against the x column, in bins of equal width, with their 95 % intervals.
+report::Axes outcomeAxes(const StudyTable& t) {
+  report::Axes a = report::lineAxes(t.experiment + " study: outcome rates (95 % intervals, dotted)", t.x_label, "rate");
+  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), t.x_column);
+  if (it == t.value_columns.end() || t.rows.empty()) return a;
+  const std::size_t xc = static_cast<std::size_t>(it - t.value_columns.begin());
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& r : t.rows) lo = std::min(lo, r.values[xc]), hi = std::max(hi, r.values[xc]);
+  const int bins = std::max(1, std::min(8, static_cast<int>(t.rows.size()) / 10));
+  const double width = (hi - lo) / bins + 1e-12;
+  const char* styles[3][2] = {{"g-2o", "g:1"}, {"b-2s", "b:1"}, {"r-2x", "r:1"}};
+  for (int o = 0; o < 3; ++o) {
+    report::Curve c{{}, {}, toString(static_cast<Outcome>(o)), styles[o][0]};
+    report::Curve cl{{}, {}, "", styles[o][1]}, ch{{}, {}, "", styles[o][1]};
+    for (int b = 0; b < bins; ++b) {
+      int k = 0, n = 0;
+      for (const auto& r : t.rows)
+        if (std::min(bins - 1, static_cast<int>((r.values[xc] - lo) / width)) == b) {
+          ++n;
+          k += r.outcome == static_cast<Outcome>(o);
+        }
+      if (n == 0) continue;
+      const Rate w = wilson(k, n);
+      const double x = lo + (b + 0.5) * width;
+      c.x.push_back(x);
+      c.y.push_back(w.rate);
+      cl.x.push_back(x);
+      cl.y.push_back(w.lo);
+      ch.x.push_back(x);
+      ch.y.push_back(w.hi);
+    }
+    a.curves.push_back(c);
+    a.curves.push_back(cl);
+    a.curves.push_back(ch);
+  }
+  a.range = std::array<double, 4>{lo - 0.02 * (hi - lo + 1), hi + 0.02 * (hi - lo + 1), -0.02, 1.02};
+  return a;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string c;
+  while (std::getline(ss, c, ',')) out.push_back(c);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": cannot be read");
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) rows.push_back(split(line));
+  if (rows.empty()) throw InputError(file.string() + ": is empty (no header)");
+  return rows;
+}
+
+Outcome outcomeOf(const std::string& s, const std::filesystem::path& file) {
+  for (Outcome o : {Outcome::reached, Outcome::declined, Outcome::failed})
+    if (s == toString(o)) return o;
+  throw InputError(file.string() + ": unknown outcome \"" + s + "\"");
+}
+
+}  // namespace
+
+nlohmann::json summarise(const StudyTable& t) {
+  const int n = static_cast<int>(t.rows.size());
+  nlohmann::json outcomes, declined = nlohmann::json::object(), failed = nlohmann::json::object();
+  std::map<std::string, int> by_declined, by_failed;
+  int counts[3] = {0, 0, 0}, violated = 0;
+  for (const auto& r : t.rows) {
+    ++counts[static_cast<int>(r.outcome)];
+    violated += r.outcome == Outcome::failed && r.reason.rfind("violated", 0) == 0;
+    if (r.outcome == Outcome::declined) ++by_declined[r.reason];
+    if (r.outcome == Outcome::failed) ++by_failed[r.reason];
+  }
+  for (int o = 0; o < 3; ++o) outcomes[toString(static_cast<Outcome>(o))] = rateJson(wilson(counts[o], n));
+  for (const auto& [reason, k] : by_declined) declined[reason] = rateJson(wilson(k, n));
+  for (const auto& [reason, k] : by_failed) failed[reason] = rateJson(wilson(k, n));
+  nlohmann::json medians = nlohmann::json::object();
+  for (std::size_t c = 0; c < t.value_columns.size(); ++c) {
+    std::vector<double> v;
+    for (const auto& r : t.rows)
+      if (r.outcome == Outcome::reached) v.push_back(r.values[c]);
+    medians[t.value_columns[c]] = finiteOrNull(median(v));
+  }
+  return {{"experiment", t.experiment},
+          {"trials", n},
+          {"outcomes", outcomes},
+          {"declined_by_reason", declined},
+          {"failed_by_reason", failed},
+          {"moved_and_violated", violated},
+          {"medians_over_reached", medians},
+          {"study", t.metadata}};
+}
+
+void writeStudyFolder(const std::filesystem::path& out, const StudyTable& t) {
+  report::RunFolder folder(out);
+  folder.writeJson("summary.json", summarise(t));
+  nlohmann::json meta = {{"experiment", t.experiment},
+                         {"value_columns", t.value_columns},
+                         {"x_column", t.x_column},
+                         {"x_label", t.x_label},
+                         {"metadata", t.metadata}};
+  folder.writeJson("study.json", meta);
+  folder.writeText("trials.csv", trialsCsv(t));
+  folder.writeText("failures.csv", failuresCsv(t));
+  report::savePng(outcomeAxes(t), folder.path("study.png"), 1000, 600);
+  folder.commit();
+}
+
+StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) {
+  if (folders.empty()) throw InputError("study merge: give the run folders of the shards");
+  StudyTable t;
+  std::map<int, std::string> messages;
+  std::map<int, TrialRow> rows;
+  for (std::size_t f = 0; f < folders.size(); ++f) {
+    const auto& dir = folders[f];
+    std::ifstream in(dir / "study.json");
+    if (!in) throw InputError((dir / "study.json").string() + ": missing (not a study run folder)");
+    nlohmann::json meta;
+    try {
+      in >> meta;
+    } catch (const std::exception& e) {
+      throw InputError((dir / "study.json").string() + ": " + e.what());
+    }
+    if (f == 0) {
+      t.experiment = meta.at("experiment").get<std::string>();
+      t.value_columns = meta.at("value_columns").get<std::vector<std::string>>();
+      t.x_column = meta.at("x_column").get<std::string>();
+      t.x_label = meta.at("x_label").get<std::string>();
+      t.metadata = meta.at("metadata");
+    } else if (meta.at("experiment") != t.experiment || meta.at("metadata") != t.metadata) {
+      throw InputError(dir.string() + ": is a shard of another study (experiment, scenario or seed differ)");
+    }
+    for (const auto& c : readCsv(dir / "failures.csv"))
+      if (c.size() >= 5 && c[0] != "trial") messages[std::stoi(c[0])] = c[4];
+    const auto csv = readCsv(dir / "trials.csv");
+    for (std::size_t i = 1; i < csv.size(); ++i) {
+      const auto& c = csv[i];
+      if (c.size() != 4 + t.value_columns.size())
+        throw InputError((dir / "trials.csv").string() + ": line " + std::to_string(i + 1) + " has " +
+                         std::to_string(c.size()) + " cells, the header " + std::to_string(4 + t.value_columns.size()));
+      TrialRow r;
+      r.trial = std::stoi(c[0]);
+      r.seed = std::stoull(c[1]);
+      r.outcome = outcomeOf(c[2], dir / "trials.csv");
+      r.reason = c[3];
+      for (std::size_t v = 4; v < c.size(); ++v) r.values.push_back(std::strtod(c[v].c_str(), nullptr));
+      if (!rows.emplace(r.trial, r).second)
+        throw InputError(dir.string() + ": trial " + std::to_string(r.trial) + " is in two shards");
+    }
+  }
+  for (auto& [trial, r] : rows) {
+    if (messages.count(trial)) r.message = messages[trial];
+    t.rows.push_back(r);
+  }
+  return t;
+}
+
+}  // namespace uvs::study
