@@ -10,11 +10,11 @@ uvs_add_library(servo
 
 uvs_add_library(geometry
   SOURCES geometry/TwoView.cpp geometry/TwoViewBundleAdjustment.cpp
-  PUBLIC_DEPS Eigen3::Eigen
+  PUBLIC_DEPS uvs::camera Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_calib3d Ceres::ceres)
 
 uvs_add_library(planning
-  SOURCES planning/Polynomial.cpp planning/PolynomialPath.cpp planning/Planner.cpp planning/PlannedTrajectory.cpp
+  SOURCES planning/Polynomial.cpp planning/PolynomialPath.cpp planning/Planner.cpp planning/PlannedTrajectory.cpp planning/RobustCertificate.cpp
   PUBLIC_DEPS uvs::camera Eigen3::Eigen
   PRIVATE_DEPS NLopt::nlopt)
 

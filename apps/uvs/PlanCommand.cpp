@@ -53,6 +53,13 @@ class PlanCommand final : public Command {
       say("uvs plan: %s run: %s\n", r.label.c_str(), p.status.c_str());
       return;
     }
+    if (r.declined) {
+      std::fprintf(stderr, "uvs plan: %s run: DECLINED before moving: %s\n", r.label.c_str(), r.decline_reason.c_str());
+      return;
+    }
+    if (!r.uncertainty.empty())
+      say("uvs plan: %s run: safe under the estimate's uncertainty (%s; %d re-plans)\n", r.label.c_str(),
+          r.uncertainty.c_str(), r.robust_rounds);
     const auto& t = r.tracking;
     say("uvs plan: %s run: tracking %s; final image error %.3g px, pose error %.3g m %.3g deg, max deviation %.3g px\n",
         r.label.c_str(), t.converged ? "converged" : t.failure.c_str(), t.final_image_error_px,

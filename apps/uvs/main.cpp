@@ -2,6 +2,7 @@
 // Exit codes: 0 success, 1 the simulation ran but missed its goal, 2 bad usage or bad input,
 // 3 internal error.
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include <map>
 #include <memory>
@@ -11,6 +12,9 @@
 
 int main(int argc, char** argv) {
   using namespace uvs::app;
+  // Ceres logs through glog: its solver warnings (a failed step inside a bounded search) are not the user's.
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"uvs: visual servoing for unified-model (perspective, fisheye, catadioptric) cameras"};
   app.set_version_flag("--version", "uvs " UVS_VERSION);
   app.require_subcommand(1);

@@ -4,8 +4,10 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace uvs::geometry {
@@ -67,6 +69,28 @@ struct ViewOneResidual {
   const PoseLinearisation L;
 };
 
+// View 1 with the pose constrained to δ = t v + V a (a: the four other dofs), about a fixed linearisation.
+struct ViewOneProfileResidual {
+  ViewOneProfileResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info, const PoseLinearisation& lin,
+                         const Eigen::Matrix<double, 5, 1>& fixed, const Eigen::Matrix<double, 5, 4>& free)
+      : B(tangentBasis(s)), W(sqrt_info), L(lin), t_v(fixed), V(free) {}
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    const Eigen::Matrix<T, 5, 1> delta = t_v.cast<T>() + V.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 4, 1>>(a);
+    const T dtheta[3] = {delta(0), delta(1), delta(2)}, dd[2] = {delta(3), delta(4)};
+    Eigen::Matrix<T, 3, 3> R;
+    Eigen::Matrix<T, 3, 1> d;
+    poseOf(L, dtheta, dd, R, d);
+    tangentResidual(B, W, Eigen::Matrix<T, 3, 1>(R.transpose() * (Eigen::Matrix<T, 3, 1>(b[0], b[1], b[2]) - d)), r);
+    return true;
+  }
+  const Matrix32 B;
+  const Eigen::Matrix2d W;
+  const PoseLinearisation L;
+  const Eigen::Matrix<double, 5, 1> t_v;
+  const Eigen::Matrix<double, 5, 4> V;
+};
+
 struct Problem {
   ceres::Problem problem;
   double dtheta[3] = {0, 0, 0}, dd[2] = {0, 0};
@@ -106,6 +130,39 @@ Matrix32 tangentBasis(const Eigen::Vector3d& s) {
   B.col(0) = e1;
   B.col(1) = s.cross(e1);
   return B;
+}
+
+bool bearingsFromPixels(const UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+                        double sigma_px, BearingObservations& obs, std::string* why) {
+  if (p1.cols() != p0.cols()) throw std::invalid_argument("bearingsFromPixels: the views have different point counts");
+  if (!(sigma_px > 0)) throw std::invalid_argument("bearingsFromPixels: sigma_px must be > 0");
+  const Eigen::Index n = p0.cols();
+  obs.s0.resize(3, n);
+  obs.s1.resize(3, n);
+  obs.W0.clear();
+  obs.W1.clear();
+  for (int view = 0; view < 2; ++view) {
+    const Eigen::Matrix2Xd& p = view == 0 ? p0 : p1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector3d s, sp, sm;
+      Matrix32 J;
+      bool ok = camera.lift(p.col(i), s);
+      for (int k = 0; ok && k < 2; ++k) {
+        const double h = 1e-3;
+        const Eigen::Vector2d dp = Eigen::Vector2d::Unit(k) * h;
+        ok = camera.lift(p.col(i) + dp, sp) && camera.lift(p.col(i) - dp, sm);
+        J.col(k) = (sp - sm) / (2 * h);
+      }
+      if (!ok) {
+        if (why) *why = "point " + std::to_string(i + 1) + " cannot be lifted (at the edge of the model's domain)";
+        return false;
+      }
+      const Eigen::Matrix2d A = tangentBasis(s).transpose() * J;  // d r / d p
+      (view == 0 ? obs.s0 : obs.s1).col(i) = s;
+      (view == 0 ? obs.W0 : obs.W1).push_back(A.inverse() / sigma_px);
+    }
+  }
+  return true;
 }
 
 double TwoViewBundleResult::rotationSigma() const {
@@ -205,6 +262,135 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   }
   res.d_basis = tangentBasis(d);
   return res;
+}
+
+namespace {
+
+void poseAt(const TwoViewBundleResult& r, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R, Eigen::Vector3d& d) {
+  const Eigen::Vector3d w = delta.head<3>();
+  R = (w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity()) * r.R;
+  d = (r.d + r.d_basis * delta.tail<2>()).normalized();
+}
+
+}  // namespace
+
+// The cost at a fixed pose with the points re-optimised (each point's two residual blocks alone).
+double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                  const Eigen::Matrix3Xd& points0, Eigen::Matrix3Xd& points) {
+  Problem p;
+  build(p, obs, PoseLinearisation{R, d, tangentBasis(d)}, points0);
+  p.problem.SetParameterBlockConstant(p.dtheta);
+  p.problem.SetParameterBlockConstant(p.dd);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = 30;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &p.problem, &summary);
+  points = Eigen::Map<const Eigen::Matrix3Xd>(p.b.data(), 3, points0.cols());
+  return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
+}
+
+std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoViewBundleResult& result,
+                                     double delta_cost, double linear_sigmas) {
+  std::vector<PoseBound> out;
+  if (!result.ok || !result.covariance_ok) return out;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(result.covariance);
+  for (int k = 0; k < 5; ++k) {
+    const int col = 4 - k;  // descending variance
+    const Eigen::Matrix<double, 5, 1> v = std::sqrt(std::max(0.0, eig.eigenvalues()(col))) * eig.eigenvectors().col(col);
+    for (int sign : {-1, 1}) {
+      PoseBound b;
+      b.direction = k;
+      b.sign = sign;
+      auto rise = [&](double t, Eigen::Matrix3Xd& pts) {
+        Eigen::Matrix3d R;
+        Eigen::Vector3d d;
+        poseAt(result, sign * t * v, R, d);
+        return costAtPose(obs, R, d, result.points, pts) - result.final_cost;
+      };
+      // Outwards until the cost has risen by delta_cost, then bisection between the last two steps.
+      double lo = 0, hi = linear_sigmas;
+      Eigen::Matrix3Xd pts;
+      double r = rise(hi, pts);
+      for (int step = 0; step < 8 && r < delta_cost && hi < 1e3; ++step) {
+        lo = hi;
+        hi *= 1.5;
+        r = rise(hi, pts);
+      }
+      for (int it = 0; it < 6 && r >= delta_cost; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        Eigen::Matrix3Xd mp;
+        const double rm = rise(mid, mp);
+        if (rm >= delta_cost) {
+          hi = mid;
+          r = rm;
+          pts = mp;
+        } else {
+          lo = mid;
+        }
+      }
+      poseAt(result, sign * hi * v, b.R, b.d);
+      b.points = pts;
+      b.cost_increase = r;
+      out.push_back(b);
+    }
+  }
+  return out;
+}
+
+std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoViewBundleResult& result,
+                                     double delta_cost, int directions, double step_sigmas, int max_steps) {
+  std::vector<PoseBound> out;
+  if (!result.ok || !result.covariance_ok) return out;
+  const Eigen::Index n = obs.s0.cols();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(result.covariance);
+  const PoseLinearisation L{result.R, result.d, result.d_basis};
+  for (int k = 0; k < std::min(directions, 5); ++k) {
+    const int col = 4 - k;
+    const Eigen::Matrix<double, 5, 1> v = eig.eigenvectors().col(col);
+    Eigen::Matrix<double, 5, 4> V;
+    for (int j = 0, c = 0; j < 5; ++j)
+      if (j != col) V.col(c++) = eig.eigenvectors().col(j);
+    const double step = step_sigmas * std::sqrt(std::max(0.0, eig.eigenvalues()(col)));
+    for (int sign : {-1, 1}) {
+      double a[4] = {0, 0, 0, 0};
+      std::vector<double> b(result.points.data(), result.points.data() + 3 * n);
+      for (int s_i = 1; s_i <= max_steps; ++s_i) {
+        const Eigen::Matrix<double, 5, 1> tv = sign * s_i * step * v;
+        ceres::Problem problem;
+        for (Eigen::Index i = 0; i < n; ++i) {
+          const Eigen::Matrix2d W0 = obs.W0.empty() ? Eigen::Matrix2d::Identity() : obs.W0[static_cast<std::size_t>(i)];
+          const Eigen::Matrix2d W1 = obs.W1.empty() ? Eigen::Matrix2d::Identity() : obs.W1[static_cast<std::size_t>(i)];
+          double* bi = b.data() + 3 * i;
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<ViewZeroResidual, 2, 3>(new ViewZeroResidual(obs.s0.col(i), W0)), nullptr, bi);
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ViewOneProfileResidual, 2, 4, 3>(
+                                       new ViewOneProfileResidual(obs.s1.col(i), W1, L, tv, V)),
+                                   nullptr, a, bi);
+        }
+        ceres::Solver::Options so;
+        so.linear_solver_type = ceres::DENSE_SCHUR;
+        so.max_num_iterations = 30;
+        so.num_threads = 1;
+        so.logging_type = ceres::SILENT;
+        ceres::Solver::Summary summary;
+        ceres::Solve(so, &problem, &summary);
+        if (!summary.IsSolutionUsable()) break;
+        PoseBound pb;
+        const Eigen::Matrix<double, 5, 1> delta = tv + V * Eigen::Map<const Eigen::Matrix<double, 4, 1>>(a);
+        poseAt(result, delta, pb.R, pb.d);
+        pb.points = Eigen::Map<const Eigen::Matrix3Xd>(b.data(), 3, n);
+        pb.cost_increase = summary.final_cost - result.final_cost;
+        pb.direction = k;
+        pb.sign = sign;
+        out.push_back(pb);
+        if (pb.cost_increase >= delta_cost) break;
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace uvs::geometry

@@ -8,6 +8,7 @@
 
 #include "experiments/plan/PlanReport.h"
 #include "experiments/plan/PlanRun.h"
+#include "experiments/plan/PlanStudy.h"
 
 namespace {
 
@@ -157,6 +158,71 @@ TEST(PlanScenario, BadInputNamesTheKey) {
   EXPECT_EQ(error(R"({"desired": {"position": [0, 0, 0.6], "angle_deg": 0}})").rfind("p.json: desired: point 1 projects to", 0), 0u);
   const PlanScenario d = PlanScenario::defaults();
   EXPECT_EQ(PlanScenario::fromJson(d.toJson(), "d").toJson(), d.toJson());
+}
+
+}  // namespace
+
+namespace {
+
+// The truth decides: an obstacle the planner was not told about, put where the executed path passes, makes
+// the run a failure that names the obstacle, when and by how much, although the controller converged.
+TEST(PlanTruth, ACollisionOfTheExecutedPathIsAFailureNamingTheObstacle) {
+  PlanScenario sc = PlanScenario::defaults();
+  sc.run_ideal = false;
+  sc.baseline_straight = sc.baseline_ibvs = sc.baseline_perspective = false;
+  const PlanOutcome clear = simulatePlan(sc, sc.seed);
+  ASSERT_TRUE(clear.success());
+  const auto& samples = clear.real->tracking.samples;
+  const Eigen::Vector3d mid = samples[samples.size() / 3].position;
+  sc.unmodelled_obstacles = {{mid, 0.03}};
+  const PlanOutcome hit = simulatePlan(sc, sc.seed);
+  ASSERT_TRUE(hit.real->tracking.converged);  // the controller believes it did well
+  EXPECT_FALSE(hit.success());
+  ASSERT_FALSE(hit.real->tracking.violations.empty());
+  const ConstraintViolation& v = hit.real->tracking.violations.front();
+  EXPECT_EQ(v.kind, ConstraintViolation::Kind::obstacle);
+  EXPECT_EQ(v.index, 1);  // after the scenario's own obstacle
+  EXPECT_GT(v.amount, 0.02);
+  EXPECT_LE(v.amount, 0.03 + 1e-9);
+  EXPECT_LT(v.first_t, samples[samples.size() / 3].t);
+  EXPECT_EQ(v.describe().rfind("obstacle 2 safe sphere was entered by the camera at t = ", 0), 0u) << v.describe();
+}
+
+// Over drawn set-ups, some plans that are safe at the estimate are not for every scene its uncertainty allows:
+// those are declined before moving (no tracking at all), naming the uncertainty; the same set-ups without the
+// uncertainty check move.
+TEST(PlanTruth, PlansUnsafeUnderTheUncertaintyAreDeclinedBeforeMoving) {
+  const PlanScenario base = PlanScenario::defaults();
+  int declined = 0;
+  for (int t = 0; t < 200 && declined < 1; ++t) {
+    PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, t));
+    const PlanOutcome o = simulatePlan(sc, sc.seed);
+    if (!o.real->ok || !o.real->plan.feasible || !o.real->declined) continue;
+    ++declined;
+    EXPECT_TRUE(o.real->tracking.samples.empty()) << t;
+    EXPECT_FALSE(o.success());
+    EXPECT_NE(o.real->decline_reason.find("3-sigma"), std::string::npos) << o.real->decline_reason;
+    sc.uncertainty.enabled = false;
+    const PlanOutcome moved = simulatePlan(sc, sc.seed);
+    EXPECT_FALSE(moved.real->declined);
+    EXPECT_FALSE(moved.real->tracking.samples.empty()) << t;
+  }
+  EXPECT_GE(declined, 1);
+}
+
+TEST(PlanTruth, TheBundleAdjustmentLowersThePoseErrorOfTheDefaultScenario) {
+  PlanScenario sc = PlanScenario::defaults();
+  sc.estimated = {sc.camera.px, sc.camera.py, sc.camera.u0, sc.camera.v0};  // noise alone
+  double linear = 0, refined = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const PlanRun r = preparePlanRun(sc, true, seed);
+    ASSERT_TRUE(r.ok) << r.failure;
+    linear += r.linear_rotation_error_deg;
+    refined += r.rotation_error_deg;
+  }
+  RecordProperty("mean rotation error over 20 draws, linear / bundle (deg)",
+                 std::to_string(linear / 20) + " / " + std::to_string(refined / 20));
+  EXPECT_LT(refined, 0.6 * linear);
 }
 
 }  // namespace

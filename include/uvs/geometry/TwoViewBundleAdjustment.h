@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "uvs/camera/UnifiedCamera.h"
+
 namespace uvs::geometry {
 
 /// A 3 x 2 orthonormal basis of the plane ⊥ s (s unit), the same for the same s.
@@ -27,6 +29,12 @@ struct BearingObservations {
   Eigen::Matrix3Xd s0, s1;                 ///< unit bearings, 3 x n each
   std::vector<Eigen::Matrix2d> W0, W1;     ///< square-root information of each tangent residual (identity if empty)
 };
+
+/// Bearings of pixels seen by two views of one camera model, each tangent residual's square-root information
+/// from isotropic pixel noise of standard deviation sigma_px carried through the lifting (its Jacobian by
+/// central differences): W = (Bᵀ ds/dp)⁻¹ / sigma. False (with *why) for a pixel the model cannot lift.
+bool bearingsFromPixels(const UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+                        double sigma_px, BearingObservations& out, std::string* why = nullptr);
 
 struct TwoViewBundleOptions {
   int max_iterations = 100;
@@ -57,6 +65,39 @@ struct TwoViewBundleResult {
 /// along their bearings. \throws std::invalid_argument on sizes that disagree.
 TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R0, const Eigen::Vector3d& d0,
                                   const Eigen::Matrix3Xd& points0, const TwoViewBundleOptions& options = {});
+
+/// The cost ½ Σ |W r|² of the observations at a given pose (|d| = 1), the points re-optimised from points0
+/// (written to `points`); infinity if that fails.
+double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                  const Eigen::Matrix3Xd& points0, Eigen::Matrix3Xd& points);
+
+/// A relative pose and scene the data allow: the bound of a profile along one principal direction.
+struct PoseBound {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d d;
+  Eigen::Matrix3Xd points;  ///< re-optimised for this pose
+  double cost_increase = 0; ///< over the minimum's cost
+  int direction = 0;        ///< 0-based principal direction of the covariance (descending variance)
+  int sign = 1;
+};
+
+/// Profile bounds of the pose: along ±each principal direction v_k of the covariance, the pose
+/// x̂ ⊞ t v_k (points re-optimised) at which the cost has risen by `delta_cost`, searched from the linear
+/// bound t = linear_sigmas sqrt(λ_k) outwards (x1.5 per step, at most 8 steps) and refined by bisection. Where
+/// the cost valley is curved or flat (small, far scenes), these bounds reach much farther than the covariance
+/// says. Needs result.covariance_ok.
+std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoViewBundleResult& result,
+                                     double delta_cost, double linear_sigmas);
+
+/// The valley of the cost along the weakest principal directions: for each of the first `directions` principal
+/// directions v_k (largest variance first) and each sign, the pose is moved along v_k in steps of
+/// step_sigmas sqrt(λ_k) while the other four pose dofs and the points are re-optimised (the profile of the
+/// cost), until the cost has risen by `delta_cost` (at most max_steps steps). Every pose visited is returned:
+/// with a small, far scene the valley is long and curved, and the truth can lie tens of degrees from the
+/// minimum with a cost rise below the confidence threshold, where the straight bounds never reach.
+std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoViewBundleResult& result,
+                                     double delta_cost, int directions = 2, double step_sigmas = 1.5,
+                                     int max_steps = 12);
 
 /// The point b (frame 0) closest to both rays s0 (from 0) and R s1 (from d): the midpoint of the common
 /// perpendicular. False when the rays are parallel or the point is behind a camera.

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -37,6 +38,8 @@ struct PixelNoise {
   }
   /// A 2D pixel offset: two draws.
   Eigen::Vector2d draw2(Random& rng) const { return Eigen::Vector2d(draw(rng), draw(rng)); }
+  /// Standard deviation of one coordinate: amplitude / sqrt(3) (uniform) or amplitude (Gaussian).
+  double standardDeviation() const { return model == Model::gaussian ? amplitude_px : amplitude_px / std::sqrt(3.0); }
   /// RMS of a point's 2D noise: amplitude sqrt(2/3) (uniform) or amplitude sqrt(2) (Gaussian).
   double pointRms() const;
 };

@@ -102,12 +102,19 @@ nlohmann::json runJson(const PlanRun& r) {
                               {"rotation_sigma_deg", ba.rotationSigma() * 180.0 / EIGEN_PI},
                               {"direction_sigma_deg", ba.directionSigma() * 180.0 / EIGEN_PI}}
              : nlohmann::json(nullptr)}};
+  j["declined"] = r.declined;
+  j["decline_reason"] = r.decline_reason;
+  j["uncertainty"] = {{"description", r.uncertainty},
+                      {"robust_clearance", finiteOrNull(r.robust.clearance)},
+                      {"robust_depth_margin", finiteOrNull(r.robust.depth)},
+                      {"replans", r.robust_rounds},
+                      {"safe_under_uncertainty", !r.declined && !r.uncertainty.empty()}};
   j["metric_scale"] = {{"measured_baseline_m", r.measured_baseline_m > 0 ? nlohmann::json(r.measured_baseline_m)
                                                                        : nlohmann::json(nullptr)},
                         {"controller_metres_per_unit", r.metres_per_unit}};
   j["length_scale"] = r.problem.length_scale;
   j["pixel_scale"] = r.problem.pixel_scale;
-  j["tracking"] = p.feasible ? trackingJson(r.tracking) : nlohmann::json(nullptr);
+  j["tracking"] = p.feasible && !r.declined ? trackingJson(r.tracking) : nlohmann::json(nullptr);
   return j;
 }
 

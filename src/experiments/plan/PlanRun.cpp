@@ -3,6 +3,7 @@
 #include <visp3/core/vpThetaUVector.h>
 #include <visp3/robot/vpSimulatorCamera.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "uvs/control/IbvsController.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/PlannedTrajectory.h"
+#include "uvs/planning/RobustCertificate.h"
 #include "uvs/sim/Random.h"
 #include "uvs/sim/SimulatedCamera.h"
 
@@ -24,6 +26,7 @@ using namespace uvs::sim;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 Eigen::Vector3d thetaU(const Eigen::Matrix3d& R) {
   const Eigen::AngleAxisd aa(R);
@@ -185,47 +188,17 @@ TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const
 Truth truthOf(const PlanScenario& sc) {
   Truth truth{sc.camera.make(), Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(sc.points.size())), sc.desired.wMc(),
               sc.obstacles, sc.dead_zone_px};
+  truth.obstacles.insert(truth.obstacles.end(), sc.unmodelled_obstacles.begin(), sc.unmodelled_obstacles.end());
   for (std::size_t i = 0; i < sc.points.size(); ++i) truth.points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
   return truth;
-}
-
-// Bearings of the measured pixels through the model, each tangent residual whitened by the pixel noise carried
-// through the lifting (its Jacobian by central differences), so that the adjustment's covariance is the pose's.
-bool bearingsOf(const UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
-                const PixelNoise& noise, geometry::BearingObservations& obs, std::string& why) {
-  // The pixel noise's standard deviation; a nominal 0.5 px when there is none (it then only weights).
-  const double sigma = noise.amplitude_px == 0.0 ? 0.5
-                       : noise.model == PixelNoise::Model::gaussian ? noise.amplitude_px
-                                                                    : noise.amplitude_px / std::sqrt(3.0);
-  const Eigen::Index n = p0.cols();
-  obs.s0.resize(3, n);
-  obs.s1.resize(3, n);
-  for (int view = 0; view < 2; ++view) {
-    const Eigen::Matrix2Xd& p = view == 0 ? p0 : p1;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Vector3d s, sp, sm;
-      Eigen::Matrix<double, 3, 2> J;
-      why = "point " + std::to_string(i + 1) + " cannot be lifted (at the edge of the model's domain)";
-      if (!model.lift(p.col(i), s)) return false;
-      for (int k = 0; k < 2; ++k) {
-        const double h = 1e-3;
-        const Eigen::Vector2d dp = Eigen::Vector2d::Unit(k) * h;
-        if (!model.lift(p.col(i) + dp, sp) || !model.lift(p.col(i) - dp, sm)) return false;
-        J.col(k) = (sp - sm) / (2 * h);
-      }
-      const Eigen::Matrix2d A = geometry::tangentBasis(s).transpose() * J;  // d r / d p
-      (view == 0 ? obs.s0 : obs.s1).col(i) = s;
-      (view == 0 ? obs.W0 : obs.W1).push_back(A.inverse() / sigma);
-    }
-  }
-  return true;
 }
 
 // Two-view bundle adjustment on the unit sphere from every candidate pose (the RANSAC solutions and the
 // linear refits); the lowest cost wins. Points that a candidate cannot triangulate start on their bearing
 // at the median range of the others.
 geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations& obs,
-                                             const std::vector<geometry::RelativePose>& candidates) {
+                                             const std::vector<geometry::RelativePose>& candidates,
+                                             std::vector<geometry::TwoViewBundleResult>* all = nullptr) {
   geometry::TwoViewBundleResult best;
   best.failure = "no candidate pose";
   const Eigen::Index n = obs.s0.cols();
@@ -245,6 +218,7 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
     for (Eigen::Index i = 0; i < n; ++i)
       if (!good[static_cast<std::size_t>(i)]) b0.col(i) = r * obs.s0.col(i);
     geometry::TwoViewBundleResult res = geometry::refineTwoView(obs, c.R, d, b0);
+    if (res.ok && all) all->push_back(res);
     if (res.ok && (!best.ok || res.final_cost < best.final_cost)) best = res;
     if (!best.ok && !res.ok) best.failure = res.failure;
   }
@@ -304,15 +278,29 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   errors(pose->R, pose->d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
   Eigen::Matrix3Xd b = geometry::triangulate(m0, m1, pose->R, pose->d);
   if (sc.pose_refinement == PlanScenario::PoseRefinement::bundle) {
+    // The pixel noise's standard deviation; a nominal 0.5 px without noise (it then only weights).
+    const double sigma = noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation();
     geometry::BearingObservations obs;
-    if (!bearingsOf(model, p0, p1, real ? sc.noise.pixelNoise() : PixelNoise{}, obs, why)) {
+    if (!geometry::bearingsFromPixels(model, p0, p1, sigma, obs, &why)) {
       run.failure = "pose refinement failed: " + why;
       return run;
     }
     std::vector<geometry::RelativePose> starts = {*pose};
     if (pose->method == "essential")
       for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
-    run.bundle = refineOnSphere(obs, starts);
+    std::vector<geometry::TwoViewBundleResult> minima;
+    run.bundle = refineOnSphere(obs, starts, &minima);
+    run.bearings = obs;
+    // Other minima the data cannot rule out at the scenario's confidence (cost within half the chi-square
+    // quantile of 5 pose dofs) are rival truths the plan must also be safe for.
+    const double c = sc.uncertainty.confidence_sigma, delta = 0.5 * (5.0 + 3.0 * c * std::sqrt(10.0));
+    for (const auto& m : minima)
+      if (m.final_cost <= run.bundle.final_cost + delta &&
+          (angleDeg(m.R.transpose() * run.bundle.R) > 0.5 || std::acos(std::clamp(m.d.dot(run.bundle.d), -1.0, 1.0)) > 0.01)) {
+        bool known = false;
+        for (const auto& r : run.rival_minima) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
+        if (!known) run.rival_minima.push_back(m);
+      }
     if (!run.bundle.ok) {
       run.failure = "pose refinement failed: " + run.bundle.failure;
       return run;
@@ -341,7 +329,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   pb.points = b;
   pb.R_goal = run.pose.R;
   pb.d_goal = run.pose.d * scale;
-  for (const auto& o : truth.obstacles) pb.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
+  for (const auto& o : sc.obstacles) pb.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
   if (sc.dead_zone_px > 0) pb.dead_zone = planning::DeadZone{Eigen::Vector2d(model.u0(), model.v0()), sc.dead_zone_px};
   pb.image_margin_px = sc.image_margin_px;
   pb.min_depth = sc.min_depth;
@@ -368,6 +356,129 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   return run;
 }
 
+// The calibration's uncertainty: the intrinsics at ±c sigma one at a time (focal lengths relative, principal
+// point in pixels); for each, the measured pixels lifted again, the bundle adjustment redone from the estimate,
+// and the planned pixels lifted by that camera when the plan is certified.
+void intrinsicsHypotheses(const PlanScenario& sc, const PlanRun& run, double scale,
+                          std::vector<planning::SceneHypothesis>& hyps) {
+  const auto& u = sc.uncertainty;
+  if (!(u.focal_sigma_rel > 0) && !(u.principal_sigma_px > 0)) return;
+  const UnifiedCamera& K = run.problem.camera;
+  const double c = u.confidence_sigma, sigma = sc.noise.amplitude_px > 0 ? sc.noise.pixelNoise().standardDeviation() : 0.5;
+  const char* names[4] = {"px", "py", "u0", "v0"};
+  for (int k = 0; k < 4; ++k)
+    for (int sign : {-1, 1}) {
+      double q[4] = {K.px(), K.py(), K.u0(), K.v0()};
+      q[k] += sign * c * (k < 2 ? u.focal_sigma_rel * q[k] : u.principal_sigma_px);
+      const UnifiedCamera cam(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
+      geometry::BearingObservations obs;
+      if (!geometry::bearingsFromPixels(cam, run.measured_start, run.measured_goal, sigma, obs)) continue;
+      geometry::TwoViewBundleOptions o;
+      o.compute_covariance = false;
+      const geometry::TwoViewBundleResult r = geometry::refineTwoView(obs, run.bundle.R, run.bundle.d, run.bundle.points, o);
+      if (!r.ok) continue;
+      planning::SceneHypothesis h;
+      h.points = r.points * scale;
+      h.R_goal = r.R;
+      h.d_goal = r.d * scale;
+      h.camera = cam;
+      h.label = std::string(names[k]) + (sign > 0 ? " +" : " -") + numberText(c) + " sigma";
+      hyps.push_back(h);
+    }
+}
+
+// The hypotheses of the estimate at the scenario's confidence c: the estimate itself, the profile bounds of the
+// pose along the covariance's principal directions, the metric scale at ±c of its own spread (the robot's
+// measured |d|: uniform relative error, sigma = e / sqrt 3), rival minima, and the calibration's uncertainty.
+std::vector<planning::SceneHypothesis> hypothesesOf(const PlanScenario& sc, const PlanRun& run, double scale) {
+  const geometry::TwoViewBundleResult& ba = run.bundle;
+  const double c = sc.uncertainty.confidence_sigma;
+  std::vector<planning::SceneHypothesis> hyps;
+  auto scene = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& d, double k, const std::string& label) {
+    planning::SceneHypothesis h;
+    h.points = ba.points;
+    for (Eigen::Index i = 0; i < ba.points.cols(); ++i) {
+      Eigen::Vector3d b;
+      if (geometry::triangulateBearings(run.bearings.s0.col(i), run.bearings.s1.col(i), R, d, b)) h.points.col(i) = b;
+    }
+    h.points *= k;
+    h.R_goal = R;
+    h.d_goal = d * k;
+    h.label = label;
+    hyps.push_back(h);
+  };
+  scene(ba.R, ba.d, scale, "the estimate");  // resection reproduces the planned path: a check of the check
+  // The profile bounds of the pose at c sigma (the cost up by c²/2 with the points re-optimised): where the
+  // cost valley is curved, farther than the covariance's c sqrt(λ).
+  // And the valley of the cost along the two weakest directions, every pose visited up to the same rise.
+  auto add = [&](const geometry::PoseBound& pb, const std::string& kind) {
+    planning::SceneHypothesis h;
+    h.points = pb.points * scale;
+    h.R_goal = pb.R;
+    h.d_goal = pb.d * scale;
+    char label[96];
+    std::snprintf(label, sizeof label, "%s %d%s (cost +%.2g)", kind.c_str(), pb.direction + 1, pb.sign > 0 ? "+" : "-",
+                  pb.cost_increase);
+    h.label = label;
+    hyps.push_back(h);
+  };
+  for (const auto& pb : geometry::profileBounds(run.bearings, ba, 0.5 * c * c, c)) add(pb, "pose bound along direction");
+  for (const auto& pb : geometry::profileValley(run.bearings, ba, 0.5 * c * c)) add(pb, "cost valley along direction");
+  if (sc.scale == PlanScenario::Scale::robot && sc.scale_error > 0)
+    for (int sign : {-1, 1})
+      scene(ba.R, ba.d, scale * (1 + sign * c * sc.scale_error / std::sqrt(3.0)),
+            std::string("scale ") + (sign > 0 ? "+" : "-") + numberText(c) + " sigma");
+  for (std::size_t k = 0; k < run.rival_minima.size(); ++k)
+    scene(run.rival_minima[k].R, run.rival_minima[k].d, scale, "rival minimum " + std::to_string(k + 1));
+  intrinsicsHypotheses(sc, run, scale, hyps);
+  return hyps;
+}
+
+// Certifies the nominal plan under the hypotheses; while it is not safe, plans again with the obstacle that
+// failed grown by its deficit (and the depth bound raised), up to `rounds` times. A plan still unsafe is
+// declined, naming the uncertainty.
+void planUnderUncertainty(const PlanScenario& sc, PlanRun& run) {
+  const auto& ba = run.bundle;
+  char sigmas[160];
+  std::snprintf(sigmas, sizeof sigmas, "rotation %g-sigma %.2g deg, translation direction %g-sigma %.2g deg",
+                sc.uncertainty.confidence_sigma, sc.uncertainty.confidence_sigma * ba.rotationSigma() * kDegPerRad,
+                sc.uncertainty.confidence_sigma, sc.uncertainty.confidence_sigma * ba.directionSigma() * kDegPerRad);
+  run.uncertainty = sigmas;
+  if (!ba.ok || !ba.covariance_ok) {
+    run.declined = true;
+    run.decline_reason = "the images do not determine the relative pose (its covariance is singular)";
+    return;
+  }
+  const std::vector<planning::SceneHypothesis> hyps = hypothesesOf(sc, run, run.problem.d_goal.norm());
+  planning::PlanningProblem inflated = run.problem;
+  for (int round = 0;; ++round) {
+    run.robust = planning::certifyUnderHypotheses(run.problem, run.plan.path, hyps);
+    run.robust_rounds = round;
+    if (run.robust.safe(sc.uncertainty.clearance_margin_m)) return;
+    if (round == sc.uncertainty.rounds) break;
+    const double margin = sc.uncertainty.clearance_margin_m;
+    if (run.robust.resected && run.robust.clearance <= margin && run.robust.obstacle >= 0)
+      inflated.obstacles[static_cast<std::size_t>(run.robust.obstacle)].radius += 2 * margin - run.robust.clearance;
+    if (run.robust.resected && run.robust.depth <= 0) inflated.min_depth += margin - run.robust.depth;
+    const planning::PlanResult again = planning::plan(inflated, sc.planner);
+    if (!again.feasible) break;
+    run.plan = again;
+  }
+  char why[320];
+  const auto& m = run.robust;
+  const std::string hyp = m.hypothesis >= 0 ? hyps[static_cast<std::size_t>(m.hypothesis)].label : "?";
+  if (!m.resected)
+    std::snprintf(why, sizeof why, "%s: the planned images cannot be shown by any camera pose under '%s'", sigmas, hyp.c_str());
+  else if (m.clearance <= sc.uncertainty.clearance_margin_m)
+    std::snprintf(why, sizeof why, "%s: no path keeps obstacle %d clear by %.3g m (clearance %.3g m at w = %.2f under '%s')",
+                  sigmas, m.obstacle + 1, sc.uncertainty.clearance_margin_m, m.clearance, m.w, hyp.c_str());
+  else
+    std::snprintf(why, sizeof why, "%s: no path keeps point %d in front of the camera (under '%s', w = %.2f)", sigmas,
+                  m.point + 1, hyp.c_str(), m.w);
+  run.declined = true;
+  run.decline_reason = why;
+}
+
 PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
   PlanRun run = prepare(sc, truth, real, rng);
   if (!run.ok) return run;
@@ -376,8 +487,9 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
   const UnifiedCamera& model = run.problem.camera;
   const planning::PlanningProblem& pb = run.problem;
 
-  // 5. Plan and sample the planned trajectories.
+  // 5. Plan, keep the plan only if it is safe for every scene the estimate's uncertainty allows, and sample it.
   run.plan = planning::plan(pb, sc.planner);
+  if (run.plan.feasible && sc.uncertainty.enabled && real) planUnderUncertainty(sc, run);  // the ideal run has exact data
   run.planned = samplePlan(pb, run.plan.path, 400);
   run.unified_image_inside = run.virtual_plane_inside = true;
   for (const PlannedSample& s : run.planned)
@@ -385,7 +497,7 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
       if (!(std::isfinite(s.unified(0, i)) && cam.isInsideImage(s.unified.col(i)))) run.unified_image_inside = false;
       if (!(std::isfinite(s.virtual_px(0, i)) && cam.isInsideImage(s.virtual_px.col(i)))) run.virtual_plane_inside = false;
     }
-  if (!run.plan.feasible) return run;
+  if (!run.plan.feasible || run.declined) return run;
 
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s, run.metres_per_unit);
@@ -423,7 +535,8 @@ std::string ConstraintViolation::describe() const {
 
 bool PlanOutcome::success() const {
   for (const auto* r : {&ideal, &real})
-    if (*r && !((*r)->ok && (*r)->plan.feasible && (*r)->tracking.converged && (*r)->tracking.violations.empty()))
+    if (*r && !((*r)->ok && (*r)->plan.feasible && !(*r)->declined && (*r)->tracking.converged &&
+                (*r)->tracking.violations.empty()))
       return false;
   return ideal.has_value() || real.has_value();
 }

@@ -18,6 +18,7 @@
 #include "uvs/geometry/TwoView.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/Planner.h"
+#include "uvs/planning/RobustCertificate.h"
 #include "experiments/plan/PlanScenario.h"
 
 namespace uvs::exp {
@@ -85,6 +86,13 @@ struct PlanRun {
   double linear_rotation_error_deg = 0.0;     ///< the same before the refinement (RANSAC and linear refit)
   double linear_translation_direction_error_deg = 0.0;
   geometry::TwoViewBundleResult bundle;       ///< the bundle adjustment on the sphere, with the pose covariance
+  geometry::BearingObservations bearings;     ///< the measured bearings it used
+  std::vector<geometry::TwoViewBundleResult> rival_minima;  ///< other minima as plausible as the best
+  std::string uncertainty;                    ///< the estimate's uncertainty at the scenario's confidence, in words
+  planning::RobustMargin robust;              ///< the plan's margins under the estimate's hypotheses
+  int robust_rounds = 0;                      ///< re-plans with grown obstacles before it was safe (or declined)
+  bool declined = false;                      ///< no plan is safe under the uncertainty: the camera did not move
+  std::string decline_reason;
   double planning_scale = 1.0;                ///< metres per planning unit, for the figures (unknown scale: |d_true|)
   double metres_per_unit = 1.0;               ///< what the controller takes a planning unit to be (its ranges)
   double measured_baseline_m = 0.0;           ///< scale robot: the robot's measured |d|

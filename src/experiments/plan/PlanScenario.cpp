@@ -41,6 +41,31 @@ std::vector<Eigen::Vector2d> pips(int n) {
   }
 }
 
+void readObstacles(ObjectReader& r, const char* key, std::vector<ObstacleConfig>& out) {
+  if (!r.has(key)) {
+    r.raw(key);
+    return;
+  }
+  const nlohmann::json& list = r.raw(key);
+  if (!list.is_array()) r.fail(key, "must be a list of {centre, radius}");
+  std::vector<ObstacleConfig> obs;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    ObjectReader o(list[i], r.source(), r.name(key) + "[" + std::to_string(i + 1) + "]");
+    ObstacleConfig c;
+    o.vector3("centre", c.centre);
+    o.number("radius", c.radius, 0.0, std::numeric_limits<double>::infinity(), true);
+    o.finish();
+    obs.push_back(c);
+  }
+  out = obs;
+}
+
+nlohmann::json obstaclesJson(const std::vector<ObstacleConfig>& obstacles) {
+  nlohmann::json obs = nlohmann::json::array();
+  for (const auto& o : obstacles) obs.push_back({{"centre", {o.centre.x(), o.centre.y(), o.centre.z()}}, {"radius", o.radius}});
+  return obs;
+}
+
 void readRange(ObjectReader& r, const char* key, std::array<double, 2>& range, double lo, double hi) {
   std::vector<double> v(range.begin(), range.end());
   r.numbers(key, v, 2, lo, hi);
@@ -106,22 +131,20 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   s.estimated.read(r.child("estimated_camera"));
   r.vector3List("points", s.points, 4);
   s.desired.read(r.child("desired"));
-  if (r.has("obstacles")) {
-    const nlohmann::json& list = r.raw("obstacles");
-    if (!list.is_array()) r.fail("obstacles", "must be a list of {centre, radius}");
-    std::vector<ObstacleConfig> obs;
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      ObjectReader o(list[i], source, "obstacles[" + std::to_string(i + 1) + "]");
-      ObstacleConfig c;
-      o.vector3("centre", c.centre);
-      o.number("radius", c.radius, 0.0, kInf, true);
-      o.finish();
-      obs.push_back(c);
-    }
-    s.obstacles = obs;
-  }
+  readObstacles(r, "obstacles", s.obstacles);
+  readObstacles(r, "unmodelled_obstacles", s.unmodelled_obstacles);
   r.number("dead_zone_px", s.dead_zone_px, 0.0, kInf);
   readStudyRanges(r.child("study"), s.study);
+  {
+    ObjectReader u = r.child("uncertainty");
+    u.boolean("enabled", s.uncertainty.enabled);
+    u.number("confidence_sigma", s.uncertainty.confidence_sigma, 0.0, 10.0, true);
+    u.integer("rounds", s.uncertainty.rounds, 0, 10);
+    u.number("clearance_margin_m", s.uncertainty.clearance_margin_m, 0.0, 10.0);
+    u.number("focal_sigma_rel", s.uncertainty.focal_sigma_rel, 0.0, 0.5);
+    u.number("principal_sigma_px", s.uncertainty.principal_sigma_px, 0.0, 1000.0);
+    u.finish();
+  }
   r.choice("scale", s.scale, kScales);
   r.number("scale_error", s.scale_error, 0.0, 0.5);
   if (s.scale == Scale::unknown && !s.obstacles.empty())
@@ -184,8 +207,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
 nlohmann::json PlanScenario::toJson() const {
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : points) pts.push_back(vec(p));
-  nlohmann::json obs = nlohmann::json::array();
-  for (const auto& o : obstacles) obs.push_back({{"centre", vec(o.centre)}, {"radius", o.radius}});
+  const nlohmann::json obs = obstaclesJson(obstacles);
   return {{"name", name},
           {"description", description},
           {"seed", seed},
@@ -195,6 +217,11 @@ nlohmann::json PlanScenario::toJson() const {
           {"desired", desired.toJson()},
           {"obstacles", obs},
           {"dead_zone_px", dead_zone_px},
+          {"uncertainty",
+           {{"enabled", uncertainty.enabled}, {"confidence_sigma", uncertainty.confidence_sigma},
+            {"rounds", uncertainty.rounds}, {"clearance_margin_m", uncertainty.clearance_margin_m},
+            {"focal_sigma_rel", uncertainty.focal_sigma_rel}, {"principal_sigma_px", uncertainty.principal_sigma_px}}},
+          {"unmodelled_obstacles", obstaclesJson(unmodelled_obstacles)},
           {"study", rangesJson(study)},
           {"scale", nameOf(scale, kScales)},
           {"scale_error", scale_error},

@@ -13,6 +13,7 @@
 /// points:    [[x, y, z], ...]    scene points in c0 (metres), at least 5 (non-planar) or 4 (planar)
 /// desired:   {position, axis, angle_deg}                  desired camera pose in c0
 /// obstacles: [{centre: [x, y, z], radius}]                spheres in c0 (metres); radius = safe distance
+/// unmodelled_obstacles: [{centre, radius}]               in the world but not told to the planner (truth only)
 /// dead_zone_px: number                                    radius of the catadioptric blind spot around (u0, v0); 0 = none
 /// scale: robot | known | unknown   where the planner's metric scale comes from (see PlanScenario::Scale)
 /// scale_error: number              robot: relative error of the measured |d| (drawn per run), default 0.01
@@ -26,6 +27,7 @@
 /// noise:    {model, amplitude_px}                         the real run's pixel noise
 /// runs:     {ideal, real}                                 booleans
 /// baselines: {straight, ibvs, perspective}                booleans
+/// uncertainty: {enabled, confidence_sigma, rounds, clearance_margin_m}   planning under the pose covariance
 /// study:    {distance_factor, angle_deg, roll_deg, obstacle_fraction, obstacle_radius_m: [min, max],
 ///            obstacle_offset_m}                           the set-ups of `uvs plan study` (PlanStudyRanges)
 /// \endcode
@@ -81,6 +83,9 @@ struct PlanScenario {
   std::vector<Eigen::Vector3d> points;
   PoseConfig desired;
   std::vector<ObstacleConfig> obstacles;
+  /// Obstacles in the world that the planner is not told about (a what-if; the truth checks them, numbered
+  /// after the known ones).
+  std::vector<ObstacleConfig> unmodelled_obstacles;
   double dead_zone_px = 0.0;
   /// Where the metric scale of the two-view reconstruction comes from (two views fix it only up to |d|):
   /// - robot: |d| from the robot's own measured motion between the two views (it was at the desired pose
@@ -90,6 +95,20 @@ struct PlanScenario {
   ///   and the controller takes |d| = 1 m for its ranges (its feed-forward is then off by the factor |d|).
   enum class Scale { robot, known, unknown } scale = Scale::robot;
   double scale_error = 0.01;
+  /// Planning under the estimate's uncertainty (key `uncertainty`): the plan must keep every obstacle clear
+  /// and every point in front for each sigma-point hypothesis at confidence_sigma (RobustCertificate.h);
+  /// otherwise it is planned again with the failing obstacle grown, up to `rounds` times, then declined.
+  struct Uncertainty {
+    bool enabled = true;
+    double confidence_sigma = 3.0;
+    int rounds = 3;
+    /// The clearance every hypothesis must keep (it covers the gaps between the sampled hypotheses), and the
+    /// step by which a failing obstacle is grown beyond its deficit.
+    double clearance_margin_m = 0.01;
+    /// The calibration's uncertainty (the planner's K is an estimate): 1-sigma relative error of px, py and
+    /// error of u0, v0 in pixels; each at ±confidence_sigma gives a hypothesis (0: none).
+    double focal_sigma_rel = 0.01, principal_sigma_px = 2.0;
+  } uncertainty;
   PlanStudyRanges study;
   geometry::PoseMethod pose_estimation = geometry::PoseMethod::automatic;
   /// bundle: the two-view bundle adjustment on the unit sphere after the linear estimate (its covariance is

@@ -76,6 +76,10 @@ study::TrialRow classify(const PlanRun& r) {
     row.outcome = study::Outcome::declined;
     row.reason = "no feasible plan";
     row.message = r.plan.status + "; worst margin " + r.plan.certificate.worst().kind;
+  } else if (r.declined) {
+    row.outcome = study::Outcome::declined;
+    row.reason = "uncertainty";
+    row.message = r.decline_reason;
   } else if (!r.tracking.violations.empty()) {
     row.outcome = study::Outcome::failed;
     row.reason = std::string("violated: ") + toString(r.tracking.violations.front().kind);
@@ -91,7 +95,8 @@ study::TrialRow classify(const PlanRun& r) {
 const std::vector<std::string> kColumns = {
     "desired_angle_deg",  "distance_factor",     "obstacle_radius_m",          "rotation_error_deg",
     "translation_direction_error_deg", "G_star", "min_obstacle_clearance_m", "min_image_margin_px",
-    "max_deviation_px",   "final_image_error_px", "final_translation_error_m"};
+    "max_deviation_px",   "final_image_error_px", "final_translation_error_m", "rotation_sigma_deg",
+    "robust_clearance_m", "replans", "ba_cost", "rivals"};
 
 }  // namespace
 
@@ -148,7 +153,7 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
         g /= double(s.points.size());
         const Eigen::Vector3d c1 = s.desired.position;
         const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
-        const bool moved = r.ok && r.plan.feasible;
+        const bool moved = r.ok && r.plan.feasible && !r.declined;
         const auto& t = r.tracking;
         row.values = {angle,
                       (g - c1).norm() / g.norm(),
@@ -160,7 +165,12 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
                       moved ? t.min_image_margin_px : kNaN,
                       moved ? t.max_deviation_px : kNaN,
                       moved ? t.final_image_error_px : kNaN,
-                      moved ? t.final_translation_error_m : kNaN};
+                      moved ? t.final_translation_error_m : kNaN,
+                      r.bundle.covariance_ok ? r.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
+                      std::isfinite(r.robust.clearance) ? r.robust.clearance : kNaN,
+                      double(r.robust_rounds),
+                      r.bundle.ok ? r.bundle.final_cost : kNaN,
+                      double(r.rival_minima.size())};
         table.rows[slot] = std::move(row);
       },
       progress);

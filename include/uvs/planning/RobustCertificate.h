@@ -1,0 +1,58 @@
+#pragma once
+/// \file RobustCertificate.h
+/// Certifying a plan against the uncertainty of the estimate it was planned on.
+///
+/// The executed motion tracks the planned *image* trajectory p̄(w), not the planned poses: if the truth is a
+/// scene b_h and goal (R_h, d_h) other than the estimate, the camera that shows p̄(w) is at another pose. For
+/// every hypothesis h (a scene the estimate's covariance allows, e.g. its sigma points) and every sampled w,
+/// that pose is recovered by resection (Gauss-Newton on the bearings of p̄(w) against b_h, from the previous
+/// w's pose), and the constraints that depend on it are checked: the camera centre outside every obstacle's
+/// safe sphere and every point in front of the camera (depth > min_depth). The image constraints are those
+/// of p̄(w) itself, which the nominal certificate already holds.
+///
+/// Frames and units: c0 (the start camera) and the planning units of the problem.
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uvs/planning/Planner.h"
+
+namespace uvs::planning {
+
+/// A possible truth: the scene and the goal pose (c0Rc1, centre of the goal camera in c0).
+struct SceneHypothesis {
+  Eigen::Matrix3Xd points;
+  Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d d_goal = Eigen::Vector3d::Zero();
+  std::string label;  ///< e.g. "rotation +3 sigma"
+  /// The camera that lifts the planned pixels to bearings under this hypothesis (other intrinsics than the
+  /// planner's); unset: the problem's.
+  std::optional<UnifiedCamera> camera;
+};
+
+struct RobustMargin {
+  double clearance = 0.0;  ///< min over hypotheses and w of |c - o| - a (planning units)
+  int obstacle = -1;       ///< the obstacle of that minimum (0-based; -1 without obstacles)
+  double depth = 0.0;      ///< min over hypotheses, w and points of the depth minus min_depth
+  int point = -1;
+  int hypothesis = -1;     ///< the hypothesis of the worse of the two (index into the list)
+  double w = 0.0;
+  bool resected = true;    ///< false if a pose could not be recovered (the hypothesis then counts as unsafe)
+  /// Every obstacle clear by more than `clearance` (planning units) and every point in front, for every
+  /// hypothesis. A margin covers the gaps between the sampled hypotheses.
+  bool safe(double min_clearance = 0.0) const { return resected && clearance > min_clearance && depth > 0.0; }
+};
+
+/// \param samples the number of w samples in [0, 1] (>= 2).
+RobustMargin certifyUnderHypotheses(const PlanningProblem& problem, const PolynomialPath& path,
+                                    const std::vector<SceneHypothesis>& hypotheses, int samples = 101);
+
+/// The camera pose (orientation c0Rc, centre c in c0) whose view of `points` best matches the unit bearings
+/// (3 x n, same order) in tangent-plane least squares, by Gauss-Newton from (R, c). False if it diverges.
+bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings, Eigen::Matrix3d& R,
+                        Eigen::Vector3d& c, int iterations = 10);
+
+}  // namespace uvs::planning

@@ -1,0 +1,156 @@
+// Two-view bundle adjustment on the unit sphere: exact without noise from a perturbed start, better than the
+// linear estimate under noise, and a covariance that agrees with the spread of a Monte Carlo (NEES).
+#include "uvs/geometry/TwoViewBundleAdjustment.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <random>
+
+#include "uvs/geometry/TwoView.h"
+
+namespace {
+
+using namespace uvs::geometry;
+using uvs::UnifiedCamera;
+
+// A fisheye camera (xi = 1) seeing a small non-planar cluster from two poses 70 deg apart.
+struct Scene {
+  UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
+  Eigen::Matrix3Xd b;  // frame 0, |d| = 1 units
+  Eigen::Matrix3d R;
+  Eigen::Vector3d d;
+  Eigen::Matrix2Xd p0, p1;  // noise-free pixels
+  Scene() {
+    std::mt19937_64 g(5);
+    std::uniform_real_distribution<double> u(-0.25, 0.25);
+    const Eigen::Vector3d target(0.2, -0.1, 1.0);
+    R = Eigen::AngleAxisd(70.0 * EIGEN_PI / 180, Eigen::Vector3d(0.1, 1.0, 0.2).normalized()).toRotationMatrix();
+    d = target - R.col(2) * target.norm();
+    const double s = 1.0 / d.norm();
+    d *= s;
+    const int n = 15;
+    b.resize(3, n);
+    p0.resize(2, n);
+    p1.resize(2, n);
+    for (int i = 0; i < n; ++i) {
+      b.col(i) = s * (target + Eigen::Vector3d(u(g), u(g), u(g)));
+      Eigen::Vector2d q0, q1;
+      EXPECT_TRUE(cam.project(b.col(i), q0) && cam.project(R.transpose() * (b.col(i) - d), q1));
+      p0.col(i) = q0;
+      p1.col(i) = q1;
+    }
+  }
+};
+
+double rotationErrorDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(Eigen::Matrix3d(A.transpose() * B)).angle() * 180 / EIGEN_PI;
+}
+
+TEST(TwoViewBundle, RecoversTheTruthWithoutNoiseFromAPerturbedStart) {
+  const Scene sc;
+  BearingObservations obs;
+  ASSERT_TRUE(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5, obs));
+  const Eigen::Matrix3d R0 = Eigen::AngleAxisd(0.08, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix() * sc.R;
+  const Eigen::Vector3d d0 = (sc.d + Eigen::Vector3d(0.05, -0.04, 0.03)).normalized();
+  const Eigen::Matrix3Xd b0 = sc.b * 1.1;
+  const TwoViewBundleResult r = refineTwoView(obs, R0, d0, b0);
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_LT(rotationErrorDeg(r.R, sc.R), 1e-6);
+  EXPECT_LT((r.d - sc.d).norm(), 1e-8);
+  EXPECT_LT((r.points - sc.b).norm(), 1e-6);
+  EXPECT_LT(r.final_cost, 1e-12);
+  EXPECT_GT(r.initial_cost, 1.0);
+  EXPECT_TRUE(r.covariance_ok);
+}
+
+TEST(TwoViewBundle, LowersThePoseErrorOfTheLinearEstimateUnderNoise) {
+  const Scene sc;
+  std::mt19937_64 g(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  double linear = 0, refined = 0;
+  int runs = 0;
+  for (int k = 0; k < 40; ++k) {
+    Eigen::Matrix2Xd p0 = sc.p0, p1 = sc.p1;
+    for (Eigen::Index i = 0; i < p0.size(); ++i) p0.data()[i] += noise(g), p1.data()[i] += noise(g);
+    Eigen::Matrix2Xd m0(2, p0.cols()), m1(2, p0.cols());
+    for (Eigen::Index i = 0; i < p0.cols(); ++i) {
+      Eigen::Vector2d a, c;
+      ASSERT_TRUE(sc.cam.normalizedToVirtualPlane(sc.cam.pixelToNormalized(p0.col(i)), a));
+      ASSERT_TRUE(sc.cam.normalizedToVirtualPlane(sc.cam.pixelToNormalized(p1.col(i)), c));
+      m0.col(i) = a;
+      m1.col(i) = c;
+    }
+    TwoViewOptions o;
+    o.method = PoseMethod::essential;
+    const auto pose = estimateRelativePose(m0, m1, o);
+    if (!pose) continue;
+    BearingObservations obs;
+    ASSERT_TRUE(bearingsFromPixels(sc.cam, p0, p1, 1.0, obs));
+    Eigen::Matrix3Xd b0(3, p0.cols());
+    for (Eigen::Index i = 0; i < p0.cols(); ++i) {
+      Eigen::Vector3d bi = obs.s0.col(i);
+      triangulateBearings(obs.s0.col(i), obs.s1.col(i), pose->R, pose->d, bi);
+      b0.col(i) = bi;
+    }
+    const TwoViewBundleResult r = refineTwoView(obs, pose->R, pose->d, b0);
+    if (!r.ok) continue;
+    linear += rotationErrorDeg(pose->R, sc.R);
+    refined += rotationErrorDeg(r.R, sc.R);
+    ++runs;
+  }
+  ASSERT_GT(runs, 30);
+  RecordProperty("mean rotation error, linear (deg)", std::to_string(linear / runs));
+  RecordProperty("mean rotation error, bundle adjustment (deg)", std::to_string(refined / runs));
+  EXPECT_LT(refined, 0.7 * linear) << "linear " << linear / runs << " deg, refined " << refined / runs << " deg";
+}
+
+TEST(TwoViewBundle, CovarianceAgreesWithTheSpreadOfAMonteCarlo) {
+  // Gaussian pixel noise of 0.5 px; the normalised estimation error squared e^T C^-1 e of the 5 pose dofs
+  // averages 5 when the covariance is right (chi-square with 5 dofs).
+  const Scene sc;
+  const double sigma = 0.5;
+  std::mt19937_64 g(23);
+  std::normal_distribution<double> noise(0.0, sigma);
+  double nees = 0;
+  int runs = 0;
+  for (int k = 0; k < 200; ++k) {
+    Eigen::Matrix2Xd p0 = sc.p0, p1 = sc.p1;
+    for (Eigen::Index i = 0; i < p0.size(); ++i) p0.data()[i] += noise(g), p1.data()[i] += noise(g);
+    BearingObservations obs;
+    ASSERT_TRUE(bearingsFromPixels(sc.cam, p0, p1, sigma, obs));
+    const TwoViewBundleResult r = refineTwoView(obs, sc.R, sc.d, sc.b);
+    if (!r.ok || !r.covariance_ok) continue;
+    // The error in the covariance's tangent space: R_true = exp([dθ]x) R, d_true ≈ normalise(d + B dd).
+    const Eigen::AngleAxisd aa(Eigen::Matrix3d(sc.R * r.R.transpose()));
+    Eigen::Matrix<double, 5, 1> e;
+    e.head<3>() = aa.angle() * aa.axis();
+    e.tail<2>() = r.d_basis.transpose() * sc.d / r.d.dot(sc.d);
+    nees += e.dot(r.covariance.ldlt().solve(e));
+    ++runs;
+  }
+  ASSERT_GT(runs, 190);
+  nees /= runs;
+  RecordProperty("mean NEES (5 expected)", std::to_string(nees));
+  EXPECT_GT(nees, 5.0 * 0.75) << nees;
+  EXPECT_LT(nees, 5.0 * 1.3) << nees;
+}
+
+TEST(TwoViewBundle, BadInputIsRejected) {
+  const Scene sc;
+  BearingObservations obs;
+  ASSERT_TRUE(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5, obs));
+  EXPECT_THROW(refineTwoView(obs, sc.R, sc.d, sc.b.leftCols(3)), std::invalid_argument);
+  BearingObservations few = obs;
+  few.s0 = obs.s0.leftCols(4);
+  few.s1 = obs.s1.leftCols(4);
+  few.W0.resize(4);
+  few.W1.resize(4);
+  EXPECT_FALSE(refineTwoView(few, sc.R, sc.d, sc.b.leftCols(4)).ok);
+  std::string why;
+  EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1.leftCols(3), 0.5, obs, &why), std::invalid_argument);
+  EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.0, obs, &why), std::invalid_argument);
+}
+
+}  // namespace

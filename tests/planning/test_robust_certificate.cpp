@@ -1,0 +1,76 @@
+// The robust certificate: resection reproduces the planned path for the estimate itself; a plan safe at the
+// estimate is unsafe for a scene hypothesis that moves the executed path into an obstacle (a scaled scene
+// scales the path about c0, since images are invariant to scale).
+#include "uvs/planning/RobustCertificate.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+namespace {
+
+using namespace uvs::planning;
+
+PlanningProblem problem() {
+  PlanningProblem pb;
+  pb.camera = uvs::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600);
+  pb.points.resize(3, 8);
+  int k = 0;
+  for (double x : {-0.1, 0.1})
+    for (double y : {-0.1, 0.1})
+      for (double z : {0.45, 0.55}) pb.points.col(k++) = Eigen::Vector3d(x, y + 0.02 * x, z + 0.1 * x);
+  pb.R_goal = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  pb.d_goal = Eigen::Vector3d(-0.25, 0.0, 0.1);
+  pb.eps_start.setZero(2, 8);
+  pb.eps_goal.setZero(2, 8);
+  pb.eps_virtual_start.setZero(2, 8);
+  pb.eps_virtual_goal.setZero(2, 8);
+  pb.length_scale = pb.d_goal.norm();
+  return pb;
+}
+
+TEST(RobustCertificate, TheEstimateItselfReproducesThePlannedPath) {
+  PlanningProblem pb = problem();
+  const PolynomialPath path(1, 1, pb.R_goal, pb.d_goal);  // the straight path
+  pb.obstacles = {{Eigen::Vector3d(-0.125, 0.05, 0.05), 0.02}};
+  SceneHypothesis nominal{pb.points, pb.R_goal, pb.d_goal, "estimate", {}};
+  const RobustMargin m = certifyUnderHypotheses(pb, path, {nominal}, 201);
+  ASSERT_TRUE(m.resected);
+  // The straight path's clearance, computed directly.
+  double direct = 1e9;
+  for (int k = 0; k <= 2000; ++k) direct = std::min(direct, (path.d(k / 2000.0) - pb.obstacles[0].centre).norm() - 0.02);
+  EXPECT_NEAR(m.clearance, direct, 2e-4);
+  EXPECT_TRUE(m.safe());
+}
+
+TEST(RobustCertificate, AScaledSceneMovesThePathIntoAnObstacleAndIsUnsafe) {
+  PlanningProblem pb = problem();
+  const PolynomialPath path(1, 1, pb.R_goal, pb.d_goal);
+  // An obstacle beyond the goal on the path's line, where the path would pass if the scene were 1.6 times
+  // larger (the straight path then ends at 1.6 d_goal): clear at the estimate.
+  pb.obstacles = {{1.5 * pb.d_goal, 0.02}};
+  const SceneHypothesis nominal{pb.points, pb.R_goal, pb.d_goal, "estimate", {}};
+  const SceneHypothesis larger{1.6 * pb.points, pb.R_goal, 1.6 * pb.d_goal, "scale x1.6", {}};
+  EXPECT_TRUE(certifyUnderHypotheses(pb, path, {nominal}).safe());
+  const RobustMargin m = certifyUnderHypotheses(pb, path, {nominal, larger});
+  EXPECT_FALSE(m.safe());
+  EXPECT_EQ(m.hypothesis, 1);
+  EXPECT_EQ(m.obstacle, 0);
+  EXPECT_NEAR(m.clearance, -0.02, 3e-3);  // 101 samples: the grid misses the exact crossing by < 2.2 mm
+  EXPECT_NEAR(m.w, 1.5 / 1.6, 0.01);
+}
+
+TEST(RobustCertificate, ResectionRecoversAKnownPose) {
+  const PlanningProblem pb = problem();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
+  const Eigen::Vector3d c(0.05, -0.02, 0.1);
+  Eigen::Matrix3Xd s(3, pb.points.cols());
+  for (Eigen::Index i = 0; i < s.cols(); ++i) s.col(i) = (R.transpose() * (pb.points.col(i) - c)).normalized();
+  Eigen::Matrix3d Re = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d ce = Eigen::Vector3d::Zero();
+  ASSERT_TRUE(resectFromBearings(pb.points, s, Re, ce, 30));
+  EXPECT_LT((Re - R).norm(), 1e-9);
+  EXPECT_LT((ce - c).norm(), 1e-9);
+}
+
+}  // namespace
