@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -322,6 +323,89 @@ TEST_F(App, RefusesToOverwriteAFolderThatIsNotARunFolder) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("refusing to overwrite"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "mine" / "notes.txt"));
+}
+
+}  // namespace
+
+namespace {
+
+std::string fileText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A study's outputs do not depend on the number of threads, and its shards, run as separate processes in
+// the background (as a cluster's scheduler or GNU parallel would), merge into exactly the outputs of one run.
+TEST_F(App, PlanStudyIsTheSameOnAnyThreadsAndItsShardsMergeIntoOneRun) {
+  ASSERT_EQ(run("plan study --trials 6 --jobs 1 --out one -q").code, 0);
+  ASSERT_EQ(run("plan study --trials 6 --jobs 2 --out two -q").code, 0);
+  const std::string shards = "('" + std::string(UVS_EXE) + "' plan study --trials 6 --shard 0/2 --out s0 -q & '" +
+                             UVS_EXE + "' plan study --trials 6 --shard 1/2 --out s1 -q & wait)";
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + shards).c_str()), 0);
+  ASSERT_EQ(run("study merge s0 s1 --out merged -q").code, 0);
+  for (const char* f : {"trials.csv", "failures.csv", "summary.json", "study.json"}) {
+    const std::string a = fileText(dir_ / "one" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, fileText(dir_ / "two" / f)) << f;
+    EXPECT_EQ(a, fileText(dir_ / "merged" / f)) << f;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "merged" / "study.png"));
+  const nlohmann::json s = nlohmann::json::parse(fileText(dir_ / "one" / "summary.json"));
+  int total = 0;
+  for (const char* o : {"reached", "declined", "failed"}) total += s["outcomes"][o]["count"].get<int>();
+  EXPECT_EQ(total, 6);
+  EXPECT_EQ(s["moved_and_violated"].get<int>(), 0);
+  const double lo = s["outcomes"]["reached"]["ci95"][0], hi = s["outcomes"]["reached"]["ci95"][1];
+  EXPECT_LE(lo, s["outcomes"]["reached"]["rate"].get<double>());
+  EXPECT_GE(hi, s["outcomes"]["reached"]["rate"].get<double>());
+  // A shard alone holds its own trials only; merging it twice is refused.
+  EXPECT_EQ(fileText(dir_ / "s0" / "trials.csv").find("\n1,"), std::string::npos);
+  const Result twice = run("study merge s0 s0 --out bad");
+  EXPECT_EQ(twice.code, 2);
+  EXPECT_NE(twice.err.find("trial 0 is in two shards"), std::string::npos) << twice.err;
+}
+
+TEST_F(App, PlanStudyRejectsBadOptionsInOneLine) {
+  const Result shard = run("plan study --trials 4 --shard 2/2 --out bad");
+  EXPECT_EQ(shard.code, 2);
+  EXPECT_EQ(shard.err.rfind("uvs plan study: --shard: must be I/K with 0 <= I < K (got 2/2)", 0), 0u) << shard.err;
+  const Result form = run("plan study --trials 4 --shard half --out bad");
+  EXPECT_EQ(form.code, 2);
+  EXPECT_EQ(form.err.rfind("uvs plan study: --shard: must be I/K", 0), 0u) << form.err;
+  const Result trials = run("plan study --trials 0 --out bad");
+  EXPECT_EQ(trials.code, 2);
+  EXPECT_EQ(trials.err.rfind("uvs plan study: --trials: must be in [1, 10000000] (got 0)", 0), 0u) << trials.err;
+  const Result missing = run("study merge nowhere --out bad");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("nowhere/study.json: missing"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
+// The main job on a set-up where an obstacle the planner was not told about stands on the executed path:
+// the controller converges, the truth sees the collision, the program says so and exits 1.
+TEST_F(App, AnUnsafeExecutedPathExitsOneNamingTheObstacle) {
+  write("real.yaml", "runs: {ideal: false}\n");
+  ASSERT_EQ(run("plan real.yaml --out first -q").code, 0);
+  // The camera centre a third of the way along the executed path (columns x, y, z of executed_real.csv).
+  std::ifstream csv(dir_ / "first" / "executed_real.csv");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(csv, l);) lines.push_back(l);
+  ASSERT_GT(lines.size(), 10u);
+  std::stringstream row(lines[lines.size() / 3]);
+  std::string cell;
+  std::vector<std::string> cells;
+  while (std::getline(row, cell, ',')) cells.push_back(cell);
+  write("hit.yaml", "runs: {ideal: false}\nunmodelled_obstacles: [{centre: [" + cells[2] + ", " + cells[3] + ", " + cells[4] +
+                        "], radius: 0.03}]\n");
+  const Result r = run("plan hit.yaml --out hit");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("UNSAFE: obstacle 2 safe sphere was entered by the camera"), std::string::npos) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(fileText(dir_ / "hit" / "summary.json"));
+  EXPECT_FALSE(s["success"].get<bool>());
+  EXPECT_FALSE(s["real"]["tracking"]["safe"].get<bool>());
+  EXPECT_EQ(s["real"]["tracking"]["violations"][0]["kind"], "obstacle");
 }
 
 }  // namespace
