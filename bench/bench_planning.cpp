@@ -5,6 +5,7 @@
 
 #include "uvs/planning/Planner.h"
 #include "experiments/plan/PlanRun.h"
+#include "experiments/plan/PlanStudy.h"
 
 namespace {
 
@@ -53,3 +54,38 @@ void certifyDefault(benchmark::State& state) {
 BENCHMARK(planDefault)->Name("plan_default")->ArgName("real")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(planDegree5)->Name("plan_sigma5_tau5")->Unit(benchmark::kMillisecond);
 BENCHMARK(certifyDefault)->Name("certify_default")->Unit(benchmark::kMillisecond);
+
+namespace {
+
+// The main job's thinking on the default scenario's real run: measured images, pose and its bundle
+// adjustment, reconstruction, planning, with and without the check under the estimate's uncertainty.
+void estimateAndPlanDefault(benchmark::State& state) {
+  uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
+  sc.run_ideal = false;
+  sc.uncertainty.enabled = state.range(0) != 0;
+  for (auto _ : state) {
+    const uvs::exp::PlanRun r = uvs::exp::estimateAndPlan(sc, sc.seed);
+    benchmark::DoNotOptimize(r.plan.certificate.G);
+  }
+}
+
+// Whole trials of `uvs plan study` (drawing, estimation, planning under uncertainty, tracking, truth check)
+// per second, on one and two threads.
+void studyTrials(benchmark::State& state) {
+  const uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
+  uvs::study::StudyPlan plan;
+  plan.trials = 8;
+  plan.jobs = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    const auto table = uvs::exp::runPlanStudy(sc, plan);
+    benchmark::DoNotOptimize(table.rows.size());
+  }
+  state.SetItemsProcessed(state.iterations() * plan.trials);
+}
+
+}  // namespace
+
+BENCHMARK(estimateAndPlanDefault)->Name("estimate_and_plan_default")->ArgName("uncertainty")->Arg(0)->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(studyTrials)->Name("plan_study_trials")->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

@@ -479,12 +479,12 @@ void planUnderUncertainty(const PlanScenario& sc, PlanRun& run) {
   run.decline_reason = why;
 }
 
-PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
+// Steps 1-5: estimate, plan, and keep the plan only if it is safe under the estimate's uncertainty.
+PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
   PlanRun run = prepare(sc, truth, real, rng);
   if (!run.ok) return run;
   const int n = static_cast<int>(truth.points.cols());
   const UnifiedCamera& cam = truth.camera;
-  const UnifiedCamera& model = run.problem.camera;
   const planning::PlanningProblem& pb = run.problem;
 
   // 5. Plan, keep the plan only if it is safe for every scene the estimate's uncertainty allows, and sample it.
@@ -497,8 +497,14 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
       if (!(std::isfinite(s.unified(0, i)) && cam.isInsideImage(s.unified.col(i)))) run.unified_image_inside = false;
       if (!(std::isfinite(s.virtual_px(0, i)) && cam.isInsideImage(s.virtual_px.col(i)))) run.virtual_plane_inside = false;
     }
-  if (!run.plan.feasible || run.declined) return run;
+  return run;
+}
 
+PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
+  PlanRun run = planOne(sc, truth, real, rng);
+  if (!run.ok || !run.plan.feasible || run.declined) return run;
+  const UnifiedCamera& model = run.problem.camera;
+  const planning::PlanningProblem& pb = run.problem;
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s, run.metres_per_unit);
   run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
@@ -560,6 +566,13 @@ std::vector<PlannedSample> samplePlan(const planning::PlanningProblem& pb, const
     out.push_back(std::move(s));
   }
   return out;
+}
+
+PlanRun estimateAndPlan(const PlanScenario& sc, std::uint64_t seed) {
+  Random rng(seed);
+  const Truth truth = truthOf(sc);
+  if (sc.run_ideal) prepare(sc, truth, false, rng);  // the same noise draws as simulatePlan
+  return planOne(sc, truth, true, rng);
 }
 
 PlanRun preparePlanRun(const PlanScenario& sc, bool real, std::uint64_t seed) {

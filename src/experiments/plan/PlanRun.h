@@ -127,6 +127,11 @@ PlanOutcome simulatePlan(const PlanScenario& scenario, std::uint64_t seed);
 /// would use: for benchmarks and tests of the planner on the real problem.
 PlanRun preparePlanRun(const PlanScenario& scenario, bool real, std::uint64_t seed);
 
+/// Steps 1-5 of the real run (measured images, pose and its refinement, reconstruction, planning, and the
+/// check under the estimate's uncertainty), without the tracking: what a benchmark of the main job's thinking
+/// measures.
+PlanRun estimateAndPlan(const PlanScenario& scenario, std::uint64_t seed);
+
 /// Samples the planned path at `samples` + 1 values of w.
 std::vector<PlannedSample> samplePlan(const planning::PlanningProblem& problem, const planning::PolynomialPath& path,
                                       int samples);

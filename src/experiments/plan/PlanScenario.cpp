@@ -74,6 +74,7 @@ void readRange(ObjectReader& r, const char* key, std::array<double, 2>& range, d
 }
 
 void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
+  r.boolean("vary_setup", s.vary_setup);
   readRange(r, "distance_factor", s.distance_factor, 0.2, 5.0);
   readRange(r, "angle_deg", s.angle_deg, 0.0, 180.0);
   readRange(r, "roll_deg", s.roll_deg, -180.0, 180.0);
@@ -84,7 +85,7 @@ void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
 }
 
 nlohmann::json rangesJson(const PlanStudyRanges& s) {
-  return {{"distance_factor", s.distance_factor}, {"angle_deg", s.angle_deg}, {"roll_deg", s.roll_deg},
+  return {{"vary_setup", s.vary_setup}, {"distance_factor", s.distance_factor}, {"angle_deg", s.angle_deg}, {"roll_deg", s.roll_deg},
           {"obstacle_fraction", s.obstacle_fraction}, {"obstacle_radius_m", s.obstacle_radius_m},
           {"obstacle_offset_m", s.obstacle_offset_m}};
 }

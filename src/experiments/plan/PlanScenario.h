@@ -28,7 +28,7 @@
 /// runs:     {ideal, real}                                 booleans
 /// baselines: {straight, ibvs, perspective}                booleans
 /// uncertainty: {enabled, confidence_sigma, rounds, clearance_margin_m}   planning under the pose covariance
-/// study:    {distance_factor, angle_deg, roll_deg, obstacle_fraction, obstacle_radius_m: [min, max],
+/// study:    {vary_setup, distance_factor, angle_deg, roll_deg, obstacle_fraction, obstacle_radius_m: [min, max],
 ///            obstacle_offset_m}                           the set-ups of `uvs plan study` (PlanStudyRanges)
 /// \endcode
 
@@ -52,6 +52,7 @@ namespace uvs::exp {
 /// straight segment between the camera centres at obstacle_fraction of it, moved sideways by up to
 /// obstacle_offset_m, of radius obstacle_radius_m.
 struct PlanStudyRanges {
+  bool vary_setup = true;  ///< false: every trial keeps the scenario's set-up, only the noise differs
   std::array<double, 2> distance_factor{0.85, 1.15};
   std::array<double, 2> angle_deg{20.0, 130.0};
   std::array<double, 2> roll_deg{-30.0, 30.0};

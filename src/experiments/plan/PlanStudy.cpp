@@ -96,7 +96,7 @@ const std::vector<std::string> kColumns = {
     "desired_angle_deg",  "distance_factor",     "obstacle_radius_m",          "rotation_error_deg",
     "translation_direction_error_deg", "G_star", "min_obstacle_clearance_m", "min_image_margin_px",
     "max_deviation_px",   "final_image_error_px", "final_translation_error_m", "rotation_sigma_deg",
-    "robust_clearance_m", "replans", "ba_cost", "rivals"};
+    "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg"};
 
 }  // namespace
 
@@ -107,6 +107,14 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
   g /= double(base.points.size());
   const Eigen::Vector3d u0 = g.normalized();
   const PlanStudyRanges& R = base.study;
+  if (!R.vary_setup) {
+    PlanScenario s = base;
+    s.seed = seed;
+    s.run_ideal = false;
+    s.run_real = true;
+    s.baseline_straight = s.baseline_ibvs = s.baseline_perspective = false;
+    return s;
+  }
   for (int attempt = 0; attempt < 1000; ++attempt) {
     PlanScenario s = base;
     const double angle = draw(rng, R.angle_deg) * EIGEN_PI / 180.0;
@@ -170,7 +178,8 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
                       std::isfinite(r.robust.clearance) ? r.robust.clearance : kNaN,
                       double(r.robust_rounds),
                       r.bundle.ok ? r.bundle.final_cost : kNaN,
-                      double(r.rival_minima.size())};
+                      double(r.rival_minima.size()),
+                      r.ok ? r.linear_rotation_error_deg : kNaN};
         table.rows[slot] = std::move(row);
       },
       progress);
