@@ -449,6 +449,19 @@ void planUnderUncertainty(const PlanScenario& sc, PlanRun& run) {
     run.decline_reason = "the images do not determine the relative pose (its covariance is singular)";
     return;
   }
+  // Goodness of fit: the minimum's cost against the chi-square quantile of its residual dofs at the same
+  // confidence (Wilson-Hilferty); above it, no pose explains the images at the stated noise (a wrong basin,
+  // a mismatched point, a noise model that does not hold), and the covariance means nothing.
+  const double dof = ba.residuals - 5.0 - 3.0 * double(ba.points.cols()), z = sc.uncertainty.confidence_sigma;
+  const double q = dof * std::pow(1 - 2 / (9 * dof) + z * std::sqrt(2 / (9 * dof)), 3);
+  if (dof > 0 && 2 * ba.final_cost > q) {
+    char why[200];
+    std::snprintf(why, sizeof why, "the images fit no relative pose at the stated noise: chi-square %.3g for %g dofs "
+                  "(%g-sigma bound %.3g)", 2 * ba.final_cost, dof, z, q);
+    run.declined = true;
+    run.decline_reason = why;
+    return;
+  }
   const std::vector<planning::SceneHypothesis> hyps = hypothesesOf(sc, run, run.problem.d_goal.norm());
   planning::PlanningProblem inflated = run.problem;
   for (int round = 0;; ++round) {

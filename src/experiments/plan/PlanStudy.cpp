@@ -78,7 +78,7 @@ study::TrialRow classify(const PlanRun& r) {
     row.message = r.plan.status + "; worst margin " + r.plan.certificate.worst().kind;
   } else if (r.declined) {
     row.outcome = study::Outcome::declined;
-    row.reason = "uncertainty";
+    row.reason = r.decline_reason.rfind("the images fit no", 0) == 0 ? "poor fit" : "uncertainty";
     row.message = r.decline_reason;
   } else if (!r.tracking.violations.empty()) {
     row.outcome = study::Outcome::failed;
