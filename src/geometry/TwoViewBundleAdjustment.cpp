@@ -73,20 +73,14 @@ struct ViewOneResidual {
 struct ViewOneProfileResidual {
   ViewOneProfileResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info, const PoseLinearisation& lin,
                          const Eigen::Matrix<double, 5, 1>& fixed, const Eigen::Matrix<double, 5, 4>& free)
-      : B(tangentBasis(s)), W(sqrt_info), L(lin), t_v(fixed), V(free) {}
+      : view(s, sqrt_info, lin), t_v(fixed), V(free) {}
   template <typename T>
   bool operator()(const T* a, const T* b, T* r) const {
     const Eigen::Matrix<T, 5, 1> delta = t_v.cast<T>() + V.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 4, 1>>(a);
     const T dtheta[3] = {delta(0), delta(1), delta(2)}, dd[2] = {delta(3), delta(4)};
-    Eigen::Matrix<T, 3, 3> R;
-    Eigen::Matrix<T, 3, 1> d;
-    poseOf(L, dtheta, dd, R, d);
-    tangentResidual(B, W, Eigen::Matrix<T, 3, 1>(R.transpose() * (Eigen::Matrix<T, 3, 1>(b[0], b[1], b[2]) - d)), r);
-    return true;
+    return view(dtheta, dd, b, r);
   }
-  const Matrix32 B;
-  const Eigen::Matrix2d W;
-  const PoseLinearisation L;
+  const ViewOneResidual view;
   const Eigen::Matrix<double, 5, 1> t_v;
   const Eigen::Matrix<double, 5, 4> V;
 };

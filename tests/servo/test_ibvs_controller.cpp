@@ -11,6 +11,7 @@
 #include <visp3/vs/vpServo.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "uvs/control/EyeInHandLoop.h"
@@ -194,13 +195,22 @@ class MySource final : public uvs::PointSource {
   int calls_ = 0;
 };
 
-TEST(EyeInHandLoop, ConvergesOnAUserWrittenRobotAndStopsItWithAZeroTwist) {
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
-  const vpHomogeneousMatrix wMcd(0, 0, -0.5, 0, 0, 0);
+// The desired image of the points from 0.5 m in front, as the reference of a regulation.
+struct Regulation {
+  UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
   Eigen::Matrix2Xd pd;
   Eigen::VectorXd rho_d;
-  look(cam, wMcd, pd, rho_d);
-  const uvs::FixedImageReference reference(cam, pd, rho_d);
+  std::unique_ptr<uvs::FixedImageReference> reference;
+  Regulation() {
+    look(cam, vpHomogeneousMatrix(0, 0, -0.5, 0, 0, 0), pd, rho_d);
+    reference = std::make_unique<uvs::FixedImageReference>(cam, pd, rho_d);
+  }
+};
+
+TEST(EyeInHandLoop, ConvergesOnAUserWrittenRobotAndStopsItWithAZeroTwist) {
+  const Regulation g;
+  const UnifiedCamera& cam = g.cam;
+  const uvs::FixedImageReference& reference = *g.reference;
   uvs::IbvsControllerOptions o;
   o.law.lambda = 1.0;
   o.convergence_px = 0.01;
@@ -226,12 +236,9 @@ TEST(EyeInHandLoop, ConvergesOnAUserWrittenRobotAndStopsItWithAZeroTwist) {
 }
 
 TEST(EyeInHandLoop, ALostPointStopsTheLoopNamingIt) {
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
-  const vpHomogeneousMatrix wMcd(0, 0, -0.5, 0, 0, 0);
-  Eigen::Matrix2Xd pd;
-  Eigen::VectorXd rho_d;
-  look(cam, wMcd, pd, rho_d);
-  const uvs::FixedImageReference reference(cam, pd, rho_d);
+  const Regulation g;
+  const UnifiedCamera& cam = g.cam;
+  const uvs::FixedImageReference& reference = *g.reference;
   uvs::IbvsController controller(cam, reference, {});
   MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
   MySource source(cam, robot);
@@ -246,12 +253,9 @@ TEST(EyeInHandLoop, ALostPointStopsTheLoopNamingIt) {
 }
 
 TEST(EyeInHandLoop, StopsAtTheIterationLimitWithoutSendingTheLastCommand) {
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
-  const vpHomogeneousMatrix wMcd(0, 0, -0.5, 0, 0, 0);
-  Eigen::Matrix2Xd pd;
-  Eigen::VectorXd rho_d;
-  look(cam, wMcd, pd, rho_d);
-  const uvs::FixedImageReference reference(cam, pd, rho_d);
+  const Regulation g;
+  const UnifiedCamera& cam = g.cam;
+  const uvs::FixedImageReference& reference = *g.reference;
   uvs::IbvsController controller(cam, reference, {});
   MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
   MySource source(cam, robot);

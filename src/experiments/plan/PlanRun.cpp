@@ -225,6 +225,44 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
   return best;
 }
 
+// Step 3b: the two-view bundle adjustment on the sphere from every candidate, and its rival minima.
+bool refinePose(const PlanScenario& sc, const UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+                const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const geometry::TwoViewOptions& to,
+                const geometry::RelativePose* pose, const PixelNoise& noise, PlanRun& run, Eigen::Matrix3Xd& b) {
+  std::string why;
+  // The pixel noise's standard deviation; a nominal 0.5 px without noise (it then only weights).
+  const double sigma = noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation();
+  geometry::BearingObservations obs;
+  if (!geometry::bearingsFromPixels(model, p0, p1, sigma, obs, &why)) {
+    run.failure = "pose refinement failed: " + why;
+    return false;
+  }
+  std::vector<geometry::RelativePose> starts = {*pose};
+  if (pose->method == "essential")
+    for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
+  std::vector<geometry::TwoViewBundleResult> minima;
+  run.bundle = refineOnSphere(obs, starts, &minima);
+  run.bearings = obs;
+  // Other minima the data cannot rule out at the scenario's confidence (cost within half the chi-square
+  // quantile of 5 pose dofs) are rival truths the plan must also be safe for.
+  const double c = sc.uncertainty.confidence_sigma, delta = 0.5 * (5.0 + 3.0 * c * std::sqrt(10.0));
+  for (const auto& m : minima)
+    if (m.final_cost <= run.bundle.final_cost + delta &&
+        (angleDeg(m.R.transpose() * run.bundle.R) > 0.5 || std::acos(std::clamp(m.d.dot(run.bundle.d), -1.0, 1.0)) > 0.01)) {
+      bool known = false;
+      for (const auto& r : run.rival_minima) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
+      if (!known) run.rival_minima.push_back(m);
+    }
+  if (!run.bundle.ok) {
+    run.failure = "pose refinement failed: " + run.bundle.failure;
+    return false;
+  }
+  run.pose.R = run.bundle.R;
+  run.pose.d = run.bundle.d;
+  b = run.bundle.points;
+  return true;
+}
+
 // Steps 1-4: measured images, virtual plane, pose, reconstruction, the planning problem.
 PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
   PlanRun run;
@@ -277,38 +315,9 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   };
   errors(pose->R, pose->d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
   Eigen::Matrix3Xd b = geometry::triangulate(m0, m1, pose->R, pose->d);
-  if (sc.pose_refinement == PlanScenario::PoseRefinement::bundle) {
-    // The pixel noise's standard deviation; a nominal 0.5 px without noise (it then only weights).
-    const double sigma = noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation();
-    geometry::BearingObservations obs;
-    if (!geometry::bearingsFromPixels(model, p0, p1, sigma, obs, &why)) {
-      run.failure = "pose refinement failed: " + why;
-      return run;
-    }
-    std::vector<geometry::RelativePose> starts = {*pose};
-    if (pose->method == "essential")
-      for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
-    std::vector<geometry::TwoViewBundleResult> minima;
-    run.bundle = refineOnSphere(obs, starts, &minima);
-    run.bearings = obs;
-    // Other minima the data cannot rule out at the scenario's confidence (cost within half the chi-square
-    // quantile of 5 pose dofs) are rival truths the plan must also be safe for.
-    const double c = sc.uncertainty.confidence_sigma, delta = 0.5 * (5.0 + 3.0 * c * std::sqrt(10.0));
-    for (const auto& m : minima)
-      if (m.final_cost <= run.bundle.final_cost + delta &&
-          (angleDeg(m.R.transpose() * run.bundle.R) > 0.5 || std::acos(std::clamp(m.d.dot(run.bundle.d), -1.0, 1.0)) > 0.01)) {
-        bool known = false;
-        for (const auto& r : run.rival_minima) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
-        if (!known) run.rival_minima.push_back(m);
-      }
-    if (!run.bundle.ok) {
-      run.failure = "pose refinement failed: " + run.bundle.failure;
-      return run;
-    }
-    run.pose.R = run.bundle.R;
-    run.pose.d = run.bundle.d;
-    b = run.bundle.points;
-  }
+  if (sc.pose_refinement == PlanScenario::PoseRefinement::bundle &&
+      !refinePose(sc, model, p0, p1, m0, m1, to, &*pose, noise, run, b))
+    return run;
   errors(run.pose.R, run.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
   // The metric scale (the estimate has |d| = 1): from the robot's measured motion, a known object, or none.
   double scale = 1.0;
