@@ -1,4 +1,10 @@
 include(GoogleTest)
+# A sanitizer build runs several times slower.
+if(UVS_SANITIZE)
+  set(UVS_TEST_TIMEOUT 900)
+else()
+  set(UVS_TEST_TIMEOUT 120)
+endif()
 
 # uvs_add_test(<name> SOURCES ... DEPS ...): one GoogleTest executable, tests discovered by ctest.
 function(uvs_add_test name)
@@ -6,7 +12,7 @@ function(uvs_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   uvs_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${UVS_TEST_TIMEOUT})
 endfunction()
 
 uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp

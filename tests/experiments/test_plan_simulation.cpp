@@ -193,21 +193,24 @@ TEST(PlanTruth, ACollisionOfTheExecutedPathIsAFailureNamingTheObstacle) {
 // uncertainty check move.
 TEST(PlanTruth, PlansUnsafeUnderTheUncertaintyAreDeclinedBeforeMoving) {
   const PlanScenario base = PlanScenario::defaults();
-  int declined = 0;
-  for (int t = 0; t < 200 && declined < 1; ++t) {
-    PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, t));
-    const PlanOutcome o = simulatePlan(sc, sc.seed);
-    if (!o.real->ok || !o.real->plan.feasible || !o.real->declined) continue;
-    ++declined;
-    EXPECT_TRUE(o.real->tracking.samples.empty()) << t;
-    EXPECT_FALSE(o.success());
-    EXPECT_NE(o.real->decline_reason.find("3-sigma"), std::string::npos) << o.real->decline_reason;
-    sc.uncertainty.enabled = false;
-    const PlanOutcome moved = simulatePlan(sc, sc.seed);
-    EXPECT_FALSE(moved.real->declined);
-    EXPECT_FALSE(moved.real->tracking.samples.empty()) << t;
+  // Find a declined set-up by estimation and planning alone (no tracking), then run it whole.
+  int declined = -1;
+  for (int t = 0; t < 200 && declined < 0; ++t) {
+    const PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, t));
+    const PlanRun r = estimateAndPlan(sc, sc.seed);
+    if (r.ok && r.plan.feasible && r.declined && r.decline_reason.find("no path keeps") != std::string::npos) declined = t;
   }
-  EXPECT_GE(declined, 1);
+  ASSERT_GE(declined, 0) << "no drawn set-up in 200 is unsafe under its uncertainty";
+  PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, declined));
+  const PlanOutcome o = simulatePlan(sc, sc.seed);
+  EXPECT_TRUE(o.real->declined);
+  EXPECT_TRUE(o.real->tracking.samples.empty());  // it did not move
+  EXPECT_FALSE(o.success());
+  EXPECT_NE(o.real->decline_reason.find("3-sigma"), std::string::npos) << o.real->decline_reason;
+  sc.uncertainty.enabled = false;
+  const PlanOutcome moved = simulatePlan(sc, sc.seed);
+  EXPECT_FALSE(moved.real->declined);
+  EXPECT_FALSE(moved.real->tracking.samples.empty());
 }
 
 TEST(PlanTruth, TheBundleAdjustmentLowersThePoseErrorOfTheDefaultScenario) {
