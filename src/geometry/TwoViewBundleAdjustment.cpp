@@ -106,6 +106,16 @@ void build(Problem& p, const BearingObservations& obs, const PoseLinearisation& 
   }
 }
 
+// Dense Schur, one thread, silent: the problems are small and run inside studies' own threads.
+ceres::Solver::Options solverOptions(int iterations) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
 double cost(ceres::Problem& problem) {
   double c = 0;
   problem.Evaluate(ceres::Problem::EvaluateOptions(), &c, nullptr, nullptr, nullptr);
@@ -198,11 +208,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   Problem p;
   build(p, obs, L, points0);
   res.initial_cost = cost(p.problem);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.max_num_iterations = options.max_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
+  const ceres::Solver::Options so = solverOptions(options.max_iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &p.problem, &summary);
   if (!summary.IsSolutionUsable()) {
@@ -275,11 +281,7 @@ double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, cons
   build(p, obs, PoseLinearisation{R, d, tangentBasis(d)}, points0);
   p.problem.SetParameterBlockConstant(p.dtheta);
   p.problem.SetParameterBlockConstant(p.dd);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.max_num_iterations = 30;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
+  const ceres::Solver::Options so = solverOptions(30);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &p.problem, &summary);
   points = Eigen::Map<const Eigen::Matrix3Xd>(p.b.data(), 3, points0.cols());
@@ -364,11 +366,7 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
                                        new ViewOneProfileResidual(obs.s1.col(i), W1, L, tv, V)),
                                    nullptr, a, bi);
         }
-        ceres::Solver::Options so;
-        so.linear_solver_type = ceres::DENSE_SCHUR;
-        so.max_num_iterations = 30;
-        so.num_threads = 1;
-        so.logging_type = ceres::SILENT;
+        const ceres::Solver::Options so = solverOptions(30);
         ceres::Solver::Summary summary;
         ceres::Solve(so, &problem, &summary);
         if (!summary.IsSolutionUsable()) break;
