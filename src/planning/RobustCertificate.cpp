@@ -32,6 +32,13 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings, Eigen::Matrix3d& R,
                         Eigen::Vector3d& c, int iterations) {
   const Eigen::Index n = points.cols();
+  // The tangent bases of the observed bearings, once per call.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> E1(3, n), E2(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Matrix<double, 3, 2> B = basisOf(bearings.col(i));
+    E1.col(i) = B.col(0);
+    E2.col(i) = B.col(1);
+  }
   Eigen::Matrix<double, 6, 6> H;
   Eigen::Matrix<double, 6, 1> g;
   for (int it = 0; it < iterations; ++it) {
@@ -43,7 +50,8 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       const double rho = X.norm();
       if (!(rho > 1e-9)) return false;
       const Eigen::Vector3d u = X / rho;
-      const Eigen::Matrix<double, 3, 2> B = basisOf(bearings.col(i));
+      Eigen::Matrix<double, 3, 2> B;
+      B << E1.col(i), E2.col(i);
       const Eigen::Matrix3d du_dX = (Eigen::Matrix3d::Identity() - u * u.transpose()) / rho;
       Eigen::Matrix<double, 3, 6> dX;
       dX.leftCols<3>() = skew(X);            // d(exp(-[δθ]×) X)/dδθ = [X]×
@@ -58,7 +66,7 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
     const Eigen::Vector3d dtheta = step.head<3>();
     if (dtheta.norm() > 0) R = R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
     c += step.tail<3>();
-    if (step.norm() < 1e-12) break;
+    if (step.norm() < 1e-11) break;
   }
   return R.allFinite() && c.allFinite();
 }

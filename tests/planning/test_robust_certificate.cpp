@@ -52,11 +52,11 @@ TEST(RobustCertificate, AScaledSceneMovesThePathIntoAnObstacleAndIsUnsafe) {
   const SceneHypothesis nominal{pb.points, pb.R_goal, pb.d_goal, "estimate", {}};
   const SceneHypothesis larger{1.6 * pb.points, pb.R_goal, 1.6 * pb.d_goal, "scale x1.6", {}};
   EXPECT_TRUE(certifyUnderHypotheses(pb, path, {nominal}).safe());
-  const RobustMargin m = certifyUnderHypotheses(pb, path, {nominal, larger});
+  const RobustMargin m = certifyUnderHypotheses(pb, path, {nominal, larger}, 201);
   EXPECT_FALSE(m.safe());
   EXPECT_EQ(m.hypothesis, 1);
   EXPECT_EQ(m.obstacle, 0);
-  EXPECT_NEAR(m.clearance, -0.02, 3e-3);  // 101 samples: the grid misses the exact crossing by < 2.2 mm
+  EXPECT_NEAR(m.clearance, -0.02, 2e-3);  // 201 samples: the grid misses the exact crossing by < 1.1 mm
   EXPECT_NEAR(m.w, 1.5 / 1.6, 0.01);
 }
 

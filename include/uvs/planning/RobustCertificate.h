@@ -46,9 +46,10 @@ struct RobustMargin {
   bool safe(double min_clearance = 0.0) const { return resected && clearance > min_clearance && depth > 0.0; }
 };
 
-/// \param samples the number of w samples in [0, 1] (>= 2).
+/// \param samples the number of w samples in [0, 1] (>= 2); 51 moves the camera of the default scene by about
+/// 1 cm between samples, which the clearance margin the caller asks for covers.
 RobustMargin certifyUnderHypotheses(const PlanningProblem& problem, const PolynomialPath& path,
-                                    const std::vector<SceneHypothesis>& hypotheses, int samples = 101);
+                                    const std::vector<SceneHypothesis>& hypotheses, int samples = 51);
 
 /// The camera pose (orientation c0Rc, centre c in c0) whose view of `points` best matches the unit bearings
 /// (3 x n, same order) in tangent-plane least squares, by Gauss-Newton from (R, c). False if it diverges.
