@@ -225,13 +225,16 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
   return best;
 }
 
+// The standard deviation that weights the bearings: the pixel noise's, or a nominal 0.5 px without noise
+// (the weights then only scale the cost).
+double weightSigma(const PixelNoise& noise) { return noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation(); }
+
 // Step 3b: the two-view bundle adjustment on the sphere from every candidate, and its rival minima.
 bool refinePose(const PlanScenario& sc, const UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
                 const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const geometry::TwoViewOptions& to,
                 const geometry::RelativePose* pose, const PixelNoise& noise, PlanRun& run, Eigen::Matrix3Xd& b) {
   std::string why;
-  // The pixel noise's standard deviation; a nominal 0.5 px without noise (it then only weights).
-  const double sigma = noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation();
+  const double sigma = weightSigma(noise);
   geometry::BearingObservations obs;
   if (!geometry::bearingsFromPixels(model, p0, p1, sigma, obs, &why)) {
     run.failure = "pose refinement failed: " + why;
@@ -373,7 +376,7 @@ void intrinsicsHypotheses(const PlanScenario& sc, const PlanRun& run, double sca
   const auto& u = sc.uncertainty;
   if (!(u.focal_sigma_rel > 0) && !(u.principal_sigma_px > 0)) return;
   const UnifiedCamera& K = run.problem.camera;
-  const double c = u.confidence_sigma, sigma = sc.noise.amplitude_px > 0 ? sc.noise.pixelNoise().standardDeviation() : 0.5;
+  const double c = u.confidence_sigma, sigma = weightSigma(sc.noise.pixelNoise());
   const char* names[4] = {"px", "py", "u0", "v0"};
   for (int k = 0; k < 4; ++k)
     for (int sign : {-1, 1}) {

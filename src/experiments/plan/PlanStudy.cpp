@@ -15,6 +15,12 @@ using namespace uvs::sim;
 
 namespace {
 
+Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (const auto& b : points) g += b;
+  return g / double(points.size());
+}
+
 double draw(Random& rng, const std::array<double, 2>& r) { return rng.uniform(r[0], r[1]); }
 
 Eigen::Vector3d unitOrthogonalTo(const Eigen::Vector3d& u, Random& rng) {
@@ -102,9 +108,7 @@ const std::vector<std::string> kColumns = {
 
 PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
   Random rng(seed);
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();
-  for (const auto& b : base.points) g += b;
-  g /= double(base.points.size());
+  const Eigen::Vector3d g = centroid(base.points);
   const Eigen::Vector3d u0 = g.normalized();
   const PlanStudyRanges& R = base.study;
   if (!R.vary_setup) {
@@ -155,10 +159,7 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
         study::TrialRow row = classify(r);
         row.trial = trial;
         row.seed = seed;
-        const Eigen::Vector3d g0 = Eigen::Vector3d::Zero();
-        Eigen::Vector3d g = g0;
-        for (const auto& b : s.points) g += b;
-        g /= double(s.points.size());
+        const Eigen::Vector3d g = centroid(s.points);
         const Eigen::Vector3d c1 = s.desired.position;
         const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
         const bool moved = r.ok && r.plan.feasible && !r.declined;
