@@ -54,3 +54,5 @@ uvs_add_test(test_homography SOURCES homography/test_homography.cpp
 uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp projective/test_projective_kinematics.cpp
   projective/test_calibration.cpp projective/test_projective_servo.cpp projective/test_servo_baselines.cpp
   DEPS uvs::projective uvs::experiments)
+
+uvs_add_test(test_study SOURCES study/test_study.cpp DEPS uvs::study)

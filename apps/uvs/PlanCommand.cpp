@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "Command.h"
+#include "StudyCommand.h"
 #include "experiments/plan/PlanReport.h"
 #include "experiments/plan/PlanRun.h"
 #include "experiments/plan/PlanScenario.h"
@@ -87,98 +88,31 @@ class PlanCommand final : public Command {
 };
 
 // Prints "done/total" on a terminal, nothing when piped.
-std::function<void(int, int)> progressPrinter(bool quiet) {
-  if (quiet || !isatty(fileno(stderr))) return {};
-  return [](int done, int total) {
-    std::fprintf(stderr, "\r%d/%d trials", done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-  };
-}
-
-class PlanStudyCommand final : public Command {
+class PlanStudyCommand final : public StudyCommand {
  public:
   PlanStudyCommand()
-      : Command({{"plan", "study"},
-                 "The main job over set-ups drawn around the scenario (desired pose, obstacle, noise); the truth "
-                 "decides each trial: reached safely, declined before moving, or failed",
-                 "the paper's example",
-                 "runs/plan-study",
-                 "Seed of the study (trial t uses a seed derived from it and t)",
-                 true}) {}
+      : StudyCommand({{"plan", "study"},
+                      "The main job over set-ups drawn around the scenario (desired pose, obstacle, noise); the truth "
+                      "decides each trial: reached safely, declined before moving, or failed",
+                      "the paper's example",
+                      "runs/plan-study",
+                      "Seed of the study (trial t uses a seed derived from it and t)",
+                      true},
+                     100) {}
 
  protected:
-  void addOptions(CLI::App& cmd) override {
-    cmd.add_option("--trials", plan_.trials, "Number of drawn set-ups")->capture_default_str();
-    cmd.add_option("--jobs", plan_.jobs, "Worker threads (0: every core)")->capture_default_str();
-    cmd.add_option("--shard", shard_, "Run every K-th trial from the I-th (I/K, 0 <= I < K) for a cluster; join "
-                                      "the shards with `uvs study merge`");
-  }
-
   int run() override {
     const exp::PlanScenario sc = scenario(exp::PlanScenario::defaults(), exp::PlanScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    study::StudyPlan plan = plan_;
-    plan.seed = sc.seed;
-    if (!shard_.empty()) plan.parseShard(shard_);
-    plan.validate();
-    const study::StudyTable table = exp::runPlanStudy(sc, plan, progressPrinter(options().quiet));
-    study::writeStudyFolder(options().out, table);
-    report(study::summarise(table), options().out);
+    finish(exp::runPlanStudy(sc, plan(sc.seed), progress()));
     return kSuccess;
   }
-
- private:
-  void report(const nlohmann::json& s, const std::string& out) const {
-    say("uvs plan study: %d trials (seed %llu)\n", s["trials"].get<int>(),
-        static_cast<unsigned long long>(s["study"]["seed"].get<std::uint64_t>()));
-    for (const char* o : {"reached", "declined", "failed"}) {
-      const auto& r = s["outcomes"][o];
-      say("uvs plan study: %-8s %5d  %5.1f %%  [%.1f, %.1f] %%\n", o, r["count"].get<int>(), 100 * r["rate"].get<double>(),
-          100 * r["ci95"][0].get<double>(), 100 * r["ci95"][1].get<double>());
-    }
-    for (const char* group : {"declined_by_reason", "failed_by_reason"})
-      for (const auto& [reason, r] : s[group].items())
-        say("uvs plan study:   %s %s: %d\n", group[0] == 'd' ? "declined" : "failed", reason.c_str(), r["count"].get<int>());
-    say("uvs plan study: moved and violated a constraint: %d\n", s["moved_and_violated"].get<int>());
-    say("uvs plan study: run folder %s\n", out.c_str());
-  }
-
-  study::StudyPlan plan_;
-  std::string shard_;
-};
-
-class StudyMergeCommand final : public Command {
- public:
-  StudyMergeCommand()
-      : Command({{"study", "merge"},
-                 "Join the run folders of the shards of one study (--shard I/K) into the outputs of one run",
-                 "",
-                 "runs/study-merged",
-                 "",
-                 false,
-                 false}) {}
-
- protected:
-  void addOptions(CLI::App& cmd) override {
-    cmd.add_option("folders", folders_, "The shards' run folders")->required()->expected(1, -1);
-  }
-  int run() override {
-    std::vector<std::filesystem::path> dirs(folders_.begin(), folders_.end());
-    const study::StudyTable table = study::mergeStudyFolders(dirs);
-    study::writeStudyFolder(options().out, table);
-    say("uvs study merge: %zu trials from %zu folders into %s\n", table.rows.size(), dirs.size(), options().out.c_str());
-    return kSuccess;
-  }
-
- private:
-  std::vector<std::string> folders_;
 };
 
 }  // namespace
 
 std::unique_ptr<Command> makePlanCommand() { return std::make_unique<PlanCommand>(); }
 std::unique_ptr<Command> makePlanStudyCommand() { return std::make_unique<PlanStudyCommand>(); }
-std::unique_ptr<Command> makeStudyMergeCommand() { return std::make_unique<StudyMergeCommand>(); }
 
 }  // namespace uvs::app

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "Command.h"
+#include "StudyCommand.h"
 #include "experiments/projective/CalibrationReport.h"
 #include "experiments/projective/ServoReport.h"
 #include "experiments/projective/ServoStudy.h"
@@ -132,55 +133,43 @@ class ServoCommand final : public Command {
   std::vector<double> gains_;
 };
 
-class StudyCommand final : public Command {
+class ProjectiveStudyCommand final : public StudyCommand {
  public:
-  StudyCommand()
-      : Command({{"projective", "study"},
-                 "Monte Carlo study of the servo: random starts and goals, four controllers",
-                 "the embedded servo scenario",
-                 "runs/projective-study",
-                 "Seed of the draws and the noise (overrides the scenario's)",
-                 false}) {}
+  ProjectiveStudyCommand()
+      : StudyCommand({{"projective", "study"},
+                      "The servo over drawn start and goal configurations, four controllers per trial; the truth "
+                      "decides each: reached, declined before moving, or failed",
+                      "the embedded servo scenario",
+                      "runs/projective-study",
+                      "Seed of the study (trial t uses a seed derived from it and t)",
+                      true},
+                     100) {}
 
  protected:
-  void addOptions(CLI::App& cmd) override {
+  void addStudyOptions(CLI::App& cmd) override {
     cmd.add_option("--model", model_, kModelHelp);
-    cmd.add_option("--trials", trials_, "Number of random start/goal pairs")->capture_default_str();
-    cmd.add_option("--spread-deg", spread_deg_, "Start: scenario start +- spread/2 per joint; goal: start +- spread")
-        ->capture_default_str();
+    cmd.add_option("--spread-deg", spread_deg_, "Overrides the scenario's study.spread_deg: start = start +- spread/2 "
+                                                "per joint, goal = start +- spread");
   }
 
   int run() override {
-    const exp::ProjectiveServoScenario sc =
-        scenario(exp::ProjectiveServoScenario{}, exp::ProjectiveServoScenario::fromJson);
-    exp::ServoStudyOptions so;
-    so.trials = trials_;
-    so.spread = spread_deg_ * EIGEN_PI / 180;
-    so.validate();
+    exp::ProjectiveServoScenario sc = scenario(exp::ProjectiveServoScenario{}, exp::ProjectiveServoScenario::fromJson);
+    if (spread_deg_) {
+      if (!(*spread_deg_ > 0 && *spread_deg_ <= 180))
+        throw InputError("--spread-deg: must be in (0, 180] (got " + exp::numberText(*spread_deg_) + ")");
+      sc.study.spread = *spread_deg_ * EIGEN_PI / 180;
+    }
+    if (dumped(sc.toJson())) return kSuccess;
+    const study::StudyPlan p = plan(sc.seed);
     std::string source;
     const projective::ProjectiveModel model = loadOrCalibrate(model_, sc, source);
-    const exp::ServoStudy study = exp::runServoStudy(sc, model, so);
-    exp::writeServoStudyRunFolder(options().out, sc, so, study, source);
-    const nlohmann::json s = exp::servoStudySummary(sc, so, study, source);
-    say("uvs projective study: %d trials, median tool offset %.3g m and %.3g deg, gain %g, noise %g px\n", so.trials,
-        s["median_tool_offset_m"].get<double>(), s["median_tool_offset_deg"].get<double>(), sc.baseline_gain,
-        sc.sigma_px);
-    for (const auto& c : study.controllers) {
-      const auto& r = s["controllers"][c];
-      say("uvs projective study: %-19s %3d/%d converged (%.0f %%), median time %.3g s, median tool error "
-          "%.3g mm %.3g deg, failures %s\n",
-          c.c_str(), r["converged"].get<int>(), so.trials, 100 * r["success_rate"].get<double>(),
-          r["median_time_s"].get<double>(), r["median_final_tool_error_mm"].get<double>(),
-          r["median_final_tool_error_deg"].get<double>(), r["failures"].dump().c_str());
-    }
-    say("uvs projective study: run folder %s\n", options().out.c_str());
+    finish(exp::runServoStudy(sc, model, source, p, progress()));
     return kSuccess;
   }
 
  private:
   std::string model_;
-  int trials_ = 40;
-  double spread_deg_ = 40.0;
+  std::optional<double> spread_deg_;
 };
 
 }  // namespace
@@ -189,7 +178,7 @@ std::vector<std::unique_ptr<Command>> makeProjectiveCommands() {
   std::vector<std::unique_ptr<Command>> c;
   c.push_back(std::make_unique<CalibrateCommand>());
   c.push_back(std::make_unique<ServoCommand>());
-  c.push_back(std::make_unique<StudyCommand>());
+  c.push_back(std::make_unique<ProjectiveStudyCommand>());
   return c;
 }
 

@@ -1,6 +1,7 @@
 #include "uvs/study/Study.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -133,12 +135,25 @@ double median(std::vector<double> v) {
 
 nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
+bool hasVariants(const StudyTable& t) { return !t.variants.empty(); }
+
+// "trial,seed[,variant],outcome,reason" of a row.
+std::string rowKey(const StudyTable& t, const TrialRow& r) {
+  std::string s = std::to_string(r.trial) + "," + std::to_string(r.seed);
+  if (hasVariants(t)) s += "," + cell(t.variants.at(static_cast<std::size_t>(r.variant)).name);
+  return s + "," + toString(r.outcome) + "," + cell(r.reason);
+}
+
+std::string keyHeader(const StudyTable& t) {
+  return hasVariants(t) ? "trial,seed,variant,outcome,reason" : "trial,seed,outcome,reason";
+}
+
 std::string trialsCsv(const StudyTable& t) {
-  std::string s = "trial,seed,outcome,reason";
+  std::string s = keyHeader(t);
   for (const auto& c : t.value_columns) s += "," + c;
   s += "\n";
   for (const auto& r : t.rows) {
-    s += std::to_string(r.trial) + "," + std::to_string(r.seed) + "," + toString(r.outcome) + "," + cell(r.reason);
+    s += rowKey(t, r);
     for (double v : r.values) s += "," + number(v);
     s += "\n";
   }
@@ -146,51 +161,100 @@ std::string trialsCsv(const StudyTable& t) {
 }
 
 std::string failuresCsv(const StudyTable& t) {
-  std::string s = "trial,seed,outcome,reason,message\n";
+  std::string s = keyHeader(t) + ",message\n";
   for (const auto& r : t.rows)
-    if (r.outcome != Outcome::reached)
-      s += std::to_string(r.trial) + "," + std::to_string(r.seed) + "," + toString(r.outcome) + "," + cell(r.reason) +
-           "," + cell(r.message) + "\n";
+    if (r.outcome != Outcome::reached) s += rowKey(t, r) + "," + cell(r.message) + "\n";
   return s;
+}
+
+std::size_t xIndex(const StudyTable& t) {
+  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), t.x_column);
+  return static_cast<std::size_t>(it - t.value_columns.begin());
+}
+
+// The rate of rows with `outcome` among `rows`, in `bins` bins of x over [lo, hi]: a curve and its 95 %
+// interval's lower and upper curves.
+std::array<report::Curve, 3> binnedRate(const std::vector<const TrialRow*>& rows, std::size_t xc, Outcome outcome,
+                                        int bins, double lo, double hi) {
+  std::array<report::Curve, 3> c;
+  const double width = (hi - lo) / bins + 1e-12;
+  for (int b = 0; b < bins; ++b) {
+    int k = 0, n = 0;
+    for (const TrialRow* r : rows)
+      if (std::min(bins - 1, static_cast<int>((r->values[xc] - lo) / width)) == b) {
+        ++n;
+        k += r->outcome == outcome;
+      }
+    if (n == 0) continue;
+    const Rate w = wilson(k, n);
+    const double x = lo + (b + 0.5) * width;
+    for (auto& curve : c) curve.x.push_back(x);
+    c[0].y.push_back(w.rate);
+    c[1].y.push_back(w.lo);
+    c[2].y.push_back(w.hi);
+  }
+  return c;
 }
 
 // Outcome rates against the x column, in bins of equal width, with their 95 % intervals.
 report::Axes outcomeAxes(const StudyTable& t) {
   report::Axes a = report::lineAxes(t.experiment + " study: outcome rates (95 % intervals, dotted)", t.x_label, "rate");
-  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), t.x_column);
-  if (it == t.value_columns.end() || t.rows.empty()) return a;
-  const std::size_t xc = static_cast<std::size_t>(it - t.value_columns.begin());
+  const std::size_t xc = xIndex(t);
+  if (xc == t.value_columns.size() || t.rows.empty()) return a;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& r : t.rows) lo = std::min(lo, r.values[xc]), hi = std::max(hi, r.values[xc]);
+  std::vector<const TrialRow*> rows;
+  for (const auto& r : t.rows) lo = std::min(lo, r.values[xc]), hi = std::max(hi, r.values[xc]), rows.push_back(&r);
   const int bins = std::max(1, std::min(8, static_cast<int>(t.rows.size()) / 10));
-  const double width = (hi - lo) / bins + 1e-12;
   const char* styles[3][2] = {{"g-2o", "g:1"}, {"b-2s", "b:1"}, {"r-2x", "r:1"}};
   for (int o = 0; o < 3; ++o) {
-    report::Curve c{{}, {}, toString(static_cast<Outcome>(o)), styles[o][0]};
-    report::Curve cl{{}, {}, "", styles[o][1]}, ch{{}, {}, "", styles[o][1]};
-    for (int b = 0; b < bins; ++b) {
-      int k = 0, n = 0;
-      for (const auto& r : t.rows)
-        if (std::min(bins - 1, static_cast<int>((r.values[xc] - lo) / width)) == b) {
-          ++n;
-          k += r.outcome == static_cast<Outcome>(o);
-        }
-      if (n == 0) continue;
-      const Rate w = wilson(k, n);
-      const double x = lo + (b + 0.5) * width;
-      c.x.push_back(x);
-      c.y.push_back(w.rate);
-      cl.x.push_back(x);
-      cl.y.push_back(w.lo);
-      ch.x.push_back(x);
-      ch.y.push_back(w.hi);
-    }
-    a.curves.push_back(c);
-    a.curves.push_back(cl);
-    a.curves.push_back(ch);
+    auto c = binnedRate(rows, xc, static_cast<Outcome>(o), bins, lo, hi);
+    c[0].label = toString(static_cast<Outcome>(o));
+    c[0].style = styles[o][0];
+    c[1].style = c[2].style = styles[o][1];
+    for (auto& curve : c) a.curves.push_back(std::move(curve));
   }
   a.range = std::array<double, 4>{lo - 0.02 * (hi - lo + 1), hi + 0.02 * (hi - lo + 1), -0.02, 1.02};
   return a;
+}
+
+// With variants: one panel per panel label, the rate of reached against x for each of its variants.
+report::Figure variantFigure(const StudyTable& t) {
+  report::Figure fig;
+  std::vector<std::string> panels;
+  for (const auto& v : t.variants) {
+    const std::string p = v.panel.empty() ? v.name : v.panel;
+    if (std::find(panels.begin(), panels.end(), p) == panels.end()) panels.push_back(p);
+  }
+  fig.columns = panels.size() > 1 ? 2 : 1;
+  fig.width_px = fig.columns == 1 ? 1000 : 1400;
+  fig.height_px = 150 + 450 * static_cast<int>((panels.size() + fig.columns - 1) / fig.columns);
+  const std::size_t xc = xIndex(t);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  if (xc < t.value_columns.size())
+    for (const auto& r : t.rows) lo = std::min(lo, r.values[xc]), hi = std::max(hi, r.values[xc]);
+  const char* colours = "gbrcmyhk";
+  for (const auto& p : panels) {
+    report::Axes a = report::lineAxes(p + ": reached (95 % CI dotted)", t.x_label, "rate of reached");
+    int shown = 0;
+    for (std::size_t v = 0; v < t.variants.size() && xc < t.value_columns.size(); ++v) {
+      if ((t.variants[v].panel.empty() ? t.variants[v].name : t.variants[v].panel) != p) continue;
+      std::vector<const TrialRow*> rows;
+      for (const auto& r : t.rows)
+        if (r.variant == static_cast<int>(v)) rows.push_back(&r);
+      if (rows.empty()) continue;
+      const int bins = std::max(1, std::min(8, static_cast<int>(rows.size()) / 10));
+      auto c = binnedRate(rows, xc, Outcome::reached, bins, lo, hi);
+      const char colour = colours[shown++ % 8];
+      c[0].label = t.variants[v].name;
+      c[0].style = std::string(1, colour) + "-2o";
+      c[1].style = c[2].style = std::string(1, colour) + ":1";
+      for (auto& curve : c) a.curves.push_back(std::move(curve));
+    }
+    if (std::isfinite(lo)) a.range = std::array<double, 4>{lo - 0.02 * (hi - lo + 1), hi + 0.02 * (hi - lo + 1), -0.02, 1.02};
+    a.legend_corner = 0;
+    fig.panels.push_back(std::move(a));
+  }
+  return fig;
 }
 
 std::vector<std::string> split(const std::string& line) {
@@ -220,16 +284,19 @@ Outcome outcomeOf(const std::string& s, const std::filesystem::path& file) {
 
 }  // namespace
 
-nlohmann::json summarise(const StudyTable& t) {
-  const int n = static_cast<int>(t.rows.size());
+namespace {
+
+// Outcomes, reasons and medians over `rows`.
+nlohmann::json outcomeSummary(const StudyTable& t, const std::vector<const TrialRow*>& rows) {
+  const int n = static_cast<int>(rows.size());
   nlohmann::json outcomes, declined = nlohmann::json::object(), failed = nlohmann::json::object();
   std::map<std::string, int> by_declined, by_failed;
   int counts[3] = {0, 0, 0}, violated = 0;
-  for (const auto& r : t.rows) {
-    ++counts[static_cast<int>(r.outcome)];
-    violated += r.outcome == Outcome::failed && r.reason.rfind("violated", 0) == 0;
-    if (r.outcome == Outcome::declined) ++by_declined[r.reason];
-    if (r.outcome == Outcome::failed) ++by_failed[r.reason];
+  for (const TrialRow* r : rows) {
+    ++counts[static_cast<int>(r->outcome)];
+    violated += r->outcome == Outcome::failed && r->reason.rfind("violated", 0) == 0;
+    if (r->outcome == Outcome::declined) ++by_declined[r->reason];
+    if (r->outcome == Outcome::failed) ++by_failed[r->reason];
   }
   for (int o = 0; o < 3; ++o) outcomes[toString(static_cast<Outcome>(o))] = rateJson(wilson(counts[o], n));
   for (const auto& [reason, k] : by_declined) declined[reason] = rateJson(wilson(k, n));
@@ -237,17 +304,42 @@ nlohmann::json summarise(const StudyTable& t) {
   nlohmann::json medians = nlohmann::json::object();
   for (std::size_t c = 0; c < t.value_columns.size(); ++c) {
     std::vector<double> v;
-    for (const auto& r : t.rows)
-      if (r.outcome == Outcome::reached) v.push_back(r.values[c]);
+    for (const TrialRow* r : rows)
+      if (r->outcome == Outcome::reached) v.push_back(r->values[c]);
     medians[t.value_columns[c]] = finiteOrNull(median(v));
   }
-  return {{"experiment", t.experiment},
-          {"trials", n},
+  return {{"trials", n},
           {"outcomes", outcomes},
           {"declined_by_reason", declined},
           {"failed_by_reason", failed},
           {"moved_and_violated", violated},
-          {"medians_over_reached", medians},
+          {"medians_over_reached", medians}};
+}
+
+}  // namespace
+
+nlohmann::json summarise(const StudyTable& t) {
+  if (!hasVariants(t)) {
+    std::vector<const TrialRow*> rows;
+    for (const auto& r : t.rows) rows.push_back(&r);
+    nlohmann::json s = outcomeSummary(t, rows);
+    s["experiment"] = t.experiment;
+    s["study"] = t.metadata;
+    return s;
+  }
+  nlohmann::json per = nlohmann::json::object(), order = nlohmann::json::array();
+  std::set<int> trials;
+  for (std::size_t v = 0; v < t.variants.size(); ++v) {
+    std::vector<const TrialRow*> rows;
+    for (const auto& r : t.rows)
+      if (r.variant == static_cast<int>(v)) rows.push_back(&r), trials.insert(r.trial);
+    per[t.variants[v].name] = outcomeSummary(t, rows);
+    order.push_back(t.variants[v].name);
+  }
+  return {{"experiment", t.experiment},
+          {"trials", static_cast<int>(trials.size())},
+          {"variant_order", order},
+          {"variants", per},
           {"study", t.metadata}};
 }
 
@@ -259,57 +351,98 @@ void writeStudyFolder(const std::filesystem::path& out, const StudyTable& t) {
                          {"x_column", t.x_column},
                          {"x_label", t.x_label},
                          {"metadata", t.metadata}};
+  if (hasVariants(t)) {
+    meta["variants"] = nlohmann::json::array();
+    for (const auto& v : t.variants) meta["variants"].push_back({{"name", v.name}, {"panel", v.panel}});
+  }
   folder.writeJson("study.json", meta);
   folder.writeText("trials.csv", trialsCsv(t));
   folder.writeText("failures.csv", failuresCsv(t));
-  report::savePng(outcomeAxes(t), folder.path("study.png"), 1000, 600);
+  if (hasVariants(t))
+    report::savePng(variantFigure(t), folder.path("study.png"));
+  else
+    report::savePng(outcomeAxes(t), folder.path("study.png"), 1000, 600);
   folder.commit();
 }
+
+namespace {
+
+std::vector<Variant> variantsOf(const nlohmann::json& meta) {
+  std::vector<Variant> v;
+  if (meta.contains("variants"))
+    for (const auto& j : meta.at("variants")) v.push_back({j.at("name").get<std::string>(), j.at("panel").get<std::string>()});
+  return v;
+}
+
+nlohmann::json readStudyJson(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "study.json");
+  if (!in) throw InputError((dir / "study.json").string() + ": missing (not a study run folder)");
+  try {
+    nlohmann::json meta;
+    in >> meta;
+    return meta;
+  } catch (const std::exception& e) {
+    throw InputError((dir / "study.json").string() + ": " + e.what());
+  }
+}
+
+}  // namespace
 
 StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) {
   if (folders.empty()) throw InputError("study merge: give the run folders of the shards");
   StudyTable t;
-  std::map<int, std::string> messages;
-  std::map<int, TrialRow> rows;
+  using Key = std::pair<int, int>;  // trial, variant
+  std::map<Key, std::string> messages;
+  std::map<Key, TrialRow> rows;
+  nlohmann::json first_variants;
   for (std::size_t f = 0; f < folders.size(); ++f) {
     const auto& dir = folders[f];
-    std::ifstream in(dir / "study.json");
-    if (!in) throw InputError((dir / "study.json").string() + ": missing (not a study run folder)");
-    nlohmann::json meta;
+    const nlohmann::json meta = readStudyJson(dir);
     try {
-      in >> meta;
-    } catch (const std::exception& e) {
+      if (f == 0) {
+        t.experiment = meta.at("experiment").get<std::string>();
+        t.value_columns = meta.at("value_columns").get<std::vector<std::string>>();
+        t.x_column = meta.at("x_column").get<std::string>();
+        t.x_label = meta.at("x_label").get<std::string>();
+        t.metadata = meta.at("metadata");
+        t.variants = variantsOf(meta);
+        first_variants = meta.value("variants", nlohmann::json());
+      } else if (meta.at("experiment") != t.experiment || meta.at("metadata") != t.metadata ||
+                 meta.value("variants", nlohmann::json()) != first_variants) {
+        throw InputError(dir.string() + ": is a shard of another study (experiment, scenario or seed differ)");
+      }
+    } catch (const nlohmann::json::exception& e) {
       throw InputError((dir / "study.json").string() + ": " + e.what());
     }
-    if (f == 0) {
-      t.experiment = meta.at("experiment").get<std::string>();
-      t.value_columns = meta.at("value_columns").get<std::vector<std::string>>();
-      t.x_column = meta.at("x_column").get<std::string>();
-      t.x_label = meta.at("x_label").get<std::string>();
-      t.metadata = meta.at("metadata");
-    } else if (meta.at("experiment") != t.experiment || meta.at("metadata") != t.metadata) {
-      throw InputError(dir.string() + ": is a shard of another study (experiment, scenario or seed differ)");
-    }
+    const std::size_t keys = hasVariants(t) ? 5 : 4;  // trial, seed, [variant,] outcome, reason
+    auto variantIndex = [&](const std::string& name, const std::filesystem::path& file) {
+      if (!hasVariants(t)) return 0;
+      for (std::size_t v = 0; v < t.variants.size(); ++v)
+        if (t.variants[v].name == name) return static_cast<int>(v);
+      throw InputError(file.string() + ": unknown variant \"" + name + "\"");
+    };
     for (const auto& c : readCsv(dir / "failures.csv"))
-      if (c.size() >= 5 && c[0] != "trial") messages[std::stoi(c[0])] = c[4];
+      if (c.size() >= keys + 1 && c[0] != "trial")
+        messages[{std::stoi(c[0]), variantIndex(c[2], dir / "failures.csv")}] = c[keys];
     const auto csv = readCsv(dir / "trials.csv");
     for (std::size_t i = 1; i < csv.size(); ++i) {
       const auto& c = csv[i];
-      if (c.size() != 4 + t.value_columns.size())
+      if (c.size() != keys + t.value_columns.size())
         throw InputError((dir / "trials.csv").string() + ": line " + std::to_string(i + 1) + " has " +
-                         std::to_string(c.size()) + " cells, the header " + std::to_string(4 + t.value_columns.size()));
+                         std::to_string(c.size()) + " cells, the header " + std::to_string(keys + t.value_columns.size()));
       TrialRow r;
       r.trial = std::stoi(c[0]);
       r.seed = std::stoull(c[1]);
-      r.outcome = outcomeOf(c[2], dir / "trials.csv");
-      r.reason = c[3];
-      for (std::size_t v = 4; v < c.size(); ++v) r.values.push_back(std::strtod(c[v].c_str(), nullptr));
-      if (!rows.emplace(r.trial, r).second)
+      r.variant = variantIndex(c[2], dir / "trials.csv");
+      r.outcome = outcomeOf(c[keys - 2], dir / "trials.csv");
+      r.reason = c[keys - 1];
+      for (std::size_t v = keys; v < c.size(); ++v) r.values.push_back(std::strtod(c[v].c_str(), nullptr));
+      if (!rows.emplace(Key{r.trial, r.variant}, r).second)
         throw InputError(dir.string() + ": trial " + std::to_string(r.trial) + " is in two shards");
     }
   }
-  for (auto& [trial, r] : rows) {
-    if (messages.count(trial)) r.message = messages[trial];
+  for (auto& [key, r] : rows) {
+    if (messages.count(key)) r.message = messages[key];
     t.rows.push_back(r);
   }
   return t;

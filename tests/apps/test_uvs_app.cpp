@@ -303,15 +303,22 @@ TEST_F(App, ProjectiveServoConvergesAtTheCommandedRateAndChecksItsModel) {
       << b.err;
   EXPECT_EQ(run("projective servo --gain -1").code, 2);
   // The Monte Carlo study on the same model.
-  const Result st = run("projective study --model cal/model.json --trials 3 --out study");
+  const Result st = run("projective study --model cal/model.json --trials 3 --jobs 2 --out study");
   ASSERT_EQ(st.code, 0) << st.err << st.out;
   const nlohmann::json ss = nlohmann::json::parse(slurp(dir_ / "study" / "summary.json"));
   EXPECT_EQ(ss["trials"], 3);
-  for (const char* c : {"projective", "projective-planned", "metric-ibvs", "broyden"}) EXPECT_TRUE(ss["controllers"].contains(c)) << c;
-  for (const char* f : {"trials.csv", "failures.csv", "study.png"}) EXPECT_TRUE(fs::exists(dir_ / "study" / f)) << f;
+  for (const char* c : {"projective", "projective-planned", "metric-ibvs", "broyden"})
+    EXPECT_EQ(ss["variants"][c]["trials"], 3) << c;
+  for (const char* f : {"trials.csv", "failures.csv", "study.png", "study.json"}) EXPECT_TRUE(fs::exists(dir_ / "study" / f)) << f;
+  // Two shards merged give the single run's outputs, byte for byte.
+  ASSERT_EQ(run("projective study --model cal/model.json --trials 3 --shard 0/2 --out s0").code, 0);
+  ASSERT_EQ(run("projective study --model cal/model.json --trials 3 --shard 1/2 --out s1").code, 0);
+  ASSERT_EQ(run("study merge s0 s1 --out merged").code, 0);
+  for (const char* f : {"trials.csv", "failures.csv", "summary.json", "study.json"})
+    EXPECT_EQ(slurp(dir_ / "merged" / f), slurp(dir_ / "study" / f)) << f;
   const Result zero = run("projective study --model cal/model.json --trials 0 --out bad");
   EXPECT_EQ(zero.code, 2);
-  EXPECT_EQ(zero.err.rfind("uvs projective study: --trials: must be in [1, 100000] (got 0)", 0), 0u) << zero.err;
+  EXPECT_EQ(zero.err.rfind("uvs projective study: --trials: must be in [1, 10000000] (got 0)", 0), 0u) << zero.err;
   EXPECT_EQ(run("projective study --model cal/model.json --spread-deg 500 --out bad").code, 2);
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }

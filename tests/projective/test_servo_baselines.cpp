@@ -224,28 +224,99 @@ TEST(ServoBaselines, AGoalGivenAsAPoseIsReachedThroughItsReprojectedImages) {
   EXPECT_LT((*back.goal_pose - pose).norm(), 1e-12);
 }
 
-TEST(ServoStudy, DrawsValidTrialsReproduciblyAndThePlannedPathReachesEveryGoal) {
+// A planned path whose predicted images come within 5 px of a border is refused before moving; the truth
+// along the same joint quintic agrees (the model is exact here), and the paths not refused keep the markers in.
+TEST(ServoStudy, APlannedPathThatWouldLeaveTheImagesIsRefusedBeforeMoving) {
   ProjectiveServoScenario sc;
-  ServoStudyOptions o;
-  o.trials = 4;
-  const ServoStudy a = runServoStudy(sc, bench().model, o), b = runServoStudy(sc, bench().model, o);
-  ASSERT_EQ(a.trials.size(), 4u);
-  const JointLimits lim = sc.limits();
-  for (std::size_t t = 0; t < a.trials.size(); ++t) {
-    const auto& tr = a.trials[t];
-    EXPECT_TRUE(lim.contains(tr.start) && lim.contains(tr.goal));
-    EXPECT_GT(tr.start_error_px, 1.0);
-    ASSERT_EQ(tr.outcomes.size(), a.controllers.size());
-    EXPECT_EQ(tr.outcomes[1].controller, "projective-planned");
-    EXPECT_TRUE(tr.outcomes[1].converged) << t << ": " << tr.outcomes[1].failure;
-    for (const auto& out : tr.outcomes) EXPECT_EQ(out.converged, out.failure.empty()) << out.controller;
-    EXPECT_EQ(tr.goal, b.trials[t].goal);
-    for (std::size_t c = 0; c < tr.outcomes.size(); ++c) EXPECT_EQ(tr.outcomes[c].time_s, b.trials[t].outcomes[c].time_s);
+  sc.study.spread = 70 * kDeg;
+  sc.sigma_px = 0.0;
+  sc.gains = {sc.baseline_gain};
+  sc.adaptive = false;
+  sc.sweep.clear();
+  sc.metric_baseline = sc.broyden_baseline = false;
+  sc.goal_path = ProjectiveServoScenario::GoalPath::planned;
+  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, 0.0);
+  // The smallest margin of any marker to a border along the quintic from q0 to q1, by the truth.
+  auto trueMargin = [&](const Vector6& q0, const Vector6& q1, double T, double& t_worst) {
+    double worst = 1e9;
+    for (int k = 0; k <= 400; ++k) {
+      const double u = k / 400.0, p = u * u * u * (10 - 15 * u + 6 * u * u);
+      Eigen::Matrix2Xd l, r;
+      markerPixels(world.arm, world.rig, world.markers, Vector6(q0 + p * (q1 - q0)), l, r);
+      for (const Eigen::Matrix2Xd* m : {&l, &r})
+        for (Eigen::Index i = 0; i < m->cols(); ++i) {
+          const double d = std::min({(*m)(0, i), (*m)(1, i), world.rig.left.width - (*m)(0, i), world.rig.left.height - (*m)(1, i)});
+          if (d < worst) worst = d, t_worst = u * T;
+        }
+    }
+    return worst;
+  };
+  int refused = 0, accepted = 0;
+  for (int t = 0; t < 60 && (refused < 2 || accepted < 5); ++t) {
+    const auto [start, goal] = drawServoTrial(sc, uvs::study::trialSeed(7, t));
+    sc.start = start;
+    sc.goal = goal;
+    double t_worst = 0;
+    try {
+      const ProjectiveServoResult res = runProjectiveServo(sc, bench().model);
+      ++accepted;
+      EXPECT_GE(trueMargin(start, res.planned_goal.q, res.path_duration_s, t_worst), -1e-3) << t;
+      EXPECT_TRUE(res.loops[0].converged) << t << ": " << res.loops[0].stop_reason;
+    } catch (const uvs::InputError& e) {
+      const std::string what = e.what();
+      if (what.find("refused before moving") == std::string::npos) continue;  // no goal configuration
+      ++refused;
+      EXPECT_LT(trueMargin(start, goal, 2.0, t_worst), 5.0 + 1e-3) << t << ": " << what;
+    }
   }
-  const nlohmann::json s = servoStudySummary(sc, o, a, "test");
-  EXPECT_EQ(s["controllers"]["projective-planned"]["success_rate"], 1.0);
-  o.trials = 0;
-  EXPECT_THROW(runServoStudy(sc, bench().model, o), uvs::InputError);
+  EXPECT_GE(refused, 2);
+  EXPECT_GE(accepted, 5);
+}
+
+TEST(ServoStudy, DrawsValidTrialsReproduciblyWhateverTheThreadsAndThePlannedPathReachesEveryGoal) {
+  ProjectiveServoScenario sc;
+  uvs::study::StudyPlan plan;
+  plan.trials = 3;
+  plan.jobs = 1;
+  const uvs::study::StudyTable a = runServoStudy(sc, bench().model, "test", plan);
+  plan.jobs = 2;
+  const uvs::study::StudyTable b = runServoStudy(sc, bench().model, "test", plan);
+  ASSERT_EQ(a.variants.size(), 4u);
+  ASSERT_EQ(a.rows.size(), 12u);
+  ASSERT_EQ(b.rows.size(), a.rows.size());
+  const JointLimits lim = sc.limits();
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    const auto& r = a.rows[i];
+    EXPECT_EQ(r.trial, int(i / 4));
+    EXPECT_EQ(r.variant, int(i % 4));
+    EXPECT_EQ(r.outcome, b.rows[i].outcome) << i;
+    EXPECT_EQ(r.reason, b.rows[i].reason) << i;
+    for (std::size_t v = 0; v < r.values.size(); ++v) {
+      if (!std::isnan(r.values[v])) {
+        EXPECT_EQ(r.values[v], b.rows[i].values[v]) << i << " " << a.value_columns[v];
+      }
+    }
+    // The trial's draw: inside the limits, away from the goal, and the same in every variant.
+    const auto [start, goal] = drawServoTrial(sc, r.seed);
+    EXPECT_TRUE(lim.contains(start) && lim.contains(goal));
+    EXPECT_NEAR(r.values[6] * kDeg, start(0), 1e-12);
+    EXPECT_NEAR(r.values[17] * kDeg, goal(5), 1e-12);
+    EXPECT_GT(r.values[2], 1.0);  // start error, px
+    const auto& first = a.rows[i - i % 4].values;  // the trial's draw is shared by its variants
+    for (std::size_t v : {0, 1, 2, 6, 11, 12, 17}) EXPECT_EQ(r.values[v], first[v]) << i << " " << a.value_columns[v];
+    if (a.variants[r.variant].name == "projective-planned") {
+      EXPECT_EQ(r.outcome, uvs::study::Outcome::reached) << r.trial << ": " << r.reason << " " << r.message;
+    }
+    if (r.outcome == uvs::study::Outcome::reached) {  // the truth agrees: the tool is at its goal
+      EXPECT_LE(r.values[4], 1e3 * sc.study.reach_tolerance_m);
+      EXPECT_LE(r.values[5], sc.study.reach_tolerance_deg);
+    }
+  }
+  const nlohmann::json s = uvs::study::summarise(a);
+  EXPECT_EQ(s["trials"], 3);
+  EXPECT_EQ(s["variants"]["projective-planned"]["outcomes"]["reached"]["rate"], 1.0);
+  plan.trials = 0;
+  EXPECT_THROW(runServoStudy(sc, bench().model, "test", plan), uvs::InputError);
 }
 
 std::string errorOf(const std::string& text) {

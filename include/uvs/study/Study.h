@@ -55,11 +55,19 @@ Rate wilson(int k, int n, double z = 1.959963984540054);
 enum class Outcome { reached, declined, failed };
 const char* toString(Outcome outcome);
 
+/// One of the methods a study runs on every trial (a controller, a mode at a noise level, ...). Variants
+/// that share a `panel` are drawn in one panel of study.png (e.g. the modes at one noise level).
+struct Variant {
+  std::string name;   ///< unique within the study; a CSV cell (no commas)
+  std::string panel;  ///< empty: the variant's own panel
+};
+
 /// One trial's row: its outcome, a short reason (a category, e.g. "obstacle"), a message, and named values.
 /// Values are written at full precision; NaN is written as "nan".
 struct TrialRow {
   int trial = 0;
   std::uint64_t seed = 0;
+  int variant = 0;  ///< index into StudyTable::variants (0 when the study has none)
   Outcome outcome = Outcome::reached;
   std::string reason;   ///< empty for reached
   std::string message;  ///< one line, for failures.csv
@@ -67,8 +75,11 @@ struct TrialRow {
 };
 
 /// The rows of a study and what they mean. `x_column` names the value the figure plots the outcome against.
+/// A study without variants has one row per trial; with variants, one row per trial and variant, the
+/// trial's draw (set-up, seeds) shared by its variants, rows ordered by trial then variant.
 struct StudyTable {
   std::string experiment;  ///< e.g. "plan"
+  std::vector<Variant> variants;
   std::vector<std::string> value_columns;
   std::string x_column, x_label;
   nlohmann::json metadata;  ///< scenario, ranges, seed, trials: written to study.json, carried by merges
@@ -77,12 +88,13 @@ struct StudyTable {
 
 /// summary.json: counts and rates with 95 % intervals per outcome, the declined and failed ones by reason,
 /// the number of trials that moved and violated a constraint (failed with a reason "violated: ..."),
-/// medians of the values over the reached trials.
+/// medians of the values over the reached trials. With variants, these per variant under "variants"
+/// (and their order under "variant_order").
 nlohmann::json summarise(const StudyTable& table);
 /// Writes trials.csv, failures.csv, summary.json, study.json and study.png into `out` (all or nothing).
 void writeStudyFolder(const std::filesystem::path& out, const StudyTable& table);
 /// Reads the run folders of the shards of one study and joins them (rows sorted by trial).
-/// \throws InputError for a missing folder, a folder of another study, or a trial present twice.
+/// \throws InputError for a missing folder, a folder of another study, or a trial (and variant) present twice.
 StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders);
 
 }  // namespace uvs::study

@@ -138,6 +138,16 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     n.finish();
   }
   readBaselines(r.child("baselines"), s);
+  {
+    ObjectReader st = r.child("study");
+    double spread = s.study.spread / kDeg, mm = 1e3 * s.study.reach_tolerance_m;
+    st.number("spread_deg", spread, 0.0, 180.0, true);
+    st.number("reach_tolerance_mm", mm, 0.0, 1e4, true);
+    st.number("reach_tolerance_deg", s.study.reach_tolerance_deg, 0.0, 180.0, true);
+    st.finish();
+    s.study.spread = spread * kDeg;
+    s.study.reach_tolerance_m = mm / 1e3;
+  }
   r.finish();
   checkInsideLimits(r, s);
   return s;
@@ -181,7 +191,11 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
              {{"enabled", broyden_baseline},
               {"probe_step_deg", probe_step / kDeg},
               {"min_step_deg", broyden_min_step / kDeg},
-              {"weight", broyden_weight}}}}}};
+              {"weight", broyden_weight}}}}},
+          {"study",
+           {{"spread_deg", study.spread / kDeg},
+            {"reach_tolerance_mm", 1e3 * study.reach_tolerance_m},
+            {"reach_tolerance_deg", study.reach_tolerance_deg}}}};
 }
 
 }  // namespace uvs::exp

@@ -38,6 +38,7 @@
 ///             metric_ibvs: {enabled, intrinsics_error, link_length_error, rig_rotation_error_deg,
 ///                           rig_translation_error_m, sweep: [levels]},
 ///             broyden: {enabled, probe_step_deg, min_step_deg, weight}}
+/// study: {spread_deg, reach_tolerance_mm, reach_tolerance_deg}   `uvs projective study` only (ServoStudy.h)
 /// \endcode
 
 #include <nlohmann/json.hpp>
@@ -84,6 +85,12 @@ struct ProjectiveServoScenario {
   std::vector<double> sweep = {0.5, 1, 2, 4, 8};
   bool broyden_baseline = true;
   double probe_step = 1.0 * EIGEN_PI / 180, broyden_min_step = 1.0 * EIGEN_PI / 180, broyden_weight = 1.0;
+  /// `uvs projective study`: start = start ± spread/2 per joint, goal = start ± spread per joint; a converged
+  /// loop reached the goal when the true tool error is within the tolerances.
+  struct StudyRanges {
+    double spread = 40.0 * EIGEN_PI / 180;  ///< rad, in (0, pi]
+    double reach_tolerance_m = 0.005, reach_tolerance_deg = 2.0;
+  } study;
 
   sim::JointLimits limits() const { return joint_limits ? *joint_limits : sim::jointLimitsByName(arm); }
   /// \throws InputError naming the file, key and problem (also a start or goal outside the joint limits).

@@ -1,54 +1,38 @@
 #pragma once
-/// \file ProjectiveServoStudy.h
-/// `uvs projective study`: a Monte Carlo study of the servo scenario. Random start and goal configurations
-/// (start: the scenario's start ± spread/2 per joint, goal: the start ± spread per joint, both inside the
-/// joint limits with every marker in view of both cameras), and per trial four controllers at the baseline
-/// gain: the projective law (direct), the projective law with the planned goal path, the miscalibrated
-/// metric IBVS (the scenario's miscalibration) and Broyden. Trial t's noise uses seed + 1009 t; the draws of
-/// the configurations come from the seed.
+/// \file ServoStudy.h
+/// `uvs projective study`: the servo scenario over drawn start and goal configurations, on the shared
+/// study runner (uvs/study/Study.h). Trial t draws from its own seed (trialSeed(seed, t)): a start (the
+/// scenario's start ± spread/2 per joint) and a goal (the start ± spread per joint), both inside the joint
+/// limits with every marker in view of both cameras, and the pixel noise of its four loops. Each trial runs
+/// four controllers at the baseline gain, the study's variants:
+/// - projective: the projective law, direct;
+/// - projective-planned: the projective law along the planned goal path;
+/// - metric-ibvs: classical IBVS with the scenario's miscalibrated metric model;
+/// - broyden: the model-free Broyden servo.
+///
+/// The truth decides each row:
+/// - reached: the loop converged and the true tool error is within the study's tolerances;
+/// - declined ("planned path refused", projective-planned only): no goal configuration for the goal images,
+///   or the model predicts a marker within 5 px of an image border along the path (checked before moving);
+/// - failed: "violated: marker out of view" (a marker left a camera's image, or went behind it: the loop moved
+///   and broke visibility), "joint limit" (the guard stopped the arm at a limit), "local minimum" (stalled),
+///   "time limit", "diverged", or "converged off the goal" (image error small, true tool error not).
 
-#include <nlohmann/json.hpp>
+#include <functional>
 
-#include <filesystem>
-#include <string>
-#include <vector>
-
-#include "experiments/projective/ServoRun.h"
+#include "experiments/projective/ServoScenario.h"
+#include "uvs/study/Study.h"
 
 namespace uvs::exp {
 
-struct ServoStudyOptions {
-  int trials = 40;
-  double spread = 40.0 * EIGEN_PI / 180;  ///< rad
-  void validate() const;                  ///< throws InputError naming the option
-};
+/// The start and goal of one trial, drawn from its seed. \throws InputError when no valid pair is found in
+/// 1000 draws (the message names the study's spread_deg).
+std::pair<Vector6, Vector6> drawServoTrial(const ProjectiveServoScenario& sc, std::uint64_t seed);
 
-struct ServoStudyOutcome {
-  std::string controller;
-  bool converged = false;
-  std::string failure;  ///< "", "local minimum", "joint limit", "features lost", "time limit", "diverged", or a message
-  double time_s = 0, final_tool_error_m = 0, final_tool_error_deg = 0;
-};
-
-struct ServoStudyTrial {
-  Vector6 start, goal;
-  double start_error_px = 0, tool_offset_m = 0, tool_offset_deg = 0;
-  std::vector<ServoStudyOutcome> outcomes;  ///< in the order of ServoStudy::controllers
-};
-
-struct ServoStudy {
-  std::vector<std::string> controllers = {"projective", "projective-planned", "metric-ibvs", "broyden"};
-  std::vector<ServoStudyTrial> trials;
-  int rejected_draws = 0;  ///< configurations drawn outside the limits or with a marker out of view
-};
-
-/// \throws InputError when no valid configuration pair is found for a trial after 1000 draws.
-ServoStudy runServoStudy(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
-                         const ServoStudyOptions& options);
-nlohmann::json servoStudySummary(const ProjectiveServoScenario& sc, const ServoStudyOptions& options,
-                                 const ServoStudy& study, const std::string& model_source);
-void writeServoStudyRunFolder(const std::filesystem::path& out, const ProjectiveServoScenario& sc,
-                              const ServoStudyOptions& options, const ServoStudy& study,
-                              const std::string& model_source);
+/// Runs the trials of the plan's shard with the calibrated model. The table's metadata holds the scenario,
+/// the model's source, the study's seed and trial count.
+study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
+                                const std::string& model_source, const study::StudyPlan& plan,
+                                const std::function<void(int, int)>& progress = {});
 
 }  // namespace uvs::exp
