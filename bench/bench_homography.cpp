@@ -1,6 +1,7 @@
 // One homography-servo iteration (estimate H, decompose, visibility, track by
 // continuity, weighted mean, law) with 4, 10 and 50 points, against OpenCV's
-// findHomography + decomposeHomographyMat + filterHomographyDecompByVisibleRefpoints alone.
+// findHomography + decomposeHomographyMat + filterHomographyDecompByVisibleRefpoints alone; exact and with
+// 0.5 px of noise (where uvs also weighs the visibility evidence against the noise).
 #include <benchmark/benchmark.h>
 #include <opencv2/calib3d.hpp>
 
@@ -19,9 +20,11 @@ struct Images {
   Matrix2Xd m_star, m;
 };
 
-Images images(int n) {
+// n points on a plane seen from two poses; with noise (sigma per normalised coordinate) in both images.
+Images images(int n, double sigma = 0.0) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::normal_distribution<double> noise(0.0, sigma > 0 ? sigma : 1.0);
   const Matrix3d R = Eigen::AngleAxisd(0.5, Vector3d(0.3, 0.2, 1.0).normalized()).toRotationMatrix();
   const Vector3d t(0.1, -0.05, 0.2);
   Images im{Matrix2Xd(2, n), Matrix2Xd(2, n)};
@@ -29,6 +32,10 @@ Images images(int n) {
     const Vector3d X(u(rng), u(rng), 1.0);
     im.m_star.col(i) = X.hnormalized();
     im.m.col(i) = (R * X + t).hnormalized();
+    if (sigma > 0) {
+      im.m_star.col(i) += Eigen::Vector2d(sigma * noise(rng), sigma * noise(rng));
+      im.m.col(i) += Eigen::Vector2d(sigma * noise(rng), sigma * noise(rng));
+    }
   }
   return im;
 }
@@ -43,8 +50,23 @@ void iterationUvs(benchmark::State& state) {
   }
 }
 
-void opencvCalls(benchmark::State& state) {
-  const Images im = images(static_cast<int>(state.range(0)));
+// With 0.5 px of noise at 400 px focal length (the noise given, so that 4 points test it too): every
+// iteration then propagates the noise to both candidates' visibility margins and the task's deviation.
+void iterationUvsNoisy(benchmark::State& state) {
+  const double sigma = 0.5 / 400;
+  const Images im = images(static_cast<int>(state.range(0)), sigma);
+  HomographyServoOptions o;
+  o.detection.sigma = sigma;
+  HomographyServo servo(o);
+  servo.step(im.m_star, im.m);
+  for (auto _ : state) {
+    const ServoStep s = servo.step(im.m_star, im.m);
+    benchmark::DoNotOptimize(s.v.data());
+  }
+}
+
+void opencvCalls(benchmark::State& state, double sigma) {
+  const Images im = images(static_cast<int>(state.range(0)), sigma);
   std::vector<cv::Point2d> a, b;
   std::vector<cv::Point2f> af, bf;
   for (Eigen::Index i = 0; i < im.m.cols(); ++i) {
@@ -67,4 +89,6 @@ void opencvCalls(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(iterationUvs)->Name("homography_iteration/uvs")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
-BENCHMARK(opencvCalls)->Name("homography_iteration/opencv_find_decompose_filter")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(opencvCalls, exact, 0.0)->Name("homography_iteration/opencv_find_decompose_filter")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(iterationUvsNoisy)->Name("homography_iteration_noisy/uvs")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(opencvCalls, noisy, 0.5 / 400)->Name("homography_iteration_noisy/opencv_find_decompose_filter")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);

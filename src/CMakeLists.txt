@@ -20,6 +20,7 @@ uvs_add_library(planning
 
 uvs_add_library(homography
   SOURCES homography/Homography.cpp homography/HomographyServo.cpp homography/HomographyController.cpp
+    homography/VisibilityEvidence.cpp
   PUBLIC_DEPS uvs::servo Eigen3::Eigen visp_core visp_visual_features
   PRIVATE_DEPS opencv_core opencv_calib3d)
 
@@ -60,6 +61,7 @@ add_library(uvs_experiments STATIC
   experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
   experiments/plan/PlanStudy.cpp
   experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp
+  experiments/homography/HomographyStudy.cpp
   experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
   experiments/projective/ServoStudy.cpp)
 add_library(uvs::experiments ALIAS uvs_experiments)

@@ -49,7 +49,7 @@ uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs:
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp planning/test_robust_certificate.cpp
   DEPS uvs::planning)
 uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp geometry/test_two_view_bundle.cpp DEPS uvs::geometry)
-uvs_add_test(test_homography SOURCES homography/test_homography.cpp
+uvs_add_test(test_homography SOURCES homography/test_homography.cpp homography/test_visibility_evidence.cpp
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)
 uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp projective/test_projective_kinematics.cpp
   projective/test_calibration.cpp projective/test_projective_servo.cpp projective/test_servo_baselines.cpp

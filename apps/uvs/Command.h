@@ -77,6 +77,7 @@ class Command {
 std::unique_ptr<Command> makeIbvsCommand();
 std::unique_ptr<Command> makePlanCommand();
 std::unique_ptr<Command> makeHomographyCommand();
+std::unique_ptr<Command> makeHomographyStudyCommand();
 std::unique_ptr<Command> makePlanStudyCommand();
 std::unique_ptr<Command> makeStudyMergeCommand();
 std::vector<std::unique_ptr<Command>> makeProjectiveCommands();  ///< calibrate, servo, study

@@ -1,6 +1,8 @@
 // uvs homography: homography-based servoing with respect to an unknown plane.
 #include "Command.h"
+#include "StudyCommand.h"
 #include "experiments/homography/HomographyReport.h"
+#include "experiments/homography/HomographyStudy.h"
 
 namespace uvs::app {
 
@@ -32,6 +34,11 @@ class HomographyCommand final : public Command {
         homography::toString(sc.mode), outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
         outcome.detection_iteration, outcome.true_solution_identified ? "true one kept" : "not identified",
         outcome.final_translation_error_m, outcome.final_rotation_error_deg);
+    if (outcome.revisions > 0)
+      say("uvs homography: the decision was revised %d time(s); first at iteration %d\n", outcome.revisions,
+          outcome.first_detection_iteration);
+    say("uvs homography: stop at |e| < %.3g (noise %.3g px, %s)\n", outcome.convergence_threshold,
+        outcome.noise_sigma_px, sc.detection_noise_px < 0 ? "estimated from the homography's residuals" : "given");
     say("uvs homography: run folder %s\n", options().out.c_str());
     return outcome.converged ? kSuccess : kGoalFailed;
   }
@@ -40,8 +47,31 @@ class HomographyCommand final : public Command {
   std::string mode_;  // empty: the scenario's
 };
 
+class HomographyStudyCommand final : public StudyCommand {
+ public:
+  HomographyStudyCommand()
+      : StudyCommand({{"homography", "study"},
+                      "The homography servo over starts drawn around the reference camera: every mode at every "
+                      "noise level of the scenario's study keys; the truth decides each run",
+                      "the paper's simulation",
+                      "runs/homography-study",
+                      "Seed of the study (trial t uses a seed derived from it and t)",
+                      true},
+                     100) {}
+
+ protected:
+  int run() override {
+    const exp::HomographyScenario sc = scenario(exp::HomographyScenario::defaults(), exp::HomographyScenario::fromJson);
+    if (dumped(sc.toJson())) return kSuccess;
+    sc.checkGeometry(options().source());
+    finish(exp::runHomographyStudy(sc, plan(sc.seed), progress()));
+    return kSuccess;
+  }
+};
+
 }  // namespace
 
 std::unique_ptr<Command> makeHomographyCommand() { return std::make_unique<HomographyCommand>(); }
+std::unique_ptr<Command> makeHomographyStudyCommand() { return std::make_unique<HomographyStudyCommand>(); }
 
 }  // namespace uvs::app

@@ -1,4 +1,5 @@
 #include "uvs/homography/Homography.h"
+#include "uvs/common/Skew.h"
 
 #include <opencv2/calib3d.hpp>
 
@@ -11,11 +12,6 @@ namespace uvs::homography {
 
 namespace {
 
-Matrix3d skew(const Vector3d& a) {
-  Matrix3d S;
-  S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return S;
-}
 
 // Minus the determinant of the 2x2 minor of S obtained by deleting row i and column j.
 double oppositeMinor(const Matrix3d& S, int i, int j) {

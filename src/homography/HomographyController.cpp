@@ -1,5 +1,6 @@
 #include "uvs/homography/HomographyController.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -10,6 +11,10 @@ void HomographyControllerOptions::validate() const {
   if (!(convergence > 0.0))
     throw std::invalid_argument("HomographyControllerOptions: 'convergence' must be > 0 (got " +
                                 std::to_string(convergence) + ")");
+  if (!(average_weight > 0.0 && average_weight <= 1.0))
+    throw std::invalid_argument("HomographyControllerOptions: 'average_weight' must be in (0, 1]");
+  if (!(convergence_sigmas >= 0.0) || !std::isfinite(convergence_sigmas))
+    throw std::invalid_argument("HomographyControllerOptions: 'convergence_sigmas' must be >= 0");
 }
 
 HomographyController::HomographyController(const UnifiedCamera& intrinsics, Matrix2Xd m_star,
@@ -32,7 +37,14 @@ ControlStatus HomographyController::update(double /*t*/, const PointMeasurement&
     failure_ = step_.failure;
     return ControlStatus::failed;
   }
-  if (step_.e.norm() < options_.convergence) return ControlStatus::converged;
+  const double w = options_.average_weight;
+  e_average_ = has_average_ ? Vector6d((1 - w) * e_average_ + w * step_.e) : step_.e;
+  has_average_ = true;
+  threshold_ = std::max(options_.convergence, options_.convergence_sigmas * step_.task_sigma * std::sqrt(w / (2 - w)));
+  // Switching: converged once switched, or where both candidates give the same task (the mean law's
+  // path can end at the goal itself, where the false solution never shows).
+  const bool settled = step_.switch_complete || step_.candidate_gap < threshold_;
+  if (settled && e_average_.norm() < threshold_) return ControlStatus::converged;
   v = step_.v;
   return ControlStatus::running;
 }

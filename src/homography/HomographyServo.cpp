@@ -1,5 +1,7 @@
 #include "uvs/homography/HomographyServo.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -22,14 +24,28 @@ void HomographyServoOptions::validate() const {
   if (!(lambda_f > 0) || !std::isfinite(lambda_f))
     throw std::invalid_argument("HomographyServoOptions: 'lambda_f' must be > 0");
   if (!(normal_prior.norm() > 0)) throw std::invalid_argument("HomographyServoOptions: 'normal_prior' must be non-zero");
+  if (!std::isfinite(detection.sigma)) throw std::invalid_argument("HomographyServoOptions: 'detection.sigma' must be finite");
+  if (!(detection.threshold > 0) || !std::isfinite(detection.threshold))
+    throw std::invalid_argument("HomographyServoOptions: 'detection.threshold' must be > 0");
+  if (!(detection.drift >= 0) || !std::isfinite(detection.drift))
+    throw std::invalid_argument("HomographyServoOptions: 'detection.drift' must be >= 0");
+  if (!(switched_weight > 0 && switched_weight < 1))
+    throw std::invalid_argument("HomographyServoOptions: 'switched_weight' must be in (0, 1)");
 }
 
-HomographyServo::HomographyServo(const HomographyServoOptions& options) : options_(options) { options_.validate(); }
+HomographyServo::HomographyServo(const HomographyServoOptions& options) : options_(options) {
+  options_.validate();
+  reset();
+}
 
 void HomographyServo::reset() {
   k_ = 0;
-  k_detect_ = true_index_ = -1;
+  f0_ = 1.0;
   has_previous_ = false;
+  detector_ = FalseSolutionDetector(options_.detection.threshold, options_.detection.drift, options_.detection.revise);
+  rss_ = 0;
+  dof_ = 0;
+  n_sum_[0] = n_sum_[1] = Vector3d::Zero();
 }
 
 namespace {
@@ -41,10 +57,11 @@ double distance(const Solution& x, const Solution& y) {
 std::pair<Solution, Solution> labelByContinuity(const std::vector<Solution>& all, const Solution& prev_a,
                                                 const Solution& prev_b) {
   std::size_t ia = 0, ib = all.size() > 1 ? 1 : 0;
+  const bool pairs = all.size() == 4;  // (R_a, ±t_a, ±n_a), (R_b, ±t_b, ±n_b): one member of each
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < all.size(); ++i)
     for (std::size_t j = 0; j < all.size(); ++j) {
-      if (i == j) continue;
+      if (i == j || (pairs && i / 2 == j / 2)) continue;
       const double c = distance(all[i], prev_a) + distance(all[j], prev_b);
       if (c < best) {
         best = c;
@@ -67,42 +84,102 @@ ServoStep HomographyServo::step(const Matrix2Xd& m_star, const Matrix2Xd& m) {
   return stepFromHomography(*H, m_star, m);
 }
 
+namespace {
+
+// Of each pair (R, ±t, ±n) of the decomposition the member whose normal faces the reference points (the
+// larger sum of n ᵀ m̂*).
+std::vector<Solution> facingCandidates(const std::vector<Solution>& all, const Matrix2Xd& m_star) {
+  std::vector<Solution> out;
+  for (std::size_t p = 0; p + 1 < all.size(); p += 2) {
+    double sum = 0;
+    for (Eigen::Index j = 0; j < m_star.cols(); ++j) sum += all[p].n.dot(m_star.col(j).homogeneous().normalized());
+    out.push_back(all[sum >= 0 ? p : p + 1]);
+  }
+  return out;
+}
+
+}  // namespace
+
+double HomographyServo::noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m) {
+  if (options_.detection.sigma >= 0) return options_.detection.sigma;
+  const long dof = 2 * static_cast<long>(m_star.cols()) - 8;
+  if (dof <= 0) return 0.0;  // four points: the homography fits exactly, nothing to estimate from
+  for (Eigen::Index j = 0; j < m_star.cols(); ++j) {
+    const Vector3d p = H * m_star.col(j).homogeneous();
+    rss_ += (p.hnormalized() - m.col(j)).squaredNorm();
+  }
+  dof_ += dof;
+  const double sigma = std::sqrt(rss_ / double(dof_) / 2.0);  // transfer residuals carry both images' noise
+  // Below 1e-9 (a micro-pixel) the residuals are rounding, not noise: the exact rule of the paper.
+  return sigma < 1e-9 ? 0.0 : sigma;
+}
+
+// The sequential tests and the decision they support (switching and mean modes).
+void HomographyServo::decide(int k, ServoStep& out) {
+  const int k_before = detector_.decisionIteration();
+  const auto event = detector_.add(k, out.margin_a.z, out.margin_b.z);
+  out.evidence_a = detector_.evidenceA();
+  out.evidence_b = detector_.evidenceB();
+  if (event == FalseSolutionDetector::Event::decided) {
+    f0_ = 1.0;
+    out.detected_now = true;
+  } else if (event == FalseSolutionDetector::Event::revised) {
+    // The weights continue from where they are, towards the other candidate.
+    f0_ = 2.0 - f0_ * std::exp(-options_.lambda_f * (k - k_before));
+    out.revised_now = true;
+  }
+}
+
 ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix2Xd& m_star, const Matrix2Xd& m) {
   ServoStep out;
   const int k = k_++;
+  out.sigma = noiseSigma(Hraw, m_star, m);
   const std::vector<Solution> all = decompose(normalise(Hraw));
   if (all.size() == 1) {  // pure rotation: a single solution, no normal to doubt
     out.a = out.b = all.front();
     out.a_visible = out.b_visible = true;
   } else if (!has_previous_) {
-    const std::vector<Solution> vis = visibleSolutions(all, m_star, m);
-    if (vis.empty() || vis.size() > 2) {
-      out.failure = std::to_string(vis.size()) + " decompositions pass the visibility constraint (expected 1 or 2)";
+    const std::vector<Solution> two = facingCandidates(all, m_star);
+    if (two.size() != 2) {
+      out.failure = "the decomposition gave " + std::to_string(two.size()) + " distinct candidates (expected 2)";
       return out;
     }
-    out.a = vis[0];
-    if (vis.size() == 2) {
-      out.b = vis[1];
-    } else {
-      // The false solution already fails visibility: its partner by relations (9)-(11), with the signs
-      // the decomposition gives it.
-      const Solution pred = otherSolution(vis[0]);
-      double best = std::numeric_limits<double>::infinity();
-      for (const Solution& c : all) {
-        const double d = distance(c, pred);
-        if (d < best && distance(c, vis[0]) > 1e-12) {
-          best = d;
-          out.b = c;
-        }
-      }
-    }
+    out.a = two[0];
+    out.b = two[1];
   } else {
     // Continuity: the decomposition's order is arbitrary; label by nearness to the previous pair.
-    std::tie(out.a, out.b) = labelByContinuity(all, prev_a_, prev_b_);
+    const int held = detector_.believedTrue();
+    if (held >= 0 && all.size() == 4 && n_sum_[held].norm() > 0) {
+      // A decision in force: the believed-true candidate is the solution (of the four) whose normal is
+      // nearest its label's accumulated normal, the other the member of the other pair nearest by continuity.
+      const Vector3d n_ref = n_sum_[held].normalized();
+      std::size_t i = 0;
+      for (std::size_t c = 1; c < 4; ++c)
+        if (all[c].n.dot(n_ref) > all[i].n.dot(n_ref)) i = c;
+      const Solution& prev_other = held == 0 ? prev_b_ : prev_a_;
+      const std::size_t p = 2 * (1 - i / 2);
+      const std::size_t j = distance(all[p], prev_other) <= distance(all[p + 1], prev_other) ? p : p + 1;
+      out.a = all[held == 0 ? i : j];
+      out.b = all[held == 0 ? j : i];
+    } else {
+      std::tie(out.a, out.b) = labelByContinuity(all, prev_a_, prev_b_);
+    }
   }
+  if (all.size() > 1) {
+    n_sum_[0] += out.a.t.squaredNorm() * out.a.n;
+    n_sum_[1] += out.b.t.squaredNorm() * out.b.n;
+  }
+  Matrix8d info_a, info_b, cov_a, cov_b;
+  bool det_a = false, det_b = false;
   if (all.size() > 1) {
     out.a_visible = isVisible(out.a, m_star, m);
     out.b_visible = isVisible(out.b, m_star, m);
+    if (out.sigma > 0) {
+      det_a = candidateInformation(out.a, m_star, info_a) && candidateCovariance(info_a, out.sigma, cov_a);
+      det_b = candidateInformation(out.b, m_star, info_b) && candidateCovariance(info_b, out.sigma, cov_b);
+    }
+    out.margin_a = visibilityMargin(out.a, m_star, m, out.sigma, det_a ? &cov_a : nullptr);
+    out.margin_b = visibilityMargin(out.b, m_star, m, out.sigma, det_b ? &cov_b : nullptr);
   }
   prev_a_ = out.a;
   prev_b_ = out.b;
@@ -110,24 +187,35 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
 
   if (options_.mode == Mode::oracle && all.size() > 1) {
     // Told the true normal: the candidate closest to it.
-    true_index_ = out.a.n.dot(options_.normal_prior.normalized()) >= out.b.n.dot(options_.normal_prior.normalized()) ? 0 : 1;
-    if (k_detect_ < 0) k_detect_ = k;
-  } else if (true_index_ < 0 && out.a_visible != out.b_visible) {
-    true_index_ = out.a_visible ? 0 : 1;
-    k_detect_ = k;
-    out.detected_now = true;
+    const Vector3d n = options_.normal_prior.normalized();
+    detector_.impose(k, out.a.n.dot(n) >= out.b.n.dot(n) ? 0 : 1);
+    f0_ = 0.0;
+  } else if (all.size() > 1) {
+    decide(k, out);
   }
-  out.believed_true = true_index_;
+  const int believed = detector_.believedTrue();
+  out.believed_true = believed;
+  const bool b_true = believed == 1;
+  if (out.sigma > 0) {
+    const Solution& c = b_true ? out.b : out.a;
+    Matrix8d& info = b_true ? info_b : info_a;
+    out.task_sigma = (all.size() > 1 || candidateInformation(c, m_star, info)) ? taskSigma(info, out.sigma)
+                                                                              : std::numeric_limits<double>::infinity();
+  }
 
   double f = 1.0;  // weight of the false solution: 1 = plain mean
-  if (true_index_ >= 0 && options_.mode == Mode::switching) f = std::exp(-options_.lambda_f * (k - k_detect_));
-  if (options_.mode == Mode::oracle && true_index_ >= 0) f = 0.0;
-  const Solution& tr = true_index_ == 1 ? out.b : out.a;
-  const Solution& fa = true_index_ == 1 ? out.a : out.b;
+  if (believed >= 0 && options_.mode == Mode::switching)
+    f = f0_ * std::exp(-options_.lambda_f * (k - detector_.decisionIteration()));
+  if (options_.mode == Mode::oracle && believed >= 0) f = 0.0;
+  out.switch_complete = options_.mode != Mode::switching || all.size() == 1 ||
+                        (believed >= 0 && f < options_.switched_weight);
+  out.candidate_gap = (Vector6d() << out.a.t - out.b.t, gibbs(out.a.R) - gibbs(out.b.R)).finished().norm();
+  const Solution& tr = b_true ? out.b : out.a;
+  const Solution& fa = b_true ? out.a : out.b;
   out.e = task(tr, fa, f);
-  out.alpha_a = true_index_ == 1 ? f : 2.0 - f;
+  out.alpha_a = b_true ? f : 2.0 - f;
   out.alpha_b = 2.0 - out.alpha_a;
-  if (true_index_ < 0) out.alpha_a = out.alpha_b = 1.0;
+  if (believed < 0) out.alpha_a = out.alpha_b = 1.0;
   out.v = cameraTwist(out.e, options_.lambda);
   out.ok = true;
   return out;

@@ -1,4 +1,5 @@
 #include "uvs/planning/PolynomialPath.h"
+#include "uvs/common/Skew.h"
 
 #include <Eigen/Geometry>
 
@@ -10,11 +11,6 @@
 namespace uvs::planning {
 
 namespace {
-Matrix3d skew(const Vector3d& a) {
-  Matrix3d S;
-  S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return S;
-}
 }  // namespace
 
 Matrix3d lambda(const Vector4d& phi) {

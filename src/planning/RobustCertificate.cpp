@@ -1,4 +1,5 @@
 #include "uvs/planning/RobustCertificate.h"
+#include "uvs/common/Skew.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -21,11 +22,6 @@ Eigen::Matrix<double, 3, 2> basisOf(const Eigen::Vector3d& s) {
   return B;
 }
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 }  // namespace
 

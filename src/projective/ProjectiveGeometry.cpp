@@ -1,4 +1,5 @@
 #include "uvs/projective/ProjectiveGeometry.h"
+#include "uvs/common/Skew.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
@@ -9,11 +10,6 @@ namespace uvs::projective {
 
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d S;
-  S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return S;
-}
 
 Eigen::Matrix3d hartley2D(const Eigen::Matrix2Xd& p) {
   const Eigen::Vector2d c = p.rowwise().mean();

@@ -1,4 +1,5 @@
 #include "uvs/sim/ArmSimulation.h"
+#include "uvs/common/Skew.h"
 
 #include <Eigen/Geometry>
 
@@ -12,11 +13,6 @@
 namespace uvs::sim {
 
 namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d S;
-  S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return S;
-}
 Eigen::Matrix4d dh(double theta, double d, double a, double alpha) {
   const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
   Eigen::Matrix4d T;

@@ -374,6 +374,32 @@ TEST_F(App, PlanStudyIsTheSameOnAnyThreadsAndItsShardsMergeIntoOneRun) {
   EXPECT_NE(twice.err.find("trial 0 is in two shards"), std::string::npos) << twice.err;
 }
 
+TEST_F(App, HomographyStudyRunsEveryModeAtEveryNoiseLevelAndMergesItsShards) {
+  write("h.yaml", "study: {noise_levels_px: [0, 0.5]}\n");
+  ASSERT_EQ(run("homography study h.yaml --trials 6 --jobs 2 --out one -q").code, 0);
+  ASSERT_EQ(run("homography study h.yaml --trials 6 --shard 0/2 --out s0 -q").code, 0);
+  ASSERT_EQ(run("homography study h.yaml --trials 6 --shard 1/2 --out s1 -q").code, 0);
+  ASSERT_EQ(run("study merge s0 s1 --out merged -q").code, 0);
+  for (const char* f : {"trials.csv", "failures.csv", "summary.json", "study.json"})
+    EXPECT_EQ(fileText(dir_ / "one" / f), fileText(dir_ / "merged" / f)) << f;
+  const nlohmann::json s = nlohmann::json::parse(fileText(dir_ / "one" / "summary.json"));
+  EXPECT_EQ(s["trials"], 6);
+  ASSERT_EQ(s["variant_order"].size(), 6u);  // 3 modes x 2 levels
+  for (const auto& v : s["variant_order"]) EXPECT_EQ(s["variants"][v.get<std::string>()]["trials"], 6) << v;
+  // Without noise every start is reached, and the modes at one level share the trial's start.
+  EXPECT_EQ(s["variants"]["switching at 0 px"]["outcomes"]["reached"]["count"], 6);
+  EXPECT_EQ(s["variants"]["oracle at 0 px"]["outcomes"]["reached"]["count"], 6);
+  const Result bad = run("homography study h.yaml --trials 0 --out bad");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.err.rfind("uvs homography study: --trials: must be in [1, 10000000] (got 0)", 0), 0u) << bad.err;
+  write("bad.yaml", "study: {noise_levels_px: []}\n");
+  const Result levels = run("homography study bad.yaml --out bad");
+  EXPECT_EQ(levels.code, 2);
+  EXPECT_EQ(levels.err.rfind("uvs homography study: bad.yaml: study.noise_levels_px: must be a non-empty list", 0), 0u)
+      << levels.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(App, PlanStudyRejectsBadOptionsInOneLine) {
   const Result shard = run("plan study --trials 4 --shard 2/2 --out bad");
   EXPECT_EQ(shard.code, 2);

@@ -54,6 +54,29 @@ TEST(HomographySimulation, OracleAndNoisyMiscalibratedRunsConverge) {
   EXPECT_EQ(again.samples.back().step.v, noisy.samples.back().step.v);
 }
 
+// The noise-aware stop: the default scenario with 0.5 px of noise converges with the default keys, at the
+// true solution, with a threshold that follows the noise the controller estimated from the residuals.
+TEST(HomographySimulation, TheDefaultWithNoiseConvergesWithTheDefaultThreshold) {
+  HomographyScenario sc = HomographyScenario::defaults();
+  sc.noise.amplitude_px = 0.5;  // uniform: sigma = 0.5 / sqrt(3) px
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const HomographyOutcome o = simulateHomography(sc, Mode::switching, seed);
+    EXPECT_TRUE(o.converged) << seed << ": " << o.failure;
+    EXPECT_TRUE(o.true_solution_identified) << seed;
+    // Pooled over the run; half of the residuals' variance is the reference image's, drawn once: about 15 %.
+    EXPECT_NEAR(o.noise_sigma_px, 0.5 / std::sqrt(3.0), 0.3 * 0.5 / std::sqrt(3.0)) << seed;
+    EXPECT_GT(o.convergence_threshold, 1e3 * sc.convergence) << seed;  // set by the noise, not the 1e-6 floor
+    EXPECT_LT(o.final_translation_error_m, 0.05) << seed;
+    EXPECT_LT(o.final_rotation_error_deg, 3.0) << seed;
+    EXPECT_LT(o.iterations, sc.max_iterations / 2) << seed;
+  }
+  // The paper's set-up without noise keeps the paper's behaviour: the exact rule, the 1e-6 stop.
+  const HomographyOutcome exact = simulateHomography(HomographyScenario::defaults(), Mode::switching, 1);
+  EXPECT_EQ(exact.noise_sigma_px, 0.0);
+  EXPECT_EQ(exact.convergence_threshold, 1e-6);
+  EXPECT_EQ(exact.revisions, 0);
+}
+
 TEST(HomographyScenario, DegenerateTargetsAndBadKeysAreReported) {
   auto error = [](const char* doc) -> std::string {
     try {
@@ -69,6 +92,13 @@ TEST(HomographyScenario, DegenerateTargetsAndBadKeysAreReported) {
   EXPECT_EQ(error(R"({"camera": {"xi": 1}})").rfind("h.json: camera: homography servoing needs a perspective camera", 0), 0u);
   EXPECT_EQ(error(R"({"control": {"mode": "average"}})").rfind("h.json: control.mode: must be one of mean, switching, oracle", 0), 0u);
   EXPECT_EQ(error(R"({"control": {"lambda_f": -1}})").rfind("h.json: control.lambda_f: must be in (0", 0), 0u);
+  EXPECT_EQ(error(R"({"control": {"detection": {"noise_px": "loud"}}})"),
+            "h.json: control.detection.noise_px: must be auto or a number >= 0 (got \"loud\")");
+  EXPECT_EQ(error(R"({"control": {"detection": {"cusum": 3}}})").rfind("h.json: control.detection.cusum: unknown key", 0), 0u)
+      << error(R"({"control": {"detection": {"cusum": 3}}})");
+  EXPECT_EQ(error(R"({"study": {"modes": ["switching", "guess"]}})"),
+            "h.json: study.modes: must be a list of mean, switching, oracle (got \"guess\")");
+  EXPECT_EQ(error(R"({"study": {"rotation_deg": [50, 10]}})"), "h.json: study.rotation_deg: must be [low, high] with low <= high");
   const HomographyScenario d = HomographyScenario::defaults();
   EXPECT_EQ(HomographyScenario::fromJson(d.toJson(), "d").toJson(), d.toJson());
   EXPECT_EQ(error("{}"), "no error");

@@ -385,19 +385,23 @@ TEST(Servo, LabelsFollowThePhysicalSolutionsAcrossIterations) {
 }
 
 TEST(Servo, LabellingIsStableUnderReordering) {
+  // decompose() returns two pairs (R, ±t, ±n); which pair comes first, and which sign first within a pair,
+  // is arbitrary: every such order gives the same labels.
   std::mt19937_64 rng(10);
   for (int trial = 0; trial < 50; ++trial) {
     const Scene sc = randomScene(rng);
-    std::vector<Solution> all = decompose(normalise(homographyOf(sc.truth)));
+    const std::vector<Solution> all = decompose(normalise(homographyOf(sc.truth)));
+    ASSERT_EQ(all.size(), 4u);
     const Solution prev_a = sc.truth, prev_b = otherSolution(sc.truth);
     const auto ref = labelByContinuity(all, prev_a, prev_b);
-    std::sort(all.begin(), all.end(), [](const Solution& x, const Solution& y) { return x.n.x() < y.n.x(); });
-    do {
-      const auto got = labelByContinuity(all, prev_a, prev_b);
-      EXPECT_LT(solutionError(got.first, ref.first), 1e-15);
-      EXPECT_LT(solutionError(got.second, ref.second), 1e-15);
-    } while (std::next_permutation(all.begin(), all.end(),
-                                   [](const Solution& x, const Solution& y) { return x.n.x() < y.n.x(); }));
+    for (int order = 0; order < 8; ++order) {
+      const int first = order & 1, s0 = (order >> 1) & 1, s1 = (order >> 2) & 1;
+      const std::vector<Solution> re = {all[2 * first + s0], all[2 * first + 1 - s0], all[2 * (1 - first) + s1],
+                                        all[2 * (1 - first) + 1 - s1]};
+      const auto got = labelByContinuity(re, prev_a, prev_b);
+      EXPECT_LT(solutionError(got.first, ref.first), 1e-15) << order;
+      EXPECT_LT(solutionError(got.second, ref.second), 1e-15) << order;
+    }
     EXPECT_LT(solutionError(ref.first, sc.truth), 1e-9);
   }
 }

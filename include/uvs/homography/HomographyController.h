@@ -14,10 +14,20 @@
 
 namespace uvs::homography {
 
+/// Convergence: |ē| below max(convergence, convergence_sigmas x sd(ē)), and in switching mode the switch
+/// complete or the two candidates' tasks within that threshold of each other (ServoStep::candidate_gap: the
+/// mean law can end at the goal itself, where the false solution never violates visibility). ē is e = (t_m, r_m) averaged over the last iterations (an exponential average of weight
+/// `average_weight`, about the closed loop's decay per iteration, lambda dt), and sd(ē) the standard
+/// deviation the noise the servo uses gives it: ServoStep::task_sigma x sqrt(w / (2 - w)). Each
+/// iteration's e carries independent noise of the current image, which the loop itself averages (the
+/// camera settles where the mean of e vanishes): the stop looks at the same average. Without noise the
+/// threshold is `convergence` and ē = e (weight 1 is also allowed), as in the paper.
 struct HomographyControllerOptions {
   HomographyServoOptions servo;
-  double convergence = 1e-6;  ///< converged when |e| = |(t_m, r_m)| falls below this (> 0)
-  void validate() const;      ///< throws std::invalid_argument naming the field
+  double convergence = 1e-6;       ///< > 0
+  double convergence_sigmas = 3.0; ///< >= 0; 0: the threshold is `convergence` alone
+  double average_weight = 0.1;     ///< in (0, 1]
+  void validate() const;           ///< throws std::invalid_argument naming the field
 };
 
 class HomographyController final : public EyeInHandController {
@@ -30,6 +40,9 @@ class HomographyController final : public EyeInHandController {
   /// The last iteration's candidates, weights and task.
   const ServoStep& lastStep() const { return step_; }
   const HomographyServo& servo() const { return servo_; }
+  /// The convergence threshold of the last iteration, and the averaged task it was compared with.
+  double threshold() const { return threshold_; }
+  const Vector6d& averagedTask() const { return e_average_; }
 
  private:
   UnifiedCamera intrinsics_;
@@ -38,6 +51,9 @@ class HomographyController final : public EyeInHandController {
   HomographyServo servo_;
   ServoStep step_;
   std::string failure_;
+  double threshold_ = 0;
+  Vector6d e_average_ = Vector6d::Zero();
+  bool has_average_ = false;
 };
 
 }  // namespace uvs::homography

@@ -5,6 +5,24 @@
 /// visibility, and the smooth switch of eq. 31 to the true one. Also the
 /// classical baseline that is told the true normal ("oracle"), and a
 /// vpBasicFeature so that the task can run in a vpServo.
+///
+/// Detection under noise (VisibilityEvidence.h): each candidate's visibility margin is normalised by what
+/// the pixel noise can produce, and a sequential test (Page's CUSUM) per candidate decides only when the
+/// violations are persistently beyond noise; until then the mean law runs. A decision that later evidence
+/// contradicts (the candidate believed true then fails the same test, more strongly than the other) is
+/// revised: the weights continue from where they were (no jump in the task) and move to the other
+/// candidate. The noise is `detection.sigma` per normalised coordinate when given, else estimated from
+/// the homography's transfer residuals pooled over the iterations (2n - 8 degrees of freedom each; with 4
+/// points there is nothing to estimate from, and the test decides as the paper's rule does; so it does when
+/// the estimate is below 1e-9, rounding rather than noise).
+///
+/// First iteration: of the two pairs (R_a, ±t_a, ±n_a), (R_b, ±t_b, ±n_b) each gives the sign with n
+/// facing the reference points (the larger sum of nᵀ m̂*_j); the two are then labelled by continuity.
+/// Near the goal t -> 0, the two solutions meet and their normals become noise (their information grows
+/// as |t|²), so continuity alone can swap the labels there. The true normal is constant (the plane does
+/// not move in F*), so once a decision is in force the candidate believed true is the solution (of the four,
+/// either sign) whose normal is nearest the |t|²-weighted mean of the normals its label had so far, and the
+/// other is the member of the other pair nearest by continuity.
 
 #include <visp3/visual_features/vpBasicFeature.h>
 
@@ -13,6 +31,7 @@
 #include <vector>
 
 #include "uvs/homography/Homography.h"
+#include "uvs/homography/VisibilityEvidence.h"
 
 namespace uvs::homography {
 
@@ -25,6 +44,13 @@ struct HomographyServoOptions {
   double lambda = 1.0;     ///< gain of eq. 16
   double lambda_f = 0.25;  ///< switching rate of eq. 31 (per iteration)
   Vector3d normal_prior = Vector3d::UnitZ();  ///< oracle mode: the plane normal in F*
+  struct Detection {
+    double sigma = -1;        ///< pixel noise per normalised coordinate (px / focal); < 0: estimated
+    double threshold = 5.0;   ///< CUSUM decision threshold h
+    double drift = 0.5;       ///< CUSUM drift k
+    bool revise = true;       ///< revise a decision that later evidence contradicts
+  } detection;
+  double switched_weight = 0.01;  ///< switching: the switch is complete when the false weight f is below this
   void validate() const;   ///< throws std::invalid_argument naming the field
 };
 
@@ -36,13 +62,22 @@ struct ServoStep {
   bool a_visible = false, b_visible = false;
   int believed_true = -1;  ///< -1 undecided, 0 = a, 1 = b
   bool detected_now = false;
+  bool revised_now = false;  ///< a decision reversed at this iteration
+  VisibilityMargin margin_a, margin_b;  ///< normalised visibility margins (z in standard deviations)
+  double evidence_a = 0, evidence_b = 0;  ///< CUSUM statistics that a (b) is false
+  double sigma = 0;          ///< noise per normalised coordinate used at this iteration
+  double task_sigma = 0;     ///< standard deviation of e under that noise (the candidate believed true, else a)
+  bool switch_complete = true;  ///< switching: decided and the false weight below switched_weight
+  double candidate_gap = 0;     ///< |(t_a - t_b, r_a - r_b)|: 0 where the two candidates give the same task
   double alpha_a = 1.0, alpha_b = 1.0;  ///< weights of a and b in the task (eq. 31)
   Vector6d e = Vector6d::Zero();        ///< task (t_m, r_m)
   Vector6d v = Vector6d::Zero();        ///< camera twist, camera frame (ViSP): +lambda e
 };
 
 /// Labels two of the decomposition's solutions as (a, b) by continuity: the
-/// pair (i != j) nearest to the previous (a, b) in |R - R'| + |t - t'| + |n - n'|.
+/// pair (i != j) nearest to the previous (a, b) in |R - R'| + |t - t'| + |n - n'|, one member of each of
+/// decompose()'s pairs (R_a, ±t_a, ±n_a), (R_b, ±t_b, ±n_b) when it gives four: near the goal R_a ~ R_b and
+/// t -> 0, and the negation of the false solution comes close to the true one.
 /// The decomposition's order is arbitrary; this makes the labels follow the
 /// physical solutions.
 std::pair<Solution, Solution> labelByContinuity(const std::vector<Solution>& all, const Solution& prev_a,
@@ -56,15 +91,25 @@ class HomographyServo {
   /// The same from a known homography (m ∝ H m*), e.g. estimated elsewhere.
   ServoStep stepFromHomography(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m);
   int iteration() const { return k_; }
-  int detectionIteration() const { return k_detect_; }  ///< -1 if the false solution has not been found
+  /// The iteration of the decision in force (-1: undecided); the first decision's; how many were revised.
+  int detectionIteration() const { return detector_.decisionIteration(); }
+  int firstDetectionIteration() const { return detector_.firstDecisionIteration(); }
+  int revisions() const { return detector_.revisions(); }
   void reset();
   const HomographyServoOptions& options() const { return options_; }
 
  private:
   HomographyServoOptions options_;
-  int k_ = 0, k_detect_ = -1, true_index_ = -1;
+  double noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m);
+  void decide(int k, ServoStep& out);
+  int k_ = 0;
+  double f0_ = 1.0;  ///< the false weight at the decision in force
   bool has_previous_ = false;
   Solution prev_a_, prev_b_;
+  FalseSolutionDetector detector_;
+  Vector3d n_sum_[2];  ///< |t|²-weighted sums of the normals of labels a and b
+  double rss_ = 0;  ///< pooled transfer residuals and their degrees of freedom
+  long dof_ = 0;
 };
 
 /// The task e = (t_m, r_m) as a 6-dimensional ViSP feature (s* = 0). Its

@@ -14,6 +14,16 @@ nlohmann::json homographySummary(const HomographyScenario& sc, const HomographyO
                       {"converged", o.converged},
                       {"iterations", o.iterations},
                       {"detection_iteration", o.detection_iteration},
+                      {"first_detection_iteration", o.first_detection_iteration},
+                      {"detection_revisions", o.revisions},
+                      {"paper_detection_iteration", 14},
+                      {"paper_detection_note",
+                       "the paper (Fig. 4) switches at its iteration 14 on a set-up it gives only as a 36 deg initial "
+                       "rotation; its points, rotation axis and translation are not given, and the detection iteration "
+                       "depends on them (uvs's default: 7 points, axis (0.3, 0.2, 1), 0.3 m offset)"},
+                      {"noise_sigma_px", o.noise_sigma_px},
+                      {"noise_source", sc.detection_noise_px < 0 ? "estimated from the homography's residuals" : "scenario (control.detection.noise_px)"},
+                      {"convergence_threshold", o.convergence_threshold},
                       {"true_solution_identified", o.true_solution_identified},
                       {"final_translation_error_m", o.final_translation_error_m},
                       {"final_rotation_error_deg", o.final_rotation_error_deg},
@@ -38,7 +48,8 @@ void writeHomographyRunFolder(const std::filesystem::path& out, const Homography
   report::CsvTable csv({"iteration", "ta_x", "ta_y", "ta_z", "ra_x", "ra_y", "ra_z", "tb_x", "tb_y", "tb_z", "rb_x",
                         "rb_y", "rb_z", "nb_x", "nb_y", "nb_z", "e_tx", "e_ty", "e_tz", "e_rx", "e_ry", "e_rz", "vx",
                         "vy", "vz", "wx", "wy", "wz", "alpha_a", "alpha_b", "believed_true", "true_candidate",
-                        "translation_error_m", "rotation_error_deg"});
+                        "translation_error_m", "rotation_error_deg", "margin_a_sd", "margin_b_sd", "evidence_a",
+                        "evidence_b", "noise_sigma_px"});
   for (const auto& s : o.samples) {
     const auto& st = s.step;
     const Eigen::Vector3d ra = homography::gibbs(st.a.R), rb = homography::gibbs(st.b.R);
@@ -48,7 +59,8 @@ void writeHomographyRunFolder(const std::filesystem::path& out, const Homography
     for (int k = 0; k < 6; ++k) row.push_back(st.e(k));
     for (int k = 0; k < 6; ++k) row.push_back(st.v(k));
     row.insert(row.end(), {st.alpha_a, st.alpha_b, static_cast<double>(st.believed_true),
-                           static_cast<double>(s.true_candidate), s.translation_error_m, s.rotation_error_deg});
+                           static_cast<double>(s.true_candidate), s.translation_error_m, s.rotation_error_deg,
+                           st.margin_a.z, st.margin_b.z, st.evidence_a, st.evidence_b, st.sigma * sc.estimated.px});
     csv.addRow(row);
   }
   folder.writeText("log.csv", csv.text());

@@ -43,6 +43,7 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
   smp.step = controller.lastStep();
   auto err = [&](const Solution& s) { return (s.n - n_star).norm() + (s.t - smp.truth.t).norm(); };
   smp.true_candidate = err(smp.step.a) <= err(smp.step.b) ? 0 : 1;
+  smp.candidate_separation = std::abs(err(smp.step.a) - err(smp.step.b));
   out.final_task_norm = smp.step.e.norm();
   out.samples.push_back(smp);
 }
@@ -68,13 +69,7 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
     cam.project(points.col(i), p);
     m_star.col(i) = est.pixelToNormalized(p + noise.draw2(rng));
   }
-  homography::HomographyControllerOptions o;
-  o.servo.mode = mode;
-  o.servo.lambda = sc.gain;
-  o.servo.lambda_f = sc.lambda_f;
-  o.servo.normal_prior = n_star;
-  o.convergence = sc.convergence;
-  homography::HomographyController controller(est, m_star, o);
+  homography::HomographyController controller(est, m_star, sc.controllerOptions(mode));
 
   vpSimulatorCamera robot;
   configureSimulatedCamera(robot, sc.dt, sc.initial.wMc());
@@ -97,10 +92,17 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   else if (!out.converged)
     out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
   out.detection_iteration = controller.servo().detectionIteration();
-  if (!out.samples.empty()) {
-    const auto& last = out.samples.back();
-    out.true_solution_identified = last.step.believed_true >= 0 && last.step.believed_true == last.true_candidate;
-  }
+  out.first_detection_iteration = controller.servo().firstDetectionIteration();
+  out.revisions = controller.servo().revisions();
+  out.convergence_threshold = controller.threshold();
+  if (!out.samples.empty()) out.noise_sigma_px = out.samples.back().step.sigma * sc.estimated.px;
+  // Identified: the candidate believed true at the decision in force is the truth's, judged at that
+  // iteration (where one candidate violates visibility, so the two are distinct; near the goal t -> 0 and
+  // the two candidates meet, and which one is "true" is no longer a question the images can answer).
+  for (const HomographySample& smp : out.samples)
+    if (smp.k == out.detection_iteration)
+      out.true_solution_identified =
+          smp.step.believed_true >= 0 && (smp.step.believed_true == smp.true_candidate || smp.candidate_separation < 0.05);
   return out;
 }
 

@@ -18,6 +18,9 @@ struct HomographySample {
   homography::ServoStep step;
   homography::Solution truth;      ///< cMc* of the simulation, t in units of d*, the true normal
   int true_candidate = -1;         ///< which candidate (0 = a, 1 = b) is the truth, by the simulation
+  /// |n - n*| + |t - t_true| of the false candidate minus that of the true one: near 0 the two candidates
+  /// are the same pose and which is "true" is not a question.
+  double candidate_separation = 0;
   double translation_error_m = 0;  ///< |camera position - reference position|
   double rotation_error_deg = 0;
 };
@@ -26,8 +29,14 @@ struct HomographyOutcome {
   homography::Mode mode = homography::Mode::switching;
   bool converged = false;          ///< |e| < convergence
   int iterations = 0;
-  int detection_iteration = -1;
-  bool true_solution_identified = false;  ///< the believed true candidate is the simulation's truth
+  int detection_iteration = -1;        ///< the decision in force at the end (-1: none)
+  int first_detection_iteration = -1;  ///< the first decision (differs when revised)
+  int revisions = 0;
+  double convergence_threshold = 0;    ///< the stop's threshold on |e| at the last iteration
+  double noise_sigma_px = 0;           ///< the controller's noise (given or estimated) at the last iteration
+  /// At the decision in force, the candidate believed true is the truth's, or the two are within 0.05 of each
+  /// other in candidate_separation there (the same pose: no wrong choice to make).
+  bool true_solution_identified = false;
   double final_translation_error_m = 0, final_rotation_error_deg = 0, final_task_norm = 0;
   std::string failure;
   std::vector<HomographySample> samples;

@@ -20,6 +20,65 @@ constexpr NamedValue<homography::Mode> kModes[] = {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void readDetection(ObjectReader d, HomographyScenario& s) {
+  if (d.has("noise_px") && d.raw("noise_px").is_string()) {
+    std::string v;
+    d.text("noise_px", v);
+    if (v != "auto") d.fail("noise_px", "must be auto or a number >= 0 (got \"" + v + "\")");
+    s.detection_noise_px = -1;
+  } else {
+    double v = s.detection_noise_px < 0 ? 0.0 : s.detection_noise_px;
+    const bool given = d.has("noise_px");
+    d.number("noise_px", v, 0.0, 1e3);
+    if (given) s.detection_noise_px = v;
+  }
+  d.number("threshold", s.detection_threshold, 0.0, 1e6, true);
+  d.number("drift", s.detection_drift, 0.0, 1e3);
+  d.boolean("revise", s.detection_revise);
+  d.finish();
+}
+
+void readRange(ObjectReader& r, const char* key, std::array<double, 2>& range, double lo, double hi) {
+  std::vector<double> v(range.begin(), range.end());
+  r.numbers(key, v, 2, lo, hi);
+  if (v[0] > v[1]) r.fail(key, "must be [low, high] with low <= high");
+  range = {v[0], v[1]};
+}
+
+void readStudy(ObjectReader r, HomographyScenario::StudyRanges& st) {
+  readRange(r, "rotation_deg", st.rotation_deg, 0.0, 170.0);
+  r.number("lateral_m", st.lateral_m, 0.0, 10.0);
+  readRange(r, "depth_m", st.depth_m, -10.0, 10.0);
+  r.numbers("noise_levels_px", st.noise_levels_px, 0, 0.0, 100.0);  // refuses an empty list
+  if (r.has("modes")) {
+    const nlohmann::json& list = r.raw("modes");
+    if (!list.is_array() || list.empty()) r.fail("modes", "must be a non-empty list of mean, switching, oracle");
+    st.modes.clear();
+    for (const auto& m : list) {
+      if (!m.is_string()) r.fail("modes", "must be a list of mean, switching, oracle");
+      bool found = false;
+      for (const auto& nv : kModes)
+        if (m.get<std::string>() == nv.name) st.modes.push_back(nv.value), found = true;
+      if (!found) r.fail("modes", "must be a list of mean, switching, oracle (got \"" + m.get<std::string>() + "\")");
+    }
+  }
+  r.number("reach_tolerance_m", st.reach_tolerance_m, 0.0, 10.0, true);
+  r.number("reach_tolerance_deg", st.reach_tolerance_deg, 0.0, 180.0, true);
+  r.finish();
+}
+
+}  // namespace
+
+namespace {
+nlohmann::json studyJson(const HomographyScenario::StudyRanges& st) {
+  nlohmann::json modes = nlohmann::json::array();
+  for (homography::Mode m : st.modes) modes.push_back(homography::toString(m));
+  return {{"rotation_deg", st.rotation_deg},   {"lateral_m", st.lateral_m},
+          {"depth_m", st.depth_m},             {"noise_levels_px", st.noise_levels_px},
+          {"modes", modes},                    {"reach_tolerance_m", st.reach_tolerance_m},
+          {"reach_tolerance_deg", st.reach_tolerance_deg}};
+}
 }  // namespace
 
 HomographyScenario HomographyScenario::defaults() {
@@ -63,17 +122,40 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
     c.number("gain", s.gain, 0.0, 1000.0, true);
     c.number("lambda_f", s.lambda_f, 0.0, 1000.0, true);
     c.number("dt", s.dt, 0.0, 10.0, true);
+    if (c.has("detection")) readDetection(c.child("detection"), s);
     c.finish();
   }
   {
     ObjectReader c = r.child("simulation");
     c.integer("max_iterations", s.max_iterations, 1, 10000000);
     c.number("convergence", s.convergence, 0.0, kInf, true);
+    c.number("convergence_sigmas", s.convergence_sigmas, 0.0, 1e3);
+    c.number("average_weight", s.average_weight, 0.0, 1.0, true);
     c.finish();
   }
   s.noise.read(r.child("noise"));
+  if (r.has("study")) readStudy(r.child("study"), s.study);
   r.finish();
   return s;
+}
+
+homography::HomographyControllerOptions HomographyScenario::controllerOptions(homography::Mode m) const {
+  homography::HomographyControllerOptions o;
+  o.servo.mode = m;
+  o.servo.lambda = gain;
+  o.servo.lambda_f = lambda_f;
+  o.servo.detection.sigma = detection_noise_px < 0 ? -1.0 : detection_noise_px / estimated.px;
+  o.servo.detection.threshold = detection_threshold;
+  o.servo.detection.drift = detection_drift;
+  o.servo.detection.revise = detection_revise;
+  o.convergence = convergence;
+  o.convergence_sigmas = convergence_sigmas;
+  o.average_weight = average_weight;
+  Eigen::Vector3d n;
+  double d = 1.0;
+  plane(n, d);
+  o.servo.normal_prior = n;
+  return o;
 }
 
 nlohmann::json HomographyScenario::toJson() const {
@@ -86,9 +168,20 @@ nlohmann::json HomographyScenario::toJson() const {
           {"estimated_camera", estimated.toJson()},
           {"points", pts},
           {"initial", initial.toJson()},
-          {"control", {{"mode", homography::toString(mode)}, {"gain", gain}, {"lambda_f", lambda_f}, {"dt", dt}}},
-          {"simulation", {{"max_iterations", max_iterations}, {"convergence", convergence}}},
-          {"noise", noise.toJson()}};
+          {"control",
+           {{"mode", homography::toString(mode)},
+            {"gain", gain},
+            {"lambda_f", lambda_f},
+            {"dt", dt},
+            {"detection",
+             {{"noise_px", detection_noise_px < 0 ? nlohmann::json("auto") : nlohmann::json(detection_noise_px)},
+              {"threshold", detection_threshold},
+              {"drift", detection_drift},
+              {"revise", detection_revise}}}}},
+          {"simulation",
+           {{"max_iterations", max_iterations}, {"convergence", convergence}, {"convergence_sigmas", convergence_sigmas}, {"average_weight", average_weight}}},
+          {"noise", noise.toJson()},
+          {"study", studyJson(study)}};
 }
 
 void HomographyScenario::plane(Eigen::Vector3d& n, double& d) const {

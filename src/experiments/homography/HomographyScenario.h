@@ -11,9 +11,15 @@
 /// estimated_camera: {px, py, u0, v0}          the controller's intrinsics (calibration error)
 /// points:  [[x, y, z], ...]   planar target in F* (metres), at least 4, no 3 collinear
 /// initial: {position, axis, angle_deg}        pose of the current camera in F* at the start
-/// control: {mode: mean|switching|oracle, gain, lambda_f, dt}
-/// simulation: {max_iterations, convergence}   convergence: norm of the task e
+/// control: {mode: mean|switching|oracle, gain, lambda_f, dt,
+///           detection: {noise_px: auto | number >= 0, threshold, drift, revise}}
+///           noise_px: the controller's pixel noise (standard deviation per coordinate) for the detection
+///           and the stop; auto (default): estimated from the homography's residuals (HomographyServo.h)
+/// simulation: {max_iterations, convergence, convergence_sigmas, average_weight}
+///           converged when the averaged |e| < max(convergence, convergence_sigmas x its sd) (HomographyController.h)
 /// noise:   {model, amplitude_px}
+/// study:   {rotation_deg: [lo, hi], lateral_m, depth_m: [lo, hi], noise_levels_px: [...],
+///           modes: [switching, mean, oracle], reach_tolerance_m, reach_tolerance_deg}   `uvs homography study`
 /// \endcode
 
 #include <Eigen/Core>
@@ -23,6 +29,9 @@
 #include <string>
 #include <vector>
 
+#include <array>
+
+#include "uvs/homography/HomographyController.h"
 #include "uvs/homography/HomographyServo.h"
 #include "experiments/common/Config.h"
 
@@ -38,8 +47,23 @@ struct HomographyScenario {
   homography::Mode mode = homography::Mode::switching;
   double gain = 1.0, lambda_f = 0.25, dt = 0.1;
   int max_iterations = 400;
-  double convergence = 1e-6;
+  double convergence = 1e-6, convergence_sigmas = 3.0, average_weight = 0.1;
+  double detection_noise_px = -1;  ///< < 0: auto
+  double detection_threshold = 5.0, detection_drift = 0.5;
+  bool detection_revise = true;
   NoiseConfig noise{sim::PixelNoise::Model::uniform, 0.0};
+  /// `uvs homography study`: starts drawn around the reference camera (rotation about a random axis, a
+  /// lateral offset in a random direction, a depth offset along the optical axis), every point in view.
+  struct StudyRanges {
+    std::array<double, 2> rotation_deg{10.0, 50.0};
+    double lateral_m = 0.15;
+    std::array<double, 2> depth_m{-0.3, 0.1};
+    std::vector<double> noise_levels_px{0.0, 0.25, 0.5, 1.0};  ///< amplitudes of the scenario's noise model
+    std::vector<homography::Mode> modes{homography::Mode::switching, homography::Mode::mean, homography::Mode::oracle};
+    double reach_tolerance_m = 0.1, reach_tolerance_deg = 10.0;
+  } study;
+  /// The controller's options for `mode`.
+  homography::HomographyControllerOptions controllerOptions(homography::Mode mode) const;
 
   /// The paper's simulations: a 3x3 grid on the plane z = 1 of F* (n* = e3,
   /// d* = 1), initial orientation error 36 deg, lambda = 1, lambda_f = 0.25.

@@ -1,0 +1,97 @@
+#pragma once
+/// \file VisibilityEvidence.h
+/// How strongly a decomposition candidate violates the visibility constraint, against what the pixel noise
+/// can produce, and the sequential test that turns it into a decision (HomographyServo's switching mode).
+///
+/// ## The normalised margin
+/// A candidate (R, t, n) is visible when every constraint n ᵀ m̂*_j > 0 and (R n)ᵀ m̂_j > 0 holds (m̂ the unit
+/// bearing of the normalised point). Noise moves the constraints through the candidate: the images give
+/// H = R + t nᵀ up to noise, and (R, t, n) move with it. To first order, with the candidate's local
+/// coordinates theta = (omega, delta_t, delta_n) (R <- exp([omega]x) R, t <- t + delta_t, n <- n + B delta_n,
+/// B a basis of the tangent plane at n: 8 numbers, H's 8 degrees of freedom),
+///   Sigma_theta = sigma_transfer² (Jᵀ J)⁻¹,  J = d pi(H(theta) m̄*_j) / d theta  (2n x 8),
+/// with sigma_transfer² = 2 sigma² (both images carry noise sigma per normalised coordinate). Each
+/// constraint's standard deviation adds the noise of its own bearing. The margin of the candidate is
+///   z = min_j  g_j / sd(g_j)   over the 2n constraints g_j,
+/// so z < 0 is a violation and -z says by how many standard deviations. As t -> 0 the normal is
+/// unobservable: Jᵀ J loses rank, the standard deviations grow, and z says nothing, as it should.
+///
+/// ## The sequential test
+/// Page's one-sided CUSUM per candidate, S <- max(0, S + (-z) - drift), crosses `threshold` when the
+/// violations are persistently beyond noise: a single noisy iteration with z = -2 adds 1.5 with the default
+/// drift 0.5 and threshold 5 (at least four iterations of z = -2, or one of z = -5.5). For a candidate
+/// exactly on the border (z ~ N(0, 1)) the mean number of iterations to a false alarm is about 900 (Page
+/// 1954, with h = 5, k = 0.5), far beyond a servo run, while a real violation (z falling steadily below -1)
+/// is found within a few iterations of becoming significant. Without noise, z is huge at the first
+/// violation and the test decides there, as the paper's rule does.
+
+#include <Eigen/Core>
+
+#include <limits>
+
+#include "uvs/homography/Homography.h"
+
+namespace uvs::homography {
+
+using Matrix8d = Eigen::Matrix<double, 8, 8>;
+
+/// Jᵀ J of the transfer of m* by H(theta) at theta = 0, theta = (omega, delta_t, delta_n) of candidate c.
+/// False when a point maps to infinity.
+bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& JtJ);
+/// First-order covariance 2 sigma² (Jᵀ J)⁻¹ of theta, noise `sigma` per normalised coordinate in both
+/// images. False when the points do not determine theta (rank-deficient Jᵀ J, e.g. t = 0 leaves n free).
+bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov);
+
+struct VisibilityMargin {
+  double z = std::numeric_limits<double>::infinity();  ///< min_j g_j / sd(g_j); +inf when undetermined
+  double g = 0;          ///< the raw constraint n ᵀ m̂* or (R n)ᵀ m̂ at that minimum
+  int point = -1;        ///< which point (0-based), -1 when undetermined
+  bool reference = false;  ///< the constraint is in the reference image (n ᵀ m̂*), else in the current one
+};
+
+/// The normalised visibility margin of candidate `c` (see above) with noise `sigma` per normalised
+/// coordinate and `cov` its candidateCovariance at that sigma (nullptr: undetermined, z = +inf). sigma = 0
+/// gives z = ±inf by the sign of the most violated constraint (cov unused).
+VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
+                                  const Matrix8d* cov);
+
+/// The standard deviation of a candidate's task e = (t, r) (r ~ omega / 2 near the goal) with the normal
+/// held (near the goal t -> 0 and n no longer acts on the images): sqrt(tr Sigma_delta_t + tr Sigma_omega / 4)
+/// from the (omega, delta_t) block of Jᵀ J. +inf when even that block is singular.
+double taskSigma(const Matrix8d& JtJ, double sigma);
+
+/// Page's one-sided CUSUM of the evidence -z that a candidate is false.
+struct CusumTest {
+  double drift = 0.5, threshold = 5.0;
+  double S = 0;
+  /// Adds one iteration's margin (+inf: no evidence, S unchanged); true when S is at or above the threshold.
+  bool add(double z);
+  void reset() { S = 0; }
+};
+
+/// The decision between two candidates a, b from their margins, one CUSUM each: decided when exactly one
+/// test fires (the other candidate is then believed true); revised when the candidate believed true fires
+/// and its statistic exceeds the other's (unless `revise` is false). threshold -> 0 with drift 0 and no
+/// revision is the paper's rule: the first iteration at which the visibilities differ decides, for good.
+class FalseSolutionDetector {
+ public:
+  enum class Event { none, decided, revised };
+  FalseSolutionDetector(double threshold = 5.0, double drift = 0.5, bool revise = true);
+  Event add(int iteration, double z_a, double z_b);
+  /// Tells the detector the truth (oracle mode): `believed_true` from `iteration` on, without a test.
+  void impose(int iteration, int believed_true);
+  int believedTrue() const { return true_; }             ///< -1 undecided, 0 = a, 1 = b
+  int decisionIteration() const { return k_; }           ///< of the decision in force, -1 if none
+  int firstDecisionIteration() const { return k_first_; }
+  int revisions() const { return revisions_; }
+  double evidenceA() const { return a_.S; }
+  double evidenceB() const { return b_.S; }
+  void reset();
+
+ private:
+  CusumTest a_, b_;
+  bool revise_ = true;
+  int true_ = -1, k_ = -1, k_first_ = -1, revisions_ = 0;
+};
+
+}  // namespace uvs::homography

@@ -1,0 +1,147 @@
+#include "uvs/homography/VisibilityEvidence.h"
+#include "uvs/common/Skew.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace uvs::homography {
+
+namespace {
+
+
+// An orthonormal basis of the plane orthogonal to the unit vector n.
+Eigen::Matrix<double, 3, 2> tangentBasis(const Vector3d& n) {
+  const Vector3d a = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = n.cross(a).normalized();
+  B.col(1) = n.cross(B.col(0));
+  return B;
+}
+
+}  // namespace
+
+bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& JtJ) {
+  const Vector3d n = c.n.norm() > 0.5 ? c.n : Vector3d::UnitZ();  // a pure rotation has no normal: any will do
+  const Eigen::Matrix<double, 3, 2> B = tangentBasis(n);
+  const Matrix3d H = c.R + c.t * n.transpose();
+  JtJ.setZero();
+  Eigen::Matrix<double, 3, 8> dp;
+  for (Eigen::Index j = 0; j < m_star.cols(); ++j) {
+    const Vector3d ms = m_star.col(j).homogeneous();
+    const Vector3d p = H * ms;
+    if (!(std::abs(p.z()) > 1e-12)) return false;
+    dp.leftCols<3>() = -skew(c.R * ms);                    // d p / d omega
+    dp.middleCols<3>(3) = n.dot(ms) * Matrix3d::Identity();  // d p / d delta_t
+    dp.rightCols<2>() = c.t * (B.transpose() * ms).transpose();  // d p / d delta_n
+    Eigen::Matrix<double, 2, 3> dpi;
+    dpi << 1 / p.z(), 0, -p.x() / (p.z() * p.z()), 0, 1 / p.z(), -p.y() / (p.z() * p.z());
+    const Eigen::Matrix<double, 2, 8> J = dpi * dp;
+    JtJ.noalias() += J.transpose() * J;
+  }
+  return true;
+}
+
+bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov) {
+  const Eigen::LDLT<Matrix8d> ldlt(JtJ);
+  const auto d = ldlt.vectorD();
+  if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * std::max(1.0, d.maxCoeff()))) return false;
+  cov = (2.0 * sigma * sigma) * ldlt.solve(Matrix8d::Identity());
+  return true;
+}
+
+VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
+                                  const Matrix8d* cov) {
+  VisibilityMargin out;
+  if (sigma != 0.0 && !cov) return out;
+  const Eigen::Matrix<double, 3, 2> B = tangentBasis(c.n);
+  const Vector3d Rn = c.R * c.n;
+  const Eigen::Matrix<double, 3, 2> RB = c.R * B;
+  Eigen::Matrix<double, 8, 1> grad;
+  for (Eigen::Index j = 0; j < m_star.cols(); ++j)
+    for (const bool reference : {true, false}) {
+      const Vector3d mb = (reference ? m_star : m).col(j).homogeneous();
+      const double len = mb.norm();
+      const Vector3d u = mb / len;
+      const Vector3d& normal = reference ? c.n : Rn;
+      const double g = normal.dot(u);
+      double z;
+      if (sigma == 0.0) {
+        z = g > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+      } else {
+        grad.setZero();
+        if (reference) {
+          grad.tail<2>() = B.transpose() * u;
+        } else {
+          grad.head<3>() = Rn.cross(u);
+          grad.tail<2>() = RB.transpose() * u;
+        }
+        // The bearing's own noise: d g / d m_xy = (normal_xy - g u_xy) / len.
+        const Eigen::Vector2d dm = (normal.head<2>() - g * u.head<2>()) / len;
+        const double var = grad.dot(*cov * grad) + sigma * sigma * dm.squaredNorm();
+        z = g / std::sqrt(std::max(var, 1e-300));
+      }
+      if (z < out.z || out.point < 0) {
+        out.z = z;
+        out.g = g;
+        out.point = static_cast<int>(j);
+        out.reference = reference;
+      }
+    }
+  return out;
+}
+
+double taskSigma(const Matrix8d& JtJ, double sigma) {
+  const Eigen::Matrix<double, 6, 6> A = JtJ.topLeftCorner<6, 6>();
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
+  const auto d = ldlt.vectorD();
+  if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * std::max(1.0, d.maxCoeff())))
+    return std::numeric_limits<double>::infinity();
+  const Eigen::Matrix<double, 6, 6> cov = (2.0 * sigma * sigma) * ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  return std::sqrt(std::max(0.0, cov.block<3, 3>(3, 3).trace() + cov.block<3, 3>(0, 0).trace() / 4.0));
+}
+
+bool CusumTest::add(double z) {
+  if (std::isfinite(z) || z < 0) S = std::max(0.0, S + (-z) - drift);
+  return S >= threshold;
+}
+
+FalseSolutionDetector::FalseSolutionDetector(double threshold, double drift, bool revise) : revise_(revise) {
+  a_.threshold = b_.threshold = threshold;
+  a_.drift = b_.drift = drift;
+}
+
+void FalseSolutionDetector::reset() {
+  a_.reset();
+  b_.reset();
+  true_ = k_ = k_first_ = -1;
+  revisions_ = 0;
+}
+
+void FalseSolutionDetector::impose(int iteration, int believed_true) {
+  if (k_ < 0) k_ = k_first_ = iteration;
+  true_ = believed_true;
+}
+
+FalseSolutionDetector::Event FalseSolutionDetector::add(int iteration, double z_a, double z_b) {
+  const bool a_false = a_.add(z_a), b_false = b_.add(z_b);
+  if (true_ < 0) {
+    if (a_false == b_false) return Event::none;  // no evidence, or against both: stay with the mean
+    true_ = a_false ? 1 : 0;
+    k_ = k_first_ = iteration;
+    return Event::decided;
+  }
+  const CusumTest& believed = true_ == 0 ? a_ : b_;
+  const CusumTest& other = true_ == 0 ? b_ : a_;
+  if (revise_ && believed.S >= believed.threshold && believed.S > other.S) {
+    true_ = 1 - true_;
+    k_ = iteration;
+    ++revisions_;
+    return Event::revised;
+  }
+  return Event::none;
+}
+
+}  // namespace uvs::homography
