@@ -10,9 +10,6 @@
 
 namespace uvs::planning {
 
-namespace {
-}  // namespace
-
 Matrix3d lambda(const Vector4d& phi) {
   const Vector3d v = phi.head<3>();
   const double s = phi(3);
