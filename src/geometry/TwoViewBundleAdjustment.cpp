@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -381,6 +382,105 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
         if (pb.cost_increase >= delta_cost) break;
       }
     }
+  }
+  return out;
+}
+
+}  // namespace uvs::geometry
+
+namespace uvs::geometry {
+
+double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, const Eigen::Matrix3d& R,
+                         Eigen::Vector3d& d) {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (Eigen::Index i = 0; i < s0.cols(); ++i) {
+    const Eigen::Vector3d a = s0.col(i).cross(R * s1.col(i));
+    M.noalias() += a * a.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(M);
+  d = es.eigenvectors().col(0);
+  // The sign: more points in front of both views.
+  int front = 0;
+  Eigen::Vector3d b;
+  for (Eigen::Index i = 0; i < s0.cols(); ++i) front += triangulateBearings(s0.col(i), s1.col(i), R, d, b) ? 1 : -1;
+  if (front < 0) d = -d;
+  return es.eigenvalues()(0);
+}
+
+namespace {
+
+double angleBetween(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(A.transpose() * B).angle() * 180.0 / EIGEN_PI;
+}
+
+// The k-th rotation of a fixed quasi-uniform set: Shoemake's map of a Kronecker sequence.
+Eigen::Matrix3d quasiUniformRotation(int k) {
+  const double a[3] = {0.41421356237309515, 0.7320508075688772, 0.2360679774997898};  // frac(sqrt 2, 3, 5)
+  double u[3];
+  for (int j = 0; j < 3; ++j) u[j] = std::fmod(0.5 + (k + 1) * a[j], 1.0);
+  const double r1 = std::sqrt(1 - u[0]), r2 = std::sqrt(u[0]), t1 = 2 * EIGEN_PI * u[1], t2 = 2 * EIGEN_PI * u[2];
+  return Eigen::Quaterniond(r2 * std::cos(t2), r1 * std::sin(t1), r1 * std::cos(t1), r2 * std::sin(t2))
+      .normalized()
+      .toRotationMatrix();
+}
+
+// A pattern search on the eigenvalue cost from R (steps of the rotation vector about the three axes,
+// halved when none improves), down to 0.25 deg.
+double polish(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, Eigen::Matrix3d& R, double cost) {
+  Eigen::Vector3d d;
+  for (double step = 8.0 * EIGEN_PI / 180; step > 0.25 * EIGEN_PI / 180;) {
+    bool better = false;
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {-1.0, 1.0}) {
+        const Eigen::Matrix3d Rt = Eigen::AngleAxisd(sign * step, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R;
+        const double c = epipolarEigenCost(s0, s1, Rt, d);
+        if (c < cost) cost = c, R = Rt, better = true;
+      }
+    if (!better) step *= 0.5;
+  }
+  return cost;
+}
+
+}  // namespace
+
+std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
+                                               const std::vector<Eigen::Matrix3d>& known, int samples, int keep,
+                                               double separation_deg, double competitive) {
+  std::vector<std::pair<double, Eigen::Matrix3d>> grid;
+  grid.reserve(static_cast<std::size_t>(samples));
+  Eigen::Vector3d d;
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::Matrix3d R = quasiUniformRotation(k);
+    grid.emplace_back(epipolarEigenCost(s0, s1, R, d), R);
+  }
+  std::sort(grid.begin(), grid.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  // Polish the best distinct grid rotations, then keep the best distinct results away from `known`.
+  std::vector<std::pair<double, Eigen::Matrix3d>> polished;
+  for (const auto& [cost, R0] : grid) {
+    if (static_cast<int>(polished.size()) >= 4 * keep) break;
+    bool near = false;
+    for (const auto& p : polished) near = near || angleBetween(p.second, R0) < separation_deg;
+    if (near) continue;
+    Eigen::Matrix3d R = R0;
+    polished.emplace_back(polish(s0, s1, R, cost), R);
+  }
+  std::sort(polished.begin(), polished.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  // Only basins that compete with the known starts: at most `competitive` x their best cost.
+  double known_cost = std::numeric_limits<double>::infinity();
+  for (const auto& K : known) known_cost = std::min(known_cost, epipolarEigenCost(s0, s1, K, d));
+  std::vector<RelativePose> out;
+  for (const auto& [cost, R] : polished) {
+    if (static_cast<int>(out.size()) >= keep || cost > competitive * known_cost) break;
+    bool near = false;
+    for (const auto& K : known) near = near || angleBetween(K, R) < separation_deg;
+    for (const auto& o : out) near = near || angleBetween(o.R, R) < separation_deg;
+    if (near) continue;
+    RelativePose p;
+    p.R = R;
+    epipolarEigenCost(s0, s1, R, p.d);
+    p.method = "rotation search";
+    out.push_back(p);
   }
   return out;
 }

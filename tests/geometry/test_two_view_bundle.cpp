@@ -65,6 +65,32 @@ TEST(TwoViewBundle, RecoversTheTruthWithoutNoiseFromAPerturbedStart) {
   EXPECT_TRUE(r.covariance_ok);
 }
 
+// The global rotation search: the eigenvalue cost vanishes at the truth (with the true d), and the search
+// finds the truth's basin when every known start lies in another one 60 deg away; it offers nothing that
+// the known starts already cover.
+TEST(TwoViewBundle, RotationSearchFindsTheBasinTheKnownStartsMiss) {
+  const Scene sc;
+  BearingObservations obs;
+  ASSERT_TRUE(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5, obs));
+  Eigen::Vector3d d;
+  EXPECT_LT(epipolarEigenCost(obs.s0, obs.s1, sc.R, d), 1e-20);
+  EXPECT_LT((d - sc.d).norm(), 1e-9);  // the sign too: the points in front of both views
+  const Eigen::Matrix3d wrong = Eigen::AngleAxisd(60.0 * EIGEN_PI / 180, Eigen::Vector3d(0, 0, 1)).toRotationMatrix() * sc.R;
+  EXPECT_GT(epipolarEigenCost(obs.s0, obs.s1, wrong, d), 1e-4);
+  const std::vector<RelativePose> starts = rotationSearchStarts(obs.s0, obs.s1, {wrong}, 1024, 2, 20.0, 1e9);
+  ASSERT_FALSE(starts.empty());
+  EXPECT_LT(rotationErrorDeg(starts.front().R, sc.R), 5.0);  // a start in the basin: the adjustment refines it
+  EXPECT_LT((starts.front().d - sc.d).norm(), 0.1);
+  // From that start the bundle adjustment reaches the truth.
+  const Eigen::Matrix3Xd b0 = sc.b * 1.2;
+  const TwoViewBundleResult r = refineTwoView(obs, starts.front().R, starts.front().d, b0);
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_LT(rotationErrorDeg(r.R, sc.R), 1e-6);
+  // Known starts at the truth: nothing competitive is left to offer (the default factor 3).
+  for (const auto& s : rotationSearchStarts(obs.s0, obs.s1, {sc.R})) EXPECT_GT(rotationErrorDeg(s.R, sc.R), 20.0);
+  EXPECT_TRUE(rotationSearchStarts(obs.s0, obs.s1, {sc.R}).empty());
+}
+
 TEST(TwoViewBundle, LowersThePoseErrorOfTheLinearEstimateUnderNoise) {
   const Scene sc;
   std::mt19937_64 g(11);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
+#include "uvs/geometry/TwoView.h"
 
 namespace uvs::geometry {
 
@@ -103,5 +104,23 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
 /// perpendicular. False when the rays are parallel or the point is behind a camera.
 bool triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, const Eigen::Matrix3d& R,
                          const Eigen::Vector3d& d, Eigen::Vector3d& b);
+
+/// The epipolar eigenvalue cost of a rotation (Kneip and Lynen, "Direct optimization of frame-to-frame
+/// rotation", ICCV 2013): with a_i = s0_i x R s1_i, every translation d satisfies a_iᵀ d = 0 without noise,
+/// so lambda_min(Σ a_i a_iᵀ) measures how well R alone explains the bearings, and its eigenvector is the
+/// best d for that R (up to sign). `d` receives it, signed so that more points triangulate in front of both
+/// views.
+double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, const Eigen::Matrix3d& R,
+                         Eigen::Vector3d& d);
+
+/// Starts for the bundle adjustment from a global search over rotations: the eigenvalue cost on a fixed
+/// quasi-uniform set of `samples` rotations (the same set every call), the best distinct ones polished by a
+/// pattern search, and of those the best `keep` that are at least `separation_deg` from each other and from
+/// `known`, with a cost at most `competitive` x the best of `known` (each with its best d), in increasing
+/// cost. The search does not depend on the minimal solver's luck with noisy points: it finds the basin of
+/// the truth when RANSAC's candidates all lie in another one.
+std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
+                                               const std::vector<Eigen::Matrix3d>& known, int samples = 1024,
+                                               int keep = 2, double separation_deg = 20.0, double competitive = 3.0);
 
 }  // namespace uvs::geometry

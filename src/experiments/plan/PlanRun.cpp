@@ -241,8 +241,13 @@ bool refinePose(const PlanScenario& sc, const UnifiedCamera& model, const Eigen:
     return false;
   }
   std::vector<geometry::RelativePose> starts = {*pose};
-  if (pose->method == "essential")
+  if (pose->method == "essential") {
     for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
+    // And the basins a global rotation search finds that RANSAC's candidates do not cover.
+    std::vector<Eigen::Matrix3d> known;
+    for (const auto& c : starts) known.push_back(c.R);
+    for (const auto& c : geometry::rotationSearchStarts(obs.s0, obs.s1, known)) starts.push_back(c);
+  }
   std::vector<geometry::TwoViewBundleResult> minima;
   run.bundle = refineOnSphere(obs, starts, &minima);
   run.bearings = obs;
