@@ -1,6 +1,9 @@
 #include "uvs/report/Plot.h"
 
 #include <mgl2/mgl.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -121,6 +124,22 @@ void drawAxes(mglGraph& gr, const Axes& ax) {
   if (ax.log_y) gr.SetFunc("", "");
 }
 
+// Figures render on the calling thread alone. MathGL's drawing is full of small OpenMP parallel regions
+// that take the default team size; between them libgomp's workers spin (OMP_WAIT_POLICY is active by
+// default for a while after each region), and with every core busy (runs side by side, a study, a build)
+// that spinning doubled a run's time. The figures are small: one thread draws them about as fast, and
+// nothing is left spinning. The guard restores the calling thread's team size afterwards.
+class OneOpenMpThread {
+ public:
+#ifdef _OPENMP
+  OneOpenMpThread() : previous_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~OneOpenMpThread() { omp_set_num_threads(previous_); }
+
+ private:
+  int previous_;
+#endif
+};
+
 }  // namespace
 
 Axes lineAxes(std::string title, std::string xlabel, std::string ylabel, bool log_y) {
@@ -150,6 +169,7 @@ void savePng(const Axes& single, const std::filesystem::path& file, int width_px
 }
 
 void savePng(const Figure& figure, const std::filesystem::path& file) {
+  const OneOpenMpThread one_thread;
   mglGraph gr(0, figure.width_px, figure.height_px);
   gr.SetFontSize(figure.panels.size() > 1 ? 2.6 : 3.0);
   const int cols = std::max(1, figure.columns);
@@ -170,6 +190,7 @@ void savePng(const Figure& figure, const std::filesystem::path& file) {
 namespace uvs::report {
 
 void savePng(const Scene3& sc, const std::filesystem::path& file) {
+  const OneOpenMpThread one_thread;
   mglGraph gr(0, sc.width_px, sc.height_px);
   gr.SetFontSize(2.6);
   Range rx, ry, rz;

@@ -190,6 +190,12 @@ TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
     EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << seed;
     EXPECT_LT(run.heldout_rms_px, 1.0) << seed;
     EXPECT_EQ(run.heldout_configurations, sc.validation_configurations);
+    // The summary holds both counts, each key once (the text is parsed, not the object it came from).
+    const std::string text = uvs::exp::projectiveCalibrationSummary(sc, run).dump();
+    EXPECT_EQ(text.find("\"heldout_configurations\""), text.rfind("\"heldout_configurations\""));
+    const nlohmann::json back = nlohmann::json::parse(text);
+    EXPECT_EQ(back["heldout_configurations"].get<int>(), run.heldout_configurations);
+    EXPECT_EQ(back["heldout_configurations_requested"].get<int>(), sc.validation_configurations);
   }
   // Too few iterations to get there: reported as a failure, not as a model.
   uvs::exp::ProjectiveCalibrationScenario few = sc;

@@ -45,6 +45,10 @@ nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario&
           {"ok", res.ok},
           {"failure", res.failure},
           {"table1", table},
+          {"table1_columns",
+           "fixed_3d_points_px: per-axis RMS after step 1 (each joint's operator refined alone, the markers held "
+           "at the triangulation of the first position, eq. 26), the paper's 'fixed 3D points'; free_3d_points_px: "
+           "after step 3 (every operator and the markers refined together, eq. 28), its 'free 3D points'"},
           {"rig_reprojection_rms_px", res.rig_rms_px},
           {"steps", steps},
           {"total_rms_px", res.steps.empty() ? 0.0 : res.steps.back().final_rms_px},
@@ -55,7 +59,7 @@ nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario&
           {"heldout_rms_px", run.heldout_rms_px},
           {"heldout_max_px", run.heldout_max_px},
           {"heldout_configurations", run.heldout_configurations},
-          {"heldout_configurations", sc.validation_configurations},
+          {"heldout_configurations_requested", sc.validation_configurations},
           {"total_time_ms", res.total_time_ms}};
 }
 
