@@ -10,6 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "ChainCost.h"
 #include "uvs/projective/JointFrameManifold.h"
 
 namespace uvs::projective {
@@ -17,17 +18,6 @@ namespace uvs::projective {
 namespace {
 
 using RowMajor4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
-
-template <typename T>
-Eigen::Matrix<T, 4, 4> operatorOf(const T* a) {
-  const Eigen::Matrix<T, 4, 4> A = Eigen::Map<const Eigen::Matrix<T, 4, 4, Eigen::RowMajor>>(a);
-  return A * jordanGenerator().cast<T>() * A.inverse();
-}
-
-template <typename T>
-Eigen::Matrix<T, 4, 4> rodrigues(const Eigen::Matrix<T, 4, 4>& Hh, double theta) {
-  return Eigen::Matrix<T, 4, 4>::Identity() + T(std::sin(theta)) * Hh + T(1.0 - std::cos(theta)) * Hh * Hh;
-}
 
 template <typename T>
 bool pixelResiduals(const Matrix34& P, const Matrix34& Pp, const Eigen::Matrix<T, 4, 1>& X, const Eigen::Vector2d& s,
@@ -73,45 +63,6 @@ struct HomographyResidual {
   }
   const Matrix34 P_, Pp_;
   const Eigen::Vector2d s_, sp_;
-  const Vector4d M_;
-};
-
-// Eq. 26: one joint, marker fixed at its first-position reconstruction.
-struct SingleJointResidual {
-  SingleJointResidual(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s, const Eigen::Vector2d& sp,
-                      double dtheta, const Vector4d& M)
-      : P_(P), Pp_(Pp), s_(s), sp_(sp), dtheta_(dtheta), M_(M) {}
-  template <typename T>
-  bool operator()(const T* a, T* r) const {
-    const Eigen::Matrix<T, 4, 1> X = rodrigues(operatorOf(a), dtheta_) * M_.cast<T>();
-    return pixelResiduals(P_, Pp_, X, s_, sp_, r);
-  }
-  static ceres::CostFunction* Create(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s,
-                                     const Eigen::Vector2d& sp, double dtheta, const Vector4d& M) {
-    return new ceres::AutoDiffCostFunction<SingleJointResidual, 4, 16>(new SingleJointResidual(P, Pp, s, sp, dtheta, M));
-  }
-  const Matrix34 P_, Pp_;
-  const Eigen::Vector2d s_, sp_;
-  const double dtheta_;
-  const Vector4d M_;
-};
-
-// Eq. 27/28: the whole chain at q, markers at zero fixed (block count 6) or free (7th block).
-struct ChainResidual {
-  ChainResidual(const Matrix34& P, const Matrix34& Pp, const Eigen::Vector2d& s, const Eigen::Vector2d& sp,
-                const Eigen::VectorXd& q, const Vector4d* fixed_marker)
-      : P_(P), Pp_(Pp), s_(s), sp_(sp), q_(q), fixed_(fixed_marker != nullptr),
-        M_(fixed_marker ? *fixed_marker : Vector4d::Zero()) {}
-  bool operator()(double const* const* params, double* r) const {
-    Matrix4d H = Matrix4d::Identity();
-    for (int i = 0; i < q_.size(); ++i) H = H * rodrigues<double>(operatorOf(params[i]), q_(i));
-    const Vector4d M = fixed_ ? M_ : Vector4d(Eigen::Map<const Vector4d>(params[q_.size()]));
-    return pixelResiduals<double>(P_, Pp_, H * M, s_, sp_, r);
-  }
-  const Matrix34 P_, Pp_;
-  const Eigen::Vector2d s_, sp_;
-  const Eigen::VectorXd q_;
-  const bool fixed_;
   const Vector4d M_;
 };
 
@@ -321,12 +272,15 @@ struct Calibrator {
                    int& residuals, ceres::Solver::Summary& summary) const {
     const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];
     ceres::Problem problem;
-    for (std::size_t k = 0; k < t.angles.size(); ++k)
-      for (Eigen::Index m = 0; m < markers; ++m)
-        problem.AddResidualBlock(SingleJointResidual::Create(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m),
-                                                             t.angles[k] - t.angles[0],
-                                                             M[static_cast<std::size_t>(j)][0].col(m)),
-                                 nullptr, frame.data());
+    const Eigen::Matrix4Xd& first = M[static_cast<std::size_t>(j)][0];  // the markers at the first position
+    for (std::size_t k = 0; k < t.angles.size(); ++k) {
+      std::vector<Eigen::Vector2d> s, sp;
+      for (Eigen::Index m = 0; m < markers; ++m) s.push_back(t.left[k].col(m)), sp.push_back(t.right[k].col(m));
+      // The chain of one joint, turned by the angle from the first position.
+      problem.AddResidualBlock(new ChainCost(model.P, model.Pp, s, sp, Eigen::VectorXd::Constant(1, t.angles[k] - t.angles[0]),
+                                             &first),
+                               nullptr, frame.data());
+    }
     problem.SetManifold(frame.data(), new JointFrameManifold);
     before = rmsOf(problem);
     ceres::Solve(solverOptions(options), &problem, &summary);
@@ -400,27 +354,19 @@ struct Calibrator {
     std::vector<std::vector<double>> marker_blocks(static_cast<std::size_t>(markers));
     for (Eigen::Index m = 0; m < markers; ++m)
       marker_blocks[static_cast<std::size_t>(m)] = std::vector<double>(model.markers.col(m).data(), model.markers.col(m).data() + 4);
+    std::vector<double*> blocks;
+    for (int j = 0; j < joints; ++j) blocks.push_back(frames[static_cast<std::size_t>(j)].data());
+    if (step == 3)
+      for (auto& b : marker_blocks) blocks.push_back(b.data());
+    const Eigen::Matrix4Xd fixed = model.markers;
     for (const TrialMotion& t : data.trials)
       for (std::size_t k = 0; k < t.angles.size(); ++k) {
         Eigen::VectorXd q = t.q_start;
         q(t.joint) = t.angles[k];
-        for (Eigen::Index m = 0; m < markers; ++m) {
-          const Vector4d fixed = model.markers.col(m);
-          auto* functor = new ChainResidual(model.P, model.Pp, t.left[k].col(m), t.right[k].col(m), q,
-                                            step == 2 ? &fixed : nullptr);
-          auto* cost = new ceres::DynamicNumericDiffCostFunction<ChainResidual, ceres::CENTRAL>(functor);
-          std::vector<double*> blocks;
-          for (int j = 0; j < joints; ++j) {
-            cost->AddParameterBlock(16);
-            blocks.push_back(frames[static_cast<std::size_t>(j)].data());
-          }
-          if (step == 3) {
-            cost->AddParameterBlock(4);
-            blocks.push_back(marker_blocks[static_cast<std::size_t>(m)].data());
-          }
-          cost->SetNumResiduals(4);
-          problem.AddResidualBlock(cost, nullptr, blocks);
-        }
+        std::vector<Eigen::Vector2d> s, sp;
+        for (Eigen::Index m = 0; m < markers; ++m) s.push_back(t.left[k].col(m)), sp.push_back(t.right[k].col(m));
+        problem.AddResidualBlock(new ChainCost(model.P, model.Pp, s, sp, q, step == 2 ? &fixed : nullptr), nullptr,
+                                 blocks);
       }
     for (auto& f : frames) problem.SetManifold(f.data(), new JointFrameManifold);
     if (step == 3)

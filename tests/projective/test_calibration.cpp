@@ -12,6 +12,9 @@
 #include "uvs/common/Error.h"
 #include "uvs/sim/ArmSimulation.h"
 #include "experiments/projective/CalibrationReport.h"
+#include "projective/ChainCost.h"
+
+#include <random>
 
 namespace {
 
@@ -212,6 +215,75 @@ TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
   } catch (const uvs::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("outside a camera's image"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The analytic Jacobians of the chain residuals of steps 1-3 against central differences: every frame
+// entry and every marker coordinate, a 3-joint chain and a single joint, markers free and fixed.
+TEST(ChainCost, JacobiansMatchCentralDifferences) {
+  std::mt19937_64 g(4);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  auto randomMatrix = [&](int r, int c) {
+    Eigen::MatrixXd M(r, c);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < c; ++j) M(i, j) = nd(g);
+    return M;
+  };
+  uvs::projective::Matrix34 P = randomMatrix(3, 4), Pp = randomMatrix(3, 4);
+  for (int joints : {1, 3})
+    for (bool free_markers : {true, false}) {
+      const int markers = 3;
+      std::vector<std::vector<double>> frames;
+      for (int j = 0; j < joints; ++j) {
+        const Eigen::Matrix4d A = Eigen::Matrix4d::Identity() + 0.3 * randomMatrix(4, 4);
+        const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> R = A;
+        frames.emplace_back(R.data(), R.data() + 16);
+      }
+      Eigen::Matrix4Xd M(4, markers);
+      std::vector<std::vector<double>> marker_blocks;
+      for (int m = 0; m < markers; ++m) {
+        M.col(m) = (Eigen::Vector4d(0.2 * nd(g), 0.2 * nd(g), 2.0 + 0.2 * nd(g), 1.0)).normalized();
+        marker_blocks.emplace_back(M.col(m).data(), M.col(m).data() + 4);
+      }
+      std::vector<Eigen::Vector2d> s(markers, Eigen::Vector2d(0.1, -0.2)), sp(markers, Eigen::Vector2d(0.3, 0.1));
+      Eigen::VectorXd q(joints);
+      for (int j = 0; j < joints; ++j) q(j) = 0.7 * nd(g);
+      const uvs::projective::ChainCost cost(P, Pp, s, sp, q, free_markers ? nullptr : &M);
+      std::vector<double*> params;
+      for (auto& f : frames) params.push_back(f.data());
+      if (free_markers)
+        for (auto& b : marker_blocks) params.push_back(b.data());
+      const int nr = 4 * markers;
+      std::vector<std::vector<double>> jac(params.size());
+      std::vector<double*> jp;
+      for (std::size_t b = 0; b < params.size(); ++b) {
+        jac[b].resize(static_cast<std::size_t>(nr * cost.parameter_block_sizes()[b]));
+        jp.push_back(jac[b].data());
+      }
+      std::vector<double> r0(nr), rp(nr), rm(nr);
+      ASSERT_TRUE(cost.Evaluate(params.data(), r0.data(), jp.data()));
+      double worst = 0, scale = 0;
+      for (std::size_t b = 0; b < params.size(); ++b) {
+        const int size = cost.parameter_block_sizes()[b];
+        for (int k = 0; k < size; ++k) {
+          const double h = 1e-6, saved = params[b][k];
+          params[b][k] = saved + h;
+          ASSERT_TRUE(cost.Evaluate(params.data(), rp.data(), nullptr));
+          params[b][k] = saved - h;
+          ASSERT_TRUE(cost.Evaluate(params.data(), rm.data(), nullptr));
+          params[b][k] = saved;
+          for (int i = 0; i < nr; ++i) {
+            const double fd = (rp[i] - rm[i]) / (2 * h), an = jac[b][static_cast<std::size_t>(i * size + k)];
+            worst = std::max(worst, std::abs(fd - an));
+            scale = std::max(scale, std::abs(fd));
+          }
+        }
+      }
+      EXPECT_LT(worst, 1e-6 * std::max(1.0, scale)) << joints << " joints, free markers " << free_markers;
+    }
 }
 
 }  // namespace
