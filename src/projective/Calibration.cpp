@@ -155,6 +155,14 @@ void validate(const CalibrationData& data) {
     }
   }
   if (markers < 3) throw std::invalid_argument("calibration data: needs at least 3 markers");
+  for (std::size_t c = 0; c < data.configurations.size(); ++c) {
+    const Configuration& g = data.configurations[c];
+    const std::string name = "configuration " + std::to_string(c + 1);
+    if (g.q.size() != static_cast<Eigen::Index>(joints))
+      throw std::invalid_argument(name + ": q has " + std::to_string(g.q.size()) + " joints, expected " + std::to_string(joints));
+    if (g.left.cols() != markers || g.right.cols() != markers)
+      throw std::invalid_argument(name + ": must see the same markers as the trials");
+  }
 }
 
 double modelRms(const ProjectiveModel& model, const CalibrationData& data, std::vector<double>* per_trial) {
@@ -368,6 +376,11 @@ struct Calibrator {
         problem.AddResidualBlock(new ChainCost(model.P, model.Pp, s, sp, q, step == 2 ? &fixed : nullptr), nullptr,
                                  blocks);
       }
+    for (const Configuration& g : data.configurations) {
+      std::vector<Eigen::Vector2d> s, sp;
+      for (Eigen::Index m = 0; m < markers; ++m) s.push_back(g.left.col(m)), sp.push_back(g.right.col(m));
+      problem.AddResidualBlock(new ChainCost(model.P, model.Pp, s, sp, g.q, step == 2 ? &fixed : nullptr), nullptr, blocks);
+    }
     for (auto& f : frames) problem.SetManifold(f.data(), new JointFrameManifold);
     if (step == 3)
       for (auto& b : marker_blocks) problem.SetManifold(b.data(), new ceres::SphereManifold<4>);

@@ -216,6 +216,22 @@ projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRi
     }
     data.trials.push_back(std::move(t));
   }
+  for (int c = 0, tries = 0; c < spec.configurations && tries < 100 * spec.configurations; ++tries) {
+    Eigen::Matrix<double, 6, 1> q;
+    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-1.0, 1.0) * spec.configuration_range;
+    projective::Configuration g;
+    bool visible = markerPixels(arm, rig, markers, q, g.left, g.right);
+    for (Eigen::Index k = 0; visible && k < g.left.cols(); ++k)
+      visible = rig.left.inImage(g.left.col(k)) && rig.right.inImage(g.right.col(k));
+    if (!visible) continue;
+    for (Eigen::Index k = 0; k < g.left.cols(); ++k) {
+      g.left.col(k) += spec.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+      g.right.col(k) += spec.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+    }
+    g.q = q;
+    data.configurations.push_back(std::move(g));
+    ++c;
+  }
   return data;
 }
 

@@ -287,3 +287,34 @@ TEST(ChainCost, JacobiansMatchCentralDifferences) {
 }
 
 }  // namespace
+
+namespace {
+
+// A model that generalises: with the default multi-joint configurations besides the sweeps, held-out
+// configurations are predicted within 1.5 sigma RMS and 5 sigma at worst against noise-free truth, on the
+// default PUMA scenario and on the Viper example's set-up; from the sweeps alone they are not.
+TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigurations) {
+  uvs::exp::ProjectiveCalibrationScenario puma;
+  uvs::exp::ProjectiveCalibrationScenario viper;
+  viper.arm = "viper850";
+  viper.trials = uvs::sim::defaultTrials("viper850");
+  viper.trials.sigma_px = 0.2;
+  viper.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
+  for (auto* sc : {&puma, &viper}) {
+    ASSERT_EQ(sc->trials.configurations, 24);
+    const double sigma = sc->trials.sigma_px;
+    const auto run = uvs::exp::runProjectiveCalibration(*sc, sc == &puma ? 1 : 4);
+    ASSERT_TRUE(run.result.ok) << run.result.failure;
+    EXPECT_EQ(run.data.configurations.size(), 24u);
+    EXPECT_LT(run.heldout_rms_px, 1.5 * sigma) << sc->arm;
+    EXPECT_LT(run.heldout_max_px, 5.0 * sigma) << sc->arm;
+    EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << sc->arm;  // still at the floor
+    uvs::exp::ProjectiveCalibrationScenario sweeps = *sc;
+    sweeps.trials.configurations = 0;
+    const auto alone = uvs::exp::runProjectiveCalibration(sweeps, sc == &puma ? 1 : 4);
+    ASSERT_TRUE(alone.result.ok) << alone.result.failure;
+    EXPECT_GT(alone.heldout_max_px, 2.0 * run.heldout_max_px) << sc->arm;
+  }
+}
+
+}  // namespace

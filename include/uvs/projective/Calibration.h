@@ -39,8 +39,18 @@ struct TrialMotion {
   std::vector<Eigen::Matrix2Xd> left, right;  ///< per position, pixels of every marker (2 x m)
 };
 
+/// A configuration with several joints away from their trial sweeps, and its images.
+struct Configuration {
+  Eigen::VectorXd q;
+  Eigen::Matrix2Xd left, right;  ///< pixels of every marker (2 x m)
+};
+
 struct CalibrationData {
   std::vector<TrialMotion> trials;  ///< one per joint
+  /// Optional multi-joint configurations, used by steps 2 and 3 (the sweeps move one joint at a time and
+  /// leave the combinations of joints poorly determined: a model that fits them may predict new
+  /// configurations badly).
+  std::vector<Configuration> configurations;
 };
 
 struct CalibrationOptions {

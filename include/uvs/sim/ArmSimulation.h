@@ -69,6 +69,10 @@ struct TrialSpec {
   int positions = 8;
   double step = 0.15;  ///< rad
   double sigma_px = 0.1;
+  /// Multi-joint configurations besides the sweeps: each joint uniform in ±configuration_range (rad)
+  /// about 0, drawn until every marker is in view of both cameras (CalibrationData::configurations).
+  int configurations = 24;
+  double configuration_range = 30.0 * EIGEN_PI / 180;
 };
 /// Trial motions that keep the markers of plateMarkers() (PUMA) or of the Viper example in view of
 /// rigLookingAt(the flange at q = 0): the PUMA's base_q above, the Viper's sweeps centred on

@@ -43,14 +43,16 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
     run.result.failure = msg;
   }
   if (!run.result.ok) return run;
-  // Held-out configurations: noise-free truth against the calibrated model's prediction.
+  // Held-out configurations: noise-free truth against the calibrated model's prediction. Their own stream,
+  // so that the held-out set does not depend on how many training images were drawn.
+  Random held(seed ^ 0x9E3779B97F4A7C15ULL);
   projective::ProjectiveData ws(run.result.model);
   double sum = 0.0;
   int count = 0;
   // Held-out configurations where every marker is in view (drawn until enough are, at most 100 tries each).
   for (int c = 0, tries = 0; c < sc.validation_configurations && tries < 100 * sc.validation_configurations; ++tries) {
     Eigen::Matrix<double, 6, 1> q;
-    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-1.0, 1.0) * sc.validation_range_deg * kDeg;
+    for (int i = 0; i < 6; ++i) q(i) = held.uniform(-1.0, 1.0) * sc.validation_range_deg * kDeg;
     Eigen::Matrix2Xd l, r;
     bool visible = markerPixels(arm, rig, sc.markers, q, l, r);
     for (Eigen::Index k = 0; visible && k < l.cols(); ++k) visible = rig.left.inImage(l.col(k)) && rig.right.inImage(r.col(k));

@@ -21,6 +21,10 @@ ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nloh
     double step_deg = s.trials.step / kDeg;
     t.number("step_deg", step_deg, 0.0, 60.0, true);
     s.trials.step = step_deg * kDeg;
+    t.integer("configurations", s.trials.configurations, 0, 100000);
+    double range_deg = s.trials.configuration_range / kDeg;
+    t.number("configuration_range_deg", range_deg, 0.0, 180.0, true);
+    s.trials.configuration_range = range_deg * kDeg;
     t.finish();
   }
   {
@@ -53,7 +57,12 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
           {"seed", seed},
           {"arm", arm},
           {"markers", m},
-          {"trials", {{"base_q_deg", q}, {"positions", trials.positions}, {"step_deg", trials.step / kDeg}}},
+          {"trials",
+           {{"base_q_deg", q},
+            {"positions", trials.positions},
+            {"step_deg", trials.step / kDeg},
+            {"configurations", trials.configurations},
+            {"configuration_range_deg", trials.configuration_range / kDeg}}},
           {"noise", {{"sigma_px", trials.sigma_px}}},
           {"validation", {{"configurations", validation_configurations}, {"range_deg", validation_range_deg}}},
           {"calibration", {{"max_iterations", calibration.max_iterations}}}};
