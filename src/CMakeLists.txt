@@ -26,7 +26,7 @@ uvs_add_library(homography
 
 uvs_add_library(projective
   SOURCES projective/ProjectiveGeometry.cpp projective/ProjectiveKinematics.cpp projective/JointFrameManifold.cpp
-          projective/Calibration.cpp projective/ChainCost.cpp projective/ProjectiveServo.cpp
+          projective/Calibration.cpp projective/ChainCost.cpp projective/MetricUpgrade.cpp projective/ProjectiveServo.cpp
   PUBLIC_DEPS Eigen3::Eigen Ceres::ceres)
 
 uvs_add_library(arm

@@ -39,6 +39,22 @@ class CalibrateCommand final : public Command {
             s.final_rms_px, s.iterations, s.time_ms);
       say("uvs projective calibrate: noise floor %.4f px; held-out prediction RMS %.4f px, max %.4f px\n",
           run.noise_floor_px, run.heldout_rms_px, run.heldout_max_px);
+      if (run.upgrade.ok) {
+        std::string angles, ratios;
+        for (std::size_t i = 0; i < run.upgrade.invariants.angle_deg.size(); ++i) {
+          char b[64];
+          std::snprintf(b, sizeof b, "%s%.2f (%.2f)", i ? ", " : "", run.upgrade.invariants.angle_deg[i],
+                        run.true_invariants.angle_deg[i]);
+          angles += b;
+          std::snprintf(b, sizeof b, "%s%.3f (%.3f)", i ? ", " : "", run.upgrade.invariants.distance_ratio[i],
+                        run.true_invariants.distance_ratio[i]);
+          ratios += b;
+        }
+        say("uvs projective calibrate: metric upgrade: angles between consecutive axes %s deg; distances / the "
+            "largest %s (the arm's in brackets)\n", angles.c_str(), ratios.c_str());
+      } else {
+        say("uvs projective calibrate: metric upgrade refused: %s\n", run.upgrade.failure.c_str());
+      }
     }
     say("uvs projective calibrate: run folder %s\n", options().out.c_str());
     return run.result.ok ? kSuccess : kGoalFailed;

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include <cmath>
 
 #include "uvs/projective/JointFrameManifold.h"
@@ -13,6 +16,7 @@
 #include "uvs/sim/ArmSimulation.h"
 #include "experiments/projective/CalibrationReport.h"
 #include "projective/ChainCost.h"
+#include "uvs/projective/MetricUpgrade.h"
 
 #include <random>
 
@@ -315,6 +319,56 @@ TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigura
     ASSERT_TRUE(alone.result.ok) << alone.result.failure;
     EXPECT_GT(alone.heldout_max_px, 2.0 * run.heldout_max_px) << sc->arm;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The metric upgrade: exact from noise-free operators (the invariants of the simulated PUMA's axes),
+// close under 0.1 px of noise, and refused when the operators leave the quadric undetermined.
+TEST(MetricUpgrade, RecoversTheArmsAxisInvariantsAndRefusesUndeterminedOperators) {
+  uvs::exp::ProjectiveCalibrationScenario exact;
+  exact.trials.sigma_px = 0.0;
+  const auto run = uvs::exp::runProjectiveCalibration(exact, 1);
+  ASSERT_TRUE(run.result.ok) << run.result.failure;
+  ASSERT_TRUE(run.upgrade.ok) << run.upgrade.failure;
+  ASSERT_EQ(run.upgrade.invariants.angle_deg.size(), 5u);
+  // The PUMA's truth, independently: consecutive axes at 90, 0, 90, 90, 90 deg; a2 = 431.8 mm the largest
+  // distance, a3 = 20.3 mm between axes 3 and 4 (offset d3 = 150.05 mm is along an axis, not between).
+  const double angles[5] = {90, 0, 90, 90, 90}, ratios[5] = {0, 1, 20.3 / 431.8, 0, 0};
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(run.true_invariants.angle_deg[i], angles[i], 1e-6) << i;
+    EXPECT_NEAR(run.true_invariants.distance_ratio[i], ratios[i], 1e-6) << i;
+    EXPECT_NEAR(run.upgrade.invariants.angle_deg[i], angles[i], 1e-5) << i;
+    EXPECT_NEAR(run.upgrade.invariants.distance_ratio[i], ratios[i], 1e-5) << i;
+  }
+  for (double e : run.upgrade.non_euclidean) EXPECT_LT(e, 1e-8);
+  // Each upgraded operator is the rotation generator about its axis: H T H⁻¹ reproduces the operator.
+  for (std::size_t i = 0; i < 6; ++i) {
+    const auto& a = run.upgrade.axes[i];
+    Eigen::Matrix4d T = Eigen::Matrix4d::Zero();
+    T.topLeftCorner<3, 3>() << 0, -a.direction.z(), a.direction.y(), a.direction.z(), 0, -a.direction.x(),
+        -a.direction.y(), a.direction.x(), 0;
+    T.block<3, 1>(0, 3) = -a.direction.cross(a.point);
+    const Eigen::Matrix4d back = run.upgrade.H * T * run.upgrade.H.inverse();
+    EXPECT_LT((back - run.result.model.operators[i]).norm(), 1e-6 * run.result.model.operators[i].norm()) << i;
+  }
+  // With the default noise (0.1 px): the angles within 1 deg, the distance ratios within 0.03.
+  const auto noisy = uvs::exp::runProjectiveCalibration(uvs::exp::ProjectiveCalibrationScenario{}, 1);
+  ASSERT_TRUE(noisy.upgrade.ok) << noisy.upgrade.failure;
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(noisy.upgrade.invariants.angle_deg[i], angles[i], 1.0) << i;
+    EXPECT_NEAR(noisy.upgrade.invariants.distance_ratio[i], ratios[i], 0.03) << i;
+  }
+  // Undetermined: one joint, or the two parallel joints 2 and 3 alone (planar motions keep more quadrics).
+  const auto& H = run.result.model.operators;
+  const uvs::projective::MetricUpgrade one = uvs::projective::metricUpgrade({H[0]});
+  EXPECT_FALSE(one.ok);
+  EXPECT_EQ(one.failure, "needs the operators of at least 2 joints (got 1)");
+  const uvs::projective::MetricUpgrade parallel = uvs::projective::metricUpgrade({H[1], H[2]});
+  EXPECT_FALSE(parallel.ok);
+  EXPECT_NE(parallel.failure.find("do not determine the upgrade"), std::string::npos) << parallel.failure;
 }
 
 }  // namespace

@@ -19,6 +19,34 @@ const double kPaperFixed[6] = {0.55, 0.14, 0.15, 0.16, 0.16, 0.24};
 const double kPaperFree[6] = {0.13, 0.10, 0.09, 0.12, 0.10, 0.16};
 }  // namespace
 
+namespace {
+
+// Table 1, lower half: the upgraded invariants beside the simulated arm's.
+nlohmann::json upgradeJson(const ProjectiveCalibrationRun& run) {
+  const auto& up = run.upgrade;
+  nlohmann::json j = {{"ok", up.ok}, {"failure", up.failure}, {"null_space_gap", up.null_space_gap},
+                      {"conic_residual", up.conic_residual}, {"non_euclidean", up.non_euclidean}};
+  nlohmann::json pairs = nlohmann::json::array();
+  const auto& tr = run.true_invariants;
+  for (std::size_t i = 0; i < tr.angle_deg.size(); ++i) {
+    nlohmann::json p = {{"axes", {i + 1, i + 2}},
+                        {"true_angle_deg", tr.angle_deg[i]},
+                        {"true_distance_ratio", tr.distance_ratio[i]}};
+    if (up.ok && i < up.invariants.angle_deg.size()) {
+      p["angle_deg"] = up.invariants.angle_deg[i];
+      p["distance_ratio"] = up.invariants.distance_ratio[i];
+    }
+    pairs.push_back(p);
+  }
+  j["consecutive_axes"] = pairs;
+  j["note"] =
+      "angles between consecutive joint axes and the distances between them divided by the largest, from the "
+      "projective operators alone (the absolute dual quadric they all keep), beside the simulated arm's";
+  return j;
+}
+
+}  // namespace
+
 nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario& sc, const ProjectiveCalibrationRun& run) {
   const auto& res = run.result;
   nlohmann::json steps = nlohmann::json::array();
@@ -60,7 +88,8 @@ nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario&
           {"heldout_max_px", run.heldout_max_px},
           {"heldout_configurations", run.heldout_configurations},
           {"heldout_configurations_requested", sc.validation_configurations},
-          {"total_time_ms", res.total_time_ms}};
+          {"total_time_ms", res.total_time_ms},
+          {"metric_upgrade", upgradeJson(run)}};
 }
 
 void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const ProjectiveCalibrationScenario& sc,

@@ -1,11 +1,31 @@
 #include "experiments/projective/CalibrationRun.h"
 
+#include <Eigen/LU>
+
 #include <cmath>
 
 namespace uvs::exp {
 
 using namespace uvs::io;
 using namespace uvs::sim;
+
+namespace {
+
+// The spatial joint twists (dT/dq_i) T⁻¹ at q = 0, by central differences of the forward kinematics.
+std::vector<Eigen::Matrix4d> jointTwistsAtZero(const ArmForward& arm) {
+  const Eigen::Matrix<double, 6, 1> zero = Eigen::Matrix<double, 6, 1>::Zero();
+  const Eigen::Matrix4d Tinv = arm(zero).inverse();
+  std::vector<Eigen::Matrix4d> twists;
+  const double h = 1e-6;
+  for (int i = 0; i < 6; ++i) {
+    Eigen::Matrix<double, 6, 1> dq = zero;
+    dq(i) = h;
+    twists.push_back((arm(dq) - arm(-dq)) / (2 * h) * Tinv);
+  }
+  return twists;
+}
+
+}  // namespace
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
   const ArmForward arm = armByName(sc.arm);
@@ -71,6 +91,9 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
     }
   }
   run.heldout_rms_px = std::sqrt(sum / std::max(1, count));
+  run.upgrade = projective::metricUpgrade(run.result.model.operators);
+  run.true_axes = projective::axesOfTwists(jointTwistsAtZero(arm));
+  run.true_invariants = projective::axisInvariants(run.true_axes);
   return run;
 }
 }  // namespace uvs::exp

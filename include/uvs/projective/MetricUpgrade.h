@@ -1,0 +1,66 @@
+#pragma once
+/// \file MetricUpgrade.h
+/// The metric upgrade of a projective kinematic model (Ruf et al., Table 1, lower half): the arm's joint
+/// axes and the Denavit-Hartenberg-like quantities that a similarity leaves unchanged, from the calibrated
+/// joint operators alone, without calibrating the cameras.
+///
+/// ## Method
+/// Each operator is conjugate to a Euclidean rotation generator: Ĥ_i = H T_i H⁻¹ with
+/// T_i = [[ [w_i]x, v_i ], [0, 0]] (|w_i| = 1, since Ĥ³ = -Ĥ) and H the unknown projective-to-Euclidean
+/// frame change (X_P = H X_E). Every Euclidean motion keeps the absolute dual quadric Ω* = diag(1, 1, 1, 0),
+/// so its generators satisfy T Ω* + Ω* Tᵀ = 0, and in the projective frame Ĥ_i Q + Q Ĥ_iᵀ = 0 for
+/// Q = H Ω* Hᵀ. That is 10 linear equations per joint in the 10 entries of the symmetric Q; the joints of
+/// an arm whose axes are not all parallel leave a one-dimensional solution, found as the smallest right
+/// singular vector of the stacked system (each joint's equations weighted alike: the operators are unit
+/// speed). The rank-3 form is then imposed (Q's eigen-decomposition with its smallest eigenvalue set to
+/// zero, the sign that makes the other three positive), and H = [v1 √λ1, v2 √λ2, v3 √λ3, v4] gives
+/// H Ω* Hᵀ = Q: it is the upgrade up to a similarity (a rotation, a translation and a scale of E that Ω*
+/// cannot see). In E each T_i = H⁻¹ Ĥ_i H gives the axis direction w_i (the antisymmetric part of its
+/// rotation block) and the point p_i = w_i x v_i of the axis nearest the origin.
+///
+/// The similarity-invariant quantities: the angle between consecutive axes, and the distance between
+/// consecutive axes (the length of their common normal; for axes within 5 deg of parallel, where the common
+/// normal is ill-conditioned, the distance between the lines across their mean direction)
+/// divided by the largest of these distances.
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace uvs::projective {
+
+struct JointAxis {
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< unit, the joint's positive sense
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();       ///< the point of the axis nearest the origin of E
+};
+
+/// The similarity invariants of a chain of axes.
+struct AxisInvariants {
+  std::vector<double> angle_deg;       ///< between axes i and i+1, in [0, 180]
+  std::vector<double> distance;        ///< between axes i and i+1, in E's units
+  std::vector<double> distance_ratio;  ///< distance / the largest distance
+};
+AxisInvariants axisInvariants(const std::vector<JointAxis>& axes);
+
+struct MetricUpgrade {
+  bool ok = false;
+  std::string failure;                 ///< why the operators do not determine the upgrade
+  Eigen::Matrix4d H = Eigen::Matrix4d::Identity();  ///< X_P = H X_E, up to a similarity of E
+  std::vector<JointAxis> axes;         ///< in E
+  AxisInvariants invariants;
+  double conic_residual = 0;           ///< RMS of Ĥ_i Q + Q Ĥ_iᵀ at the solution, |Q| = 1
+  double null_space_gap = 0;           ///< second smallest over smallest singular value (large: well determined)
+  std::vector<double> non_euclidean;   ///< per joint: |the parts of H⁻¹ Ĥ_i H a rotation generator cannot have|
+};
+
+/// The upgrade from the joint operators at the zero configuration (at least 2, with Ĥ³ = -Ĥ).
+/// Not ok (with the reason) when the operators leave more than one invariant quadric (e.g. one joint, or
+/// only parallel axes: `min_gap` bounds the null-space gap) or when the quadric is not of rank 3.
+MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, double min_gap = 5.0);
+
+/// The axes of a Euclidean chain from twist matrices ξ̂_i = [[ [w]x, v ], [0, 0]] (e.g. (dT/dq_i) T⁻¹ of a
+/// simulated arm at q = 0): the reference the upgrade is compared with.
+std::vector<JointAxis> axesOfTwists(const std::vector<Eigen::Matrix4d>& twists);
+
+}  // namespace uvs::projective

@@ -1,0 +1,130 @@
+#include "uvs/projective/MetricUpgrade.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace uvs::projective {
+
+namespace {
+
+// The 10 independent entries of a symmetric 4 x 4 matrix, row by row of the upper triangle.
+constexpr int kIndex[10][2] = {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 1}, {1, 2}, {1, 3}, {2, 2}, {2, 3}, {3, 3}};
+
+Eigen::Matrix4d symmetricOf(const Eigen::Matrix<double, 10, 1>& q) {
+  Eigen::Matrix4d Q;
+  for (int k = 0; k < 10; ++k) Q(kIndex[k][0], kIndex[k][1]) = Q(kIndex[k][1], kIndex[k][0]) = q(k);
+  return Q;
+}
+
+JointAxis axisOf(const Eigen::Matrix4d& T) {
+  const Eigen::Matrix3d A = 0.5 * (T.topLeftCorner<3, 3>() - T.topLeftCorner<3, 3>().transpose());
+  JointAxis a;
+  const Eigen::Vector3d w(A(2, 1), A(0, 2), A(1, 0));
+  const double s = w.norm();
+  a.direction = w / s;
+  const Eigen::Vector3d v = T.block<3, 1>(0, 3) / s;
+  a.point = a.direction.cross(v);
+  return a;
+}
+
+}  // namespace
+
+AxisInvariants axisInvariants(const std::vector<JointAxis>& axes) {
+  AxisInvariants inv;
+  for (std::size_t i = 0; i + 1 < axes.size(); ++i) {
+    const JointAxis &a = axes[i], &b = axes[i + 1];
+    inv.angle_deg.push_back(std::acos(std::clamp(a.direction.dot(b.direction), -1.0, 1.0)) * 180.0 / EIGEN_PI);
+    // The common normal's length; for (nearly) parallel axes, within 5 deg, where the common normal is
+    // ill-conditioned (its foot points run off to infinity as the angle vanishes), the distance between the
+    // lines across their mean direction.
+    const Eigen::Vector3d n = a.direction.cross(b.direction), dp = b.point - a.point;
+    const Eigen::Vector3d mean = (a.direction + (a.direction.dot(b.direction) < 0 ? -b.direction : b.direction)).normalized();
+    const double d = n.norm() > std::sin(5.0 * EIGEN_PI / 180) ? std::abs(dp.dot(n)) / n.norm()
+                                                                : (dp - dp.dot(mean) * mean).norm();
+    inv.distance.push_back(d);
+  }
+  const double largest = inv.distance.empty() ? 0.0 : *std::max_element(inv.distance.begin(), inv.distance.end());
+  for (double d : inv.distance) inv.distance_ratio.push_back(largest > 0 ? d / largest : 0.0);
+  return inv;
+}
+
+std::vector<JointAxis> axesOfTwists(const std::vector<Eigen::Matrix4d>& twists) {
+  std::vector<JointAxis> axes;
+  for (const auto& T : twists) axes.push_back(axisOf(T));
+  return axes;
+}
+
+MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, double min_gap) {
+  MetricUpgrade up;
+  const int n = static_cast<int>(operators.size());
+  if (n < 2) {
+    up.failure = "needs the operators of at least 2 joints (got " + std::to_string(n) + ")";
+    return up;
+  }
+  // Ĥ Q + Q Ĥᵀ = 0: 10 equations per joint, linear in the 10 entries of Q.
+  Eigen::MatrixXd A(10 * n, 10);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Matrix4d& Hh = operators[static_cast<std::size_t>(i)];
+    for (int k = 0; k < 10; ++k) {
+      Eigen::Matrix<double, 10, 1> e = Eigen::Matrix<double, 10, 1>::Zero();
+      e(k) = 1;
+      const Eigen::Matrix4d E = symmetricOf(e), M = Hh * E + E * Hh.transpose();
+      for (int r = 0; r < 10; ++r) A(10 * i + r, k) = M(kIndex[r][0], kIndex[r][1]);
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const auto& sv = svd.singularValues();
+  up.null_space_gap = sv(8) / std::max(sv(9), 1e-300 * sv(0));
+  up.conic_residual = sv(9) / std::sqrt(10.0 * n);
+  if (!(up.null_space_gap >= min_gap)) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "the joint operators leave more than one invariant quadric (singular values %.3g and %.3g, gap %.3g "
+                  "< %.3g): the trial motions do not determine the upgrade (one joint, or parallel axes only?)",
+                  sv(9), sv(8), up.null_space_gap, min_gap);
+    up.failure = b;
+    return up;
+  }
+  Eigen::Matrix4d Q = symmetricOf(svd.matrixV().col(9));
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Q);
+  Eigen::Vector4d lambda = es.eigenvalues();  // ascending
+  Eigen::Matrix4d V = es.eigenvectors();
+  // The three eigenvalues of largest magnitude share a sign; the fourth is the smallest in magnitude.
+  int zero = 0;
+  for (int k = 1; k < 4; ++k)
+    if (std::abs(lambda(k)) < std::abs(lambda(zero))) zero = k;
+  double sign = 0;
+  for (int k = 0; k < 4; ++k)
+    if (k != zero) sign += lambda(k) > 0 ? 1 : -1;
+  if (std::abs(sign) != 3) {
+    up.failure = "the invariant quadric is not of rank 3 with one sign (eigenvalues " + std::to_string(lambda(0)) + ", " +
+                 std::to_string(lambda(1)) + ", " + std::to_string(lambda(2)) + ", " + std::to_string(lambda(3)) +
+                 "): the operators do not determine the upgrade (parallel axes only?) or are not those of "
+                 "Euclidean rotations";
+    return up;
+  }
+  if (sign < 0) lambda = -lambda;
+  Eigen::Matrix4d H;
+  for (int k = 0, c = 0; k < 4; ++k) {
+    if (k == zero) continue;
+    H.col(c++) = std::sqrt(lambda(k)) * V.col(k);
+  }
+  H.col(3) = V.col(zero);
+  up.H = H;
+  const Eigen::Matrix4d Hinv = H.inverse();
+  for (const auto& Hh : operators) {
+    const Eigen::Matrix4d T = Hinv * Hh * H;
+    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+    up.non_euclidean.push_back(std::sqrt((R + R.transpose()).squaredNorm() / 4 + T.block<1, 4>(3, 0).squaredNorm()) /
+                               std::max(1e-300, R.norm()));
+    up.axes.push_back(axisOf(T));
+  }
+  up.invariants = axisInvariants(up.axes);
+  up.ok = true;
+  return up;
+}
+
+}  // namespace uvs::projective
