@@ -1,5 +1,6 @@
 // The uvs program as a user runs it: exit codes, messages, run folders.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
@@ -30,7 +31,8 @@ class App : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("uvs-app-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("uvs-app-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -2,6 +2,7 @@
 // loses its points, noise and seeds are reproducible, every interaction mode
 // converges, the run folder holds what it promises.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -81,7 +82,7 @@ TEST(IbvsReport, RunFolderHoldsSummaryLogScenarioAndFigures) {
   const IbvsScenario sc = IbvsScenario::defaults();
   const auto o = simulateIbvs(sc, sc.camera.make(), sc.seed);
   const auto p = simulateIbvs(sc, sc.camera.make().withXi(0.0), sc.seed);
-  const auto dir = std::filesystem::temp_directory_path() / "uvs-test-ibvs-run";
+  const auto dir = std::filesystem::temp_directory_path() / ("uvs-test-ibvs-run-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   uvs::exp::writeIbvsRunFolder(dir, sc, o, &p);
   for (const char* f : {"summary.json", "log.csv", "scenario.json", "image_trajectories.png", "error.png", "velocity.png"})

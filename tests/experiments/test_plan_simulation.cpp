@@ -2,6 +2,7 @@
 // in ideal and real conditions, exact pose without noise, noise compensation,
 // tracking convergence, baselines, infeasibility, reproducibility.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -115,7 +116,7 @@ TEST(PlanSimulation, PointsBehindTheDesiredCameraAreReported) {
 
 TEST(PlanReport, RunFolderHoldsTheFiguresAndLogs) {
   const PlanScenario sc = PlanScenario::defaults();
-  const auto dir = std::filesystem::temp_directory_path() / "uvs-test-plan-run";
+  const auto dir = std::filesystem::temp_directory_path() / ("uvs-test-plan-run-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   writePlanRunFolder(dir, sc, defaultOutcome());
   for (const char* f : {"summary.json", "scenario.json", "planned_path_ideal.csv", "planned_path_real.csv",

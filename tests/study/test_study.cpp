@@ -1,6 +1,7 @@
 // The shared study runner: Wilson intervals against published values, shards that partition the trials,
 // rows independent of the number of threads, and run folders with variants that merge into one run.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -87,7 +88,7 @@ StudyTable table(const StudyPlan& plan) {
 }
 
 TEST(Study, VariantsAreSummarisedApartAndTheirShardsMergeIntoOneRun) {
-  const fs::path dir = fs::temp_directory_path() / "uvs_test_study";
+  const fs::path dir = fs::temp_directory_path() / ("uvs_test_study-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   StudyPlan plan;
   plan.trials = 30;
