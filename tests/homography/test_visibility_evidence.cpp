@@ -161,3 +161,74 @@ TEST(VisibilityEvidence, AWrongEarlyDecisionIsRevisedByLaterEvidence) {
 }
 
 }  // namespace
+
+namespace {
+
+// A constructed start: the paper's set-up driven by the mean law, without noise, up to the iteration at which
+// the false candidate is about to leave visibility (its margin within 0.3-2 standard deviations of 0.5 px
+// of noise, the true one's far beyond). One noisy image there makes the paper's rule switch (it happens to
+// pick the right candidate here, but on noise alone: the same flip with the roles exchanged would pick the
+// wrong one for good); the sequential test does not decide on it, and forgets it when the images are exact
+// again.
+TEST(VisibilityEvidence, ASingleNoisyFlipNearTheCrossingDoesNotSwitchTheServo) {
+  const Vector3d n = Vector3d::UnitZ();
+  Matrix3d R = Eigen::AngleAxisd(36.0 * EIGEN_PI / 180, Vector3d(0.3, 0.2, 1.0).normalized()).toRotationMatrix();
+  Vector3d t(0.15, -0.1, 0.25);
+  const double sigma = 0.5 / 400;
+  HomographyServoOptions o;
+  o.detection.sigma = sigma;
+  HomographyServo ours(o);
+  o.detection.threshold = 1e-12;
+  o.detection.drift = 0;
+  o.detection.revise = false;
+  HomographyServo paper(o);
+  o.mode = Mode::mean;
+  HomographyServo driver(o);  // moves the camera: the mean law, never switching
+  Pair p = scene(R, t, n);
+  bool constructed = false;
+  for (int k = 0; k < 200 && !constructed; ++k) {
+    p = scene(R, t, n);
+    const ServoStep sd = driver.step(p.m_star, p.m);
+    const ServoStep so = ours.step(p.m_star, p.m), sp = paper.step(p.m_star, p.m);
+    ASSERT_TRUE(sd.ok && so.ok && sp.ok);
+    ASSERT_EQ(sp.believed_true, -1) << k;  // exact images, both visible: no decision yet
+    const double z_lo = std::min(sd.margin_a.z, sd.margin_b.z), z_hi = std::max(sd.margin_a.z, sd.margin_b.z);
+    constructed = z_lo > 0.3 && z_lo < 2.0 && z_hi > 6.0;
+    // The camera moves by the mean law's twist for 0.1 s (X = R X* + t in the camera frame: a twist (v, w)
+    // gives dR = -[w]x R dt, dt = -(v + w x t) dt).
+    const Vector3d v = sd.v.head<3>() * 0.1, w = sd.v.tail<3>() * 0.1;
+    const Matrix3d dR = Eigen::AngleAxisd(w.norm(), w.norm() > 0 ? Vector3d(w.normalized()) : Vector3d::UnitX())
+                            .toRotationMatrix()
+                            .transpose();
+    if (!constructed) {
+      t = dR * (t - v);
+      R = dR * R;
+    }
+  }
+  ASSERT_TRUE(constructed) << "the mean law never brought the false candidate near its border";
+  // Search the noise draws for one at which the paper's rule decides (the reference image stays exact, so
+  // the current one carries the noise of both: sqrt 2 sigma).
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0.0, std::sqrt(2.0) * sigma);
+  bool found = false;
+  for (int draw = 0; draw < 2000 && !found; ++draw) {
+    Matrix2Xd noisy = p.m;
+    for (Eigen::Index j = 0; j < noisy.cols(); ++j) noisy.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
+    HomographyServo pp = paper, uu = ours;
+    const ServoStep sp = pp.step(p.m_star, noisy);
+    if (!sp.ok || sp.believed_true < 0) continue;
+    found = true;
+    const ServoStep su = uu.step(p.m_star, noisy);
+    ASSERT_TRUE(su.ok);
+    EXPECT_EQ(su.believed_true, -1) << "one noisy image decided";
+    EXPECT_GT(su.evidence_a + su.evidence_b, 0.0);  // the flip was seen, and weighed
+    for (int k = 0; k < 5; ++k) {
+      const ServoStep e = uu.step(p.m_star, p.m);
+      EXPECT_EQ(e.believed_true, -1);
+    }
+    EXPECT_DOUBLE_EQ(uu.step(p.m_star, p.m).evidence_a + uu.step(p.m_star, p.m).evidence_b, 0.0);  // forgotten
+  }
+  EXPECT_TRUE(found) << "no draw flipped a candidate's visibility";
+}
+
+}  // namespace
