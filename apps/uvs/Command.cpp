@@ -29,6 +29,9 @@ void Command::setup(CLI::App& cmd) {
 int Command::execute() {
   try {
     return run();
+  } catch (const Declined& e) {
+    std::cerr << "uvs " << name() << ": declined before moving: " << e.what() << '\n';
+    return kGoalFailed;
   } catch (const InputError& e) {
     std::cerr << "uvs " << name() << ": " << e.what() << '\n';
     return kBadInput;

@@ -262,7 +262,7 @@ TEST(ServoStudy, APlannedPathThatWouldLeaveTheImagesIsRefusedBeforeMoving) {
       ++accepted;
       EXPECT_GE(trueMargin(start, res.planned_goal.q, res.path_duration_s, t_worst), -1e-3) << t;
       EXPECT_TRUE(res.loops[0].converged) << t << ": " << res.loops[0].stop_reason;
-    } catch (const uvs::InputError& e) {
+    } catch (const uvs::Declined& e) {
       const std::string what = e.what();
       if (what.find("refused before moving") == std::string::npos) continue;  // no goal configuration
       ++refused;

@@ -93,7 +93,7 @@ void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const Ste
   auto sample = [&](int k) {
     const double t = path.duration() * k / kSamples * (1 - 1e-12);
     if (!path.at(t, s, dq))
-      throw InputError("control.goal_path: planned: the model puts a marker behind a camera at t = " +
+      throw Declined("control.goal_path: planned: the model puts a marker behind a camera at t = " +
                        numberText(t) + " s of the path: refused before moving");
     return t;
   };
@@ -112,7 +112,7 @@ void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const Ste
                       "control.goal_path: planned: the model predicts marker %d at (%.1f, %.1f) px in the %s image "
                       "at t = %.2f s of the %.2f s path, %.2f px inside its border (%.2f px needed): refused before moving",
                       int(i / 2) + 1, s(2 * i), s(2 * i + 1), i % 2 ? "right" : "left", t, path.duration(), d(i), required);
-        throw InputError(b);
+        throw Declined(b);
       }
     }
   }
@@ -128,7 +128,7 @@ std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario
   io.seed = sc.seed;
   res.planned_goal = projective::imageInverseKinematics(model, goal.measured_left, goal.measured_right, sc.start,
                                                         st.limits.min, st.limits.max, io);
-  if (!res.planned_goal.ok) throw InputError("control.goal_path: planned: " + res.planned_goal.failure);
+  if (!res.planned_goal.ok) throw Declined("control.goal_path: planned: " + res.planned_goal.failure);
   const Vector6 q_goal = res.planned_goal.q;
   res.path_duration_s = arm::plannedPathDuration(sc.start, q_goal, sc.max_joint_speed, sc.path_duration_s);
   auto path = std::make_unique<arm::PlannedGoalPath>(model, sc.start, q_goal, res.path_duration_s);

@@ -20,6 +20,8 @@ struct ProjectiveServoResult {
   double path_duration_s = 0;
 };
 
-/// \throws InputError when the model does not match the scenario (joints, markers).
+/// \throws InputError when the model does not match the scenario (joints, markers); Declined when the
+/// planned goal path is refused before moving (no goal configuration for the goal images, or the model
+/// predicts a marker leaving an image along it).
 ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model);
 }  // namespace uvs::exp

@@ -99,7 +99,7 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
         std::string unreachable;
         try {
           planned = runProjectiveServo(s, model);
-        } catch (const InputError& e) {  // no goal configuration for the goal images, or a predicted marker leaves an image: refused before moving
+        } catch (const Declined& e) {  // no goal configuration for the goal images, or a predicted marker leaves an image: refused before moving
           unreachable = e.what();
         }
         const ServoLoop* loops[4] = {&direct.baselines[0], planned ? &planned->loops[0] : nullptr,
