@@ -130,19 +130,19 @@ void HomographyServo::decide(int k, ServoStep& out) {
   }
 }
 
-ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix2Xd& m_star, const Matrix2Xd& m) {
-  ServoStep out;
-  const int k = k_++;
-  out.sigma = noiseSigma(Hraw, m_star, m);
-  const std::vector<Solution> all = decompose(normalise(Hraw));
+// Which solution is a and which b at this iteration (see the header): false with out.failure when the
+// first decomposition does not give two candidates.
+bool HomographyServo::label(const std::vector<Solution>& all, const Matrix2Xd& m_star, ServoStep& out) {
   if (all.size() == 1) {  // pure rotation: a single solution, no normal to doubt
     out.a = out.b = all.front();
     out.a_visible = out.b_visible = true;
-  } else if (!has_previous_) {
+    return true;
+  }
+  if (!has_previous_) {
     const std::vector<Solution> two = facingCandidates(all, m_star);
     if (two.size() != 2) {
       out.failure = "the decomposition gave " + std::to_string(two.size()) + " distinct candidates (expected 2)";
-      return out;
+      return false;
     }
     out.a = two[0];
     out.b = two[1];
@@ -165,32 +165,45 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
       std::tie(out.a, out.b) = labelByContinuity(all, prev_a_, prev_b_);
     }
   }
-  if (all.size() > 1) {
-    n_sum_[0] += out.a.t.squaredNorm() * out.a.n;
-    n_sum_[1] += out.b.t.squaredNorm() * out.b.n;
-  }
-  Matrix8d info_a, info_b, cov_a, cov_b;
+  n_sum_[0] += out.a.t.squaredNorm() * out.a.n;
+  n_sum_[1] += out.b.t.squaredNorm() * out.b.n;
+  return true;
+}
+
+// Both candidates' visibility and normalised margins; info_* receive their Jᵀ J when there is noise.
+void HomographyServo::weigh(const Matrix2Xd& m_star, const Matrix2Xd& m, ServoStep& out, Matrix8d& info_a,
+                            Matrix8d& info_b) const {
+  Matrix8d cov_a, cov_b;
   bool det_a = false, det_b = false;
-  if (all.size() > 1) {
-    out.a_visible = isVisible(out.a, m_star, m);
-    out.b_visible = isVisible(out.b, m_star, m);
-    if (out.sigma > 0) {
-      det_a = candidateInformation(out.a, m_star, info_a) && candidateCovariance(info_a, out.sigma, cov_a);
-      det_b = candidateInformation(out.b, m_star, info_b) && candidateCovariance(info_b, out.sigma, cov_b);
-    }
-    out.margin_a = visibilityMargin(out.a, m_star, m, out.sigma, det_a ? &cov_a : nullptr);
-    out.margin_b = visibilityMargin(out.b, m_star, m, out.sigma, det_b ? &cov_b : nullptr);
+  out.a_visible = isVisible(out.a, m_star, m);
+  out.b_visible = isVisible(out.b, m_star, m);
+  if (out.sigma > 0) {
+    det_a = candidateInformation(out.a, m_star, info_a) && candidateCovariance(info_a, out.sigma, cov_a);
+    det_b = candidateInformation(out.b, m_star, info_b) && candidateCovariance(info_b, out.sigma, cov_b);
   }
+  out.margin_a = visibilityMargin(out.a, m_star, m, out.sigma, det_a ? &cov_a : nullptr);
+  out.margin_b = visibilityMargin(out.b, m_star, m, out.sigma, det_b ? &cov_b : nullptr);
+}
+
+ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix2Xd& m_star, const Matrix2Xd& m) {
+  ServoStep out;
+  const int k = k_++;
+  out.sigma = noiseSigma(Hraw, m_star, m);
+  const std::vector<Solution> all = decompose(normalise(Hraw));
+  if (!label(all, m_star, out)) return out;
+  Matrix8d info_a, info_b;
+  const bool two = all.size() > 1;
+  if (two) weigh(m_star, m, out, info_a, info_b);
   prev_a_ = out.a;
   prev_b_ = out.b;
   has_previous_ = true;
 
-  if (options_.mode == Mode::oracle && all.size() > 1) {
+  if (options_.mode == Mode::oracle && two) {
     // Told the true normal: the candidate closest to it.
     const Vector3d n = options_.normal_prior.normalized();
     detector_.impose(k, out.a.n.dot(n) >= out.b.n.dot(n) ? 0 : 1);
     f0_ = 0.0;
-  } else if (all.size() > 1) {
+  } else if (two) {
     decide(k, out);
   }
   const int believed = detector_.believedTrue();
@@ -199,16 +212,15 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
   if (out.sigma > 0) {
     const Solution& c = b_true ? out.b : out.a;
     Matrix8d& info = b_true ? info_b : info_a;
-    out.task_sigma = (all.size() > 1 || candidateInformation(c, m_star, info)) ? taskSigma(info, out.sigma)
-                                                                              : std::numeric_limits<double>::infinity();
+    out.task_sigma = (two || candidateInformation(c, m_star, info)) ? taskSigma(info, out.sigma)
+                                                                    : std::numeric_limits<double>::infinity();
   }
 
   double f = 1.0;  // weight of the false solution: 1 = plain mean
   if (believed >= 0 && options_.mode == Mode::switching)
     f = f0_ * std::exp(-options_.lambda_f * (k - detector_.decisionIteration()));
   if (options_.mode == Mode::oracle && believed >= 0) f = 0.0;
-  out.switch_complete = options_.mode != Mode::switching || all.size() == 1 ||
-                        (believed >= 0 && f < options_.switched_weight);
+  out.switch_complete = options_.mode != Mode::switching || !two || (believed >= 0 && f < options_.switched_weight);
   out.candidate_gap = (Vector6d() << out.a.t - out.b.t, gibbs(out.a.R) - gibbs(out.b.R)).finished().norm();
   const Solution& tr = b_true ? out.b : out.a;
   const Solution& fa = b_true ? out.a : out.b;

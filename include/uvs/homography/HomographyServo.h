@@ -102,6 +102,8 @@ class HomographyServo {
   HomographyServoOptions options_;
   double noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m);
   void decide(int k, ServoStep& out);
+  bool label(const std::vector<Solution>& all, const Matrix2Xd& m_star, ServoStep& out);
+  void weigh(const Matrix2Xd& m_star, const Matrix2Xd& m, ServoStep& out, Matrix8d& info_a, Matrix8d& info_b) const;
   int k_ = 0;
   double f0_ = 1.0;  ///< the false weight at the decision in force
   bool has_previous_ = false;
