@@ -125,18 +125,6 @@ double cost(ceres::Problem& problem) {
 
 }  // namespace
 
-Matrix32 tangentBasis(const Eigen::Vector3d& s) {
-  // The axis least aligned with s, made orthogonal: a deterministic, well-conditioned choice.
-  Eigen::Index k;
-  s.cwiseAbs().minCoeff(&k);
-  Eigen::Vector3d a = Eigen::Vector3d::Unit(k);
-  const Eigen::Vector3d e1 = (a - a.dot(s) * s).normalized();
-  Matrix32 B;
-  B.col(0) = e1;
-  B.col(1) = s.cross(e1);
-  return B;
-}
-
 bool bearingsFromPixels(const UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
                         double sigma_px, BearingObservations& obs, std::string* why) {
   if (p1.cols() != p0.cols()) throw std::invalid_argument("bearingsFromPixels: the views have different point counts");
@@ -386,12 +374,10 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
   return out;
 }
 
-}  // namespace uvs::geometry
+namespace {
 
-namespace uvs::geometry {
-
-double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, const Eigen::Matrix3d& R,
-                         Eigen::Vector3d& d) {
+// lambda_min of Σ (s0 x R s1)(s0 x R s1)ᵀ, and (if d) its eigenvector, unsigned.
+double eigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, const Eigen::Matrix3d& R, Eigen::Vector3d* d) {
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   for (Eigen::Index i = 0; i < s0.cols(); ++i) {
     const Eigen::Vector3d a = s0.col(i).cross(R * s1.col(i));
@@ -399,13 +385,21 @@ double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(M);
-  d = es.eigenvectors().col(0);
+  if (d) *d = es.eigenvectors().col(0);
+  return es.eigenvalues()(0);
+}
+
+}  // namespace
+
+double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, const Eigen::Matrix3d& R,
+                         Eigen::Vector3d& d) {
+  const double cost = eigenCost(s0, s1, R, &d);
   // The sign: more points in front of both views.
   int front = 0;
   Eigen::Vector3d b;
   for (Eigen::Index i = 0; i < s0.cols(); ++i) front += triangulateBearings(s0.col(i), s1.col(i), R, d, b) ? 1 : -1;
   if (front < 0) d = -d;
-  return es.eigenvalues()(0);
+  return cost;
 }
 
 namespace {
@@ -428,13 +422,12 @@ Eigen::Matrix3d quasiUniformRotation(int k) {
 // A pattern search on the eigenvalue cost from R (steps of the rotation vector about the three axes,
 // halved when none improves), down to 0.25 deg.
 double polish(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, Eigen::Matrix3d& R, double cost) {
-  Eigen::Vector3d d;
   for (double step = 8.0 * EIGEN_PI / 180; step > 0.25 * EIGEN_PI / 180;) {
     bool better = false;
     for (int axis = 0; axis < 3; ++axis)
       for (double sign : {-1.0, 1.0}) {
         const Eigen::Matrix3d Rt = Eigen::AngleAxisd(sign * step, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R;
-        const double c = epipolarEigenCost(s0, s1, Rt, d);
+        const double c = eigenCost(s0, s1, Rt, nullptr);
         if (c < cost) cost = c, R = Rt, better = true;
       }
     if (!better) step *= 0.5;
@@ -449,10 +442,9 @@ std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const
                                                double separation_deg, double competitive) {
   std::vector<std::pair<double, Eigen::Matrix3d>> grid;
   grid.reserve(static_cast<std::size_t>(samples));
-  Eigen::Vector3d d;
   for (int k = 0; k < samples; ++k) {
     const Eigen::Matrix3d R = quasiUniformRotation(k);
-    grid.emplace_back(epipolarEigenCost(s0, s1, R, d), R);
+    grid.emplace_back(eigenCost(s0, s1, R, nullptr), R);
   }
   std::sort(grid.begin(), grid.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   // Polish the best distinct grid rotations, then keep the best distinct results away from `known`.
@@ -468,7 +460,7 @@ std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const
   std::sort(polished.begin(), polished.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   // Only basins that compete with the known starts: at most `competitive` x their best cost.
   double known_cost = std::numeric_limits<double>::infinity();
-  for (const auto& K : known) known_cost = std::min(known_cost, epipolarEigenCost(s0, s1, K, d));
+  for (const auto& K : known) known_cost = std::min(known_cost, eigenCost(s0, s1, K, nullptr));
   std::vector<RelativePose> out;
   for (const auto& [cost, R] : polished) {
     if (static_cast<int>(out.size()) >= keep || cost > competitive * known_cost) break;

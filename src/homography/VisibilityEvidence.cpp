@@ -1,24 +1,27 @@
 #include "uvs/homography/VisibilityEvidence.h"
 #include "uvs/common/Skew.h"
+#include "uvs/common/TangentBasis.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace uvs::homography {
 
 namespace {
 
-
-// An orthonormal basis of the plane orthogonal to the unit vector n.
-Eigen::Matrix<double, 3, 2> tangentBasis(const Vector3d& n) {
-  const Vector3d a = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
-  Eigen::Matrix<double, 3, 2> B;
-  B.col(0) = n.cross(a).normalized();
-  B.col(1) = n.cross(B.col(0));
-  return B;
+// (Aᵀ A)⁻¹ scaled by 2 sigma² (the noise of both images), when A's information is determined: false when
+// its LDLT fails or a pivot vanishes against the largest.
+template <int N>
+bool scaledInverse(const Eigen::Matrix<double, N, N>& information, double sigma, Eigen::Matrix<double, N, N>& cov) {
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(information);
+  const auto d = ldlt.vectorD();
+  if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * std::max(1.0, d.maxCoeff()))) return false;
+  cov = (2.0 * sigma * sigma) * ldlt.solve(Eigen::Matrix<double, N, N>::Identity());
+  return true;
 }
 
 }  // namespace
@@ -44,13 +47,7 @@ bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& 
   return true;
 }
 
-bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov) {
-  const Eigen::LDLT<Matrix8d> ldlt(JtJ);
-  const auto d = ldlt.vectorD();
-  if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * std::max(1.0, d.maxCoeff()))) return false;
-  cov = (2.0 * sigma * sigma) * ldlt.solve(Matrix8d::Identity());
-  return true;
-}
+bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov) { return scaledInverse<8>(JtJ, sigma, cov); }
 
 VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
                                   const Matrix8d* cov) {
@@ -94,17 +91,13 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
 }
 
 double taskSigma(const Matrix8d& JtJ, double sigma) {
-  const Eigen::Matrix<double, 6, 6> A = JtJ.topLeftCorner<6, 6>();
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
-  const auto d = ldlt.vectorD();
-  if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * std::max(1.0, d.maxCoeff())))
-    return std::numeric_limits<double>::infinity();
-  const Eigen::Matrix<double, 6, 6> cov = (2.0 * sigma * sigma) * ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  Eigen::Matrix<double, 6, 6> cov;
+  if (!scaledInverse<6>(JtJ.topLeftCorner<6, 6>(), sigma, cov)) return std::numeric_limits<double>::infinity();
   return std::sqrt(std::max(0.0, cov.block<3, 3>(3, 3).trace() + cov.block<3, 3>(0, 0).trace() / 4.0));
 }
 
 bool CusumTest::add(double z) {
-  if (std::isfinite(z) || z < 0) S = std::max(0.0, S + (-z) - drift);
+  if (z < std::numeric_limits<double>::infinity()) S = std::max(0.0, S + (-z) - drift);  // +inf, NaN: no evidence
   return S >= threshold;
 }
 

@@ -1,5 +1,6 @@
 #include "uvs/planning/RobustCertificate.h"
 #include "uvs/common/Skew.h"
+#include "uvs/common/TangentBasis.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -10,28 +11,13 @@
 
 namespace uvs::planning {
 
-namespace {
-
-Eigen::Matrix<double, 3, 2> basisOf(const Eigen::Vector3d& s) {
-  Eigen::Index k;
-  s.cwiseAbs().minCoeff(&k);
-  const Eigen::Vector3d a = Eigen::Vector3d::Unit(k);
-  const Eigen::Vector3d e1 = (a - a.dot(s) * s).normalized();
-  Eigen::Matrix<double, 3, 2> B;
-  B << e1, s.cross(e1);
-  return B;
-}
-
-
-}  // namespace
-
 bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings, Eigen::Matrix3d& R,
                         Eigen::Vector3d& c, int iterations) {
   const Eigen::Index n = points.cols();
   // The tangent bases of the observed bearings, once per call.
   Eigen::Matrix<double, 3, Eigen::Dynamic> E1(3, n), E2(3, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix<double, 3, 2> B = basisOf(bearings.col(i));
+    const Eigen::Matrix<double, 3, 2> B = tangentBasis(bearings.col(i));
     E1.col(i) = B.col(0);
     E2.col(i) = B.col(1);
   }

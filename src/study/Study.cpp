@@ -167,6 +167,16 @@ std::string failuresCsv(const StudyTable& t) {
   return s;
 }
 
+// Bins of the figures: about ten rows each, at most eight.
+int binsFor(std::size_t rows) { return std::max(1, std::min(8, static_cast<int>(rows) / 10)); }
+
+// The x range of the data with a 2 % margin, the rate axis [0, 1] likewise.
+std::array<double, 4> rateRange(double lo, double hi) {
+  return {lo - 0.02 * (hi - lo + 1), hi + 0.02 * (hi - lo + 1), -0.02, 1.02};
+}
+
+const std::string& panelOf(const Variant& v) { return v.panel.empty() ? v.name : v.panel; }
+
 std::size_t xIndex(const StudyTable& t) {
   const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), t.x_column);
   return static_cast<std::size_t>(it - t.value_columns.begin());
@@ -204,7 +214,7 @@ report::Axes outcomeAxes(const StudyTable& t) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   std::vector<const TrialRow*> rows;
   for (const auto& r : t.rows) lo = std::min(lo, r.values[xc]), hi = std::max(hi, r.values[xc]), rows.push_back(&r);
-  const int bins = std::max(1, std::min(8, static_cast<int>(t.rows.size()) / 10));
+  const int bins = binsFor(t.rows.size());
   const char* styles[3][2] = {{"g-2o", "g:1"}, {"b-2s", "b:1"}, {"r-2x", "r:1"}};
   for (int o = 0; o < 3; ++o) {
     auto c = binnedRate(rows, xc, static_cast<Outcome>(o), bins, lo, hi);
@@ -213,7 +223,7 @@ report::Axes outcomeAxes(const StudyTable& t) {
     c[1].style = c[2].style = styles[o][1];
     for (auto& curve : c) a.curves.push_back(std::move(curve));
   }
-  a.range = std::array<double, 4>{lo - 0.02 * (hi - lo + 1), hi + 0.02 * (hi - lo + 1), -0.02, 1.02};
+  a.range = rateRange(lo, hi);
   return a;
 }
 
@@ -221,10 +231,8 @@ report::Axes outcomeAxes(const StudyTable& t) {
 report::Figure variantFigure(const StudyTable& t) {
   report::Figure fig;
   std::vector<std::string> panels;
-  for (const auto& v : t.variants) {
-    const std::string p = v.panel.empty() ? v.name : v.panel;
-    if (std::find(panels.begin(), panels.end(), p) == panels.end()) panels.push_back(p);
-  }
+  for (const auto& v : t.variants)
+    if (std::find(panels.begin(), panels.end(), panelOf(v)) == panels.end()) panels.push_back(panelOf(v));
   fig.columns = panels.size() > 1 ? 2 : 1;
   fig.width_px = fig.columns == 1 ? 1000 : 1400;
   fig.height_px = 150 + 450 * static_cast<int>((panels.size() + fig.columns - 1) / fig.columns);
@@ -237,20 +245,19 @@ report::Figure variantFigure(const StudyTable& t) {
     report::Axes a = report::lineAxes(p + ": reached (95 % CI dotted)", t.x_label, "rate of reached");
     int shown = 0;
     for (std::size_t v = 0; v < t.variants.size() && xc < t.value_columns.size(); ++v) {
-      if ((t.variants[v].panel.empty() ? t.variants[v].name : t.variants[v].panel) != p) continue;
+      if (panelOf(t.variants[v]) != p) continue;
       std::vector<const TrialRow*> rows;
       for (const auto& r : t.rows)
         if (r.variant == static_cast<int>(v)) rows.push_back(&r);
       if (rows.empty()) continue;
-      const int bins = std::max(1, std::min(8, static_cast<int>(rows.size()) / 10));
-      auto c = binnedRate(rows, xc, Outcome::reached, bins, lo, hi);
+      auto c = binnedRate(rows, xc, Outcome::reached, binsFor(rows.size()), lo, hi);
       const char colour = colours[shown++ % 8];
       c[0].label = t.variants[v].name;
       c[0].style = std::string(1, colour) + "-2o";
       c[1].style = c[2].style = std::string(1, colour) + ":1";
       for (auto& curve : c) a.curves.push_back(std::move(curve));
     }
-    if (std::isfinite(lo)) a.range = std::array<double, 4>{lo - 0.02 * (hi - lo + 1), hi + 0.02 * (hi - lo + 1), -0.02, 1.02};
+    if (std::isfinite(lo)) a.range = rateRange(lo, hi);
     a.legend_corner = 0;
     fig.panels.push_back(std::move(a));
   }
@@ -281,10 +288,6 @@ Outcome outcomeOf(const std::string& s, const std::filesystem::path& file) {
     if (s == toString(o)) return o;
   throw InputError(file.string() + ": unknown outcome \"" + s + "\"");
 }
-
-}  // namespace
-
-namespace {
 
 // Outcomes, reasons and medians over `rows`.
 nlohmann::json outcomeSummary(const StudyTable& t, const std::vector<const TrialRow*>& rows) {

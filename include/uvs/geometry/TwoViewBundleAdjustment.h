@@ -19,12 +19,13 @@
 #include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
+#include "uvs/common/TangentBasis.h"
 #include "uvs/geometry/TwoView.h"
 
 namespace uvs::geometry {
 
-/// A 3 x 2 orthonormal basis of the plane ⊥ s (s unit), the same for the same s.
-Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& s);
+/// A 3 x 2 orthonormal basis of the plane ⊥ s (s unit), the same for the same s (uvs/common/TangentBasis.h).
+using uvs::tangentBasis;
 
 struct BearingObservations {
   Eigen::Matrix3Xd s0, s1;                 ///< unit bearings, 3 x n each

@@ -45,8 +45,6 @@ void classify(const ServoLoop& l, const ProjectiveServoScenario::StudyRanges& to
   else row.reason = "stopped";
 }
 
-double deg(double rad) { return rad * 180.0 / EIGEN_PI; }
-
 }  // namespace
 
 std::pair<Vector6, Vector6> drawServoTrial(const ProjectiveServoScenario& sc, std::uint64_t seed) {
@@ -120,8 +118,8 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
           row.values = {direct.start_tool_offset_deg, direct.start_tool_offset_m, direct.start_error_px,
                         l ? l->samples.back().t : kNaN, l ? 1e3 * l->final_tool_error_m : kNaN,
                         l ? l->final_tool_error_deg : kNaN};
-          for (int i = 0; i < 6; ++i) row.values.push_back(deg(start(i)));
-          for (int i = 0; i < 6; ++i) row.values.push_back(deg(goal(i)));
+          for (int i = 0; i < 6; ++i) row.values.push_back(start(i) / kDeg);
+          for (int i = 0; i < 6; ++i) row.values.push_back(goal(i) / kDeg);
           table.rows[n * slot + v] = std::move(row);
         }
       },
