@@ -1,6 +1,6 @@
 # One library per layer (see README, "Library targets").
 uvs_add_library(camera
-  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp
+  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS visp_core)
 
@@ -33,15 +33,20 @@ uvs_add_library(arm
   SOURCES arm/ImageJacobians.cpp arm/ArmServoController.cpp
   PUBLIC_DEPS uvs::projective uvs::servo uvs::camera Eigen3::Eigen)
 
+uvs_add_library(imaging
+  SOURCES imaging/Renderer.cpp imaging/Detection.cpp imaging/FrameRecorder.cpp
+  PUBLIC_DEPS uvs::camera uvs::servo visp_core
+  PRIVATE_DEPS visp_blob visp_detection visp_io opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json
   PRIVATE_DEPS mgl)
 
 uvs_add_library(io
-  SOURCES io/ScenarioReader.cpp io/ProjectiveModelFile.cpp
-  PUBLIC_DEPS uvs::projective Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS yaml-cpp)
+  SOURCES io/ScenarioReader.cpp io/ProjectiveModelFile.cpp io/CameraCalibrationFile.cpp
+  PUBLIC_DEPS uvs::projective uvs::camera Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE_DEPS yaml-cpp opencv_core)
 
 uvs_add_library(study
   SOURCES study/Study.cpp
@@ -52,11 +57,11 @@ target_link_libraries(uvs_study PUBLIC Threads::Threads)
 
 uvs_add_library(sim
   SOURCES sim/Random.cpp sim/SimulatedCamera.cpp sim/ArmSimulation.cpp sim/ArmWorld.cpp
-  PUBLIC_DEPS uvs::arm uvs::servo uvs::projective uvs::camera visp_core visp_robot)
+  PUBLIC_DEPS uvs::arm uvs::servo uvs::projective uvs::camera uvs::imaging visp_core visp_robot)
 
 # What only the command-line program needs (scenario, run, report of each experiment): not installed.
 add_library(uvs_experiments STATIC
-  experiments/common/Config.cpp
+  experiments/common/Config.cpp experiments/common/Imaging.cpp
   experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp
   experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
   experiments/plan/PlanStudy.cpp
@@ -67,11 +72,11 @@ add_library(uvs_experiments STATIC
 add_library(uvs::experiments ALIAS uvs_experiments)
 uvs_target_defaults(uvs_experiments)
 target_include_directories(uvs_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uvs_experiments PUBLIC uvs::sim uvs::io uvs::study uvs::planning uvs::geometry uvs::homography uvs::report)
+target_link_libraries(uvs_experiments PRIVATE visp_io PUBLIC uvs::imaging uvs::sim uvs::io uvs::study uvs::planning uvs::geometry uvs::homography uvs::report)
 
 # uvs::uvs brings every layer.
 add_library(uvs_all INTERFACE)
 add_library(uvs::uvs ALIAS uvs_all)
 set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
-target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::io uvs::report uvs::sim uvs::study)
+target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::imaging uvs::io uvs::report uvs::sim uvs::study)
 install(TARGETS uvs_all EXPORT uvsTargets)

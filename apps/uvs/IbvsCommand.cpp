@@ -24,10 +24,15 @@ class IbvsCommand final : public Command {
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
     const UnifiedCamera camera = sc.camera.make();
-    const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, camera, sc.seed);
+    std::optional<exp::MediaStaging> media;
+    if (sc.measurement.images()) media.emplace(options().out);
+    const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, camera, sc.seed, media ? &*media : nullptr);
     std::optional<exp::IbvsOutcome> perspective;
     if (sc.perspective_baseline && sc.camera.xi != 0.0) perspective = exp::simulateIbvs(sc, camera.withXi(0.0), sc.seed);
-    exp::writeIbvsRunFolder(options().out, sc, outcome, perspective ? &*perspective : nullptr);
+    exp::writeIbvsRunFolder(options().out, sc, outcome, perspective ? &*perspective : nullptr, media ? &*media : nullptr);
+    if (outcome.imaging.used)
+      say("uvs ibvs: images: %d frames, detection error %.3g px RMS, %.3g px max\n", outcome.imaging.detection.frames,
+          outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px);
     say("uvs ibvs: %s (xi = %g): %s after %d iterations; image error %.3g px, pose error %.3g m, %.3g deg\n",
         sc.name.c_str(), sc.camera.xi, outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
         outcome.final_image_error_px, outcome.final_translation_error_m, outcome.final_rotation_error_deg);

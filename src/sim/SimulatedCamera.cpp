@@ -47,4 +47,15 @@ bool ProjectedPointSource::measure(PointMeasurement& out) {
   return out.lost.empty();
 }
 
+void ProjectedPointSource::updateTruth() {
+  const vpHomogeneousMatrix cMw = robot_.getPosition().inverse();
+  for (Eigen::Index i = 0; i < points_.cols(); ++i) {
+    Eigen::Vector2d p;
+    if (camera_.project(transformPoint(cMw, points_.col(i)), p))
+      truth_.col(i) = p;
+    else
+      truth_.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
 }  // namespace uvs::sim

@@ -34,6 +34,8 @@ class ProjectedPointSource final : public PointSource {
   bool measure(PointMeasurement& out) override;
   /// Noise-free pixels of the last measurement (NaN where not projectable).
   const Eigen::Matrix2Xd& truth() const { return truth_; }
+  /// Updates truth() to the robot's present pose without measuring (when another source measures).
+  void updateTruth();
 
  private:
   const UnifiedCamera& camera_;

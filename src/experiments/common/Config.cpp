@@ -1,11 +1,14 @@
 #include "experiments/common/Config.h"
 
+#include "uvs/io/CameraCalibrationFile.h"
+
 #include <visp3/core/vpMath.h>
 #include <visp3/core/vpRotationMatrix.h>
 #include <visp3/core/vpThetaUVector.h>
 #include <visp3/core/vpTranslationVector.h>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <limits>
 
@@ -20,6 +23,32 @@ nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
 
 void CameraConfig::read(ObjectReader r) {
+  if (r.has("calibration")) {
+    r.text("calibration", calibration);
+    r.text("calibration_camera", calibration_camera);
+    for (const char* key : {"px", "py", "u0", "v0", "xi", "width", "height", "skew", "distortion"})
+      if (r.has(key)) r.fail(key, "not allowed with calibration (the file gives it)");
+    std::filesystem::path file(calibration);
+    const std::filesystem::path dir = std::filesystem::path(r.source()).parent_path();
+    if (file.is_relative() && !dir.empty() && std::filesystem::exists(dir / file)) file = dir / file;
+    calibration = file.string();
+    const DistortedCamera cam = io::readCameraCalibration(file, calibration_camera);
+    px = cam.ideal().px(), py = cam.ideal().py(), u0 = cam.ideal().u0(), v0 = cam.ideal().v0();
+    xi = cam.ideal().xi(), width = cam.width(), height = cam.height();
+    skew = cam.skew();
+    distortion = cam.distortion();
+    r.finish();
+    return;
+  }
+  r.number("skew", skew, -kInf, kInf);
+  if (r.has("distortion")) {
+    ObjectReader d = r.child("distortion");
+    d.number("k1", distortion.k1, -10.0, 10.0);
+    d.number("k2", distortion.k2, -10.0, 10.0);
+    d.number("p1", distortion.p1, -1.0, 1.0);
+    d.number("p2", distortion.p2, -1.0, 1.0);
+    d.finish();
+  }
   r.number("px", px, 0.0, kInf, true);
   r.number("py", py, 0.0, kInf, true);
   r.number("u0", u0, -kInf, kInf);
@@ -31,7 +60,11 @@ void CameraConfig::read(ObjectReader r) {
 }
 
 nlohmann::json CameraConfig::toJson() const {
-  return {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}, {"xi", xi}, {"width", width}, {"height", height}};
+  nlohmann::json j = {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}, {"xi", xi}, {"width", width}, {"height", height}};
+  if (skew != 0.0) j["skew"] = skew;
+  if (!distortion.isZero())
+    j["distortion"] = {{"k1", distortion.k1}, {"k2", distortion.k2}, {"p1", distortion.p1}, {"p2", distortion.p2}};
+  return j;
 }
 
 void IntrinsicsConfig::read(ObjectReader r) {

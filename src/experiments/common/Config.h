@@ -11,19 +11,29 @@
 #include <string>
 #include <vector>
 
+#include "uvs/camera/DistortedCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/sim/Random.h"
 #include "uvs/io/ScenarioReader.h"
 
 namespace uvs::exp {
 
-/// Keys: px, py, u0, v0 (pixels), xi, width, height (pixels).
+/// Keys: px, py, u0, v0 (pixels), xi, width, height (pixels); a real lens: skew (pixels),
+/// distortion {k1, k2, p1, p2} (radial-tangential on the normalised unified coordinates); or
+/// calibration: a file (OpenCV omnidir or kalibr camchain, io/CameraCalibrationFile.h; relative to the
+/// scenario's folder) that gives all of them, with calibration_camera (kalibr entry, default cam0).
+/// The controllers use make(), the ideal camera; images are rendered and undistorted with makeReal().
 struct CameraConfig {
   double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0, xi = 1.0;
   int width = 800, height = 600;
+  double skew = 0.0;
+  RadTanDistortion distortion;
+  std::string calibration;  ///< the file as resolved; empty when none
+  std::string calibration_camera = "cam0";
   void read(io::ObjectReader r);
   nlohmann::json toJson() const;
   UnifiedCamera make() const { return {px, py, u0, v0, xi, width, height}; }
+  DistortedCamera makeReal() const { return DistortedCamera(make(), skew, distortion); }
 };
 
 /// Intrinsics alone (px, py, u0, v0), e.g. the controller's estimate of a camera.

@@ -55,6 +55,7 @@ nlohmann::json ibvsSummary(const IbvsScenario& sc, const IbvsOutcome& o, const I
   j["seed"] = sc.seed;
   j["xi"] = sc.camera.xi;
   j["points"] = sc.points.size();
+  j["measurement"] = measurementJson(sc.measurement, o.imaging);
   j["time_per_iteration_us"] = o.time_per_iteration_us;
   j["min_interaction_rank"] = o.min_rank;
   j["max_interaction_condition"] = o.max_condition;
@@ -77,8 +78,11 @@ nlohmann::json ibvsSummary(const IbvsScenario& sc, const IbvsOutcome& o, const I
 }
 
 void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc, const IbvsOutcome& o,
-                        const IbvsOutcome* perspective) {
+                        const IbvsOutcome* perspective, MediaStaging* media) {
   report::RunFolder folder(out);
+  const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
+  if (media) media->moveInto(in_folder);
+  writeImagingFigures(in_folder, o.imaging, sc.camera.makeReal(), sc.name);
   folder.writeJson("summary.json", ibvsSummary(sc, o, perspective));
   folder.writeJson("scenario.json", sc.toJson());
 

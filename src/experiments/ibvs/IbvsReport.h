@@ -17,6 +17,6 @@ nlohmann::json ibvsSummary(const IbvsScenario& scenario, const IbvsOutcome& outc
 
 /// Writes the whole run folder at `out`, or nothing if anything fails.
 void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& scenario, const IbvsOutcome& outcome,
-                        const IbvsOutcome* perspective);
+                        const IbvsOutcome* perspective, MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

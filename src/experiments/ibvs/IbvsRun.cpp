@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "uvs/control/IbvsController.h"
 #include "uvs/sim/Random.h"
@@ -66,7 +67,7 @@ void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& so
 
 }  // namespace
 
-IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::uint64_t seed) {
+IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::uint64_t seed, MediaStaging* media) {
   const int n = static_cast<int>(sc.points.size());
   Eigen::Matrix3Xd points(3, n);
   for (int i = 0; i < n; ++i) points.col(i) = sc.points[static_cast<std::size_t>(i)];
@@ -77,7 +78,33 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
   Random rng(seed);
   vpSimulatorCamera robot;
   configureSimulatedCamera(robot, sc.simulation.dt, sc.initial.wMc());
-  ProjectedPointSource source(cam, points, robot, sc.noise.pixelNoise(), rng, sc.simulation.image_margin_px, true);
+  ProjectedPointSource geometric(cam, points, robot, sc.noise.pixelNoise(), rng, sc.simulation.image_margin_px, true);
+  // The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose.
+  std::unique_ptr<SimulatedImaging> imaging;
+  std::unique_ptr<RangesFromTruth> ranged;
+  const DistortedCamera real(cam, sc.camera.skew, sc.camera.distortion);
+  if (sc.measurement.images()) {
+    const Eigen::Vector3d facing =
+        0.5 * (Eigen::Vector3d(sc.initial.position) + Eigen::Vector3d(sc.desired.position));
+    const auto cMw = [&robot] { return robot.getPosition().inverse(); };
+    imaging = std::make_unique<SimulatedImaging>(
+        sc.measurement, real, points, std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), sc.desired.wMc().inverse()}, facing, cMw, seed, Eigen::Matrix2Xd(),
+        media && sc.measurement.video ? media->video() : std::filesystem::path(),
+        media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
+    Eigen::Matrix2Xd taught, taught_real;
+    std::string problem;
+    if (!imaging->detectAt(sc.desired.wMc().inverse(), taught, taught_real, problem)) {
+      out.features_lost = true;
+      out.lost_iteration = 0;
+      out.failure = "the desired image: " + problem;
+      out.imaging = imaging->finish();
+      return out;
+    }
+    out.desired_pixels = taught;
+    if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
+    ranged = std::make_unique<RangesFromTruth>(imaging->source(), points, cMw);
+  }
+  PointSource& source = ranged ? static_cast<PointSource&>(*ranged) : geometric;
   const FixedImageReference reference(cam, out.desired_pixels, rho_d);
   IbvsControllerOptions options;
   options.law.lambda = sc.control.gain;
@@ -97,7 +124,8 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
   auto t0 = std::chrono::steady_clock::now();
   const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
     busy_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    recordPeriod(robot, source, controller, wMcd, p, out);
+    if (imaging) geometric.updateTruth();
+    recordPeriod(robot, geometric, controller, wMcd, p, out);
     t0 = std::chrono::steady_clock::now();
   });
   out.iterations = end.iterations;
@@ -108,7 +136,8 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
       out.features_lost = true;
       out.lost_iteration = end.last_period;
       out.lost_points = end.lost;
-      out.failure = "features lost at iteration " + std::to_string(end.last_period);
+      out.failure = imaging ? imaging->images().problem()
+                            : "features lost at iteration " + std::to_string(end.last_period);
       break;
     case LoopStop::controller_failed:
       out.features_lost = true;
@@ -121,6 +150,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
   out.min_rank = controller.minRank();
   out.max_condition = controller.maxCondition();
   out.time_per_iteration_us = end.last_period > 0 ? busy_us / (end.last_period + 1) : 0.0;
+  if (imaging) out.imaging = imaging->finish();
   return out;
 }
 

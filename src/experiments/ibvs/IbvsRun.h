@@ -38,6 +38,7 @@ struct IbvsOutcome {
   std::string failure;                ///< why it did not converge, empty if it did
   Eigen::Matrix2Xd desired_pixels;
   std::vector<IbvsSample> samples;
+  ImagingOutcome imaging;             ///< the image pipeline's record (used = false for geometric runs)
 };
 
 /// Runs the loop of the scenario with `camera` (the scenario's camera, or a
@@ -46,6 +47,11 @@ struct IbvsOutcome {
 /// intrinsics and the ranges the interaction option asks for; the loop stops
 /// on convergence, on a lost point (not projectable or outside the image
 /// margin) or at max_iterations.
-IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const UnifiedCamera& camera, std::uint64_t seed);
+///
+/// With `measurement.source: images` the points are dots rendered from the simulator's pose, tracked by
+/// vpDot2 and undistorted with the scenario's lens; the desired image is taught (rendered and detected at the
+/// desired pose); `media` (may be null) receives the video and the recorded frames.
+IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const UnifiedCamera& camera, std::uint64_t seed,
+                         MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

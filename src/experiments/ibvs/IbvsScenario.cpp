@@ -60,6 +60,7 @@ IbvsScenario IbvsScenario::fromJson(const nlohmann::json& doc, const std::string
     c.finish();
   }
   s.noise.read(r.child("noise"));
+  s.measurement.read(r.child("measurement"), false);
   r.boolean("perspective_baseline", s.perspective_baseline);
   r.finish();
   for (std::size_t i = 0; i < s.points.size(); ++i)
@@ -88,6 +89,7 @@ nlohmann::json IbvsScenario::toJson() const {
             {"convergence_px", simulation.convergence_px},
             {"image_margin_px", simulation.image_margin_px}}},
           {"noise", noise.toJson()},
+          {"measurement", measurement.toJson()},
           {"perspective_baseline", perspective_baseline}};
 }
 

@@ -14,6 +14,8 @@
 /// control:  {gain, interaction: current|desired|mean, max_linear_speed, max_angular_speed}
 /// simulation: {dt, max_iterations, convergence_px, image_margin_px}
 /// noise:    {model: uniform|gaussian, amplitude_px}
+/// measurement: {source: geometric|images, ...}   (experiments/common/Imaging.h; images: noise is unused,
+///               the desired image is taught: rendered at the desired pose and detected)
 /// perspective_baseline: bool   (also run the same loop with xi = 0)
 /// \endcode
 
@@ -26,6 +28,7 @@
 
 #include "uvs/control/IbvsController.h"
 #include "experiments/common/Config.h"
+#include "experiments/common/Imaging.h"
 
 namespace uvs::exp {
 
@@ -52,6 +55,7 @@ struct IbvsScenario {
   IbvsControlConfig control;
   IbvsSimulationConfig simulation;
   NoiseConfig noise;
+  MeasurementConfig measurement;  ///< geometric projections, or rendered images through vpDot2
   bool perspective_baseline = true;
   std::uint64_t seed = 1;
 

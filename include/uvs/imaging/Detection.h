@@ -1,0 +1,174 @@
+#pragma once
+/// \file Detection.h
+/// Features from images, on the measurement seam (PointSource of EyeInHandLoop.h): frames come from a
+/// FrameSource (rendered live, or recorded: a folder of images or a video), a FeatureDetector finds the
+/// scenario's points in them with the correspondence kept from frame to frame, and ImagePointSource maps the
+/// detected (real, distorted) pixels to the ideal camera's pixels that the controllers work on.
+///
+/// Pixel convention: ViSP's. The centre of column u, row v is (u, v); Eigen columns are (u, v), vpImagePoint
+/// is (i = v, j = u).
+
+#include <visp3/core/vpImage.h>
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/DistortedCamera.h"
+#include "uvs/control/EyeInHandLoop.h"
+
+class vpDot2;
+class vpVideoReader;
+class vpDetectorAprilTag;
+
+namespace uvs::imaging {
+
+/// A source of 8-bit frames.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// The next frame. False when there is none (the end of a recording, or a camera that failed).
+  virtual bool grab(vpImage<unsigned char>& I) = 0;
+};
+
+/// Frames read by vpVideoReader: a video file (e.g. .avi, .mp4) or a numbered image sequence given as a
+/// printf pattern ("frames/%06d.png").
+class RecordedFrames final : public FrameSource {
+ public:
+  /// \throws uvs::InputError "<path>: ..." when it cannot be opened or read.
+  explicit RecordedFrames(const std::string& path);
+  ~RecordedFrames() override;
+  bool grab(vpImage<unsigned char>& I) override;
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  std::unique_ptr<vpVideoReader> reader_;
+  vpImage<unsigned char> first_;
+  bool first_pending_ = true;
+  int width_ = 0, height_ = 0;
+};
+
+/// Finds n points in frames and keeps which is which from frame to frame.
+class FeatureDetector {
+ public:
+  virtual ~FeatureDetector() = default;
+  /// Starts on the first frame, near the points' expected pixels (2 x n, real pixels): the projections at a
+  /// known initial pose in a simulation, a user's clicks or a previous detection on a real cell.
+  /// False (problem() says why, naming the point) when a point is not found or two are one.
+  virtual bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) = 0;
+  /// The points in the next frame (2 x n, real pixels). False when a point is lost or merged with another.
+  virtual bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) = 0;
+  /// Centres found by the last initialise or detect (2 x n; NaN where none).
+  virtual const Eigen::Matrix2Xd& pixels() const = 0;
+  /// Why the last call failed ("point 3 lost", ...); empty after a success.
+  const std::string& problem() const { return problem_; }
+  /// 0-based index of the point that failed, -1 if none.
+  int failedPoint() const { return failed_point_; }
+
+ protected:
+  bool fail(int point, const std::string& problem) {
+    failed_point_ = point;
+    problem_ = problem;
+    return false;
+  }
+  void clearProblem() {
+    failed_point_ = -1;
+    problem_.clear();
+  }
+
+ private:
+  std::string problem_;
+  int failed_point_ = -1;
+};
+
+/// Options of DotTracker.
+struct DotTrackerOptions {
+  /// A dot whose area grows by more than this factor from its first frame is two dots merged.
+  double merge_area_ratio = 1.8;
+  /// Two dots closer than this (px) are one blob.
+  double merge_distance_px = 1.5;
+  /// Accept any shape: a dot seen through a fisheye is not an ellipse (vpDot2's ellipse test off).
+  bool any_shape = true;
+  /// vpDot2's size precision in [0, 1] (its default 0.65; 0 = no size test between frames).
+  double size_precision = 0.2;
+};
+
+/// Bright or dark dots tracked by ViSP's vpDot2 (centroid of the connected blob of the dot's gray levels).
+/// Each point's dot starts at its expected pixel, with the threshold halfway between the dot's level there
+/// and the background's around it.
+class DotTracker final : public FeatureDetector {
+ public:
+  explicit DotTracker(DotTrackerOptions options = {});
+  ~DotTracker() override;
+  bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) override;
+  bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) override;
+  const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
+
+ private:
+  bool checkSeparate(int frame);
+  DotTrackerOptions options_;
+  std::vector<vpDot2> dots_;
+  std::vector<double> first_area_;
+  Eigen::Matrix2Xd pixels_;
+  int frame_ = 0;
+};
+
+/// Corners of AprilTags (family 36h11) detected by vpDetectorAprilTag in every frame. Point 4 k + c is corner
+/// c of the k-th tag id in `ids` (c = 0..3 in ViSP's order: the tag's bottom-left, bottom-right, top-right,
+/// top-left in its own frame). The tag id keeps the correspondence; nothing is tracked between frames.
+class AprilTagCorners final : public FeatureDetector {
+ public:
+  explicit AprilTagCorners(std::vector<int> ids);
+  ~AprilTagCorners() override;
+  bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) override;
+  bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) override;
+  const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
+
+ private:
+  std::vector<int> ids_;
+  std::unique_ptr<vpDetectorAprilTag> detector_;
+  Eigen::Matrix2Xd pixels_;
+  int frame_ = 0;
+};
+
+/// What the image source saw in one frame, for an observer (a recorder, a report).
+struct FrameView {
+  int index = 0;                          ///< frame index from 0
+  const vpImage<unsigned char>* image = nullptr;
+  const Eigen::Matrix2Xd* detected = nullptr;  ///< real pixels found (2 x n; NaN where not)
+  bool ok = true;                         ///< all points found
+};
+
+/// The measurement seam on images: a frame, the detector, the ideal pixels. On a failure the measurement's
+/// `lost` names the point and problem() names the point and the frame.
+class ImagePointSource final : public PointSource {
+ public:
+  /// `frames`, `detector` and `camera` must outlive the source. `expected` (2 x n real pixels) starts the
+  /// detector on the first frame.
+  ImagePointSource(FrameSource& frames, FeatureDetector& detector, const DistortedCamera& camera,
+                   Eigen::Matrix2Xd expected);
+  bool measure(PointMeasurement& out) override;
+  /// Called for every frame, after detection.
+  void setObserver(std::function<void(const FrameView&)> observer) { observer_ = std::move(observer); }
+  const std::string& problem() const { return problem_; }
+  int frames() const { return frame_; }
+  const vpImage<unsigned char>& lastFrame() const { return image_; }
+  /// Real pixels detected in the last frame.
+  const Eigen::Matrix2Xd& detected() const { return detected_; }
+
+ private:
+  FrameSource& frames_;
+  FeatureDetector& detector_;
+  const DistortedCamera& camera_;
+  Eigen::Matrix2Xd expected_, detected_;
+  vpImage<unsigned char> image_;
+  std::function<void(const FrameView&)> observer_;
+  std::string problem_;
+  int frame_ = 0;
+};
+
+}  // namespace uvs::imaging

@@ -1,0 +1,104 @@
+#include "uvs/camera/DistortedCamera.h"
+
+#include <Eigen/LU>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace uvs {
+
+Eigen::Vector2d RadTanDistortion::apply(const Eigen::Vector2d& m, Eigen::Matrix2d* J) const {
+  const double x = m.x(), y = m.y();
+  const double x2 = x * x, y2 = y * y, xy = x * y, r2 = x2 + y2;
+  const double radial = 1.0 + r2 * (k1 + k2 * r2);
+  const Eigen::Vector2d md(radial * x + 2.0 * p1 * xy + p2 * (r2 + 2.0 * x2),
+                           radial * y + p1 * (r2 + 2.0 * y2) + 2.0 * p2 * xy);
+  if (J) {
+    const double d_radial = 2.0 * (k1 + 2.0 * k2 * r2);  // d radial / d x = d_radial x
+    (*J) << radial + d_radial * x2 + 2.0 * p1 * y + 6.0 * p2 * x, d_radial * xy + 2.0 * p1 * x + 2.0 * p2 * y,
+        d_radial * xy + 2.0 * p1 * x + 2.0 * p2 * y, radial + d_radial * y2 + 6.0 * p1 * y + 2.0 * p2 * x;
+  }
+  return md;
+}
+
+bool RadTanDistortion::invert(const Eigen::Vector2d& md, Eigen::Vector2d& m_out) const {
+  if (!md.allFinite()) return false;
+  if (isZero()) {
+    m_out = md;
+    return true;
+  }
+  Eigen::Vector2d m = md;
+  for (int it = 0; it < 30; ++it) {
+    Eigen::Matrix2d J;
+    const Eigen::Vector2d r = apply(m, &J) - md;
+    const double det = J.determinant();
+    if (r.norm() < 1e-12 * (1.0 + md.norm())) {
+      if (!(det > 0.0)) return false;  // a root beyond the fold, where the distortion reverses orientation
+      m_out = m;
+      return true;
+    }
+    if (!(std::abs(det) > 1e-9)) return false;  // the fold of the distortion: not invertible here
+    m -= J.inverse() * r;
+    if (!m.allFinite()) return false;
+  }
+  return false;
+}
+
+DistortedCamera::DistortedCamera(const UnifiedCamera& ideal, double skew, const RadTanDistortion& d)
+    : ideal_(ideal), skew_(skew), d_(d) {
+  const auto check = [](double v, const char* name) {
+    if (!std::isfinite(v)) throw std::invalid_argument(std::string("DistortedCamera: ") + name + " is not finite");
+  };
+  check(skew, "skew");
+  check(d.k1, "k1");
+  check(d.k2, "k2");
+  check(d.p1, "p1");
+  check(d.p2, "p2");
+}
+
+Eigen::Vector2d DistortedCamera::distortedToPixel(const Vector2& md) const {
+  return {ideal_.px() * md.x() + skew_ * md.y() + ideal_.u0(), ideal_.py() * md.y() + ideal_.v0()};
+}
+
+Eigen::Vector2d DistortedCamera::pixelToDistorted(const Vector2& p) const {
+  const double y = (p.y() - ideal_.v0()) / ideal_.py();
+  return {(p.x() - ideal_.u0() - skew_ * y) / ideal_.px(), y};
+}
+
+bool DistortedCamera::project(const Vector3& c_X, Vector2& p, Matrix23* J) const {
+  Vector2 m;
+  Matrix23 dm;
+  if (!ideal_.projectNormalized(c_X, m, J ? &dm : nullptr)) return false;
+  Eigen::Matrix2d dd;
+  const Vector2 md = d_.apply(m, J ? &dd : nullptr);
+  p = distortedToPixel(md);
+  if (J) {
+    Eigen::Matrix2d K;
+    K << ideal_.px(), skew_, 0.0, ideal_.py();
+    *J = K * dd * dm;
+  }
+  return true;
+}
+
+bool DistortedCamera::undistortNormalized(const Vector2& p, Vector2& mbar) const {
+  return d_.invert(pixelToDistorted(p), mbar);
+}
+
+bool DistortedCamera::toIdealPixel(const Vector2& p, Vector2& p_ideal) const {
+  Vector2 m;
+  if (!undistortNormalized(p, m)) return false;
+  p_ideal = ideal_.normalizedToPixel(m);
+  return true;
+}
+
+Eigen::Vector2d DistortedCamera::fromIdealPixel(const Vector2& p_ideal) const {
+  return distortedToPixel(d_.apply(ideal_.pixelToNormalized(p_ideal)));
+}
+
+bool DistortedCamera::lift(const Vector2& p, Vector3& Xs) const {
+  Vector2 m;
+  return undistortNormalized(p, m) && ideal_.liftNormalized(m, Xs);
+}
+
+}  // namespace uvs

@@ -1,0 +1,351 @@
+#include "experiments/common/Imaging.h"
+
+#include <visp3/core/vpException.h>
+#include <visp3/io/vpImageIo.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <unistd.h>
+
+#include "uvs/common/Error.h"
+#include "uvs/report/Plot.h"
+
+namespace uvs::exp {
+
+using io::NamedValue;
+using io::ObjectReader;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr NamedValue<MeasurementConfig::Source> kSources[] = {{"geometric", MeasurementConfig::Source::geometric},
+                                                              {"images", MeasurementConfig::Source::images}};
+constexpr NamedValue<MeasurementConfig::Detector> kDetectors[] = {{"dots", MeasurementConfig::Detector::dots},
+                                                                  {"apriltag", MeasurementConfig::Detector::apriltag}};
+
+Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& w_X) {
+  Eigen::Vector3d c;
+  for (int r = 0; r < 3; ++r) c(r) = cMw[r][0] * w_X.x() + cMw[r][1] * w_X.y() + cMw[r][2] * w_X.z() + cMw[r][3];
+  return c;
+}
+}  // namespace
+
+imaging::SensorModel MeasurementConfig::defaultSensor() {
+  imaging::SensorModel s;
+  s.supersampling = 3;
+  s.blur_sigma_px = 0.7;
+  s.noise_sigma = 2.0;
+  s.vignetting = 0.15;
+  return s;
+}
+
+void MeasurementConfig::read(ObjectReader r, bool allow_apriltag) {
+  r.choice("source", source, kSources);
+  r.choice("detector", detector, kDetectors);
+  if (detector == Detector::apriltag && !allow_apriltag)
+    r.fail("detector", "apriltag needs a planar target (uvs homography); use dots");
+  r.number("dot_radius_m", dot_radius_m, 0.0, 1.0, true);
+  if (r.has("dot_normal")) {
+    Eigen::Vector3d n;
+    r.vector3("dot_normal", n);
+    if (!(n.norm() > 0.0)) r.fail("dot_normal", "must be non-zero");
+    dot_normal = n.normalized();
+  }
+  if (r.has("texture")) {
+    r.text("texture", texture);
+    std::filesystem::path file(texture);
+    const std::filesystem::path dir = std::filesystem::path(r.source()).parent_path();
+    if (file.is_relative() && !dir.empty() && std::filesystem::exists(dir / file)) file = dir / file;
+    if (!std::filesystem::is_regular_file(file)) r.fail("texture", "no such image file: " + file.string());
+    vpImage<unsigned char> probe;
+    try {
+      vpImageIo::read(probe, file.string());
+    } catch (const vpException&) {
+      r.fail("texture", "cannot read the image " + file.string());
+    }
+    if (probe.getWidth() < 2 || probe.getHeight() < 2) r.fail("texture", "the image " + file.string() + " is empty");
+    texture = file.string();
+  }
+  r.integer("supersampling", sensor.supersampling, 1, 8);
+  r.number("blur_sigma_px", sensor.blur_sigma_px, 0.0, 20.0);
+  r.number("noise_sigma", sensor.noise_sigma, 0.0, 100.0);
+  r.number("vignetting", sensor.vignetting, 0.0, 0.99);
+  r.boolean("video", video);
+  r.boolean("record_frames", record_frames);
+  r.finish();
+}
+
+nlohmann::json MeasurementConfig::toJson() const {
+  nlohmann::json j = {{"source", io::nameOf(source, kSources)},
+                      {"detector", io::nameOf(detector, kDetectors)},
+                      {"supersampling", sensor.supersampling},
+                      {"blur_sigma_px", sensor.blur_sigma_px},
+                      {"noise_sigma", sensor.noise_sigma},
+                      {"vignetting", sensor.vignetting},
+                      {"video", video},
+                      {"record_frames", record_frames}};
+  if (dot_radius_m > 0.0) j["dot_radius_m"] = dot_radius_m;
+  if (dot_normal) j["dot_normal"] = {dot_normal->x(), dot_normal->y(), dot_normal->z()};
+  if (!texture.empty()) j["texture"] = texture;
+  return j;
+}
+
+void DetectionStats::add(const Eigen::Matrix2Xd& truth, const Eigen::Matrix2Xd& detected, int frame) {
+  ++frames;
+  for (Eigen::Index i = 0; i < truth.cols(); ++i) {
+    if (!truth.col(i).allFinite() || !detected.col(i).allFinite()) continue;
+    const Eigen::Vector2d e = detected.col(i) - truth.col(i);
+    sum_sq += e.squaredNorm();
+    ++samples;
+    max_px = std::max(max_px, e.norm());
+    if (frame % 5 == 0) bias.emplace_back(truth(0, i), truth(1, i), e.x(), e.y());
+  }
+  rms_px = samples > 0 ? std::sqrt(sum_sq / double(samples)) : 0.0;
+}
+
+nlohmann::json DetectionStats::toJson() const {
+  return {{"frames", frames}, {"detection_rms_px", rms_px}, {"detection_max_px", max_px}, {"point_samples", samples}};
+}
+
+double automaticDotRadius(const Eigen::Matrix3Xd& w_points, const std::vector<vpHomogeneousMatrix>& views) {
+  double sep = std::numeric_limits<double>::infinity();
+  for (const vpHomogeneousMatrix& cMw : views)
+    for (Eigen::Index i = 0; i < w_points.cols(); ++i)
+      for (Eigen::Index j = i + 1; j < w_points.cols(); ++j) {
+        const Eigen::Vector3d a = toCamera(cMw, w_points.col(i)), b = toCamera(cMw, w_points.col(j));
+        const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+        sep = std::min(sep, angle * std::min(a.norm(), b.norm()));
+      }
+  return std::isfinite(sep) && sep > 0.0 ? 0.3 * sep : 0.01;
+}
+
+// --- the simulated camera's frames ---------------------------------------------
+
+class SimulatedImaging::Frames final : public imaging::FrameSource {
+ public:
+  Frames(SimulatedImaging& owner, std::uint64_t seed) : owner_(owner), seed_(seed) {}
+  bool grab(vpImage<unsigned char>& I) override {
+    const vpHomogeneousMatrix cMw = owner_.cMw_();
+    // One noise seed per frame, from the run's seed and the frame index: the same run gives the same frames.
+    owner_.renderer_->render(owner_.scene_, cMw, seed_ * 0x9E3779B97F4A7C15ULL + std::uint64_t(index_) + 1, I);
+    truth_ = owner_.project(cMw);
+    ++index_;
+    return true;
+  }
+  const Eigen::Matrix2Xd& truth() const { return truth_; }
+
+ private:
+  SimulatedImaging& owner_;
+  std::uint64_t seed_;
+  int index_ = 0;
+  Eigen::Matrix2Xd truth_;
+};
+
+SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const DistortedCamera& camera,
+                                   const Eigen::Matrix3Xd& w_points, const std::vector<vpHomogeneousMatrix>& views,
+                                   const Eigen::Vector3d& w_facing,
+                                   std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
+                                   const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
+                                   const std::filesystem::path& png_folder,
+                                   std::optional<Eigen::Vector2d> dead_zone_centre, double dead_zone_radius_px)
+    : camera_(camera), points_(w_points), cMw_(std::move(cMw)) {
+  dot_radius_m_ = config.dot_radius_m > 0.0 ? config.dot_radius_m : automaticDotRadius(w_points, views);
+  scene_.background = 0.1;
+  for (Eigen::Index i = 0; i < w_points.cols(); ++i) {
+    imaging::Disk d;
+    d.centre = w_points.col(i);
+    const Eigen::Vector3d towards = w_facing - d.centre;
+    d.normal = config.dot_normal ? *config.dot_normal
+                                 : (towards.norm() > 0 ? towards.normalized() : Eigen::Vector3d::UnitZ());
+    d.radius = dot_radius_m_;
+    d.intensity = 0.85;
+    scene_.disks.push_back(d);
+  }
+  if (!config.texture.empty()) {
+    imaging::TexturedPlane plane;
+    vpImageIo::read(plane.texture, config.texture);
+    const Eigen::Vector3d centre = w_points.rowwise().mean();
+    const Eigen::Vector3d n = scene_.disks.front().normal;
+    double extent = 0.0;
+    for (Eigen::Index i = 0; i < w_points.cols(); ++i) extent = std::max(extent, (w_points.col(i) - centre).norm());
+    // The plane a little behind the dots, facing the same way; o's z axis is -n (o looks at the scene).
+    const Eigen::Vector3d z = -n;
+    const Eigen::Vector3d helper = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d x = helper.cross(z).normalized(), y = z.cross(x);
+    const Eigen::Vector3d o = centre - 0.25 * dot_radius_m_ * n;
+    for (int r = 0; r < 3; ++r) {
+      plane.wMo[r][0] = x(r);
+      plane.wMo[r][1] = y(r);
+      plane.wMo[r][2] = z(r);
+      plane.wMo[r][3] = o(r);
+    }
+    plane.width_m = plane.height_m = 3.2 * extent + 4.0 * dot_radius_m_;
+    scene_.planes.push_back(std::move(plane));
+  }
+  imaging::SensorModel sensor = config.sensor;
+  if (dead_zone_centre) {
+    sensor.dead_zone_centre = *dead_zone_centre;
+    sensor.dead_zone_radius_px = dead_zone_radius_px;
+  }
+  renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
+  frames_ = std::make_unique<Frames>(*this, seed);
+  detector_ = std::make_unique<imaging::DotTracker>();
+  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, project(cMw_()));
+  if (!video.empty() || !png_folder.empty())
+    recorder_ = std::make_unique<imaging::FrameRecorder>(video, png_folder, camera_.width(), camera_.height(), 25.0,
+                                                         desired_real);
+  source_->setObserver([this](const imaging::FrameView& view) {
+    stats_.add(frames_->truth(), *view.detected, view.index);
+    if (recorder_) recorder_->add(view.index, *view.image, *view.detected);
+  });
+}
+
+SimulatedImaging::~SimulatedImaging() = default;
+
+PointSource& SimulatedImaging::source() { return *source_; }
+imaging::ImagePointSource& SimulatedImaging::images() { return *source_; }
+
+Eigen::Matrix2Xd SimulatedImaging::project(const vpHomogeneousMatrix& cMw) const {
+  Eigen::Matrix2Xd p(2, points_.cols());
+  for (Eigen::Index i = 0; i < points_.cols(); ++i) {
+    Eigen::Vector2d q;
+    if (camera_.project(toCamera(cMw, points_.col(i)), q))
+      p.col(i) = q;
+    else
+      p.col(i).setConstant(kNaN);
+  }
+  return p;
+}
+
+bool RangesFromTruth::measure(PointMeasurement& out) {
+  const bool ok = inner_.measure(out);
+  const vpHomogeneousMatrix cMw = cMw_();
+  out.ranges.resize(points_.cols());
+  for (Eigen::Index i = 0; i < points_.cols(); ++i) out.ranges(i) = toCamera(cMw, points_.col(i)).norm();
+  return ok;
+}
+
+bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real,
+                                std::string& problem) {
+  vpImage<unsigned char> I;
+  renderer_->render(scene_, cMw, 0x5EEDULL, I);
+  imaging::DotTracker tracker;
+  const Eigen::Matrix2Xd expected = project(cMw);
+  if (!tracker.initialise(I, expected)) {
+    problem = tracker.problem();
+    return false;
+  }
+  real = tracker.pixels();
+  ideal.resize(2, real.cols());
+  for (Eigen::Index i = 0; i < real.cols(); ++i) {
+    Eigen::Vector2d p;
+    if (!camera_.toIdealPixel(real.col(i), p)) {
+      problem = "point " + std::to_string(i) + " outside the calibration's domain";
+      return false;
+    }
+    ideal.col(i) = p;
+  }
+  return true;
+}
+
+ImagingOutcome SimulatedImaging::finish() {
+  ImagingOutcome out;
+  out.used = true;
+  out.detection = stats_;
+  out.dot_radius_m = dot_radius_m_;
+  out.problem = source_->problem();
+  if (recorder_) {
+    recorder_->close();
+    out.video_frames = recorder_->frames();
+    for (const imaging::FrameSnapshot* f : recorder_->firstMiddleLast()) out.frames.push_back(*f);
+    out.desired_real = recorder_->desired();
+  }
+  return out;
+}
+
+nlohmann::json ImagingOutcome::toJson() const {
+  nlohmann::json j = detection.toJson();
+  j["dot_radius_m"] = dot_radius_m;
+  j["video_frames"] = video_frames;
+  if (!problem.empty()) j["detector_problem"] = problem;
+  return j;
+}
+
+nlohmann::json measurementJson(const MeasurementConfig& config, const ImagingOutcome& outcome) {
+  nlohmann::json j = {{"source", io::nameOf(config.source, kSources)}};
+  if (outcome.used) {
+    j["detector"] = io::nameOf(config.detector, kDetectors);
+    j.update(outcome.toJson());
+  }
+  return j;
+}
+
+MediaStaging::MediaStaging(const std::filesystem::path& run_folder) {
+  const std::filesystem::path target = std::filesystem::absolute(run_folder);
+  dir_ = target.parent_path() / ("." + target.filename().string() + ".media-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir_);
+  std::filesystem::create_directories(dir_);
+}
+
+MediaStaging::~MediaStaging() {
+  std::error_code ec;
+  std::filesystem::remove_all(dir_, ec);
+}
+
+void MediaStaging::moveInto(const std::function<std::filesystem::path(const std::string&)>& destination) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir_))
+    std::filesystem::rename(entry.path(), destination(entry.path().filename().string()));
+}
+
+void writeImagingFigures(const std::function<std::filesystem::path(const std::string&)>& destination,
+                         const ImagingOutcome& outcome, const DistortedCamera& camera, const std::string& title) {
+  if (!outcome.used) return;
+  std::vector<const imaging::FrameSnapshot*> frames;
+  for (const imaging::FrameSnapshot& f : outcome.frames) frames.push_back(&f);
+  if (!frames.empty()) imaging::writeFramesFigure(destination("frames.png"), frames, outcome.desired_real, title);
+  if (!outcome.detection.bias.empty()) writeBiasFigure(destination("bias.png"), outcome.detection, camera, title);
+}
+
+void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,
+                     const std::string& title) {
+  using namespace uvs::report;
+  double scale = 1.0;
+  double max_e = 0.0;
+  for (const Eigen::Vector4d& b : stats.bias) max_e = std::max(max_e, std::hypot(b(2), b(3)));
+  if (max_e > 0.0) scale = std::pow(10.0, std::floor(std::log10(0.06 * camera.width() / max_e)));
+  Axes field = imageAxes(title + ": detected - projected centre, x" + std::to_string(static_cast<int>(scale)),
+                         camera.width(), camera.height());
+  Curve arrows;
+  arrows.style = "b-1";
+  Curve tails;
+  tails.style = "k o";
+  for (const Eigen::Vector4d& b : stats.bias) {
+    arrows.x.insert(arrows.x.end(), {b(0), b(0) + scale * b(2), kNaN});
+    arrows.y.insert(arrows.y.end(), {b(1), b(1) + scale * b(3), kNaN});
+    tails.x.push_back(b(0));
+    tails.y.push_back(b(1));
+  }
+  field.curves = {arrows, tails};
+  Axes radial = lineAxes("centroid error against the distance from the principal point", "distance (px)",
+                         "|detected - projected| (px)");
+  Curve pts;
+  pts.style = "b o";
+  const Eigen::Vector2d pp(camera.ideal().u0(), camera.ideal().v0());
+  for (const Eigen::Vector4d& b : stats.bias) {
+    pts.x.push_back(std::hypot(b(0) - pp.x(), b(1) - pp.y()));
+    pts.y.push_back(std::hypot(b(2), b(3)));
+  }
+  radial.curves = {pts};
+  radial.legend = false;
+  Figure f;
+  f.columns = 2;
+  f.width_px = 1600;
+  f.height_px = 650;
+  f.panels = {field, radial};
+  savePng(f, png);
+}
+
+}  // namespace uvs::exp

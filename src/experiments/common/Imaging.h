@@ -1,0 +1,173 @@
+#pragma once
+/// \file Imaging.h
+/// The `measurement` key of the eye-in-hand and arm scenarios, and the image pipeline of a simulated camera:
+/// the scenario's points drawn as dots (or a planar target's AprilTag), rendered by uvs::imaging::Renderer
+/// from the simulator's true pose, detected (vpDot2 or AprilTag corners), mapped to the ideal camera's pixels
+/// and scored against the true projections.
+///
+/// Schema (every key optional):
+/// \code
+/// measurement:
+///   source: geometric | images      (geometric: exact projections plus the scenario's pixel noise)
+///   detector: dots | apriltag       (apriltag: uvs homography only; the points become one tag's corners)
+///   dot_radius_m: number > 0        (default: 0.3 x the smallest separation of two points' lines of sight at the start and at the goal)
+///   dot_normal: [x, y, z]           (world frame; default: each dot faces the middle of the camera centres)
+///   texture: path                   (an image on a rectangle behind the dots, 1.6 x their extent)
+///   supersampling: 1..8 (3)   blur_sigma_px: (0.7)   noise_sigma: gray levels (2)   vignetting: [0, 1) (0.15)
+///   video: bool (true)              (run.avi, MJPG)
+///   record_frames: bool (false)     (frames/%06d.png, lossless, to replay with RecordedFrames)
+/// \endcode
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/DistortedCamera.h"
+#include "uvs/imaging/Detection.h"
+#include "uvs/imaging/FrameRecorder.h"
+#include "uvs/imaging/Renderer.h"
+#include "uvs/io/ScenarioReader.h"
+
+namespace uvs::exp {
+
+struct MeasurementConfig {
+  enum class Source { geometric, images };
+  enum class Detector { dots, apriltag };
+  Source source = Source::geometric;
+  Detector detector = Detector::dots;
+  double dot_radius_m = 0.0;  ///< 0: automatic
+  std::optional<Eigen::Vector3d> dot_normal;
+  std::string texture;        ///< resolved path; empty: none
+  imaging::SensorModel sensor = defaultSensor();
+  bool video = true;
+  bool record_frames = false;
+
+  bool images() const { return source == Source::images; }
+  static imaging::SensorModel defaultSensor();
+  /// `allow_apriltag`: whether the experiment has a planar target for it. \throws InputError.
+  void read(io::ObjectReader r, bool allow_apriltag);
+  nlohmann::json toJson() const;
+};
+
+/// Detection error against the truth (real pixels) along a run, and the per-point samples of the bias figure.
+struct DetectionStats {
+  int frames = 0;
+  double rms_px = 0.0, max_px = 0.0;
+  double sum_sq = 0.0;
+  long samples = 0;
+  /// (true u, true v, error u, error v) of every point in every k-th frame.
+  std::vector<Eigen::Vector4d> bias;
+  void add(const Eigen::Matrix2Xd& truth, const Eigen::Matrix2Xd& detected, int frame);
+  nlohmann::json toJson() const;
+};
+
+/// What an image run leaves for its report.
+struct ImagingOutcome {
+  bool used = false;               ///< the run measured on images
+  DetectionStats detection;
+  std::vector<imaging::FrameSnapshot> frames;  ///< the first, middle and last frame
+  Eigen::Matrix2Xd desired_real;   ///< the desired features in real pixels (drawn on the frames)
+  int video_frames = 0;
+  double dot_radius_m = 0.0;
+  std::string problem;             ///< the detector's last problem (a lost or merged dot), empty if none
+  nlohmann::json toJson() const;
+};
+
+/// A hidden folder beside a run folder where a run streams its video and frames while it runs; moved into
+/// the run folder when it is written, removed otherwise.
+class MediaStaging {
+ public:
+  explicit MediaStaging(const std::filesystem::path& run_folder);
+  ~MediaStaging();
+  MediaStaging(const MediaStaging&) = delete;
+  MediaStaging& operator=(const MediaStaging&) = delete;
+  std::filesystem::path video() const { return dir_ / "run.avi"; }
+  std::filesystem::path frames() const { return dir_ / "frames"; }
+  /// Moves everything staged to `destination(name)` (a RunFolder's path()).
+  void moveInto(const std::function<std::filesystem::path(const std::string&)>& destination);
+
+ private:
+  std::filesystem::path dir_;
+};
+
+/// The summary's `measurement` entry: the source that ran and, for images, the detection error along the run.
+nlohmann::json measurementJson(const MeasurementConfig& config, const ImagingOutcome& outcome);
+
+/// frames.png and bias.png of an image run (nothing when the run was geometric).
+void writeImagingFigures(const std::function<std::filesystem::path(const std::string&)>& destination,
+                         const ImagingOutcome& outcome, const DistortedCamera& camera, const std::string& title);
+
+/// The image pipeline of one simulated camera.
+class SimulatedImaging {
+ public:
+  /// `w_points` (3 x n), the views (cMw) that size the dots, the point the dots face, the camera's pose provider cMw(), the pixels where the detector starts (the
+  /// projections at the initial pose: `expected` real pixels) and the desired features drawn on the frames
+  /// (real pixels, may be empty). `video` empty: none; `png_folder` empty: none.
+  SimulatedImaging(const MeasurementConfig& config, const DistortedCamera& camera, const Eigen::Matrix3Xd& w_points,
+                   const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing, std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
+                   const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
+                   const std::filesystem::path& png_folder, std::optional<Eigen::Vector2d> dead_zone_centre = {},
+                   double dead_zone_radius_px = 0.0);
+  ~SimulatedImaging();
+  PointSource& source();
+  imaging::ImagePointSource& images();
+  const DetectionStats& stats() const { return stats_; }
+  imaging::FrameRecorder* recorder() { return recorder_.get(); }
+  double dotRadius() const { return dot_radius_m_; }
+  /// Renders one frame at cMw and detects the points in it with a fresh detector started at their projections:
+  /// the teach-by-showing image of a goal. Returns the ideal pixels (2 x n), false with `problem` set if a
+  /// point was not found. `real` receives the detected real pixels.
+  bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real, std::string& problem);
+  /// The report's share of the run (frames kept, statistics); closes the video.
+  ImagingOutcome finish();
+  /// The real pixels of the points at cMw (NaN where not projectable).
+  Eigen::Matrix2Xd project(const vpHomogeneousMatrix& cMw) const;
+
+ private:
+  class Frames;
+  DistortedCamera camera_;
+  Eigen::Matrix3Xd points_;
+  imaging::Scene scene_;
+  double dot_radius_m_ = 0.0;
+  std::unique_ptr<imaging::Renderer> renderer_;
+  std::unique_ptr<Frames> frames_;
+  std::unique_ptr<imaging::FeatureDetector> detector_;
+  std::unique_ptr<imaging::ImagePointSource> source_;
+  std::unique_ptr<imaging::FrameRecorder> recorder_;
+  std::function<vpHomogeneousMatrix()> cMw_;
+  DetectionStats stats_;
+};
+
+/// A PointSource that measures through `images` and adds the true ranges of `w_points` (the simulated depth
+/// sensor of the IBVS runs, as the geometric source gives them).
+class RangesFromTruth final : public PointSource {
+ public:
+  RangesFromTruth(PointSource& inner, const Eigen::Matrix3Xd& w_points, std::function<vpHomogeneousMatrix()> cMw)
+      : inner_(inner), points_(w_points), cMw_(std::move(cMw)) {}
+  bool measure(PointMeasurement& out) override;
+
+ private:
+  PointSource& inner_;
+  const Eigen::Matrix3Xd& points_;
+  std::function<vpHomogeneousMatrix()> cMw_;
+};
+
+/// The bias figure: arrows from the true projection of each dot's centre to its detected centroid (scaled),
+/// and the error against the distance from the principal point.
+void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,
+                     const std::string& title);
+
+/// The default dot radius: 0.3 x the smallest separation, over the views cMw, of two points' lines of sight
+/// (their angle times the nearer range), so that dots do not overlap in those views.
+double automaticDotRadius(const Eigen::Matrix3Xd& w_points, const std::vector<vpHomogeneousMatrix>& views);
+
+}  // namespace uvs::exp

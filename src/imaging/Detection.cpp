@@ -1,0 +1,254 @@
+#include "uvs/imaging/Detection.h"
+
+#include <visp3/blob/vpDot2.h>
+#include <visp3/core/vpException.h>
+#include <visp3/detection/vpDetectorAprilTag.h>
+#include <visp3/io/vpVideoReader.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "uvs/common/Error.h"
+
+namespace uvs::imaging {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string pixelText(const Eigen::Vector2d& p) {
+  std::ostringstream s;
+  s.precision(1);
+  s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
+  return s.str();
+}
+}  // namespace
+
+// --- recorded frames ---------------------------------------------------------
+
+RecordedFrames::RecordedFrames(const std::string& path) : reader_(std::make_unique<vpVideoReader>()) {
+  try {
+    reader_->setFileName(path);
+    reader_->open(first_);
+  } catch (const vpException& e) {
+    throw InputError(path + ": cannot read frames (" + std::string(e.getStringMessage()) + ")");
+  } catch (const std::exception& e) {
+    throw InputError(path + ": cannot read frames (" + std::string(e.what()) + ")");
+  }
+  width_ = static_cast<int>(first_.getWidth());
+  height_ = static_cast<int>(first_.getHeight());
+  if (width_ <= 0 || height_ <= 0) throw InputError(path + ": cannot read frames (empty first frame)");
+}
+
+RecordedFrames::~RecordedFrames() = default;
+
+bool RecordedFrames::grab(vpImage<unsigned char>& I) {
+  if (first_pending_) {  // open() read the first frame already
+    first_pending_ = false;
+    I = first_;
+    return true;
+  }
+  if (reader_->end()) return false;
+  try {
+    reader_->acquire(I);
+  } catch (const vpException&) {
+    return false;
+  }
+  return I.getWidth() == static_cast<unsigned>(width_) && I.getHeight() == static_cast<unsigned>(height_);
+}
+
+// --- vpDot2 tracking ----------------------------------------------------------
+
+DotTracker::DotTracker(DotTrackerOptions options) : options_(options) {}
+DotTracker::~DotTracker() = default;
+
+bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
+  clearProblem();
+  frame_ = 0;
+  const int n = static_cast<int>(expected.cols());
+  const int w = static_cast<int>(I.getWidth()), h = static_cast<int>(I.getHeight());
+  dots_.assign(static_cast<std::size_t>(n), vpDot2());
+  first_area_.assign(static_cast<std::size_t>(n), 0.0);
+  pixels_.setConstant(2, n, kNaN);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d e = expected.col(i);
+    const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
+    if (!(u >= 2 && v >= 2 && u < w - 2 && v < h - 2))
+      return fail(i, "point " + std::to_string(i) + ": expected at " + pixelText(e) + ", outside the image of frame 0");
+    // The dot's own level: the extreme of a 3x3 window at the germ, against the background's median on a ring
+    // around it; the dot is bright or dark relative to it.
+    int lo = 255, hi = 0;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        lo = std::min<int>(lo, I[v + dv][u + du]);
+        hi = std::max<int>(hi, I[v + dv][u + du]);
+      }
+    // Rings of growing radius until one lies outside the dot: the one whose median differs most from the
+    // germ's level is the background.
+    int background = (lo + hi) / 2, best = -1;
+    for (double radius : {6.0, 12.0, 24.0, 48.0, 96.0, 192.0}) {
+      std::vector<int> ring;
+      for (int k = 0; k < 32; ++k) {
+        const double a = 2.0 * EIGEN_PI * k / 32.0;
+        const int ru = std::clamp(static_cast<int>(std::lround(u + radius * std::cos(a))), 0, w - 1);
+        const int rv = std::clamp(static_cast<int>(std::lround(v + radius * std::sin(a))), 0, h - 1);
+        ring.push_back(I[rv][ru]);
+      }
+      std::nth_element(ring.begin(), ring.begin() + 16, ring.end());
+      const int contrast = std::max(std::abs(ring[16] - lo), std::abs(ring[16] - hi));
+      if (contrast > best) {
+        best = contrast;
+        background = ring[16];
+      }
+    }
+    const bool bright = hi - background >= background - lo;
+    const int level = bright ? hi : lo;
+    if (std::abs(level - background) < 20)
+      return fail(i, "point " + std::to_string(i) + ": no dot at " + pixelText(e) + " in frame 0 (contrast " +
+                         std::to_string(std::abs(level - background)) + " gray levels)");
+    const unsigned threshold = static_cast<unsigned>((level + background) / 2);
+    vpDot2& d = dots_[static_cast<std::size_t>(i)];
+    d.setGraphics(false);
+    if (options_.any_shape) d.setEllipsoidShapePrecision(0.0);
+    // A dot of a few pixels changes its area by quantisation from frame to frame, and a dot seen through a
+    // fisheye grows or shrinks fast near the border: the size test only rejects gross changes.
+    d.setSizePrecision(options_.size_precision);
+    try {
+      d.initTracking(I, vpImagePoint(v, u), bright ? threshold : 0u, bright ? 255u : threshold);
+    } catch (const vpException& ex) {
+      return fail(i, "point " + std::to_string(i) + ": no dot at " + pixelText(e) + " in frame 0 (" +
+                         ex.getStringMessage() + ")");
+    }
+    first_area_[static_cast<std::size_t>(i)] = d.getArea();
+    pixels_.col(i) = Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
+  }
+  return checkSeparate(0);
+}
+
+bool DotTracker::checkSeparate(int frame) {
+  const int n = static_cast<int>(pixels_.cols());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if ((pixels_.col(i) - pixels_.col(j)).norm() < options_.merge_distance_px)
+        return fail(j, "points " + std::to_string(i) + " and " + std::to_string(j) + " merged into one blob at " +
+                           pixelText(pixels_.col(i)) + " in frame " + std::to_string(frame));
+  return true;
+}
+
+bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) {
+  clearProblem();
+  ++frame_;
+  const int n = static_cast<int>(dots_.size());
+  for (int i = 0; i < n; ++i) {
+    vpDot2& d = dots_[static_cast<std::size_t>(i)];
+    try {
+      d.track(I);
+    } catch (const vpException&) {
+      const std::string last = pixelText(pixels_.col(i));
+      pixels_.col(i).setConstant(kNaN);
+      return fail(i, "point " + std::to_string(i) + " lost in frame " + std::to_string(frame_) + " (last seen at " +
+                         last + ")");
+    }
+    pixels_.col(i) = Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
+    if (d.getArea() > options_.merge_area_ratio * first_area_[static_cast<std::size_t>(i)] &&
+        d.getArea() > first_area_[static_cast<std::size_t>(i)] + 30.0)
+      return fail(i, "point " + std::to_string(i) + " merged with another blob in frame " + std::to_string(frame_) +
+                         " (area " + std::to_string(static_cast<int>(d.getArea())) + " px from " +
+                         std::to_string(static_cast<int>(first_area_[static_cast<std::size_t>(i)])) + ")");
+  }
+  if (!checkSeparate(frame_)) return false;
+  pixels = pixels_;
+  return true;
+}
+
+// --- AprilTag corners ---------------------------------------------------------
+
+AprilTagCorners::AprilTagCorners(std::vector<int> ids)
+    : ids_(std::move(ids)), detector_(std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11)) {
+  detector_->setAprilTagNbThreads(1);  // results must not depend on the threads
+  detector_->setAprilTagQuadDecimate(1.0f);
+}
+
+AprilTagCorners::~AprilTagCorners() = default;
+
+bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
+  frame_ = -1;
+  if (expected.cols() != 4 * static_cast<Eigen::Index>(ids_.size()))
+    return fail(0, "AprilTag corners: expected " + std::to_string(4 * ids_.size()) + " points, got " +
+                       std::to_string(expected.cols()));
+  Eigen::Matrix2Xd p;
+  return detect(I, p);
+}
+
+bool AprilTagCorners::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) {
+  clearProblem();
+  ++frame_;
+  pixels_.setConstant(2, 4 * static_cast<Eigen::Index>(ids_.size()), kNaN);
+  detector_->detect(I);
+  for (std::size_t k = 0; k < ids_.size(); ++k) {
+    const std::string want = "36h11 id: " + std::to_string(ids_[k]);
+    bool found = false;
+    for (std::size_t t = 0; t < detector_->getNbObjects(); ++t) {
+      if (detector_->getMessage(t) != want) continue;
+      if (found)
+        return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[k]) + " seen twice in frame " +
+                                                 std::to_string(frame_));
+      found = true;
+      const std::vector<vpImagePoint> poly = detector_->getPolygon(t);
+      for (std::size_t c = 0; c < 4 && c < poly.size(); ++c)
+        pixels_.col(static_cast<Eigen::Index>(4 * k + c)) = Eigen::Vector2d(poly[c].get_u(), poly[c].get_v());
+    }
+    if (!found)
+      return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[k]) + " (points " + std::to_string(4 * k) +
+                                               "-" + std::to_string(4 * k + 3) + ") lost in frame " +
+                                               std::to_string(frame_));
+  }
+  pixels = pixels_;
+  return true;
+}
+
+// --- the measurement seam on images --------------------------------------------
+
+ImagePointSource::ImagePointSource(FrameSource& frames, FeatureDetector& detector, const DistortedCamera& camera,
+                                   Eigen::Matrix2Xd expected)
+    : frames_(frames), detector_(detector), camera_(camera), expected_(std::move(expected)) {
+  detected_.setConstant(2, expected_.cols(), kNaN);
+}
+
+bool ImagePointSource::measure(PointMeasurement& out) {
+  const Eigen::Index n = expected_.cols();
+  out.pixels.setConstant(2, n, kNaN);
+  out.ranges.resize(0);
+  out.lost.clear();
+  problem_.clear();
+  const int index = frame_;
+  if (!frames_.grab(image_)) {
+    problem_ = "no frame " + std::to_string(index) + " (the recording ended or the camera failed)";
+    for (Eigen::Index i = 0; i < n; ++i) out.lost.push_back(static_cast<int>(i));
+    return false;
+  }
+  ++frame_;
+  const bool ok = index == 0 ? detector_.initialise(image_, expected_) : detector_.detect(image_, detected_);
+  detected_ = detector_.pixels();
+  if (!ok) {
+    problem_ = "features lost: " + detector_.problem();
+    out.lost.push_back(std::max(detector_.failedPoint(), 0));
+  } else {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector2d ideal;
+      if (camera_.toIdealPixel(detected_.col(i), ideal)) {
+        out.pixels.col(i) = ideal;
+      } else {
+        out.lost.push_back(static_cast<int>(i));
+        if (problem_.empty())
+          problem_ = "features lost: point " + std::to_string(i) + " detected at " + pixelText(detected_.col(i)) +
+                     " in frame " + std::to_string(index) + ", outside the calibration's domain";
+      }
+    }
+  }
+  if (observer_) observer_(FrameView{index, &image_, &detected_, out.lost.empty()});
+  return out.lost.empty();
+}
+
+}  // namespace uvs::imaging

@@ -1,0 +1,270 @@
+#include "uvs/imaging/Renderer.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace uvs::imaging {
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("SensorModel: " + what);
+}
+
+Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& w_X) {
+  return {cMw[0][0] * w_X.x() + cMw[0][1] * w_X.y() + cMw[0][2] * w_X.z() + cMw[0][3],
+          cMw[1][0] * w_X.x() + cMw[1][1] * w_X.y() + cMw[1][2] * w_X.z() + cMw[1][3],
+          cMw[2][0] * w_X.x() + cMw[2][1] * w_X.y() + cMw[2][2] * w_X.z() + cMw[2][3]};
+}
+
+Eigen::Vector3d rotate(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& w_v) {
+  return {cMw[0][0] * w_v.x() + cMw[0][1] * w_v.y() + cMw[0][2] * w_v.z(),
+          cMw[1][0] * w_v.x() + cMw[1][1] * w_v.y() + cMw[1][2] * w_v.z(),
+          cMw[2][0] * w_v.x() + cMw[2][1] * w_v.y() + cMw[2][2] * w_v.z()};
+}
+
+// Two unit vectors spanning the plane orthogonal to n.
+void planeAxes(const Eigen::Vector3d& n, Eigen::Vector3d& a, Eigen::Vector3d& b) {
+  const Eigen::Vector3d helper = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  a = n.cross(helper).normalized();
+  b = n.cross(a);
+}
+
+float bilinear(const vpImage<unsigned char>& T, float x, float y) {
+  const int w = static_cast<int>(T.getWidth()), h = static_cast<int>(T.getHeight());
+  x = std::min(std::max(x, 0.0f), float(w - 1));
+  y = std::min(std::max(y, 0.0f), float(h - 1));
+  const int x0 = std::min(static_cast<int>(x), w - 2 < 0 ? 0 : w - 2);
+  const int y0 = std::min(static_cast<int>(y), h - 2 < 0 ? 0 : h - 2);
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const float fx = x - float(x0), fy = y - float(y0);
+  const float top = (1 - fx) * T[y0][x0] + fx * T[y0][x1];
+  const float bottom = (1 - fx) * T[y1][x0] + fx * T[y1][x1];
+  return ((1 - fy) * top + fy * bottom) * (1.0f / 255.0f);
+}
+
+}  // namespace
+
+void SensorModel::validate() const {
+  require(supersampling >= 1 && supersampling <= 8, "supersampling must be in [1, 8]");
+  require(std::isfinite(blur_sigma_px) && blur_sigma_px >= 0.0 && blur_sigma_px <= 20.0,
+          "blur_sigma_px must be in [0, 20]");
+  require(std::isfinite(noise_sigma) && noise_sigma >= 0.0 && noise_sigma <= 100.0, "noise_sigma must be in [0, 100]");
+  require(std::isfinite(vignetting) && vignetting >= 0.0 && vignetting < 1.0, "vignetting must be in [0, 1)");
+  require(std::isfinite(dead_zone_radius_px) && dead_zone_radius_px >= 0.0, "dead_zone_radius_px must be >= 0");
+  require(dead_zone_centre.allFinite(), "dead_zone_centre must be finite");
+}
+
+Renderer::Renderer(const DistortedCamera& camera, const SensorModel& sensor)
+    : camera_(camera), sensor_(sensor), width_(camera.width()), height_(camera.height()) {
+  sensor_.validate();
+  const int S = sensor_.supersampling;
+  offsets_.resize(static_cast<std::size_t>(S));
+  for (int s = 0; s < S; ++s) offsets_[static_cast<std::size_t>(s)] = (float(s) + 0.5f) / float(S) - 0.5f;
+  const std::size_t npix = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
+  rays_.assign(9 * npix, 0.0f);
+  sample_live_.assign(npix * static_cast<std::size_t>(S * S), 0);
+  live_.assign(npix, 0.0f);
+  gain_.assign(npix, 1.0f);
+  image_.assign(npix, 0.0f);
+  noise_.assign(npix, 0.0f);
+
+  // Pixel corners (u +- 1/2, v +- 1/2), lifted once: they give each pixel's ray derivative and tell the
+  // pixels that straddle the border of the model's domain.
+  const int cw = width_ + 1;
+  std::vector<Eigen::Vector3d> corner(static_cast<std::size_t>(cw) * static_cast<std::size_t>(height_ + 1));
+  std::vector<unsigned char> corner_ok(corner.size(), 0);
+  for (int v = 0; v <= height_; ++v)
+    for (int u = 0; u <= width_; ++u) {
+      const std::size_t k = static_cast<std::size_t>(v * cw + u);
+      corner_ok[k] = camera_.lift(Eigen::Vector2d(u - 0.5, v - 0.5), corner[k]) ? 1 : 0;
+    }
+  const Eigen::Vector2d pp(camera_.ideal().u0(), camera_.ideal().v0());
+  const double r_corner = std::max({pp.norm(), (pp - Eigen::Vector2d(width_, 0)).norm(),
+                                    (pp - Eigen::Vector2d(0, height_)).norm(),
+                                    (pp - Eigen::Vector2d(width_, height_)).norm()});
+  const double dz_r2 = sensor_.dead_zone_radius_px * sensor_.dead_zone_radius_px;
+  for (int v = 0; v < height_; ++v)
+    for (int u = 0; u < width_; ++u) {
+      const std::size_t p = static_cast<std::size_t>(v * width_ + u);
+      const Eigen::Vector2d pix(u, v);
+      gain_[p] = static_cast<float>(1.0 - sensor_.vignetting * (pix - pp).squaredNorm() / (r_corner * r_corner));
+      Eigen::Vector3d centre;
+      const std::size_t c00 = static_cast<std::size_t>(v * cw + u), c10 = c00 + 1, c01 = c00 + std::size_t(cw),
+                        c11 = c01 + 1;
+      const bool corners = corner_ok[c00] && corner_ok[c10] && corner_ok[c01] && corner_ok[c11];
+      if (!corners || !camera_.lift(pix, centre)) continue;  // straddles the domain's border: black
+      const Eigen::Vector3d du = 0.5 * ((corner[c10] - corner[c00]) + (corner[c11] - corner[c01]));
+      const Eigen::Vector3d dv = 0.5 * ((corner[c01] - corner[c00]) + (corner[c11] - corner[c10]));
+      for (int i = 0; i < 3; ++i) {
+        rays_[9 * p + std::size_t(i)] = static_cast<float>(centre(i));
+        rays_[9 * p + 3 + std::size_t(i)] = static_cast<float>(du(i));
+        rays_[9 * p + 6 + std::size_t(i)] = static_cast<float>(dv(i));
+      }
+      int live = 0;
+      for (int sv = 0; sv < S; ++sv)
+        for (int su = 0; su < S; ++su) {
+          const Eigen::Vector2d sub(u + offsets_[std::size_t(su)], v + offsets_[std::size_t(sv)]);
+          const bool ok = dz_r2 == 0.0 || (sub - sensor_.dead_zone_centre).squaredNorm() > dz_r2;
+          sample_live_[p * std::size_t(S * S) + std::size_t(sv * S + su)] = ok ? 1 : 0;
+          live += ok ? 1 : 0;
+        }
+      live_[p] = float(live) / float(S * S);
+    }
+}
+
+Renderer::Box Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
+  const Box full{0, 0, width_ - 1, height_ - 1};
+  double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+  for (Eigen::Index i = 0; i < c_boundary.cols(); ++i) {
+    Eigen::Vector2d p;
+    if (!camera_.project(c_boundary.col(i), p)) return full;
+    umin = std::min(umin, p.x());
+    umax = std::max(umax, p.x());
+    vmin = std::min(vmin, p.y());
+    vmax = std::max(vmax, p.y());
+  }
+  // The sampled outline's chords cut a little inside the curve; two pixels cover them at the sizes used here.
+  const double pad = 2.0;
+  Box b{static_cast<int>(std::floor(umin - pad)), static_cast<int>(std::floor(vmin - pad)),
+        static_cast<int>(std::ceil(umax + pad)), static_cast<int>(std::ceil(vmax + pad))};
+  b.u0 = std::max(b.u0, 0);
+  b.v0 = std::max(b.v0, 0);
+  b.u1 = std::min(b.u1, width_ - 1);
+  b.v1 = std::min(b.v1, height_ - 1);
+  return b;
+}
+
+template <typename Hit>
+void Renderer::paint(const Box& box, Hit&& hit) {
+  const int S = sensor_.supersampling;
+  const float inv = 1.0f / float(S * S);
+  for (int v = box.v0; v <= box.v1; ++v)
+    for (int u = box.u0; u <= box.u1; ++u) {
+      const std::size_t p = static_cast<std::size_t>(v * width_ + u);
+      if (live_[p] == 0.0f) continue;
+      const float* r = &rays_[9 * p];
+      const unsigned char* live = &sample_live_[p * std::size_t(S * S)];
+      const float old = image_[p] / live_[p];  // the mean over the pixel's live sub-rays
+      float sum = 0.0f;
+      for (int sv = 0; sv < S; ++sv) {
+        const float ov = offsets_[std::size_t(sv)];
+        for (int su = 0; su < S; ++su) {
+          if (!live[sv * S + su]) continue;
+          const float ou = offsets_[std::size_t(su)];
+          const float x = r[0] + ou * r[3] + ov * r[6], y = r[1] + ou * r[4] + ov * r[7],
+                      z = r[2] + ou * r[5] + ov * r[8];
+          float shade;
+          if (hit(x, y, z, shade)) sum += shade - old;
+        }
+      }
+      image_[p] += sum * inv;
+    }
+}
+
+void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed,
+                      vpImage<unsigned char>& I) {
+  const std::size_t npix = image_.size();
+  const float bg = static_cast<float>(scene.background);
+  for (std::size_t p = 0; p < npix; ++p) image_[p] = bg * live_[p];
+
+  // Far to near: the painter's order of the primitives' centres (disks first in the index, then planes).
+  const int nd = static_cast<int>(scene.disks.size()), np = static_cast<int>(scene.planes.size());
+  order_.resize(static_cast<std::size_t>(nd + np));
+  std::iota(order_.begin(), order_.end(), 0);
+  const auto distance = [&](int i) {
+    const Eigen::Vector3d w_c = i < nd ? scene.disks[std::size_t(i)].centre
+                                       : Eigen::Vector3d(scene.planes[std::size_t(i - nd)].wMo[0][3],
+                                                         scene.planes[std::size_t(i - nd)].wMo[1][3],
+                                                         scene.planes[std::size_t(i - nd)].wMo[2][3]);
+    return toCamera(cMw, w_c).norm();
+  };
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) { return distance(a) > distance(b); });
+
+  constexpr int kOutline = 32;
+  Eigen::Matrix3Xd boundary(3, kOutline);
+  for (int i : order_) {
+    if (i < nd) {
+      const Disk& d = scene.disks[std::size_t(i)];
+      const Eigen::Vector3d c = toCamera(cMw, d.centre), n = rotate(cMw, d.normal).normalized();
+      Eigen::Vector3d a, b;
+      planeAxes(n, a, b);
+      for (int k = 0; k < kOutline; ++k) {
+        const double phi = 2.0 * EIGEN_PI * k / kOutline;
+        boundary.col(k) = c + d.radius * (std::cos(phi) * a + std::sin(phi) * b);
+      }
+      const float cx = float(c.x()), cy = float(c.y()), cz = float(c.z());
+      const float nx = float(n.x()), ny = float(n.y()), nz = float(n.z());
+      const float nc = nx * cx + ny * cy + nz * cz, r2 = float(d.radius * d.radius), shade = float(d.intensity);
+      paint(outline(boundary), [&](float x, float y, float z, float& out) {
+        const float den = nx * x + ny * y + nz * z;
+        if (den == 0.0f) return false;
+        const float t = nc / den;
+        if (!(t > 0.0f)) return false;
+        const float dx = t * x - cx, dy = t * y - cy, dz = t * z - cz;
+        if (dx * dx + dy * dy + dz * dz >= r2) return false;
+        out = shade;
+        return true;
+      });
+    } else {
+      const TexturedPlane& pl = scene.planes[std::size_t(i - nd)];
+      const vpHomogeneousMatrix cMo = cMw * pl.wMo;
+      const Eigen::Vector3d o(cMo[0][3], cMo[1][3], cMo[2][3]);
+      const Eigen::Vector3d ex(cMo[0][0], cMo[1][0], cMo[2][0]), ey(cMo[0][1], cMo[1][1], cMo[2][1]),
+          ez(cMo[0][2], cMo[1][2], cMo[2][2]);
+      const double hw = 0.5 * pl.width_m, hh = 0.5 * pl.height_m;
+      for (int k = 0; k < kOutline; ++k) {  // eight samples along each edge
+        const double s = -1.0 + 2.0 * double(k % 8) / 8.0;
+        const int edge = k / 8;
+        const double x = edge == 0 ? s * hw : edge == 1 ? hw : edge == 2 ? -s * hw : -hw;
+        const double y = edge == 0 ? -hh : edge == 1 ? s * hh : edge == 2 ? hh : -s * hh;
+        boundary.col(k) = o + x * ex + y * ey;
+      }
+      const float ox = float(o.x()), oy = float(o.y()), oz = float(o.z());
+      const float nx = float(ez.x()), ny = float(ez.y()), nz = float(ez.z());
+      const float no = nx * ox + ny * oy + nz * oz;
+      const float tw = float(pl.texture.getWidth()), th = float(pl.texture.getHeight());
+      const float su = tw / float(pl.width_m), sv = th / float(pl.height_m);
+      const float fhw = float(hw), fhh = float(hh);
+      const Eigen::Vector3f fex = ex.cast<float>(), fey = ey.cast<float>();
+      paint(outline(boundary), [&](float x, float y, float z, float& out) {
+        const float den = nx * x + ny * y + nz * z;
+        if (den == 0.0f) return false;
+        const float t = no / den;
+        if (!(t > 0.0f)) return false;
+        const float dx = t * x - ox, dy = t * y - oy, dz = t * z - oz;
+        const float px = dx * fex.x() + dy * fex.y() + dz * fex.z(), py = dx * fey.x() + dy * fey.y() + dz * fey.z();
+        if (px < -fhw || px > fhw || py < -fhh || py > fhh) return false;
+        // Texel centres at (i + 1/2) / tw of the width: texel i covers [i, i + 1) / tw.
+        out = bilinear(pl.texture, (px + fhw) * su - 0.5f, (py + fhh) * sv - 0.5f);
+        return true;
+      });
+    }
+  }
+
+  for (std::size_t p = 0; p < npix; ++p) image_[p] *= gain_[p];
+  cv::Mat frame(height_, width_, CV_32F, image_.data());
+  if (sensor_.blur_sigma_px > 0.0) cv::GaussianBlur(frame, frame, cv::Size(0, 0), sensor_.blur_sigma_px);
+  const bool noisy = sensor_.noise_sigma > 0.0;
+  if (noisy) {
+    cv::Mat noise(height_, width_, CV_32F, noise_.data());
+    cv::RNG rng(noise_seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, sensor_.noise_sigma / 255.0);
+  }
+  I.resize(static_cast<unsigned int>(height_), static_cast<unsigned int>(width_));
+  unsigned char* out = I.bitmap;
+  for (std::size_t p = 0; p < npix; ++p) {
+    const float value = 255.0f * (image_[p] + (noisy ? noise_[p] : 0.0f));
+    out[p] = live_[p] == 0.0f ? 0 : static_cast<unsigned char>(std::min(std::max(value + 0.5f, 0.0f), 255.0f));
+  }
+}
+
+}  // namespace uvs::imaging
