@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <functional>
 
+#include <optional>
+
 #include "Command.h"
 #include "StudyCommand.h"
 #include "experiments/plan/PlanReport.h"
@@ -31,8 +33,13 @@ class PlanCommand final : public Command {
     exp::PlanScenario sc = scenario(exp::PlanScenario::defaults(), exp::PlanScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    const exp::PlanOutcome outcome = exp::simulatePlan(sc, sc.seed);
-    exp::writePlanRunFolder(options().out, sc, outcome);
+    std::optional<exp::MediaStaging> media;
+    if (sc.measurement.images()) media.emplace(options().out);
+    const exp::PlanOutcome outcome = exp::simulatePlan(sc, sc.seed, media ? &*media : nullptr);
+    exp::writePlanRunFolder(options().out, sc, outcome, media ? &*media : nullptr);
+    if (outcome.imaging.used)
+      say("uvs plan: images: %d frames, detection error %.3g px RMS, %.3g px max\n", outcome.imaging.detection.frames,
+          outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px);
     if (outcome.ideal) printRun(*outcome.ideal);
     if (outcome.real) printRun(*outcome.real);
     printBaselines(outcome.baselines);

@@ -71,6 +71,7 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
   dots_.assign(static_cast<std::size_t>(n), vpDot2());
   first_area_.assign(static_cast<std::size_t>(n), 0.0);
   pixels_.setConstant(2, n, kNaN);
+  expected_ = expected;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d e = expected.col(i);
     const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
@@ -132,7 +133,10 @@ bool DotTracker::checkSeparate(int frame) {
     for (int j = i + 1; j < n; ++j)
       if ((pixels_.col(i) - pixels_.col(j)).norm() < options_.merge_distance_px)
         return fail(j, "points " + std::to_string(i) + " and " + std::to_string(j) + " merged into one blob at " +
-                           pixelText(pixels_.col(i)) + " in frame " + std::to_string(frame));
+                           pixelText(pixels_.col(i)) + " in frame " + std::to_string(frame) +
+                           (frame == 0 ? " (expected at " + pixelText(expected_.col(i)) + " and " +
+                                             pixelText(expected_.col(j)) + ")"
+                                       : std::string()));
   return true;
 }
 
@@ -151,11 +155,12 @@ bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixel
                          last + ")");
     }
     pixels_.col(i) = Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
-    if (d.getArea() > options_.merge_area_ratio * first_area_[static_cast<std::size_t>(i)] &&
-        d.getArea() > first_area_[static_cast<std::size_t>(i)] + 30.0)
+    double& previous = first_area_[static_cast<std::size_t>(i)];
+    if (d.getArea() > options_.merge_area_ratio * previous && d.getArea() > previous + 30.0)
       return fail(i, "point " + std::to_string(i) + " merged with another blob in frame " + std::to_string(frame_) +
                          " (area " + std::to_string(static_cast<int>(d.getArea())) + " px from " +
-                         std::to_string(static_cast<int>(first_area_[static_cast<std::size_t>(i)])) + ")");
+                         std::to_string(static_cast<int>(previous)) + " in the frame before)");
+    previous = d.getArea();
   }
   if (!checkSeparate(frame_)) return false;
   pixels = pixels_;

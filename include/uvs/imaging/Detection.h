@@ -87,7 +87,7 @@ class FeatureDetector {
 
 /// Options of DotTracker.
 struct DotTrackerOptions {
-  /// A dot whose area grows by more than this factor from its first frame is two dots merged.
+  /// A dot whose area grows by more than this factor (and 30 px) from one frame to the next is two dots merged.
   double merge_area_ratio = 1.8;
   /// Two dots closer than this (px) are one blob.
   double merge_distance_px = 1.5;
@@ -113,7 +113,7 @@ class DotTracker final : public FeatureDetector {
   DotTrackerOptions options_;
   std::vector<vpDot2> dots_;
   std::vector<double> first_area_;
-  Eigen::Matrix2Xd pixels_;
+  Eigen::Matrix2Xd pixels_, expected_;
   int frame_ = 0;
 };
 

@@ -151,7 +151,7 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
                                    const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
                                    const std::filesystem::path& png_folder,
                                    std::optional<Eigen::Vector2d> dead_zone_centre, double dead_zone_radius_px)
-    : camera_(camera), points_(w_points), cMw_(std::move(cMw)) {
+    : camera_(camera), points_(w_points), cMw_(std::move(cMw)), seed_(seed) {
   dot_radius_m_ = config.dot_radius_m > 0.0 ? config.dot_radius_m : automaticDotRadius(w_points, views);
   scene_.background = 0.1;
   for (Eigen::Index i = 0; i < w_points.cols(); ++i) {
@@ -231,7 +231,7 @@ bool RangesFromTruth::measure(PointMeasurement& out) {
 bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real,
                                 std::string& problem) {
   vpImage<unsigned char> I;
-  renderer_->render(scene_, cMw, 0x5EEDULL, I);
+  renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
   imaging::DotTracker tracker;
   const Eigen::Matrix2Xd expected = project(cMw);
   if (!tracker.initialise(I, expected)) {

@@ -127,6 +127,11 @@ class SimulatedImaging {
   /// the teach-by-showing image of a goal. Returns the ideal pixels (2 x n), false with `problem` set if a
   /// point was not found. `real` receives the detected real pixels.
   bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real, std::string& problem);
+  /// The same, keeping only the ideal pixels.
+  bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, std::string& problem) {
+    Eigen::Matrix2Xd real;
+    return detectAt(cMw, ideal, real, problem);
+  }
   /// The report's share of the run (frames kept, statistics); closes the video.
   ImagingOutcome finish();
   /// The real pixels of the points at cMw (NaN where not projectable).
@@ -145,6 +150,8 @@ class SimulatedImaging {
   std::unique_ptr<imaging::FrameRecorder> recorder_;
   std::function<vpHomogeneousMatrix()> cMw_;
   DetectionStats stats_;
+  std::uint64_t seed_ = 0;
+  int stills_ = 0;
 };
 
 /// A PointSource that measures through `images` and adds the true ranges of `w_points` (the simulated depth

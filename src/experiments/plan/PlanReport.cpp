@@ -172,6 +172,7 @@ nlohmann::json planSummary(const PlanScenario& sc, const PlanOutcome& o) {
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["seed"] = sc.seed;
+  j["measurement"] = measurementJson(sc.measurement, o.imaging);
   j["success"] = o.success();
   const PlanRun* main = o.real ? &*o.real : &*o.ideal;
   // The main (real, else ideal) run's figures at top level, as a script reads them.
@@ -325,8 +326,12 @@ void writeTrackingError(report::RunFolder& folder, const PlanScenario& sc, const
 
 }  // namespace
 
-void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc, const PlanOutcome& o) {
+void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc, const PlanOutcome& o,
+                        MediaStaging* media) {
   report::RunFolder folder(out);
+  const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
+  if (media) media->moveInto(in_folder);
+  writeImagingFigures(in_folder, o.imaging, sc.camera.makeReal(), sc.name);
   folder.writeJson("summary.json", planSummary(sc, o));
   folder.writeJson("scenario.json", sc.toJson());
   std::vector<const PlanRun*> runs;

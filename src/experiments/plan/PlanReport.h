@@ -12,6 +12,7 @@
 namespace uvs::exp {
 
 nlohmann::json planSummary(const PlanScenario& scenario, const PlanOutcome& outcome);
-void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& scenario, const PlanOutcome& outcome);
+void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& scenario, const PlanOutcome& outcome,
+                        MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

@@ -150,13 +150,41 @@ void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const Pr
 // Closed loop on vpSimulatorCamera with the unified IBVS controller: tracking of `reference` until its end,
 // then regulation to its last image. Stops when converged after the reference's end, when a point is lost,
 // or at t_max.
+// The image pipeline of a plan scene: dots facing the middle of the two camera centres, the dead zone black.
+std::unique_ptr<SimulatedImaging> planImaging(const PlanScenario& sc, const Truth& truth,
+                                              std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
+                                              const std::filesystem::path& video, const std::filesystem::path& frames) {
+  const vpHomogeneousMatrix cdMw = truth.wMcd.inverse();
+  const Eigen::Vector3d facing = 0.5 * Eigen::Vector3d(truth.wMcd[0][3], truth.wMcd[1][3], truth.wMcd[2][3]);
+  const DistortedCamera real = sc.camera.makeReal();
+  Eigen::Matrix2Xd desired(2, truth.points.cols());
+  for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
+    Eigen::Vector2d p;
+    desired.col(i).setConstant(kNaN);
+    if (real.project(transformPoint(cdMw, truth.points.col(i)), p)) desired.col(i) = p;
+  }
+  return std::make_unique<SimulatedImaging>(
+      sc.measurement, real, truth.points, std::vector<vpHomogeneousMatrix>{vpHomogeneousMatrix(), cdMw}, facing,
+      std::move(cMw), seed, desired, video, frames,
+      std::optional<Eigen::Vector2d>(Eigen::Vector2d(truth.camera.u0(), truth.camera.v0())), truth.dead_zone_px);
+}
+
 TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const PlanScenario& sc, double gain,
-                           double t_max, bool noisy, Random& rng, const ImageReference& reference) {
+                           double t_max, bool noisy, Random& rng, const ImageReference& reference,
+                           MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
   TrackingOutcome out;
   vpSimulatorCamera robot;
   configureSimulatedCamera(robot, sc.tracking.dt, vpHomogeneousMatrix());
-  const PixelNoise noise = noisy ? sc.noise.pixelNoise() : PixelNoise{};
-  ProjectedPointSource source(truth.camera, truth.points, robot, noise, rng);
+  const bool images = noisy && sc.measurement.images();
+  const PixelNoise noise = noisy && !images ? sc.noise.pixelNoise() : PixelNoise{};
+  ProjectedPointSource geometric(truth.camera, truth.points, robot, noise, rng);
+  std::unique_ptr<SimulatedImaging> imaging;
+  if (images)
+    imaging = planImaging(sc, truth, [&robot] { return robot.getPosition().inverse(); },
+                          static_cast<std::uint64_t>(rng.uniform() * 0x1.0p53),
+                          media && sc.measurement.video ? media->video() : std::filesystem::path(),
+                          media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
+  PointSource& source = imaging ? imaging->source() : static_cast<PointSource&>(geometric);
   IbvsControllerOptions options;
   options.law.lambda = gain;
   // The measured error cannot fall below the noise.
@@ -171,13 +199,16 @@ TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const
   limits.max_time_s = t_max;
   const double t_track = reference.endTime();
   const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
-    recordTracking(truth, robot, source, controller, desired_true, t_track, p, out);
+    if (imaging) geometric.updateTruth();
+    recordTracking(truth, robot, geometric, controller, desired_true, t_track, p, out);
   });
+  if (imaging && record) *record = imaging->finish();
   out.iterations = end.iterations;
   out.converged = end.stop == LoopStop::converged;
   out.features_lost = end.stop == LoopStop::features_lost || end.stop == LoopStop::controller_failed;
   if (end.stop == LoopStop::features_lost)
-    out.failure = "a point left the image at t = " + std::to_string(end.t) + " s";
+    out.failure = imaging ? imaging->images().problem() + " at t = " + std::to_string(end.t) + " s"
+                          : "a point left the image at t = " + std::to_string(end.t) + " s";
   else if (end.stop == LoopStop::controller_failed)
     out.failure = controller.failure() + " at t = " + std::to_string(end.t) + " s";
   else if (!out.converged)
@@ -283,11 +314,20 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
   // 1. The two measured unified images.
   Eigen::Matrix2Xd p0, p1;
-  imageAt(truth, vpHomogeneousMatrix(), p0);
-  imageAt(truth, truth.wMcd, p1);
-  for (int i = 0; i < n; ++i) {
-    p0.col(i) += noise.draw2(rng);
-    p1.col(i) += noise.draw2(rng);
+  if (real && sc.measurement.images()) {  // detected in rendered frames at the two poses
+    std::string problem;
+    const auto im = planImaging(sc, truth, [] { return vpHomogeneousMatrix(); }, sc.seed, {}, {});
+    if (!im->detectAt(vpHomogeneousMatrix(), p0, problem) || !im->detectAt(truth.wMcd.inverse(), p1, problem)) {
+      run.failure = "the measured images: " + problem;
+      return run;
+    }
+  } else {
+    imageAt(truth, vpHomogeneousMatrix(), p0);
+    imageAt(truth, truth.wMcd, p1);
+    for (int i = 0; i < n; ++i) {
+      p0.col(i) += noise.draw2(rng);
+      p1.col(i) += noise.draw2(rng);
+    }
   }
   run.measured_start = p0;
   run.measured_goal = p1;
@@ -530,7 +570,8 @@ PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   return run;
 }
 
-PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
+PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng, MediaStaging* media = nullptr,
+               ImagingOutcome* record = nullptr) {
   PlanRun run = planOne(sc, truth, real, rng);
   if (!run.ok || !run.plan.feasible || run.declined) return run;
   const UnifiedCamera& model = run.problem.camera;
@@ -538,7 +579,7 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s, run.metres_per_unit);
   run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
-                            rng, reference);
+                            rng, reference, media, record);
   return run;
 }
 
@@ -612,12 +653,12 @@ PlanRun preparePlanRun(const PlanScenario& sc, bool real, std::uint64_t seed) {
   return prepare(sc, truth, real, rng);
 }
 
-PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed) {
+PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStaging* media) {
   const Truth truth = truthOf(sc);
   PlanOutcome out;
   Random rng(seed);
   if (sc.run_ideal) out.ideal = runOne(sc, truth, false, rng);
-  if (sc.run_real) out.real = runOne(sc, truth, true, rng);
+  if (sc.run_real) out.real = runOne(sc, truth, true, rng, media, &out.imaging);
 
   const PlanRun* base = out.ideal ? &*out.ideal : &*out.real;
   if (base->ok) {

@@ -19,6 +19,7 @@
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/Planner.h"
 #include "uvs/planning/RobustCertificate.h"
+#include "experiments/common/Imaging.h"
 #include "experiments/plan/PlanScenario.h"
 
 namespace uvs::exp {
@@ -115,12 +116,15 @@ struct PlanBaselines {
 struct PlanOutcome {
   std::optional<PlanRun> ideal, real;
   PlanBaselines baselines;
+  ImagingOutcome imaging;  ///< the real run's image pipeline (used = false for geometric measurements)
   /// Every run feasible, its tracking converged, and the executed motion violated no constraint.
   bool success() const;
 };
 
 /// Runs the scenario with the given seed (the real run's noise).
-PlanOutcome simulatePlan(const PlanScenario& scenario, std::uint64_t seed);
+/// With `measurement.source: images` the real run measures its two images and tracks on rendered frames
+/// (vpDot2); `media` (may be null) receives the tracking's video and frames.
+PlanOutcome simulatePlan(const PlanScenario& scenario, std::uint64_t seed, MediaStaging* media = nullptr);
 
 /// Steps 1-4 of one run alone (measured images, virtual plane, pose,
 /// reconstruction, planning problem), with the noise draws simulatePlan

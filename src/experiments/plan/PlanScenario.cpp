@@ -187,6 +187,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     t.finish();
   }
   s.noise.read(r.child("noise"));
+  s.measurement.read(r.child("measurement"), false);
   {
     ObjectReader u = r.child("runs");
     u.boolean("ideal", s.run_ideal);
@@ -249,6 +250,7 @@ nlohmann::json PlanScenario::toJson() const {
             {"settle_s", tracking.settle_s},
             {"convergence_px", tracking.convergence_px}}},
           {"noise", noise.toJson()},
+          {"measurement", measurement.toJson()},
           {"runs", {{"ideal", run_ideal}, {"real", run_real}}},
           {"baselines", {{"straight", baseline_straight}, {"ibvs", baseline_ibvs}, {"perspective", baseline_perspective}}}};
 }

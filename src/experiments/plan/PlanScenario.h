@@ -15,6 +15,8 @@
 /// obstacles: [{centre: [x, y, z], radius}]                spheres in c0 (metres); radius = safe distance
 /// unmodelled_obstacles: [{centre, radius}]               in the world but not told to the planner (truth only)
 /// dead_zone_px: number                                    radius of the catadioptric blind spot around (u0, v0); 0 = none
+/// measurement: {source: geometric|images, ...}            experiments/common/Imaging.h; images: the real run's two
+///                                                         images and its tracking are rendered and detected (vpDot2)
 /// scale: robot | known | unknown   where the planner's metric scale comes from (see PlanScenario::Scale)
 /// scale_error: number              robot: relative error of the measured |d| (drawn per run), default 0.01
 /// pose_estimation: auto | essential | homography
@@ -43,6 +45,7 @@
 #include "uvs/geometry/TwoView.h"
 #include "uvs/planning/Planner.h"
 #include "experiments/common/Config.h"
+#include "experiments/common/Imaging.h"
 
 namespace uvs::exp {
 
@@ -120,6 +123,7 @@ struct PlanScenario {
   planning::PlannerOptions planner;
   TrackingConfig tracking;
   NoiseConfig noise{sim::PixelNoise::Model::uniform, 1.0};
+  MeasurementConfig measurement;
   bool run_ideal = true, run_real = true;
   bool baseline_straight = true, baseline_ibvs = true, baseline_perspective = true;
 
