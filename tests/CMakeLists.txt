@@ -56,3 +56,6 @@ uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp pro
   DEPS uvs::projective uvs::experiments)
 
 uvs_add_test(test_study SOURCES study/test_study.cpp DEPS uvs::study)
+
+uvs_add_test(test_imaging SOURCES imaging/test_imaging.cpp
+  DEPS uvs::imaging uvs::io opencv_core opencv_ccalib)

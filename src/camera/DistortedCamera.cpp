@@ -34,7 +34,9 @@ bool RadTanDistortion::invert(const Eigen::Vector2d& md, Eigen::Vector2d& m_out)
     const Eigen::Vector2d r = apply(m, &J) - md;
     const double det = J.determinant();
     if (r.norm() < 1e-12 * (1.0 + md.norm())) {
-      if (!(det > 0.0)) return false;  // a root beyond the fold, where the distortion reverses orientation
+      // A root beyond the fold (orientation reversed) or through it (the point mirrored to the other side).
+      const double r2 = m.squaredNorm();
+      if (!(det > 0.0) || !(1.0 + r2 * (k1 + k2 * r2) > 0.0)) return false;
       m_out = m;
       return true;
     }

@@ -44,12 +44,9 @@ RecordedFrames::RecordedFrames(const std::string& path) : reader_(std::make_uniq
 RecordedFrames::~RecordedFrames() = default;
 
 bool RecordedFrames::grab(vpImage<unsigned char>& I) {
-  if (first_pending_) {  // open() read the first frame already
-    first_pending_ = false;
-    I = first_;
-    return true;
-  }
-  if (reader_->end()) return false;
+  // open() reads the first frame to learn the size but leaves the reader on it: acquire() returns it again.
+  if (!first_pending_ && reader_->end()) return false;
+  first_pending_ = false;
   try {
     reader_->acquire(I);
   } catch (const vpException&) {
@@ -77,13 +74,16 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
     const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
     if (!(u >= 2 && v >= 2 && u < w - 2 && v < h - 2))
       return fail(i, "point " + std::to_string(i) + ": expected at " + pixelText(e) + ", outside the image of frame 0");
-    // The dot's own level: the extreme of a 3x3 window at the germ, against the background's median on a ring
+    // The dot's own level, against the background's median on a ring
     // around it; the dot is bright or dark relative to it.
-    int lo = 255, hi = 0;
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
-        lo = std::min<int>(lo, I[v + dv][u + du]);
-        hi = std::max<int>(hi, I[v + dv][u + du]);
+    // The germ: the extreme pixel within 3 px of the expected one (a small dot's centre pixel may be dimmer
+    // than its neighbour after blur and quantisation).
+    int lo = 255, hi = 0, lo_u = u, lo_v = v, hi_u = u, hi_v = v;
+    for (int dv = -3; dv <= 3; ++dv)
+      for (int du = -3; du <= 3; ++du) {
+        const int gu = std::clamp(u + du, 0, w - 1), gv = std::clamp(v + dv, 0, h - 1);
+        if (I[gv][gu] < lo) lo = I[gv][gu], lo_u = gu, lo_v = gv;
+        if (I[gv][gu] > hi) hi = I[gv][gu], hi_u = gu, hi_v = gv;
       }
     // Rings of growing radius until one lies outside the dot: the one whose median differs most from the
     // germ's level is the background.
@@ -116,7 +116,8 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
     // fisheye grows or shrinks fast near the border: the size test only rejects gross changes.
     d.setSizePrecision(options_.size_precision);
     try {
-      d.initTracking(I, vpImagePoint(v, u), bright ? threshold : 0u, bright ? 255u : threshold);
+      d.initTracking(I, bright ? vpImagePoint(hi_v, hi_u) : vpImagePoint(lo_v, lo_u), bright ? threshold : 0u,
+                     bright ? 255u : threshold);
     } catch (const vpException& ex) {
       return fail(i, "point " + std::to_string(i) + ": no dot at " + pixelText(e) + " in frame 0 (" +
                          ex.getStringMessage() + ")");

@@ -150,6 +150,50 @@ TEST_F(App, EachBadInputGivesOneLineExitTwoAndNoRunFolder) {
   }
 }
 
+TEST_F(App, IbvsOnRenderedImagesConvergesAndShowsWhatTheCameraSaw) {
+  for (const char* example : {"ibvs_images.yaml", "ibvs_images_distorted.yaml"}) {
+    const Result r = run(std::string("ibvs '") + UVS_EXAMPLES + "/images/" + example + "' --out run -q");
+    ASSERT_EQ(r.code, 0) << example << ": " << r.err;
+    const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+    EXPECT_EQ(s["converged"], true) << example;
+    EXPECT_EQ(s["measurement"]["source"], "images") << example;
+    EXPECT_GT(s["measurement"]["frames"].get<int>(), 100) << example;
+    // vpDot2's centroids against the true projections of the dots' centres, along the whole run.
+    EXPECT_LT(s["measurement"]["detection_rms_px"].get<double>(), 0.5) << example;
+    EXPECT_LT(s["final_translation_error_m"].get<double>(), 0.005) << example;
+    for (const char* f : {"frames.png", "bias.png", "run.avi"})
+      EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << example << ": " << f;
+    EXPECT_EQ(s["measurement"]["video_frames"].get<int>(), s["measurement"]["frames"].get<int>()) << example;
+  }
+}
+
+TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
+  write("cam.yaml", "cam0:\n  camera_model: eucm\n  intrinsics: [0.6, 1.1, 400, 400, 400, 300]\n"
+                    "  distortion_model: none\n  resolution: [800, 600]\n");
+  struct Case {
+    const char* file;
+    const char* text;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"texture.yaml", "measurement: {source: images, texture: nowhere.png}",
+       "texture.yaml: measurement.texture: no such image file: nowhere.png"},
+      {"model.yaml", "camera: {calibration: cam.yaml}", "cam.yaml: cam0.camera_model: \"eucm\" is not supported"},
+      {"tag.yaml", "measurement: {source: images, detector: apriltag}",
+       "tag.yaml: measurement.detector: apriltag needs a planar target"},
+      {"source.yaml", "measurement: {source: camera}", "source.yaml: measurement.source: must be one of geometric, images"},
+  };
+  for (const Case& c : cases) {
+    write(c.file, c.text);
+    const std::size_t before = entries();
+    const Result r = run(std::string("ibvs ") + c.file + " --out run");
+    EXPECT_EQ(r.code, 2) << c.file;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.file << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.file << ": " << r.err;
+    EXPECT_EQ(entries(), before) << c.file;
+  }
+}
+
 TEST_F(App, ShippedExampleScenariosRun) {
   int count = 0;
   for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {

@@ -31,7 +31,7 @@ struct RadTanDistortion {
   /// m̄ -> m_d, with the optional 2x2 Jacobian d m_d / d m̄.
   Eigen::Vector2d apply(const Eigen::Vector2d& m, Eigen::Matrix2d* d_md_d_m = nullptr) const;
   /// Inverse of apply by Newton from m_d (at most 30 steps). False (m untouched) if it does not reach
-  /// |apply(m) - m_d| < 1e-12, or reaches it beyond the fold (det J <= 0): outside the invertible domain.
+  /// |apply(m) - m_d| < 1e-12, or reaches it beyond the fold (det J <= 0 or a radial factor <= 0): outside the invertible domain.
   bool invert(const Eigen::Vector2d& md, Eigen::Vector2d& m) const;
 };
 

@@ -1,0 +1,423 @@
+// uvs::imaging and the real camera: DistortedCamera against cv::omnidir, the calibration readers, the
+// renderer against the geometry (centroids, a texture round trip, the model's domain), vpDot2 tracking and
+// the replay of a recorded sequence.
+#include <gtest/gtest.h>
+
+#include <opencv2/ccalib/omnidir.hpp>
+#include <opencv2/core.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <unistd.h>
+
+#include "uvs/camera/DistortedCamera.h"
+#include "uvs/common/Error.h"
+#include "uvs/imaging/Detection.h"
+#include "uvs/imaging/FrameRecorder.h"
+#include "uvs/imaging/Renderer.h"
+#include "uvs/io/CameraCalibrationFile.h"
+
+namespace {
+
+using namespace uvs;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+const RadTanDistortion kD{-0.21, 0.05, 0.0012, -0.0008};
+
+DistortedCamera realCamera(double xi) {
+  return DistortedCamera(UnifiedCamera(410, 395, 402, 297, xi, 800, 600), 0.7, kD);
+}
+
+std::filesystem::path tempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("uvs_test_imaging_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(DistortedCamera, ProjectionEqualsOpenCvOmnidirWithDistortionAndSkew) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  for (double xi : {0.0, 0.8, 1.0, 1.4}) {
+    const DistortedCamera cam = realCamera(xi);
+    std::vector<cv::Vec3d> object;
+    for (int i = 0; i < 500; ++i) object.emplace_back(u(rng), u(rng), 1.0);
+    const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
+    std::vector<cv::Vec2d> image;
+    cv::omnidir::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, xi,
+                               cv::Vec4d(kD.k1, kD.k2, kD.p1, kD.p2));
+    for (std::size_t i = 0; i < object.size(); ++i) {
+      Vector2d p;
+      ASSERT_TRUE(cam.project(Vector3d(object[i][0], object[i][1], object[i][2]), p));
+      EXPECT_NEAR(p.x(), image[i][0], 1e-9) << "xi " << xi;
+      EXPECT_NEAR(p.y(), image[i][1], 1e-9) << "xi " << xi;
+    }
+  }
+}
+
+TEST(DistortedCamera, UndistortionEqualsOpenCvOmnidir) {
+  // cv::omnidir::undistortPoints with R = I and P = K of the ideal camera gives the ideal pixels of the
+  // perspective re-projection (the virtual plane): compare with toIdealPixel followed by uvs's virtual plane.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(220, 580), v(160, 440);  // in front (Z > 0) for xi = 1 too
+  for (double xi : {0.0, 1.0}) {
+    const DistortedCamera cam = realCamera(xi);
+    const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
+    const cv::Matx33d P(cam.ideal().px(), 0, cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
+    std::vector<cv::Vec2d> distorted, undistorted;
+    for (int i = 0; i < 300; ++i) distorted.emplace_back(u(rng), v(rng));
+    cv::omnidir::undistortPoints(distorted, undistorted, K, cv::Vec4d(kD.k1, kD.k2, kD.p1, kD.p2), cv::Vec<double, 1>(xi),
+                                 cv::Matx33d::eye());
+    for (std::size_t i = 0; i < distorted.size(); ++i) {
+      Vector2d ideal, m;
+      ASSERT_TRUE(cam.toIdealPixel(Vector2d(distorted[i][0], distorted[i][1]), ideal))
+          << distorted[i][0] << " " << distorted[i][1] << " xi " << xi;
+      ASSERT_TRUE(cam.ideal().normalizedToVirtualPlane(cam.ideal().pixelToNormalized(ideal), m));
+      // OpenCV's undistortPoints stops its fixed-point iteration after 20 steps: agreement to 1e-6.
+      EXPECT_NEAR(m.x(), undistorted[i][0], 1e-6) << "xi " << xi;
+      EXPECT_NEAR(m.y(), undistorted[i][1], 1e-6) << "xi " << xi;
+      (void)P;
+    }
+  }
+}
+
+TEST(DistortedCamera, JacobianMatchesFiniteDifferencesAndRoundTrips) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (double xi : {0.0, 1.0, 1.6}) {
+    const DistortedCamera cam = realCamera(xi);
+    for (int k = 0; k < 100; ++k) {
+      const Vector3d X(u(rng), u(rng), 1.0 + u(rng));
+      Vector2d p;
+      DistortedCamera::Matrix23 J;
+      ASSERT_TRUE(cam.project(X, p, &J));
+      for (int c = 0; c < 3; ++c) {
+        const double h = 1e-6;
+        Vector3d a = X, b = X;
+        a(c) += h;
+        b(c) -= h;
+        Vector2d pa, pb;
+        ASSERT_TRUE(cam.project(a, pa) && cam.project(b, pb));
+        EXPECT_LT(((pa - pb) / (2 * h) - J.col(c)).norm(), 1e-5 * (1.0 + J.col(c).norm()));
+      }
+      Vector3d Xs;
+      ASSERT_TRUE(cam.lift(p, Xs));
+      EXPECT_LT((Xs - X.normalized()).norm(), 1e-9);
+      Vector2d ideal;
+      ASSERT_TRUE(cam.toIdealPixel(p, ideal));
+      EXPECT_LT((cam.fromIdealPixel(ideal) - p).norm(), 1e-8);
+    }
+  }
+  // Beyond the fold of a strongly barrel-distorted lens there is no inverse: an explicit failure, no NaN.
+  const DistortedCamera folded(UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600), 0.0, RadTanDistortion{-0.5, 0, 0, 0});
+  Vector2d m;
+  EXPECT_FALSE(folded.undistortNormalized(Vector2d(400 + 400 * 0.9, 300), m));
+}
+
+TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
+  const auto dir = tempDir("calib");
+  {
+    cv::FileStorage fs((dir / "omni.yaml").string(), cv::FileStorage::WRITE);
+    fs << "camera_matrix" << cv::Mat(cv::Matx33d(410, 0.7, 402, 0, 395, 297, 0, 0, 1));
+    fs << "distortion_coefficients" << cv::Mat(cv::Matx14d(kD.k1, kD.k2, kD.p1, kD.p2));
+    fs << "xi" << 0.93;
+    fs << "image_width" << 800 << "image_height" << 600;
+  }
+  const DistortedCamera a = io::readCameraCalibration(dir / "omni.yaml");
+  EXPECT_DOUBLE_EQ(a.ideal().px(), 410);
+  EXPECT_DOUBLE_EQ(a.skew(), 0.7);
+  EXPECT_DOUBLE_EQ(a.ideal().xi(), 0.93);
+  EXPECT_DOUBLE_EQ(a.distortion().k1, kD.k1);
+  EXPECT_DOUBLE_EQ(a.distortion().p2, kD.p2);
+  EXPECT_EQ(a.width(), 800);
+
+  std::ofstream(dir / "camchain.yaml") << "cam0:\n  camera_model: omni\n  intrinsics: [1.1, 700.5, 701.0, 640.0, 512.0]\n"
+                                          "  distortion_model: radtan\n  distortion_coeffs: [-0.1, 0.02, 0.001, 0.002]\n"
+                                          "  resolution: [1280, 1024]\n"
+                                          "cam1:\n  camera_model: ds\n  intrinsics: [0.1, 0.5, 300, 300, 320, 240]\n"
+                                          "  distortion_model: none\n  resolution: [640, 480]\n";
+  const DistortedCamera b = io::readCameraCalibration(dir / "camchain.yaml", "cam0");
+  EXPECT_DOUBLE_EQ(b.ideal().xi(), 1.1);
+  EXPECT_DOUBLE_EQ(b.ideal().px(), 700.5);
+  EXPECT_DOUBLE_EQ(b.ideal().v0(), 512.0);
+  EXPECT_DOUBLE_EQ(b.distortion().p2, 0.002);
+  EXPECT_EQ(b.height(), 1024);
+
+  const auto message = [&](const std::filesystem::path& f, const std::string& cam) {
+    try {
+      io::readCameraCalibration(f, cam);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dir / "camchain.yaml", "cam1").find("camera_model: \"ds\" is not supported"), std::string::npos);
+  EXPECT_NE(message(dir / "camchain.yaml", "cam7").find("cam7: no such camera"), std::string::npos);
+  EXPECT_NE(message(dir / "missing.yaml", "cam0").find("cannot open"), std::string::npos);
+  {
+    cv::FileStorage fs((dir / "pinhole8.yaml").string(), cv::FileStorage::WRITE);
+    fs << "camera_matrix" << cv::Mat(cv::Matx33d(410, 0, 402, 0, 395, 297, 0, 0, 1));
+    fs << "distortion_coefficients" << cv::Mat(cv::Matx<double, 1, 8>(0.1, 0, 0, 0, 0, 0, 0, 0));
+    fs << "xi" << 0.0;
+  }
+  EXPECT_NE(message(dir / "pinhole8.yaml", "").find("8 coefficients, a model uvs does not support"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// The centroid of the region bounded by the projected outline of a disk (Green's theorem on 4096 projected
+// boundary points): an independent computation of where the image of a disk has its centre of area.
+Vector2d projectedDiskCentroid(const DistortedCamera& cam, const imaging::Disk& d) {
+  Vector3d a = d.normal.cross(Vector3d::UnitX());
+  if (a.norm() < 0.1) a = d.normal.cross(Vector3d::UnitY());
+  a.normalize();
+  const Vector3d b = d.normal.cross(a);
+  const int n = 4096;
+  std::vector<Vector2d> poly(n);
+  for (int k = 0; k < n; ++k) {
+    const double phi = 2 * EIGEN_PI * k / n;
+    EXPECT_TRUE(cam.project(d.centre + d.radius * (std::cos(phi) * a + std::sin(phi) * b), poly[std::size_t(k)]));
+  }
+  double A = 0, cx = 0, cy = 0;
+  for (int k = 0; k < n; ++k) {
+    const Vector2d& p = poly[std::size_t(k)];
+    const Vector2d& q = poly[std::size_t((k + 1) % n)];
+    const double cross = p.x() * q.y() - q.x() * p.y();
+    A += cross;
+    cx += (p.x() + q.x()) * cross;
+    cy += (p.y() + q.y()) * cross;
+  }
+  return Vector2d(cx, cy) / (3.0 * A);
+}
+
+// Intensity-weighted centroid of the rendered disk (background subtracted).
+Vector2d renderedCentroid(const vpImage<unsigned char>& I, int background) {
+  double s = 0, su = 0, sv = 0;
+  for (unsigned v = 0; v < I.getHeight(); ++v)
+    for (unsigned u = 0; u < I.getWidth(); ++u) {
+      const double w = std::max(0, int(I[v][u]) - background);
+      s += w;
+      su += w * u;
+      sv += w * v;
+    }
+  return Vector2d(su, sv) / s;
+}
+
+TEST(Renderer, DiskCentroidIsTheCentroidOfTheProjectedDiskNotTheProjectedCentre) {
+  imaging::SensorModel sensor;
+  sensor.supersampling = 4;
+  for (double xi : {0.0, 1.0}) {
+    const DistortedCamera cam = realCamera(xi);
+    imaging::Renderer renderer(cam, sensor);
+    double max_bias = 0.0;
+    for (const Vector3d& c : {Vector3d(0.0, 0.0, 0.5), Vector3d(0.25, 0.1, 0.5), Vector3d(-0.3, -0.2, 0.45)}) {
+      imaging::Scene scene;
+      scene.background = 0.1;
+      imaging::Disk d;
+      d.centre = c;
+      d.normal = Vector3d(0.2, -0.1, -1.0).normalized();
+      d.radius = 0.02;
+      d.intensity = 0.9;
+      scene.disks.push_back(d);
+      vpImage<unsigned char> I;
+      renderer.render(scene, vpHomogeneousMatrix(), 1, I);
+      const Vector2d rendered = renderedCentroid(I, static_cast<int>(std::lround(255 * 0.1)));
+      const Vector2d expected = projectedDiskCentroid(cam, d);
+      Vector2d centre;
+      ASSERT_TRUE(cam.project(c, centre));
+      EXPECT_LT((rendered - expected).norm(), 0.03) << "xi " << xi << " centre " << c.transpose();
+      max_bias = std::max(max_bias, (expected - centre).norm());
+    }
+    // Off axis the image of a disk is not centred on the image of its centre (perspective and fisheye bias).
+    EXPECT_GT(max_bias, 0.1) << "xi " << xi;
+  }
+}
+
+TEST(Renderer, TextureRoundTripThroughAFisheye) {
+  // A smooth texture on a tilted plane: rendered by casting rays (lifting), sampled back at the forward
+  // projection of each texel centre. The two directions agree to a few gray levels.
+  const DistortedCamera cam = realCamera(1.0);
+  imaging::SensorModel sensor;
+  sensor.supersampling = 3;
+  imaging::Renderer renderer(cam, sensor);
+  imaging::TexturedPlane plane;
+  plane.texture.resize(200, 200);
+  for (unsigned r = 0; r < 200; ++r)
+    for (unsigned c = 0; c < 200; ++c)
+      plane.texture[r][c] =
+          static_cast<unsigned char>(128 + 90 * std::sin(c * 2 * EIGEN_PI / 50.0) * std::cos(r * 2 * EIGEN_PI / 70.0));
+  plane.width_m = plane.height_m = 0.6;
+  plane.wMo.buildFrom(0.05, -0.02, 0.6, 0.3, -0.2, 0.1);
+  imaging::Scene scene;
+  scene.planes.push_back(plane);
+  vpImage<unsigned char> I;
+  renderer.render(scene, vpHomogeneousMatrix(), 1, I);
+  double sum = 0;
+  int count = 0;
+  for (unsigned r = 10; r < 190; r += 3)
+    for (unsigned c = 10; c < 190; c += 3) {
+      const Vector3d o_X((c + 0.5) / 200.0 * 0.6 - 0.3, (r + 0.5) / 200.0 * 0.6 - 0.3, 0.0);
+      vpColVector h(4);
+      h[0] = o_X.x(), h[1] = o_X.y(), h[2] = 0, h[3] = 1;
+      const vpColVector w = plane.wMo * h;
+      Vector2d p;
+      ASSERT_TRUE(cam.project(Vector3d(w[0], w[1], w[2]), p));
+      const int u = static_cast<int>(std::lround(p.x())), v = static_cast<int>(std::lround(p.y()));
+      if (u < 1 || v < 1 || u > 798 || v > 598) continue;
+      // Bilinear sample of the rendered image at p.
+      const double fx = p.x() - std::floor(p.x()), fy = p.y() - std::floor(p.y());
+      const int x0 = int(std::floor(p.x())), y0 = int(std::floor(p.y()));
+      const double s = (1 - fx) * (1 - fy) * I[y0][x0] + fx * (1 - fy) * I[y0][x0 + 1] + (1 - fx) * fy * I[y0 + 1][x0] +
+                       fx * fy * I[y0 + 1][x0 + 1];
+      sum += std::abs(s - plane.texture[r][c]);
+      ++count;
+    }
+  ASSERT_GT(count, 1000);
+  EXPECT_LT(sum / count, 3.0);
+}
+
+TEST(Renderer, PixelsOutsideTheModelsDomainAndInTheDeadZoneAreBlack) {
+  // xi = 1.6: the liftable disc is r^2 < 1/(xi^2 - 1), about 0.8 in normalised units: 320 px at px = 400.
+  const DistortedCamera cam(UnifiedCamera(400, 400, 400, 300, 1.6, 800, 600));
+  imaging::SensorModel sensor;
+  sensor.noise_sigma = 5.0;
+  sensor.dead_zone_radius_px = 30;
+  sensor.dead_zone_centre = Vector2d(400, 300);
+  imaging::Renderer renderer(cam, sensor);
+  imaging::Scene scene;
+  scene.background = 0.5;
+  vpImage<unsigned char> I;
+  renderer.render(scene, vpHomogeneousMatrix(), 7, I);
+  const double r_max = 400.0 / std::sqrt(1.6 * 1.6 - 1.0);
+  for (unsigned v = 0; v < 600; v += 7)
+    for (unsigned u = 0; u < 800; u += 7) {
+      const double r = std::hypot(u - 400.0, v - 300.0);
+      if (r > r_max + 1 || r < 29) EXPECT_EQ(I[v][u], 0) << u << "," << v;
+      if (r < r_max - 2 && r > 32) EXPECT_GT(I[v][u], 80) << u << "," << v;
+    }
+  // The same seed gives the same frame; another seed, other noise.
+  vpImage<unsigned char> J, K;
+  renderer.render(scene, vpHomogeneousMatrix(), 7, J);
+  renderer.render(scene, vpHomogeneousMatrix(), 8, K);
+  EXPECT_TRUE(I == J);
+  EXPECT_FALSE(I == K);
+}
+
+// Five dots moving across a fisheye image, frame by frame.
+struct MovingDots {
+  DistortedCamera cam = realCamera(1.0);
+  imaging::Renderer renderer{cam, [] {
+                               imaging::SensorModel s;
+                               s.noise_sigma = 2.0;
+                               s.blur_sigma_px = 0.7;
+                               return s;
+                             }()};
+  imaging::Scene scene;
+  MovingDots() {
+    for (int i = 0; i < 5; ++i) {
+      imaging::Disk d;
+      d.centre = Vector3d(-0.12 + 0.06 * i, 0.03 * (i % 2), 0.6);
+      d.normal = -Vector3d::UnitZ();
+      d.radius = 0.012;
+      scene.disks.push_back(d);
+    }
+  }
+  vpHomogeneousMatrix cMw(int k) const { return vpHomogeneousMatrix(0.004 * k, -0.002 * k, 0.0, 0.0, 0.01 * k, 0.0); }
+  Eigen::Matrix2Xd projected(int k) const {
+    Eigen::Matrix2Xd p(2, 5);
+    for (int i = 0; i < 5; ++i) {
+      vpColVector h(4);
+      h[0] = scene.disks[std::size_t(i)].centre.x(), h[1] = scene.disks[std::size_t(i)].centre.y();
+      h[2] = scene.disks[std::size_t(i)].centre.z(), h[3] = 1;
+      const vpColVector c = cMw(k) * h;
+      Vector2d q;
+      EXPECT_TRUE(cam.project(Vector3d(c[0], c[1], c[2]), q));
+      p.col(i) = q;
+    }
+    return p;
+  }
+};
+
+class LiveFrames final : public imaging::FrameSource {
+ public:
+  explicit LiveFrames(MovingDots& dots, int count) : dots_(dots), count_(count) {}
+  bool grab(vpImage<unsigned char>& I) override {
+    if (k_ >= count_) return false;
+    dots_.renderer.render(dots_.scene, dots_.cMw(k_), 100 + std::uint64_t(k_), I);
+    ++k_;
+    return true;
+  }
+
+ private:
+  MovingDots& dots_;
+  int count_, k_ = 0;
+};
+
+TEST(DotTracker, TracksRenderedDotsWithinAFractionOfAPixelAndReplaysARecordingIdentically) {
+  MovingDots dots;
+  const int frames = 25;
+  const auto dir = tempDir("replay");
+  LiveFrames live(dots, frames);
+  imaging::DotTracker tracker;
+  const DistortedCamera ideal_cam(dots.cam.ideal());  // pixels out as detected (no undistortion) for comparison
+  imaging::ImagePointSource source(live, tracker, ideal_cam, dots.projected(0));
+  std::vector<Eigen::Matrix2Xd> live_features;
+  source.setObserver([&](const imaging::FrameView& v) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", v.index);
+    imaging::writePng(dir / name, *v.image);
+  });
+  PointMeasurement m;
+  for (int k = 0; k < frames; ++k) {
+    ASSERT_TRUE(source.measure(m)) << source.problem();
+    live_features.push_back(source.detected());
+    // The centroid of a 6-px dot is within a fraction of a pixel of the projected centre.
+    EXPECT_LT((source.detected() - dots.projected(k)).colwise().norm().maxCoeff(), 0.35) << "frame " << k;
+  }
+  EXPECT_FALSE(source.measure(m));  // the live source ends
+  EXPECT_NE(source.problem().find("no frame 25"), std::string::npos);
+
+  imaging::RecordedFrames recorded((dir / "%06d.png").string());
+  imaging::DotTracker replay_tracker;
+  imaging::ImagePointSource replay(recorded, replay_tracker, ideal_cam, dots.projected(0));
+  for (int k = 0; k < frames; ++k) {
+    ASSERT_TRUE(replay.measure(m)) << replay.problem();
+    EXPECT_EQ(replay.detected(), live_features[std::size_t(k)]) << "frame " << k;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DotTracker, ALostDotStopsNamingThePointAndTheFrame) {
+  // The dot of point 2 disappears: its tracker finds nothing, or jumps onto its neighbour's blob; either way
+  // the stop names point 2 and frame 1.
+  MovingDots dots;
+  imaging::DotTracker tracker;
+  vpImage<unsigned char> I;
+  dots.renderer.render(dots.scene, dots.cMw(0), 1, I);
+  ASSERT_TRUE(tracker.initialise(I, dots.projected(0))) << tracker.problem();
+  imaging::Scene without = dots.scene;
+  without.disks.erase(without.disks.begin() + 2);
+  dots.renderer.render(without, dots.cMw(1), 2, I);
+  Eigen::Matrix2Xd p;
+  EXPECT_FALSE(tracker.detect(I, p));
+  EXPECT_EQ(tracker.failedPoint(), 2);
+  const std::string& why = tracker.problem();
+  EXPECT_TRUE(why.find("point 2 lost in frame 1") != std::string::npos ||
+              why.find("points 1 and 2 merged into one blob") != std::string::npos)
+      << why;
+  EXPECT_NE(why.find("frame 1"), std::string::npos) << why;
+}
+
+TEST(RecordedFrames, AnUnreadableVideoIsAnInputError) {
+  const auto dir = tempDir("video");
+  std::ofstream(dir / "broken.avi") << "not a video";
+  EXPECT_THROW(imaging::RecordedFrames((dir / "broken.avi").string()), InputError);
+  EXPECT_THROW(imaging::RecordedFrames((dir / "missing_%06d.png").string()), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
