@@ -23,3 +23,7 @@ target_link_libraries(bench_homography PRIVATE uvs::homography uvs_bench_main op
 add_executable(bench_projective bench_projective.cpp)
 uvs_target_defaults(bench_projective)
 target_link_libraries(bench_projective PRIVATE uvs::experiments uvs_bench_main visp_core visp_robot visp_visual_features visp_vs)
+
+add_executable(bench_imaging bench_imaging.cpp)
+uvs_target_defaults(bench_imaging)
+target_link_libraries(bench_imaging PRIVATE uvs::imaging uvs::servo uvs_bench_main visp_core visp_robot)

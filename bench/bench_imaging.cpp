@@ -1,0 +1,175 @@
+// Images in the loop: rendering an 800x600 frame (unified and perspective), vpDot2 detection per frame, and
+// one image-in-the-loop iteration (render, detect, undistort, IBVS law), against the 33 ms of a 30 Hz camera.
+// Peer: ViSP's vpImageSimulator (perspective only, textured plane) on the same plane, same image.
+#include <benchmark/benchmark.h>
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/robot/vpImageSimulator.h>
+
+#include <cmath>
+
+#include "uvs/control/IbvsController.h"
+#include "uvs/imaging/Detection.h"
+#include "uvs/imaging/Renderer.h"
+
+namespace {
+
+using namespace uvs;
+
+vpImage<unsigned char> texture() {
+  vpImage<unsigned char> T(256, 256);
+  for (unsigned r = 0; r < 256; ++r)
+    for (unsigned c = 0; c < 256; ++c) T[r][c] = static_cast<unsigned char>(128 + 100 * std::sin(c * 0.2) * std::cos(r * 0.15));
+  return T;
+}
+
+imaging::Scene dots(int n) {
+  imaging::Scene s;
+  for (int i = 0; i < n; ++i) {
+    imaging::Disk d;
+    d.centre = Eigen::Vector3d(0.1 * std::cos(2 * EIGEN_PI * i / n), 0.1 * std::sin(2 * EIGEN_PI * i / n), 0.5);
+    d.normal = -Eigen::Vector3d::UnitZ();
+    d.radius = 0.012;
+    s.disks.push_back(d);
+  }
+  return s;
+}
+
+imaging::SensorModel sensor() {
+  imaging::SensorModel s;
+  s.supersampling = 3;
+  s.blur_sigma_px = 0.7;
+  s.noise_sigma = 2.0;
+  s.vignetting = 0.15;
+  return s;
+}
+
+void BM_RenderDots(benchmark::State& state) {
+  const double xi = state.range(0) / 10.0;
+  imaging::Renderer r(DistortedCamera(UnifiedCamera(400, 400, 400, 300, xi, 800, 600)), sensor());
+  const imaging::Scene scene = dots(8);
+  vpImage<unsigned char> I;
+  std::uint64_t k = 0;
+  for (auto _ : state) {
+    r.render(scene, vpHomogeneousMatrix(), ++k, I);
+    benchmark::DoNotOptimize(I.bitmap);
+  }
+}
+BENCHMARK(BM_RenderDots)->Arg(0)->Arg(10)->Unit(benchmark::kMillisecond);
+
+// A 0.6 m textured plane filling most of a perspective 800x600 view, without sensor effects (as the peer).
+constexpr double kSide = 0.6;
+void BM_RenderTexture_uvs(benchmark::State& state) {
+  imaging::SensorModel s;
+  s.supersampling = 1;
+  imaging::Renderer r(DistortedCamera(UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600)), s);
+  imaging::Scene scene;
+  imaging::TexturedPlane p;
+  p.texture = texture();
+  p.width_m = p.height_m = kSide;
+  p.wMo.buildFrom(0, 0, 0.6, 0.2, 0, 0);
+  scene.planes.push_back(p);
+  vpImage<unsigned char> I;
+  for (auto _ : state) {
+    r.render(scene, vpHomogeneousMatrix(), 1, I);
+    benchmark::DoNotOptimize(I.bitmap);
+  }
+}
+BENCHMARK(BM_RenderTexture_uvs)->Name("RenderTexture/uvs")->Unit(benchmark::kMillisecond);
+
+void BM_RenderTexture_visp(benchmark::State& state) {
+  vpImageSimulator sim;
+  vpImage<unsigned char> T = texture();
+  vpColVector X[4];
+  const double h = kSide / 2;
+  const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  for (int i = 0; i < 4; ++i) {
+    X[i].resize(3);
+    X[i][0] = corners[i][0], X[i][1] = corners[i][1], X[i][2] = 0;
+  }
+  sim.init(T, X);
+  vpHomogeneousMatrix cMo;
+  cMo.buildFrom(0, 0, 0.6, 0.2, 0, 0);
+  const vpCameraParameters cam(400, 400, 400, 300);
+  vpImage<unsigned char> I(600, 800, 0);
+  for (auto _ : state) {
+    sim.setCameraPosition(cMo);
+    sim.getImage(I, cam);
+    benchmark::DoNotOptimize(I.bitmap);
+  }
+}
+BENCHMARK(BM_RenderTexture_visp)->Name("RenderTexture/visp")->Unit(benchmark::kMillisecond);
+
+Eigen::Matrix2Xd projections(const DistortedCamera& cam, const imaging::Scene& s, const vpHomogeneousMatrix& cMw) {
+  Eigen::Matrix2Xd p(2, static_cast<Eigen::Index>(s.disks.size()));
+  for (std::size_t i = 0; i < s.disks.size(); ++i) {
+    const Eigen::Vector3d& X = s.disks[i].centre;
+    Eigen::Vector3d c;
+    for (int r = 0; r < 3; ++r) c(r) = cMw[r][0] * X.x() + cMw[r][1] * X.y() + cMw[r][2] * X.z() + cMw[r][3];
+    Eigen::Vector2d q;
+    cam.project(c, q);
+    p.col(static_cast<Eigen::Index>(i)) = q;
+  }
+  return p;
+}
+
+void BM_DetectDots(benchmark::State& state) {
+  const DistortedCamera cam(UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
+  imaging::Renderer r(cam, sensor());
+  const imaging::Scene scene = dots(8);
+  vpImage<unsigned char> I;
+  r.render(scene, vpHomogeneousMatrix(), 1, I);
+  imaging::DotTracker tracker;
+  tracker.initialise(I, projections(cam, scene, vpHomogeneousMatrix()));
+  Eigen::Matrix2Xd p;
+  for (auto _ : state) {
+    if (!tracker.detect(I, p)) state.SkipWithError(tracker.problem().c_str());
+    benchmark::DoNotOptimize(p.data());
+  }
+}
+BENCHMARK(BM_DetectDots)->Unit(benchmark::kMicrosecond);
+
+class StillFrames final : public imaging::FrameSource {
+ public:
+  StillFrames(imaging::Renderer& r, const imaging::Scene& s) : r_(r), s_(s) {}
+  bool grab(vpImage<unsigned char>& I) override {
+    r_.render(s_, vpHomogeneousMatrix(), ++k_, I);
+    return true;
+  }
+
+ private:
+  imaging::Renderer& r_;
+  const imaging::Scene& s_;
+  std::uint64_t k_ = 0;
+};
+
+// One period of an image-in-the-loop IBVS: render the frame, track 8 dots, undistort, the control law.
+void BM_ImageLoopIteration(benchmark::State& state) {
+  const DistortedCamera cam(UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.5,
+                            RadTanDistortion{-0.1, 0.02, 0.001, -0.0005});
+  imaging::Renderer r(cam, sensor());
+  const imaging::Scene scene = dots(8);
+  StillFrames frames(r, scene);
+  imaging::DotTracker tracker;
+  imaging::ImagePointSource source(frames, tracker, cam, projections(cam, scene, vpHomogeneousMatrix()));
+  PointMeasurement m;
+  source.measure(m);
+  Eigen::Matrix2Xd desired = m.pixels;
+  desired.row(0).array() += 5.0;
+  Eigen::VectorXd rho = Eigen::VectorXd::Constant(8, 0.51);
+  const FixedImageReference reference(cam.ideal(), desired, rho);
+  IbvsControllerOptions options;
+  options.interaction = Interaction::desired;
+  IbvsController controller(cam.ideal(), reference, options);
+  Vector6d v;
+  double t = 0;
+  for (auto _ : state) {
+    if (!source.measure(m)) state.SkipWithError(source.problem().c_str());
+    controller.update(t += 0.04, m, v);
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.counters["budget_30Hz_ms"] = 33.3;
+}
+BENCHMARK(BM_ImageLoopIteration)->Unit(benchmark::kMillisecond);
+
+}  // namespace
