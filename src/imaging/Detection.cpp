@@ -71,6 +71,8 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
   expected_ = expected;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d e = expected.col(i);
+    if (!e.allFinite() || std::abs(e.x()) > 1e6 || std::abs(e.y()) > 1e6)
+      return fail(i, "point " + std::to_string(i) + ": no expected pixel in frame 0 (not projectable)");
     const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
     if (!(u >= 2 && v >= 2 && u < w - 2 && v < h - 2))
       return fail(i, "point " + std::to_string(i) + ": expected at " + pixelText(e) + ", outside the image of frame 0");

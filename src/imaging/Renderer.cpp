@@ -126,7 +126,7 @@ Renderer::Box Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
   double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
   for (Eigen::Index i = 0; i < c_boundary.cols(); ++i) {
     Eigen::Vector2d p;
-    if (!camera_.project(c_boundary.col(i), p)) return full;
+    if (!camera_.project(c_boundary.col(i), p) || !p.allFinite()) return full;
     umin = std::min(umin, p.x());
     umax = std::max(umax, p.x());
     vmin = std::min(vmin, p.y());
@@ -134,8 +134,11 @@ Renderer::Box Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
   }
   // The sampled outline's chords cut a little inside the curve; two pixels cover them at the sizes used here.
   const double pad = 2.0;
-  Box b{static_cast<int>(std::floor(umin - pad)), static_cast<int>(std::floor(vmin - pad)),
-        static_cast<int>(std::ceil(umax + pad)), static_cast<int>(std::ceil(vmax + pad))};
+  // Clamped before the conversion: a point near the domain's border projects arbitrarily far.
+  const auto clampU = [&](double x) { return std::min(std::max(x, -1.0), double(width_)); };
+  const auto clampV = [&](double y) { return std::min(std::max(y, -1.0), double(height_)); };
+  Box b{static_cast<int>(std::floor(clampU(umin - pad))), static_cast<int>(std::floor(clampV(vmin - pad))),
+        static_cast<int>(std::ceil(clampU(umax + pad))), static_cast<int>(std::ceil(clampV(vmax + pad)))};
   b.u0 = std::max(b.u0, 0);
   b.v0 = std::max(b.v0, 0);
   b.u1 = std::min(b.u1, width_ - 1);

@@ -296,8 +296,12 @@ TEST(Renderer, PixelsOutsideTheModelsDomainAndInTheDeadZoneAreBlack) {
   for (unsigned v = 0; v < 600; v += 7)
     for (unsigned u = 0; u < 800; u += 7) {
       const double r = std::hypot(u - 400.0, v - 300.0);
-      if (r > r_max + 1 || r < 29) EXPECT_EQ(I[v][u], 0) << u << "," << v;
-      if (r < r_max - 2 && r > 32) EXPECT_GT(I[v][u], 80) << u << "," << v;
+      if (r > r_max + 1 || r < 29) {
+        EXPECT_EQ(I[v][u], 0) << u << "," << v;
+      }
+      if (r < r_max - 2 && r > 32) {
+        EXPECT_GT(I[v][u], 80) << u << "," << v;
+      }
     }
   // The same seed gives the same frame; another seed, other noise.
   vpImage<unsigned char> J, K;
