@@ -35,14 +35,7 @@ imaging::Scene dots(int n) {
   return s;
 }
 
-imaging::SensorModel sensor() {
-  imaging::SensorModel s;
-  s.supersampling = 3;
-  s.blur_sigma_px = 0.7;
-  s.noise_sigma = 2.0;
-  s.vignetting = 0.15;
-  return s;
-}
+imaging::SensorModel sensor() { return imaging::SensorModel::typical(); }
 
 void BM_RenderDots(benchmark::State& state) {
   const double xi = state.range(0) / 10.0;

@@ -28,16 +28,17 @@ std::string pixelText(const Eigen::Vector2d& p) {
 // --- recorded frames ---------------------------------------------------------
 
 RecordedFrames::RecordedFrames(const std::string& path) : reader_(std::make_unique<vpVideoReader>()) {
+  vpImage<unsigned char> first;
   try {
     reader_->setFileName(path);
-    reader_->open(first_);
+    reader_->open(first);
   } catch (const vpException& e) {
     throw InputError(path + ": cannot read frames (" + std::string(e.getStringMessage()) + ")");
   } catch (const std::exception& e) {
     throw InputError(path + ": cannot read frames (" + std::string(e.what()) + ")");
   }
-  width_ = static_cast<int>(first_.getWidth());
-  height_ = static_cast<int>(first_.getHeight());
+  width_ = static_cast<int>(first.getWidth());
+  height_ = static_cast<int>(first.getHeight());
   if (width_ <= 0 || height_ <= 0) throw InputError(path + ": cannot read frames (empty first frame)");
 }
 
@@ -66,7 +67,7 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
   const int n = static_cast<int>(expected.cols());
   const int w = static_cast<int>(I.getWidth()), h = static_cast<int>(I.getHeight());
   dots_.assign(static_cast<std::size_t>(n), vpDot2());
-  first_area_.assign(static_cast<std::size_t>(n), 0.0);
+  previous_area_.assign(static_cast<std::size_t>(n), 0.0);
   pixels_.setConstant(2, n, kNaN);
   expected_ = expected;
   for (int i = 0; i < n; ++i) {
@@ -76,8 +77,6 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
     const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
     if (!(u >= 2 && v >= 2 && u < w - 2 && v < h - 2))
       return fail(i, "point " + std::to_string(i) + ": expected at " + pixelText(e) + ", outside the image of frame 0");
-    // The dot's own level, against the background's median on a ring
-    // around it; the dot is bright or dark relative to it.
     // The germ: the extreme pixel within 3 px of the expected one (a small dot's centre pixel may be dimmer
     // than its neighbour after blur and quantisation).
     int lo = 255, hi = 0, lo_u = u, lo_v = v, hi_u = u, hi_v = v;
@@ -87,8 +86,8 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
         if (I[gv][gu] < lo) lo = I[gv][gu], lo_u = gu, lo_v = gv;
         if (I[gv][gu] > hi) hi = I[gv][gu], hi_u = gu, hi_v = gv;
       }
-    // Rings of growing radius until one lies outside the dot: the one whose median differs most from the
-    // germ's level is the background.
+    // The background: the median of a ring around the germ. Rings of growing radius, until one lies outside
+    // the dot: the one whose median differs most from the germ's level. The dot is bright or dark against it.
     int background = (lo + hi) / 2, best = -1;
     for (double radius : {6.0, 12.0, 24.0, 48.0, 96.0, 192.0}) {
       std::vector<int> ring;
@@ -124,7 +123,7 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
       return fail(i, "point " + std::to_string(i) + ": no dot at " + pixelText(e) + " in frame 0 (" +
                          ex.getStringMessage() + ")");
     }
-    first_area_[static_cast<std::size_t>(i)] = d.getArea();
+    previous_area_[static_cast<std::size_t>(i)] = d.getArea();
     pixels_.col(i) = Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
   }
   return checkSeparate(0);
@@ -158,7 +157,7 @@ bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixel
                          last + ")");
     }
     pixels_.col(i) = Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
-    double& previous = first_area_[static_cast<std::size_t>(i)];
+    double& previous = previous_area_[static_cast<std::size_t>(i)];
     if (d.getArea() > options_.merge_area_ratio * previous && d.getArea() > previous + 30.0)
       return fail(i, "point " + std::to_string(i) + " merged with another blob in frame " + std::to_string(frame_) +
                          " (area " + std::to_string(static_cast<int>(d.getArea())) + " px from " +

@@ -38,6 +38,23 @@ void planeAxes(const Eigen::Vector3d& n, Eigen::Vector3d& a, Eigen::Vector3d& b)
   b = n.cross(a);
 }
 
+// The plane n . X = n . o in the camera frame: where a ray from the centre meets it, relative to o.
+struct RayPlane {
+  float nx, ny, nz, ox, oy, oz, no;
+  RayPlane(const Eigen::Vector3d& n, const Eigen::Vector3d& o)
+      : nx(float(n.x())), ny(float(n.y())), nz(float(n.z())), ox(float(o.x())), oy(float(o.y())), oz(float(o.z())),
+        no(nx * ox + ny * oy + nz * oz) {}
+  /// False if the ray is parallel or meets the plane behind the centre.
+  bool hit(float x, float y, float z, float& dx, float& dy, float& dz) const {
+    const float den = nx * x + ny * y + nz * z;
+    if (den == 0.0f) return false;
+    const float t = no / den;
+    if (!(t > 0.0f)) return false;
+    dx = t * x - ox, dy = t * y - oy, dz = t * z - oz;
+    return true;
+  }
+};
+
 float bilinear(const vpImage<unsigned char>& T, float x, float y) {
   const int w = static_cast<int>(T.getWidth()), h = static_cast<int>(T.getHeight());
   x = std::min(std::max(x, 0.0f), float(w - 1));
@@ -61,6 +78,15 @@ void SensorModel::validate() const {
   require(std::isfinite(vignetting) && vignetting >= 0.0 && vignetting < 1.0, "vignetting must be in [0, 1)");
   require(std::isfinite(dead_zone_radius_px) && dead_zone_radius_px >= 0.0, "dead_zone_radius_px must be >= 0");
   require(dead_zone_centre.allFinite(), "dead_zone_centre must be finite");
+}
+
+SensorModel SensorModel::typical() {
+  SensorModel s;
+  s.supersampling = 3;
+  s.blur_sigma_px = 0.7;
+  s.noise_sigma = 2.0;
+  s.vignetting = 0.15;
+  return s;
 }
 
 Renderer::Renderer(const DistortedCamera& camera, const SensorModel& sensor)
@@ -183,14 +209,17 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
   const int nd = static_cast<int>(scene.disks.size()), np = static_cast<int>(scene.planes.size());
   order_.resize(static_cast<std::size_t>(nd + np));
   std::iota(order_.begin(), order_.end(), 0);
-  const auto distance = [&](int i) {
+  const auto distanceOf = [&](int i) {
     const Eigen::Vector3d w_c = i < nd ? scene.disks[std::size_t(i)].centre
                                        : Eigen::Vector3d(scene.planes[std::size_t(i - nd)].wMo[0][3],
                                                          scene.planes[std::size_t(i - nd)].wMo[1][3],
                                                          scene.planes[std::size_t(i - nd)].wMo[2][3]);
     return toCamera(cMw, w_c).norm();
   };
-  std::sort(order_.begin(), order_.end(), [&](int a, int b) { return distance(a) > distance(b); });
+  distance_.resize(order_.size());
+  for (int i : order_) distance_[std::size_t(i)] = distanceOf(i);
+  std::sort(order_.begin(), order_.end(),
+            [&](int a, int b) { return distance_[std::size_t(a)] > distance_[std::size_t(b)]; });
 
   constexpr int kOutline = 32;
   Eigen::Matrix3Xd boundary(3, kOutline);
@@ -204,16 +233,11 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
         const double phi = 2.0 * EIGEN_PI * k / kOutline;
         boundary.col(k) = c + d.radius * (std::cos(phi) * a + std::sin(phi) * b);
       }
-      const float cx = float(c.x()), cy = float(c.y()), cz = float(c.z());
-      const float nx = float(n.x()), ny = float(n.y()), nz = float(n.z());
-      const float nc = nx * cx + ny * cy + nz * cz, r2 = float(d.radius * d.radius), shade = float(d.intensity);
+      const RayPlane plane(n, c);
+      const float r2 = float(d.radius * d.radius), shade = float(d.intensity);
       paint(outline(boundary), [&](float x, float y, float z, float& out) {
-        const float den = nx * x + ny * y + nz * z;
-        if (den == 0.0f) return false;
-        const float t = nc / den;
-        if (!(t > 0.0f)) return false;
-        const float dx = t * x - cx, dy = t * y - cy, dz = t * z - cz;
-        if (dx * dx + dy * dy + dz * dz >= r2) return false;
+        float dx, dy, dz;
+        if (!plane.hit(x, y, z, dx, dy, dz) || dx * dx + dy * dy + dz * dz >= r2) return false;
         out = shade;
         return true;
       });
@@ -231,19 +255,14 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
         const double y = edge == 0 ? -hh : edge == 1 ? s * hh : edge == 2 ? hh : -s * hh;
         boundary.col(k) = o + x * ex + y * ey;
       }
-      const float ox = float(o.x()), oy = float(o.y()), oz = float(o.z());
-      const float nx = float(ez.x()), ny = float(ez.y()), nz = float(ez.z());
-      const float no = nx * ox + ny * oy + nz * oz;
+      const RayPlane plane(ez, o);
       const float tw = float(pl.texture.getWidth()), th = float(pl.texture.getHeight());
       const float su = tw / float(pl.width_m), sv = th / float(pl.height_m);
       const float fhw = float(hw), fhh = float(hh);
       const Eigen::Vector3f fex = ex.cast<float>(), fey = ey.cast<float>();
       paint(outline(boundary), [&](float x, float y, float z, float& out) {
-        const float den = nx * x + ny * y + nz * z;
-        if (den == 0.0f) return false;
-        const float t = no / den;
-        if (!(t > 0.0f)) return false;
-        const float dx = t * x - ox, dy = t * y - oy, dz = t * z - oz;
+        float dx, dy, dz;
+        if (!plane.hit(x, y, z, dx, dy, dz)) return false;
         const float px = dx * fex.x() + dy * fex.y() + dz * fex.z(), py = dx * fey.x() + dy * fey.y() + dz * fey.z();
         if (px < -fhw || px > fhw || py < -fhh || py > fhh) return false;
         // Texel centres at (i + 1/2) / tw of the width: texel i covers [i, i + 1) / tw.

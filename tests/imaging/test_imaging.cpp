@@ -68,7 +68,6 @@ TEST(DistortedCamera, UndistortionEqualsOpenCvOmnidir) {
   for (double xi : {0.0, 1.0}) {
     const DistortedCamera cam = realCamera(xi);
     const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
-    const cv::Matx33d P(cam.ideal().px(), 0, cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
     std::vector<cv::Vec2d> distorted, undistorted;
     for (int i = 0; i < 300; ++i) distorted.emplace_back(u(rng), v(rng));
     cv::omnidir::undistortPoints(distorted, undistorted, K, cv::Vec4d(kD.k1, kD.k2, kD.p1, kD.p2), cv::Vec<double, 1>(xi),
@@ -81,7 +80,6 @@ TEST(DistortedCamera, UndistortionEqualsOpenCvOmnidir) {
       // OpenCV's undistortPoints stops its fixed-point iteration after 20 steps: agreement to 1e-6.
       EXPECT_NEAR(m.x(), undistorted[i][0], 1e-6) << "xi " << xi;
       EXPECT_NEAR(m.y(), undistorted[i][1], 1e-6) << "xi " << xi;
-      (void)P;
     }
   }
 }

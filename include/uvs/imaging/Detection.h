@@ -47,7 +47,6 @@ class RecordedFrames final : public FrameSource {
 
  private:
   std::unique_ptr<vpVideoReader> reader_;
-  vpImage<unsigned char> first_;
   bool first_pending_ = true;
   int width_ = 0, height_ = 0;
 };
@@ -112,7 +111,7 @@ class DotTracker final : public FeatureDetector {
   bool checkSeparate(int frame);
   DotTrackerOptions options_;
   std::vector<vpDot2> dots_;
-  std::vector<double> first_area_;
+  std::vector<double> previous_area_;  // each dot's area in the last frame
   Eigen::Matrix2Xd pixels_, expected_;
   int frame_ = 0;
 };

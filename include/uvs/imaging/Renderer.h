@@ -64,6 +64,9 @@ struct SensorModel {
   Eigen::Vector2d dead_zone_centre = Eigen::Vector2d::Zero();
   /// \throws std::invalid_argument naming the first field out of range.
   void validate() const;
+  /// A plausible machine-vision camera: 3x3 supersampling, 0.7 px defocus, 2 gray levels of noise,
+  /// 15 % vignetting at the corners (the scenarios' default).
+  static SensorModel typical();
 };
 
 class Renderer {
@@ -100,6 +103,7 @@ class Renderer {
   std::vector<float> image_;                // the frame being made, [0, 1]
   std::vector<float> noise_;                // scratch of the sensor noise
   std::vector<int> order_;                  // scratch of the painting order
+  std::vector<double> distance_;            // scratch: each primitive's distance from the camera
 };
 
 }  // namespace uvs::imaging

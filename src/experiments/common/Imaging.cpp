@@ -33,15 +33,6 @@ Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& 
 }
 }  // namespace
 
-imaging::SensorModel MeasurementConfig::defaultSensor() {
-  imaging::SensorModel s;
-  s.supersampling = 3;
-  s.blur_sigma_px = 0.7;
-  s.noise_sigma = 2.0;
-  s.vignetting = 0.15;
-  return s;
-}
-
 void MeasurementConfig::read(ObjectReader r, bool allow_apriltag) {
   r.choice("source", source, kSources);
   r.choice("detector", detector, kDetectors);

@@ -47,12 +47,11 @@ struct MeasurementConfig {
   double dot_radius_m = 0.0;  ///< 0: automatic
   std::optional<Eigen::Vector3d> dot_normal;
   std::string texture;        ///< resolved path; empty: none
-  imaging::SensorModel sensor = defaultSensor();
+  imaging::SensorModel sensor = imaging::SensorModel::typical();
   bool video = true;
   bool record_frames = false;
 
   bool images() const { return source == Source::images; }
-  static imaging::SensorModel defaultSensor();
   /// `allow_apriltag`: whether the experiment has a planar target for it. \throws InputError.
   void read(io::ObjectReader r, bool allow_apriltag);
   nlohmann::json toJson() const;
