@@ -5,8 +5,12 @@
 #include <visp3/detection/vpDetectorAprilTag.h>
 #include <visp3/io/vpVideoReader.h>
 
+#include <opencv2/videoio.hpp>
+
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
@@ -23,12 +27,31 @@ std::string pixelText(const Eigen::Vector2d& p) {
   s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
   return s.str();
 }
+
+bool isImageSequence(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* e : {".pgm", ".ppm", ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pbm", ".pnm"})
+    if (ext == e) return true;
+  return false;
+}
+
+// A video file is checked with FFmpeg alone before vpVideoReader opens it. vpVideoReader asks
+// cv::VideoCapture for any backend, and when no file backend can read the file, OpenCV falls through
+// to the camera backends: gphoto2 then enumerates the USB bus (and leaks doing so) for a file name.
+void checkVideoFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": cannot read frames (no such file)");
+  cv::VideoCapture probe(path, cv::CAP_FFMPEG);
+  if (!probe.isOpened()) throw InputError(path + ": cannot read frames (not a video FFmpeg can decode)");
+}
 }  // namespace
 
 // --- recorded frames ---------------------------------------------------------
 
 RecordedFrames::RecordedFrames(const std::string& path) : reader_(std::make_unique<vpVideoReader>()) {
   vpImage<unsigned char> first;
+  if (!isImageSequence(path)) checkVideoFile(path);
   try {
     reader_->setFileName(path);
     reader_->open(first);
