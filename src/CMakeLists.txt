@@ -36,7 +36,7 @@ uvs_add_library(arm
 uvs_add_library(imaging
   SOURCES imaging/Renderer.cpp imaging/Detection.cpp imaging/FrameRecorder.cpp
   PUBLIC_DEPS uvs::camera uvs::servo visp_core
-  PRIVATE_DEPS visp_blob visp_detection visp_io opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+  PRIVATE_DEPS visp_blob visp_detection visp_io opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_aruco)
 
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp

@@ -1,4 +1,6 @@
 // uvs homography: homography-based servoing with respect to an unknown plane.
+#include <optional>
+
 #include "Command.h"
 #include "StudyCommand.h"
 #include "experiments/homography/HomographyReport.h"
@@ -27,8 +29,10 @@ class HomographyCommand final : public Command {
     if (!mode_.empty()) sc.mode = homography::modeFromString(mode_);  // checked by CLI11
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    const auto outcome = exp::simulateHomography(sc, sc.mode, sc.seed);
-    exp::writeHomographyRunFolder(options().out, sc, outcome);
+    std::optional<exp::MediaStaging> media;
+    if (sc.measurement.images()) media.emplace(options().out);
+    const auto outcome = exp::simulateHomography(sc, sc.mode, sc.seed, media ? &*media : nullptr);
+    exp::writeHomographyRunFolder(options().out, sc, outcome, media ? &*media : nullptr);
     say("uvs homography: %s mode: %s after %d iterations; false solution detected at iteration %d (%s); "
         "final pose error %.3g m, %.3g deg\n",
         homography::toString(sc.mode), outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
@@ -39,6 +43,10 @@ class HomographyCommand final : public Command {
           outcome.first_detection_iteration);
     say("uvs homography: stop at |e| < %.3g (noise %.3g px, %s)\n", outcome.convergence_threshold,
         outcome.noise_sigma_px, sc.detection_noise_px < 0 ? "estimated from the homography's residuals" : "given");
+    if (outcome.imaging.used)
+      say("uvs homography: measured on images (%s): detection error %.3g px RMS, %.3g px max over %d frames\n",
+          sc.measurement.detector == exp::MeasurementConfig::Detector::apriltag ? "AprilTag corners" : "vpDot2 dots",
+          outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px, outcome.imaging.detection.frames);
     say("uvs homography: run folder %s\n", options().out.c_str());
     return outcome.converged ? kSuccess : kGoalFailed;
   }
@@ -63,6 +71,9 @@ class HomographyStudyCommand final : public StudyCommand {
   int run() override {
     const exp::HomographyScenario sc = scenario(exp::HomographyScenario::defaults(), exp::HomographyScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
+    if (sc.measurement.images())
+      throw InputError(options().source() + ": measurement.source: the study's noise levels are the geometric "
+                                             "source's; run it with source: geometric");
     sc.checkGeometry(options().source());
     finish(exp::runHomographyStudy(sc, plan(sc.seed), progress()));
     return kSuccess;

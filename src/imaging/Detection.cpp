@@ -5,6 +5,7 @@
 #include <visp3/detection/vpDetectorAprilTag.h>
 #include <visp3/io/vpVideoReader.h>
 
+#include <opencv2/aruco.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "uvs/common/Error.h"
 
@@ -197,45 +199,96 @@ bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixel
 AprilTagCorners::AprilTagCorners(std::vector<int> ids)
     : ids_(std::move(ids)), detector_(std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11)) {
   detector_->setAprilTagNbThreads(1);  // results must not depend on the threads
-  detector_->setAprilTagQuadDecimate(1.0f);
+  // Quads are found at half resolution and their edges refined at full: 4x faster than decimation 1 (50 ms
+  // a 640x480 frame here), the corners' bias and scatter the same (0.02-0.06 px sd on rendered tags).
+  detector_->setAprilTagQuadDecimate(2.0f);
 }
 
 AprilTagCorners::~AprilTagCorners() = default;
 
-bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
-  frame_ = -1;
-  if (expected.cols() != 4 * static_cast<Eigen::Index>(ids_.size()))
-    return fail(0, "AprilTag corners: expected " + std::to_string(4 * ids_.size()) + " points, got " +
-                       std::to_string(expected.cols()));
-  Eigen::Matrix2Xd p;
-  return detect(I, p);
-}
-
-bool AprilTagCorners::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) {
+bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
   clearProblem();
-  ++frame_;
-  pixels_.setConstant(2, 4 * static_cast<Eigen::Index>(ids_.size()), kNaN);
+  const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
+  raw_.setConstant(2, n, kNaN);
+  pixels_.setConstant(2, n, kNaN);
   detector_->detect(I);
   for (std::size_t k = 0; k < ids_.size(); ++k) {
     const std::string want = "36h11 id: " + std::to_string(ids_[k]);
+    const std::string points = "(points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) + ")";
     bool found = false;
     for (std::size_t t = 0; t < detector_->getNbObjects(); ++t) {
       if (detector_->getMessage(t) != want) continue;
       if (found)
-        return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[k]) + " seen twice in frame " +
-                                                 std::to_string(frame_));
+        return fail(static_cast<int>(4 * k),
+                    "tag " + std::to_string(ids_[k]) + " " + points + " seen twice in frame " + std::to_string(frame_));
       found = true;
       const std::vector<vpImagePoint> poly = detector_->getPolygon(t);
-      for (std::size_t c = 0; c < 4 && c < poly.size(); ++c)
-        pixels_.col(static_cast<Eigen::Index>(4 * k + c)) = Eigen::Vector2d(poly[c].get_u(), poly[c].get_v());
+      if (poly.size() != 4) return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[k]) + " without 4 corners");
+      // The AprilTag library puts a pixel's centre at +1/2; ViSP (and uvs) at the integer coordinates.
+      for (std::size_t c = 0; c < 4; ++c)
+        raw_.col(static_cast<Eigen::Index>(4 * k + c)) = Eigen::Vector2d(poly[c].get_u() - 0.5, poly[c].get_v() - 0.5);
     }
     if (!found)
-      return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[k]) + " (points " + std::to_string(4 * k) +
-                                               "-" + std::to_string(4 * k + 3) + ") lost in frame " +
-                                               std::to_string(frame_));
+      return fail(static_cast<int>(4 * k),
+                  "tag " + std::to_string(ids_[k]) + " " + points + " lost in frame " + std::to_string(frame_));
   }
+  return true;
+}
+
+bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
+  frame_ = 0;
+  const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
+  order_.assign(static_cast<std::size_t>(n), 0);
+  if (expected.cols() != n)
+    return fail(0, "AprilTag corners: " + std::to_string(ids_.size()) + " tags need " + std::to_string(n) +
+                       " points, got " + std::to_string(expected.cols()));
+  if (!detectCorners(I)) return false;
+  // The square's 8 symmetries: corner c of the points is raw corner (s + d c) mod 4, d = +1 or -1.
+  for (Eigen::Index k = 0; k < n / 4; ++k) {
+    double best = std::numeric_limits<double>::infinity(), size = 0.0;
+    for (int c = 1; c < 4; ++c) size = std::max(size, (expected.col(4 * k + c) - expected.col(4 * k)).norm());
+    for (int d : {1, -1})
+      for (int s = 0; s < 4; ++s) {
+        double worst = 0.0;
+        for (int c = 0; c < 4; ++c)
+          worst = std::max(worst, (raw_.col(4 * k + ((s + d * c) % 4 + 4) % 4) - expected.col(4 * k + c)).norm());
+        if (!(worst < best)) continue;
+        best = worst;
+        for (int c = 0; c < 4; ++c)
+          order_[static_cast<std::size_t>(4 * k + c)] = static_cast<int>(4 * k + ((s + d * c) % 4 + 4) % 4);
+      }
+    if (!(best <= 0.25 * size))
+      return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[static_cast<std::size_t>(k)]) +
+                                               ": its corners are " + std::to_string(best) +
+                                               " px from the expected ones in frame 0 (another target?)");
+  }
+  for (Eigen::Index i = 0; i < n; ++i) pixels_.col(i) = raw_.col(order_[static_cast<std::size_t>(i)]);
+  return true;
+}
+
+bool AprilTagCorners::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) {
+  ++frame_;
+  if (!detectCorners(I)) return false;
+  for (Eigen::Index i = 0; i < pixels_.cols(); ++i) pixels_.col(i) = raw_.col(order_[static_cast<std::size_t>(i)]);
   pixels = pixels_;
   return true;
+}
+
+vpImage<unsigned char> aprilTag36h11Image(int id, int cell_px) {
+  if (cell_px < 1) throw std::invalid_argument("aprilTag36h11Image: cell_px must be >= 1");
+  const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  if (id < 0 || id >= dict->bytesList.rows)
+    throw std::invalid_argument("aprilTag36h11Image: id " + std::to_string(id) + " outside 0.." +
+                                std::to_string(dict->bytesList.rows - 1));
+  cv::Mat marker;
+  cv::aruco::drawMarker(dict, id, 8, marker, 1);  // one cell a pixel: the black border and the 6 x 6 code
+  vpImage<unsigned char> I(static_cast<unsigned>(10 * cell_px), static_cast<unsigned>(10 * cell_px), 255);
+  for (int r = 0; r < 8; ++r)
+    for (int c = 0; c < 8; ++c)
+      for (int y = 0; y < cell_px; ++y)
+        for (int x = 0; x < cell_px; ++x)
+          I[static_cast<unsigned>((r + 1) * cell_px + y)][static_cast<unsigned>((c + 1) * cell_px + x)] = marker.at<unsigned char>(r, c);
+  return I;
 }
 
 // --- the measurement seam on images --------------------------------------------

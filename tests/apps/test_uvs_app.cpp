@@ -167,6 +167,30 @@ TEST_F(App, IbvsOnRenderedImagesConvergesAndShowsWhatTheCameraSaw) {
   }
 }
 
+TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
+  struct Case {
+    const char* example;
+    const char* detector;
+    double max_translation_m, max_rotation_deg;
+  };
+  // The tag's 4 corners, 0.24 m apart at 1 m, leave the translation along x and the rotation about y nearly
+  // ambiguous (their image differs by a fraction of a pixel at 2 cm): the 7 dots fix the pose 5x better.
+  for (const Case& c : {Case{"homography_images.yaml", "dots", 0.01, 0.5}, Case{"homography_apriltag.yaml", "apriltag", 0.04, 2.5}}) {
+    const Result r = run(std::string("homography '") + UVS_EXAMPLES + "/images/" + c.example + "' --out run -q");
+    ASSERT_EQ(r.code, 0) << c.example << ": " << r.err;
+    const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+    EXPECT_EQ(s["converged"], true) << c.example;
+    EXPECT_EQ(s["true_solution_identified"], true) << c.example;
+    EXPECT_EQ(s["measurement"]["source"], "images") << c.example;
+    EXPECT_EQ(s["measurement"]["detector"], c.detector) << c.example;
+    EXPECT_LT(s["measurement"]["detection_rms_px"].get<double>(), 0.3) << c.example;
+    EXPECT_LT(s["final_translation_error_m"].get<double>(), c.max_translation_m) << c.example;
+    EXPECT_LT(s["final_rotation_error_deg"].get<double>(), c.max_rotation_deg) << c.example;
+    for (const char* f : {"frames.png", "bias.png", "run.avi", "task.png"})
+      EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << c.example << ": " << f;
+  }
+}
+
 TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
   write("cam.yaml", "cam0:\n  camera_model: eucm\n  intrinsics: [0.6, 1.1, 400, 400, 400, 300]\n"
                     "  distortion_model: none\n  resolution: [800, 600]\n");
@@ -174,8 +198,16 @@ TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
     const char* file;
     const char* text;
     const char* expected;
+    const char* command = "ibvs";
   };
   const Case cases[] = {
+      {"auto4.yaml", "measurement: {source: images, detector: apriltag}",
+       "auto4.yaml: control: detection.noise_px: auto estimates the noise from the homography's residuals, and 4 "
+       "points leave none", "homography"},
+      {"tagdots.yaml", "measurement: {source: images, detector: apriltag, dot_radius_m: 0.01}",
+       "tagdots.yaml: measurement.dot_radius_m: is for dots", "homography"},
+      {"hstudy.yaml", "measurement: {source: images}", "hstudy.yaml: measurement.source: the study's noise levels",
+       "homography study"},
       {"texture.yaml", "measurement: {source: images, texture: nowhere.png}",
        "texture.yaml: measurement.texture: no such image file: nowhere.png"},
       {"model.yaml", "camera: {calibration: cam.yaml}", "cam.yaml: cam0.camera_model: \"eucm\" is not supported"},
@@ -186,7 +218,7 @@ TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
   for (const Case& c : cases) {
     write(c.file, c.text);
     const std::size_t before = entries();
-    const Result r = run(std::string("ibvs ") + c.file + " --out run");
+    const Result r = run(std::string(c.command) + " " + c.file + " --out run");
     EXPECT_EQ(r.code, 2) << c.file;
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.file << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.file << ": " << r.err;

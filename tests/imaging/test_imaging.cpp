@@ -414,6 +414,67 @@ TEST(DotTracker, ALostDotStopsNamingThePointAndTheFrame) {
   EXPECT_NE(why.find("frame 1"), std::string::npos) << why;
 }
 
+// A 36h11 tag on the plane z = 0 of o, its black square `side` wide; corners in order around the square.
+imaging::TexturedPlane tagPlane(const vpHomogeneousMatrix& wMo, double side, Eigen::Matrix3Xd& w_corners) {
+  imaging::TexturedPlane plane;
+  plane.wMo = wMo;
+  plane.width_m = plane.height_m = 1.25 * side;
+  plane.texture = imaging::aprilTag36h11Image(0, 40);
+  const double h = 0.5 * side;
+  w_corners.resize(3, 4);
+  const double xy[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  for (int c = 0; c < 4; ++c) {
+    const vpColVector X = wMo * vpColVector({xy[c][0], xy[c][1], 0.0, 1.0});
+    w_corners.col(c) = Vector3d(X[0], X[1], X[2]);
+  }
+  return plane;
+}
+
+TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
+  const DistortedCamera cam(UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480), 0.0, {});
+  Eigen::Matrix3Xd corners;
+  imaging::Scene scene;
+  scene.planes.push_back(tagPlane(vpHomogeneousMatrix(0.02, -0.01, 1.0, 0.1, -0.2, 0.3), 0.2, corners));
+  imaging::Renderer renderer(cam, imaging::SensorModel::typical());
+  auto projections = [&](const vpHomogeneousMatrix& cMw) {
+    Eigen::Matrix2Xd p(2, 4);
+    for (int c = 0; c < 4; ++c) {
+      const vpColVector X = cMw * vpColVector({corners(0, c), corners(1, c), corners(2, c), 1.0});
+      Vector2d q;
+      EXPECT_TRUE(cam.project(Vector3d(X[0], X[1], X[2]), q));
+      p.col(c) = q;
+    }
+    return p;
+  };
+  // The expected pixels in another order than the detector's (reversed and shifted): the corners follow them.
+  const int order[4] = {2, 1, 0, 3};
+  auto reorder = [&](const Eigen::Matrix2Xd& p) {
+    Eigen::Matrix2Xd q(2, 4);
+    for (int c = 0; c < 4; ++c) q.col(c) = p.col(order[c]);
+    return q;
+  };
+  imaging::AprilTagCorners detector({0});
+  for (int frame = 0; frame < 6; ++frame) {
+    const vpHomogeneousMatrix cMw(0.01 * frame, 0.005 * frame, 0.0, 0.0, vpMath::rad(4.0 * frame), vpMath::rad(-3.0 * frame));
+    vpImage<unsigned char> I;
+    renderer.render(scene, cMw, std::uint64_t(frame) + 1, I);
+    const Eigen::Matrix2Xd truth = reorder(projections(cMw));
+    Eigen::Matrix2Xd found;
+    const bool ok = frame == 0 ? detector.initialise(I, truth) : detector.detect(I, found);
+    ASSERT_TRUE(ok) << detector.problem();
+    for (int c = 0; c < 4; ++c)
+      EXPECT_LT((detector.pixels().col(c) - truth.col(c)).norm(), 0.3) << "frame " << frame << " corner " << c;
+  }
+  // A frame without the tag: named with its points and the frame.
+  scene.planes.clear();
+  vpImage<unsigned char> empty;
+  renderer.render(scene, vpHomogeneousMatrix(), 9, empty);
+  Eigen::Matrix2Xd found;
+  EXPECT_FALSE(detector.detect(empty, found));
+  EXPECT_EQ(detector.problem(), "tag 0 (points 0-3) lost in frame 6");
+  EXPECT_THROW(imaging::aprilTag36h11Image(587, 4), std::invalid_argument);
+}
+
 TEST(RecordedFrames, AnUnreadableVideoIsAnInputError) {
   const auto dir = tempDir("video");
   std::ofstream(dir / "broken.avi") << "not a video";

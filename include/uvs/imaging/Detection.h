@@ -116,9 +116,14 @@ class DotTracker final : public FeatureDetector {
   int frame_ = 0;
 };
 
-/// Corners of AprilTags (family 36h11) detected by vpDetectorAprilTag in every frame. Point 4 k + c is corner
-/// c of the k-th tag id in `ids` (c = 0..3 in ViSP's order: the tag's bottom-left, bottom-right, top-right,
-/// top-left in its own frame). The tag id keeps the correspondence; nothing is tracked between frames.
+/// Corners of AprilTags (family 36h11) detected by vpDetectorAprilTag in every frame: the corners of each tag's
+/// black square, in ViSP's pixel convention (a pixel's centre at integer coordinates; the AprilTag library's
+/// corners, which put it at +1/2, are moved by -1/2). Point 4 k + c is a corner of the k-th tag id in `ids`:
+/// on the first frame each tag's four corners are assigned to the four expected pixels 4 k .. 4 k + 3 by the
+/// rotation or reflection of the square that fits them best, and the assignment is kept (the tag's decoded
+/// orientation keeps its corners' order from frame to frame). A tag not found, seen twice, or whose corners
+/// do not fit the expected ones (worse than a quarter of its size on the first frame) is a failure naming
+/// its points and the frame.
 class AprilTagCorners final : public FeatureDetector {
  public:
   explicit AprilTagCorners(std::vector<int> ids);
@@ -128,11 +133,19 @@ class AprilTagCorners final : public FeatureDetector {
   const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
 
  private:
+  bool detectCorners(const vpImage<unsigned char>& I);
   std::vector<int> ids_;
   std::unique_ptr<vpDetectorAprilTag> detector_;
-  Eigen::Matrix2Xd pixels_;
+  Eigen::Matrix2Xd raw_, pixels_;   // corners in the detector's order; in the points' order
+  std::vector<int> order_;          // point 4 k + c is raw corner order_[4 k + c]
   int frame_ = 0;
 };
+
+/// The image of tag `id` of the AprilTag family 36h11 (OpenCV's aruco dictionary of the same codes): 10 x 10
+/// cells of `cell_px` pixels, a white border of one cell around the tag's black square (the central 8 x 8
+/// cells, whose corners AprilTagCorners detects). \throws std::invalid_argument for an id outside 0..586 or
+/// cell_px < 1.
+vpImage<unsigned char> aprilTag36h11Image(int id, int cell_px);
 
 /// What the image source saw in one frame, for an observer (a recorder, a report).
 struct FrameView {

@@ -4,10 +4,12 @@
 #include <visp3/io/vpImageIo.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <unistd.h>
 
@@ -60,6 +62,9 @@ void MeasurementConfig::read(ObjectReader r, bool allow_apriltag) {
     if (probe.getWidth() < 2 || probe.getHeight() < 2) r.fail("texture", "the image " + file.string() + " is empty");
     texture = file.string();
   }
+  if (detector == Detector::apriltag)
+    for (const char* key : {"texture", "dot_radius_m", "dot_normal"})
+      if (r.has(key)) r.fail(key, "is for dots: the apriltag target is one tag, its own texture");
   r.integer("supersampling", sensor.supersampling, 1, 8);
   r.number("blur_sigma_px", sensor.blur_sigma_px, 0.0, 20.0);
   r.number("noise_sigma", sensor.noise_sigma, 0.0, 100.0);
@@ -113,6 +118,44 @@ double automaticDotRadius(const Eigen::Matrix3Xd& w_points, const std::vector<vp
   return std::isfinite(sep) && sep > 0.0 ? 0.3 * sep : 0.01;
 }
 
+Eigen::Matrix3Xd aprilTagCorners(const Eigen::Matrix3Xd& w_points) {
+  const Eigen::Vector3d c = w_points.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd((w_points.colwise() - c).transpose(), Eigen::ComputeThinV);
+  const Eigen::Vector3d n = svd.matrixV().col(2);
+  // x: the world's x projected on the plane (its y when x is nearly normal to the plane), y = n x x.
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - n.x() * n;
+  if (x.norm() < 0.3) x = Eigen::Vector3d::UnitY() - n.y() * n;
+  x.normalize();
+  const Eigen::Vector3d y = n.cross(x);
+  double mean_radius = 0.0;
+  for (Eigen::Index i = 0; i < w_points.cols(); ++i) mean_radius += (w_points.col(i) - c).norm();
+  mean_radius /= double(w_points.cols());
+  const double h = 0.5 * std::sqrt(2.0) * mean_radius;  // half the side: the corners' mean radius is the points'
+  Eigen::Matrix3Xd corners(3, 4);
+  corners.col(0) = c - h * x - h * y;
+  corners.col(1) = c + h * x - h * y;
+  corners.col(2) = c + h * x + h * y;
+  corners.col(3) = c - h * x + h * y;
+  return corners;
+}
+
+imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners) {
+  imaging::TexturedPlane plane;
+  const Eigen::Vector3d x = (corners.col(1) - corners.col(0)).normalized(), y0 = corners.col(3) - corners.col(0);
+  const Eigen::Vector3d z = x.cross(y0).normalized(), y = z.cross(x);
+  const Eigen::Vector3d o = corners.rowwise().mean();
+  for (int r = 0; r < 3; ++r) {
+    plane.wMo[r][0] = x(r);
+    plane.wMo[r][1] = y(r);
+    plane.wMo[r][2] = z(r);
+    plane.wMo[r][3] = o(r);
+  }
+  // The black square spans the central 8 of the texture's 10 cells.
+  plane.width_m = plane.height_m = 1.25 * (corners.col(1) - corners.col(0)).norm();
+  plane.texture = imaging::aprilTag36h11Image(kTagId, 40);
+  return plane;
+}
+
 // --- the simulated camera's frames ---------------------------------------------
 
 class SimulatedImaging::Frames final : public imaging::FrameSource {
@@ -143,8 +186,35 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
                                    const std::filesystem::path& png_folder,
                                    std::optional<Eigen::Vector2d> dead_zone_centre, double dead_zone_radius_px)
     : camera_(camera), points_(w_points), cMw_(std::move(cMw)), seed_(seed) {
-  dot_radius_m_ = config.dot_radius_m > 0.0 ? config.dot_radius_m : automaticDotRadius(w_points, views);
+  apriltag_ = config.detector == MeasurementConfig::Detector::apriltag;
   scene_.background = 0.1;
+  if (apriltag_) {
+    if (w_points.cols() != 4) throw std::invalid_argument("SimulatedImaging: an AprilTag target has 4 corners");
+    scene_.planes.push_back(aprilTagPlane(w_points));
+  } else {
+    addDots(config, w_points, views, w_facing);
+  }
+  imaging::SensorModel sensor = config.sensor;
+  if (dead_zone_centre) {
+    sensor.dead_zone_centre = *dead_zone_centre;
+    sensor.dead_zone_radius_px = dead_zone_radius_px;
+  }
+  renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
+  frames_ = std::make_unique<Frames>(*this, seed);
+  detector_ = makeDetector();
+  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, project(cMw_()));
+  if (!video.empty() || !png_folder.empty())
+    recorder_ = std::make_unique<imaging::FrameRecorder>(video, png_folder, camera_.width(), camera_.height(), 25.0,
+                                                         desired_real);
+  source_->setObserver([this](const imaging::FrameView& view) {
+    stats_.add(frames_->truth(), *view.detected, view.index);
+    if (recorder_) recorder_->add(view.index, *view.image, *view.detected);
+  });
+}
+
+void SimulatedImaging::addDots(const MeasurementConfig& config, const Eigen::Matrix3Xd& w_points,
+                               const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing) {
+  dot_radius_m_ = config.dot_radius_m > 0.0 ? config.dot_radius_m : automaticDotRadius(w_points, views);
   for (Eigen::Index i = 0; i < w_points.cols(); ++i) {
     imaging::Disk d;
     d.centre = w_points.col(i);
@@ -176,22 +246,11 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
     plane.width_m = plane.height_m = 3.2 * extent + 4.0 * dot_radius_m_;
     scene_.planes.push_back(std::move(plane));
   }
-  imaging::SensorModel sensor = config.sensor;
-  if (dead_zone_centre) {
-    sensor.dead_zone_centre = *dead_zone_centre;
-    sensor.dead_zone_radius_px = dead_zone_radius_px;
-  }
-  renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
-  frames_ = std::make_unique<Frames>(*this, seed);
-  detector_ = std::make_unique<imaging::DotTracker>();
-  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, project(cMw_()));
-  if (!video.empty() || !png_folder.empty())
-    recorder_ = std::make_unique<imaging::FrameRecorder>(video, png_folder, camera_.width(), camera_.height(), 25.0,
-                                                         desired_real);
-  source_->setObserver([this](const imaging::FrameView& view) {
-    stats_.add(frames_->truth(), *view.detected, view.index);
-    if (recorder_) recorder_->add(view.index, *view.image, *view.detected);
-  });
+}
+
+std::unique_ptr<imaging::FeatureDetector> SimulatedImaging::makeDetector() const {
+  if (apriltag_) return std::make_unique<imaging::AprilTagCorners>(std::vector<int>{kTagId});
+  return std::make_unique<imaging::DotTracker>();
 }
 
 SimulatedImaging::~SimulatedImaging() = default;
@@ -223,13 +282,12 @@ bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd
                                 std::string& problem) {
   vpImage<unsigned char> I;
   renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
-  imaging::DotTracker tracker;
-  const Eigen::Matrix2Xd expected = project(cMw);
-  if (!tracker.initialise(I, expected)) {
-    problem = tracker.problem();
+  const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector();
+  if (!detector->initialise(I, project(cMw))) {
+    problem = detector->problem();
     return false;
   }
-  real = tracker.pixels();
+  real = detector->pixels();
   ideal.resize(2, real.cols());
   for (Eigen::Index i = 0; i < real.cols(); ++i) {
     Eigen::Vector2d p;

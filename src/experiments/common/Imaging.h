@@ -9,7 +9,8 @@
 /// \code
 /// measurement:
 ///   source: geometric | images      (geometric: exact projections plus the scenario's pixel noise)
-///   detector: dots | apriltag       (apriltag: uvs homography only; the points become one tag's corners)
+///   detector: dots | apriltag       (apriltag: uvs homography only; the points become the corners of one
+///                                    36h11 tag on their plane (aprilTagCorners); dot keys are refused)
 ///   dot_radius_m: number > 0        (default: 0.3 x the smallest separation of two points' lines of sight at the start and at the goal)
 ///   dot_normal: [x, y, z]           (world frame; default: each dot faces the middle of the camera centres)
 ///   texture: path                   (an image on a rectangle behind the dots, 1.6 x their extent)
@@ -108,6 +109,8 @@ void writeImagingFigures(const std::function<std::filesystem::path(const std::st
 /// The image pipeline of one simulated camera.
 class SimulatedImaging {
  public:
+  /// With `detector: apriltag` the points are the 4 corners of tag kTagId's black square (aprilTagCorners), the
+  /// scene that tag alone. Otherwise:
   /// `w_points` (3 x n), the views (cMw) that size the dots, the point the dots face, the camera's pose provider cMw(), the pixels where the detector starts (the
   /// projections at the initial pose: `expected` real pixels) and the desired features drawn on the frames
   /// (real pixels, may be empty). `video` empty: none; `png_folder` empty: none.
@@ -138,7 +141,11 @@ class SimulatedImaging {
 
  private:
   class Frames;
+  void addDots(const MeasurementConfig& config, const Eigen::Matrix3Xd& w_points,
+               const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing);
+  std::unique_ptr<imaging::FeatureDetector> makeDetector() const;
   DistortedCamera camera_;
+  bool apriltag_ = false;
   Eigen::Matrix3Xd points_;
   imaging::Scene scene_;
   double dot_radius_m_ = 0.0;
@@ -152,6 +159,16 @@ class SimulatedImaging {
   std::uint64_t seed_ = 0;
   int stills_ = 0;
 };
+
+/// The AprilTag id of the simulated targets.
+constexpr int kTagId = 0;
+
+/// The square AprilTag that stands for a planar target of points (3 x n, n >= 3, planar): on their plane,
+/// centred on their centroid, with the corners' mean distance from it equal to the points', its x edge along
+/// the world's x projected on the plane. Columns: the black square's corners in order around it.
+Eigen::Matrix3Xd aprilTagCorners(const Eigen::Matrix3Xd& w_points);
+/// The textured rectangle of tag kTagId whose black square has `corners` (4 columns in order around it).
+imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners);
 
 /// A PointSource that measures through `images` and adds the true ranges of `w_points` (the simulated depth
 /// sensor of the IBVS runs, as the geometric source gives them).

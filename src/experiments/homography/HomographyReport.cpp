@@ -30,6 +30,7 @@ nlohmann::json homographySummary(const HomographyScenario& sc, const HomographyO
                       {"final_task_norm", o.final_task_norm},
                       {"failure", o.failure},
                       {"seed", sc.seed}};
+  j["measurement"] = measurementJson(sc.measurement, o.imaging);
   if (!o.samples.empty()) {
     const auto& s = o.samples.back();
     const Solution& tr = s.true_candidate == 1 ? s.step.b : s.step.a;
@@ -41,8 +42,12 @@ nlohmann::json homographySummary(const HomographyScenario& sc, const HomographyO
   return j;
 }
 
-void writeHomographyRunFolder(const std::filesystem::path& out, const HomographyScenario& sc, const HomographyOutcome& o) {
+void writeHomographyRunFolder(const std::filesystem::path& out, const HomographyScenario& sc, const HomographyOutcome& o,
+                              MediaStaging* media) {
   report::RunFolder folder(out);
+  const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
+  if (media) media->moveInto(in_folder);
+  writeImagingFigures(in_folder, o.imaging, sc.camera.makeReal(), sc.name);
   folder.writeJson("summary.json", homographySummary(sc, o));
   folder.writeJson("scenario.json", sc.toJson());
   report::CsvTable csv({"iteration", "ta_x", "ta_y", "ta_z", "ra_x", "ra_y", "ra_z", "tb_x", "tb_y", "tb_z", "rb_x",

@@ -1,6 +1,7 @@
 #pragma once
 /// \file HomographyReport.h
-/// The run folder of `uvs homography`: summary.json, scenario.json, log.csv, task.png (Fig. 3/4 of the paper).
+/// The run folder of `uvs homography`: summary.json, scenario.json, log.csv, task.png (Fig. 3/4 of the paper);
+/// on images also frames.png, bias.png and run.avi.
 
 #include <nlohmann/json.hpp>
 
@@ -11,7 +12,8 @@
 namespace uvs::exp {
 
 nlohmann::json homographySummary(const HomographyScenario& scenario, const HomographyOutcome& outcome);
+/// `media` (may be null): the image run's staged video and frames, moved into the folder.
 void writeHomographyRunFolder(const std::filesystem::path& out, const HomographyScenario& scenario,
-                              const HomographyOutcome& outcome);
+                              const HomographyOutcome& outcome, MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

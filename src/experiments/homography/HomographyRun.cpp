@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <memory>
 
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
@@ -50,7 +51,8 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
 
 }  // namespace
 
-HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::Mode mode, std::uint64_t seed) {
+HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::Mode mode, std::uint64_t seed,
+                                     MediaStaging* media) {
   const int n = static_cast<int>(sc.points.size());
   const UnifiedCamera cam = sc.camera.make();
   const UnifiedCamera est(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0, 0.0, sc.camera.width,
@@ -69,16 +71,38 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
     cam.project(points.col(i), p);
     m_star.col(i) = est.pixelToNormalized(p + noise.draw2(rng));
   }
-  homography::HomographyController controller(est, m_star, sc.controllerOptions(mode));
-
+  HomographyOutcome out;
+  out.mode = mode;
   vpSimulatorCamera robot;
   configureSimulatedCamera(robot, sc.dt, sc.initial.wMc());
-  ProjectedPointSource source(cam, points, robot, noise, rng);
+  ProjectedPointSource geometric(cam, points, robot, noise, rng);
+  // The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose.
+  std::unique_ptr<SimulatedImaging> imaging;
+  if (sc.measurement.images()) {
+    MeasurementConfig config = sc.measurement;
+    if (!config.dot_normal) config.dot_normal = n_star;
+    const auto cMw = [&robot] { return robot.getPosition().inverse(); };
+    imaging = std::make_unique<SimulatedImaging>(
+        config, sc.camera.makeReal(), points,
+        std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), vpHomogeneousMatrix()}, Eigen::Vector3d::Zero(),
+        cMw, seed, Eigen::Matrix2Xd(), media && config.video ? media->video() : std::filesystem::path(),
+        media && config.record_frames ? media->frames() : std::filesystem::path());
+    Eigen::Matrix2Xd taught, taught_real;
+    std::string problem;
+    if (!imaging->detectAt(vpHomogeneousMatrix(), taught, taught_real, problem)) {
+      out.failure = "the reference image: " + problem;
+      out.imaging = imaging->finish();
+      return out;
+    }
+    for (int i = 0; i < n; ++i) m_star.col(i) = est.pixelToNormalized(taught.col(i));
+    if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
+  }
+  PointSource& source = imaging ? imaging->source() : static_cast<PointSource&>(geometric);
+  homography::HomographyController controller(est, m_star, sc.controllerOptions(mode));
+
   EyeInHandLoopLimits limits;
   limits.dt = sc.dt;
   limits.max_iterations = sc.max_iterations;
-  HomographyOutcome out;
-  out.mode = mode;
   const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
     recordHomography(robot, controller, n_star, d_star, p, out);
   });
@@ -86,11 +110,12 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   out.converged = end.stop == LoopStop::converged;
   const int k = end.last_period;
   if (end.stop == LoopStop::features_lost)
-    out.failure = "a point left the image at iteration " + std::to_string(k);
+    out.failure = imaging ? imaging->images().problem() : "a point left the image at iteration " + std::to_string(k);
   else if (end.stop == LoopStop::controller_failed)
     out.failure = "iteration " + std::to_string(k) + ": " + controller.failure();
   else if (!out.converged)
     out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
+  if (imaging) out.imaging = imaging->finish();
   out.detection_iteration = controller.servo().detectionIteration();
   out.first_detection_iteration = controller.servo().firstDetectionIteration();
   out.revisions = controller.servo().revisions();

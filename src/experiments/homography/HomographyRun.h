@@ -40,8 +40,13 @@ struct HomographyOutcome {
   double final_translation_error_m = 0, final_rotation_error_deg = 0, final_task_norm = 0;
   std::string failure;
   std::vector<HomographySample> samples;
+  ImagingOutcome imaging;  ///< the image pipeline's record (used = false for geometric runs)
 };
 
-HomographyOutcome simulateHomography(const HomographyScenario& scenario, homography::Mode mode, std::uint64_t seed);
+/// With `measurement.source: images` the target is rendered from the simulator's pose and detected (vpDot2
+/// dots on the plane, or the AprilTag's corners); the reference image is taught (rendered and detected at
+/// F*); `media` (may be null) receives the video and the recorded frames.
+HomographyOutcome simulateHomography(const HomographyScenario& scenario, homography::Mode mode, std::uint64_t seed,
+                                     MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

@@ -134,6 +134,20 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
     c.finish();
   }
   s.noise.read(r.child("noise"));
+  s.measurement.read(r.child("measurement"), true);
+  if (s.measurement.images() && s.measurement.detector == MeasurementConfig::Detector::apriltag) {
+    // The tag's corners replace the points (idempotent: the corners' own tag is the same square), once the
+    // points are known to be a planar target.
+    s.checkGeometry(source);
+    Eigen::Matrix3Xd P(3, static_cast<Eigen::Index>(s.points.size()));
+    for (std::size_t i = 0; i < s.points.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = s.points[i];
+    const Eigen::Matrix3Xd corners = aprilTagCorners(P);
+    s.points.clear();
+    for (Eigen::Index i = 0; i < 4; ++i) s.points.emplace_back(corners.col(i));
+  }
+  if (s.points.size() == 4 && s.detection_noise_px < 0 && (s.measurement.images() || s.noise.amplitude_px > 0.0))
+    r.fail("control", "detection.noise_px: auto estimates the noise from the homography's residuals, and 4 points "
+                      "leave none; give the detector's noise (about 0.05 px for AprilTag corners)");
   if (r.has("study")) readStudy(r.child("study"), s.study);
   r.finish();
   return s;
@@ -181,6 +195,7 @@ nlohmann::json HomographyScenario::toJson() const {
           {"simulation",
            {{"max_iterations", max_iterations}, {"convergence", convergence}, {"convergence_sigmas", convergence_sigmas}, {"average_weight", average_weight}}},
           {"noise", noise.toJson()},
+          {"measurement", measurement.toJson()},
           {"study", studyJson(study)}};
 }
 

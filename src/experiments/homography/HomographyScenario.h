@@ -17,7 +17,10 @@
 ///           and the stop; auto (default): estimated from the homography's residuals (HomographyServo.h)
 /// simulation: {max_iterations, convergence, convergence_sigmas, average_weight}
 ///           converged when the averaged |e| < max(convergence, convergence_sigmas x its sd) (HomographyController.h)
-/// noise:   {model, amplitude_px}
+/// noise:   {model, amplitude_px}                (the geometric source's pixel noise)
+/// measurement: {source: geometric | images, detector: dots | apriltag, ...}   (experiments/common/Imaging.h)
+///           images: the points are rendered (dots on the plane, or with apriltag one 36h11 tag whose corners
+///           replace the points: aprilTagCorners) and detected; the reference image is taught at F*
 /// study:   {rotation_deg: [lo, hi], lateral_m, depth_m: [lo, hi], noise_levels_px: [...],
 ///           modes: [switching, mean, oracle], reach_tolerance_m, reach_tolerance_deg}   `uvs homography study`
 /// \endcode
@@ -34,6 +37,7 @@
 #include "uvs/homography/HomographyController.h"
 #include "uvs/homography/HomographyServo.h"
 #include "experiments/common/Config.h"
+#include "experiments/common/Imaging.h"
 
 namespace uvs::exp {
 
@@ -52,6 +56,7 @@ struct HomographyScenario {
   double detection_threshold = 5.0, detection_drift = 0.5;
   bool detection_revise = true;
   NoiseConfig noise{sim::PixelNoise::Model::uniform, 0.0};
+  MeasurementConfig measurement;
   /// `uvs homography study`: starts drawn around the reference camera (rotation about a random axis, a
   /// lateral offset in a random direction, a depth offset along the optical axis), every point in view.
   struct StudyRanges {
