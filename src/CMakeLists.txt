@@ -68,7 +68,8 @@ add_library(uvs_experiments STATIC
   experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp
   experiments/homography/HomographyStudy.cpp
   experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
-  experiments/projective/ServoStudy.cpp)
+  experiments/projective/ServoStudy.cpp
+  experiments/replay/Replay.cpp)
 add_library(uvs::experiments ALIAS uvs_experiments)
 uvs_target_defaults(uvs_experiments)
 target_include_directories(uvs_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -19,7 +19,7 @@ void Command::setup(CLI::App& cmd) {
   if (spec_.scenario_file)
     cmd.add_option("scenario", options_.scenario, "Scenario file (.json, .yaml); default: " + spec_.scenario_help);
   cmd.add_option("--out", options_.out, "Run folder to write (replaced if it holds an earlier run)")->capture_default_str();
-  if (spec_.scenario_file) cmd.add_option("--seed", options_.seed, spec_.seed_help);
+  if (spec_.scenario_file && spec_.seeded) cmd.add_option("--seed", options_.seed, spec_.seed_help);
   if (spec_.dump_scenario)
     cmd.add_flag("--dump-scenario", options_.dump_scenario, "Print the resolved scenario as JSON and exit");
   cmd.add_flag("--quiet,-q", options_.quiet, "Print nothing on success");

@@ -27,6 +27,7 @@ struct CommandSpec {
   std::string seed_help = "Seed of the pixel noise (overrides the scenario's)";
   bool dump_scenario = true;      ///< offers --dump-scenario
   bool scenario_file = true;      ///< takes a scenario file and --seed (not a merge of run folders)
+  bool seeded = true;             ///< with scenario_file: takes --seed (false: nothing is drawn)
 };
 
 /// The options every subcommand has.
@@ -80,6 +81,7 @@ std::unique_ptr<Command> makeHomographyCommand();
 std::unique_ptr<Command> makeHomographyStudyCommand();
 std::unique_ptr<Command> makePlanStudyCommand();
 std::unique_ptr<Command> makeStudyMergeCommand();
+std::unique_ptr<Command> makeReplayCommand();
 std::vector<std::unique_ptr<Command>> makeProjectiveCommands();  ///< calibrate, servo, study
 
 }  // namespace uvs::app

@@ -191,6 +191,48 @@ TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
   }
 }
 
+TEST_F(App, ReplayingARecordedRunGivesTheLiveRunsFeatures) {
+  write("rec.yaml", "measurement: {source: images, record_frames: true}\nsimulation: {max_iterations: 40}\n"
+                    "perspective_baseline: false\n");
+  const Result live = run("ibvs rec.yaml --out rec -q");
+  ASSERT_EQ(live.code, 1) << live.err;  // stopped before convergence: 41 frames are enough
+  ASSERT_TRUE(fs::exists(dir_ / "rec" / "replay.json"));
+  const Result replay = run("replay rec/replay.json --out rep -q");
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "rep" / "summary.json"));
+  EXPECT_EQ(s["frames_read"], 41);
+  EXPECT_EQ(s["complete"], true);
+  // The same detector on the same (lossless) frames: the same features, to the last digit.
+  EXPECT_EQ(slurp(dir_ / "rep" / "features.csv"), slurp(dir_ / "rec" / "features.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "rep" / "frames.png"));
+
+  // Started where there is no dot: the point and the frame are named, exit 1.
+  nlohmann::json wrong = nlohmann::json::parse(slurp(dir_ / "rec" / "replay.json"));
+  wrong["frames"] = (dir_ / "rec" / "frames" / "%06d.png").string();
+  wrong["start_pixels"][2] = {20.0, 20.0};
+  write("wrong.json", wrong.dump());
+  const Result lost = run("replay wrong.json --out lost");
+  EXPECT_EQ(lost.code, 1);
+  EXPECT_NE(lost.out.find("point 2"), std::string::npos) << lost.out;
+  EXPECT_NE(lost.out.find("frame 0"), std::string::npos) << lost.out;
+
+  // An unreadable video, a missing one, no scenario: one line, exit 2, nothing written.
+  write("junk.avi", "not a video");
+  struct Case {
+    std::string args, expected;
+  };
+  for (const Case& c : {Case{"replay rec/replay.json --frames junk.avi --out bad", "junk.avi: cannot read frames (not a video FFmpeg can decode)"},
+                        Case{"replay rec/replay.json --frames none.avi --out bad", "none.avi: cannot read frames (no such file)"},
+                        Case{"replay --out bad", "a replay scenario is required"}}) {
+    const std::size_t before = entries();
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.args << ": " << r.err;
+    EXPECT_EQ(entries(), before) << c.args;
+  }
+}
+
 TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
   write("cam.yaml", "cam0:\n  camera_model: eucm\n  intrinsics: [0.6, 1.1, 400, 400, 400, 300]\n"
                     "  distortion_model: none\n  resolution: [800, 600]\n");

@@ -7,6 +7,8 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -25,8 +27,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr NamedValue<MeasurementConfig::Source> kSources[] = {{"geometric", MeasurementConfig::Source::geometric},
                                                               {"images", MeasurementConfig::Source::images}};
-constexpr NamedValue<MeasurementConfig::Detector> kDetectors[] = {{"dots", MeasurementConfig::Detector::dots},
-                                                                  {"apriltag", MeasurementConfig::Detector::apriltag}};
+constexpr const auto& kDetectors = kDetectorNames;
 
 Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& w_X) {
   Eigen::Vector3d c;
@@ -202,12 +203,14 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
   renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
   frames_ = std::make_unique<Frames>(*this, seed);
   detector_ = makeDetector();
-  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, project(cMw_()));
+  start_ = project(cMw_());
+  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, start_);
   if (!video.empty() || !png_folder.empty())
     recorder_ = std::make_unique<imaging::FrameRecorder>(video, png_folder, camera_.width(), camera_.height(), 25.0,
                                                          desired_real);
   source_->setObserver([this](const imaging::FrameView& view) {
     stats_.add(frames_->truth(), *view.detected, view.index);
+    detections_.push_back(*view.detected);
     if (recorder_) recorder_->add(view.index, *view.image, *view.detected);
   });
 }
@@ -306,6 +309,8 @@ ImagingOutcome SimulatedImaging::finish() {
   out.detection = stats_;
   out.dot_radius_m = dot_radius_m_;
   out.problem = source_->problem();
+  out.start_pixels = start_;
+  out.detections = std::move(detections_);
   if (recorder_) {
     recorder_->close();
     out.video_frames = recorder_->frames();
@@ -349,13 +354,65 @@ void MediaStaging::moveInto(const std::function<std::filesystem::path(const std:
     std::filesystem::rename(entry.path(), destination(entry.path().filename().string()));
 }
 
-void writeImagingFigures(const std::function<std::filesystem::path(const std::string&)>& destination,
-                         const ImagingOutcome& outcome, const DistortedCamera& camera, const std::string& title) {
+void writeImagingRecord(const std::function<std::filesystem::path(const std::string&)>& destination,
+                        const ImagingOutcome& outcome, const CameraConfig& camera, const MeasurementConfig& config,
+                        const std::string& title) {
   if (!outcome.used) return;
+  const DistortedCamera real = camera.makeReal();
   std::vector<const imaging::FrameSnapshot*> frames;
   for (const imaging::FrameSnapshot& f : outcome.frames) frames.push_back(&f);
   if (!frames.empty()) imaging::writeFramesFigure(destination("frames.png"), frames, outcome.desired_real, title);
-  if (!outcome.detection.bias.empty()) writeBiasFigure(destination("bias.png"), outcome.detection, camera, title);
+  if (!outcome.detection.bias.empty()) writeBiasFigure(destination("bias.png"), outcome.detection, real, title);
+  {
+    std::ofstream csv(destination("features.csv"));
+    csv << featuresCsv(outcome.detections, real);
+    if (!csv) throw std::runtime_error("cannot write " + destination("features.csv").string());
+  }
+  // run.avi has the features drawn over the frames (for people, not for a detector): replay.json only with the
+  // lossless frames.
+  if (!config.record_frames) return;
+  nlohmann::json start = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < outcome.start_pixels.cols(); ++i)
+    start.push_back({outcome.start_pixels(0, i), outcome.start_pixels(1, i)});
+  const nlohmann::json replay = {
+      {"name", title + "-replay"},
+      {"description", "the frames this run recorded, through the same detector"},
+      {"frames", "frames/%06d.png"},
+      {"camera", camera.toJson()},
+      {"detector", io::nameOf(config.detector, kDetectors)},
+      {"start_pixels", start}};
+  std::ofstream out(destination("replay.json"));
+  out << replay.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + destination("replay.json").string());
+}
+
+std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const DistortedCamera& camera) {
+  const Eigen::Index n = detections.empty() ? 0 : detections.front().cols();
+  std::ostringstream s;
+  s.precision(17);
+  s << "frame";
+  for (Eigen::Index i = 0; i < n; ++i) s << ",u" << i << ",v" << i;
+  for (Eigen::Index i = 0; i < n; ++i) s << ",ideal_u" << i << ",ideal_v" << i;
+  s << "\n";
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    const Eigen::Matrix2Xd& d = detections[k];
+    s << k;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (d.col(i).allFinite())
+        s << "," << d(0, i) << "," << d(1, i);
+      else
+        s << ",,";
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector2d ideal;
+      if (d.col(i).allFinite() && camera.toIdealPixel(d.col(i), ideal))
+        s << "," << ideal.x() << "," << ideal.y();
+      else
+        s << ",,";
+    }
+    s << "\n";
+  }
+  return s.str();
 }
 
 void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,

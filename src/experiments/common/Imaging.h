@@ -16,7 +16,7 @@
 ///   texture: path                   (an image on a rectangle behind the dots, 1.6 x their extent)
 ///   supersampling: 1..8 (3)   blur_sigma_px: (0.7)   noise_sigma: gray levels (2)   vignetting: [0, 1) (0.15)
 ///   video: bool (true)              (run.avi, MJPG)
-///   record_frames: bool (false)     (frames/%06d.png, lossless, to replay with RecordedFrames)
+///   record_frames: bool (false)     (frames/%06d.png, lossless, and replay.json: `uvs replay run/replay.json`)
 /// \endcode
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -37,6 +37,7 @@
 #include "uvs/imaging/FrameRecorder.h"
 #include "uvs/imaging/Renderer.h"
 #include "uvs/io/ScenarioReader.h"
+#include "experiments/common/Config.h"
 
 namespace uvs::exp {
 
@@ -57,6 +58,10 @@ struct MeasurementConfig {
   void read(io::ObjectReader r, bool allow_apriltag);
   nlohmann::json toJson() const;
 };
+
+/// The scenario names of the detectors.
+inline constexpr io::NamedValue<MeasurementConfig::Detector> kDetectorNames[] = {
+    {"dots", MeasurementConfig::Detector::dots}, {"apriltag", MeasurementConfig::Detector::apriltag}};
 
 /// Detection error against the truth (real pixels) along a run, and the per-point samples of the bias figure.
 struct DetectionStats {
@@ -79,6 +84,8 @@ struct ImagingOutcome {
   int video_frames = 0;
   double dot_radius_m = 0.0;
   std::string problem;             ///< the detector's last problem (a lost or merged dot), empty if none
+  Eigen::Matrix2Xd start_pixels;   ///< where the detector started in frame 0 (real pixels)
+  std::vector<Eigen::Matrix2Xd> detections;  ///< the detector's real pixels in every frame (NaN: not found)
   nlohmann::json toJson() const;
 };
 
@@ -102,9 +109,16 @@ class MediaStaging {
 /// The summary's `measurement` entry: the source that ran and, for images, the detection error along the run.
 nlohmann::json measurementJson(const MeasurementConfig& config, const ImagingOutcome& outcome);
 
-/// frames.png and bias.png of an image run (nothing when the run was geometric).
-void writeImagingFigures(const std::function<std::filesystem::path(const std::string&)>& destination,
-                         const ImagingOutcome& outcome, const DistortedCamera& camera, const std::string& title);
+/// What an image run adds to its folder (nothing when the run was geometric): frames.png, bias.png,
+/// features.csv (the detector's pixels, featuresCsv) and, with record_frames, replay.json: the `uvs replay`
+/// scenario that runs the recorded frames through the same detector (run.avi, with its overlays, is for people).
+void writeImagingRecord(const std::function<std::filesystem::path(const std::string&)>& destination,
+                        const ImagingOutcome& outcome, const CameraConfig& camera, const MeasurementConfig& config,
+                        const std::string& title);
+
+/// The detector's real pixels and their ideal (undistorted) pixels, a row per frame: frame, u0, v0, u1, v1,
+/// ..., ideal_u0, ideal_v0, ... (empty cells where a point was not found or is outside the calibration).
+std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const DistortedCamera& camera);
 
 /// The image pipeline of one simulated camera.
 class SimulatedImaging {
@@ -156,6 +170,8 @@ class SimulatedImaging {
   std::unique_ptr<imaging::FrameRecorder> recorder_;
   std::function<vpHomogeneousMatrix()> cMw_;
   DetectionStats stats_;
+  Eigen::Matrix2Xd start_;
+  std::vector<Eigen::Matrix2Xd> detections_;
   std::uint64_t seed_ = 0;
   int stills_ = 0;
 };

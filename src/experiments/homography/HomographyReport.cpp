@@ -47,7 +47,7 @@ void writeHomographyRunFolder(const std::filesystem::path& out, const Homography
   report::RunFolder folder(out);
   const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
   if (media) media->moveInto(in_folder);
-  writeImagingFigures(in_folder, o.imaging, sc.camera.makeReal(), sc.name);
+  writeImagingRecord(in_folder, o.imaging, sc.camera, sc.measurement, sc.name);
   folder.writeJson("summary.json", homographySummary(sc, o));
   folder.writeJson("scenario.json", sc.toJson());
   report::CsvTable csv({"iteration", "ta_x", "ta_y", "ta_z", "ra_x", "ra_y", "ra_z", "tb_x", "tb_y", "tb_z", "rb_x",

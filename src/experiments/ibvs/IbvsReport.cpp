@@ -82,7 +82,7 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
   report::RunFolder folder(out);
   const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
   if (media) media->moveInto(in_folder);
-  writeImagingFigures(in_folder, o.imaging, sc.camera.makeReal(), sc.name);
+  writeImagingRecord(in_folder, o.imaging, sc.camera, sc.measurement, sc.name);
   folder.writeJson("summary.json", ibvsSummary(sc, o, perspective));
   folder.writeJson("scenario.json", sc.toJson());
 

@@ -331,7 +331,7 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
   report::RunFolder folder(out);
   const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
   if (media) media->moveInto(in_folder);
-  writeImagingFigures(in_folder, o.imaging, sc.camera.makeReal(), sc.name);
+  writeImagingRecord(in_folder, o.imaging, sc.camera, sc.measurement, sc.name);
   folder.writeJson("summary.json", planSummary(sc, o));
   folder.writeJson("scenario.json", sc.toJson());
   std::vector<const PlanRun*> runs;
