@@ -67,7 +67,7 @@ add_library(uvs_experiments STATIC
   experiments/plan/PlanStudy.cpp
   experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp
   experiments/homography/HomographyStudy.cpp
-  experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
+  experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/StereoImaging.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
   experiments/projective/ServoStudy.cpp
   experiments/replay/Replay.cpp)
 add_library(uvs::experiments ALIAS uvs_experiments)

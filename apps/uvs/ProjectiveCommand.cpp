@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <optional>
+
 #include "Command.h"
 #include "StudyCommand.h"
 #include "experiments/projective/CalibrationReport.h"
@@ -109,8 +111,10 @@ class ServoCommand final : public Command {
     if (dumped(sc.toJson())) return kSuccess;
     std::string source;
     const projective::ProjectiveModel model = loadOrCalibrate(model_, sc, source);
-    const exp::ProjectiveServoResult res = exp::runProjectiveServo(sc, model);
-    exp::writeProjectiveServoRunFolder(options().out, sc, res, model, source);
+    std::optional<exp::MediaStaging> media;
+    if (sc.measurement.images()) media.emplace(options().out);
+    const exp::ProjectiveServoResult res = exp::runProjectiveServo(sc, model, media ? &*media : nullptr);
+    exp::writeProjectiveServoRunFolder(options().out, sc, res, model, source, media ? &*media : nullptr);
     say("uvs projective servo: start %.3g px from the goal images, tool %.3g m and %.3g deg from its goal pose\n",
         res.start_error_px, res.start_tool_offset_m, res.start_tool_offset_deg);
     if (sc.goal_path == exp::ProjectiveServoScenario::GoalPath::planned) printPlannedPath(sc, res);
@@ -121,6 +125,13 @@ class ServoCommand final : public Command {
     }
     for (const auto* set : {&res.baselines, &res.sweep})
       for (const auto& l : *set) print(l);
+    if (res.images && !res.loops.empty()) {
+      const auto& im = res.loops.front().imaging;
+      say("uvs projective servo: measured on images (vpDot2 dots, both cameras); first loop's detection error "
+          "%.3g / %.3g px RMS, %.3g / %.3g px max (left / right) over %d frames\n",
+          im.left.detection.rms_px, im.right.detection.rms_px, im.left.detection.max_px, im.right.detection.max_px,
+          im.left.detection.frames);
+    }
     say("uvs projective servo: run folder %s\n", options().out.c_str());
     return all ? kSuccess : kGoalFailed;
   }

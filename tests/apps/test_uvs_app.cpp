@@ -191,6 +191,31 @@ TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
   }
 }
 
+TEST_F(App, ProjectiveServoOnRenderedImagesFromBothCamerasConverges) {
+  write("stereo.yaml", "measurement: {source: images, record_frames: true}\ngains: [1.0]\n"
+                       "adaptive_gain: {enabled: false}\n"
+                       "baselines: {metric_ibvs: {enabled: false}, broyden: {enabled: false}}\n");
+  const Result r = run("projective servo stereo.yaml --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["converged"], true);
+  EXPECT_EQ(s["measurement"]["source"], "images");
+  for (const char* side : {"left", "right"}) {
+    EXPECT_GT(s["measurement"][side]["frames"].get<int>(), 100) << side;
+    EXPECT_LT(s["measurement"][side]["detection_rms_px"].get<double>(), 0.3) << side;
+    for (const std::string f : {"_frames.png", "_bias.png", "_features.csv", "_replay.json"})
+      EXPECT_TRUE(fs::exists(dir_ / "run" / (side + f))) << side << f;
+    EXPECT_TRUE(fs::exists(dir_ / "run" / (std::string("run_") + side + ".avi"))) << side;
+  }
+  // The truth: the tool where the goal images were taught.
+  EXPECT_LT(s["runs"][0]["final_tool_error_m"].get<double>(), 0.003);
+  EXPECT_LT(s["runs"][0]["final_tool_error_deg"].get<double>(), 0.5);
+  // The right camera's recording replays to its live features.
+  const Result replay = run("replay run/right_replay.json --out rep -q");
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  EXPECT_EQ(slurp(dir_ / "rep" / "features.csv"), slurp(dir_ / "run" / "right_features.csv"));
+}
+
 TEST_F(App, ReplayingARecordedRunGivesTheLiveRunsFeatures) {
   write("rec.yaml", "measurement: {source: images, record_frames: true}\nsimulation: {max_iterations: 40}\n"
                     "perspective_baseline: false\n");

@@ -356,17 +356,18 @@ void MediaStaging::moveInto(const std::function<std::filesystem::path(const std:
 
 void writeImagingRecord(const std::function<std::filesystem::path(const std::string&)>& destination,
                         const ImagingOutcome& outcome, const CameraConfig& camera, const MeasurementConfig& config,
-                        const std::string& title) {
+                        const std::string& title, const std::string& prefix, const std::string& frames_folder) {
   if (!outcome.used) return;
   const DistortedCamera real = camera.makeReal();
   std::vector<const imaging::FrameSnapshot*> frames;
   for (const imaging::FrameSnapshot& f : outcome.frames) frames.push_back(&f);
-  if (!frames.empty()) imaging::writeFramesFigure(destination("frames.png"), frames, outcome.desired_real, title);
-  if (!outcome.detection.bias.empty()) writeBiasFigure(destination("bias.png"), outcome.detection, real, title);
+  if (!frames.empty())
+    imaging::writeFramesFigure(destination(prefix + "frames.png"), frames, outcome.desired_real, title);
+  if (!outcome.detection.bias.empty()) writeBiasFigure(destination(prefix + "bias.png"), outcome.detection, real, title);
   {
-    std::ofstream csv(destination("features.csv"));
+    std::ofstream csv(destination(prefix + "features.csv"));
     csv << featuresCsv(outcome.detections, real);
-    if (!csv) throw std::runtime_error("cannot write " + destination("features.csv").string());
+    if (!csv) throw std::runtime_error("cannot write " + destination(prefix + "features.csv").string());
   }
   // run.avi has the features drawn over the frames (for people, not for a detector): replay.json only with the
   // lossless frames.
@@ -377,13 +378,13 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
   const nlohmann::json replay = {
       {"name", title + "-replay"},
       {"description", "the frames this run recorded, through the same detector"},
-      {"frames", "frames/%06d.png"},
+      {"frames", frames_folder + "/%06d.png"},
       {"camera", camera.toJson()},
       {"detector", io::nameOf(config.detector, kDetectors)},
       {"start_pixels", start}};
-  std::ofstream out(destination("replay.json"));
+  std::ofstream out(destination(prefix + "replay.json"));
   out << replay.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write " + destination("replay.json").string());
+  if (!out) throw std::runtime_error("cannot write " + destination(prefix + "replay.json").string());
 }
 
 std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const DistortedCamera& camera) {

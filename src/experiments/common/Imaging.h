@@ -99,6 +99,7 @@ class MediaStaging {
   MediaStaging& operator=(const MediaStaging&) = delete;
   std::filesystem::path video() const { return dir_ / "run.avi"; }
   std::filesystem::path frames() const { return dir_ / "frames"; }
+  std::filesystem::path path(const std::string& name) const { return dir_ / name; }
   /// Moves everything staged to `destination(name)` (a RunFolder's path()).
   void moveInto(const std::function<std::filesystem::path(const std::string&)>& destination);
 
@@ -112,9 +113,12 @@ nlohmann::json measurementJson(const MeasurementConfig& config, const ImagingOut
 /// What an image run adds to its folder (nothing when the run was geometric): frames.png, bias.png,
 /// features.csv (the detector's pixels, featuresCsv) and, with record_frames, replay.json: the `uvs replay`
 /// scenario that runs the recorded frames through the same detector (run.avi, with its overlays, is for people).
+/// `prefix` starts every file name (a stereo rig's "left_", "right_"), `frames` names the recorded frames'
+/// folder in replay.json.
 void writeImagingRecord(const std::function<std::filesystem::path(const std::string&)>& destination,
                         const ImagingOutcome& outcome, const CameraConfig& camera, const MeasurementConfig& config,
-                        const std::string& title);
+                        const std::string& title, const std::string& prefix = "",
+                        const std::string& frames = "frames");
 
 /// The detector's real pixels and their ideal (undistorted) pixels, a row per frame: frame, u0, v0, u1, v1,
 /// ..., ideal_u0, ideal_v0, ... (empty cells where a point was not found or is outside the calibration).

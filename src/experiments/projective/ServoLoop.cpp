@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 namespace uvs::exp {
 
@@ -68,17 +69,34 @@ void scoreLoop(const ArmWorld& world, const ArmGoal& goal, ServoLoop& loop) {
 }  // namespace
 
 ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::ArmServoSettings& st, const Vector6& q0,
-                       const ArmGoal& goal, Random& rng, arm::ArmReference* reference) {
+                       const ArmGoal& goal, Random& rng, arm::ArmReference* reference, const ArmImaging* imaging) {
   ServoLoop loop;
   loop.gain = st.law.lambda;
   loop.adaptive = st.law.adaptive;
   arm::ArmServoController controller(jac, st, goal.measured_left, goal.measured_right, reference);
   SimulatedArm plant(q0, st.dt);
-  GeometricStereoSource source(world, plant, rng);
+  GeometricStereoSource geometric(world, plant, rng);
+  std::unique_ptr<StereoImaging> images;
+  if (imaging) {
+    images = std::make_unique<StereoImaging>(*imaging->config, world, [&world, &plant] { return world.arm(plant.joints()); },
+                                             imaging->views, imaging->seed, imaging->videos, imaging->frames);
+    images->setDesired(imaging->desired_left, imaging->desired_right);
+  }
+  arm::StereoPointSource& source = images ? static_cast<arm::StereoPointSource&>(*images) : geometric;
   const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, st.dt, [&](const arm::ArmPeriod& p) {
-    loop.samples.push_back(sampleOf(p, source));
+    if (!images) {
+      loop.samples.push_back(sampleOf(p, geometric));
+      return;
+    }
+    ServoSample smp = sampleOf(p, geometric);  // its truth is stale: the geometric source did not measure
+    markerPixels(world.arm, world.rig, world.markers, p.q, smp.left, smp.right);
+    loop.samples.push_back(std::move(smp));
   });
   loop.stop_reason = end.message;
+  if (images) {
+    if (end.stop == arm::ArmStop::features_lost) loop.stop_reason = images->problem();
+    loop.imaging = images->finish();
+  }
   loop.converged = end.stop == arm::ArmStop::converged;
   loop.diverged = end.stop == arm::ArmStop::diverged || end.stop == arm::ArmStop::no_jacobian;
   loop.features_lost = end.stop == arm::ArmStop::features_lost;

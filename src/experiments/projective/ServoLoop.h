@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/projective/StereoImaging.h"
 #include "uvs/arm/ArmServoController.h"
 #include "uvs/sim/ArmWorld.h"
 
@@ -44,6 +45,17 @@ struct ServoLoop {
   double max_condition = 0;
   int renewals = 0;             ///< Jacobians renewed after a stall (Broyden: probe rounds after the first)
   std::vector<ServoSample> samples;
+  StereoImagingOutcome imaging; ///< used = false for geometric loops
+};
+
+/// A loop measured on rendered images (StereoImaging): the scenario's measurement, the seed of its frames'
+/// noise, the flange poses that size the dots (start, goal), and where the recorded loop streams its media.
+struct ArmImaging {
+  const MeasurementConfig* config = nullptr;
+  std::uint64_t seed = 0;
+  std::vector<Eigen::Matrix4d> views;
+  std::array<std::filesystem::path, 2> videos, frames;  ///< empty: not recorded
+  Eigen::Matrix2Xd desired_left, desired_right;         ///< drawn on the frames (real pixels)
 };
 
 /// The goal of a loop: the images the controller servos to (measured once, teach-by-showing) and the ground
@@ -57,8 +69,10 @@ struct ArmGoal {
 };
 
 /// Runs one loop from q0 to the goal images with the controller of uvs::arm (Jacobian `jac`, an optional
-/// moving reference) on the simulated arm, and scores it against the truth.
+/// moving reference) on the simulated arm, and scores it against the truth. With `imaging` the rig measures
+/// on rendered images (the world's pixel noise is then not added: the images have their own).
 ServoLoop closeArmLoop(const sim::ArmWorld& world, arm::ArmImageJacobian& jac, const arm::ArmServoSettings& settings,
-                       const Vector6& q0, const ArmGoal& goal, sim::Random& rng, arm::ArmReference* reference = nullptr);
+                       const Vector6& q0, const ArmGoal& goal, sim::Random& rng, arm::ArmReference* reference = nullptr,
+                       const ArmImaging* imaging = nullptr);
 
 }  // namespace uvs::exp

@@ -19,7 +19,7 @@ using GoalPath = ProjectiveServoScenario::GoalPath;
 
 namespace {
 nlohmann::json loopJson(const ServoLoop& l) {
-  return {{"controller", l.controller},
+  nlohmann::json j = {{"controller", l.controller},
           {"gain", l.adaptive ? nlohmann::json("adaptive") : nlohmann::json(l.gain)},
           {"converged", l.converged},
           {"diverged", l.diverged},
@@ -41,6 +41,9 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"jacobian_renewals", l.renewals},
           {"singular_events", l.singular_events},
           {"max_condition", l.max_condition}};
+  if (l.imaging.left.used)
+    j["detection"] = {{"left", l.imaging.left.detection.toJson()}, {"right", l.imaging.right.detection.toJson()}};
+  return j;
 }
 }  // namespace
 
@@ -86,8 +89,19 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
                {"equally_good_configurations", res.planned_goal.solutions},
                {"path_duration_s", res.path_duration_s}};
   }
+  nlohmann::json measurement = {{"source", sc.measurement.images() ? "images" : "geometric"}};
+  if (res.images && !res.loops.empty()) {
+    // The recorded loop (the first projective one): each camera's detection against the true projections.
+    measurement = {{"left", measurementJson(sc.measurement, res.loops.front().imaging.left)},
+                   {"right", measurementJson(sc.measurement, res.loops.front().imaging.right)},
+                   {"source", "images"},
+                   {"detector", "dots"},
+                   {"recorded_loop", "the first projective loop"},
+                   {"broyden_probes", "geometric, with noise.sigma_px"}};
+  }
   return {{"scenario", sc.name},
           {"seed", sc.seed},
+          {"measurement", measurement},
           {"goal_path", toString(sc.goal_path)},
           {"planned_path", planned},
           {"model", model_source},
@@ -274,8 +288,18 @@ void writeSweepFigure(report::RunFolder& folder, const ProjectiveServoScenario& 
 
 void writeProjectiveServoRunFolder(const std::filesystem::path& out, const ProjectiveServoScenario& sc,
                                    const ProjectiveServoResult& res, const projective::ProjectiveModel& model,
-                                   const std::string& model_source) {
+                                   const std::string& model_source, MediaStaging* media) {
   report::RunFolder folder(out);
+  const auto in_folder = [&folder](const std::string& name) { return folder.path(name); };
+  if (media) media->moveInto(in_folder);
+  if (res.images && !res.loops.empty()) {
+    const ServoLoop& recorded = res.loops.front();
+    const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, 0.0);
+    writeImagingRecord(in_folder, recorded.imaging.left, rigCameraConfig(world.rig.left), sc.measurement,
+                       sc.name + " (left camera)", "left_", "frames_left");
+    writeImagingRecord(in_folder, recorded.imaging.right, rigCameraConfig(world.rig.right), sc.measurement,
+                       sc.name + " (right camera)", "right_", "frames_right");
+  }
   folder.writeJson("summary.json", projectiveServoSummary(sc, res, model_source));
   folder.writeJson("scenario.json", sc.toJson());
   folder.writeJson("model.json", io::projectiveModelToJson(model));

@@ -16,6 +16,6 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
                                       const std::string& model_source);
 void writeProjectiveServoRunFolder(const std::filesystem::path& out, const ProjectiveServoScenario& sc,
                                    const ProjectiveServoResult& result, const projective::ProjectiveModel& model,
-                                   const std::string& model_source);
+                                   const std::string& model_source, MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

@@ -21,24 +21,32 @@ using GoalPath = ProjectiveServoScenario::GoalPath;
 
 namespace {
 
+// The flange's goal pose: at the goal configuration, or displaced from the start by goal_pose.
+Eigen::Matrix4d goalToolPose(const ProjectiveServoScenario& sc, const ArmWorld& world) {
+  if (!sc.goal_pose) return world.arm(sc.goal);
+  Eigen::Matrix4d dT = Eigen::Matrix4d::Identity();
+  const Eigen::Vector3d w = sc.goal_pose->tail<3>();
+  if (w.norm() > 0) dT.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  dT.topRightCorner<3, 1>() = sc.goal_pose->head<3>();
+  return world.arm(sc.start) * dT;
+}
+
 // Teach by showing: the goal images, measured once with the run's noise, at the goal configuration or
 // reprojected from the goal pose.
-ArmGoal showGoal(const ProjectiveServoScenario& sc, const ArmWorld& world) {
+ArmGoal showGoal(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmImaging* imaging) {
   Random goal_rng(sc.seed);
   ArmGoal goal;
-  if (sc.goal_pose) {
-    Eigen::Matrix4d dT = Eigen::Matrix4d::Identity();
-    const Eigen::Vector3d w = sc.goal_pose->tail<3>();
-    if (w.norm() > 0) dT.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-    dT.topRightCorner<3, 1>() = sc.goal_pose->head<3>();
-    goal.tool_pose = world.arm(sc.start) * dT;
-  } else {
-    goal.q = sc.goal;
-    goal.tool_pose = world.arm(sc.goal);
-  }
+  goal.tool_pose = goalToolPose(sc, world);
+  if (!sc.goal_pose) goal.q = sc.goal;
   if (!world.observeAtPose(goal.tool_pose, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
     throw InputError(sc.goal_pose ? "goal_pose: a marker is behind a camera or outside its image at the goal pose"
                                   : "goal_deg: a marker is behind a camera or outside its image at the goal configuration");
+  if (imaging) {
+    StereoImaging teach(*imaging->config, world, [&goal] { return goal.tool_pose; }, imaging->views, imaging->seed ^ 0x7EAC4ULL);
+    std::string problem;
+    if (!teach.detectAt(goal.tool_pose, goal.measured_left, goal.measured_right, problem))
+      throw Declined("the goal images: " + problem + ": refused before moving");
+  }
   return goal;
 }
 
@@ -137,9 +145,9 @@ std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario
 }
 
 // The baselines at one gain: the projective law again, the miscalibrated metric IBVS (and its sweep), Broyden.
-void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal,
-                  const arm::ArmServoSettings& st, const std::function<Random()>& loopRng,
-                  ProjectiveServoResult& res) {
+void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmWorld& probe_world,
+                  const ArmGoal& goal, const arm::ArmServoSettings& st, const std::function<Random()>& loopRng,
+                  const ArmImaging* imaging, ProjectiveServoResult& res) {
   arm::ArmServoSettings sb = st;
   sb.law.lambda = sc.baseline_gain;
   // The miscalibration's signs and directions come from the seed; every level scales the same pattern.
@@ -147,12 +155,12 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
   if (sc.metric_baseline) {
     MetricImageJacobian jac(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, 1.0, pattern));
     Random rng = loopRng();
-    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng));
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging));
     res.baselines.back().controller = "metric-ibvs";
     for (double level : sc.sweep) {
       MetricImageJacobian js(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, level, pattern));
       Random rs = loopRng();
-      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, goal, rs));
+      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, goal, rs, nullptr, imaging));
       res.sweep.back().controller = "metric-ibvs x" + numberText(level);
     }
   }
@@ -161,25 +169,37 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
     BroydenOptions bo;
     bo.min_step = sc.broyden_min_step;
     bo.weight = sc.broyden_weight;
-    BroydenImageJacobian jac(probeJacobian(world, sc.start, sc.probe_step, rng), bo,
-                             [&](const Vector6& q) { return probeJacobian(world, q, sc.probe_step, rng); });
-    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng));
+    BroydenImageJacobian jac(probeJacobian(probe_world, sc.start, sc.probe_step, rng), bo,
+                             [&](const Vector6& q) { return probeJacobian(probe_world, q, sc.probe_step, rng); });
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging));
     res.baselines.back().controller = "broyden";
   }
 }
 
 }  // namespace
 
-ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model) {
+ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
+                                         MediaStaging* media) {
   if (model.joints() != 6)
     throw InputError("model: has " + std::to_string(model.joints()) + " joints, the arm has 6");
   if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()))
     throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
                      std::to_string(sc.markers.size()));
-  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, sc.sigma_px);
-  const ArmGoal goal = showGoal(sc, world);
+  const bool on_images = sc.measurement.images();
+  // On images the frames carry their own noise: the world adds none (Broyden's geometric probes keep sigma_px).
+  const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, on_images ? 0.0 : sc.sigma_px);
+  ArmImaging imaging;
+  imaging.config = &sc.measurement;
+  imaging.seed = sc.seed;
+  if (on_images) imaging.views = {world.arm(sc.start), goalToolPose(sc, world)};
+  const ArmImaging* loop_imaging = on_images ? &imaging : nullptr;
+  const ArmGoal goal = showGoal(sc, world, loop_imaging);
+  imaging.desired_left = goal.measured_left;
+  imaging.desired_right = goal.measured_right;
+  const ArmWorld probe_world = on_images ? ArmWorld::of(sc.arm, sc.markers, sc.sigma_px) : world;
   const arm::ArmServoSettings st = servoSettings(sc);
   ProjectiveServoResult res;
+  res.images = on_images;
   startOffsets(sc, world, goal, res);
   const std::unique_ptr<arm::PlannedGoalPath> path = planGoalPath(sc, model, goal, st, world.rig, res);
 
@@ -194,7 +214,13 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     s.law.slope = law.slope;
     ProjectiveImageJacobian jac(model);
     Random rng = loopRng();
-    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path.get());
+    // The first projective loop is the one recorded.
+    ArmImaging recorded = imaging;
+    if (media && res.loops.empty()) {
+      if (sc.measurement.video) recorded.videos = {media->path("run_left.avi"), media->path("run_right.avi")};
+      if (sc.measurement.record_frames) recorded.frames = {media->path("frames_left"), media->path("frames_right")};
+    }
+    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path.get(), on_images ? &recorded : nullptr);
     l.controller = "projective";
     return l;
   };
@@ -216,7 +242,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   base.lambda = sc.baseline_gain;
   stream = 100;
   res.baselines.push_back(projectiveLoop(base));
-  runBaselines(sc, world, goal, st, loopRng, res);
+  runBaselines(sc, world, probe_world, goal, st, loopRng, loop_imaging, res);
   return res;
 }
 

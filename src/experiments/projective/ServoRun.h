@@ -18,10 +18,15 @@ struct ProjectiveServoResult {
   double start_error_px = 0, start_tool_offset_m = 0, start_tool_offset_deg = 0;
   projective::ImageInverseResult planned_goal;  ///< goal_path planned: the estimated goal configuration
   double path_duration_s = 0;
+  bool images = false;               ///< measured on rendered images
 };
 
 /// \throws InputError when the model does not match the scenario (joints, markers); Declined when the
 /// planned goal path is refused before moving (no goal configuration for the goal images, or the model
 /// predicts a marker leaving an image along it).
-ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model);
+/// With `measurement.source: images` every loop measures on rendered images (StereoImaging.h), the goal images
+/// are taught on images, and the first projective loop streams its left and right videos (and frames) into
+/// `media` (may be null). Broyden's probe moves stay geometric (with noise.sigma_px).
+ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
+                                         MediaStaging* media = nullptr);
 }  // namespace uvs::exp

@@ -137,6 +137,7 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
     n.number("sigma_px", s.sigma_px, 0.0, 100.0);
     n.finish();
   }
+  s.measurement.read(r.child("measurement"), false);
   readBaselines(r.child("baselines"), s);
   {
     ObjectReader st = r.child("study");
@@ -178,6 +179,7 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
             {"singular_condition", singular_condition}, {"goal_path", toString(goal_path)},
             {"path_duration_s", path_duration_s}, {"joint_limits", nameOf(joint_limit_mode, kLimitModes)}}},
           {"noise", {{"sigma_px", sigma_px}}},
+          {"measurement", measurement.toJson()},
           {"baselines",
            {{"gain", baseline_gain},
             {"metric_ibvs",

@@ -33,7 +33,9 @@
 /// adaptive_gain: {enabled, at_zero, at_infinity, slope_at_zero}   one more loop (vpAdaptiveGain's lambda(|e|∞))
 /// control: {dt, max_time_s, convergence_px, max_joint_speed, damping, limit_avoidance, singular_condition,
 ///           goal_path: direct | planned, path_duration_s, joint_limits: clamp | scale}
-/// noise: {sigma_px}
+/// noise: {sigma_px}            (geometric: the pixel noise; on images: the detection noise the stop allows for)
+/// measurement: {source: geometric | images, ...}   (experiments/common/Imaging.h; dots only): images render
+///            the markers as dots seen by both cameras (StereoImaging.h); every loop then runs on images
 /// baselines: {gain,
 ///             metric_ibvs: {enabled, intrinsics_error, link_length_error, rig_rotation_error_deg,
 ///                           rig_translation_error_m, sweep: [levels]},
@@ -48,6 +50,7 @@
 #include <vector>
 
 #include "experiments/common/Config.h"
+#include "experiments/common/Imaging.h"
 #include "uvs/io/ScenarioReader.h"
 #include "uvs/projective/ProjectiveServo.h"
 #include "uvs/sim/ArmWorld.h"
@@ -79,6 +82,7 @@ struct ProjectiveServoScenario {
       projective::ProjectiveServoOptions::JointLimitMode::clamp;
   double path_duration_s = 0.0;
   double sigma_px = 0.1;
+  MeasurementConfig measurement;
   double baseline_gain = 0.5;
   bool metric_baseline = true;
   sim::Miscalibration miscalibration;
