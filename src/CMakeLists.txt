@@ -62,7 +62,7 @@ uvs_add_library(sim
 # What only the command-line program needs (scenario, run, report of each experiment): not installed.
 add_library(uvs_experiments STATIC
   experiments/common/Config.cpp experiments/common/Imaging.cpp
-  experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp
+  experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp experiments/ibvs/BiasStudy.cpp
   experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
   experiments/plan/PlanStudy.cpp
   experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp

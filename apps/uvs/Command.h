@@ -82,6 +82,7 @@ std::unique_ptr<Command> makeHomographyStudyCommand();
 std::unique_ptr<Command> makePlanStudyCommand();
 std::unique_ptr<Command> makeStudyMergeCommand();
 std::unique_ptr<Command> makeReplayCommand();
+std::unique_ptr<Command> makeBiasCommand();
 std::vector<std::unique_ptr<Command>> makeProjectiveCommands();  ///< calibrate, servo, study
 
 }  // namespace uvs::app

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   for (auto& c : makeProjectiveCommands()) commands.push_back(std::move(c));
   commands.push_back(makeStudyMergeCommand());
   commands.push_back(makeReplayCommand());
+  commands.push_back(makeBiasCommand());
 
   // A command's path names its parents: a parent that is not a command itself ("projective", "study") is a
   // group that needs one of its subcommands; "plan" is both a command and the parent of "plan study".

@@ -70,6 +70,35 @@ float bilinear(const vpImage<unsigned char>& T, float x, float y) {
 
 }  // namespace
 
+bool diskImageCentroid(const DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
+                       Eigen::Vector2d& centroid, int samples) {
+  const Eigen::Vector3d c = toCamera(cMw, disk.centre), n = rotate(cMw, disk.normal).normalized();
+  Eigen::Vector3d a, b;
+  planeAxes(n, a, b);
+  double area = 0.0, cx = 0.0, cy = 0.0;
+  Eigen::Vector2d first, prev, p;
+  for (int k = 0; k <= samples; ++k) {
+    if (k < samples) {
+      const double phi = 2.0 * EIGEN_PI * k / samples;
+      if (!camera.project(c + disk.radius * (std::cos(phi) * a + std::sin(phi) * b), p)) return false;
+    } else {
+      p = first;
+    }
+    if (k == 0) {
+      first = p;
+    } else {  // the edge prev -> p of the boundary polygon
+      const double cross = prev.x() * p.y() - p.x() * prev.y();
+      area += cross;
+      cx += (prev.x() + p.x()) * cross;
+      cy += (prev.y() + p.y()) * cross;
+    }
+    prev = p;
+  }
+  if (!(std::abs(area) > 0.0)) return false;
+  centroid = Eigen::Vector2d(cx, cy) / (3.0 * area);
+  return true;
+}
+
 void SensorModel::validate() const {
   require(supersampling >= 1 && supersampling <= 8, "supersampling must be in [1, 8]");
   require(std::isfinite(blur_sigma_px) && blur_sigma_px >= 0.0 && blur_sigma_px <= 20.0,

@@ -216,6 +216,29 @@ TEST_F(App, ProjectiveServoOnRenderedImagesFromBothCamerasConverges) {
   EXPECT_EQ(slurp(dir_ / "rep" / "features.csv"), slurp(dir_ / "run" / "right_features.csv"));
 }
 
+TEST_F(App, TheFisheyeCentroidBiasIsTheOutlinesAndGrowsWithTheDotsArea) {
+  const Result r = run("bias --out bias -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "bias" / "summary.json"));
+  const nlohmann::json& radii = s["radii"];
+  ASSERT_EQ(radii.size(), 3u);
+  for (const auto& k : radii) EXPECT_EQ(k["dots"], 63);
+  // The outline's centroid moves from the projected centre as the square of the radius (a second-order
+  // effect of the projection's curvature): x4 for each doubling.
+  for (int k = 0; k < 2; ++k) {
+    const double ratio = radii[k + 1]["max_area_centroid_bias_px"].get<double>() / radii[k]["max_area_centroid_bias_px"].get<double>();
+    EXPECT_GT(ratio, 3.0) << k;
+    EXPECT_LT(ratio, 5.0) << k;
+  }
+  // At the largest dots vpDot2 sees that bias (several tenths of a pixel at the border) and agrees with the
+  // outline's centroid to a fraction of it.
+  EXPECT_GT(radii[2]["max_bias_px"].get<double>(), 0.3);
+  EXPECT_LT(radii[2]["max_detector_error_px"].get<double>(), 0.25);
+  ASSERT_EQ(s["loops"].size(), 4u);
+  for (const auto& l : s["loops"]) EXPECT_EQ(l["converged"], true) << l["loop"];
+  EXPECT_TRUE(fs::exists(dir_ / "bias" / "bias.png"));
+}
+
 TEST_F(App, ReplayingARecordedRunGivesTheLiveRunsFeatures) {
   write("rec.yaml", "measurement: {source: images, record_frames: true}\nsimulation: {max_iterations: 40}\n"
                     "perspective_baseline: false\n");

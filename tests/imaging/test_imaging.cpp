@@ -168,28 +168,11 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
 }
 
 // The centroid of the region bounded by the projected outline of a disk (Green's theorem on 4096 projected
-// boundary points): an independent computation of where the image of a disk has its centre of area.
+// boundary points): a computation independent of the renderer's ray casting.
 Vector2d projectedDiskCentroid(const DistortedCamera& cam, const imaging::Disk& d) {
-  Vector3d a = d.normal.cross(Vector3d::UnitX());
-  if (a.norm() < 0.1) a = d.normal.cross(Vector3d::UnitY());
-  a.normalize();
-  const Vector3d b = d.normal.cross(a);
-  const int n = 4096;
-  std::vector<Vector2d> poly(n);
-  for (int k = 0; k < n; ++k) {
-    const double phi = 2 * EIGEN_PI * k / n;
-    EXPECT_TRUE(cam.project(d.centre + d.radius * (std::cos(phi) * a + std::sin(phi) * b), poly[std::size_t(k)]));
-  }
-  double A = 0, cx = 0, cy = 0;
-  for (int k = 0; k < n; ++k) {
-    const Vector2d& p = poly[std::size_t(k)];
-    const Vector2d& q = poly[std::size_t((k + 1) % n)];
-    const double cross = p.x() * q.y() - q.x() * p.y();
-    A += cross;
-    cx += (p.x() + q.x()) * cross;
-    cy += (p.y() + q.y()) * cross;
-  }
-  return Vector2d(cx, cy) / (3.0 * A);
+  Vector2d c;
+  EXPECT_TRUE(imaging::diskImageCentroid(cam, vpHomogeneousMatrix(), d, c));
+  return c;
 }
 
 // Intensity-weighted centroid of the rendered disk (background subtracted).

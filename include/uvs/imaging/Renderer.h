@@ -69,6 +69,14 @@ struct SensorModel {
   static SensorModel typical();
 };
 
+/// Where the image of a disk has its centre of area: the centroid of the region its projected boundary encloses
+/// (Green's theorem over `samples` boundary points, the disk in the world frame, seen from cMw). That is what an
+/// ideal blob detector measures, and it is not the projection of the disk's centre unless the projection is
+/// affine over the disk (a perspective camera looking straight at it): the centroid bias of a fisheye. False
+/// (centroid untouched) when a boundary point does not project.
+bool diskImageCentroid(const DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
+                       Eigen::Vector2d& centroid, int samples = 4096);
+
 class Renderer {
  public:
   /// Lifts every pixel of the camera (width x height rays). \throws std::invalid_argument (sensor out of range).

@@ -28,6 +28,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr NamedValue<MeasurementConfig::Source> kSources[] = {{"geometric", MeasurementConfig::Source::geometric},
                                                               {"images", MeasurementConfig::Source::images}};
 constexpr const auto& kDetectors = kDetectorNames;
+constexpr NamedValue<MeasurementConfig::Desired> kDesired[] = {{"taught", MeasurementConfig::Desired::taught},
+                                                               {"projected", MeasurementConfig::Desired::projected}};
 
 Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& w_X) {
   Eigen::Vector3d c;
@@ -36,8 +38,11 @@ Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& 
 }
 }  // namespace
 
-void MeasurementConfig::read(ObjectReader r, bool allow_apriltag) {
+void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_desired) {
   r.choice("source", source, kSources);
+  if (r.has("desired") && !allow_desired)
+    r.fail("desired", "this experiment's goal images are not one desired image (it takes no desired key)");
+  r.choice("desired", desired, kDesired);
   r.choice("detector", detector, kDetectors);
   if (detector == Detector::apriltag && !allow_apriltag)
     r.fail("detector", "apriltag needs a planar target (uvs homography); use dots");
@@ -84,6 +89,7 @@ nlohmann::json MeasurementConfig::toJson() const {
                       {"vignetting", sensor.vignetting},
                       {"video", video},
                       {"record_frames", record_frames}};
+  if (desired != Desired::taught) j["desired"] = io::nameOf(desired, kDesired);  // only where it was allowed
   if (dot_radius_m > 0.0) j["dot_radius_m"] = dot_radius_m;
   if (dot_normal) j["dot_normal"] = {dot_normal->x(), dot_normal->y(), dot_normal->z()};
   if (!texture.empty()) j["texture"] = texture;

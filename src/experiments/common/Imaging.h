@@ -17,6 +17,8 @@
 ///   supersampling: 1..8 (3)   blur_sigma_px: (0.7)   noise_sigma: gray levels (2)   vignetting: [0, 1) (0.15)
 ///   video: bool (true)              (run.avi, MJPG)
 ///   record_frames: bool (false)     (frames/%06d.png, lossless, and replay.json: `uvs replay run/replay.json`)
+///   desired: taught | projected     (uvs ibvs, uvs homography: the desired image detected at the goal, or the
+///                                    true projections; see Desired)
 /// \endcode
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -52,10 +54,15 @@ struct MeasurementConfig {
   imaging::SensorModel sensor = imaging::SensorModel::typical();
   bool video = true;
   bool record_frames = false;
+  /// The desired image of a loop on images: taught (rendered and detected at the desired pose: the detector's
+  /// bias is in both images and cancels at the goal) or projected (the true projections of the points, as a
+  /// model would predict them: the bias is not corrected, and moves the goal the loop converges to).
+  enum class Desired { taught, projected } desired = Desired::taught;
 
   bool images() const { return source == Source::images; }
-  /// `allow_apriltag`: whether the experiment has a planar target for it. \throws InputError.
-  void read(io::ObjectReader r, bool allow_apriltag);
+  /// `allow_apriltag`: whether the experiment has a planar target for it; `allow_desired`: whether it takes
+  /// `desired` (a loop with one desired image). \throws InputError.
+  void read(io::ObjectReader r, bool allow_apriltag, bool allow_desired = false);
   nlohmann::json toJson() const;
 };
 

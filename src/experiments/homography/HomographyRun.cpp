@@ -87,15 +87,19 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
         std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), vpHomogeneousMatrix()}, Eigen::Vector3d::Zero(),
         cMw, seed, Eigen::Matrix2Xd(), media && config.video ? media->video() : std::filesystem::path(),
         media && config.record_frames ? media->frames() : std::filesystem::path());
-    Eigen::Matrix2Xd taught, taught_real;
-    std::string problem;
-    if (!imaging->detectAt(vpHomogeneousMatrix(), taught, taught_real, problem)) {
-      out.failure = "the reference image: " + problem;
-      out.imaging = imaging->finish();
-      return out;
+    if (config.desired == MeasurementConfig::Desired::taught) {
+      Eigen::Matrix2Xd taught, taught_real;
+      std::string problem;
+      if (!imaging->detectAt(vpHomogeneousMatrix(), taught, taught_real, problem)) {
+        out.failure = "the reference image: " + problem;
+        out.imaging = imaging->finish();
+        return out;
+      }
+      for (int i = 0; i < n; ++i) m_star.col(i) = est.pixelToNormalized(taught.col(i));
+      if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
+    } else if (imaging->recorder()) {  // the projections (m_star above) stay the reference image
+      imaging->recorder()->setDesired(imaging->project(vpHomogeneousMatrix()));
     }
-    for (int i = 0; i < n; ++i) m_star.col(i) = est.pixelToNormalized(taught.col(i));
-    if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
   }
   PointSource& source = imaging ? imaging->source() : static_cast<PointSource&>(geometric);
   homography::HomographyController controller(est, m_star, sc.controllerOptions(mode));

@@ -134,7 +134,7 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
     c.finish();
   }
   s.noise.read(r.child("noise"));
-  s.measurement.read(r.child("measurement"), true);
+  s.measurement.read(r.child("measurement"), true, true);
   if (s.measurement.images() && s.measurement.detector == MeasurementConfig::Detector::apriltag) {
     // The tag's corners replace the points (idempotent: the corners' own tag is the same square), once the
     // points are known to be a planar target.

@@ -91,17 +91,21 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
         sc.measurement, real, points, std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), sc.desired.wMc().inverse()}, facing, cMw, seed, Eigen::Matrix2Xd(),
         media && sc.measurement.video ? media->video() : std::filesystem::path(),
         media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
-    Eigen::Matrix2Xd taught, taught_real;
-    std::string problem;
-    if (!imaging->detectAt(sc.desired.wMc().inverse(), taught, taught_real, problem)) {
-      out.features_lost = true;
-      out.lost_iteration = 0;
-      out.failure = "the desired image: " + problem;
-      out.imaging = imaging->finish();
-      return out;
+    if (sc.measurement.desired == MeasurementConfig::Desired::taught) {
+      Eigen::Matrix2Xd taught, taught_real;
+      std::string problem;
+      if (!imaging->detectAt(sc.desired.wMc().inverse(), taught, taught_real, problem)) {
+        out.features_lost = true;
+        out.lost_iteration = 0;
+        out.failure = "the desired image: " + problem;
+        out.imaging = imaging->finish();
+        return out;
+      }
+      out.desired_pixels = taught;
+      if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
+    } else if (imaging->recorder()) {  // the true projections (desiredImage) stay the desired image
+      imaging->recorder()->setDesired(imaging->project(sc.desired.wMc().inverse()));
     }
-    out.desired_pixels = taught;
-    if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
     ranged = std::make_unique<RangesFromTruth>(imaging->source(), points, cMw);
   }
   PointSource& source = ranged ? static_cast<PointSource&>(*ranged) : geometric;

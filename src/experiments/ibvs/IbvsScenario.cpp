@@ -60,7 +60,7 @@ IbvsScenario IbvsScenario::fromJson(const nlohmann::json& doc, const std::string
     c.finish();
   }
   s.noise.read(r.child("noise"));
-  s.measurement.read(r.child("measurement"), false);
+  s.measurement.read(r.child("measurement"), false, true);
   r.boolean("perspective_baseline", s.perspective_baseline);
   r.finish();
   for (std::size_t i = 0; i < s.points.size(); ++i)

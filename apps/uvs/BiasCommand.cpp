@@ -1,0 +1,61 @@
+// uvs bias: the centroid bias of dots through the scenario's camera, and its effect on the IBVS loop.
+#include "Command.h"
+#include "experiments/ibvs/BiasStudy.h"
+
+namespace uvs::app {
+
+namespace {
+
+class BiasCommand final : public Command {
+ public:
+  BiasCommand() : Command(spec()) {}
+
+ protected:
+  int run() override {
+    exp::IbvsScenario sc = scenario(exp::IbvsScenario::defaults(), exp::IbvsScenario::fromJson);
+    if (dumped(sc.toJson())) return kSuccess;
+    sc.checkGeometry(options().source());
+    const exp::BiasStudyResult res = exp::runBiasStudy(sc);
+    exp::writeBiasStudyFolder(options().out, sc, res);
+    say("uvs bias: %s: dots at %.2f m across the %dx%d image (xi = %g)\n", sc.name.c_str(), res.range_m,
+        sc.camera.width, sc.camera.height, sc.camera.xi);
+    for (double r : res.radii_m) {
+      double max_bias = 0, max_area = 0;
+      for (const auto& b : res.dots)
+        if (b.radius_m == r && b.detected.allFinite()) {
+          max_bias = std::max(max_bias, (b.detected - b.projected).norm());
+          max_area = std::max(max_area, (b.area_centroid - b.projected).norm());
+        }
+      say("uvs bias: radius %.3g m: detected centroid - projected centre up to %.3g px (outline centroid %.3g px)\n", r,
+          max_bias, max_area);
+    }
+    for (const auto& l : res.loops) {
+      if (l.converged)
+        say("uvs bias: loop, %s: converged, final pose error %.3g mm, %.3g deg\n", l.label.c_str(),
+            1e3 * l.translation_error_m, l.rotation_error_deg);
+      else
+        say("uvs bias: loop, %s: %s\n", l.label.c_str(), l.failure.c_str());
+    }
+    if (res.lost > 0) say("uvs bias: %d grid dots not found (summary.json names them)\n", res.lost);
+    say("uvs bias: run folder %s\n", options().out.c_str());
+    return kSuccess;
+  }
+
+ private:
+  static CommandSpec spec() {
+    CommandSpec s{{"bias"},
+                  "The centroid bias of round dots through the scenario's camera (a grid across the image, three dot "
+                  "sizes, vpDot2 against the projected centre and the outline's centroid) and its effect on the "
+                  "IBVS loop (desired image taught or projected)",
+                  "uvs ibvs's embedded scenario",
+                  "runs/bias"};
+    s.seeded = true;
+    return s;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Command> makeBiasCommand() { return std::make_unique<BiasCommand>(); }
+
+}  // namespace uvs::app

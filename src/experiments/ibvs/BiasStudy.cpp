@@ -1,0 +1,270 @@
+#include "experiments/ibvs/BiasStudy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "experiments/common/Imaging.h"
+#include "experiments/ibvs/IbvsRun.h"
+#include "uvs/imaging/Detection.h"
+#include "uvs/imaging/Renderer.h"
+#include "uvs/report/Csv.h"
+#include "uvs/report/Plot.h"
+#include "uvs/report/RunFolder.h"
+
+namespace uvs::exp {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kColumns = 9, kRows = 7;
+
+// The grid: dots at `range` along the rays of a kColumns x kRows grid of pixels over the image (those the
+// camera can lift), facing the camera centre.
+std::vector<imaging::Disk> gridDots(const DistortedCamera& cam, double range, double radius) {
+  std::vector<imaging::Disk> dots;
+  const double mu = 0.06 * cam.width(), mv = 0.06 * cam.height();
+  for (int r = 0; r < kRows; ++r)
+    for (int c = 0; c < kColumns; ++c) {
+      const Eigen::Vector2d p(mu + (cam.width() - 1 - 2 * mu) * c / (kColumns - 1),
+                              mv + (cam.height() - 1 - 2 * mv) * r / (kRows - 1));
+      Eigen::Vector3d ray;
+      if (!cam.lift(p, ray) || !(ray.norm() > 0)) continue;
+      ray.normalize();
+      imaging::Disk d;
+      d.centre = range * ray;
+      d.normal = -ray;
+      d.radius = radius;
+      d.intensity = 0.85;
+      dots.push_back(d);
+    }
+  return dots;
+}
+}  // namespace
+
+BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
+  BiasStudyResult res;
+  const DistortedCamera cam = sc.camera.makeReal();
+  const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
+  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(sc.points.size()));
+  std::vector<double> ranges;
+  for (std::size_t i = 0; i < sc.points.size(); ++i) {
+    points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
+    const vpColVector X = cdMw * vpColVector({sc.points[i].x(), sc.points[i].y(), sc.points[i].z(), 1.0});
+    ranges.push_back(std::sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]));
+  }
+  std::nth_element(ranges.begin(), ranges.begin() + static_cast<long>(ranges.size() / 2), ranges.end());
+  res.range_m = ranges[ranges.size() / 2];
+  res.scene_dot_radius_m = sc.measurement.dot_radius_m > 0
+                               ? sc.measurement.dot_radius_m
+                               : automaticDotRadius(points, {sc.initial.wMc().inverse(), cdMw});
+  res.radii_m = {res.scene_dot_radius_m, 2 * res.scene_dot_radius_m, 4 * res.scene_dot_radius_m};
+
+  imaging::SensorModel clean = sc.measurement.sensor;
+  clean.noise_sigma = 0.0;
+  imaging::Renderer clean_renderer(cam, clean), noisy_renderer(cam, sc.measurement.sensor);
+  const vpHomogeneousMatrix identity;  // the dots are given in the camera frame
+  for (double radius : res.radii_m) {
+    imaging::Scene scene;
+    scene.disks = gridDots(cam, res.range_m, radius);
+    const Eigen::Index n = static_cast<Eigen::Index>(scene.disks.size());
+    Eigen::Matrix2Xd projected(2, n), area(2, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const imaging::Disk& d = scene.disks[static_cast<std::size_t>(i)];
+      Eigen::Vector2d p, a;
+      projected.col(i) = cam.project(d.centre, p) ? p : Eigen::Vector2d(kNaN, kNaN);
+      area.col(i) = imaging::diskImageCentroid(cam, identity, d, a) ? a : Eigen::Vector2d(kNaN, kNaN);
+    }
+    vpImage<unsigned char> I;
+    clean_renderer.render(scene, identity, 1, I);
+    // One tracker per dot: a grid dot lost (too small, at the border of the domain) does not lose the others.
+    std::vector<Eigen::Vector2d> detected(static_cast<std::size_t>(n), Eigen::Vector2d(kNaN, kNaN));
+    std::vector<std::vector<Eigen::Vector2d>> noisy(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      imaging::DotTracker tracker;
+      if (!tracker.initialise(I, projected.col(i))) {
+        ++res.lost;
+        res.problems.push_back("radius " + std::to_string(radius) + " m, grid dot " + std::to_string(i) + ": " +
+                               tracker.problem());
+        continue;
+      }
+      detected[static_cast<std::size_t>(i)] = tracker.pixels().col(0);
+    }
+    for (int f = 0; f < noisy_frames; ++f) {
+      noisy_renderer.render(scene, identity, std::uint64_t(f) + 2, I);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (!detected[static_cast<std::size_t>(i)].allFinite()) continue;
+        imaging::DotTracker tracker;
+        if (tracker.initialise(I, projected.col(i))) noisy[static_cast<std::size_t>(i)].push_back(tracker.pixels().col(0));
+      }
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      BiasDot b;
+      b.radius_m = radius;
+      b.projected = projected.col(i);
+      b.detected = detected[static_cast<std::size_t>(i)];
+      b.area_centroid = area.col(i);
+      const auto& s = noisy[static_cast<std::size_t>(i)];
+      if (s.size() > 1) {
+        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+        for (const auto& p : s) mean += p / double(s.size());
+        double ss = 0;
+        for (const auto& p : s) ss += (p - mean).squaredNorm();
+        b.noise_sd_px = std::sqrt(ss / (2.0 * double(s.size() - 1)));
+      } else {
+        b.noise_sd_px = kNaN;
+      }
+      res.dots.push_back(b);
+    }
+  }
+
+  // The loops: sensor noise off / on, desired image taught / projected.
+  for (const bool noise : {false, true})
+    for (const bool projected : {false, true}) {
+      IbvsScenario s = sc;
+      s.measurement.source = MeasurementConfig::Source::images;
+      s.measurement.video = false;
+      s.measurement.record_frames = false;
+      if (!noise) s.measurement.sensor.noise_sigma = 0.0;
+      s.measurement.desired = projected ? MeasurementConfig::Desired::projected : MeasurementConfig::Desired::taught;
+      const IbvsOutcome o = simulateIbvs(s, s.camera.make(), s.seed);
+      BiasLoop l;
+      l.noise = noise;
+      l.projected_desired = projected;
+      l.label = std::string(noise ? "sensor noise" : "no sensor noise") + ", desired " + (projected ? "projected" : "taught");
+      l.converged = o.converged;
+      l.translation_error_m = o.final_translation_error_m;
+      l.rotation_error_deg = o.final_rotation_error_deg;
+      l.detection_rms_px = o.imaging.detection.rms_px;
+      l.failure = o.failure;
+      res.loops.push_back(l);
+    }
+  return res;
+}
+
+void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& sc, const BiasStudyResult& res) {
+  using namespace uvs::report;
+  RunFolder folder(out);
+  const DistortedCamera cam = sc.camera.makeReal();
+  const Eigen::Vector2d pp(cam.ideal().u0(), cam.ideal().v0());
+  CsvTable csv({"radius_m", "u_projected", "v_projected", "u_detected", "v_detected", "u_area_centroid",
+                "v_area_centroid", "distance_from_principal_point_px", "bias_px", "area_bias_px", "detector_error_px",
+                "noise_sd_px"});
+  nlohmann::json per_radius = nlohmann::json::array();
+  for (double radius : res.radii_m) {
+    double max_bias = 0, sum_bias = 0, max_area = 0, max_detector = 0, sum_sd = 0;
+    int n = 0, nsd = 0;
+    for (const BiasDot& b : res.dots) {
+      if (b.radius_m != radius) continue;
+      const double bias = (b.detected - b.projected).norm(), area = (b.area_centroid - b.projected).norm();
+      const double detector = (b.detected - b.area_centroid).norm();
+      csv.addRow({radius, b.projected.x(), b.projected.y(), b.detected.x(), b.detected.y(), b.area_centroid.x(),
+                  b.area_centroid.y(), (b.projected - pp).norm(), bias, area, detector, b.noise_sd_px});
+      if (!b.detected.allFinite()) continue;
+      max_bias = std::max(max_bias, bias);
+      max_area = std::max(max_area, area);
+      max_detector = std::max(max_detector, detector);
+      sum_bias += bias;
+      ++n;
+      if (std::isfinite(b.noise_sd_px)) sum_sd += b.noise_sd_px, ++nsd;
+    }
+    per_radius.push_back({{"dot_radius_m", radius},
+                          {"dots", n},
+                          {"max_bias_px", max_bias},
+                          {"mean_bias_px", n ? sum_bias / n : 0.0},
+                          {"max_area_centroid_bias_px", max_area},
+                          {"max_detector_error_px", max_detector},
+                          {"mean_noise_sd_px", nsd ? sum_sd / nsd : 0.0}});
+  }
+  nlohmann::json loops = nlohmann::json::array();
+  for (const BiasLoop& l : res.loops)
+    loops.push_back({{"loop", l.label},
+                     {"converged", l.converged},
+                     {"final_translation_error_m", l.translation_error_m},
+                     {"final_rotation_error_deg", l.rotation_error_deg},
+                     {"detection_rms_px", l.detection_rms_px},
+                     {"failure", l.failure}});
+  folder.writeJson("summary.json", {{"scenario", sc.name},
+                                    {"range_m", res.range_m},
+                                    {"scene_dot_radius_m", res.scene_dot_radius_m},
+                                    {"grid", {{"columns", kColumns}, {"rows", kRows}}},
+                                    {"lost_grid_dots", res.lost},
+                                    {"problems", res.problems},
+                                    {"radii", per_radius},
+                                    {"loops", loops},
+                                    {"note",
+                                     "bias: detected centroid (noise-free frame) - projected centre; area: the "
+                                     "centroid of the projected outline - projected centre (a perfect detector); "
+                                     "detector error: detected - area centroid"}});
+  folder.writeJson("scenario.json", sc.toJson());
+  folder.writeText("bias.csv", csv.text());
+
+  // The field at the largest radius (arrows from the projected centre, scaled) and the size against the distance.
+  const double big = res.radii_m.back();
+  double max_e = 0;
+  for (const BiasDot& b : res.dots)
+    if (b.radius_m == big && b.detected.allFinite()) max_e = std::max(max_e, (b.detected - b.projected).norm());
+  const double scale = max_e > 0 ? std::pow(10.0, std::floor(std::log10(0.08 * cam.width() / max_e))) : 1.0;
+  char title[160];
+  std::snprintf(title, sizeof title, "centroid - centre x%g: detected (blue), outline (red); r = %.3g m at %.2f m",
+                scale, big, res.range_m);
+  Axes field = imageAxes(title, cam.width(), cam.height());
+  Curve det, area, tails;
+  det.style = "b-2";
+  area.style = "r|1";
+  tails.style = "k o";
+  for (const BiasDot& b : res.dots) {
+    if (b.radius_m != big || !b.detected.allFinite()) continue;
+    det.x.insert(det.x.end(), {b.projected.x(), b.projected.x() + scale * (b.detected.x() - b.projected.x()), kNaN});
+    det.y.insert(det.y.end(), {b.projected.y(), b.projected.y() + scale * (b.detected.y() - b.projected.y()), kNaN});
+    area.x.insert(area.x.end(), {b.projected.x(), b.projected.x() + scale * (b.area_centroid.x() - b.projected.x()), kNaN});
+    area.y.insert(area.y.end(), {b.projected.y(), b.projected.y() + scale * (b.area_centroid.y() - b.projected.y()), kNaN});
+    tails.x.push_back(b.projected.x());
+    tails.y.push_back(b.projected.y());
+  }
+  field.curves = {det, area, tails};
+  field.legend = false;
+  Axes radial = lineAxes("|centroid - projected centre|",
+                         "distance from the principal point (px)", "px");
+  const char* colours[3] = {"b", "g", "r"};
+  for (std::size_t k = 0; k < res.radii_m.size(); ++k) {
+    Curve d, a;
+    char label[64];
+    std::snprintf(label, sizeof label, "detected, r = %.3g m", res.radii_m[k]);
+    d.label = label;
+    d.style = std::string(colours[k % 3]) + " o";
+    std::snprintf(label, sizeof label, "outline, r = %.3g m", res.radii_m[k]);
+    a.label = label;
+    a.style = std::string(colours[k % 3]) + " +";
+    for (const BiasDot& b : res.dots) {
+      if (b.radius_m != res.radii_m[k] || !b.detected.allFinite()) continue;
+      d.x.push_back((b.projected - pp).norm());
+      d.y.push_back((b.detected - b.projected).norm());
+      a.x.push_back((b.projected - pp).norm());
+      a.y.push_back((b.area_centroid - b.projected).norm());
+    }
+    radial.curves.push_back(d);
+    radial.curves.push_back(a);
+  }
+  Curve noise;
+  noise.label = "one frame's noise (sd), scene radius";
+  noise.style = "k|1";
+  double sd = 0;
+  int nsd = 0;
+  for (const BiasDot& b : res.dots)
+    if (b.radius_m == res.radii_m.front() && std::isfinite(b.noise_sd_px)) sd += b.noise_sd_px, ++nsd;
+  if (nsd > 0) {
+    noise.x = {0.0, 0.5 * std::hypot(cam.width(), cam.height())};
+    noise.y = {sd / nsd, sd / nsd};
+    radial.curves.push_back(noise);
+  }
+  radial.legend_corner = 2;
+  Figure f;
+  f.columns = 2;
+  f.width_px = 1700;
+  f.height_px = 700;
+  f.panels = {field, radial};
+  savePng(f, folder.path("bias.png"));
+  folder.commit();
+}
+
+}  // namespace uvs::exp
