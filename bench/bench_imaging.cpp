@@ -1,4 +1,4 @@
-// Images in the loop: rendering an 800x600 frame (unified and perspective), vpDot2 detection per frame, and
+// Images in the loop: rendering an 800x600 frame (unified and perspective), vpDot2 and AprilTag detection per frame, and
 // one image-in-the-loop iteration (render, detect, undistort, IBVS law), against the 33 ms of a 30 Hz camera.
 // Peer: ViSP's vpImageSimulator (perspective only, textured plane) on the same plane, same image.
 #include <benchmark/benchmark.h>
@@ -121,6 +121,38 @@ void BM_DetectDots(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DetectDots)->Unit(benchmark::kMicrosecond);
+
+// AprilTag corners (vpDetectorAprilTag, 36h11, quads at half resolution) on a 640x480 frame of one tag
+// 0.2 m wide at 1 m, the homography servo's target.
+void BM_DetectAprilTag(benchmark::State& state) {
+  const DistortedCamera cam(UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480));
+  imaging::Renderer r(cam, sensor());
+  imaging::Scene scene;
+  imaging::TexturedPlane tag;
+  tag.wMo = vpHomogeneousMatrix(0.0, 0.0, 1.0, 0.1, -0.2, 0.3);
+  tag.width_m = tag.height_m = 0.25;
+  tag.texture = imaging::aprilTag36h11Image(0, 40);
+  scene.planes.push_back(tag);
+  vpImage<unsigned char> I;
+  r.render(scene, vpHomogeneousMatrix(), 1, I);
+  Eigen::Matrix2Xd corners(2, 4);
+  const double h = 0.1;
+  const double xy[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  for (int c = 0; c < 4; ++c) {
+    const vpColVector X = tag.wMo * vpColVector({xy[c][0], xy[c][1], 0.0, 1.0});
+    Eigen::Vector2d q;
+    cam.project(Eigen::Vector3d(X[0], X[1], X[2]), q);
+    corners.col(c) = q;
+  }
+  imaging::AprilTagCorners detector({0});
+  if (!detector.initialise(I, corners)) state.SkipWithError(detector.problem().c_str());
+  Eigen::Matrix2Xd p;
+  for (auto _ : state) {
+    if (!detector.detect(I, p)) state.SkipWithError(detector.problem().c_str());
+    benchmark::DoNotOptimize(p.data());
+  }
+}
+BENCHMARK(BM_DetectAprilTag)->Unit(benchmark::kMillisecond);
 
 class StillFrames final : public imaging::FrameSource {
  public:
