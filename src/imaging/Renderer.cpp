@@ -75,23 +75,24 @@ bool diskImageCentroid(const DistortedCamera& camera, const vpHomogeneousMatrix&
   const Eigen::Vector3d c = toCamera(cMw, disk.centre), n = rotate(cMw, disk.normal).normalized();
   Eigen::Vector3d a, b;
   planeAxes(n, a, b);
+  auto boundary = [&](int k, Eigen::Vector2d& p) {
+    const double phi = 2.0 * EIGEN_PI * k / samples;
+    return camera.project(c + disk.radius * (std::cos(phi) * a + std::sin(phi) * b), p);
+  };
   double area = 0.0, cx = 0.0, cy = 0.0;
-  Eigen::Vector2d first, prev, p;
-  for (int k = 0; k <= samples; ++k) {
+  Eigen::Vector2d first = Eigen::Vector2d::Zero(), prev = Eigen::Vector2d::Zero(), p = Eigen::Vector2d::Zero();
+  if (samples < 3 || !boundary(0, first)) return false;
+  prev = first;
+  for (int k = 1; k <= samples; ++k) {  // the edges prev -> p of the boundary polygon, the last back to the first
     if (k < samples) {
-      const double phi = 2.0 * EIGEN_PI * k / samples;
-      if (!camera.project(c + disk.radius * (std::cos(phi) * a + std::sin(phi) * b), p)) return false;
+      if (!boundary(k, p)) return false;
     } else {
       p = first;
     }
-    if (k == 0) {
-      first = p;
-    } else {  // the edge prev -> p of the boundary polygon
-      const double cross = prev.x() * p.y() - p.x() * prev.y();
-      area += cross;
-      cx += (prev.x() + p.x()) * cross;
-      cy += (prev.y() + p.y()) * cross;
-    }
+    const double cross = prev.x() * p.y() - p.x() * prev.y();
+    area += cross;
+    cx += (prev.x() + p.x()) * cross;
+    cy += (prev.y() + p.y()) * cross;
     prev = p;
   }
   if (!(std::abs(area) > 0.0)) return false;

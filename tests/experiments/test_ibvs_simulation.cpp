@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "experiments/common/Imaging.h"
 #include "experiments/ibvs/IbvsReport.h"
 #include "experiments/ibvs/IbvsRun.h"
 
@@ -103,6 +104,38 @@ TEST(IbvsReport, RunFolderHoldsSummaryLogScenarioAndFigures) {
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, o.samples.size());
   std::filesystem::remove_all(dir);
+}
+
+// Teaching by averaging: the taught image's scatter over noise seeds falls as 1/sqrt(frames) (x1/4 for 16).
+TEST(SimulatedImaging, ATaughtImageAveragesItsFramesNoise) {
+  const IbvsScenario sc = IbvsScenario::defaults();
+  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(sc.points.size()));
+  for (std::size_t i = 0; i < sc.points.size(); ++i) points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
+  const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
+  auto scatter = [&](int frames) {
+    uvs::exp::MeasurementConfig config;
+    config.source = uvs::exp::MeasurementConfig::Source::images;
+    config.sensor.noise_sigma = 8.0;
+    config.dot_radius_m = 0.008;  // big enough that the noise, not the pixel phase, moves the centroid
+    config.teach_frames = frames;
+    std::vector<Eigen::Matrix2Xd> taught;
+    for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+      uvs::exp::SimulatedImaging im(config, sc.camera.makeReal(), points, {cdMw}, Eigen::Vector3d(sc.desired.position),
+                                    [&] { return cdMw; }, seed, Eigen::Matrix2Xd(), {}, {});
+      Eigen::Matrix2Xd ideal;
+      std::string problem;
+      EXPECT_TRUE(im.detectAt(cdMw, ideal, problem)) << problem;
+      taught.push_back(ideal);
+    }
+    Eigen::Matrix2Xd mean = Eigen::Matrix2Xd::Zero(2, points.cols());
+    for (const auto& t : taught) mean += t / double(taught.size());
+    double ss = 0;
+    for (const auto& t : taught) ss += (t - mean).squaredNorm();
+    return std::sqrt(ss / double(taught.size() - 1) / double(2 * points.cols()));
+  };
+  const double one = scatter(1), sixteen = scatter(16);
+  EXPECT_GT(one, 0.01);  // the noise moves a single frame's centroids
+  EXPECT_LT(sixteen, 0.45 * one) << one << " " << sixteen;
 }
 
 }  // namespace

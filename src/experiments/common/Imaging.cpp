@@ -77,6 +77,9 @@ void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_des
   r.number("vignetting", sensor.vignetting, 0.0, 0.99);
   r.boolean("video", video);
   r.boolean("record_frames", record_frames);
+  if (r.has("teach_frames") && !allow_desired)
+    r.fail("teach_frames", "this experiment teaches no desired image by averaging (it takes no teach_frames key)");
+  r.integer("teach_frames", teach_frames, 1, 1000);
   r.finish();
 }
 
@@ -90,6 +93,7 @@ nlohmann::json MeasurementConfig::toJson() const {
                       {"video", video},
                       {"record_frames", record_frames}};
   if (desired != Desired::taught) j["desired"] = io::nameOf(desired, kDesired);  // only where it was allowed
+  if (teach_frames != 1) j["teach_frames"] = teach_frames;
   if (dot_radius_m > 0.0) j["dot_radius_m"] = dot_radius_m;
   if (dot_normal) j["dot_normal"] = {dot_normal->x(), dot_normal->y(), dot_normal->z()};
   if (!texture.empty()) j["texture"] = texture;
@@ -192,7 +196,7 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
                                    const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
                                    const std::filesystem::path& png_folder,
                                    std::optional<Eigen::Vector2d> dead_zone_centre, double dead_zone_radius_px)
-    : camera_(camera), points_(w_points), cMw_(std::move(cMw)), seed_(seed) {
+    : camera_(camera), points_(w_points), cMw_(std::move(cMw)), seed_(seed), teach_frames_(config.teach_frames) {
   apriltag_ = config.detector == MeasurementConfig::Detector::apriltag;
   scene_.background = 0.1;
   if (apriltag_) {
@@ -289,14 +293,19 @@ bool RangesFromTruth::measure(PointMeasurement& out) {
 
 bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real,
                                 std::string& problem) {
+  // Teaching holds the camera still: the mean of teach_frames detections, each on its own frame's noise.
   vpImage<unsigned char> I;
-  renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
-  const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector();
-  if (!detector->initialise(I, project(cMw))) {
-    problem = detector->problem();
-    return false;
+  const Eigen::Matrix2Xd expected = project(cMw);
+  real.setZero(2, expected.cols());
+  for (int f = 0; f < teach_frames_; ++f) {
+    renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
+    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector();
+    if (!detector->initialise(I, expected)) {
+      problem = detector->problem();
+      return false;
+    }
+    real += detector->pixels() / double(teach_frames_);
   }
-  real = detector->pixels();
   ideal.resize(2, real.cols());
   for (Eigen::Index i = 0; i < real.cols(); ++i) {
     Eigen::Vector2d p;

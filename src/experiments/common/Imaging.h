@@ -19,6 +19,7 @@
 ///   record_frames: bool (false)     (frames/%06d.png, lossless, and replay.json: `uvs replay run/replay.json`)
 ///   desired: taught | projected     (uvs ibvs, uvs homography: the desired image detected at the goal, or the
 ///                                    true projections; see Desired)
+///   teach_frames: 1..1000 (1)        (the same two: a taught image averages that many frames' detections)
 /// \endcode
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -58,6 +59,9 @@ struct MeasurementConfig {
   /// bias is in both images and cancels at the goal) or projected (the true projections of the points, as a
   /// model would predict them: the bias is not corrected, and moves the goal the loop converges to).
   enum class Desired { taught, projected } desired = Desired::taught;
+  /// A taught desired image is the mean of this many detections, each on a frame of its own noise (the
+  /// camera held still at the goal).
+  int teach_frames = 1;
 
   bool images() const { return source == Source::images; }
   /// `allow_apriltag`: whether the experiment has a planar target for it; `allow_desired`: whether it takes
@@ -150,8 +154,8 @@ class SimulatedImaging {
   const DetectionStats& stats() const { return stats_; }
   imaging::FrameRecorder* recorder() { return recorder_.get(); }
   double dotRadius() const { return dot_radius_m_; }
-  /// Renders one frame at cMw and detects the points in it with a fresh detector started at their projections:
-  /// the teach-by-showing image of a goal. Returns the ideal pixels (2 x n), false with `problem` set if a
+  /// Renders teach_frames frames at cMw and detects the points in each with a fresh detector started at their
+  /// projections, and averages: the teach-by-showing image of a goal. Returns the ideal pixels (2 x n), false with `problem` set if a
   /// point was not found. `real` receives the detected real pixels.
   bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real, std::string& problem);
   /// The same, keeping only the ideal pixels.
@@ -184,6 +188,7 @@ class SimulatedImaging {
   Eigen::Matrix2Xd start_;
   std::vector<Eigen::Matrix2Xd> detections_;
   std::uint64_t seed_ = 0;
+  int teach_frames_ = 1;
   int stills_ = 0;
 };
 
