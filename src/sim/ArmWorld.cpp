@@ -93,20 +93,27 @@ bool ArmWorld::observeAtPose(const Eigen::Matrix4d& T, Random& rng, Eigen::Matri
   return visible;
 }
 
-Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng) {
-  Eigen::Matrix2Xd l, r, lm, rm;
-  world.observe(q0, rng, l, r, lm, rm);
+Eigen::MatrixXd probeJacobian(const std::function<void(const Vector6&, Eigen::Matrix2Xd&, Eigen::Matrix2Xd&)>& measure,
+                              const Vector6& q0, double step) {
+  Eigen::Matrix2Xd lm, rm;
+  measure(q0, lm, rm);
   Eigen::VectorXd s0, s;
   stackFeatures(lm, rm, s0);
   Eigen::MatrixXd probes(s0.size(), 6);
   for (int j = 0; j < 6; ++j) {
     Vector6 q = q0;
     q(j) += step;
-    world.observe(q, rng, l, r, lm, rm);
+    measure(q, lm, rm);
     stackFeatures(lm, rm, s);
     probes.col(j) = s;
   }
   return initialFromProbes(s0, probes, Eigen::VectorXd::Constant(6, step));
+}
+
+Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng) {
+  Eigen::Matrix2Xd l, r;
+  return probeJacobian([&](const Vector6& q, Eigen::Matrix2Xd& lm, Eigen::Matrix2Xd& rm) { world.observe(q, rng, l, r, lm, rm); },
+                       q0, step);
 }
 
 }  // namespace uvs::sim

@@ -194,7 +194,7 @@ TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
 TEST_F(App, ProjectiveServoOnRenderedImagesFromBothCamerasConverges) {
   write("stereo.yaml", "measurement: {source: images, record_frames: true}\ngains: [1.0]\n"
                        "adaptive_gain: {enabled: false}\n"
-                       "baselines: {metric_ibvs: {enabled: false}, broyden: {enabled: false}}\n");
+                       "baselines: {metric_ibvs: {enabled: false}}\n");
   const Result r = run("projective servo stereo.yaml --out run -q");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
@@ -210,6 +210,9 @@ TEST_F(App, ProjectiveServoOnRenderedImagesFromBothCamerasConverges) {
   // The truth: the tool where the goal images were taught.
   EXPECT_LT(s["runs"][0]["final_tool_error_m"].get<double>(), 0.003);
   EXPECT_LT(s["runs"][0]["final_tool_error_deg"].get<double>(), 0.5);
+  // Broyden's probe moves measured on images too, and its loop.
+  EXPECT_EQ(s["baselines"]["broyden"]["converged"], true);
+  EXPECT_LT(s["baselines"]["broyden"]["final_tool_error_m"].get<double>(), 0.01);
   // The right camera's recording replays to its live features.
   const Result replay = run("replay run/right_replay.json --out rep -q");
   ASSERT_EQ(replay.code, 0) << replay.err;

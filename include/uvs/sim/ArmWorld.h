@@ -98,5 +98,8 @@ class GeometricStereoSource final : public arm::StereoPointSource {
 /// Six probe moves of `step` rad, one joint at a time from q0 (and back), measured with the world's noise;
 /// the initial Broyden Jacobian.
 Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng);
+/// The same with any measurement of the markers at a configuration (left, right pixels): e.g. on images.
+Eigen::MatrixXd probeJacobian(const std::function<void(const Vector6&, Eigen::Matrix2Xd&, Eigen::Matrix2Xd&)>& measure,
+                              const Vector6& q0, double step);
 
 }  // namespace uvs::sim

@@ -97,7 +97,7 @@ nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const P
                    {"source", "images"},
                    {"detector", "dots"},
                    {"recorded_loop", "the first projective loop"},
-                   {"broyden_probes", "geometric, with noise.sigma_px"}};
+                   {"broyden_probes", "on images (each probe move rendered and detected)"}};
   }
   return {{"scenario", sc.name},
           {"seed", sc.seed},

@@ -145,8 +145,7 @@ std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario
 }
 
 // The baselines at one gain: the projective law again, the miscalibrated metric IBVS (and its sweep), Broyden.
-void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmWorld& probe_world,
-                  const ArmGoal& goal, const arm::ArmServoSettings& st, const std::function<Random()>& loopRng,
+void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal, const arm::ArmServoSettings& st, const std::function<Random()>& loopRng,
                   const ArmImaging* imaging, ProjectiveServoResult& res) {
   arm::ArmServoSettings sb = st;
   sb.law.lambda = sc.baseline_gain;
@@ -169,8 +168,22 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
     BroydenOptions bo;
     bo.min_step = sc.broyden_min_step;
     bo.weight = sc.broyden_weight;
-    BroydenImageJacobian jac(probeJacobian(probe_world, sc.start, sc.probe_step, rng), bo,
-                             [&](const Vector6& q) { return probeJacobian(probe_world, q, sc.probe_step, rng); });
+    // The probe moves measured as the loop measures: on images, each probe's two frames rendered and detected.
+    std::unique_ptr<StereoImaging> probe_images;
+    if (imaging)
+      probe_images = std::make_unique<StereoImaging>(*imaging->config, world, [&] { return world.arm(sc.start); },
+                                                     imaging->views, imaging->seed ^ 0xB40D3ULL);
+    auto probe = [&](const Vector6& q) {
+      if (!probe_images) return probeJacobian(world, q, sc.probe_step, rng);
+      return probeJacobian(
+          [&](const Vector6& qp, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r) {
+            std::string problem;
+            if (!probe_images->detectAt(world.arm(qp), l, r, problem))
+              throw Declined("baselines.broyden: a probe move's images: " + problem + ": refused before moving");
+          },
+          q, sc.probe_step);
+    };
+    BroydenImageJacobian jac(probe(sc.start), bo, probe);
     res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging));
     res.baselines.back().controller = "broyden";
   }
@@ -186,7 +199,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
                      std::to_string(sc.markers.size()));
   const bool on_images = sc.measurement.images();
-  // On images the frames carry their own noise: the world adds none (Broyden's geometric probes keep sigma_px).
+  // On images the frames carry their own noise: the world adds none.
   const ArmWorld world = ArmWorld::of(sc.arm, sc.markers, on_images ? 0.0 : sc.sigma_px);
   ArmImaging imaging;
   imaging.config = &sc.measurement;
@@ -196,7 +209,6 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   const ArmGoal goal = showGoal(sc, world, loop_imaging);
   imaging.desired_left = goal.measured_left;
   imaging.desired_right = goal.measured_right;
-  const ArmWorld probe_world = on_images ? ArmWorld::of(sc.arm, sc.markers, sc.sigma_px) : world;
   const arm::ArmServoSettings st = servoSettings(sc);
   ProjectiveServoResult res;
   res.images = on_images;
@@ -242,7 +254,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   base.lambda = sc.baseline_gain;
   stream = 100;
   res.baselines.push_back(projectiveLoop(base));
-  runBaselines(sc, world, probe_world, goal, st, loopRng, loop_imaging, res);
+  runBaselines(sc, world, goal, st, loopRng, loop_imaging, res);
   return res;
 }
 

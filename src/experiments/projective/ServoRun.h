@@ -26,7 +26,7 @@ struct ProjectiveServoResult {
 /// predicts a marker leaving an image along it).
 /// With `measurement.source: images` every loop measures on rendered images (StereoImaging.h), the goal images
 /// are taught on images, and the first projective loop streams its left and right videos (and frames) into
-/// `media` (may be null). Broyden's probe moves stay geometric (with noise.sigma_px).
+/// `media` (may be null). Broyden's probe moves are measured on images too.
 ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
                                          MediaStaging* media = nullptr);
 }  // namespace uvs::exp
