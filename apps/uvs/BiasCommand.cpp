@@ -19,16 +19,9 @@ class BiasCommand final : public Command {
     exp::writeBiasStudyFolder(options().out, sc, res);
     say("uvs bias: %s: dots at %.2f m across the %dx%d image (xi = %g)\n", sc.name.c_str(), res.range_m,
         sc.camera.width, sc.camera.height, sc.camera.xi);
-    for (double r : res.radii_m) {
-      double max_bias = 0, max_area = 0;
-      for (const auto& b : res.dots)
-        if (b.radius_m == r && b.detected.allFinite()) {
-          max_bias = std::max(max_bias, (b.detected - b.projected).norm());
-          max_area = std::max(max_area, (b.area_centroid - b.projected).norm());
-        }
-      say("uvs bias: radius %.3g m: detected centroid - projected centre up to %.3g px (outline centroid %.3g px)\n", r,
-          max_bias, max_area);
-    }
+    for (const exp::BiasRadius& r : res.per_radius)
+      say("uvs bias: radius %.3g m: detected centroid - projected centre up to %.3g px (outline centroid %.3g px)\n",
+          r.radius_m, r.max_bias, r.max_area_bias);
     for (const auto& l : res.loops) {
       if (l.converged)
         say("uvs bias: loop, %s: converged, final pose error %.3g mm, %.3g deg\n", l.label.c_str(),

@@ -199,8 +199,9 @@ bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixel
 AprilTagCorners::AprilTagCorners(std::vector<int> ids)
     : ids_(std::move(ids)), detector_(std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11)) {
   detector_->setAprilTagNbThreads(1);  // results must not depend on the threads
-  // Quads are found at half resolution and their edges refined at full: 4x faster than decimation 1 (50 ms
-  // a 640x480 frame here), the corners' bias and scatter the same (0.02-0.06 px sd on rendered tags).
+  // Quads are found at half resolution and their edges refined at full: the AprilTag homography example's
+  // frames took 23 ms each instead of 58 ms at decimation 1, with the same corner scatter on rendered tags
+  // (0.015-0.06 px sd; the bias of a fronto-parallel tag 0.15-0.2 px at both).
   detector_->setAprilTagQuadDecimate(2.0f);
 }
 

@@ -174,7 +174,7 @@ TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
     double max_translation_m, max_rotation_deg;
   };
   // The tag's 4 corners, 0.24 m apart at 1 m, leave the translation along x and the rotation about y nearly
-  // ambiguous (their image differs by a fraction of a pixel at 2 cm): the 7 dots fix the pose 5x better.
+  // ambiguous (their image differs by a fraction of a pixel at 2 cm): the 7 dots fix the pose about 3x better.
   for (const Case& c : {Case{"homography_images.yaml", "dots", 0.01, 0.5}, Case{"homography_apriltag.yaml", "apriltag", 0.04, 2.5}}) {
     const Result r = run(std::string("homography '") + UVS_EXAMPLES + "/images/" + c.example + "' --out run -q");
     ASSERT_EQ(r.code, 0) << c.example << ": " << r.err;

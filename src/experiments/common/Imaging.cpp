@@ -17,6 +17,7 @@
 
 #include "uvs/common/Error.h"
 #include "uvs/report/Plot.h"
+#include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::exp {
 
@@ -31,11 +32,7 @@ constexpr const auto& kDetectors = kDetectorNames;
 constexpr NamedValue<MeasurementConfig::Desired> kDesired[] = {{"taught", MeasurementConfig::Desired::taught},
                                                                {"projected", MeasurementConfig::Desired::projected}};
 
-Eigen::Vector3d toCamera(const vpHomogeneousMatrix& cMw, const Eigen::Vector3d& w_X) {
-  Eigen::Vector3d c;
-  for (int r = 0; r < 3; ++r) c(r) = cMw[r][0] * w_X.x() + cMw[r][1] * w_X.y() + cMw[r][2] * w_X.z() + cMw[r][3];
-  return c;
-}
+using sim::transformPoint;
 }  // namespace
 
 void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_desired) {
@@ -122,7 +119,7 @@ double automaticDotRadius(const Eigen::Matrix3Xd& w_points, const std::vector<vp
   for (const vpHomogeneousMatrix& cMw : views)
     for (Eigen::Index i = 0; i < w_points.cols(); ++i)
       for (Eigen::Index j = i + 1; j < w_points.cols(); ++j) {
-        const Eigen::Vector3d a = toCamera(cMw, w_points.col(i)), b = toCamera(cMw, w_points.col(j));
+        const Eigen::Vector3d a = transformPoint(cMw, w_points.col(i)), b = transformPoint(cMw, w_points.col(j));
         const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
         sep = std::min(sep, angle * std::min(a.norm(), b.norm()));
       }
@@ -150,17 +147,26 @@ Eigen::Matrix3Xd aprilTagCorners(const Eigen::Matrix3Xd& w_points) {
   return corners;
 }
 
+namespace {
+// wMo with o's axes x, y, z (columns) at o.
+vpHomogeneousMatrix poseFromAxes(const Eigen::Vector3d& x, const Eigen::Vector3d& y, const Eigen::Vector3d& z,
+                                 const Eigen::Vector3d& o) {
+  vpHomogeneousMatrix wMo;
+  for (unsigned r = 0; r < 3; ++r) {
+    wMo[r][0] = x(r);
+    wMo[r][1] = y(r);
+    wMo[r][2] = z(r);
+    wMo[r][3] = o(r);
+  }
+  return wMo;
+}
+}  // namespace
+
 imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners) {
   imaging::TexturedPlane plane;
   const Eigen::Vector3d x = (corners.col(1) - corners.col(0)).normalized(), y0 = corners.col(3) - corners.col(0);
   const Eigen::Vector3d z = x.cross(y0).normalized(), y = z.cross(x);
-  const Eigen::Vector3d o = corners.rowwise().mean();
-  for (int r = 0; r < 3; ++r) {
-    plane.wMo[r][0] = x(r);
-    plane.wMo[r][1] = y(r);
-    plane.wMo[r][2] = z(r);
-    plane.wMo[r][3] = o(r);
-  }
+  plane.wMo = poseFromAxes(x, y, z, corners.rowwise().mean());
   // The black square spans the central 8 of the texture's 10 cells.
   plane.width_m = plane.height_m = 1.25 * (corners.col(1) - corners.col(0)).norm();
   plane.texture = imaging::aprilTag36h11Image(kTagId, 40);
@@ -197,9 +203,9 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
                                    const std::filesystem::path& png_folder,
                                    std::optional<Eigen::Vector2d> dead_zone_centre, double dead_zone_radius_px)
     : camera_(camera), points_(w_points), cMw_(std::move(cMw)), seed_(seed), teach_frames_(config.teach_frames) {
-  apriltag_ = config.detector == MeasurementConfig::Detector::apriltag;
+  detector_kind_ = config.detector;
   scene_.background = 0.1;
-  if (apriltag_) {
+  if (detector_kind_ == MeasurementConfig::Detector::apriltag) {
     if (w_points.cols() != 4) throw std::invalid_argument("SimulatedImaging: an AprilTag target has 4 corners");
     scene_.planes.push_back(aprilTagPlane(w_points));
   } else {
@@ -212,7 +218,7 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const Distor
   }
   renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
   frames_ = std::make_unique<Frames>(*this, seed);
-  detector_ = makeDetector();
+  detector_ = makeDetector(detector_kind_);
   start_ = project(cMw_());
   source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, start_);
   if (!video.empty() || !png_folder.empty())
@@ -249,20 +255,15 @@ void SimulatedImaging::addDots(const MeasurementConfig& config, const Eigen::Mat
     const Eigen::Vector3d z = -n;
     const Eigen::Vector3d helper = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d x = helper.cross(z).normalized(), y = z.cross(x);
-    const Eigen::Vector3d o = centre - 0.25 * dot_radius_m_ * n;
-    for (int r = 0; r < 3; ++r) {
-      plane.wMo[r][0] = x(r);
-      plane.wMo[r][1] = y(r);
-      plane.wMo[r][2] = z(r);
-      plane.wMo[r][3] = o(r);
-    }
+    plane.wMo = poseFromAxes(x, y, z, centre - 0.25 * dot_radius_m_ * n);
     plane.width_m = plane.height_m = 3.2 * extent + 4.0 * dot_radius_m_;
     scene_.planes.push_back(std::move(plane));
   }
 }
 
-std::unique_ptr<imaging::FeatureDetector> SimulatedImaging::makeDetector() const {
-  if (apriltag_) return std::make_unique<imaging::AprilTagCorners>(std::vector<int>{kTagId});
+std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector) {
+  if (detector == MeasurementConfig::Detector::apriltag)
+    return std::make_unique<imaging::AprilTagCorners>(std::vector<int>{kTagId});
   return std::make_unique<imaging::DotTracker>();
 }
 
@@ -275,7 +276,7 @@ Eigen::Matrix2Xd SimulatedImaging::project(const vpHomogeneousMatrix& cMw) const
   Eigen::Matrix2Xd p(2, points_.cols());
   for (Eigen::Index i = 0; i < points_.cols(); ++i) {
     Eigen::Vector2d q;
-    if (camera_.project(toCamera(cMw, points_.col(i)), q))
+    if (camera_.project(transformPoint(cMw, points_.col(i)), q))
       p.col(i) = q;
     else
       p.col(i).setConstant(kNaN);
@@ -287,7 +288,7 @@ bool RangesFromTruth::measure(PointMeasurement& out) {
   const bool ok = inner_.measure(out);
   const vpHomogeneousMatrix cMw = cMw_();
   out.ranges.resize(points_.cols());
-  for (Eigen::Index i = 0; i < points_.cols(); ++i) out.ranges(i) = toCamera(cMw, points_.col(i)).norm();
+  for (Eigen::Index i = 0; i < points_.cols(); ++i) out.ranges(i) = transformPoint(cMw, points_.col(i)).norm();
   return ok;
 }
 
@@ -299,7 +300,7 @@ bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd
   real.setZero(2, expected.cols());
   for (int f = 0; f < teach_frames_; ++f) {
     renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
-    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector();
+    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(detector_kind_);
     if (!detector->initialise(I, expected)) {
       problem = detector->problem();
       return false;
@@ -431,13 +432,21 @@ std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const D
   return s.str();
 }
 
+double arrowScale(double max_error, int width, double fraction) {
+  return max_error > 0.0 ? std::pow(10.0, std::floor(std::log10(fraction * width / max_error))) : 1.0;
+}
+
+void addArrow(report::Curve& curve, const Eigen::Vector2d& from, const Eigen::Vector2d& error, double scale) {
+  curve.x.insert(curve.x.end(), {from.x(), from.x() + scale * error.x(), kNaN});
+  curve.y.insert(curve.y.end(), {from.y(), from.y() + scale * error.y(), kNaN});
+}
+
 void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,
                      const std::string& title) {
   using namespace uvs::report;
-  double scale = 1.0;
   double max_e = 0.0;
   for (const Eigen::Vector4d& b : stats.bias) max_e = std::max(max_e, std::hypot(b(2), b(3)));
-  if (max_e > 0.0) scale = std::pow(10.0, std::floor(std::log10(0.06 * camera.width() / max_e)));
+  const double scale = arrowScale(max_e, camera.width(), 0.06);
   Axes field = imageAxes(title + ": detected - projected centre, x" + std::to_string(static_cast<int>(scale)),
                          camera.width(), camera.height());
   Curve arrows;
@@ -445,8 +454,7 @@ void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& sta
   Curve tails;
   tails.style = "k o";
   for (const Eigen::Vector4d& b : stats.bias) {
-    arrows.x.insert(arrows.x.end(), {b(0), b(0) + scale * b(2), kNaN});
-    arrows.y.insert(arrows.y.end(), {b(1), b(1) + scale * b(3), kNaN});
+    addArrow(arrows, b.head<2>(), b.tail<2>(), scale);
     tails.x.push_back(b(0));
     tails.y.push_back(b(1));
   }

@@ -41,6 +41,7 @@
 #include "uvs/imaging/Renderer.h"
 #include "uvs/io/ScenarioReader.h"
 #include "experiments/common/Config.h"
+#include "uvs/report/Plot.h"
 
 namespace uvs::exp {
 
@@ -172,9 +173,8 @@ class SimulatedImaging {
   class Frames;
   void addDots(const MeasurementConfig& config, const Eigen::Matrix3Xd& w_points,
                const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing);
-  std::unique_ptr<imaging::FeatureDetector> makeDetector() const;
   DistortedCamera camera_;
-  bool apriltag_ = false;
+  MeasurementConfig::Detector detector_kind_ = MeasurementConfig::Detector::dots;
   Eigen::Matrix3Xd points_;
   imaging::Scene scene_;
   double dot_radius_m_ = 0.0;
@@ -194,6 +194,9 @@ class SimulatedImaging {
 
 /// The AprilTag id of the simulated targets.
 constexpr int kTagId = 0;
+
+/// The detector a scenario names: vpDot2 dots, or the corners of tag kTagId.
+std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector);
 
 /// The square AprilTag that stands for a planar target of points (3 x n, n >= 3, planar): on their plane,
 /// centred on their centroid, with the corners' mean distance from it equal to the points', its x edge along
@@ -220,6 +223,12 @@ class RangesFromTruth final : public PointSource {
 /// and the error against the distance from the principal point.
 void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,
                      const std::string& title);
+
+/// The figures' arrow scale: a power of ten that draws the largest error `max_error` px as about `fraction`
+/// of the image width (1 when there is none).
+double arrowScale(double max_error, int width, double fraction);
+/// One arrow from `from` along `scale` x `error`, as a segment of `curve` (NaN-separated).
+void addArrow(report::Curve& curve, const Eigen::Vector2d& from, const Eigen::Vector2d& error, double scale);
 
 /// The default dot radius: 0.3 x the smallest separation, over the views cMw, of two points' lines of sight
 /// (their angle times the nearer range), so that dots do not overlap in those views.

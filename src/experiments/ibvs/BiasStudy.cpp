@@ -11,6 +11,7 @@
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
+#include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::exp {
 
@@ -49,8 +50,7 @@ BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
   std::vector<double> ranges;
   for (std::size_t i = 0; i < sc.points.size(); ++i) {
     points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
-    const vpColVector X = cdMw * vpColVector({sc.points[i].x(), sc.points[i].y(), sc.points[i].z(), 1.0});
-    ranges.push_back(std::sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]));
+    ranges.push_back(sim::transformPoint(cdMw, sc.points[i]).norm());
   }
   std::nth_element(ranges.begin(), ranges.begin() + static_cast<long>(ranges.size() / 2), ranges.end());
   res.range_m = ranges[ranges.size() / 2];
@@ -115,6 +115,22 @@ BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
       }
       res.dots.push_back(b);
     }
+    BiasRadius sum;
+    sum.radius_m = radius;
+    int nsd = 0;
+    for (const BiasDot& b : res.dots) {
+      if (b.radius_m != radius || !b.detected.allFinite()) continue;
+      const double bias = (b.detected - b.projected).norm();
+      sum.max_bias = std::max(sum.max_bias, bias);
+      sum.mean_bias += bias;
+      sum.max_area_bias = std::max(sum.max_area_bias, (b.area_centroid - b.projected).norm());
+      sum.max_detector_error = std::max(sum.max_detector_error, (b.detected - b.area_centroid).norm());
+      ++sum.dots;
+      if (std::isfinite(b.noise_sd_px)) sum.mean_noise_sd += b.noise_sd_px, ++nsd;
+    }
+    if (sum.dots > 0) sum.mean_bias /= sum.dots;
+    if (nsd > 0) sum.mean_noise_sd /= nsd;
+    res.per_radius.push_back(sum);
   }
 
   // The loops: sensor noise off / on, desired image taught / projected.
@@ -149,32 +165,19 @@ void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& 
   CsvTable csv({"radius_m", "u_projected", "v_projected", "u_detected", "v_detected", "u_area_centroid",
                 "v_area_centroid", "distance_from_principal_point_px", "bias_px", "area_bias_px", "detector_error_px",
                 "noise_sd_px"});
+  for (const BiasDot& b : res.dots)
+    csv.addRow({b.radius_m, b.projected.x(), b.projected.y(), b.detected.x(), b.detected.y(), b.area_centroid.x(),
+                b.area_centroid.y(), (b.projected - pp).norm(), (b.detected - b.projected).norm(),
+                (b.area_centroid - b.projected).norm(), (b.detected - b.area_centroid).norm(), b.noise_sd_px});
   nlohmann::json per_radius = nlohmann::json::array();
-  for (double radius : res.radii_m) {
-    double max_bias = 0, sum_bias = 0, max_area = 0, max_detector = 0, sum_sd = 0;
-    int n = 0, nsd = 0;
-    for (const BiasDot& b : res.dots) {
-      if (b.radius_m != radius) continue;
-      const double bias = (b.detected - b.projected).norm(), area = (b.area_centroid - b.projected).norm();
-      const double detector = (b.detected - b.area_centroid).norm();
-      csv.addRow({radius, b.projected.x(), b.projected.y(), b.detected.x(), b.detected.y(), b.area_centroid.x(),
-                  b.area_centroid.y(), (b.projected - pp).norm(), bias, area, detector, b.noise_sd_px});
-      if (!b.detected.allFinite()) continue;
-      max_bias = std::max(max_bias, bias);
-      max_area = std::max(max_area, area);
-      max_detector = std::max(max_detector, detector);
-      sum_bias += bias;
-      ++n;
-      if (std::isfinite(b.noise_sd_px)) sum_sd += b.noise_sd_px, ++nsd;
-    }
-    per_radius.push_back({{"dot_radius_m", radius},
-                          {"dots", n},
-                          {"max_bias_px", max_bias},
-                          {"mean_bias_px", n ? sum_bias / n : 0.0},
-                          {"max_area_centroid_bias_px", max_area},
-                          {"max_detector_error_px", max_detector},
-                          {"mean_noise_sd_px", nsd ? sum_sd / nsd : 0.0}});
-  }
+  for (const BiasRadius& r : res.per_radius)
+    per_radius.push_back({{"dot_radius_m", r.radius_m},
+                          {"dots", r.dots},
+                          {"max_bias_px", r.max_bias},
+                          {"mean_bias_px", r.mean_bias},
+                          {"max_area_centroid_bias_px", r.max_area_bias},
+                          {"max_detector_error_px", r.max_detector_error},
+                          {"mean_noise_sd_px", r.mean_noise_sd}});
   nlohmann::json loops = nlohmann::json::array();
   for (const BiasLoop& l : res.loops)
     loops.push_back({{"loop", l.label},
@@ -200,10 +203,7 @@ void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& 
 
   // The field at the largest radius (arrows from the projected centre, scaled) and the size against the distance.
   const double big = res.radii_m.back();
-  double max_e = 0;
-  for (const BiasDot& b : res.dots)
-    if (b.radius_m == big && b.detected.allFinite()) max_e = std::max(max_e, (b.detected - b.projected).norm());
-  const double scale = max_e > 0 ? std::pow(10.0, std::floor(std::log10(0.08 * cam.width() / max_e))) : 1.0;
+  const double scale = arrowScale(res.per_radius.back().max_bias, cam.width(), 0.08);
   char title[160];
   std::snprintf(title, sizeof title, "centroid - centre x%g: detected (blue), outline (red); r = %.3g m at %.2f m",
                 scale, big, res.range_m);
@@ -214,10 +214,8 @@ void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& 
   tails.style = "k o";
   for (const BiasDot& b : res.dots) {
     if (b.radius_m != big || !b.detected.allFinite()) continue;
-    det.x.insert(det.x.end(), {b.projected.x(), b.projected.x() + scale * (b.detected.x() - b.projected.x()), kNaN});
-    det.y.insert(det.y.end(), {b.projected.y(), b.projected.y() + scale * (b.detected.y() - b.projected.y()), kNaN});
-    area.x.insert(area.x.end(), {b.projected.x(), b.projected.x() + scale * (b.area_centroid.x() - b.projected.x()), kNaN});
-    area.y.insert(area.y.end(), {b.projected.y(), b.projected.y() + scale * (b.area_centroid.y() - b.projected.y()), kNaN});
+    addArrow(det, b.projected, b.detected - b.projected, scale);
+    addArrow(area, b.projected, b.area_centroid - b.projected, scale);
     tails.x.push_back(b.projected.x());
     tails.y.push_back(b.projected.y());
   }
@@ -248,13 +246,9 @@ void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& 
   Curve noise;
   noise.label = "one frame's noise (sd), scene radius";
   noise.style = "k|1";
-  double sd = 0;
-  int nsd = 0;
-  for (const BiasDot& b : res.dots)
-    if (b.radius_m == res.radii_m.front() && std::isfinite(b.noise_sd_px)) sd += b.noise_sd_px, ++nsd;
-  if (nsd > 0) {
+  if (const double sd = res.per_radius.front().mean_noise_sd; sd > 0) {
     noise.x = {0.0, 0.5 * std::hypot(cam.width(), cam.height())};
-    noise.y = {sd / nsd, sd / nsd};
+    noise.y = {sd, sd};
     radial.curves.push_back(noise);
   }
   radial.legend_corner = 2;

@@ -37,9 +37,20 @@ struct BiasLoop {
   std::string failure;
 };
 
+/// The dots of one radius (those vpDot2 found), in pixels.
+struct BiasRadius {
+  double radius_m = 0;
+  int dots = 0;
+  double max_bias = 0, mean_bias = 0;  ///< |detected - projected|
+  double max_area_bias = 0;            ///< |outline centroid - projected|
+  double max_detector_error = 0;       ///< |detected - outline centroid|
+  double mean_noise_sd = 0;
+};
+
 struct BiasStudyResult {
   double range_m = 0, scene_dot_radius_m = 0;
   std::vector<double> radii_m;
+  std::vector<BiasRadius> per_radius;  ///< one per radii_m
   std::vector<BiasDot> dots;
   int lost = 0;  ///< grid dots vpDot2 did not find (named in `problems`)
   std::vector<std::string> problems;

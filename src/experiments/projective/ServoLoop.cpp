@@ -24,13 +24,13 @@ double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const
 namespace {
 
 // The truth of one period.
-ServoSample sampleOf(const arm::ArmPeriod& p, const GeometricStereoSource& source) {
+ServoSample sampleOf(const arm::ArmPeriod& p, const Eigen::Matrix2Xd& truth_left, const Eigen::Matrix2Xd& truth_right) {
   ServoSample smp;
   smp.t = p.t;
   smp.q = p.q;
   smp.dq = p.step.dq;
-  smp.left = source.truthLeft();
-  smp.right = source.truthRight();
+  smp.left = truth_left;
+  smp.right = truth_right;
   smp.error_px = p.step.error_px;
   smp.condition = p.step.condition;
   smp.limited = p.step.limited;
@@ -83,14 +83,14 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
     images->setDesired(imaging->desired_left, imaging->desired_right);
   }
   arm::StereoPointSource& source = images ? static_cast<arm::StereoPointSource&>(*images) : geometric;
+  Eigen::Matrix2Xd truth_left, truth_right;  // on images: the noise-free pixels the geometric source would give
   const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, st.dt, [&](const arm::ArmPeriod& p) {
     if (!images) {
-      loop.samples.push_back(sampleOf(p, geometric));
+      loop.samples.push_back(sampleOf(p, geometric.truthLeft(), geometric.truthRight()));
       return;
     }
-    ServoSample smp = sampleOf(p, geometric);  // its truth is stale: the geometric source did not measure
-    markerPixels(world.arm, world.rig, world.markers, p.q, smp.left, smp.right);
-    loop.samples.push_back(std::move(smp));
+    markerPixels(world.arm, world.rig, world.markers, p.q, truth_left, truth_right);
+    loop.samples.push_back(sampleOf(p, truth_left, truth_right));
   });
   loop.stop_reason = end.message;
   if (images) {

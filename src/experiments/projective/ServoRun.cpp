@@ -145,8 +145,9 @@ std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario
 }
 
 // The baselines at one gain: the projective law again, the miscalibrated metric IBVS (and its sweep), Broyden.
-void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal, const arm::ArmServoSettings& st, const std::function<Random()>& loopRng,
-                  const ArmImaging* imaging, ProjectiveServoResult& res) {
+void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal,
+                  const arm::ArmServoSettings& st, const std::function<Random()>& loopRng, const ArmImaging* imaging,
+                  ProjectiveServoResult& res) {
   arm::ArmServoSettings sb = st;
   sb.law.lambda = sc.baseline_gain;
   // The miscalibration's signs and directions come from the seed; every level scales the same pattern.

@@ -68,10 +68,9 @@ bool StereoImaging::measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
   problem_.clear();
   Eigen::Matrix2Xd* out[2] = {&left, &right};
   bool ok = true;
-  PointMeasurement m;
   for (int k = 0; k < 2; ++k) {  // both frames every period, so that the two recordings stay in step
     SimulatedImaging& cam = *cameras_[static_cast<std::size_t>(k)];
-    const bool found = cam.source().measure(m);
+    const bool found = cam.source().measure(scratch_);
     *out[k] = cam.images().detected();  // raw pixels: the uncalibrated method's measurement
     if (!found && ok) problem_ = std::string(kSide[k]) + " camera: " + cam.images().problem();
     ok = ok && found;

@@ -53,6 +53,7 @@ class StereoImaging final : public arm::StereoPointSource {
   const sim::ArmWorld& world_;
   std::function<Eigen::Matrix4d()> flange_;
   std::array<std::unique_ptr<SimulatedImaging>, 2> cameras_;
+  PointMeasurement scratch_;  // the ideal pixels, unused: the controller takes the raw ones
   std::string problem_;
 };
 

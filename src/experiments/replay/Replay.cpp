@@ -84,11 +84,7 @@ ReplayOutcome replayFrames(const ReplayScenario& sc) {
                      std::to_string(recording.height()) + ", the camera " + std::to_string(sc.camera.width) + "x" +
                      std::to_string(sc.camera.height));
   const DistortedCamera camera = sc.camera.makeReal();
-  std::unique_ptr<imaging::FeatureDetector> detector;
-  if (sc.detector == MeasurementConfig::Detector::apriltag)
-    detector = std::make_unique<imaging::AprilTagCorners>(std::vector<int>{kTagId});
-  else
-    detector = std::make_unique<imaging::DotTracker>();
+  const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(sc.detector);
   EndAware frames(recording, sc.max_frames);
   imaging::ImagePointSource source(frames, *detector, camera, sc.start_pixels);
   imaging::FrameRecorder keep({}, {}, sc.camera.width, sc.camera.height, 25.0, Eigen::Matrix2Xd());
