@@ -10,7 +10,7 @@
 namespace {
 
 constexpr int kPoints = 100000;
-const uvs::UnifiedCamera kCam(400, 400, 400, 300, 1.0, 800, 600);
+const uvs::camera::UnifiedCamera kCam(400, 400, 400, 300, 1.0, 800, 600);
 const cv::Matx33d kK(400, 0, 400, 0, 400, 300, 0, 0, 1);
 
 Eigen::Matrix3Xd cloud() {

@@ -8,12 +8,12 @@
 #include <random>
 #include <vector>
 
-#include "uvs/control/IbvsLaw.h"
-#include "uvs/features/FeaturePointUnified.h"
+#include "uvs/servo/IbvsLaw.h"
+#include "uvs/servo/FeaturePointUnified.h"
 
 namespace {
 
-const uvs::UnifiedCamera kCam(400, 400, 400, 300, 1.0, 800, 600);
+const uvs::camera::UnifiedCamera kCam(400, 400, 400, 300, 1.0, 800, 600);
 
 struct Scene {
   std::vector<Eigen::Vector3d> current, desired;
@@ -39,11 +39,11 @@ void iterationUvs(benchmark::State& state) {
     kCam.projectNormalized(sc.desired[i], m);
     sd.col(i) = m;
   }
-  const uvs::IbvsLaw law;
+  const uvs::servo::IbvsLaw law;
   Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * n, 6);
   Eigen::VectorXd e(2 * n);
-  uvs::UnifiedCamera::Matrix26 Li;
-  uvs::Vector6d v;
+  uvs::camera::UnifiedCamera::Matrix26 Li;
+  uvs::common::Vector6d v;
   for (auto _ : state) {
     for (int i = 0; i < n; ++i) {
       Eigen::Vector2d m;
@@ -83,7 +83,7 @@ void iterationVisp(benchmark::State& state) {
 void iterationUvsFeatureInVpServo(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Scene sc = scene(n);
-  std::vector<uvs::FeaturePointUnified> s(n, uvs::FeaturePointUnified(1.0)), sd(n, uvs::FeaturePointUnified(1.0));
+  std::vector<uvs::servo::FeaturePointUnified> s(n, uvs::servo::FeaturePointUnified(1.0)), sd(n, uvs::servo::FeaturePointUnified(1.0));
   vpServo task;
   task.setServo(vpServo::EYEINHAND_CAMERA);
   task.setInteractionMatrixType(vpServo::CURRENT);

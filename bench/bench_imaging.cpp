@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "uvs/control/IbvsController.h"
+#include "uvs/servo/IbvsController.h"
 #include "uvs/imaging/Detection.h"
 #include "uvs/imaging/Renderer.h"
 
@@ -39,7 +39,7 @@ imaging::SensorModel sensor() { return imaging::SensorModel::typical(); }
 
 void BM_RenderDots(benchmark::State& state) {
   const double xi = state.range(0) / 10.0;
-  imaging::Renderer r(DistortedCamera(UnifiedCamera(400, 400, 400, 300, xi, 800, 600)), sensor());
+  imaging::Renderer r(camera::DistortedCamera(camera::UnifiedCamera(400, 400, 400, 300, xi, 800, 600)), sensor());
   const imaging::Scene scene = dots(8);
   vpImage<unsigned char> I;
   std::uint64_t k = 0;
@@ -55,7 +55,7 @@ constexpr double kSide = 0.6;
 void BM_RenderTexture_uvs(benchmark::State& state) {
   imaging::SensorModel s;
   s.supersampling = 1;
-  imaging::Renderer r(DistortedCamera(UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600)), s);
+  imaging::Renderer r(camera::DistortedCamera(camera::UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600)), s);
   imaging::Scene scene;
   imaging::TexturedPlane p;
   p.texture = texture();
@@ -93,7 +93,7 @@ void BM_RenderTexture_visp(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderTexture_visp)->Name("RenderTexture/visp")->Unit(benchmark::kMillisecond);
 
-Eigen::Matrix2Xd projections(const DistortedCamera& cam, const imaging::Scene& s, const vpHomogeneousMatrix& cMw) {
+Eigen::Matrix2Xd projections(const camera::DistortedCamera& cam, const imaging::Scene& s, const vpHomogeneousMatrix& cMw) {
   Eigen::Matrix2Xd p(2, static_cast<Eigen::Index>(s.disks.size()));
   for (std::size_t i = 0; i < s.disks.size(); ++i) {
     const Eigen::Vector3d& X = s.disks[i].centre;
@@ -107,7 +107,7 @@ Eigen::Matrix2Xd projections(const DistortedCamera& cam, const imaging::Scene& s
 }
 
 void BM_DetectDots(benchmark::State& state) {
-  const DistortedCamera cam(UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
+  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
   imaging::Renderer r(cam, sensor());
   const imaging::Scene scene = dots(8);
   vpImage<unsigned char> I;
@@ -125,7 +125,7 @@ BENCHMARK(BM_DetectDots)->Unit(benchmark::kMicrosecond);
 // AprilTag corners (vpDetectorAprilTag, 36h11, quads at half resolution) on a 640x480 frame of one tag
 // 0.2 m wide at 1 m, the homography servo's target.
 void BM_DetectAprilTag(benchmark::State& state) {
-  const DistortedCamera cam(UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480));
+  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480));
   imaging::Renderer r(cam, sensor());
   imaging::Scene scene;
   imaging::TexturedPlane tag;
@@ -170,23 +170,23 @@ class StillFrames final : public imaging::FrameSource {
 
 // One period of an image-in-the-loop IBVS: render the frame, track 8 dots, undistort, the control law.
 void BM_ImageLoopIteration(benchmark::State& state) {
-  const DistortedCamera cam(UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.5,
-                            RadTanDistortion{-0.1, 0.02, 0.001, -0.0005});
+  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.5,
+                            camera::RadTanDistortion{-0.1, 0.02, 0.001, -0.0005});
   imaging::Renderer r(cam, sensor());
   const imaging::Scene scene = dots(8);
   StillFrames frames(r, scene);
   imaging::DotTracker tracker;
   imaging::ImagePointSource source(frames, tracker, cam, projections(cam, scene, vpHomogeneousMatrix()));
-  PointMeasurement m;
+  servo::PointMeasurement m;
   source.measure(m);
   Eigen::Matrix2Xd desired = m.pixels;
   desired.row(0).array() += 5.0;
   Eigen::VectorXd rho = Eigen::VectorXd::Constant(8, 0.51);
-  const FixedImageReference reference(cam.ideal(), desired, rho);
-  IbvsControllerOptions options;
-  options.interaction = Interaction::desired;
-  IbvsController controller(cam.ideal(), reference, options);
-  Vector6d v;
+  const servo::FixedImageReference reference(cam.ideal(), desired, rho);
+  servo::IbvsControllerOptions options;
+  options.interaction = servo::Interaction::desired;
+  servo::IbvsController controller(cam.ideal(), reference, options);
+  common::Vector6d v;
   double t = 0;
   for (auto _ : state) {
     if (!source.measure(m)) state.SkipWithError(source.problem().c_str());

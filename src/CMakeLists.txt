@@ -1,7 +1,19 @@
-# One library per layer (see README, "Library targets").
+# One library per layer (see docs/library.md): folder include/uvs/<layer>/, target uvs::<layer>, namespace uvs::<layer>.
+
+# uvs::common: the vocabulary every layer shares (Status, the input-error types, Vector6d, skew), header-only.
+add_library(uvs_common INTERFACE)
+add_library(uvs::common ALIAS uvs_common)
+set_target_properties(uvs_common PROPERTIES EXPORT_NAME common)
+target_compile_features(uvs_common INTERFACE cxx_std_17)
+target_include_directories(uvs_common INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(uvs_common INTERFACE Eigen3::Eigen)
+install(TARGETS uvs_common EXPORT uvsTargets)
+
 uvs_add_library(camera
   SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp
-  PUBLIC_DEPS Eigen3::Eigen
+  PUBLIC_DEPS uvs::common Eigen3::Eigen
   PRIVATE_DEPS visp_core)
 
 uvs_add_library(servo
@@ -79,5 +91,5 @@ target_link_libraries(uvs_experiments PRIVATE visp_io PUBLIC uvs::imaging uvs::s
 add_library(uvs_all INTERFACE)
 add_library(uvs::uvs ALIAS uvs_all)
 set_target_properties(uvs_all PROPERTIES EXPORT_NAME uvs)
-target_link_libraries(uvs_all INTERFACE uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::imaging uvs::io uvs::report uvs::sim uvs::study)
+target_link_libraries(uvs_all INTERFACE uvs::common uvs::camera uvs::servo uvs::geometry uvs::planning uvs::homography uvs::projective uvs::arm uvs::imaging uvs::io uvs::report uvs::sim uvs::study)
 install(TARGETS uvs_all EXPORT uvsTargets)

@@ -29,10 +29,10 @@ void Command::setup(CLI::App& cmd) {
 int Command::execute() {
   try {
     return run();
-  } catch (const Declined& e) {
+  } catch (const common::Declined& e) {
     std::cerr << "uvs " << name() << ": declined before moving: " << e.what() << '\n';
     return kGoalFailed;
-  } catch (const InputError& e) {
+  } catch (const common::InputError& e) {
     std::cerr << "uvs " << name() << ": " << e.what() << '\n';
     return kBadInput;
   } catch (const std::exception& e) {

@@ -72,7 +72,7 @@ class HomographyStudyCommand final : public StudyCommand {
     const exp::HomographyScenario sc = scenario(exp::HomographyScenario::defaults(), exp::HomographyScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     if (sc.measurement.images())
-      throw InputError(options().source() + ": measurement.source: the study's noise levels are the geometric "
+      throw common::InputError(options().source() + ": measurement.source: the study's noise levels are the geometric "
                                              "source's; run it with source: geometric");
     sc.checkGeometry(options().source());
     finish(exp::runHomographyStudy(sc, plan(sc.seed), progress()));

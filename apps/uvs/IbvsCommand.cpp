@@ -23,7 +23,7 @@ class IbvsCommand final : public Command {
     exp::IbvsScenario sc = scenario(exp::IbvsScenario::defaults(), exp::IbvsScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    const UnifiedCamera camera = sc.camera.make();
+    const camera::UnifiedCamera camera = sc.camera.make();
     std::optional<exp::MediaStaging> media;
     if (sc.measurement.images()) media.emplace(options().out);
     const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, camera, sc.seed, media ? &*media : nullptr);

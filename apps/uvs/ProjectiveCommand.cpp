@@ -81,7 +81,7 @@ projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const
     source = "default calibration (seed " + std::to_string(sc.seed) + ")";
   }
   if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()) || model.joints() != 6)
-    throw InputError((model_file.empty() ? std::string("model") : model_file) + ": has " + std::to_string(model.joints()) +
+    throw common::InputError((model_file.empty() ? std::string("model") : model_file) + ": has " + std::to_string(model.joints()) +
                      " joints and " + std::to_string(model.markers.cols()) + " markers; the scenario needs 6 and " +
                      std::to_string(sc.markers.size()));
   return model;
@@ -106,7 +106,7 @@ class ServoCommand final : public Command {
   int run() override {
     exp::ProjectiveServoScenario sc = scenario(exp::ProjectiveServoScenario{}, exp::ProjectiveServoScenario::fromJson);
     for (double g : gains_)
-      if (!(g > 0)) throw InputError("--gain: every gain must be > 0 (got " + std::to_string(g) + ")");
+      if (!(g > 0)) throw common::InputError("--gain: every gain must be > 0 (got " + std::to_string(g) + ")");
     if (!gains_.empty()) sc.gains = gains_;
     if (dumped(sc.toJson())) return kSuccess;
     std::string source;
@@ -183,7 +183,7 @@ class ProjectiveStudyCommand final : public StudyCommand {
     exp::ProjectiveServoScenario sc = scenario(exp::ProjectiveServoScenario{}, exp::ProjectiveServoScenario::fromJson);
     if (spread_deg_) {
       if (!(*spread_deg_ > 0 && *spread_deg_ <= 180))
-        throw InputError("--spread-deg: must be in (0, 180] (got " + exp::numberText(*spread_deg_) + ")");
+        throw common::InputError("--spread-deg: must be in (0, 180] (got " + exp::numberText(*spread_deg_) + ")");
       sc.study.spread = *spread_deg_ * EIGEN_PI / 180;
     }
     if (dumped(sc.toJson())) return kSuccess;

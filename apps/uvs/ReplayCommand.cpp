@@ -18,7 +18,7 @@ class ReplayCommand final : public Command {
 
   int run() override {
     if (options().scenario.empty())
-      throw InputError("a replay scenario is required (an image run's replay.json, or the schema in "
+      throw common::InputError("a replay scenario is required (an image run's replay.json, or the schema in "
                        "src/experiments/replay/Replay.h)");
     exp::ReplayScenario sc = exp::ReplayScenario::fromJson(io::loadDocument(options().scenario), options().scenario);
     if (!frames_.empty()) sc.frames = frames_;

@@ -8,8 +8,8 @@
 //
 // Usage: ibvs_my_robot            exit 0 when the camera reached the desired image.
 #include <uvs/camera/UnifiedCamera.h>
-#include <uvs/control/EyeInHandLoop.h>
-#include <uvs/control/IbvsController.h>
+#include <uvs/servo/EyeInHandLoop.h>
+#include <uvs/servo/IbvsController.h>
 #include <visp3/core/vpExponentialMap.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/robot/vpRobot.h>
@@ -43,11 +43,11 @@ class MyRobot final : public vpRobot {
 };
 
 // Your tracker: the pixels of the target's points in the current image.
-class MyTracker final : public uvs::PointSource {
+class MyTracker final : public uvs::servo::PointSource {
  public:
-  MyTracker(const uvs::UnifiedCamera& camera, std::vector<Eigen::Vector3d> points, const MyRobot& robot)
+  MyTracker(const uvs::camera::UnifiedCamera& camera, std::vector<Eigen::Vector3d> points, const MyRobot& robot)
       : camera_(camera), points_(std::move(points)), robot_(robot) {}
-  bool measure(uvs::PointMeasurement& out) override {
+  bool measure(uvs::servo::PointMeasurement& out) override {
     const vpHomogeneousMatrix cMw = robot_.pose().inverse();
     out.pixels.resize(2, static_cast<Eigen::Index>(points_.size()));
     for (std::size_t i = 0; i < points_.size(); ++i) {
@@ -61,7 +61,7 @@ class MyTracker final : public uvs::PointSource {
   }
 
  private:
-  const uvs::UnifiedCamera& camera_;
+  const uvs::camera::UnifiedCamera& camera_;
   std::vector<Eigen::Vector3d> points_;
   const MyRobot& robot_;
 };
@@ -70,29 +70,29 @@ class MyTracker final : public uvs::PointSource {
 
 int main() {
   // Your camera's calibration (unified model: px, py, u0, v0, xi, image size).
-  const uvs::UnifiedCamera camera(400, 400, 400, 300, 1.0, 800, 600);
+  const uvs::camera::UnifiedCamera camera(400, 400, 400, 300, 1.0, 800, 600);
   const std::vector<Eigen::Vector3d> target = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}};
 
   // Teach by showing: the desired image, and the ranges |X| at the desired pose (an estimate is enough).
   MyRobot at_goal(vpHomogeneousMatrix(0, 0, -0.5, 0, 0, 0), 0.04);
   MyTracker show(camera, target, at_goal);
-  uvs::PointMeasurement desired;
+  uvs::servo::PointMeasurement desired;
   if (!show.measure(desired)) return 2;
-  const uvs::FixedImageReference reference(camera, desired.pixels, Eigen::VectorXd::Constant(4, 0.51));
+  const uvs::servo::FixedImageReference reference(camera, desired.pixels, Eigen::VectorXd::Constant(4, 0.51));
 
-  uvs::IbvsControllerOptions options;
+  uvs::servo::IbvsControllerOptions options;
   options.law.lambda = 0.8;             // 1/s
   options.law.max_linear_speed = 0.1;   // m/s: the whole twist is scaled down above it
   options.convergence_px = 0.05;
-  uvs::IbvsController controller(camera, reference, options);
+  uvs::servo::IbvsController controller(camera, reference, options);
 
   MyRobot robot(vpHomogeneousMatrix(0.08, -0.05, -0.7, 0.15, -0.2, 0.5), 0.04);
   MyTracker tracker(camera, target, robot);
-  uvs::EyeInHandLoopLimits limits;
+  uvs::servo::EyeInHandLoopLimits limits;
   limits.dt = 0.04;
   limits.max_time_s = 60;
-  const uvs::EyeInHandLoopEnd end = uvs::runEyeInHandLoop(robot, tracker, controller, limits);
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, tracker, controller, limits);
   std::printf("ibvs_my_robot: %s after %d commands (%.2f s); image error %.3g px; camera at z = %.4f m\n",
               uvs::toString(end.stop), end.iterations, end.t, controller.errorPx(), robot.pose()[2][3]);
-  return end.stop == uvs::LoopStop::converged ? 0 : 1;
+  return end.stop == uvs::servo::LoopStop::converged ? 0 : 1;
 }

@@ -47,7 +47,7 @@ class MyStereoTracker final : public uvs::arm::StereoPointSource {
   uvs::arm::JointVelocityArm& arm_;
   uvs::arm::ArmForward forward_ = uvs::sim::forwardOf(uvs::sim::DhArm::puma560());
   std::vector<Eigen::Vector3d> markers_ = uvs::sim::plateMarkers();
-  uvs::StereoRig rig_;
+  uvs::camera::StereoRig rig_;
 };
 
 }  // namespace
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     MyArm at_goal(goal, 0.02);
     MyStereoTracker show(at_goal);
     Eigen::Matrix2Xd goal_left, goal_right;
-    if (!show.measure(goal_left, goal_right)) throw uvs::InputError("the markers are not seen at the goal");
+    if (!show.measure(goal_left, goal_right)) throw uvs::common::InputError("the markers are not seen at the goal");
 
     uvs::arm::ArmServoSettings settings;
     settings.dt = 0.02;

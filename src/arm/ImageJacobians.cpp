@@ -53,7 +53,7 @@ bool MetricImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& lef
     for (std::size_t j = 0; j < 6; ++j) Jp.col(static_cast<Eigen::Index>(j)) = ((Ts[2 * j] - Ts[2 * j + 1]) * X).head<3>() / (2 * h);
     const Eigen::Vector3d p = (T * X).head<3>();
     for (int cam = 0; cam < 2; ++cam) {
-      const PinholeCamera& c = cam == 0 ? model_.rig.left : model_.rig.right;
+      const camera::PinholeCamera& c = cam == 0 ? model_.rig.left : model_.rig.right;
       const Eigen::Vector2d s = (cam == 0 ? left : right).col(i);
       const double Z = (c.cam_T_world.row(2).head<3>().dot(p)) + c.cam_T_world(2, 3);
       if (!(Z > 0)) return false;
@@ -86,7 +86,7 @@ bool BroydenImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& le
 
 bool BroydenImageJacobian::renew(const Vector6& q) {
   if (!probe_ || renewals_ >= max_renewals_) return false;
-  broyden_ = BroydenJacobian(probe_(q), options_);
+  broyden_ = servo::BroydenJacobian(probe_(q), options_);
   has_prev_ = false;
   ++renewals_;
   return true;

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::camera {
 
 Eigen::Vector2d RadTanDistortion::apply(const Eigen::Vector2d& m, Eigen::Matrix2d* J) const {
   const double x = m.x(), y = m.y();
@@ -103,4 +103,4 @@ bool DistortedCamera::lift(const Vector2& p, Vector3& Xs) const {
   return undistortNormalized(p, m) && ideal_.liftNormalized(m, Xs);
 }
 
-}  // namespace uvs
+}  // namespace uvs::camera

@@ -2,7 +2,7 @@
 
 #include <Eigen/Geometry>
 
-namespace uvs {
+namespace uvs::camera {
 
 Eigen::Matrix<double, 3, 4> PinholeCamera::projection() const { return K * cam_T_world.topRows<3>(); }
 
@@ -13,4 +13,4 @@ bool PinholeCamera::project(const Eigen::Vector3d& X, Eigen::Vector2d& pixel) co
   return true;
 }
 
-}  // namespace uvs
+}  // namespace uvs::camera

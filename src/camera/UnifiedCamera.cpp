@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::camera {
 
 namespace {
 
@@ -146,4 +146,4 @@ int UnifiedCamera::liftBatch(const Eigen::Ref<const Eigen::Matrix2Xd>& pixels, E
   return count;
 }
 
-}  // namespace uvs
+}  // namespace uvs::camera

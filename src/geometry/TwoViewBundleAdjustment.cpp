@@ -44,7 +44,7 @@ void tangentResidual(const Matrix32& Bs, const Eigen::Matrix2d& W, const Eigen::
 }
 
 struct ViewZeroResidual {
-  ViewZeroResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info) : B(tangentBasis(s)), W(sqrt_info) {}
+  ViewZeroResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info) : B(common::tangentBasis(s)), W(sqrt_info) {}
   template <typename T>
   bool operator()(const T* b, T* r) const {
     tangentResidual(B, W, Eigen::Matrix<T, 3, 1>(b[0], b[1], b[2]), r);
@@ -56,7 +56,7 @@ struct ViewZeroResidual {
 
 struct ViewOneResidual {
   ViewOneResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info, const PoseLinearisation& lin)
-      : B(tangentBasis(s)), W(sqrt_info), L(lin) {}
+      : B(common::tangentBasis(s)), W(sqrt_info), L(lin) {}
   template <typename T>
   bool operator()(const T* dtheta, const T* dd, const T* b, T* r) const {
     Eigen::Matrix<T, 3, 3> R;
@@ -125,7 +125,7 @@ double cost(ceres::Problem& problem) {
 
 }  // namespace
 
-bool bearingsFromPixels(const UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+bool bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
                         double sigma_px, BearingObservations& obs, std::string* why) {
   if (p1.cols() != p0.cols()) throw std::invalid_argument("bearingsFromPixels: the views have different point counts");
   if (!(sigma_px > 0)) throw std::invalid_argument("bearingsFromPixels: sigma_px must be > 0");
@@ -150,7 +150,7 @@ bool bearingsFromPixels(const UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
         if (why) *why = "point " + std::to_string(i + 1) + " cannot be lifted (at the edge of the model's domain)";
         return false;
       }
-      const Eigen::Matrix2d A = tangentBasis(s).transpose() * J;  // d r / d p
+      const Eigen::Matrix2d A = common::tangentBasis(s).transpose() * J;  // d r / d p
       (view == 0 ? obs.s0 : obs.s1).col(i) = s;
       (view == 0 ? obs.W0 : obs.W1).push_back(A.inverse() / sigma_px);
     }
@@ -193,7 +193,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
     res.failure = "needs at least 5 points (got " + std::to_string(n) + ")";
     return res;
   }
-  PoseLinearisation L{R0, d0.normalized(), tangentBasis(d0.normalized())};
+  PoseLinearisation L{R0, d0.normalized(), common::tangentBasis(d0.normalized())};
   Problem p;
   build(p, obs, L, points0);
   res.initial_cost = cost(p.problem);
@@ -224,7 +224,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   // The covariance at the solution: the Gauss-Newton information JᵀJ of the problem linearised there (δ = 0),
   // the points marginalised (Schur complement of their 3 x 3 blocks), inverted when well conditioned.
   Problem q;
-  build(q, obs, PoseLinearisation{R, d, tangentBasis(d)}, res.points);
+  build(q, obs, PoseLinearisation{R, d, common::tangentBasis(d)}, res.points);
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = {q.dtheta, q.dd};
   for (Eigen::Index i = 0; i < n; ++i) eo.parameter_blocks.push_back(q.b.data() + 3 * i);
@@ -249,7 +249,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
     res.covariance = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
     res.covariance_ok = res.covariance.allFinite();
   }
-  res.d_basis = tangentBasis(d);
+  res.d_basis = common::tangentBasis(d);
   return res;
 }
 
@@ -267,7 +267,7 @@ void poseAt(const TwoViewBundleResult& r, const Eigen::Matrix<double, 5, 1>& del
 double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
                   const Eigen::Matrix3Xd& points0, Eigen::Matrix3Xd& points) {
   Problem p;
-  build(p, obs, PoseLinearisation{R, d, tangentBasis(d)}, points0);
+  build(p, obs, PoseLinearisation{R, d, common::tangentBasis(d)}, points0);
   p.problem.SetParameterBlockConstant(p.dtheta);
   p.problem.SetParameterBlockConstant(p.dd);
   const ceres::Solver::Options so = solverOptions(30);

@@ -224,7 +224,7 @@ Vector3d gibbs(const Matrix3d& R) {
 }
 
 Matrix3d fromGibbs(const Vector3d& r) {
-  const Matrix3d S = skew(r);
+  const Matrix3d S = common::skew(r);
   return Matrix3d::Identity() + 2.0 / (1.0 + r.squaredNorm()) * (S + S * S);  // eq. 3
 }
 
@@ -243,9 +243,9 @@ Vector3d meanRotationClosedForm(const Solution& a) {
   return (ra + rh + ra.cross(rh)) / (1.0 - ra.dot(rh));                   // eq. 14
 }
 
-Vector6d task(const Solution& a, const Solution& b, double alpha_b) {
+common::Vector6d task(const Solution& a, const Solution& b, double alpha_b) {
   const double alpha_a = 2.0 - alpha_b;
-  Vector6d e;
+  common::Vector6d e;
   e.head<3>() = 0.5 * (alpha_a * a.t + alpha_b * b.t);
   e.tail<3>() = gibbs(geodesic(a.R, b.R, 0.5 * alpha_b));
   return e;
@@ -259,9 +259,9 @@ Matrix3d L11(const Solution& a) {
                 2.0 * mu2 * a.t * np.transpose() + mu3 * Matrix3d::Identity());
 }
 
-Matrix3d L12(const Vector6d& e) { return -skew(e.head<3>()); }
+Matrix3d L12(const common::Vector6d& e) { return -common::skew(e.head<3>()); }
 
-Matrix3d L22(const Vector6d& e) {
+Matrix3d L22(const common::Vector6d& e) {
   const Vector3d rm = e.tail<3>();
   return (1.0 + rm.squaredNorm()) / 4.0 * (Matrix3d::Identity() + fromGibbs(rm).transpose());
 }

@@ -17,7 +17,7 @@ void HomographyControllerOptions::validate() const {
     throw std::invalid_argument("HomographyControllerOptions: 'convergence_sigmas' must be >= 0");
 }
 
-HomographyController::HomographyController(const UnifiedCamera& intrinsics, Matrix2Xd m_star,
+HomographyController::HomographyController(const camera::UnifiedCamera& intrinsics, Matrix2Xd m_star,
                                            const HomographyControllerOptions& options)
     : intrinsics_(intrinsics), m_star_(std::move(m_star)), m_(2, m_star_.cols()), options_(options),
       servo_(options.servo) {
@@ -25,7 +25,7 @@ HomographyController::HomographyController(const UnifiedCamera& intrinsics, Matr
   if (intrinsics.xi() != 0.0) throw std::invalid_argument("HomographyController: the camera must be perspective (xi = 0)");
 }
 
-ControlStatus HomographyController::update(double /*t*/, const PointMeasurement& meas, Vector6d& v) {
+servo::ControlStatus HomographyController::update(double /*t*/, const servo::PointMeasurement& meas, common::Vector6d& v) {
   v.setZero();
   failure_.clear();
   if (meas.pixels.cols() != m_star_.cols())
@@ -35,18 +35,18 @@ ControlStatus HomographyController::update(double /*t*/, const PointMeasurement&
   step_ = servo_.step(m_star_, m_);
   if (!step_.ok) {
     failure_ = step_.failure;
-    return ControlStatus::failed;
+    return servo::ControlStatus::failed;
   }
   const double w = options_.average_weight;
-  e_average_ = has_average_ ? Vector6d((1 - w) * e_average_ + w * step_.e) : step_.e;
+  e_average_ = has_average_ ? common::Vector6d((1 - w) * e_average_ + w * step_.e) : step_.e;
   has_average_ = true;
   threshold_ = std::max(options_.convergence, options_.convergence_sigmas * step_.task_sigma * std::sqrt(w / (2 - w)));
   // Switching: converged once switched, or where both candidates give the same task (the mean law's
   // path can end at the goal itself, where the false solution never shows).
   const bool settled = step_.switch_complete || step_.candidate_gap < threshold_;
-  if (settled && e_average_.norm() < threshold_) return ControlStatus::converged;
+  if (settled && e_average_.norm() < threshold_) return servo::ControlStatus::converged;
   v = step_.v;
-  return ControlStatus::running;
+  return servo::ControlStatus::running;
 }
 
 }  // namespace uvs::homography

@@ -221,7 +221,7 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
     f = f0_ * std::exp(-options_.lambda_f * (k - detector_.decisionIteration()));
   if (options_.mode == Mode::oracle && believed >= 0) f = 0.0;
   out.switch_complete = options_.mode != Mode::switching || !two || (believed >= 0 && f < options_.switched_weight);
-  out.candidate_gap = (Vector6d() << out.a.t - out.b.t, gibbs(out.a.R) - gibbs(out.b.R)).finished().norm();
+  out.candidate_gap = (common::Vector6d() << out.a.t - out.b.t, gibbs(out.a.R) - gibbs(out.b.R)).finished().norm();
   const Solution& tr = b_true ? out.b : out.a;
   const Solution& fa = b_true ? out.a : out.b;
   out.e = task(tr, fa, f);
@@ -242,7 +242,7 @@ void FeatureHomographyTask::init() {
   s = 0.0;
 }
 
-void FeatureHomographyTask::set(const Vector6d& e) {
+void FeatureHomographyTask::set(const common::Vector6d& e) {
   for (unsigned i = 0; i < 6; ++i) s[i] = e(static_cast<Eigen::Index>(i));
 }
 

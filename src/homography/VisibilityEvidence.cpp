@@ -28,7 +28,7 @@ bool scaledInverse(const Eigen::Matrix<double, N, N>& information, double sigma,
 
 bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& JtJ) {
   const Vector3d n = c.n.norm() > 0.5 ? c.n : Vector3d::UnitZ();  // a pure rotation has no normal: any will do
-  const Eigen::Matrix<double, 3, 2> B = tangentBasis(n);
+  const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(n);
   const Matrix3d H = c.R + c.t * n.transpose();
   JtJ.setZero();
   Eigen::Matrix<double, 3, 8> dp;
@@ -36,7 +36,7 @@ bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& 
     const Vector3d ms = m_star.col(j).homogeneous();
     const Vector3d p = H * ms;
     if (!(std::abs(p.z()) > 1e-12)) return false;
-    dp.leftCols<3>() = -skew(c.R * ms);                    // d p / d omega
+    dp.leftCols<3>() = -common::skew(c.R * ms);                    // d p / d omega
     dp.middleCols<3>(3) = n.dot(ms) * Matrix3d::Identity();  // d p / d delta_t
     dp.rightCols<2>() = c.t * (B.transpose() * ms).transpose();  // d p / d delta_n
     Eigen::Matrix<double, 2, 3> dpi;
@@ -53,7 +53,7 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
                                   const Matrix8d* cov) {
   VisibilityMargin out;
   if (sigma != 0.0 && !cov) return out;
-  const Eigen::Matrix<double, 3, 2> B = tangentBasis(c.n);
+  const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(c.n);
   const Vector3d Rn = c.R * c.n;
   const Eigen::Matrix<double, 3, 2> RB = c.R * B;
   Eigen::Matrix<double, 8, 1> grad;

@@ -43,9 +43,9 @@ bool isImageSequence(const std::string& path) {
 // to the camera backends: gphoto2 then enumerates the USB bus (and leaks doing so) for a file name.
 void checkVideoFile(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": cannot read frames (no such file)");
+  if (!std::filesystem::is_regular_file(path, ec)) throw common::InputError(path + ": cannot read frames (no such file)");
   cv::VideoCapture probe(path, cv::CAP_FFMPEG);
-  if (!probe.isOpened()) throw InputError(path + ": cannot read frames (not a video FFmpeg can decode)");
+  if (!probe.isOpened()) throw common::InputError(path + ": cannot read frames (not a video FFmpeg can decode)");
 }
 }  // namespace
 
@@ -58,13 +58,13 @@ RecordedFrames::RecordedFrames(const std::string& path) : reader_(std::make_uniq
     reader_->setFileName(path);
     reader_->open(first);
   } catch (const vpException& e) {
-    throw InputError(path + ": cannot read frames (" + std::string(e.getStringMessage()) + ")");
+    throw common::InputError(path + ": cannot read frames (" + std::string(e.getStringMessage()) + ")");
   } catch (const std::exception& e) {
-    throw InputError(path + ": cannot read frames (" + std::string(e.what()) + ")");
+    throw common::InputError(path + ": cannot read frames (" + std::string(e.what()) + ")");
   }
   width_ = static_cast<int>(first.getWidth());
   height_ = static_cast<int>(first.getHeight());
-  if (width_ <= 0 || height_ <= 0) throw InputError(path + ": cannot read frames (empty first frame)");
+  if (width_ <= 0 || height_ <= 0) throw common::InputError(path + ": cannot read frames (empty first frame)");
 }
 
 RecordedFrames::~RecordedFrames() = default;
@@ -294,13 +294,13 @@ vpImage<unsigned char> aprilTag36h11Image(int id, int cell_px) {
 
 // --- the measurement seam on images --------------------------------------------
 
-ImagePointSource::ImagePointSource(FrameSource& frames, FeatureDetector& detector, const DistortedCamera& camera,
+ImagePointSource::ImagePointSource(FrameSource& frames, FeatureDetector& detector, const camera::DistortedCamera& camera,
                                    Eigen::Matrix2Xd expected)
     : frames_(frames), detector_(detector), camera_(camera), expected_(std::move(expected)) {
   detected_.setConstant(2, expected_.cols(), kNaN);
 }
 
-bool ImagePointSource::measure(PointMeasurement& out) {
+bool ImagePointSource::measure(servo::PointMeasurement& out) {
   const Eigen::Index n = expected_.cols();
   out.pixels.setConstant(2, n, kNaN);
   out.ranges.resize(0);

@@ -70,7 +70,7 @@ float bilinear(const vpImage<unsigned char>& T, float x, float y) {
 
 }  // namespace
 
-bool diskImageCentroid(const DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
+bool diskImageCentroid(const camera::DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
                        Eigen::Vector2d& centroid, int samples) {
   const Eigen::Vector3d c = toCamera(cMw, disk.centre), n = rotate(cMw, disk.normal).normalized();
   Eigen::Vector3d a, b;
@@ -119,7 +119,7 @@ SensorModel SensorModel::typical() {
   return s;
 }
 
-Renderer::Renderer(const DistortedCamera& camera, const SensorModel& sensor)
+Renderer::Renderer(const camera::DistortedCamera& camera, const SensorModel& sensor)
     : camera_(camera), sensor_(sensor), width_(camera.width()), height_(camera.height()) {
   sensor_.validate();
   const int S = sensor_.supersampling;

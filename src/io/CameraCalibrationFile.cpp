@@ -15,20 +15,20 @@ namespace uvs::io {
 namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& file, const std::string& problem) {
-  throw InputError(file.string() + ": " + problem);
+  throw common::InputError(file.string() + ": " + problem);
 }
 
-DistortedCamera make(const std::filesystem::path& file, double fx, double fy, double cx, double cy, double skew,
-                     double xi, const RadTanDistortion& d, int width, int height) {
+camera::DistortedCamera make(const std::filesystem::path& file, double fx, double fy, double cx, double cy, double skew,
+                     double xi, const camera::RadTanDistortion& d, int width, int height) {
   for (double v : {fx, fy, cx, cy, skew, xi, d.k1, d.k2, d.p1, d.p2})
     if (!std::isfinite(v)) fail(file, "a calibration value is not finite");
   if (!(fx > 0 && fy > 0)) fail(file, "the focal lengths must be positive");
   if (!(xi >= 0 && xi <= 10)) fail(file, "xi must be in [0, 10] (got " + std::to_string(xi) + ")");
   if (width <= 0 || height <= 0) fail(file, "the image size is missing (image_width, image_height)");
-  return DistortedCamera(UnifiedCamera(fx, fy, cx, cy, xi, width, height), skew, d);
+  return camera::DistortedCamera(camera::UnifiedCamera(fx, fy, cx, cy, xi, width, height), skew, d);
 }
 
-DistortedCamera readOpenCv(const std::filesystem::path& file, int fallback_width, int fallback_height) {
+camera::DistortedCamera readOpenCv(const std::filesystem::path& file, int fallback_width, int fallback_height) {
   cv::FileStorage fs;
   try {
     if (!fs.open(file.string(), cv::FileStorage::READ)) fail(file, "cannot be read as an OpenCV calibration");
@@ -41,7 +41,7 @@ DistortedCamera readOpenCv(const std::filesystem::path& file, int fallback_width
   if (K.empty()) fail(file, "camera_matrix: missing");
   if (K.rows != 3 || K.cols != 3) fail(file, "camera_matrix: must be 3x3");
   K.convertTo(K, CV_64F);
-  RadTanDistortion d;
+  camera::RadTanDistortion d;
   if (!D.empty()) {
     D.convertTo(D, CV_64F);
     if (D.total() != 4)
@@ -92,7 +92,7 @@ std::vector<double> numbers(const std::filesystem::path& file, const YAML::Node&
   return out;
 }
 
-DistortedCamera readKalibr(const std::filesystem::path& file, const YAML::Node& root, const std::string& camera) {
+camera::DistortedCamera readKalibr(const std::filesystem::path& file, const YAML::Node& root, const std::string& camera) {
   const YAML::Node cam = root[camera];
   if (!cam || !cam.IsMap()) fail(file, camera + ": no such camera in the camchain");
   const std::string where = camera + ".";
@@ -108,7 +108,7 @@ DistortedCamera readKalibr(const std::filesystem::path& file, const YAML::Node& 
   } else {
     fail(file, where + "camera_model: \"" + model + "\" is not supported (uvs reads omni and pinhole)");
   }
-  RadTanDistortion d;
+  camera::RadTanDistortion d;
   if (dist == "radtan") {
     const auto c = numbers(file, cam, "distortion_coeffs", 4);
     d = {c[0], c[1], c[2], c[3]};
@@ -121,7 +121,7 @@ DistortedCamera readKalibr(const std::filesystem::path& file, const YAML::Node& 
 
 }  // namespace
 
-DistortedCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera,
+camera::DistortedCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera,
                                       int fallback_width, int fallback_height) {
   std::ifstream in(file);
   if (!in) fail(file, "cannot open the calibration file");

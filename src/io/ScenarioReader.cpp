@@ -67,7 +67,7 @@ nlohmann::json parseYaml(const std::string& text, const std::string& source) {
   try {
     return yamlToJson(YAML::Load(text), source);
   } catch (const YAML::Exception& e) {
-    throw InputError(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+    throw common::InputError(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
                      std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
 }
@@ -75,10 +75,10 @@ nlohmann::json parseYaml(const std::string& text, const std::string& source) {
 nlohmann::json loadDocument(const std::filesystem::path& file) {
   const std::string source = file.string();
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw InputError(source + ": no such file");
-  if (std::filesystem::is_directory(file, ec)) throw InputError(source + ": is a directory, not a scenario file");
+  if (!std::filesystem::exists(file, ec)) throw common::InputError(source + ": no such file");
+  if (std::filesystem::is_directory(file, ec)) throw common::InputError(source + ": is a directory, not a scenario file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(source + ": cannot open for reading");
+  if (!in) throw common::InputError(source + ": cannot open for reading");
   std::stringstream buf;
   buf << in.rdbuf();
   const std::string text = buf.str();
@@ -90,20 +90,20 @@ nlohmann::json loadDocument(const std::filesystem::path& file) {
     std::string what = e.what();
     const auto pos = what.find("] ");
     if (pos != std::string::npos) what = what.substr(pos + 2);
-    throw InputError(source + ": JSON " + what);
+    throw common::InputError(source + ": JSON " + what);
   }
 }
 
 ObjectReader::ObjectReader(const nlohmann::json& object, std::string source, std::string prefix)
     : object_(&object), source_(std::move(source)), prefix_(std::move(prefix)) {
   if (!object.is_object()) {
-    if (prefix_.empty()) throw InputError(source_ + ": the scenario must be an object (a map of keys), not " + typeName(object));
-    throw InputError(source_ + ": " + prefix_ + ": must be an object, not " + typeName(object));
+    if (prefix_.empty()) throw common::InputError(source_ + ": the scenario must be an object (a map of keys), not " + typeName(object));
+    throw common::InputError(source_ + ": " + prefix_ + ": must be an object, not " + typeName(object));
   }
 }
 
 void ObjectReader::fail(const char* key, const std::string& problem) const {
-  throw InputError(source_ + ": " + name(key) + ": " + problem);
+  throw common::InputError(source_ + ": " + name(key) + ": " + problem);
 }
 
 const nlohmann::json& ObjectReader::get(const char* key) {
@@ -234,7 +234,7 @@ void ObjectReader::finish() const {
     if (known_.count(kv.key())) continue;
     std::string list;
     for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
-    throw InputError(source_ + ": " + name(kv.key().c_str()) + ": unknown key (known here: " + list + ")");
+    throw common::InputError(source_ + ": " + name(kv.key().c_str()) + ": unknown key (known here: " + list + ")");
   }
 }
 

@@ -23,8 +23,8 @@ PlannedImageReference::PlannedImageReference(const PlanningProblem& problem, con
   if (!(metres_per_unit > 0.0)) throw std::invalid_argument("PlannedImageReference: metres_per_unit must be > 0");
 }
 
-void PlannedImageReference::at(double t, ImageReferenceSample& out) const {
-  const UnifiedCamera& model = problem_.camera;
+void PlannedImageReference::at(double t, servo::ImageReferenceSample& out) const {
+  const camera::UnifiedCamera& model = problem_.camera;
   double w, w_dot;
   quinticTimeLaw(t, duration_, w, w_dot);
   out.w = w;

@@ -52,7 +52,7 @@ class MarginEvaluator {
     JX_.resize(3, nq);
     Jd_.resize(3, nq);
     Jp_.resize(2, nq);
-    const UnifiedCamera& cam = pb_.camera;
+    const camera::UnifiedCamera& cam = pb_.camera;
     const double L = pb_.length_scale, P = pb_.pixel_scale, M = pb_.image_margin_px;
     const double W = cam.width(), H = cam.height();
     std::size_t r = 0;

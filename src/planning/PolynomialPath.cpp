@@ -13,7 +13,7 @@ namespace uvs::planning {
 Matrix3d lambda(const Vector4d& phi) {
   const Vector3d v = phi.head<3>();
   const double s = phi(3);
-  return (s * s - v.squaredNorm()) * Matrix3d::Identity() + 2.0 * v * v.transpose() + 2.0 * s * skew(v);
+  return (s * s - v.squaredNorm()) * Matrix3d::Identity() + 2.0 * v * v.transpose() + 2.0 * s * common::skew(v);
 }
 
 Vector4d quaternionFromRotation(const Matrix3d& R) {
@@ -158,7 +158,7 @@ bool PolynomialPath::pointInCamera(const Frame& f, const Vector3d& b, Vector3d& 
   const double s = f.phi(3);
   Eigen::Matrix<double, 3, 4> dY;
   dY.leftCols<3>() = -2.0 * a * v.transpose() + 2.0 * v.dot(a) * Matrix3d::Identity() + 2.0 * v * a.transpose() +
-                     2.0 * s * skew(a);
+                     2.0 * s * common::skew(a);
   dY.col(3) = 2.0 * s * a - 2.0 * v.cross(a);
   const Eigen::Matrix<double, 3, 4> dX_dphi = dY / n - Y * (2.0 / (n * n)) * f.phi.transpose();
   const Matrix3d dX_dd = -f.Lambda.transpose() / n;

@@ -17,7 +17,7 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
   // The tangent bases of the observed bearings, once per call.
   Eigen::Matrix<double, 3, Eigen::Dynamic> E1(3, n), E2(3, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix<double, 3, 2> B = tangentBasis(bearings.col(i));
+    const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(bearings.col(i));
     E1.col(i) = B.col(0);
     E2.col(i) = B.col(1);
   }
@@ -36,7 +36,7 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       B << E1.col(i), E2.col(i);
       const Eigen::Matrix3d du_dX = (Eigen::Matrix3d::Identity() - u * u.transpose()) / rho;
       Eigen::Matrix<double, 3, 6> dX;
-      dX.leftCols<3>() = skew(X);            // d(exp(-[δθ]×) X)/dδθ = [X]×
+      dX.leftCols<3>() = common::skew(X);            // d(exp(-[δθ]×) X)/dδθ = [X]×
       dX.rightCols<3>() = -R.transpose();    // dX/dδc
       const Eigen::Matrix<double, 2, 6> J = B.transpose() * du_dX * dX;
       const Eigen::Vector2d r = B.transpose() * u;
@@ -76,7 +76,7 @@ RobustMargin certifyUnderHypotheses(const PlanningProblem& pb, const PolynomialP
     const SceneHypothesis& hyp = hypotheses[h];
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    const UnifiedCamera& cam = hyp.camera ? *hyp.camera : pb.camera;
+    const camera::UnifiedCamera& cam = hyp.camera ? *hyp.camera : pb.camera;
     for (int k = 0; k < samples; ++k) {
       const double w = double(k) / (samples - 1);
       const bool lifted = cam.liftBatch(pixels[static_cast<std::size_t>(k)], bearings, valid) == n;

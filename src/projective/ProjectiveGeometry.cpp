@@ -66,7 +66,7 @@ void canonicalCameras(const Eigen::Matrix3d& F, Matrix34& P, Matrix34& Pp) {
   const Eigen::Vector3d ep = svd.matrixU().col(2);  // Fᵀ e' = 0
   P.setZero();
   P.leftCols<3>().setIdentity();
-  Pp.leftCols<3>() = skew(ep) * F;
+  Pp.leftCols<3>() = common::skew(ep) * F;
   Pp.col(3) = ep;
 }
 

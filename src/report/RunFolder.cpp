@@ -22,20 +22,20 @@ bool replaceable(const fs::path& p) {
 }  // namespace
 
 RunFolder::RunFolder(fs::path target) : target_(std::move(target)) {
-  if (target_.empty()) throw InputError("--out: the output folder name is empty");
+  if (target_.empty()) throw common::InputError("--out: the output folder name is empty");
   if (!target_.has_filename()) target_ = target_.parent_path();
   if (!replaceable(target_))
-    throw InputError("--out " + target_.string() +
+    throw common::InputError("--out " + target_.string() +
                      ": exists and is not a uvs run folder (no summary.json); refusing to overwrite it");
   fs::path parent = target_.parent_path();
   if (parent.empty()) parent = ".";
   std::error_code ec;
   fs::create_directories(parent, ec);
-  if (ec) throw InputError("--out " + target_.string() + ": cannot create " + parent.string() + ": " + ec.message());
+  if (ec) throw common::InputError("--out " + target_.string() + ": cannot create " + parent.string() + ": " + ec.message());
   staging_ = parent / ("." + target_.filename().string() + ".staging-" + std::to_string(::getpid()));
   fs::remove_all(staging_, ec);
   fs::create_directory(staging_, ec);
-  if (ec) throw InputError("--out " + target_.string() + ": cannot create " + staging_.string() + ": " + ec.message());
+  if (ec) throw common::InputError("--out " + target_.string() + ": cannot create " + staging_.string() + ": " + ec.message());
 }
 
 RunFolder::~RunFolder() {

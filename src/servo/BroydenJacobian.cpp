@@ -1,9 +1,9 @@
-#include "uvs/control/BroydenJacobian.h"
+#include "uvs/servo/BroydenJacobian.h"
 
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::servo {
 
 void BroydenOptions::validate() const {
   if (!(min_step >= 0)) throw std::invalid_argument("BroydenOptions: 'min_step' must be >= 0");
@@ -41,4 +41,4 @@ Eigen::MatrixXd initialFromProbes(const Eigen::VectorXd& s0, const Eigen::Matrix
   return J;
 }
 
-}  // namespace uvs
+}  // namespace uvs::servo

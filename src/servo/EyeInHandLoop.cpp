@@ -1,9 +1,9 @@
-#include "uvs/control/EyeInHandLoop.h"
+#include "uvs/servo/EyeInHandLoop.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/robot/vpRobot.h>
 
-namespace uvs {
+namespace uvs::servo {
 
 const char* toString(LoopStop stop) {
   switch (stop) {
@@ -24,7 +24,7 @@ EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHand
   EyeInHandPeriod period;
   period.measurement = &measurement;
   vpColVector v_visp(6);
-  Vector6d v;
+  common::Vector6d v;
   for (int k = 0;; ++k) {
     period.k = k;
     period.t = k * limits.dt;
@@ -64,4 +64,4 @@ EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHand
   return end;
 }
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -1,4 +1,4 @@
-#include "uvs/features/FeaturePointUnified.h"
+#include "uvs/servo/FeaturePointUnified.h"
 
 #include <visp3/core/vpDisplay.h>
 #include <visp3/core/vpImagePoint.h>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::servo {
 
 FeaturePointUnified::FeaturePointUnified(double xi) : xi_(xi) {
   if (!(xi >= 0.0) || !std::isfinite(xi))
@@ -40,7 +40,7 @@ void FeaturePointUnified::set(const Eigen::Vector2d& mbar, double rho) {
   rho_ = rho;
 }
 
-bool FeaturePointUnified::buildFrom(const UnifiedCamera& cam, const Eigen::Vector3d& c_X) {
+bool FeaturePointUnified::buildFrom(const camera::UnifiedCamera& cam, const Eigen::Vector3d& c_X) {
   Eigen::Vector2d m;
   if (!cam.projectNormalized(c_X, m)) return false;
   xi_ = cam.xi();
@@ -50,7 +50,7 @@ bool FeaturePointUnified::buildFrom(const UnifiedCamera& cam, const Eigen::Vecto
   return true;
 }
 
-bool FeaturePointUnified::buildFrom(const UnifiedCamera& cam, const Eigen::Vector2d& pixel, double rho) {
+bool FeaturePointUnified::buildFrom(const camera::UnifiedCamera& cam, const Eigen::Vector2d& pixel, double rho) {
   const Eigen::Vector2d m = cam.pixelToNormalized(pixel);
   if (!(rho > 0.0) || !std::isfinite(rho) || !cam.isLiftableNormalized(m)) return false;
   xi_ = cam.xi();
@@ -62,8 +62,8 @@ bool FeaturePointUnified::buildFrom(const UnifiedCamera& cam, const Eigen::Vecto
 
 vpMatrix FeaturePointUnified::interaction(unsigned int select) {
   // Any finite px, py give the same normalised-coordinate matrix: only xi matters.
-  const UnifiedCamera model(1.0, 1.0, 0.0, 0.0, xi_, 1, 1);
-  UnifiedCamera::Matrix26 L;
+  const camera::UnifiedCamera model(1.0, 1.0, 0.0, 0.0, xi_, 1, 1);
+  camera::UnifiedCamera::Matrix26 L;
   if (!model.interactionMatrix(Eigen::Vector2d(s[0], s[1]), rho_, L))
     throw vpFeatureException(vpFeatureException::badInitializationError,
                              "FeaturePointUnified: point outside the liftable domain of the unified model");
@@ -106,4 +106,4 @@ void FeaturePointUnified::display(const vpCameraParameters& cam, const vpImage<v
   drawCross(cam, I, s[0], s[1], color, thickness);
 }
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -1,12 +1,12 @@
-#include "uvs/control/IbvsController.h"
+#include "uvs/servo/IbvsController.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::servo {
 
-FixedImageReference::FixedImageReference(const UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels,
+FixedImageReference::FixedImageReference(const camera::UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels,
                                          const Eigen::VectorXd& rho)
     : s_(2 * desired_pixels.cols()), rho_(rho), pixels_(desired_pixels) {
   if (rho.size() != desired_pixels.cols())
@@ -42,7 +42,7 @@ void IbvsControllerOptions::validate() const {
                                 std::to_string(convergence_px) + ")");
 }
 
-IbvsController::IbvsController(const UnifiedCamera& model, const ImageReference& reference,
+IbvsController::IbvsController(const camera::UnifiedCamera& model, const ImageReference& reference,
                                const IbvsControllerOptions& options)
     : model_(model), reference_(reference), options_(options), law_(options.law), n_(reference.points()) {
   options_.validate();
@@ -56,7 +56,7 @@ IbvsController::IbvsController(const UnifiedCamera& model, const ImageReference&
   e_.setZero(2 * n);
 }
 
-ControlStatus IbvsController::update(double t, const PointMeasurement& meas, Vector6d& v) {
+ControlStatus IbvsController::update(double t, const PointMeasurement& meas, common::Vector6d& v) {
   v.setZero();
   failure_.clear();
   failed_point_ = -1;
@@ -70,7 +70,7 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, Vec
   if (t >= reference_.endTime() && error_px_ < options_.convergence_px) return ControlStatus::converged;
 
   const bool has_ranges = meas.ranges.size() == n_;
-  UnifiedCamera::Matrix26 Li;
+  camera::UnifiedCamera::Matrix26 Li;
   for (int i = 0; i < n_; ++i) {
     const Eigen::Vector2d m = model_.pixelToNormalized(meas.pixels.col(i));
     e_.segment<2>(2 * i) = m - ref_.s.segment<2>(2 * i);
@@ -100,4 +100,4 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, Vec
   return ControlStatus::running;
 }
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -1,4 +1,4 @@
-#include "uvs/control/IbvsLaw.h"
+#include "uvs/servo/IbvsLaw.h"
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpMatrix.h>
@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::servo {
 
 void IbvsLawOptions::validate() const {
   auto fail = [](const char* field, double value, const char* what) {
@@ -30,24 +30,24 @@ IbvsLaw::IbvsLaw(const IbvsLawOptions& options) : options_(options) { options_.v
 
 IbvsLawStatus IbvsLaw::compute(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 6>>& L,
                                const Eigen::Ref<const Eigen::VectorXd>& e, const Eigen::VectorXd* sdot_star,
-                               Vector6d& v) const {
+                               common::Vector6d& v) const {
   assert(L.rows() == e.rows());
   assert(sdot_star == nullptr || sdot_star->rows() == e.rows());
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
   // Normal equations: L⁺ r = V diag(1/(sigma_i² + mu²)) Vᵀ Lᵀ r over the kept directions.
   const Matrix6d A = L.transpose().lazyProduct(L);
-  Vector6d b = -options_.lambda * L.transpose().lazyProduct(e);
+  common::Vector6d b = -options_.lambda * L.transpose().lazyProduct(e);
   if (sdot_star) b.noalias() += L.transpose().lazyProduct(*sdot_star);
 
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(A);
-  const Vector6d& s2 = eig.eigenvalues();  // ascending, sigma_i²
+  const common::Vector6d& s2 = eig.eigenvalues();  // ascending, sigma_i²
   const double s2_max = std::max(s2(5), 0.0);
   const double keep = options_.rank_tolerance * options_.rank_tolerance * s2_max;
   const double mu2 = options_.damping * options_.damping;
 
   IbvsLawStatus status;
-  const Vector6d c = eig.eigenvectors().transpose() * b;
-  Vector6d y = Vector6d::Zero();
+  const common::Vector6d c = eig.eigenvectors().transpose() * b;
+  common::Vector6d y = common::Vector6d::Zero();
   for (int i = 0; i < 6; ++i) {
     if (s2(i) > keep && s2(i) > 0.0) {
       y(i) = c(i) / (s2(i) + mu2);
@@ -79,4 +79,4 @@ vpColVector feedForwardTerm(const vpServo& task, const vpColVector& sdot_star) {
   return Lp * sdot_star;
 }
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -42,15 +42,15 @@ std::vector<Eigen::Matrix4d> DhArm::twistsAt(const Eigen::Matrix<double, 6, 1>& 
   for (int i = 0; i < 6; ++i) {
     const Eigen::Vector3d w = T.block<3, 1>(0, 2), c = T.block<3, 1>(0, 3);
     Eigen::Matrix4d tw = Eigen::Matrix4d::Zero();
-    tw.topLeftCorner<3, 3>() = skew(w);
-    tw.topRightCorner<3, 1>() = -skew(w) * c;
+    tw.topLeftCorner<3, 3>() = common::skew(w);
+    tw.topRightCorner<3, 1>() = -common::skew(w) * c;
     out.push_back(tw);
     T = T * dh(theta_offset[i] + q(i), d[i], a[i], alpha[i]);
   }
   return out;
 }
 
-StereoRig rigLookingAt(const Eigen::Vector3d& target) {
+camera::StereoRig rigLookingAt(const Eigen::Vector3d& target) {
   auto look = [&](const Eigen::Vector3d& eye) {
     const Eigen::Vector3d z = (target - eye).normalized();
     Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
@@ -66,7 +66,7 @@ StereoRig rigLookingAt(const Eigen::Vector3d& target) {
     T.topRightCorner<3, 1>() = -R * eye;
     return T;
   };
-  StereoRig rig;
+  camera::StereoRig rig;
   rig.left.K << 900, 0, 330, 0, 880, 250, 0, 0, 1;
   rig.right.K << 780, 0, 310, 0, 790, 235, 0, 0, 1;
   rig.left.cam_T_world = look(target + Eigen::Vector3d(1.6, -0.25, 0.3));
@@ -74,7 +74,7 @@ StereoRig rigLookingAt(const Eigen::Vector3d& target) {
   return rig;
 }
 
-StereoRig rigFacingFlange(const ArmForward& arm) {
+camera::StereoRig rigFacingFlange(const ArmForward& arm) {
   return rigLookingAt(arm(Eigen::Matrix<double, 6, 1>::Zero()).block<3, 1>(0, 3));
 }
 
@@ -169,12 +169,12 @@ JointLimits jointLimitsByName(const std::string& name) {
   unknownArm(name);
 }
 
-bool markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+bool markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
   return markerPixelsAtPose(arm(q), rig, markers, left, right);
 }
 
-bool markerPixelsAtPose(const Eigen::Matrix4d& T, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+bool markerPixelsAtPose(const Eigen::Matrix4d& T, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                         Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
   left.resize(2, m);
@@ -192,7 +192,7 @@ bool markerPixelsAtPose(const Eigen::Matrix4d& T, const StereoRig& rig, const st
   return all;
 }
 
-projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                            const TrialSpec& spec, Random& rng) {
   projective::CalibrationData data;
   for (int j = 0; j < 6; ++j) {

@@ -30,7 +30,7 @@ void Miscalibration::validate() const {
   check(rig_translation_m, 1, "rig_translation_m");
 }
 
-MetricArmModel miscalibratedModel(const std::string& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+MetricArmModel miscalibratedModel(const std::string& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                   const Miscalibration& mc, double level, std::uint64_t pattern_seed) {
   mc.validate();
   if (!(level >= 0)) throw std::invalid_argument("miscalibratedModel: the level must be >= 0");
@@ -40,7 +40,7 @@ MetricArmModel miscalibratedModel(const std::string& arm, const StereoRig& rig, 
   for (double& e : lengths) e = level * mc.link_lengths * randomSign(rng);
   out.arm = armWithLengthErrors(arm, lengths);
   out.rig = rig;
-  for (PinholeCamera* c : {&out.rig.left, &out.rig.right}) {
+  for (camera::PinholeCamera* c : {&out.rig.left, &out.rig.right}) {
     const double e = level * mc.intrinsics;
     c->K(0, 0) *= 1 + e * randomSign(rng);
     c->K(1, 1) *= 1 + e * randomSign(rng);
@@ -107,7 +107,7 @@ Eigen::MatrixXd probeJacobian(const std::function<void(const Vector6&, Eigen::Ma
     stackFeatures(lm, rm, s);
     probes.col(j) = s;
   }
-  return initialFromProbes(s0, probes, Eigen::VectorXd::Constant(6, step));
+  return servo::initialFromProbes(s0, probes, Eigen::VectorXd::Constant(6, step));
 }
 
 Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng) {

@@ -18,13 +18,13 @@ Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& aMb, const Eigen::Vect
   return a_X;
 }
 
-ProjectedPointSource::ProjectedPointSource(const UnifiedCamera& camera, const Eigen::Matrix3Xd& w_points,
+ProjectedPointSource::ProjectedPointSource(const camera::UnifiedCamera& camera, const Eigen::Matrix3Xd& w_points,
                                            const vpSimulatorCamera& robot, PixelNoise noise, Random& rng,
                                            double margin_px, bool report_ranges)
     : camera_(camera), points_(w_points), robot_(robot), noise_(noise), rng_(rng), margin_px_(margin_px),
       report_ranges_(report_ranges), truth_(2, w_points.cols()) {}
 
-bool ProjectedPointSource::measure(PointMeasurement& out) {
+bool ProjectedPointSource::measure(servo::PointMeasurement& out) {
   const Eigen::Index n = points_.cols();
   const vpHomogeneousMatrix cMw = robot_.getPosition().inverse();
   out.pixels.resize(2, n);

@@ -21,10 +21,10 @@
 namespace uvs::study {
 
 void StudyPlan::validate() const {
-  if (trials < 1 || trials > 10000000) throw InputError("--trials: must be in [1, 10000000] (got " + std::to_string(trials) + ")");
-  if (jobs < 0 || jobs > 1024) throw InputError("--jobs: must be in [0, 1024] (0: every core; got " + std::to_string(jobs) + ")");
+  if (trials < 1 || trials > 10000000) throw common::InputError("--trials: must be in [1, 10000000] (got " + std::to_string(trials) + ")");
+  if (jobs < 0 || jobs > 1024) throw common::InputError("--jobs: must be in [0, 1024] (0: every core; got " + std::to_string(jobs) + ")");
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
-    throw InputError("--shard: must be I/K with 0 <= I < K (got " + std::to_string(shard_index) + "/" +
+    throw common::InputError("--shard: must be I/K with 0 <= I < K (got " + std::to_string(shard_index) + "/" +
                      std::to_string(shard_count) + ")");
 }
 
@@ -32,7 +32,7 @@ void StudyPlan::parseShard(const std::string& text) {
   int i = -1, k = -1;
   char slash = 0, extra = 0;
   if (std::sscanf(text.c_str(), "%d %c %d %c", &i, &slash, &k, &extra) != 3 || slash != '/')
-    throw InputError("--shard: must be I/K, e.g. 0/4 (got \"" + text + "\")");
+    throw common::InputError("--shard: must be I/K, e.g. 0/4 (got \"" + text + "\")");
   shard_index = i;
   shard_count = k;
   validate();
@@ -275,18 +275,18 @@ std::vector<std::string> split(const std::string& line) {
 
 std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot be read");
+  if (!in) throw common::InputError(file.string() + ": cannot be read");
   std::vector<std::vector<std::string>> rows;
   for (std::string line; std::getline(in, line);)
     if (!line.empty()) rows.push_back(split(line));
-  if (rows.empty()) throw InputError(file.string() + ": is empty (no header)");
+  if (rows.empty()) throw common::InputError(file.string() + ": is empty (no header)");
   return rows;
 }
 
 Outcome outcomeOf(const std::string& s, const std::filesystem::path& file) {
   for (Outcome o : {Outcome::reached, Outcome::declined, Outcome::failed})
     if (s == toString(o)) return o;
-  throw InputError(file.string() + ": unknown outcome \"" + s + "\"");
+  throw common::InputError(file.string() + ": unknown outcome \"" + s + "\"");
 }
 
 // Outcomes, reasons and medians over `rows`.
@@ -379,20 +379,20 @@ std::vector<Variant> variantsOf(const nlohmann::json& meta) {
 
 nlohmann::json readStudyJson(const std::filesystem::path& dir) {
   std::ifstream in(dir / "study.json");
-  if (!in) throw InputError((dir / "study.json").string() + ": missing (not a study run folder)");
+  if (!in) throw common::InputError((dir / "study.json").string() + ": missing (not a study run folder)");
   try {
     nlohmann::json meta;
     in >> meta;
     return meta;
   } catch (const std::exception& e) {
-    throw InputError((dir / "study.json").string() + ": " + e.what());
+    throw common::InputError((dir / "study.json").string() + ": " + e.what());
   }
 }
 
 }  // namespace
 
 StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) {
-  if (folders.empty()) throw InputError("study merge: give the run folders of the shards");
+  if (folders.empty()) throw common::InputError("study merge: give the run folders of the shards");
   StudyTable t;
   using Key = std::pair<int, int>;  // trial, variant
   std::map<Key, std::string> messages;
@@ -412,17 +412,17 @@ StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) 
         first_variants = meta.value("variants", nlohmann::json());
       } else if (meta.at("experiment") != t.experiment || meta.at("metadata") != t.metadata ||
                  meta.value("variants", nlohmann::json()) != first_variants) {
-        throw InputError(dir.string() + ": is a shard of another study (experiment, scenario or seed differ)");
+        throw common::InputError(dir.string() + ": is a shard of another study (experiment, scenario or seed differ)");
       }
     } catch (const nlohmann::json::exception& e) {
-      throw InputError((dir / "study.json").string() + ": " + e.what());
+      throw common::InputError((dir / "study.json").string() + ": " + e.what());
     }
     const std::size_t keys = hasVariants(t) ? 5 : 4;  // trial, seed, [variant,] outcome, reason
     auto variantIndex = [&](const std::string& name, const std::filesystem::path& file) {
       if (!hasVariants(t)) return 0;
       for (std::size_t v = 0; v < t.variants.size(); ++v)
         if (t.variants[v].name == name) return static_cast<int>(v);
-      throw InputError(file.string() + ": unknown variant \"" + name + "\"");
+      throw common::InputError(file.string() + ": unknown variant \"" + name + "\"");
     };
     for (const auto& c : readCsv(dir / "failures.csv"))
       if (c.size() >= keys + 1 && c[0] != "trial")
@@ -431,7 +431,7 @@ StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) 
     for (std::size_t i = 1; i < csv.size(); ++i) {
       const auto& c = csv[i];
       if (c.size() != keys + t.value_columns.size())
-        throw InputError((dir / "trials.csv").string() + ": line " + std::to_string(i + 1) + " has " +
+        throw common::InputError((dir / "trials.csv").string() + ": line " + std::to_string(i + 1) + " has " +
                          std::to_string(c.size()) + " cells, the header " + std::to_string(keys + t.value_columns.size()));
       TrialRow r;
       r.trial = std::stoi(c[0]);
@@ -441,7 +441,7 @@ StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) 
       r.reason = c[keys - 1];
       for (std::size_t v = keys; v < c.size(); ++v) r.values.push_back(std::strtod(c[v].c_str(), nullptr));
       if (!rows.emplace(Key{r.trial, r.variant}, r).second)
-        throw InputError(dir.string() + ": trial " + std::to_string(r.trial) + " is in two shards");
+        throw common::InputError(dir.string() + ": trial " + std::to_string(r.trial) + " is in two shards");
     }
   }
   for (auto& [key, r] : rows) {

@@ -16,19 +16,21 @@
 
 namespace {
 
-using uvs::UnifiedCamera;
+using namespace uvs;
+
+using uvs::camera::UnifiedCamera;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 const double kXis[] = {0.0, 0.5, 1.0, 1.5};
 
-UnifiedCamera paperCamera(double xi) { return {400.0, 400.0, 400.0, 300.0, xi, 800, 600}; }
+camera::UnifiedCamera paperCamera(double xi) { return {400.0, 400.0, 400.0, 300.0, xi, 800, 600}; }
 
 // Random unit direction whose angle to the projectable cone's boundary is at
 // least `clearance` (radians): Z/rho > -c + sin(clearance)-ish.
 Vector3d randomDirection(std::mt19937_64& rng, double xi, double clearance) {
   std::normal_distribution<double> n(0.0, 1.0);
-  const double c = uvs::unified::coneCoefficient(xi);
+  const double c = uvs::camera::unified::coneCoefficient(xi);
   const double limit = std::cos(std::acos(-c) - clearance);  // Z/rho must exceed this
   for (;;) {
     Vector3d d(n(rng), n(rng), n(rng));
@@ -40,7 +42,7 @@ Vector3d randomDirection(std::mt19937_64& rng, double xi, double clearance) {
 class UnifiedCameraXi : public ::testing::TestWithParam<double> {};
 
 TEST_P(UnifiedCameraXi, ProjectThenLiftRecoversTheDirection) {
-  const UnifiedCamera cam = paperCamera(GetParam());
+  const camera::UnifiedCamera cam = paperCamera(GetParam());
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> range(0.01, 100.0);
   for (int i = 0; i < 20000; ++i) {
@@ -54,7 +56,7 @@ TEST_P(UnifiedCameraXi, ProjectThenLiftRecoversTheDirection) {
 }
 
 TEST_P(UnifiedCameraXi, LiftThenProjectRecoversThePixel) {
-  const UnifiedCamera cam = paperCamera(GetParam());
+  const camera::UnifiedCamera cam = paperCamera(GetParam());
   std::mt19937_64 rng(7);
   // Pixels over a wide area; keep the liftable ones.
   std::uniform_real_distribution<double> u(-2000.0, 2800.0), v(-2000.0, 2600.0);
@@ -73,8 +75,8 @@ TEST_P(UnifiedCameraXi, LiftThenProjectRecoversThePixel) {
 }
 
 TEST_P(UnifiedCameraXi, RoundTripNearTheDomainEdge) {
-  const UnifiedCamera cam = paperCamera(GetParam());
-  const double c = uvs::unified::coneCoefficient(cam.xi());
+  const camera::UnifiedCamera cam = paperCamera(GetParam());
+  const double c = uvs::camera::unified::coneCoefficient(cam.xi());
   for (double eps : {1e-2, 1e-4, 1e-6}) {
     for (double phi = 0.0; phi < 6.28; phi += 0.5) {
       // Direction at polar angle acos(-c) - eps from +Z: just inside the cone.
@@ -91,8 +93,8 @@ TEST_P(UnifiedCameraXi, RoundTripNearTheDomainEdge) {
 }
 
 TEST_P(UnifiedCameraXi, PointsOutsideTheDomainAreInvalidAndOutputsUntouched) {
-  const UnifiedCamera cam = paperCamera(GetParam());
-  const double c = uvs::unified::coneCoefficient(cam.xi());
+  const camera::UnifiedCamera cam = paperCamera(GetParam());
+  const double c = uvs::camera::unified::coneCoefficient(cam.xi());
   Vector2d p(-7.0, -7.0);
   Eigen::Matrix<double, 2, 3> J = Eigen::Matrix<double, 2, 3>::Constant(-7.0);
   if (c < 1.0) {  // for xi = 1 the cone is everything but the back pole
@@ -113,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(Xi, UnifiedCameraXi, ::testing::ValuesIn(kXis));
 
 TEST(UnifiedCamera, LiftingDomainForWideFisheye) {
   const double xi = 1.5;
-  const UnifiedCamera cam = paperCamera(xi);
+  const camera::UnifiedCamera cam = paperCamera(xi);
   const double r_max = 1.0 / std::sqrt(xi * xi - 1.0);
   Vector3d s(9.0, 9.0, 9.0);
   EXPECT_TRUE(cam.liftNormalized(Vector2d(r_max * (1 - 1e-9), 0.0), s));
@@ -128,7 +130,7 @@ TEST(UnifiedCamera, LiftingDomainForWideFisheye) {
 }
 
 TEST(UnifiedCamera, PerspectiveEqualsVispExactly) {
-  const UnifiedCamera cam(512.3, 498.7, 321.1, 245.9, 0.0, 640, 480);
+  const camera::UnifiedCamera cam(512.3, 498.7, 321.1, 245.9, 0.0, 640, 480);
   const vpCameraParameters vcam = cam.toVisp();
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> xy(-2.0, 2.0), z(0.1, 5.0);
@@ -146,7 +148,7 @@ TEST(UnifiedCamera, PerspectiveEqualsVispExactly) {
 TEST(UnifiedCamera, ProjectionEqualsOpenCvOmnidir) {
   std::mt19937_64 rng(11);
   for (double xi : kXis) {
-    const UnifiedCamera cam = paperCamera(xi);
+    const camera::UnifiedCamera cam = paperCamera(xi);
     std::vector<cv::Vec3d> object;
     std::vector<Vector3d> points;
     for (int i = 0; i < 2000; ++i) {
@@ -172,7 +174,7 @@ TEST(UnifiedCamera, VirtualPlaneIsThePerspectiveProjection) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n(0.0, 1.0);
   for (double xi : kXis) {
-    const UnifiedCamera cam = paperCamera(xi);
+    const camera::UnifiedCamera cam = paperCamera(xi);
     int in_front = 0, behind = 0;
     for (int i = 0; i < 20000; ++i) {
       const Vector3d X(n(rng), n(rng), n(rng));
@@ -200,7 +202,7 @@ TEST(UnifiedCamera, VirtualPlaneIsThePerspectiveProjection) {
 }
 
 TEST(UnifiedCamera, VirtualPlaneOnTheOpticalAxisAndInPixels) {
-  const UnifiedCamera cam = paperCamera(1.0);
+  const camera::UnifiedCamera cam = paperCamera(1.0);
   Vector2d m(1.0, 1.0);
   ASSERT_TRUE(cam.normalizedToVirtualPlane(Vector2d::Zero(), m));
   EXPECT_EQ(m, Vector2d::Zero());
@@ -230,7 +232,7 @@ Eigen::Matrix<double, 2, 3> numericJacobian(F f, const Vector3d& X, double h) {
 TEST(UnifiedCamera, ProjectionJacobiansMatchFiniteDifferences) {
   std::mt19937_64 rng(9);
   for (double xi : kXis) {
-    const UnifiedCamera cam = paperCamera(xi);
+    const camera::UnifiedCamera cam = paperCamera(xi);
     for (int i = 0; i < 500; ++i) {
       const Vector3d X = randomDirection(rng, xi, 0.2) * 2.0;
       Eigen::Matrix<double, 2, 3> Jm, Jp;
@@ -259,17 +261,17 @@ TEST(UnifiedCamera, InteractionMatrixMatchesCameraMotion) {
   std::mt19937_64 rng(13);
   std::normal_distribution<double> n(0.0, 1.0);
   for (double xi : kXis) {
-    const UnifiedCamera cam = paperCamera(xi);
+    const camera::UnifiedCamera cam = paperCamera(xi);
     for (int i = 0; i < 300; ++i) {
       const Vector3d X = randomDirection(rng, xi, 0.2) * (0.5 + std::abs(n(rng)));
       Vector2d m;
       ASSERT_TRUE(cam.projectNormalized(X, m));
-      UnifiedCamera::Matrix26 L;
+      camera::UnifiedCamera::Matrix26 L;
       ASSERT_TRUE(cam.interactionMatrix(m, X.norm(), L));
       // Product form L = (dm̄/dX) [-I, [X]x].
       Eigen::Matrix<double, 2, 3> J;
       cam.projectNormalized(X, m, &J);
-      UnifiedCamera::Matrix26 Lp;
+      camera::UnifiedCamera::Matrix26 Lp;
       Lp << -J, J * skew(X);
       EXPECT_LT((L - Lp).norm(), 1e-10 * std::max(1.0, L.norm())) << "xi " << xi;
 
@@ -295,13 +297,13 @@ TEST(UnifiedCamera, InteractionMatrixMatchesCameraMotion) {
 }
 
 TEST(UnifiedCamera, InteractionMatrixOutsideTheDomainIsRejected) {
-  const UnifiedCamera cam = paperCamera(1.5);
-  UnifiedCamera::Matrix26 L = UnifiedCamera::Matrix26::Constant(3.0);
+  const camera::UnifiedCamera cam = paperCamera(1.5);
+  camera::UnifiedCamera::Matrix26 L = camera::UnifiedCamera::Matrix26::Constant(3.0);
   EXPECT_FALSE(cam.interactionMatrix(Vector2d(10.0, 0.0), 1.0, L));  // beyond the liftable disc
   EXPECT_FALSE(cam.interactionMatrix(Vector2d(0.1, 0.0), 0.0, L));
   EXPECT_FALSE(cam.interactionMatrix(Vector2d(0.1, 0.0), -1.0, L));
   EXPECT_FALSE(cam.interactionMatrix(Vector2d(0.1, 0.0), NAN, L));
-  EXPECT_EQ(L, UnifiedCamera::Matrix26::Constant(3.0));
+  EXPECT_EQ(L, camera::UnifiedCamera::Matrix26::Constant(3.0));
 }
 
 TEST(UnifiedCamera, InvalidParametersThrowNamingTheParameter) {
@@ -313,19 +315,19 @@ TEST(UnifiedCamera, InvalidParametersThrowNamingTheParameter) {
     }
     return "no exception";
   };
-  EXPECT_NE(message([] { UnifiedCamera(400, 400, 400, 300, -0.1, 800, 600); }).find("'xi'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(0, 400, 400, 300, 1, 800, 600); }).find("'px'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(400, -1, 400, 300, 1, 800, 600); }).find("'py'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(400, 400, NAN, 300, 1, 800, 600); }).find("'u0'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(400, 400, 400, INFINITY, 1, 800, 600); }).find("'v0'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(400, 400, 400, 300, NAN, 800, 600); }).find("'xi'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(400, 400, 400, 300, 1, 0, 600); }).find("'width'"), std::string::npos);
-  EXPECT_NE(message([] { UnifiedCamera(400, 400, 400, 300, 1, 800, -5); }).find("'height'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, -0.1, 800, 600); }).find("'xi'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(0, 400, 400, 300, 1, 800, 600); }).find("'px'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, -1, 400, 300, 1, 800, 600); }).find("'py'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, NAN, 300, 1, 800, 600); }).find("'u0'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, INFINITY, 1, 800, 600); }).find("'v0'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, NAN, 800, 600); }).find("'xi'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, 1, 0, 600); }).find("'width'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, 1, 800, -5); }).find("'height'"), std::string::npos);
 }
 
 TEST(UnifiedCamera, VispConversionRoundTrip) {
   const vpCameraParameters v(412.0, 390.0, 405.0, 302.0);
-  const UnifiedCamera cam = UnifiedCamera::fromVisp(v, 1.0, 800, 600);
+  const camera::UnifiedCamera cam = camera::UnifiedCamera::fromVisp(v, 1.0, 800, 600);
   EXPECT_EQ(cam.px(), 412.0);
   EXPECT_EQ(cam.py(), 390.0);
   EXPECT_EQ(cam.u0(), 405.0);
@@ -338,17 +340,17 @@ TEST(UnifiedCamera, VispConversionRoundTrip) {
 }
 
 TEST(UnifiedCamera, VisibilityHelpers) {
-  const UnifiedCamera cam = paperCamera(1.0);
+  const camera::UnifiedCamera cam = paperCamera(1.0);
   EXPECT_DOUBLE_EQ(cam.imageMargin(Vector2d(400, 300)), 300.0);
   EXPECT_DOUBLE_EQ(cam.imageMargin(Vector2d(790, 300)), 10.0);
   EXPECT_DOUBLE_EQ(cam.imageMargin(Vector2d(-5, 300)), -5.0);
   EXPECT_TRUE(cam.isInsideImage(Vector2d(10, 10), 10.0));
   EXPECT_FALSE(cam.isInsideImage(Vector2d(10, 10), 10.5));
   EXPECT_FALSE(cam.isInsideImage(Vector2d(400, 601)));
-  EXPECT_DOUBLE_EQ(UnifiedCamera::deadZoneMargin(Vector2d(403, 304), Vector2d(400, 300), 2.0), 3.0);
-  EXPECT_FALSE(UnifiedCamera::isOutsideDeadZone(Vector2d(401, 300), Vector2d(400, 300), 2.0));
-  EXPECT_TRUE(UnifiedCamera::isInFront(Vector3d(0, 0, 1e-9)));
-  EXPECT_FALSE(UnifiedCamera::isInFront(Vector3d(0, 0, 0)));
+  EXPECT_DOUBLE_EQ(camera::UnifiedCamera::deadZoneMargin(Vector2d(403, 304), Vector2d(400, 300), 2.0), 3.0);
+  EXPECT_FALSE(camera::UnifiedCamera::isOutsideDeadZone(Vector2d(401, 300), Vector2d(400, 300), 2.0));
+  EXPECT_TRUE(camera::UnifiedCamera::isInFront(Vector3d(0, 0, 1e-9)));
+  EXPECT_FALSE(camera::UnifiedCamera::isInFront(Vector3d(0, 0, 0)));
   // A point 80 deg off-axis: visible to the fisheye, not to the pinhole.
   const Vector3d X(std::sin(1.4), 0.0, std::cos(1.4));
   EXPECT_TRUE(cam.isVisible(X));
@@ -356,7 +358,7 @@ TEST(UnifiedCamera, VisibilityHelpers) {
 }
 
 TEST(UnifiedCamera, BatchFormsEqualSinglePointForms) {
-  const UnifiedCamera cam = paperCamera(1.5);
+  const camera::UnifiedCamera cam = paperCamera(1.5);
   std::mt19937_64 rng(21);
   std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Matrix3Xd X(3, 500);

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 int main() {
-  const uvs::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const uvs::camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   Eigen::Vector2d p;
   // A point 100 deg off the optical axis (behind the camera plane) is visible to xi = 1.
   if (!cam.project(Eigen::Vector3d(1.0, 0.0, -0.17), p)) return 1;

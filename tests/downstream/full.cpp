@@ -1,20 +1,20 @@
 // Every installed layer links: a unified IBVS controller regulating to one image, one period.
-#include <uvs/control/IbvsController.h>
+#include <uvs/servo/IbvsController.h>
 #include <uvs/io/ScenarioReader.h>
 #include <uvs/sim/Random.h>
 
 #include <cstdio>
 
 int main() {
-  const uvs::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const uvs::camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   Eigen::Matrix2Xd desired(2, 4);
   desired << 300, 500, 500, 300, 200, 200, 400, 400;
-  const uvs::FixedImageReference reference(cam, desired, Eigen::Vector4d::Constant(1.0));
-  uvs::IbvsController controller(cam, reference, {});
-  uvs::PointMeasurement m;
+  const uvs::servo::FixedImageReference reference(cam, desired, Eigen::Vector4d::Constant(1.0));
+  uvs::servo::IbvsController controller(cam, reference, {});
+  uvs::servo::PointMeasurement m;
   m.pixels = desired.array() + 3.0;
-  uvs::Vector6d v;
-  const uvs::ControlStatus status = controller.update(0.0, m, v);
+  uvs::common::Vector6d v;
+  const uvs::servo::ControlStatus status = controller.update(0.0, m, v);
   std::printf("status %d, |v| = %g\n", int(status), v.norm());
-  return status == uvs::ControlStatus::running && v.norm() > 0 ? 0 : 1;
+  return status == uvs::servo::ControlStatus::running && v.norm() > 0 ? 0 : 1;
 }

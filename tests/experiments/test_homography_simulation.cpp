@@ -81,7 +81,7 @@ TEST(HomographyScenario, DegenerateTargetsAndBadKeysAreReported) {
   auto error = [](const char* doc) -> std::string {
     try {
       HomographyScenario::fromJson(nlohmann::json::parse(doc), "h.json").checkGeometry("h.json");
-    } catch (const uvs::InputError& e) {
+    } catch (const uvs::common::InputError& e) {
       return e.what();
     }
     return "no error";

@@ -54,7 +54,7 @@ TEST(IbvsSimulation, NoiseIsReproducibleFromTheSeed) {
 }
 
 TEST(IbvsSimulation, EveryInteractionModeAndModelConverges) {
-  for (const uvs::Interaction mode : {uvs::Interaction::current, uvs::Interaction::desired, uvs::Interaction::mean}) {
+  for (const uvs::servo::Interaction mode : {uvs::servo::Interaction::current, uvs::servo::Interaction::desired, uvs::servo::Interaction::mean}) {
     for (double xi : {0.0, 0.6, 1.0, 1.4}) {
       IbvsScenario sc = IbvsScenario::defaults();
       sc.control.interaction = mode;

@@ -138,7 +138,7 @@ TEST(PlanScenario, BadInputNamesTheKey) {
   auto error = [](const char* doc) -> std::string {
     try {
       PlanScenario::fromJson(nlohmann::json::parse(doc), "p.json").checkGeometry("p.json");
-    } catch (const uvs::InputError& e) {
+    } catch (const uvs::common::InputError& e) {
       return e.what();
     }
     return "no error";

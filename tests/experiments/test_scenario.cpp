@@ -11,14 +11,16 @@
 
 namespace {
 
-using uvs::InputError;
+using namespace uvs;
+
+using uvs::common::InputError;
 using uvs::exp::IbvsScenario;
 using nlohmann::json;
 
 std::string errorOf(const json& doc) {
   try {
     IbvsScenario::fromJson(doc, "s.json").checkGeometry("s.json");
-  } catch (const InputError& e) {
+  } catch (const common::InputError& e) {
     return e.what();
   }
   return "no error";
@@ -115,7 +117,7 @@ TEST_F(LoadDocument, ReportsMissingFilesAndSyntaxErrorsWithTheirPlace) {
   auto error = [](const std::filesystem::path& p) -> std::string {
     try {
       uvs::io::loadDocument(p);
-    } catch (const InputError& e) {
+    } catch (const common::InputError& e) {
       return e.what();
     }
     return "no error";
@@ -155,7 +157,7 @@ TEST_F(RunFolder, IsWrittenCompletelyOrNotAtAll) {
   EXPECT_TRUE(std::filesystem::exists(target / "b.txt"));
   // A folder that is not a run folder is never overwritten.
   write("keep.txt", "user data");
-  EXPECT_THROW(uvs::report::RunFolder{dir_}, InputError);
+  EXPECT_THROW(uvs::report::RunFolder{dir_}, common::InputError);
   EXPECT_TRUE(std::filesystem::exists(dir_ / "keep.txt"));
 }
 

@@ -12,12 +12,14 @@
 
 namespace {
 
+using namespace uvs;
+
 using namespace uvs::geometry;
-using uvs::UnifiedCamera;
+using uvs::camera::UnifiedCamera;
 
 // A fisheye camera (xi = 1) seeing a small non-planar cluster from two poses 70 deg apart.
 struct Scene {
-  UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
+  camera::UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
   Eigen::Matrix3Xd b;  // frame 0, |d| = 1 units
   Eigen::Matrix3d R;
   Eigen::Vector3d d;

@@ -20,6 +20,8 @@
 
 namespace {
 
+using namespace uvs;
+
 using namespace uvs::homography;
 
 struct Scene {
@@ -220,7 +222,7 @@ TEST(Relations, MeanRotationClosedFormEqualsTheGeodesicMidpointAndSlerp) {
 }
 
 // The task of a camera at cMc* (R, t) with the true normal n, from exact decompositions.
-Vector6d taskAt(const Matrix3d& R, const Vector3d& t, const Vector3d& n) {
+common::Vector6d taskAt(const Matrix3d& R, const Vector3d& t, const Vector3d& n) {
   const Solution a{R, t, n};
   return task(a, otherSolution(a), 1.0);
 }
@@ -231,7 +233,7 @@ TEST(Interaction, BlocksMatchFiniteDifferencesOfTheTask) {
   for (int trial = 0; trial < 100; ++trial) {
     const Scene sc = randomScene(rng);
     const Solution& a = sc.truth;
-    const Vector6d e = task(a, otherSolution(a), 1.0);
+    const common::Vector6d e = task(a, otherSolution(a), 1.0);
     const Vector3d v(nd(rng), nd(rng), nd(rng)), w(nd(rng), nd(rng), nd(rng));
     // The paper's input (v, w): dt/dt = v - [t]x w, dR/dt = [w]x R.
     // Exact flows: a pure translation moves t by h v; a pure rotation maps (R, t) to (dR R, dR t),
@@ -242,10 +244,10 @@ TEST(Interaction, BlocksMatchFiniteDifferencesOfTheTask) {
     };
     const double h = 1e-6;
     // Pure translation: d e_t = L11 v.
-    const Vector6d dv = (moved(v, Vector3d::Zero(), h) - moved(v, Vector3d::Zero(), -h)) / (2 * h);
+    const common::Vector6d dv = (moved(v, Vector3d::Zero(), h) - moved(v, Vector3d::Zero(), -h)) / (2 * h);
     EXPECT_LT((dv.head<3>() - L11(a) * v).norm(), 1e-6 * (1 + v.norm())) << trial;
     // Pure rotation: d e_t = L12 w, d e_r = L22 w.
-    const Vector6d dw = (moved(Vector3d::Zero(), w, h) - moved(Vector3d::Zero(), w, -h)) / (2 * h);
+    const common::Vector6d dw = (moved(Vector3d::Zero(), w, h) - moved(Vector3d::Zero(), w, -h)) / (2 * h);
     EXPECT_LT((dw.head<3>() - L12(e) * w).norm(), 1e-6 * (1 + w.norm())) << trial;
     EXPECT_LT((dw.tail<3>() - L22(e) * w).norm(), 1e-5 * (1 + w.norm())) << trial;
   }
@@ -273,7 +275,7 @@ struct Loop {
   Matrix3d R;
   Vector3d t;
   int detection;
-  Vector6d e;
+  common::Vector6d e;
 };
 
 Loop closedLoop(Mode mode, const Matrix3d& R0, const Vector3d& t0, const Vector3d& n, int iterations, double sign = 1.0) {
@@ -287,7 +289,7 @@ Loop closedLoop(Mode mode, const Matrix3d& R0, const Vector3d& t0, const Vector3
     cMcs[r][3] = t0(r);
   }
   const double dt = 0.1;
-  Vector6d e = Vector6d::Zero();
+  common::Vector6d e = common::Vector6d::Zero();
   for (int k = 0; k < iterations; ++k) {
     Matrix3d R;
     Vector3d t;
@@ -352,7 +354,7 @@ TEST(Servo, VelocitySignIsProvenByConvergence) {
 
 TEST(Servo, FeatureInAVpServoGivesThePaperLaw) {
   FeatureHomographyTask s, sd;
-  Vector6d e;
+  common::Vector6d e;
   e << 0.1, -0.2, 0.3, 0.01, 0.02, -0.03;
   s.set(e);
   vpServo task;

@@ -15,6 +15,8 @@
 
 namespace {
 
+using namespace uvs;
+
 using namespace uvs::homography;
 
 struct Pair {
@@ -108,7 +110,7 @@ TEST(VisibilityEvidence, MarginSpreadAndTaskSigmaAgreeWithAMonteCarloOfNoisyImag
     const double g = (predicted.reference ? best->n : Vector3d(best->R * best->n)).dot(u);
     sum += g;
     sum2 += g * g;
-    Vector6d e;
+    common::Vector6d e;
     e << best->t - p.truth.t, gibbs(best->R) - gibbs(p.truth.R);
     task2 += e.squaredNorm();
   }

@@ -27,10 +27,10 @@ using namespace uvs;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-const RadTanDistortion kD{-0.21, 0.05, 0.0012, -0.0008};
+const camera::RadTanDistortion kD{-0.21, 0.05, 0.0012, -0.0008};
 
-DistortedCamera realCamera(double xi) {
-  return DistortedCamera(UnifiedCamera(410, 395, 402, 297, xi, 800, 600), 0.7, kD);
+camera::DistortedCamera realCamera(double xi) {
+  return camera::DistortedCamera(camera::UnifiedCamera(410, 395, 402, 297, xi, 800, 600), 0.7, kD);
 }
 
 std::filesystem::path tempDir(const std::string& name) {
@@ -44,7 +44,7 @@ TEST(DistortedCamera, ProjectionEqualsOpenCvOmnidirWithDistortionAndSkew) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.6, 0.6);
   for (double xi : {0.0, 0.8, 1.0, 1.4}) {
-    const DistortedCamera cam = realCamera(xi);
+    const camera::DistortedCamera cam = realCamera(xi);
     std::vector<cv::Vec3d> object;
     for (int i = 0; i < 500; ++i) object.emplace_back(u(rng), u(rng), 1.0);
     const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
@@ -66,7 +66,7 @@ TEST(DistortedCamera, UndistortionEqualsOpenCvOmnidir) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(220, 580), v(160, 440);  // in front (Z > 0) for xi = 1 too
   for (double xi : {0.0, 1.0}) {
-    const DistortedCamera cam = realCamera(xi);
+    const camera::DistortedCamera cam = realCamera(xi);
     const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
     std::vector<cv::Vec2d> distorted, undistorted;
     for (int i = 0; i < 300; ++i) distorted.emplace_back(u(rng), v(rng));
@@ -88,11 +88,11 @@ TEST(DistortedCamera, JacobianMatchesFiniteDifferencesAndRoundTrips) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   for (double xi : {0.0, 1.0, 1.6}) {
-    const DistortedCamera cam = realCamera(xi);
+    const camera::DistortedCamera cam = realCamera(xi);
     for (int k = 0; k < 100; ++k) {
       const Vector3d X(u(rng), u(rng), 1.0 + u(rng));
       Vector2d p;
-      DistortedCamera::Matrix23 J;
+      camera::DistortedCamera::Matrix23 J;
       ASSERT_TRUE(cam.project(X, p, &J));
       for (int c = 0; c < 3; ++c) {
         const double h = 1e-6;
@@ -112,7 +112,7 @@ TEST(DistortedCamera, JacobianMatchesFiniteDifferencesAndRoundTrips) {
     }
   }
   // Beyond the fold of a strongly barrel-distorted lens there is no inverse: an explicit failure, no NaN.
-  const DistortedCamera folded(UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600), 0.0, RadTanDistortion{-0.5, 0, 0, 0});
+  const camera::DistortedCamera folded(camera::UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600), 0.0, camera::RadTanDistortion{-0.5, 0, 0, 0});
   Vector2d m;
   EXPECT_FALSE(folded.undistortNormalized(Vector2d(400 + 400 * 0.9, 300), m));
 }
@@ -126,7 +126,7 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
     fs << "xi" << 0.93;
     fs << "image_width" << 800 << "image_height" << 600;
   }
-  const DistortedCamera a = io::readCameraCalibration(dir / "omni.yaml");
+  const camera::DistortedCamera a = io::readCameraCalibration(dir / "omni.yaml");
   EXPECT_DOUBLE_EQ(a.ideal().px(), 410);
   EXPECT_DOUBLE_EQ(a.skew(), 0.7);
   EXPECT_DOUBLE_EQ(a.ideal().xi(), 0.93);
@@ -139,7 +139,7 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
                                           "  resolution: [1280, 1024]\n"
                                           "cam1:\n  camera_model: ds\n  intrinsics: [0.1, 0.5, 300, 300, 320, 240]\n"
                                           "  distortion_model: none\n  resolution: [640, 480]\n";
-  const DistortedCamera b = io::readCameraCalibration(dir / "camchain.yaml", "cam0");
+  const camera::DistortedCamera b = io::readCameraCalibration(dir / "camchain.yaml", "cam0");
   EXPECT_DOUBLE_EQ(b.ideal().xi(), 1.1);
   EXPECT_DOUBLE_EQ(b.ideal().px(), 700.5);
   EXPECT_DOUBLE_EQ(b.ideal().v0(), 512.0);
@@ -149,7 +149,7 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
   const auto message = [&](const std::filesystem::path& f, const std::string& cam) {
     try {
       io::readCameraCalibration(f, cam);
-    } catch (const InputError& e) {
+    } catch (const common::InputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -169,7 +169,7 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
 
 // The centroid of the region bounded by the projected outline of a disk (Green's theorem on 4096 projected
 // boundary points): a computation independent of the renderer's ray casting.
-Vector2d projectedDiskCentroid(const DistortedCamera& cam, const imaging::Disk& d) {
+Vector2d projectedDiskCentroid(const camera::DistortedCamera& cam, const imaging::Disk& d) {
   Vector2d c;
   EXPECT_TRUE(imaging::diskImageCentroid(cam, vpHomogeneousMatrix(), d, c));
   return c;
@@ -192,7 +192,7 @@ TEST(Renderer, DiskCentroidIsTheCentroidOfTheProjectedDiskNotTheProjectedCentre)
   imaging::SensorModel sensor;
   sensor.supersampling = 4;
   for (double xi : {0.0, 1.0}) {
-    const DistortedCamera cam = realCamera(xi);
+    const camera::DistortedCamera cam = realCamera(xi);
     imaging::Renderer renderer(cam, sensor);
     double max_bias = 0.0;
     for (const Vector3d& c : {Vector3d(0.0, 0.0, 0.5), Vector3d(0.25, 0.1, 0.5), Vector3d(-0.3, -0.2, 0.45)}) {
@@ -221,7 +221,7 @@ TEST(Renderer, DiskCentroidIsTheCentroidOfTheProjectedDiskNotTheProjectedCentre)
 TEST(Renderer, TextureRoundTripThroughAFisheye) {
   // A smooth texture on a tilted plane: rendered by casting rays (lifting), sampled back at the forward
   // projection of each texel centre. The two directions agree to a few gray levels.
-  const DistortedCamera cam = realCamera(1.0);
+  const camera::DistortedCamera cam = realCamera(1.0);
   imaging::SensorModel sensor;
   sensor.supersampling = 3;
   imaging::Renderer renderer(cam, sensor);
@@ -263,7 +263,7 @@ TEST(Renderer, TextureRoundTripThroughAFisheye) {
 
 TEST(Renderer, PixelsOutsideTheModelsDomainAndInTheDeadZoneAreBlack) {
   // xi = 1.6: the liftable disc is r^2 < 1/(xi^2 - 1), about 0.8 in normalised units: 320 px at px = 400.
-  const DistortedCamera cam(UnifiedCamera(400, 400, 400, 300, 1.6, 800, 600));
+  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.6, 800, 600));
   imaging::SensorModel sensor;
   sensor.noise_sigma = 5.0;
   sensor.dead_zone_radius_px = 30;
@@ -294,7 +294,7 @@ TEST(Renderer, PixelsOutsideTheModelsDomainAndInTheDeadZoneAreBlack) {
 
 // Five dots moving across a fisheye image, frame by frame.
 struct MovingDots {
-  DistortedCamera cam = realCamera(1.0);
+  camera::DistortedCamera cam = realCamera(1.0);
   imaging::Renderer renderer{cam, [] {
                                imaging::SensorModel s;
                                s.noise_sigma = 2.0;
@@ -348,7 +348,7 @@ TEST(DotTracker, TracksRenderedDotsWithinAFractionOfAPixelAndReplaysARecordingId
   const auto dir = tempDir("replay");
   LiveFrames live(dots, frames);
   imaging::DotTracker tracker;
-  const DistortedCamera ideal_cam(dots.cam.ideal());  // pixels out as detected (no undistortion) for comparison
+  const camera::DistortedCamera ideal_cam(dots.cam.ideal());  // pixels out as detected (no undistortion) for comparison
   imaging::ImagePointSource source(live, tracker, ideal_cam, dots.projected(0));
   std::vector<Eigen::Matrix2Xd> live_features;
   source.setObserver([&](const imaging::FrameView& v) {
@@ -356,7 +356,7 @@ TEST(DotTracker, TracksRenderedDotsWithinAFractionOfAPixelAndReplaysARecordingId
     std::snprintf(name, sizeof name, "%06d.png", v.index);
     imaging::writePng(dir / name, *v.image);
   });
-  PointMeasurement m;
+  servo::PointMeasurement m;
   for (int k = 0; k < frames; ++k) {
     ASSERT_TRUE(source.measure(m)) << source.problem();
     live_features.push_back(source.detected());
@@ -414,7 +414,7 @@ imaging::TexturedPlane tagPlane(const vpHomogeneousMatrix& wMo, double side, Eig
 }
 
 TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
-  const DistortedCamera cam(UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480), 0.0, {});
+  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480), 0.0, {});
   Eigen::Matrix3Xd corners;
   imaging::Scene scene;
   scene.planes.push_back(tagPlane(vpHomogeneousMatrix(0.02, -0.01, 1.0, 0.1, -0.2, 0.3), 0.2, corners));
@@ -461,8 +461,8 @@ TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
 TEST(RecordedFrames, AnUnreadableVideoIsAnInputError) {
   const auto dir = tempDir("video");
   std::ofstream(dir / "broken.avi") << "not a video";
-  EXPECT_THROW(imaging::RecordedFrames((dir / "broken.avi").string()), InputError);
-  EXPECT_THROW(imaging::RecordedFrames((dir / "missing_%06d.png").string()), InputError);
+  EXPECT_THROW(imaging::RecordedFrames((dir / "broken.avi").string()), common::InputError);
+  EXPECT_THROW(imaging::RecordedFrames((dir / "missing_%06d.png").string()), common::InputError);
   std::filesystem::remove_all(dir);
 }
 

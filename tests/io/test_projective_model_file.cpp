@@ -25,7 +25,7 @@ TEST(ProjectiveModelFile, RoundTripsAndRejectsMalformedFiles) {
   auto error = [](nlohmann::json doc) -> std::string {
     try {
       projectiveModelFromJson(doc, "model.json");
-    } catch (const uvs::InputError& e) {
+    } catch (const uvs::common::InputError& e) {
       return e.what();
     }
     return "no error";

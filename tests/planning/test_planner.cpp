@@ -16,7 +16,7 @@ using namespace uvs::planning;
 // 2.1991 rad about y, a cloud of points where both cameras look.
 PlanningProblem paperLikeProblem(double xi = 1.0) {
   PlanningProblem pb;
-  pb.camera = uvs::UnifiedCamera(400, 400, 400, 300, xi, 800, 600);
+  pb.camera = uvs::camera::UnifiedCamera(400, 400, 400, 300, xi, 800, 600);
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   pb.points.resize(3, 12);

@@ -140,7 +140,7 @@ TEST(PolynomialPath, PlannedImageNeedsThePhiNormOnTheXiTerm) {
   // Eq. 31 as printed: K Lambdaᵀ(b - d) / (e3ᵀ Lambdaᵀ(b - d) + xi |b - d|). With a non-unit phi the
   // xi-term must carry |phi|²; with it the formula equals the unified projection of X = Rᵀ(b - d).
   std::mt19937_64 rng(6);
-  const uvs::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const uvs::camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   PlanningProblem pb;
   pb.camera = cam;
   pb.points = Eigen::Matrix3Xd(3, 1);

@@ -12,7 +12,7 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 
 struct Bench {
   sim::DhArm arm = sim::DhArm::puma560();
-  StereoRig rig;
+  camera::StereoRig rig;
   std::vector<Eigen::Vector3d> markers = sim::plateMarkers();
   projective::ProjectiveModel model;
   Bench() {

@@ -22,16 +22,18 @@
 
 namespace {
 
+using namespace uvs;
+
 using namespace uvs::projective;
 using namespace uvs::exp;
 using namespace uvs::io;
 using namespace uvs::sim;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
-using uvs::StereoRig;
+using uvs::camera::StereoRig;
 
 struct World {
   DhArm arm = DhArm::puma560();
-  StereoRig rig;
+  camera::StereoRig rig;
   std::vector<Eigen::Vector3d> markers = plateMarkers();
   World() { rig = rigLookingAt((arm.forward(Vector6::Zero()) * Eigen::Vector4d(0, 0, 0, 1)).head<3>()); }
 };
@@ -216,7 +218,7 @@ TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
   try {
     uvs::exp::runProjectiveCalibration(out, 1);
     ADD_FAILURE() << "trials out of view were accepted";
-  } catch (const uvs::InputError& e) {
+  } catch (const uvs::common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("outside a camera's image"), std::string::npos) << e.what();
   }
 }

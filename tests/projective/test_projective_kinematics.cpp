@@ -12,9 +12,11 @@
 
 namespace {
 
+using namespace uvs;
+
 using namespace uvs::projective;
 using uvs::sim::DhArm;
-using uvs::StereoRig;
+using uvs::camera::StereoRig;
 using uvs::sim::rigLookingAt;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
@@ -41,7 +43,7 @@ TEST(DhArm, ProductOfExponentialsEqualsTheDhChain) {
 
 struct ArmRig {
   DhArm arm = DhArm::puma560();
-  StereoRig rig;
+  camera::StereoRig rig;
   ProjectiveModel model;
   Eigen::Matrix4d G;  // metric world -> projective reconstruction, M ∝ G X
 };

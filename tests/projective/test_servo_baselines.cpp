@@ -262,7 +262,7 @@ TEST(ServoStudy, APlannedPathThatWouldLeaveTheImagesIsRefusedBeforeMoving) {
       ++accepted;
       EXPECT_GE(trueMargin(start, res.planned_goal.q, res.path_duration_s, t_worst), -1e-3) << t;
       EXPECT_TRUE(res.loops[0].converged) << t << ": " << res.loops[0].stop_reason;
-    } catch (const uvs::Declined& e) {
+    } catch (const uvs::common::Declined& e) {
       const std::string what = e.what();
       if (what.find("refused before moving") == std::string::npos) continue;  // no goal configuration
       ++refused;
@@ -316,13 +316,13 @@ TEST(ServoStudy, DrawsValidTrialsReproduciblyWhateverTheThreadsAndThePlannedPath
   EXPECT_EQ(s["trials"], 3);
   EXPECT_EQ(s["variants"]["projective-planned"]["outcomes"]["reached"]["rate"], 1.0);
   plan.trials = 0;
-  EXPECT_THROW(runServoStudy(sc, bench().model, "test", plan), uvs::InputError);
+  EXPECT_THROW(runServoStudy(sc, bench().model, "test", plan), uvs::common::InputError);
 }
 
 std::string errorOf(const std::string& text) {
   try {
     ProjectiveServoScenario::fromJson(nlohmann::json::parse(text), "s.json");
-  } catch (const uvs::InputError& e) {
+  } catch (const uvs::common::InputError& e) {
     return e.what();
   }
   return "no error";

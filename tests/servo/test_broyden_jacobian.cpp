@@ -1,6 +1,6 @@
 // The Broyden estimator: the secant condition, what it leaves unchanged, convergence to a linear map's
 // matrix under steps that span the space, the step gate, initial Jacobians from probes, bad input.
-#include "uvs/control/BroydenJacobian.h"
+#include "uvs/servo/BroydenJacobian.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,10 @@
 
 namespace {
 
-using uvs::BroydenJacobian;
-using uvs::BroydenOptions;
+using namespace uvs;
+
+using uvs::servo::BroydenJacobian;
+using uvs::servo::BroydenOptions;
 
 Eigen::MatrixXd randomMatrix(int r, int c, std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -23,7 +25,7 @@ Eigen::MatrixXd randomMatrix(int r, int c, std::mt19937_64& rng) {
 TEST(BroydenJacobian, SatisfiesTheSecantAndKeepsOrthogonalDirections) {
   std::mt19937_64 rng(3);
   const Eigen::MatrixXd J0 = randomMatrix(16, 6, rng);
-  BroydenJacobian b(J0);
+  servo::BroydenJacobian b(J0);
   const Eigen::VectorXd dq = randomMatrix(6, 1, rng), ds = randomMatrix(16, 1, rng);
   ASSERT_TRUE(b.update(ds, dq));
   EXPECT_LT((b.jacobian() * dq - ds).norm(), 1e-12 * ds.norm());
@@ -37,7 +39,7 @@ TEST(BroydenJacobian, SatisfiesTheSecantAndKeepsOrthogonalDirections) {
 TEST(BroydenJacobian, LearnsALinearMapFromSpanningSteps) {
   std::mt19937_64 rng(4);
   const Eigen::MatrixXd A = randomMatrix(16, 6, rng);
-  BroydenJacobian b(Eigen::MatrixXd::Zero(16, 6));
+  servo::BroydenJacobian b(Eigen::MatrixXd::Zero(16, 6));
   for (int k = 0; k < 200; ++k) {
     const Eigen::VectorXd dq = randomMatrix(6, 1, rng);
     b.update(A * dq, dq);
@@ -48,10 +50,10 @@ TEST(BroydenJacobian, LearnsALinearMapFromSpanningSteps) {
 TEST(BroydenJacobian, WeightedUpdateMovesPartWayAndTheStepGateHolds) {
   std::mt19937_64 rng(5);
   const Eigen::MatrixXd J0 = randomMatrix(4, 3, rng);
-  BroydenOptions o;
+  servo::BroydenOptions o;
   o.weight = 0.25;
   o.min_step = 0.1;
-  BroydenJacobian b(J0, o);
+  servo::BroydenJacobian b(J0, o);
   const Eigen::VectorXd small = Eigen::Vector3d(0.01, 0.0, 0.0), dq = Eigen::Vector3d(0.3, -0.2, 0.1);
   const Eigen::VectorXd ds = randomMatrix(4, 1, rng);
   EXPECT_FALSE(b.update(ds, small));
@@ -70,17 +72,17 @@ TEST(BroydenJacobian, InitialJacobianFromProbesIsExactForALinearMap) {
   steps << 0.01, -0.02, 0.03, 0.01, 0.05, -0.01;
   Eigen::MatrixXd probes(8, 6);
   for (int j = 0; j < 6; ++j) probes.col(j) = s0 + A.col(j) * steps(j);
-  EXPECT_LT((uvs::initialFromProbes(s0, probes, steps) - A).norm(), 1e-10);
+  EXPECT_LT((uvs::servo::initialFromProbes(s0, probes, steps) - A).norm(), 1e-10);
   steps(2) = 0.0;
-  EXPECT_THROW(uvs::initialFromProbes(s0, probes, steps), std::invalid_argument);
+  EXPECT_THROW(uvs::servo::initialFromProbes(s0, probes, steps), std::invalid_argument);
 }
 
 TEST(BroydenJacobian, RejectsBadInput) {
-  EXPECT_THROW(BroydenJacobian(Eigen::MatrixXd()), std::invalid_argument);
-  BroydenOptions o;
+  EXPECT_THROW(servo::BroydenJacobian(Eigen::MatrixXd()), std::invalid_argument);
+  servo::BroydenOptions o;
   o.weight = 0.0;
-  EXPECT_THROW(BroydenJacobian(Eigen::MatrixXd::Identity(2, 2), o), std::invalid_argument);
-  BroydenJacobian b(Eigen::MatrixXd::Identity(3, 2));
+  EXPECT_THROW(servo::BroydenJacobian(Eigen::MatrixXd::Identity(2, 2), o), std::invalid_argument);
+  servo::BroydenJacobian b(Eigen::MatrixXd::Identity(3, 2));
   EXPECT_THROW(b.update(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Ones(2)), std::invalid_argument);
 }
 

@@ -1,6 +1,6 @@
 // uvs::FeaturePointUnified: equality with vpFeaturePoint at xi = 0, use in a
 // vpServo loop (also with a point behind the camera plane), selection, domain.
-#include "uvs/features/FeaturePointUnified.h"
+#include "uvs/servo/FeaturePointUnified.h"
 
 #include <gtest/gtest.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -14,8 +14,10 @@
 
 namespace {
 
-using uvs::FeaturePointUnified;
-using uvs::UnifiedCamera;
+using namespace uvs;
+
+using uvs::servo::FeaturePointUnified;
+using uvs::camera::UnifiedCamera;
 
 Eigen::Vector3d transform(const vpHomogeneousMatrix& aMb, const Eigen::Vector3d& b_X) {
   const vpColVector X = aMb * vpColVector({b_X.x(), b_X.y(), b_X.z(), 1.0});
@@ -23,12 +25,12 @@ Eigen::Vector3d transform(const vpHomogeneousMatrix& aMb, const Eigen::Vector3d&
 }
 
 TEST(FeaturePointUnified, PerspectiveCaseEqualsVispFeaturePoint) {
-  const UnifiedCamera cam(400, 400, 400, 300, 0.0, 800, 600);
+  const camera::UnifiedCamera cam(400, 400, 400, 300, 0.0, 800, 600);
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> xy(-1.0, 1.0), z(0.2, 4.0);
   for (int i = 0; i < 200; ++i) {
     const Eigen::Vector3d X(xy(rng), xy(rng), z(rng));
-    FeaturePointUnified s(0.0);
+    servo::FeaturePointUnified s(0.0);
     ASSERT_TRUE(s.buildFrom(cam, X));
     vpFeaturePoint p;
     p.buildFrom(X.x() / X.z(), X.y() / X.z(), X.z());
@@ -42,9 +44,9 @@ TEST(FeaturePointUnified, PerspectiveCaseEqualsVispFeaturePoint) {
 }
 
 TEST(FeaturePointUnified, SelectionAndDuplicate) {
-  FeaturePointUnified s(1.0, Eigen::Vector2d(0.2, -0.1), 2.0);
-  const vpMatrix Lx = s.interaction(FeaturePointUnified::selectX());
-  const vpMatrix Ly = s.interaction(FeaturePointUnified::selectY());
+  servo::FeaturePointUnified s(1.0, Eigen::Vector2d(0.2, -0.1), 2.0);
+  const vpMatrix Lx = s.interaction(servo::FeaturePointUnified::selectX());
+  const vpMatrix Ly = s.interaction(servo::FeaturePointUnified::selectY());
   const vpMatrix L = s.interaction();
   ASSERT_EQ(Lx.getRows(), 1u);
   ASSERT_EQ(Ly.getRows(), 1u);
@@ -53,36 +55,36 @@ TEST(FeaturePointUnified, SelectionAndDuplicate) {
     EXPECT_EQ(Ly[0][c], L[1][c]);
   }
   std::unique_ptr<vpBasicFeature> copy(s.duplicate());
-  auto* d = dynamic_cast<FeaturePointUnified*>(copy.get());
+  auto* d = dynamic_cast<servo::FeaturePointUnified*>(copy.get());
   ASSERT_NE(d, nullptr);
   EXPECT_EQ(d->x(), 0.2);
   EXPECT_EQ(d->rho(), 2.0);
   EXPECT_EQ(d->xi(), 1.0);
-  const vpColVector e = s.error(FeaturePointUnified(1.0, Eigen::Vector2d(0.1, 0.1), 1.0));
+  const vpColVector e = s.error(servo::FeaturePointUnified(1.0, Eigen::Vector2d(0.1, 0.1), 1.0));
   EXPECT_NEAR(e[0], 0.1, 1e-15);
   EXPECT_NEAR(e[1], -0.2, 1e-15);
 }
 
 TEST(FeaturePointUnified, InvalidInputIsRejected) {
-  EXPECT_THROW(FeaturePointUnified(-1.0), std::invalid_argument);
-  EXPECT_THROW(FeaturePointUnified(1.0, Eigen::Vector2d(0, 0), 0.0), std::invalid_argument);
-  EXPECT_THROW(FeaturePointUnified(1.0, Eigen::Vector2d(NAN, 0), 1.0), std::invalid_argument);
-  const UnifiedCamera cam(400, 400, 400, 300, 1.5, 800, 600);
-  FeaturePointUnified s(1.5, Eigen::Vector2d(0.1, 0.2), 1.0);
+  EXPECT_THROW(servo::FeaturePointUnified(-1.0), std::invalid_argument);
+  EXPECT_THROW(servo::FeaturePointUnified(1.0, Eigen::Vector2d(0, 0), 0.0), std::invalid_argument);
+  EXPECT_THROW(servo::FeaturePointUnified(1.0, Eigen::Vector2d(NAN, 0), 1.0), std::invalid_argument);
+  const camera::UnifiedCamera cam(400, 400, 400, 300, 1.5, 800, 600);
+  servo::FeaturePointUnified s(1.5, Eigen::Vector2d(0.1, 0.2), 1.0);
   EXPECT_FALSE(s.buildFrom(cam, Eigen::Vector3d(0, 0, -1)));        // not projectable
   EXPECT_FALSE(s.buildFrom(cam, Eigen::Vector2d(5000.0, 300), 1.0)); // outside the liftable disc
   EXPECT_FALSE(s.buildFrom(cam, Eigen::Vector2d(400.0, 300), -1.0));
   EXPECT_EQ(s.x(), 0.1);
   EXPECT_EQ(s.y(), 0.2);
-  FeaturePointUnified far(1.5, Eigen::Vector2d(3.0, 0.0), 1.0);  // set() accepts it; interaction cannot
+  servo::FeaturePointUnified far(1.5, Eigen::Vector2d(3.0, 0.0), 1.0);  // set() accepts it; interaction cannot
   EXPECT_ANY_THROW(far.interaction());
 }
 
 // Runs a vpServo loop with the unified features; returns the final error norm.
-double servoLoop(const UnifiedCamera& cam, const std::vector<Eigen::Vector3d>& w_X, const vpHomogeneousMatrix& wMc0,
+double servoLoop(const camera::UnifiedCamera& cam, const std::vector<Eigen::Vector3d>& w_X, const vpHomogeneousMatrix& wMc0,
                  const vpHomogeneousMatrix& wMcd, int iterations, double* min_depth) {
   const std::size_t n = w_X.size();
-  std::vector<FeaturePointUnified> s(n, FeaturePointUnified(cam.xi())), sd(n, FeaturePointUnified(cam.xi()));
+  std::vector<servo::FeaturePointUnified> s(n, servo::FeaturePointUnified(cam.xi())), sd(n, servo::FeaturePointUnified(cam.xi()));
   vpServo task;
   task.setServo(vpServo::EYEINHAND_CAMERA);
   task.setInteractionMatrixType(vpServo::CURRENT);
@@ -111,7 +113,7 @@ double servoLoop(const UnifiedCamera& cam, const std::vector<Eigen::Vector3d>& w
 }
 
 TEST(FeaturePointUnified, ConvergesInAVpServoLoop) {
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   const std::vector<Eigen::Vector3d> w_X = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}, {0, 0, -0.1}};
   const vpHomogeneousMatrix wMcd(0, 0, -0.5, 0, 0, 0);
   const vpHomogeneousMatrix wMc0(0.2, -0.1, -0.8, vpMath::rad(10), vpMath::rad(-40), vpMath::rad(30));
@@ -123,7 +125,7 @@ TEST(FeaturePointUnified, ConvergesInAVpServoLoop) {
 TEST(FeaturePointUnified, ConvergesWithAPointBehindTheCameraPlane) {
   // Start rotated 100 deg: one point is behind the camera plane (Z < 0), which
   // vpFeaturePoint rejects; the fisheye model still sees and servoes it.
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   const std::vector<Eigen::Vector3d> w_X = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}};
   const vpHomogeneousMatrix wMcd(0, 0, -0.5, 0, 0, 0);
   const vpHomogeneousMatrix wMc0(0.0, 0.0, -0.5, 0, vpMath::rad(-100), 0);

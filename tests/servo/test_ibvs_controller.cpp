@@ -1,7 +1,7 @@
 // uvs::IbvsController and runEyeInHandLoop: the controller's twist against vpServo with ViSP's own
 // vpFeaturePoint (an independent computation) for the three interaction choices; the feed-forward of a
 // moving reference; the loop on a vpRobot written here (not ViSP's simulator), its stops and its observer.
-#include "uvs/control/IbvsController.h"
+#include "uvs/servo/IbvsController.h"
 
 #include <gtest/gtest.h>
 #include <visp3/core/vpExponentialMap.h>
@@ -14,12 +14,14 @@
 #include <memory>
 #include <vector>
 
-#include "uvs/control/EyeInHandLoop.h"
+#include "uvs/servo/EyeInHandLoop.h"
 
 namespace {
 
-using uvs::UnifiedCamera;
-using uvs::Vector6d;
+using namespace uvs;
+
+using uvs::camera::UnifiedCamera;
+using uvs::common::Vector6d;
 
 const std::vector<Eigen::Vector3d> kPoints = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0},
                                               {-0.1, 0.1, 0},  {0, 0, -0.08},  {0.05, -0.02, 0.05}};
@@ -30,7 +32,7 @@ Eigen::Vector3d inCamera(const vpHomogeneousMatrix& wMc, const Eigen::Vector3d& 
 }
 
 // Pixels and ranges of the points seen from wMc.
-void look(const UnifiedCamera& cam, const vpHomogeneousMatrix& wMc, Eigen::Matrix2Xd& p, Eigen::VectorXd& rho) {
+void look(const camera::UnifiedCamera& cam, const vpHomogeneousMatrix& wMc, Eigen::Matrix2Xd& p, Eigen::VectorXd& rho) {
   p.resize(2, static_cast<Eigen::Index>(kPoints.size()));
   rho.resize(p.cols());
   for (std::size_t i = 0; i < kPoints.size(); ++i) {
@@ -43,27 +45,27 @@ void look(const UnifiedCamera& cam, const vpHomogeneousMatrix& wMc, Eigen::Matri
 }
 
 TEST(IbvsController, PerspectiveTwistEqualsVpServoWithVpFeaturePointForEveryInteraction) {
-  const UnifiedCamera cam(500, 480, 320, 240, 0.0, 640, 480);  // xi = 0: ViSP's perspective point feature
+  const camera::UnifiedCamera cam(500, 480, 320, 240, 0.0, 640, 480);  // xi = 0: ViSP's perspective point feature
   const vpHomogeneousMatrix wMc(0.05, -0.03, -0.7, 0.15, -0.2, 0.25), wMcd(0, 0, -0.5, 0, 0, 0);
   Eigen::Matrix2Xd p, pd;
   Eigen::VectorXd rho, rho_d;
   look(cam, wMc, p, rho);
   look(cam, wMcd, pd, rho_d);
-  const uvs::FixedImageReference reference(cam, pd, rho_d);
-  const std::pair<uvs::Interaction, vpServo::vpServoIteractionMatrixType> cases[] = {
-      {uvs::Interaction::current, vpServo::CURRENT},
-      {uvs::Interaction::desired, vpServo::DESIRED},
-      {uvs::Interaction::mean, vpServo::MEAN}};
+  const uvs::servo::FixedImageReference reference(cam, pd, rho_d);
+  const std::pair<uvs::servo::Interaction, vpServo::vpServoIteractionMatrixType> cases[] = {
+      {uvs::servo::Interaction::current, vpServo::CURRENT},
+      {uvs::servo::Interaction::desired, vpServo::DESIRED},
+      {uvs::servo::Interaction::mean, vpServo::MEAN}};
   for (const auto& [mine, theirs] : cases) {
-    uvs::IbvsControllerOptions o;
+    uvs::servo::IbvsControllerOptions o;
     o.law.lambda = 0.8;
     o.interaction = mine;
-    uvs::IbvsController controller(cam, reference, o);
-    uvs::PointMeasurement m;
+    uvs::servo::IbvsController controller(cam, reference, o);
+    uvs::servo::PointMeasurement m;
     m.pixels = p;
     m.ranges = rho;
-    Vector6d v;
-    ASSERT_EQ(controller.update(0.0, m, v), uvs::ControlStatus::running);
+    common::Vector6d v;
+    ASSERT_EQ(controller.update(0.0, m, v), uvs::servo::ControlStatus::running);
 
     std::vector<vpFeaturePoint> s(kPoints.size()), sd(kPoints.size());
     vpServo task;
@@ -82,13 +84,13 @@ TEST(IbvsController, PerspectiveTwistEqualsVpServoWithVpFeaturePointForEveryInte
 }
 
 // s*(t) moving along a straight image line at constant speed; ranges fixed.
-class LinearReference final : public uvs::ImageReference {
+class LinearReference final : public uvs::servo::ImageReference {
  public:
-  LinearReference(const UnifiedCamera& cam, Eigen::Matrix2Xd p0, Eigen::Matrix2Xd p1, Eigen::VectorXd rho, double T)
+  LinearReference(const camera::UnifiedCamera& cam, Eigen::Matrix2Xd p0, Eigen::Matrix2Xd p1, Eigen::VectorXd rho, double T)
       : cam_(cam), p0_(std::move(p0)), p1_(std::move(p1)), rho_(std::move(rho)), T_(T) {}
   int points() const override { return static_cast<int>(rho_.size()); }
   double endTime() const override { return T_; }
-  void at(double t, uvs::ImageReferenceSample& out) const override {
+  void at(double t, uvs::servo::ImageReferenceSample& out) const override {
     const double w = std::min(1.0, t / T_);
     for (Eigen::Index i = 0; i < p0_.cols(); ++i) {
       out.pixels.col(i) = p0_.col(i) + w * (p1_.col(i) - p0_.col(i));
@@ -102,37 +104,37 @@ class LinearReference final : public uvs::ImageReference {
   }
 
  private:
-  const UnifiedCamera& cam_;
+  const camera::UnifiedCamera& cam_;
   Eigen::Matrix2Xd p0_, p1_;
   Eigen::VectorXd rho_;
   double T_;
 };
 
 TEST(IbvsController, FeedForwardIsThePseudoInverseOfTheReferenceVelocity) {
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   const vpHomogeneousMatrix wMc(0.0, 0.0, -0.6, 0, 0, 0);
   Eigen::Matrix2Xd p;
   Eigen::VectorXd rho;
   look(cam, wMc, p, rho);
   const Eigen::Matrix2Xd p1 = p.colwise() + Eigen::Vector2d(20, -10);
   const LinearReference reference(cam, p, p1, rho, 2.0);
-  uvs::IbvsControllerOptions o;
-  uvs::IbvsController controller(cam, reference, o);
-  uvs::PointMeasurement m;
+  uvs::servo::IbvsControllerOptions o;
+  uvs::servo::IbvsController controller(cam, reference, o);
+  uvs::servo::PointMeasurement m;
   m.pixels = p;  // on the reference at t = 0: e = 0, the twist is the feed-forward alone
-  Vector6d v;
-  ASSERT_EQ(controller.update(0.0, m, v), uvs::ControlStatus::running);
+  common::Vector6d v;
+  ASSERT_EQ(controller.update(0.0, m, v), uvs::servo::ControlStatus::running);
   // L v must reproduce ds*/dt (the points move rigidly in the image: a consistent image velocity exists
   // only approximately, so compare L v with ds*/dt in the least-squares sense: L^T (L v - ds*/dt) = 0).
   Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * p.cols(), 6);
   Eigen::VectorXd sdot(2 * p.cols());
-  uvs::ImageReferenceSample ref;
+  uvs::servo::ImageReferenceSample ref;
   ref.s.resize(2 * p.cols());
   ref.s_dot.resize(2 * p.cols());
   ref.pixels.resize(2, p.cols());
   reference.at(0.0, ref);
   for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    UnifiedCamera::Matrix26 Li;
+    camera::UnifiedCamera::Matrix26 Li;
     ASSERT_TRUE(cam.interactionMatrix(ref.s.segment<2>(2 * i), rho(i), Li));
     L.middleRows<2>(2 * i) = Li;
   }
@@ -141,9 +143,9 @@ TEST(IbvsController, FeedForwardIsThePseudoInverseOfTheReferenceVelocity) {
   EXPECT_GT(v.norm(), 0.0);
   // Before the reference ends, a zero error is not convergence; after it, it is.
   m.pixels = p1;
-  EXPECT_EQ(controller.update(1.0, m, v), uvs::ControlStatus::running);
-  EXPECT_EQ(controller.update(2.0, m, v), uvs::ControlStatus::converged);
-  EXPECT_EQ(v, Vector6d::Zero());
+  EXPECT_EQ(controller.update(1.0, m, v), uvs::servo::ControlStatus::running);
+  EXPECT_EQ(controller.update(2.0, m, v), uvs::servo::ControlStatus::converged);
+  EXPECT_EQ(v, common::Vector6d::Zero());
 }
 
 // A free-flying camera written from scratch on vpRobot: what a user's driver implements.
@@ -173,10 +175,10 @@ class MyCameraRobot final : public vpRobot {
 };
 
 // Pixels of the points from the robot's current pose.
-class MySource final : public uvs::PointSource {
+class MySource final : public uvs::servo::PointSource {
  public:
-  MySource(const UnifiedCamera& cam, const MyCameraRobot& robot) : cam_(cam), robot_(robot) {}
-  bool measure(uvs::PointMeasurement& out) override {
+  MySource(const camera::UnifiedCamera& cam, const MyCameraRobot& robot) : cam_(cam), robot_(robot) {}
+  bool measure(uvs::servo::PointMeasurement& out) override {
     out.pixels.resize(2, static_cast<Eigen::Index>(kPoints.size()));
     out.ranges.resize(0);
     for (std::size_t i = 0; i < kPoints.size(); ++i) {
@@ -190,44 +192,44 @@ class MySource final : public uvs::PointSource {
   int fail_after_ = 1 << 30;
 
  private:
-  const UnifiedCamera& cam_;
+  const camera::UnifiedCamera& cam_;
   const MyCameraRobot& robot_;
   int calls_ = 0;
 };
 
 // The desired image of the points from 0.5 m in front, as the reference of a regulation.
 struct Regulation {
-  UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
+  camera::UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
   Eigen::Matrix2Xd pd;
   Eigen::VectorXd rho_d;
-  std::unique_ptr<uvs::FixedImageReference> reference;
+  std::unique_ptr<uvs::servo::FixedImageReference> reference;
   Regulation() {
     look(cam, vpHomogeneousMatrix(0, 0, -0.5, 0, 0, 0), pd, rho_d);
-    reference = std::make_unique<uvs::FixedImageReference>(cam, pd, rho_d);
+    reference = std::make_unique<uvs::servo::FixedImageReference>(cam, pd, rho_d);
   }
 };
 
 TEST(EyeInHandLoop, ConvergesOnAUserWrittenRobotAndStopsItWithAZeroTwist) {
   const Regulation g;
-  const UnifiedCamera& cam = g.cam;
-  const uvs::FixedImageReference& reference = *g.reference;
-  uvs::IbvsControllerOptions o;
+  const camera::UnifiedCamera& cam = g.cam;
+  const uvs::servo::FixedImageReference& reference = *g.reference;
+  uvs::servo::IbvsControllerOptions o;
   o.law.lambda = 1.0;
   o.convergence_px = 0.01;
-  uvs::IbvsController controller(cam, reference, o);  // no measured ranges: those of the reference
+  uvs::servo::IbvsController controller(cam, reference, o);  // no measured ranges: those of the reference
   MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
   MySource source(cam, robot);
-  uvs::EyeInHandLoopLimits limits;
+  uvs::servo::EyeInHandLoopLimits limits;
   limits.dt = 0.04;
   limits.max_iterations = 2000;
   int periods = 0, last_k = -1;
-  const uvs::EyeInHandLoopEnd end = uvs::runEyeInHandLoop(robot, source, controller, limits, [&](const uvs::EyeInHandPeriod& p) {
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits, [&](const uvs::servo::EyeInHandPeriod& p) {
     EXPECT_EQ(p.k, last_k + 1);
     EXPECT_DOUBLE_EQ(p.t, p.k * 0.04);
     last_k = p.k;
     ++periods;
   });
-  EXPECT_EQ(end.stop, uvs::LoopStop::converged);
+  EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged);
   EXPECT_EQ(periods, end.last_period + 1);
   EXPECT_EQ(robot.commands_, end.iterations + 1);  // every command, then the zero twist
   EXPECT_EQ(robot.last_.frobeniusNorm(), 0.0);
@@ -237,15 +239,15 @@ TEST(EyeInHandLoop, ConvergesOnAUserWrittenRobotAndStopsItWithAZeroTwist) {
 
 TEST(EyeInHandLoop, ALostPointStopsTheLoopNamingIt) {
   const Regulation g;
-  const UnifiedCamera& cam = g.cam;
-  const uvs::FixedImageReference& reference = *g.reference;
-  uvs::IbvsController controller(cam, reference, {});
+  const camera::UnifiedCamera& cam = g.cam;
+  const uvs::servo::FixedImageReference& reference = *g.reference;
+  uvs::servo::IbvsController controller(cam, reference, {});
   MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
   MySource source(cam, robot);
   source.fail_after_ = 6 * 10 + 3;  // the 4th point of the 11th measurement
-  uvs::EyeInHandLoopLimits limits;
-  const uvs::EyeInHandLoopEnd end = uvs::runEyeInHandLoop(robot, source, controller, limits);
-  EXPECT_EQ(end.stop, uvs::LoopStop::features_lost);
+  uvs::servo::EyeInHandLoopLimits limits;
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+  EXPECT_EQ(end.stop, uvs::servo::LoopStop::features_lost);
   EXPECT_EQ(end.last_period, 10);
   EXPECT_EQ(end.iterations, 10);
   ASSERT_FALSE(end.lost.empty());
@@ -254,36 +256,36 @@ TEST(EyeInHandLoop, ALostPointStopsTheLoopNamingIt) {
 
 TEST(EyeInHandLoop, StopsAtTheIterationLimitWithoutSendingTheLastCommand) {
   const Regulation g;
-  const UnifiedCamera& cam = g.cam;
-  const uvs::FixedImageReference& reference = *g.reference;
-  uvs::IbvsController controller(cam, reference, {});
+  const camera::UnifiedCamera& cam = g.cam;
+  const uvs::servo::FixedImageReference& reference = *g.reference;
+  uvs::servo::IbvsController controller(cam, reference, {});
   MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
   MySource source(cam, robot);
-  uvs::EyeInHandLoopLimits limits;
+  uvs::servo::EyeInHandLoopLimits limits;
   limits.max_iterations = 5;
-  Vector6d last_command = Vector6d::Constant(1.0);
-  const uvs::EyeInHandLoopEnd end = uvs::runEyeInHandLoop(robot, source, controller, limits,
-                                                          [&](const uvs::EyeInHandPeriod& p) { last_command = p.command; });
-  EXPECT_EQ(end.stop, uvs::LoopStop::iteration_limit);
+  common::Vector6d last_command = common::Vector6d::Constant(1.0);
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits,
+                                                          [&](const uvs::servo::EyeInHandPeriod& p) { last_command = p.command; });
+  EXPECT_EQ(end.stop, uvs::servo::LoopStop::iteration_limit);
   EXPECT_EQ(end.iterations, 5);
   EXPECT_EQ(robot.commands_, 6);
-  EXPECT_EQ(last_command, Vector6d::Zero());
+  EXPECT_EQ(last_command, common::Vector6d::Zero());
 }
 
 TEST(IbvsController, BadOptionsAndSizesThrow) {
-  const UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
+  const camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
   Eigen::Matrix2Xd pd(2, 4);
   pd << 300, 500, 500, 300, 200, 200, 400, 400;
-  const uvs::FixedImageReference reference(cam, pd, Eigen::Vector4d::Constant(1.0));
-  uvs::IbvsControllerOptions o;
+  const uvs::servo::FixedImageReference reference(cam, pd, Eigen::Vector4d::Constant(1.0));
+  uvs::servo::IbvsControllerOptions o;
   o.convergence_px = 0.0;
-  EXPECT_THROW(uvs::IbvsController(cam, reference, o), std::invalid_argument);
-  uvs::IbvsController controller(cam, reference, {});
-  uvs::PointMeasurement m;
+  EXPECT_THROW(uvs::servo::IbvsController(cam, reference, o), std::invalid_argument);
+  uvs::servo::IbvsController controller(cam, reference, {});
+  uvs::servo::PointMeasurement m;
   m.pixels = Eigen::Matrix2Xd::Zero(2, 3);
-  Vector6d v;
+  common::Vector6d v;
   EXPECT_THROW(controller.update(0.0, m, v), std::invalid_argument);
-  EXPECT_THROW(uvs::FixedImageReference(cam, pd, Eigen::Vector3d::Ones()), std::invalid_argument);
+  EXPECT_THROW(uvs::servo::FixedImageReference(cam, pd, Eigen::Vector3d::Ones()), std::invalid_argument);
 }
 
 }  // namespace

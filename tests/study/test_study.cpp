@@ -46,8 +46,8 @@ TEST(Study, ShardsPartitionTheTrialsAndRowsDoNotDependOnThreads) {
     for (int t : shardTrials(plan)) ++seen[t];
   }
   for (int k : seen) EXPECT_EQ(k, 1);
-  EXPECT_THROW(plan.parseShard("4/4"), uvs::InputError);
-  EXPECT_THROW(plan.parseShard("1-4"), uvs::InputError);
+  EXPECT_THROW(plan.parseShard("4/4"), uvs::common::InputError);
+  EXPECT_THROW(plan.parseShard("1-4"), uvs::common::InputError);
   plan.shard_index = 0;
   plan.shard_count = 1;
   auto run = [&](int jobs) {
@@ -60,8 +60,8 @@ TEST(Study, ShardsPartitionTheTrialsAndRowsDoNotDependOnThreads) {
   EXPECT_NE(trialSeed(1, 0), trialSeed(1, 1));
   EXPECT_NE(trialSeed(1, 0), trialSeed(2, 0));
   // A trial's exception reaches the caller.
-  EXPECT_THROW(forEachTrial(plan, [](std::size_t, int t, std::uint64_t) { if (t == 7) throw uvs::InputError("seven"); }),
-               uvs::InputError);
+  EXPECT_THROW(forEachTrial(plan, [](std::size_t, int t, std::uint64_t) { if (t == 7) throw uvs::common::InputError("seven"); }),
+               uvs::common::InputError);
 }
 
 // A study with two variants per trial: "a" reaches on even trials, "b" declines on every third.
@@ -111,8 +111,8 @@ TEST(Study, VariantsAreSummarisedApartAndTheirShardsMergeIntoOneRun) {
   for (const char* f : {"trials.csv", "failures.csv", "summary.json", "study.json"})
     EXPECT_EQ(slurp(dir / "merged" / f), slurp(dir / "whole" / f)) << f;
   EXPECT_TRUE(fs::exists(dir / "merged" / "study.png"));
-  EXPECT_THROW(mergeStudyFolders({dir / "s0", dir / "s0"}), uvs::InputError);   // trials twice
-  EXPECT_THROW(mergeStudyFolders({dir / "s0", dir / "nowhere"}), uvs::InputError);
+  EXPECT_THROW(mergeStudyFolders({dir / "s0", dir / "s0"}), uvs::common::InputError);   // trials twice
+  EXPECT_THROW(mergeStudyFolders({dir / "s0", dir / "nowhere"}), uvs::common::InputError);
   fs::remove_all(dir);
 }
 

@@ -21,7 +21,7 @@
 
 #include "uvs/arm/ArmInterfaces.h"
 #include "uvs/camera/PinholeCamera.h"
-#include "uvs/control/BroydenJacobian.h"
+#include "uvs/servo/BroydenJacobian.h"
 #include "uvs/projective/ProjectiveKinematics.h"
 
 namespace uvs::arm {
@@ -55,7 +55,7 @@ class ProjectiveImageJacobian final : public ArmImageJacobian {
 /// What a classical controller believes about the arm, the rig and the markers.
 struct MetricArmModel {
   ArmForward arm;
-  StereoRig rig;
+  camera::StereoRig rig;
   std::vector<Eigen::Vector3d> markers;  ///< in the flange frame
 };
 
@@ -78,14 +78,14 @@ class BroydenImageJacobian final : public ArmImageJacobian {
   /// and their measured image motion).
   using Probe = std::function<Eigen::MatrixXd(const Vector6& q)>;
   /// J0 from the probe moves; the first call's q and pixels start the secants.
-  BroydenImageJacobian(Eigen::MatrixXd J0, BroydenOptions options, Probe probe = {}, int max_renewals = 5)
+  BroydenImageJacobian(Eigen::MatrixXd J0, servo::BroydenOptions options, Probe probe = {}, int max_renewals = 5)
       : broyden_(std::move(J0), options), options_(options), probe_(std::move(probe)), max_renewals_(max_renewals) {}
   bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
   bool renew(const Vector6& q) override;
 
  private:
-  BroydenJacobian broyden_;
-  BroydenOptions options_;
+  servo::BroydenJacobian broyden_;
+  servo::BroydenOptions options_;
   Probe probe_;
   int max_renewals_ = 0, renewals_ = 0;
   Eigen::VectorXd s_prev_, s_;

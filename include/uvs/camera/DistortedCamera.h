@@ -22,7 +22,7 @@
 
 #include "uvs/camera/UnifiedCamera.h"
 
-namespace uvs {
+namespace uvs::camera {
 
 /// Radial-tangential distortion coefficients, OpenCV's order (k1, k2, p1, p2).
 struct RadTanDistortion {
@@ -76,4 +76,4 @@ class DistortedCamera {
   RadTanDistortion d_;
 };
 
-}  // namespace uvs
+}  // namespace uvs::camera

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-namespace uvs {
+namespace uvs::camera {
 
 struct PinholeCamera {
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
@@ -25,4 +25,4 @@ struct StereoRig {
   PinholeCamera left, right;
 };
 
-}  // namespace uvs
+}  // namespace uvs::camera

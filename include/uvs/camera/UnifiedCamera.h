@@ -43,7 +43,7 @@
 
 class vpCameraParameters;
 
-namespace uvs {
+namespace uvs::camera {
 
 namespace unified {
 
@@ -248,4 +248,4 @@ class UnifiedCamera {
   int width_, height_;
 };
 
-}  // namespace uvs
+}  // namespace uvs::camera

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace uvs {
+namespace uvs::common {
 
 /// Bad user input: the message is one complete line naming the source (file
 /// or option), the key and the problem, e.g.
@@ -24,4 +24,4 @@ class Declined : public std::runtime_error {
   explicit Declined(const std::string& message) : std::runtime_error(message) {}
 };
 
-}  // namespace uvs
+}  // namespace uvs::common

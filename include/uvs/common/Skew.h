@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-namespace uvs {
+namespace uvs::common {
 
 inline Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
   Eigen::Matrix3d S;
@@ -12,4 +12,4 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
   return S;
 }
 
-}  // namespace uvs
+}  // namespace uvs::common

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace uvs {
+namespace uvs::common {
 
 /// B (3 x 2) with Bᵀ B = I and Bᵀ s = 0, s unit: the axis least aligned with s made orthogonal to it (a
 /// deterministic, well-conditioned choice), then s x that.
@@ -20,4 +20,4 @@ inline Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& s) {
   return B;
 }
 
-}  // namespace uvs
+}  // namespace uvs::common

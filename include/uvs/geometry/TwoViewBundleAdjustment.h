@@ -25,7 +25,7 @@
 namespace uvs::geometry {
 
 /// A 3 x 2 orthonormal basis of the plane ⊥ s (s unit), the same for the same s (uvs/common/TangentBasis.h).
-using uvs::tangentBasis;
+using uvs::common::tangentBasis;
 
 struct BearingObservations {
   Eigen::Matrix3Xd s0, s1;                 ///< unit bearings, 3 x n each
@@ -35,7 +35,7 @@ struct BearingObservations {
 /// Bearings of pixels seen by two views of one camera model, each tangent residual's square-root information
 /// from isotropic pixel noise of standard deviation sigma_px carried through the lifting (its Jacobian by
 /// central differences): W = (Bᵀ ds/dp)⁻¹ / sigma. False (with *why) for a pixel the model cannot lift.
-bool bearingsFromPixels(const UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+bool bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
                         double sigma_px, BearingObservations& out, std::string* why = nullptr);
 
 struct TwoViewBundleOptions {

@@ -21,6 +21,8 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Types.h"
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,7 +32,6 @@ namespace uvs::homography {
 using Matrix3d = Eigen::Matrix3d;
 using Vector3d = Eigen::Vector3d;
 using Matrix2Xd = Eigen::Matrix2Xd;
-using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 struct Solution {
   Matrix3d R = Matrix3d::Identity();
@@ -87,18 +88,18 @@ Vector3d meanRotationClosedForm(const Solution& a);
 
 /// The task of eq. 12-13, weighted as in eq. 31: t_m = (alpha_a t_a + alpha_b t_b)/2,
 /// R_m = R_a (R_aᵀR_b)^(alpha_b/2), e = (t_m, r_m). alpha_a + alpha_b = 2.
-Vector6d task(const Solution& a, const Solution& b, double alpha_b = 1.0);
+common::Vector6d task(const Solution& a, const Solution& b, double alpha_b = 1.0);
 
 /// Interaction blocks of the unweighted mean task, d e / dt = L (v, w) with the
 /// paper's (v, w) (minus the camera twist): L11 (eq. 19-20), L12 = -[e_t]x
 /// (eq. 21), L22 (eq. 23). `a` is the true solution.
 Matrix3d L11(const Solution& a);
-Matrix3d L12(const Vector6d& e);
-Matrix3d L22(const Vector6d& e);
+Matrix3d L12(const common::Vector6d& e);
+Matrix3d L22(const common::Vector6d& e);
 /// Eigenvalues lambda_1..3 of the symmetric part of L11 (section IV), in closed form.
 Vector3d S11EigenvaluesClosedForm(const Solution& a);
 
 /// The camera twist (camera frame, ViSP's convention) of the law v = -lambda e: +lambda e.
-inline Vector6d cameraTwist(const Vector6d& e, double lambda) { return lambda * e; }
+inline common::Vector6d cameraTwist(const common::Vector6d& e, double lambda) { return lambda * e; }
 
 }  // namespace uvs::homography

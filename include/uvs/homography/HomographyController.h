@@ -9,7 +9,7 @@
 #include <string>
 
 #include "uvs/camera/UnifiedCamera.h"
-#include "uvs/control/EyeInHandLoop.h"
+#include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/homography/HomographyServo.h"
 
 namespace uvs::homography {
@@ -30,29 +30,29 @@ struct HomographyControllerOptions {
   void validate() const;           ///< throws std::invalid_argument naming the field
 };
 
-class HomographyController final : public EyeInHandController {
+class HomographyController final : public servo::EyeInHandController {
  public:
   /// intrinsics: the controller's perspective camera (xi = 0; an estimate); m_star: the reference image in
   /// normalised coordinates (2 x n). \throws std::invalid_argument for xi != 0 or bad options.
-  HomographyController(const UnifiedCamera& intrinsics, Matrix2Xd m_star, const HomographyControllerOptions& options);
-  ControlStatus update(double t, const PointMeasurement& measurement, Vector6d& v) override;
+  HomographyController(const camera::UnifiedCamera& intrinsics, Matrix2Xd m_star, const HomographyControllerOptions& options);
+  servo::ControlStatus update(double t, const servo::PointMeasurement& measurement, common::Vector6d& v) override;
   const std::string& failure() const override { return failure_; }
   /// The last iteration's candidates, weights and task.
   const ServoStep& lastStep() const { return step_; }
   const HomographyServo& servo() const { return servo_; }
   /// The convergence threshold of the last iteration, and the averaged task it was compared with.
   double threshold() const { return threshold_; }
-  const Vector6d& averagedTask() const { return e_average_; }
+  const common::Vector6d& averagedTask() const { return e_average_; }
 
  private:
-  UnifiedCamera intrinsics_;
+  camera::UnifiedCamera intrinsics_;
   Matrix2Xd m_star_, m_;
   HomographyControllerOptions options_;
   HomographyServo servo_;
   ServoStep step_;
   std::string failure_;
   double threshold_ = 0;
-  Vector6d e_average_ = Vector6d::Zero();
+  common::Vector6d e_average_ = common::Vector6d::Zero();
   bool has_average_ = false;
 };
 

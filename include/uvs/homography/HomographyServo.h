@@ -70,8 +70,8 @@ struct ServoStep {
   bool switch_complete = true;  ///< switching: decided and the false weight below switched_weight
   double candidate_gap = 0;     ///< |(t_a - t_b, r_a - r_b)|: 0 where the two candidates give the same task
   double alpha_a = 1.0, alpha_b = 1.0;  ///< weights of a and b in the task (eq. 31)
-  Vector6d e = Vector6d::Zero();        ///< task (t_m, r_m)
-  Vector6d v = Vector6d::Zero();        ///< camera twist, camera frame (ViSP): +lambda e
+  common::Vector6d e = common::Vector6d::Zero();        ///< task (t_m, r_m)
+  common::Vector6d v = common::Vector6d::Zero();        ///< camera twist, camera frame (ViSP): +lambda e
 };
 
 /// Labels two of the decomposition's solutions as (a, b) by continuity: the
@@ -120,7 +120,7 @@ class HomographyServo {
 class FeatureHomographyTask final : public vpBasicFeature {
  public:
   FeatureHomographyTask();
-  void set(const Vector6d& e);
+  void set(const common::Vector6d& e);
   vpMatrix interaction(unsigned int select = FEATURE_ALL) override;
   void print(unsigned int select = FEATURE_ALL) const override;
   vpBasicFeature* duplicate() const override;

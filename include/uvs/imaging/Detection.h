@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "uvs/camera/DistortedCamera.h"
-#include "uvs/control/EyeInHandLoop.h"
+#include "uvs/servo/EyeInHandLoop.h"
 
 class vpDot2;
 class vpVideoReader;
@@ -157,13 +157,13 @@ struct FrameView {
 
 /// The measurement seam on images: a frame, the detector, the ideal pixels. On a failure the measurement's
 /// `lost` names the point and problem() names the point and the frame.
-class ImagePointSource final : public PointSource {
+class ImagePointSource final : public servo::PointSource {
  public:
   /// `frames`, `detector` and `camera` must outlive the source. `expected` (2 x n real pixels) starts the
   /// detector on the first frame.
-  ImagePointSource(FrameSource& frames, FeatureDetector& detector, const DistortedCamera& camera,
+  ImagePointSource(FrameSource& frames, FeatureDetector& detector, const camera::DistortedCamera& camera,
                    Eigen::Matrix2Xd expected);
-  bool measure(PointMeasurement& out) override;
+  bool measure(servo::PointMeasurement& out) override;
   /// Called for every frame, after detection.
   void setObserver(std::function<void(const FrameView&)> observer) { observer_ = std::move(observer); }
   const std::string& problem() const { return problem_; }
@@ -175,7 +175,7 @@ class ImagePointSource final : public PointSource {
  private:
   FrameSource& frames_;
   FeatureDetector& detector_;
-  const DistortedCamera& camera_;
+  const camera::DistortedCamera& camera_;
   Eigen::Matrix2Xd expected_, detected_;
   vpImage<unsigned char> image_;
   std::function<void(const FrameView&)> observer_;

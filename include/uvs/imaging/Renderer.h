@@ -74,19 +74,19 @@ struct SensorModel {
 /// ideal blob detector measures, and it is not the projection of the disk's centre unless the projection is
 /// affine over the disk (a perspective camera looking straight at it): the centroid bias of a fisheye. False
 /// (centroid untouched) when a boundary point does not project.
-bool diskImageCentroid(const DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
+bool diskImageCentroid(const camera::DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
                        Eigen::Vector2d& centroid, int samples = 4096);
 
 class Renderer {
  public:
   /// Lifts every pixel of the camera (width x height rays). \throws std::invalid_argument (sensor out of range).
-  Renderer(const DistortedCamera& camera, const SensorModel& sensor);
+  Renderer(const camera::DistortedCamera& camera, const SensorModel& sensor);
 
   /// Renders the scene seen from cMw into I (resized to the camera's image). `noise_seed` seeds the sensor
   /// noise of this frame (the same seed gives the same frame). Allocates nothing after the first frame.
   void render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed, vpImage<unsigned char>& I);
 
-  const DistortedCamera& camera() const { return camera_; }
+  const camera::DistortedCamera& camera() const { return camera_; }
   const SensorModel& sensor() const { return sensor_; }
   /// Fraction of the pixel's sub-rays inside the model's domain and outside the dead zone (0 = black pixel).
   float liveFraction(int u, int v) const { return live_[static_cast<std::size_t>(v * width_ + u)]; }
@@ -99,7 +99,7 @@ class Renderer {
   template <typename Hit>
   void paint(const Box& box, Hit&& hit);
 
-  DistortedCamera camera_;
+  camera::DistortedCamera camera_;
   SensorModel sensor_;
   int width_, height_;
   // Per pixel: ray at the centre (3), d ray / du (3), d ray / dv (3); a zero ray marks a dead pixel.

@@ -24,7 +24,7 @@ namespace uvs::io {
 /// \param fallback_width, fallback_height the image size when an OpenCV file does not give it (0: required).
 /// \throws uvs::InputError "<file>: <problem>" (missing file, syntax, a missing key, an unsupported model,
 ///   a value out of range).
-DistortedCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera = "cam0",
+camera::DistortedCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera = "cam0",
                                       int fallback_width = 0, int fallback_height = 0);
 
 }  // namespace uvs::io

@@ -6,7 +6,7 @@
 /// ds*/dt = ds*/dw · dw/dt (central differences in w), and the ranges ρ_i(w) = |b_i − d(w)| of the plan's
 /// reconstruction. After T the reference is the end of the path (regulation to the measured goal image).
 
-#include "uvs/control/ImageReference.h"
+#include "uvs/servo/ImageReference.h"
 #include "uvs/planning/Planner.h"
 
 namespace uvs::planning {
@@ -14,7 +14,7 @@ namespace uvs::planning {
 /// w(t) and dw/dt of the quintic time law over [0, T]; w = 1, dw/dt = 0 from T on.
 void quinticTimeLaw(double t, double T, double& w, double& w_dot);
 
-class PlannedImageReference final : public ImageReference {
+class PlannedImageReference final : public servo::ImageReference {
  public:
   /// `problem` and `path` must outlive the reference; duration_s > 0. metres_per_unit converts the plan's
   /// ranges to the metres the robot moves in (1 when the plan is metric), so that the feed-forward
@@ -22,7 +22,7 @@ class PlannedImageReference final : public ImageReference {
   PlannedImageReference(const PlanningProblem& problem, const PolynomialPath& path, double duration_s,
                         double metres_per_unit = 1.0);
   int points() const override { return static_cast<int>(problem_.points.cols()); }
-  void at(double t, ImageReferenceSample& out) const override;
+  void at(double t, servo::ImageReferenceSample& out) const override;
   double endTime() const override { return duration_; }
 
  private:

@@ -54,7 +54,7 @@ struct DeadZone {
 
 struct PlanningProblem {
   /// The planner's camera: estimated intrinsics, xi, image size.
-  UnifiedCamera camera{400, 400, 400, 300, 1.0, 800, 600};
+  camera::UnifiedCamera camera{400, 400, 400, 300, 1.0, 800, 600};
   Eigen::Matrix3Xd points;  ///< reconstructed b_i in c0
   Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
   Eigen::Vector3d d_goal = Eigen::Vector3d::Zero();

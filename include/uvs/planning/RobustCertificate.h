@@ -30,7 +30,7 @@ struct SceneHypothesis {
   std::string label;  ///< e.g. "rotation +3 sigma"
   /// The camera that lifts the planned pixels to bearings under this hypothesis (other intrinsics than the
   /// planner's); unset: the problem's.
-  std::optional<UnifiedCamera> camera;
+  std::optional<camera::UnifiedCamera> camera;
 };
 
 struct RobustMargin {

@@ -53,9 +53,9 @@ JointLimits jointLimitsByName(const std::string& name);
 
 /// Two cameras 1.6 m in front of the PUMA's workspace, 0.5 m apart, converging on `target`, different
 /// intrinsics.
-StereoRig rigLookingAt(const Eigen::Vector3d& target);
+camera::StereoRig rigLookingAt(const Eigen::Vector3d& target);
 /// rigLookingAt the flange of `arm` at q = 0: the rig of every arm experiment.
-StereoRig rigFacingFlange(const ArmForward& arm);
+camera::StereoRig rigFacingFlange(const ArmForward& arm);
 
 /// Four coplanar markers, 10 cm apart, on a plate 8 cm beyond the flange along its z axis and tilted
 /// 45 deg about its x axis.
@@ -79,13 +79,13 @@ struct TrialSpec {
 /// q = 0 (-30 deg, 10 deg steps; joint 3 starts at -25 deg, inside its -29 deg limit).
 /// \throws std::invalid_argument for another arm.
 TrialSpec defaultTrials(const std::string& arm);
-projective::CalibrationData simulateTrials(const ArmForward& arm, const StereoRig& rig,
+projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::StereoRig& rig,
                                            const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
 /// Noise-free pixels of every marker at q, in both cameras (2 x m each). A marker behind a camera gets
 /// NaN pixels there and the result is false; true when every marker is in front of both cameras.
-bool markerPixelsAtPose(const Eigen::Matrix4d& world_T_flange, const StereoRig& rig,
+bool markerPixelsAtPose(const Eigen::Matrix4d& world_T_flange, const camera::StereoRig& rig,
                         const std::vector<Eigen::Vector3d>& markers, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
-bool markerPixels(const ArmForward& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+bool markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 inline ArmForward forwardOf(const DhArm& arm) {
   return [arm](const Eigen::Matrix<double, 6, 1>& q) { return arm.forward(q); };

@@ -40,13 +40,13 @@ struct Miscalibration {
 
 /// The true arm, rig and markers with errors `level` x the magnitudes of `m`. The signs and
 /// directions are drawn once from `pattern_seed`, so that the levels of a sweep scale one pattern.
-MetricArmModel miscalibratedModel(const std::string& arm, const StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+MetricArmModel miscalibratedModel(const std::string& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                   const Miscalibration& m, double level, std::uint64_t pattern_seed);
 
 /// The simulated world of one closed loop: the true arm and rig, the markers, and the noise.
 struct ArmWorld {
   ArmForward arm;
-  StereoRig rig;
+  camera::StereoRig rig;
   std::vector<Eigen::Vector3d> markers;
   double sigma_px = 0.0;
   /// armByName(arm), its rigFacingFlange, the markers and the noise. \throws for an unknown arm.

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "uvs/camera/UnifiedCamera.h"
-#include "uvs/control/EyeInHandLoop.h"
+#include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/sim/Random.h"
 
 namespace uvs::sim {
@@ -24,21 +24,21 @@ Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& cMw, const Eigen::Vect
 
 /// Pixels of world points seen by a simulated camera, through the true camera model, with noise.
 /// A point that the model cannot project, or that falls outside the image shrunk by margin_px, is lost.
-class ProjectedPointSource final : public PointSource {
+class ProjectedPointSource final : public servo::PointSource {
  public:
   /// `camera`, `w_points` (3 x n, world frame), `robot` and `rng` must outlive the source.
   /// With report_ranges the measurement carries the true ranges |c_X| (the simulated depth sensor of the
   /// classical IBVS simulations); without, none.
-  ProjectedPointSource(const UnifiedCamera& camera, const Eigen::Matrix3Xd& w_points, const vpSimulatorCamera& robot,
+  ProjectedPointSource(const camera::UnifiedCamera& camera, const Eigen::Matrix3Xd& w_points, const vpSimulatorCamera& robot,
                        PixelNoise noise, Random& rng, double margin_px = 0.0, bool report_ranges = false);
-  bool measure(PointMeasurement& out) override;
+  bool measure(servo::PointMeasurement& out) override;
   /// Noise-free pixels of the last measurement (NaN where not projectable).
   const Eigen::Matrix2Xd& truth() const { return truth_; }
   /// Updates truth() to the robot's present pose without measuring (when another source measures).
   void updateTruth();
 
  private:
-  const UnifiedCamera& camera_;
+  const camera::UnifiedCamera& camera_;
   const Eigen::Matrix3Xd& points_;
   const vpSimulatorCamera& robot_;
   PixelNoise noise_;

@@ -32,7 +32,7 @@ void CameraConfig::read(ObjectReader r) {
     const std::filesystem::path dir = std::filesystem::path(r.source()).parent_path();
     if (file.is_relative() && !dir.empty() && std::filesystem::exists(dir / file)) file = dir / file;
     calibration = file.string();
-    const DistortedCamera cam = io::readCameraCalibration(file, calibration_camera);
+    const camera::DistortedCamera cam = io::readCameraCalibration(file, calibration_camera);
     px = cam.ideal().px(), py = cam.ideal().py(), u0 = cam.ideal().u0(), v0 = cam.ideal().v0();
     xi = cam.ideal().xi(), width = cam.width(), height = cam.height();
     skew = cam.skew();
@@ -128,7 +128,7 @@ std::string numberText(double value) {
   return b;
 }
 
-void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& cam,
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const camera::UnifiedCamera& cam,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc, double margin_px) {
   const vpHomogeneousMatrix cMw = wMc.inverse();
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -136,9 +136,9 @@ void checkPointsVisible(const std::string& source, const std::string& pose_name,
     Eigen::Vector2d p;
     const std::string which = source + ": " + pose_name + ": point " + std::to_string(i + 1);
     if (!cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p))
-      throw InputError(which + " is not projectable by the camera (xi = " + std::to_string(cam.xi()) + ") from this pose");
+      throw common::InputError(which + " is not projectable by the camera (xi = " + std::to_string(cam.xi()) + ") from this pose");
     if (!cam.isInsideImage(p, margin_px))
-      throw InputError(which + " projects to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
+      throw common::InputError(which + " projects to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
                        "), outside the " + std::to_string(cam.width()) + "x" + std::to_string(cam.height()) + " image");
   }
 }

@@ -27,13 +27,13 @@ struct CameraConfig {
   double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0, xi = 1.0;
   int width = 800, height = 600;
   double skew = 0.0;
-  RadTanDistortion distortion;
+  camera::RadTanDistortion distortion;
   std::string calibration;  ///< the file as resolved; empty when none
   std::string calibration_camera = "cam0";
   void read(io::ObjectReader r);
   nlohmann::json toJson() const;
-  UnifiedCamera make() const { return {px, py, u0, v0, xi, width, height}; }
-  DistortedCamera makeReal() const { return DistortedCamera(make(), skew, distortion); }
+  camera::UnifiedCamera make() const { return {px, py, u0, v0, xi, width, height}; }
+  camera::DistortedCamera makeReal() const { return camera::DistortedCamera(make(), skew, distortion); }
 };
 
 /// Intrinsics alone (px, py, u0, v0), e.g. the controller's estimate of a camera.
@@ -69,7 +69,7 @@ struct NoiseConfig {
 /// Checks that every point (world frame) is projectable by `camera` and
 /// inside its image shrunk by margin_px, seen from the camera pose wMc.
 /// \throws InputError "<source>: <pose_name>: point <i> ..." on the first failure.
-void checkPointsVisible(const std::string& source, const std::string& pose_name, const UnifiedCamera& camera,
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const camera::UnifiedCamera& camera,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc,
                         double margin_px = 0.0);
 

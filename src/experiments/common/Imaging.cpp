@@ -195,7 +195,7 @@ class SimulatedImaging::Frames final : public imaging::FrameSource {
   Eigen::Matrix2Xd truth_;
 };
 
-SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const DistortedCamera& camera,
+SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera::DistortedCamera& camera,
                                    const Eigen::Matrix3Xd& w_points, const std::vector<vpHomogeneousMatrix>& views,
                                    const Eigen::Vector3d& w_facing,
                                    std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
@@ -269,7 +269,7 @@ std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detect
 
 SimulatedImaging::~SimulatedImaging() = default;
 
-PointSource& SimulatedImaging::source() { return *source_; }
+servo::PointSource& SimulatedImaging::source() { return *source_; }
 imaging::ImagePointSource& SimulatedImaging::images() { return *source_; }
 
 Eigen::Matrix2Xd SimulatedImaging::project(const vpHomogeneousMatrix& cMw) const {
@@ -284,7 +284,7 @@ Eigen::Matrix2Xd SimulatedImaging::project(const vpHomogeneousMatrix& cMw) const
   return p;
 }
 
-bool RangesFromTruth::measure(PointMeasurement& out) {
+bool RangesFromTruth::measure(servo::PointMeasurement& out) {
   const bool ok = inner_.measure(out);
   const vpHomogeneousMatrix cMw = cMw_();
   out.ranges.resize(points_.cols());
@@ -374,7 +374,7 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
                         const ImagingOutcome& outcome, const CameraConfig& camera, const MeasurementConfig& config,
                         const std::string& title, const std::string& prefix, const std::string& frames_folder) {
   if (!outcome.used) return;
-  const DistortedCamera real = camera.makeReal();
+  const camera::DistortedCamera real = camera.makeReal();
   std::vector<const imaging::FrameSnapshot*> frames;
   for (const imaging::FrameSnapshot& f : outcome.frames) frames.push_back(&f);
   if (!frames.empty())
@@ -403,7 +403,7 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
   if (!out) throw std::runtime_error("cannot write " + destination(prefix + "replay.json").string());
 }
 
-std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const DistortedCamera& camera) {
+std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const camera::DistortedCamera& camera) {
   const Eigen::Index n = detections.empty() ? 0 : detections.front().cols();
   std::ostringstream s;
   s.precision(17);
@@ -441,7 +441,7 @@ void addArrow(report::Curve& curve, const Eigen::Vector2d& from, const Eigen::Ve
   curve.y.insert(curve.y.end(), {from.y(), from.y() + scale * error.y(), kNaN});
 }
 
-void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,
+void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const camera::DistortedCamera& camera,
                      const std::string& title) {
   using namespace uvs::report;
   double max_e = 0.0;

@@ -134,7 +134,7 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
 
 /// The detector's real pixels and their ideal (undistorted) pixels, a row per frame: frame, u0, v0, u1, v1,
 /// ..., ideal_u0, ideal_v0, ... (empty cells where a point was not found or is outside the calibration).
-std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const DistortedCamera& camera);
+std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const camera::DistortedCamera& camera);
 
 /// The image pipeline of one simulated camera.
 class SimulatedImaging {
@@ -144,13 +144,13 @@ class SimulatedImaging {
   /// `w_points` (3 x n), the views (cMw) that size the dots, the point the dots face, the camera's pose provider cMw(), the pixels where the detector starts (the
   /// projections at the initial pose: `expected` real pixels) and the desired features drawn on the frames
   /// (real pixels, may be empty). `video` empty: none; `png_folder` empty: none.
-  SimulatedImaging(const MeasurementConfig& config, const DistortedCamera& camera, const Eigen::Matrix3Xd& w_points,
+  SimulatedImaging(const MeasurementConfig& config, const camera::DistortedCamera& camera, const Eigen::Matrix3Xd& w_points,
                    const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing, std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
                    const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
                    const std::filesystem::path& png_folder, std::optional<Eigen::Vector2d> dead_zone_centre = {},
                    double dead_zone_radius_px = 0.0);
   ~SimulatedImaging();
-  PointSource& source();
+  servo::PointSource& source();
   imaging::ImagePointSource& images();
   const DetectionStats& stats() const { return stats_; }
   imaging::FrameRecorder* recorder() { return recorder_.get(); }
@@ -173,7 +173,7 @@ class SimulatedImaging {
   class Frames;
   void addDots(const MeasurementConfig& config, const Eigen::Matrix3Xd& w_points,
                const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing);
-  DistortedCamera camera_;
+  camera::DistortedCamera camera_;
   MeasurementConfig::Detector detector_kind_ = MeasurementConfig::Detector::dots;
   Eigen::Matrix3Xd points_;
   imaging::Scene scene_;
@@ -207,21 +207,21 @@ imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners);
 
 /// A PointSource that measures through `images` and adds the true ranges of `w_points` (the simulated depth
 /// sensor of the IBVS runs, as the geometric source gives them).
-class RangesFromTruth final : public PointSource {
+class RangesFromTruth final : public servo::PointSource {
  public:
-  RangesFromTruth(PointSource& inner, const Eigen::Matrix3Xd& w_points, std::function<vpHomogeneousMatrix()> cMw)
+  RangesFromTruth(servo::PointSource& inner, const Eigen::Matrix3Xd& w_points, std::function<vpHomogeneousMatrix()> cMw)
       : inner_(inner), points_(w_points), cMw_(std::move(cMw)) {}
-  bool measure(PointMeasurement& out) override;
+  bool measure(servo::PointMeasurement& out) override;
 
  private:
-  PointSource& inner_;
+  servo::PointSource& inner_;
   const Eigen::Matrix3Xd& points_;
   std::function<vpHomogeneousMatrix()> cMw_;
 };
 
 /// The bias figure: arrows from the true projection of each dot's centre to its detected centroid (scaled),
 /// and the error against the distance from the principal point.
-void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const DistortedCamera& camera,
+void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const camera::DistortedCamera& camera,
                      const std::string& title);
 
 /// The figures' arrow scale: a power of ten that draws the largest error `max_error` px as about `fraction`

@@ -25,7 +25,7 @@ namespace {
 
 // The truth of one period: cMc* (t in units of d*), which candidate is the truth, the pose errors.
 void recordHomography(const vpSimulatorCamera& robot, const homography::HomographyController& controller,
-                      const Eigen::Vector3d& n_star, double d_star, const EyeInHandPeriod& period,
+                      const Eigen::Vector3d& n_star, double d_star, const servo::EyeInHandPeriod& period,
                       HomographyOutcome& out) {
   const vpHomogeneousMatrix wMc = robot.getPosition();
   const vpHomogeneousMatrix cMw = wMc.inverse();  // = cMc*
@@ -40,7 +40,7 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
   smp.rotation_error_deg = rotationErrorDeg(wMc, vpHomogeneousMatrix());
   out.final_translation_error_m = smp.translation_error_m;
   out.final_rotation_error_deg = smp.rotation_error_deg;
-  if (period.last && (period.stop == LoopStop::features_lost || period.stop == LoopStop::controller_failed)) return;
+  if (period.last && (period.stop == servo::LoopStop::features_lost || period.stop == servo::LoopStop::controller_failed)) return;
   smp.step = controller.lastStep();
   auto err = [&](const Solution& s) { return (s.n - n_star).norm() + (s.t - smp.truth.t).norm(); };
   smp.true_candidate = err(smp.step.a) <= err(smp.step.b) ? 0 : 1;
@@ -54,8 +54,8 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
 HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::Mode mode, std::uint64_t seed,
                                      MediaStaging* media) {
   const int n = static_cast<int>(sc.points.size());
-  const UnifiedCamera cam = sc.camera.make();
-  const UnifiedCamera est(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0, 0.0, sc.camera.width,
+  const camera::UnifiedCamera cam = sc.camera.make();
+  const camera::UnifiedCamera est(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0, 0.0, sc.camera.width,
                           sc.camera.height);
   Eigen::Vector3d n_star;
   double d_star = 1.0;
@@ -101,21 +101,21 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
       imaging->recorder()->setDesired(imaging->project(vpHomogeneousMatrix()));
     }
   }
-  PointSource& source = imaging ? imaging->source() : static_cast<PointSource&>(geometric);
+  servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
   homography::HomographyController controller(est, m_star, sc.controllerOptions(mode));
 
-  EyeInHandLoopLimits limits;
+  servo::EyeInHandLoopLimits limits;
   limits.dt = sc.dt;
   limits.max_iterations = sc.max_iterations;
-  const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
+  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     recordHomography(robot, controller, n_star, d_star, p, out);
   });
   out.iterations = end.iterations;
-  out.converged = end.stop == LoopStop::converged;
+  out.converged = end.stop == servo::LoopStop::converged;
   const int k = end.last_period;
-  if (end.stop == LoopStop::features_lost)
+  if (end.stop == servo::LoopStop::features_lost)
     out.failure = imaging ? imaging->images().problem() : "a point left the image at iteration " + std::to_string(k);
-  else if (end.stop == LoopStop::controller_failed)
+  else if (end.stop == servo::LoopStop::controller_failed)
     out.failure = "iteration " + std::to_string(k) + ": " + controller.failure();
   else if (!out.converged)
     out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";

@@ -214,7 +214,7 @@ void HomographyScenario::plane(Eigen::Vector3d& n, double& d) const {
 
 void HomographyScenario::checkGeometry(const std::string& source) const {
   if (points.size() < 4)
-    throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
+    throw common::InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
   Eigen::Vector3d n;
   double d = 0.0;
   plane(n, d);
@@ -224,10 +224,10 @@ void HomographyScenario::checkGeometry(const std::string& source) const {
     off = std::max(off, std::abs(n.dot(p) - d));
   }
   if (off > 1e-6 * std::max(size, 1e-9))
-    throw InputError(source + ": points: the target is not planar (a point is " + std::to_string(off) +
+    throw common::InputError(source + ": points: the target is not planar (a point is " + std::to_string(off) +
                      " m off the best plane)");
-  if (!(d > 0)) throw InputError(source + ": points: the target's plane passes through the reference camera");
-  const UnifiedCamera cam = camera.make();
+  if (!(d > 0)) throw common::InputError(source + ": points: the target's plane passes through the reference camera");
+  const camera::UnifiedCamera cam = camera.make();
   checkPointsVisible(source, "reference pose (the origin)", cam, points, vpHomogeneousMatrix());
   checkPointsVisible(source, "initial", cam, points, initial.wMc());
   Eigen::Matrix2Xd a(2, static_cast<Eigen::Index>(points.size())), b = a;
@@ -238,7 +238,7 @@ void HomographyScenario::checkGeometry(const std::string& source) const {
     b.col(static_cast<Eigen::Index>(i)) = Eigen::Vector2d(X[0] / X[2], X[1] / X[2]);
   }
   const std::string why = homography::degeneracy(a, b);
-  if (!why.empty()) throw InputError(source + ": points: degenerate target: " + why);
+  if (!why.empty()) throw common::InputError(source + ": points: degenerate target: " + why);
 }
 
 }  // namespace uvs::exp

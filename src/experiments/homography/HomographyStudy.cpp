@@ -96,12 +96,12 @@ HomographyScenario drawHomographyTrial(const HomographyScenario& base, std::uint
     try {
       s.checkGeometry("trial");
       checkPointsVisible("trial", "initial", s.camera.make(), s.points, s.initial.wMc(), 10.0);
-    } catch (const InputError&) {
+    } catch (const common::InputError&) {
       continue;
     }
     return s;
   }
-  throw InputError("study: no start with every point in view in 1000 draws (check the study ranges)");
+  throw common::InputError("study: no start with every point in view in 1000 draws (check the study ranges)");
 }
 
 study::StudyTable runHomographyStudy(const HomographyScenario& base, const study::StudyPlan& plan,

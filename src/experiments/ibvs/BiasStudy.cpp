@@ -21,7 +21,7 @@ constexpr int kColumns = 9, kRows = 7;
 
 // The grid: dots at `range` along the rays of a kColumns x kRows grid of pixels over the image (those the
 // camera can lift), facing the camera centre.
-std::vector<imaging::Disk> gridDots(const DistortedCamera& cam, double range, double radius) {
+std::vector<imaging::Disk> gridDots(const camera::DistortedCamera& cam, double range, double radius) {
   std::vector<imaging::Disk> dots;
   const double mu = 0.06 * cam.width(), mv = 0.06 * cam.height();
   for (int r = 0; r < kRows; ++r)
@@ -44,7 +44,7 @@ std::vector<imaging::Disk> gridDots(const DistortedCamera& cam, double range, do
 
 BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
   BiasStudyResult res;
-  const DistortedCamera cam = sc.camera.makeReal();
+  const camera::DistortedCamera cam = sc.camera.makeReal();
   const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
   Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(sc.points.size()));
   std::vector<double> ranges;
@@ -160,7 +160,7 @@ BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
 void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& sc, const BiasStudyResult& res) {
   using namespace uvs::report;
   RunFolder folder(out);
-  const DistortedCamera cam = sc.camera.makeReal();
+  const camera::DistortedCamera cam = sc.camera.makeReal();
   const Eigen::Vector2d pp(cam.ideal().u0(), cam.ideal().v0());
   CsvTable csv({"radius_m", "u_projected", "v_projected", "u_detected", "v_detected", "u_area_centroid",
                 "v_area_centroid", "distance_from_principal_point_px", "bias_px", "area_bias_px", "detector_error_px",

@@ -65,7 +65,7 @@ nlohmann::json ibvsSummary(const IbvsScenario& sc, const IbvsOutcome& o, const I
     int visible = 0;
     if (!perspective->samples.empty()) {
       const auto& first = perspective->samples.front().pixels;
-      const UnifiedCamera cam = sc.camera.make().withXi(0.0);
+      const camera::UnifiedCamera cam = sc.camera.make().withXi(0.0);
       for (int i = 0; i < first.cols(); ++i)
         if (std::isfinite(first(0, i)) && cam.isInsideImage(first.col(i), sc.simulation.image_margin_px)) ++visible;
     }

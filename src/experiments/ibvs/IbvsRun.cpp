@@ -8,7 +8,7 @@
 #include <limits>
 #include <memory>
 
-#include "uvs/control/IbvsController.h"
+#include "uvs/servo/IbvsController.h"
 #include "uvs/sim/Random.h"
 #include "uvs/sim/SimulatedCamera.h"
 
@@ -20,7 +20,7 @@ using namespace uvs::sim;
 namespace {
 
 // The desired image, taken once at the desired pose (noise-free teach-by-showing), with its ranges.
-bool desiredImage(const IbvsScenario& sc, const UnifiedCamera& cam, const Eigen::Matrix3Xd& points, IbvsOutcome& out,
+bool desiredImage(const IbvsScenario& sc, const camera::UnifiedCamera& cam, const Eigen::Matrix3Xd& points, IbvsOutcome& out,
                   Eigen::VectorXd& rho_d) {
   const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
   const Eigen::Index n = points.cols();
@@ -44,8 +44,8 @@ bool desiredImage(const IbvsScenario& sc, const UnifiedCamera& cam, const Eigen:
 }
 
 // The truth of one period: the camera pose and the noise-free image against the desired one.
-void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& source, const IbvsController& controller,
-                  const vpHomogeneousMatrix& wMcd, const EyeInHandPeriod& period, IbvsOutcome& out) {
+void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& source, const servo::IbvsController& controller,
+                  const vpHomogeneousMatrix& wMcd, const servo::EyeInHandPeriod& period, IbvsOutcome& out) {
   const vpHomogeneousMatrix wMc = robot.getPosition();
   IbvsSample sample;
   sample.t = period.t;
@@ -53,7 +53,7 @@ void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& so
   sample.position = Eigen::Vector3d(wMc[0][3], wMc[1][3], wMc[2][3]);
   sample.theta_u = Eigen::Vector3d(tu[0], tu[1], tu[2]);
   sample.pixels = source.truth();
-  const bool measured = !(period.last && period.stop == LoopStop::features_lost);
+  const bool measured = !(period.last && period.stop == servo::LoopStop::features_lost);
   sample.error_px = measured ? controller.errorPx() : std::numeric_limits<double>::quiet_NaN();
   sample.velocity = period.command;
   double sq_true = 0.0;
@@ -67,7 +67,7 @@ void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& so
 
 }  // namespace
 
-IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::uint64_t seed, MediaStaging* media) {
+IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::UnifiedCamera& cam, std::uint64_t seed, MediaStaging* media) {
   const int n = static_cast<int>(sc.points.size());
   Eigen::Matrix3Xd points(3, n);
   for (int i = 0; i < n; ++i) points.col(i) = sc.points[static_cast<std::size_t>(i)];
@@ -82,7 +82,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
   // The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose.
   std::unique_ptr<SimulatedImaging> imaging;
   std::unique_ptr<RangesFromTruth> ranged;
-  const DistortedCamera real(cam, sc.camera.skew, sc.camera.distortion);
+  const camera::DistortedCamera real(cam, sc.camera.skew, sc.camera.distortion);
   if (sc.measurement.images()) {
     const Eigen::Vector3d facing =
         0.5 * (Eigen::Vector3d(sc.initial.position) + Eigen::Vector3d(sc.desired.position));
@@ -108,17 +108,17 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
     }
     ranged = std::make_unique<RangesFromTruth>(imaging->source(), points, cMw);
   }
-  PointSource& source = ranged ? static_cast<PointSource&>(*ranged) : geometric;
-  const FixedImageReference reference(cam, out.desired_pixels, rho_d);
-  IbvsControllerOptions options;
+  servo::PointSource& source = ranged ? static_cast<servo::PointSource&>(*ranged) : geometric;
+  const servo::FixedImageReference reference(cam, out.desired_pixels, rho_d);
+  servo::IbvsControllerOptions options;
   options.law.lambda = sc.control.gain;
   options.law.max_linear_speed = sc.control.max_linear_speed;
   options.law.max_angular_speed = sc.control.max_angular_speed;
   options.interaction = sc.control.interaction;
   options.convergence_px = sc.simulation.convergence_px;
-  IbvsController controller(cam, reference, options);
+  servo::IbvsController controller(cam, reference, options);
 
-  EyeInHandLoopLimits limits;
+  servo::EyeInHandLoopLimits limits;
   limits.dt = sc.simulation.dt;
   limits.max_iterations = sc.simulation.max_iterations;
   out.samples.reserve(static_cast<std::size_t>(sc.simulation.max_iterations) + 1);
@@ -126,24 +126,24 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const UnifiedCamera& cam, std::
   // Wall-clock cost of the controller side of a period: measurement, features, interaction matrix, law.
   double busy_us = 0.0;
   auto t0 = std::chrono::steady_clock::now();
-  const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
+  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     busy_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     if (imaging) geometric.updateTruth();
     recordPeriod(robot, geometric, controller, wMcd, p, out);
     t0 = std::chrono::steady_clock::now();
   });
   out.iterations = end.iterations;
-  out.converged = end.stop == LoopStop::converged;
+  out.converged = end.stop == servo::LoopStop::converged;
   switch (end.stop) {
-    case LoopStop::converged: break;
-    case LoopStop::features_lost:
+    case servo::LoopStop::converged: break;
+    case servo::LoopStop::features_lost:
       out.features_lost = true;
       out.lost_iteration = end.last_period;
       out.lost_points = end.lost;
       out.failure = imaging ? imaging->images().problem()
                             : "features lost at iteration " + std::to_string(end.last_period);
       break;
-    case LoopStop::controller_failed:
+    case servo::LoopStop::controller_failed:
       out.features_lost = true;
       out.lost_iteration = end.last_period;
       out.lost_points = {controller.failedPoint()};

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
-#include "uvs/control/IbvsLaw.h"
+#include "uvs/servo/IbvsLaw.h"
 #include "experiments/ibvs/IbvsScenario.h"
 
 namespace uvs::exp {
@@ -18,7 +18,7 @@ namespace uvs::exp {
 struct IbvsSample {
   double t = 0.0;
   Eigen::Vector3d position, theta_u;  ///< wMc: translation (m) and rotation theta-u (rad)
-  Vector6d velocity = Vector6d::Zero();  ///< commanded camera twist (camera frame); zero on the last sample
+  common::Vector6d velocity = common::Vector6d::Zero();  ///< commanded camera twist (camera frame); zero on the last sample
   Eigen::Matrix2Xd pixels;            ///< noise-free pixels of every point (NaN where not projectable)
   double error_px = 0.0;              ///< RMS over points of |measured - desired| (px)
 };
@@ -51,7 +51,7 @@ struct IbvsOutcome {
 /// With `measurement.source: images` the points are dots rendered from the simulator's pose, tracked by
 /// vpDot2 and undistorted with the scenario's lens; the desired image is taught (rendered and detected at the
 /// desired pose); `media` (may be null) receives the video and the recorded frames.
-IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const UnifiedCamera& camera, std::uint64_t seed,
+IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const camera::UnifiedCamera& camera, std::uint64_t seed,
                          MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

@@ -8,8 +8,8 @@ using namespace uvs::io;
 using namespace uvs::sim;
 
 namespace {
-constexpr NamedValue<Interaction> kInteractions[] = {
-    {"current", Interaction::current}, {"desired", Interaction::desired}, {"mean", Interaction::mean}};
+constexpr NamedValue<servo::Interaction> kInteractions[] = {
+    {"current", servo::Interaction::current}, {"desired", servo::Interaction::desired}, {"mean", servo::Interaction::mean}};
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
@@ -95,8 +95,8 @@ nlohmann::json IbvsScenario::toJson() const {
 
 void IbvsScenario::checkGeometry(const std::string& source) const {
   if (points.size() < 4)
-    throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
-  const UnifiedCamera cam = camera.make();
+    throw common::InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
+  const camera::UnifiedCamera cam = camera.make();
   checkPointsVisible(source, "initial", cam, points, initial.wMc(), simulation.image_margin_px);
   checkPointsVisible(source, "desired", cam, points, desired.wMc(), simulation.image_margin_px);
 }

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "uvs/control/IbvsController.h"
+#include "uvs/servo/IbvsController.h"
 #include "experiments/common/Config.h"
 #include "experiments/common/Imaging.h"
 
@@ -34,7 +34,7 @@ namespace uvs::exp {
 
 struct IbvsControlConfig {
   double gain = 0.5;                   ///< lambda (1/s)
-  Interaction interaction = Interaction::current; ///< L at the current features (true range), the desired ones, or their mean
+  servo::Interaction interaction = servo::Interaction::current; ///< L at the current features (true range), the desired ones, or their mean
   double max_linear_speed = 0.0;       ///< m/s, 0 = no limit
   double max_angular_speed = 0.0;      ///< rad/s, 0 = no limit
 };

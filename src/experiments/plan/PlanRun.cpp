@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "uvs/control/IbvsController.h"
+#include "uvs/servo/IbvsController.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/planning/RobustCertificate.h"
@@ -45,7 +45,7 @@ Eigen::Matrix3d rotationOf(const vpHomogeneousMatrix& M) {
 Eigen::Vector3d translationOf(const vpHomogeneousMatrix& M) { return {M[0][3], M[1][3], M[2][3]}; }
 
 struct Truth {
-  UnifiedCamera camera;
+  camera::UnifiedCamera camera;
   Eigen::Matrix3Xd points;  // c0, metres
   vpHomogeneousMatrix wMcd;
   std::vector<ObstacleConfig> obstacles;
@@ -119,8 +119,8 @@ double clearance(const Truth& truth, const Eigen::Vector3d& c) {
 
 // The truth of one period of a tracking loop.
 void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const ProjectedPointSource& source,
-                    const IbvsController& controller, const Eigen::Matrix2Xd& desired_true, double t_track,
-                    const EyeInHandPeriod& period, TrackingOutcome& out) {
+                    const servo::IbvsController& controller, const Eigen::Matrix2Xd& desired_true, double t_track,
+                    const servo::EyeInHandPeriod& period, TrackingOutcome& out) {
   const vpHomogeneousMatrix wMc = robot.getPosition();
   TrackingSample smp;
   smp.t = period.t;
@@ -129,7 +129,7 @@ void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const Pr
   out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, smp.position));
   checkTruth(truth, wMc, period.t, out);
   smp.pixels = source.truth();
-  const bool measured = !(period.last && period.stop == LoopStop::features_lost);
+  const bool measured = !(period.last && period.stop == servo::LoopStop::features_lost);
   smp.w = measured ? controller.reference().w : kNaN;
   smp.reference = controller.reference().pixels;
   if (!measured) smp.reference.setConstant(kNaN);
@@ -156,7 +156,7 @@ std::unique_ptr<SimulatedImaging> planImaging(const PlanScenario& sc, const Trut
                                               const std::filesystem::path& video, const std::filesystem::path& frames) {
   const vpHomogeneousMatrix cdMw = truth.wMcd.inverse();
   const Eigen::Vector3d facing = 0.5 * Eigen::Vector3d(truth.wMcd[0][3], truth.wMcd[1][3], truth.wMcd[2][3]);
-  const DistortedCamera real = sc.camera.makeReal();
+  const camera::DistortedCamera real = sc.camera.makeReal();
   Eigen::Matrix2Xd desired(2, truth.points.cols());
   for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
     Eigen::Vector2d p;
@@ -169,8 +169,8 @@ std::unique_ptr<SimulatedImaging> planImaging(const PlanScenario& sc, const Trut
       std::optional<Eigen::Vector2d>(Eigen::Vector2d(truth.camera.u0(), truth.camera.v0())), truth.dead_zone_px);
 }
 
-TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const PlanScenario& sc, double gain,
-                           double t_max, bool noisy, Random& rng, const ImageReference& reference,
+TrackingOutcome closedLoop(const Truth& truth, const camera::UnifiedCamera& model, const PlanScenario& sc, double gain,
+                           double t_max, bool noisy, Random& rng, const servo::ImageReference& reference,
                            MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
   TrackingOutcome out;
   vpSimulatorCamera robot;
@@ -184,32 +184,32 @@ TrackingOutcome closedLoop(const Truth& truth, const UnifiedCamera& model, const
                           static_cast<std::uint64_t>(rng.uniform() * 0x1.0p53),
                           media && sc.measurement.video ? media->video() : std::filesystem::path(),
                           media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
-  PointSource& source = imaging ? imaging->source() : static_cast<PointSource&>(geometric);
-  IbvsControllerOptions options;
+  servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
+  servo::IbvsControllerOptions options;
   options.law.lambda = gain;
   // The measured error cannot fall below the noise.
   options.convergence_px = sc.tracking.convergence_px + 1.25 * noise.pointRms();
-  IbvsController controller(model, reference, options);
+  servo::IbvsController controller(model, reference, options);
   Eigen::Matrix2Xd desired_true;
   imageAt(truth, truth.wMcd, desired_true);
   out.min_obstacle_clearance_m = out.min_image_margin_px = out.min_depth_m = out.min_dead_zone_margin_px =
       std::numeric_limits<double>::infinity();
-  EyeInHandLoopLimits limits;
+  servo::EyeInHandLoopLimits limits;
   limits.dt = sc.tracking.dt;
   limits.max_time_s = t_max;
   const double t_track = reference.endTime();
-  const EyeInHandLoopEnd end = runEyeInHandLoop(robot, source, controller, limits, [&](const EyeInHandPeriod& p) {
+  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     if (imaging) geometric.updateTruth();
     recordTracking(truth, robot, geometric, controller, desired_true, t_track, p, out);
   });
   if (imaging && record) *record = imaging->finish();
   out.iterations = end.iterations;
-  out.converged = end.stop == LoopStop::converged;
-  out.features_lost = end.stop == LoopStop::features_lost || end.stop == LoopStop::controller_failed;
-  if (end.stop == LoopStop::features_lost)
+  out.converged = end.stop == servo::LoopStop::converged;
+  out.features_lost = end.stop == servo::LoopStop::features_lost || end.stop == servo::LoopStop::controller_failed;
+  if (end.stop == servo::LoopStop::features_lost)
     out.failure = imaging ? imaging->images().problem() + " at t = " + std::to_string(end.t) + " s"
                           : "a point left the image at t = " + std::to_string(end.t) + " s";
-  else if (end.stop == LoopStop::controller_failed)
+  else if (end.stop == servo::LoopStop::controller_failed)
     out.failure = controller.failure() + " at t = " + std::to_string(end.t) + " s";
   else if (!out.converged)
     out.failure = "no convergence by t = " + std::to_string(t_max) + " s";
@@ -261,7 +261,7 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
 double weightSigma(const PixelNoise& noise) { return noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation(); }
 
 // Step 3b: the two-view bundle adjustment on the sphere from every candidate, and its rival minima.
-bool refinePose(const PlanScenario& sc, const UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+bool refinePose(const PlanScenario& sc, const camera::UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
                 const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const geometry::TwoViewOptions& to,
                 const geometry::RelativePose* pose, const PixelNoise& noise, PlanRun& run, Eigen::Matrix3Xd& b) {
   std::string why;
@@ -307,8 +307,8 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   PlanRun run;
   run.label = real ? "real" : "ideal";
   const int n = static_cast<int>(truth.points.cols());
-  const UnifiedCamera& cam = truth.camera;
-  const UnifiedCamera model = real ? UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0,
+  const camera::UnifiedCamera& cam = truth.camera;
+  const camera::UnifiedCamera model = real ? camera::UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0,
                                                    cam.xi(), cam.width(), cam.height())
                                    : cam;
   const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
@@ -420,14 +420,14 @@ void intrinsicsHypotheses(const PlanScenario& sc, const PlanRun& run, double sca
                           std::vector<planning::SceneHypothesis>& hyps) {
   const auto& u = sc.uncertainty;
   if (!(u.focal_sigma_rel > 0) && !(u.principal_sigma_px > 0)) return;
-  const UnifiedCamera& K = run.problem.camera;
+  const camera::UnifiedCamera& K = run.problem.camera;
   const double c = u.confidence_sigma, sigma = weightSigma(sc.noise.pixelNoise());
   const char* names[4] = {"px", "py", "u0", "v0"};
   for (int k = 0; k < 4; ++k)
     for (int sign : {-1, 1}) {
       double q[4] = {K.px(), K.py(), K.u0(), K.v0()};
       q[k] += sign * c * (k < 2 ? u.focal_sigma_rel * q[k] : u.principal_sigma_px);
-      const UnifiedCamera cam(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
+      const camera::UnifiedCamera cam(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
       geometry::BearingObservations obs;
       if (!geometry::bearingsFromPixels(cam, run.measured_start, run.measured_goal, sigma, obs)) continue;
       geometry::TwoViewBundleOptions o;
@@ -554,7 +554,7 @@ PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   PlanRun run = prepare(sc, truth, real, rng);
   if (!run.ok) return run;
   const int n = static_cast<int>(truth.points.cols());
-  const UnifiedCamera& cam = truth.camera;
+  const camera::UnifiedCamera& cam = truth.camera;
   const planning::PlanningProblem& pb = run.problem;
 
   // 5. Plan, keep the plan only if it is safe for every scene the estimate's uncertainty allows, and sample it.
@@ -574,7 +574,7 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
                ImagingOutcome* record = nullptr) {
   PlanRun run = planOne(sc, truth, real, rng);
   if (!run.ok || !run.plan.feasible || run.declined) return run;
-  const UnifiedCamera& model = run.problem.camera;
+  const camera::UnifiedCamera& model = run.problem.camera;
   const planning::PlanningProblem& pb = run.problem;
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s, run.metres_per_unit);
@@ -678,7 +678,7 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
       // Plain IBVS from the initial to the desired image, no plan: desired features, ranges of the
       // reconstruction at the desired pose, the same gain, ideal measurements.
       const planning::PlanningProblem& pb = base->problem;
-      const UnifiedCamera& model = pb.camera;
+      const camera::UnifiedCamera& model = pb.camera;
       const int n = static_cast<int>(pb.points.cols());
       Eigen::VectorXd s_goal(2 * n), rho_goal(n);
       for (int i = 0; i < n; ++i) {
@@ -687,7 +687,7 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
       }
       Eigen::Matrix2Xd p_goal(2, n);
       for (int i = 0; i < n; ++i) p_goal.col(i) = model.normalizedToPixel(s_goal.segment<2>(2 * i));
-      const FixedImageReference reference(s_goal, p_goal, rho_goal);
+      const servo::FixedImageReference reference(s_goal, p_goal, rho_goal);
       Random quiet(seed);
       out.baselines.ibvs = closedLoop(truth, model, sc, 0.25 * sc.tracking.gain,
                                       sc.tracking.duration_s + sc.tracking.settle_s, false, quiet, reference);

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "uvs/control/IbvsLaw.h"
+#include "uvs/servo/IbvsLaw.h"
 #include "uvs/geometry/TwoView.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/Planner.h"
@@ -34,7 +34,7 @@ struct PlannedSample {
 struct TrackingSample {
   double t = 0.0, w = 0.0;
   Eigen::Vector3d position, theta_u;    ///< true camera pose wMc (metres, theta-u rad)
-  Vector6d velocity = Vector6d::Zero(); ///< commanded twist (camera frame)
+  common::Vector6d velocity = common::Vector6d::Zero(); ///< commanded twist (camera frame)
   Eigen::Matrix2Xd pixels;              ///< noise-free pixels of the true camera
   Eigen::Matrix2Xd reference;           ///< planned pixels s*(t) (what the controller tracks)
   double error_px = 0.0;                ///< RMS |measured - reference|

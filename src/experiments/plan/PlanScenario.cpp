@@ -257,8 +257,8 @@ nlohmann::json PlanScenario::toJson() const {
 
 void PlanScenario::checkGeometry(const std::string& source) const {
   if (points.size() < 4)
-    throw InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
-  const UnifiedCamera cam = camera.make();
+    throw common::InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
+  const camera::UnifiedCamera cam = camera.make();
   checkPointsVisible(source, "initial pose (the origin)", cam, points, vpHomogeneousMatrix());
   checkPointsVisible(source, "desired", cam, points, desired.wMc());
 }

@@ -50,11 +50,11 @@ PoseConfig lookingAt(const Eigen::Vector3d& g, const Eigen::Vector3d& u1, double
 bool geometryOk(const PlanScenario& s) {
   try {
     s.checkGeometry("trial");
-  } catch (const InputError&) {
+  } catch (const common::InputError&) {
     return false;
   }
   // Visible with the planner's margin too, so that the plan's start and goal are admissible.
-  const UnifiedCamera cam = s.camera.make();
+  const camera::UnifiedCamera cam = s.camera.make();
   for (const vpHomogeneousMatrix& wMc : {vpHomogeneousMatrix(), s.desired.wMc()})
     for (const auto& b : s.points) {
       const vpColVector X = wMc.inverse() * vpColVector({b.x(), b.y(), b.z(), 1.0});
@@ -137,7 +137,7 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
     s.baseline_straight = s.baseline_ibvs = s.baseline_perspective = false;
     if (geometryOk(s)) return s;
   }
-  throw InputError("study: no valid set-up in 1000 draws around the scenario (check the study ranges)");
+  throw common::InputError("study: no valid set-up in 1000 draws around the scenario (check the study ranges)");
 }
 
 study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan& plan,

@@ -29,7 +29,7 @@ std::vector<Eigen::Matrix4d> jointTwistsAtZero(const ArmForward& arm) {
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
   const ArmForward arm = armByName(sc.arm);
-  const StereoRig rig = rigFacingFlange(arm);
+  const camera::StereoRig rig = rigFacingFlange(arm);
   Random rng(seed);
   ProjectiveCalibrationRun run;
   run.data = simulateTrials(arm, rig, sc.markers, sc.trials, rng);
@@ -44,7 +44,7 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
                       "trials: joint %d, position %zu: marker %ld is outside a camera's image (left %.0f %.0f, right "
                       "%.0f %.0f px of 640 x 480); change trials.base_q_deg or step_deg",
                       t.joint + 1, k + 1, static_cast<long>(m + 1), a.x(), a.y(), b.x(), b.y());
-        throw InputError(msg);
+        throw common::InputError(msg);
       }
   run.result = projective::calibrate(run.data, sc.calibration);
   if (run.result.residual_coordinates > 0)

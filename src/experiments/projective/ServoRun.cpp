@@ -39,13 +39,13 @@ ArmGoal showGoal(const ProjectiveServoScenario& sc, const ArmWorld& world, const
   goal.tool_pose = goalToolPose(sc, world);
   if (!sc.goal_pose) goal.q = sc.goal;
   if (!world.observeAtPose(goal.tool_pose, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
-    throw InputError(sc.goal_pose ? "goal_pose: a marker is behind a camera or outside its image at the goal pose"
+    throw common::InputError(sc.goal_pose ? "goal_pose: a marker is behind a camera or outside its image at the goal pose"
                                   : "goal_deg: a marker is behind a camera or outside its image at the goal configuration");
   if (imaging) {
     StereoImaging teach(*imaging->config, world, [&goal] { return goal.tool_pose; }, imaging->views, imaging->seed ^ 0x7EAC4ULL);
     std::string problem;
     if (!teach.detectAt(goal.tool_pose, goal.measured_left, goal.measured_right, problem))
-      throw Declined("the goal images: " + problem + ": refused before moving");
+      throw common::Declined("the goal images: " + problem + ": refused before moving");
   }
   return goal;
 }
@@ -68,7 +68,7 @@ arm::ArmServoSettings servoSettings(const ProjectiveServoScenario& sc) {
 void startOffsets(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal,
                   ProjectiveServoResult& res) {
   if (!world.sees(sc.start))
-    throw InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
+    throw common::InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
   Eigen::Matrix2Xd l, r;
   markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
   Eigen::VectorXd s, s_goal;
@@ -87,12 +87,12 @@ void startOffsets(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
 // 0, inside). Else the path
 // is refused.
 constexpr double kPathMargin_px = 5.0;
-void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const StereoRig& image_sizes) {
+void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const camera::StereoRig& image_sizes) {
   Eigen::VectorXd s(4 * markers), dq(6);
   auto margins = [&](const Eigen::VectorXd& f) {
     Eigen::VectorXd d(f.size() / 2);
     for (Eigen::Index i = 0; i < d.size(); ++i) {
-      const PinholeCamera& cam = i % 2 ? image_sizes.right : image_sizes.left;
+      const camera::PinholeCamera& cam = i % 2 ? image_sizes.right : image_sizes.left;
       d(i) = std::min({f(2 * i), f(2 * i + 1), cam.width - f(2 * i), cam.height - f(2 * i + 1)});
     }
     return d;
@@ -101,7 +101,7 @@ void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const Ste
   auto sample = [&](int k) {
     const double t = path.duration() * k / kSamples * (1 - 1e-12);
     if (!path.at(t, s, dq))
-      throw Declined("control.goal_path: planned: the model puts a marker behind a camera at t = " +
+      throw common::Declined("control.goal_path: planned: the model puts a marker behind a camera at t = " +
                        numberText(t) + " s of the path: refused before moving");
     return t;
   };
@@ -120,7 +120,7 @@ void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const Ste
                       "control.goal_path: planned: the model predicts marker %d at (%.1f, %.1f) px in the %s image "
                       "at t = %.2f s of the %.2f s path, %.2f px inside its border (%.2f px needed): refused before moving",
                       int(i / 2) + 1, s(2 * i), s(2 * i + 1), i % 2 ? "right" : "left", t, path.duration(), d(i), required);
-        throw Declined(b);
+        throw common::Declined(b);
       }
     }
   }
@@ -129,14 +129,14 @@ void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const Ste
 // goal_path planned: the goal configuration from the goal images by the model alone, and a joint quintic to it.
 std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario& sc,
                                                    const projective::ProjectiveModel& model, const ArmGoal& goal,
-                                                   const arm::ArmServoSettings& st, const StereoRig& image_sizes,
+                                                   const arm::ArmServoSettings& st, const camera::StereoRig& image_sizes,
                                                    ProjectiveServoResult& res) {
   if (sc.goal_path != GoalPath::planned) return nullptr;
   projective::ImageInverseOptions io;
   io.seed = sc.seed;
   res.planned_goal = projective::imageInverseKinematics(model, goal.measured_left, goal.measured_right, sc.start,
                                                         st.limits.min, st.limits.max, io);
-  if (!res.planned_goal.ok) throw Declined("control.goal_path: planned: " + res.planned_goal.failure);
+  if (!res.planned_goal.ok) throw common::Declined("control.goal_path: planned: " + res.planned_goal.failure);
   const Vector6 q_goal = res.planned_goal.q;
   res.path_duration_s = arm::plannedPathDuration(sc.start, q_goal, sc.max_joint_speed, sc.path_duration_s);
   auto path = std::make_unique<arm::PlannedGoalPath>(model, sc.start, q_goal, res.path_duration_s);
@@ -166,7 +166,7 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
   }
   if (sc.broyden_baseline) {
     Random rng = loopRng();
-    BroydenOptions bo;
+    servo::BroydenOptions bo;
     bo.min_step = sc.broyden_min_step;
     bo.weight = sc.broyden_weight;
     // The probe moves measured as the loop measures: on images, each probe's two frames rendered and detected.
@@ -180,7 +180,7 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
           [&](const Vector6& qp, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r) {
             std::string problem;
             if (!probe_images->detectAt(world.arm(qp), l, r, problem))
-              throw Declined("baselines.broyden: a probe move's images: " + problem + ": refused before moving");
+              throw common::Declined("baselines.broyden: a probe move's images: " + problem + ": refused before moving");
           },
           q, sc.probe_step);
     };
@@ -195,9 +195,9 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
 ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
                                          MediaStaging* media) {
   if (model.joints() != 6)
-    throw InputError("model: has " + std::to_string(model.joints()) + " joints, the arm has 6");
+    throw common::InputError("model: has " + std::to_string(model.joints()) + " joints, the arm has 6");
   if (model.markers.cols() != static_cast<Eigen::Index>(sc.markers.size()))
-    throw InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
+    throw common::InputError("model: has " + std::to_string(model.markers.cols()) + " markers, the scenario " +
                      std::to_string(sc.markers.size()));
   const bool on_images = sc.measurement.images();
   // On images the frames carry their own noise: the world adds none.

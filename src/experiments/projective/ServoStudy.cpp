@@ -58,7 +58,7 @@ std::pair<Vector6, Vector6> drawServoTrial(const ProjectiveServoScenario& sc, st
     for (int i = 0; i < 6; ++i) goal(i) = start(i) + spread * (2 * draws.uniform() - 1);
     if (lim.contains(start) && lim.contains(goal) && world.sees(start) && world.sees(goal)) return {start, goal};
   }
-  throw InputError("study: no start and goal inside the joint limits with every marker in view after 1000 draws "
+  throw common::InputError("study: no start and goal inside the joint limits with every marker in view after 1000 draws "
                    "(reduce study.spread_deg or move start_deg)");
 }
 
@@ -97,7 +97,7 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
         std::string unreachable;
         try {
           planned = runProjectiveServo(s, model);
-        } catch (const Declined& e) {  // no goal configuration for the goal images, or a predicted marker leaves an image: refused before moving
+        } catch (const common::Declined& e) {  // no goal configuration for the goal images, or a predicted marker leaves an image: refused before moving
           unreachable = e.what();
         }
         const ServoLoop* loops[4] = {&direct.baselines[0], planned ? &planned->loops[0] : nullptr,

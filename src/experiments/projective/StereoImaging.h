@@ -21,9 +21,9 @@
 namespace uvs::exp {
 
 /// A rig camera as a DistortedCamera (K's skew kept, no distortion).
-DistortedCamera rigCamera(const PinholeCamera& camera);
+camera::DistortedCamera rigCamera(const camera::PinholeCamera& camera);
 /// The same as the scenario's camera keys (for replay.json).
-CameraConfig rigCameraConfig(const PinholeCamera& camera);
+CameraConfig rigCameraConfig(const camera::PinholeCamera& camera);
 
 /// What an image loop of the arm leaves for its report: one record per camera.
 struct StereoImagingOutcome {
@@ -53,7 +53,7 @@ class StereoImaging final : public arm::StereoPointSource {
   const sim::ArmWorld& world_;
   std::function<Eigen::Matrix4d()> flange_;
   std::array<std::unique_ptr<SimulatedImaging>, 2> cameras_;
-  PointMeasurement scratch_;  // the ideal pixels, unused: the controller takes the raw ones
+  servo::PointMeasurement scratch_;  // the ideal pixels, unused: the controller takes the raw ones
   std::string problem_;
 };
 

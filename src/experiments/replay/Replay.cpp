@@ -80,10 +80,10 @@ nlohmann::json ReplayScenario::toJson() const {
 ReplayOutcome replayFrames(const ReplayScenario& sc) {
   imaging::RecordedFrames recording(sc.frames);  // InputError if unreadable
   if (recording.width() != sc.camera.width || recording.height() != sc.camera.height)
-    throw InputError(sc.frames + ": frames are " + std::to_string(recording.width()) + "x" +
+    throw common::InputError(sc.frames + ": frames are " + std::to_string(recording.width()) + "x" +
                      std::to_string(recording.height()) + ", the camera " + std::to_string(sc.camera.width) + "x" +
                      std::to_string(sc.camera.height));
-  const DistortedCamera camera = sc.camera.makeReal();
+  const camera::DistortedCamera camera = sc.camera.makeReal();
   const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(sc.detector);
   EndAware frames(recording, sc.max_frames);
   imaging::ImagePointSource source(frames, *detector, camera, sc.start_pixels);
@@ -93,7 +93,7 @@ ReplayOutcome replayFrames(const ReplayScenario& sc) {
     out.detections.push_back(*view.detected);
     keep.add(view.index, *view.image, *view.detected);
   });
-  PointMeasurement m;
+  servo::PointMeasurement m;
   double busy = 0.0;
   for (;;) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-namespace uvs {
+namespace uvs::servo {
 
 /// The reference at one instant. Sizes: s, s_dot 2n; rho n; pixels 2 x n.
 struct ImageReferenceSample {
@@ -28,4 +28,4 @@ class ImageReference {
   virtual double endTime() const { return 0.0; }
 };
 
-}  // namespace uvs
+}  // namespace uvs::servo

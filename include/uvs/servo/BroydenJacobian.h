@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-namespace uvs {
+namespace uvs::servo {
 
 struct BroydenOptions {
   double min_step = 1e-4;  ///< |Δq| (rad) below which no update is made: small steps only bring noise
@@ -40,4 +40,4 @@ class BroydenJacobian {
 /// \throws std::invalid_argument on a size mismatch or a zero step.
 Eigen::MatrixXd initialFromProbes(const Eigen::VectorXd& s0, const Eigen::MatrixXd& s_probes, const Eigen::VectorXd& steps);
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -30,11 +30,11 @@
 #include <string>
 #include <vector>
 
-#include "uvs/control/IbvsLaw.h"
+#include "uvs/servo/IbvsLaw.h"
 
 class vpRobot;
 
-namespace uvs {
+namespace uvs::servo {
 
 /// What a measurement source gives for one instant.
 struct PointMeasurement {
@@ -64,7 +64,7 @@ class EyeInHandController {
  public:
   virtual ~EyeInHandController() = default;
   /// One control period at time t (s, from the start of the loop).
-  virtual ControlStatus update(double t, const PointMeasurement& measurement, Vector6d& v) = 0;
+  virtual ControlStatus update(double t, const PointMeasurement& measurement, common::Vector6d& v) = 0;
   /// Why the last update failed (empty otherwise).
   virtual const std::string& failure() const = 0;
 };
@@ -84,7 +84,7 @@ struct EyeInHandPeriod {
   int k = 0;
   double t = 0.0;
   const PointMeasurement* measurement = nullptr;
-  Vector6d command = Vector6d::Zero();  ///< the twist sent this period (zero on the last one)
+  common::Vector6d command = common::Vector6d::Zero();  ///< the twist sent this period (zero on the last one)
   bool last = false;
   LoopStop stop = LoopStop::converged;  ///< meaningful when last
 };
@@ -105,4 +105,4 @@ using EyeInHandObserver = std::function<void(const EyeInHandPeriod&)>;
 EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHandController& controller,
                                   const EyeInHandLoopLimits& limits, const EyeInHandObserver& observer = {});
 
-}  // namespace uvs
+}  // namespace uvs::servo

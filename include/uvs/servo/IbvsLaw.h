@@ -12,12 +12,12 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Types.h"
+
 class vpServo;
 class vpColVector;
 
-namespace uvs {
-
-using Vector6d = Eigen::Matrix<double, 6, 1>;
+namespace uvs::servo {
 
 /// Options of IbvsLaw. validate() throws std::invalid_argument naming the field.
 struct IbvsLawOptions {
@@ -52,7 +52,7 @@ class IbvsLaw {
   /// Precondition (asserted): rows agree.
   IbvsLawStatus compute(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 6>>& L,
                         const Eigen::Ref<const Eigen::VectorXd>& e, const Eigen::VectorXd* sdot_star,
-                        Vector6d& v) const;
+                        common::Vector6d& v) const;
 
  private:
   IbvsLawOptions options_;
@@ -64,4 +64,4 @@ class IbvsLaw {
 /// \throws std::invalid_argument if the dimensions disagree.
 vpColVector feedForwardTerm(const vpServo& task, const vpColVector& sdot_star);
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -8,7 +8,7 @@
 
 #include "uvs/camera/UnifiedCamera.h"
 
-namespace uvs {
+namespace uvs::servo {
 
 /// Image point s = (x̄, ȳ) in normalised unified coordinates (m̄ = K⁻¹ p̄) of a
 /// camera with parameter xi, plus the range rho = |c_X| that its interaction
@@ -38,10 +38,10 @@ class FeaturePointUnified final : public vpBasicFeature {
 
   /// Sets s from a point in the camera frame (metres). Returns false, leaving
   /// the feature unchanged, if the point is not projectable. Adopts cam.xi().
-  bool buildFrom(const UnifiedCamera& cam, const Eigen::Vector3d& c_X);
+  bool buildFrom(const camera::UnifiedCamera& cam, const Eigen::Vector3d& c_X);
   /// Sets s from a pixel and a range. Returns false, leaving the feature
   /// unchanged, if the pixel is not liftable or rho <= 0.
-  bool buildFrom(const UnifiedCamera& cam, const Eigen::Vector2d& pixel, double rho);
+  bool buildFrom(const camera::UnifiedCamera& cam, const Eigen::Vector2d& pixel, double rho);
   /// Sets s = mbar and the range directly. \throws std::invalid_argument if
   /// rho <= 0 or a value is not finite.
   void set(const Eigen::Vector2d& mbar, double rho);
@@ -71,4 +71,4 @@ class FeaturePointUnified final : public vpBasicFeature {
   double rho_ = 1.0;
 };
 
-}  // namespace uvs
+}  // namespace uvs::servo

@@ -17,18 +17,18 @@
 #include <string>
 
 #include "uvs/camera/UnifiedCamera.h"
-#include "uvs/control/EyeInHandLoop.h"
-#include "uvs/control/ImageReference.h"
-#include "uvs/control/IbvsLaw.h"
+#include "uvs/servo/EyeInHandLoop.h"
+#include "uvs/servo/ImageReference.h"
+#include "uvs/servo/IbvsLaw.h"
 
-namespace uvs {
+namespace uvs::servo {
 
 /// Regulation to one desired image (teach by showing): pixels p*, their normalised coordinates through the
 /// controller's camera model, and the ranges at the desired pose (for L at s*).
 class FixedImageReference final : public ImageReference {
  public:
   /// \throws std::invalid_argument if a desired pixel cannot be lifted or the sizes disagree.
-  FixedImageReference(const UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels, const Eigen::VectorXd& rho);
+  FixedImageReference(const camera::UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels, const Eigen::VectorXd& rho);
   /// From normalised coordinates directly (p* = K m̄*).
   FixedImageReference(const Eigen::VectorXd& s_star, const Eigen::Matrix2Xd& desired_pixels, const Eigen::VectorXd& rho);
   int points() const override { return static_cast<int>(rho_.size()); }
@@ -57,8 +57,8 @@ struct IbvsControllerOptions {
 class IbvsController final : public EyeInHandController {
  public:
   /// `model` and `reference` must outlive the controller. \throws std::invalid_argument for bad options.
-  IbvsController(const UnifiedCamera& model, const ImageReference& reference, const IbvsControllerOptions& options);
-  ControlStatus update(double t, const PointMeasurement& measurement, Vector6d& v) override;
+  IbvsController(const camera::UnifiedCamera& model, const ImageReference& reference, const IbvsControllerOptions& options);
+  ControlStatus update(double t, const PointMeasurement& measurement, common::Vector6d& v) override;
   const std::string& failure() const override { return failure_; }
 
   /// The reference and the RMS measured pixel error of the last update.
@@ -72,7 +72,7 @@ class IbvsController final : public EyeInHandController {
   int failedPoint() const { return failed_point_; }
 
  private:
-  const UnifiedCamera& model_;
+  const camera::UnifiedCamera& model_;
   const ImageReference& reference_;
   IbvsControllerOptions options_;
   IbvsLaw law_;
@@ -87,4 +87,4 @@ class IbvsController final : public EyeInHandController {
   double max_condition_ = 0.0;
 };
 
-}  // namespace uvs
+}  // namespace uvs::servo
