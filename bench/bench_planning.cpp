@@ -21,7 +21,7 @@ void planDefault(benchmark::State& state) {
   const uvs::planning::PlannerOptions options = uvs::exp::PlanScenario::defaults().planner;
   double g = 0.0;
   for (auto _ : state) {
-    const auto r = uvs::planning::plan(run.problem, options);
+    const auto r = uvs::planning::plan(run.decision.problem, options);
     g = r.certificate.G;
     benchmark::DoNotOptimize(g);
   }
@@ -33,7 +33,7 @@ void planDegree5(benchmark::State& state) {
   options.sigma = options.tau = options.max_sigma = options.max_tau = 5;
   double g = 0.0;
   for (auto _ : state) {
-    const auto r = uvs::planning::plan(run.problem, options);
+    const auto r = uvs::planning::plan(run.decision.problem, options);
     g = r.certificate.G;
     benchmark::DoNotOptimize(g);
   }
@@ -42,9 +42,9 @@ void planDegree5(benchmark::State& state) {
 void certifyDefault(benchmark::State& state) {
   const uvs::exp::PlanRun& run = prepared(false);
   const auto options = uvs::exp::PlanScenario::defaults().planner;
-  const auto r = uvs::planning::plan(run.problem, options);
+  const auto r = uvs::planning::plan(run.decision.problem, options);
   for (auto _ : state) {
-    const auto c = uvs::planning::certify(run.problem, r.path, options.certify_factor * (options.samples + 1));
+    const auto c = uvs::planning::certify(run.decision.problem, r.path, options.certify_factor * (options.samples + 1));
     benchmark::DoNotOptimize(c.G);
   }
 }
@@ -65,7 +65,7 @@ void estimateAndPlanDefault(benchmark::State& state) {
   sc.uncertainty.enabled = state.range(0) != 0;
   for (auto _ : state) {
     const uvs::exp::PlanRun r = uvs::exp::estimateAndPlan(sc, sc.seed);
-    benchmark::DoNotOptimize(r.plan.certificate.G);
+    benchmark::DoNotOptimize(r.decision.plan.certificate.G);
   }
 }
 

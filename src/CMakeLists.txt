@@ -27,7 +27,8 @@ uvs_add_library(geometry
 
 uvs_add_library(planning
   SOURCES planning/Polynomial.cpp planning/PolynomialPath.cpp planning/Planner.cpp planning/PlannedTrajectory.cpp planning/RobustCertificate.cpp
-  PUBLIC_DEPS uvs::camera Eigen3::Eigen
+          planning/TwoViewPlanner.cpp
+  PUBLIC_DEPS uvs::geometry uvs::servo uvs::camera Eigen3::Eigen
   PRIVATE_DEPS NLopt::nlopt)
 
 uvs_add_library(homography

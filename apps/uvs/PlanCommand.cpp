@@ -53,7 +53,7 @@ class PlanCommand final : public Command {
       say("uvs plan: %s run: %s\n", r.label.c_str(), r.failure.c_str());
       return;
     }
-    const auto& p = r.plan;
+    const auto& p = r.decision.plan;
     say("uvs plan: %s run: %s, sigma = %d, tau = %d, G* = %.4f, %.1f ms (%s); worst margin %s %.4g\n", r.label.c_str(),
         p.feasible ? "feasible" : "INFEASIBLE", p.path.sigma(), p.path.tau(), p.certificate.G, p.time_ms,
         p.algorithm.c_str(), p.certificate.worst().kind.c_str(), p.certificate.worst().raw);
@@ -61,13 +61,13 @@ class PlanCommand final : public Command {
       say("uvs plan: %s run: %s\n", r.label.c_str(), p.status.c_str());
       return;
     }
-    if (r.declined) {
-      std::fprintf(stderr, "uvs plan: %s run: DECLINED before moving: %s\n", r.label.c_str(), r.decline_reason.c_str());
+    if (r.decision.declined()) {
+      std::fprintf(stderr, "uvs plan: %s run: DECLINED before moving: %s\n", r.label.c_str(), r.decision.status.message.c_str());
       return;
     }
-    if (!r.uncertainty.empty())
+    if (!r.decision.uncertainty.empty())
       say("uvs plan: %s run: safe under the estimate's uncertainty (%s; %d re-plans)\n", r.label.c_str(),
-          r.uncertainty.c_str(), r.robust_rounds);
+          r.decision.uncertainty.c_str(), r.decision.replans);
     const auto& t = r.tracking;
     say("uvs plan: %s run: tracking %s; final image error %.3g px, pose error %.3g m %.3g deg, max deviation %.3g px\n",
         r.label.c_str(), t.converged ? "converged" : t.failure.c_str(), t.final_image_error_px,

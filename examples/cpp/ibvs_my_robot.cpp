@@ -93,6 +93,6 @@ int main() {
   limits.max_time_s = 60;
   const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, tracker, controller, limits);
   std::printf("ibvs_my_robot: %s after %d commands (%.2f s); image error %.3g px; camera at z = %.4f m\n",
-              uvs::toString(end.stop), end.iterations, end.t, controller.errorPx(), robot.pose()[2][3]);
+              uvs::servo::toString(end.stop), end.iterations, end.t, controller.errorPx(), robot.pose()[2][3]);
   return end.stop == uvs::servo::LoopStop::converged ? 0 : 1;
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace uvs::geometry {
@@ -108,16 +109,17 @@ Eigen::Matrix3Xd triangulate(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd&
   return b;
 }
 
-std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
-                                                 const TwoViewOptions& o, std::string* why) {
-  auto fail = [&](const std::string& reason) -> std::optional<RelativePose> {
-    if (why) *why = reason;
-    return std::nullopt;
-  };
+common::Result<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+                                                  const TwoViewOptions& o) {
+  o.validate();
+  using common::Status;
+  using common::StatusCode;
+  auto invalid = [](const std::string& reason) { return Status::failure(StatusCode::invalid_input, reason); };
+  auto fail = [](const std::string& reason) { return Status::failure(StatusCode::degenerate, reason); };
   const Eigen::Index n = m0.cols();
-  if (m1.cols() != n) return fail("the two views have different numbers of points");
-  if (!m0.allFinite() || !m1.allFinite()) return fail("non-finite image coordinates");
-  if (n < 4) return fail("needs at least 4 points (got " + std::to_string(n) + ")");
+  if (m1.cols() != n) return invalid("the two views have different numbers of points");
+  if (!m0.allFinite() || !m1.allFinite()) return invalid("non-finite image coordinates");
+  if (n < 4) return invalid("needs at least 4 points (got " + std::to_string(n) + ")");
   if (collinear(m0) || collinear(m1)) return fail("the points are collinear in an image");
 
   const std::vector<cv::Point2d> p0 = toCv(m0), p1 = toCv(m1);
@@ -154,12 +156,12 @@ std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, con
     }
     if (best < 0) return fail("the homography is a pure rotation: no baseline to reconstruct from");
     if (best_count < n) return fail("no homography decomposition puts every point in front of both cameras");
-    pose.method = "homography";
+    pose.source = PoseSource::homography;
     pose.inliers = best_count;
     return pose;
   }
 
-  if (n < 5) return fail("the essential matrix needs at least 5 points (got " + std::to_string(n) + ")");
+  if (n < 5) return invalid("the essential matrix needs at least 5 points (got " + std::to_string(n) + ")");
   cv::Mat mask;
   const cv::Mat E0 = cv::findEssentialMat(p0, p1, K, cv::RANSAC, 0.999, o.ransac_threshold_px / o.focal_px, mask);
   if (E0.empty()) return fail("no essential matrix fits the points");
@@ -181,13 +183,14 @@ std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, con
   if (good < 5) return fail("no essential-matrix solution puts the points in front of both cameras");
   pose.R = toEigen(Rcv).transpose();
   pose.d = -(pose.R * Eigen::Vector3d(tcv.at<double>(0), tcv.at<double>(1), tcv.at<double>(2))).normalized();
-  pose.method = "essential";
+  pose.source = PoseSource::essential;
   pose.inliers = good;
   return pose;
 }
 
 std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
                                               const TwoViewOptions& o) {
+  o.validate();
   std::vector<RelativePose> out;
   const Eigen::Index n = m0.cols();
   if (n < 5 || m1.cols() != n || !m0.allFinite() || !m1.allFinite()) return out;
@@ -217,11 +220,40 @@ std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const 
     RelativePose pose;
     pose.R = toEigen(Rcv).transpose();
     pose.d = -(pose.R * Eigen::Vector3d(tcv.at<double>(0), tcv.at<double>(1), tcv.at<double>(2))).normalized();
-    pose.method = "essential";
+    pose.source = PoseSource::essential;
     pose.inliers = good;
     out.push_back(pose);
   }
   return out;
+}
+
+const char* toString(PoseMethod method) {
+  switch (method) {
+    case PoseMethod::automatic: return "automatic";
+    case PoseMethod::essential: return "essential";
+    case PoseMethod::homography: return "homography";
+  }
+  return "unknown";
+}
+
+const char* toString(PoseSource source) {
+  switch (source) {
+    case PoseSource::essential: return "essential";
+    case PoseSource::homography: return "homography";
+    case PoseSource::rotation_search: return "rotation search";
+  }
+  return "unknown";
+}
+
+void TwoViewOptions::validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(std::isfinite(planar_threshold_px) && planar_threshold_px >= 0, "TwoViewOptions::planar_threshold_px: must be >= 0");
+  require(std::isfinite(focal_px) && focal_px > 0, "TwoViewOptions::focal_px: must be > 0");
+  require(std::isfinite(ransac_threshold_px) && ransac_threshold_px > 0, "TwoViewOptions::ransac_threshold_px: must be > 0");
+  require(plane_normal_prior.allFinite() && plane_normal_prior.norm() > 0,
+          "TwoViewOptions::plane_normal_prior: must be a finite non-zero vector");
 }
 
 }  // namespace uvs::geometry

@@ -125,11 +125,12 @@ double cost(ceres::Problem& problem) {
 
 }  // namespace
 
-bool bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
-                        double sigma_px, BearingObservations& obs, std::string* why) {
+common::Result<BearingObservations> bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
+                                                       const Eigen::Matrix2Xd& p1, double sigma_px) {
   if (p1.cols() != p0.cols()) throw std::invalid_argument("bearingsFromPixels: the views have different point counts");
   if (!(sigma_px > 0)) throw std::invalid_argument("bearingsFromPixels: sigma_px must be > 0");
   const Eigen::Index n = p0.cols();
+  BearingObservations obs;
   obs.s0.resize(3, n);
   obs.s1.resize(3, n);
   obs.W0.clear();
@@ -146,16 +147,16 @@ bool bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix
         ok = camera.lift(p.col(i) + dp, sp) && camera.lift(p.col(i) - dp, sm);
         J.col(k) = (sp - sm) / (2 * h);
       }
-      if (!ok) {
-        if (why) *why = "point " + std::to_string(i + 1) + " cannot be lifted (at the edge of the model's domain)";
-        return false;
-      }
+      if (!ok)
+        return common::Status::failure(common::StatusCode::outside_domain,
+                                       "point " + std::to_string(i + 1) +
+                                           " cannot be lifted (at the edge of the model's domain)");
       const Eigen::Matrix2d A = common::tangentBasis(s).transpose() * J;  // d r / d p
       (view == 0 ? obs.s0 : obs.s1).col(i) = s;
       (view == 0 ? obs.W0 : obs.W1).push_back(A.inverse() / sigma_px);
     }
   }
-  return true;
+  return obs;
 }
 
 double TwoViewBundleResult::rotationSigma() const {
@@ -184,6 +185,7 @@ bool triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, c
 
 TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R0, const Eigen::Vector3d& d0,
                                   const Eigen::Matrix3Xd& points0, const TwoViewBundleOptions& options) {
+  options.validate();
   const Eigen::Index n = obs.s0.cols();
   if (obs.s1.cols() != n || points0.cols() != n || (!obs.W0.empty() && static_cast<Eigen::Index>(obs.W0.size()) != n) ||
       (!obs.W1.empty() && static_cast<Eigen::Index>(obs.W1.size()) != n))
@@ -437,9 +439,25 @@ double polish(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, Eigen::Mat
 
 }  // namespace
 
+void RotationSearchOptions::validate() const {
+  if (samples < 1) throw std::invalid_argument("RotationSearchOptions::samples: must be >= 1");
+  if (keep < 0) throw std::invalid_argument("RotationSearchOptions::keep: must be >= 0");
+  if (!(separation_deg >= 0 && separation_deg <= 180))
+    throw std::invalid_argument("RotationSearchOptions::separation_deg: must be in [0, 180]");
+  if (!(competitive > 0)) throw std::invalid_argument("RotationSearchOptions::competitive: must be > 0");
+}
+
+void TwoViewBundleOptions::validate() const {
+  if (max_iterations < 1) throw std::invalid_argument("TwoViewBundleOptions::max_iterations: must be >= 1");
+  if (!(min_range >= 0)) throw std::invalid_argument("TwoViewBundleOptions::min_range: must be >= 0");
+}
+
 std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
-                                               const std::vector<Eigen::Matrix3d>& known, int samples, int keep,
-                                               double separation_deg, double competitive) {
+                                               const std::vector<Eigen::Matrix3d>& known,
+                                               const RotationSearchOptions& options) {
+  options.validate();
+  const int samples = options.samples, keep = options.keep;
+  const double separation_deg = options.separation_deg, competitive = options.competitive;
   std::vector<std::pair<double, Eigen::Matrix3d>> grid;
   grid.reserve(static_cast<std::size_t>(samples));
   for (int k = 0; k < samples; ++k) {
@@ -471,7 +489,7 @@ std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const
     RelativePose p;
     p.R = R;
     epipolarEigenCost(s0, s1, R, p.d);
-    p.method = "rotation search";
+    p.source = PoseSource::rotation_search;
     out.push_back(p);
   }
   return out;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-namespace uvs::poly {
+namespace uvs::planning::poly {
 
 double evaluate(const Poly& p, double w) {
   double r = 0.0;
@@ -80,4 +80,4 @@ Extremum minimumRational(const Poly& n, const Poly& d, double lo, double hi) {
   return best;
 }
 
-}  // namespace uvs::poly
+}  // namespace uvs::planning::poly

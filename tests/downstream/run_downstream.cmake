@@ -40,5 +40,6 @@ run_program(${WORK_DIR}/downstream/full)
 
 build_project(examples ${UVS_SOURCE_DIR}/examples/cpp)
 run_program(${WORK_DIR}/examples/ibvs_my_robot)
+run_program(${WORK_DIR}/examples/plan_my_robot)
 run_program(${WORK_DIR}/prefix/bin/uvs projective calibrate --out ${WORK_DIR}/calibration -q)
 run_program(${WORK_DIR}/examples/projective_servo_my_arm ${WORK_DIR}/calibration/model.json)

@@ -28,17 +28,17 @@ TEST(PlanSimulation, DefaultScenarioIsFeasibleAndInsideTheImageInBothRuns) {
   ASSERT_TRUE(o.ideal && o.real);
   for (const PlanRun* r : {&*o.ideal, &*o.real}) {
     ASSERT_TRUE(r->ok) << r->label << ": " << r->failure;
-    EXPECT_TRUE(r->plan.feasible) << r->label << ": " << r->plan.status;
+    EXPECT_TRUE(r->decision.plan.feasible) << r->label << ": " << r->decision.plan.status;
     EXPECT_TRUE(r->unified_image_inside) << r->label;
-    EXPECT_GT(r->plan.certificate.G, 0.0);
-    for (const auto& m : r->plan.certificate.margins) EXPECT_GT(m.raw, 0.0) << r->label << " " << m.kind;
+    EXPECT_GT(r->decision.plan.certificate.G, 0.0);
+    for (const auto& m : r->decision.plan.certificate.margins) EXPECT_GT(m.raw, 0.0) << r->label << " " << m.kind;
   }
   EXPECT_TRUE(o.success());
 }
 
 TEST(PlanSimulation, NoiseFreePoseIsExactAndTrackingConvergesBelowOnePixel) {
   const PlanRun& r = *defaultOutcome().ideal;
-  EXPECT_EQ(r.pose.method, "essential");  // the dice are not coplanar
+  EXPECT_EQ(r.decision.estimate.pose.source, uvs::geometry::PoseSource::essential);  // the dice are not coplanar
   EXPECT_LT(r.rotation_error_deg, 1e-6);
   EXPECT_LT(r.translation_direction_error_deg, 1e-6);
   EXPECT_TRUE(r.tracking.converged) << r.tracking.failure;
@@ -62,7 +62,7 @@ TEST(PlanSimulation, PlannedImageStartsAndEndsAtTheMeasuredImages) {
   EXPECT_LT((first - r.measured_start).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((last - r.measured_goal).cwiseAbs().maxCoeff(), 1e-9);
   // Without the noise terms (eq. 12-13) the model image would miss them by about the noise.
-  EXPECT_GT(r.problem.eps_start.cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_GT(r.decision.problem.eps_start.cwiseAbs().maxCoeff(), 0.1);
 }
 
 TEST(PlanSimulation, BaselinesShowWhatThePlanBuys) {
@@ -81,7 +81,7 @@ TEST(PlanSimulation, SameSeedSameRunDifferentSeedDifferentNoise) {
   const PlanOutcome a = simulatePlan(sc, 3), b = simulatePlan(sc, 3), c = simulatePlan(sc, 4);
   ASSERT_EQ(a.real->tracking.samples.size(), b.real->tracking.samples.size());
   EXPECT_EQ(a.real->measured_start, b.real->measured_start);
-  EXPECT_EQ(a.real->plan.path.parameters(), b.real->plan.path.parameters());
+  EXPECT_EQ(a.real->decision.plan.path.parameters(), b.real->decision.plan.path.parameters());
   EXPECT_EQ(a.real->tracking.samples.back().velocity, b.real->tracking.samples.back().velocity);
   EXPECT_NE(a.real->measured_start, c.real->measured_start);
 }
@@ -93,9 +93,9 @@ TEST(PlanSimulation, InfeasibleProblemsEndWithTheConstraintNamed) {
   const PlanOutcome o = simulatePlan(sc, 1);
   EXPECT_FALSE(o.success());
   ASSERT_TRUE(o.ideal);
-  EXPECT_FALSE(o.ideal->plan.feasible);
-  EXPECT_NE(o.ideal->plan.status.find("obstacle constraint of obstacle 1 is violated at w = 0"), std::string::npos)
-      << o.ideal->plan.status;
+  EXPECT_FALSE(o.ideal->decision.plan.feasible);
+  EXPECT_NE(o.ideal->decision.plan.status.find("obstacle constraint of obstacle 1 is violated at w = 0"), std::string::npos)
+      << o.ideal->decision.plan.status;
   const nlohmann::json s = planSummary(sc, o);
   EXPECT_EQ(s["feasible"], false);
   EXPECT_EQ(s["violated"][0], "obstacle");
@@ -199,18 +199,18 @@ TEST(PlanTruth, PlansUnsafeUnderTheUncertaintyAreDeclinedBeforeMoving) {
   for (int t = 0; t < 200 && declined < 0; ++t) {
     const PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, t));
     const PlanRun r = estimateAndPlan(sc, sc.seed);
-    if (r.ok && r.plan.feasible && r.declined && r.decline_reason.find("no path keeps") != std::string::npos) declined = t;
+    if (r.ok && r.decision.plan.feasible && r.decision.declined() && r.decision.status.message.find("no path keeps") != std::string::npos) declined = t;
   }
   ASSERT_GE(declined, 0) << "no drawn set-up in 200 is unsafe under its uncertainty";
   PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, declined));
   const PlanOutcome o = simulatePlan(sc, sc.seed);
-  EXPECT_TRUE(o.real->declined);
+  EXPECT_TRUE(o.real->decision.declined());
   EXPECT_TRUE(o.real->tracking.samples.empty());  // it did not move
   EXPECT_FALSE(o.success());
-  EXPECT_NE(o.real->decline_reason.find("3-sigma"), std::string::npos) << o.real->decline_reason;
+  EXPECT_NE(o.real->decision.status.message.find("3-sigma"), std::string::npos) << o.real->decision.status.message;
   sc.uncertainty.enabled = false;
   const PlanOutcome moved = simulatePlan(sc, sc.seed);
-  EXPECT_FALSE(moved.real->declined);
+  EXPECT_FALSE(moved.real->decision.declined());
   EXPECT_FALSE(moved.real->tracking.samples.empty());
 }
 

@@ -43,10 +43,9 @@ TEST(TwoView, NoiseFreePoseAndReconstructionAreExactUpToScale) {
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 20; ++trial) {
     const Views v = makeViews(rng, false);
-    std::string why;
-    const auto pose = estimateRelativePose(v.m0, v.m1, {}, &why);
-    ASSERT_TRUE(pose) << why;
-    EXPECT_EQ(pose->method, "essential");
+    const auto pose = estimateRelativePose(v.m0, v.m1);
+    ASSERT_TRUE(pose) << pose.status().message;
+    EXPECT_EQ(pose->source, PoseSource::essential);
     EXPECT_LT((pose->R - v.R).norm(), 1e-8);
     EXPECT_LT((pose->d - v.d.normalized()).norm(), 1e-8);
     const Eigen::Matrix3Xd b = triangulate(v.m0, v.m1, pose->R, pose->d);
@@ -59,10 +58,9 @@ TEST(TwoView, PlanarScenesUseTheHomography) {
   std::mt19937_64 rng(2);
   for (int trial = 0; trial < 10; ++trial) {
     const Views v = makeViews(rng, true, 10);
-    std::string why;
-    const auto pose = estimateRelativePose(v.m0, v.m1, {}, &why);
-    ASSERT_TRUE(pose) << why;
-    EXPECT_EQ(pose->method, "homography");
+    const auto pose = estimateRelativePose(v.m0, v.m1);
+    ASSERT_TRUE(pose) << pose.status().message;
+    EXPECT_EQ(pose->source, PoseSource::homography);
     EXPECT_LT(pose->homography_rms_px, 1e-4);
     // cv::findHomography's least squares works on normal equations: ~1e-6 px transfer, ~1e-7 in R.
     EXPECT_LT((pose->R - v.R).norm(), 1e-5);
@@ -92,20 +90,44 @@ TEST(TwoView, TriangulationIsExactForKnownPoses) {
 TEST(TwoView, DegenerateInputIsReported) {
   std::mt19937_64 rng(4);
   const Views v = makeViews(rng, false);
-  std::string why;
-  EXPECT_FALSE(estimateRelativePose(v.m0.leftCols(3), v.m1.leftCols(3), {}, &why));
-  EXPECT_NE(why.find("at least 4"), std::string::npos);
+  const auto few = estimateRelativePose(v.m0.leftCols(3), v.m1.leftCols(3));
+  EXPECT_FALSE(few);
+  EXPECT_EQ(few.status().code, uvs::common::StatusCode::invalid_input);
+  EXPECT_NE(few.status().message.find("at least 4"), std::string::npos);
   Eigen::Matrix2Xd line(2, 6), line1(2, 6);
   for (int i = 0; i < 6; ++i) {
     line.col(i) << 0.1 * i, 0.05 * i;
     line1.col(i) << 0.1 * i + 0.01, 0.02 * i;
   }
-  EXPECT_FALSE(estimateRelativePose(line, line1, {}, &why));
-  EXPECT_NE(why.find("collinear"), std::string::npos);
+  const auto collinear = estimateRelativePose(line, line1);
+  EXPECT_FALSE(collinear);
+  EXPECT_EQ(collinear.status().code, uvs::common::StatusCode::degenerate);
+  EXPECT_NE(collinear.status().message.find("collinear"), std::string::npos);
   Eigen::Matrix2Xd bad = v.m0;
   bad(0, 0) = NAN;
-  EXPECT_FALSE(estimateRelativePose(bad, v.m1, {}, &why));
-  EXPECT_NE(why.find("non-finite"), std::string::npos);
+  const auto nan = estimateRelativePose(bad, v.m1);
+  EXPECT_FALSE(nan);
+  EXPECT_NE(nan.status().message.find("non-finite"), std::string::npos);
+  EXPECT_THROW(nan.value(), std::logic_error);
+}
+
+TEST(TwoView, OptionsOutOfRangeAreRefusedNamingTheField) {
+  std::mt19937_64 rng(6);
+  const Views v = makeViews(rng, false);
+  TwoViewOptions o;
+  o.focal_px = 0.0;
+  try {
+    estimateRelativePose(v.m0, v.m1, o);
+    FAIL() << "focal_px = 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("focal_px"), std::string::npos) << e.what();
+  }
+  o = TwoViewOptions{};
+  o.plane_normal_prior.setZero();
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = TwoViewOptions{};
+  o.ransac_threshold_px = -1.0;
+  EXPECT_THROW(essentialCandidates(v.m0, v.m1, o), std::invalid_argument);
 }
 
 }  // namespace

@@ -52,8 +52,9 @@ double rotationErrorDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
 
 TEST(TwoViewBundle, RecoversTheTruthWithoutNoiseFromAPerturbedStart) {
   const Scene sc;
-  BearingObservations obs;
-  ASSERT_TRUE(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5, obs));
+  const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5);
+  ASSERT_TRUE(lifted) << lifted.status().message;
+  BearingObservations obs = *lifted;
   const Eigen::Matrix3d R0 = Eigen::AngleAxisd(0.08, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix() * sc.R;
   const Eigen::Vector3d d0 = (sc.d + Eigen::Vector3d(0.05, -0.04, 0.03)).normalized();
   const Eigen::Matrix3Xd b0 = sc.b * 1.1;
@@ -72,14 +73,15 @@ TEST(TwoViewBundle, RecoversTheTruthWithoutNoiseFromAPerturbedStart) {
 // the known starts already cover.
 TEST(TwoViewBundle, RotationSearchFindsTheBasinTheKnownStartsMiss) {
   const Scene sc;
-  BearingObservations obs;
-  ASSERT_TRUE(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5, obs));
+  const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5);
+  ASSERT_TRUE(lifted) << lifted.status().message;
+  BearingObservations obs = *lifted;
   Eigen::Vector3d d;
   EXPECT_LT(epipolarEigenCost(obs.s0, obs.s1, sc.R, d), 1e-20);
   EXPECT_LT((d - sc.d).norm(), 1e-9);  // the sign too: the points in front of both views
   const Eigen::Matrix3d wrong = Eigen::AngleAxisd(60.0 * EIGEN_PI / 180, Eigen::Vector3d(0, 0, 1)).toRotationMatrix() * sc.R;
   EXPECT_GT(epipolarEigenCost(obs.s0, obs.s1, wrong, d), 1e-4);
-  const std::vector<RelativePose> starts = rotationSearchStarts(obs.s0, obs.s1, {wrong}, 1024, 2, 20.0, 1e9);
+  const std::vector<RelativePose> starts = rotationSearchStarts(obs.s0, obs.s1, {wrong}, []{ RotationSearchOptions o; o.competitive = 1e9; return o; }());
   ASSERT_FALSE(starts.empty());
   EXPECT_LT(rotationErrorDeg(starts.front().R, sc.R), 5.0);  // a start in the basin: the adjustment refines it
   EXPECT_LT((starts.front().d - sc.d).norm(), 0.1);
@@ -114,8 +116,9 @@ TEST(TwoViewBundle, LowersThePoseErrorOfTheLinearEstimateUnderNoise) {
     o.method = PoseMethod::essential;
     const auto pose = estimateRelativePose(m0, m1, o);
     if (!pose) continue;
-    BearingObservations obs;
-    ASSERT_TRUE(bearingsFromPixels(sc.cam, p0, p1, 1.0, obs));
+    const auto lifted = bearingsFromPixels(sc.cam, p0, p1, 1.0);
+    ASSERT_TRUE(lifted) << lifted.status().message;
+    BearingObservations obs = *lifted;
     Eigen::Matrix3Xd b0(3, p0.cols());
     for (Eigen::Index i = 0; i < p0.cols(); ++i) {
       Eigen::Vector3d bi = obs.s0.col(i);
@@ -146,8 +149,9 @@ TEST(TwoViewBundle, CovarianceAgreesWithTheSpreadOfAMonteCarlo) {
   for (int k = 0; k < 200; ++k) {
     Eigen::Matrix2Xd p0 = sc.p0, p1 = sc.p1;
     for (Eigen::Index i = 0; i < p0.size(); ++i) p0.data()[i] += noise(g), p1.data()[i] += noise(g);
-    BearingObservations obs;
-    ASSERT_TRUE(bearingsFromPixels(sc.cam, p0, p1, sigma, obs));
+    const auto lifted = bearingsFromPixels(sc.cam, p0, p1, sigma);
+    ASSERT_TRUE(lifted) << lifted.status().message;
+    BearingObservations obs = *lifted;
     const TwoViewBundleResult r = refineTwoView(obs, sc.R, sc.d, sc.b);
     if (!r.ok || !r.covariance_ok) continue;
     // The error in the covariance's tangent space: R_true = exp([dθ]x) R, d_true ≈ normalise(d + B dd).
@@ -167,8 +171,9 @@ TEST(TwoViewBundle, CovarianceAgreesWithTheSpreadOfAMonteCarlo) {
 
 TEST(TwoViewBundle, BadInputIsRejected) {
   const Scene sc;
-  BearingObservations obs;
-  ASSERT_TRUE(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5, obs));
+  const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5);
+  ASSERT_TRUE(lifted) << lifted.status().message;
+  BearingObservations obs = *lifted;
   EXPECT_THROW(refineTwoView(obs, sc.R, sc.d, sc.b.leftCols(3)), std::invalid_argument);
   BearingObservations few = obs;
   few.s0 = obs.s0.leftCols(4);
@@ -176,9 +181,26 @@ TEST(TwoViewBundle, BadInputIsRejected) {
   few.W0.resize(4);
   few.W1.resize(4);
   EXPECT_FALSE(refineTwoView(few, sc.R, sc.d, sc.b.leftCols(4)).ok);
-  std::string why;
-  EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1.leftCols(3), 0.5, obs, &why), std::invalid_argument);
-  EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.0, obs, &why), std::invalid_argument);
+  EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1.leftCols(3), 0.5), std::invalid_argument);
+  EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.0), std::invalid_argument);
+  TwoViewBundleOptions bad;
+  bad.max_iterations = 0;
+  EXPECT_THROW(refineTwoView(obs, sc.R, sc.d, sc.b, bad), std::invalid_argument);
+  RotationSearchOptions search;
+  search.samples = 0;
+  EXPECT_THROW(rotationSearchStarts(obs.s0, obs.s1, {sc.R}, search), std::invalid_argument);
+}
+
+TEST(TwoViewBundle, APixelOutsideTheModelsDomainIsNamed) {
+  // xi = 1.4 > 1: lifting is valid only for r² <= 1/(xi² - 1) (docs/notes.md §1); a pixel far off-axis is not.
+  const uvs::camera::UnifiedCamera cam(300, 300, 400, 300, 1.4, 800, 600);
+  Eigen::Matrix2Xd p0(2, 5), p1(2, 5);
+  p0 << 400, 410, 420, 430, 5000, 300, 310, 320, 330, 300;
+  p1 = p0;
+  const auto lifted = bearingsFromPixels(cam, p0, p1, 0.5);
+  ASSERT_FALSE(lifted);
+  EXPECT_EQ(lifted.status().code, uvs::common::StatusCode::outside_domain);
+  EXPECT_NE(lifted.status().message.find("point 5"), std::string::npos) << lifted.status().message;
 }
 
 }  // namespace

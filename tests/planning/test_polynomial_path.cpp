@@ -16,7 +16,7 @@
 namespace {
 
 using namespace uvs::planning;
-namespace poly = uvs::poly;
+namespace poly = uvs::planning::poly;
 
 Eigen::Matrix3d randomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);

@@ -12,13 +12,24 @@
 
 #include <Eigen/Core>
 
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "uvs/common/Status.h"
+
 namespace uvs::geometry {
 
-enum class PoseMethod { automatic, essential, homography };
+/// Which linear route estimateRelativePose takes.
+enum class PoseMethod {
+  automatic,   ///< the homography when one transfers every point within planar_threshold_px, else essential
+  essential,   ///< essential-matrix RANSAC (5-point) and a least-squares refit on its inliers
+  homography,  ///< the homography's decomposition (a planar scene)
+};
+const char* toString(PoseMethod method);
+
+/// Where a relative pose came from.
+enum class PoseSource { essential, homography, rotation_search };
+const char* toString(PoseSource source);
 
 struct TwoViewOptions {
   PoseMethod method = PoseMethod::automatic;
@@ -32,22 +43,24 @@ struct TwoViewOptions {
   /// plane normal (view 0, pointing away from the camera) is closest to this
   /// prior is kept. Default: a plane facing camera 0.
   Eigen::Vector3d plane_normal_prior = Eigen::Vector3d::UnitZ();
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
 };
 
 struct RelativePose {
   Eigen::Matrix3d R;
   Eigen::Vector3d d;                 ///< unit norm
-  std::string method;                ///< "essential" or "homography"
+  PoseSource source = PoseSource::essential;
   double homography_rms_px = 0.0;    ///< RMS transfer error of the least-squares homography
   int inliers = 0;
 };
 
 /// Relative pose from n >= 5 (essential; 8 or more recommended) or n >= 4
-/// (homography) correspondences. Returns nullopt and sets *why for
-/// degenerate input (too few points, non-finite values, all points collinear
-/// in an image, no solution with the points in front of both cameras).
-std::optional<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
-                                                 const TwoViewOptions& options = {}, std::string* why = nullptr);
+/// (homography) correspondences. A failed result says why: invalid_input (too few points, sizes that
+/// disagree, non-finite values) or degenerate (all points collinear in an image, no solution with the points
+/// in front of both cameras). \throws std::invalid_argument for invalid options.
+common::Result<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+                                                  const TwoViewOptions& options = {});
 
 /// Every pose the essential-matrix route proposes, as starts for a nonlinear refinement: each solution of
 /// OpenCV's 5-point RANSAC (findEssentialMat may return several), decomposed with the points in front

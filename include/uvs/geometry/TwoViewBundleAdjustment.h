@@ -34,15 +34,18 @@ struct BearingObservations {
 
 /// Bearings of pixels seen by two views of one camera model, each tangent residual's square-root information
 /// from isotropic pixel noise of standard deviation sigma_px carried through the lifting (its Jacobian by
-/// central differences): W = (Bᵀ ds/dp)⁻¹ / sigma. False (with *why) for a pixel the model cannot lift.
-bool bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
-                        double sigma_px, BearingObservations& out, std::string* why = nullptr);
+/// central differences): W = (Bᵀ ds/dp)⁻¹ / sigma. A failed result (outside_domain) names a pixel the model
+/// cannot lift. \throws std::invalid_argument for sizes that disagree or sigma_px <= 0.
+common::Result<BearingObservations> bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
+                                                       const Eigen::Matrix2Xd& p1, double sigma_px);
 
 struct TwoViewBundleOptions {
   int max_iterations = 100;
   bool compute_covariance = true;
   /// Points nearer than this (units of |d|) to camera 0 or 1, or behind either, make the result invalid.
   double min_range = 1e-3;
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
 };
 
 struct TwoViewBundleResult {
@@ -114,6 +117,16 @@ bool triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, c
 double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1, const Eigen::Matrix3d& R,
                          Eigen::Vector3d& d);
 
+/// The tuning of rotationSearchStarts.
+struct RotationSearchOptions {
+  int samples = 1024;           ///< rotations of the fixed quasi-uniform set (>= 1)
+  int keep = 2;                 ///< starts returned at most (>= 0)
+  double separation_deg = 20.0; ///< distinct starts are at least this far apart, and from the known ones
+  double competitive = 3.0;     ///< a start's cost is at most this times the best known one's (> 0)
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
 /// Starts for the bundle adjustment from a global search over rotations: the eigenvalue cost on a fixed
 /// quasi-uniform set of `samples` rotations (the same set every call), the best distinct ones polished by a
 /// pattern search, and of those the best `keep` that are at least `separation_deg` from each other and from
@@ -121,7 +134,7 @@ double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
 /// cost. The search does not depend on the minimal solver's luck with noisy points: it finds the basin of
 /// the truth when RANSAC's candidates all lie in another one.
 std::vector<RelativePose> rotationSearchStarts(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
-                                               const std::vector<Eigen::Matrix3d>& known, int samples = 1024,
-                                               int keep = 2, double separation_deg = 20.0, double competitive = 3.0);
+                                               const std::vector<Eigen::Matrix3d>& known,
+                                               const RotationSearchOptions& options = {});
 
 }  // namespace uvs::geometry

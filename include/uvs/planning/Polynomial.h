@@ -7,7 +7,7 @@
 
 #include <vector>
 
-namespace uvs::poly {
+namespace uvs::planning::poly {
 
 using Poly = Eigen::VectorXd;
 
@@ -31,4 +31,4 @@ Extremum minimum(const Poly& p, double lo = 0.0, double hi = 1.0);
 /// at an end point or a root of n'd - nd'.
 Extremum minimumRational(const Poly& n, const Poly& d, double lo = 0.0, double hi = 1.0);
 
-}  // namespace uvs::poly
+}  // namespace uvs::planning::poly

@@ -69,7 +69,7 @@ nlohmann::json runJson(const PlanRun& r) {
     j["feasible"] = false;
     return j;
   }
-  const auto& p = r.plan;
+  const auto& p = r.decision.plan;
   j["feasible"] = p.feasible;
   j["planning_time_ms"] = p.time_ms;
   j["degrees"] = {{"sigma", p.path.sigma()}, {"tau", p.path.tau()}};
@@ -86,14 +86,14 @@ nlohmann::json runJson(const PlanRun& r) {
   j["attempts"] = attempts;
   j["unified_image_inside"] = r.unified_image_inside;
   j["virtual_plane_inside"] = r.virtual_plane_inside;
-  const auto& ba = r.bundle;
+  const auto& ba = r.decision.estimate.bundle;
   j["pose_estimation"] = {
-      {"method", r.pose.method},
+      {"method", geometry::toString(r.decision.estimate.pose.source)},
       {"rotation_error_deg", r.rotation_error_deg},
       {"translation_direction_error_deg", r.translation_direction_error_deg},
       {"linear_rotation_error_deg", r.linear_rotation_error_deg},
       {"linear_translation_direction_error_deg", r.linear_translation_direction_error_deg},
-      {"homography_rms_px", r.pose.homography_rms_px},
+      {"homography_rms_px", r.decision.estimate.pose.homography_rms_px},
       {"bundle_adjustment",
        ba.ok ? nlohmann::json{{"initial_cost", ba.initial_cost},
                               {"final_cost", ba.final_cost},
@@ -102,19 +102,19 @@ nlohmann::json runJson(const PlanRun& r) {
                               {"rotation_sigma_deg", ba.rotationSigma() * 180.0 / EIGEN_PI},
                               {"direction_sigma_deg", ba.directionSigma() * 180.0 / EIGEN_PI}}
              : nlohmann::json(nullptr)}};
-  j["declined"] = r.declined;
-  j["decline_reason"] = r.decline_reason;
-  j["uncertainty"] = {{"description", r.uncertainty},
-                      {"robust_clearance", finiteOrNull(r.robust.clearance)},
-                      {"robust_depth_margin", finiteOrNull(r.robust.depth)},
-                      {"replans", r.robust_rounds},
-                      {"safe_under_uncertainty", !r.declined && !r.uncertainty.empty()}};
+  j["declined"] = r.decision.declined();
+  j["decline_reason"] = r.decision.declined() ? r.decision.status.message : std::string();
+  j["uncertainty"] = {{"description", r.decision.uncertainty},
+                      {"robust_clearance", finiteOrNull(r.decision.certificate.clearance)},
+                      {"robust_depth_margin", finiteOrNull(r.decision.certificate.depth)},
+                      {"replans", r.decision.replans},
+                      {"safe_under_uncertainty", !r.decision.declined() && !r.decision.uncertainty.empty()}};
   j["metric_scale"] = {{"measured_baseline_m", r.measured_baseline_m > 0 ? nlohmann::json(r.measured_baseline_m)
                                                                        : nlohmann::json(nullptr)},
-                        {"controller_metres_per_unit", r.metres_per_unit}};
-  j["length_scale"] = r.problem.length_scale;
-  j["pixel_scale"] = r.problem.pixel_scale;
-  j["tracking"] = p.feasible && !r.declined ? trackingJson(r.tracking) : nlohmann::json(nullptr);
+                        {"controller_metres_per_unit", r.decision.metres_per_unit}};
+  j["length_scale"] = r.decision.problem.length_scale;
+  j["pixel_scale"] = r.decision.problem.pixel_scale;
+  j["tracking"] = p.feasible && !r.decision.declined() ? trackingJson(r.tracking) : nlohmann::json(nullptr);
   return j;
 }
 
@@ -223,7 +223,7 @@ void writeRunCsvs(report::RunFolder& folder, const PlanRun& r, int n) {
     planned.addRow(row);
   }
   folder.writeText("planned_path_" + r.label + ".csv", planned.text());
-  if (!r.plan.feasible) return;
+  if (!r.decision.plan.feasible) return;
   std::vector<std::string> he = {"t", "w", "x", "y", "z", "tux", "tuy", "tuz", "vx", "vy", "vz", "wx", "wy", "wz", "error_px"};
   for (int i = 1; i <= n; ++i)
     for (const char* f : {"u", "v", "ref_u", "ref_v"}) he.push_back(std::string(f) + std::to_string(i));
@@ -250,7 +250,7 @@ void writeImageFigures(report::RunFolder& folder, const PlanScenario& sc, const 
                           (vp ? "" : fmt("%g), ", sc.camera.xi)) + r->label;
       if (r->ok) title += vp ? (r->virtual_plane_inside ? ": inside" : ": leaves the image") : (r->unified_image_inside ? ": inside" : ": leaves the image");
       f.panels.push_back(imagePanel(r->ok ? r->planned : std::vector<PlannedSample>{}, vp == 1, sc, title,
-                                    r->ok && r->plan.feasible && vp == 0 ? &r->tracking : nullptr));
+                                    r->ok && r->decision.plan.feasible && vp == 0 ? &r->tracking : nullptr));
     }
     report::savePng(f, folder.path(vp ? "virtual_plane_trajectories.png" : "unified_image_trajectories.png"));
   }
@@ -297,10 +297,10 @@ void writeCameraPath(report::RunFolder& folder, const PlanScenario& sc, const Pl
       planned.z.push_back(c.z());
     }
     scene.curves.push_back(planned);
-    if (main->plan.feasible) scene.curves.push_back(positionsCurve(main->tracking.samples, "executed", "G-1"));
+    if (main->decision.plan.feasible) scene.curves.push_back(positionsCurve(main->tracking.samples, "executed", "G-1"));
     const double size = 0.06;
     addFrustum(scene, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), size, "k-2");
-    addFrustum(scene, main->plan.path.d(0.5) * main->planning_scale, main->plan.path.R(0.5), size, "b-2");
+    addFrustum(scene, main->decision.plan.path.d(0.5) * main->planning_scale, main->decision.plan.path.R(0.5), size, "b-2");
     addFrustum(scene, d_true, R_true, size, "k-2");
   }
   if (o.baselines.ibvs) scene.curves.push_back(positionsCurve(o.baselines.ibvs->samples, "plain IBVS (no plan)", "m-1"));
@@ -312,7 +312,7 @@ void writeTrackingError(report::RunFolder& folder, const PlanScenario& sc, const
   report::Axes ea = report::lineAxes("image error against the planned trajectory", "t (s)", "RMS error (px)", true);
   ea.vertical_lines.push_back(sc.tracking.duration_s);
   for (const PlanRun* r : runs) {
-    if (!r->ok || !r->plan.feasible) continue;
+    if (!r->ok || !r->decision.plan.feasible) continue;
     report::Curve c;
     c.label = r->label;
     for (const auto& s : r->tracking.samples) {

@@ -224,93 +224,50 @@ Truth truthOf(const PlanScenario& sc) {
   return truth;
 }
 
-// Two-view bundle adjustment on the unit sphere from every candidate pose (the RANSAC solutions and the
-// linear refits); the lowest cost wins. Points that a candidate cannot triangulate start on their bearing
-// at the median range of the others.
-geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations& obs,
-                                             const std::vector<geometry::RelativePose>& candidates,
-                                             std::vector<geometry::TwoViewBundleResult>* all = nullptr) {
-  geometry::TwoViewBundleResult best;
-  best.failure = "no candidate pose";
-  const Eigen::Index n = obs.s0.cols();
-  for (const auto& c : candidates) {
-    const Eigen::Vector3d d = c.d.normalized();
-    Eigen::Matrix3Xd b0(3, n);
-    std::vector<double> ranges;
-    std::vector<bool> good(static_cast<std::size_t>(n));
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Vector3d bi;
-      good[static_cast<std::size_t>(i)] = geometry::triangulateBearings(obs.s0.col(i), obs.s1.col(i), c.R, d, bi);
-      if (good[static_cast<std::size_t>(i)]) ranges.push_back(bi.norm());
-      b0.col(i) = bi;
-    }
-    std::sort(ranges.begin(), ranges.end());
-    const double r = ranges.empty() ? 1.0 : ranges[ranges.size() / 2];
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (!good[static_cast<std::size_t>(i)]) b0.col(i) = r * obs.s0.col(i);
-    geometry::TwoViewBundleResult res = geometry::refineTwoView(obs, c.R, d, b0);
-    if (res.ok && all) all->push_back(res);
-    if (res.ok && (!best.ok || res.final_cost < best.final_cost)) best = res;
-    if (!best.ok && !res.ok) best.failure = res.failure;
-  }
-  return best;
-}
-
 // The standard deviation that weights the bearings: the pixel noise's, or a nominal 0.5 px without noise
 // (the weights then only scale the cost).
 double weightSigma(const PixelNoise& noise) { return noise.amplitude_px == 0.0 ? 0.5 : noise.standardDeviation(); }
 
-// Step 3b: the two-view bundle adjustment on the sphere from every candidate, and its rival minima.
-bool refinePose(const PlanScenario& sc, const camera::UnifiedCamera& model, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
-                const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const geometry::TwoViewOptions& to,
-                const geometry::RelativePose* pose, const PixelNoise& noise, PlanRun& run, Eigen::Matrix3Xd& b) {
-  std::string why;
-  const double sigma = weightSigma(noise);
-  geometry::BearingObservations obs;
-  if (!geometry::bearingsFromPixels(model, p0, p1, sigma, obs, &why)) {
-    run.failure = "pose refinement failed: " + why;
-    return false;
-  }
-  std::vector<geometry::RelativePose> starts = {*pose};
-  if (pose->method == "essential") {
-    for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
-    // And the basins a global rotation search finds that RANSAC's candidates do not cover.
-    std::vector<Eigen::Matrix3d> known;
-    for (const auto& c : starts) known.push_back(c.R);
-    for (const auto& c : geometry::rotationSearchStarts(obs.s0, obs.s1, known)) starts.push_back(c);
-  }
-  std::vector<geometry::TwoViewBundleResult> minima;
-  run.bundle = refineOnSphere(obs, starts, &minima);
-  run.bearings = obs;
-  // Other minima the data cannot rule out at the scenario's confidence (cost within half the chi-square
-  // quantile of 5 pose dofs) are rival truths the plan must also be safe for.
-  const double c = sc.uncertainty.confidence_sigma, delta = 0.5 * (5.0 + 3.0 * c * std::sqrt(10.0));
-  for (const auto& m : minima)
-    if (m.final_cost <= run.bundle.final_cost + delta &&
-        (angleDeg(m.R.transpose() * run.bundle.R) > 0.5 || std::acos(std::clamp(m.d.dot(run.bundle.d), -1.0, 1.0)) > 0.01)) {
-      bool known = false;
-      for (const auto& r : run.rival_minima) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
-      if (!known) run.rival_minima.push_back(m);
-    }
-  if (!run.bundle.ok) {
-    run.failure = "pose refinement failed: " + run.bundle.failure;
-    return false;
-  }
-  run.pose.R = run.bundle.R;
-  run.pose.d = run.bundle.d;
-  b = run.bundle.points;
-  return true;
+// What the scenario tells the library (a real set-up's knowledge): the planner, the linear route, the noise,
+// and the uncertainty check (the ideal run has exact data and skips it).
+planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real) {
+  planning::TwoViewPlannerOptions o;
+  o.two_view.method = sc.pose_estimation;
+  o.bundle_adjustment = sc.pose_refinement == PlanScenario::PoseRefinement::bundle;
+  o.pixel_sigma_px = weightSigma(real ? sc.noise.pixelNoise() : PixelNoise{});
+  o.planner = sc.planner;
+  const auto& u = sc.uncertainty;
+  o.uncertainty.enabled = u.enabled && real;
+  o.uncertainty.confidence_sigma = u.confidence_sigma;
+  o.uncertainty.rounds = u.rounds;
+  o.uncertainty.clearance_margin = u.clearance_margin_m;
+  o.uncertainty.focal_sigma_rel = u.focal_sigma_rel;
+  o.uncertainty.principal_sigma_px = u.principal_sigma_px;
+  return o;
 }
 
-// Steps 1-4: measured images, virtual plane, pose, reconstruction, the planning problem.
+// The constraints the planner is told: the known obstacles (metres, c0), the dead zone about the estimated
+// principal point, the image margin and the depth bound.
+planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const camera::UnifiedCamera& model) {
+  planning::TwoViewPlanConstraints c;
+  for (const auto& o : sc.obstacles) c.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
+  if (sc.dead_zone_px > 0) c.dead_zone = planning::DeadZone{Eigen::Vector2d(model.u0(), model.v0()), sc.dead_zone_px};
+  c.image_margin_px = sc.image_margin_px;
+  c.min_depth = sc.min_depth;
+  return c;
+}
+
+// Steps 1-4: the two measured images (the simulated world: rendered and detected, or projected with noise),
+// the scale source the world gives (the robot's measured motion, or the object's model), then the library's
+// estimate; scored against the truth.
 PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
   PlanRun run;
   run.label = real ? "real" : "ideal";
   const int n = static_cast<int>(truth.points.cols());
   const camera::UnifiedCamera& cam = truth.camera;
-  const camera::UnifiedCamera model = real ? camera::UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0,
-                                                   cam.xi(), cam.width(), cam.height())
-                                   : cam;
+  const camera::UnifiedCamera model = real ? camera::UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0,
+                                                                   sc.estimated.v0, cam.xi(), cam.width(), cam.height())
+                                           : cam;
   const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
   // 1. The two measured unified images.
   Eigen::Matrix2Xd p0, p1;
@@ -331,236 +288,49 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   }
   run.measured_start = p0;
   run.measured_goal = p1;
-  // 2. Lift with the model's K and re-project onto the virtual plane.
-  Eigen::Matrix2Xd m0(2, n), m1(2, n);
-  for (int i = 0; i < n; ++i) {
-    Eigen::Vector2d a, b;
-    if (!model.normalizedToVirtualPlane(model.pixelToNormalized(p0.col(i)), a) ||
-        !model.normalizedToVirtualPlane(model.pixelToNormalized(p1.col(i)), b)) {
-      run.failure = "point " + std::to_string(i + 1) +
-                    " is behind a camera (not re-projectable onto the virtual plane): the views cannot be related";
-      return run;
-    }
-    m0.col(i) = a;
-    m1.col(i) = b;
-  }
-  // 3. Relative pose and reconstruction.
-  geometry::TwoViewOptions to;
-  to.method = sc.pose_estimation;
-  to.focal_px = model.px();
-  std::string why;
-  const auto pose = geometry::estimateRelativePose(m0, m1, to, &why);
-  if (!pose) {
-    run.failure = "pose estimation failed: " + why;
-    return run;
-  }
-  run.pose = *pose;
+  // The metric scale the world provides (the estimate has |d| = 1).
   const Eigen::Matrix3d R_true = rotationOf(truth.wMcd);
   const Eigen::Vector3d d_true = translationOf(truth.wMcd);
+  planning::ScaleSource scale;
+  if (sc.scale == PlanScenario::Scale::known) {
+    scale = planning::ScaleSource::knownObject(truth.points);  // the object's model, as a user would know it
+  } else if (sc.scale == PlanScenario::Scale::robot) {
+    run.measured_baseline_m = d_true.norm() * (1.0 + (real ? rng.uniform(-sc.scale_error, sc.scale_error) : 0.0));
+    scale = planning::ScaleSource::robotMotion(run.measured_baseline_m, sc.scale_error);
+  }
+  run.planning_scale = sc.scale == PlanScenario::Scale::unknown ? d_true.norm() : 1.0;
+  // 2-4. The library: lifting, virtual plane, pose, bundle adjustment, scale, the planning problem.
+  planning::TwoViewEstimate estimate = planning::estimateTwoView(model, p0, p1, scale, plannerOptions(sc, real));
+  if (!estimate.ok()) {
+    run.failure = estimate.status.message;
+    run.decision.status = estimate.status;
+    run.decision.estimate = std::move(estimate);
+    return run;
+  }
   auto errors = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& d, double& rot, double& dir) {
     rot = angleDeg(R.transpose() * R_true);
     dir = std::acos(std::clamp(d.normalized().dot(d_true.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
   };
-  errors(pose->R, pose->d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
-  Eigen::Matrix3Xd b = geometry::triangulate(m0, m1, pose->R, pose->d);
-  if (sc.pose_refinement == PlanScenario::PoseRefinement::bundle &&
-      !refinePose(sc, model, p0, p1, m0, m1, to, &*pose, noise, run, b))
-    return run;
-  errors(run.pose.R, run.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
-  // The metric scale (the estimate has |d| = 1): from the robot's measured motion, a known object, or none.
-  double scale = 1.0;
-  if (sc.scale == PlanScenario::Scale::known) {
-    const Eigen::Matrix3Xd bc = b.colwise() - b.rowwise().mean();
-    const Eigen::Matrix3Xd tc = truth.points.colwise() - truth.points.rowwise().mean();
-    scale = std::sqrt(tc.squaredNorm() / bc.squaredNorm());
-  } else if (sc.scale == PlanScenario::Scale::robot) {
-    run.measured_baseline_m = d_true.norm() * (1.0 + (real ? rng.uniform(-sc.scale_error, sc.scale_error) : 0.0));
-    scale = run.measured_baseline_m;
-  }
-  run.planning_scale = sc.scale == PlanScenario::Scale::unknown ? d_true.norm() : 1.0;
-  b *= scale;
-
-  // 4. The planning problem.
-  planning::PlanningProblem& pb = run.problem;
-  pb.camera = model;
-  pb.points = b;
-  pb.R_goal = run.pose.R;
-  pb.d_goal = run.pose.d * scale;
-  for (const auto& o : sc.obstacles) pb.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
-  if (sc.dead_zone_px > 0) pb.dead_zone = planning::DeadZone{Eigen::Vector2d(model.u0(), model.v0()), sc.dead_zone_px};
-  pb.image_margin_px = sc.image_margin_px;
-  pb.min_depth = sc.min_depth;
-  pb.length_scale = pb.d_goal.norm();
-  pb.pixel_scale = 0.5 * std::min(cam.width(), cam.height());
-  // Noise terms (eq. 13): model image of the reconstruction minus the measured image.
-  pb.eps_start.resize(2, n);
-  pb.eps_goal.resize(2, n);
-  pb.eps_virtual_start.resize(2, n);
-  pb.eps_virtual_goal.resize(2, n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d X0 = b.col(i), X1 = run.pose.R.transpose() * (b.col(i) - pb.d_goal);
-    Eigen::Vector2d q0, q1;
-    if (!model.project(X0, q0) || !model.project(X1, q1) || !(X0.z() > 0) || !(X1.z() > 0)) {
-      run.failure = "reconstructed point " + std::to_string(i + 1) + " is not in front of both cameras";
-      return run;
-    }
-    pb.eps_start.col(i) = q0 - p0.col(i);
-    pb.eps_goal.col(i) = q1 - p1.col(i);
-    pb.eps_virtual_start.col(i) = model.normalizedToPixel(X0.hnormalized()) - model.normalizedToPixel(m0.col(i));
-    pb.eps_virtual_goal.col(i) = model.normalizedToPixel(X1.hnormalized()) - model.normalizedToPixel(m1.col(i));
-  }
+  errors(estimate.linear.R, estimate.linear.d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
+  errors(estimate.pose.R, estimate.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
+  run.decision.problem = planning::problemOf(estimate, constraintsOf(sc, model));
+  run.decision.estimate = std::move(estimate);
   run.ok = true;
   return run;
 }
 
-// The calibration's uncertainty: the intrinsics at ±c sigma one at a time (focal lengths relative, principal
-// point in pixels); for each, the measured pixels lifted again, the bundle adjustment redone from the estimate,
-// and the planned pixels lifted by that camera when the plan is certified.
-void intrinsicsHypotheses(const PlanScenario& sc, const PlanRun& run, double scale,
-                          std::vector<planning::SceneHypothesis>& hyps) {
-  const auto& u = sc.uncertainty;
-  if (!(u.focal_sigma_rel > 0) && !(u.principal_sigma_px > 0)) return;
-  const camera::UnifiedCamera& K = run.problem.camera;
-  const double c = u.confidence_sigma, sigma = weightSigma(sc.noise.pixelNoise());
-  const char* names[4] = {"px", "py", "u0", "v0"};
-  for (int k = 0; k < 4; ++k)
-    for (int sign : {-1, 1}) {
-      double q[4] = {K.px(), K.py(), K.u0(), K.v0()};
-      q[k] += sign * c * (k < 2 ? u.focal_sigma_rel * q[k] : u.principal_sigma_px);
-      const camera::UnifiedCamera cam(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
-      geometry::BearingObservations obs;
-      if (!geometry::bearingsFromPixels(cam, run.measured_start, run.measured_goal, sigma, obs)) continue;
-      geometry::TwoViewBundleOptions o;
-      o.compute_covariance = false;
-      const geometry::TwoViewBundleResult r = geometry::refineTwoView(obs, run.bundle.R, run.bundle.d, run.bundle.points, o);
-      if (!r.ok) continue;
-      planning::SceneHypothesis h;
-      h.points = r.points * scale;
-      h.R_goal = r.R;
-      h.d_goal = r.d * scale;
-      h.camera = cam;
-      h.label = std::string(names[k]) + (sign > 0 ? " +" : " -") + numberText(c) + " sigma";
-      hyps.push_back(h);
-    }
-}
-
-// The hypotheses of the estimate at the scenario's confidence c: the estimate itself, the profile bounds of the
-// pose along the covariance's principal directions, the metric scale at ±c of its own spread (the robot's
-// measured |d|: uniform relative error, sigma = e / sqrt 3), rival minima, and the calibration's uncertainty.
-std::vector<planning::SceneHypothesis> hypothesesOf(const PlanScenario& sc, const PlanRun& run, double scale) {
-  const geometry::TwoViewBundleResult& ba = run.bundle;
-  const double c = sc.uncertainty.confidence_sigma;
-  std::vector<planning::SceneHypothesis> hyps;
-  auto scene = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& d, double k, const std::string& label) {
-    planning::SceneHypothesis h;
-    h.points = ba.points;
-    for (Eigen::Index i = 0; i < ba.points.cols(); ++i) {
-      Eigen::Vector3d b;
-      if (geometry::triangulateBearings(run.bearings.s0.col(i), run.bearings.s1.col(i), R, d, b)) h.points.col(i) = b;
-    }
-    h.points *= k;
-    h.R_goal = R;
-    h.d_goal = d * k;
-    h.label = label;
-    hyps.push_back(h);
-  };
-  scene(ba.R, ba.d, scale, "the estimate");  // resection reproduces the planned path: a check of the check
-  // The profile bounds of the pose at c sigma (the cost up by c²/2 with the points re-optimised): where the
-  // cost valley is curved, farther than the covariance's c sqrt(λ).
-  // And the valley of the cost along the two weakest directions, every pose visited up to the same rise.
-  auto add = [&](const geometry::PoseBound& pb, const std::string& kind) {
-    planning::SceneHypothesis h;
-    h.points = pb.points * scale;
-    h.R_goal = pb.R;
-    h.d_goal = pb.d * scale;
-    char label[96];
-    std::snprintf(label, sizeof label, "%s %d%s (cost +%.2g)", kind.c_str(), pb.direction + 1, pb.sign > 0 ? "+" : "-",
-                  pb.cost_increase);
-    h.label = label;
-    hyps.push_back(h);
-  };
-  for (const auto& pb : geometry::profileBounds(run.bearings, ba, 0.5 * c * c, c)) add(pb, "pose bound along direction");
-  for (const auto& pb : geometry::profileValley(run.bearings, ba, 0.5 * c * c)) add(pb, "cost valley along direction");
-  if (sc.scale == PlanScenario::Scale::robot && sc.scale_error > 0)
-    for (int sign : {-1, 1})
-      scene(ba.R, ba.d, scale * (1 + sign * c * sc.scale_error / std::sqrt(3.0)),
-            std::string("scale ") + (sign > 0 ? "+" : "-") + numberText(c) + " sigma");
-  for (std::size_t k = 0; k < run.rival_minima.size(); ++k)
-    scene(run.rival_minima[k].R, run.rival_minima[k].d, scale, "rival minimum " + std::to_string(k + 1));
-  intrinsicsHypotheses(sc, run, scale, hyps);
-  return hyps;
-}
-
-// Certifies the nominal plan under the hypotheses; while it is not safe, plans again with the obstacle that
-// failed grown by its deficit (and the depth bound raised), up to `rounds` times. A plan still unsafe is
-// declined, naming the uncertainty.
-void planUnderUncertainty(const PlanScenario& sc, PlanRun& run) {
-  const auto& ba = run.bundle;
-  char sigmas[160];
-  std::snprintf(sigmas, sizeof sigmas, "rotation %g-sigma %.2g deg, translation direction %g-sigma %.2g deg",
-                sc.uncertainty.confidence_sigma, sc.uncertainty.confidence_sigma * ba.rotationSigma() * kDegPerRad,
-                sc.uncertainty.confidence_sigma, sc.uncertainty.confidence_sigma * ba.directionSigma() * kDegPerRad);
-  run.uncertainty = sigmas;
-  if (!ba.ok || !ba.covariance_ok) {
-    run.declined = true;
-    run.decline_reason = "the images do not determine the relative pose (its covariance is singular)";
-    return;
-  }
-  // Goodness of fit: the minimum's cost against the chi-square quantile of its residual dofs at the same
-  // confidence (Wilson-Hilferty); above it, no pose explains the images at the stated noise (a wrong basin,
-  // a mismatched point, a noise model that does not hold), and the covariance means nothing.
-  const double dof = ba.residuals - 5.0 - 3.0 * double(ba.points.cols()), z = sc.uncertainty.confidence_sigma;
-  const double q = dof * std::pow(1 - 2 / (9 * dof) + z * std::sqrt(2 / (9 * dof)), 3);
-  if (dof > 0 && 2 * ba.final_cost > q) {
-    char why[200];
-    std::snprintf(why, sizeof why, "the images fit no relative pose at the stated noise: chi-square %.3g for %g dofs "
-                  "(%g-sigma bound %.3g)", 2 * ba.final_cost, dof, z, q);
-    run.declined = true;
-    run.decline_reason = why;
-    return;
-  }
-  const std::vector<planning::SceneHypothesis> hyps = hypothesesOf(sc, run, run.problem.d_goal.norm());
-  planning::PlanningProblem inflated = run.problem;
-  for (int round = 0;; ++round) {
-    run.robust = planning::certifyUnderHypotheses(run.problem, run.plan.path, hyps);
-    run.robust_rounds = round;
-    if (run.robust.safe(sc.uncertainty.clearance_margin_m)) return;
-    if (round == sc.uncertainty.rounds) break;
-    const double margin = sc.uncertainty.clearance_margin_m;
-    if (run.robust.resected && run.robust.clearance <= margin && run.robust.obstacle >= 0)
-      inflated.obstacles[static_cast<std::size_t>(run.robust.obstacle)].radius += 2 * margin - run.robust.clearance;
-    if (run.robust.resected && run.robust.depth <= 0) inflated.min_depth += margin - run.robust.depth;
-    const planning::PlanResult again = planning::plan(inflated, sc.planner);
-    if (!again.feasible) break;
-    run.plan = again;
-  }
-  char why[320];
-  const auto& m = run.robust;
-  const std::string hyp = m.hypothesis >= 0 ? hyps[static_cast<std::size_t>(m.hypothesis)].label : "?";
-  if (!m.resected)
-    std::snprintf(why, sizeof why, "%s: the planned images cannot be shown by any camera pose under '%s'", sigmas, hyp.c_str());
-  else if (m.clearance <= sc.uncertainty.clearance_margin_m)
-    std::snprintf(why, sizeof why, "%s: no path keeps obstacle %d clear by %.3g m (clearance %.3g m at w = %.2f under '%s')",
-                  sigmas, m.obstacle + 1, sc.uncertainty.clearance_margin_m, m.clearance, m.w, hyp.c_str());
-  else
-    std::snprintf(why, sizeof why, "%s: no path keeps point %d in front of the camera (under '%s', w = %.2f)", sigmas,
-                  m.point + 1, hyp.c_str(), m.w);
-  run.declined = true;
-  run.decline_reason = why;
-}
-
-// Steps 1-5: estimate, plan, and keep the plan only if it is safe under the estimate's uncertainty.
+// Steps 1-5: estimate, then the library's decision (plan, certified under the estimate's uncertainty, or
+// declined), and the planned path sampled for the figures.
 PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
   PlanRun run = prepare(sc, truth, real, rng);
   if (!run.ok) return run;
   const int n = static_cast<int>(truth.points.cols());
   const camera::UnifiedCamera& cam = truth.camera;
-  const planning::PlanningProblem& pb = run.problem;
-
-  // 5. Plan, keep the plan only if it is safe for every scene the estimate's uncertainty allows, and sample it.
-  run.plan = planning::plan(pb, sc.planner);
-  if (run.plan.feasible && sc.uncertainty.enabled && real) planUnderUncertainty(sc, run);  // the ideal run has exact data
-  run.planned = samplePlan(pb, run.plan.path, 400);
+  const camera::UnifiedCamera model = run.decision.problem.camera;
+  run.decision = planning::planFromEstimate(std::move(run.decision.estimate), constraintsOf(sc, model),
+                                            plannerOptions(sc, real));
+  const planning::PlanningProblem& pb = run.decision.problem;
+  run.planned = samplePlan(pb, run.decision.plan.path, 400);
   run.unified_image_inside = run.virtual_plane_inside = true;
   for (const PlannedSample& s : run.planned)
     for (int i = 0; i < n; ++i) {
@@ -573,11 +343,10 @@ PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& r
 PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng, MediaStaging* media = nullptr,
                ImagingOutcome* record = nullptr) {
   PlanRun run = planOne(sc, truth, real, rng);
-  if (!run.ok || !run.plan.feasible || run.declined) return run;
-  const camera::UnifiedCamera& model = run.problem.camera;
-  const planning::PlanningProblem& pb = run.problem;
+  if (!run.ok || !run.decision.planned()) return run;
+  const camera::UnifiedCamera& model = run.decision.problem.camera;
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
-  const planning::PlannedImageReference reference(pb, run.plan.path, sc.tracking.duration_s, run.metres_per_unit);
+  const planning::PlannedImageReference reference = run.decision.reference(sc.tracking.duration_s);
   run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
                             rng, reference, media, record);
   return run;
@@ -612,7 +381,7 @@ std::string ConstraintViolation::describe() const {
 
 bool PlanOutcome::success() const {
   for (const auto* r : {&ideal, &real})
-    if (*r && !((*r)->ok && (*r)->plan.feasible && !(*r)->declined && (*r)->tracking.converged &&
+    if (*r && !((*r)->ok && (*r)->decision.planned() && (*r)->tracking.converged &&
                 (*r)->tracking.violations.empty()))
       return false;
   return ideal.has_value() || real.has_value();
@@ -663,11 +432,11 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
   const PlanRun* base = out.ideal ? &*out.ideal : &*out.real;
   if (base->ok) {
     if (sc.baseline_straight)
-      out.baselines.straight = planning::certify(base->problem,
-                                                 planning::PolynomialPath(1, 1, base->problem.R_goal, base->problem.d_goal),
+      out.baselines.straight = planning::certify(base->decision.problem,
+                                                 planning::PolynomialPath(1, 1, base->decision.problem.R_goal, base->decision.problem.d_goal),
                                                  sc.planner.certify_factor * (sc.planner.samples + 1));
     if (sc.baseline_perspective) {
-      planning::PlanningProblem pp = base->problem;
+      planning::PlanningProblem pp = base->decision.problem;
       pp.camera = pp.camera.withXi(0.0);
       pp.eps_start = pp.eps_virtual_start;  // for xi = 0 the unified image is the virtual plane
       pp.eps_goal = pp.eps_virtual_goal;
@@ -677,13 +446,13 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
     if (sc.baseline_ibvs) {
       // Plain IBVS from the initial to the desired image, no plan: desired features, ranges of the
       // reconstruction at the desired pose, the same gain, ideal measurements.
-      const planning::PlanningProblem& pb = base->problem;
+      const planning::PlanningProblem& pb = base->decision.problem;
       const camera::UnifiedCamera& model = pb.camera;
       const int n = static_cast<int>(pb.points.cols());
       Eigen::VectorXd s_goal(2 * n), rho_goal(n);
       for (int i = 0; i < n; ++i) {
         s_goal.segment<2>(2 * i) = model.pixelToNormalized(base->measured_goal.col(i));
-        rho_goal(i) = base->metres_per_unit * (pb.points.col(i) - pb.d_goal).norm();
+        rho_goal(i) = base->decision.metres_per_unit * (pb.points.col(i) - pb.d_goal).norm();
       }
       Eigen::Matrix2Xd p_goal(2, n);
       for (int i = 0; i < n; ++i) p_goal.col(i) = model.normalizedToPixel(s_goal.segment<2>(2 * i));

@@ -1,5 +1,5 @@
 #pragma once
-/// \file PlanSimulation.h
+/// \file PlanRun.h
 /// The whole strategy of Shen, Chesi and Hung (CCA 2010) in simulation:
 /// measured unified images -> virtual plane (estimated K) -> relative pose
 /// and reconstruction -> constrained polynomial path -> planned image
@@ -15,10 +15,7 @@
 #include <vector>
 
 #include "uvs/servo/IbvsLaw.h"
-#include "uvs/geometry/TwoView.h"
-#include "uvs/geometry/TwoViewBundleAdjustment.h"
-#include "uvs/planning/Planner.h"
-#include "uvs/planning/RobustCertificate.h"
+#include "uvs/planning/TwoViewPlanner.h"
 #include "experiments/common/Imaging.h"
 #include "experiments/plan/PlanScenario.h"
 
@@ -76,29 +73,19 @@ struct TrackingOutcome {
   std::vector<TrackingSample> samples;
 };
 
-/// One complete run (ideal: exact K, no noise; real: K̃ and noise).
+/// One complete run (ideal: exact K, no noise; real: K̃ and noise): the simulated world's two measured images,
+/// the library's decision on them (planning/TwoViewPlanner.h), the truth's scores and the tracking.
 struct PlanRun {
   std::string label;
-  bool ok = false;            ///< pose estimation and reconstruction succeeded
-  std::string failure;        ///< why not
-  geometry::RelativePose pose{};
+  bool ok = false;            ///< the two images were measured and the library estimated the pose and scene
+  std::string failure;        ///< why not (the measurement, or the estimate's status)
+  planning::TwoViewPlan decision;  ///< estimate, plan, hypotheses, certificate and status, as a user's program gets them
   double rotation_error_deg = 0.0;            ///< estimated vs true relative rotation (after the refinement)
   double translation_direction_error_deg = 0.0;
   double linear_rotation_error_deg = 0.0;     ///< the same before the refinement (RANSAC and linear refit)
   double linear_translation_direction_error_deg = 0.0;
-  geometry::TwoViewBundleResult bundle;       ///< the bundle adjustment on the sphere, with the pose covariance
-  geometry::BearingObservations bearings;     ///< the measured bearings it used
-  std::vector<geometry::TwoViewBundleResult> rival_minima;  ///< other minima as plausible as the best
-  std::string uncertainty;                    ///< the estimate's uncertainty at the scenario's confidence, in words
-  planning::RobustMargin robust;              ///< the plan's margins under the estimate's hypotheses
-  int robust_rounds = 0;                      ///< re-plans with grown obstacles before it was safe (or declined)
-  bool declined = false;                      ///< no plan is safe under the uncertainty: the camera did not move
-  std::string decline_reason;
   double planning_scale = 1.0;                ///< metres per planning unit, for the figures (unknown scale: |d_true|)
-  double metres_per_unit = 1.0;               ///< what the controller takes a planning unit to be (its ranges)
   double measured_baseline_m = 0.0;           ///< scale robot: the robot's measured |d|
-  planning::PlanningProblem problem;
-  planning::PlanResult plan;
   std::vector<PlannedSample> planned;
   bool unified_image_inside = false;
   bool virtual_plane_inside = false;

@@ -78,14 +78,14 @@ study::TrialRow classify(const PlanRun& r) {
     row.outcome = study::Outcome::declined;
     row.reason = "pose estimation";
     row.message = r.failure;
-  } else if (!r.plan.feasible) {
+  } else if (!r.decision.plan.feasible) {
     row.outcome = study::Outcome::declined;
     row.reason = "no feasible plan";
-    row.message = r.plan.status + "; worst margin " + r.plan.certificate.worst().kind;
-  } else if (r.declined) {
+    row.message = r.decision.plan.status + "; worst margin " + r.decision.plan.certificate.worst().kind;
+  } else if (r.decision.declined()) {
     row.outcome = study::Outcome::declined;
-    row.reason = r.decline_reason.rfind("the images fit no", 0) == 0 ? "poor fit" : "uncertainty";
-    row.message = r.decline_reason;
+    row.reason = r.decision.status.message.rfind("the images fit no", 0) == 0 ? "poor fit" : "uncertainty";
+    row.message = r.decision.status.message;
   } else if (!r.tracking.violations.empty()) {
     row.outcome = study::Outcome::failed;
     row.reason = std::string("violated: ") + toString(r.tracking.violations.front().kind);
@@ -162,24 +162,24 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
         const Eigen::Vector3d g = centroid(s.points);
         const Eigen::Vector3d c1 = s.desired.position;
         const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
-        const bool moved = r.ok && r.plan.feasible && !r.declined;
+        const bool moved = r.ok && r.decision.plan.feasible && !r.decision.declined();
         const auto& t = r.tracking;
         row.values = {angle,
                       (g - c1).norm() / g.norm(),
                       s.obstacles.front().radius,
                       r.ok ? r.rotation_error_deg : kNaN,
                       r.ok ? r.translation_direction_error_deg : kNaN,
-                      r.ok ? r.plan.certificate.G : kNaN,
+                      r.ok ? r.decision.plan.certificate.G : kNaN,
                       moved ? t.min_obstacle_clearance_m : kNaN,
                       moved ? t.min_image_margin_px : kNaN,
                       moved ? t.max_deviation_px : kNaN,
                       moved ? t.final_image_error_px : kNaN,
                       moved ? t.final_translation_error_m : kNaN,
-                      r.bundle.covariance_ok ? r.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
-                      std::isfinite(r.robust.clearance) ? r.robust.clearance : kNaN,
-                      double(r.robust_rounds),
-                      r.bundle.ok ? r.bundle.final_cost : kNaN,
-                      double(r.rival_minima.size()),
+                      r.decision.estimate.bundle.covariance_ok ? r.decision.estimate.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
+                      std::isfinite(r.decision.certificate.clearance) ? r.decision.certificate.clearance : kNaN,
+                      double(r.decision.replans),
+                      r.decision.estimate.bundle.ok ? r.decision.estimate.bundle.final_cost : kNaN,
+                      double(r.decision.estimate.rival_minima.size()),
                       r.ok ? r.linear_rotation_error_deg : kNaN};
         table.rows[slot] = std::move(row);
       },

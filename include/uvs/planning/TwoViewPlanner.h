@@ -1,0 +1,182 @@
+#pragma once
+/// \file TwoViewPlanner.h
+/// The main job as one library call (Shen, Chesi, Hung, CCA 2010, §III-IV): two measured images of the same
+/// points in, a certified camera path and its planned image trajectory out, or a decline that says why.
+///
+/// Only what a real set-up has goes in: the matched pixels of the current and of the goal image (column i is
+/// point i in both), the estimated camera, where the metric scale comes from, the obstacles and the
+/// constraints. No ground truth enters; the steps are
+/// 1. lift the pixels to the unit sphere with the estimated camera and re-project them onto the virtual plane
+///    (eq. 6-8);
+/// 2. relative pose on the virtual plane (essential-matrix RANSAC, or the homography for a planar scene);
+/// 3. the two-view bundle adjustment on the sphere from every candidate pose (RANSAC's, the linear refits and
+///    a global rotation search), the lowest cost kept, with its 5-dof covariance and the rival minima the data
+///    cannot rule out;
+/// 4. the metric scale (the robot's measured motion, a known object, or none) and the planning problem, with
+///    the noise terms of eq. 13;
+/// 5. the max-min path (Planner.h); then, under the estimate's uncertainty, the plan is certified for every
+///    hypothesis of the truth (RobustCertificate.h: pose bounds and valley, scale, rival minima, intrinsics);
+///    while it is not safe, planned again with the failing obstacle grown; still unsafe: declined.
+///
+/// Frames and units: c0 is the current camera (where the first image was taken); R = c0Rc1 and d (the centre
+/// of the goal camera in c0) as in TwoView.h; obstacles in c0, in metres (in units of |d| when the scale
+/// source is none). The camera twist convention of the tracker is ViSP's (servo/IbvsLaw.h).
+///
+/// \code
+/// uvs::planning::TwoViewPlanConstraints constraints;
+/// constraints.obstacles.push_back({Eigen::Vector3d(-0.11, 0.0, 0.30), 0.05});
+/// uvs::planning::TwoViewPlannerOptions options;
+/// options.pixel_sigma_px = 0.58;
+/// const uvs::planning::TwoViewPlan plan = uvs::planning::planFromImages(
+///     camera, pixels_now, pixels_goal, uvs::planning::ScaleSource::robotMotion(0.62, 0.02), constraints, options);
+/// if (!plan.planned()) return fail(plan.status.message);   // declined, infeasible, or no estimate
+/// const uvs::planning::PlannedImageReference reference = plan.reference(10.0);   // what IBVS tracks
+/// \endcode
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/UnifiedCamera.h"
+#include "uvs/common/Status.h"
+#include "uvs/geometry/TwoView.h"
+#include "uvs/geometry/TwoViewBundleAdjustment.h"
+#include "uvs/planning/PlannedTrajectory.h"
+#include "uvs/planning/Planner.h"
+#include "uvs/planning/RobustCertificate.h"
+
+namespace uvs::planning {
+
+/// Where the metric scale of the two-view reconstruction comes from (two views fix it only up to |d|).
+struct ScaleSource {
+  enum class Kind {
+    none,          ///< no scale: the plan is in units of |d|, and so must the obstacles be
+    robot_motion,  ///< |d| measured by the robot between the two views (it took the goal image there)
+    known_object,  ///< the points' geometry is known: the reconstruction is scaled to the model's RMS spread
+  };
+  Kind kind = Kind::none;
+  double baseline_m = 0.0;         ///< robot_motion: the measured |d| (m), > 0
+  double relative_error = 0.0;     ///< robot_motion: bound e of its relative error (uniform in ±e), in [0, 1)
+  Eigen::Matrix3Xd object_points;  ///< known_object: the points in any metric frame, same order as the pixels
+
+  static ScaleSource none() { return {}; }
+  static ScaleSource robotMotion(double baseline_m, double relative_error = 0.0);
+  static ScaleSource knownObject(Eigen::Matrix3Xd points);
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+const char* toString(ScaleSource::Kind kind);
+
+/// What the path must respect besides visibility.
+struct TwoViewPlanConstraints {
+  std::vector<Obstacle> obstacles;  ///< spheres in c0 (metres; units of |d| without a scale)
+  std::optional<DeadZone> dead_zone;  ///< a catadioptric blind spot in the image
+  double image_margin_px = 5.0;     ///< the planned pixels stay this far inside the image
+  double min_depth = 0.0;           ///< every point's depth stays above this (planning units)
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// Planning under the estimate's uncertainty: the certificate and the decision to decline.
+struct UncertaintyOptions {
+  bool enabled = true;             ///< false: the nominal plan is kept without the check
+  double confidence_sigma = 3.0;   ///< c: hypotheses at ±c sigma, cost rises of c²/2
+  int rounds = 3;                  ///< re-plans with the failing obstacle grown, before declining (>= 0)
+  /// The clearance every hypothesis must keep (planning units: metres with a scale), which covers the gaps
+  /// between the sampled hypotheses and w, and the step by which a failing obstacle is grown.
+  double clearance_margin = 0.01;
+  /// The calibration's uncertainty: 1-sigma relative error of px, py and error of u0, v0 (px); each at ±c
+  /// gives a hypothesis (0: none).
+  double focal_sigma_rel = 0.01;
+  double principal_sigma_px = 2.0;
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+struct TwoViewPlannerOptions {
+  /// The linear step (method, planar threshold, RANSAC threshold, plane prior); its focal_px is taken from
+  /// the camera.
+  geometry::TwoViewOptions two_view;
+  /// The two-view bundle adjustment on the sphere after the linear estimate (its covariance is the
+  /// uncertainty the certificate needs); false: the linear estimate alone, and no certificate.
+  bool bundle_adjustment = true;
+  /// Standard deviation of the pixel noise that weights the bearings (px, > 0); with noise-free pixels any
+  /// value only scales the cost.
+  double pixel_sigma_px = 0.5;
+  PlannerOptions planner;
+  UncertaintyOptions uncertainty;
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// Steps 1-4: the relative pose, the scene and the planning problem (without the constraints).
+struct TwoViewEstimate {
+  common::Status status;                     ///< ok, or why the two images give no estimate
+  geometry::RelativePose linear;             ///< the linear estimate (virtual plane), before the refinement
+  geometry::RelativePose pose;               ///< the final estimate: R = c0Rc1, d unit (refined if asked)
+  geometry::BearingObservations bearings;    ///< the lifted bearings the refinement used, with their weights
+  geometry::TwoViewBundleResult bundle;      ///< the bundle adjustment, with the pose covariance
+  std::vector<geometry::TwoViewBundleResult> rival_minima;  ///< other minima as plausible as the best
+  /// Metres per unit of |d| from the scale source (1 for none): the reconstruction was multiplied by it.
+  double scale = 1.0;
+  ScaleSource scale_source;                  ///< the inputs, kept for the hypotheses (scale, intrinsics)
+  Eigen::Matrix2Xd pixels_now, pixels_goal;
+  /// The planning problem of the estimate: camera, reconstructed points, goal, noise terms, scales; the
+  /// constraints are added by planFromEstimate (problemOf).
+  PlanningProblem problem;
+  bool ok() const { return status.ok(); }
+};
+
+/// The decision.
+struct TwoViewPlan {
+  /// ok: planned and certified; declined: no plan is safe under the uncertainty (the message names the
+  /// hypothesis and the margin); infeasible: no path satisfies the constraints even for the estimate; other
+  /// codes: no estimate (the estimate's status).
+  common::Status status;
+  TwoViewEstimate estimate;
+  PlanningProblem problem;  ///< the estimate's problem with the constraints
+  PlanResult plan;          ///< the path and its nominal certificate (the replanned one if obstacles grew)
+  std::string uncertainty;  ///< the estimate's uncertainty at the stated confidence, in words (empty: unchecked)
+  std::vector<SceneHypothesis> hypotheses;  ///< the truths the certificate checked (first: the estimate)
+  RobustMargin certificate;                 ///< the plan's margins under them
+  int replans = 0;                          ///< re-plans with grown obstacles before it was safe (or declined)
+  /// What the controller takes a planning unit to be, in metres (1: the plan is metric, or no scale).
+  double metres_per_unit = 1.0;
+
+  bool planned() const { return status.ok(); }
+  bool declined() const { return status.code == common::StatusCode::declined; }
+  /// The estimate exists (planned, declined or infeasible).
+  bool estimated() const { return estimate.ok(); }
+  /// The planned image trajectory as the reference an IBVS controller tracks, over duration_s > 0 (quintic
+  /// time law). It refers to this plan's problem and path: the plan must outlive it.
+  PlannedImageReference reference(double duration_s) const&;
+  PlannedImageReference reference(double duration_s) const&& = delete;
+};
+
+/// Steps 1-4. Never throws for geometry the images do not determine (a failed status says why).
+/// \throws std::invalid_argument for sizes that disagree, fewer than 4 points, or invalid options.
+TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& pixels_now,
+                                const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
+                                const TwoViewPlannerOptions& options = {});
+
+/// The estimate's planning problem with the constraints.
+PlanningProblem problemOf(const TwoViewEstimate& estimate, const TwoViewPlanConstraints& constraints);
+
+/// Step 5 on an estimate (its status must be ok).
+TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstraints& constraints,
+                             const TwoViewPlannerOptions& options = {});
+
+/// Steps 1-5: see the file comment.
+TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& pixels_now,
+                           const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
+                           const TwoViewPlanConstraints& constraints, const TwoViewPlannerOptions& options = {});
+
+/// The hypotheses of the truth that planFromEstimate certifies against (exposed for reports and tests): the
+/// estimate itself; the pose's profile bounds along the covariance's principal directions and the cost
+/// valley along the two weakest; the scale at ±c of its spread (robot motion); the rival minima; and the
+/// intrinsics at ±c sigma one at a time, the pixels lifted again and the bundle adjustment redone.
+std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
+
+}  // namespace uvs::planning
