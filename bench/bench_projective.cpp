@@ -24,7 +24,7 @@ void calibrateDefault(benchmark::State& state) {
   const auto& data = defaultRun().data;
   for (auto _ : state) {
     const auto r = uvs::projective::calibrate(data);
-    benchmark::DoNotOptimize(r.ok);
+    benchmark::DoNotOptimize(r.ok());
   }
 }
 

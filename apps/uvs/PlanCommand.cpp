@@ -49,7 +49,7 @@ class PlanCommand final : public Command {
 
  private:
   void printRun(const exp::PlanRun& r) const {
-    if (!r.ok) {
+    if (!r.ok()) {
       say("uvs plan: %s run: %s\n", r.label.c_str(), r.failure.c_str());
       return;
     }

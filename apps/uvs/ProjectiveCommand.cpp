@@ -33,15 +33,15 @@ class CalibrateCommand final : public Command {
     if (dumped(sc.toJson())) return kSuccess;
     const auto run = exp::runProjectiveCalibration(sc, sc.seed);
     exp::writeProjectiveCalibrationRunFolder(options().out, sc, run);
-    if (!run.result.ok) {
-      say("uvs projective calibrate: FAILED: %s\n", run.result.failure.c_str());
+    if (!run.result.ok()) {
+      say("uvs projective calibrate: FAILED: %s\n", run.result.status.message.c_str());
     } else {
       for (const auto& s : run.result.steps)
         say("uvs projective calibrate: %s: %.4f -> %.4f px, %d iterations, %.1f ms\n", s.name.c_str(), s.initial_rms_px,
             s.final_rms_px, s.iterations, s.time_ms);
       say("uvs projective calibrate: noise floor %.4f px; held-out prediction RMS %.4f px, max %.4f px\n",
           run.noise_floor_px, run.heldout_rms_px, run.heldout_max_px);
-      if (run.upgrade.ok) {
+      if (run.upgrade.ok()) {
         std::string angles, ratios;
         for (std::size_t i = 0; i < run.upgrade.invariants.angle_deg.size(); ++i) {
           char b[64];
@@ -55,11 +55,11 @@ class CalibrateCommand final : public Command {
         say("uvs projective calibrate: metric upgrade: angles between consecutive axes %s deg; distances / the "
             "largest %s (the arm's in brackets)\n", angles.c_str(), ratios.c_str());
       } else {
-        say("uvs projective calibrate: metric upgrade refused: %s\n", run.upgrade.failure.c_str());
+        say("uvs projective calibrate: metric upgrade refused: %s\n", run.upgrade.status.message.c_str());
       }
     }
     say("uvs projective calibrate: run folder %s\n", options().out.c_str());
-    return run.result.ok ? kSuccess : kGoalFailed;
+    return run.result.ok() ? kSuccess : kGoalFailed;
   }
 };
 
@@ -76,7 +76,7 @@ projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const
     cal.markers = sc.markers;
     cal.trials = sim::defaultTrials(sc.arm);
     const auto run = exp::runProjectiveCalibration(cal, sc.seed);
-    if (!run.result.ok) throw std::runtime_error("the default calibration failed: " + run.result.failure);
+    if (!run.result.ok()) throw std::runtime_error("the default calibration failed: " + run.result.status.message);
     model = run.result.model;
     source = "default calibration (seed " + std::to_string(sc.seed) + ")";
   }

@@ -192,7 +192,8 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
     throw std::invalid_argument("refineTwoView: the bearings, weights and points disagree in number");
   TwoViewBundleResult res;
   if (n < 5) {
-    res.failure = "needs at least 5 points (got " + std::to_string(n) + ")";
+    res.status = common::Status::failure(common::StatusCode::invalid_input,
+                                         "needs at least 5 points (got " + std::to_string(n) + ")");
     return res;
   }
   PoseLinearisation L{R0, d0.normalized(), common::tangentBasis(d0.normalized())};
@@ -203,7 +204,8 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   ceres::Solver::Summary summary;
   ceres::Solve(so, &p.problem, &summary);
   if (!summary.IsSolutionUsable()) {
-    res.failure = "the bundle adjustment failed: " + summary.message;
+    res.status = common::Status::failure(common::StatusCode::not_converged,
+                                         "the bundle adjustment failed: " + summary.message);
     return res;
   }
   Eigen::Matrix3d R;
@@ -217,11 +219,12 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d b = res.points.col(i), X1 = R.transpose() * (b - d);
     if (!(obs.s0.col(i).dot(b) > options.min_range) || !(obs.s1.col(i).dot(X1) > options.min_range)) {
-      res.failure = "point " + std::to_string(i + 1) + " ends behind a camera or on its centre";
+      res.status = common::Status::failure(common::StatusCode::degenerate,
+                                           "point " + std::to_string(i + 1) + " ends behind a camera or on its centre");
       return res;
     }
   }
-  res.ok = true;
+  res.status = common::Status::success();
   if (!options.compute_covariance) return res;
   // The covariance at the solution: the Gauss-Newton information JᵀJ of the problem linearised there (δ = 0),
   // the points marginalised (Schur complement of their 3 x 3 blocks), inverted when well conditioned.
@@ -282,7 +285,7 @@ double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, cons
 std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoViewBundleResult& result,
                                      double delta_cost, double linear_sigmas) {
   std::vector<PoseBound> out;
-  if (!result.ok || !result.covariance_ok) return out;
+  if (!result.ok() || !result.covariance_ok) return out;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(result.covariance);
   for (int k = 0; k < 5; ++k) {
     const int col = 4 - k;  // descending variance
@@ -330,7 +333,7 @@ std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoVi
 std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoViewBundleResult& result,
                                      double delta_cost, int directions, double step_sigmas, int max_steps) {
   std::vector<PoseBound> out;
-  if (!result.ok || !result.covariance_ok) return out;
+  if (!result.ok() || !result.covariance_ok) return out;
   const Eigen::Index n = obs.s0.cols();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(result.covariance);
   const PoseLinearisation L{result.R, result.d, result.d_basis};

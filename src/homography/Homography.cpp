@@ -113,13 +113,11 @@ std::string degeneracy(const Matrix2Xd& m_star, const Matrix2Xd& m) {
   return "";
 }
 
-std::optional<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix2Xd& m, std::string* why) {
+common::Result<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix2Xd& m) {
+  using common::Status;
+  using common::StatusCode;
   const Eigen::Index n = m_star.cols();
-  auto fail = [&](const std::string& w) -> std::optional<Matrix3d> {
-    if (why) *why = w;
-    return std::nullopt;
-  };
-  if (m.cols() != n || n < 4) return fail("needs at least 4 point pairs");
+  if (m.cols() != n || n < 4) return Status::failure(StatusCode::invalid_input, "needs at least 4 point pairs");
   // Hartley normalisation of both sets.
   auto normaliser = [](const Matrix2Xd& p) {
     const Eigen::Vector2d c = p.rowwise().mean();
@@ -142,20 +140,20 @@ std::optional<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(AtA);
   const auto& ev = eig.eigenvalues();
-  if (!(ev(1) > 1e-12 * ev(8))) return fail("the homography is not determined (degenerate points)");
+  if (!(ev(1) > 1e-12 * ev(8)))
+    return Status::failure(StatusCode::degenerate, "the homography is not determined (degenerate points)");
   const Eigen::Matrix<double, 9, 1> h = eig.eigenvectors().col(0);
   Matrix3d Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
   return Matrix3d(T.inverse() * Hn * Ts);
 }
 
-std::optional<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
-                                                 std::vector<bool>* inliers, std::string* why) {
+common::Result<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
+                                                  std::vector<bool>* inliers) {
+  using common::Status;
+  using common::StatusCode;
   const Eigen::Index n = m_star.cols();
-  if (m.cols() != n || n < 4) {
-    if (why) *why = "needs at least 4 point pairs";
-    return std::nullopt;
-  }
+  if (m.cols() != n || n < 4) return Status::failure(StatusCode::invalid_input, "needs at least 4 point pairs");
   std::vector<cv::Point2d> a, b;
   for (Eigen::Index i = 0; i < n; ++i) {
     a.emplace_back(m_star(0, i), m_star(1, i));
@@ -163,10 +161,7 @@ std::optional<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const 
   }
   cv::Mat mask;
   const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold, mask);
-  if (H.empty()) {
-    if (why) *why = "RANSAC found no homography";
-    return std::nullopt;
-  }
+  if (H.empty()) return Status::failure(StatusCode::degenerate, "RANSAC found no homography");
   Matrix2Xd ia(2, n), ib(2, n);
   Eigen::Index k = 0;
   if (inliers) inliers->assign(static_cast<std::size_t>(n), false);
@@ -177,7 +172,7 @@ std::optional<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const 
     ib.col(k) = m.col(i);
     ++k;
   }
-  return estimateHomography(ia.leftCols(k), ib.leftCols(k), why);
+  return estimateHomography(ia.leftCols(k), ib.leftCols(k));
 }
 
 Matrix3d normalise(const Matrix3d& H) {

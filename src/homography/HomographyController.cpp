@@ -33,8 +33,8 @@ servo::ControlStatus HomographyController::update(double /*t*/, const servo::Poi
                                 " measured points for " + std::to_string(m_star_.cols()));
   for (Eigen::Index i = 0; i < m_.cols(); ++i) m_.col(i) = intrinsics_.pixelToNormalized(meas.pixels.col(i));
   step_ = servo_.step(m_star_, m_);
-  if (!step_.ok) {
-    failure_ = step_.failure;
+  if (!step_.ok()) {
+    failure_ = step_.status.message;
     return servo::ControlStatus::failed;
   }
   const double w = options_.average_weight;

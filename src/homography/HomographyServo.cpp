@@ -73,11 +73,10 @@ std::pair<Solution, Solution> labelByContinuity(const std::vector<Solution>& all
 }
 
 ServoStep HomographyServo::step(const Matrix2Xd& m_star, const Matrix2Xd& m) {
-  std::string why;
-  const auto H = estimateHomography(m_star, m, &why);
+  const auto H = estimateHomography(m_star, m);
   if (!H) {
     ServoStep s;
-    s.failure = why;
+    s.status = H.status();
     ++k_;
     return s;
   }
@@ -141,7 +140,8 @@ bool HomographyServo::label(const std::vector<Solution>& all, const Matrix2Xd& m
   if (!has_previous_) {
     const std::vector<Solution> two = facingCandidates(all, m_star);
     if (two.size() != 2) {
-      out.failure = "the decomposition gave " + std::to_string(two.size()) + " distinct candidates (expected 2)";
+      out.status = common::Status::failure(common::StatusCode::degenerate, "the decomposition gave " +
+                                           std::to_string(two.size()) + " distinct candidates (expected 2)");
       return false;
     }
     out.a = two[0];
@@ -229,7 +229,7 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
   out.alpha_b = 2.0 - out.alpha_a;
   if (believed < 0) out.alpha_a = out.alpha_b = 1.0;
   out.v = cameraTwist(out.e, options_.lambda);
-  out.ok = true;
+  out.status = common::Status::success();
   return out;
 }
 

@@ -35,7 +35,7 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
                                              const std::vector<geometry::RelativePose>& candidates,
                                              std::vector<geometry::TwoViewBundleResult>& all) {
   geometry::TwoViewBundleResult best;
-  best.failure = "no candidate pose";
+  best.status = Status::failure(StatusCode::invalid_input, "no candidate pose");
   const Eigen::Index n = obs.s0.cols();
   for (const auto& c : candidates) {
     const Eigen::Vector3d d = c.d.normalized();
@@ -53,9 +53,9 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
     for (Eigen::Index i = 0; i < n; ++i)
       if (!good[static_cast<std::size_t>(i)]) b0.col(i) = r * obs.s0.col(i);
     geometry::TwoViewBundleResult res = geometry::refineTwoView(obs, c.R, d, b0);
-    if (res.ok) all.push_back(res);
-    if (res.ok && (!best.ok || res.final_cost < best.final_cost)) best = res;
-    if (!best.ok && !res.ok) best.failure = res.failure;
+    if (res.ok()) all.push_back(res);
+    if (res.ok() && (!best.ok() || res.final_cost < best.final_cost)) best = res;
+    if (!best.ok() && !res.ok()) best.status = res.status;
   }
   return best;
 }
@@ -87,7 +87,7 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
       for (const auto& r : e.rival_minima) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
       if (!known) e.rival_minima.push_back(m);
     }
-  if (!e.bundle.ok) return Status::failure(StatusCode::not_converged, "pose refinement failed: " + e.bundle.failure);
+  if (!e.bundle.ok()) return Status::failure(e.bundle.status.code, "pose refinement failed: " + e.bundle.status.message);
   e.pose.R = e.bundle.R;
   e.pose.d = e.bundle.d;
   return Status::success();
@@ -130,7 +130,7 @@ void intrinsicsHypotheses(const TwoViewEstimate& e, const TwoViewPlannerOptions&
       geometry::TwoViewBundleOptions o;
       o.compute_covariance = false;
       const geometry::TwoViewBundleResult r = geometry::refineTwoView(*obs, e.bundle.R, e.bundle.d, e.bundle.points, o);
-      if (!r.ok) continue;
+      if (!r.ok()) continue;
       SceneHypothesis h;
       h.points = r.points * scale;
       h.R_goal = r.R;
@@ -369,7 +369,7 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
                 u.confidence_sigma, u.confidence_sigma * ba.rotationSigma() * kDegPerRad, u.confidence_sigma,
                 u.confidence_sigma * ba.directionSigma() * kDegPerRad);
   out.uncertainty = sigmas;
-  if (!ba.ok || !ba.covariance_ok) {
+  if (!ba.ok() || !ba.covariance_ok) {
     out.status = declined("the images do not determine the relative pose (its covariance is singular)");
     return out;
   }

@@ -15,6 +15,9 @@
 
 namespace uvs::projective {
 
+using common::Status;
+using common::StatusCode;
+
 namespace {
 
 using RowMajor4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
@@ -215,10 +218,9 @@ struct Calibrator {
       XL.col(static_cast<Eigen::Index>(i)) = xl[i];
       XR.col(static_cast<Eigen::Index>(i)) = xr[i];
     }
-    std::string why;
-    const auto F = fundamentalMatrix(XL, XR, &why);
+    const auto F = fundamentalMatrix(XL, XR);
     if (!F) {
-      res.failure = "step 0 (stereo rig): " + why;
+      res.status = Status::failure(F.status().code, "step 0 (stereo rig): " + F.status().message);
       return false;
     }
     canonicalCameras(*F, model.P, model.Pp);
@@ -269,8 +271,11 @@ struct Calibrator {
     ceres::Solver::Summary summary;
     ceres::Solve(solverOptions(options), &hp, &summary);
     const double delta = static_cast<double>(stride) * (t.angles[1] - t.angles[0]);
-    const auto est = logRotation(Matrix4d(Eigen::Map<const RowMajor4>(h.data())), delta, &error);
-    if (!est) return false;
+    const auto est = logRotation(Matrix4d(Eigen::Map<const RowMajor4>(h.data())), delta);
+    if (!est) {
+      error = est.status().message;
+      return false;
+    }
     frame = frameToVector(est->frame);
     return true;
   }
@@ -329,7 +334,8 @@ struct Calibrator {
         }
       }
       if (!std::isfinite(best)) {
-        res.failure = "initial guess of joint " + std::to_string(j + 1) + ": " + (error.empty() ? "step 1 failed" : error);
+        res.status = Status::failure(StatusCode::degenerate, "initial guess of joint " + std::to_string(j + 1) + ": " +
+                                                                 (error.empty() ? "step 1 failed" : error));
         return false;
       }
       sum1_init += best_before * best_before * best_residuals;
@@ -402,7 +408,7 @@ struct Calibrator {
     if (step == 3) res.free_parameters = 10 * joints + 3 * static_cast<int>(markers);
     res.steps.push_back(sr);
     if (sr.converged) return true;
-    res.failure = sr.name + " did not converge: " + summary.message;
+    res.status = Status::failure(StatusCode::not_converged, sr.name + " did not converge: " + summary.message);
     return false;
   }
 
@@ -428,7 +434,7 @@ CalibrationResult calibrate(const CalibrationData& data, const CalibrationOption
   c.markersAtZero(model);
   for (int step = 2; step <= 3; ++step)
     if (!c.chainStep(step, model, frames, res)) return res;
-  res.ok = true;
+  res.status = Status::success();
   res.total_time_ms = Calibrator::msSince(t_start);
   return res;
 }

@@ -61,7 +61,8 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, doubl
   MetricUpgrade up;
   const int n = static_cast<int>(operators.size());
   if (n < 2) {
-    up.failure = "needs the operators of at least 2 joints (got " + std::to_string(n) + ")";
+    up.status = common::Status::failure(common::StatusCode::invalid_input,
+                                        "needs the operators of at least 2 joints (got " + std::to_string(n) + ")");
     return up;
   }
   // Ĥ Q + Q Ĥᵀ = 0: 10 equations per joint, linear in the 10 entries of Q.
@@ -85,7 +86,7 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, doubl
                   "the joint operators leave more than one invariant quadric (singular values %.3g and %.3g, gap %.3g "
                   "< %.3g): the trial motions do not determine the upgrade (one joint, or parallel axes only?)",
                   sv(9), sv(8), up.null_space_gap, min_gap);
-    up.failure = b;
+    up.status = common::Status::failure(common::StatusCode::degenerate, b);
     return up;
   }
   Eigen::Matrix4d Q = symmetricOf(svd.matrixV().col(9));
@@ -100,7 +101,8 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, doubl
   for (int k = 0; k < 4; ++k)
     if (k != zero) sign += lambda(k) > 0 ? 1 : -1;
   if (std::abs(sign) != 3) {
-    up.failure = "the invariant quadric is not of rank 3 with one sign (eigenvalues " + std::to_string(lambda(0)) + ", " +
+    up.status.code = common::StatusCode::degenerate;
+    up.status.message = "the invariant quadric is not of rank 3 with one sign (eigenvalues " + std::to_string(lambda(0)) + ", " +
                  std::to_string(lambda(1)) + ", " + std::to_string(lambda(2)) + ", " + std::to_string(lambda(3)) +
                  "): the operators do not determine the upgrade (parallel axes only?) or are not those of "
                  "Euclidean rotations";
@@ -123,7 +125,7 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, doubl
     up.axes.push_back(axisOf(T));
   }
   up.invariants = axisInvariants(up.axes);
-  up.ok = true;
+  up.status = common::Status::success();
   return up;
 }
 

@@ -33,12 +33,13 @@ Matrix4d whitening(const Eigen::Matrix4Xd& P) {
 
 }  // namespace
 
-std::optional<Eigen::Matrix3d> fundamentalMatrix(const Eigen::Matrix2Xd& x, const Eigen::Matrix2Xd& xp, std::string* why) {
+common::Result<Eigen::Matrix3d> fundamentalMatrix(const Eigen::Matrix2Xd& x, const Eigen::Matrix2Xd& xp) {
+  using common::Status;
+  using common::StatusCode;
   const Eigen::Index n = x.cols();
-  if (xp.cols() != n || n < 8) {
-    if (why) *why = "the 8-point fundamental matrix needs at least 8 correspondences (got " + std::to_string(n) + ")";
-    return std::nullopt;
-  }
+  if (xp.cols() != n || n < 8)
+    return Status::failure(StatusCode::invalid_input, "the 8-point fundamental matrix needs at least 8 correspondences (got " +
+                                                          std::to_string(n) + ")");
   const Eigen::Matrix3d T = hartley2D(x), Tp = hartley2D(xp);
   Eigen::MatrixXd A(n, 9);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -47,10 +48,8 @@ std::optional<Eigen::Matrix3d> fundamentalMatrix(const Eigen::Matrix2Xd& x, cons
       for (int c = 0; c < 3; ++c) A(i, 3 * r + c) = b(r) * a(c);
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  if (!(svd.singularValues()(7) > 1e-12 * svd.singularValues()(0))) {
-    if (why) *why = "the correspondences do not determine F (degenerate configuration)";
-    return std::nullopt;
-  }
+  if (!(svd.singularValues()(7) > 1e-12 * svd.singularValues()(0)))
+    return Status::failure(StatusCode::degenerate, "the correspondences do not determine F (degenerate configuration)");
   const Eigen::VectorXd f = svd.matrixV().col(8);
   Eigen::Matrix3d F;
   F << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
@@ -165,11 +164,8 @@ const Matrix4d& jordanGenerator() {
 
 Matrix4d operatorFromFrame(const Matrix4d& A) { return A * jordanGenerator() * A.inverse(); }
 
-std::optional<RotationEstimate> logRotation(const Matrix4d& H0, double theta_sign, std::string* why) {
-  auto fail = [&](const char* w) -> std::optional<RotationEstimate> {
-    if (why) *why = w;
-    return std::nullopt;
-  };
+common::Result<RotationEstimate> logRotation(const Matrix4d& H0, double theta_sign) {
+  auto fail = [](const char* w) { return common::Status::failure(common::StatusCode::degenerate, w); };
   const double det = H0.determinant();
   if (!(std::abs(det) > 0) || !std::isfinite(det)) return fail("the measured homography is singular");
   Matrix4d H = H0 / std::pow(std::abs(det), 0.25);

@@ -256,7 +256,8 @@ ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Ei
   }
   ImageInverseResult res;
   if (minima.empty()) {
-    res.failure = "no start gave finite predictions of the markers";
+    res.status = common::Status::failure(common::StatusCode::not_converged,
+                                         "no start gave finite predictions of the markers");
     return res;
   }
   double best = std::numeric_limits<double>::infinity();
@@ -274,8 +275,11 @@ ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Ei
     if ((g - q0).norm() < (res.q - q0).norm()) res.q = g;
   imageResiduals(model, ws, left, right, res.q, r, nullptr);
   res.rms_px = std::sqrt(r.squaredNorm() / double(2 * m));
-  res.ok = res.rms_px <= o.max_rms_px;
-  if (!res.ok) res.failure = "the images are not reachable by the model: best RMS " + std::to_string(res.rms_px) + " px";
+  res.status = res.rms_px <= o.max_rms_px
+                   ? common::Status::success()
+                   : common::Status::failure(common::StatusCode::infeasible,
+                                             "the images are not reachable by the model: best RMS " +
+                                                 std::to_string(res.rms_px) + " px");
   return res;
 }
 

@@ -27,7 +27,7 @@ TEST(PlanSimulation, DefaultScenarioIsFeasibleAndInsideTheImageInBothRuns) {
   const PlanOutcome& o = defaultOutcome();
   ASSERT_TRUE(o.ideal && o.real);
   for (const PlanRun* r : {&*o.ideal, &*o.real}) {
-    ASSERT_TRUE(r->ok) << r->label << ": " << r->failure;
+    ASSERT_TRUE(r->ok()) << r->label << ": " << r->failure;
     EXPECT_TRUE(r->decision.plan.feasible) << r->label << ": " << r->decision.plan.status;
     EXPECT_TRUE(r->unified_image_inside) << r->label;
     EXPECT_GT(r->decision.plan.certificate.G, 0.0);
@@ -110,7 +110,7 @@ TEST(PlanSimulation, PointsBehindTheDesiredCameraAreReported) {
   ASSERT_NO_THROW(sc.checkGeometry("test"));
   const PlanOutcome o = simulatePlan(sc, 1);
   EXPECT_FALSE(o.success());
-  EXPECT_FALSE(o.ideal->ok);
+  EXPECT_FALSE(o.ideal->ok());
   EXPECT_NE(o.ideal->failure.find("point 16 is behind a camera"), std::string::npos) << o.ideal->failure;
 }
 
@@ -199,7 +199,7 @@ TEST(PlanTruth, PlansUnsafeUnderTheUncertaintyAreDeclinedBeforeMoving) {
   for (int t = 0; t < 200 && declined < 0; ++t) {
     const PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, t));
     const PlanRun r = estimateAndPlan(sc, sc.seed);
-    if (r.ok && r.decision.plan.feasible && r.decision.declined() && r.decision.status.message.find("no path keeps") != std::string::npos) declined = t;
+    if (r.ok() && r.decision.plan.feasible && r.decision.declined() && r.decision.status.message.find("no path keeps") != std::string::npos) declined = t;
   }
   ASSERT_GE(declined, 0) << "no drawn set-up in 200 is unsafe under its uncertainty";
   PlanScenario sc = drawPlanTrial(base, uvs::study::trialSeed(1, declined));
@@ -220,7 +220,7 @@ TEST(PlanTruth, TheBundleAdjustmentLowersThePoseErrorOfTheDefaultScenario) {
   double linear = 0, refined = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const PlanRun r = preparePlanRun(sc, true, seed);
-    ASSERT_TRUE(r.ok) << r.failure;
+    ASSERT_TRUE(r.ok()) << r.failure;
     linear += r.linear_rotation_error_deg;
     refined += r.rotation_error_deg;
   }

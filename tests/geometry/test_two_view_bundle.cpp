@@ -59,7 +59,7 @@ TEST(TwoViewBundle, RecoversTheTruthWithoutNoiseFromAPerturbedStart) {
   const Eigen::Vector3d d0 = (sc.d + Eigen::Vector3d(0.05, -0.04, 0.03)).normalized();
   const Eigen::Matrix3Xd b0 = sc.b * 1.1;
   const TwoViewBundleResult r = refineTwoView(obs, R0, d0, b0);
-  ASSERT_TRUE(r.ok) << r.failure;
+  ASSERT_TRUE(r.ok()) << r.status.message;
   EXPECT_LT(rotationErrorDeg(r.R, sc.R), 1e-6);
   EXPECT_LT((r.d - sc.d).norm(), 1e-8);
   EXPECT_LT((r.points - sc.b).norm(), 1e-6);
@@ -88,7 +88,7 @@ TEST(TwoViewBundle, RotationSearchFindsTheBasinTheKnownStartsMiss) {
   // From that start the bundle adjustment reaches the truth.
   const Eigen::Matrix3Xd b0 = sc.b * 1.2;
   const TwoViewBundleResult r = refineTwoView(obs, starts.front().R, starts.front().d, b0);
-  ASSERT_TRUE(r.ok) << r.failure;
+  ASSERT_TRUE(r.ok()) << r.status.message;
   EXPECT_LT(rotationErrorDeg(r.R, sc.R), 1e-6);
   // Known starts at the truth: nothing competitive is left to offer (the default factor 3).
   for (const auto& s : rotationSearchStarts(obs.s0, obs.s1, {sc.R})) EXPECT_GT(rotationErrorDeg(s.R, sc.R), 20.0);
@@ -126,7 +126,7 @@ TEST(TwoViewBundle, LowersThePoseErrorOfTheLinearEstimateUnderNoise) {
       b0.col(i) = bi;
     }
     const TwoViewBundleResult r = refineTwoView(obs, pose->R, pose->d, b0);
-    if (!r.ok) continue;
+    if (!r.ok()) continue;
     linear += rotationErrorDeg(pose->R, sc.R);
     refined += rotationErrorDeg(r.R, sc.R);
     ++runs;
@@ -153,7 +153,7 @@ TEST(TwoViewBundle, CovarianceAgreesWithTheSpreadOfAMonteCarlo) {
     ASSERT_TRUE(lifted) << lifted.status().message;
     BearingObservations obs = *lifted;
     const TwoViewBundleResult r = refineTwoView(obs, sc.R, sc.d, sc.b);
-    if (!r.ok || !r.covariance_ok) continue;
+    if (!r.ok() || !r.covariance_ok) continue;
     // The error in the covariance's tangent space: R_true = exp([dθ]x) R, d_true ≈ normalise(d + B dd).
     const Eigen::AngleAxisd aa(Eigen::Matrix3d(sc.R * r.R.transpose()));
     Eigen::Matrix<double, 5, 1> e;
@@ -180,7 +180,7 @@ TEST(TwoViewBundle, BadInputIsRejected) {
   few.s1 = obs.s1.leftCols(4);
   few.W0.resize(4);
   few.W1.resize(4);
-  EXPECT_FALSE(refineTwoView(few, sc.R, sc.d, sc.b.leftCols(4)).ok);
+  EXPECT_FALSE(refineTwoView(few, sc.R, sc.d, sc.b.leftCols(4)).ok());
   EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1.leftCols(3), 0.5), std::invalid_argument);
   EXPECT_THROW(bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.0), std::invalid_argument);
   TwoViewBundleOptions bad;

@@ -299,7 +299,7 @@ Loop closedLoop(Mode mode, const Matrix3d& R0, const Vector3d& t0, const Vector3
     }
     const Scene sc = makeScene(R, t, n, 8, 9);
     const ServoStep st = servo.step(sc.m_star, sc.m);
-    if (!st.ok) break;
+    if (!st.ok()) break;
     e = st.e;
     vpColVector v(6);
     for (unsigned j = 0; j < 6; ++j) v[j] = sign * st.v(j);
@@ -378,7 +378,7 @@ TEST(Servo, LabelsFollowThePhysicalSolutionsAcrossIterations) {
     const Vector3d t = Vector3d(0.2, -0.1, 0.3) * (1.0 - 0.5 * s);
     const Scene sc = makeScene(R, t, n);
     const ServoStep st = servo.step(sc.m_star, sc.m);
-    ASSERT_TRUE(st.ok) << st.failure;
+    ASSERT_TRUE(st.ok()) << st.status.message;
     const Vector3d na = st.a.n;
     if (k == 0) na_first = na;
     const bool a_is_true = (na_first - n).norm() < 1e-6;
@@ -427,9 +427,8 @@ TEST(Estimation, RobustEstimateIgnoresOutliers) {
 TEST(Estimation, DltEqualsOpenCvAndRejectsDegenerateInput) {
   std::mt19937_64 rng(8);
   const Scene sc = randomScene(rng);
-  std::string why;
-  const auto H = estimateHomography(sc.m_star, sc.m, &why);
-  ASSERT_TRUE(H) << why;
+  const auto H = estimateHomography(sc.m_star, sc.m);
+  ASSERT_TRUE(H) << H.status().message;
   EXPECT_LT((normalise(*H) - normalise(homographyOf(sc.truth))).norm(), 1e-8);
   std::vector<cv::Point2d> a, b;
   for (Eigen::Index i = 0; i < sc.m.cols(); ++i) {

@@ -98,7 +98,7 @@ TEST(VisibilityEvidence, MarginSpreadAndTaskSigmaAgreeWithAMonteCarloOfNoisyImag
       m.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
     }
     const auto H = estimateHomography(ms, m);
-    ASSERT_TRUE(H.has_value());
+    ASSERT_TRUE(H.ok()) << H.status().message;
     const std::vector<Solution> all = decompose(normalise(*H));
     const Solution* best = &all.front();  // the candidate nearest the truth
     for (const Solution& c : all)
@@ -192,7 +192,7 @@ TEST(VisibilityEvidence, ASingleNoisyFlipNearTheCrossingDoesNotSwitchTheServo) {
     p = scene(R, t, n);
     const ServoStep sd = driver.step(p.m_star, p.m);
     const ServoStep so = ours.step(p.m_star, p.m), sp = paper.step(p.m_star, p.m);
-    ASSERT_TRUE(sd.ok && so.ok && sp.ok);
+    ASSERT_TRUE(sd.ok() && so.ok() && sp.ok());
     ASSERT_EQ(sp.believed_true, -1) << k;  // exact images, both visible: no decision yet
     const double z_lo = std::min(sd.margin_a.z, sd.margin_b.z), z_hi = std::max(sd.margin_a.z, sd.margin_b.z);
     constructed = z_lo > 0.3 && z_lo < 2.0 && z_hi > 6.0;
@@ -218,10 +218,10 @@ TEST(VisibilityEvidence, ASingleNoisyFlipNearTheCrossingDoesNotSwitchTheServo) {
     for (Eigen::Index j = 0; j < noisy.cols(); ++j) noisy.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
     HomographyServo pp = paper, uu = ours;
     const ServoStep sp = pp.step(p.m_star, noisy);
-    if (!sp.ok || sp.believed_true < 0) continue;
+    if (!sp.ok() || sp.believed_true < 0) continue;
     found = true;
     const ServoStep su = uu.step(p.m_star, noisy);
-    ASSERT_TRUE(su.ok);
+    ASSERT_TRUE(su.ok());
     EXPECT_EQ(su.believed_true, -1) << "one noisy image decided";
     EXPECT_GT(su.evidence_a + su.evidence_b, 0.0);  // the flip was seen, and weighed
     for (int k = 0; k < 5; ++k) {

@@ -21,7 +21,7 @@ struct Bench {
     sim::TrialSpec spec;
     spec.sigma_px = 0.0;  // an exact model, from images and joint readings only
     const projective::CalibrationResult res = projective::calibrate(sim::simulateTrials(sim::forwardOf(arm), rig, markers, spec, rng));
-    EXPECT_TRUE(res.ok) << res.failure;
+    EXPECT_TRUE(res.ok()) << res.status.message;
     model = res.model;
   }
 };

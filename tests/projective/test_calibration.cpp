@@ -69,7 +69,7 @@ TEST(Calibration, ThreeStepsReachTheNoiseFloorAndPredictHeldOutConfigurations) {
   TrialSpec spec;
   const CalibrationData data = simulateTrials(forwardOf(w.arm), w.rig, w.markers, spec, rng);
   const CalibrationResult res = calibrate(data);
-  ASSERT_TRUE(res.ok) << res.failure;
+  ASSERT_TRUE(res.ok()) << res.status.message;
   ASSERT_EQ(res.steps.size(), 3u);
   for (const StepReport& s : res.steps) {
     EXPECT_LE(s.final_rms_px, s.initial_rms_px + 1e-12) << s.name;
@@ -125,7 +125,7 @@ TEST(Calibration, AnotherSeedAndMarkerLayoutAlsoConverge) {
   spec.positions = 6;
   spec.step = 0.2;
   const CalibrationResult res = calibrate(simulateTrials(forwardOf(w.arm), w.rig, w.markers, spec, rng));
-  ASSERT_TRUE(res.ok) << res.failure;
+  ASSERT_TRUE(res.ok()) << res.status.message;
   const double floor = spec.sigma_px * std::sqrt(1.0 - static_cast<double>(res.free_parameters) / res.residual_coordinates);
   EXPECT_NEAR(res.steps[2].final_rms_px, floor, 0.2 * floor);
 }
@@ -195,7 +195,7 @@ TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
   sc.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
   for (std::uint64_t seed : {1u, 5u}) {
     const auto run = uvs::exp::runProjectiveCalibration(sc, seed);
-    ASSERT_TRUE(run.result.ok) << seed << ": " << run.result.failure;
+    ASSERT_TRUE(run.result.ok()) << seed << ": " << run.result.status.message;
     EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << seed;
     EXPECT_LT(run.heldout_rms_px, 1.0) << seed;
     EXPECT_EQ(run.heldout_configurations, sc.validation_configurations);
@@ -210,8 +210,8 @@ TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
   uvs::exp::ProjectiveCalibrationScenario few = sc;
   few.calibration.max_iterations = 1;
   const auto bad = uvs::exp::runProjectiveCalibration(few, 1);
-  EXPECT_FALSE(bad.result.ok);
-  EXPECT_NE(bad.result.failure.find("far above the noise floor"), std::string::npos) << bad.result.failure;
+  EXPECT_FALSE(bad.result.ok());
+  EXPECT_NE(bad.result.status.message.find("far above the noise floor"), std::string::npos) << bad.result.status.message;
   // The PUMA's trial motions would take the Viper's markers out of the images.
   uvs::exp::ProjectiveCalibrationScenario out = sc;
   out.trials = uvs::sim::TrialSpec{};
@@ -310,7 +310,7 @@ TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigura
     ASSERT_EQ(sc->trials.configurations, 24);
     const double sigma = sc->trials.sigma_px;
     const auto run = uvs::exp::runProjectiveCalibration(*sc, sc == &puma ? 1 : 4);
-    ASSERT_TRUE(run.result.ok) << run.result.failure;
+    ASSERT_TRUE(run.result.ok()) << run.result.status.message;
     EXPECT_EQ(run.data.configurations.size(), 24u);
     EXPECT_LT(run.heldout_rms_px, 1.5 * sigma) << sc->arm;
     EXPECT_LT(run.heldout_max_px, 5.0 * sigma) << sc->arm;
@@ -318,7 +318,7 @@ TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigura
     uvs::exp::ProjectiveCalibrationScenario sweeps = *sc;
     sweeps.trials.configurations = 0;
     const auto alone = uvs::exp::runProjectiveCalibration(sweeps, sc == &puma ? 1 : 4);
-    ASSERT_TRUE(alone.result.ok) << alone.result.failure;
+    ASSERT_TRUE(alone.result.ok()) << alone.result.status.message;
     EXPECT_GT(alone.heldout_max_px, 2.0 * run.heldout_max_px) << sc->arm;
   }
 }
@@ -333,8 +333,8 @@ TEST(MetricUpgrade, RecoversTheArmsAxisInvariantsAndRefusesUndeterminedOperators
   uvs::exp::ProjectiveCalibrationScenario exact;
   exact.trials.sigma_px = 0.0;
   const auto run = uvs::exp::runProjectiveCalibration(exact, 1);
-  ASSERT_TRUE(run.result.ok) << run.result.failure;
-  ASSERT_TRUE(run.upgrade.ok) << run.upgrade.failure;
+  ASSERT_TRUE(run.result.ok()) << run.result.status.message;
+  ASSERT_TRUE(run.upgrade.ok()) << run.upgrade.status.message;
   ASSERT_EQ(run.upgrade.invariants.angle_deg.size(), 5u);
   // The PUMA's truth, independently: consecutive axes at 90, 0, 90, 90, 90 deg; a2 = 431.8 mm the largest
   // distance, a3 = 20.3 mm between axes 3 and 4 (offset d3 = 150.05 mm is along an axis, not between).
@@ -358,7 +358,7 @@ TEST(MetricUpgrade, RecoversTheArmsAxisInvariantsAndRefusesUndeterminedOperators
   }
   // With the default noise (0.1 px): the angles within 1 deg, the distance ratios within 0.03.
   const auto noisy = uvs::exp::runProjectiveCalibration(uvs::exp::ProjectiveCalibrationScenario{}, 1);
-  ASSERT_TRUE(noisy.upgrade.ok) << noisy.upgrade.failure;
+  ASSERT_TRUE(noisy.upgrade.ok()) << noisy.upgrade.status.message;
   for (int i = 0; i < 5; ++i) {
     EXPECT_NEAR(noisy.upgrade.invariants.angle_deg[i], angles[i], 1.0) << i;
     EXPECT_NEAR(noisy.upgrade.invariants.distance_ratio[i], ratios[i], 0.03) << i;
@@ -366,11 +366,11 @@ TEST(MetricUpgrade, RecoversTheArmsAxisInvariantsAndRefusesUndeterminedOperators
   // Undetermined: one joint, or the two parallel joints 2 and 3 alone (planar motions keep more quadrics).
   const auto& H = run.result.model.operators;
   const uvs::projective::MetricUpgrade one = uvs::projective::metricUpgrade({H[0]});
-  EXPECT_FALSE(one.ok);
-  EXPECT_EQ(one.failure, "needs the operators of at least 2 joints (got 1)");
+  EXPECT_FALSE(one.ok());
+  EXPECT_EQ(one.status.message, "needs the operators of at least 2 joints (got 1)");
   const uvs::projective::MetricUpgrade parallel = uvs::projective::metricUpgrade({H[1], H[2]});
-  EXPECT_FALSE(parallel.ok);
-  EXPECT_NE(parallel.failure.find("do not determine the upgrade"), std::string::npos) << parallel.failure;
+  EXPECT_FALSE(parallel.ok());
+  EXPECT_NE(parallel.status.message.find("do not determine the upgrade"), std::string::npos) << parallel.status.message;
 }
 
 }  // namespace

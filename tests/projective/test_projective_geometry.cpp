@@ -49,9 +49,8 @@ Rig makeRig(std::mt19937_64& rng, int n = 20) {
 TEST(ProjectiveStereo, TriangulationReprojectsExactlyAndIsAProjectiveTransformOfTheTruth) {
   std::mt19937_64 rng(1);
   const Rig rig = makeRig(rng);
-  std::string why;
-  const auto F = fundamentalMatrix(rig.x0, rig.x1, &why);
-  ASSERT_TRUE(F) << why;
+  const auto F = fundamentalMatrix(rig.x0, rig.x1);
+  ASSERT_TRUE(F) << F.status().message;
   for (Eigen::Index i = 0; i < rig.X.cols(); ++i)
     EXPECT_NEAR(rig.x1.col(i).homogeneous().dot(*F * rig.x0.col(i).homogeneous()), 0.0, 1e-9);
   Matrix34 P, Pp;
@@ -74,7 +73,9 @@ TEST(ProjectiveStereo, TriangulationReprojectsExactlyAndIsAProjectiveTransformOf
     const Vector4d y = (*H * X.col(i)).normalized(), m = M.col(i).normalized();
     EXPECT_LT(std::min((y - m).norm(), (y + m).norm()), 1e-7) << i;
   }
-  EXPECT_FALSE(fundamentalMatrix(rig.x0.leftCols(7), rig.x1.leftCols(7), &why));
+  const auto seven = fundamentalMatrix(rig.x0.leftCols(7), rig.x1.leftCols(7));
+  EXPECT_FALSE(seven);
+  EXPECT_EQ(seven.status().code, uvs::common::StatusCode::invalid_input);
 }
 
 TEST(SpaceHomography, ExactFromFivePointsAndFromMore) {
@@ -128,9 +129,8 @@ TEST(ProjectiveRotation, LogRecoversAngleAndOperatorFromAScaledGroupElement) {
     const double theta = (trial % 2 ? -1.0 : 1.0) * (0.3 + 2.4 * std::abs(std::sin(trial + 1.0)));
     const double scale = (trial % 3 ? -1.0 : 1.0) * (0.2 + std::abs(n(rng)));
     const Matrix4d H = scale * expRotation(Hh, theta);
-    std::string why;
-    const auto est = logRotation(H, theta > 0 ? 1.0 : -1.0, &why);
-    ASSERT_TRUE(est) << why;
+    const auto est = logRotation(H, theta > 0 ? 1.0 : -1.0);
+    ASSERT_TRUE(est) << est.status().message;
     EXPECT_NEAR(est->theta, theta, 1e-8) << trial;
     EXPECT_LT((est->Hhat - Hh).norm(), 1e-7 * Hh.norm()) << trial;
     Matrix4d Hn = H / std::pow(std::abs(H.determinant()), 0.25);  // unit determinant ...
@@ -138,9 +138,9 @@ TEST(ProjectiveRotation, LogRecoversAngleAndOperatorFromAScaledGroupElement) {
     EXPECT_LT((expRotation(est->Hhat, est->theta) - Hn).norm(), 1e-6)
         << trial;
   }
-  std::string why;
-  EXPECT_FALSE(logRotation(expRotation(operatorFromFrame(Matrix4d::Identity()), 1e-3), 1.0, &why));
-  EXPECT_NE(why.find("ill-conditioned"), std::string::npos);
+  const auto small = logRotation(expRotation(operatorFromFrame(Matrix4d::Identity()), 1e-3), 1.0);
+  EXPECT_FALSE(small);
+  EXPECT_NE(small.status().message.find("ill-conditioned"), std::string::npos);
 }
 
 TEST(ProjectiveRotation, JointTwistNeedsTheMinusSignOfMethodsMd) {

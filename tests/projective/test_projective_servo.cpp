@@ -221,7 +221,7 @@ TEST(ImageInverseKinematics, RecoversTheConfigurationNearestTheReadingFromImages
     ImageInverseOptions o;
     o.seed = 5 + trial;
     const ImageInverseResult res = imageInverseKinematics(b.model, l, r, q0, qmin, qmax, o);
-    ASSERT_TRUE(res.ok) << res.failure;
+    ASSERT_TRUE(res.ok()) << res.status.message;
     EXPECT_LT(res.rms_px, 1e-5) << trial;
     EXPECT_GE(res.solutions, 1);
     // Every configuration it calls equally good gives the same images; the true one is the nearest to q0.
@@ -238,8 +238,8 @@ TEST(ImageInverseKinematics, ReportsImagesNoConfigurationExplainsAndBadInput) {
   r.row(1).array() += 40.0;  // no 3D points project there in both cameras
   r(0, 0) += 25.0;
   const ImageInverseResult res = imageInverseKinematics(b.model, l, r, q, lim.min, lim.max);
-  EXPECT_FALSE(res.ok);
-  EXPECT_NE(res.failure.find("not reachable by the model"), std::string::npos) << res.failure;
+  EXPECT_FALSE(res.ok());
+  EXPECT_NE(res.status.message.find("not reachable by the model"), std::string::npos) << res.status.message;
   EXPECT_THROW(imageInverseKinematics(b.model, l.leftCols(3), r, q, lim.min, lim.max), std::invalid_argument);
   EXPECT_THROW(imageInverseKinematics(b.model, l, r, q, lim.max, lim.min), std::invalid_argument);
   ImageInverseOptions bad;

@@ -191,7 +191,7 @@ TEST(ServoBaselines, PlannedGoalPathAvoidsTheDirectLawsLocalMinimum) {
   EXPECT_GT(direct.loops[0].final_tool_error_deg, 30.0);
   sc.goal_path = ProjectiveServoScenario::GoalPath::planned;
   const ProjectiveServoResult planned = runProjectiveServo(sc, bench().model);
-  ASSERT_TRUE(planned.planned_goal.ok) << planned.planned_goal.failure;
+  ASSERT_TRUE(planned.planned_goal.ok()) << planned.planned_goal.status.message;
   EXPECT_LT((planned.planned_goal.q - sc.goal).norm(), 1e-4);
   const ServoLoop& l = planned.loops[0];
   EXPECT_TRUE(l.converged) << l.stop_reason;

@@ -15,6 +15,8 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Status.h"
+
 #include <string>
 #include <vector>
 
@@ -49,8 +51,8 @@ struct TwoViewBundleOptions {
 };
 
 struct TwoViewBundleResult {
-  bool ok = false;
-  std::string failure;
+  common::Status status{common::StatusCode::not_converged, "not computed"};  ///< ok, or why there is no valid minimum (not_converged, invalid_input, degenerate)
+  bool ok() const { return status.ok(); }
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d d = Eigen::Vector3d::UnitX();
   Eigen::Matrix3Xd points;                 ///< frame 0, units of |d|

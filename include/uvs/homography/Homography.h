@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Status.h"
 #include "uvs/common/Types.h"
 
 #include <optional>
@@ -45,14 +46,15 @@ std::string degeneracy(const Matrix2Xd& m_star, const Matrix2Xd& m);
 
 /// Normalised DLT (Hartley scaling; the 9x9 normal equations of the 2n x 9
 /// system, accumulated without allocation, and their smallest eigenvector):
-/// H with m ∝ H m*. Returns nullopt (and *why) for degenerate input.
-std::optional<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix2Xd& m, std::string* why = nullptr);
+/// H with m ∝ H m*. A failed result says why: invalid_input (fewer than 4 pairs, sizes that disagree) or
+/// degenerate (the points do not determine H).
+common::Result<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix2Xd& m);
 
 /// Robust estimation for data with outliers: OpenCV's RANSAC (findHomography)
 /// with the given threshold in normalised units, then the DLT above on its
 /// inliers. `inliers` (optional) receives the inlier mask.
-std::optional<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
-                                                 std::vector<bool>* inliers = nullptr, std::string* why = nullptr);
+common::Result<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
+                                                  std::vector<bool>* inliers = nullptr);
 
 /// H divided by its middle singular value, with the sign that makes det > 0:
 /// the scale of R + t nᵀ (its middle singular value is 1; det = 1 + nᵀRᵀt > 0).

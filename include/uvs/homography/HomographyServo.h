@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "uvs/common/Status.h"
 #include "uvs/homography/Homography.h"
 #include "uvs/homography/VisibilityEvidence.h"
 
@@ -56,8 +57,8 @@ struct HomographyServoOptions {
 
 /// What one control iteration saw and did.
 struct ServoStep {
-  bool ok = false;
-  std::string failure;
+  common::Status status{common::StatusCode::not_converged, "not computed"};  ///< ok, or why the step gave no command
+  bool ok() const { return status.ok(); }
   Solution a, b;           ///< the two candidates, labelled by continuity across iterations
   bool a_visible = false, b_visible = false;
   int believed_true = -1;  ///< -1 undecided, 0 = a, 1 = b

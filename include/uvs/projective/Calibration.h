@@ -25,6 +25,8 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Status.h"
+
 #include <string>
 #include <vector>
 
@@ -79,8 +81,8 @@ struct StepReport {
 };
 
 struct CalibrationResult {
-  bool ok = false;
-  std::string failure;  ///< which step failed and why
+  common::Status status{common::StatusCode::not_converged, "not computed"};  ///< ok, or which step failed and why
+  bool ok() const { return status.ok(); }
   ProjectiveModel model;  ///< operators at zero, cameras, markers at zero
   double rig_rms_px = 0.0;  ///< reprojection RMS of the refined rig (step 0)
   std::vector<StepReport> steps;

@@ -25,6 +25,8 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Status.h"
+
 #include <string>
 #include <vector>
 
@@ -44,8 +46,8 @@ struct AxisInvariants {
 AxisInvariants axisInvariants(const std::vector<JointAxis>& axes);
 
 struct MetricUpgrade {
-  bool ok = false;
-  std::string failure;                 ///< why the operators do not determine the upgrade
+  common::Status status{common::StatusCode::not_converged, "not computed"};  ///< ok, or why the operators do not determine the upgrade
+  bool ok() const { return status.ok(); }
   Eigen::Matrix4d H = Eigen::Matrix4d::Identity();  ///< X_P = H X_E, up to a similarity of E
   std::vector<JointAxis> axes;         ///< in E
   AxisInvariants invariants;

@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Status.h"
+
 #include <optional>
 #include <string>
 
@@ -22,9 +24,8 @@ using Matrix4d = Eigen::Matrix4d;
 using Vector4d = Eigen::Vector4d;
 
 /// Normalised 8-point fundamental matrix from n >= 8 correspondences (2 x n
-/// pixels), rank 2 enforced. nullopt (and *why) for degenerate input.
-std::optional<Eigen::Matrix3d> fundamentalMatrix(const Eigen::Matrix2Xd& x, const Eigen::Matrix2Xd& xp,
-                                                 std::string* why = nullptr);
+/// pixels), rank 2 enforced. A failed result says why: invalid_input (fewer than 8) or degenerate.
+common::Result<Eigen::Matrix3d> fundamentalMatrix(const Eigen::Matrix2Xd& x, const Eigen::Matrix2Xd& xp);
 
 /// The canonical pair P = [I | 0], P' = [[e']x F | e'] of a rank-2 F.
 void canonicalCameras(const Eigen::Matrix3d& F, Matrix34& P, Matrix34& Pp);
@@ -64,6 +65,7 @@ struct RotationEstimate {
   Matrix4d Hhat;
   Matrix4d frame;  ///< A with Ĥ = A Ĵ A⁻¹
 };
-std::optional<RotationEstimate> logRotation(const Matrix4d& H, double theta_sign, std::string* why = nullptr);
+/// A failed result (degenerate) says why: a singular H, a motion too close to 0 or pi, no valid frame.
+common::Result<RotationEstimate> logRotation(const Matrix4d& H, double theta_sign);
 
 }  // namespace uvs::projective

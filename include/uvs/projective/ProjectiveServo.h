@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "uvs/common/Status.h"
+
 #include <cstdint>
 #include <string>
 
@@ -76,11 +78,11 @@ struct ImageInverseOptions {
   void validate() const;       ///< throws std::invalid_argument naming the field
 };
 struct ImageInverseResult {
-  bool ok = false;
+  common::Status status{common::StatusCode::not_converged, "not computed"};  ///< ok, or why no configuration shows the images
+  bool ok() const { return status.ok(); }
   Eigen::VectorXd q;
   double rms_px = 0.0;         ///< RMS over the markers of the 2D reprojection error, both cameras
   int solutions = 0;           ///< distinct minima within ambiguity_px of the best
-  std::string failure;
 };
 /// \throws std::invalid_argument on sizes that do not match the model or limits with min >= max.
 ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Eigen::Matrix2Xd& left,

@@ -63,9 +63,9 @@ nlohmann::json trackingJson(const TrackingOutcome& t) {
 
 nlohmann::json runJson(const PlanRun& r) {
   nlohmann::json j;
-  j["ok"] = r.ok;
+  j["ok"] = r.ok();
   j["failure"] = r.failure;
-  if (!r.ok) {
+  if (!r.ok()) {
     j["feasible"] = false;
     return j;
   }
@@ -95,7 +95,7 @@ nlohmann::json runJson(const PlanRun& r) {
       {"linear_translation_direction_error_deg", r.linear_translation_direction_error_deg},
       {"homography_rms_px", r.decision.estimate.pose.homography_rms_px},
       {"bundle_adjustment",
-       ba.ok ? nlohmann::json{{"initial_cost", ba.initial_cost},
+       ba.ok() ? nlohmann::json{{"initial_cost", ba.initial_cost},
                               {"final_cost", ba.final_cost},
                               {"residuals", ba.residuals},
                               {"covariance_ok", ba.covariance_ok},
@@ -248,9 +248,9 @@ void writeImageFigures(report::RunFolder& folder, const PlanScenario& sc, const 
     for (const PlanRun* r : runs) {
       std::string title = std::string(vp ? "virtual plane, " : "unified image (xi = ") +
                           (vp ? "" : fmt("%g), ", sc.camera.xi)) + r->label;
-      if (r->ok) title += vp ? (r->virtual_plane_inside ? ": inside" : ": leaves the image") : (r->unified_image_inside ? ": inside" : ": leaves the image");
-      f.panels.push_back(imagePanel(r->ok ? r->planned : std::vector<PlannedSample>{}, vp == 1, sc, title,
-                                    r->ok && r->decision.plan.feasible && vp == 0 ? &r->tracking : nullptr));
+      if (r->ok()) title += vp ? (r->virtual_plane_inside ? ": inside" : ": leaves the image") : (r->unified_image_inside ? ": inside" : ": leaves the image");
+      f.panels.push_back(imagePanel(r->ok() ? r->planned : std::vector<PlannedSample>{}, vp == 1, sc, title,
+                                    r->ok() && r->decision.plan.feasible && vp == 0 ? &r->tracking : nullptr));
     }
     report::savePng(f, folder.path(vp ? "virtual_plane_trajectories.png" : "unified_image_trajectories.png"));
   }
@@ -288,7 +288,7 @@ void writeCameraPath(report::RunFolder& folder, const PlanScenario& sc, const Pl
   for (unsigned r = 0; r < 3; ++r)
     for (unsigned c = 0; c < 3; ++c) R_true(r, c) = wMcd[r][c];
   scene.curves.push_back({{0.0, d_true.x()}, {0.0, d_true.y()}, {0.0, d_true.z()}, "straight path", "h|1"});
-  if (main->ok) {
+  if (main->ok()) {
     report::Curve3 planned{{}, {}, {}, "planned", "b-3"};
     for (const auto& s : main->planned) {
       const Eigen::Vector3d c = s.d * main->planning_scale;
@@ -312,7 +312,7 @@ void writeTrackingError(report::RunFolder& folder, const PlanScenario& sc, const
   report::Axes ea = report::lineAxes("image error against the planned trajectory", "t (s)", "RMS error (px)", true);
   ea.vertical_lines.push_back(sc.tracking.duration_s);
   for (const PlanRun* r : runs) {
-    if (!r->ok || !r->decision.plan.feasible) continue;
+    if (!r->ok() || !r->decision.plan.feasible) continue;
     report::Curve c;
     c.label = r->label;
     for (const auto& s : r->tracking.samples) {
@@ -338,7 +338,7 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
   if (o.ideal) runs.push_back(&*o.ideal);
   if (o.real) runs.push_back(&*o.real);
   for (const PlanRun* r : runs)
-    if (r->ok) writeRunCsvs(folder, *r, static_cast<int>(sc.points.size()));
+    if (r->ok()) writeRunCsvs(folder, *r, static_cast<int>(sc.points.size()));
   writeImageFigures(folder, sc, runs);
   writeCameraPath(folder, sc, o);
   writeTrackingError(folder, sc, runs);

@@ -315,7 +315,6 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   errors(estimate.pose.R, estimate.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
   run.decision.problem = planning::problemOf(estimate, constraintsOf(sc, model));
   run.decision.estimate = std::move(estimate);
-  run.ok = true;
   return run;
 }
 
@@ -323,7 +322,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
 // declined), and the planned path sampled for the figures.
 PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
   PlanRun run = prepare(sc, truth, real, rng);
-  if (!run.ok) return run;
+  if (!run.ok()) return run;
   const int n = static_cast<int>(truth.points.cols());
   const camera::UnifiedCamera& cam = truth.camera;
   const camera::UnifiedCamera model = run.decision.problem.camera;
@@ -343,7 +342,7 @@ PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& r
 PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rng, MediaStaging* media = nullptr,
                ImagingOutcome* record = nullptr) {
   PlanRun run = planOne(sc, truth, real, rng);
-  if (!run.ok || !run.decision.planned()) return run;
+  if (!run.ok() || !run.decision.planned()) return run;
   const camera::UnifiedCamera& model = run.decision.problem.camera;
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference = run.decision.reference(sc.tracking.duration_s);
@@ -381,7 +380,7 @@ std::string ConstraintViolation::describe() const {
 
 bool PlanOutcome::success() const {
   for (const auto* r : {&ideal, &real})
-    if (*r && !((*r)->ok && (*r)->decision.planned() && (*r)->tracking.converged &&
+    if (*r && !((*r)->ok() && (*r)->decision.planned() && (*r)->tracking.converged &&
                 (*r)->tracking.violations.empty()))
       return false;
   return ideal.has_value() || real.has_value();
@@ -430,7 +429,7 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
   if (sc.run_real) out.real = runOne(sc, truth, true, rng, media, &out.imaging);
 
   const PlanRun* base = out.ideal ? &*out.ideal : &*out.real;
-  if (base->ok) {
+  if (base->ok()) {
     if (sc.baseline_straight)
       out.baselines.straight = planning::certify(base->decision.problem,
                                                  planning::PolynomialPath(1, 1, base->decision.problem.R_goal, base->decision.problem.d_goal),

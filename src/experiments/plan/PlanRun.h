@@ -77,8 +77,9 @@ struct TrackingOutcome {
 /// the library's decision on them (planning/TwoViewPlanner.h), the truth's scores and the tracking.
 struct PlanRun {
   std::string label;
-  bool ok = false;            ///< the two images were measured and the library estimated the pose and scene
-  std::string failure;        ///< why not (the measurement, or the estimate's status)
+  std::string failure;        ///< why the run has no estimate (the measurement, or the estimate's status); empty if it has
+  /// The two images were measured and the library estimated the pose and the scene.
+  bool ok() const { return failure.empty(); }
   planning::TwoViewPlan decision;  ///< estimate, plan, hypotheses, certificate and status, as a user's program gets them
   double rotation_error_deg = 0.0;            ///< estimated vs true relative rotation (after the refinement)
   double translation_direction_error_deg = 0.0;

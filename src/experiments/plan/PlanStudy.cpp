@@ -74,7 +74,7 @@ bool geometryOk(const PlanScenario& s) {
 // The truth's verdict on one run.
 study::TrialRow classify(const PlanRun& r) {
   study::TrialRow row;
-  if (!r.ok) {
+  if (!r.ok()) {
     row.outcome = study::Outcome::declined;
     row.reason = "pose estimation";
     row.message = r.failure;
@@ -162,14 +162,14 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
         const Eigen::Vector3d g = centroid(s.points);
         const Eigen::Vector3d c1 = s.desired.position;
         const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
-        const bool moved = r.ok && r.decision.plan.feasible && !r.decision.declined();
+        const bool moved = r.ok() && r.decision.plan.feasible && !r.decision.declined();
         const auto& t = r.tracking;
         row.values = {angle,
                       (g - c1).norm() / g.norm(),
                       s.obstacles.front().radius,
-                      r.ok ? r.rotation_error_deg : kNaN,
-                      r.ok ? r.translation_direction_error_deg : kNaN,
-                      r.ok ? r.decision.plan.certificate.G : kNaN,
+                      r.ok() ? r.rotation_error_deg : kNaN,
+                      r.ok() ? r.translation_direction_error_deg : kNaN,
+                      r.ok() ? r.decision.plan.certificate.G : kNaN,
                       moved ? t.min_obstacle_clearance_m : kNaN,
                       moved ? t.min_image_margin_px : kNaN,
                       moved ? t.max_deviation_px : kNaN,
@@ -178,9 +178,9 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
                       r.decision.estimate.bundle.covariance_ok ? r.decision.estimate.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
                       std::isfinite(r.decision.certificate.clearance) ? r.decision.certificate.clearance : kNaN,
                       double(r.decision.replans),
-                      r.decision.estimate.bundle.ok ? r.decision.estimate.bundle.final_cost : kNaN,
+                      r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
                       double(r.decision.estimate.rival_minima.size()),
-                      r.ok ? r.linear_rotation_error_deg : kNaN};
+                      r.ok() ? r.linear_rotation_error_deg : kNaN};
         table.rows[slot] = std::move(row);
       },
       progress);

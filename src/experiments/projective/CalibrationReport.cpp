@@ -24,7 +24,7 @@ namespace {
 // Table 1, lower half: the upgraded invariants beside the simulated arm's.
 nlohmann::json upgradeJson(const ProjectiveCalibrationRun& run) {
   const auto& up = run.upgrade;
-  nlohmann::json j = {{"ok", up.ok}, {"failure", up.failure}, {"null_space_gap", up.null_space_gap},
+  nlohmann::json j = {{"ok", up.ok()}, {"failure", up.status.message}, {"null_space_gap", up.null_space_gap},
                       {"conic_residual", up.conic_residual}, {"non_euclidean", up.non_euclidean}};
   nlohmann::json pairs = nlohmann::json::array();
   const auto& tr = run.true_invariants;
@@ -32,7 +32,7 @@ nlohmann::json upgradeJson(const ProjectiveCalibrationRun& run) {
     nlohmann::json p = {{"axes", {i + 1, i + 2}},
                         {"true_angle_deg", tr.angle_deg[i]},
                         {"true_distance_ratio", tr.distance_ratio[i]}};
-    if (up.ok && i < up.invariants.angle_deg.size()) {
+    if (up.ok() && i < up.invariants.angle_deg.size()) {
       p["angle_deg"] = up.invariants.angle_deg[i];
       p["distance_ratio"] = up.invariants.distance_ratio[i];
     }
@@ -70,8 +70,8 @@ nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario&
   }
   return {{"scenario", sc.name},
           {"seed", sc.seed},
-          {"ok", res.ok},
-          {"failure", res.failure},
+          {"ok", res.ok()},
+          {"failure", res.status.message},
           {"table1", table},
           {"table1_columns",
            "fixed_3d_points_px: per-axis RMS after step 1 (each joint's operator refined alone, the markers held "
@@ -97,7 +97,7 @@ void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const
   report::RunFolder folder(out);
   folder.writeJson("summary.json", projectiveCalibrationSummary(sc, run));
   folder.writeJson("scenario.json", sc.toJson());
-  if (run.result.ok) folder.writeJson("model.json", projectiveModelToJson(run.result.model));
+  if (run.result.ok()) folder.writeJson("model.json", projectiveModelToJson(run.result.model));
   // Observations and final residuals.
   report::CsvTable csv({"joint", "position", "marker", "angle_rad", "u", "v", "u_right", "v_right", "res_u", "res_v",
                         "res_u_right", "res_v_right"});
@@ -106,10 +106,10 @@ void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const
     for (std::size_t k = 0; k < t.angles.size(); ++k) {
       Eigen::VectorXd q = t.q_start;
       q(t.joint) = t.angles[k];
-      if (run.result.ok) projective::forwardKinematics(run.result.model, ws, q);
+      if (run.result.ok()) projective::forwardKinematics(run.result.model, ws, q);
       for (Eigen::Index m = 0; m < t.left[k].cols(); ++m) {
         Eigen::Vector2d pl = Eigen::Vector2d::Constant(NAN), pr = pl;
-        if (run.result.ok) projective::predictMarker(run.result.model, ws, static_cast<int>(m), pl, pr);
+        if (run.result.ok()) projective::predictMarker(run.result.model, ws, static_cast<int>(m), pl, pr);
         csv.addRow({static_cast<double>(t.joint + 1), static_cast<double>(k), static_cast<double>(m + 1), t.angles[k],
                     t.left[k](0, m), t.left[k](1, m), t.right[k](0, m), t.right[k](1, m), t.left[k](0, m) - pl.x(),
                     t.left[k](1, m) - pl.y(), t.right[k](0, m) - pr.x(), t.right[k](1, m) - pr.y()});

@@ -52,17 +52,16 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
                                                                    run.result.residual_coordinates);
   // The simulation knows its noise: a final RMS far above the floor is a failed calibration (a local minimum
   // of the bundle adjustment), not a model.
-  if (run.result.ok && !run.result.steps.empty() &&
+  if (run.result.ok() && !run.result.steps.empty() &&
       run.result.steps.back().final_rms_px > 3.0 * run.noise_floor_px + 0.1) {
     char msg[200];
     std::snprintf(msg, sizeof msg,
                   "the final RMS %.3g px is far above the noise floor %.3g px: the bundle adjustment stopped in a "
                   "local minimum (try other trial motions)",
                   run.result.steps.back().final_rms_px, run.noise_floor_px);
-    run.result.ok = false;
-    run.result.failure = msg;
+    run.result.status = common::Status::failure(common::StatusCode::not_converged, msg);
   }
-  if (!run.result.ok) return run;
+  if (!run.result.ok()) return run;
   // Held-out configurations: noise-free truth against the calibrated model's prediction. Their own stream,
   // so that the held-out set does not depend on how many training images were drawn.
   Random held(seed ^ 0x9E3779B97F4A7C15ULL);

@@ -136,7 +136,7 @@ std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario
   io.seed = sc.seed;
   res.planned_goal = projective::imageInverseKinematics(model, goal.measured_left, goal.measured_right, sc.start,
                                                         st.limits.min, st.limits.max, io);
-  if (!res.planned_goal.ok) throw common::Declined("control.goal_path: planned: " + res.planned_goal.failure);
+  if (!res.planned_goal.ok()) throw common::Declined("control.goal_path: planned: " + res.planned_goal.status.message);
   const Vector6 q_goal = res.planned_goal.q;
   res.path_duration_s = arm::plannedPathDuration(sc.start, q_goal, sc.max_joint_speed, sc.path_duration_s);
   auto path = std::make_unique<arm::PlannedGoalPath>(model, sc.start, q_goal, res.path_duration_s);
