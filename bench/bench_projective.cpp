@@ -77,7 +77,7 @@ struct ArmState {
   uvs::sim::ArmWorld world;
   uvs::sim::Vector6 q;
   Eigen::Matrix2Xd l, r, gl, gr;
-  ArmState() : world(uvs::sim::ArmWorld::of("puma560", uvs::sim::plateMarkers(), 0.0)) {
+  ArmState() : world(uvs::sim::ArmWorld::of(uvs::sim::ArmKind::puma560, uvs::sim::plateMarkers(), 0.0)) {
     q << 0.3, -0.5, 0.4, 0.6, -0.4, 0.5;
     uvs::sim::markerPixels(world.arm, world.rig, world.markers, q, l, r);
     uvs::sim::markerPixels(world.arm, world.rig, world.markers, q + uvs::sim::Vector6::Constant(0.2), gl, gr);
@@ -107,7 +107,7 @@ void armProjective(benchmark::State& state) {
 void armMetric(benchmark::State& state) {
   const ArmState a;
   uvs::sim::MetricImageJacobian jac(
-      uvs::sim::miscalibratedModel("puma560", a.world.rig, a.world.markers, uvs::sim::Miscalibration{}, 1.0, 1));
+      uvs::sim::miscalibratedModel(uvs::sim::ArmKind::puma560, a.world.rig, a.world.markers, uvs::sim::Miscalibration{}, 1.0, 1));
   armIteration(state, jac);
 }
 

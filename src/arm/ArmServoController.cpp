@@ -33,14 +33,31 @@ double plannedPathDuration(const Vector6& q0, const Vector6& q_goal, double max_
   return std::max(2.0, 1.875 * (q_goal - q0).lpNorm<Eigen::Infinity>() / v);
 }
 
+void JointLimits::validate() const {
+  for (int j = 0; j < 6; ++j)
+    if (!(min(j) < max(j)))
+      throw std::invalid_argument("JointLimits: joint " + std::to_string(j + 1) + ": min must be < max");
+}
+
+void ArmServoSettings::validate() const {
+  law.validate();
+  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("ArmServoSettings::dt: must be finite and > 0");
+  if (!(max_time_s > 0)) throw std::invalid_argument("ArmServoSettings::max_time_s: must be > 0");
+  if (!(stop_px > 0)) throw std::invalid_argument("ArmServoSettings::stop_px: must be > 0");
+  if (!(diverged_px > stop_px)) throw std::invalid_argument("ArmServoSettings::diverged_px: must be > stop_px");
+  if (!(singular_condition > 1)) throw std::invalid_argument("ArmServoSettings::singular_condition: must be > 1");
+  if (!(stall_decrease >= 0 && stall_decrease < 1))
+    throw std::invalid_argument("ArmServoSettings::stall_decrease: must be in [0, 1)");
+  limits.validate();
+}
+
 ArmServoController::ArmServoController(ArmImageJacobian& jacobian, const ArmServoSettings& settings,
                                        const Eigen::Matrix2Xd& goal_left, const Eigen::Matrix2Xd& goal_right,
                                        ArmReference* reference)
     : jac_(jacobian), st_(settings), reference_(reference), q_min_(settings.limits.min), q_max_(settings.limits.max) {
-  st_.law.validate();
+  st_.validate();
   if (goal_left.cols() != goal_right.cols() || goal_left.cols() == 0)
     throw std::invalid_argument("ArmServoController: the goal images must hold the same markers");
-  if (!(st_.dt > 0)) throw std::invalid_argument("ArmServoController: dt must be > 0");
   stackFeatures(goal_left, goal_right, s_goal_);
   const Eigen::Index n = s_goal_.size();
   J_.resize(n, 6);

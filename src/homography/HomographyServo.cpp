@@ -24,7 +24,8 @@ void HomographyServoOptions::validate() const {
   if (!(lambda_f > 0) || !std::isfinite(lambda_f))
     throw std::invalid_argument("HomographyServoOptions: 'lambda_f' must be > 0");
   if (!(normal_prior.norm() > 0)) throw std::invalid_argument("HomographyServoOptions: 'normal_prior' must be non-zero");
-  if (!std::isfinite(detection.sigma)) throw std::invalid_argument("HomographyServoOptions: 'detection.sigma' must be finite");
+  if (detection.sigma && !(std::isfinite(*detection.sigma) && *detection.sigma >= 0))
+    throw std::invalid_argument("HomographyServoOptions: 'detection.sigma' must be finite and >= 0 (unset: estimated)");
   if (!(detection.threshold > 0) || !std::isfinite(detection.threshold))
     throw std::invalid_argument("HomographyServoOptions: 'detection.threshold' must be > 0");
   if (!(detection.drift >= 0) || !std::isfinite(detection.drift))
@@ -100,7 +101,7 @@ std::vector<Solution> facingCandidates(const std::vector<Solution>& all, const M
 }  // namespace
 
 double HomographyServo::noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m) {
-  if (options_.detection.sigma >= 0) return options_.detection.sigma;
+  if (options_.detection.sigma) return *options_.detection.sigma;
   const long dof = 2 * static_cast<long>(m_star.cols()) - 8;
   if (dof <= 0) return 0.0;  // four points: the homography fits exactly, nothing to estimate from
   for (Eigen::Index j = 0; j < m_star.cols(); ++j) {

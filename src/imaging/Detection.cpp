@@ -83,7 +83,14 @@ bool RecordedFrames::grab(vpImage<unsigned char>& I) {
 
 // --- vpDot2 tracking ----------------------------------------------------------
 
-DotTracker::DotTracker(DotTrackerOptions options) : options_(options) {}
+void DotTrackerOptions::validate() const {
+  if (!(merge_area_ratio > 1)) throw std::invalid_argument("DotTrackerOptions::merge_area_ratio: must be > 1");
+  if (!(merge_distance_px >= 0)) throw std::invalid_argument("DotTrackerOptions::merge_distance_px: must be >= 0");
+  if (!(size_precision >= 0 && size_precision <= 1))
+    throw std::invalid_argument("DotTrackerOptions::size_precision: must be in [0, 1]");
+}
+
+DotTracker::DotTracker(DotTrackerOptions options) : options_(options) { options_.validate(); }
 DotTracker::~DotTracker() = default;
 
 bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {

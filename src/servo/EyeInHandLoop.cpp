@@ -3,6 +3,9 @@
 #include <visp3/core/vpColVector.h>
 #include <visp3/robot/vpRobot.h>
 
+#include <cmath>
+#include <stdexcept>
+
 namespace uvs::servo {
 
 const char* toString(LoopStop stop) {
@@ -16,8 +19,15 @@ const char* toString(LoopStop stop) {
   return "unknown";
 }
 
+void EyeInHandLoopLimits::validate() const {
+  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("EyeInHandLoopLimits::dt: must be finite and > 0");
+  if (max_iterations < 1) throw std::invalid_argument("EyeInHandLoopLimits::max_iterations: must be >= 1");
+  if (!(max_time_s > 0)) throw std::invalid_argument("EyeInHandLoopLimits::max_time_s: must be > 0");
+}
+
 EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHandController& controller,
                                   const EyeInHandLoopLimits& limits, const EyeInHandObserver& observer) {
+  limits.validate();
   robot.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
   EyeInHandLoopEnd end;
   PointMeasurement measurement;

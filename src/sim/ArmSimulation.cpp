@@ -116,15 +116,20 @@ ArmForward viperForward(const std::array<double, 6>& errors) {
   };
 }
 
-[[noreturn]] void unknownArm(const std::string& name) {
-  throw std::invalid_argument("arm must be puma560 or viper850 (got \"" + name + "\")");
-}
 }  // namespace
 
-ArmForward armByName(const std::string& name) { return armWithLengthErrors(name, {}); }
+const char* toString(ArmKind kind) {
+  switch (kind) {
+    case ArmKind::puma560: return "puma560";
+    case ArmKind::viper850: return "viper850";
+  }
+  return "unknown";
+}
 
-ArmForward armWithLengthErrors(const std::string& name, const std::array<double, 6>& e) {
-  if (name == "puma560") {
+ArmForward armOf(ArmKind kind) { return armWithLengthErrors(kind, {}); }
+
+ArmForward armWithLengthErrors(ArmKind kind, const std::array<double, 6>& e) {
+  if (kind == ArmKind::puma560) {
     DhArm arm = DhArm::puma560();
     arm.a[1] *= 1 + e[0];
     arm.a[2] *= 1 + e[1];
@@ -132,32 +137,30 @@ ArmForward armWithLengthErrors(const std::string& name, const std::array<double,
     arm.d[3] *= 1 + e[3];
     return forwardOf(arm);
   }
-  if (name == "viper850") return viperForward(e);
-  unknownArm(name);
+  return viperForward(e);
 }
 
-TrialSpec defaultTrials(const std::string& arm) {
+TrialSpec defaultTrials(ArmKind arm) {
   TrialSpec t;
-  if (arm == "puma560") return t;
-  if (arm == "viper850") {
+  if (arm == ArmKind::puma560) return t;
+  {
     t.base_q << -30, -30, -25, -30, -30, -30;
     t.base_q *= EIGEN_PI / 180;
     t.step = 10 * EIGEN_PI / 180;
     return t;
   }
-  unknownArm(arm);
 }
 
-JointLimits jointLimitsByName(const std::string& name) {
+JointLimits jointLimitsOf(ArmKind kind) {
   JointLimits l;
-  if (name == "puma560") {
+  if (kind == ArmKind::puma560) {
     l.min << -160, -45, -225, -110, -100, -266;
     l.max << 160, 225, 45, 170, 100, 266;
     l.min *= EIGEN_PI / 180;
     l.max *= EIGEN_PI / 180;
     return l;
   }
-  if (name == "viper850") {
+  {
     const vpViper850 robot;
     const vpColVector lo = robot.getJointMin(), hi = robot.getJointMax();
     for (unsigned i = 0; i < 6; ++i) {
@@ -166,7 +169,6 @@ JointLimits jointLimitsByName(const std::string& name) {
     }
     return l;
   }
-  unknownArm(name);
 }
 
 bool markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,

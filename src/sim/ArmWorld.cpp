@@ -30,7 +30,7 @@ void Miscalibration::validate() const {
   check(rig_translation_m, 1, "rig_translation_m");
 }
 
-MetricArmModel miscalibratedModel(const std::string& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+MetricArmModel miscalibratedModel(ArmKind arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                   const Miscalibration& mc, double level, std::uint64_t pattern_seed) {
   mc.validate();
   if (!(level >= 0)) throw std::invalid_argument("miscalibratedModel: the level must be >= 0");
@@ -59,9 +59,9 @@ MetricArmModel miscalibratedModel(const std::string& arm, const camera::StereoRi
   return out;
 }
 
-ArmWorld ArmWorld::of(const std::string& name, std::vector<Eigen::Vector3d> markers, double sigma_px) {
+ArmWorld ArmWorld::of(ArmKind name, std::vector<Eigen::Vector3d> markers, double sigma_px) {
   ArmWorld w;
-  w.arm = armByName(name);
+  w.arm = armOf(name);
   w.rig = rigFacingFlange(w.arm);
   w.markers = std::move(markers);
   w.sigma_px = sigma_px;

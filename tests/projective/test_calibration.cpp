@@ -190,8 +190,8 @@ namespace {
 // of these seeds ended step 1 in a wrong basin (joint 3 at 138 px) and the run reported a model anyway.
 TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
   uvs::exp::ProjectiveCalibrationScenario sc;
-  sc.arm = "viper850";
-  sc.trials = uvs::sim::defaultTrials("viper850");
+  sc.arm = uvs::sim::ArmKind::viper850;
+  sc.trials = uvs::sim::defaultTrials(uvs::sim::ArmKind::viper850);
   sc.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
   for (std::uint64_t seed : {1u, 5u}) {
     const auto run = uvs::exp::runProjectiveCalibration(sc, seed);
@@ -302,8 +302,8 @@ namespace {
 TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigurations) {
   uvs::exp::ProjectiveCalibrationScenario puma;
   uvs::exp::ProjectiveCalibrationScenario viper;
-  viper.arm = "viper850";
-  viper.trials = uvs::sim::defaultTrials("viper850");
+  viper.arm = uvs::sim::ArmKind::viper850;
+  viper.trials = uvs::sim::defaultTrials(uvs::sim::ArmKind::viper850);
   viper.trials.sigma_px = 0.2;
   viper.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
   for (auto* sc : {&puma, &viper}) {

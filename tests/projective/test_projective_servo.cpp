@@ -204,7 +204,7 @@ TEST(ProjectiveServo, NullSpaceTaskCentresTheJointsWithoutMovingTheImage) {
 
 TEST(ImageInverseKinematics, RecoversTheConfigurationNearestTheReadingFromImagesAlone) {
   const Bench& b = bench();
-  const uvs::arm::JointLimits lim = uvs::sim::jointLimitsByName("puma560");
+  const uvs::arm::JointLimits lim = uvs::sim::jointLimitsOf(uvs::sim::ArmKind::puma560);
   const Eigen::VectorXd qmin = lim.min, qmax = lim.max;
   Random rng(21);
   for (int trial = 0; trial < 5; ++trial) {
@@ -231,7 +231,7 @@ TEST(ImageInverseKinematics, RecoversTheConfigurationNearestTheReadingFromImages
 
 TEST(ImageInverseKinematics, ReportsImagesNoConfigurationExplainsAndBadInput) {
   const Bench& b = bench();
-  const uvs::arm::JointLimits lim = uvs::sim::jointLimitsByName("puma560");
+  const uvs::arm::JointLimits lim = uvs::sim::jointLimitsOf(uvs::sim::ArmKind::puma560);
   Vector6 q = Vector6::Constant(0.2);
   Eigen::Matrix2Xd l, r;
   markerPixels(forwardOf(b.arm), b.rig, b.markers, q, l, r);

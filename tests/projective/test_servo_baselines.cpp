@@ -23,9 +23,9 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
   const auto& b = bench();
   // Level 0: the believed model is the truth, so the IBVS Jacobian is d(pixels)/dq exactly.
-  const MetricArmModel truth = miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 0.0, 7);
+  const MetricArmModel truth = miscalibratedModel(ArmKind::puma560, b.rig, b.markers, Miscalibration{}, 0.0, 7);
   MetricImageJacobian jac(truth);
-  const ArmForward arm = armByName("puma560");
+  const ArmForward arm = armOf(ArmKind::puma560);
   Random rng(8);
   for (int trial = 0; trial < 10; ++trial) {
     Vector6 q;
@@ -50,7 +50,7 @@ TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
     }
   }
   // A miscalibrated model gives another Jacobian, by about the size of its errors.
-  MetricImageJacobian wrong(miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 1.0, 7));
+  MetricImageJacobian wrong(miscalibratedModel(ArmKind::puma560, b.rig, b.markers, Miscalibration{}, 1.0, 7));
   Vector6 q = Vector6::Constant(0.2);
   Eigen::Matrix2Xd l, r;
   markerPixels(arm, b.rig, b.markers, q, l, r);
@@ -64,22 +64,29 @@ TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
 
 TEST(MiscalibratedModel, ScalesOnePatternAndChecksItsInput) {
   const auto& b = bench();
-  const MetricArmModel a = miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 1.0, 3);
-  const MetricArmModel c = miscalibratedModel("puma560", b.rig, b.markers, Miscalibration{}, 2.0, 3);
+  const MetricArmModel a = miscalibratedModel(ArmKind::puma560, b.rig, b.markers, Miscalibration{}, 1.0, 3);
+  const MetricArmModel c = miscalibratedModel(ArmKind::puma560, b.rig, b.markers, Miscalibration{}, 2.0, 3);
   const double e1 = a.rig.left.K(0, 0) / b.rig.left.K(0, 0) - 1, e2 = c.rig.left.K(0, 0) / b.rig.left.K(0, 0) - 1;
   EXPECT_NEAR(std::abs(e1), 0.05, 1e-12);
   EXPECT_NEAR(e2, 2 * e1, 1e-12);  // the same sign, twice the size
   Miscalibration bad;
   bad.intrinsics = -0.1;
-  EXPECT_THROW(miscalibratedModel("puma560", b.rig, b.markers, bad, 1.0, 3), std::invalid_argument);
-  EXPECT_THROW(miscalibratedModel("kuka", b.rig, b.markers, Miscalibration{}, 1.0, 3), std::invalid_argument);
+  EXPECT_THROW(miscalibratedModel(ArmKind::puma560, b.rig, b.markers, bad, 1.0, 3), std::invalid_argument);
+  // An arm the simulation does not know is refused where a name can be wrong: the scenario file.
+  try {
+    ProjectiveServoScenario::fromJson(nlohmann::json::parse(R"({"arm": "kuka"})"), "s.json");
+    FAIL() << "arm: kuka accepted";
+  } catch (const uvs::common::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("arm"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("viper850"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ArmWithLengthErrors, ScalesTheLinksOfBothArms) {
   Vector6 q;
   q << 0.2, -0.4, 0.3, 0.5, 0.6, -0.2;
-  for (const char* name : {"puma560", "viper850"}) {
-    const Eigen::Matrix4d T = armByName(name)(q), T0 = armWithLengthErrors(name, {})(q);
+  for (const ArmKind name : {ArmKind::puma560, ArmKind::viper850}) {
+    const Eigen::Matrix4d T = armOf(name)(q), T0 = armWithLengthErrors(name, {})(q);
     EXPECT_LT((T - T0).norm(), 1e-15) << name;
     const Eigen::Matrix4d T1 = armWithLengthErrors(name, {0.05, 0.05, 0.05, 0.05, 0.05, 0.05})(q);
     // Longer links put the flange farther out, by a few percent of its reach; the joints' rotations stay.
@@ -349,7 +356,7 @@ TEST(ProjectiveServoScenario, RoundTripsAndNamesEachBadKey) {
             std::string::npos);
   // The Viper's limits come from ViSP and are applied when the arm changes.
   const auto v = ProjectiveServoScenario::fromJson(nlohmann::json::parse(R"({"arm": "viper850", "start_deg": [0, 0, 0, 0, 10, 0], "goal_deg": [5, 5, 5, 5, 20, 5]})"), "v");
-  EXPECT_NEAR(v.limits().max(0), jointLimitsByName("viper850").max(0), 1e-12);
+  EXPECT_NEAR(v.limits().max(0), jointLimitsOf(ArmKind::viper850).max(0), 1e-12);
   EXPECT_EQ(errorOf(R"({"sweep": []})").rfind("s.json: sweep: unknown key", 0), 0u);
   EXPECT_EQ(errorOf(R"({"baselines": {"metric_ibvs": {"sweep": []}}})"), "no error");
 }

@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 
+#include <limits>
+
 #include <functional>
 
 namespace uvs::arm {
@@ -22,9 +24,13 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 using ArmForward = std::function<Eigen::Matrix4d(const Vector6&)>;
 
 /// Joint ranges (rad).
+/// Joint ranges (rad); the default is none (every joint unbounded).
 struct JointLimits {
-  Vector6 min, max;
+  Vector6 min = Vector6::Constant(-std::numeric_limits<double>::infinity());
+  Vector6 max = Vector6::Constant(std::numeric_limits<double>::infinity());
   bool contains(const Vector6& q) const { return (q.array() >= min.array()).all() && (q.array() <= max.array()).all(); }
+  /// \throws std::invalid_argument naming the joint whose range is empty or NaN.
+  void validate() const;
 };
 
 class JointVelocityArm {

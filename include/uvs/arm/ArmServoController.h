@@ -50,6 +50,7 @@ class PlannedGoalPath final : public ArmReference {
  public:
   /// `model` must outlive the path; duration_s > 0.
   PlannedGoalPath(const projective::ProjectiveModel& model, const Vector6& q0, const Vector6& q_goal, double duration_s);
+  PlannedGoalPath(const projective::ProjectiveModel&&, const Vector6&, const Vector6&, double) = delete;
   bool at(double t, Eigen::VectorXd& s_ref, Eigen::VectorXd& dq_ff) override;
   double duration() const { return T_; }
 
@@ -73,6 +74,8 @@ struct ArmServoSettings {
   double singular_condition = 1e3;  ///< periods with cond(J) above this (or rank < 6) count as singular
   double stall_decrease = 0.1;
   JointLimits limits;
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
 };
 
 /// Why an arm loop stopped (none: it goes on).

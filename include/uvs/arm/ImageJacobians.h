@@ -43,7 +43,9 @@ class ArmImageJacobian {
 class ProjectiveImageJacobian final : public ArmImageJacobian {
  public:
   /// `model` must outlive the Jacobian.
+  /// `model` must outlive the Jacobian (a temporary is refused at compile time).
   explicit ProjectiveImageJacobian(const projective::ProjectiveModel& model) : model_(model), ws_(model) {}
+  explicit ProjectiveImageJacobian(const projective::ProjectiveModel&&) = delete;
   bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
 
  private:

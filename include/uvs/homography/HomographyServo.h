@@ -26,6 +26,7 @@
 
 #include <visp3/visual_features/vpBasicFeature.h>
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,7 +47,8 @@ struct HomographyServoOptions {
   double lambda_f = 0.25;  ///< switching rate of eq. 31 (per iteration)
   Vector3d normal_prior = Vector3d::UnitZ();  ///< oracle mode: the plane normal in F*
   struct Detection {
-    double sigma = -1;        ///< pixel noise per normalised coordinate (px / focal); < 0: estimated
+    /// Pixel noise per normalised coordinate (px / focal, >= 0); unset: estimated from the homography's residual.
+    std::optional<double> sigma;
     double threshold = 5.0;   ///< CUSUM decision threshold h
     double drift = 0.5;       ///< CUSUM drift k
     bool revise = true;       ///< revise a decision that later evidence contradicts

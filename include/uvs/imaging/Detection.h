@@ -94,6 +94,8 @@ struct DotTrackerOptions {
   bool any_shape = true;
   /// vpDot2's size precision in [0, 1] (its default 0.65; 0 = no size test between frames).
   double size_precision = 0.2;
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
 };
 
 /// Bright or dark dots tracked by ViSP's vpDot2 (centroid of the connected blob of the dot's gray levels).
@@ -175,7 +177,7 @@ class ImagePointSource final : public servo::PointSource {
  private:
   FrameSource& frames_;
   FeatureDetector& detector_;
-  const camera::DistortedCamera& camera_;
+  camera::DistortedCamera camera_;
   Eigen::Matrix2Xd expected_, detected_;
   vpImage<unsigned char> image_;
   std::function<void(const FrameView&)> observer_;

@@ -21,6 +21,8 @@ class PlannedImageReference final : public servo::ImageReference {
   /// L⁺ ds*/dt commands the velocity the plan assumes.
   PlannedImageReference(const PlanningProblem& problem, const PolynomialPath& path, double duration_s,
                         double metres_per_unit = 1.0);
+  PlannedImageReference(const PlanningProblem&&, const PolynomialPath&, double, double = 1.0) = delete;
+  PlannedImageReference(const PlanningProblem&, const PolynomialPath&&, double, double = 1.0) = delete;
   int points() const override { return static_cast<int>(problem_.points.cols()); }
   void at(double t, servo::ImageReferenceSample& out) const override;
   double endTime() const override { return duration_; }

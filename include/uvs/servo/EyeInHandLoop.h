@@ -77,6 +77,8 @@ struct EyeInHandLoopLimits {
   double dt = 0.04;  ///< control period (s): t = k dt at period k
   int max_iterations = std::numeric_limits<int>::max();           ///< stop at period k >= this
   double max_time_s = std::numeric_limits<double>::infinity();  ///< stop at t >= this
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
 };
 
 /// One period as the observer sees it, before the command is sent.

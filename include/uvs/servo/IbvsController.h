@@ -56,8 +56,10 @@ struct IbvsControllerOptions {
 /// The unified IBVS controller. Work space is allocated at construction: update() does not allocate.
 class IbvsController final : public EyeInHandController {
  public:
-  /// `model` and `reference` must outlive the controller. \throws std::invalid_argument for bad options.
+  /// The camera model is copied; `reference` must outlive the controller (a temporary is refused at compile
+  /// time). \throws std::invalid_argument for bad options.
   IbvsController(const camera::UnifiedCamera& model, const ImageReference& reference, const IbvsControllerOptions& options);
+  IbvsController(const camera::UnifiedCamera&, const ImageReference&&, const IbvsControllerOptions&) = delete;
   ControlStatus update(double t, const PointMeasurement& measurement, common::Vector6d& v) override;
   const std::string& failure() const override { return failure_; }
 
@@ -72,7 +74,7 @@ class IbvsController final : public EyeInHandController {
   int failedPoint() const { return failed_point_; }
 
  private:
-  const camera::UnifiedCamera& model_;
+  camera::UnifiedCamera model_;
   const ImageReference& reference_;
   IbvsControllerOptions options_;
   IbvsLaw law_;

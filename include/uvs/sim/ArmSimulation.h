@@ -38,18 +38,22 @@ struct DhArm {
 using arm::ArmForward;
 using arm::JointLimits;
 
-/// "puma560" (DhArm::puma560) or "viper850" (ViSP's vpViper850 kinematics, fMe).
-/// \throws std::invalid_argument for another name.
-ArmForward armByName(const std::string& name);
+/// The six-axis arms the simulation knows: the PUMA 560 (DhArm::puma560) and ViSP's Viper 850 (vpViper850's
+/// kinematics, fMe).
+enum class ArmKind { puma560, viper850 };
+const char* toString(ArmKind kind);  ///< "puma560", "viper850"
+
+/// The arm's forward kinematics.
+ArmForward armOf(ArmKind kind);
 
 /// The same arm with relative errors on its link lengths, as a classical controller would believe it:
 /// puma560 scales (a2, a3, d3, d4) by 1 + errors[0..3] (errors[4], [5] unused), viper850 scales
-/// (a1, d1, a2, a3, d4, d6) by 1 + errors[0..5]. \throws std::invalid_argument for another name.
-ArmForward armWithLengthErrors(const std::string& name, const std::array<double, 6>& errors);
+/// (a1, d1, a2, a3, d4, d6) by 1 + errors[0..5].
+ArmForward armWithLengthErrors(ArmKind kind, const std::array<double, 6>& errors);
 
 /// Mechanical joint ranges (rad): puma560 as in Corke's Robotics Toolbox (mdl_puma560), viper850 from
-/// vpViper850. \throws std::invalid_argument for another name.
-JointLimits jointLimitsByName(const std::string& name);
+/// vpViper850.
+JointLimits jointLimitsOf(ArmKind kind);
 
 /// Two cameras 1.6 m in front of the PUMA's workspace, 0.5 m apart, converging on `target`, different
 /// intrinsics.
@@ -78,7 +82,7 @@ struct TrialSpec {
 /// rigLookingAt(the flange at q = 0): the PUMA's base_q above, the Viper's sweeps centred on
 /// q = 0 (-30 deg, 10 deg steps; joint 3 starts at -25 deg, inside its -29 deg limit).
 /// \throws std::invalid_argument for another arm.
-TrialSpec defaultTrials(const std::string& arm);
+TrialSpec defaultTrials(ArmKind arm);
 projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::StereoRig& rig,
                                            const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
 /// Noise-free pixels of every marker at q, in both cameras (2 x m each). A marker behind a camera gets

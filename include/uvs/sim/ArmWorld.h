@@ -40,7 +40,7 @@ struct Miscalibration {
 
 /// The true arm, rig and markers with errors `level` x the magnitudes of `m`. The signs and
 /// directions are drawn once from `pattern_seed`, so that the levels of a sweep scale one pattern.
-MetricArmModel miscalibratedModel(const std::string& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+MetricArmModel miscalibratedModel(ArmKind arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                                   const Miscalibration& m, double level, std::uint64_t pattern_seed);
 
 /// The simulated world of one closed loop: the true arm and rig, the markers, and the noise.
@@ -50,7 +50,7 @@ struct ArmWorld {
   std::vector<Eigen::Vector3d> markers;
   double sigma_px = 0.0;
   /// armByName(arm), its rigFacingFlange, the markers and the noise. \throws for an unknown arm.
-  static ArmWorld of(const std::string& arm, std::vector<Eigen::Vector3d> markers, double sigma_px);
+  static ArmWorld of(ArmKind arm, std::vector<Eigen::Vector3d> markers, double sigma_px);
   /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate). False when
   /// a marker is behind a camera or outside its image (the features are lost).
   bool observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right, Eigen::Matrix2Xd& left_meas,

@@ -38,7 +38,7 @@ class ProjectedPointSource final : public servo::PointSource {
   void updateTruth();
 
  private:
-  const camera::UnifiedCamera& camera_;
+  camera::UnifiedCamera camera_;
   const Eigen::Matrix3Xd& points_;
   const vpSimulatorCamera& robot_;
   PixelNoise noise_;

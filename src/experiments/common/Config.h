@@ -1,5 +1,5 @@
 #pragma once
-/// \file CommonConfig.h
+/// \file Config.h
 /// Scenario pieces shared by the simulations: camera, camera poses, noise.
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -13,10 +13,15 @@
 
 #include "uvs/camera/DistortedCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
+#include "uvs/sim/ArmSimulation.h"
 #include "uvs/sim/Random.h"
 #include "uvs/io/ScenarioReader.h"
 
 namespace uvs::exp {
+
+/// The `arm` key of the arm experiments.
+inline constexpr io::NamedValue<sim::ArmKind> kArms[] = {{"puma560", sim::ArmKind::puma560},
+                                                         {"viper850", sim::ArmKind::viper850}};
 
 /// Keys: px, py, u0, v0 (pixels), xi, width, height (pixels); a real lens: skew (pixels),
 /// distortion {k1, k2, p1, p2} (radial-tangential on the normalised unified coordinates); or

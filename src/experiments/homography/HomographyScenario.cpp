@@ -158,7 +158,7 @@ homography::HomographyControllerOptions HomographyScenario::controllerOptions(ho
   o.servo.mode = m;
   o.servo.lambda = gain;
   o.servo.lambda_f = lambda_f;
-  o.servo.detection.sigma = detection_noise_px < 0 ? -1.0 : detection_noise_px / estimated.px;
+  if (detection_noise_px >= 0) o.servo.detection.sigma = detection_noise_px / estimated.px;  // else estimated
   o.servo.detection.threshold = detection_threshold;
   o.servo.detection.drift = detection_drift;
   o.servo.detection.revise = detection_revise;

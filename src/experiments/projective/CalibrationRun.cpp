@@ -28,7 +28,7 @@ std::vector<Eigen::Matrix4d> jointTwistsAtZero(const ArmForward& arm) {
 }  // namespace
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& sc, std::uint64_t seed) {
-  const ArmForward arm = armByName(sc.arm);
+  const ArmForward arm = armOf(sc.arm);
   const camera::StereoRig rig = rigFacingFlange(arm);
   Random rng(seed);
   ProjectiveCalibrationRun run;

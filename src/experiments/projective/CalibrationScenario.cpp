@@ -9,7 +9,7 @@ ProjectiveCalibrationScenario ProjectiveCalibrationScenario::fromJson(const nloh
   ProjectiveCalibrationScenario s;
   ObjectReader r(doc, source);
   readScenarioHeader(r, s.name, s.description, s.seed);
-  r.choice("arm", s.arm, {"puma560", "viper850"});
+  r.choice("arm", s.arm, kArms);
   r.vector3List("markers", s.markers, 3);
   {
     const double sigma = s.trials.sigma_px;
@@ -55,7 +55,7 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
   return {{"name", name},
           {"description", description},
           {"seed", seed},
-          {"arm", arm},
+          {"arm", sim::toString(arm)},
           {"markers", m},
           {"trials",
            {{"base_q_deg", q},

@@ -34,7 +34,7 @@ struct ProjectiveCalibrationScenario {
       "Ruf et al. (ISRR 1999): four markers on a plate tilted 45 deg on the flange, each joint moved alone "
       "through 8 angles 8.6 deg apart, Gaussian pixel noise of 0.1 px.";
   std::uint64_t seed = 1;
-  std::string arm = "puma560";
+  sim::ArmKind arm = sim::ArmKind::puma560;
   std::vector<Eigen::Vector3d> markers = sim::plateMarkers();
   sim::TrialSpec trials;
   int validation_configurations = 30;

@@ -101,7 +101,7 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   ProjectiveServoScenario s;
   ObjectReader r(doc, source);
   readScenarioHeader(r, s.name, s.description, s.seed);
-  r.choice("arm", s.arm, {"puma560", "viper850"});
+  r.choice("arm", s.arm, kArms);
   r.vector3List("markers", s.markers, 3);
   r.jointAnglesDeg("start_deg", s.start);
   r.jointAnglesDeg("goal_deg", s.goal);
@@ -120,7 +120,7 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   }
   if (r.has("joint_limits_deg")) {
     ObjectReader l = r.child("joint_limits_deg");
-    JointLimits lim = jointLimitsByName(s.arm);
+    JointLimits lim = jointLimitsOf(s.arm);
     l.jointAnglesDeg("min", lim.min);
     l.jointAnglesDeg("max", lim.max);
     l.finish();
@@ -161,7 +161,7 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
   return {{"name", name},
           {"description", description},
           {"seed", seed},
-          {"arm", arm},
+          {"arm", sim::toString(arm)},
           {"markers", m},
           {"start_deg", degreesJson(start)},
           {goal_pose ? "goal_pose" : "goal_deg",

@@ -65,13 +65,13 @@ struct ProjectiveServoScenario {
       "Joint-velocity servoing of the PUMA 560 from an uncalibrated stereo rig with the calibrated projective "
       "model: a 6-dof alignment of the tool given only by the markers' images at the goal.";
   std::uint64_t seed = 1;
-  std::string arm = "puma560";
+  sim::ArmKind arm = sim::ArmKind::puma560;
   std::vector<Eigen::Vector3d> markers = sim::plateMarkers();
   /// A 0.36 m, 37 deg alignment of the tool (degrees: start 17 -29 23 34 -23 29, goal -15 -10 40 50 -65 30).
   Vector6 start = (Vector6() << 17, -29, 23, 34, -23, 29).finished() * (EIGEN_PI / 180);
   Vector6 goal = (Vector6() << -15, -10, 40, 50, -65, 30).finished() * (EIGEN_PI / 180);
   std::optional<Vector6> goal_pose;         ///< (t, theta u) in the start flange frame, m and rad; replaces goal
-  std::optional<sim::JointLimits> joint_limits;  ///< unset: sim::jointLimitsByName(arm)
+  std::optional<sim::JointLimits> joint_limits;  ///< unset: sim::jointLimitsOf(arm)
   std::vector<double> gains = {0.1, 0.25, 0.5, 1.0};
   bool adaptive = true;
   double adaptive_at_zero = 2.0, adaptive_at_infinity = 0.25, adaptive_slope = 0.2;
@@ -96,7 +96,7 @@ struct ProjectiveServoScenario {
     double reach_tolerance_m = 0.005, reach_tolerance_deg = 2.0;
   } study;
 
-  sim::JointLimits limits() const { return joint_limits ? *joint_limits : sim::jointLimitsByName(arm); }
+  sim::JointLimits limits() const { return joint_limits ? *joint_limits : sim::jointLimitsOf(arm); }
   /// \throws InputError naming the file, key and problem (also a start or goal outside the joint limits).
   static ProjectiveServoScenario fromJson(const nlohmann::json& doc, const std::string& source);
   nlohmann::json toJson() const;
