@@ -43,7 +43,7 @@ uvs_add_library(projective
   PUBLIC_DEPS Eigen3::Eigen Ceres::ceres)
 
 uvs_add_library(arm
-  SOURCES arm/ImageJacobians.cpp arm/ArmServoController.cpp
+  SOURCES arm/ImageJacobians.cpp arm/ArmServoController.cpp arm/GoalPath.cpp
   PUBLIC_DEPS uvs::projective uvs::servo uvs::camera Eigen3::Eigen)
 
 uvs_add_library(imaging

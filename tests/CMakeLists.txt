@@ -59,3 +59,6 @@ uvs_add_test(test_study SOURCES study/test_study.cpp DEPS uvs::study)
 
 uvs_add_test(test_imaging SOURCES imaging/test_imaging.cpp
   DEPS uvs::imaging uvs::io opencv_core opencv_ccalib)
+
+# Every public options struct refuses a bad value with a message naming the field.
+uvs_add_test(test_options SOURCES common/test_options.cpp DEPS uvs::uvs)

@@ -25,6 +25,15 @@ HomographyController::HomographyController(const camera::UnifiedCamera& intrinsi
   if (intrinsics.xi() != 0.0) throw std::invalid_argument("HomographyController: the camera must be perspective (xi = 0)");
 }
 
+HomographyController HomographyController::fromReferencePixels(const camera::UnifiedCamera& intrinsics,
+                                                             const Eigen::Matrix2Xd& reference_pixels,
+                                                             const HomographyControllerOptions& options) {
+  Matrix2Xd m_star(2, reference_pixels.cols());
+  for (Eigen::Index i = 0; i < reference_pixels.cols(); ++i)
+    m_star.col(i) = intrinsics.pixelToNormalized(reference_pixels.col(i));
+  return HomographyController(intrinsics, std::move(m_star), options);
+}
+
 servo::ControlStatus HomographyController::update(double /*t*/, const servo::PointMeasurement& meas, common::Vector6d& v) {
   v.setZero();
   failure_.clear();

@@ -316,7 +316,8 @@ void PlanningProblem::validate() const {
   if (!((R_goal.transpose() * R_goal - Eigen::Matrix3d::Identity()).norm() < 1e-6) || !(R_goal.determinant() > 0))
     bad("PlanningProblem: R_goal is not a rotation");
   if (!(length_scale > 0) || !(pixel_scale > 0)) bad("PlanningProblem: length_scale and pixel_scale must be > 0");
-  if (!(image_margin_px >= 0)) bad("PlanningProblem: image_margin_px must be >= 0");
+  if (!(image_margin_px >= 0) || !std::isfinite(image_margin_px)) bad("PlanningProblem: image_margin_px must be finite and >= 0");
+  if (!(min_depth >= 0) || !std::isfinite(min_depth)) bad("PlanningProblem: min_depth must be finite and >= 0");
   for (const auto& o : obstacles)
     if (!o.centre.allFinite() || !(o.radius > 0)) bad("PlanningProblem: an obstacle needs a finite centre and radius > 0");
   if (dead_zone && !(dead_zone->radius_px > 0)) bad("PlanningProblem: dead_zone.radius_px must be > 0");
@@ -337,6 +338,7 @@ void PlannerOptions::validate() const {
   if (!(max_time_s > 0)) bad("PlannerOptions: 'max_time_s' must be > 0");
   if (!(margin_target > 0)) bad("PlannerOptions: 'margin_target' must be > 0 (infinity for the pure max-min)");
   if (!(regularisation >= 0) || !std::isfinite(regularisation)) bad("PlannerOptions: 'regularisation' must be >= 0");
+  if (!(xtol_rel > 0) || !std::isfinite(xtol_rel)) bad("PlannerOptions: 'xtol_rel' must be finite and > 0");
 }
 
 const Margin& Certificate::worst() const {

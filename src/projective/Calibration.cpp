@@ -125,8 +125,10 @@ double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Ma
 
 void CalibrationOptions::validate() const {
   if (max_iterations < 1) throw std::invalid_argument("CalibrationOptions: 'max_iterations' must be >= 1");
-  if (!(function_tolerance > 0) || !(parameter_tolerance > 0))
-    throw std::invalid_argument("CalibrationOptions: tolerances must be > 0");
+  if (!(function_tolerance > 0) || !std::isfinite(function_tolerance))
+    throw std::invalid_argument("CalibrationOptions: 'function_tolerance' must be finite and > 0");
+  if (!(parameter_tolerance > 0) || !std::isfinite(parameter_tolerance))
+    throw std::invalid_argument("CalibrationOptions: 'parameter_tolerance' must be finite and > 0");
 }
 
 void validate(const CalibrationData& data) {

@@ -35,6 +35,11 @@ class HomographyController final : public servo::EyeInHandController {
   /// intrinsics: the controller's perspective camera (xi = 0; an estimate); m_star: the reference image in
   /// normalised coordinates (2 x n). \throws std::invalid_argument for xi != 0 or bad options.
   HomographyController(const camera::UnifiedCamera& intrinsics, Matrix2Xd m_star, const HomographyControllerOptions& options);
+  /// Teach by showing: the reference image as the pixels measured at the goal (2 x n, the same points in the
+  /// same order as every later measurement), normalised with the controller's intrinsics.
+  static HomographyController fromReferencePixels(const camera::UnifiedCamera& intrinsics,
+                                                  const Eigen::Matrix2Xd& reference_pixels,
+                                                  const HomographyControllerOptions& options);
   servo::ControlStatus update(double t, const servo::PointMeasurement& measurement, common::Vector6d& v) override;
   const std::string& failure() const override { return failure_; }
   /// The last iteration's candidates, weights and task.

@@ -63,13 +63,13 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   Random rng(seed);
   const PixelNoise noise = sc.noise.pixelNoise();
   Eigen::Matrix3Xd points(3, n);
-  // The reference image, measured once.
-  Eigen::Matrix2Xd m_star(2, n);
+  // The reference image, measured once (pixels).
+  Eigen::Matrix2Xd p_star(2, n);
   for (int i = 0; i < n; ++i) {
     points.col(i) = sc.points[static_cast<std::size_t>(i)];
     Eigen::Vector2d p;
     cam.project(points.col(i), p);
-    m_star.col(i) = est.pixelToNormalized(p + noise.draw2(rng));
+    p_star.col(i) = p + noise.draw2(rng);
   }
   HomographyOutcome out;
   out.mode = mode;
@@ -95,14 +95,15 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
         out.imaging = imaging->finish();
         return out;
       }
-      for (int i = 0; i < n; ++i) m_star.col(i) = est.pixelToNormalized(taught.col(i));
+      p_star = taught;
       if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
-    } else if (imaging->recorder()) {  // the projections (m_star above) stay the reference image
+    } else if (imaging->recorder()) {  // the projections (p_star above) stay the reference image
       imaging->recorder()->setDesired(imaging->project(vpHomogeneousMatrix()));
     }
   }
   servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
-  homography::HomographyController controller(est, m_star, sc.controllerOptions(mode));
+  homography::HomographyController controller =
+      homography::HomographyController::fromReferencePixels(est, p_star, sc.controllerOptions(mode));
 
   servo::EyeInHandLoopLimits limits;
   limits.dt = sc.dt;

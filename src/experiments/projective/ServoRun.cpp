@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <optional>
 
+#include "uvs/arm/GoalPath.h"
 #include "uvs/common/Error.h"
 
 namespace uvs::exp {
@@ -81,67 +83,24 @@ void startOffsets(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
       Eigen::AngleAxisd(Eigen::Matrix3d(T0.topLeftCorner<3, 3>().transpose() * Tg.topLeftCorner<3, 3>())).angle() / kDeg;
 }
 
-// Before moving: along the path, the model's predicted images must keep every marker inside both images
-// (the controller knows the image sizes, not the calibration) by kPathMargin_px, or by half its margin at
-// the nearer end of the path when that is smaller (a marker the set-up puts near a border; never less than
-// 0, inside). Else the path
-// is refused.
-constexpr double kPathMargin_px = 5.0;
-void checkPathInView(arm::PlannedGoalPath& path, Eigen::Index markers, const camera::StereoRig& image_sizes) {
-  Eigen::VectorXd s(4 * markers), dq(6);
-  auto margins = [&](const Eigen::VectorXd& f) {
-    Eigen::VectorXd d(f.size() / 2);
-    for (Eigen::Index i = 0; i < d.size(); ++i) {
-      const camera::PinholeCamera& cam = i % 2 ? image_sizes.right : image_sizes.left;
-      d(i) = std::min({f(2 * i), f(2 * i + 1), cam.width - f(2 * i), cam.height - f(2 * i + 1)});
-    }
-    return d;
-  };
-  constexpr int kSamples = 200;
-  auto sample = [&](int k) {
-    const double t = path.duration() * k / kSamples * (1 - 1e-12);
-    if (!path.at(t, s, dq))
-      throw common::Declined("control.goal_path: planned: the model puts a marker behind a camera at t = " +
-                       numberText(t) + " s of the path: refused before moving");
-    return t;
-  };
-  sample(0);
-  const Eigen::VectorXd d0 = margins(s);
-  sample(kSamples);
-  const Eigen::VectorXd d1 = margins(s);
-  for (int k = 0; k <= kSamples; ++k) {
-    const double t = sample(k);
-    const Eigen::VectorXd d = margins(s);
-    for (Eigen::Index i = 0; i < d.size(); ++i) {
-      const double required = std::max(0.0, std::min(kPathMargin_px, 0.5 * (k < kSamples / 2 ? d0(i) : d1(i))));
-      if (!(d(i) >= required)) {
-        char b[260];
-        std::snprintf(b, sizeof b,
-                      "control.goal_path: planned: the model predicts marker %d at (%.1f, %.1f) px in the %s image "
-                      "at t = %.2f s of the %.2f s path, %.2f px inside its border (%.2f px needed): refused before moving",
-                      int(i / 2) + 1, s(2 * i), s(2 * i + 1), i % 2 ? "right" : "left", t, path.duration(), d(i), required);
-        throw common::Declined(b);
-      }
-    }
-  }
-}
-
-// goal_path planned: the goal configuration from the goal images by the model alone, and a joint quintic to it.
-std::unique_ptr<arm::PlannedGoalPath> planGoalPath(const ProjectiveServoScenario& sc,
-                                                   const projective::ProjectiveModel& model, const ArmGoal& goal,
-                                                   const arm::ArmServoSettings& st, const camera::StereoRig& image_sizes,
-                                                   ProjectiveServoResult& res) {
-  if (sc.goal_path != GoalPath::planned) return nullptr;
-  projective::ImageInverseOptions io;
-  io.seed = sc.seed;
-  res.planned_goal = projective::imageInverseKinematics(model, goal.measured_left, goal.measured_right, sc.start,
-                                                        st.limits.min, st.limits.max, io);
-  if (!res.planned_goal.ok()) throw common::Declined("control.goal_path: planned: " + res.planned_goal.status.message);
-  const Vector6 q_goal = res.planned_goal.q;
-  res.path_duration_s = arm::plannedPathDuration(sc.start, q_goal, sc.max_joint_speed, sc.path_duration_s);
-  auto path = std::make_unique<arm::PlannedGoalPath>(model, sc.start, q_goal, res.path_duration_s);
-  checkPathInView(*path, model.markers.cols(), image_sizes);
-  return path;
+// goal_path planned: the library's goal path (the goal configuration from the goal images by the model alone,
+// a joint quintic to it, checked in view before moving); a refusal is the scenario's, named by its key.
+std::optional<arm::GoalPathPlan> planGoalPath(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
+                                              const ArmGoal& goal, const arm::ArmServoSettings& st,
+                                              const camera::StereoRig& image_sizes, ProjectiveServoResult& res) {
+  if (sc.goal_path != GoalPath::planned) return std::nullopt;
+  arm::GoalPathOptions o;
+  o.max_joint_speed = sc.max_joint_speed;
+  o.duration_s = sc.path_duration_s;
+  o.inverse.seed = sc.seed;
+  arm::GoalPathPlan plan =
+      arm::planGoalPath(model, goal.measured_left, goal.measured_right, sc.start, st.limits, image_sizes, o);
+  res.planned_goal = plan.goal;
+  res.path_duration_s = plan.duration_s;
+  if (!plan.planned())
+    throw common::Declined("control.goal_path: planned: " + plan.status.message +
+                           (plan.status.code == common::StatusCode::declined ? ": refused before moving" : ""));
+  return plan;
 }
 
 // The baselines at one gain: the projective law again, the miscalibrated metric IBVS (and its sweep), Broyden.
@@ -214,7 +173,8 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   ProjectiveServoResult res;
   res.images = on_images;
   startOffsets(sc, world, goal, res);
-  const std::unique_ptr<arm::PlannedGoalPath> path = planGoalPath(sc, model, goal, st, world.rig, res);
+  std::optional<arm::GoalPathPlan> planned = planGoalPath(sc, model, goal, st, world.rig, res);
+  arm::PlannedGoalPath* path = planned ? &*planned->path : nullptr;
 
   // Every loop draws its noise from its own stream, seed + 7919 (k + 1), so that loops do not depend on each other.
   int stream = 0;
@@ -233,7 +193,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
       if (sc.measurement.video) recorded.videos = {media->path("run_left.avi"), media->path("run_right.avi")};
       if (sc.measurement.record_frames) recorded.frames = {media->path("frames_left"), media->path("frames_right")};
     }
-    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path.get(), on_images ? &recorded : nullptr);
+    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path, on_images ? &recorded : nullptr);
     l.controller = "projective";
     return l;
   };
