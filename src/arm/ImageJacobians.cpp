@@ -55,13 +55,13 @@ bool MetricImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& lef
     for (int cam = 0; cam < 2; ++cam) {
       const camera::PinholeCamera& c = cam == 0 ? model_.rig.left : model_.rig.right;
       const Eigen::Vector2d s = (cam == 0 ? left : right).col(i);
-      const double Z = (c.cam_T_world.row(2).head<3>().dot(p)) + c.cam_T_world(2, 3);
+      const double Z = (c.cMw.row(2).head<3>().dot(p)) + c.cMw(2, 3);
       if (!(Z > 0)) return false;
       const double fx = c.K(0, 0), fy = c.K(1, 1);
       const double x = (s.x() - c.K(0, 2)) / fx, y = (s.y() - c.K(1, 2)) / fy;
       Eigen::Matrix<double, 2, 3> L;
       L << fx / Z, 0, -fx * x / Z, 0, fy / Z, -fy * y / Z;
-      J.middleRows(4 * i + 2 * cam, 2) = L * c.cam_T_world.topLeftCorner<3, 3>() * Jp;
+      J.middleRows(4 * i + 2 * cam, 2) = L * c.cMw.topLeftCorner<3, 3>() * Jp;
     }
   }
   return true;

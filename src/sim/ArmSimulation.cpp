@@ -31,14 +31,14 @@ DhArm DhArm::puma560() {
 }
 
 Eigen::Matrix4d DhArm::forward(const Eigen::Matrix<double, 6, 1>& q) const {
-  Eigen::Matrix4d T = world_T_base;
+  Eigen::Matrix4d T = wMb;
   for (int i = 0; i < 6; ++i) T = T * dh(theta_offset[i] + q(i), d[i], a[i], alpha[i]);
   return T;
 }
 
 std::vector<Eigen::Matrix4d> DhArm::twistsAt(const Eigen::Matrix<double, 6, 1>& q) const {
   std::vector<Eigen::Matrix4d> out;
-  Eigen::Matrix4d T = world_T_base;
+  Eigen::Matrix4d T = wMb;
   for (int i = 0; i < 6; ++i) {
     const Eigen::Vector3d w = T.block<3, 1>(0, 2), c = T.block<3, 1>(0, 3);
     Eigen::Matrix4d tw = Eigen::Matrix4d::Zero();
@@ -69,8 +69,8 @@ camera::StereoRig rigLookingAt(const Eigen::Vector3d& target) {
   camera::StereoRig rig;
   rig.left.K << 900, 0, 330, 0, 880, 250, 0, 0, 1;
   rig.right.K << 780, 0, 310, 0, 790, 235, 0, 0, 1;
-  rig.left.cam_T_world = look(target + Eigen::Vector3d(1.6, -0.25, 0.3));
-  rig.right.cam_T_world = look(target + Eigen::Vector3d(1.6, 0.25, 0.3));
+  rig.left.cMw = look(target + Eigen::Vector3d(1.6, -0.25, 0.3));
+  rig.right.cMw = look(target + Eigen::Vector3d(1.6, 0.25, 0.3));
   return rig;
 }
 

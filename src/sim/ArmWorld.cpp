@@ -47,14 +47,14 @@ MetricArmModel miscalibratedModel(ArmKind arm, const camera::StereoRig& rig, con
     c->K(0, 2) *= 1 + e * randomSign(rng);
     c->K(1, 2) *= 1 + e * randomSign(rng);
   }
-  // The rig's pose w.r.t. the base (the eye-to-hand calibration): cam_T_world · δT with δT a rotation about
+  // The rig's pose w.r.t. the base (the eye-to-hand calibration): cMw · δT with δT a rotation about
   // the base origin and a translation.
   const Eigen::Vector3d axis = randomUnit(rng), dir = randomUnit(rng);
   Eigen::Matrix4d dT = Eigen::Matrix4d::Identity();
   dT.topLeftCorner<3, 3>() = Eigen::AngleAxisd(level * mc.rig_rotation_deg * kDeg, axis).toRotationMatrix();
   dT.topRightCorner<3, 1>() = level * mc.rig_translation_m * dir;
-  out.rig.left.cam_T_world = out.rig.left.cam_T_world * dT;
-  out.rig.right.cam_T_world = out.rig.right.cam_T_world * dT;
+  out.rig.left.cMw = out.rig.left.cMw * dT;
+  out.rig.right.cMw = out.rig.right.cMw * dT;
   out.markers = markers;
   return out;
 }

@@ -51,7 +51,7 @@ struct ArmRig {
 // A projective model from ground truth, through the rig's own reconstruction frame.
 ArmRig makeArmRig() {
   ArmRig s;
-  s.arm.world_T_base.block<3, 1>(0, 3) = Eigen::Vector3d(0.0, 0.0, 0.0);
+  s.arm.wMb.block<3, 1>(0, 3) = Eigen::Vector3d(0.0, 0.0, 0.0);
   const Eigen::Vector3d target = apply(s.arm.forward(Vector6::Zero()), Eigen::Vector3d::Zero());
   s.rig = rigLookingAt(target);
   // Correspondences: markers at many random configurations.

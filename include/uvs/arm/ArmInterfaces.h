@@ -19,7 +19,7 @@ namespace uvs::arm {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
-/// World pose of the flange (4x4, world_T_flange) at a configuration: the forward kinematics a metric
+/// World pose of the flange (4x4, wMf) at a configuration: the forward kinematics a metric
 /// controller believes.
 using ArmForward = std::function<Eigen::Matrix4d(const Vector6&)>;
 

@@ -9,7 +9,7 @@ namespace uvs::camera {
 
 struct PinholeCamera {
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  Eigen::Matrix4d cam_T_world = Eigen::Matrix4d::Identity();  ///< world to camera (ViSP: cMw)
+  Eigen::Matrix4d cMw = Eigen::Matrix4d::Identity();  ///< world to camera (ViSP: cMw)
   double width = 640, height = 480;                           ///< image size, pixels
   /// P = K [R | t] (3 x 4).
   Eigen::Matrix<double, 3, 4> projection() const;

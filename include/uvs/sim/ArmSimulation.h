@@ -19,10 +19,10 @@
 
 namespace uvs::sim {
 
-/// Standard DH: T_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); world_T_base places the base.
+/// Standard DH: T_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); wMb places the base.
 struct DhArm {
   std::array<double, 6> a{}, d{}, alpha{}, theta_offset{};
-  Eigen::Matrix4d world_T_base = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d wMb = Eigen::Matrix4d::Identity();
   /// PUMA 560 (METHODS.md §4), metres.
   static DhArm puma560();
   /// World pose of the end-effector frame at q.
@@ -87,7 +87,7 @@ projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::
                                            const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
 /// Noise-free pixels of every marker at q, in both cameras (2 x m each). A marker behind a camera gets
 /// NaN pixels there and the result is false; true when every marker is in front of both cameras.
-bool markerPixelsAtPose(const Eigen::Matrix4d& world_T_flange, const camera::StereoRig& rig,
+bool markerPixelsAtPose(const Eigen::Matrix4d& wMf, const camera::StereoRig& rig,
                         const std::vector<Eigen::Vector3d>& markers, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 bool markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
                   const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);

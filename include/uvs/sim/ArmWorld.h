@@ -56,7 +56,7 @@ struct ArmWorld {
   bool observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right, Eigen::Matrix2Xd& left_meas,
                Eigen::Matrix2Xd& right_meas) const;
   /// The same with the flange at a given world pose.
-  bool observeAtPose(const Eigen::Matrix4d& world_T_flange, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
+  bool observeAtPose(const Eigen::Matrix4d& wMf, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
                      Eigen::Matrix2Xd& left_meas, Eigen::Matrix2Xd& right_meas) const;
   /// Every marker in front of both cameras and inside both images at q.
   bool sees(const Vector6& q) const;

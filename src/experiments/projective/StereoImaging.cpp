@@ -34,10 +34,10 @@ CameraConfig rigCameraConfig(const camera::PinholeCamera& c) {
 }
 
 StereoImaging::StereoImaging(const MeasurementConfig& config, const sim::ArmWorld& world,
-                             std::function<Eigen::Matrix4d()> world_T_flange, const std::vector<Eigen::Matrix4d>& views,
+                             std::function<Eigen::Matrix4d()> wMf, const std::vector<Eigen::Matrix4d>& views,
                              std::uint64_t seed, const std::array<std::filesystem::path, 2>& videos,
                              const std::array<std::filesystem::path, 2>& frame_folders)
-    : world_(world), flange_(std::move(world_T_flange)) {
+    : world_(world), flange_(std::move(wMf)) {
   const Eigen::Index n = static_cast<Eigen::Index>(world.markers.size());
   Eigen::Matrix3Xd markers(3, n);
   for (Eigen::Index i = 0; i < n; ++i) markers.col(i) = world.markers[static_cast<std::size_t>(i)];
@@ -45,16 +45,16 @@ StereoImaging::StereoImaging(const MeasurementConfig& config, const sim::ArmWorl
   // The middle of the camera centres, in the flange frame at the first view.
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();
   for (const camera::PinholeCamera* c : rig) {
-    const Eigen::Matrix4d wMc = c->cam_T_world.inverse();
+    const Eigen::Matrix4d wMc = c->cMw.inverse();
     middle += 0.5 * (views.front().inverse() * wMc.col(3)).head<3>();
   }
   std::vector<vpHomogeneousMatrix> cMf;  // every camera at every view: the dots must stay apart in all
   for (const Eigen::Matrix4d& wTf : views)
-    for (const camera::PinholeCamera* c : rig) cMf.push_back(toVisp(c->cam_T_world * wTf));
+    for (const camera::PinholeCamera* c : rig) cMf.push_back(toVisp(c->cMw * wTf));
   MeasurementConfig cfg = config;
   if (cfg.dot_radius_m <= 0.0) cfg.dot_radius_m = automaticDotRadius(markers, cMf);
   for (int k = 0; k < 2; ++k) {
-    const Eigen::Matrix4d cTw = rig[k]->cam_T_world;
+    const Eigen::Matrix4d cTw = rig[k]->cMw;
     cameras_[static_cast<std::size_t>(k)] = std::make_unique<SimulatedImaging>(
         cfg, rigCamera(*rig[k]), markers, cMf, middle, [this, cTw] { return toVisp(cTw * flange_()); },
         seed * 2 + static_cast<std::uint64_t>(k), Eigen::Matrix2Xd(), videos[static_cast<std::size_t>(k)],
@@ -78,13 +78,13 @@ bool StereoImaging::measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
   return ok;
 }
 
-bool StereoImaging::detectAt(const Eigen::Matrix4d& world_T_flange, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
+bool StereoImaging::detectAt(const Eigen::Matrix4d& wMf, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
                              std::string& problem) {
   const camera::PinholeCamera* rig[2] = {&world_.rig.left, &world_.rig.right};
   Eigen::Matrix2Xd* out[2] = {&left, &right};
   for (int k = 0; k < 2; ++k) {
     Eigen::Matrix2Xd ideal;
-    if (!cameras_[static_cast<std::size_t>(k)]->detectAt(toVisp(rig[k]->cam_T_world * world_T_flange), ideal, *out[k],
+    if (!cameras_[static_cast<std::size_t>(k)]->detectAt(toVisp(rig[k]->cMw * wMf), ideal, *out[k],
                                                          problem)) {
       problem = std::string(kSide[k]) + " camera: " + problem;
       return false;

@@ -32,17 +32,17 @@ struct StereoImagingOutcome {
 
 class StereoImaging final : public arm::StereoPointSource {
  public:
-  /// `world_T_flange()`: the flange's true pose now; `views`: flange poses at which the dots must not overlap
+  /// `wMf()`: the flange's true pose now; `views`: flange poses at which the dots must not overlap
   /// (the start and the goal); the dots face the rig from views.front(). `videos`: left and right run videos
   /// (empty: none); `frame_folders`: the same for the lossless frames.
   StereoImaging(const MeasurementConfig& config, const sim::ArmWorld& world,
-                std::function<Eigen::Matrix4d()> world_T_flange, const std::vector<Eigen::Matrix4d>& views,
+                std::function<Eigen::Matrix4d()> wMf, const std::vector<Eigen::Matrix4d>& views,
                 std::uint64_t seed, const std::array<std::filesystem::path, 2>& videos = {},
                 const std::array<std::filesystem::path, 2>& frame_folders = {});
   ~StereoImaging() override;
   bool measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) override;
   /// Teach by showing: both images rendered at a flange pose and detected by fresh trackers (real pixels).
-  bool detectAt(const Eigen::Matrix4d& world_T_flange, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
+  bool detectAt(const Eigen::Matrix4d& wMf, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
                 std::string& problem);
   /// "left camera: features lost: point 2 ..." after a failed measure.
   const std::string& problem() const { return problem_; }

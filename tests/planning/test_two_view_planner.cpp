@@ -1,0 +1,212 @@
+// The main job as a library call (TwoViewPlanner.h): two images in, a decision out. Noise-free images give
+// back the true pose, scene and scale; each way of not planning has its own status and names its cause; the
+// planned image trajectory starts and ends at the measured images; and the decision, tracked by the IBVS
+// controller on vpSimulatorCamera, reaches the goal with the obstacle clear by the truth.
+#include "uvs/planning/TwoViewPlanner.h"
+
+#include <gtest/gtest.h>
+#include <visp3/robot/vpSimulatorCamera.h>
+
+#include <Eigen/Geometry>
+
+#include <random>
+#include <type_traits>
+
+#include "uvs/servo/EyeInHandLoop.h"
+#include "uvs/servo/IbvsController.h"
+#include "uvs/sim/Random.h"
+#include "uvs/sim/SimulatedCamera.h"
+
+namespace {
+
+using namespace uvs::planning;
+using uvs::common::StatusCode;
+
+// The seed paper's example (§IV): fisheye camera (xi = 1), a cloud of points about 0.4 m ahead, the goal
+// camera at [-0.22, 0, 0.60] m rotated 2.1991 rad about y (c0Mc1), an obstacle on the straight path.
+struct Scene {
+  uvs::camera::UnifiedCamera camera{400, 400, 400, 300, 1.0, 800, 600};
+  Eigen::Matrix3Xd points;  // c0, metres
+  Eigen::Matrix3d R = Eigen::AngleAxisd(2.1991, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  Eigen::Vector3d d{-0.22, 0.0, 0.60};
+  Eigen::Matrix2Xd p0, p1;
+  TwoViewPlanConstraints constraints;
+
+  explicit Scene(double noise_px = 0.0, std::uint64_t seed = 1) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-0.1, 0.1), noise(-noise_px, noise_px);
+    points.resize(3, 15);
+    for (int i = 0; i < 15; ++i) points.col(i) = Eigen::Vector3d(u(rng), 0.8 * u(rng), 0.42 + 0.7 * u(rng));
+    p0.resize(2, 15);
+    p1.resize(2, 15);
+    for (int i = 0; i < 15; ++i) {
+      Eigen::Vector2d a, b;
+      EXPECT_TRUE(camera.project(points.col(i), a));
+      EXPECT_TRUE(camera.project(R.transpose() * (points.col(i) - d), b));
+      p0.col(i) = a + Eigen::Vector2d(noise(rng), noise(rng));
+      p1.col(i) = b + Eigen::Vector2d(noise(rng), noise(rng));
+    }
+    constraints.obstacles.push_back({Eigen::Vector3d(-0.11, 0.0, 0.30), 0.06});
+  }
+};
+
+double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / EIGEN_PI; }
+
+TEST(TwoViewPlanner, NoiseFreeImagesGiveTheTruePoseSceneAndScaleAndACertifiedPlan) {
+  const Scene sc;
+  TwoViewPlannerOptions options;
+  const TwoViewPlan plan = planFromImages(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.01),
+                                          sc.constraints, options);
+  ASSERT_TRUE(plan.planned()) << toString(plan.status.code) << ": " << plan.status.message;
+  const TwoViewEstimate& e = plan.estimate;
+  EXPECT_LT(angleDeg(e.pose.R.transpose() * sc.R), 1e-6);
+  EXPECT_LT((e.pose.d - sc.d.normalized()).norm(), 1e-8);
+  EXPECT_NEAR(e.scale, sc.d.norm(), 1e-12);
+  EXPECT_LT((plan.problem.points - sc.points).cwiseAbs().maxCoeff(), 1e-7);  // metres
+  EXPECT_LT((plan.problem.d_goal - sc.d).norm(), 1e-7);
+  EXPECT_TRUE(e.bundle.covariance_ok);
+  // Certified: the nominal margins and every hypothesis' clearance positive; the hypotheses start with the
+  // estimate and include both scale bounds.
+  EXPECT_GT(plan.plan.certificate.G, 0.0);
+  EXPECT_GT(plan.certificate.clearance, options.uncertainty.clearance_margin);
+  ASSERT_GE(plan.hypotheses.size(), 3u);
+  EXPECT_EQ(plan.hypotheses.front().label, "the estimate");
+  int scale_hypotheses = 0;
+  for (const auto& h : plan.hypotheses) scale_hypotheses += h.label.rfind("scale ", 0) == 0;
+  EXPECT_EQ(scale_hypotheses, 2);
+  // The planned image trajectory starts at the measured current image and ends at the measured goal image.
+  const PlannedImageReference reference = plan.reference(8.0);
+  uvs::servo::ImageReferenceSample s0, s1;
+  for (auto* s : {&s0, &s1}) {  // sized by the caller, as the controller does
+    s->s.resize(30);
+    s->s_dot.resize(30);
+    s->rho.resize(15);
+    s->pixels.resize(2, 15);
+  }
+  reference.at(0.0, s0);
+  reference.at(8.0, s1);
+  EXPECT_LT((s0.pixels - sc.p0).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((s1.pixels - sc.p1).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(TwoViewPlanner, TheScaleComesFromTheSourceOnly) {
+  const Scene sc;
+  TwoViewPlannerOptions options;
+  options.uncertainty.enabled = false;
+  // A known object: the points' model in another frame (rotated, moved): the same size.
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3Xd model = (Q * sc.points).colwise() + Eigen::Vector3d(3, -1, 2);
+  const TwoViewEstimate known = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::knownObject(model), options);
+  ASSERT_TRUE(known.ok()) << known.status.message;
+  EXPECT_NEAR(known.scale, sc.d.norm(), 1e-7);
+  EXPECT_NEAR(known.problem.d_goal.norm(), sc.d.norm(), 1e-7);
+  // No scale: the plan is in units of |d|.
+  const TwoViewEstimate none = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::none(), options);
+  ASSERT_TRUE(none.ok()) << none.status.message;
+  EXPECT_EQ(none.scale, 1.0);
+  EXPECT_NEAR(none.problem.d_goal.norm(), 1.0, 1e-12);
+  EXPECT_LT((none.problem.points * sc.d.norm() - sc.points).cwiseAbs().maxCoeff(), 1e-7);
+}
+
+TEST(TwoViewPlanner, APlanUnsafeUnderTheUncertaintyIsDeclinedNamingTheHypothesisAndTheObstacle) {
+  const Scene sc(1.0);
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  options.uncertainty.rounds = 0;
+  options.uncertainty.clearance_margin = 0.5;  // more than any path can keep from this obstacle
+  const TwoViewPlan plan = planFromImages(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.01),
+                                          sc.constraints, options);
+  ASSERT_TRUE(plan.estimated());
+  ASSERT_TRUE(plan.plan.feasible);
+  EXPECT_TRUE(plan.declined());
+  EXPECT_EQ(plan.status.code, StatusCode::declined);
+  ASSERT_GE(plan.certificate.hypothesis, 0);
+  const std::string& label = plan.hypotheses[static_cast<std::size_t>(plan.certificate.hypothesis)].label;
+  EXPECT_NE(plan.status.message.find("under '" + label + "'"), std::string::npos) << plan.status.message;
+  EXPECT_NE(plan.status.message.find("obstacle 1"), std::string::npos) << plan.status.message;
+  EXPECT_NE(plan.status.message.find("3-sigma"), std::string::npos) << plan.status.message;
+}
+
+TEST(TwoViewPlanner, NoPathThroughAnObstacleAroundTheGoalIsInfeasibleNotDeclined) {
+  Scene sc;
+  sc.constraints.obstacles = {{sc.d, 0.05}};  // the goal camera's centre inside the obstacle
+  const TwoViewPlan plan = planFromImages(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm()),
+                                          sc.constraints);
+  ASSERT_TRUE(plan.estimated());
+  EXPECT_FALSE(plan.plan.feasible);
+  EXPECT_EQ(plan.status.code, StatusCode::infeasible);
+  EXPECT_NE(plan.status.message.find("obstacle"), std::string::npos) << plan.status.message;
+  EXPECT_TRUE(plan.hypotheses.empty());  // nothing to certify
+}
+
+TEST(TwoViewPlanner, ImagesThatDoNotDetermineThePoseAreAnEstimationFailure) {
+  const Scene sc;
+  // Points on a line through the principal point in both images: a radial line of the unified image is a
+  // line on the virtual plane too, so the points are collinear for the pose estimation.
+  Eigen::Matrix2Xd line(2, 8), line1(2, 8);
+  for (int i = 0; i < 8; ++i) {
+    line.col(i) << 400 + 20 * (i + 1), 300 + 5 * (i + 1);
+    line1.col(i) << 400 - 15 * (i + 1), 300 + 9 * (i + 1);
+  }
+  const TwoViewPlan plan = planFromImages(sc.camera, line, line1, ScaleSource::none(), {});
+  EXPECT_FALSE(plan.estimated());
+  EXPECT_FALSE(plan.planned());
+  EXPECT_EQ(plan.status.code, StatusCode::degenerate);
+  EXPECT_NE(plan.status.message.find("collinear"), std::string::npos) << plan.status.message;
+  // Sizes that disagree, too few points, or bad options are the caller's error.
+  EXPECT_THROW(estimateTwoView(sc.camera, sc.p0, sc.p1.leftCols(14), ScaleSource::none()), std::invalid_argument);
+  EXPECT_THROW(estimateTwoView(sc.camera, sc.p0.leftCols(3), sc.p1.leftCols(3), ScaleSource::none()),
+               std::invalid_argument);
+  EXPECT_THROW(estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::knownObject(sc.points.leftCols(5))),
+               std::invalid_argument);
+  TwoViewPlannerOptions bad;
+  bad.pixel_sigma_px = 0.0;
+  EXPECT_THROW(estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::none(), bad), std::invalid_argument);
+}
+
+// The reference refers to the plan: a temporary plan's reference would dangle, and does not compile.
+template <class T, class = void>
+struct HasReference : std::false_type {};
+template <class T>
+struct HasReference<T, std::void_t<decltype(std::declval<T>().reference(1.0))>> : std::true_type {};
+static_assert(HasReference<const TwoViewPlan&>::value, "an lvalue plan gives its reference");
+static_assert(!HasReference<TwoViewPlan&&>::value, "a temporary plan gives no reference");
+static_assert(!std::is_constructible_v<uvs::servo::IbvsController, const uvs::camera::UnifiedCamera&,
+                                       PlannedImageReference&&, const uvs::servo::IbvsControllerOptions&>,
+              "the controller refuses a temporary reference");
+
+TEST(TwoViewPlanner, TheDecisionTrackedByIbvsReachesTheGoalWithTheObstacleClearByTheTruth) {
+  const Scene sc(1.0, 3);
+  const uvs::camera::UnifiedCamera estimated(412, 390, 405, 302, 1.0, 800, 600);  // the paper's K̃ (eq. 33)
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  const TwoViewPlan plan = planFromImages(estimated, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm() * 1.005, 0.01),
+                                          sc.constraints, options);
+  ASSERT_TRUE(plan.planned()) << plan.status.message;
+  const PlannedImageReference reference = plan.reference(8.0);
+  uvs::servo::IbvsControllerOptions control;
+  control.law.lambda = 5.0;
+  control.convergence_px = 0.5 + 1.25 * std::sqrt(2.0 / 3.0);
+  uvs::servo::IbvsController controller(estimated, reference, control);
+  vpSimulatorCamera robot;
+  uvs::sim::configureSimulatedCamera(robot, 0.02, vpHomogeneousMatrix());
+  uvs::sim::Random rng(5);
+  uvs::sim::ProjectedPointSource source(sc.camera, sc.points, robot,
+                                        uvs::sim::PixelNoise{uvs::sim::PixelNoise::Model::uniform, 1.0}, rng);
+  uvs::servo::EyeInHandLoopLimits limits;
+  limits.dt = 0.02;
+  limits.max_time_s = 14.0;
+  double clearance = 1e9;
+  const auto& o = sc.constraints.obstacles.front();
+  const uvs::servo::EyeInHandLoopEnd end =
+      uvs::servo::runEyeInHandLoop(robot, source, controller, limits, [&](const uvs::servo::EyeInHandPeriod&) {
+        const vpHomogeneousMatrix wMc = robot.getPosition();
+        clearance = std::min(clearance, (Eigen::Vector3d(wMc[0][3], wMc[1][3], wMc[2][3]) - o.centre).norm() - o.radius);
+      });
+  EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged) << uvs::servo::toString(end.stop) << ": " << controller.failure();
+  EXPECT_GT(clearance, 0.0);
+  const vpHomogeneousMatrix wMc = robot.getPosition();
+  EXPECT_LT((Eigen::Vector3d(wMc[0][3], wMc[1][3], wMc[2][3]) - sc.d).norm(), 0.01);
+}
+
+}  // namespace
