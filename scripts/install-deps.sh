@@ -9,6 +9,7 @@ packages=(
   libnlopt-cxx-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmgl-dev
+  doxygen
 )
 
 missing=()

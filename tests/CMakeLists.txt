@@ -42,6 +42,16 @@ else()
   set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
 endif()
 
+# The API reference builds without a warning (docs/Doxyfile, Debian's doxygen).
+find_program(UVS_DOXYGEN doxygen)
+if(UVS_DOXYGEN)
+  add_test(NAME docs_doxygen_without_warnings
+    COMMAND ${CMAKE_COMMAND} -DDOXYGEN=${UVS_DOXYGEN} -DUVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/doxygen-work -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doxygen.cmake)
+else()
+  message(STATUS "uvs: docs_doxygen_without_warnings skipped (no doxygen; scripts/install-deps.sh installs it)")
+endif()
+
 uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uvs::sim)
 
 uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs::experiments)

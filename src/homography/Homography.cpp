@@ -207,7 +207,7 @@ Solution otherSolution(const Solution& a) {
   const double ta = a.t.norm(), r = rho(a);
   Solution b;
   b.t = (ta / r) * a.R * (2.0 * a.n + a.R.transpose() * a.t);            // eq. 9
-  b.n = (ta * a.n + (2.0 / ta) * a.R.transpose() * a.t) / r;              // eq. 10, read as in METHODS.md
+  b.n = (ta * a.n + (2.0 / ta) * a.R.transpose() * a.t) / r;              // eq. 10, read as in docs/notes.md §3
   b.R = a.R + a.t * a.n.transpose() - b.t * b.n.transpose();              // the same H = R_b + t_b n_bᵀ
   return b;
 }

@@ -132,7 +132,7 @@ TEST(Decomposition, PureRotationTinyTranslationsAndThePlaneNormal) {
 }
 
 TEST(Decomposition, DegenerateDiagonalWhereOpenCvFails) {
-  // n = e1 and t*_1 = -|t*|²/2 make every diagonal entry of HᵀH - I vanish (METHODS.md §3).
+  // n = e1 and t*_1 = -|t*|²/2 make every diagonal entry of HᵀH - I vanish (docs/notes.md §3).
   const Matrix3d R = Eigen::AngleAxisd(0.3, Vector3d(0.2, 1.0, -0.4).normalized()).toRotationMatrix();
   const Vector3d n = Vector3d::UnitX();
   Vector3d ts(0.0, 0.3, 0.4);
@@ -164,7 +164,7 @@ TEST(Decomposition, DegenerateDiagonalWhereOpenCvFails) {
     const double err = solutionError(s, truth);
     best_cv = std::min(best_cv, std::isfinite(err) ? err : 1e9);
   }
-  // METHODS.md suspected OpenCV fails here; on this instance it does not (its tie-break picks index 0
+  // docs/notes.md §3 suspected OpenCV fails here; on this instance it does not (its tie-break picks index 0
   // and the off-diagonal minors carry the normal). Recorded, not asserted.
   RecordProperty("opencv_best_error", std::to_string(best_cv));
 }

@@ -62,6 +62,9 @@ inline bool isProjectable(const T& xi, const Eigen::Matrix<T, 3, 1>& X) {
 }
 
 /// Projection to normalised unified coordinates, eq. (2).
+/// \param xi the mirror parameter (>= 0)
+/// \param X the point in the camera (mirror) frame
+/// \param m receives m̄ = (X, Y) / (Z + xi rho)
 /// \param d_m_d_X optional 2x3 Jacobian of m̄ w.r.t. X:
 ///   1/(rho D^2) [[rho Z + xi(Y^2+Z^2), -xi X Y, -X(rho + xi Z)],
 ///                [-xi X Y, rho Z + xi(X^2+Z^2), -Y(rho + xi Z)]], D = Z + xi rho.

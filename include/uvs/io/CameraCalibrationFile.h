@@ -20,6 +20,7 @@
 
 namespace uvs::io {
 
+/// \param file the calibration file (kalibr camchain YAML or OpenCV FileStorage)
 /// \param camera the kalibr entry to read (ignored for OpenCV files).
 /// \param fallback_width, fallback_height the image size when an OpenCV file does not give it (0: required).
 /// \throws uvs::InputError "<file>: <problem>" (missing file, syntax, a missing key, an unsupported model,

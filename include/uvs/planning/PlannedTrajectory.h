@@ -1,7 +1,7 @@
 #pragma once
 /// \file PlannedTrajectory.h
 /// The image trajectory of a planned camera path as the reference of an IBVS tracker (seed 000, eq. 31;
-/// METHODS.md §2): the path parameter follows the quintic time law w(t) = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/T (zero
+/// docs/notes.md §2): the path parameter follows the quintic time law w(t) = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/T (zero
 /// velocity and acceleration at both ends), s*(t) = K⁻¹ p(w(t)) through the controller's camera model,
 /// ds*/dt = ds*/dw · dw/dt (central differences in w), and the ranges ρ_i(w) = |b_i − d(w)| of the plan's
 /// reconstruction. After T the reference is the end of the path (regulation to the measured goal image).

@@ -46,6 +46,9 @@ struct RobustMargin {
   bool safe(double min_clearance = 0.0) const { return resected && clearance > min_clearance && depth > 0.0; }
 };
 
+/// \param problem the planning problem the path was planned on (camera, constraints, units)
+/// \param path the planned path, whose image trajectory p̄(w) the robot will track
+/// \param hypotheses the possible truths (each with its scene, goal and, optionally, camera)
 /// \param samples the number of w samples in [0, 1] (>= 2); 51 moves the camera of the default scene by about
 /// 1 cm between samples, which the clearance margin the caller asks for covers.
 RobustMargin certifyUnderHypotheses(const PlanningProblem& problem, const PolynomialPath& path,

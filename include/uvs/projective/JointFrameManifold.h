@@ -2,12 +2,12 @@
 /// \file JointFrameManifold.h
 /// The 10-dimensional manifold of projective rotation operators Ĥ = A Ĵ A⁻¹,
 /// parametrised by the frame A (16 ambient coordinates, row-major):
-/// Plus(A, delta) = A (I + sum_k delta_k E_k), the first-order form of METHODS.md's
+/// Plus(A, delta) = A (I + sum_k delta_k E_k), the first-order form of docs/notes.md's
 /// A exp(sum_k delta_k E_k) (the same tangent space and Jacobian at delta = 0;
 /// the exponential overflowed on the large steps Ceres probes when it projects
 /// gradients), with E_k spanning a complement of
 /// Ĵ's commutant (E13, E14, E23, E24, E31, E32, E41, E42, diag(1, -1, 0, 0),
-/// E12 + E21; METHODS.md §4). Moving A along the commutant leaves Ĥ
+/// E12 + E21; docs/notes.md §4). Moving A along the commutant leaves Ĥ
 /// unchanged; these 10 directions change it.
 
 #include <ceres/manifold.h>

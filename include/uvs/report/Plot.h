@@ -15,7 +15,7 @@ struct Curve {
   std::vector<double> x, y;
   std::string label;  ///< legend entry; empty for none
   /// MathGL style: colour letter, line ('-' solid, '|' dashed, ':' dotted, ' ' none),
-  /// width digit, marker ('o', '+', 'x', 's', 'd', '#o' filled). Empty: automatic.
+  /// width digit, marker ('o', '+', 'x', 's', 'd', `#o` filled). Empty: automatic.
   std::string style;
 };
 

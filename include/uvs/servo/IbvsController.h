@@ -2,7 +2,7 @@
 /// \file IbvsController.h
 /// Image-based visual servoing of a unified-model camera (perspective xi = 0, fisheye, catadioptric), for both
 /// regulation to a fixed desired image and tracking of a planned image trajectory with feed-forward
-/// (Shen, Chesi, Hung 2010, §V; METHODS.md §2):
+/// (Shen, Chesi, Hung 2010, §V; docs/notes.md §2):
 ///
 ///   e = s - s*(t),   v = -lambda L⁺ e + L⁺ ds*/dt,
 ///

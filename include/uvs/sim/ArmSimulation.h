@@ -23,12 +23,12 @@ namespace uvs::sim {
 struct DhArm {
   std::array<double, 6> a{}, d{}, alpha{}, theta_offset{};
   Eigen::Matrix4d wMb = Eigen::Matrix4d::Identity();
-  /// PUMA 560 (METHODS.md §4), metres.
+  /// PUMA 560 (docs/notes.md §4), metres.
   static DhArm puma560();
   /// World pose of the end-effector frame at q.
   Eigen::Matrix4d forward(const Eigen::Matrix<double, 6, 1>& q) const;
   /// Joint twists at q = 0 in the world frame, T̂_i = [[ [w]x, -[w]x c ], [0, 0]]
-  /// (the sign of METHODS.md, not the seed's eq. 6), with w, c the z axis and
+  /// (the sign of docs/notes.md §4, not the seed's eq. 6), with w, c the z axis and
   /// origin of DH frame i-1, so that forward(q) = prod exp(q_i T̂_i) forward(0).
   std::vector<Eigen::Matrix4d> twistsAtZero() const { return twistsAt(Eigen::Matrix<double, 6, 1>::Zero()); }
   /// The same at configuration q (the axes moved by the joints before them).

@@ -5,7 +5,7 @@
 /// Schema (JSON or YAML, every key optional):
 /// \code
 /// name, description: string      seed: integer >= 0
-/// arm:     puma560 | viper850     the simulated arm (DH table of METHODS.md, or ViSP's vpViper850)
+/// arm:     puma560 | viper850     the simulated arm (DH table of docs/notes.md §4, or ViSP's vpViper850)
 /// markers: [[x, y, z], ...]      on the end effector (flange frame, metres), at least 3
 /// trials:  {base_q_deg: [6 numbers], positions, step_deg}
 /// noise:   {sigma_px}            Gaussian pixel noise of the marker measurements
