@@ -312,14 +312,14 @@ TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigura
     const auto run = uvs::exp::runProjectiveCalibration(*sc, sc == &puma ? 1 : 4);
     ASSERT_TRUE(run.result.ok()) << run.result.status.message;
     EXPECT_EQ(run.data.configurations.size(), 24u);
-    EXPECT_LT(run.heldout_rms_px, 1.5 * sigma) << sc->arm;
-    EXPECT_LT(run.heldout_max_px, 5.0 * sigma) << sc->arm;
-    EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << sc->arm;  // still at the floor
+    EXPECT_LT(run.heldout_rms_px, 1.5 * sigma) << uvs::sim::toString(sc->arm);
+    EXPECT_LT(run.heldout_max_px, 5.0 * sigma) << uvs::sim::toString(sc->arm);
+    EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << uvs::sim::toString(sc->arm);  // still at the floor
     uvs::exp::ProjectiveCalibrationScenario sweeps = *sc;
     sweeps.trials.configurations = 0;
     const auto alone = uvs::exp::runProjectiveCalibration(sweeps, sc == &puma ? 1 : 4);
     ASSERT_TRUE(alone.result.ok()) << alone.result.status.message;
-    EXPECT_GT(alone.heldout_max_px, 2.0 * run.heldout_max_px) << sc->arm;
+    EXPECT_GT(alone.heldout_max_px, 2.0 * run.heldout_max_px) << uvs::sim::toString(sc->arm);
   }
 }
 

@@ -87,13 +87,13 @@ TEST(ArmWithLengthErrors, ScalesTheLinksOfBothArms) {
   q << 0.2, -0.4, 0.3, 0.5, 0.6, -0.2;
   for (const ArmKind name : {ArmKind::puma560, ArmKind::viper850}) {
     const Eigen::Matrix4d T = armOf(name)(q), T0 = armWithLengthErrors(name, {})(q);
-    EXPECT_LT((T - T0).norm(), 1e-15) << name;
+    EXPECT_LT((T - T0).norm(), 1e-15) << toString(name);
     const Eigen::Matrix4d T1 = armWithLengthErrors(name, {0.05, 0.05, 0.05, 0.05, 0.05, 0.05})(q);
     // Longer links put the flange farther out, by a few percent of its reach; the joints' rotations stay.
     const double reach = T.block<3, 1>(0, 3).norm(), moved = (T1.block<3, 1>(0, 3) - T.block<3, 1>(0, 3)).norm();
-    EXPECT_GT(moved, 0.01 * reach) << name;
-    EXPECT_LT(moved, 0.1 * reach) << name;
-    EXPECT_LT((T1.topLeftCorner<3, 3>() - T.topLeftCorner<3, 3>()).norm(), 1e-12) << name;
+    EXPECT_GT(moved, 0.01 * reach) << toString(name);
+    EXPECT_LT(moved, 0.1 * reach) << toString(name);
+    EXPECT_LT((T1.topLeftCorner<3, 3>() - T.topLeftCorner<3, 3>()).norm(), 1e-12) << toString(name);
   }
 }
 
