@@ -330,8 +330,18 @@ std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoVi
   return out;
 }
 
+void ValleyOptions::validate() const {
+  if (directions < 1 || directions > 5) throw std::invalid_argument("ValleyOptions::directions: must be in [1, 5]");
+  if (!(step_sigmas > 0) || !std::isfinite(step_sigmas))
+    throw std::invalid_argument("ValleyOptions::step_sigmas: must be finite and > 0");
+  if (max_steps < 1) throw std::invalid_argument("ValleyOptions::max_steps: must be >= 1");
+}
+
 std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoViewBundleResult& result,
-                                     double delta_cost, int directions, double step_sigmas, int max_steps) {
+                                     double delta_cost, const ValleyOptions& options) {
+  options.validate();
+  const int directions = options.directions, max_steps = options.max_steps;
+  const double step_sigmas = options.step_sigmas;
   std::vector<PoseBound> out;
   if (!result.ok() || !result.covariance_ok) return out;
   const Eigen::Index n = obs.s0.cols();

@@ -562,4 +562,18 @@ TEST(Options, StudyPlanRefusesABadValueNamingIt) {
   }
 }
 
+TEST(Options, ValleyOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::geometry::ValleyOptions{}.validate());
+  {
+    uvs::geometry::ValleyOptions o;
+    o.directions = 6;
+    expectRefusal([&] { o.validate(); }, "directions");
+  }
+  {
+    uvs::geometry::ValleyOptions o;
+    o.step_sigmas = 0.0;
+    expectRefusal([&] { o.validate(); }, "step_sigmas");
+  }
+}
+
 }  // namespace

@@ -96,6 +96,15 @@ struct PoseBound {
 std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoViewBundleResult& result,
                                      double delta_cost, double linear_sigmas);
 
+/// The tuning of profileValley.
+struct ValleyOptions {
+  int directions = 2;        ///< the weakest principal directions walked (1 to 5)
+  double step_sigmas = 1.5;  ///< step along a direction, in its own sigmas (> 0)
+  int max_steps = 12;        ///< steps per direction and sign (>= 1)
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
 /// The valley of the cost along the weakest principal directions: for each of the first `directions` principal
 /// directions v_k (largest variance first) and each sign, the pose is moved along v_k in steps of
 /// step_sigmas sqrt(λ_k) while the other four pose dofs and the points are re-optimised (the profile of the
@@ -103,8 +112,7 @@ std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoVi
 /// with a small, far scene the valley is long and curved, and the truth can lie tens of degrees from the
 /// minimum with a cost rise below the confidence threshold, where the straight bounds never reach.
 std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoViewBundleResult& result,
-                                     double delta_cost, int directions = 2, double step_sigmas = 1.5,
-                                     int max_steps = 12);
+                                     double delta_cost, const ValleyOptions& options = {});
 
 /// The point b (frame 0) closest to both rays s0 (from 0) and R s1 (from d): the midpoint of the common
 /// perpendicular. False when the rays are parallel or the point is behind a camera.
