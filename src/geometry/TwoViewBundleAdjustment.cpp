@@ -258,15 +258,12 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   return res;
 }
 
-namespace {
-
-void poseAt(const TwoViewBundleResult& r, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R, Eigen::Vector3d& d) {
+void retractPose(const TwoViewBundleResult& r, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R,
+                 Eigen::Vector3d& d) {
   const Eigen::Vector3d w = delta.head<3>();
   R = (w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity()) * r.R;
   d = (r.d + r.d_basis * delta.tail<2>()).normalized();
 }
-
-}  // namespace
 
 // The cost at a fixed pose with the points re-optimised (each point's two residual blocks alone).
 double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
@@ -297,7 +294,7 @@ std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoVi
       auto rise = [&](double t, Eigen::Matrix3Xd& pts) {
         Eigen::Matrix3d R;
         Eigen::Vector3d d;
-        poseAt(result, sign * t * v, R, d);
+        retractPose(result, sign * t * v, R, d);
         return costAtPose(obs, R, d, result.points, pts) - result.final_cost;
       };
       // Outwards until the cost has risen by delta_cost, then bisection between the last two steps.
@@ -321,7 +318,7 @@ std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoVi
           lo = mid;
         }
       }
-      poseAt(result, sign * hi * v, b.R, b.d);
+      retractPose(result, sign * hi * v, b.R, b.d);
       b.points = pts;
       b.cost_increase = r;
       out.push_back(b);
@@ -376,7 +373,7 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
         if (!summary.IsSolutionUsable()) break;
         PoseBound pb;
         const Eigen::Matrix<double, 5, 1> delta = tv + V * Eigen::Map<const Eigen::Matrix<double, 4, 1>>(a);
-        poseAt(result, delta, pb.R, pb.d);
+        retractPose(result, delta, pb.R, pb.d);
         pb.points = Eigen::Map<const Eigen::Matrix3Xd>(b.data(), 3, n);
         pb.cost_increase = summary.final_cost - result.final_cost;
         pb.direction = k;

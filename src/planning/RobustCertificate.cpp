@@ -21,88 +21,169 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
     E1.col(i) = B.col(0);
     E2.col(i) = B.col(1);
   }
+  // Cost, gradient and Gauss-Newton matrix at (R, c); false if a point is on the camera centre.
   Eigen::Matrix<double, 6, 6> H;
   Eigen::Matrix<double, 6, 1> g;
-  for (int it = 0; it < iterations; ++it) {
-    H.setZero();
-    g.setZero();
+  auto evaluate = [&](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, bool derivatives, double& cost) {
+    cost = 0.0;
+    if (derivatives) {
+      H.setZero();
+      g.setZero();
+    }
     for (Eigen::Index i = 0; i < n; ++i) {
       // X = Rᵀ(b - c); r = Bᵀ X/|X|; perturbation R ← R exp([δθ]×), c ← c + δc.
-      const Eigen::Vector3d X = R.transpose() * (points.col(i) - c);
+      const Eigen::Vector3d X = Rk.transpose() * (points.col(i) - ck);
       const double rho = X.norm();
       if (!(rho > 1e-9)) return false;
       const Eigen::Vector3d u = X / rho;
       Eigen::Matrix<double, 3, 2> B;
       B << E1.col(i), E2.col(i);
+      const Eigen::Vector2d r = B.transpose() * u;
+      cost += r.squaredNorm();
+      if (!derivatives) continue;
       const Eigen::Matrix3d du_dX = (Eigen::Matrix3d::Identity() - u * u.transpose()) / rho;
       Eigen::Matrix<double, 3, 6> dX;
-      dX.leftCols<3>() = common::skew(X);            // d(exp(-[δθ]×) X)/dδθ = [X]×
-      dX.rightCols<3>() = -R.transpose();    // dX/dδc
+      dX.leftCols<3>() = common::skew(X);  // d(exp(-[δθ]×) X)/dδθ = [X]×
+      dX.rightCols<3>() = -Rk.transpose();  // dX/dδc
       const Eigen::Matrix<double, 2, 6> J = B.transpose() * du_dX * dX;
-      const Eigen::Vector2d r = B.transpose() * u;
       H += J.transpose() * J;
       g += J.transpose() * r;
     }
-    const Eigen::Matrix<double, 6, 1> step = -(H + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).ldlt().solve(g);
+    return std::isfinite(cost);
+  };
+  // Levenberg-Marquardt: a Gauss-Newton step while it lowers the cost, damped when it does not (a scene that
+  // explains the planned images only approximately leaves residuals that make plain Gauss-Newton oscillate).
+  double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity();
+  if (!evaluate(R, c, true, cost)) return false;
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::Matrix<double, 6, 6> A = H;
+    A.diagonal() *= 1.0 + lambda;
+    A.diagonal().array() += 1e-12;
+    const Eigen::Matrix<double, 6, 1> step = -A.ldlt().solve(g);
     if (!step.allFinite()) return false;
     const Eigen::Vector3d dtheta = step.head<3>();
-    if (dtheta.norm() > 0) R = R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
-    c += step.tail<3>();
-    if (step.norm() < 1e-11) break;
+    const Eigen::Matrix3d Rn =
+        dtheta.norm() > 0 ? Eigen::Matrix3d(R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix()) : R;
+    const Eigen::Vector3d cn = c + step.tail<3>();
+    double cost_new = 0.0;
+    if (evaluate(Rn, cn, false, cost_new) && cost_new <= cost) {
+      R = Rn;
+      c = cn;
+      last_step = step.norm();
+      if (last_step < 1e-11 || cost - cost_new <= 1e-16 * (1 + cost)) return R.allFinite() && c.allFinite();
+      cost = cost_new;
+      lambda = std::max(1e-9, lambda / 10);
+      evaluate(R, c, true, cost);
+    } else {
+      lambda *= 10;
+      // No step, however damped, lowers the cost: (R, c) is a minimum to round-off.
+      if (lambda > 1e8) return R.allFinite() && c.allFinite();
+    }
   }
-  return R.allFinite() && c.allFinite();
+  // Not converged to 1e-11: a scene that explains the planned images only approximately converges linearly;
+  // the pose is kept if the last accepted step was below 1e-5 (rad, planning units), far under the clearance
+  // margin the certificate asks for.
+  return last_step < 1e-5 && R.allFinite() && c.allFinite();
+}
+
+void RobustMargin::merge(const RobustMargin& o) {
+  if (o.clearance < clearance) {
+    clearance = o.clearance;
+    obstacle = o.obstacle;
+    clearance_hypothesis = o.clearance_hypothesis;
+    clearance_w = o.clearance_w;
+  }
+  if (o.depth < depth) {
+    depth = o.depth;
+    point = o.point;
+    depth_hypothesis = o.depth_hypothesis;
+    depth_w = o.depth_w;
+  }
+  if (!o.resected && resected) {
+    resected = false;
+    failed_hypothesis = o.failed_hypothesis;
+    failed_w = o.failed_w;
+  }
+}
+
+bool plannedPixelsAt(const PlanningProblem& pb, const PolynomialPath& path, int samples,
+                     std::vector<Eigen::Matrix2Xd>& pixels) {
+  if (samples < 2) throw std::invalid_argument("plannedPixelsAt: samples must be >= 2");
+  const Eigen::Index n = pb.points.cols();
+  pixels.assign(static_cast<std::size_t>(samples), Eigen::Matrix2Xd(2, n));
+  for (int k = 0; k < samples; ++k)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector2d p;
+      if (!plannedPixel(pb, path, static_cast<int>(i), double(k) / (samples - 1), p)) return false;
+      pixels[static_cast<std::size_t>(k)].col(i) = p;
+    }
+  return true;
+}
+
+HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::vector<Eigen::Matrix2Xd>& pixels,
+                                         const SceneHypothesis& hyp) {
+  const int samples = static_cast<int>(pixels.size());
+  const Eigen::Index n = pb.points.cols();
+  HypothesisMargins out;
+  out.clearance.resize(samples, static_cast<Eigen::Index>(pb.obstacles.size()));
+  out.depth.resize(samples, n);
+  Eigen::Matrix3Xd bearings(3, n);
+  Eigen::Array<bool, 1, Eigen::Dynamic> valid(n);
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  const camera::UnifiedCamera& cam = hyp.camera ? *hyp.camera : pb.camera;
+  for (int k = 0; k < samples; ++k) {
+    const double w = samples > 1 ? double(k) / (samples - 1) : 0.0;
+    const bool lifted = cam.liftBatch(pixels[static_cast<std::size_t>(k)], bearings, valid) == n;
+    if (!lifted || !resectFromBearings(hyp.points, bearings, R, c)) {
+      out.resected = false;
+      out.failed_w = w;
+      return out;
+    }
+    for (std::size_t j = 0; j < pb.obstacles.size(); ++j)
+      out.clearance(k, static_cast<Eigen::Index>(j)) = (c - pb.obstacles[j].centre).norm() - pb.obstacles[j].radius;
+    for (Eigen::Index i = 0; i < n; ++i) out.depth(k, i) = (R.transpose() * (hyp.points.col(i) - c)).z() - pb.min_depth;
+  }
+  return out;
+}
+
+RobustMargin marginOf(const HypothesisMargins& h, int hypothesis) {
+  RobustMargin m;
+  if (!h.resected) {
+    m.resected = false;
+    m.failed_hypothesis = hypothesis;
+    m.failed_w = h.failed_w;
+    return m;
+  }
+  const int samples = static_cast<int>(h.depth.rows());
+  auto wOf = [&](Eigen::Index k) { return samples > 1 ? double(k) / (samples - 1) : 0.0; };
+  Eigen::Index k, j;
+  if (h.clearance.size() > 0) {
+    m.clearance = h.clearance.minCoeff(&k, &j);
+    m.obstacle = static_cast<int>(j);
+    m.clearance_hypothesis = hypothesis;
+    m.clearance_w = wOf(k);
+  }
+  if (h.depth.size() > 0) {
+    m.depth = h.depth.minCoeff(&k, &j);
+    m.point = static_cast<int>(j);
+    m.depth_hypothesis = hypothesis;
+    m.depth_w = wOf(k);
+  }
+  return m;
 }
 
 RobustMargin certifyUnderHypotheses(const PlanningProblem& pb, const PolynomialPath& path,
                                     const std::vector<SceneHypothesis>& hypotheses, int samples) {
   if (samples < 2) throw std::invalid_argument("certifyUnderHypotheses: samples must be >= 2");
-  const Eigen::Index n = pb.points.cols();
   RobustMargin m;
-  m.clearance = m.depth = std::numeric_limits<double>::infinity();
-  // The planned pixels at every sample, lifted by each hypothesis' camera.
-  std::vector<Eigen::Matrix2Xd> pixels(static_cast<std::size_t>(samples), Eigen::Matrix2Xd(2, n));
-  for (int k = 0; k < samples; ++k)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Vector2d p;
-      if (!plannedPixel(pb, path, static_cast<int>(i), double(k) / (samples - 1), p)) {
-        m.resected = false;
-        return m;
-      }
-      pixels[static_cast<std::size_t>(k)].col(i) = p;
-    }
-  Eigen::Matrix3Xd bearings(3, n);
-  Eigen::Array<bool, 1, Eigen::Dynamic> valid(n);
-  for (std::size_t h = 0; h < hypotheses.size(); ++h) {
-    const SceneHypothesis& hyp = hypotheses[h];
-    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    const camera::UnifiedCamera& cam = hyp.camera ? *hyp.camera : pb.camera;
-    for (int k = 0; k < samples; ++k) {
-      const double w = double(k) / (samples - 1);
-      const bool lifted = cam.liftBatch(pixels[static_cast<std::size_t>(k)], bearings, valid) == n;
-      if (!lifted || !resectFromBearings(hyp.points, bearings, R, c)) {
-        m.resected = false;
-        m.hypothesis = static_cast<int>(h);
-        m.w = w;
-        return m;
-      }
-      for (std::size_t j = 0; j < pb.obstacles.size(); ++j) {
-        const double cl = (c - pb.obstacles[j].centre).norm() - pb.obstacles[j].radius;
-        if (cl < m.clearance) m = RobustMargin{cl, static_cast<int>(j), m.depth, m.point, static_cast<int>(h), w, true};
-      }
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double z = (R.transpose() * (hyp.points.col(i) - c)).z() - pb.min_depth;
-        if (z < m.depth) {
-          m.depth = z;
-          m.point = static_cast<int>(i);
-          if (z <= 0) {
-            m.hypothesis = static_cast<int>(h);
-            m.w = w;
-          }
-        }
-      }
-    }
+  std::vector<Eigen::Matrix2Xd> pixels;
+  if (!plannedPixelsAt(pb, path, samples, pixels)) {
+    m.resected = false;
+    return m;
   }
+  for (std::size_t h = 0; h < hypotheses.size(); ++h)
+    m.merge(marginOf(marginsUnderHypothesis(pb, pixels, hypotheses[h]), static_cast<int>(h)));
   return m;
 }
 

@@ -1,5 +1,6 @@
 #include "uvs/planning/TwoViewPlanner.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -18,11 +19,7 @@ constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / EIGEN_PI; }
 
-std::string numberText(double value) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", value);
-  return b;
-}
+double normalQuantile(double p);
 
 void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(what);
@@ -78,8 +75,9 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
   e.bundle = refineOnSphere(obs, starts, minima);
   e.bearings = obs;
   // Other minima the data cannot rule out at the stated confidence (cost within half the chi-square
-  // quantile of 5 pose dofs) are rival truths the plan must also be safe for.
-  const double c = options.uncertainty.confidence_sigma, delta = 0.5 * (5.0 + 3.0 * c * std::sqrt(10.0));
+  // quantile of 5 pose dofs: the likelihood-ratio test of the two minima) are rival truths the plan must also
+  // be safe for.
+  const double delta = 0.5 * chiSquareQuantile(5, confidenceLevel(options.uncertainty.confidence_sigma));
   for (const auto& m : minima)
     if (m.final_cost <= e.bundle.final_cost + delta &&
         (angleDeg(m.R.transpose() * e.bundle.R) > 0.5 || std::acos(std::clamp(m.d.dot(e.bundle.d), -1.0, 1.0)) > 0.01)) {
@@ -93,52 +91,91 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
   return Status::success();
 }
 
-// A scene hypothesis from a pose: the points triangulated again from the bearings (the estimate's where a
-// pair of rays does not meet), scaled by k.
-SceneHypothesis sceneAt(const TwoViewEstimate& e, const Eigen::Matrix3d& R, const Eigen::Vector3d& d, double k,
-                        const std::string& label) {
-  SceneHypothesis h;
-  h.points = e.bundle.points;
-  for (Eigen::Index i = 0; i < e.bundle.points.cols(); ++i) {
-    Eigen::Vector3d b;
-    if (geometry::triangulateBearings(e.bearings.s0.col(i), e.bearings.s1.col(i), R, d, b)) h.points.col(i) = b;
+// Φ⁻¹(p) by bisection on erfc (p in (0, 1)): exact to 1e-12, no table.
+double normalQuantile(double p) {
+  double lo = -40, hi = 40;
+  for (int it = 0; it < 200 && hi - lo > 1e-13; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
   }
-  h.points *= k;
-  h.R_goal = R;
-  h.d_goal = d * k;
-  h.label = label;
-  return h;
+  return 0.5 * (lo + hi);
 }
 
-// The calibration's uncertainty: the intrinsics at ±c sigma one at a time (focal lengths relative, principal
-// point in pixels); for each, the measured pixels lifted again, the bundle adjustment redone from the estimate,
-// and the planned pixels lifted by that camera when the plan is certified.
-void intrinsicsHypotheses(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, double scale,
-                          std::vector<SceneHypothesis>& hyps) {
-  const UncertaintyOptions& u = options.uncertainty;
-  if (!(u.focal_sigma_rel > 0) && !(u.principal_sigma_px > 0)) return;
-  const camera::UnifiedCamera& K = e.problem.camera;
-  const double c = u.confidence_sigma;
-  const char* names[4] = {"px", "py", "u0", "v0"};
-  for (int k = 0; k < 4; ++k)
-    for (int sign : {-1, 1}) {
-      double q[4] = {K.px(), K.py(), K.u0(), K.v0()};
-      q[k] += sign * c * (k < 2 ? u.focal_sigma_rel * q[k] : u.principal_sigma_px);
-      const camera::UnifiedCamera cam(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
-      const auto obs = geometry::bearingsFromPixels(cam, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
-      if (!obs) continue;
-      geometry::TwoViewBundleOptions o;
-      o.compute_covariance = false;
-      const geometry::TwoViewBundleResult r = geometry::refineTwoView(*obs, e.bundle.R, e.bundle.d, e.bundle.points, o);
-      if (!r.ok()) continue;
-      SceneHypothesis h;
-      h.points = r.points * scale;
-      h.R_goal = r.R;
-      h.d_goal = r.d * scale;
-      h.camera = cam;
-      h.label = std::string(names[k]) + (sign > 0 ? " +" : " -") + numberText(c) + " sigma";
-      hyps.push_back(h);
-    }
+// A point of the uncertainty region, whitened: δ = L z. The dimensions: the pose (5, the bundle adjustment's
+// tangent space), the scale (robot motion: relative, sigma e / sqrt 3), and px, py, u0, v0 (calibration).
+struct Region {
+  int k = 0;
+  Eigen::Matrix<double, 5, 5> L_pose = Eigen::Matrix<double, 5, 5>::Zero();  // Σ_pose = L Lᵀ
+  int scale_dim = -1;
+  double scale_sigma = 0.0;                // relative
+  int intrinsics_dim = -1;                 // first of px, py, u0, v0 (consecutive)
+  double intrinsics_sigma[4] = {0, 0, 0, 0};
+  double radius = 0.0;                     // c: the joint chi-square radius at the stated confidence
+};
+
+Region regionOf(const TwoViewEstimate& e, const UncertaintyOptions& u) {
+  Region r;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(e.bundle.covariance);
+  r.L_pose = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  r.k = 5;
+  const ScaleSource& s = e.scale_source;
+  if (s.kind == ScaleSource::Kind::robot_motion && s.relative_error > 0) {
+    r.scale_dim = r.k++;
+    r.scale_sigma = s.relative_error / std::sqrt(3.0);
+  }
+  if (u.focal_sigma_rel > 0 || u.principal_sigma_px > 0) {
+    r.intrinsics_dim = r.k;
+    r.k += 4;
+    const camera::UnifiedCamera& K = e.problem.camera;
+    r.intrinsics_sigma[0] = u.focal_sigma_rel * K.px();
+    r.intrinsics_sigma[1] = u.focal_sigma_rel * K.py();
+    r.intrinsics_sigma[2] = r.intrinsics_sigma[3] = u.principal_sigma_px;
+  }
+  r.radius = std::sqrt(chiSquareQuantile(r.k, confidenceLevel(u.confidence_sigma)));
+  return r;
+}
+
+// The scene at z (whitened, z = 0: the estimate): the intrinsics moved (the pixels lifted again and the bundle
+// adjustment redone from the estimate), the pose moved in the covariance's tangent space from there, the
+// points re-optimised for that pose (the most likely scene given it), and the scale moved. False when the
+// data cannot be fitted there.
+bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, const Region& r,
+             const Eigen::VectorXd& z, const std::string& label, SceneHypothesis& h) {
+  const geometry::TwoViewBundleResult& ba = e.bundle;
+  const geometry::BearingObservations* obs = &e.bearings;
+  geometry::BearingObservations relifted;
+  geometry::TwoViewBundleResult base = ba;
+  std::optional<camera::UnifiedCamera> cam;
+  if (r.intrinsics_dim >= 0 && z.segment<4>(r.intrinsics_dim).squaredNorm() > 0) {
+    const camera::UnifiedCamera& K = e.problem.camera;
+    double q[4] = {K.px(), K.py(), K.u0(), K.v0()};
+    for (int j = 0; j < 4; ++j) q[j] += r.intrinsics_sigma[j] * z(r.intrinsics_dim + j);
+    cam.emplace(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
+    const auto lifted = geometry::bearingsFromPixels(*cam, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
+    if (!lifted) return false;
+    relifted = *lifted;
+    obs = &relifted;
+    geometry::TwoViewBundleOptions o;
+    o.compute_covariance = false;
+    base = geometry::refineTwoView(relifted, ba.R, ba.d, ba.points, o);
+    if (!base.ok()) return false;
+    base.d_basis = ba.d_basis;  // the tangent space of the estimate's covariance
+  }
+  const Eigen::Matrix<double, 5, 1> delta = r.L_pose * z.head<5>();
+  Eigen::Matrix3d R = base.R;
+  Eigen::Vector3d d = base.d;
+  Eigen::Matrix3Xd points = base.points;
+  if (delta.squaredNorm() > 0) {
+    geometry::retractPose(base, delta, R, d);
+    if (!std::isfinite(geometry::costAtPose(*obs, R, d, base.points, points))) return false;
+  }
+  const double k = e.problem.d_goal.norm() * (r.scale_dim >= 0 ? 1.0 + r.scale_sigma * z(r.scale_dim) : 1.0);
+  h.points = points * k;
+  h.R_goal = R;
+  h.d_goal = d * k;
+  h.camera = cam;
+  h.label = label;
+  return true;
 }
 
 Status declined(std::string why) { return Status::failure(StatusCode::declined, std::move(why)); }
@@ -304,39 +341,143 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
   return pb;
 }
 
+double confidenceLevel(double sigmas) { return std::erf(sigmas / std::sqrt(2.0)); }
+
+double chiSquareQuantile(int k, double p) {
+  require(k >= 1 && p > 0 && p < 1, "chiSquareQuantile: needs k >= 1 and p in (0, 1)");
+  const double z = normalQuantile(p), a = 2.0 / (9.0 * k);
+  return k * std::pow(std::max(0.0, 1 - a + z * std::sqrt(a)), 3);
+}
+
 std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoViewPlannerOptions& options) {
   const geometry::TwoViewBundleResult& ba = e.bundle;
-  const double c = options.uncertainty.confidence_sigma;
-  const double scale = e.problem.d_goal.norm();
+  const Region r = regionOf(e, options.uncertainty);
   std::vector<SceneHypothesis> hyps;
-  hyps.push_back(sceneAt(e, ba.R, ba.d, scale, "the estimate"));  // resection reproduces the planned path
-  // The profile bounds of the pose at c sigma (the cost up by c²/2 with the points re-optimised): where the
-  // cost valley is curved, farther than the covariance's c sqrt(λ). And the valley of the cost along the two
-  // weakest directions, every pose visited up to the same rise.
-  auto add = [&](const geometry::PoseBound& pb, const std::string& kind) {
-    SceneHypothesis h;
-    h.points = pb.points * scale;
-    h.R_goal = pb.R;
-    h.d_goal = pb.d * scale;
+  SceneHypothesis h;
+  // The estimate (resection reproduces the planned path: a check of the check), then ±1 sigma along each
+  // whitened dimension: the points of the linearisation's central differences, themselves plausible scenes.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(r.k);
+  sceneAt(e, options, r, zero, "the estimate", h);
+  hyps.push_back(h);
+  static const char* kNames[] = {"pose 1", "pose 2", "pose 3", "pose 4", "pose 5"};
+  static const char* kIntrinsics[] = {"px", "py", "u0", "v0"};
+  for (int l = 0; l < r.k; ++l)
+    for (int sign : {1, -1}) {
+      Eigen::VectorXd z = zero;
+      z(l) = sign;
+      const std::string name = l < 5 ? kNames[l] : l == r.scale_dim ? "scale" : kIntrinsics[l - r.intrinsics_dim];
+      SceneHypothesis hl;
+      if (!sceneAt(e, options, r, z, name + (sign > 0 ? " +1 sigma" : " -1 sigma"), hl)) hl = hyps.front();
+      hyps.push_back(hl);
+    }
+  // What the linearisation misses: the rival minima, and the cost valley along the two weakest pose
+  // directions up to the joint region's cost rise (½ χ²₅(p): a long, curved valley for small, far scenes).
+  const double scale = e.problem.d_goal.norm();
+  for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
+    const auto& m = e.rival_minima[k];
+    SceneHypothesis hr;
+    hr.points = m.points * scale;
+    hr.R_goal = m.R;
+    hr.d_goal = m.d * scale;
+    hr.label = "rival minimum " + std::to_string(k + 1);
+    hyps.push_back(hr);
+  }
+  const double rise = 0.5 * chiSquareQuantile(5, confidenceLevel(options.uncertainty.confidence_sigma));
+  for (const auto& pb : geometry::profileValley(e.bearings, ba, rise)) {
+    SceneHypothesis hv;
+    hv.points = pb.points * scale;
+    hv.R_goal = pb.R;
+    hv.d_goal = pb.d * scale;
     char label[96];
-    std::snprintf(label, sizeof label, "%s %d%s (cost +%.2g)", kind.c_str(), pb.direction + 1, pb.sign > 0 ? "+" : "-",
-                  pb.cost_increase);
-    h.label = label;
-    hyps.push_back(h);
-  };
-  for (const auto& pb : geometry::profileBounds(e.bearings, ba, 0.5 * c * c, c)) add(pb, "pose bound along direction");
-  for (const auto& pb : geometry::profileValley(e.bearings, ba, 0.5 * c * c)) add(pb, "cost valley along direction");
-  // The robot's measured |d|: uniform relative error, sigma = e / sqrt 3.
-  const ScaleSource& s = e.scale_source;
-  if (s.kind == ScaleSource::Kind::robot_motion && s.relative_error > 0)
-    for (int sign : {-1, 1})
-      hyps.push_back(sceneAt(e, ba.R, ba.d, scale * (1 + sign * c * s.relative_error / std::sqrt(3.0)),
-                             std::string("scale ") + (sign > 0 ? "+" : "-") + numberText(c) + " sigma"));
-  for (std::size_t k = 0; k < e.rival_minima.size(); ++k)
-    hyps.push_back(sceneAt(e, e.rival_minima[k].R, e.rival_minima[k].d, scale, "rival minimum " + std::to_string(k + 1)));
-  intrinsicsHypotheses(e, options, scale, hyps);
+    std::snprintf(label, sizeof label, "cost valley along direction %d%s (cost +%.2g)", pb.direction + 1,
+                  pb.sign > 0 ? "+" : "-", pb.cost_increase);
+    hv.label = label;
+    hyps.push_back(hv);
+  }
   return hyps;
 }
+
+namespace {
+
+// The certificate of one path over the region: every margin's linearised worst case over the joint
+// ellipsoid, g0 - c |Lᵀ∇g| (the gradient by central differences at ±1 sigma of each whitened dimension,
+// hypotheses 1..2k), the nonlinear margins at each binding worst-case point z* = -c b/|b| (appended to
+// `hyps`), and every other hypothesis' margins.
+RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& path, const TwoViewEstimate& e,
+                             const TwoViewPlannerOptions& options, const Region& r, std::size_t base_count,
+                             std::vector<SceneHypothesis>& hyps) {
+  constexpr int kSamples = 51;
+  hyps.resize(base_count);
+  RobustMargin m;
+  std::vector<Eigen::Matrix2Xd> pixels;
+  if (!plannedPixelsAt(pb, path, kSamples, pixels)) {
+    m.resected = false;
+    m.failed_hypothesis = 0;
+    return m;
+  }
+  std::vector<HypothesisMargins> g(base_count);
+  for (std::size_t h = 0; h < base_count; ++h) {
+    g[h] = marginsUnderHypothesis(pb, pixels, hyps[h]);
+    m.merge(marginOf(g[h], static_cast<int>(h)));
+  }
+  if (!m.resected) return m;
+  // The linearised worst cases, for the clearance of each obstacle and for the depth of the points.
+  auto worstCase = [&](auto field, bool per_column) {
+    const Eigen::MatrixXd& G0 = field(g[0]);
+    if (G0.size() == 0) return;
+    std::vector<Eigen::MatrixXd> B(static_cast<std::size_t>(r.k));
+    Eigen::MatrixXd norm2 = Eigen::MatrixXd::Zero(G0.rows(), G0.cols());
+    for (int l = 0; l < r.k; ++l) {
+      B[static_cast<std::size_t>(l)] = 0.5 * (field(g[1 + 2 * l]) - field(g[2 + 2 * l]));
+      norm2 += B[static_cast<std::size_t>(l)].cwiseAbs2();
+    }
+    const Eigen::MatrixXd worst = G0 - r.radius * norm2.cwiseSqrt();
+    for (Eigen::Index col = 0; col < (per_column ? G0.cols() : 1); ++col) {
+      Eigen::Index s, c;
+      const double v = per_column ? worst.col(col).minCoeff(&s) : worst.minCoeff(&s, &c);
+      if (per_column) c = col;
+      Eigen::VectorXd b(r.k);
+      for (int l = 0; l < r.k; ++l) b(l) = B[static_cast<std::size_t>(l)](s, c);
+      const double w = double(s) / (kSamples - 1);
+      char label[160];
+      std::snprintf(label, sizeof label, "worst case of the %d-dof region (radius %.2f) for %s %d at w = %.2f", r.k,
+                    r.radius, per_column ? "obstacle" : "point", int(c) + 1, w);
+      SceneHypothesis hs = hyps.front();
+      const Eigen::VectorXd z = b.norm() > 0 ? Eigen::VectorXd(-r.radius * b / b.norm()) : Eigen::VectorXd::Zero(r.k);
+      const bool built = sceneAt(e, options, r, z, label, hs);
+      hs.label = label;
+      const int index = static_cast<int>(hyps.size());
+      hyps.push_back(hs);
+      RobustMargin lin;
+      if (per_column) {
+        lin.clearance = v;
+        lin.obstacle = static_cast<int>(c);
+        lin.clearance_hypothesis = index;
+        lin.clearance_w = w;
+      } else {
+        lin.depth = v;
+        lin.point = static_cast<int>(c);
+        lin.depth_hypothesis = index;
+        lin.depth_w = w;
+      }
+      m.merge(lin);
+      if (!built) {  // the data admit no scene at the worst-case point: count it as unsafe
+        RobustMargin fail;
+        fail.resected = false;
+        fail.failed_hypothesis = index;
+        fail.failed_w = w;
+        m.merge(fail);
+        continue;
+      }
+      m.merge(marginOf(marginsUnderHypothesis(pb, pixels, hs), index));
+    }
+  };
+  worstCase([](const HypothesisMargins& h) -> const Eigen::MatrixXd& { return h.clearance; }, true);
+  worstCase([](const HypothesisMargins& h) -> const Eigen::MatrixXd& { return h.depth; }, false);
+  return m;
+}
+
+}  // namespace
 
 TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstraints& constraints,
                              const TwoViewPlannerOptions& options) {
@@ -386,11 +527,21 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
     return out;
   }
   out.hypotheses = hypothesesOf(e, options);
+  const std::size_t base_count = out.hypotheses.size();
+  const Region region = regionOf(e, u);
+  out.region_dimensions = region.k;
+  out.region_radius = region.radius;
+  {
+    char joint[120];
+    std::snprintf(joint, sizeof joint, "; the joint %d-dof region at %.4g %% (radius %.2f)", region.k,
+                  100 * confidenceLevel(u.confidence_sigma), region.radius);
+    out.uncertainty += joint;
+  }
   // Certify; while not safe, plan again with the obstacle that failed grown by its deficit (and the depth bound
-  // raised), up to `rounds` times. Still unsafe: declined, naming the uncertainty.
+  // raised), up to `rounds` times. Still unsafe: declined, naming the hypothesis and the margin.
   PlanningProblem inflated = out.problem;
   for (int round = 0;; ++round) {
-    out.certificate = certifyUnderHypotheses(out.problem, out.plan.path, out.hypotheses);
+    out.certificate = certifyInRegion(out.problem, out.plan.path, e, options, region, base_count, out.hypotheses);
     out.replans = round;
     if (out.certificate.safe(u.clearance_margin)) return out;
     if (round == u.rounds) break;
@@ -402,17 +553,19 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
     if (!again.feasible) break;
     out.plan = again;
   }
-  char why[320];
+  char why[480];
   const RobustMargin& m = out.certificate;
-  const std::string hyp = m.hypothesis >= 0 ? out.hypotheses[static_cast<std::size_t>(m.hypothesis)].label : "?";
+  auto label = [&](int h) { return h >= 0 ? out.hypotheses[static_cast<std::size_t>(h)].label : std::string("?"); };
   if (!m.resected)
-    std::snprintf(why, sizeof why, "%s: the planned images cannot be shown by any camera pose under '%s'", sigmas, hyp.c_str());
+    std::snprintf(why, sizeof why, "%s: the planned images cannot be shown by any camera pose under '%s' (w = %.2f)",
+                  out.uncertainty.c_str(), label(m.failed_hypothesis).c_str(), m.failed_w);
   else if (m.clearance <= u.clearance_margin)
     std::snprintf(why, sizeof why, "%s: no path keeps obstacle %d clear by %.3g m (clearance %.3g m at w = %.2f under '%s')",
-                  sigmas, m.obstacle + 1, u.clearance_margin, m.clearance, m.w, hyp.c_str());
+                  out.uncertainty.c_str(), m.obstacle + 1, u.clearance_margin, m.clearance, m.clearance_w,
+                  label(m.clearance_hypothesis).c_str());
   else
-    std::snprintf(why, sizeof why, "%s: no path keeps point %d in front of the camera (under '%s', w = %.2f)", sigmas,
-                  m.point + 1, hyp.c_str(), m.w);
+    std::snprintf(why, sizeof why, "%s: no path keeps point %d in front of the camera (depth %.3g at w = %.2f under '%s')",
+                  out.uncertainty.c_str(), m.point + 1, m.depth, m.depth_w, label(m.depth_hypothesis).c_str());
   out.status = declined(why);
   return out;
 }

@@ -54,10 +54,10 @@ TEST(RobustCertificate, AScaledSceneMovesThePathIntoAnObstacleAndIsUnsafe) {
   EXPECT_TRUE(certifyUnderHypotheses(pb, path, {nominal}).safe());
   const RobustMargin m = certifyUnderHypotheses(pb, path, {nominal, larger}, 201);
   EXPECT_FALSE(m.safe());
-  EXPECT_EQ(m.hypothesis, 1);
+  EXPECT_EQ(m.clearance_hypothesis, 1);
   EXPECT_EQ(m.obstacle, 0);
   EXPECT_NEAR(m.clearance, -0.02, 2e-3);  // 201 samples: the grid misses the exact crossing by < 1.1 mm
-  EXPECT_NEAR(m.w, 1.5 / 1.6, 0.01);
+  EXPECT_NEAR(m.clearance_w, 1.5 / 1.6, 0.01);
 }
 
 TEST(RobustCertificate, ResectionRecoversAKnownPose) {

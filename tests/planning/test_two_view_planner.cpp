@@ -120,8 +120,8 @@ TEST(TwoViewPlanner, APlanUnsafeUnderTheUncertaintyIsDeclinedNamingTheHypothesis
   ASSERT_TRUE(plan.plan.feasible);
   EXPECT_TRUE(plan.declined());
   EXPECT_EQ(plan.status.code, StatusCode::declined);
-  ASSERT_GE(plan.certificate.hypothesis, 0);
-  const std::string& label = plan.hypotheses[static_cast<std::size_t>(plan.certificate.hypothesis)].label;
+  ASSERT_GE(plan.certificate.clearance_hypothesis, 0);
+  const std::string& label = plan.hypotheses[static_cast<std::size_t>(plan.certificate.clearance_hypothesis)].label;
   EXPECT_NE(plan.status.message.find("under '" + label + "'"), std::string::npos) << plan.status.message;
   EXPECT_NE(plan.status.message.find("obstacle 1"), std::string::npos) << plan.status.message;
   EXPECT_NE(plan.status.message.find("3-sigma"), std::string::npos) << plan.status.message;

@@ -73,6 +73,10 @@ struct TwoViewBundleResult {
 TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R0, const Eigen::Vector3d& d0,
                                   const Eigen::Matrix3Xd& points0, const TwoViewBundleOptions& options = {});
 
+/// The pose x̂ ⊞ δ in the covariance's tangent space: R = exp([δθ]×) R̂, d = normalise(d̂ + basis(d̂) δd).
+void retractPose(const TwoViewBundleResult& result, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R,
+                 Eigen::Vector3d& d);
+
 /// The cost ½ Σ |W r|² of the observations at a given pose (|d| = 1), the points re-optimised from points0
 /// (written to `points`); infinity if that fails.
 double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,

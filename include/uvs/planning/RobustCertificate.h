@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,18 +34,44 @@ struct SceneHypothesis {
   std::optional<camera::UnifiedCamera> camera;
 };
 
+/// The smallest margins over the hypotheses, each with where it occurs: the clearance and the depth each name
+/// their own hypothesis and w (indices into the caller's list; -1: none).
 struct RobustMargin {
-  double clearance = 0.0;  ///< min over hypotheses and w of |c - o| - a (planning units)
-  int obstacle = -1;       ///< the obstacle of that minimum (0-based; -1 without obstacles)
-  double depth = 0.0;      ///< min over hypotheses, w and points of the depth minus min_depth
+  double clearance = std::numeric_limits<double>::infinity();  ///< min of |c - o| - a (planning units)
+  int obstacle = -1;              ///< the obstacle of that minimum (0-based; -1 without obstacles)
+  int clearance_hypothesis = -1;  ///< the hypothesis of that minimum
+  double clearance_w = 0.0;
+  double depth = std::numeric_limits<double>::infinity();  ///< min of the points' depth minus min_depth
   int point = -1;
-  int hypothesis = -1;     ///< the hypothesis of the worse of the two (index into the list)
-  double w = 0.0;
-  bool resected = true;    ///< false if a pose could not be recovered (the hypothesis then counts as unsafe)
-  /// Every obstacle clear by more than `clearance` (planning units) and every point in front, for every
-  /// hypothesis. A margin covers the gaps between the sampled hypotheses.
+  int depth_hypothesis = -1;
+  double depth_w = 0.0;
+  bool resected = true;           ///< false if a pose could not be recovered (that hypothesis counts as unsafe)
+  int failed_hypothesis = -1;     ///< the hypothesis whose resection failed, and where
+  double failed_w = 0.0;
+  /// Every obstacle clear by more than `min_clearance` (planning units) and every point in front, for every
+  /// hypothesis. A margin covers the gaps between the sampled hypotheses and w.
   bool safe(double min_clearance = 0.0) const { return resected && clearance > min_clearance && depth > 0.0; }
+  /// Folds another margin into this one (the smaller of each).
+  void merge(const RobustMargin& other);
 };
+
+/// The planned pixels of every point at `samples` values of w evenly spaced in [0, 1] (2 x n each); false if a
+/// point is not projectable somewhere.
+bool plannedPixelsAt(const PlanningProblem& problem, const PolynomialPath& path, int samples,
+                     std::vector<Eigen::Matrix2Xd>& pixels);
+
+/// The margins of the motion that shows `pixels` (plannedPixelsAt) under one hypothesis, sample by sample,
+/// the camera pose at each sample resected from the previous one's: clearance (samples x obstacles) and
+/// depth minus min_depth (samples x points). resected = false (and failed_w) when a resection fails.
+struct HypothesisMargins {
+  bool resected = true;
+  double failed_w = 0.0;
+  Eigen::MatrixXd clearance, depth;
+};
+HypothesisMargins marginsUnderHypothesis(const PlanningProblem& problem, const std::vector<Eigen::Matrix2Xd>& pixels,
+                                         const SceneHypothesis& hypothesis);
+/// The smallest margins of one hypothesis' (numbered `hypothesis` in the result).
+RobustMargin marginOf(const HypothesisMargins& margins, int hypothesis);
 
 /// \param problem the planning problem the path was planned on (camera, constraints, units)
 /// \param path the planned path, whose image trajectory p̄(w) the robot will track
@@ -55,8 +82,9 @@ RobustMargin certifyUnderHypotheses(const PlanningProblem& problem, const Polyno
                                     const std::vector<SceneHypothesis>& hypotheses, int samples = 51);
 
 /// The camera pose (orientation c0Rc, centre c in c0) whose view of `points` best matches the unit bearings
-/// (3 x n, same order) in tangent-plane least squares, by Gauss-Newton from (R, c). False if it diverges.
+/// (3 x n, same order) in tangent-plane least squares, by Gauss-Newton from (R, c). False if it diverges or has
+/// not converged (a last accepted step above 1e-5 rad or planning units) after `iterations` (Levenberg-Marquardt).
 bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings, Eigen::Matrix3d& R,
-                        Eigen::Vector3d& c, int iterations = 10);
+                        Eigen::Vector3d& c, int iterations = 200);
 
 }  // namespace uvs::planning

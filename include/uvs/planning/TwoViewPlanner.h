@@ -142,6 +142,8 @@ struct TwoViewPlan {
   std::vector<SceneHypothesis> hypotheses;  ///< the truths the certificate checked (first: the estimate)
   RobustMargin certificate;                 ///< the plan's margins under them
   int replans = 0;                          ///< re-plans with grown obstacles before it was safe (or declined)
+  int region_dimensions = 0;                ///< k: pose (5), scale (1, robot motion), intrinsics (4)
+  double region_radius = 0.0;               ///< c = sqrt(χ²_k(p)) of the joint region the certificate covers
   /// What the controller takes a planning unit to be, in metres (1: the plan is metric, or no scale).
   double metres_per_unit = 1.0;
 
@@ -173,10 +175,16 @@ TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Mat
                            const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
                            const TwoViewPlanConstraints& constraints, const TwoViewPlannerOptions& options = {});
 
-/// The hypotheses of the truth that planFromEstimate certifies against (exposed for reports and tests): the
-/// estimate itself; the pose's profile bounds along the covariance's principal directions and the cost
-/// valley along the two weakest; the scale at ±c of its spread (robot motion); the rival minima; and the
-/// intrinsics at ±c sigma one at a time, the pixels lifted again and the bundle adjustment redone.
+/// The nonlinear hypotheses of the truth that planFromEstimate certifies against, before the worst-case points
+/// of the region it adds per path (exposed for reports and tests): the estimate itself; ±1 sigma along each
+/// whitened dimension of the joint region (pose, scale, intrinsics: the central differences of the
+/// linearisation); the rival minima; and the cost valley along the two weakest pose directions.
 std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
+
+/// The probability that a normal variable lies within ±sigmas of its mean: erf(sigmas / sqrt 2).
+double confidenceLevel(double sigmas);
+/// The p-quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty; within 0.5 % of
+/// the exact value for k >= 3 and p in [0.9, 0.9999]). \throws std::invalid_argument for k < 1 or p outside (0, 1).
+double chiSquareQuantile(int k, double p);
 
 }  // namespace uvs::planning
