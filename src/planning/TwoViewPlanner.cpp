@@ -341,6 +341,14 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
   return pb;
 }
 
+namespace {
+constexpr const char* kNotBuilt = " (not fitted: the estimate)";
+bool notBuilt(const SceneHypothesis& h) {
+  const std::string s = kNotBuilt;
+  return h.label.size() >= s.size() && h.label.compare(h.label.size() - s.size(), s.size(), s) == 0;
+}
+}  // namespace
+
 double confidenceLevel(double sigmas) { return std::erf(sigmas / std::sqrt(2.0)); }
 
 double chiSquareQuantile(int k, double p) {
@@ -367,7 +375,12 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
       z(l) = sign;
       const std::string name = l < 5 ? kNames[l] : l == r.scale_dim ? "scale" : kIntrinsics[l - r.intrinsics_dim];
       SceneHypothesis hl;
-      if (!sceneAt(e, options, r, z, name + (sign > 0 ? " +1 sigma" : " -1 sigma"), hl)) hl = hyps.front();
+      // A side the data cannot fit is the estimate again, labelled so: its central difference becomes a
+      // one-sided one (certifyInRegion reads the label's suffix).
+      if (!sceneAt(e, options, r, z, name + (sign > 0 ? " +1 sigma" : " -1 sigma"), hl)) {
+        hl = hyps.front();
+        hl.label = name + (sign > 0 ? " +1 sigma" : " -1 sigma") + kNotBuilt;
+      }
       hyps.push_back(hl);
     }
   // What the linearisation misses: the rival minima, and the cost valley along the two weakest pose
@@ -428,7 +441,14 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
     std::vector<Eigen::MatrixXd> B(static_cast<std::size_t>(r.k));
     Eigen::MatrixXd norm2 = Eigen::MatrixXd::Zero(G0.rows(), G0.cols());
     for (int l = 0; l < r.k; ++l) {
-      B[static_cast<std::size_t>(l)] = 0.5 * (field(g[1 + 2 * l]) - field(g[2 + 2 * l]));
+      const bool plus = !notBuilt(hyps[static_cast<std::size_t>(1 + 2 * l)]),
+                 minus = !notBuilt(hyps[static_cast<std::size_t>(2 + 2 * l)]);
+      // Central, or one-sided where one side could not be fitted (no side: the dimension counts as unknown,
+      // its gradient as large as the largest other).
+      B[static_cast<std::size_t>(l)] = plus && minus ? Eigen::MatrixXd(0.5 * (field(g[1 + 2 * l]) - field(g[2 + 2 * l])))
+                                       : plus        ? Eigen::MatrixXd(field(g[1 + 2 * l]) - G0)
+                                       : minus       ? Eigen::MatrixXd(G0 - field(g[2 + 2 * l]))
+                                                     : Eigen::MatrixXd(Eigen::MatrixXd::Constant(G0.rows(), G0.cols(), 1e3));
       norm2 += B[static_cast<std::size_t>(l)].cwiseAbs2();
     }
     const Eigen::MatrixXd worst = G0 - r.radius * norm2.cwiseSqrt();
@@ -517,12 +537,13 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
   // Goodness of fit: the minimum's cost against the chi-square quantile of its residual dofs at the same
   // confidence (Wilson-Hilferty); above it, no pose explains the images at the stated noise (a wrong basin,
   // a mismatched point, a noise model that does not hold), and the covariance means nothing.
-  const double dof = ba.residuals - 5.0 - 3.0 * double(ba.points.cols()), z = u.confidence_sigma;
+  const double dof = ba.residuals - 5.0 - 3.0 * double(ba.points.cols());
+  const double z = normalQuantile(confidenceLevel(u.confidence_sigma));  // one-sided, at the same p
   const double q = dof * std::pow(1 - 2 / (9 * dof) + z * std::sqrt(2 / (9 * dof)), 3);
   if (dof > 0 && 2 * ba.final_cost > q) {
     char why[200];
     std::snprintf(why, sizeof why, "the images fit no relative pose at the stated noise: chi-square %.3g for %g dofs "
-                  "(%g-sigma bound %.3g)", 2 * ba.final_cost, dof, z, q);
+                  "(%g-sigma bound %.3g)", 2 * ba.final_cost, dof, u.confidence_sigma, q);
     out.status = declined(why);
     return out;
   }

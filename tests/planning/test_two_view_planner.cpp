@@ -210,3 +210,25 @@ TEST(TwoViewPlanner, TheDecisionTrackedByIbvsReachesTheGoalWithTheObstacleClearB
 }
 
 }  // namespace
+
+namespace {
+
+// The joint region's radius: the chi-square quantile against exact values (the closed-form CDF for integer
+// k, checked by a 4e6-draw Monte Carlo in an independent script), and the 1-D level of a sigma bound.
+TEST(TwoViewPlanner, TheRegionsChiSquareQuantileMatchesExactValues) {
+  EXPECT_NEAR(uvs::planning::confidenceLevel(3.0), 0.9973002, 1e-7);
+  EXPECT_NEAR(uvs::planning::confidenceLevel(1.0), 0.6826895, 1e-7);
+  struct Case { int k; double p, exact, rel; };
+  for (const Case c : {Case{5, 0.9973002, 18.205, 0.0075}, Case{10, 0.9973002, 26.901, 0.004},
+                       Case{3, 0.95, 7.8147, 0.006}, Case{10, 0.99, 23.2093, 0.006}, Case{6, 0.9973002, 20.062, 0.0065}}) {
+    const double q = uvs::planning::chiSquareQuantile(c.k, c.p);
+    EXPECT_NEAR(q, c.exact, c.rel * c.exact) << "k = " << c.k << ", p = " << c.p;
+    if (c.p > 0.99) {
+      EXPECT_GE(q, c.exact) << "the region errs large at high confidence";
+    }
+  }
+  EXPECT_THROW(uvs::planning::chiSquareQuantile(0, 0.9), std::invalid_argument);
+  EXPECT_THROW(uvs::planning::chiSquareQuantile(5, 1.0), std::invalid_argument);
+}
+
+}  // namespace

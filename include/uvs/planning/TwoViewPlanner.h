@@ -183,8 +183,9 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& estimate, const
 
 /// The probability that a normal variable lies within ±sigmas of its mean: erf(sigmas / sqrt 2).
 double confidenceLevel(double sigmas);
-/// The p-quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty; within 0.5 % of
-/// the exact value for k >= 3 and p in [0.9, 0.9999]). \throws std::invalid_argument for k < 1 or p outside (0, 1).
+/// The p-quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty): within 0.6 % of
+/// the exact value for k >= 3 and p in [0.9, 0.99]; above, it overestimates (the region errs large), by at
+/// most 1.05 % at p = 0.9973 and 3.5 % at 0.9999 (k = 3), 0.4 % and 1.1 % for k = 10. \throws std::invalid_argument for k < 1 or p outside (0, 1).
 double chiSquareQuantile(int k, double p);
 
 }  // namespace uvs::planning
