@@ -230,3 +230,45 @@ TEST(PlanTruth, TheBundleAdjustmentLowersThePoseErrorOfTheDefaultScenario) {
 }
 
 }  // namespace
+
+namespace {
+
+// Noise levels as a study dimension: each trial's set-up runs once per amplitude, and a level's rows are the
+// rows a study at that noise alone gives (same set-ups, same seeds); a level listed twice is refused.
+TEST(PlanStudy, NoiseLevelsAreVariantsOfTheSameTrials) {
+  PlanScenario base = PlanScenario::defaults();
+  base.study.noise_px = {0.5, 2.0};
+  uvs::study::StudyPlan plan;
+  plan.trials = 3;
+  plan.jobs = 1;
+  plan.seed = 11;
+  const uvs::study::StudyTable levels = runPlanStudy(base, plan);
+  ASSERT_EQ(levels.variants.size(), 2u);
+  EXPECT_EQ(levels.variants[1].name, "noise 2 px");
+  ASSERT_EQ(levels.rows.size(), 6u);
+  PlanScenario alone = PlanScenario::defaults();
+  alone.noise.amplitude_px = 2.0;
+  const uvs::study::StudyTable single = runPlanStudy(alone, plan);
+  ASSERT_EQ(single.rows.size(), 3u);
+  for (int t = 0; t < 3; ++t) {
+    const auto& a = levels.rows[static_cast<std::size_t>(2 * t + 1)];
+    const auto& b = single.rows[static_cast<std::size_t>(t)];
+    EXPECT_EQ(a.variant, 1);
+    EXPECT_EQ(a.trial, b.trial);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.outcome, b.outcome) << t;
+    EXPECT_EQ(a.message, b.message) << t;
+    ASSERT_EQ(a.values.size(), b.values.size());
+    for (std::size_t k = 0; k < a.values.size(); ++k) {
+      if (!(std::isnan(a.values[k]) && std::isnan(b.values[k]))) {
+        EXPECT_EQ(a.values[k], b.values[k]) << t << " " << k;
+      }
+    }
+  }
+  EXPECT_THROW(PlanScenario::fromJson(nlohmann::json::parse(R"({"study": {"noise_px": [1, 1]}})"), "s.json"),
+               uvs::common::InputError);
+  EXPECT_THROW(PlanScenario::fromJson(nlohmann::json::parse(R"({"study": {"noise_px": [-1]}})"), "s.json"),
+               uvs::common::InputError);
+}
+
+}  // namespace

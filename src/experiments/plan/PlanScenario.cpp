@@ -81,13 +81,19 @@ void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
   readRange(r, "obstacle_fraction", s.obstacle_fraction, 0.05, 0.95);
   readRange(r, "obstacle_radius_m", s.obstacle_radius_m, 0.001, 10.0);
   r.number("obstacle_offset_m", s.obstacle_offset_m, 0.0, 10.0);
+  if (r.has("noise_px")) {
+    r.numbers("noise_px", s.noise_px, 0, 0.0, 50.0);
+    for (std::size_t i = 0; i < s.noise_px.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (s.noise_px[i] == s.noise_px[j]) r.fail("noise_px", "lists an amplitude twice");
+  }
   r.finish();
 }
 
 nlohmann::json rangesJson(const PlanStudyRanges& s) {
   return {{"vary_setup", s.vary_setup}, {"distance_factor", s.distance_factor}, {"angle_deg", s.angle_deg}, {"roll_deg", s.roll_deg},
           {"obstacle_fraction", s.obstacle_fraction}, {"obstacle_radius_m", s.obstacle_radius_m},
-          {"obstacle_offset_m", s.obstacle_offset_m}};
+          {"obstacle_offset_m", s.obstacle_offset_m}, {"noise_px", s.noise_px}};
 }
 
 }  // namespace

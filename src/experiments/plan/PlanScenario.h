@@ -31,7 +31,8 @@
 /// baselines: {straight, ibvs, perspective}                booleans
 /// uncertainty: {enabled, confidence_sigma, rounds, clearance_margin_m}   planning under the pose covariance
 /// study:    {vary_setup, distance_factor, angle_deg, roll_deg, obstacle_fraction, obstacle_radius_m: [min, max],
-///            obstacle_offset_m}                           the set-ups of `uvs plan study` (PlanStudyRanges)
+///            obstacle_offset_m, noise_px: [A, ...]}       the set-ups of `uvs plan study` (PlanStudyRanges);
+///                                                         noise_px: one variant per noise amplitude
 /// \endcode
 
 #include <Eigen/Core>
@@ -62,6 +63,9 @@ struct PlanStudyRanges {
   std::array<double, 2> obstacle_fraction{0.35, 0.65};
   std::array<double, 2> obstacle_radius_m{0.03, 0.07};
   double obstacle_offset_m = 0.02;
+  /// Noise levels as a study dimension (key `noise_px`): each trial's set-up is run once per amplitude (px,
+  /// the scenario's noise model), one variant each, "noise A px"; empty: the scenario's noise only.
+  std::vector<double> noise_px;
 };
 
 struct ObstacleConfig {

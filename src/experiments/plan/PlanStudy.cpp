@@ -148,40 +148,49 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   table.x_column = "desired_angle_deg";
   table.x_label = "angle between the start and desired viewing directions (deg)";
   table.metadata = {{"scenario", base.toJson()}, {"seed", plan.seed}, {"trials", plan.trials}};
-  table.rows.resize(study::shardTrials(plan).size());
+  // Noise levels as variants: the same set-up and seed at each amplitude.
+  const std::vector<double>& levels = base.study.noise_px;
+  for (double a : levels) table.variants.push_back({"noise " + numberText(a) + " px", ""});
+  const std::size_t n_variants = std::max<std::size_t>(1, levels.size());
+  table.rows.resize(n_variants * study::shardTrials(plan).size());
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
   study::forEachTrial(
       plan,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
-        const PlanScenario s = drawPlanTrial(base, seed);
-        const PlanOutcome out = simulatePlan(s, seed);
-        const PlanRun& r = *out.real;
-        study::TrialRow row = classify(r);
-        row.trial = trial;
-        row.seed = seed;
-        const Eigen::Vector3d g = centroid(s.points);
-        const Eigen::Vector3d c1 = s.desired.position;
-        const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
-        const bool moved = r.ok() && r.decision.plan.feasible && !r.decision.declined();
-        const auto& t = r.tracking;
-        row.values = {angle,
-                      (g - c1).norm() / g.norm(),
-                      s.obstacles.front().radius,
-                      r.ok() ? r.rotation_error_deg : kNaN,
-                      r.ok() ? r.translation_direction_error_deg : kNaN,
-                      r.ok() ? r.decision.plan.certificate.G : kNaN,
-                      moved ? t.min_obstacle_clearance_m : kNaN,
-                      moved ? t.min_image_margin_px : kNaN,
-                      moved ? t.max_deviation_px : kNaN,
-                      moved ? t.final_image_error_px : kNaN,
-                      moved ? t.final_translation_error_m : kNaN,
-                      r.decision.estimate.bundle.covariance_ok ? r.decision.estimate.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
-                      std::isfinite(r.decision.certificate.clearance) ? r.decision.certificate.clearance : kNaN,
-                      double(r.decision.replans),
-                      r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
-                      double(r.decision.estimate.rival_minima.size()),
-                      r.ok() ? r.linear_rotation_error_deg : kNaN};
-        table.rows[slot] = std::move(row);
+        const PlanScenario drawn = drawPlanTrial(base, seed);
+        for (std::size_t v = 0; v < n_variants; ++v) {
+          PlanScenario s = drawn;
+          if (!levels.empty()) s.noise.amplitude_px = levels[v];
+          const PlanOutcome out = simulatePlan(s, seed);
+          const PlanRun& r = *out.real;
+          study::TrialRow row = classify(r);
+          row.trial = trial;
+          row.seed = seed;
+          row.variant = static_cast<int>(v);
+          const Eigen::Vector3d g = centroid(s.points);
+          const Eigen::Vector3d c1 = s.desired.position;
+          const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+          const bool moved = r.ok() && r.decision.plan.feasible && !r.decision.declined();
+          const auto& t = r.tracking;
+          row.values = {angle,
+                        (g - c1).norm() / g.norm(),
+                        s.obstacles.front().radius,
+                        r.ok() ? r.rotation_error_deg : kNaN,
+                        r.ok() ? r.translation_direction_error_deg : kNaN,
+                        r.ok() ? r.decision.plan.certificate.G : kNaN,
+                        moved ? t.min_obstacle_clearance_m : kNaN,
+                        moved ? t.min_image_margin_px : kNaN,
+                        moved ? t.max_deviation_px : kNaN,
+                        moved ? t.final_image_error_px : kNaN,
+                        moved ? t.final_translation_error_m : kNaN,
+                        r.decision.estimate.bundle.covariance_ok ? r.decision.estimate.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
+                        std::isfinite(r.decision.certificate.clearance) ? r.decision.certificate.clearance : kNaN,
+                        double(r.decision.replans),
+                        r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
+                        double(r.decision.estimate.rival_minima.size()),
+                        r.ok() ? r.linear_rotation_error_deg : kNaN};
+          table.rows[n_variants * slot + v] = std::move(row);
+        }
       },
       progress);
   return table;
