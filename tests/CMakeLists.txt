@@ -64,6 +64,7 @@ uvs_add_test(test_homography SOURCES homography/test_homography.cpp homography/t
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)
 uvs_add_test(test_projective SOURCES projective/test_projective_geometry.cpp projective/test_projective_kinematics.cpp
   projective/test_calibration.cpp projective/test_projective_servo.cpp projective/test_servo_baselines.cpp
+  projective/test_metric_upgrade.cpp
   DEPS uvs::projective uvs::experiments)
 
 uvs_add_test(test_study SOURCES study/test_study.cpp DEPS uvs::study)

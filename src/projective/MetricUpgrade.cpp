@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace uvs::projective {
 
@@ -57,18 +58,27 @@ std::vector<JointAxis> axesOfTwists(const std::vector<Eigen::Matrix4d>& twists) 
   return axes;
 }
 
-MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, double min_gap) {
-  MetricUpgrade up;
+void MetricUpgradeOptions::validate() const {
+  if (!(null_floor > 0 && null_floor < 1)) throw std::invalid_argument("MetricUpgradeOptions::null_floor: must be in (0, 1)");
+  if (!(min_gap > 1)) throw std::invalid_argument("MetricUpgradeOptions::min_gap: must be > 1");
+}
+
+namespace {
+
+struct QuadricSolve {
+  common::Status status;
+  Eigen::Matrix4d H = Eigen::Matrix4d::Identity();  // X_frame = H X_E
+  double gap = 0, residual = 0;
+};
+
+// One solve of Ĥ Q + Q Ĥᵀ = 0 (10 equations per joint, linear in the 10 entries of Q; each joint's rows
+// divided by its operator's norm), the rank-3 form imposed, and H with H Ω* Hᵀ = Q.
+QuadricSolve solveQuadric(const std::vector<Eigen::Matrix4d>& operators, const MetricUpgradeOptions& o) {
+  QuadricSolve out;
   const int n = static_cast<int>(operators.size());
-  if (n < 2) {
-    up.status = common::Status::failure(common::StatusCode::invalid_input,
-                                        "needs the operators of at least 2 joints (got " + std::to_string(n) + ")");
-    return up;
-  }
-  // Ĥ Q + Q Ĥᵀ = 0: 10 equations per joint, linear in the 10 entries of Q.
   Eigen::MatrixXd A(10 * n, 10);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix4d& Hh = operators[static_cast<std::size_t>(i)];
+    const Eigen::Matrix4d Hh = operators[static_cast<std::size_t>(i)] / operators[static_cast<std::size_t>(i)].norm();
     for (int k = 0; k < 10; ++k) {
       Eigen::Matrix<double, 10, 1> e = Eigen::Matrix<double, 10, 1>::Zero();
       e(k) = 1;
@@ -78,21 +88,22 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, doubl
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const auto& sv = svd.singularValues();
-  up.null_space_gap = sv(8) / std::max(sv(9), 1e-300 * sv(0));
-  up.conic_residual = sv(9) / std::sqrt(10.0 * n);
-  if (!(up.null_space_gap >= min_gap)) {
-    char b[240];
+  out.gap = sv(8) / std::max(sv(9), 1e-300 * sv(0));
+  out.residual = sv(9) / std::sqrt(10.0 * n);
+  if (!(sv(8) > o.null_floor * sv(0)) || !(out.gap >= o.min_gap)) {
+    char b[300];
     std::snprintf(b, sizeof b,
-                  "the joint operators leave more than one invariant quadric (singular values %.3g and %.3g, gap %.3g "
-                  "< %.3g): the trial motions do not determine the upgrade (one joint, or parallel axes only?)",
-                  sv(9), sv(8), up.null_space_gap, min_gap);
-    up.status = common::Status::failure(common::StatusCode::degenerate, b);
-    return up;
+                  "the joint operators leave more than one invariant quadric (the two smallest singular values %.3g "
+                  "and %.3g of the largest, gap %.3g; needed: above %.3g and a gap of %.3g): the trial motions do "
+                  "not determine the upgrade (one joint, parallel or intersecting axes only?)",
+                  sv(8) / sv(0), sv(9) / sv(0), out.gap, o.null_floor, o.min_gap);
+    out.status = common::Status::failure(common::StatusCode::degenerate, b);
+    return out;
   }
-  Eigen::Matrix4d Q = symmetricOf(svd.matrixV().col(9));
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Q);
+  const Eigen::Matrix4d Q = symmetricOf(svd.matrixV().col(9));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Q);
   Eigen::Vector4d lambda = es.eigenvalues();  // ascending
-  Eigen::Matrix4d V = es.eigenvectors();
+  const Eigen::Matrix4d V = es.eigenvectors();
   // The three eigenvalues of largest magnitude share a sign; the fourth is the smallest in magnitude.
   int zero = 0;
   for (int k = 1; k < 4; ++k)
@@ -101,24 +112,47 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, doubl
   for (int k = 0; k < 4; ++k)
     if (k != zero) sign += lambda(k) > 0 ? 1 : -1;
   if (std::abs(sign) != 3) {
-    up.status.code = common::StatusCode::degenerate;
-    up.status.message = "the invariant quadric is not of rank 3 with one sign (eigenvalues " + std::to_string(lambda(0)) + ", " +
-                 std::to_string(lambda(1)) + ", " + std::to_string(lambda(2)) + ", " + std::to_string(lambda(3)) +
-                 "): the operators do not determine the upgrade (parallel axes only?) or are not those of "
-                 "Euclidean rotations";
-    return up;
+    out.status = common::Status::failure(
+        common::StatusCode::degenerate,
+        "the invariant quadric is not of rank 3 with one sign (eigenvalues " + std::to_string(lambda(0)) + ", " +
+            std::to_string(lambda(1)) + ", " + std::to_string(lambda(2)) + ", " + std::to_string(lambda(3)) +
+            "): the operators do not determine the upgrade (parallel axes only?) or are not those of Euclidean "
+            "rotations");
+    return out;
   }
   if (sign < 0) lambda = -lambda;
-  Eigen::Matrix4d H;
   for (int k = 0, c = 0; k < 4; ++k) {
     if (k == zero) continue;
-    H.col(c++) = std::sqrt(lambda(k)) * V.col(k);
+    out.H.col(c++) = std::sqrt(lambda(k)) * V.col(k);
   }
-  H.col(3) = V.col(zero);
-  up.H = H;
-  const Eigen::Matrix4d Hinv = H.inverse();
+  out.H.col(3) = V.col(zero);
+  out.status = common::Status::success();
+  return out;
+}
+
+}  // namespace
+
+MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, const MetricUpgradeOptions& options) {
+  options.validate();
+  MetricUpgrade up;
+  const int n = static_cast<int>(operators.size());
+  if (n < 2) {
+    up.status = common::Status::failure(common::StatusCode::invalid_input,
+                                        "needs the operators of at least 2 joints (got " + std::to_string(n) + ")");
+    return up;
+  }
+  const QuadricSolve q = solveQuadric(operators, options);
+  up.null_space_gap = q.gap;
+  up.conic_residual = q.residual;
+  if (!q.status.ok()) {
+    up.status = q.status;
+    return up;
+  }
+  const Eigen::Matrix4d& G = q.H;
+  up.H = G;
+  const Eigen::Matrix4d Hinv = G.inverse();
   for (const auto& Hh : operators) {
-    const Eigen::Matrix4d T = Hinv * Hh * H;
+    const Eigen::Matrix4d T = Hinv * Hh * G;
     const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
     up.non_euclidean.push_back(std::sqrt((R + R.transpose()).squaredNorm() / 4 + T.block<1, 4>(3, 0).squaredNorm()) /
                                std::max(1e-300, R.norm()));

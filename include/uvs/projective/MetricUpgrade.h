@@ -22,6 +22,13 @@
 /// consecutive axes (the length of their common normal; for axes within 5 deg of parallel, where the common
 /// normal is ill-conditioned, the distance between the lines across their mean direction)
 /// divided by the largest of these distances.
+///
+/// ## Refusal
+/// The system is solved with each joint's rows divided by its operator's norm. Its null space is taken as
+/// one-dimensional only when the second smallest singular value is above `null_floor` times the largest
+/// and `min_gap` times the smallest. With exact operators this refuses every joint set that leaves more
+/// than one quadric, in any projective frame; with noisy ones the gap, and the answer, still depend on the
+/// frame's weighting of the equations (no frame normalisation yet).
 
 #include <Eigen/Core>
 
@@ -56,10 +63,21 @@ struct MetricUpgrade {
   std::vector<double> non_euclidean;   ///< per joint: |the parts of H⁻¹ Ĥ_i H a rotation generator cannot have|
 };
 
+struct MetricUpgradeOptions {
+  /// The null space is one-dimensional only when the second smallest singular value is at least this
+  /// fraction of the largest (each joint's equations normalised): two values at round-off (1e-14, 1e-16) have
+  /// any ratio, so their gap alone says nothing. > 0.
+  double null_floor = 1e-8;
+  double min_gap = 5.0;  ///< and at least this many times the smallest (noise leaves both small), > 1
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
 /// The upgrade from the joint operators at the zero configuration (at least 2, with Ĥ³ = -Ĥ).
-/// Not ok (with the reason) when the operators leave more than one invariant quadric (e.g. one joint, or
-/// only parallel axes: `min_gap` bounds the null-space gap) or when the quadric is not of rank 3.
-MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, double min_gap = 5.0);
+/// Not ok (with the reason) when the operators leave more than one invariant quadric (one joint; parallel
+/// axes only; two intersecting or parallel axes; a spherical wrist alone: its three axes meet in a point and
+/// leave two) or when the quadric is not of rank 3.
+MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, const MetricUpgradeOptions& options = {});
 
 /// The axes of a Euclidean chain from twist matrices ξ̂_i = [[ [w]x, v ], [0, 0]] (e.g. (dT/dq_i) T⁻¹ of a
 /// simulated arm at q = 0): the reference the upgrade is compared with.
