@@ -81,7 +81,7 @@ void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
   readRange(r, "obstacle_fraction", s.obstacle_fraction, 0.05, 0.95);
   readRange(r, "obstacle_radius_m", s.obstacle_radius_m, 0.001, 10.0);
   r.number("obstacle_offset_m", s.obstacle_offset_m, 0.0, 10.0);
-  if (r.has("noise_px")) {
+  if (r.has("noise_px") && !(r.raw("noise_px").is_array() && r.raw("noise_px").empty())) {  // []: none
     r.numbers("noise_px", s.noise_px, 0, 0.0, 50.0);
     for (std::size_t i = 0; i < s.noise_px.size(); ++i)
       for (std::size_t j = 0; j < i; ++j)
