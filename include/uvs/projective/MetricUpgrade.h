@@ -58,7 +58,7 @@ struct MetricUpgrade {
   Eigen::Matrix4d H = Eigen::Matrix4d::Identity();  ///< X_P = H X_E, up to a similarity of E
   std::vector<JointAxis> axes;         ///< in E
   AxisInvariants invariants;
-  double conic_residual = 0;           ///< RMS of Ĥ_i Q + Q Ĥ_iᵀ at the solution, |Q| = 1
+  double conic_residual = 0;           ///< RMS of Ĥ_i Q + Q Ĥ_iᵀ at the solution, |Q| = 1, each Ĥ_i of unit norm
   double null_space_gap = 0;           ///< second smallest over smallest singular value (large: well determined)
   std::vector<double> non_euclidean;   ///< per joint: |the parts of H⁻¹ Ĥ_i H a rotation generator cannot have|
 };
