@@ -21,15 +21,14 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
     E1.col(i) = B.col(0);
     E2.col(i) = B.col(1);
   }
-  // Cost, gradient and Gauss-Newton matrix at (R, c); false if a point is on the camera centre.
-  Eigen::Matrix<double, 6, 6> H;
-  Eigen::Matrix<double, 6, 1> g;
-  auto evaluate = [&](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, bool derivatives, double& cost) {
+  // Cost, gradient and Gauss-Newton matrix at (R, c) into (Hk, gk); false if a point is on the camera centre.
+  Eigen::Matrix<double, 6, 6> H, H_trial;
+  Eigen::Matrix<double, 6, 1> g, g_trial;
+  auto evaluate = [&](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, Eigen::Matrix<double, 6, 6>& Hk,
+                      Eigen::Matrix<double, 6, 1>& gk, double& cost) {
     cost = 0.0;
-    if (derivatives) {
-      H.setZero();
-      g.setZero();
-    }
+    Hk.setZero();
+    gk.setZero();
     for (Eigen::Index i = 0; i < n; ++i) {
       // X = Rᵀ(b - c); r = Bᵀ X/|X|; perturbation R ← R exp([δθ]×), c ← c + δc.
       const Eigen::Vector3d X = Rk.transpose() * (points.col(i) - ck);
@@ -40,21 +39,20 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       B << E1.col(i), E2.col(i);
       const Eigen::Vector2d r = B.transpose() * u;
       cost += r.squaredNorm();
-      if (!derivatives) continue;
       const Eigen::Matrix3d du_dX = (Eigen::Matrix3d::Identity() - u * u.transpose()) / rho;
       Eigen::Matrix<double, 3, 6> dX;
       dX.leftCols<3>() = common::skew(X);  // d(exp(-[δθ]×) X)/dδθ = [X]×
       dX.rightCols<3>() = -Rk.transpose();  // dX/dδc
       const Eigen::Matrix<double, 2, 6> J = B.transpose() * du_dX * dX;
-      H += J.transpose() * J;
-      g += J.transpose() * r;
+      Hk += J.transpose() * J;
+      gk += J.transpose() * r;
     }
     return std::isfinite(cost);
   };
   // Levenberg-Marquardt: a Gauss-Newton step while it lowers the cost, damped when it does not (a scene that
   // explains the planned images only approximately leaves residuals that make plain Gauss-Newton oscillate).
   double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity();
-  if (!evaluate(R, c, true, cost)) return false;
+  if (!evaluate(R, c, H, g, cost)) return false;
   for (int it = 0; it < iterations; ++it) {
     Eigen::Matrix<double, 6, 6> A = H;
     A.diagonal() *= 1.0 + lambda;
@@ -66,14 +64,16 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
         dtheta.norm() > 0 ? Eigen::Matrix3d(R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix()) : R;
     const Eigen::Vector3d cn = c + step.tail<3>();
     double cost_new = 0.0;
-    if (evaluate(Rn, cn, false, cost_new) && cost_new <= cost) {
+    // The trial point's derivatives come with its cost: an accepted step needs no second pass.
+    if (evaluate(Rn, cn, H_trial, g_trial, cost_new) && cost_new <= cost) {
       R = Rn;
       c = cn;
       last_step = step.norm();
       if (last_step < 1e-11 || cost - cost_new <= 1e-16 * (1 + cost)) return R.allFinite() && c.allFinite();
       cost = cost_new;
+      H = H_trial;
+      g = g_trial;
       lambda = std::max(1e-9, lambda / 10);
-      evaluate(R, c, true, cost);
     } else {
       lambda *= 10;
       // No step, however damped, lowers the cost: (R, c) is a minimum to round-off.
