@@ -117,7 +117,7 @@ double HomographyServo::noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, c
 // The sequential tests and the decision they support (switching and mean modes).
 void HomographyServo::decide(int k, ServoStep& out) {
   const int k_before = detector_.decisionIteration();
-  const auto event = detector_.add(k, out.margin_a.z, out.margin_b.z);
+  const auto event = detector_.add(k, out.margin_a.z_corrected, out.margin_b.z_corrected);
   out.evidence_a = detector_.evidenceA();
   out.evidence_b = detector_.evidenceB();
   if (event == FalseSolutionDetector::Event::decided) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace uvs::homography {
 
@@ -49,6 +50,29 @@ bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& 
 
 bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov) { return scaledInverse<8>(JtJ, sigma, cov); }
 
+double expectedMinimumOfNormals(int k) {
+  if (k <= 1) return 0.0;
+  // E[max of k] = ∫ x k φ(x) Φ(x)^(k-1) dx on [-12, 12] (trapezoid, 4800 steps), once per k up to 512.
+  static const std::vector<double> table = [] {
+    std::vector<double> t(513, 0.0);
+    const int steps = 4800;
+    const double a = -12.0, h = 24.0 / steps;
+    for (int kk = 2; kk <= 512; ++kk) {
+      double sum = 0.0;
+      for (int i = 0; i <= steps; ++i) {
+        const double x = a + i * h;
+        const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * EIGEN_PI);
+        const double Phi = 0.5 * std::erfc(-x / std::sqrt(2.0));
+        const double f = x * kk * phi * std::pow(Phi, kk - 1);
+        sum += (i == 0 || i == steps ? 0.5 : 1.0) * f;
+      }
+      t[static_cast<std::size_t>(kk)] = -sum * h;
+    }
+    return t;
+  }();
+  return table[static_cast<std::size_t>(std::min(k, 512))];
+}
+
 VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
                                   const Matrix8d* cov) {
   VisibilityMargin out;
@@ -80,6 +104,7 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
         const double var = grad.dot(*cov * grad) + sigma * sigma * dm.squaredNorm();
         z = g / std::sqrt(std::max(var, 1e-300));
       }
+      if (z < kNearBorder) ++out.near_border;
       if (z < out.z || out.point < 0) {
         out.z = z;
         out.g = g;
@@ -87,6 +112,7 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
         out.reference = reference;
       }
     }
+  out.z_corrected = std::isfinite(out.z) ? out.z - expectedMinimumOfNormals(out.near_border) : out.z;
   return out;
 }
 

@@ -234,3 +234,44 @@ TEST(VisibilityEvidence, ASingleNoisyFlipNearTheCrossingDoesNotSwitchTheServo) {
 }
 
 }  // namespace
+
+namespace {
+
+// The minimum over k constraints on the border drifts by E[min of k N(0, 1)]: against the exact values, and
+// the CUSUM's mean time to a false alarm with k constraints on the border, with the correction, at least the
+// single constraint's (about 900 iterations, Page 1954), where the uncorrected minimum alarms within tens.
+TEST(VisibilityEvidence, TheMinimumOverConstraintsOnTheBorderKeepsTheSingleConstraintsFalseAlarmTime) {
+  using uvs::homography::expectedMinimumOfNormals;
+  EXPECT_EQ(expectedMinimumOfNormals(1), 0.0);
+  EXPECT_NEAR(expectedMinimumOfNormals(2), -1.0 / std::sqrt(EIGEN_PI), 1e-6);  // closed form for k = 2
+  EXPECT_NEAR(expectedMinimumOfNormals(3), -1.5 / std::sqrt(EIGEN_PI), 1e-6);  // and k = 3
+  EXPECT_NEAR(expectedMinimumOfNormals(4), -1.029375, 1e-5);
+  EXPECT_NEAR(expectedMinimumOfNormals(8), -1.423600, 1e-5);
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto meanRunLength = [&](int k, bool corrected, int runs, int cap) {
+    double total = 0;
+    for (int r = 0; r < runs; ++r) {
+      uvs::homography::CusumTest test;
+      int t = 1;
+      for (; t < cap; ++t) {
+        double z = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < k; ++j) z = std::min(z, n01(rng));
+        if (test.add(corrected ? z - expectedMinimumOfNormals(k) : z)) break;
+      }
+      total += t;
+    }
+    return total / runs;
+  };
+  const double single = meanRunLength(1, false, 300, 20000);
+  RecordProperty("one constraint: mean iterations to a false alarm", std::to_string(single));
+  EXPECT_GT(single, 600.0);
+  for (int k : {2, 4, 8}) {
+    const double raw = meanRunLength(k, false, 300, 20000), fixed = meanRunLength(k, true, 300, 20000);
+    RecordProperty("k = " + std::to_string(k) + ": uncorrected / corrected", std::to_string(raw) + " / " + std::to_string(fixed));
+    EXPECT_LT(raw, 60.0) << k;                // the minimum's drift alarms quickly ...
+    EXPECT_GE(fixed, 0.9 * single) << k;      // ... the corrected statistic keeps the single constraint's time
+  }
+}
+
+}  // namespace

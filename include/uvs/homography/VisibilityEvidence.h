@@ -22,7 +22,9 @@
 /// drift 0.5 and threshold 5 (at least four iterations of z = -2, or one of z = -5.5). For a candidate
 /// exactly on the border (z ~ N(0, 1)) the mean number of iterations to a false alarm is about 900 (Page
 /// 1954, with h = 5, k = 0.5), far beyond a servo run, while a real violation (z falling steadily below -1)
-/// is found within a few iterations of becoming significant. Without noise, z is huge at the first
+/// is found within a few iterations of becoming significant. z is a minimum over 2n constraints: with k of
+/// them on the border it drifts by E[min of k N(0, 1)] (-0.56, -1.03, -1.42 for k = 2, 4, 8) and the false
+/// alarm came after 38, 10 and 6 iterations; the test accumulates z minus that expectation (z_corrected). Without noise, z is huge at the first
 /// violation and the test decides there, as the paper's rule does.
 
 #include <Eigen/Core>
@@ -44,6 +46,11 @@ bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov);
 
 struct VisibilityMargin {
   double z = std::numeric_limits<double>::infinity();  ///< min_j g_j / sd(g_j); +inf when undetermined
+  /// The constraints within kNearBorder standard deviations of the border (z_j < 3), and z corrected for
+  /// taking the minimum of that many: z - E[min of k N(0, 1)], which a border with k constraints on it gives
+  /// the mean the one-constraint CUSUM was designed for (0). The sequential test accumulates this one.
+  int near_border = 0;
+  double z_corrected = std::numeric_limits<double>::infinity();
   double g = 0;          ///< the raw constraint n ᵀ m̂* or (R n)ᵀ m̂ at that minimum
   int point = -1;        ///< which point (0-based), -1 when undetermined
   bool reference = false;  ///< the constraint is in the reference image (n ᵀ m̂*), else in the current one
@@ -54,6 +61,12 @@ struct VisibilityMargin {
 /// gives z = ±inf by the sign of the most violated constraint (cov unused).
 VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
                                   const Matrix8d* cov);
+
+/// E[min of k independent N(0, 1)] (= -E[max]; 0 for k <= 1), by quadrature, cached: -0.564 for k = 2,
+/// -1.029 for 4, -1.424 for 8.
+double expectedMinimumOfNormals(int k);
+/// Constraints closer than this many standard deviations to the border count as on it.
+constexpr double kNearBorder = 3.0;
 
 /// The standard deviation of a candidate's task e = (t, r) (r ~ omega / 2 near the goal) with the normal
 /// held (near the goal t -> 0 and n no longer acts on the images): sqrt(tr Sigma_delta_t + tr Sigma_omega / 4)
