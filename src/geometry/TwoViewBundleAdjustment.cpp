@@ -279,54 +279,6 @@ double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, cons
   return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
 }
 
-std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoViewBundleResult& result,
-                                     double delta_cost, double linear_sigmas) {
-  std::vector<PoseBound> out;
-  if (!result.ok() || !result.covariance_ok) return out;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(result.covariance);
-  for (int k = 0; k < 5; ++k) {
-    const int col = 4 - k;  // descending variance
-    const Eigen::Matrix<double, 5, 1> v = std::sqrt(std::max(0.0, eig.eigenvalues()(col))) * eig.eigenvectors().col(col);
-    for (int sign : {-1, 1}) {
-      PoseBound b;
-      b.direction = k;
-      b.sign = sign;
-      auto rise = [&](double t, Eigen::Matrix3Xd& pts) {
-        Eigen::Matrix3d R;
-        Eigen::Vector3d d;
-        retractPose(result, sign * t * v, R, d);
-        return costAtPose(obs, R, d, result.points, pts) - result.final_cost;
-      };
-      // Outwards until the cost has risen by delta_cost, then bisection between the last two steps.
-      double lo = 0, hi = linear_sigmas;
-      Eigen::Matrix3Xd pts;
-      double r = rise(hi, pts);
-      for (int step = 0; step < 8 && r < delta_cost && hi < 1e3; ++step) {
-        lo = hi;
-        hi *= 1.5;
-        r = rise(hi, pts);
-      }
-      for (int it = 0; it < 6 && r >= delta_cost; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        Eigen::Matrix3Xd mp;
-        const double rm = rise(mid, mp);
-        if (rm >= delta_cost) {
-          hi = mid;
-          r = rm;
-          pts = mp;
-        } else {
-          lo = mid;
-        }
-      }
-      retractPose(result, sign * hi * v, b.R, b.d);
-      b.points = pts;
-      b.cost_increase = r;
-      out.push_back(b);
-    }
-  }
-  return out;
-}
-
 void ValleyOptions::validate() const {
   if (directions < 1 || directions > 5) throw std::invalid_argument("ValleyOptions::directions: must be in [1, 5]");
   if (!(step_sigmas > 0) || !std::isfinite(step_sigmas))

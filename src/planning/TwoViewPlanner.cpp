@@ -341,14 +341,6 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
   return pb;
 }
 
-namespace {
-constexpr const char* kNotBuilt = " (not fitted: the estimate)";
-bool notBuilt(const SceneHypothesis& h) {
-  const std::string s = kNotBuilt;
-  return h.label.size() >= s.size() && h.label.compare(h.label.size() - s.size(), s.size(), s) == 0;
-}
-}  // namespace
-
 double confidenceLevel(double sigmas) { return std::erf(sigmas / std::sqrt(2.0)); }
 
 double chiSquareQuantile(int k, double p) {
@@ -375,11 +367,13 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
       z(l) = sign;
       const std::string name = l < 5 ? kNames[l] : l == r.scale_dim ? "scale" : kIntrinsics[l - r.intrinsics_dim];
       SceneHypothesis hl;
-      // A side the data cannot fit is the estimate again, labelled so: its central difference becomes a
-      // one-sided one (certifyInRegion reads the label's suffix).
-      if (!sceneAt(e, options, r, z, name + (sign > 0 ? " +1 sigma" : " -1 sigma"), hl)) {
+      // A side the data cannot fit is the estimate again, marked so: its central difference becomes a
+      // one-sided one.
+      const std::string label = name + (sign > 0 ? " +1 sigma" : " -1 sigma");
+      if (!sceneAt(e, options, r, z, label, hl)) {
         hl = hyps.front();
-        hl.label = name + (sign > 0 ? " +1 sigma" : " -1 sigma") + kNotBuilt;
+        hl.label = label + " (not fitted: the estimate)";
+        hl.fitted = false;
       }
       hyps.push_back(hl);
     }
@@ -441,8 +435,8 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
     std::vector<Eigen::MatrixXd> B(static_cast<std::size_t>(r.k));
     Eigen::MatrixXd norm2 = Eigen::MatrixXd::Zero(G0.rows(), G0.cols());
     for (int l = 0; l < r.k; ++l) {
-      const bool plus = !notBuilt(hyps[static_cast<std::size_t>(1 + 2 * l)]),
-                 minus = !notBuilt(hyps[static_cast<std::size_t>(2 + 2 * l)]);
+      const bool plus = hyps[static_cast<std::size_t>(1 + 2 * l)].fitted,
+                 minus = hyps[static_cast<std::size_t>(2 + 2 * l)].fitted;
       // Central, or one-sided where one side could not be fitted (no side: the dimension counts as unknown,
       // its gradient as large as the largest other).
       B[static_cast<std::size_t>(l)] = plus && minus ? Eigen::MatrixXd(0.5 * (field(g[1 + 2 * l]) - field(g[2 + 2 * l])))

@@ -92,14 +92,6 @@ struct PoseBound {
   int sign = 1;
 };
 
-/// Profile bounds of the pose: along ±each principal direction v_k of the covariance, the pose
-/// x̂ ⊞ t v_k (points re-optimised) at which the cost has risen by `delta_cost`, searched from the linear
-/// bound t = linear_sigmas sqrt(λ_k) outwards (x1.5 per step, at most 8 steps) and refined by bisection. Where
-/// the cost valley is curved or flat (small, far scenes), these bounds reach much farther than the covariance
-/// says. Needs result.covariance_ok.
-std::vector<PoseBound> profileBounds(const BearingObservations& obs, const TwoViewBundleResult& result,
-                                     double delta_cost, double linear_sigmas);
-
 /// The tuning of profileValley.
 struct ValleyOptions {
   int directions = 2;        ///< the weakest principal directions walked (1 to 5)

@@ -32,6 +32,9 @@ struct SceneHypothesis {
   /// The camera that lifts the planned pixels to bearings under this hypothesis (other intrinsics than the
   /// planner's); unset: the problem's.
   std::optional<camera::UnifiedCamera> camera;
+  /// False when the data could not be fitted at this point of the uncertainty region: the scene is then the
+  /// estimate's, kept in its place (a central difference over it becomes one-sided).
+  bool fitted = true;
 };
 
 /// The smallest margins over the hypotheses, each with where it occurs: the clearance and the depth each name

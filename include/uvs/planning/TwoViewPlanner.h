@@ -15,7 +15,8 @@
 /// 4. the metric scale (the robot's measured motion, a known object, or none) and the planning problem, with
 ///    the noise terms of eq. 13;
 /// 5. the max-min path (Planner.h); then, under the estimate's uncertainty, the plan is certified for every
-///    hypothesis of the truth (RobustCertificate.h: pose bounds and valley, scale, rival minima, intrinsics);
+///    truth the joint uncertainty region of pose, scale and intrinsics allows (each margin's linearised worst
+///    case over the region and the margin at that worst point, the rival minima, the cost valley);
 ///    while it is not safe, planned again with the failing obstacle grown; still unsafe: declined.
 ///
 /// Frames and units: c0 is the current camera (where the first image was taken); R = c0Rc1 and d (the centre
@@ -82,7 +83,9 @@ struct TwoViewPlanConstraints {
 /// Planning under the estimate's uncertainty: the certificate and the decision to decline.
 struct UncertaintyOptions {
   bool enabled = true;             ///< false: the nominal plan is kept without the check
-  double confidence_sigma = 3.0;   ///< c: hypotheses at ±c sigma, cost rises of c²/2
+  /// The confidence, as the two-sided level of a c-sigma bound, p = erf(c / sqrt 2): the region is the joint
+  /// k-dof ellipsoid at p (radius sqrt(χ²_k(p))), the rivals and the valley reach a cost rise of ½χ²₅(p).
+  double confidence_sigma = 3.0;
   int rounds = 3;                  ///< re-plans with the failing obstacle grown, before declining (>= 0)
   /// The clearance every hypothesis must keep (planning units: metres with a scale), which covers the gaps
   /// between the sampled hypotheses and w, and the step by which a failing obstacle is grown.

@@ -1,5 +1,5 @@
 #pragma once
-/// \file HomographySimulation.h
+/// \file HomographyRun.h
 /// Closed loop of `uvs homography`: the HomographyController on vpSimulatorCamera, scored against the truth.
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 #pragma once
-/// \file IbvsSimulation.h
+/// \file IbvsRun.h
 /// Closed-loop eye-in-hand IBVS of a unified-model camera on vpSimulatorCamera.
 
 #include <Eigen/Core>

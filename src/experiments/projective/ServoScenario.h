@@ -1,5 +1,5 @@
 #pragma once
-/// \file ProjectiveServoRun.h
+/// \file ServoScenario.h
 /// `uvs projective servo`: the simulated arm integrates the commanded joint
 /// velocities at a fixed period, the stereo rig observes the markers with
 /// noise, and the controller sees only the images, the joint readings and the
