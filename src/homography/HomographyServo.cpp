@@ -1,5 +1,6 @@
 #include "uvs/homography/HomographyServo.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -104,12 +105,17 @@ double HomographyServo::noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, c
   if (options_.detection.sigma) return *options_.detection.sigma;
   const long dof = 2 * static_cast<long>(m_star.cols()) - 8;
   if (dof <= 0) return 0.0;  // four points: the homography fits exactly, nothing to estimate from
+  // The transfer residual r_j carries both images' noise, sigma² (I + A_j A_jᵀ) (VisibilityEvidence.h): its
+  // whitened square sum is sigma² chi² with 2n - 8 degrees of freedom.
   for (Eigen::Index j = 0; j < m_star.cols(); ++j) {
     const Vector3d p = H * m_star.col(j).homogeneous();
-    rss_ += (p.hnormalized() - m.col(j)).squaredNorm();
+    const Eigen::Vector2d r = p.hnormalized() - m.col(j);
+    const Eigen::Matrix2d A = transferJacobian(H, m_star.col(j));
+    const Eigen::Matrix2d S = Eigen::Matrix2d::Identity() + A * A.transpose();
+    rss_ += r.dot(S.ldlt().solve(r));
   }
   dof_ += dof;
-  const double sigma = std::sqrt(rss_ / double(dof_) / 2.0);  // transfer residuals carry both images' noise
+  const double sigma = std::sqrt(rss_ / double(dof_));
   // Below 1e-9 (a micro-pixel) the residuals are rounding, not noise: the exact rule of the paper.
   return sigma < 1e-9 ? 0.0 : sigma;
 }

@@ -14,41 +14,82 @@ namespace uvs::homography {
 
 namespace {
 
-// (Aᵀ A)⁻¹ scaled by 2 sigma² (the noise of both images), when A's information is determined: false when
-// its LDLT fails or a pivot vanishes against the largest.
+// M⁻¹ scaled by sigma², when M is determined: false when its LDLT fails or a pivot vanishes against the largest.
 template <int N>
 bool scaledInverse(const Eigen::Matrix<double, N, N>& information, double sigma, Eigen::Matrix<double, N, N>& cov) {
   const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(information);
   const auto d = ldlt.vectorD();
   if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * std::max(1.0, d.maxCoeff()))) return false;
-  cov = (2.0 * sigma * sigma) * ldlt.solve(Eigen::Matrix<double, N, N>::Identity());
+  cov = (sigma * sigma) * ldlt.solve(Eigen::Matrix<double, N, N>::Identity());
   return true;
 }
 
+// d pi(p) / d p at p (2 x 3); p.z() != 0.
+Eigen::Matrix<double, 2, 3> projectionJacobian(const Vector3d& p) {
+  Eigen::Matrix<double, 2, 3> d;
+  d << 1 / p.z(), 0, -p.x() / (p.z() * p.z()), 0, 1 / p.z(), -p.y() / (p.z() * p.z());
+  return d;
+}
+
+// One point's transfer Jacobians at candidate c: J = d pi(H(theta) m*) / d theta (2 x 8) and
+// A = d pi(H m*) / d m* (2 x 2). False when the point maps to infinity.
+struct PointJacobians {
+  Eigen::Matrix<double, 2, 8> J;
+  Eigen::Matrix2d A, W;  ///< W = (I + A Aᵀ)⁻¹, the residual's information in units of 1 / sigma²
+};
+
+class CandidateLinearisation {
+ public:
+  explicit CandidateLinearisation(const Solution& c)
+      : c_(c),
+        n_(c.n.norm() > 0.5 ? c.n : Vector3d::UnitZ()),  // a pure rotation has no normal: any will do
+        B_(common::tangentBasis(n_)),
+        H_(c.R + c.t * n_.transpose()) {}
+
+  bool at(const Eigen::Vector2d& m_star, PointJacobians& out) const {
+    const Vector3d ms = m_star.homogeneous();
+    const Vector3d p = H_ * ms;
+    if (!(std::abs(p.z()) > 1e-12)) return false;
+    Eigen::Matrix<double, 3, 8> dp;
+    dp.leftCols<3>() = -common::skew(c_.R * ms);                  // d p / d omega
+    dp.middleCols<3>(3) = n_.dot(ms) * Matrix3d::Identity();      // d p / d delta_t
+    dp.rightCols<2>() = c_.t * (B_.transpose() * ms).transpose();  // d p / d delta_n
+    const Eigen::Matrix<double, 2, 3> dpi = projectionJacobian(p);
+    out.J.noalias() = dpi * dp;
+    out.A.noalias() = dpi * H_.leftCols<2>();
+    out.W = (Eigen::Matrix2d::Identity() + out.A * out.A.transpose()).inverse();
+    return true;
+  }
+
+ private:
+  const Solution& c_;
+  Vector3d n_;
+  Eigen::Matrix<double, 3, 2> B_;
+  Matrix3d H_;
+};
+
 }  // namespace
 
-bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& JtJ) {
-  const Vector3d n = c.n.norm() > 0.5 ? c.n : Vector3d::UnitZ();  // a pure rotation has no normal: any will do
-  const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(n);
-  const Matrix3d H = c.R + c.t * n.transpose();
-  JtJ.setZero();
-  Eigen::Matrix<double, 3, 8> dp;
+Eigen::Matrix2d transferJacobian(const Matrix3d& H, const Eigen::Vector2d& m_star) {
+  const Vector3d p = H * m_star.homogeneous();
+  if (!(std::abs(p.z()) > 1e-12)) return Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return projectionJacobian(p) * H.leftCols<2>();
+}
+
+bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& information) {
+  const CandidateLinearisation lin(c);
+  information.setZero();
+  PointJacobians pj;
   for (Eigen::Index j = 0; j < m_star.cols(); ++j) {
-    const Vector3d ms = m_star.col(j).homogeneous();
-    const Vector3d p = H * ms;
-    if (!(std::abs(p.z()) > 1e-12)) return false;
-    dp.leftCols<3>() = -common::skew(c.R * ms);                    // d p / d omega
-    dp.middleCols<3>(3) = n.dot(ms) * Matrix3d::Identity();  // d p / d delta_t
-    dp.rightCols<2>() = c.t * (B.transpose() * ms).transpose();  // d p / d delta_n
-    Eigen::Matrix<double, 2, 3> dpi;
-    dpi << 1 / p.z(), 0, -p.x() / (p.z() * p.z()), 0, 1 / p.z(), -p.y() / (p.z() * p.z());
-    const Eigen::Matrix<double, 2, 8> J = dpi * dp;
-    JtJ.noalias() += J.transpose() * J;
+    if (!lin.at(m_star.col(j), pj)) return false;
+    information.noalias() += pj.J.transpose() * pj.W * pj.J;
   }
   return true;
 }
 
-bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov) { return scaledInverse<8>(JtJ, sigma, cov); }
+bool candidateCovariance(const Matrix8d& information, double sigma, Matrix8d& cov) {
+  return scaledInverse<8>(information, sigma, cov);
+}
 
 double expectedMinimumOfNormals(int k) {
   if (k <= 1) return 0.0;
@@ -73,41 +114,54 @@ double expectedMinimumOfNormals(int k) {
   return table[static_cast<std::size_t>(std::min(k, 512))];
 }
 
+ConstraintEvidence visibilityConstraint(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, Eigen::Index j,
+                                        bool reference, double sigma, const Matrix8d* cov) {
+  const Vector3d mb = (reference ? m_star : m).col(j).homogeneous();
+  const double len = mb.norm();
+  const Vector3d u = mb / len;
+  const Vector3d Rn = c.R * c.n;
+  const Vector3d& normal = reference ? c.n : Rn;
+  ConstraintEvidence out;
+  out.g = normal.dot(u);
+  if (sigma == 0.0 || !cov) {
+    out.sd = sigma == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+    return out;
+  }
+  const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(c.n);
+  Eigen::Matrix<double, 8, 1> grad = Eigen::Matrix<double, 8, 1>::Zero();
+  if (reference) {
+    grad.tail<2>() = B.transpose() * u;
+  } else {
+    grad.head<3>() = Rn.cross(u);
+    grad.tail<2>() = (c.R * B).transpose() * u;
+  }
+  // The bearing's own noise: d g / d m_xy = (normal_xy - g u_xy) / len. The same pixels moved the candidate:
+  // Cov(theta, eps_j) = Sigma_theta J_jᵀ W_j, and Cov(theta, eps*_j) = -Sigma_theta J_jᵀ W_j A_j.
+  const Eigen::Vector2d dm = (normal.head<2>() - out.g * u.head<2>()) / len;
+  double cross = 0.0;
+  PointJacobians pj;
+  if (CandidateLinearisation(c).at(m_star.col(j), pj)) {
+    const Eigen::Matrix<double, 8, 2> K = *cov * pj.J.transpose() * pj.W;
+    cross = reference ? -grad.dot(K * (pj.A * dm)) : grad.dot(K * dm);
+  }
+  out.sd = std::sqrt(std::max(grad.dot(*cov * grad) + sigma * sigma * dm.squaredNorm() + 2.0 * cross, 1e-300));
+  return out;
+}
+
 VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
                                   const Matrix8d* cov) {
   VisibilityMargin out;
   if (sigma != 0.0 && !cov) return out;
-  const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(c.n);
-  const Vector3d Rn = c.R * c.n;
-  const Eigen::Matrix<double, 3, 2> RB = c.R * B;
-  Eigen::Matrix<double, 8, 1> grad;
   for (Eigen::Index j = 0; j < m_star.cols(); ++j)
     for (const bool reference : {true, false}) {
-      const Vector3d mb = (reference ? m_star : m).col(j).homogeneous();
-      const double len = mb.norm();
-      const Vector3d u = mb / len;
-      const Vector3d& normal = reference ? c.n : Rn;
-      const double g = normal.dot(u);
-      double z;
-      if (sigma == 0.0) {
-        z = g > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
-      } else {
-        grad.setZero();
-        if (reference) {
-          grad.tail<2>() = B.transpose() * u;
-        } else {
-          grad.head<3>() = Rn.cross(u);
-          grad.tail<2>() = RB.transpose() * u;
-        }
-        // The bearing's own noise: d g / d m_xy = (normal_xy - g u_xy) / len.
-        const Eigen::Vector2d dm = (normal.head<2>() - g * u.head<2>()) / len;
-        const double var = grad.dot(*cov * grad) + sigma * sigma * dm.squaredNorm();
-        z = g / std::sqrt(std::max(var, 1e-300));
-      }
+      const ConstraintEvidence e = visibilityConstraint(c, m_star, m, j, reference, sigma, cov);
+      const double z = sigma == 0.0 ? (e.g > 0 ? std::numeric_limits<double>::infinity()
+                                               : -std::numeric_limits<double>::infinity())
+                                    : e.g / e.sd;
       if (z < kNearBorder) ++out.near_border;
       if (z < out.z || out.point < 0) {
         out.z = z;
-        out.g = g;
+        out.g = e.g;
         out.point = static_cast<int>(j);
         out.reference = reference;
       }
@@ -116,9 +170,9 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
   return out;
 }
 
-double taskSigma(const Matrix8d& JtJ, double sigma) {
+double taskSigma(const Matrix8d& information, double sigma) {
   Eigen::Matrix<double, 6, 6> cov;
-  if (!scaledInverse<6>(JtJ.topLeftCorner<6, 6>(), sigma, cov)) return std::numeric_limits<double>::infinity();
+  if (!scaledInverse<6>(information.topLeftCorner<6, 6>(), sigma, cov)) return std::numeric_limits<double>::infinity();
   return std::sqrt(std::max(0.0, cov.block<3, 3>(3, 3).trace() + cov.block<3, 3>(0, 0).trace() / 4.0));
 }
 

@@ -10,7 +10,9 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
+#include "uvs/common/TangentBasis.h"
 #include "uvs/homography/HomographyServo.h"
 
 namespace {
@@ -24,13 +26,13 @@ struct Pair {
   Matrix2Xd m_star, m;
 };
 
-// Seven points on the plane n ᵀ X* = 1 of F*, seen from F* and from (R, t).
-Pair scene(const Matrix3d& R, const Vector3d& t, const Vector3d& n) {
+// Seven points on the plane n ᵀ X* = 1 of F*, about `radius` from its foot, seen from F* and from (R, t).
+Pair scene(const Matrix3d& R, const Vector3d& t, const Vector3d& n, double radius = 0.15) {
   Pair p{{R, t, n.normalized()}, Matrix2Xd(2, 7), Matrix2Xd(2, 7)};
   const Vector3d nn = n.normalized();
   const Vector3d e1 = nn.cross(Vector3d::UnitX()).normalized(), e2 = nn.cross(e1);
   for (int k = 0; k < 7; ++k) {
-    const double a = 2 * EIGEN_PI * k / 7 + 0.3, r = 0.15 + 0.025 * (k % 3);
+    const double a = 2 * EIGEN_PI * k / 7 + 0.3, r = radius * (1 + (k % 3) / 6.0);
     const Vector3d X = nn + r * std::cos(a) * e1 + r * std::sin(a) * e2;
     p.m_star.col(k) = X.hnormalized();
     p.m.col(k) = (R * X + t).hnormalized();
@@ -41,6 +43,30 @@ Pair scene(const Matrix3d& R, const Vector3d& t, const Vector3d& n) {
 Pair defaultPair() {
   return scene(Eigen::AngleAxisd(0.4, Vector3d(0.3, 0.2, 1).normalized()).toRotationMatrix(), Vector3d(0.15, -0.1, 0.25),
                Vector3d(0.1, -0.05, 1));
+}
+
+// One draw of both images with noise, the DLT, and the decomposition's candidate nearest the truth
+// (ok false when the DLT fails).
+struct Draw {
+  Matrix2Xd m_star, m;
+  Solution nearest;
+  bool ok = false;
+};
+Draw noisyDraw(const Pair& p, std::mt19937_64& rng, std::normal_distribution<double>& noise) {
+  Draw d{p.m_star, p.m, {}, false};
+  for (Eigen::Index j = 0; j < d.m_star.cols(); ++j) {
+    d.m_star.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
+    d.m.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
+  }
+  const auto H = estimateHomography(d.m_star, d.m);
+  if (!H.ok()) return d;
+  const auto distance = [&](const Solution& c) { return (c.n - p.truth.n).norm() + (c.t - p.truth.t).norm(); };
+  const std::vector<Solution> all = decompose(normalise(*H));
+  d.nearest = all.front();
+  for (const Solution& c : all)
+    if (distance(c) < distance(d.nearest)) d.nearest = c;
+  d.ok = true;
+  return d;
 }
 
 // The transfer of m* by the candidate moved by theta (the local coordinates of VisibilityEvidence.h), with
@@ -57,24 +83,125 @@ Eigen::VectorXd transfer(const Solution& c, const Eigen::Matrix<double, 3, 2>& B
   return out;
 }
 
-TEST(VisibilityEvidence, InformationMatchesFiniteDifferencesOfTheTransfer) {
-  const Pair p = defaultPair();
-  Matrix8d JtJ;
-  ASSERT_TRUE(candidateInformation(p.truth, p.m_star, JtJ));
-  // Any orthonormal tangent basis: the (omega, delta_t) block and the determinant do not depend on it.
-  Eigen::Matrix<double, 3, 2> B;
-  B.col(0) = p.truth.n.cross(Vector3d(0.2, 1, 0.3)).normalized();
-  B.col(1) = p.truth.n.cross(B.col(0));
-  Eigen::MatrixXd J(14, 8);
+// d pi(H m*) / d m* by central differences of the transfer.
+Eigen::Matrix2d transferJacobianFd(const Solution& c, const Eigen::Vector2d& ms) {
+  const Matrix3d H = c.R + c.t * c.n.transpose();
+  Eigen::Matrix2d A;
+  const double h = 1e-6;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector2d d = Eigen::Vector2d::Zero();
+    d(k) = h;
+    A.col(k) = ((H * (ms + d).homogeneous()).hnormalized() - (H * (ms - d).homogeneous()).hnormalized()) / (2 * h);
+  }
+  return A;
+}
+
+// The transfer's Jacobian d pi(H(theta) m*) / d theta by central differences (2n x 8), in tangent basis B.
+Eigen::MatrixXd thetaJacobianFd(const Solution& c, const Eigen::Matrix<double, 3, 2>& B, const Matrix2Xd& m_star) {
+  Eigen::MatrixXd J(2 * m_star.cols(), 8);
   const double h = 1e-6;
   for (int k = 0; k < 8; ++k) {
     Eigen::Matrix<double, 8, 1> d = Eigen::Matrix<double, 8, 1>::Zero();
     d(k) = h;
-    J.col(k) = (transfer(p.truth, B, d, p.m_star) - transfer(p.truth, B, -d, p.m_star)) / (2 * h);
+    J.col(k) = (transfer(c, B, d, m_star) - transfer(c, B, -d, m_star)) / (2 * h);
   }
-  const Eigen::MatrixXd fd = J.transpose() * J;
-  EXPECT_LT((JtJ.topLeftCorner<6, 6>() - fd.topLeftCorner(6, 6)).norm(), 1e-6 * fd.norm());
-  EXPECT_NEAR(JtJ.determinant(), fd.determinant(), 1e-6 * std::abs(fd.determinant()));
+  return J;
+}
+
+TEST(VisibilityEvidence, InformationMatchesFiniteDifferencesOfTheTransfer) {
+  const Pair p = defaultPair();
+  Matrix8d M;
+  ASSERT_TRUE(candidateInformation(p.truth, p.m_star, M));
+  // Any orthonormal tangent basis: the (omega, delta_t) block and the determinant do not depend on it.
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = p.truth.n.cross(Vector3d(0.2, 1, 0.3)).normalized();
+  B.col(1) = p.truth.n.cross(B.col(0));
+  const Eigen::MatrixXd J = thetaJacobianFd(p.truth, B, p.m_star);
+  Eigen::MatrixXd fd = Eigen::MatrixXd::Zero(8, 8);
+  const Matrix3d H = p.truth.R + p.truth.t * p.truth.n.transpose();
+  for (Eigen::Index j = 0; j < p.m_star.cols(); ++j) {
+    const Eigen::Matrix2d A = transferJacobianFd(p.truth, p.m_star.col(j));
+    EXPECT_LT((transferJacobian(H, p.m_star.col(j)) - A).norm(), 1e-7 * A.norm());
+    const Eigen::Matrix2d W = (Eigen::Matrix2d::Identity() + A * A.transpose()).inverse();
+    fd += J.middleRows(2 * j, 2).transpose() * W * J.middleRows(2 * j, 2);
+  }
+  EXPECT_LT((M.topLeftCorner<6, 6>() - fd.topLeftCorner(6, 6)).norm(), 1e-6 * fd.norm());
+  EXPECT_NEAR(M.determinant(), fd.determinant(), 1e-6 * std::abs(fd.determinant()));
+}
+
+// The candidate's covariance and every constraint's standard deviation against a Monte Carlo of the DLT on
+// images with noise in both, when the current view is twice closer than the reference (the transfer doubles
+// the reference image's noise, A ~ 2), as close, and twice farther (A ~ 1/2); the A = I weight of before
+// (2 sigma² (Jᵀ J)⁻¹, bearings independent) misses by far at the closer view.
+TEST(VisibilityEvidence, CovarianceAgreesWithAMonteCarloAtCloserEqualAndFartherViews) {
+  const double sigma = 0.5 / 400;  // 0.5 px at 400 px focal length, per coordinate, in both images
+  const Matrix3d R = Eigen::AngleAxisd(0.3, Vector3d(0.3, 0.2, 1).normalized()).toRotationMatrix();
+  const Vector3d n = Vector3d(0.1, -0.05, 1).normalized();
+  struct View {
+    const char* name;
+    Vector3d t;
+  };
+  for (const View& view : {View{"closer", Vector3d(0.3, -0.2, -0.5)}, View{"equal", Vector3d(0.4, -0.25, 0.0)},
+                           View{"farther", Vector3d(0.5, -0.3, 1.0)}}) {
+    SCOPED_TRACE(view.name);
+    const Pair p = scene(R, view.t, n, 0.35);
+    const Matrix3d H = p.truth.R + p.truth.t * p.truth.n.transpose();
+    const double a = transferJacobian(H, p.m_star.col(0)).norm() / std::sqrt(2.0);
+    const std::string name = view.name;
+    if (name == "closer") {
+      EXPECT_GT(a, 1.7);
+    } else if (name == "farther") {
+      EXPECT_LT(a, 0.6);
+    }
+    Matrix8d M, cov;
+    ASSERT_TRUE(candidateInformation(p.truth, p.m_star, M));
+    ASSERT_TRUE(candidateCovariance(M, sigma, cov));
+    const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(p.truth.n);
+    // The A = I prediction of before, from the test's own finite-difference Jacobian.
+    const Eigen::MatrixXd J = thetaJacobianFd(p.truth, B, p.m_star);
+    const Eigen::MatrixXd cov_identity = 2 * sigma * sigma * (J.transpose() * J).inverse();
+    const Eigen::Index n_pts = p.m_star.cols();
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0.0, sigma);
+    const int draws = 4000;
+    Eigen::Matrix<double, 8, 1> s1 = Eigen::Matrix<double, 8, 1>::Zero(), s2 = s1;
+    Eigen::VectorXd g1 = Eigen::VectorXd::Zero(2 * n_pts), g2 = g1;
+    for (int d = 0; d < draws; ++d) {
+      const Draw dr = noisyDraw(p, rng, noise);
+      ASSERT_TRUE(dr.ok);
+      const Matrix2Xd &ms = dr.m_star, &m = dr.m;
+      const Solution* best = &dr.nearest;
+      const Eigen::AngleAxisd w(best->R * p.truth.R.transpose());
+      Eigen::Matrix<double, 8, 1> th;
+      th << w.angle() * w.axis(), best->t - p.truth.t, B.transpose() * (best->n - p.truth.n);
+      s1 += th;
+      s2 += th.cwiseProduct(th);
+      for (Eigen::Index j = 0; j < n_pts; ++j) {
+        const double g_ref = best->n.dot(ms.col(j).homogeneous().normalized());
+        const double g_cur = (best->R * best->n).dot(m.col(j).homogeneous().normalized());
+        g1(2 * j) += g_ref;
+        g2(2 * j) += g_ref * g_ref;
+        g1(2 * j + 1) += g_cur;
+        g2(2 * j + 1) += g_cur * g_cur;
+      }
+    }
+    double worst_identity = 0;
+    for (int k = 0; k < 8; ++k) {
+      const double mean = s1(k) / draws, sd = std::sqrt(s2(k) / draws - mean * mean);
+      EXPECT_NEAR(sd / std::sqrt(cov(k, k)), 1.0, 0.15) << "theta " << k;
+      worst_identity = std::max(worst_identity, std::abs(sd / std::sqrt(cov_identity(k, k)) - 1.0));
+    }
+    for (Eigen::Index j = 0; j < n_pts; ++j)
+      for (const bool reference : {true, false}) {
+        const Eigen::Index i = 2 * j + (reference ? 0 : 1);
+        const double mean = g1(i) / draws, sd = std::sqrt(g2(i) / draws - mean * mean);
+        const ConstraintEvidence e = visibilityConstraint(p.truth, p.m_star, p.m, j, reference, sigma, &cov);
+        EXPECT_NEAR(sd / e.sd, 1.0, 0.15) << "point " << j << (reference ? " reference" : " current");
+      }
+    if (name == "closer") {
+      EXPECT_GT(worst_identity, 0.3);
+    }
+  }
 }
 
 TEST(VisibilityEvidence, MarginSpreadAndTaskSigmaAgreeWithAMonteCarloOfNoisyImages) {
@@ -92,18 +219,10 @@ TEST(VisibilityEvidence, MarginSpreadAndTaskSigmaAgreeWithAMonteCarloOfNoisyImag
   const int draws = 3000;
   double sum = 0, sum2 = 0, task2 = 0;
   for (int d = 0; d < draws; ++d) {
-    Matrix2Xd ms = p.m_star, m = p.m;
-    for (Eigen::Index j = 0; j < ms.cols(); ++j) {
-      ms.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
-      m.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
-    }
-    const auto H = estimateHomography(ms, m);
-    ASSERT_TRUE(H.ok()) << H.status().message;
-    const std::vector<Solution> all = decompose(normalise(*H));
-    const Solution* best = &all.front();  // the candidate nearest the truth
-    for (const Solution& c : all)
-      if ((c.n - p.truth.n).norm() + (c.t - p.truth.t).norm() < (best->n - p.truth.n).norm() + (best->t - p.truth.t).norm())
-        best = &c;
+    const Draw dr = noisyDraw(p, rng, noise);
+    ASSERT_TRUE(dr.ok);
+    const Matrix2Xd &ms = dr.m_star, &m = dr.m;
+    const Solution* best = &dr.nearest;
     // The same constraint as the prediction's minimum, with this draw's candidate and bearing.
     const Matrix2Xd& img = predicted.reference ? ms : m;
     const Vector3d u = img.col(predicted.point).homogeneous().normalized();
@@ -271,6 +390,76 @@ TEST(VisibilityEvidence, TheMinimumOverConstraintsOnTheBorderKeepsTheSingleConst
     RecordProperty("k = " + std::to_string(k) + ": uncorrected / corrected", std::to_string(raw) + " / " + std::to_string(fixed));
     EXPECT_LT(raw, 60.0) << k;                // the minimum's drift alarms quickly ...
     EXPECT_GE(fixed, 0.9 * single) << k;      // ... the corrected statistic keeps the single constraint's time
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// A grazing view, from images: the plane n ᵀ X* = 1 of the true candidate with 1, 2 or 4 of its points on
+// its vanishing line (n ᵀ m̄* = 0, the limit of points ever farther along it), where both of the point's
+// constraints (reference n ᵀ m̂* and current (R n)ᵀ m̂ = (1 + nᵀRᵀt) n ᵀ m̄* / |.|) are exactly on the
+// border: 2, 4 or 8 constraints with g = 0, the others far inside. Every iteration draws new noisy images
+// (0.5 px in both), estimates H (DLT), decomposes, takes the candidate nearest the truth and its margin, as
+// the servo does; the CUSUM of z_corrected runs until it alarms. Its mean time to that false alarm is at
+// least the documented single constraint's (about 900 iterations, Page 1954 with h = 5, k = 0.5), where the
+// uncorrected minimum alarms sooner (measured: 575, 486, 198 iterations; corrected 2465, >= 2500, >= 2500,
+// censored at 2500: the constraints share the candidate's noise, so their minimum drifts less than that of
+// independent ones, -0.005, -0.08, -0.17 instead of -0.56, -1.03, -1.42, and the correction is conservative).
+TEST(VisibilityEvidence, AGrazingViewFromImagesKeepsTheSingleConstraintsFalseAlarmTime) {
+  const double sigma = 0.5 / 400;
+  const Vector3d n = Vector3d(0.0, -0.8, 0.6);  // vanishing line y = 0.75
+  const Matrix3d R = Eigen::AngleAxisd(0.15, Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  const Vector3d t(0.25, 0.05, 0.1);
+  const Solution truth{R, t, n};
+  const Matrix3d H = R + t * n.transpose();
+  for (const int on_border : {1, 2, 4}) {
+    SCOPED_TRACE(on_border);
+    Matrix2Xd m_star(2, 6 + on_border), m(2, 6 + on_border);
+    for (int j = 0; j < 6; ++j)  // inside: a 3 x 2 grid at y = -0.35 and 0.3 (n ᵀ m̄* 0.88 and 0.36)
+      m_star.col(j) = Eigen::Vector2d(-0.35 + 0.35 * (j % 3), j < 3 ? -0.35 : 0.3);
+    for (int j = 0; j < on_border; ++j) m_star.col(6 + j) = Eigen::Vector2d(-0.3 + 0.2 * j, 0.75);
+    for (Eigen::Index j = 0; j < m_star.cols(); ++j) m.col(j) = (H * m_star.col(j).homogeneous()).hnormalized();
+    const Pair pair{truth, m_star, m};
+    {
+      Matrix8d M, cov;
+      ASSERT_TRUE(candidateInformation(truth, m_star, M));
+      ASSERT_TRUE(candidateCovariance(M, sigma, cov));
+      const VisibilityMargin exact = visibilityMargin(truth, m_star, m, sigma, &cov);
+      EXPECT_NEAR(exact.z, 0.0, 1e-6);
+      EXPECT_EQ(exact.near_border, 2 * on_border);
+    }
+    std::mt19937_64 rng(static_cast<std::uint64_t>(40 + on_border));
+    std::normal_distribution<double> noise(0.0, sigma);
+    const int runs = 12, cap = 2500;
+    double corrected_total = 0, raw_total = 0, z_sum = 0, z2_sum = 0;
+    long draws = 0;
+    for (int r = 0; r < runs; ++r) {
+      CusumTest corrected, raw;
+      int t_corrected = 0, t_raw = 0;
+      for (int k = 1; k <= cap && (t_corrected == 0 || t_raw == 0); ++k) {
+        const Draw dr = noisyDraw(pair, rng, noise);
+        ASSERT_TRUE(dr.ok);
+        Matrix8d M, cov;
+        ASSERT_TRUE(candidateInformation(dr.nearest, dr.m_star, M) && candidateCovariance(M, sigma, cov));
+        const VisibilityMargin v = visibilityMargin(dr.nearest, dr.m_star, dr.m, sigma, &cov);
+        z_sum += v.z;
+        z2_sum += v.z * v.z;
+        ++draws;
+        if (t_corrected == 0 && corrected.add(v.z_corrected)) t_corrected = k;
+        if (t_raw == 0 && raw.add(v.z)) t_raw = k;
+      }
+      corrected_total += t_corrected == 0 ? cap : t_corrected;  // censored at the cap: a lower bound
+      raw_total += t_raw == 0 ? cap : t_raw;
+    }
+    const double corrected_mean = corrected_total / runs, raw_mean = raw_total / runs;
+    const double z_mean = z_sum / draws, z_sd = std::sqrt(z2_sum / draws - z_mean * z_mean);
+    RecordProperty("on the border " + std::to_string(2 * on_border) + ": mean z, sd z, uncorrected, corrected",
+                   std::to_string(z_mean) + ", " + std::to_string(z_sd) + ", " + std::to_string(raw_mean) + ", " +
+                       std::to_string(corrected_mean));
+    EXPECT_NEAR(z_sd, 1.0, 0.1);  // the margin's standard deviation is right where it matters, on the border
+    EXPECT_GE(corrected_mean, 900.0);
   }
 }
 

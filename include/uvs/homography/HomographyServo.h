@@ -12,8 +12,9 @@
 /// contradicts (the candidate believed true then fails the same test, more strongly than the other) is
 /// revised: the weights continue from where they were (no jump in the task) and move to the other
 /// candidate. The noise is `detection.sigma` per normalised coordinate when given, else estimated from
-/// the homography's transfer residuals pooled over the iterations (2n - 8 degrees of freedom each; with 4
-/// points there is nothing to estimate from, and the test decides as the paper's rule does; so it does when
+/// the homography's transfer residuals pooled over the iterations, each whitened by its covariance
+/// I + A Aᵀ (VisibilityEvidence.h; 2n - 8 degrees of freedom each; with 4 points there is nothing to
+/// estimate from, and the test decides as the paper's rule does; so it does when
 /// the estimate is below 1e-9, rounding rather than noise).
 ///
 /// First iteration: of the two pairs (R_a, ±t_a, ±n_a), (R_b, ±t_b, ±n_b) each gives the sign with n

@@ -8,13 +8,25 @@
 /// bearing of the normalised point). Noise moves the constraints through the candidate: the images give
 /// H = R + t nᵀ up to noise, and (R, t, n) move with it. To first order, with the candidate's local
 /// coordinates theta = (omega, delta_t, delta_n) (R <- exp([omega]x) R, t <- t + delta_t, n <- n + B delta_n,
-/// B a basis of the tangent plane at n: 8 numbers, H's 8 degrees of freedom),
-///   Sigma_theta = sigma_transfer² (Jᵀ J)⁻¹,  J = d pi(H(theta) m̄*_j) / d theta  (2n x 8),
-/// with sigma_transfer² = 2 sigma² (both images carry noise sigma per normalised coordinate). Each
-/// constraint's standard deviation adds the noise of its own bearing. The margin of the candidate is
+/// B a basis of the tangent plane at n: 8 numbers, H's 8 degrees of freedom), both images carrying noise
+/// sigma per normalised coordinate (m̃* = m* + eps*, m̃ = m + eps), the transfer residual of point j is
+///   r_j = m̃_j - pi(H(theta) m̃*_j) = eps_j - A_j eps*_j - J_j delta_theta,
+///   A_j = d pi(H m*) / d m*_j (2 x 2),  J_j = d pi(H(theta) m*_j) / d theta (2 x 8),
+/// of covariance sigma² (I + A_j A_jᵀ): the reference image's noise is magnified by the transfer (A ~ 2 I when
+/// the current view is twice closer than the reference, ~ I/2 twice farther). The first-order covariance of
+/// theta estimated from all points is then
+///   Sigma_theta = sigma² M⁻¹,  M = sum_j J_jᵀ W_j J_j,  W_j = (I + A_j A_jᵀ)⁻¹
+/// (2 sigma² (Jᵀ J)⁻¹ when A = I), and the pixels that moved the candidate are those of the bearings:
+/// delta_theta = M⁻¹ sum_j J_jᵀ W_j (eps_j - A_j eps*_j) correlates with each bearing's own noise. The
+/// standard deviation of a constraint g = normal(theta)ᵀ m̂ is
+///   var g = ∇gᵀ Sigma_theta ∇g + sigma² |d g/d m|² + 2 ∇gᵀ Cov(theta, eps) d g/d m,
+///   Cov(theta, eps_j) = Sigma_theta J_jᵀ W_j,  Cov(theta, eps*_j) = -Sigma_theta J_jᵀ W_j A_j,
+/// and the margin of the candidate is
 ///   z = min_j  g_j / sd(g_j)   over the 2n constraints g_j,
 /// so z < 0 is a violation and -z says by how many standard deviations. As t -> 0 the normal is
-/// unobservable: Jᵀ J loses rank, the standard deviations grow, and z says nothing, as it should.
+/// unobservable: M loses rank, the standard deviations grow, and z says nothing, as it should.
+/// tests/homography/test_visibility_evidence.cpp checks Sigma_theta and every sd(g_j) against a Monte Carlo
+/// of the DLT on noisy images at closer, equal and farther views.
 ///
 /// ## The sequential test
 /// Page's one-sided CUSUM per candidate, S <- max(0, S + (-z) - drift), crosses `threshold` when the
@@ -37,12 +49,15 @@ namespace uvs::homography {
 
 using Matrix8d = Eigen::Matrix<double, 8, 8>;
 
-/// Jᵀ J of the transfer of m* by H(theta) at theta = 0, theta = (omega, delta_t, delta_n) of candidate c.
-/// False when a point maps to infinity.
-bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& JtJ);
-/// First-order covariance 2 sigma² (Jᵀ J)⁻¹ of theta, noise `sigma` per normalised coordinate in both
-/// images. False when the points do not determine theta (rank-deficient Jᵀ J, e.g. t = 0 leaves n free).
-bool candidateCovariance(const Matrix8d& JtJ, double sigma, Matrix8d& cov);
+/// A = d pi(H m*) / d m* (2 x 2), the transfer's image Jacobian at m*: how the reference image's noise reaches
+/// the current one. NaN when m* maps to infinity.
+Eigen::Matrix2d transferJacobian(const Matrix3d& H, const Eigen::Vector2d& m_star);
+/// The information M = sum_j J_jᵀ (I + A_j A_jᵀ)⁻¹ J_j of theta = (omega, delta_t, delta_n) of candidate c, in
+/// units of 1 / sigma² (see above). False when a point maps to infinity.
+bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& information);
+/// First-order covariance sigma² M⁻¹ of theta, noise `sigma` per normalised coordinate in both images.
+/// False when the points do not determine theta (rank-deficient M, e.g. t = 0 leaves n free).
+bool candidateCovariance(const Matrix8d& information, double sigma, Matrix8d& cov);
 
 struct VisibilityMargin {
   double z = std::numeric_limits<double>::infinity();  ///< min_j g_j / sd(g_j); +inf when undetermined
@@ -55,6 +70,16 @@ struct VisibilityMargin {
   int point = -1;        ///< which point (0-based), -1 when undetermined
   bool reference = false;  ///< the constraint is in the reference image (n ᵀ m̂*), else in the current one
 };
+
+/// One visibility constraint g = n ᵀ m̂*_j (reference) or (R n)ᵀ m̂_j and its first-order standard deviation
+/// (above: the candidate's covariance `cov` at noise `sigma`, the bearing's own noise and their correlation);
+/// sd = 0 without noise, +inf with noise and no covariance.
+struct ConstraintEvidence {
+  double g = 0;
+  double sd = 0;
+};
+ConstraintEvidence visibilityConstraint(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, Eigen::Index j,
+                                        bool reference, double sigma, const Matrix8d* cov);
 
 /// The normalised visibility margin of candidate `c` (see above) with noise `sigma` per normalised
 /// coordinate and `cov` its candidateCovariance at that sigma (nullptr: undetermined, z = +inf). sigma = 0
@@ -70,8 +95,8 @@ constexpr double kNearBorder = 3.0;
 
 /// The standard deviation of a candidate's task e = (t, r) (r ~ omega / 2 near the goal) with the normal
 /// held (near the goal t -> 0 and n no longer acts on the images): sqrt(tr Sigma_delta_t + tr Sigma_omega / 4)
-/// from the (omega, delta_t) block of Jᵀ J. +inf when even that block is singular.
-double taskSigma(const Matrix8d& JtJ, double sigma);
+/// from the (omega, delta_t) block of the information M. +inf when even that block is singular.
+double taskSigma(const Matrix8d& information, double sigma);
 
 /// Page's one-sided CUSUM of the evidence -z that a candidate is false.
 struct CusumTest {
