@@ -177,7 +177,8 @@ bool HomographyServo::label(const std::vector<Solution>& all, const Matrix2Xd& m
   return true;
 }
 
-// Both candidates' visibility and normalised margins; info_* receive their Jᵀ J when there is noise.
+// Both candidates' visibility and normalised margins; info_* receive their information M = sum Jᵀ W J
+// (VisibilityEvidence.h) when there is noise.
 void HomographyServo::weigh(const Matrix2Xd& m_star, const Matrix2Xd& m, ServoStep& out, Matrix8d& info_a,
                             Matrix8d& info_b) const {
   Matrix8d cov_a, cov_b;

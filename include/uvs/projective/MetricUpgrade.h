@@ -23,12 +23,23 @@
 /// normal is ill-conditioned, the distance between the lines across their mean direction)
 /// divided by the largest of these distances.
 ///
+/// ## Frame normalisation
+/// With exact operators the solution is covariant: in another projective frame X_P' = G X_P the operators
+/// are G Ĥ_i G⁻¹ and the quadric G Q Gᵀ. With noisy ones the least-squares solution minimises an algebraic
+/// residual whose weighting is the frame's: the same operators in two frames give two answers. So the
+/// solve is repeated in the frame it found, normalised: metric (Q = diag(1, 1, 1, 0)), its origin the point
+/// nearest every axis (least squares), its unit their RMS distance from it, the unknowns and equations
+/// weighted so that the residual's norm is its Frobenius norm (unchanged by the frame's remaining
+/// rotation). The passes stop when the invariants move by less than 1e-12 (at most 30); the answer, and
+/// the refusal below, are then those of a frame the operators define, not the one they came in:
+/// tests/projective/test_metric_upgrade.cpp gives the same noisy operators in six random frames and gets
+/// the same invariants to 1e-7 deg.
+///
 /// ## Refusal
 /// The system is solved with each joint's rows divided by its operator's norm. Its null space is taken as
 /// one-dimensional only when the second smallest singular value is above `null_floor` times the largest
-/// and `min_gap` times the smallest. With exact operators this refuses every joint set that leaves more
-/// than one quadric, in any projective frame; with noisy ones the gap, and the answer, still depend on the
-/// frame's weighting of the equations (no frame normalisation yet).
+/// and `min_gap` times the smallest, at every pass. With exact operators this refuses every joint set that
+/// leaves more than one quadric, in any projective frame.
 
 #include <Eigen/Core>
 
@@ -58,8 +69,9 @@ struct MetricUpgrade {
   Eigen::Matrix4d H = Eigen::Matrix4d::Identity();  ///< X_P = H X_E, up to a similarity of E
   std::vector<JointAxis> axes;         ///< in E
   AxisInvariants invariants;
-  double conic_residual = 0;           ///< RMS of Ĥ_i Q + Q Ĥ_iᵀ at the solution, |Q| = 1, each Ĥ_i of unit norm
+  double conic_residual = 0;           ///< RMS of Ĥ_i Q + Q Ĥ_iᵀ at the solution, |Q| = 1, each Ĥ_i of unit norm, in the last frame solved in
   double null_space_gap = 0;           ///< second smallest over smallest singular value (large: well determined)
+  int normalisation_passes = 0;        ///< solves until the normalised frame stopped moving (see Frame normalisation)
   std::vector<double> non_euclidean;   ///< per joint: |the parts of H⁻¹ Ĥ_i H a rotation generator cannot have|
 };
 
@@ -69,6 +81,9 @@ struct MetricUpgradeOptions {
   /// any ratio, so their gap alone says nothing. > 0.
   double null_floor = 1e-8;
   double min_gap = 5.0;  ///< and at least this many times the smallest (noise leaves both small), > 1
+  /// Solve again in the normalised metric frame until it stops moving (see Frame normalisation); false: the
+  /// single solve in the operators' own frame, whose answer with noisy operators depends on that frame.
+  bool normalise_frame = true;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };
