@@ -404,6 +404,21 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
   return hyps;
 }
 
+std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
+                                             const Eigen::VectorXd& z) {
+  require(estimate.ok() && estimate.bundle.ok() && estimate.bundle.covariance_ok,
+          "sceneInRegion: needs an estimate with its bundle adjustment's covariance");
+  const Region r = regionOf(estimate, options.uncertainty);
+  require(z.size() == r.k, "sceneInRegion: z must have the region's dimension (pose 5, scale 1, intrinsics 4)");
+  SceneHypothesis h;
+  if (!sceneAt(estimate, options, r, z, "a point of the region", h)) return std::nullopt;
+  return h;
+}
+
+int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options) {
+  return regionOf(estimate, options.uncertainty).k;
+}
+
 namespace {
 
 // The certificate of one path over the region: every margin's linearised worst case over the joint

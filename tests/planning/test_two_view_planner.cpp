@@ -9,7 +9,12 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <cstdio>
+#include <limits>
+#include <optional>
 #include <random>
+#include <string>
 #include <type_traits>
 
 #include "uvs/servo/EyeInHandLoop.h"
@@ -229,6 +234,90 @@ TEST(TwoViewPlanner, TheRegionsChiSquareQuantileMatchesExactValues) {
   }
   EXPECT_THROW(uvs::planning::chiSquareQuantile(0, 0.9), std::invalid_argument);
   EXPECT_THROW(uvs::planning::chiSquareQuantile(5, 1.0), std::invalid_argument);
+}
+
+}  // namespace
+
+namespace {
+
+// The certificate's coverage, measured: the scenes of the joint region on its boundary sphere |z| = c, in
+// uniformly random directions (most of them far from every principal axis), each with the margins of the
+// motion that shows the planned pixels. Every one keeps at least the certified clearance (the certificate
+// is the linearised worst case over the ellipsoid, and the nonlinear margin at its worst point), where the
+// principal-axis points at the same radius, the certificate of before, miss the worst directions.
+// One case: pose and scale (6 dimensions), or with the intrinsics too (10; each of their scenes redoes a
+// bundle adjustment, so fewer draws).
+void coverageOfTheCertificate(bool intrinsics) {
+  SCOPED_TRACE(intrinsics ? "pose, scale and intrinsics" : "pose and scale");
+  const Scene sc(1.0, 2);
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  if (!intrinsics) {
+    options.uncertainty.focal_sigma_rel = 0.0;
+    options.uncertainty.principal_sigma_px = 0.0;
+  }
+  options.uncertainty.rounds = 0;
+  options.uncertainty.clearance_margin = 0.0;  // planned or declined: the margins are what is measured
+  const TwoViewPlan plan = planFromImages(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.02),
+                                          sc.constraints, options);
+  ASSERT_TRUE(plan.estimated() && plan.plan.feasible) << plan.status.message;
+  const int k = regionDimensionsOf(plan.estimate, options);
+  ASSERT_EQ(k, intrinsics ? 10 : 6);
+  ASSERT_EQ(plan.region_dimensions, k);
+  const double c = plan.region_radius;
+  std::vector<Eigen::Matrix2Xd> pixels;
+  ASSERT_TRUE(plannedPixelsAt(plan.problem, plan.plan.path, 51, pixels));
+  auto clearanceAt = [&](const Eigen::VectorXd& z) {
+    const std::optional<SceneHypothesis> h = sceneInRegion(plan.estimate, options, z);
+    if (!h) return -std::numeric_limits<double>::infinity();
+    const HypothesisMargins m = marginsUnderHypothesis(plan.problem, pixels, *h);
+    return m.resected ? m.clearance.minCoeff() : -std::numeric_limits<double>::infinity();
+  };
+  const double g0 = clearanceAt(Eigen::VectorXd::Zero(k));
+  double axes = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd b(k);  // the clearance's gradient in z, central differences at ±1
+  for (int l = 0; l < k; ++l) {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(k);
+    z(l) = 1;
+    b(l) = 0.5 * (clearanceAt(z) - clearanceAt(-z));
+    z(l) = c;
+    axes = std::min({axes, clearanceAt(z), clearanceAt(-z)});
+  }
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  double sphere = std::numeric_limits<double>::infinity();
+  int below_axes = 0;
+  const int draws = intrinsics ? 100 : 300;
+  for (int d = 0; d < draws; ++d) {
+    Eigen::VectorXd u = Eigen::VectorXd::NullaryExpr(k, [&] { return n01(rng); });
+    u.normalize();
+    const double g = clearanceAt(c * u);
+    sphere = std::min(sphere, g);
+    below_axes += g < axes;
+  }
+  const double linear = g0 - c * b.norm();
+  const double worst = clearanceAt(-c * b / b.norm());  // the exact worst direction of the linearisation
+  ::testing::Test::RecordProperty(std::string(intrinsics ? "10" : "6") +
+                     "-dof clearance: estimate, linearised worst, certified, at the worst point, sphere minimum, axes minimum",
+                 std::to_string(g0) + ", " + std::to_string(linear) + ", " + std::to_string(plan.certificate.clearance) +
+                     ", " + std::to_string(worst) + ", " + std::to_string(sphere) + ", " + std::to_string(axes));
+  // The construction: the worst direction is off every principal axis (measured: cosine 0.80 with the
+  // nearest, 37 deg), and the axis points at radius c see only part of the excursion (measured: 0.017 m
+  // against 0.022 at the worst point and 0.026 linearised; clearance 0.095 at the estimate).
+  EXPECT_LT(b.cwiseAbs().maxCoeff() / b.norm(), 0.9);
+  EXPECT_LT(worst, axes);
+  EXPECT_GT(below_axes, 0);
+  // The coverage: the certificate is at or below every scene of the sphere sampled, and the worst point's.
+  EXPECT_LE(plan.certificate.clearance, sphere);
+  EXPECT_LE(plan.certificate.clearance, worst + 1e-9);
+  // The linearisation is close to the nonlinear margin there, and on the safe side (measured, 6 and 10 dof:
+  // 0.069 and 0.062 linearised, 0.073 and 0.066 at the worst point, 0.069 and 0.061 certified, 0.075 and
+  // 0.074 the smallest sampled, 0.079 and 0.077 on the axes).
+  EXPECT_NEAR(worst, linear, 0.2 * (g0 - linear));
+}
+
+TEST(TwoViewPlanner, TheCertificateCoversTheJointRegionOffItsPrincipalAxes) {
+  for (const bool intrinsics : {false, true}) coverageOfTheCertificate(intrinsics);
 }
 
 }  // namespace

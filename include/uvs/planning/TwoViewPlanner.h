@@ -184,6 +184,18 @@ TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Mat
 /// linearisation); the rival minima; and the cost valley along the two weakest pose directions.
 std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
 
+/// The dimension k of the estimate's joint uncertainty region: the pose (5), the scale (1, with a robot motion
+/// of nonzero error), the intrinsics (4, with a calibration uncertainty).
+int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
+/// The scene at the whitened point z of that region (the certificate's own construction): z(0..4) along the
+/// pose covariance's principal axes in units of their sigmas, then the scale, then px, py, u0, v0; the
+/// intrinsics moved (pixels lifted again, bundle adjustment redone), the pose moved from there, the points
+/// re-fitted to that pose, the scale applied. The region at the stated confidence is |z| <= region_radius.
+/// nullopt when the data cannot be fitted there. For a Monte Carlo of one's own over the region.
+/// 	hrows std::invalid_argument without the bundle adjustment's covariance or for z of another size.
+std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
+                                             const Eigen::VectorXd& z);
+
 /// The probability that a normal variable lies within ±sigmas of its mean: erf(sigmas / sqrt 2).
 double confidenceLevel(double sigmas);
 /// The p-quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty): within 0.6 % of
