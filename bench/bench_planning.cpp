@@ -59,10 +59,12 @@ namespace {
 
 // The main job's thinking on the default scenario's real run: measured images, pose and its bundle
 // adjustment, reconstruction, planning, with and without the check under the estimate's uncertainty.
-void estimateAndPlanDefault(benchmark::State& state) {
+// Named <group>/uvs (without) and <group>/certified, so that the report prints the certificate's cost as a
+// ratio of the two, measured in the same run (the issue asks for under 3).
+void estimateAndPlanDefault(benchmark::State& state, bool certified) {
   uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
   sc.run_ideal = false;
-  sc.uncertainty.enabled = state.range(0) != 0;
+  sc.uncertainty.enabled = certified;
   for (auto _ : state) {
     const uvs::exp::PlanRun r = uvs::exp::estimateAndPlan(sc, sc.seed);
     benchmark::DoNotOptimize(r.decision.plan.certificate.G);
@@ -85,7 +87,8 @@ void studyTrials(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(estimateAndPlanDefault)->Name("estimate_and_plan_default")->ArgName("uncertainty")->Arg(0)->Arg(1)
+BENCHMARK_CAPTURE(estimateAndPlanDefault, nominal, false)->Name("estimate_and_plan_default/uvs")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(estimateAndPlanDefault, certified, true)->Name("estimate_and_plan_default/certified")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(studyTrials)->Name("plan_study_trials")->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -35,17 +35,18 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       const double rho = X.norm();
       if (!(rho > 1e-9)) return false;
       const Eigen::Vector3d u = X / rho;
-      Eigen::Matrix<double, 3, 2> B;
-      B << E1.col(i), E2.col(i);
-      const Eigen::Vector2d r = B.transpose() * u;
+      const Eigen::Vector2d r(E1.col(i).dot(u), E2.col(i).dot(u));
       cost += r.squaredNorm();
-      const Eigen::Matrix3d du_dX = (Eigen::Matrix3d::Identity() - u * u.transpose()) / rho;
-      Eigen::Matrix<double, 3, 6> dX;
-      dX.leftCols<3>() = common::skew(X);  // d(exp(-[δθ]×) X)/dδθ = [X]×
-      dX.rightCols<3>() = -Rk.transpose();  // dX/dδc
-      const Eigen::Matrix<double, 2, 6> J = B.transpose() * du_dX * dX;
-      Hk += J.transpose() * J;
-      gk += J.transpose() * r;
+      // Row k of J: m_k = (e_k - r_k u) / rho = e_kᵀ (I - u uᵀ) / rho, then d X / dδθ = [X]× (m·(X × δθ) =
+      // (m × X)·δθ) and d X / dδc = -Rᵀ (m·(-Rᵀ δc) = -(R m)·δc).
+      Eigen::Matrix<double, 2, 6> J;
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector3d m = ((k == 0 ? E1.col(i) : E2.col(i)) - r(k) * u) / rho;
+        J.block<1, 3>(k, 0) = m.cross(X).transpose();
+        J.block<1, 3>(k, 3) = -(Rk * m).transpose();
+      }
+      Hk.noalias() += J.transpose() * J;
+      gk.noalias() += J.transpose() * r;
     }
     return std::isfinite(cost);
   };
@@ -69,7 +70,10 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       R = Rn;
       c = cn;
       last_step = step.norm();
-      if (last_step < 1e-11 || cost - cost_new <= 1e-16 * (1 + cost)) return R.allFinite() && c.allFinite();
+      // Converged: a scene that explains the planned images only approximately converges linearly (by about
+      // 0.02 per step on the default scene), so a last step of 1e-6 leaves an error near 1e-8 (rad, planning
+      // units), far under any clearance.
+      if (last_step < 1e-6 || cost - cost_new <= 1e-16 * (1 + cost)) return R.allFinite() && c.allFinite();
       cost = cost_new;
       H = H_trial;
       g = g_trial;
@@ -80,9 +84,8 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       if (lambda > 1e8) return R.allFinite() && c.allFinite();
     }
   }
-  // Not converged to 1e-11: a scene that explains the planned images only approximately converges linearly;
-  // the pose is kept if the last accepted step was below 1e-5 (rad, planning units), far under the clearance
-  // margin the certificate asks for.
+  // Not converged to 1e-6 within the iterations: the pose is kept if the last accepted step was below 1e-5
+  // (rad, planning units), still far under the clearance margin the certificate asks for.
   return last_step < 1e-5 && R.allFinite() && c.allFinite();
 }
 
