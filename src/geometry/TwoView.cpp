@@ -188,6 +188,32 @@ common::Result<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, co
   return pose;
 }
 
+std::vector<PlaneDecomposition> homographyDecompositions(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1) {
+  std::vector<PlaneDecomposition> out;
+  const Eigen::Index n = m0.cols();
+  if (n < 4 || m1.cols() != n || !m0.allFinite() || !m1.allFinite()) return out;
+  const cv::Mat H = cv::findHomography(toCv(m0), toCv(m1), 0);
+  if (H.empty()) return out;
+  std::vector<cv::Mat> Rs, ts, ns;
+  cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), Rs, ts, ns);
+  const double rms = homographyRms(m0, m1, H);
+  for (std::size_t k = 0; k < Rs.size(); ++k) {
+    // OpenCV: X1 = R_cv X0 + t, i.e. R = R_cvᵀ, d = -R t; its plane n_cvᵀ X0 = dist.
+    PlaneDecomposition dk;
+    dk.transfer_rms = rms;
+    dk.pose.R = toEigen(Rs[k]).transpose();
+    const Eigen::Vector3d t(ts[k].at<double>(0), ts[k].at<double>(1), ts[k].at<double>(2));
+    if (!(t.norm() > 1e-12)) continue;
+    dk.pose.d = -(dk.pose.R * t).normalized();
+    dk.pose.source = PoseSource::homography;
+    dk.normal = Eigen::Vector3d(ns[k].at<double>(0), ns[k].at<double>(1), ns[k].at<double>(2)).normalized();
+    dk.in_front = cheirality(m0, m1, dk.pose.R, dk.pose.d);
+    dk.pose.inliers = dk.in_front;
+    out.push_back(dk);
+  }
+  return out;
+}
+
 std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
                                               const TwoViewOptions& o) {
   o.validate();

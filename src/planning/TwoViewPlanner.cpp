@@ -57,37 +57,98 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
   return best;
 }
 
-// Step 3b: the bundle adjustment from every start; the rival minima the data cannot rule out.
+// The unit normal (away from camera 0) of the plane fitted to points b (least squares).
+Eigen::Vector3d planeNormal(const Eigen::Matrix3Xd& b) {
+  const Eigen::Vector3d mean = b.rowwise().mean();
+  const Eigen::Matrix3Xd c = b.colwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c * c.transpose());
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  return n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n;
+}
+
+double angleBetweenDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+}
+
+// Step 3b: the bundle adjustment from every start; the rival minima the data cannot rule out. A planar scene
+// starts from every decomposition of its homography (its two-fold ambiguity); when the linear route found no
+// pose (no decomposition puts every point in front), the decompositions, the essential-matrix candidates and
+// the rotation search start it instead.
 Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
-                  const geometry::TwoViewOptions& to, const TwoViewPlannerOptions& options, TwoViewEstimate& e) {
+                  const geometry::TwoViewOptions& to, const TwoViewPlannerOptions& options, bool have_linear,
+                  TwoViewEstimate& e) {
   const auto lifted = geometry::bearingsFromPixels(camera, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
   if (!lifted) return Status::failure(lifted.status().code, "pose refinement failed: " + lifted.status().message);
   const geometry::BearingObservations& obs = *lifted;
-  std::vector<geometry::RelativePose> starts = {e.linear};
-  if (e.linear.source == geometry::PoseSource::essential) {
+  std::vector<geometry::RelativePose> starts;
+  if (have_linear) starts.push_back(e.linear);
+  const std::vector<geometry::PlaneDecomposition> planes = geometry::homographyDecompositions(m0, m1);
+  e.planar = !planes.empty() && (to.method == geometry::PoseMethod::homography ||
+                                 (to.method == geometry::PoseMethod::automatic &&
+                                  planes.front().transfer_rms * to.focal_px < to.planar_threshold_px));
+  if (e.planar || !have_linear)
+    for (const auto& p : planes)
+      if (p.in_front > 0) starts.push_back(p.pose);
+  if (!have_linear || e.linear.source == geometry::PoseSource::essential || e.planar) {
     for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
     // And the basins a global rotation search finds that RANSAC's candidates do not cover.
     std::vector<Eigen::Matrix3d> known;
     for (const auto& c : starts) known.push_back(c.R);
     for (const auto& c : geometry::rotationSearchStarts(obs.s0, obs.s1, known)) starts.push_back(c);
   }
+  if (starts.empty()) return Status::failure(StatusCode::degenerate, "no start for the pose refinement");
   std::vector<geometry::TwoViewBundleResult> minima;
   e.bundle = refineOnSphere(obs, starts, minima);
   e.bearings = obs;
+  if (!e.bundle.ok()) return Status::failure(e.bundle.status.code, "pose refinement failed: " + e.bundle.status.message);
   // Other minima the data cannot rule out at the stated confidence (cost within half the chi-square
   // quantile of 5 pose dofs: the likelihood-ratio test of the two minima) are rival truths the plan must also
   // be safe for.
   const double delta = 0.5 * chiSquareQuantile(5, confidenceLevel(options.uncertainty.confidence_sigma));
-  for (const auto& m : minima)
-    if (m.final_cost <= e.bundle.final_cost + delta &&
-        (angleDeg(m.R.transpose() * e.bundle.R) > 0.5 || std::acos(std::clamp(m.d.dot(e.bundle.d), -1.0, 1.0)) > 0.01)) {
-      bool known = false;
-      for (const auto& r : e.rival_minima) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
-      if (!known) e.rival_minima.push_back(m);
+  std::vector<geometry::TwoViewBundleResult> distinct;  // one per basin, the best first
+  for (const auto& m : minima) {
+    bool known = angleDeg(m.R.transpose() * e.bundle.R) < 0.5 && std::acos(std::clamp(m.d.dot(e.bundle.d), -1.0, 1.0)) < 0.01;
+    for (const auto& r : distinct) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
+    if (!known) distinct.push_back(m);
+  }
+  for (const auto& m : distinct) {
+    char why[200];
+    if (m.final_cost <= e.bundle.final_cost + delta) {
+      e.rival_minima.push_back(m);
+      continue;
     }
-  if (!e.bundle.ok()) return Status::failure(e.bundle.status.code, "pose refinement failed: " + e.bundle.status.message);
+    std::snprintf(why, sizeof why, "a minimum %.1f deg from the best, cost +%.3g above it (the data rule it out beyond %.3g)",
+                  angleDeg(m.R.transpose() * e.bundle.R), m.final_cost - e.bundle.final_cost, delta);
+    e.removed.push_back(why);
+  }
+  if (e.planar) {
+    e.plane_normals.push_back(planeNormal(e.bundle.points));
+    for (const auto& r : e.rival_minima) e.plane_normals.push_back(planeNormal(r.points));
+    if (options.plane_normal_known && !e.rival_minima.empty()) {
+      // The stated normal keeps the minimum nearest it.
+      std::size_t keep = 0;
+      for (std::size_t k = 1; k < e.plane_normals.size(); ++k)
+        if (angleBetweenDeg(e.plane_normals[k], to.plane_normal_prior) <
+            angleBetweenDeg(e.plane_normals[keep], to.plane_normal_prior))
+          keep = k;
+      std::vector<geometry::TwoViewBundleResult> all = {e.bundle};
+      all.insert(all.end(), e.rival_minima.begin(), e.rival_minima.end());
+      for (std::size_t k = 0; k < all.size(); ++k) {
+        if (k == keep) continue;
+        char why[200];
+        std::snprintf(why, sizeof why, "the plane with normal %.1f deg from the stated one (the kept one's: %.1f deg)",
+                      angleBetweenDeg(e.plane_normals[k], to.plane_normal_prior),
+                      angleBetweenDeg(e.plane_normals[keep], to.plane_normal_prior));
+        e.removed.push_back(why);
+      }
+      e.bundle = all[keep];
+      e.plane_normals = {e.plane_normals[keep]};
+      e.rival_minima.clear();
+    }
+  }
   e.pose.R = e.bundle.R;
   e.pose.d = e.bundle.d;
+  e.pose.source = have_linear ? e.linear.source : geometry::PoseSource::rotation_search;
   return Status::success();
 }
 
@@ -281,15 +342,27 @@ TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen
   geometry::TwoViewOptions to = options.two_view;
   to.focal_px = camera.px();
   const auto pose = geometry::estimateRelativePose(m0, m1, to);
-  if (!pose) return fail(pose.status().code, "pose estimation failed: " + pose.status().message);
-  e.linear = e.pose = *pose;
-  Eigen::Matrix3Xd b = geometry::triangulate(m0, m1, pose->R, pose->d);
+  // A linear route that finds no pose with every point in front is not the end when the bundle adjustment
+  // follows: it starts from every decomposition and candidate instead (refinePose). Bad input is.
+  const bool fallback = !pose && pose.status().code == StatusCode::degenerate && options.bundle_adjustment &&
+                        pose.status().message.find("collinear") == std::string::npos;
+  if (!pose && !fallback) return fail(pose.status().code, "pose estimation failed: " + pose.status().message);
+  if (pose) e.linear = e.pose = *pose;
+  Eigen::Matrix3Xd b;
+  if (pose) b = geometry::triangulate(m0, m1, pose->R, pose->d);
   // 3. The bundle adjustment on the sphere.
   if (options.bundle_adjustment) {
-    const Status refined = refinePose(camera, m0, m1, to, options, e);
+    const Status refined = refinePose(camera, m0, m1, to, options, bool(pose), e);
     if (!refined.ok()) {
-      e.status = refined;
+      e.status = pose ? refined
+                      : Status::failure(refined.code, "pose estimation failed: " + pose.status().message +
+                                                          "; from every other start: " + refined.message);
       return e;
+    }
+    if (!pose) {
+      e.linear = e.pose;
+      e.removed.push_back("the linear route: " + pose.status().message + " (the bundle adjustment started from "
+                          "every decomposition and candidate instead)");
     }
     b = e.bundle.points;
   }
@@ -377,11 +450,13 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
       }
       hyps.push_back(hl);
     }
-  // What the linearisation misses: the rival minima, and the cost valley along the two weakest pose
-  // directions up to the joint region's cost rise (½ χ²₅(p): a long, curved valley for small, far scenes).
+  // What the linearisation misses: the rival minima without a covariance (those with one get a region of
+  // their own, rivalEstimate), and the cost valley along the two weakest pose directions up to the joint
+  // region's cost rise (½ χ²₅(p): a long, curved valley for small, far scenes).
   const double scale = e.problem.d_goal.norm();
   for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
     const auto& m = e.rival_minima[k];
+    if (m.covariance_ok) continue;
     SceneHypothesis hr;
     hr.points = m.points * scale;
     hr.R_goal = m.R;
@@ -417,6 +492,27 @@ std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, co
 
 int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options) {
   return regionOf(estimate, options.uncertainty).k;
+}
+
+TwoViewEstimate rivalEstimate(const TwoViewEstimate& e, std::size_t k) {
+  require(k < e.rival_minima.size(), "rivalEstimate: no such rival minimum");
+  TwoViewEstimate r = e;
+  r.bundle = e.rival_minima[k];
+  r.rival_minima.clear();
+  r.pose.R = r.bundle.R;
+  r.pose.d = r.bundle.d;
+  double scale = e.scale;
+  if (e.scale_source.kind == ScaleSource::Kind::known_object) {
+    const Eigen::Matrix3Xd bc = r.bundle.points.colwise() - r.bundle.points.rowwise().mean();
+    const Eigen::Matrix3Xd tc = e.scale_source.object_points.colwise() - e.scale_source.object_points.rowwise().mean();
+    scale = std::sqrt(tc.squaredNorm() / bc.squaredNorm());
+  }
+  r.scale = scale;
+  r.problem.points = r.bundle.points * scale;
+  r.problem.R_goal = r.bundle.R;
+  r.problem.d_goal = r.bundle.d * scale;
+  if (e.planar && k + 1 < e.plane_normals.size()) r.plane_normals = {e.plane_normals[k + 1]};
+  return r;
 }
 
 namespace {
@@ -556,9 +652,26 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
     out.status = declined(why);
     return out;
   }
-  out.hypotheses = hypothesesOf(e, options);
-  const std::size_t base_count = out.hypotheses.size();
-  const Region region = regionOf(e, u);
+  // One region per minimum the data allow: the best's, and each rival's with its own covariance (for a plane,
+  // the other decomposition). The path must be safe over all of them.
+  struct RegionCheck {
+    TwoViewEstimate estimate;
+    Region region;
+    std::vector<SceneHypothesis> hypotheses;
+    std::size_t base = 0;
+    std::string prefix;
+  };
+  std::vector<RegionCheck> checks;
+  checks.push_back({e, regionOf(e, u), hypothesesOf(e, options), 0, ""});
+  for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
+    if (!e.rival_minima[k].covariance_ok) continue;
+    RegionCheck c{rivalEstimate(e, k), {}, {}, 0, "rival minimum " + std::to_string(k + 1) + ": "};
+    c.region = regionOf(c.estimate, u);
+    c.hypotheses = hypothesesOf(c.estimate, options);
+    checks.push_back(std::move(c));
+  }
+  for (auto& c : checks) c.base = c.hypotheses.size();
+  const Region& region = checks.front().region;
   out.region_dimensions = region.k;
   out.region_radius = region.radius;
   {
@@ -571,7 +684,19 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
   // raised), up to `rounds` times. Still unsafe: declined, naming the hypothesis and the margin.
   PlanningProblem inflated = out.problem;
   for (int round = 0;; ++round) {
-    out.certificate = certifyInRegion(out.problem, out.plan.path, e, options, region, base_count, out.hypotheses);
+    out.hypotheses.clear();
+    out.certificate = RobustMargin{};
+    for (auto& c : checks) {
+      RobustMargin m = certifyInRegion(out.problem, out.plan.path, c.estimate, options, c.region, c.base, c.hypotheses);
+      const int offset = static_cast<int>(out.hypotheses.size());
+      for (int* h : {&m.clearance_hypothesis, &m.depth_hypothesis, &m.failed_hypothesis})
+        if (*h >= 0) *h += offset;
+      out.certificate.merge(m);
+      for (const auto& h : c.hypotheses) {
+        out.hypotheses.push_back(h);
+        out.hypotheses.back().label = c.prefix + h.label;
+      }
+    }
     out.replans = round;
     if (out.certificate.safe(u.clearance_margin)) return out;
     if (round == u.rounds) break;
@@ -583,7 +708,18 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
     if (!again.feasible) break;
     out.plan = again;
   }
-  char why[480];
+  // For a plane with more than one decomposition kept: the ambiguity, said first.
+  if (e.planar && e.plane_normals.size() > 1) {
+    double widest = 0;
+    for (std::size_t a = 0; a < e.plane_normals.size(); ++a)
+      for (std::size_t b = a + 1; b < e.plane_normals.size(); ++b)
+        widest = std::max(widest, angleBetweenDeg(e.plane_normals[a], e.plane_normals[b]));
+    char planes[160];
+    std::snprintf(planes, sizeof planes, "%zu planes explain the images (normals up to %.1f deg apart), the path must "
+                  "be safe under each; ", e.plane_normals.size(), widest);
+    out.uncertainty = planes + out.uncertainty;
+  }
+  char why[640];
   const RobustMargin& m = out.certificate;
   auto label = [&](int h) { return h >= 0 ? out.hypotheses[static_cast<std::size_t>(h)].label : std::string("?"); };
   if (!m.resected)

@@ -75,7 +75,8 @@ void MetricUpgradeOptions::validate() const {
 namespace {
 
 struct QuadricSolve {
-  common::Status status;
+  common::Status status;      // the rank-3 form
+  common::Status null_space;  // the refusal test: is the null space one-dimensional?
   Eigen::Matrix4d H = Eigen::Matrix4d::Identity();  // X_frame = H X_E
   double gap = 0, residual = 0;
 };
@@ -106,8 +107,7 @@ QuadricSolve solveQuadric(const std::vector<Eigen::Matrix4d>& operators, const M
                   "and %.3g of the largest, gap %.3g; needed: above %.3g and a gap of %.3g): the trial motions do "
                   "not determine the upgrade (one joint, parallel or intersecting axes only?)",
                   sv(8) / sv(0), sv(9) / sv(0), out.gap, o.null_floor, o.min_gap);
-    out.status = common::Status::failure(common::StatusCode::degenerate, b);
-    return out;
+    out.null_space = common::Status::failure(common::StatusCode::degenerate, b);
   }
   const Eigen::Matrix4d Q = symmetricOf(svd.matrixV().col(9));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Q);
@@ -206,8 +206,10 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, const
     up.null_space_gap = q.gap;
     up.conic_residual = q.residual;
     up.normalisation_passes = pass + 1;
-    if (!q.status.ok()) {
-      up.status = q.status;
+    // Refused at any pass whose null space is not one-dimensional (the first, in the operators' own frame,
+    // included: for an undetermined set the passes drift to frames as arbitrary as the quadric they pick).
+    if (!q.null_space.ok() || !q.status.ok()) {
+      up.status = q.null_space.ok() ? q.status : q.null_space;
       return up;
     }
     C = C * q.H;
@@ -218,7 +220,7 @@ MetricUpgrade metricUpgrade(const std::vector<Eigen::Matrix4d>& operators, const
       change = std::max({change, std::abs(now.angle_deg[i] - previous.angle_deg[i]) * double(EIGEN_PI / 180.0),
                          std::abs(now.distance_ratio[i] - previous.distance_ratio[i])});
     previous = now;
-    if (change < 1e-12 || !options.normalise_frame) break;
+    if (change < 1e-10 || !options.normalise_frame) break;
   }
   up.H = C;
   const Eigen::Matrix4d Hinv = C.inverse();

@@ -68,6 +68,22 @@ common::Result<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, co
 std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
                                               const TwoViewOptions& options = {});
 
+/// One decomposition of the homography of two views of a plane (Malis-Vargas; OpenCV's decomposeHomographyMat),
+/// as a relative pose in this file's convention, with its plane normal in view 0 (unit, as OpenCV gives it:
+/// n ᵀ X = dist for the plane's points X, dist > 0 when the plane is in front of camera 0) and how many
+/// points it puts in front of both cameras.
+struct PlaneDecomposition {
+  RelativePose pose;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  int in_front = 0;
+  double transfer_rms = 0.0;  ///< RMS transfer error of the homography (normalised units; the same for all)
+};
+
+/// Every decomposition with a baseline (a pure rotation has none) of the least-squares homography, whatever
+/// its visibility: two of the four put a plane in front of camera 0, and with noise either, both or neither
+/// may put every point in front of both cameras. Empty for fewer than 4 points or no homography.
+std::vector<PlaneDecomposition> homographyDecompositions(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1);
+
 /// Linear least-squares triangulation of eq. 9: b_i with m0_i ∝ b_i and
 /// m1_i ∝ Rᵀ(b_i - d) (cross-product form, 4 equations, 3 unknowns).
 Eigen::Matrix3Xd triangulate(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const Eigen::Matrix3d& R,

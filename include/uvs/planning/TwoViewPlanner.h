@@ -105,6 +105,11 @@ struct TwoViewPlannerOptions {
   /// The two-view bundle adjustment on the sphere after the linear estimate (its covariance is the
   /// uncertainty the certificate needs); false: the linear estimate alone, and no certificate.
   bool bundle_adjustment = true;
+  /// The plane's normal is known to be two_view.plane_normal_prior: for a planar scene, of the minima the
+  /// data allow, the one whose normal is nearest it is kept and the others removed. False (the default):
+  /// the prior only orders the linear route's choice, and every decomposition the data and visibility allow
+  /// is kept as a hypothesis the plan must be safe for.
+  bool plane_normal_known = false;
   /// Standard deviation of the pixel noise that weights the bearings (px, > 0); with noise-free pixels any
   /// value only scales the cost.
   double pixel_sigma_px = 0.5;
@@ -121,7 +126,19 @@ struct TwoViewEstimate {
   geometry::RelativePose pose;               ///< the final estimate: R = c0Rc1, d unit (refined if asked)
   geometry::BearingObservations bearings;    ///< the lifted bearings the refinement used, with their weights
   geometry::TwoViewBundleResult bundle;      ///< the bundle adjustment, with the pose covariance
-  std::vector<geometry::TwoViewBundleResult> rival_minima;  ///< other minima as plausible as the best
+  /// Other minima as plausible as the best (cost within ½χ²₅(p) of it: the likelihood-ratio test at the
+  /// stated confidence), each with its own covariance: for a plane, the other decomposition when the data
+  /// and visibility allow it. The certificate covers each one's region as it covers the best's.
+  std::vector<geometry::TwoViewBundleResult> rival_minima;
+  /// The scene is taken as planar (one homography transfers every point within two_view.planar_threshold_px):
+  /// every decomposition of its homography started the bundle adjustment.
+  bool planar = false;
+  /// For a planar scene, the plane normal (view 0, unit, away from camera 0) of the best minimum and of each
+  /// rival, fitted to their points: the two-fold ambiguity, in words and angles.
+  std::vector<Eigen::Vector3d> plane_normals;
+  /// Why each other minimum or start was not kept: its cost above the best's beyond the test, no point in
+  /// front, the stated plane normal (TwoViewPlannerOptions::plane_normal_known).
+  std::vector<std::string> removed;
   /// Metres per unit of |d| from the scale source (1 for none): the reconstruction was multiplied by it.
   double scale = 1.0;
   ScaleSource scale_source;                  ///< the inputs, kept for the hypotheses (scale, intrinsics)
@@ -178,10 +195,11 @@ TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Mat
                            const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
                            const TwoViewPlanConstraints& constraints, const TwoViewPlannerOptions& options = {});
 
-/// The nonlinear hypotheses of the truth that planFromEstimate certifies against, before the worst-case points
-/// of the region it adds per path (exposed for reports and tests): the estimate itself; ±1 sigma along each
-/// whitened dimension of the joint region (pose, scale, intrinsics: the central differences of the
-/// linearisation); the rival minima; and the cost valley along the two weakest pose directions.
+/// The nonlinear hypotheses of the truth that planFromEstimate certifies against in the estimate's region,
+/// before the worst-case points it adds per path (exposed for reports and tests): the estimate itself; ±1
+/// sigma along each whitened dimension of the joint region (pose, scale, intrinsics: the central differences
+/// of the linearisation); the rival minima without a covariance (each one with a covariance is certified
+/// over its own region, rivalEstimate); and the cost valley along the two weakest pose directions.
 std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
 
 /// The dimension k of the estimate's joint uncertainty region: the pose (5), the scale (1, with a robot motion
@@ -195,6 +213,10 @@ int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOpti
 /// 	hrows std::invalid_argument without the bundle adjustment's covariance or for z of another size.
 std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
                                              const Eigen::VectorXd& z);
+
+/// Rival minimum k of the estimate as an estimate of its own (its pose, points, covariance and scale; no
+/// rivals): the region planFromEstimate certifies around it.
+TwoViewEstimate rivalEstimate(const TwoViewEstimate& estimate, std::size_t k);
 
 /// The probability that a normal variable lies within ±sigmas of its mean: erf(sigmas / sqrt 2).
 double confidenceLevel(double sigmas);

@@ -30,16 +30,20 @@
 /// solve is repeated in the frame it found, normalised: metric (Q = diag(1, 1, 1, 0)), its origin the point
 /// nearest every axis (least squares), its unit their RMS distance from it, the unknowns and equations
 /// weighted so that the residual's norm is its Frobenius norm (unchanged by the frame's remaining
-/// rotation). The passes stop when the invariants move by less than 1e-12 (at most 30); the answer, and
-/// the refusal below, are then those of a frame the operators define, not the one they came in:
+/// rotation). The passes stop when the invariants move by less than 1e-10 (about 1e-3 per pass: 5-6
+/// passes; at most 30); the answer is then that of a frame the operators define, not the one they came in:
 /// tests/projective/test_metric_upgrade.cpp gives the same noisy operators in six random frames and gets
 /// the same invariants to 1e-7 deg.
 ///
 /// ## Refusal
 /// The system is solved with each joint's rows divided by its operator's norm. Its null space is taken as
 /// one-dimensional only when the second smallest singular value is above `null_floor` times the largest
-/// and `min_gap` times the smallest, at every pass. With exact operators this refuses every joint set that
-/// leaves more than one quadric, in any projective frame.
+/// and `min_gap` times the smallest, at every pass, the first (in the operators' own frame) included: for a
+/// set that leaves more than one quadric the passes would drift to frames as arbitrary as the quadric they
+/// pick, so the test cannot wait for the last. With exact operators this refuses every joint set that
+/// leaves more than one quadric, in any projective frame. With noisy operators of a nearly undetermined set
+/// the refusal still depends on the frame they come in (an independent check: no such set at 1e-3 relative
+/// noise, 10 of 60 at 3e-2 accepted in some frames and refused in others); the answers it accepts agree.
 
 #include <Eigen/Core>
 
