@@ -1,7 +1,10 @@
 # Path planning with a planar target: twelve points on one plane, so that the
 # relative pose comes from the homography (pose_estimation: auto detects the
-# plane; of its two valid decompositions the one whose plane faces the
-# initial camera is kept). The object size is known here: the plan is metric.
+# plane). Every decomposition the images and visibility allow is kept as a
+# hypothesis the plan must be safe for (plane_normal: [x, y, z] would state the
+# normal and keep one). The object size is known here: the plan is metric.
+#   uvs plan examples/plan_planar_target.yaml
+#   uvs plan study examples/plan_planar_target.yaml --trials 1000   (at 1 and 2 px)
 name: plan-planar-target
 description: >
   Twelve points on a 0.13 x 0.12 m plane about 0.42 m in front of the initial
@@ -10,6 +13,7 @@ description: >
   known.
 seed: 5
 scale: known
+study: {noise_px: [1, 2]}
 points:
   - [-0.06, -0.06, 0.5388]
   - [-0.02, -0.06, 0.4596]

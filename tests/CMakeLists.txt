@@ -57,7 +57,7 @@ uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uv
 uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs::experiments)
 
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp planning/test_robust_certificate.cpp
-  planning/test_two_view_planner.cpp
+  planning/test_two_view_planner.cpp planning/test_planar_ambiguity.cpp
   DEPS uvs::planning uvs::sim)
 uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp geometry/test_two_view_bundle.cpp DEPS uvs::geometry)
 uvs_add_test(test_homography SOURCES homography/test_homography.cpp homography/test_visibility_evidence.cpp

@@ -157,7 +157,11 @@ TEST(PlanScenario, BadInputNamesTheKey) {
                 .rfind("p.json: desired: point 1 is not projectable", 0),
             0u);
   EXPECT_EQ(error(R"({"desired": {"position": [0, 0, 0.6], "angle_deg": 0}})").rfind("p.json: desired: point 1 projects to", 0), 0u);
-  const PlanScenario d = PlanScenario::defaults();
+  EXPECT_EQ(error(R"({"plane_normal": [0, 0, 0]})").rfind("p.json: plane_normal: must not be zero", 0), 0u);
+  EXPECT_EQ(error(R"({"plane_normal": [0, 1]})").rfind("p.json: plane_normal: must be a list of 3 numbers", 0), 0u);
+  PlanScenario d = PlanScenario::defaults();
+  EXPECT_EQ(PlanScenario::fromJson(d.toJson(), "d").toJson(), d.toJson());
+  d.plane_normal = Eigen::Vector3d(0, 0.6, -0.8);  // stated: round-trips too
   EXPECT_EQ(PlanScenario::fromJson(d.toJson(), "d").toJson(), d.toJson());
 }
 

@@ -102,6 +102,16 @@ nlohmann::json runJson(const PlanRun& r) {
                               {"rotation_sigma_deg", ba.rotationSigma() * 180.0 / EIGEN_PI},
                               {"direction_sigma_deg", ba.directionSigma() * 180.0 / EIGEN_PI}}
              : nlohmann::json(nullptr)}};
+  {
+    // The minima the data allow (for a plane: its decompositions), and why each other one was removed.
+    const auto& e = r.decision.estimate;
+    nlohmann::json normals = nlohmann::json::array();
+    for (const auto& n : e.plane_normals) normals.push_back({n.x(), n.y(), n.z()});
+    j["hypotheses"] = {{"planar", e.planar},
+                       {"minima_kept", e.ok() ? 1 + e.rival_minima.size() : 0},
+                       {"plane_normals", normals},
+                       {"removed", e.removed}};
+  }
   j["declined"] = r.decision.declined();
   j["decline_reason"] = r.decision.declined() ? r.decision.status.message : std::string();
   j["uncertainty"] = {{"description", r.decision.uncertainty},

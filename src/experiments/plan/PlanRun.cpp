@@ -234,6 +234,10 @@ planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real
   planning::TwoViewPlannerOptions o;
   o.two_view.method = sc.pose_estimation;
   o.bundle_adjustment = sc.pose_refinement == PlanScenario::PoseRefinement::bundle;
+  if (sc.plane_normal) {
+    o.plane_normal_known = true;
+    o.two_view.plane_normal_prior = *sc.plane_normal;
+  }
   o.pixel_sigma_px = weightSigma(real ? sc.noise.pixelNoise() : PixelNoise{});
   o.planner = sc.planner;
   const auto& u = sc.uncertainty;

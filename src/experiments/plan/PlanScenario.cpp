@@ -158,6 +158,12 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     r.fail("scale", "unknown: the obstacles are in metres and the planner has no metric scale; give scale: robot "
                     "(|d| from the robot's measured motion) or known (a known object size), or no obstacles");
   r.choice("pose_estimation", s.pose_estimation, kPoseMethods);
+  if (r.has("plane_normal")) {
+    Eigen::Vector3d n;
+    r.vector3("plane_normal", n);
+    if (!(n.norm() > 1e-9)) r.fail("plane_normal", "must not be zero");
+    s.plane_normal = n.normalized();
+  }
   r.choice("pose_refinement", s.pose_refinement, kRefinements);
   {
     ObjectReader c = r.child("constraints");
@@ -216,7 +222,7 @@ nlohmann::json PlanScenario::toJson() const {
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : points) pts.push_back(vec(p));
   const nlohmann::json obs = obstaclesJson(obstacles);
-  return {{"name", name},
+  nlohmann::json j = {{"name", name},
           {"description", description},
           {"seed", seed},
           {"camera", camera.toJson()},
@@ -259,6 +265,8 @@ nlohmann::json PlanScenario::toJson() const {
           {"measurement", measurement.toJson()},
           {"runs", {{"ideal", run_ideal}, {"real", run_real}}},
           {"baselines", {{"straight", baseline_straight}, {"ibvs", baseline_ibvs}, {"perspective", baseline_perspective}}}};
+  if (plane_normal) j["plane_normal"] = vec(*plane_normal);  // absent: not stated (every decomposition kept)
+  return j;
 }
 
 void PlanScenario::checkGeometry(const std::string& source) const {

@@ -20,6 +20,8 @@
 /// scale: robot | known | unknown   where the planner's metric scale comes from (see PlanScenario::Scale)
 /// scale_error: number              robot: relative error of the measured |d| (drawn per run), default 0.01
 /// pose_estimation: auto | essential | homography
+/// plane_normal: [x, y, z]          a planar target's known normal (c0, away from the camera): of the minima the
+///                                  data allow, the one nearest it is kept (absent: every one is a hypothesis)
 /// pose_refinement: bundle | none   two-view bundle adjustment on the unit sphere (default) or the linear estimate
 /// constraints: {image_margin_px, min_depth}               min_depth in planning units
 /// planner:  {sigma, tau, max_sigma, max_tau, samples, certify_factor, algorithm, max_evaluations, starts,
@@ -40,6 +42,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -119,6 +122,7 @@ struct PlanScenario {
   } uncertainty;
   PlanStudyRanges study;
   geometry::PoseMethod pose_estimation = geometry::PoseMethod::automatic;
+  std::optional<Eigen::Vector3d> plane_normal;  ///< stated by the user: removes the other decompositions
   /// bundle: the two-view bundle adjustment on the unit sphere after the linear estimate (its covariance is
   /// the pose's uncertainty); none: the linear estimate alone.
   enum class PoseRefinement { bundle, none } pose_refinement = PoseRefinement::bundle;
