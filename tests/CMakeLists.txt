@@ -57,8 +57,9 @@ uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uv
 uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs::experiments)
 
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp planning/test_robust_certificate.cpp
-  planning/test_two_view_planner.cpp planning/test_planar_ambiguity.cpp
-  DEPS uvs::planning uvs::sim)
+  planning/test_two_view_planner.cpp planning/test_planar_ambiguity.cpp planning/test_real_fisheye_board.cpp
+  DEPS uvs::planning uvs::sim opencv_core opencv_calib3d opencv_ccalib)
+target_compile_definitions(test_planning PRIVATE UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp geometry/test_two_view_bundle.cpp DEPS uvs::geometry)
 uvs_add_test(test_homography SOURCES homography/test_homography.cpp homography/test_visibility_evidence.cpp
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)

@@ -196,7 +196,15 @@ std::vector<PlaneDecomposition> homographyDecompositions(const Eigen::Matrix2Xd&
   if (H.empty()) return out;
   std::vector<cv::Mat> Rs, ts, ns;
   cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), Rs, ts, ns);
-  const double rms = homographyRms(m0, m1, H);
+  // The transfer error as an angle between the bearings (H m0 against m1): the virtual plane's coordinates
+  // stretch without bound towards 90 deg off the axis, where a wide-angle view's corners are.
+  const Eigen::Matrix3d He = toEigen(H);
+  double sq = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = (He * m0.col(i).homogeneous()).normalized(), b = m1.col(i).homogeneous().normalized();
+    sq += std::pow(std::atan2(a.cross(b).norm(), a.dot(b)), 2);
+  }
+  const double rms = std::sqrt(sq / double(n));
   for (std::size_t k = 0; k < Rs.size(); ++k) {
     // OpenCV: X1 = R_cv X0 + t, i.e. R = R_cvᵀ, d = -R t; its plane n_cvᵀ X0 = dist.
     PlaneDecomposition dk;

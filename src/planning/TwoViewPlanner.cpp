@@ -66,6 +66,17 @@ Eigen::Vector3d planeNormal(const Eigen::Matrix3Xd& b) {
   return n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n;
 }
 
+// The points' RMS distance from their least-squares plane below `fraction` of their median range.
+bool coplanar(const Eigen::Matrix3Xd& b, double fraction) {
+  if (b.cols() < 4) return false;
+  const Eigen::Matrix3Xd c = b.colwise() - b.rowwise().mean();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c * c.transpose());
+  std::vector<double> ranges;
+  for (Eigen::Index i = 0; i < b.cols(); ++i) ranges.push_back(b.col(i).norm());
+  std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
+  return std::sqrt(std::max(0.0, es.eigenvalues()(0)) / double(b.cols())) < fraction * ranges[ranges.size() / 2];
+}
+
 double angleBetweenDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
 }
@@ -85,10 +96,11 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
   const std::vector<geometry::PlaneDecomposition> planes = geometry::homographyDecompositions(m0, m1);
   e.planar = !planes.empty() && (to.method == geometry::PoseMethod::homography ||
                                  (to.method == geometry::PoseMethod::automatic &&
-                                  planes.front().transfer_rms * to.focal_px < to.planar_threshold_px));
-  if (e.planar || !have_linear)
-    for (const auto& p : planes)
-      if (p.in_front > 0) starts.push_back(p.pose);
+                                  planes.front().transfer_rms * to.focal_px < to.planar_threshold_px));  // rad x px/rad
+  // Every decomposition that puts every point in front starts it too, planar or not (a wide-angle view of a
+  // plane can transfer beyond the threshold; for a scene off a plane they are poor starts, and lose).
+  for (const auto& p : planes)
+    if (p.in_front == m0.cols() || (p.in_front > 0 && (e.planar || !have_linear))) starts.push_back(p.pose);
   if (!have_linear || e.linear.source == geometry::PoseSource::essential || e.planar) {
     for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
     // And the basins a global rotation search finds that RANSAC's candidates do not cover.
@@ -121,6 +133,8 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
                   angleDeg(m.R.transpose() * e.bundle.R), m.final_cost - e.bundle.final_cost, delta);
     e.removed.push_back(why);
   }
+  // Planar too when the refined points lie on a plane (RMS distance below 1 % of their median range).
+  if (!e.planar) e.planar = coplanar(e.bundle.points, 0.01);
   if (e.planar) {
     e.plane_normals.push_back(planeNormal(e.bundle.points));
     for (const auto& r : e.rival_minima) e.plane_normals.push_back(planeNormal(r.points));

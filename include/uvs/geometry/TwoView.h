@@ -76,7 +76,9 @@ struct PlaneDecomposition {
   RelativePose pose;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   int in_front = 0;
-  double transfer_rms = 0.0;  ///< RMS transfer error of the homography (normalised units; the same for all)
+  /// RMS transfer error of the homography as the angle between H m0 and m1 (rad; the same for all): unlike
+  /// the virtual plane's coordinates it stays bounded off the axis (a wide-angle view's corners).
+  double transfer_rms = 0.0;
 };
 
 /// Every decomposition with a baseline (a pure rotation has none) of the least-squares homography, whatever

@@ -130,8 +130,11 @@ struct TwoViewEstimate {
   /// stated confidence), each with its own covariance: for a plane, the other decomposition when the data
   /// and visibility allow it. The certificate covers each one's region as it covers the best's.
   std::vector<geometry::TwoViewBundleResult> rival_minima;
-  /// The scene is taken as planar (one homography transfers every point within two_view.planar_threshold_px):
-  /// every decomposition of its homography started the bundle adjustment.
+  /// The scene is taken as planar: one homography transfers every point within two_view.planar_threshold_px
+  /// (as an angle times the focal length), or the refined points lie on a plane (RMS distance under 1 % of
+  /// their median range). Every decomposition of the homography that puts every point in front starts the
+  /// bundle adjustment in any case; for a planar scene, or when the linear route failed, every one with a
+  /// point in front does.
   bool planar = false;
   /// For a planar scene, the plane normal (view 0, unit, away from camera 0) of the best minimum and of each
   /// rival, fitted to their points: the two-fold ambiguity, in words and angles.
