@@ -6,6 +6,7 @@
 // truth the two-view estimate (which sees only the two images) is judged against.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <opencv2/calib3d.hpp>
@@ -15,7 +16,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -101,12 +101,27 @@ BoardViews loadBoard() {
 
 double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / EIGEN_PI; }
 
+double angleDeg3(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+}
+
+// The unit normal, away from the camera, of the plane fitted to points (least squares).
+Eigen::Vector3d planeNormalOf(const Eigen::Matrix3Xd& points) {
+  const Eigen::Vector3d mean = points.rowwise().mean();
+  const Eigen::Matrix3Xd c = points.colwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c * c.transpose());
+  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  return n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n;
+}
+
 // Every pair of the 15 views, on the corners more than 5 deg in front of both image planes (the planner's
 // domain: the paper's virtual plane), the pixel noise taken as the calibration's RMS reprojection error.
 // Measured: all 105 pairs estimated (with the linear route alone, 32 of 284 pairs of a similar set failed:
-// no decomposition put every point in front); both decompositions kept in 41; the truth within 3 of its own
-// sigmas (rotation and direction, each against its largest sigma) of a kept minimum in 104 of 105 (the
-// other: 2.0 deg off at sigma 0.60, 3.3 sigmas, within the truth's own calibration error); the best-cost
+// no decomposition put every point in front); both decompositions kept in 41; no pair where the estimate is
+// beyond 3 of its sigmas (rotation and direction, each against its largest sigma) and the true decomposition
+// is not kept; the truth within 3 sigmas of a kept minimum in 104 of 105 (the other: the true plane, its
+// normal 1.3 deg off, its rotation 2.0 deg off at sigma 0.60, 3.3 sigmas, within the truth's own
+// calibration error); the best-cost
 // minimum's rotation error median 1.14 deg, 90th percentile 16.7 deg (when both are kept, the best cost is
 // as likely the other decomposition: the ambiguity the plan must be safe under, not a failure).
 TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
@@ -115,7 +130,7 @@ TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
   EXPECT_LT(b.rms_px, 1.0);  // the calibration fits the real detections
   TwoViewPlannerOptions options;
   options.pixel_sigma_px = b.rms_px;
-  int pairs = 0, failed = 0, both = 0, truth_missing = 0, planar = 0;
+  int pairs = 0, failed = 0, both = 0, truth_missing = 0, planar = 0, wrong_plane_only = 0;
   std::vector<double> errors;
   for (std::size_t i = 0; i < b.pixels.size(); ++i)
     for (std::size_t j = i + 1; j < b.pixels.size(); ++j) {
@@ -156,19 +171,29 @@ TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
       bool kept = within(e.bundle);
       for (const auto& r : e.rival_minima) kept = kept || within(r);
       truth_missing += !kept;
+      // The issue's own measure: the estimate beyond 3 of its sigmas from the truth while the true
+      // decomposition is not among the kept minima (a kept minimum is the true one when the truth is within 3
+      // of its sigmas, or when its plane's normal is the board's within 10 deg: with a short baseline the
+      // normal is loose, with a long one the pose is tight; either identifies it).
+      const Eigen::Vector3d n_true = b.cRo[i].col(2) * (b.cRo[i].col(2).dot(b.cto[i]) > 0 ? 1.0 : -1.0);
+      bool true_plane_kept = kept || angleDeg3(planeNormalOf(e.bundle.points), n_true) < 10;
+      for (const auto& r : e.rival_minima) true_plane_kept = true_plane_kept || angleDeg3(planeNormalOf(r.points), n_true) < 10;
+      wrong_plane_only += !within(e.bundle) && !true_plane_kept;
       errors.push_back(angleDeg(e.bundle.R.transpose() * R));
     }
   ASSERT_FALSE(errors.empty());
   std::sort(errors.begin(), errors.end());
   const double median = errors[errors.size() / 2], p90 = errors[errors.size() * 9 / 10];
-  RecordProperty("pairs, failed, planar, both kept, truth not among the kept within 3 sigma",
+  RecordProperty("pairs, failed, planar, both kept, truth not within 3 sigma of a kept minimum, beyond 3 sigma "
+                 "without the true plane kept",
                  std::to_string(pairs) + ", " + std::to_string(failed) + ", " + std::to_string(planar) + ", " +
-                     std::to_string(both) + ", " + std::to_string(truth_missing));
+                     std::to_string(both) + ", " + std::to_string(truth_missing) + ", " + std::to_string(wrong_plane_only));
   RecordProperty("best-cost rotation error median, 90th percentile (deg)", std::to_string(median) + ", " + std::to_string(p90));
   EXPECT_EQ(pairs, 105);
   EXPECT_EQ(failed, 0);
   EXPECT_GE(planar, pairs * 9 / 10);  // seen as a plane (measured 101 of 105: short baselines reconstruct too loosely)
-  EXPECT_LE(truth_missing, 1);  // measured 1 (3.3 sigmas), see above
+  EXPECT_EQ(wrong_plane_only, 0);  // the measure
+  EXPECT_LE(truth_missing, 1);     // stricter: measured 1 (3.3 sigmas, the true plane kept), see above
   EXPECT_GT(both, pairs / 5);   // the ambiguity is real here, and carried
   EXPECT_LT(median, 2.0);
 }
