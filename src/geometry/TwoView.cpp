@@ -54,6 +54,38 @@ double homographyRms(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, con
   return std::sqrt(sq / m0.cols());
 }
 
+// Every decomposition with a baseline of the homography H (m1 ∝ H m0), each with its visibility and the
+// transfer error of H as an angle between the bearings (the virtual plane's coordinates stretch without bound
+// towards 90 deg off the axis, where a wide-angle view's corners are).
+std::vector<PlaneDecomposition> decompositionsOf(const cv::Mat& H, const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1) {
+  const Eigen::Index n = m0.cols();
+  std::vector<cv::Mat> Rs, ts, ns;
+  cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), Rs, ts, ns);
+  const Eigen::Matrix3d He = toEigen(H);
+  double sq = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = (He * m0.col(i).homogeneous()).normalized(), b = m1.col(i).homogeneous().normalized();
+    sq += std::pow(std::atan2(a.cross(b).norm(), a.dot(b)), 2);
+  }
+  const double rms = std::sqrt(sq / double(n));
+  std::vector<PlaneDecomposition> out;
+  for (std::size_t k = 0; k < Rs.size(); ++k) {
+    // OpenCV: X1 = R_cv X0 + t, i.e. R = R_cvᵀ, d = -R t; its plane n_cvᵀ X0 = dist.
+    const Eigen::Vector3d t(ts[k].at<double>(0), ts[k].at<double>(1), ts[k].at<double>(2));
+    if (!(t.norm() > 1e-12)) continue;  // pure rotation: no baseline to reconstruct from
+    PlaneDecomposition dk;
+    dk.transfer_rms = rms;
+    dk.pose.R = toEigen(Rs[k]).transpose();
+    dk.pose.d = -(dk.pose.R * t).normalized();
+    dk.pose.source = PoseSource::homography;
+    dk.normal = Eigen::Vector3d(ns[k].at<double>(0), ns[k].at<double>(1), ns[k].at<double>(2)).normalized();
+    dk.in_front = cheirality(m0, m1, dk.pose.R, dk.pose.d);
+    dk.pose.inliers = dk.in_front;
+    out.push_back(dk);
+  }
+  return out;
+}
+
 // Linear 8-point estimate of E (x1ᵀ E x0 = 0) on normalised coordinates, by the
 // SVD of the design matrix (Hartley scaling), projected onto the essential manifold.
 Eigen::Matrix3d eightPointEssential(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b) {
@@ -133,31 +165,19 @@ common::Result<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, co
   pose.homography_rms_px = h_rms_px;
   const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
   if (planar) {
-    std::vector<cv::Mat> Rs, ts, ns;
-    cv::decomposeHomographyMat(H, K, Rs, ts, ns);
-    int best = -1, best_count = -1;
-    double best_alignment = -2.0;
-    for (std::size_t k = 0; k < Rs.size(); ++k) {
-      // OpenCV: X1 = R_cv X0 + t, i.e. R = R_cvᵀ, d = -R t.
-      const Eigen::Matrix3d R = toEigen(Rs[k]).transpose();
-      Eigen::Vector3d t(ts[k].at<double>(0), ts[k].at<double>(1), ts[k].at<double>(2));
-      if (!(t.norm() > 1e-12)) continue;  // pure rotation: no baseline to reconstruct from
-      const Eigen::Vector3d d = -(R * t).normalized();
-      const int count = cheirality(m0, m1, R, d);
-      const Eigen::Vector3d nk(ns[k].at<double>(0), ns[k].at<double>(1), ns[k].at<double>(2));
-      const double alignment = nk.normalized().dot(o.plane_normal_prior.normalized());
-      if (count > best_count || (count == best_count && alignment > best_alignment)) {
-        best_count = count;
-        best_alignment = alignment;
-        best = static_cast<int>(k);
-        pose.R = R;
-        pose.d = d;
-      }
-    }
-    if (best < 0) return fail("the homography is a pure rotation: no baseline to reconstruct from");
-    if (best_count < n) return fail("no homography decomposition puts every point in front of both cameras");
+    // Of the decompositions, the one with the most points in front; on a tie, the normal nearest the prior.
+    const std::vector<PlaneDecomposition> all = decompositionsOf(H, m0, m1);
+    if (all.empty()) return fail("the homography is a pure rotation: no baseline to reconstruct from");
+    const PlaneDecomposition* best = &all.front();
+    const Eigen::Vector3d prior = o.plane_normal_prior.normalized();
+    for (const auto& dk : all)
+      if (dk.in_front > best->in_front || (dk.in_front == best->in_front && dk.normal.dot(prior) > best->normal.dot(prior)))
+        best = &dk;
+    if (best->in_front < n) return fail("no homography decomposition puts every point in front of both cameras");
+    pose.R = best->pose.R;
+    pose.d = best->pose.d;
     pose.source = PoseSource::homography;
-    pose.inliers = best_count;
+    pose.inliers = best->in_front;
     return pose;
   }
 
@@ -189,37 +209,11 @@ common::Result<RelativePose> estimateRelativePose(const Eigen::Matrix2Xd& m0, co
 }
 
 std::vector<PlaneDecomposition> homographyDecompositions(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1) {
-  std::vector<PlaneDecomposition> out;
   const Eigen::Index n = m0.cols();
-  if (n < 4 || m1.cols() != n || !m0.allFinite() || !m1.allFinite()) return out;
+  if (n < 4 || m1.cols() != n || !m0.allFinite() || !m1.allFinite()) return {};
   const cv::Mat H = cv::findHomography(toCv(m0), toCv(m1), 0);
-  if (H.empty()) return out;
-  std::vector<cv::Mat> Rs, ts, ns;
-  cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), Rs, ts, ns);
-  // The transfer error as an angle between the bearings (H m0 against m1): the virtual plane's coordinates
-  // stretch without bound towards 90 deg off the axis, where a wide-angle view's corners are.
-  const Eigen::Matrix3d He = toEigen(H);
-  double sq = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d a = (He * m0.col(i).homogeneous()).normalized(), b = m1.col(i).homogeneous().normalized();
-    sq += std::pow(std::atan2(a.cross(b).norm(), a.dot(b)), 2);
-  }
-  const double rms = std::sqrt(sq / double(n));
-  for (std::size_t k = 0; k < Rs.size(); ++k) {
-    // OpenCV: X1 = R_cv X0 + t, i.e. R = R_cvᵀ, d = -R t; its plane n_cvᵀ X0 = dist.
-    PlaneDecomposition dk;
-    dk.transfer_rms = rms;
-    dk.pose.R = toEigen(Rs[k]).transpose();
-    const Eigen::Vector3d t(ts[k].at<double>(0), ts[k].at<double>(1), ts[k].at<double>(2));
-    if (!(t.norm() > 1e-12)) continue;
-    dk.pose.d = -(dk.pose.R * t).normalized();
-    dk.pose.source = PoseSource::homography;
-    dk.normal = Eigen::Vector3d(ns[k].at<double>(0), ns[k].at<double>(1), ns[k].at<double>(2)).normalized();
-    dk.in_front = cheirality(m0, m1, dk.pose.R, dk.pose.d);
-    dk.pose.inliers = dk.in_front;
-    out.push_back(dk);
-  }
-  return out;
+  if (H.empty()) return {};
+  return decompositionsOf(H, m0, m1);
 }
 
 std::vector<RelativePose> essentialCandidates(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,

@@ -32,12 +32,13 @@ Eigen::Matrix<double, 2, 3> projectionJacobian(const Vector3d& p) {
 }
 
 // One point's transfer Jacobians at candidate c: J = d pi(H(theta) m*) / d theta (2 x 8) and
-// A = d pi(H m*) / d m* (2 x 2). False when the point maps to infinity.
+// A = d pi(H m*) / d m* (2 x 2).
 struct PointJacobians {
   Eigen::Matrix<double, 2, 8> J;
   Eigen::Matrix2d A, W;  ///< W = (I + A Aᵀ)⁻¹, the residual's information in units of 1 / sigma²
 };
 
+// Candidate c's transfer, linearised: at() gives a point's Jacobians, false when the point maps to infinity.
 class CandidateLinearisation {
  public:
   explicit CandidateLinearisation(const Solution& c)
@@ -114,47 +115,80 @@ double expectedMinimumOfNormals(int k) {
   return table[static_cast<std::size_t>(std::min(k, 512))];
 }
 
-ConstraintEvidence visibilityConstraint(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, Eigen::Index j,
-                                        bool reference, double sigma, const Matrix8d* cov) {
-  const Vector3d mb = (reference ? m_star : m).col(j).homogeneous();
-  const double len = mb.norm();
-  const Vector3d u = mb / len;
-  const Vector3d Rn = c.R * c.n;
-  const Vector3d& normal = reference ? c.n : Rn;
-  ConstraintEvidence out;
-  out.g = normal.dot(u);
-  if (sigma == 0.0 || !cov) {
-    out.sd = sigma == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+namespace {
+
+// What every constraint of candidate c shares (its normal in both frames, their tangent bases, its
+// linearisation), so that a margin over 2n constraints computes it once and each point's Jacobians once.
+class ConstraintModel {
+ public:
+  explicit ConstraintModel(const Solution& c)
+      : c_(c), Rn_(c.R * c.n), B_(common::tangentBasis(c.n)), RB_(c.R * B_), lin_(c) {}
+
+  // pj: the point's transfer Jacobians (nullptr when it maps to infinity: no correlation term).
+  ConstraintEvidence evidence(const Eigen::Vector2d& bearing_point, const PointJacobians* pj, bool reference,
+                              double sigma, const Matrix8d* cov) const {
+    const Vector3d mb = bearing_point.homogeneous();
+    const double len = mb.norm();
+    const Vector3d u = mb / len;
+    const Vector3d& normal = reference ? c_.n : Rn_;
+    ConstraintEvidence out;
+    out.g = normal.dot(u);
+    if (sigma == 0.0 || !cov) {
+      out.sd = sigma == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+      return out;
+    }
+    Eigen::Matrix<double, 8, 1> grad = Eigen::Matrix<double, 8, 1>::Zero();
+    if (reference) {
+      grad.tail<2>() = B_.transpose() * u;
+    } else {
+      grad.head<3>() = Rn_.cross(u);
+      grad.tail<2>() = RB_.transpose() * u;
+    }
+    // The bearing's own noise: d g / d m_xy = (normal_xy - g u_xy) / len. The same pixels moved the candidate:
+    // Cov(theta, eps_j) = Sigma_theta J_jᵀ W_j, and Cov(theta, eps*_j) = -Sigma_theta J_jᵀ W_j A_j.
+    const Eigen::Vector2d dm = (normal.head<2>() - out.g * u.head<2>()) / len;
+    double cross = 0.0;
+    if (pj) {
+      const Eigen::Matrix<double, 8, 2> K = *cov * pj->J.transpose() * pj->W;
+      cross = reference ? -grad.dot(K * (pj->A * dm)) : grad.dot(K * dm);
+    }
+    out.sd = std::sqrt(std::max(grad.dot(*cov * grad) + sigma * sigma * dm.squaredNorm() + 2.0 * cross, 1e-300));
     return out;
   }
-  const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(c.n);
-  Eigen::Matrix<double, 8, 1> grad = Eigen::Matrix<double, 8, 1>::Zero();
-  if (reference) {
-    grad.tail<2>() = B.transpose() * u;
-  } else {
-    grad.head<3>() = Rn.cross(u);
-    grad.tail<2>() = (c.R * B).transpose() * u;
+
+  // The point's Jacobians into pj, or nullptr when there is no noise term to correlate or it maps to infinity.
+  const PointJacobians* jacobians(const Eigen::Vector2d& m_star, double sigma, const Matrix8d* cov,
+                                  PointJacobians& pj) const {
+    return sigma != 0.0 && cov && lin_.at(m_star, pj) ? &pj : nullptr;
   }
-  // The bearing's own noise: d g / d m_xy = (normal_xy - g u_xy) / len. The same pixels moved the candidate:
-  // Cov(theta, eps_j) = Sigma_theta J_jᵀ W_j, and Cov(theta, eps*_j) = -Sigma_theta J_jᵀ W_j A_j.
-  const Eigen::Vector2d dm = (normal.head<2>() - out.g * u.head<2>()) / len;
-  double cross = 0.0;
+
+ private:
+  const Solution& c_;
+  Vector3d Rn_;
+  Eigen::Matrix<double, 3, 2> B_, RB_;
+  CandidateLinearisation lin_;
+};
+
+}  // namespace
+
+ConstraintEvidence visibilityConstraint(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, Eigen::Index j,
+                                        bool reference, double sigma, const Matrix8d* cov) {
+  const ConstraintModel model(c);
   PointJacobians pj;
-  if (CandidateLinearisation(c).at(m_star.col(j), pj)) {
-    const Eigen::Matrix<double, 8, 2> K = *cov * pj.J.transpose() * pj.W;
-    cross = reference ? -grad.dot(K * (pj.A * dm)) : grad.dot(K * dm);
-  }
-  out.sd = std::sqrt(std::max(grad.dot(*cov * grad) + sigma * sigma * dm.squaredNorm() + 2.0 * cross, 1e-300));
-  return out;
+  return model.evidence((reference ? m_star : m).col(j), model.jacobians(m_star.col(j), sigma, cov, pj), reference,
+                        sigma, cov);
 }
 
 VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
                                   const Matrix8d* cov) {
   VisibilityMargin out;
   if (sigma != 0.0 && !cov) return out;
-  for (Eigen::Index j = 0; j < m_star.cols(); ++j)
+  const ConstraintModel model(c);
+  PointJacobians pj;
+  for (Eigen::Index j = 0; j < m_star.cols(); ++j) {
+    const PointJacobians* jac = model.jacobians(m_star.col(j), sigma, cov, pj);
     for (const bool reference : {true, false}) {
-      const ConstraintEvidence e = visibilityConstraint(c, m_star, m, j, reference, sigma, cov);
+      const ConstraintEvidence e = model.evidence((reference ? m_star : m).col(j), jac, reference, sigma, cov);
       const double z = sigma == 0.0 ? (e.g > 0 ? std::numeric_limits<double>::infinity()
                                                : -std::numeric_limits<double>::infinity())
                                     : e.g / e.sd;
@@ -166,6 +200,7 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
         out.reference = reference;
       }
     }
+  }
   out.z_corrected = std::isfinite(out.z) ? out.z - expectedMinimumOfNormals(out.near_border) : out.z;
   return out;
 }

@@ -57,24 +57,37 @@ geometry::TwoViewBundleResult refineOnSphere(const geometry::BearingObservations
   return best;
 }
 
-// The unit normal (away from camera 0) of the plane fitted to points b (least squares).
-Eigen::Vector3d planeNormal(const Eigen::Matrix3Xd& b) {
+// The plane fitted to points b (least squares): its unit normal, away from camera 0, and the points' RMS
+// distance from it.
+struct PlaneFit {
+  Eigen::Vector3d normal;
+  double rms = 0.0;
+};
+PlaneFit planeFit(const Eigen::Matrix3Xd& b) {
   const Eigen::Vector3d mean = b.rowwise().mean();
   const Eigen::Matrix3Xd c = b.colwise() - mean;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c * c.transpose());
-  Eigen::Vector3d n = es.eigenvectors().col(0);
-  return n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n;
+  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  return {n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n, std::sqrt(std::max(0.0, es.eigenvalues()(0)) / double(b.cols()))};
 }
 
 // The points' RMS distance from their least-squares plane below `fraction` of their median range.
 bool coplanar(const Eigen::Matrix3Xd& b, double fraction) {
   if (b.cols() < 4) return false;
-  const Eigen::Matrix3Xd c = b.colwise() - b.rowwise().mean();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c * c.transpose());
   std::vector<double> ranges;
   for (Eigen::Index i = 0; i < b.cols(); ++i) ranges.push_back(b.col(i).norm());
   std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
-  return std::sqrt(std::max(0.0, es.eigenvalues()(0)) / double(b.cols())) < fraction * ranges[ranges.size() / 2];
+  return planeFit(b).rms < fraction * ranges[ranges.size() / 2];
+}
+
+// Metres per unit of |d| from the scale source, for a reconstruction with |d| = 1: a known object's size over
+// the points', the robot's measured |d|, or 1.
+double scaleFrom(const ScaleSource& source, const Eigen::Matrix3Xd& points) {
+  if (source.kind == ScaleSource::Kind::robot_motion) return source.baseline_m;
+  if (source.kind != ScaleSource::Kind::known_object) return 1.0;
+  const Eigen::Matrix3Xd bc = points.colwise() - points.rowwise().mean();
+  const Eigen::Matrix3Xd tc = source.object_points.colwise() - source.object_points.rowwise().mean();
+  return std::sqrt(tc.squaredNorm() / bc.squaredNorm());
 }
 
 double angleBetweenDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -136,8 +149,8 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
   // Planar too when the refined points lie on a plane (RMS distance below 1 % of their median range).
   if (!e.planar) e.planar = coplanar(e.bundle.points, 0.01);
   if (e.planar) {
-    e.plane_normals.push_back(planeNormal(e.bundle.points));
-    for (const auto& r : e.rival_minima) e.plane_normals.push_back(planeNormal(r.points));
+    e.plane_normals.push_back(planeFit(e.bundle.points).normal);
+    for (const auto& r : e.rival_minima) e.plane_normals.push_back(planeFit(r.points).normal);
     if (options.plane_normal_known && !e.rival_minima.empty()) {
       // The stated normal keeps the minimum nearest it.
       std::size_t keep = 0;
@@ -381,14 +394,7 @@ TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen
     b = e.bundle.points;
   }
   // 4. The metric scale (the estimate has |d| = 1): from the robot's measured motion, a known object, or none.
-  double scale = 1.0;
-  if (scale_source.kind == ScaleSource::Kind::known_object) {
-    const Eigen::Matrix3Xd bc = b.colwise() - b.rowwise().mean();
-    const Eigen::Matrix3Xd tc = scale_source.object_points.colwise() - scale_source.object_points.rowwise().mean();
-    scale = std::sqrt(tc.squaredNorm() / bc.squaredNorm());
-  } else if (scale_source.kind == ScaleSource::Kind::robot_motion) {
-    scale = scale_source.baseline_m;
-  }
+  const double scale = scaleFrom(scale_source, b);
   e.scale = scale;
   b *= scale;
 
@@ -515,12 +521,7 @@ TwoViewEstimate rivalEstimate(const TwoViewEstimate& e, std::size_t k) {
   r.rival_minima.clear();
   r.pose.R = r.bundle.R;
   r.pose.d = r.bundle.d;
-  double scale = e.scale;
-  if (e.scale_source.kind == ScaleSource::Kind::known_object) {
-    const Eigen::Matrix3Xd bc = r.bundle.points.colwise() - r.bundle.points.rowwise().mean();
-    const Eigen::Matrix3Xd tc = e.scale_source.object_points.colwise() - e.scale_source.object_points.rowwise().mean();
-    scale = std::sqrt(tc.squaredNorm() / bc.squaredNorm());
-  }
+  const double scale = scaleFrom(e.scale_source, r.bundle.points);
   r.scale = scale;
   r.problem.points = r.bundle.points * scale;
   r.problem.R_goal = r.bundle.R;
