@@ -3,6 +3,9 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
@@ -86,6 +89,80 @@ struct ViewOneProfileResidual {
   const Eigen::Matrix<double, 5, 4> V;
 };
 
+// A rigid pose as a correction of a fixed linearisation point: R = exp([δθ]×) R̂, t = t̂ + δt.
+struct RigidLinearisation {
+  Eigen::Matrix3d R_hat;
+  Eigen::Vector3d t_hat;
+};
+
+template <typename T>
+Eigen::Matrix<T, 3, 1> movedPoint(const RigidLinearisation& L, const T* delta, const Eigen::Vector3d& P) {
+  T dR[9];
+  ceres::AngleAxisToRotationMatrix(delta, dR);  // column-major
+  const Eigen::Map<const Eigen::Matrix<T, 3, 3>> E(dR);
+  return E * (L.R_hat * P).cast<T>() + L.t_hat.cast<T>() + Eigen::Matrix<T, 3, 1>(delta[3], delta[4], delta[5]);
+}
+
+// The model point P seen from view 0 (b = Ro P + to) and from view 1 (Rᵀ (b − t)).
+struct ModelViewZeroResidual {
+  ModelViewZeroResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info, const Eigen::Vector3d& model_point,
+                        const RigidLinearisation& object)
+      : B(common::tangentBasis(s)), W(sqrt_info), P(model_point), Lo(object) {}
+  template <typename T>
+  bool operator()(const T* po, T* r) const {
+    tangentResidual(B, W, movedPoint(Lo, po, P), r);
+    return true;
+  }
+  const Matrix32 B;
+  const Eigen::Matrix2d W;
+  const Eigen::Vector3d P;
+  const RigidLinearisation Lo;
+};
+
+struct ModelViewOneResidual {
+  ModelViewOneResidual(const Eigen::Vector3d& s, const Eigen::Matrix2d& sqrt_info, const Eigen::Vector3d& model_point,
+                       const RigidLinearisation& object, const RigidLinearisation& camera)
+      : B(common::tangentBasis(s)), W(sqrt_info), P(model_point), Lo(object), L1(camera) {}
+  template <typename T>
+  bool operator()(const T* po, const T* p1, T* r) const {
+    const Eigen::Matrix<T, 3, 1> b = movedPoint(Lo, po, P);
+    T dR[9];
+    ceres::AngleAxisToRotationMatrix(p1, dR);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 3>> E(dR);
+    const Eigen::Matrix<T, 3, 3> R = E * L1.R_hat.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t = L1.t_hat.cast<T>() + Eigen::Matrix<T, 3, 1>(p1[3], p1[4], p1[5]);
+    tangentResidual(B, W, Eigen::Matrix<T, 3, 1>(R.transpose() * (b - t)), r);
+    return true;
+  }
+  const Matrix32 B;
+  const Eigen::Matrix2d W;
+  const Eigen::Vector3d P;
+  const RigidLinearisation Lo, L1;
+};
+
+struct ModelProblem {
+  ceres::Problem problem;
+  double po[6] = {0, 0, 0, 0, 0, 0}, p1[6] = {0, 0, 0, 0, 0, 0};
+};
+
+void buildModel(ModelProblem& p, const BearingObservations& obs, const Eigen::Matrix3Xd& model,
+                const RigidLinearisation& object, const RigidLinearisation& camera) {
+  for (Eigen::Index i = 0; i < obs.s0.cols(); ++i) {
+    const Eigen::Matrix2d W0 = obs.W0.empty() ? Eigen::Matrix2d::Identity() : obs.W0[static_cast<std::size_t>(i)];
+    const Eigen::Matrix2d W1 = obs.W1.empty() ? Eigen::Matrix2d::Identity() : obs.W1[static_cast<std::size_t>(i)];
+    p.problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ModelViewZeroResidual, 2, 6>(
+                                   new ModelViewZeroResidual(obs.s0.col(i), W0, model.col(i), object)),
+                               nullptr, p.po);
+    p.problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ModelViewOneResidual, 2, 6, 6>(
+                                   new ModelViewOneResidual(obs.s1.col(i), W1, model.col(i), object, camera)),
+                               nullptr, p.po, p.p1);
+  }
+}
+
+Eigen::Matrix3d expRotation(const Eigen::Vector3d& w) {
+  return w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+}
+
 struct Problem {
   ceres::Problem problem;
   double dtheta[3] = {0, 0, 0}, dd[2] = {0, 0};
@@ -121,6 +198,17 @@ double cost(ceres::Problem& problem) {
   double c = 0;
   problem.Evaluate(ceres::Problem::EvaluateOptions(), &c, nullptr, nullptr, nullptr);
   return c;
+}
+
+// The problem's Jacobian at its current parameters, dense, over eo's parameter blocks in their order.
+Eigen::MatrixXd denseJacobian(ceres::Problem& problem, const ceres::Problem::EvaluateOptions& eo) {
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[static_cast<std::size_t>(r)]; k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k)
+      J(r, crs.cols[static_cast<std::size_t>(k)]) = crs.values[static_cast<std::size_t>(k)];
+  return J;
 }
 
 }  // namespace
@@ -233,12 +321,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = {q.dtheta, q.dd};
   for (Eigen::Index i = 0; i < n; ++i) eo.parameter_blocks.push_back(q.b.data() + 3 * i);
-  ceres::CRSMatrix crs;
-  q.problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[static_cast<std::size_t>(r)]; k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k)
-      J(r, crs.cols[static_cast<std::size_t>(k)]) = crs.values[static_cast<std::size_t>(k)];
+  const Eigen::MatrixXd J = denseJacobian(q.problem, eo);
   const Eigen::MatrixXd H = J.transpose() * J;
   Eigen::Matrix<double, 5, 5> S = H.topLeftCorner<5, 5>();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -277,6 +360,170 @@ double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, cons
   ceres::Solve(so, &p.problem, &summary);
   points = Eigen::Map<const Eigen::Matrix3Xd>(p.b.data(), 3, points0.cols());
   return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
+}
+
+Eigen::Matrix3Xd ModelTwoViewResult::pointsInView0(const Eigen::Matrix3Xd& model) const {
+  return (Ro * model).colwise() + to;
+}
+
+Eigen::Matrix<double, 5, 5> ModelTwoViewResult::relativePoseCovariance() const {
+  // (δθ, δd) = A (δθ, δt): δd = Bᵀ δt / |t| (the direction's first-order change in basis(d)).
+  const Eigen::Vector3d d = t.normalized();
+  Eigen::Matrix<double, 5, 6> A = Eigen::Matrix<double, 5, 6>::Zero();
+  A.topLeftCorner<3, 3>().setIdentity();
+  A.bottomRightCorner<2, 3>() = common::tangentBasis(d).transpose() / t.norm();
+  return A * covariance.bottomRightCorner<6, 6>() * A.transpose();
+}
+
+std::vector<ModelPoseStart> modelResectionStarts(const BearingObservations& obs, const Eigen::Matrix3Xd& model) {
+  const Eigen::Index n = obs.s0.cols();
+  if (obs.s1.cols() != n || model.cols() != n)
+    throw std::invalid_argument("modelResectionStarts: the bearings and model points disagree in number");
+  std::vector<ModelPoseStart> out;
+  if (n < 4) return out;
+  const Eigen::Matrix3Xd mc = model.colwise() - model.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(mc);
+  const Eigen::Vector3d sv = svd.singularValues();
+  if (!(sv(1) > 1e-9 * sv(0))) return out;  // on a line
+  const bool planar = sv(2) < 1e-6 * sv(0);
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> poses[2];  // cRo, cto per view
+  for (int view = 0; view < 2; ++view) {
+    const Eigen::Matrix3Xd& s = view == 0 ? obs.s0 : obs.s1;
+    std::vector<cv::Point3d> object;
+    std::vector<cv::Point2d> image;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (s(2, i) > 0.1) {  // about 6 deg in front of the image plane: a finite normalised point
+        object.emplace_back(model(0, i), model(1, i), model(2, i));
+        image.emplace_back(s(0, i) / s(2, i), s(1, i) / s(2, i));
+      }
+    if (object.size() < 4) return {};
+    std::vector<cv::Mat> rvecs, tvecs;
+    try {
+      cv::solvePnPGeneric(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvecs, tvecs, false,
+                          planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_SQPNP);
+    } catch (const cv::Exception&) {
+      return {};
+    }
+    for (std::size_t k = 0; k < rvecs.size(); ++k) {
+      cv::Mat Rm;
+      cv::Rodrigues(rvecs[k], Rm);
+      Eigen::Matrix3d R;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R(r, c) = Rm.at<double>(r, c);
+      const Eigen::Vector3d t(tvecs[k].at<double>(0), tvecs[k].at<double>(1), tvecs[k].at<double>(2));
+      if (R.allFinite() && t.allFinite()) poses[view].emplace_back(R, t);
+    }
+  }
+  for (const auto& [R0, t0] : poses[0])
+    for (const auto& [R1, t1] : poses[1]) {
+      ModelPoseStart st;
+      st.Ro = R0;
+      st.to = t0;
+      st.R = R0 * R1.transpose();
+      st.t = t0 - st.R * t1;
+      out.push_back(st);
+    }
+  return out;
+}
+
+ModelTwoViewResult retractModel(const ModelTwoViewResult& r, const Eigen::Matrix<double, 12, 1>& delta) {
+  ModelTwoViewResult m = r;
+  m.Ro = expRotation(delta.segment<3>(0)) * r.Ro;
+  m.to = r.to + delta.segment<3>(3);
+  m.R = expRotation(delta.segment<3>(6)) * r.R;
+  m.t = r.t + delta.segment<3>(9);
+  m.covariance_ok = false;
+  return m;
+}
+
+bool modelPoseFromReconstruction(const Eigen::Matrix3Xd& model, const Eigen::Vector3d& d,
+                                 const Eigen::Matrix3Xd& points, Eigen::Matrix3d& Ro, Eigen::Vector3d& to,
+                                 Eigen::Vector3d& t) {
+  if (model.cols() != points.cols() || model.cols() < 3) return false;
+  const Eigen::Matrix3Xd mc = model.colwise() - model.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(mc * mc.transpose());
+  if (!(svd.singularValues()(1) > 1e-12 * svd.singularValues()(0))) return false;  // on a line
+  // points ≈ c (Ro P + to): Umeyama's similarity from the model to the points, c its scale.
+  const Eigen::Matrix4d T = Eigen::umeyama(model, points, true);
+  const double c = T.topLeftCorner<3, 3>().determinant() > 0 ? std::cbrt(T.topLeftCorner<3, 3>().determinant()) : 0.0;
+  if (!(c > 0) || !std::isfinite(c)) return false;
+  Ro = T.topLeftCorner<3, 3>() / c;
+  to = T.topRightCorner<3, 1>() / c;
+  t = d * (1.0 / c);
+  return true;
+}
+
+ModelTwoViewResult refineTwoViewWithModel(const BearingObservations& obs, const Eigen::Matrix3Xd& model,
+                                          const Eigen::Matrix3d& Ro0, const Eigen::Vector3d& to0,
+                                          const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0,
+                                          const TwoViewBundleOptions& options) {
+  options.validate();
+  const Eigen::Index n = obs.s0.cols();
+  if (obs.s1.cols() != n || model.cols() != n || (!obs.W0.empty() && static_cast<Eigen::Index>(obs.W0.size()) != n) ||
+      (!obs.W1.empty() && static_cast<Eigen::Index>(obs.W1.size()) != n))
+    throw std::invalid_argument("refineTwoViewWithModel: the bearings, weights and model points disagree in number");
+  ModelTwoViewResult res;
+  if (n < 4) {
+    res.status = common::Status::failure(common::StatusCode::invalid_input,
+                                         "needs at least 4 points (got " + std::to_string(n) + ")");
+    return res;
+  }
+  const RigidLinearisation Lo{Ro0, to0}, L1{R0, t0};
+  ModelProblem p;
+  buildModel(p, obs, model, Lo, L1);
+  res.initial_cost = cost(p.problem);
+  ceres::Solver::Options so = solverOptions(options.max_iterations);
+  so.linear_solver_type = ceres::DENSE_QR;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &p.problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    res.status = common::Status::failure(common::StatusCode::not_converged,
+                                         "the model bundle adjustment failed: " + summary.message);
+    return res;
+  }
+  Eigen::Matrix<double, 12, 1> delta;
+  for (int k = 0; k < 6; ++k) delta(k) = p.po[k], delta(6 + k) = p.p1[k];
+  {
+    ModelTwoViewResult start;
+    start.Ro = Ro0;
+    start.to = to0;
+    start.R = R0;
+    start.t = t0;
+    const ModelTwoViewResult moved = retractModel(start, delta);
+    res.Ro = moved.Ro;
+    res.to = moved.to;
+    res.R = moved.R;
+    res.t = moved.t;
+  }
+  res.final_cost = summary.final_cost;
+  res.residuals = static_cast<int>(4 * n);
+  const double range = options.min_range * res.t.norm();  // min_range is in units of the baseline
+  const Eigen::Matrix3Xd b = res.pointsInView0(model);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d X1 = res.R.transpose() * (b.col(i) - res.t);
+    if (!(obs.s0.col(i).dot(b.col(i)) > range) || !(obs.s1.col(i).dot(X1) > range)) {
+      res.status = common::Status::failure(common::StatusCode::degenerate,
+                                           "point " + std::to_string(i + 1) + " ends behind a camera or on its centre");
+      return res;
+    }
+  }
+  res.status = common::Status::success();
+  if (!options.compute_covariance) return res;
+  // The covariance at the solution: the Gauss-Newton information JᵀJ linearised there (δ = 0), inverted when
+  // well conditioned.
+  ModelProblem q;
+  buildModel(q, obs, model, RigidLinearisation{res.Ro, res.to}, RigidLinearisation{res.R, res.t});
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {q.po, q.p1};
+  const Eigen::MatrixXd J = denseJacobian(q.problem, eo);
+  const Eigen::Matrix<double, 12, 12> H = J.transpose() * J;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(0.5 * (H + H.transpose()));
+  const auto& ev = eig.eigenvalues();
+  if (ev(0) > 1e-12 * ev(11) && ev(0) > 0) {
+    res.covariance = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+    res.covariance_ok = res.covariance.allFinite();
+  }
+  return res;
 }
 
 void ValleyOptions::validate() const {

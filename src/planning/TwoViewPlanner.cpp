@@ -94,6 +94,118 @@ double angleBetweenDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
 }
 
+// The model fit stated as the free adjustment states its results: R, d = t/|t|, the points in units of |d|,
+// the relative pose's covariance.
+geometry::TwoViewBundleResult summaryOf(const geometry::ModelTwoViewResult& f, const Eigen::Matrix3Xd& model) {
+  geometry::TwoViewBundleResult r;
+  r.status = f.status;
+  const double s = f.t.norm();
+  r.R = f.R;
+  r.d = f.t / s;
+  r.points = f.pointsInView0(model) / s;
+  r.initial_cost = f.initial_cost;
+  r.final_cost = f.final_cost;
+  r.residuals = f.residuals;
+  r.covariance_ok = f.covariance_ok;
+  if (f.covariance_ok) r.covariance = f.relativePoseCovariance();
+  r.d_basis = common::tangentBasis(r.d);
+  return r;
+}
+
+double chiSquareHalfQuantile(int k, const UncertaintyOptions& u) {
+  return 0.5 * chiSquareQuantile(k, confidenceLevel(u.confidence_sigma));
+}
+
+// Step 3c, with a known object: the model bundle adjustment from every free minimum (the best's and each
+// distinct other's, the object placed on its points by the best similarity) and from each view's resection. The lowest cost replaces the
+// free estimate; the others within ½χ²₁₂(p) of it (the likelihood-ratio test over the model's 12 dofs) are the
+// rivals. No fit at all (the model and the images disagree everywhere): the free estimate stays, said so.
+void refineWithModel(const geometry::BearingObservations& obs, const std::vector<geometry::TwoViewBundleResult>& others,
+                     const TwoViewPlannerOptions& options, TwoViewEstimate& e) {
+  const Eigen::Matrix3Xd& model = e.scale_source.object_points;
+  std::vector<geometry::ModelTwoViewResult> fits;
+  std::vector<int> fit_of;  // per free start (the best, then `others`): its fit, -1 if none
+  std::vector<const geometry::TwoViewBundleResult*> starts = {&e.bundle};
+  for (const auto& m : others) starts.push_back(&m);
+  std::string why = "no start";
+  for (const auto* m : starts) {
+    Eigen::Matrix3d Ro;
+    Eigen::Vector3d to, t;
+    fit_of.push_back(-1);
+    if (!geometry::modelPoseFromReconstruction(model, m->d, m->points, Ro, to, t)) continue;
+    geometry::ModelTwoViewResult f = geometry::refineTwoViewWithModel(obs, model, Ro, to, m->R, t);
+    if (!f.ok()) {
+      why = f.status.message;
+      continue;
+    }
+    fit_of.back() = static_cast<int>(fits.size());
+    fits.push_back(f);
+  }
+  // And from each view's own resection of the object (for a plane, each view's two-fold ambiguity): starts
+  // that do not depend on the two-view geometry having found the true basin.
+  for (const auto& st : geometry::modelResectionStarts(obs, model)) {
+    geometry::ModelTwoViewResult f = geometry::refineTwoViewWithModel(obs, model, st.Ro, st.to, st.R, st.t);
+    if (f.ok()) fits.push_back(f);
+    else why = f.status.message;
+  }
+  if (fits.empty()) {
+    e.removed.push_back("the model bundle adjustment (" + why + "): the free points' estimate is kept");
+    return;
+  }
+  // The distinct fits, by cost; each fit's basin (index into `basins`).
+  std::vector<std::size_t> order(fits.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fits[a].final_cost < fits[b].final_cost; });
+  std::vector<std::size_t> basins;  // indices into fits
+  std::vector<std::size_t> basin_of(fits.size());
+  for (std::size_t k : order) {
+    std::size_t b = 0;
+    for (; b < basins.size(); ++b) {
+      const auto& m = fits[basins[b]];
+      if (angleDeg(fits[k].R.transpose() * m.R) < 0.5 && angleDeg(fits[k].Ro.transpose() * m.Ro) < 0.5) break;
+    }
+    if (b == basins.size()) basins.push_back(k);
+    basin_of[k] = b;
+  }
+  const double delta = chiSquareHalfQuantile(12, options.uncertainty);
+  const geometry::ModelTwoViewResult& best = fits[basins.front()];
+  std::vector<geometry::ModelTwoViewResult> kept = {best};
+  for (std::size_t b = 1; b < basins.size(); ++b) {
+    const auto& f = fits[basins[b]];
+    if (f.final_cost <= best.final_cost + delta) {
+      kept.push_back(f);
+      continue;
+    }
+    char text[240];
+    std::snprintf(text, sizeof text, "a model fit %.1f deg from the best (the object turned %.1f deg), cost +%.3g above "
+                  "it (the data rule it out beyond %.3g)", angleDeg(f.R.transpose() * best.R),
+                  angleDeg(f.Ro.transpose() * best.Ro), f.final_cost - best.final_cost, delta);
+    e.removed.push_back(text);
+  }
+  // What became of the free adjustment's rival minima (for a plane, the other decomposition).
+  for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
+    char text[240];
+    const auto& m = e.rival_minima[k];
+    auto it = std::find_if(others.begin(), others.end(), [&](const auto& o) { return angleDeg(o.R.transpose() * m.R) < 1e-9; });
+    const int f = it == others.end() ? -1 : fit_of[1 + static_cast<std::size_t>(it - others.begin())];
+    if (f < 0)
+      std::snprintf(text, sizeof text, "the free points' rival minimum %zu (%.1f deg from their best): no valid fit of "
+                    "the object's model from it", k + 1, angleDeg(m.R.transpose() * e.bundle.R));
+    else if (basin_of[static_cast<std::size_t>(f)] == 0)
+      std::snprintf(text, sizeof text, "the free points' rival minimum %zu (%.1f deg from their best): with the object's "
+                    "model it is no minimum of its own (its fit converges to the best)", k + 1,
+                    angleDeg(m.R.transpose() * e.bundle.R));
+    else
+      continue;  // a kept rival, or said above
+    e.removed.push_back(text);
+  }
+  e.model = best;
+  e.bundle = summaryOf(best, model);
+  e.model_rivals.assign(kept.begin() + 1, kept.end());
+  e.rival_minima.clear();
+  for (const auto& r : e.model_rivals) e.rival_minima.push_back(summaryOf(r, model));
+}
+
 // Step 3b: the bundle adjustment from every start; the rival minima the data cannot rule out. A planar scene
 // starts from every decomposition of its homography (its two-fold ambiguity); when the linear route found no
 // pose (no decomposition puts every point in front), the decompositions, the essential-matrix candidates and
@@ -129,7 +241,7 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
   // Other minima the data cannot rule out at the stated confidence (cost within half the chi-square
   // quantile of 5 pose dofs: the likelihood-ratio test of the two minima) are rival truths the plan must also
   // be safe for.
-  const double delta = 0.5 * chiSquareQuantile(5, confidenceLevel(options.uncertainty.confidence_sigma));
+  const double delta = chiSquareHalfQuantile(5, options.uncertainty);
   std::vector<geometry::TwoViewBundleResult> distinct;  // one per basin, the best first
   for (const auto& m : minima) {
     bool known = angleDeg(m.R.transpose() * e.bundle.R) < 0.5 && std::acos(std::clamp(m.d.dot(e.bundle.d), -1.0, 1.0)) < 0.01;
@@ -146,6 +258,8 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
                   angleDeg(m.R.transpose() * e.bundle.R), m.final_cost - e.bundle.final_cost, delta);
     e.removed.push_back(why);
   }
+  if (e.scale_source.kind == ScaleSource::Kind::known_object && options.model_adjustment)
+    refineWithModel(obs, distinct, options, e);
   // Planar too when the refined points lie on a plane (RMS distance below 1 % of their median range).
   if (!e.planar) e.planar = coplanar(e.bundle.points, 0.01);
   if (e.planar) {
@@ -160,6 +274,12 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
           keep = k;
       std::vector<geometry::TwoViewBundleResult> all = {e.bundle};
       all.insert(all.end(), e.rival_minima.begin(), e.rival_minima.end());
+      if (e.model) {
+        std::vector<geometry::ModelTwoViewResult> fits = {*e.model};
+        fits.insert(fits.end(), e.model_rivals.begin(), e.model_rivals.end());
+        e.model = fits[keep];
+        e.model_rivals.clear();
+      }
       for (std::size_t k = 0; k < all.size(); ++k) {
         if (k == keep) continue;
         char why[200];
@@ -193,7 +313,8 @@ double normalQuantile(double p) {
 // tangent space), the scale (robot motion: relative, sigma e / sqrt 3), and px, py, u0, v0 (calibration).
 struct Region {
   int k = 0;
-  Eigen::Matrix<double, 5, 5> L_pose = Eigen::Matrix<double, 5, 5>::Zero();  // Σ_pose = L Lᵀ
+  int pose_dims = 5;       // 5: the free adjustment's relative pose; 12: the model's two poses
+  Eigen::MatrixXd L_pose;  // Σ_pose = L Lᵀ
   int scale_dim = -1;
   double scale_sigma = 0.0;                // relative
   int intrinsics_dim = -1;                 // first of px, py, u0, v0 (consecutive)
@@ -203,9 +324,10 @@ struct Region {
 
 Region regionOf(const TwoViewEstimate& e, const UncertaintyOptions& u) {
   Region r;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(e.bundle.covariance);
+  const Eigen::MatrixXd cov = e.model ? Eigen::MatrixXd(e.model->covariance) : Eigen::MatrixXd(e.bundle.covariance);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
   r.L_pose = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  r.k = 5;
+  r.k = r.pose_dims = static_cast<int>(cov.rows());
   const ScaleSource& s = e.scale_source;
   if (s.kind == ScaleSource::Kind::robot_motion && s.relative_error > 0) {
     r.scale_dim = r.k++;
@@ -232,7 +354,6 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
   const geometry::TwoViewBundleResult& ba = e.bundle;
   const geometry::BearingObservations* obs = &e.bearings;
   geometry::BearingObservations relifted;
-  geometry::TwoViewBundleResult base = ba;
   std::optional<camera::UnifiedCamera> cam;
   if (r.intrinsics_dim >= 0 && z.segment<4>(r.intrinsics_dim).squaredNorm() > 0) {
     const camera::UnifiedCamera& K = e.problem.camera;
@@ -243,9 +364,28 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
     if (!lifted) return false;
     relifted = *lifted;
     obs = &relifted;
-    geometry::TwoViewBundleOptions o;
-    o.compute_covariance = false;
-    base = geometry::refineTwoView(relifted, ba.R, ba.d, ba.points, o);
+  }
+  geometry::TwoViewBundleOptions refit;
+  refit.compute_covariance = false;
+  h.camera = cam;
+  h.label = label;
+  if (e.model) {  // the model: both poses moved from the (re-fitted) fit, the object moved with its pose
+    const Eigen::Matrix3Xd& model = e.scale_source.object_points;
+    geometry::ModelTwoViewResult base = *e.model;
+    if (obs != &e.bearings) {
+      base = geometry::refineTwoViewWithModel(*obs, model, base.Ro, base.to, base.R, base.t, refit);
+      if (!base.ok()) return false;
+    }
+    const geometry::ModelTwoViewResult moved =
+        geometry::retractModel(base, Eigen::Matrix<double, 12, 1>(r.L_pose * z.head(r.pose_dims)));
+    h.points = moved.pointsInView0(model);
+    h.R_goal = moved.R;
+    h.d_goal = moved.t;
+    return h.points.allFinite() && h.d_goal.allFinite();
+  }
+  geometry::TwoViewBundleResult base = ba;
+  if (obs != &e.bearings) {
+    base = geometry::refineTwoView(relifted, ba.R, ba.d, ba.points, refit);
     if (!base.ok()) return false;
     base.d_basis = ba.d_basis;  // the tangent space of the estimate's covariance
   }
@@ -261,8 +401,6 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
   h.points = points * k;
   h.R_goal = R;
   h.d_goal = d * k;
-  h.camera = cam;
-  h.label = label;
   return true;
 }
 
@@ -452,13 +590,14 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(r.k);
   sceneAt(e, options, r, zero, "the estimate", h);
   hyps.push_back(h);
-  static const char* kNames[] = {"pose 1", "pose 2", "pose 3", "pose 4", "pose 5"};
   static const char* kIntrinsics[] = {"px", "py", "u0", "v0"};
   for (int l = 0; l < r.k; ++l)
     for (int sign : {1, -1}) {
       Eigen::VectorXd z = zero;
       z(l) = sign;
-      const std::string name = l < 5 ? kNames[l] : l == r.scale_dim ? "scale" : kIntrinsics[l - r.intrinsics_dim];
+      const std::string name = l < r.pose_dims   ? "pose " + std::to_string(l + 1)
+                               : l == r.scale_dim ? std::string("scale")
+                                                  : std::string(kIntrinsics[l - r.intrinsics_dim]);
       SceneHypothesis hl;
       // A side the data cannot fit is the estimate again, marked so: its central difference becomes a
       // one-sided one.
@@ -481,10 +620,16 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
     hr.points = m.points * scale;
     hr.R_goal = m.R;
     hr.d_goal = m.d * scale;
+    if (e.model) {  // metric already
+      hr.points = e.model_rivals[k].pointsInView0(e.scale_source.object_points);
+      hr.d_goal = e.model_rivals[k].t;
+    }
     hr.label = "rival minimum " + std::to_string(k + 1);
     hyps.push_back(hr);
   }
-  const double rise = 0.5 * chiSquareQuantile(5, confidenceLevel(options.uncertainty.confidence_sigma));
+  // The model's 12 dofs have no free points to slide along a valley: its region is the linearised one.
+  if (e.model) return hyps;
+  const double rise = chiSquareHalfQuantile(5, options.uncertainty);
   for (const auto& pb : geometry::profileValley(e.bearings, ba, rise)) {
     SceneHypothesis hv;
     hv.points = pb.points * scale;
@@ -519,6 +664,8 @@ TwoViewEstimate rivalEstimate(const TwoViewEstimate& e, std::size_t k) {
   TwoViewEstimate r = e;
   r.bundle = e.rival_minima[k];
   r.rival_minima.clear();
+  if (e.model) r.model = e.model_rivals[k];
+  r.model_rivals.clear();
   r.pose.R = r.bundle.R;
   r.pose.d = r.bundle.d;
   const double scale = scaleFrom(e.scale_source, r.bundle.points);
@@ -657,7 +804,7 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
   // Goodness of fit: the minimum's cost against the chi-square quantile of its residual dofs at the same
   // confidence (Wilson-Hilferty); above it, no pose explains the images at the stated noise (a wrong basin,
   // a mismatched point, a noise model that does not hold), and the covariance means nothing.
-  const double dof = ba.residuals - 5.0 - 3.0 * double(ba.points.cols());
+  const double dof = ba.residuals - (e.model ? 12.0 : 5.0 + 3.0 * double(ba.points.cols()));
   const double z = normalQuantile(confidenceLevel(u.confidence_sigma));  // one-sided, at the same p
   const double q = dof * std::pow(1 - 2 / (9 * dof) + z * std::sqrt(2 / (9 * dof)), 3);
   if (dof > 0 && 2 * ba.final_cost > q) {
@@ -677,10 +824,15 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
     std::string prefix;
   };
   std::vector<RegionCheck> checks;
-  checks.push_back({e, regionOf(e, u), hypothesesOf(e, options), 0, ""});
+  checks.emplace_back();
+  checks.back().estimate = e;
+  checks.back().region = regionOf(e, u);
+  checks.back().hypotheses = hypothesesOf(e, options);
   for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
     if (!e.rival_minima[k].covariance_ok) continue;
-    RegionCheck c{rivalEstimate(e, k), {}, {}, 0, "rival minimum " + std::to_string(k + 1) + ": "};
+    RegionCheck c;
+    c.estimate = rivalEstimate(e, k);
+    c.prefix = "rival minimum " + std::to_string(k + 1) + ": ";
     c.region = regionOf(c.estimate, u);
     c.hypotheses = hypothesesOf(c.estimate, options);
     checks.push_back(std::move(c));

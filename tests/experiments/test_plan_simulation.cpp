@@ -148,7 +148,7 @@ TEST(PlanScenario, BadInputNamesTheKey) {
   EXPECT_EQ(error(R"({"obstacles": 3})").rfind("p.json: obstacles: must be a list", 0), 0u);
   EXPECT_EQ(error(R"({"scale": "huge"})").rfind("p.json: scale: must be one of robot, known, unknown", 0), 0u);
   EXPECT_EQ(error(R"({"scale": "unknown"})").rfind("p.json: scale: unknown: the obstacles are in metres", 0), 0u);
-  EXPECT_EQ(error(R"({"pose_refinement": "magic"})").rfind("p.json: pose_refinement: must be one of bundle, none", 0), 0u);
+  EXPECT_EQ(error(R"({"pose_refinement": "magic"})").rfind("p.json: pose_refinement: must be one of bundle, free_points, none", 0), 0u);
   EXPECT_EQ(error(R"({"study": {"angle_deg": [90, 10]}})").rfind("p.json: study.angle_deg: must be [min, max]", 0), 0u);
   EXPECT_EQ(error(R"({"planner": {"certify_factor": 5}})").rfind("p.json: planner.certify_factor: must be in [10,", 0), 0u);
   EXPECT_EQ(error(R"({"planner": {"sigma": 4, "max_sigma": 3}})").rfind("p.json: planner.max_sigma: must be >= sigma", 0), 0u);

@@ -156,4 +156,57 @@ TEST(PlanarAmbiguity, APlanSafeUnderOneDecompositionOnlyIsDeclined) {
   EXPECT_TRUE(kept.planned()) << kept.status.message;
 }
 
+// The points of a scene in a frame of the object's own (any rigid motion away from c0): the known model.
+Eigen::Matrix3Xd objectModel(const Eigen::Matrix3Xd& points) {
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  return (Q * points).colwise() + Eigen::Vector3d(0.3, -0.2, 1.5);
+}
+
+// The same two views with the object known (the main job's default for scale: known): the model bundle
+// adjustment fits the true decomposition exactly; the other one cannot place the rigid board to explain both
+// images (the perspective the model predicts differs), its cost beyond the 12-dof test: removed, said why.
+// The region is the model's (12 pose dofs and 4 intrinsics) and its centre is the estimate's scene.
+TEST(PlanarAmbiguity, TheObjectsModelRulesOutTheOtherDecomposition) {
+  const PlaneScene s = planeScene(20, 0.25, Eigen::Vector3d(-0.22, 0, 0.6), 20);
+  ASSERT_EQ(decompositionsInFront(s), 2);
+  TwoViewPlannerOptions options;
+  const TwoViewEstimate e = estimateTwoView(s.camera, s.p0, s.p1, ScaleSource::knownObject(objectModel(s.points)), options);
+  ASSERT_TRUE(e.ok()) << e.status.message;
+  ASSERT_TRUE(e.model.has_value());
+  EXPECT_TRUE(e.planar);
+  EXPECT_TRUE(e.rival_minima.empty());
+  EXPECT_LT(Eigen::AngleAxisd(e.model->R.transpose() * s.R).angle(), 1e-7);
+  EXPECT_LT((e.model->t - s.d).norm(), 1e-7);  // metric: the model's units
+  EXPECT_LT((e.problem.points - s.points).norm(), 1e-6);
+  bool said = false;
+  std::string removed;
+  for (const auto& r : e.removed) {
+    removed += r + "\n";
+    said = said || r.find("with the object's model it is no minimum") != std::string::npos ||
+           r.find("a model fit") != std::string::npos;
+  }
+  EXPECT_TRUE(said) << removed;
+  ASSERT_EQ(regionDimensionsOf(e, options), 16);
+  const auto centre = sceneInRegion(e, options, Eigen::VectorXd::Zero(16));
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_LT((centre->points - e.problem.points).norm(), 1e-9);
+  EXPECT_LT((centre->d_goal - e.problem.d_goal).norm(), 1e-9);
+}
+
+// A small board far away (weak perspective): the model cannot tell the two decompositions apart either;
+// both kept, each with its own 12-dof covariance, one of them the truth.
+TEST(PlanarAmbiguity, UnderWeakPerspectiveTheModelKeepsBoth) {
+  const PlaneScene s = planeScene(20, 0.03, Eigen::Vector3d(-0.22, 0, 0.6), 20);
+  ASSERT_EQ(decompositionsInFront(s), 2);
+  const TwoViewEstimate e = estimateTwoView(s.camera, s.p0, s.p1, ScaleSource::knownObject(objectModel(s.points)));
+  ASSERT_TRUE(e.ok()) << e.status.message;
+  ASSERT_TRUE(e.model.has_value());
+  ASSERT_EQ(e.rival_minima.size(), 1u);
+  ASSERT_EQ(e.model_rivals.size(), 1u);
+  EXPECT_TRUE(e.model_rivals[0].covariance_ok);
+  const bool best_true = (e.model->t - s.d).norm() < 1e-6, rival_true = (e.model_rivals[0].t - s.d).norm() < 1e-6;
+  EXPECT_TRUE(best_true != rival_true);
+  EXPECT_GT(angleDeg(e.plane_normals[0], e.plane_normals[1]), 5.0);
+}
+
 }  // namespace

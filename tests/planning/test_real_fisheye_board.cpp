@@ -114,23 +114,19 @@ Eigen::Vector3d planeNormalOf(const Eigen::Matrix3Xd& points) {
   return n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n;
 }
 
+// What the two-view estimation gives on every pair of the 15 views.
+struct PairStats {
+  int pairs = 0, failed = 0, planar = 0, both = 0, truth_missing = 0, wrong_plane_only = 0;
+  double median = 0, p90 = 0;  // best-cost minimum's rotation error (deg)
+};
+
 // Every pair of the 15 views, on the corners more than 5 deg in front of both image planes (the planner's
 // domain: the paper's virtual plane), the pixel noise taken as the calibration's RMS reprojection error.
-// Measured: all 105 pairs estimated (with the linear route alone, 32 of 284 pairs of a similar set failed:
-// no decomposition put every point in front); both decompositions kept in 41; no pair where the estimate is
-// beyond 3 of its sigmas (rotation and direction, each against its largest sigma) and the true decomposition
-// is not kept; the truth within 3 sigmas of a kept minimum in 104 of 105 (the other: the true plane, its
-// normal 1.3 deg off, its rotation 2.0 deg off at sigma 0.60, 3.3 sigmas, within the truth's own
-// calibration error); the best-cost
-// minimum's rotation error median 1.14 deg, 90th percentile 16.7 deg (when both are kept, the best cost is
-// as likely the other decomposition: the ambiguity the plan must be safe under, not a failure).
-TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
-  const BoardViews b = loadBoard();
-  ASSERT_EQ(b.pixels.size(), 15u);
-  EXPECT_LT(b.rms_px, 1.0);  // the calibration fits the real detections
+PairStats estimateEveryPair(const BoardViews& b, bool model_adjustment) {
   TwoViewPlannerOptions options;
   options.pixel_sigma_px = b.rms_px;
-  int pairs = 0, failed = 0, both = 0, truth_missing = 0, planar = 0, wrong_plane_only = 0;
+  options.model_adjustment = model_adjustment;
+  PairStats st;
   std::vector<double> errors;
   for (std::size_t i = 0; i < b.pixels.size(); ++i)
     for (std::size_t j = i + 1; j < b.pixels.size(); ++j) {
@@ -147,7 +143,7 @@ TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
           keep.push_back(c);
       }
       if (keep.size() < 12) continue;
-      ++pairs;
+      ++st.pairs;
       Eigen::Matrix2Xd q0(2, keep.size()), q1(2, keep.size());
       Eigen::Matrix3Xd model(3, keep.size());
       for (std::size_t c = 0; c < keep.size(); ++c) {
@@ -157,12 +153,13 @@ TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
       }
       const TwoViewEstimate e = estimateTwoView(b.camera, q0, q1, ScaleSource::knownObject(model), options);
       if (!e.ok()) {
-        ++failed;
+        ++st.failed;
         ADD_FAILURE() << "views " << i << ", " << j << ": " << e.status.message;
         continue;
       }
-      planar += e.planar;
-      both += !e.rival_minima.empty();
+      EXPECT_EQ(e.model.has_value(), model_adjustment);
+      st.planar += e.planar;
+      st.both += !e.rival_minima.empty();
       auto within = [&](const uvs::geometry::TwoViewBundleResult& m) {
         const double rot = angleDeg(m.R.transpose() * R) * EIGEN_PI / 180;
         const double dir = std::acos(std::clamp(m.d.dot(d), -1.0, 1.0));
@@ -170,7 +167,7 @@ TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
       };
       bool kept = within(e.bundle);
       for (const auto& r : e.rival_minima) kept = kept || within(r);
-      truth_missing += !kept;
+      st.truth_missing += !kept;
       // The issue's own measure: the estimate beyond 3 of its sigmas from the truth while the true
       // decomposition is not among the kept minima (a kept minimum is the true one when the truth is within 3
       // of its sigmas, or when its plane's normal is the board's within 10 deg: with a short baseline the
@@ -178,24 +175,57 @@ TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
       const Eigen::Vector3d n_true = b.cRo[i].col(2) * (b.cRo[i].col(2).dot(b.cto[i]) > 0 ? 1.0 : -1.0);
       bool true_plane_kept = kept || angleDeg3(planeNormalOf(e.bundle.points), n_true) < 10;
       for (const auto& r : e.rival_minima) true_plane_kept = true_plane_kept || angleDeg3(planeNormalOf(r.points), n_true) < 10;
-      wrong_plane_only += !within(e.bundle) && !true_plane_kept;
+      st.wrong_plane_only += !within(e.bundle) && !true_plane_kept;
       errors.push_back(angleDeg(e.bundle.R.transpose() * R));
     }
-  ASSERT_FALSE(errors.empty());
+  if (errors.empty()) return st;
   std::sort(errors.begin(), errors.end());
-  const double median = errors[errors.size() / 2], p90 = errors[errors.size() * 9 / 10];
-  RecordProperty("pairs, failed, planar, both kept, truth not within 3 sigma of a kept minimum, beyond 3 sigma "
+  st.median = errors[errors.size() / 2];
+  st.p90 = errors[errors.size() * 9 / 10];
+  ::testing::Test::RecordProperty(std::string(model_adjustment ? "model: " : "free points: ") + "pairs, failed, planar, both kept, truth not within 3 sigma of a kept minimum, beyond 3 sigma "
                  "without the true plane kept",
-                 std::to_string(pairs) + ", " + std::to_string(failed) + ", " + std::to_string(planar) + ", " +
-                     std::to_string(both) + ", " + std::to_string(truth_missing) + ", " + std::to_string(wrong_plane_only));
-  RecordProperty("best-cost rotation error median, 90th percentile (deg)", std::to_string(median) + ", " + std::to_string(p90));
-  EXPECT_EQ(pairs, 105);
-  EXPECT_EQ(failed, 0);
-  EXPECT_GE(planar, pairs * 9 / 10);  // seen as a plane (measured 101 of 105: short baselines reconstruct too loosely)
-  EXPECT_EQ(wrong_plane_only, 0);  // the measure
-  EXPECT_LE(truth_missing, 1);     // stricter: measured 1 (3.3 sigmas, the true plane kept), see above
-  EXPECT_GT(both, pairs / 5);   // the ambiguity is real here, and carried
-  EXPECT_LT(median, 2.0);
+                 std::to_string(st.pairs) + ", " + std::to_string(st.failed) + ", " + std::to_string(st.planar) + ", " +
+                     std::to_string(st.both) + ", " + std::to_string(st.truth_missing) + ", " +
+                     std::to_string(st.wrong_plane_only));
+  ::testing::Test::RecordProperty(std::string(model_adjustment ? "model: " : "free points: ") + "best-cost rotation error median, 90th percentile (deg)",
+                 std::to_string(st.median) + ", " + std::to_string(st.p90));
+  return st;
+}
+
+// The free points (the board only scales them). Measured: all 105 pairs estimated (with the linear route
+// alone, 32 of 284 pairs of a similar set failed: no decomposition put every point in front); both
+// decompositions kept in 41; no pair where the estimate is beyond 3 of its sigmas (rotation and direction,
+// each against its largest sigma) and the true decomposition is not kept; the truth within 3 sigmas of a
+// kept minimum in 104 of 105 (the other: the true plane, its normal 1.3 deg off, its rotation 2.0 deg off at
+// sigma 0.60, 3.3 sigmas, within the truth's own calibration error); the best-cost minimum's rotation error
+// median 1.14 deg, 90th percentile 16.7 deg (when both are kept, the best cost is as likely the other
+// decomposition: the ambiguity the plan must be safe under, not a failure).
+TEST(RealFisheyeBoard, EveryPairIsEstimatedAndTheTruthIsAmongTheKeptMinima) {
+  const BoardViews b = loadBoard();
+  ASSERT_EQ(b.pixels.size(), 15u);
+  EXPECT_LT(b.rms_px, 1.0);  // the calibration fits the real detections
+  const PairStats st = estimateEveryPair(b, false);
+  EXPECT_EQ(st.pairs, 105);
+  EXPECT_EQ(st.failed, 0);
+  EXPECT_GE(st.planar, st.pairs * 9 / 10);  // seen as a plane (measured 101 of 105: short baselines reconstruct too loosely)
+  EXPECT_EQ(st.wrong_plane_only, 0);        // the measure
+  EXPECT_LE(st.truth_missing, 1);           // stricter: measured 1 (3.3 sigmas, the true plane kept), see above
+  EXPECT_GT(st.both, st.pairs / 5);         // the ambiguity is real here, and carried
+  EXPECT_LT(st.median, 2.0);
+}
+
+// The board's geometry in the bundle adjustment (the main job's default with a known object): the same
+// measures, and the ambiguity far more often resolved by the data. MODEL_MEASURED
+TEST(RealFisheyeBoard, TheBoardModelResolvesMostOfTheAmbiguity) {
+  const BoardViews b = loadBoard();
+  const PairStats free = estimateEveryPair(b, false), model = estimateEveryPair(b, true);
+  EXPECT_EQ(model.pairs, 105);
+  EXPECT_EQ(model.failed, 0);
+  EXPECT_EQ(model.wrong_plane_only, 0);
+  EXPECT_LE(model.truth_missing, 1);
+  EXPECT_LT(model.both, free.both);  // fewer pairs left ambiguous
+  EXPECT_LE(model.median, free.median);
+  EXPECT_LT(model.p90, free.p90);
 }
 
 }  // namespace

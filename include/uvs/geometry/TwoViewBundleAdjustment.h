@@ -73,6 +73,64 @@ struct TwoViewBundleResult {
 TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R0, const Eigen::Vector3d& d0,
                                   const Eigen::Matrix3Xd& points0, const TwoViewBundleOptions& options = {});
 
+/// Two views of a known rigid object (the model: its points P_i in its own frame o, metric): the object's pose
+/// in view 0, c0Mo = (Ro, to), and view 1's pose in view 0, c0Mc1 = (R, t), both metric, fitted to the bearings.
+/// The points are the model moved, b_i = Ro P_i + to, seen at b_i and Rᵀ(b_i − t); the residuals and their
+/// weights are those of refineTwoView. Against the free points of refineTwoView (5 + 3n unknowns), the model
+/// leaves 12: where the object is known (a printed board, a CAD model), the pose is far better determined,
+/// and a plane's two homography decompositions differ by the perspective the model predicts.
+///
+/// Covariance, 12 x 12, in the tangent space δ = (δθo, δto, δθ, δt): Ro = exp([δθo]×) R̂o, to = t̂o + δto,
+/// R = exp([δθ]×) R̂, t = t̂ + δt (rotation vectors in view 0; metres), the inverse of the Gauss-Newton matrix.
+struct ModelTwoViewResult {
+  common::Status status{common::StatusCode::not_converged, "not computed"};  ///< ok, or why there is no valid minimum
+  bool ok() const { return status.ok(); }
+  Eigen::Matrix3d Ro = Eigen::Matrix3d::Identity();  ///< c0Ro
+  Eigen::Vector3d to = Eigen::Vector3d::Zero();      ///< c0to (model units)
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();   ///< c0Rc1
+  Eigen::Vector3d t = Eigen::Vector3d::UnitX();      ///< c0tc1: camera 1's centre in view 0 (model units)
+  double initial_cost = 0, final_cost = 0;           ///< ½ Σ |W r|²
+  int residuals = 0;                                 ///< 4 n
+  bool covariance_ok = false;
+  Eigen::Matrix<double, 12, 12> covariance = Eigen::Matrix<double, 12, 12>::Zero();  ///< (δθo, δto, δθ, δt)
+  /// The model's points in view 0, Ro P + to.
+  Eigen::Matrix3Xd pointsInView0(const Eigen::Matrix3Xd& model) const;
+  /// The covariance of the relative pose as refineTwoView states it, (δθ, δd) with d = t/|t| and δd in
+  /// tangentBasis(d) (first order), for reports and comparisons.
+  Eigen::Matrix<double, 5, 5> relativePoseCovariance() const;
+};
+
+/// Refines the two poses from an initial guess (the model in its own frame, 3 x n, the same order as the
+/// bearings). Fails (degenerate) when a point ends behind a camera or on its centre.
+/// \throws std::invalid_argument on sizes that disagree.
+ModelTwoViewResult refineTwoViewWithModel(const BearingObservations& obs, const Eigen::Matrix3Xd& model,
+                                          const Eigen::Matrix3d& Ro0, const Eigen::Vector3d& to0,
+                                          const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0,
+                                          const TwoViewBundleOptions& options = {});
+
+/// The start of refineTwoViewWithModel from a free two-view reconstruction (d with |d| = 1, points in view
+/// 0 in units of |d|): the similarity that best maps the model onto the points (Umeyama) gives c0Mo and the
+/// metric scale of d. False when the points are degenerate for it (fewer than 3, or all on a line).
+bool modelPoseFromReconstruction(const Eigen::Matrix3Xd& model, const Eigen::Vector3d& d,
+                                 const Eigen::Matrix3Xd& points, Eigen::Matrix3d& Ro, Eigen::Vector3d& to,
+                                 Eigen::Vector3d& t);
+
+/// A start of refineTwoViewWithModel that needs no two-view geometry: both poses of the object.
+struct ModelPoseStart {
+  Eigen::Matrix3d Ro, R;
+  Eigen::Vector3d to, t;
+};
+
+/// Starts from each view's own resection of the model (OpenCV's solvePnPGeneric on the bearings more than
+/// about 6 deg in front of the view's image plane: IPPE for a planar model, whose two solutions are both
+/// returned, SQPnP otherwise), combined: c0Mo from view 0, c0Mc1 = c0Mo c1Moᵀ. For a plane, up to four
+/// (each view's two-fold ambiguity). Empty when a view has fewer than 4 such bearings or the model is
+/// degenerate.
+std::vector<ModelPoseStart> modelResectionStarts(const BearingObservations& obs, const Eigen::Matrix3Xd& model);
+
+/// The poses x̂ ⊞ δ in the covariance's tangent space (covariance and cost not carried).
+ModelTwoViewResult retractModel(const ModelTwoViewResult& result, const Eigen::Matrix<double, 12, 1>& delta);
+
 /// The pose x̂ ⊞ δ in the covariance's tangent space: R = exp([δθ]×) R̂, d = normalise(d̂ + basis(d̂) δd).
 void retractPose(const TwoViewBundleResult& result, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R,
                  Eigen::Vector3d& d);

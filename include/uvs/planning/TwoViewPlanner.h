@@ -110,6 +110,11 @@ struct TwoViewPlannerOptions {
   /// the prior only orders the linear route's choice, and every decomposition the data and visibility allow
   /// is kept as a hypothesis the plan must be safe for.
   bool plane_normal_known = false;
+  /// With a known object (ScaleSource::known_object): refine with the object's geometry, the model bundle
+  /// adjustment of geometry::refineTwoViewWithModel (the object's pose in c0 and the goal camera's, 12 dofs,
+  /// started from every free minimum), whose minima, covariance and region replace the free points'. False:
+  /// the object only scales the free reconstruction.
+  bool model_adjustment = true;
   /// Standard deviation of the pixel noise that weights the bearings (px, > 0); with noise-free pixels any
   /// value only scales the cost.
   double pixel_sigma_px = 0.5;
@@ -142,6 +147,12 @@ struct TwoViewEstimate {
   /// Why each other minimum or start was not kept: its cost above the best's beyond the test, no point in
   /// front, the stated plane normal (TwoViewPlannerOptions::plane_normal_known).
   std::vector<std::string> removed;
+  /// The model bundle adjustment (TwoViewPlannerOptions::model_adjustment with a known object): the best fit,
+  /// and one per rival minimum (model_rivals[k] is rival_minima[k]). `bundle` and `rival_minima` then
+  /// summarise them as the free adjustment states its results (R, d, points in units of |d|, the relative
+  /// pose's 5 x 5 covariance); the region, the rivals' test and the scenes come from the 12-dof fits.
+  std::optional<geometry::ModelTwoViewResult> model;
+  std::vector<geometry::ModelTwoViewResult> model_rivals;
   /// Metres per unit of |d| from the scale source (1 for none): the reconstruction was multiplied by it.
   double scale = 1.0;
   ScaleSource scale_source;                  ///< the inputs, kept for the hypotheses (scale, intrinsics)
@@ -205,13 +216,14 @@ TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Mat
 /// over its own region, rivalEstimate); and the cost valley along the two weakest pose directions.
 std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
 
-/// The dimension k of the estimate's joint uncertainty region: the pose (5), the scale (1, with a robot motion
-/// of nonzero error), the intrinsics (4, with a calibration uncertainty).
+/// The dimension k of the estimate's joint uncertainty region: the pose (5; 12 for the model bundle adjustment:
+/// the object's pose and the goal's), the scale (1, with a robot motion of nonzero error), the intrinsics (4,
+/// with a calibration uncertainty).
 int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options);
-/// The scene at the whitened point z of that region (the certificate's own construction): z(0..4) along the
-/// pose covariance's principal axes in units of their sigmas, then the scale, then px, py, u0, v0; the
-/// intrinsics moved (pixels lifted again, bundle adjustment redone), the pose moved from there, the points
-/// re-fitted to that pose, the scale applied. The region at the stated confidence is |z| <= region_radius.
+/// The scene at the whitened point z of that region (the certificate's own construction): z(0..4) (z(0..11)
+/// for the model) along the pose covariance's principal axes in units of their sigmas, then the scale, then
+/// px, py, u0, v0; the intrinsics moved (pixels lifted again, bundle adjustment redone), the pose moved from
+/// there, the points re-fitted to that pose (the model: moved with the object), the scale applied. The region at the stated confidence is |z| <= region_radius.
 /// nullopt when the data cannot be fitted there. For a Monte Carlo of one's own over the region.
 /// 	hrows std::invalid_argument without the bundle adjustment's covariance or for z of another size.
 std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,

@@ -99,6 +99,8 @@ nlohmann::json runJson(const PlanRun& r) {
                               {"final_cost", ba.final_cost},
                               {"residuals", ba.residuals},
                               {"covariance_ok", ba.covariance_ok},
+                              {"unknowns", r.decision.estimate.model ? "the known object's pose and the goal's (12)"
+                                                                     : "the relative pose and free points"},
                               {"rotation_sigma_deg", ba.rotationSigma() * 180.0 / EIGEN_PI},
                               {"direction_sigma_deg", ba.directionSigma() * 180.0 / EIGEN_PI}}
              : nlohmann::json(nullptr)}};

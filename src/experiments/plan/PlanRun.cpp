@@ -233,7 +233,8 @@ double weightSigma(const PixelNoise& noise) { return noise.amplitude_px == 0.0 ?
 planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real) {
   planning::TwoViewPlannerOptions o;
   o.two_view.method = sc.pose_estimation;
-  o.bundle_adjustment = sc.pose_refinement == PlanScenario::PoseRefinement::bundle;
+  o.bundle_adjustment = sc.pose_refinement != PlanScenario::PoseRefinement::none;
+  o.model_adjustment = sc.pose_refinement == PlanScenario::PoseRefinement::bundle;
   if (sc.plane_normal) {
     o.plane_normal_known = true;
     o.two_view.plane_normal_prior = *sc.plane_normal;

@@ -18,6 +18,7 @@ constexpr NamedValue<geometry::PoseMethod> kPoseMethods[] = {{"auto", geometry::
                                                              {"essential", geometry::PoseMethod::essential},
                                                              {"homography", geometry::PoseMethod::homography}};
 constexpr NamedValue<PlanScenario::PoseRefinement> kRefinements[] = {{"bundle", PlanScenario::PoseRefinement::bundle},
+                                                                     {"free_points", PlanScenario::PoseRefinement::free_points},
                                                                      {"none", PlanScenario::PoseRefinement::none}};
 constexpr NamedValue<planning::PlannerAlgorithm> kAlgorithms[] = {{"slsqp", planning::PlannerAlgorithm::slsqp},
                                                                   {"mma", planning::PlannerAlgorithm::mma},

@@ -22,7 +22,9 @@
 /// pose_estimation: auto | essential | homography
 /// plane_normal: [x, y, z]          a planar target's known normal (c0, away from the camera): of the minima the
 ///                                  data allow, the one nearest it is kept (absent: every one is a hypothesis)
-/// pose_refinement: bundle | none   two-view bundle adjustment on the unit sphere (default) or the linear estimate
+/// pose_refinement: bundle | free_points | none   two-view bundle adjustment on the unit sphere (default;
+///                                  with scale: known, the object's geometry in it), the same with the object
+///                                  only scaling free points, or the linear estimate
 /// constraints: {image_margin_px, min_depth}               min_depth in planning units
 /// planner:  {sigma, tau, max_sigma, max_tau, samples, certify_factor, algorithm, max_evaluations, starts,
 ///            feasibility_only, margin_target, regularisation}   (margin_target: 1e9 and
@@ -125,7 +127,7 @@ struct PlanScenario {
   std::optional<Eigen::Vector3d> plane_normal;  ///< stated by the user: removes the other decompositions
   /// bundle: the two-view bundle adjustment on the unit sphere after the linear estimate (its covariance is
   /// the pose's uncertainty); none: the linear estimate alone.
-  enum class PoseRefinement { bundle, none } pose_refinement = PoseRefinement::bundle;
+  enum class PoseRefinement { bundle, free_points, none } pose_refinement = PoseRefinement::bundle;
   double image_margin_px = 5.0;
   double min_depth = 0.0;
   planning::PlannerOptions planner;
