@@ -2,7 +2,9 @@
 # relative pose comes from the homography (pose_estimation: auto detects the
 # plane). Every decomposition the images and visibility allow is kept as a
 # hypothesis the plan must be safe for (plane_normal: [x, y, z] would state the
-# normal and keep one). The object size is known here: the plan is metric.
+# normal and keep one). The object is known here: the plan is metric, and the
+# bundle adjustment fits the rigid object (pose_refinement: free_points would
+# leave its points free and use the object for the scale only).
 #   uvs plan examples/plan_planar_target.yaml
 #   uvs plan study examples/plan_planar_target.yaml --trials 1000   (at 1 and 2 px)
 name: plan-planar-target

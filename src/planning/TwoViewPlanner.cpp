@@ -237,6 +237,16 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
   std::vector<geometry::TwoViewBundleResult> minima;
   e.bundle = refineOnSphere(obs, starts, minima);
   e.bearings = obs;
+  const bool use_model = e.scale_source.kind == ScaleSource::Kind::known_object && options.model_adjustment;
+  if (!e.bundle.ok() && use_model) {
+    // No free minimum: the object's model from each view's own resection may still explain the images.
+    const std::string free = e.bundle.status.message;
+    refineWithModel(obs, {}, options, e);
+    if (!e.model)
+      return Status::failure(e.bundle.status.code, "pose refinement failed: " + free + "; nor does the object's model fit");
+    e.removed.push_back("the free points' bundle adjustment: " + free + " (the object's model fitted from each view's "
+                        "resection instead)");
+  }
   if (!e.bundle.ok()) return Status::failure(e.bundle.status.code, "pose refinement failed: " + e.bundle.status.message);
   // Other minima the data cannot rule out at the stated confidence (cost within half the chi-square
   // quantile of 5 pose dofs: the likelihood-ratio test of the two minima) are rival truths the plan must also
@@ -258,8 +268,7 @@ Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m
                   angleDeg(m.R.transpose() * e.bundle.R), m.final_cost - e.bundle.final_cost, delta);
     e.removed.push_back(why);
   }
-  if (e.scale_source.kind == ScaleSource::Kind::known_object && options.model_adjustment)
-    refineWithModel(obs, distinct, options, e);
+  if (use_model && !e.model) refineWithModel(obs, distinct, options, e);
   // Planar too when the refined points lie on a plane (RMS distance below 1 % of their median range).
   if (!e.planar) e.planar = coplanar(e.bundle.points, 0.01);
   if (e.planar) {
