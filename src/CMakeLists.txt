@@ -12,9 +12,9 @@ target_link_libraries(uvs_common INTERFACE Eigen3::Eigen)
 install(TARGETS uvs_common EXPORT uvsTargets)
 
 uvs_add_library(camera
-  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp
+  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp camera/CentralCamera.cpp
   PUBLIC_DEPS uvs::common Eigen3::Eigen
-  PRIVATE_DEPS visp_core)
+  PRIVATE_DEPS visp_core Ceres::ceres)
 
 uvs_add_library(servo
   SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp servo/BroydenJacobian.cpp servo/EyeInHandLoop.cpp servo/IbvsController.cpp

@@ -15,8 +15,8 @@ function(uvs_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${UVS_TEST_TIMEOUT})
 endfunction()
 
-uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp
-  DEPS uvs::camera visp_core opencv_core opencv_ccalib)
+uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp camera/test_central_camera.cpp
+  DEPS uvs::camera visp_core opencv_core opencv_calib3d opencv_ccalib)
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp servo/test_broyden_jacobian.cpp
   servo/test_ibvs_controller.cpp
   DEPS uvs::servo visp_robot)

@@ -37,7 +37,9 @@ bool RadTanDistortion::invert(const Eigen::Vector2d& md, Eigen::Vector2d& m_out)
       // A root beyond the fold (orientation reversed) or through it (the point mirrored to the other side).
       const double r2 = m.squaredNorm();
       if (!(det > 0.0) || !(1.0 + r2 * (k1 + k2 * r2) > 0.0)) return false;
-      m_out = m;
+      // One more Newton step, kept if it is closer (quadratic convergence: to rounding).
+      const Eigen::Vector2d polished = m - J.inverse() * r;
+      m_out = (apply(polished) - md).norm() < r.norm() ? polished : m;
       return true;
     }
     if (!(std::abs(det) > 1e-9)) return false;  // the fold of the distortion: not invertible here

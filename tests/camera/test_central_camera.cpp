@@ -1,0 +1,237 @@
+// The central camera interface and its models, each against an independent implementation: Kannala-Brandt
+// against OpenCV's cv::fisheye in front of the image plane (and the equations written out beyond it), Mei's
+// model against cv::omnidir, the Double Sphere and the Enhanced Unified model against constructions from
+// the unified model (the DS is the unified model applied after a shift on a first sphere, the EUCM the
+// unified model of a point scaled by sqrt(beta)); lift-project round trips, both Jacobians against finite
+// differences, and the domains' edges (false, never NaN).
+#include "uvs/camera/CentralCamera.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/ccalib/omnidir.hpp>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace {
+
+using namespace uvs::camera;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Published calibrations (parameter values): TUM VI 512 x 512 fisheye in the Kannala-Brandt, Double Sphere
+// and EUCM models (basalt's test cameras, Usenko et al. 2018), EuRoC in the EUCM.
+KannalaBrandtCamera tumKb() {
+  return {190.97847715128717, 190.9733070521226, 254.93170605935475, 256.8974428996504,
+          Eigen::Vector4d(0.0034823894022493434, 0.0007150348452162257, -0.0020532361418706202, 0.00020293673591811182),
+          512, 512};
+}
+DoubleSphereCamera tumDs() {
+  return {158.28600034966977, 158.2743455478755, 254.96116578191653, 256.8894218032305, -0.17213086034353243,
+          0.5931177593944744, 512, 512};
+}
+EnhancedUnifiedCamera tumEucm() {
+  return {191.14799816648748, 191.13150946585135, 254.95857715233118, 256.8815466235898, 0.6291060871161842,
+          1.0418067403139693, 512, 512};
+}
+UnifiedRadTanCamera mei() {
+  return UnifiedRadTanCamera(DistortedCamera(UnifiedCamera(560, 555, 640, 480, 1.1, 1280, 960), 0.3,
+                                             RadTanDistortion{-0.28, 0.07, 1e-4, -2e-4}));
+}
+
+std::vector<std::unique_ptr<CentralCamera>> allModels() {
+  std::vector<std::unique_ptr<CentralCamera>> v;
+  v.push_back(std::make_unique<KannalaBrandtCamera>(tumKb()));
+  v.push_back(std::make_unique<DoubleSphereCamera>(tumDs()));
+  v.push_back(std::make_unique<EnhancedUnifiedCamera>(tumEucm()));
+  v.push_back(std::make_unique<UnifiedRadTanCamera>(mei()));
+  return v;
+}
+
+// A direction at incidence up to max_deg from the axis, uniform in azimuth.
+Vector3d direction(std::mt19937_64& g, double max_rad) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const double t = max_rad * std::sqrt(u(g)), a = 2 * kPi * u(g);
+  return Vector3d(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+}
+
+TEST(CentralCamera, KannalaBrandtAgreesWithOpenCvFisheye) {
+  const KannalaBrandtCamera cam = tumKb();
+  const Eigen::VectorXd q = cam.parameters();
+  std::mt19937_64 g(3);
+  std::vector<cv::Point3d> object;
+  std::vector<Vector3d> points;
+  for (int i = 0; i < 2000; ++i) {
+    const Vector3d X = direction(g, 89.0 * kPi / 180) * (0.5 + i % 7);
+    points.push_back(X);
+    object.emplace_back(X.x(), X.y(), X.z());
+  }
+  const cv::Matx33d K(q(0), 0, q(2), 0, q(1), q(3), 0, 0, 1);
+  std::vector<cv::Point2d> image;
+  cv::fisheye::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
+                             cv::Vec4d(q(4), q(5), q(6), q(7)));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Vector2d p;
+    ASSERT_TRUE(cam.project(points[i], p));
+    EXPECT_NEAR(p.x(), image[i].x, 1e-9);
+    EXPECT_NEAR(p.y(), image[i].y, 1e-9);
+  }
+  // Beyond the image plane (cv::fisheye divides by z first): the equations written out.
+  const Vector3d X(std::sin(2.0), 0.0, std::cos(2.0));  // 115 deg
+  Vector2d p;
+  ASSERT_TRUE(cam.project(X, p));
+  const double t = 2.0, td = t * (1 + q(4) * t * t + q(5) * std::pow(t, 4) + q(6) * std::pow(t, 6) + q(7) * std::pow(t, 8));
+  EXPECT_NEAR(p.x(), q(0) * td + q(2), 1e-9);
+  EXPECT_NEAR(p.y(), q(3), 1e-9);
+}
+
+TEST(CentralCamera, UnifiedRadTanAgreesWithOpenCvOmnidir) {
+  const UnifiedRadTanCamera cam = mei();
+  const Eigen::VectorXd q = cam.parameters();
+  std::mt19937_64 g(4);
+  std::vector<cv::Vec3d> object;
+  std::vector<Vector3d> points;
+  for (int i = 0; i < 1000; ++i) {
+    const Vector3d X = direction(g, 100.0 * kPi / 180) * 2.0;
+    points.push_back(X);
+    object.emplace_back(X.x(), X.y(), X.z());
+  }
+  const cv::Matx33d K(q(0), q(9), q(2), 0, q(1), q(3), 0, 0, 1);
+  std::vector<cv::Vec2d> image;
+  cv::omnidir::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, q(4),
+                             cv::Vec4d(q(5), q(6), q(7), q(8)));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Vector2d p;
+    ASSERT_TRUE(cam.project(points[i], p));
+    EXPECT_NEAR(p.x(), image[i][0], 1e-9);
+    EXPECT_NEAR(p.y(), image[i][1], 1e-9);
+  }
+}
+
+// The Double Sphere as two steps of the unified model's own construction: onto the first unit sphere,
+// shifted by xi along the axis; then the unified projection with xi' = alpha / (1 - alpha) and focal
+// lengths f / (1 - alpha). The EUCM: the unified projection (same xi', focal f / ((1 - alpha) sqrt beta))
+// of the point with x, y scaled by sqrt(beta).
+TEST(CentralCamera, DoubleSphereAndEucmAgreeWithUnifiedConstructions) {
+  const DoubleSphereCamera ds = tumDs();
+  const EnhancedUnifiedCamera eu = tumEucm();
+  const Eigen::VectorXd a = ds.parameters(), b = eu.parameters();
+  const double ga = a(5) / (1 - a(5)), gb = b(4) / (1 - b(4)), sb = std::sqrt(b(5));
+  const UnifiedCamera uds(a(0) / (1 - a(5)), a(1) / (1 - a(5)), a(2), a(3), ga, 512, 512);
+  const UnifiedCamera ueu(b(0) / ((1 - b(4)) * sb), b(1) / ((1 - b(4)) * sb), b(2), b(3), gb, 512, 512);
+  std::mt19937_64 g(5);
+  int compared = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Vector3d X = direction(g, 0.98 * std::min(ds.maxIncidence(), eu.maxIncidence())) * (0.3 + i % 5);
+    Vector2d p, q;
+    ASSERT_TRUE(ds.project(X, p));
+    ASSERT_TRUE(uds.project(X.normalized() + Vector3d(0, 0, a(4)), q));
+    EXPECT_NEAR((p - q).norm(), 0.0, 1e-9);
+    ASSERT_TRUE(eu.project(X, p));
+    ASSERT_TRUE(ueu.project(Vector3d(sb * X.x(), sb * X.y(), X.z()), q));
+    EXPECT_NEAR((p - q).norm(), 0.0, 1e-9);
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2000);
+}
+
+// Every model: lift then project returns the pixel (1e-9 px) over the image's liftable pixels, and project
+// then lift returns the bearing, up to the model's largest incidence.
+TEST(CentralCamera, RoundTripsOverTheDomain) {
+  for (const auto& cam : allModels()) {
+    int lifted = 0;
+    for (int v = 0; v < cam->height(); v += 7)
+      for (int u = 0; u < cam->width(); u += 7) {
+        const Vector2d p(u + 0.25, v + 0.5);
+        Vector3d s;
+        if (!cam->lift(p, s)) continue;
+        ++lifted;
+        EXPECT_NEAR(s.norm(), 1.0, 1e-12);
+        Vector2d q;
+        ASSERT_TRUE(cam->project(s, q)) << cam->model();
+        EXPECT_LT((q - p).norm(), 1e-9) << cam->model() << " at " << p.transpose();
+      }
+    EXPECT_GT(lifted, 1000) << cam->model();
+    std::mt19937_64 g(6);
+    for (int i = 0; i < 500; ++i) {
+      const Vector3d s = direction(g, 0.99 * cam->maxIncidence());
+      Vector2d p;
+      Vector3d back;
+      ASSERT_TRUE(cam->project(s * 3.0, p)) << cam->model();
+      ASSERT_TRUE(cam->lift(p, back)) << cam->model() << " at " << std::acos(s.z()) * 180 / kPi << " deg";
+      EXPECT_LT((back - s).norm(), 1e-9) << cam->model();
+    }
+  }
+}
+
+// d p / d X and d s / d p against central differences, 1e-6 relative.
+TEST(CentralCamera, JacobiansAgreeWithFiniteDifferences) {
+  for (const auto& cam : allModels()) {
+    std::mt19937_64 g(7);
+    for (int i = 0; i < 200; ++i) {
+      const Vector3d X = direction(g, 0.95 * cam->maxIncidence()) * 2.0;
+      Vector2d p;
+      Eigen::Matrix<double, 2, 3> J;
+      ASSERT_TRUE(cam->project(X, p, &J));
+      Eigen::Matrix<double, 2, 3> N;
+      for (int k = 0; k < 3; ++k) {
+        const double h = 1e-6;
+        Vector2d a, b;
+        ASSERT_TRUE(cam->project(X + h * Vector3d::Unit(k), a) && cam->project(X - h * Vector3d::Unit(k), b));
+        N.col(k) = (a - b) / (2 * h);
+      }
+      EXPECT_LT((J - N).norm(), 1e-6 * std::max(1.0, N.norm())) << cam->model();
+      Vector3d s;
+      Eigen::Matrix<double, 3, 2> L;
+      ASSERT_TRUE(cam->lift(p, s, &L)) << cam->model();
+      Eigen::Matrix<double, 3, 2> M;
+      for (int k = 0; k < 2; ++k) {
+        const double h = 1e-4;
+        Vector3d a, b;
+        ASSERT_TRUE(cam->lift(p + h * Vector2d::Unit(k), a) && cam->lift(p - h * Vector2d::Unit(k), b));
+        M.col(k) = (a - b) / (2 * h);
+      }
+      EXPECT_LT((L - M).norm(), 1e-6 * std::max(1e-3, M.norm())) << cam->model();
+    }
+  }
+}
+
+// Beyond the largest incidence nothing projects; pixels beyond the lifting domain do not lift; the origin
+// and non-finite input give false; no output is NaN.
+TEST(CentralCamera, TheDomainsEdgesAreExplicit) {
+  for (const auto& cam : allModels()) {
+    const double t = cam->maxIncidence();
+    Vector2d p(-1, -1);
+    if (t < kPi - 1e-3) {
+      EXPECT_FALSE(cam->project(Vector3d(std::sin(t + 1e-3), 0, std::cos(t + 1e-3)), p)) << cam->model();
+      EXPECT_EQ(p, Vector2d(-1, -1));
+    }
+    EXPECT_TRUE(cam->project(Vector3d(std::sin(t - 1e-3), 0, std::cos(t - 1e-3)), p)) << cam->model();
+    EXPECT_TRUE(p.allFinite());
+    EXPECT_FALSE(cam->project(Vector3d::Zero(), p)) << cam->model();
+    Vector3d s(9, 9, 9);
+    EXPECT_FALSE(cam->lift(Vector2d(std::nan(""), 0), s));
+    EXPECT_FALSE(cam->lift(Vector2d(1e9, 1e9), s)) << cam->model();
+    EXPECT_EQ(s, Vector3d(9, 9, 9));
+  }
+  EXPECT_THROW(KannalaBrandtCamera(0, 1, 0, 0, Eigen::Vector4d::Zero(), 10, 10), std::invalid_argument);
+  EXPECT_THROW(DoubleSphereCamera(1, 1, 0, 0, 0, 1.5, 10, 10), std::invalid_argument);
+  EXPECT_THROW(EnhancedUnifiedCamera(1, 1, 0, 0, 0.5, 0, 10, 10), std::invalid_argument);
+}
+
+// The TUM VI fisheye sees about 190 deg: each model of it lifts the whole border, beyond 90 deg.
+TEST(CentralCamera, FieldOfViewOfAPublishedFisheye) {
+  for (const auto& cam : allModels()) {
+    if (cam->model() == "unified-radtan") continue;
+    const CentralCamera::FieldOfView f = cam->fieldOfView();
+    EXPECT_GT(f.max_incidence * 180 / kPi, 90.0) << cam->model();
+    EXPECT_GT(f.border_lifted, 0.5) << cam->model();
+  }
+}
+
+}  // namespace
