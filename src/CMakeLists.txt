@@ -59,7 +59,7 @@ uvs_add_library(report
 uvs_add_library(io
   SOURCES io/ScenarioReader.cpp io/ProjectiveModelFile.cpp io/CameraCalibrationFile.cpp
   PUBLIC_DEPS uvs::projective uvs::camera Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS yaml-cpp opencv_core)
+  PRIVATE_DEPS yaml-cpp opencv_core visp_core)
 
 uvs_add_library(study
   SOURCES study/Study.cpp

@@ -54,7 +54,8 @@ endif()
 
 uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uvs::sim)
 
-uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp DEPS uvs::io uvs::experiments)
+uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp io/test_camera_files.cpp
+  DEPS uvs::io uvs::experiments opencv_core opencv_calib3d opencv_ccalib visp_core)
 
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp planning/test_robust_certificate.cpp
   planning/test_two_view_planner.cpp planning/test_planar_ambiguity.cpp planning/test_real_fisheye_board.cpp

@@ -96,7 +96,7 @@ struct ModelTwoViewResult {
   /// The model's points in view 0, Ro P + to.
   Eigen::Matrix3Xd pointsInView0(const Eigen::Matrix3Xd& model) const;
   /// The covariance of the relative pose as refineTwoView states it, (δθ, δd) with d = t/|t| and δd in
-  /// tangentBasis(d) (first order), for reports and comparisons.
+  /// tangentBasis(d) (first order), for reports and comparisons; zero without covariance_ok.
   Eigen::Matrix<double, 5, 5> relativePoseCovariance() const;
 };
 
