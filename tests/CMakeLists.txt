@@ -24,7 +24,7 @@ uvs_add_test(test_experiments SOURCES experiments/test_scenario.cpp experiments/
   experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp
   DEPS uvs::experiments yaml-cpp)
 if(UVS_BUILD_APPS)
-  uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json)
+  uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_calib3d)
   target_compile_definitions(test_app PRIVATE UVS_EXE="$<TARGET_FILE:uvs_app>"
                                               UVS_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
   add_dependencies(test_app uvs_app)

@@ -18,7 +18,8 @@ std::string Command::name() const {
 void Command::setup(CLI::App& cmd) {
   if (spec_.scenario_file)
     cmd.add_option("scenario", options_.scenario, "Scenario file (.json, .yaml); default: " + spec_.scenario_help);
-  cmd.add_option("--out", options_.out, "Run folder to write (replaced if it holds an earlier run)")->capture_default_str();
+  if (spec_.run_folder)
+    cmd.add_option("--out", options_.out, "Run folder to write (replaced if it holds an earlier run)")->capture_default_str();
   if (spec_.scenario_file && spec_.seeded) cmd.add_option("--seed", options_.seed, spec_.seed_help);
   if (spec_.dump_scenario)
     cmd.add_flag("--dump-scenario", options_.dump_scenario, "Print the resolved scenario as JSON and exit");

@@ -28,6 +28,7 @@ struct CommandSpec {
   bool dump_scenario = true;      ///< offers --dump-scenario
   bool scenario_file = true;      ///< takes a scenario file and --seed (not a merge of run folders)
   bool seeded = true;             ///< with scenario_file: takes --seed (false: nothing is drawn)
+  bool run_folder = true;         ///< writes a run folder (takes --out)
 };
 
 /// The options every subcommand has.
@@ -83,6 +84,7 @@ std::unique_ptr<Command> makePlanStudyCommand();
 std::unique_ptr<Command> makeStudyMergeCommand();
 std::unique_ptr<Command> makeReplayCommand();
 std::unique_ptr<Command> makeBiasCommand();
+std::unique_ptr<Command> makeCameraCommand();
 std::vector<std::unique_ptr<Command>> makeProjectiveCommands();  ///< calibrate, servo, study
 
 }  // namespace uvs::app

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeStudyMergeCommand());
   commands.push_back(makeReplayCommand());
   commands.push_back(makeBiasCommand());
+  commands.push_back(makeCameraCommand());
 
   // A command's path names its parents: a parent that is not a command itself ("projective", "study") is a
   // group that needs one of its subcommands; "plan" is both a command and the parent of "plan study".

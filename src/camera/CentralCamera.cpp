@@ -60,7 +60,8 @@ struct KannalaBrandtEquations {
   double theta_max;
   bool inDomain(const Eigen::Vector3d& X) const {
     const double r = std::hypot(X.x(), X.y());
-    return X.norm() > 0 && std::atan2(r, X.z()) <= theta_max;
+    // Straight behind (r = 0, z < 0) the image is a circle, not a point: outside.
+    return X.norm() > 0 && !(r <= 1e-15 * X.norm() && X.z() < 0) && std::atan2(r, X.z()) <= theta_max;
   }
   template <typename T>
   void operator()(const T& x, const T& y, const T& z, T& u, T& v) const {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -38,13 +39,15 @@ class App : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result run(const std::string& args) {
+  Result run(const std::string& args, const std::string& input = "") {
+    std::ofstream(dir_ / "stdin.txt") << input;
     const std::string cmd = std::string("cd '") + dir_.string() + "' && '" + UVS_EXE + "' " + args +
-                            " >stdout.txt 2>stderr.txt </dev/null";
+                            " >stdout.txt 2>stderr.txt <stdin.txt";
     const int status = std::system(cmd.c_str());
     Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout.txt"), slurp(dir_ / "stderr.txt")};
     fs::remove(dir_ / "stdout.txt");
     fs::remove(dir_ / "stderr.txt");
+    fs::remove(dir_ / "stdin.txt");
     return r;
   }
   fs::path write(const std::string& name, const std::string& text) {
@@ -610,6 +613,76 @@ TEST_F(App, AnUnsafeExecutedPathExitsOneNamingTheObstacle) {
   EXPECT_FALSE(s["success"].get<bool>());
   EXPECT_FALSE(s["real"]["tracking"]["safe"].get<bool>());
   EXPECT_EQ(s["real"]["tracking"]["violations"][0]["kind"], "obstacle");
+}
+
+// uvs camera: a published fisheye calibration (TUM VI, kalibr pinhole + equidistant) described, and its
+// --project agreeing with cv::fisheye to 1e-9 px; --lift back onto the rays; nan outside the domain; a bad
+// line, a missing file and a model uvs does not have refused in one line, exit 2, nothing on stdout.
+TEST_F(App, CameraDescribesAFileAndProjectsAsOpenCv) {
+  write("camchain.yaml",
+        "cam0:\n  camera_model: pinhole\n  intrinsics: [190.97847715128717, 190.9733070521226, 254.93170605935475, "
+        "256.8974428996504]\n  distortion_model: equidistant\n  distortion_coeffs: [0.0034823894022493434, "
+        "0.0007150348452162257, -0.0020532361418706202, 0.00020293673591811182]\n  resolution: [512, 512]\n"
+        "cam1:\n  camera_model: fov\n  intrinsics: [0.9, 190, 190, 256, 256]\n  resolution: [512, 512]\n");
+  const Result d = run("camera camchain.yaml");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.out.find("kannala-brandt, 512 x 512"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("k4     0.00020293673591811182"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("field of view"), std::string::npos) << d.out;
+  std::vector<cv::Point3d> points;
+  std::string input;
+  for (int i = 0; i < 50; ++i) {
+    const double t = 0.03 * i, a = 0.7 * i;  // up to 84 deg off the axis
+    points.emplace_back(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+    std::ostringstream line;
+    line.precision(17);
+    line << points.back().x << ' ' << points.back().y << ' ' << points.back().z << '\n';
+    input += line.str();
+  }
+  input += "0 0 -1\n";  // straight behind: outside
+  const Result p = run("camera camchain.yaml --project", input);
+  ASSERT_EQ(p.code, 0) << p.err;
+  std::vector<cv::Point2d> image;
+  cv::fisheye::projectPoints(points, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                             cv::Matx33d(190.97847715128717, 0, 254.93170605935475, 0, 190.9733070521226,
+                                         256.8974428996504, 0, 0, 1),
+                             cv::Vec4d(0.0034823894022493434, 0.0007150348452162257, -0.0020532361418706202,
+                                       0.00020293673591811182));
+  std::istringstream out(p.out);
+  std::string pixels;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    double u = 0, v = 0;
+    ASSERT_TRUE(out >> u >> v);
+    EXPECT_NEAR(u, image[i].x, 1e-9);
+    EXPECT_NEAR(v, image[i].y, 1e-9);
+    std::ostringstream px;
+    px.precision(17);
+    px << u << ' ' << v << '\n';
+    pixels += px.str();
+  }
+  std::string nan1, nan2;
+  ASSERT_TRUE(out >> nan1 >> nan2);
+  EXPECT_EQ(nan1 + nan2, "nannan");
+  const Result l = run("camera camchain.yaml --lift", pixels);
+  ASSERT_EQ(l.code, 0) << l.err;
+  std::istringstream rays(l.out);
+  for (const auto& X : points) {
+    double x = 0, y = 0, z = 0;
+    ASSERT_TRUE(rays >> x >> y >> z);
+    EXPECT_NEAR(x, X.x, 1e-9);
+    EXPECT_NEAR(y, X.y, 1e-9);
+    EXPECT_NEAR(z, X.z, 1e-9);
+  }
+  const Result bad = run("camera camchain.yaml --project", "0.1 0.2 1\n0.1 0.2\n");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.out, "");
+  EXPECT_EQ(bad.err, "uvs camera: stdin line 2: expected 3 numbers\n");
+  const Result fov = run("camera camchain.yaml --camera cam1");
+  EXPECT_EQ(fov.code, 2);
+  EXPECT_NE(fov.err.find("camera_model: \"fov\" is not supported"), std::string::npos) << fov.err;
+  const Result missing = run("camera nowhere.yaml");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("nowhere.yaml: cannot open"), std::string::npos) << missing.err;
 }
 
 }  // namespace

@@ -214,6 +214,7 @@ TEST(CentralCamera, TheDomainsEdgesAreExplicit) {
     EXPECT_TRUE(cam->project(Vector3d(std::sin(t - 1e-3), 0, std::cos(t - 1e-3)), p)) << cam->model();
     EXPECT_TRUE(p.allFinite());
     EXPECT_FALSE(cam->project(Vector3d::Zero(), p)) << cam->model();
+    EXPECT_FALSE(cam->project(Vector3d(0, 0, -1), p)) << cam->model();  // straight behind
     Vector3d s(9, 9, 9);
     EXPECT_FALSE(cam->lift(Vector2d(std::nan(""), 0), s));
     EXPECT_FALSE(cam->lift(Vector2d(1e9, 1e9), s)) << cam->model();
