@@ -6,7 +6,7 @@ target_link_libraries(uvs_bench_main PUBLIC benchmark::benchmark)
 
 add_executable(bench_camera bench_camera.cpp)
 uvs_target_defaults(bench_camera)
-target_link_libraries(bench_camera PRIVATE uvs::camera uvs_bench_main opencv_core opencv_ccalib)
+target_link_libraries(bench_camera PRIVATE uvs::camera uvs_bench_main opencv_core opencv_calib3d opencv_ccalib)
 
 add_executable(bench_ibvs bench_ibvs.cpp)
 uvs_target_defaults(bench_ibvs)

@@ -1,10 +1,13 @@
-// Projection and lifting of 1e5 points: uvs::UnifiedCamera vs cv::omnidir.
+// Projection and lifting of 1e5 points: uvs::UnifiedCamera vs cv::omnidir; each model of the CentralCamera
+// interface (through its virtual call) beside cv::fisheye (Kannala-Brandt) and cv::omnidir (Mei with radtan).
 #include <benchmark/benchmark.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/ccalib/omnidir.hpp>
 
 #include <random>
 #include <vector>
 
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 
 namespace {
@@ -105,7 +108,110 @@ void virtualPlaneOmnidir(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
 
+// The TUM VI fisheye (published calibrations) in each model, and a Mei camera with distortion.
+const uvs::camera::KannalaBrandtCamera kKb(190.97847715128717, 190.9733070521226, 254.93170605935475, 256.8974428996504,
+                                           Eigen::Vector4d(0.0034823894022493434, 0.0007150348452162257,
+                                                           -0.0020532361418706202, 0.00020293673591811182),
+                                           512, 512);
+const uvs::camera::DoubleSphereCamera kDs(158.28600034966977, 158.2743455478755, 254.96116578191653, 256.8894218032305,
+                                          -0.17213086034353243, 0.5931177593944744, 512, 512);
+const uvs::camera::EnhancedUnifiedCamera kEucm(191.14799816648748, 191.13150946585135, 254.95857715233118,
+                                               256.8815466235898, 0.6291060871161842, 1.0418067403139693, 512, 512);
+const uvs::camera::UnifiedRadTanCamera kMei(uvs::camera::DistortedCamera(
+    uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.0, uvs::camera::RadTanDistortion{-0.2, 0.05, 1e-4, -1e-4}));
+
+void projectModel(benchmark::State& state, const uvs::camera::CentralCamera* cam) {
+  const Eigen::Matrix3Xd X = cloud();
+  Eigen::Matrix2Xd p(2, kPoints);
+  for (auto _ : state) {
+    for (int i = 0; i < kPoints; ++i) {
+      Eigen::Vector2d q(0.0, 0.0);
+      cam->project(X.col(i), q);
+      p.col(i) = q;
+    }
+    benchmark::DoNotOptimize(p.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+void liftModel(benchmark::State& state, const uvs::camera::CentralCamera* cam) {
+  const Eigen::Matrix3Xd X = cloud();
+  Eigen::Matrix2Xd p(2, kPoints);
+  for (int i = 0; i < kPoints; ++i) {
+    Eigen::Vector2d q(0.0, 0.0);
+    cam->project(X.col(i), q);
+    p.col(i) = q;
+  }
+  Eigen::Matrix3Xd s(3, kPoints);
+  for (auto _ : state) {
+    for (int i = 0; i < kPoints; ++i) {
+      Eigen::Vector3d b(0, 0, 0);
+      cam->lift(p.col(i), b);
+      s.col(i) = b;
+    }
+    benchmark::DoNotOptimize(s.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+void projectFisheye(benchmark::State& state) {
+  const Eigen::Matrix3Xd X = cloud();
+  std::vector<cv::Point3d> object(kPoints);
+  for (int i = 0; i < kPoints; ++i) object[static_cast<std::size_t>(i)] = cv::Point3d(X(0, i), X(1, i), X(2, i));
+  std::vector<cv::Point2d> image;
+  const Eigen::VectorXd q = kKb.parameters();
+  const cv::Matx33d K(q(0), 0, q(2), 0, q(1), q(3), 0, 0, 1);
+  for (auto _ : state) {
+    cv::fisheye::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, cv::Vec4d(q(4), q(5), q(6), q(7)));
+    benchmark::DoNotOptimize(image.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+void liftFisheye(benchmark::State& state) {  // cv::fisheye::undistortPoints: pixel to the normalised plane
+  const Eigen::Matrix3Xd X = cloud();
+  std::vector<cv::Point2d> distorted(kPoints), undistorted;
+  for (int i = 0; i < kPoints; ++i) {
+    Eigen::Vector2d q(0.0, 0.0);
+    kKb.project(X.col(i), q);
+    distorted[static_cast<std::size_t>(i)] = cv::Point2d(q.x(), q.y());
+  }
+  const Eigen::VectorXd q = kKb.parameters();
+  const cv::Matx33d K(q(0), 0, q(2), 0, q(1), q(3), 0, 0, 1);
+  for (auto _ : state) {
+    cv::fisheye::undistortPoints(distorted, undistorted, K, cv::Vec4d(q(4), q(5), q(6), q(7)));
+    benchmark::DoNotOptimize(undistorted.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+void projectOmnidirRadTan(benchmark::State& state) {
+  const Eigen::Matrix3Xd X = cloud();
+  cv::Mat object(1, kPoints, CV_64FC3);
+  for (int i = 0; i < kPoints; ++i) object.at<cv::Vec3d>(0, i) = cv::Vec3d(X(0, i), X(1, i), X(2, i));
+  cv::Mat image;
+  for (auto _ : state) {
+    cv::omnidir::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), kK, 1.0,
+                               cv::Vec4d(-0.2, 0.05, 1e-4, -1e-4));
+    benchmark::DoNotOptimize(image.data);
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
 }  // namespace
+
+BENCHMARK_CAPTURE(projectModel, kb, &kKb)->Name("project_kb_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(projectFisheye)->Name("project_kb_1e5/opencv_fisheye")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftModel, kb, &kKb)->Name("lift_kb_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(liftFisheye)->Name("lift_kb_1e5/opencv_fisheye_undistort")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(projectModel, mei, &kMei)->Name("project_mei_radtan_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(projectOmnidirRadTan)->Name("project_mei_radtan_1e5/opencv_omnidir")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftModel, mei, &kMei)->Name("lift_mei_radtan_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(projectModel, ds, &kDs)->Name("project_ds_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftModel, ds, &kDs)->Name("lift_ds_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(projectModel, eucm, &kEucm)->Name("project_eucm_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftModel, eucm, &kEucm)->Name("lift_eucm_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(projectModel, unified, &kMei)->Name("project_1e5/uvs_interface_mei_radtan")->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(projectUvs)->Name("project_1e5/uvs")->Unit(benchmark::kMicrosecond);
 BENCHMARK(projectUvsPerPoint)->Name("project_1e5/uvs_per_point")->Unit(benchmark::kMicrosecond);

@@ -59,9 +59,10 @@ struct KannalaBrandtEquations {
   Eigen::Vector4d k;
   double theta_max;
   bool inDomain(const Eigen::Vector3d& X) const {
-    const double r = std::hypot(X.x(), X.y());
+    const double r2 = X.x() * X.x() + X.y() * X.y(), n2 = r2 + X.z() * X.z();
     // Straight behind (r = 0, z < 0) the image is a circle, not a point: outside.
-    return X.norm() > 0 && !(r <= 1e-15 * X.norm() && X.z() < 0) && std::atan2(r, X.z()) <= theta_max;
+    if (!(n2 > 0) || (r2 <= 1e-30 * n2 && X.z() < 0)) return false;
+    return theta_max >= kPi || std::atan2(std::sqrt(r2), X.z()) <= theta_max;
   }
   template <typename T>
   void operator()(const T& x, const T& y, const T& z, T& u, T& v) const {
@@ -135,9 +136,13 @@ bool CentralCamera::lift(const Vector2& p, Vector3& s, Matrix32* d_s_d_p) const 
   b.normalize();
   // The bearing must project back onto the pixel: a lift outside the projection's domain, or across a fold
   // of the model, is not a ray the camera sees there.
+  if (!d_s_d_p && liftChecksItself()) {
+    s = b;
+    return true;
+  }
   Vector2 q;
   Matrix23 J;
-  if (!project(b, q, &J) || !((q - p).norm() <= 1e-6 * (1 + p.norm()))) return false;
+  if (!project(b, q, d_s_d_p ? &J : nullptr) || !((q - p).norm() <= 1e-6 * (1 + p.norm()))) return false;
   if (d_s_d_p) {
     const Matrix32 B = common::tangentBasis(b);
     const Eigen::Matrix2d A = J * B;  // d p / d (tangent coordinates)

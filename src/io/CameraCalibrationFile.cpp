@@ -333,7 +333,7 @@ camera::DistortedCamera readCameraCalibration(const std::filesystem::path& file,
                                               int fallback_width, int fallback_height) {
   const auto cam = readCentralCamera(file, camera, fallback_width, fallback_height);
   if (const auto* u = dynamic_cast<const camera::UnifiedRadTanCamera*>(cam.get())) return u->distorted();
-  fail(file, "a " + cam->model() + " camera: this loop takes the unified model (with radtan distortion) only");
+  fail(file, "the camera model is " + cam->model() + ": this loop takes the unified model (with radtan distortion) only");
 }
 
 }  // namespace uvs::io

@@ -306,7 +306,7 @@ TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
        "homography study"},
       {"texture.yaml", "measurement: {source: images, texture: nowhere.png}",
        "texture.yaml: measurement.texture: no such image file: nowhere.png"},
-      {"model.yaml", "camera: {calibration: cam.yaml}", "cam.yaml: cam0.camera_model: \"eucm\" is not supported"},
+      {"model.yaml", "camera: {calibration: cam.yaml}", "cam.yaml: the camera model is eucm: this loop takes the unified model"},
       {"tag.yaml", "measurement: {source: images, detector: apriltag}",
        "tag.yaml: measurement.detector: apriltag needs a planar target"},
       {"source.yaml", "measurement: {source: camera}", "source.yaml: measurement.source: must be one of geometric, images"},

@@ -154,7 +154,7 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message(dir / "camchain.yaml", "cam1").find("a double-sphere camera: this loop takes the unified model"), std::string::npos);
+  EXPECT_NE(message(dir / "camchain.yaml", "cam1").find("the camera model is double-sphere: this loop takes the unified model"), std::string::npos);
   EXPECT_NE(message(dir / "camchain.yaml", "cam7").find("cam7: no such camera"), std::string::npos);
   EXPECT_NE(message(dir / "missing.yaml", "cam0").find("cannot open"), std::string::npos);
   {

@@ -152,7 +152,7 @@ TEST(CameraFiles, KannalaBrandtInEveryFormatProjectsAsOpenCvFisheye) {
     io::readCameraCalibration(kalibr);
     ADD_FAILURE() << "read";
   } catch (const common::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("a kannala-brandt camera"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the camera model is kannala-brandt"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
 }

@@ -72,6 +72,9 @@ class CentralCamera {
   CentralCamera(int width, int height);
   /// The bearing alone (the lift without its Jacobian).
   virtual bool liftBearing(const Vector2& p, Vector3& s) const = 0;
+  /// True when liftBearing itself guarantees that its bearing projects back onto the pixel (an iterative
+  /// inversion that checks its residual); else lift checks it by projecting.
+  virtual bool liftChecksItself() const { return false; }
 
  private:
   int width_, height_;
@@ -91,6 +94,7 @@ class UnifiedRadTanCamera final : public CentralCamera {
 
  private:
   bool liftBearing(const Vector2& p, Vector3& s) const override;
+  bool liftChecksItself() const override { return true; }
   DistortedCamera camera_;
 };
 
@@ -108,6 +112,7 @@ class KannalaBrandtCamera final : public CentralCamera {
 
  private:
   bool liftBearing(const Vector2& p, Vector3& s) const override;
+  bool liftChecksItself() const override { return true; }
   double fx_, fy_, cx_, cy_;
   Eigen::Vector4d k_;
   double theta_max_ = 0, theta_d_max_ = 0;
