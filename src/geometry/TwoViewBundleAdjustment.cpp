@@ -215,30 +215,27 @@ Eigen::MatrixXd denseJacobian(ceres::Problem& problem, const ceres::Problem::Eva
 
 common::Result<BearingObservations> bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
                                                        const Eigen::Matrix2Xd& p1, double sigma_px) {
+  return bearingsFromPixels(camera::UnifiedRadTanCamera(camera::DistortedCamera(camera)), p0, p1, sigma_px);
+}
+
+common::Result<BearingObservations> bearingsFromPixels(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
+                                                       const Eigen::Matrix2Xd& p1, double sigma_px) {
   if (p1.cols() != p0.cols()) throw std::invalid_argument("bearingsFromPixels: the views have different point counts");
   if (!(sigma_px > 0)) throw std::invalid_argument("bearingsFromPixels: sigma_px must be > 0");
   const Eigen::Index n = p0.cols();
   BearingObservations obs;
   obs.s0.resize(3, n);
   obs.s1.resize(3, n);
-  obs.W0.clear();
-  obs.W1.clear();
   for (int view = 0; view < 2; ++view) {
     const Eigen::Matrix2Xd& p = view == 0 ? p0 : p1;
     for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Vector3d s, sp, sm;
+      Eigen::Vector3d s;
       Matrix32 J;
-      bool ok = camera.lift(p.col(i), s);
-      for (int k = 0; ok && k < 2; ++k) {
-        const double h = 1e-3;
-        const Eigen::Vector2d dp = Eigen::Vector2d::Unit(k) * h;
-        ok = camera.lift(p.col(i) + dp, sp) && camera.lift(p.col(i) - dp, sm);
-        J.col(k) = (sp - sm) / (2 * h);
-      }
-      if (!ok)
+      const Eigen::Vector2d q = p.col(i);
+      if (!camera.lift(q, s, &J))
         return common::Status::failure(common::StatusCode::outside_domain,
-                                       "point " + std::to_string(i + 1) +
-                                           " cannot be lifted (at the edge of the model's domain)");
+                                       "point " + std::to_string(i + 1) + " cannot be lifted (outside the " +
+                                           camera.model() + " model's domain)");
       const Eigen::Matrix2d A = common::tangentBasis(s).transpose() * J;  // d r / d p
       (view == 0 ? obs.s0 : obs.s1).col(i) = s;
       (view == 0 ? obs.W0 : obs.W1).push_back(A.inverse() / sigma_px);

@@ -167,3 +167,59 @@ TEST(ModelBundle, BadInputIsRejected) {
 }
 
 }  // namespace
+
+namespace {
+
+// The two-view bundle adjustments on cameras of other models: the TUM VI fisheye in Kannala-Brandt and in
+// the Double Sphere, the board seen from the same two poses; the
+// bearings lifted by each model (its analytic Jacobian in the weights): exact without noise, and the
+// model adjustment's NEES near 12 under noise.
+TEST(ModelBundle, WorksOnKannalaBrandtAndDoubleSphereCameras) {
+  using uvs::camera::CentralCamera;
+  const uvs::camera::KannalaBrandtCamera kb(190.97847715128717, 190.9733070521226, 254.93170605935475,
+                                            256.8974428996504,
+                                            Eigen::Vector4d(0.0034823894022493434, 0.0007150348452162257,
+                                                            -0.0020532361418706202, 0.00020293673591811182),
+                                            512, 512);
+  const uvs::camera::DoubleSphereCamera ds(158.28600034966977, 158.2743455478755, 254.96116578191653,
+                                           256.8894218032305, -0.17213086034353243, 0.5931177593944744, 512, 512);
+  const BoardScene sc;  // its geometry; the pixels are the other cameras'
+  for (const CentralCamera* cam : {static_cast<const CentralCamera*>(&kb), static_cast<const CentralCamera*>(&ds)}) {
+    Eigen::Matrix2Xd p0(2, 12), p1(2, 12);
+    for (int i = 0; i < 12; ++i) {
+      const Eigen::Vector3d b = sc.Ro * sc.model.col(i) + sc.to;
+      Eigen::Vector2d a, c;
+      ASSERT_TRUE(cam->project(b, a) && cam->project(sc.R.transpose() * (b - sc.t), c));
+      p0.col(i) = a;
+      p1.col(i) = c;
+    }
+    const auto obs = bearingsFromPixels(*cam, p0, p1, 0.5);
+    ASSERT_TRUE(obs) << obs.status().message;
+    const ModelTwoViewResult exact = refineTwoViewWithModel(*obs, sc.model, rot(3, Eigen::Vector3d(1, 0, 1)) * sc.Ro,
+                                                            sc.to * 1.05, sc.R, sc.t * 0.95);
+    ASSERT_TRUE(exact.ok()) << cam->model() << ": " << exact.status.message;
+    EXPECT_LT(sc.errorOf(exact).norm(), 1e-8) << cam->model();
+    std::mt19937_64 g(41);
+    std::normal_distribution<double> noise(0.0, 0.5);
+    double nees = 0;
+    int runs = 0;
+    for (int k = 0; k < 200; ++k) {
+      Eigen::Matrix2Xd q0 = p0, q1 = p1;
+      for (Eigen::Index i = 0; i < q0.size(); ++i) q0.data()[i] += noise(g), q1.data()[i] += noise(g);
+      const auto o = bearingsFromPixels(*cam, q0, q1, 0.5);
+      ASSERT_TRUE(o);
+      const ModelTwoViewResult r = refineTwoViewWithModel(*o, sc.model, sc.Ro, sc.to, sc.R, sc.t);
+      if (!r.ok() || !r.covariance_ok) continue;
+      const Eigen::Matrix<double, 12, 1> e = sc.errorOf(r);
+      nees += e.dot(r.covariance.ldlt().solve(e));
+      ++runs;
+    }
+    ASSERT_GT(runs, 195);
+    nees /= runs;
+    RecordProperty(cam->model() + ": mean NEES of the 12 dofs (12 expected)", std::to_string(nees));
+    EXPECT_GT(nees, 12 * 0.8) << cam->model();
+    EXPECT_LT(nees, 12 * 1.25) << cam->model();
+  }
+}
+
+}  // namespace

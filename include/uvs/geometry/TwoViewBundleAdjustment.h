@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/common/TangentBasis.h"
 #include "uvs/geometry/TwoView.h"
@@ -35,10 +36,16 @@ struct BearingObservations {
 };
 
 /// Bearings of pixels seen by two views of one camera model, each tangent residual's square-root information
-/// from isotropic pixel noise of standard deviation sigma_px carried through the lifting (its Jacobian by
-/// central differences): W = (Bᵀ ds/dp)⁻¹ / sigma. A failed result (outside_domain) names a pixel the model
+/// from isotropic pixel noise of standard deviation sigma_px carried through the lifting (its analytic
+/// Jacobian, CentralCamera::lift): W = (Bᵀ ds/dp)⁻¹ / sigma. A failed result (outside_domain) names a pixel the model
 /// cannot lift. \throws std::invalid_argument for sizes that disagree or sigma_px <= 0.
 common::Result<BearingObservations> bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
+                                                       const Eigen::Matrix2Xd& p1, double sigma_px);
+
+/// The same for any central camera (Kannala-Brandt, Double Sphere, EUCM, unified with distortion), the
+/// lifting Jacobian the model's own (analytic, CentralCamera::lift): the two-view bundle adjustment, its
+/// covariance and the model adjustment then work on every model.
+common::Result<BearingObservations> bearingsFromPixels(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
                                                        const Eigen::Matrix2Xd& p1, double sigma_px);
 
 struct TwoViewBundleOptions {
