@@ -288,7 +288,9 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   const ceres::Solver::Options so = solverOptions(options.max_iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &p.problem, &summary);
-  if (!summary.IsSolutionUsable()) {
+  // Usable is not enough: a solve stopped by the iteration limit has not reached the minimum its
+  // covariance would describe.
+  if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE) {
     res.status = common::Status::failure(common::StatusCode::not_converged,
                                          "the bundle adjustment failed: " + summary.message);
     return res;
@@ -473,7 +475,6 @@ ModelTwoViewResult refineTwoViewWithModel(const BearingObservations& obs, const 
   so.linear_solver_type = ceres::DENSE_QR;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &p.problem, &summary);
-  // Usable is not enough: a solve stopped by the iteration limit has not reached the minimum.
   if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE) {
     res.status = common::Status::failure(common::StatusCode::not_converged,
                                          "the model bundle adjustment failed: " + summary.message);
