@@ -82,11 +82,14 @@ struct KannalaBrandtEquations {
   }
 };
 
+// The half-aperture coefficient of the DS and EUCM projectable cones (Usenko et al., eq. 44).
+double coneW(double alpha) { return alpha > 0.5 ? (1 - alpha) / alpha : alpha / (1 - alpha); }
+
 struct DoubleSphereEquations {
   double fx, fy, cx, cy, xi, alpha;
   // The cone z > −w2 d1 (Usenko et al., eq. 43-45).
   double w2() const {
-    const double w1 = alpha > 0.5 ? (1 - alpha) / alpha : alpha / (1 - alpha);
+    const double w1 = coneW(alpha);
     return (w1 + xi) / std::sqrt(2 * w1 * xi + xi * xi + 1);
   }
   bool inDomain(const Eigen::Vector3d& X) const { return X.norm() > 0 && X.z() > -w2() * X.norm(); }
@@ -104,7 +107,7 @@ struct DoubleSphereEquations {
 
 struct EucmEquations {
   double fx, fy, cx, cy, alpha, beta;
-  double w() const { return alpha > 0.5 ? (1 - alpha) / alpha : alpha / (1 - alpha); }
+  double w() const { return coneW(alpha); }
   bool inDomain(const Eigen::Vector3d& X) const {
     const double rho = std::sqrt(beta * (X.x() * X.x() + X.y() * X.y()) + X.z() * X.z());
     return X.norm() > 0 && X.z() > -w() * rho;

@@ -200,6 +200,19 @@ double cost(ceres::Problem& problem) {
   return c;
 }
 
+// The covariance from a Gauss-Newton information matrix H (symmetrised), when it is well conditioned
+// (smallest eigenvalue above 1e-12 of the largest); false (covariance untouched) otherwise.
+template <int N>
+bool invertInformation(const Eigen::Matrix<double, N, N>& H, Eigen::Matrix<double, N, N>& covariance) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(0.5 * (H + H.transpose()));
+  const auto& ev = eig.eigenvalues();
+  if (!(ev(0) > 1e-12 * ev(N - 1) && ev(0) > 0)) return false;
+  const Eigen::Matrix<double, N, N> c = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  if (!c.allFinite()) return false;
+  covariance = c;
+  return true;
+}
+
 // The problem's Jacobian at its current parameters, dense, over eo's parameter blocks in their order.
 Eigen::MatrixXd denseJacobian(ceres::Problem& problem, const ceres::Problem::EvaluateOptions& eo) {
   ceres::CRSMatrix crs;
@@ -330,12 +343,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) return res;  // a point not determined
     S -= Hpb * ldlt.solve(Hpb.transpose());
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(0.5 * (S + S.transpose()));
-  const auto& ev = eig.eigenvalues();
-  if (ev(0) > 1e-12 * ev(4) && ev(0) > 0) {
-    res.covariance = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-    res.covariance_ok = res.covariance.allFinite();
-  }
+  res.covariance_ok = invertInformation(S, res.covariance);
   res.d_basis = common::tangentBasis(d);
   return res;
 }
@@ -516,12 +524,7 @@ ModelTwoViewResult refineTwoViewWithModel(const BearingObservations& obs, const 
   eo.parameter_blocks = {q.po, q.p1};
   const Eigen::MatrixXd J = denseJacobian(q.problem, eo);
   const Eigen::Matrix<double, 12, 12> H = J.transpose() * J;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig(0.5 * (H + H.transpose()));
-  const auto& ev = eig.eigenvalues();
-  if (ev(0) > 1e-12 * ev(11) && ev(0) > 0) {
-    res.covariance = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-    res.covariance_ok = res.covariance.allFinite();
-  }
+  res.covariance_ok = invertInformation(H, res.covariance);
   return res;
 }
 

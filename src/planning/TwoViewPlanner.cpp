@@ -626,13 +626,11 @@ std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoVie
     const auto& m = e.rival_minima[k];
     if (m.covariance_ok) continue;
     SceneHypothesis hr;
-    hr.points = m.points * scale;
+    // Each rival at its own scale (a known object's size over its own points: the model fit's |t|).
+    const double rival_scale = e.scale_source.kind == ScaleSource::Kind::known_object ? scaleFrom(e.scale_source, m.points) : scale;
+    hr.points = m.points * rival_scale;
     hr.R_goal = m.R;
-    hr.d_goal = m.d * scale;
-    if (e.model) {  // metric already
-      hr.points = e.model_rivals[k].pointsInView0(e.scale_source.object_points);
-      hr.d_goal = e.model_rivals[k].t;
-    }
+    hr.d_goal = m.d * rival_scale;
     hr.label = "rival minimum " + std::to_string(k + 1);
     hyps.push_back(hr);
   }
