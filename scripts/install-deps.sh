@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmgl-dev
   doxygen
+  slurm-wlm munge parallel  # the cluster job scripts (examples/slurm) and their test, scripts/test-slurm.sh
 )
 
 missing=()

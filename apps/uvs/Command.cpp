@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 
+#include "Progress.h"
 #include "uvs/common/Error.h"
 
 namespace uvs::app {
@@ -24,11 +25,19 @@ void Command::setup(CLI::App& cmd) {
   if (spec_.dump_scenario)
     cmd.add_flag("--dump-scenario", options_.dump_scenario, "Print the resolved scenario as JSON and exit");
   cmd.add_flag("--quiet,-q", options_.quiet, "Print nothing on success");
+  cmd.add_option("--progress-every", options_.progress_every_s,
+                 "Seconds between progress lines on stderr when it is not a terminal (a job's log); 0: none. On a "
+                 "terminal one line is rewritten in place")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
   addOptions(cmd);
 }
 
 int Command::execute() {
   try {
+    if (!spec_.loop_progress) return run();
+    ProgressPrinter printer("uvs " + name(), options_.quiet, options_.progress_every_s);
+    const common::ScopedProgressSink watch(printer.loopSink());
     return run();
   } catch (const common::Declined& e) {
     std::cerr << "uvs " << name() << ": declined before moving: " << e.what() << '\n';

@@ -29,6 +29,7 @@ struct CommandSpec {
   bool scenario_file = true;      ///< takes a scenario file and --seed (not a merge of run folders)
   bool seeded = true;             ///< with scenario_file: takes --seed (false: nothing is drawn)
   bool run_folder = true;         ///< writes a run folder (takes --out)
+  bool loop_progress = true;      ///< shows the progress of its closed loops (a study shows its trials')
 };
 
 /// The options every subcommand has.
@@ -38,6 +39,7 @@ struct CommonOptions {
   std::optional<std::uint64_t> seed;
   bool dump_scenario = false;
   bool quiet = false;
+  double progress_every_s = 30;  ///< plain progress lines on a non-terminal stderr, every so many seconds
   /// The name of the scenario in messages: the file, or "default scenario".
   std::string source() const { return scenario.empty() ? "default scenario" : scenario; }
 };

@@ -1,12 +1,24 @@
 #include "StudyCommand.h"
 
+#include "Progress.h"
+
 #include <unistd.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <memory>
 
 namespace uvs::app {
 
-StudyCommand::StudyCommand(CommandSpec spec, int default_trials) : Command(std::move(spec)) {
+namespace {
+CommandSpec withoutLoopProgress(CommandSpec spec) {
+  spec.loop_progress = false;  // the trials' progress instead
+  return spec;
+}
+}  // namespace
+
+StudyCommand::StudyCommand(CommandSpec spec, int default_trials) : Command(withoutLoopProgress(std::move(spec))) {
   plan_.trials = default_trials;
 }
 
@@ -14,23 +26,38 @@ void StudyCommand::addOptions(CLI::App& cmd) {
   cmd.add_option("--trials", plan_.trials, "Number of drawn trials")->capture_default_str();
   cmd.add_option("--jobs", plan_.jobs, "Worker threads (0: every core)")->capture_default_str();
   cmd.add_option("--shard", shard_, "Run every K-th trial from the I-th (I/K, 0 <= I < K) for a cluster; join "
-                                    "the shards with `uvs study merge`");
+                                    "the shards with `uvs study merge`. A shard run again in its --out folder "
+                                    "resumes after the trials it had finished");
   addStudyOptions(cmd);
 }
 
 study::StudyPlan StudyCommand::plan(std::uint64_t seed) const {
   study::StudyPlan p = plan_;
   p.seed = seed;
+  p.folder = options().out;
   if (!shard_.empty()) p.parseShard(shard_);
   p.validate();
   return p;
 }
 
-std::function<void(int, int)> StudyCommand::progress() const {
-  if (options().quiet || !isatty(fileno(stderr))) return {};
-  return [](int done, int total) {
-    std::fprintf(stderr, "\r%d/%d trials", done, total);
-    if (done == total) std::fprintf(stderr, "\n");
+study::ProgressFn StudyCommand::progress() const {
+  auto printer = std::make_shared<ProgressPrinter>("uvs " + name(), options().quiet, options().progress_every_s);
+  if (!printer->active()) return {};
+  auto first = std::make_shared<int>(-1);
+  const std::string folder = options().out;
+  return [printer, first, folder](const study::Progress& p) {
+    if (*first < 0) {
+      *first = p.done;
+      if (p.resumed > 0)
+        printer->note("resuming " + folder + ": " + std::to_string(p.resumed) + " of " + std::to_string(p.total) +
+                      " trials already done (" + study::kJournalFile + ")");
+      return;
+    }
+    const double elapsed = printer->elapsedSeconds(), rate = elapsed > 0 ? (p.done - *first) / elapsed : 0.0;
+    char line[160];
+    std::snprintf(line, sizeof line, "%d/%d trials, %.2f trials/s, %s left", p.done, p.total, rate,
+                  p.done == p.total ? "0 s" : durationText(rate > 0 ? (p.total - p.done) / rate : NAN).c_str());
+    printer->show(line, p.done == p.total);
   };
 }
 

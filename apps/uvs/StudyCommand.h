@@ -21,8 +21,10 @@ class StudyCommand : public Command {
   virtual void addStudyOptions(CLI::App& /*cmd*/) {}
   /// The validated plan of this process, with the study's seed. \throws InputError naming the option.
   study::StudyPlan plan(std::uint64_t seed) const;
-  /// A progress line on stderr when it is a terminal (and not --quiet).
-  std::function<void(int, int)> progress() const;
+  /// Progress on stderr (not with --quiet): one line rewritten in place on a terminal (trials done, rate,
+  /// time left), a plain line every --progress-every seconds otherwise (a cluster job's log); the trials a
+  /// resumed shard found done are said first.
+  study::ProgressFn progress() const;
   /// Writes the run folder and prints the summary (per variant when the study has variants).
   void finish(const study::StudyTable& table) const;
 

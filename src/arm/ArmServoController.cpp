@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "uvs/common/Progress.h"
+
 namespace uvs::arm {
 
 PlannedGoalPath::PlannedGoalPath(const projective::ProjectiveModel& model, const Vector6& q0, const Vector6& q_goal,
@@ -141,6 +143,7 @@ ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServo
   Eigen::Matrix2Xd left, right;
   ArmPeriod period;
   for (int k = 0;; ++k) {
+    common::reportProgress("periods", k);
     period.k = k;
     period.t = k * dt;
     period.q = arm.joints();

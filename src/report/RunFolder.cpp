@@ -12,14 +12,12 @@ namespace uvs::report {
 
 namespace fs = std::filesystem;
 
-namespace {
-bool replaceable(const fs::path& p) {
+bool RunFolder::replaceable(const fs::path& p) {
   std::error_code ec;
   if (!fs::exists(p, ec)) return true;
   if (!fs::is_directory(p, ec)) return false;
-  return fs::is_empty(p, ec) || fs::exists(p / "summary.json", ec);
+  return fs::is_empty(p, ec) || fs::exists(p / "summary.json", ec) || fs::exists(p / "trials.partial.jsonl", ec);
 }
-}  // namespace
 
 RunFolder::RunFolder(fs::path target) : target_(std::move(target)) {
   if (target_.empty()) throw common::InputError("--out: the output folder name is empty");

@@ -4,7 +4,10 @@
 #include <visp3/robot/vpRobot.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+
+#include "uvs/common/Progress.h"
 
 namespace uvs::servo {
 
@@ -35,7 +38,10 @@ EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHand
   period.measurement = &measurement;
   vpColVector v_visp(6);
   common::Vector6d v;
+  const double periods_in_time = std::floor(limits.max_time_s / limits.dt) + 1;
+  const long bound = periods_in_time < limits.max_iterations ? static_cast<long>(periods_in_time) : limits.max_iterations;
   for (int k = 0;; ++k) {
+    common::reportProgress("periods", k, bound == std::numeric_limits<int>::max() ? 0 : bound + 1);
     period.k = k;
     period.t = k * limits.dt;
     period.command.setZero();

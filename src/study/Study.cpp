@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -52,29 +53,28 @@ std::vector<int> shardTrials(const StudyPlan& plan) {
   return t;
 }
 
-void forEachTrial(const StudyPlan& plan, const std::function<void(std::size_t, int, std::uint64_t)>& body,
-                  const std::function<void(int, int)>& progress) {
-  plan.validate();
-  const std::vector<int> trials = shardTrials(plan);
+namespace {
+
+// Runs body for the given slots of the plan's shard on its threads; after(slot) runs serialised after each.
+void runSlots(const StudyPlan& plan, const std::vector<int>& trials, const std::vector<std::size_t>& slots,
+              const TrialBody& body, const std::function<void(std::size_t)>& after) {
   const int cores = std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = std::max(1, std::min<int>(plan.jobs > 0 ? plan.jobs : cores, static_cast<int>(trials.size())));
+  const int jobs = std::max(1, std::min<int>(plan.jobs > 0 ? plan.jobs : cores, static_cast<int>(slots.size())));
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mutex;
   std::exception_ptr error;
-  int done = 0;
   auto work = [&]() {
-    for (std::size_t slot; !stop && (slot = next++) < trials.size();) {
+    for (std::size_t i; !stop && (i = next++) < slots.size();) {
+      const std::size_t slot = slots[i];
       try {
         body(slot, trials[slot], trialSeed(plan.seed, trials[slot]));
+        std::lock_guard<std::mutex> lock(mutex);
+        if (after) after(slot);  // a finished trial is journalled even when another has failed
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();
         stop = true;
-      }
-      if (progress) {
-        std::lock_guard<std::mutex> lock(mutex);
-        progress(++done, static_cast<int>(trials.size()));
       }
     }
   };
@@ -83,6 +83,21 @@ void forEachTrial(const StudyPlan& plan, const std::function<void(std::size_t, i
   work();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+void forEachTrial(const StudyPlan& plan, const TrialBody& body, const ProgressFn& progress) {
+  plan.validate();
+  const std::vector<int> trials = shardTrials(plan);
+  std::vector<std::size_t> slots(trials.size());
+  for (std::size_t i = 0; i < slots.size(); ++i) slots[i] = i;
+  Progress p{0, static_cast<int>(trials.size()), 0};
+  if (progress) progress(p);
+  runSlots(plan, trials, slots, body, [&](std::size_t) {
+    ++p.done;
+    if (progress) progress(p);
+  });
 }
 
 Rate wilson(int k, int n, double z) {
@@ -346,6 +361,185 @@ nlohmann::json summarise(const StudyTable& t) {
           {"study", t.metadata}};
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// What identifies a shard's journal: the study (experiment, its columns and variants, its metadata: scenario,
+// seed, trials, ...) and the shard.
+nlohmann::json journalHeader(const StudyPlan& plan, const StudyTable& t) {
+  nlohmann::json variants = nlohmann::json::array();
+  for (const auto& v : t.variants) variants.push_back(v.name);
+  return {{"uvs_study_journal", 1},
+          {"experiment", t.experiment},
+          {"shard", std::to_string(plan.shard_index) + "/" + std::to_string(plan.shard_count)},
+          {"variants", variants},
+          {"value_columns", t.value_columns},
+          {"metadata", t.metadata}};
+}
+
+std::string shortJson(const nlohmann::json& j) {
+  std::string s = j.dump();
+  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+// Why a journal's header is not this run's, naming the first thing that differs; empty if it is.
+std::string headerMismatch(const nlohmann::json& found, const nlohmann::json& want) {
+  for (const char* key : {"uvs_study_journal", "experiment", "shard", "variants", "value_columns"})
+    if (found.value(key, nlohmann::json()) != want.at(key))
+      return std::string("its ") + key + " differs (" + shortJson(found.value(key, nlohmann::json())) + ", this run " +
+             shortJson(want.at(key)) + ")";
+  const nlohmann::json fm = found.value("metadata", nlohmann::json::object());
+  for (const bool primitive : {true, false})  // the seed and trial count before the scenario, which holds the seed too
+    for (const auto& [key, value] : want.at("metadata").items()) {
+      if (value.is_primitive() != primitive) continue;
+      if (!fm.is_object() || !fm.contains(key)) return "it has no " + key;
+      if (fm.at(key) != value)
+        return "its " + key + " differs" +
+               (primitive ? " (" + shortJson(fm.at(key)) + ", this run " + shortJson(value) + ")" : "");
+    }
+  if (fm.size() != want.at("metadata").size()) return "its metadata differs";
+  return {};
+}
+
+nlohmann::json rowJson(const TrialRow& r) {
+  nlohmann::json values = nlohmann::json::array();
+  for (double v : r.values) values.push_back(number(v));  // text at 17 digits: exact, and nan/inf survive
+  return {{"seed", r.seed}, {"variant", r.variant}, {"outcome", toString(r.outcome)},
+          {"reason", r.reason}, {"message", r.message}, {"values", values}};
+}
+
+TrialRow rowFromJson(const nlohmann::json& j, int trial, const fs::path& file) {
+  TrialRow r;
+  r.trial = trial;
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.variant = j.at("variant").get<int>();
+  r.outcome = outcomeOf(j.at("outcome").get<std::string>(), file);
+  r.reason = j.at("reason").get<std::string>();
+  r.message = j.at("message").get<std::string>();
+  for (const auto& v : j.at("values")) r.values.push_back(std::strtod(v.get<std::string>().c_str(), nullptr));
+  return r;
+}
+
+// The journal of a shard: reads what an earlier run left, then appends each finished trial as one line.
+class Journal {
+ public:
+  Journal(const StudyPlan& plan, StudyTable& t, const std::vector<int>& trials, std::size_t per_trial)
+      : file_(plan.folder / kJournalFile) {
+    const nlohmann::json header = journalHeader(plan, t);
+    done_.assign(trials.size(), false);
+    std::error_code ec;
+    if (fs::exists(file_, ec)) {
+      resume(plan, t, trials, per_trial, header);
+    } else {
+      if (!report::RunFolder::replaceable(plan.folder))
+        throw common::InputError("--out " + plan.folder.string() +
+                                 ": exists and is not a uvs run folder (no summary.json); refusing to write into it");
+      fs::create_directories(plan.folder, ec);
+      if (ec) throw common::InputError("--out " + plan.folder.string() + ": cannot be created: " + ec.message());
+      out_.open(file_, std::ios::binary | std::ios::trunc);
+      out_ << header.dump() << "\n" << std::flush;
+    }
+    if (!out_) throw common::InputError(file_.string() + ": cannot be written");
+  }
+
+  const std::vector<bool>& done() const { return done_; }
+
+  void append(const StudyTable& t, std::size_t slot, int trial, std::size_t per_trial) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (std::size_t v = 0; v < per_trial; ++v) rows.push_back(rowJson(t.rows[per_trial * slot + v]));
+    out_ << nlohmann::json{{"trial", trial}, {"rows", rows}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+         << "\n" << std::flush;  // one whole line per trial: a kill leaves at most a torn last line
+    if (!out_) throw std::runtime_error(file_.string() + ": write failed");
+  }
+
+ private:
+  void resume(const StudyPlan& plan, StudyTable& t, const std::vector<int>& trials, std::size_t per_trial,
+              const nlohmann::json& header) {
+    const std::string where = plan.folder.string();
+    std::ifstream in(file_, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t pos = 0, good_end = 0;
+    int line_no = 0;
+    while (pos < text.size()) {
+      const std::size_t eol = text.find('\n', pos);
+      if (eol == std::string::npos) break;  // a torn last line, from a kill mid-write: dropped below
+      ++line_no;
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(text.begin() + static_cast<std::ptrdiff_t>(pos), text.begin() + static_cast<std::ptrdiff_t>(eol));
+      } catch (const nlohmann::json::exception& e) {
+        throw common::InputError(file_.string() + ": line " + std::to_string(line_no) + " is not JSON (" + e.what() +
+                                 "); remove the folder to start the shard again");
+      }
+      pos = eol + 1;
+      if (line_no == 1) {
+        const std::string why = j.is_object() ? headerMismatch(j, header) : "it is not a study journal";
+        if (!why.empty())
+          throw common::InputError("--out " + where + ": holds an unfinished shard of another study (" + why +
+                                   "); remove it or choose another --out");
+        good_end = pos;
+        continue;
+      }
+      try {
+        const int trial = j.at("trial").get<int>();
+        const auto it = std::lower_bound(trials.begin(), trials.end(), trial);
+        if (it == trials.end() || *it != trial) throw common::InputError("trial " + std::to_string(trial) + " is not of this shard");
+        const std::size_t slot = static_cast<std::size_t>(it - trials.begin());
+        const auto& rows = j.at("rows");
+        if (rows.size() != per_trial) throw common::InputError(std::to_string(rows.size()) + " rows, not " + std::to_string(per_trial));
+        for (std::size_t v = 0; v < per_trial; ++v) {
+          TrialRow r = rowFromJson(rows[v], trial, file_);
+          if (r.values.size() != t.value_columns.size() || r.variant != static_cast<int>(v))
+            throw common::InputError("a row does not fit the study's columns");
+          t.rows[per_trial * slot + v] = std::move(r);
+        }
+        done_[slot] = true;
+      } catch (const std::exception& e) {
+        throw common::InputError(file_.string() + ": line " + std::to_string(line_no) + ": " + e.what() +
+                                 "; remove the folder to start the shard again");
+      }
+      good_end = pos;
+    }
+    if (line_no == 0) {  // killed before the header was whole: start afresh
+      out_.open(file_, std::ios::binary | std::ios::trunc);
+      out_ << header.dump() << "\n" << std::flush;
+      return;
+    }
+    std::error_code ec;
+    fs::resize_file(file_, good_end, ec);  // drop a torn last line
+    if (ec) throw common::InputError(file_.string() + ": cannot be truncated: " + ec.message());
+    out_.open(file_, std::ios::binary | std::ios::app);
+  }
+
+  fs::path file_;
+  std::ofstream out_;
+  std::vector<bool> done_;
+};
+
+}  // namespace
+
+void runTrials(const StudyPlan& plan, StudyTable& table, const TrialBody& body, const ProgressFn& progress) {
+  plan.validate();
+  const std::vector<int> trials = shardTrials(plan);
+  if (trials.empty() || table.rows.empty() || table.rows.size() % trials.size() != 0)
+    throw std::logic_error("runTrials: table.rows must hold R rows for each of the shard's trials");
+  const std::size_t per_trial = table.rows.size() / trials.size();
+  std::optional<Journal> journal;
+  if (!plan.folder.empty()) journal.emplace(plan, table, trials, per_trial);
+  std::vector<std::size_t> slots;
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    if (!journal || !journal->done()[i]) slots.push_back(i);
+  Progress p{static_cast<int>(trials.size() - slots.size()), static_cast<int>(trials.size()), 0};
+  p.resumed = p.done;
+  if (progress) progress(p);
+  runSlots(plan, trials, slots, body, [&](std::size_t slot) {
+    if (journal) journal->append(table, slot, trials[slot], per_trial);
+    ++p.done;
+    if (progress) progress(p);
+  });
+}
+
 void writeStudyFolder(const std::filesystem::path& out, const StudyTable& t) {
   report::RunFolder folder(out);
   folder.writeJson("summary.json", summarise(t));
@@ -378,6 +572,10 @@ std::vector<Variant> variantsOf(const nlohmann::json& meta) {
 }
 
 nlohmann::json readStudyJson(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir / kJournalFile, ec))
+    throw common::InputError(dir.string() + ": is an unfinished shard (" + kJournalFile +
+                             "); run the shard again to finish it");
   std::ifstream in(dir / "study.json");
   if (!in) throw common::InputError((dir / "study.json").string() + ": missing (not a study run folder)");
   try {

@@ -548,6 +548,56 @@ TEST_F(App, PlanStudyIsTheSameOnAnyThreadsAndItsShardsMergeIntoOneRun) {
   EXPECT_NE(twice.err.find("trial 0 is in two shards"), std::string::npos) << twice.err;
 }
 
+// A shard killed (SIGKILL, as a scheduler's preemption) after some trials and run again in its folder resumes
+// from its journal and gives the outputs of an uninterrupted shard byte for byte; progress goes to a log
+// file in plain lines, and --quiet is silent.
+TEST_F(App, AKilledShardRunAgainResumesToTheOutputsOfAnUninterruptedOne) {
+  const std::string study = "plan study --trials 80 --shard 1/2 --jobs 1 ";
+  ASSERT_EQ(run(study + "--out whole -q").code, 0);
+  const std::string kill = "cd '" + dir_.string() + "' && ('" + UVS_EXE + "' " + study +
+                           "--out k >/dev/null 2>&1 & p=$!; for i in $(seq 2000); do "
+                           "n=$(cat k/trials.partial.jsonl 2>/dev/null | wc -l); [ \"$n\" -ge 4 ] && break; sleep 0.02; "
+                           "done; kill -9 $p; wait $p; true) 2>/dev/null";
+  ASSERT_EQ(std::system(kill.c_str()), 0);
+  ASSERT_TRUE(fs::exists(dir_ / "k" / "trials.partial.jsonl"));
+  ASSERT_FALSE(fs::exists(dir_ / "k" / "summary.json")) << "the shard finished before it was killed";
+  const Result unfinished = run("study merge k --out m");
+  EXPECT_EQ(unfinished.code, 2);
+  EXPECT_NE(unfinished.err.find("is an unfinished shard"), std::string::npos) << unfinished.err;
+  const Result again = run(study + "--out k --progress-every 0.000001");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("resuming k: "), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("40/40 trials"), std::string::npos) << again.err;  // a plain line, not rewritten
+  EXPECT_EQ(again.err.find('\r'), std::string::npos);
+  for (const char* f : {"trials.csv", "failures.csv", "summary.json", "study.json"})
+    EXPECT_EQ(fileText(dir_ / "k" / f), fileText(dir_ / "whole" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir_ / "k" / "trials.partial.jsonl"));
+  // Another seed in the killed shard's folder is refused by name, and --quiet prints nothing.
+  ASSERT_EQ(std::system(kill.c_str()), 0);
+  const Result other = run(study + "--out k --seed 9");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("holds an unfinished shard of another study (its seed differs"), std::string::npos) << other.err;
+  const Result quiet = run(study + "--out k -q --progress-every 0.000001");
+  EXPECT_EQ(quiet.code, 0);
+  EXPECT_EQ(quiet.err, "");
+  EXPECT_EQ(quiet.out, "");
+}
+
+// A single run's closed loops report their periods: plain lines in a log, none with --quiet.
+TEST_F(App, ALoopReportsItsPeriodsInALogAndNothingWhenQuiet) {
+  const Result logged = run("ibvs --out i --progress-every 0.000001");
+  ASSERT_EQ(logged.code, 0) << logged.err;
+  EXPECT_NE(logged.err.find("uvs ibvs: loop 1: 100 periods of at most "), std::string::npos) << logged.err.substr(0, 300);
+  EXPECT_EQ(logged.err.find('\r'), std::string::npos);
+  const Result quiet = run("ibvs --out i -q --progress-every 0.000001");
+  EXPECT_EQ(quiet.code, 0);
+  EXPECT_EQ(quiet.err, "");
+  const Result bad = run("ibvs --out j --progress-every -1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--progress-every"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "j"));
+}
+
 TEST_F(App, HomographyStudyRunsEveryModeAtEveryNoiseLevelAndMergesItsShards) {
   write("h.yaml", "study: {noise_levels_px: [0, 0.5]}\n");
   ASSERT_EQ(run("homography study h.yaml --trials 6 --jobs 2 --out one -q").code, 0);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -113,6 +114,90 @@ TEST(Study, VariantsAreSummarisedApartAndTheirShardsMergeIntoOneRun) {
   EXPECT_TRUE(fs::exists(dir / "merged" / "study.png"));
   EXPECT_THROW(mergeStudyFolders({dir / "s0", dir / "s0"}), uvs::common::InputError);   // trials twice
   EXPECT_THROW(mergeStudyFolders({dir / "s0", dir / "nowhere"}), uvs::common::InputError);
+  fs::remove_all(dir);
+}
+
+// The table() study run by runTrials: body computes each trial's rows from its seed alone, counting its calls;
+// `stop_after` > 0 throws (a kill) once that many trials have run in this call.
+StudyTable runToy(const StudyPlan& plan, std::atomic<int>& calls, int stop_after = 0) {
+  StudyTable t = table(plan);
+  const StudyTable expected = t;
+  std::fill(t.rows.begin(), t.rows.end(), TrialRow{});
+  runTrials(plan, t, [&](std::size_t slot, int trial, std::uint64_t seed) {
+    if (stop_after > 0 && calls >= stop_after) throw std::runtime_error("killed");
+    ++calls;
+    EXPECT_EQ(seed, trialSeed(plan.seed, trial));
+    for (int v = 0; v < 2; ++v) t.rows[2 * slot + v] = expected.rows[2 * slot + v];
+    t.rows[2 * slot].values[1] = std::sqrt(2.0) * trial;  // a value that only exact text survives
+  });
+  return t;
+}
+
+TEST(Study, AShardStoppedMidwayResumesFromItsJournalToTheSameOutputs) {
+  const fs::path dir = fs::temp_directory_path() / ("uvs_test_resume-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  StudyPlan plan;
+  plan.trials = 40;
+  plan.jobs = 2;
+  plan.parseShard("1/2");
+  std::atomic<int> calls{0};
+  plan.folder = dir / "whole";
+  writeStudyFolder(plan.folder, runToy(plan, calls));
+  EXPECT_EQ(calls, 20);
+  EXPECT_FALSE(fs::exists(plan.folder / kJournalFile));  // removed with the run folder's commit
+
+  // Stopped after 7 trials: the journal holds them (and the thread in flight's, if it finished).
+  plan.folder = dir / "resumed";
+  calls = 0;
+  EXPECT_THROW(runToy(plan, calls, 7), std::runtime_error);
+  ASSERT_TRUE(fs::exists(plan.folder / kJournalFile));
+  EXPECT_THROW(mergeStudyFolders({plan.folder}), uvs::common::InputError);  // unfinished
+  { std::ofstream(plan.folder / kJournalFile, std::ios::app) << "{\"trial\": 3, \"ro"; }  // a torn last line
+  const int first = calls;
+  calls = 0;
+  std::vector<Progress> seen;
+  StudyTable t = table(plan);
+  const StudyTable expected = t;
+  runTrials(plan, t, [&](std::size_t slot, int trial, std::uint64_t) {
+    ++calls;
+    for (int v = 0; v < 2; ++v) t.rows[2 * slot + v] = expected.rows[2 * slot + v];
+    t.rows[2 * slot].values[1] = std::sqrt(2.0) * trial;
+  }, [&](const Progress& p) { seen.push_back(p); });
+  EXPECT_GE(first, 7);
+  EXPECT_EQ(first + calls, 20);  // no trial ran twice
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front().resumed, first);
+  EXPECT_EQ(seen.front().done, first);
+  EXPECT_EQ(seen.back().done, 20);
+  writeStudyFolder(plan.folder, t);
+  for (const char* f : {"trials.csv", "failures.csv", "summary.json", "study.json"})
+    EXPECT_EQ(slurp(dir / "resumed" / f), slurp(dir / "whole" / f)) << f;
+
+  // A journal of another seed, trial count or shard is refused, naming what differs.
+  plan.folder = dir / "other";
+  calls = 0;
+  EXPECT_THROW(runToy(plan, calls, 3), std::runtime_error);
+  auto refusal = [&](StudyPlan other) {
+    try {
+      runToy(other, calls);
+    } catch (const uvs::common::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  StudyPlan seed = plan;
+  seed.seed = 2;
+  EXPECT_NE(refusal(seed).find("its seed differs (1, this run 2)"), std::string::npos) << refusal(seed);
+  StudyPlan shard = plan;
+  shard.parseShard("0/2");
+  EXPECT_NE(refusal(shard).find("its shard differs"), std::string::npos) << refusal(shard);
+  // A folder of the user's is not written into.
+  fs::create_directories(dir / "mine");
+  std::ofstream(dir / "mine" / "notes.txt") << "mine";
+  StudyPlan mine = plan;
+  mine.folder = dir / "mine";
+  EXPECT_NE(refusal(mine).find("is not a uvs run folder"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "mine" / kJournalFile));
   fs::remove_all(dir);
 }
 

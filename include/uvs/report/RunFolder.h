@@ -15,14 +15,18 @@ namespace uvs::report {
 /// the staging folder and the target is untouched.
 ///
 /// To avoid deleting user data, an existing target is replaced only if it is
-/// empty or holds a previous run (a summary.json); otherwise the constructor
-/// throws uvs::InputError.
+/// empty or holds a previous run (a summary.json) or an unfinished study shard
+/// (its journal, trials.partial.jsonl); otherwise the constructor throws
+/// uvs::InputError.
 class RunFolder {
  public:
   explicit RunFolder(std::filesystem::path target);
   ~RunFolder();
   RunFolder(const RunFolder&) = delete;
   RunFolder& operator=(const RunFolder&) = delete;
+
+  /// Whether `p` may be replaced by a run folder: absent, empty, or a run folder (see above).
+  static bool replaceable(const std::filesystem::path& p);
 
   const std::filesystem::path& target() const { return target_; }
   /// Path of a file inside the staging folder (write there, then commit()).

@@ -8,6 +8,13 @@
 /// trials. A shard I/K runs the trials t with t mod K = I; merging the K run folders gives the outputs of one
 /// run of all trials, byte for byte.
 ///
+/// Resuming: while a shard runs, each finished trial's rows are appended to a journal in its run folder
+/// (kJournalFile, one JSON line per trial, values at full precision). A shard that is killed or preempted and
+/// run again with the same study, scenario, seed, trial count and shard reads the journal and runs only the
+/// trials it lacks; since each trial depends on its seed alone, the outputs equal those of an uninterrupted
+/// run, byte for byte. The journal is removed when the run folder is written. A journal of another study is
+/// refused naming what differs; `uvs study merge` refuses an unfinished shard.
+///
 /// Every trial ends in one outcome:
 /// - reached: the executed motion reached the goal and the truth saw no constraint violated;
 /// - declined: the method refused to move, before moving, with a reason (e.g. no plan is safe);
@@ -29,6 +36,8 @@ struct StudyPlan {
   int jobs = 0;  ///< worker threads; 0: every core
   int shard_index = 0, shard_count = 1;
   std::uint64_t seed = 1;
+  /// The shard's run folder, where runTrials keeps its journal; empty: no journal (nothing resumes).
+  std::filesystem::path folder;
   /// \throws InputError naming the option (--trials, --jobs, --shard).
   void validate() const;
   /// "I/K" -> shard_index, shard_count. \throws InputError for a malformed value.
@@ -39,11 +48,20 @@ std::uint64_t trialSeed(std::uint64_t study_seed, int trial);
 /// The trials of the plan's shard, ascending.
 std::vector<int> shardTrials(const StudyPlan& plan);
 
+/// How far a shard is: trials done of its total, `resumed` of them read from the journal of an earlier run.
+struct Progress {
+  int done = 0, total = 0, resumed = 0;
+};
+/// Called once before the first trial runs (done == resumed), then after each trial, serialised.
+using ProgressFn = std::function<void(const Progress&)>;
+using TrialBody = std::function<void(std::size_t slot, int trial, std::uint64_t seed)>;
+
 /// Runs body(slot, trial, seed) for every trial of the shard (slot: its index in shardTrials) on the plan's
 /// threads. The first exception thrown by a trial is rethrown after every worker has stopped.
-/// progress(done, total), if given, is called from the workers (serialised).
-void forEachTrial(const StudyPlan& plan, const std::function<void(std::size_t, int, std::uint64_t)>& body,
-                  const std::function<void(int, int)>& progress = {});
+void forEachTrial(const StudyPlan& plan, const TrialBody& body, const ProgressFn& progress = {});
+
+/// The journal of a shard's finished trials, in its run folder while it runs.
+inline constexpr const char* kJournalFile = "trials.partial.jsonl";
 
 /// Wilson score interval of k successes in n trials (95 % by default).
 struct Rate {
@@ -91,10 +109,18 @@ struct StudyTable {
 /// medians of the values over the reached trials. With variants, these per variant under "variants"
 /// (and their order under "variant_order").
 nlohmann::json summarise(const StudyTable& table);
+/// Runs the shard's trials into table.rows, resuming from the journal in plan.folder (see the file comment).
+/// The table is set up before (experiment, variants, columns, metadata) with table.rows sized R x the shard's
+/// trials; body fills rows [R slot, R slot + R) of its trial (R rows per trial: one per variant).
+/// \throws InputError for a folder that is not a run folder, or a journal of another study (naming what
+/// differs) or a corrupt one (naming the line).
+void runTrials(const StudyPlan& plan, StudyTable& table, const TrialBody& body, const ProgressFn& progress = {});
+
 /// Writes trials.csv, failures.csv, summary.json, study.json and study.png into `out` (all or nothing).
 void writeStudyFolder(const std::filesystem::path& out, const StudyTable& table);
 /// Reads the run folders of the shards of one study and joins them (rows sorted by trial).
-/// \throws InputError for a missing folder, a folder of another study, or a trial (and variant) present twice.
+/// \throws InputError for a missing folder, a folder of another study, an unfinished shard (a journal), or a
+/// trial (and variant) present twice.
 StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders);
 
 }  // namespace uvs::study

@@ -105,7 +105,7 @@ HomographyScenario drawHomographyTrial(const HomographyScenario& base, std::uint
 }
 
 study::StudyTable runHomographyStudy(const HomographyScenario& base, const study::StudyPlan& plan,
-                                     const std::function<void(int, int)>& progress) {
+                                     const study::ProgressFn& progress) {
   study::StudyTable table;
   table.experiment = "homography";
   table.variants = variantsOf(base.study);
@@ -116,8 +116,8 @@ study::StudyTable runHomographyStudy(const HomographyScenario& base, const study
   const std::size_t nv = table.variants.size(), nm = base.study.modes.size();
   table.rows.resize(nv * study::shardTrials(plan).size());
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
-  study::forEachTrial(
-      plan,
+  study::runTrials(
+      plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
         HomographyScenario s = drawHomographyTrial(base, seed);
         const vpHomogeneousMatrix wMc = s.initial.wMc();

@@ -29,6 +29,6 @@ namespace uvs::exp {
 HomographyScenario drawHomographyTrial(const HomographyScenario& base, std::uint64_t seed);
 
 study::StudyTable runHomographyStudy(const HomographyScenario& base, const study::StudyPlan& plan,
-                                     const std::function<void(int, int)>& progress = {});
+                                     const study::ProgressFn& progress = {});
 
 }  // namespace uvs::exp

@@ -141,7 +141,7 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
 }
 
 study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan& plan,
-                               const std::function<void(int, int)>& progress) {
+                               const study::ProgressFn& progress) {
   study::StudyTable table;
   table.experiment = "plan";
   table.value_columns = kColumns;
@@ -154,8 +154,8 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   const std::size_t n_variants = std::max<std::size_t>(1, levels.size());
   table.rows.resize(n_variants * study::shardTrials(plan).size());
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
-  study::forEachTrial(
-      plan,
+  study::runTrials(
+      plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
         const PlanScenario drawn = drawPlanTrial(base, seed);
         for (std::size_t v = 0; v < n_variants; ++v) {

@@ -18,6 +18,6 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed);
 
 /// Runs the trials of the plan's shard. The table's metadata holds the scenario and the study's seed.
 study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan& plan,
-                               const std::function<void(int, int)>& progress = {});
+                               const study::ProgressFn& progress = {});
 
 }  // namespace uvs::exp

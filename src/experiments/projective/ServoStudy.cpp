@@ -64,7 +64,7 @@ std::pair<Vector6, Vector6> drawServoTrial(const ProjectiveServoScenario& sc, st
 
 study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
                                 const std::string& model_source, const study::StudyPlan& plan,
-                                const std::function<void(int, int)>& progress) {
+                                const study::ProgressFn& progress) {
   study::StudyTable table;
   table.experiment = "projective";
   table.variants = kControllers;
@@ -75,8 +75,8 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
   const std::size_t n = kControllers.size();
   table.rows.resize(n * study::shardTrials(plan).size());
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
-  study::forEachTrial(
-      plan,
+  study::runTrials(
+      plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
         const auto [start, goal] = drawServoTrial(sc, seed);
         ProjectiveServoScenario s = sc;

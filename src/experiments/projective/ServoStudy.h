@@ -33,6 +33,6 @@ std::pair<Vector6, Vector6> drawServoTrial(const ProjectiveServoScenario& sc, st
 /// the model's source, the study's seed and trial count.
 study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
                                 const std::string& model_source, const study::StudyPlan& plan,
-                                const std::function<void(int, int)>& progress = {});
+                                const study::ProgressFn& progress = {});
 
 }  // namespace uvs::exp
