@@ -97,68 +97,100 @@ bool DotTracker::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix
   clearProblem();
   frame_ = 0;
   const int n = static_cast<int>(expected.cols());
-  const int w = static_cast<int>(I.getWidth()), h = static_cast<int>(I.getHeight());
   dots_.assign(static_cast<std::size_t>(n), vpDot2());
   previous_area_.assign(static_cast<std::size_t>(n), 0.0);
   pixels_.setConstant(2, n, kNaN);
   expected_ = expected;
+  position_ = expected;
+  velocity_.setZero(2, n);
+  hint_.resize(2, 0);
+  measured_.assign(static_cast<std::size_t>(n), 1);
+  reasons_.assign(static_cast<std::size_t>(n), std::string());
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d e = expected.col(i);
-    if (!e.allFinite() || std::abs(e.x()) > 1e6 || std::abs(e.y()) > 1e6)
-      return fail(i, "point " + std::to_string(i) + ": no expected pixel in frame 0 (not projectable)");
-    const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
-    if (!(u >= 2 && v >= 2 && u < w - 2 && v < h - 2))
-      return fail(i, "point " + std::to_string(i) + ": expected at " + pixelText(e) + ", outside the image of frame 0");
-    // The germ: the extreme pixel within 3 px of the expected one (a small dot's centre pixel may be dimmer
-    // than its neighbour after blur and quantisation).
-    int lo = 255, hi = 0, lo_u = u, lo_v = v, hi_u = u, hi_v = v;
-    for (int dv = -3; dv <= 3; ++dv)
-      for (int du = -3; du <= 3; ++du) {
-        const int gu = std::clamp(u + du, 0, w - 1), gv = std::clamp(v + dv, 0, h - 1);
-        if (I[gv][gu] < lo) lo = I[gv][gu], lo_u = gu, lo_v = gv;
-        if (I[gv][gu] > hi) hi = I[gv][gu], hi_u = gu, hi_v = gv;
-      }
-    // The background: the median of a ring around the germ. Rings of growing radius, until one lies outside
-    // the dot: the one whose median differs most from the germ's level. The dot is bright or dark against it.
-    int background = (lo + hi) / 2, best = -1;
-    for (double radius : {6.0, 12.0, 24.0, 48.0, 96.0, 192.0}) {
-      std::vector<int> ring;
-      for (int k = 0; k < 32; ++k) {
-        const double a = 2.0 * EIGEN_PI * k / 32.0;
-        const int ru = std::clamp(static_cast<int>(std::lround(u + radius * std::cos(a))), 0, w - 1);
-        const int rv = std::clamp(static_cast<int>(std::lround(v + radius * std::sin(a))), 0, h - 1);
-        ring.push_back(I[rv][ru]);
-      }
-      std::nth_element(ring.begin(), ring.begin() + 16, ring.end());
-      const int contrast = std::max(std::abs(ring[16] - lo), std::abs(ring[16] - hi));
-      if (contrast > best) {
-        best = contrast;
-        background = ring[16];
-      }
-    }
-    const bool bright = hi - background >= background - lo;
-    const int level = bright ? hi : lo;
-    if (std::abs(level - background) < 20)
-      return fail(i, "point " + std::to_string(i) + ": no dot at " + pixelText(e) + " in frame 0 (contrast " +
-                         std::to_string(std::abs(level - background)) + " gray levels)");
-    const unsigned threshold = static_cast<unsigned>((level + background) / 2);
-    vpDot2& d = dots_[static_cast<std::size_t>(i)];
-    d.setGraphics(false);
-    if (options_.any_shape) d.setEllipsoidShapePrecision(0.0);
-    // A dot of a few pixels changes its area by quantisation from frame to frame, and a dot seen through a
-    // fisheye grows or shrinks fast near the border: the size test only rejects gross changes.
-    d.setSizePrecision(options_.size_precision);
-    try {
-      d.initTracking(I, bright ? vpImagePoint(hi_v, hi_u) : vpImagePoint(lo_v, lo_u), bright ? threshold : 0u,
-                     bright ? 255u : threshold);
-    } catch (const vpException& ex) {
-      return fail(i, "point " + std::to_string(i) + ": no dot at " + pixelText(e) + " in frame 0 (" +
-                         ex.getStringMessage() + ")");
-    }
-    previous_area_[static_cast<std::size_t>(i)] = d.getArea();
-    pixels_.col(i) = Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
+    std::string why;
+    if (!startDot(I, i, expected.col(i), why)) return fail(i, "point " + std::to_string(i) + ": " + why + " in frame 0");
+    previous_area_[static_cast<std::size_t>(i)] = dots_[static_cast<std::size_t>(i)].getArea();
+    pixels_.col(i) = cog(i);
   }
+  position_ = pixels_;
   return checkSeparate(0);
+}
+
+Eigen::Vector2d DotTracker::cog(int i) const {
+  const vpDot2& d = dots_[static_cast<std::size_t>(i)];
+  return Eigen::Vector2d(d.getCog().get_u(), d.getCog().get_v());
+}
+
+bool DotTracker::startDot(const vpImage<unsigned char>& I, int i, const Eigen::Vector2d& e, std::string& why) {
+  const int w = static_cast<int>(I.getWidth()), h = static_cast<int>(I.getHeight());
+  if (!e.allFinite() || std::abs(e.x()) > 1e6 || std::abs(e.y()) > 1e6) {
+    why = "no expected pixel (not projectable)";
+    return false;
+  }
+  const int u = static_cast<int>(std::lround(e.x())), v = static_cast<int>(std::lround(e.y()));
+  if (!(u >= 2 && v >= 2 && u < w - 2 && v < h - 2)) {
+    why = "expected at " + pixelText(e) + ", outside the image";
+    return false;
+  }
+  // The germ: the extreme pixel within 3 px of the expected one (a small dot's centre pixel may be dimmer
+  // than its neighbour after blur and quantisation).
+  int lo = 255, hi = 0, lo_u = u, lo_v = v, hi_u = u, hi_v = v;
+  for (int dv = -3; dv <= 3; ++dv)
+    for (int du = -3; du <= 3; ++du) {
+      const int gu = std::clamp(u + du, 0, w - 1), gv = std::clamp(v + dv, 0, h - 1);
+      if (I[gv][gu] < lo) lo = I[gv][gu], lo_u = gu, lo_v = gv;
+      if (I[gv][gu] > hi) hi = I[gv][gu], hi_u = gu, hi_v = gv;
+    }
+  // The background: the median of a ring around the germ. Rings of growing radius, until one lies outside
+  // the dot: the one whose median differs most from the germ's level. The dot is bright or dark against it.
+  int background = (lo + hi) / 2, best = -1;
+  for (double radius : {6.0, 12.0, 24.0, 48.0, 96.0, 192.0}) {
+    std::vector<int> ring;
+    for (int k = 0; k < 32; ++k) {
+      const double a = 2.0 * EIGEN_PI * k / 32.0;
+      const int ru = std::clamp(static_cast<int>(std::lround(u + radius * std::cos(a))), 0, w - 1);
+      const int rv = std::clamp(static_cast<int>(std::lround(v + radius * std::sin(a))), 0, h - 1);
+      ring.push_back(I[rv][ru]);
+    }
+    std::nth_element(ring.begin(), ring.begin() + 16, ring.end());
+    const int contrast = std::max(std::abs(ring[16] - lo), std::abs(ring[16] - hi));
+    if (contrast > best) {
+      best = contrast;
+      background = ring[16];
+    }
+  }
+  const bool bright = hi - background >= background - lo;
+  const int level = bright ? hi : lo;
+  if (std::abs(level - background) < 20) {
+    why = "no dot at " + pixelText(e) + " (contrast " + std::to_string(std::abs(level - background)) + " gray levels)";
+    return false;
+  }
+  const unsigned threshold = static_cast<unsigned>((level + background) / 2);
+  vpDot2& d = dots_[static_cast<std::size_t>(i)];
+  d = vpDot2();
+  d.setGraphics(false);
+  if (options_.any_shape) d.setEllipsoidShapePrecision(0.0);
+  // A dot of a few pixels changes its area by quantisation from frame to frame, and a dot seen through a
+  // fisheye grows or shrinks fast near the border: the size test only rejects gross changes.
+  d.setSizePrecision(options_.size_precision);
+  try {
+    d.initTracking(I, bright ? vpImagePoint(hi_v, hi_u) : vpImagePoint(lo_v, lo_u), bright ? threshold : 0u,
+                   bright ? 255u : threshold);
+  } catch (const vpException& ex) {
+    why = "no dot at " + pixelText(e) + " (" + ex.getStringMessage() + ")";
+    return false;
+  }
+  return true;
+}
+
+void DotTracker::predict(const Eigen::Matrix2Xd& displacement) {
+  if (displacement.cols() == position_.cols() && displacement.allFinite()) hint_ = displacement;
+}
+
+Eigen::VectorXd DotTracker::radii() const {
+  Eigen::VectorXd r(static_cast<Eigen::Index>(previous_area_.size()));
+  for (std::size_t i = 0; i < previous_area_.size(); ++i) r(static_cast<Eigen::Index>(i)) = std::sqrt(previous_area_[i] / 3.14159265358979323846);
+  return r;
 }
 
 bool DotTracker::checkSeparate(int frame) {
@@ -177,6 +209,11 @@ bool DotTracker::checkSeparate(int frame) {
 bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) {
   clearProblem();
   ++frame_;
+  if (options_.keep_identities) {
+    const bool any = detectKeeping(I);
+    pixels = pixels_;
+    return any;
+  }
   const int n = static_cast<int>(dots_.size());
   for (int i = 0; i < n; ++i) {
     vpDot2& d = dots_[static_cast<std::size_t>(i)];
@@ -198,6 +235,91 @@ bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixel
   }
   if (!checkSeparate(frame_)) return false;
   pixels = pixels_;
+  position_ = pixels_;
+  return true;
+}
+
+bool DotTracker::detectKeeping(const vpImage<unsigned char>& I) {
+  const int n = static_cast<int>(dots_.size());
+  // Where each dot should be now: its last position moved by the hint (the planned motion) or its velocity.
+  const Eigen::Matrix2Xd predicted = position_ + (hint_.cols() == n ? hint_ : velocity_);
+  hint_.resize(2, 0);
+  const Eigen::VectorXd r = radii();
+  std::vector<char> aside(static_cast<std::size_t>(n), 0);
+  for (std::string& why : reasons_) why.clear();
+  // Two dots whose predicted discs nearly touch cannot be told apart: both are set aside until they part.
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if ((predicted.col(i) - predicted.col(j)).norm() < r(i) + r(j) + options_.apart_px) {
+        for (int k : {i, j}) {
+          aside[static_cast<std::size_t>(k)] = 1;
+          reasons_[static_cast<std::size_t>(k)] = "points " + std::to_string(i) + " and " + std::to_string(j) +
+                                                  " too close to tell apart in frame " + std::to_string(frame_);
+        }
+      }
+  int measured = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t iu = static_cast<std::size_t>(i);
+    const Eigen::Vector2d guess = predicted.col(i);
+    bool ok = false;
+    std::string why;
+    if (aside[iu]) {
+      why = reasons_[iu];
+    } else if (measured_[iu]) {
+      try {
+        dots_[iu].track(I);
+        ok = true;
+      } catch (const vpException&) {
+        why = "point " + std::to_string(i) + " lost in frame " + std::to_string(frame_);
+      }
+    } else {
+      ok = startDot(I, i, guess, why);  // re-acquisition at the prediction
+      if (!ok) why = "point " + std::to_string(i) + " not re-acquired in frame " + std::to_string(frame_) + ": " + why;
+    }
+    if (ok) {
+      const double area = dots_[iu].getArea(), previous = previous_area_[iu];
+      const double jump = (cog(i) - guess).norm();
+      if (area > options_.merge_area_ratio * previous && area > previous + 30.0) {
+        ok = false;
+        why = "point " + std::to_string(i) + " merged with another blob in frame " + std::to_string(frame_);
+      } else if (!measured_[iu] && area * options_.merge_area_ratio < previous) {
+        ok = false;  // a fragment, not the dot
+        why = "point " + std::to_string(i) + " not re-acquired in frame " + std::to_string(frame_) + " (a blob too small)";
+      } else if (jump > options_.gate_px) {
+        ok = false;
+        why = "point " + std::to_string(i) + " found " + std::to_string(jump) + " px from its prediction in frame " +
+              std::to_string(frame_);
+      }
+    }
+    const Eigen::Vector2d before = position_.col(i);
+    if (ok) {
+      pixels_.col(i) = cog(i);
+      velocity_.col(i) = measured_[iu] ? Eigen::Vector2d(pixels_.col(i) - before) : Eigen::Vector2d(guess - before);
+      position_.col(i) = pixels_.col(i);
+      previous_area_[iu] = dots_[iu].getArea();
+      ++measured;
+    } else {
+      pixels_.col(i).setConstant(kNaN);
+      velocity_.col(i) = guess - before;
+      position_.col(i) = guess;  // followed by prediction while not measured
+      reasons_[iu] = why;
+    }
+    measured_[iu] = ok;
+  }
+  // Two measured dots on one blob: neither is trusted.
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (measured_[static_cast<std::size_t>(i)] && measured_[static_cast<std::size_t>(j)] &&
+          (pixels_.col(i) - pixels_.col(j)).norm() < std::max(options_.merge_distance_px, 0.5 * (r(i) + r(j)))) {
+        for (int k : {i, j}) {
+          measured_[static_cast<std::size_t>(k)] = 0;
+          pixels_.col(k).setConstant(kNaN);
+          reasons_[static_cast<std::size_t>(k)] = "points " + std::to_string(i) + " and " + std::to_string(j) +
+                                                  " on one blob in frame " + std::to_string(frame_);
+          --measured;
+        }
+      }
+  if (measured == 0) return fail(0, "every point lost in frame " + std::to_string(frame_));
   return true;
 }
 
@@ -320,18 +442,23 @@ bool ImagePointSource::measure(servo::PointMeasurement& out) {
     return false;
   }
   ++frame_;
+  if (index > 0 && motion_ && motion_(index, displacement_)) detector_.predict(displacement_);
   const bool ok = index == 0 ? detector_.initialise(image_, expected_) : detector_.detect(image_, detected_);
   detected_ = detector_.pixels();
+  bool failed = !ok;
   if (!ok) {
     problem_ = "features lost: " + detector_.problem();
     out.lost.push_back(std::max(detector_.failedPoint(), 0));
   } else {
     for (Eigen::Index i = 0; i < n; ++i) {
       Eigen::Vector2d ideal;
-      if (camera_.toIdealPixel(detected_.col(i), ideal)) {
+      if (!detected_.col(i).allFinite()) {
+        out.lost.push_back(static_cast<int>(i));  // not measured in this frame (a detector keeping identities)
+      } else if (camera_.toIdealPixel(detected_.col(i), ideal)) {
         out.pixels.col(i) = ideal;
       } else {
         out.lost.push_back(static_cast<int>(i));
+        failed = true;
         if (problem_.empty())
           problem_ = "features lost: point " + std::to_string(i) + " detected at " + pixelText(detected_.col(i)) +
                      " in frame " + std::to_string(index) + ", outside the calibration's domain";
@@ -339,7 +466,7 @@ bool ImagePointSource::measure(servo::PointMeasurement& out) {
     }
   }
   if (observer_) observer_(FrameView{index, &image_, &detected_, out.lost.empty()});
-  return out.lost.empty();
+  return !failed;
 }
 
 }  // namespace uvs::imaging

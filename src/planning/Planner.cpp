@@ -26,24 +26,43 @@ Eigen::Vector2d noiseTerm(const Eigen::Matrix2Xd& start, const Eigen::Matrix2Xd&
 
 // Margins g_k(w_j, Q) on a grid of w, with optional gradients. The row order
 // is fixed per problem: for each w, for each point: depth, 4 image sides,
-// dead zone; then the obstacles. kinds_/index_ say what each row is.
+// dead zone; then the obstacles; then, with separation, the pairs i < j: at
+// each w (their distance there), or with `chords` after every w, one row per
+// interval [w_k, w_k+1] and pair (the distance of the chord of their pixel
+// difference to the origin, which sees a crossing between samples; the
+// optimiser's form). kind/index/other/sample say what each row is.
 class MarginEvaluator {
  public:
-  MarginEvaluator(const PlanningProblem& pb, std::vector<double> grid) : pb_(pb), grid_(std::move(grid)) {
+  MarginEvaluator(const PlanningProblem& pb, std::vector<double> grid, bool chords = false)
+      : pb_(pb), grid_(std::move(grid)), chords_(chords && grid_.size() >= 2) {
     const int n = static_cast<int>(pb.points.cols());
+    const bool separation = pb.min_separation_px > 0;
+    auto pairs = [&](int sample) {
+      for (int a = 0; a < n; ++a)
+        for (int b = a + 1; b < n; ++b) push(4, a, sample, b);
+    };
     for (std::size_t j = 0; j < grid_.size(); ++j) {
+      const int sample = static_cast<int>(j);
       for (int i = 0; i < n; ++i) {
-        push(0, i);
+        push(0, i, sample);
         if (pb.image_constraint)
-          for (int s = 0; s < 4; ++s) push(1, i);
-        if (pb.dead_zone) push(2, i);
+          for (int s = 0; s < 4; ++s) push(1, i, sample);
+        if (pb.dead_zone) push(2, i, sample);
       }
-      for (std::size_t o = 0; o < pb.obstacles.size(); ++o) push(3, static_cast<int>(o));
+      for (std::size_t o = 0; o < pb.obstacles.size(); ++o) push(3, static_cast<int>(o), sample);
+      if (separation && !chords_) pairs(sample);
     }
+    if (separation && chords_)
+      for (std::size_t j = 0; j + 1 < grid_.size(); ++j) pairs(static_cast<int>(j));
+    const std::size_t stored = separation ? static_cast<std::size_t>(n) * (chords_ ? grid_.size() : 1) : 0;
+    feature_.resize(stored);
   }
   std::size_t rows() const { return kind_.size(); }
   int kind(std::size_t r) const { return kind_[r]; }
   int index(std::size_t r) const { return index_[r]; }
+  int other(std::size_t r) const { return other_[r]; }
+  /// The w of row r (the start of its interval for a chord row).
+  double w(std::size_t r) const { return grid_[static_cast<std::size_t>(sample_[r])]; }
 
   // g: normalised margins (rows()); G: gradients (rows() x nQ) if non-null; raw margins if raw non-null.
   void evaluate(const PolynomialPath& path, double* g, Eigen::MatrixXd* G, double* raw) {
@@ -62,7 +81,9 @@ class MarginEvaluator {
       if (G) G->row(static_cast<Eigen::Index>(r)) = grad / scale;
       ++r;
     };
-    for (double w : grid_) {
+    const bool separation = pb_.min_separation_px > 0;
+    for (std::size_t j = 0; j < grid_.size(); ++j) {
+      const double w = grid_[j];
       path.frame(w, frame_);
       for (int i = 0; i < n; ++i) {
         Eigen::Vector3d X;
@@ -73,7 +94,13 @@ class MarginEvaluator {
         }
         const double depth = X.z() - pb_.min_depth;
         put(depth, L, JX_.row(2));
-        if (pb_.image_constraint || pb_.dead_zone) {
+        Feature* f = separation ? &feature_[(chords_ ? j * static_cast<std::size_t>(n) : 0) + static_cast<std::size_t>(i)] : nullptr;
+        if (f) {
+          f->depth = depth;
+          if (G) f->Jdepth = JX_.row(2);
+          f->projected = false;
+        }
+        if (pb_.image_constraint || pb_.dead_zone || separation) {
           Eigen::Vector2d m;
           Eigen::Matrix<double, 2, 3> Jm;
           const bool ok = cam.projectNormalized(X, m, G ? &Jm : nullptr);
@@ -83,6 +110,12 @@ class MarginEvaluator {
               Jm.row(0) *= cam.px();
               Jm.row(1) *= cam.py();
               Jp_.noalias() = Jm * JX_;
+            }
+            if (f) {
+              f->projected = true;
+              f->pixel = p;
+              if (G) f->Jpixel = Jp_;
+              imageRadius(X, i, G != nullptr, *f);
             }
             if (pb_.image_constraint) {
               put(p.x() - M, P, Jp_.row(0));
@@ -114,23 +147,98 @@ class MarginEvaluator {
         const Eigen::Vector3d u = dist > 0 ? Eigen::Vector3d(c / dist) : Eigen::Vector3d(1, 0, 0);
         put(dist - o.radius, L, u.transpose() * Jd_);
       }
+      if (separation && !chords_) pairRows(0, 0, G != nullptr, put);
+    }
+    if (separation && chords_)
+      for (std::size_t j = 0; j + 1 < grid_.size(); ++j) pairRows(j, j + 1, G != nullptr, put);
+  }
+
+ private:
+  // One feature at one sample: what the separation rows need.
+  struct Feature {
+    Eigen::Vector2d pixel;
+    Eigen::MatrixXd Jpixel;
+    double radius = 0, depth = 0;
+    Eigen::RowVectorXd Jradius, Jdepth;
+    bool projected = false;
+  };
+  Feature& feature(std::size_t sample, std::size_t i) {
+    return feature_[(chords_ ? sample * static_cast<std::size_t>(pb_.points.cols()) : 0) + i];
+  }
+
+  // The rows of every pair between the features stored at samples k0 and k1: the chord's distance to the
+  // origin (k0 == k1: the distance at that sample) minus the larger radii and the gap. The gradient of the
+  // chord distance is that of the distance at its nearest point, the parameter t held (envelope theorem).
+  template <typename Put>
+  void pairRows(std::size_t k0, std::size_t k1, bool gradients, const Put& put) {
+    const double S = pb_.separation_scale_px, L = pb_.length_scale;
+    const std::size_t n = static_cast<std::size_t>(pb_.points.cols());
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = a + 1; b < n; ++b) {
+        const Feature* ends[4] = {&feature(k0, a), &feature(k0, b), &feature(k1, a), &feature(k1, b)};
+        const Feature* hidden = nullptr;
+        for (const Feature* e : ends)
+          if (!e->projected && (!hidden || e->depth < hidden->depth)) hidden = e;
+        if (hidden) {
+          // A feature not projectable: the pair reads as its depth margin minus one scale unit.
+          put((hidden->depth / L - 1.0) * S, S, hidden->Jdepth * (S / L));
+          continue;
+        }
+        const Eigen::Vector2d r0 = ends[0]->pixel - ends[1]->pixel, r1 = ends[2]->pixel - ends[3]->pixel;
+        const Eigen::Vector2d e = r1 - r0;
+        const double t = e.squaredNorm() > 0 ? std::clamp(-r0.dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+        const Eigen::Vector2d c = r0 + t * e;
+        const double dist = c.norm();
+        const Eigen::Vector2d u = dist > 0 ? Eigen::Vector2d(c / dist) : Eigen::Vector2d(1, 0);
+        const double s0 = ends[0]->radius + ends[1]->radius, s1 = ends[2]->radius + ends[3]->radius;
+        const bool later = s1 > s0;
+        if (gradients) {
+          Jpair_.noalias() = ((1 - t) * u.transpose()) * (ends[0]->Jpixel - ends[1]->Jpixel);
+          Jpair_.noalias() += (t * u.transpose()) * (ends[2]->Jpixel - ends[3]->Jpixel);
+          Jpair_ -= later ? ends[2]->Jradius + ends[3]->Jradius : ends[0]->Jradius + ends[1]->Jradius;
+        }
+        put(dist - std::max(s0, s1) - pb_.min_separation_px, S, Jpair_);
+      }
+  }
+
+ public:
+  // ρ_i = r_i px / (Z + ξ |X|) and, with gradients, its row dρ/dQ = dρ/dX JX_.
+  void imageRadius(const Eigen::Vector3d& X, int i, bool gradients, Feature& f) {
+    const double r = pb_.feature_radius.size() > 0 ? pb_.feature_radius(i) : 0.0;
+    const double rho = X.norm(), den = X.z() + pb_.camera.xi() * rho;
+    if (r == 0.0 || !(den > 0)) {
+      f.radius = 0.0;
+      if (gradients) f.Jradius.setZero(JX_.cols());
+      return;
+    }
+    const double focal = 0.5 * (pb_.camera.px() + pb_.camera.py());
+    f.radius = r * focal / den;
+    if (gradients) {
+      const Eigen::RowVector3d dden = Eigen::RowVector3d(0, 0, 1) + pb_.camera.xi() * X.transpose() / rho;
+      f.Jradius.noalias() = (-r * focal / (den * den)) * dden * JX_;
     }
   }
 
  private:
-  void push(int kind, int index) {
+  void push(int kind, int index, int sample, int other = -1) {
     kind_.push_back(kind);
     index_.push_back(index);
+    sample_.push_back(sample);
+    other_.push_back(other);
   }
 
   const PlanningProblem& pb_;
   std::vector<double> grid_;
-  std::vector<int> kind_, index_;  // the same pattern repeats for every grid point
+  bool chords_;
+  std::vector<int> kind_, index_, sample_, other_;
   Eigen::MatrixXd JX_, Jd_, Jp_;
   PolynomialPath::Frame frame_;
+  std::vector<Feature> feature_;  // separation: per sample (chords) or the current one, per feature
+  Eigen::RowVectorXd Jpair_;
 };
 
-const char* const kKindNames[] = {"depth", "image", "dead_zone", "obstacle"};
+constexpr int kKinds = 5;
+const char* const kKindNames[kKinds] = {"depth", "image", "dead_zone", "obstacle", "separation"};
 
 struct EpigraphData {
   PolynomialPath* path;
@@ -321,6 +429,11 @@ void PlanningProblem::validate() const {
   for (const auto& o : obstacles)
     if (!o.centre.allFinite() || !(o.radius > 0)) bad("PlanningProblem: an obstacle needs a finite centre and radius > 0");
   if (dead_zone && !(dead_zone->radius_px > 0)) bad("PlanningProblem: dead_zone.radius_px must be > 0");
+  if (!(min_separation_px >= 0) || !std::isfinite(min_separation_px)) bad("PlanningProblem: min_separation_px must be finite and >= 0");
+  if (!(separation_scale_px > 0) || !std::isfinite(separation_scale_px)) bad("PlanningProblem: separation_scale_px must be finite and > 0");
+  if (feature_radius.size() != 0 && feature_radius.size() != points.cols())
+    bad("PlanningProblem: feature_radius needs one entry per point (or none)");
+  if (feature_radius.size() != 0 && !(feature_radius.array() >= 0).all()) bad("PlanningProblem: feature_radius must be >= 0");
   for (const auto* e : {&eps_start, &eps_goal, &eps_virtual_start, &eps_virtual_goal})
     if (e->cols() != 0 && e->cols() != points.cols()) bad("PlanningProblem: noise terms need one column per point");
 }
@@ -346,6 +459,68 @@ const Margin& Certificate::worst() const {
                            [](const Margin& a, const Margin& b) { return a.normalised < b.normalised; });
 }
 
+namespace {
+
+// The certified separation (Planner.h, "Separation"): on every interval of the grid, the chord distance of
+// the pair's pixel difference to the origin, minus the chord's interpolation error and the radii's bound.
+// Lowers `best` where the bound is below it; intervals with a feature not projectable are left to the depth
+// and image margins, which fail there.
+void separationBound(const PlanningProblem& pb, const PolynomialPath& path, const std::vector<double>& grid,
+                     Margin& best) {
+  const int n = static_cast<int>(pb.points.cols());
+  const std::size_t K = grid.size();
+  Eigen::MatrixXd px(2 * n, static_cast<Eigen::Index>(K)), radius(n, static_cast<Eigen::Index>(K));
+  std::vector<bool> ok(K, true);
+  const double f = 0.5 * (pb.camera.px() + pb.camera.py());
+  PolynomialPath::Frame frame;
+  for (std::size_t k = 0; k < K; ++k) {
+    path.frame(grid[k], frame);
+    for (int i = 0; i < n && ok[k]; ++i) {
+      Eigen::Vector3d X;
+      Eigen::Vector2d p;
+      if (!path.pointInCamera(frame, pb.points.col(i), X, nullptr) || !pb.camera.project(X, p)) {
+        ok[k] = false;
+        break;
+      }
+      px.block<2, 1>(2 * i, static_cast<Eigen::Index>(k)) = p + noiseTerm(pb.eps_start, pb.eps_goal, i, grid[k]);
+      const double den = X.z() + pb.camera.xi() * X.norm();
+      radius(i, static_cast<Eigen::Index>(k)) = pb.feature_radius.size() > 0 && den > 0 ? pb.feature_radius(i) * f / den : 0.0;
+    }
+  }
+  const double S = pb.separation_scale_px;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      auto r = [&](std::size_t k) -> Eigen::Vector2d {
+        return px.block<2, 1>(2 * a, static_cast<Eigen::Index>(k)) - px.block<2, 1>(2 * b, static_cast<Eigen::Index>(k));
+      };
+      auto second = [&](std::size_t k) {  // |r(k+1) - 2 r(k) + r(k-1)|, 0 at the ends or next to a gap
+        if (k == 0 || k + 1 >= K || !ok[k - 1] || !ok[k] || !ok[k + 1]) return 0.0;
+        return (r(k + 1) - 2.0 * r(k) + r(k - 1)).norm();
+      };
+      for (std::size_t k = 0; k + 1 < K; ++k) {
+        if (!ok[k] || !ok[k + 1]) continue;
+        const Eigen::Vector2d r0 = r(k), r1 = r(k + 1), e = r1 - r0;
+        const double t = e.squaredNorm() > 0 ? std::clamp(-r0.dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+        const double chord = (r0 + t * e).norm();
+        const double curvature = 2.0 * std::max(second(k), second(k + 1)) / 8.0;
+        const double s0 = radius(a, static_cast<Eigen::Index>(k)) + radius(b, static_cast<Eigen::Index>(k));
+        const double s1 = radius(a, static_cast<Eigen::Index>(k + 1)) + radius(b, static_cast<Eigen::Index>(k + 1));
+        const double rawv = chord - curvature - (std::max(s0, s1) + std::abs(s1 - s0)) - pb.min_separation_px;
+        if (rawv / S < best.normalised)
+          best = {"separation", rawv, rawv / S, grid[k] + t * (grid[k + 1] - grid[k]), a, b};
+      }
+    }
+}
+
+}  // namespace
+
+std::string Margin::subject() const {
+  const std::string i = std::to_string(index + 1);
+  if (kind == "separation") return "separation of points " + i + " and " + std::to_string(other + 1);
+  if (kind == "obstacle") return "obstacle " + i;
+  return kind + " of point " + i;
+}
+
 Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int samples) {
   std::vector<double> grid(static_cast<std::size_t>(samples) + 1);
   for (int j = 0; j <= samples; ++j) grid[static_cast<std::size_t>(j)] = static_cast<double>(j) / samples;
@@ -354,13 +529,13 @@ Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int s
   ev.evaluate(path, g.data(), nullptr, raw.data());
 
   const double inf = std::numeric_limits<double>::infinity();
-  Margin best[4];
-  for (int k = 0; k < 4; ++k) best[k] = {kKindNames[k], inf, inf, 0.0, -1};
-  const std::size_t per_w = ev.rows() / grid.size();
+  Margin best[kKinds];
+  for (int k = 0; k < kKinds; ++k) best[k] = {kKindNames[k], inf, inf, 0.0, -1, -1};
   for (std::size_t r = 0; r < ev.rows(); ++r) {
     const int k = ev.kind(r);
-    if (g[r] < best[k].normalised) best[k] = {kKindNames[k], raw[r], g[r], grid[r / per_w], ev.index(r)};
+    if (g[r] < best[k].normalised) best[k] = {kKindNames[k], raw[r], g[r], ev.w(r), ev.index(r), ev.other(r)};
   }
+  if (pb.min_separation_px > 0) separationBound(pb, path, grid, best[4]);
   // Exact minima of the polynomial margins.
   for (int i = 0; i < pb.points.cols(); ++i) {
     poly::Poly num, den;
@@ -378,7 +553,7 @@ Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int s
   Certificate c;
   c.samples = samples + 1;
   c.G = inf;
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kKinds; ++k) {
     if (best[k].index < 0) continue;
     c.margins.push_back(best[k]);
     c.G = std::min(c.G, best[k].normalised);
@@ -417,12 +592,16 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
     const auto worst = std::min_element(g.begin(), g.end());
     if (*worst <= 0.0) {
       const std::size_t r = static_cast<std::size_t>(worst - g.begin());
-      const bool at_goal = r >= ends.rows() / 2;
+      const bool at_goal = ends.w(r) == 1.0;
       best.path = current;
       best.certificate = certify(pb, current, certify_samples);
-      best.status = std::string("infeasible: the ") + kKindNames[ends.kind(r)] + " constraint of " +
-                    (ends.kind(r) == 3 ? "obstacle " : "point ") + std::to_string(ends.index(r) + 1) +
-                    " is violated at w = " + (at_goal ? "1" : "0") + ", which no path can change";
+      const int kind = ends.kind(r);
+      const std::string whose = kind == 3   ? "obstacle " + std::to_string(ends.index(r) + 1)
+                                : kind == 4 ? "points " + std::to_string(ends.index(r) + 1) + " and " + std::to_string(ends.other(r) + 1)
+                                            : "point " + std::to_string(ends.index(r) + 1);
+      best.status = std::string("infeasible: the ") + kKindNames[kind] + " constraint of " + whose +
+                    " is violated at w = " + (at_goal ? "1" : "0") + " (the " + (at_goal ? "goal" : "start") +
+                    " image), which no path can change";
       best.algorithm = "none";
       best.time_ms = 1e3 * elapsed();
       return best;
@@ -432,7 +611,7 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
   for (int sigma = opt.sigma, tau = opt.tau;; sigma = std::min(sigma + 1, opt.max_sigma), tau = std::min(tau + 1, opt.max_tau)) {
     PolynomialPath path = current.elevated(sigma, tau);
     warm = path.parameters();
-    MarginEvaluator ev(pb, grid);
+    MarginEvaluator ev(pb, grid, true);
     RunOutcome kept;
     std::string kept_algorithm = toString(opt.algorithm);
     int evaluations = 0;
@@ -487,7 +666,7 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
 
 void marginsOnGrid(const PlanningProblem& pb, const PolynomialPath& path, const std::vector<double>& grid,
                    Eigen::VectorXd& g, Eigen::MatrixXd* G) {
-  MarginEvaluator ev(pb, grid);
+  MarginEvaluator ev(pb, grid, true);
   g.resize(static_cast<Eigen::Index>(ev.rows()));
   if (G) G->resize(static_cast<Eigen::Index>(ev.rows()), path.parameterCount());
   ev.evaluate(path, g.data(), G, nullptr);

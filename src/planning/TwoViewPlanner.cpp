@@ -460,6 +460,10 @@ void TwoViewPlanConstraints::validate() const {
             "TwoViewPlanConstraints::dead_zone: needs a finite centre and a radius > 0");
   require(std::isfinite(image_margin_px) && image_margin_px >= 0, "TwoViewPlanConstraints::image_margin_px: must be >= 0");
   require(std::isfinite(min_depth) && min_depth >= 0, "TwoViewPlanConstraints::min_depth: must be >= 0");
+  require(std::isfinite(min_separation_px) && min_separation_px >= 0,
+          "TwoViewPlanConstraints::min_separation_px: must be >= 0");
+  for (double r : feature_radius_px)
+    require(std::isfinite(r) && r >= 0, "TwoViewPlanConstraints::feature_radius_px: each must be finite and >= 0");
 }
 
 void UncertaintyOptions::validate() const {
@@ -578,6 +582,19 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
   pb.dead_zone = constraints.dead_zone;
   pb.image_margin_px = constraints.image_margin_px;
   pb.min_depth = constraints.min_depth;
+  pb.min_separation_px = constraints.min_separation_px;
+  if (!constraints.feature_radius_px.empty()) {
+    require(static_cast<Eigen::Index>(constraints.feature_radius_px.size()) == pb.points.cols(),
+            "TwoViewPlanConstraints::feature_radius_px: needs one radius per point (or none)");
+    // r_i = ρ_i (Z_i + ξ |X_i|) / f at the start, the inverse of the planner's image radius (Planner.h).
+    const double f = 0.5 * (pb.camera.px() + pb.camera.py());
+    pb.feature_radius.resize(pb.points.cols());
+    for (Eigen::Index i = 0; i < pb.points.cols(); ++i) {
+      const Eigen::Vector3d X = pb.points.col(i);
+      pb.feature_radius(i) = constraints.feature_radius_px[static_cast<std::size_t>(i)] *
+                             std::max(0.0, X.z() + pb.camera.xi() * X.norm()) / f;
+    }
+  }
   return pb;
 }
 
@@ -789,9 +806,9 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
   out.plan = plan(out.problem, options.planner);
   if (!out.plan.feasible) {
     const Margin& m = out.plan.certificate.worst();
-    char why[200];
-    std::snprintf(why, sizeof why, "no feasible plan: the %s margin stays negative (%.3g at w = %.2f, %s %d)",
-                  m.kind.c_str(), m.raw, m.w, m.kind == "obstacle" ? "obstacle" : "point", m.index + 1);
+    char why[240];
+    std::snprintf(why, sizeof why, "no feasible plan: the %s margin stays negative (%.3g at w = %.2f, %s)",
+                  m.kind.c_str(), m.raw, m.w, m.subject().c_str());
     out.status = Status::failure(StatusCode::infeasible, why);
     return out;
   }

@@ -397,6 +397,102 @@ TEST(DotTracker, ALostDotStopsNamingThePointAndTheFrame) {
   EXPECT_NE(why.find("frame 1"), std::string::npos) << why;
 }
 
+// Identity keeping: dot 2 is hidden in frames 5 to 8. Those frames succeed without it (NaN, a reason given),
+// the others stay on their dots, and dot 2 is re-acquired at its prediction once it shows again.
+TEST(DotTracker, KeepingIdentitiesAHiddenDotIsReacquiredNearItsPrediction) {
+  MovingDots dots;
+  imaging::DotTrackerOptions o;
+  o.keep_identities = true;
+  imaging::DotTracker tracker(o);
+  vpImage<unsigned char> I;
+  dots.renderer.render(dots.scene, dots.cMw(0), 1, I);
+  ASSERT_TRUE(tracker.initialise(I, dots.projected(0))) << tracker.problem();
+  imaging::Scene without = dots.scene;
+  without.disks.erase(without.disks.begin() + 2);
+  for (int k = 1; k <= 20; ++k) {
+    const bool hidden = k >= 5 && k <= 8;
+    dots.renderer.render(hidden ? without : dots.scene, dots.cMw(k), 1 + std::uint64_t(k), I);
+    tracker.predict(dots.projected(k) - dots.projected(k - 1));  // the planned motion, as a plan loop gives it
+    Eigen::Matrix2Xd p;
+    ASSERT_TRUE(tracker.detect(I, p)) << tracker.problem();
+    for (int i = 0; i < 5; ++i) {
+      if (i == 2 && hidden) {
+        EXPECT_FALSE(p.col(i).allFinite()) << "frame " << k;
+        EXPECT_FALSE(tracker.notMeasured()[2].empty()) << "frame " << k;
+        continue;
+      }
+      ASSERT_TRUE(p.col(i).allFinite()) << "point " << i << " frame " << k << ": " << tracker.notMeasured()[std::size_t(i)];
+      EXPECT_LT((p.col(i) - dots.projected(k).col(i)).norm(), 0.5) << "point " << i << " frame " << k;
+      EXPECT_TRUE(tracker.notMeasured()[std::size_t(i)].empty());
+    }
+  }
+}
+
+// Two dots at different depths whose images cross while the camera slides: while their predicted discs
+// nearly touch both are set aside (too close to tell apart); when they part, each is re-acquired at its own
+// prediction, never at the other's: the identities survive the crossing. Without identity keeping the same
+// frames stop the tracker.
+TEST(DotTracker, KeepingIdentitiesTwoCrossingDotsAreSetAsideAndComeBackUnswapped) {
+  MovingDots dots;
+  dots.scene.disks.clear();
+  for (const Vector3d& c : {Vector3d(-0.05, 0.0, 0.5), Vector3d(0.05, 0.0, 1.0), Vector3d(0.0, 0.08, 0.6),
+                            Vector3d(0.08, -0.08, 0.7)}) {
+    imaging::Disk d;
+    d.centre = c;
+    d.normal = -Vector3d::UnitZ();
+    d.radius = 0.02 * c.z();  // the same angular size at every depth
+    dots.scene.disks.push_back(d);
+  }
+  auto cMw = [](int k) { return vpHomogeneousMatrix(0.01 * k, 0.0, 0.0, 0.0, 0.0, 0.0); };  // crossing at k = 15
+  auto projected = [&](int k) {
+    Eigen::Matrix2Xd p(2, 4);
+    for (int i = 0; i < 4; ++i) {
+      Vector2d q;
+      EXPECT_TRUE(dots.cam.project(dots.scene.disks[std::size_t(i)].centre + Vector3d(0.01 * k, 0, 0), q));
+      p.col(i) = q;
+    }
+    return p;
+  };
+  for (bool keep : {true, false}) {
+    imaging::DotTrackerOptions o;
+    o.keep_identities = keep;
+    imaging::DotTracker tracker(o);
+    vpImage<unsigned char> I;
+    dots.renderer.render(dots.scene, cMw(0), 1, I);
+    ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.problem();
+    int set_aside = 0, stopped_at = -1;
+    for (int k = 1; k <= 30; ++k) {
+      dots.renderer.render(dots.scene, cMw(k), 1 + std::uint64_t(k), I);
+      tracker.predict(projected(k) - projected(k - 1));
+      Eigen::Matrix2Xd p;
+      if (!tracker.detect(I, p)) {
+        stopped_at = k;
+        break;
+      }
+      const Eigen::Matrix2Xd truth = projected(k);
+      for (int i = 0; i < 4; ++i) {
+        if (!p.col(i).allFinite()) {
+          EXPECT_LT(i, 2) << "only the crossing pair is set aside, frame " << k;
+          set_aside += i == 0;
+          continue;
+        }
+        EXPECT_LT((p.col(i) - truth.col(i)).norm(), 0.5) << "point " << i << " frame " << k;
+      }
+      if (k == 30) {
+        EXPECT_TRUE(p.allFinite()) << "both re-acquired after the crossing";
+      }
+    }
+    if (keep) {
+      EXPECT_EQ(stopped_at, -1);
+      EXPECT_GT(set_aside, 0);
+      EXPECT_LT(set_aside, 12);
+    } else {
+      EXPECT_GT(stopped_at, 5);  // merged or lost near the crossing
+      EXPECT_LT(stopped_at, 20);
+    }
+  }
+}
+
 // A 36h11 tag on the plane z = 0 of o, its black square `side` wide; corners in order around the square.
 imaging::TexturedPlane tagPlane(const vpHomogeneousMatrix& wMo, double side, Eigen::Matrix3Xd& w_corners) {
   imaging::TexturedPlane plane;

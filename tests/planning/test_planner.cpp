@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <limits>
 #include <random>
 
 namespace {
@@ -35,6 +37,8 @@ TEST(Planner, MarginGradientsMatchFiniteDifferences) {
   pb.dead_zone = DeadZone{Eigen::Vector2d(400, 300), 20.0};
   pb.eps_start = Eigen::Matrix2Xd::Constant(2, pb.points.cols(), 0.7);
   pb.eps_goal = Eigen::Matrix2Xd::Constant(2, pb.points.cols(), -0.4);
+  pb.min_separation_px = 3.0;  // the separation rows too, with features of a size
+  pb.feature_radius = Eigen::VectorXd::LinSpaced(pb.points.cols(), 0.002, 0.006);
   std::mt19937_64 rng(2);
   std::normal_distribution<double> n(0.0, 0.1);
   for (int sigma : {2, 3}) {
@@ -172,6 +176,80 @@ TEST(Planner, InfeasibleProblemsAreReportedWithTheirConstraint) {
   bool obstacle_violated = false;
   for (const Margin& m : rc.certificate.margins) obstacle_violated |= m.kind == "obstacle" && m.raw < 0;
   EXPECT_TRUE(obstacle_violated);
+}
+
+// Two points at different depths whose images cross on the straight path (the camera slides sideways: the
+// nearer one overtakes the farther one in the image). Without the separation constraint the planned images
+// meet; with it the plan keeps them apart all along, by a dense check of 20000 samples, and the certified
+// separation is a lower bound of that dense minimum.
+TEST(Planner, TheSeparationConstraintPreventsAConstructedCrossing) {
+  PlanningProblem pb;
+  pb.camera = uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600);
+  pb.points.resize(3, 4);
+  pb.points << 0.10, 0.00, -0.15, 0.20,  //
+               0.00, 0.00, 0.10, -0.10,  //
+               1.00, 2.00, 1.50, 1.80;
+  pb.d_goal = Eigen::Vector3d(0.3, 0.0, 0.0);
+  pb.length_scale = 0.3;
+  auto denseMinimum = [](const PlanningProblem& p, const PolynomialPath& path, double& w_min) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= 20000; ++k) {
+      const double w = k / 20000.0;
+      Eigen::Vector2d a, b;
+      EXPECT_TRUE(plannedPixel(p, path, 0, w, a) && plannedPixel(p, path, 1, w, b));
+      if ((a - b).norm() < best) best = (a - b).norm(), w_min = w;
+    }
+    return best;
+  };
+  double w = 0;
+  const PlanResult free = plan(pb);
+  ASSERT_TRUE(free.feasible) << free.status;
+  EXPECT_LT(denseMinimum(pb, free.path, w), 1.0) << "the images of points 1 and 2 should cross without the constraint";
+
+  pb.min_separation_px = 8.0;
+  const PlanResult apart = plan(pb);
+  ASSERT_TRUE(apart.feasible) << apart.status;
+  const double dense = denseMinimum(pb, apart.path, w);
+  EXPECT_GE(dense, 8.0);
+  const Certificate c = certify(pb, apart.path, 500);
+  const auto sep = std::find_if(c.margins.begin(), c.margins.end(), [](const Margin& m) { return m.kind == "separation"; });
+  ASSERT_NE(sep, c.margins.end());
+  EXPECT_GT(sep->raw, 0.0);
+  EXPECT_LE(sep->raw, dense - 8.0 + 1e-9);  // a lower bound of the truth
+  EXPECT_GT(sep->raw, dense - 8.0 - 0.5);   // and a tight one
+
+  // The bound between samples: on the straight path (a crossing) with a coarse grid whose samples straddle
+  // the crossing, the certificate still sees it.
+  const PolynomialPath straight(1, 1, pb.R_goal, pb.d_goal);
+  for (int samples : {7, 13, 500}) {
+    const Certificate s = certify(pb, straight, samples);
+    EXPECT_EQ(s.worst().kind, "separation") << samples;
+    EXPECT_LT(s.worst().raw, -7.0) << samples;
+    EXPECT_EQ(s.worst().subject(), "separation of points 1 and 2") << samples;
+  }
+
+  // Features with a size: the discs must clear each other too, so a larger radius needs a wider berth.
+  pb.min_separation_px = 5.0;
+  pb.feature_radius = Eigen::VectorXd::Constant(4, 0.01);  // about 2 px at 1 m, 1 px at 2 m
+  const PlanResult sized = plan(pb);
+  ASSERT_TRUE(sized.feasible) << sized.status;
+  double gap = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 20000; ++k) {
+    const double wk = k / 20000.0;
+    Eigen::Vector2d a, b;
+    Eigen::Vector3d Xa, Xb;
+    ASSERT_TRUE(plannedPixel(pb, sized.path, 0, wk, a) && plannedPixel(pb, sized.path, 1, wk, b));
+    ASSERT_TRUE(sized.path.pointInCamera(pb.points.col(0), wk, Xa) && sized.path.pointInCamera(pb.points.col(1), wk, Xb));
+    gap = std::min(gap, (a - b).norm() - 0.01 * 400 / (Xa.z() + Xa.norm()) - 0.01 * 400 / (Xb.z() + Xb.norm()));
+  }
+  EXPECT_GE(gap, 5.0);
+
+  // Two points whose images coincide in the start image: no path can separate them, and the reason names them.
+  pb.points.col(3) = pb.points.col(2) * 1.2;  // the same line of sight
+  const PlanResult stuck = plan(pb);
+  EXPECT_FALSE(stuck.feasible);
+  EXPECT_NE(stuck.status.find("separation constraint of points 3 and 4 is violated at w = 0"), std::string::npos)
+      << stuck.status;
 }
 
 TEST(Planner, RaisesDegreesUntilFeasible) {

@@ -4,6 +4,9 @@
 #include "uvs/servo/IbvsController.h"
 
 #include <gtest/gtest.h>
+#include <visp3/core/vpThetaUVector.h>
+
+#include <limits>
 #include <visp3/core/vpExponentialMap.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/robot/vpRobot.h>
@@ -252,6 +255,68 @@ TEST(EyeInHandLoop, ALostPointStopsTheLoopNamingIt) {
   EXPECT_EQ(end.iterations, 10);
   ASSERT_FALSE(end.lost.empty());
   EXPECT_EQ(end.lost.front(), 3);
+}
+
+// A source that hides some points for good from a given measurement on: a partial measurement (their
+// pixels NaN, their indices in `lost`) that succeeds, as a detector keeping identities gives.
+class HidingSource final : public uvs::servo::PointSource {
+ public:
+  HidingSource(const camera::UnifiedCamera& cam, const MyCameraRobot& robot, std::vector<int> hidden, int from)
+      : inner_(cam, robot), hidden_(std::move(hidden)), from_(from) {}
+  bool measure(uvs::servo::PointMeasurement& out) override {
+    out.lost.clear();
+    if (!inner_.measure(out)) return false;
+    if (calls_++ >= from_)
+      for (int i : hidden_) {
+        out.pixels.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+        out.lost.push_back(i);
+      }
+    return true;
+  }
+
+ private:
+  MySource inner_;
+  std::vector<int> hidden_;
+  int from_, calls_ = 0;
+};
+
+// A point lost for good while the four coplanar corners and a sixth point remain: the task keeps rank 6 and
+// the loop converges on the others to the goal pose. With four of six points gone the task cannot hold
+// 6 dof: the update fails, naming them, and the loop stops with a zero twist.
+TEST(EyeInHandLoop, ContinuesOnTheMeasuredPointsWhileTheTaskHasFullRankAndStopsSafelyOtherwise) {
+  const Regulation g;
+  uvs::servo::IbvsControllerOptions o;
+  o.law.lambda = 1.0;
+  o.convergence_px = 0.01;
+  {
+    uvs::servo::IbvsController controller(g.cam, *g.reference, o);
+    MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
+    HidingSource source(g.cam, robot, {4}, 10);
+    uvs::servo::EyeInHandLoopLimits limits;
+    limits.dt = 0.04;
+    limits.max_iterations = 3000;
+    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+    EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged) << controller.failure();
+    EXPECT_EQ(controller.measuredPoints(), 5);
+    const vpHomogeneousMatrix goal(0, 0, -0.5, 0, 0, 0);
+    const vpHomogeneousMatrix error = goal.inverse() * robot.wMc_;
+    EXPECT_LT(error.getTranslationVector().frobeniusNorm(), 1e-3);
+    EXPECT_LT(vpColVector(vpThetaUVector(error.getRotationMatrix())).frobeniusNorm(), 1e-3);
+  }
+  {
+    uvs::servo::IbvsController controller(g.cam, *g.reference, o);
+    MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
+    HidingSource source(g.cam, robot, {0, 2, 4, 5}, 10);
+    uvs::servo::EyeInHandLoopLimits limits;
+    limits.dt = 0.04;
+    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+    EXPECT_EQ(end.stop, uvs::servo::LoopStop::controller_failed);
+    EXPECT_EQ(end.last_period, 10);
+    EXPECT_EQ(robot.last_.frobeniusNorm(), 0.0);  // stopped
+    EXPECT_NE(controller.failure().find("the task lost its rank: 2 of 6 points measured"), std::string::npos)
+        << controller.failure();
+    EXPECT_NE(controller.failure().find("not measured: points 1, 3, 5, 6"), std::string::npos) << controller.failure();
+  }
 }
 
 TEST(EyeInHandLoop, StopsAtTheIterationLimitWithoutSendingTheLastCommand) {

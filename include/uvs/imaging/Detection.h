@@ -63,6 +63,13 @@ class FeatureDetector {
   virtual bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) = 0;
   /// Centres found by the last initialise or detect (2 x n; NaN where none).
   virtual const Eigen::Matrix2Xd& pixels() const = 0;
+  /// Each feature's image radius in the last frame (px; a blob's sqrt(area / pi)); empty for features of no
+  /// size (corners).
+  virtual Eigen::VectorXd radii() const { return {}; }
+  /// Where each feature is expected to move by the next frame (2 x n real pixels, e.g. the planned image
+  /// trajectory's step): a detector that predicts its features uses it for the next detect() alone; others
+  /// ignore it.
+  virtual void predict(const Eigen::Matrix2Xd& /*displacement*/) {}
   /// Why the last call failed ("point 3 lost", ...); empty after a success.
   const std::string& problem() const { return problem_; }
   /// 0-based index of the point that failed, -1 if none.
@@ -94,6 +101,15 @@ struct DotTrackerOptions {
   bool any_shape = true;
   /// vpDot2's size precision in [0, 1] (its default 0.65; 0 = no size test between frames).
   double size_precision = 0.2;
+  /// Identity keeping, for runs where dots approach each other. Each dot is predicted (its last position moved
+  /// by predict()'s displacement, else at its last velocity); two dots whose predicted discs come within
+  /// apart_px are both set aside, too close to tell apart; a blob that grew beyond merge_area_ratio or lies
+  /// farther than gate_px from its prediction is not taken; a dot not measured is searched for again at its
+  /// prediction in the next frames (its position follows the prediction meanwhile). detect() then succeeds
+  /// with NaN for the dots not measured (why: notMeasured()), and fails only when every dot is lost.
+  bool keep_identities = false;
+  double gate_px = 4.0;
+  double apart_px = 2.0;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -108,13 +124,24 @@ class DotTracker final : public FeatureDetector {
   bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) override;
   bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) override;
   const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
+  Eigen::VectorXd radii() const override;
+  void predict(const Eigen::Matrix2Xd& displacement) override;
+  /// With keep_identities: why each dot was not measured in the last frame (empty where it was).
+  const std::vector<std::string>& notMeasured() const { return reasons_; }
 
  private:
   bool checkSeparate(int frame);
+  bool detectKeeping(const vpImage<unsigned char>& I);
+  /// Starts dot i's vpDot2 at the blob nearest `expected` (the germ, the background, the threshold).
+  bool startDot(const vpImage<unsigned char>& I, int i, const Eigen::Vector2d& expected, std::string& why);
+  Eigen::Vector2d cog(int i) const;
   DotTrackerOptions options_;
   std::vector<vpDot2> dots_;
-  std::vector<double> previous_area_;  // each dot's area in the last frame
+  std::vector<double> previous_area_;  // each dot's area when last measured
   Eigen::Matrix2Xd pixels_, expected_;
+  Eigen::Matrix2Xd position_, velocity_, hint_;  // identity keeping: last position (or prediction), step, hint
+  std::vector<char> measured_;
+  std::vector<std::string> reasons_;
   int frame_ = 0;
 };
 
@@ -158,7 +185,8 @@ struct FrameView {
 };
 
 /// The measurement seam on images: a frame, the detector, the ideal pixels. On a failure the measurement's
-/// `lost` names the point and problem() names the point and the frame.
+/// `lost` names the point and problem() names the point and the frame. A detector that keeps identities may
+/// succeed without some features (NaN): they are in `lost` and the measurement succeeds, partial.
 class ImagePointSource final : public servo::PointSource {
  public:
   /// `frames`, `detector` and `camera` must outlive the source. `expected` (2 x n real pixels) starts the
@@ -168,6 +196,9 @@ class ImagePointSource final : public servo::PointSource {
   bool measure(servo::PointMeasurement& out) override;
   /// Called for every frame, after detection.
   void setObserver(std::function<void(const FrameView&)> observer) { observer_ = std::move(observer); }
+  /// The features' expected motion into frame k (2 x n real pixels, from frame k - 1; false: none known),
+  /// handed to the detector before it looks (FeatureDetector::predict).
+  void setMotion(std::function<bool(int frame, Eigen::Matrix2Xd& displacement)> motion) { motion_ = std::move(motion); }
   const std::string& problem() const { return problem_; }
   int frames() const { return frame_; }
   const vpImage<unsigned char>& lastFrame() const { return image_; }
@@ -181,6 +212,8 @@ class ImagePointSource final : public servo::PointSource {
   Eigen::Matrix2Xd expected_, detected_;
   vpImage<unsigned char> image_;
   std::function<void(const FrameView&)> observer_;
+  std::function<bool(int, Eigen::Matrix2Xd&)> motion_;
+  Eigen::Matrix2Xd displacement_;
   std::string problem_;
   int frame_ = 0;
 };

@@ -16,7 +16,25 @@
 /// | image | distance of p̄_i(w) (eq. 31, with the noise terms of eq. 12) to the border of the image shrunk by image_margin_px | pixel_scale |
 /// | dead_zone | \|p̄_i(w) - centre\| - radius (eq. 21, as a distance) | pixel_scale |
 /// | obstacle | \|d(w) - o_j\| - a_j (eq. 24) | length_scale |
+/// | separation | \|p̄_i(w) - p̄_j(w)\| - ρ_i(w) - ρ_j(w) - min_separation_px, every pair i < j | separation_scale_px |
 /// G(Q) is the smallest normalised margin over points, constraints and w.
+///
+/// ## Separation (not in the paper)
+/// The paper's points have no size; a detector's features do, and two blobs whose images touch become one
+/// (vpDot2 then tracks their union). With min_separation_px > 0 every pair of feature images keeps a gap of
+/// at least that many pixels between their discs along the whole path: ρ_i(w) = r_i px / (Z_i + ξ |X_i|) is
+/// the image radius of feature i, a disc of radius r_i (feature_radius, planning units) at the magnification
+/// of the unified model at its depth (exact on the optical axis; off the axis the radius is scaled by the
+/// ratio of that magnification to the start's, which is how r_i is usually obtained: from the blob's measured
+/// radius in the start image, TwoViewPlanConstraints::feature_radius_px). Its own normalisation
+/// (separation_scale_px) keeps a comfortable pair from driving the max-min.
+///
+/// The pixel paths are not polynomial, so separation has no exact minima; it is certified by a bound between
+/// the certification grid's samples instead. On each interval [w_k, w_k+1] of width h the pair's difference
+/// r(w) = p̄_i - p̄_j differs from its chord by at most h² max|r''| / 8; the chord's distance to the origin
+/// is exact (a crossing between two samples shows as a chord through 0), |r''| h² is taken as twice the
+/// largest second difference of r around the interval, and the radii sum by the larger end plus their change.
+/// The certified separation is the chord distance minus both terms, minimised over intervals and pairs.
 ///
 /// ## Method
 /// The max-min problem is solved in its smooth epigraph form, maximise
@@ -70,6 +88,11 @@ struct PlanningProblem {
   Eigen::Matrix2Xd eps_virtual_start, eps_virtual_goal;
   double length_scale = 1.0;  ///< depth and obstacle margins are divided by this
   double pixel_scale = 300.0; ///< image and dead-zone margins are divided by this
+  /// The gap every pair of feature images keeps between their discs (px; 0: no separation constraint).
+  double min_separation_px = 0.0;
+  /// Each feature's radius r_i (planning units, >= 0; empty: every feature is a point, ρ = 0).
+  Eigen::VectorXd feature_radius;
+  double separation_scale_px = 10.0;  ///< separation margins are divided by this
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -105,11 +128,14 @@ struct PlannerOptions {
 
 /// Smallest certified margin of one kind.
 struct Margin {
-  std::string kind;          ///< depth | image | dead_zone | obstacle
+  std::string kind;          ///< depth | image | dead_zone | obstacle | separation
   double raw = 0.0;          ///< in its own unit (planning length or pixels)
   double normalised = 0.0;   ///< raw / scale
   double w = 0.0;            ///< where it occurs
   int index = -1;            ///< point or obstacle (0-based)
+  int other = -1;            ///< separation: the pair's second point (0-based)
+  /// "separation of points 3 and 7", "obstacle 1", "image of point 2" (1-based).
+  std::string subject() const;
 };
 
 struct Certificate {
@@ -140,7 +166,9 @@ struct PlanResult {
 };
 
 /// Normalised margins g_k(w_j, Q) on a grid (rows: for each w, for each point
-/// depth, 4 image sides, dead zone; then for each obstacle), with their
+/// depth, 4 image sides, dead zone; then for each obstacle; then, with
+/// separation, for each interval between consecutive w and each pair, the
+/// distance of the chord of their pixel difference to the origin), with their
 /// gradients with respect to Q if G is non-null: what the optimiser sees.
 void marginsOnGrid(const PlanningProblem& problem, const PolynomialPath& path, const std::vector<double>& grid,
                    Eigen::VectorXd& g, Eigen::MatrixXd* G);

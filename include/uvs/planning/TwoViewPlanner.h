@@ -76,6 +76,13 @@ struct TwoViewPlanConstraints {
   std::optional<DeadZone> dead_zone;  ///< a catadioptric blind spot in the image
   double image_margin_px = 5.0;     ///< the planned pixels stay this far inside the image
   double min_depth = 0.0;           ///< every point's depth stays above this (planning units)
+  /// The feature images stay apart along the path, so that a detector keeps telling them apart: every pair's
+  /// discs keep this gap (px; 0: no separation constraint). See Planner.h, "Separation".
+  double min_separation_px = 0.0;
+  /// Each feature's image radius in the current (first) image, px (e.g. a blob's sqrt(area / pi)); one per
+  /// point, or empty for features of no size. The planner turns it into the feature's radius with the
+  /// reconstructed depth, and follows its image radius along the path.
+  std::vector<double> feature_radius_px;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };

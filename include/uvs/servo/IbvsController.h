@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include <string>
+#include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/servo/EyeInHandLoop.h"
@@ -50,6 +51,12 @@ struct IbvsControllerOptions {
   IbvsLawOptions law;
   Interaction interaction = Interaction::current;
   double convergence_px = 0.1;  ///< converged when the RMS |p - p*| (measured pixels) falls below this, px > 0
+  /// Features not measured in a period (PointMeasurement::lost, or a NaN pixel: hidden, merged, not yet
+  /// re-acquired) leave the task for that period: the law runs on the others while at least min_points are
+  /// measured and their task keeps rank 6 with a condition number below max_condition. Otherwise the update
+  /// fails, naming the features not measured: a safe stop (the command is zero).
+  int min_points = 4;
+  double max_condition = 1e3;
   void validate() const;        ///< throws std::invalid_argument naming the field
 };
 
@@ -72,6 +79,8 @@ class IbvsController final : public EyeInHandController {
   double maxCondition() const { return max_condition_; }
   /// The point whose measurement left the model's liftable domain (failed update), -1 otherwise.
   int failedPoint() const { return failed_point_; }
+  /// Points measured in the last update (n when none was missing).
+  int measuredPoints() const { return measured_count_; }
 
  private:
   camera::UnifiedCamera model_;
@@ -81,7 +90,9 @@ class IbvsController final : public EyeInHandController {
   int n_;
   ImageReferenceSample ref_;
   Eigen::Matrix<double, Eigen::Dynamic, 6> L_, Ld_;
-  Eigen::VectorXd e_;
+  Eigen::VectorXd e_, s_dot_;
+  std::vector<char> measured_;
+  int measured_count_ = 0;
   std::string failure_;
   double error_px_ = 0.0;
   IbvsLawStatus status_;

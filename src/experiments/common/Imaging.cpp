@@ -77,6 +77,13 @@ void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_des
   if (r.has("teach_frames") && !allow_desired)
     r.fail("teach_frames", "this experiment teaches no desired image by averaging (it takes no teach_frames key)");
   r.integer("teach_frames", teach_frames, 1, 1000);
+  if (r.has("keep_identities")) {
+    if (!keep_identities) r.fail("keep_identities", "this experiment's loops track every dot or stop (it takes no keep_identities key)");
+    bool keep = true;
+    r.boolean("keep_identities", keep);
+    if (keep && detector == Detector::apriltag) r.fail("keep_identities", "is for dots (tags carry their identities)");
+    keep_identities = keep;
+  }
   r.finish();
 }
 
@@ -91,6 +98,7 @@ nlohmann::json MeasurementConfig::toJson() const {
                       {"record_frames", record_frames}};
   if (desired != Desired::taught) j["desired"] = io::nameOf(desired, kDesired);  // only where it was allowed
   if (teach_frames != 1) j["teach_frames"] = teach_frames;
+  if (keep_identities) j["keep_identities"] = *keep_identities;
   if (dot_radius_m > 0.0) j["dot_radius_m"] = dot_radius_m;
   if (dot_normal) j["dot_normal"] = {dot_normal->x(), dot_normal->y(), dot_normal->z()};
   if (!texture.empty()) j["texture"] = texture;
@@ -218,7 +226,7 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera
   }
   renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
   frames_ = std::make_unique<Frames>(*this, seed);
-  detector_ = makeDetector(detector_kind_);
+  detector_ = makeDetector(detector_kind_, config.keep_identities.value_or(false));
   start_ = project(cMw_());
   source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, start_);
   if (!video.empty() || !png_folder.empty())
@@ -261,10 +269,12 @@ void SimulatedImaging::addDots(const MeasurementConfig& config, const Eigen::Mat
   }
 }
 
-std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector) {
+std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector, bool keep_identities) {
   if (detector == MeasurementConfig::Detector::apriltag)
     return std::make_unique<imaging::AprilTagCorners>(std::vector<int>{kTagId});
-  return std::make_unique<imaging::DotTracker>();
+  imaging::DotTrackerOptions o;
+  o.keep_identities = keep_identities;
+  return std::make_unique<imaging::DotTracker>(o);
 }
 
 SimulatedImaging::~SimulatedImaging() = default;
@@ -293,19 +303,25 @@ bool RangesFromTruth::measure(servo::PointMeasurement& out) {
 }
 
 bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real,
-                                std::string& problem) {
+                                std::string& problem, Eigen::VectorXd* radii) {
   // Teaching holds the camera still: the mean of teach_frames detections, each on its own frame's noise.
   vpImage<unsigned char> I;
   const Eigen::Matrix2Xd expected = project(cMw);
   real.setZero(2, expected.cols());
+  if (radii) radii->resize(0);
   for (int f = 0; f < teach_frames_; ++f) {
     renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
-    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(detector_kind_);
+    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(detector_kind_, false);
     if (!detector->initialise(I, expected)) {
       problem = detector->problem();
       return false;
     }
     real += detector->pixels() / double(teach_frames_);
+    if (radii) {
+      const Eigen::VectorXd r = detector->radii();
+      if (radii->size() == 0) radii->setZero(r.size());
+      if (r.size() == radii->size()) *radii += r / double(teach_frames_);
+    }
   }
   ideal.resize(2, real.cols());
   for (Eigen::Index i = 0; i < real.cols(); ++i) {

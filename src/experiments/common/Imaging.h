@@ -20,6 +20,9 @@
 ///   desired: taught | projected     (uvs ibvs, uvs homography: the desired image detected at the goal, or the
 ///                                    true projections; see Desired)
 ///   teach_frames: 1..1000 (1)        (the same two: a taught image averages that many frames' detections)
+///   keep_identities: bool (true)     (uvs plan: dots predicted along the planned image trajectory, set aside
+///                                    when two come too close to tell apart, re-acquired; the IBVS goes on with
+///                                    the others while its task keeps full rank)
 /// \endcode
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -63,6 +66,10 @@ struct MeasurementConfig {
   /// A taught desired image is the mean of this many detections, each on a frame of its own noise (the
   /// camera held still at the goal).
   int teach_frames = 1;
+  /// Dots tracked with their identities kept (imaging::DotTrackerOptions::keep_identities): predicted along
+  /// the loop's reference, set aside when too close to tell apart, re-acquired; the loop goes on with the
+  /// features measured. Set (true) by the experiments that take the key (uvs plan); unset elsewhere.
+  std::optional<bool> keep_identities;
 
   bool images() const { return source == Source::images; }
   /// `allow_apriltag`: whether the experiment has a planar target for it; `allow_desired`: whether it takes
@@ -157,8 +164,10 @@ class SimulatedImaging {
   double dotRadius() const { return dot_radius_m_; }
   /// Renders teach_frames frames at cMw and detects the points in each with a fresh detector started at their
   /// projections, and averages: the teach-by-showing image of a goal. Returns the ideal pixels (2 x n), false with `problem` set if a
-  /// point was not found. `real` receives the detected real pixels.
-  bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real, std::string& problem);
+  /// point was not found. `real` receives the detected real pixels, `radii` (if given) each feature's image
+  /// radius (px, averaged likewise; empty for corners).
+  bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real, std::string& problem,
+                Eigen::VectorXd* radii = nullptr);
   /// The same, keeping only the ideal pixels.
   bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, std::string& problem) {
     Eigen::Matrix2Xd real;
@@ -196,7 +205,7 @@ class SimulatedImaging {
 constexpr int kTagId = 0;
 
 /// The detector a scenario names: vpDot2 dots, or the corners of tag kTagId.
-std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector);
+std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector, bool keep_identities = false);
 
 /// The square AprilTag that stands for a planar target of points (3 x n, n >= 3, planar): on their plane,
 /// centred on their centroid, with the corners' mean distance from it equal to the points', its x edge along

@@ -17,8 +17,10 @@ namespace {
 
 nlohmann::json marginsJson(const planning::Certificate& c) {
   nlohmann::json m = nlohmann::json::object();
-  for (const auto& x : c.margins)
-    m[x.kind] = {{"raw", x.raw}, {"normalised", x.normalised}, {"w", x.w}, {"index", x.index + 1}};
+  for (const auto& x : c.margins) {
+    m[x.kind] = {{"raw", x.raw}, {"normalised", x.normalised}, {"w", x.w}, {"index", x.index + 1}, {"subject", x.subject()}};
+    if (x.other >= 0) m[x.kind]["other"] = x.other + 1;
+  }
   return m;
 }
 

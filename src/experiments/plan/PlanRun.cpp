@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <limits>
 
@@ -184,6 +185,24 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::UnifiedCamera& mode
                           static_cast<std::uint64_t>(rng.uniform() * 0x1.0p53),
                           media && sc.measurement.video ? media->video() : std::filesystem::path(),
                           media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
+  if (imaging && sc.measurement.keep_identities.value_or(false)) {
+    // The tracker predicts each dot by the planned image trajectory's step from frame to frame.
+    auto from = std::make_shared<servo::ImageReferenceSample>(), to = std::make_shared<servo::ImageReferenceSample>();
+    for (servo::ImageReferenceSample* r : {from.get(), to.get()}) {  // sized as at() expects (IbvsController's)
+      const Eigen::Index n = reference.points();
+      r->s.setZero(2 * n);
+      r->s_dot.setZero(2 * n);
+      r->rho.setZero(n);
+      r->pixels.setZero(2, n);
+    }
+    const double dt = sc.tracking.dt;
+    imaging->images().setMotion([&reference, from, to, dt](int k, Eigen::Matrix2Xd& displacement) {
+      reference.at((k - 1) * dt, *from);
+      reference.at(k * dt, *to);
+      displacement = to->pixels - from->pixels;
+      return true;
+    });
+  }
   servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
   servo::IbvsControllerOptions options;
   options.law.lambda = gain;
@@ -253,8 +272,11 @@ planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real
 
 // The constraints the planner is told: the known obstacles (metres, c0), the dead zone about the estimated
 // principal point, the image margin and the depth bound.
-planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const camera::UnifiedCamera& model) {
+planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const camera::UnifiedCamera& model,
+                                               const Eigen::VectorXd& radii_px) {
   planning::TwoViewPlanConstraints c;
+  c.min_separation_px = sc.minSeparationPx();
+  c.feature_radius_px.assign(radii_px.data(), radii_px.data() + radii_px.size());
   for (const auto& o : sc.obstacles) c.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
   if (sc.dead_zone_px > 0) c.dead_zone = planning::DeadZone{Eigen::Vector2d(model.u0(), model.v0()), sc.dead_zone_px};
   c.image_margin_px = sc.image_margin_px;
@@ -275,11 +297,13 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
                                            : cam;
   const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
   // 1. The two measured unified images.
-  Eigen::Matrix2Xd p0, p1;
+  Eigen::Matrix2Xd p0, p1, real0, real1;
+  Eigen::VectorXd radii;  // the blobs' image radii in the start image (px)
   if (real && sc.measurement.images()) {  // detected in rendered frames at the two poses
     std::string problem;
     const auto im = planImaging(sc, truth, [] { return vpHomogeneousMatrix(); }, sc.seed, {}, {});
-    if (!im->detectAt(vpHomogeneousMatrix(), p0, problem) || !im->detectAt(truth.wMcd.inverse(), p1, problem)) {
+    if (!im->detectAt(vpHomogeneousMatrix(), p0, real0, problem, &radii) ||
+        !im->detectAt(truth.wMcd.inverse(), p1, real1, problem)) {
       run.failure = "the measured images: " + problem;
       return run;
     }
@@ -293,6 +317,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   }
   run.measured_start = p0;
   run.measured_goal = p1;
+  run.measured_radii = radii;
   // The metric scale the world provides (the estimate has |d| = 1).
   const Eigen::Matrix3d R_true = rotationOf(truth.wMcd);
   const Eigen::Vector3d d_true = translationOf(truth.wMcd);
@@ -318,7 +343,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   };
   errors(estimate.linear.R, estimate.linear.d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
   errors(estimate.pose.R, estimate.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
-  run.decision.problem = planning::problemOf(estimate, constraintsOf(sc, model));
+  run.decision.problem = planning::problemOf(estimate, constraintsOf(sc, model, run.measured_radii));
   run.decision.estimate = std::move(estimate);
   return run;
 }
@@ -331,7 +356,7 @@ PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   const int n = static_cast<int>(truth.points.cols());
   const camera::UnifiedCamera& cam = truth.camera;
   const camera::UnifiedCamera model = run.decision.problem.camera;
-  run.decision = planning::planFromEstimate(std::move(run.decision.estimate), constraintsOf(sc, model),
+  run.decision = planning::planFromEstimate(std::move(run.decision.estimate), constraintsOf(sc, model, run.measured_radii),
                                             plannerOptions(sc, real));
   const planning::PlanningProblem& pb = run.decision.problem;
   run.planned = samplePlan(pb, run.decision.plan.path, 400);

@@ -91,6 +91,7 @@ struct PlanRun {
   bool unified_image_inside = false;
   bool virtual_plane_inside = false;
   Eigen::Matrix2Xd measured_start, measured_goal;  ///< the two measured unified images (px)
+  Eigen::VectorXd measured_radii;  ///< the features' image radii in the start image (px; empty: points)
   TrackingOutcome tracking;
 };
 

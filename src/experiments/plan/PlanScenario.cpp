@@ -101,6 +101,7 @@ nlohmann::json rangesJson(const PlanStudyRanges& s) {
 
 PlanScenario PlanScenario::defaults() {
   PlanScenario s;
+  s.measurement.keep_identities = true;
   s.name = "shen-chesi-hung-2010-fisheye";
   s.description =
       "The seed paper's example (CCA 2010, section IV), in metres: a fisheye camera (xi = 1) with K of eq. 32 "
@@ -170,6 +171,11 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     ObjectReader c = r.child("constraints");
     c.number("image_margin_px", s.image_margin_px, 0.0, kInf);
     c.number("min_depth", s.min_depth, 0.0, kInf);
+    if (c.has("min_separation_px")) {
+      double v = 0;
+      c.number("min_separation_px", v, 0.0, 1000.0);
+      s.min_separation_px = v;
+    }
     c.finish();
   }
   {
@@ -219,6 +225,13 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   return s;
 }
 
+double PlanScenario::minSeparationPx() const {
+  if (min_separation_px) return *min_separation_px;
+  // vpDot2 sees two blobs as two while a pixel of background separates them: with antialiased edges, a gap of
+  // 2 px between the discs.
+  return measurement.images() && measurement.detector == MeasurementConfig::Detector::dots ? 2.0 : 0.0;
+}
+
 nlohmann::json PlanScenario::toJson() const {
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : points) pts.push_back(vec(p));
@@ -242,7 +255,7 @@ nlohmann::json PlanScenario::toJson() const {
           {"scale_error", scale_error},
           {"pose_estimation", nameOf(pose_estimation, kPoseMethods)},
           {"pose_refinement", nameOf(pose_refinement, kRefinements)},
-          {"constraints", {{"image_margin_px", image_margin_px}, {"min_depth", min_depth}}},
+          {"constraints", {{"image_margin_px", image_margin_px}, {"min_depth", min_depth}, {"min_separation_px", minSeparationPx()}}},
           {"planner",
            {{"sigma", planner.sigma},
             {"tau", planner.tau},

@@ -25,7 +25,10 @@
 /// pose_refinement: bundle | free_points | none   two-view bundle adjustment on the unit sphere (default;
 ///                                  with scale: known, the object's geometry in it), the same with the object
 ///                                  only scaling free points, or the linear estimate
-/// constraints: {image_margin_px, min_depth}               min_depth in planning units
+/// constraints: {image_margin_px, min_depth, min_separation_px}   min_depth in planning units;
+///                                  min_separation_px: the gap between every two feature images' discs along
+///                                  the plan (default: 2 px on images with dots, what vpDot2 needs between two
+///                                  blobs, their radii measured in the start image; 0 otherwise: no constraint)
 /// planner:  {sigma, tau, max_sigma, max_tau, samples, certify_factor, algorithm, max_evaluations, starts,
 ///            feasibility_only, margin_target, regularisation}   (margin_target: 1e9 and
 ///            regularisation: 0 give the paper's pure max-min)
@@ -130,6 +133,9 @@ struct PlanScenario {
   enum class PoseRefinement { bundle, free_points, none } pose_refinement = PoseRefinement::bundle;
   double image_margin_px = 5.0;
   double min_depth = 0.0;
+  std::optional<double> min_separation_px;  ///< unset: minSeparationPx()'s default
+  /// The separation gap the planner is told: the scenario's, or 2 px on images with dots, 0 otherwise.
+  double minSeparationPx() const;
   planning::PlannerOptions planner;
   TrackingConfig tracking;
   NoiseConfig noise{sim::PixelNoise::Model::uniform, 1.0};
