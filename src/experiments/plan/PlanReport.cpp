@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <limits>
 #include <cmath>
 
 #include "uvs/report/Csv.h"
@@ -138,8 +140,49 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// The pair of points closest in the executed image (every sample, every pair): its segment and distance.
+struct ClosestPair {
+  double distance = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d a, b;
+  int i = -1, j = -1;
+};
+ClosestPair closestExecuted(const TrackingOutcome& t) {
+  ClosestPair c;
+  for (const auto& s : t.samples)
+    for (Eigen::Index i = 0; i < s.pixels.cols(); ++i)
+      for (Eigen::Index j = i + 1; j < s.pixels.cols(); ++j) {
+        const double d = (s.pixels.col(i) - s.pixels.col(j)).norm();
+        if (d < c.distance) c = {d, s.pixels.col(i), s.pixels.col(j), static_cast<int>(i), static_cast<int>(j)};
+      }
+  return c;
+}
+
+// The planned minimum separation (the certificate's pair at its w) and the executed closest pair, marked.
+void markSeparation(report::Axes& ax, const PlanRun& run, const TrackingOutcome* executed) {
+  const auto& cert = run.decision.plan.certificate;
+  const auto m = std::find_if(cert.margins.begin(), cert.margins.end(), [](const auto& x) { return x.kind == "separation"; });
+  if (m != cert.margins.end()) {
+    Eigen::Vector2d a, b;
+    const auto& pb = run.decision.problem;
+    if (planning::plannedPixel(pb, run.decision.plan.path, m->index, m->w, a) &&
+        planning::plannedPixel(pb, run.decision.plan.path, m->other, m->w, b))
+      ax.curves.push_back({{a.x(), b.x()}, {a.y(), b.y()},
+                           fmt("planned: min gap %.2f px", m->raw) + " (points " + std::to_string(m->index + 1) + ", " +
+                               std::to_string(m->other + 1) + fmt(", w = %.2f)", m->w),
+                           "m-3s"});
+  }
+  if (executed && !executed->samples.empty()) {
+    const ClosestPair c = closestExecuted(*executed);
+    if (c.i >= 0)
+      ax.curves.push_back({{c.a.x(), c.b.x()}, {c.a.y(), c.b.y()},
+                           fmt("executed: closest %.2f px", c.distance) + " (points " + std::to_string(c.i + 1) + ", " +
+                               std::to_string(c.j + 1) + ")",
+                           "c-3d"});
+  }
+}
+
 report::Axes imagePanel(const std::vector<PlannedSample>& planned, bool virtual_plane, const PlanScenario& sc,
-                        const std::string& title, const TrackingOutcome* executed) {
+                        const std::string& title, const TrackingOutcome* executed, const PlanRun* run = nullptr) {
   report::Axes ax = report::imageAxes(title, sc.camera.width, sc.camera.height);
   if (planned.empty()) return ax;
   const Eigen::Index n = planned.front().unified.cols();
@@ -168,6 +211,7 @@ report::Axes imagePanel(const std::vector<PlannedSample>& planned, bool virtual_
       ax.curves.push_back(std::move(c));
     }
   }
+  if (run && !virtual_plane && run->decision.problem.min_separation_px > 0) markSeparation(ax, *run, executed);
   return ax;
 }
 
@@ -264,7 +308,8 @@ void writeImageFigures(report::RunFolder& folder, const PlanScenario& sc, const 
                           (vp ? "" : fmt("%g), ", sc.camera.xi)) + r->label;
       if (r->ok()) title += vp ? (r->virtual_plane_inside ? ": inside" : ": leaves the image") : (r->unified_image_inside ? ": inside" : ": leaves the image");
       f.panels.push_back(imagePanel(r->ok() ? r->planned : std::vector<PlannedSample>{}, vp == 1, sc, title,
-                                    r->ok() && r->decision.plan.feasible && vp == 0 ? &r->tracking : nullptr));
+                                    r->ok() && r->decision.plan.feasible && vp == 0 ? &r->tracking : nullptr,
+                                    r->ok() && r->decision.plan.feasible ? r : nullptr));
     }
     report::savePng(f, folder.path(vp ? "virtual_plane_trajectories.png" : "unified_image_trajectories.png"));
   }
