@@ -157,8 +157,23 @@ ClosestPair closestExecuted(const TrackingOutcome& t) {
   return c;
 }
 
+// A circle of radius r px around the middle of a and b, and the segment a-b: a pair marked so that it shows
+// at the scale of the whole image.
+report::Curve ringAround(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r, std::string label, std::string style) {
+  report::Curve c{{}, {}, std::move(label), std::move(style)};
+  const Eigen::Vector2d m = 0.5 * (a + b);
+  for (int k = 0; k <= 48; ++k) {
+    const double t = 2.0 * EIGEN_PI * k / 48.0;
+    c.x.push_back(m.x() + r * std::cos(t));
+    c.y.push_back(m.y() + r * std::sin(t));
+  }
+  return c;
+}
+
 // The planned minimum separation (the certificate's pair at its w) and the executed closest pair, marked.
 void markSeparation(report::Axes& ax, const PlanRun& run, const TrackingOutcome* executed) {
+  ax.legend = true;
+  ax.legend_corner = 3;
   const auto& cert = run.decision.plan.certificate;
   const auto m = std::find_if(cert.margins.begin(), cert.margins.end(), [](const auto& x) { return x.kind == "separation"; });
   if (m != cert.margins.end()) {
@@ -166,18 +181,18 @@ void markSeparation(report::Axes& ax, const PlanRun& run, const TrackingOutcome*
     const auto& pb = run.decision.problem;
     if (planning::plannedPixel(pb, run.decision.plan.path, m->index, m->w, a) &&
         planning::plannedPixel(pb, run.decision.plan.path, m->other, m->w, b))
-      ax.curves.push_back({{a.x(), b.x()}, {a.y(), b.y()},
-                           fmt("planned: min gap %.2f px", m->raw) + " (points " + std::to_string(m->index + 1) + ", " +
-                               std::to_string(m->other + 1) + fmt(", w = %.2f)", m->w),
-                           "m-3s"});
+      ax.curves.push_back(ringAround(a, b, 30.0,
+                                     fmt("planned: min gap %.2f px", m->raw) + " (points " + std::to_string(m->index + 1) +
+                                         ", " + std::to_string(m->other + 1) + fmt(", w = %.2f)", m->w),
+                                     "m-3"));
   }
   if (executed && !executed->samples.empty()) {
     const ClosestPair c = closestExecuted(*executed);
     if (c.i >= 0)
-      ax.curves.push_back({{c.a.x(), c.b.x()}, {c.a.y(), c.b.y()},
-                           fmt("executed: closest %.2f px", c.distance) + " (points " + std::to_string(c.i + 1) + ", " +
-                               std::to_string(c.j + 1) + ")",
-                           "c-3d"});
+      ax.curves.push_back(ringAround(c.a, c.b, 45.0,
+                                     fmt("executed: centres %.2f px apart", c.distance) + " (points " +
+                                         std::to_string(c.i + 1) + ", " + std::to_string(c.j + 1) + ")",
+                                     "c-3"));
   }
 }
 

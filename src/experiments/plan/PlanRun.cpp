@@ -451,6 +451,14 @@ PlanRun preparePlanRun(const PlanScenario& sc, bool real, std::uint64_t seed) {
   return prepare(sc, truth, real, rng);
 }
 
+bool measuredImagesDetected(const PlanScenario& sc, std::string& problem) {
+  if (!sc.measurement.images()) return true;
+  const Truth truth = truthOf(sc);
+  const auto im = planImaging(sc, truth, [] { return vpHomogeneousMatrix(); }, sc.seed, {}, {});
+  Eigen::Matrix2Xd p;
+  return im->detectAt(vpHomogeneousMatrix(), p, problem) && im->detectAt(truth.wMcd.inverse(), p, problem);
+}
+
 PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStaging* media) {
   const Truth truth = truthOf(sc);
   PlanOutcome out;

@@ -115,6 +115,12 @@ struct PlanOutcome {
 /// (vpDot2); `media` (may be null) receives the tracking's video and frames.
 PlanOutcome simulatePlan(const PlanScenario& scenario, std::uint64_t seed, MediaStaging* media = nullptr);
 
+/// With measurement on images: renders the start and goal views as the real run measures them (the same
+/// frames, from the scenario's seed) and detects every feature in both; false with `problem` when one is not
+/// found or two are one blob. A study draws set-ups until their two images pass, as a user teaches a goal
+/// image whose features the detector sees. True at once for geometric measurement.
+bool measuredImagesDetected(const PlanScenario& scenario, std::string& problem);
+
 /// Steps 1-4 of one run alone (measured images, virtual plane, pose,
 /// reconstruction, planning problem), with the noise draws simulatePlan
 /// would use: for benchmarks and tests of the planner on the real problem.

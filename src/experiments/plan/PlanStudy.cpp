@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "experiments/common/Imaging.h"
 #include "experiments/plan/PlanRun.h"
 #include "uvs/common/Error.h"
 #include "uvs/sim/Random.h"
@@ -63,34 +62,6 @@ bool geometryOk(const PlanScenario& s) {
       if (!(X[2] > 0) || !cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p) || !cam.isInsideImage(p, s.image_margin_px + 5))
         return false;
     }
-  // On images, the goal image a user teaches shows its dots apart: in both views every two dots' discs keep the
-  // planner's gap, or the set-up is drawn again (its images would be declined before planning).
-  if (s.measurement.images() && s.measurement.detector == MeasurementConfig::Detector::dots) {
-    Eigen::Matrix3Xd w(3, static_cast<Eigen::Index>(s.points.size()));
-    for (std::size_t i = 0; i < s.points.size(); ++i) w.col(static_cast<Eigen::Index>(i)) = s.points[i];
-    const std::vector<vpHomogeneousMatrix> views = {vpHomogeneousMatrix(), s.desired.wMc().inverse()};
-    const double r = s.measurement.dot_radius_m > 0 ? s.measurement.dot_radius_m : automaticDotRadius(w, views);
-    const double f = 0.5 * (cam.px() + cam.py()), gap = s.minSeparationPx();
-    const Eigen::Vector3d facing = 0.5 * s.desired.position;  // the dots face the middle of the camera centres
-    for (const vpHomogeneousMatrix& cMw : views) {
-      const vpHomogeneousMatrix wMc = cMw.inverse();
-      const Eigen::Vector3d centre(wMc[0][3], wMc[1][3], wMc[2][3]);
-      std::vector<Eigen::Vector2d> p(s.points.size());
-      std::vector<double> rho(s.points.size());
-      for (std::size_t i = 0; i < s.points.size(); ++i) {
-        const vpColVector X = cMw * vpColVector({s.points[i].x(), s.points[i].y(), s.points[i].z(), 1.0});
-        const Eigen::Vector3d Xc(X[0], X[1], X[2]);
-        if (!cam.project(Xc, p[i])) return false;
-        // The blob's equivalent radius sqrt(area / pi): the disc's image radius, foreshortened by its tilt.
-        const Eigen::Vector3d n = s.measurement.dot_normal ? *s.measurement.dot_normal : Eigen::Vector3d((facing - s.points[i]).normalized());
-        const double tilt = std::abs(n.dot((centre - s.points[i]).normalized()));
-        rho[i] = r * f / (Xc.z() + cam.xi() * Xc.norm()) * std::sqrt(tilt);
-      }
-      for (std::size_t i = 0; i < p.size(); ++i)
-        for (std::size_t j = i + 1; j < p.size(); ++j)
-          if ((p[i] - p[j]).norm() - rho[i] - rho[j] < gap) return false;
-    }
-  }
   const Eigen::Vector3d c1 = s.desired.position;
   for (const auto& o : s.obstacles) {
     if (o.centre.norm() < o.radius + 0.05 || (o.centre - c1).norm() < o.radius + 0.05) return false;
@@ -164,7 +135,10 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
     s.run_ideal = false;
     s.run_real = true;
     s.baseline_straight = s.baseline_ibvs = s.baseline_perspective = false;
-    if (geometryOk(s)) return s;
+    // On images, the two images a user would give: the detector sees every feature in both (as one teaches a
+    // goal image), else the set-up is drawn again.
+    std::string unseen;
+    if (geometryOk(s) && measuredImagesDetected(s, unseen)) return s;
   }
   throw common::InputError("study: no valid set-up in 1000 draws around the scenario (check the study ranges)");
 }
