@@ -493,19 +493,32 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
       auto r = [&](std::size_t k) -> Eigen::Vector2d {
         return px.block<2, 1>(2 * a, static_cast<Eigen::Index>(k)) - px.block<2, 1>(2 * b, static_cast<Eigen::Index>(k));
       };
-      auto second = [&](std::size_t k) {  // |r(k+1) - 2 r(k) + r(k-1)|, 0 at the ends or next to a gap
+      auto sum = [&](std::size_t k) {
+        return radius(a, static_cast<Eigen::Index>(k)) + radius(b, static_cast<Eigen::Index>(k));
+      };
+      // Second differences |x(k+1) - 2 x(k) + x(k-1)| of r and of the radii's sum; 0 next to a gap. At the
+      // ends, where the central difference does not exist, extrapolated from the two nearest (a one-sided
+      // estimate misses a curvature that grows towards the end: found by an independent numerical check).
+      auto central = [&](std::size_t k, bool radii) {
         if (k == 0 || k + 1 >= K || !ok[k - 1] || !ok[k] || !ok[k + 1]) return 0.0;
-        return (r(k + 1) - 2.0 * r(k) + r(k - 1)).norm();
+        return radii ? std::abs(sum(k + 1) - 2.0 * sum(k) + sum(k - 1)) : (r(k + 1) - 2.0 * r(k) + r(k - 1)).norm();
+      };
+      auto second = [&](std::size_t k, bool radii) {
+        if (K < 4) return central(k, radii);
+        if (k == 0) return central(1, radii) + std::abs(central(1, radii) - central(2, radii));
+        if (k + 1 >= K) return central(K - 2, radii) + std::abs(central(K - 2, radii) - central(K - 3, radii));
+        return central(k, radii);
       };
       for (std::size_t k = 0; k + 1 < K; ++k) {
         if (!ok[k] || !ok[k + 1]) continue;
         const Eigen::Vector2d r0 = r(k), r1 = r(k + 1), e = r1 - r0;
         const double t = e.squaredNorm() > 0 ? std::clamp(-r0.dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
         const double chord = (r0 + t * e).norm();
-        const double curvature = 2.0 * std::max(second(k), second(k + 1)) / 8.0;
-        const double s0 = radius(a, static_cast<Eigen::Index>(k)) + radius(b, static_cast<Eigen::Index>(k));
-        const double s1 = radius(a, static_cast<Eigen::Index>(k + 1)) + radius(b, static_cast<Eigen::Index>(k + 1));
-        const double rawv = chord - curvature - (std::max(s0, s1) + std::abs(s1 - s0)) - pb.min_separation_px;
+        const double curvature = 2.0 * std::max(second(k, false), second(k + 1, false)) / 8.0;
+        const double s0 = sum(k), s1 = sum(k + 1);
+        // The radii's sum on the interval: its larger end, its change, and its own interpolation error.
+        const double radii = std::max(s0, s1) + std::abs(s1 - s0) + 2.0 * std::max(second(k, true), second(k + 1, true)) / 8.0;
+        const double rawv = chord - curvature - radii - pb.min_separation_px;
         if (rawv / S < best.normalised)
           best = {"separation", rawv, rawv / S, grid[k] + t * (grid[k + 1] - grid[k]), a, b};
       }

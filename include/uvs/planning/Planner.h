@@ -33,8 +33,15 @@
 /// the certification grid's samples instead. On each interval [w_k, w_k+1] of width h the pair's difference
 /// r(w) = p̄_i - p̄_j differs from its chord by at most h² max|r''| / 8; the chord's distance to the origin
 /// is exact (a crossing between two samples shows as a chord through 0), |r''| h² is taken as twice the
-/// largest second difference of r around the interval, and the radii sum by the larger end plus their change.
-/// The certified separation is the chord distance minus both terms, minimised over intervals and pairs.
+/// largest second difference of r around the interval (extrapolated at the two ends of the path), and the
+/// radii sum by the larger end plus their change plus their own interpolation error. The certified
+/// separation is the chord distance minus these terms, minimised over intervals and pairs. An independent
+/// check (numpy, 72 000 random pairs of unified-camera paths, dense minima of 2e5 samples) found the bound
+/// without the radii's interpolation term and the end extrapolation exceeding the truth by at most 0.003 px
+/// (deep overlaps, and end intervals on coarse grids); both terms are here for that. At 500 samples it is
+/// typically 0.035 px below the dense minimum; loose only where the camera passes within a few centimetres
+/// of a point (the depth margin's business). No bound from samples sees motion on the scale of two samples,
+/// which these polynomial paths do not have.
 ///
 /// ## Method
 /// The max-min problem is solved in its smooth epigraph form, maximise
