@@ -2,9 +2,6 @@
 
 #include "Progress.h"
 
-#include <unistd.h>
-
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>

@@ -201,25 +201,22 @@ class MarginEvaluator {
       }
   }
 
- public:
   // ρ_i = r_i px / (Z + ξ |X|) and, with gradients, its row dρ/dQ = dρ/dX JX_.
   void imageRadius(const Eigen::Vector3d& X, int i, bool gradients, Feature& f) {
     const double r = pb_.feature_radius.size() > 0 ? pb_.feature_radius(i) : 0.0;
-    const double rho = X.norm(), den = X.z() + pb_.camera.xi() * rho;
+    f.radius = featureImageRadius(pb_.camera, r, X);
+    if (!gradients) return;
+    const double den = X.z() + pb_.camera.xi() * X.norm();
     if (r == 0.0 || !(den > 0)) {
-      f.radius = 0.0;
-      if (gradients) f.Jradius.setZero(JX_.cols());
+      f.Jradius.setZero(JX_.cols());
       return;
     }
+    // d(r px / den)/dX = -(r px / den²) (e_z + ξ X / |X|).
     const double focal = 0.5 * (pb_.camera.px() + pb_.camera.py());
-    f.radius = r * focal / den;
-    if (gradients) {
-      const Eigen::RowVector3d dden = Eigen::RowVector3d(0, 0, 1) + pb_.camera.xi() * X.transpose() / rho;
-      f.Jradius.noalias() = (-r * focal / (den * den)) * dden * JX_;
-    }
+    const Eigen::RowVector3d dden = Eigen::RowVector3d(0, 0, 1) + pb_.camera.xi() * X.transpose() / X.norm();
+    f.Jradius.noalias() = (-r * focal / (den * den)) * dden * JX_;
   }
 
- private:
   void push(int kind, int index, int sample, int other = -1) {
     kind_.push_back(kind);
     index_.push_back(index);
@@ -471,7 +468,6 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
   const std::size_t K = grid.size();
   Eigen::MatrixXd px(2 * n, static_cast<Eigen::Index>(K)), radius(n, static_cast<Eigen::Index>(K));
   std::vector<bool> ok(K, true);
-  const double f = 0.5 * (pb.camera.px() + pb.camera.py());
   PolynomialPath::Frame frame;
   for (std::size_t k = 0; k < K; ++k) {
     path.frame(grid[k], frame);
@@ -483,8 +479,7 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
         break;
       }
       px.block<2, 1>(2 * i, static_cast<Eigen::Index>(k)) = p + noiseTerm(pb.eps_start, pb.eps_goal, i, grid[k]);
-      const double den = X.z() + pb.camera.xi() * X.norm();
-      radius(i, static_cast<Eigen::Index>(k)) = pb.feature_radius.size() > 0 && den > 0 ? pb.feature_radius(i) * f / den : 0.0;
+      radius(i, static_cast<Eigen::Index>(k)) = pb.feature_radius.size() > 0 ? featureImageRadius(pb.camera, pb.feature_radius(i), X) : 0.0;
     }
   }
   const double S = pb.separation_scale_px;
@@ -526,6 +521,15 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
 }
 
 }  // namespace
+
+double featureImageRadius(const camera::UnifiedCamera& camera, double r, const Eigen::Vector3d& X) {
+  const double den = X.z() + camera.xi() * X.norm();
+  return den > 0 ? r * (0.5 * (camera.px() + camera.py())) / den : 0.0;
+}
+
+double featureRadiusFromImage(const camera::UnifiedCamera& camera, double radius_px, const Eigen::Vector3d& X) {
+  return radius_px * std::max(0.0, X.z() + camera.xi() * X.norm()) / (0.5 * (camera.px() + camera.py()));
+}
 
 std::string Margin::subject() const {
   const std::string i = std::to_string(index + 1);

@@ -586,14 +586,11 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
   if (!constraints.feature_radius_px.empty()) {
     require(static_cast<Eigen::Index>(constraints.feature_radius_px.size()) == pb.points.cols(),
             "TwoViewPlanConstraints::feature_radius_px: needs one radius per point (or none)");
-    // r_i = ρ_i (Z_i + ξ |X_i|) / f at the start, the inverse of the planner's image radius (Planner.h).
-    const double f = 0.5 * (pb.camera.px() + pb.camera.py());
+    // The radius whose image radius at the start is the measured one (Planner.h).
     pb.feature_radius.resize(pb.points.cols());
-    for (Eigen::Index i = 0; i < pb.points.cols(); ++i) {
-      const Eigen::Vector3d X = pb.points.col(i);
-      pb.feature_radius(i) = constraints.feature_radius_px[static_cast<std::size_t>(i)] *
-                             std::max(0.0, X.z() + pb.camera.xi() * X.norm()) / f;
-    }
+    for (Eigen::Index i = 0; i < pb.points.cols(); ++i)
+      pb.feature_radius(i) = featureRadiusFromImage(pb.camera, constraints.feature_radius_px[static_cast<std::size_t>(i)],
+                                                    pb.points.col(i));
   }
   return pb;
 }

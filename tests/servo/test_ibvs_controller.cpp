@@ -317,6 +317,23 @@ TEST(EyeInHandLoop, ContinuesOnTheMeasuredPointsWhileTheTaskHasFullRankAndStopsS
         << controller.failure();
     EXPECT_NE(controller.failure().find("not measured: points 1, 3, 5, 6"), std::string::npos) << controller.failure();
   }
+  {
+    // Enough points, but a task conditioned worse than the limit: the same safe stop, naming the point.
+    uvs::servo::IbvsControllerOptions strict = o;
+    strict.max_condition = 1.5;
+    uvs::servo::IbvsController controller(g.cam, *g.reference, strict);
+    MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
+    HidingSource source(g.cam, robot, {4}, 10);
+    uvs::servo::EyeInHandLoopLimits limits;
+    limits.dt = 0.04;
+    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+    EXPECT_EQ(end.stop, uvs::servo::LoopStop::controller_failed);
+    EXPECT_EQ(end.last_period, 10);  // the full task ran (no limit applies to it); the partial one stopped
+    EXPECT_EQ(robot.last_.frobeniusNorm(), 0.0);
+    EXPECT_NE(controller.failure().find("5 of 6 points measured, rank 6, condition"), std::string::npos)
+        << controller.failure();
+    EXPECT_NE(controller.failure().find("not measured: points 5)"), std::string::npos) << controller.failure();
+  }
 }
 
 TEST(EyeInHandLoop, StopsAtTheIterationLimitWithoutSendingTheLastCommand) {

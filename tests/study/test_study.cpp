@@ -119,7 +119,7 @@ TEST(Study, VariantsAreSummarisedApartAndTheirShardsMergeIntoOneRun) {
 
 // The table() study run by runTrials: body computes each trial's rows from its seed alone, counting its calls;
 // `stop_after` > 0 throws (a kill) once that many trials have run in this call.
-StudyTable runToy(const StudyPlan& plan, std::atomic<int>& calls, int stop_after = 0) {
+StudyTable runToy(const StudyPlan& plan, std::atomic<int>& calls, int stop_after = 0, const ProgressFn& progress = {}) {
   StudyTable t = table(plan);
   const StudyTable expected = t;
   std::fill(t.rows.begin(), t.rows.end(), TrialRow{});
@@ -129,7 +129,7 @@ StudyTable runToy(const StudyPlan& plan, std::atomic<int>& calls, int stop_after
     EXPECT_EQ(seed, trialSeed(plan.seed, trial));
     for (int v = 0; v < 2; ++v) t.rows[2 * slot + v] = expected.rows[2 * slot + v];
     t.rows[2 * slot].values[1] = std::sqrt(2.0) * trial;  // a value that only exact text survives
-  });
+  }, progress);
   return t;
 }
 
@@ -156,13 +156,7 @@ TEST(Study, AShardStoppedMidwayResumesFromItsJournalToTheSameOutputs) {
   const int first = calls;
   calls = 0;
   std::vector<Progress> seen;
-  StudyTable t = table(plan);
-  const StudyTable expected = t;
-  runTrials(plan, t, [&](std::size_t slot, int trial, std::uint64_t) {
-    ++calls;
-    for (int v = 0; v < 2; ++v) t.rows[2 * slot + v] = expected.rows[2 * slot + v];
-    t.rows[2 * slot].values[1] = std::sqrt(2.0) * trial;
-  }, [&](const Progress& p) { seen.push_back(p); });
+  const StudyTable t = runToy(plan, calls, 0, [&](const Progress& p) { seen.push_back(p); });
   EXPECT_GE(first, 7);
   EXPECT_EQ(first + calls, 20);  // no trial ran twice
   ASSERT_FALSE(seen.empty());

@@ -189,6 +189,11 @@ Certificate certify(const PlanningProblem& problem, const PolynomialPath& path, 
 /// \throws std::invalid_argument for invalid problems or options.
 PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options = {});
 
+/// The separation's image radius of a disc of radius r at X (camera frame): r px / (Z + ξ |X|), px the mean
+/// focal length; 0 where Z + ξ |X| <= 0. featureRadiusFromImage is its inverse in r (0 there too).
+double featureImageRadius(const camera::UnifiedCamera& camera, double r, const Eigen::Vector3d& X);
+double featureRadiusFromImage(const camera::UnifiedCamera& camera, double radius_px, const Eigen::Vector3d& X);
+
 /// The planned unified pixel of point i at w (eq. 31 with the rotation
 /// normalised, i.e. the xi-term carrying |phi|², and the noise terms of eq. 12).
 /// False if the point is not projectable there.
