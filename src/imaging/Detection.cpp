@@ -325,8 +325,50 @@ bool DotTracker::detectKeeping(const vpImage<unsigned char>& I) {
 
 // --- AprilTag corners ---------------------------------------------------------
 
-AprilTagCorners::AprilTagCorners(std::vector<int> ids)
-    : ids_(std::move(ids)), detector_(std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11)) {
+namespace {
+// The detector's corner index of each printed corner (0 top-left, 1 top-right, 2 bottom-right, 3 bottom-left)
+// of a tag: found once by detecting a printed tag upright. The AprilTag library's decoded orientation numbers
+// the corners the same way for every id and every view (it is what makes the tag's pose unambiguous).
+std::array<int, 4> printedCorners() {
+  constexpr int kCell = 12, kPad = 24;
+  const vpImage<unsigned char> tag = aprilTag36h11Image(0, kCell);
+  vpImage<unsigned char> I(tag.getHeight() + 2 * kPad, tag.getWidth() + 2 * kPad, 255);
+  for (unsigned v = 0; v < tag.getHeight(); ++v)
+    for (unsigned u = 0; u < tag.getWidth(); ++u) I[v + kPad][u + kPad] = tag[v][u];
+  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11);
+  detector.setAprilTagNbThreads(1);
+  detector.detect(I);
+  if (detector.getNbObjects() != 1 || detector.getPolygon(0).size() != 4)
+    throw std::logic_error("AprilTagCorners: the printed tag 0 is not detected upright");
+  // The black square's corners in the padded image, in ViSP's convention (pixel centres at integers).
+  const double lo = kPad + kCell - 0.5, hi = kPad + 9 * kCell - 0.5;
+  const Eigen::Vector2d printed[4] = {{lo, lo}, {hi, lo}, {hi, hi}, {lo, hi}};
+  const std::vector<vpImagePoint> poly = detector.getPolygon(0);
+  std::array<int, 4> out{};
+  for (int c = 0; c < 4; ++c) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int d = 0; d < 4; ++d) {
+      const double e = (Eigen::Vector2d(poly[std::size_t(d)].get_u() - 0.5, poly[std::size_t(d)].get_v() - 0.5) - printed[c]).norm();
+      if (e < best) {
+        best = e;
+        out[std::size_t(c)] = d;
+      }
+    }
+    if (!(best < kCell)) throw std::logic_error("AprilTagCorners: the printed tag's corners are not found");
+  }
+  return out;
+}
+}  // namespace
+
+AprilTagCorners::AprilTagCorners(std::vector<int> ids, Assignment assignment, bool partial)
+    : ids_(std::move(ids)), assignment_(assignment), partial_(partial),
+      detector_(std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11)) {
+  if (ids_.empty()) throw std::invalid_argument("AprilTagCorners: no tag ids");
+  for (std::size_t k = 0; k < ids_.size(); ++k)
+    for (std::size_t j = 0; j < k; ++j)
+      if (ids_[k] == ids_[j]) throw std::invalid_argument("AprilTagCorners: tag id " + std::to_string(ids_[k]) + " listed twice");
+  static const std::array<int, 4> printed = printedCorners();
+  printed_ = printed;
   detector_->setAprilTagNbThreads(1);  // results must not depend on the threads
   // Quads are found at half resolution and their edges refined at full: the AprilTag homography example's
   // frames took 23 ms each instead of 58 ms at decimation 1, with the same corner scatter on rendered tags
@@ -341,28 +383,44 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
   const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
   raw_.setConstant(2, n, kNaN);
   pixels_.setConstant(2, n, kNaN);
+  others_.clear();
   detector_->detect(I);
-  for (std::size_t k = 0; k < ids_.size(); ++k) {
-    const std::string want = "36h11 id: " + std::to_string(ids_[k]);
-    const std::string points = "(points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) + ")";
-    bool found = false;
-    for (std::size_t t = 0; t < detector_->getNbObjects(); ++t) {
-      if (detector_->getMessage(t) != want) continue;
-      if (found)
-        return fail(static_cast<int>(4 * k),
-                    "tag " + std::to_string(ids_[k]) + " " + points + " seen twice in frame " + std::to_string(frame_));
-      found = true;
-      const std::vector<vpImagePoint> poly = detector_->getPolygon(t);
-      if (poly.size() != 4) return fail(static_cast<int>(4 * k), "tag " + std::to_string(ids_[k]) + " without 4 corners");
-      // The AprilTag library puts a pixel's centre at +1/2; ViSP (and uvs) at the integer coordinates.
-      for (std::size_t c = 0; c < 4; ++c)
-        raw_.col(static_cast<Eigen::Index>(4 * k + c)) = Eigen::Vector2d(poly[c].get_u() - 0.5, poly[c].get_v() - 0.5);
+  std::vector<char> found(ids_.size(), 0);
+  for (std::size_t t = 0; t < detector_->getNbObjects(); ++t) {
+    const std::string message = detector_->getMessage(t);
+    const std::string prefix = "36h11 id: ";
+    if (message.compare(0, prefix.size(), prefix) != 0) continue;
+    const int id = std::atoi(message.c_str() + prefix.size());
+    const auto it = std::find(ids_.begin(), ids_.end(), id);
+    if (it == ids_.end()) {
+      others_.push_back(id);
+      continue;
     }
-    if (!found)
-      return fail(static_cast<int>(4 * k),
-                  "tag " + std::to_string(ids_[k]) + " " + points + " lost in frame " + std::to_string(frame_));
+    const std::size_t k = static_cast<std::size_t>(it - ids_.begin());
+    const std::string points = "(points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) + ")";
+    if (found[k])
+      return fail(static_cast<int>(4 * k), "tag " + std::to_string(id) + " " + points + " seen twice in frame " +
+                                               std::to_string(frame_));
+    found[k] = 1;
+    const std::vector<vpImagePoint> poly = detector_->getPolygon(t);
+    if (poly.size() != 4) return fail(static_cast<int>(4 * k), "tag " + std::to_string(id) + " without 4 corners");
+    // The AprilTag library puts a pixel's centre at +1/2; ViSP (and uvs) at the integer coordinates.
+    for (std::size_t c = 0; c < 4; ++c)
+      raw_.col(static_cast<Eigen::Index>(4 * k + c)) = Eigen::Vector2d(poly[c].get_u() - 0.5, poly[c].get_v() - 0.5);
   }
+  std::sort(others_.begin(), others_.end());
+  const auto lostText = [&](std::size_t k) {
+    return "tag " + std::to_string(ids_[k]) + " (points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) +
+           ") lost in frame " + std::to_string(frame_);
+  };
+  const bool any = std::find(found.begin(), found.end(), 1) != found.end();
+  for (std::size_t k = 0; k < ids_.size(); ++k)
+    if (!found[k] && (!partial_ || frame_ == 0 || !any)) return fail(static_cast<int>(4 * k), lostText(k));
   return true;
+}
+
+void AprilTagCorners::assign() {
+  for (Eigen::Index i = 0; i < pixels_.cols(); ++i) pixels_.col(i) = raw_.col(order_[static_cast<std::size_t>(i)]);
 }
 
 bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
@@ -373,6 +431,12 @@ bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::M
     return fail(0, "AprilTag corners: " + std::to_string(ids_.size()) + " tags need " + std::to_string(n) +
                        " points, got " + std::to_string(expected.cols()));
   if (!detectCorners(I)) return false;
+  if (assignment_ == Assignment::by_id) {
+    for (Eigen::Index k = 0; k < n / 4; ++k)
+      for (int c = 0; c < 4; ++c) order_[static_cast<std::size_t>(4 * k + c)] = static_cast<int>(4 * k + printed_[std::size_t(c)]);
+    assign();
+    return true;
+  }
   // The square's 8 symmetries: corner c of the points is raw corner (s + d c) mod 4, d = +1 or -1.
   for (Eigen::Index k = 0; k < n / 4; ++k) {
     double best = std::numeric_limits<double>::infinity(), size = 0.0;
@@ -392,14 +456,14 @@ bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::M
                                                ": its corners are " + std::to_string(best) +
                                                " px from the expected ones in frame 0 (another target?)");
   }
-  for (Eigen::Index i = 0; i < n; ++i) pixels_.col(i) = raw_.col(order_[static_cast<std::size_t>(i)]);
+  assign();
   return true;
 }
 
 bool AprilTagCorners::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) {
   ++frame_;
   if (!detectCorners(I)) return false;
-  for (Eigen::Index i = 0; i < pixels_.cols(); ++i) pixels_.col(i) = raw_.col(order_[static_cast<std::size_t>(i)]);
+  assign();
   pixels = pixels_;
   return true;
 }
@@ -436,13 +500,14 @@ bool ImagePointSource::measure(servo::PointMeasurement& out) {
   out.lost.clear();
   problem_.clear();
   const int index = frame_;
+  // The prediction first: a frame source that renders or reads only where the detector looks asks it.
+  if (index > 0 && motion_ && motion_(index, displacement_)) detector_.predict(displacement_);
   if (!frames_.grab(image_)) {
     problem_ = "no frame " + std::to_string(index) + " (the recording ended or the camera failed)";
     for (Eigen::Index i = 0; i < n; ++i) out.lost.push_back(static_cast<int>(i));
     return false;
   }
   ++frame_;
-  if (index > 0 && motion_ && motion_(index, displacement_)) detector_.predict(displacement_);
   const bool ok = index == 0 ? detector_.initialise(image_, expected_) : detector_.detect(image_, detected_);
   detected_ = detector_.pixels();
   bool failed = !ok;

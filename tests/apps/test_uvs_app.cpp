@@ -194,6 +194,45 @@ TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
   }
 }
 
+// The main job on images: the tag scene at the paper's 800x600 reaches the goal, and the same scene with its
+// tags listed in the reverse order too (the correspondences come from the ids, not from the list or the
+// images); the paper's dice at 800x600 are declined before moving, naming the merged pips, with the image
+// they were merged in left for the user.
+TEST_F(App, PlanOnRenderedTagsReachesTheGoalWhateverTheTagsOrder) {
+  // The example with its tag lines (one a tag) in the reverse order.
+  const std::string example = std::string(UVS_EXAMPLES) + "/images/plan_tags.yaml";
+  std::istringstream in(slurp(example));
+  std::vector<std::string> lines, tag_lines;
+  for (std::string line; std::getline(in, line);) (line.rfind("  - {id:", 0) == 0 ? tag_lines : lines).push_back(line);
+  ASSERT_EQ(tag_lines.size(), 5u);
+  std::string reversed;
+  for (const std::string& line : lines) {
+    reversed += line + "\n";
+    if (line == "tags:")
+      for (auto it = tag_lines.rbegin(); it != tag_lines.rend(); ++it) reversed += *it + "\n";
+  }
+  write("reversed.yaml", reversed);
+  for (const std::string& scenario : {example, (dir_ / "reversed.yaml").string()}) {
+    const Result r = run("plan '" + scenario + "' --out run -q");
+    ASSERT_EQ(r.code, 0) << scenario << ": " << r.err;
+    const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+    EXPECT_EQ(s["success"], true) << scenario;
+    EXPECT_EQ(s["measurement"]["detector"], "apriltag") << scenario;
+    EXPECT_EQ(s["measurement"]["point_samples"].get<int>(), 20 * s["measurement"]["frames"].get<int>()) << scenario;
+    EXPECT_LT(s["real"]["tracking"]["final_image_error_px"].get<double>(), 0.5) << scenario;
+    EXPECT_EQ(s["real"]["tracking"]["violations"].size(), 0u) << scenario;
+    for (const char* f : {"frames.png", "run.avi", "measured_start.png", "measured_goal.png"})
+      EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << scenario << ": " << f;
+  }
+  write("dice.yaml", "measurement: {source: images}\n");
+  const Result r = run("plan dice.yaml --out run -q");
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["success"], false);
+  EXPECT_EQ(s["failure"].get<std::string>().rfind("the measured start image: points 1 and 2 merged into one blob", 0), 0u)
+      << s["failure"];
+  EXPECT_TRUE(fs::exists(dir_ / "run" / "measured_start.png"));
+}
+
 TEST_F(App, ProjectiveServoOnRenderedImagesFromBothCamerasConverges) {
   write("stereo.yaml", "measurement: {source: images, record_frames: true}\ngains: [1.0]\n"
                        "adaptive_gain: {enabled: false}\n"

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <random>
 #include <unistd.h>
@@ -552,6 +553,67 @@ TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
   EXPECT_FALSE(detector.detect(empty, found));
   EXPECT_EQ(detector.problem(), "tag 0 (points 0-3) lost in frame 6");
   EXPECT_THROW(imaging::aprilTag36h11Image(587, 4), std::invalid_argument);
+}
+
+// Tag scenes: the corners of each tag follow its id and its printed orientation, not where the tags are in
+// the image. Three tags (ids 5, 17, 2) are listed to the detector in another order (17, 2, 5); the second view
+// is rolled by 180 deg about the optical axis, so the tags' left-to-right order and each tag's corners are
+// reversed in the image. Corner c of the k-th listed tag must be the projection of that tag's printed corner c
+// (the test's own construction of the texture: top-left, top-right, bottom-right, bottom-left) in both views.
+TEST(AprilTagCorners, TagsAreMatchedByIdWhateverTheirOrderInTheImage) {
+  const camera::DistortedCamera cam(camera::UnifiedCamera(500, 500, 320, 240, 0.0, 640, 480), 0.0, {});
+  const int ids[3] = {5, 17, 2};
+  const Vector3d centres[3] = {{-0.22, 0.02, 1.0}, {0.0, -0.05, 1.1}, {0.22, 0.03, 0.95}};
+  imaging::Scene scene;
+  std::map<int, Eigen::Matrix3Xd> corners;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Matrix3Xd c;
+    scene.planes.push_back(tagPlane(vpHomogeneousMatrix(centres[k].x(), centres[k].y(), centres[k].z(), 0.1 * k, -0.2, 0.05 * k), 0.14, c));
+    scene.planes.back().texture = imaging::aprilTag36h11Image(ids[k], 40);
+    corners[ids[k]] = c;
+  }
+  imaging::Renderer renderer(cam, imaging::SensorModel::typical());
+  const std::vector<int> listed = {17, 2, 5};
+  const vpHomogeneousMatrix views[2] = {vpHomogeneousMatrix(),
+                                        vpHomogeneousMatrix(0.0, 0.0, 0.0, 0.0, 0.0, vpMath::rad(180.0)) *
+                                            vpHomogeneousMatrix(0.03, 0.0, 0.05, 0.0, vpMath::rad(8.0), 0.0)};
+  for (int v = 0; v < 2; ++v) {
+    vpImage<unsigned char> I;
+    renderer.render(scene, views[v], std::uint64_t(v) + 3, I);
+    imaging::AprilTagCorners detector(listed, imaging::AprilTagCorners::Assignment::by_id);
+    // The expected pixels are not used by_id: all zero here.
+    ASSERT_TRUE(detector.initialise(I, Eigen::Matrix2Xd::Zero(2, 12))) << detector.problem();
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 4; ++c) {
+        const Eigen::Vector3d X = corners[listed[std::size_t(k)]].col(c);
+        const vpColVector cX = views[v] * vpColVector({X.x(), X.y(), X.z(), 1.0});
+        Vector2d truth;
+        ASSERT_TRUE(cam.project(Vector3d(cX[0], cX[1], cX[2]), truth));
+        EXPECT_LT((detector.pixels().col(4 * k + c) - truth).norm(), 0.5)
+            << "view " << v << " tag " << listed[std::size_t(k)] << " corner " << c;
+      }
+    if (v == 1) {  // rolled: the first listed tag (17, in the middle) keeps its place, 5 and 2 swap sides
+      EXPECT_GT(detector.pixels()(0, 8), detector.pixels()(0, 4));
+    }
+  }
+  // Partial tracking: tag 2 hidden in a frame leaves NaN at its corners and the others measured; with every
+  // tag hidden the frame fails.
+  imaging::AprilTagCorners tracker(listed, imaging::AprilTagCorners::Assignment::by_id, /*partial=*/true);
+  vpImage<unsigned char> I;
+  renderer.render(scene, views[0], 11, I);
+  ASSERT_TRUE(tracker.initialise(I, Eigen::Matrix2Xd::Zero(2, 12)));
+  imaging::Scene hidden = scene;
+  hidden.planes.erase(hidden.planes.begin() + 2);  // id 2
+  renderer.render(hidden, views[0], 12, I);
+  Eigen::Matrix2Xd found;
+  ASSERT_TRUE(tracker.detect(I, found)) << tracker.problem();
+  EXPECT_FALSE(found.middleCols(4, 4).allFinite());
+  EXPECT_TRUE(found.middleCols(0, 4).allFinite());
+  EXPECT_TRUE(found.middleCols(8, 4).allFinite());
+  hidden.planes.clear();
+  renderer.render(hidden, views[0], 13, I);
+  EXPECT_FALSE(tracker.detect(I, found));
+  EXPECT_THROW(imaging::AprilTagCorners({3, 3}), std::invalid_argument);
 }
 
 TEST(RecordedFrames, AnUnreadableVideoIsAnInputError) {

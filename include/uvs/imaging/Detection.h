@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -147,26 +148,39 @@ class DotTracker final : public FeatureDetector {
 
 /// Corners of AprilTags (family 36h11) detected by vpDetectorAprilTag in every frame: the corners of each tag's
 /// black square, in ViSP's pixel convention (a pixel's centre at integer coordinates; the AprilTag library's
-/// corners, which put it at +1/2, are moved by -1/2). Point 4 k + c is a corner of the k-th tag id in `ids`:
-/// on the first frame each tag's four corners are assigned to the four expected pixels 4 k .. 4 k + 3 by the
-/// rotation or reflection of the square that fits them best, and the assignment is kept (the tag's decoded
-/// orientation keeps its corners' order from frame to frame). A tag not found, seen twice, or whose corners
-/// do not fit the expected ones (worse than a quarter of its size on the first frame) is a failure naming
-/// its points and the frame.
+/// corners, which put it at +1/2, are moved by -1/2). Point 4 k + c is corner c of the k-th tag id in `ids`,
+/// the corners numbered as in the tag's printed image (aprilTag36h11Image): 0 top-left, 1 top-right,
+/// 2 bottom-right, 3 bottom-left. How the corners are assigned on the first frame:
+/// - `by_id`: by the tag's id and its decoded orientation alone (the expected pixels are not used): the
+///   correspondences of a tag scene between two views, whatever the tags' order or layout in the images;
+/// - `nearest`: to the four expected pixels 4 k .. 4 k + 3 by the rotation or reflection of the square that
+///   fits them best (worse than a quarter of its size is a failure): a target whose corners a user numbered
+///   in their own order.
+/// The assignment is kept from frame to frame (the decoded orientation keeps the corners' order). A tag not
+/// found, seen twice, or not fitting is a failure naming its points and the frame; with `partial`, a tag not
+/// found in a frame leaves NaN at its four corners and detect() succeeds while one tag is found.
 class AprilTagCorners final : public FeatureDetector {
  public:
-  explicit AprilTagCorners(std::vector<int> ids);
+  enum class Assignment { by_id, nearest };
+  explicit AprilTagCorners(std::vector<int> ids, Assignment assignment = Assignment::nearest, bool partial = false);
   ~AprilTagCorners() override;
   bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) override;
   bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) override;
   const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
+  /// The tag ids found in the last frame that are not in `ids` (a scene's other tags), in increasing order.
+  const std::vector<int>& others() const { return others_; }
 
  private:
   bool detectCorners(const vpImage<unsigned char>& I);
+  void assign();
   std::vector<int> ids_;
+  Assignment assignment_;
+  bool partial_;
   std::unique_ptr<vpDetectorAprilTag> detector_;
   Eigen::Matrix2Xd raw_, pixels_;   // corners in the detector's order; in the points' order
   std::vector<int> order_;          // point 4 k + c is raw corner order_[4 k + c]
+  std::vector<int> others_;
+  std::array<int, 4> printed_{};    // printed corner c is the detector's corner printed_[c] of a tag
   int frame_ = 0;
 };
 

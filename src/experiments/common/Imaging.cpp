@@ -42,7 +42,7 @@ void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_des
   r.choice("desired", desired, kDesired);
   r.choice("detector", detector, kDetectors);
   if (detector == Detector::apriltag && !allow_apriltag)
-    r.fail("detector", "apriltag needs a planar target (uvs homography); use dots");
+    r.fail("detector", "apriltag needs a planar target (uvs homography) or a scene of tags (uvs plan's tags); use dots");
   r.number("dot_radius_m", dot_radius_m, 0.0, 1.0, true);
   if (r.has("dot_normal")) {
     Eigen::Vector3d n;
@@ -81,7 +81,6 @@ void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_des
     if (!keep_identities) r.fail("keep_identities", "this experiment's loops track every dot or stop (it takes no keep_identities key)");
     bool keep = true;
     r.boolean("keep_identities", keep);
-    if (keep && detector == Detector::apriltag) r.fail("keep_identities", "is for dots (tags carry their identities)");
     keep_identities = keep;
   }
   r.finish();
@@ -134,25 +133,36 @@ double automaticDotRadius(const Eigen::Matrix3Xd& w_points, const std::vector<vp
   return std::isfinite(sep) && sep > 0.0 ? 0.3 * sep : 0.01;
 }
 
-Eigen::Matrix3Xd aprilTagCorners(const Eigen::Matrix3Xd& w_points) {
-  const Eigen::Vector3d c = w_points.rowwise().mean();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd((w_points.colwise() - c).transpose(), Eigen::ComputeThinV);
-  const Eigen::Vector3d n = svd.matrixV().col(2);
-  // x: the world's x projected on the plane (its y when x is nearly normal to the plane), y = n x x.
+namespace {
+// The square of half side h centred on c in the plane of unit normal n: x the world's x projected on the plane
+// (its y when x is nearly normal to the plane), y = n x x; corners (-h, -h), (h, -h), (h, h), (-h, h).
+Eigen::Matrix3Xd squareOnPlane(const Eigen::Vector3d& c, const Eigen::Vector3d& n, double h) {
   Eigen::Vector3d x = Eigen::Vector3d::UnitX() - n.x() * n;
   if (x.norm() < 0.3) x = Eigen::Vector3d::UnitY() - n.y() * n;
   x.normalize();
   const Eigen::Vector3d y = n.cross(x);
-  double mean_radius = 0.0;
-  for (Eigen::Index i = 0; i < w_points.cols(); ++i) mean_radius += (w_points.col(i) - c).norm();
-  mean_radius /= double(w_points.cols());
-  const double h = 0.5 * std::sqrt(2.0) * mean_radius;  // half the side: the corners' mean radius is the points'
   Eigen::Matrix3Xd corners(3, 4);
   corners.col(0) = c - h * x - h * y;
   corners.col(1) = c + h * x - h * y;
   corners.col(2) = c + h * x + h * y;
   corners.col(3) = c - h * x + h * y;
   return corners;
+}
+}  // namespace
+
+Eigen::Matrix3Xd aprilTagCorners(const Eigen::Matrix3Xd& w_points) {
+  const Eigen::Vector3d c = w_points.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd((w_points.colwise() - c).transpose(), Eigen::ComputeThinV);
+  double mean_radius = 0.0;
+  for (Eigen::Index i = 0; i < w_points.cols(); ++i) mean_radius += (w_points.col(i) - c).norm();
+  mean_radius /= double(w_points.cols());
+  // Half the side: the corners' mean radius is the points'.
+  return squareOnPlane(c, svd.matrixV().col(2), 0.5 * std::sqrt(2.0) * mean_radius);
+}
+
+Eigen::Matrix3Xd tagCorners(const Eigen::Vector3d& centre, const Eigen::Vector3d& facing, double side) {
+  // The plane's normal away from the face, so that aprilTagPlane's texture is seen unmirrored from it.
+  return squareOnPlane(centre, -facing.normalized(), 0.5 * side);
 }
 
 namespace {
@@ -170,14 +180,14 @@ vpHomogeneousMatrix poseFromAxes(const Eigen::Vector3d& x, const Eigen::Vector3d
 }
 }  // namespace
 
-imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners) {
+imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners, int id) {
   imaging::TexturedPlane plane;
   const Eigen::Vector3d x = (corners.col(1) - corners.col(0)).normalized(), y0 = corners.col(3) - corners.col(0);
   const Eigen::Vector3d z = x.cross(y0).normalized(), y = z.cross(x);
   plane.wMo = poseFromAxes(x, y, z, corners.rowwise().mean());
   // The black square spans the central 8 of the texture's 10 cells.
   plane.width_m = plane.height_m = 1.25 * (corners.col(1) - corners.col(0)).norm();
-  plane.texture = imaging::aprilTag36h11Image(kTagId, 40);
+  plane.texture = imaging::aprilTag36h11Image(id, 40);
   return plane;
 }
 
@@ -210,12 +220,17 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera
                                    const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
                                    const std::filesystem::path& png_folder,
                                    std::optional<Eigen::Vector2d> dead_zone_centre, double dead_zone_radius_px)
-    : camera_(camera), points_(w_points), cMw_(std::move(cMw)), seed_(seed), teach_frames_(config.teach_frames) {
+    : camera_(camera), points_(w_points), cMw_(std::move(cMw)), tag_ids_(config.tag_ids), seed_(seed),
+      teach_frames_(config.teach_frames) {
   detector_kind_ = config.detector;
   scene_.background = 0.1;
   if (detector_kind_ == MeasurementConfig::Detector::apriltag) {
-    if (w_points.cols() != 4) throw std::invalid_argument("SimulatedImaging: an AprilTag target has 4 corners");
-    scene_.planes.push_back(aprilTagPlane(w_points));
+    const std::vector<int> ids = config.tag_ids.empty() ? std::vector<int>{kTagId} : config.tag_ids;
+    if (w_points.cols() != 4 * Eigen::Index(ids.size()))
+      throw std::invalid_argument("SimulatedImaging: " + std::to_string(ids.size()) + " AprilTags have " +
+                                  std::to_string(4 * ids.size()) + " corners, got " + std::to_string(w_points.cols()));
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      scene_.planes.push_back(aprilTagPlane(w_points.middleCols(4 * Eigen::Index(k), 4), ids[k]));
   } else {
     addDots(config, w_points, views, w_facing);
   }
@@ -226,7 +241,7 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera
   }
   renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
   frames_ = std::make_unique<Frames>(*this, seed);
-  detector_ = makeDetector(detector_kind_, config.keep_identities.value_or(false));
+  detector_ = makeDetector(detector_kind_, config.keep_identities.value_or(false), tag_ids_);
   start_ = project(cMw_());
   source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, start_);
   if (!video.empty() || !png_folder.empty())
@@ -269,9 +284,12 @@ void SimulatedImaging::addDots(const MeasurementConfig& config, const Eigen::Mat
   }
 }
 
-std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector, bool keep_identities) {
+std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector, bool keep_identities,
+                                                       const std::vector<int>& tag_ids) {
+  using imaging::AprilTagCorners;
   if (detector == MeasurementConfig::Detector::apriltag)
-    return std::make_unique<imaging::AprilTagCorners>(std::vector<int>{kTagId});
+    return tag_ids.empty() ? std::make_unique<AprilTagCorners>(std::vector<int>{kTagId})
+                           : std::make_unique<AprilTagCorners>(tag_ids, AprilTagCorners::Assignment::by_id, keep_identities);
   imaging::DotTrackerOptions o;
   o.keep_identities = keep_identities;
   return std::make_unique<imaging::DotTracker>(o);
@@ -305,13 +323,13 @@ bool RangesFromTruth::measure(servo::PointMeasurement& out) {
 bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real,
                                 std::string& problem, Eigen::VectorXd* radii) {
   // Teaching holds the camera still: the mean of teach_frames detections, each on its own frame's noise.
-  vpImage<unsigned char> I;
+  vpImage<unsigned char>& I = still_;
   const Eigen::Matrix2Xd expected = project(cMw);
   real.setZero(2, expected.cols());
   if (radii) radii->resize(0);
   for (int f = 0; f < teach_frames_; ++f) {
     renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
-    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(detector_kind_, false);
+    const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(detector_kind_, false, tag_ids_);
     if (!detector->initialise(I, expected)) {
       problem = detector->problem();
       return false;

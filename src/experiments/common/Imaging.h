@@ -9,8 +9,9 @@
 /// \code
 /// measurement:
 ///   source: geometric | images      (geometric: exact projections plus the scenario's pixel noise)
-///   detector: dots | apriltag       (apriltag: uvs homography only; the points become the corners of one
-///                                    36h11 tag on their plane (aprilTagCorners); dot keys are refused)
+///   detector: dots | apriltag       (apriltag: uvs homography, whose points become the corners of one 36h11
+///                                    tag on their plane (aprilTagCorners), and uvs plan's tag scenes (its
+///                                    `tags`, the default there); dot keys are refused)
 ///   dot_radius_m: number > 0        (default: 0.3 x the smallest separation of two points' lines of sight at the start and at the goal)
 ///   dot_normal: [x, y, z]           (world frame; default: each dot faces the middle of the camera centres)
 ///   texture: path                   (an image on a rectangle behind the dots, 1.6 x their extent)
@@ -21,8 +22,9 @@
 ///                                    true projections; see Desired)
 ///   teach_frames: 1..1000 (1)        (the same two: a taught image averages that many frames' detections)
 ///   keep_identities: bool (true)     (uvs plan: dots predicted along the planned image trajectory, set aside
-///                                    when two come too close to tell apart, re-acquired; the IBVS goes on with
-///                                    the others while its task keeps full rank)
+///                                    when two come too close to tell apart, re-acquired; tags left out in a
+///                                    frame they are not found in; the IBVS goes on with the others while its
+///                                    task keeps full rank)
 /// \endcode
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -48,6 +50,9 @@
 
 namespace uvs::exp {
 
+/// The AprilTag id of a simulated planar target (uvs homography's).
+constexpr int kTagId = 0;
+
 struct MeasurementConfig {
   enum class Source { geometric, images };
   enum class Detector { dots, apriltag };
@@ -70,6 +75,10 @@ struct MeasurementConfig {
   /// the loop's reference, set aside when too close to tell apart, re-acquired; the loop goes on with the
   /// features measured. Set (true) by the experiments that take the key (uvs plan); unset elsewhere.
   std::optional<bool> keep_identities;
+  /// Set by the experiment, not read: the ids of a tag scene's tags in the points' order (the corners of the
+  /// k-th are points 4 k .. 4 k + 3), assigned by id and decoded orientation. Empty: the single tag kTagId of
+  /// a planar target, its corners assigned to the nearest expected ones.
+  std::vector<int> tag_ids;
 
   bool images() const { return source == Source::images; }
   /// `allow_apriltag`: whether the experiment has a planar target for it; `allow_desired`: whether it takes
@@ -146,8 +155,9 @@ std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const c
 /// The image pipeline of one simulated camera.
 class SimulatedImaging {
  public:
-  /// With `detector: apriltag` the points are the 4 corners of tag kTagId's black square (aprilTagCorners), the
-  /// scene that tag alone. Otherwise:
+  /// With `detector: apriltag` the points are the corners of tags' black squares, 4 a tag, the scene those
+  /// tags alone: of the tags config.tag_ids (their corners in tagCorners' order), else of tag kTagId
+  /// (aprilTagCorners). Otherwise:
   /// `w_points` (3 x n), the views (cMw) that size the dots, the point the dots face, the camera's pose provider cMw(), the pixels where the detector starts (the
   /// projections at the initial pose: `expected` real pixels) and the desired features drawn on the frames
   /// (real pixels, may be empty). `video` empty: none; `png_folder` empty: none.
@@ -168,6 +178,8 @@ class SimulatedImaging {
   /// radius (px, averaged likewise; empty for corners).
   bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, Eigen::Matrix2Xd& real, std::string& problem,
                 Eigen::VectorXd* radii = nullptr);
+  /// The last frame detectAt rendered (its last teach frame).
+  const vpImage<unsigned char>& lastStill() const { return still_; }
   /// The same, keeping only the ideal pixels.
   bool detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd& ideal, std::string& problem) {
     Eigen::Matrix2Xd real;
@@ -193,26 +205,33 @@ class SimulatedImaging {
   std::unique_ptr<imaging::ImagePointSource> source_;
   std::unique_ptr<imaging::FrameRecorder> recorder_;
   std::function<vpHomogeneousMatrix()> cMw_;
+  std::vector<int> tag_ids_;
   DetectionStats stats_;
   Eigen::Matrix2Xd start_;
   std::vector<Eigen::Matrix2Xd> detections_;
   std::uint64_t seed_ = 0;
   int teach_frames_ = 1;
   int stills_ = 0;
+  vpImage<unsigned char> still_;
 };
 
-/// The AprilTag id of the simulated targets.
-constexpr int kTagId = 0;
-
-/// The detector a scenario names: vpDot2 dots, or the corners of tag kTagId.
-std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector, bool keep_identities = false);
+/// The detector a scenario names: vpDot2 dots, or AprilTag corners: of the tags `tag_ids` by id (left out of a
+/// frame they are not found in when keep_identities), or of tag kTagId alone when none are given.
+std::unique_ptr<imaging::FeatureDetector> makeDetector(MeasurementConfig::Detector detector, bool keep_identities = false,
+                                                       const std::vector<int>& tag_ids = {});
 
 /// The square AprilTag that stands for a planar target of points (3 x n, n >= 3, planar): on their plane,
 /// centred on their centroid, with the corners' mean distance from it equal to the points', its x edge along
 /// the world's x projected on the plane. Columns: the black square's corners in order around it.
 Eigen::Matrix3Xd aprilTagCorners(const Eigen::Matrix3Xd& w_points);
-/// The textured rectangle of tag kTagId whose black square has `corners` (4 columns in order around it).
-imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners);
+/// The textured rectangle of tag `id` whose black square has `corners` (4 columns in order around it: the
+/// printed tag's top-left, top-right, bottom-right, bottom-left, seen from the side it faces).
+imaging::TexturedPlane aprilTagPlane(const Eigen::Matrix3Xd& corners, int id = kTagId);
+/// The corners of a square tag's black square (3 x 4, in aprilTagPlane's order): its centre, the direction its
+/// printed face looks towards (`facing`, any length > 0), the square's side (m). The tag's x edge (top-left to
+/// top-right) is the world's x projected on its plane (the world's y when x is nearly normal to it) and its y
+/// edge (top to bottom) is (-facing) x x: a camera with the world's axes looking at the face sees it upright.
+Eigen::Matrix3Xd tagCorners(const Eigen::Vector3d& centre, const Eigen::Vector3d& facing, double side);
 
 /// A PointSource that measures through `images` and adds the true ranges of `w_points` (the simulated depth
 /// sensor of the IBVS runs, as the geometric source gives them).

@@ -6,6 +6,8 @@
 #include <limits>
 #include <cmath>
 
+#include <visp3/io/vpImageIo.h>
+
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
@@ -413,6 +415,11 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
   if (o.real) runs.push_back(&*o.real);
   for (const PlanRun* r : runs)
     if (r->ok()) writeRunCsvs(folder, *r, static_cast<int>(sc.points.size()));
+  // The two images the real run measured (what a user hands the library), also when it declined on them.
+  if (o.real) {
+    if (o.real->start_frame.getSize() > 0) vpImageIo::write(o.real->start_frame, folder.path("measured_start.png").string());
+    if (o.real->goal_frame.getSize() > 0) vpImageIo::write(o.real->goal_frame, folder.path("measured_goal.png").string());
+  }
   writeImageFigures(folder, sc, runs);
   writeCameraPath(folder, sc, o);
   writeTrackingError(folder, sc, runs);

@@ -302,9 +302,16 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   if (real && sc.measurement.images()) {  // detected in rendered frames at the two poses
     std::string problem;
     const auto im = planImaging(sc, truth, [] { return vpHomogeneousMatrix(); }, sc.seed, {}, {});
-    if (!im->detectAt(vpHomogeneousMatrix(), p0, real0, problem, &radii) ||
-        !im->detectAt(truth.wMcd.inverse(), p1, real1, problem)) {
-      run.failure = "the measured images: " + problem;
+    const bool start_ok = im->detectAt(vpHomogeneousMatrix(), p0, real0, problem, &radii);
+    run.start_frame = im->lastStill();
+    if (!start_ok) {
+      run.failure = "the measured start image: " + problem;
+      return run;
+    }
+    const bool goal_ok = im->detectAt(truth.wMcd.inverse(), p1, real1, problem);
+    run.goal_frame = im->lastStill();
+    if (!goal_ok) {
+      run.failure = "the measured goal image: " + problem;
       return run;
     }
   } else {

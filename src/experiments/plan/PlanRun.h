@@ -92,6 +92,8 @@ struct PlanRun {
   bool virtual_plane_inside = false;
   Eigen::Matrix2Xd measured_start, measured_goal;  ///< the two measured unified images (px)
   Eigen::VectorXd measured_radii;  ///< the features' image radii in the start image (px; empty: points)
+  /// On images: the two frames the measured images were detected in (the second empty if the first failed).
+  vpImage<unsigned char> start_frame, goal_frame;
   TrackingOutcome tracking;
 };
 

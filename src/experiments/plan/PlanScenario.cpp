@@ -138,7 +138,31 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   readScenarioHeader(r, s.name, s.description, s.seed);
   s.camera.read(r.child("camera"));
   s.estimated.read(r.child("estimated_camera"));
-  r.vector3List("points", s.points, 4);
+  if (r.has("tags")) {
+    if (r.has("points")) r.fail("tags", "replaces points (the tags' corners are the points): give one of them");
+    const nlohmann::json& list = r.raw("tags");
+    if (!list.is_array() || list.empty()) r.fail("tags", "must be a non-empty list of {id, centre, facing, size}");
+    s.points.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      ObjectReader t(list[i], r.source(), r.name("tags") + "[" + std::to_string(i + 1) + "]");
+      TagConfig tag;
+      t.integer("id", tag.id, 0, 586);
+      for (const TagConfig& other : s.tags)
+        if (other.id == tag.id) t.fail("id", std::to_string(tag.id) + " is listed twice (a tag's id is its identity)");
+      t.vector3("centre", tag.centre);
+      t.vector3("facing", tag.facing);
+      if (!(tag.facing.norm() > 1e-9)) t.fail("facing", "must not be zero");
+      tag.facing.normalize();
+      t.number("size", tag.size, 0.0, 10.0, true);
+      t.finish();
+      const Eigen::Matrix3Xd corners = tagCorners(tag.centre, tag.facing, tag.size);
+      for (int c = 0; c < 4; ++c) s.points.push_back(corners.col(c));
+      s.tags.push_back(tag);
+    }
+    s.measurement.detector = MeasurementConfig::Detector::apriltag;
+  } else {
+    r.vector3List("points", s.points, 4);
+  }
   s.desired.read(r.child("desired"));
   readObstacles(r, "obstacles", s.obstacles);
   readObstacles(r, "unmodelled_obstacles", s.unmodelled_obstacles);
@@ -206,7 +230,10 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
     t.finish();
   }
   s.noise.read(r.child("noise"));
-  s.measurement.read(r.child("measurement"), false);
+  s.measurement.read(r.child("measurement"), !s.tags.empty());
+  if (!s.tags.empty() && s.measurement.detector != MeasurementConfig::Detector::apriltag)
+    r.fail("measurement", "detector: a tag scene is detected as AprilTags (detector: apriltag), not dots");
+  for (const TagConfig& tag : s.tags) s.measurement.tag_ids.push_back(tag.id);
   {
     ObjectReader u = r.child("runs");
     u.boolean("ideal", s.run_ideal);
@@ -235,6 +262,9 @@ double PlanScenario::minSeparationPx() const {
 nlohmann::json PlanScenario::toJson() const {
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : points) pts.push_back(vec(p));
+  nlohmann::json tag_list = nlohmann::json::array();
+  for (const TagConfig& t : tags)
+    tag_list.push_back({{"id", t.id}, {"centre", vec(t.centre)}, {"facing", vec(t.facing)}, {"size", t.size}});
   const nlohmann::json obs = obstaclesJson(obstacles);
   nlohmann::json j = {{"name", name},
           {"description", description},
@@ -280,6 +310,10 @@ nlohmann::json PlanScenario::toJson() const {
           {"runs", {{"ideal", run_ideal}, {"real", run_real}}},
           {"baselines", {{"straight", baseline_straight}, {"ibvs", baseline_ibvs}, {"perspective", baseline_perspective}}}};
   if (plane_normal) j["plane_normal"] = vec(*plane_normal);  // absent: not stated (every decomposition kept)
+  if (!tags.empty()) {  // the points are the tags' corners
+    j.erase("points");
+    j["tags"] = tag_list;
+  }
   return j;
 }
 
@@ -289,6 +323,15 @@ void PlanScenario::checkGeometry(const std::string& source) const {
   const camera::UnifiedCamera cam = camera.make();
   checkPointsVisible(source, "initial pose (the origin)", cam, points, vpHomogeneousMatrix());
   checkPointsVisible(source, "desired", cam, points, desired.wMc());
+  // A tag seen from behind shows its mirror image, which decodes as no tag.
+  const vpHomogeneousMatrix wMcd = desired.wMc();
+  const Eigen::Vector3d centres[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d(wMcd[0][3], wMcd[1][3], wMcd[2][3])};
+  for (std::size_t k = 0; k < tags.size(); ++k)
+    for (int v = 0; v < 2; ++v)
+      if (!((centres[v] - tags[k].centre).dot(tags[k].facing) > 0.0))
+        throw common::InputError(source + ": tags[" + std::to_string(k + 1) + "] (id " + std::to_string(tags[k].id) +
+                                 ") faces away from the " + (v == 0 ? "initial" : "desired") +
+                                 " camera: its facing must point towards both camera centres");
 }
 
 }  // namespace uvs::exp

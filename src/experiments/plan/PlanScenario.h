@@ -11,6 +11,12 @@
 /// camera:           {px, py, u0, v0, xi, width, height}   true camera (simulation)
 /// estimated_camera: {px, py, u0, v0}                      K̃ used by planner and controller in the real run
 /// points:    [[x, y, z], ...]    scene points in c0 (metres), at least 5 (non-planar) or 4 (planar)
+/// tags:      [{id, centre: [x, y, z], facing: [x, y, z], size}, ...]   instead of points: AprilTags (36h11,
+///                                 ids 0..586, each once) whose black squares' corners are the points (tag k's
+///                                 corners are points 4k+1..4k+4, tagCorners' order), `facing` the direction
+///                                 its printed face looks (towards the cameras), `size` the black square's
+///                                 side (m). Detected by vpDetectorAprilTag (measurement.detector: apriltag, the
+///                                 default with tags), the corners of the two views matched by id
 /// desired:   {position, axis, angle_deg}                  desired camera pose in c0
 /// obstacles: [{centre: [x, y, z], radius}]                spheres in c0 (metres); radius = safe distance
 /// unmodelled_obstacles: [{centre, radius}]               in the world but not told to the planner (truth only)
@@ -91,12 +97,22 @@ struct TrackingConfig {
   double convergence_px = 0.5;
 };
 
+/// One AprilTag of a tag scene.
+struct TagConfig {
+  int id = 0;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d facing = -Eigen::Vector3d::UnitZ();  ///< unit
+  double size = 0.05;                                 ///< the black square's side (m)
+};
+
 struct PlanScenario {
   std::string name, description;
   std::uint64_t seed = 1;
   CameraConfig camera;
   IntrinsicsConfig estimated{412, 390, 405, 302};  ///< seed eq. 33
   std::vector<Eigen::Vector3d> points;
+  /// A tag scene: `points` are then the tags' corners (4 a tag, tagCorners' order); empty: a scene of points.
+  std::vector<TagConfig> tags;
   PoseConfig desired;
   std::vector<ObstacleConfig> obstacles;
   /// Obstacles in the world that the planner is not told about (a what-if; the truth checks them, numbered
