@@ -26,4 +26,5 @@ target_link_libraries(bench_projective PRIVATE uvs::experiments uvs_bench_main v
 
 add_executable(bench_imaging bench_imaging.cpp)
 uvs_target_defaults(bench_imaging)
-target_link_libraries(bench_imaging PRIVATE uvs::imaging uvs::servo uvs_bench_main visp_core visp_robot)
+target_link_libraries(bench_imaging PRIVATE uvs::experiments uvs::imaging uvs::servo uvs_bench_main visp_core visp_robot)
+target_compile_definitions(bench_imaging PRIVATE UVS_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")

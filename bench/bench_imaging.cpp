@@ -1,6 +1,9 @@
 // Images in the loop: rendering an 800x600 frame (unified and perspective), vpDot2 and AprilTag detection per frame, and
 // one image-in-the-loop iteration (render, detect, undistort, IBVS law), against the 33 ms of a 30 Hz camera.
 // Peer: ViSP's vpImageSimulator (perspective only, textured plane) on the same plane, same image.
+// The main job's image loop (uvs plan on images): one period of the dot scene (1600x1200) and of the tag scene
+// (800x600) rendered and detected only in the detector's regions of interest ("/uvs") against the full frame
+// ("/full_frame"), through the experiments' own pipeline (SimulatedImaging), with the camera moving.
 #include <benchmark/benchmark.h>
 
 #include <visp3/core/vpCameraParameters.h>
@@ -8,6 +11,9 @@
 
 #include <cmath>
 
+#include "experiments/common/Imaging.h"
+#include "experiments/plan/PlanScenario.h"
+#include "uvs/io/ScenarioReader.h"
 #include "uvs/servo/IbvsController.h"
 #include "uvs/imaging/Detection.h"
 #include "uvs/imaging/Renderer.h"
@@ -168,6 +174,24 @@ class StillFrames final : public imaging::FrameSource {
   std::uint64_t k_ = 0;
 };
 
+// The IBVS law of the loop benchmarks: the desired image the first one shifted by 5 px, the desired
+// interaction matrix, every range `rho`.
+struct ShiftedGoalLaw {
+  servo::FixedImageReference reference;
+  servo::IbvsController controller;
+  static Eigen::Matrix2Xd shifted(Eigen::Matrix2Xd p) {
+    p.row(0).array() += 5.0;
+    return p;
+  }
+  static servo::IbvsControllerOptions options() {
+    servo::IbvsControllerOptions o;
+    o.interaction = servo::Interaction::desired;
+    return o;
+  }
+  ShiftedGoalLaw(const camera::UnifiedCamera& cam, const Eigen::Matrix2Xd& first, double rho)
+      : reference(cam, shifted(first), Eigen::VectorXd::Constant(first.cols(), rho)), controller(cam, reference, options()) {}
+};
+
 // One period of an image-in-the-loop IBVS: render the frame, track 8 dots, undistort, the control law.
 void BM_ImageLoopIteration(benchmark::State& state) {
   const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.5,
@@ -179,22 +203,61 @@ void BM_ImageLoopIteration(benchmark::State& state) {
   imaging::ImagePointSource source(frames, tracker, cam, projections(cam, scene, vpHomogeneousMatrix()));
   servo::PointMeasurement m;
   source.measure(m);
-  Eigen::Matrix2Xd desired = m.pixels;
-  desired.row(0).array() += 5.0;
-  Eigen::VectorXd rho = Eigen::VectorXd::Constant(8, 0.51);
-  const servo::FixedImageReference reference(cam.ideal(), desired, rho);
-  servo::IbvsControllerOptions options;
-  options.interaction = servo::Interaction::desired;
-  servo::IbvsController controller(cam.ideal(), reference, options);
+  ShiftedGoalLaw law(cam.ideal(), m.pixels, 0.51);
   common::Vector6d v;
   double t = 0;
   for (auto _ : state) {
     if (!source.measure(m)) state.SkipWithError(source.problem().c_str());
-    controller.update(t += 0.04, m, v);
+    law.controller.update(t += 0.04, m, v);
     benchmark::DoNotOptimize(v.data());
   }
   state.counters["budget_30Hz_ms"] = 33.3;
 }
 BENCHMARK(BM_ImageLoopIteration)->Unit(benchmark::kMillisecond);
+
+// One period of `uvs plan`'s image loop: render (the full frame, or the detector's regions), detect (dots kept
+// by identity, or tags by id), undistort, the IBVS law; the camera sways a few centimetres.
+void planPeriod(benchmark::State& state, const char* scenario, bool regions) {
+  exp::PlanScenario sc = exp::PlanScenario::defaults();
+  if (scenario) sc = exp::PlanScenario::fromJson(io::loadDocument(std::string(UVS_EXAMPLES) + "/images/" + scenario), scenario);
+  sc.measurement.regions = regions;
+  const camera::DistortedCamera cam = sc.camera.makeReal();
+  Eigen::Matrix3Xd points(3, Eigen::Index(sc.points.size()));
+  for (std::size_t i = 0; i < sc.points.size(); ++i) points.col(Eigen::Index(i)) = sc.points[i];
+  const vpHomogeneousMatrix wMcd = sc.desired.wMc();
+  int k = 0;
+  const auto cMw = [&k] {
+    return vpHomogeneousMatrix(0.01 * std::sin(0.05 * k), 0.005 * std::cos(0.07 * k), 0.0, 0.0, 0.02 * std::sin(0.03 * k), 0.0);
+  };
+  exp::SimulatedImaging imaging(sc.measurement, cam, points, {vpHomogeneousMatrix(), wMcd.inverse()},
+                                0.5 * Eigen::Vector3d(wMcd[0][3], wMcd[1][3], wMcd[2][3]), cMw, 7, Eigen::Matrix2Xd(), {}, {});
+  // The features' motion from frame to frame, as the plan loop hands the tracker the planned image
+  // trajectory's step (here the true one: the camera's sway is not planned).
+  imaging.images().setMotion([&](int frame, Eigen::Matrix2Xd& displacement) {
+    const int now = k;
+    k = frame - 1;
+    const Eigen::Matrix2Xd before = imaging.project(cMw());
+    k = frame;
+    displacement = imaging.project(cMw()) - before;
+    k = now;
+    return displacement.allFinite();
+  });
+  servo::PointMeasurement m;
+  if (!imaging.source().measure(m)) state.SkipWithError(imaging.images().problem().c_str());
+  ShiftedGoalLaw law(cam.ideal(), m.pixels, 0.45);
+  common::Vector6d v;
+  double t = 0;
+  for (auto _ : state) {
+    ++k;
+    if (!imaging.source().measure(m)) state.SkipWithError(imaging.images().problem().c_str());
+    law.controller.update(t += 0.02, m, v);
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.counters["rms_px"] = imaging.stats().rms_px;
+}
+BENCHMARK_CAPTURE(planPeriod, dots_regions, "plan_images.yaml", true)->Name("plan_dots_1600x1200_period/uvs")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(planPeriod, dots_full, "plan_images.yaml", false)->Name("plan_dots_1600x1200_period/full_frame")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(planPeriod, tags_regions, "plan_tags.yaml", true)->Name("plan_tags_800x600_period/uvs")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(planPeriod, tags_full, "plan_tags.yaml", false)->Name("plan_tags_800x600_period/full_frame")->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -235,7 +235,25 @@ bool DotTracker::detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixel
   }
   if (!checkSeparate(frame_)) return false;
   pixels = pixels_;
+  velocity_ = pixels_ - position_;
   position_ = pixels_;
+  return true;
+}
+
+bool DotTracker::regions(std::vector<PixelBox>& boxes) const {
+  const Eigen::Index n = position_.cols();
+  if (n == 0 || !position_.allFinite()) return false;
+  const Eigen::Matrix2Xd& step = hint_.cols() == n ? hint_ : velocity_;
+  const Eigen::VectorXd r = radii();
+  const double r_max = r.size() > 0 ? r.maxCoeff() : 0.0;
+  boxes.clear();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2d c = position_.col(i) + step.col(i);
+    const double half = 3.0 * r_max + step.col(i).norm() + options_.gate_px + 2.0;
+    if (!c.allFinite() || !std::isfinite(half)) return false;
+    boxes.push_back({static_cast<int>(std::floor(c.x() - half)), static_cast<int>(std::floor(c.y() - half)),
+                     static_cast<int>(std::ceil(c.x() + half)), static_cast<int>(std::ceil(c.y() + half))});
+  }
   return true;
 }
 
@@ -289,6 +307,14 @@ bool DotTracker::detectKeeping(const vpImage<unsigned char>& I) {
         ok = false;
         why = "point " + std::to_string(i) + " found " + std::to_string(jump) + " px from its prediction in frame " +
               std::to_string(frame_);
+      } else if (!measured_[iu]) {
+        // Re-acquired: the blob must be nearer its own prediction than any other dot's, or it may be the other.
+        for (int j = 0; j < n && ok; ++j)
+          if (j != i && (cog(i) - predicted.col(j)).norm() < jump) {
+            ok = false;
+            why = "point " + std::to_string(i) + " not re-acquired in frame " + std::to_string(frame_) +
+                  ": the blob is nearer point " + std::to_string(j) + "'s prediction";
+          }
       }
     }
     const Eigen::Vector2d before = position_.col(i);
@@ -378,14 +404,19 @@ AprilTagCorners::AprilTagCorners(std::vector<int> ids, Assignment assignment, bo
 
 AprilTagCorners::~AprilTagCorners() = default;
 
-bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
-  clearProblem();
-  const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
-  raw_.setConstant(2, n, kNaN);
-  pixels_.setConstant(2, n, kNaN);
-  others_.clear();
-  detector_->detect(I);
-  std::vector<char> found(ids_.size(), 0);
+bool AprilTagCorners::detectIn(const vpImage<unsigned char>& I, const PixelBox* crop, std::size_t only,
+                               std::vector<char>& found) {
+  const vpImage<unsigned char>* J = &I;
+  double du = 0.0, dv = 0.0;
+  if (crop) {
+    crop_image_.resize(static_cast<unsigned>(crop->v1 - crop->v0 + 1), static_cast<unsigned>(crop->u1 - crop->u0 + 1));
+    for (int v = crop->v0; v <= crop->v1; ++v)
+      std::copy(I[v] + crop->u0, I[v] + crop->u1 + 1, crop_image_[v - crop->v0]);
+    J = &crop_image_;
+    du = crop->u0;
+    dv = crop->v0;
+  }
+  detector_->detect(*J);
   for (std::size_t t = 0; t < detector_->getNbObjects(); ++t) {
     const std::string message = detector_->getMessage(t);
     const std::string prefix = "36h11 id: ";
@@ -393,10 +424,11 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
     const int id = std::atoi(message.c_str() + prefix.size());
     const auto it = std::find(ids_.begin(), ids_.end(), id);
     if (it == ids_.end()) {
-      others_.push_back(id);
+      if (!crop || only == ids_.size()) others_.push_back(id);
       continue;
     }
     const std::size_t k = static_cast<std::size_t>(it - ids_.begin());
+    if (crop && only < ids_.size() && k != only) continue;
     const std::string points = "(points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) + ")";
     if (found[k])
       return fail(static_cast<int>(4 * k), "tag " + std::to_string(id) + " " + points + " seen twice in frame " +
@@ -406,7 +438,67 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
     if (poly.size() != 4) return fail(static_cast<int>(4 * k), "tag " + std::to_string(id) + " without 4 corners");
     // The AprilTag library puts a pixel's centre at +1/2; ViSP (and uvs) at the integer coordinates.
     for (std::size_t c = 0; c < 4; ++c)
-      raw_.col(static_cast<Eigen::Index>(4 * k + c)) = Eigen::Vector2d(poly[c].get_u() - 0.5, poly[c].get_v() - 0.5);
+      raw_.col(static_cast<Eigen::Index>(4 * k + c)) =
+          Eigen::Vector2d(poly[c].get_u() - 0.5 + du, poly[c].get_v() - 0.5 + dv);
+  }
+  return true;
+}
+
+PixelBox AprilTagCorners::tagBox(std::size_t k) const {
+  const Eigen::Matrix<double, 2, 4> c = track_.middleCols<4>(4 * static_cast<Eigen::Index>(k));
+  if (!c.allFinite()) return {};
+  const Eigen::Vector2d lo = c.rowwise().minCoeff(), hi = c.rowwise().maxCoeff();
+  const double margin = std::max(0.3 * (hi - lo).maxCoeff(), 10.0);
+  const auto clampTo = [](double x, int n) { return static_cast<int>(std::min(std::max(x, -1.0), double(n))); };
+  return PixelBox{clampTo(std::floor(lo.x() - margin), width_), clampTo(std::floor(lo.y() - margin), height_),
+                  clampTo(std::ceil(hi.x() + margin), width_), clampTo(std::ceil(hi.y() + margin), height_)}
+      .intersection(PixelBox{0, 0, width_ - 1, height_ - 1});
+}
+
+bool AprilTagCorners::regions(std::vector<PixelBox>& boxes) const {
+  if (!crop_ || track_.cols() != 4 * static_cast<Eigen::Index>(ids_.size())) return false;
+  boxes.clear();
+  for (std::size_t k = 0; k < ids_.size(); ++k) {
+    const PixelBox b = tagBox(k);
+    if (!b.empty()) boxes.push_back(b);
+  }
+  return true;
+}
+
+void AprilTagCorners::predict(const Eigen::Matrix2Xd& displacement) {
+  if (displacement.cols() == track_.cols() && displacement.allFinite()) track_ += displacement;
+}
+
+bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
+  clearProblem();
+  const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
+  raw_.setConstant(2, n, kNaN);
+  pixels_.setConstant(2, n, kNaN);
+  others_.clear();
+  width_ = static_cast<int>(I.getWidth());
+  height_ = static_cast<int>(I.getHeight());
+  std::vector<char> found(ids_.size(), 0);
+  if (crop_ && frame_ > 0 && track_.cols() == n) {
+    crops_.resize(ids_.size());
+    PixelBox all{width_, height_, -1, -1};  // the boxes' hull
+    long sum = 0;
+    for (std::size_t k = 0; k < ids_.size(); ++k) {
+      crops_[k] = tagBox(k);
+      sum += crops_[k].area();
+      if (crops_[k].area() == 0) continue;
+      all = {std::min(all.u0, crops_[k].u0), std::min(all.v0, crops_[k].v0), std::max(all.u1, crops_[k].u1),
+             std::max(all.v1, crops_[k].v1)};
+    }
+    // One detection over the hull when it is not much more than the boxes (each call has its own cost), else
+    // one a box. Either way only the boxes were rendered or are read.
+    if (all.area() > 0 && all.area() <= 2 * sum) {
+      if (!detectIn(I, &all, ids_.size(), found)) return false;
+    } else {
+      for (std::size_t k = 0; k < ids_.size(); ++k)
+        if (crops_[k].area() > 0 && !detectIn(I, &crops_[k], k, found)) return false;
+    }
+  } else if (!detectIn(I, nullptr, ids_.size(), found)) {
+    return false;
   }
   std::sort(others_.begin(), others_.end());
   const auto lostText = [&](std::size_t k) {
@@ -421,10 +513,14 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
 
 void AprilTagCorners::assign() {
   for (Eigen::Index i = 0; i < pixels_.cols(); ++i) pixels_.col(i) = raw_.col(order_[static_cast<std::size_t>(i)]);
+  if (track_.cols() != pixels_.cols()) track_ = pixels_;
+  for (Eigen::Index i = 0; i < pixels_.cols(); ++i)
+    if (pixels_.col(i).allFinite()) track_.col(i) = pixels_.col(i);
 }
 
 bool AprilTagCorners::initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
   frame_ = 0;
+  track_.resize(2, 0);
   const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
   order_.assign(static_cast<std::size_t>(n), 0);
   if (expected.cols() != n)

@@ -177,8 +177,8 @@ Renderer::Renderer(const camera::DistortedCamera& camera, const SensorModel& sen
     }
 }
 
-Renderer::Box Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
-  const Box full{0, 0, width_ - 1, height_ - 1};
+PixelBox Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
+  const PixelBox full{0, 0, width_ - 1, height_ - 1};
   double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
   for (Eigen::Index i = 0; i < c_boundary.cols(); ++i) {
     Eigen::Vector2d p;
@@ -193,7 +193,7 @@ Renderer::Box Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
   // Clamped before the conversion: a point near the domain's border projects arbitrarily far.
   const auto clampU = [&](double x) { return std::min(std::max(x, -1.0), double(width_)); };
   const auto clampV = [&](double y) { return std::min(std::max(y, -1.0), double(height_)); };
-  Box b{static_cast<int>(std::floor(clampU(umin - pad))), static_cast<int>(std::floor(clampV(vmin - pad))),
+  PixelBox b{static_cast<int>(std::floor(clampU(umin - pad))), static_cast<int>(std::floor(clampV(vmin - pad))),
         static_cast<int>(std::ceil(clampU(umax + pad))), static_cast<int>(std::ceil(clampV(vmax + pad)))};
   b.u0 = std::max(b.u0, 0);
   b.v0 = std::max(b.v0, 0);
@@ -203,8 +203,21 @@ Renderer::Box Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
 }
 
 template <typename Hit>
-void Renderer::paint(const Box& box, Hit&& hit) {
+void Renderer::paint(const PixelBox& box, Hit&& hit) {
   const int S = sensor_.supersampling;
+  if (S == 1) {  // one ray a pixel, live or dead: a hit replaces the pixel
+    for (int v = box.v0; v <= box.v1; ++v) {
+      const std::size_t row = static_cast<std::size_t>(v) * std::size_t(width_);
+      for (int u = box.u0; u <= box.u1; ++u) {
+        const std::size_t p = row + std::size_t(u);
+        if (live_[p] == 0.0f) continue;
+        const float* r = &rays_[9 * p];
+        float shade;
+        if (hit(r[0], r[1], r[2], shade)) image_[p] = shade;
+      }
+    }
+    return;
+  }
   const float inv = 1.0f / float(S * S);
   for (int v = box.v0; v <= box.v1; ++v)
     for (int u = box.u0; u <= box.u1; ++u) {
@@ -229,12 +242,7 @@ void Renderer::paint(const Box& box, Hit&& hit) {
     }
 }
 
-void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed,
-                      vpImage<unsigned char>& I) {
-  const std::size_t npix = image_.size();
-  const float bg = static_cast<float>(scene.background);
-  for (std::size_t p = 0; p < npix; ++p) image_[p] = bg * live_[p];
-
+void Renderer::outlinePrimitives(const Scene& scene, const vpHomogeneousMatrix& cMw) {
   // Far to near: the painter's order of the primitives' centres (disks first in the index, then planes).
   const int nd = static_cast<int>(scene.disks.size()), np = static_cast<int>(scene.planes.size());
   order_.resize(static_cast<std::size_t>(nd + np));
@@ -250,10 +258,9 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
   for (int i : order_) distance_[std::size_t(i)] = distanceOf(i);
   std::sort(order_.begin(), order_.end(),
             [&](int a, int b) { return distance_[std::size_t(a)] > distance_[std::size_t(b)]; });
-
-  constexpr int kOutline = 32;
-  Eigen::Matrix3Xd boundary(3, kOutline);
-  for (int i : order_) {
+  // Each primitive's image box, from its outline.
+  boxes_.resize(order_.size());
+  for (int i = 0; i < nd + np; ++i) {
     if (i < nd) {
       const Disk& d = scene.disks[std::size_t(i)];
       const Eigen::Vector3d c = toCamera(cMw, d.centre), n = rotate(cMw, d.normal).normalized();
@@ -261,11 +268,42 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
       planeAxes(n, a, b);
       for (int k = 0; k < kOutline; ++k) {
         const double phi = 2.0 * EIGEN_PI * k / kOutline;
-        boundary.col(k) = c + d.radius * (std::cos(phi) * a + std::sin(phi) * b);
+        boundary_.col(k) = c + d.radius * (std::cos(phi) * a + std::sin(phi) * b);
       }
+    } else {
+      const TexturedPlane& pl = scene.planes[std::size_t(i - nd)];
+      const vpHomogeneousMatrix cMo = cMw * pl.wMo;
+      const Eigen::Vector3d o(cMo[0][3], cMo[1][3], cMo[2][3]);
+      const Eigen::Vector3d ex(cMo[0][0], cMo[1][0], cMo[2][0]), ey(cMo[0][1], cMo[1][1], cMo[2][1]);
+      const double hw = 0.5 * pl.width_m, hh = 0.5 * pl.height_m;
+      for (int k = 0; k < kOutline; ++k) {  // eight samples along each edge
+        const double s = -1.0 + 2.0 * double(k % 8) / 8.0;
+        const int edge = k / 8;
+        const double x = edge == 0 ? s * hw : edge == 1 ? hw : edge == 2 ? -s * hw : -hw;
+        const double y = edge == 0 ? -hh : edge == 1 ? s * hh : edge == 2 ? hh : -s * hh;
+        boundary_.col(k) = o + x * ex + y * ey;
+      }
+    }
+    boxes_[std::size_t(i)] = outline(boundary_);
+  }
+}
+
+void Renderer::paintRegion(const Scene& scene, const vpHomogeneousMatrix& cMw, const PixelBox& region) {
+  const float bg = static_cast<float>(scene.background);
+  for (int v = region.v0; v <= region.v1; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * std::size_t(width_);
+    for (int u = region.u0; u <= region.u1; ++u) image_[row + std::size_t(u)] = bg * live_[row + std::size_t(u)];
+  }
+  const int nd = static_cast<int>(scene.disks.size());
+  for (int i : order_) {
+    const PixelBox box = boxes_[std::size_t(i)].intersection(region);
+    if (box.empty()) continue;
+    if (i < nd) {
+      const Disk& d = scene.disks[std::size_t(i)];
+      const Eigen::Vector3d c = toCamera(cMw, d.centre), n = rotate(cMw, d.normal).normalized();
       const RayPlane plane(n, c);
       const float r2 = float(d.radius * d.radius), shade = float(d.intensity);
-      paint(outline(boundary), [&](float x, float y, float z, float& out) {
+      paint(box, [&](float x, float y, float z, float& out) {
         float dx, dy, dz;
         if (!plane.hit(x, y, z, dx, dy, dz) || dx * dx + dy * dy + dz * dz >= r2) return false;
         out = shade;
@@ -277,20 +315,12 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
       const Eigen::Vector3d o(cMo[0][3], cMo[1][3], cMo[2][3]);
       const Eigen::Vector3d ex(cMo[0][0], cMo[1][0], cMo[2][0]), ey(cMo[0][1], cMo[1][1], cMo[2][1]),
           ez(cMo[0][2], cMo[1][2], cMo[2][2]);
-      const double hw = 0.5 * pl.width_m, hh = 0.5 * pl.height_m;
-      for (int k = 0; k < kOutline; ++k) {  // eight samples along each edge
-        const double s = -1.0 + 2.0 * double(k % 8) / 8.0;
-        const int edge = k / 8;
-        const double x = edge == 0 ? s * hw : edge == 1 ? hw : edge == 2 ? -s * hw : -hw;
-        const double y = edge == 0 ? -hh : edge == 1 ? s * hh : edge == 2 ? hh : -s * hh;
-        boundary.col(k) = o + x * ex + y * ey;
-      }
       const RayPlane plane(ez, o);
       const float tw = float(pl.texture.getWidth()), th = float(pl.texture.getHeight());
       const float su = tw / float(pl.width_m), sv = th / float(pl.height_m);
-      const float fhw = float(hw), fhh = float(hh);
+      const float fhw = float(0.5 * pl.width_m), fhh = float(0.5 * pl.height_m);
       const Eigen::Vector3f fex = ex.cast<float>(), fey = ey.cast<float>();
-      paint(outline(boundary), [&](float x, float y, float z, float& out) {
+      paint(box, [&](float x, float y, float z, float& out) {
         float dx, dy, dz;
         if (!plane.hit(x, y, z, dx, dy, dz)) return false;
         const float px = dx * fex.x() + dy * fex.y() + dz * fex.z(), py = dx * fey.x() + dy * fey.y() + dz * fey.z();
@@ -301,7 +331,26 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
       });
     }
   }
+}
 
+void Renderer::quantise(const PixelBox& region, const float* image, bool noisy, vpImage<unsigned char>& I) const {
+  for (int v = region.v0; v <= region.v1; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * std::size_t(width_);
+    unsigned char* out = I.bitmap + row;
+    for (int u = region.u0; u <= region.u1; ++u) {
+      const std::size_t p = row + std::size_t(u);
+      const float value = 255.0f * (image[p] + (noisy ? noise_[p] : 0.0f));
+      out[u] = live_[p] == 0.0f ? 0 : static_cast<unsigned char>(std::min(std::max(value + 0.5f, 0.0f), 255.0f));
+    }
+  }
+}
+
+void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed,
+                      vpImage<unsigned char>& I) {
+  const PixelBox full{0, 0, width_ - 1, height_ - 1};
+  outlinePrimitives(scene, cMw);
+  paintRegion(scene, cMw, full);
+  const std::size_t npix = image_.size();
   for (std::size_t p = 0; p < npix; ++p) image_[p] *= gain_[p];
   cv::Mat frame(height_, width_, CV_32F, image_.data());
   if (sensor_.blur_sigma_px > 0.0) cv::GaussianBlur(frame, frame, cv::Size(0, 0), sensor_.blur_sigma_px);
@@ -312,11 +361,65 @@ void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::u
     rng.fill(noise, cv::RNG::NORMAL, 0.0, sensor_.noise_sigma / 255.0);
   }
   I.resize(static_cast<unsigned int>(height_), static_cast<unsigned int>(width_));
-  unsigned char* out = I.bitmap;
-  for (std::size_t p = 0; p < npix; ++p) {
-    const float value = 255.0f * (image_[p] + (noisy ? noise_[p] : 0.0f));
-    out[p] = live_[p] == 0.0f ? 0 : static_cast<unsigned char>(std::min(std::max(value + 0.5f, 0.0f), 255.0f));
+  quantise(full, image_.data(), noisy, I);
+  regions_frame_ = nullptr;  // the next regions-only frame starts from the flat background
+}
+
+void Renderer::render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed,
+                      vpImage<unsigned char>& I, const std::vector<PixelBox>& regions) {
+  const PixelBox full{0, 0, width_ - 1, height_ - 1};
+  // Outside the regions: the background through the lens (vignetting, the dead pixels black), without noise.
+  if (flat_.empty() || flat_background_ != scene.background) {
+    flat_.resize(image_.size());
+    for (std::size_t p = 0; p < image_.size(); ++p) {
+      const float value = 255.0f * float(scene.background) * live_[p] * gain_[p];
+      flat_[p] = live_[p] == 0.0f ? 0 : static_cast<unsigned char>(std::min(std::max(value + 0.5f, 0.0f), 255.0f));
+    }
+    flat_background_ = scene.background;
+    regions_frame_ = nullptr;
   }
+  const bool same_frame = regions_frame_ == I.bitmap && I.getWidth() == unsigned(width_) && I.getHeight() == unsigned(height_);
+  if (same_frame) {  // restore what the last frame's regions painted
+    for (const PixelBox& r : painted_)
+      for (int v = r.v0; v <= r.v1; ++v) {
+        const std::size_t row = std::size_t(v) * std::size_t(width_);
+        std::copy(flat_.begin() + std::ptrdiff_t(row + std::size_t(r.u0)), flat_.begin() + std::ptrdiff_t(row + std::size_t(r.u1) + 1),
+                  I.bitmap + row + std::size_t(r.u0));
+      }
+  } else {
+    I.resize(static_cast<unsigned int>(height_), static_cast<unsigned int>(width_));
+    std::copy(flat_.begin(), flat_.end(), I.bitmap);
+  }
+  painted_.clear();
+  outlinePrimitives(scene, cMw);
+  blurred_.resize(image_.size());
+  const bool noisy = sensor_.noise_sigma > 0.0;
+  // The blur reaches ceil(4 sigma) pixels (OpenCV's kernel for float images): each region is painted that much
+  // wider, so that inside it the frame is the full frame's (noise apart: drawn per region).
+  const int reach = sensor_.blur_sigma_px > 0.0 ? (cvRound(sensor_.blur_sigma_px * 8.0 + 1.0) | 1) / 2 + 1 : 0;
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    const PixelBox r = regions[k].intersection(full);
+    if (r.empty()) continue;
+    const PixelBox e = PixelBox{r.u0 - reach, r.v0 - reach, r.u1 + reach, r.v1 + reach}.intersection(full);
+    paintRegion(scene, cMw, e);
+    for (int v = e.v0; v <= e.v1; ++v)
+      for (int u = e.u0; u <= e.u1; ++u) image_[std::size_t(v) * std::size_t(width_) + std::size_t(u)] *= gain_[std::size_t(v) * std::size_t(width_) + std::size_t(u)];
+    const cv::Rect inner(r.u0, r.v0, r.u1 - r.u0 + 1, r.v1 - r.v0 + 1), outer(e.u0, e.v0, e.u1 - e.u0 + 1, e.v1 - e.v0 + 1);
+    cv::Mat frame(height_, width_, CV_32F, image_.data()), blurred(height_, width_, CV_32F, blurred_.data());
+    if (reach > 0)
+      cv::GaussianBlur(frame(outer), blurred(outer), cv::Size(0, 0), sensor_.blur_sigma_px);
+    else
+      frame(outer).copyTo(blurred(outer));
+    if (noisy) {
+      cv::Mat noise(height_, width_, CV_32F, noise_.data());
+      cv::RNG rng(noise_seed * 0x9E3779B97F4A7C15ULL + k + 1);
+      cv::Mat target = noise(inner);
+      rng.fill(target, cv::RNG::NORMAL, 0.0, sensor_.noise_sigma / 255.0);
+    }
+    quantise(r, blurred_.data(), noisy, I);
+    painted_.push_back(r);
+  }
+  regions_frame_ = I.bitmap;
 }
 
 }  // namespace uvs::imaging

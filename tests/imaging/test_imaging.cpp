@@ -293,6 +293,22 @@ TEST(Renderer, PixelsOutsideTheModelsDomainAndInTheDeadZoneAreBlack) {
   EXPECT_FALSE(I == K);
 }
 
+// A 36h11 tag on the plane z = 0 of o, its black square `side` wide; corners in order around the square.
+imaging::TexturedPlane tagPlane(const vpHomogeneousMatrix& wMo, double side, Eigen::Matrix3Xd& w_corners) {
+  imaging::TexturedPlane plane;
+  plane.wMo = wMo;
+  plane.width_m = plane.height_m = 1.25 * side;
+  plane.texture = imaging::aprilTag36h11Image(0, 40);
+  const double h = 0.5 * side;
+  w_corners.resize(3, 4);
+  const double xy[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  for (int c = 0; c < 4; ++c) {
+    const vpColVector X = wMo * vpColVector({xy[c][0], xy[c][1], 0.0, 1.0});
+    w_corners.col(c) = Vector3d(X[0], X[1], X[2]);
+  }
+  return plane;
+}
+
 // Five dots moving across a fisheye image, frame by frame.
 struct MovingDots {
   camera::DistortedCamera cam = realCamera(1.0);
@@ -375,6 +391,95 @@ TEST(DotTracker, TracksRenderedDotsWithinAFractionOfAPixelAndReplaysARecordingId
     EXPECT_EQ(replay.detected(), live_features[std::size_t(k)]) << "frame " << k;
   }
   std::filesystem::remove_all(dir);
+}
+
+// Regions of interest: without noise, a frame rendered only in regions is the full frame inside them (the
+// blur's reach painted around each), and outside them the flat background the full frame shows where the
+// scene has nothing; a second frame into the same image restores the first one's regions.
+TEST(Renderer, RegionsAreTheFullFrameInsideAndTheBackgroundOutside) {
+  const camera::DistortedCamera cam = realCamera(1.0);
+  imaging::SensorModel sensor = imaging::SensorModel::typical();
+  sensor.noise_sigma = 0.0;
+  imaging::Renderer full(cam, sensor), partial(cam, sensor);
+  imaging::Scene scene;
+  for (int i = 0; i < 6; ++i) {
+    imaging::Disk d;
+    d.centre = Vector3d(-0.15 + 0.06 * i, 0.02 * (i % 3), 0.5);
+    d.normal = -Vector3d::UnitZ();
+    d.radius = 0.012;
+    scene.disks.push_back(d);
+  }
+  Eigen::Matrix3Xd corners;
+  scene.planes.push_back(tagPlane(vpHomogeneousMatrix(0.05, 0.12, 0.7, 0.2, -0.1, 0.3), 0.1, corners));
+  imaging::Scene empty;
+  const vpHomogeneousMatrix cMw(0.01, -0.02, 0.0, 0.02, 0.05, 0.01);
+  vpImage<unsigned char> A, B, flat;
+  full.render(scene, cMw, 1, A);
+  full.render(empty, cMw, 1, flat);
+  // Overlapping boxes, one across the image's border, one outside it altogether.
+  const std::vector<imaging::PixelBox> first = {{300, 200, 380, 260}, {350, 240, 420, 330}, {-20, -10, 40, 30}, {900, 900, 950, 950}};
+  const std::vector<imaging::PixelBox> second = {{100, 100, 160, 150}};
+  partial.render(scene, cMw, 1, B, first);
+  auto inside = [](const std::vector<imaging::PixelBox>& boxes, int u, int v) {
+    for (const imaging::PixelBox& b : boxes)
+      if (u >= b.u0 && u <= b.u1 && v >= b.v0 && v <= b.v1) return true;
+    return false;
+  };
+  auto compare = [&](const vpImage<unsigned char>& frame, const std::vector<imaging::PixelBox>& boxes) {
+    int worst_in = 0, worst_out = 0;
+    long in = 0;
+    for (int v = 0; v < int(A.getHeight()); ++v)
+      for (int u = 0; u < int(A.getWidth()); ++u) {
+        if (inside(boxes, u, v)) {
+          ++in;
+          worst_in = std::max(worst_in, std::abs(int(frame[v][u]) - int(A[v][u])));
+        } else {
+          worst_out = std::max(worst_out, std::abs(int(frame[v][u]) - int(flat[v][u])));
+        }
+      }
+    EXPECT_GT(in, 3000);
+    EXPECT_LE(worst_in, 1);   // float rounding of the blur at most
+    EXPECT_LE(worst_out, 1);  // the blurred background against the unblurred one
+  };
+  compare(B, first);
+  // The scene's content is inside the first boxes (dots at 300-420 px), not a flat frame.
+  int darker = 0;
+  for (int v = 200; v <= 330; ++v)
+    for (int u = 300; u <= 420; ++u) darker += std::abs(int(B[v][u]) - int(flat[v][u])) > 20;
+  EXPECT_GT(darker, 200);
+  partial.render(scene, cMw, 2, B, second);
+  compare(B, second);
+}
+
+// A tracker reading only its regions of frames rendered only there follows the dots as on full frames.
+TEST(DotTracker, OnFramesRenderedInItsRegionsTracksAsOnFullFrames) {
+  MovingDots dots;
+  imaging::SensorModel sensor;
+  sensor.blur_sigma_px = 0.7;
+  imaging::Renderer full(dots.cam, sensor), partial(dots.cam, sensor);
+  for (bool keep : {false, true}) {
+    imaging::DotTrackerOptions o;
+    o.keep_identities = keep;
+    imaging::DotTracker a(o), b(o);
+    vpImage<unsigned char> I, J;
+    std::vector<imaging::PixelBox> boxes;
+    Eigen::Matrix2Xd pa, pb;
+    for (int k = 0; k < 20; ++k) {
+      full.render(dots.scene, dots.cMw(k), 5, I);
+      if (k == 0) {
+        partial.render(dots.scene, dots.cMw(k), 5, J);
+        ASSERT_TRUE(a.initialise(I, dots.projected(0)));
+        ASSERT_TRUE(b.initialise(J, dots.projected(0)));
+        continue;
+      }
+      ASSERT_TRUE(b.regions(boxes));
+      ASSERT_EQ(boxes.size(), 5u);
+      partial.render(dots.scene, dots.cMw(k), 5, J, boxes);
+      ASSERT_TRUE(a.detect(I, pa)) << a.problem();
+      ASSERT_TRUE(b.detect(J, pb)) << b.problem();
+      EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 0.02) << "frame " << k << " keep " << keep;
+    }
+  }
 }
 
 TEST(DotTracker, ALostDotStopsNamingThePointAndTheFrame) {
@@ -494,22 +599,6 @@ TEST(DotTracker, KeepingIdentitiesTwoCrossingDotsAreSetAsideAndComeBackUnswapped
   }
 }
 
-// A 36h11 tag on the plane z = 0 of o, its black square `side` wide; corners in order around the square.
-imaging::TexturedPlane tagPlane(const vpHomogeneousMatrix& wMo, double side, Eigen::Matrix3Xd& w_corners) {
-  imaging::TexturedPlane plane;
-  plane.wMo = wMo;
-  plane.width_m = plane.height_m = 1.25 * side;
-  plane.texture = imaging::aprilTag36h11Image(0, 40);
-  const double h = 0.5 * side;
-  w_corners.resize(3, 4);
-  const double xy[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
-  for (int c = 0; c < 4; ++c) {
-    const vpColVector X = wMo * vpColVector({xy[c][0], xy[c][1], 0.0, 1.0});
-    w_corners.col(c) = Vector3d(X[0], X[1], X[2]);
-  }
-  return plane;
-}
-
 TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
   const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480), 0.0, {});
   Eigen::Matrix3Xd corners;
@@ -614,6 +703,35 @@ TEST(AprilTagCorners, TagsAreMatchedByIdWhateverTheirOrderInTheImage) {
   renderer.render(hidden, views[0], 13, I);
   EXPECT_FALSE(tracker.detect(I, found));
   EXPECT_THROW(imaging::AprilTagCorners({3, 3}), std::invalid_argument);
+
+  // Cropping: a tracker that looks for each tag in a box about its last corners, on frames rendered only in
+  // those boxes, finds the corners the full-frame detector finds, as the camera moves.
+  imaging::SensorModel quiet = imaging::SensorModel::typical();
+  quiet.noise_sigma = 0.0;
+  imaging::Renderer full(cam, quiet), partial(cam, quiet);
+  imaging::AprilTagCorners whole(listed, imaging::AprilTagCorners::Assignment::by_id);
+  imaging::AprilTagCorners cropped(listed, imaging::AprilTagCorners::Assignment::by_id);
+  cropped.setCropping(true);
+  std::vector<imaging::PixelBox> boxes;
+  EXPECT_FALSE(cropped.regions(boxes));  // nothing known before the first frame
+  vpImage<unsigned char> F, P;
+  for (int k = 0; k < 8; ++k) {
+    const vpHomogeneousMatrix cMw(0.004 * k, -0.003 * k, 0.01 * k, 0.0, vpMath::rad(1.0 * k), vpMath::rad(2.0 * k));
+    full.render(scene, cMw, 1, F);
+    if (k == 0) {
+      partial.render(scene, cMw, 1, P);
+      ASSERT_TRUE(whole.initialise(F, Eigen::Matrix2Xd::Zero(2, 12)));
+      ASSERT_TRUE(cropped.initialise(P, Eigen::Matrix2Xd::Zero(2, 12)));
+      continue;
+    }
+    ASSERT_TRUE(cropped.regions(boxes));
+    ASSERT_EQ(boxes.size(), 3u);
+    partial.render(scene, cMw, 1, P, boxes);
+    Eigen::Matrix2Xd a, b;
+    ASSERT_TRUE(whole.detect(F, a)) << whole.problem();
+    ASSERT_TRUE(cropped.detect(P, b)) << cropped.problem();
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 0.2) << "frame " << k;
+  }
 }
 
 TEST(RecordedFrames, AnUnreadableVideoIsAnInputError) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "uvs/camera/DistortedCamera.h"
+#include "uvs/imaging/PixelBox.h"
 #include "uvs/servo/EyeInHandLoop.h"
 
 class vpDot2;
@@ -71,6 +72,10 @@ class FeatureDetector {
   /// trajectory's step): a detector that predicts its features uses it for the next detect() alone; others
   /// ignore it.
   virtual void predict(const Eigen::Matrix2Xd& /*displacement*/) {}
+  /// Where the next detect() looks, after predict() (its regions of interest, in real pixels): true with the
+  /// boxes when it reads no pixel outside them, so that a frame source may render or read only those (the
+  /// rest of the frame left flat); false (the default) when it needs the whole frame.
+  virtual bool regions(std::vector<PixelBox>& /*boxes*/) const { return false; }
   /// Why the last call failed ("point 3 lost", ...); empty after a success.
   const std::string& problem() const { return problem_; }
   /// 0-based index of the point that failed, -1 if none.
@@ -127,6 +132,9 @@ class DotTracker final : public FeatureDetector {
   const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
   Eigen::VectorXd radii() const override;
   void predict(const Eigen::Matrix2Xd& displacement) override;
+  /// A box about each dot's prediction (its last position moved by the hint or its last step), 3 radii of the
+  /// largest dot plus the step and the gate on each side: the dot's blob and any blob it could merge with.
+  bool regions(std::vector<PixelBox>& boxes) const override;
   /// With keep_identities: why each dot was not measured in the last frame (empty where it was).
   const std::vector<std::string>& notMeasured() const { return reasons_; }
 
@@ -163,6 +171,13 @@ class AprilTagCorners final : public FeatureDetector {
  public:
   enum class Assignment { by_id, nearest };
   explicit AprilTagCorners(std::vector<int> ids, Assignment assignment = Assignment::nearest, bool partial = false);
+  /// After the first frame, look for each tag only in a box about its last corners (moved by predict()), half
+  /// 0.3 of its size wider on each side (at least 10 px: the white border and the quad's edges), and detect in
+  /// those crops: regions() then gives the boxes.
+  /// A tag not in its box is lost (partial) or a failure, as on the full frame.
+  void setCropping(bool crop) { crop_ = crop; }
+  bool regions(std::vector<PixelBox>& boxes) const override;
+  void predict(const Eigen::Matrix2Xd& displacement) override;
   ~AprilTagCorners() override;
   bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) override;
   bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) override;
@@ -172,6 +187,10 @@ class AprilTagCorners final : public FeatureDetector {
 
  private:
   bool detectCorners(const vpImage<unsigned char>& I);
+  /// vpDetectorAprilTag on I, or on a crop of it searched for tag `only` alone: the tags of `ids_` it finds
+  /// into raw_ (the detector's corner order), offset back to I's pixels.
+  bool detectIn(const vpImage<unsigned char>& I, const PixelBox* crop, std::size_t only, std::vector<char>& found);
+  PixelBox tagBox(std::size_t k) const;
   void assign();
   std::vector<int> ids_;
   Assignment assignment_;
@@ -181,6 +200,11 @@ class AprilTagCorners final : public FeatureDetector {
   std::vector<int> order_;          // point 4 k + c is raw corner order_[4 k + c]
   std::vector<int> others_;
   std::array<int, 4> printed_{};    // printed corner c is the detector's corner printed_[c] of a tag
+  bool crop_ = false;
+  Eigen::Matrix2Xd track_;          // each corner's last position (points' order), moved by predict()
+  vpImage<unsigned char> crop_image_;
+  std::vector<PixelBox> crops_;     // this frame's crop of each tag
+  int width_ = 0, height_ = 0;
   int frame_ = 0;
 };
 

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "uvs/camera/DistortedCamera.h"
+#include "uvs/imaging/PixelBox.h"
 
 namespace uvs::imaging {
 
@@ -85,6 +86,13 @@ class Renderer {
   /// Renders the scene seen from cMw into I (resized to the camera's image). `noise_seed` seeds the sensor
   /// noise of this frame (the same seed gives the same frame). Allocates nothing after the first frame.
   void render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed, vpImage<unsigned char>& I);
+  /// Renders only `regions` (a detector's regions of interest: FeatureDetector::regions): inside each, the
+  /// frame render() makes, but for the sensor noise (drawn per region from `noise_seed`); outside, the
+  /// background through the lens (vignetting, dead pixels), flat and noiseless. The cost is that of the
+  /// regions' pixels (plus the blur's reach around each). A frame rendered into the same I as the last one
+  /// only restores that one's regions.
+  void render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed, vpImage<unsigned char>& I,
+              const std::vector<PixelBox>& regions);
 
   const camera::DistortedCamera& camera() const { return camera_; }
   const SensorModel& sensor() const { return sensor_; }
@@ -92,12 +100,15 @@ class Renderer {
   float liveFraction(int u, int v) const { return live_[static_cast<std::size_t>(v * width_ + u)]; }
 
  private:
-  struct Box {
-    int u0, v0, u1, v1;  // inclusive pixel range
-  };
-  Box outline(const Eigen::Matrix3Xd& c_boundary) const;
+  static constexpr int kOutline = 32;
+  PixelBox outline(const Eigen::Matrix3Xd& c_boundary) const;
   template <typename Hit>
-  void paint(const Box& box, Hit&& hit);
+  void paint(const PixelBox& box, Hit&& hit);
+  /// The painting order and each primitive's image box (boxes_), for this frame.
+  void outlinePrimitives(const Scene& scene, const vpHomogeneousMatrix& cMw);
+  /// The background, then the primitives far to near, inside `region` of image_.
+  void paintRegion(const Scene& scene, const vpHomogeneousMatrix& cMw, const PixelBox& region);
+  void quantise(const PixelBox& region, const float* image, bool noisy, vpImage<unsigned char>& I) const;
 
   camera::DistortedCamera camera_;
   SensorModel sensor_;
@@ -109,9 +120,18 @@ class Renderer {
   std::vector<float> gain_;                 // per pixel: vignetting gain
   std::vector<float> offsets_;              // sub-pixel offsets, S of them
   std::vector<float> image_;                // the frame being made, [0, 1]
+  std::vector<float> blurred_;              // regions: the blurred frame
   std::vector<float> noise_;                // scratch of the sensor noise
   std::vector<int> order_;                  // scratch of the painting order
   std::vector<double> distance_;            // scratch: each primitive's distance from the camera
+  std::vector<PixelBox> boxes_;             // scratch: each primitive's image box
+  Eigen::Matrix3Xd boundary_{3, kOutline};  // scratch: a primitive's outline
+  // Regions: the flat background frame, the background it was made for, the regions the last frame painted
+  // and the image they were painted in.
+  std::vector<unsigned char> flat_;
+  double flat_background_ = -1.0;
+  std::vector<PixelBox> painted_;
+  const unsigned char* regions_frame_ = nullptr;
 };
 
 }  // namespace uvs::imaging

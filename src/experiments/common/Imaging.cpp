@@ -74,6 +74,11 @@ void MeasurementConfig::read(ObjectReader r, bool allow_apriltag, bool allow_des
   r.number("vignetting", sensor.vignetting, 0.0, 0.99);
   r.boolean("video", video);
   r.boolean("record_frames", record_frames);
+  if (r.has("regions")) {
+    bool b = false;
+    r.boolean("regions", b);
+    regions = b;
+  }
   if (r.has("teach_frames") && !allow_desired)
     r.fail("teach_frames", "this experiment teaches no desired image by averaging (it takes no teach_frames key)");
   r.integer("teach_frames", teach_frames, 1, 1000);
@@ -97,6 +102,7 @@ nlohmann::json MeasurementConfig::toJson() const {
                       {"record_frames", record_frames}};
   if (desired != Desired::taught) j["desired"] = io::nameOf(desired, kDesired);  // only where it was allowed
   if (teach_frames != 1) j["teach_frames"] = teach_frames;
+  if (regions) j["regions"] = *regions;
   if (keep_identities) j["keep_identities"] = *keep_identities;
   if (dot_radius_m > 0.0) j["dot_radius_m"] = dot_radius_m;
   if (dot_normal) j["dot_normal"] = {dot_normal->x(), dot_normal->y(), dot_normal->z()};
@@ -199,7 +205,11 @@ class SimulatedImaging::Frames final : public imaging::FrameSource {
   bool grab(vpImage<unsigned char>& I) override {
     const vpHomogeneousMatrix cMw = owner_.cMw_();
     // One noise seed per frame, from the run's seed and the frame index: the same run gives the same frames.
-    owner_.renderer_->render(owner_.scene_, cMw, seed_ * 0x9E3779B97F4A7C15ULL + std::uint64_t(index_) + 1, I);
+    const std::uint64_t seed = seed_ * 0x9E3779B97F4A7C15ULL + std::uint64_t(index_) + 1;
+    if (owner_.regions_ && index_ > 0 && owner_.detector_->regions(boxes_))
+      owner_.renderer_->render(owner_.scene_, cMw, seed, I, boxes_);
+    else
+      owner_.renderer_->render(owner_.scene_, cMw, seed, I);
     truth_ = owner_.project(cMw);
     ++index_;
     return true;
@@ -211,6 +221,7 @@ class SimulatedImaging::Frames final : public imaging::FrameSource {
   std::uint64_t seed_;
   int index_ = 0;
   Eigen::Matrix2Xd truth_;
+  std::vector<imaging::PixelBox> boxes_;
 };
 
 SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera::DistortedCamera& camera,
@@ -242,6 +253,8 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera
   renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
   frames_ = std::make_unique<Frames>(*this, seed);
   detector_ = makeDetector(detector_kind_, config.keep_identities.value_or(false), tag_ids_);
+  regions_ = config.regions.value_or(video.empty() && png_folder.empty());
+  if (auto* tags = dynamic_cast<imaging::AprilTagCorners*>(detector_.get())) tags->setCropping(regions_);
   start_ = project(cMw_());
   source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, start_);
   if (!video.empty() || !png_folder.empty())

@@ -17,6 +17,10 @@
 ///   texture: path                   (an image on a rectangle behind the dots, 1.6 x their extent)
 ///   supersampling: 1..8 (3)   blur_sigma_px: (0.7)   noise_sigma: gray levels (2)   vignetting: [0, 1) (0.15)
 ///   video: bool (true)              (run.avi, MJPG)
+///   regions: bool                   (render only where the detector looks, its regions of interest about
+///                                    each feature's prediction, and detect tags in those crops; the rest of
+///                                    the frame flat background. Default: when no video or frames are kept,
+///                                    as in every study)
 ///   record_frames: bool (false)     (frames/%06d.png, lossless, and replay.json: `uvs replay run/replay.json`)
 ///   desired: taught | projected     (uvs ibvs, uvs homography: the desired image detected at the goal, or the
 ///                                    true projections; see Desired)
@@ -64,6 +68,7 @@ struct MeasurementConfig {
   imaging::SensorModel sensor = imaging::SensorModel::typical();
   bool video = true;
   bool record_frames = false;
+  std::optional<bool> regions;  ///< unset: when the run keeps no video and no frames
   /// The desired image of a loop on images: taught (rendered and detected at the desired pose: the detector's
   /// bias is in both images and cancels at the goal) or projected (the true projections of the points, as a
   /// model would predict them: the bias is not corrected, and moves the goal the loop converges to).
@@ -212,6 +217,7 @@ class SimulatedImaging {
   std::uint64_t seed_ = 0;
   int teach_frames_ = 1;
   int stills_ = 0;
+  bool regions_ = false;
   vpImage<unsigned char> still_;
 };
 

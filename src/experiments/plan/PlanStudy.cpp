@@ -102,11 +102,11 @@ const std::vector<std::string> kColumns = {
     "desired_angle_deg",  "distance_factor",     "obstacle_radius_m",          "rotation_error_deg",
     "translation_direction_error_deg", "G_star", "min_obstacle_clearance_m", "min_image_margin_px",
     "max_deviation_px",   "final_image_error_px", "final_translation_error_m", "rotation_sigma_deg",
-    "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg"};
+    "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg", "setup_draws"};
 
 }  // namespace
 
-PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
+PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed, int* draws) {
   Random rng(seed);
   const Eigen::Vector3d g = centroid(base.points);
   const Eigen::Vector3d u0 = g.normalized();
@@ -138,7 +138,10 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed) {
     // On images, the two images a user would give: the detector sees every feature in both (as one teaches a
     // goal image), else the set-up is drawn again.
     std::string unseen;
-    if (geometryOk(s) && measuredImagesDetected(s, unseen)) return s;
+    if (geometryOk(s) && measuredImagesDetected(s, unseen)) {
+      if (draws) *draws = attempt + 1;
+      return s;
+    }
   }
   throw common::InputError("study: no valid set-up in 1000 draws around the scenario (check the study ranges)");
 }
@@ -160,7 +163,8 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   study::runTrials(
       plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
-        const PlanScenario drawn = drawPlanTrial(base, seed);
+        int draws = 1;
+        const PlanScenario drawn = drawPlanTrial(base, seed, &draws);
         for (std::size_t v = 0; v < n_variants; ++v) {
           PlanScenario s = drawn;
           if (!levels.empty()) s.noise.amplitude_px = levels[v];
@@ -191,7 +195,8 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
                         double(r.decision.replans),
                         r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
                         double(r.decision.estimate.rival_minima.size()),
-                        r.ok() ? r.linear_rotation_error_deg : kNaN};
+                        r.ok() ? r.linear_rotation_error_deg : kNaN,
+                        double(draws)};
           table.rows[n_variants * slot + v] = std::move(row);
         }
       },

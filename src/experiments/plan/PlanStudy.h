@@ -13,8 +13,11 @@
 namespace uvs::exp {
 
 /// The scenario of one trial, drawn from its seed: the desired pose and the obstacle replaced, the ideal
-/// run and the baselines off. \throws InputError if no valid set-up is found in 1000 draws.
-PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed);
+/// run and the baselines off. A set-up whose points are not all in both images, or (on images) whose two
+/// images the detector does not find every feature in, is drawn again; `draws` (if given) receives how
+/// many draws it took (the study's column setup_draws). \throws InputError if no valid set-up is found in
+/// 1000 draws.
+PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed, int* draws = nullptr);
 
 /// Runs the trials of the plan's shard. The table's metadata holds the scenario and the study's seed.
 study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan& plan,
