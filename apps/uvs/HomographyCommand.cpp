@@ -71,9 +71,9 @@ class HomographyStudyCommand final : public StudyCommand {
   int run() override {
     const exp::HomographyScenario sc = scenario(exp::HomographyScenario::defaults(), exp::HomographyScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
-    if (sc.measurement.images())
-      throw common::InputError(options().source() + ": measurement.source: the study's noise levels are the geometric "
-                                             "source's; run it with source: geometric");
+    if (sc.measurement.images() && sc.study.noise_levels_given)
+      throw common::InputError(options().source() + ": study.noise_levels_px: on images the noise is the sensor's "
+                                                    "(measurement.noise_sigma); drop the key or run with source: geometric");
     sc.checkGeometry(options().source());
     finish(exp::runHomographyStudy(sc, plan(sc.seed), progress()));
     return kSuccess;

@@ -285,6 +285,9 @@ bool DotTracker::detectKeeping(const vpImage<unsigned char>& I) {
       why = reasons_[iu];
     } else if (measured_[iu]) {
       try {
+        // vpDot2 looks for the blob where its centre of gravity is: at the prediction, not where the dot was
+        // (a dot that moves more than its radius a frame is otherwise found late, or not at all).
+        dots_[iu].setCog(vpImagePoint(guess.y(), guess.x()));
         dots_[iu].track(I);
         ok = true;
       } catch (const vpException&) {

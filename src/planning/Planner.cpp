@@ -197,7 +197,7 @@ class MarginEvaluator {
           Jpair_.noalias() += (t * u.transpose()) * (ends[2]->Jpixel - ends[3]->Jpixel);
           Jpair_ -= later ? ends[2]->Jradius + ends[3]->Jradius : ends[0]->Jradius + ends[1]->Jradius;
         }
-        put(dist - std::max(s0, s1) - pb_.min_separation_px, S, Jpair_);
+        put(dist - std::max(s0, s1) - pb_.separationRequired(Eigen::Index(a), Eigen::Index(b)), S, Jpair_);
       }
   }
 
@@ -431,6 +431,9 @@ void PlanningProblem::validate() const {
   if (feature_radius.size() != 0 && feature_radius.size() != points.cols())
     bad("PlanningProblem: feature_radius needs one entry per point (or none)");
   if (feature_radius.size() != 0 && !(feature_radius.array() >= 0).all()) bad("PlanningProblem: feature_radius must be >= 0");
+  if (pair_separation_px.size() != 0 && (pair_separation_px.rows() != points.cols() || pair_separation_px.cols() != points.cols()))
+    bad("PlanningProblem: pair_separation_px must be n x n (or empty)");
+  if (pair_separation_px.size() != 0 && pair_separation_px.hasNaN()) bad("PlanningProblem: pair_separation_px has NaN");
   for (const auto* e : {&eps_start, &eps_goal, &eps_virtual_start, &eps_virtual_goal})
     if (e->cols() != 0 && e->cols() != points.cols()) bad("PlanningProblem: noise terms need one column per point");
 }
@@ -513,7 +516,7 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
         const double s0 = sum(k), s1 = sum(k + 1);
         // The radii's sum on the interval: its larger end, its change, and its own interpolation error.
         const double radii = std::max(s0, s1) + std::abs(s1 - s0) + 2.0 * std::max(second(k, true), second(k + 1, true)) / 8.0;
-        const double rawv = chord - curvature - radii - pb.min_separation_px;
+        const double rawv = chord - curvature - radii - pb.separationRequired(a, b);
         if (rawv / S < best.normalised)
           best = {"separation", rawv, rawv / S, grid[k] + t * (grid[k + 1] - grid[k]), a, b};
       }
@@ -529,6 +532,25 @@ double featureImageRadius(const camera::UnifiedCamera& camera, double r, const E
 
 double featureRadiusFromImage(const camera::UnifiedCamera& camera, double radius_px, const Eigen::Vector3d& X) {
   return radius_px * std::max(0.0, X.z() + camera.xi() * X.norm()) / (0.5 * (camera.px() + camera.py()));
+}
+
+Eigen::MatrixXd separationAtEnds(const PlanningProblem& problem) {
+  PlanningProblem pb = problem;
+  const Eigen::Index n = pb.points.cols();
+  pb.min_separation_px = 1.0;  // any gap: the rows are the gaps less it
+  pb.pair_separation_px.resize(0, 0);
+  Eigen::MatrixXd gaps = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::infinity());
+  // The ends do not depend on the path: the straight one.
+  const PolynomialPath straight(1, 1, pb.R_goal, pb.d_goal);
+  MarginEvaluator ev(pb, {0.0, 1.0});
+  std::vector<double> g(ev.rows()), raw(ev.rows());
+  ev.evaluate(straight, g.data(), nullptr, raw.data());
+  for (std::size_t r = 0; r < ev.rows(); ++r)
+    if (ev.kind(r) == 4 && ev.other(r) >= 0) {
+      double& gap = gaps(ev.index(r), ev.other(r));
+      gap = std::min(gap, raw[r] + pb.min_separation_px);
+    }
+  return gaps;
 }
 
 std::string Margin::subject() const {
@@ -578,7 +600,32 @@ Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int s
   return c;
 }
 
+namespace {
+PlanResult planOnGrid(const PlanningProblem& pb, const PlannerOptions& opt);
+}  // namespace
+
 PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
+  PlanResult r = planOnGrid(pb, opt);
+  // A pair's images move by many pixels between the optimiser's samples, and its separation rows are chords
+  // there: when a pair's gap is what stops the plan, the optimiser's grid is refined once (twice the samples,
+  // and the certificate's grid with them) before declining.
+  if (r.feasible || r.algorithm == "none" || r.certificate.margins.empty() || r.certificate.worst().kind != "separation" ||
+      opt.samples >= 96)
+    return r;
+  PlannerOptions finer = opt;
+  finer.samples = 2 * opt.samples;
+  PlanResult f = planOnGrid(pb, finer);
+  PlanResult& kept = f.certificate.G > r.certificate.G ? f : r;
+  kept.evaluations = r.evaluations + f.evaluations;
+  kept.time_ms = r.time_ms + f.time_ms;
+  std::vector<DegreeAttempt> attempts = r.attempts;
+  attempts.insert(attempts.end(), f.attempts.begin(), f.attempts.end());
+  kept.attempts = std::move(attempts);
+  return kept;
+}
+
+namespace {
+PlanResult planOnGrid(const PlanningProblem& pb, const PlannerOptions& opt) {
   pb.validate();
   opt.validate();
   const auto t0 = std::chrono::steady_clock::now();
@@ -680,6 +727,7 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
   best.time_ms = 1e3 * elapsed();
   return best;
 }
+}  // namespace
 
 void marginsOnGrid(const PlanningProblem& pb, const PolynomialPath& path, const std::vector<double>& grid,
                    Eigen::VectorXd& g, Eigen::MatrixXd* G) {

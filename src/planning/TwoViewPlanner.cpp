@@ -592,6 +592,20 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
       pb.feature_radius(i) = featureRadiusFromImage(pb.camera, constraints.feature_radius_px[static_cast<std::size_t>(i)],
                                                     pb.points.col(i));
   }
+  if (pb.min_separation_px > 0 && constraints.separation_from_images) {
+    constexpr double kBelowMeasured = 0.5;  // px: the certified margin the measured ends keep
+    const Eigen::Index n = pb.points.cols();
+    const Eigen::MatrixXd gaps = separationAtEnds(pb);
+    Eigen::MatrixXd required = Eigen::MatrixXd::Constant(n, n, pb.min_separation_px);
+    bool any = false;
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = i + 1; j < n; ++j)
+        if (std::isfinite(gaps(i, j)) && gaps(i, j) - kBelowMeasured < pb.min_separation_px) {
+          required(i, j) = gaps(i, j) - kBelowMeasured;
+          any = true;
+        }
+    if (any) pb.pair_separation_px = required;
+  }
   return pb;
 }
 

@@ -233,6 +233,19 @@ TEST_F(App, PlanOnRenderedTagsReachesTheGoalWhateverTheTagsOrder) {
   EXPECT_TRUE(fs::exists(dir_ / "run" / "measured_start.png"));
 }
 
+// The studies on images: the homography study's variants are its modes on images (the sensor's noise),
+// every trial reached by the truth on the tag's rendered frames.
+TEST_F(App, HomographyStudyRunsOnRenderedImages) {
+  const Result r = run(std::string("homography study '") + UVS_EXAMPLES + "/images/homography_apriltag.yaml' --trials 2 --jobs 2 --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  for (const char* v : {"switching on images", "mean on images", "oracle on images"}) {
+    ASSERT_TRUE(s["variants"].contains(v)) << v;
+    EXPECT_EQ(s["variants"][v]["outcomes"]["reached"]["count"], 2) << v;
+    EXPECT_EQ(s["variants"][v]["moved_and_violated"], 0) << v;
+  }
+}
+
 TEST_F(App, ProjectiveServoOnRenderedImagesFromBothCamerasConverges) {
   write("stereo.yaml", "measurement: {source: images, record_frames: true}\ngains: [1.0]\n"
                        "adaptive_gain: {enabled: false}\n"
@@ -341,8 +354,20 @@ TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
        "points leave none", "homography"},
       {"tagdots.yaml", "measurement: {source: images, detector: apriltag, dot_radius_m: 0.01}",
        "tagdots.yaml: measurement.dot_radius_m: is for dots", "homography"},
-      {"hstudy.yaml", "measurement: {source: images}", "hstudy.yaml: measurement.source: the study's noise levels",
-       "homography study"},
+      {"hstudy.yaml", "measurement: {source: images}\nstudy: {noise_levels_px: [0.5]}",
+       "hstudy.yaml: study.noise_levels_px: on images the noise is the sensor's", "homography study"},
+      {"tagpts.yaml", "points: [[0, 0, 1], [0.1, 0, 1], [0, 0.1, 1], [0.1, 0.1, 1.1]]\n"
+                      "tags: [{id: 1, centre: [0, 0, 0.5], facing: [0, 0, -1], size: 0.05}]",
+       "tagpts.yaml: tags: replaces points", "plan"},
+      {"tagtwice.yaml", "tags: [{id: 1, centre: [0, 0, 0.5], facing: [0, 0, -1], size: 0.05},"
+                        " {id: 1, centre: [0.1, 0, 0.5], facing: [0, 0, -1], size: 0.05}]",
+       "tagtwice.yaml: tags[2].id: 1 is listed twice", "plan"},
+      {"tagaway.yaml", "tags: [{id: 1, centre: [0.05, 0, 0.45], facing: [0, 0, 1], size: 0.05},"
+                       " {id: 2, centre: [0.15, 0, 0.45], facing: [0, 0, -1], size: 0.05}]",
+       "tagaway.yaml: tags[1] (id 1) faces away from the initial camera", "plan"},
+      {"tagdots2.yaml", "tags: [{id: 1, centre: [0, 0, 0.5], facing: [0, 0, -1], size: 0.05}]\n"
+                        "measurement: {source: images, detector: dots}",
+       "tagdots2.yaml: measurement: detector: a tag scene is detected as AprilTags", "plan"},
       {"texture.yaml", "measurement: {source: images, texture: nowhere.png}",
        "texture.yaml: measurement.texture: no such image file: nowhere.png"},
       {"model.yaml", "camera: {calibration: cam.yaml}", "cam.yaml: the camera model is eucm: this loop takes the unified model"},

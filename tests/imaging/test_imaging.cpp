@@ -538,6 +538,43 @@ TEST(DotTracker, KeepingIdentitiesAHiddenDotIsReacquiredNearItsPrediction) {
 // nearly touch both are set aside (too close to tell apart); when they part, each is re-acquired at its own
 // prediction, never at the other's: the identities survive the crossing. Without identity keeping the same
 // frames stop the tracker.
+// Dots that move several radii a frame (a fast stretch of a planned path): with the planned motion handed
+// to it, the tracker looks for each blob at its prediction and measures every dot in every frame.
+TEST(DotTracker, KeepingIdentitiesFastDotsAreFoundAtTheirPrediction) {
+  MovingDots dots;
+  imaging::DotTrackerOptions o;
+  o.keep_identities = true;
+  imaging::DotTracker tracker(o);
+  const auto cMw = [](int k) { return vpHomogeneousMatrix(0.03 * k, 0.01 * k, 0.0, 0.0, 0.0, 0.0); };
+  const auto projected = [&](int k) {
+    Eigen::Matrix2Xd p(2, 5);
+    for (int i = 0; i < 5; ++i) {
+      const Vector3d& X = dots.scene.disks[std::size_t(i)].centre;
+      const vpColVector c = cMw(k) * vpColVector({X.x(), X.y(), X.z(), 1.0});
+      Vector2d q;
+      EXPECT_TRUE(dots.cam.project(Vector3d(c[0], c[1], c[2]), q));
+      p.col(i) = q;
+    }
+    return p;
+  };
+  vpImage<unsigned char> I;
+  dots.renderer.render(dots.scene, cMw(0), 1, I);
+  ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.problem();
+  const double radius = tracker.radii().maxCoeff();
+  for (int k = 1; k <= 8; ++k) {
+    dots.renderer.render(dots.scene, cMw(k), 1 + std::uint64_t(k), I);
+    const Eigen::Matrix2Xd step = projected(k) - projected(k - 1);
+    ASSERT_GT(step.colwise().norm().minCoeff(), 2.0 * radius);  // each dot moves past its own blob
+    tracker.predict(step);
+    Eigen::Matrix2Xd p;
+    ASSERT_TRUE(tracker.detect(I, p)) << tracker.problem();
+    for (int i = 0; i < 5; ++i) {
+      ASSERT_TRUE(p.col(i).allFinite()) << "point " << i << " frame " << k << ": " << tracker.notMeasured()[std::size_t(i)];
+      EXPECT_LT((p.col(i) - projected(k).col(i)).norm(), 0.5) << "point " << i << " frame " << k;
+    }
+  }
+}
+
 TEST(DotTracker, KeepingIdentitiesTwoCrossingDotsAreSetAsideAndComeBackUnswapped) {
   MovingDots dots;
   dots.scene.disks.clear();

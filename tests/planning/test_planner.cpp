@@ -250,6 +250,32 @@ TEST(Planner, TheSeparationConstraintPreventsAConstructedCrossing) {
   EXPECT_FALSE(stuck.feasible);
   EXPECT_NE(stuck.status.find("separation constraint of points 3 and 4 is violated at w = 0"), std::string::npos)
       << stuck.status;
+
+  // Two points close in the start image but apart (a gap below the 5 px asked): the ends' gaps, checked
+  // against the projections, and a per-pair requirement of the measured gap less 0.5 px makes the problem
+  // feasible, with the pair never closer along the path than that.
+  pb.points.col(3) = pb.points.col(2) * 1.2 + Eigen::Vector3d(0.04, 0.0, 0.0);
+  auto discGap = [&](const PolynomialPath& path, double wk) {
+    Eigen::Vector2d a, b;
+    Eigen::Vector3d Xa, Xb;
+    EXPECT_TRUE(plannedPixel(pb, path, 2, wk, a) && plannedPixel(pb, path, 3, wk, b));
+    EXPECT_TRUE(path.pointInCamera(pb.points.col(2), wk, Xa) && path.pointInCamera(pb.points.col(3), wk, Xb));
+    return (a - b).norm() - 0.01 * 400 / (Xa.z() + Xa.norm()) - 0.01 * 400 / (Xb.z() + Xb.norm());
+  };
+  const PolynomialPath any(1, 1, pb.R_goal, pb.d_goal);
+  const double start_gap = discGap(any, 0.0), goal_gap = discGap(any, 1.0);
+  ASSERT_GT(start_gap, 1.0);
+  ASSERT_LT(std::min(start_gap, goal_gap), 5.0);
+  const Eigen::MatrixXd gaps = separationAtEnds(pb);
+  EXPECT_NEAR(gaps(2, 3), std::min(start_gap, goal_gap), 1e-9);
+  EXPECT_FALSE(plan(pb).feasible);
+  pb.pair_separation_px = Eigen::MatrixXd::Constant(4, 4, 5.0);
+  pb.pair_separation_px(2, 3) = gaps(2, 3) - 0.5;
+  const PlanResult measured = plan(pb);
+  ASSERT_TRUE(measured.feasible) << measured.status;
+  double closest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 20000; ++k) closest = std::min(closest, discGap(measured.path, k / 20000.0));
+  EXPECT_GE(closest, gaps(2, 3) - 0.5);
 }
 
 TEST(Planner, RaisesDegreesUntilFeasible) {

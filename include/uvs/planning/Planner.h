@@ -97,6 +97,13 @@ struct PlanningProblem {
   double pixel_scale = 300.0; ///< image and dead-zone margins are divided by this
   /// The gap every pair of feature images keeps between their discs (px; 0: no separation constraint).
   double min_separation_px = 0.0;
+  /// Per pair, a smaller gap than min_separation_px (n x n, read at (i, j) with i < j; empty: none): a pair
+  /// the measured images show closer, yet told apart (TwoViewPlanConstraints::separation_from_images).
+  Eigen::MatrixXd pair_separation_px;
+  /// The gap pair (i, j), i < j, keeps.
+  double separationRequired(Eigen::Index i, Eigen::Index j) const {
+    return pair_separation_px.size() > 0 ? std::min(min_separation_px, pair_separation_px(i, j)) : min_separation_px;
+  }
   /// Each feature's radius r_i (planning units, >= 0; empty: every feature is a point, ρ = 0).
   Eigen::VectorXd feature_radius;
   double separation_scale_px = 10.0;  ///< separation margins are divided by this
@@ -186,8 +193,15 @@ Certificate certify(const PlanningProblem& problem, const PolynomialPath& path, 
 
 /// Plans: see the file comment. Never throws for an infeasible problem: the
 /// result then has feasible = false and the certificate names the worst margin.
+/// When a separation margin is what stops it, the optimiser's grid is refined once (twice `samples`, the
+/// certificate's grid with it) and the better of the two results is kept (the attempts of both listed).
 /// \throws std::invalid_argument for invalid problems or options.
 PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options = {});
+
+/// Each pair's gap between its discs (px, n x n, upper triangle i < j) in the start and in the goal image,
+/// the smaller of the two (they are the path's ends, which no path changes); +inf where a feature does not
+/// project.
+Eigen::MatrixXd separationAtEnds(const PlanningProblem& problem);
 
 /// The separation's image radius of a disc of radius r at X (camera frame): r px / (Z + ξ |X|), px the mean
 /// focal length; 0 where Z + ξ |X| <= 0. featureRadiusFromImage is its inverse in r (0 there too).

@@ -83,6 +83,12 @@ struct TwoViewPlanConstraints {
   /// point, or empty for features of no size. The planner turns it into the feature's radius with the
   /// reconstructed depth, and follows its image radius along the path.
   std::vector<double> feature_radius_px;
+  /// A pair whose discs the measured images show closer than min_separation_px (the detector told them
+  /// apart there, or the images would not have been measured) keeps along the path the smaller of its two
+  /// measured gaps less 0.5 px, instead of declining a plan whose own ends break the constraint: the path is
+  /// then no harder to track than the images the user gave (PlanningProblem::pair_separation_px). False: every
+  /// pair keeps min_separation_px, and such ends make the problem infeasible.
+  bool separation_from_images = true;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };

@@ -50,6 +50,7 @@ void readStudy(ObjectReader r, HomographyScenario::StudyRanges& st) {
   readRange(r, "rotation_deg", st.rotation_deg, 0.0, 170.0);
   r.number("lateral_m", st.lateral_m, 0.0, 10.0);
   readRange(r, "depth_m", st.depth_m, -10.0, 10.0);
+  st.noise_levels_given = r.has("noise_levels_px");
   r.numbers("noise_levels_px", st.noise_levels_px, 0, 0.0, 100.0);  // refuses an empty list
   if (r.has("modes")) {
     const nlohmann::json& list = r.raw("modes");

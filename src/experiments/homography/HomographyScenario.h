@@ -64,6 +64,7 @@ struct HomographyScenario {
     double lateral_m = 0.15;
     std::array<double, 2> depth_m{-0.3, 0.1};
     std::vector<double> noise_levels_px{0.0, 0.25, 0.5, 1.0};  ///< amplitudes of the scenario's noise model
+    bool noise_levels_given = false;  ///< the scenario set noise_levels_px (refused on images: the sensor's noise)
     std::vector<homography::Mode> modes{homography::Mode::switching, homography::Mode::mean, homography::Mode::oracle};
     double reach_tolerance_m = 0.1, reach_tolerance_deg = 10.0;
   } study;

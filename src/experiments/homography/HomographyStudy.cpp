@@ -27,8 +27,18 @@ std::string levelText(double px) {
   return b;
 }
 
-std::vector<study::Variant> variantsOf(const HomographyScenario::StudyRanges& st) {
+// On images one level: the sensor's noise.
+std::vector<double> levelsOf(const HomographyScenario& s) {
+  return s.measurement.images() ? std::vector<double>{0.0} : s.study.noise_levels_px;
+}
+
+std::vector<study::Variant> variantsOf(const HomographyScenario& s) {
+  const HomographyScenario::StudyRanges& st = s.study;
   std::vector<study::Variant> v;
+  if (s.measurement.images()) {
+    for (homography::Mode m : st.modes) v.push_back({std::string(homography::toString(m)) + " on images", "images"});
+    return v;
+  }
   for (double level : st.noise_levels_px)
     for (homography::Mode m : st.modes)
       v.push_back({std::string(homography::toString(m)) + " at " + levelText(level), "noise " + levelText(level)});
@@ -59,6 +69,13 @@ void classify(const HomographyScenario& s, homography::Mode mode, const Homograp
   if (mode != homography::Mode::mean && wrong)
     return fail("wrong solution", "the false solution is believed true at the end (" +
                                       (o.converged ? std::string("converged") : o.failure) + ")");
+  if (o.iterations == 0 && o.failure.rfind("features lost", 0) == 0) {  // the start image unreadable: never moved
+    row.outcome = study::Outcome::declined;
+    row.reason = "start image unreadable";
+    row.message = o.failure;
+    return;
+  }
+  if (o.failure.rfind("features lost", 0) == 0) return fail("features lost", o.failure);  // on images
   if (!o.converged) return fail("not converged", o.failure);
   char b[200];
   if (mode == homography::Mode::mean) {
@@ -108,7 +125,8 @@ study::StudyTable runHomographyStudy(const HomographyScenario& base, const study
                                      const study::ProgressFn& progress) {
   study::StudyTable table;
   table.experiment = "homography";
-  table.variants = variantsOf(base.study);
+  table.variants = variantsOf(base);
+  const std::vector<double> levels = levelsOf(base);
   table.value_columns = kColumns;
   table.x_column = "initial_rotation_deg";
   table.x_label = "initial rotation error (deg)";
@@ -125,7 +143,7 @@ study::StudyTable runHomographyStudy(const HomographyScenario& base, const study
         for (std::size_t v = 0; v < nv; ++v) {
           const std::size_t level = v / nm;
           const homography::Mode mode = base.study.modes[v % nm];
-          s.noise.amplitude_px = base.study.noise_levels_px[level];
+          if (!base.measurement.images()) s.noise.amplitude_px = levels[level];
           const HomographyOutcome o = simulateHomography(s, mode, study::trialSeed(seed, static_cast<int>(level)));
           study::TrialRow row;
           row.trial = trial;
