@@ -210,9 +210,11 @@ TEST_F(App, PlanOnRenderedTagsReachesTheGoalWhateverTheTagsOrder) {
     reversed += line + "\n";
     if (line == "tags:")
       for (auto it = tag_lines.rbegin(); it != tag_lines.rend(); ++it) reversed += *it + "\n";
+    if (line == "  source: images") reversed += "  video: false\n";  // and in regions of interest
   }
   write("reversed.yaml", reversed);
   for (const std::string& scenario : {example, (dir_ / "reversed.yaml").string()}) {
+    const bool video = scenario == example;
     const Result r = run("plan '" + scenario + "' --out run -q");
     ASSERT_EQ(r.code, 0) << scenario << ": " << r.err;
     const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
@@ -221,8 +223,8 @@ TEST_F(App, PlanOnRenderedTagsReachesTheGoalWhateverTheTagsOrder) {
     EXPECT_EQ(s["measurement"]["point_samples"].get<int>(), 20 * s["measurement"]["frames"].get<int>()) << scenario;
     EXPECT_LT(s["real"]["tracking"]["final_image_error_px"].get<double>(), 0.5) << scenario;
     EXPECT_EQ(s["real"]["tracking"]["violations"].size(), 0u) << scenario;
-    for (const char* f : {"frames.png", "run.avi", "measured_start.png", "measured_goal.png"})
-      EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << scenario << ": " << f;
+    for (const char* f : {"measured_start.png", "measured_goal.png"}) EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << scenario << ": " << f;
+    for (const char* f : {"frames.png", "run.avi"}) EXPECT_EQ(fs::exists(dir_ / "run" / f), video) << scenario << ": " << f;
   }
   write("dice.yaml", "measurement: {source: images}\n");
   const Result r = run("plan dice.yaml --out run -q");
