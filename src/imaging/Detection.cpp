@@ -426,10 +426,7 @@ bool AprilTagCorners::detectIn(const vpImage<unsigned char>& I, const PixelBox* 
     if (message.compare(0, prefix.size(), prefix) != 0) continue;
     const int id = std::atoi(message.c_str() + prefix.size());
     const auto it = std::find(ids_.begin(), ids_.end(), id);
-    if (it == ids_.end()) {
-      if (!crop || only == ids_.size()) others_.push_back(id);
-      continue;
-    }
+    if (it == ids_.end()) continue;  // a tag the scene does not list
     const std::size_t k = static_cast<std::size_t>(it - ids_.begin());
     if (crop && only < ids_.size() && k != only) continue;
     const std::string points = "(points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) + ")";
@@ -477,7 +474,6 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
   const Eigen::Index n = 4 * static_cast<Eigen::Index>(ids_.size());
   raw_.setConstant(2, n, kNaN);
   pixels_.setConstant(2, n, kNaN);
-  others_.clear();
   width_ = static_cast<int>(I.getWidth());
   height_ = static_cast<int>(I.getHeight());
   std::vector<char> found(ids_.size(), 0);
@@ -503,7 +499,6 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
   } else if (!detectIn(I, nullptr, ids_.size(), found)) {
     return false;
   }
-  std::sort(others_.begin(), others_.end());
   const auto lostText = [&](std::size_t k) {
     return "tag " + std::to_string(ids_[k]) + " (points " + std::to_string(4 * k) + "-" + std::to_string(4 * k + 3) +
            ") lost in frame " + std::to_string(frame_);

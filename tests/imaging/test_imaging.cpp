@@ -329,13 +329,13 @@ struct MovingDots {
     }
   }
   vpHomogeneousMatrix cMw(int k) const { return vpHomogeneousMatrix(0.004 * k, -0.002 * k, 0.0, 0.0, 0.01 * k, 0.0); }
-  Eigen::Matrix2Xd projected(int k) const {
+  Eigen::Matrix2Xd projected(int k) const { return projectedFrom(cMw(k)); }
+  // The dots' centres seen from cMw (real pixels).
+  Eigen::Matrix2Xd projectedFrom(const vpHomogeneousMatrix& cMw) const {
     Eigen::Matrix2Xd p(2, 5);
     for (int i = 0; i < 5; ++i) {
-      vpColVector h(4);
-      h[0] = scene.disks[std::size_t(i)].centre.x(), h[1] = scene.disks[std::size_t(i)].centre.y();
-      h[2] = scene.disks[std::size_t(i)].centre.z(), h[3] = 1;
-      const vpColVector c = cMw(k) * h;
+      const Vector3d& X = scene.disks[std::size_t(i)].centre;
+      const vpColVector c = cMw * vpColVector({X.x(), X.y(), X.z(), 1.0});
       Vector2d q;
       EXPECT_TRUE(cam.project(Vector3d(c[0], c[1], c[2]), q));
       p.col(i) = q;
@@ -546,17 +546,7 @@ TEST(DotTracker, KeepingIdentitiesFastDotsAreFoundAtTheirPrediction) {
   o.keep_identities = true;
   imaging::DotTracker tracker(o);
   const auto cMw = [](int k) { return vpHomogeneousMatrix(0.03 * k, 0.01 * k, 0.0, 0.0, 0.0, 0.0); };
-  const auto projected = [&](int k) {
-    Eigen::Matrix2Xd p(2, 5);
-    for (int i = 0; i < 5; ++i) {
-      const Vector3d& X = dots.scene.disks[std::size_t(i)].centre;
-      const vpColVector c = cMw(k) * vpColVector({X.x(), X.y(), X.z(), 1.0});
-      Vector2d q;
-      EXPECT_TRUE(dots.cam.project(Vector3d(c[0], c[1], c[2]), q));
-      p.col(i) = q;
-    }
-    return p;
-  };
+  const auto projected = [&](int k) { return dots.projectedFrom(cMw(k)); };
   vpImage<unsigned char> I;
   dots.renderer.render(dots.scene, cMw(0), 1, I);
   ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.problem();

@@ -182,8 +182,6 @@ class AprilTagCorners final : public FeatureDetector {
   bool initialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) override;
   bool detect(const vpImage<unsigned char>& I, Eigen::Matrix2Xd& pixels) override;
   const Eigen::Matrix2Xd& pixels() const override { return pixels_; }
-  /// The tag ids found in the last frame that are not in `ids` (a scene's other tags), in increasing order.
-  const std::vector<int>& others() const { return others_; }
 
  private:
   bool detectCorners(const vpImage<unsigned char>& I);
@@ -198,7 +196,6 @@ class AprilTagCorners final : public FeatureDetector {
   std::unique_ptr<vpDetectorAprilTag> detector_;
   Eigen::Matrix2Xd raw_, pixels_;   // corners in the detector's order; in the points' order
   std::vector<int> order_;          // point 4 k + c is raw corner order_[4 k + c]
-  std::vector<int> others_;
   std::array<int, 4> printed_{};    // printed corner c is the detector's corner printed_[c] of a tag
   bool crop_ = false;
   Eigen::Matrix2Xd track_;          // each corner's last position (points' order), moved by predict()
