@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "uvs/camera/CentralCamera.h"
+#include "uvs/camera/CameraModels.h"
 #include "uvs/camera/UnifiedCamera.h"
 
 namespace {

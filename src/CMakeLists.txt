@@ -12,7 +12,7 @@ target_link_libraries(uvs_common INTERFACE Eigen3::Eigen)
 install(TARGETS uvs_common EXPORT uvsTargets)
 
 uvs_add_library(camera
-  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp camera/CentralCamera.cpp
+  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp camera/CentralCamera.cpp camera/CameraModels.cpp
   PUBLIC_DEPS uvs::common Eigen3::Eigen
   PRIVATE_DEPS visp_core Ceres::ceres)
 

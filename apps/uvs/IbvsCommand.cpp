@@ -23,18 +23,20 @@ class IbvsCommand final : public Command {
     exp::IbvsScenario sc = scenario(exp::IbvsScenario::defaults(), exp::IbvsScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    const camera::UnifiedCamera camera = sc.camera.make();
+    const camera::AnyCamera camera = sc.camera.controller();
     std::optional<exp::MediaStaging> media;
     if (sc.measurement.images()) media.emplace(options().out);
-    const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, camera, sc.seed, media ? &*media : nullptr);
+    const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, *camera, sc.seed, media ? &*media : nullptr);
     std::optional<exp::IbvsOutcome> perspective;
-    if (sc.perspective_baseline && sc.camera.xi != 0.0) perspective = exp::simulateIbvs(sc, camera.withXi(0.0), sc.seed);
+    if (sc.perspective_baseline && camera.unified() && sc.camera.xi != 0.0)
+      perspective = exp::simulateIbvs(sc, camera.unified()->withXi(0.0), sc.seed);
     exp::writeIbvsRunFolder(options().out, sc, outcome, perspective ? &*perspective : nullptr, media ? &*media : nullptr);
     if (outcome.imaging.used)
       say("uvs ibvs: images: %d frames, detection error %.3g px RMS, %.3g px max\n", outcome.imaging.detection.frames,
           outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px);
-    say("uvs ibvs: %s (xi = %g): %s after %d iterations; image error %.3g px, pose error %.3g m, %.3g deg\n",
-        sc.name.c_str(), sc.camera.xi, outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
+    const std::string lens = sc.camera.unified() ? sc.camera.label() : sc.camera.label() + " camera";
+    say("uvs ibvs: %s (%s): %s after %d iterations; image error %.3g px, pose error %.3g m, %.3g deg\n",
+        sc.name.c_str(), lens.c_str(), outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
         outcome.final_image_error_px, outcome.final_translation_error_m, outcome.final_rotation_error_deg);
     if (perspective)
       say("uvs ibvs: perspective baseline (xi = 0): %s\n",

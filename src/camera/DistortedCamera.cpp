@@ -49,8 +49,25 @@ bool RadTanDistortion::invert(const Eigen::Vector2d& md, Eigen::Vector2d& m_out)
   return false;
 }
 
+std::vector<std::string> DistortedCamera::parameterNames() const {
+  return {"fx", "fy", "cx", "cy", "xi", "k1", "k2", "p1", "p2", "skew"};
+}
+
+Eigen::VectorXd DistortedCamera::parameters() const {
+  Eigen::VectorXd q(10);
+  q << ideal_.px(), ideal_.py(), ideal_.u0(), ideal_.v0(), ideal_.xi(), d_.k1, d_.k2, d_.p1, d_.p2, skew_;
+  return q;
+}
+
+std::unique_ptr<CentralCamera> DistortedCamera::withIntrinsics(const Intrinsics& k) const {
+  return std::make_unique<DistortedCamera>(UnifiedCamera(k.fx, k.fy, k.cx, k.cy, ideal_.xi(), width(), height()), skew_, d_);
+}
+
+double DistortedCamera::maxIncidence() const { return ideal_.maxIncidence(); }
+
 DistortedCamera::DistortedCamera(const UnifiedCamera& ideal, double skew, const RadTanDistortion& d)
-    : ideal_(ideal), skew_(skew), d_(d) {
+    : CentralCamera(ideal.px(), ideal.py(), ideal.u0(), ideal.v0(), ideal.width(), ideal.height()),
+      ideal_(ideal), skew_(skew), d_(d) {
   const auto check = [](double v, const char* name) {
     if (!std::isfinite(v)) throw std::invalid_argument(std::string("DistortedCamera: ") + name + " is not finite");
   };
@@ -100,7 +117,7 @@ Eigen::Vector2d DistortedCamera::fromIdealPixel(const Vector2& p_ideal) const {
   return distortedToPixel(d_.apply(ideal_.pixelToNormalized(p_ideal)));
 }
 
-bool DistortedCamera::lift(const Vector2& p, Vector3& Xs) const {
+bool DistortedCamera::liftBearing(const Vector2& p, Vector3& Xs) const {
   Vector2 m;
   return undistortNormalized(p, m) && ideal_.liftNormalized(m, Xs);
 }

@@ -24,7 +24,7 @@ void requireFinite(const char* name, double value) {
 }  // namespace
 
 UnifiedCamera::UnifiedCamera(double px, double py, double u0, double v0, double xi, int width, int height)
-    : px_(px), py_(py), u0_(u0), v0_(v0), xi_(xi), width_(width), height_(height) {
+    : CentralCamera(px, py, u0, v0, width, height), xi_(xi) {
   requireFinite("px", px);
   requireFinite("py", py);
   requireFinite("u0", u0);
@@ -41,12 +41,29 @@ UnifiedCamera UnifiedCamera::fromVisp(const vpCameraParameters& cam, double xi, 
   return {cam.get_px(), cam.get_py(), cam.get_u0(), cam.get_v0(), xi, width, height};
 }
 
-vpCameraParameters UnifiedCamera::toVisp() const { return vpCameraParameters(px_, py_, u0_, v0_); }
+vpCameraParameters UnifiedCamera::toVisp() const { return vpCameraParameters(fx_, fy_, cx_, cy_); }
 
-Eigen::Matrix3d UnifiedCamera::K() const {
-  Eigen::Matrix3d K;
-  K << px_, 0.0, u0_, 0.0, py_, v0_, 0.0, 0.0, 1.0;
-  return K;
+Eigen::VectorXd UnifiedCamera::parameters() const {
+  Eigen::VectorXd q(5);
+  q << fx_, fy_, cx_, cy_, xi_;
+  return q;
+}
+
+std::unique_ptr<CentralCamera> UnifiedCamera::withIntrinsics(const Intrinsics& k) const {
+  return std::make_unique<UnifiedCamera>(k.fx, k.fy, k.cx, k.cy, xi_, width(), height());
+}
+
+double UnifiedCamera::maxIncidence() const { return std::acos(-unified::coneCoefficient(xi_)); }
+
+double UnifiedCamera::imageScale(const Vector3& X, Eigen::RowVector3d* d_scale_d_X) const {
+  const double rho = X.norm(), den = X.z() + xi_ * rho, focal = 0.5 * (fx_ + fy_);
+  if (!(den > 0) || !(rho > 0)) {
+    if (d_scale_d_X) d_scale_d_X->setZero();
+    return 0.0;
+  }
+  if (d_scale_d_X)
+    *d_scale_d_X = (-focal / (den * den)) * (Eigen::RowVector3d(0, 0, 1) + xi_ * X.transpose() / rho);
+  return focal / den;
 }
 
 bool UnifiedCamera::project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X) const {
@@ -54,8 +71,8 @@ bool UnifiedCamera::project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X) c
   if (!unified::project(xi_, c_X, m, d_p_d_X)) return false;
   p = normalizedToPixel(m);
   if (d_p_d_X) {
-    d_p_d_X->row(0) *= px_;
-    d_p_d_X->row(1) *= py_;
+    d_p_d_X->row(0) *= fx_;
+    d_p_d_X->row(1) *= fy_;
   }
   return true;
 }
@@ -99,15 +116,6 @@ bool UnifiedCamera::interactionMatrix(const Vector2& mbar, double rho, Matrix26&
   return true;
 }
 
-double UnifiedCamera::imageMargin(const Vector2& p) const {
-  return std::min({p.x(), width_ - p.x(), p.y(), height_ - p.y()});
-}
-
-bool UnifiedCamera::isVisible(const Vector3& c_X, double margin) const {
-  Vector2 p;
-  return project(c_X, p) && isInsideImage(p, margin);
-}
-
 int UnifiedCamera::projectBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& c_X, Eigen::Matrix2Xd& pixels,
                                 Eigen::Array<bool, 1, Eigen::Dynamic>& valid) const {
   const Eigen::Index n = c_X.cols();
@@ -122,8 +130,8 @@ int UnifiedCamera::projectBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& c_X, E
     valid(i) = ok;
     if (!ok) continue;
     const double D = Z + xi_ * rho;
-    pixels(0, i) = px_ * (X / D) + u0_;
-    pixels(1, i) = py_ * (Y / D) + v0_;
+    pixels(0, i) = fx_ * (X / D) + cx_;
+    pixels(1, i) = fy_ * (Y / D) + cy_;
     ++count;
   }
   return count;

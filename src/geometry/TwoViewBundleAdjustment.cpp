@@ -226,11 +226,6 @@ Eigen::MatrixXd denseJacobian(ceres::Problem& problem, const ceres::Problem::Eva
 
 }  // namespace
 
-common::Result<BearingObservations> bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
-                                                       const Eigen::Matrix2Xd& p1, double sigma_px) {
-  return bearingsFromPixels(camera::UnifiedRadTanCamera(camera::DistortedCamera(camera)), p0, p1, sigma_px);
-}
-
 common::Result<BearingObservations> bearingsFromPixels(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
                                                        const Eigen::Matrix2Xd& p1, double sigma_px) {
   if (p1.cols() != p0.cols()) throw std::invalid_argument("bearingsFromPixels: the views have different point counts");

@@ -17,21 +17,24 @@ void HomographyControllerOptions::validate() const {
     throw std::invalid_argument("HomographyControllerOptions: 'convergence_sigmas' must be >= 0");
 }
 
-HomographyController::HomographyController(const camera::UnifiedCamera& intrinsics, Matrix2Xd m_star,
+HomographyController::HomographyController(const camera::CentralCamera& camera, Matrix2Xd m_star,
                                            const HomographyControllerOptions& options)
-    : intrinsics_(intrinsics), m_star_(std::move(m_star)), m_(2, m_star_.cols()), options_(options),
-      servo_(options.servo) {
+    : camera_(camera), m_star_(std::move(m_star)), m_(2, m_star_.cols()), options_(options), servo_(options.servo) {
   options_.validate();
-  if (intrinsics.xi() != 0.0) throw std::invalid_argument("HomographyController: the camera must be perspective (xi = 0)");
 }
 
-HomographyController HomographyController::fromReferencePixels(const camera::UnifiedCamera& intrinsics,
+HomographyController HomographyController::fromReferencePixels(const camera::CentralCamera& camera,
                                                              const Eigen::Matrix2Xd& reference_pixels,
                                                              const HomographyControllerOptions& options) {
   Matrix2Xd m_star(2, reference_pixels.cols());
-  for (Eigen::Index i = 0; i < reference_pixels.cols(); ++i)
-    m_star.col(i) = intrinsics.pixelToNormalized(reference_pixels.col(i));
-  return HomographyController(intrinsics, std::move(m_star), options);
+  for (Eigen::Index i = 0; i < reference_pixels.cols(); ++i) {
+    Eigen::Vector2d m;
+    if (!camera.toVirtualPlane(reference_pixels.col(i), m))
+      throw std::invalid_argument("HomographyController: reference point " + std::to_string(i + 1) +
+                                  " is not in front of the camera (no virtual-plane point)");
+    m_star.col(i) = m;
+  }
+  return HomographyController(camera, std::move(m_star), options);
 }
 
 servo::ControlStatus HomographyController::update(double /*t*/, const servo::PointMeasurement& meas, common::Vector6d& v) {
@@ -40,7 +43,14 @@ servo::ControlStatus HomographyController::update(double /*t*/, const servo::Poi
   if (meas.pixels.cols() != m_star_.cols())
     throw std::invalid_argument("HomographyController::update: " + std::to_string(meas.pixels.cols()) +
                                 " measured points for " + std::to_string(m_star_.cols()));
-  for (Eigen::Index i = 0; i < m_.cols(); ++i) m_.col(i) = intrinsics_.pixelToNormalized(meas.pixels.col(i));
+  for (Eigen::Index i = 0; i < m_.cols(); ++i) {
+    Eigen::Vector2d m;
+    if (!camera_->toVirtualPlane(meas.pixels.col(i), m)) {
+      failure_ = "measured point " + std::to_string(i + 1) + " is not in front of the camera (no virtual-plane point)";
+      return servo::ControlStatus::failed;
+    }
+    m_.col(i) = m;
+  }
   step_ = servo_.step(m_star_, m_);
   if (!step_.ok()) {
     failure_ = step_.status.message;

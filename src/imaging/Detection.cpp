@@ -581,7 +581,15 @@ vpImage<unsigned char> aprilTag36h11Image(int id, int cell_px) {
 
 // --- the measurement seam on images --------------------------------------------
 
-ImagePointSource::ImagePointSource(FrameSource& frames, FeatureDetector& detector, const camera::DistortedCamera& camera,
+bool controllerPixel(const camera::CentralCamera& camera, const Eigen::Vector2d& p, Eigen::Vector2d& out) {
+  if (const auto* d = dynamic_cast<const camera::DistortedCamera*>(&camera)) return d->toIdealPixel(p, out);
+  Eigen::Vector3d s;
+  if (!camera.lift(p, s)) return false;
+  out = p;
+  return true;
+}
+
+ImagePointSource::ImagePointSource(FrameSource& frames, FeatureDetector& detector, const camera::CentralCamera& camera,
                                    Eigen::Matrix2Xd expected)
     : frames_(frames), detector_(detector), camera_(camera), expected_(std::move(expected)) {
   detected_.setConstant(2, expected_.cols(), kNaN);
@@ -613,7 +621,7 @@ bool ImagePointSource::measure(servo::PointMeasurement& out) {
       Eigen::Vector2d ideal;
       if (!detected_.col(i).allFinite()) {
         out.lost.push_back(static_cast<int>(i));  // not measured in this frame (a detector keeping identities)
-      } else if (camera_.toIdealPixel(detected_.col(i), ideal)) {
+      } else if (controllerPixel(*camera_, detected_.col(i), ideal)) {
         out.pixels.col(i) = ideal;
       } else {
         out.lost.push_back(static_cast<int>(i));

@@ -70,7 +70,7 @@ float bilinear(const vpImage<unsigned char>& T, float x, float y) {
 
 }  // namespace
 
-bool diskImageCentroid(const camera::DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
+bool diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
                        Eigen::Vector2d& centroid, int samples) {
   const Eigen::Vector3d c = toCamera(cMw, disk.centre), n = rotate(cMw, disk.normal).normalized();
   Eigen::Vector3d a, b;
@@ -119,7 +119,7 @@ SensorModel SensorModel::typical() {
   return s;
 }
 
-Renderer::Renderer(const camera::DistortedCamera& camera, const SensorModel& sensor)
+Renderer::Renderer(const camera::CentralCamera& camera, const SensorModel& sensor)
     : camera_(camera), sensor_(sensor), width_(camera.width()), height_(camera.height()) {
   sensor_.validate();
   const int S = sensor_.supersampling;
@@ -141,9 +141,9 @@ Renderer::Renderer(const camera::DistortedCamera& camera, const SensorModel& sen
   for (int v = 0; v <= height_; ++v)
     for (int u = 0; u <= width_; ++u) {
       const std::size_t k = static_cast<std::size_t>(v * cw + u);
-      corner_ok[k] = camera_.lift(Eigen::Vector2d(u - 0.5, v - 0.5), corner[k]) ? 1 : 0;
+      corner_ok[k] = camera_->lift(Eigen::Vector2d(u - 0.5, v - 0.5), corner[k]) ? 1 : 0;
     }
-  const Eigen::Vector2d pp(camera_.ideal().u0(), camera_.ideal().v0());
+  const Eigen::Vector2d pp(camera_->intrinsics().cx, camera_->intrinsics().cy);
   const double r_corner = std::max({pp.norm(), (pp - Eigen::Vector2d(width_, 0)).norm(),
                                     (pp - Eigen::Vector2d(0, height_)).norm(),
                                     (pp - Eigen::Vector2d(width_, height_)).norm()});
@@ -157,7 +157,7 @@ Renderer::Renderer(const camera::DistortedCamera& camera, const SensorModel& sen
       const std::size_t c00 = static_cast<std::size_t>(v * cw + u), c10 = c00 + 1, c01 = c00 + std::size_t(cw),
                         c11 = c01 + 1;
       const bool corners = corner_ok[c00] && corner_ok[c10] && corner_ok[c01] && corner_ok[c11];
-      if (!corners || !camera_.lift(pix, centre)) continue;  // straddles the domain's border: black
+      if (!corners || !camera_->lift(pix, centre)) continue;  // straddles the domain's border: black
       const Eigen::Vector3d du = 0.5 * ((corner[c10] - corner[c00]) + (corner[c11] - corner[c01]));
       const Eigen::Vector3d dv = 0.5 * ((corner[c01] - corner[c00]) + (corner[c11] - corner[c10]));
       for (int i = 0; i < 3; ++i) {
@@ -182,7 +182,7 @@ PixelBox Renderer::outline(const Eigen::Matrix3Xd& c_boundary) const {
   double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
   for (Eigen::Index i = 0; i < c_boundary.cols(); ++i) {
     Eigen::Vector2d p;
-    if (!camera_.project(c_boundary.col(i), p) || !p.allFinite()) return full;
+    if (!camera_->project(c_boundary.col(i), p) || !p.allFinite()) return full;
     umin = std::min(umin, p.x());
     umax = std::max(umax, p.x());
     vmin = std::min(vmin, p.y());

@@ -24,7 +24,7 @@ PlannedImageReference::PlannedImageReference(const PlanningProblem& problem, con
 }
 
 void PlannedImageReference::at(double t, servo::ImageReferenceSample& out) const {
-  const camera::UnifiedCamera& model = problem_.camera;
+  const camera::CentralCamera& model = *problem_.camera;
   double w, w_dot;
   quinticTimeLaw(t, duration_, w, w_dot);
   out.w = w;

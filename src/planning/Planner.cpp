@@ -71,7 +71,7 @@ class MarginEvaluator {
     JX_.resize(3, nq);
     Jd_.resize(3, nq);
     Jp_.resize(2, nq);
-    const camera::UnifiedCamera& cam = pb_.camera;
+    const camera::CentralCamera& cam = *pb_.camera;
     const double L = pb_.length_scale, P = pb_.pixel_scale, M = pb_.image_margin_px;
     const double W = cam.width(), H = cam.height();
     std::size_t r = 0;
@@ -101,16 +101,12 @@ class MarginEvaluator {
           f->projected = false;
         }
         if (pb_.image_constraint || pb_.dead_zone || separation) {
-          Eigen::Vector2d m;
-          Eigen::Matrix<double, 2, 3> Jm;
-          const bool ok = cam.projectNormalized(X, m, G ? &Jm : nullptr);
+          Eigen::Vector2d q;
+          Eigen::Matrix<double, 2, 3> Jq;
+          const bool ok = cam.project(X, q, G ? &Jq : nullptr);
           if (ok) {
-            const Eigen::Vector2d p = cam.normalizedToPixel(m) + noiseTerm(pb_.eps_start, pb_.eps_goal, i, w);
-            if (G) {
-              Jm.row(0) *= cam.px();
-              Jm.row(1) *= cam.py();
-              Jp_.noalias() = Jm * JX_;
-            }
+            const Eigen::Vector2d p = q + noiseTerm(pb_.eps_start, pb_.eps_goal, i, w);
+            if (G) Jp_.noalias() = Jq * JX_;
             if (f) {
               f->projected = true;
               f->pixel = p;
@@ -201,20 +197,18 @@ class MarginEvaluator {
       }
   }
 
-  // ρ_i = r_i px / (Z + ξ |X|) and, with gradients, its row dρ/dQ = dρ/dX JX_.
+  // ρ_i = r_i imageScale(X) (r_i f̄ / (Z + ξ |X|) for the unified model) and, with gradients, its row
+  // dρ/dQ = r_i d imageScale/dX JX_.
   void imageRadius(const Eigen::Vector3d& X, int i, bool gradients, Feature& f) {
     const double r = pb_.feature_radius.size() > 0 ? pb_.feature_radius(i) : 0.0;
-    f.radius = featureImageRadius(pb_.camera, r, X);
-    if (!gradients) return;
-    const double den = X.z() + pb_.camera.xi() * X.norm();
-    if (r == 0.0 || !(den > 0)) {
-      f.Jradius.setZero(JX_.cols());
+    if (r == 0.0) {
+      f.radius = 0.0;
+      if (gradients) f.Jradius.setZero(JX_.cols());
       return;
     }
-    // d(r px / den)/dX = -(r px / den²) (e_z + ξ X / |X|).
-    const double focal = 0.5 * (pb_.camera.px() + pb_.camera.py());
-    const Eigen::RowVector3d dden = Eigen::RowVector3d(0, 0, 1) + pb_.camera.xi() * X.transpose() / X.norm();
-    f.Jradius.noalias() = (-r * focal / (den * den)) * dden * JX_;
+    Eigen::RowVector3d dscale;
+    f.radius = r * pb_.camera->imageScale(X, gradients ? &dscale : nullptr);
+    if (gradients) f.Jradius.noalias() = (r * dscale) * JX_;
   }
 
   void push(int kind, int index, int sample, int other = -1) {
@@ -477,12 +471,12 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
     for (int i = 0; i < n && ok[k]; ++i) {
       Eigen::Vector3d X;
       Eigen::Vector2d p;
-      if (!path.pointInCamera(frame, pb.points.col(i), X, nullptr) || !pb.camera.project(X, p)) {
+      if (!path.pointInCamera(frame, pb.points.col(i), X, nullptr) || !pb.camera->project(X, p)) {
         ok[k] = false;
         break;
       }
       px.block<2, 1>(2 * i, static_cast<Eigen::Index>(k)) = p + noiseTerm(pb.eps_start, pb.eps_goal, i, grid[k]);
-      radius(i, static_cast<Eigen::Index>(k)) = pb.feature_radius.size() > 0 ? featureImageRadius(pb.camera, pb.feature_radius(i), X) : 0.0;
+      radius(i, static_cast<Eigen::Index>(k)) = pb.feature_radius.size() > 0 ? featureImageRadius(*pb.camera, pb.feature_radius(i), X) : 0.0;
     }
   }
   const double S = pb.separation_scale_px;
@@ -525,13 +519,13 @@ void separationBound(const PlanningProblem& pb, const PolynomialPath& path, cons
 
 }  // namespace
 
-double featureImageRadius(const camera::UnifiedCamera& camera, double r, const Eigen::Vector3d& X) {
-  const double den = X.z() + camera.xi() * X.norm();
-  return den > 0 ? r * (0.5 * (camera.px() + camera.py())) / den : 0.0;
+double featureImageRadius(const camera::CentralCamera& camera, double r, const Eigen::Vector3d& X) {
+  return r * camera.imageScale(X);
 }
 
-double featureRadiusFromImage(const camera::UnifiedCamera& camera, double radius_px, const Eigen::Vector3d& X) {
-  return radius_px * std::max(0.0, X.z() + camera.xi() * X.norm()) / (0.5 * (camera.px() + camera.py()));
+double featureRadiusFromImage(const camera::CentralCamera& camera, double radius_px, const Eigen::Vector3d& X) {
+  const double scale = camera.imageScale(X);
+  return scale > 0 ? radius_px / scale : 0.0;
 }
 
 Eigen::MatrixXd separationAtEnds(const PlanningProblem& problem) {
@@ -740,7 +734,7 @@ void marginsOnGrid(const PlanningProblem& pb, const PolynomialPath& path, const 
 bool plannedPixel(const PlanningProblem& pb, const PolynomialPath& path, int i, double w, Eigen::Vector2d& p) {
   Eigen::Vector3d X;
   Eigen::Vector2d q;
-  if (!path.pointInCamera(pb.points.col(i), w, X) || !pb.camera.project(X, q)) return false;
+  if (!path.pointInCamera(pb.points.col(i), w, X) || !pb.camera->project(X, q)) return false;
   p = q + noiseTerm(pb.eps_start, pb.eps_goal, i, w);
   return true;
 }
@@ -748,7 +742,7 @@ bool plannedPixel(const PlanningProblem& pb, const PolynomialPath& path, int i, 
 bool plannedVirtualPixel(const PlanningProblem& pb, const PolynomialPath& path, int i, double w, Eigen::Vector2d& p) {
   Eigen::Vector3d X;
   if (!path.pointInCamera(pb.points.col(i), w, X) || !(X.z() > 0)) return false;
-  p = pb.camera.normalizedToPixel(Eigen::Vector2d(X.x() / X.z(), X.y() / X.z())) +
+  p = pb.camera->normalizedToPixel(Eigen::Vector2d(X.x() / X.z(), X.y() / X.z())) +
       noiseTerm(pb.eps_virtual_start, pb.eps_virtual_goal, i, w);
   return true;
 }

@@ -131,13 +131,17 @@ HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::v
   out.clearance.resize(samples, static_cast<Eigen::Index>(pb.obstacles.size()));
   out.depth.resize(samples, n);
   Eigen::Matrix3Xd bearings(3, n);
-  Eigen::Array<bool, 1, Eigen::Dynamic> valid(n);
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  const camera::UnifiedCamera& cam = hyp.camera ? *hyp.camera : pb.camera;
+  const camera::CentralCamera& cam = hyp.camera ? **hyp.camera : *pb.camera;
   for (int k = 0; k < samples; ++k) {
     const double w = samples > 1 ? double(k) / (samples - 1) : 0.0;
-    const bool lifted = cam.liftBatch(pixels[static_cast<std::size_t>(k)], bearings, valid) == n;
+    bool lifted = true;
+    for (Eigen::Index i = 0; i < n && lifted; ++i) {
+      Eigen::Vector3d s;
+      lifted = cam.lift(pixels[static_cast<std::size_t>(k)].col(i), s);
+      if (lifted) bearings.col(i) = s;
+    }
     if (!lifted || !resectFromBearings(hyp.points, bearings, R, c)) {
       out.resected = false;
       out.failed_w = w;

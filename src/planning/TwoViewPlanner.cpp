@@ -210,7 +210,7 @@ void refineWithModel(const geometry::BearingObservations& obs, const std::vector
 // starts from every decomposition of its homography (its two-fold ambiguity); when the linear route found no
 // pose (no decomposition puts every point in front), the decompositions, the essential-matrix candidates and
 // the rotation search start it instead.
-Status refinePose(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
+Status refinePose(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
                   const geometry::TwoViewOptions& to, const TwoViewPlannerOptions& options, bool have_linear,
                   TwoViewEstimate& e) {
   const auto lifted = geometry::bearingsFromPixels(camera, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
@@ -345,9 +345,9 @@ Region regionOf(const TwoViewEstimate& e, const UncertaintyOptions& u) {
   if (u.focal_sigma_rel > 0 || u.principal_sigma_px > 0) {
     r.intrinsics_dim = r.k;
     r.k += 4;
-    const camera::UnifiedCamera& K = e.problem.camera;
-    r.intrinsics_sigma[0] = u.focal_sigma_rel * K.px();
-    r.intrinsics_sigma[1] = u.focal_sigma_rel * K.py();
+    const camera::CentralCamera::Intrinsics K = e.problem.camera->intrinsics();
+    r.intrinsics_sigma[0] = u.focal_sigma_rel * K.fx;
+    r.intrinsics_sigma[1] = u.focal_sigma_rel * K.fy;
     r.intrinsics_sigma[2] = r.intrinsics_sigma[3] = u.principal_sigma_px;
   }
   r.radius = std::sqrt(chiSquareQuantile(r.k, confidenceLevel(u.confidence_sigma)));
@@ -363,13 +363,14 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
   const geometry::TwoViewBundleResult& ba = e.bundle;
   const geometry::BearingObservations* obs = &e.bearings;
   geometry::BearingObservations relifted;
-  std::optional<camera::UnifiedCamera> cam;
+  std::optional<camera::AnyCamera> cam;
   if (r.intrinsics_dim >= 0 && z.segment<4>(r.intrinsics_dim).squaredNorm() > 0) {
-    const camera::UnifiedCamera& K = e.problem.camera;
-    double q[4] = {K.px(), K.py(), K.u0(), K.v0()};
+    const camera::CentralCamera::Intrinsics K = e.problem.camera->intrinsics();
+    double q[4] = {K.fx, K.fy, K.cx, K.cy};
     for (int j = 0; j < 4; ++j) q[j] += r.intrinsics_sigma[j] * z(r.intrinsics_dim + j);
-    cam.emplace(q[0], q[1], q[2], q[3], K.xi(), K.width(), K.height());
-    const auto lifted = geometry::bearingsFromPixels(*cam, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
+    if (!(q[0] > 0) || !(q[1] > 0)) return false;
+    cam.emplace(std::shared_ptr<const camera::CentralCamera>(e.problem.camera->withIntrinsics({q[0], q[1], q[2], q[3]})));
+    const auto lifted = geometry::bearingsFromPixels(**cam, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
     if (!lifted) return false;
     relifted = *lifted;
     obs = &relifted;
@@ -487,7 +488,7 @@ PlannedImageReference TwoViewPlan::reference(double duration_s) const& {
   return PlannedImageReference(problem, plan.path, duration_s, metres_per_unit);
 }
 
-TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
+TwoViewEstimate estimateTwoView(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
                                 const Eigen::Matrix2Xd& p1, const ScaleSource& scale_source,
                                 const TwoViewPlannerOptions& options) {
   options.validate();
@@ -508,8 +509,7 @@ TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen
   Eigen::Matrix2Xd m0(2, n), m1(2, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     Eigen::Vector2d a, b;
-    if (!camera.normalizedToVirtualPlane(camera.pixelToNormalized(p0.col(i)), a) ||
-        !camera.normalizedToVirtualPlane(camera.pixelToNormalized(p1.col(i)), b))
+    if (!camera.toVirtualPlane(p0.col(i), a) || !camera.toVirtualPlane(p1.col(i), b))
       return fail(StatusCode::outside_domain, "point " + std::to_string(i + 1) +
                                                   " is behind a camera (not re-projectable onto the virtual plane): "
                                                   "the views cannot be related");
@@ -518,7 +518,7 @@ TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen
   }
   // 2. Relative pose and reconstruction on the virtual plane.
   geometry::TwoViewOptions to = options.two_view;
-  to.focal_px = camera.px();
+  to.focal_px = camera.intrinsics().fx;
   const auto pose = geometry::estimateRelativePose(m0, m1, to);
   // A linear route that finds no pose with every point in front is not the end when the bundle adjustment
   // follows: it starts from every decomposition and candidate instead (refinePose). Bad input is.
@@ -589,7 +589,7 @@ PlanningProblem problemOf(const TwoViewEstimate& e, const TwoViewPlanConstraints
     // The radius whose image radius at the start is the measured one (Planner.h).
     pb.feature_radius.resize(pb.points.cols());
     for (Eigen::Index i = 0; i < pb.points.cols(); ++i)
-      pb.feature_radius(i) = featureRadiusFromImage(pb.camera, constraints.feature_radius_px[static_cast<std::size_t>(i)],
+      pb.feature_radius(i) = featureRadiusFromImage(*pb.camera, constraints.feature_radius_px[static_cast<std::size_t>(i)],
                                                     pb.points.col(i));
   }
   if (pb.min_separation_px > 0 && constraints.separation_from_images) {
@@ -938,7 +938,7 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
   return out;
 }
 
-TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& pixels_now,
+TwoViewPlan planFromImages(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& pixels_now,
                            const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
                            const TwoViewPlanConstraints& constraints, const TwoViewPlannerOptions& options) {
   return planFromEstimate(estimateTwoView(camera, pixels_now, pixels_goal, scale, options), constraints, options);

@@ -9,14 +9,15 @@
 
 namespace uvs::servo {
 
-FixedImageReference::FixedImageReference(const camera::UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels,
+FixedImageReference::FixedImageReference(const camera::CentralCamera& model, const Eigen::Matrix2Xd& desired_pixels,
                                          const Eigen::VectorXd& rho)
     : s_(2 * desired_pixels.cols()), rho_(rho), pixels_(desired_pixels) {
   if (rho.size() != desired_pixels.cols())
     throw std::invalid_argument("FixedImageReference: " + std::to_string(rho.size()) + " ranges for " +
                                 std::to_string(desired_pixels.cols()) + " points");
   for (Eigen::Index i = 0; i < desired_pixels.cols(); ++i) {
-    if (!model.isLiftableNormalized(model.pixelToNormalized(desired_pixels.col(i))))
+    Eigen::Vector3d bearing;
+    if (!model.lift(desired_pixels.col(i), bearing))
       throw std::invalid_argument("FixedImageReference: desired point " + std::to_string(i + 1) +
                                   " is outside the model's liftable domain");
     s_.segment<2>(2 * i) = model.pixelToNormalized(desired_pixels.col(i));
@@ -47,7 +48,7 @@ void IbvsControllerOptions::validate() const {
   if (!(max_condition > 1.0)) throw std::invalid_argument("IbvsControllerOptions: 'max_condition' must be > 1");
 }
 
-IbvsController::IbvsController(const camera::UnifiedCamera& model, const ImageReference& reference,
+IbvsController::IbvsController(const camera::CentralCamera& model, const ImageReference& reference,
                                const IbvsControllerOptions& options)
     : model_(model), reference_(reference), options_(options), law_(options.law), n_(reference.points()) {
   options_.validate();
@@ -108,7 +109,7 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
   if (t >= reference_.endTime() && error_px_ < options_.convergence_px) return ControlStatus::converged;
 
   const bool has_ranges = meas.ranges.size() == n_;
-  camera::UnifiedCamera::Matrix26 Li;
+  camera::CentralCamera::Matrix26 Li;
   for (int i = 0; i < n_; ++i) {
     if (!measured_[static_cast<std::size_t>(i)]) {  // out of the task for this period
       e_.segment<2>(2 * i).setZero();
@@ -116,10 +117,10 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
       Ld_.middleRows<2>(2 * i).setZero();
       continue;
     }
-    const Eigen::Vector2d m = model_.pixelToNormalized(meas.pixels.col(i));
+    const Eigen::Vector2d m = model_->pixelToNormalized(meas.pixels.col(i));
     e_.segment<2>(2 * i) = m - ref_.s.segment<2>(2 * i);
     if (options_.interaction != Interaction::current) {
-      if (!model_.interactionMatrix(ref_.s.segment<2>(2 * i), ref_.rho(i), Li)) {
+      if (!model_->interactionMatrix(ref_.s.segment<2>(2 * i), ref_.rho(i), Li)) {
         failed_point_ = i;
         failure_ = "desired point " + std::to_string(i + 1) + " is outside the model's liftable domain";
         return ControlStatus::failed;
@@ -127,7 +128,7 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
       Ld_.middleRows<2>(2 * i) = Li;
       if (options_.interaction == Interaction::desired) continue;
     }
-    if (!model_.interactionMatrix(m, has_ranges ? meas.ranges(i) : ref_.rho(i), Li)) {
+    if (!model_->interactionMatrix(m, has_ranges ? meas.ranges(i) : ref_.rho(i), Li)) {
       failed_point_ = i;
       failure_ = "measured point " + std::to_string(i + 1) + " left the model's liftable domain";
       return ControlStatus::failed;

@@ -18,7 +18,7 @@ Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& aMb, const Eigen::Vect
   return a_X;
 }
 
-ProjectedPointSource::ProjectedPointSource(const camera::UnifiedCamera& camera, const Eigen::Matrix3Xd& w_points,
+ProjectedPointSource::ProjectedPointSource(const camera::CentralCamera& camera, const Eigen::Matrix3Xd& w_points,
                                            const vpSimulatorCamera& robot, PixelNoise noise, Random& rng,
                                            double margin_px, bool report_ranges)
     : camera_(camera), points_(w_points), robot_(robot), noise_(noise), rng_(rng), margin_px_(margin_px),
@@ -33,14 +33,14 @@ bool ProjectedPointSource::measure(servo::PointMeasurement& out) {
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d c_X = transformPoint(cMw, points_.col(i));
     Eigen::Vector2d p;
-    if (!camera_.project(c_X, p)) {
+    if (!camera_->project(c_X, p)) {
       truth_.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
       out.pixels.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
       out.lost.push_back(static_cast<int>(i));
       continue;
     }
     truth_.col(i) = p;
-    if (!camera_.isInsideImage(p, margin_px_)) out.lost.push_back(static_cast<int>(i));
+    if (!camera_->isInsideImage(p, margin_px_)) out.lost.push_back(static_cast<int>(i));
     out.pixels.col(i) = p + noise_.draw2(rng_);
     if (report_ranges_) out.ranges(i) = c_X.norm();
   }
@@ -51,7 +51,7 @@ void ProjectedPointSource::updateTruth() {
   const vpHomogeneousMatrix cMw = robot_.getPosition().inverse();
   for (Eigen::Index i = 0; i < points_.cols(); ++i) {
     Eigen::Vector2d p;
-    if (camera_.project(transformPoint(cMw, points_.col(i)), p))
+    if (camera_->project(transformPoint(cMw, points_.col(i)), p))
       truth_.col(i) = p;
     else
       truth_.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());

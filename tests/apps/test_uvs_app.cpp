@@ -342,8 +342,6 @@ TEST_F(App, ReplayingARecordedRunGivesTheLiveRunsFeatures) {
 }
 
 TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
-  write("cam.yaml", "cam0:\n  camera_model: eucm\n  intrinsics: [0.6, 1.1, 400, 400, 400, 300]\n"
-                    "  distortion_model: none\n  resolution: [800, 600]\n");
   struct Case {
     const char* file;
     const char* text;
@@ -372,7 +370,16 @@ TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
        "tagdots2.yaml: measurement: detector: a tag scene is detected as AprilTags", "plan"},
       {"texture.yaml", "measurement: {source: images, texture: nowhere.png}",
        "texture.yaml: measurement.texture: no such image file: nowhere.png"},
-      {"model.yaml", "camera: {calibration: cam.yaml}", "cam.yaml: the camera model is eucm: this loop takes the unified model"},
+      {"model.yaml", "camera: {model: kannala-brandt, fx: 400, fy: 400, cx: 400, cy: 300, width: 800, height: 600, "
+                     "k1: 0, k2: 0, k3: 0}",
+       "model.yaml: camera.k4: missing (the kannala-brandt model needs it)"},
+      {"model2.yaml", "camera: {model: scaramuzza}", "model2.yaml: camera.model: unknown camera model 'scaramuzza'"},
+      {"model3.yaml", "camera: {model: double-sphere, xi: 0.5, alpha: 0.6, fx: 300, fy: 300, cx: 400, cy: 300, "
+                      "width: 800, height: 600, px: 300}",
+       "model3.yaml: camera.px: not a parameter of the double-sphere model"},
+      {"model4.yaml", "camera: {model: eucm, alpha: 0.6, beta: -1, fx: 300, fy: 300, cx: 400, cy: 300, width: 800, "
+                      "height: 600}",
+       "model4.yaml: camera.beta:"},
       {"tag.yaml", "measurement: {source: images, detector: apriltag}",
        "tag.yaml: measurement.detector: apriltag needs a planar target"},
       {"source.yaml", "measurement: {source: camera}", "source.yaml: measurement.source: must be one of geometric, images"},

@@ -4,9 +4,11 @@
 // the unified model (the DS is the unified model applied after a shift on a first sphere, the EUCM the
 // unified model of a point scaled by sqrt(beta)); lift-project round trips, both Jacobians against finite
 // differences, and the domains' edges (false, never NaN).
-#include "uvs/camera/CentralCamera.h"
+#include "uvs/camera/CameraModels.h"
 
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/ccalib/omnidir.hpp>
@@ -236,3 +238,129 @@ TEST(CentralCamera, FieldOfViewOfAPublishedFisheye) {
 }
 
 }  // namespace
+
+namespace {
+
+// The point at range rho on the ray of normalised coordinates n, moved by the camera twist (v, w) for dt:
+// the camera's motion is dX/dt = -v - w x X in its own frame (ViSP's convention), integrated to first order
+// at both ends (central difference).
+Vector2d normalisedAfter(const CentralCamera& cam, const Vector3d& X, const Eigen::Matrix<double, 6, 1>& twist, double dt) {
+  const Vector3d v = twist.head<3>(), w = twist.tail<3>();
+  const Vector3d Y = X + dt * (-v - w.cross(X));
+  Vector2d p;
+  EXPECT_TRUE(cam.project(Y, p));
+  return cam.pixelToNormalized(p);
+}
+
+}  // namespace
+
+TEST(CentralCamera, InteractionMatricesAgreeWithFiniteDifferencesOfTheMotion) {
+  auto models = allModels();
+  models.push_back(std::make_unique<UnifiedCamera>(560, 540, 640, 480, 1.3, 1280, 960));
+  std::mt19937_64 g(11);
+  std::normal_distribution<double> normal(0, 1);
+  for (const auto& cam : models) {
+    for (int k = 0; k < 200; ++k) {
+      const Vector3d X = direction(g, 0.9 * std::min(cam->maxIncidence(), 1.5)) * (0.4 + 0.01 * k);
+      Vector2d p;
+      ASSERT_TRUE(cam->project(X, p)) << cam->model();
+      const Vector2d n = cam->pixelToNormalized(p);
+      CentralCamera::Matrix26 L;
+      ASSERT_TRUE(cam->interactionMatrix(n, X.norm(), L)) << cam->model();
+      Eigen::Matrix<double, 6, 1> twist;
+      for (int i = 0; i < 6; ++i) twist(i) = normal(g);
+      const double h = 1e-6;
+      const Vector2d fd = (normalisedAfter(*cam, X, twist, h) - normalisedAfter(*cam, X, twist, -h)) / (2 * h);
+      const Vector2d analytic = L * twist;
+      EXPECT_LT((analytic - fd).norm(), 1e-6 * (1 + fd.norm())) << cam->model() << " at " << X.transpose();
+    }
+  }
+  // Outside the domain: false, L untouched.
+  const KannalaBrandtCamera kb = tumKb();
+  CentralCamera::Matrix26 L = CentralCamera::Matrix26::Constant(7.0);
+  EXPECT_FALSE(kb.interactionMatrix(Vector2d(50, 0), 1.0, L));
+  EXPECT_FALSE(kb.interactionMatrix(Vector2d(0.1, 0), 0.0, L));
+  EXPECT_TRUE((L.array() == 7.0).all());
+}
+
+TEST(CentralCamera, TheUnifiedModelsClosedFormsEqualTheInterfacesGenericOnes) {
+  // The closed forms UnifiedCamera overrides (interaction matrix, virtual plane, image scale) against the
+  // interface's own computation from project and lift, called past the override.
+  std::mt19937_64 g(12);
+  for (const double xi : {0.0, 0.6, 1.0, 1.7}) {
+    const UnifiedCamera cam(420, 380, 400, 300, xi, 800, 600);
+    for (int k = 0; k < 200; ++k) {
+      const Vector3d X = direction(g, 0.95 * std::min(cam.maxIncidence(), 1.5)) * (0.3 + 0.02 * k);
+      Vector2d p;
+      ASSERT_TRUE(cam.project(X, p));
+      const Vector2d n = cam.pixelToNormalized(p);
+      CentralCamera::Matrix26 closed, generic;
+      ASSERT_TRUE(cam.interactionMatrix(n, X.norm(), closed));
+      ASSERT_TRUE(cam.CentralCamera::interactionMatrix(n, X.norm(), generic));
+      EXPECT_LT((closed - generic).norm(), 1e-9 * (1 + closed.norm())) << "xi " << xi;
+      Vector2d m_closed, m_generic;
+      ASSERT_TRUE(cam.toVirtualPlane(p, m_closed));
+      ASSERT_TRUE(cam.CentralCamera::toVirtualPlane(p, m_generic));
+      EXPECT_LT((m_closed - m_generic).norm(), 1e-11 * (1 + m_closed.norm()));
+      EXPECT_LT((m_closed - X.head<2>() / X.z()).norm(), 1e-11 * (1 + m_closed.norm()));
+      Eigen::RowVector3d d_closed, d_generic;
+      const double s_closed = cam.imageScale(X, &d_closed), s_generic = cam.CentralCamera::imageScale(X, &d_generic);
+      // The generic scale uses each focal length along its own axis, the closed form their mean: equal for
+      // a square pixel only, so compare on the camera with fx = fy too.
+      const UnifiedCamera square(400, 400, 400, 300, xi, 800, 600);
+      EXPECT_NEAR(square.imageScale(X), square.CentralCamera::imageScale(X), 1e-9 * s_closed);
+      EXPECT_NEAR(s_closed, s_generic, 0.06 * s_closed);
+      EXPECT_LT((d_closed - d_generic).norm(), 0.06 * d_closed.norm() + 1e-9);
+    }
+  }
+}
+
+TEST(CentralCamera, ImageScaleGradientsAgreeWithFiniteDifferences) {
+  auto models = allModels();
+  models.push_back(std::make_unique<UnifiedCamera>(400, 400, 400, 300, 1.0, 800, 600));
+  std::mt19937_64 g(13);
+  for (const auto& cam : models)
+    for (int k = 0; k < 100; ++k) {
+      const Vector3d X = direction(g, 0.9 * std::min(cam->maxIncidence(), 1.5)) * (0.5 + 0.01 * k);
+      Eigen::RowVector3d d;
+      const double s = cam->imageScale(X, &d);
+      ASSERT_GT(s, 0) << cam->model();
+      for (int i = 0; i < 3; ++i) {
+        const double h = 1e-5;
+        Vector3d a = X, b = X;
+        a(i) += h;
+        b(i) -= h;
+        EXPECT_NEAR(d(i), (cam->imageScale(a) - cam->imageScale(b)) / (2 * h), 1e-4 * (std::abs(d(i)) + s / X.norm()))
+            << cam->model();
+      }
+      // A disc of radius r facing the centre: its image's tangential half-width, projected, is r s.
+      const Vector3d t = Vector3d(-X.y(), X.x(), 0).normalized();
+      Vector2d p0, p1;
+      const double r = 1e-4 * X.norm();
+      ASSERT_TRUE(cam->project(X - r * t, p0) && cam->project(X + r * t, p1));
+      const CentralCamera::Intrinsics K = cam->intrinsics();
+      const Vector2d dn((p1.x() - p0.x()) / K.fx, (p1.y() - p0.y()) / K.fy);
+      EXPECT_NEAR(0.25 * (K.fx + K.fy) * dn.norm(), r * s, 1e-6 * r * s) << cam->model();
+    }
+}
+
+TEST(CentralCamera, OtherIntrinsicsKeepTheModel) {
+  for (const auto& cam : allModels()) {
+    const CentralCamera::Intrinsics k = cam->intrinsics();
+    const std::unique_ptr<CentralCamera> other = cam->withIntrinsics({1.1 * k.fx, 0.9 * k.fy, k.cx + 3, k.cy - 2});
+    EXPECT_EQ(other->model(), cam->model());
+    EXPECT_EQ(other->width(), cam->width());
+    const Eigen::VectorXd q = cam->parameters(), r = other->parameters();
+    EXPECT_DOUBLE_EQ(r(0), 1.1 * k.fx);
+    EXPECT_DOUBLE_EQ(r(3), k.cy - 2);
+    EXPECT_EQ((q.tail(q.size() - 4) - r.tail(r.size() - 4)).norm(), 0.0) << cam->model();
+    EXPECT_THROW(cam->withIntrinsics({-1, k.fy, k.cx, k.cy}), std::invalid_argument) << cam->model();
+    // The normalised coordinates of a point's image do not depend on the pinhole part (but for a skew,
+    // which the normalised coordinates leave in).
+    if (cam->model() == "unified-radtan") continue;
+    const Vector3d X(0.2, -0.1, 1.0);
+    Vector2d a, b;
+    ASSERT_TRUE(cam->project(X, a) && other->project(X, b));
+    EXPECT_LT((cam->pixelToNormalized(a) - other->pixelToNormalized(b)).norm(), 1e-9);
+  }
+}

@@ -1,30 +1,25 @@
 #pragma once
 /// \file CentralCamera.h
-/// One interface for central cameras (every ray through one centre), and the fisheye models users calibrate
-/// today beside the unified one: Kannala-Brandt, Double Sphere, Enhanced Unified.
+/// One interface for central cameras (every ray through one centre): what the controllers, the planner and
+/// its certificate, the two-view estimation, the renderer and the detectors use of a camera. The models are
+/// UnifiedCamera.h (the paper's unified model) and CameraModels.h (unified + radtan, Kannala-Brandt, Double
+/// Sphere, Enhanced Unified).
 ///
 /// Frames and units: the camera frame has +Z along the optical axis, +X right, +Y down (ViSP's); pixels are
-/// u right, v down. A point X projects to a pixel p; a pixel lifts to the unit bearing s of its ray
-/// (s ∝ X). Every model states two domains, and every call outside one returns false with its outputs
-/// untouched (no NaN): the points it projects (a cone about the optical axis, up to the model's largest
-/// incidence) and the pixels it lifts.
+/// u right, v down; the image is the rectangle [0, width] x [0, height]. A point X projects to a pixel p; a
+/// pixel lifts to the unit bearing s of its ray (s ∝ X). Every model states two domains, and every call
+/// outside one returns false with its outputs untouched (no NaN): the points it projects (a cone about the
+/// optical axis, up to the model's largest incidence) and the pixels it lifts.
 ///
-/// Jacobians: `project` gives d p / d X (2 x 3) in closed form or by forward-mode automatic
-/// differentiation of the model's equations (exact, not finite differences); `lift` gives d s / d p (3 x 2)
-/// from it by the inverse function theorem: s stays on the sphere, so d s / d p = B (Jπ(s) B)⁻¹ with B a
-/// basis of the tangent plane at s (π is constant along the ray, Jπ s = 0).
+/// Every model has a pinhole part (fx, fy, cx, cy): its **normalised coordinates** n = ((u − cx)/fx,
+/// (v − cy)/fy) are the affine image of the pixels the image-based controllers servo (for the unified model,
+/// the paper's m̄), and its **virtual plane** is the plane Z = 1 the points are re-projected onto (seed eq. 4-8):
+/// m = (X/Z, Y/Z) of the lifted ray, defined for rays in front (Z > 0), with K m its perspective pixel.
 ///
-/// The models (parameters in the order of `parameters()`):
-/// - `unified-radtan`: Mei's model (UnifiedCamera with DistortedCamera's radial-tangential distortion and
-///   skew): fx fy cx cy xi k1 k2 p1 p2 skew. xi = 0 is the pinhole camera with radtan distortion.
-/// - `kannala-brandt`: θ = atan2(|(x, y)|, z), θ_d = θ (1 + k1 θ² + k2 θ⁴ + k3 θ⁶ + k4 θ⁸),
-///   p = (fx θ_d x/r + cx, fy θ_d y/r + cy): fx fy cx cy k1 k2 k3 k4 (OpenCV's cv::fisheye without skew,
-///   kalibr's `pinhole` + `equidistant`, CamOdoCal's KANNALA_BRANDT). Domain: θ up to the first θ where
-///   θ_d stops increasing (at most π).
-/// - `double-sphere` (Usenko, Demmel, Cremers, 3DV 2018): d1 = |X|, d2 = |(x, y, ξ d1 + z)|,
-///   p = (fx x, fy y) / (α d2 + (1 − α)(ξ d1 + z)) + (cx, cy): fx fy cx cy xi alpha.
-/// - `eucm` (Khomutenko, Garcia, Martinet, RA-L 2016): ρ = sqrt(β (x² + y²) + z²),
-///   p = (fx x, fy y) / (α ρ + (1 − α) z) + (cx, cy): fx fy cx cy alpha beta.
+/// Jacobians: `project` gives d p / d X (2 x 3) analytically; `lift` gives d s / d p (3 x 2) from it by the
+/// inverse function theorem: s stays on the sphere, so d s / d p = B (Jπ(s) B)⁻¹ with B a basis of the tangent
+/// plane at s (π is constant along the ray, Jπ s = 0). `interactionMatrix` is the motion of n under the camera
+/// twist (v, ω) in the camera frame, ViSP's convention: dX/dt = −v − ω × X.
 
 #include <Eigen/Core>
 
@@ -32,9 +27,9 @@
 #include <string>
 #include <vector>
 
-#include "uvs/camera/DistortedCamera.h"
-
 namespace uvs::camera {
+
+class UnifiedCamera;
 
 class CentralCamera {
  public:
@@ -42,14 +37,29 @@ class CentralCamera {
   using Vector3 = Eigen::Vector3d;
   using Matrix23 = Eigen::Matrix<double, 2, 3>;
   using Matrix32 = Eigen::Matrix<double, 3, 2>;
+  using Matrix26 = Eigen::Matrix<double, 2, 6>;
+
+  /// The pinhole part of a model.
+  struct Intrinsics {
+    double fx, fy, cx, cy;
+  };
 
   virtual ~CentralCamera() = default;
-  /// The model's name, as above.
+  /// The model's name: `unified`, `unified-radtan`, `kannala-brandt`, `double-sphere`, `eucm`.
   virtual std::string model() const = 0;
   virtual std::vector<std::string> parameterNames() const = 0;
   virtual Eigen::VectorXd parameters() const = 0;
+  /// The same camera, copied.
+  virtual std::unique_ptr<CentralCamera> clone() const = 0;
+  /// The same model with another pinhole part (an estimate of a camera's intrinsics, a calibration's
+  /// uncertainty). \throws std::invalid_argument for a non-positive or non-finite focal length.
+  virtual std::unique_ptr<CentralCamera> withIntrinsics(const Intrinsics& k) const = 0;
+
   int width() const { return width_; }
   int height() const { return height_; }
+  Intrinsics intrinsics() const { return {fx_, fy_, cx_, cy_}; }
+  /// K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]: the pinhole part (the virtual plane's camera).
+  Eigen::Matrix3d K() const;
 
   /// Camera-frame point to pixel, with the optional d p / d X. False outside the projectable domain.
   virtual bool project(const Vector3& X, Vector2& p, Matrix23* d_p_d_X = nullptr) const = 0;
@@ -57,8 +67,37 @@ class CentralCamera {
   bool lift(const Vector2& p, Vector3& s, Matrix32* d_s_d_p = nullptr) const;
   /// The largest angle from the optical axis the model projects (rad, in (0, π]).
   virtual double maxIncidence() const = 0;
-  /// The same camera, copied.
-  virtual std::unique_ptr<CentralCamera> clone() const = 0;
+
+  // --- pixels <-> normalised coordinates (affine, always valid) ------------------------------------------
+  Vector2 pixelToNormalized(const Vector2& p) const { return {(p.x() - cx_) / fx_, (p.y() - cy_) / fy_}; }
+  Vector2 normalizedToPixel(const Vector2& n) const { return {fx_ * n.x() + cx_, fy_ * n.y() + cy_}; }
+
+  /// Pixel to the virtual-plane point m = (X/Z, Y/Z) of its ray. False if the pixel does not lift or its
+  /// ray is not in front (Z <= 0).
+  virtual bool toVirtualPlane(const Vector2& p, Vector2& m) const;
+
+  /// Interaction matrix L (2 x 6) of the normalised coordinates n of a static point at range rho > 0 on the
+  /// ray of n, for the camera twist (v, ω) in the camera frame: dn/dt = L (v, ω),
+  /// L = K₂⁻¹ (d p / d X) [−I, [X]×] with X = rho s(n), K₂ = diag(fx, fy). Needs the range, not the depth.
+  /// \return false (L untouched) if n does not lift, rho <= 0 or X does not project.
+  virtual bool interactionMatrix(const Vector2& n, double rho, Matrix26& L) const;
+
+  /// Pixels per metre of a small disc at X facing the centre, along the image's tangential direction:
+  /// f̄ |K₂⁻¹ (d p / d X) t| with f̄ = (fx + fy)/2 and t the unit vector normal to X and to the optical axis
+  /// (the image radius of a feature of radius r is r imageScale(X)). 0 outside the projectable domain.
+  /// \param X the point in the camera frame
+  /// \param d_scale_d_X optional gradient (1 x 3): central differences of the same expression by default
+  ///   (the models override it in closed form where they have one).
+  virtual double imageScale(const Vector3& X, Eigen::RowVector3d* d_scale_d_X = nullptr) const;
+
+  // --- the image rectangle ------------------------------------------------------------------------------
+  /// Signed distance (pixels) of p to the border of the image rectangle, positive inside:
+  /// min(u, width − u, v, height − v).
+  double imageMargin(const Vector2& p) const;
+  /// True iff p lies inside the image rectangle shrunk by margin pixels.
+  bool isInsideImage(const Vector2& p, double margin = 0.0) const { return imageMargin(p) >= margin; }
+  /// True iff X projects to a pixel inside the image shrunk by margin.
+  bool isVisible(const Vector3& X, double margin = 0.0) const;
 
   /// The field of view the image shows: the largest incidence of a pixel of the image's border that lifts
   /// (rad; sampled along the border every pixel), and the fraction of border pixels that lift.
@@ -69,89 +108,43 @@ class CentralCamera {
   FieldOfView fieldOfView() const;
 
  protected:
-  CentralCamera(int width, int height);
+  /// Stores the pinhole part and the image size; the models validate them (checkIntrinsics, checkImage)
+  /// with their own messages.
+  CentralCamera(double fx, double fy, double cx, double cy, int width, int height)
+      : fx_(fx), fy_(fy), cx_(cx), cy_(cy), width_(width), height_(height) {}
+  CentralCamera(const CentralCamera&) = default;
+  CentralCamera& operator=(const CentralCamera&) = default;
+  /// \throws std::invalid_argument "<who>: ..." for a non-finite or non-positive focal length, a non-finite
+  ///   principal point, or an image smaller than 1 x 1.
+  static void checkIntrinsics(const char* who, double fx, double fy, double cx, double cy);
+  static void checkImage(const char* who, int width, int height);
   /// The bearing alone (the lift without its Jacobian).
   virtual bool liftBearing(const Vector2& p, Vector3& s) const = 0;
   /// True when liftBearing itself guarantees that its bearing projects back onto the pixel (an iterative
-  /// inversion that checks its residual); else lift checks it by projecting.
+  /// inversion that checks its residual, or an exact inverse); else lift checks it by projecting.
   virtual bool liftChecksItself() const { return false; }
+
+  double fx_, fy_, cx_, cy_;
 
  private:
   int width_, height_;
 };
 
-/// Mei's unified model with radtan distortion (a DistortedCamera behind the interface).
-class UnifiedRadTanCamera final : public CentralCamera {
+/// A central camera held by value: a shared, immutable model (copies share it). What the planning problem,
+/// the controllers and the scenarios keep, so that any model can stand where the unified one stood.
+class AnyCamera {
  public:
-  explicit UnifiedRadTanCamera(const DistortedCamera& camera);
-  std::string model() const override { return "unified-radtan"; }
-  std::vector<std::string> parameterNames() const override;
-  Eigen::VectorXd parameters() const override;
-  bool project(const Vector3& X, Vector2& p, Matrix23* d_p_d_X = nullptr) const override;
-  double maxIncidence() const override;
-  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<UnifiedRadTanCamera>(*this); }
-  const DistortedCamera& distorted() const { return camera_; }
+  /// A copy of `camera` (implicit: any model converts).
+  AnyCamera(const CentralCamera& camera);  // NOLINT(google-explicit-constructor)
+  explicit AnyCamera(std::shared_ptr<const CentralCamera> camera);
+  const CentralCamera& operator*() const { return *camera_; }
+  const CentralCamera* operator->() const { return camera_.get(); }
+  operator const CentralCamera&() const { return *camera_; }  // NOLINT(google-explicit-constructor)
+  /// The model as the paper's unified camera, or null when it is another model.
+  const UnifiedCamera* unified() const;
 
  private:
-  bool liftBearing(const Vector2& p, Vector3& s) const override;
-  bool liftChecksItself() const override { return true; }
-  DistortedCamera camera_;
-};
-
-/// Kannala-Brandt with four coefficients (the equidistant fisheye model).
-class KannalaBrandtCamera final : public CentralCamera {
- public:
-  /// \throws std::invalid_argument for a non-positive focal length, non-finite values or image size < 1.
-  KannalaBrandtCamera(double fx, double fy, double cx, double cy, const Eigen::Vector4d& k, int width, int height);
-  std::string model() const override { return "kannala-brandt"; }
-  std::vector<std::string> parameterNames() const override;
-  Eigen::VectorXd parameters() const override;
-  bool project(const Vector3& X, Vector2& p, Matrix23* d_p_d_X = nullptr) const override;
-  double maxIncidence() const override { return theta_max_; }
-  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<KannalaBrandtCamera>(*this); }
-
- private:
-  bool liftBearing(const Vector2& p, Vector3& s) const override;
-  bool liftChecksItself() const override { return true; }
-  double fx_, fy_, cx_, cy_;
-  Eigen::Vector4d k_;
-  double theta_max_ = 0, theta_d_max_ = 0;
-};
-
-/// The Double Sphere model.
-class DoubleSphereCamera final : public CentralCamera {
- public:
-  /// \throws std::invalid_argument for a non-positive focal length, alpha outside [0, 1], xi outside
-  ///   (-1, 1], non-finite values or image size < 1.
-  DoubleSphereCamera(double fx, double fy, double cx, double cy, double xi, double alpha, int width, int height);
-  std::string model() const override { return "double-sphere"; }
-  std::vector<std::string> parameterNames() const override;
-  Eigen::VectorXd parameters() const override;
-  bool project(const Vector3& X, Vector2& p, Matrix23* d_p_d_X = nullptr) const override;
-  double maxIncidence() const override;
-  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<DoubleSphereCamera>(*this); }
-
- private:
-  bool liftBearing(const Vector2& p, Vector3& s) const override;
-  double fx_, fy_, cx_, cy_, xi_, alpha_;
-};
-
-/// The Enhanced Unified Camera Model.
-class EnhancedUnifiedCamera final : public CentralCamera {
- public:
-  /// \throws std::invalid_argument for a non-positive focal length or beta, alpha outside [0, 1],
-  ///   non-finite values or image size < 1.
-  EnhancedUnifiedCamera(double fx, double fy, double cx, double cy, double alpha, double beta, int width, int height);
-  std::string model() const override { return "eucm"; }
-  std::vector<std::string> parameterNames() const override;
-  Eigen::VectorXd parameters() const override;
-  bool project(const Vector3& X, Vector2& p, Matrix23* d_p_d_X = nullptr) const override;
-  double maxIncidence() const override;
-  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<EnhancedUnifiedCamera>(*this); }
-
- private:
-  bool liftBearing(const Vector2& p, Vector3& s) const override;
-  double fx_, fy_, cx_, cy_, alpha_, beta_;
+  std::shared_ptr<const CentralCamera> camera_;
 };
 
 }  // namespace uvs::camera

@@ -20,6 +20,11 @@
 
 #include <Eigen/Core>
 
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 
 namespace uvs::camera {
@@ -35,14 +40,13 @@ struct RadTanDistortion {
   bool invert(const Eigen::Vector2d& md, Eigen::Vector2d& m) const;
 };
 
-class DistortedCamera {
+/// Behind the CentralCamera interface it is the model `unified-radtan` (parameters fx fy cx cy xi k1 k2 p1 p2
+/// skew); its pinhole part is the ideal camera's.
+class DistortedCamera final : public CentralCamera {
  public:
-  using Vector2 = Eigen::Vector2d;
-  using Vector3 = Eigen::Vector3d;
-  using Matrix23 = Eigen::Matrix<double, 2, 3>;
-
   /// A camera without distortion or skew (the ideal one itself).
-  explicit DistortedCamera(const UnifiedCamera& ideal) : ideal_(ideal) {}
+  explicit DistortedCamera(const UnifiedCamera& ideal)
+      : CentralCamera(ideal.px(), ideal.py(), ideal.u0(), ideal.v0(), ideal.width(), ideal.height()), ideal_(ideal) {}
   /// fx = ideal.px(), fy = ideal.py(), cx = ideal.u0(), cy = ideal.v0(), xi = ideal.xi(), with skew s and
   /// distortion d. \throws std::invalid_argument for a non-finite skew or coefficient.
   DistortedCamera(const UnifiedCamera& ideal, double skew, const RadTanDistortion& d);
@@ -50,8 +54,6 @@ class DistortedCamera {
   const UnifiedCamera& ideal() const { return ideal_; }
   double skew() const { return skew_; }
   const RadTanDistortion& distortion() const { return d_; }
-  int width() const { return ideal_.width(); }
-  int height() const { return ideal_.height(); }
   bool hasDistortion() const { return skew_ != 0.0 || !d_.isZero(); }
 
   /// Distorted normalised m_d to pixels (with skew), and back.
@@ -60,20 +62,34 @@ class DistortedCamera {
 
   /// Camera-frame point to real pixels, with the optional Jacobian d p / d c_X.
   /// False outside the unified model's projectable domain.
-  bool project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X = nullptr) const;
+  bool project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X = nullptr) const override;
   /// Real pixel to the normalised unified point m̄ (undistorted). False outside the distortion's domain.
   bool undistortNormalized(const Vector2& p, Vector2& mbar) const;
   /// Real pixel to the ideal camera's pixel ideal().normalizedToPixel(m̄).
   bool toIdealPixel(const Vector2& p, Vector2& p_ideal) const;
   /// Ideal camera's pixel to the real pixel (always defined).
   Vector2 fromIdealPixel(const Vector2& p_ideal) const;
-  /// Real pixel to the unit sphere. False outside the distortion's or the unified model's domain.
-  bool lift(const Vector2& p, Vector3& Xs) const;
+
+  // --- the CentralCamera interface -------------------------------------------------------------------
+  std::string model() const override { return "unified-radtan"; }
+  std::vector<std::string> parameterNames() const override;
+  Eigen::VectorXd parameters() const override;
+  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<DistortedCamera>(*this); }
+  std::unique_ptr<CentralCamera> withIntrinsics(const Intrinsics& k) const override;
+  double maxIncidence() const override;
+  /// Itself (the name it has behind the interface).
+  const DistortedCamera& distorted() const { return *this; }
 
  private:
+  /// Real pixel to the unit sphere. False outside the distortion's or the unified model's domain.
+  bool liftBearing(const Vector2& p, Vector3& Xs) const override;
+  bool liftChecksItself() const override { return true; }
   UnifiedCamera ideal_;
   double skew_ = 0.0;
   RadTanDistortion d_;
 };
+
+/// The name of the unified + radtan model behind the interface (CameraModels.h).
+using UnifiedRadTanCamera = DistortedCamera;
 
 }  // namespace uvs::camera

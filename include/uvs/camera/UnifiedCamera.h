@@ -39,7 +39,12 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <memory>
 #include <optional>
+#include <string>
+#include <vector>
+
+#include "uvs/camera/CentralCamera.h"
 
 class vpCameraParameters;
 
@@ -143,12 +148,8 @@ inline Eigen::Matrix<T, 2, 1> fromVirtualPlane(const T& xi, const Eigen::Matrix<
 /// Immutable and cheap to copy. Constructors validate every parameter and
 /// throw std::invalid_argument naming it (non-finite values, px or py <= 0,
 /// xi < 0, width or height <= 0).
-class UnifiedCamera {
+class UnifiedCamera final : public CentralCamera {
  public:
-  using Vector2 = Eigen::Vector2d;
-  using Vector3 = Eigen::Vector3d;
-  using Matrix23 = Eigen::Matrix<double, 2, 3>;
-  using Matrix26 = Eigen::Matrix<double, 2, 6>;
 
   UnifiedCamera(double px, double py, double u0, double v0, double xi, int width, int height);
 
@@ -158,21 +159,22 @@ class UnifiedCamera {
   /// ViSP intrinsics with the same px, py, u0, v0 (xi is not representable).
   vpCameraParameters toVisp() const;
 
-  double px() const { return px_; }
-  double py() const { return py_; }
-  double u0() const { return u0_; }
-  double v0() const { return v0_; }
+  double px() const { return fx_; }
+  double py() const { return fy_; }
+  double u0() const { return cx_; }
+  double v0() const { return cy_; }
   double xi() const { return xi_; }
-  int width() const { return width_; }
-  int height() const { return height_; }
-  /// K = [[px, 0, u0], [0, py, v0], [0, 0, 1]].
-  Eigen::Matrix3d K() const;
-  /// The same intrinsics and image with another xi (e.g. 0 for the perspective baseline).
-  UnifiedCamera withXi(double xi) const { return {px_, py_, u0_, v0_, xi, width_, height_}; }
 
-  // --- pixels <-> normalised unified coordinates (affine, always valid) ----
-  Vector2 normalizedToPixel(const Vector2& m) const { return {px_ * m.x() + u0_, py_ * m.y() + v0_}; }
-  Vector2 pixelToNormalized(const Vector2& p) const { return {(p.x() - u0_) / px_, (p.y() - v0_) / py_}; }
+  // --- the CentralCamera interface (model name `unified`; parameters fx fy cx cy xi) ----------------------
+  std::string model() const override { return "unified"; }
+  std::vector<std::string> parameterNames() const override { return {"fx", "fy", "cx", "cy", "xi"}; }
+  Eigen::VectorXd parameters() const override;
+  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<UnifiedCamera>(*this); }
+  std::unique_ptr<CentralCamera> withIntrinsics(const Intrinsics& k) const override;
+  /// acos(−c), c the cone coefficient of the projectable domain.
+  double maxIncidence() const override;
+  /// The same intrinsics and image with another xi (e.g. 0 for the perspective baseline).
+  UnifiedCamera withXi(double xi) const { return {fx_, fy_, cx_, cy_, xi, width(), height()}; }
 
   // --- projection ---------------------------------------------------------
   bool isProjectable(const Vector3& c_X) const { return unified::isProjectable(xi_, c_X); }
@@ -182,14 +184,12 @@ class UnifiedCamera {
     return unified::project(xi_, c_X, m, d_m_d_X);
   }
   /// Point in the camera frame to pixels, with optional Jacobian d p / d c_X.
-  bool project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X = nullptr) const;
+  bool project(const Vector3& c_X, Vector2& p, Matrix23* d_p_d_X = nullptr) const override;
 
   // --- lifting (unprojection) ---------------------------------------------
   bool isLiftableNormalized(const Vector2& m) const;
   /// Normalised unified point to the unit sphere. False outside the liftable domain.
   bool liftNormalized(const Vector2& m, Vector3& Xs) const { return unified::lift(xi_, m, Xs); }
-  /// Pixel to the unit sphere (the direction of the ray in the camera frame).
-  bool lift(const Vector2& p, Vector3& Xs) const { return liftNormalized(pixelToNormalized(p), Xs); }
 
   // --- virtual plane (seed eq. 4-8) ---------------------------------------
   /// Normalised unified point to the virtual-plane point (X/Z, Y/Z).
@@ -198,6 +198,10 @@ class UnifiedCamera {
     return unified::toVirtualPlane(xi_, mbar, m);
   }
   Vector2 virtualPlaneToNormalized(const Vector2& m) const { return unified::fromVirtualPlane(xi_, m); }
+  /// The interface's virtual plane in closed form: normalizedToVirtualPlane(pixelToNormalized(p)).
+  bool toVirtualPlane(const Vector2& p, Vector2& m) const override {
+    return normalizedToVirtualPlane(pixelToNormalized(p), m);
+  }
   /// Unified pixel p̄ to the perspective pixel p = K m on the virtual plane.
   bool pixelToVirtualPixel(const Vector2& p_bar, Vector2& p) const;
   /// Perspective pixel on the virtual plane back to the unified pixel.
@@ -215,14 +219,12 @@ class UnifiedCamera {
   /// with γ = sqrt(1 + (1 - xi²) r²). For xi = 0 it is ViSP's vpFeaturePoint
   /// matrix with Z = rho/γ. Needs the range rho, not the depth.
   /// \return false (L untouched) if m̄ is not liftable or rho <= 0.
-  bool interactionMatrix(const Vector2& mbar, double rho, Matrix26& L) const;
+  bool interactionMatrix(const Vector2& mbar, double rho, Matrix26& L) const override;
+  /// The interface's image scale in closed form: f̄ / (Z + xi |X|) (the tangential magnification), its
+  /// gradient −f̄ (e_z + xi X/|X|)ᵀ / (Z + xi |X|)²; 0 (and a zero gradient) when Z + xi |X| <= 0.
+  double imageScale(const Vector3& X, Eigen::RowVector3d* d_scale_d_X = nullptr) const override;
 
   // --- visibility helpers -------------------------------------------------
-  /// Signed distance (pixels) of p to the border of the image rectangle,
-  /// positive inside: min(u, width - u, v, height - v).
-  double imageMargin(const Vector2& p) const;
-  /// True iff p lies inside the image rectangle shrunk by margin pixels.
-  bool isInsideImage(const Vector2& p, double margin = 0.0) const { return imageMargin(p) >= margin; }
   /// Signed distance (pixels) of p to a circular dead zone (e.g. the mirror's
   /// central blind spot, seed eq. 21): |p - centre| - radius, positive outside.
   static double deadZoneMargin(const Vector2& p, const Vector2& centre, double radius) {
@@ -233,8 +235,6 @@ class UnifiedCamera {
   }
   /// True iff the point (camera frame) is in front of the virtual plane, Z > 0.
   static bool isInFront(const Vector3& c_X) { return c_X.z() > 0.0; }
-  /// True iff c_X projects to a pixel inside the image shrunk by margin.
-  bool isVisible(const Vector3& c_X, double margin = 0.0) const;
 
   // --- batch forms (column per point; outputs resized if needed) ---------
   /// Projects every column of c_X; valid(i) tells whether column i is
@@ -247,8 +247,9 @@ class UnifiedCamera {
                 Eigen::Array<bool, 1, Eigen::Dynamic>& valid) const;
 
  private:
-  double px_, py_, u0_, v0_, xi_;
-  int width_, height_;
+  bool liftBearing(const Vector2& p, Vector3& s) const override { return liftNormalized(pixelToNormalized(p), s); }
+  bool liftChecksItself() const override { return true; }
+  double xi_;
 };
 
 }  // namespace uvs::camera

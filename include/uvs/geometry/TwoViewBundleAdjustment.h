@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "uvs/camera/CameraModels.h"
 #include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/common/TangentBasis.h"
@@ -35,16 +36,12 @@ struct BearingObservations {
   std::vector<Eigen::Matrix2d> W0, W1;     ///< square-root information of each tangent residual (identity if empty)
 };
 
-/// Bearings of pixels seen by two views of one camera model, each tangent residual's square-root information
-/// from isotropic pixel noise of standard deviation sigma_px carried through the lifting (its analytic
-/// Jacobian, CentralCamera::lift): W = (Bᵀ ds/dp)⁻¹ / sigma. A failed result (outside_domain) names a pixel the model
+/// Bearings of pixels seen by two views of one camera model (any central camera: unified, with distortion,
+/// Kannala-Brandt, Double Sphere, EUCM), each tangent residual's square-root information from isotropic pixel
+/// noise of standard deviation sigma_px carried through the lifting (its analytic Jacobian,
+/// CentralCamera::lift): W = (Bᵀ ds/dp)⁻¹ / sigma. The two-view bundle adjustment, its covariance and the
+/// model adjustment then work on every model. A failed result (outside_domain) names a pixel the model
 /// cannot lift. \throws std::invalid_argument for sizes that disagree or sigma_px <= 0.
-common::Result<BearingObservations> bearingsFromPixels(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& p0,
-                                                       const Eigen::Matrix2Xd& p1, double sigma_px);
-
-/// The same for any central camera (Kannala-Brandt, Double Sphere, EUCM, unified with distortion), the
-/// lifting Jacobian the model's own (analytic, CentralCamera::lift): the two-view bundle adjustment, its
-/// covariance and the model adjustment then work on every model.
 common::Result<BearingObservations> bearingsFromPixels(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
                                                        const Eigen::Matrix2Xd& p1, double sigma_px);
 

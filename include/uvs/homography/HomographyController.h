@@ -1,13 +1,16 @@
 #pragma once
 /// \file HomographyController.h
 /// The homography servo (HomographyServo.h) as the controller of an eye-in-hand loop: measured pixels in,
-/// camera twist out. The pixels are normalised with the controller's perspective intrinsics (an estimate:
-/// the method needs no exact calibration), and the reference image m* is the one measured at the goal.
+/// camera twist out. The pixels are lifted with the controller's camera model (any central camera,
+/// CentralCamera.h; its intrinsics an estimate: the method needs no exact calibration) and re-projected onto
+/// its virtual plane Z = 1, where the homography lives (for a perspective camera, m = K⁻¹ p); the reference
+/// image m* is the one measured at the goal.
 
 #include <Eigen/Core>
 
 #include <string>
 
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/homography/HomographyServo.h"
@@ -32,12 +35,13 @@ struct HomographyControllerOptions {
 
 class HomographyController final : public servo::EyeInHandController {
  public:
-  /// intrinsics: the controller's perspective camera (xi = 0; an estimate); m_star: the reference image in
-  /// normalised coordinates (2 x n). \throws std::invalid_argument for xi != 0 or bad options.
-  HomographyController(const camera::UnifiedCamera& intrinsics, Matrix2Xd m_star, const HomographyControllerOptions& options);
+  /// camera: the controller's camera model (an estimate); m_star: the reference image on the virtual plane
+  /// (2 x n). \throws std::invalid_argument for bad options.
+  HomographyController(const camera::CentralCamera& camera, Matrix2Xd m_star, const HomographyControllerOptions& options);
   /// Teach by showing: the reference image as the pixels measured at the goal (2 x n, the same points in the
-  /// same order as every later measurement), normalised with the controller's intrinsics.
-  static HomographyController fromReferencePixels(const camera::UnifiedCamera& intrinsics,
+  /// same order as every later measurement), re-projected onto the virtual plane with the controller's camera.
+  /// \throws std::invalid_argument naming a reference pixel whose ray is not in front of the camera.
+  static HomographyController fromReferencePixels(const camera::CentralCamera& camera,
                                                   const Eigen::Matrix2Xd& reference_pixels,
                                                   const HomographyControllerOptions& options);
   servo::ControlStatus update(double t, const servo::PointMeasurement& measurement, common::Vector6d& v) override;
@@ -50,7 +54,7 @@ class HomographyController final : public servo::EyeInHandController {
   const common::Vector6d& averagedTask() const { return e_average_; }
 
  private:
-  camera::UnifiedCamera intrinsics_;
+  camera::AnyCamera camera_;
   Matrix2Xd m_star_, m_;
   HomographyControllerOptions options_;
   HomographyServo servo_;

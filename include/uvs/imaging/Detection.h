@@ -14,11 +14,13 @@
 
 #include <array>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/imaging/PixelBox.h"
 #include "uvs/servo/EyeInHandLoop.h"
 
@@ -222,11 +224,17 @@ struct FrameView {
 /// The measurement seam on images: a frame, the detector, the ideal pixels. On a failure the measurement's
 /// `lost` names the point and problem() names the point and the frame. A detector that keeps identities may
 /// succeed without some features (NaN): they are in `lost` and the measurement succeeds, partial.
+/// The pixel a controller of `camera` works with for the detected pixel p: for the unified model with
+/// distortion (DistortedCamera) its ideal camera's pixel (toIdealPixel), for every other model p itself. False
+/// (out untouched) where p is outside the model's domain (it does not lift).
+bool controllerPixel(const camera::CentralCamera& camera, const Eigen::Vector2d& p, Eigen::Vector2d& out);
+
 class ImagePointSource final : public servo::PointSource {
  public:
-  /// `frames`, `detector` and `camera` must outlive the source. `expected` (2 x n real pixels) starts the
-  /// detector on the first frame.
-  ImagePointSource(FrameSource& frames, FeatureDetector& detector, const camera::DistortedCamera& camera,
+  /// `frames` and `detector` must outlive the source. The detector finds pixels in `camera`'s image
+  /// (`expected`, 2 x n, starts it on the first frame); the source reports them as controllerPixel gives
+  /// them. A pixel that does not map is lost, and the measurement fails naming it.
+  ImagePointSource(FrameSource& frames, FeatureDetector& detector, const camera::CentralCamera& camera,
                    Eigen::Matrix2Xd expected);
   bool measure(servo::PointMeasurement& out) override;
   /// Called for every frame, after detection.
@@ -243,7 +251,7 @@ class ImagePointSource final : public servo::PointSource {
  private:
   FrameSource& frames_;
   FeatureDetector& detector_;
-  camera::DistortedCamera camera_;
+  camera::AnyCamera camera_;
   Eigen::Matrix2Xd expected_, detected_;
   vpImage<unsigned char> image_;
   std::function<void(const FrameView&)> observer_;

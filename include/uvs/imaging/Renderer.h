@@ -1,16 +1,17 @@
 #pragma once
 /// \file Renderer.h
-/// Images of planar targets as a unified-model camera (any xi, with radial-tangential distortion and skew;
-/// xi = 0 is a perspective camera) sees them: the measurement seam's source of frames in a simulation.
+/// Images of planar targets as a central camera sees them (any model of CentralCamera.h: the unified one with
+/// any xi, with radial-tangential distortion and skew, Kannala-Brandt, Double Sphere, EUCM): the measurement
+/// seam's source of frames in a simulation.
 ///
 /// ## Method (ray casting)
-/// Each pixel is lifted once, when the renderer is made, to its ray in the camera frame (undistortion, then
-/// the unified model's lifting: DistortedCamera::lift), with the ray's derivative across the pixel. A frame
+/// Each pixel is lifted once, when the renderer is made, to its ray in the camera frame (CentralCamera::lift),
+/// with the ray's derivative across the pixel. A frame
 /// casts S x S rays per pixel (supersampling; sub-pixel rays to first order from that derivative) against the
 /// scene's primitives, painted far to near (disks and textured rectangles; each primitive only over the
 /// pixels its projected outline covers), then applies vignetting, Gaussian defocus blur, Gaussian sensor
-/// noise and 8-bit quantisation. Pixels outside the model's domain (beyond the liftable disc when xi > 1, or
-/// where the distortion folds) and inside the mirror's dead zone stay black.
+/// noise and 8-bit quantisation. Pixels outside the model's domain (beyond the liftable disc when xi > 1,
+/// where the distortion folds, beyond a fisheye's image circle) and inside the mirror's dead zone stay black.
 ///
 /// Frames and conventions: primitives are given in the world frame; a frame is rendered for cMw (ViSP's
 /// name: the world seen from the camera). Pixel (u, v) is the centre of column u, row v of the vpImage; the
@@ -27,7 +28,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/CentralCamera.h"
+#include "uvs/camera/UnifiedCamera.h"
 #include "uvs/imaging/PixelBox.h"
 
 namespace uvs::imaging {
@@ -75,13 +77,13 @@ struct SensorModel {
 /// ideal blob detector measures, and it is not the projection of the disk's centre unless the projection is
 /// affine over the disk (a perspective camera looking straight at it): the centroid bias of a fisheye. False
 /// (centroid untouched) when a boundary point does not project.
-bool diskImageCentroid(const camera::DistortedCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
+bool diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
                        Eigen::Vector2d& centroid, int samples = 4096);
 
 class Renderer {
  public:
   /// Lifts every pixel of the camera (width x height rays). \throws std::invalid_argument (sensor out of range).
-  Renderer(const camera::DistortedCamera& camera, const SensorModel& sensor);
+  Renderer(const camera::CentralCamera& camera, const SensorModel& sensor);
 
   /// Renders the scene seen from cMw into I (resized to the camera's image). `noise_seed` seeds the sensor
   /// noise of this frame (the same seed gives the same frame). Allocates nothing after the first frame.
@@ -94,7 +96,7 @@ class Renderer {
   void render(const Scene& scene, const vpHomogeneousMatrix& cMw, std::uint64_t noise_seed, vpImage<unsigned char>& I,
               const std::vector<PixelBox>& regions);
 
-  const camera::DistortedCamera& camera() const { return camera_; }
+  const camera::CentralCamera& camera() const { return *camera_; }
   const SensorModel& sensor() const { return sensor_; }
   /// Fraction of the pixel's sub-rays inside the model's domain and outside the dead zone (0 = black pixel).
   float liveFraction(int u, int v) const { return live_[static_cast<std::size_t>(v * width_ + u)]; }
@@ -110,7 +112,7 @@ class Renderer {
   void paintRegion(const Scene& scene, const vpHomogeneousMatrix& cMw, const PixelBox& region);
   void quantise(const PixelBox& region, const float* image, bool noisy, vpImage<unsigned char>& I) const;
 
-  camera::DistortedCamera camera_;
+  camera::AnyCamera camera_;
   SensorModel sensor_;
   int width_, height_;
   // Per pixel: ray at the centre (3), d ray / du (3), d ray / dv (3); a zero ray marks a dead pixel.

@@ -30,7 +30,7 @@
 
 #include <memory>
 
-#include "uvs/camera/CentralCamera.h"
+#include "uvs/camera/CameraModels.h"
 #include "uvs/camera/DistortedCamera.h"
 
 namespace uvs::io {

@@ -78,8 +78,9 @@ struct DeadZone {
 };
 
 struct PlanningProblem {
-  /// The planner's camera: estimated intrinsics, xi, image size.
-  camera::UnifiedCamera camera{400, 400, 400, 300, 1.0, 800, 600};
+  /// The planner's camera (any central model; its estimated intrinsics, image size): the paper's unified
+  /// camera by default.
+  camera::AnyCamera camera{camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600)};
   Eigen::Matrix3Xd points;  ///< reconstructed b_i in c0
   Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
   Eigen::Vector3d d_goal = Eigen::Vector3d::Zero();
@@ -203,10 +204,11 @@ PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options = 
 /// project.
 Eigen::MatrixXd separationAtEnds(const PlanningProblem& problem);
 
-/// The separation's image radius of a disc of radius r at X (camera frame): r px / (Z + ξ |X|), px the mean
-/// focal length; 0 where Z + ξ |X| <= 0. featureRadiusFromImage is its inverse in r (0 there too).
-double featureImageRadius(const camera::UnifiedCamera& camera, double r, const Eigen::Vector3d& X);
-double featureRadiusFromImage(const camera::UnifiedCamera& camera, double radius_px, const Eigen::Vector3d& X);
+/// The separation's image radius of a disc of radius r at X (camera frame): r camera.imageScale(X) (for the
+/// unified model r f̄ / (Z + ξ |X|), f̄ the mean focal length); 0 outside the projectable domain.
+/// featureRadiusFromImage is its inverse in r (0 there too).
+double featureImageRadius(const camera::CentralCamera& camera, double r, const Eigen::Vector3d& X);
+double featureRadiusFromImage(const camera::CentralCamera& camera, double radius_px, const Eigen::Vector3d& X);
 
 /// The planned unified pixel of point i at w (eq. 31 with the rotation
 /// normalised, i.e. the xi-term carrying |phi|², and the noise terms of eq. 12).

@@ -31,7 +31,7 @@ struct SceneHypothesis {
   std::string label;  ///< e.g. "rotation +3 sigma"
   /// The camera that lifts the planned pixels to bearings under this hypothesis (other intrinsics than the
   /// planner's); unset: the problem's.
-  std::optional<camera::UnifiedCamera> camera;
+  std::optional<camera::AnyCamera> camera;
   /// False when the data could not be fitted at this point of the uncertainty region: the scene is then the
   /// estimate's, kept in its place (a central difference over it becomes one-sided).
   bool fitted = true;

@@ -206,7 +206,7 @@ struct TwoViewPlan {
 
 /// Steps 1-4. Never throws for geometry the images do not determine (a failed status says why).
 /// \throws std::invalid_argument for sizes that disagree, fewer than 4 points, or invalid options.
-TwoViewEstimate estimateTwoView(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& pixels_now,
+TwoViewEstimate estimateTwoView(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& pixels_now,
                                 const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
                                 const TwoViewPlannerOptions& options = {});
 
@@ -218,7 +218,7 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
                              const TwoViewPlannerOptions& options = {});
 
 /// Steps 1-5: see the file comment.
-TwoViewPlan planFromImages(const camera::UnifiedCamera& camera, const Eigen::Matrix2Xd& pixels_now,
+TwoViewPlan planFromImages(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& pixels_now,
                            const Eigen::Matrix2Xd& pixels_goal, const ScaleSource& scale,
                            const TwoViewPlanConstraints& constraints, const TwoViewPlannerOptions& options = {});
 

@@ -1,13 +1,15 @@
 #pragma once
 /// \file IbvsController.h
-/// Image-based visual servoing of a unified-model camera (perspective xi = 0, fisheye, catadioptric), for both
-/// regulation to a fixed desired image and tracking of a planned image trajectory with feed-forward
-/// (Shen, Chesi, Hung 2010, §V; docs/notes.md §2):
+/// Image-based visual servoing of any central camera (the unified model: perspective xi = 0, fisheye,
+/// catadioptric; Kannala-Brandt, Double Sphere, EUCM, CentralCamera.h), for both regulation to a fixed desired
+/// image and tracking of a planned image trajectory with feed-forward (Shen, Chesi, Hung 2010, §V;
+/// docs/notes.md §2):
 ///
 ///   e = s - s*(t),   v = -lambda L⁺ e + L⁺ ds*/dt,
 ///
-/// s the measured normalised unified coordinates m̄ = K⁻¹ p̄ of the points, L the interaction matrix of a
-/// unified point (UnifiedCamera::interactionMatrix) for the camera twist (v, w) in the camera frame.
+/// s the measured normalised coordinates n = K⁻¹ p of the points (for the unified model the paper's m̄), L
+/// their interaction matrix (CentralCamera::interactionMatrix, in closed form for the unified model) for the
+/// camera twist (v, w) in the camera frame.
 /// The controller converges when t >= reference.endTime() and the RMS pixel error |p - p*(t)| is below the
 /// threshold. It needs the camera's intrinsics (its model, possibly an estimate) and the reference; never
 /// the plant or the truth.
@@ -17,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/servo/ImageReference.h"
@@ -29,7 +32,7 @@ namespace uvs::servo {
 class FixedImageReference final : public ImageReference {
  public:
   /// \throws std::invalid_argument if a desired pixel cannot be lifted or the sizes disagree.
-  FixedImageReference(const camera::UnifiedCamera& model, const Eigen::Matrix2Xd& desired_pixels, const Eigen::VectorXd& rho);
+  FixedImageReference(const camera::CentralCamera& model, const Eigen::Matrix2Xd& desired_pixels, const Eigen::VectorXd& rho);
   /// From normalised coordinates directly (p* = K m̄*).
   FixedImageReference(const Eigen::VectorXd& s_star, const Eigen::Matrix2Xd& desired_pixels, const Eigen::VectorXd& rho);
   int points() const override { return static_cast<int>(rho_.size()); }
@@ -60,13 +63,13 @@ struct IbvsControllerOptions {
   void validate() const;        ///< throws std::invalid_argument naming the field
 };
 
-/// The unified IBVS controller. Work space is allocated at construction: update() does not allocate.
+/// The IBVS controller. Work space is allocated at construction: update() does not allocate.
 class IbvsController final : public EyeInHandController {
  public:
   /// The camera model is copied; `reference` must outlive the controller (a temporary is refused at compile
   /// time). \throws std::invalid_argument for bad options.
-  IbvsController(const camera::UnifiedCamera& model, const ImageReference& reference, const IbvsControllerOptions& options);
-  IbvsController(const camera::UnifiedCamera&, const ImageReference&&, const IbvsControllerOptions&) = delete;
+  IbvsController(const camera::CentralCamera& model, const ImageReference& reference, const IbvsControllerOptions& options);
+  IbvsController(const camera::CentralCamera&, const ImageReference&&, const IbvsControllerOptions&) = delete;
   ControlStatus update(double t, const PointMeasurement& measurement, common::Vector6d& v) override;
   const std::string& failure() const override { return failure_; }
 
@@ -83,7 +86,7 @@ class IbvsController final : public EyeInHandController {
   int measuredPoints() const { return measured_count_; }
 
  private:
-  camera::UnifiedCamera model_;
+  camera::AnyCamera model_;
   const ImageReference& reference_;
   IbvsControllerOptions options_;
   IbvsLaw law_;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/sim/Random.h"
@@ -29,7 +30,7 @@ class ProjectedPointSource final : public servo::PointSource {
   /// `camera`, `w_points` (3 x n, world frame), `robot` and `rng` must outlive the source.
   /// With report_ranges the measurement carries the true ranges |c_X| (the simulated depth sensor of the
   /// classical IBVS simulations); without, none.
-  ProjectedPointSource(const camera::UnifiedCamera& camera, const Eigen::Matrix3Xd& w_points, const vpSimulatorCamera& robot,
+  ProjectedPointSource(const camera::CentralCamera& camera, const Eigen::Matrix3Xd& w_points, const vpSimulatorCamera& robot,
                        PixelNoise noise, Random& rng, double margin_px = 0.0, bool report_ranges = false);
   bool measure(servo::PointMeasurement& out) override;
   /// Noise-free pixels of the last measurement (NaN where not projectable).
@@ -38,7 +39,7 @@ class ProjectedPointSource final : public servo::PointSource {
   void updateTruth();
 
  private:
-  camera::UnifiedCamera camera_;
+  camera::AnyCamera camera_;
   const Eigen::Matrix3Xd& points_;
   const vpSimulatorCamera& robot_;
   PixelNoise noise_;

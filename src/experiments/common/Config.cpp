@@ -1,5 +1,6 @@
 #include "experiments/common/Config.h"
 
+#include "uvs/camera/CameraModels.h"
 #include "uvs/io/CameraCalibrationFile.h"
 
 #include <visp3/core/vpMath.h>
@@ -22,23 +23,119 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
 
+namespace {
+
+constexpr const char* kUnifiedKeys[] = {"px", "py", "u0", "v0", "xi", "skew", "distortion"};
+
+// The inline model of `camera` (its keys the model's parameter names, width and height).
+std::shared_ptr<const camera::CentralCamera> readInlineModel(ObjectReader& r, const std::string& name) {
+  for (const char* key : kUnifiedKeys)
+    if (r.has(key)) r.fail(key, "not a parameter of the " + name + " model");
+  auto need = [&r, &name](const char* key) {
+    if (!r.has(key)) r.fail(key, "missing (the " + name + " model needs it)");
+  };
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;
+  for (const char* key : {"fx", "fy", "cx", "cy", "width", "height"}) need(key);
+  r.number("fx", fx, 0.0, kInf, true);
+  r.number("fy", fy, 0.0, kInf, true);
+  r.number("cx", cx, -kInf, kInf);
+  r.number("cy", cy, -kInf, kInf);
+  r.integer("width", width, 1, 100000);
+  r.integer("height", height, 1, 100000);
+  try {
+    if (name == "kannala-brandt") {
+      Eigen::Vector4d k = Eigen::Vector4d::Zero();
+      const char* names[4] = {"k1", "k2", "k3", "k4"};
+      for (int i = 0; i < 4; ++i) {
+        need(names[i]);
+        r.number(names[i], k(i), -10.0, 10.0);
+      }
+      r.finish();
+      return std::make_shared<camera::KannalaBrandtCamera>(fx, fy, cx, cy, k, width, height);
+    }
+    if (name == "double-sphere") {
+      double xi = 0, alpha = 0;
+      need("xi");
+      need("alpha");
+      r.number("xi", xi, -1.0, 1.0, true);
+      r.number("alpha", alpha, 0.0, 1.0);
+      r.finish();
+      return std::make_shared<camera::DoubleSphereCamera>(fx, fy, cx, cy, xi, alpha, width, height);
+    }
+    double alpha = 0, beta = 1;
+    need("alpha");
+    need("beta");
+    r.number("alpha", alpha, 0.0, 1.0);
+    r.number("beta", beta, 0.0, kInf, true);
+    r.finish();
+    return std::make_shared<camera::EnhancedUnifiedCamera>(fx, fy, cx, cy, alpha, beta, width, height);
+  } catch (const std::invalid_argument& e) {
+    r.fail("model", e.what());
+  }
+}
+
+}  // namespace
+
+camera::UnifiedCamera CameraConfig::make() const {
+  if (model) throw std::logic_error("CameraConfig::make: the camera is the " + model->model() + " model, not the unified one");
+  return {px, py, u0, v0, xi, width, height};
+}
+
+std::string CameraConfig::label() const {
+  if (model) return model->model();
+  char b[40];
+  std::snprintf(b, sizeof b, "xi = %g", xi);
+  return b;
+}
+
+camera::AnyCamera CameraConfig::controller() const {
+  return model ? camera::AnyCamera(model) : camera::AnyCamera(make());
+}
+
+camera::AnyCamera CameraConfig::sensor() const {
+  return model ? camera::AnyCamera(model) : camera::AnyCamera(makeReal());
+}
+
 void CameraConfig::read(ObjectReader r) {
   if (r.has("calibration")) {
     r.text("calibration", calibration);
     r.text("calibration_camera", calibration_camera);
-    for (const char* key : {"px", "py", "u0", "v0", "xi", "width", "height", "skew", "distortion"})
+    for (const char* key : {"px", "py", "u0", "v0", "xi", "width", "height", "skew", "distortion", "model"})
       if (r.has(key)) r.fail(key, "not allowed with calibration (the file gives it)");
     std::filesystem::path file(calibration);
     const std::filesystem::path dir = std::filesystem::path(r.source()).parent_path();
     if (file.is_relative() && !dir.empty() && std::filesystem::exists(dir / file)) file = dir / file;
     calibration = file.string();
-    const camera::DistortedCamera cam = io::readCameraCalibration(file, calibration_camera);
-    px = cam.ideal().px(), py = cam.ideal().py(), u0 = cam.ideal().u0(), v0 = cam.ideal().v0();
-    xi = cam.ideal().xi(), width = cam.width(), height = cam.height();
-    skew = cam.skew();
-    distortion = cam.distortion();
+    std::shared_ptr<const camera::CentralCamera> cam = io::readCentralCamera(file, calibration_camera);
+    width = cam->width(), height = cam->height();
+    if (const auto* d = dynamic_cast<const camera::DistortedCamera*>(cam.get())) {
+      px = d->ideal().px(), py = d->ideal().py(), u0 = d->ideal().u0(), v0 = d->ideal().v0();
+      xi = d->ideal().xi();
+      skew = d->skew();
+      distortion = d->distortion();
+    } else if (const auto* u = dynamic_cast<const camera::UnifiedCamera*>(cam.get())) {
+      px = u->px(), py = u->py(), u0 = u->u0(), v0 = u->v0(), xi = u->xi();
+    } else {
+      const camera::CentralCamera::Intrinsics k = cam->intrinsics();
+      px = k.fx, py = k.fy, u0 = k.cx, v0 = k.cy;
+      model = std::move(cam);
+    }
     r.finish();
     return;
+  }
+  std::string name = "unified";
+  if (r.has("model")) {
+    r.text("model", name);
+    if (name != "unified" && name != "kannala-brandt" && name != "double-sphere" && name != "eucm")
+      r.fail("model", "unknown camera model '" + name + "' (unified, kannala-brandt, double-sphere, eucm)");
+    if (name != "unified") {
+      model = readInlineModel(r, name);
+      width = model->width(), height = model->height();
+      const camera::CentralCamera::Intrinsics k = model->intrinsics();
+      px = k.fx, py = k.fy, u0 = k.cx, v0 = k.cy;
+      return;
+    }
   }
   r.number("skew", skew, -kInf, kInf);
   if (r.has("distortion")) {
@@ -60,6 +157,15 @@ void CameraConfig::read(ObjectReader r) {
 }
 
 nlohmann::json CameraConfig::toJson() const {
+  if (model) {
+    nlohmann::json j = {{"model", model->model()}};
+    const std::vector<std::string> names = model->parameterNames();
+    const Eigen::VectorXd q = model->parameters();
+    for (std::size_t i = 0; i < names.size(); ++i) j[names[i]] = q(static_cast<Eigen::Index>(i));
+    j["width"] = width;
+    j["height"] = height;
+    return j;
+  }
   nlohmann::json j = {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}, {"xi", xi}, {"width", width}, {"height", height}};
   if (skew != 0.0) j["skew"] = skew;
   if (!distortion.isZero())
@@ -128,7 +234,7 @@ std::string numberText(double value) {
   return b;
 }
 
-void checkPointsVisible(const std::string& source, const std::string& pose_name, const camera::UnifiedCamera& cam,
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const camera::CentralCamera& cam,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc, double margin_px) {
   const vpHomogeneousMatrix cMw = wMc.inverse();
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -136,7 +242,11 @@ void checkPointsVisible(const std::string& source, const std::string& pose_name,
     Eigen::Vector2d p;
     const std::string which = source + ": " + pose_name + ": point " + std::to_string(i + 1);
     if (!cam.project(Eigen::Vector3d(X[0], X[1], X[2]), p))
-      throw common::InputError(which + " is not projectable by the camera (xi = " + std::to_string(cam.xi()) + ") from this pose");
+    {
+      const auto* u = dynamic_cast<const camera::UnifiedCamera*>(&cam);
+      throw common::InputError(which + " is not projectable by the camera (" +
+                               (u ? "xi = " + std::to_string(u->xi()) : cam.model() + " model") + ") from this pose");
+    }
     if (!cam.isInsideImage(p, margin_px))
       throw common::InputError(which + " projects to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
                        "), outside the " + std::to_string(cam.width()) + "x" + std::to_string(cam.height()) + " image");

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,10 +25,15 @@ inline constexpr io::NamedValue<sim::ArmKind> kArms[] = {{"puma560", sim::ArmKin
                                                          {"viper850", sim::ArmKind::viper850}};
 
 /// Keys: px, py, u0, v0 (pixels), xi, width, height (pixels); a real lens: skew (pixels),
-/// distortion {k1, k2, p1, p2} (radial-tangential on the normalised unified coordinates); or
-/// calibration: a file (OpenCV omnidir or kalibr camchain, io/CameraCalibrationFile.h; relative to the
+/// distortion {k1, k2, p1, p2} (radial-tangential on the normalised unified coordinates); or another
+/// central model inline: model (`unified`, the default with the keys above; `kannala-brandt` with fx, fy,
+/// cx, cy, k1..k4; `double-sphere` with fx, fy, cx, cy, xi, alpha; `eucm` with fx, fy, cx, cy, alpha, beta),
+/// width, height; or calibration: a file of any format io/CameraCalibrationFile.h reads (relative to the
 /// scenario's folder) that gives all of them, with calibration_camera (kalibr entry, default cam0).
-/// The controllers use make(), the ideal camera; images are rendered and undistorted with makeReal().
+///
+/// The unified model: the controllers use make(), the ideal camera, and images are rendered and undistorted
+/// with makeReal(). Another model (`model` set): the controllers, the renderer and the detectors all use it,
+/// in its own pixels. controller() and sensor() give the two for either.
 struct CameraConfig {
   double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0, xi = 1.0;
   int width = 800, height = 600;
@@ -37,8 +43,20 @@ struct CameraConfig {
   std::string calibration_camera = "cam0";
   void read(io::ObjectReader r);
   nlohmann::json toJson() const;
-  camera::UnifiedCamera make() const { return {px, py, u0, v0, xi, width, height}; }
+  /// A model other than the unified one (Kannala-Brandt, Double Sphere, EUCM), or null.
+  std::shared_ptr<const camera::CentralCamera> model;
+  bool unified() const { return !model; }
+  /// The unified camera. \throws std::logic_error when the camera is another model.
+  camera::UnifiedCamera make() const;
   camera::DistortedCamera makeReal() const { return camera::DistortedCamera(make(), skew, distortion); }
+  /// The camera the controllers and the planner work with: make() or the model.
+  camera::AnyCamera controller() const;
+  /// The camera that takes the images: makeReal() or the model.
+  camera::AnyCamera sensor() const;
+  /// The model's name (`unified` for the unified one).
+  std::string modelName() const { return model ? model->model() : "unified"; }
+  /// For titles: "xi = 1" for the unified camera, the model's name otherwise.
+  std::string label() const;
 };
 
 /// Intrinsics alone (px, py, u0, v0), e.g. the controller's estimate of a camera.
@@ -74,7 +92,7 @@ struct NoiseConfig {
 /// Checks that every point (world frame) is projectable by `camera` and
 /// inside its image shrunk by margin_px, seen from the camera pose wMc.
 /// \throws InputError "<source>: <pose_name>: point <i> ..." on the first failure.
-void checkPointsVisible(const std::string& source, const std::string& pose_name, const camera::UnifiedCamera& camera,
+void checkPointsVisible(const std::string& source, const std::string& pose_name, const camera::CentralCamera& camera,
                         const std::vector<Eigen::Vector3d>& points, const vpHomogeneousMatrix& wMc,
                         double margin_px = 0.0);
 

@@ -224,7 +224,7 @@ class SimulatedImaging::Frames final : public imaging::FrameSource {
   std::vector<imaging::PixelBox> boxes_;
 };
 
-SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera::DistortedCamera& camera,
+SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera::CentralCamera& camera,
                                    const Eigen::Matrix3Xd& w_points, const std::vector<vpHomogeneousMatrix>& views,
                                    const Eigen::Vector3d& w_facing,
                                    std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
@@ -250,15 +250,15 @@ SimulatedImaging::SimulatedImaging(const MeasurementConfig& config, const camera
     sensor.dead_zone_centre = *dead_zone_centre;
     sensor.dead_zone_radius_px = dead_zone_radius_px;
   }
-  renderer_ = std::make_unique<imaging::Renderer>(camera_, sensor);
+  renderer_ = std::make_unique<imaging::Renderer>(*camera_, sensor);
   frames_ = std::make_unique<Frames>(*this, seed);
   detector_ = makeDetector(detector_kind_, config.keep_identities.value_or(false), tag_ids_);
   regions_ = config.regions.value_or(video.empty() && png_folder.empty());
   if (auto* tags = dynamic_cast<imaging::AprilTagCorners*>(detector_.get())) tags->setCropping(regions_);
   start_ = project(cMw_());
-  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, camera_, start_);
+  source_ = std::make_unique<imaging::ImagePointSource>(*frames_, *detector_, *camera_, start_);
   if (!video.empty() || !png_folder.empty())
-    recorder_ = std::make_unique<imaging::FrameRecorder>(video, png_folder, camera_.width(), camera_.height(), 25.0,
+    recorder_ = std::make_unique<imaging::FrameRecorder>(video, png_folder, camera_->width(), camera_->height(), 25.0,
                                                          desired_real);
   source_->setObserver([this](const imaging::FrameView& view) {
     stats_.add(frames_->truth(), *view.detected, view.index);
@@ -317,7 +317,7 @@ Eigen::Matrix2Xd SimulatedImaging::project(const vpHomogeneousMatrix& cMw) const
   Eigen::Matrix2Xd p(2, points_.cols());
   for (Eigen::Index i = 0; i < points_.cols(); ++i) {
     Eigen::Vector2d q;
-    if (camera_.project(transformPoint(cMw, points_.col(i)), q))
+    if (camera_->project(transformPoint(cMw, points_.col(i)), q))
       p.col(i) = q;
     else
       p.col(i).setConstant(kNaN);
@@ -357,7 +357,7 @@ bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd
   ideal.resize(2, real.cols());
   for (Eigen::Index i = 0; i < real.cols(); ++i) {
     Eigen::Vector2d p;
-    if (!camera_.toIdealPixel(real.col(i), p)) {
+    if (!imaging::controllerPixel(*camera_, real.col(i), p)) {
       problem = "point " + std::to_string(i) + " outside the calibration's domain";
       return false;
     }
@@ -421,7 +421,7 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
                         const ImagingOutcome& outcome, const CameraConfig& camera, const MeasurementConfig& config,
                         const std::string& title, const std::string& prefix, const std::string& frames_folder) {
   if (!outcome.used) return;
-  const camera::DistortedCamera real = camera.makeReal();
+  const camera::AnyCamera real = camera.sensor();
   std::vector<const imaging::FrameSnapshot*> frames;
   for (const imaging::FrameSnapshot& f : outcome.frames) frames.push_back(&f);
   if (!frames.empty())
@@ -450,7 +450,7 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
   if (!out) throw std::runtime_error("cannot write " + destination(prefix + "replay.json").string());
 }
 
-std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const camera::DistortedCamera& camera) {
+std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const camera::CentralCamera& camera) {
   const Eigen::Index n = detections.empty() ? 0 : detections.front().cols();
   std::ostringstream s;
   s.precision(17);
@@ -469,7 +469,7 @@ std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const c
     }
     for (Eigen::Index i = 0; i < n; ++i) {
       Eigen::Vector2d ideal;
-      if (d.col(i).allFinite() && camera.toIdealPixel(d.col(i), ideal))
+      if (d.col(i).allFinite() && imaging::controllerPixel(camera, d.col(i), ideal))
         s << "," << ideal.x() << "," << ideal.y();
       else
         s << ",,";
@@ -488,7 +488,7 @@ void addArrow(report::Curve& curve, const Eigen::Vector2d& from, const Eigen::Ve
   curve.y.insert(curve.y.end(), {from.y(), from.y() + scale * error.y(), kNaN});
 }
 
-void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const camera::DistortedCamera& camera,
+void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const camera::CentralCamera& camera,
                      const std::string& title) {
   using namespace uvs::report;
   double max_e = 0.0;
@@ -510,7 +510,7 @@ void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& sta
                          "|detected - projected| (px)");
   Curve pts;
   pts.style = "b o";
-  const Eigen::Vector2d pp(camera.ideal().u0(), camera.ideal().v0());
+  const Eigen::Vector2d pp(camera.intrinsics().cx, camera.intrinsics().cy);
   for (const Eigen::Vector4d& b : stats.bias) {
     pts.x.push_back(std::hypot(b(0) - pp.x(), b(1) - pp.y()));
     pts.y.push_back(std::hypot(b(2), b(3)));

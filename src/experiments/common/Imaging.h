@@ -155,7 +155,7 @@ void writeImagingRecord(const std::function<std::filesystem::path(const std::str
 
 /// The detector's real pixels and their ideal (undistorted) pixels, a row per frame: frame, u0, v0, u1, v1,
 /// ..., ideal_u0, ideal_v0, ... (empty cells where a point was not found or is outside the calibration).
-std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const camera::DistortedCamera& camera);
+std::string featuresCsv(const std::vector<Eigen::Matrix2Xd>& detections, const camera::CentralCamera& camera);
 
 /// The image pipeline of one simulated camera.
 class SimulatedImaging {
@@ -166,7 +166,7 @@ class SimulatedImaging {
   /// `w_points` (3 x n), the views (cMw) that size the dots, the point the dots face, the camera's pose provider cMw(), the pixels where the detector starts (the
   /// projections at the initial pose: `expected` real pixels) and the desired features drawn on the frames
   /// (real pixels, may be empty). `video` empty: none; `png_folder` empty: none.
-  SimulatedImaging(const MeasurementConfig& config, const camera::DistortedCamera& camera, const Eigen::Matrix3Xd& w_points,
+  SimulatedImaging(const MeasurementConfig& config, const camera::CentralCamera& camera, const Eigen::Matrix3Xd& w_points,
                    const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing, std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
                    const Eigen::Matrix2Xd& desired_real, const std::filesystem::path& video,
                    const std::filesystem::path& png_folder, std::optional<Eigen::Vector2d> dead_zone_centre = {},
@@ -199,7 +199,7 @@ class SimulatedImaging {
   class Frames;
   void addDots(const MeasurementConfig& config, const Eigen::Matrix3Xd& w_points,
                const std::vector<vpHomogeneousMatrix>& views, const Eigen::Vector3d& w_facing);
-  camera::DistortedCamera camera_;
+  camera::AnyCamera camera_;
   MeasurementConfig::Detector detector_kind_ = MeasurementConfig::Detector::dots;
   Eigen::Matrix3Xd points_;
   imaging::Scene scene_;
@@ -255,7 +255,7 @@ class RangesFromTruth final : public servo::PointSource {
 
 /// The bias figure: arrows from the true projection of each dot's centre to its detected centroid (scaled),
 /// and the error against the distance from the principal point.
-void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const camera::DistortedCamera& camera,
+void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& stats, const camera::CentralCamera& camera,
                      const std::string& title);
 
 /// The figures' arrow scale: a power of ten that draws the largest error `max_error` px as about `fraction`

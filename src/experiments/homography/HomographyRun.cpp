@@ -54,9 +54,16 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
 HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::Mode mode, std::uint64_t seed,
                                      MediaStaging* media) {
   const int n = static_cast<int>(sc.points.size());
-  const camera::UnifiedCamera cam = sc.camera.make();
-  const camera::UnifiedCamera est(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0, 0.0, sc.camera.width,
-                          sc.camera.height);
+  // The truth, and the controller's camera: the same model with the estimated intrinsics (the unified
+  // camera's: a perspective one).
+  const camera::AnyCamera truth = sc.camera.controller();
+  const camera::CentralCamera& cam = *truth;
+  const camera::AnyCamera est =
+      sc.camera.unified()
+          ? camera::AnyCamera(camera::UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0,
+                                                    0.0, sc.camera.width, sc.camera.height))
+          : camera::AnyCamera(std::shared_ptr<const camera::CentralCamera>(
+                cam.withIntrinsics({sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0})));
   Eigen::Vector3d n_star;
   double d_star = 1.0;
   sc.plane(n_star, d_star);
@@ -83,7 +90,7 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
     if (!config.dot_normal) config.dot_normal = n_star;
     const auto cMw = [&robot] { return robot.getPosition().inverse(); };
     imaging = std::make_unique<SimulatedImaging>(
-        config, sc.camera.makeReal(), points,
+        config, *sc.camera.sensor(), points,
         std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), vpHomogeneousMatrix()}, Eigen::Vector3d::Zero(),
         cMw, seed, Eigen::Matrix2Xd(), media && config.video ? media->video() : std::filesystem::path(),
         media && config.record_frames ? media->frames() : std::filesystem::path());
@@ -103,7 +110,7 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   }
   servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
   homography::HomographyController controller =
-      homography::HomographyController::fromReferencePixels(est, p_star, sc.controllerOptions(mode));
+      homography::HomographyController::fromReferencePixels(*est, p_star, sc.controllerOptions(mode));
 
   servo::EyeInHandLoopLimits limits;
   limits.dt = sc.dt;

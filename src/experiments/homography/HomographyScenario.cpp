@@ -228,9 +228,9 @@ void HomographyScenario::checkGeometry(const std::string& source) const {
     throw common::InputError(source + ": points: the target is not planar (a point is " + std::to_string(off) +
                      " m off the best plane)");
   if (!(d > 0)) throw common::InputError(source + ": points: the target's plane passes through the reference camera");
-  const camera::UnifiedCamera cam = camera.make();
-  checkPointsVisible(source, "reference pose (the origin)", cam, points, vpHomogeneousMatrix());
-  checkPointsVisible(source, "initial", cam, points, initial.wMc());
+  const camera::AnyCamera cam = camera.controller();
+  checkPointsVisible(source, "reference pose (the origin)", *cam, points, vpHomogeneousMatrix());
+  checkPointsVisible(source, "initial", *cam, points, initial.wMc());
   Eigen::Matrix2Xd a(2, static_cast<Eigen::Index>(points.size())), b = a;
   const vpHomogeneousMatrix cMw = initial.wMc().inverse();
   for (std::size_t i = 0; i < points.size(); ++i) {

@@ -112,7 +112,7 @@ HomographyScenario drawHomographyTrial(const HomographyScenario& base, std::uint
     s.initial.position = {r * std::cos(phi), r * std::sin(phi), rng.uniform(st.depth_m[0], st.depth_m[1])};
     try {
       s.checkGeometry("trial");
-      checkPointsVisible("trial", "initial", s.camera.make(), s.points, s.initial.wMc(), 10.0);
+      checkPointsVisible("trial", "initial", *s.camera.controller(), s.points, s.initial.wMc(), 10.0);
     } catch (const common::InputError&) {
       continue;
     }

@@ -21,7 +21,7 @@ constexpr int kColumns = 9, kRows = 7;
 
 // The grid: dots at `range` along the rays of a kColumns x kRows grid of pixels over the image (those the
 // camera can lift), facing the camera centre.
-std::vector<imaging::Disk> gridDots(const camera::DistortedCamera& cam, double range, double radius) {
+std::vector<imaging::Disk> gridDots(const camera::CentralCamera& cam, double range, double radius) {
   std::vector<imaging::Disk> dots;
   const double mu = 0.06 * cam.width(), mv = 0.06 * cam.height();
   for (int r = 0; r < kRows; ++r)
@@ -44,7 +44,8 @@ std::vector<imaging::Disk> gridDots(const camera::DistortedCamera& cam, double r
 
 BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
   BiasStudyResult res;
-  const camera::DistortedCamera cam = sc.camera.makeReal();
+  const camera::AnyCamera lens = sc.camera.sensor();
+  const camera::CentralCamera& cam = *lens;
   const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
   Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(sc.points.size()));
   std::vector<double> ranges;
@@ -142,7 +143,7 @@ BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
       s.measurement.record_frames = false;
       if (!noise) s.measurement.sensor.noise_sigma = 0.0;
       s.measurement.desired = projected ? MeasurementConfig::Desired::projected : MeasurementConfig::Desired::taught;
-      const IbvsOutcome o = simulateIbvs(s, s.camera.make(), s.seed);
+      const IbvsOutcome o = simulateIbvs(s, *s.camera.controller(), s.seed);
       BiasLoop l;
       l.noise = noise;
       l.projected_desired = projected;
@@ -160,8 +161,8 @@ BiasStudyResult runBiasStudy(const IbvsScenario& sc, int noisy_frames) {
 void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& sc, const BiasStudyResult& res) {
   using namespace uvs::report;
   RunFolder folder(out);
-  const camera::DistortedCamera cam = sc.camera.makeReal();
-  const Eigen::Vector2d pp(cam.ideal().u0(), cam.ideal().v0());
+  const camera::AnyCamera cam = sc.camera.sensor();
+  const Eigen::Vector2d pp(cam->intrinsics().cx, cam->intrinsics().cy);
   CsvTable csv({"radius_m", "u_projected", "v_projected", "u_detected", "v_detected", "u_area_centroid",
                 "v_area_centroid", "distance_from_principal_point_px", "bias_px", "area_bias_px", "detector_error_px",
                 "noise_sd_px"});
@@ -203,11 +204,11 @@ void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& 
 
   // The field at the largest radius (arrows from the projected centre, scaled) and the size against the distance.
   const double big = res.radii_m.back();
-  const double scale = arrowScale(res.per_radius.back().max_bias, cam.width(), 0.08);
+  const double scale = arrowScale(res.per_radius.back().max_bias, cam->width(), 0.08);
   char title[160];
   std::snprintf(title, sizeof title, "centroid - centre x%g: detected (blue), outline (red); r = %.3g m at %.2f m",
                 scale, big, res.range_m);
-  Axes field = imageAxes(title, cam.width(), cam.height());
+  Axes field = imageAxes(title, cam->width(), cam->height());
   Curve det, area, tails;
   det.style = "b-2";
   area.style = "r|1";
@@ -247,7 +248,7 @@ void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& 
   noise.label = "one frame's noise (sd), scene radius";
   noise.style = "k|1";
   if (const double sd = res.per_radius.front().mean_noise_sd; sd > 0) {
-    noise.x = {0.0, 0.5 * std::hypot(cam.width(), cam.height())};
+    noise.x = {0.0, 0.5 * std::hypot(cam->width(), cam->height())};
     noise.y = {sd, sd};
     radial.curves.push_back(noise);
   }

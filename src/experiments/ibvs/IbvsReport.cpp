@@ -53,7 +53,10 @@ nlohmann::json ibvsSummary(const IbvsScenario& sc, const IbvsOutcome& o, const I
   nlohmann::json j = outcomeJson(o);
   j["scenario"] = sc.name;
   j["seed"] = sc.seed;
-  j["xi"] = sc.camera.xi;
+  if (sc.camera.unified())
+    j["xi"] = sc.camera.xi;
+  else
+    j["camera_model"] = sc.camera.modelName();
   j["points"] = sc.points.size();
   j["measurement"] = measurementJson(sc.measurement, o.imaging);
   j["time_per_iteration_us"] = o.time_per_iteration_us;
@@ -114,7 +117,7 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
   image.width_px = perspective ? 1600 : 900;
   image.height_px = 720;
   char title[128];
-  std::snprintf(title, sizeof title, "xi = %g: %s (o start, + goal)", sc.camera.xi,
+  std::snprintf(title, sizeof title, "%s: %s (o start, + goal)", sc.camera.label().c_str(),
                 o.converged ? "converged" : "failed");
   image.panels.push_back(imageAxes(sc, o, title));
   if (perspective) {
@@ -125,7 +128,7 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
 
   report::Axes ea = report::lineAxes("image error", "t (s)", "RMS error (px)", true);
   report::Curve ec;
-  ec.label = "xi = " + std::to_string(sc.camera.xi).substr(0, 4);
+  ec.label = sc.camera.unified() ? "xi = " + std::to_string(sc.camera.xi).substr(0, 4) : sc.camera.label();
   for (const IbvsSample& s : o.samples) {
     ec.x.push_back(s.t);
     ec.y.push_back(std::max(s.error_px, 1e-6));

@@ -20,7 +20,7 @@ using namespace uvs::sim;
 namespace {
 
 // The desired image, taken once at the desired pose (noise-free teach-by-showing), with its ranges.
-bool desiredImage(const IbvsScenario& sc, const camera::UnifiedCamera& cam, const Eigen::Matrix3Xd& points, IbvsOutcome& out,
+bool desiredImage(const IbvsScenario& sc, const camera::CentralCamera& cam, const Eigen::Matrix3Xd& points, IbvsOutcome& out,
                   Eigen::VectorXd& rho_d) {
   const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
   const Eigen::Index n = points.cols();
@@ -67,7 +67,7 @@ void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& so
 
 }  // namespace
 
-IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::UnifiedCamera& cam, std::uint64_t seed, MediaStaging* media) {
+IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& cam, std::uint64_t seed, MediaStaging* media) {
   const int n = static_cast<int>(sc.points.size());
   Eigen::Matrix3Xd points(3, n);
   for (int i = 0; i < n; ++i) points.col(i) = sc.points[static_cast<std::size_t>(i)];
@@ -82,13 +82,16 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::UnifiedCamera& ca
   // The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose.
   std::unique_ptr<SimulatedImaging> imaging;
   std::unique_ptr<RangesFromTruth> ranged;
-  const camera::DistortedCamera real(cam, sc.camera.skew, sc.camera.distortion);
+  // The lens: the unified camera with the scenario's distortion, or the other model itself.
+  const auto* unified = dynamic_cast<const camera::UnifiedCamera*>(&cam);
+  const camera::AnyCamera real =
+      unified ? camera::AnyCamera(camera::DistortedCamera(*unified, sc.camera.skew, sc.camera.distortion)) : camera::AnyCamera(cam);
   if (sc.measurement.images()) {
     const Eigen::Vector3d facing =
         0.5 * (Eigen::Vector3d(sc.initial.position) + Eigen::Vector3d(sc.desired.position));
     const auto cMw = [&robot] { return robot.getPosition().inverse(); };
     imaging = std::make_unique<SimulatedImaging>(
-        sc.measurement, real, points, std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), sc.desired.wMc().inverse()}, facing, cMw, seed, Eigen::Matrix2Xd(),
+        sc.measurement, *real, points, std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), sc.desired.wMc().inverse()}, facing, cMw, seed, Eigen::Matrix2Xd(),
         media && sc.measurement.video ? media->video() : std::filesystem::path(),
         media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
     if (sc.measurement.desired == MeasurementConfig::Desired::taught) {

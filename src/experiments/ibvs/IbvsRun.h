@@ -51,7 +51,7 @@ struct IbvsOutcome {
 /// With `measurement.source: images` the points are dots rendered from the simulator's pose, tracked by
 /// vpDot2 and undistorted with the scenario's lens; the desired image is taught (rendered and detected at the
 /// desired pose); `media` (may be null) receives the video and the recorded frames.
-IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const camera::UnifiedCamera& camera, std::uint64_t seed,
+IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const camera::CentralCamera& camera, std::uint64_t seed,
                          MediaStaging* media = nullptr);
 
 }  // namespace uvs::exp

@@ -96,9 +96,9 @@ nlohmann::json IbvsScenario::toJson() const {
 void IbvsScenario::checkGeometry(const std::string& source) const {
   if (points.size() < 4)
     throw common::InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
-  const camera::UnifiedCamera cam = camera.make();
-  checkPointsVisible(source, "initial", cam, points, initial.wMc(), simulation.image_margin_px);
-  checkPointsVisible(source, "desired", cam, points, desired.wMc(), simulation.image_margin_px);
+  const camera::AnyCamera cam = camera.controller();
+  checkPointsVisible(source, "initial", *cam, points, initial.wMc(), simulation.image_margin_px);
+  checkPointsVisible(source, "desired", *cam, points, desired.wMc(), simulation.image_margin_px);
 }
 
 }  // namespace uvs::exp

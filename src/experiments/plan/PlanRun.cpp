@@ -46,7 +46,7 @@ Eigen::Matrix3d rotationOf(const vpHomogeneousMatrix& M) {
 Eigen::Vector3d translationOf(const vpHomogeneousMatrix& M) { return {M[0][3], M[1][3], M[2][3]}; }
 
 struct Truth {
-  camera::UnifiedCamera camera;
+  camera::AnyCamera camera;  // the controllers' camera (the ideal unified one, or the scenario's model)
   Eigen::Matrix3Xd points;  // c0, metres
   vpHomogeneousMatrix wMcd;
   std::vector<ObstacleConfig> obstacles;
@@ -73,14 +73,14 @@ void checkMargin(ConstraintViolation::Kind kind, int index, double margin, doubl
 void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, TrackingOutcome& out) {
   using Kind = ConstraintViolation::Kind;
   const vpHomogeneousMatrix cMw = wMc.inverse();
-  const Eigen::Vector2d centre(truth.camera.u0(), truth.camera.v0());
+  const Eigen::Vector2d centre(truth.camera->intrinsics().cx, truth.camera->intrinsics().cy);
   for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
     const int k = static_cast<int>(i);
     const Eigen::Vector3d c_X = transformPoint(cMw, truth.points.col(i));
     out.min_depth_m = std::min(out.min_depth_m, c_X.z());
     checkMargin(Kind::behind_camera, k, c_X.z(), t, out);
     Eigen::Vector2d p;
-    const double margin = truth.camera.project(c_X, p) ? truth.camera.imageMargin(p) : kNaN;
+    const double margin = truth.camera->project(c_X, p) ? truth.camera->imageMargin(p) : kNaN;
     out.min_image_margin_px = std::min(out.min_image_margin_px, margin);
     checkMargin(Kind::outside_image, k, margin, t, out);
     if (truth.dead_zone_px > 0 && std::isfinite(margin)) {
@@ -102,7 +102,7 @@ bool imageAt(const Truth& truth, const vpHomogeneousMatrix& wMc, Eigen::Matrix2X
   bool ok = true;
   for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
     Eigen::Vector2d q;
-    if (truth.camera.project(transformPoint(cMw, truth.points.col(i)), q)) {
+    if (truth.camera->project(transformPoint(cMw, truth.points.col(i)), q)) {
       p.col(i) = q;
     } else {
       p.col(i).setConstant(kNaN);
@@ -157,20 +157,21 @@ std::unique_ptr<SimulatedImaging> planImaging(const PlanScenario& sc, const Trut
                                               const std::filesystem::path& video, const std::filesystem::path& frames) {
   const vpHomogeneousMatrix cdMw = truth.wMcd.inverse();
   const Eigen::Vector3d facing = 0.5 * Eigen::Vector3d(truth.wMcd[0][3], truth.wMcd[1][3], truth.wMcd[2][3]);
-  const camera::DistortedCamera real = sc.camera.makeReal();
+  const camera::AnyCamera real = sc.camera.sensor();
   Eigen::Matrix2Xd desired(2, truth.points.cols());
   for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
     Eigen::Vector2d p;
     desired.col(i).setConstant(kNaN);
-    if (real.project(transformPoint(cdMw, truth.points.col(i)), p)) desired.col(i) = p;
+    if (real->project(transformPoint(cdMw, truth.points.col(i)), p)) desired.col(i) = p;
   }
   return std::make_unique<SimulatedImaging>(
-      sc.measurement, real, truth.points, std::vector<vpHomogeneousMatrix>{vpHomogeneousMatrix(), cdMw}, facing,
+      sc.measurement, *real, truth.points, std::vector<vpHomogeneousMatrix>{vpHomogeneousMatrix(), cdMw}, facing,
       std::move(cMw), seed, desired, video, frames,
-      std::optional<Eigen::Vector2d>(Eigen::Vector2d(truth.camera.u0(), truth.camera.v0())), truth.dead_zone_px);
+      std::optional<Eigen::Vector2d>(Eigen::Vector2d(truth.camera->intrinsics().cx, truth.camera->intrinsics().cy)),
+      truth.dead_zone_px);
 }
 
-TrackingOutcome closedLoop(const Truth& truth, const camera::UnifiedCamera& model, const PlanScenario& sc, double gain,
+TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& model, const PlanScenario& sc, double gain,
                            double t_max, bool noisy, Random& rng, const servo::ImageReference& reference,
                            MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
   TrackingOutcome out;
@@ -178,7 +179,7 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::UnifiedCamera& mode
   configureSimulatedCamera(robot, sc.tracking.dt, vpHomogeneousMatrix());
   const bool images = noisy && sc.measurement.images();
   const PixelNoise noise = noisy && !images ? sc.noise.pixelNoise() : PixelNoise{};
-  ProjectedPointSource geometric(truth.camera, truth.points, robot, noise, rng);
+  ProjectedPointSource geometric(*truth.camera, truth.points, robot, noise, rng);
   std::unique_ptr<SimulatedImaging> imaging;
   if (images)
     imaging = planImaging(sc, truth, [&robot] { return robot.getPosition().inverse(); },
@@ -236,7 +237,7 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::UnifiedCamera& mode
 }
 
 Truth truthOf(const PlanScenario& sc) {
-  Truth truth{sc.camera.make(), Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(sc.points.size())), sc.desired.wMc(),
+  Truth truth{sc.camera.controller(), Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(sc.points.size())), sc.desired.wMc(),
               sc.obstacles, sc.dead_zone_px};
   truth.obstacles.insert(truth.obstacles.end(), sc.unmodelled_obstacles.begin(), sc.unmodelled_obstacles.end());
   for (std::size_t i = 0; i < sc.points.size(); ++i) truth.points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
@@ -272,13 +273,13 @@ planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real
 
 // The constraints the planner is told: the known obstacles (metres, c0), the dead zone about the estimated
 // principal point, the image margin and the depth bound.
-planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const camera::UnifiedCamera& model,
+planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const camera::CentralCamera& model,
                                                const Eigen::VectorXd& radii_px) {
   planning::TwoViewPlanConstraints c;
   c.min_separation_px = sc.minSeparationPx();
   c.feature_radius_px.assign(radii_px.data(), radii_px.data() + radii_px.size());
   for (const auto& o : sc.obstacles) c.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
-  if (sc.dead_zone_px > 0) c.dead_zone = planning::DeadZone{Eigen::Vector2d(model.u0(), model.v0()), sc.dead_zone_px};
+  if (sc.dead_zone_px > 0) c.dead_zone = planning::DeadZone{Eigen::Vector2d(model.intrinsics().cx, model.intrinsics().cy), sc.dead_zone_px};
   c.image_margin_px = sc.image_margin_px;
   c.min_depth = sc.min_depth;
   return c;
@@ -291,10 +292,10 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   PlanRun run;
   run.label = real ? "real" : "ideal";
   const int n = static_cast<int>(truth.points.cols());
-  const camera::UnifiedCamera& cam = truth.camera;
-  const camera::UnifiedCamera model = real ? camera::UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0,
-                                                                   sc.estimated.v0, cam.xi(), cam.width(), cam.height())
-                                           : cam;
+  const camera::AnyCamera model =
+      real ? camera::AnyCamera(std::shared_ptr<const camera::CentralCamera>(truth.camera->withIntrinsics(
+                 {sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0})))
+           : truth.camera;
   const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
   // 1. The two measured unified images.
   Eigen::Matrix2Xd p0, p1, real0, real1;
@@ -337,7 +338,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   }
   run.planning_scale = sc.scale == PlanScenario::Scale::unknown ? d_true.norm() : 1.0;
   // 2-4. The library: lifting, virtual plane, pose, bundle adjustment, scale, the planning problem.
-  planning::TwoViewEstimate estimate = planning::estimateTwoView(model, p0, p1, scale, plannerOptions(sc, real));
+  planning::TwoViewEstimate estimate = planning::estimateTwoView(*model, p0, p1, scale, plannerOptions(sc, real));
   if (!estimate.ok()) {
     run.failure = estimate.status.message;
     run.decision.status = estimate.status;
@@ -350,7 +351,7 @@ PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   };
   errors(estimate.linear.R, estimate.linear.d, run.linear_rotation_error_deg, run.linear_translation_direction_error_deg);
   errors(estimate.pose.R, estimate.pose.d, run.rotation_error_deg, run.translation_direction_error_deg);
-  run.decision.problem = planning::problemOf(estimate, constraintsOf(sc, model, run.measured_radii));
+  run.decision.problem = planning::problemOf(estimate, constraintsOf(sc, *model, run.measured_radii));
   run.decision.estimate = std::move(estimate);
   return run;
 }
@@ -361,9 +362,9 @@ PlanRun planOne(const PlanScenario& sc, const Truth& truth, bool real, Random& r
   PlanRun run = prepare(sc, truth, real, rng);
   if (!run.ok()) return run;
   const int n = static_cast<int>(truth.points.cols());
-  const camera::UnifiedCamera& cam = truth.camera;
-  const camera::UnifiedCamera model = run.decision.problem.camera;
-  run.decision = planning::planFromEstimate(std::move(run.decision.estimate), constraintsOf(sc, model, run.measured_radii),
+  const camera::CentralCamera& cam = *truth.camera;
+  const camera::AnyCamera model = run.decision.problem.camera;
+  run.decision = planning::planFromEstimate(std::move(run.decision.estimate), constraintsOf(sc, *model, run.measured_radii),
                                             plannerOptions(sc, real));
   const planning::PlanningProblem& pb = run.decision.problem;
   run.planned = samplePlan(pb, run.decision.plan.path, 400);
@@ -380,10 +381,10 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
                ImagingOutcome* record = nullptr) {
   PlanRun run = planOne(sc, truth, real, rng);
   if (!run.ok() || !run.decision.planned()) return run;
-  const camera::UnifiedCamera& model = run.decision.problem.camera;
+  const camera::AnyCamera model = run.decision.problem.camera;
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference = run.decision.reference(sc.tracking.duration_s);
-  run.tracking = closedLoop(truth, model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
+  run.tracking = closedLoop(truth, *model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
                             rng, reference, media, record);
   return run;
 }
@@ -479,9 +480,9 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
       out.baselines.straight = planning::certify(base->decision.problem,
                                                  planning::PolynomialPath(1, 1, base->decision.problem.R_goal, base->decision.problem.d_goal),
                                                  sc.planner.certify_factor * (sc.planner.samples + 1));
-    if (sc.baseline_perspective) {
+    if (sc.baseline_perspective && base->decision.problem.camera.unified()) {
       planning::PlanningProblem pp = base->decision.problem;
-      pp.camera = pp.camera.withXi(0.0);
+      pp.camera = pp.camera.unified()->withXi(0.0);
       pp.eps_start = pp.eps_virtual_start;  // for xi = 0 the unified image is the virtual plane
       pp.eps_goal = pp.eps_virtual_goal;
       out.baselines.perspective = planning::plan(pp, sc.planner);
@@ -491,7 +492,7 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
       // Plain IBVS from the initial to the desired image, no plan: desired features, ranges of the
       // reconstruction at the desired pose, the same gain, ideal measurements.
       const planning::PlanningProblem& pb = base->decision.problem;
-      const camera::UnifiedCamera& model = pb.camera;
+      const camera::CentralCamera& model = *pb.camera;
       const int n = static_cast<int>(pb.points.cols());
       Eigen::VectorXd s_goal(2 * n), rho_goal(n);
       for (int i = 0; i < n; ++i) {

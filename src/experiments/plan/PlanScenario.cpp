@@ -137,6 +137,8 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   ObjectReader r(doc, source);
   readScenarioHeader(r, s.name, s.description, s.seed);
   s.camera.read(r.child("camera"));
+  // Another model than the unified one: the planner's intrinsics default to the camera's own.
+  if (!s.camera.unified()) s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};
   s.estimated.read(r.child("estimated_camera"));
   if (r.has("tags")) {
     if (r.has("points")) r.fail("tags", "replaces points (the tags' corners are the points): give one of them");
@@ -320,9 +322,9 @@ nlohmann::json PlanScenario::toJson() const {
 void PlanScenario::checkGeometry(const std::string& source) const {
   if (points.size() < 4)
     throw common::InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
-  const camera::UnifiedCamera cam = camera.make();
-  checkPointsVisible(source, "initial pose (the origin)", cam, points, vpHomogeneousMatrix());
-  checkPointsVisible(source, "desired", cam, points, desired.wMc());
+  const camera::AnyCamera cam = camera.controller();
+  checkPointsVisible(source, "initial pose (the origin)", *cam, points, vpHomogeneousMatrix());
+  checkPointsVisible(source, "desired", *cam, points, desired.wMc());
   // A tag seen from behind shows its mirror image, which decodes as no tag.
   const vpHomogeneousMatrix wMcd = desired.wMc();
   const Eigen::Vector3d centres[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d(wMcd[0][3], wMcd[1][3], wMcd[2][3])};

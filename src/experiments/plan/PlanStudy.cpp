@@ -54,7 +54,8 @@ bool geometryOk(const PlanScenario& s) {
     return false;
   }
   // Visible with the planner's margin too, so that the plan's start and goal are admissible.
-  const camera::UnifiedCamera cam = s.camera.make();
+  const camera::AnyCamera model = s.camera.controller();
+  const camera::CentralCamera& cam = *model;
   for (const vpHomogeneousMatrix& wMc : {vpHomogeneousMatrix(), s.desired.wMc()})
     for (const auto& b : s.points) {
       const vpColVector X = wMc.inverse() * vpColVector({b.x(), b.y(), b.z(), 1.0});

@@ -83,10 +83,10 @@ ReplayOutcome replayFrames(const ReplayScenario& sc) {
     throw common::InputError(sc.frames + ": frames are " + std::to_string(recording.width()) + "x" +
                      std::to_string(recording.height()) + ", the camera " + std::to_string(sc.camera.width) + "x" +
                      std::to_string(sc.camera.height));
-  const camera::DistortedCamera camera = sc.camera.makeReal();
+  const camera::AnyCamera camera = sc.camera.sensor();
   const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(sc.detector);
   EndAware frames(recording, sc.max_frames);
-  imaging::ImagePointSource source(frames, *detector, camera, sc.start_pixels);
+  imaging::ImagePointSource source(frames, *detector, *camera, sc.start_pixels);
   imaging::FrameRecorder keep({}, {}, sc.camera.width, sc.camera.height, 25.0, Eigen::Matrix2Xd());
   ReplayOutcome out;
   source.setObserver([&](const imaging::FrameView& view) {
@@ -122,7 +122,7 @@ void writeReplayRunFolder(const std::filesystem::path& out, const ReplayScenario
                             {"detection_ms_per_frame", 1e3 * o.seconds_per_frame}};
   folder.writeJson("summary.json", summary);
   folder.writeJson("scenario.json", sc.toJson());
-  folder.writeText("features.csv", featuresCsv(o.detections, sc.camera.makeReal()));
+  folder.writeText("features.csv", featuresCsv(o.detections, *sc.camera.sensor()));
   std::vector<const imaging::FrameSnapshot*> frames;
   for (const imaging::FrameSnapshot& f : o.snapshots) frames.push_back(&f);
   if (!frames.empty()) imaging::writeFramesFigure(folder.path("frames.png"), frames, Eigen::Matrix2Xd(), sc.name);
