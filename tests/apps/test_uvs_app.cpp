@@ -170,6 +170,52 @@ TEST_F(App, IbvsOnRenderedImagesConvergesAndShowsWhatTheCameraSaw) {
   }
 }
 
+// Every loop behind the fisheye models users calibrate today (Kannala-Brandt from a kalibr file, Double
+// Sphere inline or from its file): the frames rendered through the model, the dots detected in its pixels,
+// the controllers on the model's own coordinates. The truth (the simulator's pose) decides.
+TEST_F(App, IbvsAndHomographyConvergeBehindKannalaBrandtAndDoubleSphereLensesOnImages) {
+  for (const char* model : {"kannala_brandt", "double_sphere"})
+    for (const char* command : {"ibvs", "homography"}) {
+      const std::string example = std::string(command) + "_" + model + ".yaml";
+      const Result r = run(std::string(command) + " '" + UVS_EXAMPLES + "/images/" + example + "' --out run -q");
+      ASSERT_EQ(r.code, 0) << example << ": " << r.err;
+      const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+      EXPECT_EQ(s["converged"], true) << example;
+      EXPECT_EQ(s["measurement"]["source"], "images") << example;
+      EXPECT_LT(s["measurement"]["detection_rms_px"].get<double>(), 0.3) << example;
+      EXPECT_LT(s["final_translation_error_m"].get<double>(), 0.01) << example;
+      EXPECT_LT(s["final_rotation_error_deg"].get<double>(), 1.0) << example;
+      const nlohmann::json scenario = nlohmann::json::parse(slurp(dir_ / "run" / "scenario.json"));
+      EXPECT_EQ(scenario["camera"]["model"], std::string(model) == "kannala_brandt" ? "kannala-brandt" : "double-sphere")
+          << example;
+    }
+}
+
+// The main job on rendered images behind both fisheyes: planned (certified), tracked, the goal reached, and
+// the executed path inside the fisheye's image and apart from the obstacle by the truth.
+TEST_F(App, PlanOnImagesBehindAKannalaBrandtFisheyeReachesTheGoalSafely) {
+  const Result r = run(std::string("plan '") + UVS_EXAMPLES + "/images/plan_kannala_brandt.yaml' --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["success"], true);
+  EXPECT_EQ(s["tracking"]["converged"], true);
+  EXPECT_EQ(s["tracking"]["safe"], true);
+  EXPECT_TRUE(s["tracking"]["violations"].empty()) << s["tracking"]["violations"].dump();
+  EXPECT_EQ(s["measurement"]["source"], "images");
+  EXPECT_LT(s["tracking"]["final_image_error_px"].get<double>(), 1.0);
+}
+
+TEST_F(App, PlanOnImagesBehindADoubleSphereFisheyeReachesTheGoalSafely) {
+  const Result r = run(std::string("plan '") + UVS_EXAMPLES + "/images/plan_double_sphere.yaml' --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["success"], true);
+  EXPECT_EQ(s["tracking"]["converged"], true);
+  EXPECT_EQ(s["tracking"]["safe"], true);
+  EXPECT_TRUE(s["tracking"]["violations"].empty()) << s["tracking"]["violations"].dump();
+  EXPECT_LT(s["tracking"]["final_image_error_px"].get<double>(), 1.0);
+}
+
 TEST_F(App, HomographyOnRenderedDotsAndOnAnAprilTagConverges) {
   struct Case {
     const char* example;

@@ -30,7 +30,8 @@ constexpr const char* kUnifiedKeys[] = {"px", "py", "u0", "v0", "xi", "skew", "d
 // The inline model of `camera` (its keys the model's parameter names, width and height).
 std::shared_ptr<const camera::CentralCamera> readInlineModel(ObjectReader& r, const std::string& name) {
   for (const char* key : kUnifiedKeys)
-    if (r.has(key)) r.fail(key, "not a parameter of the " + name + " model");
+    if (r.has(key) && !(name == "double-sphere" && std::string(key) == "xi"))
+      r.fail(key, "not a parameter of the " + name + " model");
   auto need = [&r, &name](const char* key) {
     if (!r.has(key)) r.fail(key, "missing (the " + name + " model needs it)");
   };

@@ -1,0 +1,6 @@
+# examples/homography_double_sphere.yaml on rendered images (see homography_kannala_brandt.yaml).
+name: homography-double-sphere-images
+description: The default homography scene seen by a Double Sphere fisheye.
+camera: {model: double-sphere, fx: 205, fy: 205, cx: 400, cy: 300, xi: -0.17213086034353243,
+         alpha: 0.5931177593944744, width: 800, height: 600}
+measurement: {source: images}
