@@ -1,6 +1,11 @@
 // One IBVS iteration (features from camera-frame points, interaction matrix,
 // control law) with 4 and 25 points: uvs (unified features, IbvsLaw) vs ViSP
-// (vpFeaturePoint in a vpServo), and uvs's feature inside a vpServo.
+// (vpFeaturePoint in a vpServo), and uvs's feature inside a vpServo. The same
+// iteration through the camera interface (CentralCamera, held as the
+// controller holds it: an AnyCamera, so every call is virtual) on the unified
+// model (its cost over the direct call: interface_unified/uvs) and on the
+// Kannala-Brandt and Double Sphere models (their generic interaction matrix:
+// a lift and a projection with its Jacobian per point).
 #include <benchmark/benchmark.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
@@ -8,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "uvs/camera/CameraModels.h"
 #include "uvs/servo/IbvsLaw.h"
 #include "uvs/servo/FeaturePointUnified.h"
 
@@ -57,6 +63,49 @@ void iterationUvs(benchmark::State& state) {
   }
 }
 
+// The same iteration as iterationUvs (pixels from the points, normalised coordinates, interaction matrix,
+// law) through the interface.
+void iterationInterface(benchmark::State& state, const uvs::camera::AnyCamera& camera) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene sc = scene(n);
+  const uvs::camera::CentralCamera& cam = *camera;
+  Eigen::Matrix2Xd sd(2, n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector2d p;
+    if (!cam.project(sc.desired[i], p)) state.SkipWithError("a desired point does not project");
+    sd.col(i) = cam.pixelToNormalized(p);
+  }
+  const uvs::servo::IbvsLaw law;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * n, 6);
+  Eigen::VectorXd e(2 * n);
+  uvs::camera::CentralCamera::Matrix26 Li;
+  uvs::common::Vector6d v;
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d p;
+      cam.project(sc.current[i], p);
+      const Eigen::Vector2d m = cam.pixelToNormalized(p);
+      cam.interactionMatrix(m, sc.current[i].norm(), Li);
+      L.middleRows<2>(2 * i) = Li;
+      e.segment<2>(2 * i) = m - sd.col(i);
+    }
+    law.compute(L, e, nullptr, v);
+    benchmark::DoNotOptimize(v.data());
+  }
+}
+
+void iterationInterfaceUnified(benchmark::State& state) { iterationInterface(state, uvs::camera::AnyCamera(kCam)); }
+
+// TUM VI's coefficients at 800 x 600 (examples/cameras).
+void iterationInterfaceKannalaBrandt(benchmark::State& state) {
+  iterationInterface(state, uvs::camera::AnyCamera(uvs::camera::KannalaBrandtCamera(
+                                260, 260, 400, 300, Eigen::Vector4d(0.00348, 0.000715, -0.00205, 0.000203), 800, 600)));
+}
+
+void iterationInterfaceDoubleSphere(benchmark::State& state) {
+  iterationInterface(state, uvs::camera::AnyCamera(uvs::camera::DoubleSphereCamera(205, 205, 400, 300, -0.172, 0.593, 800, 600)));
+}
+
 void iterationVisp(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Scene sc = scene(n);
@@ -102,6 +151,17 @@ void iterationUvsFeatureInVpServo(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(iterationUvs)->Name("ibvs_iteration/uvs")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
+BENCHMARK(iterationInterfaceUnified)->Name("ibvs_iteration/interface_unified")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
+BENCHMARK(iterationInterfaceKannalaBrandt)
+    ->Name("ibvs_iteration/interface_kannala_brandt")
+    ->Arg(4)
+    ->Arg(25)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(iterationInterfaceDoubleSphere)
+    ->Name("ibvs_iteration/interface_double_sphere")
+    ->Arg(4)
+    ->Arg(25)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(iterationVisp)->Name("ibvs_iteration/visp_vpFeaturePoint")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
 BENCHMARK(iterationUvsFeatureInVpServo)
     ->Name("ibvs_iteration/visp_vpServo_with_uvs_feature")
