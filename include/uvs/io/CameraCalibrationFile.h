@@ -1,7 +1,7 @@
 #pragma once
 /// \file CameraCalibrationFile.h
-/// A real camera's calibration, read into a CentralCamera (any model uvs has) or, for the loops that take the
-/// unified model only, a DistortedCamera.
+/// A real camera's calibration, read into a CentralCamera (any model uvs has, what the loops take) or, for
+/// code that needs Mei's model itself, a DistortedCamera.
 ///
 /// The formats, told apart by their content:
 /// - OpenCV's cv::FileStorage files (YAML `%YAML:1.0` or XML):
@@ -44,7 +44,8 @@ std::unique_ptr<camera::CentralCamera> readCentralCamera(const std::filesystem::
                                                          const std::string& camera = "cam0", int fallback_width = 0,
                                                          int fallback_height = 0);
 
-/// The same, for the loops that take the unified model: a file of another model is refused naming it.
+/// The same, for code that needs Mei's unified model with radtan itself: a file of another model is refused
+/// naming it.
 /// \param file the calibration file (any format above)
 /// \param camera the kalibr entry to read (ignored for OpenCV files).
 /// \param fallback_width, fallback_height the image size when an OpenCV file does not give it (0: required).

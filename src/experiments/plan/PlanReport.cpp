@@ -321,8 +321,8 @@ void writeImageFigures(report::RunFolder& folder, const PlanScenario& sc, const 
     f.width_px = 820 * f.columns;
     f.height_px = 700;
     for (const PlanRun* r : runs) {
-      std::string title = std::string(vp ? "virtual plane, " : "unified image (xi = ") +
-                          (vp ? "" : fmt("%g), ", sc.camera.xi)) + r->label;
+      std::string title = std::string(vp ? "virtual plane, " : sc.camera.unified() ? "unified image (" : "image (") +
+                          (vp ? "" : sc.camera.label() + "), ") + r->label;
       if (r->ok()) title += vp ? (r->virtual_plane_inside ? ": inside" : ": leaves the image") : (r->unified_image_inside ? ": inside" : ": leaves the image");
       f.panels.push_back(imagePanel(r->ok() ? r->planned : std::vector<PlannedSample>{}, vp == 1, sc, title,
                                     r->ok() && r->decision.plan.feasible && vp == 0 ? &r->tracking : nullptr,
