@@ -69,7 +69,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(uvs_study PUBLIC Threads::Threads)
 
 uvs_add_library(sim
-  SOURCES sim/Random.cpp sim/SimulatedCamera.cpp sim/ArmSimulation.cpp sim/ArmWorld.cpp
+  SOURCES sim/Random.cpp sim/SimulatedCamera.cpp sim/Faults.cpp sim/ArmSimulation.cpp sim/ArmWorld.cpp
   PUBLIC_DEPS uvs::arm uvs::servo uvs::projective uvs::camera uvs::imaging visp_core visp_robot)
 
 # What only the command-line program needs (scenario, run, report of each experiment): not installed.

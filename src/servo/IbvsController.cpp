@@ -46,6 +46,15 @@ void IbvsControllerOptions::validate() const {
                                 std::to_string(convergence_px) + ")");
   if (min_points < 3) throw std::invalid_argument("IbvsControllerOptions: 'min_points' must be >= 3 (6 dof need 3 points at least)");
   if (!(max_condition > 1.0)) throw std::invalid_argument("IbvsControllerOptions: 'max_condition' must be > 1");
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("IbvsControllerOptions: 'dt' must be finite and > 0");
+  if (actuation_delay_periods < 0 || actuation_delay_periods > 64)
+    throw std::invalid_argument("IbvsControllerOptions: 'actuation_delay_periods' must be in [0, 64]");
+  if (!(robust_min_sigma_px > 0.0) || !std::isfinite(robust_min_sigma_px))
+    throw std::invalid_argument("IbvsControllerOptions: 'robust_min_sigma_px' must be finite and > 0");
+  if (!(max_linear_acceleration >= 0.0) || !std::isfinite(max_linear_acceleration))
+    throw std::invalid_argument("IbvsControllerOptions: 'max_linear_acceleration' must be finite and >= 0 (0 = no limit)");
+  if (!(max_angular_acceleration >= 0.0) || !std::isfinite(max_angular_acceleration))
+    throw std::invalid_argument("IbvsControllerOptions: 'max_angular_acceleration' must be finite and >= 0 (0 = no limit)");
 }
 
 IbvsController::IbvsController(const camera::CentralCamera& model, const ImageReference& reference,
@@ -62,6 +71,34 @@ IbvsController::IbvsController(const camera::CentralCamera& model, const ImageRe
   e_.setZero(2 * n);
   s_dot_.setZero(2 * n);
   measured_.assign(static_cast<std::size_t>(n), 1);
+  history_.assign(kHistory, common::Vector6d::Zero());
+  frame_s_.setZero(2 * n);
+  weights_.setOnes(n);
+  frame_known_.assign(static_cast<std::size_t>(n), 0);
+  residual_px_.setZero(n);
+  scratch_.setZero(n);
+  predicted_.setZero(2 * n);
+}
+
+bool IbvsController::motionBetween(long from, long to, common::Vector6d& c) const {
+  c.setZero();
+  if (to - from > kHistory) return false;
+  for (long j = std::max(from, period_ - kHistory); j < to && j < period_; ++j)
+    if (j >= 0) c += history_[static_cast<std::size_t>(j % kHistory)];
+  c *= options_.dt;
+  return true;
+}
+
+bool IbvsController::predict(const Eigen::Vector2d& s, double rho, const common::Vector6d& motion,
+                             Eigen::Vector2d& out) const {
+  if (motion.isZero(0.0)) {
+    out = s;
+    return true;
+  }
+  camera::CentralCamera::Matrix26 Li;
+  if (!model_->interactionMatrix(s, rho, Li)) return false;
+  out = s + Li * motion;
+  return true;
 }
 
 namespace {
@@ -83,18 +120,80 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
   if (meas.pixels.cols() != n_)
     throw std::invalid_argument("IbvsController::update: " + std::to_string(meas.pixels.cols()) +
                                 " measured points for " + std::to_string(n_));
-  reference_.at(t, ref_);
+  // Every exit records the command it returns (zero unless running), for the predictions of later periods.
+  const long k = period_;
+  auto done = [&](ControlStatus status) {
+    history_[static_cast<std::size_t>(k % kHistory)] = v;
+    last_command_ = v;
+    ++period_;
+    return status;
+  };
+  // The reference's clock, held back while the commands were scaled (retiming).
+  if (started_) lag_ += (1.0 - last_scale_) * (t - last_t_);
+  started_ = true;
+  last_t_ = t;
+  last_scale_ = 1.0;
+  t_ref_ = t - lag_;
+  const int D = options_.actuation_delay_periods;
+  const int age = std::max(meas.age_periods, 0);
+  const bool compensate = options_.compensate_delay;
+  // The commands acting from the frame's instant to the instant this command acts: the prediction's motion.
+  const long frame_instant = k - age;
+  common::Vector6d ahead = common::Vector6d::Zero();
+  if (compensate && age + D > 0 && !motionBetween(frame_instant - D, k, ahead)) {
+    failure_ = "the measurement is " + std::to_string(age) + " periods old: older than the command history (" +
+               std::to_string(kHistory) + ")";
+    return done(ControlStatus::failed);
+  }
+  reference_.at(compensate ? t_ref_ + D * options_.dt : t_ref_, ref_);
   // The features measured in this period.
   std::fill(measured_.begin(), measured_.end(), 1);
   for (int i : meas.lost)
     if (i >= 0 && i < n_) measured_[static_cast<std::size_t>(i)] = 0;
+  for (int i = 0; i < n_; ++i)
+    if (!meas.pixels.col(i).allFinite()) measured_[static_cast<std::size_t>(i)] = 0;
+  const bool has_ranges = meas.ranges.size() == n_;
+  auto range = [&](int i) { return has_ranges ? meas.ranges(i) : ref_.rho(i); };
+  for (int i = 0; i < n_; ++i)
+    if (measured_[static_cast<std::size_t>(i)]) e_.segment<2>(2 * i) = model_->pixelToNormalized(meas.pixels.col(i));
+  // e_ holds the measured features until the error is formed below.
+  if (options_.robust && meas.fresh) robustWeights(frame_instant, range);
+  if (!options_.robust) weights_.setOnes();
+  if (meas.fresh) {  // the frame the next one is predicted from: a rejected feature's prediction in its place
+    for (int i = 0; i < n_; ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      if (measured_[u] && weights_(i) > 0) {
+        frame_s_.segment<2>(2 * i) = e_.segment<2>(2 * i);
+        frame_known_[u] = 1;
+      } else if (measured_[u] && frame_known_[u]) {
+        frame_s_.segment<2>(2 * i) = predicted_.segment<2>(2 * i);
+      } else {
+        frame_known_[u] = 0;
+      }
+    }
+    frame_period_ = frame_instant;
+    have_frame_ = true;
+  }
+  for (int i = 0; i < n_; ++i)
+    if (measured_[static_cast<std::size_t>(i)] && !(weights_(i) > 0)) measured_[static_cast<std::size_t>(i)] = 0;
   measured_count_ = 0;
   double sq = 0.0;
+  const bool predicting = compensate && !ahead.isZero(0.0);
   for (int i = 0; i < n_; ++i) {
-    if (!meas.pixels.col(i).allFinite()) measured_[static_cast<std::size_t>(i)] = 0;
     if (!measured_[static_cast<std::size_t>(i)]) continue;
     ++measured_count_;
-    sq += (meas.pixels.col(i) - ref_.pixels.col(i)).squaredNorm();
+    if (predicting) {
+      Eigen::Vector2d m;
+      if (!predict(e_.segment<2>(2 * i), range(i), ahead, m)) {
+        failed_point_ = i;
+        failure_ = "measured point " + std::to_string(i + 1) + " left the model's liftable domain";
+        return done(ControlStatus::failed);
+      }
+      e_.segment<2>(2 * i) = m;
+      sq += (model_->normalizedToPixel(m) - ref_.pixels.col(i)).squaredNorm();
+    } else {
+      sq += (meas.pixels.col(i) - ref_.pixels.col(i)).squaredNorm();
+    }
   }
   const bool partial = measured_count_ < n_;
   if (measured_count_ < options_.min_points) {
@@ -103,12 +202,11 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
     failure_ = "the task lost its rank: " + std::to_string(measured_count_) + " of " + std::to_string(n_) +
                " points measured (fewer than " + std::to_string(options_.min_points) + "; not measured: points " +
                missingPoints(measured_) + ")";
-    return ControlStatus::failed;
+    return done(ControlStatus::failed);
   }
   error_px_ = std::sqrt(sq / measured_count_);
-  if (t >= reference_.endTime() && error_px_ < options_.convergence_px) return ControlStatus::converged;
+  if (t_ref_ >= reference_.endTime() && error_px_ < options_.convergence_px) return done(ControlStatus::converged);
 
-  const bool has_ranges = meas.ranges.size() == n_;
   camera::CentralCamera::Matrix26 Li;
   for (int i = 0; i < n_; ++i) {
     if (!measured_[static_cast<std::size_t>(i)]) {  // out of the task for this period
@@ -117,21 +215,21 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
       Ld_.middleRows<2>(2 * i).setZero();
       continue;
     }
-    const Eigen::Vector2d m = model_->pixelToNormalized(meas.pixels.col(i));
+    const Eigen::Vector2d m = e_.segment<2>(2 * i);
     e_.segment<2>(2 * i) = m - ref_.s.segment<2>(2 * i);
     if (options_.interaction != Interaction::current) {
       if (!model_->interactionMatrix(ref_.s.segment<2>(2 * i), ref_.rho(i), Li)) {
         failed_point_ = i;
         failure_ = "desired point " + std::to_string(i + 1) + " is outside the model's liftable domain";
-        return ControlStatus::failed;
+        return done(ControlStatus::failed);
       }
       Ld_.middleRows<2>(2 * i) = Li;
       if (options_.interaction == Interaction::desired) continue;
     }
-    if (!model_->interactionMatrix(m, has_ranges ? meas.ranges(i) : ref_.rho(i), Li)) {
+    if (!model_->interactionMatrix(m, range(i), Li)) {
       failed_point_ = i;
       failure_ = "measured point " + std::to_string(i + 1) + " left the model's liftable domain";
-      return ControlStatus::failed;
+      return done(ControlStatus::failed);
     }
     L_.middleRows<2>(2 * i) = Li;
   }
@@ -140,8 +238,16 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
   else if (options_.interaction == Interaction::mean)
     L_ = 0.5 * (L_ + Ld_);
   s_dot_ = ref_.s_dot;
-  for (int i = 0; i < n_; ++i)
-    if (!measured_[static_cast<std::size_t>(i)]) s_dot_.segment<2>(2 * i).setZero();
+  for (int i = 0; i < n_; ++i) {
+    if (!measured_[static_cast<std::size_t>(i)]) {
+      s_dot_.segment<2>(2 * i).setZero();
+    } else if (weights_(i) < 1.0) {  // a down-weighted feature: its rows scaled by sqrt(w) (weighted least squares)
+      const double r = std::sqrt(weights_(i));
+      L_.middleRows<2>(2 * i) *= r;
+      e_.segment<2>(2 * i) *= r;
+      s_dot_.segment<2>(2 * i) *= r;
+    }
+  }
   status_ = law_.compute(L_, e_, &s_dot_, v);
   min_rank_ = std::min(min_rank_, status_.rank);
   max_condition_ = std::max(max_condition_, status_.condition);
@@ -155,9 +261,66 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
                " points measured, rank " + std::to_string(status_.rank) + ", condition " + c + " (limit " +
                std::to_string(static_cast<int>(options_.max_condition)) + "; not measured: points " +
                missingPoints(measured_) + ")";
-    return ControlStatus::failed;
+    return done(ControlStatus::failed);
   }
-  return ControlStatus::running;
+  // The acceleration limits: the change from the last command scaled as a whole.
+  double accel_scale = 1.0;
+  const common::Vector6d change = v - last_command_;
+  const double limit_v = options_.max_linear_acceleration * options_.dt, limit_w = options_.max_angular_acceleration * options_.dt;
+  if (limit_v > 0 && change.head<3>().norm() > limit_v) accel_scale = std::min(accel_scale, limit_v / change.head<3>().norm());
+  if (limit_w > 0 && change.tail<3>().norm() > limit_w) accel_scale = std::min(accel_scale, limit_w / change.tail<3>().norm());
+  if (accel_scale < 1.0) v = last_command_ + accel_scale * change;
+  last_scale_ = status_.scale * accel_scale;
+  return done(ControlStatus::running);
+}
+
+template <typename Range>
+void IbvsController::robustWeights(long frame_instant, const Range& range) {
+  weights_.setOnes();
+  if (!have_frame_) return;
+  const int D = options_.actuation_delay_periods;
+  common::Vector6d motion;
+  if (!motionBetween(frame_period_ - D, frame_instant - D, motion)) return;
+  const camera::CentralCamera::Intrinsics K = model_->intrinsics();
+  auto px = [&K](const Eigen::Vector2d& d) { return std::hypot(d.x() * K.fx, d.y() * K.fy); };
+  int m = 0;
+  for (int i = 0; i < n_; ++i) {
+    const std::size_t u = static_cast<std::size_t>(i);
+    residual_px_(i) = -1.0;
+    if (!measured_[u] || !frame_known_[u]) continue;
+    Eigen::Vector2d p;
+    if (!predict(frame_s_.segment<2>(2 * i), range(i), motion, p)) continue;
+    predicted_.segment<2>(2 * i) = p;
+    residual_px_(i) = px(e_.segment<2>(2 * i) - p);
+    scratch_(m++) = residual_px_(i);
+  }
+  if (m == 0) return;
+  std::nth_element(scratch_.data(), scratch_.data() + m / 2, scratch_.data() + m);
+  const double sigma = std::max(options_.robust_min_sigma_px, 1.4826 * scratch_(m / 2));
+  const double c = 4.685 * sigma;
+  auto tukey = [c](double r) { return r < c ? std::pow(1.0 - (r / c) * (r / c), 2) : 0.0; };
+  for (int i = 0; i < n_; ++i)
+    if (residual_px_(i) >= 0) weights_(i) = tukey(residual_px_(i));
+  // A swap: two rejected features, each within reach of the other's prediction, exchanged back.
+  for (int i = 0; i < n_; ++i) {
+    if (!(residual_px_(i) >= 0) || weights_(i) > 0) continue;
+    for (int j = i + 1; j < n_; ++j) {
+      if (!(residual_px_(j) >= 0) || weights_(j) > 0) continue;
+      const double a = px(e_.segment<2>(2 * i) - predicted_.segment<2>(2 * j)),
+                   b = px(e_.segment<2>(2 * j) - predicted_.segment<2>(2 * i));
+      if (a < c && b < c) {
+        const Eigen::Vector2d tmp = e_.segment<2>(2 * i);
+        e_.segment<2>(2 * i) = e_.segment<2>(2 * j);
+        e_.segment<2>(2 * j) = tmp;
+        weights_(i) = tukey(b);
+        weights_(j) = tukey(a);
+        ++swaps_;
+        break;
+      }
+    }
+  }
+  for (int i = 0; i < n_; ++i)
+    if (residual_px_(i) >= 0 && !(weights_(i) > 0)) ++rejected_;
 }
 
 }  // namespace uvs::servo

@@ -42,6 +42,13 @@ struct PointMeasurement {
   /// Ranges |X_i| (m) when the source knows them (a depth sensor, or a simulator's truth); empty otherwise.
   Eigen::VectorXd ranges;
   std::vector<int> lost;    ///< 0-based indices of the points not measured (not seen, or outside the image)
+  /// Control periods between the instant the frame was taken and now: its latency (exposure, transfer,
+  /// processing), plus the periods since when frames were dropped. A source that timestamps its frames knows
+  /// it; 0 for one that measures at the instant it is asked.
+  int age_periods = 0;
+  /// False when no new frame came this period (a dropped frame): the pixels are the last frame's, with its
+  /// age counted on.
+  bool fresh = true;
 };
 
 /// Measurement seam of eye-in-hand loops.

@@ -60,6 +60,31 @@ struct IbvsControllerOptions {
   /// fails, naming the features not measured: a safe stop (the command is zero).
   int min_points = 4;
   double max_condition = 1e3;
+
+  // --- what real loops meet (docs/faults.md) -------------------------------------------------------------
+  /// The control period (s) the loop runs at: the prediction and the acceleration limits need it. > 0.
+  double dt = 0.04;
+  /// Periods between sending a command and the robot following it (the drive's own delay), >= 0.
+  int actuation_delay_periods = 0;
+  /// Delay compensation, a Smith predictor on the features: each measured feature is moved forward by the
+  /// commands that act between its frame's instant and the instant the new command acts
+  /// (measurement.age_periods + actuation_delay_periods of them), through the interaction matrix at the
+  /// measurement, and the reference is read at the instant the command acts. A dropped frame (fresh = false)
+  /// is predicted the same way from the last one, never held still. Off: the law uses the features as measured.
+  bool compensate_delay = true;
+  /// Robust weighting: each fresh feature's distance r (px) from its prediction (the previous frame moved by
+  /// the commands since) weights its rows by Tukey's biweight, w = (1 − (r / 4.685 σ)²)² (0 beyond), σ the
+  /// larger of robust_min_sigma_px and 1.4826 times the median distance: a wrong detection leaves the task
+  /// for that period (and is predicted on). Two rejected features each within reach of the other's
+  /// prediction are a swap: exchanged back (swapsDetected()).
+  bool robust = false;
+  double robust_min_sigma_px = 0.5;  ///< > 0: the noise floor of σ
+  /// Acceleration limits of the command (m/s², rad/s²; 0: none): the change of the twist from the last one
+  /// is scaled as a whole (its direction kept) to respect both, as the speed limits of IbvsLawOptions scale
+  /// the twist. A scaled command slows the reference's clock by the same factor, so that a planned
+  /// trajectory's feed-forward is retimed rather than lost.
+  double max_linear_acceleration = 0.0;
+  double max_angular_acceleration = 0.0;
   void validate() const;        ///< throws std::invalid_argument naming the field
 };
 
@@ -84,8 +109,22 @@ class IbvsController final : public EyeInHandController {
   int failedPoint() const { return failed_point_; }
   /// Points measured in the last update (n when none was missing).
   int measuredPoints() const { return measured_count_; }
+  /// The robust weights of the last update (1 without robust weighting; 0: rejected), and over the run the
+  /// features rejected and the swaps detected.
+  const Eigen::VectorXd& weights() const { return weights_; }
+  int rejectedFeatures() const { return rejected_; }
+  int swapsDetected() const { return swaps_; }
+  /// The reference's clock (s): t less the time the saturated commands held it back.
+  double referenceTime() const { return t_ref_; }
 
  private:
+  // The sum of the commands acting in the periods [from, to) (absolute period indices) times dt; false when
+  // the history does not reach back that far.
+  bool motionBetween(long from, long to, common::Vector6d& c) const;
+  bool predict(const Eigen::Vector2d& s, double rho, const common::Vector6d& motion, Eigen::Vector2d& out) const;
+  // The robust weights of the fresh features in e_ (their frame taken at frame_instant), swaps exchanged back.
+  template <typename Range>
+  void robustWeights(long frame_instant, const Range& range);
   camera::AnyCamera model_;
   const ImageReference& reference_;
   IbvsControllerOptions options_;
@@ -101,6 +140,20 @@ class IbvsController final : public EyeInHandController {
   IbvsLawStatus status_;
   int min_rank_ = 6, failed_point_ = -1;
   double max_condition_ = 0.0;
+  // Faults: the commands sent (a ring of kHistory, by absolute period), the last frame's features (as
+  // accepted: a rejected feature's prediction) and the period its frame was taken, the weights.
+  static constexpr int kHistory = 256;
+  std::vector<common::Vector6d> history_;
+  long period_ = 0;
+  Eigen::VectorXd frame_s_, weights_;
+  std::vector<char> frame_known_;
+  long frame_period_ = 0;
+  bool have_frame_ = false;
+  int rejected_ = 0, swaps_ = 0;
+  Eigen::VectorXd residual_px_, scratch_, predicted_;
+  common::Vector6d last_command_ = common::Vector6d::Zero();
+  double t_ref_ = 0.0, lag_ = 0.0, last_t_ = 0.0, last_scale_ = 1.0;
+  bool started_ = false;
 };
 
 }  // namespace uvs::servo

@@ -174,6 +174,90 @@ nlohmann::json CameraConfig::toJson() const {
   return j;
 }
 
+void FaultsConfig::read(ObjectReader r) {
+  sim::MeasurementFaults& m = measurement;
+  r.integer("latency_periods", m.latency_periods, 0, 100);
+  r.number("drop_rate", m.drop_rate, 0.0, 0.99);
+  r.number("outlier_rate", m.outlier_rate, 0.0, 1.0);
+  if (r.has("outlier_px")) {
+    std::vector<double> px;
+    r.numbers("outlier_px", px, 2, 0.0, 10000.0);
+    if (!(px[0] > 0) || !(px[1] >= px[0])) r.fail("outlier_px", "must be [min, max] with 0 < min <= max");
+    m.outlier_min_px = px[0];
+    m.outlier_max_px = px[1];
+  }
+  r.number("swap_rate", m.swap_rate, 0.0, 1.0);
+  if (r.has("occlusion")) {
+    const nlohmann::json& list = r.raw("occlusion");
+    if (!list.is_array()) r.fail("occlusion", "must be a list of {feature, from_s, to_s}");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      ObjectReader o(list[i], r.source(), r.name("occlusion") + "[" + std::to_string(i + 1) + "]");
+      sim::Occlusion occ;
+      int feature = 1;
+      o.integer("feature", feature, 1, 100000);
+      occ.feature = feature - 1;
+      o.number("from_s", occ.from_s, 0.0, kInf);
+      o.number("to_s", occ.to_s, 0.0, kInf);
+      if (!(occ.to_s > occ.from_s)) o.fail("to_s", "must be after from_s");
+      o.finish();
+      m.occlusions.push_back(occ);
+    }
+  }
+  r.integer("actuation_delay_periods", actuation_delay_periods, 0, 64);
+  if (r.has("max_acceleration")) {
+    std::vector<double> a;
+    r.numbers("max_acceleration", a, 2, 0.0, kInf);
+    max_linear_acceleration = a[0];
+    max_angular_acceleration = a[1];
+  }
+  r.boolean("compensation", compensation);
+  r.finish();
+}
+
+nlohmann::json FaultsConfig::toJson() const {
+  nlohmann::json occ = nlohmann::json::array();
+  for (const sim::Occlusion& o : measurement.occlusions)
+    occ.push_back({{"feature", o.feature + 1}, {"from_s", o.from_s}, {"to_s", o.to_s}});
+  return {{"latency_periods", measurement.latency_periods},
+          {"drop_rate", measurement.drop_rate},
+          {"outlier_rate", measurement.outlier_rate},
+          {"outlier_px", {measurement.outlier_min_px, measurement.outlier_max_px}},
+          {"swap_rate", measurement.swap_rate},
+          {"occlusion", occ},
+          {"actuation_delay_periods", actuation_delay_periods},
+          {"max_acceleration", {max_linear_acceleration, max_angular_acceleration}},
+          {"compensation", compensation}};
+}
+
+void applyFaultHandling(const FaultsConfig& faults, double dt, servo::IbvsControllerOptions& options) {
+  options.dt = dt;
+  if (!faults.compensation) {
+    options.compensate_delay = false;
+    options.robust = false;
+    return;
+  }
+  options.compensate_delay = true;
+  options.actuation_delay_periods = faults.actuation_delay_periods;
+  options.robust = faults.measurement.any();
+  options.max_linear_acceleration = faults.max_linear_acceleration;
+  options.max_angular_acceleration = faults.max_angular_acceleration;
+}
+
+nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
+                          const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller) {
+  nlohmann::json j = faults.toJson();
+  j["dropped_frames"] = source ? source->dropped() : 0;
+  j["outliers_injected"] = source ? source->outliers() : 0;
+  j["swaps_injected"] = source ? source->swaps() : 0;
+  j["occluded_feature_periods"] = source ? source->occluded() : 0;
+  j["plant_clipped_periods"] = robot.clippedPeriods();
+  if (controller) {
+    j["features_rejected"] = controller->rejectedFeatures();
+    j["swaps_detected"] = controller->swapsDetected();
+  }
+  return j;
+}
+
 void IntrinsicsConfig::read(ObjectReader r) {
   r.number("px", px, 0.0, kInf, true);
   r.number("py", py, 0.0, kInf, true);

@@ -15,6 +15,8 @@
 #include "uvs/camera/DistortedCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/sim/ArmSimulation.h"
+#include "uvs/servo/IbvsController.h"
+#include "uvs/sim/Faults.h"
 #include "uvs/sim/Random.h"
 #include "uvs/io/ScenarioReader.h"
 
@@ -88,6 +90,31 @@ struct NoiseConfig {
   void read(io::ObjectReader r);
   nlohmann::json toJson() const;
 };
+
+/// What a real loop meets (sim/Faults.h), the `faults` block of the eye-in-hand scenarios: latency_periods,
+/// drop_rate, outlier_rate, outlier_px [min, max], swap_rate, occlusion [{feature (1-based), from_s, to_s}]
+/// (the measurement's), actuation_delay_periods and max_acceleration [linear m/s², angular rad/s²] (the
+/// robot's; 0: none). With `compensation` (true by default) the controller is told the robot's delay and
+/// limits and handles the faults (IbvsControllerOptions: delay compensation, robust weighting, acceleration
+/// limits); false runs the same faults on the plain controller.
+struct FaultsConfig {
+  sim::MeasurementFaults measurement;
+  int actuation_delay_periods = 0;
+  double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;
+  bool compensation = true;
+  bool any() const {
+    return measurement.any() || actuation_delay_periods > 0 || max_linear_acceleration > 0 || max_angular_acceleration > 0;
+  }
+  void read(io::ObjectReader r);
+  nlohmann::json toJson() const;
+};
+
+/// The controller's share of FaultsConfig: the loop's period, and with faults and compensation the robot's
+/// delay and acceleration limits, delay compensation and robust weighting; without compensation none of it.
+void applyFaultHandling(const FaultsConfig& faults, double dt, servo::IbvsControllerOptions& options);
+/// The summary's `faults` entry: the configuration and what the loop met (counts of the source and plant).
+nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
+                          const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller);
 
 /// Checks that every point (world frame) is projectable by `camera` and
 /// inside its image shrunk by margin_px, seen from the camera pose wMc.

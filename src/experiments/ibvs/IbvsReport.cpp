@@ -24,6 +24,7 @@ nlohmann::json outcomeJson(const IbvsOutcome& o) {
           {"features_lost", o.features_lost},
           {"lost_iteration", o.lost_iteration},
           {"lost_points", lost},
+          {"min_image_margin_px", std::isfinite(o.min_image_margin_px) ? nlohmann::json(o.min_image_margin_px) : nlohmann::json()},
           {"failure", o.failure}};
 }
 
@@ -59,6 +60,7 @@ nlohmann::json ibvsSummary(const IbvsScenario& sc, const IbvsOutcome& o, const I
     j["camera_model"] = sc.camera.modelName();
   j["points"] = sc.points.size();
   j["measurement"] = measurementJson(sc.measurement, o.imaging);
+  if (sc.faults.any()) j["faults"] = o.faults;
   j["time_per_iteration_us"] = o.time_per_iteration_us;
   j["min_interaction_rank"] = o.min_rank;
   j["max_interaction_condition"] = o.max_condition;

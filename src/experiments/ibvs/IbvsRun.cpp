@@ -7,9 +7,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "uvs/servo/IbvsController.h"
 #include "uvs/sim/Random.h"
+#include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::exp {
@@ -44,7 +46,7 @@ bool desiredImage(const IbvsScenario& sc, const camera::CentralCamera& cam, cons
 }
 
 // The truth of one period: the camera pose and the noise-free image against the desired one.
-void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& source, const servo::IbvsController& controller,
+void recordPeriod(const camera::CentralCamera& camera, const vpSimulatorCamera& robot, const ProjectedPointSource& source, const servo::IbvsController& controller,
                   const vpHomogeneousMatrix& wMcd, const servo::EyeInHandPeriod& period, IbvsOutcome& out) {
   const vpHomogeneousMatrix wMc = robot.getPosition();
   IbvsSample sample;
@@ -57,8 +59,11 @@ void recordPeriod(const vpSimulatorCamera& robot, const ProjectedPointSource& so
   sample.error_px = measured ? controller.errorPx() : std::numeric_limits<double>::quiet_NaN();
   sample.velocity = period.command;
   double sq_true = 0.0;
-  for (Eigen::Index i = 0; i < sample.pixels.cols(); ++i)
+  for (Eigen::Index i = 0; i < sample.pixels.cols(); ++i) {
     sq_true += (sample.pixels.col(i) - out.desired_pixels.col(i)).squaredNorm();
+    const double margin = std::isfinite(sample.pixels(0, i)) ? camera.imageMargin(sample.pixels.col(i)) : -1.0;
+    out.min_image_margin_px = std::min(out.min_image_margin_px, margin);
+  }
   out.final_image_error_px = std::sqrt(sq_true / double(sample.pixels.cols()));
   out.final_translation_error_m = translationError(wMc, wMcd);
   out.final_rotation_error_deg = rotationErrorDeg(wMc, wMcd);
@@ -76,7 +81,8 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   if (!desiredImage(sc, cam, points, out, rho_d)) return out;
 
   Random rng(seed);
-  vpSimulatorCamera robot;
+  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration,
+                              sc.faults.max_angular_acceleration);
   configureSimulatedCamera(robot, sc.simulation.dt, sc.initial.wMc());
   ProjectedPointSource geometric(cam, points, robot, sc.noise.pixelNoise(), rng, sc.simulation.image_margin_px, true);
   // The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose.
@@ -111,7 +117,10 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
     }
     ranged = std::make_unique<RangesFromTruth>(imaging->source(), points, cMw);
   }
-  servo::PointSource& source = ranged ? static_cast<servo::PointSource&>(*ranged) : geometric;
+  servo::PointSource& measured = ranged ? static_cast<servo::PointSource&>(*ranged) : geometric;
+  std::optional<FaultyPointSource> faulty;
+  if (sc.faults.measurement.any()) faulty.emplace(measured, sc.faults.measurement, sc.simulation.dt, seed);
+  servo::PointSource& source = faulty ? static_cast<servo::PointSource&>(*faulty) : measured;
   const servo::FixedImageReference reference(cam, out.desired_pixels, rho_d);
   servo::IbvsControllerOptions options;
   options.law.lambda = sc.control.gain;
@@ -119,6 +128,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   options.law.max_angular_speed = sc.control.max_angular_speed;
   options.interaction = sc.control.interaction;
   options.convergence_px = sc.simulation.convergence_px;
+  applyFaultHandling(sc.faults, sc.simulation.dt, options);
   servo::IbvsController controller(cam, reference, options);
 
   servo::EyeInHandLoopLimits limits;
@@ -132,7 +142,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     busy_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     if (imaging) geometric.updateTruth();
-    recordPeriod(robot, geometric, controller, wMcd, p, out);
+    recordPeriod(cam, robot, geometric, controller, wMcd, p, out);
     t0 = std::chrono::steady_clock::now();
   });
   out.iterations = end.iterations;
@@ -158,6 +168,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   out.max_condition = controller.maxCondition();
   out.time_per_iteration_us = end.last_period > 0 ? busy_us / (end.last_period + 1) : 0.0;
   if (imaging) out.imaging = imaging->finish();
+  out.faults = faultsJson(sc.faults, faulty ? &*faulty : nullptr, robot, &controller);
   return out;
 }
 

@@ -39,6 +39,9 @@ struct IbvsOutcome {
   Eigen::Matrix2Xd desired_pixels;
   std::vector<IbvsSample> samples;
   ImagingOutcome imaging;             ///< the image pipeline's record (used = false for geometric runs)
+  /// The smallest distance (px) of a point's true projection from the image border over the run.
+  double min_image_margin_px = std::numeric_limits<double>::infinity();
+  nlohmann::json faults;              ///< faultsJson: what the loop met
 };
 
 /// Runs the loop of the scenario with `camera` (the scenario's camera, or a

@@ -61,6 +61,11 @@ IbvsScenario IbvsScenario::fromJson(const nlohmann::json& doc, const std::string
   }
   s.noise.read(r.child("noise"));
   s.measurement.read(r.child("measurement"), false, true);
+  s.faults.read(r.child("faults"));
+  for (const sim::Occlusion& o : s.faults.measurement.occlusions)
+    if (o.feature >= static_cast<int>(s.points.size()))
+      r.fail("faults", "occlusion of feature " + std::to_string(o.feature + 1) + ": the scene has " +
+                           std::to_string(s.points.size()) + " points");
   r.boolean("perspective_baseline", s.perspective_baseline);
   r.finish();
   for (std::size_t i = 0; i < s.points.size(); ++i)
@@ -90,6 +95,7 @@ nlohmann::json IbvsScenario::toJson() const {
             {"image_margin_px", simulation.image_margin_px}}},
           {"noise", noise.toJson()},
           {"measurement", measurement.toJson()},
+          {"faults", faults.toJson()},
           {"perspective_baseline", perspective_baseline}};
 }
 

@@ -56,6 +56,7 @@ struct IbvsScenario {
   IbvsSimulationConfig simulation;
   NoiseConfig noise;
   MeasurementConfig measurement;  ///< geometric projections, or rendered images through vpDot2
+  FaultsConfig faults;            ///< what a real loop meets (Config.h); none by default
   bool perspective_baseline = true;
   std::uint64_t seed = 1;
 

@@ -62,6 +62,7 @@ nlohmann::json trackingJson(const TrackingOutcome& t) {
           {"final_translation_error_m", t.final_translation_error_m},
           {"final_rotation_error_deg", t.final_rotation_error_deg},
           {"max_deviation_px", t.max_deviation_px},
+          {"faults", t.faults},
           {"min_obstacle_clearance_m", finiteOrNull(t.min_obstacle_clearance_m)},
           {"collision", t.min_obstacle_clearance_m < 0.0},
           {"failure", t.failure}};

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <cstdio>
 #include <limits>
 
@@ -17,6 +18,7 @@
 #include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/planning/RobustCertificate.h"
 #include "uvs/sim/Random.h"
+#include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::exp {
@@ -175,7 +177,9 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
                            double t_max, bool noisy, Random& rng, const servo::ImageReference& reference,
                            MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
   TrackingOutcome out;
-  vpSimulatorCamera robot;
+  // The real run meets the scenario's faults; the ideal one none.
+  const FaultsConfig faults = noisy ? sc.faults : FaultsConfig{};
+  FaultySimulatorCamera robot(faults.actuation_delay_periods, faults.max_linear_acceleration, faults.max_angular_acceleration);
   configureSimulatedCamera(robot, sc.tracking.dt, vpHomogeneousMatrix());
   const bool images = noisy && sc.measurement.images();
   const PixelNoise noise = noisy && !images ? sc.noise.pixelNoise() : PixelNoise{};
@@ -204,11 +208,16 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
       return true;
     });
   }
-  servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
+  servo::PointSource& measured = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
+  std::optional<FaultyPointSource> faulty;
+  if (faults.measurement.any())
+    faulty.emplace(measured, faults.measurement, sc.tracking.dt, sc.seed);  // the noise draws stay those of the fault-free run
+  servo::PointSource& source = faulty ? static_cast<servo::PointSource&>(*faulty) : measured;
   servo::IbvsControllerOptions options;
   options.law.lambda = gain;
   // The measured error cannot fall below the noise.
   options.convergence_px = sc.tracking.convergence_px + 1.25 * noise.pointRms();
+  applyFaultHandling(faults, sc.tracking.dt, options);
   servo::IbvsController controller(model, reference, options);
   Eigen::Matrix2Xd desired_true;
   imageAt(truth, truth.wMcd, desired_true);
@@ -223,6 +232,7 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
     recordTracking(truth, robot, geometric, controller, desired_true, t_track, p, out);
   });
   if (imaging && record) *record = imaging->finish();
+  if (faults.any()) out.faults = faultsJson(faults, faulty ? &*faulty : nullptr, robot, &controller);
   out.iterations = end.iterations;
   out.converged = end.stop == servo::LoopStop::converged;
   out.features_lost = end.stop == servo::LoopStop::features_lost || end.stop == servo::LoopStop::controller_failed;

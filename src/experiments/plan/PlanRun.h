@@ -71,6 +71,7 @@ struct TrackingOutcome {
   std::vector<ConstraintViolation> violations;  ///< every constraint the executed motion broke (empty: safe)
   std::string failure;
   std::vector<TrackingSample> samples;
+  nlohmann::json faults;  ///< faultsJson of the real run's loop (null without faults)
 };
 
 /// One complete run (ideal: exact K, no noise; real: K̃ and noise): the simulated world's two measured images,

@@ -156,6 +156,8 @@ struct PlanScenario {
   TrackingConfig tracking;
   NoiseConfig noise{sim::PixelNoise::Model::uniform, 1.0};
   MeasurementConfig measurement;
+  /// What a real loop meets (Config.h), in the real run's tracking loop; none by default.
+  FaultsConfig faults;
   bool run_ideal = true, run_real = true;
   bool baseline_straight = true, baseline_ibvs = true, baseline_perspective = true;
 
