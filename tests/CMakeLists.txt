@@ -18,10 +18,10 @@ endfunction()
 uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp camera/test_central_camera.cpp
   DEPS uvs::camera visp_core opencv_core opencv_calib3d opencv_ccalib)
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp servo/test_broyden_jacobian.cpp
-  servo/test_ibvs_controller.cpp
-  DEPS uvs::servo visp_robot)
+  servo/test_ibvs_controller.cpp servo/test_fault_handling.cpp
+  DEPS uvs::servo uvs::sim visp_robot)
 uvs_add_test(test_experiments SOURCES experiments/test_scenario.cpp experiments/test_ibvs_simulation.cpp
-  experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp
+  experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp experiments/test_faults_simulation.cpp
   DEPS uvs::experiments yaml-cpp)
 if(UVS_BUILD_APPS)
   uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_calib3d)

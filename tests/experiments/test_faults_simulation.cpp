@@ -1,0 +1,109 @@
+// The loops through the faults of real set-ups (sim/Faults.h), the truth deciding: the delay compensation
+// against a measurement three periods late (the error decays as the undelayed loop's; without it the loop
+// fails), the defaults with latency 3 converging and staying in the image, a feature hidden for 1 s mid-path
+// (the task goes on with the rest and reaches the goal), and an occlusion that leaves too few features
+// (a safe stop naming them, the command zero).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "experiments/ibvs/IbvsRun.h"
+#include "experiments/plan/PlanRun.h"
+
+namespace {
+
+using namespace uvs::exp;
+
+// The true RMS pixel error of each period.
+std::vector<double> trueErrors(const IbvsOutcome& o) {
+  std::vector<double> e;
+  for (const IbvsSample& s : o.samples) {
+    double sq = 0;
+    for (Eigen::Index i = 0; i < s.pixels.cols(); ++i) sq += (s.pixels.col(i) - o.desired_pixels.col(i)).squaredNorm();
+    e.push_back(std::sqrt(sq / double(s.pixels.cols())));
+  }
+  return e;
+}
+
+IbvsScenario fastIbvs() {
+  IbvsScenario sc = IbvsScenario::defaults();
+  sc.control.gain = 4.0;  // lambda dt = 0.16: three periods of latency are a large fraction of its time constant
+  sc.perspective_baseline = false;
+  return sc;
+}
+
+TEST(FaultsSimulation, DelayCompensationDecaysAsTheUndelayedLoopAndWithoutItTheLoopFails) {
+  IbvsScenario sc = fastIbvs();
+  const IbvsOutcome undelayed = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  ASSERT_TRUE(undelayed.converged) << undelayed.failure;
+  sc.faults.measurement.latency_periods = 3;
+  const IbvsOutcome compensated = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  ASSERT_TRUE(compensated.converged) << compensated.failure;
+  EXPECT_LE(std::abs(compensated.iterations - undelayed.iterations), 0.1 * undelayed.iterations + 2);
+  const std::vector<double> a = undelayed.samples.empty() ? std::vector<double>{} : trueErrors(undelayed),
+                            b = trueErrors(compensated);
+  ASSERT_FALSE(a.empty());
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+    EXPECT_LT(std::abs(a[k] - b[k]), 0.1 * a.front()) << "period " << k;
+  EXPECT_GT(compensated.min_image_margin_px, 0.0);
+  // The same loop and latency, the features used as measured.
+  sc.faults.compensation = false;
+  const IbvsOutcome plain = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  EXPECT_FALSE(plain.converged);
+  // And an actuation delay of 2 periods with a latency of 1: predicted over the 3 together.
+  sc.faults.compensation = true;
+  sc.faults.measurement.latency_periods = 1;
+  sc.faults.actuation_delay_periods = 2;
+  const IbvsOutcome actuated = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  EXPECT_TRUE(actuated.converged) << actuated.failure;
+  EXPECT_LE(std::abs(actuated.iterations - undelayed.iterations), 0.1 * undelayed.iterations + 3);
+}
+
+TEST(FaultsSimulation, TheDefaultsWithLatencyThreeConvergeAndStaySafe) {
+  IbvsScenario ibvs = IbvsScenario::defaults();
+  ibvs.perspective_baseline = false;
+  ibvs.faults.measurement.latency_periods = 3;
+  const IbvsOutcome o = simulateIbvs(ibvs, ibvs.camera.make(), ibvs.seed);
+  EXPECT_TRUE(o.converged) << o.failure;
+  EXPECT_GT(o.min_image_margin_px, 0.0);
+  PlanScenario plan = PlanScenario::defaults();
+  plan.faults.measurement.latency_periods = 3;
+  const PlanOutcome p = simulatePlan(plan, plan.seed);
+  ASSERT_TRUE(p.real && p.real->ok());
+  EXPECT_TRUE(p.real->tracking.converged) << p.real->tracking.failure;
+  EXPECT_TRUE(p.real->tracking.violations.empty());
+  EXPECT_TRUE(p.success());
+}
+
+TEST(FaultsSimulation, AFeatureHiddenForOneSecondMidPathLeavesTheTaskToTheOthers) {
+  PlanScenario plan = PlanScenario::defaults();
+  plan.faults.measurement.occlusions = {{4, 3.5, 4.5}};  // mid-path: the tracking lasts 8 s
+  const PlanOutcome p = simulatePlan(plan, plan.seed);
+  ASSERT_TRUE(p.real && p.real->ok());
+  EXPECT_TRUE(p.real->tracking.converged) << p.real->tracking.failure;
+  EXPECT_TRUE(p.real->tracking.violations.empty());
+  EXPECT_EQ(p.real->tracking.faults["occluded_feature_periods"], std::lround(1.0 / plan.tracking.dt));
+  IbvsScenario ibvs = IbvsScenario::defaults();
+  ibvs.perspective_baseline = false;
+  ibvs.faults.measurement.occlusions = {{2, 2.0, 3.0}};
+  const IbvsOutcome o = simulateIbvs(ibvs, ibvs.camera.make(), ibvs.seed);
+  EXPECT_TRUE(o.converged) << o.failure;
+  EXPECT_EQ(o.faults["occluded_feature_periods"], std::lround(1.0 / ibvs.simulation.dt));
+}
+
+TEST(FaultsSimulation, AnOcclusionThatLeavesTooFewFeaturesStopsSafelyNamingThem) {
+  IbvsScenario ibvs = IbvsScenario::defaults();
+  ibvs.perspective_baseline = false;
+  for (int i = 0; i < 5; ++i) ibvs.faults.measurement.occlusions.push_back({i, 2.0, 3.0});
+  const IbvsOutcome o = simulateIbvs(ibvs, ibvs.camera.make(), ibvs.seed);
+  EXPECT_FALSE(o.converged);
+  EXPECT_NE(o.failure.find("the task lost its rank: 3 of 8 points measured"), std::string::npos) << o.failure;
+  EXPECT_NE(o.failure.find("not measured: points 1, 2, 3, 4, 5"), std::string::npos) << o.failure;
+  ASSERT_FALSE(o.samples.empty());
+  EXPECT_NEAR(o.samples.back().t, 2.0, 1e-9);         // stopped at the first period without enough features
+  EXPECT_EQ(o.samples.back().velocity.norm(), 0.0);   // and sent nothing
+  EXPECT_GT(o.min_image_margin_px, 0.0);
+}
+
+}  // namespace
