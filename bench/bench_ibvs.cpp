@@ -10,10 +10,14 @@
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
 
+#include <memory>
 #include <random>
 #include <vector>
 
+#include <visp3/core/vpRobust.h>
+
 #include "uvs/camera/CameraModels.h"
+#include "uvs/servo/IbvsController.h"
 #include "uvs/servo/IbvsLaw.h"
 #include "uvs/servo/FeaturePointUnified.h"
 
@@ -148,8 +152,90 @@ void iterationUvsFeatureInVpServo(benchmark::State& state) {
   }
 }
 
+// One IbvsController::update on a measurement 2 periods old (the fault handling's inputs), with 8 commands
+// of history: the plain controller (options as today), and with the delay compensation and the robust
+// weighting; beside ViSP's robust visual servoing step: vpFeaturePoint in a vpServo, vpRobust's Tukey
+// weights of the task's error, v = -lambda (W L)⁺ W e.
+struct ControllerBench {
+  Scene sc;
+  Eigen::Matrix2Xd desired;
+  Eigen::VectorXd rho;
+  std::unique_ptr<uvs::servo::FixedImageReference> reference;
+  uvs::servo::PointMeasurement m;
+  explicit ControllerBench(int n) : sc(scene(n)), desired(2, n), rho(n) {
+    m.pixels.resize(2, n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d p;
+      kCam.project(sc.desired[i], p);
+      desired.col(i) = p;
+      rho(i) = sc.desired[i].norm();
+      kCam.project(sc.current[i], p);
+      m.pixels.col(i) = p;
+    }
+    reference = std::make_unique<uvs::servo::FixedImageReference>(kCam, desired, rho);
+  }
+};
+
+void controllerIteration(benchmark::State& state, bool handling) {
+  const int n = static_cast<int>(state.range(0));
+  ControllerBench b(n);
+  uvs::servo::IbvsControllerOptions o;
+  o.robust = handling;
+  o.compensate_delay = handling;
+  uvs::servo::IbvsController c(kCam, *b.reference, o);
+  b.m.age_periods = 2;
+  uvs::common::Vector6d v;
+  double t = 0;
+  for (int k = 0; k < 8; ++k) c.update(t += 0.04, b.m, v);
+  for (auto _ : state) {
+    c.update(t += 0.04, b.m, v);
+    benchmark::DoNotOptimize(v.data());
+  }
+}
+void controllerPlain(benchmark::State& state) { controllerIteration(state, false); }
+void controllerHandling(benchmark::State& state) { controllerIteration(state, true); }
+
+void controllerVispRobust(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene sc = scene(n);
+  std::vector<vpFeaturePoint> s(n), sd(n);
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(0.5);
+  for (int i = 0; i < n; ++i) {
+    const auto& X = sc.desired[i];
+    sd[i].buildFrom(X.x() / X.z(), X.y() / X.z(), X.z());
+    task.addFeature(s[i], sd[i]);
+  }
+  vpRobust robust;
+  robust.setMinMedianAbsoluteDeviation(0.5 / 400.0);
+  vpColVector w(2 * n, 1.0);
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i) {
+      const auto& X = sc.current[i];
+      s[i].buildFrom(X.x() / X.z(), X.y() / X.z(), X.z());
+    }
+    task.computeControlLaw();
+    const vpColVector e = task.getError();
+    const vpMatrix L = task.getInteractionMatrix();
+    robust.MEstimator(vpRobust::TUKEY, e, w);
+    vpMatrix WL = L;
+    vpColVector We = e;
+    for (unsigned r = 0; r < WL.getRows(); ++r) {
+      for (unsigned c = 0; c < 6; ++c) WL[r][c] *= w[r];
+      We[r] *= w[r];
+    }
+    const vpColVector v = -0.5 * (WL.pseudoInverse() * We);
+    benchmark::DoNotOptimize(v.data);
+  }
+}
+
 }  // namespace
 
+BENCHMARK(controllerPlain)->Name("ibvs_controller/uvs")->Arg(8)->Arg(25)->Unit(benchmark::kMicrosecond);
+BENCHMARK(controllerHandling)->Name("ibvs_controller/uvs_robust_compensated")->Arg(8)->Arg(25)->Unit(benchmark::kMicrosecond);
+BENCHMARK(controllerVispRobust)->Name("ibvs_controller/visp_vpServo_vpRobust")->Arg(8)->Arg(25)->Unit(benchmark::kMicrosecond);
 BENCHMARK(iterationUvs)->Name("ibvs_iteration/uvs")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
 BENCHMARK(iterationInterfaceUnified)->Name("ibvs_iteration/interface_unified")->Arg(4)->Arg(25)->Unit(benchmark::kMicrosecond);
 BENCHMARK(iterationInterfaceKannalaBrandt)

@@ -75,6 +75,8 @@ IbvsController::IbvsController(const camera::CentralCamera& model, const ImageRe
   frame_s_.setZero(2 * n);
   weights_.setOnes(n);
   frame_known_.assign(static_cast<std::size_t>(n), 0);
+  frame_raw_.setZero(2 * n);
+  frame_raw_known_.assign(static_cast<std::size_t>(n), 0);
   residual_px_.setZero(n);
   scratch_.setZero(n);
   predicted_.setZero(2 * n);
@@ -162,6 +164,8 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
   if (meas.fresh) {  // the frame the next one is predicted from: a rejected feature's prediction in its place
     for (int i = 0; i < n_; ++i) {
       const std::size_t u = static_cast<std::size_t>(i);
+      frame_raw_known_[u] = measured_[u] && weights_(i) <= 0 ? 1 : 0;
+      if (frame_raw_known_[u]) frame_raw_.segment<2>(2 * i) = e_.segment<2>(2 * i);
       if (measured_[u] && weights_(i) > 0) {
         frame_s_.segment<2>(2 * i) = e_.segment<2>(2 * i);
         frame_known_[u] = 1;
@@ -288,10 +292,14 @@ void IbvsController::robustWeights(long frame_instant, const Range& range) {
     const std::size_t u = static_cast<std::size_t>(i);
     residual_px_(i) = -1.0;
     if (!measured_[u] || !frame_known_[u]) continue;
-    Eigen::Vector2d p;
+    Eigen::Vector2d p, q;
     if (!predict(frame_s_.segment<2>(2 * i), range(i), motion, p)) continue;
     predicted_.segment<2>(2 * i) = p;
     residual_px_(i) = px(e_.segment<2>(2 * i) - p);
+    // Or from the last frame's own measurement, when it was rejected: a wrong detection accepted (the first
+    // frame's) or a right one rejected is not held against the feature for longer than a frame.
+    if (frame_raw_known_[u] && predict(frame_raw_.segment<2>(2 * i), range(i), motion, q))
+      residual_px_(i) = std::min(residual_px_(i), px(e_.segment<2>(2 * i) - q));
     scratch_(m++) = residual_px_(i);
   }
   if (m == 0) return;

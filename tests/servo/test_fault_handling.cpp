@@ -105,6 +105,25 @@ TEST(FaultHandling, RobustWeightsRejectAConstructedOutlierAndKeepTheNominalAnswe
   EXPECT_GT(relative(f, w), 1e-2);
 }
 
+TEST(FaultHandling, AWrongFirstFrameCostsOneMoreFrameNotTheFeature) {
+  Rig rig;
+  const servo::FixedImageReference reference(kCam, rig.desired, rig.rho);
+  servo::IbvsController robust(kCam, reference, robustOptions());
+  Vector6d v;
+  std::vector<double> weight;
+  for (int k = 0; k < 4; ++k) {
+    servo::PointMeasurement m = rig.measure();
+    if (k == 0) m.pixels.col(2) += Eigen::Vector2d(30, 20);  // accepted: nothing to compare it with yet
+    ASSERT_EQ(robust.update(0.04 * k, m, v), servo::ControlStatus::running);
+    weight.push_back(robust.weights()(2));
+    rig.send(v);
+  }
+  EXPECT_EQ(weight[1], 0.0);  // the right detection, far from the wrong frame's prediction
+  EXPECT_GT(weight[2], 0.99);  // and back: it matches the prediction from its own last measurement
+  EXPECT_GT(weight[3], 0.99);
+  EXPECT_EQ(robust.rejectedFeatures(), 1);
+}
+
 TEST(FaultHandling, ASwapIsDetectedAndExchangedBack) {
   Rig rig;
   const servo::FixedImageReference reference(kCam, rig.desired, rig.rho);

@@ -75,7 +75,9 @@ struct IbvsControllerOptions {
   /// Robust weighting: each fresh feature's distance r (px) from its prediction (the previous frame moved by
   /// the commands since) weights its rows by Tukey's biweight, w = (1 − (r / 4.685 σ)²)² (0 beyond), σ the
   /// larger of robust_min_sigma_px and 1.4826 times the median distance: a wrong detection leaves the task
-  /// for that period (and is predicted on). Two rejected features each within reach of the other's
+  /// for that period (and is predicted on). A feature rejected in the last frame is also compared with the
+  /// prediction from its own rejected measurement, so that a wrong first frame, or a right detection
+  /// rejected, costs one more frame at most. Two rejected features each within reach of the other's
   /// prediction are a swap: exchanged back (swapsDetected()).
   bool robust = false;
   double robust_min_sigma_px = 0.5;  ///< > 0: the noise floor of σ
@@ -145,8 +147,8 @@ class IbvsController final : public EyeInHandController {
   static constexpr int kHistory = 256;
   std::vector<common::Vector6d> history_;
   long period_ = 0;
-  Eigen::VectorXd frame_s_, weights_;
-  std::vector<char> frame_known_;
+  Eigen::VectorXd frame_s_, frame_raw_, weights_;  // frame_raw_: a rejected feature's own measurement
+  std::vector<char> frame_known_, frame_raw_known_;
   long frame_period_ = 0;
   bool have_frame_ = false;
   int rejected_ = 0, swaps_ = 0;

@@ -155,10 +155,30 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   table.x_column = "desired_angle_deg";
   table.x_label = "angle between the start and desired viewing directions (deg)";
   table.metadata = {{"scenario", base.toJson()}, {"seed", plan.seed}, {"trials", plan.trials}};
-  // Noise levels as variants: the same set-up and seed at each amplitude.
+  // Variants: the same set-up and seed at each noise amplitude and, when the scenario has faults, without
+  // them, with them, and with them on the plain controller (what the compensation buys).
+  struct Variant {
+    std::optional<double> noise_px;
+    int faults;  // 0: none, 1: the scenario's, 2: the scenario's without compensation
+  };
+  std::vector<Variant> variants;
   const std::vector<double>& levels = base.study.noise_px;
-  for (double a : levels) table.variants.push_back({"noise " + numberText(a) + " px", ""});
-  const std::size_t n_variants = std::max<std::size_t>(1, levels.size());
+  const std::vector<std::optional<double>> noises =
+      levels.empty() ? std::vector<std::optional<double>>{std::nullopt}
+                     : std::vector<std::optional<double>>(levels.begin(), levels.end());
+  const bool faulted = base.faults.any();
+  for (const std::optional<double>& a : noises)
+    for (int f = 0; f < (faulted ? 3 : 1); ++f) {
+      variants.push_back({a, faulted ? f : 1});
+      if (!a && !faulted) continue;
+      std::string label = a ? "noise " + numberText(*a) + " px" : "";
+      if (faulted) {
+        const char* what[3] = {"no faults", "faults", "faults, no compensation"};
+        label += (label.empty() ? "" : ", ") + std::string(what[f]);
+      }
+      table.variants.push_back({label, ""});
+    }
+  const std::size_t n_variants = variants.size();
   table.rows.resize(n_variants * study::shardTrials(plan).size());
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
   study::runTrials(
@@ -168,7 +188,9 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
         const PlanScenario drawn = drawPlanTrial(base, seed, &draws);
         for (std::size_t v = 0; v < n_variants; ++v) {
           PlanScenario s = drawn;
-          if (!levels.empty()) s.noise.amplitude_px = levels[v];
+          if (variants[v].noise_px) s.noise.amplitude_px = *variants[v].noise_px;
+          if (variants[v].faults == 0) s.faults = FaultsConfig{};
+          if (variants[v].faults == 2) s.faults.compensation = false;
           const PlanOutcome out = simulatePlan(s, seed);
           const PlanRun& r = *out.real;
           study::TrialRow row = classify(r);
