@@ -138,6 +138,13 @@ TEST_F(App, EachBadInputGivesOneLineExitTwoAndNoRunFolder) {
       {"range.json", R"({"simulation": {"dt": -0.1}})", "range.json: simulation.dt: must be in (0, 10]"},
       {"xi.yaml", "camera:\n  xi: -0.5\n", "xi.yaml: camera.xi: must be in [0, 10] (got -0.5)"},
       {"three.json", R"({"points": [[0,0,0],[0.1,0,0],[0,0.1,0]]})", "three.json: points: needs at least 4 points (got 3)"},
+      {"fault.yaml", "faults: {latency: 3}", "fault.yaml: faults.latency: unknown key"},
+      {"drop.yaml", "faults: {drop_rate: 1.5}", "drop.yaml: faults.drop_rate: must be in [0, 0.99]"},
+      {"outlier.yaml", "faults: {outlier_px: [50, 20]}", "outlier.yaml: faults.outlier_px: must be [min, max] with 0 < min <= max"},
+      {"occlusion.yaml", "faults: {occlusion: [{feature: 9, from_s: 1, to_s: 2}]}",
+       "occlusion.yaml: faults: occlusion of feature 9: the scene has 8 points"},
+      {"occlusion2.yaml", "faults: {occlusion: [{feature: 2, from_s: 2, to_s: 1}]}",
+       "occlusion2.yaml: faults.occlusion[1].to_s: must be after from_s"},
       {"behind.json", R"({"camera": {"xi": 0.0}, "initial": {"position": [0, 0, 0.5], "angle_deg": 0}})",
        "behind.json: initial: point 1 is not projectable"},
   };
@@ -439,6 +446,26 @@ TEST_F(App, ImageInputsThatCannotBeUsedGiveOneLineAndExitTwo) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.file << ": " << r.err;
     EXPECT_EQ(entries(), before) << c.file;
   }
+}
+
+// The defaults through a measurement 3 periods late, and with a feature hidden for 1 s mid-path: they
+// converge and stay safe, and the summary says what the loop met.
+TEST_F(App, TheDefaultsConvergeThroughLatencyAndAnOcclusion) {
+  write("ibvs_late.yaml", "faults: {latency_periods: 3, occlusion: [{feature: 2, from_s: 2, to_s: 3}]}\nperspective_baseline: false");
+  Result r = run("ibvs ibvs_late.yaml --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["converged"], true);
+  EXPECT_GT(s["min_image_margin_px"].get<double>(), 0.0);
+  EXPECT_EQ(s["faults"]["latency_periods"], 3);
+  EXPECT_EQ(s["faults"]["occluded_feature_periods"], 25);
+  write("plan_late.yaml", "faults: {latency_periods: 3, occlusion: [{feature: 4, from_s: 3.5, to_s: 4.5}]}");
+  r = run("plan plan_late.yaml --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["success"], true);
+  EXPECT_EQ(s["tracking"]["safe"], true);
+  EXPECT_GT(s["tracking"]["faults"]["occluded_feature_periods"].get<int>(), 0);
 }
 
 TEST_F(App, ShippedExampleScenariosRun) {
