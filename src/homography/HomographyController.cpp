@@ -15,6 +15,8 @@ void HomographyControllerOptions::validate() const {
     throw std::invalid_argument("HomographyControllerOptions: 'average_weight' must be in (0, 1]");
   if (!(convergence_sigmas >= 0.0) || !std::isfinite(convergence_sigmas))
     throw std::invalid_argument("HomographyControllerOptions: 'convergence_sigmas' must be >= 0");
+  if (!(robust_threshold_px >= 0.0) || !std::isfinite(robust_threshold_px))
+    throw std::invalid_argument("HomographyControllerOptions: 'robust_threshold_px' must be finite and >= 0 (0: none)");
 }
 
 HomographyController::HomographyController(const camera::CentralCamera& camera, Matrix2Xd m_star,
@@ -43,15 +45,64 @@ servo::ControlStatus HomographyController::update(double /*t*/, const servo::Poi
   if (meas.pixels.cols() != m_star_.cols())
     throw std::invalid_argument("HomographyController::update: " + std::to_string(meas.pixels.cols()) +
                                 " measured points for " + std::to_string(m_star_.cols()));
+  std::vector<char> seen(static_cast<std::size_t>(m_.cols()), 1);
+  for (int i : meas.lost)
+    if (i >= 0 && i < m_.cols()) seen[static_cast<std::size_t>(i)] = 0;
+  Eigen::Index count = 0;
   for (Eigen::Index i = 0; i < m_.cols(); ++i) {
+    if (!seen[static_cast<std::size_t>(i)] || !meas.pixels.col(i).allFinite()) {
+      seen[static_cast<std::size_t>(i)] = 0;
+      continue;
+    }
     Eigen::Vector2d m;
     if (!camera_->toVirtualPlane(meas.pixels.col(i), m)) {
       failure_ = "measured point " + std::to_string(i + 1) + " is not in front of the camera (no virtual-plane point)";
       return servo::ControlStatus::failed;
     }
     m_.col(i) = m;
+    ++count;
   }
-  step_ = servo_.step(m_star_, m_);
+  if (count < 4) {
+    failure_ = "the homography lost its points: " + std::to_string(count) + " of " + std::to_string(m_.cols()) +
+               " measured (it needs 4)";
+    return servo::ControlStatus::failed;
+  }
+  const bool all = count == m_.cols();
+  if (!all) {  // the points measured this period
+    m_star_seen_.resize(2, count);
+    m_seen_.resize(2, count);
+    for (Eigen::Index i = 0, j = 0; i < m_.cols(); ++i)
+      if (seen[static_cast<std::size_t>(i)]) {
+        m_star_seen_.col(j) = m_star_.col(i);
+        m_seen_.col(j++) = m_.col(i);
+      }
+  }
+  const Matrix2Xd& ms = all ? m_star_ : m_star_seen_;
+  const Matrix2Xd& mm = all ? m_ : m_seen_;
+  if (options_.robust_threshold_px > 0) {
+    std::vector<bool> inlier;
+    const auto H = estimateHomographyRobust(ms, mm, options_.robust_threshold_px / camera_->intrinsics().fx, &inlier);
+    if (!H) {
+      failure_ = H.status().message;
+      return servo::ControlStatus::failed;
+    }
+    // The step (its noise estimate and visibility evidence) on the inliers alone.
+    const Eigen::Index kept = std::count(inlier.begin(), inlier.end(), true);
+    rejected_ += static_cast<int>(ms.cols() - kept);
+    if (kept == ms.cols()) {
+      step_ = servo_.stepFromHomography(*H, ms, mm);
+    } else {
+      Matrix2Xd a(2, kept), b(2, kept);
+      for (Eigen::Index i = 0, j = 0; i < ms.cols(); ++i)
+        if (inlier[static_cast<std::size_t>(i)]) {
+          a.col(j) = ms.col(i);
+          b.col(j++) = mm.col(i);
+        }
+      step_ = servo_.stepFromHomography(*H, a, b);
+    }
+  } else {
+    step_ = servo_.step(ms, mm);
+  }
   if (!step_.ok()) {
     failure_ = step_.status.message;
     return servo::ControlStatus::failed;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "experiments/homography/HomographyRun.h"
 #include "experiments/ibvs/IbvsRun.h"
 #include "experiments/plan/PlanRun.h"
 
@@ -104,6 +105,32 @@ TEST(FaultsSimulation, AnOcclusionThatLeavesTooFewFeaturesStopsSafelyNamingThem)
   EXPECT_NEAR(o.samples.back().t, 2.0, 1e-9);         // stopped at the first period without enough features
   EXPECT_EQ(o.samples.back().velocity.norm(), 0.0);   // and sent nothing
   EXPECT_GT(o.min_image_margin_px, 0.0);
+}
+
+// The homography servo through wrong detections: RANSAC's inliers give the fault-free answer, the plain DLT
+// on every point ends off the goal (its noise estimate, inflated by the outliers, stops it early); hidden
+// points leave the estimate while four remain, and fewer stop it naming the count.
+TEST(FaultsSimulation, TheHomographyServoRejectsWrongDetectionsAndGoesOnWithoutHiddenPoints) {
+  HomographyScenario sc = HomographyScenario::defaults();
+  sc.faults.measurement.outlier_rate = 0.02;
+  const HomographyOutcome robust = simulateHomography(sc, uvs::homography::Mode::switching, sc.seed);
+  EXPECT_TRUE(robust.converged) << robust.failure;
+  EXPECT_LT(robust.final_translation_error_m, 1e-4);
+  EXPECT_GT(robust.faults["outliers_injected"].get<int>(), 0);
+  EXPECT_EQ(robust.faults["points_rejected"], robust.faults["outliers_injected"]);
+  sc.faults.compensation = false;
+  const HomographyOutcome plain = simulateHomography(sc, uvs::homography::Mode::switching, sc.seed);
+  EXPECT_GT(plain.final_translation_error_m, 100 * robust.final_translation_error_m + 1e-3);
+  HomographyScenario hidden = HomographyScenario::defaults();
+  hidden.faults.measurement.occlusions = {{0, 1.0, 2.0}, {3, 1.0, 2.0}};
+  const HomographyOutcome two = simulateHomography(hidden, uvs::homography::Mode::switching, hidden.seed);
+  EXPECT_TRUE(two.converged) << two.failure;
+  EXPECT_LT(two.final_translation_error_m, 1e-6);
+  for (int i = 1; i < 4; ++i) hidden.faults.measurement.occlusions.push_back({i == 3 ? 4 : i, 1.0, 2.0});
+  const HomographyOutcome four = simulateHomography(hidden, uvs::homography::Mode::switching, hidden.seed);
+  EXPECT_FALSE(four.converged);
+  EXPECT_NE(four.failure.find("the homography lost its points: 2 of 7 measured (it needs 4)"), std::string::npos)
+      << four.failure;
 }
 
 }  // namespace

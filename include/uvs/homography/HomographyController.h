@@ -30,6 +30,11 @@ struct HomographyControllerOptions {
   double convergence = 1e-6;       ///< > 0
   double convergence_sigmas = 3.0; ///< >= 0; 0: the threshold is `convergence` alone
   double average_weight = 0.1;     ///< in (0, 1]
+  /// Wrong detections: > 0, the homography is estimated by RANSAC with this inlier threshold (pixels of
+  /// the controller's focal length) and the DLT on its inliers; 0: the DLT on every point. Either way the
+  /// points a measurement does not give (lost, NaN: hidden) leave the estimate for that period, which needs
+  /// four.
+  double robust_threshold_px = 0.0;
   void validate() const;           ///< throws std::invalid_argument naming the field
 };
 
@@ -52,6 +57,8 @@ class HomographyController final : public servo::EyeInHandController {
   /// The convergence threshold of the last iteration, and the averaged task it was compared with.
   double threshold() const { return threshold_; }
   const common::Vector6d& averagedTask() const { return e_average_; }
+  /// Points RANSAC set aside over the run (with robust_threshold_px).
+  int rejectedPoints() const { return rejected_; }
 
  private:
   camera::AnyCamera camera_;
@@ -60,6 +67,8 @@ class HomographyController final : public servo::EyeInHandController {
   HomographyServo servo_;
   ServoStep step_;
   std::string failure_;
+  Matrix2Xd m_star_seen_, m_seen_;  // the points measured this period
+  int rejected_ = 0;
   double threshold_ = 0;
   common::Vector6d e_average_ = common::Vector6d::Zero();
   bool has_average_ = false;

@@ -214,6 +214,13 @@ void FaultsConfig::read(ObjectReader r) {
   r.finish();
 }
 
+void FaultsConfig::checkFeatures(const ObjectReader& r, std::size_t n) const {
+  for (const sim::Occlusion& o : measurement.occlusions)
+    if (o.feature >= static_cast<int>(n))
+      r.fail("faults", "occlusion of feature " + std::to_string(o.feature + 1) + ": the scene has " + std::to_string(n) +
+                           " points");
+}
+
 nlohmann::json FaultsConfig::toJson() const {
   nlohmann::json occ = nlohmann::json::array();
   for (const sim::Occlusion& o : measurement.occlusions)

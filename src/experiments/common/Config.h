@@ -106,6 +106,8 @@ struct FaultsConfig {
     return measurement.any() || actuation_delay_periods > 0 || max_linear_acceleration > 0 || max_angular_acceleration > 0;
   }
   void read(io::ObjectReader r);
+  /// \throws InputError (through r) when an occlusion names a feature the scene of n features lacks.
+  void checkFeatures(const io::ObjectReader& r, std::size_t n) const;
   nlohmann::json toJson() const;
 };
 

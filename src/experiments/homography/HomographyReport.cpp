@@ -31,6 +31,7 @@ nlohmann::json homographySummary(const HomographyScenario& sc, const HomographyO
                       {"failure", o.failure},
                       {"seed", sc.seed}};
   j["measurement"] = measurementJson(sc.measurement, o.imaging);
+  if (sc.faults.any()) j["faults"] = o.faults;
   if (!o.samples.empty()) {
     const auto& s = o.samples.back();
     const Solution& tr = s.true_candidate == 1 ? s.step.b : s.step.a;

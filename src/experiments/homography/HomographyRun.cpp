@@ -6,12 +6,14 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "uvs/report/Csv.h"
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 #include "uvs/homography/HomographyController.h"
 #include "uvs/sim/Random.h"
+#include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
 
 namespace uvs::exp {
@@ -80,7 +82,8 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   }
   HomographyOutcome out;
   out.mode = mode;
-  vpSimulatorCamera robot;
+  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration,
+                              sc.faults.max_angular_acceleration);
   configureSimulatedCamera(robot, sc.dt, sc.initial.wMc());
   ProjectedPointSource geometric(cam, points, robot, noise, rng);
   // The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose.
@@ -108,7 +111,10 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
       imaging->recorder()->setDesired(imaging->project(vpHomogeneousMatrix()));
     }
   }
-  servo::PointSource& source = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
+  servo::PointSource& measured = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
+  std::optional<FaultyPointSource> faulty;
+  if (sc.faults.measurement.any()) faulty.emplace(measured, sc.faults.measurement, sc.dt, seed);
+  servo::PointSource& source = faulty ? static_cast<servo::PointSource&>(*faulty) : measured;
   homography::HomographyController controller =
       homography::HomographyController::fromReferencePixels(*est, p_star, sc.controllerOptions(mode));
 
@@ -128,6 +134,10 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   else if (!out.converged)
     out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
   if (imaging) out.imaging = imaging->finish();
+  if (sc.faults.any()) {
+    out.faults = faultsJson(sc.faults, faulty ? &*faulty : nullptr, robot, nullptr);
+    out.faults["points_rejected"] = controller.rejectedPoints();
+  }
   out.detection_iteration = controller.servo().detectionIteration();
   out.first_detection_iteration = controller.servo().firstDetectionIteration();
   out.revisions = controller.servo().revisions();

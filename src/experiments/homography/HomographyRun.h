@@ -41,6 +41,7 @@ struct HomographyOutcome {
   std::string failure;
   std::vector<HomographySample> samples;
   ImagingOutcome imaging;  ///< the image pipeline's record (used = false for geometric runs)
+  nlohmann::json faults;   ///< faultsJson: what the loop met (null without faults)
 };
 
 /// With `measurement.source: images` the target is rendered from the simulator's pose and detected (vpDot2

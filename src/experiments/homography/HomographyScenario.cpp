@@ -136,6 +136,8 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
   }
   s.noise.read(r.child("noise"));
   s.measurement.read(r.child("measurement"), true, true);
+  s.faults.read(r.child("faults"));
+  s.faults.checkFeatures(r, s.points.size());
   if (s.measurement.images() && s.measurement.detector == MeasurementConfig::Detector::apriltag) {
     // The tag's corners replace the points (idempotent: the corners' own tag is the same square), once the
     // points are known to be a planar target.
@@ -166,6 +168,7 @@ homography::HomographyControllerOptions HomographyScenario::controllerOptions(ho
   o.convergence = convergence;
   o.convergence_sigmas = convergence_sigmas;
   o.average_weight = average_weight;
+  if (faults.compensation && faults.measurement.any()) o.robust_threshold_px = 3.0;
   Eigen::Vector3d n;
   double d = 1.0;
   plane(n, d);
@@ -197,6 +200,7 @@ nlohmann::json HomographyScenario::toJson() const {
            {{"max_iterations", max_iterations}, {"convergence", convergence}, {"convergence_sigmas", convergence_sigmas}, {"average_weight", average_weight}}},
           {"noise", noise.toJson()},
           {"measurement", measurement.toJson()},
+          {"faults", faults.toJson()},
           {"study", studyJson(study)}};
 }
 

@@ -32,16 +32,22 @@ std::vector<double> levelsOf(const HomographyScenario& s) {
   return s.measurement.images() ? std::vector<double>{0.0} : s.study.noise_levels_px;
 }
 
+// With faults, each trial also runs without them and with them on the plain controller (faultModes).
+int faultModes(const HomographyScenario& s) { return s.faults.any() ? 3 : 1; }
+const char* const kFaultLabels[3] = {", no faults", ", faults", ", faults, no compensation"};
+
 std::vector<study::Variant> variantsOf(const HomographyScenario& s) {
   const HomographyScenario::StudyRanges& st = s.study;
+  const int nf = faultModes(s);
   std::vector<study::Variant> v;
-  if (s.measurement.images()) {
-    for (homography::Mode m : st.modes) v.push_back({std::string(homography::toString(m)) + " on images", "images"});
-    return v;
-  }
-  for (double level : st.noise_levels_px)
-    for (homography::Mode m : st.modes)
-      v.push_back({std::string(homography::toString(m)) + " at " + levelText(level), "noise " + levelText(level)});
+  const std::vector<double> levels = s.measurement.images() ? std::vector<double>{0.0} : st.noise_levels_px;
+  for (double level : levels)
+    for (int f = 0; f < nf; ++f)
+      for (homography::Mode m : st.modes) {
+        const std::string where = s.measurement.images() ? "on images" : "at " + levelText(level);
+        v.push_back({std::string(homography::toString(m)) + " " + where + (nf > 1 ? kFaultLabels[f] : ""),
+                     s.measurement.images() ? "images" : "noise " + levelText(level)});
+      }
   return v;
 }
 
@@ -140,10 +146,14 @@ study::StudyTable runHomographyStudy(const HomographyScenario& base, const study
         HomographyScenario s = drawHomographyTrial(base, seed);
         const vpHomogeneousMatrix wMc = s.initial.wMc();
         const double rot0 = s.initial.angle_deg, tr0 = wMc.getTranslationVector().frobeniusNorm();
+        const std::size_t nf = static_cast<std::size_t>(faultModes(base));
         for (std::size_t v = 0; v < nv; ++v) {
-          const std::size_t level = v / nm;
+          const std::size_t level = v / (nm * nf), fault = (v / nm) % nf;
           const homography::Mode mode = base.study.modes[v % nm];
           if (!base.measurement.images()) s.noise.amplitude_px = levels[level];
+          s.faults = base.faults;
+          if (nf > 1 && fault == 0) s.faults = FaultsConfig{};
+          if (nf > 1 && fault == 2) s.faults.compensation = false;
           const HomographyOutcome o = simulateHomography(s, mode, study::trialSeed(seed, static_cast<int>(level)));
           study::TrialRow row;
           row.trial = trial;

@@ -62,10 +62,7 @@ IbvsScenario IbvsScenario::fromJson(const nlohmann::json& doc, const std::string
   s.noise.read(r.child("noise"));
   s.measurement.read(r.child("measurement"), false, true);
   s.faults.read(r.child("faults"));
-  for (const sim::Occlusion& o : s.faults.measurement.occlusions)
-    if (o.feature >= static_cast<int>(s.points.size()))
-      r.fail("faults", "occlusion of feature " + std::to_string(o.feature + 1) + ": the scene has " +
-                           std::to_string(s.points.size()) + " points");
+  s.faults.checkFeatures(r, s.points.size());
   r.boolean("perspective_baseline", s.perspective_baseline);
   r.finish();
   for (std::size_t i = 0; i < s.points.size(); ++i)

@@ -234,10 +234,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   s.noise.read(r.child("noise"));
   s.measurement.read(r.child("measurement"), !s.tags.empty());
   s.faults.read(r.child("faults"));
-  for (const sim::Occlusion& o : s.faults.measurement.occlusions)
-    if (o.feature >= static_cast<int>(s.points.size()))
-      r.fail("faults", "occlusion of feature " + std::to_string(o.feature + 1) + ": the scene has " +
-                           std::to_string(s.points.size()) + " points");
+  s.faults.checkFeatures(r, s.points.size());
   if (!s.tags.empty() && s.measurement.detector != MeasurementConfig::Detector::apriltag)
     r.fail("measurement", "detector: a tag scene is detected as AprilTags (detector: apriltag), not dots");
   for (const TagConfig& tag : s.tags) s.measurement.tag_ids.push_back(tag.id);
