@@ -198,8 +198,9 @@ TEST_F(App, IbvsAndHomographyConvergeBehindKannalaBrandtAndDoubleSphereLensesOnI
     }
 }
 
-// The main job on rendered images behind both fisheyes: planned (certified), tracked, the goal reached, and
-// the executed path inside the fisheye's image and apart from the obstacle by the truth.
+// The main job on rendered images behind both fisheyes (the tag scene, its corners detected in the fisheye's
+// pixels): planned (certified), tracked, the goal reached, and the executed path inside the fisheye's image
+// and apart from the obstacle by the truth.
 TEST_F(App, PlanOnImagesBehindAKannalaBrandtFisheyeReachesTheGoalSafely) {
   const Result r = run(std::string("plan '") + UVS_EXAMPLES + "/images/plan_kannala_brandt.yaml' --out run -q");
   ASSERT_EQ(r.code, 0) << r.err;
