@@ -10,3 +10,4 @@ camera: {model: kannala-brandt, fx: 260, fy: 260, cx: 400, cy: 300,
          k1: 0.0034823894022493434, k2: 0.0007150348452162257, k3: -0.0020532361418706202, k4: 0.00020293673591811182,
          width: 800, height: 600}
 estimated_camera: {px: 268, py: 253.5, u0: 405, v0: 302}
+study: {noise_px: [1, 2, 3]}   # `uvs plan study`: the same set-ups at each noise level
