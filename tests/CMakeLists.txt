@@ -52,7 +52,7 @@ else()
   message(STATUS "uvs: docs_doxygen_without_warnings skipped (no doxygen; scripts/install-deps.sh installs it)")
 endif()
 
-uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp DEPS uvs::arm uvs::sim)
+uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp arm/test_arm_fault_handling.cpp DEPS uvs::arm uvs::sim)
 
 uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp io/test_camera_files.cpp
   DEPS uvs::io uvs::experiments opencv_core opencv_calib3d opencv_ccalib visp_core)

@@ -6,8 +6,13 @@
 #include <stdexcept>
 
 #include "uvs/common/Progress.h"
+#include "uvs/common/Robust.h"
 
 namespace uvs::arm {
+
+namespace {
+constexpr int kHistory = 256;  // joint readings kept: the oldest frame the prediction reaches (periods)
+}  // namespace
 
 PlannedGoalPath::PlannedGoalPath(const projective::ProjectiveModel& model, const Vector6& q0, const Vector6& q_goal,
                                  double duration_s)
@@ -50,6 +55,12 @@ void ArmServoSettings::validate() const {
   if (!(singular_condition > 1)) throw std::invalid_argument("ArmServoSettings::singular_condition: must be > 1");
   if (!(stall_decrease >= 0 && stall_decrease < 1))
     throw std::invalid_argument("ArmServoSettings::stall_decrease: must be in [0, 1)");
+  if (actuation_delay_periods < 0 || actuation_delay_periods > 64)
+    throw std::invalid_argument("ArmServoSettings::actuation_delay_periods: must be in [0, 64]");
+  if (!(robust_min_sigma_px > 0) || !std::isfinite(robust_min_sigma_px))
+    throw std::invalid_argument("ArmServoSettings::robust_min_sigma_px: must be finite and > 0");
+  if (!(max_joint_acceleration >= 0) || !std::isfinite(max_joint_acceleration))
+    throw std::invalid_argument("ArmServoSettings::max_joint_acceleration: must be finite and >= 0");
   limits.validate();
 }
 
@@ -67,6 +78,20 @@ ArmServoController::ArmServoController(ArmImageJacobian& jacobian, const ArmServ
   s_ref_.resize(n);
   e_law_.resize(n);
   dq_ff_ = Eigen::VectorXd::Zero(6);
+  const Eigen::Index m = goal_left.cols();
+  q_history_.assign(kHistory, Vector6::Zero());
+  commands_.assign(static_cast<std::size_t>(std::max(1, st_.actuation_delay_periods)), Vector6::Zero());
+  s_track_.resize(n);
+  s_alt_.resize(n);
+  s_hat_.resize(n);
+  s_pred_.resize(n);
+  row_w_ = Eigen::VectorXd::Ones(n);
+  w_ = Eigen::MatrixX2d::Ones(m, 2);
+  residuals_.assign(static_cast<std::size_t>(2 * m), 0.0);
+  scratch_.assign(static_cast<std::size_t>(2 * m), 0.0);
+  rejected_last_.assign(static_cast<std::size_t>(2 * m), 0);
+  track_left_.resize(2, m);
+  track_right_.resize(2, m);
   const double slowest = st_.law.adaptive ? st_.law.lambda_inf : st_.law.lambda;
   window_ = std::max(1, static_cast<int>(std::ceil(3.0 / (slowest * st_.dt))));
   errors_.reserve(static_cast<std::size_t>(st_.max_time_s / st_.dt) + 2);
@@ -82,6 +107,8 @@ void ArmServoController::applyLaw(const Vector6& q, ArmStep& step) {
       step.on_reference ? projective::projectiveServoLaw(st_.law, J_, e_law_, q, st_.dt, q_min_, q_max_, dq_ff_)
                         : projective::projectiveServoLaw(st_.law, J_, e_, q, st_.dt, q_min_, q_max_);
   step.dq = c.dq;
+  last_rank_ = c.rank;
+  last_scale_ = c.scale;
   step.condition = c.condition;
   step.limited = c.limited_by_joint;
   joint_limit_events_ += c.limited_by_joint;
@@ -92,15 +119,123 @@ void ArmServoController::applyLaw(const Vector6& q, ArmStep& step) {
 
 ArmStep ArmServoController::update(double t, const Vector6& q, const Eigen::Matrix2Xd& left,
                                    const Eigen::Matrix2Xd& right) {
+  frame_.left = left;
+  frame_.right = right;
+  frame_.lost_left.clear();
+  frame_.lost_right.clear();
+  frame_.age_periods = 0;
+  frame_.fresh = true;
+  return update(t, q, frame_);
+}
+
+void ArmServoController::trackFrame(const StereoMeasurement& f, const Vector6& q_frame) {
+  const Eigen::Index m = w_.rows();
+  stackFeatures(f.left, f.right, s_);
+  if (have_track_ && !f.fresh) return;  // the last frame again: its estimate stands
+  const bool predict = have_track_ && have_J_frame_;
+  if (predict) s_hat_.noalias() = s_track_ + J_frame_ * (q_frame - q_track_);
+  // Distances of the measured points to their predictions.
+  int n = 0;
+  for (Eigen::Index p = 0; p < 2 * m; ++p) {
+    const Eigen::Index r = 2 * p;  // rows (u, v) of image point p: marker p / 2, camera p % 2
+    residuals_[static_cast<std::size_t>(p)] = -1.0;
+    if (!s_.segment<2>(r).allFinite()) continue;
+    if (!predict) continue;
+    double d = (s_.segment<2>(r) - s_hat_.segment<2>(r)).norm();
+    // Or from its own last measurement, when that was rejected: a wrong estimate is not held against a
+    // point for longer than a frame.
+    if (rejected_last_[static_cast<std::size_t>(p)]) {
+      const Eigen::Vector2d alt = s_alt_.segment<2>(r) + J_frame_.middleRows<2>(r) * (q_frame - q_track_);
+      d = std::min(d, (s_.segment<2>(r) - alt).norm());
+    }
+    residuals_[static_cast<std::size_t>(p)] = d;
+    scratch_[static_cast<std::size_t>(n++)] = d;
+  }
+  double c = std::numeric_limits<double>::infinity();
+  if (st_.robust && n > 0) c = common::tukeyThreshold(scratch_.data(), n, st_.robust_min_sigma_px, scratch_.data());
+  for (Eigen::Index p = 0; p < 2 * m; ++p) {
+    const double d = residuals_[static_cast<std::size_t>(p)];
+    const bool measured = s_.segment<2>(2 * p).allFinite();
+    w_(p / 2, p % 2) = !measured ? 0.0 : (!predict || !st_.robust) ? 1.0 : common::tukeyWeight(d, c);
+  }
+  // A swap: two rejected points of one image, each within reach of the other's prediction.
+  if (st_.robust && predict)
+    for (Eigen::Index p = 0; p < 2 * m; ++p) {
+      if (residuals_[static_cast<std::size_t>(p)] < 0 || w_(p / 2, p % 2) > 0) continue;
+      for (Eigen::Index o = p + 2; o < 2 * m; o += 2) {  // the same camera
+        if (residuals_[static_cast<std::size_t>(o)] < 0 || w_(o / 2, o % 2) > 0) continue;
+        const double a = (s_.segment<2>(2 * p) - s_hat_.segment<2>(2 * o)).norm(),
+                     b = (s_.segment<2>(2 * o) - s_hat_.segment<2>(2 * p)).norm();
+        if (a < c && b < c) {
+          const Eigen::Vector2d tmp = s_.segment<2>(2 * p);
+          s_.segment<2>(2 * p) = s_.segment<2>(2 * o);
+          s_.segment<2>(2 * o) = tmp;
+          w_(p / 2, p % 2) = common::tukeyWeight(b, c);
+          w_(o / 2, o % 2) = common::tukeyWeight(a, c);
+          ++swaps_;
+          break;
+        }
+      }
+    }
+  // The estimate: the measurement where it is trusted, the prediction elsewhere.
+  for (Eigen::Index p = 0; p < 2 * m; ++p) {
+    const Eigen::Index r = 2 * p;
+    const bool measured = s_.segment<2>(r).allFinite(), kept = w_(p / 2, p % 2) > 0;
+    if (measured && !kept) ++rejected_;
+    rejected_last_[static_cast<std::size_t>(p)] = measured && !kept;
+    if (measured) s_alt_.segment<2>(r) = s_.segment<2>(r);
+    if (kept) s_track_.segment<2>(r) = s_.segment<2>(r);
+    else if (predict) s_track_.segment<2>(r) = s_hat_.segment<2>(r);
+    else s_track_.segment<2>(r).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  q_track_ = q_frame;
+  have_track_ = true;
+}
+
+std::string ArmServoController::missingMarkers() const {
+  std::string out;
+  for (int c = 0; c < 2; ++c) {
+    std::string list;
+    for (Eigen::Index i = 0; i < w_.rows(); ++i)
+      if (!(w_(i, c) > 0)) list += (list.empty() ? "" : ", ") + std::to_string(i + 1);
+    if (!list.empty()) out += (out.empty() ? "" : "; ") + std::string(c ? "right: " : "left: ") + list;
+  }
+  return out.empty() ? "none" : out;
+}
+
+ArmStep ArmServoController::update(double t, const Vector6& q, const StereoMeasurement& frame) {
   const int k = static_cast<int>(errors_.size());
   ArmStep step;
-  stackFeatures(left, right, s_);
-  if (s_.size() != s_goal_.size()) throw std::invalid_argument("ArmServoController::update: wrong number of markers");
-  e_ = s_ - s_goal_;
-  step.error_px = std::sqrt(e_.squaredNorm() / double(s_.size() / 2));
-  step.on_reference = reference_ && reference_->at(t, s_ref_, dq_ff_);
+  if (frame.left.cols() != w_.rows() || frame.right.cols() != w_.rows())
+    throw std::invalid_argument("ArmServoController::update: wrong number of markers");
+  const bool compensate = st_.compensate_delay;
+  q_history_[static_cast<std::size_t>(k % kHistory)] = q;
+  const int age = std::clamp(frame.age_periods, 0, std::min(k, kHistory - 1));
+  // The joints when the frame was taken, and when the command being computed acts.
+  const Vector6 q_frame = compensate ? q_history_[static_cast<std::size_t>((k - age) % kHistory)] : q;
+  Vector6 q_act = q;
+  if (compensate)
+    for (int j = 0; j < st_.actuation_delay_periods; ++j) q_act += st_.dt * commands_[static_cast<std::size_t>(j)];
+  trackFrame(frame, q_frame);
+  for (Eigen::Index i = 0; i < w_.rows(); ++i) {
+    row_w_.segment<2>(4 * i).setConstant(w_(i, 0));
+    row_w_.segment<2>(4 * i + 2).setConstant(w_(i, 1));
+  }
+  // The measured error: the frame's trusted points against the goal.
+  double sq = 0;
+  int kept = 0;
+  for (Eigen::Index r = 0; r < s_goal_.size(); r += 2)
+    if (row_w_(r) > 0) sq += (s_track_.segment<2>(r) - s_goal_.segment<2>(r)).squaredNorm(), ++kept;
+  step.error_px = kept ? std::sqrt(sq / kept) : std::numeric_limits<double>::quiet_NaN();
+  if (!s_track_.allFinite()) {  // a marker never measured yet has no estimate
+    errors_.push_back(step.error_px);
+    step.stop = ArmStop::rank_lost;
+    step.message = "rank lost: markers not measured in the first frame, stopped safely (" + missingMarkers() + ")";
+    return step;
+  }
+  const double t_ref = tau_ + (compensate ? st_.actuation_delay_periods * st_.dt : 0.0);
+  step.on_reference = reference_ && reference_->at(t_ref, s_ref_, dq_ff_);
   if (step.on_reference) {
-    e_law_ = s_ - s_ref_;
     window_start_ = k;
     planned_ = true;
   }
@@ -112,6 +247,7 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const Eigen::Matr
   }
   const bool was_limited = last_limited_;
   errors_.push_back(step.error_px);
+  unstackFeatures(s_track_, track_left_, track_right_);
   if (!std::isfinite(step.error_px) || step.error_px > st_.diverged_px) {
     step.stop = ArmStop::diverged;
     step.message = "diverged: image error above " + std::to_string(st_.diverged_px) + " px";
@@ -127,33 +263,109 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const Eigen::Matr
     step.message = at_limit ? "stalled against the limit of joint " + std::to_string(last_limiting_joint_ + 1) +
                                   " (the command pushes it beyond)"
                             : "stalled away from the goal (a local minimum of the image error: J+ e = 0 with e != 0)";
-  } else if (!jac_.jacobian(q, left, right, J_)) {
+  } else if (!jac_.jacobian(q_frame, track_left_, track_right_, J_)) {
     step.stop = ArmStop::no_jacobian;
     step.message = "no Jacobian: a marker is at infinity or behind a camera of the controller's model";
   } else {
-    applyLaw(q, step);
+    J_frame_ = J_;
+    have_J_frame_ = true;
+    // The features at the instant the command acts, weighted.
+    s_pred_ = s_track_;
+    if (compensate && !(q_act - q_frame).isZero(0.0)) s_pred_.noalias() += J_ * (q_act - q_frame);
+    e_ = row_w_.cwiseProduct(s_pred_ - s_goal_);
+    if (step.on_reference) e_law_ = row_w_.cwiseProduct(s_pred_ - s_ref_);
+    const bool partial = (row_w_.array() <= 0).any();
+    if (partial) J_ = row_w_.asDiagonal() * J_;
+    applyLaw(compensate ? q_act : q, step);
+    if (partial && last_rank_ < 6) {
+      step.dq.setZero();
+      step.stop = ArmStop::rank_lost;
+      step.message = "rank lost: the markers measured leave the task rank " + std::to_string(last_rank_) +
+                     " < 6, stopped safely (not measured or rejected: " + missingMarkers() + ")";
+    } else {
+      limitChange(compensate ? q_act : q, step);
+    }
   }
   last_limited_ = step.limited;
+  // The reference's clock runs at the rate the command kept.
+  tau_ += st_.dt * (step.on_reference ? clock_scale_ : 1.0);
+  if (st_.actuation_delay_periods > 0) {
+    std::rotate(commands_.begin(), commands_.begin() + 1, commands_.end());
+    commands_.back() = step.dq;
+  }
+  dq_last_ = step.dq;
   return step;
+}
+
+namespace {
+// The speed at which a joint d away from its limit can still stop there braking at `a` (rad/s²): from
+// v = n a dt it covers v dt + (v - a dt) dt + ... = a dt² n (n + 1) / 2, so v = a dt (sqrt(1 + 8 d / (a dt²)) - 1) / 2.
+double brakingSpeed(double d, double a, double dt) {
+  const double adt = a * dt;
+  return 0.5 * adt * (std::sqrt(1.0 + 8.0 * std::max(0.0, d) / (adt * dt)) - 1.0);
+}
+}  // namespace
+
+void ArmServoController::limitChange(const Vector6& q, ArmStep& step) {
+  clock_scale_ = last_scale_;
+  const double a = st_.max_joint_acceleration;
+  auto room = [&](int i) {  // the distance to the limit joint i moves towards
+    return step.dq(i) > 0 ? q_max_(i) - q(i) : q(i) - q_min_(i);
+  };
+  if (a > 0) {
+    // Room to brake, the whole command scaled to it: it slows down as a whole, its fastest joint at a, so
+    // joint i brakes at a |dq_i| / |dq|∞ (80 % of it, the rest kept for the law's own changes).
+    const double fastest = step.dq.lpNorm<Eigen::Infinity>();
+    double g = 1.0;
+    for (int i = 0; i < 6; ++i) {
+      const double v = std::abs(step.dq(i)), d = room(i);
+      if (v == 0 || !std::isfinite(d)) continue;
+      const double allowed = brakingSpeed(d, 0.8 * a * v / fastest, st_.dt);
+      if (v > allowed) g = std::min(g, allowed / v);
+    }
+    step.dq *= g;
+    clock_scale_ *= g;
+    // The change from the last command, scaled as a whole to a dt.
+    const Vector6 change = step.dq - dq_last_;
+    const double biggest = change.lpNorm<Eigen::Infinity>(), allowed = a * st_.dt;
+    if (biggest > allowed) {
+      const double f = allowed / biggest;
+      step.dq = dq_last_ + f * change;  // a transient: the reference's clock keeps its rate
+      ++accel_limited_;
+    }
+  }
+  // Last, safety before direction: a joint still faster than it can stop at its limit (the change limit
+  // kept it above the curve, or the law drives it onto the limit) is slowed alone, to its braking speed at
+  // 0.8 a (within a dt of its last command when it followed the curve) and to what lands it on the limit.
+  for (int i = 0; i < 6; ++i) {
+    const double v = std::abs(step.dq(i)), d = room(i);
+    if (v == 0 || !std::isfinite(d)) continue;
+    double cap = std::max(0.0, d) / st_.dt;
+    if (a > 0) cap = std::min(cap, brakingSpeed(d, 0.8 * a, st_.dt));
+    if (v > cap) {
+      clock_scale_ *= cap / v;
+      step.dq(i) = std::copysign(cap, step.dq(i));
+    }
+  }
 }
 
 ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServoController& controller, double dt,
                       const std::function<void(const ArmPeriod&)>& observer) {
   ArmLoopEnd end;
-  Eigen::Matrix2Xd left, right;
+  StereoMeasurement frame;
   ArmPeriod period;
   for (int k = 0;; ++k) {
     common::reportProgress("periods", k);
     period.k = k;
     period.t = k * dt;
     period.q = arm.joints();
-    if (!source.measure(left, right)) {
+    if (!source.measureFrame(frame)) {
       period.step = ArmStep();
       period.step.stop = ArmStop::features_lost;
       period.step.error_px = std::numeric_limits<double>::quiet_NaN();
       period.step.message = "features lost: a marker left a camera's image";
     } else {
-      period.step = controller.update(period.t, period.q, left, right);
+      period.step = controller.update(period.t, period.q, frame);
     }
     if (observer) observer(period);
     if (period.step.stop != ArmStop::none) {

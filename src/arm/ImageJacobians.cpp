@@ -18,6 +18,16 @@ void stackFeatures(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, 
   }
 }
 
+void unstackFeatures(const Eigen::VectorXd& s, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
+  const Eigen::Index m = s.size() / 4;
+  left.resize(2, m);
+  right.resize(2, m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    left.col(i) = s.segment<2>(4 * i);
+    right.col(i) = s.segment<2>(4 * i + 2);
+  }
+}
+
 bool ProjectiveImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right,
                                        Eigen::MatrixXd& J) {
   const Eigen::Index m = left.cols();

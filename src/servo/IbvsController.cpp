@@ -1,5 +1,7 @@
 #include "uvs/servo/IbvsController.h"
 
+#include "uvs/common/Robust.h"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -303,10 +305,8 @@ void IbvsController::robustWeights(long frame_instant, const Range& range) {
     scratch_(m++) = residual_px_(i);
   }
   if (m == 0) return;
-  std::nth_element(scratch_.data(), scratch_.data() + m / 2, scratch_.data() + m);
-  const double sigma = std::max(options_.robust_min_sigma_px, 1.4826 * scratch_(m / 2));
-  const double c = 4.685 * sigma;
-  auto tukey = [c](double r) { return r < c ? std::pow(1.0 - (r / c) * (r / c), 2) : 0.0; };
+  const double c = common::tukeyThreshold(scratch_.data(), m, options_.robust_min_sigma_px, scratch_.data());
+  auto tukey = [c](double r) { return common::tukeyWeight(r, c); };
   for (int i = 0; i < n_; ++i)
     if (residual_px_(i) >= 0) weights_(i) = tukey(residual_px_(i));
   // A swap: two rejected features, each within reach of the other's prediction, exchanged back.

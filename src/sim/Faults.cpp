@@ -36,10 +36,11 @@ void MeasurementFaults::validate() const {
 }
 
 FaultyPointSource::FaultyPointSource(servo::PointSource& inner, const MeasurementFaults& faults, double dt,
-                                     std::uint64_t seed)
-    : inner_(inner), faults_(faults), dt_(dt), rng_(seed ^ 0xFA017FA017ULL) {
+                                     std::uint64_t seed, int images)
+    : inner_(inner), faults_(faults), dt_(dt), rng_(seed ^ 0xFA017FA017ULL), images_(images) {
   faults_.validate();
   if (!(dt > 0)) throw std::invalid_argument("FaultyPointSource: dt must be > 0");
+  if (images < 1) throw std::invalid_argument("FaultyPointSource: images must be >= 1");
 }
 
 bool FaultyPointSource::measure(servo::PointMeasurement& out) {
@@ -72,11 +73,12 @@ bool FaultyPointSource::measure(servo::PointMeasurement& out) {
     }
   }
   // A swap: a feature and its nearest neighbour exchanged.
-  if (n >= 2 && u_swap < faults_.swap_rate) {
+  const Eigen::Index block = n / images_;  // the points of one image
+  if (block >= 2 && u_swap < faults_.swap_rate) {
     const Eigen::Index i = std::min<Eigen::Index>(n - 1, static_cast<Eigen::Index>(u_pick * n));
     Eigen::Index j = -1;
     double best = std::numeric_limits<double>::infinity();
-    for (Eigen::Index q = 0; q < n; ++q) {
+    for (Eigen::Index q = (i / block) * block; q < (i / block + 1) * block; ++q) {
       if (q == i || !m.pixels.col(q).allFinite()) continue;
       const double d = (m.pixels.col(q) - m.pixels.col(i)).norm();
       if (d < best) best = d, j = q;
@@ -89,9 +91,12 @@ bool FaultyPointSource::measure(servo::PointMeasurement& out) {
   // Features hidden at the frame's instant.
   const double t = f.taken * dt_;
   for (const Occlusion& o : faults_.occlusions) {
-    if (o.feature >= n || !(t >= o.from_s && t < o.to_s)) continue;
-    m.pixels.col(o.feature).setConstant(kNaN);
-    if (std::find(m.lost.begin(), m.lost.end(), o.feature) == m.lost.end()) m.lost.push_back(o.feature);
+    if (o.feature >= block || !(t >= o.from_s && t < o.to_s)) continue;
+    for (Eigen::Index b = 0; b < images_; ++b) {
+      const int p = static_cast<int>(b * block + o.feature);
+      m.pixels.col(p).setConstant(kNaN);
+      if (std::find(m.lost.begin(), m.lost.end(), p) == m.lost.end()) m.lost.push_back(p);
+    }
     ++occluded_;
   }
   m.age_periods = k - f.taken;
@@ -135,6 +140,77 @@ void FaultySimulatorCamera::setVelocity(const vpRobot::vpControlFrameType frame,
   if (clipped) ++clipped_;
   applied_ = now;
   vpSimulatorCamera::setVelocity(frame, now);
+}
+
+bool FaultyStereoSource::Packed::measure(servo::PointMeasurement& out) {
+  const bool ok = inner.measure(left, right);
+  const Eigen::Index m = left.cols();
+  out.pixels.resize(2, 2 * m);
+  out.pixels.leftCols(m) = left;
+  out.pixels.rightCols(m) = right;
+  out.ranges.resize(0);
+  out.lost.clear();
+  out.age_periods = 0;
+  out.fresh = true;
+  return ok;
+}
+
+FaultyStereoSource::FaultyStereoSource(arm::StereoPointSource& inner, const MeasurementFaults& faults, double dt,
+                                       std::uint64_t seed)
+    : packed_(inner), faulty_(packed_, faults, dt, seed, 2) {}
+
+bool FaultyStereoSource::measureFrame(arm::StereoMeasurement& out) {
+  const bool ok = faulty_.measure(points_);
+  const Eigen::Index m = points_.pixels.cols() / 2;
+  out.left = points_.pixels.leftCols(m);
+  out.right = points_.pixels.rightCols(m);
+  out.lost_left.clear();
+  out.lost_right.clear();
+  for (int p : points_.lost) (p < m ? out.lost_left : out.lost_right).push_back(static_cast<int>(p < m ? p : p - m));
+  out.age_periods = points_.age_periods;
+  out.fresh = points_.fresh;
+  return ok;
+}
+
+bool FaultyStereoSource::measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
+  arm::StereoMeasurement frame;
+  const bool ok = measureFrame(frame);
+  left = frame.left;
+  right = frame.right;
+  return ok && frame.lost_left.empty() && frame.lost_right.empty();
+}
+
+FaultyArm::FaultyArm(const Eigen::Matrix<double, 6, 1>& q0, double dt, int delay_periods, double max_joint_speed,
+                     double max_joint_acceleration)
+    : q_(q0), dt_(dt), max_speed_(max_joint_speed), max_acceleration_(max_joint_acceleration), delay_(delay_periods) {
+  if (!(dt > 0)) throw std::invalid_argument("FaultyArm: dt must be > 0");
+  if (delay_periods < 0 || delay_periods > 100) throw std::invalid_argument("FaultyArm: the delay must be in [0, 100]");
+  if (!(max_joint_speed >= 0) || !(max_joint_acceleration >= 0))
+    throw std::invalid_argument("FaultyArm: the limits must be >= 0");
+}
+
+void FaultyArm::setJointVelocity(const Eigen::Matrix<double, 6, 1>& dq) {
+  queue_.push_back(dq);
+  Eigen::Matrix<double, 6, 1> now = Eigen::Matrix<double, 6, 1>::Zero();
+  if (static_cast<int>(queue_.size()) > delay_) {
+    now = queue_.front();
+    queue_.pop_front();
+  }
+  bool clipped = false;
+  for (int j = 0; j < 6; ++j) {
+    if (max_speed_ > 0 && std::abs(now(j)) > max_speed_ * (1 + 1e-12)) {
+      now(j) = std::copysign(max_speed_, now(j));
+      clipped = true;
+    }
+    const double limit = max_acceleration_ * dt_, change = now(j) - applied_(j);
+    if (limit > 0 && std::abs(change) > limit * (1 + 1e-12)) {
+      now(j) = applied_(j) + std::copysign(limit, change);
+      clipped = true;
+    }
+  }
+  clipped_ += clipped;
+  applied_ = now;
+  q_ += now * dt_;
 }
 
 }  // namespace uvs::sim

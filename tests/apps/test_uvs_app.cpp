@@ -469,6 +469,39 @@ TEST_F(App, TheDefaultsConvergeThroughLatencyAndAnOcclusion) {
   EXPECT_GT(s["tracking"]["faults"]["occluded_feature_periods"].get<int>(), 0);
 }
 
+// The arm servo through a measurement 2 periods late, dropped frames, wrong detections, the drives' limits
+// and a marker hidden from both cameras for 1 s: it converges within the joint ranges, and says what it met.
+TEST_F(App, TheArmServoGoesOnThroughFaultsAndAnOcclusion) {
+  write("arm_faults.yaml",
+        "gains: [0.5]\nadaptive_gain: {enabled: false}\nbaselines: {metric_ibvs: {enabled: false}, broyden: {enabled: false}}\n"
+        "faults: {latency_periods: 2, drop_rate: 0.05, outlier_rate: 0.01, outlier_px: [20, 50], max_joint_speed: 0.7,\n"
+        "         max_acceleration: 3, occlusion: [{feature: 2, from_s: 3, to_s: 4}]}\n");
+  const Result r = run("projective servo arm_faults.yaml --out run -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  const nlohmann::json& loop = s["runs"][0];
+  EXPECT_EQ(loop["converged"], true) << loop["stop_reason"];
+  EXPECT_EQ(loop["left_joint_range"], false);
+  EXPECT_LT(loop["final_tool_error_m"].get<double>(), 5e-3);
+  const nlohmann::json& f = loop["faults"];
+  // 1 s at 50 Hz, less the frames dropped meanwhile (the last one comes again, counted once).
+  EXPECT_LE(f["occluded_marker_periods"].get<int>(), 50);
+  EXPECT_GT(f["occluded_marker_periods"].get<int>(), 40);
+  EXPECT_GT(f["dropped_frames"].get<int>(), 0);
+  EXPECT_EQ(f["points_rejected"], f["outliers_injected"]);  // every wrong detection rejected, no right one
+  EXPECT_EQ(f["plant_clipped_periods"], 0);                 // the command within the drives' limits
+  // The arm's form of the limits is checked: one acceleration for every joint.
+  write("arm_bad.yaml", "faults: {max_acceleration: [1, 2]}\n");
+  const Result b = run("projective servo arm_bad.yaml --out bad");
+  EXPECT_EQ(b.code, 2);
+  EXPECT_EQ(b.err.rfind("uvs projective servo: arm_bad.yaml: faults.max_acceleration: must be a number", 0), 0u) << b.err;
+  write("arm_bad2.yaml", "faults: {occlusion: [{feature: 6, from_s: 1, to_s: 2}]}\n");
+  const Result o = run("projective servo arm_bad2.yaml --out bad");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("occlusion of feature 6"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(App, ShippedExampleScenariosRun) {
   int count = 0;
   for (const auto& entry : fs::directory_iterator(UVS_EXAMPLES)) {

@@ -9,32 +9,18 @@
 #include <random>
 
 #include "../projective/ServoBench.h"
+#include "LinearArm.h"
 #include "uvs/projective/ProjectiveKinematics.h"
 
 namespace {
 
 using uvs::arm::Vector6;
 
-// A "camera pair" whose stacked features are linear in the joints: s(q) = s0 + A q (2 markers x 2 cameras).
-struct LinearWorld {
-  Eigen::MatrixXd A = Eigen::MatrixXd(8, 6);
-  Eigen::VectorXd s0 = Eigen::VectorXd(8);
-  LinearWorld() {
-    std::mt19937 g(3);
-    std::normal_distribution<double> n(0.0, 100.0);
-    for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = n(g);
-    for (Eigen::Index i = 0; i < s0.size(); ++i) s0(i) = 300 + n(g);
-  }
-  void pixels(const Vector6& q, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r) const {
-    const Eigen::VectorXd s = s0 + A * q;
-    l.resize(2, 2);
-    r.resize(2, 2);
-    for (int i = 0; i < 2; ++i) {
-      l.col(i) = s.segment<2>(4 * i);
-      r.col(i) = s.segment<2>(4 * i + 2);
-    }
-  }
+// A "camera pair" whose stacked features are linear in the joints (2 markers x 2 cameras).
+struct LinearWorld : uvs::test::LinearWorld {
+  LinearWorld() : uvs::test::LinearWorld(2, 3) {}
 };
+using uvs::test::FixedJacobian;
 
 class Arm final : public uvs::arm::JointVelocityArm {
  public:
@@ -60,18 +46,6 @@ class Source final : public uvs::arm::StereoPointSource {
  private:
   const LinearWorld& w_;
   Arm& arm_;
-};
-
-class FixedJacobian final : public uvs::arm::ArmImageJacobian {
- public:
-  explicit FixedJacobian(Eigen::MatrixXd J) : J_(std::move(J)) {}
-  bool jacobian(const Vector6&, const Eigen::Matrix2Xd&, const Eigen::Matrix2Xd&, Eigen::MatrixXd& J) override {
-    J = J_;
-    return true;
-  }
-
- private:
-  Eigen::MatrixXd J_;
 };
 
 uvs::arm::ArmServoSettings settings(double gain) {

@@ -13,7 +13,31 @@
 /// - stalled: the error fell by less than stall_decrease over 3 time constants (3 / the smallest gain)
 ///   while above stop_px and the Jacobian could not be renewed; named after the joint limit that blocks
 ///   the command when there is one;
-/// - no Jacobian: the image Jacobian's model has a marker at infinity or behind a camera.
+/// - no Jacobian: the image Jacobian's model has a marker at infinity or behind a camera;
+/// - rank lost: the markers measured (less those the robust weighting rejected) leave J rank-deficient,
+///   a safe stop (zero command) whose message names the markers missing in each image; also when a marker
+///   is missing from the first frame (it has no estimate yet).
+///
+/// Faults (docs/faults.md), from a StereoMeasurement:
+/// - Delay compensation, a Smith predictor on the features from the joint readings. A frame taken `age`
+///   periods ago shows the arm at the reading q_f of that instant, and the command being computed acts
+///   D = actuation_delay_periods from now, when the joints are q_e = q + dt Σ (the last D commands). Each
+///   feature is moved to that instant, s' = s + J(q_f, s) (q_e − q_f), and the reference is read at it.
+///   The encoders are not late, so the prediction needs no velocity estimate: the measured joint motion
+///   replaces the commanded one (a plant that did not follow its command is predicted as it moved).
+/// - A dropped frame (fresh = false) is the last frame with its age grown: predicted the same way, never held.
+/// - Robust weighting: each image point of a fresh frame is compared with its prediction, the last frame's
+///   estimate moved by J (q_f − q_f,last). Tukey's biweight of the distance, with σ = max(robust_min_sigma_px,
+///   1.4826 median distance), weights its two rows; a rejected point is replaced by its prediction. A
+///   point rejected twice in a row whose measurement agrees with its own last one (moved by J Δq) is taken
+///   back (a wrong first estimate costs one frame). Two rejected points of one image, each within reach of
+///   the other's prediction, are a swap: exchanged back.
+/// - Markers not measured leave the task for the period (their rows weigh 0, their estimate is predicted),
+///   while the rest keep J of rank 6.
+/// - The command is scaled as a whole to the speed limit (law.max_joint_speed) and its change from the last
+///   command to max_joint_acceleration dt: the direction of the command, and of its change, is kept.
+///   A scaled command slows the reference's clock by the same factor (referenceTime()), so the planned
+///   path's feed-forward is retimed rather than lost.
 ///
 /// \code
 /// uvs::arm::ProjectiveImageJacobian jac(model);   // a calibrated projective model (model file)
@@ -74,12 +98,20 @@ struct ArmServoSettings {
   double singular_condition = 1e3;  ///< periods with cond(J) above this (or rank < 6) count as singular
   double stall_decrease = 0.1;
   JointLimits limits;
+  // Faults (see the file comment); the defaults change nothing for a source that measures when asked.
+  int actuation_delay_periods = 0;      ///< the arm follows a command this many periods after it is sent (0..64)
+  bool compensate_delay = true;         ///< the Smith predictor on the features from the joint readings
+  bool robust = false;                  ///< Tukey weights against the prediction, swaps exchanged back
+  double robust_min_sigma_px = 0.5;     ///< > 0: the noise floor of the robust scale
+  double max_joint_acceleration = 0.0;  ///< rad/s², every joint, >= 0 (0: none); the command's change is scaled
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };
 
 /// Why an arm loop stopped (none: it goes on).
-enum class ArmStop { none, converged, diverged, time_limit, stalled, stalled_at_limit, no_jacobian, features_lost };
+/// features_lost: the source could not give a frame (a marker left an image); rank_lost: the markers it gave
+/// (less those rejected) no longer determine the command, a safe stop.
+enum class ArmStop { none, converged, diverged, time_limit, stalled, stalled_at_limit, no_jacobian, features_lost, rank_lost };
 
 /// One period's result.
 struct ArmStep {
@@ -97,8 +129,10 @@ class ArmServoController {
   /// `jacobian` and `reference` (optional) must outlive the controller. Goal images: 2 x m each.
   ArmServoController(ArmImageJacobian& jacobian, const ArmServoSettings& settings, const Eigen::Matrix2Xd& goal_left,
                      const Eigen::Matrix2Xd& goal_right, ArmReference* reference = nullptr);
-  /// One period at time t with the joint reading q and the measured pixels.
+  /// One period at time t with the joint reading q and the measured pixels (a complete frame taken now).
   ArmStep update(double t, const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right);
+  /// One period at time t with the joint reading q (now) and a frame of any age, with markers missing.
+  ArmStep update(double t, const Vector6& q, const StereoMeasurement& frame);
 
   int jointLimitEvents() const { return joint_limit_events_; }
   int lastLimitingJoint() const { return last_limiting_joint_; }  ///< 0-based, -1 if none
@@ -106,10 +140,24 @@ class ArmServoController {
   double maxCondition() const { return max_condition_; }
   int renewals() const { return renewals_; }
   bool followedReference() const { return planned_; }
+  /// The reference's clock: t less the time scaled commands lost (s).
+  double referenceTime() const { return tau_; }
+  /// The robust weight of each image point in the last period (m x 2: left, right; 0 rejected or missing),
+  /// and over the run the points rejected and the swaps exchanged back.
+  const Eigen::MatrixX2d& weights() const { return w_; }
+  int rejectedPoints() const { return rejected_; }
+  int swapsDetected() const { return swaps_; }
+  /// Periods whose command the acceleration limit scaled.
+  int accelerationLimitedPeriods() const { return accel_limited_; }
 
  private:
   bool stalled(int k, double error_px) const;
   void applyLaw(const Vector6& q, ArmStep& step);
+  // The frame's estimate s_track_ at its instant q_track_: robust weights, fills and swaps (fresh frames).
+  void trackFrame(const StereoMeasurement& frame, const Vector6& q_frame);
+  // The acceleration limit on the command's change, then the joint ranges at q (the joints when it acts).
+  void limitChange(const Vector6& q, ArmStep& step);
+  std::string missingMarkers() const;
 
   ArmImageJacobian& jac_;
   ArmServoSettings st_;
@@ -121,6 +169,20 @@ class ArmServoController {
   bool last_limited_ = false, planned_ = false;
   int joint_limit_events_ = 0, last_limiting_joint_ = -1, singular_events_ = 0, renewals_ = 0;
   double max_condition_ = 0;
+  // Faults.
+  std::vector<Vector6> q_history_;   ///< ring of the joint readings, by period
+  std::vector<Vector6> commands_;    ///< ring of the last actuation_delay_periods commands
+  Eigen::VectorXd s_track_, s_alt_, s_hat_, s_pred_, row_w_;
+  Eigen::MatrixXd J_frame_;
+  Eigen::MatrixX2d w_;
+  std::vector<double> residuals_, scratch_;
+  std::vector<char> rejected_last_;
+  Vector6 q_track_ = Vector6::Zero(), dq_last_ = Vector6::Zero();
+  StereoMeasurement frame_;
+  Eigen::Matrix2Xd track_left_, track_right_;
+  bool have_track_ = false, have_J_frame_ = false;
+  double tau_ = 0, clock_scale_ = 1, last_scale_ = 1;
+  int rejected_ = 0, swaps_ = 0, accel_limited_ = 0, last_rank_ = 6;
 };
 
 /// One period as the observer sees it, after the controller and before the command is sent.

@@ -28,6 +28,8 @@ namespace uvs::arm {
 
 /// Stacks (u_i, v_i, u'_i, v'_i) per marker.
 void stackFeatures(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::VectorXd& s);
+/// The inverse: left, right (2 x m, resized) from s (4m).
+void unstackFeatures(const Eigen::VectorXd& s, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
 
 /// What a controller builds each period from the joint reading and the measured marker pixels.
 class ArmImageJacobian {

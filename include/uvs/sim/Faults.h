@@ -15,6 +15,7 @@
 #include <deque>
 #include <vector>
 
+#include "uvs/arm/ArmInterfaces.h"
 #include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/sim/Random.h"
 
@@ -44,8 +45,11 @@ struct MeasurementFaults {
 /// age, as a source with timestamped frames would.
 class FaultyPointSource final : public servo::PointSource {
  public:
-  /// `inner` must outlive the source; dt is the loop's period (s), for the occlusions' times.
-  FaultyPointSource(servo::PointSource& inner, const MeasurementFaults& faults, double dt, std::uint64_t seed);
+  /// `inner` must outlive the source; dt is the loop's period (s), for the occlusions' times. With images > 1
+  /// the points are that many images of the same features, one block after the other (a stereo rig's left
+  /// and right): a swap stays within an image, and an occlusion hides its feature in every image.
+  FaultyPointSource(servo::PointSource& inner, const MeasurementFaults& faults, double dt, std::uint64_t seed,
+                    int images = 1);
   bool measure(servo::PointMeasurement& out) override;
   int dropped() const { return dropped_; }
   int outliers() const { return outliers_; }
@@ -65,7 +69,51 @@ class FaultyPointSource final : public servo::PointSource {
   std::deque<Frame> frames_;
   Frame last_;
   bool have_last_ = false;
+  int images_ = 1;
   int period_ = 0, dropped_ = 0, outliers_ = 0, swaps_ = 0, occluded_ = 0;
+};
+
+/// The measurement faults on a stereo rig's StereoPointSource: both images of a frame are taken, delayed and
+/// dropped together; wrong detections and swaps strike each image on its own; an occlusion hides its marker
+/// (1-based feature) from both cameras. measureFrame() gives the frame's age and the markers hidden.
+class FaultyStereoSource final : public arm::StereoPointSource {
+ public:
+  /// `inner` must outlive the source.
+  FaultyStereoSource(arm::StereoPointSource& inner, const MeasurementFaults& faults, double dt, std::uint64_t seed);
+  /// The faulty frame; false also when a marker is hidden (use measureFrame to go on without it).
+  bool measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) override;
+  bool measureFrame(arm::StereoMeasurement& out) override;
+  const FaultyPointSource& faults() const { return faulty_; }
+
+ private:
+  struct Packed final : servo::PointSource {  // both images as one list of points, left then right
+    arm::StereoPointSource& inner;
+    Eigen::Matrix2Xd left, right;
+    explicit Packed(arm::StereoPointSource& s) : inner(s) {}
+    bool measure(servo::PointMeasurement& out) override;
+  } packed_;
+  FaultyPointSource faulty_;
+  servo::PointMeasurement points_;
+};
+
+/// A simulated arm (q += dq dt each period) with a drive's faults: a command acts `delay_periods` after it
+/// is sent, each joint's velocity is clipped to max_joint_speed and its change to max_joint_acceleration dt,
+/// each joint on its own as drives do (0: no limit).
+class FaultyArm final : public arm::JointVelocityArm {
+ public:
+  FaultyArm(const Eigen::Matrix<double, 6, 1>& q0, double dt, int delay_periods, double max_joint_speed,
+            double max_joint_acceleration);
+  Eigen::Matrix<double, 6, 1> joints() override { return q_; }
+  void setJointVelocity(const Eigen::Matrix<double, 6, 1>& dq) override;
+  /// Periods in which a drive clipped the command (its speed or its change).
+  int clippedPeriods() const { return clipped_; }
+
+ private:
+  Eigen::Matrix<double, 6, 1> q_, applied_ = Eigen::Matrix<double, 6, 1>::Zero();
+  double dt_, max_speed_, max_acceleration_;
+  int delay_;
+  std::deque<Eigen::Matrix<double, 6, 1>> queue_;
+  int clipped_ = 0;
 };
 
 /// The plant's faults: a vpSimulatorCamera whose commands act `delay_periods` periods after they are sent,

@@ -204,7 +204,10 @@ void FaultsConfig::read(ObjectReader r) {
     }
   }
   r.integer("actuation_delay_periods", actuation_delay_periods, 0, 64);
-  if (r.has("max_acceleration")) {
+  if (joints) {
+    r.number("max_acceleration", max_joint_acceleration, 0.0, 1e4);
+    r.number("max_joint_speed", max_joint_speed, 0.0, 100.0);
+  } else if (r.has("max_acceleration")) {
     std::vector<double> a;
     r.numbers("max_acceleration", a, 2, 0.0, kInf);
     max_linear_acceleration = a[0];
@@ -225,15 +228,18 @@ nlohmann::json FaultsConfig::toJson() const {
   nlohmann::json occ = nlohmann::json::array();
   for (const sim::Occlusion& o : measurement.occlusions)
     occ.push_back({{"feature", o.feature + 1}, {"from_s", o.from_s}, {"to_s", o.to_s}});
-  return {{"latency_periods", measurement.latency_periods},
+  nlohmann::json j = {{"latency_periods", measurement.latency_periods},
           {"drop_rate", measurement.drop_rate},
           {"outlier_rate", measurement.outlier_rate},
           {"outlier_px", {measurement.outlier_min_px, measurement.outlier_max_px}},
           {"swap_rate", measurement.swap_rate},
           {"occlusion", occ},
           {"actuation_delay_periods", actuation_delay_periods},
-          {"max_acceleration", {max_linear_acceleration, max_angular_acceleration}},
+          {"max_acceleration", joints ? nlohmann::json(max_joint_acceleration)
+                                      : nlohmann::json({max_linear_acceleration, max_angular_acceleration})},
           {"compensation", compensation}};
+  if (joints) j["max_joint_speed"] = max_joint_speed;
+  return j;
 }
 
 void applyFaultHandling(const FaultsConfig& faults, double dt, servo::IbvsControllerOptions& options) {

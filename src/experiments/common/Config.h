@@ -100,11 +100,16 @@ struct NoiseConfig {
 struct FaultsConfig {
   sim::MeasurementFaults measurement;
   int actuation_delay_periods = 0;
-  double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;
+  double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;  ///< a camera's twist (m/s², rad/s²)
+  /// An arm's drives (joints): `max_acceleration` (rad/s², one number) and `max_joint_speed` (rad/s).
+  double max_joint_acceleration = 0.0, max_joint_speed = 0.0;
+  bool joints = false;  ///< read and written for an arm
   bool compensation = true;
   bool any() const {
-    return measurement.any() || actuation_delay_periods > 0 || max_linear_acceleration > 0 || max_angular_acceleration > 0;
+    return measurement.any() || actuation_delay_periods > 0 || max_linear_acceleration > 0 || max_angular_acceleration > 0 ||
+           max_joint_acceleration > 0 || max_joint_speed > 0;
   }
+  /// With `joints` set first, the arm's form of the limits.
   void read(io::ObjectReader r);
   /// \throws InputError (through r) when an occlusion names a feature the scene of n features lacks.
   void checkFeatures(const io::ObjectReader& r, std::size_t n) const;

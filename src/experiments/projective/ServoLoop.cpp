@@ -6,6 +6,8 @@
 #include <cmath>
 #include <memory>
 
+#include "uvs/sim/Faults.h"
+
 namespace uvs::exp {
 
 using namespace uvs::sim;
@@ -68,13 +70,31 @@ void scoreLoop(const ArmWorld& world, const ArmGoal& goal, ServoLoop& loop) {
 
 }  // namespace
 
+void applyArmFaultHandling(const FaultsConfig& faults, arm::ArmServoSettings& st) {
+  if (!faults.compensation) {
+    st.compensate_delay = false;
+    st.robust = false;
+    return;
+  }
+  st.compensate_delay = true;
+  st.actuation_delay_periods = faults.actuation_delay_periods;
+  st.robust = faults.measurement.any();
+  st.max_joint_acceleration = faults.max_joint_acceleration;
+  if (faults.max_joint_speed > 0)
+    st.law.max_joint_speed =
+        st.law.max_joint_speed > 0 ? std::min(st.law.max_joint_speed, faults.max_joint_speed) : faults.max_joint_speed;
+}
+
 ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::ArmServoSettings& st, const Vector6& q0,
-                       const ArmGoal& goal, Random& rng, arm::ArmReference* reference, const ArmImaging* imaging) {
+                       const ArmGoal& goal, Random& rng, arm::ArmReference* reference, const ArmImaging* imaging,
+                       const FaultsConfig* faults, std::uint64_t fault_seed) {
   ServoLoop loop;
   loop.gain = st.law.lambda;
   loop.adaptive = st.law.adaptive;
   arm::ArmServoController controller(jac, st, goal.measured_left, goal.measured_right, reference);
-  SimulatedArm plant(q0, st.dt);
+  const bool faulted = faults && faults->any();
+  FaultyArm plant(q0, st.dt, faulted ? faults->actuation_delay_periods : 0, faulted ? faults->max_joint_speed : 0.0,
+                  faulted ? faults->max_joint_acceleration : 0.0);
   GeometricStereoSource geometric(world, plant, rng);
   std::unique_ptr<StereoImaging> images;
   if (imaging) {
@@ -82,30 +102,44 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
                                              imaging->views, imaging->seed, imaging->videos, imaging->frames);
     images->setDesired(imaging->desired_left, imaging->desired_right);
   }
-  arm::StereoPointSource& source = images ? static_cast<arm::StereoPointSource&>(*images) : geometric;
-  Eigen::Matrix2Xd truth_left, truth_right;  // on images: the noise-free pixels the geometric source would give
+  arm::StereoPointSource& clean = images ? static_cast<arm::StereoPointSource&>(*images) : geometric;
+  std::optional<FaultyStereoSource> faulty;
+  if (faulted && faults->measurement.any()) faulty.emplace(clean, faults->measurement, st.dt, fault_seed);
+  arm::StereoPointSource& source = faulty ? static_cast<arm::StereoPointSource&>(*faulty) : clean;
+  Eigen::Matrix2Xd truth_left, truth_right;  // the noise-free pixels now
+  const JointLimits& range = st.limits;
   const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, st.dt, [&](const arm::ArmPeriod& p) {
-    if (!images) {
-      loop.samples.push_back(sampleOf(p, geometric.truthLeft(), geometric.truthRight()));
-      return;
-    }
     markerPixels(world.arm, world.rig, world.markers, p.q, truth_left, truth_right);
     loop.samples.push_back(sampleOf(p, truth_left, truth_right));
+    if (!range.contains(p.q)) loop.left_joint_range = true;
   });
   loop.stop_reason = end.message;
   if (images) {
-    if (end.stop == arm::ArmStop::features_lost) loop.stop_reason = images->problem();
+    if (end.stop == arm::ArmStop::features_lost && !faulty) loop.stop_reason = images->problem();
     loop.imaging = images->finish();
   }
   loop.converged = end.stop == arm::ArmStop::converged;
   loop.diverged = end.stop == arm::ArmStop::diverged || end.stop == arm::ArmStop::no_jacobian;
   loop.features_lost = end.stop == arm::ArmStop::features_lost;
+  loop.rank_lost = end.stop == arm::ArmStop::rank_lost;
   loop.planned = controller.followedReference();
   loop.joint_limit_events = controller.jointLimitEvents();
   loop.last_limiting_joint = controller.lastLimitingJoint();
   loop.singular_events = controller.singularEvents();
   loop.max_condition = controller.maxCondition();
   loop.renewals = controller.renewals();
+  if (faulted) {
+    loop.faults = faults->toJson();
+    const FaultyPointSource* f = faulty ? &faulty->faults() : nullptr;
+    loop.faults["dropped_frames"] = f ? f->dropped() : 0;
+    loop.faults["outliers_injected"] = f ? f->outliers() : 0;
+    loop.faults["swaps_injected"] = f ? f->swaps() : 0;
+    loop.faults["occluded_marker_periods"] = f ? f->occluded() : 0;
+    loop.faults["plant_clipped_periods"] = plant.clippedPeriods();
+    loop.faults["points_rejected"] = controller.rejectedPoints();
+    loop.faults["swaps_detected"] = controller.swapsDetected();
+    loop.faults["acceleration_limited_periods"] = controller.accelerationLimitedPeriods();
+  }
   scoreLoop(world, goal, loop);
   return loop;
 }

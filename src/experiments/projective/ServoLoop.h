@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/common/Config.h"
 #include "experiments/projective/StereoImaging.h"
 #include "uvs/arm/ArmServoController.h"
 #include "uvs/sim/ArmWorld.h"
@@ -33,6 +34,10 @@ struct ServoLoop {
   bool converged = false, diverged = false;
   bool planned = false;         ///< servoed along a reference before the goal
   bool features_lost = false;   ///< a marker left a camera's image (or went behind it)
+  bool left_joint_range = false;  ///< the truth: the arm went outside its joint ranges (a violation)
+  bool rank_lost = false;       ///< stopped safely: the markers measured no longer determined the command
+  /// With faults: what the loop met (FaultsConfig::toJson, and the counts of the source, plant and controller).
+  nlohmann::json faults;
   std::string stop_reason;
   double final_error_left_px = 0, final_error_right_px = 0;
   std::optional<double> final_joint_error_rad;  ///< absent for a goal given as a pose
@@ -71,8 +76,16 @@ struct ArmGoal {
 /// Runs one loop from q0 to the goal images with the controller of uvs::arm (Jacobian `jac`, an optional
 /// moving reference) on the simulated arm, and scores it against the truth. With `imaging` the rig measures
 /// on rendered images (the world's pixel noise is then not added: the images have their own).
+/// With `faults` (any()), the measurement goes through a FaultyStereoSource and the arm is a FaultyArm, both
+/// drawn from fault_seed; the settings are the controller's (applyArmFaultHandling).
 ServoLoop closeArmLoop(const sim::ArmWorld& world, arm::ArmImageJacobian& jac, const arm::ArmServoSettings& settings,
                        const Vector6& q0, const ArmGoal& goal, sim::Random& rng, arm::ArmReference* reference = nullptr,
-                       const ArmImaging* imaging = nullptr);
+                       const ArmImaging* imaging = nullptr, const FaultsConfig* faults = nullptr,
+                       std::uint64_t fault_seed = 0);
+
+/// The controller's share of an arm's FaultsConfig: with compensation, the arm's delay, the drives' speed
+/// and acceleration limits, delay compensation and (when the measurement has faults) robust weighting;
+/// without, none of it.
+void applyArmFaultHandling(const FaultsConfig& faults, arm::ArmServoSettings& settings);
 
 }  // namespace uvs::exp

@@ -24,6 +24,8 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"converged", l.converged},
           {"diverged", l.diverged},
           {"features_lost", l.features_lost},
+          {"rank_lost", l.rank_lost},
+          {"left_joint_range", l.left_joint_range},
           {"stop_reason", l.stop_reason},
           {"iterations", static_cast<int>(l.samples.size()) - 1},
           {"time_s", l.samples.back().t},
@@ -41,6 +43,7 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"jacobian_renewals", l.renewals},
           {"singular_events", l.singular_events},
           {"max_condition", l.max_condition}};
+  if (!l.faults.is_null()) j["faults"] = l.faults;
   if (l.imaging.left.used)
     j["detection"] = {{"left", l.imaging.left.detection.toJson()}, {"right", l.imaging.right.detection.toJson()}};
   return j;

@@ -63,6 +63,7 @@ arm::ArmServoSettings servoSettings(const ProjectiveServoScenario& sc) {
   st.law.damping = sc.damping;
   st.law.limit_avoidance = sc.limit_avoidance;
   st.law.joint_limits = sc.joint_limit_mode;
+  if (sc.faults.any()) applyArmFaultHandling(sc.faults, st);
   return st;
 }
 
@@ -90,7 +91,7 @@ std::optional<arm::GoalPathPlan> planGoalPath(const ProjectiveServoScenario& sc,
                                               const camera::StereoRig& image_sizes, ProjectiveServoResult& res) {
   if (sc.goal_path != GoalPath::planned) return std::nullopt;
   arm::GoalPathOptions o;
-  o.max_joint_speed = sc.max_joint_speed;
+  o.max_joint_speed = st.law.max_joint_speed;
   o.duration_s = sc.path_duration_s;
   o.inverse.seed = sc.seed;
   arm::GoalPathPlan plan =
@@ -105,26 +106,30 @@ std::optional<arm::GoalPathPlan> planGoalPath(const ProjectiveServoScenario& sc,
 
 // The baselines at one gain: the projective law again, the miscalibrated metric IBVS (and its sweep), Broyden.
 void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, const ArmGoal& goal,
-                  const arm::ArmServoSettings& st, const std::function<Random()>& loopRng, const ArmImaging* imaging,
-                  ProjectiveServoResult& res) {
+                  const arm::ArmServoSettings& st, const std::function<std::uint64_t()>& loopSeed,
+                  const ArmImaging* imaging, ProjectiveServoResult& res) {
+  const FaultsConfig* faults = sc.faults.any() ? &sc.faults : nullptr;
   arm::ArmServoSettings sb = st;
   sb.law.lambda = sc.baseline_gain;
   // The miscalibration's signs and directions come from the seed; every level scales the same pattern.
   const std::uint64_t pattern = sc.seed + 104729ULL;
   if (sc.metric_baseline) {
     MetricImageJacobian jac(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, 1.0, pattern));
-    Random rng = loopRng();
-    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging));
+    const std::uint64_t seed = loopSeed();
+    Random rng(seed);
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging, faults, seed));
     res.baselines.back().controller = "metric-ibvs";
     for (double level : sc.sweep) {
       MetricImageJacobian js(miscalibratedModel(sc.arm, world.rig, sc.markers, sc.miscalibration, level, pattern));
-      Random rs = loopRng();
-      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, goal, rs, nullptr, imaging));
+      const std::uint64_t seed_s = loopSeed();
+      Random rs(seed_s);
+      res.sweep.push_back(closeArmLoop(world, js, sb, sc.start, goal, rs, nullptr, imaging, faults, seed_s));
       res.sweep.back().controller = "metric-ibvs x" + numberText(level);
     }
   }
   if (sc.broyden_baseline) {
-    Random rng = loopRng();
+    const std::uint64_t seed = loopSeed();
+    Random rng(seed);
     servo::BroydenOptions bo;
     bo.min_step = sc.broyden_min_step;
     bo.weight = sc.broyden_weight;
@@ -144,7 +149,7 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
           q, sc.probe_step);
     };
     BroydenImageJacobian jac(probe(sc.start), bo, probe);
-    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging));
+    res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging, faults, seed));
     res.baselines.back().controller = "broyden";
   }
 }
@@ -178,7 +183,8 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
 
   // Every loop draws its noise from its own stream, seed + 7919 (k + 1), so that loops do not depend on each other.
   int stream = 0;
-  auto loopRng = [&]() { return Random(sc.seed + 7919ULL * static_cast<std::uint64_t>(++stream)); };
+  auto loopSeed = [&]() { return sc.seed + 7919ULL * static_cast<std::uint64_t>(++stream); };
+  const FaultsConfig* faults = sc.faults.any() ? &sc.faults : nullptr;
   auto projectiveLoop = [&](const projective::ProjectiveServoOptions& law) {
     arm::ArmServoSettings s = st;
     s.law.lambda = law.lambda;
@@ -186,14 +192,15 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
     s.law.lambda_inf = law.lambda_inf;
     s.law.slope = law.slope;
     ProjectiveImageJacobian jac(model);
-    Random rng = loopRng();
+    const std::uint64_t seed = loopSeed();
+    Random rng(seed);
     // The first projective loop is the one recorded.
     ArmImaging recorded = imaging;
     if (media && res.loops.empty()) {
       if (sc.measurement.video) recorded.videos = {media->path("run_left.avi"), media->path("run_right.avi")};
       if (sc.measurement.record_frames) recorded.frames = {media->path("frames_left"), media->path("frames_right")};
     }
-    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path, on_images ? &recorded : nullptr);
+    ServoLoop l = closeArmLoop(world, jac, s, sc.start, goal, rng, path, on_images ? &recorded : nullptr, faults, seed);
     l.controller = "projective";
     return l;
   };
@@ -215,7 +222,7 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   base.lambda = sc.baseline_gain;
   stream = 100;
   res.baselines.push_back(projectiveLoop(base));
-  runBaselines(sc, world, goal, st, loopRng, loop_imaging, res);
+  runBaselines(sc, world, goal, st, loopSeed, loop_imaging, res);
   return res;
 }
 

@@ -139,6 +139,8 @@ ProjectiveServoScenario ProjectiveServoScenario::fromJson(const nlohmann::json& 
   }
   s.measurement.read(r.child("measurement"), false);
   readBaselines(r.child("baselines"), s);
+  s.faults.read(r.child("faults"));
+  s.faults.checkFeatures(r, s.markers.size());
   {
     ObjectReader st = r.child("study");
     double spread = s.study.spread / kDeg, mm = 1e3 * s.study.reach_tolerance_m;
@@ -194,6 +196,7 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
               {"probe_step_deg", probe_step / kDeg},
               {"min_step_deg", broyden_min_step / kDeg},
               {"weight", broyden_weight}}}}},
+          {"faults", faults.toJson()},
           {"study",
            {{"spread_deg", study.spread / kDeg},
             {"reach_tolerance_mm", 1e3 * study.reach_tolerance_m},

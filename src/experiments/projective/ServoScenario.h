@@ -41,6 +41,11 @@
 ///                           rig_translation_error_m, sweep: [levels]},
 ///             broyden: {enabled, probe_step_deg, min_step_deg, weight}}
 /// study: {spread_deg, reach_tolerance_mm, reach_tolerance_deg}   `uvs projective study` only (ServoStudy.h)
+/// faults: {latency_periods, drop_rate, outlier_rate, outlier_px: [min, max], swap_rate,
+///          occlusion: [{feature (marker, 1-based), from_s, to_s}], actuation_delay_periods,
+///          max_acceleration (rad/s², every joint's drive), max_joint_speed (rad/s, every joint's drive),
+///          compensation}   docs/faults.md: every loop of the run meets them (the study adds the variants
+///          without them and without compensation)
 /// \endcode
 
 #include <nlohmann/json.hpp>
@@ -91,6 +96,12 @@ struct ProjectiveServoScenario {
   double probe_step = 1.0 * EIGEN_PI / 180, broyden_min_step = 1.0 * EIGEN_PI / 180, broyden_weight = 1.0;
   /// `uvs projective study`: start = start ± spread/2 per joint, goal = start ± spread per joint; a converged
   /// loop reached the goal when the true tool error is within the tolerances.
+  /// The arm's form (joints): the drives' limits are per joint.
+  FaultsConfig faults = [] {
+    FaultsConfig f;
+    f.joints = true;
+    return f;
+  }();
   struct StudyRanges {
     double spread = 40.0 * EIGEN_PI / 180;  ///< rad, in (0, pi]
     double reach_tolerance_m = 0.005, reach_tolerance_deg = 2.0;

@@ -26,6 +26,11 @@ const std::vector<std::string> kColumns = {
 // The truth's verdict on one loop.
 void classify(const ServoLoop& l, const ProjectiveServoScenario::StudyRanges& tol, study::TrialRow& row) {
   row.message = l.stop_reason;
+  if (l.left_joint_range) {  // the truth: it moved and broke a joint range, whatever the loop then did
+    row.outcome = study::Outcome::failed;
+    row.reason = "violated: joint range";
+    return;
+  }
   if (l.converged) {
     if (l.final_tool_error_m <= tol.reach_tolerance_m && l.final_tool_error_deg <= tol.reach_tolerance_deg) return;
     row.outcome = study::Outcome::failed;
@@ -38,6 +43,7 @@ void classify(const ServoLoop& l, const ProjectiveServoScenario::StudyRanges& to
   }
   row.outcome = study::Outcome::failed;
   if (l.features_lost) row.reason = "violated: marker out of view";
+  else if (l.rank_lost) row.reason = "stopped safely: markers hidden";
   else if (l.diverged) row.reason = "diverged";
   else if (l.stop_reason.find("limit of joint") != std::string::npos) row.reason = "joint limit";
   else if (l.stop_reason.find("stalled") != std::string::npos) row.reason = "local minimum";
@@ -67,60 +73,71 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
                                 const study::ProgressFn& progress) {
   study::StudyTable table;
   table.experiment = "projective";
-  table.variants = kControllers;
+  // With faults, every controller also runs without them and with them on the plain controller, each
+  // fault mode a panel.
+  const int modes = sc.faults.any() ? 3 : 1;
+  const char* const kModes[3] = {"no faults", "faults", "faults, no compensation"};
+  for (int f = 0; f < modes; ++f)
+    for (const study::Variant& c : kControllers)
+      table.variants.push_back(modes == 1 ? c : study::Variant{c.name + ", " + kModes[f], kModes[f]});
   table.value_columns = kColumns;
   table.x_column = "tool_offset_deg";
   table.x_label = "initial tool rotation error (deg)";
   table.metadata = {{"scenario", sc.toJson()}, {"model", model_source}, {"seed", plan.seed}, {"trials", plan.trials}};
-  const std::size_t n = kControllers.size();
+  const std::size_t nc = kControllers.size(), n = table.variants.size();
   table.rows.resize(n * study::shardTrials(plan).size());
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
   study::runTrials(
       plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
         const auto [start, goal] = drawServoTrial(sc, seed);
-        ProjectiveServoScenario s = sc;
-        s.start = start;
-        s.goal = goal;
-        s.goal_pose.reset();
-        s.seed = seed;
-        s.gains.clear();
-        s.adaptive = false;
-        s.sweep.clear();
-        s.metric_baseline = s.broyden_baseline = true;
-        s.goal_path = ProjectiveServoScenario::GoalPath::direct;
-        const ProjectiveServoResult direct = runProjectiveServo(s, model);
-        s.gains = {sc.baseline_gain};
-        s.metric_baseline = s.broyden_baseline = false;
-        s.goal_path = ProjectiveServoScenario::GoalPath::planned;
-        std::optional<ProjectiveServoResult> planned;
-        std::string unreachable;
-        try {
-          planned = runProjectiveServo(s, model);
-        } catch (const common::Declined& e) {  // no goal configuration for the goal images, or a predicted marker leaves an image: refused before moving
-          unreachable = e.what();
-        }
-        const ServoLoop* loops[4] = {&direct.baselines[0], planned ? &planned->loops[0] : nullptr,
-                                     &direct.baselines[1], &direct.baselines[2]};
-        for (std::size_t v = 0; v < n; ++v) {
-          study::TrialRow row;
-          row.trial = trial;
-          row.seed = seed;
-          row.variant = static_cast<int>(v);
-          const ServoLoop* l = loops[v];
-          if (l) {
-            classify(*l, sc.study, row);
-          } else {
-            row.outcome = study::Outcome::declined;
-            row.reason = "planned path refused";
-            row.message = unreachable;
+        for (int f = 0; f < modes; ++f) {
+          ProjectiveServoScenario s = sc;
+          s.start = start;
+          s.goal = goal;
+          s.goal_pose.reset();
+          s.seed = seed;
+          s.gains.clear();
+          s.adaptive = false;
+          s.sweep.clear();
+          if (modes > 1 && f == 0) s.faults = ProjectiveServoScenario().faults;
+          if (f == 2) s.faults.compensation = false;
+          s.metric_baseline = s.broyden_baseline = true;
+          s.goal_path = ProjectiveServoScenario::GoalPath::direct;
+          const ProjectiveServoResult direct = runProjectiveServo(s, model);
+          s.gains = {sc.baseline_gain};
+          s.metric_baseline = s.broyden_baseline = false;
+          s.goal_path = ProjectiveServoScenario::GoalPath::planned;
+          std::optional<ProjectiveServoResult> planned;
+          std::string unreachable;
+          try {
+            planned = runProjectiveServo(s, model);
+          } catch (const common::Declined& e) {  // no goal configuration for the goal images, or a predicted marker leaves an image: refused before moving
+            unreachable = e.what();
           }
-          row.values = {direct.start_tool_offset_deg, direct.start_tool_offset_m, direct.start_error_px,
-                        l ? l->samples.back().t : kNaN, l ? 1e3 * l->final_tool_error_m : kNaN,
-                        l ? l->final_tool_error_deg : kNaN};
-          for (int i = 0; i < 6; ++i) row.values.push_back(start(i) / kDeg);
-          for (int i = 0; i < 6; ++i) row.values.push_back(goal(i) / kDeg);
-          table.rows[n * slot + v] = std::move(row);
+          const ServoLoop* loops[4] = {&direct.baselines[0], planned ? &planned->loops[0] : nullptr,
+                                       &direct.baselines[1], &direct.baselines[2]};
+          for (std::size_t c = 0; c < nc; ++c) {
+            const std::size_t v = static_cast<std::size_t>(f) * nc + c;
+            study::TrialRow row;
+            row.trial = trial;
+            row.seed = seed;
+            row.variant = static_cast<int>(v);
+            const ServoLoop* l = loops[c];
+            if (l) {
+              classify(*l, sc.study, row);
+            } else {
+              row.outcome = study::Outcome::declined;
+              row.reason = "planned path refused";
+              row.message = unreachable;
+            }
+            row.values = {direct.start_tool_offset_deg, direct.start_tool_offset_m, direct.start_error_px,
+                          l ? l->samples.back().t : kNaN, l ? 1e3 * l->final_tool_error_m : kNaN,
+                          l ? l->final_tool_error_deg : kNaN};
+            for (int i = 0; i < 6; ++i) row.values.push_back(start(i) / kDeg);
+            for (int i = 0; i < 6; ++i) row.values.push_back(goal(i) / kDeg);
+            table.rows[n * slot + v] = std::move(row);
+          }
         }
       },
       progress);
