@@ -6,7 +6,10 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace uvs::homography {
 
@@ -148,31 +151,133 @@ common::Result<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matri
   return Matrix3d(T.inverse() * Hn * Ts);
 }
 
+namespace {
+
+// Distance of m from the image of m_star by H (normalised units); infinite behind the plane at infinity.
+double transferError(const Matrix3d& H, const Eigen::Vector2d& m_star, const Eigen::Vector2d& m) {
+  const Vector3d p = H * m_star.homogeneous();
+  if (!(std::abs(p.z()) > 1e-12)) return std::numeric_limits<double>::infinity();
+  return (p.head<2>() / p.z() - m).norm();
+}
+
+// The DLT on the points of `mask`, and the largest and the summed squared transfer error over them (infinite
+// when the points determine no homography).
+std::pair<double, double> subsetFit(const Matrix2Xd& m_star, const Matrix2Xd& m, const std::vector<bool>& mask,
+                                    Matrix2Xd& a, Matrix2Xd& b) {
+  const Eigen::Index k = std::count(mask.begin(), mask.end(), true);
+  a.resize(2, k);
+  b.resize(2, k);
+  for (Eigen::Index i = 0, j = 0; i < m_star.cols(); ++i)
+    if (mask[static_cast<std::size_t>(i)]) {
+      a.col(j) = m_star.col(i);
+      b.col(j++) = m.col(i);
+    }
+  const common::Result<Matrix3d> H = estimateHomography(a, b);
+  if (!H) return {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  double worst = 0, sum = 0;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double e = transferError(*H, a.col(j), b.col(j));
+    worst = std::max(worst, e);
+    sum += e * e;
+  }
+  return {worst, sum};
+}
+
+// The consensus of H: the points whose transfer error is below the threshold.
+int consensusOf(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold, std::vector<bool>& mask) {
+  int count = 0;
+  for (Eigen::Index q = 0; q < m_star.cols(); ++q) {
+    mask[static_cast<std::size_t>(q)] = transferError(H, m_star.col(q), m.col(q)) < threshold;
+    count += mask[static_cast<std::size_t>(q)];
+  }
+  return count;
+}
+
+// Exhaustive locally optimised RANSAC: the model of every four-point subset, its consensus, then the DLT
+// on the consensus and its consensus again (twice), the largest final consensus kept; of equal sizes the
+// one whose own fit has the smaller squared error. Four points fit any homography: a consensus must have 5.
+std::vector<bool> exhaustiveConsensus(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold) {
+  const int n = static_cast<int>(m_star.cols());
+  std::vector<bool> best(static_cast<std::size_t>(n), false), mask(static_cast<std::size_t>(n)), subset(mask);
+  int best_count = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  Matrix2Xd a(2, 4), b(2, 4), fa, fb;
+  std::fill(subset.begin(), subset.end(), false);
+  std::fill(subset.begin(), subset.begin() + 4, true);
+  do {
+    for (int i = 0, c = 0; i < n; ++i)
+      if (subset[static_cast<std::size_t>(i)]) {
+        a.col(c) = m_star.col(i);
+        b.col(c++) = m.col(i);
+      }
+    const common::Result<Matrix3d> H4 = estimateHomography(a, b);
+    if (!H4) continue;
+    // A minimal model extrapolates its noise: its consensus is taken at twice the threshold, and the least
+    // squares on it decide at the threshold.
+    int count = consensusOf(*H4, m_star, m, 2.0 * threshold, mask);
+    if (count < 5) continue;
+    count = 0;  // not yet at the threshold
+    double cost = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < 3; ++round) {  // the local optimisation
+      const auto [worst, sum] = subsetFit(m_star, m, mask, fa, fb);
+      (void)worst;
+      (void)sum;
+      const common::Result<Matrix3d> H = estimateHomography(fa, fb);
+      if (!H) break;
+      std::vector<bool> next(mask.size());
+      const int c = consensusOf(*H, m_star, m, threshold, next);
+      if (c < 5 || (round > 0 && c <= count && next != mask)) break;
+      const bool same = next == mask;
+      count = c;
+      mask.swap(next);
+      if (same) break;
+    }
+    if (count < 5) continue;
+    cost = subsetFit(m_star, m, mask, fa, fb).second;
+    if (count > best_count || (count == best_count && cost < best_cost)) {
+      best_count = count;
+      best_cost = cost;
+      best = mask;
+    }
+  } while (std::prev_permutation(subset.begin(), subset.end()));
+  return best;
+}
+
+}  // namespace
+
 common::Result<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
                                                   std::vector<bool>* inliers) {
   using common::Status;
   using common::StatusCode;
   const Eigen::Index n = m_star.cols();
   if (m.cols() != n || n < 4) return Status::failure(StatusCode::invalid_input, "needs at least 4 point pairs");
-  std::vector<cv::Point2d> a, b;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    a.emplace_back(m_star(0, i), m_star(1, i));
-    b.emplace_back(m(0, i), m(1, i));
+  std::vector<bool> mask(static_cast<std::size_t>(n), false);
+  if (n <= 10) {
+    mask = exhaustiveConsensus(m_star, m, threshold);
+  } else {
+    std::vector<cv::Point2d> a, b;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      a.emplace_back(m_star(0, i), m_star(1, i));
+      b.emplace_back(m(0, i), m(1, i));
+    }
+    cv::Mat cv_mask;
+    const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold, cv_mask, 2000, 0.999);
+    if (H.empty()) return Status::failure(StatusCode::degenerate, "RANSAC found no homography");
+    for (Eigen::Index i = 0; i < n; ++i) mask[static_cast<std::size_t>(i)] = cv_mask.at<unsigned char>(static_cast<int>(i)) != 0;
   }
-  cv::Mat mask;
-  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold, mask);
-  if (H.empty()) return Status::failure(StatusCode::degenerate, "RANSAC found no homography");
-  Matrix2Xd ia(2, n), ib(2, n);
-  Eigen::Index k = 0;
-  if (inliers) inliers->assign(static_cast<std::size_t>(n), false);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!mask.at<unsigned char>(static_cast<int>(i))) continue;
-    if (inliers) (*inliers)[static_cast<std::size_t>(i)] = true;
-    ia.col(k) = m_star.col(i);
-    ib.col(k) = m.col(i);
-    ++k;
-  }
-  return estimateHomography(ia.leftCols(k), ib.leftCols(k));
+  const Eigen::Index k = std::count(mask.begin(), mask.end(), true);
+  if (inliers) *inliers = mask;
+  if (k < 5)
+    return Status::failure(StatusCode::degenerate, "no consensus: the largest set of points one homography fits within "
+                                                   "the threshold has " + std::to_string(k) + " of " + std::to_string(n) +
+                                                   " (it needs 5: four fit any homography)");
+  Matrix2Xd ia(2, k), ib(2, k);
+  for (Eigen::Index i = 0, j = 0; i < n; ++i)
+    if (mask[static_cast<std::size_t>(i)]) {
+      ia.col(j) = m_star.col(i);
+      ib.col(j++) = m.col(i);
+    }
+  return estimateHomography(ia, ib);
 }
 
 Matrix3d normalise(const Matrix3d& H) {

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
+#include "uvs/servo/TwistLimits.h"
+
 namespace uvs::homography {
 
 void HomographyControllerOptions::validate() const {
@@ -17,6 +21,19 @@ void HomographyControllerOptions::validate() const {
     throw std::invalid_argument("HomographyControllerOptions: 'convergence_sigmas' must be >= 0");
   if (!(robust_threshold_px >= 0.0) || !std::isfinite(robust_threshold_px))
     throw std::invalid_argument("HomographyControllerOptions: 'robust_threshold_px' must be finite and >= 0 (0: none)");
+  auto nonneg = [](double x, const char* name) {
+    if (!(x >= 0.0) || !std::isfinite(x))
+      throw std::invalid_argument(std::string("HomographyControllerOptions: '") + name + "' must be finite and >= 0");
+  };
+  nonneg(dt, "dt");
+  nonneg(max_linear_speed, "max_linear_speed");
+  nonneg(max_angular_speed, "max_angular_speed");
+  nonneg(max_linear_acceleration, "max_linear_acceleration");
+  nonneg(max_angular_acceleration, "max_angular_acceleration");
+  if (actuation_delay_periods < 0 || actuation_delay_periods > 100)
+    throw std::invalid_argument("HomographyControllerOptions: 'actuation_delay_periods' must be in [0, 100]");
+  if (!(plane_distance > 0.0) || !std::isfinite(plane_distance))
+    throw std::invalid_argument("HomographyControllerOptions: 'plane_distance' must be finite and > 0");
 }
 
 HomographyController::HomographyController(const camera::CentralCamera& camera, Matrix2Xd m_star,
@@ -82,6 +99,10 @@ servo::ControlStatus HomographyController::update(double /*t*/, const servo::Poi
   if (options_.robust_threshold_px > 0) {
     std::vector<bool> inlier;
     const auto H = estimateHomographyRobust(ms, mm, options_.robust_threshold_px / camera_->intrinsics().fx, &inlier);
+    if (!H && has_frame_) {  // no consensus in this frame: the last frame's task, predicted on, as for a dropped one
+      ++unusable_frames_;
+      return command(frame_task_, frame_period_, v);
+    }
     if (!H) {
       failure_ = H.status().message;
       return servo::ControlStatus::failed;
@@ -114,9 +135,39 @@ servo::ControlStatus HomographyController::update(double /*t*/, const servo::Poi
   // Switching: converged once switched, or where both candidates give the same task (the mean law's
   // path can end at the goal itself, where the false solution never shows).
   const bool settled = step_.switch_complete || step_.candidate_gap < threshold_;
-  if (settled && e_average_.norm() < threshold_) return servo::ControlStatus::converged;
-  v = step_.v;
-  return servo::ControlStatus::running;
+  if (settled && e_average_.norm() < threshold_) return done(servo::ControlStatus::converged, v);
+  frame_task_ = step_.e;
+  frame_period_ = period_ - meas.age_periods;
+  has_frame_ = true;
+  return command(frame_task_, frame_period_, v);
+}
+
+servo::ControlStatus HomographyController::command(const common::Vector6d& task, long frame_period, common::Vector6d& v) {
+  // The commands that act between the frame's instant and this command's: those sent from D periods before
+  // the frame on (the ring holds the last kCommands).
+  common::Vector6d e = task;
+  const long from = std::max({0L, frame_period - options_.actuation_delay_periods, period_ - kCommands + 1});
+  if (options_.compensate_delay && options_.dt > 0)
+    for (long j = from; j < period_; ++j) {  // oldest first
+      const common::Vector6d& c = commands_[static_cast<std::size_t>(j % kCommands)];
+      // d e / dt = L (v, w) with the paper's (v, w) = −(camera twist): L11 ≈ I / d* (the true solution's,
+      // exact after the switch), L12 = −[t_m]×, L22 of the Gibbs vector r_m (I / 2 at the goal).
+      const common::Vector6d now = e;
+      e.head<3>() += options_.dt * (-c.head<3>() / options_.plane_distance - L12(now) * c.tail<3>());
+      e.tail<3>() -= options_.dt * (L22(now) * c.tail<3>());
+    }
+  v = cameraTwist(e, options_.servo.lambda);
+  servo::scaleToSpeed(v, options_.max_linear_speed, options_.max_angular_speed);
+  if (options_.dt > 0)
+    servo::limitChange(v, last_command_, options_.max_linear_acceleration, options_.max_angular_acceleration, options_.dt);
+  return done(servo::ControlStatus::running, v);
+}
+
+servo::ControlStatus HomographyController::done(servo::ControlStatus status, const common::Vector6d& v) {
+  commands_[static_cast<std::size_t>(period_ % kCommands)] = v;
+  ++period_;
+  last_command_ = v;
+  return status;
 }
 
 }  // namespace uvs::homography

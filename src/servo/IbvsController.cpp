@@ -1,6 +1,7 @@
 #include "uvs/servo/IbvsController.h"
 
 #include "uvs/common/Robust.h"
+#include "uvs/servo/TwistLimits.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -270,12 +271,8 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
     return done(ControlStatus::failed);
   }
   // The acceleration limits: the change from the last command scaled as a whole.
-  double accel_scale = 1.0;
-  const common::Vector6d change = v - last_command_;
-  const double limit_v = options_.max_linear_acceleration * options_.dt, limit_w = options_.max_angular_acceleration * options_.dt;
-  if (limit_v > 0 && change.head<3>().norm() > limit_v) accel_scale = std::min(accel_scale, limit_v / change.head<3>().norm());
-  if (limit_w > 0 && change.tail<3>().norm() > limit_w) accel_scale = std::min(accel_scale, limit_w / change.tail<3>().norm());
-  if (accel_scale < 1.0) v = last_command_ + accel_scale * change;
+  const double accel_scale = limitChange(v, last_command_, options_.max_linear_acceleration,
+                                         options_.max_angular_acceleration, options_.dt);
   last_scale_ = status_.scale * accel_scale;
   return done(ControlStatus::running);
 }

@@ -1,5 +1,7 @@
 #include "uvs/servo/IbvsLaw.h"
 
+#include "uvs/servo/TwistLimits.h"
+
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpMatrix.h>
 #include <visp3/vs/vpServo.h>
@@ -57,17 +59,7 @@ IbvsLawStatus IbvsLaw::compute(const Eigen::Ref<const Eigen::Matrix<double, Eige
   v.noalias() = eig.eigenvectors() * y;
   status.condition = status.rank == 6 ? std::sqrt(s2_max / s2(0)) : std::numeric_limits<double>::infinity();
 
-  double scale = 1.0;
-  if (options_.max_linear_speed > 0.0) {
-    const double n = v.head<3>().norm();
-    if (n > options_.max_linear_speed) scale = std::min(scale, options_.max_linear_speed / n);
-  }
-  if (options_.max_angular_speed > 0.0) {
-    const double n = v.tail<3>().norm();
-    if (n > options_.max_angular_speed) scale = std::min(scale, options_.max_angular_speed / n);
-  }
-  v *= scale;
-  status.scale = scale;
+  status.scale = scaleToSpeed(v, options_.max_linear_speed, options_.max_angular_speed);
   return status;
 }
 

@@ -108,11 +108,16 @@ bool FaultyPointSource::measure(servo::PointMeasurement& out) {
 }
 
 FaultySimulatorCamera::FaultySimulatorCamera(int delay_periods, double max_linear_acceleration,
-                                             double max_angular_acceleration)
+                                             double max_angular_acceleration, double max_linear_speed,
+                                             double max_angular_speed)
     : delay_(delay_periods),
       max_linear_acceleration_(max_linear_acceleration),
       max_angular_acceleration_(max_angular_acceleration),
+      max_linear_speed_(max_linear_speed),
+      max_angular_speed_(max_angular_speed),
       applied_(6, 0.0) {
+  if (!(max_linear_speed >= 0) || !(max_angular_speed >= 0))
+    throw std::invalid_argument("FaultySimulatorCamera: the speed limits must be >= 0");
   if (delay_periods < 0 || delay_periods > 100)
     throw std::invalid_argument("FaultySimulatorCamera: actuation_delay_periods must be in [0, 100]");
   if (!(max_linear_acceleration >= 0) || !(max_angular_acceleration >= 0))
@@ -129,6 +134,11 @@ void FaultySimulatorCamera::setVelocity(const vpRobot::vpControlFrameType frame,
   const double dt = getSamplingTime();
   bool clipped = false;
   for (unsigned j = 0; j < 6; ++j) {
+    const double speed = j < 3 ? max_linear_speed_ : max_angular_speed_;
+    if (speed > 0 && std::abs(now[j]) > speed * (1 + 1e-12)) {
+      now[j] = std::copysign(speed, now[j]);
+      clipped = true;
+    }
     const double limit = (j < 3 ? max_linear_acceleration_ : max_angular_acceleration_) * dt;
     if (limit <= 0) continue;
     const double change = now[j] - applied_[j];

@@ -133,4 +133,23 @@ TEST(FaultsSimulation, TheHomographyServoRejectsWrongDetectionsAndGoesOnWithoutH
       << four.failure;
 }
 
+// The homography servo's Smith predictor on its task: at gain 5 (lambda dt = 0.5) three periods of latency
+// throw the plain servo's points out of the image; predicted, it converges as the undelayed loop does, three
+// iterations later (the latency itself).
+TEST(FaultsSimulation, TheHomographyServoPredictsItsTaskOverTheLatency) {
+  HomographyScenario sc = HomographyScenario::defaults();
+  sc.gain = 5.0;
+  const HomographyOutcome undelayed = simulateHomography(sc, uvs::homography::Mode::switching, sc.seed);
+  ASSERT_TRUE(undelayed.converged) << undelayed.failure;
+  sc.faults.measurement.latency_periods = 3;
+  const HomographyOutcome predicted = simulateHomography(sc, uvs::homography::Mode::switching, sc.seed);
+  EXPECT_TRUE(predicted.converged) << predicted.failure;
+  EXPECT_LE(std::abs(predicted.iterations - (undelayed.iterations + 3)), 2);
+  EXPECT_LT(predicted.final_translation_error_m, 1e-5);
+  sc.faults.compensation = false;
+  const HomographyOutcome plain = simulateHomography(sc, uvs::homography::Mode::switching, sc.seed);
+  EXPECT_FALSE(plain.converged);
+  EXPECT_NE(plain.failure.find("left the image"), std::string::npos) << plain.failure;
+}
+
 }  // namespace

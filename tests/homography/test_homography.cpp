@@ -424,6 +424,78 @@ TEST(Estimation, RobustEstimateIgnoresOutliers) {
   EXPECT_GT((normalise(*plain) - normalise(homographyOf(sc.truth))).norm(), 1e-3);
 }
 
+// On few points the robust estimate searches every four-point model and refines its consensus. With one wrong
+// detection of 20-50 px among 7 points and 0.5 px of noise (a 400 px focal length) it keeps exactly the 6
+// right ones (299 of 300 draws here). With two, five points are left, and three right ones and the two wrong
+// ones then fit some other homography within the threshold now and then (10 constraints, 8 unknowns): no
+// estimator can always tell which five are right. It keeps exactly the right five in 282 of 300 draws,
+// against OpenCV's RANSAC at the same threshold 251 (its adaptive sampler stops early on so few points, and
+// its four-point models are judged at the threshold their noise exceeds). Four points fit any homography:
+// with one wrong point of five it refuses.
+TEST(Estimation, RobustEstimateOnFewPointsFindsTheRightConsensusAndRefusesAMinimalOne) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), r(20.0, 50.0), angle(0.0, 2 * EIGEN_PI);
+  const double f = 400.0, threshold = 3.0 / f;
+  std::uniform_int_distribution<int> pick(0, 6);
+  const int kDraws = 300;
+  int exact[3] = {0, 0, 0}, exact_cv = 0;
+  for (int draw = 0; draw < 2 * kDraws; ++draw) {
+    // 7 points spread over a 0.4 m square 1 m ahead (at least 8 cm apart), seen after up to 40 deg of
+    // rotation and 0.1 m of translation per axis.
+    std::normal_distribution<double> g(0.0, 1.0);
+    const Matrix3d R = Eigen::AngleAxisd(0.7 * std::abs(u(rng)), Vector3d(g(rng), g(rng), g(rng)).normalized()).toRotationMatrix();
+    const Vector3d t(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
+    std::vector<Vector3d> X;
+    while (X.size() < 7) {
+      const Vector3d p(0.2 * u(rng), 0.2 * u(rng), 1.0);
+      if (std::all_of(X.begin(), X.end(), [&p](const Vector3d& q) { return (p - q).norm() > 0.08; })) X.push_back(p);
+    }
+    Matrix2Xd m(2, 7), m_star(2, 7);
+    for (int i = 0; i < 7; ++i) {
+      m_star.col(i) = X[static_cast<std::size_t>(i)].hnormalized() + Eigen::Vector2d(u(rng), u(rng)) * (0.5 / f);
+      m.col(i) = (R * X[static_cast<std::size_t>(i)] + t).hnormalized() + Eigen::Vector2d(u(rng), u(rng)) * (0.5 / f);
+    }
+    const int wrong = draw < kDraws ? 1 : 2;
+    std::vector<bool> truth(7, true);
+    for (int k = 0; k < wrong;) {
+      const int i = pick(rng);
+      if (!truth[static_cast<std::size_t>(i)]) continue;
+      truth[static_cast<std::size_t>(i)] = false;
+      const double a = angle(rng);
+      m.col(i) += r(rng) / f * Eigen::Vector2d(std::cos(a), std::sin(a));
+      ++k;
+    }
+    std::vector<bool> inliers;
+    const auto H = estimateHomographyRobust(m_star, m, threshold, &inliers);
+    ASSERT_TRUE(H) << draw << ": " << H.status().message;
+    exact[wrong] += inliers == truth;
+    if (wrong == 2) {
+      std::vector<cv::Point2d> a, b;
+      for (int i = 0; i < 7; ++i) {
+        a.emplace_back(m_star(0, i), m_star(1, i));
+        b.emplace_back(m(0, i), m(1, i));
+      }
+      cv::Mat mask;
+      cv::findHomography(a, b, cv::RANSAC, threshold, mask);
+      bool same = !mask.empty();
+      for (int i = 0; same && i < 7; ++i) same = (mask.at<unsigned char>(i) != 0) == truth[static_cast<std::size_t>(i)];
+      exact_cv += same;
+    }
+  }
+  EXPECT_GE(exact[1], 0.99 * kDraws);
+  EXPECT_GE(exact[2], 0.9 * kDraws);
+  EXPECT_GT(exact[2], exact_cv);
+  std::printf("exact consensus with 2 wrong of 7: uvs %d / %d, OpenCV RANSAC %d / %d\n", exact[2], kDraws, exact_cv, kDraws);
+  // The corners of a square and its centre, the centre 50 px off.
+  Matrix2Xd m_star(2, 5);
+  m_star << -0.2, 0.2, 0.2, -0.2, 0.0, -0.2, -0.2, 0.2, 0.2, 0.0;
+  Matrix2Xd m = m_star;
+  m.col(4) += Eigen::Vector2d(30.0, 40.0) / f;
+  const auto H = estimateHomographyRobust(m_star, m, threshold);
+  ASSERT_FALSE(H);
+  EXPECT_NE(H.status().message.find("no consensus"), std::string::npos) << H.status().message;
+}
+
 TEST(Estimation, DltEqualsOpenCvAndRejectsDegenerateInput) {
   std::mt19937_64 rng(8);
   const Scene sc = randomScene(rng);

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <string>
+#include <vector>
 
 #include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
@@ -35,6 +36,21 @@ struct HomographyControllerOptions {
   /// points a measurement does not give (lost, NaN: hidden) leave the estimate for that period, which needs
   /// four.
   double robust_threshold_px = 0.0;
+  /// Delay compensation (docs/faults.md), a Smith predictor on the task: a frame `age` periods old (its
+  /// PointMeasurement::age_periods) gives the task of its instant; the command being computed acts
+  /// actuation_delay_periods = D from now. The task is moved forward by the commands that act in between
+  /// (the last age + D sent), through the task's kinematics, d e / dt = L (v, w) with the paper's (v, w) =
+  /// −(camera twist): L11 taken as I / d* (the true solution's translation block; exact once switched),
+  /// L12 = −[t_m]× and L22 of the Gibbs vector r_m (eq. 21, 23), and the law runs on it.
+  /// Needs dt > 0; plane_distance is d*, the reference plane's distance (m), the unit of t_m.
+  double dt = 0.0;                 ///< the control period (s); 0: no prediction and no acceleration limits
+  int actuation_delay_periods = 0; ///< 0..100
+  bool compensate_delay = true;
+  double plane_distance = 1.0;     ///< > 0
+  /// The robot's limits: the twist scaled as a whole to the speeds, its change to the accelerations times dt
+  /// (servo/TwistLimits.h; 0: none).
+  double max_linear_speed = 0.0, max_angular_speed = 0.0;
+  double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;
   void validate() const;           ///< throws std::invalid_argument naming the field
 };
 
@@ -59,8 +75,16 @@ class HomographyController final : public servo::EyeInHandController {
   const common::Vector6d& averagedTask() const { return e_average_; }
   /// Points RANSAC set aside over the run (with robust_threshold_px).
   int rejectedPoints() const { return rejected_; }
+  /// Frames whose points no homography fitted (robust estimation found no consensus of 5): the last
+  /// frame's task was predicted on instead.
+  int unusableFrames() const { return unusable_frames_; }
 
  private:
+  // Records the period's command (zero when stopping) for the prediction.
+  servo::ControlStatus done(servo::ControlStatus status, const common::Vector6d& v);
+  // The law on `task`, the task of the frame taken at frame_period, predicted to this command's instant,
+  // within the robot's limits.
+  servo::ControlStatus command(const common::Vector6d& task, long frame_period, common::Vector6d& v);
   camera::AnyCamera camera_;
   Matrix2Xd m_star_, m_;
   HomographyControllerOptions options_;
@@ -72,6 +96,13 @@ class HomographyController final : public servo::EyeInHandController {
   double threshold_ = 0;
   common::Vector6d e_average_ = common::Vector6d::Zero();
   bool has_average_ = false;
+  // The commands sent, a ring by period, for the prediction.
+  static constexpr int kCommands = 256;
+  std::vector<common::Vector6d> commands_ = std::vector<common::Vector6d>(kCommands, common::Vector6d::Zero());
+  long period_ = 0, frame_period_ = 0;
+  common::Vector6d last_command_ = common::Vector6d::Zero(), frame_task_ = common::Vector6d::Zero();
+  bool has_frame_ = false;
+  int unusable_frames_ = 0;
 };
 
 }  // namespace uvs::homography

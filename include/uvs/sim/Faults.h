@@ -117,18 +117,20 @@ class FaultyArm final : public arm::JointVelocityArm {
 };
 
 /// The plant's faults: a vpSimulatorCamera whose commands act `delay_periods` periods after they are sent,
-/// and whose twist changes by at most max_linear_acceleration dt, max_angular_acceleration dt a period, each
-/// axis clipped on its own as a drive's limits do (0: no limit).
+/// whose twist changes by at most max_linear_acceleration dt, max_angular_acceleration dt a period, and whose
+/// speeds are at most max_linear_speed, max_angular_speed, each axis clipped on its own as a drive's limits
+/// do (0: no limit).
 class FaultySimulatorCamera final : public vpSimulatorCamera {
  public:
-  FaultySimulatorCamera(int delay_periods, double max_linear_acceleration, double max_angular_acceleration);
+  FaultySimulatorCamera(int delay_periods, double max_linear_acceleration, double max_angular_acceleration,
+                        double max_linear_speed = 0.0, double max_angular_speed = 0.0);
   void setVelocity(const vpRobot::vpControlFrameType frame, const vpColVector& v) override;
   /// Periods in which the plant clipped the command's change (the controller asked for more than it can).
   int clippedPeriods() const { return clipped_; }
 
  private:
   int delay_;
-  double max_linear_acceleration_, max_angular_acceleration_;
+  double max_linear_acceleration_, max_angular_acceleration_, max_linear_speed_, max_angular_speed_;
   std::deque<vpColVector> queue_;
   vpColVector applied_;
   int clipped_ = 0;

@@ -207,11 +207,19 @@ void FaultsConfig::read(ObjectReader r) {
   if (joints) {
     r.number("max_acceleration", max_joint_acceleration, 0.0, 1e4);
     r.number("max_joint_speed", max_joint_speed, 0.0, 100.0);
-  } else if (r.has("max_acceleration")) {
-    std::vector<double> a;
-    r.numbers("max_acceleration", a, 2, 0.0, kInf);
-    max_linear_acceleration = a[0];
-    max_angular_acceleration = a[1];
+  } else {
+    if (r.has("max_acceleration")) {
+      std::vector<double> a;
+      r.numbers("max_acceleration", a, 2, 0.0, kInf);
+      max_linear_acceleration = a[0];
+      max_angular_acceleration = a[1];
+    }
+    if (r.has("max_speed")) {
+      std::vector<double> v;
+      r.numbers("max_speed", v, 2, 0.0, kInf);
+      max_linear_speed = v[0];
+      max_angular_speed = v[1];
+    }
   }
   r.boolean("compensation", compensation);
   r.finish();
@@ -239,6 +247,7 @@ nlohmann::json FaultsConfig::toJson() const {
                                       : nlohmann::json({max_linear_acceleration, max_angular_acceleration})},
           {"compensation", compensation}};
   if (joints) j["max_joint_speed"] = max_joint_speed;
+  else j["max_speed"] = {max_linear_speed, max_angular_speed};
   return j;
 }
 
@@ -254,7 +263,13 @@ void applyFaultHandling(const FaultsConfig& faults, double dt, servo::IbvsContro
   options.robust = faults.measurement.any();
   options.max_linear_acceleration = faults.max_linear_acceleration;
   options.max_angular_acceleration = faults.max_angular_acceleration;
+  auto tighter = [](double& mine, double robots) {
+    if (robots > 0) mine = mine > 0 ? std::min(mine, robots) : robots;
+  };
+  tighter(options.law.max_linear_speed, faults.max_linear_speed);
+  tighter(options.law.max_angular_speed, faults.max_angular_speed);
 }
+
 
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller) {

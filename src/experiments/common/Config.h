@@ -101,13 +101,14 @@ struct FaultsConfig {
   sim::MeasurementFaults measurement;
   int actuation_delay_periods = 0;
   double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;  ///< a camera's twist (m/s², rad/s²)
+  double max_linear_speed = 0.0, max_angular_speed = 0.0;  ///< `max_speed`: a camera's twist (m/s, rad/s)
   /// An arm's drives (joints): `max_acceleration` (rad/s², one number) and `max_joint_speed` (rad/s).
   double max_joint_acceleration = 0.0, max_joint_speed = 0.0;
   bool joints = false;  ///< read and written for an arm
   bool compensation = true;
   bool any() const {
     return measurement.any() || actuation_delay_periods > 0 || max_linear_acceleration > 0 || max_angular_acceleration > 0 ||
-           max_joint_acceleration > 0 || max_joint_speed > 0;
+           max_linear_speed > 0 || max_angular_speed > 0 || max_joint_acceleration > 0 || max_joint_speed > 0;
   }
   /// With `joints` set first, the arm's form of the limits.
   void read(io::ObjectReader r);

@@ -82,8 +82,8 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   }
   HomographyOutcome out;
   out.mode = mode;
-  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration,
-                              sc.faults.max_angular_acceleration);
+  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration, sc.faults.max_angular_acceleration,
+                              sc.faults.max_linear_speed, sc.faults.max_angular_speed);
   configureSimulatedCamera(robot, sc.dt, sc.initial.wMc());
   ProjectedPointSource geometric(cam, points, robot, noise, rng);
   // The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose.
@@ -137,6 +137,7 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   if (sc.faults.any()) {
     out.faults = faultsJson(sc.faults, faulty ? &*faulty : nullptr, robot, nullptr);
     out.faults["points_rejected"] = controller.rejectedPoints();
+    out.faults["frames_without_consensus"] = controller.unusableFrames();
   }
   out.detection_iteration = controller.servo().detectionIteration();
   out.first_detection_iteration = controller.servo().firstDetectionIteration();

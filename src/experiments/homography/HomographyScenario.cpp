@@ -173,6 +173,18 @@ homography::HomographyControllerOptions HomographyScenario::controllerOptions(ho
   double d = 1.0;
   plane(n, d);
   o.servo.normal_prior = n;
+  // The loop's period, and the reference plane's distance for the prediction (taught with the reference
+  // image, as its normal is); with faults and compensation, the robot's delay and limits.
+  o.dt = dt;
+  o.plane_distance = d;
+  o.compensate_delay = faults.compensation;
+  if (faults.compensation) {
+    o.actuation_delay_periods = faults.actuation_delay_periods;
+    o.max_linear_speed = faults.max_linear_speed;
+    o.max_angular_speed = faults.max_angular_speed;
+    o.max_linear_acceleration = faults.max_linear_acceleration;
+    o.max_angular_acceleration = faults.max_angular_acceleration;
+  }
   return o;
 }
 

@@ -81,8 +81,8 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   if (!desiredImage(sc, cam, points, out, rho_d)) return out;
 
   Random rng(seed);
-  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration,
-                              sc.faults.max_angular_acceleration);
+  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration, sc.faults.max_angular_acceleration,
+                              sc.faults.max_linear_speed, sc.faults.max_angular_speed);
   configureSimulatedCamera(robot, sc.simulation.dt, sc.initial.wMc());
   ProjectedPointSource geometric(cam, points, robot, sc.noise.pixelNoise(), rng, sc.simulation.image_margin_px, true);
   // The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose.

@@ -179,7 +179,8 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
   TrackingOutcome out;
   // The real run meets the scenario's faults; the ideal one none.
   const FaultsConfig faults = noisy ? sc.faults : FaultsConfig{};
-  FaultySimulatorCamera robot(faults.actuation_delay_periods, faults.max_linear_acceleration, faults.max_angular_acceleration);
+  FaultySimulatorCamera robot(faults.actuation_delay_periods, faults.max_linear_acceleration, faults.max_angular_acceleration,
+                              faults.max_linear_speed, faults.max_angular_speed);
   configureSimulatedCamera(robot, sc.tracking.dt, vpHomogeneousMatrix());
   const bool images = noisy && sc.measurement.images();
   const PixelNoise noise = noisy && !images ? sc.noise.pixelNoise() : PixelNoise{};
@@ -225,7 +226,11 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
       std::numeric_limits<double>::infinity();
   servo::EyeInHandLoopLimits limits;
   limits.dt = sc.tracking.dt;
-  limits.max_time_s = t_max;
+  // A robot's speed and acceleration limits slow the reference's clock (retimed, not dropped): the budget
+  // then has the reference's duration once more.
+  const bool slowed = faults.max_linear_speed > 0 || faults.max_angular_speed > 0 || faults.max_linear_acceleration > 0 ||
+                      faults.max_angular_acceleration > 0;
+  limits.max_time_s = t_max + (slowed ? reference.endTime() : 0.0);
   const double t_track = reference.endTime();
   const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     if (imaging) geometric.updateTruth();
