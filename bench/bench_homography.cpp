@@ -86,9 +86,42 @@ void opencvCalls(benchmark::State& state, double sigma) {
   }
 }
 
+// The robust estimate on few points with one wrong detection (50 px at a 400 px focal length, 3 px
+// threshold): uvs's exhaustive locally optimised consensus (n <= 10) beside OpenCV's RANSAC.
+Images withOutlier(int n) {
+  Images im = images(n, 0.5 / 400);
+  im.m.col(0) += Eigen::Vector2d(30.0, 40.0) / 400.0;
+  return im;
+}
+
+void robustUvs(benchmark::State& state) {
+  const Images im = withOutlier(static_cast<int>(state.range(0)));
+  std::vector<bool> inliers;
+  for (auto _ : state) {
+    const auto H = estimateHomographyRobust(im.m_star, im.m, 3.0 / 400, &inliers);
+    benchmark::DoNotOptimize(H.ok());
+  }
+}
+
+void robustOpencv(benchmark::State& state) {
+  const Images im = withOutlier(static_cast<int>(state.range(0)));
+  std::vector<cv::Point2d> a, b;
+  for (Eigen::Index i = 0; i < im.m.cols(); ++i) {
+    a.emplace_back(im.m_star(0, i), im.m_star(1, i));
+    b.emplace_back(im.m(0, i), im.m(1, i));
+  }
+  for (auto _ : state) {
+    cv::Mat mask;
+    const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, 3.0 / 400, mask);
+    benchmark::DoNotOptimize(H.data);
+  }
+}
+
 }  // namespace
 
 BENCHMARK(iterationUvs)->Name("homography_iteration/uvs")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(opencvCalls, exact, 0.0)->Name("homography_iteration/opencv_find_decompose_filter")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(iterationUvsNoisy)->Name("homography_iteration_noisy/uvs")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(opencvCalls, noisy, 0.5 / 400)->Name("homography_iteration_noisy/opencv_find_decompose_filter")->Arg(4)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(robustUvs)->Name("homography_robust/uvs_exhaustive_consensus")->Arg(7)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(robustOpencv)->Name("homography_robust/opencv_ransac")->Arg(7)->Arg(10)->Unit(benchmark::kMicrosecond);

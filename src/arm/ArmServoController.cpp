@@ -213,9 +213,10 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const StereoMeasu
   const int age = std::clamp(frame.age_periods, 0, std::min(k, kHistory - 1));
   // The joints when the frame was taken, and when the command being computed acts.
   const Vector6 q_frame = compensate ? q_history_[static_cast<std::size_t>((k - age) % kHistory)] : q;
+  // The joints when this command acts: the limits are checked there whether or not the features are
+  // predicted (a plant's actuation delay is the plant's, told or not).
   Vector6 q_act = q;
-  if (compensate)
-    for (int j = 0; j < st_.actuation_delay_periods; ++j) q_act += st_.dt * commands_[static_cast<std::size_t>(j)];
+  for (int j = 0; j < st_.actuation_delay_periods; ++j) q_act += st_.dt * commands_[static_cast<std::size_t>(j)];
   trackFrame(frame, q_frame);
   for (Eigen::Index i = 0; i < w_.rows(); ++i) {
     row_w_.segment<2>(4 * i).setConstant(w_(i, 0));
@@ -276,14 +277,14 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const StereoMeasu
     if (step.on_reference) e_law_ = row_w_.cwiseProduct(s_pred_ - s_ref_);
     const bool partial = (row_w_.array() <= 0).any();
     if (partial) J_ = row_w_.asDiagonal() * J_;
-    applyLaw(compensate ? q_act : q, step);
+    applyLaw(q_act, step);
     if (partial && last_rank_ < 6) {
       step.dq.setZero();
       step.stop = ArmStop::rank_lost;
       step.message = "rank lost: the markers measured leave the task rank " + std::to_string(last_rank_) +
                      " < 6, stopped safely (not measured or rejected: " + missingMarkers() + ")";
     } else {
-      limitChange(compensate ? q_act : q, step);
+      limitChange(q_act, step);
     }
   }
   last_limited_ = step.limited;
@@ -299,10 +300,12 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const StereoMeasu
 
 namespace {
 // The speed at which a joint d away from its limit can still stop there braking at `a` (rad/s²): from
-// v = n a dt it covers v dt + (v - a dt) dt + ... = a dt² n (n + 1) / 2, so v = a dt (sqrt(1 + 8 d / (a dt²)) - 1) / 2.
+// v = n a dt it covers v dt + (v - a dt) dt + ... = a dt² n (n + 1) / 2, so v = a dt (sqrt(1 + 8 d / (a dt²)) - 1) / 2
+// for whole n. Between them (n = m + f) the travel exceeds that curve by a dt² f (1 - f) / 2 <= a dt² / 8,
+// which is taken off d: the speed is then safe for every n.
 double brakingSpeed(double d, double a, double dt) {
   const double adt = a * dt;
-  return 0.5 * adt * (std::sqrt(1.0 + 8.0 * std::max(0.0, d) / (adt * dt)) - 1.0);
+  return 0.5 * adt * (std::sqrt(1.0 + 8.0 * std::max(0.0, d - adt * dt / 8.0) / (adt * dt)) - 1.0);
 }
 }  // namespace
 
@@ -323,8 +326,7 @@ void ArmServoController::limitChange(const Vector6& q, ArmStep& step) {
       const double allowed = brakingSpeed(d, 0.8 * a * v / fastest, st_.dt);
       if (v > allowed) g = std::min(g, allowed / v);
     }
-    step.dq *= g;
-    clock_scale_ *= g;
+    step.dq *= g;  // a joint limit's constraint, not a speed: the reference's clock keeps its rate
     // The change from the last command, scaled as a whole to a dt.
     const Vector6 change = step.dq - dq_last_;
     const double biggest = change.lpNorm<Eigen::Infinity>(), allowed = a * st_.dt;
@@ -342,10 +344,7 @@ void ArmServoController::limitChange(const Vector6& q, ArmStep& step) {
     if (v == 0 || !std::isfinite(d)) continue;
     double cap = std::max(0.0, d) / st_.dt;
     if (a > 0) cap = std::min(cap, brakingSpeed(d, 0.8 * a, st_.dt));
-    if (v > cap) {
-      clock_scale_ *= cap / v;
-      step.dq(i) = std::copysign(cap, step.dq(i));
-    }
+    if (v > cap) step.dq(i) = std::copysign(cap, step.dq(i));
   }
 }
 

@@ -160,87 +160,100 @@ double transferError(const Matrix3d& H, const Eigen::Vector2d& m_star, const Eig
   return (p.head<2>() / p.z() - m).norm();
 }
 
-// The DLT on the points of `mask`, and the largest and the summed squared transfer error over them (infinite
-// when the points determine no homography).
-std::pair<double, double> subsetFit(const Matrix2Xd& m_star, const Matrix2Xd& m, const std::vector<bool>& mask,
-                                    Matrix2Xd& a, Matrix2Xd& b) {
-  const Eigen::Index k = std::count(mask.begin(), mask.end(), true);
+// The points of a bit mask, and their DLT.
+common::Result<Matrix3d> fitMask(const Matrix2Xd& m_star, const Matrix2Xd& m, unsigned mask, Matrix2Xd& a, Matrix2Xd& b) {
+  const int k = __builtin_popcount(mask);
   a.resize(2, k);
   b.resize(2, k);
-  for (Eigen::Index i = 0, j = 0; i < m_star.cols(); ++i)
-    if (mask[static_cast<std::size_t>(i)]) {
+  for (int i = 0, j = 0; i < m_star.cols(); ++i)
+    if (mask >> i & 1u) {
       a.col(j) = m_star.col(i);
       b.col(j++) = m.col(i);
     }
-  const common::Result<Matrix3d> H = estimateHomography(a, b);
-  if (!H) return {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  double worst = 0, sum = 0;
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const double e = transferError(*H, a.col(j), b.col(j));
-    worst = std::max(worst, e);
-    sum += e * e;
-  }
-  return {worst, sum};
+  return estimateHomography(a, b);
 }
 
-// The consensus of H: the points whose transfer error is below the threshold.
-int consensusOf(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold, std::vector<bool>& mask) {
-  int count = 0;
-  for (Eigen::Index q = 0; q < m_star.cols(); ++q) {
-    mask[static_cast<std::size_t>(q)] = transferError(H, m_star.col(q), m.col(q)) < threshold;
-    count += mask[static_cast<std::size_t>(q)];
+// The points H transfers within the threshold, as a bit mask; `sq` (optional) sums their squared errors.
+unsigned consensusOf(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold, double* sq = nullptr) {
+  unsigned mask = 0;
+  for (int q = 0; q < m_star.cols(); ++q) {
+    const double e = transferError(H, m_star.col(q), m.col(q));
+    if (e < threshold) {
+      mask |= 1u << q;
+      if (sq) *sq += e * e;
+    }
   }
-  return count;
+  return mask;
 }
 
-// Exhaustive locally optimised RANSAC: the model of every four-point subset, its consensus, then the DLT
-// on the consensus and its consensus again (twice), the largest final consensus kept; of equal sizes the
-// one whose own fit has the smaller squared error. Four points fit any homography: a consensus must have 5.
+// The homography of four correspondences, h33 = 1 (8 x 8 solve, no allocation); false when they are
+// degenerate (three collinear) or h33 is near 0.
+bool fourPointHomography(const Matrix2Xd& m_star, const Matrix2Xd& m, const int (&idx)[4], Matrix3d& H) {
+  Eigen::Matrix<double, 8, 8> A;
+  Eigen::Matrix<double, 8, 1> r;
+  for (int c = 0; c < 4; ++c) {
+    const double x = m_star(0, idx[c]), y = m_star(1, idx[c]), u = m(0, idx[c]), v = m(1, idx[c]);
+    A.row(2 * c) << x, y, 1, 0, 0, 0, -u * x, -u * y;
+    A.row(2 * c + 1) << 0, 0, 0, x, y, 1, -v * x, -v * y;
+    r(2 * c) = u;
+    r(2 * c + 1) = v;
+  }
+  const Eigen::FullPivLU<Eigen::Matrix<double, 8, 8>> lu(A);
+  if (!lu.isInvertible() || !(std::abs(lu.determinant()) > 1e-14)) return false;
+  const Eigen::Matrix<double, 8, 1> h = lu.solve(r);
+  if (!h.allFinite()) return false;
+  H << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
+  return true;
+}
+
+// Exhaustive locally optimised RANSAC (n <= 10 points): the model of every four-point subset and its
+// consensus; a minimal model extrapolates its noise, so that consensus is taken at twice the threshold, and
+// the least squares on it, refined once more, decide at the threshold. The largest final consensus is kept;
+// of equal sizes the one whose own least-squares fit has the smaller squared error. A consensus already
+// refined is not refined again. Four points fit any homography: a consensus needs 5.
 std::vector<bool> exhaustiveConsensus(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold) {
   const int n = static_cast<int>(m_star.cols());
-  std::vector<bool> best(static_cast<std::size_t>(n), false), mask(static_cast<std::size_t>(n)), subset(mask);
+  std::vector<char> seen(std::size_t{1} << n, 0);
+  unsigned best = 0;
   int best_count = 0;
   double best_cost = std::numeric_limits<double>::infinity();
-  Matrix2Xd a(2, 4), b(2, 4), fa, fb;
-  std::fill(subset.begin(), subset.end(), false);
-  std::fill(subset.begin(), subset.begin() + 4, true);
-  do {
-    for (int i = 0, c = 0; i < n; ++i)
-      if (subset[static_cast<std::size_t>(i)]) {
-        a.col(c) = m_star.col(i);
-        b.col(c++) = m.col(i);
-      }
-    const common::Result<Matrix3d> H4 = estimateHomography(a, b);
-    if (!H4) continue;
-    // A minimal model extrapolates its noise: its consensus is taken at twice the threshold, and the least
-    // squares on it decide at the threshold.
-    int count = consensusOf(*H4, m_star, m, 2.0 * threshold, mask);
-    if (count < 5) continue;
-    count = 0;  // not yet at the threshold
-    double cost = std::numeric_limits<double>::infinity();
-    for (int round = 0; round < 3; ++round) {  // the local optimisation
-      const auto [worst, sum] = subsetFit(m_star, m, mask, fa, fb);
-      (void)worst;
-      (void)sum;
-      const common::Result<Matrix3d> H = estimateHomography(fa, fb);
-      if (!H) break;
-      std::vector<bool> next(mask.size());
-      const int c = consensusOf(*H, m_star, m, threshold, next);
-      if (c < 5 || (round > 0 && c <= count && next != mask)) break;
-      const bool same = next == mask;
-      count = c;
-      mask.swap(next);
-      if (same) break;
-    }
-    if (count < 5) continue;
-    cost = subsetFit(m_star, m, mask, fa, fb).second;
-    if (count > best_count || (count == best_count && cost < best_cost)) {
-      best_count = count;
-      best_cost = cost;
-      best = mask;
-    }
-  } while (std::prev_permutation(subset.begin(), subset.end()));
-  return best;
+  Matrix2Xd a, b;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k)
+        for (int l = k + 1; l < n; ++l) {
+          const int idx[4] = {i, j, k, l};
+          Matrix3d H4;
+          if (!fourPointHomography(m_star, m, idx, H4)) continue;
+          const unsigned loose = consensusOf(H4, m_star, m, 2.0 * threshold);
+          if (__builtin_popcount(loose) < 5 || seen[loose]) continue;
+          seen[loose] = 1;
+          unsigned mask = loose;
+          for (int round = 0; round < 2; ++round) {  // the local optimisation
+            const common::Result<Matrix3d> H = fitMask(m_star, m, mask, a, b);
+            if (!H) break;
+            const unsigned next = consensusOf(*H, m_star, m, threshold);
+            if (__builtin_popcount(next) < 5 || next == mask) {
+              if (round == 0) mask = next;
+              break;
+            }
+            mask = next;
+          }
+          const int count = __builtin_popcount(mask);
+          if (count < 5 || count < best_count) continue;
+          const common::Result<Matrix3d> H = fitMask(m_star, m, mask, a, b);
+          if (!H) continue;
+          double cost = 0;
+          if (consensusOf(*H, m_star, m, threshold, &cost) != mask) continue;  // its own fit must keep it
+          if (count > best_count || cost < best_cost) {
+            best_count = count;
+            best_cost = cost;
+            best = mask;
+          }
+        }
+  std::vector<bool> out(static_cast<std::size_t>(n));
+  for (int q = 0; q < n; ++q) out[static_cast<std::size_t>(q)] = best >> q & 1u;
+  return out;
 }
 
 }  // namespace

@@ -28,7 +28,7 @@
 /// - A dropped frame (fresh = false) is the last frame with its age grown: predicted the same way, never held.
 /// - Robust weighting: each image point of a fresh frame is compared with its prediction, the last frame's
 ///   estimate moved by J (q_f − q_f,last). Tukey's biweight of the distance, with σ = max(robust_min_sigma_px,
-///   1.4826 median distance), weights its two rows; a rejected point is replaced by its prediction. A
+///   median distance / 1.1774, common/Robust.h), weights its two rows; a rejected point is replaced by its prediction. A
 ///   point rejected twice in a row whose measurement agrees with its own last one (moved by J Δq) is taken
 ///   back (a wrong first estimate costs one frame). Two rejected points of one image, each within reach of
 ///   the other's prediction, are a swap: exchanged back.
@@ -36,8 +36,10 @@
 ///   while the rest keep J of rank 6.
 /// - The command is scaled as a whole to the speed limit (law.max_joint_speed) and its change from the last
 ///   command to max_joint_acceleration dt: the direction of the command, and of its change, is kept.
-///   A scaled command slows the reference's clock by the same factor (referenceTime()), so the planned
-///   path's feed-forward is retimed rather than lost.
+///   A command scaled to the speed limit slows the reference's clock by the same factor (referenceTime()),
+///   so the planned path's feed-forward is retimed rather than lost. The acceleration's transient scaling
+///   and the braking before a joint limit do not: a reference held at a limit would never end, and the
+///   stall guard could not stop the loop there.
 ///
 /// \code
 /// uvs::arm::ProjectiveImageJacobian jac(model);   // a calibrated projective model (model file)

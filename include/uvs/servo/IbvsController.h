@@ -74,7 +74,7 @@ struct IbvsControllerOptions {
   bool compensate_delay = true;
   /// Robust weighting: each fresh feature's distance r (px) from its prediction (the previous frame moved by
   /// the commands since) weights its rows by Tukey's biweight, w = (1 − (r / 4.685 σ)²)² (0 beyond), σ the
-  /// larger of robust_min_sigma_px and 1.4826 times the median distance: a wrong detection leaves the task
+  /// larger of robust_min_sigma_px and the median distance / 1.1774 (common/Robust.h): a wrong detection leaves the task
   /// for that period (and is predicted on). A feature rejected in the last frame is also compared with the
   /// prediction from its own rejected measurement, so that a wrong first frame, or a right detection
   /// rejected, costs one more frame at most. Two rejected features each within reach of the other's

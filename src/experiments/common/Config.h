@@ -93,8 +93,9 @@ struct NoiseConfig {
 
 /// What a real loop meets (sim/Faults.h), the `faults` block of the eye-in-hand scenarios: latency_periods,
 /// drop_rate, outlier_rate, outlier_px [min, max], swap_rate, occlusion [{feature (1-based), from_s, to_s}]
-/// (the measurement's), actuation_delay_periods and max_acceleration [linear m/s², angular rad/s²] (the
-/// robot's; 0: none). With `compensation` (true by default) the controller is told the robot's delay and
+/// (the measurement's), actuation_delay_periods, max_speed [linear m/s, angular rad/s] and max_acceleration
+/// [linear m/s², angular rad/s²] (the robot's, each axis clipped by its drives; 0: none); for an arm
+/// (`joints`), max_joint_speed (rad/s) and max_acceleration (rad/s², one number), every joint. With `compensation` (true by default) the controller is told the robot's delay and
 /// limits and handles the faults (IbvsControllerOptions: delay compensation, robust weighting, acceleration
 /// limits); false runs the same faults on the plain controller.
 struct FaultsConfig {

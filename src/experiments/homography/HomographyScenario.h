@@ -57,8 +57,9 @@ struct HomographyScenario {
   bool detection_revise = true;
   NoiseConfig noise{sim::PixelNoise::Model::uniform, 0.0};
   MeasurementConfig measurement;
-  /// What a real loop meets (Config.h). With compensation the controller estimates the homography by RANSAC
-  /// (3 px) when the measurement has faults; the homography servo has no delay compensation.
+  /// What a real loop meets (Config.h). With compensation the controller predicts its task over the delay
+  /// (the reference plane's distance from the points), scales its twist to the robot's limits, and estimates
+  /// the homography on the largest consensus (3 px) when the measurement has faults.
   FaultsConfig faults;
   /// `uvs homography study`: starts drawn around the reference camera (rotation about a random axis, a
   /// lateral offset in a random direction, a depth offset along the optical axis), every point in view.
