@@ -50,6 +50,9 @@ nlohmann::json yamlToJson(const YAML::Node& node, const std::string& source) {
       std::int64_t i = 0;
       auto [pi, ei] = std::from_chars(s.data(), s.data() + s.size(), i);
       if (ei == std::errc() && pi == s.data() + s.size()) return i;
+      std::uint64_t u = 0;  // above 2^63: a study's 64-bit trial seed, as JSON reads it
+      auto [pu, eu] = std::from_chars(s.data(), s.data() + s.size(), u);
+      if (eu == std::errc() && pu == s.data() + s.size()) return u;
       char* end = nullptr;
       const double d = std::strtod(s.c_str(), &end);
       if (!s.empty() && end == s.c_str() + s.size()) return d;

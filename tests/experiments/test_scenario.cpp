@@ -44,6 +44,13 @@ TEST(IbvsScenario, PartialFileOverridesDefaults) {
   EXPECT_EQ(s.points.size(), IbvsScenario::defaults().points.size());
 }
 
+// A study's trial seeds are 64-bit: YAML reads one above 2^63 as JSON does, and a negative one is refused.
+TEST(IbvsScenario, YamlReadsASixtyFourBitSeed) {
+  const IbvsScenario s = IbvsScenario::fromJson(uvs::io::parseYaml("seed: 16836161867980068218\n", "s.yaml"), "s.yaml");
+  EXPECT_EQ(s.seed, 16836161867980068218ULL);
+  EXPECT_THROW(IbvsScenario::fromJson(uvs::io::parseYaml("seed: -3\n", "n.yaml"), "n.yaml"), uvs::common::InputError);
+}
+
 TEST(IbvsScenario, YamlReadsLikeJson) {
   const std::string yaml =
       "name: 'from yaml'\n"
