@@ -131,6 +131,11 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const Eigen::Matr
 void ArmServoController::trackFrame(const StereoMeasurement& f, const Vector6& q_frame) {
   const Eigen::Index m = w_.rows();
   stackFeatures(f.left, f.right, s_);
+  // A marker the source lists as lost is not measured, whatever its columns hold.
+  for (int i : f.lost_left)
+    if (i >= 0 && i < m) s_.segment<2>(4 * i).setConstant(std::numeric_limits<double>::quiet_NaN());
+  for (int i : f.lost_right)
+    if (i >= 0 && i < m) s_.segment<2>(4 * i + 2).setConstant(std::numeric_limits<double>::quiet_NaN());
   if (have_track_ && !f.fresh) return;  // the last frame again: its estimate stands
   const bool predict = have_track_ && have_J_frame_;
   if (predict) s_hat_.noalias() = s_track_ + J_frame_ * (q_frame - q_track_);

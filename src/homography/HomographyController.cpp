@@ -96,7 +96,7 @@ servo::ControlStatus HomographyController::update(double /*t*/, const servo::Poi
   }
   const Matrix2Xd& ms = all ? m_star_ : m_star_seen_;
   const Matrix2Xd& mm = all ? m_ : m_seen_;
-  if (options_.robust_threshold_px > 0) {
+  if (options_.robust_threshold_px > 0 && ms.cols() >= 5) {  // four points fit any homography: the DLT on them
     std::vector<bool> inlier;
     const auto H = estimateHomographyRobust(ms, mm, options_.robust_threshold_px / camera_->intrinsics().fx, &inlier);
     if (!H && has_frame_) {  // no consensus in this frame: the last frame's task, predicted on, as for a dropped one

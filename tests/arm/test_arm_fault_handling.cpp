@@ -295,3 +295,23 @@ TEST(FaultyStereoSource, DelaysBothImagesTogetherSwapsWithinAnImageAndHidesAMark
   }
   EXPECT_EQ(source.faults().swaps(), 15);
 }
+
+TEST(ArmFaultHandling, AMarkerListedAsLostIsNotUsedWhateverItsPixels) {
+  // A source that lists a marker as lost but leaves stale pixels in its columns: the controller goes by the
+  // list, as it does by NaN columns.
+  const LinearWorld w;
+  const Goal goal(w);
+  const ArmServoSettings st = settings(1.0);
+  FixedJacobian jac(w.A);
+  ArmServoController listed(jac, st, goal.left, goal.right), nan(jac, st, goal.left, goal.right);
+  const Vector6 q = Vector6::Constant(0.05);
+  StereoMeasurement stale = w.frame(q), hidden = w.frame(q);
+  listed.update(0.0, Vector6::Zero(), w.frame(Vector6::Zero()));
+  nan.update(0.0, Vector6::Zero(), w.frame(Vector6::Zero()));
+  stale.left.col(2) += Eigen::Vector2d(40.0, 0.0);
+  stale.lost_left = {2};
+  hidden.left.col(2).setConstant(kNaN);
+  const Vector6 a = listed.update(st.dt, q, stale).dq, b = nan.update(st.dt, q, hidden).dq;
+  EXPECT_EQ(listed.weights()(2, 0), 0.0);
+  EXPECT_LT((a - b).norm(), 1e-12 * b.norm());
+}

@@ -47,7 +47,8 @@ class JointVelocityArm {
 /// One stereo frame as a controller receives it.
 struct StereoMeasurement {
   Eigen::Matrix2Xd left, right;  ///< 2 x m, the model's marker order; NaN columns where a marker was not measured
-  std::vector<int> lost_left, lost_right;  ///< 0-based markers not measured in each image (hidden, not detected)
+  /// 0-based markers not measured in each image (hidden, not detected): not used, whatever their columns hold.
+  std::vector<int> lost_left, lost_right;
   /// Control periods between the instant both images were taken and now: the latency (exposure, transfer,
   /// processing), plus the periods since when frames were dropped. 0 for a source that measures when asked.
   int age_periods = 0;

@@ -50,14 +50,14 @@ std::string degeneracy(const Matrix2Xd& m_star, const Matrix2Xd& m);
 /// degenerate (the points do not determine H).
 common::Result<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matrix2Xd& m);
 
-/// Robust estimation for data with outliers: the largest set of points one homography fits within
-/// `threshold` (transfer error, normalised units), then the DLT above on it. With at most 10 points the sets
-/// are searched exhaustively, largest first (every set of n, then n - 1, ... points fitted by the DLT, each
-/// point within the threshold; of equal sizes the smaller squared error): exact and deterministic, where
-/// RANSAC's four-point models miss the right set when noise carries a minimal sample's extrapolation past
-/// the threshold, and its adaptive sampler stops early on so few points. With more, OpenCV's RANSAC
-/// (findHomography). Fewer than 5 points fitting is refused (degenerate): four fit any homography.
-/// `inliers` (optional) receives the inlier mask.
+/// Robust estimation for data with outliers: the largest consensus of one homography within `threshold`
+/// (transfer error, normalised units), then the DLT above on it. With at most 10 points, an exhaustive
+/// locally optimised RANSAC: every four-point model, its consensus at twice the threshold (a minimal model
+/// extrapolates its noise), then the DLT on that consensus and its consensus at the threshold, refined once;
+/// the largest kept, of equal sizes the one with the smaller squared error of its own fit. It is
+/// deterministic; OpenCV's RANSAC, whose adaptive sampler stops early on so few points, can return a
+/// four-point fit. With more points, OpenCV's RANSAC (findHomography). A consensus of fewer than 5 is
+/// refused (degenerate): four points fit any homography. `inliers` (optional) receives the mask.
 common::Result<Matrix3d> estimateHomographyRobust(const Matrix2Xd& m_star, const Matrix2Xd& m, double threshold,
                                                   std::vector<bool>* inliers = nullptr);
 

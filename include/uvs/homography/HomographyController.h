@@ -31,8 +31,9 @@ struct HomographyControllerOptions {
   double convergence = 1e-6;       ///< > 0
   double convergence_sigmas = 3.0; ///< >= 0; 0: the threshold is `convergence` alone
   double average_weight = 0.1;     ///< in (0, 1]
-  /// Wrong detections: > 0, the homography is estimated by RANSAC with this inlier threshold (pixels of
-  /// the controller's focal length) and the DLT on its inliers; 0: the DLT on every point. Either way the
+  /// Wrong detections: > 0, the homography is estimated on its largest consensus within this threshold
+  /// (pixels of the controller's focal length; estimateHomographyRobust) and the DLT on it, when 5 points
+  /// or more are measured (four fit any homography: the DLT on them); 0: the DLT on every point. Either way the
   /// points a measurement does not give (lost, NaN: hidden) leave the estimate for that period, which needs
   /// four.
   double robust_threshold_px = 0.0;
@@ -73,7 +74,7 @@ class HomographyController final : public servo::EyeInHandController {
   /// The convergence threshold of the last iteration, and the averaged task it was compared with.
   double threshold() const { return threshold_; }
   const common::Vector6d& averagedTask() const { return e_average_; }
-  /// Points RANSAC set aside over the run (with robust_threshold_px).
+  /// Points the robust estimate set aside over the run (with robust_threshold_px).
   int rejectedPoints() const { return rejected_; }
   /// Frames whose points no homography fitted (robust estimation found no consensus of 5): the last
   /// frame's task was predicted on instead.
