@@ -117,8 +117,8 @@ const uvs::camera::DoubleSphereCamera kDs(158.28600034966977, 158.2743455478755,
                                           -0.17213086034353243, 0.5931177593944744, 512, 512);
 const uvs::camera::EnhancedUnifiedCamera kEucm(191.14799816648748, 191.13150946585135, 254.95857715233118,
                                                256.8815466235898, 0.6291060871161842, 1.0418067403139693, 512, 512);
-const uvs::camera::UnifiedRadTanCamera kMei(uvs::camera::DistortedCamera(
-    uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.0, uvs::camera::RadTanDistortion{-0.2, 0.05, 1e-4, -1e-4}));
+const uvs::camera::UnifiedRadTanCamera kMei(uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600),
+                                            uvs::camera::RadTanDistortion{-0.2, 0.05, 1e-4, -1e-4});
 
 void projectModel(benchmark::State& state, const uvs::camera::CentralCamera* cam) {
   const Eigen::Matrix3Xd X = cloud();

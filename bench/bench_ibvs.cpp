@@ -180,8 +180,8 @@ void controllerIteration(benchmark::State& state, bool handling) {
   const int n = static_cast<int>(state.range(0));
   ControllerBench b(n);
   uvs::servo::IbvsControllerOptions o;
-  o.robust = handling;
-  o.compensate_delay = handling;
+  o.faults.robust = handling;
+  o.faults.compensate_delay = handling;
   uvs::servo::IbvsController c(kCam, *b.reference, o);
   b.m.age_periods = 2;
   uvs::common::Vector6d v;

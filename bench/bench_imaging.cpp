@@ -45,7 +45,7 @@ imaging::SensorModel sensor() { return imaging::SensorModel::typical(); }
 
 void BM_RenderDots(benchmark::State& state) {
   const double xi = state.range(0) / 10.0;
-  imaging::Renderer r(camera::DistortedCamera(camera::UnifiedCamera(400, 400, 400, 300, xi, 800, 600)), sensor());
+  imaging::Renderer r(camera::UnifiedRadTanCamera(camera::UnifiedCamera(400, 400, 400, 300, xi, 800, 600)), sensor());
   const imaging::Scene scene = dots(8);
   vpImage<unsigned char> I;
   std::uint64_t k = 0;
@@ -61,7 +61,7 @@ constexpr double kSide = 0.6;
 void BM_RenderTexture_uvs(benchmark::State& state) {
   imaging::SensorModel s;
   s.supersampling = 1;
-  imaging::Renderer r(camera::DistortedCamera(camera::UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600)), s);
+  imaging::Renderer r(camera::UnifiedRadTanCamera(camera::UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600)), s);
   imaging::Scene scene;
   imaging::TexturedPlane p;
   p.texture = texture();
@@ -99,7 +99,7 @@ void BM_RenderTexture_visp(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderTexture_visp)->Name("RenderTexture/visp")->Unit(benchmark::kMillisecond);
 
-Eigen::Matrix2Xd projections(const camera::DistortedCamera& cam, const imaging::Scene& s, const vpHomogeneousMatrix& cMw) {
+Eigen::Matrix2Xd projections(const camera::UnifiedRadTanCamera& cam, const imaging::Scene& s, const vpHomogeneousMatrix& cMw) {
   Eigen::Matrix2Xd p(2, static_cast<Eigen::Index>(s.disks.size()));
   for (std::size_t i = 0; i < s.disks.size(); ++i) {
     const Eigen::Vector3d& X = s.disks[i].centre;
@@ -113,7 +113,7 @@ Eigen::Matrix2Xd projections(const camera::DistortedCamera& cam, const imaging::
 }
 
 void BM_DetectDots(benchmark::State& state) {
-  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
+  const camera::UnifiedRadTanCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
   imaging::Renderer r(cam, sensor());
   const imaging::Scene scene = dots(8);
   vpImage<unsigned char> I;
@@ -131,7 +131,7 @@ BENCHMARK(BM_DetectDots)->Unit(benchmark::kMicrosecond);
 // AprilTag corners (vpDetectorAprilTag, 36h11, quads at half resolution) on a 640x480 frame of one tag
 // 0.2 m wide at 1 m, the homography servo's target.
 void BM_DetectAprilTag(benchmark::State& state) {
-  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480));
+  const camera::UnifiedRadTanCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480));
   imaging::Renderer r(cam, sensor());
   imaging::Scene scene;
   imaging::TexturedPlane tag;
@@ -194,8 +194,8 @@ struct ShiftedGoalLaw {
 
 // One period of an image-in-the-loop IBVS: render the frame, track 8 dots, undistort, the control law.
 void BM_ImageLoopIteration(benchmark::State& state) {
-  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600), 0.5,
-                            camera::RadTanDistortion{-0.1, 0.02, 0.001, -0.0005});
+  const camera::UnifiedRadTanCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600),
+                                        camera::RadTanDistortion{-0.1, 0.02, 0.001, -0.0005}, 0.5);
   imaging::Renderer r(cam, sensor());
   const imaging::Scene scene = dots(8);
   StillFrames frames(r, scene);
@@ -221,7 +221,7 @@ void planPeriod(benchmark::State& state, const char* scenario, bool regions) {
   exp::PlanScenario sc = exp::PlanScenario::defaults();
   if (scenario) sc = exp::PlanScenario::fromJson(io::loadDocument(std::string(UVS_EXAMPLES) + "/images/" + scenario), scenario);
   sc.measurement.regions = regions;
-  const camera::DistortedCamera cam = sc.camera.makeReal();
+  const camera::UnifiedRadTanCamera cam = sc.camera.makeReal();
   Eigen::Matrix3Xd points(3, Eigen::Index(sc.points.size()));
   for (std::size_t i = 0; i < sc.points.size(); ++i) points.col(Eigen::Index(i)) = sc.points[i];
   const vpHomogeneousMatrix wMcd = sc.desired.wMc();

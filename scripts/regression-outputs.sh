@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs every default run, every shipped example and a 100-trial study of each method into DIR, so that two
-# builds can be compared with scripts/compare-outputs.py (summary.json without its timing keys, every CSV).
+# Runs every default run, every shipped example (examples/ and examples/images/) and a 100-trial study of each
+# method into DIR, so that two builds can be compared with scripts/compare-outputs.py (summary.json without its
+# timing keys, every CSV).
 #   scripts/regression-outputs.sh DIR [UVS]     (UVS: the program, default build/apps/uvs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,20 +18,20 @@ run homography homography
 run calibrate projective calibrate
 run servo projective servo
 run bias bias
-run ex_homography_noise homography examples/homography_noise_calibration.yaml
-run ex_ibvs_mirror ibvs examples/ibvs_hyperbolic_mirror.yaml
-run ex_ibvs_perspective ibvs examples/ibvs_perspective.json
-run ex_plan_dead_zone plan examples/plan_catadioptric_dead_zone.yaml
-run ex_plan_planar plan examples/plan_planar_target.yaml
-run ex_servo_planned projective servo examples/projective-servo_planned-large-rotation.yaml
-run ex_servo_viper projective servo examples/projective-servo_viper850.yaml
-run ex_calibrate_viper projective calibrate examples/projective_viper850.yaml
-run ex_img_bias bias examples/images/bias_plan_scene.yaml
-run ex_img_homography_tag homography examples/images/homography_apriltag.yaml
-run ex_img_homography homography examples/images/homography_images.yaml
-run ex_img_ibvs ibvs examples/images/ibvs_images.yaml
-run ex_img_ibvs_distorted ibvs examples/images/ibvs_images_distorted.yaml
-run ex_img_plan plan examples/images/plan_images.yaml
+# Every example, by the subcommand its name starts with.
+for f in examples/*.yaml examples/*.json examples/images/*.yaml; do
+  base=$(basename "${f%.*}")
+  case "$(dirname "$f")" in examples/images) name="ex_img_$base" ;; *) name="ex_$base" ;; esac
+  case "$base" in
+    plan_*) run "$name" plan "$f" ;;
+    ibvs_*) run "$name" ibvs "$f" ;;
+    homography_*) run "$name" homography "$f" ;;
+    projective-servo_*) run "$name" projective servo "$f" ;;
+    projective_*) run "$name" projective calibrate "$f" ;;
+    bias_*) run "$name" bias "$f" ;;
+    *) echo "regression-outputs: no subcommand for $f" >&2; exit 2 ;;
+  esac
+done
 run study_plan plan study --trials 100 --jobs 2
 run study_homography homography study --trials 100 --jobs 2
 run study_projective projective study --trials 100 --jobs 2

@@ -12,12 +12,13 @@ target_link_libraries(uvs_common INTERFACE Eigen3::Eigen)
 install(TARGETS uvs_common EXPORT uvsTargets)
 
 uvs_add_library(camera
-  SOURCES camera/UnifiedCamera.cpp camera/PinholeCamera.cpp camera/DistortedCamera.cpp camera/CentralCamera.cpp camera/CameraModels.cpp
+  SOURCES camera/CentralCamera.cpp camera/PinholeCamera.cpp camera/UnifiedCamera.cpp camera/UnifiedRadTanCamera.cpp
+          camera/KannalaBrandtCamera.cpp camera/DoubleSphereCamera.cpp camera/EnhancedUnifiedCamera.cpp camera/CameraFactory.cpp
   PUBLIC_DEPS uvs::common Eigen3::Eigen
   PRIVATE_DEPS visp_core Ceres::ceres)
 
 uvs_add_library(servo
-  SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp servo/BroydenJacobian.cpp servo/EyeInHandLoop.cpp servo/IbvsController.cpp
+  SOURCES servo/FeaturePointUnified.cpp servo/IbvsLaw.cpp servo/BroydenJacobian.cpp servo/EyeInHandLoop.cpp servo/IbvsController.cpp servo/FaultHandling.cpp
   PUBLIC_DEPS uvs::camera visp_core visp_visual_features visp_vs visp_robot)
 
 uvs_add_library(geometry
@@ -70,7 +71,7 @@ target_link_libraries(uvs_study PUBLIC Threads::Threads)
 
 uvs_add_library(sim
   SOURCES sim/Random.cpp sim/SimulatedCamera.cpp sim/Faults.cpp sim/ArmSimulation.cpp sim/ArmWorld.cpp
-  PUBLIC_DEPS uvs::arm uvs::servo uvs::projective uvs::camera uvs::imaging visp_core visp_robot)
+  PUBLIC_DEPS uvs::arm uvs::servo uvs::homography uvs::projective uvs::camera uvs::imaging visp_core visp_robot)
 
 # What only the command-line program needs (scenario, run, report of each experiment): not installed.
 add_library(uvs_experiments STATIC

@@ -1,10 +1,11 @@
 // A user's program: the unified IBVS controller of uvs driving a robot that the program defines.
 //
-// MyRobot stands for the driver of your cell: any vpRobot works (vpRobotViper850, vpRobotAfma6, a
-// vpRobotTemplate subclass); here it is a free-flying camera integrated by the exponential map. MyTracker
-// stands for your feature tracker: it returns the pixels of the points in a fixed order (here, their
+// MyRobot stands for the driver of your cell: it implements the one method of uvs::servo::EyeInHandRobot,
+// applyTwist (a ViSP robot, vpRobotViper850 or a vpRobotTemplate subclass, is wrapped by
+// uvs::servo::VpRobotAdapter instead); here it is a free-flying camera integrated by the exponential map.
+// MyTracker stands for your feature tracker: it returns the pixels of the points in a fixed order (here, their
 // projection by a fisheye camera, xi = 1). Nothing else is needed: the controller sees pixels and returns a
-// camera twist (v, w) in the camera frame, which the loop sends with vpRobot::setVelocity(CAMERA_FRAME, .).
+// camera twist (v, w) in the camera frame, which the loop applies for one period (the controller's dt).
 //
 // Usage: ibvs_my_robot            exit 0 when the camera reached the desired image.
 #include <uvs/camera/UnifiedCamera.h>
@@ -12,7 +13,6 @@
 #include <uvs/servo/IbvsController.h>
 #include <visp3/core/vpExponentialMap.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/robot/vpRobot.h>
 
 #include <cstdio>
 #include <vector>
@@ -20,26 +20,17 @@
 namespace {
 
 // Your robot: a camera on a six-axis cell, commanded by a twist in its own frame.
-class MyRobot final : public vpRobot {
+class MyRobot final : public uvs::servo::EyeInHandRobot {
  public:
-  MyRobot(const vpHomogeneousMatrix& wMc, double dt) : wMc_(wMc), dt_(dt) {}
-  void init() override {}
-  void get_eJe(vpMatrix& J) override { J.eye(6); }
-  void get_fJe(vpMatrix& J) override { J.eye(6); }
-  void getDisplacement(const vpRobot::vpControlFrameType, vpColVector& d) override { d.resize(6, true); }
-  void getPosition(const vpRobot::vpControlFrameType, vpColVector& p) override {
-    p.resize(6);
-    for (unsigned i = 0; i < 3; ++i) p[i] = wMc_[i][3];
-  }
-  void setPosition(const vpRobot::vpControlFrameType, const vpColVector&) override {}
-  void setVelocity(const vpRobot::vpControlFrameType, const vpColVector& v) override {
-    wMc_ = wMc_ * vpExponentialMap::direct(v, dt_);  // a real driver sends v and returns
+  explicit MyRobot(const vpHomogeneousMatrix& wMc) : wMc_(wMc) {}
+  void applyTwist(const uvs::common::Vector6d& v, double dt) override {
+    const vpColVector twist({v(0), v(1), v(2), v(3), v(4), v(5)});
+    wMc_ = wMc_ * vpExponentialMap::direct(twist, dt);  // a real driver sends v and returns
   }
   const vpHomogeneousMatrix& pose() const { return wMc_; }
 
  private:
   vpHomogeneousMatrix wMc_;
-  double dt_;
 };
 
 // Your tracker: the pixels of the target's points in the current image.
@@ -74,7 +65,7 @@ int main() {
   const std::vector<Eigen::Vector3d> target = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}};
 
   // Teach by showing: the desired image, and the ranges |X| at the desired pose (an estimate is enough).
-  MyRobot at_goal(vpHomogeneousMatrix(0, 0, -0.5, 0, 0, 0), 0.04);
+  MyRobot at_goal(vpHomogeneousMatrix(0, 0, -0.5, 0, 0, 0));
   MyTracker show(camera, target, at_goal);
   uvs::servo::PointMeasurement desired;
   if (!show.measure(desired)) return 2;
@@ -84,12 +75,12 @@ int main() {
   options.law.lambda = 0.8;             // 1/s
   options.law.max_linear_speed = 0.1;   // m/s: the whole twist is scaled down above it
   options.convergence_px = 0.05;
+  options.dt = 0.04;                    // the control period (s): the loop runs at it
   uvs::servo::IbvsController controller(camera, reference, options);
 
-  MyRobot robot(vpHomogeneousMatrix(0.08, -0.05, -0.7, 0.15, -0.2, 0.5), 0.04);
+  MyRobot robot(vpHomogeneousMatrix(0.08, -0.05, -0.7, 0.15, -0.2, 0.5));
   MyTracker tracker(camera, target, robot);
   uvs::servo::EyeInHandLoopLimits limits;
-  limits.dt = 0.04;
   limits.max_time_s = 60;
   const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, tracker, controller, limits);
   std::printf("ibvs_my_robot: %s after %d commands (%.2f s); image error %.3g px; camera at z = %.4f m\n",

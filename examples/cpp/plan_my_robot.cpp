@@ -2,9 +2,10 @@
 // defines. Two measured images in, a certified plan or a decline out, then the planned image trajectory
 // tracked by the unified IBVS controller.
 //
-// MyRobot stands for the driver of your cell: any vpRobot works (vpRobotViper850, vpRobotAfma6, a
-// vpRobotTemplate subclass); here a free-flying camera integrated by the exponential map, which also reports
-// the distance it moved (its odometry, the metric scale of the plan). MyTracker stands for your feature
+// MyRobot stands for the driver of your cell: it implements uvs::servo::EyeInHandRobot (applyTwist, and
+// odometry if it has it; a ViSP robot is wrapped by uvs::servo::VpRobotAdapter instead); here a free-flying
+// camera integrated by the exponential map, whose odometry gives the distance it moved (the metric scale of
+// the plan). MyTracker stands for your feature
 // tracker: the pixels of the same points, in the same order, in every image (here the pips of five dice
 // projected by a fisheye camera, xi = 1, with ±1 px of noise). The planner and the controller are given only
 // an estimate of the camera's intrinsics, the two images, the robot's measured motion and the obstacle.
@@ -17,31 +18,30 @@
 #include <uvs/servo/IbvsController.h>
 #include <visp3/core/vpExponentialMap.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/robot/vpRobot.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
 namespace {
 
 // Your robot: a camera on a six-axis cell, commanded by a twist in its own frame.
-class MyRobot final : public vpRobot {
+class MyRobot final : public uvs::servo::EyeInHandRobot {
  public:
-  MyRobot(const vpHomogeneousMatrix& wMc, double dt) : wMc_(wMc), dt_(dt) {}
-  void init() override {}
-  void get_eJe(vpMatrix& J) override { J.eye(6); }
-  void get_fJe(vpMatrix& J) override { J.eye(6); }
-  void getDisplacement(const vpRobot::vpControlFrameType, vpColVector& d) override { d.resize(6, true); }
-  void getPosition(const vpRobot::vpControlFrameType, vpColVector& p) override {
-    p.resize(6);
-    for (unsigned i = 0; i < 3; ++i) p[i] = wMc_[i][3];
+  explicit MyRobot(const vpHomogeneousMatrix& wMc) : wMc_(wMc) {}
+  void applyTwist(const uvs::common::Vector6d& v, double dt) override {
+    const vpColVector twist({v(0), v(1), v(2), v(3), v(4), v(5)});
+    wMc_ = wMc_ * vpExponentialMap::direct(twist, dt);  // a real driver sends v and returns
   }
-  void setPosition(const vpRobot::vpControlFrameType, const vpColVector&) override {}
-  void setVelocity(const vpRobot::vpControlFrameType, const vpColVector& v) override {
-    wMc_ = wMc_ * vpExponentialMap::direct(v, dt_);  // a real driver sends v and returns
+  /// The camera's pose in the robot's world frame, from the robot's joint readings.
+  std::optional<Eigen::Matrix4d> odometry() const override {
+    Eigen::Matrix4d T;
+    for (unsigned i = 0; i < 4; ++i)
+      for (unsigned j = 0; j < 4; ++j) T(i, j) = wMc_[i][j];
+    return T;
   }
   /// Moves to a pose (to take the goal image) and back, as a teach pendant would.
   void moveTo(const vpHomogeneousMatrix& wMc) { wMc_ = wMc; }
@@ -50,7 +50,6 @@ class MyRobot final : public vpRobot {
 
  private:
   vpHomogeneousMatrix wMc_;
-  double dt_;
 };
 
 // Your tracker: the pixels of the target's points in the current image (uniform noise of ±1 px).
@@ -99,7 +98,7 @@ int main() {
   const double dt = 0.02;
   const vpHomogeneousMatrix start;                                         // wMc at the start (the world frame c0)
   const vpHomogeneousMatrix goal(-0.22, 0.0, 0.60, 0.0, 2.1991, 0.0);     // wMc where the goal image was taught
-  MyRobot robot(start, dt);
+  MyRobot robot(start);
   MyTracker tracker(real_camera, dicePips(), robot);
 
   // 1. Two measured images: teach the goal by showing (the robot goes there and back, measuring its motion).
@@ -107,7 +106,7 @@ int main() {
   if (!tracker.measure(now)) return 2;
   robot.moveTo(goal);
   if (!tracker.measure(at_goal)) return 2;
-  const double baseline_m = (robot.centre() - Eigen::Vector3d::Zero()).norm();  // the robot's odometry
+  const double baseline_m = robot.odometry()->topRightCorner<3, 1>().norm();  // the robot's odometry
   robot.moveTo(start);
 
   // 2. Plan or decline: an obstacle (a sphere of 6 cm safe radius) on the straight path, in the start camera's frame.
@@ -132,9 +131,9 @@ int main() {
   uvs::servo::IbvsControllerOptions control;
   control.law.lambda = 5.0;
   control.convergence_px = 0.5 + 1.25 * std::sqrt(2.0 / 3.0);  // the measured error's floor under ±1 px noise
+  control.dt = dt;  // the control period, given once: the loop runs at it
   uvs::servo::IbvsController controller(camera, reference, control);
   uvs::servo::EyeInHandLoopLimits limits;
-  limits.dt = dt;
   limits.max_time_s = 14.0;
   double clearance = std::numeric_limits<double>::infinity();
   const uvs::servo::EyeInHandLoopEnd end =

@@ -83,11 +83,11 @@ int main(int argc, char** argv) {
     MyArm arm(start, settings.dt);
     MyStereoTracker tracker(arm);
     double error = 0;
-    const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(
-        arm, tracker, controller, settings.dt, [&](const uvs::arm::ArmPeriod& p) { error = p.step.error_px; });
+    const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(  // at the controller's period, settings.dt
+        arm, tracker, controller, [&](const uvs::arm::ArmPeriod& p) { error = p.step.error_px; });
     std::printf("projective_servo_my_arm: %s after %d periods (%.2f s); image error %.3g px; joint error %.3g rad\n",
-                end.message.c_str(), end.periods, (end.periods - 1) * settings.dt, error, (arm.joints() - goal).norm());
-    return end.stop == uvs::arm::ArmStop::converged ? 0 : 1;
+                end.status.message.c_str(), end.periods, (end.periods - 1) * settings.dt, error, (arm.joints() - goal).norm());
+    return end.status.stop == uvs::servo::Stop::converged ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "projective_servo_my_arm: %s\n", e.what());
     return 2;

@@ -10,10 +10,6 @@
 
 namespace uvs::arm {
 
-namespace {
-constexpr int kHistory = 256;  // joint readings kept: the oldest frame the prediction reaches (periods)
-}  // namespace
-
 PlannedGoalPath::PlannedGoalPath(const projective::ProjectiveModel& model, const Vector6& q0, const Vector6& q_goal,
                                  double duration_s)
     : model_(model), ws_(model), q0_(q0), delta_(q_goal - q0), T_(duration_s) {
@@ -55,10 +51,7 @@ void ArmServoSettings::validate() const {
   if (!(singular_condition > 1)) throw std::invalid_argument("ArmServoSettings::singular_condition: must be > 1");
   if (!(stall_decrease >= 0 && stall_decrease < 1))
     throw std::invalid_argument("ArmServoSettings::stall_decrease: must be in [0, 1)");
-  if (actuation_delay_periods < 0 || actuation_delay_periods > 64)
-    throw std::invalid_argument("ArmServoSettings::actuation_delay_periods: must be in [0, 64]");
-  if (!(robust_min_sigma_px > 0) || !std::isfinite(robust_min_sigma_px))
-    throw std::invalid_argument("ArmServoSettings::robust_min_sigma_px: must be finite and > 0");
+  faults.validate();
   if (!(max_joint_acceleration >= 0) || !std::isfinite(max_joint_acceleration))
     throw std::invalid_argument("ArmServoSettings::max_joint_acceleration: must be finite and >= 0");
   limits.validate();
@@ -67,7 +60,12 @@ void ArmServoSettings::validate() const {
 ArmServoController::ArmServoController(ArmImageJacobian& jacobian, const ArmServoSettings& settings,
                                        const Eigen::Matrix2Xd& goal_left, const Eigen::Matrix2Xd& goal_right,
                                        ArmReference* reference)
-    : jac_(jacobian), st_(settings), reference_(reference), q_min_(settings.limits.min), q_max_(settings.limits.max) {
+    : jac_(jacobian),
+      st_(settings),
+      reference_(reference),
+      q_min_(settings.limits.min),
+      q_max_(settings.limits.max),
+      gate_(static_cast<int>(2 * goal_left.cols()), 2) {
   st_.validate();
   if (goal_left.cols() != goal_right.cols() || goal_left.cols() == 0)
     throw std::invalid_argument("ArmServoController: the goal images must hold the same markers");
@@ -79,16 +77,13 @@ ArmServoController::ArmServoController(ArmImageJacobian& jacobian, const ArmServ
   e_law_.resize(n);
   dq_ff_ = Eigen::VectorXd::Zero(6);
   const Eigen::Index m = goal_left.cols();
-  q_history_.assign(kHistory, Vector6::Zero());
-  commands_.assign(static_cast<std::size_t>(std::max(1, st_.actuation_delay_periods)), Vector6::Zero());
   s_track_.resize(n);
   s_alt_.resize(n);
   s_hat_.resize(n);
   s_pred_.resize(n);
   row_w_ = Eigen::VectorXd::Ones(n);
   w_ = Eigen::MatrixX2d::Ones(m, 2);
-  residuals_.assign(static_cast<std::size_t>(2 * m), 0.0);
-  scratch_.assign(static_cast<std::size_t>(2 * m), 0.0);
+  measured_.assign(static_cast<std::size_t>(2 * m), 0);
   rejected_last_.assign(static_cast<std::size_t>(2 * m), 0);
   track_left_.resize(2, m);
   track_right_.resize(2, m);
@@ -112,7 +107,7 @@ void ArmServoController::applyLaw(const Vector6& q, ArmStep& step) {
   step.condition = c.condition;
   step.limited = c.limited_by_joint;
   joint_limit_events_ += c.limited_by_joint;
-  if (c.limited_by_joint) last_limiting_joint_ = c.limiting_joint;
+  if (c.limited_by_joint && c.limiting_joint >= 0) last_limiting_joint_ = c.limiting_joint;
   singular_events_ += c.rank < 6 || c.condition > st_.singular_condition;
   max_condition_ = std::max(max_condition_, c.condition);
 }
@@ -137,56 +132,28 @@ void ArmServoController::trackFrame(const StereoMeasurement& f, const Vector6& q
   for (int i : f.lost_right)
     if (i >= 0 && i < m) s_.segment<2>(4 * i + 2).setConstant(std::numeric_limits<double>::quiet_NaN());
   if (have_track_ && !f.fresh) return;  // the last frame again: its estimate stands
+  // The predictions: the last estimate moved by the measured joint motion, and for a point rejected in the
+  // last frame its own measurement moved the same way (a wrong estimate is not held against a point for
+  // longer than a frame).
   const bool predict = have_track_ && have_J_frame_;
   if (predict) s_hat_.noalias() = s_track_ + J_frame_ * (q_frame - q_track_);
-  // Distances of the measured points to their predictions.
-  int n = 0;
+  gate_.clearPredictions();
   for (Eigen::Index p = 0; p < 2 * m; ++p) {
     const Eigen::Index r = 2 * p;  // rows (u, v) of image point p: marker p / 2, camera p % 2
-    residuals_[static_cast<std::size_t>(p)] = -1.0;
-    if (!s_.segment<2>(r).allFinite()) continue;
-    if (!predict) continue;
-    double d = (s_.segment<2>(r) - s_hat_.segment<2>(r)).norm();
-    // Or from its own last measurement, when that was rejected: a wrong estimate is not held against a
-    // point for longer than a frame.
-    if (rejected_last_[static_cast<std::size_t>(p)]) {
-      const Eigen::Vector2d alt = s_alt_.segment<2>(r) + J_frame_.middleRows<2>(r) * (q_frame - q_track_);
-      d = std::min(d, (s_.segment<2>(r) - alt).norm());
-    }
-    residuals_[static_cast<std::size_t>(p)] = d;
-    scratch_[static_cast<std::size_t>(n++)] = d;
+    const int i = static_cast<int>(p);
+    measured_[static_cast<std::size_t>(p)] = s_.segment<2>(r).allFinite();
+    if (!predict || !measured_[static_cast<std::size_t>(p)]) continue;
+    gate_.setPrediction(i, s_hat_.segment<2>(r));
+    if (rejected_last_[static_cast<std::size_t>(p)])
+      gate_.setAlternative(i, s_alt_.segment<2>(r) + J_frame_.middleRows<2>(r) * (q_frame - q_track_));
   }
-  double c = std::numeric_limits<double>::infinity();
-  if (st_.robust && n > 0) c = common::tukeyThreshold(scratch_.data(), n, st_.robust_min_sigma_px, scratch_.data());
-  for (Eigen::Index p = 0; p < 2 * m; ++p) {
-    const double d = residuals_[static_cast<std::size_t>(p)];
-    const bool measured = s_.segment<2>(2 * p).allFinite();
-    w_(p / 2, p % 2) = !measured ? 0.0 : (!predict || !st_.robust) ? 1.0 : common::tukeyWeight(d, c);
-  }
-  // A swap: two rejected points of one image, each within reach of the other's prediction.
-  if (st_.robust && predict)
-    for (Eigen::Index p = 0; p < 2 * m; ++p) {
-      if (residuals_[static_cast<std::size_t>(p)] < 0 || w_(p / 2, p % 2) > 0) continue;
-      for (Eigen::Index o = p + 2; o < 2 * m; o += 2) {  // the same camera
-        if (residuals_[static_cast<std::size_t>(o)] < 0 || w_(o / 2, o % 2) > 0) continue;
-        const double a = (s_.segment<2>(2 * p) - s_hat_.segment<2>(2 * o)).norm(),
-                     b = (s_.segment<2>(2 * o) - s_hat_.segment<2>(2 * p)).norm();
-        if (a < c && b < c) {
-          const Eigen::Vector2d tmp = s_.segment<2>(2 * p);
-          s_.segment<2>(2 * p) = s_.segment<2>(2 * o);
-          s_.segment<2>(2 * o) = tmp;
-          w_(p / 2, p % 2) = common::tukeyWeight(b, c);
-          w_(o / 2, o % 2) = common::tukeyWeight(a, c);
-          ++swaps_;
-          break;
-        }
-      }
-    }
+  gate_.weigh(s_, measured_, st_.faults.robust, st_.faults.robust_min_sigma_px,
+              [](const Eigen::Vector2d& d) { return d.norm(); });
   // The estimate: the measurement where it is trusted, the prediction elsewhere.
   for (Eigen::Index p = 0; p < 2 * m; ++p) {
     const Eigen::Index r = 2 * p;
-    const bool measured = s_.segment<2>(r).allFinite(), kept = w_(p / 2, p % 2) > 0;
-    if (measured && !kept) ++rejected_;
+    const bool measured = measured_[static_cast<std::size_t>(p)] != 0, kept = gate_.weights()(p) > 0;
+    w_(p / 2, p % 2) = gate_.weights()(p);
     rejected_last_[static_cast<std::size_t>(p)] = measured && !kept;
     if (measured) s_alt_.segment<2>(r) = s_.segment<2>(r);
     if (kept) s_track_.segment<2>(r) = s_.segment<2>(r);
@@ -208,38 +175,86 @@ std::string ArmServoController::missingMarkers() const {
   return out.empty() ? "none" : out;
 }
 
+// The measured error: the frame's trusted points against the goal (RMS per 2D point, NaN when none).
+double ArmServoController::measuredError() {
+  for (Eigen::Index i = 0; i < w_.rows(); ++i) {
+    row_w_.segment<2>(4 * i).setConstant(w_(i, 0));
+    row_w_.segment<2>(4 * i + 2).setConstant(w_(i, 1));
+  }
+  double sq = 0;
+  int kept = 0;
+  for (Eigen::Index r = 0; r < s_goal_.size(); r += 2)
+    if (row_w_(r) > 0) sq += (s_track_.segment<2>(r) - s_goal_.segment<2>(r)).squaredNorm(), ++kept;
+  return kept ? std::sqrt(sq / kept) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The stop of this period, if any, in the order: diverged, converged, time limit, stalled, no Jacobian
+// (the Jacobian J_ at the frame's joints is computed on the way).
+servo::StepStatus ArmServoController::stopOf(double t, const Vector6& q_frame, const ArmStep& step, bool is_stalled,
+                                             bool renewed, bool was_limited) {
+  using servo::Stop;
+  if (!std::isfinite(step.error_px) || step.error_px > st_.diverged_px)
+    return {Stop::diverged, "diverged: image error above " + std::to_string(st_.diverged_px) + " px"};
+  if (!step.on_reference && step.error_px < st_.stop_px) return {Stop::converged, "converged"};
+  if (t >= st_.max_time_s) return {Stop::time_limit, "time limit"};
+  if (is_stalled && !renewed) {
+    if (last_limiting_joint_ && was_limited)
+      return {Stop::stalled_at_limit, "stalled against the limit of joint " + std::to_string(*last_limiting_joint_ + 1) +
+                                          " (the command pushes it beyond)"};
+    return {Stop::stalled, "stalled away from the goal (a local minimum of the image error: J+ e = 0 with e != 0)"};
+  }
+  if (!jac_.jacobian(q_frame, track_left_, track_right_, J_))
+    return {Stop::no_jacobian, "no Jacobian: a marker is at infinity or behind a camera of the controller's model"};
+  return {};
+}
+
+// The command from J_: the features moved to the instant the command acts (q_act), weighted; a safe stop
+// when the markers measured leave the task singular; the limits.
+void ArmServoController::commandFromTask(const Vector6& q_frame, const Vector6& q_act, ArmStep& step) {
+  J_frame_ = J_;
+  have_J_frame_ = true;
+  s_pred_ = s_track_;
+  if (st_.faults.compensate_delay && !(q_act - q_frame).isZero(0.0)) s_pred_.noalias() += J_ * (q_act - q_frame);
+  e_ = row_w_.cwiseProduct(s_pred_ - s_goal_);
+  if (step.on_reference) e_law_ = row_w_.cwiseProduct(s_pred_ - s_ref_);
+  const bool partial = (row_w_.array() <= 0).any();
+  if (partial) J_ = row_w_.asDiagonal() * J_;
+  applyLaw(q_act, step);
+  if (partial && last_rank_ < 6) {
+    step.dq.setZero();
+    step.status = {servo::Stop::rank_lost, "rank lost: the markers measured leave the task rank " +
+                                               std::to_string(last_rank_) + " < 6, stopped safely (not measured or rejected: " +
+                                               missingMarkers() + ")"};
+  } else {
+    limitChange(q_act, step);
+  }
+}
+
 ArmStep ArmServoController::update(double t, const Vector6& q, const StereoMeasurement& frame) {
   const int k = static_cast<int>(errors_.size());
   ArmStep step;
   if (frame.left.cols() != w_.rows() || frame.right.cols() != w_.rows())
     throw std::invalid_argument("ArmServoController::update: wrong number of markers");
-  const bool compensate = st_.compensate_delay;
-  q_history_[static_cast<std::size_t>(k % kHistory)] = q;
-  const int age = std::clamp(frame.age_periods, 0, std::min(k, kHistory - 1));
+  const servo::FaultHandlingOptions& faults = st_.faults;
+  const bool compensate = faults.compensate_delay;
+  joints_.record(q);
+  const int age = std::clamp(frame.age_periods, 0, std::min(k, joints_.capacity() - 1));
   // The joints when the frame was taken, and when the command being computed acts.
-  const Vector6 q_frame = compensate ? q_history_[static_cast<std::size_t>((k - age) % kHistory)] : q;
+  const Vector6 q_frame = compensate ? joints_.at(k - age) : q;
   // The joints when this command acts: the limits are checked there whether or not the features are
   // predicted (a plant's actuation delay is the plant's, told or not).
   Vector6 q_act = q;
-  for (int j = 0; j < st_.actuation_delay_periods; ++j) q_act += st_.dt * commands_[static_cast<std::size_t>(j)];
+  commands_.forEach(commands_.period() - faults.actuation_delay_periods, commands_.period(),
+                    [&](const Vector6& c) { q_act += st_.dt * c; });
   trackFrame(frame, q_frame);
-  for (Eigen::Index i = 0; i < w_.rows(); ++i) {
-    row_w_.segment<2>(4 * i).setConstant(w_(i, 0));
-    row_w_.segment<2>(4 * i + 2).setConstant(w_(i, 1));
-  }
-  // The measured error: the frame's trusted points against the goal.
-  double sq = 0;
-  int kept = 0;
-  for (Eigen::Index r = 0; r < s_goal_.size(); r += 2)
-    if (row_w_(r) > 0) sq += (s_track_.segment<2>(r) - s_goal_.segment<2>(r)).squaredNorm(), ++kept;
-  step.error_px = kept ? std::sqrt(sq / kept) : std::numeric_limits<double>::quiet_NaN();
+  step.error_px = measuredError();
   if (!s_track_.allFinite()) {  // a marker never measured yet has no estimate
     errors_.push_back(step.error_px);
-    step.stop = ArmStop::rank_lost;
-    step.message = "rank lost: markers not measured in the first frame, stopped safely (" + missingMarkers() + ")";
+    step.status = {servo::Stop::rank_lost,
+                   "rank lost: markers not measured in the first frame, stopped safely (" + missingMarkers() + ")"};
     return step;
   }
-  const double t_ref = tau_ + (compensate ? st_.actuation_delay_periods * st_.dt : 0.0);
+  const double t_ref = tau_ + (compensate ? faults.actuation_delay_periods * st_.dt : 0.0);
   step.on_reference = reference_ && reference_->at(t_ref, s_ref_, dq_ff_);
   if (step.on_reference) {
     window_start_ = k;
@@ -254,51 +269,12 @@ ArmStep ArmServoController::update(double t, const Vector6& q, const StereoMeasu
   const bool was_limited = last_limited_;
   errors_.push_back(step.error_px);
   unstackFeatures(s_track_, track_left_, track_right_);
-  if (!std::isfinite(step.error_px) || step.error_px > st_.diverged_px) {
-    step.stop = ArmStop::diverged;
-    step.message = "diverged: image error above " + std::to_string(st_.diverged_px) + " px";
-  } else if (!step.on_reference && step.error_px < st_.stop_px) {
-    step.stop = ArmStop::converged;
-    step.message = "converged";
-  } else if (t >= st_.max_time_s) {
-    step.stop = ArmStop::time_limit;
-    step.message = "time limit";
-  } else if (is_stalled && !renewed) {
-    const bool at_limit = last_limiting_joint_ >= 0 && was_limited;
-    step.stop = at_limit ? ArmStop::stalled_at_limit : ArmStop::stalled;
-    step.message = at_limit ? "stalled against the limit of joint " + std::to_string(last_limiting_joint_ + 1) +
-                                  " (the command pushes it beyond)"
-                            : "stalled away from the goal (a local minimum of the image error: J+ e = 0 with e != 0)";
-  } else if (!jac_.jacobian(q_frame, track_left_, track_right_, J_)) {
-    step.stop = ArmStop::no_jacobian;
-    step.message = "no Jacobian: a marker is at infinity or behind a camera of the controller's model";
-  } else {
-    J_frame_ = J_;
-    have_J_frame_ = true;
-    // The features at the instant the command acts, weighted.
-    s_pred_ = s_track_;
-    if (compensate && !(q_act - q_frame).isZero(0.0)) s_pred_.noalias() += J_ * (q_act - q_frame);
-    e_ = row_w_.cwiseProduct(s_pred_ - s_goal_);
-    if (step.on_reference) e_law_ = row_w_.cwiseProduct(s_pred_ - s_ref_);
-    const bool partial = (row_w_.array() <= 0).any();
-    if (partial) J_ = row_w_.asDiagonal() * J_;
-    applyLaw(q_act, step);
-    if (partial && last_rank_ < 6) {
-      step.dq.setZero();
-      step.stop = ArmStop::rank_lost;
-      step.message = "rank lost: the markers measured leave the task rank " + std::to_string(last_rank_) +
-                     " < 6, stopped safely (not measured or rejected: " + missingMarkers() + ")";
-    } else {
-      limitChange(q_act, step);
-    }
-  }
+  step.status = stopOf(t, q_frame, step, is_stalled, renewed, was_limited);
+  if (step.status.running()) commandFromTask(q_frame, q_act, step);
   last_limited_ = step.limited;
   // The reference's clock runs at the rate the command kept.
   tau_ += st_.dt * (step.on_reference ? clock_scale_ : 1.0);
-  if (st_.actuation_delay_periods > 0) {
-    std::rotate(commands_.begin(), commands_.begin() + 1, commands_.end());
-    commands_.back() = step.dq;
-  }
+  commands_.record(step.dq);
   dq_last_ = step.dq;
   return step;
 }
@@ -353,8 +329,9 @@ void ArmServoController::limitChange(const Vector6& q, ArmStep& step) {
   }
 }
 
-ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServoController& controller, double dt,
+ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServoController& controller,
                       const std::function<void(const ArmPeriod&)>& observer) {
+  const double dt = controller.settings().dt;
   ArmLoopEnd end;
   StereoMeasurement frame;
   ArmPeriod period;
@@ -365,16 +342,14 @@ ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServo
     period.q = arm.joints();
     if (!source.measureFrame(frame)) {
       period.step = ArmStep();
-      period.step.stop = ArmStop::features_lost;
+      period.step.status = {servo::Stop::features_lost, "features lost: a marker left a camera's image"};
       period.step.error_px = std::numeric_limits<double>::quiet_NaN();
-      period.step.message = "features lost: a marker left a camera's image";
     } else {
       period.step = controller.update(period.t, period.q, frame);
     }
     if (observer) observer(period);
-    if (period.step.stop != ArmStop::none) {
-      end.stop = period.step.stop;
-      end.message = period.step.message;
+    if (!period.step.status.running()) {
+      end.status = period.step.status;
       end.periods = k + 1;
       break;
     }

@@ -1,6 +1,7 @@
 #include "uvs/arm/GoalPath.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -14,7 +15,7 @@ namespace {
 // The predicted markers' distances inside their images: left and right of each marker in turn.
 void marginsInside(const Eigen::VectorXd& s, const camera::StereoRig& sizes, Eigen::VectorXd& d) {
   for (Eigen::Index i = 0; i < d.size(); ++i) {
-    const camera::PinholeCamera& cam = i % 2 ? sizes.right : sizes.left;
+    const camera::PosedCamera& cam = i % 2 ? sizes.right : sizes.left;
     d(i) = std::min({s(2 * i), s(2 * i + 1), cam.width - s(2 * i), cam.height - s(2 * i + 1)});
   }
 }
@@ -63,9 +64,12 @@ Status checkPathInView(PlannedGoalPath& path, Eigen::Index markers, const camera
 }  // namespace
 
 void GoalPathOptions::validate() const {
-  if (!(max_joint_speed >= 0)) throw std::invalid_argument("GoalPathOptions::max_joint_speed: must be >= 0");
-  if (!(duration_s >= 0)) throw std::invalid_argument("GoalPathOptions::duration_s: must be >= 0");
-  if (!(margin_px >= 0)) throw std::invalid_argument("GoalPathOptions::margin_px: must be >= 0");
+  if (!(max_joint_speed >= 0) || !std::isfinite(max_joint_speed))
+    throw std::invalid_argument("GoalPathOptions::max_joint_speed: must be finite and >= 0");
+  if (!(duration_s >= 0) || !std::isfinite(duration_s))
+    throw std::invalid_argument("GoalPathOptions::duration_s: must be finite and >= 0");
+  if (!(margin_px >= 0) || !std::isfinite(margin_px))
+    throw std::invalid_argument("GoalPathOptions::margin_px: must be finite and >= 0");
   if (samples < 2) throw std::invalid_argument("GoalPathOptions::samples: must be >= 2");
   inverse.validate();
 }

@@ -63,7 +63,7 @@ bool MetricImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& lef
     for (std::size_t j = 0; j < 6; ++j) Jp.col(static_cast<Eigen::Index>(j)) = ((Ts[2 * j] - Ts[2 * j + 1]) * X).head<3>() / (2 * h);
     const Eigen::Vector3d p = (T * X).head<3>();
     for (int cam = 0; cam < 2; ++cam) {
-      const camera::PinholeCamera& c = cam == 0 ? model_.rig.left : model_.rig.right;
+      const camera::PosedCamera& c = cam == 0 ? model_.rig.left : model_.rig.right;
       const Eigen::Vector2d s = (cam == 0 ? left : right).col(i);
       const double Z = (c.cMw.row(2).head<3>().dot(p)) + c.cMw(2, 3);
       if (!(Z > 0)) return false;

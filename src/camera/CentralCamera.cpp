@@ -19,6 +19,13 @@ void CentralCamera::checkIntrinsics(const char* who, double fx, double fy, doubl
   if (!(std::isfinite(cx) && std::isfinite(cy))) throw std::invalid_argument(std::string(who) + ": cx and cy must be finite");
 }
 
+const Eigen::VectorXd& CentralCamera::requireParameters(const char* who, const Eigen::VectorXd& p, Eigen::Index n) {
+  if (p.size() != n)
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(n) + " parameters expected, got " +
+                                std::to_string(p.size()));
+  return p;
+}
+
 void CentralCamera::checkImage(const char* who, int width, int height) {
   if (!(width >= 1 && height >= 1)) throw std::invalid_argument(std::string(who) + ": image size must be >= 1 x 1");
 }

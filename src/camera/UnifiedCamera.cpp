@@ -23,19 +23,22 @@ void requireFinite(const char* name, double value) {
 
 }  // namespace
 
-UnifiedCamera::UnifiedCamera(double px, double py, double u0, double v0, double xi, int width, int height)
-    : CentralCamera(px, py, u0, v0, width, height), xi_(xi) {
-  requireFinite("px", px);
-  requireFinite("py", py);
-  requireFinite("u0", u0);
-  requireFinite("v0", v0);
+UnifiedCamera::UnifiedCamera(double fx, double fy, double cx, double cy, double xi, int width, int height)
+    : CentralCamera(fx, fy, cx, cy, width, height), xi_(xi) {
+  requireFinite("fx", fx);
+  requireFinite("fy", fy);
+  requireFinite("cx", cx);
+  requireFinite("cy", cy);
   requireFinite("xi", xi);
-  if (!(px > 0.0)) badParameter("px", px, "must be > 0");
-  if (!(py > 0.0)) badParameter("py", py, "must be > 0");
+  if (!(fx > 0.0)) badParameter("fx", fx, "must be > 0");
+  if (!(fy > 0.0)) badParameter("fy", fy, "must be > 0");
   if (!(xi >= 0.0)) badParameter("xi", xi, "must be >= 0");
   if (width <= 0) badParameter("width", width, "must be > 0");
   if (height <= 0) badParameter("height", height, "must be > 0");
 }
+
+UnifiedCamera::UnifiedCamera(const Eigen::VectorXd& p, int width, int height)
+    : UnifiedCamera(requireParameters("UnifiedCamera", p, 5)(0), p(1), p(2), p(3), p(4), width, height) {}
 
 UnifiedCamera UnifiedCamera::fromVisp(const vpCameraParameters& cam, double xi, int width, int height) {
   return {cam.get_px(), cam.get_py(), cam.get_u0(), cam.get_v0(), xi, width, height};

@@ -582,7 +582,7 @@ vpImage<unsigned char> aprilTag36h11Image(int id, int cell_px) {
 // --- the measurement seam on images --------------------------------------------
 
 bool controllerPixel(const camera::CentralCamera& camera, const Eigen::Vector2d& p, Eigen::Vector2d& out) {
-  if (const auto* d = dynamic_cast<const camera::DistortedCamera*>(&camera)) return d->toIdealPixel(p, out);
+  if (const auto* d = dynamic_cast<const camera::UnifiedRadTanCamera*>(&camera)) return d->toIdealPixel(p, out);
   Eigen::Vector3d s;
   if (!camera.lift(p, s)) return false;
   out = p;

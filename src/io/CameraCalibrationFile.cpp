@@ -5,12 +5,14 @@
 
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <vector>
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpXmlParserCamera.h>
 
+#include "uvs/camera/CameraFactory.h"
 #include "uvs/common/Error.h"
 
 namespace uvs::io {
@@ -23,6 +25,23 @@ namespace {
 
 using CameraPtr = std::unique_ptr<camera::CentralCamera>;
 
+// Every model through the one factory (camera/CameraFactory.h): its name, its parameters in its order, the
+// image; a value its constructor refuses is said as the file's problem.
+CameraPtr build(const std::filesystem::path& file, const std::string& model, std::initializer_list<double> parameters,
+                int width, int height) {
+  for (double v : parameters)
+    if (!std::isfinite(v)) fail(file, "a calibration value is not finite");
+  if (width <= 0 || height <= 0) fail(file, "the image size is missing or not positive (image_width, image_height)");
+  const std::vector<double> p(parameters);
+  try {
+    return camera::makeCamera(model, Eigen::Map<const Eigen::VectorXd>(p.data(), static_cast<Eigen::Index>(p.size())),
+                              width, height);
+  } catch (const std::invalid_argument& e) {
+    fail(file, e.what());
+  }
+}
+
+// The unified model with radtan distortion and skew (a pinhole camera with radtan for xi = 0).
 CameraPtr make(const std::filesystem::path& file, double fx, double fy, double cx, double cy, double skew,
                      double xi, const camera::RadTanDistortion& d, int width, int height) {
   for (double v : {fx, fy, cx, cy, skew, xi, d.k1, d.k2, d.p1, d.p2})
@@ -30,28 +49,21 @@ CameraPtr make(const std::filesystem::path& file, double fx, double fy, double c
   if (!(fx > 0 && fy > 0)) fail(file, "the focal lengths must be positive");
   if (!(xi >= 0 && xi <= 10)) fail(file, "xi must be in [0, 10] (got " + std::to_string(xi) + ")");
   if (width <= 0 || height <= 0) fail(file, "the image size is missing (image_width, image_height)");
-  return std::make_unique<camera::UnifiedRadTanCamera>(
-      camera::DistortedCamera(camera::UnifiedCamera(fx, fy, cx, cy, xi, width, height), skew, d));
-}
-
-// A model's constructor refuses its own bad values: said as the file's problem.
-template <typename Make>
-CameraPtr checked(const std::filesystem::path& file, int width, int height, Make&& build) {
-  if (width <= 0 || height <= 0) fail(file, "the image size is missing or not positive");
-  try {
-    return build();
-  } catch (const std::invalid_argument& e) {
-    fail(file, e.what());
-  }
+  return build(file, "unified-radtan", {fx, fy, cx, cy, xi, d.k1, d.k2, d.p1, d.p2, skew}, width, height);
 }
 
 CameraPtr makeKb(const std::filesystem::path& file, double fx, double fy, double cx, double cy, const Eigen::Vector4d& k,
                  int width, int height) {
-  return checked(file, width, height, [&] { return std::make_unique<camera::KannalaBrandtCamera>(fx, fy, cx, cy, k, width, height); });
+  return build(file, "kannala-brandt", {fx, fy, cx, cy, k(0), k(1), k(2), k(3)}, width, height);
 }
 
 double real(const std::filesystem::path& file, const cv::FileNode& parent, const std::string& section,
             const std::string& key) {
+  if (!section.empty()) {  // a section of the wrong shape is named, not left to OpenCV's assertions
+    const cv::FileNode s = parent[section];
+    if (s.empty()) fail(file, section + "." + key + ": missing");
+    if (!s.isMap()) fail(file, section + ": must be a map (of " + key + " and the other parameters)");
+  }
   const cv::FileNode n = section.empty() ? parent[key] : parent[section][key];
   const std::string name = section.empty() ? key : section + "." + key;
   if (n.empty()) fail(file, name + ": missing");
@@ -182,16 +194,12 @@ CameraPtr readKalibr(const std::filesystem::path& file, const YAML::Node& root, 
   if (model == "ds") {  // intrinsics [xi, alpha, fu, fv, pu, pv]
     noDistortion();
     const auto i = numbers(file, cam, "intrinsics", 6);
-    return checked(file, width, height, [&] {
-      return std::make_unique<camera::DoubleSphereCamera>(i[2], i[3], i[4], i[5], i[0], i[1], width, height);
-    });
+    return build(file, "double-sphere", {i[2], i[3], i[4], i[5], i[0], i[1]}, width, height);
   }
   if (model == "eucm") {  // intrinsics [alpha, beta, fu, fv, pu, pv]
     noDistortion();
     const auto i = numbers(file, cam, "intrinsics", 6);
-    return checked(file, width, height, [&] {
-      return std::make_unique<camera::EnhancedUnifiedCamera>(i[2], i[3], i[4], i[5], i[0], i[1], width, height);
-    });
+    return build(file, "eucm", {i[2], i[3], i[4], i[5], i[0], i[1]}, width, height);
   }
   double xi = 0.0, fu, fv, pu, pv;
   if (model == "omni") {
@@ -222,7 +230,9 @@ CameraPtr readKalibr(const std::filesystem::path& file, const YAML::Node& root, 
 // {rows, cols, data}, distortion_model plumb_bob or equidistant.
 CameraPtr readRosCameraInfo(const std::filesystem::path& file, const YAML::Node& root) {
   auto data = [&](const char* key, std::size_t min_count) {
-    if (!root[key] || !root[key]["data"]) fail(file, std::string(key) + ".data: missing");
+    if (!root[key]) fail(file, std::string(key) + ": missing");
+    if (!root[key].IsMap()) fail(file, std::string(key) + ": must be a map {rows, cols, data}");
+    if (!root[key]["data"]) fail(file, std::string(key) + ".data: missing");
     std::vector<double> v;
     try {
       v = root[key]["data"].as<std::vector<double>>();
@@ -329,10 +339,10 @@ std::unique_ptr<camera::CentralCamera> readCentralCamera(const std::filesystem::
   }
 }
 
-camera::DistortedCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera,
+camera::UnifiedRadTanCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera,
                                               int fallback_width, int fallback_height) {
   const auto cam = readCentralCamera(file, camera, fallback_width, fallback_height);
-  if (const auto* u = dynamic_cast<const camera::UnifiedRadTanCamera*>(cam.get())) return u->distorted();
+  if (const auto* u = dynamic_cast<const camera::UnifiedRadTanCamera*>(cam.get())) return *u;
   fail(file, "the camera model is " + cam->model() + ": this loop takes the unified model (with radtan distortion) only");
 }
 

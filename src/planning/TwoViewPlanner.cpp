@@ -497,7 +497,7 @@ TwoViewEstimate estimateTwoView(const camera::CentralCamera& camera, const Eigen
   require(p1.cols() == n && n >= 4, "estimateTwoView: the two images need the same points, at least 4");
   require(scale_source.kind != ScaleSource::Kind::known_object || scale_source.object_points.cols() == n,
           "estimateTwoView: ScaleSource::object_points: one per image point");
-  TwoViewEstimate e;
+  TwoViewEstimate e(camera);
   e.scale_source = scale_source;
   e.pixels_now = p0;
   e.pixels_goal = p1;
@@ -805,7 +805,7 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
                              const TwoViewPlannerOptions& options) {
   options.validate();
   constraints.validate();
-  TwoViewPlan out;
+  TwoViewPlan out(estimate.problem.camera);
   out.estimate = std::move(estimate);
   const TwoViewEstimate& e = out.estimate;
   if (!e.ok()) {
@@ -852,6 +852,7 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
   // One region per minimum the data allow: the best's, and each rival's with its own covariance (for a plane,
   // the other decomposition). The path must be safe over all of them.
   struct RegionCheck {
+    explicit RegionCheck(TwoViewEstimate e) : estimate(std::move(e)) {}
     TwoViewEstimate estimate;
     Region region;
     std::vector<SceneHypothesis> hypotheses;
@@ -859,14 +860,12 @@ TwoViewPlan planFromEstimate(TwoViewEstimate estimate, const TwoViewPlanConstrai
     std::string prefix;
   };
   std::vector<RegionCheck> checks;
-  checks.emplace_back();
-  checks.back().estimate = e;
+  checks.emplace_back(e);
   checks.back().region = regionOf(e, u);
   checks.back().hypotheses = hypothesesOf(e, options);
   for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
     if (!e.rival_minima[k].covariance_ok) continue;
-    RegionCheck c;
-    c.estimate = rivalEstimate(e, k);
+    RegionCheck c(rivalEstimate(e, k));
     c.prefix = "rival minimum " + std::to_string(k + 1) + ": ";
     c.region = regionOf(c.estimate, u);
     c.hypotheses = hypothesesOf(c.estimate, options);

@@ -1,13 +1,16 @@
 #include "uvs/servo/EyeInHandLoop.h"
 
 #include <visp3/core/vpColVector.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/robot/vpRobot.h>
+#include <visp3/robot/vpSimulatorCamera.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "uvs/common/Progress.h"
+#include "uvs/servo/VpRobotAdapter.h"
 
 namespace uvs::servo {
 
@@ -23,27 +26,47 @@ const char* toString(LoopStop stop) {
 }
 
 void EyeInHandLoopLimits::validate() const {
-  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("EyeInHandLoopLimits::dt: must be finite and > 0");
   if (max_iterations < 1) throw std::invalid_argument("EyeInHandLoopLimits::max_iterations: must be >= 1");
   if (!(max_time_s > 0)) throw std::invalid_argument("EyeInHandLoopLimits::max_time_s: must be > 0");
 }
 
-EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHandController& controller,
+VpRobotAdapter::VpRobotAdapter(vpRobot& robot) : robot_(robot) {
+  robot_.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+}
+
+void VpRobotAdapter::applyTwist(const common::Vector6d& v, double /*dt*/) {
+  vpColVector v_visp(6);
+  for (unsigned j = 0; j < 6; ++j) v_visp[j] = v(static_cast<Eigen::Index>(j));
+  robot_.setVelocity(vpRobot::CAMERA_FRAME, v_visp);
+}
+
+std::optional<Eigen::Matrix4d> VpRobotAdapter::odometry() const {
+  auto* simulator = dynamic_cast<vpSimulatorCamera*>(&robot_);
+  if (!simulator) return std::nullopt;
+  const vpHomogeneousMatrix wMc = simulator->getPosition();
+  Eigen::Matrix4d T;
+  for (unsigned i = 0; i < 4; ++i)
+    for (unsigned j = 0; j < 4; ++j) T(i, j) = wMc[i][j];
+  return T;
+}
+
+EyeInHandLoopEnd runEyeInHandLoop(EyeInHandRobot& robot, PointSource& source, EyeInHandController& controller,
                                   const EyeInHandLoopLimits& limits, const EyeInHandObserver& observer) {
   limits.validate();
-  robot.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+  const double dt = controller.period();
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw std::invalid_argument("runEyeInHandLoop: the controller's period must be finite and > 0");
   EyeInHandLoopEnd end;
   PointMeasurement measurement;
   EyeInHandPeriod period;
   period.measurement = &measurement;
-  vpColVector v_visp(6);
   common::Vector6d v;
-  const double periods_in_time = std::floor(limits.max_time_s / limits.dt) + 1;
+  const double periods_in_time = std::floor(limits.max_time_s / dt) + 1;
   const long bound = periods_in_time < limits.max_iterations ? static_cast<long>(periods_in_time) : limits.max_iterations;
   for (int k = 0;; ++k) {
     common::reportProgress("periods", k, bound == std::numeric_limits<int>::max() ? 0 : bound + 1);
     period.k = k;
-    period.t = k * limits.dt;
+    period.t = k * dt;
     period.command.setZero();
     measurement.lost.clear();
     bool stop = true;
@@ -51,10 +74,10 @@ EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHand
       period.stop = LoopStop::features_lost;
       end.lost = measurement.lost;
     } else {
-      const ControlStatus status = controller.update(period.t, measurement, v);
-      if (status == ControlStatus::converged)
+      end.controller = controller.update(period.t, measurement, v);
+      if (end.controller.converged())
         period.stop = LoopStop::converged;
-      else if (status == ControlStatus::failed)
+      else if (end.controller.failed())
         period.stop = LoopStop::controller_failed;
       else if (k >= limits.max_iterations)
         period.stop = LoopStop::iteration_limit;
@@ -72,11 +95,10 @@ EyeInHandLoopEnd runEyeInHandLoop(vpRobot& robot, PointSource& source, EyeInHand
       end.t = period.t;
       break;
     }
-    for (unsigned j = 0; j < 6; ++j) v_visp[j] = v(static_cast<Eigen::Index>(j));
-    robot.setVelocity(vpRobot::CAMERA_FRAME, v_visp);
+    robot.applyTwist(v, dt);
     end.iterations = k + 1;
   }
-  robot.setVelocity(vpRobot::CAMERA_FRAME, vpColVector(6, 0.0));
+  robot.applyTwist(common::Vector6d::Zero(), dt);
   return end;
 }
 

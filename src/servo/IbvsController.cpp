@@ -44,16 +44,13 @@ void FixedImageReference::at(double /*t*/, ImageReferenceSample& out) const {
 
 void IbvsControllerOptions::validate() const {
   law.validate();
+  faults.validate();
   if (!(convergence_px > 0.0) || !std::isfinite(convergence_px))
     throw std::invalid_argument("IbvsControllerOptions: 'convergence_px' must be finite and > 0 (got " +
                                 std::to_string(convergence_px) + ")");
   if (min_points < 3) throw std::invalid_argument("IbvsControllerOptions: 'min_points' must be >= 3 (6 dof need 3 points at least)");
   if (!(max_condition > 1.0)) throw std::invalid_argument("IbvsControllerOptions: 'max_condition' must be > 1");
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("IbvsControllerOptions: 'dt' must be finite and > 0");
-  if (actuation_delay_periods < 0 || actuation_delay_periods > 64)
-    throw std::invalid_argument("IbvsControllerOptions: 'actuation_delay_periods' must be in [0, 64]");
-  if (!(robust_min_sigma_px > 0.0) || !std::isfinite(robust_min_sigma_px))
-    throw std::invalid_argument("IbvsControllerOptions: 'robust_min_sigma_px' must be finite and > 0");
   if (!(max_linear_acceleration >= 0.0) || !std::isfinite(max_linear_acceleration))
     throw std::invalid_argument("IbvsControllerOptions: 'max_linear_acceleration' must be finite and >= 0 (0 = no limit)");
   if (!(max_angular_acceleration >= 0.0) || !std::isfinite(max_angular_acceleration))
@@ -62,7 +59,12 @@ void IbvsControllerOptions::validate() const {
 
 IbvsController::IbvsController(const camera::CentralCamera& model, const ImageReference& reference,
                                const IbvsControllerOptions& options)
-    : model_(model), reference_(reference), options_(options), law_(options.law), n_(reference.points()) {
+    : model_(model),
+      reference_(reference),
+      options_(options),
+      law_(options.law),
+      n_(reference.points()),
+      gate_(reference.points(), 1) {
   options_.validate();
   const Eigen::Index n = n_;
   ref_.s.setZero(2 * n);
@@ -74,22 +76,17 @@ IbvsController::IbvsController(const camera::CentralCamera& model, const ImageRe
   e_.setZero(2 * n);
   s_dot_.setZero(2 * n);
   measured_.assign(static_cast<std::size_t>(n), 1);
-  history_.assign(kHistory, common::Vector6d::Zero());
   frame_s_.setZero(2 * n);
   weights_.setOnes(n);
   frame_known_.assign(static_cast<std::size_t>(n), 0);
   frame_raw_.setZero(2 * n);
   frame_raw_known_.assign(static_cast<std::size_t>(n), 0);
-  residual_px_.setZero(n);
-  scratch_.setZero(n);
-  predicted_.setZero(2 * n);
 }
 
 bool IbvsController::motionBetween(long from, long to, common::Vector6d& c) const {
   c.setZero();
-  if (to - from > kHistory) return false;
-  for (long j = std::max(from, period_ - kHistory); j < to && j < period_; ++j)
-    if (j >= 0) c += history_[static_cast<std::size_t>(j % kHistory)];
+  if (to - from > commands_.capacity()) return false;
+  commands_.forEach(from, to, [&c](const common::Vector6d& command) { c += command; });
   c *= options_.dt;
   return true;
 }
@@ -106,95 +103,93 @@ bool IbvsController::predict(const Eigen::Vector2d& s, double rho, const common:
   return true;
 }
 
-namespace {
-
-// "points 3, 7" (1-based) of the features not measured.
-std::string missingPoints(const std::vector<char>& measured) {
+std::string IbvsController::notMeasured() const {  // "3, 7" (1-based)
   std::string s;
-  for (std::size_t i = 0; i < measured.size(); ++i)
-    if (!measured[i]) s += (s.empty() ? "" : ", ") + std::to_string(i + 1);
+  for (int i = 0; i < n_; ++i)
+    if (!measured(i)) s += (s.empty() ? "" : ", ") + std::to_string(i + 1);
   return s;
 }
 
-}  // namespace
+// Every exit records the command it returns (zero unless running), for the predictions of later periods.
+StepStatus IbvsController::done(StepStatus status, const common::Vector6d& v) {
+  commands_.record(v);
+  last_command_ = v;
+  return status;
+}
 
-ControlStatus IbvsController::update(double t, const PointMeasurement& meas, common::Vector6d& v) {
-  v.setZero();
-  failure_.clear();
-  failed_point_ = -1;
-  if (meas.pixels.cols() != n_)
-    throw std::invalid_argument("IbvsController::update: " + std::to_string(meas.pixels.cols()) +
-                                " measured points for " + std::to_string(n_));
-  // Every exit records the command it returns (zero unless running), for the predictions of later periods.
-  const long k = period_;
-  auto done = [&](ControlStatus status) {
-    history_[static_cast<std::size_t>(k % kHistory)] = v;
-    last_command_ = v;
-    ++period_;
-    return status;
-  };
-  // The reference's clock, held back while the commands were scaled (retiming).
+// The reference's clock, held back while the commands were scaled (retiming).
+void IbvsController::advanceClock(double t) {
   if (started_) lag_ += (1.0 - last_scale_) * (t - last_t_);
   started_ = true;
   last_t_ = t;
   last_scale_ = 1.0;
   t_ref_ = t - lag_;
-  const int D = options_.actuation_delay_periods;
-  const int age = std::max(meas.age_periods, 0);
-  const bool compensate = options_.compensate_delay;
-  // The commands acting from the frame's instant to the instant this command acts: the prediction's motion.
-  const long frame_instant = k - age;
-  common::Vector6d ahead = common::Vector6d::Zero();
-  if (compensate && age + D > 0 && !motionBetween(frame_instant - D, k, ahead)) {
-    failure_ = "the measurement is " + std::to_string(age) + " periods old: older than the command history (" +
-               std::to_string(kHistory) + ")";
-    return done(ControlStatus::failed);
-  }
-  reference_.at(compensate ? t_ref_ + D * options_.dt : t_ref_, ref_);
-  // The features measured in this period.
+}
+
+// The features measured in this period, in e_ as normalised coordinates.
+void IbvsController::readMeasurement(const PointMeasurement& meas) {
   std::fill(measured_.begin(), measured_.end(), 1);
   for (int i : meas.lost)
     if (i >= 0 && i < n_) measured_[static_cast<std::size_t>(i)] = 0;
   for (int i = 0; i < n_; ++i)
     if (!meas.pixels.col(i).allFinite()) measured_[static_cast<std::size_t>(i)] = 0;
-  const bool has_ranges = meas.ranges.size() == n_;
-  auto range = [&](int i) { return has_ranges ? meas.ranges(i) : ref_.rho(i); };
   for (int i = 0; i < n_; ++i)
-    if (measured_[static_cast<std::size_t>(i)]) e_.segment<2>(2 * i) = model_->pixelToNormalized(meas.pixels.col(i));
-  // e_ holds the measured features until the error is formed below.
-  if (options_.robust && meas.fresh) robustWeights(frame_instant, range);
-  if (!options_.robust) weights_.setOnes();
-  if (meas.fresh) {  // the frame the next one is predicted from: a rejected feature's prediction in its place
+    if (measured(i)) e_.segment<2>(2 * i) = model_->pixelToNormalized(meas.pixels.col(i));
+}
+
+// The robust weights of the fresh features in e_ (their frame taken at frame_instant), swaps exchanged back:
+// each is compared with the last frame's estimate, and a feature rejected there also with its own rejected
+// measurement, both moved by the commands that acted in between.
+void IbvsController::weighFresh(long frame_instant, const PointMeasurement& meas) {
+  gate_.clearPredictions();
+  const int D = options_.faults.actuation_delay_periods;
+  common::Vector6d motion;
+  if (have_frame_ && motionBetween(frame_period_ - D, frame_instant - D, motion)) {
     for (int i = 0; i < n_; ++i) {
       const std::size_t u = static_cast<std::size_t>(i);
-      frame_raw_known_[u] = measured_[u] && weights_(i) <= 0 ? 1 : 0;
-      if (frame_raw_known_[u]) frame_raw_.segment<2>(2 * i) = e_.segment<2>(2 * i);
-      if (measured_[u] && weights_(i) > 0) {
-        frame_s_.segment<2>(2 * i) = e_.segment<2>(2 * i);
-        frame_known_[u] = 1;
-      } else if (measured_[u] && frame_known_[u]) {
-        frame_s_.segment<2>(2 * i) = predicted_.segment<2>(2 * i);
-      } else {
-        frame_known_[u] = 0;
-      }
+      Eigen::Vector2d p, q;
+      if (!measured(i) || !frame_known_[u] || !predict(frame_s_.segment<2>(2 * i), range(meas, i), motion, p)) continue;
+      gate_.setPrediction(i, p);
+      if (frame_raw_known_[u] && predict(frame_raw_.segment<2>(2 * i), range(meas, i), motion, q)) gate_.setAlternative(i, q);
     }
-    frame_period_ = frame_instant;
-    have_frame_ = true;
   }
-  for (int i = 0; i < n_; ++i)
-    if (measured_[static_cast<std::size_t>(i)] && !(weights_(i) > 0)) measured_[static_cast<std::size_t>(i)] = 0;
+  const camera::CentralCamera::Intrinsics K = model_->intrinsics();
+  gate_.weigh(e_, measured_, true, options_.faults.robust_min_sigma_px,
+              [&K](const Eigen::Vector2d& d) { return std::hypot(d.x() * K.fx, d.y() * K.fy); });
+  weights_ = gate_.weights();
+}
+
+// The frame the next one is predicted from: a rejected feature's prediction in its place.
+void IbvsController::rememberFrame(long frame_instant) {
+  for (int i = 0; i < n_; ++i) {
+    const std::size_t u = static_cast<std::size_t>(i);
+    frame_raw_known_[u] = measured_[u] && weights_(i) <= 0 ? 1 : 0;
+    if (frame_raw_known_[u]) frame_raw_.segment<2>(2 * i) = e_.segment<2>(2 * i);
+    if (measured_[u] && weights_(i) > 0) {
+      frame_s_.segment<2>(2 * i) = e_.segment<2>(2 * i);
+      frame_known_[u] = 1;
+    } else if (measured_[u] && frame_known_[u]) {
+      frame_s_.segment<2>(2 * i) = gate_.predictions().segment<2>(2 * i);
+    } else {
+      frame_known_[u] = 0;
+    }
+  }
+  frame_period_ = frame_instant;
+  have_frame_ = true;
+}
+
+// The measured features moved to the instant the command acts (when predicting), and their RMS pixel error.
+StepStatus IbvsController::predictedError(const PointMeasurement& meas, const common::Vector6d& ahead, bool predicting) {
   measured_count_ = 0;
   double sq = 0.0;
-  const bool predicting = compensate && !ahead.isZero(0.0);
   for (int i = 0; i < n_; ++i) {
-    if (!measured_[static_cast<std::size_t>(i)]) continue;
+    if (!measured(i)) continue;
     ++measured_count_;
     if (predicting) {
       Eigen::Vector2d m;
-      if (!predict(e_.segment<2>(2 * i), range(i), ahead, m)) {
+      if (!predict(e_.segment<2>(2 * i), range(meas, i), ahead, m)) {
         failed_point_ = i;
-        failure_ = "measured point " + std::to_string(i + 1) + " left the model's liftable domain";
-        return done(ControlStatus::failed);
+        return {Stop::outside_domain, "measured point " + std::to_string(i + 1) + " left the model's liftable domain"};
       }
       e_.segment<2>(2 * i) = m;
       sq += (model_->normalizedToPixel(m) - ref_.pixels.col(i)).squaredNorm();
@@ -202,21 +197,23 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
       sq += (meas.pixels.col(i) - ref_.pixels.col(i)).squaredNorm();
     }
   }
-  const bool partial = measured_count_ < n_;
   if (measured_count_ < options_.min_points) {
-    for (int i = 0; i < n_ && failed_point_ < 0; ++i)
-      if (!measured_[static_cast<std::size_t>(i)]) failed_point_ = i;
-    failure_ = "the task lost its rank: " + std::to_string(measured_count_) + " of " + std::to_string(n_) +
-               " points measured (fewer than " + std::to_string(options_.min_points) + "; not measured: points " +
-               missingPoints(measured_) + ")";
-    return done(ControlStatus::failed);
+    for (int i = 0; i < n_ && !failed_point_; ++i)
+      if (!measured(i)) failed_point_ = i;
+    return {Stop::rank_lost, "the task lost its rank: " + std::to_string(measured_count_) + " of " + std::to_string(n_) +
+                                 " points measured (fewer than " + std::to_string(options_.min_points) +
+                                 "; not measured: points " + notMeasured() + ")"};
   }
   error_px_ = std::sqrt(sq / measured_count_);
-  if (t_ref_ >= reference_.endTime() && error_px_ < options_.convergence_px) return done(ControlStatus::converged);
+  return {};
+}
 
+// The error e = s - s* and the interaction matrix of the measured features, the others out of the task for
+// this period; down-weighted features' rows scaled by sqrt(w) (weighted least squares).
+StepStatus IbvsController::buildTask(const PointMeasurement& meas) {
   camera::CentralCamera::Matrix26 Li;
   for (int i = 0; i < n_; ++i) {
-    if (!measured_[static_cast<std::size_t>(i)]) {  // out of the task for this period
+    if (!measured(i)) {
       e_.segment<2>(2 * i).setZero();
       L_.middleRows<2>(2 * i).setZero();
       Ld_.middleRows<2>(2 * i).setZero();
@@ -227,16 +224,14 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
     if (options_.interaction != Interaction::current) {
       if (!model_->interactionMatrix(ref_.s.segment<2>(2 * i), ref_.rho(i), Li)) {
         failed_point_ = i;
-        failure_ = "desired point " + std::to_string(i + 1) + " is outside the model's liftable domain";
-        return done(ControlStatus::failed);
+        return {Stop::outside_domain, "desired point " + std::to_string(i + 1) + " is outside the model's liftable domain"};
       }
       Ld_.middleRows<2>(2 * i) = Li;
       if (options_.interaction == Interaction::desired) continue;
     }
-    if (!model_->interactionMatrix(m, range(i), Li)) {
+    if (!model_->interactionMatrix(m, range(meas, i), Li)) {
       failed_point_ = i;
-      failure_ = "measured point " + std::to_string(i + 1) + " left the model's liftable domain";
-      return done(ControlStatus::failed);
+      return {Stop::outside_domain, "measured point " + std::to_string(i + 1) + " left the model's liftable domain"};
     }
     L_.middleRows<2>(2 * i) = Li;
   }
@@ -246,86 +241,74 @@ ControlStatus IbvsController::update(double t, const PointMeasurement& meas, com
     L_ = 0.5 * (L_ + Ld_);
   s_dot_ = ref_.s_dot;
   for (int i = 0; i < n_; ++i) {
-    if (!measured_[static_cast<std::size_t>(i)]) {
+    if (!measured(i)) {
       s_dot_.segment<2>(2 * i).setZero();
-    } else if (weights_(i) < 1.0) {  // a down-weighted feature: its rows scaled by sqrt(w) (weighted least squares)
+    } else if (weights_(i) < 1.0) {
       const double r = std::sqrt(weights_(i));
       L_.middleRows<2>(2 * i) *= r;
       e_.segment<2>(2 * i) *= r;
       s_dot_.segment<2>(2 * i) *= r;
     }
   }
+  return {};
+}
+
+// The law on the task, a safe stop when a partial task is singular, the acceleration limits.
+StepStatus IbvsController::command(common::Vector6d& v) {
   status_ = law_.compute(L_, e_, &s_dot_, v);
   min_rank_ = std::min(min_rank_, status_.rank);
   max_condition_ = std::max(max_condition_, status_.condition);
+  const bool partial = measured_count_ < n_;
   if (partial && (!status_.fullRank() || !(status_.condition <= options_.max_condition))) {
     v.setZero();
-    for (int i = 0; i < n_ && failed_point_ < 0; ++i)
-      if (!measured_[static_cast<std::size_t>(i)]) failed_point_ = i;
+    for (int i = 0; i < n_ && !failed_point_; ++i)
+      if (!measured(i)) failed_point_ = i;
     char c[40];
     std::snprintf(c, sizeof c, "%.3g", status_.condition);
-    failure_ = "the task lost its rank: " + std::to_string(measured_count_) + " of " + std::to_string(n_) +
-               " points measured, rank " + std::to_string(status_.rank) + ", condition " + c + " (limit " +
-               std::to_string(static_cast<int>(options_.max_condition)) + "; not measured: points " +
-               missingPoints(measured_) + ")";
-    return done(ControlStatus::failed);
+    return {Stop::rank_lost, "the task lost its rank: " + std::to_string(measured_count_) + " of " + std::to_string(n_) +
+                                 " points measured, rank " + std::to_string(status_.rank) + ", condition " + c +
+                                 " (limit " + std::to_string(static_cast<int>(options_.max_condition)) +
+                                 "; not measured: points " + notMeasured() + ")"};
   }
   // The acceleration limits: the change from the last command scaled as a whole.
   const double accel_scale = limitChange(v, last_command_, options_.max_linear_acceleration,
                                          options_.max_angular_acceleration, options_.dt);
   last_scale_ = status_.scale * accel_scale;
-  return done(ControlStatus::running);
+  return {};
 }
 
-template <typename Range>
-void IbvsController::robustWeights(long frame_instant, const Range& range) {
-  weights_.setOnes();
-  if (!have_frame_) return;
-  const int D = options_.actuation_delay_periods;
-  common::Vector6d motion;
-  if (!motionBetween(frame_period_ - D, frame_instant - D, motion)) return;
-  const camera::CentralCamera::Intrinsics K = model_->intrinsics();
-  auto px = [&K](const Eigen::Vector2d& d) { return std::hypot(d.x() * K.fx, d.y() * K.fy); };
-  int m = 0;
-  for (int i = 0; i < n_; ++i) {
-    const std::size_t u = static_cast<std::size_t>(i);
-    residual_px_(i) = -1.0;
-    if (!measured_[u] || !frame_known_[u]) continue;
-    Eigen::Vector2d p, q;
-    if (!predict(frame_s_.segment<2>(2 * i), range(i), motion, p)) continue;
-    predicted_.segment<2>(2 * i) = p;
-    residual_px_(i) = px(e_.segment<2>(2 * i) - p);
-    // Or from the last frame's own measurement, when it was rejected: a wrong detection accepted (the first
-    // frame's) or a right one rejected is not held against the feature for longer than a frame.
-    if (frame_raw_known_[u] && predict(frame_raw_.segment<2>(2 * i), range(i), motion, q))
-      residual_px_(i) = std::min(residual_px_(i), px(e_.segment<2>(2 * i) - q));
-    scratch_(m++) = residual_px_(i);
-  }
-  if (m == 0) return;
-  const double c = common::tukeyThreshold(scratch_.data(), m, options_.robust_min_sigma_px, scratch_.data());
-  auto tukey = [c](double r) { return common::tukeyWeight(r, c); };
+StepStatus IbvsController::update(double t, const PointMeasurement& meas, common::Vector6d& v) {
+  v.setZero();
+  failed_point_.reset();
+  if (meas.pixels.cols() != n_)
+    throw std::invalid_argument("IbvsController::update: " + std::to_string(meas.pixels.cols()) +
+                                " measured points for " + std::to_string(n_));
+  advanceClock(t);
+  const FaultHandlingOptions& faults = options_.faults;
+  const int D = faults.actuation_delay_periods;
+  const int age = std::max(meas.age_periods, 0);
+  const bool compensate = faults.compensate_delay;
+  // The commands acting from the frame's instant to the instant this command acts: the prediction's motion.
+  const long k = commands_.period(), frame_instant = k - age;
+  common::Vector6d ahead = common::Vector6d::Zero();
+  if (compensate && age + D > 0 && !motionBetween(frame_instant - D, k, ahead))
+    return done({Stop::stale_measurement, "the measurement is " + std::to_string(age) +
+                                              " periods old: older than the command history (" +
+                                              std::to_string(commands_.capacity()) + ")"},
+                v);
+  reference_.at(compensate ? t_ref_ + D * options_.dt : t_ref_, ref_);
+  readMeasurement(meas);
+  if (faults.robust && meas.fresh) weighFresh(frame_instant, meas);
+  if (!faults.robust) weights_.setOnes();
+  if (meas.fresh) rememberFrame(frame_instant);
   for (int i = 0; i < n_; ++i)
-    if (residual_px_(i) >= 0) weights_(i) = tukey(residual_px_(i));
-  // A swap: two rejected features, each within reach of the other's prediction, exchanged back.
-  for (int i = 0; i < n_; ++i) {
-    if (!(residual_px_(i) >= 0) || weights_(i) > 0) continue;
-    for (int j = i + 1; j < n_; ++j) {
-      if (!(residual_px_(j) >= 0) || weights_(j) > 0) continue;
-      const double a = px(e_.segment<2>(2 * i) - predicted_.segment<2>(2 * j)),
-                   b = px(e_.segment<2>(2 * j) - predicted_.segment<2>(2 * i));
-      if (a < c && b < c) {
-        const Eigen::Vector2d tmp = e_.segment<2>(2 * i);
-        e_.segment<2>(2 * i) = e_.segment<2>(2 * j);
-        e_.segment<2>(2 * j) = tmp;
-        weights_(i) = tukey(b);
-        weights_(j) = tukey(a);
-        ++swaps_;
-        break;
-      }
-    }
-  }
-  for (int i = 0; i < n_; ++i)
-    if (residual_px_(i) >= 0 && !(weights_(i) > 0)) ++rejected_;
+    if (measured(i) && !(weights_(i) > 0)) measured_[static_cast<std::size_t>(i)] = 0;
+  StepStatus status = predictedError(meas, ahead, compensate && !ahead.isZero(0.0));
+  if (!status.running()) return done(std::move(status), v);
+  if (t_ref_ >= reference_.endTime() && error_px_ < options_.convergence_px) return done({Stop::converged, ""}, v);
+  status = buildTask(meas);
+  if (status.running()) status = command(v);
+  return done(std::move(status), v);
 }
 
 }  // namespace uvs::servo

@@ -40,7 +40,7 @@ MetricArmModel miscalibratedModel(ArmKind arm, const camera::StereoRig& rig, con
   for (double& e : lengths) e = level * mc.link_lengths * randomSign(rng);
   out.arm = armWithLengthErrors(arm, lengths);
   out.rig = rig;
-  for (camera::PinholeCamera* c : {&out.rig.left, &out.rig.right}) {
+  for (camera::PosedCamera* c : {&out.rig.left, &out.rig.right}) {
     const double e = level * mc.intrinsics;
     c->K(0, 0) *= 1 + e * randomSign(rng);
     c->K(1, 1) *= 1 + e * randomSign(rng);

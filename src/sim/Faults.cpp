@@ -1,5 +1,9 @@
 #include "uvs/sim/Faults.h"
 
+#include "uvs/arm/ArmServoController.h"
+#include "uvs/homography/HomographyController.h"
+#include "uvs/servo/IbvsController.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -26,12 +30,16 @@ void MeasurementFaults::validate() const {
   if (latency_periods < 0 || latency_periods > 100) bad("latency_periods", "must be in [0, 100]");
   if (!(drop_rate >= 0 && drop_rate < 1)) bad("drop_rate", "must be in [0, 1)");
   if (!(outlier_rate >= 0 && outlier_rate <= 1)) bad("outlier_rate", "must be in [0, 1]");
-  if (!(outlier_min_px > 0) || !std::isfinite(outlier_min_px)) bad("outlier_px", "must be finite and > 0");
-  if (!(outlier_max_px >= outlier_min_px) || !std::isfinite(outlier_max_px)) bad("outlier_px", "must be [min, max] with max >= min");
+  if (!(outlier_min_px > 0) || !std::isfinite(outlier_min_px)) bad("outlier_min_px", "must be finite and > 0");
+  if (!(outlier_max_px >= outlier_min_px) || !std::isfinite(outlier_max_px))
+    bad("outlier_max_px", "must be finite and >= outlier_min_px");
   if (!(swap_rate >= 0 && swap_rate <= 1)) bad("swap_rate", "must be in [0, 1]");
-  for (const Occlusion& o : occlusions) {
-    if (o.feature < 0) bad("occlusion", "feature must be >= 1");
-    if (!(o.to_s > o.from_s) || !std::isfinite(o.from_s) || !std::isfinite(o.to_s)) bad("occlusion", "needs from_s < to_s");
+  for (std::size_t i = 0; i < occlusions.size(); ++i) {
+    const Occlusion& o = occlusions[i];
+    const std::string field = "occlusions[" + std::to_string(i) + "]";
+    if (o.feature < 0) bad(field + ".feature", "must be >= 0 (0-based)");
+    if (!(o.from_s >= 0) || !std::isfinite(o.from_s)) bad(field + ".from_s", "must be finite and >= 0");
+    if (!(o.to_s > o.from_s) || !std::isfinite(o.to_s)) bad(field + ".to_s", "must be finite and > from_s");
   }
 }
 
@@ -107,49 +115,85 @@ bool FaultyPointSource::measure(servo::PointMeasurement& out) {
   return f.ok;
 }
 
-FaultySimulatorCamera::FaultySimulatorCamera(int delay_periods, double max_linear_acceleration,
-                                             double max_angular_acceleration, double max_linear_speed,
-                                             double max_angular_speed)
-    : delay_(delay_periods),
-      max_linear_acceleration_(max_linear_acceleration),
-      max_angular_acceleration_(max_angular_acceleration),
-      max_linear_speed_(max_linear_speed),
-      max_angular_speed_(max_angular_speed),
-      applied_(6, 0.0) {
-  if (!(max_linear_speed >= 0) || !(max_angular_speed >= 0))
-    throw std::invalid_argument("FaultySimulatorCamera: the speed limits must be >= 0");
-  if (delay_periods < 0 || delay_periods > 100)
-    throw std::invalid_argument("FaultySimulatorCamera: actuation_delay_periods must be in [0, 100]");
-  if (!(max_linear_acceleration >= 0) || !(max_angular_acceleration >= 0))
-    throw std::invalid_argument("FaultySimulatorCamera: the acceleration limits must be >= 0");
+bool ActuationFaults::any() const {
+  return delay_periods > 0 || max_linear_speed > 0 || max_angular_speed > 0 || max_linear_acceleration > 0 ||
+         max_angular_acceleration > 0 || max_joint_speed > 0 || max_joint_acceleration > 0;
 }
 
-void FaultySimulatorCamera::setVelocity(const vpRobot::vpControlFrameType frame, const vpColVector& v) {
-  queue_.push_back(v);
-  vpColVector now(6, 0.0);
+void ActuationFaults::validate() const {
+  if (delay_periods < 0 || delay_periods > 100)
+    throw std::invalid_argument("ActuationFaults: 'delay_periods' must be in [0, 100]");
+  const std::pair<const char*, double> limits[] = {{"max_linear_speed", max_linear_speed},
+                                                   {"max_angular_speed", max_angular_speed},
+                                                   {"max_linear_acceleration", max_linear_acceleration},
+                                                   {"max_angular_acceleration", max_angular_acceleration},
+                                                   {"max_joint_speed", max_joint_speed},
+                                                   {"max_joint_acceleration", max_joint_acceleration}};
+  for (const auto& [name, value] : limits)
+    if (!(value >= 0) || !std::isfinite(value))
+      throw std::invalid_argument(std::string("ActuationFaults: '") + name + "' must be finite and >= 0 (0: no limit)");
+}
+
+DelayedDrive::DelayedDrive(int delay_periods, const common::Vector6d& max_speed, const common::Vector6d& max_acceleration)
+    : delay_(delay_periods), max_speed_(max_speed), max_acceleration_(max_acceleration) {}
+
+common::Vector6d DelayedDrive::apply(const common::Vector6d& sent, double dt) {
+  queue_.push_back(sent);
+  common::Vector6d now = common::Vector6d::Zero();
   if (static_cast<int>(queue_.size()) > delay_) {
     now = queue_.front();
     queue_.pop_front();
   }
-  const double dt = getSamplingTime();
   bool clipped = false;
-  for (unsigned j = 0; j < 6; ++j) {
-    const double speed = j < 3 ? max_linear_speed_ : max_angular_speed_;
-    if (speed > 0 && std::abs(now[j]) > speed * (1 + 1e-12)) {
-      now[j] = std::copysign(speed, now[j]);
+  for (int j = 0; j < 6; ++j) {
+    const double speed = max_speed_(j);
+    if (speed > 0 && std::abs(now(j)) > speed * (1 + 1e-12)) {
+      now(j) = std::copysign(speed, now(j));
       clipped = true;
     }
-    const double limit = (j < 3 ? max_linear_acceleration_ : max_angular_acceleration_) * dt;
+    const double limit = max_acceleration_(j) * dt;
     if (limit <= 0) continue;
-    const double change = now[j] - applied_[j];
+    const double change = now(j) - applied_(j);
     if (std::abs(change) > limit * (1 + 1e-12)) {
-      now[j] = applied_[j] + std::copysign(limit, change);
+      now(j) = applied_(j) + std::copysign(limit, change);
       clipped = true;
     }
   }
-  if (clipped) ++clipped_;
+  clipped_ += clipped;
   applied_ = now;
-  vpSimulatorCamera::setVelocity(frame, now);
+  return now;
+}
+
+namespace {
+
+common::Vector6d perAxis(double linear, double angular) {
+  common::Vector6d v;
+  v << linear, linear, linear, angular, angular, angular;
+  return v;
+}
+
+DelayedDrive twistDrive(const ActuationFaults& f) {
+  f.validate();
+  return {f.delay_periods, perAxis(f.max_linear_speed, f.max_angular_speed),
+          perAxis(f.max_linear_acceleration, f.max_angular_acceleration)};
+}
+
+DelayedDrive jointDrive(const ActuationFaults& f) {
+  f.validate();
+  return {f.delay_periods, common::Vector6d::Constant(f.max_joint_speed), common::Vector6d::Constant(f.max_joint_acceleration)};
+}
+
+}  // namespace
+
+FaultySimulatorCamera::FaultySimulatorCamera(const ActuationFaults& faults) : drive_(twistDrive(faults)) {}
+
+void FaultySimulatorCamera::setVelocity(const vpRobot::vpControlFrameType frame, const vpColVector& v) {
+  common::Vector6d sent;
+  for (unsigned j = 0; j < 6; ++j) sent(j) = v[j];
+  const common::Vector6d now = drive_.apply(sent, getSamplingTime());
+  vpColVector acting(6);
+  for (unsigned j = 0; j < 6; ++j) acting[j] = now(j);
+  vpSimulatorCamera::setVelocity(frame, acting);
 }
 
 bool FaultyStereoSource::Packed::measure(servo::PointMeasurement& out) {
@@ -190,37 +234,55 @@ bool FaultyStereoSource::measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right
   return ok && frame.lost_left.empty() && frame.lost_right.empty();
 }
 
-FaultyArm::FaultyArm(const Eigen::Matrix<double, 6, 1>& q0, double dt, int delay_periods, double max_joint_speed,
-                     double max_joint_acceleration)
-    : q_(q0), dt_(dt), max_speed_(max_joint_speed), max_acceleration_(max_joint_acceleration), delay_(delay_periods) {
+FaultyArm::FaultyArm(const Eigen::Matrix<double, 6, 1>& q0, double dt, const ActuationFaults& faults)
+    : q_(q0), dt_(dt), drive_(jointDrive(faults)) {
   if (!(dt > 0)) throw std::invalid_argument("FaultyArm: dt must be > 0");
-  if (delay_periods < 0 || delay_periods > 100) throw std::invalid_argument("FaultyArm: the delay must be in [0, 100]");
-  if (!(max_joint_speed >= 0) || !(max_joint_acceleration >= 0))
-    throw std::invalid_argument("FaultyArm: the limits must be >= 0");
 }
 
-void FaultyArm::setJointVelocity(const Eigen::Matrix<double, 6, 1>& dq) {
-  queue_.push_back(dq);
-  Eigen::Matrix<double, 6, 1> now = Eigen::Matrix<double, 6, 1>::Zero();
-  if (static_cast<int>(queue_.size()) > delay_) {
-    now = queue_.front();
-    queue_.pop_front();
+void FaultyArm::setJointVelocity(const Eigen::Matrix<double, 6, 1>& dq) { q_ += drive_.apply(dq, dt_) * dt_; }
+
+servo::FaultHandlingOptions faultHandlingFor(const LoopFaults& faults) {
+  servo::FaultHandlingOptions h;
+  h.compensate_delay = faults.compensation;
+  if (faults.compensation) {
+    h.actuation_delay_periods = faults.actuation.delay_periods;
+    h.robust = faults.measurement.any();
   }
-  bool clipped = false;
-  for (int j = 0; j < 6; ++j) {
-    if (max_speed_ > 0 && std::abs(now(j)) > max_speed_ * (1 + 1e-12)) {
-      now(j) = std::copysign(max_speed_, now(j));
-      clipped = true;
-    }
-    const double limit = max_acceleration_ * dt_, change = now(j) - applied_(j);
-    if (limit > 0 && std::abs(change) > limit * (1 + 1e-12)) {
-      now(j) = applied_(j) + std::copysign(limit, change);
-      clipped = true;
-    }
-  }
-  clipped_ += clipped;
-  applied_ = now;
-  q_ += now * dt_;
+  return h;
+}
+
+namespace {
+// The tighter of two speed limits (0: none).
+void tighter(double& mine, double robots) {
+  if (robots > 0) mine = mine > 0 ? std::min(mine, robots) : robots;
+}
+}  // namespace
+
+void configureForFaults(const LoopFaults& faults, servo::IbvsControllerOptions& options) {
+  options.faults = faultHandlingFor(faults);
+  if (!faults.compensation) return;
+  const ActuationFaults& a = faults.actuation;
+  options.max_linear_acceleration = a.max_linear_acceleration;
+  options.max_angular_acceleration = a.max_angular_acceleration;
+  tighter(options.law.max_linear_speed, a.max_linear_speed);
+  tighter(options.law.max_angular_speed, a.max_angular_speed);
+}
+
+void configureForFaults(const LoopFaults& faults, homography::HomographyControllerOptions& options) {
+  options.faults = faultHandlingFor(faults);
+  if (!faults.compensation) return;
+  const ActuationFaults& a = faults.actuation;
+  options.max_linear_speed = a.max_linear_speed;
+  options.max_angular_speed = a.max_angular_speed;
+  options.max_linear_acceleration = a.max_linear_acceleration;
+  options.max_angular_acceleration = a.max_angular_acceleration;
+}
+
+void configureForFaults(const LoopFaults& faults, arm::ArmServoSettings& settings) {
+  settings.faults = faultHandlingFor(faults);
+  if (!faults.compensation) return;
+  settings.max_joint_acceleration = faults.actuation.max_joint_acceleration;
+  tighter(settings.law.max_joint_speed, faults.actuation.max_joint_speed);
 }
 
 }  // namespace uvs::sim

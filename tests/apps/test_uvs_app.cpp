@@ -160,6 +160,29 @@ TEST_F(App, EachBadInputGivesOneLineExitTwoAndNoRunFolder) {
   }
 }
 
+// An estimated camera far from the camera it estimates is bad input in every scenario that has one, named;
+// not an internal error (a fuzzed homography scenario with estimated_camera.v0 = -1e300 ended in exit 3).
+TEST_F(App, AnEstimatedCameraOutOfRangeIsBadInput) {
+  const struct {
+    const char* command;
+    const char* text;
+    const char* expected;
+  } cases[] = {
+      {"homography", "estimated_camera: {px: 400, py: 400, u0: 320, v0: -1e300}", "estimated_camera.v0: must be in [-480, 960]"},
+      {"homography", "estimated_camera: {px: 1e300, py: 400, u0: 320, v0: 240}", "estimated_camera.px: must be in (0, 64000]"},
+      {"plan", "estimated_camera: {px: 412, py: 390, u0: 1e9, v0: 302}", "estimated_camera.u0: must be in [-800, 1600]"},
+  };
+  for (const auto& c : cases) {
+    write("estimated.yaml", c.text);
+    const std::size_t before = entries();
+    const Result r = run(std::string(c.command) + " estimated.yaml --out run");
+    EXPECT_EQ(r.code, 2) << c.command << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(entries(), before);
+  }
+}
+
 TEST_F(App, IbvsOnRenderedImagesConvergesAndShowsWhatTheCameraSaw) {
   for (const char* example : {"ibvs_images.yaml", "ibvs_images_distorted.yaml"}) {
     const Result r = run(std::string("ibvs '") + UVS_EXAMPLES + "/images/" + example + "' --out run -q");

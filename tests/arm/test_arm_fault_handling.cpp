@@ -14,7 +14,7 @@ namespace {
 
 using uvs::arm::ArmServoController;
 using uvs::arm::ArmServoSettings;
-using uvs::arm::ArmStop;
+using uvs::servo::Stop;
 using uvs::arm::StereoMeasurement;
 using uvs::arm::Vector6;
 
@@ -32,6 +32,14 @@ struct LinearWorld : uvs::test::LinearWorld {
   double error(const Vector6& q, const Vector6& q_goal) const { return (A * (q - q_goal)).norm(); }
 };
 using uvs::test::FixedJacobian;
+
+// The arm's drive: its delay and acceleration limit (rad/s², 0: none).
+uvs::sim::ActuationFaults drive(int delay_periods, double max_joint_acceleration) {
+  uvs::sim::ActuationFaults f;
+  f.delay_periods = delay_periods;
+  f.max_joint_acceleration = max_joint_acceleration;
+  return f;
+}
 
 // Measures the linear world at the arm's joints now.
 class Source final : public uvs::arm::StereoPointSource {
@@ -70,14 +78,13 @@ std::vector<double> trueErrors(const LinearWorld& w, const ArmServoSettings& st,
   const Goal goal(w);
   FixedJacobian jac(w.A);
   ArmServoController controller(jac, st, goal.left, goal.right);
-  uvs::sim::FaultyArm arm(Vector6::Zero(), st.dt, delay, 0.0, 0.0);
+  uvs::sim::FaultyArm arm(Vector6::Zero(), st.dt, drive(delay, 0.0));
   Source clean(w, arm);
   uvs::sim::MeasurementFaults faults;
   faults.latency_periods = latency;
   uvs::sim::FaultyStereoSource source(clean, faults, st.dt, 1);
   std::vector<double> errors;
-  uvs::arm::runArmLoop(arm, source, controller, st.dt,
-                       [&](const uvs::arm::ArmPeriod& p) { errors.push_back(w.error(p.q, kGoal)); });
+  uvs::arm::runArmLoop(arm, source, controller, [&](const uvs::arm::ArmPeriod& p) { errors.push_back(w.error(p.q, kGoal)); });
   return errors;
 }
 
@@ -90,7 +97,7 @@ TEST(ArmFaultHandling, TheDelayCompensatedLoopIsTheUndelayedOneShiftedByTheActua
   const LinearWorld w;
   ArmServoSettings st = settings(15.0);  // lambda dt = 0.3: unstable for the plain loop at 5 periods of delay
   const int L = 3, D = 2;
-  st.actuation_delay_periods = D;
+  st.faults.actuation_delay_periods = D;
   const std::vector<double> undelayed = trueErrors(w, settings(15.0), 0, 0);
   const std::vector<double> compensated = trueErrors(w, st, L, D);
   ASSERT_GT(undelayed.size(), 20u);
@@ -103,7 +110,7 @@ TEST(ArmFaultHandling, TheDelayCompensatedLoopIsTheUndelayedOneShiftedByTheActua
   // = 0.28, the stability bound of e(k+1) = e(k) - a e(k - 5): it overshoots past its start, and the stall
   // guard stops it there (3 time constants without a decrease).
   ArmServoSettings plain = st;
-  plain.compensate_delay = false;
+  plain.faults.compensate_delay = false;
   plain.max_time_s = 3;
   const std::vector<double> uncompensated = trueErrors(w, plain, L, D);
   EXPECT_LT(compensated.size(), 150u);  // converged to 1e-6 px within 3 s
@@ -115,7 +122,7 @@ TEST(ArmFaultHandling, ARobustControllerRejectsAConstructedOutlierAndKeepsTheNom
   const LinearWorld w;
   const Goal goal(w);
   ArmServoSettings st = settings(1.0);
-  st.robust = true;
+  st.faults.robust = true;
   FixedJacobian jac(w.A);
   ArmServoController robust(jac, st, goal.left, goal.right), twin(jac, st, goal.left, goal.right);
   ArmServoController plain(jac, settings(1.0), goal.left, goal.right);
@@ -151,7 +158,7 @@ TEST(ArmFaultHandling, ASwapOfTwoMarkersInOneImageIsExchangedBack) {
   const LinearWorld w;
   const Goal goal(w);
   ArmServoSettings st = settings(1.0);
-  st.robust = true;
+  st.faults.robust = true;
   FixedJacobian jac(w.A);
   ArmServoController robust(jac, st, goal.left, goal.right), plain(jac, settings(1.0), goal.left, goal.right);
   const Vector6 q0 = Vector6::Zero();
@@ -208,11 +215,10 @@ TEST(ArmFaultHandling, AJointHeadingForItsLimitBrakesInTimeWithinTheDrivesAccele
     if (told) st.max_joint_acceleration = a;
     FixedJacobian jac(w.A);
     ArmServoController controller(jac, st, goal.left, goal.right);
-    uvs::sim::FaultyArm arm(Vector6::Zero(), st.dt, 0, 0.0, a);
+    uvs::sim::FaultyArm arm(Vector6::Zero(), st.dt, drive(0, a));
     Source source(w, arm);
     double highest = -1;
-    uvs::arm::runArmLoop(arm, source, controller, st.dt,
-                         [&](const uvs::arm::ArmPeriod& p) { highest = std::max(highest, p.q(0)); });
+    uvs::arm::runArmLoop(arm, source, controller, [&](const uvs::arm::ArmPeriod& p) { highest = std::max(highest, p.q(0)); });
     highest = std::max(highest, arm.joints()(0));
     if (told) {
       EXPECT_LE(highest, 0.3 + 1e-12);
@@ -232,22 +238,22 @@ TEST(ArmFaultHandling, AnOccludedMarkerLeavesTheTaskToTheOthersAndTwoStopItSafel
     ArmServoSettings st = settings(2.0);
     FixedJacobian jac(w.A);
     ArmServoController controller(jac, st, goal.left, goal.right);
-    uvs::sim::FaultyArm arm(Vector6::Zero(), st.dt, 0, 0.0, 0.0);
+    uvs::sim::FaultyArm arm(Vector6::Zero(), st.dt, drive(0, 0.0));
     Source clean(w, arm);
     uvs::sim::MeasurementFaults faults;
     for (int m = 0; m < hidden; ++m) faults.occlusions.push_back({m + 1, 0.5, 1.5});  // markers 2 (and 3), 1 s
     uvs::sim::FaultyStereoSource source(clean, faults, st.dt, 1);
     Vector6 last_command = Vector6::Constant(1.0);
-    const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, st.dt, [&](const uvs::arm::ArmPeriod& p) {
+    const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, [&](const uvs::arm::ArmPeriod& p) {
       last_command = p.step.dq;
     });
     if (hidden == 1) {
-      EXPECT_EQ(end.stop, ArmStop::converged) << end.message;
+      EXPECT_EQ(end.status.stop, Stop::converged) << end.status.message;
       EXPECT_LT(w.error(arm.joints(), kGoal), 1e-5);
       EXPECT_GT(end.periods * st.dt, 1.5);  // it went on through the occlusion
     } else {
-      EXPECT_EQ(end.stop, ArmStop::rank_lost) << end.message;
-      EXPECT_NE(end.message.find("left: 2, 3; right: 2, 3"), std::string::npos) << end.message;
+      EXPECT_EQ(end.status.stop, Stop::rank_lost) << end.status.message;
+      EXPECT_NE(end.status.message.find("left: 2, 3; right: 2, 3"), std::string::npos) << end.status.message;
       EXPECT_EQ(end.periods, 26);  // the first period of the occlusion, t = 0.5 s
       EXPECT_EQ(last_command, Vector6::Zero());
     }
@@ -256,7 +262,7 @@ TEST(ArmFaultHandling, AnOccludedMarkerLeavesTheTaskToTheOthersAndTwoStopItSafel
 
 TEST(FaultyStereoSource, DelaysBothImagesTogetherSwapsWithinAnImageAndHidesAMarkerFromBoth) {
   const LinearWorld w;
-  uvs::sim::FaultyArm arm(Vector6::Zero(), 0.02, 0, 0.0, 0.0);
+  uvs::sim::FaultyArm arm(Vector6::Zero(), 0.02, drive(0, 0.0));
   Source clean(w, arm);
   uvs::sim::MeasurementFaults faults;
   faults.latency_periods = 2;

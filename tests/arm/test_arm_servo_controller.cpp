@@ -70,10 +70,10 @@ TEST(ArmServoController, ExactJacobianDecaysTheErrorByOneMinusGainDtPerPeriod) {
   Arm arm(Vector6::Zero(), st.dt);
   Source source(w, arm);
   std::vector<double> errors;
-  const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, st.dt, [&](const uvs::arm::ArmPeriod& p) {
+  const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, [&](const uvs::arm::ArmPeriod& p) {
     errors.push_back(p.step.error_px);
   });
-  ASSERT_EQ(end.stop, uvs::arm::ArmStop::converged) << end.message;
+  ASSERT_EQ(end.status.stop, uvs::servo::Stop::converged) << end.status.message;
   for (std::size_t k = 1; k < errors.size(); ++k) EXPECT_NEAR(errors[k] / errors[k - 1], 1.0 - 2.0 * st.dt, 1e-9) << k;
   EXPECT_LT((arm.q_ - q_goal).norm(), 1e-5);
   EXPECT_EQ(arm.last_, Vector6::Zero());  // stopped with zero velocities
@@ -92,9 +92,9 @@ TEST(ArmServoController, AWrongJacobianStallsAndSaysSo) {
   uvs::arm::ArmServoController controller(jac, st, gl, gr);
   Arm arm(Vector6::Zero(), st.dt);
   Source source(w, arm);
-  const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, st.dt);
-  EXPECT_EQ(end.stop, uvs::arm::ArmStop::stalled) << end.message;
-  EXPECT_NE(end.message.find("local minimum"), std::string::npos) << end.message;
+  const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller);
+  EXPECT_EQ(end.status.stop, uvs::servo::Stop::stalled) << end.status.message;
+  EXPECT_NE(end.status.message.find("local minimum"), std::string::npos) << end.status.message;
   EXPECT_LT(end.periods * st.dt, 10.0);  // found within a few time constants, not at the time limit
 }
 
@@ -108,8 +108,8 @@ TEST(ArmServoController, AFailedMeasurementStopsAsFeaturesLost) {
   Arm arm(Vector6::Zero(), st.dt);
   Source source(w, arm);
   source.fail_after_ = 7;
-  const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, st.dt);
-  EXPECT_EQ(end.stop, uvs::arm::ArmStop::features_lost);
+  const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller);
+  EXPECT_EQ(end.status.stop, uvs::servo::Stop::features_lost);
   EXPECT_EQ(end.periods, 8);
 }
 

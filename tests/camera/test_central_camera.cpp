@@ -3,7 +3,8 @@
 // model against cv::omnidir, the Double Sphere and the Enhanced Unified model against constructions from
 // the unified model (the DS is the unified model applied after a shift on a first sphere, the EUCM the
 // unified model of a point scaled by sqrt(beta)); lift-project round trips, both Jacobians against finite
-// differences, and the domains' edges (false, never NaN).
+// differences, and the domains' edges (false, never NaN); the pinhole model against cv::projectPoints, and
+// every model rebuilt by the one factory from its name and parameters.
 #include "uvs/camera/CameraModels.h"
 
 #include <gtest/gtest.h>
@@ -13,8 +14,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/ccalib/omnidir.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -42,8 +45,8 @@ EnhancedUnifiedCamera tumEucm() {
           1.0418067403139693, 512, 512};
 }
 UnifiedRadTanCamera mei() {
-  return UnifiedRadTanCamera(DistortedCamera(UnifiedCamera(560, 555, 640, 480, 1.1, 1280, 960), 0.3,
-                                             RadTanDistortion{-0.28, 0.07, 1e-4, -2e-4}));
+  return UnifiedRadTanCamera(UnifiedCamera(560, 555, 640, 480, 1.1, 1280, 960), RadTanDistortion{-0.28, 0.07, 1e-4, -2e-4},
+                             0.3);
 }
 
 std::vector<std::unique_ptr<CentralCamera>> allModels() {
@@ -52,6 +55,7 @@ std::vector<std::unique_ptr<CentralCamera>> allModels() {
   v.push_back(std::make_unique<DoubleSphereCamera>(tumDs()));
   v.push_back(std::make_unique<EnhancedUnifiedCamera>(tumEucm()));
   v.push_back(std::make_unique<UnifiedRadTanCamera>(mei()));
+  v.push_back(std::make_unique<PinholeCamera>(520.5, 519.0, 325.1, 249.7, 640, 480));
   return v;
 }
 
@@ -219,18 +223,25 @@ TEST(CentralCamera, TheDomainsEdgesAreExplicit) {
     EXPECT_FALSE(cam->project(Vector3d(0, 0, -1), p)) << cam->model();  // straight behind
     Vector3d s(9, 9, 9);
     EXPECT_FALSE(cam->lift(Vector2d(std::nan(""), 0), s));
-    EXPECT_FALSE(cam->lift(Vector2d(1e9, 1e9), s)) << cam->model();
-    EXPECT_EQ(s, Vector3d(9, 9, 9));
+    if (cam->model() != "pinhole") {  // the pinhole camera lifts every finite pixel
+      EXPECT_FALSE(cam->lift(Vector2d(1e9, 1e9), s)) << cam->model();
+      EXPECT_EQ(s, Vector3d(9, 9, 9));
+    }
   }
   EXPECT_THROW(KannalaBrandtCamera(0, 1, 0, 0, Eigen::Vector4d::Zero(), 10, 10), std::invalid_argument);
   EXPECT_THROW(DoubleSphereCamera(1, 1, 0, 0, 0, 1.5, 10, 10), std::invalid_argument);
   EXPECT_THROW(EnhancedUnifiedCamera(1, 1, 0, 0, 0.5, 0, 10, 10), std::invalid_argument);
 }
 
-// The TUM VI fisheye sees about 190 deg: each model of it lifts the whole border, beyond 90 deg.
+// The TUM VI fisheye sees about 190 deg: each model of it lifts the whole border, beyond 90 deg. The pinhole
+// camera's view is its image's: atan of the farthest corner, every border pixel lifted.
 TEST(CentralCamera, FieldOfViewOfAPublishedFisheye) {
+  const PinholeCamera pinhole(520.5, 519.0, 325.1, 249.7, 640, 480);
+  const CentralCamera::FieldOfView pf = pinhole.fieldOfView();
+  EXPECT_NEAR(pf.max_incidence, std::atan(std::hypot(325.1 / 520.5, 249.7 / 519.0)), 2e-3);
+  EXPECT_EQ(pf.border_lifted, 1.0);
   for (const auto& cam : allModels()) {
-    if (cam->model() == "unified-radtan") continue;
+    if (cam->model() == "unified-radtan" || cam->model() == "pinhole") continue;
     const CentralCamera::FieldOfView f = cam->fieldOfView();
     EXPECT_GT(f.max_incidence * 180 / kPi, 90.0) << cam->model();
     EXPECT_GT(f.border_lifted, 0.5) << cam->model();
@@ -342,6 +353,75 @@ TEST(CentralCamera, ImageScaleGradientsAgreeWithFiniteDifferences) {
       const Vector2d dn((p1.x() - p0.x()) / K.fx, (p1.y() - p0.y()) / K.fy);
       EXPECT_NEAR(0.25 * (K.fx + K.fy) * dn.norm(), r * s, 1e-6 * r * s) << cam->model();
     }
+}
+
+// The pinhole model against OpenCV's cv::projectPoints without distortion and the unified model at xi = 0.
+TEST(CentralCamera, PinholeAgreesWithOpenCvAndTheUnifiedModelAtXiZero) {
+  const PinholeCamera cam(520.5, 519.0, 325.1, 249.7, 640, 480);
+  const UnifiedCamera unified(520.5, 519.0, 325.1, 249.7, 0.0, 640, 480);
+  std::mt19937_64 g(11);
+  std::vector<cv::Point3d> object;
+  std::vector<Vector3d> points;
+  for (int i = 0; i < 500; ++i) {
+    points.push_back(direction(g, 80.0 * kPi / 180) * (0.3 + i % 5));
+    object.emplace_back(points.back().x(), points.back().y(), points.back().z());
+  }
+  const cv::Matx33d K(520.5, 0, 325.1, 0, 519.0, 249.7, 0, 0, 1);
+  std::vector<cv::Point2d> image;
+  cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, cv::Mat(), image);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Vector2d p, q;
+    ASSERT_TRUE(cam.project(points[i], p));
+    ASSERT_TRUE(unified.project(points[i], q));
+    EXPECT_LT((p - Vector2d(image[i].x, image[i].y)).norm(), 1e-9 * std::max(1.0, p.norm()));
+    EXPECT_LT((p - q).norm(), 1e-9 * std::max(1.0, p.norm()));
+  }
+  Vector2d p;
+  EXPECT_FALSE(cam.project(Vector3d(0.1, 0.0, 0.0), p));  // on the image plane's level: not in front
+  EXPECT_THROW(PinholeCamera(0, 1, 0, 0, 10, 10), std::invalid_argument);
+  EXPECT_THROW(PinholeCamera(1, 1, 0, std::nan(""), 10, 10), std::invalid_argument);
+}
+
+// One factory for every model: the parameter vector of any camera builds the same camera again; unknown
+// names and wrong lengths are refused, naming them.
+TEST(CameraFactory, EveryModelIsRebuiltFromItsNameAndParameters) {
+  std::vector<std::unique_ptr<CentralCamera>> cams = allModels();
+  cams.push_back(std::make_unique<UnifiedCamera>(400, 400, 400, 300, 1.0, 800, 600));
+  std::vector<std::string> seen;
+  for (const auto& cam : cams) {
+    seen.push_back(cam->model());
+    EXPECT_EQ(cameraParameterNames(cam->model()), cam->parameterNames());
+    const std::unique_ptr<CentralCamera> again = makeCamera(cam->model(), cam->parameters(), cam->width(), cam->height());
+    EXPECT_EQ(again->model(), cam->model());
+    EXPECT_EQ(again->parameters(), cam->parameters());
+    EXPECT_EQ(again->width(), cam->width());
+    std::mt19937_64 g(12);
+    for (int i = 0; i < 50; ++i) {
+      const Vector3d X = direction(g, 0.9 * cam->maxIncidence());
+      Vector2d a, b;
+      ASSERT_TRUE(cam->project(X, a) && again->project(X, b));
+      EXPECT_EQ(a, b) << cam->model();
+    }
+    const Eigen::VectorXd longer = Eigen::VectorXd::Ones(cam->parameters().size() + 1);
+    try {
+      makeCamera(cam->model(), longer, 100, 100);
+      ADD_FAILURE() << "a wrong number of parameters was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("parameters expected"), std::string::npos) << e.what();
+    }
+  }
+  for (const CameraModelInfo& m : cameraModels())
+    EXPECT_NE(std::find(seen.begin(), seen.end(), m.name), seen.end()) << m.name << " is not tested";
+  try {
+    makeCamera("scaramuzza", Eigen::VectorXd::Ones(4), 100, 100);
+    ADD_FAILURE() << "an unknown model was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown camera model 'scaramuzza'"), std::string::npos) << e.what();
+  }
+  // A value the model refuses, named by its constructor.
+  Eigen::VectorXd ds(6);
+  ds << 300, 300, 320, 240, 0.1, 1.5;
+  EXPECT_THROW(makeCamera("double-sphere", ds, 640, 480), std::invalid_argument);
 }
 
 TEST(CentralCamera, OtherIntrinsicsKeepTheModel) {

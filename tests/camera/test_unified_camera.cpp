@@ -156,7 +156,7 @@ TEST(UnifiedCamera, ProjectionEqualsOpenCvOmnidir) {
       points.push_back(X);
       object.emplace_back(X.x(), X.y(), X.z());
     }
-    const cv::Matx33d K(cam.px(), 0, cam.u0(), 0, cam.py(), cam.v0(), 0, 0, 1);
+    const cv::Matx33d K(cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
     std::vector<cv::Vec2d> image;
     cv::omnidir::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, xi,
                                cv::Vec4d(0, 0, 0, 0));
@@ -316,10 +316,10 @@ TEST(UnifiedCamera, InvalidParametersThrowNamingTheParameter) {
     return "no exception";
   };
   EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, -0.1, 800, 600); }).find("'xi'"), std::string::npos);
-  EXPECT_NE(message([] { camera::UnifiedCamera(0, 400, 400, 300, 1, 800, 600); }).find("'px'"), std::string::npos);
-  EXPECT_NE(message([] { camera::UnifiedCamera(400, -1, 400, 300, 1, 800, 600); }).find("'py'"), std::string::npos);
-  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, NAN, 300, 1, 800, 600); }).find("'u0'"), std::string::npos);
-  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, INFINITY, 1, 800, 600); }).find("'v0'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(0, 400, 400, 300, 1, 800, 600); }).find("'fx'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, -1, 400, 300, 1, 800, 600); }).find("'fy'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, NAN, 300, 1, 800, 600); }).find("'cx'"), std::string::npos);
+  EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, INFINITY, 1, 800, 600); }).find("'cy'"), std::string::npos);
   EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, NAN, 800, 600); }).find("'xi'"), std::string::npos);
   EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, 1, 0, 600); }).find("'width'"), std::string::npos);
   EXPECT_NE(message([] { camera::UnifiedCamera(400, 400, 400, 300, 1, 800, -5); }).find("'height'"), std::string::npos);
@@ -328,10 +328,10 @@ TEST(UnifiedCamera, InvalidParametersThrowNamingTheParameter) {
 TEST(UnifiedCamera, VispConversionRoundTrip) {
   const vpCameraParameters v(412.0, 390.0, 405.0, 302.0);
   const camera::UnifiedCamera cam = camera::UnifiedCamera::fromVisp(v, 1.0, 800, 600);
-  EXPECT_EQ(cam.px(), 412.0);
-  EXPECT_EQ(cam.py(), 390.0);
-  EXPECT_EQ(cam.u0(), 405.0);
-  EXPECT_EQ(cam.v0(), 302.0);
+  EXPECT_EQ(cam.fx(), 412.0);
+  EXPECT_EQ(cam.fy(), 390.0);
+  EXPECT_EQ(cam.cx(), 405.0);
+  EXPECT_EQ(cam.cy(), 302.0);
   const vpCameraParameters back = cam.toVisp();
   EXPECT_EQ(back.get_px(), 412.0);
   EXPECT_EQ(back.get_v0(), 302.0);

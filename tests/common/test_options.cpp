@@ -10,6 +10,7 @@
 
 #include "uvs/arm/ArmInterfaces.h"
 #include "uvs/arm/ArmServoController.h"
+#include "uvs/arm/GoalPath.h"
 #include "uvs/common/Error.h"
 #include "uvs/geometry/TwoView.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
@@ -24,8 +25,10 @@
 #include "uvs/servo/BroydenJacobian.h"
 #include "uvs/servo/EyeInHandLoop.h"
 #include "uvs/servo/IbvsController.h"
+#include "uvs/servo/FaultHandling.h"
 #include "uvs/servo/IbvsLaw.h"
 #include "uvs/sim/ArmWorld.h"
+#include "uvs/sim/Faults.h"
 #include "uvs/study/Study.h"
 
 namespace {
@@ -108,13 +111,77 @@ TEST(Options, BroydenOptionsRefusesABadValueNamingIt) {
   }
 }
 
+TEST(Options, FaultHandlingOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::servo::FaultHandlingOptions{}.validate());
+  for (int d : {-1, 65}) {
+    uvs::servo::FaultHandlingOptions o;
+    o.actuation_delay_periods = d;
+    expectRefusal([&] { o.validate(); }, "'actuation_delay_periods'");
+  }
+  for (double s : {0.0, -1.0, kNaN, kInf}) {
+    uvs::servo::FaultHandlingOptions o;
+    o.robust_min_sigma_px = s;
+    expectRefusal([&] { o.validate(); }, "'robust_min_sigma_px'");
+  }
+  // Held by every controller's options, which refuse it in turn.
+  uvs::servo::IbvsControllerOptions ibvs;
+  ibvs.faults.actuation_delay_periods = -1;
+  expectRefusal([&] { ibvs.validate(); }, "'actuation_delay_periods'");
+  uvs::homography::HomographyControllerOptions homography;
+  homography.faults.robust_min_sigma_px = 0;
+  expectRefusal([&] { homography.validate(); }, "'robust_min_sigma_px'");
+  uvs::arm::ArmServoSettings arm;
+  arm.faults.actuation_delay_periods = 100;
+  expectRefusal([&] { arm.validate(); }, "'actuation_delay_periods'");
+}
+
+TEST(Options, MeasurementFaultsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::sim::MeasurementFaults{}.validate());
+  auto refuse = [](auto set, const std::string& field) {
+    uvs::sim::MeasurementFaults o;
+    set(o);
+    expectRefusal([&] { o.validate(); }, field);
+  };
+  refuse([](auto& o) { o.latency_periods = -1; }, "'latency_periods'");
+  refuse([](auto& o) { o.latency_periods = 101; }, "'latency_periods'");
+  refuse([](auto& o) { o.drop_rate = 1.0; }, "'drop_rate'");
+  refuse([](auto& o) { o.drop_rate = kNaN; }, "'drop_rate'");
+  refuse([](auto& o) { o.outlier_rate = 1.5; }, "'outlier_rate'");
+  refuse([](auto& o) { o.outlier_min_px = 0.0; }, "'outlier_min_px'");
+  refuse([](auto& o) { o.outlier_min_px = kInf; }, "'outlier_min_px'");
+  refuse([](auto& o) { o.outlier_max_px = 10.0; }, "'outlier_max_px'");  // below the minimum, 20
+  refuse([](auto& o) { o.swap_rate = -0.1; }, "'swap_rate'");
+  refuse([](auto& o) { o.occlusions = {{0, 0.0, 1.0}, {-1, 0.0, 1.0}}; }, "'occlusions[1].feature'");
+  refuse([](auto& o) { o.occlusions = {{2, 1.0, 1.0}}; }, "'occlusions[0].to_s'");
+  refuse([](auto& o) { o.occlusions = {{2, -1.0, 1.0}}; }, "'occlusions[0].from_s'");
+}
+
+TEST(Options, ActuationFaultsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::sim::ActuationFaults{}.validate());
+  for (int d : {-1, 101}) {
+    uvs::sim::ActuationFaults o;
+    o.delay_periods = d;
+    expectRefusal([&] { o.validate(); }, "'delay_periods'");
+    expectRefusal([&] { uvs::sim::FaultySimulatorCamera robot(o); }, "'delay_periods'");
+    expectRefusal([&] { uvs::sim::FaultyArm arm(uvs::arm::Vector6::Zero(), 0.02, o); }, "'delay_periods'");
+  }
+  const std::pair<const char*, double uvs::sim::ActuationFaults::*> limits[] = {
+      {"'max_linear_speed'", &uvs::sim::ActuationFaults::max_linear_speed},
+      {"'max_angular_speed'", &uvs::sim::ActuationFaults::max_angular_speed},
+      {"'max_linear_acceleration'", &uvs::sim::ActuationFaults::max_linear_acceleration},
+      {"'max_angular_acceleration'", &uvs::sim::ActuationFaults::max_angular_acceleration},
+      {"'max_joint_speed'", &uvs::sim::ActuationFaults::max_joint_speed},
+      {"'max_joint_acceleration'", &uvs::sim::ActuationFaults::max_joint_acceleration}};
+  for (const auto& [name, field] : limits)
+    for (double x : {-1.0, kNaN, kInf}) {
+      uvs::sim::ActuationFaults o;
+      o.*field = x;
+      expectRefusal([&] { o.validate(); }, name);
+    }
+}
+
 TEST(Options, EyeInHandLoopLimitsRefusesABadValueNamingIt) {
   EXPECT_NO_THROW(uvs::servo::EyeInHandLoopLimits{}.validate());
-  {
-    uvs::servo::EyeInHandLoopLimits o;
-    o.dt = 0.0;
-    expectRefusal([&] { o.validate(); }, "::dt");
-  }
   {
     uvs::servo::EyeInHandLoopLimits o;
     o.max_iterations = 0;
@@ -213,10 +280,11 @@ TEST(Options, PlannerOptionsRefusesABadValueNamingIt) {
 }
 
 TEST(Options, PlanningProblemRefusesABadValueNamingIt) {
-  // The default problem has no points, and is refused for it.
-  expectRefusal([] { uvs::planning::PlanningProblem{}.validate(); }, "point");
-  auto valid = [] {
-    uvs::planning::PlanningProblem p;
+  // A new problem has no points, and is refused for it.
+  const uvs::camera::UnifiedCamera paper(400, 400, 400, 300, 1.0, 800, 600);
+  expectRefusal([&] { uvs::planning::PlanningProblem(paper).validate(); }, "point");
+  auto valid = [&] {
+    uvs::planning::PlanningProblem p(paper);
     p.points = Eigen::Vector3d(0.0, 0.0, 1.0);
     return p;
   };
@@ -486,6 +554,22 @@ TEST(Options, JointLimitsRefusesABadValueNamingIt) {
     o.max(0) = kNaN;
     expectRefusal([&] { o.validate(); }, "joint 1");
   }
+}
+
+TEST(Options, GoalPathOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::arm::GoalPathOptions{}.validate());
+  for (double x : {-1.0, kNaN, kInf}) {
+    uvs::arm::GoalPathOptions a, b, c;
+    a.max_joint_speed = x;
+    expectRefusal([&] { a.validate(); }, "::max_joint_speed");
+    b.duration_s = x;
+    expectRefusal([&] { b.validate(); }, "::duration_s");
+    c.margin_px = x;
+    expectRefusal([&] { c.validate(); }, "::margin_px");
+  }
+  uvs::arm::GoalPathOptions o;
+  o.samples = 1;
+  expectRefusal([&] { o.validate(); }, "::samples");
 }
 
 TEST(Options, ArmServoSettingsRefusesABadValueNamingIt) {

@@ -14,7 +14,7 @@ int main() {
   uvs::servo::PointMeasurement m;
   m.pixels = desired.array() + 3.0;
   uvs::common::Vector6d v;
-  const uvs::servo::ControlStatus status = controller.update(0.0, m, v);
-  std::printf("status %d, |v| = %g\n", int(status), v.norm());
-  return status == uvs::servo::ControlStatus::running && v.norm() > 0 ? 0 : 1;
+  const uvs::servo::StepStatus status = controller.update(0.0, m, v);
+  std::printf("status %s, |v| = %g\n", uvs::servo::toString(status.stop), v.norm());
+  return status.running() && v.norm() > 0 ? 0 : 1;
 }

@@ -55,10 +55,29 @@ TEST(FaultsSimulation, DelayCompensationDecaysAsTheUndelayedLoopAndWithoutItTheL
   // And an actuation delay of 2 periods with a latency of 1: predicted over the 3 together.
   sc.faults.compensation = true;
   sc.faults.measurement.latency_periods = 1;
-  sc.faults.actuation_delay_periods = 2;
+  sc.faults.actuation.delay_periods = 2;
   const IbvsOutcome actuated = simulateIbvs(sc, sc.camera.make(), sc.seed);
   EXPECT_TRUE(actuated.converged) << actuated.failure;
   EXPECT_LE(std::abs(actuated.iterations - undelayed.iterations), 0.1 * undelayed.iterations + 3);
+}
+
+// The control period is given once (the controller's, which the loop and the plant follow): a loop at 25 ms,
+// no default's, predicts over its own period. With the latency of 3 periods it decays as the undelayed loop
+// at the same period.
+TEST(FaultsSimulation, ALoopAtAPeriodOfNoDefaultCompensatesItsLatencyOverThatPeriod) {
+  IbvsScenario sc = fastIbvs();
+  sc.simulation.dt = 0.025;
+  const IbvsOutcome undelayed = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  ASSERT_TRUE(undelayed.converged) << undelayed.failure;
+  ASSERT_GT(undelayed.samples.size(), 2u);
+  EXPECT_DOUBLE_EQ(undelayed.samples[2].t, 2 * 0.025);
+  sc.faults.measurement.latency_periods = 3;
+  const IbvsOutcome compensated = simulateIbvs(sc, sc.camera.make(), sc.seed);
+  ASSERT_TRUE(compensated.converged) << compensated.failure;
+  EXPECT_LE(std::abs(compensated.iterations - undelayed.iterations), 0.1 * undelayed.iterations + 2);
+  const std::vector<double> a = trueErrors(undelayed), b = trueErrors(compensated);
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+    EXPECT_LT(std::abs(a[k] - b[k]), 0.1 * a.front()) << "period " << k;
 }
 
 TEST(FaultsSimulation, TheDefaultsWithLatencyThreeConvergeAndStaySafe) {

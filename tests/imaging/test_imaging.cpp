@@ -1,4 +1,4 @@
-// uvs::imaging and the real camera: DistortedCamera against cv::omnidir, the calibration readers, the
+// uvs::imaging and the real camera: UnifiedRadTanCamera against cv::omnidir, the calibration readers, the
 // renderer against the geometry (centroids, a texture round trip, the model's domain), vpDot2 tracking and
 // the replay of a recorded sequence.
 #include <gtest/gtest.h>
@@ -15,7 +15,7 @@
 #include <random>
 #include <unistd.h>
 
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/UnifiedRadTanCamera.h"
 #include "uvs/common/Error.h"
 #include "uvs/imaging/Detection.h"
 #include "uvs/imaging/FrameRecorder.h"
@@ -30,8 +30,8 @@ using Eigen::Vector3d;
 
 const camera::RadTanDistortion kD{-0.21, 0.05, 0.0012, -0.0008};
 
-camera::DistortedCamera realCamera(double xi) {
-  return camera::DistortedCamera(camera::UnifiedCamera(410, 395, 402, 297, xi, 800, 600), 0.7, kD);
+camera::UnifiedRadTanCamera realCamera(double xi) {
+  return camera::UnifiedRadTanCamera(camera::UnifiedCamera(410, 395, 402, 297, xi, 800, 600), kD, 0.7);
 }
 
 std::filesystem::path tempDir(const std::string& name) {
@@ -41,14 +41,14 @@ std::filesystem::path tempDir(const std::string& name) {
   return dir;
 }
 
-TEST(DistortedCamera, ProjectionEqualsOpenCvOmnidirWithDistortionAndSkew) {
+TEST(UnifiedRadTanCamera, ProjectionEqualsOpenCvOmnidirWithDistortionAndSkew) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.6, 0.6);
   for (double xi : {0.0, 0.8, 1.0, 1.4}) {
-    const camera::DistortedCamera cam = realCamera(xi);
+    const camera::UnifiedRadTanCamera cam = realCamera(xi);
     std::vector<cv::Vec3d> object;
     for (int i = 0; i < 500; ++i) object.emplace_back(u(rng), u(rng), 1.0);
-    const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
+    const cv::Matx33d K(cam.ideal().fx(), cam.skew(), cam.ideal().cx(), 0, cam.ideal().fy(), cam.ideal().cy(), 0, 0, 1);
     std::vector<cv::Vec2d> image;
     cv::omnidir::projectPoints(object, image, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, xi,
                                cv::Vec4d(kD.k1, kD.k2, kD.p1, kD.p2));
@@ -61,14 +61,14 @@ TEST(DistortedCamera, ProjectionEqualsOpenCvOmnidirWithDistortionAndSkew) {
   }
 }
 
-TEST(DistortedCamera, UndistortionEqualsOpenCvOmnidir) {
+TEST(UnifiedRadTanCamera, UndistortionEqualsOpenCvOmnidir) {
   // cv::omnidir::undistortPoints with R = I and P = K of the ideal camera gives the ideal pixels of the
   // perspective re-projection (the virtual plane): compare with toIdealPixel followed by uvs's virtual plane.
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(220, 580), v(160, 440);  // in front (Z > 0) for xi = 1 too
   for (double xi : {0.0, 1.0}) {
-    const camera::DistortedCamera cam = realCamera(xi);
-    const cv::Matx33d K(cam.ideal().px(), cam.skew(), cam.ideal().u0(), 0, cam.ideal().py(), cam.ideal().v0(), 0, 0, 1);
+    const camera::UnifiedRadTanCamera cam = realCamera(xi);
+    const cv::Matx33d K(cam.ideal().fx(), cam.skew(), cam.ideal().cx(), 0, cam.ideal().fy(), cam.ideal().cy(), 0, 0, 1);
     std::vector<cv::Vec2d> distorted, undistorted;
     for (int i = 0; i < 300; ++i) distorted.emplace_back(u(rng), v(rng));
     cv::omnidir::undistortPoints(distorted, undistorted, K, cv::Vec4d(kD.k1, kD.k2, kD.p1, kD.p2), cv::Vec<double, 1>(xi),
@@ -85,15 +85,15 @@ TEST(DistortedCamera, UndistortionEqualsOpenCvOmnidir) {
   }
 }
 
-TEST(DistortedCamera, JacobianMatchesFiniteDifferencesAndRoundTrips) {
+TEST(UnifiedRadTanCamera, JacobianMatchesFiniteDifferencesAndRoundTrips) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   for (double xi : {0.0, 1.0, 1.6}) {
-    const camera::DistortedCamera cam = realCamera(xi);
+    const camera::UnifiedRadTanCamera cam = realCamera(xi);
     for (int k = 0; k < 100; ++k) {
       const Vector3d X(u(rng), u(rng), 1.0 + u(rng));
       Vector2d p;
-      camera::DistortedCamera::Matrix23 J;
+      camera::UnifiedRadTanCamera::Matrix23 J;
       ASSERT_TRUE(cam.project(X, p, &J));
       for (int c = 0; c < 3; ++c) {
         const double h = 1e-6;
@@ -113,7 +113,7 @@ TEST(DistortedCamera, JacobianMatchesFiniteDifferencesAndRoundTrips) {
     }
   }
   // Beyond the fold of a strongly barrel-distorted lens there is no inverse: an explicit failure, no NaN.
-  const camera::DistortedCamera folded(camera::UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600), 0.0, camera::RadTanDistortion{-0.5, 0, 0, 0});
+  const camera::UnifiedRadTanCamera folded(camera::UnifiedCamera(400, 400, 400, 300, 0.0, 800, 600), camera::RadTanDistortion{-0.5, 0, 0, 0});
   Vector2d m;
   EXPECT_FALSE(folded.undistortNormalized(Vector2d(400 + 400 * 0.9, 300), m));
 }
@@ -127,8 +127,8 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
     fs << "xi" << 0.93;
     fs << "image_width" << 800 << "image_height" << 600;
   }
-  const camera::DistortedCamera a = io::readCameraCalibration(dir / "omni.yaml");
-  EXPECT_DOUBLE_EQ(a.ideal().px(), 410);
+  const camera::UnifiedRadTanCamera a = io::readCameraCalibration(dir / "omni.yaml");
+  EXPECT_DOUBLE_EQ(a.ideal().fx(), 410);
   EXPECT_DOUBLE_EQ(a.skew(), 0.7);
   EXPECT_DOUBLE_EQ(a.ideal().xi(), 0.93);
   EXPECT_DOUBLE_EQ(a.distortion().k1, kD.k1);
@@ -140,10 +140,10 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
                                           "  resolution: [1280, 1024]\n"
                                           "cam1:\n  camera_model: ds\n  intrinsics: [0.1, 0.5, 300, 300, 320, 240]\n"
                                           "  distortion_model: none\n  resolution: [640, 480]\n";
-  const camera::DistortedCamera b = io::readCameraCalibration(dir / "camchain.yaml", "cam0");
+  const camera::UnifiedRadTanCamera b = io::readCameraCalibration(dir / "camchain.yaml", "cam0");
   EXPECT_DOUBLE_EQ(b.ideal().xi(), 1.1);
-  EXPECT_DOUBLE_EQ(b.ideal().px(), 700.5);
-  EXPECT_DOUBLE_EQ(b.ideal().v0(), 512.0);
+  EXPECT_DOUBLE_EQ(b.ideal().fx(), 700.5);
+  EXPECT_DOUBLE_EQ(b.ideal().cy(), 512.0);
   EXPECT_DOUBLE_EQ(b.distortion().p2, 0.002);
   EXPECT_EQ(b.height(), 1024);
 
@@ -170,7 +170,7 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
 
 // The centroid of the region bounded by the projected outline of a disk (Green's theorem on 4096 projected
 // boundary points): a computation independent of the renderer's ray casting.
-Vector2d projectedDiskCentroid(const camera::DistortedCamera& cam, const imaging::Disk& d) {
+Vector2d projectedDiskCentroid(const camera::UnifiedRadTanCamera& cam, const imaging::Disk& d) {
   Vector2d c;
   EXPECT_TRUE(imaging::diskImageCentroid(cam, vpHomogeneousMatrix(), d, c));
   return c;
@@ -193,7 +193,7 @@ TEST(Renderer, DiskCentroidIsTheCentroidOfTheProjectedDiskNotTheProjectedCentre)
   imaging::SensorModel sensor;
   sensor.supersampling = 4;
   for (double xi : {0.0, 1.0}) {
-    const camera::DistortedCamera cam = realCamera(xi);
+    const camera::UnifiedRadTanCamera cam = realCamera(xi);
     imaging::Renderer renderer(cam, sensor);
     double max_bias = 0.0;
     for (const Vector3d& c : {Vector3d(0.0, 0.0, 0.5), Vector3d(0.25, 0.1, 0.5), Vector3d(-0.3, -0.2, 0.45)}) {
@@ -222,7 +222,7 @@ TEST(Renderer, DiskCentroidIsTheCentroidOfTheProjectedDiskNotTheProjectedCentre)
 TEST(Renderer, TextureRoundTripThroughAFisheye) {
   // A smooth texture on a tilted plane: rendered by casting rays (lifting), sampled back at the forward
   // projection of each texel centre. The two directions agree to a few gray levels.
-  const camera::DistortedCamera cam = realCamera(1.0);
+  const camera::UnifiedRadTanCamera cam = realCamera(1.0);
   imaging::SensorModel sensor;
   sensor.supersampling = 3;
   imaging::Renderer renderer(cam, sensor);
@@ -264,7 +264,7 @@ TEST(Renderer, TextureRoundTripThroughAFisheye) {
 
 TEST(Renderer, PixelsOutsideTheModelsDomainAndInTheDeadZoneAreBlack) {
   // xi = 1.6: the liftable disc is r^2 < 1/(xi^2 - 1), about 0.8 in normalised units: 320 px at px = 400.
-  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.6, 800, 600));
+  const camera::UnifiedRadTanCamera cam(camera::UnifiedCamera(400, 400, 400, 300, 1.6, 800, 600));
   imaging::SensorModel sensor;
   sensor.noise_sigma = 5.0;
   sensor.dead_zone_radius_px = 30;
@@ -311,7 +311,7 @@ imaging::TexturedPlane tagPlane(const vpHomogeneousMatrix& wMo, double side, Eig
 
 // Five dots moving across a fisheye image, frame by frame.
 struct MovingDots {
-  camera::DistortedCamera cam = realCamera(1.0);
+  camera::UnifiedRadTanCamera cam = realCamera(1.0);
   imaging::Renderer renderer{cam, [] {
                                imaging::SensorModel s;
                                s.noise_sigma = 2.0;
@@ -365,7 +365,7 @@ TEST(DotTracker, TracksRenderedDotsWithinAFractionOfAPixelAndReplaysARecordingId
   const auto dir = tempDir("replay");
   LiveFrames live(dots, frames);
   imaging::DotTracker tracker;
-  const camera::DistortedCamera ideal_cam(dots.cam.ideal());  // pixels out as detected (no undistortion) for comparison
+  const camera::UnifiedRadTanCamera ideal_cam(dots.cam.ideal());  // pixels out as detected (no undistortion) for comparison
   imaging::ImagePointSource source(live, tracker, ideal_cam, dots.projected(0));
   std::vector<Eigen::Matrix2Xd> live_features;
   source.setObserver([&](const imaging::FrameView& v) {
@@ -397,7 +397,7 @@ TEST(DotTracker, TracksRenderedDotsWithinAFractionOfAPixelAndReplaysARecordingId
 // blur's reach painted around each), and outside them the flat background the full frame shows where the
 // scene has nothing; a second frame into the same image restores the first one's regions.
 TEST(Renderer, RegionsAreTheFullFrameInsideAndTheBackgroundOutside) {
-  const camera::DistortedCamera cam = realCamera(1.0);
+  const camera::UnifiedRadTanCamera cam = realCamera(1.0);
   imaging::SensorModel sensor = imaging::SensorModel::typical();
   sensor.noise_sigma = 0.0;
   imaging::Renderer full(cam, sensor), partial(cam, sensor);
@@ -627,7 +627,7 @@ TEST(DotTracker, KeepingIdentitiesTwoCrossingDotsAreSetAsideAndComeBackUnswapped
 }
 
 TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
-  const camera::DistortedCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480), 0.0, {});
+  const camera::UnifiedRadTanCamera cam(camera::UnifiedCamera(400, 400, 320, 240, 0.0, 640, 480));
   Eigen::Matrix3Xd corners;
   imaging::Scene scene;
   scene.planes.push_back(tagPlane(vpHomogeneousMatrix(0.02, -0.01, 1.0, 0.1, -0.2, 0.3), 0.2, corners));
@@ -677,7 +677,7 @@ TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
 // reversed in the image. Corner c of the k-th listed tag must be the projection of that tag's printed corner c
 // (the test's own construction of the texture: top-left, top-right, bottom-right, bottom-left) in both views.
 TEST(AprilTagCorners, TagsAreMatchedByIdWhateverTheirOrderInTheImage) {
-  const camera::DistortedCamera cam(camera::UnifiedCamera(500, 500, 320, 240, 0.0, 640, 480), 0.0, {});
+  const camera::UnifiedRadTanCamera cam(camera::UnifiedCamera(500, 500, 320, 240, 0.0, 640, 480));
   const int ids[3] = {5, 17, 2};
   const Vector3d centres[3] = {{-0.22, 0.02, 1.0}, {0.0, -0.05, 1.1}, {0.22, 0.03, 0.95}};
   imaging::Scene scene;

@@ -232,4 +232,23 @@ TEST(CameraFiles, UnknownModelsAreRefusedNamingThem) {
   std::filesystem::remove_all(dir);
 }
 
+// A section of the wrong shape (a scalar where a map belongs) is refused naming the section, not by the
+// parser's assertion (a fuzzed CamOdoCal file ended in OpenCV's "Assertion failed isMap()").
+TEST(CameraFiles, ASectionOfTheWrongShapeIsRefusedNamingIt) {
+  const auto dir = tempDir();
+  const auto c = write(dir, "scalar.yaml",
+                       "%YAML:1.0\n---\nmodel_type: PINHOLE\nimage_width: 640\nimage_height: 480\n"
+                       "distortion_parameters:\n   k1: 0\n   k2: 0\n   p1: 0\n   p2: 0\n"
+                       "projection_parameters: 7\n");
+  EXPECT_NE(refusal(c).find("projection_parameters: must be a map"), std::string::npos) << refusal(c);
+  EXPECT_NE(refusal(c).find("scalar.yaml"), std::string::npos);
+  const auto r = write(dir, "ros_scalar.yaml",
+                       "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+                       "  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_model: plumb_bob\n"
+                       "distortion_coefficients: 3\n");
+  EXPECT_NE(refusal(r).find("distortion_coefficients: must be a map {rows, cols, data}"), std::string::npos)
+      << refusal(r);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

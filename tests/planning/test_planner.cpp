@@ -17,8 +17,7 @@ using namespace uvs::planning;
 // The seed paper's set-up in metres: desired camera at [-0.22, 0, 0.60] rotated
 // 2.1991 rad about y, a cloud of points where both cameras look.
 PlanningProblem paperLikeProblem(double xi = 1.0) {
-  PlanningProblem pb;
-  pb.camera = uvs::camera::UnifiedCamera(400, 400, 400, 300, xi, 800, 600);
+  PlanningProblem pb(uvs::camera::UnifiedCamera(400, 400, 400, 300, xi, 800, 600));
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   pb.points.resize(3, 12);
@@ -183,8 +182,7 @@ TEST(Planner, InfeasibleProblemsAreReportedWithTheirConstraint) {
 // meet; with it the plan keeps them apart all along, by a dense check of 20000 samples, and the certified
 // separation is a lower bound of that dense minimum.
 TEST(Planner, TheSeparationConstraintPreventsAConstructedCrossing) {
-  PlanningProblem pb;
-  pb.camera = uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600);
+  PlanningProblem pb(uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
   pb.points.resize(3, 4);
   pb.points << 0.10, 0.00, -0.15, 0.20,  //
                0.00, 0.00, 0.10, -0.10,  //

@@ -141,8 +141,7 @@ TEST(PolynomialPath, PlannedImageNeedsThePhiNormOnTheXiTerm) {
   // xi-term must carry |phi|²; with it the formula equals the unified projection of X = Rᵀ(b - d).
   std::mt19937_64 rng(6);
   const uvs::camera::UnifiedCamera cam(400, 400, 400, 300, 1.0, 800, 600);
-  PlanningProblem pb;
-  pb.camera = cam;
+  PlanningProblem pb(cam);
   pb.points = Eigen::Matrix3Xd(3, 1);
   pb.points.col(0) << 0.1, -0.05, 0.5;
   double printed_err = 0.0, corrected_err = 0.0;

@@ -12,8 +12,7 @@ namespace {
 using namespace uvs::planning;
 
 PlanningProblem problem() {
-  PlanningProblem pb;
-  pb.camera = uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600);
+  PlanningProblem pb(uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600));
   pb.points.resize(3, 8);
   int k = 0;
   for (double x : {-0.1, 0.1})

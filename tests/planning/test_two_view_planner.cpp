@@ -3,6 +3,7 @@
 // planned image trajectory starts and ends at the measured images; and the decision, tracked by the IBVS
 // controller on vpSimulatorCamera, reaches the goal with the obstacle clear by the truth.
 #include "uvs/planning/TwoViewPlanner.h"
+#include "uvs/servo/VpRobotAdapter.h"
 
 #include <gtest/gtest.h>
 #include <visp3/robot/vpSimulatorCamera.h>
@@ -192,23 +193,24 @@ TEST(TwoViewPlanner, TheDecisionTrackedByIbvsReachesTheGoalWithTheObstacleClearB
   uvs::servo::IbvsControllerOptions control;
   control.law.lambda = 5.0;
   control.convergence_px = 0.5 + 1.25 * std::sqrt(2.0 / 3.0);
+  control.dt = 0.02;  // the loop's period, given once
   uvs::servo::IbvsController controller(estimated, reference, control);
   vpSimulatorCamera robot;
   uvs::sim::configureSimulatedCamera(robot, 0.02, vpHomogeneousMatrix());
   uvs::sim::Random rng(5);
   uvs::sim::ProjectedPointSource source(sc.camera, sc.points, robot,
                                         uvs::sim::PixelNoise{uvs::sim::PixelNoise::Model::uniform, 1.0}, rng);
+  uvs::servo::VpRobotAdapter plant(robot);
   uvs::servo::EyeInHandLoopLimits limits;
-  limits.dt = 0.02;
   limits.max_time_s = 14.0;
   double clearance = 1e9;
   const auto& o = sc.constraints.obstacles.front();
   const uvs::servo::EyeInHandLoopEnd end =
-      uvs::servo::runEyeInHandLoop(robot, source, controller, limits, [&](const uvs::servo::EyeInHandPeriod&) {
+      uvs::servo::runEyeInHandLoop(plant, source, controller, limits, [&](const uvs::servo::EyeInHandPeriod&) {
         const vpHomogeneousMatrix wMc = robot.getPosition();
         clearance = std::min(clearance, (Eigen::Vector3d(wMc[0][3], wMc[1][3], wMc[2][3]) - o.centre).norm() - o.radius);
       });
-  EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged) << uvs::servo::toString(end.stop) << ": " << controller.failure();
+  EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged) << uvs::servo::toString(end.stop) << ": " << end.controller.message;
   EXPECT_GT(clearance, 0.0);
   const vpHomogeneousMatrix wMc = robot.getPosition();
   EXPECT_LT((Eigen::Vector3d(wMc[0][3], wMc[1][3], wMc[2][3]) - sc.d).norm(), 0.01);

@@ -66,7 +66,7 @@ double relative(const Vector6d& a, const Vector6d& b) { return (a - b).norm() / 
 
 servo::IbvsControllerOptions robustOptions() {
   servo::IbvsControllerOptions o;
-  o.robust = true;
+  o.faults.robust = true;
   return o;
 }
 
@@ -76,14 +76,14 @@ TEST(FaultHandling, RobustWeightsRejectAConstructedOutlierAndKeepTheNominalAnswe
   servo::IbvsController robust(kCam, reference, robustOptions()), plain(kCam, reference, {});
   Vector6d v, w;
   servo::PointMeasurement m = rig.measure();
-  ASSERT_EQ(robust.update(0.0, m, v), servo::ControlStatus::running);
-  ASSERT_EQ(plain.update(0.0, m, w), servo::ControlStatus::running);
+  ASSERT_TRUE(robust.update(0.0, m, v).running());
+  ASSERT_TRUE(plain.update(0.0, m, w).running());
   EXPECT_LT(relative(v, w), 1e-12);  // no prediction yet: every weight 1
   rig.send(v);
   // Without outliers: every weight near 1, the nominal command.
   m = rig.measure();
-  ASSERT_EQ(robust.update(0.04, m, v), servo::ControlStatus::running);
-  ASSERT_EQ(plain.update(0.04, m, w), servo::ControlStatus::running);
+  ASSERT_TRUE(robust.update(0.04, m, v).running());
+  ASSERT_TRUE(plain.update(0.04, m, w).running());
   EXPECT_GT(robust.weights().minCoeff(), 0.99);
   EXPECT_LT(relative(v, w), 1e-3);
   rig.send(v);
@@ -92,8 +92,8 @@ TEST(FaultHandling, RobustWeightsRejectAConstructedOutlierAndKeepTheNominalAnswe
   servo::PointMeasurement wrong = m, without = m;
   wrong.pixels.col(2) += Eigen::Vector2d(24, -18);
   without.lost = {2};
-  ASSERT_EQ(robust.update(0.08, wrong, v), servo::ControlStatus::running);
-  ASSERT_EQ(plain.update(0.08, without, w), servo::ControlStatus::running);
+  ASSERT_TRUE(robust.update(0.08, wrong, v).running());
+  ASSERT_TRUE(plain.update(0.08, without, w).running());
   EXPECT_EQ(robust.weights()(2), 0.0);
   EXPECT_EQ(robust.rejectedFeatures(), 1);
   EXPECT_GT((robust.weights().array() > 0.99).count(), 6);
@@ -114,7 +114,7 @@ TEST(FaultHandling, AWrongFirstFrameCostsOneMoreFrameNotTheFeature) {
   for (int k = 0; k < 4; ++k) {
     servo::PointMeasurement m = rig.measure();
     if (k == 0) m.pixels.col(2) += Eigen::Vector2d(30, 20);  // accepted: nothing to compare it with yet
-    ASSERT_EQ(robust.update(0.04 * k, m, v), servo::ControlStatus::running);
+    ASSERT_TRUE(robust.update(0.04 * k, m, v).running());
     weight.push_back(robust.weights()(2));
     rig.send(v);
   }
@@ -133,8 +133,8 @@ TEST(FaultHandling, ASwapIsDetectedAndExchangedBack) {
     servo::PointMeasurement m = rig.measure();
     servo::PointMeasurement swapped = m;
     if (k == 2) swapped.pixels.col(4).swap(swapped.pixels.col(5));  // two of the nearer square
-    ASSERT_EQ(robust.update(0.04 * k, swapped, v), servo::ControlStatus::running);
-    ASSERT_EQ(plain.update(0.04 * k, m, w), servo::ControlStatus::running);
+    ASSERT_TRUE(robust.update(0.04 * k, swapped, v).running());
+    ASSERT_TRUE(plain.update(0.04 * k, m, w).running());
     rig.send(v);
   }
   EXPECT_EQ(robust.swapsDetected(), 1);
@@ -154,8 +154,8 @@ TEST(FaultHandling, TheAccelerationLimitScalesTheChangeAsAWhole) {
   int scaled = 0;
   for (int k = 0; k < 30; ++k) {
     const servo::PointMeasurement m = rig.measure();
-    ASSERT_EQ(controller.update(0.04 * k, m, v), servo::ControlStatus::running);
-    ASSERT_EQ(twin.update(0.04 * k, m, free), servo::ControlStatus::running);
+    ASSERT_TRUE(controller.update(0.04 * k, m, v).running());
+    ASSERT_TRUE(twin.update(0.04 * k, m, free).running());
     const Vector6d change = v - previous, wanted = free - previous;
     EXPECT_LE(change.head<3>().norm(), 0.05 * 0.04 * (1 + 1e-9));
     EXPECT_LE(change.tail<3>().norm(), 0.1 * 0.04 * (1 + 1e-9));
@@ -249,7 +249,10 @@ TEST(SimulatedFaults, LatencyDropsAndWrongDetectionsAreWhatTheyState) {
 }
 
 TEST(SimulatedFaults, ThePlantActsLateAndClipsEachAxis) {
-  sim::FaultySimulatorCamera robot(2, 0.5, 0.0);
+  sim::ActuationFaults drive;
+  drive.delay_periods = 2;
+  drive.max_linear_acceleration = 0.5;
+  sim::FaultySimulatorCamera robot(drive);
   sim::configureSimulatedCamera(robot, 0.04, vpHomogeneousMatrix());
   robot.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
   vpColVector v(6, 0.0);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "uvs/servo/EyeInHandLoop.h"
+#include "uvs/servo/VpRobotAdapter.h"
 
 namespace {
 
@@ -68,7 +69,7 @@ TEST(IbvsController, PerspectiveTwistEqualsVpServoWithVpFeaturePointForEveryInte
     m.pixels = p;
     m.ranges = rho;
     common::Vector6d v;
-    ASSERT_EQ(controller.update(0.0, m, v), uvs::servo::ControlStatus::running);
+    ASSERT_TRUE(controller.update(0.0, m, v).running());
 
     std::vector<vpFeaturePoint> s(kPoints.size()), sd(kPoints.size());
     vpServo task;
@@ -99,7 +100,7 @@ class LinearReference final : public uvs::servo::ImageReference {
       out.pixels.col(i) = p0_.col(i) + w * (p1_.col(i) - p0_.col(i));
       out.s.segment<2>(2 * i) = cam_.pixelToNormalized(out.pixels.col(i));
       out.s_dot.segment<2>(2 * i) =
-          t < T_ ? Eigen::Vector2d((p1_.col(i) - p0_.col(i)).cwiseQuotient(Eigen::Vector2d(cam_.px(), cam_.py())) / T_)
+          t < T_ ? Eigen::Vector2d((p1_.col(i) - p0_.col(i)).cwiseQuotient(Eigen::Vector2d(cam_.fx(), cam_.fy())) / T_)
                  : Eigen::Vector2d::Zero();
     }
     out.rho = rho_;
@@ -126,7 +127,7 @@ TEST(IbvsController, FeedForwardIsThePseudoInverseOfTheReferenceVelocity) {
   uvs::servo::PointMeasurement m;
   m.pixels = p;  // on the reference at t = 0: e = 0, the twist is the feed-forward alone
   common::Vector6d v;
-  ASSERT_EQ(controller.update(0.0, m, v), uvs::servo::ControlStatus::running);
+  ASSERT_TRUE(controller.update(0.0, m, v).running());
   // L v must reproduce ds*/dt (the points move rigidly in the image: a consistent image velocity exists
   // only approximately, so compare L v with ds*/dt in the least-squares sense: L^T (L v - ds*/dt) = 0).
   Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * p.cols(), 6);
@@ -146,12 +147,12 @@ TEST(IbvsController, FeedForwardIsThePseudoInverseOfTheReferenceVelocity) {
   EXPECT_GT(v.norm(), 0.0);
   // Before the reference ends, a zero error is not convergence; after it, it is.
   m.pixels = p1;
-  EXPECT_EQ(controller.update(1.0, m, v), uvs::servo::ControlStatus::running);
-  EXPECT_EQ(controller.update(2.0, m, v), uvs::servo::ControlStatus::converged);
+  EXPECT_TRUE(controller.update(1.0, m, v).running());
+  EXPECT_TRUE(controller.update(2.0, m, v).converged());
   EXPECT_EQ(v, common::Vector6d::Zero());
 }
 
-// A free-flying camera written from scratch on vpRobot: what a user's driver implements.
+// A free-flying camera written from scratch on vpRobot (a user's ViSP driver), through VpRobotAdapter.
 class MyCameraRobot final : public vpRobot {
  public:
   explicit MyCameraRobot(const vpHomogeneousMatrix& wMc, double dt) : wMc_(wMc), dt_(dt) {}
@@ -223,10 +224,10 @@ TEST(EyeInHandLoop, ConvergesOnAUserWrittenRobotAndStopsItWithAZeroTwist) {
   MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
   MySource source(cam, robot);
   uvs::servo::EyeInHandLoopLimits limits;
-  limits.dt = 0.04;
   limits.max_iterations = 2000;
   int periods = 0, last_k = -1;
-  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits, [&](const uvs::servo::EyeInHandPeriod& p) {
+  uvs::servo::VpRobotAdapter plant(robot);
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(plant, source, controller, limits, [&](const uvs::servo::EyeInHandPeriod& p) {
     EXPECT_EQ(p.k, last_k + 1);
     EXPECT_DOUBLE_EQ(p.t, p.k * 0.04);
     last_k = p.k;
@@ -249,7 +250,8 @@ TEST(EyeInHandLoop, ALostPointStopsTheLoopNamingIt) {
   MySource source(cam, robot);
   source.fail_after_ = 6 * 10 + 3;  // the 4th point of the 11th measurement
   uvs::servo::EyeInHandLoopLimits limits;
-  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+  uvs::servo::VpRobotAdapter plant(robot);
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(plant, source, controller, limits);
   EXPECT_EQ(end.stop, uvs::servo::LoopStop::features_lost);
   EXPECT_EQ(end.last_period, 10);
   EXPECT_EQ(end.iterations, 10);
@@ -293,10 +295,10 @@ TEST(EyeInHandLoop, ContinuesOnTheMeasuredPointsWhileTheTaskHasFullRankAndStopsS
     MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
     HidingSource source(g.cam, robot, {4}, 10);
     uvs::servo::EyeInHandLoopLimits limits;
-    limits.dt = 0.04;
     limits.max_iterations = 3000;
-    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
-    EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged) << controller.failure();
+    uvs::servo::VpRobotAdapter plant(robot);
+    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(plant, source, controller, limits);
+    EXPECT_EQ(end.stop, uvs::servo::LoopStop::converged) << end.controller.message;
     EXPECT_EQ(controller.measuredPoints(), 5);
     const vpHomogeneousMatrix goal(0, 0, -0.5, 0, 0, 0);
     const vpHomogeneousMatrix error = goal.inverse() * robot.wMc_;
@@ -308,14 +310,16 @@ TEST(EyeInHandLoop, ContinuesOnTheMeasuredPointsWhileTheTaskHasFullRankAndStopsS
     MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
     HidingSource source(g.cam, robot, {0, 2, 4, 5}, 10);
     uvs::servo::EyeInHandLoopLimits limits;
-    limits.dt = 0.04;
-    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+    uvs::servo::VpRobotAdapter plant(robot);
+    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(plant, source, controller, limits);
     EXPECT_EQ(end.stop, uvs::servo::LoopStop::controller_failed);
     EXPECT_EQ(end.last_period, 10);
     EXPECT_EQ(robot.last_.frobeniusNorm(), 0.0);  // stopped
-    EXPECT_NE(controller.failure().find("the task lost its rank: 2 of 6 points measured"), std::string::npos)
-        << controller.failure();
-    EXPECT_NE(controller.failure().find("not measured: points 1, 3, 5, 6"), std::string::npos) << controller.failure();
+    EXPECT_EQ(end.controller.stop, uvs::servo::Stop::rank_lost);
+    EXPECT_EQ(controller.failedPoint(), std::optional<int>(0));
+    EXPECT_NE(end.controller.message.find("the task lost its rank: 2 of 6 points measured"), std::string::npos)
+        << end.controller.message;
+    EXPECT_NE(end.controller.message.find("not measured: points 1, 3, 5, 6"), std::string::npos) << end.controller.message;
   }
   {
     // Enough points, but a task conditioned worse than the limit: the same safe stop, naming the point.
@@ -325,14 +329,14 @@ TEST(EyeInHandLoop, ContinuesOnTheMeasuredPointsWhileTheTaskHasFullRankAndStopsS
     MyCameraRobot robot(vpHomogeneousMatrix(0.05, -0.04, -0.65, 0.1, -0.15, 0.3), 0.04);
     HidingSource source(g.cam, robot, {4}, 10);
     uvs::servo::EyeInHandLoopLimits limits;
-    limits.dt = 0.04;
-    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits);
+    uvs::servo::VpRobotAdapter plant(robot);
+    const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(plant, source, controller, limits);
     EXPECT_EQ(end.stop, uvs::servo::LoopStop::controller_failed);
     EXPECT_EQ(end.last_period, 10);  // the full task ran (no limit applies to it); the partial one stopped
     EXPECT_EQ(robot.last_.frobeniusNorm(), 0.0);
-    EXPECT_NE(controller.failure().find("5 of 6 points measured, rank 6, condition"), std::string::npos)
-        << controller.failure();
-    EXPECT_NE(controller.failure().find("not measured: points 5)"), std::string::npos) << controller.failure();
+    EXPECT_NE(end.controller.message.find("5 of 6 points measured, rank 6, condition"), std::string::npos)
+        << end.controller.message;
+    EXPECT_NE(end.controller.message.find("not measured: points 5)"), std::string::npos) << end.controller.message;
   }
 }
 
@@ -346,7 +350,8 @@ TEST(EyeInHandLoop, StopsAtTheIterationLimitWithoutSendingTheLastCommand) {
   uvs::servo::EyeInHandLoopLimits limits;
   limits.max_iterations = 5;
   common::Vector6d last_command = common::Vector6d::Constant(1.0);
-  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(robot, source, controller, limits,
+  uvs::servo::VpRobotAdapter plant(robot);
+  const uvs::servo::EyeInHandLoopEnd end = uvs::servo::runEyeInHandLoop(plant, source, controller, limits,
                                                           [&](const uvs::servo::EyeInHandPeriod& p) { last_command = p.command; });
   EXPECT_EQ(end.stop, uvs::servo::LoopStop::iteration_limit);
   EXPECT_EQ(end.iterations, 5);

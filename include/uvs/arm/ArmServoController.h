@@ -45,18 +45,21 @@
 /// uvs::arm::ProjectiveImageJacobian jac(model);   // a calibrated projective model (model file)
 /// uvs::arm::ArmServoController controller(jac, settings, goal_left, goal_right);
 /// MyArm arm;  MyStereoTracker source;              // : JointVelocityArm, : StereoPointSource
-/// const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller, settings.dt);
+/// const uvs::arm::ArmLoopEnd end = uvs::arm::runArmLoop(arm, source, controller);  // at settings.dt
 /// \endcode
 
 #include <Eigen/Core>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "uvs/arm/ArmInterfaces.h"
 #include "uvs/arm/ImageJacobians.h"
 #include "uvs/projective/ProjectiveServo.h"
+#include "uvs/servo/FaultHandling.h"
+#include "uvs/servo/StepStatus.h"
 
 namespace uvs::arm {
 
@@ -100,25 +103,18 @@ struct ArmServoSettings {
   double singular_condition = 1e3;  ///< periods with cond(J) above this (or rank < 6) count as singular
   double stall_decrease = 0.1;
   JointLimits limits;
-  // Faults (see the file comment); the defaults change nothing for a source that measures when asked.
-  int actuation_delay_periods = 0;      ///< the arm follows a command this many periods after it is sent (0..64)
-  bool compensate_delay = true;         ///< the Smith predictor on the features from the joint readings
-  bool robust = false;                  ///< Tukey weights against the prediction, swaps exchanged back
-  double robust_min_sigma_px = 0.5;     ///< > 0: the noise floor of the robust scale
+  /// Faults (see the file comment): the actuation delay, the Smith predictor from the joint readings, the
+  /// robust gate (servo/FaultHandling.h); the defaults change nothing for a source that measures when asked.
+  servo::FaultHandlingOptions faults;
   double max_joint_acceleration = 0.0;  ///< rad/s², every joint, >= 0 (0: none); the command's change is scaled
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };
 
-/// Why an arm loop stopped (none: it goes on).
-/// features_lost: the source could not give a frame (a marker left an image); rank_lost: the markers it gave
-/// (less those rejected) no longer determine the command, a safe stop.
-enum class ArmStop { none, converged, diverged, time_limit, stalled, stalled_at_limit, no_jacobian, features_lost, rank_lost };
-
-/// One period's result.
+/// One period's result. The stops (servo::Stop, StepStatus.h): converged, diverged, time_limit, stalled,
+/// stalled_at_limit, no_jacobian, rank_lost; and features_lost from the loop, when the source gives no frame.
 struct ArmStep {
-  ArmStop stop = ArmStop::none;
-  std::string message;         ///< the stop reason in words
+  servo::StepStatus status;      ///< the stop (none: it goes on) and its reason in words
   Vector6 dq = Vector6::Zero();  ///< the command (zero when stopping)
   double error_px = 0;         ///< RMS over the markers of the measured 2D error to the goal, both cameras
   double condition = 0;        ///< of the Jacobian used
@@ -136,8 +132,9 @@ class ArmServoController {
   /// One period at time t with the joint reading q (now) and a frame of any age, with markers missing.
   ArmStep update(double t, const Vector6& q, const StereoMeasurement& frame);
 
+  const ArmServoSettings& settings() const { return st_; }
   int jointLimitEvents() const { return joint_limit_events_; }
-  int lastLimitingJoint() const { return last_limiting_joint_; }  ///< 0-based, -1 if none
+  std::optional<int> lastLimitingJoint() const { return last_limiting_joint_; }  ///< 0-based
   int singularEvents() const { return singular_events_; }
   double maxCondition() const { return max_condition_; }
   int renewals() const { return renewals_; }
@@ -147,8 +144,8 @@ class ArmServoController {
   /// The robust weight of each image point in the last period (m x 2: left, right; 0 rejected or missing),
   /// and over the run the points rejected and the swaps exchanged back.
   const Eigen::MatrixX2d& weights() const { return w_; }
-  int rejectedPoints() const { return rejected_; }
-  int swapsDetected() const { return swaps_; }
+  int rejectedPoints() const { return gate_.rejectedCount(); }
+  int swapsDetected() const { return gate_.swapCount(); }
   /// Periods whose command the acceleration limit scaled.
   int accelerationLimitedPeriods() const { return accel_limited_; }
 
@@ -159,6 +156,11 @@ class ArmServoController {
   void trackFrame(const StereoMeasurement& frame, const Vector6& q_frame);
   // The acceleration limit on the command's change, then the joint ranges at q (the joints when it acts).
   void limitChange(const Vector6& q, ArmStep& step);
+  // The steps of update(): the measured error, the stop (if any), the command.
+  double measuredError();
+  servo::StepStatus stopOf(double t, const Vector6& q_frame, const ArmStep& step, bool is_stalled, bool renewed,
+                           bool was_limited);
+  void commandFromTask(const Vector6& q_frame, const Vector6& q_act, ArmStep& step);
   std::string missingMarkers() const;
 
   ArmImageJacobian& jac_;
@@ -169,22 +171,23 @@ class ArmServoController {
   std::vector<double> errors_;  ///< measured error of every period so far
   int window_ = 1, window_start_ = 0;
   bool last_limited_ = false, planned_ = false;
-  int joint_limit_events_ = 0, last_limiting_joint_ = -1, singular_events_ = 0, renewals_ = 0;
+  int joint_limit_events_ = 0, singular_events_ = 0, renewals_ = 0;
+  std::optional<int> last_limiting_joint_;
   double max_condition_ = 0;
   // Faults.
-  std::vector<Vector6> q_history_;   ///< ring of the joint readings, by period
-  std::vector<Vector6> commands_;    ///< ring of the last actuation_delay_periods commands
+  servo::CommandRing joints_;    ///< the joint readings, by period
+  servo::CommandRing commands_;  ///< the commands sent, by period
+  servo::RobustGate gate_;       ///< over the image points: point p is marker p / 2 in camera p % 2
   Eigen::VectorXd s_track_, s_alt_, s_hat_, s_pred_, row_w_;
   Eigen::MatrixXd J_frame_;
   Eigen::MatrixX2d w_;
-  std::vector<double> residuals_, scratch_;
-  std::vector<char> rejected_last_;
+  std::vector<char> measured_, rejected_last_;
   Vector6 q_track_ = Vector6::Zero(), dq_last_ = Vector6::Zero();
   StereoMeasurement frame_;
   Eigen::Matrix2Xd track_left_, track_right_;
   bool have_track_ = false, have_J_frame_ = false;
   double tau_ = 0, clock_scale_ = 1, last_scale_ = 1;
-  int rejected_ = 0, swaps_ = 0, accel_limited_ = 0, last_rank_ = 6;
+  int accel_limited_ = 0, last_rank_ = 6;
 };
 
 /// One period as the observer sees it, after the controller and before the command is sent.
@@ -196,14 +199,14 @@ struct ArmPeriod {
 };
 
 struct ArmLoopEnd {
-  ArmStop stop = ArmStop::none;
-  std::string message;
+  servo::StepStatus status;  ///< the stop and its reason in words
   int periods = 0;
 };
 
-/// Runs the loop at period dt: reads the joints, measures, asks the controller, sends dq; a failed
-/// measurement stops it as features_lost. The arm is sent zero velocities when it ends.
-ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServoController& controller, double dt,
+/// Runs the loop at the controller's period (its settings' dt): reads the joints, measures, asks the
+/// controller, sends dq; a failed measurement stops it as features_lost. The arm is sent zero velocities when
+/// it ends.
+ArmLoopEnd runArmLoop(JointVelocityArm& arm, StereoPointSource& source, ArmServoController& controller,
                       const std::function<void(const ArmPeriod&)>& observer = {});
 
 }  // namespace uvs::arm

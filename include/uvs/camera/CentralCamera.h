@@ -1,9 +1,15 @@
 #pragma once
 /// \file CentralCamera.h
 /// One interface for central cameras (every ray through one centre): what the controllers, the planner and
-/// its certificate, the two-view estimation, the renderer and the detectors use of a camera. The models are
-/// UnifiedCamera.h (the paper's unified model) and CameraModels.h (unified + radtan, Kannala-Brandt, Double
-/// Sphere, Enhanced Unified).
+/// its certificate, the two-view estimation, the renderer and the detectors use of a camera. One header per
+/// model, one name per model, the parameters always in the order fx, fy, cx, cy, then the model's own:
+/// - PinholeCamera.h: `pinhole` (fx fy cx cy), the perspective camera;
+/// - UnifiedCamera.h: `unified` (fx fy cx cy xi), the paper's unified model;
+/// - UnifiedRadTanCamera.h: `unified-radtan` (fx fy cx cy xi k1 k2 p1 p2 skew), Mei's model;
+/// - KannalaBrandtCamera.h: `kannala-brandt` (fx fy cx cy k1 k2 k3 k4);
+/// - DoubleSphereCamera.h: `double-sphere` (fx fy cx cy xi alpha);
+/// - EnhancedUnifiedCamera.h: `eucm` (fx fy cx cy alpha beta).
+/// CameraFactory.h builds any of them from its name and parameter vector; CameraModels.h includes them all.
 ///
 /// Frames and units: the camera frame has +Z along the optical axis, +X right, +Y down (ViSP's); pixels are
 /// u right, v down; the image is the rectangle [0, width] x [0, height]. A point X projects to a pixel p; a
@@ -45,7 +51,7 @@ class CentralCamera {
   };
 
   virtual ~CentralCamera() = default;
-  /// The model's name: `unified`, `unified-radtan`, `kannala-brandt`, `double-sphere`, `eucm`.
+  /// The model's name: `pinhole`, `unified`, `unified-radtan`, `kannala-brandt`, `double-sphere`, `eucm`.
   virtual std::string model() const = 0;
   virtual std::vector<std::string> parameterNames() const = 0;
   virtual Eigen::VectorXd parameters() const = 0;
@@ -58,6 +64,10 @@ class CentralCamera {
   int width() const { return width_; }
   int height() const { return height_; }
   Intrinsics intrinsics() const { return {fx_, fy_, cx_, cy_}; }
+  double fx() const { return fx_; }
+  double fy() const { return fy_; }
+  double cx() const { return cx_; }
+  double cy() const { return cy_; }
   /// K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]: the pinhole part (the virtual plane's camera).
   Eigen::Matrix3d K() const;
 
@@ -118,6 +128,8 @@ class CentralCamera {
   ///   principal point, or an image smaller than 1 x 1.
   static void checkIntrinsics(const char* who, double fx, double fy, double cx, double cy);
   static void checkImage(const char* who, int width, int height);
+  /// p itself, once it holds n parameters. \throws std::invalid_argument "<who>: ..." otherwise.
+  static const Eigen::VectorXd& requireParameters(const char* who, const Eigen::VectorXd& p, Eigen::Index n);
   /// The bearing alone (the lift without its Jacobian).
   virtual bool liftBearing(const Vector2& p, Vector3& s) const = 0;
   /// True when liftBearing itself guarantees that its bearing projects back onto the pixel (an iterative

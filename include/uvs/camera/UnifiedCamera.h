@@ -28,13 +28,13 @@
 ///
 /// ## Usage
 /// \code
-///   const uvs::UnifiedCamera cam(400, 400, 400, 300, /*xi=*/1.0, 800, 600);
+///   const uvs::camera::UnifiedCamera cam(400, 400, 400, 300, /*xi=*/1.0, 800, 600);  // fx fy cx cy xi w h
 ///   Eigen::Vector2d p;
 ///   Eigen::Matrix<double, 2, 3> J;
 ///   if (cam.project(Eigen::Vector3d(0.1, 0.2, -0.05), p, &J)) { /* p in pixels */ }
 /// \endcode
 ///
-/// The scalar kernels in namespace uvs::unified are templates, so that
+/// The scalar kernels in namespace uvs::camera::unified are templates, so that
 /// ceres::Jet can instantiate them (autodiff cross-checks, bundle adjustment).
 
 #include <Eigen/Core>
@@ -141,28 +141,25 @@ inline Eigen::Matrix<T, 2, 1> fromVirtualPlane(const T& xi, const Eigen::Matrix<
 
 }  // namespace unified
 
-/// A camera obeying the unified model: intrinsics (px, py, u0, v0), xi >= 0,
+/// A camera obeying the unified model: the pinhole part (fx, fy, cx, cy: ViSP's px, py, u0, v0), xi >= 0,
 /// and the image size (width x height pixels; the image is the rectangle
 /// [0, width] x [0, height] in continuous pixel coordinates).
 ///
 /// Immutable and cheap to copy. Constructors validate every parameter and
-/// throw std::invalid_argument naming it (non-finite values, px or py <= 0,
+/// throw std::invalid_argument naming it (non-finite values, fx or fy <= 0,
 /// xi < 0, width or height <= 0).
 class UnifiedCamera final : public CentralCamera {
  public:
-
-  UnifiedCamera(double px, double py, double u0, double v0, double xi, int width, int height);
+  UnifiedCamera(double fx, double fy, double cx, double cy, double xi, int width, int height);
+  /// From the parameter vector (fx fy cx cy xi, parameters()).
+  UnifiedCamera(const Eigen::VectorXd& parameters, int width, int height);
 
   /// From ViSP intrinsics (perspective projection without distortion; the
   /// distortion coefficients, if any, are ignored) plus xi and the image size.
   static UnifiedCamera fromVisp(const vpCameraParameters& cam, double xi, int width, int height);
-  /// ViSP intrinsics with the same px, py, u0, v0 (xi is not representable).
+  /// ViSP intrinsics with px, py, u0, v0 = fx, fy, cx, cy (xi is not representable).
   vpCameraParameters toVisp() const;
 
-  double px() const { return fx_; }
-  double py() const { return fy_; }
-  double u0() const { return cx_; }
-  double v0() const { return cy_; }
   double xi() const { return xi_; }
 
   // --- the CentralCamera interface (model name `unified`; parameters fx fy cx cy xi) ----------------------

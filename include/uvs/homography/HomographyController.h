@@ -14,6 +14,7 @@
 #include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/servo/EyeInHandLoop.h"
+#include "uvs/servo/FaultHandling.h"
 #include "uvs/homography/HomographyServo.h"
 
 namespace uvs::homography {
@@ -31,22 +32,24 @@ struct HomographyControllerOptions {
   double convergence = 1e-6;       ///< > 0
   double convergence_sigmas = 3.0; ///< >= 0; 0: the threshold is `convergence` alone
   double average_weight = 0.1;     ///< in (0, 1]
-  /// Wrong detections: > 0, the homography is estimated on its largest consensus within this threshold
-  /// (pixels of the controller's focal length; estimateHomographyRobust) and the DLT on it, when 5 points
-  /// or more are measured (four fit any homography: the DLT on them); 0: the DLT on every point. Either way the
-  /// points a measurement does not give (lost, NaN: hidden) leave the estimate for that period, which needs
-  /// four.
-  double robust_threshold_px = 0.0;
-  /// Delay compensation (docs/faults.md), a Smith predictor on the task: a frame `age` periods old (its
-  /// PointMeasurement::age_periods) gives the task of its instant; the command being computed acts
-  /// actuation_delay_periods = D from now. The task is moved forward by the commands that act in between
-  /// (the last age + D sent), through the task's kinematics, d e / dt = L (v, w) with the paper's (v, w) =
-  /// −(camera twist): L11 taken as I / d* (the true solution's translation block; exact once switched),
-  /// L12 = −[t_m]× and L22 of the Gibbs vector r_m (eq. 21, 23), and the law runs on it.
-  /// Needs dt > 0; plane_distance is d*, the reference plane's distance (m), the unit of t_m.
-  double dt = 0.0;                 ///< the control period (s); 0: no prediction and no acceleration limits
-  int actuation_delay_periods = 0; ///< 0..100
-  bool compensate_delay = true;
+  /// The control period (s, > 0): the loop runs at it (period()), the prediction and the acceleration limits
+  /// need it.
+  double dt = 0.04;
+  /// The actuation delay, delay compensation and robust estimation (servo/FaultHandling.h).
+  /// - faults.robust: the homography is estimated on its largest consensus within robust_threshold_px
+  ///   (pixels of the controller's focal length; estimateHomographyRobust) and the DLT on it, when 5 points or
+  ///   more are measured (four fit any homography: the DLT on them); otherwise the DLT on every point. Either way
+  ///   the points a measurement does not give (lost, NaN: hidden) leave the estimate for that period, which
+  ///   needs four. (faults.robust_min_sigma_px is the other controllers' gate and unused here.)
+  /// - faults.compensate_delay, a Smith predictor on the task: a frame `age` periods old (its
+  ///   PointMeasurement::age_periods) gives the task of its instant; the command being computed acts
+  ///   faults.actuation_delay_periods = D from now. The task is moved forward by the commands that act in
+  ///   between (the last age + D sent), through the task's kinematics, d e / dt = L (v, w) with the paper's
+  ///   (v, w) = −(camera twist): L11 taken as I / d* (the true solution's translation block; exact once
+  ///   switched), L12 = −[t_m]× and L22 of the Gibbs vector r_m (eq. 21, 23), and the law runs on it.
+  ///   plane_distance is d*, the reference plane's distance (m), the unit of t_m.
+  servo::FaultHandlingOptions faults;
+  double robust_threshold_px = 3.0;  ///< > 0
   double plane_distance = 1.0;     ///< > 0
   /// The robot's limits: the twist scaled as a whole to the speeds, its change to the accelerations times dt
   /// (servo/TwistLimits.h; 0: none).
@@ -66,8 +69,10 @@ class HomographyController final : public servo::EyeInHandController {
   static HomographyController fromReferencePixels(const camera::CentralCamera& camera,
                                                   const Eigen::Matrix2Xd& reference_pixels,
                                                   const HomographyControllerOptions& options);
-  servo::ControlStatus update(double t, const servo::PointMeasurement& measurement, common::Vector6d& v) override;
-  const std::string& failure() const override { return failure_; }
+  /// Stops: converged, outside_domain (a measured point not in front of the camera), rank_lost (fewer than 4
+  /// points measured), estimation_failed (no homography, or no decomposition, of the measured points).
+  servo::StepStatus update(double t, const servo::PointMeasurement& measurement, common::Vector6d& v) override;
+  double period() const override { return options_.dt; }
   /// The last iteration's candidates, weights and task.
   const ServoStep& lastStep() const { return step_; }
   const HomographyServo& servo() const { return servo_; }
@@ -82,25 +87,24 @@ class HomographyController final : public servo::EyeInHandController {
 
  private:
   // Records the period's command (zero when stopping) for the prediction.
-  servo::ControlStatus done(servo::ControlStatus status, const common::Vector6d& v);
+  servo::StepStatus done(servo::StepStatus status, const common::Vector6d& v);
   // The law on `task`, the task of the frame taken at frame_period, predicted to this command's instant,
   // within the robot's limits.
-  servo::ControlStatus command(const common::Vector6d& task, long frame_period, common::Vector6d& v);
+  servo::StepStatus command(const common::Vector6d& task, long frame_period, common::Vector6d& v);
   camera::AnyCamera camera_;
   Matrix2Xd m_star_, m_;
   HomographyControllerOptions options_;
   HomographyServo servo_;
   ServoStep step_;
-  std::string failure_;
   Matrix2Xd m_star_seen_, m_seen_;  // the points measured this period
   int rejected_ = 0;
   double threshold_ = 0;
   common::Vector6d e_average_ = common::Vector6d::Zero();
   bool has_average_ = false;
-  // The commands sent, a ring by period, for the prediction.
-  static constexpr int kCommands = 256;
-  std::vector<common::Vector6d> commands_ = std::vector<common::Vector6d>(kCommands, common::Vector6d::Zero());
-  long period_ = 0, frame_period_ = 0;
+  // The commands sent, by period, for the prediction; the points measured this period.
+  servo::CommandRing commands_;
+  std::vector<char> seen_;
+  long frame_period_ = 0;
   common::Vector6d last_command_ = common::Vector6d::Zero(), frame_task_ = common::Vector6d::Zero();
   bool has_frame_ = false;
   int unusable_frames_ = 0;

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/UnifiedRadTanCamera.h"
 #include "uvs/camera/CentralCamera.h"
 #include "uvs/imaging/PixelBox.h"
 #include "uvs/servo/EyeInHandLoop.h"
@@ -225,7 +225,7 @@ struct FrameView {
 /// `lost` names the point and problem() names the point and the frame. A detector that keeps identities may
 /// succeed without some features (NaN): they are in `lost` and the measurement succeeds, partial.
 /// The pixel a controller of `camera` works with for the detected pixel p: for the unified model with
-/// distortion (DistortedCamera) its ideal camera's pixel (toIdealPixel), for every other model p itself. False
+/// distortion (UnifiedRadTanCamera) its ideal camera's pixel (toIdealPixel), for every other model p itself. False
 /// (out untouched) where p is outside the model's domain (it does not lift).
 bool controllerPixel(const camera::CentralCamera& camera, const Eigen::Vector2d& p, Eigen::Vector2d& out);
 

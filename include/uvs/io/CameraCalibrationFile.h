@@ -1,7 +1,7 @@
 #pragma once
 /// \file CameraCalibrationFile.h
 /// A real camera's calibration, read into a CentralCamera (any model uvs has, what the loops take) or, for
-/// code that needs Mei's model itself, a DistortedCamera.
+/// code that needs Mei's model itself, a UnifiedRadTanCamera.
 ///
 /// The formats, told apart by their content:
 /// - OpenCV's cv::FileStorage files (YAML `%YAML:1.0` or XML):
@@ -31,7 +31,7 @@
 #include <memory>
 
 #include "uvs/camera/CameraModels.h"
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/UnifiedRadTanCamera.h"
 
 namespace uvs::io {
 
@@ -51,7 +51,7 @@ std::unique_ptr<camera::CentralCamera> readCentralCamera(const std::filesystem::
 /// \param fallback_width, fallback_height the image size when an OpenCV file does not give it (0: required).
 /// \throws uvs::InputError "<file>: <problem>" (missing file, syntax, a missing key, an unsupported model,
 ///   a value out of range).
-camera::DistortedCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera = "cam0",
+camera::UnifiedRadTanCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera = "cam0",
                                       int fallback_width = 0, int fallback_height = 0);
 
 }  // namespace uvs::io

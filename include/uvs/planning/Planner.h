@@ -59,6 +59,7 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -78,9 +79,10 @@ struct DeadZone {
 };
 
 struct PlanningProblem {
-  /// The planner's camera (any central model; its estimated intrinsics, image size): the paper's unified
-  /// camera by default.
-  camera::AnyCamera camera{camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600)};
+  /// A problem of the planner's camera (any central model; its estimated intrinsics, image size), with no
+  /// points, goal or constraints yet.
+  explicit PlanningProblem(camera::AnyCamera camera) : camera(std::move(camera)) {}
+  camera::AnyCamera camera;
   Eigen::Matrix3Xd points;  ///< reconstructed b_i in c0
   Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
   Eigen::Vector3d d_goal = Eigen::Vector3d::Zero();

@@ -173,6 +173,8 @@ struct TwoViewEstimate {
   /// The planning problem of the estimate: camera, reconstructed points, goal, noise terms, scales; the
   /// constraints are added by planFromEstimate (problemOf).
   PlanningProblem problem;
+  /// An estimate of the camera `camera` (the planner's), not made yet.
+  explicit TwoViewEstimate(camera::AnyCamera camera) : problem(std::move(camera)) {}
   bool ok() const { return status.ok(); }
 };
 
@@ -194,6 +196,8 @@ struct TwoViewPlan {
   /// What the controller takes a planning unit to be, in metres (1: the plan is metric, or no scale).
   double metres_per_unit = 1.0;
 
+  /// A plan of the camera `camera` (the planner's), not made yet.
+  explicit TwoViewPlan(const camera::AnyCamera& camera) : estimate(camera), problem(camera) {}
   bool planned() const { return status.ok(); }
   bool declined() const { return status.code == common::StatusCode::declined; }
   /// The estimate exists (planned, declined or infeasible).

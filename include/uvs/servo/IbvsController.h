@@ -16,12 +16,14 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/servo/EyeInHandLoop.h"
+#include "uvs/servo/FaultHandling.h"
 #include "uvs/servo/ImageReference.h"
 #include "uvs/servo/IbvsLaw.h"
 
@@ -62,25 +64,18 @@ struct IbvsControllerOptions {
   double max_condition = 1e3;
 
   // --- what real loops meet (docs/faults.md) -------------------------------------------------------------
-  /// The control period (s) the loop runs at: the prediction and the acceleration limits need it. > 0.
+  /// The control period (s) the loop runs at (the loop takes it from the controller: period()); the
+  /// prediction and the acceleration limits need it. > 0.
   double dt = 0.04;
-  /// Periods between sending a command and the robot following it (the drive's own delay), >= 0.
-  int actuation_delay_periods = 0;
-  /// Delay compensation, a Smith predictor on the features: each measured feature is moved forward by the
-  /// commands that act between its frame's instant and the instant the new command acts
-  /// (measurement.age_periods + actuation_delay_periods of them), through the interaction matrix at the
-  /// measurement, and the reference is read at the instant the command acts. A dropped frame (fresh = false)
-  /// is predicted the same way from the last one, never held still. Off: the law uses the features as measured.
-  bool compensate_delay = true;
-  /// Robust weighting: each fresh feature's distance r (px) from its prediction (the previous frame moved by
-  /// the commands since) weights its rows by Tukey's biweight, w = (1 − (r / 4.685 σ)²)² (0 beyond), σ the
-  /// larger of robust_min_sigma_px and the median distance / 1.1774 (common/Robust.h): a wrong detection leaves the task
-  /// for that period (and is predicted on). A feature rejected in the last frame is also compared with the
-  /// prediction from its own rejected measurement, so that a wrong first frame, or a right detection
-  /// rejected, costs one more frame at most. Two rejected features each within reach of the other's
-  /// prediction are a swap: exchanged back (swapsDetected()).
-  bool robust = false;
-  double robust_min_sigma_px = 0.5;  ///< > 0: the noise floor of σ
+  /// The actuation delay, delay compensation and robust weighting (FaultHandling.h). The delay compensation
+  /// is a Smith predictor on the features: each measured feature is moved forward by the commands that act
+  /// between its frame's instant and the instant the new command acts (measurement.age_periods +
+  /// faults.actuation_delay_periods of them), through the interaction matrix at the measurement, and the
+  /// reference is read at the instant the command acts. The robust weighting is the RobustGate on each fresh
+  /// feature's distance (px) from its prediction (the previous frame moved by the commands since): a wrong
+  /// detection leaves the task for that period (and is predicted on); two rejected features each within
+  /// reach of the other's prediction are a swap, exchanged back (swapsDetected()).
+  FaultHandlingOptions faults;
   /// Acceleration limits of the command (m/s², rad/s²; 0: none): the change of the twist from the last one
   /// is scaled as a whole (its direction kept) to respect both, as the speed limits of IbvsLawOptions scale
   /// the twist. A scaled command slows the reference's clock by the same factor, so that a planned
@@ -97,8 +92,11 @@ class IbvsController final : public EyeInHandController {
   /// time). \throws std::invalid_argument for bad options.
   IbvsController(const camera::CentralCamera& model, const ImageReference& reference, const IbvsControllerOptions& options);
   IbvsController(const camera::CentralCamera&, const ImageReference&&, const IbvsControllerOptions&) = delete;
-  ControlStatus update(double t, const PointMeasurement& measurement, common::Vector6d& v) override;
-  const std::string& failure() const override { return failure_; }
+  /// Stops: converged (t past the reference's end and the RMS error below convergence_px), rank_lost (fewer
+  /// than min_points measured, or the measured ones leave the task singular), outside_domain (a feature
+  /// left the model's liftable domain), stale_measurement (older than the command history).
+  StepStatus update(double t, const PointMeasurement& measurement, common::Vector6d& v) override;
+  double period() const override { return options_.dt; }
 
   /// The reference and the RMS measured pixel error of the last update.
   const ImageReferenceSample& reference() const { return ref_; }
@@ -107,26 +105,39 @@ class IbvsController final : public EyeInHandController {
   const IbvsLawStatus& lawStatus() const { return status_; }
   int minRank() const { return min_rank_; }
   double maxCondition() const { return max_condition_; }
-  /// The point whose measurement left the model's liftable domain (failed update), -1 otherwise.
-  int failedPoint() const { return failed_point_; }
+  /// The point (0-based) that stopped the last update: the one that left the model's liftable domain, or the
+  /// first not measured when the task lost its rank; none otherwise.
+  std::optional<int> failedPoint() const { return failed_point_; }
   /// Points measured in the last update (n when none was missing).
   int measuredPoints() const { return measured_count_; }
-  /// The robust weights of the last update (1 without robust weighting; 0: rejected), and over the run the
-  /// features rejected and the swaps detected.
+  /// The robust weights of the last fresh frame (1 without robust weighting; 0: rejected or not measured),
+  /// and over the run the features rejected and the swaps detected.
   const Eigen::VectorXd& weights() const { return weights_; }
-  int rejectedFeatures() const { return rejected_; }
-  int swapsDetected() const { return swaps_; }
+  int rejectedFeatures() const { return gate_.rejectedCount(); }
+  int swapsDetected() const { return gate_.swapCount(); }
   /// The reference's clock (s): t less the time the saturated commands held it back.
   double referenceTime() const { return t_ref_; }
 
  private:
+  // The steps of update(), in order.
+  void advanceClock(double t);
+  void readMeasurement(const PointMeasurement& meas);
+  void weighFresh(long frame_instant, const PointMeasurement& meas);
+  void rememberFrame(long frame_instant);
+  StepStatus predictedError(const PointMeasurement& meas, const common::Vector6d& ahead, bool predicting);
+  StepStatus buildTask(const PointMeasurement& meas);
+  StepStatus command(common::Vector6d& v);
+  StepStatus done(StepStatus status, const common::Vector6d& v);
   // The sum of the commands acting in the periods [from, to) (absolute period indices) times dt; false when
   // the history does not reach back that far.
   bool motionBetween(long from, long to, common::Vector6d& c) const;
   bool predict(const Eigen::Vector2d& s, double rho, const common::Vector6d& motion, Eigen::Vector2d& out) const;
-  // The robust weights of the fresh features in e_ (their frame taken at frame_instant), swaps exchanged back.
-  template <typename Range>
-  void robustWeights(long frame_instant, const Range& range);
+  double range(const PointMeasurement& meas, int i) const {
+    return meas.ranges.size() == n_ ? meas.ranges(i) : ref_.rho(i);
+  }
+  bool measured(int i) const { return measured_[static_cast<std::size_t>(i)] != 0; }
+  std::string notMeasured() const;
+
   camera::AnyCamera model_;
   const ImageReference& reference_;
   IbvsControllerOptions options_;
@@ -137,22 +148,19 @@ class IbvsController final : public EyeInHandController {
   Eigen::VectorXd e_, s_dot_;
   std::vector<char> measured_;
   int measured_count_ = 0;
-  std::string failure_;
   double error_px_ = 0.0;
   IbvsLawStatus status_;
-  int min_rank_ = 6, failed_point_ = -1;
+  int min_rank_ = 6;
+  std::optional<int> failed_point_;
   double max_condition_ = 0.0;
-  // Faults: the commands sent (a ring of kHistory, by absolute period), the last frame's features (as
-  // accepted: a rejected feature's prediction) and the period its frame was taken, the weights.
-  static constexpr int kHistory = 256;
-  std::vector<common::Vector6d> history_;
-  long period_ = 0;
+  // Faults: the commands sent, the last frame's features (as accepted: a rejected feature's prediction) and
+  // the period its frame was taken, the robust gate and its weights.
+  CommandRing commands_;
+  RobustGate gate_;
   Eigen::VectorXd frame_s_, frame_raw_, weights_;  // frame_raw_: a rejected feature's own measurement
   std::vector<char> frame_known_, frame_raw_known_;
   long frame_period_ = 0;
   bool have_frame_ = false;
-  int rejected_ = 0, swaps_ = 0;
-  Eigen::VectorXd residual_px_, scratch_, predicted_;
   common::Vector6d last_command_ = common::Vector6d::Zero();
   double t_ref_ = 0.0, lag_ = 0.0, last_t_ = 0.0, last_scale_ = 1.0;
   bool started_ = false;

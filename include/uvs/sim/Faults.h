@@ -16,8 +16,20 @@
 #include <vector>
 
 #include "uvs/arm/ArmInterfaces.h"
+#include "uvs/common/Types.h"
 #include "uvs/servo/EyeInHandLoop.h"
+#include "uvs/servo/FaultHandling.h"
 #include "uvs/sim/Random.h"
+
+namespace uvs::servo {
+struct IbvsControllerOptions;
+}
+namespace uvs::homography {
+struct HomographyControllerOptions;
+}
+namespace uvs::arm {
+struct ArmServoSettings;
+}
 
 namespace uvs::sim {
 
@@ -75,7 +87,7 @@ class FaultyPointSource final : public servo::PointSource {
 
 /// The measurement faults on a stereo rig's StereoPointSource: both images of a frame are taken, delayed and
 /// dropped together; wrong detections and swaps strike each image on its own; an occlusion hides its marker
-/// (1-based feature) from both cameras. measureFrame() gives the frame's age and the markers hidden.
+/// (Occlusion::feature, 0-based) from both cameras. measureFrame() gives the frame's age and the markers hidden.
 class FaultyStereoSource final : public arm::StereoPointSource {
  public:
   /// `inner` must outlive the source.
@@ -96,44 +108,88 @@ class FaultyStereoSource final : public arm::StereoPointSource {
   servo::PointMeasurement points_;
 };
 
-/// A simulated arm (q += dq dt each period) with a drive's faults: a command acts `delay_periods` after it
-/// is sent, each joint's velocity is clipped to max_joint_speed and its change to max_joint_acceleration dt,
-/// each joint on its own as drives do (0: no limit).
+/// A robot's drive, for the simulated plants: its commands act `delay_periods` periods after they are sent,
+/// and each axis's velocity is clipped to its speed limit and its change to its acceleration limit times dt,
+/// each axis on its own as drives do (0: no limit). The camera plant's axes are the twist's (linear, angular);
+/// the arm's are its joints.
+struct ActuationFaults {
+  int delay_periods = 0;                                             ///< [0, 100]
+  double max_linear_speed = 0.0, max_angular_speed = 0.0;            ///< camera plant, per axis (m/s, rad/s)
+  double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;  ///< camera plant, per axis (m/s², rad/s²)
+  double max_joint_speed = 0.0, max_joint_acceleration = 0.0;        ///< arm, per joint (rad/s, rad/s²)
+  bool any() const;
+  /// \throws std::invalid_argument "ActuationFaults: '<field>' ..." naming the field.
+  void validate() const;
+};
+
+/// The drive of ActuationFaults on six axes (per-axis limits; 0: none): the delay line and the clipping
+/// both faulty plants share. apply() takes the command sent this period and returns the one acting.
+class DelayedDrive {
+ public:
+  DelayedDrive(int delay_periods, const common::Vector6d& max_speed, const common::Vector6d& max_acceleration);
+  /// The command that acts this period of dt seconds, given the one sent now.
+  common::Vector6d apply(const common::Vector6d& sent, double dt);
+  /// Periods in which an axis was clipped (its speed or its change).
+  int clippedPeriods() const { return clipped_; }
+
+ private:
+  int delay_;
+  common::Vector6d max_speed_, max_acceleration_, applied_ = common::Vector6d::Zero();
+  std::deque<common::Vector6d> queue_;
+  int clipped_ = 0;
+};
+
+/// A simulated arm (q += dq dt each period) with a drive's faults (ActuationFaults: the delay, the joints'
+/// speed and acceleration limits).
 class FaultyArm final : public arm::JointVelocityArm {
  public:
-  FaultyArm(const Eigen::Matrix<double, 6, 1>& q0, double dt, int delay_periods, double max_joint_speed,
-            double max_joint_acceleration);
+  /// \throws std::invalid_argument for dt <= 0 or faults that do not validate.
+  FaultyArm(const Eigen::Matrix<double, 6, 1>& q0, double dt, const ActuationFaults& faults);
   Eigen::Matrix<double, 6, 1> joints() override { return q_; }
   void setJointVelocity(const Eigen::Matrix<double, 6, 1>& dq) override;
   /// Periods in which a drive clipped the command (its speed or its change).
-  int clippedPeriods() const { return clipped_; }
+  int clippedPeriods() const { return drive_.clippedPeriods(); }
 
  private:
-  Eigen::Matrix<double, 6, 1> q_, applied_ = Eigen::Matrix<double, 6, 1>::Zero();
-  double dt_, max_speed_, max_acceleration_;
-  int delay_;
-  std::deque<Eigen::Matrix<double, 6, 1>> queue_;
-  int clipped_ = 0;
+  Eigen::Matrix<double, 6, 1> q_;
+  double dt_;
+  DelayedDrive drive_;
 };
 
-/// The plant's faults: a vpSimulatorCamera whose commands act `delay_periods` periods after they are sent,
-/// whose twist changes by at most max_linear_acceleration dt, max_angular_acceleration dt a period, and whose
-/// speeds are at most max_linear_speed, max_angular_speed, each axis clipped on its own as a drive's limits
-/// do (0: no limit).
+/// The plant's faults: a vpSimulatorCamera whose commands act faults.delay_periods periods after they are
+/// sent, whose twist changes by at most max_linear_acceleration dt, max_angular_acceleration dt a period, and
+/// whose speeds are at most max_linear_speed, max_angular_speed, each axis clipped on its own as a drive's
+/// limits do (0: no limit); dt is its sampling time.
 class FaultySimulatorCamera final : public vpSimulatorCamera {
  public:
-  FaultySimulatorCamera(int delay_periods, double max_linear_acceleration, double max_angular_acceleration,
-                        double max_linear_speed = 0.0, double max_angular_speed = 0.0);
+  /// \throws std::invalid_argument for faults that do not validate.
+  explicit FaultySimulatorCamera(const ActuationFaults& faults = {});
   void setVelocity(const vpRobot::vpControlFrameType frame, const vpColVector& v) override;
-  /// Periods in which the plant clipped the command's change (the controller asked for more than it can).
-  int clippedPeriods() const { return clipped_; }
+  /// Periods in which the plant clipped the command (the controller asked for more than it can).
+  int clippedPeriods() const { return drive_.clippedPeriods(); }
 
  private:
-  int delay_;
-  double max_linear_acceleration_, max_angular_acceleration_, max_linear_speed_, max_angular_speed_;
-  std::deque<vpColVector> queue_;
-  vpColVector applied_;
-  int clipped_ = 0;
+  DelayedDrive drive_;
 };
+
+/// The faults of a simulated loop (a scenario's `faults` block): what the camera's measurement meets, what the
+/// robot's drive does, and whether the controller handles them.
+struct LoopFaults {
+  MeasurementFaults measurement;
+  ActuationFaults actuation;
+  /// True: the controller is told the robot's delay and limits and handles the faults (delay compensation,
+  /// robust weighting while the measurement has faults); false: the plain controller on the same faults.
+  bool compensation = true;
+  bool any() const { return measurement.any() || actuation.any(); }
+};
+
+/// What a controller is told of a loop's faults: with compensation the actuation delay, delay compensation,
+/// and robust weighting when the measurement has faults; without it neither.
+servo::FaultHandlingOptions faultHandlingFor(const LoopFaults& faults);
+/// The controller's options for a loop with these faults: faultHandlingFor(faults) and, with compensation, the
+/// robot's acceleration limits and its speed limits (the tighter of the controller's and the robot's).
+void configureForFaults(const LoopFaults& faults, servo::IbvsControllerOptions& options);
+void configureForFaults(const LoopFaults& faults, homography::HomographyControllerOptions& options);
+void configureForFaults(const LoopFaults& faults, arm::ArmServoSettings& settings);
 
 }  // namespace uvs::sim

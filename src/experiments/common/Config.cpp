@@ -1,6 +1,8 @@
 #include "experiments/common/Config.h"
 
 #include "uvs/camera/CameraModels.h"
+
+#include <algorithm>
 #include "uvs/io/CameraCalibrationFile.h"
 
 #include <visp3/core/vpMath.h>
@@ -8,6 +10,7 @@
 #include <visp3/core/vpThetaUVector.h>
 #include <visp3/core/vpTranslationVector.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
@@ -27,52 +30,38 @@ namespace {
 
 constexpr const char* kUnifiedKeys[] = {"px", "py", "u0", "v0", "xi", "skew", "distortion"};
 
-// The inline model of `camera` (its keys the model's parameter names, width and height).
+// The inline model of `camera` (its keys the model's parameter names, width and height), built by the
+// camera factory: a value the model refuses is named by its constructor's message.
 std::shared_ptr<const camera::CentralCamera> readInlineModel(ObjectReader& r, const std::string& name) {
+  const std::vector<std::string>& names = camera::cameraParameterNames(name);
+  const auto own = [&names](const std::string& key) { return std::find(names.begin(), names.end(), key) != names.end(); };
   for (const char* key : kUnifiedKeys)
-    if (r.has(key) && !(name == "double-sphere" && std::string(key) == "xi"))
-      r.fail(key, "not a parameter of the " + name + " model");
-  auto need = [&r, &name](const char* key) {
-    if (!r.has(key)) r.fail(key, "missing (the " + name + " model needs it)");
+    if (r.has(key) && !own(key)) r.fail(key, "not a parameter of the " + name + " model");
+  auto need = [&r, &name](const std::string& key) {
+    if (!r.has(key.c_str())) r.fail(key.c_str(), "missing (the " + name + " model needs it)");
   };
-  double fx = 0, fy = 0, cx = 0, cy = 0;
+  Eigen::VectorXd p(static_cast<Eigen::Index>(names.size()));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    need(names[i]);
+    r.number(names[i].c_str(), p(static_cast<Eigen::Index>(i)), -kInf, kInf);
+  }
   int width = 0, height = 0;
-  for (const char* key : {"fx", "fy", "cx", "cy", "width", "height"}) need(key);
-  r.number("fx", fx, 0.0, kInf, true);
-  r.number("fy", fy, 0.0, kInf, true);
-  r.number("cx", cx, -kInf, kInf);
-  r.number("cy", cy, -kInf, kInf);
+  need("width");
+  need("height");
   r.integer("width", width, 1, 100000);
   r.integer("height", height, 1, 100000);
+  r.finish();
   try {
-    if (name == "kannala-brandt") {
-      Eigen::Vector4d k = Eigen::Vector4d::Zero();
-      const char* names[4] = {"k1", "k2", "k3", "k4"};
-      for (int i = 0; i < 4; ++i) {
-        need(names[i]);
-        r.number(names[i], k(i), -10.0, 10.0);
-      }
-      r.finish();
-      return std::make_shared<camera::KannalaBrandtCamera>(fx, fy, cx, cy, k, width, height);
-    }
-    if (name == "double-sphere") {
-      double xi = 0, alpha = 0;
-      need("xi");
-      need("alpha");
-      r.number("xi", xi, -1.0, 1.0, true);
-      r.number("alpha", alpha, 0.0, 1.0);
-      r.finish();
-      return std::make_shared<camera::DoubleSphereCamera>(fx, fy, cx, cy, xi, alpha, width, height);
-    }
-    double alpha = 0, beta = 1;
-    need("alpha");
-    need("beta");
-    r.number("alpha", alpha, 0.0, 1.0);
-    r.number("beta", beta, 0.0, kInf, true);
-    r.finish();
-    return std::make_shared<camera::EnhancedUnifiedCamera>(fx, fy, cx, cy, alpha, beta, width, height);
+    return camera::makeCamera(name, p, width, height);
   } catch (const std::invalid_argument& e) {
-    r.fail("model", e.what());
+    // Named by the parameter the model's message names (its key), else by the model.
+    const std::string what = e.what();
+    for (const std::string& key : names) {
+      const std::size_t at = what.find(key);
+      const auto letter = [&what](std::size_t i) { return i < what.size() && std::isalnum(static_cast<unsigned char>(what[i])); };
+      if (at != std::string::npos && !letter(at + key.size()) && (at == 0 || !letter(at - 1))) r.fail(key.c_str(), what);
+    }
+    r.fail("model", what);
   }
 }
 
@@ -110,13 +99,13 @@ void CameraConfig::read(ObjectReader r) {
     calibration = file.string();
     std::shared_ptr<const camera::CentralCamera> cam = io::readCentralCamera(file, calibration_camera);
     width = cam->width(), height = cam->height();
-    if (const auto* d = dynamic_cast<const camera::DistortedCamera*>(cam.get())) {
-      px = d->ideal().px(), py = d->ideal().py(), u0 = d->ideal().u0(), v0 = d->ideal().v0();
+    if (const auto* d = dynamic_cast<const camera::UnifiedRadTanCamera*>(cam.get())) {
+      px = d->ideal().fx(), py = d->ideal().fy(), u0 = d->ideal().cx(), v0 = d->ideal().cy();
       xi = d->ideal().xi();
       skew = d->skew();
       distortion = d->distortion();
     } else if (const auto* u = dynamic_cast<const camera::UnifiedCamera*>(cam.get())) {
-      px = u->px(), py = u->py(), u0 = u->u0(), v0 = u->v0(), xi = u->xi();
+      px = u->fx(), py = u->fy(), u0 = u->cx(), v0 = u->cy(), xi = u->xi();
     } else {
       const camera::CentralCamera::Intrinsics k = cam->intrinsics();
       px = k.fx, py = k.fy, u0 = k.cx, v0 = k.cy;
@@ -128,8 +117,11 @@ void CameraConfig::read(ObjectReader r) {
   std::string name = "unified";
   if (r.has("model")) {
     r.text("model", name);
-    if (name != "unified" && name != "kannala-brandt" && name != "double-sphere" && name != "eucm")
-      r.fail("model", "unknown camera model '" + name + "' (unified, kannala-brandt, double-sphere, eucm)");
+    try {
+      camera::cameraParameterNames(name);
+    } catch (const std::invalid_argument& e) {
+      r.fail("model", e.what());
+    }
     if (name != "unified") {
       model = readInlineModel(r, name);
       width = model->width(), height = model->height();
@@ -203,22 +195,23 @@ void FaultsConfig::read(ObjectReader r) {
       m.occlusions.push_back(occ);
     }
   }
-  r.integer("actuation_delay_periods", actuation_delay_periods, 0, 64);
+  sim::ActuationFaults& a = actuation;
+  r.integer("actuation_delay_periods", a.delay_periods, 0, 64);
   if (joints) {
-    r.number("max_acceleration", max_joint_acceleration, 0.0, 1e4);
-    r.number("max_joint_speed", max_joint_speed, 0.0, 100.0);
+    r.number("max_acceleration", a.max_joint_acceleration, 0.0, 1e4);
+    r.number("max_joint_speed", a.max_joint_speed, 0.0, 100.0);
   } else {
     if (r.has("max_acceleration")) {
-      std::vector<double> a;
-      r.numbers("max_acceleration", a, 2, 0.0, kInf);
-      max_linear_acceleration = a[0];
-      max_angular_acceleration = a[1];
+      std::vector<double> v;
+      r.numbers("max_acceleration", v, 2, 0.0, kInf);
+      a.max_linear_acceleration = v[0];
+      a.max_angular_acceleration = v[1];
     }
     if (r.has("max_speed")) {
       std::vector<double> v;
       r.numbers("max_speed", v, 2, 0.0, kInf);
-      max_linear_speed = v[0];
-      max_angular_speed = v[1];
+      a.max_linear_speed = v[0];
+      a.max_angular_speed = v[1];
     }
   }
   r.boolean("compensation", compensation);
@@ -242,34 +235,14 @@ nlohmann::json FaultsConfig::toJson() const {
           {"outlier_px", {measurement.outlier_min_px, measurement.outlier_max_px}},
           {"swap_rate", measurement.swap_rate},
           {"occlusion", occ},
-          {"actuation_delay_periods", actuation_delay_periods},
-          {"max_acceleration", joints ? nlohmann::json(max_joint_acceleration)
-                                      : nlohmann::json({max_linear_acceleration, max_angular_acceleration})},
+          {"actuation_delay_periods", actuation.delay_periods},
+          {"max_acceleration", joints ? nlohmann::json(actuation.max_joint_acceleration)
+                                      : nlohmann::json({actuation.max_linear_acceleration, actuation.max_angular_acceleration})},
           {"compensation", compensation}};
-  if (joints) j["max_joint_speed"] = max_joint_speed;
-  else j["max_speed"] = {max_linear_speed, max_angular_speed};
+  if (joints) j["max_joint_speed"] = actuation.max_joint_speed;
+  else j["max_speed"] = {actuation.max_linear_speed, actuation.max_angular_speed};
   return j;
 }
-
-void applyFaultHandling(const FaultsConfig& faults, double dt, servo::IbvsControllerOptions& options) {
-  options.dt = dt;
-  if (!faults.compensation) {
-    options.compensate_delay = false;
-    options.robust = false;
-    return;
-  }
-  options.compensate_delay = true;
-  options.actuation_delay_periods = faults.actuation_delay_periods;
-  options.robust = faults.measurement.any();
-  options.max_linear_acceleration = faults.max_linear_acceleration;
-  options.max_angular_acceleration = faults.max_angular_acceleration;
-  auto tighter = [](double& mine, double robots) {
-    if (robots > 0) mine = mine > 0 ? std::min(mine, robots) : robots;
-  };
-  tighter(options.law.max_linear_speed, faults.max_linear_speed);
-  tighter(options.law.max_angular_speed, faults.max_angular_speed);
-}
-
 
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller) {
@@ -286,11 +259,12 @@ nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSour
   return j;
 }
 
-void IntrinsicsConfig::read(ObjectReader r) {
-  r.number("px", px, 0.0, kInf, true);
-  r.number("py", py, 0.0, kInf, true);
-  r.number("u0", u0, -kInf, kInf);
-  r.number("v0", v0, -kInf, kInf);
+void IntrinsicsConfig::read(ObjectReader r, int width, int height) {
+  const double f_max = 100.0 * std::max(width, height);
+  r.number("px", px, 0.0, f_max, true);
+  r.number("py", py, 0.0, f_max, true);
+  r.number("u0", u0, -double(width), 2.0 * width);
+  r.number("v0", v0, -double(height), 2.0 * height);
   r.finish();
 }
 

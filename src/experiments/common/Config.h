@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/UnifiedRadTanCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/sim/ArmSimulation.h"
 #include "uvs/servo/IbvsController.h"
@@ -50,7 +50,7 @@ struct CameraConfig {
   bool unified() const { return !model; }
   /// The unified camera. \throws std::logic_error when the camera is another model.
   camera::UnifiedCamera make() const;
-  camera::DistortedCamera makeReal() const { return camera::DistortedCamera(make(), skew, distortion); }
+  camera::UnifiedRadTanCamera makeReal() const { return camera::UnifiedRadTanCamera(make(), distortion, skew); }
   /// The camera the controllers and the planner work with: make() or the model.
   camera::AnyCamera controller() const;
   /// The camera that takes the images: makeReal() or the model.
@@ -62,9 +62,12 @@ struct CameraConfig {
 };
 
 /// Intrinsics alone (px, py, u0, v0), e.g. the controller's estimate of a camera.
+/// An estimate of a camera's pinhole part (the `estimated_camera` block: px, py, u0, v0). It estimates the
+/// scenario's camera, of the image given: the focal lengths within 100 times the image's larger side, the
+/// principal point within one image size of the image.
 struct IntrinsicsConfig {
   double px = 400.0, py = 400.0, u0 = 400.0, v0 = 300.0;
-  void read(io::ObjectReader r);
+  void read(io::ObjectReader r, int width, int height);
   nlohmann::json toJson() const;
 };
 
@@ -98,19 +101,8 @@ struct NoiseConfig {
 /// (`joints`), max_joint_speed (rad/s) and max_acceleration (rad/s², one number), every joint. With `compensation` (true by default) the controller is told the robot's delay and
 /// limits and handles the faults (IbvsControllerOptions: delay compensation, robust weighting, acceleration
 /// limits); false runs the same faults on the plain controller.
-struct FaultsConfig {
-  sim::MeasurementFaults measurement;
-  int actuation_delay_periods = 0;
-  double max_linear_acceleration = 0.0, max_angular_acceleration = 0.0;  ///< a camera's twist (m/s², rad/s²)
-  double max_linear_speed = 0.0, max_angular_speed = 0.0;  ///< `max_speed`: a camera's twist (m/s, rad/s)
-  /// An arm's drives (joints): `max_acceleration` (rad/s², one number) and `max_joint_speed` (rad/s).
-  double max_joint_acceleration = 0.0, max_joint_speed = 0.0;
-  bool joints = false;  ///< read and written for an arm
-  bool compensation = true;
-  bool any() const {
-    return measurement.any() || actuation_delay_periods > 0 || max_linear_acceleration > 0 || max_angular_acceleration > 0 ||
-           max_linear_speed > 0 || max_angular_speed > 0 || max_joint_acceleration > 0 || max_joint_speed > 0;
-  }
+struct FaultsConfig : sim::LoopFaults {
+  bool joints = false;  ///< read and written for an arm (`max_acceleration` one number, `max_joint_speed`)
   /// With `joints` set first, the arm's form of the limits.
   void read(io::ObjectReader r);
   /// \throws InputError (through r) when an occlusion names a feature the scene of n features lacks.
@@ -118,9 +110,6 @@ struct FaultsConfig {
   nlohmann::json toJson() const;
 };
 
-/// The controller's share of FaultsConfig: the loop's period, and with faults and compensation the robot's
-/// delay and acceleration limits, delay compensation and robust weighting; without compensation none of it.
-void applyFaultHandling(const FaultsConfig& faults, double dt, servo::IbvsControllerOptions& options);
 /// The summary's `faults` entry: the configuration and what the loop met (counts of the source and plant).
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller);

@@ -44,7 +44,7 @@
 #include <string>
 #include <vector>
 
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/UnifiedRadTanCamera.h"
 #include "uvs/imaging/Detection.h"
 #include "uvs/imaging/FrameRecorder.h"
 #include "uvs/imaging/Renderer.h"

@@ -12,6 +12,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 #include "uvs/homography/HomographyController.h"
+#include "uvs/servo/VpRobotAdapter.h"
 #include "uvs/sim/Random.h"
 #include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
@@ -60,12 +61,7 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   // camera's: a perspective one).
   const camera::AnyCamera truth = sc.camera.controller();
   const camera::CentralCamera& cam = *truth;
-  const camera::AnyCamera est =
-      sc.camera.unified()
-          ? camera::AnyCamera(camera::UnifiedCamera(sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0,
-                                                    0.0, sc.camera.width, sc.camera.height))
-          : camera::AnyCamera(std::shared_ptr<const camera::CentralCamera>(
-                cam.withIntrinsics({sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0})));
+  const camera::AnyCamera est = sc.estimatedCamera();
   Eigen::Vector3d n_star;
   double d_star = 1.0;
   sc.plane(n_star, d_star);
@@ -82,9 +78,9 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   }
   HomographyOutcome out;
   out.mode = mode;
-  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration, sc.faults.max_angular_acceleration,
-                              sc.faults.max_linear_speed, sc.faults.max_angular_speed);
+  FaultySimulatorCamera robot(sc.faults.actuation);
   configureSimulatedCamera(robot, sc.dt, sc.initial.wMc());
+  servo::VpRobotAdapter plant(robot);
   ProjectedPointSource geometric(cam, points, robot, noise, rng);
   // The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose.
   std::unique_ptr<SimulatedImaging> imaging;
@@ -119,9 +115,8 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
       homography::HomographyController::fromReferencePixels(*est, p_star, sc.controllerOptions(mode));
 
   servo::EyeInHandLoopLimits limits;
-  limits.dt = sc.dt;
   limits.max_iterations = sc.max_iterations;
-  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
+  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(plant, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     recordHomography(robot, controller, n_star, d_star, p, out);
   });
   out.iterations = end.iterations;
@@ -130,7 +125,7 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   if (end.stop == servo::LoopStop::features_lost)
     out.failure = imaging ? imaging->images().problem() : "a point left the image at iteration " + std::to_string(k);
   else if (end.stop == servo::LoopStop::controller_failed)
-    out.failure = "iteration " + std::to_string(k) + ": " + controller.failure();
+    out.failure = "iteration " + std::to_string(k) + ": " + end.controller.message;
   else if (!out.converged)
     out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
   if (imaging) out.imaging = imaging->finish();

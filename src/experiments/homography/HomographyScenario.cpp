@@ -114,7 +114,7 @@ HomographyScenario HomographyScenario::fromJson(const nlohmann::json& doc, const
   s.camera.read(r.child("camera"));
   if (s.camera.xi != 0.0) r.fail("camera", "homography servoing needs a perspective camera: xi must be 0");
   s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};  // default: the true intrinsics
-  s.estimated.read(r.child("estimated_camera"));
+  s.estimated.read(r.child("estimated_camera"), s.camera.width, s.camera.height);
   r.vector3List("points", s.points, 4);
   s.initial.read(r.child("initial"));
   {
@@ -168,23 +168,16 @@ homography::HomographyControllerOptions HomographyScenario::controllerOptions(ho
   o.convergence = convergence;
   o.convergence_sigmas = convergence_sigmas;
   o.average_weight = average_weight;
-  if (faults.compensation && faults.measurement.any()) o.robust_threshold_px = 3.0;
   Eigen::Vector3d n;
   double d = 1.0;
   plane(n, d);
   o.servo.normal_prior = n;
   // The loop's period, and the reference plane's distance for the prediction (taught with the reference
-  // image, as its normal is); with faults and compensation, the robot's delay and limits.
+  // image, as its normal is); with faults and compensation, the robot's delay and limits and the robust
+  // estimate (sim::configureForFaults).
   o.dt = dt;
   o.plane_distance = d;
-  o.compensate_delay = faults.compensation;
-  if (faults.compensation) {
-    o.actuation_delay_periods = faults.actuation_delay_periods;
-    o.max_linear_speed = faults.max_linear_speed;
-    o.max_angular_speed = faults.max_angular_speed;
-    o.max_linear_acceleration = faults.max_linear_acceleration;
-    o.max_angular_acceleration = faults.max_angular_acceleration;
-  }
+  sim::configureForFaults(faults, o);
   return o;
 }
 
@@ -229,6 +222,13 @@ void HomographyScenario::plane(Eigen::Vector3d& n, double& d) const {
   }
 }
 
+camera::AnyCamera HomographyScenario::estimatedCamera() const {
+  if (camera.unified())
+    return camera::UnifiedCamera(estimated.px, estimated.py, estimated.u0, estimated.v0, 0.0, camera.width, camera.height);
+  return camera::AnyCamera(std::shared_ptr<const camera::CentralCamera>(
+      camera.controller()->withIntrinsics({estimated.px, estimated.py, estimated.u0, estimated.v0})));
+}
+
 void HomographyScenario::checkGeometry(const std::string& source) const {
   if (points.size() < 4)
     throw common::InputError(source + ": points: needs at least 4 points (got " + std::to_string(points.size()) + ")");
@@ -246,6 +246,16 @@ void HomographyScenario::checkGeometry(const std::string& source) const {
   if (!(d > 0)) throw common::InputError(source + ": points: the target's plane passes through the reference camera");
   const camera::AnyCamera cam = camera.controller();
   checkPointsVisible(source, "reference pose (the origin)", *cam, points, vpHomogeneousMatrix());
+  // The controller re-projects the reference image onto its camera's virtual plane: every point must lift
+  // in front of the estimated camera.
+  const camera::AnyCamera est = estimatedCamera();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector2d p, m;
+    cam->project(points[i], p);
+    if (!est->toVirtualPlane(p, m))
+      throw common::InputError(source + ": estimated_camera: reference point " + std::to_string(i + 1) +
+                               " is not in front of the estimated camera (its intrinsics are too far from the camera's)");
+  }
   checkPointsVisible(source, "initial", *cam, points, initial.wMc());
   Eigen::Matrix2Xd a(2, static_cast<Eigen::Index>(points.size())), b = a;
   const vpHomogeneousMatrix cMw = initial.wMc().inverse();

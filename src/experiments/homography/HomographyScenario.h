@@ -74,6 +74,9 @@ struct HomographyScenario {
   } study;
   /// The controller's options for `mode`.
   homography::HomographyControllerOptions controllerOptions(homography::Mode mode) const;
+  /// The controller's camera: the camera's model with the estimated intrinsics (the unified camera's: a
+  /// perspective one).
+  camera::AnyCamera estimatedCamera() const;
 
   /// The paper's simulations: a 3x3 grid on the plane z = 1 of F* (n* = e3,
   /// d* = 1), initial orientation error 36 deg, lambda = 1, lambda_f = 0.25.

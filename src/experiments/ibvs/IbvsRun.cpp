@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "uvs/servo/IbvsController.h"
+#include "uvs/servo/VpRobotAdapter.h"
 #include "uvs/sim/Random.h"
 #include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
@@ -81,9 +82,9 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   if (!desiredImage(sc, cam, points, out, rho_d)) return out;
 
   Random rng(seed);
-  FaultySimulatorCamera robot(sc.faults.actuation_delay_periods, sc.faults.max_linear_acceleration, sc.faults.max_angular_acceleration,
-                              sc.faults.max_linear_speed, sc.faults.max_angular_speed);
+  FaultySimulatorCamera robot(sc.faults.actuation);
   configureSimulatedCamera(robot, sc.simulation.dt, sc.initial.wMc());
+  servo::VpRobotAdapter plant(robot);
   ProjectedPointSource geometric(cam, points, robot, sc.noise.pixelNoise(), rng, sc.simulation.image_margin_px, true);
   // The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose.
   std::unique_ptr<SimulatedImaging> imaging;
@@ -91,7 +92,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   // The lens: the unified camera with the scenario's distortion, or the other model itself.
   const auto* unified = dynamic_cast<const camera::UnifiedCamera*>(&cam);
   const camera::AnyCamera real =
-      unified ? camera::AnyCamera(camera::DistortedCamera(*unified, sc.camera.skew, sc.camera.distortion)) : camera::AnyCamera(cam);
+      unified ? camera::AnyCamera(camera::UnifiedRadTanCamera(*unified, sc.camera.distortion, sc.camera.skew)) : camera::AnyCamera(cam);
   if (sc.measurement.images()) {
     const Eigen::Vector3d facing =
         0.5 * (Eigen::Vector3d(sc.initial.position) + Eigen::Vector3d(sc.desired.position));
@@ -128,18 +129,18 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   options.law.max_angular_speed = sc.control.max_angular_speed;
   options.interaction = sc.control.interaction;
   options.convergence_px = sc.simulation.convergence_px;
-  applyFaultHandling(sc.faults, sc.simulation.dt, options);
+  options.dt = sc.simulation.dt;
+  configureForFaults(sc.faults, options);
   servo::IbvsController controller(cam, reference, options);
 
   servo::EyeInHandLoopLimits limits;
-  limits.dt = sc.simulation.dt;
   limits.max_iterations = sc.simulation.max_iterations;
   out.samples.reserve(static_cast<std::size_t>(sc.simulation.max_iterations) + 1);
   const vpHomogeneousMatrix wMcd = sc.desired.wMc();
   // Wall-clock cost of the controller side of a period: measurement, features, interaction matrix, law.
   double busy_us = 0.0;
   auto t0 = std::chrono::steady_clock::now();
-  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
+  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(plant, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     busy_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     if (imaging) geometric.updateTruth();
     recordPeriod(cam, robot, geometric, controller, wMcd, p, out);
@@ -159,8 +160,8 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
     case servo::LoopStop::controller_failed:
       out.features_lost = true;
       out.lost_iteration = end.last_period;
-      out.lost_points = {controller.failedPoint()};
-      out.failure = controller.failure();
+      if (controller.failedPoint()) out.lost_points = {*controller.failedPoint()};
+      out.failure = end.controller.message;
       break;
     default: out.failure = "no convergence within " + std::to_string(sc.simulation.max_iterations) + " iterations";
   }

@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "uvs/servo/IbvsController.h"
+#include "uvs/servo/VpRobotAdapter.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/planning/RobustCertificate.h"
@@ -179,9 +180,9 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
   TrackingOutcome out;
   // The real run meets the scenario's faults; the ideal one none.
   const FaultsConfig faults = noisy ? sc.faults : FaultsConfig{};
-  FaultySimulatorCamera robot(faults.actuation_delay_periods, faults.max_linear_acceleration, faults.max_angular_acceleration,
-                              faults.max_linear_speed, faults.max_angular_speed);
+  FaultySimulatorCamera robot(faults.actuation);
   configureSimulatedCamera(robot, sc.tracking.dt, vpHomogeneousMatrix());
+  servo::VpRobotAdapter plant(robot);
   const bool images = noisy && sc.measurement.images();
   const PixelNoise noise = noisy && !images ? sc.noise.pixelNoise() : PixelNoise{};
   ProjectedPointSource geometric(*truth.camera, truth.points, robot, noise, rng);
@@ -218,21 +219,22 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
   options.law.lambda = gain;
   // The measured error cannot fall below the noise.
   options.convergence_px = sc.tracking.convergence_px + 1.25 * noise.pointRms();
-  applyFaultHandling(faults, sc.tracking.dt, options);
+  options.dt = sc.tracking.dt;
+  configureForFaults(faults, options);
   servo::IbvsController controller(model, reference, options);
   Eigen::Matrix2Xd desired_true;
   imageAt(truth, truth.wMcd, desired_true);
   out.min_obstacle_clearance_m = out.min_image_margin_px = out.min_depth_m = out.min_dead_zone_margin_px =
       std::numeric_limits<double>::infinity();
   servo::EyeInHandLoopLimits limits;
-  limits.dt = sc.tracking.dt;
   // A robot's speed and acceleration limits slow the reference's clock (retimed, not dropped): the budget
   // then has the reference's duration once more.
-  const bool slowed = faults.max_linear_speed > 0 || faults.max_angular_speed > 0 || faults.max_linear_acceleration > 0 ||
-                      faults.max_angular_acceleration > 0;
+  const sim::ActuationFaults& drive = faults.actuation;
+  const bool slowed = drive.max_linear_speed > 0 || drive.max_angular_speed > 0 || drive.max_linear_acceleration > 0 ||
+                      drive.max_angular_acceleration > 0;
   limits.max_time_s = t_max + (slowed ? reference.endTime() : 0.0);
   const double t_track = reference.endTime();
-  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(robot, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
+  const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(plant, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     if (imaging) geometric.updateTruth();
     recordTracking(truth, robot, geometric, controller, desired_true, t_track, p, out);
   });
@@ -245,7 +247,7 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
     out.failure = imaging ? imaging->images().problem() + " at t = " + std::to_string(end.t) + " s"
                           : "a point left the image at t = " + std::to_string(end.t) + " s";
   else if (end.stop == servo::LoopStop::controller_failed)
-    out.failure = controller.failure() + " at t = " + std::to_string(end.t) + " s";
+    out.failure = end.controller.message + " at t = " + std::to_string(end.t) + " s";
   else if (!out.converged)
     out.failure = "no convergence by t = " + std::to_string(t_max) + " s";
   return out;
@@ -304,13 +306,13 @@ planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const cam
 // the scale source the world gives (the robot's measured motion, or the object's model), then the library's
 // estimate; scored against the truth.
 PlanRun prepare(const PlanScenario& sc, const Truth& truth, bool real, Random& rng) {
-  PlanRun run;
-  run.label = real ? "real" : "ideal";
   const int n = static_cast<int>(truth.points.cols());
   const camera::AnyCamera model =
       real ? camera::AnyCamera(std::shared_ptr<const camera::CentralCamera>(truth.camera->withIntrinsics(
                  {sc.estimated.px, sc.estimated.py, sc.estimated.u0, sc.estimated.v0})))
            : truth.camera;
+  PlanRun run(model);
+  run.label = real ? "real" : "ideal";
   const PixelNoise noise = real ? sc.noise.pixelNoise() : PixelNoise{};
   // 1. The two measured unified images.
   Eigen::Matrix2Xd p0, p1, real0, real1;

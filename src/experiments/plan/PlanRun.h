@@ -77,6 +77,8 @@ struct TrackingOutcome {
 /// One complete run (ideal: exact K, no noise; real: K̃ and noise): the simulated world's two measured images,
 /// the library's decision on them (planning/TwoViewPlanner.h), the truth's scores and the tracking.
 struct PlanRun {
+  /// A run whose planner's camera is `camera`, not made yet.
+  explicit PlanRun(const camera::AnyCamera& camera) : decision(camera) {}
   std::string label;
   std::string failure;        ///< why the run has no estimate (the measurement, or the estimate's status); empty if it has
   /// The two images were measured and the library estimated the pose and the scene.

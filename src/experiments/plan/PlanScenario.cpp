@@ -139,7 +139,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   s.camera.read(r.child("camera"));
   // Another model than the unified one: the planner's intrinsics default to the camera's own.
   if (!s.camera.unified()) s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};
-  s.estimated.read(r.child("estimated_camera"));
+  s.estimated.read(r.child("estimated_camera"), s.camera.width, s.camera.height);
   if (r.has("tags")) {
     if (r.has("points")) r.fail("tags", "replaces points (the tags' corners are the points): give one of them");
     const nlohmann::json& list = r.raw("tags");

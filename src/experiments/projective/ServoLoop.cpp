@@ -70,21 +70,6 @@ void scoreLoop(const ArmWorld& world, const ArmGoal& goal, ServoLoop& loop) {
 
 }  // namespace
 
-void applyArmFaultHandling(const FaultsConfig& faults, arm::ArmServoSettings& st) {
-  if (!faults.compensation) {
-    st.compensate_delay = false;
-    st.robust = false;
-    return;
-  }
-  st.compensate_delay = true;
-  st.actuation_delay_periods = faults.actuation_delay_periods;
-  st.robust = faults.measurement.any();
-  st.max_joint_acceleration = faults.max_joint_acceleration;
-  if (faults.max_joint_speed > 0)
-    st.law.max_joint_speed =
-        st.law.max_joint_speed > 0 ? std::min(st.law.max_joint_speed, faults.max_joint_speed) : faults.max_joint_speed;
-}
-
 ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::ArmServoSettings& st, const Vector6& q0,
                        const ArmGoal& goal, Random& rng, arm::ArmReference* reference, const ArmImaging* imaging,
                        const FaultsConfig* faults, std::uint64_t fault_seed) {
@@ -93,8 +78,7 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
   loop.adaptive = st.law.adaptive;
   arm::ArmServoController controller(jac, st, goal.measured_left, goal.measured_right, reference);
   const bool faulted = faults && faults->any();
-  FaultyArm plant(q0, st.dt, faulted ? faults->actuation_delay_periods : 0, faulted ? faults->max_joint_speed : 0.0,
-                  faulted ? faults->max_joint_acceleration : 0.0);
+  FaultyArm plant(q0, st.dt, faulted ? faults->actuation : sim::ActuationFaults{});
   GeometricStereoSource geometric(world, plant, rng);
   std::unique_ptr<StereoImaging> images;
   if (imaging) {
@@ -108,23 +92,23 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
   arm::StereoPointSource& source = faulty ? static_cast<arm::StereoPointSource&>(*faulty) : clean;
   Eigen::Matrix2Xd truth_left, truth_right;  // the noise-free pixels now
   const JointLimits& range = st.limits;
-  const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, st.dt, [&](const arm::ArmPeriod& p) {
+  const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, [&](const arm::ArmPeriod& p) {
     markerPixels(world.arm, world.rig, world.markers, p.q, truth_left, truth_right);
     loop.samples.push_back(sampleOf(p, truth_left, truth_right));
     if (!range.contains(p.q)) loop.left_joint_range = true;
   });
-  loop.stop_reason = end.message;
+  loop.stop_reason = end.status.message;
   if (images) {
-    if (end.stop == arm::ArmStop::features_lost && !faulty) loop.stop_reason = images->problem();
+    if (end.status.stop == servo::Stop::features_lost && !faulty) loop.stop_reason = images->problem();
     loop.imaging = images->finish();
   }
-  loop.converged = end.stop == arm::ArmStop::converged;
-  loop.diverged = end.stop == arm::ArmStop::diverged || end.stop == arm::ArmStop::no_jacobian;
-  loop.features_lost = end.stop == arm::ArmStop::features_lost;
-  loop.rank_lost = end.stop == arm::ArmStop::rank_lost;
+  const servo::Stop stop = end.status.stop;
+  loop.converged = stop == servo::Stop::converged;
+  loop.diverged = stop == servo::Stop::diverged || stop == servo::Stop::no_jacobian;
+  loop.features_lost = stop == servo::Stop::features_lost;
+  loop.rank_lost = stop == servo::Stop::rank_lost;
   loop.planned = controller.followedReference();
   loop.joint_limit_events = controller.jointLimitEvents();
-  loop.last_limiting_joint = controller.lastLimitingJoint();
   loop.singular_events = controller.singularEvents();
   loop.max_condition = controller.maxCondition();
   loop.renewals = controller.renewals();

@@ -45,7 +45,6 @@ struct ServoLoop {
   double fitted_rate = 0;       ///< -d log(error)/dt fitted on the decay between 50 % and 1 % of the start, 1/s
   double max_path_deviation_px = 0;  ///< of the noise-free marker images from their straight start-goal segments
   int joint_limit_events = 0;   ///< periods whose command a joint limit scaled
-  int last_limiting_joint = -1; ///< 0-based, of the last such period
   int singular_events = 0;      ///< periods with cond(J) above the settings' threshold or a rank-deficient J
   double max_condition = 0;
   int renewals = 0;             ///< Jacobians renewed after a stall (Broyden: probe rounds after the first)
@@ -77,15 +76,11 @@ struct ArmGoal {
 /// moving reference) on the simulated arm, and scores it against the truth. With `imaging` the rig measures
 /// on rendered images (the world's pixel noise is then not added: the images have their own).
 /// With `faults` (any()), the measurement goes through a FaultyStereoSource and the arm is a FaultyArm, both
-/// drawn from fault_seed; the settings are the controller's (applyArmFaultHandling).
+/// drawn from fault_seed; the settings are the controller's (sim::configureForFaults).
 ServoLoop closeArmLoop(const sim::ArmWorld& world, arm::ArmImageJacobian& jac, const arm::ArmServoSettings& settings,
                        const Vector6& q0, const ArmGoal& goal, sim::Random& rng, arm::ArmReference* reference = nullptr,
                        const ArmImaging* imaging = nullptr, const FaultsConfig* faults = nullptr,
                        std::uint64_t fault_seed = 0);
 
-/// The controller's share of an arm's FaultsConfig: with compensation, the arm's delay, the drives' speed
-/// and acceleration limits, delay compensation and (when the measurement has faults) robust weighting;
-/// without, none of it.
-void applyArmFaultHandling(const FaultsConfig& faults, arm::ArmServoSettings& settings);
 
 }  // namespace uvs::exp

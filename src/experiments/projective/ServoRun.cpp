@@ -63,7 +63,7 @@ arm::ArmServoSettings servoSettings(const ProjectiveServoScenario& sc) {
   st.law.damping = sc.damping;
   st.law.limit_avoidance = sc.limit_avoidance;
   st.law.joint_limits = sc.joint_limit_mode;
-  if (sc.faults.any()) applyArmFaultHandling(sc.faults, st);
+  if (sc.faults.any()) sim::configureForFaults(sc.faults, st);
   return st;
 }
 

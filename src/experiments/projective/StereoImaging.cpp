@@ -14,13 +14,13 @@ vpHomogeneousMatrix toVisp(const Eigen::Matrix4d& T) {
 const char* kSide[2] = {"left", "right"};
 }  // namespace
 
-camera::DistortedCamera rigCamera(const camera::PinholeCamera& c) {
+camera::UnifiedRadTanCamera rigCamera(const camera::PosedCamera& c) {
   const camera::UnifiedCamera ideal(c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), 0.0, static_cast<int>(c.width),
                             static_cast<int>(c.height));
-  return camera::DistortedCamera(ideal, c.K(0, 1), camera::RadTanDistortion());
+  return camera::UnifiedRadTanCamera(ideal, camera::RadTanDistortion(), c.K(0, 1));
 }
 
-CameraConfig rigCameraConfig(const camera::PinholeCamera& c) {
+CameraConfig rigCameraConfig(const camera::PosedCamera& c) {
   CameraConfig cc;
   cc.px = c.K(0, 0);
   cc.py = c.K(1, 1);
@@ -41,16 +41,16 @@ StereoImaging::StereoImaging(const MeasurementConfig& config, const sim::ArmWorl
   const Eigen::Index n = static_cast<Eigen::Index>(world.markers.size());
   Eigen::Matrix3Xd markers(3, n);
   for (Eigen::Index i = 0; i < n; ++i) markers.col(i) = world.markers[static_cast<std::size_t>(i)];
-  const camera::PinholeCamera* rig[2] = {&world.rig.left, &world.rig.right};
+  const camera::PosedCamera* rig[2] = {&world.rig.left, &world.rig.right};
   // The middle of the camera centres, in the flange frame at the first view.
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();
-  for (const camera::PinholeCamera* c : rig) {
+  for (const camera::PosedCamera* c : rig) {
     const Eigen::Matrix4d wMc = c->cMw.inverse();
     middle += 0.5 * (views.front().inverse() * wMc.col(3)).head<3>();
   }
   std::vector<vpHomogeneousMatrix> cMf;  // every camera at every view: the dots must stay apart in all
   for (const Eigen::Matrix4d& wTf : views)
-    for (const camera::PinholeCamera* c : rig) cMf.push_back(toVisp(c->cMw * wTf));
+    for (const camera::PosedCamera* c : rig) cMf.push_back(toVisp(c->cMw * wTf));
   MeasurementConfig cfg = config;
   if (cfg.dot_radius_m <= 0.0) cfg.dot_radius_m = automaticDotRadius(markers, cMf);
   for (int k = 0; k < 2; ++k) {
@@ -80,7 +80,7 @@ bool StereoImaging::measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
 
 bool StereoImaging::detectAt(const Eigen::Matrix4d& wMf, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
                              std::string& problem) {
-  const camera::PinholeCamera* rig[2] = {&world_.rig.left, &world_.rig.right};
+  const camera::PosedCamera* rig[2] = {&world_.rig.left, &world_.rig.right};
   Eigen::Matrix2Xd* out[2] = {&left, &right};
   for (int k = 0; k < 2; ++k) {
     Eigen::Matrix2Xd ideal;

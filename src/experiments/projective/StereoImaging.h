@@ -20,10 +20,10 @@
 
 namespace uvs::exp {
 
-/// A rig camera as a DistortedCamera (K's skew kept, no distortion).
-camera::DistortedCamera rigCamera(const camera::PinholeCamera& camera);
+/// A rig camera as a UnifiedRadTanCamera (K's skew kept, no distortion).
+camera::UnifiedRadTanCamera rigCamera(const camera::PosedCamera& camera);
 /// The same as the scenario's camera keys (for replay.json).
-CameraConfig rigCameraConfig(const camera::PinholeCamera& camera);
+CameraConfig rigCameraConfig(const camera::PosedCamera& camera);
 
 /// What an image loop of the arm leaves for its report: one record per camera.
 struct StereoImagingOutcome {

@@ -1,5 +1,5 @@
 #pragma once
-/// \file DistortedCamera.h
+/// \file UnifiedRadTanCamera.h
 /// A real unified-model camera: the unified model of UnifiedCamera.h followed by radial-tangential
 /// (Brown-Conrady, "radtan") distortion of the normalised unified coordinates and an intrinsic matrix with
 /// skew. It is Mei and Rives' model (ICRA 2007), the one of OpenCV's cv::omnidir and of kalibr's
@@ -42,14 +42,15 @@ struct RadTanDistortion {
 
 /// Behind the CentralCamera interface it is the model `unified-radtan` (parameters fx fy cx cy xi k1 k2 p1 p2
 /// skew); its pinhole part is the ideal camera's.
-class DistortedCamera final : public CentralCamera {
+class UnifiedRadTanCamera final : public CentralCamera {
  public:
-  /// A camera without distortion or skew (the ideal one itself).
-  explicit DistortedCamera(const UnifiedCamera& ideal)
-      : CentralCamera(ideal.px(), ideal.py(), ideal.u0(), ideal.v0(), ideal.width(), ideal.height()), ideal_(ideal) {}
-  /// fx = ideal.px(), fy = ideal.py(), cx = ideal.u0(), cy = ideal.v0(), xi = ideal.xi(), with skew s and
-  /// distortion d. \throws std::invalid_argument for a non-finite skew or coefficient.
-  DistortedCamera(const UnifiedCamera& ideal, double skew, const RadTanDistortion& d);
+  /// fx, fy, cx, cy, xi and the image of `ideal`, with distortion d and skew s (none by default: the ideal
+  /// camera itself). \throws std::invalid_argument for a non-finite skew or coefficient.
+  explicit UnifiedRadTanCamera(const UnifiedCamera& ideal, const RadTanDistortion& d = {}, double skew = 0.0);
+  UnifiedRadTanCamera(double fx, double fy, double cx, double cy, double xi, const RadTanDistortion& d, double skew,
+                      int width, int height);
+  /// From the parameter vector (fx fy cx cy xi k1 k2 p1 p2 skew, parameters()).
+  UnifiedRadTanCamera(const Eigen::VectorXd& parameters, int width, int height);
 
   const UnifiedCamera& ideal() const { return ideal_; }
   double skew() const { return skew_; }
@@ -74,11 +75,9 @@ class DistortedCamera final : public CentralCamera {
   std::string model() const override { return "unified-radtan"; }
   std::vector<std::string> parameterNames() const override;
   Eigen::VectorXd parameters() const override;
-  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<DistortedCamera>(*this); }
+  std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<UnifiedRadTanCamera>(*this); }
   std::unique_ptr<CentralCamera> withIntrinsics(const Intrinsics& k) const override;
   double maxIncidence() const override;
-  /// Itself (the name it has behind the interface).
-  const DistortedCamera& distorted() const { return *this; }
 
  private:
   /// Real pixel to the unit sphere. False outside the distortion's or the unified model's domain.
@@ -88,8 +87,5 @@ class DistortedCamera final : public CentralCamera {
   double skew_ = 0.0;
   RadTanDistortion d_;
 };
-
-/// The name of the unified + radtan model behind the interface (CameraModels.h).
-using UnifiedRadTanCamera = DistortedCamera;
 
 }  // namespace uvs::camera

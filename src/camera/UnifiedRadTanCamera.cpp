@@ -1,4 +1,4 @@
-#include "uvs/camera/DistortedCamera.h"
+#include "uvs/camera/UnifiedRadTanCamera.h"
 
 #include <Eigen/LU>
 
@@ -49,27 +49,35 @@ bool RadTanDistortion::invert(const Eigen::Vector2d& md, Eigen::Vector2d& m_out)
   return false;
 }
 
-std::vector<std::string> DistortedCamera::parameterNames() const {
+std::vector<std::string> UnifiedRadTanCamera::parameterNames() const {
   return {"fx", "fy", "cx", "cy", "xi", "k1", "k2", "p1", "p2", "skew"};
 }
 
-Eigen::VectorXd DistortedCamera::parameters() const {
+Eigen::VectorXd UnifiedRadTanCamera::parameters() const {
   Eigen::VectorXd q(10);
-  q << ideal_.px(), ideal_.py(), ideal_.u0(), ideal_.v0(), ideal_.xi(), d_.k1, d_.k2, d_.p1, d_.p2, skew_;
+  q << ideal_.fx(), ideal_.fy(), ideal_.cx(), ideal_.cy(), ideal_.xi(), d_.k1, d_.k2, d_.p1, d_.p2, skew_;
   return q;
 }
 
-std::unique_ptr<CentralCamera> DistortedCamera::withIntrinsics(const Intrinsics& k) const {
-  return std::make_unique<DistortedCamera>(UnifiedCamera(k.fx, k.fy, k.cx, k.cy, ideal_.xi(), width(), height()), skew_, d_);
+std::unique_ptr<CentralCamera> UnifiedRadTanCamera::withIntrinsics(const Intrinsics& k) const {
+  return std::make_unique<UnifiedRadTanCamera>(UnifiedCamera(k.fx, k.fy, k.cx, k.cy, ideal_.xi(), width(), height()), d_, skew_);
 }
 
-double DistortedCamera::maxIncidence() const { return ideal_.maxIncidence(); }
+double UnifiedRadTanCamera::maxIncidence() const { return ideal_.maxIncidence(); }
 
-DistortedCamera::DistortedCamera(const UnifiedCamera& ideal, double skew, const RadTanDistortion& d)
-    : CentralCamera(ideal.px(), ideal.py(), ideal.u0(), ideal.v0(), ideal.width(), ideal.height()),
+UnifiedRadTanCamera::UnifiedRadTanCamera(double fx, double fy, double cx, double cy, double xi, const RadTanDistortion& d,
+                                         double skew, int width, int height)
+    : UnifiedRadTanCamera(UnifiedCamera(fx, fy, cx, cy, xi, width, height), d, skew) {}
+
+UnifiedRadTanCamera::UnifiedRadTanCamera(const Eigen::VectorXd& p, int width, int height)
+    : UnifiedRadTanCamera(requireParameters("UnifiedRadTanCamera", p, 10)(0), p(1), p(2), p(3), p(4),
+                          RadTanDistortion{p(5), p(6), p(7), p(8)}, p(9), width, height) {}
+
+UnifiedRadTanCamera::UnifiedRadTanCamera(const UnifiedCamera& ideal, const RadTanDistortion& d, double skew)
+    : CentralCamera(ideal.fx(), ideal.fy(), ideal.cx(), ideal.cy(), ideal.width(), ideal.height()),
       ideal_(ideal), skew_(skew), d_(d) {
   const auto check = [](double v, const char* name) {
-    if (!std::isfinite(v)) throw std::invalid_argument(std::string("DistortedCamera: ") + name + " is not finite");
+    if (!std::isfinite(v)) throw std::invalid_argument(std::string("UnifiedRadTanCamera: ") + name + " is not finite");
   };
   check(skew, "skew");
   check(d.k1, "k1");
@@ -78,16 +86,16 @@ DistortedCamera::DistortedCamera(const UnifiedCamera& ideal, double skew, const 
   check(d.p2, "p2");
 }
 
-Eigen::Vector2d DistortedCamera::distortedToPixel(const Vector2& md) const {
-  return {ideal_.px() * md.x() + skew_ * md.y() + ideal_.u0(), ideal_.py() * md.y() + ideal_.v0()};
+Eigen::Vector2d UnifiedRadTanCamera::distortedToPixel(const Vector2& md) const {
+  return {ideal_.fx() * md.x() + skew_ * md.y() + ideal_.cx(), ideal_.fy() * md.y() + ideal_.cy()};
 }
 
-Eigen::Vector2d DistortedCamera::pixelToDistorted(const Vector2& p) const {
-  const double y = (p.y() - ideal_.v0()) / ideal_.py();
-  return {(p.x() - ideal_.u0() - skew_ * y) / ideal_.px(), y};
+Eigen::Vector2d UnifiedRadTanCamera::pixelToDistorted(const Vector2& p) const {
+  const double y = (p.y() - ideal_.cy()) / ideal_.fy();
+  return {(p.x() - ideal_.cx() - skew_ * y) / ideal_.fx(), y};
 }
 
-bool DistortedCamera::project(const Vector3& c_X, Vector2& p, Matrix23* J) const {
+bool UnifiedRadTanCamera::project(const Vector3& c_X, Vector2& p, Matrix23* J) const {
   Vector2 m;
   Matrix23 dm;
   if (!ideal_.projectNormalized(c_X, m, J ? &dm : nullptr)) return false;
@@ -96,28 +104,28 @@ bool DistortedCamera::project(const Vector3& c_X, Vector2& p, Matrix23* J) const
   p = distortedToPixel(md);
   if (J) {
     Eigen::Matrix2d K;
-    K << ideal_.px(), skew_, 0.0, ideal_.py();
+    K << ideal_.fx(), skew_, 0.0, ideal_.fy();
     *J = K * dd * dm;
   }
   return true;
 }
 
-bool DistortedCamera::undistortNormalized(const Vector2& p, Vector2& mbar) const {
+bool UnifiedRadTanCamera::undistortNormalized(const Vector2& p, Vector2& mbar) const {
   return d_.invert(pixelToDistorted(p), mbar);
 }
 
-bool DistortedCamera::toIdealPixel(const Vector2& p, Vector2& p_ideal) const {
+bool UnifiedRadTanCamera::toIdealPixel(const Vector2& p, Vector2& p_ideal) const {
   Vector2 m;
   if (!undistortNormalized(p, m)) return false;
   p_ideal = ideal_.normalizedToPixel(m);
   return true;
 }
 
-Eigen::Vector2d DistortedCamera::fromIdealPixel(const Vector2& p_ideal) const {
+Eigen::Vector2d UnifiedRadTanCamera::fromIdealPixel(const Vector2& p_ideal) const {
   return distortedToPixel(d_.apply(ideal_.pixelToNormalized(p_ideal)));
 }
 
-bool DistortedCamera::liftBearing(const Vector2& p, Vector3& Xs) const {
+bool UnifiedRadTanCamera::liftBearing(const Vector2& p, Vector3& Xs) const {
   Vector2 m;
   return undistortNormalized(p, m) && ideal_.liftNormalized(m, Xs);
 }
