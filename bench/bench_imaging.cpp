@@ -122,7 +122,7 @@ void BM_DetectDots(benchmark::State& state) {
   tracker.initialise(I, projections(cam, scene, vpHomogeneousMatrix()));
   Eigen::Matrix2Xd p;
   for (auto _ : state) {
-    if (!tracker.detect(I, p)) state.SkipWithError(tracker.problem().c_str());
+    if (!tracker.detect(I, p)) state.SkipWithError(tracker.status().message.c_str());
     benchmark::DoNotOptimize(p.data());
   }
 }
@@ -151,10 +151,10 @@ void BM_DetectAprilTag(benchmark::State& state) {
     corners.col(c) = q;
   }
   imaging::AprilTagCorners detector({0});
-  if (!detector.initialise(I, corners)) state.SkipWithError(detector.problem().c_str());
+  if (!detector.initialise(I, corners)) state.SkipWithError(detector.status().message.c_str());
   Eigen::Matrix2Xd p;
   for (auto _ : state) {
-    if (!detector.detect(I, p)) state.SkipWithError(detector.problem().c_str());
+    if (!detector.detect(I, p)) state.SkipWithError(detector.status().message.c_str());
     benchmark::DoNotOptimize(p.data());
   }
 }
@@ -218,8 +218,8 @@ BENCHMARK(BM_ImageLoopIteration)->Unit(benchmark::kMillisecond);
 // One period of `uvs plan`'s image loop: render (the full frame, or the detector's regions), detect (dots kept
 // by identity, or tags by id), undistort, the IBVS law; the camera sways a few centimetres.
 void planPeriod(benchmark::State& state, const char* scenario, bool regions) {
-  exp::PlanScenario sc = exp::PlanScenario::defaults();
-  if (scenario) sc = exp::PlanScenario::fromJson(io::loadDocument(std::string(UVS_EXAMPLES) + "/images/" + scenario), scenario);
+  experiments::PlanScenario sc = experiments::PlanScenario::defaults();
+  if (scenario) sc = experiments::PlanScenario::fromJson(io::loadDocument(std::string(UVS_EXAMPLES) + "/images/" + scenario), scenario);
   sc.measurement.regions = regions;
   const camera::UnifiedRadTanCamera cam = sc.camera.makeReal();
   Eigen::Matrix3Xd points(3, Eigen::Index(sc.points.size()));
@@ -229,7 +229,7 @@ void planPeriod(benchmark::State& state, const char* scenario, bool regions) {
   const auto cMw = [&k] {
     return vpHomogeneousMatrix(0.01 * std::sin(0.05 * k), 0.005 * std::cos(0.07 * k), 0.0, 0.0, 0.02 * std::sin(0.03 * k), 0.0);
   };
-  exp::SimulatedImaging imaging(sc.measurement, cam, points, {vpHomogeneousMatrix(), wMcd.inverse()},
+  experiments::SimulatedImaging imaging(sc.measurement, cam, points, {vpHomogeneousMatrix(), wMcd.inverse()},
                                 0.5 * Eigen::Vector3d(wMcd[0][3], wMcd[1][3], wMcd[2][3]), cMw, 7, Eigen::Matrix2Xd(), {}, {});
   // The features' motion from frame to frame, as the plan loop hands the tracker the planned image
   // trajectory's step (here the true one: the camera's sway is not planned).

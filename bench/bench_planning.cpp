@@ -9,16 +9,16 @@
 
 namespace {
 
-const uvs::exp::PlanRun& prepared(bool real) {
-  static const uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
-  static const uvs::exp::PlanRun ideal = uvs::exp::preparePlanRun(sc, false, sc.seed);
-  static const uvs::exp::PlanRun noisy = uvs::exp::preparePlanRun(sc, true, sc.seed);
+const uvs::experiments::PlanRun& prepared(bool real) {
+  static const uvs::experiments::PlanScenario sc = uvs::experiments::PlanScenario::defaults();
+  static const uvs::experiments::PlanRun ideal = uvs::experiments::preparePlanRun(sc, false, sc.seed);
+  static const uvs::experiments::PlanRun noisy = uvs::experiments::preparePlanRun(sc, true, sc.seed);
   return real ? noisy : ideal;
 }
 
 void planDefault(benchmark::State& state) {
-  const uvs::exp::PlanRun& run = prepared(state.range(0) != 0);
-  const uvs::planning::PlannerOptions options = uvs::exp::PlanScenario::defaults().planner;
+  const uvs::experiments::PlanRun& run = prepared(state.range(0) != 0);
+  const uvs::planning::PlannerOptions options = uvs::experiments::PlanScenario::defaults().planner;
   double g = 0.0;
   for (auto _ : state) {
     const auto r = uvs::planning::plan(run.decision.problem, options);
@@ -28,8 +28,8 @@ void planDefault(benchmark::State& state) {
 }
 
 void planDegree5(benchmark::State& state) {
-  const uvs::exp::PlanRun& run = prepared(false);
-  uvs::planning::PlannerOptions options = uvs::exp::PlanScenario::defaults().planner;
+  const uvs::experiments::PlanRun& run = prepared(false);
+  uvs::planning::PlannerOptions options = uvs::experiments::PlanScenario::defaults().planner;
   options.sigma = options.tau = options.max_sigma = options.max_tau = 5;
   double g = 0.0;
   for (auto _ : state) {
@@ -40,8 +40,8 @@ void planDegree5(benchmark::State& state) {
 }
 
 void certifyDefault(benchmark::State& state) {
-  const uvs::exp::PlanRun& run = prepared(false);
-  const auto options = uvs::exp::PlanScenario::defaults().planner;
+  const uvs::experiments::PlanRun& run = prepared(false);
+  const auto options = uvs::experiments::PlanScenario::defaults().planner;
   const auto r = uvs::planning::plan(run.decision.problem, options);
   for (auto _ : state) {
     const auto c = uvs::planning::certify(run.decision.problem, r.path, options.certify_factor * (options.samples + 1));
@@ -62,11 +62,11 @@ namespace {
 // Named <group>/uvs (without) and <group>/certified, so that the report prints the certificate's cost as a
 // ratio of the two, measured in the same run (the issue asks for under 3).
 void estimateAndPlanDefault(benchmark::State& state, bool certified) {
-  uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
+  uvs::experiments::PlanScenario sc = uvs::experiments::PlanScenario::defaults();
   sc.run_ideal = false;
   sc.uncertainty.enabled = certified;
   for (auto _ : state) {
-    const uvs::exp::PlanRun r = uvs::exp::estimateAndPlan(sc, sc.seed);
+    const uvs::experiments::PlanRun r = uvs::experiments::estimateAndPlan(sc, sc.seed);
     benchmark::DoNotOptimize(r.decision.plan.certificate.G);
   }
 }
@@ -74,12 +74,12 @@ void estimateAndPlanDefault(benchmark::State& state, bool certified) {
 // Whole trials of `uvs plan study` (drawing, estimation, planning under uncertainty, tracking, truth check)
 // per second, on one and two threads.
 void studyTrials(benchmark::State& state) {
-  const uvs::exp::PlanScenario sc = uvs::exp::PlanScenario::defaults();
+  const uvs::experiments::PlanScenario sc = uvs::experiments::PlanScenario::defaults();
   uvs::study::StudyPlan plan;
   plan.trials = 8;
   plan.jobs = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    const auto table = uvs::exp::runPlanStudy(sc, plan);
+    const auto table = uvs::experiments::runPlanStudy(sc, plan);
     benchmark::DoNotOptimize(table.rows.size());
   }
   state.SetItemsProcessed(state.iterations() * plan.trials);

@@ -15,8 +15,8 @@
 
 namespace {
 
-const uvs::exp::ProjectiveCalibrationRun& defaultRun() {
-  static const uvs::exp::ProjectiveCalibrationRun run = uvs::exp::runProjectiveCalibration({}, 1);
+const uvs::experiments::ProjectiveCalibrationRun& defaultRun() {
+  static const uvs::experiments::ProjectiveCalibrationRun run = uvs::experiments::runProjectiveCalibration({}, 1);
   return run;
 }
 
@@ -114,7 +114,7 @@ void armMetric(benchmark::State& state) {
 void armBroyden(benchmark::State& state) {
   const ArmState a;
   uvs::sim::Random rng(1);
-  uvs::sim::BroydenImageJacobian jac(uvs::sim::probeJacobian(a.world, a.q, 0.02, rng), {});
+  uvs::sim::BroydenImageJacobian jac(uvs::sim::probeJacobian(a.world, a.q, 0.02, rng), uvs::arm::BroydenImageJacobianOptions{});
   armIteration(state, jac);
 }
 

@@ -28,7 +28,7 @@ uvs_add_library(geometry
 
 uvs_add_library(planning
   SOURCES planning/Polynomial.cpp planning/PolynomialPath.cpp planning/Planner.cpp planning/PlannedTrajectory.cpp planning/RobustCertificate.cpp
-          planning/TwoViewPlanner.cpp
+          planning/TwoViewEstimation.cpp planning/UncertaintyRegion.cpp planning/TwoViewPlanning.cpp
   PUBLIC_DEPS uvs::geometry uvs::servo uvs::camera Eigen3::Eigen
   PRIVATE_DEPS NLopt::nlopt)
 
@@ -48,7 +48,8 @@ uvs_add_library(arm
   PUBLIC_DEPS uvs::projective uvs::servo uvs::camera Eigen3::Eigen)
 
 uvs_add_library(imaging
-  SOURCES imaging/Renderer.cpp imaging/Detection.cpp imaging/FrameRecorder.cpp
+  SOURCES imaging/Renderer.cpp imaging/RecordedFrames.cpp imaging/DotTracker.cpp imaging/AprilTagCorners.cpp
+          imaging/ImagePointSource.cpp imaging/FrameRecorder.cpp
   PUBLIC_DEPS uvs::camera uvs::servo visp_core
   PRIVATE_DEPS visp_blob visp_detection visp_io opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_aruco)
 

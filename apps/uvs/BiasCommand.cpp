@@ -12,14 +12,14 @@ class BiasCommand final : public Command {
 
  protected:
   int run() override {
-    exp::IbvsScenario sc = scenario(exp::IbvsScenario::defaults(), exp::IbvsScenario::fromJson);
+    experiments::IbvsScenario sc = scenario(experiments::IbvsScenario::defaults(), experiments::IbvsScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    const exp::BiasStudyResult res = exp::runBiasStudy(sc);
-    exp::writeBiasStudyFolder(options().out, sc, res);
+    const experiments::BiasStudyResult res = experiments::runBiasStudy(sc);
+    experiments::writeBiasStudyFolder(options().out, sc, res);
     say("uvs bias: %s: dots at %.2f m across the %dx%d image (xi = %g)\n", sc.name.c_str(), res.range_m,
         sc.camera.width, sc.camera.height, sc.camera.xi);
-    for (const exp::BiasRadius& r : res.per_radius)
+    for (const experiments::BiasRadius& r : res.per_radius)
       say("uvs bias: radius %.3g m: detected centroid - projected centre up to %.3g px (outline centroid %.3g px)\n",
           r.radius_m, r.max_bias, r.max_area_bias);
     for (const auto& l : res.loops) {

@@ -25,27 +25,30 @@ class HomographyCommand final : public Command {
   }
 
   int run() override {
-    exp::HomographyScenario sc = scenario(exp::HomographyScenario::defaults(), exp::HomographyScenario::fromJson);
+    experiments::HomographyScenario sc = scenario(experiments::HomographyScenario::defaults(), experiments::HomographyScenario::fromJson);
     if (!mode_.empty()) sc.mode = homography::modeFromString(mode_);  // checked by CLI11
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    std::optional<exp::MediaStaging> media;
+    std::optional<experiments::MediaStaging> media;
     if (sc.measurement.images()) media.emplace(options().out);
-    const auto outcome = exp::simulateHomography(sc, sc.mode, sc.seed, media ? &*media : nullptr);
-    exp::writeHomographyRunFolder(options().out, sc, outcome, media ? &*media : nullptr);
-    say("uvs homography: %s mode: %s after %d iterations; false solution detected at iteration %d (%s); "
-        "final pose error %.3g m, %.3g deg\n",
+    const auto outcome = experiments::simulateHomography(sc, sc.mode, sc.seed, media ? &*media : nullptr);
+    experiments::writeHomographyRunFolder(options().out, sc, outcome, media ? &*media : nullptr);
+    const std::string detection =
+        outcome.detection_iteration
+            ? "false solution detected at iteration " + std::to_string(*outcome.detection_iteration) + " (" +
+                  (outcome.true_solution_identified ? "true one kept" : "not identified") + ")"
+            : std::string("no false solution detected");
+    say("uvs homography: %s mode: %s after %d iterations; %s; final pose error %.3g m, %.3g deg\n",
         homography::toString(sc.mode), outcome.converged ? "converged" : outcome.failure.c_str(), outcome.iterations,
-        outcome.detection_iteration, outcome.true_solution_identified ? "true one kept" : "not identified",
-        outcome.final_translation_error_m, outcome.final_rotation_error_deg);
-    if (outcome.revisions > 0)
+        detection.c_str(), outcome.final_translation_error_m, outcome.final_rotation_error_deg);
+    if (outcome.revisions > 0 && outcome.first_detection_iteration)
       say("uvs homography: the decision was revised %d time(s); first at iteration %d\n", outcome.revisions,
-          outcome.first_detection_iteration);
+          *outcome.first_detection_iteration);
     say("uvs homography: stop at |e| < %.3g (noise %.3g px, %s)\n", outcome.convergence_threshold,
         outcome.noise_sigma_px, sc.detection_noise_px < 0 ? "estimated from the homography's residuals" : "given");
     if (outcome.imaging.used)
       say("uvs homography: measured on images (%s): detection error %.3g px RMS, %.3g px max over %d frames\n",
-          sc.measurement.detector == exp::MeasurementConfig::Detector::apriltag ? "AprilTag corners" : "vpDot2 dots",
+          sc.measurement.detector == experiments::MeasurementConfig::Detector::apriltag ? "AprilTag corners" : "vpDot2 dots",
           outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px, outcome.imaging.detection.frames);
     say("uvs homography: run folder %s\n", options().out.c_str());
     return outcome.converged ? kSuccess : kGoalFailed;
@@ -69,13 +72,13 @@ class HomographyStudyCommand final : public StudyCommand {
 
  protected:
   int run() override {
-    const exp::HomographyScenario sc = scenario(exp::HomographyScenario::defaults(), exp::HomographyScenario::fromJson);
+    const experiments::HomographyScenario sc = scenario(experiments::HomographyScenario::defaults(), experiments::HomographyScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     if (sc.measurement.images() && sc.study.noise_levels_given)
       throw common::InputError(options().source() + ": study.noise_levels_px: on images the noise is the sensor's "
                                                     "(measurement.noise_sigma); drop the key or run with source: geometric");
     sc.checkGeometry(options().source());
-    finish(exp::runHomographyStudy(sc, plan(sc.seed), progress()));
+    finish(experiments::runHomographyStudy(sc, plan(sc.seed), progress()));
     return kSuccess;
   }
 };

@@ -20,17 +20,17 @@ class IbvsCommand final : public Command {
 
  protected:
   int run() override {
-    exp::IbvsScenario sc = scenario(exp::IbvsScenario::defaults(), exp::IbvsScenario::fromJson);
+    experiments::IbvsScenario sc = scenario(experiments::IbvsScenario::defaults(), experiments::IbvsScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
     const camera::AnyCamera camera = sc.camera.controller();
-    std::optional<exp::MediaStaging> media;
+    std::optional<experiments::MediaStaging> media;
     if (sc.measurement.images()) media.emplace(options().out);
-    const exp::IbvsOutcome outcome = exp::simulateIbvs(sc, *camera, sc.seed, media ? &*media : nullptr);
-    std::optional<exp::IbvsOutcome> perspective;
+    const experiments::IbvsOutcome outcome = experiments::simulateIbvs(sc, *camera, sc.seed, media ? &*media : nullptr);
+    std::optional<experiments::IbvsOutcome> perspective;
     if (sc.perspective_baseline && camera.unified() && sc.camera.xi != 0.0)
-      perspective = exp::simulateIbvs(sc, camera.unified()->withXi(0.0), sc.seed);
-    exp::writeIbvsRunFolder(options().out, sc, outcome, perspective ? &*perspective : nullptr, media ? &*media : nullptr);
+      perspective = experiments::simulateIbvs(sc, camera.unified()->withXi(0.0), sc.seed);
+    experiments::writeIbvsRunFolder(options().out, sc, outcome, perspective ? &*perspective : nullptr, media ? &*media : nullptr);
     if (outcome.imaging.used)
       say("uvs ibvs: images: %d frames, detection error %.3g px RMS, %.3g px max\n", outcome.imaging.detection.frames,
           outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px);

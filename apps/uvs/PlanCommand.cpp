@@ -30,13 +30,13 @@ class PlanCommand final : public Command {
 
  protected:
   int run() override {
-    exp::PlanScenario sc = scenario(exp::PlanScenario::defaults(), exp::PlanScenario::fromJson);
+    experiments::PlanScenario sc = scenario(experiments::PlanScenario::defaults(), experiments::PlanScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    std::optional<exp::MediaStaging> media;
+    std::optional<experiments::MediaStaging> media;
     if (sc.measurement.images()) media.emplace(options().out);
-    const exp::PlanOutcome outcome = exp::simulatePlan(sc, sc.seed, media ? &*media : nullptr);
-    exp::writePlanRunFolder(options().out, sc, outcome, media ? &*media : nullptr);
+    const experiments::PlanOutcome outcome = experiments::simulatePlan(sc, sc.seed, media ? &*media : nullptr);
+    experiments::writePlanRunFolder(options().out, sc, outcome, media ? &*media : nullptr);
     if (outcome.imaging.used)
       say("uvs plan: images: %d frames, detection error %.3g px RMS, %.3g px max\n", outcome.imaging.detection.frames,
           outcome.imaging.detection.rms_px, outcome.imaging.detection.max_px);
@@ -48,7 +48,7 @@ class PlanCommand final : public Command {
   }
 
  private:
-  void printRun(const exp::PlanRun& r) const {
+  void printRun(const experiments::PlanRun& r) const {
     if (!r.ok()) {
       say("uvs plan: %s run: %s\n", r.label.c_str(), r.failure.c_str());
       return;
@@ -79,7 +79,7 @@ class PlanCommand final : public Command {
           r.label.c_str(), t.min_image_margin_px, t.min_depth_m, t.min_obstacle_clearance_m);
   }
 
-  void printBaselines(const exp::PlanBaselines& b) const {
+  void printBaselines(const experiments::PlanBaselines& b) const {
     if (b.straight)
       say("uvs plan: baseline straight path: %s (worst margin %s %.4g)\n",
           b.straight->feasible() ? "feasible" : "violates its constraints", b.straight->worst().kind.c_str(),
@@ -109,10 +109,10 @@ class PlanStudyCommand final : public StudyCommand {
 
  protected:
   int run() override {
-    const exp::PlanScenario sc = scenario(exp::PlanScenario::defaults(), exp::PlanScenario::fromJson);
+    const experiments::PlanScenario sc = scenario(experiments::PlanScenario::defaults(), experiments::PlanScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
     sc.checkGeometry(options().source());
-    finish(exp::runPlanStudy(sc, plan(sc.seed), progress()));
+    finish(experiments::runPlanStudy(sc, plan(sc.seed), progress()));
     return kSuccess;
   }
 };

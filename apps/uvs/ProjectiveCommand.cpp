@@ -28,11 +28,11 @@ class CalibrateCommand final : public Command {
 
  protected:
   int run() override {
-    const exp::ProjectiveCalibrationScenario sc =
-        scenario(exp::ProjectiveCalibrationScenario{}, exp::ProjectiveCalibrationScenario::fromJson);
+    const experiments::ProjectiveCalibrationScenario sc =
+        scenario(experiments::ProjectiveCalibrationScenario{}, experiments::ProjectiveCalibrationScenario::fromJson);
     if (dumped(sc.toJson())) return kSuccess;
-    const auto run = exp::runProjectiveCalibration(sc, sc.seed);
-    exp::writeProjectiveCalibrationRunFolder(options().out, sc, run);
+    const auto run = experiments::runProjectiveCalibration(sc, sc.seed);
+    experiments::writeProjectiveCalibrationRunFolder(options().out, sc, run);
     if (!run.result.ok()) {
       say("uvs projective calibrate: FAILED: %s\n", run.result.status.message.c_str());
     } else {
@@ -64,18 +64,18 @@ class CalibrateCommand final : public Command {
 };
 
 // The model of --model, or the default calibration of the scenario's arm and markers; checked against the scenario.
-projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const exp::ProjectiveServoScenario& sc,
+projective::ProjectiveModel loadOrCalibrate(const std::string& model_file, const experiments::ProjectiveServoScenario& sc,
                                             std::string& source) {
   projective::ProjectiveModel model;
   if (!model_file.empty()) {
     model = io::loadProjectiveModel(model_file);
     source = model_file;
   } else {
-    exp::ProjectiveCalibrationScenario cal;
+    experiments::ProjectiveCalibrationScenario cal;
     cal.arm = sc.arm;
     cal.markers = sc.markers;
     cal.trials = sim::defaultTrials(sc.arm);
-    const auto run = exp::runProjectiveCalibration(cal, sc.seed);
+    const auto run = experiments::runProjectiveCalibration(cal, sc.seed);
     if (!run.result.ok()) throw std::runtime_error("the default calibration failed: " + run.result.status.message);
     model = run.result.model;
     source = "default calibration (seed " + std::to_string(sc.seed) + ")";
@@ -104,20 +104,20 @@ class ServoCommand final : public Command {
   }
 
   int run() override {
-    exp::ProjectiveServoScenario sc = scenario(exp::ProjectiveServoScenario{}, exp::ProjectiveServoScenario::fromJson);
+    experiments::ProjectiveServoScenario sc = scenario(experiments::ProjectiveServoScenario{}, experiments::ProjectiveServoScenario::fromJson);
     for (double g : gains_)
       if (!(g > 0)) throw common::InputError("--gain: every gain must be > 0 (got " + std::to_string(g) + ")");
     if (!gains_.empty()) sc.gains = gains_;
     if (dumped(sc.toJson())) return kSuccess;
     std::string source;
     const projective::ProjectiveModel model = loadOrCalibrate(model_, sc, source);
-    std::optional<exp::MediaStaging> media;
+    std::optional<experiments::MediaStaging> media;
     if (sc.measurement.images()) media.emplace(options().out);
-    const exp::ProjectiveServoResult res = exp::runProjectiveServo(sc, model, media ? &*media : nullptr);
-    exp::writeProjectiveServoRunFolder(options().out, sc, res, model, source, media ? &*media : nullptr);
+    const experiments::ProjectiveServoResult res = experiments::runProjectiveServo(sc, model, media ? &*media : nullptr);
+    experiments::writeProjectiveServoRunFolder(options().out, sc, res, model, source, media ? &*media : nullptr);
     say("uvs projective servo: start %.3g px from the goal images, tool %.3g m and %.3g deg from its goal pose\n",
         res.start_error_px, res.start_tool_offset_m, res.start_tool_offset_deg);
-    if (sc.goal_path == exp::ProjectiveServoScenario::GoalPath::planned) printPlannedPath(sc, res);
+    if (sc.goal_path == experiments::ProjectiveServoScenario::GoalPath::planned) printPlannedPath(sc, res);
     bool all = true;
     for (const auto& l : res.loops) {
       all = all && l.converged;
@@ -137,7 +137,7 @@ class ServoCommand final : public Command {
   }
 
  private:
-  void print(const exp::ServoLoop& l) const {
+  void print(const experiments::ServoLoop& l) const {
     const std::string gain = l.adaptive ? std::string("adaptive") : "gain " + std::to_string(l.gain).substr(0, 4);
     char joint[48] = "";
     if (l.final_joint_error_rad) std::snprintf(joint, sizeof joint, ", joint error %.3g rad", *l.final_joint_error_rad);
@@ -148,7 +148,7 @@ class ServoCommand final : public Command {
         l.fitted_rate, l.max_path_deviation_px);
   }
 
-  void printPlannedPath(const exp::ProjectiveServoScenario& sc, const exp::ProjectiveServoResult& res) const {
+  void printPlannedPath(const experiments::ProjectiveServoScenario& sc, const experiments::ProjectiveServoResult& res) const {
     const std::string truth =
         sc.goal_pose ? "" : ", " + std::to_string((res.planned_goal.q - sc.goal).norm()).substr(0, 7) + " rad from the truth";
     say("uvs projective servo: planned path: goal configuration from the goal images at %.3g px RMS (%d "
@@ -180,17 +180,17 @@ class ProjectiveStudyCommand final : public StudyCommand {
   }
 
   int run() override {
-    exp::ProjectiveServoScenario sc = scenario(exp::ProjectiveServoScenario{}, exp::ProjectiveServoScenario::fromJson);
+    experiments::ProjectiveServoScenario sc = scenario(experiments::ProjectiveServoScenario{}, experiments::ProjectiveServoScenario::fromJson);
     if (spread_deg_) {
       if (!(*spread_deg_ > 0 && *spread_deg_ <= 180))
-        throw common::InputError("--spread-deg: must be in (0, 180] (got " + exp::numberText(*spread_deg_) + ")");
+        throw common::InputError("--spread-deg: must be in (0, 180] (got " + experiments::numberText(*spread_deg_) + ")");
       sc.study.spread = *spread_deg_ * EIGEN_PI / 180;
     }
     if (dumped(sc.toJson())) return kSuccess;
     const study::StudyPlan p = plan(sc.seed);
     std::string source;
     const projective::ProjectiveModel model = loadOrCalibrate(model_, sc, source);
-    finish(exp::runServoStudy(sc, model, source, p, progress()));
+    finish(experiments::runServoStudy(sc, model, source, p, progress()));
     return kSuccess;
   }
 

@@ -20,11 +20,11 @@ class ReplayCommand final : public Command {
     if (options().scenario.empty())
       throw common::InputError("a replay scenario is required (an image run's replay.json, or the schema in "
                        "src/experiments/replay/Replay.h)");
-    exp::ReplayScenario sc = exp::ReplayScenario::fromJson(io::loadDocument(options().scenario), options().scenario);
+    experiments::ReplayScenario sc = experiments::ReplayScenario::fromJson(io::loadDocument(options().scenario), options().scenario);
     if (!frames_.empty()) sc.frames = frames_;
     if (dumped(sc.toJson())) return kSuccess;
-    const exp::ReplayOutcome outcome = exp::replayFrames(sc);
-    exp::writeReplayRunFolder(options().out, sc, outcome);
+    const experiments::ReplayOutcome outcome = experiments::replayFrames(sc);
+    experiments::writeReplayRunFolder(options().out, sc, outcome);
     say("uvs replay: %d frames of %s, %s; detection %.3g ms a frame\n", outcome.frames, sc.frames.c_str(),
         outcome.complete ? "every point found in every frame" : outcome.problem.c_str(),
         1e3 * outcome.seconds_per_frame);

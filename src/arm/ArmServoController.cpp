@@ -107,7 +107,7 @@ void ArmServoController::applyLaw(const Vector6& q, ArmStep& step) {
   step.condition = c.condition;
   step.limited = c.limited_by_joint;
   joint_limit_events_ += c.limited_by_joint;
-  if (c.limited_by_joint && c.limiting_joint >= 0) last_limiting_joint_ = c.limiting_joint;
+  if (c.limited_by_joint && c.limiting_joint) last_limiting_joint_ = c.limiting_joint;
   singular_events_ += c.rank < 6 || c.condition > st_.singular_condition;
   max_condition_ = std::max(max_condition_, c.condition);
 }

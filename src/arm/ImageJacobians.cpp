@@ -1,5 +1,7 @@
 #include "uvs/arm/ImageJacobians.h"
 
+#include <stdexcept>
+
 #include <Eigen/Geometry>
 
 #include <array>
@@ -76,6 +78,17 @@ bool MetricImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& lef
   }
   return true;
 }
+
+void BroydenImageJacobianOptions::validate() const {
+  update.validate();
+  if (max_renewals < 0) throw std::invalid_argument("BroydenImageJacobianOptions: 'max_renewals' must be >= 0");
+}
+
+BroydenImageJacobian::BroydenImageJacobian(Eigen::MatrixXd J0, const BroydenImageJacobianOptions& options, Probe probe)
+    : broyden_(std::move(J0), options.update),
+      options_(options.update),
+      probe_(std::move(probe)),
+      max_renewals_((options.validate(), options.max_renewals)) {}
 
 bool BroydenImageJacobian::jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right,
                                     Eigen::MatrixXd& J) {

@@ -262,18 +262,19 @@ double TwoViewBundleResult::directionSigma() const {
   return std::sqrt(std::max(0.0, eig.eigenvalues()(1)));
 }
 
-bool triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, const Eigen::Matrix3d& R,
-                         const Eigen::Vector3d& d, Eigen::Vector3d& b) {
+common::Result<Eigen::Vector3d> triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1,
+                                                    const Eigen::Matrix3d& R, const Eigen::Vector3d& d) {
+  using common::Status;
+  using common::StatusCode;
   // b = λ0 s0 = d + λ1 R s1 in least squares: [s0, −R s1] (λ0, λ1)ᵀ = d.
   const Eigen::Vector3d r1 = R * s1;
   Eigen::Matrix<double, 3, 2> A;
   A << s0, -r1;
   const Eigen::Matrix2d N = A.transpose() * A;
-  if (!(std::abs(N.determinant()) > 1e-12)) return false;
+  if (!(std::abs(N.determinant()) > 1e-12)) return Status::failure(StatusCode::degenerate, "the rays are parallel");
   const Eigen::Vector2d l = N.ldlt().solve(A.transpose() * d);
-  if (!(l(0) > 0) || !(l(1) > 0)) return false;
-  b = 0.5 * (l(0) * s0 + d + l(1) * r1);
-  return true;
+  if (!(l(0) > 0) || !(l(1) > 0)) return Status::failure(StatusCode::degenerate, "the point is behind a camera");
+  return Eigen::Vector3d(0.5 * (l(0) * s0 + d + l(1) * r1));
 }
 
 TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R0, const Eigen::Vector3d& d0,
@@ -438,21 +439,22 @@ ModelTwoViewResult retractModel(const ModelTwoViewResult& r, const Eigen::Matrix
   return m;
 }
 
-bool modelPoseFromReconstruction(const Eigen::Matrix3Xd& model, const Eigen::Vector3d& d,
-                                 const Eigen::Matrix3Xd& points, Eigen::Matrix3d& Ro, Eigen::Vector3d& to,
-                                 Eigen::Vector3d& t) {
-  if (model.cols() != points.cols() || model.cols() < 3) return false;
+common::Result<ModelPose> modelPoseFromReconstruction(const Eigen::Matrix3Xd& model, const Eigen::Vector3d& d,
+                                                      const Eigen::Matrix3Xd& points) {
+  using common::Status;
+  using common::StatusCode;
+  if (model.cols() != points.cols() || model.cols() < 3)
+    return Status::failure(StatusCode::invalid_input, "needs the same points in the model and the reconstruction, 3 at least");
   const Eigen::Matrix3Xd mc = model.colwise() - model.rowwise().mean();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(mc * mc.transpose());
-  if (!(svd.singularValues()(1) > 1e-12 * svd.singularValues()(0))) return false;  // on a line
+  if (!(svd.singularValues()(1) > 1e-12 * svd.singularValues()(0)))
+    return Status::failure(StatusCode::degenerate, "the model's points are on a line");
   // points ≈ c (Ro P + to): Umeyama's similarity from the model to the points, c its scale.
   const Eigen::Matrix4d T = Eigen::umeyama(model, points, true);
   const double c = T.topLeftCorner<3, 3>().determinant() > 0 ? std::cbrt(T.topLeftCorner<3, 3>().determinant()) : 0.0;
-  if (!(c > 0) || !std::isfinite(c)) return false;
-  Ro = T.topLeftCorner<3, 3>() / c;
-  to = T.topRightCorner<3, 1>() / c;
-  t = d * (1.0 / c);
-  return true;
+  if (!(c > 0) || !std::isfinite(c))
+    return Status::failure(StatusCode::degenerate, "no similarity maps the model onto the points");
+  return ModelPose{T.topLeftCorner<3, 3>() / c, T.topRightCorner<3, 1>() / c, d * (1.0 / c)};
 }
 
 ModelTwoViewResult refineTwoViewWithModel(const BearingObservations& obs, const Eigen::Matrix3Xd& model,
@@ -604,8 +606,7 @@ double epipolarEigenCost(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
   const double cost = eigenCost(s0, s1, R, &d);
   // The sign: more points in front of both views.
   int front = 0;
-  Eigen::Vector3d b;
-  for (Eigen::Index i = 0; i < s0.cols(); ++i) front += triangulateBearings(s0.col(i), s1.col(i), R, d, b) ? 1 : -1;
+  for (Eigen::Index i = 0; i < s0.cols(); ++i) front += triangulateBearings(s0.col(i), s1.col(i), R, d).ok() ? 1 : -1;
   if (front < 0) d = -d;
   return cost;
 }

@@ -139,7 +139,10 @@ common::Result<Matrix3d> estimateHomography(const Matrix2Xd& m_star, const Matri
     const Vector3d b = T * m.col(i).homogeneous();
     r1 << 0, 0, 0, -b.z() * a, b.y() * a;
     r2 << b.z() * a, 0, 0, 0, -b.x() * a;
-    AtA.noalias() += r1 * r1.transpose() + r2 * r2.transpose();
+    // AtA += r1 r1ᵀ + r2 r2ᵀ, its lower triangle (all the eigensolver reads), element by element as Eigen's
+    // outer products would give it.
+    for (int c = 0; c < 9; ++c)
+      for (int r = c; r < 9; ++r) AtA(r, c) += r1(r) * r1(c) + r2(r) * r2(c);
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(AtA);
   const auto& ev = eig.eigenvalues();
@@ -300,7 +303,14 @@ Matrix3d normalise(const Matrix3d& H) {
   return G;
 }
 
-std::vector<Solution> decompose(const Matrix3d& H, double tol) { return decomposeCore(H, tol, true); }
+std::vector<Solution> decompose(const Matrix3d& H, double tol) {
+  std::vector<Solution> all = decomposeCore(H, tol, true);
+  // An H that is not normalised (a DLT's arbitrary scale or sign) gives non-finite solutions: none returned.
+  all.erase(std::remove_if(all.begin(), all.end(),
+                           [](const Solution& s) { return !s.R.allFinite() || !s.t.allFinite() || !s.n.allFinite(); }),
+            all.end());
+  return all;
+}
 
 bool isVisible(const Solution& s, const Matrix2Xd& m_star, const Matrix2Xd& m) {
   const Vector3d Rn = s.R * s.n;

@@ -44,7 +44,7 @@ void HomographyServo::reset() {
   k_ = 0;
   f0_ = 1.0;
   has_previous_ = false;
-  detector_ = FalseSolutionDetector(options_.detection.threshold, options_.detection.drift, options_.detection.revise);
+  detector_ = FalseSolutionDetector(options_.detection);
   rss_ = 0;
   dof_ = 0;
   n_sum_[0] = n_sum_[1] = Vector3d::Zero();
@@ -122,7 +122,7 @@ double HomographyServo::noiseSigma(const Matrix3d& H, const Matrix2Xd& m_star, c
 
 // The sequential tests and the decision they support (switching and mean modes).
 void HomographyServo::decide(int k, ServoStep& out) {
-  const int k_before = detector_.decisionIteration();
+  const int k_before = detector_.decisionIteration().value_or(-1);
   const auto event = detector_.add(k, out.margin_a.z_corrected, out.margin_b.z_corrected);
   out.evidence_a = detector_.evidenceA();
   out.evidence_b = detector_.evidenceB();
@@ -155,7 +155,7 @@ bool HomographyServo::label(const std::vector<Solution>& all, const Matrix2Xd& m
     out.b = two[1];
   } else {
     // Continuity: the decomposition's order is arbitrary; label by nearness to the previous pair.
-    const int held = detector_.believedTrue();
+    const int held = detector_.believedTrue().value_or(-1);
     if (held >= 0 && all.size() == 4 && n_sum_[held].norm() > 0) {
       // A decision in force: the believed-true candidate is the solution (of the four) whose normal is
       // nearest its label's accumulated normal, the other the member of the other pair nearest by continuity.
@@ -182,15 +182,10 @@ bool HomographyServo::label(const std::vector<Solution>& all, const Matrix2Xd& m
 void HomographyServo::weigh(const Matrix2Xd& m_star, const Matrix2Xd& m, ServoStep& out, Matrix8d& info_a,
                             Matrix8d& info_b) const {
   Matrix8d cov_a, cov_b;
-  bool det_a = false, det_b = false;
   out.a_visible = isVisible(out.a, m_star, m);
   out.b_visible = isVisible(out.b, m_star, m);
-  if (out.sigma > 0) {
-    det_a = candidateInformation(out.a, m_star, info_a) && candidateCovariance(info_a, out.sigma, cov_a);
-    det_b = candidateInformation(out.b, m_star, info_b) && candidateCovariance(info_b, out.sigma, cov_b);
-  }
-  out.margin_a = visibilityMargin(out.a, m_star, m, out.sigma, det_a ? &cov_a : nullptr);
-  out.margin_b = visibilityMargin(out.b, m_star, m, out.sigma, det_b ? &cov_b : nullptr);
+  candidateEvidence(out.a, m_star, m, out.sigma, work_, info_a, cov_a, out.margin_a);
+  candidateEvidence(out.b, m_star, m, out.sigma, work_, info_b, cov_b, out.margin_b);
 }
 
 ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix2Xd& m_star, const Matrix2Xd& m) {
@@ -214,19 +209,23 @@ ServoStep HomographyServo::stepFromHomography(const Matrix3d& Hraw, const Matrix
   } else if (two) {
     decide(k, out);
   }
-  const int believed = detector_.believedTrue();
-  out.believed_true = believed;
+  const int believed = detector_.believedTrue().value_or(-1);
+  out.believed_true = detector_.believedTrue();
   const bool b_true = believed == 1;
   if (out.sigma > 0) {
     const Solution& c = b_true ? out.b : out.a;
-    Matrix8d& info = b_true ? info_b : info_a;
-    out.task_sigma = (two || candidateInformation(c, m_star, info)) ? taskSigma(info, out.sigma)
-                                                                    : std::numeric_limits<double>::infinity();
+    const Matrix8d& info = b_true ? info_b : info_a;
+    if (two) {
+      out.task_sigma = taskSigma(info, out.sigma);
+    } else {
+      const common::Result<Matrix8d> single = candidateInformation(c, m_star);
+      out.task_sigma = single ? taskSigma(*single, out.sigma) : std::numeric_limits<double>::infinity();
+    }
   }
 
   double f = 1.0;  // weight of the false solution: 1 = plain mean
   if (believed >= 0 && options_.mode == Mode::switching)
-    f = f0_ * std::exp(-options_.lambda_f * (k - detector_.decisionIteration()));
+    f = f0_ * std::exp(-options_.lambda_f * (k - *detector_.decisionIteration()));
   if (options_.mode == Mode::oracle && believed >= 0) f = 0.0;
   out.switch_complete = options_.mode != Mode::switching || !two || (believed >= 0 && f < options_.switched_weight);
   out.candidate_gap = (common::Vector6d() << out.a.t - out.b.t, gibbs(out.a.R) - gibbs(out.b.R)).finished().norm();

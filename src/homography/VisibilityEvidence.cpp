@@ -31,12 +31,7 @@ Eigen::Matrix<double, 2, 3> projectionJacobian(const Vector3d& p) {
   return d;
 }
 
-// One point's transfer Jacobians at candidate c: J = d pi(H(theta) m*) / d theta (2 x 8) and
-// A = d pi(H m*) / d m* (2 x 2).
-struct PointJacobians {
-  Eigen::Matrix<double, 2, 8> J;
-  Eigen::Matrix2d A, W;  ///< W = (I + A Aᵀ)⁻¹, the residual's information in units of 1 / sigma²
-};
+using PointJacobians = TransferJacobians;
 
 // Candidate c's transfer, linearised: at() gives a point's Jacobians, false when the point maps to infinity.
 class CandidateLinearisation {
@@ -77,19 +72,24 @@ Eigen::Matrix2d transferJacobian(const Matrix3d& H, const Eigen::Vector2d& m_sta
   return projectionJacobian(p) * H.leftCols<2>();
 }
 
-bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& information) {
+common::Result<Matrix8d> candidateInformation(const Solution& c, const Matrix2Xd& m_star) {
   const CandidateLinearisation lin(c);
-  information.setZero();
+  Matrix8d information = Matrix8d::Zero();
   PointJacobians pj;
   for (Eigen::Index j = 0; j < m_star.cols(); ++j) {
-    if (!lin.at(m_star.col(j), pj)) return false;
+    if (!lin.at(m_star.col(j), pj))
+      return common::Status::failure(common::StatusCode::outside_domain,
+                                     "point " + std::to_string(j + 1) + " maps to infinity");
     information.noalias() += pj.J.transpose() * pj.W * pj.J;
   }
-  return true;
+  return information;
 }
 
-bool candidateCovariance(const Matrix8d& information, double sigma, Matrix8d& cov) {
-  return scaledInverse<8>(information, sigma, cov);
+common::Result<Matrix8d> candidateCovariance(const Matrix8d& information, double sigma) {
+  Matrix8d cov;
+  if (!scaledInverse<8>(information, sigma, cov))
+    return common::Status::failure(common::StatusCode::degenerate, "the points do not determine the candidate");
+  return cov;
 }
 
 double expectedMinimumOfNormals(int k) {
@@ -156,6 +156,51 @@ class ConstraintModel {
     return out;
   }
 
+  const CandidateLinearisation& linearisation() const { return lin_; }
+
+  // What the gradients of the constraints touch of theta = (omega, delta_t, delta_n): omega (the current
+  // image's constraints) and delta_n (both), indices 0-2 and 6-7. The covariance's rows there (5 x 8) and its
+  // block there (5 x 5), for pairEvidence.
+  static constexpr int kTouched[5] = {0, 1, 2, 6, 7};
+  static void touchedBlocks(const Matrix8d& cov, Eigen::Matrix<double, 5, 8>& rows, Eigen::Matrix<double, 5, 5>& block) {
+    for (int r = 0; r < 5; ++r) rows.row(r) = cov.row(kTouched[r]);
+    for (int c = 0; c < 5; ++c) block.col(c) = rows.col(kTouched[c]);
+  }
+
+  // evidence() of both of point j's constraints (reference, then current) with its Jacobians pj and the
+  // covariance's touched rows and block: the same quantities from the gradients' non-zero entries only
+  // (the reference constraint's gradient is zero but in delta_n, the current one's in delta_t), about half the
+  // products of the dense form.
+  void pairEvidence(const Eigen::Vector2d& m_star_j, const Eigen::Vector2d& m_j, const PointJacobians& pj, double sigma,
+                    const Eigen::Matrix<double, 5, 8>& rows, const Eigen::Matrix<double, 5, 5>& block,
+                    ConstraintEvidence out[2]) const {
+    const Eigen::Matrix<double, 8, 2> JW = pj.J.transpose() * pj.W;
+    const Eigen::Matrix<double, 5, 2> K = rows * JW;  // the touched rows of Sigma_theta J_jᵀ W_j
+    {  // reference: g = n ᵀ u*, gradient (0, 0, Bᵀ u*)
+      const Vector3d mb = m_star_j.homogeneous();
+      const double len = mb.norm();
+      const Vector3d u = mb / len;
+      out[0].g = c_.n.dot(u);
+      const Eigen::Vector2d gn = B_.transpose() * u;
+      const Eigen::Vector2d dm = (c_.n.head<2>() - out[0].g * u.head<2>()) / len;
+      const double var = gn.dot(block.bottomRightCorner<2, 2>() * gn);
+      const double cross = -gn.dot(K.bottomRows<2>() * (pj.A * dm));
+      out[0].sd = std::sqrt(std::max(var + sigma * sigma * dm.squaredNorm() + 2.0 * cross, 1e-300));
+    }
+    {  // current: g = (R n)ᵀ u, gradient ((R n) x u, 0, (R B)ᵀ u)
+      const Vector3d mb = m_j.homogeneous();
+      const double len = mb.norm();
+      const Vector3d u = mb / len;
+      out[1].g = Rn_.dot(u);
+      Eigen::Matrix<double, 5, 1> grad;
+      grad.head<3>() = Rn_.cross(u);
+      grad.tail<2>() = RB_.transpose() * u;
+      const Eigen::Vector2d dm = (Rn_.head<2>() - out[1].g * u.head<2>()) / len;
+      const double var = grad.dot(block * grad);
+      const double cross = grad.dot(K * dm);
+      out[1].sd = std::sqrt(std::max(var + sigma * sigma * dm.squaredNorm() + 2.0 * cross, 1e-300));
+    }
+  }
   // The point's Jacobians into pj, or nullptr when there is no noise term to correlate or it maps to infinity.
   const PointJacobians* jacobians(const Eigen::Vector2d& m_star, double sigma, const Matrix8d* cov,
                                   PointJacobians& pj) const {
@@ -193,7 +238,7 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
                                                : -std::numeric_limits<double>::infinity())
                                     : e.g / e.sd;
       if (z < kNearBorder) ++out.near_border;
-      if (z < out.z || out.point < 0) {
+      if (z < out.z || !out.point) {
         out.z = z;
         out.g = e.g;
         out.point = static_cast<int>(j);
@@ -203,6 +248,56 @@ VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, co
   }
   out.z_corrected = std::isfinite(out.z) ? out.z - expectedMinimumOfNormals(out.near_border) : out.z;
   return out;
+}
+
+bool candidateEvidence(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
+                       std::vector<TransferJacobians>& work, Matrix8d& information, Matrix8d& cov,
+                       VisibilityMargin& margin) {
+  const ConstraintModel model(c);
+  const Eigen::Index n = m_star.cols();
+  if (static_cast<Eigen::Index>(work.size()) < n) work.resize(static_cast<std::size_t>(n));
+  // candidateInformation and candidateCovariance, the Jacobians kept.
+  bool determined = false;
+  if (sigma > 0) {
+    information.setZero();
+    determined = true;
+    for (Eigen::Index j = 0; j < n && determined; ++j) {
+      PointJacobians& pj = work[static_cast<std::size_t>(j)];
+      if (!model.linearisation().at(m_star.col(j), pj)) determined = false;
+      else information.noalias() += pj.J.transpose() * pj.W * pj.J;
+    }
+    determined = determined && scaledInverse<8>(information, sigma, cov);
+  }
+  // visibilityMargin with them (a point that maps to infinity leaves the information undetermined: no
+  // covariance, no correlation terms).
+  margin = VisibilityMargin();
+  if (sigma != 0.0 && !determined) return determined;
+  Eigen::Matrix<double, 5, 8> rows;
+  Eigen::Matrix<double, 5, 5> block;
+  if (determined) ConstraintModel::touchedBlocks(cov, rows, block);
+  ConstraintEvidence e[2];
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (determined) {
+      model.pairEvidence(m_star.col(j), m.col(j), work[static_cast<std::size_t>(j)], sigma, rows, block, e);
+    } else {  // no noise: the signs alone
+      e[0] = model.evidence(m_star.col(j), nullptr, true, sigma, nullptr);
+      e[1] = model.evidence(m.col(j), nullptr, false, sigma, nullptr);
+    }
+    for (int k = 0; k < 2; ++k) {
+      const double z = sigma == 0.0 ? (e[k].g > 0 ? std::numeric_limits<double>::infinity()
+                                                  : -std::numeric_limits<double>::infinity())
+                                    : e[k].g / e[k].sd;
+      if (z < kNearBorder) ++margin.near_border;
+      if (z < margin.z || !margin.point) {
+        margin.z = z;
+        margin.g = e[k].g;
+        margin.point = static_cast<int>(j);
+        margin.reference = k == 0;
+      }
+    }
+  }
+  margin.z_corrected = std::isfinite(margin.z) ? margin.z - expectedMinimumOfNormals(margin.near_border) : margin.z;
+  return determined;
 }
 
 double taskSigma(const Matrix8d& information, double sigma) {
@@ -216,35 +311,45 @@ bool CusumTest::add(double z) {
   return S >= threshold;
 }
 
-FalseSolutionDetector::FalseSolutionDetector(double threshold, double drift, bool revise) : revise_(revise) {
-  a_.threshold = b_.threshold = threshold;
-  a_.drift = b_.drift = drift;
+void FalseSolutionDetectorOptions::validate() const {
+  if (!(threshold >= 0) || !std::isfinite(threshold))
+    throw std::invalid_argument("FalseSolutionDetectorOptions: 'threshold' must be finite and >= 0");
+  if (!(drift >= 0) || !std::isfinite(drift))
+    throw std::invalid_argument("FalseSolutionDetectorOptions: 'drift' must be finite and >= 0");
+}
+
+FalseSolutionDetector::FalseSolutionDetector(const FalseSolutionDetectorOptions& options) : revise_(options.revise) {
+  options.validate();
+  a_.threshold = b_.threshold = options.threshold;
+  a_.drift = b_.drift = options.drift;
 }
 
 void FalseSolutionDetector::reset() {
   a_.reset();
   b_.reset();
-  true_ = k_ = k_first_ = -1;
+  true_.reset();
+  k_.reset();
+  k_first_.reset();
   revisions_ = 0;
 }
 
 void FalseSolutionDetector::impose(int iteration, int believed_true) {
-  if (k_ < 0) k_ = k_first_ = iteration;
+  if (!k_) k_ = k_first_ = iteration;
   true_ = believed_true;
 }
 
 FalseSolutionDetector::Event FalseSolutionDetector::add(int iteration, double z_a, double z_b) {
   const bool a_false = a_.add(z_a), b_false = b_.add(z_b);
-  if (true_ < 0) {
+  if (!true_) {
     if (a_false == b_false) return Event::none;  // no evidence, or against both: stay with the mean
     true_ = a_false ? 1 : 0;
     k_ = k_first_ = iteration;
     return Event::decided;
   }
-  const CusumTest& believed = true_ == 0 ? a_ : b_;
-  const CusumTest& other = true_ == 0 ? b_ : a_;
+  const CusumTest& believed = *true_ == 0 ? a_ : b_;
+  const CusumTest& other = *true_ == 0 ? b_ : a_;
   if (revise_ && believed.S >= believed.threshold && believed.S > other.S) {
-    true_ = 1 - true_;
+    true_ = 1 - *true_;
     k_ = iteration;
     ++revisions_;
     return Event::revised;

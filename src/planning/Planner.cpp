@@ -72,7 +72,7 @@ class MarginEvaluator {
     Jd_.resize(3, nq);
     Jp_.resize(2, nq);
     const camera::CentralCamera& cam = *pb_.camera;
-    const double L = pb_.length_scale, P = pb_.pixel_scale, M = pb_.image_margin_px;
+    const double L = pb_.length_scale, P = pb_.pixel_scale;
     const double W = cam.width(), H = cam.height();
     std::size_t r = 0;
     auto put = [&](double rawv, double scale, const auto& grad) {
@@ -113,18 +113,7 @@ class MarginEvaluator {
               if (G) f->Jpixel = Jp_;
               imageRadius(X, i, G != nullptr, *f);
             }
-            if (pb_.image_constraint) {
-              put(p.x() - M, P, Jp_.row(0));
-              put(W - M - p.x(), P, -Jp_.row(0));
-              put(p.y() - M, P, Jp_.row(1));
-              put(H - M - p.y(), P, -Jp_.row(1));
-            }
-            if (pb_.dead_zone) {
-              const Eigen::Vector2d dv = p - pb_.dead_zone->centre_px;
-              const double dist = dv.norm();
-              const Eigen::Vector2d u = dist > 0 ? Eigen::Vector2d(dv / dist) : Eigen::Vector2d(1, 0);
-              put(dist - pb_.dead_zone->radius_px, P, u.transpose() * Jp_);
-            }
+            imageRows(p, W, H, put);
           } else {
             // Not projectable: every image margin reads as the depth margin minus one scale unit.
             const int k = (pb_.image_constraint ? 4 : 0) + (pb_.dead_zone ? 1 : 0);
@@ -132,17 +121,7 @@ class MarginEvaluator {
           }
         }
       }
-      if (G && !pb_.obstacles.empty()) {
-        Jd_.setZero();
-        const int off = 4 * (path.sigma() - 1);
-        for (int k = 1; k < path.tau(); ++k) Jd_.block<3, 3>(0, off + 3 * (k - 1)).diagonal().setConstant(frame_.cv(k - 1));
-      }
-      for (const Obstacle& o : pb_.obstacles) {
-        const Eigen::Vector3d c = frame_.d - o.centre;
-        const double dist = c.norm();
-        const Eigen::Vector3d u = dist > 0 ? Eigen::Vector3d(c / dist) : Eigen::Vector3d(1, 0, 0);
-        put(dist - o.radius, L, u.transpose() * Jd_);
-      }
+      obstacleRows(path, G != nullptr, put);
       if (separation && !chords_) pairRows(0, 0, G != nullptr, put);
     }
     if (separation && chords_)
@@ -160,6 +139,43 @@ class MarginEvaluator {
   };
   Feature& feature(std::size_t sample, std::size_t i) {
     return feature_[(chords_ ? sample * static_cast<std::size_t>(pb_.points.cols()) : 0) + i];
+  }
+
+  // The image rows (4 sides) and the dead-zone row of a projected pixel p, whose gradient is Jp_ (W x H: the
+  // image's size).
+  template <typename Put>
+  void imageRows(const Eigen::Vector2d& p, double W, double H, const Put& put) {
+    const double P = pb_.pixel_scale, M = pb_.image_margin_px;
+    if (pb_.image_constraint) {
+      put(p.x() - M, P, Jp_.row(0));
+      put(W - M - p.x(), P, -Jp_.row(0));
+      put(p.y() - M, P, Jp_.row(1));
+      put(H - M - p.y(), P, -Jp_.row(1));
+    }
+    if (pb_.dead_zone) {
+      const Eigen::Vector2d dv = p - pb_.dead_zone->centre_px;
+      const double dist = dv.norm();
+      const Eigen::Vector2d u = dist > 0 ? Eigen::Vector2d(dv / dist) : Eigen::Vector2d(1, 0);
+      put(dist - pb_.dead_zone->radius_px, P, u.transpose() * Jp_);
+    }
+  }
+
+  // The obstacle rows at the current frame_ (its centre's distance to each obstacle minus its radius); with
+  // gradients, Jd_ is d(centre)/dQ.
+  template <typename Put>
+  void obstacleRows(const PolynomialPath& path, bool gradients, const Put& put) {
+    const double L = pb_.length_scale;
+    if (gradients && !pb_.obstacles.empty()) {
+      Jd_.setZero();
+      const int off = 4 * (path.sigma() - 1);
+      for (int k = 1; k < path.tau(); ++k) Jd_.block<3, 3>(0, off + 3 * (k - 1)).diagonal().setConstant(frame_.cv(k - 1));
+    }
+    for (const Obstacle& o : pb_.obstacles) {
+      const Eigen::Vector3d c = frame_.d - o.centre;
+      const double dist = c.norm();
+      const Eigen::Vector3d u = dist > 0 ? Eigen::Vector3d(c / dist) : Eigen::Vector3d(1, 0, 0);
+      put(dist - o.radius, L, u.transpose() * Jd_);
+    }
   }
 
   // The rows of every pair between the features stored at samples k0 and k1: the chord's distance to the
@@ -549,7 +565,7 @@ Eigen::MatrixXd separationAtEnds(const PlanningProblem& problem) {
 
 std::string Margin::subject() const {
   const std::string i = std::to_string(index + 1);
-  if (kind == "separation") return "separation of points " + i + " and " + std::to_string(other + 1);
+  if (kind == "separation") return "separation of points " + i + " and " + std::to_string(other.value_or(-1) + 1);
   if (kind == "obstacle") return "obstacle " + i;
   return kind + " of point " + i;
 }
@@ -566,7 +582,9 @@ Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int s
   for (int k = 0; k < kKinds; ++k) best[k] = {kKindNames[k], inf, inf, 0.0, -1, -1};
   for (std::size_t r = 0; r < ev.rows(); ++r) {
     const int k = ev.kind(r);
-    if (g[r] < best[k].normalised) best[k] = {kKindNames[k], raw[r], g[r], ev.w(r), ev.index(r), ev.other(r)};
+    if (g[r] < best[k].normalised)
+      best[k] = {kKindNames[k], raw[r], g[r], ev.w(r), ev.index(r),
+                 ev.other(r) >= 0 ? std::optional<int>(ev.other(r)) : std::nullopt};
   }
   if (pb.min_separation_px > 0) separationBound(pb, path, grid, best[4]);
   // Exact minima of the polynomial margins.
@@ -619,11 +637,77 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& opt) {
 }
 
 namespace {
+
+// Seconds since t0 on the steady clock.
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A margin of `current` violated at w = 0 or w = 1: true, and `best` says which (with `current` and its
+// certificate on certify_samples), for no path can change it.
+bool violatedAtEnds(const PlanningProblem& pb, const PolynomialPath& current, int certify_samples, PlanResult& best) {
+  MarginEvaluator ends(pb, {0.0, 1.0});
+  std::vector<double> g(ends.rows());
+  ends.evaluate(current, g.data(), nullptr, nullptr);
+  const auto worst = std::min_element(g.begin(), g.end());
+  if (*worst <= 0.0) {
+    const std::size_t r = static_cast<std::size_t>(worst - g.begin());
+    const bool at_goal = ends.w(r) == 1.0;
+    best.path = current;
+    best.certificate = certify(pb, current, certify_samples);
+    const int kind = ends.kind(r);
+    const std::string whose = kind == 3   ? "obstacle " + std::to_string(ends.index(r) + 1)
+                              : kind == 4 ? "points " + std::to_string(ends.index(r) + 1) + " and " + std::to_string(ends.other(r) + 1)
+                                          : "point " + std::to_string(ends.index(r) + 1);
+    best.status = std::string("infeasible: the ") + kKindNames[kind] + " constraint of " + whose +
+                  " is violated at w = " + (at_goal ? "1" : "0") + " (the " + (at_goal ? "goal" : "start") +
+                  " image), which no path can change";
+    best.algorithm = "none";
+    return true;
+  }
+  return false;
+}
+
+// The optimiser at degrees (sigma, tau) from each start (the warm path nudged, then side-stepped by `offsets`),
+// MMA where SLSQP fails; the best outcome, kept_algorithm the algorithm that found it (t0: the planner's start,
+// for its time budget).
+RunOutcome bestOfStarts(const PlanningProblem& pb, const PlannerOptions& opt, int sigma, int tau, PolynomialPath& path,
+                        MarginEvaluator& ev, const Eigen::VectorXd& warm, const Eigen::Vector3d (&offsets)[5],
+                        std::chrono::steady_clock::time_point t0, int& evaluations, std::string& kept_algorithm) {
+  auto elapsed = [&] { return secondsSince(t0); };
+  RunOutcome kept;
+  for (int s = 0; s < opt.starts; ++s) {
+    Eigen::VectorXd Q0 = warm;
+    if (tau >= 2) {
+      // V_1 (the w coefficient of d(w)) side-steps; the first start is the warm (e.g. straight) path nudged by
+      // 1 % of a side step, which breaks the symmetry of an obstacle centred on the straight segment.
+      Q0.segment<3>(4 * (sigma - 1)) += s == 0 ? Eigen::Vector3d(0.01 * offsets[1]) : offsets[s];
+    } else if (s > 0) {
+      break;
+    }
+    RunOutcome r = runOnce(pb, opt, opt.algorithm, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
+    if (!r.ok && opt.algorithm == PlannerAlgorithm::slsqp) {
+      RunOutcome f = runOnce(pb, opt, PlannerAlgorithm::mma, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
+      if (f.score > r.score) {
+        r = f;
+        r.status = "slsqp failed (" + r.status + "); mma: " + f.status;
+        kept_algorithm = "mma";
+      }
+    }
+    if (r.score > kept.score) kept = r;
+    if (opt.feasibility_only && kept.s > 0) break;
+    // The side-stepping starts are for when the straight start misses the target margin.
+    if (s == 0 && kept.s >= (std::isfinite(opt.margin_target) ? opt.margin_target : 1e300) - 1e-6) break;
+    if (elapsed() > opt.max_time_s) break;
+  }
+  return kept;
+}
+
 PlanResult planOnGrid(const PlanningProblem& pb, const PlannerOptions& opt) {
   pb.validate();
   opt.validate();
   const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto elapsed = [&] { return secondsSince(t0); };
 
   std::vector<double> grid(static_cast<std::size_t>(opt.samples));
   for (int j = 0; j < opt.samples; ++j) grid[static_cast<std::size_t>(j)] = (j + 1.0) / (opt.samples + 1.0);
@@ -643,27 +727,9 @@ PlanResult planOnGrid(const PlanningProblem& pb, const PlannerOptions& opt) {
   PolynomialPath current(opt.sigma, opt.tau, pb.R_goal, pb.d_goal);
 
   // A margin violated at w = 0 or w = 1 does not depend on the path: infeasible, whatever the degrees.
-  {
-    MarginEvaluator ends(pb, {0.0, 1.0});
-    std::vector<double> g(ends.rows());
-    ends.evaluate(current, g.data(), nullptr, nullptr);
-    const auto worst = std::min_element(g.begin(), g.end());
-    if (*worst <= 0.0) {
-      const std::size_t r = static_cast<std::size_t>(worst - g.begin());
-      const bool at_goal = ends.w(r) == 1.0;
-      best.path = current;
-      best.certificate = certify(pb, current, certify_samples);
-      const int kind = ends.kind(r);
-      const std::string whose = kind == 3   ? "obstacle " + std::to_string(ends.index(r) + 1)
-                                : kind == 4 ? "points " + std::to_string(ends.index(r) + 1) + " and " + std::to_string(ends.other(r) + 1)
-                                            : "point " + std::to_string(ends.index(r) + 1);
-      best.status = std::string("infeasible: the ") + kKindNames[kind] + " constraint of " + whose +
-                    " is violated at w = " + (at_goal ? "1" : "0") + " (the " + (at_goal ? "goal" : "start") +
-                    " image), which no path can change";
-      best.algorithm = "none";
-      best.time_ms = 1e3 * elapsed();
-      return best;
-    }
+  if (violatedAtEnds(pb, current, certify_samples, best)) {
+    best.time_ms = 1e3 * elapsed();
+    return best;
   }
   Eigen::VectorXd warm = current.parameters();
   for (int sigma = opt.sigma, tau = opt.tau;; sigma = std::min(sigma + 1, opt.max_sigma), tau = std::min(tau + 1, opt.max_tau)) {
@@ -674,30 +740,7 @@ PlanResult planOnGrid(const PlanningProblem& pb, const PlannerOptions& opt) {
     std::string kept_algorithm = toString(opt.algorithm);
     int evaluations = 0;
     if (path.parameterCount() > 0) {
-      for (int s = 0; s < opt.starts; ++s) {
-        Eigen::VectorXd Q0 = warm;
-        if (tau >= 2) {
-          // V_1 (the w coefficient of d(w)) side-steps; the first start is the warm (e.g. straight) path nudged by
-          // 1 % of a side step, which breaks the symmetry of an obstacle centred on the straight segment.
-          Q0.segment<3>(4 * (sigma - 1)) += s == 0 ? Eigen::Vector3d(0.01 * offsets[1]) : offsets[s];
-        } else if (s > 0) {
-          break;
-        }
-        RunOutcome r = runOnce(pb, opt, opt.algorithm, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
-        if (!r.ok && opt.algorithm == PlannerAlgorithm::slsqp) {
-          RunOutcome f = runOnce(pb, opt, PlannerAlgorithm::mma, path, ev, Q0, opt.max_time_s - elapsed(), evaluations);
-          if (f.score > r.score) {
-            r = f;
-            r.status = "slsqp failed (" + r.status + "); mma: " + f.status;
-            kept_algorithm = "mma";
-          }
-        }
-        if (r.score > kept.score) kept = r;
-        if (opt.feasibility_only && kept.s > 0) break;
-        // The side-stepping starts are for when the straight start misses the target margin.
-        if (s == 0 && kept.s >= (std::isfinite(opt.margin_target) ? opt.margin_target : 1e300) - 1e-6) break;
-        if (elapsed() > opt.max_time_s) break;
-      }
+      kept = bestOfStarts(pb, opt, sigma, tau, path, ev, warm, offsets, t0, evaluations, kept_algorithm);
       path.setParameters(kept.Q);
     } else {
       kept.status = "no free parameters";

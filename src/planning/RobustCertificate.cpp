@@ -11,8 +11,22 @@
 
 namespace uvs::planning {
 
-bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings, Eigen::Matrix3d& R,
-                        Eigen::Vector3d& c, int iterations) {
+void ResectionOptions::validate() const {
+  if (max_iterations < 1) throw std::invalid_argument("ResectionOptions: 'max_iterations' must be >= 1");
+}
+
+common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings,
+                                              const CameraPose& start, const ResectionOptions& options) {
+  using common::Status;
+  using common::StatusCode;
+  options.validate();
+  const int iterations = options.max_iterations;
+  Eigen::Matrix3d R = start.R;
+  Eigen::Vector3d c = start.c;
+  const auto pose = [&R, &c]() -> common::Result<CameraPose> {
+    if (!R.allFinite() || !c.allFinite()) return Status::failure(StatusCode::not_converged, "the resection diverged");
+    return CameraPose{R, c};
+  };
   const Eigen::Index n = points.cols();
   // The tangent bases of the observed bearings, once per call.
   Eigen::Matrix<double, 3, Eigen::Dynamic> E1(3, n), E2(3, n);
@@ -53,13 +67,13 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
   // Levenberg-Marquardt: a Gauss-Newton step while it lowers the cost, damped when it does not (a scene that
   // explains the planned images only approximately leaves residuals that make plain Gauss-Newton oscillate).
   double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity();
-  if (!evaluate(R, c, H, g, cost)) return false;
+  if (!evaluate(R, c, H, g, cost)) return Status::failure(StatusCode::degenerate, "a point is on the camera centre");
   for (int it = 0; it < iterations; ++it) {
     Eigen::Matrix<double, 6, 6> A = H;
     A.diagonal() *= 1.0 + lambda;
     A.diagonal().array() += 1e-12;
     const Eigen::Matrix<double, 6, 1> step = -A.ldlt().solve(g);
-    if (!step.allFinite()) return false;
+    if (!step.allFinite()) return Status::failure(StatusCode::not_converged, "the resection diverged");
     const Eigen::Vector3d dtheta = step.head<3>();
     const Eigen::Matrix3d Rn =
         dtheta.norm() > 0 ? Eigen::Matrix3d(R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix()) : R;
@@ -73,7 +87,7 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
       // Converged: a scene that explains the planned images only approximately converges linearly (by about
       // 0.02 per step on the default scene), so a last step of 1e-6 leaves an error near 1e-8 (rad, planning
       // units), far under any clearance.
-      if (last_step < 1e-6 || cost - cost_new <= 1e-16 * (1 + cost)) return R.allFinite() && c.allFinite();
+      if (last_step < 1e-6 || cost - cost_new <= 1e-16 * (1 + cost)) return pose();
       cost = cost_new;
       H = H_trial;
       g = g_trial;
@@ -81,12 +95,15 @@ bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& 
     } else {
       lambda *= 10;
       // No step, however damped, lowers the cost: (R, c) is a minimum to round-off.
-      if (lambda > 1e8) return R.allFinite() && c.allFinite();
+      if (lambda > 1e8) return pose();
     }
   }
   // Not converged to 1e-6 within the iterations: the pose is kept if the last accepted step was below 1e-5
   // (rad, planning units), still far under the clearance margin the certificate asks for.
-  return last_step < 1e-5 && R.allFinite() && c.allFinite();
+  if (!(last_step < 1e-5))
+    return Status::failure(StatusCode::not_converged, "the resection did not converge in " + std::to_string(iterations) +
+                                                          " iterations");
+  return pose();
 }
 
 void RobustMargin::merge(const RobustMargin& o) {
@@ -109,18 +126,21 @@ void RobustMargin::merge(const RobustMargin& o) {
   }
 }
 
-bool plannedPixelsAt(const PlanningProblem& pb, const PolynomialPath& path, int samples,
-                     std::vector<Eigen::Matrix2Xd>& pixels) {
+common::Result<std::vector<Eigen::Matrix2Xd>> plannedPixelsAt(const PlanningProblem& pb, const PolynomialPath& path,
+                                                              int samples) {
   if (samples < 2) throw std::invalid_argument("plannedPixelsAt: samples must be >= 2");
   const Eigen::Index n = pb.points.cols();
-  pixels.assign(static_cast<std::size_t>(samples), Eigen::Matrix2Xd(2, n));
+  std::vector<Eigen::Matrix2Xd> pixels(static_cast<std::size_t>(samples), Eigen::Matrix2Xd(2, n));
   for (int k = 0; k < samples; ++k)
     for (Eigen::Index i = 0; i < n; ++i) {
       Eigen::Vector2d p;
-      if (!plannedPixel(pb, path, static_cast<int>(i), double(k) / (samples - 1), p)) return false;
+      const double w = double(k) / (samples - 1);
+      if (!plannedPixel(pb, path, static_cast<int>(i), w, p))
+        return common::Status::failure(common::StatusCode::outside_domain,
+                                       "point " + std::to_string(i + 1) + " is not projectable at w = " + std::to_string(w));
       pixels[static_cast<std::size_t>(k)].col(i) = p;
     }
-  return true;
+  return pixels;
 }
 
 HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::vector<Eigen::Matrix2Xd>& pixels,
@@ -131,8 +151,7 @@ HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::v
   out.clearance.resize(samples, static_cast<Eigen::Index>(pb.obstacles.size()));
   out.depth.resize(samples, n);
   Eigen::Matrix3Xd bearings(3, n);
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  CameraPose pose;  // each sample's resection starts from the last one's
   const camera::CentralCamera& cam = hyp.camera ? **hyp.camera : *pb.camera;
   for (int k = 0; k < samples; ++k) {
     const double w = samples > 1 ? double(k) / (samples - 1) : 0.0;
@@ -142,11 +161,17 @@ HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::v
       lifted = cam.lift(pixels[static_cast<std::size_t>(k)].col(i), s);
       if (lifted) bearings.col(i) = s;
     }
-    if (!lifted || !resectFromBearings(hyp.points, bearings, R, c)) {
+    const common::Result<CameraPose> resected =
+        lifted ? resectFromBearings(hyp.points, bearings, pose)
+               : common::Result<CameraPose>(common::Status::failure(common::StatusCode::outside_domain, "not liftable"));
+    if (!resected) {
       out.resected = false;
       out.failed_w = w;
       return out;
     }
+    pose = *resected;
+    const Eigen::Matrix3d& R = pose.R;
+    const Eigen::Vector3d& c = pose.c;
     for (std::size_t j = 0; j < pb.obstacles.size(); ++j)
       out.clearance(k, static_cast<Eigen::Index>(j)) = (c - pb.obstacles[j].centre).norm() - pb.obstacles[j].radius;
     for (Eigen::Index i = 0; i < n; ++i) out.depth(k, i) = (R.transpose() * (hyp.points.col(i) - c)).z() - pb.min_depth;
@@ -184,13 +209,13 @@ RobustMargin certifyUnderHypotheses(const PlanningProblem& pb, const PolynomialP
                                     const std::vector<SceneHypothesis>& hypotheses, int samples) {
   if (samples < 2) throw std::invalid_argument("certifyUnderHypotheses: samples must be >= 2");
   RobustMargin m;
-  std::vector<Eigen::Matrix2Xd> pixels;
-  if (!plannedPixelsAt(pb, path, samples, pixels)) {
+  const common::Result<std::vector<Eigen::Matrix2Xd>> pixels = plannedPixelsAt(pb, path, samples);
+  if (!pixels) {
     m.resected = false;
     return m;
   }
   for (std::size_t h = 0; h < hypotheses.size(); ++h)
-    m.merge(marginOf(marginsUnderHypothesis(pb, pixels, hypotheses[h]), static_cast<int>(h)));
+    m.merge(marginOf(marginsUnderHypothesis(pb, *pixels, hypotheses[h]), static_cast<int>(h)));
   return m;
 }
 

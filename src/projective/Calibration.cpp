@@ -97,7 +97,9 @@ ceres::Solver::Options solverOptions(const CalibrationOptions& o) {
 
 }  // namespace
 
-double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Matrix34& P, Matrix34& Pp, int max_iterations) {
+double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Matrix34& P, Matrix34& Pp,
+                 const CalibrationOptions& options) {
+  options.validate();
   const Eigen::Index n = left.cols();
   std::vector<double> pp(12);
   const Eigen::Matrix<double, 3, 4, Eigen::RowMajor> R = Pp / Pp.norm();
@@ -111,10 +113,8 @@ double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Ma
     problem.SetManifold(M[static_cast<std::size_t>(i)].data(), new ceres::SphereManifold<4>);
   }
   problem.SetManifold(pp.data(), new ceres::SphereManifold<12>);
-  ceres::Solver::Options o;
+  ceres::Solver::Options o = solverOptions(options);
   o.linear_solver_type = ceres::DENSE_SCHUR;  // points eliminated first
-  o.max_num_iterations = max_iterations;
-  o.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
   Pp = Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>>(pp.data());
@@ -226,7 +226,7 @@ struct Calibrator {
       return false;
     }
     canonicalCameras(*F, model.P, model.Pp);
-    res.rig_rms_px = refineRig(XL, XR, model.P, model.Pp);
+    res.rig_rms_px = refineRig(XL, XR, model.P, model.Pp, options);
     M.assign(static_cast<std::size_t>(joints), {});
     for (int j = 0; j < joints; ++j) {
       const TrialMotion& t = data.trials[static_cast<std::size_t>(j)];

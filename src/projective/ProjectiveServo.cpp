@@ -120,7 +120,7 @@ ServoCommand projectiveServoLaw(const ProjectiveServoOptions& o, const Eigen::Ma
         if (next > q_max(i) || next < q_min(i)) {
           locked[static_cast<std::size_t>(i)] = true;
           fixed(i) = ((next > q_max(i) ? q_max(i) : q_min(i)) - q(i)) / dt;
-          if (c.limiting_joint < 0) c.limiting_joint = static_cast<int>(i);
+          if (!c.limiting_joint) c.limiting_joint = static_cast<int>(i);
           any = true;
         }
       }
@@ -186,13 +186,10 @@ bool imageResiduals(const ProjectiveModel& model, ProjectiveData& ws, const Eige
   }
   return r.allFinite();
 }
-}  // namespace
 
-ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Eigen::Matrix2Xd& left,
-                                          const Eigen::Matrix2Xd& right, const Eigen::VectorXd& q0,
-                                          const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
-                                          const ImageInverseOptions& o) {
-  o.validate();
+// \throws std::invalid_argument on sizes that do not match the model or limits with min >= max.
+void checkImageInverseInput(const ProjectiveModel& model, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right,
+                            const Eigen::VectorXd& q0, const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max) {
   const int n = model.joints();
   const Eigen::Index m = model.markers.cols();
   if (left.cols() != m || right.cols() != m)
@@ -203,78 +200,142 @@ ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Ei
     throw std::invalid_argument("imageInverseKinematics: q0 and the limits need " + std::to_string(n) + " joints");
   if (!(q_min.array() < q_max.array()).all())
     throw std::invalid_argument("imageInverseKinematics: every q_min must be below its q_max");
-  ProjectiveData ws(model);
-  Eigen::VectorXd r(4 * m), r_try(4 * m);
-  Eigen::MatrixXd J(4 * m, n);
-  auto clamp = [&](Eigen::VectorXd q) { return Eigen::VectorXd(q.cwiseMax(q_min).cwiseMin(q_max)); };
-  // Levenberg-Marquardt from one start; returns the RMS (px) reached, or infinity.
-  auto solve = [&](Eigen::VectorXd& q) {
-    if (!imageResiduals(model, ws, left, right, q, r, &J)) return std::numeric_limits<double>::infinity();
-    double cost = r.squaredNorm(), mu = 1e-3;
-    for (int it = 0; it < o.max_iterations; ++it) {
-      const Eigen::MatrixXd A = J.transpose() * J;
-      const Eigen::VectorXd g = J.transpose() * r;
+}
+
+// The fit of the joints, within [q_min, q_max], to the marker images from one start after another: the
+// kinematics' workspace, the residuals and their Jacobian are kept from one solve to the next.
+class ImageFit {
+ public:
+  ImageFit(const ProjectiveModel& model, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right,
+           const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max)
+      : model_(model), left_(left), right_(right), q_min_(q_min), q_max_(q_max), m_(model.markers.cols()),
+        ws_(model), r_(4 * m_), r_try_(4 * m_), J_(4 * m_, model.joints()) {}
+
+  int joints() const { return model_.joints(); }
+  Eigen::VectorXd clamp(Eigen::VectorXd q) const { return Eigen::VectorXd(q.cwiseMax(q_min_).cwiseMin(q_max_)); }
+
+  // Levenberg-Marquardt from one start q (left at the minimum); returns the RMS (px) reached, or infinity.
+  double solve(Eigen::VectorXd& q, int max_iterations) {
+    if (!imageResiduals(model_, ws_, left_, right_, q, r_, &J_)) return std::numeric_limits<double>::infinity();
+    double cost = r_.squaredNorm(), mu = 1e-3;
+    for (int it = 0; it < max_iterations; ++it) {
+      const Eigen::MatrixXd A = J_.transpose() * J_;
+      const Eigen::VectorXd g = J_.transpose() * r_;
       bool improved = false;
       for (int tries = 0; tries < 10 && !improved; ++tries) {
         Eigen::MatrixXd Ad = A;
         Ad.diagonal() += mu * (A.diagonal().array() + 1e-9).matrix();
         const Eigen::VectorXd q_try = clamp(q - Ad.ldlt().solve(g));
-        if (imageResiduals(model, ws, left, right, q_try, r_try, nullptr) && r_try.squaredNorm() < cost) {
-          const double gain = cost - r_try.squaredNorm();
+        if (imageResiduals(model_, ws_, left_, right_, q_try, r_try_, nullptr) && r_try_.squaredNorm() < cost) {
+          const double gain = cost - r_try_.squaredNorm();
           q = q_try;
-          cost = r_try.squaredNorm();
+          cost = r_try_.squaredNorm();
           mu = std::max(mu / 3, 1e-12);
           improved = true;
-          if (gain < 1e-14 * (1 + cost)) it = o.max_iterations;  // converged
+          if (gain < 1e-14 * (1 + cost)) it = max_iterations;  // converged
         } else {
           mu *= 4;
         }
       }
-      if (!improved || !imageResiduals(model, ws, left, right, q, r, &J)) break;
+      if (!improved || !imageResiduals(model_, ws_, left_, right_, q, r_, &J_)) break;
     }
-    return std::sqrt(cost / double(2 * m));
-  };
-  std::vector<std::pair<double, Eigen::VectorXd>> minima;
-  std::uint64_t state = o.seed;
-  auto uniform = [&]() {  // splitmix64: a fixed sequence on every platform
-    state += 0x9e3779b97f4a7c15ULL;
-    std::uint64_t z = state;
+    return std::sqrt(cost / double(2 * m_));
+  }
+
+  // The RMS (px) over the markers of the reprojection error at q, both cameras.
+  double rms(const Eigen::VectorXd& q) {
+    imageResiduals(model_, ws_, left_, right_, q, r_, nullptr);
+    return std::sqrt(r_.squaredNorm() / double(2 * m_));
+  }
+
+ private:
+  const ProjectiveModel& model_;
+  const Eigen::Matrix2Xd& left_;
+  const Eigen::Matrix2Xd& right_;
+  const Eigen::VectorXd& q_min_;
+  const Eigen::VectorXd& q_max_;
+  const Eigen::Index m_;  // markers
+  ProjectiveData ws_;
+  Eigen::VectorXd r_, r_try_;
+  Eigen::MatrixXd J_;
+};
+
+// splitmix64: a fixed sequence on every platform.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+  // Uniform in [0, 1).
+  double uniform() {
+    state_ += 0x9e3779b97f4a7c15ULL;
+    std::uint64_t z = state_;
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-  };
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+using Minimum = std::pair<double, Eigen::VectorXd>;  // the RMS (px) reached, and where
+
+// The minima reached from q0 and from o.random_starts seeded draws, each clamped to the limits; a start whose
+// markers do not project to finite pixels gives none.
+std::vector<Minimum> minimaFromStarts(ImageFit& fit, const Eigen::VectorXd& q0, const Eigen::VectorXd& q_min,
+                                      const Eigen::VectorXd& q_max, const ImageInverseOptions& o) {
+  const int n = fit.joints();
+  std::vector<Minimum> minima;
+  SplitMix64 draws(o.seed);
   for (int start = 0; start <= o.random_starts; ++start) {
-    Eigen::VectorXd q = clamp(q0);
+    Eigen::VectorXd q = fit.clamp(q0);
     if (start > 0 && start % 2 == 1) {  // near the reading: the goal is usually within a radian or so per joint
-      for (int i = 0; i < n; ++i) q(i) += 2.0 * uniform() - 1.0;
-      q = clamp(q);
+      for (int i = 0; i < n; ++i) q(i) += 2.0 * draws.uniform() - 1.0;
+      q = fit.clamp(q);
     } else if (start > 0) {  // anywhere in the ranges: the other branches of the arm
-      for (int i = 0; i < n; ++i) q(i) = q_min(i) + (q_max(i) - q_min(i)) * uniform();
+      for (int i = 0; i < n; ++i) q(i) = q_min(i) + (q_max(i) - q_min(i)) * draws.uniform();
     }
-    const double rms = solve(q);
+    const double rms = fit.solve(q, o.max_iterations);
     if (std::isfinite(rms)) minima.emplace_back(rms, q);
   }
+  return minima;
+}
+
+// The distinct configurations (1e-3 apart) among the minima within ambiguity_px RMS of the best, in the
+// minima's order.
+std::vector<Eigen::VectorXd> distinctBest(const std::vector<Minimum>& minima, double ambiguity_px) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& mn : minima) best = std::min(best, mn.first);
+  std::vector<Eigen::VectorXd> good;
+  for (const auto& mn : minima) {
+    if (mn.first > best + ambiguity_px) continue;
+    bool known = false;
+    for (const auto& g : good) known = known || (g - mn.second).norm() < 1e-3;
+    if (!known) good.push_back(mn.second);
+  }
+  return good;
+}
+}  // namespace
+
+ImageInverseResult imageInverseKinematics(const ProjectiveModel& model, const Eigen::Matrix2Xd& left,
+                                          const Eigen::Matrix2Xd& right, const Eigen::VectorXd& q0,
+                                          const Eigen::VectorXd& q_min, const Eigen::VectorXd& q_max,
+                                          const ImageInverseOptions& o) {
+  o.validate();
+  checkImageInverseInput(model, left, right, q0, q_min, q_max);
+  ImageFit fit(model, left, right, q_min, q_max);
+  const std::vector<Minimum> minima = minimaFromStarts(fit, q0, q_min, q_max, o);
   ImageInverseResult res;
   if (minima.empty()) {
     res.status = common::Status::failure(common::StatusCode::not_converged,
                                          "no start gave finite predictions of the markers");
     return res;
   }
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& mn : minima) best = std::min(best, mn.first);
-  std::vector<Eigen::VectorXd> good;
-  for (const auto& mn : minima) {
-    if (mn.first > best + o.ambiguity_px) continue;
-    bool known = false;
-    for (const auto& g : good) known = known || (g - mn.second).norm() < 1e-3;
-    if (!known) good.push_back(mn.second);
-  }
+  const std::vector<Eigen::VectorXd> good = distinctBest(minima, o.ambiguity_px);
   res.solutions = static_cast<int>(good.size());
   res.q = good.front();
   for (const auto& g : good)
     if ((g - q0).norm() < (res.q - q0).norm()) res.q = g;
-  imageResiduals(model, ws, left, right, res.q, r, nullptr);
-  res.rms_px = std::sqrt(r.squaredNorm() / double(2 * m));
+  res.rms_px = fit.rms(res.q);
   res.status = res.rms_px <= o.max_rms_px
                    ? common::Status::success()
                    : common::Status::failure(common::StatusCode::infeasible,

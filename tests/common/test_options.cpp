@@ -11,16 +11,19 @@
 #include "uvs/arm/ArmInterfaces.h"
 #include "uvs/arm/ArmServoController.h"
 #include "uvs/arm/GoalPath.h"
+#include "uvs/arm/ImageJacobians.h"
 #include "uvs/common/Error.h"
 #include "uvs/geometry/TwoView.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
 #include "uvs/homography/HomographyController.h"
 #include "uvs/homography/HomographyServo.h"
+#include "uvs/homography/VisibilityEvidence.h"
 #include "uvs/imaging/Detection.h"
 #include "uvs/imaging/Renderer.h"
 #include "uvs/planning/Planner.h"
 #include "uvs/planning/TwoViewPlanner.h"
 #include "uvs/projective/Calibration.h"
+#include "uvs/projective/MetricUpgrade.h"
 #include "uvs/projective/ProjectiveServo.h"
 #include "uvs/servo/BroydenJacobian.h"
 #include "uvs/servo/EyeInHandLoop.h"
@@ -553,6 +556,42 @@ TEST(Options, JointLimitsRefusesABadValueNamingIt) {
     uvs::arm::JointLimits o;
     o.max(0) = kNaN;
     expectRefusal([&] { o.validate(); }, "joint 1");
+  }
+}
+
+TEST(Options, MetricUpgradeOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::projective::MetricUpgradeOptions{}.validate());
+  for (double x : {0.0, 1.0, kNaN}) {
+    uvs::projective::MetricUpgradeOptions o;
+    o.null_floor = x;
+    expectRefusal([&] { o.validate(); }, "::null_floor");
+  }
+  for (double x : {1.0, 0.5, kNaN}) {
+    uvs::projective::MetricUpgradeOptions o;
+    o.min_gap = x;
+    expectRefusal([&] { o.validate(); }, "::min_gap");
+  }
+}
+
+TEST(Options, BroydenImageJacobianOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::arm::BroydenImageJacobianOptions{}.validate());
+  uvs::arm::BroydenImageJacobianOptions o;
+  o.max_renewals = -1;
+  expectRefusal([&] { o.validate(); }, "'max_renewals'");
+  expectRefusal([&] { uvs::arm::BroydenImageJacobian(Eigen::MatrixXd::Identity(12, 6), o); }, "'max_renewals'");
+  uvs::arm::BroydenImageJacobianOptions w;
+  w.update.weight = 0.0;
+  expectRefusal([&] { w.validate(); }, "'weight'");
+}
+
+TEST(Options, FalseSolutionDetectorOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::homography::FalseSolutionDetectorOptions{}.validate());
+  for (double x : {-1.0, kNaN, kInf}) {
+    uvs::homography::FalseSolutionDetectorOptions a, b;
+    a.threshold = x;
+    expectRefusal([&] { uvs::homography::FalseSolutionDetector d(a); }, "'threshold'");
+    b.drift = x;
+    expectRefusal([&] { uvs::homography::FalseSolutionDetector d(b); }, "'drift'");
   }
 }
 

@@ -1,7 +1,8 @@
 # Installs the uvs build tree into a scratch prefix, then configures, builds and runs
+# - the README's library example (compiled and linked as printed),
 # - a tiny downstream project (tests/downstream) that links one layer alone and every layer, and
 # - the example programs of examples/cpp, as a user's project would build them: the IBVS controller on a
-#   user-defined vpRobot, and the projective servo on a user-defined arm with a model file written by the
+#   user-defined robot (the light interface), and the projective servo on a user-defined arm with a model file written by the
 #   installed `uvs projective calibrate`.
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${UVS_BUILD_DIR} --prefix ${WORK_DIR}/prefix
@@ -33,6 +34,26 @@ function(run_program)
   endif()
   message(STATUS "${out}")
 endfunction()
+
+# The README's library example, as it is printed: its first C++ block after "## Use it as a library",
+# compiled and linked against the installed package.
+file(READ ${UVS_SOURCE_DIR}/README.md readme)
+string(FIND "${readme}" "## Use it as a library" at)
+string(SUBSTRING "${readme}" ${at} -1 readme)
+string(FIND "${readme}" "```cpp\n" begin)
+string(FIND "${readme}" "\n```\n" end)
+if(at LESS 0 OR begin LESS 0 OR end LESS begin)
+  message(FATAL_ERROR "README.md: no C++ block after '## Use it as a library'")
+endif()
+math(EXPR begin "${begin} + 7")
+math(EXPR length "${end} - ${begin} + 1")
+string(SUBSTRING "${readme}" ${begin} ${length} snippet)
+file(WRITE ${WORK_DIR}/readme-src/readme_example.cpp "${snippet}\nint main() { return 0; }\n")
+file(WRITE ${WORK_DIR}/readme-src/CMakeLists.txt
+     "cmake_minimum_required(VERSION 3.22)\nproject(readme_example LANGUAGES CXX)\nset(CMAKE_CXX_STANDARD 17)\n"
+     "find_package(uvs 0.1 REQUIRED)\nadd_executable(readme_example readme_example.cpp)\n"
+     "target_link_libraries(readme_example PRIVATE uvs::planning uvs::servo)\n")
+build_project(readme ${WORK_DIR}/readme-src)
 
 build_project(downstream ${UVS_SOURCE_DIR}/tests/downstream)
 run_program(${WORK_DIR}/downstream/camera_only)

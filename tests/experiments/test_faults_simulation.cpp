@@ -14,7 +14,7 @@
 
 namespace {
 
-using namespace uvs::exp;
+using namespace uvs::experiments;
 
 // The true RMS pixel error of each period.
 std::vector<double> trueErrors(const IbvsOutcome& o) {

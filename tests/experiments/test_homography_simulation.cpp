@@ -6,7 +6,7 @@
 
 namespace {
 
-using namespace uvs::exp;
+using namespace uvs::experiments;
 using namespace uvs::io;
 using namespace uvs::sim;
 using uvs::homography::Mode;
@@ -15,7 +15,8 @@ TEST(HomographySimulation, SwitchingDetectsTheFalseSolutionAndReachesTheGoal) {
   const HomographyScenario sc = HomographyScenario::defaults();
   const HomographyOutcome o = simulateHomography(sc, Mode::switching, sc.seed);
   EXPECT_TRUE(o.converged) << o.failure;
-  EXPECT_GT(o.detection_iteration, 0);
+  ASSERT_TRUE(o.detection_iteration);
+  EXPECT_GT(*o.detection_iteration, 0);
   EXPECT_TRUE(o.true_solution_identified);
   EXPECT_LT(o.final_translation_error_m, 1e-6);
   EXPECT_LT(o.final_rotation_error_deg, 1e-3);

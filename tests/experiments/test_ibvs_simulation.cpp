@@ -13,9 +13,9 @@
 
 namespace {
 
-using uvs::exp::IbvsOutcome;
-using uvs::exp::IbvsScenario;
-using uvs::exp::simulateIbvs;
+using uvs::experiments::IbvsOutcome;
+using uvs::experiments::IbvsScenario;
+using uvs::experiments::simulateIbvs;
 
 TEST(IbvsSimulation, DefaultScenarioConvergesWhereAPerspectiveCameraCannotStart) {
   const IbvsScenario sc = IbvsScenario::defaults();
@@ -85,7 +85,7 @@ TEST(IbvsReport, RunFolderHoldsSummaryLogScenarioAndFigures) {
   const auto p = simulateIbvs(sc, sc.camera.make().withXi(0.0), sc.seed);
   const auto dir = std::filesystem::temp_directory_path() / ("uvs-test-ibvs-run-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
-  uvs::exp::writeIbvsRunFolder(dir, sc, o, &p);
+  uvs::experiments::writeIbvsRunFolder(dir, sc, o, &p);
   for (const char* f : {"summary.json", "log.csv", "scenario.json", "image_trajectories.png", "error.png", "velocity.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   std::ifstream in(dir / "summary.json");
@@ -113,14 +113,14 @@ TEST(SimulatedImaging, ATaughtImageAveragesItsFramesNoise) {
   for (std::size_t i = 0; i < sc.points.size(); ++i) points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
   const vpHomogeneousMatrix cdMw = sc.desired.wMc().inverse();
   auto scatter = [&](int frames) {
-    uvs::exp::MeasurementConfig config;
-    config.source = uvs::exp::MeasurementConfig::Source::images;
+    uvs::experiments::MeasurementConfig config;
+    config.source = uvs::experiments::MeasurementConfig::Source::images;
     config.sensor.noise_sigma = 8.0;
     config.dot_radius_m = 0.008;  // big enough that the noise, not the pixel phase, moves the centroid
     config.teach_frames = frames;
     std::vector<Eigen::Matrix2Xd> taught;
     for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-      uvs::exp::SimulatedImaging im(config, sc.camera.makeReal(), points, {cdMw}, Eigen::Vector3d(sc.desired.position),
+      uvs::experiments::SimulatedImaging im(config, sc.camera.makeReal(), points, {cdMw}, Eigen::Vector3d(sc.desired.position),
                                     [&] { return cdMw; }, seed, Eigen::Matrix2Xd(), {}, {});
       Eigen::Matrix2Xd ideal;
       std::string problem;

@@ -13,7 +13,7 @@
 
 namespace {
 
-using namespace uvs::exp;
+using namespace uvs::experiments;
 using namespace uvs::io;
 using namespace uvs::sim;
 

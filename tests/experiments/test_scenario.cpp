@@ -14,7 +14,7 @@ namespace {
 using namespace uvs;
 
 using uvs::common::InputError;
-using uvs::exp::IbvsScenario;
+using uvs::experiments::IbvsScenario;
 using nlohmann::json;
 
 std::string errorOf(const json& doc) {

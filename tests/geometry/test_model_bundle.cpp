@@ -78,17 +78,18 @@ TEST(ModelBundle, StartsFromAFreeReconstructionAtItsOwnScale) {
   const BoardScene sc;
   const double s = 1.0 / sc.t.norm();
   const Eigen::Matrix3Xd points = ((sc.Ro * sc.model).colwise() + sc.to) * s;
-  Eigen::Matrix3d Ro;
-  Eigen::Vector3d to, t;
-  ASSERT_TRUE(modelPoseFromReconstruction(sc.model, sc.t.normalized(), points, Ro, to, t));
-  EXPECT_LT(logOf(Ro * sc.Ro.transpose()).norm(), 1e-9);
-  EXPECT_LT((to - sc.to).norm(), 1e-9);
-  EXPECT_LT((t - sc.t).norm(), 1e-9);
+  const auto pose = modelPoseFromReconstruction(sc.model, sc.t.normalized(), points);
+  ASSERT_TRUE(pose) << pose.status().message;
+  EXPECT_LT(logOf(pose->Ro * sc.Ro.transpose()).norm(), 1e-9);
+  EXPECT_LT((pose->to - sc.to).norm(), 1e-9);
+  EXPECT_LT((pose->t - sc.t).norm(), 1e-9);
   // Points on a line do not fix the object's rotation.
   Eigen::Matrix3Xd line = sc.model;
   line.row(1).setZero();
   line.row(2).setZero();
-  EXPECT_FALSE(modelPoseFromReconstruction(line, sc.t.normalized(), points, Ro, to, t));
+  const auto degenerate = modelPoseFromReconstruction(line, sc.t.normalized(), points);
+  EXPECT_FALSE(degenerate);
+  EXPECT_EQ(degenerate.status().code, uvs::common::StatusCode::degenerate);
 }
 
 // Gaussian noise of 0.7 px, 400 trials from the truth: the NEES of the 12 dofs averages 12, each dof's

@@ -121,9 +121,8 @@ TEST(TwoViewBundle, LowersThePoseErrorOfTheLinearEstimateUnderNoise) {
     BearingObservations obs = *lifted;
     Eigen::Matrix3Xd b0(3, p0.cols());
     for (Eigen::Index i = 0; i < p0.cols(); ++i) {
-      Eigen::Vector3d bi = obs.s0.col(i);
-      triangulateBearings(obs.s0.col(i), obs.s1.col(i), pose->R, pose->d, bi);
-      b0.col(i) = bi;
+      const auto bi = triangulateBearings(obs.s0.col(i), obs.s1.col(i), pose->R, pose->d);
+      b0.col(i) = bi ? *bi : Eigen::Vector3d(obs.s0.col(i));  // a failed ray: on its bearing at range 1
     }
     const TwoViewBundleResult r = refineTwoView(obs, pose->R, pose->d, b0);
     if (!r.ok()) continue;

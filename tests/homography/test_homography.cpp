@@ -90,6 +90,22 @@ TEST(Decomposition, OneVisibleSolutionIsTheTruthOnRandomScenes) {
   EXPECT_GT(two, 150);  // usually both pass; sometimes the false one already fails visibility
 }
 
+// A homography that is not normalised (the DLT's arbitrary scale and sign) is outside decompose's domain: it
+// returns no non-finite solution (it had returned translations of NaN).
+TEST(Decomposition, AnUnnormalisedHomographyGivesNoNonFiniteSolution) {
+  std::mt19937_64 rng(2);
+  int finite = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Scene sc = randomScene(rng);
+    for (const double scale : {-3.7, 0.05, 12.0})
+      for (const Solution& s : decompose(scale * homographyOf(sc.truth))) {
+        EXPECT_TRUE(s.R.allFinite() && s.t.allFinite() && s.n.allFinite()) << "trial " << trial << " scale " << scale;
+        ++finite;
+      }
+  }
+  EXPECT_GT(finite, 0);
+}
+
 TEST(Decomposition, PureRotationTinyTranslationsAndThePlaneNormal) {
   const Matrix3d R = Eigen::AngleAxisd(0.4, Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   const Vector3d n = Vector3d(0.1, -0.2, 1.0).normalized();
@@ -310,7 +326,7 @@ Loop closedLoop(Mode mode, const Matrix3d& R0, const Vector3d& t0, const Vector3
     for (unsigned c = 0; c < 3; ++c) out.R(r, c) = cMcs[r][c];
     out.t(r) = cMcs[r][3];
   }
-  out.detection = servo.detectionIteration();
+  out.detection = servo.detectionIteration().value_or(-1);  // -1: undecided
   out.e = e;
   return out;
 }

@@ -110,8 +110,9 @@ Eigen::MatrixXd thetaJacobianFd(const Solution& c, const Eigen::Matrix<double, 3
 
 TEST(VisibilityEvidence, InformationMatchesFiniteDifferencesOfTheTransfer) {
   const Pair p = defaultPair();
-  Matrix8d M;
-  ASSERT_TRUE(candidateInformation(p.truth, p.m_star, M));
+  const auto information = candidateInformation(p.truth, p.m_star);
+  ASSERT_TRUE(information) << information.status().message;
+  const Matrix8d M = *information;
   // Any orthonormal tangent basis: the (omega, delta_t) block and the determinant do not depend on it.
   Eigen::Matrix<double, 3, 2> B;
   B.col(0) = p.truth.n.cross(Vector3d(0.2, 1, 0.3)).normalized();
@@ -153,9 +154,11 @@ TEST(VisibilityEvidence, CovarianceAgreesWithAMonteCarloAtCloserEqualAndFartherV
     } else if (name == "farther") {
       EXPECT_LT(a, 0.6);
     }
-    Matrix8d M, cov;
-    ASSERT_TRUE(candidateInformation(p.truth, p.m_star, M));
-    ASSERT_TRUE(candidateCovariance(M, sigma, cov));
+    const auto M = candidateInformation(p.truth, p.m_star);
+    ASSERT_TRUE(M);
+    const auto covariance = candidateCovariance(*M, sigma);
+    ASSERT_TRUE(covariance);
+    const Matrix8d cov = *covariance;
     const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(p.truth.n);
     // The A = I prediction of before, from the test's own finite-difference Jacobian.
     const Eigen::MatrixXd J = thetaJacobianFd(p.truth, B, p.m_star);
@@ -204,16 +207,60 @@ TEST(VisibilityEvidence, CovarianceAgreesWithAMonteCarloAtCloserEqualAndFartherV
   }
 }
 
+// The one-pass evidence (the servo's: Jacobians computed once, the gradients' non-zero entries only) against
+// the three calls it replaces, on both candidates of noisy views, the false one violating visibility too.
+TEST(VisibilityEvidence, TheOnePassEvidenceEqualsTheThreeCalls) {
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.5 / 400);
+  std::vector<TransferJacobians> work;
+  int compared = 0;
+  for (const Pair& p : {defaultPair(), scene(Eigen::AngleAxisd(0.9, Vector3d(1, 0.3, 0.1).normalized()).toRotationMatrix(),
+                                             Vector3d(-0.3, 0.2, 0.4), Vector3d(0.4, 0.1, 1), 0.3)}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const Draw d = noisyDraw(p, rng, noise);
+      if (!d.ok) continue;
+      const auto H = estimateHomography(d.m_star, d.m);
+      ASSERT_TRUE(H.ok());
+      for (const Solution& c : decompose(normalise(*H))) {
+        for (const double sigma : {0.0, 0.5 / 400}) {
+          Matrix8d M, C, M1, C1;
+          const auto Mr = candidateInformation(c, d.m_star);
+          const auto Cr = Mr ? candidateCovariance(*Mr, sigma) : common::Result<Matrix8d>(Mr.status());
+          const bool det = sigma > 0 && Mr && Cr;
+          if (det) M = *Mr, C = *Cr;
+          const VisibilityMargin a = visibilityMargin(c, d.m_star, d.m, sigma, det ? &C : nullptr);
+          VisibilityMargin b;
+          EXPECT_EQ(candidateEvidence(c, d.m_star, d.m, sigma, work, M1, C1, b), det);
+          if (det) {
+            EXPECT_EQ(M1, M);  // the same sums
+            EXPECT_EQ(C1, C);
+          }
+          EXPECT_EQ(a.point, b.point);
+          EXPECT_EQ(a.reference, b.reference);
+          EXPECT_EQ(a.near_border, b.near_border);
+          EXPECT_EQ(a.g, b.g);
+          if (std::isfinite(a.z)) EXPECT_NEAR(b.z, a.z, 1e-9 * std::max(1.0, std::abs(a.z)));
+          else EXPECT_EQ(b.z, a.z);
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
 TEST(VisibilityEvidence, MarginSpreadAndTaskSigmaAgreeWithAMonteCarloOfNoisyImages) {
   const Pair p = defaultPair();
   const double sigma = 0.5 / 400;  // 0.5 px at 400 px focal length, per coordinate, in both images
-  Matrix8d JtJ, cov;
-  ASSERT_TRUE(candidateInformation(p.truth, p.m_star, JtJ));
-  ASSERT_TRUE(candidateCovariance(JtJ, sigma, cov));
+  const auto JtJ = candidateInformation(p.truth, p.m_star);
+  ASSERT_TRUE(JtJ);
+  const auto covariance = candidateCovariance(*JtJ, sigma);
+  ASSERT_TRUE(covariance);
+  const Matrix8d cov = *covariance;
   const VisibilityMargin predicted = visibilityMargin(p.truth, p.m_star, p.m, sigma, &cov);
-  ASSERT_GE(predicted.point, 0);
+  ASSERT_TRUE(predicted.point);
   const double sd_predicted = predicted.g / predicted.z;
-  const double task_predicted = taskSigma(JtJ, sigma);
+  const double task_predicted = taskSigma(*JtJ, sigma);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, sigma);
   const int draws = 3000;
@@ -225,7 +272,7 @@ TEST(VisibilityEvidence, MarginSpreadAndTaskSigmaAgreeWithAMonteCarloOfNoisyImag
     const Solution* best = &dr.nearest;
     // The same constraint as the prediction's minimum, with this draw's candidate and bearing.
     const Matrix2Xd& img = predicted.reference ? ms : m;
-    const Vector3d u = img.col(predicted.point).homogeneous().normalized();
+    const Vector3d u = img.col(*predicted.point).homogeneous().normalized();
     const double g = (predicted.reference ? best->n : Vector3d(best->R * best->n)).dot(u);
     sum += g;
     sum2 += g * g;
@@ -246,11 +293,11 @@ TEST(VisibilityEvidence, ASingleNoisyViolationDoesNotDecideButPersistentOnesDo) 
   for (; k < 10; ++k) EXPECT_EQ(test.add(k, 8.0, 3.0), FalseSolutionDetector::Event::none);
   // One iteration at which b violates by 3 standard deviations: the paper's rule would switch here.
   EXPECT_EQ(test.add(k++, 8.0, -3.0), FalseSolutionDetector::Event::none);
-  FalseSolutionDetector paper(1e-12, 0.0, false);
+  FalseSolutionDetector paper({1e-12, 0.0, false});
   EXPECT_EQ(paper.add(0, 8.0, -3.0), FalseSolutionDetector::Event::decided);
   EXPECT_EQ(paper.believedTrue(), 0);
   for (; k < 20; ++k) EXPECT_EQ(test.add(k, 8.0, 2.0), FalseSolutionDetector::Event::none);
-  EXPECT_EQ(test.believedTrue(), -1);
+  EXPECT_FALSE(test.believedTrue());
   EXPECT_DOUBLE_EQ(test.evidenceB(), 0.0);  // the flip has been forgotten
   // Persistent violations two standard deviations deep: decided at the fourth (1.5 per iteration).
   for (int i = 0; i < 3; ++i) EXPECT_EQ(test.add(k++, 8.0, -2.0), FalseSolutionDetector::Event::none);
@@ -260,7 +307,7 @@ TEST(VisibilityEvidence, ASingleNoisyViolationDoesNotDecideButPersistentOnesDo) 
   // Evidence against both: no decision.
   FalseSolutionDetector both;
   for (int i = 0; i < 10; ++i) EXPECT_EQ(both.add(i, -6.0, -6.0), FalseSolutionDetector::Event::none);
-  EXPECT_EQ(both.believedTrue(), -1);
+  EXPECT_FALSE(both.believedTrue());
 }
 
 TEST(VisibilityEvidence, AWrongEarlyDecisionIsRevisedByLaterEvidence) {
@@ -275,7 +322,7 @@ TEST(VisibilityEvidence, AWrongEarlyDecisionIsRevisedByLaterEvidence) {
   EXPECT_EQ(test.revisions(), 1);
   EXPECT_EQ(test.firstDecisionIteration(), 0);
   EXPECT_EQ(test.decisionIteration(), 3);
-  FalseSolutionDetector stubborn(5.0, 0.5, false);
+  FalseSolutionDetector stubborn({5.0, 0.5, false});
   stubborn.add(0, -6.0, 4.0);
   for (int i = 1; i < 30; ++i) EXPECT_EQ(stubborn.add(i, 2.0, -2.5), FalseSolutionDetector::Event::none);
   EXPECT_EQ(stubborn.believedTrue(), 1);
@@ -312,7 +359,7 @@ TEST(VisibilityEvidence, ASingleNoisyFlipNearTheCrossingDoesNotSwitchTheServo) {
     const ServoStep sd = driver.step(p.m_star, p.m);
     const ServoStep so = ours.step(p.m_star, p.m), sp = paper.step(p.m_star, p.m);
     ASSERT_TRUE(sd.ok() && so.ok() && sp.ok());
-    ASSERT_EQ(sp.believed_true, -1) << k;  // exact images, both visible: no decision yet
+    ASSERT_FALSE(sp.believed_true) << k;  // exact images, both visible: no decision yet
     const double z_lo = std::min(sd.margin_a.z, sd.margin_b.z), z_hi = std::max(sd.margin_a.z, sd.margin_b.z);
     constructed = z_lo > 0.3 && z_lo < 2.0 && z_hi > 6.0;
     // The camera moves by the mean law's twist for 0.1 s (X = R X* + t in the camera frame: a twist (v, w)
@@ -337,15 +384,15 @@ TEST(VisibilityEvidence, ASingleNoisyFlipNearTheCrossingDoesNotSwitchTheServo) {
     for (Eigen::Index j = 0; j < noisy.cols(); ++j) noisy.col(j) += Eigen::Vector2d(noise(rng), noise(rng));
     HomographyServo pp = paper, uu = ours;
     const ServoStep sp = pp.step(p.m_star, noisy);
-    if (!sp.ok() || sp.believed_true < 0) continue;
+    if (!sp.ok() || !sp.believed_true) continue;
     found = true;
     const ServoStep su = uu.step(p.m_star, noisy);
     ASSERT_TRUE(su.ok());
-    EXPECT_EQ(su.believed_true, -1) << "one noisy image decided";
+    EXPECT_FALSE(su.believed_true) << "one noisy image decided";
     EXPECT_GT(su.evidence_a + su.evidence_b, 0.0);  // the flip was seen, and weighed
     for (int k = 0; k < 5; ++k) {
       const ServoStep e = uu.step(p.m_star, p.m);
-      EXPECT_EQ(e.believed_true, -1);
+      EXPECT_FALSE(e.believed_true);
     }
     EXPECT_DOUBLE_EQ(uu.step(p.m_star, p.m).evidence_a + uu.step(p.m_star, p.m).evidence_b, 0.0);  // forgotten
   }
@@ -423,9 +470,11 @@ TEST(VisibilityEvidence, AGrazingViewFromImagesKeepsTheSingleConstraintsFalseAla
     for (Eigen::Index j = 0; j < m_star.cols(); ++j) m.col(j) = (H * m_star.col(j).homogeneous()).hnormalized();
     const Pair pair{truth, m_star, m};
     {
-      Matrix8d M, cov;
-      ASSERT_TRUE(candidateInformation(truth, m_star, M));
-      ASSERT_TRUE(candidateCovariance(M, sigma, cov));
+      const auto M = candidateInformation(truth, m_star);
+      ASSERT_TRUE(M);
+      const auto covariance = candidateCovariance(*M, sigma);
+      ASSERT_TRUE(covariance);
+      const Matrix8d cov = *covariance;
       const VisibilityMargin exact = visibilityMargin(truth, m_star, m, sigma, &cov);
       EXPECT_NEAR(exact.z, 0.0, 1e-6);
       EXPECT_EQ(exact.near_border, 2 * on_border);
@@ -441,8 +490,11 @@ TEST(VisibilityEvidence, AGrazingViewFromImagesKeepsTheSingleConstraintsFalseAla
       for (int k = 1; k <= cap && (t_corrected == 0 || t_raw == 0); ++k) {
         const Draw dr = noisyDraw(pair, rng, noise);
         ASSERT_TRUE(dr.ok);
-        Matrix8d M, cov;
-        ASSERT_TRUE(candidateInformation(dr.nearest, dr.m_star, M) && candidateCovariance(M, sigma, cov));
+        const auto M = candidateInformation(dr.nearest, dr.m_star);
+        ASSERT_TRUE(M);
+        const auto covariance = candidateCovariance(*M, sigma);
+        ASSERT_TRUE(covariance);
+        const Matrix8d cov = *covariance;
         const VisibilityMargin v = visibilityMargin(dr.nearest, dr.m_star, dr.m, sigma, &cov);
         z_sum += v.z;
         z2_sum += v.z * v.z;

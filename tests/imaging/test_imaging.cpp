@@ -475,8 +475,8 @@ TEST(DotTracker, OnFramesRenderedInItsRegionsTracksAsOnFullFrames) {
       ASSERT_TRUE(b.regions(boxes));
       ASSERT_EQ(boxes.size(), 5u);
       partial.render(dots.scene, dots.cMw(k), 5, J, boxes);
-      ASSERT_TRUE(a.detect(I, pa)) << a.problem();
-      ASSERT_TRUE(b.detect(J, pb)) << b.problem();
+      ASSERT_TRUE(a.detect(I, pa)) << a.status().message;
+      ASSERT_TRUE(b.detect(J, pb)) << b.status().message;
       EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 0.02) << "frame " << k << " keep " << keep;
     }
   }
@@ -489,14 +489,14 @@ TEST(DotTracker, ALostDotStopsNamingThePointAndTheFrame) {
   imaging::DotTracker tracker;
   vpImage<unsigned char> I;
   dots.renderer.render(dots.scene, dots.cMw(0), 1, I);
-  ASSERT_TRUE(tracker.initialise(I, dots.projected(0))) << tracker.problem();
+  ASSERT_TRUE(tracker.initialise(I, dots.projected(0))) << tracker.status().message;
   imaging::Scene without = dots.scene;
   without.disks.erase(without.disks.begin() + 2);
   dots.renderer.render(without, dots.cMw(1), 2, I);
   Eigen::Matrix2Xd p;
   EXPECT_FALSE(tracker.detect(I, p));
   EXPECT_EQ(tracker.failedPoint(), 2);
-  const std::string& why = tracker.problem();
+  const std::string& why = tracker.status().message;
   EXPECT_TRUE(why.find("point 2 lost in frame 1") != std::string::npos ||
               why.find("points 1 and 2 merged into one blob") != std::string::npos)
       << why;
@@ -512,7 +512,7 @@ TEST(DotTracker, KeepingIdentitiesAHiddenDotIsReacquiredNearItsPrediction) {
   imaging::DotTracker tracker(o);
   vpImage<unsigned char> I;
   dots.renderer.render(dots.scene, dots.cMw(0), 1, I);
-  ASSERT_TRUE(tracker.initialise(I, dots.projected(0))) << tracker.problem();
+  ASSERT_TRUE(tracker.initialise(I, dots.projected(0))) << tracker.status().message;
   imaging::Scene without = dots.scene;
   without.disks.erase(without.disks.begin() + 2);
   for (int k = 1; k <= 20; ++k) {
@@ -520,7 +520,7 @@ TEST(DotTracker, KeepingIdentitiesAHiddenDotIsReacquiredNearItsPrediction) {
     dots.renderer.render(hidden ? without : dots.scene, dots.cMw(k), 1 + std::uint64_t(k), I);
     tracker.predict(dots.projected(k) - dots.projected(k - 1));  // the planned motion, as a plan loop gives it
     Eigen::Matrix2Xd p;
-    ASSERT_TRUE(tracker.detect(I, p)) << tracker.problem();
+    ASSERT_TRUE(tracker.detect(I, p)) << tracker.status().message;
     for (int i = 0; i < 5; ++i) {
       if (i == 2 && hidden) {
         EXPECT_FALSE(p.col(i).allFinite()) << "frame " << k;
@@ -549,7 +549,7 @@ TEST(DotTracker, KeepingIdentitiesFastDotsAreFoundAtTheirPrediction) {
   const auto projected = [&](int k) { return dots.projectedFrom(cMw(k)); };
   vpImage<unsigned char> I;
   dots.renderer.render(dots.scene, cMw(0), 1, I);
-  ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.problem();
+  ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.status().message;
   const double radius = tracker.radii().maxCoeff();
   for (int k = 1; k <= 8; ++k) {
     dots.renderer.render(dots.scene, cMw(k), 1 + std::uint64_t(k), I);
@@ -557,7 +557,7 @@ TEST(DotTracker, KeepingIdentitiesFastDotsAreFoundAtTheirPrediction) {
     ASSERT_GT(step.colwise().norm().minCoeff(), 2.0 * radius);  // each dot moves past its own blob
     tracker.predict(step);
     Eigen::Matrix2Xd p;
-    ASSERT_TRUE(tracker.detect(I, p)) << tracker.problem();
+    ASSERT_TRUE(tracker.detect(I, p)) << tracker.status().message;
     for (int i = 0; i < 5; ++i) {
       ASSERT_TRUE(p.col(i).allFinite()) << "point " << i << " frame " << k << ": " << tracker.notMeasured()[std::size_t(i)];
       EXPECT_LT((p.col(i) - projected(k).col(i)).norm(), 0.5) << "point " << i << " frame " << k;
@@ -592,7 +592,7 @@ TEST(DotTracker, KeepingIdentitiesTwoCrossingDotsAreSetAsideAndComeBackUnswapped
     imaging::DotTracker tracker(o);
     vpImage<unsigned char> I;
     dots.renderer.render(dots.scene, cMw(0), 1, I);
-    ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.problem();
+    ASSERT_TRUE(tracker.initialise(I, projected(0))) << tracker.status().message;
     int set_aside = 0, stopped_at = -1;
     for (int k = 1; k <= 30; ++k) {
       dots.renderer.render(dots.scene, cMw(k), 1 + std::uint64_t(k), I);
@@ -656,8 +656,8 @@ TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
     renderer.render(scene, cMw, std::uint64_t(frame) + 1, I);
     const Eigen::Matrix2Xd truth = reorder(projections(cMw));
     Eigen::Matrix2Xd found;
-    const bool ok = frame == 0 ? detector.initialise(I, truth) : detector.detect(I, found);
-    ASSERT_TRUE(ok) << detector.problem();
+    const bool ok = (frame == 0 ? detector.initialise(I, truth) : detector.detect(I, found)).ok();
+    ASSERT_TRUE(ok) << detector.status().message;
     for (int c = 0; c < 4; ++c)
       EXPECT_LT((detector.pixels().col(c) - truth.col(c)).norm(), 0.3) << "frame " << frame << " corner " << c;
   }
@@ -667,7 +667,7 @@ TEST(AprilTagCorners, FindsTheRenderedTagsCornersInTheOrderOfTheExpectedOnes) {
   renderer.render(scene, vpHomogeneousMatrix(), 9, empty);
   Eigen::Matrix2Xd found;
   EXPECT_FALSE(detector.detect(empty, found));
-  EXPECT_EQ(detector.problem(), "tag 0 (points 0-3) lost in frame 6");
+  EXPECT_EQ(detector.status().message, "tag 0 (points 0-3) lost in frame 6");
   EXPECT_THROW(imaging::aprilTag36h11Image(587, 4), std::invalid_argument);
 }
 
@@ -698,7 +698,7 @@ TEST(AprilTagCorners, TagsAreMatchedByIdWhateverTheirOrderInTheImage) {
     renderer.render(scene, views[v], std::uint64_t(v) + 3, I);
     imaging::AprilTagCorners detector(listed, imaging::AprilTagCorners::Assignment::by_id);
     // The expected pixels are not used by_id: all zero here.
-    ASSERT_TRUE(detector.initialise(I, Eigen::Matrix2Xd::Zero(2, 12))) << detector.problem();
+    ASSERT_TRUE(detector.initialise(I, Eigen::Matrix2Xd::Zero(2, 12))) << detector.status().message;
     for (int k = 0; k < 3; ++k)
       for (int c = 0; c < 4; ++c) {
         const Eigen::Vector3d X = corners[listed[std::size_t(k)]].col(c);
@@ -722,7 +722,7 @@ TEST(AprilTagCorners, TagsAreMatchedByIdWhateverTheirOrderInTheImage) {
   hidden.planes.erase(hidden.planes.begin() + 2);  // id 2
   renderer.render(hidden, views[0], 12, I);
   Eigen::Matrix2Xd found;
-  ASSERT_TRUE(tracker.detect(I, found)) << tracker.problem();
+  ASSERT_TRUE(tracker.detect(I, found)) << tracker.status().message;
   EXPECT_FALSE(found.middleCols(4, 4).allFinite());
   EXPECT_TRUE(found.middleCols(0, 4).allFinite());
   EXPECT_TRUE(found.middleCols(8, 4).allFinite());
@@ -755,8 +755,8 @@ TEST(AprilTagCorners, TagsAreMatchedByIdWhateverTheirOrderInTheImage) {
     ASSERT_EQ(boxes.size(), 3u);
     partial.render(scene, cMw, 1, P, boxes);
     Eigen::Matrix2Xd a, b;
-    ASSERT_TRUE(whole.detect(F, a)) << whole.problem();
-    ASSERT_TRUE(cropped.detect(P, b)) << cropped.problem();
+    ASSERT_TRUE(whole.detect(F, a)) << whole.status().message;
+    ASSERT_TRUE(cropped.detect(P, b)) << cropped.status().message;
     EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 0.2) << "frame " << k;
   }
 }

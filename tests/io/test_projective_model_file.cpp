@@ -6,7 +6,7 @@
 
 namespace {
 
-using namespace uvs::exp;
+using namespace uvs::experiments;
 using namespace uvs::io;
 
 TEST(ProjectiveModelFile, RoundTripsAndRejectsMalformedFiles) {

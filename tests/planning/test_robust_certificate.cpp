@@ -65,11 +65,16 @@ TEST(RobustCertificate, ResectionRecoversAKnownPose) {
   const Eigen::Vector3d c(0.05, -0.02, 0.1);
   Eigen::Matrix3Xd s(3, pb.points.cols());
   for (Eigen::Index i = 0; i < s.cols(); ++i) s.col(i) = (R.transpose() * (pb.points.col(i) - c)).normalized();
-  Eigen::Matrix3d Re = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d ce = Eigen::Vector3d::Zero();
-  ASSERT_TRUE(resectFromBearings(pb.points, s, Re, ce, 30));
-  EXPECT_LT((Re - R).norm(), 1e-9);
-  EXPECT_LT((ce - c).norm(), 1e-9);
+  ResectionOptions o;
+  o.max_iterations = 30;
+  const auto pose = resectFromBearings(pb.points, s, CameraPose{}, o);
+  ASSERT_TRUE(pose) << pose.status().message;
+  EXPECT_LT((pose->R - R).norm(), 1e-9);
+  EXPECT_LT((pose->c - c).norm(), 1e-9);
+  // A point on the camera centre: named, not a NaN.
+  const auto degenerate = resectFromBearings(pb.points, s, CameraPose{Eigen::Matrix3d::Identity(), pb.points.col(0)}, o);
+  EXPECT_FALSE(degenerate);
+  EXPECT_EQ(degenerate.status().code, uvs::common::StatusCode::degenerate);
 }
 
 }  // namespace

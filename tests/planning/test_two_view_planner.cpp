@@ -126,8 +126,8 @@ TEST(TwoViewPlanner, APlanUnsafeUnderTheUncertaintyIsDeclinedNamingTheHypothesis
   ASSERT_TRUE(plan.plan.feasible);
   EXPECT_TRUE(plan.declined());
   EXPECT_EQ(plan.status.code, StatusCode::declined);
-  ASSERT_GE(plan.certificate.clearance_hypothesis, 0);
-  const std::string& label = plan.hypotheses[static_cast<std::size_t>(plan.certificate.clearance_hypothesis)].label;
+  ASSERT_TRUE(plan.certificate.clearance_hypothesis);
+  const std::string& label = plan.hypotheses[static_cast<std::size_t>(*plan.certificate.clearance_hypothesis)].label;
   EXPECT_NE(plan.status.message.find("under '" + label + "'"), std::string::npos) << plan.status.message;
   EXPECT_NE(plan.status.message.find("obstacle 1"), std::string::npos) << plan.status.message;
   EXPECT_NE(plan.status.message.find("3-sigma"), std::string::npos) << plan.status.message;
@@ -267,8 +267,9 @@ void coverageOfTheCertificate(bool intrinsics) {
   ASSERT_EQ(k, intrinsics ? 10 : 6);
   ASSERT_EQ(plan.region_dimensions, k);
   const double c = plan.region_radius;
-  std::vector<Eigen::Matrix2Xd> pixels;
-  ASSERT_TRUE(plannedPixelsAt(plan.problem, plan.plan.path, 51, pixels));
+  const auto planned = plannedPixelsAt(plan.problem, plan.plan.path, 51);
+  ASSERT_TRUE(planned) << planned.status().message;
+  const std::vector<Eigen::Matrix2Xd>& pixels = *planned;
   auto clearanceAt = [&](const Eigen::VectorXd& z) {
     const std::optional<SceneHypothesis> h = sceneInRegion(plan.estimate, options, z);
     if (!h) return -std::numeric_limits<double>::infinity();

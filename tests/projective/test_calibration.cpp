@@ -25,7 +25,7 @@ namespace {
 using namespace uvs;
 
 using namespace uvs::projective;
-using namespace uvs::exp;
+using namespace uvs::experiments;
 using namespace uvs::io;
 using namespace uvs::sim;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -189,34 +189,34 @@ namespace {
 // The Viper 850 with five non-coplanar markers: before the initial operators were tried at every stride, two
 // of these seeds ended step 1 in a wrong basin (joint 3 at 138 px) and the run reported a model anyway.
 TEST(CalibrationRun, ViperCalibratesFromEverySeedAndRefusesTrialsOutOfView) {
-  uvs::exp::ProjectiveCalibrationScenario sc;
+  uvs::experiments::ProjectiveCalibrationScenario sc;
   sc.arm = uvs::sim::ArmKind::viper850;
   sc.trials = uvs::sim::defaultTrials(uvs::sim::ArmKind::viper850);
   sc.markers = {{-0.04, -0.06, 0.07}, {0.06, -0.03, 0.09}, {0.03, 0.05, 0.05}, {-0.05, 0.04, 0.11}, {0.0, 0.0, 0.14}};
   for (std::uint64_t seed : {1u, 5u}) {
-    const auto run = uvs::exp::runProjectiveCalibration(sc, seed);
+    const auto run = uvs::experiments::runProjectiveCalibration(sc, seed);
     ASSERT_TRUE(run.result.ok()) << seed << ": " << run.result.status.message;
     EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << seed;
     EXPECT_LT(run.heldout_rms_px, 1.0) << seed;
     EXPECT_EQ(run.heldout_configurations, sc.validation_configurations);
     // The summary holds both counts, each key once (the text is parsed, not the object it came from).
-    const std::string text = uvs::exp::projectiveCalibrationSummary(sc, run).dump();
+    const std::string text = uvs::experiments::projectiveCalibrationSummary(sc, run).dump();
     EXPECT_EQ(text.find("\"heldout_configurations\""), text.rfind("\"heldout_configurations\""));
     const nlohmann::json back = nlohmann::json::parse(text);
     EXPECT_EQ(back["heldout_configurations"].get<int>(), run.heldout_configurations);
     EXPECT_EQ(back["heldout_configurations_requested"].get<int>(), sc.validation_configurations);
   }
   // Too few iterations to get there: reported as a failure, not as a model.
-  uvs::exp::ProjectiveCalibrationScenario few = sc;
+  uvs::experiments::ProjectiveCalibrationScenario few = sc;
   few.calibration.max_iterations = 1;
-  const auto bad = uvs::exp::runProjectiveCalibration(few, 1);
+  const auto bad = uvs::experiments::runProjectiveCalibration(few, 1);
   EXPECT_FALSE(bad.result.ok());
   EXPECT_NE(bad.result.status.message.find("far above the noise floor"), std::string::npos) << bad.result.status.message;
   // The PUMA's trial motions would take the Viper's markers out of the images.
-  uvs::exp::ProjectiveCalibrationScenario out = sc;
+  uvs::experiments::ProjectiveCalibrationScenario out = sc;
   out.trials = uvs::sim::TrialSpec{};
   try {
-    uvs::exp::runProjectiveCalibration(out, 1);
+    uvs::experiments::runProjectiveCalibration(out, 1);
     ADD_FAILURE() << "trials out of view were accepted";
   } catch (const uvs::common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("outside a camera's image"), std::string::npos) << e.what();
@@ -300,8 +300,8 @@ namespace {
 // configurations are predicted within 1.5 sigma RMS and 5 sigma at worst against noise-free truth, on the
 // default PUMA scenario and on the Viper example's set-up; from the sweeps alone they are not.
 TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigurations) {
-  uvs::exp::ProjectiveCalibrationScenario puma;
-  uvs::exp::ProjectiveCalibrationScenario viper;
+  uvs::experiments::ProjectiveCalibrationScenario puma;
+  uvs::experiments::ProjectiveCalibrationScenario viper;
   viper.arm = uvs::sim::ArmKind::viper850;
   viper.trials = uvs::sim::defaultTrials(uvs::sim::ArmKind::viper850);
   viper.trials.sigma_px = 0.2;
@@ -309,15 +309,15 @@ TEST(CalibrationRun, MultiJointConfigurationsMakeTheModelPredictHeldOutConfigura
   for (auto* sc : {&puma, &viper}) {
     ASSERT_EQ(sc->trials.configurations, 24);
     const double sigma = sc->trials.sigma_px;
-    const auto run = uvs::exp::runProjectiveCalibration(*sc, sc == &puma ? 1 : 4);
+    const auto run = uvs::experiments::runProjectiveCalibration(*sc, sc == &puma ? 1 : 4);
     ASSERT_TRUE(run.result.ok()) << run.result.status.message;
     EXPECT_EQ(run.data.configurations.size(), 24u);
     EXPECT_LT(run.heldout_rms_px, 1.5 * sigma) << uvs::sim::toString(sc->arm);
     EXPECT_LT(run.heldout_max_px, 5.0 * sigma) << uvs::sim::toString(sc->arm);
     EXPECT_LT(run.result.steps.back().final_rms_px, 1.2 * run.noise_floor_px) << uvs::sim::toString(sc->arm);  // still at the floor
-    uvs::exp::ProjectiveCalibrationScenario sweeps = *sc;
+    uvs::experiments::ProjectiveCalibrationScenario sweeps = *sc;
     sweeps.trials.configurations = 0;
-    const auto alone = uvs::exp::runProjectiveCalibration(sweeps, sc == &puma ? 1 : 4);
+    const auto alone = uvs::experiments::runProjectiveCalibration(sweeps, sc == &puma ? 1 : 4);
     ASSERT_TRUE(alone.result.ok()) << alone.result.status.message;
     EXPECT_GT(alone.heldout_max_px, 2.0 * run.heldout_max_px) << uvs::sim::toString(sc->arm);
   }
@@ -330,9 +330,9 @@ namespace {
 // The metric upgrade: exact from noise-free operators (the invariants of the simulated PUMA's axes),
 // close under 0.1 px of noise, and refused when the operators leave the quadric undetermined.
 TEST(MetricUpgrade, RecoversTheArmsAxisInvariantsAndRefusesUndeterminedOperators) {
-  uvs::exp::ProjectiveCalibrationScenario exact;
+  uvs::experiments::ProjectiveCalibrationScenario exact;
   exact.trials.sigma_px = 0.0;
-  const auto run = uvs::exp::runProjectiveCalibration(exact, 1);
+  const auto run = uvs::experiments::runProjectiveCalibration(exact, 1);
   ASSERT_TRUE(run.result.ok()) << run.result.status.message;
   ASSERT_TRUE(run.upgrade.ok()) << run.upgrade.status.message;
   ASSERT_EQ(run.upgrade.invariants.angle_deg.size(), 5u);
@@ -357,7 +357,7 @@ TEST(MetricUpgrade, RecoversTheArmsAxisInvariantsAndRefusesUndeterminedOperators
     EXPECT_LT((back - run.result.model.operators[i]).norm(), 1e-6 * run.result.model.operators[i].norm()) << i;
   }
   // With the default noise (0.1 px): the angles within 1 deg, the distance ratios within 0.03.
-  const auto noisy = uvs::exp::runProjectiveCalibration(uvs::exp::ProjectiveCalibrationScenario{}, 1);
+  const auto noisy = uvs::experiments::runProjectiveCalibration(uvs::experiments::ProjectiveCalibrationScenario{}, 1);
   ASSERT_TRUE(noisy.upgrade.ok()) << noisy.upgrade.status.message;
   for (int i = 0; i < 5; ++i) {
     EXPECT_NEAR(noisy.upgrade.invariants.angle_deg[i], angles[i], 1.0) << i;

@@ -76,14 +76,21 @@ class MetricImageJacobian final : public ArmImageJacobian {
 /// With redundant features (4m > 6) a wrong estimate has false equilibria, e ⊥ range(Ĵ) with e ≠ 0, where the
 /// steps, and with them the updates, die out; the usual remedy is to probe again, which renew() does (at most
 /// max_renewals times) when a probe function is given.
+struct BroydenImageJacobianOptions {
+  servo::BroydenOptions update;  ///< the rank-one update
+  int max_renewals = 5;          ///< fresh probes at most (>= 0)
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
 class BroydenImageJacobian final : public ArmImageJacobian {
  public:
   /// Probe(q): a fresh initial Jacobian from exploratory moves around q (on a real arm: small joint moves
   /// and their measured image motion).
   using Probe = std::function<Eigen::MatrixXd(const Vector6& q)>;
   /// J0 from the probe moves; the first call's q and pixels start the secants.
-  BroydenImageJacobian(Eigen::MatrixXd J0, servo::BroydenOptions options, Probe probe = {}, int max_renewals = 5)
-      : broyden_(std::move(J0), options), options_(options), probe_(std::move(probe)), max_renewals_(max_renewals) {}
+  /// \throws std::invalid_argument for bad options or an empty J0.
+  BroydenImageJacobian(Eigen::MatrixXd J0, const BroydenImageJacobianOptions& options, Probe probe = {});
   bool jacobian(const Vector6& q, const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Eigen::MatrixXd& J) override;
   bool renew(const Vector6& q) override;
 

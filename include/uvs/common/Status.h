@@ -26,6 +26,7 @@ enum class StatusCode {
   degenerate,      ///< the geometry does not determine the answer (collinear points, a null space too large)
   not_converged,   ///< an iterative solver stopped without a valid minimum
   infeasible,      ///< no solution satisfies the constraints (e.g. no path keeps every margin positive)
+  not_found,       ///< what the step looks for is not in the data (a feature lost, merged or hidden in an image)
   declined,        ///< a solution exists but is not safe under the estimate's uncertainty: nothing moved
 };
 
@@ -43,6 +44,7 @@ struct Status {
     return {code, std::move(message)};
   }
   bool ok() const { return code == StatusCode::ok; }
+  explicit operator bool() const { return ok(); }
 };
 
 /// A value, or the Status that says why there is none (absl's StatusOr). Dereferencing a failed result is a
@@ -77,6 +79,7 @@ inline const char* toString(StatusCode code) {
     case StatusCode::degenerate: return "degenerate";
     case StatusCode::not_converged: return "not_converged";
     case StatusCode::infeasible: return "infeasible";
+    case StatusCode::not_found: return "not_found";
     case StatusCode::declined: return "declined";
   }
   return "unknown";

@@ -114,10 +114,14 @@ ModelTwoViewResult refineTwoViewWithModel(const BearingObservations& obs, const 
 
 /// The start of refineTwoViewWithModel from a free two-view reconstruction (d with |d| = 1, points in view
 /// 0 in units of |d|): the similarity that best maps the model onto the points (Umeyama) gives c0Mo and the
-/// metric scale of d. False when the points are degenerate for it (fewer than 3, or all on a line).
-bool modelPoseFromReconstruction(const Eigen::Matrix3Xd& model, const Eigen::Vector3d& d,
-                                 const Eigen::Matrix3Xd& points, Eigen::Matrix3d& Ro, Eigen::Vector3d& to,
-                                 Eigen::Vector3d& t);
+/// metric scale of d. Fails (degenerate) when the points are degenerate for it (fewer than 3, or all on a line).
+struct ModelPose {
+  Eigen::Matrix3d Ro;  ///< the object's rotation in view 0 (c0Ro)
+  Eigen::Vector3d to;  ///< and its position (m)
+  Eigen::Vector3d t;   ///< the metric translation of view 1 (d times the scale)
+};
+common::Result<ModelPose> modelPoseFromReconstruction(const Eigen::Matrix3Xd& model, const Eigen::Vector3d& d,
+                                                      const Eigen::Matrix3Xd& points);
 
 /// A start of refineTwoViewWithModel that needs no two-view geometry: both poses of the object.
 struct ModelPoseStart {
@@ -173,9 +177,9 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
                                      double delta_cost, const ValleyOptions& options = {});
 
 /// The point b (frame 0) closest to both rays s0 (from 0) and R s1 (from d): the midpoint of the common
-/// perpendicular. False when the rays are parallel or the point is behind a camera.
-bool triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, const Eigen::Matrix3d& R,
-                         const Eigen::Vector3d& d, Eigen::Vector3d& b);
+/// perpendicular. Fails (degenerate) when the rays are parallel or the point is behind a camera.
+common::Result<Eigen::Vector3d> triangulateBearings(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1,
+                                                    const Eigen::Matrix3d& R, const Eigen::Vector3d& d);
 
 /// The epipolar eigenvalue cost of a rotation (Kneip and Lynen, "Direct optimization of frame-to-frame
 /// rotation", ICCV 2013): with a_i = s0_i x R s1_i, every translation d satisfies a_iᵀ d = 0 without noise,

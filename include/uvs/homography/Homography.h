@@ -70,7 +70,8 @@ Matrix3d normalise(const Matrix3d& H);
 /// |HᵀH - I| < pure_rotation_tol. Square roots of minors are clamped at 0
 /// (noise can make them slightly negative), and when every diagonal entry of
 /// HᵀH - I vanishes while the matrix does not, the decomposition is done on
-/// QᵀHQ for a fixed rotation Q and rotated back.
+/// QᵀHQ for a fixed rotation Q and rotated back. An H that is not normalised (normalise) can give non-finite
+/// solutions: they are left out (an empty list for an H that has none).
 std::vector<Solution> decompose(const Matrix3d& H_normalised, double pure_rotation_tol = 1e-12);
 
 /// The visibility constraint: n ᵀ m*_j > 0 and (R n)ᵀ m_j > 0 for every point.

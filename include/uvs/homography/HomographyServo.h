@@ -47,12 +47,11 @@ struct HomographyServoOptions {
   double lambda = 1.0;     ///< gain of eq. 16
   double lambda_f = 0.25;  ///< switching rate of eq. 31 (per iteration)
   Vector3d normal_prior = Vector3d::UnitZ();  ///< oracle mode: the plane normal in F*
-  struct Detection {
+  /// The false solution's detection: the CUSUM's threshold, drift and revision (FalseSolutionDetectorOptions),
+  /// and the noise it assumes.
+  struct Detection : FalseSolutionDetectorOptions {
     /// Pixel noise per normalised coordinate (px / focal, >= 0); unset: estimated from the homography's residual.
     std::optional<double> sigma;
-    double threshold = 5.0;   ///< CUSUM decision threshold h
-    double drift = 0.5;       ///< CUSUM drift k
-    bool revise = true;       ///< revise a decision that later evidence contradicts
   } detection;
   double switched_weight = 0.01;  ///< switching: the switch is complete when the false weight f is below this
   void validate() const;   ///< throws std::invalid_argument naming the field
@@ -64,7 +63,7 @@ struct ServoStep {
   bool ok() const { return status.ok(); }
   Solution a, b;           ///< the two candidates, labelled by continuity across iterations
   bool a_visible = false, b_visible = false;
-  int believed_true = -1;  ///< -1 undecided, 0 = a, 1 = b
+  std::optional<int> believed_true;  ///< 0 = a, 1 = b; none: undecided
   bool detected_now = false;
   bool revised_now = false;  ///< a decision reversed at this iteration
   VisibilityMargin margin_a, margin_b;  ///< normalised visibility margins (z in standard deviations)
@@ -95,9 +94,9 @@ class HomographyServo {
   /// The same from a known homography (m ∝ H m*), e.g. estimated elsewhere.
   ServoStep stepFromHomography(const Matrix3d& H, const Matrix2Xd& m_star, const Matrix2Xd& m);
   int iteration() const { return k_; }
-  /// The iteration of the decision in force (-1: undecided); the first decision's; how many were revised.
-  int detectionIteration() const { return detector_.decisionIteration(); }
-  int firstDetectionIteration() const { return detector_.firstDecisionIteration(); }
+  /// The iteration of the decision in force (none: undecided); the first decision's; how many were revised.
+  std::optional<int> detectionIteration() const { return detector_.decisionIteration(); }
+  std::optional<int> firstDetectionIteration() const { return detector_.firstDecisionIteration(); }
   int revisions() const { return detector_.revisions(); }
   void reset();
   const HomographyServoOptions& options() const { return options_; }
@@ -108,6 +107,7 @@ class HomographyServo {
   void decide(int k, ServoStep& out);
   bool label(const std::vector<Solution>& all, const Matrix2Xd& m_star, ServoStep& out);
   void weigh(const Matrix2Xd& m_star, const Matrix2Xd& m, ServoStep& out, Matrix8d& info_a, Matrix8d& info_b) const;
+  mutable std::vector<TransferJacobians> work_;  ///< weigh()'s per-point Jacobians, reused
   int k_ = 0;
   double f0_ = 1.0;  ///< the false weight at the decision in force
   bool has_previous_ = false;

@@ -42,7 +42,10 @@
 #include <Eigen/Core>
 
 #include <limits>
+#include <optional>
+#include <vector>
 
+#include "uvs/common/Status.h"
 #include "uvs/homography/Homography.h"
 
 namespace uvs::homography {
@@ -53,11 +56,11 @@ using Matrix8d = Eigen::Matrix<double, 8, 8>;
 /// the current one. NaN when m* maps to infinity.
 Eigen::Matrix2d transferJacobian(const Matrix3d& H, const Eigen::Vector2d& m_star);
 /// The information M = sum_j J_jᵀ (I + A_j A_jᵀ)⁻¹ J_j of theta = (omega, delta_t, delta_n) of candidate c, in
-/// units of 1 / sigma² (see above). False when a point maps to infinity.
-bool candidateInformation(const Solution& c, const Matrix2Xd& m_star, Matrix8d& information);
+/// units of 1 / sigma² (see above). Fails (outside_domain) when a point maps to infinity.
+common::Result<Matrix8d> candidateInformation(const Solution& c, const Matrix2Xd& m_star);
 /// First-order covariance sigma² M⁻¹ of theta, noise `sigma` per normalised coordinate in both images.
-/// False when the points do not determine theta (rank-deficient M, e.g. t = 0 leaves n free).
-bool candidateCovariance(const Matrix8d& information, double sigma, Matrix8d& cov);
+/// Fails (degenerate) when the points do not determine theta (rank-deficient M, e.g. t = 0 leaves n free).
+common::Result<Matrix8d> candidateCovariance(const Matrix8d& information, double sigma);
 
 struct VisibilityMargin {
   double z = std::numeric_limits<double>::infinity();  ///< min_j g_j / sd(g_j); +inf when undetermined
@@ -67,7 +70,7 @@ struct VisibilityMargin {
   int near_border = 0;
   double z_corrected = std::numeric_limits<double>::infinity();
   double g = 0;          ///< the raw constraint n ᵀ m̂* or (R n)ᵀ m̂ at that minimum
-  int point = -1;        ///< which point (0-based), -1 when undetermined
+  std::optional<int> point;  ///< which point (0-based); none when undetermined
   bool reference = false;  ///< the constraint is in the reference image (n ᵀ m̂*), else in the current one
 };
 
@@ -86,6 +89,25 @@ ConstraintEvidence visibilityConstraint(const Solution& c, const Matrix2Xd& m_st
 /// gives z = ±inf by the sign of the most violated constraint (cov unused).
 VisibilityMargin visibilityMargin(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
                                   const Matrix8d* cov);
+
+/// One point's transfer Jacobians at a candidate: J = d pi(H(theta) m*) / d theta (2 x 8), A = d pi(H m*) / d m*
+/// (2 x 2) and W = (I + A Aᵀ)⁻¹, the transfer residual's information in units of 1 / sigma².
+struct TransferJacobians {
+  Eigen::Matrix<double, 2, 8> J;
+  Eigen::Matrix2d A, W;
+};
+
+/// candidateInformation, candidateCovariance and visibilityMargin of candidate `c` in one pass: each point's
+/// transfer Jacobians computed once (into `work`, reused between calls: no allocation once it holds n) and
+/// shared by the information and by the correlation terms of both of its constraints, whose standard
+/// deviations are formed from their gradients' non-zero entries only (the reference constraint's gradient
+/// lives in delta_n, the current one's in omega and delta_n). The same quantities as the three calls (equal to
+/// rounding: the products are summed in another order). sigma = 0: the margin alone (information and
+/// covariance untouched).
+/// \return whether the points determine theta (the covariance exists).
+bool candidateEvidence(const Solution& c, const Matrix2Xd& m_star, const Matrix2Xd& m, double sigma,
+                       std::vector<TransferJacobians>& work, Matrix8d& information, Matrix8d& cov,
+                       VisibilityMargin& margin);
 
 /// E[min of k independent N(0, 1)] (= -E[max]; 0 for k <= 1), by quadrature, cached: -0.564 for k = 2,
 /// -1.029 for 4, -1.424 for 8.
@@ -111,16 +133,26 @@ struct CusumTest {
 /// test fires (the other candidate is then believed true); revised when the candidate believed true fires
 /// and its statistic exceeds the other's (unless `revise` is false). threshold -> 0 with drift 0 and no
 /// revision is the paper's rule: the first iteration at which the visibilities differ decides, for good.
+/// The detector's tuning (HomographyServoOptions::detection holds it).
+struct FalseSolutionDetectorOptions {
+  double threshold = 5.0;   ///< CUSUM decision threshold h, >= 0
+  double drift = 0.5;       ///< CUSUM drift k, >= 0
+  bool revise = true;       ///< revise a decision that later evidence contradicts
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
 class FalseSolutionDetector {
  public:
   enum class Event { none, decided, revised };
-  FalseSolutionDetector(double threshold = 5.0, double drift = 0.5, bool revise = true);
+  /// \throws std::invalid_argument for bad options.
+  explicit FalseSolutionDetector(const FalseSolutionDetectorOptions& options = {});
   Event add(int iteration, double z_a, double z_b);
-  /// Tells the detector the truth (oracle mode): `believed_true` from `iteration` on, without a test.
+  /// Tells the detector the truth (oracle mode): `believed_true` (0 = a, 1 = b) from `iteration` on, without a test.
   void impose(int iteration, int believed_true);
-  int believedTrue() const { return true_; }             ///< -1 undecided, 0 = a, 1 = b
-  int decisionIteration() const { return k_; }           ///< of the decision in force, -1 if none
-  int firstDecisionIteration() const { return k_first_; }
+  std::optional<int> believedTrue() const { return true_; }  ///< 0 = a, 1 = b; none: undecided
+  std::optional<int> decisionIteration() const { return k_; }  ///< of the decision in force
+  std::optional<int> firstDecisionIteration() const { return k_first_; }
   int revisions() const { return revisions_; }
   double evidenceA() const { return a_.S; }
   double evidenceB() const { return b_.S; }
@@ -129,7 +161,8 @@ class FalseSolutionDetector {
  private:
   CusumTest a_, b_;
   bool revise_ = true;
-  int true_ = -1, k_ = -1, k_first_ = -1, revisions_ = 0;
+  std::optional<int> true_, k_, k_first_;
+  int revisions_ = 0;
 };
 
 }  // namespace uvs::homography

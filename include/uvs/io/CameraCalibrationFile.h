@@ -39,7 +39,7 @@ namespace uvs::io {
 /// \param camera the kalibr entry, or ViSP camera name, to read (ignored by the other formats; a ViSP file
 ///   without it gives its first camera).
 /// \param fallback_width, fallback_height the image size when an OpenCV file does not give it (0: required).
-/// \throws uvs::InputError "<file>: <problem>".
+/// \throws uvs::common::InputError "<file>: <problem>".
 std::unique_ptr<camera::CentralCamera> readCentralCamera(const std::filesystem::path& file,
                                                          const std::string& camera = "cam0", int fallback_width = 0,
                                                          int fallback_height = 0);
@@ -49,7 +49,7 @@ std::unique_ptr<camera::CentralCamera> readCentralCamera(const std::filesystem::
 /// \param file the calibration file (any format above)
 /// \param camera the kalibr entry to read (ignored for OpenCV files).
 /// \param fallback_width, fallback_height the image size when an OpenCV file does not give it (0: required).
-/// \throws uvs::InputError "<file>: <problem>" (missing file, syntax, a missing key, an unsupported model,
+/// \throws uvs::common::InputError "<file>: <problem>" (missing file, syntax, a missing key, an unsupported model,
 ///   a value out of range).
 camera::UnifiedRadTanCamera readCameraCalibration(const std::filesystem::path& file, const std::string& camera = "cam0",
                                       int fallback_width = 0, int fallback_height = 0);

@@ -1,7 +1,7 @@
 #pragma once
 /// \file ScenarioReader.h
 /// Loading scenario files (JSON or YAML) and reading them key by key with
-/// type and range checks. Every failure throws uvs::InputError with one line
+/// type and range checks. Every failure throws uvs::common::InputError with one line
 /// "<file>: <key.path>: <problem>".
 
 #include <Eigen/Core>

@@ -149,8 +149,8 @@ struct Margin {
   double raw = 0.0;          ///< in its own unit (planning length or pixels)
   double normalised = 0.0;   ///< raw / scale
   double w = 0.0;            ///< where it occurs
-  int index = -1;            ///< point or obstacle (0-based)
-  int other = -1;            ///< separation: the pair's second point (0-based)
+  int index = -1;            ///< point or obstacle (0-based; every published margin has one)
+  std::optional<int> other;  ///< separation: the pair's second point (0-based); none for the other kinds
   /// "separation of points 3 and 7", "obstacle 1", "image of point 2" (1-based).
   std::string subject() const;
 };

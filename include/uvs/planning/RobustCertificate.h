@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "uvs/common/Status.h"
 #include "uvs/planning/Planner.h"
 
 namespace uvs::planning {
@@ -38,18 +39,18 @@ struct SceneHypothesis {
 };
 
 /// The smallest margins over the hypotheses, each with where it occurs: the clearance and the depth each name
-/// their own hypothesis and w (indices into the caller's list; -1: none).
+/// their own hypothesis and w (0-based indices into the caller's list; none: no such minimum).
 struct RobustMargin {
   double clearance = std::numeric_limits<double>::infinity();  ///< min of |c - o| - a (planning units)
-  int obstacle = -1;              ///< the obstacle of that minimum (0-based; -1 without obstacles)
-  int clearance_hypothesis = -1;  ///< the hypothesis of that minimum
+  std::optional<int> obstacle;              ///< the obstacle of that minimum (none without obstacles)
+  std::optional<int> clearance_hypothesis;  ///< the hypothesis of that minimum
   double clearance_w = 0.0;
   double depth = std::numeric_limits<double>::infinity();  ///< min of the points' depth minus min_depth
-  int point = -1;
-  int depth_hypothesis = -1;
+  std::optional<int> point;
+  std::optional<int> depth_hypothesis;
   double depth_w = 0.0;
   bool resected = true;           ///< false if a pose could not be recovered (that hypothesis counts as unsafe)
-  int failed_hypothesis = -1;     ///< the hypothesis whose resection failed, and where
+  std::optional<int> failed_hypothesis;  ///< the hypothesis whose resection failed, and where
   double failed_w = 0.0;
   /// Every obstacle clear by more than `min_clearance` (planning units) and every point in front, for every
   /// hypothesis. A margin covers the gaps between the sampled hypotheses and w.
@@ -58,10 +59,10 @@ struct RobustMargin {
   void merge(const RobustMargin& other);
 };
 
-/// The planned pixels of every point at `samples` values of w evenly spaced in [0, 1] (2 x n each); false if a
-/// point is not projectable somewhere.
-bool plannedPixelsAt(const PlanningProblem& problem, const PolynomialPath& path, int samples,
-                     std::vector<Eigen::Matrix2Xd>& pixels);
+/// The planned pixels of every point at `samples` values of w evenly spaced in [0, 1] (2 x n each); fails
+/// (outside_domain) if a point is not projectable somewhere. \throws std::invalid_argument for samples < 2.
+common::Result<std::vector<Eigen::Matrix2Xd>> plannedPixelsAt(const PlanningProblem& problem, const PolynomialPath& path,
+                                                              int samples);
 
 /// The margins of the motion that shows `pixels` (plannedPixelsAt) under one hypothesis, sample by sample,
 /// the camera pose at each sample resected from the previous one's: clearance (samples x obstacles) and
@@ -84,10 +85,23 @@ RobustMargin marginOf(const HypothesisMargins& margins, int hypothesis);
 RobustMargin certifyUnderHypotheses(const PlanningProblem& problem, const PolynomialPath& path,
                                     const std::vector<SceneHypothesis>& hypotheses, int samples = 51);
 
-/// The camera pose (orientation c0Rc, centre c in c0) whose view of `points` best matches the unit bearings
-/// (3 x n, same order) in tangent-plane least squares, by Gauss-Newton from (R, c). False if it diverges or has
-/// not converged (a last accepted step above 1e-5 rad or planning units) after `iterations` (Levenberg-Marquardt).
-bool resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings, Eigen::Matrix3d& R,
-                        Eigen::Vector3d& c, int iterations = 200);
+/// A camera pose in the first camera's frame c0: orientation R = c0Rc and centre c (planning units).
+struct CameraPose {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+};
+
+struct ResectionOptions {
+  int max_iterations = 200;  ///< Levenberg-Marquardt iterations at most, >= 1
+  /// \throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// The camera pose whose view of `points` best matches the unit bearings (3 x n, same order) in tangent-plane
+/// least squares, by Levenberg-Marquardt from `start`. Fails (not_converged) if it diverges or has not
+/// converged (a last accepted step above 1e-5 rad or planning units) after options.max_iterations; fails
+/// (degenerate) when a point lies on the camera centre.
+common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings,
+                                              const CameraPose& start, const ResectionOptions& options = {});
 
 }  // namespace uvs::planning

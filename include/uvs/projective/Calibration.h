@@ -66,9 +66,10 @@ struct CalibrationOptions {
 /// Gold-standard refinement of the rig: P = [I | 0] fixed, P' (12) and every
 /// point (4, on the unit sphere) minimise the reprojection error in both
 /// images, starting from the canonical pair of the 8-point F and its
-/// triangulations. Returns the RMS reprojection error (pixels) after.
+/// triangulations, with the calibration's solver settings (max_iterations and the tolerances, as every step).
+/// Returns the RMS reprojection error (pixels) after.
 double refineRig(const Eigen::Matrix2Xd& left, const Eigen::Matrix2Xd& right, Matrix34& P, Matrix34& Pp,
-                 int max_iterations = 50);
+                 const CalibrationOptions& options = {});
 
 struct StepReport {
   std::string name;

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <optional>
+
 #include "uvs/common/Status.h"
 
 #include <cstdint>
@@ -56,7 +58,7 @@ struct ServoCommand {
   double condition = 0.0;      ///< of J (infinite when rank deficient)
   int rank = 0;                ///< directions of J kept (singular value > 1e-7 of the largest)
   bool limited_by_joint = false;
-  int limiting_joint = -1;     ///< a joint held at its limit this period (0-based; the first), -1 if none
+  std::optional<int> limiting_joint;  ///< a joint held at its limit this period (0-based; the first)
 };
 /// dq_ff (optional, joint velocities) is added before the limits: the feed-forward of a moving target
 /// s*(t) = s(q*(t)), where J⁺ ds*/dt = dq*/dt.

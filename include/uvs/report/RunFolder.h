@@ -17,7 +17,7 @@ namespace uvs::report {
 /// To avoid deleting user data, an existing target is replaced only if it is
 /// empty or holds a previous run (a summary.json) or an unfinished study shard
 /// (its journal, trials.partial.jsonl); otherwise the constructor throws
-/// uvs::InputError.
+/// uvs::common::InputError.
 class RunFolder {
  public:
   explicit RunFolder(std::filesystem::path target);

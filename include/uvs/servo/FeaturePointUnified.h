@@ -21,7 +21,7 @@ namespace uvs::servo {
 /// that vpServo keeps raw pointers to its features: they must outlive the task.
 ///
 /// \code
-///   uvs::FeaturePointUnified s(cam.xi()), sd(cam.xi());
+///   uvs::servo::FeaturePointUnified s(cam.xi()), sd(cam.xi());
 ///   sd.buildFrom(cam, cd_X);          // desired
 ///   vpServo task; task.setServo(vpServo::EYEINHAND_CAMERA);
 ///   task.setInteractionMatrixType(vpServo::CURRENT);

@@ -49,7 +49,7 @@ struct ArmWorld {
   camera::StereoRig rig;
   std::vector<Eigen::Vector3d> markers;
   double sigma_px = 0.0;
-  /// armByName(arm), its rigFacingFlange, the markers and the noise. \throws for an unknown arm.
+  /// armOf(arm), its rigFacingFlange, the markers and the noise. \throws for an unknown arm.
   static ArmWorld of(ArmKind arm, std::vector<Eigen::Vector3d> markers, double sigma_px);
   /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate). False when
   /// a marker is behind a camera or outside its image (the features are lost).

@@ -16,7 +16,7 @@
 #include <cstdio>
 #include <limits>
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -349,4 +349,4 @@ double translationError(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatri
   return (aMb.getTranslationVector() - aMc.getTranslationVector()).frobeniusNorm();
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

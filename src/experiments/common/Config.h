@@ -20,7 +20,7 @@
 #include "uvs/sim/Random.h"
 #include "uvs/io/ScenarioReader.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The `arm` key of the arm experiments.
 inline constexpr io::NamedValue<sim::ArmKind> kArms[] = {{"puma560", sim::ArmKind::puma560},
@@ -136,4 +136,4 @@ std::string numberText(double value);
 double rotationErrorDeg(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc);
 double translationError(const vpHomogeneousMatrix& aMb, const vpHomogeneousMatrix& aMc);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

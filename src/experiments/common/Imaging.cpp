@@ -19,7 +19,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/sim/SimulatedCamera.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using io::NamedValue;
 using io::ObjectReader;
@@ -343,8 +343,8 @@ bool SimulatedImaging::detectAt(const vpHomogeneousMatrix& cMw, Eigen::Matrix2Xd
   for (int f = 0; f < teach_frames_; ++f) {
     renderer_->render(scene_, cMw, (seed_ ^ 0x5EED5EEDULL) * 0xBF58476D1CE4E5B9ULL + std::uint64_t(++stills_), I);
     const std::unique_ptr<imaging::FeatureDetector> detector = makeDetector(detector_kind_, false, tag_ids_);
-    if (!detector->initialise(I, expected)) {
-      problem = detector->problem();
+    if (const common::Status found = detector->initialise(I, expected); !found) {
+      problem = found.message;
       return false;
     }
     real += detector->pixels() / double(teach_frames_);
@@ -525,4 +525,4 @@ void writeBiasFigure(const std::filesystem::path& png, const DetectionStats& sta
   savePng(f, png);
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

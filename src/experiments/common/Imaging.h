@@ -52,7 +52,7 @@
 #include "experiments/common/Config.h"
 #include "uvs/report/Plot.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The AprilTag id of a simulated planar target (uvs homography's).
 constexpr int kTagId = 0;
@@ -268,4 +268,4 @@ void addArrow(report::Curve& curve, const Eigen::Vector2d& from, const Eigen::Ve
 /// (their angle times the nearer range), so that dots do not overlap in those views.
 double automaticDotRadius(const Eigen::Matrix3Xd& w_points, const std::vector<vpHomogeneousMatrix>& views);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -4,7 +4,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using homography::Solution;
 
@@ -13,8 +13,8 @@ nlohmann::json homographySummary(const HomographyScenario& sc, const HomographyO
                       {"mode", homography::toString(o.mode)},
                       {"converged", o.converged},
                       {"iterations", o.iterations},
-                      {"detection_iteration", o.detection_iteration},
-                      {"first_detection_iteration", o.first_detection_iteration},
+                      {"detection_iteration", o.detection_iteration.value_or(-1)},  // -1: none (the file's format)
+                      {"first_detection_iteration", o.first_detection_iteration.value_or(-1)},
                       {"detection_revisions", o.revisions},
                       {"paper_detection_iteration", 14},
                       {"paper_detection_note",
@@ -64,7 +64,7 @@ void writeHomographyRunFolder(const std::filesystem::path& out, const Homography
       row.insert(row.end(), {x->x(), x->y(), x->z()});
     for (int k = 0; k < 6; ++k) row.push_back(st.e(k));
     for (int k = 0; k < 6; ++k) row.push_back(st.v(k));
-    row.insert(row.end(), {st.alpha_a, st.alpha_b, static_cast<double>(st.believed_true),
+    row.insert(row.end(), {st.alpha_a, st.alpha_b, static_cast<double>(st.believed_true.value_or(-1)),
                            static_cast<double>(s.true_candidate), s.translation_error_m, s.rotation_error_deg,
                            st.margin_a.z, st.margin_b.z, st.evidence_a, st.evidence_b, st.sigma * sc.estimated.px});
     csv.addRow(row);
@@ -80,7 +80,7 @@ void writeHomographyRunFolder(const std::filesystem::path& out, const Homography
     report::Axes a;
     a.xlabel = "iteration";
     a.title = panel == 0 ? "t_a (true solution)" : panel == 1 ? "r_a = tan(theta/2) u (true solution)" : "camera velocity";
-    if (o.detection_iteration >= 0) a.vertical_lines.push_back(o.detection_iteration);
+    if (o.detection_iteration) a.vertical_lines.push_back(*o.detection_iteration);
     const int curves = panel == 2 ? 6 : 3;
     for (int c = 0; c < curves; ++c) {
       report::Curve cv;
@@ -102,4 +102,4 @@ void writeHomographyRunFolder(const std::filesystem::path& out, const Homography
   folder.commit();
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

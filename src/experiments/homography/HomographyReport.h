@@ -9,11 +9,11 @@
 
 #include "experiments/homography/HomographyRun.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 nlohmann::json homographySummary(const HomographyScenario& scenario, const HomographyOutcome& outcome);
 /// `media` (may be null): the image run's staged video and frames, moved into the folder.
 void writeHomographyRunFolder(const std::filesystem::path& out, const HomographyScenario& scenario,
                               const HomographyOutcome& outcome, MediaStaging* media = nullptr);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -17,7 +17,7 @@
 #include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -52,6 +52,68 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
   out.samples.push_back(smp);
 }
 
+// The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose, and the
+// reference image (taught: rendered and detected at the goal, else the projections p_star). False, with the
+// failure in `out`, when the reference image cannot be taught.
+bool startImaging(const HomographyScenario& sc, const Eigen::Matrix3Xd& points, const Eigen::Vector3d& n_star,
+                  const vpSimulatorCamera& robot, std::uint64_t seed, MediaStaging* media, Eigen::Matrix2Xd& p_star,
+                  HomographyOutcome& out, std::unique_ptr<SimulatedImaging>& imaging) {
+  MeasurementConfig config = sc.measurement;
+  if (!config.dot_normal) config.dot_normal = n_star;
+  const auto cMw = [&robot] { return robot.getPosition().inverse(); };  // the caller's robot
+  imaging = std::make_unique<SimulatedImaging>(
+      config, *sc.camera.sensor(), points,
+      std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), vpHomogeneousMatrix()}, Eigen::Vector3d::Zero(),
+      cMw, seed, Eigen::Matrix2Xd(), media && config.video ? media->video() : std::filesystem::path(),
+      media && config.record_frames ? media->frames() : std::filesystem::path());
+  if (config.desired == MeasurementConfig::Desired::taught) {
+    Eigen::Matrix2Xd taught, taught_real;
+    std::string problem;
+    if (!imaging->detectAt(vpHomogeneousMatrix(), taught, taught_real, problem)) {
+      out.failure = "the reference image: " + problem;
+      out.imaging = imaging->finish();
+      return false;
+    }
+    p_star = taught;
+    if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
+  } else if (imaging->recorder()) {  // the projections (p_star above) stay the reference image
+    imaging->recorder()->setDesired(imaging->project(vpHomogeneousMatrix()));
+  }
+  return true;
+}
+
+// How the loop ended: converged, or why not (a point lost, the controller failed, out of iterations).
+void recordLoopEnd(const HomographyScenario& sc, const servo::EyeInHandLoopEnd& end, SimulatedImaging* imaging,
+                   HomographyOutcome& out) {
+  out.iterations = end.iterations;
+  out.converged = end.stop == servo::LoopStop::converged;
+  const int k = end.last_period;
+  if (end.stop == servo::LoopStop::features_lost)
+    out.failure = imaging ? imaging->images().problem() : "a point left the image at iteration " + std::to_string(k);
+  else if (end.stop == servo::LoopStop::controller_failed)
+    out.failure = "iteration " + std::to_string(k) + ": " + end.controller.message;
+  else if (!out.converged)
+    out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
+}
+
+// The controller's decision between the two candidates (when, how often revised, whether it is the truth's),
+// its convergence threshold and the noise it estimated.
+void recordDecision(const HomographyScenario& sc, const homography::HomographyController& controller,
+                    HomographyOutcome& out) {
+  out.detection_iteration = controller.servo().detectionIteration();
+  out.first_detection_iteration = controller.servo().firstDetectionIteration();
+  out.revisions = controller.servo().revisions();
+  out.convergence_threshold = controller.threshold();
+  if (!out.samples.empty()) out.noise_sigma_px = out.samples.back().step.sigma * sc.estimated.px;
+  // Identified: the candidate believed true at the decision in force is the truth's, judged at that
+  // iteration (where one candidate violates visibility, so the two are distinct; near the goal t -> 0 and
+  // the two candidates meet, and which one is "true" is no longer a question the images can answer).
+  for (const HomographySample& smp : out.samples)
+    if (smp.k == out.detection_iteration)
+      out.true_solution_identified =
+          smp.step.believed_true && (*smp.step.believed_true == smp.true_candidate || smp.candidate_separation < 0.05);
+}
+
 }  // namespace
 
 HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::Mode mode, std::uint64_t seed,
@@ -84,29 +146,8 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   ProjectedPointSource geometric(cam, points, robot, noise, rng);
   // The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose.
   std::unique_ptr<SimulatedImaging> imaging;
-  if (sc.measurement.images()) {
-    MeasurementConfig config = sc.measurement;
-    if (!config.dot_normal) config.dot_normal = n_star;
-    const auto cMw = [&robot] { return robot.getPosition().inverse(); };
-    imaging = std::make_unique<SimulatedImaging>(
-        config, *sc.camera.sensor(), points,
-        std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), vpHomogeneousMatrix()}, Eigen::Vector3d::Zero(),
-        cMw, seed, Eigen::Matrix2Xd(), media && config.video ? media->video() : std::filesystem::path(),
-        media && config.record_frames ? media->frames() : std::filesystem::path());
-    if (config.desired == MeasurementConfig::Desired::taught) {
-      Eigen::Matrix2Xd taught, taught_real;
-      std::string problem;
-      if (!imaging->detectAt(vpHomogeneousMatrix(), taught, taught_real, problem)) {
-        out.failure = "the reference image: " + problem;
-        out.imaging = imaging->finish();
-        return out;
-      }
-      p_star = taught;
-      if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
-    } else if (imaging->recorder()) {  // the projections (p_star above) stay the reference image
-      imaging->recorder()->setDesired(imaging->project(vpHomogeneousMatrix()));
-    }
-  }
+  if (sc.measurement.images() && !startImaging(sc, points, n_star, robot, seed, media, p_star, out, imaging))
+    return out;
   servo::PointSource& measured = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
   std::optional<FaultyPointSource> faulty;
   if (sc.faults.measurement.any()) faulty.emplace(measured, sc.faults.measurement, sc.dt, seed);
@@ -119,34 +160,15 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(plant, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     recordHomography(robot, controller, n_star, d_star, p, out);
   });
-  out.iterations = end.iterations;
-  out.converged = end.stop == servo::LoopStop::converged;
-  const int k = end.last_period;
-  if (end.stop == servo::LoopStop::features_lost)
-    out.failure = imaging ? imaging->images().problem() : "a point left the image at iteration " + std::to_string(k);
-  else if (end.stop == servo::LoopStop::controller_failed)
-    out.failure = "iteration " + std::to_string(k) + ": " + end.controller.message;
-  else if (!out.converged)
-    out.failure = "no convergence within " + std::to_string(sc.max_iterations) + " iterations";
+  recordLoopEnd(sc, end, imaging.get(), out);
   if (imaging) out.imaging = imaging->finish();
   if (sc.faults.any()) {
     out.faults = faultsJson(sc.faults, faulty ? &*faulty : nullptr, robot, nullptr);
     out.faults["points_rejected"] = controller.rejectedPoints();
     out.faults["frames_without_consensus"] = controller.unusableFrames();
   }
-  out.detection_iteration = controller.servo().detectionIteration();
-  out.first_detection_iteration = controller.servo().firstDetectionIteration();
-  out.revisions = controller.servo().revisions();
-  out.convergence_threshold = controller.threshold();
-  if (!out.samples.empty()) out.noise_sigma_px = out.samples.back().step.sigma * sc.estimated.px;
-  // Identified: the candidate believed true at the decision in force is the truth's, judged at that
-  // iteration (where one candidate violates visibility, so the two are distinct; near the goal t -> 0 and
-  // the two candidates meet, and which one is "true" is no longer a question the images can answer).
-  for (const HomographySample& smp : out.samples)
-    if (smp.k == out.detection_iteration)
-      out.true_solution_identified =
-          smp.step.believed_true >= 0 && (smp.step.believed_true == smp.true_candidate || smp.candidate_separation < 0.05);
+  recordDecision(sc, controller, out);
   return out;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -3,6 +3,8 @@
 /// Closed loop of `uvs homography`: the HomographyController on vpSimulatorCamera, scored against the truth.
 
 #include <Eigen/Core>
+
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -11,7 +13,7 @@
 #include "uvs/homography/HomographyServo.h"
 #include "experiments/homography/HomographyScenario.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct HomographySample {
   int k = 0;
@@ -29,8 +31,8 @@ struct HomographyOutcome {
   homography::Mode mode = homography::Mode::switching;
   bool converged = false;          ///< |e| < convergence
   int iterations = 0;
-  int detection_iteration = -1;        ///< the decision in force at the end (-1: none)
-  int first_detection_iteration = -1;  ///< the first decision (differs when revised)
+  std::optional<int> detection_iteration;        ///< the decision in force at the end (none: undecided)
+  std::optional<int> first_detection_iteration;  ///< the first decision (differs when revised)
   int revisions = 0;
   double convergence_threshold = 0;    ///< the stop's threshold on |e| at the last iteration
   double noise_sigma_px = 0;           ///< the controller's noise (given or estimated) at the last iteration
@@ -50,4 +52,4 @@ struct HomographyOutcome {
 HomographyOutcome simulateHomography(const HomographyScenario& scenario, homography::Mode mode, std::uint64_t seed,
                                      MediaStaging* media = nullptr);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

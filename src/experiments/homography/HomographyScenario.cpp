@@ -7,7 +7,7 @@
 
 #include "uvs/homography/Homography.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -268,4 +268,4 @@ void HomographyScenario::checkGeometry(const std::string& source) const {
   if (!why.empty()) throw common::InputError(source + ": points: degenerate target: " + why);
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

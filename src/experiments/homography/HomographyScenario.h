@@ -39,7 +39,7 @@
 #include "experiments/common/Config.h"
 #include "experiments/common/Imaging.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct HomographyScenario {
   std::string name, description;
@@ -90,4 +90,4 @@ struct HomographyScenario {
   void plane(Eigen::Vector3d& n, double& d) const;
 };
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

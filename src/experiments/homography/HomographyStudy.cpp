@@ -10,7 +10,7 @@
 #include "uvs/common/Error.h"
 #include "uvs/sim/Random.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::sim;
 
@@ -70,7 +70,7 @@ void classify(const HomographyScenario& s, homography::Mode mode, const Homograp
     row.reason = reason;
     row.message = message;
   };
-  const bool wrong = o.detection_iteration >= 0 && !o.true_solution_identified;
+  const bool wrong = o.detection_iteration && !o.true_solution_identified;
   if (o.failure.rfind("a point left the image", 0) == 0) return fail("violated: point out of view", o.failure);
   if (mode != homography::Mode::mean && wrong)
     return fail("wrong solution", "the false solution is believed true at the end (" +
@@ -160,12 +160,12 @@ study::StudyTable runHomographyStudy(const HomographyScenario& base, const study
           row.seed = seed;
           row.variant = static_cast<int>(v);
           classify(s, mode, o, row);
-          const bool decided = o.detection_iteration >= 0;
+          const bool decided = o.detection_iteration.has_value();
           row.values = {rot0,
                         tr0,
                         double(o.iterations),
-                        o.detection_iteration >= 0 ? double(o.detection_iteration) : kNaN,
-                        o.first_detection_iteration >= 0 ? double(o.first_detection_iteration) : kNaN,
+                        o.detection_iteration ? double(*o.detection_iteration) : kNaN,
+                        o.first_detection_iteration ? double(*o.first_detection_iteration) : kNaN,
                         double(o.revisions),
                         decided ? (o.true_solution_identified ? 1.0 : -1.0) : 0.0,
                         o.final_translation_error_m,
@@ -179,4 +179,4 @@ study::StudyTable runHomographyStudy(const HomographyScenario& base, const study
   return table;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -22,7 +22,7 @@
 #include "experiments/homography/HomographyScenario.h"
 #include "uvs/study/Study.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The scenario of one trial: the start drawn from its seed. \throws InputError if no start with every
 /// point in view is found in 1000 draws.
@@ -31,4 +31,4 @@ HomographyScenario drawHomographyTrial(const HomographyScenario& base, std::uint
 study::StudyTable runHomographyStudy(const HomographyScenario& base, const study::StudyPlan& plan,
                                      const study::ProgressFn& progress = {});
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

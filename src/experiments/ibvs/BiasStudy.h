@@ -21,7 +21,7 @@
 
 #include "experiments/ibvs/IbvsScenario.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct BiasDot {
   double radius_m = 0;
@@ -63,4 +63,4 @@ BiasStudyResult runBiasStudy(const IbvsScenario& scenario, int noisy_frames = 16
 /// principal point), loops.csv.
 void writeBiasStudyFolder(const std::filesystem::path& out, const IbvsScenario& scenario, const BiasStudyResult& result);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

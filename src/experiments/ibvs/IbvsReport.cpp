@@ -6,7 +6,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -22,7 +22,7 @@ nlohmann::json outcomeJson(const IbvsOutcome& o) {
           {"final_translation_error_m", o.final_translation_error_m},
           {"final_rotation_error_deg", o.final_rotation_error_deg},
           {"features_lost", o.features_lost},
-          {"lost_iteration", o.lost_iteration},
+          {"lost_iteration", o.lost_iteration.value_or(-1)},  // -1: none (the file's format)
           {"lost_points", lost},
           {"min_image_margin_px", std::isfinite(o.min_image_margin_px) ? nlohmann::json(o.min_image_margin_px) : nlohmann::json()},
           {"failure", o.failure}};
@@ -46,6 +46,56 @@ report::Axes imageAxes(const IbvsScenario& sc, const IbvsOutcome& o, const std::
       ax.curves.push_back({{o.desired_pixels(0, i)}, {o.desired_pixels(1, i)}, "", "r+3 "});
   }
   return ax;
+}
+
+// log.csv: a row per sample, the pose, the commanded twist, the error and every point's noise-free pixels.
+std::string logCsv(const IbvsScenario& sc, const IbvsOutcome& o) {
+  const int n = static_cast<int>(sc.points.size());
+  std::vector<std::string> header = {"iteration", "t", "x", "y", "z", "tux", "tuy", "tuz",
+                                     "vx", "vy", "vz", "wx", "wy", "wz", "error_px"};
+  for (int i = 1; i <= n; ++i) {
+    header.push_back("u" + std::to_string(i));
+    header.push_back("v" + std::to_string(i));
+  }
+  report::CsvTable csv(header);
+  for (std::size_t k = 0; k < o.samples.size(); ++k) {
+    const IbvsSample& s = o.samples[k];
+    std::vector<double> row = {static_cast<double>(k), s.t, s.position.x(), s.position.y(), s.position.z(),
+                               s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
+    for (int j = 0; j < 6; ++j) row.push_back(s.velocity(j));
+    row.push_back(s.error_px);
+    for (int i = 0; i < n; ++i) {
+      row.push_back(s.pixels(0, i));
+      row.push_back(s.pixels(1, i));
+    }
+    csv.addRow(row);
+  }
+  return csv.text();
+}
+
+// The commanded twist along the run: linear and angular velocity, one panel each.
+report::Figure velocityFigure(const IbvsOutcome& o) {
+  report::Figure vel;
+  vel.width_px = 900;
+  vel.height_px = 900;
+  const char* names[6] = {"v_x", "v_y", "v_z", "w_x", "w_y", "w_z"};
+  for (int part = 0; part < 2; ++part) {
+    report::Axes a;
+    a.title = part == 0 ? "linear velocity (camera frame)" : "angular velocity (camera frame)";
+    a.xlabel = "t (s)";
+    a.ylabel = part == 0 ? "m/s" : "rad/s";
+    for (int j = 0; j < 3; ++j) {
+      report::Curve c;
+      c.label = names[3 * part + j];
+      for (const IbvsSample& s : o.samples) {
+        c.x.push_back(s.t);
+        c.y.push_back(s.velocity(3 * part + j));
+      }
+      a.curves.push_back(std::move(c));
+    }
+    vel.panels.push_back(std::move(a));
+  }
+  return vel;
 }
 
 }  // namespace
@@ -91,27 +141,7 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
   folder.writeJson("summary.json", ibvsSummary(sc, o, perspective));
   folder.writeJson("scenario.json", sc.toJson());
 
-  const int n = static_cast<int>(sc.points.size());
-  std::vector<std::string> header = {"iteration", "t", "x", "y", "z", "tux", "tuy", "tuz",
-                                     "vx", "vy", "vz", "wx", "wy", "wz", "error_px"};
-  for (int i = 1; i <= n; ++i) {
-    header.push_back("u" + std::to_string(i));
-    header.push_back("v" + std::to_string(i));
-  }
-  report::CsvTable csv(header);
-  for (std::size_t k = 0; k < o.samples.size(); ++k) {
-    const IbvsSample& s = o.samples[k];
-    std::vector<double> row = {static_cast<double>(k), s.t, s.position.x(), s.position.y(), s.position.z(),
-                               s.theta_u.x(), s.theta_u.y(), s.theta_u.z()};
-    for (int j = 0; j < 6; ++j) row.push_back(s.velocity(j));
-    row.push_back(s.error_px);
-    for (int i = 0; i < n; ++i) {
-      row.push_back(s.pixels(0, i));
-      row.push_back(s.pixels(1, i));
-    }
-    csv.addRow(row);
-  }
-  folder.writeText("log.csv", csv.text());
+  folder.writeText("log.csv", logCsv(sc, o));
 
   // Image trajectories, beside the perspective baseline's view.
   report::Figure image;
@@ -138,28 +168,8 @@ void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& sc
   ea.curves.push_back(ec);
   report::savePng(ea, folder.path("error.png"));
 
-  report::Figure vel;
-  vel.width_px = 900;
-  vel.height_px = 900;
-  const char* names[6] = {"v_x", "v_y", "v_z", "w_x", "w_y", "w_z"};
-  for (int part = 0; part < 2; ++part) {
-    report::Axes a;
-    a.title = part == 0 ? "linear velocity (camera frame)" : "angular velocity (camera frame)";
-    a.xlabel = "t (s)";
-    a.ylabel = part == 0 ? "m/s" : "rad/s";
-    for (int j = 0; j < 3; ++j) {
-      report::Curve c;
-      c.label = names[3 * part + j];
-      for (const IbvsSample& s : o.samples) {
-        c.x.push_back(s.t);
-        c.y.push_back(s.velocity(3 * part + j));
-      }
-      a.curves.push_back(std::move(c));
-    }
-    vel.panels.push_back(std::move(a));
-  }
-  report::savePng(vel, folder.path("velocity.png"));
+  report::savePng(velocityFigure(o), folder.path("velocity.png"));
   folder.commit();
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

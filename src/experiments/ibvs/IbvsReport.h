@@ -10,7 +10,7 @@
 
 #include "experiments/ibvs/IbvsRun.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The figures a script reads. `perspective` may be null (baseline off).
 nlohmann::json ibvsSummary(const IbvsScenario& scenario, const IbvsOutcome& outcome, const IbvsOutcome* perspective);
@@ -19,4 +19,4 @@ nlohmann::json ibvsSummary(const IbvsScenario& scenario, const IbvsOutcome& outc
 void writeIbvsRunFolder(const std::filesystem::path& out, const IbvsScenario& scenario, const IbvsOutcome& outcome,
                         const IbvsOutcome* perspective, MediaStaging* media = nullptr);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -15,7 +15,7 @@
 #include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -71,6 +71,75 @@ void recordPeriod(const camera::CentralCamera& camera, const vpSimulatorCamera& 
   out.samples.push_back(std::move(sample));
 }
 
+// The image pipeline: dots facing the middle of the two camera centres, rendered from the simulator's pose
+// through the lens `real`, and its desired image (taught: rendered and detected at the desired pose, or the
+// true projections). False, with the failure in `out`, when the desired image cannot be taught.
+bool startImaging(const IbvsScenario& sc, const camera::CentralCamera& real, const Eigen::Matrix3Xd& points,
+                  const vpSimulatorCamera& robot, std::uint64_t seed, MediaStaging* media, IbvsOutcome& out,
+                  std::unique_ptr<SimulatedImaging>& imaging, std::unique_ptr<RangesFromTruth>& ranged) {
+  const Eigen::Vector3d facing =
+      0.5 * (Eigen::Vector3d(sc.initial.position) + Eigen::Vector3d(sc.desired.position));
+  const auto cMw = [&robot] { return robot.getPosition().inverse(); };  // the caller's robot
+  imaging = std::make_unique<SimulatedImaging>(
+      sc.measurement, real, points, std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), sc.desired.wMc().inverse()}, facing, cMw, seed, Eigen::Matrix2Xd(),
+      media && sc.measurement.video ? media->video() : std::filesystem::path(),
+      media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
+  if (sc.measurement.desired == MeasurementConfig::Desired::taught) {
+    Eigen::Matrix2Xd taught, taught_real;
+    std::string problem;
+    if (!imaging->detectAt(sc.desired.wMc().inverse(), taught, taught_real, problem)) {
+      out.features_lost = true;
+      out.lost_iteration = 0;
+      out.failure = "the desired image: " + problem;
+      out.imaging = imaging->finish();
+      return false;
+    }
+    out.desired_pixels = taught;
+    if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
+  } else if (imaging->recorder()) {  // the true projections (desiredImage) stay the desired image
+    imaging->recorder()->setDesired(imaging->project(sc.desired.wMc().inverse()));
+  }
+  ranged = std::make_unique<RangesFromTruth>(imaging->source(), points, cMw);
+  return true;
+}
+
+// The controller's options: the scenario's law, interaction, convergence and period, and the fault handling.
+servo::IbvsControllerOptions ibvsOptions(const IbvsScenario& sc) {
+  servo::IbvsControllerOptions options;
+  options.law.lambda = sc.control.gain;
+  options.law.max_linear_speed = sc.control.max_linear_speed;
+  options.law.max_angular_speed = sc.control.max_angular_speed;
+  options.interaction = sc.control.interaction;
+  options.convergence_px = sc.simulation.convergence_px;
+  options.dt = sc.simulation.dt;
+  configureForFaults(sc.faults, options);
+  return options;
+}
+
+// How the loop ended: converged, a point lost, the controller failed, or out of iterations.
+void recordLoopEnd(const IbvsScenario& sc, const servo::EyeInHandLoopEnd& end, const servo::IbvsController& controller,
+                   SimulatedImaging* imaging, IbvsOutcome& out) {
+  out.iterations = end.iterations;
+  out.converged = end.stop == servo::LoopStop::converged;
+  switch (end.stop) {
+    case servo::LoopStop::converged: break;
+    case servo::LoopStop::features_lost:
+      out.features_lost = true;
+      out.lost_iteration = end.last_period;
+      out.lost_points = end.lost;
+      out.failure = imaging ? imaging->images().problem()
+                            : "features lost at iteration " + std::to_string(end.last_period);
+      break;
+    case servo::LoopStop::controller_failed:
+      out.features_lost = true;
+      out.lost_iteration = end.last_period;
+      if (controller.failedPoint()) out.lost_points = {*controller.failedPoint()};
+      out.failure = end.controller.message;
+      break;
+    default: out.failure = "no convergence within " + std::to_string(sc.simulation.max_iterations) + " iterations";
+  }
+}
+
 }  // namespace
 
 IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& cam, std::uint64_t seed, MediaStaging* media) {
@@ -93,45 +162,14 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   const auto* unified = dynamic_cast<const camera::UnifiedCamera*>(&cam);
   const camera::AnyCamera real =
       unified ? camera::AnyCamera(camera::UnifiedRadTanCamera(*unified, sc.camera.distortion, sc.camera.skew)) : camera::AnyCamera(cam);
-  if (sc.measurement.images()) {
-    const Eigen::Vector3d facing =
-        0.5 * (Eigen::Vector3d(sc.initial.position) + Eigen::Vector3d(sc.desired.position));
-    const auto cMw = [&robot] { return robot.getPosition().inverse(); };
-    imaging = std::make_unique<SimulatedImaging>(
-        sc.measurement, *real, points, std::vector<vpHomogeneousMatrix>{sc.initial.wMc().inverse(), sc.desired.wMc().inverse()}, facing, cMw, seed, Eigen::Matrix2Xd(),
-        media && sc.measurement.video ? media->video() : std::filesystem::path(),
-        media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
-    if (sc.measurement.desired == MeasurementConfig::Desired::taught) {
-      Eigen::Matrix2Xd taught, taught_real;
-      std::string problem;
-      if (!imaging->detectAt(sc.desired.wMc().inverse(), taught, taught_real, problem)) {
-        out.features_lost = true;
-        out.lost_iteration = 0;
-        out.failure = "the desired image: " + problem;
-        out.imaging = imaging->finish();
-        return out;
-      }
-      out.desired_pixels = taught;
-      if (imaging->recorder()) imaging->recorder()->setDesired(taught_real);
-    } else if (imaging->recorder()) {  // the true projections (desiredImage) stay the desired image
-      imaging->recorder()->setDesired(imaging->project(sc.desired.wMc().inverse()));
-    }
-    ranged = std::make_unique<RangesFromTruth>(imaging->source(), points, cMw);
-  }
+  if (sc.measurement.images() && !startImaging(sc, *real, points, robot, seed, media, out, imaging, ranged))
+    return out;
   servo::PointSource& measured = ranged ? static_cast<servo::PointSource&>(*ranged) : geometric;
   std::optional<FaultyPointSource> faulty;
   if (sc.faults.measurement.any()) faulty.emplace(measured, sc.faults.measurement, sc.simulation.dt, seed);
   servo::PointSource& source = faulty ? static_cast<servo::PointSource&>(*faulty) : measured;
   const servo::FixedImageReference reference(cam, out.desired_pixels, rho_d);
-  servo::IbvsControllerOptions options;
-  options.law.lambda = sc.control.gain;
-  options.law.max_linear_speed = sc.control.max_linear_speed;
-  options.law.max_angular_speed = sc.control.max_angular_speed;
-  options.interaction = sc.control.interaction;
-  options.convergence_px = sc.simulation.convergence_px;
-  options.dt = sc.simulation.dt;
-  configureForFaults(sc.faults, options);
-  servo::IbvsController controller(cam, reference, options);
+  servo::IbvsController controller(cam, reference, ibvsOptions(sc));
 
   servo::EyeInHandLoopLimits limits;
   limits.max_iterations = sc.simulation.max_iterations;
@@ -146,25 +184,7 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
     recordPeriod(cam, robot, geometric, controller, wMcd, p, out);
     t0 = std::chrono::steady_clock::now();
   });
-  out.iterations = end.iterations;
-  out.converged = end.stop == servo::LoopStop::converged;
-  switch (end.stop) {
-    case servo::LoopStop::converged: break;
-    case servo::LoopStop::features_lost:
-      out.features_lost = true;
-      out.lost_iteration = end.last_period;
-      out.lost_points = end.lost;
-      out.failure = imaging ? imaging->images().problem()
-                            : "features lost at iteration " + std::to_string(end.last_period);
-      break;
-    case servo::LoopStop::controller_failed:
-      out.features_lost = true;
-      out.lost_iteration = end.last_period;
-      if (controller.failedPoint()) out.lost_points = {*controller.failedPoint()};
-      out.failure = end.controller.message;
-      break;
-    default: out.failure = "no convergence within " + std::to_string(sc.simulation.max_iterations) + " iterations";
-  }
+  recordLoopEnd(sc, end, controller, imaging.get(), out);
   out.min_rank = controller.minRank();
   out.max_condition = controller.maxCondition();
   out.time_per_iteration_us = end.last_period > 0 ? busy_us / (end.last_period + 1) : 0.0;
@@ -173,4 +193,4 @@ IbvsOutcome simulateIbvs(const IbvsScenario& sc, const camera::CentralCamera& ca
   return out;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

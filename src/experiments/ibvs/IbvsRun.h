@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,7 @@
 #include "uvs/servo/IbvsLaw.h"
 #include "experiments/ibvs/IbvsScenario.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// One control iteration, logged before the twist is applied.
 struct IbvsSample {
@@ -27,7 +28,7 @@ struct IbvsOutcome {
   bool converged = false;
   bool features_lost = false;
   int iterations = 0;           ///< control steps applied
-  int lost_iteration = -1;      ///< first iteration with a lost point, -1 if none
+  std::optional<int> lost_iteration;  ///< first iteration with a lost point, none if none
   std::vector<int> lost_points; ///< 0-based indices of the points lost then
   double final_image_error_px = 0.0;  ///< RMS noise-free |p - p*| at the end
   double final_translation_error_m = 0.0;
@@ -57,4 +58,4 @@ struct IbvsOutcome {
 IbvsOutcome simulateIbvs(const IbvsScenario& scenario, const camera::CentralCamera& camera, std::uint64_t seed,
                          MediaStaging* media = nullptr);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

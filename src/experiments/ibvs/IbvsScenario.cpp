@@ -2,7 +2,7 @@
 
 #include <limits>
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -104,4 +104,4 @@ void IbvsScenario::checkGeometry(const std::string& source) const {
   checkPointsVisible(source, "desired", *cam, points, desired.wMc(), simulation.image_margin_px);
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

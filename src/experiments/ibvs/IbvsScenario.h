@@ -30,7 +30,7 @@
 #include "experiments/common/Config.h"
 #include "experiments/common/Imaging.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct IbvsControlConfig {
   double gain = 0.5;                   ///< lambda (1/s)
@@ -72,4 +72,4 @@ struct IbvsScenario {
   void checkGeometry(const std::string& source) const;
 };
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -12,7 +12,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -23,7 +23,7 @@ nlohmann::json marginsJson(const planning::Certificate& c) {
   nlohmann::json m = nlohmann::json::object();
   for (const auto& x : c.margins) {
     m[x.kind] = {{"raw", x.raw}, {"normalised", x.normalised}, {"w", x.w}, {"index", x.index + 1}, {"subject", x.subject()}};
-    if (x.other >= 0) m[x.kind]["other"] = x.other + 1;
+    if (x.other) m[x.kind]["other"] = *x.other + 1;
   }
   return m;
 }
@@ -179,14 +179,14 @@ void markSeparation(report::Axes& ax, const PlanRun& run, const TrackingOutcome*
   ax.legend_corner = 3;
   const auto& cert = run.decision.plan.certificate;
   const auto m = std::find_if(cert.margins.begin(), cert.margins.end(), [](const auto& x) { return x.kind == "separation"; });
-  if (m != cert.margins.end()) {
+  if (m != cert.margins.end() && m->other) {
     Eigen::Vector2d a, b;
     const auto& pb = run.decision.problem;
     if (planning::plannedPixel(pb, run.decision.plan.path, m->index, m->w, a) &&
-        planning::plannedPixel(pb, run.decision.plan.path, m->other, m->w, b))
+        planning::plannedPixel(pb, run.decision.plan.path, *m->other, m->w, b))
       ax.curves.push_back(ringAround(a, b, 30.0,
                                      fmt("planned: min gap %.2f px", m->raw) + " (points " + std::to_string(m->index + 1) +
-                                         ", " + std::to_string(m->other + 1) + fmt(", w = %.2f)", m->w),
+                                         ", " + std::to_string(*m->other + 1) + fmt(", w = %.2f)", m->w),
                                      "m-3"));
   }
   if (executed && !executed->samples.empty()) {
@@ -427,4 +427,4 @@ void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& sc
   folder.commit();
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -9,10 +9,10 @@
 
 #include "experiments/plan/PlanRun.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 nlohmann::json planSummary(const PlanScenario& scenario, const PlanOutcome& outcome);
 void writePlanRunFolder(const std::filesystem::path& out, const PlanScenario& scenario, const PlanOutcome& outcome,
                         MediaStaging* media = nullptr);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -22,7 +22,7 @@
 #include "uvs/sim/Faults.h"
 #include "uvs/sim/SimulatedCamera.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -151,9 +151,6 @@ void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const Pr
   out.samples.push_back(std::move(smp));
 }
 
-// Closed loop on vpSimulatorCamera with the unified IBVS controller: tracking of `reference` until its end,
-// then regulation to its last image. Stops when converged after the reference's end, when a point is lost,
-// or at t_max.
 // The image pipeline of a plan scene: dots facing the middle of the two camera centres, the dead zone black.
 std::unique_ptr<SimulatedImaging> planImaging(const PlanScenario& sc, const Truth& truth,
                                               std::function<vpHomogeneousMatrix()> cMw, std::uint64_t seed,
@@ -174,6 +171,27 @@ std::unique_ptr<SimulatedImaging> planImaging(const PlanScenario& sc, const Trut
       truth.dead_zone_px);
 }
 
+// The tracker predicts each dot by the planned image trajectory's step from frame to frame (period dt).
+void predictByReference(SimulatedImaging& imaging, const servo::ImageReference& reference, double dt) {
+  auto from = std::make_shared<servo::ImageReferenceSample>(), to = std::make_shared<servo::ImageReferenceSample>();
+  for (servo::ImageReferenceSample* r : {from.get(), to.get()}) {  // sized as at() expects (IbvsController's)
+    const Eigen::Index n = reference.points();
+    r->s.setZero(2 * n);
+    r->s_dot.setZero(2 * n);
+    r->rho.setZero(n);
+    r->pixels.setZero(2, n);
+  }
+  imaging.images().setMotion([&reference, from, to, dt](int k, Eigen::Matrix2Xd& displacement) {
+    reference.at((k - 1) * dt, *from);
+    reference.at(k * dt, *to);
+    displacement = to->pixels - from->pixels;
+    return true;
+  });
+}
+
+// Closed loop on vpSimulatorCamera with the unified IBVS controller: tracking of `reference` until its end,
+// then regulation to its last image. Stops when converged after the reference's end, when a point is lost,
+// or at t_max.
 TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& model, const PlanScenario& sc, double gain,
                            double t_max, bool noisy, Random& rng, const servo::ImageReference& reference,
                            MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
@@ -192,24 +210,8 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
                           static_cast<std::uint64_t>(rng.uniform() * 0x1.0p53),
                           media && sc.measurement.video ? media->video() : std::filesystem::path(),
                           media && sc.measurement.record_frames ? media->frames() : std::filesystem::path());
-  if (imaging && sc.measurement.keep_identities.value_or(false)) {
-    // The tracker predicts each dot by the planned image trajectory's step from frame to frame.
-    auto from = std::make_shared<servo::ImageReferenceSample>(), to = std::make_shared<servo::ImageReferenceSample>();
-    for (servo::ImageReferenceSample* r : {from.get(), to.get()}) {  // sized as at() expects (IbvsController's)
-      const Eigen::Index n = reference.points();
-      r->s.setZero(2 * n);
-      r->s_dot.setZero(2 * n);
-      r->rho.setZero(n);
-      r->pixels.setZero(2, n);
-    }
-    const double dt = sc.tracking.dt;
-    imaging->images().setMotion([&reference, from, to, dt](int k, Eigen::Matrix2Xd& displacement) {
-      reference.at((k - 1) * dt, *from);
-      reference.at(k * dt, *to);
-      displacement = to->pixels - from->pixels;
-      return true;
-    });
-  }
+  if (imaging && sc.measurement.keep_identities.value_or(false))
+    predictByReference(*imaging, reference, sc.tracking.dt);
   servo::PointSource& measured = imaging ? imaging->source() : static_cast<servo::PointSource&>(geometric);
   std::optional<FaultyPointSource> faulty;
   if (faults.measurement.any())
@@ -527,4 +529,4 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
   return out;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -19,7 +19,7 @@
 #include "experiments/common/Imaging.h"
 #include "experiments/plan/PlanScenario.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// One sample of the planned path (planning units, frame c0).
 struct PlannedSample {
@@ -140,4 +140,4 @@ PlanRun estimateAndPlan(const PlanScenario& scenario, std::uint64_t seed);
 std::vector<PlannedSample> samplePlan(const planning::PlanningProblem& problem, const planning::PolynomialPath& path,
                                       int samples);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -4,7 +4,7 @@
 
 #include <limits>
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -97,6 +97,118 @@ nlohmann::json rangesJson(const PlanStudyRanges& s) {
           {"obstacle_offset_m", s.obstacle_offset_m}, {"noise_px", s.noise_px}};
 }
 
+// The scene as AprilTags (key `tags`, instead of `points`): each tag's four corners become points.
+void readTags(ObjectReader& r, PlanScenario& s) {
+  if (r.has("points")) r.fail("tags", "replaces points (the tags' corners are the points): give one of them");
+  const nlohmann::json& list = r.raw("tags");
+  if (!list.is_array() || list.empty()) r.fail("tags", "must be a non-empty list of {id, centre, facing, size}");
+  s.points.clear();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    ObjectReader t(list[i], r.source(), r.name("tags") + "[" + std::to_string(i + 1) + "]");
+    TagConfig tag;
+    t.integer("id", tag.id, 0, 586);
+    for (const TagConfig& other : s.tags)
+      if (other.id == tag.id) t.fail("id", std::to_string(tag.id) + " is listed twice (a tag's id is its identity)");
+    t.vector3("centre", tag.centre);
+    t.vector3("facing", tag.facing);
+    if (!(tag.facing.norm() > 1e-9)) t.fail("facing", "must not be zero");
+    tag.facing.normalize();
+    t.number("size", tag.size, 0.0, 10.0, true);
+    t.finish();
+    const Eigen::Matrix3Xd corners = tagCorners(tag.centre, tag.facing, tag.size);
+    for (int c = 0; c < 4; ++c) s.points.push_back(corners.col(c));
+    s.tags.push_back(tag);
+  }
+  s.measurement.detector = MeasurementConfig::Detector::apriltag;
+}
+
+// Planning under the estimate's uncertainty (key `uncertainty`).
+void readUncertainty(ObjectReader u, PlanScenario::Uncertainty& x) {
+  u.boolean("enabled", x.enabled);
+  u.number("confidence_sigma", x.confidence_sigma, 0.0, 10.0, true);
+  u.integer("rounds", x.rounds, 0, 10);
+  u.number("clearance_margin_m", x.clearance_margin_m, 0.0, 10.0);
+  u.number("focal_sigma_rel", x.focal_sigma_rel, 0.0, 0.5);
+  u.number("principal_sigma_px", x.principal_sigma_px, 0.0, 1000.0);
+  u.finish();
+}
+
+// How the two-view estimate is made: the scale source, the pose method, a known plane normal, the refinement.
+void readEstimation(ObjectReader& r, PlanScenario& s) {
+  r.choice("scale", s.scale, kScales);
+  r.number("scale_error", s.scale_error, 0.0, 0.5);
+  if (s.scale == Scale::unknown && !s.obstacles.empty())
+    r.fail("scale", "unknown: the obstacles are in metres and the planner has no metric scale; give scale: robot "
+                    "(|d| from the robot's measured motion) or known (a known object size), or no obstacles");
+  r.choice("pose_estimation", s.pose_estimation, kPoseMethods);
+  if (r.has("plane_normal")) {
+    Eigen::Vector3d n;
+    r.vector3("plane_normal", n);
+    if (!(n.norm() > 1e-9)) r.fail("plane_normal", "must not be zero");
+    s.plane_normal = n.normalized();
+  }
+  r.choice("pose_refinement", s.pose_refinement, kRefinements);
+}
+
+// The image and depth constraints of the plan (key `constraints`).
+void readConstraints(ObjectReader c, PlanScenario& s) {
+  c.number("image_margin_px", s.image_margin_px, 0.0, kInf);
+  c.number("min_depth", s.min_depth, 0.0, kInf);
+  if (c.has("min_separation_px")) {
+    double v = 0;
+    c.number("min_separation_px", v, 0.0, 1000.0);
+    s.min_separation_px = v;
+  }
+  c.finish();
+}
+
+// The planner's options (key `planner`).
+void readPlanner(ObjectReader p, planning::PlannerOptions& planner) {
+  p.integer("sigma", planner.sigma, 1, 12);
+  p.integer("tau", planner.tau, 1, 12);
+  p.integer("max_sigma", planner.max_sigma, 1, 12);
+  p.integer("max_tau", planner.max_tau, 1, 12);
+  p.integer("samples", planner.samples, 4, 1000);
+  p.integer("certify_factor", planner.certify_factor, 10, 1000);
+  p.choice("algorithm", planner.algorithm, kAlgorithms);
+  p.integer("max_evaluations", planner.max_evaluations, 1, 1000000);
+  p.integer("starts", planner.starts, 1, 5);
+  p.boolean("feasibility_only", planner.feasibility_only);
+  p.number("margin_target", planner.margin_target, 0.0, 1e9, true);
+  p.number("regularisation", planner.regularisation, 0.0, 1e6);
+  p.finish();
+  if (planner.max_sigma < planner.sigma) p.fail("max_sigma", "must be >= sigma");
+  if (planner.max_tau < planner.tau) p.fail("max_tau", "must be >= tau");
+}
+
+// The tracking loop along the plan and the regulation after it (key `tracking`).
+void readTracking(ObjectReader t, TrackingConfig& tracking) {
+  t.number("duration_s", tracking.duration_s, 0.0, 1e4, true);
+  t.number("dt", tracking.dt, 0.0, 10.0, true);
+  t.number("gain", tracking.gain, 0.0, 1000.0, true);
+  t.number("settle_s", tracking.settle_s, 0.0, 1e4);
+  t.number("convergence_px", tracking.convergence_px, 0.0, kInf, true);
+  t.finish();
+}
+
+// Which runs are made (key `runs`: at least one) and which baselines beside them (key `baselines`).
+void readRunsAndBaselines(ObjectReader& r, PlanScenario& s) {
+  {
+    ObjectReader u = r.child("runs");
+    u.boolean("ideal", s.run_ideal);
+    u.boolean("real", s.run_real);
+    u.finish();
+    if (!s.run_ideal && !s.run_real) u.fail("real", "at least one of runs.ideal and runs.real must be true");
+  }
+  {
+    ObjectReader b = r.child("baselines");
+    b.boolean("straight", s.baseline_straight);
+    b.boolean("ibvs", s.baseline_ibvs);
+    b.boolean("perspective", s.baseline_perspective);
+    b.finish();
+  }
+}
+
 }  // namespace
 
 PlanScenario PlanScenario::defaults() {
@@ -140,97 +252,20 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   // Another model than the unified one: the planner's intrinsics default to the camera's own.
   if (!s.camera.unified()) s.estimated = {s.camera.px, s.camera.py, s.camera.u0, s.camera.v0};
   s.estimated.read(r.child("estimated_camera"), s.camera.width, s.camera.height);
-  if (r.has("tags")) {
-    if (r.has("points")) r.fail("tags", "replaces points (the tags' corners are the points): give one of them");
-    const nlohmann::json& list = r.raw("tags");
-    if (!list.is_array() || list.empty()) r.fail("tags", "must be a non-empty list of {id, centre, facing, size}");
-    s.points.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      ObjectReader t(list[i], r.source(), r.name("tags") + "[" + std::to_string(i + 1) + "]");
-      TagConfig tag;
-      t.integer("id", tag.id, 0, 586);
-      for (const TagConfig& other : s.tags)
-        if (other.id == tag.id) t.fail("id", std::to_string(tag.id) + " is listed twice (a tag's id is its identity)");
-      t.vector3("centre", tag.centre);
-      t.vector3("facing", tag.facing);
-      if (!(tag.facing.norm() > 1e-9)) t.fail("facing", "must not be zero");
-      tag.facing.normalize();
-      t.number("size", tag.size, 0.0, 10.0, true);
-      t.finish();
-      const Eigen::Matrix3Xd corners = tagCorners(tag.centre, tag.facing, tag.size);
-      for (int c = 0; c < 4; ++c) s.points.push_back(corners.col(c));
-      s.tags.push_back(tag);
-    }
-    s.measurement.detector = MeasurementConfig::Detector::apriltag;
-  } else {
+  if (r.has("tags"))
+    readTags(r, s);
+  else
     r.vector3List("points", s.points, 4);
-  }
   s.desired.read(r.child("desired"));
   readObstacles(r, "obstacles", s.obstacles);
   readObstacles(r, "unmodelled_obstacles", s.unmodelled_obstacles);
   r.number("dead_zone_px", s.dead_zone_px, 0.0, kInf);
   readStudyRanges(r.child("study"), s.study);
-  {
-    ObjectReader u = r.child("uncertainty");
-    u.boolean("enabled", s.uncertainty.enabled);
-    u.number("confidence_sigma", s.uncertainty.confidence_sigma, 0.0, 10.0, true);
-    u.integer("rounds", s.uncertainty.rounds, 0, 10);
-    u.number("clearance_margin_m", s.uncertainty.clearance_margin_m, 0.0, 10.0);
-    u.number("focal_sigma_rel", s.uncertainty.focal_sigma_rel, 0.0, 0.5);
-    u.number("principal_sigma_px", s.uncertainty.principal_sigma_px, 0.0, 1000.0);
-    u.finish();
-  }
-  r.choice("scale", s.scale, kScales);
-  r.number("scale_error", s.scale_error, 0.0, 0.5);
-  if (s.scale == Scale::unknown && !s.obstacles.empty())
-    r.fail("scale", "unknown: the obstacles are in metres and the planner has no metric scale; give scale: robot "
-                    "(|d| from the robot's measured motion) or known (a known object size), or no obstacles");
-  r.choice("pose_estimation", s.pose_estimation, kPoseMethods);
-  if (r.has("plane_normal")) {
-    Eigen::Vector3d n;
-    r.vector3("plane_normal", n);
-    if (!(n.norm() > 1e-9)) r.fail("plane_normal", "must not be zero");
-    s.plane_normal = n.normalized();
-  }
-  r.choice("pose_refinement", s.pose_refinement, kRefinements);
-  {
-    ObjectReader c = r.child("constraints");
-    c.number("image_margin_px", s.image_margin_px, 0.0, kInf);
-    c.number("min_depth", s.min_depth, 0.0, kInf);
-    if (c.has("min_separation_px")) {
-      double v = 0;
-      c.number("min_separation_px", v, 0.0, 1000.0);
-      s.min_separation_px = v;
-    }
-    c.finish();
-  }
-  {
-    ObjectReader p = r.child("planner");
-    p.integer("sigma", s.planner.sigma, 1, 12);
-    p.integer("tau", s.planner.tau, 1, 12);
-    p.integer("max_sigma", s.planner.max_sigma, 1, 12);
-    p.integer("max_tau", s.planner.max_tau, 1, 12);
-    p.integer("samples", s.planner.samples, 4, 1000);
-    p.integer("certify_factor", s.planner.certify_factor, 10, 1000);
-    p.choice("algorithm", s.planner.algorithm, kAlgorithms);
-    p.integer("max_evaluations", s.planner.max_evaluations, 1, 1000000);
-    p.integer("starts", s.planner.starts, 1, 5);
-    p.boolean("feasibility_only", s.planner.feasibility_only);
-    p.number("margin_target", s.planner.margin_target, 0.0, 1e9, true);
-    p.number("regularisation", s.planner.regularisation, 0.0, 1e6);
-    p.finish();
-    if (s.planner.max_sigma < s.planner.sigma) p.fail("max_sigma", "must be >= sigma");
-    if (s.planner.max_tau < s.planner.tau) p.fail("max_tau", "must be >= tau");
-  }
-  {
-    ObjectReader t = r.child("tracking");
-    t.number("duration_s", s.tracking.duration_s, 0.0, 1e4, true);
-    t.number("dt", s.tracking.dt, 0.0, 10.0, true);
-    t.number("gain", s.tracking.gain, 0.0, 1000.0, true);
-    t.number("settle_s", s.tracking.settle_s, 0.0, 1e4);
-    t.number("convergence_px", s.tracking.convergence_px, 0.0, kInf, true);
-    t.finish();
-  }
+  readUncertainty(r.child("uncertainty"), s.uncertainty);
+  readEstimation(r, s);
+  readConstraints(r.child("constraints"), s);
+  readPlanner(r.child("planner"), s.planner);
+  readTracking(r.child("tracking"), s.tracking);
   s.noise.read(r.child("noise"));
   s.measurement.read(r.child("measurement"), !s.tags.empty());
   s.faults.read(r.child("faults"));
@@ -238,20 +273,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   if (!s.tags.empty() && s.measurement.detector != MeasurementConfig::Detector::apriltag)
     r.fail("measurement", "detector: a tag scene is detected as AprilTags (detector: apriltag), not dots");
   for (const TagConfig& tag : s.tags) s.measurement.tag_ids.push_back(tag.id);
-  {
-    ObjectReader u = r.child("runs");
-    u.boolean("ideal", s.run_ideal);
-    u.boolean("real", s.run_real);
-    u.finish();
-    if (!s.run_ideal && !s.run_real) u.fail("real", "at least one of runs.ideal and runs.real must be true");
-  }
-  {
-    ObjectReader b = r.child("baselines");
-    b.boolean("straight", s.baseline_straight);
-    b.boolean("ibvs", s.baseline_ibvs);
-    b.boolean("perspective", s.baseline_perspective);
-    b.finish();
-  }
+  readRunsAndBaselines(r, s);
   r.finish();
   return s;
 }
@@ -339,4 +361,4 @@ void PlanScenario::checkGeometry(const std::string& source) const {
                                  " camera: its facing must point towards both camera centres");
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

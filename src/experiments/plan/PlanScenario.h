@@ -62,7 +62,7 @@
 #include "experiments/common/Config.h"
 #include "experiments/common/Imaging.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The ranges `uvs plan study` draws its set-ups from (key `study`): the desired camera looks at the
 /// points' centroid g from distance_factor x the start's distance |g|, its viewing direction angle_deg away
@@ -172,4 +172,4 @@ struct PlanScenario {
   void checkGeometry(const std::string& source) const;
 };
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

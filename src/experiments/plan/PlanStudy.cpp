@@ -9,7 +9,7 @@
 #include "uvs/common/Error.h"
 #include "uvs/sim/Random.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::sim;
 
@@ -105,6 +105,35 @@ const std::vector<std::string> kColumns = {
     "max_deviation_px",   "final_image_error_px", "final_translation_error_m", "rotation_sigma_deg",
     "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg", "setup_draws"};
 
+// One run's values (kColumns): the set-up drawn, the estimate's errors, the decision and, when the camera
+// moved, the truth of its tracking (NaN where the run did not get that far).
+std::vector<double> trialValues(const PlanScenario& s, const PlanRun& r, int draws) {
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d g = centroid(s.points);
+  const Eigen::Vector3d c1 = s.desired.position;
+  const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
+  const bool moved = r.ok() && r.decision.plan.feasible && !r.decision.declined();
+  const auto& t = r.tracking;
+  return {angle,
+          (g - c1).norm() / g.norm(),
+          s.obstacles.front().radius,
+          r.ok() ? r.rotation_error_deg : kNaN,
+          r.ok() ? r.translation_direction_error_deg : kNaN,
+          r.ok() ? r.decision.plan.certificate.G : kNaN,
+          moved ? t.min_obstacle_clearance_m : kNaN,
+          moved ? t.min_image_margin_px : kNaN,
+          moved ? t.max_deviation_px : kNaN,
+          moved ? t.final_image_error_px : kNaN,
+          moved ? t.final_translation_error_m : kNaN,
+          r.decision.estimate.bundle.covariance_ok ? r.decision.estimate.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
+          std::isfinite(r.decision.certificate.clearance) ? r.decision.certificate.clearance : kNaN,
+          double(r.decision.replans),
+          r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
+          double(r.decision.estimate.rival_minima.size()),
+          r.ok() ? r.linear_rotation_error_deg : kNaN,
+          double(draws)};
+}
+
 }  // namespace
 
 PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed, int* draws) {
@@ -180,7 +209,6 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
     }
   const std::size_t n_variants = variants.size();
   table.rows.resize(n_variants * study::shardTrials(plan).size());
-  const double kNaN = std::numeric_limits<double>::quiet_NaN();
   study::runTrials(
       plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
@@ -197,29 +225,7 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
           row.trial = trial;
           row.seed = seed;
           row.variant = static_cast<int>(v);
-          const Eigen::Vector3d g = centroid(s.points);
-          const Eigen::Vector3d c1 = s.desired.position;
-          const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
-          const bool moved = r.ok() && r.decision.plan.feasible && !r.decision.declined();
-          const auto& t = r.tracking;
-          row.values = {angle,
-                        (g - c1).norm() / g.norm(),
-                        s.obstacles.front().radius,
-                        r.ok() ? r.rotation_error_deg : kNaN,
-                        r.ok() ? r.translation_direction_error_deg : kNaN,
-                        r.ok() ? r.decision.plan.certificate.G : kNaN,
-                        moved ? t.min_obstacle_clearance_m : kNaN,
-                        moved ? t.min_image_margin_px : kNaN,
-                        moved ? t.max_deviation_px : kNaN,
-                        moved ? t.final_image_error_px : kNaN,
-                        moved ? t.final_translation_error_m : kNaN,
-                        r.decision.estimate.bundle.covariance_ok ? r.decision.estimate.bundle.rotationSigma() * (180.0 / 3.14159265358979323846) : kNaN,
-                        std::isfinite(r.decision.certificate.clearance) ? r.decision.certificate.clearance : kNaN,
-                        double(r.decision.replans),
-                        r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
-                        double(r.decision.estimate.rival_minima.size()),
-                        r.ok() ? r.linear_rotation_error_deg : kNaN,
-                        double(draws)};
+          row.values = trialValues(s, r, draws);
           table.rows[n_variants * slot + v] = std::move(row);
         }
       },
@@ -227,4 +233,4 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   return table;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -10,7 +10,7 @@
 #include "experiments/plan/PlanScenario.h"
 #include "uvs/study/Study.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The scenario of one trial, drawn from its seed: the desired pose and the obstacle replaced, the ideal
 /// run and the baselines off. A set-up whose points are not all in both images, or (on images) whose two
@@ -23,4 +23,4 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed, int* dr
 study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan& plan,
                                const study::ProgressFn& progress = {});
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -8,7 +8,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -161,4 +161,4 @@ void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const
   folder.commit();
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

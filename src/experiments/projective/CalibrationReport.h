@@ -9,10 +9,10 @@
 
 #include "experiments/projective/CalibrationRun.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 nlohmann::json projectiveCalibrationSummary(const ProjectiveCalibrationScenario& sc, const ProjectiveCalibrationRun& run);
 void writeProjectiveCalibrationRunFolder(const std::filesystem::path& out, const ProjectiveCalibrationScenario& sc,
                                          const ProjectiveCalibrationRun& run);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -95,4 +95,4 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
   run.true_invariants = projective::axisInvariants(run.true_axes);
   return run;
 }
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -10,7 +10,7 @@
 #include "uvs/projective/Calibration.h"
 #include "uvs/projective/MetricUpgrade.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct ProjectiveCalibrationRun {
   projective::CalibrationData data;
@@ -26,4 +26,4 @@ struct ProjectiveCalibrationRun {
 };
 
 ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationScenario& scenario, std::uint64_t seed);
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

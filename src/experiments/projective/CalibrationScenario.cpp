@@ -1,6 +1,6 @@
 #include "experiments/projective/CalibrationScenario.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -67,4 +67,4 @@ nlohmann::json ProjectiveCalibrationScenario::toJson() const {
           {"validation", {{"configurations", validation_configurations}, {"range_deg", validation_range_deg}}},
           {"calibration", {{"max_iterations", calibration.max_iterations}}}};
 }
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -25,7 +25,7 @@
 #include "uvs/projective/Calibration.h"
 #include "uvs/sim/ArmSimulation.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct ProjectiveCalibrationScenario {
   std::string name = "ruf-martin-lamiroy-horaud-1999-calibration";
@@ -45,4 +45,4 @@ struct ProjectiveCalibrationScenario {
   nlohmann::json toJson() const;
 };
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

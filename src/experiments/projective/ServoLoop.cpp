@@ -8,7 +8,7 @@
 
 #include "uvs/sim/Faults.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::sim;
 
@@ -128,4 +128,4 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
   return loop;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

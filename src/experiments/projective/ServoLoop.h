@@ -14,7 +14,7 @@
 #include "uvs/arm/ArmServoController.h"
 #include "uvs/sim/ArmWorld.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
@@ -83,4 +83,4 @@ ServoLoop closeArmLoop(const sim::ArmWorld& world, arm::ArmImageJacobian& jac, c
                        std::uint64_t fault_seed = 0);
 
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -8,7 +8,7 @@
 #include "uvs/report/Plot.h"
 #include "uvs/report/RunFolder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -316,4 +316,4 @@ void writeProjectiveServoRunFolder(const std::filesystem::path& out, const Proje
 }
 
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

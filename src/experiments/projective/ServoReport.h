@@ -10,7 +10,7 @@
 
 #include "experiments/projective/ServoRun.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 nlohmann::json projectiveServoSummary(const ProjectiveServoScenario& sc, const ProjectiveServoResult& result,
                                       const std::string& model_source);
@@ -18,4 +18,4 @@ void writeProjectiveServoRunFolder(const std::filesystem::path& out, const Proje
                                    const ProjectiveServoResult& result, const projective::ProjectiveModel& model,
                                    const std::string& model_source, MediaStaging* media = nullptr);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

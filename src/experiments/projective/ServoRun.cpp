@@ -12,7 +12,7 @@
 #include "uvs/arm/GoalPath.h"
 #include "uvs/common/Error.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -148,7 +148,7 @@ void runBaselines(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
           },
           q, sc.probe_step);
     };
-    BroydenImageJacobian jac(probe(sc.start), bo, probe);
+    BroydenImageJacobian jac(probe(sc.start), arm::BroydenImageJacobianOptions{bo}, probe);
     res.baselines.push_back(closeArmLoop(world, jac, sb, sc.start, goal, rng, nullptr, imaging, faults, seed));
     res.baselines.back().controller = "broyden";
   }
@@ -226,4 +226,4 @@ ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, cons
   return res;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

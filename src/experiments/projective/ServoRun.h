@@ -9,7 +9,7 @@
 #include "experiments/projective/ServoScenario.h"
 #include "uvs/projective/ProjectiveServo.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct ProjectiveServoResult {
   std::vector<ServoLoop> loops;     ///< projective: one per gain, then the adaptive loop
@@ -29,4 +29,4 @@ struct ProjectiveServoResult {
 /// `media` (may be null). Broyden's probe moves are measured on images too.
 ProjectiveServoResult runProjectiveServo(const ProjectiveServoScenario& sc, const projective::ProjectiveModel& model,
                                          MediaStaging* media = nullptr);
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

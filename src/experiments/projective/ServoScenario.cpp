@@ -4,7 +4,7 @@
 
 #include "uvs/common/Error.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::io;
 using namespace uvs::sim;
@@ -203,4 +203,4 @@ nlohmann::json ProjectiveServoScenario::toJson() const {
             {"reach_tolerance_deg", study.reach_tolerance_deg}}}};
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

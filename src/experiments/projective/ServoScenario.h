@@ -60,7 +60,7 @@
 #include "uvs/projective/ProjectiveServo.h"
 #include "uvs/sim/ArmWorld.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
@@ -115,4 +115,4 @@ struct ProjectiveServoScenario {
 
 const char* toString(ProjectiveServoScenario::GoalPath path);  ///< "direct", "planned"
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -8,7 +8,7 @@
 #include "uvs/common/Error.h"
 #include "uvs/sim/Random.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using namespace uvs::sim;
 
@@ -51,6 +51,26 @@ void classify(const ServoLoop& l, const ProjectiveServoScenario::StudyRanges& to
   else row.reason = "stopped";
 }
 
+// The verdict and values (kColumns) of one controller's loop; none: its planned path was refused before
+// moving (`unreachable` says why).
+void fillLoopRow(const ServoLoop* l, const std::string& unreachable, const ProjectiveServoResult& direct,
+                 const Vector6& start, const Vector6& goal, const ProjectiveServoScenario::StudyRanges& tol,
+                 study::TrialRow& row) {
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (l) {
+    classify(*l, tol, row);
+  } else {
+    row.outcome = study::Outcome::declined;
+    row.reason = "planned path refused";
+    row.message = unreachable;
+  }
+  row.values = {direct.start_tool_offset_deg, direct.start_tool_offset_m, direct.start_error_px,
+                l ? l->samples.back().t : kNaN, l ? 1e3 * l->final_tool_error_m : kNaN,
+                l ? l->final_tool_error_deg : kNaN};
+  for (int i = 0; i < 6; ++i) row.values.push_back(start(i) / kDeg);
+  for (int i = 0; i < 6; ++i) row.values.push_back(goal(i) / kDeg);
+}
+
 }  // namespace
 
 std::pair<Vector6, Vector6> drawServoTrial(const ProjectiveServoScenario& sc, std::uint64_t seed) {
@@ -86,7 +106,6 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
   table.metadata = {{"scenario", sc.toJson()}, {"model", model_source}, {"seed", plan.seed}, {"trials", plan.trials}};
   const std::size_t nc = kControllers.size(), n = table.variants.size();
   table.rows.resize(n * study::shardTrials(plan).size());
-  const double kNaN = std::numeric_limits<double>::quiet_NaN();
   study::runTrials(
       plan, table,
       [&](std::size_t slot, int trial, std::uint64_t seed) {
@@ -123,19 +142,7 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
             row.trial = trial;
             row.seed = seed;
             row.variant = static_cast<int>(v);
-            const ServoLoop* l = loops[c];
-            if (l) {
-              classify(*l, sc.study, row);
-            } else {
-              row.outcome = study::Outcome::declined;
-              row.reason = "planned path refused";
-              row.message = unreachable;
-            }
-            row.values = {direct.start_tool_offset_deg, direct.start_tool_offset_m, direct.start_error_px,
-                          l ? l->samples.back().t : kNaN, l ? 1e3 * l->final_tool_error_m : kNaN,
-                          l ? l->final_tool_error_deg : kNaN};
-            for (int i = 0; i < 6; ++i) row.values.push_back(start(i) / kDeg);
-            for (int i = 0; i < 6; ++i) row.values.push_back(goal(i) / kDeg);
+            fillLoopRow(loops[c], unreachable, direct, start, goal, sc.study, row);
             table.rows[n * slot + v] = std::move(row);
           }
         }
@@ -144,4 +151,4 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
   return table;
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -23,7 +23,7 @@
 #include "experiments/projective/ServoScenario.h"
 #include "uvs/study/Study.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// The start and goal of one trial, drawn from its seed. \throws InputError when no valid pair is found in
 /// 1000 draws (the message names the study's spread_deg).
@@ -35,4 +35,4 @@ study::StudyTable runServoStudy(const ProjectiveServoScenario& sc, const project
                                 const std::string& model_source, const study::StudyPlan& plan,
                                 const study::ProgressFn& progress = {});
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

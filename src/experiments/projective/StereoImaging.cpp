@@ -2,7 +2,7 @@
 
 #include <Eigen/LU>
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 namespace {
 vpHomogeneousMatrix toVisp(const Eigen::Matrix4d& T) {
@@ -100,4 +100,4 @@ void StereoImaging::setDesired(const Eigen::Matrix2Xd& left, const Eigen::Matrix
 
 StereoImagingOutcome StereoImaging::finish() { return {cameras_[0]->finish(), cameras_[1]->finish()}; }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

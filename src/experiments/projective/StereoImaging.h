@@ -18,7 +18,7 @@
 #include "uvs/arm/ArmInterfaces.h"
 #include "uvs/sim/ArmWorld.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 /// A rig camera as a UnifiedRadTanCamera (K's skew kept, no distortion).
 camera::UnifiedRadTanCamera rigCamera(const camera::PosedCamera& camera);
@@ -57,4 +57,4 @@ class StereoImaging final : public arm::StereoPointSource {
   std::string problem_;
 };
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -7,7 +7,7 @@
 #include "uvs/imaging/Detection.h"
 #include "uvs/report/RunFolder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 using io::ObjectReader;
 
@@ -129,4 +129,4 @@ void writeReplayRunFolder(const std::filesystem::path& out, const ReplayScenario
   folder.commit();
 }
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments

@@ -24,7 +24,7 @@
 #include "experiments/common/Imaging.h"
 #include "uvs/imaging/FrameRecorder.h"
 
-namespace uvs::exp {
+namespace uvs::experiments {
 
 struct ReplayScenario {
   std::string name = "replay", description;
@@ -52,4 +52,4 @@ ReplayOutcome replayFrames(const ReplayScenario& scenario);
 /// summary.json, scenario.json, features.csv (featuresCsv), frames.png.
 void writeReplayRunFolder(const std::filesystem::path& out, const ReplayScenario& scenario, const ReplayOutcome& outcome);
 
-}  // namespace uvs::exp
+}  // namespace uvs::experiments
