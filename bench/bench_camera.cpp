@@ -1,4 +1,4 @@
-// Projection and lifting of 1e5 points: uvs::UnifiedCamera vs cv::omnidir; each model of the CentralCamera
+// Projection and lifting of 1e5 points: uvs::camera::UnifiedCamera vs cv::omnidir; each model of the CentralCamera
 // interface (through its virtual call) beside cv::fisheye (Kannala-Brandt) and cv::omnidir (Mei with radtan).
 #include <benchmark/benchmark.h>
 #include <opencv2/calib3d.hpp>

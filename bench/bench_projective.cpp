@@ -79,8 +79,16 @@ struct ArmState {
   Eigen::Matrix2Xd l, r, gl, gr;
   ArmState() : world(uvs::sim::ArmWorld::of(uvs::sim::ArmKind::puma560, uvs::sim::plateMarkers(), 0.0)) {
     q << 0.3, -0.5, 0.4, 0.6, -0.4, 0.5;
-    uvs::sim::markerPixels(world.arm, world.rig, world.markers, q, l, r);
-    uvs::sim::markerPixels(world.arm, world.rig, world.markers, q + uvs::sim::Vector6::Constant(0.2), gl, gr);
+    {  // the noise-free pixels
+      const auto pixels = uvs::sim::markerPixels(world.arm, world.rig, world.markers, q);
+      l = pixels.left;
+      r = pixels.right;
+    }
+    {  // the noise-free pixels
+      const auto pixels = uvs::sim::markerPixels(world.arm, world.rig, world.markers, q + uvs::sim::Vector6::Constant(0.2));
+      gl = pixels.left;
+      gr = pixels.right;
+    }
   }
 };
 

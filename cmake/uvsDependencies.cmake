@@ -38,3 +38,17 @@ endif()
 if(UVS_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# The Python module: Debian's interpreter (its numpy, pytest and cv2 packages), pybind11 2.10. A sanitizer build
+# skips it (the interpreter is not instrumented).
+if(UVS_BUILD_PYTHON AND NOT UVS_SANITIZE)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the module")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG QUIET)
+  if(NOT pybind11_FOUND)
+    message(STATUS "uvs: the Python module is skipped (no pybind11; scripts/install-deps.sh installs pybind11-dev)")
+  endif()
+endif()

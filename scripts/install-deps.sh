@@ -4,12 +4,13 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git python3
   libvisp-dev libeigen3-dev libopencv-dev libopencv-contrib-dev
   libnlopt-cxx-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmgl-dev
   doxygen
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-opencv  # the Python module and its tests
   slurm-wlm munge parallel  # the cluster job scripts (examples/slurm) and their test, scripts/test-slurm.sh
 )
 

@@ -52,6 +52,16 @@ else()
   message(STATUS "uvs: docs_doxygen_without_warnings skipped (no doxygen; scripts/install-deps.sh installs it)")
 endif()
 
+# Functions of one job: none in src/ or apps/ longer than 100 lines (scripts/function-lengths.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME style_functions_at_most_100_lines
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function-lengths.py --max 100 src apps
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+else()
+  message(STATUS "uvs: style_functions_at_most_100_lines skipped (no python3; scripts/install-deps.sh installs it)")
+endif()
+
 uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp arm/test_arm_fault_handling.cpp DEPS uvs::arm uvs::sim)
 
 uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp io/test_camera_files.cpp

@@ -37,7 +37,13 @@ class MyStereoTracker final : public uvs::arm::StereoPointSource {
  public:
   explicit MyStereoTracker(uvs::arm::JointVelocityArm& arm) : arm_(arm), rig_(uvs::sim::rigFacingFlange(forward_)) {}
   bool measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) override {
-    bool seen = uvs::sim::markerPixels(forward_, rig_, markers_, arm_.joints(), left, right);
+    bool seen = false;
+    {  // the noise-free pixels
+      const auto pixels = uvs::sim::markerPixels(forward_, rig_, markers_, arm_.joints());
+      left = pixels.left;
+      right = pixels.right;
+      seen = pixels.in_front;
+    }
     for (Eigen::Index i = 0; seen && i < left.cols(); ++i)
       seen = rig_.left.inImage(left.col(i)) && rig_.right.inImage(right.col(i));
     return seen;  // false: a marker is not seen, the loop stops

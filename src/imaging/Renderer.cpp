@@ -70,8 +70,12 @@ float bilinear(const vpImage<unsigned char>& T, float x, float y) {
 
 }  // namespace
 
-bool diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
-                       Eigen::Vector2d& centroid, int samples) {
+common::Result<Eigen::Vector2d> diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousMatrix& cMw,
+                                                  const Disk& disk, int samples) {
+  using common::Status;
+  using common::StatusCode;
+  if (samples < 3) throw std::invalid_argument("diskImageCentroid: samples must be >= 3");
+  const Status outside = Status::failure(StatusCode::outside_domain, "a point of the disk's outline does not project");
   const Eigen::Vector3d c = toCamera(cMw, disk.centre), n = rotate(cMw, disk.normal).normalized();
   Eigen::Vector3d a, b;
   planeAxes(n, a, b);
@@ -81,11 +85,11 @@ bool diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousM
   };
   double area = 0.0, cx = 0.0, cy = 0.0;
   Eigen::Vector2d first = Eigen::Vector2d::Zero(), prev = Eigen::Vector2d::Zero(), p = Eigen::Vector2d::Zero();
-  if (samples < 3 || !boundary(0, first)) return false;
+  if (!boundary(0, first)) return outside;
   prev = first;
   for (int k = 1; k <= samples; ++k) {  // the edges prev -> p of the boundary polygon, the last back to the first
     if (k < samples) {
-      if (!boundary(k, p)) return false;
+      if (!boundary(k, p)) return outside;
     } else {
       p = first;
     }
@@ -95,9 +99,8 @@ bool diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousM
     cy += (prev.y() + p.y()) * cross;
     prev = p;
   }
-  if (!(std::abs(area) > 0.0)) return false;
-  centroid = Eigen::Vector2d(cx, cy) / (3.0 * area);
-  return true;
+  if (!(std::abs(area) > 0.0)) return Status::failure(StatusCode::degenerate, "the disk's outline has no area");
+  return Eigen::Vector2d(Eigen::Vector2d(cx, cy) / (3.0 * area));
 }
 
 void SensorModel::validate() const {

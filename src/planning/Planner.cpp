@@ -593,13 +593,13 @@ Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int s
     path.depthPolynomials(pb.points.col(i), num, den);
     const poly::Extremum e = poly::minimumRational(num, den);
     const double rawv = e.value - pb.min_depth;
-    if (rawv / pb.length_scale < best[0].normalised) best[0] = {"depth", rawv, rawv / pb.length_scale, e.w, i};
+    if (rawv / pb.length_scale < best[0].normalised) best[0] = {"depth", rawv, rawv / pb.length_scale, e.w, i, std::nullopt};
   }
   for (std::size_t o = 0; o < pb.obstacles.size(); ++o) {
     const poly::Extremum e = poly::minimum(path.distanceSquaredPolynomial(pb.obstacles[o].centre));
     const double rawv = std::sqrt(std::max(0.0, e.value)) - pb.obstacles[o].radius;
     if (rawv / pb.length_scale < best[3].normalised)
-      best[3] = {"obstacle", rawv, rawv / pb.length_scale, e.w, static_cast<int>(o)};
+      best[3] = {"obstacle", rawv, rawv / pb.length_scale, e.w, static_cast<int>(o), std::nullopt};
   }
   Certificate c;
   c.samples = samples + 1;

@@ -15,6 +15,56 @@ void ResectionOptions::validate() const {
   if (max_iterations < 1) throw std::invalid_argument("ResectionOptions: 'max_iterations' must be >= 1");
 }
 
+namespace {
+
+// The resection's cost: the tangent-plane residuals of the bearings, with its gradient and Gauss-Newton
+// matrix at a pose.
+class ResectionCost {
+ public:
+  ResectionCost(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings)
+      : points_(points), E1_(3, points.cols()), E2_(3, points.cols()) {
+    // The tangent bases of the observed bearings, once per call.
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(bearings.col(i));
+      E1_.col(i) = B.col(0);
+      E2_.col(i) = B.col(1);
+    }
+  }
+  // Cost, gradient and Gauss-Newton matrix at (R, c) into (Hk, gk); false if a point is on the camera centre.
+  bool evaluate(const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, Eigen::Matrix<double, 6, 6>& Hk,
+                Eigen::Matrix<double, 6, 1>& gk, double& cost) const {
+    cost = 0.0;
+    Hk.setZero();
+    gk.setZero();
+    for (Eigen::Index i = 0; i < points_.cols(); ++i) {
+      // X = Rᵀ(b - c); r = Bᵀ X/|X|; perturbation R ← R exp([δθ]×), c ← c + δc.
+      const Eigen::Vector3d X = Rk.transpose() * (points_.col(i) - ck);
+      const double rho = X.norm();
+      if (!(rho > 1e-9)) return false;
+      const Eigen::Vector3d u = X / rho;
+      const Eigen::Vector2d r(E1_.col(i).dot(u), E2_.col(i).dot(u));
+      cost += r.squaredNorm();
+      // Row k of J: m_k = (e_k - r_k u) / rho = e_kᵀ (I - u uᵀ) / rho, then d X / dδθ = [X]× (m·(X × δθ) =
+      // (m × X)·δθ) and d X / dδc = -Rᵀ (m·(-Rᵀ δc) = -(R m)·δc).
+      Eigen::Matrix<double, 2, 6> J;
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector3d m = ((k == 0 ? E1_.col(i) : E2_.col(i)) - r(k) * u) / rho;
+        J.block<1, 3>(k, 0) = m.cross(X).transpose();
+        J.block<1, 3>(k, 3) = -(Rk * m).transpose();
+      }
+      Hk.noalias() += J.transpose() * J;
+      gk.noalias() += J.transpose() * r;
+    }
+    return std::isfinite(cost);
+  }
+
+ private:
+  const Eigen::Matrix3Xd& points_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> E1_, E2_;
+};
+
+}  // namespace
+
 common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings,
                                               const CameraPose& start, const ResectionOptions& options) {
   using common::Status;
@@ -27,43 +77,11 @@ common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, co
     if (!R.allFinite() || !c.allFinite()) return Status::failure(StatusCode::not_converged, "the resection diverged");
     return CameraPose{R, c};
   };
-  const Eigen::Index n = points.cols();
-  // The tangent bases of the observed bearings, once per call.
-  Eigen::Matrix<double, 3, Eigen::Dynamic> E1(3, n), E2(3, n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix<double, 3, 2> B = common::tangentBasis(bearings.col(i));
-    E1.col(i) = B.col(0);
-    E2.col(i) = B.col(1);
-  }
-  // Cost, gradient and Gauss-Newton matrix at (R, c) into (Hk, gk); false if a point is on the camera centre.
+  const ResectionCost problem(points, bearings);
   Eigen::Matrix<double, 6, 6> H, H_trial;
   Eigen::Matrix<double, 6, 1> g, g_trial;
-  auto evaluate = [&](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, Eigen::Matrix<double, 6, 6>& Hk,
-                      Eigen::Matrix<double, 6, 1>& gk, double& cost) {
-    cost = 0.0;
-    Hk.setZero();
-    gk.setZero();
-    for (Eigen::Index i = 0; i < n; ++i) {
-      // X = Rᵀ(b - c); r = Bᵀ X/|X|; perturbation R ← R exp([δθ]×), c ← c + δc.
-      const Eigen::Vector3d X = Rk.transpose() * (points.col(i) - ck);
-      const double rho = X.norm();
-      if (!(rho > 1e-9)) return false;
-      const Eigen::Vector3d u = X / rho;
-      const Eigen::Vector2d r(E1.col(i).dot(u), E2.col(i).dot(u));
-      cost += r.squaredNorm();
-      // Row k of J: m_k = (e_k - r_k u) / rho = e_kᵀ (I - u uᵀ) / rho, then d X / dδθ = [X]× (m·(X × δθ) =
-      // (m × X)·δθ) and d X / dδc = -Rᵀ (m·(-Rᵀ δc) = -(R m)·δc).
-      Eigen::Matrix<double, 2, 6> J;
-      for (int k = 0; k < 2; ++k) {
-        const Eigen::Vector3d m = ((k == 0 ? E1.col(i) : E2.col(i)) - r(k) * u) / rho;
-        J.block<1, 3>(k, 0) = m.cross(X).transpose();
-        J.block<1, 3>(k, 3) = -(Rk * m).transpose();
-      }
-      Hk.noalias() += J.transpose() * J;
-      gk.noalias() += J.transpose() * r;
-    }
-    return std::isfinite(cost);
-  };
+  auto evaluate = [&problem](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, Eigen::Matrix<double, 6, 6>& Hk,
+                             Eigen::Matrix<double, 6, 1>& gk, double& cost) { return problem.evaluate(Rk, ck, Hk, gk, cost); };
   // Levenberg-Marquardt: a Gauss-Newton step while it lowers the cost, damped when it does not (a scene that
   // explains the planned images only approximately leaves residuals that make plain Gauss-Newton oscillate).
   double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity();

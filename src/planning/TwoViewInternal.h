@@ -19,8 +19,7 @@ inline void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(what);
 }
 
-/// Φ⁻¹(p) by bisection on erfc (p in (0, 1)): exact to 1e-12, no table (UncertaintyRegion.cpp).
-double normalQuantile(double p);
+using common::normalQuantile;
 
 /// ½χ²_k(p) at the stated confidence p = confidenceLevel(u.confidence_sigma): the cost rise of the
 /// likelihood-ratio test over k dofs (UncertaintyRegion.cpp).

@@ -30,15 +30,6 @@ double chiSquareHalfQuantile(int k, const UncertaintyOptions& u) {
   return 0.5 * chiSquareQuantile(k, confidenceLevel(u.confidence_sigma));
 }
 
-// Φ⁻¹(p) by bisection on erfc (p in (0, 1)): exact to 1e-12, no table.
-double normalQuantile(double p) {
-  double lo = -40, hi = 40;
-  for (int it = 0; it < 200 && hi - lo > 1e-13; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
 
 // The region's whitening of the pose covariance (the model's 12 dofs or the free adjustment's 5), then the
 // scale's and the intrinsics' dimensions, and the joint radius at the stated confidence.
@@ -137,13 +128,7 @@ void UncertaintyOptions::validate() const {
           "UncertaintyOptions::principal_sigma_px: must be >= 0");
 }
 
-double confidenceLevel(double sigmas) { return std::erf(sigmas / std::sqrt(2.0)); }
 
-double chiSquareQuantile(int k, double p) {
-  require(k >= 1 && p > 0 && p < 1, "chiSquareQuantile: needs k >= 1 and p in (0, 1)");
-  const double z = normalQuantile(p), a = 2.0 / (9.0 * k);
-  return k * std::pow(std::max(0.0, 1 - a + z * std::sqrt(a)), 3);
-}
 
 std::vector<SceneHypothesis> hypothesesOf(const TwoViewEstimate& e, const TwoViewPlannerOptions& options) {
   const geometry::TwoViewBundleResult& ba = e.bundle;

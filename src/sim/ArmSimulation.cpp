@@ -171,17 +171,20 @@ JointLimits jointLimitsOf(ArmKind kind) {
   }
 }
 
-bool markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
-                  const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
-  return markerPixelsAtPose(arm(q), rig, markers, left, right);
+StereoPixels markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                          const Eigen::Matrix<double, 6, 1>& q) {
+  return markerPixelsAtPose(arm(q), rig, markers);
 }
 
-bool markerPixelsAtPose(const Eigen::Matrix4d& T, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
-                        Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) {
+StereoPixels markerPixelsAtPose(const Eigen::Matrix4d& T, const camera::StereoRig& rig,
+                                const std::vector<Eigen::Vector3d>& markers) {
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
+  StereoPixels out;
+  Eigen::Matrix2Xd& left = out.left;
+  Eigen::Matrix2Xd& right = out.right;
   left.resize(2, m);
   right.resize(2, m);
-  bool all = true;
+  bool& all = out.in_front;
   const Eigen::Vector2d nan = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   for (Eigen::Index k = 0; k < m; ++k) {
     const Eigen::Vector3d X = (T * markers[static_cast<std::size_t>(k)].homogeneous()).head<3>();
@@ -191,7 +194,7 @@ bool markerPixelsAtPose(const Eigen::Matrix4d& T, const camera::StereoRig& rig, 
     right.col(k) = in_right ? b : nan;
     all = all && in_left && in_right;
   }
-  return all;
+  return out;
 }
 
 projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
@@ -208,7 +211,11 @@ projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::
       qk(j) = q(j) + k * spec.step;
       t.angles.push_back(qk(j));
       Eigen::Matrix2Xd l, r;
-      markerPixels(arm, rig, markers, qk, l, r);
+      {  // the noise-free pixels
+        const auto pixels = markerPixels(arm, rig, markers, qk);
+        l = pixels.left;
+        r = pixels.right;
+      }
       for (Eigen::Index c = 0; c < l.cols(); ++c) {
         l.col(c) += spec.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
         r.col(c) += spec.sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
@@ -222,7 +229,13 @@ projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::
     Eigen::Matrix<double, 6, 1> q;
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-1.0, 1.0) * spec.configuration_range;
     projective::Configuration g;
-    bool visible = markerPixels(arm, rig, markers, q, g.left, g.right);
+    bool visible = false;
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(arm, rig, markers, q);
+      g.left = pixels.left;
+      g.right = pixels.right;
+      visible = pixels.in_front;
+    }
     for (Eigen::Index k = 0; visible && k < g.left.cols(); ++k)
       visible = rig.left.inImage(g.left.col(k)) && rig.right.inImage(g.right.col(k));
     if (!visible) continue;

@@ -68,29 +68,30 @@ ArmWorld ArmWorld::of(ArmKind name, std::vector<Eigen::Vector3d> markers, double
   return w;
 }
 
-bool ArmWorld::observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r, Eigen::Matrix2Xd& lm,
-                       Eigen::Matrix2Xd& rm) const {
-  return observeAtPose(arm(q), rng, l, r, lm, rm);
-}
+ArmWorld::Observation ArmWorld::observe(const Vector6& q, Random& rng) const { return observeAtPose(arm(q), rng); }
 
 bool ArmWorld::sees(const Vector6& q) const {
-  Eigen::Matrix2Xd l, r;
-  bool visible = markerPixels(arm, rig, markers, q, l, r);
-  for (Eigen::Index i = 0; visible && i < l.cols(); ++i) visible = rig.left.inImage(l.col(i)) && rig.right.inImage(r.col(i));
+  const StereoPixels px = markerPixels(arm, rig, markers, q);
+  bool visible = px.in_front;
+  for (Eigen::Index i = 0; visible && i < px.left.cols(); ++i)
+    visible = rig.left.inImage(px.left.col(i)) && rig.right.inImage(px.right.col(i));
   return visible;
 }
 
-bool ArmWorld::observeAtPose(const Eigen::Matrix4d& T, Random& rng, Eigen::Matrix2Xd& l, Eigen::Matrix2Xd& r,
-                             Eigen::Matrix2Xd& lm, Eigen::Matrix2Xd& rm) const {
-  bool visible = markerPixelsAtPose(T, rig, markers, l, r);
-  lm = l;
-  rm = r;
+ArmWorld::Observation ArmWorld::observeAtPose(const Eigen::Matrix4d& T, Random& rng) const {
+  Observation o;
+  o.truth = markerPixelsAtPose(T, rig, markers);
+  const Eigen::Matrix2Xd &l = o.truth.left, &r = o.truth.right;
+  bool visible = o.truth.in_front;
+  o.left = l;
+  o.right = r;
   for (Eigen::Index i = 0; i < l.cols(); ++i) {
-    lm.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
-    rm.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+    o.left.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
+    o.right.col(i) += sigma_px * Eigen::Vector2d(rng.gaussian(), rng.gaussian());
     visible = visible && rig.left.inImage(l.col(i)) && rig.right.inImage(r.col(i));
   }
-  return visible;
+  o.visible = visible;
+  return o;
 }
 
 Eigen::MatrixXd probeJacobian(const std::function<void(const Vector6&, Eigen::Matrix2Xd&, Eigen::Matrix2Xd&)>& measure,
@@ -111,9 +112,13 @@ Eigen::MatrixXd probeJacobian(const std::function<void(const Vector6&, Eigen::Ma
 }
 
 Eigen::MatrixXd probeJacobian(const ArmWorld& world, const Vector6& q0, double step, Random& rng) {
-  Eigen::Matrix2Xd l, r;
-  return probeJacobian([&](const Vector6& q, Eigen::Matrix2Xd& lm, Eigen::Matrix2Xd& rm) { world.observe(q, rng, l, r, lm, rm); },
-                       q0, step);
+  return probeJacobian(
+      [&](const Vector6& q, Eigen::Matrix2Xd& lm, Eigen::Matrix2Xd& rm) {
+        const ArmWorld::Observation o = world.observe(q, rng);
+        lm = o.left;
+        rm = o.right;
+      },
+      q0, step);
 }
 
 }  // namespace uvs::sim

@@ -256,26 +256,28 @@ namespace {
 void tighter(double& mine, double robots) {
   if (robots > 0) mine = mine > 0 ? std::min(mine, robots) : robots;
 }
+// A camera robot's limits into a controller's: its accelerations, and the tighter of each speed limit.
+void twistLimits(const ActuationFaults& a, double& linear_acceleration, double& angular_acceleration,
+                 double& linear_speed, double& angular_speed) {
+  linear_acceleration = a.max_linear_acceleration;
+  angular_acceleration = a.max_angular_acceleration;
+  tighter(linear_speed, a.max_linear_speed);
+  tighter(angular_speed, a.max_angular_speed);
+}
 }  // namespace
 
 void configureForFaults(const LoopFaults& faults, servo::IbvsControllerOptions& options) {
   options.faults = faultHandlingFor(faults);
   if (!faults.compensation) return;
-  const ActuationFaults& a = faults.actuation;
-  options.max_linear_acceleration = a.max_linear_acceleration;
-  options.max_angular_acceleration = a.max_angular_acceleration;
-  tighter(options.law.max_linear_speed, a.max_linear_speed);
-  tighter(options.law.max_angular_speed, a.max_angular_speed);
+  twistLimits(faults.actuation, options.max_linear_acceleration, options.max_angular_acceleration,
+              options.law.max_linear_speed, options.law.max_angular_speed);
 }
 
 void configureForFaults(const LoopFaults& faults, homography::HomographyControllerOptions& options) {
   options.faults = faultHandlingFor(faults);
   if (!faults.compensation) return;
-  const ActuationFaults& a = faults.actuation;
-  options.max_linear_speed = a.max_linear_speed;
-  options.max_angular_speed = a.max_angular_speed;
-  options.max_linear_acceleration = a.max_linear_acceleration;
-  options.max_angular_acceleration = a.max_angular_acceleration;
+  twistLimits(faults.actuation, options.max_linear_acceleration, options.max_angular_acceleration,
+              options.max_linear_speed, options.max_angular_speed);
 }
 
 void configureForFaults(const LoopFaults& faults, arm::ArmServoSettings& settings) {

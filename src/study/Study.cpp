@@ -100,19 +100,6 @@ void forEachTrial(const StudyPlan& plan, const TrialBody& body, const ProgressFn
   });
 }
 
-Rate wilson(int k, int n, double z) {
-  Rate r;
-  r.k = k;
-  r.n = n;
-  if (n <= 0) return r;
-  const double p = double(k) / n, z2 = z * z, denom = 1 + z2 / n;
-  const double centre = (p + z2 / (2 * n)) / denom;
-  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / denom;
-  r.rate = p;
-  r.lo = std::max(0.0, centre - half);
-  r.hi = std::min(1.0, centre + half);
-  return r;
-}
 
 const char* toString(Outcome o) {
   switch (o) {
@@ -141,12 +128,7 @@ std::string cell(std::string s) {
 
 nlohmann::json rateJson(const Rate& r) { return {{"count", r.k}, {"of", r.n}, {"rate", r.rate}, {"ci95", {r.lo, r.hi}}}; }
 
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using common::median;
 
 nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 

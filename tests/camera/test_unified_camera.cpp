@@ -1,4 +1,4 @@
-// Tests of uvs::UnifiedCamera: domains, round trips, closed forms against
+// Tests of uvs::camera::UnifiedCamera: domains, round trips, closed forms against
 // ViSP and OpenCV, Jacobians against central finite differences.
 #include "uvs/camera/UnifiedCamera.h"
 

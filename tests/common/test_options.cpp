@@ -21,6 +21,7 @@
 #include "uvs/imaging/Detection.h"
 #include "uvs/imaging/Renderer.h"
 #include "uvs/planning/Planner.h"
+#include "uvs/planning/RobustCertificate.h"
 #include "uvs/planning/TwoViewPlanner.h"
 #include "uvs/projective/Calibration.h"
 #include "uvs/projective/MetricUpgrade.h"
@@ -557,6 +558,15 @@ TEST(Options, JointLimitsRefusesABadValueNamingIt) {
     o.max(0) = kNaN;
     expectRefusal([&] { o.validate(); }, "joint 1");
   }
+}
+
+TEST(Options, ResectionOptionsRefusesABadValueNamingIt) {
+  EXPECT_NO_THROW(uvs::planning::ResectionOptions{}.validate());
+  uvs::planning::ResectionOptions o;
+  o.max_iterations = 0;
+  expectRefusal([&] { o.validate(); }, "'max_iterations'");
+  expectRefusal([&] { uvs::planning::resectFromBearings(Eigen::Matrix3Xd::Random(3, 5), Eigen::Matrix3Xd::Random(3, 5), {}, o); },
+                "'max_iterations'");
 }
 
 TEST(Options, MetricUpgradeOptionsRefusesABadValueNamingIt) {

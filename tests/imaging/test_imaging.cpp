@@ -171,9 +171,9 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
 // The centroid of the region bounded by the projected outline of a disk (Green's theorem on 4096 projected
 // boundary points): a computation independent of the renderer's ray casting.
 Vector2d projectedDiskCentroid(const camera::UnifiedRadTanCamera& cam, const imaging::Disk& d) {
-  Vector2d c;
-  EXPECT_TRUE(imaging::diskImageCentroid(cam, vpHomogeneousMatrix(), d, c));
-  return c;
+  const auto c = imaging::diskImageCentroid(cam, vpHomogeneousMatrix(), d);
+  EXPECT_TRUE(c) << c.status().message;
+  return c ? *c : Vector2d::Constant(std::nan(""));
 }
 
 // Intensity-weighted centroid of the rendered disk (background subtracted).

@@ -47,7 +47,11 @@ double heldOutRms(const World& w, const ProjectiveModel& model, std::uint64_t se
     Vector6 q;
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.5, 0.5);
     Eigen::Matrix2Xd l, r;
-    markerPixels(forwardOf(w.arm), w.rig, w.markers, q, l, r);
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(forwardOf(w.arm), w.rig, w.markers, q);
+      l = pixels.left;
+      r = pixels.right;
+    }
     forwardKinematics(model, ws, q);
     for (int k = 0; k < 4; ++k) {
       Eigen::Vector2d pl, pr;

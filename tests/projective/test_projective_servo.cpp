@@ -68,7 +68,11 @@ LoopResult servo(const Vector6& q0, const Vector6& q_goal, const ProjectiveServo
   const Bench& b = bench();
   const double dt = 0.02;
   Eigen::Matrix2Xd gl, gr;
-  markerPixels(forwardOf(b.arm), b.rig, b.markers, q_goal, gl, gr);
+  {  // the noise-free pixels
+    const auto pixels = markerPixels(forwardOf(b.arm), b.rig, b.markers, q_goal);
+    gl = pixels.left;
+    gr = pixels.right;
+  }
   ProjectiveData ws(b.model);
   LoopResult out;
   Vector6 q = q0;
@@ -77,7 +81,11 @@ LoopResult servo(const Vector6& q0, const Vector6& q_goal, const ProjectiveServo
   Eigen::VectorXd e(4 * m);
   for (int k = 0; k < iterations; ++k) {
     Eigen::Matrix2Xd l, r;
-    markerPixels(forwardOf(b.arm), b.rig, b.markers, q, l, r);
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(forwardOf(b.arm), b.rig, b.markers, q);
+      l = pixels.left;
+      r = pixels.right;
+    }
     forwardKinematics(b.model, ws, q);
     for (int i = 0; i < m; ++i) {
       const Vector4d M = triangulate(b.model.P, b.model.Pp, l.col(i), r.col(i));  // current reconstruction
@@ -212,7 +220,11 @@ TEST(ImageInverseKinematics, RecoversTheConfigurationNearestTheReadingFromImages
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.6, 0.6);
     q(1) = rng.uniform(-0.6, 0.2);
     Eigen::Matrix2Xd l, r;
-    markerPixels(forwardOf(b.arm), b.rig, b.markers, q, l, r);
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(forwardOf(b.arm), b.rig, b.markers, q);
+      l = pixels.left;
+      r = pixels.right;
+    }
     // The reading is far from the goal: only the random starts can find it.
     Vector6 q0 = q;
     q0(0) += 0.5;
@@ -234,7 +246,11 @@ TEST(ImageInverseKinematics, ReportsImagesNoConfigurationExplainsAndBadInput) {
   const uvs::arm::JointLimits lim = uvs::sim::jointLimitsOf(uvs::sim::ArmKind::puma560);
   Vector6 q = Vector6::Constant(0.2);
   Eigen::Matrix2Xd l, r;
-  markerPixels(forwardOf(b.arm), b.rig, b.markers, q, l, r);
+  {  // the noise-free pixels
+    const auto pixels = markerPixels(forwardOf(b.arm), b.rig, b.markers, q);
+    l = pixels.left;
+    r = pixels.right;
+  }
   r.row(1).array() += 40.0;  // no 3D points project there in both cameras
   r(0, 0) += 25.0;
   const ImageInverseResult res = imageInverseKinematics(b.model, l, r, q, lim.min, lim.max);

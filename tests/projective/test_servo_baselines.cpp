@@ -31,7 +31,11 @@ TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
     Vector6 q;
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-0.5, 0.5);
     Eigen::Matrix2Xd l, r;
-    markerPixels(arm, b.rig, b.markers, q, l, r);
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(arm, b.rig, b.markers, q);
+      l = pixels.left;
+      r = pixels.right;
+    }
     Eigen::MatrixXd J;
     ASSERT_TRUE(jac.jacobian(q, l, r, J));
     const double h = 1e-6;
@@ -40,8 +44,16 @@ TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
       qp(j) += h;
       qm(j) -= h;
       Eigen::Matrix2Xd lp, rp, lm, rm;
-      markerPixels(arm, b.rig, b.markers, qp, lp, rp);
-      markerPixels(arm, b.rig, b.markers, qm, lm, rm);
+      {  // the noise-free pixels
+        const auto pixels = markerPixels(arm, b.rig, b.markers, qp);
+        lp = pixels.left;
+        rp = pixels.right;
+      }
+      {  // the noise-free pixels
+        const auto pixels = markerPixels(arm, b.rig, b.markers, qm);
+        lm = pixels.left;
+        rm = pixels.right;
+      }
       Eigen::VectorXd sp, sm;
       stackFeatures(lp, rp, sp);
       stackFeatures(lm, rm, sm);
@@ -53,7 +65,11 @@ TEST(MetricImageJacobian, OfTheTrueModelMatchesFiniteDifferencesOfTheImages) {
   MetricImageJacobian wrong(miscalibratedModel(ArmKind::puma560, b.rig, b.markers, Miscalibration{}, 1.0, 7));
   Vector6 q = Vector6::Constant(0.2);
   Eigen::Matrix2Xd l, r;
-  markerPixels(arm, b.rig, b.markers, q, l, r);
+  {  // the noise-free pixels
+    const auto pixels = markerPixels(arm, b.rig, b.markers, q);
+    l = pixels.left;
+    r = pixels.right;
+  }
   Eigen::MatrixXd J0, J1;
   ASSERT_TRUE(jac.jacobian(q, l, r, J0));
   ASSERT_TRUE(wrong.jacobian(q, l, r, J1));
@@ -249,7 +265,11 @@ TEST(ServoStudy, APlannedPathThatWouldLeaveTheImagesIsRefusedBeforeMoving) {
     for (int k = 0; k <= 400; ++k) {
       const double u = k / 400.0, p = u * u * u * (10 - 15 * u + 6 * u * u);
       Eigen::Matrix2Xd l, r;
-      markerPixels(world.arm, world.rig, world.markers, Vector6(q0 + p * (q1 - q0)), l, r);
+      {  // the noise-free pixels
+        const auto pixels = markerPixels(world.arm, world.rig, world.markers, Vector6(q0 + p * (q1 - q0)));
+        l = pixels.left;
+        r = pixels.right;
+      }
       for (const Eigen::Matrix2Xd* m : {&l, &r})
         for (Eigen::Index i = 0; i < m->cols(); ++i) {
           const double d = std::min({(*m)(0, i), (*m)(1, i), world.rig.left.width - (*m)(0, i), world.rig.left.height - (*m)(1, i)});

@@ -1,4 +1,4 @@
-// uvs::FeaturePointUnified: equality with vpFeaturePoint at xi = 0, use in a
+// uvs::servo::FeaturePointUnified: equality with vpFeaturePoint at xi = 0, use in a
 // vpServo loop (also with a point behind the camera plane), selection, domain.
 #include "uvs/servo/FeaturePointUnified.h"
 

@@ -1,4 +1,4 @@
-// uvs::IbvsController and runEyeInHandLoop: the controller's twist against vpServo with ViSP's own
+// uvs::servo::IbvsController and runEyeInHandLoop: the controller's twist against vpServo with ViSP's own
 // vpFeaturePoint (an independent computation) for the three interaction choices; the feed-forward of a
 // moving reference; the loop on a vpRobot written here (not ViSP's simulator), its stops and its observer.
 #include "uvs/servo/IbvsController.h"

@@ -1,4 +1,4 @@
-// uvs::IbvsLaw: equality with vpServo's law, feed-forward tracking of a moving
+// uvs::servo::IbvsLaw: equality with vpServo's law, feed-forward tracking of a moving
 // target, rank deficiency, speed limits, option checks.
 #include "uvs/servo/IbvsLaw.h"
 

@@ -17,7 +17,7 @@ namespace uvs::imaging {
 /// printf pattern ("frames/%06d.png").
 class RecordedFrames final : public FrameSource {
  public:
-  /// \throws uvs::InputError "<path>: ..." when it cannot be opened or read.
+  /// \throws uvs::common::InputError "<path>: ..." when it cannot be opened or read.
   explicit RecordedFrames(const std::string& path);
   ~RecordedFrames() override;
   bool grab(vpImage<unsigned char>& I) override;

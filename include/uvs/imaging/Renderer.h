@@ -30,6 +30,7 @@
 
 #include "uvs/camera/CentralCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
+#include "uvs/common/Status.h"
 #include "uvs/imaging/PixelBox.h"
 
 namespace uvs::imaging {
@@ -75,10 +76,11 @@ struct SensorModel {
 /// Where the image of a disk has its centre of area: the centroid of the region its projected boundary encloses
 /// (Green's theorem over `samples` boundary points, the disk in the world frame, seen from cMw). That is what an
 /// ideal blob detector measures, and it is not the projection of the disk's centre unless the projection is
-/// affine over the disk (a perspective camera looking straight at it): the centroid bias of a fisheye. False
-/// (centroid untouched) when a boundary point does not project.
-bool diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousMatrix& cMw, const Disk& disk,
-                       Eigen::Vector2d& centroid, int samples = 4096);
+/// affine over the disk (a perspective camera looking straight at it): the centroid bias of a fisheye. Fails
+/// (outside_domain) when a boundary point does not project, (degenerate) when the outline has no area.
+/// \throws std::invalid_argument for samples < 3.
+common::Result<Eigen::Vector2d> diskImageCentroid(const camera::CentralCamera& camera, const vpHomogeneousMatrix& cMw,
+                                                  const Disk& disk, int samples = 4096);
 
 class Renderer {
  public:

@@ -81,7 +81,7 @@ struct DeadZone {
 struct PlanningProblem {
   /// A problem of the planner's camera (any central model; its estimated intrinsics, image size), with no
   /// points, goal or constraints yet.
-  explicit PlanningProblem(camera::AnyCamera camera) : camera(std::move(camera)) {}
+  explicit PlanningProblem(camera::AnyCamera planner_camera) : camera(std::move(planner_camera)) {}
   camera::AnyCamera camera;
   Eigen::Matrix3Xd points;  ///< reconstructed b_i in c0
   Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "uvs/camera/UnifiedCamera.h"
+#include "uvs/common/Statistics.h"
 #include "uvs/common/Status.h"
 #include "uvs/geometry/TwoView.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
@@ -242,7 +243,7 @@ int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOpti
 /// px, py, u0, v0; the intrinsics moved (pixels lifted again, bundle adjustment redone), the pose moved from
 /// there, the points re-fitted to that pose (the model: moved with the object), the scale applied. The region at the stated confidence is |z| <= region_radius.
 /// nullopt when the data cannot be fitted there. For a Monte Carlo of one's own over the region.
-/// 	hrows std::invalid_argument without the bundle adjustment's covariance or for z of another size.
+/// \throws std::invalid_argument without the bundle adjustment's covariance or for z of another size.
 std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
                                              const Eigen::VectorXd& z);
 
@@ -250,11 +251,11 @@ std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, co
 /// rivals): the region planFromEstimate certifies around it.
 TwoViewEstimate rivalEstimate(const TwoViewEstimate& estimate, std::size_t k);
 
-/// The probability that a normal variable lies within ±sigmas of its mean: erf(sigmas / sqrt 2).
-double confidenceLevel(double sigmas);
-/// The p-quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty): within 0.6 % of
-/// the exact value for k >= 3 and p in [0.9, 0.99]; above, it overestimates (the region errs large), by at
-/// most 1.05 % at p = 0.9973 and 3.5 % at 0.9999 (k = 3), 0.4 % and 1.1 % for k = 10. \throws std::invalid_argument for k < 1 or p outside (0, 1).
-double chiSquareQuantile(int k, double p);
+/// The probability that a normal variable lies within ±sigmas of its mean, erf(sigmas / sqrt 2), and the
+/// p-quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty: within 0.6 % of the
+/// exact value for k >= 3 and p in [0.9, 0.99]; above, it overestimates (the region errs large), by at most
+/// 1.05 % at p = 0.9973 and 3.5 % at 0.9999 (k = 3), 0.4 % and 1.1 % for k = 10): common/Statistics.h.
+using common::chiSquareQuantile;
+using common::confidenceLevel;
 
 }  // namespace uvs::planning

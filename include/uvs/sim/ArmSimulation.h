@@ -85,12 +85,18 @@ struct TrialSpec {
 TrialSpec defaultTrials(ArmKind arm);
 projective::CalibrationData simulateTrials(const ArmForward& arm, const camera::StereoRig& rig,
                                            const std::vector<Eigen::Vector3d>& markers, const TrialSpec& spec, Random& rng);
-/// Noise-free pixels of every marker at q, in both cameras (2 x m each). A marker behind a camera gets
-/// NaN pixels there and the result is false; true when every marker is in front of both cameras.
-bool markerPixelsAtPose(const Eigen::Matrix4d& wMf, const camera::StereoRig& rig,
-                        const std::vector<Eigen::Vector3d>& markers, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
-bool markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
-                  const Eigen::Matrix<double, 6, 1>& q, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right);
+/// Noise-free pixels of every marker in both cameras (2 x m each). A marker behind a camera has NaN pixels
+/// there; in_front says whether every marker is in front of both cameras.
+struct StereoPixels {
+  Eigen::Matrix2Xd left, right;
+  bool in_front = true;
+};
+/// With the flange at the world pose wMf.
+StereoPixels markerPixelsAtPose(const Eigen::Matrix4d& wMf, const camera::StereoRig& rig,
+                                const std::vector<Eigen::Vector3d>& markers);
+/// At the joint configuration q.
+StereoPixels markerPixels(const ArmForward& arm, const camera::StereoRig& rig, const std::vector<Eigen::Vector3d>& markers,
+                          const Eigen::Matrix<double, 6, 1>& q);
 inline ArmForward forwardOf(const DhArm& arm) {
   return [arm](const Eigen::Matrix<double, 6, 1>& q) { return arm.forward(q); };
 }

@@ -51,13 +51,18 @@ struct ArmWorld {
   double sigma_px = 0.0;
   /// armOf(arm), its rigFacingFlange, the markers and the noise. \throws for an unknown arm.
   static ArmWorld of(ArmKind arm, std::vector<Eigen::Vector3d> markers, double sigma_px);
-  /// Noise-free and measured pixels at q (measured = noise-free + N(0, sigma²) per coordinate). False when
-  /// a marker is behind a camera or outside its image (the features are lost).
-  bool observe(const Vector6& q, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right, Eigen::Matrix2Xd& left_meas,
-               Eigen::Matrix2Xd& right_meas) const;
-  /// The same with the flange at a given world pose.
-  bool observeAtPose(const Eigen::Matrix4d& wMf, Random& rng, Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right,
-                     Eigen::Matrix2Xd& left_meas, Eigen::Matrix2Xd& right_meas) const;
+  /// What the rig sees: the noise-free pixels (truth), the measured ones (noise-free + N(0, sigma²) per
+  /// coordinate), and whether every marker is in front of both cameras and inside both images (else the
+  /// features are lost).
+  struct Observation {
+    StereoPixels truth;
+    Eigen::Matrix2Xd left, right;  ///< measured
+    bool visible = false;
+  };
+  /// At the joint configuration q.
+  Observation observe(const Vector6& q, Random& rng) const;
+  /// With the flange at a given world pose.
+  Observation observeAtPose(const Eigen::Matrix4d& wMf, Random& rng) const;
   /// Every marker in front of both cameras and inside both images at q.
   bool sees(const Vector6& q) const;
 };
@@ -82,7 +87,12 @@ class GeometricStereoSource final : public arm::StereoPointSource {
   GeometricStereoSource(const ArmWorld& world, arm::JointVelocityArm& arm, Random& rng)
       : world_(world), arm_(arm), rng_(rng) {}
   bool measure(Eigen::Matrix2Xd& left, Eigen::Matrix2Xd& right) override {
-    return world_.observe(arm_.joints(), rng_, truth_left_, truth_right_, left, right);
+    const ArmWorld::Observation o = world_.observe(arm_.joints(), rng_);
+    truth_left_ = o.truth.left;
+    truth_right_ = o.truth.right;
+    left = o.left;
+    right = o.right;
+    return o.visible;
   }
   /// Noise-free pixels of the last measurement.
   const Eigen::Matrix2Xd& truthLeft() const { return truth_left_; }

@@ -28,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include "uvs/common/Statistics.h"
+
 namespace uvs::study {
 
 /// Which trials this process runs, and how.
@@ -63,12 +65,9 @@ void forEachTrial(const StudyPlan& plan, const TrialBody& body, const ProgressFn
 /// The journal of a shard's finished trials, in its run folder while it runs.
 inline constexpr const char* kJournalFile = "trials.partial.jsonl";
 
-/// Wilson score interval of k successes in n trials (95 % by default).
-struct Rate {
-  int k = 0, n = 0;
-  double rate = 0, lo = 0, hi = 0;
-};
-Rate wilson(int k, int n, double z = 1.959963984540054);
+/// Wilson score interval of k successes in n trials (95 % by default): common/Statistics.h.
+using common::Rate;
+using common::wilson;
 
 enum class Outcome { reached, declined, failed };
 const char* toString(Outcome outcome);

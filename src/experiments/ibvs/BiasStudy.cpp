@@ -139,9 +139,10 @@ void studyRadius(const camera::CentralCamera& cam, imaging::Renderer& clean_rend
   Eigen::Matrix2Xd projected(2, n), area(2, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const imaging::Disk& d = scene.disks[static_cast<std::size_t>(i)];
-    Eigen::Vector2d p, a;
+    Eigen::Vector2d p;
     projected.col(i) = cam.project(d.centre, p) ? p : Eigen::Vector2d(kNaN, kNaN);
-    area.col(i) = imaging::diskImageCentroid(cam, identity, d, a) ? a : Eigen::Vector2d(kNaN, kNaN);
+    const common::Result<Eigen::Vector2d> a = imaging::diskImageCentroid(cam, identity, d);
+    area.col(i) = a ? *a : Eigen::Vector2d(kNaN, kNaN);
   }
   vpImage<unsigned char> I;
   clean_renderer.render(scene, identity, 1, I);

@@ -73,7 +73,13 @@ ProjectiveCalibrationRun runProjectiveCalibration(const ProjectiveCalibrationSce
     Eigen::Matrix<double, 6, 1> q;
     for (int i = 0; i < 6; ++i) q(i) = held.uniform(-1.0, 1.0) * sc.validation_range_deg * kDeg;
     Eigen::Matrix2Xd l, r;
-    bool visible = markerPixels(arm, rig, sc.markers, q, l, r);
+    bool visible = false;
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(arm, rig, sc.markers, q);
+      l = pixels.left;
+      r = pixels.right;
+      visible = pixels.in_front;
+    }
     for (Eigen::Index k = 0; visible && k < l.cols(); ++k) visible = rig.left.inImage(l.col(k)) && rig.right.inImage(r.col(k));
     if (!visible) continue;
     ++c;

@@ -93,7 +93,11 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
   Eigen::Matrix2Xd truth_left, truth_right;  // the noise-free pixels now
   const JointLimits& range = st.limits;
   const arm::ArmLoopEnd end = arm::runArmLoop(plant, source, controller, [&](const arm::ArmPeriod& p) {
-    markerPixels(world.arm, world.rig, world.markers, p.q, truth_left, truth_right);
+    {  // the noise-free pixels
+      const auto pixels = markerPixels(world.arm, world.rig, world.markers, p.q);
+      truth_left = pixels.left;
+      truth_right = pixels.right;
+    }
     loop.samples.push_back(sampleOf(p, truth_left, truth_right));
     if (!range.contains(p.q)) loop.left_joint_range = true;
   });

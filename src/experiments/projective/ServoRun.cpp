@@ -40,7 +40,12 @@ ArmGoal showGoal(const ProjectiveServoScenario& sc, const ArmWorld& world, const
   ArmGoal goal;
   goal.tool_pose = goalToolPose(sc, world);
   if (!sc.goal_pose) goal.q = sc.goal;
-  if (!world.observeAtPose(goal.tool_pose, goal_rng, goal.left, goal.right, goal.measured_left, goal.measured_right))
+  const ArmWorld::Observation shown = world.observeAtPose(goal.tool_pose, goal_rng);
+  goal.left = shown.truth.left;
+  goal.right = shown.truth.right;
+  goal.measured_left = shown.left;
+  goal.measured_right = shown.right;
+  if (!shown.visible)
     throw common::InputError(sc.goal_pose ? "goal_pose: a marker is behind a camera or outside its image at the goal pose"
                                   : "goal_deg: a marker is behind a camera or outside its image at the goal configuration");
   if (imaging) {
@@ -73,7 +78,11 @@ void startOffsets(const ProjectiveServoScenario& sc, const ArmWorld& world, cons
   if (!world.sees(sc.start))
     throw common::InputError("start_deg: a marker is behind a camera or outside its image at the start configuration");
   Eigen::Matrix2Xd l, r;
-  markerPixels(world.arm, world.rig, world.markers, sc.start, l, r);
+  {  // the noise-free pixels
+    const auto pixels = markerPixels(world.arm, world.rig, world.markers, sc.start);
+    l = pixels.left;
+    r = pixels.right;
+  }
   Eigen::VectorXd s, s_goal;
   stackFeatures(l, r, s);
   stackFeatures(goal.left, goal.right, s_goal);
