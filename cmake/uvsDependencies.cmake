@@ -51,4 +51,6 @@ if(UVS_BUILD_PYTHON AND NOT UVS_SANITIZE)
   if(NOT pybind11_FOUND)
     message(STATUS "uvs: the Python module is skipped (no pybind11; scripts/install-deps.sh installs pybind11-dev)")
   endif()
+  set(UVS_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages/uvs
+      CACHE STRING "Where the Python package is installed (relative to the prefix)")
 endif()

@@ -2,11 +2,11 @@
 # (PYTHONPATH=build/python imports it from the build tree) and installed beside the interpreter's packages
 # under the prefix (lib/pythonX.Y/dist-packages/uvs).
 pybind11_add_module(uvs_python MODULE
-  src/module.cpp src/bind_camera.cpp src/bind_servo.cpp src/bind_planning.cpp src/bind_homography.cpp)
+  src/module.cpp src/bind_camera.cpp src/bind_servo.cpp src/bind_planning.cpp src/bind_homography.cpp src/bind_arm.cpp)
 set_target_properties(uvs_python PROPERTIES OUTPUT_NAME _uvs LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/uvs
                                             CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_compile_options(uvs_python PRIVATE ${UVS_WARNING_FLAGS})
-target_link_libraries(uvs_python PRIVATE uvs::camera uvs::servo uvs::planning uvs::homography uvs::io uvs::sim)
+target_link_libraries(uvs_python PRIVATE uvs::camera uvs::servo uvs::planning uvs::homography uvs::arm uvs::io uvs::sim)
 
 # The package's Python files beside the extension, so that the build tree imports as the installed package.
 file(GLOB UVS_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uvs/*.py)
@@ -15,8 +15,6 @@ foreach(f ${UVS_PYTHON_FILES})
   configure_file(${f} ${CMAKE_BINARY_DIR}/python/uvs/${name} COPYONLY)
 endforeach()
 
-set(UVS_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages/uvs
-    CACHE STRING "Where the Python package is installed (relative to the prefix)")
 install(TARGETS uvs_python LIBRARY DESTINATION ${UVS_PYTHON_INSTALL_DIR})
 install(FILES ${UVS_PYTHON_FILES} DESTINATION ${UVS_PYTHON_INSTALL_DIR})
 

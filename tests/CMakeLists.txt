@@ -38,6 +38,7 @@ else()
   add_test(NAME downstream_find_package
     COMMAND ${CMAKE_COMMAND} -DUVS_BUILD_DIR=${PROJECT_BINARY_DIR} -DUVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work -DGENERATOR=${CMAKE_GENERATOR}
+            "-DPYTHON=$<$<TARGET_EXISTS:uvs_python>:${Python_EXECUTABLE}>" -DPYTHON_DIR=${UVS_PYTHON_INSTALL_DIR}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
   set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 300)
 endif()

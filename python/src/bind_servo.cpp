@@ -283,6 +283,34 @@ of +-noise_px; a point outside the image shrunk by margin_px is lost. The ranges
            })
       .def_property_readonly("truth", &ProjectedPoints::truth, "the noise-free pixels of the last measurement (N, 2)");
 
+  py::class_<sim::Occlusion>(m, "Occlusion", "A feature (0-based) hidden from from_s to to_s (loop time)")
+      .def(py::init([](int feature, double from_s, double to_s) { return sim::Occlusion{feature, from_s, to_s}; }),
+           py::arg("feature"), py::arg("from_s"), py::arg("to_s"));
+  py::class_<sim::MeasurementFaults>(m, "MeasurementFaults", "What a real camera's measurement meets")
+      .def(py::init<>())
+      .def_readwrite("latency_periods", &sim::MeasurementFaults::latency_periods)
+      .def_readwrite("drop_rate", &sim::MeasurementFaults::drop_rate)
+      .def_readwrite("outlier_rate", &sim::MeasurementFaults::outlier_rate)
+      .def_readwrite("outlier_min_px", &sim::MeasurementFaults::outlier_min_px)
+      .def_readwrite("outlier_max_px", &sim::MeasurementFaults::outlier_max_px)
+      .def_readwrite("swap_rate", &sim::MeasurementFaults::swap_rate)
+      .def_readwrite("occlusions", &sim::MeasurementFaults::occlusions)
+      .def("validate", &sim::MeasurementFaults::validate);
+  py::class_<sim::FaultyPointSource, servo::PointSource>(m, "FaultyPointSource", R"doc(
+Any point source (the library's or one written in Python) with a camera's faults: latency, dropped frames,
+wrong detections, swaps, occlusions, every draw from the seed.)doc")
+      .def(py::init<servo::PointSource&, const sim::MeasurementFaults&, double, std::uint64_t, int>(), py::arg("inner"),
+           py::arg("faults"), py::arg("dt"), py::arg("seed") = 1, py::arg("images") = 1, py::keep_alive<1, 2>())
+      .def("measure",
+           [](sim::FaultyPointSource& s) -> py::object {
+             PointMeasurement meas;
+             if (!s.measure(meas)) return py::none();
+             return py::cast(meas);
+           })
+      .def_property_readonly("dropped", &sim::FaultyPointSource::dropped)
+      .def_property_readonly("outliers", &sim::FaultyPointSource::outliers)
+      .def_property_readonly("swaps", &sim::FaultyPointSource::swaps);
+
   py::enum_<servo::LoopStop>(m, "LoopStop")
       .value("converged", servo::LoopStop::converged)
       .value("controller_failed", servo::LoopStop::controller_failed)

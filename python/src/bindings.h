@@ -31,5 +31,6 @@ void bindCamera(py::module_& m);
 void bindServo(py::module_& m);
 void bindPlanning(py::module_& m);
 void bindHomography(py::module_& m);
+void bindArm(py::module_& m);
 
 }  // namespace uvs::python

@@ -55,4 +55,5 @@ PYBIND11_MODULE(_uvs, m) {
   uvs::python::bindServo(m);
   uvs::python::bindPlanning(m);
   uvs::python::bindHomography(m);
+  uvs::python::bindArm(m);
 }

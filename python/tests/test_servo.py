@@ -98,3 +98,27 @@ def test_the_controller_keeps_its_reference_alive(square):
     gc.collect()
     status, _ = ctrl.update(0.0, p_star)
     assert status.converged()
+
+
+def test_a_python_source_through_the_librarys_faults_converges_with_the_delay_compensated(square):
+    goal = pose(0, 0, -0.5)
+    p_star, rho = desired(square, goal)
+    ref = uvs.FixedImageReference(CAM, p_star, rho)
+    options = uvs.IbvsControllerOptions()
+    # lambda dt = 0.5: beyond 2 sin(pi / 14) = 0.445, the stability bound of e(k+1) = e(k) - lambda dt e(k-3),
+    # so three periods of latency used as measured make the loop unstable; compensated, it converges.
+    options.law.gain = 12.5
+    options.convergence_px = 0.01
+    robot = PythonCamera(pose(0.05, -0.04, -0.65, 0.1, -0.15, 0.3))
+    faults = uvs.MeasurementFaults()
+    faults.latency_periods = 3
+    source = uvs.FaultyPointSource(Projector(CAM, square, robot), faults, dt=options.dt, seed=3)
+    end = uvs.run_eye_in_hand_loop(robot, source, uvs.IbvsController(CAM, ref, options),
+                                   uvs.EyeInHandLoopLimits(max_iterations=3000))
+    assert end.stop == uvs.LoopStop.converged, end.controller
+    options.faults.compensate_delay = False  # the same latency, the features used as measured
+    robot2 = PythonCamera(pose(0.05, -0.04, -0.65, 0.1, -0.15, 0.3))
+    plain = uvs.FaultyPointSource(Projector(CAM, square, robot2), faults, dt=options.dt, seed=3)
+    end2 = uvs.run_eye_in_hand_loop(robot2, plain, uvs.IbvsController(CAM, ref, options),
+                                    uvs.EyeInHandLoopLimits(max_iterations=3000))
+    assert end2.stop != uvs.LoopStop.converged

@@ -64,3 +64,31 @@ run_program(${WORK_DIR}/examples/ibvs_my_robot)
 run_program(${WORK_DIR}/examples/plan_my_robot)
 run_program(${WORK_DIR}/prefix/bin/uvs projective calibrate --out ${WORK_DIR}/calibration -q)
 run_program(${WORK_DIR}/examples/projective_servo_my_arm ${WORK_DIR}/calibration/model.json)
+
+# The Python module from the installed prefix (when it was built): `import uvs` with the prefix's package on
+# PYTHONPATH, the package found there (not the build tree's), a projection against the unified model's closed
+# form, and the installed program found beside it.
+if(PYTHON)
+  set(site ${WORK_DIR}/prefix/${PYTHON_DIR}/..)
+  get_filename_component(site ${site} ABSOLUTE)
+  set(check [=[
+import pathlib, sys
+import numpy as np
+import uvs
+prefix = pathlib.Path(sys.argv[1]).resolve()
+assert pathlib.Path(uvs.__file__).resolve().is_relative_to(prefix), uvs.__file__
+X = np.array([[0.2, -0.1, 0.5]])
+p, valid = uvs.UnifiedCamera(400, 410, 400, 300, 0.8, 800, 600).project(X)
+r = np.linalg.norm(X[0]); m = X[0, :2] / (X[0, 2] + 0.8 * r)
+assert valid[0] and np.allclose(p[0], [400 * m[0] + 400, 410 * m[1] + 300], atol=1e-9), p
+assert pathlib.Path(uvs.uvs_program()).resolve() == prefix / "bin" / "uvs", uvs.uvs_program()
+print("import uvs from", pathlib.Path(uvs.__file__).parent)
+]=])
+  file(WRITE ${WORK_DIR}/python_check.py "${check}")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=UVS_EXE PYTHONPATH=${site} ${PYTHON} ${WORK_DIR}/python_check.py ${WORK_DIR}/prefix
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err WORKING_DIRECTORY ${WORK_DIR})
+  if(rc)
+    message(FATAL_ERROR "import uvs from the installed prefix failed (${rc}): ${out} ${err}")
+  endif()
+  message(STATUS "${out}")
+endif()
