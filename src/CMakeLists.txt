@@ -22,7 +22,7 @@ uvs_add_library(servo
   PUBLIC_DEPS uvs::camera visp_core visp_visual_features visp_vs visp_robot)
 
 uvs_add_library(geometry
-  SOURCES geometry/TwoView.cpp geometry/TwoViewBundleAdjustment.cpp
+  SOURCES geometry/TwoView.cpp geometry/TwoViewBundleAdjustment.cpp geometry/TwoViewCalibration.cpp
   PUBLIC_DEPS uvs::camera Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_calib3d Ceres::ceres)
 

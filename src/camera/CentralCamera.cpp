@@ -91,6 +91,13 @@ Eigen::Vector3d tangential(const Eigen::Vector3d& X) {
 
 }  // namespace
 
+Eigen::Matrix<double, 2, 4> CentralCamera::intrinsicsJacobian(const Vector2& p) const {
+  const Vector2 m = pixelToNormalized(p);
+  Eigen::Matrix<double, 2, 4> J;
+  J << m.x(), 0, 1, 0, 0, m.y(), 0, 1;
+  return J;
+}
+
 double CentralCamera::imageScale(const Vector3& X, Eigen::RowVector3d* d_scale_d_X) const {
   const auto scale = [this](const Vector3& Y) {
     Vector2 p;

@@ -95,6 +95,13 @@ Eigen::Vector2d UnifiedRadTanCamera::pixelToDistorted(const Vector2& p) const {
   return {(p.x() - ideal_.cx() - skew_ * y) / ideal_.fx(), y};
 }
 
+Eigen::Matrix<double, 2, 4> UnifiedRadTanCamera::intrinsicsJacobian(const Vector2& p) const {
+  const Vector2 md = pixelToDistorted(p);  // u = fx m_x + skew m_y + cx, v = fy m_y + cy
+  Eigen::Matrix<double, 2, 4> J;
+  J << md.x(), 0, 1, 0, 0, md.y(), 0, 1;
+  return J;
+}
+
 bool UnifiedRadTanCamera::project(const Vector3& c_X, Vector2& p, Matrix23* J) const {
   Vector2 m;
   Matrix23 dm;

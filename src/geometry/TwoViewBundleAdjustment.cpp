@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace uvs::geometry {
 
@@ -324,12 +325,7 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   if (!options.compute_covariance) return res;
   // The covariance at the solution: the Gauss-Newton information JᵀJ of the problem linearised there (δ = 0),
   // the points marginalised (Schur complement of their 3 x 3 blocks), inverted when well conditioned.
-  Problem q;
-  build(q, obs, PoseLinearisation{R, d, common::tangentBasis(d)}, res.points);
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = {q.dtheta, q.dd};
-  for (Eigen::Index i = 0; i < n; ++i) eo.parameter_blocks.push_back(q.b.data() + 3 * i);
-  const Eigen::MatrixXd J = denseJacobian(q.problem, eo);
+  const Eigen::MatrixXd J = lineariseTwoView(obs, R, d, res.points).J;
   const Eigen::MatrixXd H = J.transpose() * J;
   Eigen::Matrix<double, 5, 5> S = H.topLeftCorner<5, 5>();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -342,6 +338,25 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
   res.covariance_ok = invertInformation(S, res.covariance);
   res.d_basis = common::tangentBasis(d);
   return res;
+}
+
+TwoViewLinearisation lineariseTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                                      const Eigen::Matrix3Xd& points) {
+  const Eigen::Index n = obs.s0.cols();
+  if (obs.s1.cols() != n || points.cols() != n || (!obs.W0.empty() && static_cast<Eigen::Index>(obs.W0.size()) != n) ||
+      (!obs.W1.empty() && static_cast<Eigen::Index>(obs.W1.size()) != n))
+    throw std::invalid_argument("lineariseTwoView: the bearings, weights and points disagree in number");
+  Problem q;
+  build(q, obs, PoseLinearisation{R, d.normalized(), common::tangentBasis(d.normalized())}, points);
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {q.dtheta, q.dd};
+  for (Eigen::Index i = 0; i < n; ++i) eo.parameter_blocks.push_back(q.b.data() + 3 * i);
+  TwoViewLinearisation lin;
+  std::vector<double> r;
+  q.problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
+  lin.r = Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
+  lin.J = denseJacobian(q.problem, eo);
+  return lin;
 }
 
 void retractPose(const TwoViewBundleResult& r, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R,

@@ -450,15 +450,13 @@ void TwoViewPlannerOptions::validate() const {
   uncertainty.validate();
 }
 
-TwoViewEstimate estimateTwoView(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
-                                const Eigen::Matrix2Xd& p1, const ScaleSource& scale_source,
-                                const TwoViewPlannerOptions& options) {
-  options.validate();
-  scale_source.validate();
+namespace {
+
+// Steps 1-4 with the camera's intrinsics held.
+TwoViewEstimate estimateWith(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
+                             const Eigen::Matrix2Xd& p1, const ScaleSource& scale_source,
+                             const TwoViewPlannerOptions& options) {
   const Eigen::Index n = p0.cols();
-  require(p1.cols() == n && n >= 4, "estimateTwoView: the two images need the same points, at least 4");
-  require(scale_source.kind != ScaleSource::Kind::known_object || scale_source.object_points.cols() == n,
-          "estimateTwoView: ScaleSource::object_points: one per image point");
   TwoViewEstimate e(camera);
   e.scale_source = scale_source;
   e.pixels_now = p0;
@@ -508,6 +506,44 @@ TwoViewEstimate estimateTwoView(const camera::CentralCamera& camera, const Eigen
   const Status planned = problemOfReconstruction(camera, p0, p1, m0, m1, b, scale, e);
   if (!planned.ok()) return fail(planned.code, planned.message);
   return e;
+}
+
+bool calibrating(const TwoViewEstimate& e, const TwoViewPlannerOptions& options) {
+  const UncertaintyOptions& u = options.uncertainty;
+  return e.ok() && options.bundle_adjustment && !e.model && e.bundle.ok() && u.estimate_intrinsics &&
+         (u.focal_sigma_rel > 0 || u.principal_sigma_px > 0);
+}
+
+}  // namespace
+
+TwoViewEstimate estimateTwoView(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
+                                const Eigen::Matrix2Xd& p1, const ScaleSource& scale_source,
+                                const TwoViewPlannerOptions& options) {
+  options.validate();
+  scale_source.validate();
+  const Eigen::Index n = p0.cols();
+  require(p1.cols() == n && n >= 4, "estimateTwoView: the two images need the same points, at least 4");
+  require(scale_source.kind != ScaleSource::Kind::known_object || scale_source.object_points.cols() == n,
+          "estimateTwoView: ScaleSource::object_points: one per image point");
+  TwoViewEstimate e = estimateWith(camera, p0, p1, scale_source, options);
+  if (!calibrating(e, options)) return e;
+  // The intrinsics estimated with the pose under the calibration's prior, then steps 1-4 again with them (the
+  // linear route, the starts and the rival minima of the estimated camera).
+  const UncertaintyOptions& u = options.uncertainty;
+  const geometry::IntrinsicsPrior prior = geometry::IntrinsicsPrior::of(camera, u.focal_sigma_rel, u.principal_sigma_px);
+  const geometry::TwoViewCalibration c = geometry::calibrateTwoView(camera, p0, p1, options.pixel_sigma_px, prior, e.bundle);
+  if (!c.ok()) {
+    e.removed.push_back("the intrinsics' estimation (" + c.status.message + "): held at the camera's");
+    return e;
+  }
+  const Eigen::Vector4d& q = c.intrinsics;
+  TwoViewEstimate f = estimateWith(*camera.withIntrinsics({q(0), q(1), q(2), q(3)}), p0, p1, scale_source, options);
+  if (!f.ok() || !f.bundle.ok()) {
+    e.removed.push_back("the estimate with the estimated intrinsics (" + f.status.message + "): held at the camera's");
+    return e;
+  }
+  f.calibration = CalibrationEstimate{prior, q, c.covariance, c.data_information, c.priorMahalanobis2(), c.iterations};
+  return f;
 }
 
 }  // namespace uvs::planning

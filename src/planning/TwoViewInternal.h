@@ -41,7 +41,8 @@ struct Region {
   int scale_dim = -1;
   double scale_sigma = 0.0;                // relative
   int intrinsics_dim = -1;                 // first of px, py, u0, v0 (consecutive)
-  double intrinsics_sigma[4] = {0, 0, 0, 0};
+  Eigen::Vector4d intrinsics = Eigen::Vector4d::Zero();  // the centre: the estimate's camera's
+  Eigen::Matrix4d L_intrinsics = Eigen::Matrix4d::Zero();  // Σ_K^½ (symmetric): the prior's diagonal, or the posterior's
   double radius = 0.0;                     // c: the joint chi-square radius at the stated confidence
 };
 

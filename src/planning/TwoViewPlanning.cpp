@@ -140,10 +140,13 @@ Status goodnessOfFit(const TwoViewEstimate& e, const UncertaintyOptions& u) {
   const double dof = ba.residuals - (e.model ? 12.0 : 5.0 + 3.0 * double(ba.points.cols()));
   const double z = normalQuantile(confidenceLevel(u.confidence_sigma));  // one-sided, at the same p
   const double q = dof * std::pow(1 - 2 / (9 * dof) + z * std::sqrt(2 / (9 * dof)), 3);
-  if (dof > 0 && 2 * ba.final_cost > q) {
+  // With the intrinsics estimated, the prior's residuals count too (4 of them, for 4 more unknowns: the same
+  // dofs): a camera far outside its stated prior fails the test with the images.
+  const double chi2 = 2 * ba.final_cost + (e.calibration ? e.calibration->prior_mahalanobis2 : 0.0);
+  if (dof > 0 && chi2 > q) {
     char why[200];
-    std::snprintf(why, sizeof why, "the images fit no relative pose at the stated noise: chi-square %.3g for %g dofs "
-                  "(%g-sigma bound %.3g)", 2 * ba.final_cost, dof, u.confidence_sigma, q);
+    std::snprintf(why, sizeof why, "the images fit no relative pose at the stated noise%s: chi-square %.3g for %g dofs "
+                  "(%g-sigma bound %.3g)", e.calibration ? " and calibration" : "", chi2, dof, u.confidence_sigma, q);
     return declined(why);
   }
   return Status::success();

@@ -2,11 +2,16 @@
 // it, the hypotheses the certificate checks, the rivals' own estimates; and the normal and chi-square quantiles.
 #include "uvs/planning/TwoViewPlanner.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/QR>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -47,13 +52,58 @@ Region regionOf(const TwoViewEstimate& e, const UncertaintyOptions& u) {
   if (u.focal_sigma_rel > 0 || u.principal_sigma_px > 0) {
     r.intrinsics_dim = r.k;
     r.k += 4;
-    const camera::CentralCamera::Intrinsics K = e.problem.camera->intrinsics();
-    r.intrinsics_sigma[0] = u.focal_sigma_rel * K.fx;
-    r.intrinsics_sigma[1] = u.focal_sigma_rel * K.fy;
-    r.intrinsics_sigma[2] = r.intrinsics_sigma[3] = u.principal_sigma_px;
+    const camera::CentralCamera& cam = *e.problem.camera;
+    r.intrinsics << cam.fx(), cam.fy(), cam.cx(), cam.cy();
+    if (e.calibration) {  // the posterior's symmetric square root (the prior's diagonal where the images add nothing)
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> ce(e.calibration->covariance);
+      r.L_intrinsics = ce.eigenvectors() * ce.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * ce.eigenvectors().transpose();
+    } else {
+      r.L_intrinsics.diagonal() << u.focal_sigma_rel * cam.fx(), u.focal_sigma_rel * cam.fy(), u.principal_sigma_px,
+          u.principal_sigma_px;
+    }
   }
   r.radius = std::sqrt(chiSquareQuantile(r.k, confidenceLevel(u.confidence_sigma)));
   return r;
+}
+
+// The free bundle adjustment at the intrinsics q (the region's centre moved by L z_K), followed there from the
+// estimate's along the straight path in steps of at most one sigma, each warm from the last: the minimum that
+// continues the estimate's as the intrinsics move, not whichever basin one jump from it lands in (a pose 15
+// deg off at intrinsics 4 sigma off has the truth's basin beside another). Its bearings are lifted with q;
+// false when a step cannot be fitted.
+bool refitAlong(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, const Region& r,
+                const Eigen::Vector4d& z_K, geometry::BearingObservations& bearings, geometry::TwoViewBundleResult& base) {
+  const int steps = std::max(1, static_cast<int>(std::ceil(z_K.cwiseAbs().maxCoeff())));
+  geometry::TwoViewBundleOptions refit;
+  base = e.bundle;
+  for (int k = 1; k <= steps; ++k) {
+    const Eigen::Vector4d q = r.intrinsics + r.L_intrinsics * (z_K * (double(k) / steps));
+    if (!(q(0) > 0) || !(q(1) > 0)) return false;
+    const auto cam = e.problem.camera->withIntrinsics({q(0), q(1), q(2), q(3)});
+    auto lifted = geometry::bearingsFromPixels(*cam, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
+    if (!lifted) return false;
+    bearings = std::move(*lifted);
+    refit.compute_covariance = k == steps;
+    base = geometry::refineTwoView(bearings, base.R, base.d, base.points, refit);
+    if (!base.ok()) return false;
+  }
+  return true;
+}
+
+// The pose's whitening at another minimum `at` (a refit at other intrinsics), carried from the region's: the
+// pose's covariance given those intrinsics is at's own, in its own tangent space (a pose that moved 15 deg
+// has turned its tangent space with it, and the tightest direction's sigma can be a few hundredths of a
+// degree), so L = C_at C_e⁻¹ L_e with C the Cholesky factors: L Lᵀ = Σ_at, and L = L_e at the estimate. The
+// basis of δd is then at's. Without at's covariance: the region's, in the estimate's tangent space.
+Eigen::Matrix<double, 5, 5> poseWhiteningAt(const TwoViewEstimate& e, const Region& r, geometry::TwoViewBundleResult& at) {
+  const Eigen::LLT<Eigen::Matrix<double, 5, 5>> ce(e.bundle.covariance);
+  if (at.covariance_ok && ce.info() == Eigen::Success) {
+    const Eigen::LLT<Eigen::Matrix<double, 5, 5>> ca(at.covariance);
+    if (ca.info() == Eigen::Success)
+      return ca.matrixL() * ce.matrixL().solve(Eigen::Matrix<double, 5, 5>(r.L_pose));
+  }
+  at.d_basis = e.bundle.d_basis;
+  return r.L_pose;
 }
 
 // The scene at z (whitened, z = 0: the estimate): the intrinsics moved (the pixels lifted again and the bundle
@@ -67,11 +117,9 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
   geometry::BearingObservations relifted;
   std::optional<camera::AnyCamera> cam;
   if (r.intrinsics_dim >= 0 && z.segment<4>(r.intrinsics_dim).squaredNorm() > 0) {
-    const camera::CentralCamera::Intrinsics K = e.problem.camera->intrinsics();
-    double q[4] = {K.fx, K.fy, K.cx, K.cy};
-    for (int j = 0; j < 4; ++j) q[j] += r.intrinsics_sigma[j] * z(r.intrinsics_dim + j);
-    if (!(q[0] > 0) || !(q[1] > 0)) return false;
-    cam.emplace(std::shared_ptr<const camera::CentralCamera>(e.problem.camera->withIntrinsics({q[0], q[1], q[2], q[3]})));
+    const Eigen::Vector4d q = r.intrinsics + r.L_intrinsics * z.segment<4>(r.intrinsics_dim);
+    if (!(q(0) > 0) || !(q(1) > 0)) return false;
+    cam.emplace(std::shared_ptr<const camera::CentralCamera>(e.problem.camera->withIntrinsics({q(0), q(1), q(2), q(3)})));
     const auto lifted = geometry::bearingsFromPixels(**cam, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
     if (!lifted) return false;
     relifted = *lifted;
@@ -96,12 +144,12 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
     return h.points.allFinite() && h.d_goal.allFinite();
   }
   geometry::TwoViewBundleResult base = ba;
+  Eigen::Matrix<double, 5, 5> L = r.L_pose;
   if (obs != &e.bearings) {
-    base = geometry::refineTwoView(relifted, ba.R, ba.d, ba.points, refit);
-    if (!base.ok()) return false;
-    base.d_basis = ba.d_basis;  // the tangent space of the estimate's covariance
+    if (!refitAlong(e, options, r, z.segment<4>(r.intrinsics_dim), relifted, base)) return false;
+    L = poseWhiteningAt(e, r, base);
   }
-  const Eigen::Matrix<double, 5, 1> delta = r.L_pose * z.head<5>();
+  const Eigen::Matrix<double, 5, 1> delta = L * z.head<5>();
   Eigen::Matrix3d R = base.R;
   Eigen::Vector3d d = base.d;
   Eigen::Matrix3Xd points = base.points;
@@ -201,6 +249,43 @@ std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, co
   SceneHypothesis h;
   if (!sceneAt(estimate, options, r, z, "a point of the region", h)) return std::nullopt;
   return h;
+}
+
+std::optional<Eigen::VectorXd> regionCoordinatesOf(const TwoViewEstimate& e, const TwoViewPlannerOptions& options,
+                                                   const TrueGeometry& truth) {
+  require(e.ok() && e.bundle.ok() && e.bundle.covariance_ok,
+          "regionCoordinatesOf: needs an estimate with its bundle adjustment's covariance");
+  if (e.model) return std::nullopt;
+  const Region r = regionOf(e, options.uncertainty);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(r.k);
+  geometry::TwoViewBundleResult base = e.bundle;
+  Eigen::Matrix<double, 5, 5> L = r.L_pose;
+  if (r.intrinsics_dim >= 0) {
+    // The intrinsics' coordinates (a held intrinsic that the truth does not share puts it outside: infinite),
+    // and the bundle adjustment at the true ones, as sceneAt redoes it there.
+    const Eigen::Vector4d dq = truth.intrinsics - r.intrinsics;
+    const Eigen::Vector4d zq = r.L_intrinsics.completeOrthogonalDecomposition().solve(dq);
+    z.segment<4>(r.intrinsics_dim) = zq;
+    if ((r.L_intrinsics * zq - dq).norm() > 1e-9 * (1 + dq.norm()))
+      z.segment<4>(r.intrinsics_dim).setConstant(std::numeric_limits<double>::infinity());
+    geometry::BearingObservations bearings;
+    if (dq.squaredNorm() > 0 && zq.allFinite()) {
+      if (!detail::refitAlong(e, options, r, zq, bearings, base)) return std::nullopt;
+      L = detail::poseWhiteningAt(e, r, base);
+    }
+  }
+  // The pose's: R_true = exp([δθ]×) R, and λ d_true = d + basis δd.
+  Eigen::Matrix<double, 5, 1> delta;
+  const Eigen::AngleAxisd aa(Eigen::Matrix3d(truth.R_goal * base.R.transpose()));
+  delta.head<3>() = aa.angle() * aa.axis();
+  Eigen::Matrix3d A;
+  A << truth.d_goal.normalized(), -base.d_basis;
+  const Eigen::Vector3d l = A.fullPivLu().solve(base.d);
+  if (!(l(0) > 0) || !l.allFinite()) return std::nullopt;  // the truth's direction is not reachable from this side
+  delta.tail<2>() = l.tail<2>();
+  z.head<5>() = L.completeOrthogonalDecomposition().solve(Eigen::VectorXd(delta));
+  if (r.scale_dim >= 0) z(r.scale_dim) = (truth.d_goal.norm() / e.problem.d_goal.norm() - 1.0) / r.scale_sigma;
+  return z;
 }
 
 int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options) {

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <sstream>
 #include <thread>
 
@@ -286,6 +287,46 @@ Outcome outcomeOf(const std::string& s, const std::filesystem::path& file) {
   throw common::InputError(file.string() + ": unknown outcome \"" + s + "\"");
 }
 
+std::size_t columnIndex(const StudyTable& t, const std::string& name) {
+  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), name);
+  if (it == t.value_columns.end()) throw std::logic_error("study: no value column " + name);
+  return static_cast<std::size_t>(it - t.value_columns.begin());
+}
+
+// The table's rate columns (k of the finite values above 0.5) and RMS columns over `rows`, into out.
+void addColumnStatistics(const StudyTable& t, const std::vector<const TrialRow*>& rows, nlohmann::json& out) {
+  if (!t.rate_columns.empty()) {
+    nlohmann::json rates = nlohmann::json::object();
+    for (const RateColumn& rc : t.rate_columns) {
+      const std::size_t c = columnIndex(t, rc.column);
+      int k = 0, n = 0;
+      for (const TrialRow* r : rows)
+        if (std::isfinite(r->values[c])) ++n, k += r->values[c] > 0.5;
+      nlohmann::json j = n > 0 ? rateJson(wilson(k, n))
+                               : nlohmann::json{{"count", 0}, {"of", 0}, {"rate", nullptr}, {"ci95", nullptr}};
+      j["stated"] = finiteOrNull(rc.stated);
+      rates[rc.column] = j;
+    }
+    out["rates"] = rates;
+  }
+  if (!t.rms_columns.empty()) {
+    nlohmann::json rms = nlohmann::json::object();
+    for (const std::string& name : t.rms_columns) {
+      const std::size_t c = columnIndex(t, name);
+      double sum = 0;
+      std::vector<double> magnitudes;
+      for (const TrialRow* r : rows)
+        if (std::isfinite(r->values[c])) sum += r->values[c] * r->values[c], magnitudes.push_back(std::abs(r->values[c]));
+      const double n = static_cast<double>(magnitudes.size());
+      // And the robust spread 1.4826 x median |x| (1 for standard normal errors, blind to a few wild ones).
+      rms[name] = {{"rms", finiteOrNull(n > 0 ? std::sqrt(sum / n) : std::nan(""))},
+                   {"robust_sigma", finiteOrNull(1.482602218505602 * median(magnitudes))},
+                   {"of", magnitudes.size()}};
+    }
+    out["rms"] = rms;
+  }
+}
+
 // Outcomes, reasons and medians over `rows`.
 nlohmann::json outcomeSummary(const StudyTable& t, const std::vector<const TrialRow*>& rows) {
   const int n = static_cast<int>(rows.size());
@@ -308,12 +349,15 @@ nlohmann::json outcomeSummary(const StudyTable& t, const std::vector<const Trial
       if (r->outcome == Outcome::reached) v.push_back(r->values[c]);
     medians[t.value_columns[c]] = finiteOrNull(median(v));
   }
-  return {{"trials", n},
-          {"outcomes", outcomes},
-          {"declined_by_reason", declined},
-          {"failed_by_reason", failed},
-          {"moved_and_violated", violated},
-          {"medians_over_reached", medians}};
+  nlohmann::json out = {{"trials", n},
+                         {"outcomes", outcomes},
+                         {"declined_by_reason", declined},
+                         {"failed_by_reason", failed},
+                         {"moved_and_violated", violated},
+                         {"violated_of_moved", rateJson(wilson(violated, counts[0] + counts[2]))},
+                         {"medians_over_reached", medians}};
+  addColumnStatistics(t, rows, out);
+  return out;
 }
 
 }  // namespace
@@ -530,6 +574,11 @@ void writeStudyFolder(const std::filesystem::path& out, const StudyTable& t) {
                          {"x_column", t.x_column},
                          {"x_label", t.x_label},
                          {"metadata", t.metadata}};
+  if (!t.rate_columns.empty()) {
+    meta["rate_columns"] = nlohmann::json::array();
+    for (const RateColumn& rc : t.rate_columns) meta["rate_columns"].push_back({{"column", rc.column}, {"stated", finiteOrNull(rc.stated)}});
+  }
+  if (!t.rms_columns.empty()) meta["rms_columns"] = t.rms_columns;
   if (hasVariants(t)) {
     meta["variants"] = nlohmann::json::array();
     for (const auto& v : t.variants) meta["variants"].push_back({{"name", v.name}, {"panel", v.panel}});
@@ -590,6 +639,10 @@ StudyTable mergeStudyFolders(const std::vector<std::filesystem::path>& folders) 
         t.metadata = meta.at("metadata");
         t.variants = variantsOf(meta);
         first_variants = meta.value("variants", nlohmann::json());
+        for (const auto& rc : meta.value("rate_columns", nlohmann::json::array()))
+          t.rate_columns.push_back({rc.at("column").get<std::string>(),
+                                    rc.at("stated").is_null() ? std::nan("") : rc.at("stated").get<double>()});
+        t.rms_columns = meta.value("rms_columns", std::vector<std::string>());
       } else if (meta.at("experiment") != t.experiment || meta.at("metadata") != t.metadata ||
                  meta.value("variants", nlohmann::json()) != first_variants) {
         throw common::InputError(dir.string() + ": is a shard of another study (experiment, scenario or seed differ)");

@@ -424,6 +424,34 @@ TEST(CameraFactory, EveryModelIsRebuiltFromItsNameAndParameters) {
   EXPECT_THROW(makeCamera("double-sphere", ds, 640, 480), std::invalid_argument);
 }
 
+// d p / d (fx, fy, cx, cy) at a fixed ray against central differences of the projection through
+// withIntrinsics: every model, the skewed one included.
+TEST(CentralCamera, IntrinsicsJacobianMatchesFiniteDifferences) {
+  std::vector<std::unique_ptr<CentralCamera>> cams = allModels();
+  cams.push_back(std::make_unique<UnifiedCamera>(400, 410, 400, 300, 1.0, 800, 600));
+  std::mt19937_64 g(11);
+  for (const auto& cam : cams) {
+    const CentralCamera::Intrinsics k = cam->intrinsics();
+    for (int trial = 0; trial < 20; ++trial) {
+      const Vector3d X = direction(g, 0.8 * std::min(cam->maxIncidence(), 1.4));
+      Vector2d p;
+      ASSERT_TRUE(cam->project(X, p)) << cam->model();
+      const Eigen::Matrix<double, 2, 4> J = cam->intrinsicsJacobian(p);
+      for (int j = 0; j < 4; ++j) {
+        double q[4] = {k.fx, k.fy, k.cx, k.cy};
+        const double h = 1e-4 * (j < 2 ? q[j] : 100.0);
+        q[j] += h;
+        const auto plus = cam->withIntrinsics({q[0], q[1], q[2], q[3]});
+        q[j] -= 2 * h;
+        const auto minus = cam->withIntrinsics({q[0], q[1], q[2], q[3]});
+        Vector2d a, b;
+        ASSERT_TRUE(plus->project(X, a) && minus->project(X, b));
+        EXPECT_LT((J.col(j) - (a - b) / (2 * h)).norm(), 1e-6 * (1 + J.col(j).norm())) << cam->model() << " column " << j;
+      }
+    }
+  }
+}
+
 TEST(CentralCamera, OtherIntrinsicsKeepTheModel) {
   for (const auto& cam : allModels()) {
     const CentralCamera::Intrinsics k = cam->intrinsics();

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "uvs/geometry/TwoView.h"
+#include "FisheyeTwoViewScene.h"
 
 namespace {
 
@@ -16,35 +17,7 @@ using namespace uvs;
 
 using namespace uvs::geometry;
 using uvs::camera::UnifiedCamera;
-
-// A fisheye camera (xi = 1) seeing a small non-planar cluster from two poses 70 deg apart.
-struct Scene {
-  camera::UnifiedCamera cam{400, 400, 400, 300, 1.0, 800, 600};
-  Eigen::Matrix3Xd b;  // frame 0, |d| = 1 units
-  Eigen::Matrix3d R;
-  Eigen::Vector3d d;
-  Eigen::Matrix2Xd p0, p1;  // noise-free pixels
-  Scene() {
-    std::mt19937_64 g(5);
-    std::uniform_real_distribution<double> u(-0.25, 0.25);
-    const Eigen::Vector3d target(0.2, -0.1, 1.0);
-    R = Eigen::AngleAxisd(70.0 * EIGEN_PI / 180, Eigen::Vector3d(0.1, 1.0, 0.2).normalized()).toRotationMatrix();
-    d = target - R.col(2) * target.norm();
-    const double s = 1.0 / d.norm();
-    d *= s;
-    const int n = 15;
-    b.resize(3, n);
-    p0.resize(2, n);
-    p1.resize(2, n);
-    for (int i = 0; i < n; ++i) {
-      b.col(i) = s * (target + Eigen::Vector3d(u(g), u(g), u(g)));
-      Eigen::Vector2d q0, q1;
-      EXPECT_TRUE(cam.project(b.col(i), q0) && cam.project(R.transpose() * (b.col(i) - d), q1));
-      p0.col(i) = q0;
-      p1.col(i) = q1;
-    }
-  }
-};
+using Scene = uvs::testing::FisheyeTwoViewScene;
 
 double rotationErrorDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
   return Eigen::AngleAxisd(Eigen::Matrix3d(A.transpose() * B)).angle() * 180 / EIGEN_PI;

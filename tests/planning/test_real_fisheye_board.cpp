@@ -126,6 +126,10 @@ PairStats estimateEveryPair(const BoardViews& b, bool model_adjustment) {
   TwoViewPlannerOptions options;
   options.pixel_sigma_px = b.rms_px;
   options.model_adjustment = model_adjustment;
+  // The camera was calibrated on these very photos: its intrinsics are held. (Estimated under the default
+  // prior, 1 % and 2 px, far looser than this calibration, the two views move them with the detections'
+  // errors, and the pose's sigma given them no longer covers the reference pose: 3 pairs beyond 3 sigmas.)
+  options.uncertainty.estimate_intrinsics = false;
   PairStats st;
   std::vector<double> errors;
   for (std::size_t i = 0; i < b.pixels.size(); ++i)

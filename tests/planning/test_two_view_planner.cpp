@@ -319,6 +319,95 @@ void coverageOfTheCertificate(bool intrinsics) {
   EXPECT_NEAR(worst, linear, 0.2 * (g0 - linear));
 }
 
+// The region's coordinates of the truth (regionCoordinatesOf) invert its scenes (sceneInRegion): a scene drawn
+// anywhere in the 10-dof region, taken as the truth, is placed back at its own z.
+TEST(TwoViewPlanner, TheRegionCoordinatesOfASceneOfTheRegionAreItsOwn) {
+  const Scene sc(1.0, 2);
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  const TwoViewEstimate e = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.02), options);
+  ASSERT_TRUE(e.ok() && e.bundle.covariance_ok) << e.status.message;
+  const int k = regionDimensionsOf(e, options);
+  ASSERT_EQ(k, 10);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::VectorXd z0 = Eigen::VectorXd::NullaryExpr(k, [&] { return 1.5 * n01(rng); });
+    const std::optional<SceneHypothesis> h = sceneInRegion(e, options, z0);
+    ASSERT_TRUE(h);
+    TrueGeometry truth;
+    truth.R_goal = h->R_goal;
+    truth.d_goal = h->d_goal;
+    const uvs::camera::CentralCamera& cam = h->camera ? **h->camera : *e.problem.camera;
+    truth.intrinsics << cam.fx(), cam.fy(), cam.cx(), cam.cy();
+    const std::optional<Eigen::VectorXd> z = regionCoordinatesOf(e, options, truth);
+    ASSERT_TRUE(z);
+    EXPECT_LT((*z - z0).norm(), 1e-6 * (1 + z0.norm())) << "z0 = " << z0.transpose() << "\nz  = " << z->transpose();
+  }
+}
+
+// The paper's K̃ (eq. 33) given as the camera with a prior it is a draw of (3 %, 5 px): the intrinsics are
+// estimated with the pose, the plan's camera has them, the posterior is no wider than the prior, and the truth
+// (K, the true pose and scale) lies inside the region. Held (estimate_intrinsics = false): the camera stays K̃.
+TEST(TwoViewPlanner, TheIntrinsicsAreEstimatedUnderTheirPriorAndTheTruthIsInTheRegion) {
+  const Scene sc(1.0, 3);
+  const uvs::camera::UnifiedCamera given(412, 390, 405, 302, 1.0, 800, 600);
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  options.uncertainty.focal_sigma_rel = 0.03;
+  options.uncertainty.principal_sigma_px = 5.0;
+  const ScaleSource scale = ScaleSource::robotMotion(sc.d.norm(), 0.01);
+  const TwoViewPlan plan = planFromImages(given, sc.p0, sc.p1, scale, sc.constraints, options);
+  ASSERT_TRUE(plan.estimated()) << plan.status.message;
+  const TwoViewEstimate& e = plan.estimate;
+  ASSERT_TRUE(e.calibration);
+  const CalibrationEstimate& c = *e.calibration;
+  EXPECT_EQ(c.prior.mean, Eigen::Vector4d(412, 390, 405, 302));
+  EXPECT_EQ(plan.camera().fx(), c.intrinsics(0));
+  EXPECT_EQ(plan.camera().cy(), c.intrinsics(3));
+  EXPECT_EQ(plan.camera().model(), "unified");
+  for (int j = 0; j < 4; ++j) EXPECT_LE(c.covariance(j, j), std::pow(c.prior.sigma(j), 2) * (1 + 1e-9));
+  EXPECT_NEAR(c.prior_mahalanobis2, (c.intrinsics - c.prior.mean).cwiseQuotient(c.prior.sigma).squaredNorm(), 1e-9);
+  TrueGeometry truth;
+  truth.R_goal = sc.R;
+  truth.d_goal = sc.d;
+  truth.intrinsics << 400, 400, 400, 300;
+  const std::optional<Eigen::VectorXd> z = regionCoordinatesOf(e, options, truth);
+  ASSERT_TRUE(z);
+  EXPECT_LT(z->norm(), plan.region_radius) << z->transpose();
+  options.uncertainty.estimate_intrinsics = false;
+  const TwoViewEstimate held = estimateTwoView(given, sc.p0, sc.p1, scale, options);
+  ASSERT_TRUE(held.ok());
+  EXPECT_FALSE(held.calibration);
+  EXPECT_EQ(held.problem.camera->fx(), 412.0);
+}
+
+// Where the images determine the intrinsics (noise-free pixels weighted as 0.01 px), a camera far outside its
+// stated prior (K̃, 3 % off, told 0.5 %) fails the goodness of fit, which counts the prior's residuals.
+TEST(TwoViewPlanner, ACameraOutsideItsPriorFailsTheFitWhereTheImagesDetermineIt) {
+  const Scene sc;
+  const uvs::camera::UnifiedCamera given(412, 390, 405, 302, 1.0, 800, 600);
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 0.01;
+  options.uncertainty.focal_sigma_rel = 0.005;
+  options.uncertainty.principal_sigma_px = 0.5;
+  const TwoViewPlan plan = planFromImages(given, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.01),
+                                          sc.constraints, options);
+  ASSERT_TRUE(plan.estimate.calibration) << plan.status.message;
+  EXPECT_TRUE(plan.declined());
+  EXPECT_NE(plan.status.message.find("fit no relative pose at the stated noise and calibration"), std::string::npos)
+      << plan.status.message;
+  options.uncertainty.focal_sigma_rel = 0.05;  // told honestly: it fits
+  options.uncertainty.principal_sigma_px = 8.0;
+  const TwoViewEstimate honest = estimateTwoView(given, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.01), options);
+  ASSERT_TRUE(honest.calibration);
+  // Each intrinsic pulled most of the way to the truth (fy, which these images determine least, three quarters).
+  const Eigen::Vector4d before = Eigen::Vector4d(412, 390, 405, 302) - Eigen::Vector4d(400, 400, 400, 300);
+  const Eigen::Vector4d after = honest.calibration->intrinsics - Eigen::Vector4d(400, 400, 400, 300);
+  for (int j = 0; j < 4; ++j) EXPECT_LT(std::abs(after(j)), 0.3 * std::abs(before(j))) << after.transpose();
+  EXPECT_LT(after.norm(), 0.2 * before.norm());
+}
+
 TEST(TwoViewPlanner, TheCertificateCoversTheJointRegionOffItsPrincipalAxes) {
   for (const bool intrinsics : {false, true}) coverageOfTheCertificate(intrinsics);
 }

@@ -70,7 +70,9 @@ StudyTable table(const StudyPlan& plan) {
   StudyTable t;
   t.experiment = "test";
   t.variants = {{"a", "panel 1"}, {"b", "panel 1"}};
-  t.value_columns = {"x", "y"};
+  t.value_columns = {"x", "y", "hit", "err"};
+  t.rate_columns = {{"hit", 0.25}};
+  t.rms_columns = {"err"};
   t.x_column = "x";
   t.x_label = "x";
   t.metadata = {{"seed", plan.seed}, {"trials", plan.trials}};
@@ -80,7 +82,8 @@ StudyTable table(const StudyPlan& plan) {
       r.trial = trial;
       r.seed = trialSeed(plan.seed, trial);
       r.variant = v;
-      r.values = {double(trial), v == 0 ? 0.5 * trial : std::nan("")};
+      r.values = {double(trial), v == 0 ? 0.5 * trial : std::nan(""), v == 0 ? double(trial % 4 == 0) : std::nan(""),
+                  trial % 2 ? 2.0 : -2.0};
       if (v == 0 && trial % 2) r.outcome = Outcome::failed, r.reason = "violated: x", r.message = "odd, trial";
       if (v == 1 && trial % 3 == 0) r.outcome = Outcome::declined, r.reason = "three", r.message = "no";
       t.rows.push_back(r);
@@ -102,6 +105,16 @@ TEST(Study, VariantsAreSummarisedApartAndTheirShardsMergeIntoOneRun) {
   EXPECT_EQ(s["variants"]["b"]["declined_by_reason"]["three"]["count"], 10);
   EXPECT_EQ(s["variants"]["b"]["outcomes"]["reached"]["count"], 20);
   EXPECT_EQ(s["variants"]["a"]["medians_over_reached"]["y"], 7.0);  // 0.5 * median of 0, 2, ..., 28
+  // Among the 30 that moved (15 reached, 15 violated), and the rate and RMS columns over their finite rows.
+  EXPECT_EQ(s["variants"]["a"]["violated_of_moved"]["count"], 15);
+  EXPECT_EQ(s["variants"]["a"]["violated_of_moved"]["of"], 30);
+  EXPECT_EQ(s["variants"]["a"]["rates"]["hit"]["count"], 8);  // trials 0, 4, ..., 28
+  EXPECT_EQ(s["variants"]["a"]["rates"]["hit"]["of"], 30);
+  EXPECT_EQ(s["variants"]["a"]["rates"]["hit"]["stated"], 0.25);
+  EXPECT_EQ(s["variants"]["b"]["rates"]["hit"]["of"], 0);  // no finite value: no rate
+  EXPECT_TRUE(s["variants"]["b"]["rates"]["hit"]["rate"].is_null());
+  EXPECT_DOUBLE_EQ(s["variants"]["b"]["rms"]["err"]["rms"].get<double>(), 2.0);
+  EXPECT_NEAR(s["variants"]["b"]["rms"]["err"]["robust_sigma"].get<double>(), 2 * 1.4826, 1e-4);
   writeStudyFolder(dir / "whole", whole);
   for (int i = 0; i < 3; ++i) {
     plan.parseShard(std::to_string(i) + "/3");

@@ -82,6 +82,12 @@ class CentralCamera {
   Vector2 pixelToNormalized(const Vector2& p) const { return {(p.x() - cx_) / fx_, (p.y() - cy_) / fy_}; }
   Vector2 normalizedToPixel(const Vector2& n) const { return {fx_ * n.x() + cx_, fy_ * n.y() + cy_}; }
 
+  /// d p / d (fx, fy, cx, cy) at the pixel p of a fixed ray (the model's own normalised point held): how a
+  /// projection moves with the pinhole part, [[m_x, 0, 1, 0], [0, m_y, 0, 1]] with m the pixel's normalised
+  /// coordinates before the pinhole part (the model with skew removes it). What self-calibration
+  /// (geometry/TwoViewCalibration.h) differentiates.
+  virtual Eigen::Matrix<double, 2, 4> intrinsicsJacobian(const Vector2& p) const;
+
   /// Pixel to the virtual-plane point m = (X/Z, Y/Z) of its ray. False if the pixel does not lift or its
   /// ray is not in front (Z <= 0).
   virtual bool toVirtualPlane(const Vector2& p, Vector2& m) const;

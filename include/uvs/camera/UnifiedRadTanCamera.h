@@ -78,6 +78,7 @@ class UnifiedRadTanCamera final : public CentralCamera {
   std::unique_ptr<CentralCamera> clone() const override { return std::make_unique<UnifiedRadTanCamera>(*this); }
   std::unique_ptr<CentralCamera> withIntrinsics(const Intrinsics& k) const override;
   double maxIncidence() const override;
+  Eigen::Matrix<double, 2, 4> intrinsicsJacobian(const Vector2& p) const override;
 
  private:
   /// Real pixel to the unit sphere. False outside the distortion's or the unified model's domain.

@@ -139,6 +139,17 @@ std::vector<ModelPoseStart> modelResectionStarts(const BearingObservations& obs,
 /// The poses x̂ ⊞ δ in the covariance's tangent space (covariance and cost not carried).
 ModelTwoViewResult retractModel(const ModelTwoViewResult& result, const Eigen::Matrix<double, 12, 1>& delta);
 
+/// The problem of refineTwoView linearised at (R, d, points): the whitened residuals r (4n: point i's view-0
+/// pair, then its view-1 pair) and their Jacobian J (4n x (5 + 3n)) in the covariance's tangent space (δθ, δd
+/// in tangentBasis(d), then each point's 3 coordinates), so that ½|r|² is the cost and JᵀJ the Gauss-Newton
+/// information. \throws std::invalid_argument on sizes that disagree.
+struct TwoViewLinearisation {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+};
+TwoViewLinearisation lineariseTwoView(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                                      const Eigen::Matrix3Xd& points);
+
 /// The pose x̂ ⊞ δ in the covariance's tangent space: R = exp([δθ]×) R̂, d = normalise(d̂ + basis(d̂) δd).
 void retractPose(const TwoViewBundleResult& result, const Eigen::Matrix<double, 5, 1>& delta, Eigen::Matrix3d& R,
                  Eigen::Vector3d& d);

@@ -45,6 +45,7 @@
 #include "uvs/common/Status.h"
 #include "uvs/geometry/TwoView.h"
 #include "uvs/geometry/TwoViewBundleAdjustment.h"
+#include "uvs/geometry/TwoViewCalibration.h"
 #include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/planning/Planner.h"
 #include "uvs/planning/RobustCertificate.h"
@@ -104,10 +105,17 @@ struct UncertaintyOptions {
   /// The clearance every hypothesis must keep (planning units: metres with a scale), which covers the gaps
   /// between the sampled hypotheses and w, and the step by which a failing obstacle is grown.
   double clearance_margin = 0.01;
-  /// The calibration's uncertainty: 1-sigma relative error of px, py and error of u0, v0 (px); each at ±c
-  /// gives a hypothesis (0: none).
+  /// The calibration's uncertainty, the prior of the camera's pinhole part: 1-sigma relative error of fx, fy
+  /// and error of cx, cy (px) of the camera given (0: that part exact). It must describe the calibration
+  /// honestly: the region holds the truth at the stated confidence only if the camera's error is a draw
+  /// from it (the paper's K̃, eq. 33, is 3 % and 5 px off).
   double focal_sigma_rel = 0.01;
   double principal_sigma_px = 2.0;
+  /// The intrinsics estimated with the pose under that prior (geometry/TwoViewCalibration.h): the estimate's
+  /// camera, its region and the goodness of fit then carry the calibration jointly with the pose. False: held
+  /// at the camera's, their prior alone in the region. (Not with the model bundle adjustment of a known object,
+  /// whose intrinsics stay held.)
+  bool estimate_intrinsics = true;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -136,6 +144,18 @@ struct TwoViewPlannerOptions {
   UncertaintyOptions uncertainty;
   /// \throws std::invalid_argument naming the field.
   void validate() const;
+};
+
+/// The camera's pinhole part as the estimate has it (UncertaintyOptions::estimate_intrinsics).
+struct CalibrationEstimate {
+  geometry::IntrinsicsPrior prior;          ///< the camera given, with the stated sigmas
+  Eigen::Vector4d intrinsics = Eigen::Vector4d::Zero();      ///< fx, fy, cx, cy estimated (the problem's camera has them)
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();      ///< their posterior covariance
+  Eigen::Matrix4d data_information = Eigen::Matrix4d::Zero();  ///< what the two images alone say of them
+  /// The squared Mahalanobis distance of the given camera from the estimate under the prior: ½ of it enters
+  /// the goodness of fit.
+  double prior_mahalanobis2 = 0.0;
+  int iterations = 0;
 };
 
 /// Steps 1-4: the relative pose, the scene and the planning problem (without the constraints).
@@ -167,6 +187,9 @@ struct TwoViewEstimate {
   /// pose's 5 x 5 covariance); the region, the rivals' test and the scenes come from the 12-dof fits.
   std::optional<geometry::ModelTwoViewResult> model;
   std::vector<geometry::ModelTwoViewResult> model_rivals;
+  /// The intrinsics estimated with the pose (UncertaintyOptions::estimate_intrinsics); nullopt: held at the
+  /// camera's (not asked, no prior, the model bundle adjustment, or the estimation failed: `removed` says why).
+  std::optional<CalibrationEstimate> calibration;
   /// Metres per unit of |d| from the scale source (1 for none): the reconstruction was multiplied by it.
   double scale = 1.0;
   ScaleSource scale_source;                  ///< the inputs, kept for the hypotheses (scale, intrinsics)
@@ -201,6 +224,9 @@ struct TwoViewPlan {
   explicit TwoViewPlan(const camera::AnyCamera& camera) : estimate(camera), problem(camera) {}
   bool planned() const { return status.ok(); }
   bool declined() const { return status.code == common::StatusCode::declined; }
+  /// The camera the plan was made with, and the one its controller should use: the given one, with its
+  /// intrinsics as the estimate has them (estimate.calibration).
+  const camera::CentralCamera& camera() const { return *problem.camera; }
   /// The estimate exists (planned, declined or infeasible).
   bool estimated() const { return estimate.ok(); }
   /// The planned image trajectory as the reference an IBVS controller tracks, over duration_s > 0 (quintic
@@ -246,6 +272,24 @@ int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOpti
 /// \throws std::invalid_argument without the bundle adjustment's covariance or for z of another size.
 std::optional<SceneHypothesis> sceneInRegion(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
                                              const Eigen::VectorXd& z);
+
+/// What a simulation knows of the truth, to place it in the estimate's region: the goal camera's pose in c0
+/// (R = c0Rc1, d its centre, planning units: metres with a scale) and the camera's true intrinsics (fx, fy,
+/// cx, cy).
+struct TrueGeometry {
+  Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d d_goal = Eigen::Vector3d::Zero();
+  Eigen::Vector4d intrinsics = Eigen::Vector4d::Zero();
+};
+/// The whitened point z of the estimate's region (sceneInRegion's coordinates) whose pose, scale and
+/// intrinsics are the truth's: the intrinsics' coordinates from their covariance, the bundle adjustment redone
+/// at the true intrinsics, the pose's coordinates of the truth from there, the scale's from |d|. The truth lies
+/// in the region when |z| <= region_radius; each z(j) is a normalised error (a standard normal when the
+/// region is right). nullopt for the model bundle adjustment (its object pose is not given) or when the data
+/// cannot be fitted at the true intrinsics. For coverage studies.
+/// 	hrows std::invalid_argument without the bundle adjustment's covariance.
+std::optional<Eigen::VectorXd> regionCoordinatesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
+                                                   const TrueGeometry& truth);
 
 /// Rival minimum k of the estimate as an estimate of its own (its pose, points, covariance and scale; no
 /// rivals): the region planFromEstimate certifies around it.

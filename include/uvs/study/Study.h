@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,14 @@ struct TrialRow {
   std::vector<double> values;  ///< in the order of StudyTable::value_columns
 };
 
+/// A 0/1 value column whose rate the summary states, over the rows where it is finite (NaN: not defined for
+/// that row), with its 95 % interval beside the level it should have: e.g. how often the truth lay in the
+/// certified region, against the region's confidence.
+struct RateColumn {
+  std::string column;
+  double stated = std::numeric_limits<double>::quiet_NaN();  ///< the level claimed (NaN: none)
+};
+
 /// The rows of a study and what they mean. `x_column` names the value the figure plots the outcome against.
 /// A study without variants has one row per trial; with variants, one row per trial and variant, the
 /// trial's draw (set-up, seeds) shared by its variants, rows ordered by trial then variant.
@@ -100,12 +109,17 @@ struct StudyTable {
   std::vector<std::string> value_columns;
   std::string x_column, x_label;
   nlohmann::json metadata;  ///< scenario, ranges, seed, trials: written to study.json, carried by merges
+  /// Rates of 0/1 columns, and the root mean square of normalised-error columns (1 for standard normal
+  /// errors), each over the rows where the column is finite; in summary.json, carried by merges.
+  std::vector<RateColumn> rate_columns;
+  std::vector<std::string> rms_columns;
   std::vector<TrialRow> rows;
 };
 
 /// summary.json: counts and rates with 95 % intervals per outcome, the declined and failed ones by reason,
-/// the number of trials that moved and violated a constraint (failed with a reason "violated: ..."),
-/// medians of the values over the reached trials. With variants, these per variant under "variants"
+/// the number of trials that moved and violated a constraint (failed with a reason "violated: ...") and its
+/// rate among those that moved (reached or failed), medians of the values over the reached trials, and the
+/// table's rate and RMS columns. With variants, these per variant under "variants"
 /// (and their order under "variant_order").
 nlohmann::json summarise(const StudyTable& table);
 /// Runs the shard's trials into table.rows, resuming from the journal in plan.folder (see the file comment).

@@ -269,6 +269,8 @@ double weightSigma(const PixelNoise& noise) { return noise.amplitude_px == 0.0 ?
 
 // What the scenario tells the library (a real set-up's knowledge): the planner, the linear route, the noise,
 // and the uncertainty check (the ideal run has exact data and skips it).
+}  // namespace
+
 planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real) {
   planning::TwoViewPlannerOptions o;
   o.two_view.method = sc.pose_estimation;
@@ -287,8 +289,11 @@ planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& sc, bool real
   o.uncertainty.clearance_margin = u.clearance_margin_m;
   o.uncertainty.focal_sigma_rel = u.focal_sigma_rel;
   o.uncertainty.principal_sigma_px = u.principal_sigma_px;
+  o.uncertainty.estimate_intrinsics = u.estimate_intrinsics;
   return o;
 }
+
+namespace {
 
 // The constraints the planner is told: the known obstacles (metres, c0), the dead zone about the estimated
 // principal point, the image margin and the depth bound.

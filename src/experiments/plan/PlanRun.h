@@ -136,6 +136,10 @@ PlanRun preparePlanRun(const PlanScenario& scenario, bool real, std::uint64_t se
 /// measures.
 PlanRun estimateAndPlan(const PlanScenario& scenario, std::uint64_t seed);
 
+/// What the scenario tells the library (a real set-up's knowledge): the planner, the linear route, the noise,
+/// and the uncertainty check (the ideal run, real = false, has exact data and skips it).
+planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& scenario, bool real);
+
 /// Samples the planned path at `samples` + 1 values of w.
 std::vector<PlannedSample> samplePlan(const planning::PlanningProblem& problem, const planning::PolynomialPath& path,
                                       int samples);

@@ -82,6 +82,8 @@ void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
   readRange(r, "obstacle_fraction", s.obstacle_fraction, 0.05, 0.95);
   readRange(r, "obstacle_radius_m", s.obstacle_radius_m, 0.001, 10.0);
   r.number("obstacle_offset_m", s.obstacle_offset_m, 0.0, 10.0);
+  r.boolean("draw_calibration", s.draw_calibration);
+  r.integer("audit_scenes", s.audit_scenes, 0, 1000);
   if (r.has("noise_px") && !(r.raw("noise_px").is_array() && r.raw("noise_px").empty())) {  // []: none
     r.numbers("noise_px", s.noise_px, 0, 0.0, 50.0);
     for (std::size_t i = 0; i < s.noise_px.size(); ++i)
@@ -94,7 +96,8 @@ void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
 nlohmann::json rangesJson(const PlanStudyRanges& s) {
   return {{"vary_setup", s.vary_setup}, {"distance_factor", s.distance_factor}, {"angle_deg", s.angle_deg}, {"roll_deg", s.roll_deg},
           {"obstacle_fraction", s.obstacle_fraction}, {"obstacle_radius_m", s.obstacle_radius_m},
-          {"obstacle_offset_m", s.obstacle_offset_m}, {"noise_px", s.noise_px}};
+          {"obstacle_offset_m", s.obstacle_offset_m}, {"noise_px", s.noise_px}, {"draw_calibration", s.draw_calibration},
+          {"audit_scenes", s.audit_scenes}};
 }
 
 // The scene as AprilTags (key `tags`, instead of `points`): each tag's four corners become points.
@@ -130,6 +133,7 @@ void readUncertainty(ObjectReader u, PlanScenario::Uncertainty& x) {
   u.number("clearance_margin_m", x.clearance_margin_m, 0.0, 10.0);
   u.number("focal_sigma_rel", x.focal_sigma_rel, 0.0, 0.5);
   u.number("principal_sigma_px", x.principal_sigma_px, 0.0, 1000.0);
+  u.boolean("estimate_intrinsics", x.estimate_intrinsics);
   u.finish();
 }
 
@@ -304,7 +308,8 @@ nlohmann::json PlanScenario::toJson() const {
           {"uncertainty",
            {{"enabled", uncertainty.enabled}, {"confidence_sigma", uncertainty.confidence_sigma},
             {"rounds", uncertainty.rounds}, {"clearance_margin_m", uncertainty.clearance_margin_m},
-            {"focal_sigma_rel", uncertainty.focal_sigma_rel}, {"principal_sigma_px", uncertainty.principal_sigma_px}}},
+            {"focal_sigma_rel", uncertainty.focal_sigma_rel}, {"principal_sigma_px", uncertainty.principal_sigma_px},
+            {"estimate_intrinsics", uncertainty.estimate_intrinsics}}},
           {"unmodelled_obstacles", obstaclesJson(unmodelled_obstacles)},
           {"study", rangesJson(study)},
           {"scale", nameOf(scale, kScales)},

@@ -42,9 +42,11 @@
 /// noise:    {model, amplitude_px}                         the real run's pixel noise
 /// runs:     {ideal, real}                                 booleans
 /// baselines: {straight, ibvs, perspective}                booleans
-/// uncertainty: {enabled, confidence_sigma, rounds, clearance_margin_m}   planning under the pose covariance
+/// uncertainty: {enabled, confidence_sigma, rounds, clearance_margin_m, focal_sigma_rel, principal_sigma_px,
+///               estimate_intrinsics}                     planning under the pose and calibration uncertainty
 /// study:    {vary_setup, distance_factor, angle_deg, roll_deg, obstacle_fraction, obstacle_radius_m: [min, max],
-///            obstacle_offset_m, noise_px: [A, ...]}       the set-ups of `uvs plan study` (PlanStudyRanges);
+///            obstacle_offset_m, noise_px: [A, ...], draw_calibration, audit_scenes}
+///                                                         the set-ups of `uvs plan study` (PlanStudyRanges);
 ///                                                         noise_px: one variant per noise amplitude
 /// \endcode
 
@@ -77,6 +79,16 @@ struct PlanStudyRanges {
   std::array<double, 2> obstacle_fraction{0.35, 0.65};
   std::array<double, 2> obstacle_radius_m{0.03, 0.07};
   double obstacle_offset_m = 0.02;
+  /// The planner's calibration drawn per trial from the stated prior (key `draw_calibration`): the estimated
+  /// camera is the true one plus a normal error of the `uncertainty` block's sigmas (focal_sigma_rel × f,
+  /// principal_sigma_px), as a user's calibration is one draw of its own error. False: every trial keeps the
+  /// scenario's estimated_camera.
+  bool draw_calibration = false;
+  /// The certificate audited on every trial that moves (key `audit_scenes`): this many scenes on the boundary of
+  /// the certified region (|z| = its radius, directions drawn from the trial's seed) evaluated on the planned
+  /// path; the trial's audit is optimistic when one keeps a smaller clearance or depth than the certificate
+  /// stated, by more than 1 mm. 0: no audit.
+  int audit_scenes = 0;
   /// Noise levels as a study dimension (key `noise_px`): each trial's set-up is run once per amplitude (px,
   /// the scenario's noise model), one variant each, "noise A px"; empty: the scenario's noise only.
   std::vector<double> noise_px;
@@ -137,9 +149,12 @@ struct PlanScenario {
     /// The clearance every hypothesis must keep (it covers the gaps between the sampled hypotheses), and the
     /// step by which a failing obstacle is grown beyond its deficit.
     double clearance_margin_m = 0.01;
-    /// The calibration's uncertainty (the planner's K is an estimate): 1-sigma relative error of px, py and
-    /// error of u0, v0 in pixels; each at ±confidence_sigma gives a hypothesis (0: none).
-    double focal_sigma_rel = 0.01, principal_sigma_px = 2.0;
+    /// The calibration's uncertainty (the planner's K is an estimate), its prior: 1-sigma relative error of
+    /// px, py and error of u0, v0 in pixels (0: none). The defaults are those the paper's K̃ (eq. 33) is a
+    /// plausible draw of: 3 % and 5 px (its error is 1.0, 0.83, 1.0 and 0.4 sigma).
+    double focal_sigma_rel = 0.03, principal_sigma_px = 5.0;
+    /// The intrinsics estimated with the pose under that prior (planning::UncertaintyOptions).
+    bool estimate_intrinsics = true;
   } uncertainty;
   PlanStudyRanges study;
   geometry::PoseMethod pose_estimation = geometry::PoseMethod::automatic;

@@ -2,12 +2,18 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <optional>
 
 #include "experiments/plan/PlanRun.h"
 #include "uvs/common/Error.h"
+#include "uvs/common/Statistics.h"
+#include "uvs/planning/TwoViewPlanner.h"
 #include "uvs/sim/Random.h"
+#include "uvs/study/Study.h"
 
 namespace uvs::experiments {
 
@@ -99,22 +105,118 @@ study::TrialRow classify(const PlanRun& r) {
   return row;
 }
 
+// The region's coordinates, in kColumns' order: the pose's 5, the scale, the intrinsics' 4.
+const char* const kRegionColumns[] = {"z_pose_1", "z_pose_2", "z_pose_3", "z_pose_4", "z_pose_5",
+                                      "z_scale",  "z_fx",     "z_fy",     "z_cx",     "z_cy"};
+
 const std::vector<std::string> kColumns = {
     "desired_angle_deg",  "distance_factor",     "obstacle_radius_m",          "rotation_error_deg",
     "translation_direction_error_deg", "G_star", "min_obstacle_clearance_m", "min_image_margin_px",
     "max_deviation_px",   "final_image_error_px", "final_translation_error_m", "rotation_sigma_deg",
-    "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg", "setup_draws"};
+    "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg", "setup_draws",
+    "calibration_error_m2", "region_m2", "region_radius", "in_region", "in_region_moved", kRegionColumns[0], kRegionColumns[1],
+    kRegionColumns[2], kRegionColumns[3], kRegionColumns[4], kRegionColumns[5], kRegionColumns[6], kRegionColumns[7],
+    kRegionColumns[8], kRegionColumns[9], "audit_scenes", "audit_optimistic", "audit_worst_excess_m"};
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Where the truth lies in the certified region (coverage): |z|², the radius, inside or not, and z in the
+// columns of kRegionColumns (NaN for a dimension the region has not); the truth placed in the best region or a
+// rival's, whichever holds it nearest. All NaN without a region (no estimate, no covariance, the model fit).
+std::vector<double> coverageValues(const PlanScenario& s, const PlanRun& r, bool moved) {
+  std::vector<double> out(4 + 10, kNaN);
+  const planning::TwoViewEstimate& e = r.decision.estimate;
+  const planning::TwoViewPlannerOptions options = plannerOptions(s, true);
+  if (!r.ok() || !options.uncertainty.enabled || !e.bundle.ok() || !e.bundle.covariance_ok || e.model) return out;
+  planning::TrueGeometry truth;
+  const vpHomogeneousMatrix wMcd = s.desired.wMc();
+  for (int a = 0; a < 3; ++a) {
+    truth.d_goal(a) = wMcd[a][3];
+    for (int b = 0; b < 3; ++b) truth.R_goal(a, b) = wMcd[a][b];
+  }
+  const camera::AnyCamera sensor = s.camera.sensor();
+  truth.intrinsics << sensor->fx(), sensor->fy(), sensor->cx(), sensor->cy();
+  std::optional<Eigen::VectorXd> best = planning::regionCoordinatesOf(e, options, truth);
+  for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
+    if (!e.rival_minima[k].covariance_ok) continue;
+    const std::optional<Eigen::VectorXd> z = planning::regionCoordinatesOf(planning::rivalEstimate(e, k), options, truth);
+    if (z && (!best || z->squaredNorm() < best->squaredNorm())) best = z;
+  }
+  if (!best) return out;
+  const double c = r.decision.region_radius;
+  out[0] = best->squaredNorm();
+  out[1] = c;
+  out[2] = out[0] <= c * c ? 1.0 : 0.0;
+  out[3] = moved ? out[2] : kNaN;
+  // The region's layout: the pose (5), the scale (robot motion with an error), the intrinsics (4).
+  const bool scale = e.scale_source.kind == planning::ScaleSource::Kind::robot_motion && e.scale_source.relative_error > 0;
+  Eigen::Index j = 0;
+  for (int d = 0; d < 10; ++d) {
+    if ((d == 5 && !scale) || (d > 5 && best->size() < (scale ? 10 : 9))) continue;
+    out[static_cast<std::size_t>(4 + d)] = (*best)(j++);
+  }
+  return out;
+}
+
+// The certificate audited on a trial that moved (PlanStudyRanges::audit_scenes): scenes drawn on the boundary of
+// the best region, each one's margins on the planned path against the certified ones. NaN when not audited.
+std::vector<double> auditValues(const PlanScenario& s, const PlanRun& r, bool moved, std::uint64_t seed) {
+  std::vector<double> out(3, kNaN);
+  const planning::TwoViewPlan& plan = r.decision;
+  const int n = s.study.audit_scenes;
+  if (n == 0 || !moved || !plan.estimate.bundle.covariance_ok || plan.region_dimensions == 0) return out;
+  const planning::TwoViewPlannerOptions options = plannerOptions(s, true);
+  const auto pixels = planning::plannedPixelsAt(plan.problem, plan.plan.path, 51);
+  if (!pixels) return out;
+  Random rng(study::trialSeed(seed, 0x5eed));  // a stream of its own: the trial's other draws are untouched
+  double worst = -std::numeric_limits<double>::infinity();
+  int scenes = 0;
+  for (int m = 0; m < n; ++m) {
+    Eigen::VectorXd u(plan.region_dimensions);
+    for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = rng.gaussian();
+    const std::optional<planning::SceneHypothesis> h =
+        planning::sceneInRegion(plan.estimate, options, plan.region_radius * u.normalized());
+    if (!h) continue;
+    ++scenes;
+    const planning::RobustMargin m_h = planning::marginOf(planning::marginsUnderHypothesis(plan.problem, *pixels, *h), 0);
+    // A scene whose pose cannot be resected lost the whole margin.
+    const double excess = !m_h.resected ? plan.certificate.clearance
+                                        : std::max(plan.certificate.clearance - m_h.clearance, plan.certificate.depth - m_h.depth);
+    worst = std::max(worst, excess);
+  }
+  out[0] = scenes;
+  if (scenes == 0) return out;
+  out[1] = worst > 1e-3 ? 1.0 : 0.0;
+  out[2] = worst;
+  return out;
+}
+
+// The planner's calibration error in the prior's metric: ((K̃ - K) / σ)², the sigmas of the uncertainty block.
+double calibrationErrorM2(const PlanScenario& s) {
+  const camera::AnyCamera sensor = s.camera.sensor();
+  const auto& u = s.uncertainty;
+  const double sf[2] = {u.focal_sigma_rel * sensor->fx(), u.focal_sigma_rel * sensor->fy()};
+  const double e[4] = {s.estimated.px - sensor->fx(), s.estimated.py - sensor->fy(), s.estimated.u0 - sensor->cx(),
+                       s.estimated.v0 - sensor->cy()};
+  double m2 = 0;
+  for (int j = 0; j < 4; ++j) {
+    const double sigma = j < 2 ? sf[j] : u.principal_sigma_px;
+    if (sigma > 0) m2 += e[j] * e[j] / (sigma * sigma);
+    else if (e[j] != 0) return std::numeric_limits<double>::infinity();
+  }
+  return m2;
+}
 
 // One run's values (kColumns): the set-up drawn, the estimate's errors, the decision and, when the camera
-// moved, the truth of its tracking (NaN where the run did not get that far).
-std::vector<double> trialValues(const PlanScenario& s, const PlanRun& r, int draws) {
-  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+// moved, the truth of its tracking (NaN where the run did not get that far); where the truth lay in the
+// region, and the certificate's audit.
+std::vector<double> trialValues(const PlanScenario& s, const PlanRun& r, int draws, std::uint64_t seed) {
   const Eigen::Vector3d g = centroid(s.points);
   const Eigen::Vector3d c1 = s.desired.position;
   const double angle = std::acos(std::clamp(g.normalized().dot((g - c1).normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
   const bool moved = r.ok() && r.decision.plan.feasible && !r.decision.declined();
   const auto& t = r.tracking;
-  return {angle,
+  std::vector<double> v = {angle,
           (g - c1).norm() / g.norm(),
           s.obstacles.front().radius,
           r.ok() ? r.rotation_error_deg : kNaN,
@@ -131,7 +233,24 @@ std::vector<double> trialValues(const PlanScenario& s, const PlanRun& r, int dra
           r.decision.estimate.bundle.ok() ? r.decision.estimate.bundle.final_cost : kNaN,
           double(r.decision.estimate.rival_minima.size()),
           r.ok() ? r.linear_rotation_error_deg : kNaN,
-          double(draws)};
+          double(draws),
+          calibrationErrorM2(s)};
+  for (double x : coverageValues(s, r, moved)) v.push_back(x);
+  for (double x : auditValues(s, r, moved, seed)) v.push_back(x);
+  return v;
+}
+
+// The planner's calibration drawn from the stated prior about the true camera (PlanStudyRanges::draw_calibration),
+// from a stream of the trial's own.
+void drawCalibration(PlanScenario& s, std::uint64_t seed) {
+  if (!s.study.draw_calibration) return;
+  Random rng(study::trialSeed(seed, 0xca1b));
+  const camera::AnyCamera sensor = s.camera.sensor();
+  const auto& u = s.uncertainty;
+  s.estimated.px = sensor->fx() * (1.0 + u.focal_sigma_rel * rng.gaussian());
+  s.estimated.py = sensor->fy() * (1.0 + u.focal_sigma_rel * rng.gaussian());
+  s.estimated.u0 = sensor->cx() + u.principal_sigma_px * rng.gaussian();
+  s.estimated.v0 = sensor->cy() + u.principal_sigma_px * rng.gaussian();
 }
 
 }  // namespace
@@ -147,6 +266,7 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed, int* dr
     s.run_ideal = false;
     s.run_real = true;
     s.baseline_straight = s.baseline_ibvs = s.baseline_perspective = false;
+    drawCalibration(s, seed);
     return s;
   }
   for (int attempt = 0; attempt < 1000; ++attempt) {
@@ -168,6 +288,7 @@ PlanScenario drawPlanTrial(const PlanScenario& base, std::uint64_t seed, int* dr
     // On images, the two images a user would give: the detector sees every feature in both (as one teaches a
     // goal image), else the set-up is drawn again.
     std::string unseen;
+    drawCalibration(s, seed);
     if (geometryOk(s) && measuredImagesDetected(s, unseen)) {
       if (draws) *draws = attempt + 1;
       return s;
@@ -184,6 +305,10 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   table.x_column = "desired_angle_deg";
   table.x_label = "angle between the start and desired viewing directions (deg)";
   table.metadata = {{"scenario", base.toJson()}, {"seed", plan.seed}, {"trials", plan.trials}};
+  // Coverage against the region's confidence, the audit's optimistic trials, and the normalised errors.
+  const double level = common::confidenceLevel(base.uncertainty.confidence_sigma);
+  table.rate_columns = {{"in_region", level}, {"in_region_moved", level}, {"audit_optimistic", 0.0}};
+  table.rms_columns.assign(std::begin(kRegionColumns), std::end(kRegionColumns));
   // Variants: the same set-up and seed at each noise amplitude and, when the scenario has faults, without
   // them, with them, and with them on the plain controller (what the compensation buys).
   struct Variant {
@@ -225,7 +350,7 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
           row.trial = trial;
           row.seed = seed;
           row.variant = static_cast<int>(v);
-          row.values = trialValues(s, r, draws);
+          row.values = trialValues(s, r, draws, seed);
           table.rows[n_variants * slot + v] = std::move(row);
         }
       },
