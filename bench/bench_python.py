@@ -12,6 +12,7 @@ import json
 import pathlib
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -30,9 +31,14 @@ def best(f, repeat=7, number=1):
 
 
 def cpp(binary, pattern):
-    out = subprocess.run([str(binary), f"--benchmark_filter={pattern}", "--benchmark_format=json",
-                          "--benchmark_min_time=0.3"], capture_output=True, text=True, check=True).stdout
-    runs = json.loads(out)["benchmarks"]
+    """The fastest repetition of the C++ benchmarks matching `pattern`, seconds (their JSON output file: the
+    programs print their own comparison tables on stdout)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = pathlib.Path(tmp) / "out.json"
+        subprocess.run([str(binary), f"--benchmark_filter={pattern}", f"--benchmark_out={out}",
+                        "--benchmark_out_format=json", "--benchmark_min_time=0.3", "--benchmark_repetitions=3"],
+                       capture_output=True, text=True, check=True)
+        runs = json.loads(out.read_text())["benchmarks"]
     unit = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
     return min(r["real_time"] * unit[r["time_unit"]] for r in runs if r.get("run_type") != "aggregate")
 
