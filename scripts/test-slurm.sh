@@ -6,7 +6,8 @@
 # started is stopped by its pid file whatever happens, and the test fails if one is left running.
 #   scripts/test-slurm.sh [BUILD_DIR]       (default build; packages: slurm-wlm munge, see install-deps.sh)
 # Variables, to measure a larger study the same way: UVS_SLURM_TRIALS (60), UVS_SLURM_SCENARIO (none: the
-# default scenario), UVS_SLURM_COMPARE (1; 0: skip the single run and the comparison).
+# default scenario), UVS_SLURM_COMPARE (1; 0: skip the single run and the comparison), UVS_SLURM_KEEP (a
+# folder to copy the merged study and the shards' logs into before the temporary folder is removed).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$root/build}" && pwd)
@@ -117,6 +118,12 @@ say "array: $(job_state "$array"); merge: $(job_state "$merge") after ${wall} ms
 for i in 0 1 2 3; do grep -q "run folder" "$OUT/logs/shard-$i.log" || { say "shard $i's log has no summary"; exit 1; }; done
 
 tail -n 12 "$OUT/logs/merge.log" | sed 's/^/  /'
+if [ -n "${UVS_SLURM_KEEP:-}" ]; then
+  mkdir -p "$UVS_SLURM_KEEP"
+  cp -r "$OUT/merged" "$OUT/logs" "$UVS_SLURM_KEEP/"
+  echo "array of 4 shards and merge: ${wall} ms" > "$UVS_SLURM_KEEP/wall_time.txt"
+  say "kept the merged study in $UVS_SLURM_KEEP"
+fi
 [ "${UVS_SLURM_COMPARE:-1}" = 0 ] && exit 0
 # One run of the whole study on this machine.
 # shellcheck disable=SC2086

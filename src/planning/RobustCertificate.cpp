@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -215,7 +216,12 @@ RobustMargin marginOf(const HypothesisMargins& h, int hypothesis) {
     m.clearance_w = wOf(k);
   }
   if (h.depth.size() > 0) {
-    m.depth = h.depth.minCoeff(&k, &j);
+    // Between two samples of w a depth can dip below both, by at most h²/8 max|z''| for the sample spacing h:
+    // the largest second difference over the samples and points, over 8, is taken off the minimum.
+    double dip = 0.0;
+    for (Eigen::Index r = 1; r + 1 < h.depth.rows(); ++r)
+      dip = std::max(dip, (h.depth.row(r + 1) - 2.0 * h.depth.row(r) + h.depth.row(r - 1)).cwiseAbs().maxCoeff());
+    m.depth = h.depth.minCoeff(&k, &j) - dip / 8.0;
     m.point = static_cast<int>(j);
     m.depth_hypothesis = hypothesis;
     m.depth_w = wOf(k);

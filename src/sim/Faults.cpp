@@ -137,6 +137,40 @@ void ActuationFaults::validate() const {
 DelayedDrive::DelayedDrive(int delay_periods, const common::Vector6d& max_speed, const common::Vector6d& max_acceleration)
     : delay_(delay_periods), max_speed_(max_speed), max_acceleration_(max_acceleration) {}
 
+bool DelayedDrive::atRest() const {
+  if (applied_.squaredNorm() > 0) return false;
+  for (const auto& q : queue_)
+    if (q.squaredNorm() > 0) return false;
+  return true;
+}
+
+namespace {
+
+// check(0), then zero commands (`stop`) until the drive is at rest, check(k) after each.
+int brake(const std::function<bool()>& at_rest, const std::function<void()>& stop, const std::function<void(int)>& check,
+          int max_periods) {
+  int periods = 0;
+  check(0);
+  while (!at_rest() && periods < max_periods) {
+    stop();
+    check(++periods);
+  }
+  return periods;
+}
+
+}  // namespace
+
+int brakeToRest(FaultySimulatorCamera& robot, const std::function<void(int)>& check, int max_periods) {
+  const vpColVector zero(6, 0.0);
+  return brake([&] { return robot.atRest(); }, [&] { robot.setVelocity(vpRobot::CAMERA_FRAME, zero); }, check,
+               max_periods);
+}
+
+int brakeToRest(FaultyArm& arm, const std::function<void(int)>& check, int max_periods) {
+  return brake([&] { return arm.atRest(); }, [&] { arm.setJointVelocity(Eigen::Matrix<double, 6, 1>::Zero()); }, check,
+               max_periods);
+}
+
 common::Vector6d DelayedDrive::apply(const common::Vector6d& sent, double dt) {
   queue_.push_back(sent);
   common::Vector6d now = common::Vector6d::Zero();

@@ -126,6 +126,48 @@ TEST(FaultsSimulation, AnOcclusionThatLeavesTooFewFeaturesStopsSafelyNamingThem)
   EXPECT_GT(o.min_image_margin_px, 0.0);
 }
 
+// The stop mid-path under a drive two periods late and limited to 0.1 m/s²: the loop ends when too few points
+// remain, and the camera moves on for the delay and v/(a dt) periods more, every one checked against the
+// truth. An obstacle the planner was not told about, put where the camera comes to rest (clear of where the
+// loop ended), is entered after the loop's last period, and the run is reported as violated.
+TEST(FaultsSimulation, ALoopStoppedMidPathBrakesToRestAndEveryBrakingStepIsChecked) {
+  PlanScenario plan = PlanScenario::defaults();
+  plan.run_ideal = false;
+  plan.baseline_straight = plan.baseline_ibvs = plan.baseline_perspective = false;
+  plan.faults.actuation.delay_periods = 2;
+  plan.faults.actuation.max_linear_acceleration = 0.1;
+  // Stopped where it moves fastest: the period of the largest commanded speed of the run without the stop.
+  double t_stop = 0, fastest = 0;
+  const PlanOutcome free = simulatePlan(plan, plan.seed);
+  for (const TrackingSample& s : free.real->tracking.samples)
+    if (s.velocity.head<3>().norm() > fastest) {
+      fastest = s.velocity.head<3>().norm();
+      t_stop = s.t;
+    }
+  ASSERT_GT(fastest, 0.02);
+  for (int i = 0; i < 13; ++i) plan.faults.measurement.occlusions.push_back({i, t_stop, 100.0});
+  const PlanOutcome p = simulatePlan(plan, plan.seed);
+  ASSERT_TRUE(p.real && p.real->ok()) << (p.real ? p.real->failure : "");
+  const TrackingOutcome& t = p.real->tracking;
+  ASSERT_FALSE(t.converged);
+  ASSERT_FALSE(t.samples.empty());
+  EXPECT_NEAR(t.samples.back().t, t_stop, 1e-9);
+  EXPECT_TRUE(t.violations.empty());
+  EXPECT_GE(t.braking_periods, plan.faults.actuation.delay_periods + 1);
+  const Eigen::Vector3d end = t.samples.back().position;
+  const double coast = (t.rest_position - end).norm();
+  ASSERT_GT(coast, 0.5 * fastest * fastest / (2 * 0.1)) << "the camera stopped within " << coast << " m of where the loop ended";
+  plan.unmodelled_obstacles = {{t.rest_position, 0.5 * coast}};
+  const PlanOutcome hit = simulatePlan(plan, plan.seed);
+  const TrackingOutcome& h = hit.real->tracking;
+  EXPECT_NEAR(h.samples.back().t, t_stop, 1e-9);  // the same run
+  ASSERT_EQ(h.violations.size(), 1u);
+  EXPECT_EQ(h.violations.front().kind, ConstraintViolation::Kind::obstacle);
+  EXPECT_GT(h.violations.front().first_t, h.samples.back().t);  // seen while braking only
+  EXPECT_NEAR(h.violations.front().amount, 0.5 * coast, 1e-9);  // the rest position is the sphere's centre
+  EXPECT_FALSE(hit.success());
+}
+
 // The homography servo through wrong detections: RANSAC's inliers give the fault-free answer, the plain DLT
 // on every point ends off the goal (its noise estimate, inflated by the outliers, stops it early); hidden
 // points leave the estimate while four remain, and fewer stop it naming the count.

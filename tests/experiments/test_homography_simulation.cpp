@@ -2,6 +2,10 @@
 // and calibration error, reproducibility, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "experiments/homography/HomographyReport.h"
 
 namespace {
@@ -76,6 +80,65 @@ TEST(HomographySimulation, TheDefaultWithNoiseConvergesWithTheDefaultThreshold) 
   EXPECT_EQ(exact.noise_sigma_px, 0.0);
   EXPECT_EQ(exact.convergence_threshold, 1e-6);
   EXPECT_EQ(exact.revisions, 0);
+}
+
+// The truth's view in every period, not the source's: the image's right or bottom border is moved inside the
+// farthest the oracle run's points reach that way (clear of the start and the goal). The run is seen out of
+// view in the period the source reports the loss; with the source's frames two periods late the loop goes on
+// after the exit, and the truth still names the first period whose true pixels (recomputed here from its true
+// poses) left the image.
+TEST(HomographySimulation, APointOutOfTheTrueViewIsSeenWhateverTheSourceReports) {
+  HomographyScenario sc = HomographyScenario::defaults();
+  sc.initial.position = {0.0, 0.0, -0.1};  // behind the goal, turned about the optical axis: the points
+  sc.initial.axis = {0.0, 0.0, 1.0};       // sweep along arcs
+  sc.initial.angle_deg = 80.0;
+  Eigen::Vector3d n;
+  double d = 1;
+  sc.plane(n, d);
+  // The farthest pixel coordinate (axis 0: u, 1: v) of the points at one period.
+  auto farthest = [&](const HomographySample& smp, const uvs::camera::CentralCamera& cam, int axis) {
+    double x = -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& X : sc.points) {
+      Eigen::Vector2d p;
+      if (!cam.project(smp.truth.R * X + smp.truth.t * d, p)) return std::numeric_limits<double>::infinity();
+      x = std::max(x, p(axis));
+    }
+    return x;
+  };
+  const uvs::camera::AnyCamera wide = sc.camera.controller();
+  const HomographyOutcome free = simulateHomography(sc, Mode::oracle, sc.seed);
+  ASSERT_TRUE(free.converged) << free.failure;
+  EXPECT_FALSE(free.out_of_view_iteration);
+  EXPECT_GT(free.min_image_margin_px, 0.0);
+  int axis = 0;
+  double reach[2] = {0, 0}, excursion[2] = {0, 0};
+  for (int a = 0; a < 2; ++a) {
+    for (const HomographySample& smp : free.samples) reach[a] = std::max(reach[a], farthest(smp, *wide, a));
+    excursion[a] = reach[a] - std::max(farthest(free.samples.front(), *wide, a), farthest(free.samples.back(), *wide, a));
+  }
+  axis = excursion[1] > excursion[0] ? 1 : 0;
+  ASSERT_GT(excursion[axis], 5) << "the points do not move out towards the right or bottom border (" << excursion[0]
+                                 << ", " << excursion[1] << " px)";
+  (axis == 0 ? sc.camera.width : sc.camera.height) = static_cast<int>(std::floor(reach[axis])) - 2;
+  const uvs::camera::AnyCamera narrow = sc.camera.controller();
+  const double border = axis == 0 ? narrow->width() : narrow->height();  // CentralCamera::imageMargin
+  const auto firstOut = [&](const HomographyOutcome& o) {
+    for (const HomographySample& smp : o.samples)
+      if (farthest(smp, *narrow, axis) > border) return smp.k;
+    return -1;
+  };
+  const HomographyOutcome out = simulateHomography(sc, Mode::oracle, sc.seed);
+  // Without faults the source reports the loss in the same period (the loop's last, not a sample).
+  ASSERT_TRUE(out.out_of_view_iteration);
+  EXPECT_EQ(firstOut(out), -1);
+  EXPECT_EQ(*out.out_of_view_iteration, out.samples.back().k + 1);
+  EXPECT_LT(out.min_image_margin_px, 0.0);
+  EXPECT_FALSE(out.converged);
+  sc.faults.measurement.latency_periods = 2;
+  const HomographyOutcome late = simulateHomography(sc, Mode::oracle, sc.seed);
+  ASSERT_TRUE(late.out_of_view_iteration);
+  EXPECT_EQ(*late.out_of_view_iteration, firstOut(late));
+  EXPECT_GT(late.samples.back().k, *late.out_of_view_iteration);  // the source told the loop later
 }
 
 TEST(HomographyScenario, DegenerateTargetsAndBadKeysAreReported) {

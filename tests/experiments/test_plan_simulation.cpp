@@ -218,6 +218,60 @@ TEST(PlanTruth, PlansUnsafeUnderTheUncertaintyAreDeclinedBeforeMoving) {
   EXPECT_FALSE(moved.real->tracking.samples.empty());
 }
 
+// The separation against the truth: a pair whose true images come closer than the gap the plan keeps is a
+// violation naming both points and the shortfall (computed here from the pixels), a pair far apart is not,
+// and a pair the problem lets come closer (its own gap, from the measured images) is held to that gap.
+TEST(PlanTruth, ASeparationTheTruthBreaksIsReportedAsViolatedNamingThePair) {
+  const uvs::camera::UnifiedCamera camera = PlanScenario::defaults().camera.make();
+  Eigen::Matrix3Xd X(3, 3);
+  X << 0.0, 0.004, 0.08,  //
+      0.0, 0.0, 0.0,      //
+      0.5, 0.5, 0.5;
+  Eigen::Matrix2Xd p(2, 3);
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector2d q;
+    ASSERT_TRUE(camera.project(X.col(i), q));
+    p.col(i) = q;
+  }
+  const double gap01 = (p.col(0) - p.col(1)).norm();
+  ASSERT_GT(gap01, 1.0);
+  ASSERT_LT(gap01, 8.0);
+  ASSERT_GT((p.col(0) - p.col(2)).norm() - gap01, 20.0);
+  uvs::planning::PlanningProblem pb{uvs::camera::AnyCamera(camera)};
+  pb.min_separation_px = 10.0;
+  TrackingOutcome out;
+  out.min_separation_margin_px = std::numeric_limits<double>::infinity();
+  checkSeparation(pb, camera, 0.0, X, p, 1.5, out);
+  ASSERT_EQ(out.violations.size(), 1u);
+  const ConstraintViolation& v = out.violations.front();
+  EXPECT_EQ(v.kind, ConstraintViolation::Kind::separation);
+  EXPECT_EQ(v.index, 0);
+  EXPECT_EQ(v.other, 1);
+  EXPECT_NEAR(v.amount, 10.0 - gap01, 1e-9);
+  EXPECT_NEAR(out.min_separation_margin_px, gap01 - 10.0, 1e-9);
+  EXPECT_EQ(v.describe().rfind("points 1 and 2 came closer than the plan keeps them at t = 1.5 s", 0), 0u)
+      << v.describe();
+  // Discs: the radii add to the shortfall.
+  TrackingOutcome discs;
+  checkSeparation(pb, camera, 0.001, X, p, 1.5, discs);
+  ASSERT_EQ(discs.violations.size(), 1u);
+  EXPECT_NEAR(discs.violations.front().amount,
+              10.0 - gap01 + 0.001 * (camera.imageScale(X.col(0)) + camera.imageScale(X.col(1))), 1e-9);
+  // The pair's own smaller gap (as separation_from_images sets it).
+  pb.pair_separation_px = Eigen::MatrixXd::Constant(3, 3, 10.0);
+  pb.pair_separation_px(0, 1) = gap01 - 0.5;
+  TrackingOutcome own;
+  checkSeparation(pb, camera, 0.0, X, p, 1.5, own);
+  EXPECT_TRUE(own.violations.empty());
+  // No separation kept: nothing checked.
+  pb.min_separation_px = 0.0;
+  TrackingOutcome none;
+  none.min_separation_margin_px = std::numeric_limits<double>::infinity();
+  checkSeparation(pb, camera, 0.0, X, p, 1.5, none);
+  EXPECT_TRUE(none.violations.empty());
+  EXPECT_TRUE(std::isinf(none.min_separation_margin_px));
+}
+
 TEST(PlanTruth, TheBundleAdjustmentLowersThePoseErrorOfTheDefaultScenario) {
   PlanScenario sc = PlanScenario::defaults();
   sc.estimated = {sc.camera.px, sc.camera.py, sc.camera.u0, sc.camera.v0};  // noise alone

@@ -77,4 +77,26 @@ TEST(RobustCertificate, ResectionRecoversAKnownPose) {
   EXPECT_EQ(degenerate.status().code, uvs::common::StatusCode::degenerate);
 }
 
+// The depth's allowance for the gaps in w: a depth that dips to its minimum between two samples (a parabola
+// whose vertex falls half-way between them) is certified at no more than that minimum, and no more than the
+// dip's own size below it.
+TEST(RobustCertificate, TheDepthMarginCoversADipBetweenSamples) {
+  const int samples = 51;
+  const double step = 1.0 / (samples - 1), a = 3.0, floor = 0.05;
+  const double vertex = 25.5 * step;  // between the samples 25 and 26
+  HypothesisMargins h;
+  h.depth.resize(samples, 2);
+  for (int k = 0; k < samples; ++k) {
+    const double w = k * step;
+    h.depth(k, 0) = floor + a * (w - vertex) * (w - vertex);
+    h.depth(k, 1) = 0.4 + 0.1 * w;  // a straight depth: no allowance of its own
+  }
+  const double sampled = h.depth.col(0).minCoeff();
+  ASSERT_GT(sampled - floor, 0.5 * a * step * step / 4);  // the samples alone would miss the dip
+  const RobustMargin m = marginOf(h, 0);
+  EXPECT_LE(m.depth, floor + 1e-12);
+  EXPECT_GE(m.depth, floor - a * step * step / 4 - 1e-12);
+  EXPECT_EQ(m.point, 0);
+}
+
 }  // namespace

@@ -248,13 +248,22 @@ TEST(SimulatedFaults, LatencyDropsAndWrongDetectionsAreWhatTheyState) {
   }
 }
 
-TEST(SimulatedFaults, ThePlantActsLateAndClipsEachAxis) {
+// A drive two periods late with 0.5 m/s² per axis, and a camera at the origin sampled at 0.04 s.
+sim::ActuationFaults lateDrive() {
   sim::ActuationFaults drive;
   drive.delay_periods = 2;
   drive.max_linear_acceleration = 0.5;
-  sim::FaultySimulatorCamera robot(drive);
+  return drive;
+}
+
+void startAt(sim::FaultySimulatorCamera& robot) {
   sim::configureSimulatedCamera(robot, 0.04, vpHomogeneousMatrix());
   robot.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+}
+
+TEST(SimulatedFaults, ThePlantActsLateAndClipsEachAxis) {
+  sim::FaultySimulatorCamera robot(lateDrive());
+  startAt(robot);
   vpColVector v(6, 0.0);
   v[0] = 0.1;  // m/s, asked at once: 0.02 m/s a period at 0.5 m/s²
   std::vector<double> x;
@@ -268,6 +277,32 @@ TEST(SimulatedFaults, ThePlantActsLateAndClipsEachAxis) {
   EXPECT_NEAR(x[3] - x[2], 0.04 * 0.04, 1e-12);
   EXPECT_NEAR(x[7] - x[6], 0.1 * 0.04, 1e-12);  // the speed reached after 5 periods
   EXPECT_EQ(robot.clippedPeriods(), 4);
+}
+
+// The stop: a zero command sent at full speed acts two periods late and then sheds 0.02 m/s a period, so the
+// camera moves on for 2 + 5 periods and covers the delay's distance plus v²/2a (less the discrete step's
+// half-period); atRest() turns true at the first period in which nothing acts or is queued.
+TEST(SimulatedFaults, AZeroCommandReachesRestAfterTheDelayAndTheBrakingAndAtRestSaysWhen) {
+  sim::FaultySimulatorCamera robot(lateDrive());
+  startAt(robot);
+  EXPECT_TRUE(robot.atRest());
+  vpColVector v(6, 0.0);
+  v[0] = 0.1;
+  for (int k = 0; k < 10; ++k) robot.setVelocity(vpRobot::CAMERA_FRAME, v);  // at full speed, 2 more queued
+  EXPECT_FALSE(robot.atRest());
+  const double x0 = robot.getPosition()[0][3];
+  int moving = 0;
+  for (int k = 0; k < 50 && !robot.atRest(); ++k) {
+    robot.setVelocity(vpRobot::CAMERA_FRAME, vpColVector(6, 0.0));
+    ++moving;
+  }
+  EXPECT_TRUE(robot.atRest());
+  // 2 periods of the queued full speed, then 0.08, 0.06, 0.04, 0.02 and 0 m/s.
+  EXPECT_EQ(moving, 2 + 5);
+  EXPECT_NEAR(robot.getPosition()[0][3] - x0, 0.04 * (0.1 + 0.1 + 0.08 + 0.06 + 0.04 + 0.02), 1e-12);
+  const double x1 = robot.getPosition()[0][3];
+  robot.setVelocity(vpRobot::CAMERA_FRAME, vpColVector(6, 0.0));
+  EXPECT_EQ(robot.getPosition()[0][3], x1);  // at rest: it does not move again
 }
 
 }  // namespace

@@ -45,7 +45,9 @@ struct RobustMargin {
   std::optional<int> obstacle;              ///< the obstacle of that minimum (none without obstacles)
   std::optional<int> clearance_hypothesis;  ///< the hypothesis of that minimum
   double clearance_w = 0.0;
-  double depth = std::numeric_limits<double>::infinity();  ///< min of the points' depth minus min_depth
+  /// min of the points' depth minus min_depth, less the allowance for the gaps between the sampled w (the
+  /// largest second difference of a depth over the samples, over 8: the dip of a smooth curve between two)
+  double depth = std::numeric_limits<double>::infinity();
   std::optional<int> point;
   std::optional<int> depth_hypothesis;
   double depth_w = 0.0;
@@ -53,7 +55,8 @@ struct RobustMargin {
   std::optional<int> failed_hypothesis;  ///< the hypothesis whose resection failed, and where
   double failed_w = 0.0;
   /// Every obstacle clear by more than `min_clearance` (planning units) and every point in front, for every
-  /// hypothesis. A margin covers the gaps between the sampled hypotheses and w.
+  /// hypothesis. The clearance margin covers the gaps between the sampled hypotheses and w; the depth carries
+  /// its own allowance for the gaps in w.
   bool safe(double min_clearance = 0.0) const { return resected && clearance > min_clearance && depth > 0.0; }
   /// Folds another margin into this one (the smaller of each).
   void merge(const RobustMargin& other);

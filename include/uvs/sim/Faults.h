@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <vector>
 
 #include "uvs/arm/ArmInterfaces.h"
@@ -131,6 +132,8 @@ class DelayedDrive {
   common::Vector6d apply(const common::Vector6d& sent, double dt);
   /// Periods in which an axis was clipped (its speed or its change).
   int clippedPeriods() const { return clipped_; }
+  /// Nothing acting and nothing on its way: the last command acted was zero, and so is every one queued.
+  bool atRest() const;
 
  private:
   int delay_;
@@ -149,6 +152,8 @@ class FaultyArm final : public arm::JointVelocityArm {
   void setJointVelocity(const Eigen::Matrix<double, 6, 1>& dq) override;
   /// Periods in which a drive clipped the command (its speed or its change).
   int clippedPeriods() const { return drive_.clippedPeriods(); }
+  /// The drive at rest (DelayedDrive::atRest): the joints no longer move.
+  bool atRest() const { return drive_.atRest(); }
 
  private:
   Eigen::Matrix<double, 6, 1> q_;
@@ -167,10 +172,19 @@ class FaultySimulatorCamera final : public vpSimulatorCamera {
   void setVelocity(const vpRobot::vpControlFrameType frame, const vpColVector& v) override;
   /// Periods in which the plant clipped the command (the controller asked for more than it can).
   int clippedPeriods() const { return drive_.clippedPeriods(); }
+  /// The drive at rest (DelayedDrive::atRest): the camera no longer moves.
+  bool atRest() const { return drive_.atRest(); }
 
  private:
   DelayedDrive drive_;
 };
+
+/// The stop simulated to its end, for a truth check that cannot miss the motion after a loop's last command:
+/// `check(k)` is called on the state the loop left (k = 0), then zero twists are sent until the drive is at
+/// rest (at most max_periods), check(k) after each (k = 1, 2, ...). Returns the periods sent.
+int brakeToRest(FaultySimulatorCamera& robot, const std::function<void(int)>& check, int max_periods = 10000);
+/// The same for the arm: zero joint velocities until its drive is at rest.
+int brakeToRest(FaultyArm& arm, const std::function<void(int)>& check, int max_periods = 10000);
 
 /// The faults of a simulated loop (a scenario's `faults` block): what the camera's measurement meets, what the
 /// robot's drive does, and whether the controller handles them.

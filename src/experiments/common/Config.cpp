@@ -244,6 +244,8 @@ nlohmann::json FaultsConfig::toJson() const {
   return j;
 }
 
+nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller) {
   nlohmann::json j = faults.toJson();

@@ -110,6 +110,9 @@ struct FaultsConfig : sim::LoopFaults {
   nlohmann::json toJson() const;
 };
 
+/// A number for a summary file: null when not finite (JSON has no infinity or NaN).
+nlohmann::json finiteOrNull(double x);
+
 /// The summary's `faults` entry: the configuration and what the loop met (counts of the source and plant).
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller);

@@ -28,6 +28,10 @@ nlohmann::json homographySummary(const HomographyScenario& sc, const HomographyO
                       {"final_translation_error_m", o.final_translation_error_m},
                       {"final_rotation_error_deg", o.final_rotation_error_deg},
                       {"final_task_norm", o.final_task_norm},
+                      {"min_image_margin_px", finiteOrNull(o.min_image_margin_px)},
+                      {"out_of_view_iteration", o.out_of_view_iteration.value_or(-1)},  // -1: none
+                      {"out_of_view_point", o.out_of_view_point ? *o.out_of_view_point + 1 : 0},  // 1-based, 0: none
+                      {"braking_periods", o.braking_periods},
                       {"failure", o.failure},
                       {"seed", sc.seed}};
   j["measurement"] = measurementJson(sc.measurement, o.imaging);

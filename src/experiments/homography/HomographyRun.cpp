@@ -52,6 +52,25 @@ void recordHomography(const vpSimulatorCamera& robot, const homography::Homograp
   out.samples.push_back(smp);
 }
 
+// The truth's view at one period k: every point's true pixel inside the image (the margin, and the first period
+// out of view with its point).
+void checkView(const camera::CentralCamera& cam, const Eigen::Matrix3Xd& points, const vpHomogeneousMatrix& wMc, int k,
+               HomographyOutcome& out) {
+  const vpHomogeneousMatrix cMw = wMc.inverse();
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const Eigen::Vector3d X = points.col(i);
+    vpColVector cX = cMw * vpColVector({X.x(), X.y(), X.z(), 1.0});
+    Eigen::Vector2d p;
+    const bool seen = cX[2] > 0 && cam.project(Eigen::Vector3d(cX[0], cX[1], cX[2]), p);
+    const double m = seen ? cam.imageMargin(p) : -std::numeric_limits<double>::infinity();
+    out.min_image_margin_px = std::min(out.min_image_margin_px, m);
+    if (!(m >= 0) && !out.out_of_view_iteration) {
+      out.out_of_view_iteration = k;
+      out.out_of_view_point = static_cast<int>(i);
+    }
+  }
+}
+
 // The image pipeline: dots printed on the plane (or the tag), rendered from the simulator's pose, and the
 // reference image (taught: rendered and detected at the goal, else the projections p_star). False, with the
 // failure in `out`, when the reference image cannot be taught.
@@ -159,7 +178,9 @@ HomographyOutcome simulateHomography(const HomographyScenario& sc, homography::M
   limits.max_iterations = sc.max_iterations;
   const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(plant, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     recordHomography(robot, controller, n_star, d_star, p, out);
+    checkView(cam, points, robot.getPosition(), p.k, out);
   });
+  out.braking_periods = brakeToRest(robot, [&](int k) { checkView(cam, points, robot.getPosition(), end.last_period + 1 + k, out); });
   recordLoopEnd(sc, end, imaging.get(), out);
   if (imaging) out.imaging = imaging->finish();
   if (sc.faults.any()) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -40,6 +41,13 @@ struct HomographyOutcome {
   /// other in candidate_separation there (the same pose: no wrong choice to make).
   bool true_solution_identified = false;
   double final_translation_error_m = 0, final_rotation_error_deg = 0, final_task_norm = 0;
+  /// The truth, never the (faulty) source: the min over every period, the stop's braking included, and every
+  /// point of its true pixel's distance inside the image (-inf: a point behind the camera or not projectable).
+  double min_image_margin_px = std::numeric_limits<double>::infinity();
+  /// The first period in which the truth had a point out of view, and the point (0-based; none: always in view).
+  /// Read from the true pose whatever the source reported: a frame dropped or late does not hide it.
+  std::optional<int> out_of_view_iteration, out_of_view_point;
+  int braking_periods = 0;  ///< zero-twist periods after the loop until the drive was at rest, each checked
   std::string failure;
   std::vector<HomographySample> samples;
   ImagingOutcome imaging;  ///< the image pipeline's record (used = false for geometric runs)

@@ -71,7 +71,10 @@ void classify(const HomographyScenario& s, homography::Mode mode, const Homograp
     row.message = message;
   };
   const bool wrong = o.detection_iteration && !o.true_solution_identified;
-  if (o.failure.rfind("a point left the image", 0) == 0) return fail("violated: point out of view", o.failure);
+  if (o.out_of_view_iteration)  // the truth's view, not the source's
+    return fail("violated: point out of view",
+                "point " + std::to_string(*o.out_of_view_point + 1) + " left the true image at iteration " +
+                    std::to_string(*o.out_of_view_iteration) + (o.failure.empty() ? "" : " (" + o.failure + ")"));
   if (mode != homography::Mode::mean && wrong)
     return fail("wrong solution", "the false solution is believed true at the end (" +
                                       (o.converged ? std::string("converged") : o.failure) + ")");

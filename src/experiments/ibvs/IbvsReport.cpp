@@ -24,7 +24,7 @@ nlohmann::json outcomeJson(const IbvsOutcome& o) {
           {"features_lost", o.features_lost},
           {"lost_iteration", o.lost_iteration.value_or(-1)},  // -1: none (the file's format)
           {"lost_points", lost},
-          {"min_image_margin_px", std::isfinite(o.min_image_margin_px) ? nlohmann::json(o.min_image_margin_px) : nlohmann::json()},
+          {"min_image_margin_px", finiteOrNull(o.min_image_margin_px)},
           {"failure", o.failure}};
 }
 

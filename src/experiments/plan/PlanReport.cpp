@@ -35,13 +35,12 @@ nlohmann::json violated(const planning::Certificate& c) {
   return v;
 }
 
-nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
-
 nlohmann::json trackingJson(const TrackingOutcome& t) {
   nlohmann::json violations = nlohmann::json::array();
   for (const auto& v : t.violations)
     violations.push_back({{"kind", toString(v.kind)},
                           {"index", v.index + 1},
+                          {"other", v.other >= 0 ? nlohmann::json(v.other + 1) : nlohmann::json(nullptr)},
                           {"first_t_s", v.first_t},
                           {"worst_t_s", v.worst_t},
                           {"amount", finiteOrNull(v.amount)},
@@ -56,6 +55,9 @@ nlohmann::json trackingJson(const TrackingOutcome& t) {
           {"min_image_margin_px", finiteOrNull(t.min_image_margin_px)},
           {"min_depth_m", finiteOrNull(t.min_depth_m)},
           {"min_dead_zone_margin_px", finiteOrNull(t.min_dead_zone_margin_px)},
+          {"min_separation_margin_px", finiteOrNull(t.min_separation_margin_px)},
+          {"braking_periods", t.braking_periods},
+          {"rest_position_m", {t.rest_position.x(), t.rest_position.y(), t.rest_position.z()}},
           {"features_lost", t.features_lost},
           {"iterations", t.iterations},
           {"final_image_error_px", t.final_image_error_px},

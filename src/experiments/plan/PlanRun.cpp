@@ -56,34 +56,61 @@ struct Truth {
   double dead_zone_px = 0.0;  // radius about the true principal point, 0: none
 };
 
-// Records a margin of one constraint; a negative one is a violation (first time, worst amount).
-void checkMargin(ConstraintViolation::Kind kind, int index, double margin, double t, TrackingOutcome& out) {
+double clearance(const Truth& truth, const Eigen::Vector3d& c) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& o : truth.obstacles) m = std::min(m, (c - o.centre).norm() - o.radius);
+  return m;
+}
+
+// Records a margin of one constraint (of point or obstacle `index`, and point `other` for a pair); a negative
+// one is a violation (first time, worst amount).
+void checkMargin(ConstraintViolation::Kind kind, int index, double margin, double t, TrackingOutcome& out,
+                 int other = -1) {
   if (!(margin <= 0.0) && !(kind != ConstraintViolation::Kind::obstacle && std::isnan(margin))) return;
   const double amount = std::isnan(margin) ? std::numeric_limits<double>::infinity() : -margin;
   for (auto& v : out.violations)
-    if (v.kind == kind && v.index == index) {
+    if (v.kind == kind && v.index == index && v.other == other) {
       if (amount > v.amount) {
         v.amount = amount;
         v.worst_t = t;
       }
       return;
     }
-  out.violations.push_back({kind, index, t, t, amount});
+  ConstraintViolation v;
+  v.kind = kind;
+  v.index = index;
+  v.other = other;
+  v.first_t = v.worst_t = t;
+  v.amount = amount;
+  out.violations.push_back(v);
 }
+
+// The separation the plan keeps every pair at (the problem's), and the features' true radius (m; 0: points):
+// what the truth's images are checked against.
+struct SeparationCheck {
+  const planning::PlanningProblem* problem = nullptr;
+  double radius_m = 0.0;
+  bool active() const { return problem && problem->min_separation_px > 0; }
+};
 
 // Every constraint of the plan against the truth at one instant: each point in front of the true camera,
 // inside its image and outside the dead zone; the camera centre outside every obstacle's safe sphere.
-void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, TrackingOutcome& out) {
+void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, TrackingOutcome& out,
+                const SeparationCheck& sep = {}) {
   using Kind = ConstraintViolation::Kind;
   const vpHomogeneousMatrix cMw = wMc.inverse();
   const Eigen::Vector2d centre(truth.camera->intrinsics().cx, truth.camera->intrinsics().cy);
+  Eigen::Matrix3Xd X(3, truth.points.cols());
+  Eigen::Matrix2Xd pixels(2, truth.points.cols());
   for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
     const int k = static_cast<int>(i);
     const Eigen::Vector3d c_X = transformPoint(cMw, truth.points.col(i));
+    X.col(i) = c_X;
     out.min_depth_m = std::min(out.min_depth_m, c_X.z());
     checkMargin(Kind::behind_camera, k, c_X.z(), t, out);
     Eigen::Vector2d p;
     const double margin = truth.camera->project(c_X, p) ? truth.camera->imageMargin(p) : kNaN;
+    pixels.col(i) = std::isfinite(margin) ? p : Eigen::Vector2d(kNaN, kNaN);
     out.min_image_margin_px = std::min(out.min_image_margin_px, margin);
     checkMargin(Kind::outside_image, k, margin, t, out);
     if (truth.dead_zone_px > 0 && std::isfinite(margin)) {
@@ -92,10 +119,12 @@ void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, Tr
       checkMargin(Kind::dead_zone, k, dz, t, out);
     }
   }
+  if (sep.active()) checkSeparation(*sep.problem, *truth.camera, sep.radius_m, X, pixels, t, out);
   const Eigen::Vector3d c(wMc[0][3], wMc[1][3], wMc[2][3]);
   for (std::size_t j = 0; j < truth.obstacles.size(); ++j)
     checkMargin(Kind::obstacle, static_cast<int>(j), (c - truth.obstacles[j].centre).norm() - truth.obstacles[j].radius,
                 t, out);
+  out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, c));
 }
 
 // Noise-free pixels of every point from camera pose wMc; false if one is not projectable.
@@ -115,23 +144,16 @@ bool imageAt(const Truth& truth, const vpHomogeneousMatrix& wMc, Eigen::Matrix2X
   return ok;
 }
 
-double clearance(const Truth& truth, const Eigen::Vector3d& c) {
-  double m = std::numeric_limits<double>::infinity();
-  for (const auto& o : truth.obstacles) m = std::min(m, (c - o.centre).norm() - o.radius);
-  return m;
-}
-
 // The truth of one period of a tracking loop.
 void recordTracking(const Truth& truth, const vpSimulatorCamera& robot, const ProjectedPointSource& source,
                     const servo::IbvsController& controller, const Eigen::Matrix2Xd& desired_true, double t_track,
-                    const servo::EyeInHandPeriod& period, TrackingOutcome& out) {
+                    const servo::EyeInHandPeriod& period, const SeparationCheck& sep, TrackingOutcome& out) {
   const vpHomogeneousMatrix wMc = robot.getPosition();
   TrackingSample smp;
   smp.t = period.t;
   smp.position = translationOf(wMc);
   smp.theta_u = thetaU(rotationOf(wMc));
-  out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, smp.position));
-  checkTruth(truth, wMc, period.t, out);
+  checkTruth(truth, wMc, period.t, out, sep);
   smp.pixels = source.truth();
   const bool measured = !(period.last && period.stop == servo::LoopStop::features_lost);
   smp.w = measured ? controller.reference().w : kNaN;
@@ -194,7 +216,7 @@ void predictByReference(SimulatedImaging& imaging, const servo::ImageReference& 
 // or at t_max.
 TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& model, const PlanScenario& sc, double gain,
                            double t_max, bool noisy, Random& rng, const servo::ImageReference& reference,
-                           MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
+                           const SeparationCheck& sep = {}, MediaStaging* media = nullptr, ImagingOutcome* record = nullptr) {
   TrackingOutcome out;
   // The real run meets the scenario's faults; the ideal one none.
   const FaultsConfig faults = noisy ? sc.faults : FaultsConfig{};
@@ -227,7 +249,9 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
   Eigen::Matrix2Xd desired_true;
   imageAt(truth, truth.wMcd, desired_true);
   out.min_obstacle_clearance_m = out.min_image_margin_px = out.min_depth_m = out.min_dead_zone_margin_px =
-      std::numeric_limits<double>::infinity();
+      out.min_separation_margin_px = std::numeric_limits<double>::infinity();
+  SeparationCheck check = sep;
+  if (imaging) check.radius_m = imaging->dotRadius();
   servo::EyeInHandLoopLimits limits;
   // A robot's speed and acceleration limits slow the reference's clock (retimed, not dropped): the budget
   // then has the reference's duration once more.
@@ -238,7 +262,13 @@ TrackingOutcome closedLoop(const Truth& truth, const camera::CentralCamera& mode
   const double t_track = reference.endTime();
   const servo::EyeInHandLoopEnd end = servo::runEyeInHandLoop(plant, source, controller, limits, [&](const servo::EyeInHandPeriod& p) {
     if (imaging) geometric.updateTruth();
-    recordTracking(truth, robot, geometric, controller, desired_true, t_track, p, out);
+    recordTracking(truth, robot, geometric, controller, desired_true, t_track, p, check, out);
+  });
+  // The stop: the loop's last command is a zero twist, which a drive with a delay or acceleration limits
+  // reaches only after some periods, each checked against the truth.
+  out.braking_periods = brakeToRest(robot, [&](int k) {
+    checkTruth(truth, robot.getPosition(), end.t + (k + 1) * sc.tracking.dt, out, check);
+    out.rest_position = translationOf(robot.getPosition());
   });
   if (imaging && record) *record = imaging->finish();
   if (faults.any()) out.faults = faultsJson(faults, faulty ? &*faulty : nullptr, robot, &controller);
@@ -409,11 +439,26 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference = run.decision.reference(sc.tracking.duration_s);
   run.tracking = closedLoop(truth, *model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
-                            rng, reference, media, record);
+                            rng, reference, SeparationCheck{&run.decision.problem, 0.0}, media, record);
   return run;
 }
 
 }  // namespace
+
+void checkSeparation(const planning::PlanningProblem& problem, const camera::CentralCamera& camera, double radius_m,
+                     const Eigen::Matrix3Xd& c_X, const Eigen::Matrix2Xd& p, double t, TrackingOutcome& out) {
+  if (!(problem.min_separation_px > 0)) return;
+  const Eigen::Index n = c_X.cols();
+  Eigen::VectorXd r(n);
+  for (Eigen::Index i = 0; i < n; ++i) r(i) = radius_m > 0 ? radius_m * camera.imageScale(c_X.col(i)) : 0.0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j) {
+      const double m = (p.col(i) - p.col(j)).norm() - r(i) - r(j) - problem.separationRequired(i, j);
+      if (!std::isfinite(m)) continue;  // a point not projectable: the image check reports it
+      out.min_separation_margin_px = std::min(out.min_separation_margin_px, m);
+      checkMargin(ConstraintViolation::Kind::separation, static_cast<int>(i), m, t, out, static_cast<int>(j));
+    }
+}
 
 const char* toString(ConstraintViolation::Kind kind) {
   switch (kind) {
@@ -421,6 +466,7 @@ const char* toString(ConstraintViolation::Kind kind) {
     case ConstraintViolation::Kind::outside_image: return "outside_image";
     case ConstraintViolation::Kind::dead_zone: return "dead_zone";
     case ConstraintViolation::Kind::obstacle: return "obstacle";
+    case ConstraintViolation::Kind::separation: return "separation";
   }
   return "unknown";
 }
@@ -432,6 +478,11 @@ std::string ConstraintViolation::describe() const {
                      : kind == Kind::dead_zone     ? "entered the dead zone"
                                                    : "safe sphere was entered by the camera";
   const char* unit = kind == Kind::behind_camera || kind == Kind::obstacle ? "m" : "px";
+  if (kind == Kind::separation) {
+    std::snprintf(b, sizeof b, "points %d and %d came closer than the plan keeps them at t = %.3g s (by up to %.3g px "
+                  "at t = %.3g s)", index + 1, other + 1, first_t, amount, worst_t);
+    return b;
+  }
   if (std::isinf(amount))
     std::snprintf(b, sizeof b, "point %d %s at t = %.3g s (not projectable)", index + 1, what, first_t);
   else

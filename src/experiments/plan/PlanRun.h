@@ -45,9 +45,11 @@ struct ConstraintViolation {
     outside_image,  ///< a point's true pixel left the image (amount: px beyond the border)
     dead_zone,      ///< a point's true pixel entered the mirror's dead zone (amount: px inside it)
     obstacle,       ///< the camera centre entered an obstacle's safe sphere (amount: m inside it)
+    separation,     ///< two points' true image discs came closer than the gap the plan keeps them (amount: px)
   };
   Kind kind = Kind::outside_image;
   int index = 0;         ///< the point or obstacle, 0-based
+  int other = -1;        ///< separation: the pair's second point (0-based); -1 for the other kinds
   double first_t = 0.0;  ///< s
   double worst_t = 0.0;  ///< s
   double amount = 0.0;   ///< worst depth of the violation, > 0, in the unit of the kind
@@ -68,6 +70,13 @@ struct TrackingOutcome {
   double min_image_margin_px = 0.0;        ///< min over t and points of the true pixel's distance inside the image
   double min_depth_m = 0.0;                ///< min over t and points of the true depth Z
   double min_dead_zone_margin_px = 0.0;    ///< min over t and points of |p - centre| - radius (infinite: no dead zone)
+  /// min over t and pairs of the true discs' gap less the gap the plan keeps the pair (infinite: no separation
+  /// constraint)
+  double min_separation_margin_px = 0.0;
+  /// Periods after the loop's last command until the camera was at rest (a drive with a delay or acceleration
+  /// limits does not stop at once), every one checked against the truth
+  int braking_periods = 0;
+  Eigen::Vector3d rest_position = Eigen::Vector3d::Zero();  ///< the camera centre at rest after the stop (world, m)
   std::vector<ConstraintViolation> violations;  ///< every constraint the executed motion broke (empty: safe)
   std::string failure;
   std::vector<TrackingSample> samples;
@@ -139,6 +148,14 @@ PlanRun estimateAndPlan(const PlanScenario& scenario, std::uint64_t seed);
 /// What the scenario tells the library (a real set-up's knowledge): the planner, the linear route, the noise,
 /// and the uncertainty check (the ideal run, real = false, has exact data and skips it).
 planning::TwoViewPlannerOptions plannerOptions(const PlanScenario& scenario, bool real);
+
+/// The separation against the truth at one instant t: every pair's true disc gap (pixels p of the camera-frame
+/// points c_X through the true `camera`, discs of radius radius_m r imageScale(X), 0: points) less the gap
+/// `problem` keeps the pair at (PlanningProblem::separationRequired); updates min_separation_margin_px and
+/// records a negative one as a Kind::separation violation (index, other: the pair). A pair with a pixel not
+/// finite is left to the image check. Nothing when the problem keeps no separation.
+void checkSeparation(const planning::PlanningProblem& problem, const camera::CentralCamera& camera, double radius_m,
+                     const Eigen::Matrix3Xd& c_X, const Eigen::Matrix2Xd& p, double t, TrackingOutcome& out);
 
 /// Samples the planned path at `samples` + 1 values of w.
 std::vector<PlannedSample> samplePlan(const planning::PlanningProblem& problem, const planning::PolynomialPath& path,

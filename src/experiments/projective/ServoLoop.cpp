@@ -39,6 +39,20 @@ ServoSample sampleOf(const arm::ArmPeriod& p, const Eigen::Matrix2Xd& truth_left
   return smp;
 }
 
+// The truth's view at time t: every marker in front of both cameras and inside both images.
+void checkView(const ArmWorld& world, const StereoPixels& pixels, double t, ServoLoop& loop) {
+  if (loop.out_of_view_t) return;
+  for (Eigen::Index i = 0; i < pixels.left.cols(); ++i) {
+    const Eigen::Vector2d l = pixels.left.col(i), r = pixels.right.col(i);
+    const bool seen = l.allFinite() && r.allFinite() && world.rig.left.inImage(l) && world.rig.right.inImage(r);
+    if (!seen) {
+      loop.out_of_view_t = t;
+      loop.out_of_view_marker = static_cast<int>(i);
+      return;
+    }
+  }
+}
+
 // Final errors against the truth, the fitted rate and the straightness of the image paths.
 void scoreLoop(const ArmWorld& world, const ArmGoal& goal, ServoLoop& loop) {
   const Eigen::Matrix2Xd &tl = goal.left, &tr = goal.right;
@@ -97,9 +111,17 @@ ServoLoop closeArmLoop(const ArmWorld& world, ArmImageJacobian& jac, const arm::
       const auto pixels = markerPixels(world.arm, world.rig, world.markers, p.q);
       truth_left = pixels.left;
       truth_right = pixels.right;
+      checkView(world, pixels, p.t, loop);
     }
     loop.samples.push_back(sampleOf(p, truth_left, truth_right));
     if (!range.contains(p.q)) loop.left_joint_range = true;
+  });
+  // The stop: zero velocities until the drive is at rest, each period checked against the truth.
+  const double t_end = loop.samples.empty() ? 0.0 : loop.samples.back().t;
+  loop.braking_periods = brakeToRest(plant, [&](int k) {
+    const Vector6 q = plant.joints();
+    checkView(world, markerPixels(world.arm, world.rig, world.markers, q), t_end + (k + 1) * st.dt, loop);
+    if (!range.contains(q)) loop.left_joint_range = true;
   });
   loop.stop_reason = end.status.message;
   if (images) {

@@ -33,7 +33,12 @@ struct ServoLoop {
   bool adaptive = false;
   bool converged = false, diverged = false;
   bool planned = false;         ///< servoed along a reference before the goal
-  bool features_lost = false;   ///< a marker left a camera's image (or went behind it)
+  bool features_lost = false;   ///< the source reported a marker lost (left an image, went behind a camera, or hidden)
+  /// The truth, read from the joints whatever the (faulty) source reported, the stop's braking included: the
+  /// first time a marker's true pixel left a camera's image or went behind it, and the marker (0-based).
+  std::optional<double> out_of_view_t;
+  int out_of_view_marker = -1;
+  int braking_periods = 0;      ///< zero-velocity periods after the loop until the drive was at rest, each checked
   bool left_joint_range = false;  ///< the truth: the arm went outside its joint ranges (a violation)
   bool rank_lost = false;       ///< stopped safely: the markers measured no longer determined the command
   /// With faults: what the loop met (FaultsConfig::toJson, and the counts of the source, plant and controller).

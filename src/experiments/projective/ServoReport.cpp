@@ -24,6 +24,9 @@ nlohmann::json loopJson(const ServoLoop& l) {
           {"converged", l.converged},
           {"diverged", l.diverged},
           {"features_lost", l.features_lost},
+          {"out_of_view_t_s", l.out_of_view_t ? nlohmann::json(*l.out_of_view_t) : nlohmann::json(nullptr)},
+          {"out_of_view_marker", l.out_of_view_marker + 1},  // 1-based, 0: none
+          {"braking_periods", l.braking_periods},
           {"rank_lost", l.rank_lost},
           {"left_joint_range", l.left_joint_range},
           {"stop_reason", l.stop_reason},

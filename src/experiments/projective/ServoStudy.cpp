@@ -31,6 +31,11 @@ void classify(const ServoLoop& l, const ProjectiveServoScenario::StudyRanges& to
     row.reason = "violated: joint range";
     return;
   }
+  if (l.out_of_view_t) {  // the truth: a marker left a camera's view, whatever the source reported
+    row.outcome = study::Outcome::failed;
+    row.reason = "violated: marker out of view";
+    return;
+  }
   if (l.converged) {
     if (l.final_tool_error_m <= tol.reach_tolerance_m && l.final_tool_error_deg <= tol.reach_tolerance_deg) return;
     row.outcome = study::Outcome::failed;
@@ -42,7 +47,7 @@ void classify(const ServoLoop& l, const ProjectiveServoScenario::StudyRanges& to
     return;
   }
   row.outcome = study::Outcome::failed;
-  if (l.features_lost) row.reason = "violated: marker out of view";
+  if (l.features_lost) row.reason = "features lost";
   else if (l.rank_lost) row.reason = "stopped safely: markers hidden";
   else if (l.diverged) row.reason = "diverged";
   else if (l.stop_reason.find("limit of joint") != std::string::npos) row.reason = "joint limit";
