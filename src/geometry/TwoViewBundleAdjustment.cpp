@@ -291,7 +291,10 @@ TwoViewBundleResult refineTwoView(const BearingObservations& obs, const Eigen::M
                                          "needs at least 5 points (got " + std::to_string(n) + ")");
     return res;
   }
-  PoseLinearisation L{R0, d0.normalized(), common::tangentBasis(d0.normalized())};
+  // The start as a rotation: a start a little off SO(3) (a linear estimate, or a chain of refinements each
+  // started from the last) would pass its error on, R = exp([δθ]×) R̂ keeping R̂'s.
+  const Eigen::Matrix3d R_start = Eigen::Quaterniond(R0).normalized().toRotationMatrix();
+  PoseLinearisation L{R_start, d0.normalized(), common::tangentBasis(d0.normalized())};
   Problem p;
   build(p, obs, L, points0);
   res.initial_cost = cost(p.problem);

@@ -41,6 +41,24 @@ TEST(TwoViewBundle, RecoversTheTruthWithoutNoiseFromAPerturbedStart) {
   EXPECT_TRUE(r.covariance_ok);
 }
 
+// A start a little off SO(3) (as a chain of refinements, each from the last, or a linear estimate gives) gives
+// a rotation: the refinement does not pass the start's error on (found at trial 3943 of a 10 000-trial study,
+// where |RᵀR - I| grew to 5e-6 and the planner refused the goal pose).
+TEST(TwoViewBundle, AStartOffTheRotationsGivesARotation) {
+  const Scene sc;
+  const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, 0.5);
+  ASSERT_TRUE(lifted) << lifted.status().message;
+  Eigen::Matrix3d R0 = sc.R;
+  R0(0, 1) += 1e-5;
+  R0(2, 0) -= 2e-5;
+  ASSERT_GT((R0.transpose() * R0 - Eigen::Matrix3d::Identity()).norm(), 1e-5);
+  const TwoViewBundleResult r = refineTwoView(*lifted, R0, sc.d, sc.b);
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_LT((r.R.transpose() * r.R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(r.R.determinant(), 1.0, 1e-12);
+  EXPECT_LT(rotationErrorDeg(r.R, sc.R), 1e-6);
+}
+
 // The global rotation search: the eigenvalue cost vanishes at the truth (with the true d), and the search
 // finds the truth's basin when every known start lies in another one 60 deg away; it offers nothing that
 // the known starts already cover.
