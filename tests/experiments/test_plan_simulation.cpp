@@ -218,6 +218,25 @@ TEST(PlanTruth, PlansUnsafeUnderTheUncertaintyAreDeclinedBeforeMoving) {
   EXPECT_FALSE(moved.real->tracking.samples.empty());
 }
 
+// The camera's body: with camera_body_radius_m the planner keeps the body's sphere clear of the obstacle and the
+// truth checks the sphere, not the centre: the reported clearance is the body's (recomputed here from the
+// executed positions), positive, and the centre passes at least the body's radius farther.
+TEST(PlanTruth, TheCameraBodyIsKeptClearAndCheckedAsASphere) {
+  PlanScenario sc = PlanScenario::defaults();
+  sc.run_ideal = false;
+  sc.baseline_straight = sc.baseline_ibvs = sc.baseline_perspective = false;
+  sc.camera_body_radius_m = 0.02;
+  const PlanOutcome o = simulatePlan(sc, sc.seed);
+  ASSERT_TRUE(o.success()) << (o.real ? o.real->failure + o.real->decision.status.message : "");
+  const TrackingOutcome& t = o.real->tracking;
+  const ObstacleConfig& ob = sc.obstacles.front();
+  double centre = std::numeric_limits<double>::infinity();
+  for (const TrackingSample& smp : t.samples) centre = std::min(centre, (smp.position - ob.centre).norm() - ob.radius);
+  EXPECT_GT(t.min_obstacle_clearance_m, 0.0);
+  EXPECT_LE(t.min_obstacle_clearance_m, centre - 0.02 + 1e-12);  // the braking's periods may come closer still
+  EXPECT_GT(centre, 0.02);
+}
+
 // The separation against the truth: a pair whose true images come closer than the gap the plan keeps is a
 // violation naming both points and the shortfall (computed here from the pixels), a pair far apart is not,
 // and a pair the problem lets come closer (its own gap, from the measured images) is held to that gap.

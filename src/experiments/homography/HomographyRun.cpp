@@ -58,10 +58,9 @@ void checkView(const camera::CentralCamera& cam, const Eigen::Matrix3Xd& points,
                HomographyOutcome& out) {
   const vpHomogeneousMatrix cMw = wMc.inverse();
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    const Eigen::Vector3d X = points.col(i);
-    vpColVector cX = cMw * vpColVector({X.x(), X.y(), X.z(), 1.0});
+    const Eigen::Vector3d c_X = transformPoint(cMw, points.col(i));
     Eigen::Vector2d p;
-    const bool seen = cX[2] > 0 && cam.project(Eigen::Vector3d(cX[0], cX[1], cX[2]), p);
+    const bool seen = c_X.z() > 0 && cam.project(c_X, p);
     const double m = seen ? cam.imageMargin(p) : -std::numeric_limits<double>::infinity();
     out.min_image_margin_px = std::min(out.min_image_margin_px, m);
     if (!(m >= 0) && !out.out_of_view_iteration) {

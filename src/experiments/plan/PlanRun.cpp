@@ -289,6 +289,7 @@ Truth truthOf(const PlanScenario& sc) {
   Truth truth{sc.camera.controller(), Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(sc.points.size())), sc.desired.wMc(),
               sc.obstacles, sc.dead_zone_px};
   truth.obstacles.insert(truth.obstacles.end(), sc.unmodelled_obstacles.begin(), sc.unmodelled_obstacles.end());
+  for (auto& o : truth.obstacles) o.radius += sc.camera_body_radius_m;  // the body's sphere, not its centre
   for (std::size_t i = 0; i < sc.points.size(); ++i) truth.points.col(static_cast<Eigen::Index>(i)) = sc.points[i];
   return truth;
 }
@@ -332,7 +333,8 @@ planning::TwoViewPlanConstraints constraintsOf(const PlanScenario& sc, const cam
   planning::TwoViewPlanConstraints c;
   c.min_separation_px = sc.minSeparationPx();
   c.feature_radius_px.assign(radii_px.data(), radii_px.data() + radii_px.size());
-  for (const auto& o : sc.obstacles) c.obstacles.push_back({o.centre, o.radius});  // metres (refused unknown)
+  // Metres (refused unknown); grown by the camera's body.
+  for (const auto& o : sc.obstacles) c.obstacles.push_back({o.centre, o.radius + sc.camera_body_radius_m});
   if (sc.dead_zone_px > 0) c.dead_zone = planning::DeadZone{Eigen::Vector2d(model.intrinsics().cx, model.intrinsics().cy), sc.dead_zone_px};
   c.image_margin_px = sc.image_margin_px;
   c.min_depth = sc.min_depth;

@@ -264,6 +264,7 @@ PlanScenario PlanScenario::fromJson(const nlohmann::json& doc, const std::string
   readObstacles(r, "obstacles", s.obstacles);
   readObstacles(r, "unmodelled_obstacles", s.unmodelled_obstacles);
   r.number("dead_zone_px", s.dead_zone_px, 0.0, kInf);
+  r.number("camera_body_radius_m", s.camera_body_radius_m, 0.0, kInf);
   readStudyRanges(r.child("study"), s.study);
   readUncertainty(r.child("uncertainty"), s.uncertainty);
   readEstimation(r, s);
@@ -305,6 +306,7 @@ nlohmann::json PlanScenario::toJson() const {
           {"desired", desired.toJson()},
           {"obstacles", obs},
           {"dead_zone_px", dead_zone_px},
+          {"camera_body_radius_m", camera_body_radius_m},
           {"uncertainty",
            {{"enabled", uncertainty.enabled}, {"confidence_sigma", uncertainty.confidence_sigma},
             {"rounds", uncertainty.rounds}, {"clearance_margin_m", uncertainty.clearance_margin_m},

@@ -21,6 +21,8 @@
 /// obstacles: [{centre: [x, y, z], radius}]                spheres in c0 (metres); radius = safe distance
 /// unmodelled_obstacles: [{centre, radius}]               in the world but not told to the planner (truth only)
 /// dead_zone_px: number                                    radius of the catadioptric blind spot around (u0, v0); 0 = none
+/// camera_body_radius_m: number                            the camera's body as a sphere about its centre (m, >= 0;
+///                                                         0 = a point): the planner keeps it, the truth checks it
 /// measurement: {source: geometric|images, ...}            experiments/common/Imaging.h; images: the real run's two
 ///                                                         images and its tracking are rendered and detected (vpDot2)
 /// scale: robot | known | unknown   where the planner's metric scale comes from (see PlanScenario::Scale)
@@ -131,6 +133,7 @@ struct PlanScenario {
   /// after the known ones).
   std::vector<ObstacleConfig> unmodelled_obstacles;
   double dead_zone_px = 0.0;
+  double camera_body_radius_m = 0.0;  ///< every obstacle, known or not, grown by it for the planner and the truth
   /// Where the metric scale of the two-view reconstruction comes from (two views fix it only up to |d|):
   /// - robot: |d| from the robot's own measured motion between the two views (it was at the desired pose
   ///   to take the desired image), with a relative error drawn in [-scale_error, scale_error];
