@@ -56,12 +56,6 @@ struct Truth {
   double dead_zone_px = 0.0;  // radius about the true principal point, 0: none
 };
 
-double clearance(const Truth& truth, const Eigen::Vector3d& c) {
-  double m = std::numeric_limits<double>::infinity();
-  for (const auto& o : truth.obstacles) m = std::min(m, (c - o.centre).norm() - o.radius);
-  return m;
-}
-
 // Records a margin of one constraint (of point or obstacle `index`, and point `other` for a pair); a negative
 // one is a violation (first time, worst amount).
 void checkMargin(ConstraintViolation::Kind kind, int index, double margin, double t, TrackingOutcome& out,
@@ -90,7 +84,6 @@ void checkMargin(ConstraintViolation::Kind kind, int index, double margin, doubl
 struct SeparationCheck {
   const planning::PlanningProblem* problem = nullptr;
   double radius_m = 0.0;
-  bool active() const { return problem && problem->min_separation_px > 0; }
 };
 
 // Every constraint of the plan against the truth at one instant: each point in front of the true camera,
@@ -119,12 +112,13 @@ void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, Tr
       checkMargin(Kind::dead_zone, k, dz, t, out);
     }
   }
-  if (sep.active()) checkSeparation(*sep.problem, *truth.camera, sep.radius_m, X, pixels, t, out);
+  if (sep.problem) checkSeparation(*sep.problem, *truth.camera, sep.radius_m, X, pixels, t, out);
   const Eigen::Vector3d c(wMc[0][3], wMc[1][3], wMc[2][3]);
-  for (std::size_t j = 0; j < truth.obstacles.size(); ++j)
-    checkMargin(Kind::obstacle, static_cast<int>(j), (c - truth.obstacles[j].centre).norm() - truth.obstacles[j].radius,
-                t, out);
-  out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, clearance(truth, c));
+  for (std::size_t j = 0; j < truth.obstacles.size(); ++j) {
+    const double m = (c - truth.obstacles[j].centre).norm() - truth.obstacles[j].radius;
+    out.min_obstacle_clearance_m = std::min(out.min_obstacle_clearance_m, m);
+    checkMargin(Kind::obstacle, static_cast<int>(j), m, t, out);
+  }
 }
 
 // Noise-free pixels of every point from camera pose wMc; false if one is not projectable.
