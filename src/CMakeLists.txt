@@ -13,7 +13,7 @@ install(TARGETS uvs_common EXPORT uvsTargets)
 
 uvs_add_library(camera
   SOURCES camera/CentralCamera.cpp camera/PinholeCamera.cpp camera/UnifiedCamera.cpp camera/UnifiedRadTanCamera.cpp
-          camera/KannalaBrandtCamera.cpp camera/DoubleSphereCamera.cpp camera/EnhancedUnifiedCamera.cpp camera/CameraFactory.cpp
+          camera/KannalaBrandtCamera.cpp camera/DoubleSphereCamera.cpp camera/EnhancedUnifiedCamera.cpp camera/OpenCvPinholeCamera.cpp camera/CameraFactory.cpp
   PUBLIC_DEPS uvs::common Eigen3::Eigen
   PRIVATE_DEPS visp_core Ceres::ceres)
 

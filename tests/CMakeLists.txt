@@ -15,7 +15,7 @@ function(uvs_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${UVS_TEST_TIMEOUT})
 endfunction()
 
-uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp camera/test_central_camera.cpp
+uvs_add_test(test_camera SOURCES camera/test_unified_camera.cpp camera/test_central_camera.cpp camera/test_opencv_pinhole.cpp
   DEPS uvs::camera visp_core opencv_core opencv_calib3d opencv_ccalib)
 uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_ibvs_law.cpp servo/test_broyden_jacobian.cpp
   servo/test_ibvs_controller.cpp servo/test_fault_handling.cpp
@@ -65,8 +65,9 @@ endif()
 
 uvs_add_test(test_arm SOURCES arm/test_arm_servo_controller.cpp arm/test_arm_fault_handling.cpp DEPS uvs::arm uvs::sim)
 
-uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp io/test_camera_files.cpp
+uvs_add_test(test_io SOURCES io/test_projective_model_file.cpp io/test_camera_files.cpp io/test_opencv_calibration_files.cpp
   DEPS uvs::io uvs::experiments opencv_core opencv_calib3d opencv_ccalib visp_core)
+target_compile_definitions(test_io PRIVATE UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp planning/test_robust_certificate.cpp
   planning/test_two_view_planner.cpp planning/test_planar_ambiguity.cpp planning/test_real_fisheye_board.cpp

@@ -3,6 +3,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bindings.h"
 #include "uvs/camera/CameraModels.h"
@@ -176,6 +177,16 @@ Pixels (N, 2) to unit bearings: (bearings (N, 3), valid (N,)) and, with jacobian
            }),
            py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("k1"), py::arg("k2"), py::arg("k3"),
            py::arg("k4"), py::arg("width"), py::arg("height"));
+  py::class_<camera::OpenCvPinholeCamera, CentralCamera, std::shared_ptr<camera::OpenCvPinholeCamera>>(m, "OpenCvPinholeCamera",
+      "OpenCV's pinhole camera with its distortion: dist_coeffs as OpenCV orders them (4, 5, 8, 12 or 14 values).")
+      .def(py::init([](double fx, double fy, double cx, double cy, const std::vector<double>& dist_coeffs, int width,
+                       int height) {
+             return std::make_shared<camera::OpenCvPinholeCamera>(
+                 fx, fy, cx, cy, camera::OpenCvDistortion::fromVector(dist_coeffs), width, height);
+           }),
+           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("dist_coeffs"), py::arg("width"),
+           py::arg("height"))
+      .def_property_readonly("max_radius", &camera::OpenCvPinholeCamera::maxRadius);
   py::class_<camera::DoubleSphereCamera, CentralCamera, std::shared_ptr<camera::DoubleSphereCamera>>(m, "DoubleSphereCamera")
       .def(py::init<double, double, double, double, double, double, int, int>(), py::arg("fx"), py::arg("fy"),
            py::arg("cx"), py::arg("cy"), py::arg("xi"), py::arg("alpha"), py::arg("width"), py::arg("height"));

@@ -23,7 +23,12 @@ def models():
             uvs.UnifiedRadTanCamera(560, 555, 640, 480, 1.1, -0.28, 0.07, 1e-4, -2e-4, 0.3, 1280, 960),
             uvs.KannalaBrandtCamera(190.98, 190.97, 254.93, 256.90, 0.00348, 0.000715, -0.00205, 0.000203, 512, 512),
             uvs.DoubleSphereCamera(158.29, 158.27, 254.96, 256.89, -0.172, 0.593, 512, 512),
-            uvs.EnhancedUnifiedCamera(191.15, 191.13, 254.96, 256.88, 0.629, 1.042, 512, 512)]
+            uvs.EnhancedUnifiedCamera(191.15, 191.13, 254.96, 256.88, 0.629, 1.042, 512, 512),
+            uvs.OpenCvPinholeCamera(535.916, 535.916, 342.283, 235.571, LEFT_D, 640, 480)]
+
+
+# OpenCV's sample calibration of its left stereo camera (samples/data/left_intrinsics.yml).
+LEFT_D = [-0.26637, -0.038589, 0.0017832, -0.00028122, 0.23839]
 
 
 def test_unified_radtan_agrees_with_cv2_omnidir():
@@ -56,6 +61,23 @@ def test_pinhole_agrees_with_cv2_project_points():
     p, valid = cam.project(X)
     assert valid.all()
     np.testing.assert_allclose(p, ref.reshape(-1, 2), atol=1e-9)
+
+
+def test_opencv_pinhole_agrees_with_cv2_project_and_undistort_points():
+    K = np.array([[410.0, 0, 322], [0, 405, 241], [0, 0, 1]])
+    D = [0.61, -0.12, 8e-4, -5e-4, 0.021, 0.93, 0.08, 0.012, 1.2e-3, -2e-4, -9e-4, 1e-4]
+    cam = uvs.OpenCvPinholeCamera(410, 405, 322, 241, D, 640, 480)
+    X = directions(500, 50) * rng.uniform(0.5, 3, (500, 1))
+    ref, _ = cv2.projectPoints(X.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K, np.array(D))
+    p, valid = cam.project(X)
+    assert valid.all()
+    np.testing.assert_allclose(p, ref.reshape(-1, 2), atol=1e-9)
+    uv = np.stack(np.meshgrid(np.arange(0, 641, 32.0), np.arange(0, 481, 32.0)), -1).reshape(-1, 2)
+    rays = cv2.undistortPointsIter(uv.reshape(-1, 1, 2), K, np.array(D), None, None,
+                                   (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 2000, 1e-13)).reshape(-1, 2)
+    s, valid = cam.lift(uv)
+    assert valid.all()
+    np.testing.assert_allclose(s[:, :2] / s[:, 2:], rays, atol=1e-9)
 
 
 @pytest.mark.parametrize("cam", models(), ids=lambda c: c.model)
@@ -93,7 +115,8 @@ def test_one_factory_for_every_model_and_the_files():
     for cam in models():
         again = uvs.make_camera(cam.model, cam.parameters, cam.width, cam.height)
         assert again.model == cam.model and np.array_equal(again.parameters, cam.parameters)
-    assert set(uvs.camera_models()) == {"pinhole", "unified", "unified-radtan", "kannala-brandt", "double-sphere", "eucm"}
+    assert set(uvs.camera_models()) == {"pinhole", "unified", "unified-radtan", "kannala-brandt", "double-sphere", "eucm",
+                                         "opencv-pinhole"}
     ds = uvs.read_camera(str(EXAMPLES / "cameras" / "double_sphere_800x600.yaml"))
     assert ds.model == "double-sphere" and (ds.width, ds.height) == (800, 600)
     np.testing.assert_allclose(ds.parameters, [205, 205, 400, 300, -0.17213086034353243, 0.5931177593944744])

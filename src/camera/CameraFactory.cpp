@@ -5,6 +5,7 @@
 #include "uvs/camera/DoubleSphereCamera.h"
 #include "uvs/camera/EnhancedUnifiedCamera.h"
 #include "uvs/camera/KannalaBrandtCamera.h"
+#include "uvs/camera/OpenCvPinholeCamera.h"
 #include "uvs/camera/PinholeCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/camera/UnifiedRadTanCamera.h"
@@ -19,6 +20,7 @@ const std::vector<CameraModelInfo>& cameraModels() {
       {"kannala-brandt", {"fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"}},
       {"double-sphere", {"fx", "fy", "cx", "cy", "xi", "alpha"}},
       {"eucm", {"fx", "fy", "cx", "cy", "alpha", "beta"}},
+      {"opencv-pinhole", {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6", "s1", "s2", "s3", "s4"}},
   };
   return models;
 }
@@ -42,6 +44,7 @@ std::unique_ptr<CentralCamera> makeCamera(const std::string& model, const Eigen:
   if (model == "unified-radtan") return std::make_unique<UnifiedRadTanCamera>(p, width, height);
   if (model == "kannala-brandt") return std::make_unique<KannalaBrandtCamera>(p, width, height);
   if (model == "double-sphere") return std::make_unique<DoubleSphereCamera>(p, width, height);
+  if (model == "opencv-pinhole") return std::make_unique<OpenCvPinholeCamera>(p, width, height);
   return std::make_unique<EnhancedUnifiedCamera>(p, width, height);
 }
 

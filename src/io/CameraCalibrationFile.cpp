@@ -57,6 +57,25 @@ CameraPtr makeKb(const std::filesystem::path& file, double fx, double fy, double
   return build(file, "kannala-brandt", {fx, fy, cx, cy, k(0), k(1), k(2), k(3)}, width, height);
 }
 
+// OpenCV's pinhole model with k3 (and the rational k4..k6, the thin prism s1..s4): 5, 8, 12 or 14 coefficients.
+CameraPtr makeOpenCvPinhole(const std::filesystem::path& file, double fx, double fy, double cx, double cy, double skew,
+                            const std::vector<double>& c, int width, int height) {
+  if (skew != 0.0) fail(file, "camera_matrix: a skew with k3 (or the rational, thin-prism terms) is not supported");
+  camera::OpenCvDistortion d;
+  try {
+    d = camera::OpenCvDistortion::fromVector(c);
+  } catch (const std::invalid_argument& e) {
+    fail(file, std::string("distortion_coefficients: ") + e.what());
+  }
+  const auto a = d.asArray();
+  return build(file, "opencv-pinhole",
+               {fx, fy, cx, cy, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11]}, width, height);
+}
+
+// Radtan's four (or five with k3 = 0) coefficients are Mei's model at xi = 0 (which keeps a skew); more are
+// OpenCV's whole pinhole model.
+bool radtanOnly(const std::vector<double>& c) { return c.size() == 0 || c.size() == 4 || (c.size() == 5 && c[4] == 0.0); }
+
 double real(const std::filesystem::path& file, const cv::FileNode& parent, const std::string& section,
             const std::string& key) {
   if (!section.empty()) {  // a section of the wrong shape is named, not left to OpenCV's assertions
@@ -100,7 +119,7 @@ CameraPtr readCamOdoCal(const std::filesystem::path& file, const cv::FileStorage
 }
 
 // OpenCV's own files: cv::omnidir (with xi), cv::fisheye (`distortion_model: fisheye` or `equidistant`, 4
-// coefficients), or the pinhole model (4 coefficients, or 5 with k3 = 0).
+// coefficients), or the pinhole model (4 coefficients: Mei's at xi = 0; 5, 8, 12 or 14: opencv-pinhole).
 CameraPtr readOpenCv(const std::filesystem::path& file, int fallback_width, int fallback_height) {
   cv::FileStorage fs;
   try {
@@ -156,10 +175,10 @@ CameraPtr readOpenCv(const std::filesystem::path& file, int fallback_width, int 
       xi = xm.at<double>(0);
     }
   }
-  if (c.size() == 5 && c[4] == 0.0) c.resize(4);
-  if (!c.empty() && c.size() != 4)
-    fail(file, "distortion_coefficients: " + std::to_string(c.size()) +
-                   " coefficients, a model uvs does not support (it reads k1 k2 p1 p2, or k1 k2 p1 p2 k3 with k3 = 0)");
+  if (!radtanOnly(c)) {
+    if (!xi_node.empty()) fail(file, "distortion_coefficients: cv::omnidir's model (xi) takes 4 (k1 k2 p1 p2)");
+    return makeOpenCvPinhole(file, fx, fy, cx, cy, skew, c, width, height);
+  }
   camera::RadTanDistortion d;
   if (c.size() == 4) d = {c[0], c[1], c[2], c[3]};
   return make(file, fx, fy, cx, cy, skew, xi, d, width, height);
@@ -250,10 +269,15 @@ CameraPtr readRosCameraInfo(const std::filesystem::path& file, const YAML::Node&
     if (D.size() != 4) fail(file, "distortion_coefficients: equidistant needs 4 (k1 k2 k3 k4)");
     return makeKb(file, K[0], K[4], K[2], K[5], Eigen::Vector4d(D[0], D[1], D[2], D[3]), width, height);
   }
-  if (model != "plumb_bob")
-    fail(file, "distortion_model: \"" + model + "\" is not supported (uvs reads plumb_bob and equidistant)");
-  if (!(D.size() == 4 || (D.size() == 5 && D[4] == 0.0)))
-    fail(file, "distortion_coefficients: plumb_bob is read with k3 = 0 (k1 k2 p1 p2 [0])");
+  if (model != "plumb_bob" && model != "rational_polynomial")
+    fail(file, "distortion_model: \"" + model +
+                   "\" is not supported (uvs reads plumb_bob, rational_polynomial and equidistant)");
+  if (model == "plumb_bob" && D.size() != 5 && !D.empty())
+    fail(file, "distortion_coefficients: plumb_bob has 5 (k1 k2 p1 p2 k3), got " + std::to_string(D.size()));
+  if (model == "rational_polynomial" && D.size() != 8)
+    fail(file, "distortion_coefficients: rational_polynomial has 8 (k1 k2 p1 p2 k3 k4 k5 k6), got " +
+                   std::to_string(D.size()));
+  if (!radtanOnly(D)) return makeOpenCvPinhole(file, K[0], K[4], K[2], K[5], K[1], D, width, height);
   camera::RadTanDistortion d;
   if (!D.empty()) d = {D[0], D[1], D[2], D[3]};
   return make(file, K[0], K[4], K[2], K[5], K[1], 0.0, d, width, height);

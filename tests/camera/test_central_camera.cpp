@@ -56,6 +56,10 @@ std::vector<std::unique_ptr<CentralCamera>> allModels() {
   v.push_back(std::make_unique<EnhancedUnifiedCamera>(tumEucm()));
   v.push_back(std::make_unique<UnifiedRadTanCamera>(mei()));
   v.push_back(std::make_unique<PinholeCamera>(520.5, 519.0, 325.1, 249.7, 640, 480));
+  // OpenCV's sample calibration (samples/data/left_intrinsics.yml: k1 k2 p1 p2 k3).
+  v.push_back(std::make_unique<OpenCvPinholeCamera>(
+      535.916, 535.916, 342.283, 235.571, OpenCvDistortion::fromVector({-0.26637, -0.038589, 0.0017832, -0.00028122, 0.23839}),
+      640, 480));
   return v;
 }
 
@@ -223,7 +227,9 @@ TEST(CentralCamera, TheDomainsEdgesAreExplicit) {
     EXPECT_FALSE(cam->project(Vector3d(0, 0, -1), p)) << cam->model();  // straight behind
     Vector3d s(9, 9, 9);
     EXPECT_FALSE(cam->lift(Vector2d(std::nan(""), 0), s));
-    if (cam->model() != "pinhole") {  // the pinhole camera lifts every finite pixel
+    // A model that projects the open half-space without a fold (the pinhole camera, OpenCV's sample
+    // calibration) lifts every finite pixel.
+    if (cam->maxIncidence() != kPi / 2) {
       EXPECT_FALSE(cam->lift(Vector2d(1e9, 1e9), s)) << cam->model();
       EXPECT_EQ(s, Vector3d(9, 9, 9));
     }
@@ -241,7 +247,7 @@ TEST(CentralCamera, FieldOfViewOfAPublishedFisheye) {
   EXPECT_NEAR(pf.max_incidence, std::atan(std::hypot(325.1 / 520.5, 249.7 / 519.0)), 2e-3);
   EXPECT_EQ(pf.border_lifted, 1.0);
   for (const auto& cam : allModels()) {
-    if (cam->model() == "unified-radtan" || cam->model() == "pinhole") continue;
+    if (cam->model() == "unified-radtan" || cam->model() == "pinhole" || cam->model() == "opencv-pinhole") continue;
     const CentralCamera::FieldOfView f = cam->fieldOfView();
     EXPECT_GT(f.max_incidence * 180 / kPi, 90.0) << cam->model();
     EXPECT_GT(f.border_lifted, 0.5) << cam->model();

@@ -224,9 +224,9 @@ TEST(CameraFiles, UnknownModelsAreRefusedNamingThem) {
   EXPECT_NE(refusal(s).find("scaramuzza.yaml"), std::string::npos);
   const auto r = write(dir, "rational.yaml",
                        "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
-                       "  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_model: rational_polynomial\n"
-                       "distortion_coefficients:\n  rows: 1\n  cols: 8\n  data: [0, 0, 0, 0, 0, 0, 0, 0]\n");
-  EXPECT_NE(refusal(r).find("distortion_model: \"rational_polynomial\" is not supported"), std::string::npos) << refusal(r);
+                       "  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_model: fov\n"
+                       "distortion_coefficients:\n  rows: 1\n  cols: 1\n  data: [0.9]\n");
+  EXPECT_NE(refusal(r).find("distortion_model: \"fov\" is not supported"), std::string::npos) << refusal(r);
   const auto m = write(dir, "noK.yaml", "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n");
   EXPECT_NE(refusal(m).find("camera_matrix.data: missing"), std::string::npos) << refusal(m);
   std::filesystem::remove_all(dir);

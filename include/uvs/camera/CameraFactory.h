@@ -24,7 +24,7 @@ struct CameraModelInfo {
   std::vector<std::string> parameters;
 };
 
-/// Every model: pinhole, unified, unified-radtan, kannala-brandt, double-sphere, eucm.
+/// Every model: pinhole, unified, unified-radtan, kannala-brandt, double-sphere, eucm, opencv-pinhole.
 const std::vector<CameraModelInfo>& cameraModels();
 
 /// The parameter names of `model`, in order. \throws std::invalid_argument naming the model and the known ones.

@@ -8,6 +8,7 @@
 #include "uvs/camera/DoubleSphereCamera.h"
 #include "uvs/camera/EnhancedUnifiedCamera.h"
 #include "uvs/camera/KannalaBrandtCamera.h"
+#include "uvs/camera/OpenCvPinholeCamera.h"
 #include "uvs/camera/PinholeCamera.h"
 #include "uvs/camera/UnifiedCamera.h"
 #include "uvs/camera/UnifiedRadTanCamera.h"

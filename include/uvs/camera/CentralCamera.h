@@ -8,7 +8,9 @@
 /// - UnifiedRadTanCamera.h: `unified-radtan` (fx fy cx cy xi k1 k2 p1 p2 skew), Mei's model;
 /// - KannalaBrandtCamera.h: `kannala-brandt` (fx fy cx cy k1 k2 k3 k4);
 /// - DoubleSphereCamera.h: `double-sphere` (fx fy cx cy xi alpha);
-/// - EnhancedUnifiedCamera.h: `eucm` (fx fy cx cy alpha beta).
+/// - EnhancedUnifiedCamera.h: `eucm` (fx fy cx cy alpha beta);
+/// - OpenCvPinholeCamera.h: `opencv-pinhole` (fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4), OpenCV's
+///   pinhole camera with its radial (rational), tangential and thin-prism distortion.
 /// CameraFactory.h builds any of them from its name and parameter vector; CameraModels.h includes them all.
 ///
 /// Frames and units: the camera frame has +Z along the optical axis, +X right, +Y down (ViSP's); pixels are
@@ -51,7 +53,8 @@ class CentralCamera {
   };
 
   virtual ~CentralCamera() = default;
-  /// The model's name: `pinhole`, `unified`, `unified-radtan`, `kannala-brandt`, `double-sphere`, `eucm`.
+  /// The model's name: `pinhole`, `unified`, `unified-radtan`, `kannala-brandt`, `double-sphere`, `eucm`,
+  /// `opencv-pinhole`.
   virtual std::string model() const = 0;
   virtual std::vector<std::string> parameterNames() const = 0;
   virtual Eigen::VectorXd parameters() const = 0;

@@ -10,19 +10,21 @@
 ///     u0 v0) and `PINHOLE` (distortion_parameters, projection_parameters fx fy cx cy), with image_width and
 ///     image_height;
 ///   - cv::omnidir's: `camera_matrix` (3x3: fx, skew, cx / 0, fy, cy), `distortion_coefficients` (k1 k2 p1 p2)
-///     and `xi`; without `xi` the pinhole model (4 coefficients, or 5 with k3 = 0); with
+///     and `xi`; without `xi` the pinhole model: 4 coefficients (or 5 with k3 = 0) as Mei's model at
+///     xi = 0, 5, 8, 12 or 14 (k1 k2 p1 p2 k3 [k4 k5 k6 [s1 s2 s3 s4 [τx τy = 0]]]) as `opencv-pinhole`; with
 ///     `distortion_model: fisheye` (or `equidistant`) cv::fisheye's Kannala-Brandt (k1 k2 k3 k4); the image
 ///     size as `image_width`/`image_height` or `image_size` [w, h] (else the caller's fallback).
 /// - kalibr's camchain (`camchain.yaml`), the entry `camN`: `camera_model` `pinhole` ([fu, fv, pu, pv]),
 ///   `omni` ([xi, fu, fv, pu, pv]), `ds` ([xi, alpha, fu, fv, pu, pv]) or `eucm` ([alpha, beta, fu, fv,
 ///   pu, pv]); `distortion_model` `radtan` ([k1, k2, r1, r2]), `equidistant` (with pinhole: [k1..k4]) or
 ///   `none`; `resolution` [w, h].
-/// - ROS camera_info YAML: `camera_matrix.data`, `distortion_model` `plumb_bob` (k3 = 0) or `equidistant`,
+/// - ROS camera_info YAML: `camera_matrix.data`, `distortion_model` `plumb_bob` (k1 k2 p1 p2 k3),
+///   `rational_polynomial` (k1 k2 p1 p2 k3 k4 k5 k6; both `opencv-pinhole`, or Mei's at xi = 0 when k3..k6 are 0) or `equidistant`,
 ///   `distortion_coefficients.data`, `image_width`, `image_height`.
 /// - ViSP's camera XML (read by vpXmlParserCamera): `perspectiveProjWithoutDistortion`,
 ///   `perspectiveProjWithDistortion` (kud as radtan's k1) and `ProjWithKannalaBrandtDistortion`.
 ///
-/// Any other model (kalibr's fov; OpenCV's rational and thin-prism models; CamOdoCal's SCARAMUZZA) is
+/// Any other model (kalibr's fov; OpenCV's tilted sensor; CamOdoCal's SCARAMUZZA) is
 /// refused with a line that names it and the file; a known format with a missing key names the key.
 
 #include <filesystem>
