@@ -49,9 +49,10 @@ uvs_add_library(arm
 
 uvs_add_library(imaging
   SOURCES imaging/Renderer.cpp imaging/RecordedFrames.cpp imaging/DotTracker.cpp imaging/AprilTagCorners.cpp
-          imaging/ImagePointSource.cpp imaging/FrameRecorder.cpp
+          imaging/ImagePointSource.cpp imaging/FrameRecorder.cpp imaging/Targets.cpp
   PUBLIC_DEPS uvs::camera uvs::servo visp_core
-  PRIVATE_DEPS visp_blob visp_detection visp_io opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_aruco)
+  PRIVATE_DEPS visp_blob visp_detection visp_io opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_aruco
+               opencv_calib3d)
 
 uvs_add_library(report
   SOURCES report/RunFolder.cpp report/Plot.cpp report/Csv.cpp

@@ -274,9 +274,19 @@ std::vector<geometry::TwoViewBundleResult> distinctMinima(const std::vector<geom
     for (const auto& r : distinct) known = known || angleDeg(m.R.transpose() * r.R) < 0.5;
     if (!known) distinct.push_back(m);
   }
+  // A plane's other decomposition is not ruled out by the likelihood ratio: both explain a plane's
+  // noise-free images exactly, so their cost difference is the noise's, with no chi-square law (on OpenCV's
+  // real chessboard photos it reached +22 for the true one). It is kept while it fits the images at the
+  // stated noise by itself (the goodness-of-fit test the estimate passes).
+  const bool planar = e.planar || coplanar(e.bundle.points, 0.01);
+  const double level = common::confidenceLevel(options.uncertainty.confidence_sigma);
+  const auto fitsAlone = [&](const geometry::TwoViewBundleResult& m) {
+    const int dof = m.residuals - 5 - 3 * static_cast<int>(m.points.cols());
+    return dof > 0 && 2 * m.final_cost <= common::chiSquareQuantile(dof, level);
+  };
   for (const auto& m : distinct) {
     char why[200];
-    if (m.final_cost <= e.bundle.final_cost + delta) {
+    if (m.final_cost <= e.bundle.final_cost + delta || (planar && coplanar(m.points, 0.01) && fitsAlone(m))) {
       e.rival_minima.push_back(m);
       continue;
     }

@@ -19,20 +19,20 @@
 #include <string>
 #include <vector>
 
+#include "../common/BoardPairs.h"
+#include "uvs/camera/UnifiedCamera.h"
 #include "uvs/planning/TwoViewPlanner.h"
 
 namespace {
 
 using namespace uvs::planning;
+using uvs_test::BoardViews;
+using uvs_test::PairStats;
 
-struct BoardViews {
-  uvs::camera::UnifiedCamera camera{1, 1, 0, 0, 0, 1, 1};
-  double rms_px = 0;
-  Eigen::Matrix3Xd model;                 // board points (its own frame, units of the squares' 0.2)
-  std::vector<Eigen::Matrix2Xd> pixels;   // distortion-free unified pixels of each view
-  std::vector<Eigen::Matrix3d> cRo;       // each view's board pose: X_c = cRo X_o + cto
-  std::vector<Eigen::Vector3d> cto;
-};
+// On the corners more than 5 deg in front of both image planes (the paper's virtual plane).
+PairStats estimateEveryPair(const BoardViews& b, bool model_adjustment) {
+  return uvs_test::estimateEveryPair(b, model_adjustment, 0.09, "fisheye");
+}
 
 // The bearing of a pixel under Mei's model with distortion (OpenCV's omnidir: the unified projection, then
 // radial k1, k2 and tangential p1, p2 distortion, then K): the distortion inverted by fixed-point iteration,
@@ -68,8 +68,9 @@ BoardViews loadBoard() {
   std::vector<cv::Mat> rvecs, tvecs;
   b.rms_px = cv::omnidir::calibrate(obj, img, size, K, xi, D, rvecs, tvecs, cv::omnidir::CALIB_FIX_SKEW,
                                     cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 300, 1e-10), idx);
-  b.camera = uvs::camera::UnifiedCamera(K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2),
+  const auto camera = std::make_shared<uvs::camera::UnifiedCamera>(K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2),
                                          xi.at<double>(0), size.width, size.height);
+  b.camera = camera;
   const int n = obj[0].rows;
   b.model.resize(3, n);
   for (int i = 0; i < n; ++i) {
@@ -83,7 +84,7 @@ BoardViews loadBoard() {
     for (int i = 0; i < n; ++i) {
       const cv::Vec2d u = img[static_cast<std::size_t>(v)].at<cv::Vec2d>(i);
       Eigen::Vector2d q;
-      ok = ok && b.camera.project(sphereOf(u, K, D, xi.at<double>(0)), q);
+      ok = ok && camera->project(sphereOf(u, K, D, xi.at<double>(0)), q);
       px.col(i) = q;
     }
     if (!ok) continue;
@@ -97,103 +98,6 @@ BoardViews loadBoard() {
     b.cto.push_back(Eigen::Vector3d(t[0], t[1], t[2]));
   }
   return b;
-}
-
-double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / EIGEN_PI; }
-
-double angleDeg3(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / EIGEN_PI;
-}
-
-// The unit normal, away from the camera, of the plane fitted to points (least squares).
-Eigen::Vector3d planeNormalOf(const Eigen::Matrix3Xd& points) {
-  const Eigen::Vector3d mean = points.rowwise().mean();
-  const Eigen::Matrix3Xd c = points.colwise() - mean;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c * c.transpose());
-  const Eigen::Vector3d n = es.eigenvectors().col(0);
-  return n.dot(mean) < 0 ? Eigen::Vector3d(-n) : n;
-}
-
-// What the two-view estimation gives on every pair of the 15 views.
-struct PairStats {
-  int pairs = 0, failed = 0, planar = 0, both = 0, truth_missing = 0, wrong_plane_only = 0;
-  double median = 0, p90 = 0;  // best-cost minimum's rotation error (deg)
-};
-
-// Every pair of the 15 views, on the corners more than 5 deg in front of both image planes (the planner's
-// domain: the paper's virtual plane), the pixel noise taken as the calibration's RMS reprojection error.
-PairStats estimateEveryPair(const BoardViews& b, bool model_adjustment) {
-  TwoViewPlannerOptions options;
-  options.pixel_sigma_px = b.rms_px;
-  options.model_adjustment = model_adjustment;
-  // The camera was calibrated on these very photos: its intrinsics are held. (Estimated under the default
-  // prior, 1 % and 2 px, far looser than this calibration, the two views move them with the detections'
-  // errors, and the pose's sigma given them no longer covers the reference pose: 3 pairs beyond 3 sigmas.)
-  options.uncertainty.estimate_intrinsics = false;
-  PairStats st;
-  std::vector<double> errors;
-  for (std::size_t i = 0; i < b.pixels.size(); ++i)
-    for (std::size_t j = i + 1; j < b.pixels.size(); ++j) {
-      // The truth: c_i R c_j and the centre of camera j in frame i, from the two board resections.
-      const Eigen::Matrix3d R = b.cRo[i] * b.cRo[j].transpose();
-      const Eigen::Vector3d d = (b.cto[i] - R * b.cto[j]).normalized();
-      // The corners whose bearings (lifted from the pixels, not from the truth) are more than 5 deg in front
-      // of both image planes.
-      std::vector<Eigen::Index> keep;
-      for (Eigen::Index c = 0; c < b.model.cols(); ++c) {
-        Eigen::Vector3d s0, s1;
-        if (b.camera.lift(b.pixels[i].col(c), s0) && b.camera.lift(b.pixels[j].col(c), s1) && s0.z() > 0.09 &&
-            s1.z() > 0.09)
-          keep.push_back(c);
-      }
-      if (keep.size() < 12) continue;
-      ++st.pairs;
-      Eigen::Matrix2Xd q0(2, keep.size()), q1(2, keep.size());
-      Eigen::Matrix3Xd model(3, keep.size());
-      for (std::size_t c = 0; c < keep.size(); ++c) {
-        q0.col(static_cast<Eigen::Index>(c)) = b.pixels[i].col(keep[c]);
-        q1.col(static_cast<Eigen::Index>(c)) = b.pixels[j].col(keep[c]);
-        model.col(static_cast<Eigen::Index>(c)) = b.model.col(keep[c]);
-      }
-      const TwoViewEstimate e = estimateTwoView(b.camera, q0, q1, ScaleSource::knownObject(model), options);
-      if (!e.ok()) {
-        ++st.failed;
-        ADD_FAILURE() << "views " << i << ", " << j << ": " << e.status.message;
-        continue;
-      }
-      EXPECT_EQ(e.model.has_value(), model_adjustment);
-      st.planar += e.planar;
-      st.both += !e.rival_minima.empty();
-      auto within = [&](const uvs::geometry::TwoViewBundleResult& m) {
-        const double rot = angleDeg(m.R.transpose() * R) * EIGEN_PI / 180;
-        const double dir = std::acos(std::clamp(m.d.dot(d), -1.0, 1.0));
-        return rot <= 3 * m.rotationSigma() && dir <= 3 * m.directionSigma();
-      };
-      bool kept = within(e.bundle);
-      for (const auto& r : e.rival_minima) kept = kept || within(r);
-      st.truth_missing += !kept;
-      // The issue's own measure: the estimate beyond 3 of its sigmas from the truth while the true
-      // decomposition is not among the kept minima (a kept minimum is the true one when the truth is within 3
-      // of its sigmas, or when its plane's normal is the board's within 10 deg: with a short baseline the
-      // normal is loose, with a long one the pose is tight; either identifies it).
-      const Eigen::Vector3d n_true = b.cRo[i].col(2) * (b.cRo[i].col(2).dot(b.cto[i]) > 0 ? 1.0 : -1.0);
-      bool true_plane_kept = kept || angleDeg3(planeNormalOf(e.bundle.points), n_true) < 10;
-      for (const auto& r : e.rival_minima) true_plane_kept = true_plane_kept || angleDeg3(planeNormalOf(r.points), n_true) < 10;
-      st.wrong_plane_only += !within(e.bundle) && !true_plane_kept;
-      errors.push_back(angleDeg(e.bundle.R.transpose() * R));
-    }
-  if (errors.empty()) return st;
-  std::sort(errors.begin(), errors.end());
-  st.median = errors[errors.size() / 2];
-  st.p90 = errors[errors.size() * 9 / 10];
-  ::testing::Test::RecordProperty(std::string(model_adjustment ? "model: " : "free points: ") + "pairs, failed, planar, both kept, truth not within 3 sigma of a kept minimum, beyond 3 sigma "
-                 "without the true plane kept",
-                 std::to_string(st.pairs) + ", " + std::to_string(st.failed) + ", " + std::to_string(st.planar) + ", " +
-                     std::to_string(st.both) + ", " + std::to_string(st.truth_missing) + ", " +
-                     std::to_string(st.wrong_plane_only));
-  ::testing::Test::RecordProperty(std::string(model_adjustment ? "model: " : "free points: ") + "best-cost rotation error median, 90th percentile (deg)",
-                 std::to_string(st.median) + ", " + std::to_string(st.p90));
-  return st;
 }
 
 // The free points (the board only scales them). Measured: all 105 pairs estimated (with the linear route

@@ -1,0 +1,179 @@
+// uvs on photographs it did not render: OpenCV's sample stereo chessboard photos (tests/data/opencv-stereo,
+// opencv-doc's samples/data: 13 left and 13 right 640 x 480 photos of a 9 x 6 board of 25 mm squares) and
+// OpenCV's calibration of the left camera from them (left_intrinsics.yml: K, k1 k2 p1 p2 k3 and every view's
+// board pose). The board detected by uvs::imaging::detectChessboard in every photo; its corners, projected
+// with OpenCV's own calibration of each view, fall within the calibration's stated per-view error; every pair
+// of the 13 views (78) through the main job's two-view estimation, with the board known and with free points,
+// judged against the relative pose of OpenCV's two resections.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "../common/BoardPairs.h"
+#include "uvs/common/Error.h"
+#include "uvs/imaging/Targets.h"
+#include "uvs/io/CameraCalibrationFile.h"
+
+namespace {
+
+using namespace uvs;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+const std::filesystem::path kData = std::filesystem::path(UVS_TEST_DATA) / "opencv-stereo";
+// The views of left_intrinsics.yml's extrinsic_parameters, in its order (left10.jpg is not in the set).
+const std::vector<std::string> kViews = {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"};
+const imaging::ChessboardTarget kBoard{9, 6, 0.025};
+
+struct LeftCalibration {
+  std::vector<Eigen::Matrix3d> cRo;
+  std::vector<Vector3d> cto;
+  std::vector<double> per_view_rms;
+  double rms = 0;
+};
+
+LeftCalibration readExtrinsics() {
+  cv::FileStorage fs((kData / "left_intrinsics.yml").string(), cv::FileStorage::READ);
+  cv::Mat ext, err;
+  fs["extrinsic_parameters"] >> ext;
+  fs["per_view_reprojection_errors"] >> err;
+  LeftCalibration c;
+  c.rms = static_cast<double>(fs["avg_reprojection_error"]);
+  for (int k = 0; k < ext.rows; ++k) {
+    cv::Mat R;
+    cv::Rodrigues(cv::Vec3d(ext.at<double>(k, 0), ext.at<double>(k, 1), ext.at<double>(k, 2)), R);
+    Eigen::Matrix3d Re;
+    cv::cv2eigen(R, Re);
+    c.cRo.push_back(Re);
+    c.cto.emplace_back(ext.at<double>(k, 3), ext.at<double>(k, 4), ext.at<double>(k, 5));
+    c.per_view_rms.push_back(err.at<float>(k));
+  }
+  return c;
+}
+
+// RMS distance (px) of the detected corners to the board points projected with a view's pose.
+double rmsOf(const camera::CentralCamera& cam, const imaging::TargetDetection& d, const Eigen::Matrix3Xd& board,
+             const Eigen::Matrix3d& R, const Vector3d& t) {
+  double sum = 0;
+  for (Eigen::Index i = 0; i < d.pixels.cols(); ++i) {
+    Vector2d p;
+    EXPECT_TRUE(cam.project(R * board.col(i) + t, p));
+    sum += (p - d.pixels.col(i)).squaredNorm();
+  }
+  return std::sqrt(sum / static_cast<double>(d.pixels.cols()));
+}
+
+// The detections and OpenCV's pose of each view in the board frame uvs numbers. OpenCV's calibration
+// numbered each view's corners as its detector returned them; where that is the board turned by 180 deg
+// (the detector's two-fold ambiguity, which uvs removes), the view's pose is turned back.
+uvs_test::BoardViews loadLeftViews(std::vector<double>* rms_ratio = nullptr) {
+  uvs_test::BoardViews b;
+  b.camera = io::readCentralCamera(kData / "left_intrinsics.yml");
+  const LeftCalibration cal = readExtrinsics();
+  EXPECT_EQ(cal.cRo.size(), kViews.size());
+  b.rms_px = cal.rms;
+  const double W = (kBoard.columns - 1) * kBoard.square_m, H = (kBoard.rows - 1) * kBoard.square_m;
+  for (std::size_t k = 0; k < kViews.size(); ++k) {
+    const auto d = imaging::detectChessboard(imaging::readGrayImage(kData / ("left" + kViews[k] + ".jpg")), kBoard);
+    if (!d.ok()) {
+      ADD_FAILURE() << "left" << kViews[k] << ".jpg: " << d.status().message;
+      continue;
+    }
+    b.model = d->target_points;
+    Eigen::Matrix3d R = cal.cRo[k];
+    Vector3d t = cal.cto[k];
+    // The board turned by 180 deg about its centre: OpenCV's point (W − x, H − y, 0) is uvs's (x, y, 0).
+    const Eigen::Matrix3d Rz = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+    const Eigen::Matrix3d R_turned = R * Rz;
+    const Vector3d t_turned = R * Vector3d(W, H, 0) + t;
+    const double as_is = rmsOf(*b.camera, *d, b.model, R, t), turned = rmsOf(*b.camera, *d, b.model, R_turned, t_turned);
+    if (turned < as_is) R = R_turned, t = t_turned;
+    const double rms = std::min(as_is, turned);
+    if (rms_ratio) rms_ratio->push_back(rms / cal.per_view_rms[k]);
+    b.pixels.push_back(d->pixels);
+    b.view_rms_px.push_back(cal.per_view_rms[k]);
+    b.cRo.push_back(R);
+    b.cto.push_back(t);
+  }
+  return b;
+}
+
+// Every photo's board found whole (54 corners, numbered with the first row to the right), and OpenCV's own
+// calibration of the view projects the board onto uvs's corners within its stated per-view error: the
+// projection of the opencv-pinhole model read from the file, the detector and the numbering agree with the
+// calibration OpenCV computed from the same photos. (Measured: the ratio of uvs's RMS to the stated one,
+// 0.98 - 1.03 in every view.)
+TEST(RealPhotos, EveryBoardIsFoundAndFitsOpenCvsCalibration) {
+  std::vector<double> ratio;
+  const uvs_test::BoardViews b = loadLeftViews(&ratio);
+  ASSERT_EQ(b.pixels.size(), kViews.size());
+  for (std::size_t k = 0; k < ratio.size(); ++k) {
+    EXPECT_EQ(b.pixels[k].cols(), 54);
+    EXPECT_LT(ratio[k], 1.3) << "left" << kViews[k];
+    EXPECT_GT(ratio[k], 0.8) << "left" << kViews[k];
+  }
+  for (const auto& px : b.pixels) {  // the row axis to the right: the mean of the last column right of the first's
+    double first = 0, last = 0;
+    for (int r = 0; r < 6; ++r) first += px(0, 9 * r), last += px(0, 9 * r + 8);
+    EXPECT_GT(last, first);
+  }
+}
+
+// Every pair (78) of the 13 real views: estimated, none confidently wrong, with the board known and with
+// free points; rotation errors against OpenCV's resections (numbers recorded in the test's properties, and in
+// docs/real-photos.md). Measured: board known, rotation error median 0.006 deg (its stated sigma's median
+// 0.115 deg: the truth is OpenCV's resection of the same corners, so this is agreement with OpenCV, not an
+// absolute accuracy), 90th percentile 0.046 deg, no pair ambiguous; free points, median 0.38 deg (sigma
+// 0.28 deg), 90th percentile 26 deg (both decompositions kept in 29 pairs, the best-cost one as likely the
+// other), the truth beyond 3 sigmas of every kept minimum in 3 pairs, none of them without the true plane
+// kept. Before the planar twin was kept by its own fit (TwoViewEstimation.cpp, distinctMinima) the free
+// points were confidently wrong in 3 pairs: the likelihood-ratio test ruled the true decomposition out at
+// +10 to +22 in cost.
+TEST(RealPhotos, EveryPairOfTheLeftViewsIsEstimatedAndNoneIsConfidentlyWrong) {
+  const uvs_test::BoardViews b = loadLeftViews();
+  ASSERT_EQ(b.pixels.size(), kViews.size());
+  const uvs_test::PairStats known = uvs_test::estimateEveryPair(b, true, -1.0, "left photos");
+  const uvs_test::PairStats free = uvs_test::estimateEveryPair(b, false, -1.0, "left photos");
+  for (const auto* st : {&known, &free}) {
+    EXPECT_EQ(st->pairs, 78);
+    EXPECT_EQ(st->failed, 0);
+    EXPECT_EQ(st->wrong_plane_only, 0);  // none confidently wrong
+  }
+  EXPECT_EQ(known.truth_missing, 0);
+  EXPECT_EQ(known.both, 0);  // the board's geometry resolves the plane's ambiguity in every pair
+  EXPECT_LT(known.median, known.median_sigma_deg);
+  EXPECT_LT(known.p90, 3 * known.median_sigma_deg);
+  EXPECT_LT(free.median, 2 * free.median_sigma_deg);
+  EXPECT_LE(free.truth_missing, 3);  // measured 3, each with the true plane kept
+  std::printf("board known: median %.3f deg (sigma %.3f), p90 %.3f; truth missing %d, both %d\n", known.median,
+              known.median_sigma_deg, known.p90, known.truth_missing, known.both);
+  std::printf("free points: median %.3f deg (sigma %.3f), p90 %.3f; truth missing %d, both %d\n", free.median,
+              free.median_sigma_deg, free.p90, free.truth_missing, free.both);
+  std::printf("direction: known %.3f / %.3f, free %.3f / %.3f\n", known.median_direction_deg, known.p90_direction_deg,
+              free.median_direction_deg, free.p90_direction_deg);
+}
+
+TEST(RealPhotos, AMissingPhotoOrNoBoardIsSaidClearly) {
+  try {
+    imaging::readGrayImage(kData / "left10.jpg");
+    ADD_FAILURE() << "no error";
+  } catch (const common::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("left10.jpg: cannot be read as an image"), std::string::npos) << e.what();
+  }
+  const auto wrong = imaging::detectChessboard(imaging::readGrayImage(kData / "left01.jpg"), {7, 7, 0.025});
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.status().message.find("no 7 x 7 chessboard"), std::string::npos);
+  EXPECT_THROW(imaging::detectChessboard(imaging::readGrayImage(kData / "left01.jpg"), {2, 6, 0.025}),
+               std::invalid_argument);
+}
+
+}  // namespace
