@@ -1,4 +1,4 @@
-add_executable(uvs_app uvs/main.cpp uvs/Command.cpp uvs/Progress.cpp uvs/IbvsCommand.cpp uvs/PlanCommand.cpp uvs/HomographyCommand.cpp uvs/ProjectiveCommand.cpp uvs/StudyCommand.cpp uvs/ReplayCommand.cpp uvs/BiasCommand.cpp uvs/CameraCommand.cpp)
+add_executable(uvs_app uvs/main.cpp uvs/Command.cpp uvs/Progress.cpp uvs/IbvsCommand.cpp uvs/PlanCommand.cpp uvs/HomographyCommand.cpp uvs/ProjectiveCommand.cpp uvs/StudyCommand.cpp uvs/ReplayCommand.cpp uvs/BiasCommand.cpp uvs/CameraCommand.cpp uvs/PhotosCommand.cpp)
 uvs_target_defaults(uvs_app)
 set_target_properties(uvs_app PROPERTIES OUTPUT_NAME uvs)
 target_compile_definitions(uvs_app PRIVATE UVS_VERSION="${PROJECT_VERSION}")

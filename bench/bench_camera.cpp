@@ -198,6 +198,104 @@ void projectOmnidirRadTan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
 
+// OpenCV's sample calibration of its left camera (samples/data/left_intrinsics.yml: k1 k2 p1 p2 k3), on
+// points seen in its image (rays of uniform random pixels, ranges 0.5 - 3).
+const uvs::camera::OpenCvPinholeCamera kLeft(535.91573396163199, 535.91573396163199, 342.28315473308373,
+                                             235.57082909788173,
+                                             uvs::camera::OpenCvDistortion::fromVector(
+                                                 {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964,
+                                                  -0.00028122100441115472, 0.23839153080878486}),
+                                             640, 480);
+const cv::Matx33d kLeftK(kLeft.fx(), 0, kLeft.cx(), 0, kLeft.fy(), kLeft.cy(), 0, 0, 1);
+const std::vector<double> kLeftD = {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964,
+                                    -0.00028122100441115472, 0.23839153080878486};
+
+std::vector<cv::Point2d> leftPixels() {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(0, 640), v(0, 480);
+  std::vector<cv::Point2d> p(kPoints);
+  for (auto& q : p) q = cv::Point2d(u(rng), v(rng));
+  return p;
+}
+
+Eigen::Matrix3Xd leftCloud() {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> range(0.5, 3.0);
+  const std::vector<cv::Point2d> p = leftPixels();
+  Eigen::Matrix3Xd X(3, kPoints);
+  for (int i = 0; i < kPoints; ++i) {
+    Eigen::Vector3d s;
+    kLeft.lift(Eigen::Vector2d(p[static_cast<std::size_t>(i)].x, p[static_cast<std::size_t>(i)].y), s);
+    X.col(i) = s * range(rng);
+  }
+  return X;
+}
+
+void projectLeft(benchmark::State& state) {
+  const Eigen::Matrix3Xd X = leftCloud();
+  Eigen::Matrix2Xd p(2, kPoints);
+  for (auto _ : state) {
+    for (int i = 0; i < kPoints; ++i) {
+      Eigen::Vector2d q(0.0, 0.0);
+      kLeft.project(X.col(i), q);
+      p.col(i) = q;
+    }
+    benchmark::DoNotOptimize(p.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+void projectLeftOpenCv(benchmark::State& state) {
+  const Eigen::Matrix3Xd X = leftCloud();
+  std::vector<cv::Point3d> object(kPoints);
+  for (int i = 0; i < kPoints; ++i) object[static_cast<std::size_t>(i)] = cv::Point3d(X(0, i), X(1, i), X(2, i));
+  std::vector<cv::Point2d> image;
+  for (auto _ : state) {
+    cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), kLeftK, kLeftD, image);
+    benchmark::DoNotOptimize(image.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+// uvs's lift: the unit bearing, converged to 1e-15 (the residual checked below 1e-12).
+void liftLeft(benchmark::State& state) {
+  const std::vector<cv::Point2d> p = leftPixels();
+  Eigen::Matrix3Xd s(3, kPoints);
+  for (auto _ : state) {
+    for (int i = 0; i < kPoints; ++i) {
+      Eigen::Vector3d b(0, 0, 0);
+      kLeft.lift(Eigen::Vector2d(p[static_cast<std::size_t>(i)].x, p[static_cast<std::size_t>(i)].y), b);
+      s.col(i) = b;
+    }
+    benchmark::DoNotOptimize(s.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+// cv::undistortPoints: by default 5 fixed-point iterations (not converged near the image's corners), or
+// iterated until its reprojection error is below 1e-12 px (uvs's accuracy).
+void liftLeftOpenCv(benchmark::State& state, bool converged) {
+  const std::vector<cv::Point2d> p = leftPixels();
+  std::vector<cv::Point2d> rays;
+  const cv::TermCriteria criteria = converged ? cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 1000, 1e-12)
+                                              : cv::TermCriteria(cv::TermCriteria::COUNT, 5, 0.01);
+  for (auto _ : state) {
+    cv::undistortPoints(p, rays, kLeftK, kLeftD, cv::noArray(), cv::noArray(), criteria);
+    benchmark::DoNotOptimize(rays.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
+BENCHMARK(projectLeft)->Name("project_opencv_pinhole_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(projectLeftOpenCv)->Name("project_opencv_pinhole_1e5/opencv_projectPoints")->Unit(benchmark::kMicrosecond);
+BENCHMARK(liftLeft)->Name("lift_opencv_pinhole_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftLeftOpenCv, converged, true)
+    ->Name("lift_opencv_pinhole_1e5/opencv_undistortPoints_converged")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftLeftOpenCv, default, false)
+    ->Name("lift_opencv_pinhole_1e5/opencv_undistortPoints_5_iterations")
+    ->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 BENCHMARK_CAPTURE(projectModel, kb, &kKb)->Name("project_kb_1e5/uvs")->Unit(benchmark::kMicrosecond);

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmgl-dev
   doxygen
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-opencv  # the Python module and its tests
+  visp-images-data  # real photos the tests read in place (ViSP's dot grid and cube sequence; GPL-2, not copied)
   slurm-wlm munge parallel  # the cluster job scripts (examples/slurm) and their test, scripts/test-slurm.sh
 )
 

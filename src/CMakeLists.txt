@@ -80,7 +80,7 @@ add_library(uvs_experiments STATIC
   experiments/common/Config.cpp experiments/common/Imaging.cpp
   experiments/ibvs/IbvsScenario.cpp experiments/ibvs/IbvsRun.cpp experiments/ibvs/IbvsReport.cpp experiments/ibvs/BiasStudy.cpp
   experiments/plan/PlanScenario.cpp experiments/plan/PlanRun.cpp experiments/plan/PlanReport.cpp
-  experiments/plan/PlanStudy.cpp
+  experiments/plan/PlanStudy.cpp experiments/plan/PhotoPlan.cpp
   experiments/homography/HomographyScenario.cpp experiments/homography/HomographyRun.cpp experiments/homography/HomographyReport.cpp
   experiments/homography/HomographyStudy.cpp
   experiments/projective/CalibrationScenario.cpp experiments/projective/CalibrationRun.cpp experiments/projective/CalibrationReport.cpp experiments/projective/ServoLoop.cpp experiments/projective/StereoImaging.cpp experiments/projective/ServoScenario.cpp experiments/projective/ServoRun.cpp experiments/projective/ServoReport.cpp
@@ -89,7 +89,7 @@ add_library(uvs_experiments STATIC
 add_library(uvs::experiments ALIAS uvs_experiments)
 uvs_target_defaults(uvs_experiments)
 target_include_directories(uvs_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uvs_experiments PRIVATE visp_io PUBLIC uvs::imaging uvs::sim uvs::io uvs::study uvs::planning uvs::geometry uvs::homography uvs::report)
+target_link_libraries(uvs_experiments PRIVATE visp_io opencv_core opencv_imgproc opencv_imgcodecs PUBLIC uvs::imaging uvs::sim uvs::io uvs::study uvs::planning uvs::geometry uvs::homography uvs::report)
 
 # uvs::uvs brings every layer.
 add_library(uvs_all INTERFACE)

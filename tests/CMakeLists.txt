@@ -24,9 +24,11 @@ uvs_add_test(test_experiments SOURCES experiments/test_scenario.cpp experiments/
   experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp experiments/test_faults_simulation.cpp
   DEPS uvs::experiments yaml-cpp)
 if(UVS_BUILD_APPS)
-  uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_calib3d)
+  uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_calib3d
+    opencv_imgproc opencv_imgcodecs)
   target_compile_definitions(test_app PRIVATE UVS_EXE="$<TARGET_FILE:uvs_app>"
-                                              UVS_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+                                              UVS_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+                                              UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
   add_dependencies(test_app uvs_app)
 endif()
 
@@ -87,7 +89,7 @@ uvs_add_test(test_study SOURCES study/test_study.cpp DEPS uvs::study)
 uvs_add_test(test_imaging SOURCES imaging/test_imaging.cpp
   DEPS uvs::imaging uvs::io opencv_core opencv_ccalib)
 uvs_add_test(test_real_photos SOURCES imaging/test_real_photos.cpp
-  DEPS uvs::imaging uvs::io uvs::planning opencv_core opencv_calib3d)
+  DEPS uvs::imaging uvs::io uvs::planning opencv_core opencv_calib3d visp_blob)
 target_compile_definitions(test_real_photos PRIVATE UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 
 # Every public options struct refuses a bad value with a message naming the field.

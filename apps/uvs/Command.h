@@ -83,6 +83,7 @@ std::unique_ptr<Command> makePlanCommand();
 std::unique_ptr<Command> makeHomographyCommand();
 std::unique_ptr<Command> makeHomographyStudyCommand();
 std::unique_ptr<Command> makePlanStudyCommand();
+std::unique_ptr<Command> makePlanPhotosCommand();
 std::unique_ptr<Command> makeStudyMergeCommand();
 std::unique_ptr<Command> makeReplayCommand();
 std::unique_ptr<Command> makeBiasCommand();

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeIbvsCommand());
   commands.push_back(makePlanCommand());
   commands.push_back(makePlanStudyCommand());
+  commands.push_back(makePlanPhotosCommand());
   commands.push_back(makeHomographyCommand());
   commands.push_back(makeHomographyStudyCommand());
   for (auto& c : makeProjectiveCommands()) commands.push_back(std::move(c));

@@ -3,8 +3,12 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -939,3 +943,115 @@ TEST_F(App, CameraDescribesAFileAndProjectsAsOpenCv) {
 }
 
 }  // namespace
+
+namespace {
+
+// The main job on two real photos (OpenCV's sample chessboard photos left01.jpg and left03.jpg and its
+// calibration of that camera, tests/data/opencv-stereo) with an obstacle between the two views: planned and
+// certified, and the run folder a robot program reads. Checked from the files alone: the reference's first
+// and last rows show the pixels detected in the two photos (within 1 px: the model image of the
+// reconstruction), its camera centres keep clear of the obstacle, and the figures exist.
+const std::string kPhotos = std::string(UVS_TEST_DATA) + "/opencv-stereo/";
+
+std::vector<std::vector<double>> csvRows(const std::string& text) {
+  std::vector<std::vector<double>> rows;
+  std::stringstream in(text);
+  std::string line;
+  std::getline(in, line);  // the header
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_F(App, PlanFromTwoRealPhotosAroundAnObstacleWritesTheReference) {
+  const std::string args = "plan photos --now " + kPhotos + "left01.jpg --goal " + kPhotos + "left03.jpg --calibration " +
+                           kPhotos + "left_intrinsics.yml --target chessboard:9x6:0.025 --pixel-sigma 0.4 " +
+                           "--obstacle=-0.005,0.044,0.068,0.025 --out run";
+  const Result r = run(args);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("54 features matched"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("planned and certified"), std::string::npos) << r.out;
+  for (const char* f : {"decision.json", "reference.csv", "tracks_now.png", "tracks_goal.png", "path.png"})
+    EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
+  const auto decision = nlohmann::json::parse(slurp(dir_ / "run" / "decision.json"));
+  EXPECT_EQ(decision["decision"], "planned");
+  const auto rows = csvRows(slurp(dir_ / "run" / "reference.csv"));
+  ASSERT_GT(rows.size(), 100u);
+  ASSERT_EQ(rows.front().size(), 7u + 2 * 54);
+  // The detections, independently: OpenCV's detector on the two photos (the same corners, in the same order
+  // up to the board's 180-deg turn, which the nearest of the two orders resolves).
+  const auto corners = [&](const std::string& name) {
+    std::vector<cv::Point2f> c;
+    const cv::Mat I = cv::imread(kPhotos + name, cv::IMREAD_GRAYSCALE);
+    EXPECT_TRUE(cv::findChessboardCorners(I, cv::Size(9, 6), c));
+    cv::cornerSubPix(I, c, cv::Size(11, 11), cv::Size(-1, -1), cv::TermCriteria(3, 100, 1e-3));
+    return c;
+  };
+  const auto worstAgainst = [](const std::vector<double>& row, std::vector<cv::Point2f> c) {
+    double as_is = 0, turned = 0;
+    for (std::size_t i = 0; i < 54; ++i) {
+      const double u = row[7 + 2 * i], v = row[8 + 2 * i];
+      as_is = std::max(as_is, std::hypot(u - c[i].x, v - c[i].y));
+      turned = std::max(turned, std::hypot(u - c[53 - i].x, v - c[53 - i].y));
+    }
+    return std::min(as_is, turned);
+  };
+  EXPECT_LT(worstAgainst(rows.front(), corners("left01.jpg")), 1.0);
+  EXPECT_LT(worstAgainst(rows.back(), corners("left03.jpg")), 1.0);
+  EXPECT_DOUBLE_EQ(rows.front()[0], 0.0);
+  EXPECT_DOUBLE_EQ(rows.back()[0], 10.0);
+  double clearance = 1e9;
+  for (const auto& row : rows)
+    clearance = std::min(clearance, std::hypot(row[1] + 0.005, row[2] - 0.044, row[3] - 0.068) - 0.025);
+  EXPECT_GT(clearance, 0.0);
+  // The reference ends at the estimated goal camera.
+  const double ex = decision["estimate"]["centre_m"][0], ey = decision["estimate"]["centre_m"][1],
+               ez = decision["estimate"]["centre_m"][2];
+  EXPECT_NEAR(rows.back()[1], ex, 1e-6);
+  EXPECT_NEAR(rows.back()[2], ey, 1e-6);
+  EXPECT_NEAR(rows.back()[3], ez, 1e-6);
+}
+
+TEST_F(App, PlanFromPhotosDeclinesOrRefusesWithOneLine) {
+  const std::string cal = " --calibration " + kPhotos + "left_intrinsics.yml";
+  // left02.jpg fits its own calibration at 1.18 px RMS: at 0.5 px no pose explains the two photos.
+  Result r = run("plan photos --now " + kPhotos + "left01.jpg --goal " + kPhotos + "left02.jpg" + cal +
+                 " --target chessboard:9x6:0.025 --pixel-sigma 0.5 --out run");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("declined before moving: the images fit no relative pose at the stated noise"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "run" / "decision.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "run" / "reference.csv"));  // nothing for a robot to follow
+  fs::remove_all(dir_ / "run");
+  struct Case {
+    std::string args, expected;
+  };
+  const std::vector<Case> cases = {
+      {"--now nowhere.jpg --goal " + kPhotos + "left03.jpg" + cal + " --target chessboard:9x6:0.025",
+       "nowhere.jpg: cannot be read as an image"},
+      {"--now " + kPhotos + "left01.jpg --goal " + kPhotos + "left03.jpg" + cal + " --target chessboard:9x6",
+       "--target \"chessboard:9x6\": three or four fields"},
+      {"--now " + kPhotos + "left01.jpg --goal " + kPhotos + "left03.jpg" + cal + " --target chessboard:7x7:0.025",
+       "left01.jpg: no 7 x 7 chessboard seen whole in the image"},
+      {"--now " + kPhotos + "left01.jpg --goal " + kPhotos + "left03.jpg" + cal +
+           " --target chessboard:9x6:0.025 --obstacle 1,2,3",
+       "--obstacle \"1,2,3\": four numbers x,y,z,r"},
+      {"--now " + kPhotos + "left01.jpg --goal " + kPhotos + "left03.jpg --calibration missing.yml --target chessboard:9x6:0.025",
+       "missing.yml: cannot open the calibration file"},
+  };
+  for (const Case& c : cases) {
+    const std::size_t before = entries();
+    r = run("plan photos " + c.args + " --out run");
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("uvs plan photos: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(entries(), before) << c.args;
+  }
+}

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <visp3/blob/vpDot2.h>
+
 #include "../common/BoardPairs.h"
 #include "uvs/common/Error.h"
 #include "uvs/imaging/Targets.h"
@@ -160,6 +162,53 @@ TEST(RealPhotos, EveryPairOfTheLeftViewsIsEstimatedAndNoneIsConfidentlyWrong) {
               free.median_sigma_deg, free.p90, free.truth_missing, free.both);
   std::printf("direction: known %.3f / %.3f, free %.3f / %.3f\n", known.median_direction_deg, known.p90_direction_deg,
               free.median_direction_deg, free.p90_direction_deg);
+}
+
+// ViSP's real dot-grid photos (visp-images-data, installed by scripts/install-deps.sh: calibration/
+// grid36-0[1-4].pgm, four views of a 6 x 6 grid of black dots, some with a digit drawn inside; ViSP's data,
+// GPL-2, read in place, not copied): every dot found and numbered alike in the four views. Checked
+// independently: the centres against ViSP's own blob tracker (vpDot2's centre of gravity, started at each),
+// the median within 0.5 px; and the views' correspondences through the plane's homography (OpenCV's
+// least-squares fit) within 1 px RMS, which a wrong numbering would miss by tens of pixels.
+TEST(RealPhotos, ViSPsDotGridIsFoundAndMatchedInEveryView) {
+  const std::filesystem::path dir = "/usr/share/visp-images-data/ViSP-images/calibration";
+  ASSERT_TRUE(std::filesystem::exists(dir / "grid36-01.pgm")) << "install visp-images-data (scripts/install-deps.sh)";
+  const imaging::DotGridTarget grid{6, 6, 0.03, false};
+  std::vector<imaging::TargetDetection> views;
+  for (int k = 1; k <= 4; ++k) {
+    const auto I = imaging::readGrayImage(dir / ("grid36-0" + std::to_string(k) + ".pgm"));
+    const auto d = imaging::detectDotGrid(I, grid);
+    ASSERT_TRUE(d.ok()) << k << ": " << d.status().message;
+    ASSERT_EQ(d->pixels.cols(), 36);
+    std::vector<double> off;
+    for (Eigen::Index i = 0; i < 36; ++i) {
+      vpDot2 dot;
+      vpImage<unsigned char> J = I;
+      dot.initTracking(J, vpImagePoint(d->pixels(1, i), d->pixels(0, i)));
+      off.push_back((Vector2d(dot.getCog().get_u(), dot.getCog().get_v()) - d->pixels.col(i)).norm());
+    }
+    std::sort(off.begin(), off.end());
+    EXPECT_LT(off[18], 0.5) << "view " << k;  // the median (measured 0.10 - 0.34 px)
+    EXPECT_LT(off[28], 1.0) << "view " << k;   // 29 of 36 within 1 px (vpDot2 strays by 16-21 px on 2 to 7
+                                               // dots a view, those with a digit drawn inside)
+    views.push_back(*d);
+  }
+  for (std::size_t k = 1; k < views.size(); ++k) {
+    const auto m = imaging::matchById(views[0], views[k]);
+    ASSERT_TRUE(m.ok());
+    ASSERT_EQ(m->ids.size(), 36u);
+    std::vector<cv::Point2d> a, b;
+    for (Eigen::Index i = 0; i < 36; ++i) {
+      a.emplace_back(m->first(0, i), m->first(1, i));
+      b.emplace_back(m->second(0, i), m->second(1, i));
+    }
+    const cv::Mat H = cv::findHomography(a, b, 0);
+    std::vector<cv::Point2d> mapped;
+    cv::perspectiveTransform(a, mapped, H);
+    double sum = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) sum += std::pow(cv::norm(mapped[i] - b[i]), 2);
+    EXPECT_LT(std::sqrt(sum / 36), 1.0) << "views 1 and " << k + 1;
+  }
 }
 
 TEST(RealPhotos, AMissingPhotoOrNoBoardIsSaidClearly) {
