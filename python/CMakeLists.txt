@@ -2,11 +2,13 @@
 # (PYTHONPATH=build/python imports it from the build tree) and installed beside the interpreter's packages
 # under the prefix (lib/pythonX.Y/dist-packages/uvs).
 pybind11_add_module(uvs_python MODULE
-  src/module.cpp src/bind_camera.cpp src/bind_servo.cpp src/bind_planning.cpp src/bind_homography.cpp src/bind_arm.cpp)
+  src/module.cpp src/bind_camera.cpp src/bind_servo.cpp src/bind_planning.cpp src/bind_homography.cpp src/bind_arm.cpp
+  src/bind_imaging.cpp)
 set_target_properties(uvs_python PROPERTIES OUTPUT_NAME _uvs LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/uvs
                                             CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_compile_options(uvs_python PRIVATE ${UVS_WARNING_FLAGS})
-target_link_libraries(uvs_python PRIVATE uvs::camera uvs::servo uvs::planning uvs::homography uvs::arm uvs::io uvs::sim)
+target_link_libraries(uvs_python PRIVATE uvs::camera uvs::servo uvs::planning uvs::homography uvs::arm uvs::io uvs::sim
+  uvs::imaging)
 
 # The package's Python files beside the extension, so that the build tree imports as the installed package.
 file(GLOB UVS_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uvs/*.py)

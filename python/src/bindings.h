@@ -32,5 +32,6 @@ void bindServo(py::module_& m);
 void bindPlanning(py::module_& m);
 void bindHomography(py::module_& m);
 void bindArm(py::module_& m);
+void bindImaging(py::module_& m);
 
 }  // namespace uvs::python

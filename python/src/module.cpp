@@ -56,4 +56,5 @@ PYBIND11_MODULE(_uvs, m) {
   uvs::python::bindPlanning(m);
   uvs::python::bindHomography(m);
   uvs::python::bindArm(m);
+  uvs::python::bindImaging(m);
 }

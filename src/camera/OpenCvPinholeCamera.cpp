@@ -141,14 +141,14 @@ bool OpenCvPinholeCamera::undistortNormalized(const Vector2& md, Vector2& m_out)
       hi = std::min(2 * hi, r_max_);
     }
     double r = std::clamp(rho, lo, hi);
-    for (int it = 0; it < 100 && hi - lo > 1e-15 * hi; ++it) {
+    for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; ++it) {
       double N, D, slope;
       d_.radialTerms(r * r, N, D, slope);
       const double f = r * N / D - rho;
       (f > 0 ? hi : lo) = r;
       const double next = r - f / (slope / (D * D));
       r = (next > lo && next < hi) ? next : 0.5 * (lo + hi);
-      if (std::abs(f) < 1e-15 * (1 + rho)) break;
+      if (std::abs(f) < 1e-6 * (1 + rho)) break;  // a start: the 2-D Newton below converges from here
     }
     m = md * (r / rho);
   }

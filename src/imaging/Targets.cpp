@@ -93,6 +93,9 @@ TargetDetection numbered(const std::vector<cv::Point2f>& found, int columns, int
     if (score > best_score) best_score = score, best = t.quarter;
   }
   TargetDetection d;
+  d.columns = columns;
+  d.rows = rows;
+  d.spacing = spacing;
   const int n = columns * rows;
   d.pixels.resize(2, n);
   d.target_points.resize(3, n);
@@ -147,6 +150,77 @@ Result<TargetDetection> detectDotGrid(const vpImage<unsigned char>& I, const Dot
     return Status::failure(StatusCode::not_found, "no " + std::to_string(target.columns) + " x " +
                                                       std::to_string(target.rows) + " dot grid seen whole in the image");
   return numbered(centres, target.columns, target.rows, target.spacing_m);
+}
+
+TargetDetection TargetDetection::turned(int quarter) const {
+  if (quarter == 0) return *this;
+  if (!(quarter == 2 || ((quarter == 1 || quarter == 3) && columns == rows)) || columns < 1 || rows < 1)
+    throw std::invalid_argument("TargetDetection::turned: quarter " + std::to_string(quarter) + " of a " +
+                                std::to_string(columns) + " x " + std::to_string(rows) + " grid");
+  // Feature (r, c) of the turned numbering is the one numbered (r', c') here.
+  TargetDetection t = *this;
+  std::map<int, Eigen::Index> column_of;
+  for (std::size_t k = 0; k < ids.size(); ++k) column_of[ids[k]] = static_cast<Eigen::Index>(k);
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const int r = ids[k] / columns, c = ids[k] % columns;
+    int rs = r, cs = c;
+    if (quarter == 2) rs = rows - 1 - r, cs = columns - 1 - c;
+    if (quarter == 1) rs = columns - 1 - c, cs = r;
+    if (quarter == 3) rs = c, cs = rows - 1 - r;
+    const auto it = column_of.find(rs * columns + cs);
+    if (it == column_of.end()) throw std::invalid_argument("TargetDetection::turned: a partial grid");
+    t.pixels.col(static_cast<Eigen::Index>(k)) = pixels.col(it->second);
+  }
+  return t;
+}
+
+namespace {
+
+// The target's rotation in the camera frame (cRo) from its features, by OpenCV's planar IPPE on the
+// camera's virtual plane.
+Result<Eigen::Matrix3d> resect(const camera::CentralCamera& camera, const TargetDetection& d) {
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (Eigen::Index i = 0; i < d.pixels.cols(); ++i) {
+    Eigen::Vector2d m;
+    if (!camera.toVirtualPlane(d.pixels.col(i), m))
+      return Status::failure(StatusCode::outside_domain, "feature " + std::to_string(d.ids[static_cast<std::size_t>(i)]) +
+                                                             " does not lift in front of the camera");
+    object.emplace_back(d.target_points(0, i), d.target_points(1, i), d.target_points(2, i));
+    image.emplace_back(m.x(), m.y());
+  }
+  cv::Mat rvec, tvec;
+  if (object.size() < 4 || !cv::solvePnP(object, image, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE))
+    return Status::failure(StatusCode::degenerate, "the target's pose could not be resected");
+  cv::Mat R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Matrix3d Re;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) Re(r, c) = R.at<double>(r, c);
+  return Re;
+}
+
+double rotationAngle(const Eigen::Matrix3d& R) { return std::acos(std::clamp((R.trace() - 1) / 2, -1.0, 1.0)); }
+
+}  // namespace
+
+Result<TargetDetection> numberedLike(const camera::CentralCamera& camera, const TargetDetection& reference,
+                                     const TargetDetection& other, const camera::CentralCamera* other_camera) {
+  if (reference.columns != other.columns || reference.rows != other.rows || reference.columns < 1)
+    return Status::failure(StatusCode::invalid_input, "the two detections are not of the same grid");
+  const auto a = resect(camera, reference);
+  if (!a.ok()) return a.status();
+  std::vector<int> quarters = {0, 2};
+  if (other.columns == other.rows) quarters = {0, 1, 2, 3};
+  int best = 0;
+  double best_angle = 1e300;
+  for (int q : quarters) {
+    const auto b = resect(other_camera ? *other_camera : camera, other.turned(q));
+    if (!b.ok()) return b.status();
+    const double angle = rotationAngle(*a * b->transpose());
+    if (angle < best_angle) best_angle = angle, best = q;
+  }
+  return other.turned(best);
 }
 
 Result<MatchedFeatures> matchById(const TargetDetection& first, const TargetDetection& second, int min_common) {

@@ -164,7 +164,8 @@ TEST(CameraCalibrationFile, ReadsOpenCvOmnidirAndKalibr) {
     fs << "distortion_coefficients" << cv::Mat(cv::Matx<double, 1, 8>(0.1, 0, 0, 0, 0, 0, 0, 0));
     fs << "xi" << 0.0;
   }
-  EXPECT_NE(message(dir / "pinhole8.yaml", "").find("8 coefficients, a model uvs does not support"), std::string::npos);
+  // With xi, cv::omnidir's model: four coefficients (eight are OpenCV's pinhole model, which has no xi).
+  EXPECT_NE(message(dir / "pinhole8.yaml", "").find("cv::omnidir's model (xi) takes 4 (k1 k2 p1 p2)"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -23,7 +23,9 @@
 #include "../common/BoardPairs.h"
 #include "uvs/common/Error.h"
 #include "uvs/imaging/Targets.h"
+#include "uvs/camera/OpenCvPinholeCamera.h"
 #include "uvs/io/CameraCalibrationFile.h"
+#include "uvs/projective/ProjectiveGeometry.h"
 
 namespace {
 
@@ -209,6 +211,78 @@ TEST(RealPhotos, ViSPsDotGridIsFoundAndMatchedInEveryView) {
     for (std::size_t i = 0; i < a.size(); ++i) sum += std::pow(cv::norm(mapped[i] - b[i]), 2);
     EXPECT_LT(std::sqrt(sum / 36), 1.0) << "views 1 and " << k + 1;
   }
+}
+
+// The projective method's stereo rig on real corners: OpenCV's 13 stereo pairs (left and right photos of the
+// board, the rig fixed), pooled over the pairs, the corners undistorted to the linear cameras the method
+// assumes: the left with OpenCV's calibration of the left camera (left_intrinsics.yml), the right with
+// OpenCV's stereo calibration's right camera (intrinsics.yml, M2 D2), both read as opencv-pinhole. The
+// fundamental matrix (uvs::projective's normalised 8 point) and the projective reconstruction (canonical
+// cameras, triangulation) reproject every corner at the corner noise. Measured: 0.200 px RMS undistorted,
+// 0.233 px on the raw pixels (the distortion within this board's part of the image is mild; the stereo
+// calibration's left camera, D1 = (0.30, -1.04), does not describe these photos: 0.72 px). The right view's
+// corners are numbered like the left's by the two views' resected poses (imaging::numberedLike).
+TEST(RealPhotos, TheStereoRigsProjectiveReconstructionFitsTheRealCornersAtTheirNoise) {
+  cv::FileStorage fs((kData / "intrinsics.yml").string(), cv::FileStorage::READ);
+  cv::Mat K2, D2;
+  fs["M2"] >> K2;
+  fs["D2"] >> D2;
+  const camera::OpenCvPinholeCamera right(
+      K2.at<double>(0, 0), K2.at<double>(1, 1), K2.at<double>(0, 2), K2.at<double>(1, 2),
+      camera::OpenCvDistortion::fromVector(std::vector<double>(D2.begin<double>(), D2.end<double>())), 640, 480);
+  const auto left = io::readCentralCamera(kData / "left_intrinsics.yml");
+  const auto linear = [](const camera::CentralCamera& cam, const Vector2d& p) {  // the undistorted pixel
+    Vector3d s;
+    EXPECT_TRUE(cam.lift(p, s));
+    return Vector2d(cam.fx() * s.x() / s.z() + cam.cx(), cam.fy() * s.y() / s.z() + cam.cy());
+  };
+  std::vector<Vector2d> xl, xr, rawl, rawr;
+  int pairs = 0, renumbered = 0;
+  for (const std::string& v : kViews) {
+    const auto a = imaging::detectChessboard(imaging::readGrayImage(kData / ("left" + v + ".jpg")), kBoard);
+    const auto b = imaging::detectChessboard(imaging::readGrayImage(kData / ("right" + v + ".jpg")), kBoard);
+    if (!a.ok() || !b.ok()) continue;
+    ++pairs;
+    const auto b_like_a = imaging::numberedLike(*left, *a, *b, &right);
+    ASSERT_TRUE(b_like_a.ok()) << b_like_a.status().message;
+    renumbered += b_like_a->pixels != b->pixels;
+    const auto m = imaging::matchById(*a, *b_like_a);
+    ASSERT_TRUE(m.ok());
+    for (Eigen::Index i = 0; i < m->first.cols(); ++i) {
+      rawl.push_back(m->first.col(i));
+      rawr.push_back(m->second.col(i));
+      xl.push_back(linear(*left, m->first.col(i)));
+      xr.push_back(linear(right, m->second.col(i)));
+    }
+  }
+  EXPECT_GE(pairs, 12);
+  // One pair (left02 / right02: the board's rows within 2 deg of the image's vertical) is numbered by the
+  // image rule differently in the two photos; the resected poses number it alike.
+  EXPECT_EQ(renumbered, 1);
+  const auto residualRms = [](const std::vector<Vector2d>& l, const std::vector<Vector2d>& r) {
+    Eigen::Matrix2Xd x(2, l.size()), xp(2, r.size());
+    for (std::size_t i = 0; i < l.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = l[i], xp.col(static_cast<Eigen::Index>(i)) = r[i];
+    const auto F = projective::fundamentalMatrix(x, xp);
+    EXPECT_TRUE(F.ok());
+    projective::Matrix34 P, Pp;
+    projective::canonicalCameras(*F, P, Pp);
+    double sum = 0;
+    for (Eigen::Index i = 0; i < x.cols(); ++i) {
+      const projective::Vector4d M = projective::triangulate(P, Pp, x.col(i), xp.col(i));
+      Vector2d a, b;
+      EXPECT_TRUE(projective::projectPoint(P, M, a) && projective::projectPoint(Pp, M, b));
+      sum += (a - x.col(i)).squaredNorm() + (b - xp.col(i)).squaredNorm();
+    }
+    return std::sqrt(sum / static_cast<double>(2 * x.cols()));
+  };
+  const double undistorted = residualRms(xl, xr), raw = residualRms(rawl, rawr);
+  ::testing::Test::RecordProperty("stereo pairs, corners, reprojection RMS undistorted / raw (px)",
+                                  std::to_string(pairs) + ", " + std::to_string(xl.size()) + ", " +
+                                      std::to_string(undistorted) + " / " + std::to_string(raw));
+  std::printf("stereo: %d pairs, %zu corners, projective reconstruction RMS %.3f px undistorted, %.3f px raw\n", pairs,
+              xl.size(), undistorted, raw);
+  EXPECT_LT(undistorted, 0.3);
+  EXPECT_LT(undistorted, raw);
 }
 
 TEST(RealPhotos, AMissingPhotoOrNoBoardIsSaidClearly) {

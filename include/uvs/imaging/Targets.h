@@ -30,6 +30,7 @@
 
 #include <visp3/core/vpImage.h>
 
+#include "uvs/camera/CentralCamera.h"
 #include "uvs/common/Status.h"
 
 namespace uvs::imaging {
@@ -57,6 +58,11 @@ struct TargetDetection {
   Eigen::Matrix2Xd pixels;         ///< 2 x n, the features' pixels
   Eigen::Matrix3Xd target_points;  ///< 3 x n, their points in the target's frame (metres)
   std::vector<int> ids;            ///< n, each feature's id (row · columns + column)
+  int columns = 0, rows = 0;       ///< the grid (0 x 0: a target without one)
+  double spacing = 0;              ///< the grid's spacing (metres)
+  /// The same features numbered as if the grid were turned by quarter · 90 deg about its centre (quarter
+  /// 2 for any grid; 1 and 3 for a square one). \throws std::invalid_argument for another quarter.
+  TargetDetection turned(int quarter) const;
 };
 
 /// The features two detections share, in the same order: what estimateTwoView and the planner take.
@@ -76,6 +82,19 @@ common::Result<TargetDetection> detectChessboard(const vpImage<unsigned char>& g
 
 /// The dot grid in a grey image: every dot or a failure, as detectChessboard.
 common::Result<TargetDetection> detectDotGrid(const vpImage<unsigned char>& gray, const DotGridTarget& target);
+
+/// `other` numbered like `reference`, two views of the same grid target: of its numberings (as detected and
+/// turned by 180 deg; a square grid also by ±90 deg), the one whose resected target pose (OpenCV's planar
+/// IPPE on the camera's virtual plane) is nearest in rotation to the reference's. The grid's symmetry makes
+/// every numbering fit the images equally well; this one assumes the camera turned by less than 90 deg about
+/// the target's normal between the views (for a square grid, less than 45 deg), whatever the grids' direction
+/// in the images (the image rule alone may number two views differently when a grid's rows run near the
+/// image's vertical). Fails (outside_domain) when a feature does not lift in front of the camera, (degenerate)
+/// when a resection fails; invalid_input for detections of different grids. `other_camera`: the camera of
+/// `other` when it is another one (a stereo rig's second camera); null: the same camera.
+common::Result<TargetDetection> numberedLike(const camera::CentralCamera& camera, const TargetDetection& reference,
+                                             const TargetDetection& other,
+                                             const camera::CentralCamera* other_camera = nullptr);
 
 /// The features of two detections with the same id, in increasing id order. Fails (not_found) when fewer
 /// than min_common are shared, or (invalid_input) when the two give one id different target points.

@@ -233,7 +233,10 @@ PhotoPlanOutcome planFromPhotos(const PhotoPlanSetup& s) {
                        std::to_string(I->getHeight()) + ", the calibration " + std::to_string(cam->width()) + " x " +
                        std::to_string(cam->height()));
   const auto a = detect(o.now, target, s.now_image), b = detect(o.goal, target, s.goal_image);
-  const auto m = imaging::matchById(a, b);
+  // The goal's features numbered like the current view's (the grid's symmetry resolved by the views' poses).
+  const auto b_like_a = imaging::numberedLike(*cam, a, b);
+  if (!b_like_a.ok()) throw InputError(s.goal_image.string() + ": " + b_like_a.status().message);
+  const auto m = imaging::matchById(a, *b_like_a);
   if (!m.ok()) throw InputError(s.now_image.string() + ", " + s.goal_image.string() + ": " + m.status().message);
   o.features = *m;
   o.detect_ms = msSince(t0);
