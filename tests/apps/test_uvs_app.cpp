@@ -1055,3 +1055,53 @@ TEST_F(App, PlanFromPhotosDeclinesOrRefusesWithOneLine) {
     EXPECT_EQ(entries(), before) << c.args;
   }
 }
+
+// uvs replay on a real sequence: ViSP's cube (examples/images/replay_cube.yaml: 80 real frames of twelve
+// white dots on a black square). Every dot found in every frame with its identity kept, checked
+// independently: the twelve dots lie on one face, so each frame's dots are the first frame's mapped by one
+// homography (OpenCV's least-squares fit) within 0.5 px RMS (a swapped or lost identity misses by pixels);
+// and each tracked centre is within 0.5 px (the median) of the centroid of its bright blob as OpenCV's
+// connected components find it at a threshold halfway between the dot and the square.
+TEST_F(App, ReplayOfViSPsRealCubeSequenceKeepsEveryDotsIdentity) {
+  const std::string frames = "/usr/share/visp-images-data/ViSP-images/cube/image.0000.pgm";
+  ASSERT_TRUE(fs::exists(frames)) << "install visp-images-data (scripts/install-deps.sh)";
+  const Result r = run("replay '" + std::string(UVS_EXAMPLES) + "/images/replay_cube.yaml' --out rep -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "rep" / "summary.json"));
+  EXPECT_EQ(s["frames_read"], 80);
+  EXPECT_EQ(s["complete"], true);
+  const auto rows = csvRows(slurp(dir_ / "rep" / "features.csv"));
+  ASSERT_EQ(rows.size(), 80u);
+  std::vector<cv::Point2d> first;
+  for (int i = 0; i < 12; ++i) first.emplace_back(rows[0][1 + 2 * i], rows[0][2 + 2 * i]);
+  double worst_rms = 0;
+  std::vector<double> offsets;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    std::vector<cv::Point2d> here;
+    for (int i = 0; i < 12; ++i) here.emplace_back(rows[k][1 + 2 * i], rows[k][2 + 2 * i]);
+    const cv::Mat H = cv::findHomography(first, here, 0);
+    std::vector<cv::Point2d> mapped;
+    cv::perspectiveTransform(first, mapped, H);
+    double sum = 0;
+    for (int i = 0; i < 12; ++i) sum += std::pow(cv::norm(mapped[i] - here[i]), 2);
+    worst_rms = std::max(worst_rms, std::sqrt(sum / 12));
+    if (k % 10 != 0) continue;
+    char name[128];
+    std::snprintf(name, sizeof name, "/usr/share/visp-images-data/ViSP-images/cube/image.%04zu.pgm", k);
+    const cv::Mat I = cv::imread(name, cv::IMREAD_GRAYSCALE);
+    cv::Mat bright, labels, stats, centroids;
+    cv::threshold(I, bright, 128, 255, cv::THRESH_BINARY);
+    const int n = cv::connectedComponentsWithStats(bright, labels, stats, centroids);
+    for (const auto& p : here) {
+      const int label = labels.at<int>(static_cast<int>(std::lround(p.y)), static_cast<int>(std::lround(p.x)));
+      if (label <= 0 || label >= n || stats.at<int>(label, cv::CC_STAT_AREA) > 400) continue;
+      offsets.push_back(std::hypot(centroids.at<double>(label, 0) - p.x, centroids.at<double>(label, 1) - p.y));
+    }
+  }
+  EXPECT_LT(worst_rms, 0.5);
+  ASSERT_GT(offsets.size(), 80u);  // most dots' blobs found by the independent threshold
+  std::sort(offsets.begin(), offsets.end());
+  EXPECT_LT(offsets[offsets.size() / 2], 0.5);
+  std::printf("cube: homography RMS worst %.3f px; blob centroid offset median %.3f px, 90th %.3f px (%zu)\n", worst_rms,
+              offsets[offsets.size() / 2], offsets[offsets.size() * 9 / 10], offsets.size());
+}
