@@ -9,12 +9,15 @@
 
 #include <Eigen/Core>
 
+#include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +25,7 @@
 
 #include "../common/BoardPairs.h"
 #include "uvs/common/Error.h"
+#include "uvs/imaging/AprilTagCorners.h"
 #include "uvs/imaging/Targets.h"
 #include "uvs/camera/OpenCvPinholeCamera.h"
 #include "uvs/io/CameraCalibrationFile.h"
@@ -283,6 +287,76 @@ TEST(RealPhotos, TheStereoRigsProjectiveReconstructionFitsTheRealCornersAtTheirN
               xl.size(), undistorted, raw);
   EXPECT_LT(undistorted, 0.3);
   EXPECT_LT(undistorted, raw);
+}
+
+// AprilTags in a real photo: ViSP's AprilTag.pgm (visp-images-data, read in place: a sheet of twelve 36h11
+// tags, ids 8-19, on a desk) through uvs::imaging::AprilTagCorners, the tags assigned by id. Every tag found;
+// each corner checked against two others: OpenCV's own detector (cv::aruco, DICT_APRILTAG_36h11, its AprilTag
+// corner refinement, which keeps the AprilTag library's convention of a pixel's centre at +1/2; an
+// independent implementation), worst corner 0.44 px; and ViSP's published ground truth
+// (ground_truth_detection.txt: (i, j) per corner, the same +1/2 convention), worst 0.29 px.
+TEST(RealPhotos, AprilTagsInAViSPPhotoAgreeWithOpenCvAndTheGroundTruth) {
+  const std::filesystem::path dir = "/usr/share/visp-images-data/ViSP-images/AprilTag";
+  ASSERT_TRUE(std::filesystem::exists(dir / "AprilTag.pgm")) << "install visp-images-data (scripts/install-deps.sh)";
+  std::vector<int> ids;
+  for (int id = 8; id <= 19; ++id) ids.push_back(id);
+  const auto I = imaging::readGrayImage(dir / "AprilTag.pgm");
+  imaging::AprilTagCorners tags(ids, imaging::AprilTagCorners::Assignment::by_id);
+  const auto st = tags.initialise(I, Eigen::Matrix2Xd::Zero(2, 48));
+  ASSERT_TRUE(st.ok()) << st.message;
+  const Eigen::Matrix2Xd& uvs_corners = tags.pixels();
+  // OpenCV's detector, corners refined to sub-pixel.
+  const cv::Mat gray(static_cast<int>(I.getHeight()), static_cast<int>(I.getWidth()), CV_8UC1, const_cast<unsigned char*>(I.bitmap));
+  std::vector<std::vector<cv::Point2f>> found;
+  std::vector<int> found_ids;
+  const auto params = cv::aruco::DetectorParameters::create();
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_APRILTAG;
+  cv::aruco::detectMarkers(gray, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11), found, found_ids, params);
+  // ViSP's ground truth: "36h11_id:_N" then four corners.
+  std::map<int, std::vector<Vector2d>> truth;
+  {
+    std::ifstream in(dir / "ground_truth_detection.txt");
+    std::string label;
+    while (in >> label) {
+      const int id = std::stoi(label.substr(label.rfind('_') + 1));
+      for (int c = 0; c < 4; ++c) {
+        double u, v;
+        in >> u >> v;
+        truth[id].emplace_back(v - 0.5, u - 0.5);  // the file gives (i, j): row, column
+      }
+    }
+  }
+  int compared_cv = 0, compared_truth = 0;
+  double worst_cv = 0, worst_truth = 0;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    std::vector<Vector2d> mine;
+    for (int c = 0; c < 4; ++c) mine.push_back(uvs_corners.col(static_cast<Eigen::Index>(4 * k + c)));
+    // Corner correspondence by nearest (the libraries number a tag's corners from different starts).
+    const auto nearest = [&](const std::vector<Vector2d>& other, double& worst) {
+      for (const Vector2d& p : mine) {
+        double best = 1e9;
+        for (const Vector2d& q : other) best = std::min(best, (p - q).norm());
+        worst = std::max(worst, best);
+      }
+    };
+    for (std::size_t j = 0; j < found_ids.size(); ++j) {
+      if (found_ids[j] != ids[k]) continue;
+      std::vector<Vector2d> theirs;
+      for (const auto& q : found[j]) theirs.emplace_back(q.x - 0.5, q.y - 0.5);  // its AprilTag refinement: centre at +1/2
+      nearest(theirs, worst_cv);
+      ++compared_cv;
+    }
+    if (truth.count(ids[k])) {
+      nearest(truth[ids[k]], worst_truth);
+      ++compared_truth;
+    }
+  }
+  std::printf("apriltag: %d tags against OpenCV (worst corner %.3f px), %d against the ground truth (%.3f px)\n",
+              compared_cv, worst_cv, compared_truth, worst_truth);
+  EXPECT_GE(compared_cv, 10);
+  EXPECT_EQ(compared_truth, 12);
+  EXPECT_LT(worst_cv, 0.6);     // measured 0.44 px
+  EXPECT_LT(worst_truth, 0.5);  // measured 0.29 px
 }
 
 TEST(RealPhotos, AMissingPhotoOrNoBoardIsSaidClearly) {
