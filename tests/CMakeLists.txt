@@ -89,7 +89,8 @@ uvs_add_test(test_study SOURCES study/test_study.cpp DEPS uvs::study)
 uvs_add_test(test_imaging SOURCES imaging/test_imaging.cpp
   DEPS uvs::imaging uvs::io opencv_core opencv_ccalib)
 uvs_add_test(test_real_photos SOURCES imaging/test_real_photos.cpp
-  DEPS uvs::imaging uvs::io uvs::planning uvs::projective opencv_core opencv_calib3d opencv_aruco visp_blob)
+  DEPS uvs::imaging uvs::io uvs::planning uvs::projective uvs::homography opencv_core opencv_calib3d opencv_aruco
+       visp_blob)
 target_compile_definitions(test_real_photos PRIVATE UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 
 # Every public options struct refuses a bad value with a message naming the field.

@@ -25,6 +25,7 @@
 
 #include "../common/BoardPairs.h"
 #include "uvs/common/Error.h"
+#include "uvs/homography/Homography.h"
 #include "uvs/imaging/AprilTagCorners.h"
 #include "uvs/imaging/Targets.h"
 #include "uvs/camera/OpenCvPinholeCamera.h"
@@ -287,6 +288,58 @@ TEST(RealPhotos, TheStereoRigsProjectiveReconstructionFitsTheRealCornersAtTheirN
               xl.size(), undistorted, raw);
   EXPECT_LT(undistorted, 0.3);
   EXPECT_LT(undistorted, raw);
+}
+
+// The homography method (Vargas, Malis) on the 78 real pairs: the corners lifted with OpenCV's calibration to
+// normalised coordinates, the homography of each pair (uvs's normalised DLT), its analytical decomposition and
+// the visibility test. Against OpenCV's resections of the two views: the true decomposition is always among
+// the visible ones; when visibility leaves one alone it is the true one (the false one detected by
+// visibility, never the true one removed). Measured: the true one visible in all 78 (rotation error median
+// 0.20 deg, worst 1.66 deg), visibility alone decides in 51, the true one each time; in the other 27 both stay
+// visible, the case the method's mean of the two and its switch are for.
+TEST(RealPhotos, TheHomographyDecompositionOfRealPairsKeepsTheTrueSolutionVisible) {
+  const uvs_test::BoardViews b = loadLeftViews();
+  ASSERT_EQ(b.pixels.size(), kViews.size());
+  int pairs = 0, unique = 0, unique_true = 0, true_visible = 0;
+  std::vector<double> errors;
+  for (std::size_t j = 0; j < b.pixels.size(); ++j)    // F*: the goal view j
+    for (std::size_t i = 0; i < b.pixels.size(); ++i) {  // F: the current view i
+      if (i <= j) continue;
+      const Eigen::Index n = b.pixels[i].cols();
+      Eigen::Matrix2Xd m_star(2, n), m(2, n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        Eigen::Vector2d a, c;
+        ASSERT_TRUE(b.camera->toVirtualPlane(b.pixels[j].col(k), a) && b.camera->toVirtualPlane(b.pixels[i].col(k), c));
+        m_star.col(k) = a;
+        m.col(k) = c;
+      }
+      const auto H = homography::estimateHomography(m_star, m);
+      ASSERT_TRUE(H.ok()) << H.status().message;
+      const auto visible = homography::visibleSolutions(homography::decompose(homography::normalise(*H)), m_star, m);
+      ASSERT_FALSE(visible.empty()) << i << ", " << j;
+      ++pairs;
+      const Eigen::Matrix3d R_true = b.cRo[i] * b.cRo[j].transpose();  // cMc*'s rotation
+      double best = 1e9;
+      for (const auto& v : visible) best = std::min(best, uvs_test::angleDeg(v.R.transpose() * R_true));
+      errors.push_back(best);
+      true_visible += best < 2.0;
+      if (visible.size() == 1) {
+        ++unique;
+        unique_true += best < 2.0;
+      }
+    }
+  std::sort(errors.begin(), errors.end());
+  const double median = errors[errors.size() / 2], worst = errors.back();
+  ::testing::Test::RecordProperty("pairs, true decomposition visible (2 deg), visibility alone decides, of those true; "
+                                  "rotation error of the true one: median, worst (deg)",
+                                  std::to_string(pairs) + ", " + std::to_string(true_visible) + ", " +
+                                      std::to_string(unique) + ", " + std::to_string(unique_true) + "; " +
+                                      std::to_string(median) + ", " + std::to_string(worst));
+  std::printf("homography: %d pairs, true visible in %d, unique in %d (true in %d); error median %.3f, worst %.3f deg\n",
+              pairs, true_visible, unique, unique_true, median, worst);
+  EXPECT_EQ(pairs, 78);
+  EXPECT_EQ(true_visible, pairs);
+  EXPECT_EQ(unique_true, unique);
 }
 
 // AprilTags in a real photo: ViSP's AprilTag.pgm (visp-images-data, read in place: a sheet of twelve 36h11
