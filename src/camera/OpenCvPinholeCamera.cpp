@@ -121,11 +121,44 @@ bool OpenCvPinholeCamera::project(const Vector3& X, Vector2& p, Matrix23* d_p_d_
   return true;
 }
 
+// Newton's method on the distortion from m (analytic 2 x 2 Jacobian), the steps halved to stay inside the
+// radial domain and never increase the residual; true with m at a root inside the domain.
+bool OpenCvPinholeCamera::refineUndistortion(const Vector2& md, Vector2& m, int iterations) const {
+  const double tol = 1e-15 * (1 + md.norm());
+  Eigen::Matrix2d J;
+  Vector2 r = d_.apply(m, &J) - md;
+  for (int it = 0; it < iterations && r.norm() > tol; ++it) {
+    const double det = J.determinant();
+    if (!(det > 0)) return false;
+    Vector2 step(J(1, 1) * r.x() - J(0, 1) * r.y(), -J(1, 0) * r.x() + J(0, 0) * r.y());
+    step /= det;
+    bool moved = false;
+    for (int h = 0; h < 40 && !moved; ++h, step *= 0.5) {
+      const Vector2 trial = m - step;
+      if (trial.squaredNorm() > t_max_) continue;
+      Eigen::Matrix2d Jt;
+      const Vector2 rt = d_.apply(trial, &Jt) - md;
+      if (!(rt.norm() < r.norm())) continue;
+      m = trial, r = rt, J = Jt;
+      moved = true;
+    }
+    if (!moved) break;
+  }
+  return r.norm() < 1e-12 * (1 + md.norm()) && inDomain(m, J);
+}
+
 bool OpenCvPinholeCamera::undistortNormalized(const Vector2& md, Vector2& m_out) const {
   if (!md.allFinite()) return false;
-  // The start: the radial map's inverse along m_d's direction (safeguarded Newton on a bracket, the map
-  // increasing on [0, r_max]), so that a strong distortion far from the axis starts near its root.
+  // Newton from m_d itself first (a few steps: where the distortion is mild, as over most images), then, if
+  // that does not converge, from the radial map's inverse along m_d's direction (safeguarded Newton on a
+  // bracket, the map increasing on [0, r_max]), so that a strong distortion far from the axis starts near
+  // its root.
   Vector2 m = md;
+  if (m.squaredNorm() <= t_max_ && refineUndistortion(md, m, 8)) {
+    m_out = m;
+    return true;
+  }
+  m = md;
   const double rho = md.norm();
   if (rho > 0) {
     const auto g = [&](double r) {
@@ -152,28 +185,7 @@ bool OpenCvPinholeCamera::undistortNormalized(const Vector2& md, Vector2& m_out)
     }
     m = md * (r / rho);
   }
-  const double tol = 1e-15 * (1 + md.norm());
-  Eigen::Matrix2d J;
-  Vector2 r = d_.apply(m, &J) - md;
-  for (int it = 0; it < 50 && r.norm() > tol; ++it) {
-    const double det = J.determinant();
-    if (!(det > 0)) return false;
-    Vector2 step(J(1, 1) * r.x() - J(0, 1) * r.y(), -J(1, 0) * r.x() + J(0, 0) * r.y());
-    step /= det;
-    // Step halving: stay inside the radial domain and never increase the residual.
-    bool moved = false;
-    for (int h = 0; h < 40 && !moved; ++h, step *= 0.5) {
-      const Vector2 trial = m - step;
-      if (trial.squaredNorm() > t_max_) continue;
-      Eigen::Matrix2d Jt;
-      const Vector2 rt = d_.apply(trial, &Jt) - md;
-      if (!(rt.norm() < r.norm())) continue;
-      m = trial, r = rt, J = Jt;
-      moved = true;
-    }
-    if (!moved) break;
-  }
-  if (!(r.norm() < 1e-12 * (1 + md.norm())) || !inDomain(m, J)) return false;
+  if (!refineUndistortion(md, m, 50)) return false;
   m_out = m;
   return true;
 }

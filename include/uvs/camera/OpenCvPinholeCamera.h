@@ -21,8 +21,9 @@
 ///   rays share a pixel); and where the distortion's 2 x 2 Jacobian keeps a positive determinant (the
 ///   tangential and prism terms' fold). `maxIncidence()` is atan(r_max) (π/2, open, when the radial map
 ///   increases for every incidence below π/2).
-/// - Lifted: the pixels whose undistortion by Newton's method (analytic 2 x 2 Jacobian, step halving)
-///   reaches a residual below 1e-12 inside that domain; anything else is refused, not extrapolated.
+/// - Lifted: the pixels whose undistortion by Newton's method (analytic 2 x 2 Jacobian, step halving; from
+///   the distorted point, else from the radial map's inverse) reaches a residual below 1e-12 inside that
+///   domain; anything else is refused, not extrapolated.
 ///
 /// Jacobian d p / d X in closed form: diag(fx, fy) J_d [[1/Z, 0, −x/Z], [0, 1/Z, −y/Z]], with J_d the
 /// distortion's Jacobian written out (tests: against finite differences and cv::projectPoints).
@@ -77,6 +78,7 @@ class OpenCvPinholeCamera final : public CentralCamera {
   bool liftBearing(const Vector2& p, Vector3& s) const override;
   bool liftChecksItself() const override { return true; }
   bool inDomain(const Vector2& m, const Eigen::Matrix2d& J) const;
+  bool refineUndistortion(const Vector2& md, Vector2& m, int iterations) const;
   OpenCvDistortion d_;
   double r_max_ = 0, t_max_ = 0, theta_max_ = 0;
 };
