@@ -168,7 +168,9 @@ void projectFisheye(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
 
-void liftFisheye(benchmark::State& state) {  // cv::fisheye::undistortPoints: pixel to the normalised plane
+// cv::fisheye::undistortPoints: pixel to the normalised plane, with its default criteria (10 iterations or a
+// step below 1e-8 rad) or iterated to uvs's accuracy (a step below 1e-15 rad).
+void liftFisheye(benchmark::State& state, bool converged) {
   const Eigen::Matrix3Xd X = cloud();
   std::vector<cv::Point2d> distorted(kPoints), undistorted;
   for (int i = 0; i < kPoints; ++i) {
@@ -179,7 +181,11 @@ void liftFisheye(benchmark::State& state) {  // cv::fisheye::undistortPoints: pi
   const Eigen::VectorXd q = kKb.parameters();
   const cv::Matx33d K(q(0), 0, q(2), 0, q(1), q(3), 0, 0, 1);
   for (auto _ : state) {
-    cv::fisheye::undistortPoints(distorted, undistorted, K, cv::Vec4d(q(4), q(5), q(6), q(7)));
+    if (converged)
+      cv::fisheye::undistortPoints(distorted, undistorted, K, cv::Vec4d(q(4), q(5), q(6), q(7)), cv::noArray(),
+                                   cv::noArray(), cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 100, 1e-15));
+    else
+      cv::fisheye::undistortPoints(distorted, undistorted, K, cv::Vec4d(q(4), q(5), q(6), q(7)));
     benchmark::DoNotOptimize(undistorted.data());
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
@@ -301,7 +307,10 @@ BENCHMARK_CAPTURE(liftLeftOpenCv, default, false)
 BENCHMARK_CAPTURE(projectModel, kb, &kKb)->Name("project_kb_1e5/uvs")->Unit(benchmark::kMicrosecond);
 BENCHMARK(projectFisheye)->Name("project_kb_1e5/opencv_fisheye")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(liftModel, kb, &kKb)->Name("lift_kb_1e5/uvs")->Unit(benchmark::kMicrosecond);
-BENCHMARK(liftFisheye)->Name("lift_kb_1e5/opencv_fisheye_undistort")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftFisheye, default, false)->Name("lift_kb_1e5/opencv_fisheye_undistort")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftFisheye, converged, true)
+    ->Name("lift_kb_1e5/opencv_fisheye_undistort_converged")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(projectModel, mei, &kMei)->Name("project_mei_radtan_1e5/uvs")->Unit(benchmark::kMicrosecond);
 BENCHMARK(projectOmnidirRadTan)->Name("project_mei_radtan_1e5/opencv_omnidir")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(liftModel, mei, &kMei)->Name("lift_mei_radtan_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);

@@ -112,12 +112,14 @@ bool KannalaBrandtCamera::liftBearing(const Vector2& p, Vector3& s) const {
   // θ ≈ td (1 − k1 td²); Newton converges quadratically, so a step below 1e-12 leaves an error far below 1e-15:
   // the residual check below decides.
   double t = std::clamp(td * (1 - k_(0) * td * td), 0.0, theta_max_);
-  for (int it = 0; it < 50; ++it) {
+  bool converged = false;
+  for (int it = 0; it < 50 && !converged; ++it) {
     const double step = (thetaD(k_, t) - td) / thetaDPrime(k_, t);
     t = std::clamp(t - step, 0.0, theta_max_);
-    if (std::abs(step) < 1e-12) break;
+    converged = std::abs(step) < 1e-12;
   }
-  if (!(std::abs(thetaD(k_, t) - td) < 1e-12 * (1 + td))) return false;
+  // A step that small is a root (a clamped start without one keeps a large step); otherwise check.
+  if (!converged && !(std::abs(thetaD(k_, t) - td) < 1e-12 * (1 + td))) return false;
   s = Vector3(std::sin(t) * m.x() / td, std::sin(t) * m.y() / td, std::cos(t));
   return true;
 }
