@@ -120,8 +120,9 @@ const uvs::camera::EnhancedUnifiedCamera kEucm(191.14799816648748, 191.131509465
 const uvs::camera::UnifiedRadTanCamera kMei(uvs::camera::UnifiedCamera(400, 400, 400, 300, 1.0, 800, 600),
                                             uvs::camera::RadTanDistortion{-0.2, 0.05, 1e-4, -1e-4});
 
-void projectModel(benchmark::State& state, const uvs::camera::CentralCamera* cam) {
-  const Eigen::Matrix3Xd X = cloud();
+// A model a point at a time through the camera interface, on `points()` (by default the cloud above).
+void projectModel(benchmark::State& state, const uvs::camera::CentralCamera* cam, Eigen::Matrix3Xd (*points)() = cloud) {
+  const Eigen::Matrix3Xd X = points();
   Eigen::Matrix2Xd p(2, kPoints);
   for (auto _ : state) {
     for (int i = 0; i < kPoints; ++i) {
@@ -134,8 +135,9 @@ void projectModel(benchmark::State& state, const uvs::camera::CentralCamera* cam
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
 
-void liftModel(benchmark::State& state, const uvs::camera::CentralCamera* cam) {
-  const Eigen::Matrix3Xd X = cloud();
+// The pixels of `points()` lifted back to bearings.
+void liftModel(benchmark::State& state, const uvs::camera::CentralCamera* cam, Eigen::Matrix3Xd (*points)() = cloud) {
+  const Eigen::Matrix3Xd X = points();
   Eigen::Matrix2Xd p(2, kPoints);
   for (int i = 0; i < kPoints; ++i) {
     Eigen::Vector2d q(0.0, 0.0);
@@ -237,20 +239,6 @@ Eigen::Matrix3Xd leftCloud() {
   return X;
 }
 
-void projectLeft(benchmark::State& state) {
-  const Eigen::Matrix3Xd X = leftCloud();
-  Eigen::Matrix2Xd p(2, kPoints);
-  for (auto _ : state) {
-    for (int i = 0; i < kPoints; ++i) {
-      Eigen::Vector2d q(0.0, 0.0);
-      kLeft.project(X.col(i), q);
-      p.col(i) = q;
-    }
-    benchmark::DoNotOptimize(p.data());
-  }
-  state.SetItemsProcessed(state.iterations() * kPoints);
-}
-
 void projectLeftOpenCv(benchmark::State& state) {
   const Eigen::Matrix3Xd X = leftCloud();
   std::vector<cv::Point3d> object(kPoints);
@@ -259,21 +247,6 @@ void projectLeftOpenCv(benchmark::State& state) {
   for (auto _ : state) {
     cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), kLeftK, kLeftD, image);
     benchmark::DoNotOptimize(image.data());
-  }
-  state.SetItemsProcessed(state.iterations() * kPoints);
-}
-
-// uvs's lift: the unit bearing, converged to 1e-15 (the residual checked below 1e-12).
-void liftLeft(benchmark::State& state) {
-  const std::vector<cv::Point2d> p = leftPixels();
-  Eigen::Matrix3Xd s(3, kPoints);
-  for (auto _ : state) {
-    for (int i = 0; i < kPoints; ++i) {
-      Eigen::Vector3d b(0, 0, 0);
-      kLeft.lift(Eigen::Vector2d(p[static_cast<std::size_t>(i)].x, p[static_cast<std::size_t>(i)].y), b);
-      s.col(i) = b;
-    }
-    benchmark::DoNotOptimize(s.data());
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
@@ -292,9 +265,10 @@ void liftLeftOpenCv(benchmark::State& state, bool converged) {
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
 
-BENCHMARK(projectLeft)->Name("project_opencv_pinhole_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(projectModel, left, &kLeft, leftCloud)->Name("project_opencv_pinhole_1e5/uvs")->Unit(benchmark::kMicrosecond);
 BENCHMARK(projectLeftOpenCv)->Name("project_opencv_pinhole_1e5/opencv_projectPoints")->Unit(benchmark::kMicrosecond);
-BENCHMARK(liftLeft)->Name("lift_opencv_pinhole_1e5/uvs")->Unit(benchmark::kMicrosecond);
+// uvs's lift (the unit bearing, converged to 1e-15) of the pixels of leftCloud, the rays of leftPixels.
+BENCHMARK_CAPTURE(liftModel, left, &kLeft, leftCloud)->Name("lift_opencv_pinhole_1e5/uvs")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(liftLeftOpenCv, converged, true)
     ->Name("lift_opencv_pinhole_1e5/opencv_undistortPoints_converged")
     ->Unit(benchmark::kMicrosecond);

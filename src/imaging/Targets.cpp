@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <visp3/core/vpImageConvert.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -38,60 +40,27 @@ vpImage<unsigned char> readGrayImage(const std::filesystem::path& file) {
   cv::Mat image;
   if (std::filesystem::is_regular_file(file)) image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
   if (image.empty()) throw common::InputError(file.string() + ": cannot be read as an image");
-  vpImage<unsigned char> I(static_cast<unsigned>(image.rows), static_cast<unsigned>(image.cols));
-  for (int r = 0; r < image.rows; ++r)
-    std::copy(image.ptr<unsigned char>(r), image.ptr<unsigned char>(r) + image.cols, I[static_cast<unsigned>(r)]);
+  vpImage<unsigned char> I;
+  vpImageConvert::convert(image, I);
   return I;
 }
 
 namespace {
 
-// The grid's features (OpenCV's order: row by row) numbered as Targets.h states: the first row pointing to
-// the image's right (else the grid turned by 180 deg, and for a square grid also by ±90 deg, whichever puts
-// the first row most to the right and the first column down).
+// The grid's row and column axes: the mean of its last column minus its first, of its last row minus its first
+// (a turn by 180 deg negates them exactly, whatever the perspective).
+void gridAxes(const TargetDetection& d, Eigen::Vector2d& row_axis, Eigen::Vector2d& column_axis) {
+  const auto at = [&](int r, int c) { return d.pixels.col(r * d.columns + c); };
+  row_axis.setZero();
+  column_axis.setZero();
+  for (int r = 0; r < d.rows; ++r) row_axis += at(r, d.columns - 1) - at(r, 0);
+  for (int c = 0; c < d.columns; ++c) column_axis += at(d.rows - 1, c) - at(0, c);
+}
+
+// The grid's features (OpenCV's order: row by row) numbered as Targets.h states: of the grid's turns (180
+// deg; a square grid's also ±90 deg), the one whose row axis points most to the image's right (ties: the
+// column axis down).
 TargetDetection numbered(const std::vector<cv::Point2f>& found, int columns, int rows, double spacing) {
-  const auto at = [&](int r, int c) {
-    const cv::Point2f p = found[static_cast<std::size_t>(r * columns + c)];
-    return Eigen::Vector2d(p.x, p.y);
-  };
-  // Candidates: the map from (row, column) of the numbering to (row, column) of OpenCV's order.
-  struct Turn {
-    int quarter;  // 0: as found, 2: 180 deg, 1 and 3 (square grids): ±90 deg
-  };
-  std::vector<Turn> turns = {{0}, {2}};
-  if (columns == rows) turns = {{0}, {1}, {2}, {3}};
-  const auto source = [&](int quarter, int r, int c) {
-    switch (quarter) {
-      case 0: return std::pair{r, c};
-      case 2: return std::pair{rows - 1 - r, columns - 1 - c};
-      case 1: return std::pair{columns - 1 - c, r};
-      default: return std::pair{c, rows - 1 - r};
-    }
-  };
-  // The grid's axes as the means of its first and last columns and rows (a turn by 180 deg negates them
-  // exactly, whatever the perspective).
-  const auto axes = [&](int quarter, Eigen::Vector2d& row_axis, Eigen::Vector2d& column_axis) {
-    row_axis.setZero();
-    column_axis.setZero();
-    for (int r = 0; r < rows; ++r) {
-      const auto [a0, b0] = source(quarter, r, 0);
-      const auto [a1, b1] = source(quarter, r, columns - 1);
-      row_axis += at(a1, b1) - at(a0, b0);
-    }
-    for (int c = 0; c < columns; ++c) {
-      const auto [a0, b0] = source(quarter, 0, c);
-      const auto [a1, b1] = source(quarter, rows - 1, c);
-      column_axis += at(a1, b1) - at(a0, b0);
-    }
-  };
-  int best = 0;
-  double best_score = -1e300;
-  for (const Turn& t : turns) {
-    Eigen::Vector2d row, col;
-    axes(t.quarter, row, col);
-    const double score = row.normalized().x() + 1e-6 * col.normalized().y();
-    if (score > best_score) best_score = score, best = t.quarter;
-  }
   TargetDetection d;
   d.columns = columns;
   d.rows = rows;
@@ -100,15 +69,21 @@ TargetDetection numbered(const std::vector<cv::Point2f>& found, int columns, int
   d.pixels.resize(2, n);
   d.target_points.resize(3, n);
   d.ids.resize(static_cast<std::size_t>(n));
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < columns; ++c) {
-      const int id = r * columns + c;
-      const auto [sr, sc] = source(best, r, c);
-      d.pixels.col(id) = at(sr, sc);
-      d.target_points.col(id) = Eigen::Vector3d(c * spacing, r * spacing, 0.0);
-      d.ids[static_cast<std::size_t>(id)] = id;
-    }
-  return d;
+  for (int id = 0; id < n; ++id) {
+    d.pixels.col(id) = Eigen::Vector2d(found[static_cast<std::size_t>(id)].x, found[static_cast<std::size_t>(id)].y);
+    d.target_points.col(id) = Eigen::Vector3d((id % columns) * spacing, (id / columns) * spacing, 0.0);
+    d.ids[static_cast<std::size_t>(id)] = id;
+  }
+  const std::vector<int> quarters = columns == rows ? std::vector<int>{0, 1, 2, 3} : std::vector<int>{0, 2};
+  int best = 0;
+  double best_score = -1e300;
+  for (int q : quarters) {
+    Eigen::Vector2d row, col;
+    gridAxes(d.turned(q), row, col);
+    const double score = row.normalized().x() + 1e-6 * col.normalized().y();
+    if (score > best_score) best_score = score, best = q;
+  }
+  return d.turned(best);
 }
 
 Status checkGray(const vpImage<unsigned char>& gray) {
@@ -118,8 +93,9 @@ Status checkGray(const vpImage<unsigned char>& gray) {
 
 // The image's pixels as an OpenCV matrix (no copy; read only).
 cv::Mat view(const vpImage<unsigned char>& I) {
-  return cv::Mat(static_cast<int>(I.getHeight()), static_cast<int>(I.getWidth()), CV_8UC1,
-                 const_cast<unsigned char*>(I.bitmap));
+  cv::Mat m;
+  vpImageConvert::convert(I, m, false);
+  return m;
 }
 
 }  // namespace

@@ -279,10 +279,9 @@ std::vector<geometry::TwoViewBundleResult> distinctMinima(const std::vector<geom
   // real chessboard photos it reached +22 for the true one). It is kept while it fits the images at the
   // stated noise by itself (the goodness-of-fit test the estimate passes).
   const bool planar = e.planar || coplanar(e.bundle.points, 0.01);
-  const double level = common::confidenceLevel(options.uncertainty.confidence_sigma);
-  const auto fitsAlone = [&](const geometry::TwoViewBundleResult& m) {
+  const auto fitsAlone = [&](const geometry::TwoViewBundleResult& m) {  // as goodnessOfFit tests the best
     const int dof = m.residuals - 5 - 3 * static_cast<int>(m.points.cols());
-    return dof > 0 && 2 * m.final_cost <= common::chiSquareQuantile(dof, level);
+    return dof > 0 && m.final_cost <= chiSquareHalfQuantile(dof, options.uncertainty);
   };
   for (const auto& m : distinct) {
     char why[200];

@@ -15,7 +15,7 @@ namespace uvs::planning {
 using common::Status;
 using common::StatusCode;
 using detail::angleBetweenDeg;
-using detail::normalQuantile;
+using detail::chiSquareHalfQuantile;
 using detail::Region;
 using detail::regionOf;
 using detail::require;
@@ -137,16 +137,16 @@ std::string sigmasOf(const geometry::TwoViewBundleResult& ba, const UncertaintyO
 // declined saying so.
 Status goodnessOfFit(const TwoViewEstimate& e, const UncertaintyOptions& u) {
   const geometry::TwoViewBundleResult& ba = e.bundle;
-  const double dof = ba.residuals - (e.model ? 12.0 : 5.0 + 3.0 * double(ba.points.cols()));
-  const double z = normalQuantile(confidenceLevel(u.confidence_sigma));  // one-sided, at the same p
-  const double q = dof * std::pow(1 - 2 / (9 * dof) + z * std::sqrt(2 / (9 * dof)), 3);
+  const int dof = ba.residuals - (e.model ? 12 : 5 + 3 * static_cast<int>(ba.points.cols()));
+  if (dof <= 0) return Status::success();
+  const double q = 2 * chiSquareHalfQuantile(dof, u);  // χ²_dof at the same confidence (Wilson-Hilferty)
   // With the intrinsics estimated, the prior's residuals count too (4 of them, for 4 more unknowns: the same
   // dofs): a camera far outside its stated prior fails the test with the images.
   const double chi2 = 2 * ba.final_cost + (e.calibration ? e.calibration->prior_mahalanobis2 : 0.0);
-  if (dof > 0 && chi2 > q) {
+  if (chi2 > q) {
     char why[200];
     std::snprintf(why, sizeof why, "the images fit no relative pose at the stated noise%s: chi-square %.3g for %g dofs "
-                  "(%g-sigma bound %.3g)", e.calibration ? " and calibration" : "", chi2, dof, u.confidence_sigma, q);
+                  "(%g-sigma bound %.3g)", e.calibration ? " and calibration" : "", chi2, static_cast<double>(dof), u.confidence_sigma, q);
     return declined(why);
   }
   return Status::success();

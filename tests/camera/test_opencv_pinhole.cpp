@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <opencv2/calib3d.hpp>
 
 #include <cmath>
@@ -145,6 +147,19 @@ TEST(OpenCvPinholeCamera, TheFoldBoundsBothDomains) {
   EXPECT_FALSE(cam.project(Vector3d(NAN, 0, 1), p));
   // The left camera's polynomial never folds below 90 deg: the open half-space, like the pinhole model.
   EXPECT_EQ(leftCamera().maxIncidence(), 3.14159265358979323846 / 2);
+}
+
+// A tangential fold: p1 = 0.5 alone, det J_d = (1 + y)(1 + 3y) − x² on the y axis: negative for y in
+// (−1, −1/3). Points there are refused by projection; on either side of it they project.
+TEST(OpenCvPinholeCamera, TheTangentialFoldIsRefusedPointByPoint) {
+  const OpenCvPinholeCamera cam(400, 400, 320, 240, OpenCvDistortion::fromVector({0, 0, 0.5, 0}), 640, 480);
+  Vector2d p(-1, -1);
+  EXPECT_FALSE(cam.project(Vector3d(0, -0.5, 1), p));
+  EXPECT_EQ(p, Vector2d(-1, -1));
+  EXPECT_TRUE(cam.project(Vector3d(0, -0.2, 1), p));
+  Eigen::Matrix2d J;
+  cam.distortion().apply(Eigen::Vector2d(0, -0.5), &J);
+  EXPECT_NEAR(J.determinant(), (1 - 0.5) * (1 - 1.5), 1e-12);
 }
 
 TEST(OpenCvPinholeCamera, BadCoefficientVectorsAreRefused) {

@@ -120,7 +120,7 @@ uvs_test::BoardViews loadLeftViews(std::vector<double>* rms_ratio = nullptr) {
 // calibration of the view projects the board onto uvs's corners within its stated per-view error: the
 // projection of the opencv-pinhole model read from the file, the detector and the numbering agree with the
 // calibration OpenCV computed from the same photos. (Measured: the ratio of uvs's RMS to the stated one,
-// 0.98 - 1.03 in every view.)
+// 0.99 - 1.03 in 12 views, 1.22 in left13.)
 TEST(RealPhotos, EveryBoardIsFoundAndFitsOpenCvsCalibration) {
   std::vector<double> ratio;
   const uvs_test::BoardViews b = loadLeftViews(&ratio);

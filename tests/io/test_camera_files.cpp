@@ -19,6 +19,7 @@
 #include <random>
 #include <string>
 
+#include "../common/TempFiles.h"
 #include "uvs/common/Error.h"
 #include "uvs/io/CameraCalibrationFile.h"
 
@@ -28,17 +29,8 @@ using namespace uvs;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-std::filesystem::path tempDir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("uvs_test_camera_files_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::filesystem::path write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
-  std::ofstream(dir / name) << text;
-  return dir / name;
-}
+std::filesystem::path tempDir() { return uvs_test::freshTempDir("uvs_test_camera_files"); }
+using uvs_test::write;
 
 std::string refusal(const std::filesystem::path& file, const std::string& camera = "cam0") {
   try {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/TempFiles.h"
 #include "uvs/common/Error.h"
 #include "uvs/io/CameraCalibrationFile.h"
 
@@ -29,17 +30,8 @@ using Eigen::Vector3d;
 
 const std::filesystem::path kLeft = std::filesystem::path(UVS_TEST_DATA) / "opencv-stereo" / "left_intrinsics.yml";
 
-std::filesystem::path tempDir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("uvs_test_opencv_files_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::filesystem::path write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
-  std::ofstream(dir / name) << text;
-  return dir / name;
-}
+std::filesystem::path tempDir() { return uvs_test::freshTempDir("uvs_test_opencv_files"); }
+using uvs_test::write;
 
 std::string refusal(const std::filesystem::path& file) {
   try {

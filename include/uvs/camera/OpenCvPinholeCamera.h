@@ -18,9 +18,11 @@
 /// ## Domains (outside them every call returns false, outputs untouched, never NaN)
 /// - Projected: points in front (Z > 0) whose radius r is at most r_max, the first radius where the radial
 ///   map r ↦ r R(r²) stops increasing, or where N or D reaches 0 (the polynomial's fold, beyond which two
-///   rays share a pixel); and where the distortion's 2 x 2 Jacobian keeps a positive determinant (the
-///   tangential and prism terms' fold). `maxIncidence()` is atan(r_max) (π/2, open, when the radial map
-///   increases for every incidence below π/2).
+///   rays share a pixel); and, point by point, where the distortion's 2 x 2 Jacobian has a positive
+///   determinant (the tangential and prism terms' fold; r_max does not include it, so beyond such a fold a
+///   region where the determinant is positive again is not excluded: with a calibration's tangential terms,
+///   of order 1e-3, the fold lies near r = 1/(3 |p|), about 89.7 deg off the axis). `maxIncidence()` is
+///   atan(r_max) (π/2, open, when the radial map increases for every incidence below π/2).
 /// - Lifted: the pixels whose undistortion by Newton's method (analytic 2 x 2 Jacobian, step halving; from
 ///   the distorted point, else from the radial map's inverse) reaches a residual below 1e-12 inside that
 ///   domain; anything else is refused, not extrapolated.

@@ -18,9 +18,11 @@
 /// two-fold ambiguity (rotated by 180 deg it is the same grid; a square one, four-fold): the detection is
 /// numbered so that the grid's row axis (from the mean pixel of its first column to that of its last) points
 /// to the image's right (u increasing; for a square grid, of the four turns the one pointing most to the
-/// right, ties broken by the column axis pointing down), so two views of a target rolled by less than
-/// 90 deg about the line of sight relative to each other number every feature alike. Views rolled by more
-/// than that are matched wrongly: a physical marker (or an AprilTag set, AprilTagCorners.h) is needed then.
+/// right, ties broken by the column axis pointing down). That rule is per image: two views whose grids run
+/// near the image's vertical may be numbered differently (OpenCV's stereo pair 02 is), so number the second
+/// view like the first with numberedLike (by the views' resected poses) before matchById. Views turned by
+/// more than 90 deg about the target's normal relative to each other are matched wrongly even so: a physical
+/// marker (or an AprilTag set, AprilTagCorners.h) is needed then.
 
 #include <Eigen/Core>
 

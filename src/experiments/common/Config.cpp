@@ -1,5 +1,7 @@
 #include "experiments/common/Config.h"
 
+#include <Eigen/Geometry>
+
 #include "uvs/camera/CameraModels.h"
 
 #include <algorithm>
@@ -245,6 +247,11 @@ nlohmann::json FaultsConfig::toJson() const {
 }
 
 nlohmann::json finiteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+Eigen::Vector3d thetaU(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd a(R);
+  return a.angle() * a.axis();
+}
 
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller) {

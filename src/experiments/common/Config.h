@@ -113,6 +113,9 @@ struct FaultsConfig : sim::LoopFaults {
 /// A number for a summary file: null when not finite (JSON has no infinity or NaN).
 nlohmann::json finiteOrNull(double x);
 
+/// A rotation as its θu vector (rad), what the run files write for an orientation.
+Eigen::Vector3d thetaU(const Eigen::Matrix3d& R);
+
 /// The summary's `faults` entry: the configuration and what the loop met (counts of the source and plant).
 nlohmann::json faultsJson(const FaultsConfig& faults, const sim::FaultyPointSource* source,
                           const sim::FaultySimulatorCamera& robot, const servo::IbvsController* controller);

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <visp3/core/vpImageConvert.h>
+
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include <sstream>
 #include <string>
 
+#include "experiments/common/Config.h"
 #include "uvs/common/Error.h"
 #include "uvs/io/CameraCalibrationFile.h"
 #include "uvs/planning/PlannedTrajectory.h"
@@ -36,11 +39,6 @@ imaging::TargetDetection detect(const vpImage<unsigned char>& I, const TargetSpe
   const auto d = t.chessboard ? imaging::detectChessboard(I, t.board) : imaging::detectDotGrid(I, t.dots);
   if (!d.ok()) throw InputError(file.string() + ": " + d.status().message);
   return *d;
-}
-
-Eigen::Vector3d thetaU(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd a(R);
-  return a.angle() * a.axis();
 }
 
 nlohmann::json vec(const Eigen::VectorXd& v) {
@@ -117,9 +115,8 @@ std::string referenceCsv(const PhotoPlanSetup& s, const PhotoPlanOutcome& o, std
 }
 
 cv::Mat colourOf(const vpImage<unsigned char>& I) {
-  const cv::Mat grey(static_cast<int>(I.getHeight()), static_cast<int>(I.getWidth()), CV_8UC1,
-                     const_cast<unsigned char*>(I.bitmap));
-  cv::Mat c;
+  cv::Mat grey, c;
+  vpImageConvert::convert(I, grey, false);
   cv::cvtColor(grey, c, cv::COLOR_GRAY2BGR);
   return c;
 }
