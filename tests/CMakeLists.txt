@@ -73,9 +73,10 @@ target_compile_definitions(test_io PRIVATE UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/
 
 uvs_add_test(test_planning SOURCES planning/test_polynomial_path.cpp planning/test_planner.cpp planning/test_robust_certificate.cpp
   planning/test_two_view_planner.cpp planning/test_planar_ambiguity.cpp planning/test_real_fisheye_board.cpp
+  planning/test_wide_view.cpp
   DEPS uvs::planning uvs::sim opencv_core opencv_calib3d opencv_ccalib)
 target_compile_definitions(test_planning PRIVATE UVS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
-uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp geometry/test_two_view_bundle.cpp geometry/test_model_bundle.cpp
+uvs_add_test(test_geometry SOURCES geometry/test_two_view.cpp geometry/test_two_view_bearings.cpp geometry/test_two_view_bundle.cpp geometry/test_model_bundle.cpp
                             geometry/test_two_view_calibration.cpp DEPS uvs::geometry)
 uvs_add_test(test_homography SOURCES homography/test_homography.cpp homography/test_visibility_evidence.cpp
   DEPS uvs::homography visp_vs opencv_core opencv_calib3d)

@@ -69,6 +69,7 @@ class MarginEvaluator {
     const int n = static_cast<int>(pb_.points.cols());
     const int nq = path.parameterCount();
     JX_.resize(3, nq);
+    Jcone_.resize(nq);
     Jd_.resize(3, nq);
     Jp_.resize(2, nq);
     const camera::CentralCamera& cam = *pb_.camera;
@@ -92,12 +93,12 @@ class MarginEvaluator {
           X = Eigen::Vector3d(0, 0, -1e3 * L);  // degenerate rotation: report as badly violated
           JX_.setZero();
         }
-        const double depth = X.z() - pb_.min_depth;
-        put(depth, L, JX_.row(2));
+        const double depth = coneRow(X, G != nullptr);
+        put(depth, L, Jcone_);
         Feature* f = separation ? &feature_[(chords_ ? j * static_cast<std::size_t>(n) : 0) + static_cast<std::size_t>(i)] : nullptr;
         if (f) {
           f->depth = depth;
-          if (G) f->Jdepth = JX_.row(2);
+          if (G) f->Jdepth = Jcone_;
           f->projected = false;
         }
         if (pb_.image_constraint || pb_.dead_zone || separation) {
@@ -117,7 +118,7 @@ class MarginEvaluator {
           } else {
             // Not projectable: every image margin reads as the depth margin minus one scale unit.
             const int k = (pb_.image_constraint ? 4 : 0) + (pb_.dead_zone ? 1 : 0);
-            for (int s = 0; s < k; ++s) put((depth / L - 1.0) * P, P, JX_.row(2) * (P / L));
+            for (int s = 0; s < k; ++s) put((depth / L - 1.0) * P, P, Jcone_ * (P / L));
           }
         }
       }
@@ -139,6 +140,19 @@ class MarginEvaluator {
   };
   Feature& feature(std::size_t sample, std::size_t i) {
     return feature_[(chords_ ? sample * static_cast<std::size_t>(pb_.points.cols()) : 0) + i];
+  }
+
+  // The depth row of point X (camera frame): its view-cone margin minus min_depth, and with gradients its row
+  // d/dQ into Jcone_ (JX_ = dX/dQ). The paper's cone reads Z itself.
+  double coneRow(const Eigen::Vector3d& X, bool gradients) {
+    if (pb_.view_cone == kFrontCone) {
+      if (gradients) Jcone_ = JX_.row(2);
+      return X.z() - pb_.min_depth;
+    }
+    Eigen::RowVector3d dc;
+    const double c = viewConeMargin(X, pb_.view_cone, gradients ? &dc : nullptr);
+    if (gradients) Jcone_.noalias() = dc * JX_;
+    return c - pb_.min_depth;
   }
 
   // The image rows (4 sides) and the dead-zone row of a projected pixel p, whose gradient is Jp_ (W x H: the
@@ -239,6 +253,7 @@ class MarginEvaluator {
   bool chords_;
   std::vector<int> kind_, index_, sample_, other_;
   Eigen::MatrixXd JX_, Jd_, Jp_;
+  Eigen::RowVectorXd Jcone_;
   PolynomialPath::Frame frame_;
   std::vector<Feature> feature_;  // separation: per sample (chords) or the current one, per feature
   Eigen::RowVectorXd Jpair_;
@@ -433,6 +448,7 @@ void PlanningProblem::validate() const {
   if (!(length_scale > 0) || !(pixel_scale > 0)) bad("PlanningProblem: length_scale and pixel_scale must be > 0");
   if (!(image_margin_px >= 0) || !std::isfinite(image_margin_px)) bad("PlanningProblem: image_margin_px must be finite and >= 0");
   if (!(min_depth >= 0) || !std::isfinite(min_depth)) bad("PlanningProblem: min_depth must be finite and >= 0");
+  if (!(view_cone >= kFrontCone && view_cone <= EIGEN_PI)) bad("PlanningProblem: view_cone must be in [pi/2, pi]");
   for (const auto& o : obstacles)
     if (!o.centre.allFinite() || !(o.radius > 0)) bad("PlanningProblem: an obstacle needs a finite centre and radius > 0");
   if (dead_zone && !(dead_zone->radius_px > 0)) bad("PlanningProblem: dead_zone.radius_px must be > 0");
@@ -570,6 +586,49 @@ std::string Margin::subject() const {
   return kind + " of point " + i;
 }
 
+namespace {
+
+// Between two samples of w, h apart, a smooth margin dips below both by at most h² max|c''| / 8: the largest
+// second difference of any point's depth rows (kind 0, in sample order) over 8.
+double coneDip(const MarginEvaluator& ev, const std::vector<double>& raw, std::size_t samples, int n) {
+  std::vector<std::vector<double>> rows(static_cast<std::size_t>(n));
+  for (std::size_t r = 0; r < ev.rows(); ++r)
+    if (ev.kind(r) == 0) rows[static_cast<std::size_t>(ev.index(r))].push_back(raw[r]);
+  double dip = 0.0;
+  for (const auto& c : rows)
+    for (std::size_t k = 1; k + 1 < c.size() && c.size() == samples; ++k)
+      dip = std::max(dip, std::abs(c[k + 1] - 2.0 * c[k] + c[k - 1]));
+  return dip / 8.0;
+}
+
+}  // namespace
+
+double viewConeMargin(const Eigen::Vector3d& X, double a, Eigen::RowVector3d* d_dX) {
+  if (a == kFrontCone) {
+    if (d_dX) *d_dX << 0.0, 0.0, 1.0;
+    return X.z();
+  }
+  // |X| sin(a − θ) while the nearest point of the cone's surface is off its apex (a − θ < π/2), θ the angle
+  // from the axis; |X| (the apex) nearer the axis. The two meet with the same gradient.
+  const double rho = std::hypot(X.x(), X.y()), theta = std::atan2(rho, X.z());
+  if (a - theta >= 0.5 * EIGEN_PI) {
+    const double r = X.norm();
+    if (d_dX) {
+      if (r > 0) *d_dX = X.transpose() / r;
+      else d_dX->setZero();
+    }
+    return r;
+  }
+  const double s = std::sin(a), c = std::cos(a);
+  if (d_dX) {
+    if (rho > 0) *d_dX << -c * X.x() / rho, -c * X.y() / rho, s;
+    else *d_dX << 0.0, 0.0, s;
+  }
+  return s * X.z() - c * rho;
+}
+
+double viewConeOf(const camera::CentralCamera& camera) { return std::max(kFrontCone, camera.maxIncidence()); }
+
 Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int samples) {
   std::vector<double> grid(static_cast<std::size_t>(samples) + 1);
   for (int j = 0; j <= samples; ++j) grid[static_cast<std::size_t>(j)] = static_cast<double>(j) / samples;
@@ -587,13 +646,19 @@ Certificate certify(const PlanningProblem& pb, const PolynomialPath& path, int s
                  ev.other(r) >= 0 ? std::optional<int>(ev.other(r)) : std::nullopt};
   }
   if (pb.min_separation_px > 0) separationBound(pb, path, grid, best[4]);
-  // Exact minima of the polynomial margins.
-  for (int i = 0; i < pb.points.cols(); ++i) {
-    poly::Poly num, den;
-    path.depthPolynomials(pb.points.col(i), num, den);
-    const poly::Extremum e = poly::minimumRational(num, den);
-    const double rawv = e.value - pb.min_depth;
-    if (rawv / pb.length_scale < best[0].normalised) best[0] = {"depth", rawv, rawv / pb.length_scale, e.w, i, std::nullopt};
+  // Exact minima of the polynomial margins: the depth Z is rational in w; a wider cone's margin is not, and
+  // is bounded between the samples by their second differences instead (coneDip).
+  if (pb.view_cone == kFrontCone) {
+    for (int i = 0; i < pb.points.cols(); ++i) {
+      poly::Poly num, den;
+      path.depthPolynomials(pb.points.col(i), num, den);
+      const poly::Extremum e = poly::minimumRational(num, den);
+      const double rawv = e.value - pb.min_depth;
+      if (rawv / pb.length_scale < best[0].normalised) best[0] = {"depth", rawv, rawv / pb.length_scale, e.w, i, std::nullopt};
+    }
+  } else if (best[0].index >= 0) {
+    best[0].raw -= coneDip(ev, raw, grid.size(), static_cast<int>(pb.points.cols()));
+    best[0].normalised = best[0].raw / pb.length_scale;
   }
   for (std::size_t o = 0; o < pb.obstacles.size(); ++o) {
     const poly::Extremum e = poly::minimum(path.distanceSquaredPolynomial(pb.obstacles[o].centre));

@@ -193,7 +193,8 @@ HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::v
     const Eigen::Vector3d& c = pose.c;
     for (std::size_t j = 0; j < pb.obstacles.size(); ++j)
       out.clearance(k, static_cast<Eigen::Index>(j)) = (c - pb.obstacles[j].centre).norm() - pb.obstacles[j].radius;
-    for (Eigen::Index i = 0; i < n; ++i) out.depth(k, i) = (R.transpose() * (hyp.points.col(i) - c)).z() - pb.min_depth;
+    for (Eigen::Index i = 0; i < n; ++i)
+      out.depth(k, i) = viewConeMargin(R.transpose() * (hyp.points.col(i) - c), pb.view_cone) - pb.min_depth;
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -234,24 +235,69 @@ void refineWithModel(const geometry::BearingObservations& obs, const std::vector
   for (const auto& r : e.model_rivals) e.rival_minima.push_back(summaryOf(r, model));
 }
 
+// The two views as the linear step sees them: the virtual plane's coordinates (the paper's route) when every
+// point has them, else the unit bearings (a point beyond 90 deg off the axis; TwoView.h's bearing functions).
+struct LinearViews {
+  const Eigen::Matrix2Xd& m0;
+  const Eigen::Matrix2Xd& m1;
+  bool on_plane = true;
+  Eigen::Matrix3Xd s0, s1;  // the bearings, when !on_plane
+
+  common::Result<geometry::RelativePose> relativePose(const geometry::TwoViewOptions& to) const {
+    return on_plane ? geometry::estimateRelativePose(m0, m1, to) : geometry::estimateRelativePoseFromBearings(s0, s1, to);
+  }
+  std::vector<geometry::PlaneDecomposition> planes() const {
+    return on_plane ? geometry::homographyDecompositions(m0, m1) : geometry::homographyDecompositionsFromBearings(s0, s1);
+  }
+  std::vector<geometry::RelativePose> essentials(const geometry::TwoViewOptions& to) const {
+    return on_plane ? geometry::essentialCandidates(m0, m1, to) : geometry::essentialCandidatesFromBearings(s0, s1);
+  }
+  // The points in frame 0 for the pose (R, d); on the bearings a point behind either camera is NaN.
+  Eigen::Matrix3Xd triangulate(const Eigen::Matrix3d& R, const Eigen::Vector3d& d) const {
+    if (on_plane) return geometry::triangulate(m0, m1, R, d);
+    Eigen::Matrix3Xd b(3, s0.cols());
+    for (Eigen::Index i = 0; i < s0.cols(); ++i) {
+      const common::Result<Eigen::Vector3d> bi = geometry::triangulateBearings(s0.col(i), s1.col(i), R, d);
+      b.col(i) = bi ? *bi : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    }
+    return b;
+  }
+};
+
+LinearViews linearViews(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
+                        const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, bool on_plane) {
+  LinearViews v{m0, m1, on_plane, {}, {}};
+  if (on_plane) return v;
+  v.s0.resize(3, p0.cols());
+  v.s1.resize(3, p0.cols());
+  for (Eigen::Index i = 0; i < p0.cols(); ++i) {
+    Eigen::Vector3d a, b;
+    camera.lift(p0.col(i), a);  // liftToVirtualPlane has checked that both lift
+    camera.lift(p1.col(i), b);
+    v.s0.col(i) = a;
+    v.s1.col(i) = b;
+  }
+  return v;
+}
+
 // The starts of the bundle adjustment, and e.planar from the homography: the linear pose, the homography's
 // decompositions, and (no linear pose, an essential-matrix one, or a plane) the essential-matrix candidates
 // and the rotation search's basins.
-std::vector<geometry::RelativePose> poseStarts(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
-                                               const geometry::TwoViewOptions& to, bool have_linear,
-                                               const geometry::BearingObservations& obs, TwoViewEstimate& e) {
+std::vector<geometry::RelativePose> poseStarts(const LinearViews& views, const geometry::TwoViewOptions& to,
+                                               bool have_linear, const geometry::BearingObservations& obs,
+                                               TwoViewEstimate& e) {
   std::vector<geometry::RelativePose> starts;
   if (have_linear) starts.push_back(e.linear);
-  const std::vector<geometry::PlaneDecomposition> planes = geometry::homographyDecompositions(m0, m1);
+  const std::vector<geometry::PlaneDecomposition> planes = views.planes();
   e.planar = !planes.empty() && (to.method == geometry::PoseMethod::homography ||
                                  (to.method == geometry::PoseMethod::automatic &&
                                   planes.front().transfer_rms * to.focal_px < to.planar_threshold_px));  // rad x px/rad
   // Every decomposition that puts every point in front starts it too, planar or not (a wide-angle view of a
   // plane can transfer beyond the threshold; for a scene off a plane they are poor starts, and lose).
   for (const auto& p : planes)
-    if (p.in_front == m0.cols() || (p.in_front > 0 && (e.planar || !have_linear))) starts.push_back(p.pose);
+    if (p.in_front == obs.s0.cols() || (p.in_front > 0 && (e.planar || !have_linear))) starts.push_back(p.pose);
   if (!have_linear || e.linear.source == geometry::PoseSource::essential || e.planar) {
-    for (const auto& c : geometry::essentialCandidates(m0, m1, to)) starts.push_back(c);
+    for (const auto& c : views.essentials(to)) starts.push_back(c);
     // And the basins a global rotation search finds that RANSAC's candidates do not cover.
     std::vector<Eigen::Matrix3d> known;
     for (const auto& c : starts) known.push_back(c.R);
@@ -328,13 +374,12 @@ void keepStatedPlane(const geometry::TwoViewOptions& to, TwoViewEstimate& e) {
 // starts from every decomposition of its homography (its two-fold ambiguity); when the linear route found no
 // pose (no decomposition puts every point in front), the decompositions, the essential-matrix candidates and
 // the rotation search start it instead.
-Status refinePose(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
-                  const geometry::TwoViewOptions& to, const TwoViewPlannerOptions& options, bool have_linear,
-                  TwoViewEstimate& e) {
+Status refinePose(const camera::CentralCamera& camera, const LinearViews& views, const geometry::TwoViewOptions& to,
+                  const TwoViewPlannerOptions& options, bool have_linear, TwoViewEstimate& e) {
   const auto lifted = geometry::bearingsFromPixels(camera, e.pixels_now, e.pixels_goal, options.pixel_sigma_px);
   if (!lifted) return Status::failure(lifted.status().code, "pose refinement failed: " + lifted.status().message);
   const geometry::BearingObservations& obs = *lifted;
-  const std::vector<geometry::RelativePose> starts = poseStarts(m0, m1, to, have_linear, obs, e);
+  const std::vector<geometry::RelativePose> starts = poseStarts(views, to, have_linear, obs, e);
   if (starts.empty()) return Status::failure(StatusCode::degenerate, "no start for the pose refinement");
   std::vector<geometry::TwoViewBundleResult> minima;
   e.bundle = refineOnSphere(obs, starts, minima);
@@ -368,24 +413,34 @@ Status refinePose(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& m
 }
 
 // Step 1: the pixels lifted with the camera and re-projected onto the virtual plane, into m0 and m1 (2 x n
-// each); fails for a point behind a camera.
+// each), the paper's route. A point the camera sees behind its image plane (beyond 90 deg off the axis: a
+// wide fisheye or catadioptric view) has no virtual-plane image: its columns are NaN and on_plane is false,
+// and the linear step runs on the bearings instead. Fails for a pixel the camera does not lift at all.
 Status liftToVirtualPlane(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0, const Eigen::Matrix2Xd& p1,
-                          Eigen::Matrix2Xd& m0, Eigen::Matrix2Xd& m1) {
+                          Eigen::Matrix2Xd& m0, Eigen::Matrix2Xd& m1, bool& on_plane) {
   const Eigen::Index n = p0.cols();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    Eigen::Vector2d a, b;
-    if (!camera.toVirtualPlane(p0.col(i), a) || !camera.toVirtualPlane(p1.col(i), b))
-      return Status::failure(StatusCode::outside_domain, "point " + std::to_string(i + 1) +
-                                                             " is behind a camera (not re-projectable onto the virtual "
-                                                             "plane): the views cannot be related");
-    m0.col(i) = a;
-    m1.col(i) = b;
-  }
+  on_plane = true;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int view = 0; view < 2; ++view) {
+      const Eigen::Vector2d p = (view == 0 ? p0 : p1).col(i);
+      Eigen::Vector2d m;
+      Eigen::Vector3d s;
+      if (!camera.toVirtualPlane(p, m)) {
+        if (!camera.lift(p, s))
+          return Status::failure(StatusCode::outside_domain, "point " + std::to_string(i + 1) + " does not lift in the " +
+                                                                 std::string(view == 0 ? "current" : "goal") + " view (outside the " +
+                                                                 camera.model() + " model's domain)");
+        m.setConstant(std::numeric_limits<double>::quiet_NaN());
+        on_plane = false;
+      }
+      (view == 0 ? m0 : m1).col(i) = m;
+    }
   return Status::success();
 }
 
 // The planning problem of the metric reconstruction b with the estimate's pose and `scale`, into e.problem:
-// camera, points, goal, scales and the noise terms; fails for a point not in front of both cameras.
+// camera, points, goal, scales and the noise terms; fails for a point that either camera cannot project. A
+// point with no virtual-plane image (m NaN, or behind a reconstructed image plane) has no virtual noise term.
 Status problemOfReconstruction(const camera::CentralCamera& camera, const Eigen::Matrix2Xd& p0,
                                const Eigen::Matrix2Xd& p1, const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1,
                                const Eigen::Matrix3Xd& b, double scale, TwoViewEstimate& e) {
@@ -402,16 +457,26 @@ Status problemOfReconstruction(const camera::CentralCamera& camera, const Eigen:
   pb.eps_goal.resize(2, n);
   pb.eps_virtual_start.resize(2, n);
   pb.eps_virtual_goal.resize(2, n);
+  // The paper's view cone (every point in front of the image plane) when both views show every point there;
+  // when either sees one behind it (beyond 90 deg off its axis), that constraint fails at the path's end, and
+  // the model's projectable cone replaces it (Planner.h, view_cone).
+  const Eigen::Matrix3Xd b1 = e.pose.R.transpose() * (b.colwise() - pb.d_goal);
+  const bool in_front = (b.row(2).array() > 0).all() && (b1.row(2).array() > 0).all();
+  pb.view_cone = in_front ? kFrontCone : viewConeOf(camera);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d X0 = b.col(i), X1 = e.pose.R.transpose() * (b.col(i) - pb.d_goal);
+    const Eigen::Vector3d X0 = b.col(i), X1 = b1.col(i);
     Eigen::Vector2d q0, q1;
-    if (!camera.project(X0, q0) || !camera.project(X1, q1) || !(X0.z() > 0) || !(X1.z() > 0))
+    if (!camera.project(X0, q0) || !camera.project(X1, q1) || !(viewConeMargin(X0, pb.view_cone) > 0) ||
+        !(viewConeMargin(X1, pb.view_cone) > 0))
       return Status::failure(StatusCode::degenerate,
-                             "reconstructed point " + std::to_string(i + 1) + " is not in front of both cameras");
+                             "reconstructed point " + std::to_string(i + 1) + " is not in view of both cameras");
     pb.eps_start.col(i) = q0 - p0.col(i);
     pb.eps_goal.col(i) = q1 - p1.col(i);
-    pb.eps_virtual_start.col(i) = camera.normalizedToPixel(X0.hnormalized()) - camera.normalizedToPixel(m0.col(i));
-    pb.eps_virtual_goal.col(i) = camera.normalizedToPixel(X1.hnormalized()) - camera.normalizedToPixel(m1.col(i));
+    const bool v0 = m0.col(i).allFinite() && X0.z() > 0, v1 = m1.col(i).allFinite() && X1.z() > 0;
+    pb.eps_virtual_start.col(i) = v0 ? Eigen::Vector2d(camera.normalizedToPixel(X0.hnormalized()) - camera.normalizedToPixel(m0.col(i)))
+                                     : Eigen::Vector2d::Zero();
+    pb.eps_virtual_goal.col(i) = v1 ? Eigen::Vector2d(camera.normalizedToPixel(X1.hnormalized()) - camera.normalizedToPixel(m1.col(i)))
+                                    : Eigen::Vector2d::Zero();
   }
   return Status::success();
 }
@@ -474,14 +539,16 @@ TwoViewEstimate estimateWith(const camera::CentralCamera& camera, const Eigen::M
     e.status = Status::failure(code, std::move(why));
     return e;
   };
-  // 1. Lift with the camera and re-project onto the virtual plane.
+  // 1. Lift with the camera and re-project onto the virtual plane (or, a point beyond 90 deg, keep the bearings).
   Eigen::Matrix2Xd m0(2, n), m1(2, n);
-  const Status lifted = liftToVirtualPlane(camera, p0, p1, m0, m1);
+  bool on_plane = true;
+  const Status lifted = liftToVirtualPlane(camera, p0, p1, m0, m1, on_plane);
   if (!lifted.ok()) return fail(lifted.code, lifted.message);
-  // 2. Relative pose and reconstruction on the virtual plane.
+  const LinearViews views = linearViews(camera, p0, p1, m0, m1, on_plane);
+  // 2. Relative pose and reconstruction on the virtual plane (or the bearings).
   geometry::TwoViewOptions to = options.two_view;
   to.focal_px = camera.intrinsics().fx;
-  const auto pose = geometry::estimateRelativePose(m0, m1, to);
+  const auto pose = views.relativePose(to);
   // A linear route that finds no pose with every point in front is not the end when the bundle adjustment
   // follows: it starts from every decomposition and candidate instead (refinePose). Bad input is.
   const bool fallback = !pose && pose.status().code == StatusCode::degenerate && options.bundle_adjustment &&
@@ -489,10 +556,10 @@ TwoViewEstimate estimateWith(const camera::CentralCamera& camera, const Eigen::M
   if (!pose && !fallback) return fail(pose.status().code, "pose estimation failed: " + pose.status().message);
   if (pose) e.linear = e.pose = *pose;
   Eigen::Matrix3Xd b;
-  if (pose) b = geometry::triangulate(m0, m1, pose->R, pose->d);
+  if (pose) b = views.triangulate(pose->R, pose->d);
   // 3. The bundle adjustment on the sphere.
   if (options.bundle_adjustment) {
-    const Status refined = refinePose(camera, m0, m1, to, options, bool(pose), e);
+    const Status refined = refinePose(camera, views, to, options, bool(pose), e);
     if (!refined.ok()) {
       e.status = pose ? refined
                       : Status::failure(refined.code, "pose estimation failed: " + pose.status().message +

@@ -101,17 +101,31 @@ TEST(PlanSimulation, InfeasibleProblemsEndWithTheConstraintNamed) {
   EXPECT_EQ(s["violated"][0], "obstacle");
 }
 
-TEST(PlanSimulation, PointsBehindTheDesiredCameraAreReported) {
-  // A wide fisheye (xi = 1, focal 200 px: 126 deg from the axis at the image border) still sees points
-  // behind its image plane, but they have no virtual-plane image: the views cannot be related.
+TEST(PlanSimulation, APointBeyondNinetyDegreesIsEstimatedPlannedAndKeptInTheModelsView) {
+  // A wide fisheye (xi = 1, focal 200 px: 126 deg from the axis at the image border) sees a point behind its
+  // image plane, 100 deg off the desired camera's axis. It has no virtual-plane image: the linear step runs
+  // on the bearings, and the planner keeps every point in the model's projectable cone instead of in front.
   PlanScenario sc = PlanScenario::defaults();
   sc.camera.px = sc.camera.py = 200.0;
-  sc.points.push_back({-0.436, 0.0, 0.392});  // 100 deg off the desired camera's axis
+  sc.estimated = {206, 195, 405, 302};  // the paper's K̃ errors (3 %, 2.5 %, 5 px, 2 px) at this focal length
+  sc.points.push_back({-0.436, 0.0, 0.392});
   ASSERT_NO_THROW(sc.checkGeometry("test"));
   const PlanOutcome o = simulatePlan(sc, 1);
-  EXPECT_FALSE(o.success());
-  EXPECT_FALSE(o.ideal->ok());
-  EXPECT_NE(o.ideal->failure.find("point 16 is behind a camera"), std::string::npos) << o.ideal->failure;
+  for (const auto* run : {&o.ideal, &o.real}) {
+    ASSERT_TRUE(*run && (*run)->ok()) << (*run ? (*run)->failure : "no run");
+    const uvs::planning::PlanningProblem& pb = (*run)->decision.problem;
+    EXPECT_GT(pb.view_cone, uvs::planning::kFrontCone + 0.1);
+    ASSERT_EQ(pb.points.cols(), 16);
+    // The goal camera sees point 16 behind its image plane, as the truth does.
+    const Eigen::Vector3d X1 = pb.R_goal.transpose() * (pb.points.col(15) - pb.d_goal);
+    EXPECT_LT(X1.z(), 0.0);
+    EXPECT_TRUE((*run)->decision.planned()) << (*run)->decision.status.message;
+    EXPECT_TRUE((*run)->tracking.converged) << (*run)->tracking.failure;
+    EXPECT_TRUE((*run)->tracking.violations.empty());
+    EXPECT_GT((*run)->tracking.min_depth_m, 0.0);
+  }
+  EXPECT_LT(o.ideal->rotation_error_deg, 1e-6);
+  EXPECT_TRUE(o.success());
 }
 
 TEST(PlanReport, RunFolderHoldsTheFiguresAndLogs) {

@@ -86,6 +86,31 @@ struct PlaneDecomposition {
 /// may put every point in front of both cameras. Empty for fewer than 4 points or no homography.
 std::vector<PlaneDecomposition> homographyDecompositions(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1);
 
+// --- From unit bearings: every direction a central camera sees, beyond 90 deg from its axis included --------
+// The same linear step with the points as unit bearings s (3 x n, camera frame; from CentralCamera::lift)
+// instead of virtual-plane coordinates, which exist only for points in front of the image plane (Z > 0): the
+// plane's homography by the DLT of s1 × H s0 = 0, decomposed as above, and the essential matrix E = [d]× R
+// (s0ᵀ E s1 = 0) by the linear 8-point method on the bearings, "in front" meaning a positive range along both
+// rays (triangulateBearings), not Z > 0. No RANSAC: matched target features (ids, grid indices) are assumed;
+// the bundle adjustment (TwoViewBundleAdjustment.h) refines the result on the sphere.
+
+/// Relative pose from unit bearings, as estimateRelativePose: planar when the homography transfers every
+/// bearing within planar_threshold_px (its RMS angle times focal_px), else the essential matrix (n >= 8;
+/// fewer: degenerate, for a caller to start a rotation search instead). invalid_input for sizes that disagree,
+/// non-finite or non-unit bearings, n < 4; degenerate for collinear points or no solution with every point
+/// (planar) or at least 5 (essential) in front.
+common::Result<RelativePose> estimateRelativePoseFromBearings(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1,
+                                                              const TwoViewOptions& options = {});
+
+/// homographyDecompositions from unit bearings (in_front counted along the rays). Empty for fewer than 4
+/// points, invalid bearings or no homography.
+std::vector<PlaneDecomposition> homographyDecompositionsFromBearings(const Eigen::Matrix3Xd& s0,
+                                                                     const Eigen::Matrix3Xd& s1);
+
+/// The essential matrix's decompositions from unit bearings that put at least 5 points in front, most first.
+/// Empty for fewer than 8 points or invalid bearings.
+std::vector<RelativePose> essentialCandidatesFromBearings(const Eigen::Matrix3Xd& s0, const Eigen::Matrix3Xd& s1);
+
 /// Linear least-squares triangulation of eq. 9: b_i with m0_i ∝ b_i and
 /// m1_i ∝ Rᵀ(b_i - d) (cross-product form, 4 equations, 3 unknowns).
 Eigen::Matrix3Xd triangulate(const Eigen::Matrix2Xd& m0, const Eigen::Matrix2Xd& m1, const Eigen::Matrix3d& R,

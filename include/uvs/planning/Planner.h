@@ -12,7 +12,7 @@
 /// ## Margins (each positive when satisfied), normalised to be comparable
 /// | kind | raw margin | unit |
 /// |---|---|---|
-/// | depth | Z_i(w) - min_depth | length_scale |
+/// | depth | c_i(w) - min_depth: the view-cone margin (viewConeMargin; Z_i(w) for the paper's cone, π/2) | length_scale |
 /// | image | distance of p̄_i(w) (eq. 31, with the noise terms of eq. 12) to the border of the image shrunk by image_margin_px | pixel_scale |
 /// | dead_zone | \|p̄_i(w) - centre\| - radius (eq. 21, as a distance) | pixel_scale |
 /// | obstacle | \|d(w) - o_j\| - a_j (eq. 24) | length_scale |
@@ -68,6 +68,19 @@
 
 namespace uvs::planning {
 
+/// The paper's view cone: the half-space in front of the image plane.
+inline constexpr double kFrontCone = 1.57079632679489661923;
+
+/// The view-cone margin of a camera-frame point X: its signed distance (planning units) from the surface of
+/// the cone of half-angle a = `half_angle` about the optical axis (+Z), positive inside: |X| sin(a − θ) for θ
+/// its angle from the axis (sin(a) Z − cos(a) |(X, Y)|), and |X| (the apex's distance) within a − π/2 of the
+/// axis; exactly Z for a = kFrontCone. Continuous with its gradient; optional gradient d/dX.
+double viewConeMargin(const Eigen::Vector3d& X, double half_angle, Eigen::RowVector3d* d_dX = nullptr);
+
+/// The view cone a planner uses for `camera`: its projectable cone (maxIncidence) where that is wider than
+/// the paper's half-space, else the half-space (the image constraint bounds a narrower camera's view).
+double viewConeOf(const camera::CentralCamera& camera);
+
 struct Obstacle {
   Eigen::Vector3d centre;  ///< in c0, planning units
   double radius;           ///< the safe distance a of eq. 24 (sphere radius plus clearance)
@@ -91,6 +104,11 @@ struct PlanningProblem {
   bool image_constraint = true;
   double image_margin_px = 0.0;
   double min_depth = 0.0;
+  /// The half-angle (rad) of the cone about the optical axis every point stays inside, by min_depth (the depth
+  /// rows): π/2 is the paper's "in front of the image plane" (Z > min_depth); a camera that sees beyond 90 deg
+  /// (a wide fisheye, a catadioptric camera) gets its model's projectable cone, viewConeOf (the two-view
+  /// planner sets that). In [π/2, π].
+  double view_cone = kFrontCone;
   /// Noise terms of eq. 13 (pixels, 2 x n): model image minus measured image
   /// at the start and at the goal. The planned image is p̄(w) - (1-w) eps_start - w eps_goal.
   Eigen::Matrix2Xd eps_start, eps_goal;

@@ -7,8 +7,9 @@
 /// every hypothesis h (a scene the estimate's covariance allows, e.g. its sigma points) and every sampled w,
 /// that pose is recovered by resection (Gauss-Newton on the bearings of p̄(w) against b_h, from the previous
 /// w's pose), and the constraints that depend on it are checked: the camera centre outside every obstacle's
-/// safe sphere and every point in front of the camera (depth > min_depth). The image constraints are those
-/// of p̄(w) itself, which the nominal certificate already holds.
+/// safe sphere and every point inside the plan's view cone by min_depth (Planner.h's viewConeMargin: the
+/// depth Z for the paper's cone). The image constraints are those of p̄(w) itself, which the nominal
+/// certificate already holds.
 ///
 /// Frames and units: c0 (the start camera) and the planning units of the problem.
 
@@ -45,7 +46,7 @@ struct RobustMargin {
   std::optional<int> obstacle;              ///< the obstacle of that minimum (none without obstacles)
   std::optional<int> clearance_hypothesis;  ///< the hypothesis of that minimum
   double clearance_w = 0.0;
-  /// min of the points' depth minus min_depth, less the allowance for the gaps between the sampled w (the
+  /// min of the points' depth (view-cone margin) minus min_depth, less the allowance for the gaps between the sampled w (the
   /// largest second difference of a depth over the samples, over 8: the dip of a smooth curve between two)
   double depth = std::numeric_limits<double>::infinity();
   std::optional<int> point;
@@ -69,7 +70,7 @@ common::Result<std::vector<Eigen::Matrix2Xd>> plannedPixelsAt(const PlanningProb
 
 /// The margins of the motion that shows `pixels` (plannedPixelsAt) under one hypothesis, sample by sample,
 /// the camera pose at each sample resected from the previous one's: clearance (samples x obstacles) and
-/// depth minus min_depth (samples x points). resected = false (and failed_w) when a resection fails.
+/// depth (view-cone margin) minus min_depth (samples x points). resected = false (and failed_w) when a resection fails.
 struct HypothesisMargins {
   bool resected = true;
   double failed_w = 0.0;

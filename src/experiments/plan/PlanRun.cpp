@@ -78,12 +78,13 @@ void checkMargin(ConstraintViolation::Kind kind, int index, double margin, doubl
 // The separation the plan keeps every pair at (the problem's), and the features' true radius (m; 0: points):
 // what the truth's images are checked against.
 struct SeparationCheck {
-  const planning::PlanningProblem* problem = nullptr;
+  const planning::PlanningProblem* problem = nullptr;  // the plan's (its view cone, its separation); none: the paper's cone
   double radius_m = 0.0;
 };
 
-// Every constraint of the plan against the truth at one instant: each point in front of the true camera,
-// inside its image and outside the dead zone; the camera centre outside every obstacle's safe sphere.
+// Every constraint of the plan against the truth at one instant: each point inside the plan's view cone of the
+// true camera (in front of it for the paper's cone), inside its image and outside the dead zone; the camera
+// centre outside every obstacle's safe sphere.
 void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, TrackingOutcome& out,
                 const SeparationCheck& sep = {}) {
   using Kind = ConstraintViolation::Kind;
@@ -95,8 +96,9 @@ void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, Tr
     const int k = static_cast<int>(i);
     const Eigen::Vector3d c_X = transformPoint(cMw, truth.points.col(i));
     X.col(i) = c_X;
-    out.min_depth_m = std::min(out.min_depth_m, c_X.z());
-    checkMargin(Kind::behind_camera, k, c_X.z(), t, out);
+    const double depth = planning::viewConeMargin(c_X, sep.problem ? sep.problem->view_cone : planning::kFrontCone);
+    out.min_depth_m = std::min(out.min_depth_m, depth);
+    checkMargin(Kind::behind_camera, k, depth, t, out);
     Eigen::Vector2d p;
     const double margin = truth.camera->project(c_X, p) ? truth.camera->imageMargin(p) : kNaN;
     pixels.col(i) = std::isfinite(margin) ? p : Eigen::Vector2d(kNaN, kNaN);

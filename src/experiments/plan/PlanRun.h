@@ -41,7 +41,7 @@ struct TrackingSample {
 /// estimate): the first time and the worst amount over the whole run.
 struct ConstraintViolation {
   enum class Kind {
-    behind_camera,  ///< a point's depth Z in the true camera frame fell to 0 or below (amount: m)
+    behind_camera,  ///< a point left the plan's view cone of the true camera (the paper's: its depth Z fell to 0 or below; amount: m)
     outside_image,  ///< a point's true pixel left the image (amount: px beyond the border)
     dead_zone,      ///< a point's true pixel entered the mirror's dead zone (amount: px inside it)
     obstacle,       ///< the camera centre entered an obstacle's safe sphere (amount: m inside it)
@@ -68,7 +68,7 @@ struct TrackingOutcome {
   double max_deviation_px = 0.0;           ///< max over t <= T and points of |p(t) - p*(w(t))|
   double min_obstacle_clearance_m = 0.0;   ///< min over t of |c(t) - o_j| - a_j (negative: collision)
   double min_image_margin_px = 0.0;        ///< min over t and points of the true pixel's distance inside the image
-  double min_depth_m = 0.0;                ///< min over t and points of the true depth Z
+  double min_depth_m = 0.0;                ///< min over t and points of the true view-cone margin (the depth Z for the paper's cone)
   double min_dead_zone_margin_px = 0.0;    ///< min over t and points of |p - centre| - radius (infinite: no dead zone)
   /// min over t and pairs of the true discs' gap less the gap the plan keeps the pair (infinite: no separation
   /// constraint)
