@@ -138,4 +138,31 @@ TEST(RealFisheyeBoard, TheBoardModelResolvesMostOfTheAmbiguity) {
   EXPECT_LT(model.p90, free.p90);
 }
 
+// Every corner, those the camera sees behind its image plane included (beyond 90 deg off its axis: no
+// virtual-plane image, so the linear step runs on their bearings; refused before, "point N is behind a
+// camera"). Measured: 105 pairs, 95 with corners beyond 90 deg, none failed, none confidently wrong, the truth
+// within 3 sigmas of a kept minimum in all; free points 23 left ambiguous (41 on the corners 5 deg in front),
+// rotation error median 0.57 deg (sigma 0.60), p90 10.5; with the board model none ambiguous, median 0.022
+// deg (sigma 0.31), p90 0.036 (0.45 and 0.82 on the corners in front).
+TEST(RealFisheyeBoard, EveryCornerIsUsedThoseBeyondNinetyDegreesIncluded) {
+  const BoardViews b = loadBoard();
+  for (bool model_adjustment : {false, true}) {
+    const PairStats st = uvs_test::estimateEveryPair(b, model_adjustment, -1.0, "fisheye, every corner");
+    std::printf("model %d: pairs %d, failed %d, beyond 90 deg %d, both %d, truth missing %d, confidently wrong %d, "
+                "median %.3f deg (sigma %.3f), p90 %.3f\n", model_adjustment ? 1 : 0, st.pairs, st.failed, st.beyond_90,
+                st.both, st.truth_missing, st.wrong_plane_only, st.median, st.median_sigma_deg, st.p90);
+    EXPECT_EQ(st.pairs, 105);
+    EXPECT_EQ(st.failed, 0);
+    EXPECT_GE(st.beyond_90, 90);
+    EXPECT_EQ(st.wrong_plane_only, 0);
+    EXPECT_LE(st.truth_missing, 1);
+    if (model_adjustment) {
+      EXPECT_EQ(st.both, 0);
+      EXPECT_LT(st.p90, 0.2);
+    } else {
+      EXPECT_LT(st.median, 2.0);
+    }
+  }
+}
+
 }  // namespace
