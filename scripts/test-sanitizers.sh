@@ -11,8 +11,9 @@ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FL
 cmake --build build-sanitize -j "${UVS_JOBS:-2}"
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# The five longest end-to-end runs (each over 50 s under the sanitizers, 540 of the 1410 test-seconds measured on 1fd11b9) run in the release
+# The longest end-to-end runs (five each over 50 s under the sanitizers, 540 of the 1410 test-seconds measured
+# on 1fd11b9, and the every-corner real fisheye pairs) run in the release
 # stage only: what they exercise under the sanitizers is the library code the unit tests reach.
 slow='AKilledShardRunAgainResumes|RealPhotos.EveryPairOfTheLeftViews|RealFisheyeBoard.TheBoardModelResolves'
-slow+='|PlanOnRenderedTagsReachesTheGoal|ShippedExampleScenariosRun'
+slow+='|PlanOnRenderedTagsReachesTheGoal|ShippedExampleScenariosRun|RealFisheyeBoard.EveryCornerIsUsed'
 ctest --test-dir build-sanitize -j 2 --output-on-failure --timeout 900 -E "$slow"
