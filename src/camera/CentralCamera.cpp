@@ -38,8 +38,10 @@ Eigen::Matrix3d CentralCamera::K() const {
 
 bool CentralCamera::lift(const Vector2& p, Vector3& s, Matrix32* d_s_d_p) const {
   Vector3 b;
-  if (!p.allFinite() || !liftBearing(p, b) || !b.allFinite() || !(b.norm() > 0)) return false;
-  b.normalize();
+  if (!p.allFinite() || !liftBearing(p, b)) return false;
+  const double n2 = b.squaredNorm();  // not finite when a component is not
+  if (!(n2 > 0) || !std::isfinite(n2)) return false;
+  if (std::abs(n2 - 1.0) > 1e-15) b /= std::sqrt(n2);  // a model's unit bearing (to rounding) is kept as it is
   // The bearing must project back onto the pixel: a lift outside the projection's domain, or across a fold
   // of the model, is not a ray the camera sees there.
   if (!d_s_d_p && liftChecksItself()) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "ModelSupport.h"
@@ -24,6 +25,26 @@ double thetaD(const Eigen::Vector4d& k, double t) {
 double thetaDPrime(const Eigen::Vector4d& k, double t) {
   const double t2 = t * t;
   return 1 + t2 * (3 * k(0) + t2 * (5 * k(1) + t2 * (7 * k(2) + t2 * 9 * k(3))));
+}
+double thetaDSecond(const Eigen::Vector4d& k, double t) {
+  const double t2 = t * t;
+  return t * (6 * k(0) + t2 * (20 * k(1) + t2 * (42 * k(2) + t2 * 72 * k(3))));
+}
+
+// θ_d(θ) = td by Newton, kept in [0, θ_max] where θ_d increases, from the series inverse θ ≈ td (1 − k1 td²);
+// Newton converges quadratically, so a step below 1e-12 leaves an error far below 1e-15. NaN if it does not
+// converge to a root.
+double solveTheta(const Eigen::Vector4d& k, double theta_max, double td) {
+  double t = std::clamp(td * (1 - k(0) * td * td), 0.0, theta_max);
+  bool converged = false;
+  for (int it = 0; it < 50 && !converged; ++it) {
+    const double step = (thetaD(k, t) - td) / thetaDPrime(k, t);
+    t = std::clamp(t - step, 0.0, theta_max);
+    converged = std::abs(step) < 1e-12;
+  }
+  // A step that small is a root (a clamped start without one keeps a large step); otherwise check.
+  if (!converged && !(std::abs(thetaD(k, t) - td) < 1e-12 * (1 + td))) return std::numeric_limits<double>::quiet_NaN();
+  return t;
 }
 
 struct KannalaBrandtEquations {
@@ -59,6 +80,66 @@ struct KannalaBrandtEquations {
 
 // --- Kannala-Brandt ------------------------------------------------------------------------------------
 
+struct KannalaBrandtCamera::InverseTable {
+  static constexpr int kCells = 512;
+  double cells_per_td = 0, td_per_cell = 0;
+  std::vector<double> theta, slope;  // θ and dθ/dθ_d = 1 / θ_d'(θ) at θ_d = j θ_d_max / kCells, j = 0..kCells
+  std::vector<char> one_step;        // per cell: one step from the interpolation reaches 1e-15 rad
+
+  InverseTable(const Eigen::Vector4d& k, double theta_max, double theta_d_max) {
+    cells_per_td = kCells / theta_d_max;
+    td_per_cell = theta_d_max / kCells;
+    theta.resize(kCells + 1);
+    slope.resize(kCells + 1);
+    one_step.assign(kCells, 0);
+    for (int j = 0; j <= kCells; ++j) {
+      const double t = j == kCells ? theta_max : solveTheta(k, theta_max, theta_d_max * j / kCells);
+      theta[static_cast<std::size_t>(j)] = t;
+      slope[static_cast<std::size_t>(j)] = 1.0 / thetaDPrime(k, t);
+    }
+    // The step t − (θ_d(t) − td) σ with σ the slopes' linear interpolation (σ θ_d'(t) = 1 − δ) leaves
+    // |δ| e + (σ max|θ_d''| / 2) e² from a start e off. Per cell, e is the interpolation's error measured at
+    // three points (times 2 for what lies between), δ and θ_d'' at five.
+    for (int j = 0; j < kCells; ++j) {
+      const double a = theta[static_cast<std::size_t>(j)], b = theta[static_cast<std::size_t>(j) + 1];
+      double e = 0.0, second = 0.0, delta = 0.0, sigma = 0.0;
+      for (double f : {0.25, 0.5, 0.75}) {
+        const double err = std::abs(interpolate(j, f) - solveTheta(k, theta_max, theta_d_max * (j + f) / kCells));
+        e = std::isfinite(err) ? std::max(e, err) : std::numeric_limits<double>::infinity();  // unsolved
+      }
+      for (double f : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+        const double t = interpolate(j, f), sg = slopeAt(j, f);
+        second = std::max(second, std::abs(thetaDSecond(k, t)));
+        delta = std::max(delta, std::abs(1.0 - sg * thetaDPrime(k, t)));
+        sigma = std::max(sigma, std::abs(sg));
+      }
+      const double e2 = 2 * e;
+      one_step[static_cast<std::size_t>(j)] = std::isfinite(a) && std::isfinite(b) && std::isfinite(sigma) &&
+                                              2 * delta * e2 + 0.5 * sigma * second * e2 * e2 < 1e-15;
+    }
+  }
+  // The cubic Hermite interpolation of θ in cell j at fraction u (the nodes' values and slopes).
+  double interpolate(int j, double u) const {
+    const std::size_t i = static_cast<std::size_t>(j);
+    const double a = theta[i], b = theta[i + 1], ma = slope[i] * td_per_cell, mb = slope[i + 1] * td_per_cell;
+    return a + u * (ma + u * (3 * (b - a) - 2 * ma - mb + u * (2 * (a - b) + ma + mb)));
+  }
+  // The slopes' linear interpolation in cell j at fraction u.
+  double slopeAt(int j, double u) const {
+    const std::size_t i = static_cast<std::size_t>(j);
+    return slope[i] + u * (slope[i + 1] - slope[i]);
+  }
+  // θ for θ_d = td in [0, θ_d_max]: the interpolation's start and one step where that suffices, else Newton
+  // iterated (solveTheta; NaN without a root).
+  double solve(const Eigen::Vector4d& k, double theta_max, double td) const {
+    const double x = td * cells_per_td;
+    const int j = std::min(static_cast<int>(x), kCells - 1);
+    if (!one_step[static_cast<std::size_t>(j)]) return solveTheta(k, theta_max, td);
+    const double u = x - j, t = interpolate(j, u);
+    return std::clamp(t - (thetaD(k, t) - td) * slopeAt(j, u), 0.0, theta_max);
+  }
+};
+
 KannalaBrandtCamera::KannalaBrandtCamera(double fx, double fy, double cx, double cy, const Eigen::Vector4d& k,
                                          int width, int height)
     : CentralCamera(fx, fy, cx, cy, width, height), k_(k) {
@@ -77,13 +158,20 @@ KannalaBrandtCamera::KannalaBrandtCamera(double fx, double fy, double cx, double
   }
   require(theta_max_ > 0, "KannalaBrandtCamera: the model folds at the optical axis");
   theta_d_max_ = thetaD(k_, theta_max_);
+  inverse_ = std::make_shared<const InverseTable>(k_, theta_max_, theta_d_max_);
 }
 
 KannalaBrandtCamera::KannalaBrandtCamera(const Eigen::VectorXd& p, int width, int height)
     : KannalaBrandtCamera(requireParameters("KannalaBrandtCamera", p, 8)(0), p(1), p(2), p(3), p.tail<4>(), width, height) {}
 
 std::unique_ptr<CentralCamera> KannalaBrandtCamera::withIntrinsics(const Intrinsics& q) const {
-  return std::make_unique<KannalaBrandtCamera>(q.fx, q.fy, q.cx, q.cy, k_, width(), height());
+  checkIntrinsics("KannalaBrandtCamera", q.fx, q.fy, q.cx, q.cy);
+  auto c = std::make_unique<KannalaBrandtCamera>(*this);  // the same k: its domain and inverse table shared
+  c->fx_ = q.fx;
+  c->fy_ = q.fy;
+  c->cx_ = q.cx;
+  c->cy_ = q.cy;
+  return c;
 }
 
 std::vector<std::string> KannalaBrandtCamera::parameterNames() const {
@@ -108,19 +196,10 @@ bool KannalaBrandtCamera::liftBearing(const Vector2& p, Vector3& s) const {
     s = Vector3(m.x(), m.y(), 1.0);
     return true;
   }
-  // θ_d(θ) = td by Newton, kept in [0, θ_max] where θ_d increases, from the series inverse
-  // θ ≈ td (1 − k1 td²); Newton converges quadratically, so a step below 1e-12 leaves an error far below 1e-15:
-  // the residual check below decides.
-  double t = std::clamp(td * (1 - k_(0) * td * td), 0.0, theta_max_);
-  bool converged = false;
-  for (int it = 0; it < 50 && !converged; ++it) {
-    const double step = (thetaD(k_, t) - td) / thetaDPrime(k_, t);
-    t = std::clamp(t - step, 0.0, theta_max_);
-    converged = std::abs(step) < 1e-12;
-  }
-  // A step that small is a root (a clamped start without one keeps a large step); otherwise check.
-  if (!converged && !(std::abs(thetaD(k_, t) - td) < 1e-12 * (1 + td))) return false;
-  s = Vector3(std::sin(t) * m.x() / td, std::sin(t) * m.y() / td, std::cos(t));
+  const double t = inverse_->solve(k_, theta_max_, td);
+  if (!(t >= 0)) return false;
+  const double r = std::sin(t) / td;
+  s = Vector3(r * m.x(), r * m.y(), std::cos(t));
   return true;
 }
 

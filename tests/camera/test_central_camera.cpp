@@ -100,6 +100,42 @@ TEST(CentralCamera, KannalaBrandtAgreesWithOpenCvFisheye) {
   EXPECT_NEAR(p.y(), q(3), 1e-9);
 }
 
+// The lift's θ against bisection on θ_d(θ) = |m| (60 halvings of [0, θ_max]: an independent inverse) over
+// the whole lifted domain: the TUM VI calibration (no fold up to pi) and a model that folds at 125 deg,
+// where the table's one-step cells give way to iterated Newton near the fold.
+TEST(CentralCamera, KannalaBrandtLiftsToTheBisectedInverseOverItsDomain) {
+  const KannalaBrandtCamera folded(300, 300, 400, 300, Eigen::Vector4d(-0.07, 0.0, 0.0, 0.0), 800, 600);
+  ASSERT_LT(folded.maxIncidence(), 130.0 * kPi / 180);
+  for (const KannalaBrandtCamera& cam : {tumKb(), folded}) {
+    const Eigen::VectorXd q = cam.parameters();
+    auto thetaD = [&](double t) {
+      const double t2 = t * t;
+      return t * (1 + t2 * (q(4) + t2 * (q(5) + t2 * (q(6) + t2 * q(7)))));
+    };
+    const double td_max = thetaD(cam.maxIncidence());
+    auto thetaDPrime = [&](double t) {
+      const double t2 = t * t;
+      return 1 + t2 * (3 * q(4) + t2 * (5 * q(5) + t2 * (7 * q(6) + t2 * 9 * q(7))));
+    };
+    double worst = 0.0, worst_residual = 0.0;
+    for (int i = 1; i <= 20000; ++i) {
+      const double td = td_max * i / 20000.0 * (1 - 1e-9), phi = 0.7 * i;
+      const Vector2d p(q(0) * td * std::cos(phi) + q(2), q(1) * td * std::sin(phi) + q(3));
+      Vector3d s;
+      ASSERT_TRUE(cam.lift(p, s)) << "theta_d " << td;
+      double lo = 0.0, hi = cam.maxIncidence();
+      for (int k = 0; k < 60; ++k) (thetaD(0.5 * (lo + hi)) < td ? lo : hi) = 0.5 * (lo + hi);
+      const double t = std::atan2(std::hypot(s.x(), s.y()), s.z());
+      // Where θ_d' vanishes (at a fold) θ is ill-conditioned, δθ = δθ_d / θ_d': there the residual is the measure.
+      if (thetaDPrime(t) > 0.01) worst = std::max(worst, std::abs(t - 0.5 * (lo + hi)));
+      worst_residual = std::max(worst_residual, std::abs(thetaD(t) - td) / (1 + td));
+      EXPECT_NEAR(s.norm(), 1.0, 1e-15);
+    }
+    EXPECT_LT(worst, 1e-13) << cam.maxIncidence();  // rounding: the bisection's own θ is as uncertain
+    EXPECT_LT(worst_residual, 1e-15) << cam.maxIncidence();
+  }
+}
+
 TEST(CentralCamera, UnifiedRadTanAgreesWithOpenCvOmnidir) {
   const UnifiedRadTanCamera cam = mei();
   const Eigen::VectorXd q = cam.parameters();

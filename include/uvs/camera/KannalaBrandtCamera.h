@@ -18,6 +18,12 @@
 ///   p = (fx θ_d x/r + cx, fy θ_d y/r + cy): fx fy cx cy k1 k2 k3 k4 (OpenCV's cv::fisheye without skew,
 ///   kalibr's `pinhole` + `equidistant`, CamOdoCal's KANNALA_BRANDT). Domain: θ up to the first θ where
 ///   θ_d stops increasing (at most π).
+///
+/// Lifting solves θ_d(θ) = |m| for θ. The model's inverse θ(θ_d) is tabulated once per k (512 cells, values
+/// and slopes, shared by copies and withIntrinsics): in a cell where the bound C e² of one Newton step is
+/// below 1e-15 rad (e the cubic Hermite interpolation's error measured at construction at 3 points of the
+/// cell, times 2; C = max|θ_d''| / (2 min θ_d') over the cell, at 5 points), one step from the interpolation;
+/// elsewhere (towards a fold, where θ_d' vanishes) Newton iterated to a step below 1e-12.
 
 #include <Eigen/Core>
 
@@ -47,8 +53,10 @@ class KannalaBrandtCamera final : public CentralCamera {
  private:
   bool liftBearing(const Vector2& p, Vector3& s) const override;
   bool liftChecksItself() const override { return true; }
+  struct InverseTable;
   Eigen::Vector4d k_;
   double theta_max_ = 0, theta_d_max_ = 0;
+  std::shared_ptr<const InverseTable> inverse_;  // θ(θ_d) at the table's nodes (see the file comment)
 };
 
 }  // namespace uvs::camera
