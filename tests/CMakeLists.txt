@@ -22,6 +22,7 @@ uvs_add_test(test_servo SOURCES servo/test_feature_point_unified.cpp servo/test_
   DEPS uvs::servo uvs::sim visp_robot)
 uvs_add_test(test_experiments SOURCES experiments/test_scenario.cpp experiments/test_ibvs_simulation.cpp
   experiments/test_plan_simulation.cpp experiments/test_homography_simulation.cpp experiments/test_faults_simulation.cpp
+  experiments/test_photo_plan_tags.cpp
   DEPS uvs::experiments yaml-cpp)
 if(UVS_BUILD_APPS)
   uvs_add_test(test_app SOURCES apps/test_uvs_app.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_calib3d

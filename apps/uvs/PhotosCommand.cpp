@@ -31,8 +31,8 @@ class PhotosCommand final : public Command {
         ->required();
     cmd.add_option("--camera", setup_.camera_entry, "The kalibr entry or ViSP camera name")->capture_default_str();
     cmd.add_option("--target", setup_.target,
-                   "chessboard:COLSxROWS:SQUARE_M (inner corners) or dots:COLSxROWS:SPACING_M[:light]; its size gives the "
-                   "metric scale")
+                   "chessboard:COLSxROWS:SQUARE_M (inner corners), dots:COLSxROWS:SPACING_M[:light] or "
+                   "apriltag:LAYOUT.yaml (36h11 tags: id, size, centre); its size gives the metric scale")
         ->required();
     cmd.add_option("--obstacle", obstacles_,
                    "x,y,z,r: a sphere in the current camera's frame (+Z along the optical axis, metres); repeatable");

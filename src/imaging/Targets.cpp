@@ -13,6 +13,7 @@
 #include <string>
 
 #include "uvs/common/Error.h"
+#include "uvs/imaging/AprilTagCorners.h"
 
 namespace uvs::imaging {
 
@@ -34,6 +35,56 @@ void DotGridTarget::validate() const {
                                 " x " + std::to_string(rows) + ")");
   if (!(spacing_m > 0) || !std::isfinite(spacing_m))
     throw std::invalid_argument("DotGridTarget.spacing_m: must be positive and finite");
+}
+
+void AprilTagBoard::validate() const {
+  if (tags.size() < 2) throw std::invalid_argument("AprilTagBoard.tags: at least 2 tags (got " + std::to_string(tags.size()) + ")");
+  for (std::size_t k = 0; k < tags.size(); ++k) {
+    const std::string where = "AprilTagBoard.tags[" + std::to_string(k) + "]";
+    const Tag& t = tags[k];
+    if (t.id < 0 || t.id > 586) throw std::invalid_argument(where + ".id: 36h11 has ids 0 to 586 (got " + std::to_string(t.id) + ")");
+    for (std::size_t j = 0; j < k; ++j)
+      if (tags[j].id == t.id) throw std::invalid_argument(where + ".id: " + std::to_string(t.id) + " is listed twice");
+    if (!(t.size_m > 0) || !std::isfinite(t.size_m)) throw std::invalid_argument(where + ".size_m: must be positive and finite");
+    if (!t.centre_m.allFinite()) throw std::invalid_argument(where + ".centre_m: must be finite");
+  }
+}
+
+Result<TargetDetection> detectAprilTags(const vpImage<unsigned char>& gray, const AprilTagBoard& board) {
+  board.validate();
+  if (gray.getWidth() == 0 || gray.getHeight() == 0) return Status::failure(StatusCode::invalid_input, "an empty image");
+  std::vector<int> ids;
+  for (const auto& t : board.tags) ids.push_back(t.id);
+  AprilTagCorners detector(ids, AprilTagCorners::Assignment::by_id, /*partial=*/true);
+  const Status found = detector.initialise(gray, Eigen::Matrix2Xd::Zero(2, 4 * static_cast<Eigen::Index>(ids.size())));
+  const Eigen::Matrix2Xd& corners = detector.pixels();
+  // The corners' offsets from the tag's centre, in the printed order (x right, y down).
+  const double sx[4] = {-0.5, 0.5, 0.5, -0.5}, sy[4] = {-0.5, -0.5, 0.5, 0.5};
+  TargetDetection d;
+  std::vector<Eigen::Vector2d> px;
+  std::vector<Eigen::Vector3d> pts;
+  int tags_found = 0;
+  for (std::size_t k = 0; found.ok() && k < board.tags.size(); ++k) {
+    const Eigen::Index first = 4 * static_cast<Eigen::Index>(k);
+    if (!corners.middleCols(first, 4).allFinite()) continue;
+    ++tags_found;
+    const AprilTagBoard::Tag& t = board.tags[k];
+    for (int c = 0; c < 4; ++c) {
+      px.push_back(corners.col(first + c));
+      pts.emplace_back(t.centre_m.x() + sx[c] * t.size_m, t.centre_m.y() + sy[c] * t.size_m, 0.0);
+      d.ids.push_back(4 * t.id + c);
+    }
+  }
+  if (tags_found < 2)
+    return Status::failure(StatusCode::not_found, "found " + std::to_string(tags_found) + " of the board's " +
+                                                      std::to_string(board.tags.size()) + " AprilTags (at least 2 needed)");
+  d.pixels.resize(2, static_cast<Eigen::Index>(px.size()));
+  d.target_points.resize(3, static_cast<Eigen::Index>(px.size()));
+  for (std::size_t i = 0; i < px.size(); ++i) {
+    d.pixels.col(static_cast<Eigen::Index>(i)) = px[i];
+    d.target_points.col(static_cast<Eigen::Index>(i)) = pts[i];
+  }
+  return d;
 }
 
 vpImage<unsigned char> readGrayImage(const std::filesystem::path& file) {

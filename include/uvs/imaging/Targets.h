@@ -9,7 +9,9 @@
 /// - chessboards (`ChessboardTarget`): OpenCV's detector (cv::findChessboardCorners, adaptive threshold and
 ///   normalisation, then cv::cornerSubPix, 11 x 11 window, to 1e-3 px), fisheye photos included;
 /// - symmetric dot grids (`DotGridTarget`): OpenCV's circle-grid detector (cv::findCirclesGrid, dark dots on
-///   light, or light on dark with `light_dots`).
+///   light, or light on dark with `light_dots`);
+/// - AprilTag sets on one plane (`AprilTagBoard`, family 36h11): ViSP's vpDetectorAprilTag through
+///   AprilTagCorners (by id), each tag's four corners; the ids are physical, so no grid symmetry to resolve.
 ///
 /// Frames and conventions: pixels in ViSP's (and OpenCV's) convention, the centre of column u, row v at
 /// (u, v). A feature's id is row · columns + column of its grid; its target point is
@@ -55,6 +57,21 @@ struct DotGridTarget {
   void validate() const;
 };
 
+/// AprilTags of family 36h11 on one plane: each tag's id, the side of its black square (metres, as
+/// vpDetectorAprilTag's tag size) and its centre on the plane (metres), its edges along the plane's x (right)
+/// and y (down) axes as printed.
+struct AprilTagBoard {
+  struct Tag {
+    int id = 0;
+    double size_m = 0.05;
+    Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  };
+  std::vector<Tag> tags;
+  /// \throws std::invalid_argument "AprilTagBoard.tags[k]...: ..." for fewer than 2 tags, an id outside
+  ///   0..586 or repeated, a non-positive or non-finite size, a non-finite centre.
+  void validate() const;
+};
+
 /// The features of one target found in one image.
 struct TargetDetection {
   Eigen::Matrix2Xd pixels;         ///< 2 x n, the features' pixels
@@ -84,6 +101,13 @@ common::Result<TargetDetection> detectChessboard(const vpImage<unsigned char>& g
 
 /// The dot grid in a grey image: every dot or a failure, as detectChessboard.
 common::Result<TargetDetection> detectDotGrid(const vpImage<unsigned char>& gray, const DotGridTarget& target);
+
+/// The tags of `board` found in a grey image (vpDetectorAprilTag through AprilTagCorners, by id): each found
+/// tag's four corners, corner c (0 top-left, 1 top-right, 2 bottom-right, 3 bottom-left as printed) with id
+/// 4 · tag id + c and target point (centre_x ∓ size/2, centre_y ∓ size/2, 0). No grid (columns = rows = 0):
+/// two views match by matchById as they are. Fails (not_found) when fewer than two of the board's tags are
+/// found, (invalid_input) for an empty image. \throws std::invalid_argument for a bad board.
+common::Result<TargetDetection> detectAprilTags(const vpImage<unsigned char>& gray, const AprilTagBoard& board);
 
 /// `other` numbered like `reference`, two views of the same grid target: of its numberings (as detected and
 /// turned by 180 deg; a square grid also by ±90 deg), the one whose resected target pose (OpenCV's planar

@@ -20,6 +20,7 @@
 #include "experiments/common/Config.h"
 #include "uvs/common/Error.h"
 #include "uvs/io/CameraCalibrationFile.h"
+#include "uvs/io/ScenarioReader.h"
 #include "uvs/planning/PlannedTrajectory.h"
 #include "uvs/report/RunFolder.h"
 
@@ -36,7 +37,10 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }
 
 imaging::TargetDetection detect(const vpImage<unsigned char>& I, const TargetSpec& t, const std::filesystem::path& file) {
-  const auto d = t.chessboard ? imaging::detectChessboard(I, t.board) : imaging::detectDotGrid(I, t.dots);
+  using Kind = TargetSpec::Kind;
+  const auto d = t.kind == Kind::chessboard ? imaging::detectChessboard(I, t.board)
+                 : t.kind == Kind::dots     ? imaging::detectDotGrid(I, t.dots)
+                                            : imaging::detectAprilTags(I, t.tags);
   if (!d.ok()) throw InputError(file.string() + ": " + d.status().message);
   return *d;
 }
@@ -181,18 +185,53 @@ void drawPath(const std::filesystem::path& file, const PhotoPlanSetup& s, const 
 
 }  // namespace
 
+imaging::AprilTagBoard readAprilTagBoard(const std::filesystem::path& file) {
+  const nlohmann::json doc = io::loadDocument(file);
+  io::ObjectReader root(doc, file.string());
+  std::string family = "36h11";
+  root.choice("family", family, {"36h11"});
+  const nlohmann::json& list = root.raw("tags");
+  if (!list.is_array()) root.fail("tags", "must be a list of {id, size, centre}");
+  imaging::AprilTagBoard board;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    io::ObjectReader t(list[k], file.string(), "tags[" + std::to_string(k) + "]");
+    imaging::AprilTagBoard::Tag tag;
+    if (!t.has("id") || !t.has("size") || !t.has("centre")) t.fail(t.has("id") ? (t.has("size") ? "centre" : "size") : "id", "is missing");
+    t.integer("id", tag.id, 0, 586);
+    t.number("size", tag.size_m, 0.0, 100.0, true);
+    std::vector<double> c;
+    t.numbers("centre", c, 2, -100.0, 100.0);
+    tag.centre_m = Eigen::Vector2d(c[0], c[1]);
+    t.finish();
+    for (const auto& other : board.tags)
+      if (other.id == tag.id) t.fail("id", std::to_string(tag.id) + " is listed twice");
+    board.tags.push_back(tag);
+  }
+  root.finish();
+  if (board.tags.size() < 2) root.fail("tags", "at least 2 tags (got " + std::to_string(board.tags.size()) + ")");
+  return board;
+}
+
 TargetSpec parseTarget(const std::string& text) {
   const auto bad = [&](const std::string& why) {
-    return InputError("--target \"" + text + "\": " + why + " (chessboard:COLSxROWS:SQUARE_M or dots:COLSxROWS:SPACING_M[:light])");
+    return InputError("--target \"" + text + "\": " + why +
+                      " (chessboard:COLSxROWS:SQUARE_M, dots:COLSxROWS:SPACING_M[:light] or apriltag:LAYOUT.yaml)");
   };
+  TargetSpec t;
+  if (text.rfind("apriltag:", 0) == 0) {
+    t.kind = TargetSpec::Kind::apriltag;
+    if (text.size() == 9) throw bad("the layout file is missing");
+    t.tags = readAprilTagBoard(text.substr(9));
+    return t;
+  }
   std::vector<std::string> parts;
   std::stringstream ss(text);
   for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
   if (parts.size() < 3 || parts.size() > 4) throw bad("three or four fields separated by ':'");
-  TargetSpec t;
-  if (parts[0] == "chessboard") t.chessboard = true;
-  else if (parts[0] == "dots") t.chessboard = false;
+  if (parts[0] == "chessboard") t.kind = TargetSpec::Kind::chessboard;
+  else if (parts[0] == "dots") t.kind = TargetSpec::Kind::dots;
   else throw bad("unknown kind \"" + parts[0] + "\"");
+  const bool chessboard = t.kind == TargetSpec::Kind::chessboard;
   int cols = 0, rows = 0;
   char x = 0, extra = 0;
   if (std::sscanf(parts[1].c_str(), "%d%c%d%c", &cols, &x, &rows, &extra) != 3 || x != 'x') throw bad("grid size must be COLSxROWS");
@@ -204,11 +243,11 @@ TargetSpec parseTarget(const std::string& text) {
   } catch (const std::exception&) {
     throw bad("size must be a number (metres)");
   }
-  if (parts.size() == 4 && (t.chessboard || parts[3] != "light")) throw bad("the fourth field is 'light', for dots only");
+  if (parts.size() == 4 && (chessboard || parts[3] != "light")) throw bad("the fourth field is 'light', for dots only");
   t.board = {cols, rows, size};
   t.dots = {cols, rows, size, parts.size() == 4};
   try {
-    if (t.chessboard) t.board.validate(); else t.dots.validate();
+    if (chessboard) t.board.validate(); else t.dots.validate();
   } catch (const std::invalid_argument& e) {
     throw bad(e.what());
   }
@@ -230,8 +269,10 @@ PhotoPlanOutcome planFromPhotos(const PhotoPlanSetup& s) {
                        std::to_string(I->getHeight()) + ", the calibration " + std::to_string(cam->width()) + " x " +
                        std::to_string(cam->height()));
   const auto a = detect(o.now, target, s.now_image), b = detect(o.goal, target, s.goal_image);
-  // The goal's features numbered like the current view's (the grid's symmetry resolved by the views' poses).
-  const auto b_like_a = imaging::numberedLike(*cam, a, b);
+  // The goal's features numbered like the current view's (a grid's symmetry resolved by the views' poses;
+  // tags carry their ids).
+  common::Result<imaging::TargetDetection> b_like_a = b;
+  if (target.kind != TargetSpec::Kind::apriltag) b_like_a = imaging::numberedLike(*cam, a, b);
   if (!b_like_a.ok()) throw InputError(s.goal_image.string() + ": " + b_like_a.status().message);
   const auto m = imaging::matchById(a, *b_like_a);
   if (!m.ok()) throw InputError(s.now_image.string() + ", " + s.goal_image.string() + ": " + m.status().message);

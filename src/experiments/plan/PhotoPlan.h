@@ -22,7 +22,8 @@ namespace uvs::experiments {
 struct PhotoPlanSetup {
   std::filesystem::path now_image, goal_image, calibration;
   std::string camera_entry = "cam0";  ///< the kalibr entry or ViSP camera name in the calibration file
-  /// "chessboard:COLSxROWS:SQUARE_M" (inner corners) or "dots:COLSxROWS:SPACING_M[:light]".
+  /// "chessboard:COLSxROWS:SQUARE_M" (inner corners), "dots:COLSxROWS:SPACING_M[:light]" or
+  /// "apriltag:LAYOUT.yaml" (an AprilTag board's layout file, readAprilTagBoard).
   std::string target;
   std::vector<planning::Obstacle> obstacles;  ///< centre (m, the current camera's frame) and safe radius (m)
   double pixel_sigma_px = 0.5;     ///< the detections' noise (the calibration's RMS reprojection error)
@@ -52,12 +53,26 @@ PhotoPlanOutcome planFromPhotos(const PhotoPlanSetup& setup);
 /// folder moved into place at the end (nothing half-written).
 void writePhotoPlanFolder(const std::filesystem::path& out, const PhotoPlanSetup& setup, const PhotoPlanOutcome& outcome);
 
-/// "chessboard:9x6:0.025" or "dots:4x4:0.03[:light]" parsed; \throws uvs::common::InputError naming it.
+/// "chessboard:9x6:0.025", "dots:4x4:0.03[:light]" or "apriltag:board.yaml" parsed (the layout file read);
+/// \throws uvs::common::InputError naming it.
 struct TargetSpec {
-  bool chessboard = true;
+  enum class Kind { chessboard, dots, apriltag };
+  Kind kind = Kind::chessboard;
   imaging::ChessboardTarget board;
   imaging::DotGridTarget dots;
+  imaging::AprilTagBoard tags;
 };
 TargetSpec parseTarget(const std::string& text);
+
+/// An AprilTag board's layout file (YAML or JSON), metres:
+///
+///     family: 36h11                       # optional; the only family read
+///     tags:
+///       - {id: 8, size: 0.053, centre: [0.0, 0.0]}   # the black square's side, its centre on the board
+///       - {id: 9, size: 0.053, centre: [0.08, 0.0]}  # x right, y down as printed
+///
+/// \throws uvs::common::InputError "<file>: <key>: <problem>" (a missing file, a wrong key, type or range, a
+///   repeated id, fewer than 2 tags).
+imaging::AprilTagBoard readAprilTagBoard(const std::filesystem::path& file);
 
 }  // namespace uvs::experiments
