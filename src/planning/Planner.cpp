@@ -588,8 +588,11 @@ std::string Margin::subject() const {
 
 namespace {
 
-// Between two samples of w, h apart, a smooth margin dips below both by at most h² max|c''| / 8: the largest
-// second difference of any point's depth rows (kind 0, in sample order) over 8.
+// Between two samples of w, h apart, a margin with c' Lipschitz dips below both by at most h² max|c''| / 8;
+// h² max|c''| is estimated, as the separation's bound does (Planner.h), by twice the largest second difference
+// of any point's depth rows (kind 0, in sample order): exact for a quadratic, a factor of 2 over it for
+// curvature spread over two cells (a sharp V-shaped minimum between samples can exceed it: an estimate from
+// the samples, not a proof).
 double coneDip(const MarginEvaluator& ev, const std::vector<double>& raw, std::size_t samples, int n) {
   std::vector<std::vector<double>> rows(static_cast<std::size_t>(n));
   for (std::size_t r = 0; r < ev.rows(); ++r)
@@ -598,7 +601,7 @@ double coneDip(const MarginEvaluator& ev, const std::vector<double>& raw, std::s
   for (const auto& c : rows)
     for (std::size_t k = 1; k + 1 < c.size() && c.size() == samples; ++k)
       dip = std::max(dip, std::abs(c[k + 1] - 2.0 * c[k] + c[k - 1]));
-  return dip / 8.0;
+  return 2.0 * dip / 8.0;
 }
 
 }  // namespace

@@ -457,11 +457,18 @@ Status problemOfReconstruction(const camera::CentralCamera& camera, const Eigen:
   pb.eps_goal.resize(2, n);
   pb.eps_virtual_start.resize(2, n);
   pb.eps_virtual_goal.resize(2, n);
-  // The paper's view cone (every point in front of the image plane) when both views show every point there;
-  // when either sees one behind it (beyond 90 deg off its axis), that constraint fails at the path's end, and
-  // the model's projectable cone replaces it (Planner.h, view_cone).
+  // The paper's view cone (every point in front of the image plane) when both views show every point well in
+  // front of it; when either sees one behind it or within 2 deg of it (measured or reconstructed: the noise can
+  // put a point just beyond 90 deg on either side), that constraint fails or nearly fails at the path's end,
+  // and the model's projectable cone replaces it (Planner.h, view_cone).
   const Eigen::Matrix3Xd b1 = e.pose.R.transpose() * (b.colwise() - pb.d_goal);
-  const bool in_front = (b.row(2).array() > 0).all() && (b1.row(2).array() > 0).all();
+  bool in_front = (b.row(2).array() > 0).all() && (b1.row(2).array() > 0).all();
+  const double kNearPlane = std::sin(2.0 * EIGEN_PI / 180.0);
+  for (Eigen::Index i = 0; i < n && in_front; ++i)
+    for (const Eigen::Matrix2Xd* p : {&p0, &p1}) {
+      Eigen::Vector3d s;
+      in_front = in_front && camera.lift(p->col(i), s) && s.z() > kNearPlane;
+    }
   pb.view_cone = in_front ? kFrontCone : viewConeOf(camera);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d X0 = b.col(i), X1 = b1.col(i);

@@ -20,10 +20,12 @@
 ///   θ_d stops increasing (at most π).
 ///
 /// Lifting solves θ_d(θ) = |m| for θ. The model's inverse θ(θ_d) is tabulated once per k (512 cells, values
-/// and slopes, shared by copies and withIntrinsics): in a cell where the bound C e² of one Newton step is
-/// below 1e-15 rad (e the cubic Hermite interpolation's error measured at construction at 3 points of the
-/// cell, times 2; C = max|θ_d''| / (2 min θ_d') over the cell, at 5 points), one step from the interpolation;
-/// elsewhere (towards a fold, where θ_d' vanishes) Newton iterated to a step below 1e-12.
+/// and slopes, shared by copies and withIntrinsics). The step t1 = t0 − (θ_d(t0) − |m|) σ, σ the slopes'
+/// linear interpolation (σ θ_d' = 1 − δ), leaves |δ| e + σ max|θ_d''| e² / 2 from a start e off; in a cell
+/// where that bound (e the cubic Hermite interpolation's error measured at construction at 3 points of the
+/// cell, times 2; δ and θ_d'' at 5 points; δ doubled) is below 1e-15 rad, one step from the interpolation;
+/// elsewhere (towards a fold, where θ_d' vanishes) Newton iterated to a step below 1e-12. Rounding adds about
+/// 2 ulp either way (an independent check against 30-digit arithmetic: at most 1.0e-15 rad on TUM VI's lens).
 
 #include <Eigen/Core>
 

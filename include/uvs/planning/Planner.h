@@ -74,7 +74,10 @@ inline constexpr double kFrontCone = 1.57079632679489661923;
 /// The view-cone margin of a camera-frame point X: its signed distance (planning units) from the surface of
 /// the cone of half-angle a = `half_angle` about the optical axis (+Z), positive inside: |X| sin(a − θ) for θ
 /// its angle from the axis (sin(a) Z − cos(a) |(X, Y)|), and |X| (the apex's distance) within a − π/2 of the
-/// axis; exactly Z for a = kFrontCone. Continuous with its gradient; optional gradient d/dX.
+/// axis; exactly Z for a = kFrontCone. Continuous with its gradient (its second derivative jumps where the two
+/// forms meet) except on the axis behind the camera, where it has a kink (for a = π, at margin 0: the
+/// back ray the model cannot project); optional gradient d/dX. A wider cone's depth rows are certified by the
+/// samples' second differences (an estimate of the dip between samples, not the exact minimum Z has).
 double viewConeMargin(const Eigen::Vector3d& X, double half_angle, Eigen::RowVector3d* d_dX = nullptr);
 
 /// The view cone a planner uses for `camera`: its projectable cone (maxIncidence) where that is wider than

@@ -78,8 +78,9 @@ void checkMargin(ConstraintViolation::Kind kind, int index, double margin, doubl
 // The separation the plan keeps every pair at (the problem's), and the features' true radius (m; 0: points):
 // what the truth's images are checked against.
 struct SeparationCheck {
-  const planning::PlanningProblem* problem = nullptr;  // the plan's (its view cone, its separation); none: the paper's cone
+  const planning::PlanningProblem* problem = nullptr;  // the plan's separation (none: not checked)
   double radius_m = 0.0;
+  double view_cone = planning::kFrontCone;  // the cone the points must stay in (the plan's)
 };
 
 // Every constraint of the plan against the truth at one instant: each point inside the plan's view cone of the
@@ -96,7 +97,7 @@ void checkTruth(const Truth& truth, const vpHomogeneousMatrix& wMc, double t, Tr
     const int k = static_cast<int>(i);
     const Eigen::Vector3d c_X = transformPoint(cMw, truth.points.col(i));
     X.col(i) = c_X;
-    const double depth = planning::viewConeMargin(c_X, sep.problem ? sep.problem->view_cone : planning::kFrontCone);
+    const double depth = planning::viewConeMargin(c_X, sep.view_cone);
     out.min_depth_m = std::min(out.min_depth_m, depth);
     checkMargin(Kind::behind_camera, k, depth, t, out);
     Eigen::Vector2d p;
@@ -433,7 +434,8 @@ PlanRun runOne(const PlanScenario& sc, const Truth& truth, bool real, Random& rn
   // 6. Track the planned image trajectory, then regulate to its end (the measured desired image).
   const planning::PlannedImageReference reference = run.decision.reference(sc.tracking.duration_s);
   run.tracking = closedLoop(truth, *model, sc, sc.tracking.gain, sc.tracking.duration_s + sc.tracking.settle_s, real,
-                            rng, reference, SeparationCheck{&run.decision.problem, 0.0}, media, record);
+                            rng, reference, SeparationCheck{&run.decision.problem, 0.0, run.decision.problem.view_cone},
+                            media, record);
   return run;
 }
 
@@ -573,7 +575,8 @@ PlanOutcome simulatePlan(const PlanScenario& sc, std::uint64_t seed, MediaStagin
       const servo::FixedImageReference reference(s_goal, p_goal, rho_goal);
       Random quiet(seed);
       out.baselines.ibvs = closedLoop(truth, model, sc, 0.25 * sc.tracking.gain,
-                                      sc.tracking.duration_s + sc.tracking.settle_s, false, quiet, reference);
+                                      sc.tracking.duration_s + sc.tracking.settle_s, false, quiet, reference,
+                                      SeparationCheck{nullptr, 0.0, base->decision.problem.view_cone});
     }
   }
   return out;
