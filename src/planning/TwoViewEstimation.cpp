@@ -462,13 +462,10 @@ Status problemOfReconstruction(const camera::CentralCamera& camera, const Eigen:
   // put a point just beyond 90 deg on either side), that constraint fails or nearly fails at the path's end,
   // and the model's projectable cone replaces it (Planner.h, view_cone).
   const Eigen::Matrix3Xd b1 = e.pose.R.transpose() * (b.colwise() - pb.d_goal);
-  bool in_front = (b.row(2).array() > 0).all() && (b1.row(2).array() > 0).all();
-  const double kNearPlane = std::sin(2.0 * EIGEN_PI / 180.0);
-  for (Eigen::Index i = 0; i < n && in_front; ++i)
-    for (const Eigen::Matrix2Xd* p : {&p0, &p1}) {
-      Eigen::Vector3d s;
-      in_front = in_front && camera.lift(p->col(i), s) && s.z() > kNearPlane;
-    }
+  // Measured: a virtual-plane point m (NaN behind) is 2 deg from the image plane where |m| = tan 88 deg.
+  const double kMaxTan2 = std::pow(std::tan(88.0 * EIGEN_PI / 180.0), 2);
+  const auto wellInFront = [&](const Eigen::Matrix2Xd& m) { return (m.colwise().squaredNorm().array() < kMaxTan2).all(); };
+  const bool in_front = (b.row(2).array() > 0).all() && (b1.row(2).array() > 0).all() && wellInFront(m0) && wellInFront(m1);
   pb.view_cone = in_front ? kFrontCone : viewConeOf(camera);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d X0 = b.col(i), X1 = b1.col(i);

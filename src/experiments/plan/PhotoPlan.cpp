@@ -196,7 +196,8 @@ imaging::AprilTagBoard readAprilTagBoard(const std::filesystem::path& file) {
   for (std::size_t k = 0; k < list.size(); ++k) {
     io::ObjectReader t(list[k], file.string(), "tags[" + std::to_string(k) + "]");
     imaging::AprilTagBoard::Tag tag;
-    if (!t.has("id") || !t.has("size") || !t.has("centre")) t.fail(t.has("id") ? (t.has("size") ? "centre" : "size") : "id", "is missing");
+    for (const char* key : {"id", "size", "centre"})
+      if (!t.has(key)) t.fail(key, "is missing");
     t.integer("id", tag.id, 0, 586);
     t.number("size", tag.size_m, 0.0, 100.0, true);
     std::vector<double> c;
