@@ -26,6 +26,8 @@
 #include "../common/BoardPairs.h"
 #include "uvs/common/Error.h"
 #include "uvs/homography/Homography.h"
+#include "uvs/homography/HomographyServo.h"
+#include "uvs/imaging/DotTracker.h"
 #include "uvs/imaging/AprilTagCorners.h"
 #include "uvs/imaging/Targets.h"
 #include "uvs/camera/OpenCvPinholeCamera.h"
@@ -340,6 +342,122 @@ TEST(RealPhotos, TheHomographyDecompositionOfRealPairsKeepsTheTrueSolutionVisibl
   EXPECT_EQ(pairs, 78);
   EXPECT_EQ(true_visible, pairs);
   EXPECT_EQ(unique_true, unique);
+}
+
+// The homography servo (Vargas, Malis) along ViSP's real cube sequence (visp-images-data, read in place: 80
+// frames, 384 x 288, twelve white dots on the perimeter of a 4 x 4 grid on a black square). The dots tracked
+// by uvs::imaging::DotTracker from start pixels in frame 0; the goal F* is the last frame and the current
+// views are the frames in order, as the servo would see them on its way. The sequence's calibration is not
+// published, so it is computed from the sequence itself, independently of uvs: OpenCV's calibrateCamera on the
+// dots' layout (equally spaced, up to scale; no distortion; 0.10 px RMS), which also gives every frame's
+// resection. Against those, in the 64 frames with |t|/d* >= 0.1 (nearer the goal the two solutions meet):
+// the servo's continuity labels keep the resection's candidate under one label in every frame; where the
+// normals are well determined (|t|/d* >= 0.3, 54 frames) the other candidate is at least twice as far from
+// the resection's rotation, the resection's candidate's normal is the plane's (measured within 5.6 deg) and
+// the other's 25 deg or more away. Visibility rules neither out in any frame (every dot in front for both),
+// so the servo never decides and runs the paper's mean law throughout; a decision, were one taken, must be
+// the true one. (Measured: rotation error of the resection's candidate median 3.3 deg, worst 8.0 deg: a
+// 12-dot homography spanning 60 px; the calibration 624, 601, 207, 122.)
+TEST(RealPhotos, TheHomographyServosEstimateAlongViSPsRealCubeSequence) {
+  const std::string pattern = "/usr/share/visp-images-data/ViSP-images/cube/image.%04d.pgm";
+  ASSERT_TRUE(std::filesystem::exists("/usr/share/visp-images-data/ViSP-images/cube/image.0000.pgm"))
+      << "install visp-images-data (scripts/install-deps.sh)";
+  const double start[12][2] = {{193.0, 86.7},  {208.5, 85.5},  {224.3, 84.5},  {239.7, 83.5},
+                               {241.0, 98.3},  {242.2, 113.4}, {243.5, 128.5}, {227.6, 129.5},
+                               {212.0, 130.7}, {196.3, 131.8}, {195.3, 116.8}, {194.0, 101.7}};
+  const int grid[12][2] = {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {3, 1}, {3, 2}, {3, 3}, {2, 3}, {1, 3}, {0, 3}, {0, 2}, {0, 1}};
+  Eigen::Matrix2Xd expected(2, 12);
+  std::vector<cv::Point3f> layout;
+  for (int i = 0; i < 12; ++i) {
+    expected.col(i) = Vector2d(start[i][0], start[i][1]);
+    layout.emplace_back(static_cast<float>(grid[i][0]), static_cast<float>(grid[i][1]), 0.f);
+  }
+  imaging::DotTracker dots;
+  std::vector<Eigen::Matrix2Xd> pixels;
+  for (int k = 0; k < 80; ++k) {
+    char name[128];
+    std::snprintf(name, sizeof name, pattern.c_str(), k);
+    const auto I = imaging::readGrayImage(name);
+    Eigen::Matrix2Xd p;
+    const auto st = k == 0 ? dots.initialise(I, expected) : dots.detect(I, p);
+    ASSERT_TRUE(st.ok()) << "frame " << k << ": " << st.message;
+    pixels.push_back(dots.pixels());
+  }
+  // The sequence's own calibration and resections (OpenCV).
+  std::vector<std::vector<cv::Point3f>> objects(pixels.size(), layout);
+  std::vector<std::vector<cv::Point2f>> images;
+  for (const auto& p : pixels) {
+    images.emplace_back();
+    for (int i = 0; i < 12; ++i) images.back().emplace_back(static_cast<float>(p(0, i)), static_cast<float>(p(1, i)));
+  }
+  cv::Mat K = (cv::Mat_<double>(3, 3) << 600, 0, 192, 0, 600, 144, 0, 0, 1), dist, sd_in, sd_ex, per_view;
+  std::vector<cv::Mat> rvecs, tvecs;
+  const double rms = cv::calibrateCamera(objects, images, cv::Size(384, 288), K, dist, rvecs, tvecs, sd_in, sd_ex,
+                                         per_view, cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_ZERO_TANGENT_DIST |
+                                                       cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3);
+  ASSERT_LT(rms, 0.2);  // the layout holds: 0.1 px
+  std::vector<Eigen::Matrix3d> cRo;
+  std::vector<Vector3d> cto;
+  for (std::size_t k = 0; k < rvecs.size(); ++k) {
+    cv::Mat R;
+    cv::Rodrigues(rvecs[k], R);
+    Eigen::Matrix3d Re;
+    cv::cv2eigen(R, Re);
+    cRo.push_back(Re);
+    cto.emplace_back(tvecs[k].at<double>(0), tvecs[k].at<double>(1), tvecs[k].at<double>(2));
+  }
+  const std::size_t goal = pixels.size() - 1;
+  const auto normalised = [&](const Eigen::Matrix2Xd& p) {
+    Eigen::Matrix2Xd m(2, p.cols());
+    for (Eigen::Index i = 0; i < p.cols(); ++i)
+      m.col(i) = Vector2d((p(0, i) - K.at<double>(0, 2)) / K.at<double>(0, 0), (p(1, i) - K.at<double>(1, 2)) / K.at<double>(1, 1));
+    return m;
+  };
+  const Eigen::Matrix2Xd m_star = normalised(pixels[goal]);
+  Vector3d n_true = cRo[goal].col(2);  // the plane's normal in F*, facing the camera's side (d* > 0)
+  if (n_true.dot(cto[goal]) < 0) n_true = -n_true;
+  homography::HomographyServo servo;
+  int checked = 0, far = 0, apart = 0, both_visible = 0, decided = 0, decided_true = 0, true_label = -1, label_kept = 0;
+  double worst_rotation = 0, worst_normal = 0, nearest_other_normal = 180;
+  std::vector<double> errors;
+  for (std::size_t k = 0; k < goal; ++k) {
+    const homography::ServoStep s = servo.step(m_star, normalised(pixels[k]));
+    ASSERT_TRUE(s.ok()) << "frame " << k << ": " << s.status.message;
+    const Eigen::Matrix3d R_true = cRo[k] * cRo[goal].transpose();  // cMc*'s rotation
+    const double t_over_d = (cto[k] - R_true * cto[goal]).norm() / n_true.dot(cto[goal]);
+    if (t_over_d < 0.1) continue;  // near the goal the two solutions meet and their normals are noise
+    ++checked;
+    both_visible += s.a_visible && s.b_visible;
+    const double e_a = uvs_test::angleDeg(s.a.R.transpose() * R_true), e_b = uvs_test::angleDeg(s.b.R.transpose() * R_true);
+    const int label = e_a < e_b ? 0 : 1;  // the resection's candidate
+    if (true_label < 0) true_label = label;
+    label_kept += label == true_label;
+    const homography::Solution& truth = label == 0 ? s.a : s.b;
+    const homography::Solution& other = label == 0 ? s.b : s.a;
+    errors.push_back(std::min(e_a, e_b));
+    if (t_over_d >= 0.3) {  // the normals are well determined: the cue visibility does not use
+      ++far;
+      worst_normal = std::max(worst_normal, uvs_test::angleDeg3(truth.n, n_true));
+      nearest_other_normal = std::min(nearest_other_normal, uvs_test::angleDeg3(other.n, n_true));
+      apart += std::max(e_a, e_b) > 2 * std::min(e_a, e_b);
+      worst_rotation = std::max(worst_rotation, std::min(e_a, e_b));
+    }
+    if (s.believed_true) ++decided, decided_true += *s.believed_true == label;
+  }
+  ASSERT_GT(checked, 50);
+  std::sort(errors.begin(), errors.end());
+  std::printf("cube: calibration %.1f %.1f %.1f %.1f (RMS %.3f px); %d frames with |t|/d* >= 0.1, both candidates "
+              "visible in %d, decided in %d (true in %d); the resection's candidate one label in %d, its rotation "
+              "error median %.2f deg; at |t|/d* >= 0.3 (%d frames): the other twice as far in %d, worst %.2f deg, its "
+              "normal within %.2f deg, the other's %.1f deg or more away\n",
+              K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2), rms, checked, both_visible,
+              decided, decided_true, label_kept, errors[errors.size() / 2], far, apart, worst_rotation, worst_normal,
+              nearest_other_normal);
+  EXPECT_EQ(label_kept, checked);  // continuity keeps the physical solutions' labels on real frames
+  EXPECT_EQ(apart, far);
+  EXPECT_LT(worst_normal, 6.0);
+  EXPECT_GT(nearest_other_normal, 20.0);
+  EXPECT_EQ(decided_true, decided);  // a decision, where visibility gives one, is never the false solution
 }
 
 // AprilTags in a real photo: ViSP's AprilTag.pgm (visp-images-data, read in place: a sheet of twelve 36h11
