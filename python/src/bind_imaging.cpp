@@ -1,6 +1,9 @@
-// uvs.imaging in Python: a target found in a photo (chessboard, dot grid), each feature with its id and its
+// uvs.imaging in Python: a target found in a photo (chessboard, dot grid, AprilTag board), each feature with its id and its
 // point on the target, and two detections matched by id (the pixels the main job takes).
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 #include <variant>
 
 #include "bindings.h"
@@ -65,6 +68,24 @@ or an unreadable file.)doc");
       },
       py::arg("image"), py::arg("columns"), py::arg("rows"), py::arg("spacing_m"), py::arg("light_dots") = false,
       "The symmetric dot grid in a photo: a TargetDetection, or None when it is not seen whole.");
+  m.def(
+      "detect_april_tags",
+      [](const py::object& image, const std::vector<std::tuple<int, double, std::pair<double, double>>>& tags) {
+        imaging::AprilTagBoard board;
+        for (const auto& [id, size, centre] : tags)
+          board.tags.push_back({id, size, Eigen::Vector2d(centre.first, centre.second)});
+        try {
+          return detectionOrNone(imaging::detectAprilTags(imageOf(image), board));
+        } catch (const std::invalid_argument& e) {
+          throw common::InputError(e.what());
+        }
+      },
+      py::arg("image"), py::arg("tags"),
+      R"doc(The AprilTags (family 36h11) of a board on one plane in a photo (a path or a 2-D uint8 array). tags:
+(id, size_m, (centre_x_m, centre_y_m)) for each tag, its black square's side and centre on the board (x right,
+y down as printed). A TargetDetection of every found tag's four corners (corner c: 0 top-left, 1 top-right,
+2 bottom-right, 3 bottom-left as printed; id 4 * tag id + c), or None when fewer than two of the tags are
+found. ValueError for a bad board (fewer than 2 tags, an id outside 0..586 or repeated, a size <= 0).)doc");
   m.def(
       "numbered_like",
       [](const camera::CentralCamera& cam, const imaging::TargetDetection& reference, const imaging::TargetDetection& other) {

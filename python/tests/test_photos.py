@@ -56,3 +56,48 @@ def test_the_estimate_matches_opencvs_calibration_and_the_plan_starts_at_the_cor
     assert min(angle(R1 @ R3.T), angle(R1 @ turn @ R3.T)) < 1.0
     ref = p.reference(10.0)
     assert np.abs(ref.at(0.0)["pixels"] - m.first).max() < 1.0  # the plan starts at the detected corners
+
+
+APRILTAG = pathlib.Path("/usr/share/visp-images-data/ViSP-images/AprilTag")
+
+
+def test_april_tags_in_a_real_photo_match_vispss_ground_truth():
+    """ViSP's real AprilTag photo (visp-images-data, GPL-2, read in place: twelve 36h11 tags, ids 8-19) through
+    uvs.detect_april_tags: every tag's corners within 0.5 px of ViSP's published ground truth (its (row,
+    column) file, a pixel's centre at +1/2), each with its board point; a tag not in the photo is left out; a
+    bad board is a ValueError."""
+    photo = APRILTAG / "AprilTag.pgm"
+    if not photo.exists():
+        pytest.skip("install visp-images-data (scripts/install-deps.sh)")
+    # The sheet's layout is not published: any board gives the same pixels; these centres and sizes give
+    # each corner a distinct board point to check.
+    tags = [(i, 0.04, (0.1 * (i % 4), 0.1 * (i // 4))) for i in range(8, 20)] + [(30, 0.04, (1.0, 1.0))]
+    d = uvs.detect_april_tags(str(photo), tags)
+    assert d is not None and len(d.ids) == 48 and d.pixels.shape == (48, 2)
+    assert sorted(set(i // 4 for i in d.ids)) == list(range(8, 20))  # tag 30 is not in the photo
+    truth = {}
+    with open(APRILTAG / "ground_truth_detection.txt") as f:
+        words = f.read().split()
+    k = 0
+    while k < len(words):
+        tag = int(words[k].rsplit("_", 1)[1])
+        rows_cols = np.array(words[k + 1:k + 9], float).reshape(4, 2)
+        truth[tag] = rows_cols[:, ::-1] - 0.5  # (u, v), a pixel's centre at 0
+        k += 9
+    worst = 0.0
+    for i, p in zip(d.ids, d.pixels):
+        worst = max(worst, np.linalg.norm(truth[i // 4] - p, axis=1).min())
+    assert worst < 0.5
+    for i, X in zip(d.ids, d.target_points):
+        tag, c = i // 4, i % 4
+        centre = np.array([0.1 * (tag % 4), 0.1 * (tag // 4)])
+        offset = 0.02 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]][c])
+        assert np.allclose(X, [*(centre + offset), 0.0])
+    # The corners of one tag run clockwise in the image as printed (top-left, top-right, bottom-right, ...).
+    q = d.pixels[:4]
+    assert np.cross(q[1] - q[0], q[2] - q[1]) > 0
+    assert uvs.detect_april_tags(np.zeros((50, 50), np.uint8), tags) is None
+    with pytest.raises(ValueError, match="listed twice"):
+        uvs.detect_april_tags(str(photo), [(8, 0.04, (0, 0)), (8, 0.04, (1, 0))])
+    with pytest.raises(ValueError, match="size"):
+        uvs.detect_april_tags(str(photo), [(8, 0.0, (0, 0)), (9, 0.04, (1, 0))])

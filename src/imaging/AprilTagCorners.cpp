@@ -172,7 +172,7 @@ bool AprilTagCorners::detectCorners(const vpImage<unsigned char>& I) {
   };
   const bool any = std::find(found.begin(), found.end(), 1) != found.end();
   for (std::size_t k = 0; k < ids_.size(); ++k)
-    if (!found[k] && (!partial_ || frame_ == 0 || !any)) return fail(static_cast<int>(4 * k), lostText(k));
+    if (!found[k] && (!partial_ || (frame_ == 0 && !partial_first_) || !any)) return fail(static_cast<int>(4 * k), lostText(k));
   return true;
 }
 

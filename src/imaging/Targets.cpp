@@ -56,6 +56,7 @@ Result<TargetDetection> detectAprilTags(const vpImage<unsigned char>& gray, cons
   std::vector<int> ids;
   for (const auto& t : board.tags) ids.push_back(t.id);
   AprilTagCorners detector(ids, AprilTagCorners::Assignment::by_id, /*partial=*/true);
+  detector.setPartialOnFirstFrame(true);
   const Status found = detector.initialise(gray, Eigen::Matrix2Xd::Zero(2, 4 * static_cast<Eigen::Index>(ids.size())));
   const Eigen::Matrix2Xd& corners = detector.pixels();
   // The corners' offsets from the tag's centre, in the printed order (x right, y down).

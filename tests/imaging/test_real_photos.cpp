@@ -528,6 +528,18 @@ TEST(RealPhotos, AprilTagsInAViSPPhotoAgreeWithOpenCvAndTheGroundTruth) {
   EXPECT_EQ(compared_truth, 12);
   EXPECT_LT(worst_cv, 0.6);     // measured 0.44 px
   EXPECT_LT(worst_truth, 0.5);  // measured 0.29 px
+  // The board's one-shot detection: a tag of the board not in the photo is left out, the others kept as the
+  // tracker found them.
+  imaging::AprilTagBoard board;
+  for (int id = 8; id <= 19; ++id) board.tags.push_back({id, 0.04, Vector2d(0.1 * (id % 4), 0.1 * (id / 4))});
+  board.tags.push_back({30, 0.04, Vector2d(1, 1)});
+  const auto d = imaging::detectAprilTags(I, board);
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  ASSERT_EQ(d->ids.size(), 48u);
+  for (std::size_t i = 0; i < 48; ++i) {
+    EXPECT_EQ(d->ids[i], 4 * (8 + static_cast<int>(i) / 4) + static_cast<int>(i) % 4);
+    EXPECT_LT((d->pixels.col(static_cast<Eigen::Index>(i)) - uvs_corners.col(static_cast<Eigen::Index>(i))).norm(), 1e-9);
+  }
 }
 
 TEST(RealPhotos, AMissingPhotoOrNoBoardIsSaidClearly) {

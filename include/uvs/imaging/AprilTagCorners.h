@@ -31,7 +31,8 @@ namespace uvs::imaging {
 ///   in their own order.
 /// The assignment is kept from frame to frame (the decoded orientation keeps the corners' order). A tag not
 /// found, seen twice, or not fitting is a failure naming its points and the frame; with `partial`, a tag not
-/// found in a frame leaves NaN at its four corners and detect() succeeds while one tag is found.
+/// found in a frame after the first leaves NaN at its four corners and detect() succeeds while one tag is found
+/// (the first frame, which starts the tracking, must show every tag unless setPartialOnFirstFrame).
 class AprilTagCorners final : public FeatureDetector {
  public:
   enum class Assignment { by_id, nearest };
@@ -41,6 +42,9 @@ class AprilTagCorners final : public FeatureDetector {
   /// those crops: regions() then gives the boxes.
   /// A tag not in its box is lost (partial) or a failure, as on the full frame.
   void setCropping(bool crop) { crop_ = crop; }
+  /// With `partial` and `by_id`: the first frame too may miss tags (NaN at their corners), as a one-shot detection of a
+  /// board in a photo does (detectAprilTags).
+  void setPartialOnFirstFrame(bool on) { partial_first_ = on; }
   bool regions(std::vector<PixelBox>& boxes) const override;
   void predict(const Eigen::Matrix2Xd& displacement) override;
   ~AprilTagCorners() override;
@@ -67,6 +71,7 @@ class AprilTagCorners final : public FeatureDetector {
   std::vector<int> order_;          // point 4 k + c is raw corner order_[4 k + c]
   std::array<int, 4> printed_{};    // printed corner c is the detector's corner printed_[c] of a tag
   bool crop_ = false;
+  bool partial_first_ = false;
   Eigen::Matrix2Xd track_;          // each corner's last position (points' order), moved by predict()
   vpImage<unsigned char> crop_image_;
   std::vector<PixelBox> crops_;     // this frame's crop of each tag
