@@ -85,18 +85,28 @@ struct KannalaBrandtCamera::InverseTable {
   double cells_per_td = 0, td_per_cell = 0;
   std::vector<double> theta, slope;  // θ and dθ/dθ_d = 1 / θ_d'(θ) at θ_d = j θ_d_max / kCells, j = 0..kCells
   std::vector<char> one_step;        // per cell: one step from the interpolation reaches 1e-15 rad
+  std::vector<double> sin_node, cos_node;  // sin θ_j, cos θ_j at the nodes
+  std::vector<char> narrow;                // per cell: θ_{j+1} − θ_j below kNarrow (the sine's series below)
+  static constexpr double kNarrow = 0.01;
 
   InverseTable(const Eigen::Vector4d& k, double theta_max, double theta_d_max) {
     cells_per_td = kCells / theta_d_max;
     td_per_cell = theta_d_max / kCells;
     theta.resize(kCells + 1);
     slope.resize(kCells + 1);
+    sin_node.resize(kCells + 1);
+    cos_node.resize(kCells + 1);
     one_step.assign(kCells, 0);
+    narrow.assign(kCells, 0);
     for (int j = 0; j <= kCells; ++j) {
       const double t = j == kCells ? theta_max : solveTheta(k, theta_max, theta_d_max * j / kCells);
       theta[static_cast<std::size_t>(j)] = t;
       slope[static_cast<std::size_t>(j)] = 1.0 / thetaDPrime(k, t);
+      sin_node[static_cast<std::size_t>(j)] = std::sin(t);
+      cos_node[static_cast<std::size_t>(j)] = std::cos(t);
     }
+    for (int j = 0; j < kCells; ++j)
+      narrow[static_cast<std::size_t>(j)] = theta[static_cast<std::size_t>(j) + 1] - theta[static_cast<std::size_t>(j)] < kNarrow;
     // The step t − (θ_d(t) − td) σ with σ the slopes' linear interpolation (σ θ_d'(t) = 1 − δ) leaves
     // |δ| e + (σ max|θ_d''| / 2) e² from a start e off. Per cell, e is the interpolation's error measured at
     // three points (times 2 for what lies between), δ and θ_d'' at five.
@@ -129,14 +139,29 @@ struct KannalaBrandtCamera::InverseTable {
     const std::size_t i = static_cast<std::size_t>(j);
     return slope[i] + u * (slope[i + 1] - slope[i]);
   }
-  // θ for θ_d = td in [0, θ_d_max]: the interpolation's start and one step where that suffices, else Newton
-  // iterated (solveTheta; NaN without a root).
-  double solve(const Eigen::Vector4d& k, double theta_max, double td) const {
+  // sin θ and cos θ for θ = td's solution: in a cell where one step suffices and θ spans less than kNarrow,
+  // from the cell's first node by the angle sum, sin(θ_j + Δ) = sin θ_j cos Δ + cos θ_j sin Δ with Δ's
+  // series (|Δ| < 0.01: the first term left out is below 3e-18); elsewhere θ by Newton iterated (solveTheta)
+  // and the library's sine and cosine. False without a root.
+  bool sinCos(const Eigen::Vector4d& k, double theta_max, double td, double& s, double& c) const {
     const double x = td * cells_per_td;
     const int j = std::min(static_cast<int>(x), kCells - 1);
-    if (!one_step[static_cast<std::size_t>(j)]) return solveTheta(k, theta_max, td);
-    const double u = x - j, t = interpolate(j, u);
-    return std::clamp(t - (thetaD(k, t) - td) * slopeAt(j, u), 0.0, theta_max);
+    const std::size_t i = static_cast<std::size_t>(j);
+    if (!one_step[i]) return fromTheta(solveTheta(k, theta_max, td), s, c);
+    const double u = x - j, t0 = interpolate(j, u);
+    const double t = std::clamp(t0 - (thetaD(k, t0) - td) * slopeAt(j, u), 0.0, theta_max);
+    if (!narrow[i]) return fromTheta(t, s, c);
+    const double d = t - theta[i], d2 = d * d;
+    const double sd = d * (1 - d2 / 6 * (1 - d2 / 20)), cd = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30));
+    s = sin_node[i] * cd + cos_node[i] * sd;
+    c = cos_node[i] * cd - sin_node[i] * sd;
+    return true;
+  }
+  static bool fromTheta(double t, double& s, double& c) {
+    if (!(t >= 0)) return false;
+    s = std::sin(t);
+    c = std::cos(t);
+    return true;
   }
 };
 
@@ -159,6 +184,8 @@ KannalaBrandtCamera::KannalaBrandtCamera(double fx, double fy, double cx, double
   require(theta_max_ > 0, "KannalaBrandtCamera: the model folds at the optical axis");
   theta_d_max_ = thetaD(k_, theta_max_);
   inverse_ = std::make_shared<const InverseTable>(k_, theta_max_, theta_d_max_);
+  inv_fx_ = 1.0 / fx_;
+  inv_fy_ = 1.0 / fy_;
 }
 
 KannalaBrandtCamera::KannalaBrandtCamera(const Eigen::VectorXd& p, int width, int height)
@@ -171,6 +198,8 @@ std::unique_ptr<CentralCamera> KannalaBrandtCamera::withIntrinsics(const Intrins
   c->fy_ = q.fy;
   c->cx_ = q.cx;
   c->cy_ = q.cy;
+  c->inv_fx_ = 1.0 / q.fx;
+  c->inv_fy_ = 1.0 / q.fy;
   return c;
 }
 
@@ -189,17 +218,17 @@ bool KannalaBrandtCamera::project(const Vector3& X, Vector2& p, Matrix23* d_p_d_
 }
 
 bool KannalaBrandtCamera::liftBearing(const Vector2& p, Vector3& s) const {
-  const Vector2 m((p.x() - cx_) / fx_, (p.y() - cy_) / fy_);
+  const Vector2 m((p.x() - cx_) * inv_fx_, (p.y() - cy_) * inv_fy_);
   const double td = m.norm();
   if (!(td <= theta_d_max_)) return false;
   if (td < 1e-15) {
     s = Vector3(m.x(), m.y(), 1.0);
     return true;
   }
-  const double t = inverse_->solve(k_, theta_max_, td);
-  if (!(t >= 0)) return false;
-  const double r = std::sin(t) / td;
-  s = Vector3(r * m.x(), r * m.y(), std::cos(t));
+  double sin_t = 0, cos_t = 1;
+  if (!inverse_->sinCos(k_, theta_max_, td, sin_t, cos_t)) return false;
+  const double r = sin_t / td;
+  s = Vector3(r * m.x(), r * m.y(), cos_t);
   return true;
 }
 

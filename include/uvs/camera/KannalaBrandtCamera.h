@@ -24,8 +24,11 @@
 /// linear interpolation (σ θ_d' = 1 − δ), leaves |δ| e + σ max|θ_d''| e² / 2 from a start e off; in a cell
 /// where that bound (e the cubic Hermite interpolation's error measured at construction at 3 points of the
 /// cell, times 2; δ and θ_d'' at 5 points; δ doubled) is below 1e-15 rad, one step from the interpolation;
-/// elsewhere (towards a fold, where θ_d' vanishes) Newton iterated to a step below 1e-12. Rounding adds about
-/// 2 ulp either way (an independent check against 30-digit arithmetic: at most 1.0e-15 rad on TUM VI's lens).
+/// elsewhere (towards a fold, where θ_d' vanishes) Newton iterated to a step below 1e-12. The ray's sin θ and
+/// cos θ: in a one-step cell spanning less than 0.01 rad, from the cell's first node (sin θ_j, cos θ_j
+/// tabulated) by the angle sum with the series of Δ = θ − θ_j (the first term left out below 3e-18);
+/// elsewhere std::sin and std::cos. Rounding adds a few ulp (an independent check against 40-digit arithmetic,
+/// 1500 pixels over TUM VI's lens, its whole 180 deg domain: each bearing component within 1.6e-15).
 
 #include <Eigen/Core>
 
@@ -58,6 +61,7 @@ class KannalaBrandtCamera final : public CentralCamera {
   struct InverseTable;
   Eigen::Vector4d k_;
   double theta_max_ = 0, theta_d_max_ = 0;
+  double inv_fx_ = 1, inv_fy_ = 1;  // 1 / fx, 1 / fy: the lift multiplies
   std::shared_ptr<const InverseTable> inverse_;  // θ(θ_d) at the table's nodes (see the file comment)
 };
 
