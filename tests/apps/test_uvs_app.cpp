@@ -1016,6 +1016,18 @@ TEST_F(App, PlanFromTwoRealPhotosAroundAnObstacleWritesTheReference) {
   EXPECT_NEAR(rows.back()[1], ex, 1e-6);
   EXPECT_NEAR(rows.back()[2], ey, 1e-6);
   EXPECT_NEAR(rows.back()[3], ez, 1e-6);
+  // The folder says what it holds, and the same command run again replaces it (a folder of other files is refused).
+  const auto summary = nlohmann::json::parse(slurp(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(summary["decision"], "planned");
+  EXPECT_EQ(summary["files"].size(), 6u);
+  const Result again = run(args);
+  EXPECT_EQ(again.code, 0) << again.err;
+  fs::create_directories(dir_ / "mine");
+  std::ofstream(dir_ / "mine" / "notes.txt") << "a user's file\n";
+  const Result refused = run(args.substr(0, args.size() - 3) + "mine");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("refusing to overwrite"), std::string::npos) << refused.err;
+  EXPECT_TRUE(fs::exists(dir_ / "mine" / "notes.txt"));
 }
 
 TEST_F(App, PlanFromPhotosDeclinesOrRefusesWithOneLine) {

@@ -9,8 +9,10 @@
 
 #include <visp3/core/vpImageConvert.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -304,7 +306,14 @@ void writePhotoPlanFolder(const std::filesystem::path& out, const PhotoPlanSetup
   const std::string verdict = o.decision.planned() ? "planned and certified" : o.decision.status.message;
   drawTracks(folder.path("tracks_now.png"), o.now, o.features.first, o.features.second, tracks, "current view: " + verdict.substr(0, 70));
   drawTracks(folder.path("tracks_goal.png"), o.goal, o.features.second, o.features.first, tracks, "goal view");
-  folder.writeJson("decision.json", decisionJson(s, o));
+  const nlohmann::json decision = decisionJson(s, o);
+  folder.writeJson("decision.json", decision);
+  // What the run folder holds (and what marks it as uvs's, so that the same command may replace it).
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& entry : std::filesystem::directory_iterator(folder.path(""))) files.push_back(entry.path().filename().string());
+  files.push_back("summary.json");
+  std::sort(files.begin(), files.end());
+  folder.writeJson("summary.json", {{"command", "uvs plan photos"}, {"decision", decision["decision"]}, {"files", files}});
   folder.commit();
 }
 
