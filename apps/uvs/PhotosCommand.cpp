@@ -36,6 +36,9 @@ class PhotosCommand final : public Command {
         ->required();
     cmd.add_option("--obstacle", obstacles_,
                    "x,y,z,r: a sphere in the current camera's frame (+Z along the optical axis, metres); repeatable");
+    cmd.add_option("--baseline", baseline_,
+                   "M[:E]: the scale from the robot's measured motion between the views instead of the target's size: "
+                   "the distance M (m) between the two camera centres, E the bound of its relative error (default 0)");
     cmd.add_option("--pixel-sigma", setup_.pixel_sigma_px, "The detections' noise, px (your calibration's RMS error)")
         ->capture_default_str();
     cmd.add_option("--duration", setup_.duration_s, "The planned reference's duration, s")->capture_default_str();
@@ -45,6 +48,7 @@ class PhotosCommand final : public Command {
 
   int run() override {
     for (const std::string& o : obstacles_) setup_.obstacles.push_back(obstacle(o));
+    if (!baseline_.empty()) parseBaseline(baseline_);
     const experiments::PhotoPlanOutcome o = experiments::planFromPhotos(setup_);
     experiments::writePhotoPlanFolder(options().out, setup_, o);
     const auto& p = o.decision;
@@ -68,18 +72,32 @@ class PhotosCommand final : public Command {
   }
 
  private:
-  static planning::Obstacle obstacle(const std::string& text) {
+  // The numbers of a text split at `separator`; the option named in the error.
+  static std::vector<double> numbers(const std::string& text, char separator, const std::string& option,
+                                     const std::string& what) {
     std::vector<double> v;
     std::stringstream ss(text);
-    for (std::string part; std::getline(ss, part, ',');) {
+    for (std::string part; std::getline(ss, part, separator);) {
       try {
         std::size_t used = 0;
         v.push_back(std::stod(part, &used));
         if (used != part.size()) throw std::invalid_argument("trailing");
       } catch (const std::exception&) {
-        throw common::InputError("--obstacle \"" + text + "\": x,y,z,r must be numbers");
+        throw common::InputError(option + " \"" + text + "\": " + what + " must be numbers");
       }
     }
+    return v;
+  }
+
+  void parseBaseline(const std::string& text) {
+    const std::vector<double> v = numbers(text, ':', "--baseline", "M[:E]");
+    if (v.empty() || v.size() > 2) throw common::InputError("--baseline \"" + text + "\": M or M:E");
+    setup_.baseline_m = v[0];
+    if (v.size() == 2) setup_.baseline_relative_error = v[1];
+  }
+
+  static planning::Obstacle obstacle(const std::string& text) {
+    const std::vector<double> v = numbers(text, ',', "--obstacle", "x,y,z,r");
     if (v.size() != 4) throw common::InputError("--obstacle \"" + text + "\": four numbers x,y,z,r");
     if (!(v[3] > 0)) throw common::InputError("--obstacle \"" + text + "\": the radius must be positive");
     return {Eigen::Vector3d(v[0], v[1], v[2]), v[3]};
@@ -100,6 +118,7 @@ class PhotosCommand final : public Command {
 
   experiments::PhotoPlanSetup setup_;
   std::vector<std::string> obstacles_;
+  std::string baseline_;
 };
 
 }  // namespace

@@ -1022,6 +1022,24 @@ TEST_F(App, PlanFromTwoRealPhotosAroundAnObstacleWritesTheReference) {
   EXPECT_EQ(summary["files"].size(), 6u);
   const Result again = run(args);
   EXPECT_EQ(again.code, 0) << again.err;
+  // The scale from the robot's measured motion instead of the board's size: given the distance the board's
+  // scale gives, the goal camera is where the board put it (the direction from the free points' estimate).
+  const double baseline = std::sqrt(ex * ex + ey * ey + ez * ez);
+  char measured[64];
+  std::snprintf(measured, sizeof measured, " --baseline %.6f:0.01", baseline);
+  const Result moved = run(args + "-motion" + measured);
+  ASSERT_EQ(moved.code, 0) << moved.err;
+  const auto by_motion = nlohmann::json::parse(slurp(dir_ / "run-motion" / "decision.json"));
+  EXPECT_EQ(by_motion["inputs"]["scale"]["source"], "robot motion");
+  const auto& c = by_motion["estimate"]["centre_m"];
+  EXPECT_NEAR(std::sqrt(std::pow(double(c[0]), 2) + std::pow(double(c[1]), 2) + std::pow(double(c[2]), 2)), baseline, 1e-6);
+  EXPECT_LT(std::hypot(double(c[0]) - ex, double(c[1]) - ey, double(c[2]) - ez), 0.003);
+  for (const char* bad : {" --baseline=-0.1", " --baseline 0.1:1.5", " --baseline 0.1:x"}) {
+    const Result r2 = run(args + "-bad" + bad);
+    EXPECT_EQ(r2.code, 2) << bad;
+    EXPECT_NE(r2.err.find("--baseline"), std::string::npos) << r2.err;
+    EXPECT_FALSE(fs::exists(dir_ / "run-bad"));
+  }
   fs::create_directories(dir_ / "mine");
   std::ofstream(dir_ / "mine" / "notes.txt") << "a user's file\n";
   const Result refused = run(args.substr(0, args.size() - 3) + "mine");

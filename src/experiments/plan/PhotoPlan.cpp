@@ -64,6 +64,10 @@ nlohmann::json decisionJson(const PhotoPlanSetup& s, const PhotoPlanOutcome& o) 
   nlohmann::json obstacles = nlohmann::json::array();
   for (const auto& ob : s.obstacles) obstacles.push_back({{"centre_m", vec(ob.centre)}, {"radius_m", ob.radius}});
   j["inputs"]["obstacles"] = obstacles;
+  if (s.baseline_m)
+    j["inputs"]["scale"] = {{"source", "robot motion"}, {"baseline_m", *s.baseline_m}, {"relative_error", s.baseline_relative_error}};
+  else
+    j["inputs"]["scale"] = {{"source", "target size"}};
   j["features"] = {{"matched", o.features.ids.size()}, {"ids", o.features.ids}};
   j["timing_ms"] = {{"detect_and_match", o.detect_ms}, {"estimate_and_plan", o.plan_ms}};
   const planning::TwoViewEstimate& e = p.estimate;
@@ -261,6 +265,10 @@ PhotoPlanOutcome planFromPhotos(const PhotoPlanSetup& s) {
   const TargetSpec target = parseTarget(s.target);
   if (!(s.pixel_sigma_px > 0) || !std::isfinite(s.pixel_sigma_px)) throw InputError("--pixel-sigma: must be positive");
   if (!(s.duration_s > 0) || !std::isfinite(s.duration_s)) throw InputError("--duration: must be positive");
+  if (s.baseline_m && (!(*s.baseline_m > 0) || !std::isfinite(*s.baseline_m)))
+    throw InputError("--baseline: the measured motion must be positive and finite (metres)");
+  if (!(s.baseline_relative_error >= 0 && s.baseline_relative_error < 1))
+    throw InputError("--baseline: the relative error must be in [0, 1)");
   const std::shared_ptr<const camera::CentralCamera> cam = io::readCentralCamera(s.calibration, s.camera_entry);
   PhotoPlanOutcome o{camera::AnyCamera(cam)};
   const auto t0 = std::chrono::steady_clock::now();
@@ -290,8 +298,9 @@ PhotoPlanOutcome planFromPhotos(const PhotoPlanSetup& s) {
   constraints.obstacles = s.obstacles;
   constraints.image_margin_px = s.image_margin_px;
   const auto t1 = std::chrono::steady_clock::now();
-  o.decision = planning::planFromImages(*cam, o.features.first, o.features.second,
-                                        planning::ScaleSource::knownObject(o.features.target_points), constraints, options);
+  const planning::ScaleSource scale = s.baseline_m ? planning::ScaleSource::robotMotion(*s.baseline_m, s.baseline_relative_error)
+                                                  : planning::ScaleSource::knownObject(o.features.target_points);
+  o.decision = planning::planFromImages(*cam, o.features.first, o.features.second, scale, constraints, options);
   o.plan_ms = msSince(t1);
   return o;
 }

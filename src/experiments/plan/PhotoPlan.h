@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ struct PhotoPlanSetup {
   double image_margin_px = 5.0;    ///< the planned pixels stay this far inside the image
   double focal_sigma_rel = 0.0;    ///< the calibration's prior (0: the intrinsics held as the file gives them)
   double principal_sigma_px = 0.0;
+  /// The metric scale from the robot's measured motion between the two views: |d| (m) and the bound of its
+  /// relative error (uniform in ±e, [0, 1)). Unset: the target's own size gives the scale.
+  std::optional<double> baseline_m;
+  double baseline_relative_error = 0.0;
 };
 
 struct PhotoPlanOutcome {
