@@ -350,14 +350,17 @@ TEST(RealPhotos, TheHomographyDecompositionOfRealPairsKeepsTheTrueSolutionVisibl
 // views are the frames in order, as the servo would see them on its way. The sequence's calibration is not
 // published, so it is computed from the sequence itself, independently of uvs: OpenCV's calibrateCamera on the
 // dots' layout (equally spaced, up to scale; no distortion; 0.10 px RMS), which also gives every frame's
-// resection. Against those, in the 64 frames with |t|/d* >= 0.1 (nearer the goal the two solutions meet):
-// the servo's continuity labels keep the resection's candidate under one label in every frame; where the
-// normals are well determined (|t|/d* >= 0.3, 54 frames) the other candidate is at least twice as far from
-// the resection's rotation, the resection's candidate's normal is the plane's (measured within 5.6 deg) and
-// the other's 25 deg or more away. Visibility rules neither out in any frame (every dot in front for both),
-// so the servo never decides and runs the paper's mean law throughout; a decision, were one taken, must be
-// the true one. (Measured: rotation error of the resection's candidate median 3.3 deg, worst 8.0 deg: a
-// 12-dot homography spanning 60 px; the calibration 624, 601, 207, 122.)
+// resection (a consistency check with the same K, not a ground truth: moved by one of its sigmas, about 18 px
+// in focal length, the rotation errors double). Against those, in the 64 frames with |t|/d* >= 0.1 (nearer
+// the goal the two solutions meet and their normals are noise; 7 of the 64 repeat an earlier frame): the
+// servo's continuity labels keep the resection's candidate under one label in every frame; visibility rules
+// neither candidate out in any of them, so the servo does not decide there and runs the paper's mean law;
+// where the normals are well determined (|t|/d* >= 0.3, 54 frames) the other candidate is at least twice as
+// far from the resection's rotation and its normal at least twice as far from the plane's. (Measured: the
+// rotation ratio 2.6 or more, the kept normal within 5.6 deg of the plane's and the other's 25 deg or more
+// away; the kept rotation's error median 3.3 deg, worst 8.0: the 12-dot homography's, at 0.1 px of noise, as an
+// independent Monte Carlo of the same pipeline reproduces; the resection's own relative rotation is good to
+// 0.5 deg; the calibration 624, 601, 207, 122 px.)
 TEST(RealPhotos, TheHomographyServosEstimateAlongViSPsRealCubeSequence) {
   const std::string pattern = "/usr/share/visp-images-data/ViSP-images/cube/image.%04d.pgm";
   ASSERT_TRUE(std::filesystem::exists("/usr/share/visp-images-data/ViSP-images/cube/image.0000.pgm"))
@@ -417,7 +420,8 @@ TEST(RealPhotos, TheHomographyServosEstimateAlongViSPsRealCubeSequence) {
   Vector3d n_true = cRo[goal].col(2);  // the plane's normal in F*, facing the camera's side (d* > 0)
   if (n_true.dot(cto[goal]) < 0) n_true = -n_true;
   homography::HomographyServo servo;
-  int checked = 0, far = 0, apart = 0, both_visible = 0, decided = 0, decided_true = 0, true_label = -1, label_kept = 0;
+  int checked = 0, far = 0, apart = 0, normals_apart = 0, both_visible = 0, decided = 0, decided_true = 0,
+      true_label = -1, label_kept = 0, first_decision = -1;
   double worst_rotation = 0, worst_normal = 0, nearest_other_normal = 180;
   std::vector<double> errors;
   for (std::size_t k = 0; k < goal; ++k) {
@@ -425,6 +429,7 @@ TEST(RealPhotos, TheHomographyServosEstimateAlongViSPsRealCubeSequence) {
     ASSERT_TRUE(s.ok()) << "frame " << k << ": " << s.status.message;
     const Eigen::Matrix3d R_true = cRo[k] * cRo[goal].transpose();  // cMc*'s rotation
     const double t_over_d = (cto[k] - R_true * cto[goal]).norm() / n_true.dot(cto[goal]);
+    if (s.believed_true && first_decision < 0) first_decision = static_cast<int>(k);
     if (t_over_d < 0.1) continue;  // near the goal the two solutions meet and their normals are noise
     ++checked;
     both_visible += s.a_visible && s.b_visible;
@@ -437,8 +442,10 @@ TEST(RealPhotos, TheHomographyServosEstimateAlongViSPsRealCubeSequence) {
     errors.push_back(std::min(e_a, e_b));
     if (t_over_d >= 0.3) {  // the normals are well determined: the cue visibility does not use
       ++far;
-      worst_normal = std::max(worst_normal, uvs_test::angleDeg3(truth.n, n_true));
-      nearest_other_normal = std::min(nearest_other_normal, uvs_test::angleDeg3(other.n, n_true));
+      const double normal_true = uvs_test::angleDeg3(truth.n, n_true), normal_other = uvs_test::angleDeg3(other.n, n_true);
+      worst_normal = std::max(worst_normal, normal_true);
+      nearest_other_normal = std::min(nearest_other_normal, normal_other);
+      normals_apart += normal_true < 0.5 * normal_other;
       apart += std::max(e_a, e_b) > 2 * std::min(e_a, e_b);
       worst_rotation = std::max(worst_rotation, std::min(e_a, e_b));
     }
@@ -449,15 +456,15 @@ TEST(RealPhotos, TheHomographyServosEstimateAlongViSPsRealCubeSequence) {
   std::printf("cube: calibration %.1f %.1f %.1f %.1f (RMS %.3f px); %d frames with |t|/d* >= 0.1, both candidates "
               "visible in %d, decided in %d (true in %d); the resection's candidate one label in %d, its rotation "
               "error median %.2f deg; at |t|/d* >= 0.3 (%d frames): the other twice as far in %d, worst %.2f deg, its "
-              "normal within %.2f deg, the other's %.1f deg or more away\n",
+              "normal within %.2f deg, the other's %.1f deg or more away; first decision at frame %d\n",
               K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2), rms, checked, both_visible,
               decided, decided_true, label_kept, errors[errors.size() / 2], far, apart, worst_rotation, worst_normal,
-              nearest_other_normal);
+              nearest_other_normal, first_decision);
   EXPECT_EQ(label_kept, checked);  // continuity keeps the physical solutions' labels on real frames
   EXPECT_EQ(apart, far);
-  EXPECT_LT(worst_normal, 6.0);
-  EXPECT_GT(nearest_other_normal, 20.0);
-  EXPECT_EQ(decided_true, decided);  // a decision, where visibility gives one, is never the false solution
+  EXPECT_EQ(normals_apart, far);  // the resection's normal is the plane's, the other's at least twice as far off
+  EXPECT_EQ(both_visible, checked);  // while the two are apart, visibility rules neither out
+  EXPECT_EQ(decided_true, decided);  // so no decision there (and one, were it taken, must be the true one)
 }
 
 // AprilTags in a real photo: ViSP's AprilTag.pgm (visp-images-data, read in place: a sheet of twelve 36h11
