@@ -206,6 +206,26 @@ void projectOmnidirRadTan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kPoints);
 }
 
+// The Mei camera's pixels (kMei: the unified model with radial-tangential distortion) undistorted by
+// cv::omnidir onto the perspective plane (its iterative undistortion, as it comes).
+void liftOmnidirRadTan(benchmark::State& state) {
+  const Eigen::Matrix3Xd X = cloud();
+  cv::Mat distorted(1, kPoints, CV_64FC2);
+  for (int i = 0; i < kPoints; ++i) {
+    Eigen::Vector2d q(0.0, 0.0);
+    kMei.project(X.col(i), q);
+    distorted.at<cv::Vec2d>(0, i) = cv::Vec2d(q.x(), q.y());
+  }
+  const cv::Mat xi = (cv::Mat_<double>(1, 1) << 1.0);
+  cv::Mat undistorted;
+  for (auto _ : state) {
+    cv::omnidir::undistortPoints(distorted, undistorted, cv::Mat(kK), cv::Mat(cv::Vec4d(-0.2, 0.05, 1e-4, -1e-4)), xi,
+                                 cv::Mat::eye(3, 3, CV_64F));
+    benchmark::DoNotOptimize(undistorted.data);
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+
 // OpenCV's sample calibration of its left camera (samples/data/left_intrinsics.yml: k1 k2 p1 p2 k3), on
 // points seen in its image (rays of uniform random pixels, ranges 0.5 - 3).
 const uvs::camera::OpenCvPinholeCamera kLeft(535.91573396163199, 535.91573396163199, 342.28315473308373,
@@ -287,7 +307,8 @@ BENCHMARK_CAPTURE(liftFisheye, converged, true)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(projectModel, mei, &kMei)->Name("project_mei_radtan_1e5/uvs")->Unit(benchmark::kMicrosecond);
 BENCHMARK(projectOmnidirRadTan)->Name("project_mei_radtan_1e5/opencv_omnidir")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(liftModel, mei, &kMei)->Name("lift_mei_radtan_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(liftModel, mei, &kMei)->Name("lift_mei_radtan_1e5/uvs")->Unit(benchmark::kMicrosecond);
+BENCHMARK(liftOmnidirRadTan)->Name("lift_mei_radtan_1e5/opencv_omnidir_undistort")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(projectModel, ds, &kDs)->Name("project_ds_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(liftModel, ds, &kDs)->Name("lift_ds_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(projectModel, eucm, &kEucm)->Name("project_eucm_1e5/uvs_interface")->Unit(benchmark::kMicrosecond);
