@@ -86,8 +86,7 @@ struct KannalaBrandtCamera::InverseTable {
   std::vector<double> theta, slope;  // θ and dθ/dθ_d = 1 / θ_d'(θ) at θ_d = j θ_d_max / kCells, j = 0..kCells
   std::vector<char> one_step;        // per cell: one step from the interpolation reaches 1e-15 rad
   std::vector<double> sin_node, cos_node;  // sin θ_j, cos θ_j at the nodes
-  std::vector<char> narrow;                // per cell: θ_{j+1} − θ_j below kNarrow (the sine's series below)
-  static constexpr double kNarrow = 0.01;
+  static constexpr double kNarrow = 0.01;  // a cell spanning less θ takes the sine's series (sinCos)
 
   InverseTable(const Eigen::Vector4d& k, double theta_max, double theta_d_max) {
     cells_per_td = kCells / theta_d_max;
@@ -97,7 +96,6 @@ struct KannalaBrandtCamera::InverseTable {
     sin_node.resize(kCells + 1);
     cos_node.resize(kCells + 1);
     one_step.assign(kCells, 0);
-    narrow.assign(kCells, 0);
     for (int j = 0; j <= kCells; ++j) {
       const double t = j == kCells ? theta_max : solveTheta(k, theta_max, theta_d_max * j / kCells);
       theta[static_cast<std::size_t>(j)] = t;
@@ -105,8 +103,6 @@ struct KannalaBrandtCamera::InverseTable {
       sin_node[static_cast<std::size_t>(j)] = std::sin(t);
       cos_node[static_cast<std::size_t>(j)] = std::cos(t);
     }
-    for (int j = 0; j < kCells; ++j)
-      narrow[static_cast<std::size_t>(j)] = theta[static_cast<std::size_t>(j) + 1] - theta[static_cast<std::size_t>(j)] < kNarrow;
     // The step t − (θ_d(t) − td) σ with σ the slopes' linear interpolation (σ θ_d'(t) = 1 − δ) leaves
     // |δ| e + (σ max|θ_d''| / 2) e² from a start e off. Per cell, e is the interpolation's error measured at
     // three points (times 2 for what lies between), δ and θ_d'' at five.
@@ -150,7 +146,7 @@ struct KannalaBrandtCamera::InverseTable {
     if (!one_step[i]) return fromTheta(solveTheta(k, theta_max, td), s, c);
     const double u = x - j, t0 = interpolate(j, u);
     const double t = std::clamp(t0 - (thetaD(k, t0) - td) * slopeAt(j, u), 0.0, theta_max);
-    if (!narrow[i]) return fromTheta(t, s, c);
+    if (!(theta[i + 1] - theta[i] < kNarrow)) return fromTheta(t, s, c);
     const double d = t - theta[i], d2 = d * d;
     const double sd = d * (1 - d2 / 6 * (1 - d2 / 20)), cd = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30));
     s = sin_node[i] * cd + cos_node[i] * sd;

@@ -183,6 +183,12 @@ void AprilTagCorners::assign() {
     if (pixels_.col(i).allFinite()) track_.col(i) = pixels_.col(i);
 }
 
+void AprilTagCorners::setPartialOnFirstFrame(bool on) {
+  if (on && assignment_ != Assignment::by_id)
+    throw std::invalid_argument("AprilTagCorners::setPartialOnFirstFrame: only with Assignment::by_id");
+  partial_first_ = on;
+}
+
 bool AprilTagCorners::doInitialise(const vpImage<unsigned char>& I, const Eigen::Matrix2Xd& expected) {
   frame_ = 0;
   track_.resize(2, 0);

@@ -43,8 +43,9 @@ class AprilTagCorners final : public FeatureDetector {
   /// A tag not in its box is lost (partial) or a failure, as on the full frame.
   void setCropping(bool crop) { crop_ = crop; }
   /// With `partial` and `by_id`: the first frame too may miss tags (NaN at their corners), as a one-shot detection of a
-  /// board in a photo does (detectAprilTags).
-  void setPartialOnFirstFrame(bool on) { partial_first_ = on; }
+  /// board in a photo does (detectAprilTags). \throws std::invalid_argument with `nearest` (its first frame assigns
+  /// every tag's corners to the expected ones).
+  void setPartialOnFirstFrame(bool on);
   bool regions(std::vector<PixelBox>& boxes) const override;
   void predict(const Eigen::Matrix2Xd& displacement) override;
   ~AprilTagCorners() override;

@@ -265,10 +265,11 @@ PhotoPlanOutcome planFromPhotos(const PhotoPlanSetup& s) {
   const TargetSpec target = parseTarget(s.target);
   if (!(s.pixel_sigma_px > 0) || !std::isfinite(s.pixel_sigma_px)) throw InputError("--pixel-sigma: must be positive");
   if (!(s.duration_s > 0) || !std::isfinite(s.duration_s)) throw InputError("--duration: must be positive");
-  if (s.baseline_m && (!(*s.baseline_m > 0) || !std::isfinite(*s.baseline_m)))
-    throw InputError("--baseline: the measured motion must be positive and finite (metres)");
-  if (!(s.baseline_relative_error >= 0 && s.baseline_relative_error < 1))
-    throw InputError("--baseline: the relative error must be in [0, 1)");
+  if (s.baseline_m) try {
+      planning::ScaleSource::robotMotion(*s.baseline_m, s.baseline_relative_error).validate();
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--baseline: ") + e.what());
+    }
   const std::shared_ptr<const camera::CentralCamera> cam = io::readCentralCamera(s.calibration, s.camera_entry);
   PhotoPlanOutcome o{camera::AnyCamera(cam)};
   const auto t0 = std::chrono::steady_clock::now();
