@@ -288,6 +288,65 @@ std::optional<Eigen::VectorXd> regionCoordinatesOf(const TwoViewEstimate& e, con
   return z;
 }
 
+namespace {
+
+// ½ |(q − q̃) / σ|² under the calibration prior, the held intrinsics (σ = 0) infinite unless at the mean.
+double priorCost(const geometry::IntrinsicsPrior& p, const Eigen::Vector4d& q) {
+  double c = 0;
+  for (int j = 0; j < 4; ++j) {
+    const double e = q(j) - p.mean(j);
+    if (p.sigma(j) > 0) c += 0.5 * (e / p.sigma(j)) * (e / p.sigma(j));
+    else if (e != 0) return std::numeric_limits<double>::infinity();
+  }
+  return c;
+}
+
+}  // namespace
+
+std::optional<double> likelihoodRatioOf(const TwoViewEstimate& e, const TwoViewPlannerOptions& options,
+                                        const TrueGeometry& truth) {
+  require(e.ok() && e.bundle.ok(), "likelihoodRatioOf: needs an estimate with its bundle adjustment");
+  if (e.model) return std::nullopt;
+  const UncertaintyOptions& u = options.uncertainty;
+  const Region r = regionOf(e, u);
+  const geometry::BearingObservations* obs = &e.bearings;
+  geometry::BearingObservations lifted;
+  double prior_rise = 0;
+  if (r.intrinsics_dim >= 0) {
+    // The prior the estimate was made under (or, held at the camera's, the stated sigmas around it), and the
+    // pixels lifted with the true intrinsics.
+    const geometry::IntrinsicsPrior prior =
+        e.calibration ? e.calibration->prior
+                      : geometry::IntrinsicsPrior::of(*e.problem.camera, u.focal_sigma_rel, u.principal_sigma_px);
+    prior_rise = priorCost(prior, truth.intrinsics) - priorCost(prior, r.intrinsics);
+    if (!std::isfinite(prior_rise)) return std::numeric_limits<double>::infinity();
+    const Eigen::Vector4d& q = truth.intrinsics;
+    if (!(q(0) > 0) || !(q(1) > 0)) return std::nullopt;
+    auto l = geometry::bearingsFromPixels(*e.problem.camera->withIntrinsics({q(0), q(1), q(2), q(3)}), e.pixels_now,
+                                          e.pixels_goal, options.pixel_sigma_px);
+    if (!l.ok()) return std::nullopt;
+    lifted = *l;
+    obs = &lifted;
+  }
+  // The points re-optimised at the true pose, each started from its triangulation there (the estimate's
+  // points where it fails): a truth far along the valley has its points far from the estimate's.
+  const Eigen::Vector3d d = truth.d_goal.normalized();
+  Eigen::Matrix3Xd start = e.bundle.points;
+  for (Eigen::Index i = 0; i < start.cols(); ++i) {
+    const auto b = geometry::triangulateBearings(obs->s0.col(i), obs->s1.col(i), truth.R_goal, d);
+    if (b.ok()) start.col(i) = *b;
+  }
+  Eigen::Matrix3Xd points;
+  const double cost = geometry::costAtPose(*obs, truth.R_goal, d, start, points);
+  if (!std::isfinite(cost)) return std::nullopt;
+  double lambda = 2.0 * (cost - e.bundle.final_cost + prior_rise);
+  if (r.scale_dim >= 0) {
+    const double zs = (truth.d_goal.norm() / e.problem.d_goal.norm() - 1.0) / r.scale_sigma;
+    lambda += zs * zs;
+  }
+  return lambda;
+}
+
 int regionDimensionsOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options) {
   return regionOf(estimate, options.uncertainty).k;
 }

@@ -346,6 +346,97 @@ TEST(TwoViewPlanner, TheRegionCoordinatesOfASceneOfTheRegionAreItsOwn) {
   }
 }
 
+// The likelihood ratio of a scene of the region (likelihoodRatioOf) is its squared radius |z|² where the cost
+// is quadratic, near the estimate: the region's construction (the intrinsics' posterior, the pose's whitening
+// given them, the scale) is the cost's second-order expansion. Zero at the estimate; infinite for a truth
+// that moves an intrinsic the prior holds.
+TEST(TwoViewPlanner, TheLikelihoodRatioOfASceneNearTheEstimateIsItsSquaredRadius) {
+  const Scene sc(1.0, 2);
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  const TwoViewEstimate e = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.02), options);
+  ASSERT_TRUE(e.ok() && e.bundle.covariance_ok && e.calibration) << e.status.message;
+  const int k = regionDimensionsOf(e, options);
+  ASSERT_EQ(k, 10);
+  const auto truthOf = [&](const SceneHypothesis& h) {
+    TrueGeometry t;
+    t.R_goal = h.R_goal;
+    t.d_goal = h.d_goal;
+    const uvs::camera::CentralCamera& cam = h.camera ? **h.camera : *e.problem.camera;
+    t.intrinsics << cam.fx(), cam.fy(), cam.cx(), cam.cy();
+    return t;
+  };
+  const std::optional<SceneHypothesis> centre = sceneInRegion(e, options, Eigen::VectorXd::Zero(k));
+  ASSERT_TRUE(centre);
+  const std::optional<double> l0 = likelihoodRatioOf(e, options, truthOf(*centre));
+  ASSERT_TRUE(l0);
+  // The intrinsics' minimum is found to 1e-4 of a sigma (TwoViewCalibrationOptions::tolerance).
+  EXPECT_NEAR(*l0, 0.0, 1e-4);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::VectorXd z = Eigen::VectorXd::NullaryExpr(k, [&] { return 0.3 * n01(rng); });
+    const std::optional<SceneHypothesis> h = sceneInRegion(e, options, z);
+    ASSERT_TRUE(h);
+    const std::optional<double> l = likelihoodRatioOf(e, options, truthOf(*h));
+    ASSERT_TRUE(l);
+    EXPECT_NEAR(*l, z.squaredNorm(), 0.1 * z.squaredNorm()) << "z = " << z.transpose();
+  }
+  // The principal point held (sigma 0): a truth 1 px off it is outside any region.
+  TwoViewPlannerOptions held = options;
+  held.uncertainty.principal_sigma_px = 0.0;
+  const TwoViewEstimate eh = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.02), held);
+  ASSERT_TRUE(eh.ok() && eh.bundle.ok());
+  TrueGeometry off = truthOf(*centre);
+  off.intrinsics(2) += 1.0;
+  const std::optional<double> inf = likelihoodRatioOf(eh, held, off);
+  ASSERT_TRUE(inf);
+  EXPECT_TRUE(std::isinf(*inf));
+}
+
+// The truth's likelihood ratio is chi-square with the region's dimensions (Wilks) over a Monte Carlo of noise
+// and calibration: 150 draws of uniform pixel noise (±1 px, sigma 1/sqrt 3) and of the given camera from its
+// prior (3 % in focal length, 5 px in the principal point) around the true one, the scale known (9 dofs: the
+// pose's 5, the intrinsics' 4). Its mean is 9 (within 3 standard errors of a chi-square mean, ±1.04) and the
+// fraction at or below the 90 % quantile is 0.9 within 3 standard errors (±0.073): the likelihood-ratio
+// region at a level holds the truth at that level.
+TEST(TwoViewPlanner, TheTruthsLikelihoodRatioIsChiSquareWithTheRegionsDimensions) {
+  TwoViewPlannerOptions options;
+  options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
+  options.uncertainty.focal_sigma_rel = 0.03;
+  options.uncertainty.principal_sigma_px = 5.0;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const int runs = 150;
+  double sum = 0;
+  int below = 0, counted = 0;
+  for (int t = 0; t < runs; ++t) {
+    const Scene sc(1.0, 1000 + t);
+    const double f = 1.0 + 0.03 * n01(rng);
+    const double g = 1.0 + 0.03 * n01(rng);
+    const double cx = 400 + 5 * n01(rng), cy = 300 + 5 * n01(rng);
+    const uvs::camera::UnifiedCamera given(400 * f, 400 * g, cx, cy, 1.0, 800, 600);
+    const TwoViewEstimate e = estimateTwoView(given, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.0), options);
+    if (!e.ok() || !e.bundle.covariance_ok) continue;
+    ASSERT_EQ(regionDimensionsOf(e, options), 9);
+    TrueGeometry truth;
+    truth.R_goal = sc.R;
+    truth.d_goal = sc.d;
+    truth.intrinsics << 400, 400, 400, 300;
+    const std::optional<double> l = likelihoodRatioOf(e, options, truth);
+    ASSERT_TRUE(l);
+    ++counted;
+    sum += *l;
+    below += *l <= chiSquareQuantile(9, 0.9) ? 1 : 0;
+  }
+  ASSERT_GE(counted, runs - 3);
+  const double mean = sum / counted, fraction = double(below) / counted;
+  RecordProperty("mean likelihood ratio (9 expected), fraction below the 90 % quantile",
+                 std::to_string(mean) + ", " + std::to_string(fraction));
+  EXPECT_NEAR(mean, 9.0, 3 * std::sqrt(18.0 / counted));
+  EXPECT_NEAR(fraction, 0.9, 3 * std::sqrt(0.09 / counted));
+}
+
 // The paper's K̃ (eq. 33) given as the camera with a prior it is a draw of (3 %, 5 px): the intrinsics are
 // estimated with the pose, the plan's camera has them, the posterior is no wider than the prior, and the truth
 // (K, the true pose and scale) lies inside the region. Held (estimate_intrinsics = false): the camera stays K̃.

@@ -287,9 +287,23 @@ struct TrueGeometry {
 /// in the region when |z| <= region_radius; each z(j) is a normalised error (a standard normal when the
 /// region is right). nullopt for the model bundle adjustment (its object pose is not given) or when the data
 /// cannot be fitted at the true intrinsics. For coverage studies.
-/// 	hrows std::invalid_argument without the bundle adjustment's covariance.
+/// \throws std::invalid_argument without the bundle adjustment's covariance.
 std::optional<Eigen::VectorXd> regionCoordinatesOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
                                                    const TrueGeometry& truth);
+
+/// The likelihood-ratio statistic of the truth: twice the rise of the estimate's cost from its minimum to the
+/// truth, Λ = 2 [J(truth) − J(estimate)] (+ the scale's z² with a robot motion of nonzero error), where J is the
+/// bundle adjustment's ½ Σ |W r|² on the pixels lifted with the intrinsics, the points re-optimised for the pose
+/// (each started at its triangulation there), plus the calibration prior's ½ |(q − q̃) / σ|² when the region
+/// has the intrinsics. Λ = |z|² of regionCoordinatesOf when the cost is quadratic in the region's coordinates;
+/// where it is not (the long, curved valley of a small or distant scene), Λ <= region_radius² is the region the
+/// data support, the likelihood-ratio region, which the ellipsoid only approximates. The global minimum's cost
+/// is the reference, so a truth near a rival minimum is measured from the best one. Infinite for a held
+/// intrinsic the truth does not share; nullopt for the model bundle adjustment or when the data cannot be
+/// fitted at the truth. For coverage studies.
+/// \throws std::invalid_argument without the bundle adjustment.
+std::optional<double> likelihoodRatioOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
+                                        const TrueGeometry& truth);
 
 /// Rival minimum k of the estimate as an estimate of its own (its pose, points, covariance and scale; no
 /// rivals): the region planFromEstimate certifies around it.

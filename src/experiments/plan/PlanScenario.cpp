@@ -84,6 +84,7 @@ void readStudyRanges(ObjectReader r, PlanStudyRanges& s) {
   r.number("obstacle_offset_m", s.obstacle_offset_m, 0.0, 10.0);
   r.boolean("draw_calibration", s.draw_calibration);
   r.integer("audit_scenes", s.audit_scenes, 0, 1000);
+  r.boolean("audit_likelihood", s.audit_likelihood);
   if (r.has("noise_px") && !(r.raw("noise_px").is_array() && r.raw("noise_px").empty())) {  // []: none
     r.numbers("noise_px", s.noise_px, 0, 0.0, 50.0);
     for (std::size_t i = 0; i < s.noise_px.size(); ++i)
@@ -97,7 +98,7 @@ nlohmann::json rangesJson(const PlanStudyRanges& s) {
   return {{"vary_setup", s.vary_setup}, {"distance_factor", s.distance_factor}, {"angle_deg", s.angle_deg}, {"roll_deg", s.roll_deg},
           {"obstacle_fraction", s.obstacle_fraction}, {"obstacle_radius_m", s.obstacle_radius_m},
           {"obstacle_offset_m", s.obstacle_offset_m}, {"noise_px", s.noise_px}, {"draw_calibration", s.draw_calibration},
-          {"audit_scenes", s.audit_scenes}};
+          {"audit_scenes", s.audit_scenes}, {"audit_likelihood", s.audit_likelihood}};
 }
 
 // The scene as AprilTags (key `tags`, instead of `points`): each tag's four corners become points.

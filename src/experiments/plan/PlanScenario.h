@@ -91,6 +91,11 @@ struct PlanStudyRanges {
   /// path; the trial's audit is optimistic when one keeps a smaller clearance or depth than the certificate
   /// stated, by more than 1 mm. 0: no audit.
   int audit_scenes = 0;
+  /// The audit's scenes also on the boundary of the likelihood-ratio region (key `audit_likelihood`): along
+  /// each drawn direction, the point where the truth's likelihood ratio (planning::likelihoodRatioOf) reaches
+  /// the radius², found by a line search from the estimate (at most 4 radii out), its margins against the
+  /// certified ones (columns audit_lr_*). About ten scenes fitted per direction: slower.
+  bool audit_likelihood = false;
   /// Noise levels as a study dimension (key `noise_px`): each trial's set-up is run once per amplitude (px,
   /// the scenario's noise model), one variant each, "noise A px"; empty: the scenario's noise only.
   std::vector<double> noise_px;

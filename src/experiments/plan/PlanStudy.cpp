@@ -21,6 +21,12 @@ using namespace uvs::sim;
 
 namespace {
 
+// The decision declined by the goodness-of-fit test (no pose explains the images at the stated noise): the
+// estimate's region is not claimed there.
+bool failedFit(const planning::TwoViewPlan& plan) {
+  return plan.declined() && plan.status.message.rfind("the images fit no", 0) == 0;
+}
+
 Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   for (const auto& b : points) g += b;
@@ -91,7 +97,7 @@ study::TrialRow classify(const PlanRun& r) {
     row.message = r.decision.plan.status + "; worst margin " + r.decision.plan.certificate.worst().kind;
   } else if (r.decision.declined()) {
     row.outcome = study::Outcome::declined;
-    row.reason = r.decision.status.message.rfind("the images fit no", 0) == 0 ? "poor fit" : "uncertainty";
+    row.reason = failedFit(r.decision) ? "poor fit" : "uncertainty";
     row.message = r.decision.status.message;
   } else if (!r.tracking.violations.empty()) {
     row.outcome = study::Outcome::failed;
@@ -114,20 +120,18 @@ const std::vector<std::string> kColumns = {
     "translation_direction_error_deg", "G_star", "min_obstacle_clearance_m", "min_image_margin_px",
     "max_deviation_px",   "final_image_error_px", "final_translation_error_m", "rotation_sigma_deg",
     "robust_clearance_m", "replans", "ba_cost", "rivals", "linear_rotation_error_deg", "setup_draws",
-    "calibration_error_m2", "region_m2", "region_radius", "in_region", "in_region_moved", kRegionColumns[0], kRegionColumns[1],
+    "calibration_error_m2", "region_m2", "region_radius", "in_region", "in_region_moved", "lr_statistic",
+    "in_lr_region", "in_lr_region_moved", kRegionColumns[0], kRegionColumns[1],
     kRegionColumns[2], kRegionColumns[3], kRegionColumns[4], kRegionColumns[5], kRegionColumns[6], kRegionColumns[7],
-    kRegionColumns[8], kRegionColumns[9], "audit_scenes", "audit_optimistic", "audit_worst_excess_m"};
+    kRegionColumns[8], kRegionColumns[9], "audit_scenes", "audit_optimistic", "audit_worst_excess_m",
+    "audit_lr_scenes", "audit_lr_optimistic", "audit_lr_worst_excess_m", "audit_lr_stretch",
+    "truth_excess_m", "truth_optimistic_in_region"};
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Where the truth lies in the certified region (coverage): |z|², the radius, inside or not, and z in the
-// columns of kRegionColumns (NaN for a dimension the region has not); the truth placed in the best region or a
-// rival's, whichever holds it nearest. All NaN without a region (no estimate, no covariance, the model fit).
-std::vector<double> coverageValues(const PlanScenario& s, const PlanRun& r, bool moved) {
-  std::vector<double> out(4 + 10, kNaN);
-  const planning::TwoViewEstimate& e = r.decision.estimate;
-  const planning::TwoViewPlannerOptions options = plannerOptions(s, true);
-  if (!r.ok() || !options.uncertainty.enabled || !e.bundle.ok() || !e.bundle.covariance_ok || e.model) return out;
+// The truth the study knows: the goal camera's pose in the start camera's frame (the world's) and the sensor's
+// intrinsics.
+planning::TrueGeometry trueGeometryOf(const PlanScenario& s) {
   planning::TrueGeometry truth;
   const vpHomogeneousMatrix wMcd = s.desired.wMc();
   for (int a = 0; a < 3; ++a) {
@@ -136,14 +140,38 @@ std::vector<double> coverageValues(const PlanScenario& s, const PlanRun& r, bool
   }
   const camera::AnyCamera sensor = s.camera.sensor();
   truth.intrinsics << sensor->fx(), sensor->fy(), sensor->cx(), sensor->cy();
+  return truth;
+}
+
+// Where the truth lies in the certified region (coverage): |z|², the radius, inside or not; its likelihood
+// ratio Λ and whether 0 <= Λ <= c² (the likelihood-ratio region of the same level); and z in the columns of
+// kRegionColumns (NaN for a dimension the region has not); the truth placed in the best region or a rival's,
+// whichever holds it nearest. All NaN without a region (no estimate, no covariance, the model fit).
+std::vector<double> coverageValues(const PlanScenario& s, const PlanRun& r, bool moved) {
+  constexpr std::size_t kZ = 7;  // the first z column
+  std::vector<double> out(kZ + 10, kNaN);
+  const planning::TwoViewEstimate& e = r.decision.estimate;
+  const planning::TwoViewPlannerOptions options = plannerOptions(s, true);
+  if (!r.ok() || !options.uncertainty.enabled || !e.bundle.ok() || !e.bundle.covariance_ok || e.model) return out;
+  const planning::TrueGeometry truth = trueGeometryOf(s);
   std::optional<Eigen::VectorXd> best = planning::regionCoordinatesOf(e, options, truth);
   for (std::size_t k = 0; k < e.rival_minima.size(); ++k) {
     if (!e.rival_minima[k].covariance_ok) continue;
     const std::optional<Eigen::VectorXd> z = planning::regionCoordinatesOf(planning::rivalEstimate(e, k), options, truth);
     if (z && (!best || z->squaredNorm() < best->squaredNorm())) best = z;
   }
-  if (!best) return out;
   const double c = r.decision.region_radius;
+  // Counted where the fit test passed (the region's own assumption); a truth whose cost is below the
+  // estimate's (Λ < 0 beyond the intrinsics' tolerance) is outside: the estimate missed a better minimum, and
+  // the region the certificate covers is around the one it found.
+  if (const std::optional<double> lambda = planning::likelihoodRatioOf(e, options, truth)) {
+    out[4] = *lambda;
+    if (!failedFit(r.decision)) {
+      out[5] = *lambda <= c * c && *lambda > -1e-3 ? 1.0 : 0.0;
+      out[6] = moved ? out[5] : kNaN;
+    }
+  }
+  if (!best) return out;
   out[0] = best->squaredNorm();
   out[1] = c;
   out[2] = out[0] <= c * c ? 1.0 : 0.0;
@@ -153,41 +181,143 @@ std::vector<double> coverageValues(const PlanScenario& s, const PlanRun& r, bool
   Eigen::Index j = 0;
   for (int d = 0; d < 10; ++d) {
     if ((d == 5 && !scale) || (d > 5 && best->size() < (scale ? 10 : 9))) continue;
-    out[static_cast<std::size_t>(4 + d)] = (*best)(j++);
+    out[kZ + static_cast<std::size_t>(d)] = (*best)(j++);
   }
   return out;
 }
 
+// The truth a scene of the region stands for (its pose, scale and intrinsics), to measure its likelihood ratio.
+planning::TrueGeometry geometryOf(const planning::TwoViewEstimate& e, const planning::SceneHypothesis& h) {
+  planning::TrueGeometry t;
+  t.R_goal = h.R_goal;
+  t.d_goal = h.d_goal;
+  const camera::CentralCamera& cam = h.camera ? **h.camera : *e.problem.camera;
+  t.intrinsics << cam.fx(), cam.fy(), cam.cx(), cam.cy();
+  return t;
+}
+
+// The scene on the likelihood-ratio region's boundary along the unit direction u of the region's coordinates:
+// the largest s found with Λ(s u) <= c² (c = the radius), by steps of 1.3 from s = c out to 4c (or in, by
+// halving, when the ellipsoid's point already lies outside), then six bisections; `stretch` = s / c (4: the
+// valley did not close within 4 radii). nullopt when the data cannot be fitted near the estimate.
+struct LikelihoodBoundary {
+  planning::SceneHypothesis scene;
+  double stretch = 0;
+};
+std::optional<LikelihoodBoundary> likelihoodBoundary(const planning::TwoViewEstimate& e,
+                                                     const planning::TwoViewPlannerOptions& options,
+                                                     const Eigen::VectorXd& u, double c) {
+  // Λ at s u, the scene into h; nullopt where the data cannot be fitted.
+  const auto lambdaAt = [&](double s, planning::SceneHypothesis& h) -> std::optional<double> {
+    std::optional<planning::SceneHypothesis> hs = planning::sceneInRegion(e, options, s * u);
+    if (!hs) return std::nullopt;
+    h = std::move(*hs);
+    return planning::likelihoodRatioOf(e, options, geometryOf(e, h));
+  };
+  const double c2 = c * c;
+  LikelihoodBoundary inside;  // the last point found inside
+  planning::SceneHypothesis h;
+  double lo = 0, hi = c;
+  std::optional<double> l = lambdaAt(hi, h);
+  if (l && *l <= c2) {
+    for (inside = {h, hi / c}; hi < 4 * c;) {
+      lo = hi;
+      hi = std::min(4 * c, hi * 1.3);
+      l = lambdaAt(hi, h);
+      if (!l || *l > c2) break;
+      inside = {h, hi / c};
+    }
+    if (l && *l <= c2) return inside;  // open to 4 radii
+  } else {
+    for (int k = 0; k < 8 && !(l && *l <= c2); ++k) {  // inward: the LR region is the narrower here
+      hi = lo = hi / 2;
+      l = lambdaAt(lo, h);
+    }
+    if (!(l && *l <= c2)) return std::nullopt;
+    inside = {h, lo / c};
+    hi = 2 * lo;
+  }
+  for (int k = 0; k < 6; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    l = lambdaAt(mid, h);
+    if (l && *l <= c2) {
+      lo = mid;
+      inside = {h, mid / c};
+    } else {
+      hi = mid;
+    }
+  }
+  return inside;
+}
+
+// The excess of a scene over the certified margins (m): how far its clearance or depth on the planned path
+// falls below the certificate's; the whole clearance for a scene whose pose cannot be resected.
+double marginExcess(const planning::TwoViewPlan& plan, const std::vector<Eigen::Matrix2Xd>& pixels,
+                    const planning::SceneHypothesis& h) {
+  const planning::RobustMargin m = planning::marginOf(planning::marginsUnderHypothesis(plan.problem, pixels, h), 0);
+  return !m.resected ? plan.certificate.clearance
+                     : std::max(plan.certificate.clearance - m.clearance, plan.certificate.depth - m.depth);
+}
+
 // The certificate audited on a trial that moved (PlanStudyRanges::audit_scenes): scenes drawn on the boundary of
-// the best region, each one's margins on the planned path against the certified ones. NaN when not audited.
-std::vector<double> auditValues(const PlanScenario& s, const PlanRun& r, bool moved, std::uint64_t seed) {
-  std::vector<double> out(3, kNaN);
+// the best region, each one's margins on the planned path against the certified ones; with audit_likelihood,
+// along the same directions on the likelihood-ratio region's boundary too. NaN when not audited.
+std::vector<double> auditValues(const PlanScenario& s, const PlanRun& r, bool moved, bool truth_in_region,
+                                std::uint64_t seed) {
+  std::vector<double> out(9, kNaN);
   const planning::TwoViewPlan& plan = r.decision;
   const int n = s.study.audit_scenes;
   if (n == 0 || !moved || !plan.estimate.bundle.covariance_ok || plan.region_dimensions == 0) return out;
   const planning::TwoViewPlannerOptions options = plannerOptions(s, true);
   const auto pixels = planning::plannedPixelsAt(plan.problem, plan.plan.path, 51);
   if (!pixels) return out;
+  {
+    // The truth itself as the scene (its points, goal and camera, in planning units): what the guarantee is
+    // about. Where the truth lies in the region, its margins must be at least the certified ones.
+    planning::SceneHypothesis truth;
+    truth.points.resize(3, static_cast<Eigen::Index>(s.points.size()));
+    for (std::size_t i = 0; i < s.points.size(); ++i) truth.points.col(static_cast<Eigen::Index>(i)) = s.points[i];
+    const planning::TrueGeometry g = trueGeometryOf(s);
+    truth.R_goal = g.R_goal;
+    truth.points /= plan.metres_per_unit;
+    truth.d_goal = g.d_goal / plan.metres_per_unit;
+    truth.camera = s.camera.sensor();
+    truth.label = "the truth";
+    out[7] = marginExcess(plan, *pixels, truth);
+    out[8] = truth_in_region ? (out[7] > 1e-3 ? 1.0 : 0.0) : kNaN;
+  }
   Random rng(study::trialSeed(seed, 0x5eed));  // a stream of its own: the trial's other draws are untouched
-  double worst = -std::numeric_limits<double>::infinity();
-  int scenes = 0;
+  const double none = -std::numeric_limits<double>::infinity();
+  double worst = none, worst_lr = none, stretch = 0;
+  int scenes = 0, scenes_lr = 0;
   for (int m = 0; m < n; ++m) {
     Eigen::VectorXd u(plan.region_dimensions);
     for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = rng.gaussian();
-    const std::optional<planning::SceneHypothesis> h =
-        planning::sceneInRegion(plan.estimate, options, plan.region_radius * u.normalized());
-    if (!h) continue;
-    ++scenes;
-    const planning::RobustMargin m_h = planning::marginOf(planning::marginsUnderHypothesis(plan.problem, *pixels, *h), 0);
-    // A scene whose pose cannot be resected lost the whole margin.
-    const double excess = !m_h.resected ? plan.certificate.clearance
-                                        : std::max(plan.certificate.clearance - m_h.clearance, plan.certificate.depth - m_h.depth);
-    worst = std::max(worst, excess);
+    u.normalize();
+    if (const std::optional<planning::SceneHypothesis> h = planning::sceneInRegion(plan.estimate, options, plan.region_radius * u)) {
+      ++scenes;
+      worst = std::max(worst, marginExcess(plan, *pixels, *h));
+    }
+    if (!s.study.audit_likelihood || plan.estimate.model) continue;
+    if (const std::optional<LikelihoodBoundary> b = likelihoodBoundary(plan.estimate, options, u, plan.region_radius)) {
+      ++scenes_lr;
+      worst_lr = std::max(worst_lr, marginExcess(plan, *pixels, b->scene));
+      stretch = std::max(stretch, b->stretch);
+    }
   }
   out[0] = scenes;
-  if (scenes == 0) return out;
-  out[1] = worst > 1e-3 ? 1.0 : 0.0;
-  out[2] = worst;
+  if (scenes > 0) {
+    out[1] = worst > 1e-3 ? 1.0 : 0.0;
+    out[2] = worst;
+  }
+  if (s.study.audit_likelihood && !plan.estimate.model) {
+    out[3] = scenes_lr;
+    if (scenes_lr > 0) {
+      out[4] = worst_lr > 1e-3 ? 1.0 : 0.0;
+      out[5] = worst_lr;
+      out[6] = stretch;
+    }
+  }
   return out;
 }
 
@@ -235,8 +365,9 @@ std::vector<double> trialValues(const PlanScenario& s, const PlanRun& r, int dra
           r.ok() ? r.linear_rotation_error_deg : kNaN,
           double(draws),
           calibrationErrorM2(s)};
-  for (double x : coverageValues(s, r, moved)) v.push_back(x);
-  for (double x : auditValues(s, r, moved, seed)) v.push_back(x);
+  const std::vector<double> coverage = coverageValues(s, r, moved);
+  v.insert(v.end(), coverage.begin(), coverage.end());
+  for (double x : auditValues(s, r, moved, coverage[5] == 1.0, seed)) v.push_back(x);
   return v;
 }
 
@@ -307,7 +438,9 @@ study::StudyTable runPlanStudy(const PlanScenario& base, const study::StudyPlan&
   table.metadata = {{"scenario", base.toJson()}, {"seed", plan.seed}, {"trials", plan.trials}};
   // Coverage against the region's confidence, the audit's optimistic trials, and the normalised errors.
   const double level = common::confidenceLevel(base.uncertainty.confidence_sigma);
-  table.rate_columns = {{"in_region", level}, {"in_region_moved", level}, {"audit_optimistic", 0.0}};
+  table.rate_columns = {{"in_region", level},    {"in_region_moved", level}, {"in_lr_region", level},
+                       {"in_lr_region_moved", level}, {"audit_optimistic", 0.0}, {"audit_lr_optimistic", 0.0},
+                       {"truth_optimistic_in_region", 0.0}};
   table.rms_columns.assign(std::begin(kRegionColumns), std::end(kRegionColumns));
   // Variants: the same set-up and seed at each noise amplitude and, when the scenario has faults, without
   // them, with them, and with them on the plain controller (what the compensation buys).
