@@ -48,7 +48,9 @@ void bindProblemPieces(py::module_& m) {
       .def_readwrite("rounds", &UncertaintyOptions::rounds)
       .def_readwrite("clearance_margin", &UncertaintyOptions::clearance_margin)
       .def_readwrite("focal_sigma_rel", &UncertaintyOptions::focal_sigma_rel)
-      .def_readwrite("principal_sigma_px", &UncertaintyOptions::principal_sigma_px);
+      .def_readwrite("principal_sigma_px", &UncertaintyOptions::principal_sigma_px)
+      .def_readwrite("estimate_intrinsics", &UncertaintyOptions::estimate_intrinsics,
+                     "estimate fx, fy, cx, cy with the pose under the prior (focal_sigma_rel, principal_sigma_px)");
   py::class_<PlannerOptions>(m, "PlannerOptions", "The max-min planner (polynomial degrees, samples, budget)")
       .def(py::init<>())
       .def_readwrite("sigma", &PlannerOptions::sigma)
@@ -131,11 +133,44 @@ void bindResults(py::module_& m) {
           py::arg("w"), "the planned camera pose c0Mc at path parameter w (reference.at(t)['w']), metres");
 }
 
+// The truth a user knows (a simulation, a motion-capture system): the goal camera's pose c0Mc1 (metres) and
+// the camera's true fx, fy, cx, cy.
+TrueGeometry trueGeometry(const Eigen::Matrix4d& goal_pose, const Eigen::Vector4d& intrinsics) {
+  TrueGeometry t;
+  t.R_goal = goal_pose.topLeftCorner<3, 3>();
+  t.d_goal = goal_pose.topRightCorner<3, 1>();
+  t.intrinsics = intrinsics;
+  return t;
+}
+
+void bindRegion(py::module_& m) {
+  m.def("region_dimensions", &regionDimensionsOf, py::arg("estimate"), py::arg("options") = TwoViewPlannerOptions{},
+        "k of the certified region: the pose (5), the scale (1, robot motion with an error), the intrinsics (4)");
+  m.def(
+      "region_coordinates",
+      [](const TwoViewEstimate& e, const TwoViewPlannerOptions& o, const Eigen::Matrix4d& goal_pose,
+         const Eigen::Vector4d& intrinsics) { return regionCoordinatesOf(e, o, trueGeometry(goal_pose, intrinsics)); },
+      py::arg("estimate"), py::arg("options"), py::arg("goal_pose"), py::arg("intrinsics"), R"doc(
+The truth's whitened coordinates z in the estimate's region (pose 5, scale, fx fy cx cy): the truth lies in
+the linearised region when |z| <= plan.region_radius. goal_pose: the true c0Mc1 (4 x 4, metres); intrinsics:
+the true (fx, fy, cx, cy). None when the data cannot be fitted at the true intrinsics.)doc");
+  m.def(
+      "likelihood_ratio",
+      [](const TwoViewEstimate& e, const TwoViewPlannerOptions& o, const Eigen::Matrix4d& goal_pose,
+         const Eigen::Vector4d& intrinsics) { return likelihoodRatioOf(e, o, trueGeometry(goal_pose, intrinsics)); },
+      py::arg("estimate"), py::arg("options"), py::arg("goal_pose"), py::arg("intrinsics"), R"doc(
+The truth's likelihood ratio: twice the rise of the estimate's cost (bundle adjustment, calibration prior)
+from its minimum to the truth, plus the scale's z^2. The likelihood-ratio region at the plan's level is
+ratio <= plan.region_radius**2; chi-square with region_dimensions dofs when the noise and the prior are as
+stated. Arguments as region_coordinates; None when the data cannot be fitted at the truth.)doc");
+}
+
 }  // namespace
 
 void bindPlanning(py::module_& m) {
   bindProblemPieces(m);
   bindResults(m);
+  bindRegion(m);
   m.def(
       "estimate_two_view",
       [](const camera::CentralCamera& camera, const Eigen::Ref<const RowsX2>& now, const Eigen::Ref<const RowsX2>& goal,

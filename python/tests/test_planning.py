@@ -86,3 +86,31 @@ def test_a_simulated_camera_tracks_the_plan_to_the_goal_clear_of_the_obstacle():
     assert end.stop == uvs.LoopStop.converged, end.controller
     assert min(clearance) > 0
     assert np.linalg.norm(robot.pose[:3, 3] - GOAL[:3, 3]) < 0.01
+
+
+def test_the_truths_likelihood_ratio_is_chi_square_over_draws_of_noise_and_calibration():
+    """A user's own check of the region's level: 40 draws of the pixel noise (+-1 px) and of the planner's
+    calibration from its prior (3 %, 5 px) around the true camera; the true goal and intrinsics placed in each
+    estimate's region. The likelihood ratio is chi-square with the region's 9 dofs (the scale known): its mean
+    within 3 standard errors of 9 (+-2.0), and never below the estimate's own (the estimate is the minimum)."""
+    draws = np.random.default_rng(3)
+    options = uvs.TwoViewPlannerOptions()
+    options.pixel_sigma_px = 1 / np.sqrt(3)
+    options.uncertainty.focal_sigma_rel = 0.03
+    options.uncertainty.principal_sigma_px = 5.0
+    baseline = np.linalg.norm(GOAL[:3, 3])
+    truth = np.array([400.0, 400.0, 400.0, 300.0])
+    ratios = []
+    for _ in range(40):
+        k = truth + draws.normal(size=4) * [12, 12, 5, 5]
+        given = uvs.UnifiedCamera(k[0], k[1], k[2], k[3], 1.0, 800, 600)
+        e = uvs.estimate_two_view(given, image(np.eye(4)), image(GOAL), uvs.ScaleSource.robot_motion(baseline, 0.0),
+                                  options)
+        assert e.ok() and e.covariance_ok, e.status
+        assert uvs.region_dimensions(e, options) == 9
+        ratio = uvs.likelihood_ratio(e, options, GOAL, truth)
+        z = uvs.region_coordinates(e, options, GOAL, truth)
+        assert ratio is not None and z is not None and z.shape == (9,)
+        ratios.append(ratio)
+    assert abs(np.mean(ratios) - 9) < 3 * np.sqrt(18 / 40)
+    assert min(ratios) > -1e-3

@@ -313,11 +313,11 @@ std::optional<double> likelihoodRatioOf(const TwoViewEstimate& e, const TwoViewP
   geometry::BearingObservations lifted;
   double prior_rise = 0;
   if (r.intrinsics_dim >= 0) {
-    // The prior the estimate was made under (or, held at the camera's, the stated sigmas around it), and the
-    // pixels lifted with the true intrinsics.
-    const geometry::IntrinsicsPrior prior =
-        e.calibration ? e.calibration->prior
-                      : geometry::IntrinsicsPrior::of(*e.problem.camera, u.focal_sigma_rel, u.principal_sigma_px);
+    // The prior the estimate was made under, and the pixels lifted with the true intrinsics. Without the
+    // intrinsics' estimate (held at the camera's) the estimate is not the joint minimum the ratio is measured
+    // from: no ratio.
+    if (!e.calibration) return std::nullopt;
+    const geometry::IntrinsicsPrior& prior = e.calibration->prior;
     prior_rise = priorCost(prior, truth.intrinsics) - priorCost(prior, r.intrinsics);
     if (!std::isfinite(prior_rise)) return std::numeric_limits<double>::infinity();
     const Eigen::Vector4d& q = truth.intrinsics;
@@ -339,6 +339,12 @@ std::optional<double> likelihoodRatioOf(const TwoViewEstimate& e, const TwoViewP
   Eigen::Matrix3Xd points;
   const double cost = geometry::costAtPose(*obs, truth.R_goal, d, start, points);
   if (!std::isfinite(cost)) return std::nullopt;
+  // The tangent residual vanishes at a point's antipode too: a point re-optimised behind either camera gives
+  // a cost too small, and no ratio.
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    if (!(obs->s0.col(i).dot(points.col(i)) > 0) ||
+        !(obs->s1.col(i).dot(truth.R_goal.transpose() * (points.col(i) - d)) > 0))
+      return std::nullopt;
   double lambda = 2.0 * (cost - e.bundle.final_cost + prior_rise);
   if (r.scale_dim >= 0) {
     const double zs = (truth.d_goal.norm() / e.problem.d_goal.norm() - 1.0) / r.scale_sigma;

@@ -37,6 +37,15 @@ TwoViewBundleResult bundleAt(const camera::CentralCamera& cam, const Scene& sc, 
   return refineTwoView(*obs, sc.R, sc.d, sc.b);
 }
 
+// A calibration 3 % and 5 px off the truth (K̃ of eq. 33: 412, 390, 405, 302) with wide sigmas (10 %, 20 px):
+// where precise images determine the intrinsics, they pull them from it.
+IntrinsicsPrior wideOffPrior() {
+  IntrinsicsPrior prior;
+  prior.mean << 412, 390, 405, 302;
+  prior.sigma << 0.1 * 412, 0.1 * 390, 20, 20;
+  return prior;
+}
+
 TEST(TwoViewCalibration, TheLinearisationIsTheBundleAdjustmentsCostAndCovariance) {
   const Scene sc;
   std::mt19937_64 g(3);
@@ -88,9 +97,7 @@ TEST(TwoViewCalibration, TheResidualsIntrinsicsJacobianMatchesFiniteDifferencesO
 // carries the calibration, TwoViewCalibration.h.)
 TEST(TwoViewCalibration, PreciseImagesPullTheIntrinsicsToTheTruth) {
   const Scene sc;
-  IntrinsicsPrior prior;
-  prior.mean << 412, 390, 405, 302;
-  prior.sigma << 0.1 * 412, 0.1 * 390, 20, 20;
+  const IntrinsicsPrior prior = wideOffPrior();
   const double sigma = 0.005;
   const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, sigma);
   ASSERT_TRUE(lifted);
@@ -107,6 +114,37 @@ TEST(TwoViewCalibration, PreciseImagesPullTheIntrinsicsToTheTruth) {
   EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-6 * eig.eigenvalues().maxCoeff());  // an information: PSD
   EXPECT_TRUE(c.bundle.ok() && c.bundle.covariance_ok);
   EXPECT_NEAR(c.priorMahalanobis2(), (c.intrinsics - prior.mean).cwiseQuotient(prior.sigma).squaredNorm(), 1e-9);
+}
+
+// A point far beyond the others (10^5 baselines away: a background point, or one the bundle adjustment pushed
+// out for want of parallax, as drawn set-ups do) has its range undetermined: J_xᵀ J_x is singular along it to
+// machine precision. The estimate is still made (it was refused as "not determined" in 7.5 % of a study's
+// trials) and pulls the intrinsics to the truth as the other points allow.
+TEST(TwoViewCalibration, APointWithoutParallaxDoesNotStopTheEstimate) {
+  Scene sc;
+  const Eigen::Vector3d X = 1e5 * sc.b.col(0);
+  Eigen::Vector2d q0, q1;
+  ASSERT_TRUE(sc.cam.project(X, q0) && sc.cam.project(sc.R.transpose() * (X - sc.d), q1));
+  sc.b.col(0) = X;
+  sc.p0.col(0) = q0;
+  sc.p1.col(0) = q1;
+  const IntrinsicsPrior prior = wideOffPrior();
+  const double sigma = 0.005;
+  const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, sigma);
+  ASSERT_TRUE(lifted);
+  TwoViewBundleOptions quiet;
+  quiet.compute_covariance = false;
+  const TwoViewBundleResult start = refineTwoView(*lifted, sc.R, sc.d, sc.b, quiet);
+  ASSERT_TRUE(start.ok()) << start.status.message;
+  TwoViewCalibrationOptions options;
+  options.bundle.compute_covariance = false;
+  const TwoViewCalibration c = calibrateTwoView(sc.cam, sc.p0, sc.p1, sigma, prior, start, options);
+  ASSERT_TRUE(c.ok()) << c.status.message;
+  const Eigen::Vector4d truth = intrinsicsOf(sc.cam);
+  EXPECT_LT((c.intrinsics - truth).norm(), 0.05 * (prior.mean - truth).norm()) << c.intrinsics.transpose();
+  EXPECT_TRUE(c.data_information.allFinite());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(c.data_information);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-6 * eig.eigenvalues().maxCoeff());
 }
 
 TEST(TwoViewCalibration, AZeroSigmaHoldsItsIntrinsic) {

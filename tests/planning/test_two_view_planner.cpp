@@ -370,8 +370,8 @@ TEST(TwoViewPlanner, TheLikelihoodRatioOfASceneNearTheEstimateIsItsSquaredRadius
   ASSERT_TRUE(centre);
   const std::optional<double> l0 = likelihoodRatioOf(e, options, truthOf(*centre));
   ASSERT_TRUE(l0);
-  // The intrinsics' minimum is found to 1e-4 of a sigma (TwoViewCalibrationOptions::tolerance).
-  EXPECT_NEAR(*l0, 0.0, 1e-4);
+  // The estimate's own intrinsics, pose and points: zero by construction (a check of the bookkeeping).
+  EXPECT_NEAR(*l0, 0.0, 1e-6);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n01(0.0, 1.0);
   for (int trial = 0; trial < 6; ++trial) {
@@ -382,24 +382,39 @@ TEST(TwoViewPlanner, TheLikelihoodRatioOfASceneNearTheEstimateIsItsSquaredRadius
     ASSERT_TRUE(l);
     EXPECT_NEAR(*l, z.squaredNorm(), 0.1 * z.squaredNorm()) << "z = " << z.transpose();
   }
-  // The principal point held (sigma 0): a truth 1 px off it is outside any region.
+  // The principal point held (sigma 0) at the camera's: a truth there has a finite ratio, one 1 px off it is
+  // outside any region.
   TwoViewPlannerOptions held = options;
   held.uncertainty.principal_sigma_px = 0.0;
   const TwoViewEstimate eh = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.02), held);
-  ASSERT_TRUE(eh.ok() && eh.bundle.ok());
-  TrueGeometry off = truthOf(*centre);
+  ASSERT_TRUE(eh.ok() && eh.bundle.ok() && eh.calibration);
+  ASSERT_EQ(eh.problem.camera->cx(), sc.camera.cx());
+  TrueGeometry at = truthOf(*centre);
+  at.intrinsics(2) = sc.camera.cx();
+  at.intrinsics(3) = sc.camera.cy();
+  const std::optional<double> finite = likelihoodRatioOf(eh, held, at);
+  ASSERT_TRUE(finite);
+  EXPECT_TRUE(std::isfinite(*finite));
+  TrueGeometry off = at;
   off.intrinsics(2) += 1.0;
   const std::optional<double> inf = likelihoodRatioOf(eh, held, off);
   ASSERT_TRUE(inf);
   EXPECT_TRUE(std::isinf(*inf));
+  // Held altogether (no estimate of the intrinsics, the region still has them): no ratio.
+  TwoViewPlannerOptions fixed = options;
+  fixed.uncertainty.estimate_intrinsics = false;
+  const TwoViewEstimate ef = estimateTwoView(sc.camera, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.02), fixed);
+  ASSERT_TRUE(ef.ok() && ef.bundle.ok() && !ef.calibration);
+  EXPECT_FALSE(likelihoodRatioOf(ef, fixed, at));
 }
 
 // The truth's likelihood ratio is chi-square with the region's dimensions (Wilks) over a Monte Carlo of noise
 // and calibration: 150 draws of uniform pixel noise (±1 px, sigma 1/sqrt 3) and of the given camera from its
 // prior (3 % in focal length, 5 px in the principal point) around the true one, the scale known (9 dofs: the
-// pose's 5, the intrinsics' 4). Its mean is 9 (within 3 standard errors of a chi-square mean, ±1.04) and the
-// fraction at or below the 90 % quantile is 0.9 within 3 standard errors (±0.073): the likelihood-ratio
-// region at a level holds the truth at that level.
+// pose's 5, the intrinsics' 4). Over 300 draws its mean is 9 (within 3 standard errors of a chi-square mean,
+// ±0.73) and the fractions at or below the median and the 90 % quantile are 0.5 and 0.9 within 3 standard
+// errors (±0.087, ±0.052): the likelihood-ratio region at a level holds the truth at that level, and one
+// dof more or less would fail (χ²₁₀ puts 0.40 below χ²₉'s median, χ²₈ 0.60).
 TEST(TwoViewPlanner, TheTruthsLikelihoodRatioIsChiSquareWithTheRegionsDimensions) {
   TwoViewPlannerOptions options;
   options.pixel_sigma_px = 1.0 / std::sqrt(3.0);
@@ -407,9 +422,9 @@ TEST(TwoViewPlanner, TheTruthsLikelihoodRatioIsChiSquareWithTheRegionsDimensions
   options.uncertainty.principal_sigma_px = 5.0;
   std::mt19937_64 rng(11);
   std::normal_distribution<double> n01(0.0, 1.0);
-  const int runs = 150;
+  const int runs = 300;
   double sum = 0;
-  int below = 0, counted = 0;
+  int below = 0, below_median = 0, counted = 0;
   for (int t = 0; t < runs; ++t) {
     const Scene sc(1.0, 1000 + t);
     const double f = 1.0 + 0.03 * n01(rng);
@@ -418,6 +433,7 @@ TEST(TwoViewPlanner, TheTruthsLikelihoodRatioIsChiSquareWithTheRegionsDimensions
     const uvs::camera::UnifiedCamera given(400 * f, 400 * g, cx, cy, 1.0, 800, 600);
     const TwoViewEstimate e = estimateTwoView(given, sc.p0, sc.p1, ScaleSource::robotMotion(sc.d.norm(), 0.0), options);
     if (!e.ok() || !e.bundle.covariance_ok) continue;
+    ASSERT_TRUE(e.calibration);
     ASSERT_EQ(regionDimensionsOf(e, options), 9);
     TrueGeometry truth;
     truth.R_goal = sc.R;
@@ -428,12 +444,14 @@ TEST(TwoViewPlanner, TheTruthsLikelihoodRatioIsChiSquareWithTheRegionsDimensions
     ++counted;
     sum += *l;
     below += *l <= chiSquareQuantile(9, 0.9) ? 1 : 0;
+    below_median += *l <= 8.3428 ? 1 : 0;  // χ²₉'s median
   }
-  ASSERT_GE(counted, runs - 3);
-  const double mean = sum / counted, fraction = double(below) / counted;
-  RecordProperty("mean likelihood ratio (9 expected), fraction below the 90 % quantile",
-                 std::to_string(mean) + ", " + std::to_string(fraction));
+  ASSERT_GE(counted, runs - 5);
+  const double mean = sum / counted, fraction = double(below) / counted, half = double(below_median) / counted;
+  RecordProperty("mean likelihood ratio (9 expected), fractions below the median and the 90 % quantile",
+                 std::to_string(mean) + ", " + std::to_string(half) + ", " + std::to_string(fraction));
   EXPECT_NEAR(mean, 9.0, 3 * std::sqrt(18.0 / counted));
+  EXPECT_NEAR(half, 0.5, 3 * std::sqrt(0.25 / counted));
   EXPECT_NEAR(fraction, 0.9, 3 * std::sqrt(0.09 / counted));
 }
 

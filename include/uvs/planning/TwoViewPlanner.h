@@ -297,10 +297,16 @@ std::optional<Eigen::VectorXd> regionCoordinatesOf(const TwoViewEstimate& estima
 /// (each started at its triangulation there), plus the calibration prior's ½ |(q − q̃) / σ|² when the region
 /// has the intrinsics. Λ = |z|² of regionCoordinatesOf when the cost is quadratic in the region's coordinates;
 /// where it is not (the long, curved valley of a small or distant scene), Λ <= region_radius² is the region the
-/// data support, the likelihood-ratio region, which the ellipsoid only approximates. The global minimum's cost
-/// is the reference, so a truth near a rival minimum is measured from the best one. Infinite for a held
-/// intrinsic the truth does not share; nullopt for the model bundle adjustment or when the data cannot be
-/// fitted at the truth. For coverage studies.
+/// data support, the likelihood-ratio region, which the ellipsoid only approximates. The reference is the
+/// estimate's cost (the best minimum found), so a truth near a rival minimum is measured from the best one,
+/// and Λ < 0 says the estimate missed a better minimum. The intrinsics' estimate is a Gauss-Newton solution
+/// whose Jacobian leaves out terms of the order of the residual over the focal length: its cost is above the
+/// exact minimum by about 0.01-0.05 in Λ. The scale's term is bounded (z² <= 3 for an error uniform in ±e), so
+/// with the radius of χ²_k the level is slightly conservative (99.78 % for the stated 99.73 %, k = 10).
+/// Infinite for a held intrinsic (sigma 0) the truth does not share; nullopt for the model bundle adjustment,
+/// for a region with the intrinsics but an estimate without their estimate (held at the camera's: it is not
+/// the joint minimum), or when the data cannot be fitted at the truth with every point in front of both
+/// cameras. For coverage studies; pass the options the estimate was made with.
 /// \throws std::invalid_argument without the bundle adjustment.
 std::optional<double> likelihoodRatioOf(const TwoViewEstimate& estimate, const TwoViewPlannerOptions& options,
                                         const TrueGeometry& truth);
