@@ -1,13 +1,13 @@
 // The pinhole part estimated with the two-view geometry under its prior (TwoViewCalibration.h).
 #include "uvs/geometry/TwoViewCalibration.h"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <Eigen/SVD>
 
 #include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -58,50 +58,37 @@ AtIntrinsics solveAt(const camera::CentralCamera& camera, const Eigen::Matrix2Xd
   return a;
 }
 
-// (J_xᵀ J_x)⁺ M by the bundle adjustment's block structure (the pose's 5 dofs, then each point's 3, the points
-// coupled only through the pose): each point eliminated with the pseudo-inverse of its own 3 x 3 block, its
-// eigenvalues below 1e-12 of the block's largest left out. A point far beyond the others (no parallax, or
-// pushed out by the adjustment) has its range undetermined, singular to machine precision against the whole
-// matrix's scale while its other two directions are determined; the range's null direction is orthogonal to
-// J_xᵀ J_q and J_xᵀ r, so leaving it out changes neither the reduced information nor the gradient. False
-// when the pose's reduced block is not positive definite (the pose not determined).
-bool solvePoseAndPoints(const Eigen::MatrixXd& H, const Eigen::MatrixXd& M, Eigen::MatrixXd& X) {
-  const Eigen::Index n = (H.rows() - 5) / 3;
-  Eigen::Matrix<double, 5, 5> S = H.topLeftCorner<5, 5>();
-  Eigen::MatrixXd m0 = M.topRows<5>();
-  std::vector<Eigen::Matrix3d> Dinv(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H.block<3, 3>(5 + 3 * i, 5 + 3 * i));
-    const Eigen::Vector3d ev = es.eigenvalues();
-    Eigen::Vector3d inv = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k)
-      if (ev(k) > 1e-12 * ev(2) && ev(2) > 0) inv(k) = 1.0 / ev(k);
-    Dinv[static_cast<std::size_t>(i)] = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
-    const Eigen::Matrix<double, 5, 3> BDinv = H.block<5, 3>(0, 5 + 3 * i) * Dinv[static_cast<std::size_t>(i)];
-    S -= BDinv * H.block<3, 5>(5 + 3 * i, 0);
-    m0 -= BDinv * M.middleRows<3>(5 + 3 * i);
-  }
-  const Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(0.5 * (S + S.transpose()));
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().cwiseAbs().maxCoeff())) return false;
-  X.resize(H.rows(), M.cols());
-  X.topRows<5>() = ldlt.solve(m0);
-  for (Eigen::Index i = 0; i < n; ++i)
-    X.middleRows<3>(5 + 3 * i) = Dinv[static_cast<std::size_t>(i)] *
-                                 (M.middleRows<3>(5 + 3 * i) - H.block<3, 5>(5 + 3 * i, 0) * X.topRows<5>());
-  return X.allFinite();
-}
-
-// The reduced information I_data and gradient g of q at a bundle adjustment's solution (TwoViewCalibration.h),
-// false when the pose is not determined (solvePoseAndPoints).
+// The reduced information I_data and gradient g of q at a bundle adjustment's solution (TwoViewCalibration.h):
+// I_data = J_qᵀ (I − Π) J_q and g = J_qᵀ (I − Π) r, Π the projector onto the range of J_x, the Schur complement
+// computed without forming J_xᵀ J_x. Each point enters only its own 4 residual rows: its 4 x 3 block is
+// projected out of its rows (its SVD's left vectors, singular values below 1e-10 of the block's largest left
+// out: along them the point moves no residual), then the pose's 5 columns, so projected, by a QR. A point far
+// beyond the others (no parallax, or pushed out by the adjustment: 1e5 baselines in drawn set-ups) squares to a
+// J_xᵀ J_x singular to machine precision, where its own block's SVD still resolves its range (an independent
+// review measured this route within 2e-8 of 60-digit arithmetic at every depth, the squared one off by O(1)
+// beyond 1e6 baselines). False when the projected pose columns are rank-deficient (the pose not determined).
 bool reducedNormalEquations(const AtIntrinsics& a, const Eigen::MatrixXd& Jq, Eigen::Matrix4d& info, Eigen::Vector4d& g) {
   const TwoViewLinearisation lin = lineariseTwoView(a.bearings, a.bundle.R, a.bundle.d, a.bundle.points);
-  const Eigen::MatrixXd Hxx = lin.J.transpose() * lin.J;
-  const Eigen::MatrixXd Hxq = lin.J.transpose() * Jq;
-  Eigen::MatrixXd X;  // (J_xᵀ J_x)⁺ J_xᵀ J_q
-  if (!solvePoseAndPoints(Hxx, Hxq, X)) return false;
-  info = Jq.transpose() * Jq - Hxq.transpose() * X;
+  const Eigen::Index n = a.bundle.points.cols();
+  Eigen::MatrixXd A(4 * n, 10);  // the rows' pose columns, J_q and r, with each point's block projected out
+  A << lin.J.leftCols<5>(), Jq, lin.r;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 4, 3>> svd(lin.J.block<4, 3>(4 * i, 5 + 3 * i), Eigen::ComputeFullU);
+    const Eigen::Vector3d sv = svd.singularValues();
+    for (int k = 0; k < 3; ++k) {
+      if (!(sv(k) > 1e-10 * sv(0))) continue;
+      const Eigen::Vector4d u = svd.matrixU().col(k);
+      A.middleRows<4>(4 * i) -= u * (u.transpose() * A.middleRows<4>(4 * i));
+    }
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A.leftCols<5>());
+  if (qr.rank() < 5) return false;
+  // The rest of J_q and r orthogonal to the projected pose columns: (I − Q Qᵀ) [J_q r].
+  Eigen::MatrixXd rest = qr.householderQ().adjoint() * A.rightCols<5>();
+  rest.topRows<5>().setZero();
+  info = rest.leftCols<4>().transpose() * rest.leftCols<4>();
   info = 0.5 * (info + info.transpose()).eval();
-  g = Jq.transpose() * lin.r - X.transpose() * (lin.J.transpose() * lin.r);
+  g = rest.leftCols<4>().transpose() * rest.col(4);
   return info.allFinite() && g.allFinite();
 }
 

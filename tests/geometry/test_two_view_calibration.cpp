@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include <cmath>
 #include <random>
@@ -116,35 +117,44 @@ TEST(TwoViewCalibration, PreciseImagesPullTheIntrinsicsToTheTruth) {
   EXPECT_NEAR(c.priorMahalanobis2(), (c.intrinsics - prior.mean).cwiseQuotient(prior.sigma).squaredNorm(), 1e-9);
 }
 
-// A point far beyond the others (10^5 baselines away: a background point, or one the bundle adjustment pushed
-// out for want of parallax, as drawn set-ups do) has its range undetermined: J_xᵀ J_x is singular along it to
-// machine precision. The estimate is still made (it was refused as "not determined" in 7.5 % of a study's
-// trials) and pulls the intrinsics to the truth as the other points allow.
+// A point far beyond the others (10^5 and 10^7 baselines away: a background point, or one the bundle
+// adjustment pushed out for want of parallax, as drawn set-ups do) squares to a J_xᵀ J_x singular to machine
+// precision. The estimate is still made (it was refused as "not determined" in 7.5 % of a study's trials),
+// pulls the intrinsics to the truth as the other points allow, and its reduced information equals
+// J_qᵀ (I − Π) J_q with Π from a QR of the whole J_x at the same solution (an independent computation).
 TEST(TwoViewCalibration, APointWithoutParallaxDoesNotStopTheEstimate) {
-  Scene sc;
-  const Eigen::Vector3d X = 1e5 * sc.b.col(0);
-  Eigen::Vector2d q0, q1;
-  ASSERT_TRUE(sc.cam.project(X, q0) && sc.cam.project(sc.R.transpose() * (X - sc.d), q1));
-  sc.b.col(0) = X;
-  sc.p0.col(0) = q0;
-  sc.p1.col(0) = q1;
-  const IntrinsicsPrior prior = wideOffPrior();
-  const double sigma = 0.005;
-  const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, sigma);
-  ASSERT_TRUE(lifted);
-  TwoViewBundleOptions quiet;
-  quiet.compute_covariance = false;
-  const TwoViewBundleResult start = refineTwoView(*lifted, sc.R, sc.d, sc.b, quiet);
-  ASSERT_TRUE(start.ok()) << start.status.message;
-  TwoViewCalibrationOptions options;
-  options.bundle.compute_covariance = false;
-  const TwoViewCalibration c = calibrateTwoView(sc.cam, sc.p0, sc.p1, sigma, prior, start, options);
-  ASSERT_TRUE(c.ok()) << c.status.message;
-  const Eigen::Vector4d truth = intrinsicsOf(sc.cam);
-  EXPECT_LT((c.intrinsics - truth).norm(), 0.05 * (prior.mean - truth).norm()) << c.intrinsics.transpose();
-  EXPECT_TRUE(c.data_information.allFinite());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(c.data_information);
-  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-6 * eig.eigenvalues().maxCoeff());
+  for (double far : {1e5, 1e7}) {
+    Scene sc;
+    const Eigen::Vector3d X = far * sc.b.col(0);
+    Eigen::Vector2d q0, q1;
+    ASSERT_TRUE(sc.cam.project(X, q0) && sc.cam.project(sc.R.transpose() * (X - sc.d), q1));
+    sc.b.col(0) = X;
+    sc.p0.col(0) = q0;
+    sc.p1.col(0) = q1;
+    const IntrinsicsPrior prior = wideOffPrior();
+    const double sigma = 0.005;
+    const auto lifted = bearingsFromPixels(sc.cam, sc.p0, sc.p1, sigma);
+    ASSERT_TRUE(lifted);
+    TwoViewBundleOptions quiet;
+    quiet.compute_covariance = false;
+    const TwoViewBundleResult start = refineTwoView(*lifted, sc.R, sc.d, sc.b, quiet);
+    ASSERT_TRUE(start.ok()) << start.status.message;
+    TwoViewCalibrationOptions options;
+    options.bundle.compute_covariance = false;
+    const TwoViewCalibration c = calibrateTwoView(sc.cam, sc.p0, sc.p1, sigma, prior, start, options);
+    ASSERT_TRUE(c.ok()) << far << ": " << c.status.message;
+    const Eigen::Vector4d truth = intrinsicsOf(sc.cam);
+    EXPECT_LT((c.intrinsics - truth).norm(), 0.05 * (prior.mean - truth).norm()) << far << ": " << c.intrinsics.transpose();
+    const auto cam = sc.cam.withIntrinsics({c.intrinsics(0), c.intrinsics(1), c.intrinsics(2), c.intrinsics(3)});
+    const Eigen::MatrixXd Jq = intrinsicsResidualJacobian(*cam, sc.p0, sc.p1, sigma);
+    const TwoViewLinearisation lin = lineariseTwoView(c.bearings, c.bundle.R, c.bundle.d, c.bundle.points);
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(lin.J);
+    Eigen::MatrixXd rest = qr.householderQ().adjoint() * Jq;
+    rest.topRows(lin.J.cols()).setZero();
+    const Eigen::Matrix4d reference = rest.transpose() * rest;
+    EXPECT_LT((c.data_information - reference).norm(), 1e-6 * reference.norm()) << far << ":\n" << c.data_information
+                                                                                 << "\n" << reference;
+  }
 }
 
 TEST(TwoViewCalibration, AZeroSigmaHoldsItsIntrinsic) {
