@@ -64,6 +64,12 @@ class ResectionCost {
   Eigen::Matrix<double, 3, Eigen::Dynamic> E1_, E2_;
 };
 
+// The error left after a last step of length s when the steps shrink linearly by q: s q / (1 - q) (at least s;
+// infinite for q near 1 or above).
+double errorLeft(double s, double q) {
+  return q < 0.999 ? s * std::max(1.0, q / (1 - q)) : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
 
 common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings,
@@ -79,47 +85,80 @@ common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, co
     return CameraPose{R, c};
   };
   const ResectionCost problem(points, bearings);
-  Eigen::Matrix<double, 6, 6> H, H_trial;
-  Eigen::Matrix<double, 6, 1> g, g_trial;
+  Eigen::Matrix<double, 6, 6> H, H_trial, H_probe;
+  Eigen::Matrix<double, 6, 1> g, g_trial, g_probe;
   auto evaluate = [&problem](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, Eigen::Matrix<double, 6, 6>& Hk,
                              Eigen::Matrix<double, 6, 1>& gk, double& cost) { return problem.evaluate(Rk, ck, Hk, gk, cost); };
-  // Levenberg-Marquardt: a Gauss-Newton step while it lowers the cost, damped when it does not (a scene that
-  // explains the planned images only approximately leaves residuals that make plain Gauss-Newton oscillate).
-  double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity();
-  if (!evaluate(R, c, H, g, cost)) return Status::failure(StatusCode::degenerate, "a point is on the camera centre");
-  for (int it = 0; it < iterations; ++it) {
-    Eigen::Matrix<double, 6, 6> A = H;
-    A.diagonal() *= 1.0 + lambda;
-    A.diagonal().array() += 1e-12;
-    const Eigen::Matrix<double, 6, 1> step = -A.ldlt().solve(g);
-    if (!step.allFinite()) return Status::failure(StatusCode::not_converged, "the resection diverged");
+  // (R, c) moved by a step (δθ, δc) of the perturbation R ← R exp([δθ]×), c ← c + δc.
+  auto moved = [](const Eigen::Matrix3d& Rk, const Eigen::Vector3d& ck, const Eigen::Matrix<double, 6, 1>& step,
+                  Eigen::Matrix3d& Rn, Eigen::Vector3d& cn) {
     const Eigen::Vector3d dtheta = step.head<3>();
-    const Eigen::Matrix3d Rn =
-        dtheta.norm() > 0 ? Eigen::Matrix3d(R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix()) : R;
-    const Eigen::Vector3d cn = c + step.tail<3>();
+    Rn = dtheta.norm() > 0 ? Eigen::Matrix3d(Rk * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix()) : Rk;
+    cn = ck + step.tail<3>();
+  };
+  // Levenberg-Marquardt on the Gauss-Newton matrix JᵀJ while it converges fast. A scene that explains the
+  // planned images only approximately leaves residuals whose curvature JᵀJ misses (Σ r ∇²r): Gauss-Newton
+  // then oscillates across one direction and creeps along another (a step shrinking by 0.976 a step on an
+  // audited scene, 600 steps for 1e-6). There the full Hessian takes over, by forward differences of the
+  // analytic gradient (6 more evaluations a step, its second-order convergence worth them).
+  double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity(), rate = 0.0;
+  bool newton = false;
+  Eigen::Matrix3d Rn;
+  Eigen::Vector3d cn;
+  if (!evaluate(R, c, H, g, cost)) return Status::failure(StatusCode::degenerate, "a point is on the camera centre");
+  auto hessian = [&](Eigen::Matrix<double, 6, 6>& Hn) {
+    constexpr double h = 1e-6;
+    double unused = 0.0;
+    for (int j = 0; j < 6; ++j) {
+      moved(R, c, h * Eigen::Matrix<double, 6, 1>::Unit(j), Rn, cn);
+      if (!evaluate(Rn, cn, H_probe, g_probe, unused)) return false;
+      Hn.col(j) = (g_probe - g) / h;
+    }
+    Hn = (0.5 * (Hn + Hn.transpose())).eval();
+    return Hn.allFinite();
+  };
+  Eigen::Matrix<double, 6, 6> Hn;
+  for (int it = 0; it < iterations; ++it) {
+    const bool full = newton && hessian(Hn);
+    Eigen::Matrix<double, 6, 6> A = full ? Hn : H;
+    // Marquardt's scaling by JᵀJ's diagonal, for either matrix; an indefinite full Hessian is damped until
+    // the factor is positive.
+    A.diagonal() += lambda * H.diagonal();
+    A.diagonal().array() += 1e-12;
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
+    if (full && !(ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all())) {
+      lambda = std::max(10 * lambda, 1e-6);
+      if (lambda > 1e8) return pose();
+      continue;
+    }
+    const Eigen::Matrix<double, 6, 1> step = -ldlt.solve(g);
+    if (!step.allFinite()) return Status::failure(StatusCode::not_converged, "the resection diverged");
+    moved(R, c, step, Rn, cn);
     double cost_new = 0.0;
     // The trial point's derivatives come with its cost: an accepted step needs no second pass.
     if (evaluate(Rn, cn, H_trial, g_trial, cost_new) && cost_new <= cost) {
       R = Rn;
       c = cn;
+      // The ratio of the last two steps estimates a linear rate q; the error left after a step s is then
+      // about s q / (1 - q): converged under 1e-6 (rad, planning units), far under any clearance.
+      rate = std::isfinite(last_step) && last_step > 0 ? step.norm() / last_step : 0.0;
       last_step = step.norm();
-      // Converged: a scene that explains the planned images only approximately converges linearly (by about
-      // 0.02 per step on the default scene), so a last step of 1e-6 leaves an error near 1e-8 (rad, planning
-      // units), far under any clearance.
-      if (last_step < 1e-6 || cost - cost_new <= 1e-16 * (1 + cost)) return pose();
+      if (rate > 0.5) newton = true;
+      if (errorLeft(last_step, rate) < 1e-6 || cost - cost_new <= 1e-16 * (1 + cost)) return pose();
       cost = cost_new;
       H = H_trial;
       g = g_trial;
       lambda = std::max(1e-9, lambda / 10);
     } else {
-      lambda *= 10;
+      newton = true;
+      lambda = std::max(10 * lambda, 1e-9);
       // No step, however damped, lowers the cost: (R, c) is a minimum to round-off.
       if (lambda > 1e8) return pose();
     }
   }
-  // Not converged to 1e-6 within the iterations: the pose is kept if the last accepted step was below 1e-5
-  // (rad, planning units), still far under the clearance margin the certificate asks for.
-  if (!(last_step < 1e-5))
+  // Not converged within the iterations: the pose is kept if the error left is below 1e-5 (rad, planning
+  // units), still far under the clearance margin the certificate asks for.
+  if (!(errorLeft(last_step, rate) < 1e-5))
     return Status::failure(StatusCode::not_converged, "the resection did not converge in " + std::to_string(iterations) +
                                                           " iterations");
   return pose();

@@ -102,8 +102,10 @@ struct ResectionOptions {
 };
 
 /// The camera pose whose view of `points` best matches the unit bearings (3 x n, same order) in tangent-plane
-/// least squares, by Levenberg-Marquardt from `start`. Fails (not_converged) if it diverges or has not
-/// converged (a last accepted step above 1e-5 rad or planning units) after options.max_iterations; fails
+/// least squares, by Levenberg-Marquardt from `start` (on the full Hessian, by differences of the gradient,
+/// once Gauss-Newton converges slowly: large residuals). Fails (not_converged) if it diverges or has not
+/// converged (the error left, the last step s times q/(1-q) at the rate q of the last two, above 1e-5 rad or
+/// planning units) after options.max_iterations; fails
 /// (degenerate) when a point lies on the camera centre.
 common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& bearings,
                                               const CameraPose& start, const ResectionOptions& options = {});
