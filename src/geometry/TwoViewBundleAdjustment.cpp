@@ -383,6 +383,31 @@ double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, cons
   return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
 }
 
+double sceneCost(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                 const Eigen::Matrix3Xd& points) {
+  Problem p;
+  build(p, obs, PoseLinearisation{R, d, common::tangentBasis(d)}, points);
+  double c = 0.0;
+  p.problem.Evaluate(ceres::Problem::EvaluateOptions{}, &c, nullptr, nullptr, nullptr);
+  return c;
+}
+
+int keepPointsInFront(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                      Eigen::Matrix3Xd& points, double far) {
+  if (points.cols() != obs.s0.cols() || obs.s1.cols() != obs.s0.cols())
+    throw std::invalid_argument("keepPointsInFront: the bearings and the points disagree in number");
+  if (!(far > 0) || !std::isfinite(far)) throw std::invalid_argument("keepPointsInFront: 'far' must be finite and > 0");
+  int moved = 0;
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const Eigen::Vector3d b = points.col(i);
+    if (obs.s0.col(i).dot(b) > 0 && obs.s1.col(i).dot(R.transpose() * (b - d)) > 0) continue;
+    const Eigen::Vector3d u = (obs.s0.col(i) + R * obs.s1.col(i)).normalized();
+    points.col(i) = far * u;
+    ++moved;
+  }
+  return moved;
+}
+
 Eigen::Matrix3Xd ModelTwoViewResult::pointsInView0(const Eigen::Matrix3Xd& model) const {
   return (Ro * model).colwise() + to;
 }
@@ -592,6 +617,11 @@ std::vector<PoseBound> profileValley(const BearingObservations& obs, const TwoVi
         retractPose(result, delta, pb.R, pb.d);
         pb.points = Eigen::Map<const Eigen::Matrix3Xd>(b.data(), 3, n);
         pb.cost_increase = summary.final_cost - result.final_cost;
+        // A point slid behind a camera: at infinity in front instead, the cost at that scene.
+        if (keepPointsInFront(obs, pb.R, pb.d, pb.points) > 0) {
+          pb.cost_increase = sceneCost(obs, pb.R, pb.d, pb.points) - result.final_cost;
+          std::copy(pb.points.data(), pb.points.data() + 3 * n, b.begin());
+        }
         pb.direction = k;
         pb.sign = sign;
         out.push_back(pb);

@@ -248,7 +248,7 @@ RobustMargin marginOf(const HypothesisMargins& h, int hypothesis) {
   }
   const int samples = static_cast<int>(h.depth.rows());
   auto wOf = [&](Eigen::Index k) { return samples > 1 ? double(k) / (samples - 1) : 0.0; };
-  Eigen::Index k, j;
+  Eigen::Index k = 0, j = 0;
   if (h.clearance.size() > 0) {
     m.clearance = h.clearance.minCoeff(&k, &j);
     m.obstacle = static_cast<int>(j);
@@ -256,15 +256,22 @@ RobustMargin marginOf(const HypothesisMargins& h, int hypothesis) {
     m.clearance_w = wOf(k);
   }
   if (h.depth.size() > 0) {
-    // Between two samples of w a depth can dip below both, by at most h²/8 max|z''| for the sample spacing h:
-    // the largest second difference over the samples and points, over 8, is taken off the minimum.
-    double dip = 0.0;
-    for (Eigen::Index r = 1; r + 1 < h.depth.rows(); ++r)
-      dip = std::max(dip, (h.depth.row(r + 1) - 2.0 * h.depth.row(r) + h.depth.row(r - 1)).cwiseAbs().maxCoeff());
-    m.depth = h.depth.minCoeff(&k, &j) - dip / 8.0;
-    m.point = static_cast<int>(j);
+    // Between two samples of w a point's depth can dip below both, by at most h²/8 max|z''| for the sample
+    // spacing h: each point's largest second difference, over 8, is taken off its own minimum (a far point's
+    // depth, thousands of baselines, curves by more than a near point's margin: it bounds only its own dip).
+    m.depth = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < h.depth.cols(); ++i) {
+      double dip = 0.0;
+      for (Eigen::Index r = 1; r + 1 < h.depth.rows(); ++r)
+        dip = std::max(dip, std::abs(h.depth(r + 1, i) - 2.0 * h.depth(r, i) + h.depth(r - 1, i)));
+      const double lowest = h.depth.col(i).minCoeff(&k) - dip / 8.0;
+      if (lowest < m.depth) {
+        m.depth = lowest;
+        m.point = static_cast<int>(i);
+        m.depth_w = wOf(k);
+      }
+    }
     m.depth_hypothesis = hypothesis;
-    m.depth_w = wOf(k);
   }
   return m;
 }

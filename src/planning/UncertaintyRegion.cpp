@@ -156,6 +156,8 @@ bool sceneAt(const TwoViewEstimate& e, const TwoViewPlannerOptions& options, con
   if (delta.squaredNorm() > 0) {
     geometry::retractPose(base, delta, R, d);
     if (!std::isfinite(geometry::costAtPose(*obs, R, d, base.points, points))) return false;
+    // A point whose rays diverge at this pose is at infinity in front of the cameras, not at its antipode.
+    geometry::keepPointsInFront(*obs, R, d, points);
   }
   const double k = e.problem.d_goal.norm() * (r.scale_dim >= 0 ? 1.0 + r.scale_sigma * z(r.scale_dim) : 1.0);
   h.points = points * k;

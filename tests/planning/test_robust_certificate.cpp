@@ -163,4 +163,22 @@ TEST(RobustCertificate, TheDepthMarginCoversADipBetweenSamples) {
   EXPECT_EQ(m.point, 0);
 }
 
+// Each point's allowance is its own: a far point (depth 1e4, curving by 1e4 w(1 - w): second differences of 8,
+// an allowance of 1) does not take its dip off a near straight point's margin of 0.02, nor is its own
+// bounded minimum anywhere near it. A pooled allowance would certify -0.98 and decline the plan.
+TEST(RobustCertificate, AFarPointsDipIsNotTakenOffANearPointsMargin) {
+  const int samples = 51;
+  HypothesisMargins h;
+  h.depth.resize(samples, 2);
+  for (int k = 0; k < samples; ++k) {
+    const double w = double(k) / (samples - 1);
+    h.depth(k, 0) = 1e4 * (1 + w * (1 - w));
+    h.depth(k, 1) = 0.02 + 0.01 * w;
+  }
+  const RobustMargin m = marginOf(h, 0);
+  EXPECT_NEAR(m.depth, 0.02, 1e-12);
+  EXPECT_EQ(m.point, 1);
+  EXPECT_NEAR(m.depth_w, 0.0, 1e-12);
+}
+
 }  // namespace

@@ -159,6 +159,18 @@ void retractPose(const TwoViewBundleResult& result, const Eigen::Matrix<double, 
 double costAtPose(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
                   const Eigen::Matrix3Xd& points0, Eigen::Matrix3Xd& points);
 
+/// The cost ½ Σ |W r|² of the observations at a given pose (|d| = 1) and points, none re-optimised.
+double sceneCost(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                 const Eigen::Matrix3Xd& points);
+
+/// The points (frame 0) kept in front of both cameras at the pose (R, d), |d| = 1. The tangent residual
+/// vanishes at a bearing's antipode too, so a point re-optimised at a pose where its two rays diverge slides
+/// through infinity to behind the cameras with a cost too small; in front of both, its best place is where
+/// that constraint binds: at infinity, along the bisector of its rays s0 and R s1, represented at `far`
+/// (baselines, > 0). Returns how many points were moved.
+int keepPointsInFront(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
+                      Eigen::Matrix3Xd& points, double far = 1e4);
+
 /// A relative pose and scene the data allow: the bound of a profile along one principal direction.
 struct PoseBound {
   Eigen::Matrix3d R;
