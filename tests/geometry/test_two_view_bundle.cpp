@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <random>
 
 #include "uvs/geometry/TwoView.h"
@@ -191,6 +192,43 @@ TEST(TwoViewBundle, APixelOutsideTheModelsDomainIsNamed) {
   ASSERT_FALSE(lifted);
   EXPECT_EQ(lifted.status().code, uvs::common::StatusCode::outside_domain);
   EXPECT_NE(lifted.status().message.find("point 5"), std::string::npos) << lifted.status().message;
+}
+
+// A point whose rays diverge at the pose: the tangent residual has the same zero at a bearing's antipode, so
+// re-optimised at that pose the point slides behind the cameras; keepPointsInFront puts it at infinity in
+// front (along the rays' bisector, at `far`), leaves the point in front alone, and the cost there is the
+// residual of the diverging rays (computed here from the angle between them), not the antipode's.
+TEST(TwoViewBundle, APointWhoseRaysDivergeIsKeptInFrontAtInfinity) {
+  BearingObservations obs;
+  obs.s0.resize(3, 2);
+  obs.s1.resize(3, 2);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d d = Eigen::Vector3d::UnitX();
+  // Point 1: ray 0 along z from the origin, ray 1 from d tilted away from it by 0.05 rad (they diverge).
+  // Point 2: a point in front of both, seen exactly.
+  const double tilt = 0.05;
+  obs.s0.col(0) = Eigen::Vector3d::UnitZ();
+  obs.s1.col(0) = Eigen::Vector3d(std::sin(tilt), 0, std::cos(tilt));
+  const Eigen::Vector3d b2(0.3, 0.2, 2.0);
+  obs.s0.col(1) = b2.normalized();
+  obs.s1.col(1) = (b2 - d).normalized();
+  EXPECT_FALSE(triangulateBearings(obs.s0.col(0), obs.s1.col(0), R, d).ok());
+  Eigen::Matrix3Xd start(3, 2), points;
+  start << 0, 0.3, 0, 0.2, -10, 2.0;  // point 1 started behind, where the antipode's zero residual is
+  const double antipode = costAtPose(obs, R, d, start, points);
+  ASSERT_TRUE(std::isfinite(antipode));
+  ASSERT_LT(obs.s0.col(0).dot(points.col(0)), 0.0) << "the re-optimised point should be behind camera 0";
+  EXPECT_EQ(keepPointsInFront(obs, R, d, points, 1e4), 1);
+  EXPECT_LT((points.col(1) - b2).norm(), 1e-6);
+  EXPECT_GT(obs.s0.col(0).dot(points.col(0)), 0.0);
+  EXPECT_GT(obs.s1.col(0).dot(R.transpose() * (points.col(0) - d)), 0.0);
+  EXPECT_NEAR(points.col(0).norm(), 1e4, 1e-6);
+  // At infinity along the bisector each ray is tilt/2 off: the tangent residual sin(tilt/2) in each view,
+  // cost ½ · 2 sin²(tilt/2) (unit weights), up to the parallax of 1e4 baselines (1e-4 rad against 0.025: the
+  // cost within 1 %).
+  const double expected = std::pow(std::sin(tilt / 2), 2);
+  EXPECT_NEAR(sceneCost(obs, R, d, points), expected, 1e-2 * expected);
+  EXPECT_GT(sceneCost(obs, R, d, points), antipode);
 }
 
 }  // namespace
