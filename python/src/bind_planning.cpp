@@ -89,7 +89,8 @@ void bindResults(py::module_& m) {
       .def_readonly("clearance", &RobustMargin::clearance)
       .def_readonly("obstacle", &RobustMargin::obstacle)
       .def_readonly("clearance_hypothesis", &RobustMargin::clearance_hypothesis)
-      .def_readonly("depth", &RobustMargin::depth)
+      .def_readonly("depth", &RobustMargin::depth, "the points' depth margin per unit of their distance (Z/|X| for the paper's half-space)")
+      .def_readonly("depth_range", &RobustMargin::depth_range, "that point's distance there (planning units)")
       .def_readonly("point", &RobustMargin::point)
       .def_readonly("resected", &RobustMargin::resected)
       .def("safe", &RobustMargin::safe, py::arg("min_clearance") = 0.0);

@@ -176,6 +176,7 @@ void RobustMargin::merge(const RobustMargin& o) {
     point = o.point;
     depth_hypothesis = o.depth_hypothesis;
     depth_w = o.depth_w;
+    depth_range = o.depth_range;
   }
   if (!o.resected && resected) {
     resected = false;
@@ -208,6 +209,7 @@ HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::v
   HypothesisMargins out;
   out.clearance.resize(samples, static_cast<Eigen::Index>(pb.obstacles.size()));
   out.depth.resize(samples, n);
+  out.range.resize(samples, n);
   Eigen::Matrix3Xd bearings(3, n);
   CameraPose pose;  // each sample's resection starts from the last one's
   const camera::CentralCamera& cam = hyp.camera ? **hyp.camera : *pb.camera;
@@ -232,8 +234,11 @@ HypothesisMargins marginsUnderHypothesis(const PlanningProblem& pb, const std::v
     const Eigen::Vector3d& c = pose.c;
     for (std::size_t j = 0; j < pb.obstacles.size(); ++j)
       out.clearance(k, static_cast<Eigen::Index>(j)) = (c - pb.obstacles[j].centre).norm() - pb.obstacles[j].radius;
-    for (Eigen::Index i = 0; i < n; ++i)
-      out.depth(k, i) = viewConeMargin(R.transpose() * (hyp.points.col(i) - c), pb.view_cone) - pb.min_depth;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d X = R.transpose() * (hyp.points.col(i) - c);
+      out.depth(k, i) = viewConeMargin(X, pb.view_cone) - pb.min_depth;
+      out.range(k, i) = X.norm();
+    }
   }
   return out;
 }
@@ -256,19 +261,23 @@ RobustMargin marginOf(const HypothesisMargins& h, int hypothesis) {
     m.clearance_w = wOf(k);
   }
   if (h.depth.size() > 0) {
-    // Between two samples of w a point's depth can dip below both, by at most h²/8 max|z''| for the sample
-    // spacing h: each point's largest second difference, over 8, is taken off its own minimum (a far point's
-    // depth, thousands of baselines, curves by more than a near point's margin: it bounds only its own dip).
+    if (h.range.rows() != h.depth.rows() || h.range.cols() != h.depth.cols())
+      throw std::invalid_argument("marginOf: the depths and the ranges disagree in size");
+    // The depth per unit distance (RobustMargin::depth). Between two samples of w it can dip below both, by at
+    // most h²/8 max|f''| for the sample spacing h: each point's largest second difference, over 8, is taken
+    // off its own minimum (another point's curve bounds only its own dip).
+    const Eigen::MatrixXd f = h.depth.cwiseQuotient(h.range);
     m.depth = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < h.depth.cols(); ++i) {
+    for (Eigen::Index i = 0; i < f.cols(); ++i) {
       double dip = 0.0;
-      for (Eigen::Index r = 1; r + 1 < h.depth.rows(); ++r)
-        dip = std::max(dip, std::abs(h.depth(r + 1, i) - 2.0 * h.depth(r, i) + h.depth(r - 1, i)));
-      const double lowest = h.depth.col(i).minCoeff(&k) - dip / 8.0;
+      for (Eigen::Index r = 1; r + 1 < f.rows(); ++r)
+        dip = std::max(dip, std::abs(f(r + 1, i) - 2.0 * f(r, i) + f(r - 1, i)));
+      const double lowest = f.col(i).minCoeff(&k) - dip / 8.0;
       if (lowest < m.depth) {
         m.depth = lowest;
         m.point = static_cast<int>(i);
         m.depth_w = wOf(k);
+        m.depth_range = h.range(k, i);
       }
     }
     m.depth_hypothesis = hypothesis;

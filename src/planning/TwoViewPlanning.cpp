@@ -50,9 +50,12 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
     m.merge(marginOf(g[h], static_cast<int>(h)));
   }
   if (!m.resected) return m;
-  // The linearised worst cases, for the clearance of each obstacle and for the depth of the points.
+  // The linearised worst cases, for the clearance of each obstacle and for the depth of the points per unit
+  // of their distance (RobustMargin::depth: linearised in metres, a far point's depth, about 1/parallax, had
+  // a gradient larger than itself at thousands of baselines, and the worst case put the point behind the
+  // start camera, which sees it).
   auto worstCase = [&](auto field, bool per_column) {
-    const Eigen::MatrixXd& G0 = field(g[0]);
+    const Eigen::MatrixXd G0 = field(g[0]);
     if (G0.size() == 0) return;
     std::vector<Eigen::MatrixXd> B(static_cast<std::size_t>(r.k));
     Eigen::MatrixXd norm2 = Eigen::MatrixXd::Zero(G0.rows(), G0.cols());
@@ -95,6 +98,7 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
         lin.point = static_cast<int>(c);
         lin.depth_hypothesis = index;
         lin.depth_w = w;
+        lin.depth_range = g[0].range(s, c);
       }
       m.merge(lin);
       if (!built) {  // the data admit no scene at the worst-case point: count it as unsafe
@@ -108,8 +112,8 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
       m.merge(marginOf(marginsUnderHypothesis(pb, pixels, hs), index));
     }
   };
-  worstCase([](const HypothesisMargins& h) -> const Eigen::MatrixXd& { return h.clearance; }, true);
-  worstCase([](const HypothesisMargins& h) -> const Eigen::MatrixXd& { return h.depth; }, false);
+  worstCase([](const HypothesisMargins& h) -> Eigen::MatrixXd { return h.clearance; }, true);
+  worstCase([](const HypothesisMargins& h) -> Eigen::MatrixXd { return h.depth.cwiseQuotient(h.range); }, false);
   return m;
 }
 
@@ -215,7 +219,8 @@ bool certifyAndReplan(TwoViewPlan& out, std::vector<RegionCheck>& checks, const 
     const double margin = u.clearance_margin;
     if (out.certificate.resected && out.certificate.clearance <= margin && out.certificate.obstacle)
       inflated.obstacles[static_cast<std::size_t>(*out.certificate.obstacle)].radius += 2 * margin - out.certificate.clearance;
-    if (out.certificate.resected && out.certificate.depth <= 0) inflated.min_depth += margin - out.certificate.depth;
+    if (out.certificate.resected && out.certificate.depth <= 0)
+      inflated.min_depth += margin - out.certificate.depth * out.certificate.depth_range;
     const PlanResult again = plan(inflated, options.planner);
     if (!again.feasible) break;
     out.plan = again;
@@ -251,7 +256,7 @@ void declineUnsafe(TwoViewPlan& out, const UncertaintyOptions& u) {
                   out.uncertainty.c_str(), m.obstacle.value_or(-1) + 1, u.clearance_margin, m.clearance, m.clearance_w,
                   label(m.clearance_hypothesis).c_str());
   else
-    std::snprintf(why, sizeof why, "%s: no path keeps point %d in front of the camera (depth %.3g at w = %.2f under '%s')",
+    std::snprintf(why, sizeof why, "%s: no path keeps point %d in front of the camera (depth %.3g of its distance at w = %.2f under '%s')",
                   out.uncertainty.c_str(), m.point.value_or(-1) + 1, m.depth, m.depth_w, label(m.depth_hypothesis).c_str());
   out.status = declined(why);
 }

@@ -150,6 +150,7 @@ TEST(RobustCertificate, TheDepthMarginCoversADipBetweenSamples) {
   const double vertex = 25.5 * step;  // between the samples 25 and 26
   HypothesisMargins h;
   h.depth.resize(samples, 2);
+  h.range.setOnes(samples, 2);  // unit distances: the margin per unit distance is the depth
   for (int k = 0; k < samples; ++k) {
     const double w = k * step;
     h.depth(k, 0) = floor + a * (w - vertex) * (w - vertex);
@@ -163,20 +164,24 @@ TEST(RobustCertificate, TheDepthMarginCoversADipBetweenSamples) {
   EXPECT_EQ(m.point, 0);
 }
 
-// Each point's allowance is its own: a far point (depth 1e4, curving by 1e4 w(1 - w): second differences of 8,
-// an allowance of 1) does not take its dip off a near straight point's margin of 0.02, nor is its own
-// bounded minimum anywhere near it. A pooled allowance would certify -0.98 and decline the plan.
+// Each point's allowance is its own: a point whose margin curves strongly (1e4 (1 + w(1 - w)): second
+// differences of 8, an allowance of 1) does not take its dip off a straight point's margin of 0.02, nor is
+// its own bounded minimum anywhere near it. A pooled allowance would certify -0.98 and decline the plan.
+// The margin is per unit distance (here the distances are 1, and 3 for the second point: 0.06 / 3 = 0.02).
 TEST(RobustCertificate, AFarPointsDipIsNotTakenOffANearPointsMargin) {
   const int samples = 51;
   HypothesisMargins h;
   h.depth.resize(samples, 2);
+  h.range.setOnes(samples, 2);
+  h.range.col(1).setConstant(3.0);
   for (int k = 0; k < samples; ++k) {
     const double w = double(k) / (samples - 1);
     h.depth(k, 0) = 1e4 * (1 + w * (1 - w));
-    h.depth(k, 1) = 0.02 + 0.01 * w;
+    h.depth(k, 1) = 3.0 * (0.02 + 0.01 * w);
   }
   const RobustMargin m = marginOf(h, 0);
   EXPECT_NEAR(m.depth, 0.02, 1e-12);
+  EXPECT_NEAR(m.depth_range, 3.0, 1e-12);
   EXPECT_EQ(m.point, 1);
   EXPECT_NEAR(m.depth_w, 0.0, 1e-12);
 }

@@ -46,12 +46,17 @@ struct RobustMargin {
   std::optional<int> obstacle;              ///< the obstacle of that minimum (none without obstacles)
   std::optional<int> clearance_hypothesis;  ///< the hypothesis of that minimum
   double clearance_w = 0.0;
-  /// min of the points' depth (view-cone margin) minus min_depth, less the allowance for the gaps between the sampled w (the
-  /// largest second difference of a depth over the samples, over 8: the dip of a smooth curve between two)
+  /// min of the points' depth (view-cone margin) minus min_depth per unit of their distance from the camera
+  /// (for the paper's half-space and min_depth 0: Z/|X|, the cosine of the point's angle off the optical axis;
+  /// its sign is the depth's), less the allowance for the gaps between the sampled w (the largest second
+  /// difference of that point's value over the samples, over 8: the dip of a smooth curve between two).
+  /// Per unit distance since a far point's depth is about 1/parallax, far from linear in the scene's
+  /// uncertainty, while its direction is.
   double depth = std::numeric_limits<double>::infinity();
   std::optional<int> point;
   std::optional<int> depth_hypothesis;
   double depth_w = 0.0;
+  double depth_range = 1.0;  ///< the point's distance there (planning units): depth * depth_range is a length
   bool resected = true;           ///< false if a pose could not be recovered (that hypothesis counts as unsafe)
   std::optional<int> failed_hypothesis;  ///< the hypothesis whose resection failed, and where
   double failed_w = 0.0;
@@ -70,11 +75,12 @@ common::Result<std::vector<Eigen::Matrix2Xd>> plannedPixelsAt(const PlanningProb
 
 /// The margins of the motion that shows `pixels` (plannedPixelsAt) under one hypothesis, sample by sample,
 /// the camera pose at each sample resected from the previous one's: clearance (samples x obstacles) and
-/// depth (view-cone margin) minus min_depth (samples x points). resected = false (and failed_w) when a resection fails.
+/// depth (view-cone margin) minus min_depth (samples x points), and each point's distance from the camera
+/// (samples x points, planning units). resected = false (and failed_w) when a resection fails.
 struct HypothesisMargins {
   bool resected = true;
   double failed_w = 0.0;
-  Eigen::MatrixXd clearance, depth;
+  Eigen::MatrixXd clearance, depth, range;
 };
 HypothesisMargins marginsUnderHypothesis(const PlanningProblem& problem, const std::vector<Eigen::Matrix2Xd>& pixels,
                                          const SceneHypothesis& hypothesis);

@@ -256,7 +256,7 @@ double marginExcess(const planning::TwoViewPlan& plan, const std::vector<Eigen::
                     const planning::SceneHypothesis& h) {
   const planning::RobustMargin m = planning::marginOf(planning::marginsUnderHypothesis(plan.problem, pixels, h), 0);
   return !m.resected ? plan.certificate.clearance
-                     : std::max(plan.certificate.clearance - m.clearance, plan.certificate.depth - m.depth);
+                     : std::max(plan.certificate.clearance - m.clearance, (plan.certificate.depth - m.depth) * m.depth_range);
 }
 
 // The certificate audited on a trial that moved (PlanStudyRanges::audit_scenes): scenes drawn on the boundary of
