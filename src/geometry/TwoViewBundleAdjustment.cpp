@@ -401,7 +401,19 @@ int keepPointsInFront(const BearingObservations& obs, const Eigen::Matrix3d& R, 
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     const Eigen::Vector3d b = points.col(i);
     if (obs.s0.col(i).dot(b) > 0 && obs.s1.col(i).dot(R.transpose() * (b - d)) > 0) continue;
-    const Eigen::Vector3d u = (obs.s0.col(i) + R * obs.s1.col(i)).normalized();
+    // The direction u (frame 0) of least weighted residual |W0 B0ᵀ u|² + |W1 B1ᵀ Rᵀ u|², the cost of a point at
+    // infinity along u: the least eigenvector, signed in front of camera 0 (with equal weights, about the
+    // bisector of s0 and R s1, which stands in where the eigenvector is not in front of both).
+    Eigen::Matrix<double, 4, 3> A;
+    const Eigen::Matrix2d W0 = obs.W0.empty() ? Eigen::Matrix2d::Identity() : obs.W0[static_cast<std::size_t>(i)];
+    const Eigen::Matrix2d W1 = obs.W1.empty() ? Eigen::Matrix2d::Identity() : obs.W1[static_cast<std::size_t>(i)];
+    A.topRows<2>() = W0 * common::tangentBasis(obs.s0.col(i)).transpose();
+    A.bottomRows<2>() = W1 * common::tangentBasis(obs.s1.col(i)).transpose() * R.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(A.transpose() * A);
+    Eigen::Vector3d u = es.eigenvectors().col(0);
+    if (obs.s0.col(i).dot(u) < 0) u = -u;
+    if (!(obs.s0.col(i).dot(u) > 0) || !((R * obs.s1.col(i)).dot(u) > 0)) u = (obs.s0.col(i) + R * obs.s1.col(i)).normalized();
     points.col(i) = far * u;
     ++moved;
   }

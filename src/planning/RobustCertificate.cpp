@@ -102,11 +102,14 @@ common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, co
   // audited scene, 600 steps for 1e-6). There the full Hessian takes over, by forward differences of the
   // analytic gradient (6 more evaluations a step, its second-order convergence worth them).
   double cost = 0.0, lambda = 1e-9, last_step = std::numeric_limits<double>::infinity(), rate = 0.0;
-  bool newton = false;
+  bool newton = false, fresh = false;  // the full Hessian in use; computed at the current pose
   Eigen::Matrix3d Rn;
   Eigen::Vector3d cn;
   if (!evaluate(R, c, H, g, cost)) return Status::failure(StatusCode::degenerate, "a point is on the camera centre");
-  auto hessian = [&](Eigen::Matrix<double, 6, 6>& Hn) {
+  // The full Hessian at (R, c): the gradient's forward differences, symmetrised (the exponential map adds an
+  // antisymmetric ½[g_θ]× to the differences, which the symmetrisation removes).
+  Eigen::Matrix<double, 6, 6> Hn;
+  auto hessian = [&]() {
     constexpr double h = 1e-6;
     double unused = 0.0;
     for (int j = 0; j < 6; ++j) {
@@ -117,20 +120,21 @@ common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, co
     Hn = (0.5 * (Hn + Hn.transpose())).eval();
     return Hn.allFinite();
   };
-  Eigen::Matrix<double, 6, 6> Hn;
   for (int it = 0; it < iterations; ++it) {
-    const bool full = newton && hessian(Hn);
-    Eigen::Matrix<double, 6, 6> A = full ? Hn : H;
-    // Marquardt's scaling by JᵀJ's diagonal, for either matrix; an indefinite full Hessian is damped until
-    // the factor is positive.
-    A.diagonal() += lambda * H.diagonal();
-    A.diagonal().array() += 1e-12;
-    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
-    if (full && !(ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all())) {
-      lambda = std::max(10 * lambda, 1e-6);
-      if (lambda > 1e8) return pose();
-      continue;
+    if (newton && !fresh) {
+      fresh = hessian();
+      if (!fresh) newton = false;
     }
+    // Marquardt's scaling by JᵀJ's diagonal, for either matrix; where the full Hessian plus that damping is
+    // not positive definite (far from the minimum), this step is Gauss-Newton's.
+    const auto damped = [&](const Eigen::Matrix<double, 6, 6>& M) {
+      Eigen::Matrix<double, 6, 6> A = M;
+      A.diagonal() += lambda * H.diagonal();
+      A.diagonal().array() += 1e-12;
+      return Eigen::LDLT<Eigen::Matrix<double, 6, 6>>(A);
+    };
+    Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt = damped(newton ? Hn : H);
+    if (newton && !(ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all())) ldlt = damped(H);
     const Eigen::Matrix<double, 6, 1> step = -ldlt.solve(g);
     if (!step.allFinite()) return Status::failure(StatusCode::not_converged, "the resection diverged");
     moved(R, c, step, Rn, cn);
@@ -139,12 +143,15 @@ common::Result<CameraPose> resectFromBearings(const Eigen::Matrix3Xd& points, co
     if (evaluate(Rn, cn, H_trial, g_trial, cost_new) && cost_new <= cost) {
       R = Rn;
       c = cn;
-      // The ratio of the last two steps estimates a linear rate q; the error left after a step s is then
-      // about s q / (1 - q): converged under 1e-6 (rad, planning units), far under any clearance.
-      rate = std::isfinite(last_step) && last_step > 0 ? step.norm() / last_step : 0.0;
-      last_step = step.norm();
+      fresh = false;
+      // The ratio of two undamped steps estimates a linear rate q (without one, q is taken as 1/2); the error
+      // left after a step s is then about s q / (1 - q): converged under 1e-6 (rad, planning units), far
+      // under any clearance. A damped step's length says nothing of the error left: no stop on it.
+      const bool undamped = lambda <= 1e-6;
+      rate = std::isfinite(last_step) && last_step > 0 ? step.norm() / last_step : 0.5;
+      last_step = undamped ? step.norm() : std::numeric_limits<double>::infinity();
       if (rate > 0.5) newton = true;
-      if (errorLeft(last_step, rate) < 1e-6 || cost - cost_new <= 1e-16 * (1 + cost)) return pose();
+      if ((undamped && errorLeft(last_step, rate) < 1e-6) || cost - cost_new <= 1e-16 * (1 + cost)) return pose();
       cost = cost_new;
       H = H_trial;
       g = g_trial;

@@ -219,8 +219,10 @@ bool certifyAndReplan(TwoViewPlan& out, std::vector<RegionCheck>& checks, const 
     const double margin = u.clearance_margin;
     if (out.certificate.resected && out.certificate.clearance <= margin && out.certificate.obstacle)
       inflated.obstacles[static_cast<std::size_t>(*out.certificate.obstacle)].radius += 2 * margin - out.certificate.clearance;
+    // The depth's deficit as a length at the point's distance, at most one planning unit's worth (a far
+    // point's deficit is in its direction, which no raised bound on depth buys).
     if (out.certificate.resected && out.certificate.depth <= 0)
-      inflated.min_depth += margin - out.certificate.depth * out.certificate.depth_range;
+      inflated.min_depth += margin - out.certificate.depth * std::min(out.certificate.depth_range, 1.0);
     const PlanResult again = plan(inflated, options.planner);
     if (!again.feasible) break;
     out.plan = again;

@@ -197,7 +197,8 @@ TEST(TwoViewBundle, APixelOutsideTheModelsDomainIsNamed) {
 // A point whose rays diverge at the pose: the tangent residual has the same zero at a bearing's antipode, so
 // re-optimised at that pose the point slides behind the cameras; keepPointsInFront puts it at infinity in
 // front (along the rays' bisector, at `far`), leaves the point in front alone, and the cost there is the
-// residual of the diverging rays (computed here from the angle between them), not the antipode's.
+// residual of the diverging rays (computed here from the angle between them), not the antipode's; with
+// unequal weights, the least weighted residual's direction rather than the bisector.
 TEST(TwoViewBundle, APointWhoseRaysDivergeIsKeptInFrontAtInfinity) {
   BearingObservations obs;
   obs.s0.resize(3, 2);
@@ -229,6 +230,20 @@ TEST(TwoViewBundle, APointWhoseRaysDivergeIsKeptInFrontAtInfinity) {
   const double expected = std::pow(std::sin(tilt / 2), 2);
   EXPECT_NEAR(sceneCost(obs, R, d, points), expected, 1e-2 * expected);
   EXPECT_GT(sceneCost(obs, R, d, points), antipode);
+  // With camera 1's residual weighted twice camera 0's, the point at infinity leans toward ray 1: the cost
+  // ½ (sin²φ + 4 sin²(tilt - φ)) at its least over φ (a scan here), below the bisector's.
+  obs.W0 = {Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Identity()};
+  obs.W1 = {2 * Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Identity()};
+  points.col(0) = Eigen::Vector3d(0, 0, -10);
+  EXPECT_EQ(keepPointsInFront(obs, R, d, points, 1e4), 1);
+  double least = 1e9;
+  for (int k = 0; k <= 10000; ++k) {
+    const double phi = tilt * k / 10000;
+    least = std::min(least, 0.5 * (std::pow(std::sin(phi), 2) + 4 * std::pow(std::sin(tilt - phi), 2)));
+  }
+  const double bisector = 0.5 * 5 * std::pow(std::sin(tilt / 2), 2);
+  EXPECT_NEAR(sceneCost(obs, R, d, points), least, 1e-2 * least);
+  EXPECT_LT(least, 0.7 * bisector);
 }
 
 }  // namespace

@@ -166,8 +166,9 @@ double sceneCost(const BearingObservations& obs, const Eigen::Matrix3d& R, const
 /// The points (frame 0) kept in front of both cameras at the pose (R, d), |d| = 1. The tangent residual
 /// vanishes at a bearing's antipode too, so a point re-optimised at a pose where its two rays diverge slides
 /// through infinity to behind the cameras with a cost too small; in front of both, its best place is where
-/// that constraint binds: at infinity, along the bisector of its rays s0 and R s1, represented at `far`
-/// (baselines, > 0). Returns how many points were moved.
+/// that constraint binds: at infinity, along the direction of least weighted residual in both views (with
+/// equal weights about the bisector of its rays s0 and R s1), represented at `far` (baselines, > 0).
+/// Returns how many points were moved.
 int keepPointsInFront(const BearingObservations& obs, const Eigen::Matrix3d& R, const Eigen::Vector3d& d,
                       Eigen::Matrix3Xd& points, double far = 1e4);
 

@@ -5,11 +5,12 @@
 /// The executed motion tracks the planned *image* trajectory p̄(w), not the planned poses: if the truth is a
 /// scene b_h and goal (R_h, d_h) other than the estimate, the camera that shows p̄(w) is at another pose. For
 /// every hypothesis h (a scene the estimate's covariance allows, e.g. its sigma points) and every sampled w,
-/// that pose is recovered by resection (Gauss-Newton on the bearings of p̄(w) against b_h, from the previous
-/// w's pose), and the constraints that depend on it are checked: the camera centre outside every obstacle's
-/// safe sphere and every point inside the plan's view cone by min_depth (Planner.h's viewConeMargin: the
-/// depth Z for the paper's cone). The image constraints are those of p̄(w) itself, which the nominal
-/// certificate already holds.
+/// that pose is recovered by resection (Levenberg-Marquardt on the bearings of p̄(w) against b_h, from the
+/// previous w's pose), and the constraints that depend on it are checked: the camera centre outside every
+/// obstacle's safe sphere and every point inside the plan's view cone by min_depth (Planner.h's
+/// viewConeMargin: the depth Z for the paper's cone), that margin taken per unit of the point's distance
+/// (RobustMargin::depth). The image constraints are those of p̄(w) itself, which the nominal certificate
+/// already holds.
 ///
 /// Frames and units: c0 (the start camera) and the planning units of the problem.
 

@@ -251,12 +251,14 @@ std::optional<LikelihoodBoundary> likelihoodBoundary(const planning::TwoViewEsti
 }
 
 // The excess of a scene over the certified margins (m): how far its clearance or depth on the planned path
-// falls below the certificate's; the whole clearance for a scene whose pose cannot be resected.
+// falls below the certificate's (the depth's, per unit distance, as a length at the scene's point, at most
+// one planning unit away: a far point's angular excess is not metres); the whole clearance for a scene
+// whose pose cannot be resected.
 double marginExcess(const planning::TwoViewPlan& plan, const std::vector<Eigen::Matrix2Xd>& pixels,
                     const planning::SceneHypothesis& h) {
   const planning::RobustMargin m = planning::marginOf(planning::marginsUnderHypothesis(plan.problem, pixels, h), 0);
   return !m.resected ? plan.certificate.clearance
-                     : std::max(plan.certificate.clearance - m.clearance, (plan.certificate.depth - m.depth) * m.depth_range);
+                     : std::max(plan.certificate.clearance - m.clearance, (plan.certificate.depth - m.depth) * std::min(m.depth_range, 1.0));
 }
 
 // The certificate audited on a trial that moved (PlanStudyRanges::audit_scenes): scenes drawn on the boundary of
