@@ -271,9 +271,9 @@ RobustMargin marginOf(const HypothesisMargins& h, int hypothesis) {
     if (h.range.rows() != h.depth.rows() || h.range.cols() != h.depth.cols())
       throw std::invalid_argument("marginOf: the depths and the ranges disagree in size");
     // The depth per unit distance (RobustMargin::depth). Between two samples of w it can dip below both, by at
-    // most h²/8 max|f''| for the sample spacing h: each point's largest second difference, over 8, is taken
-    // off its own minimum (another point's curve bounds only its own dip).
-    const Eigen::MatrixXd f = h.depth.cwiseQuotient(h.range);
+    // most h²/8 max|f''| for the sample spacing h: each point's largest second difference (an estimate of
+    // h² max|f''|), over 8, is taken off its own minimum (another point's curve bounds only its own dip).
+    const Eigen::MatrixXd f = h.depthPerDistance();
     m.depth = std::numeric_limits<double>::infinity();
     for (Eigen::Index i = 0; i < f.cols(); ++i) {
       double dip = 0.0;

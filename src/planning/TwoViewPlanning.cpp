@@ -55,7 +55,10 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
   // a gradient larger than itself at thousands of baselines, and the worst case put the point behind the
   // start camera, which sees it).
   auto worstCase = [&](auto field, bool per_column) {
-    const Eigen::MatrixXd G0 = field(g[0]);
+    // The field under the estimate and its 2k difference hypotheses, once each.
+    std::vector<Eigen::MatrixXd> F(std::min(g.size(), static_cast<std::size_t>(1 + 2 * r.k)));
+    for (std::size_t h = 0; h < F.size(); ++h) F[h] = field(g[h]);
+    const Eigen::MatrixXd& G0 = F[0];
     if (G0.size() == 0) return;
     std::vector<Eigen::MatrixXd> B(static_cast<std::size_t>(r.k));
     Eigen::MatrixXd norm2 = Eigen::MatrixXd::Zero(G0.rows(), G0.cols());
@@ -64,9 +67,9 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
                  minus = hyps[static_cast<std::size_t>(2 + 2 * l)].fitted;
       // Central, or one-sided where one side could not be fitted (no side: the dimension counts as unknown,
       // its gradient as large as the largest other).
-      B[static_cast<std::size_t>(l)] = plus && minus ? Eigen::MatrixXd(0.5 * (field(g[1 + 2 * l]) - field(g[2 + 2 * l])))
-                                       : plus        ? Eigen::MatrixXd(field(g[1 + 2 * l]) - G0)
-                                       : minus       ? Eigen::MatrixXd(G0 - field(g[2 + 2 * l]))
+      B[static_cast<std::size_t>(l)] = plus && minus ? Eigen::MatrixXd(0.5 * (F[1 + 2 * l] - F[2 + 2 * l]))
+                                       : plus        ? Eigen::MatrixXd(F[1 + 2 * l] - G0)
+                                       : minus       ? Eigen::MatrixXd(G0 - F[2 + 2 * l])
                                                      : Eigen::MatrixXd(Eigen::MatrixXd::Constant(G0.rows(), G0.cols(), 1e3));
       norm2 += B[static_cast<std::size_t>(l)].cwiseAbs2();
     }
@@ -113,7 +116,7 @@ RobustMargin certifyInRegion(const PlanningProblem& pb, const PolynomialPath& pa
     }
   };
   worstCase([](const HypothesisMargins& h) -> Eigen::MatrixXd { return h.clearance; }, true);
-  worstCase([](const HypothesisMargins& h) -> Eigen::MatrixXd { return h.depth.cwiseQuotient(h.range); }, false);
+  worstCase([](const HypothesisMargins& h) -> Eigen::MatrixXd { return h.depthPerDistance(); }, false);
   return m;
 }
 

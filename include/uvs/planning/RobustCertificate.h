@@ -50,7 +50,8 @@ struct RobustMargin {
   /// min of the points' depth (view-cone margin) minus min_depth per unit of their distance from the camera
   /// (for the paper's half-space and min_depth 0: Z/|X|, the cosine of the point's angle off the optical axis;
   /// its sign is the depth's), less the allowance for the gaps between the sampled w (the largest second
-  /// difference of that point's value over the samples, over 8: the dip of a smooth curve between two).
+  /// difference of that point's value over the samples, over 8: an estimate of a smooth curve's dip between
+  /// two samples, not a bound).
   /// Per unit distance since a far point's depth is about 1/parallax, far from linear in the scene's
   /// uncertainty, while its direction is.
   double depth = std::numeric_limits<double>::infinity();
@@ -82,6 +83,8 @@ struct HypothesisMargins {
   bool resected = true;
   double failed_w = 0.0;
   Eigen::MatrixXd clearance, depth, range;
+  /// depth per unit of range (samples x points): the margin RobustMargin::depth is taken on.
+  Eigen::MatrixXd depthPerDistance() const { return depth.cwiseQuotient(range); }
 };
 HypothesisMargins marginsUnderHypothesis(const PlanningProblem& problem, const std::vector<Eigen::Matrix2Xd>& pixels,
                                          const SceneHypothesis& hypothesis);
